@@ -1,0 +1,132 @@
+# rrr-runtime - top-level build. See README.md.
+#   make            host build (firmware + simulated HAL + programs) into build/
+#   make test       the whole suite (C unit and closed-loop tests, Python tests)
+#   make run        the paper's scenarios in simulation, CSVs, summaries and plots
+#   make deps       install what is missing (Debian packages, .venv)
+#   make clean
+# Options: REAL=double|float (numeric type of the control path), V=1 (verbose).
+
+REAL ?= double
+ifeq ($(REAL),double)
+BUILD ?= build
+else ifeq ($(REAL),float)
+BUILD ?= build/float
+else
+$(error REAL must be double or float, not '$(REAL)')
+endif
+
+ifeq ($(V),1)
+Q :=
+else
+Q := @
+endif
+
+CC ?= cc
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+
+REAL_DEF := $(if $(filter float,$(REAL)),-DRRR_REAL_FLOAT,)
+OPT ?= -O2
+BASE_CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -Werror -MMD -MP $(REAL_DEF) -D_POSIX_C_SOURCE=200809L
+# The portable control core is held to stricter warnings.
+FW_CFLAGS := $(BASE_CFLAGS) -Wconversion -Wshadow -Wdouble-promotion
+HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
+INC := -I. -Ifirmware -Ihal -Isim_hal
+LDLIBS := -lm
+
+DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev pkg-config
+
+FW_SRC := $(wildcard firmware/*.c)
+SIM_SRC := $(wildcard sim_hal/*.c)
+FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
+SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
+TEST_SRC := $(wildcard tests/test_*.c)
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim
+
+CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
+CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
+
+.SECONDARY:
+.PHONY: all test test-c test-py run deps deps-apt deps-venv clean check-deps
+all: $(APPS)
+
+$(BUILD)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(fw)  $<")
+	$(Q)$(CC) $(FW_CFLAGS) -Ifirmware -Ihal -c $< -o $@
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(INC) -c $< -o $@
+
+$(BUILD)/libfw.a: $(FW_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/libsim.a: $(SIM_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+
+$(BUILD)/rrr-sim: $(BUILD)/obj/apps/rrr_sim.o $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+
+$(BUILD)/obj/tests/%.o: tests/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(t)   $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(CMOCKA_CFLAGS) $(INC) -Itests -c $< -o $@
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
+
+# --- dependencies: installed only when missing -------------------------------
+check-deps:
+	@pkg-config --exists cmocka lcm glib-2.0 2>/dev/null || $(MAKE) --no-print-directory deps-apt
+	@[ -x $(VPY) ] && [ $(VENV)/.stamp -nt tools/requirements.txt ] || $(MAKE) --no-print-directory deps-venv
+
+deps: deps-apt deps-venv
+
+deps-apt:
+	@missing=""; for p in $(DEBIAN_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q $$missing; \
+	else echo "Debian packages: all present"; fi
+
+deps-venv:
+	@[ -x $(VPY) ] || $(PYTHON) -m venv $(VENV)
+	$(Q)$(VPY) -m pip install -q --disable-pip-version-check -r tools/requirements.txt
+	$(Q)if [ -f tools/pyproject.toml ]; then $(VPY) -m pip install -q --disable-pip-version-check --no-deps -e tools; fi
+	@touch $(VENV)/.stamp
+
+# --- tests ------------------------------------------------------------------
+test: check-deps
+	$(Q)$(MAKE) --no-print-directory test-c
+	$(Q)$(MAKE) --no-print-directory test-py
+
+test-c: $(TEST_BIN) $(APPS)
+	@fail=0; for t in $(TEST_BIN); do \
+	  echo "=== $$t"; RRR_BUILD=$(BUILD) $$t || fail=1; \
+	done; \
+	echo "=== tests/cli.sh"; BUILD=$(BUILD) sh tests/cli.sh || fail=1; \
+	exit $$fail
+
+test-py: $(APPS)
+	$(Q)if ls tools/tests/test_*.py >/dev/null 2>&1; then RRR_BUILD=$(abspath $(BUILD)) $(VPY) -m pytest -q tools/tests; fi
+
+# --- the paper's scenarios ---------------------------------------------------
+run: check-deps $(APPS)
+	$(Q)sh tools/run_scenarios.sh $(BUILD) $(VPY)
+
+clean:
+	rm -rf build
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

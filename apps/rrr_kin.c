@@ -1,0 +1,90 @@
+/*
+ * rrr-kin - inverse and forward kinematics of the 3RRR robot from the shell.
+ *   rrr-kin ik X Y PHI               -> theta1 theta2 theta3 beta1 beta2 beta3
+ *   rrr-kin fk TH1 TH2 TH3 [X Y PHI] -> beta1 beta2 beta3 x y phi
+ * Radians and metres, printed with %.12g. Bad input: a message on stderr, exit 2.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "kinematics.h"
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: rrr-kin ik X Y PHI\n"
+                    "       rrr-kin fk TH1 TH2 TH3 [X Y PHI]   (guess pose; default: base centroid, phi = 0)\n");
+    return 2;
+}
+
+static int parse(const char *s, real_t *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) {
+        fprintf(stderr, "rrr-kin: '%s' is not a finite number\n", s);
+        return -1;
+    }
+    *out = (real_t)v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const rrr_model_t *m = &rrr_model_paper;
+    if (argc < 2)
+        return usage();
+    if (strcmp(argv[1], "ik") == 0) {
+        if (argc != 5)
+            return usage();
+        real_t x[3];
+        for (int i = 0; i < 3; i++)
+            if (parse(argv[2 + i], &x[i]))
+                return 2;
+        rrr_ik_t ik;
+        rrr_err_t err = rrr_kin_ik(m, x, NULL, NULL, &ik);
+        if (err != RRR_OK) {
+            fprintf(stderr, "rrr-kin: ik (%g, %g, %g): %s\n", (double)x[0], (double)x[1], (double)x[2],
+                    rrr_strerror(err));
+            return 2;
+        }
+        printf("%.12g %.12g %.12g %.12g %.12g %.12g\n", (double)ik.theta[0], (double)ik.theta[1],
+               (double)ik.theta[2], (double)ik.beta[0], (double)ik.beta[1], (double)ik.beta[2]);
+        return 0;
+    }
+    if (strcmp(argv[1], "fk") == 0) {
+        if (argc != 5 && argc != 8)
+            return usage();
+        real_t th[3];
+        real_t guess[3] = {(m->O[0][0] + m->O[1][0] + m->O[2][0]) / 3, (m->O[0][1] + m->O[1][1] + m->O[2][1]) / 3, 0};
+        for (int i = 0; i < 3; i++)
+            if (parse(argv[2 + i], &th[i]))
+                return 2;
+        if (argc == 8)
+            for (int i = 0; i < 3; i++)
+                if (parse(argv[5 + i], &guess[i]))
+                    return 2;
+        /* the guess pose's own inverse kinematics gives the passive joints' guess */
+        rrr_ik_t ik;
+        rrr_err_t err = rrr_kin_ik(m, guess, NULL, NULL, &ik);
+        if (err != RRR_OK) {
+            fprintf(stderr, "rrr-kin: fk: guess pose (%g, %g, %g): %s\n", (double)guess[0], (double)guess[1],
+                    (double)guess[2], rrr_strerror(err));
+            return 2;
+        }
+        real_t y[6] = {ik.beta[0], ik.beta[1], ik.beta[2], guess[0], guess[1], guess[2]};
+        err = rrr_kin_fk(m, th, y, RR(64.0) * RR_EPS, 50);
+        if (err != RRR_OK) {
+            fprintf(stderr, "rrr-kin: fk (%g, %g, %g): %s\n", (double)th[0], (double)th[1], (double)th[2],
+                    rrr_strerror(err));
+            return 2;
+        }
+        printf("%.12g %.12g %.12g %.12g %.12g %.12g\n", (double)y[0], (double)y[1], (double)y[2], (double)y[3],
+               (double)y[4], (double)y[5]);
+        return 0;
+    }
+    return usage();
+}

@@ -1,0 +1,251 @@
+#include "kinematics.h"
+
+rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
+                       const real_t y[RRR_NY], rrr_kin_eval_t *ev)
+{
+    real_t sphi, cphi;
+    rr_sincos(y[5], &sphi, &cphi);
+    real_t prod = RR(1.0);
+    real_t ab[9]; /* A with its third column divided by b */
+    ev->sing_ik = RR(1.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        rr_sincos(theta[i], &ev->st[i], &ev->ct[i]);
+        rr_sincos(theta[i] + y[i], &ev->sp[i], &ev->cp[i]);
+        /* beta = psi - theta by angle subtraction: no extra trigonometry */
+        ev->sb[i] = ev->sp[i] * ev->ct[i] - ev->cp[i] * ev->st[i];
+        ev->cb[i] = ev->cp[i] * ev->ct[i] + ev->sp[i] * ev->st[i];
+        ev->sa[i] = sphi * m->cos_alpha[i] + cphi * m->sin_alpha[i];
+        ev->ca[i] = cphi * m->cos_alpha[i] - sphi * m->sin_alpha[i];
+        /* sin(phi + alpha_i - psi_i) */
+        real_t s3 = ev->sa[i] * ev->cp[i] - ev->ca[i] * ev->sp[i];
+        ev->A[3 * i + 0] = -ev->cp[i];
+        ev->A[3 * i + 1] = -ev->sp[i];
+        ev->A[3 * i + 2] = m->b * s3;
+        ab[3 * i + 0] = -ev->cp[i];
+        ab[3 * i + 1] = -ev->sp[i];
+        ab[3 * i + 2] = s3;
+        prod *= rr_sqrt(RR(1.0) + s3 * s3);
+        ev->sing_ik = rr_min(ev->sing_ik, rr_fabs(ev->sb[i]));
+    }
+    real_t det = ab[0] * (ab[4] * ab[8] - ab[5] * ab[7]) - ab[1] * (ab[3] * ab[8] - ab[5] * ab[6]) +
+                 ab[2] * (ab[3] * ab[7] - ab[4] * ab[6]);
+    ev->sing_phiy = rr_fabs(det) / prod;
+    rrr_err_t err = la_lu_factor(&ev->lu, ev->A, 3, RR(0.0));
+    if (err != RRR_OK)
+        return err;
+    if (!(ev->sing_phiy >= m->sing_min_phiy))
+        return RRR_E_NEAR_SINGULAR;
+    return RRR_OK;
+}
+
+void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                    const real_t x[RRR_NLEG], real_t phi[RRR_NY])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        phi[2 * i] = m->O[i][0] + m->l1 * ev->ct[i] + m->l2 * ev->cp[i] - x[0] - m->b * ev->ca[i];
+        phi[2 * i + 1] = m->O[i][1] + m->l1 * ev->st[i] + m->l2 * ev->sp[i] - x[1] - m->b * ev->sa[i];
+    }
+}
+
+void rrr_kin_phi(const rrr_model_t *m, const real_t q[RRR_NQ], real_t phi[RRR_NY])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t th = q[i], psi = q[i] + q[3 + i], pa = q[8] + m->alpha[i];
+        phi[2 * i] = m->O[i][0] + m->l1 * rr_cos(th) + m->l2 * rr_cos(psi) - q[6] - m->b * rr_cos(pa);
+        phi[2 * i + 1] = m->O[i][1] + m->l1 * rr_sin(th) + m->l2 * rr_sin(psi) - q[7] - m->b * rr_sin(pa);
+    }
+}
+
+void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ],
+                       real_t Phi_theta[RRR_NY * RRR_NLEG], real_t Phi_y[RRR_NY * RRR_NY])
+{
+    for (int k = 0; k < RRR_NY * RRR_NLEG; k++)
+        Phi_theta[k] = RR(0.0);
+    for (int k = 0; k < RRR_NY * RRR_NY; k++)
+        Phi_y[k] = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t th = q[i], psi = q[i] + q[3 + i], pa = q[8] + m->alpha[i];
+        int rx = 2 * i, ry = 2 * i + 1;
+        Phi_theta[rx * 3 + i] = -m->l1 * rr_sin(th) - m->l2 * rr_sin(psi);
+        Phi_theta[ry * 3 + i] = m->l1 * rr_cos(th) + m->l2 * rr_cos(psi);
+        Phi_y[rx * 6 + i] = -m->l2 * rr_sin(psi);
+        Phi_y[ry * 6 + i] = m->l2 * rr_cos(psi);
+        Phi_y[rx * 6 + 3] = RR(-1.0);
+        Phi_y[ry * 6 + 4] = RR(-1.0);
+        Phi_y[rx * 6 + 5] = m->b * rr_sin(pa);
+        Phi_y[ry * 6 + 5] = -m->b * rr_cos(pa);
+    }
+}
+
+void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                           const real_t v[RRR_NLEG], real_t out[RRR_NY])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        out[2 * i] = (-m->l1 * ev->st[i] - m->l2 * ev->sp[i]) * v[i];
+        out[2 * i + 1] = (m->l1 * ev->ct[i] + m->l2 * ev->cp[i]) * v[i];
+    }
+}
+
+void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                             const real_t z[RRR_NY], real_t out[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        out[i] = (-m->l1 * ev->st[i] - m->l2 * ev->sp[i]) * z[2 * i] +
+                 (m->l1 * ev->ct[i] + m->l2 * ev->cp[i]) * z[2 * i + 1];
+}
+
+void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                     const real_t r[RRR_NY], real_t z[RRR_NY])
+{
+    real_t zx[3];
+    for (int i = 0; i < RRR_NLEG; i++) /* n_i^T r_i */
+        zx[i] = ev->cp[i] * r[2 * i] + ev->sp[i] * r[2 * i + 1];
+    la_lu_solve(&ev->lu, zx, 1);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        /* beta_i from the t_i component of leg i's rows: l2 zb = t_i^T (r_i - P_i zx) */
+        real_t px = -zx[0] + m->b * ev->sa[i] * zx[2];
+        real_t py = -zx[1] - m->b * ev->ca[i] * zx[2];
+        z[i] = (-ev->sp[i] * (r[2 * i] - px) + ev->cp[i] * (r[2 * i + 1] - py)) / m->l2;
+    }
+    z[3] = zx[0];
+    z[4] = zx[1];
+    z[5] = zx[2];
+}
+
+void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                       const real_t w[RRR_NY], real_t z[RRR_NY])
+{
+    /* z_i = mu_i t_i + nu_i n_i; the beta columns give mu_i = w_beta_i / l2,
+     * the x columns give A^T nu = w_x - sum_i mu_i P_i^T t_i. */
+    real_t mu[3], nu[3];
+    nu[0] = w[3];
+    nu[1] = w[4];
+    nu[2] = w[5];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        mu[i] = w[i] / m->l2;
+        /* P_i^T t_i = (sin psi, -cos psi, -b cos(phi + alpha_i - psi)) */
+        real_t c3 = ev->ca[i] * ev->cp[i] + ev->sa[i] * ev->sp[i];
+        nu[0] -= mu[i] * ev->sp[i];
+        nu[1] += mu[i] * ev->cp[i];
+        nu[2] += mu[i] * m->b * c3;
+    }
+    la_lu_solve_t(&ev->lu, nu, 1);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        z[2 * i] = -mu[i] * ev->sp[i] + nu[i] * ev->cp[i];
+        z[2 * i + 1] = mu[i] * ev->cp[i] + nu[i] * ev->sp[i];
+    }
+}
+
+void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                   const real_t thetadot[RRR_NLEG], const real_t ydot[RRR_NY],
+                   real_t gamma[RRR_NY])
+{
+    real_t w2 = ydot[5] * ydot[5];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t t2 = thetadot[i] * thetadot[i];
+        real_t psid = thetadot[i] + ydot[i];
+        real_t p2 = psid * psid;
+        gamma[2 * i] = -m->l1 * ev->ct[i] * t2 - m->l2 * ev->cp[i] * p2 + m->b * ev->ca[i] * w2;
+        gamma[2 * i + 1] = -m->l1 * ev->st[i] * t2 - m->l2 * ev->sp[i] * p2 + m->b * ev->sa[i] * w2;
+    }
+}
+
+static int all_finite(const real_t *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!rr_isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
+                     const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
+                     rrr_ik_t *out)
+{
+    static const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+    if (xdot == 0)
+        xdot = zero;
+    if (xddot == 0)
+        xddot = zero;
+    if (!all_finite(x, 3) || !all_finite(xdot, 3) || !all_finite(xddot, 3))
+        return RRR_E_NONFINITE;
+
+    const real_t l1 = m->l1, l2 = m->l2;
+    real_t sphi, cphi;
+    rr_sincos(x[2], &sphi, &cphi);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t sa = sphi * m->cos_alpha[i] + cphi * m->sin_alpha[i];
+        real_t ca = cphi * m->cos_alpha[i] - sphi * m->sin_alpha[i];
+        real_t dx = x[0] + m->b * ca - m->O[i][0];
+        real_t dy = x[1] + m->b * sa - m->O[i][1];
+        real_t cb = (dx * dx + dy * dy - l1 * l1 - l2 * l2) / (RR(2.0) * l1 * l2);
+        if (!(cb >= RR(-1.0) && cb <= RR(1.0)))
+            return RRR_E_UNREACHABLE;
+        real_t sb = -rr_sqrt(RR(1.0) - cb * cb); /* Delta_s(-1,-1,-1) */
+        out->beta[i] = rr_atan2(sb, cb);
+        out->theta[i] = rr_atan2(dy, dx) - rr_atan2(l2 * sb, l1 + l2 * cb);
+    }
+    real_t y[RRR_NY] = {out->beta[0], out->beta[1], out->beta[2], x[0], x[1], x[2]};
+    rrr_kin_eval_t ev;
+    rrr_err_t err = rrr_kin_eval(m, out->theta, y, &ev);
+    if (err != RRR_OK)
+        return err;
+    if (!(ev.sing_ik >= m->sing_min_ik))
+        return RRR_E_NEAR_SINGULAR;
+
+    /* Velocity: projecting leg i's velocity constraint on n_i removes betadot_i:
+     * l1 sin(beta_i) thetadot_i + A_i xdot = 0; its t_i part gives betadot_i. */
+    real_t ydot[RRR_NY];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t axd = ev.A[3 * i] * xdot[0] + ev.A[3 * i + 1] * xdot[1] + ev.A[3 * i + 2] * xdot[2];
+        out->thetadot[i] = -axd / (l1 * ev.sb[i]);
+        real_t c3 = ev.ca[i] * ev.cp[i] + ev.sa[i] * ev.sp[i];
+        real_t tpx = ev.sp[i] * xdot[0] - ev.cp[i] * xdot[1] - m->b * c3 * xdot[2];
+        out->betadot[i] = -((l1 * ev.cb[i] + l2) * out->thetadot[i] + tpx) / l2;
+        ydot[i] = out->betadot[i];
+        ydot[3 + i] = xdot[i];
+    }
+    /* Acceleration: Phi_theta thetaddot + Phi_y yddot + gamma = 0, projected on n_i. */
+    real_t gamma[RRR_NY];
+    rrr_kin_gamma(m, &ev, out->thetadot, ydot, gamma);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t axdd = ev.A[3 * i] * xddot[0] + ev.A[3 * i + 1] * xddot[1] + ev.A[3 * i + 2] * xddot[2];
+        real_t ng = ev.cp[i] * gamma[2 * i] + ev.sp[i] * gamma[2 * i + 1];
+        out->thetaddot[i] = -(axdd + ng) / (l1 * ev.sb[i]);
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
+                     real_t y[RRR_NY], real_t tol, int max_iter)
+{
+    if (!all_finite(theta, 3) || !all_finite(y, 6))
+        return RRR_E_NONFINITE;
+    if (!(tol > RR(0.0)) || max_iter < 1)
+        return RRR_E_ARG;
+    rrr_kin_eval_t ev;
+    real_t phi[RRR_NY], dy[RRR_NY];
+    for (int it = 0; it <= max_iter; it++) {
+        rrr_err_t err = rrr_kin_eval(m, theta, y, &ev);
+        if (err != RRR_OK && err != RRR_E_NEAR_SINGULAR)
+            return err;
+        rrr_kin_phi_ev(m, &ev, y + 3, phi);
+        real_t res = la_norm_inf(phi, RRR_NY);
+        if (!rr_isfinite(res))
+            return RRR_E_NONFINITE;
+        if (res <= tol) {
+            if (err == RRR_E_NEAR_SINGULAR)
+                return err;
+            for (int i = 0; i < RRR_NLEG; i++)
+                if (!(ev.sb[i] < RR(0.0)))
+                    return RRR_E_ASSEMBLY;
+            return RRR_OK;
+        }
+        if (it == max_iter)
+            break;
+        rrr_kin_solve_y(m, &ev, phi, dy);
+        for (int k = 0; k < RRR_NY; k++)
+            y[k] -= dy[k];
+    }
+    return RRR_E_NO_CONVERGENCE;
+}

@@ -1,0 +1,25 @@
+#include "rrr_error.h"
+
+const char *rrr_strerror(rrr_err_t err)
+{
+    switch (err) {
+    case RRR_OK: return "ok";
+    case RRR_E_ARG: return "argument out of range";
+    case RRR_E_NONFINITE: return "NaN or infinity";
+    case RRR_E_SINGULAR: return "singular matrix";
+    case RRR_E_ILL_COND: return "matrix too badly conditioned";
+    case RRR_E_UNREACHABLE: return "pose unreachable by the legs";
+    case RRR_E_NEAR_SINGULAR: return "pose too close to a singularity";
+    case RRR_E_NO_CONVERGENCE: return "iteration did not converge";
+    case RRR_E_ASSEMBLY: return "solution in another assembly mode";
+    case RRR_E_GAINS: return "gains violate their conditions";
+    case RRR_E_CONFIG: return "configuration value out of range";
+    case RRR_E_HAL: return "HAL operation failed";
+    case RRR_E_OVERRUN: return "tick overrun (deadline missed)";
+    case RRR_E_ENCODER: return "implausible encoder reading";
+    case RRR_E_RESIDUAL: return "constraint residual too large (estimator lost)";
+    case RRR_E_STATE: return "not allowed in the current mode";
+    case RRR_E__COUNT: break;
+    }
+    return "unknown error";
+}

@@ -1,0 +1,31 @@
+/*
+ * rrr_error.h - the error codes of the whole runtime, one enum, one string each.
+ * Functions that can fail return rrr_err_t; callers never ignore it.
+ */
+#ifndef RRR_ERROR_H
+#define RRR_ERROR_H
+
+typedef enum {
+    RRR_OK = 0,
+    RRR_E_ARG,            /* an argument is out of its documented range */
+    RRR_E_NONFINITE,      /* NaN or infinity in an input or a result */
+    RRR_E_SINGULAR,       /* a matrix is singular (a zero pivot) */
+    RRR_E_ILL_COND,       /* a matrix is too badly conditioned to trust */
+    RRR_E_UNREACHABLE,    /* a pose the legs cannot reach */
+    RRR_E_NEAR_SINGULAR,  /* a pose too close to a singularity of the mechanism */
+    RRR_E_NO_CONVERGENCE, /* an iteration did not converge */
+    RRR_E_ASSEMBLY,       /* a solution in another assembly mode than Delta_s(-1,-1,-1) */
+    RRR_E_GAINS,          /* gains violate their conditions (Kp, Kd > 0; (17)) */
+    RRR_E_CONFIG,         /* a configuration value is out of range */
+    RRR_E_HAL,            /* a HAL operation reported failure */
+    RRR_E_OVERRUN,        /* a tick missed its deadline */
+    RRR_E_ENCODER,        /* an encoder reading is implausible (jump, stale) */
+    RRR_E_RESIDUAL,       /* the estimator lost the robot: constraint residual too big */
+    RRR_E_STATE,          /* the call is not allowed in the current mode */
+    RRR_E__COUNT
+} rrr_err_t;
+
+/* A short English text for an error code (never NULL). */
+const char *rrr_strerror(rrr_err_t err);
+
+#endif /* RRR_ERROR_H */
