@@ -28,7 +28,7 @@ VPY := $(VENV)/bin/python
 
 REAL_DEF := $(if $(filter float,$(REAL)),-DRRR_REAL_FLOAT,)
 OPT ?= -O2
-BASE_CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -Werror -MMD -MP $(REAL_DEF) -D_POSIX_C_SOURCE=200809L
+BASE_CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -Werror -MMD -MP $(REAL_DEF) -D_DEFAULT_SOURCE
 # The portable control core is held to stricter warnings.
 FW_CFLAGS := $(BASE_CFLAGS) -Wconversion -Wshadow -Wdouble-promotion
 HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow

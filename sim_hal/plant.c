@@ -1,0 +1,439 @@
+/* plant.c - the constrained multibody model (see plant.h and DYNAMICS.md). */
+#include "plant.h"
+
+#include <math.h>
+#include <string.h>
+
+#define NQ PLANT_NQ
+#define NC PLANT_NC
+
+void plant_params_paper(plant_params_t *p)
+{
+    memset(p, 0, sizeof *p);
+    const double L = 1.2, a = 0.2;
+    p->O[0][0] = 0.0;
+    p->O[0][1] = 0.0;
+    p->O[1][0] = L;
+    p->O[1][1] = 0.0;
+    p->O[2][0] = L / 2;
+    p->O[2][1] = L * sqrt(3.0) / 2;
+    p->l1 = 0.581;
+    p->l2 = 0.620;
+    p->b = a / sqrt(3.0);
+    p->alpha[0] = 7 * M_PI / 6;
+    p->alpha[1] = -M_PI / 6;
+    p->alpha[2] = M_PI / 2;
+    p->m1 = 2.072;
+    p->J1 = 0.13;
+    p->m2 = 0.750;
+    p->J2 = 0.03;
+    p->m3 = 0.978;
+    p->J3 = 0.007;
+    p->g = 0.0;
+    p->r = 10.0;
+    p->Jm = 0.01;
+    p->Km = 3.0;
+    p->Ke = 0.1;
+    p->Ra = 3.0;
+    p->La = 0.0;
+    p->friction = 0.0;
+    p->motor_damping = 1;
+    p->baumgarte_alpha = 20.0;
+    p->baumgarte_beta = 20.0;
+}
+
+int plant_ik(const plant_params_t *p, const double x[3], double q[NQ])
+{
+    for (int i = 0; i < 3; i++) {
+        double bx = x[0] + p->b * cos(x[2] + p->alpha[i]) - p->O[i][0];
+        double by = x[1] + p->b * sin(x[2] + p->alpha[i]) - p->O[i][1];
+        double d2 = bx * bx + by * by;
+        double c = (d2 - p->l1 * p->l1 - p->l2 * p->l2) / (2 * p->l1 * p->l2);
+        if (!(fabs(c) <= 1.0))
+            return -1;
+        double beta = -acos(c); /* sin(beta) < 0: Delta_s(-1,-1,-1) */
+        /* angle of link 1 = direction to B minus the elbow's offset angle */
+        double k1 = p->l1 + p->l2 * cos(beta), k2 = p->l2 * sin(beta);
+        q[i] = atan2(by * k1 - bx * k2, bx * k1 + by * k2);
+        q[3 + i] = beta;
+        q[6 + i] = x[i];
+    }
+    return 0;
+}
+
+/* Phi_q (6 x 9, row-major) and gamma = (d/dt Phi_q) qdot. */
+static void constraint_jacobian(const plant_params_t *p, const double q[NQ], const double qd[NQ],
+                                double J[NC * NQ], double gamma[NC])
+{
+    memset(J, 0, sizeof(double) * NC * NQ);
+    const double phi = q[8], w = qd[8];
+    for (int i = 0; i < 3; i++) {
+        const double th = q[i], ps = q[i] + q[3 + i], pa = phi + p->alpha[i];
+        const double thd = qd[i], psd = qd[i] + qd[3 + i];
+        double *rx = J + (2 * i) * NQ, *ry = J + (2 * i + 1) * NQ;
+        rx[i] = -p->l1 * sin(th) - p->l2 * sin(ps);
+        ry[i] = p->l1 * cos(th) + p->l2 * cos(ps);
+        rx[3 + i] = -p->l2 * sin(ps);
+        ry[3 + i] = p->l2 * cos(ps);
+        rx[6] = -1.0;
+        ry[7] = -1.0;
+        rx[8] = p->b * sin(pa);
+        ry[8] = -p->b * cos(pa);
+        if (gamma) {
+            gamma[2 * i] = -p->l1 * cos(th) * thd * thd - p->l2 * cos(ps) * psd * psd + p->b * cos(pa) * w * w;
+            gamma[2 * i + 1] = -p->l1 * sin(th) * thd * thd - p->l2 * sin(ps) * psd * psd + p->b * sin(pa) * w * w;
+        }
+    }
+}
+
+void plant_constraints(const plant_params_t *p, const double q[NQ], const double qd[NQ],
+                       double phi[NC], double phidot[NC])
+{
+    for (int i = 0; i < 3; i++) {
+        const double ps = q[i] + q[3 + i], pa = q[8] + p->alpha[i];
+        phi[2 * i] = p->O[i][0] + p->l1 * cos(q[i]) + p->l2 * cos(ps) - q[6] - p->b * cos(pa);
+        phi[2 * i + 1] = p->O[i][1] + p->l1 * sin(q[i]) + p->l2 * sin(ps) - q[7] - p->b * sin(pa);
+    }
+    if (phidot) {
+        double J[NC * NQ];
+        constraint_jacobian(p, q, qd, J, NULL);
+        for (int r = 0; r < NC; r++) {
+            double s = 0;
+            for (int c = 0; c < NQ; c++)
+                s += J[r * NQ + c] * qd[c];
+            phidot[r] = s;
+        }
+    }
+}
+
+/* Leg i's 2x2 mass block over (theta_i, beta_i); derivation in DYNAMICS.md. */
+static void leg_mass(const plant_params_t *p, double beta, double *mtt, double *mtb, double *mbb)
+{
+    const double k2 = p->m2 * p->l2 * p->l2 / 4 + p->J2; /* link 2 about its elbow A_i */
+    const double h = p->m2 * p->l1 * p->l2 * cos(beta);
+    *mtt = p->J1 + p->m1 * p->l1 * p->l1 / 4 + p->r * p->r * p->Jm + p->m2 * p->l1 * p->l1 + k2 + h;
+    *mtb = k2 + h / 2;
+    *mbb = k2;
+}
+
+void plant_mass_matrix(const plant_params_t *p, const double q[NQ], double M[NQ * NQ])
+{
+    memset(M, 0, sizeof(double) * NQ * NQ);
+    for (int i = 0; i < 3; i++) {
+        double mtt, mtb, mbb;
+        leg_mass(p, q[3 + i], &mtt, &mtb, &mbb);
+        M[i * NQ + i] = mtt;
+        M[i * NQ + 3 + i] = mtb;
+        M[(3 + i) * NQ + i] = mtb;
+        M[(3 + i) * NQ + 3 + i] = mbb;
+    }
+    M[6 * NQ + 6] = p->m3;
+    M[7 * NQ + 7] = p->m3;
+    M[8 * NQ + 8] = p->J3;
+}
+
+/* out = M^-1 v using the 2x2 leg blocks and the diagonal platform block. */
+static void minv_apply(const plant_params_t *p, const double q[NQ], const double v[NQ], double out[NQ])
+{
+    for (int i = 0; i < 3; i++) {
+        double mtt, mtb, mbb;
+        leg_mass(p, q[3 + i], &mtt, &mtb, &mbb);
+        double det = mtt * mbb - mtb * mtb;
+        out[i] = (mbb * v[i] - mtb * v[3 + i]) / det;
+        out[3 + i] = (-mtb * v[i] + mtt * v[3 + i]) / det;
+    }
+    out[6] = v[6] / p->m3;
+    out[7] = v[7] / p->m3;
+    out[8] = v[8] / p->J3;
+}
+
+/* Cholesky solve of the SPD n x n system S x = b (in place). Returns 0 or -1. */
+static int chol_solve(double *S, int n, double *b)
+{
+    for (int j = 0; j < n; j++) {
+        double d = S[j * n + j];
+        for (int k = 0; k < j; k++)
+            d -= S[j * n + k] * S[j * n + k];
+        if (!(d > 1e-300))
+            return -1;
+        d = sqrt(d);
+        S[j * n + j] = d;
+        for (int i = j + 1; i < n; i++) {
+            double s = S[i * n + j];
+            for (int k = 0; k < j; k++)
+                s -= S[i * n + k] * S[j * n + k];
+            S[i * n + j] = s / d;
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        for (int k = 0; k < i; k++)
+            b[i] -= S[i * n + k] * b[k];
+        b[i] /= S[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        for (int k = i + 1; k < n; k++)
+            b[i] -= S[k * n + i] * b[k];
+        b[i] /= S[i * n + i];
+    }
+    return 0;
+}
+
+/* Velocity terms c(q, qdot) = Mdot qdot - 1/2 d(qdot^T M qdot)/dq (DYNAMICS.md). */
+static void velocity_terms(const plant_params_t *p, const double q[NQ], const double qd[NQ], double c[NQ])
+{
+    memset(c, 0, sizeof(double) * NQ);
+    for (int i = 0; i < 3; i++) {
+        const double h = p->m2 * p->l1 * p->l2 * sin(q[3 + i]);
+        const double td = qd[i], bd = qd[3 + i];
+        c[i] = -h * (td * bd + bd * bd / 2);
+        c[3 + i] = h * td * td / 2;
+    }
+}
+
+/* Generalised forces other than the constraints': motors, friction, gravity. Also
+ * the input and dissipated power and the current derivatives. */
+static void applied_forces(const plant_params_t *p, const double q[NQ], const double qd[NQ],
+                           const double u[3], const double cur[3], const int open[3],
+                           double F[NQ], double *p_in, double *p_diss, double dcur[3])
+{
+    memset(F, 0, sizeof(double) * NQ);
+    double pin = 0, pdiss = 0;
+    for (int i = 0; i < 3; i++) {
+        const double td = qd[i];
+        double drive = 0, damp = 0;
+        dcur[i] = 0;
+        if (!open || !open[i]) {
+            if (p->La > 0) {
+                drive = p->r * p->Km * cur[i];
+                dcur[i] = (u[i] - p->Ra * cur[i] - (p->motor_damping ? p->Ke * p->r * td : 0)) / p->La;
+            } else {
+                drive = p->r * p->Km / p->Ra * u[i];
+                if (p->motor_damping)
+                    damp = p->r * p->r * p->Km * p->Ke / p->Ra * td;
+            }
+        }
+        F[i] += drive - damp;
+        pin += drive * td;
+        pdiss += damp * td;
+        if (p->friction > 0) {
+            /* viscous friction at O_i (theta_i), A_i (beta_i) and B_i (phi - psi_i) */
+            const double wb = qd[8] - qd[i] - qd[3 + i];
+            F[i] += -p->friction * td + p->friction * wb;
+            F[3 + i] += -p->friction * qd[3 + i] + p->friction * wb;
+            F[8] += -p->friction * wb;
+            pdiss += p->friction * (td * td + qd[3 + i] * qd[3 + i] + wb * wb);
+        }
+        if (p->g != 0) {
+            const double ps = q[i] + q[3 + i];
+            F[i] -= p->g * (p->m1 * p->l1 / 2 * cos(q[i]) + p->m2 * (p->l1 * cos(q[i]) + p->l2 / 2 * cos(ps)));
+            F[3 + i] -= p->g * p->m2 * p->l2 / 2 * cos(ps);
+        }
+    }
+    F[7] -= p->g * p->m3;
+    *p_in = pin;
+    *p_diss = pdiss;
+}
+
+static int accel_full(const plant_params_t *p, const double q[NQ], const double qd[NQ],
+                      const double u[3], const double cur[3], const int open[3], double qdd[NQ],
+                      double lambda[NC], double *p_in, double *p_diss, double dcur[3])
+{
+    double J[NC * NQ], gamma[NC], F[NQ], c[NQ], phi[NC];
+    constraint_jacobian(p, q, qd, J, gamma);
+    applied_forces(p, q, qd, u, cur, open, F, p_in, p_diss, dcur);
+    velocity_terms(p, q, qd, c);
+    for (int k = 0; k < NQ; k++)
+        F[k] -= c[k];
+    plant_constraints(p, q, qd, phi, NULL);
+
+    /* M qdd = F + J^T lambda, J qdd = rho (Baumgarte: phi'' + 2 a phi' + b^2 phi = 0) */
+    double a0[NQ], W[NQ * NC], S[NC * NC], rhs[NC];
+    minv_apply(p, q, F, a0);
+    for (int r = 0; r < NC; r++) {
+        double col[NQ], wcol[NQ];
+        for (int k = 0; k < NQ; k++)
+            col[k] = J[r * NQ + k];
+        minv_apply(p, q, col, wcol);
+        for (int k = 0; k < NQ; k++)
+            W[k * NC + r] = wcol[k];
+    }
+    for (int r = 0; r < NC; r++) {
+        double jqd = 0, ja0 = 0;
+        for (int k = 0; k < NQ; k++) {
+            jqd += J[r * NQ + k] * qd[k];
+            ja0 += J[r * NQ + k] * a0[k];
+        }
+        rhs[r] = -gamma[r] - 2 * p->baumgarte_alpha * jqd - p->baumgarte_beta * p->baumgarte_beta * phi[r] - ja0;
+        for (int s = 0; s < NC; s++) {
+            double v = 0;
+            for (int k = 0; k < NQ; k++)
+                v += J[r * NQ + k] * W[k * NC + s];
+            S[r * NC + s] = v;
+        }
+    }
+    if (chol_solve(S, NC, rhs))
+        return -1;
+    for (int k = 0; k < NQ; k++) {
+        double v = a0[k];
+        for (int s = 0; s < NC; s++)
+            v += W[k * NC + s] * rhs[s];
+        qdd[k] = v;
+    }
+    if (lambda)
+        memcpy(lambda, rhs, sizeof(double) * NC);
+    return 0;
+}
+
+int plant_accel(const plant_params_t *p, const double q[NQ], const double qd[NQ], const double u[3],
+                const double cur[3], const int open[3], double qdd[NQ], double lambda[NC])
+{
+    double pin, pdiss, dcur[3];
+    const double zero[3] = {0, 0, 0};
+    return accel_full(p, q, qd, u, cur ? cur : zero, open, qdd, lambda, &pin, &pdiss, dcur);
+}
+
+static int deriv(const plant_t *pl, const double x[PLANT_NX], double dx[PLANT_NX])
+{
+    double pin, pdiss;
+    memcpy(dx, x + NQ, sizeof(double) * NQ);
+    if (accel_full(&pl->p, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, dx + NQ, NULL, &pin, &pdiss,
+                   dx + 2 * NQ))
+        return -1;
+    dx[2 * NQ + 3] = pin;
+    dx[2 * NQ + 4] = pdiss;
+    return 0;
+}
+
+int plant_step(plant_t *pl, double h)
+{
+    double k1[PLANT_NX], k2[PLANT_NX], k3[PLANT_NX], k4[PLANT_NX], xt[PLANT_NX];
+    if (deriv(pl, pl->x, k1))
+        return -1;
+    for (int k = 0; k < PLANT_NX; k++)
+        xt[k] = pl->x[k] + h / 2 * k1[k];
+    if (deriv(pl, xt, k2))
+        return -1;
+    for (int k = 0; k < PLANT_NX; k++)
+        xt[k] = pl->x[k] + h / 2 * k2[k];
+    if (deriv(pl, xt, k3))
+        return -1;
+    for (int k = 0; k < PLANT_NX; k++)
+        xt[k] = pl->x[k] + h * k3[k];
+    if (deriv(pl, xt, k4))
+        return -1;
+    for (int k = 0; k < PLANT_NX; k++) {
+        pl->x[k] += h / 6 * (k1[k] + 2 * k2[k] + 2 * k3[k] + k4[k]);
+        if (!isfinite(pl->x[k]))
+            return -1;
+    }
+    pl->t += h;
+    return 0;
+}
+
+/* Dense Gaussian elimination with partial pivoting (n <= 6), for set-up only. */
+static int gauss_solve(double *A, int n, double *b)
+{
+    for (int k = 0; k < n; k++) {
+        int piv = k;
+        for (int i = k + 1; i < n; i++)
+            if (fabs(A[i * n + k]) > fabs(A[piv * n + k]))
+                piv = i;
+        if (fabs(A[piv * n + k]) < 1e-14)
+            return -1;
+        if (piv != k) {
+            for (int j = 0; j < n; j++) {
+                double t = A[k * n + j];
+                A[k * n + j] = A[piv * n + j];
+                A[piv * n + j] = t;
+            }
+            double t = b[k];
+            b[k] = b[piv];
+            b[piv] = t;
+        }
+        for (int i = k + 1; i < n; i++) {
+            double l = A[i * n + k] / A[k * n + k];
+            for (int j = k; j < n; j++)
+                A[i * n + j] -= l * A[k * n + j];
+            b[i] -= l * b[k];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        for (int j = i + 1; j < n; j++)
+            b[i] -= A[i * n + j] * b[j];
+        b[i] /= A[i * n + i];
+    }
+    return 0;
+}
+
+int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const double thetadot[3],
+                              double qd[NQ])
+{
+    double J[NC * NQ], Py[NC * NC], rhs[NC];
+    double zero[NQ] = {0};
+    constraint_jacobian(p, q, zero, J, NULL);
+    for (int r = 0; r < NC; r++) {
+        rhs[r] = 0;
+        for (int c = 0; c < 3; c++)
+            rhs[r] -= J[r * NQ + c] * thetadot[c];
+        for (int c = 0; c < NC; c++)
+            Py[r * NC + c] = J[r * NQ + 3 + c];
+    }
+    if (gauss_solve(Py, NC, rhs))
+        return -1;
+    for (int c = 0; c < 3; c++)
+        qd[c] = thetadot[c];
+    for (int c = 0; c < NC; c++)
+        qd[3 + c] = rhs[c];
+    return 0;
+}
+
+int plant_init(plant_t *pl, const plant_params_t *p, const double q[NQ], const double qd[NQ])
+{
+    if (!(p->l1 > 0 && p->l2 > 0 && p->b > 0 && p->m3 > 0 && p->J3 > 0 && p->Ra > 0 && p->r > 0 &&
+          p->La >= 0 && p->friction >= 0))
+        return -1;
+    memset(pl, 0, sizeof *pl);
+    pl->p = *p;
+    memcpy(pl->x, q, sizeof(double) * NQ);
+    memcpy(pl->x + NQ, qd, sizeof(double) * NQ);
+    return 0;
+}
+
+double plant_energy(const plant_params_t *p, const double q[NQ], const double qd[NQ])
+{
+    double M[NQ * NQ];
+    plant_mass_matrix(p, q, M);
+    double T = 0;
+    for (int i = 0; i < NQ; i++)
+        for (int j = 0; j < NQ; j++)
+            T += 0.5 * qd[i] * M[i * NQ + j] * qd[j];
+    double V = 0;
+    if (p->g != 0) {
+        for (int i = 0; i < 3; i++) {
+            const double ps = q[i] + q[3 + i];
+            V += p->m1 * (p->O[i][1] + p->l1 / 2 * sin(q[i])) +
+                 p->m2 * (p->O[i][1] + p->l1 * sin(q[i]) + p->l2 / 2 * sin(ps));
+        }
+        V = p->g * (V + p->m3 * q[7]);
+    }
+    return T + V;
+}
+
+double plant_energy_bodies(const plant_params_t *p, const double q[NQ], const double qd[NQ])
+{
+    double T = 0;
+    for (int i = 0; i < 3; i++) {
+        const double th = q[i], ps = q[i] + q[3 + i];
+        const double w1 = qd[i], w2 = qd[i] + qd[3 + i];
+        /* link 1: centre at O + (l1/2) e(theta) */
+        const double v1x = -p->l1 / 2 * sin(th) * w1, v1y = p->l1 / 2 * cos(th) * w1;
+        /* link 2: centre at O + l1 e(theta) + (l2/2) e(psi) */
+        const double v2x = -p->l1 * sin(th) * w1 - p->l2 / 2 * sin(ps) * w2;
+        const double v2y = p->l1 * cos(th) * w1 + p->l2 / 2 * cos(ps) * w2;
+        T += 0.5 * (p->m1 * (v1x * v1x + v1y * v1y) + p->J1 * w1 * w1);
+        T += 0.5 * (p->m2 * (v2x * v2x + v2y * v2y) + p->J2 * w2 * w2);
+        T += 0.5 * p->Jm * (p->r * w1) * (p->r * w1); /* rotor spins r times the joint */
+    }
+    T += 0.5 * (p->m3 * (qd[6] * qd[6] + qd[7] * qd[7]) + p->J3 * qd[8] * qd[8]);
+    return T;
+}
