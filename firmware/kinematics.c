@@ -183,7 +183,7 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
             return RRR_E_UNREACHABLE;
         real_t sb = -rr_sqrt(RR(1.0) - cb * cb); /* Delta_s(-1,-1,-1) */
         out->beta[i] = rr_atan2(sb, cb);
-        out->theta[i] = rr_atan2(dy, dx) - rr_atan2(l2 * sb, l1 + l2 * cb);
+        out->theta[i] = rr_wrap_angle(rr_atan2(dy, dx) - rr_atan2(l2 * sb, l1 + l2 * cb));
     }
     real_t y[RRR_NY] = {out->beta[0], out->beta[1], out->beta[2], x[0], x[1], x[2]};
     rrr_kin_eval_t ev;

@@ -21,6 +21,7 @@ static inline real_t rr_sqrt(real_t a) { return sqrtf(a); }
 static inline real_t rr_atan2(real_t y, real_t x) { return atan2f(y, x); }
 static inline real_t rr_acos(real_t a) { return acosf(a); }
 static inline real_t rr_fabs(real_t a) { return fabsf(a); }
+static inline real_t rr_floor(real_t a) { return floorf(a); }
 #else
 typedef double real_t;
 #define RR(x) ((real_t)(x))
@@ -31,6 +32,7 @@ static inline real_t rr_sqrt(real_t a) { return sqrt(a); }
 static inline real_t rr_atan2(real_t y, real_t x) { return atan2(y, x); }
 static inline real_t rr_acos(real_t a) { return acos(a); }
 static inline real_t rr_fabs(real_t a) { return fabs(a); }
+static inline real_t rr_floor(real_t a) { return floor(a); }
 #endif
 
 #define RR_PI RR(3.14159265358979323846)
@@ -46,6 +48,13 @@ static inline void rr_sincos(real_t a, real_t *s, real_t *c)
 static inline int rr_isfinite(real_t a)
 {
     return (a == a) && (a - a == RR(0.0));
+}
+
+/* An angle wrapped into [-pi, pi): joint errors are differences of angles. */
+static inline real_t rr_wrap_angle(real_t a)
+{
+    const real_t two_pi = RR(6.28318530717958647692);
+    return a - two_pi * rr_floor((a + RR_PI) / two_pi);
 }
 
 static inline real_t rr_max(real_t a, real_t b) { return a > b ? a : b; }

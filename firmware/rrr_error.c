@@ -19,6 +19,9 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_ENCODER: return "implausible encoder reading";
     case RRR_E_RESIDUAL: return "constraint residual too large (estimator lost)";
     case RRR_E_STATE: return "not allowed in the current mode";
+    case RRR_E_SPEED: return "joint speed beyond its limit";
+    case RRR_E_TRACKING: return "tracking error beyond its limit";
+    case RRR_E_WATCHDOG: return "watchdog cut the outputs";
     case RRR_E__COUNT: break;
     }
     return "unknown error";

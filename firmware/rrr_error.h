@@ -22,6 +22,9 @@ typedef enum {
     RRR_E_ENCODER,        /* an encoder reading is implausible (jump, stale) */
     RRR_E_RESIDUAL,       /* the estimator lost the robot: constraint residual too big */
     RRR_E_STATE,          /* the call is not allowed in the current mode */
+    RRR_E_SPEED,          /* a joint moves faster than its limit */
+    RRR_E_TRACKING,       /* the joint tracking error exceeds its limit */
+    RRR_E_WATCHDOG,       /* the HAL's watchdog cut the outputs */
     RRR_E__COUNT
 } rrr_err_t;
 

@@ -1,0 +1,55 @@
+#include "control_ctc.h"
+
+rrr_err_t rrr_ctc_check(const rrr_ctc_gains_t *g)
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        if (!rr_isfinite(g->Kp[i]) || !rr_isfinite(g->Ki[i]) || !rr_isfinite(g->Kd[i]))
+            return RRR_E_NONFINITE;
+        /* (17) */
+        if (!(g->Kd[i] > RR(0.0)) || !(g->Kp[i] > RR(0.0)) || !(g->Ki[i] > RR(0.0)) ||
+            !(g->Kd[i] * g->Kp[i] > g->Ki[i]))
+            return RRR_E_GAINS;
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_ctc_set_gains(rrr_ctc_t *c, const rrr_ctc_gains_t *g)
+{
+    rrr_err_t err = rrr_ctc_check(g);
+    if (err == RRR_OK)
+        c->g = *g;
+    return err;
+}
+
+void rrr_ctc_reset(rrr_ctc_t *c)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        c->integral[i] = c->e[i] = RR(0.0);
+}
+
+void rrr_ctc_update(rrr_ctc_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                    const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
+                    const real_t ydot[RRR_NY], const real_t theta_d[RRR_NLEG],
+                    const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG],
+                    real_t tau[RRR_NLEG])
+{
+    real_t v[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t e = rr_wrap_angle(theta[i] - theta_d[i]), edot = thetadot[i] - thetadot_d[i];
+        c->e[i] = e;
+        v[i] = thetaddot_d[i] - c->g.Kd[i] * edot - c->g.Kp[i] * e - c->g.Ki[i] * c->integral[i]; /* (9) */
+    }
+    rrr_dyn_inverse(m, ev, thetadot, ydot, v, tau); /* (8) */
+}
+
+int rrr_ctc_integrate(rrr_ctc_t *c, real_t h, const int limited[RRR_NLEG])
+{
+    int held = 0;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        if (limited[i])
+            held = 1;
+        else
+            c->integral[i] += h * c->e[i];
+    }
+    return held;
+}

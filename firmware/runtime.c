@@ -1,0 +1,316 @@
+#include "runtime.h"
+
+void rrr_config_default(rrr_config_t *c)
+{
+    c->tick_hz = RR(1000.0);
+    c->law = RRR_LAW_PD;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        c->pd.Kp[i] = RR(950.0); /* Section 4.2 */
+        c->pd.Kd[i] = RR(120.0);
+        c->ctc.Kp[i] = RR(2850.0); /* Section 4.3 */
+        c->ctc.Ki[i] = RR(100.0);
+        c->ctc.Kd[i] = RR(250.0);
+    }
+    for (int k = 0; k < RRR_NY; k++)
+        c->est.K[k] = RR(100.0); /* Section 4.1 */
+    c->est.method = RRR_EST_EULER;
+    c->sense.bandwidth = RR(200.0);
+    c->sense.speed_max = RR(60.0); /* above the motors' no-load speed at 48 V (48 rad/s) */
+    c->u_max = RR(48.0);
+    c->residual_max = RR(0.05);
+    c->speed_fault = RR(20.0);
+    c->track_err_max = RR(1.0);
+    c->stale_ticks = 200;
+    c->stale_volts = RR(10.0);
+}
+
+static rrr_err_t check_positive(real_t v)
+{
+    if (!rr_isfinite(v))
+        return RRR_E_NONFINITE;
+    return v > RR(0.0) ? RRR_OK : RRR_E_CONFIG;
+}
+
+rrr_err_t rrr_config_check(const rrr_config_t *c)
+{
+    if (!rr_isfinite(c->tick_hz))
+        return RRR_E_NONFINITE;
+    if (!(c->tick_hz >= RR(500.0) && c->tick_hz <= RR(20000.0)))
+        return RRR_E_CONFIG;
+    if (c->law != RRR_LAW_PD && c->law != RRR_LAW_CTC)
+        return RRR_E_CONFIG;
+    rrr_err_t err = c->law == RRR_LAW_PD ? rrr_pd_check(&c->pd) : rrr_ctc_check(&c->ctc);
+    if (err != RRR_OK)
+        return err;
+    const real_t vals[] = {c->u_max, c->residual_max, c->speed_fault, c->track_err_max};
+    for (unsigned k = 0; k < sizeof vals / sizeof vals[0]; k++)
+        if ((err = check_positive(vals[k])) != RRR_OK)
+            return err;
+    if (!rr_isfinite(c->stale_volts) || c->stale_volts < RR(0.0))
+        return RRR_E_CONFIG;
+    const real_t h = RR(1.0) / c->tick_hz;
+    rrr_est_t est;
+    const real_t y0[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
+    if ((err = rrr_est_init(&est, &c->est, y0)) != RRR_OK)
+        return err;
+    if ((err = rrr_est_check_rate(&c->est, h)) != RRR_OK)
+        return err;
+    rrr_sense_t s;
+    return rrr_sense_init(&s, &c->sense, h);
+}
+
+rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal)
+{
+    if (!hal->read_joints || !hal->write_voltages || !hal->disable_outputs || !hal->time_ns || !hal->wait_tick ||
+        !hal->watchdog_kick)
+        return RRR_E_ARG;
+    rrr_err_t err = rrr_config_check(cfg);
+    if (err != RRR_OK)
+        return err;
+    rt->m = m;
+    rt->hal = *hal;
+    rt->cfg = *cfg;
+    rt->h = RR(1.0) / cfg->tick_hz;
+    rt->period_ns = (uint32_t)(RR(1e9) / cfg->tick_hz);
+    rt->pd.g = cfg->pd;
+    rt->ctc.g = cfg->ctc;
+    rrr_ctc_reset(&rt->ctc);
+    rrr_safety_init(&rt->safety);
+    rt->tick = rt->seq = 0;
+    rt->worst_ns = rt->overruns = rt->limit_ticks = 0;
+    rt->fault_value = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
+    rt->hal.disable_outputs(rt->hal.ctx);
+    return rrr_sense_init(&rt->sense, &cfg->sense, rt->h);
+}
+
+rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd, const rrr_ctc_gains_t *ctc)
+{
+    rrr_config_t c = rt->cfg;
+    c.law = law;
+    if (pd)
+        c.pd = *pd;
+    if (ctc)
+        c.ctc = *ctc;
+    rrr_err_t err = rrr_config_check(&c);
+    if (err != RRR_OK)
+        return err;
+    if (law != rt->cfg.law)
+        rrr_ctc_reset(&rt->ctc); /* a new law starts with an empty integral */
+    rt->cfg = c;
+    rt->pd.g = c.pd;
+    rt->ctc.g = c.ctc;
+    return RRR_OK;
+}
+
+rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY])
+{
+    if (rt->safety.mode != RRR_MODE_IDLE)
+        return RRR_E_STATE;
+    rrr_traj_t traj;
+    rrr_err_t err = rrr_traj_set(&traj, rt->m, spec);
+    if (err != RRR_OK)
+        return err;
+    rrr_est_t est;
+    if ((err = rrr_est_init(&est, &rt->cfg.est, yhat0)) != RRR_OK)
+        return err;
+    if ((err = rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h)) != RRR_OK)
+        return err;
+    rt->traj = traj;
+    rt->est = est;
+    rrr_ctc_reset(&rt->ctc);
+    rt->tick = 0;
+    return rrr_safety_start(&rt->safety);
+}
+
+void rrr_runtime_stop(rrr_runtime_t *rt)
+{
+    rt->hal.disable_outputs(rt->hal.ctx);
+    rrr_safety_stop(&rt->safety);
+}
+
+/* ---- the stages of a tick ------------------------------------------------ */
+
+static rrr_err_t read_and_sense(rrr_runtime_t *rt)
+{
+    hal_joints_t j;
+    if (rt->hal.read_joints(rt->hal.ctx, &j) < 0)
+        return RRR_E_HAL;
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->frame.theta[i] = j.theta[i];
+    rrr_err_t err = rrr_sense_update(&rt->sense, &j, rt->h, rt->theta, rt->thetadot);
+    rt->fault_value = rt->sense.jump;
+    return err;
+}
+
+static void control_law(rrr_runtime_t *rt, const rrr_ik_t *target, real_t tau[RRR_NLEG])
+{
+    if (rt->cfg.law == RRR_LAW_PD)
+        rrr_pd_update(&rt->pd, rt->m, &rt->est.ev, rt->theta, rt->thetadot, target->theta, target->thetadot, tau);
+    else
+        rrr_ctc_update(&rt->ctc, rt->m, &rt->est.ev, rt->theta, rt->thetadot, rt->est.yhat_dot, target->theta,
+                       target->thetadot, target->thetaddot, tau);
+}
+
+/* u = tau / B_s (R^T B_s = B_s on the active joints), then the voltage limit. */
+static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], int limited[RRR_NLEG])
+{
+    const real_t bs = rrr_model_bs(rt->m), umax = rt->cfg.u_max;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t u = tau[i] / bs;
+        if (!rr_isfinite(u)) {
+            rt->fault_value = (real_t)i;
+            return RRR_E_NONFINITE;
+        }
+        limited[i] = u > umax || u < -umax;
+        rt->u[i] = u > umax ? umax : (u < -umax ? -umax : u);
+        if (limited[i])
+            rt->frame.limits |= RRR_LIMIT_VOLTAGE;
+    }
+    return RRR_OK;
+}
+
+static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t u_prev[RRR_NLEG])
+{
+    if (rt->est.residual > rt->cfg.residual_max) {
+        rt->fault_value = rt->est.residual;
+        return RRR_E_RESIDUAL;
+    }
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t e = rr_wrap_angle(rt->theta[i] - target->theta[i]);
+        if (rr_fabs(rt->thetadot[i]) > rt->cfg.speed_fault) {
+            rt->fault_value = rt->thetadot[i];
+            return RRR_E_SPEED;
+        }
+        if (rr_fabs(e) > rt->cfg.track_err_max) {
+            rt->fault_value = e;
+            return RRR_E_TRACKING;
+        }
+        if (rt->cfg.stale_ticks > 0 && rt->sense.unchanged[i] >= rt->cfg.stale_ticks &&
+            rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) {
+            rt->fault_value = (real_t)(i + 1);
+            return RRR_E_ENCODER;
+        }
+    }
+    return RRR_OK;
+}
+
+static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
+{
+    int r = rt->hal.write_voltages(rt->hal.ctx, rt->u);
+    if (r < 0)
+        return RRR_E_HAL;
+    if (r > 0) {
+        rt->frame.limits |= RRR_LIMIT_SINK;
+        for (int i = 0; i < RRR_NLEG; i++)
+            limited[i] = 1;
+    }
+    return RRR_OK;
+}
+
+static void fault(rrr_runtime_t *rt, rrr_err_t err)
+{
+    rt->hal.disable_outputs(rt->hal.ctx); /* outputs off in the same tick */
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->u[i] = RR(0.0);
+    rrr_ctc_reset(&rt->ctc);
+    rrr_safety_trip(&rt->safety, err, rt->fault_value, rt->tick);
+}
+
+static void emit_telemetry(rrr_runtime_t *rt, const real_t x_d[RRR_NLEG], const rrr_ik_t *target)
+{
+    rrr_telemetry_frame_t *f = &rt->frame;
+    f->seq = rt->seq++;
+    f->tick = rt->tick;
+    f->t = (real_t)rt->tick * rt->h;
+    f->mode = (uint8_t)rt->safety.mode;
+    f->fault = (uint8_t)rt->safety.fault;
+    f->fault_value = rt->safety.fault_value;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        f->thetadot[i] = rt->thetadot[i];
+        f->theta_d[i] = target->theta[i];
+        f->thetadot_d[i] = target->thetadot[i];
+        f->thetaddot_d[i] = target->thetaddot[i];
+        f->x_d[i] = x_d[i];
+        f->u[i] = rt->u[i];
+    }
+    for (int k = 0; k < RRR_NY; k++) {
+        f->yhat[k] = rt->est.yhat[k];
+        f->yhat_dot[k] = rt->est.yhat_dot[k];
+        f->phi_res[k] = rt->est.phi[k];
+    }
+    if (rt->hal.telemetry)
+        rt->hal.telemetry(rt->hal.ctx, f);
+}
+
+/* ---- the tick -------------------------------------------------------------- */
+
+void rrr_runtime_tick(rrr_runtime_t *rt)
+{
+    const uint64_t t0 = rt->hal.time_ns(rt->hal.ctx);
+    rt->hal.watchdog_kick(rt->hal.ctx);
+    rt->frame.limits = 0;
+    real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, tau[RRR_NLEG], u_prev[RRR_NLEG];
+    rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+    int limited[RRR_NLEG] = {0, 0, 0}, advance = 0;
+    for (int i = 0; i < RRR_NLEG; i++)
+        u_prev[i] = rt->u[i];
+
+    rrr_err_t err = read_and_sense(rt);
+    if (rrr_safety_running(&rt->safety)) {
+        const real_t t = (real_t)rt->tick * rt->h;
+        if (err == RRR_OK)
+            err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23) */
+        if (err == RRR_OK)
+            err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
+        if (err == RRR_OK) {
+            control_law(rt, &target, tau); /* (5) or (8)-(9) */
+            err = voltage_limits(rt, tau, limited);
+        }
+        if (err == RRR_OK)
+            err = plausibility(rt, &target, u_prev);
+        if (err == RRR_OK)
+            err = write_outputs(rt, limited);
+        if (err == RRR_OK) {
+            advance = 1;
+            if (rt->cfg.law == RRR_LAW_CTC && rrr_ctc_integrate(&rt->ctc, rt->h, limited))
+                rt->frame.limits |= RRR_LIMIT_ANTIWINDUP;
+            if (rt->frame.limits)
+                rt->limit_ticks++;
+        } else {
+            fault(rt, err);
+        }
+    } else {
+        rt->hal.disable_outputs(rt->hal.ctx);
+        for (int i = 0; i < RRR_NLEG; i++)
+            rt->u[i] = RR(0.0);
+    }
+    /* compute time through the HAL clock: the deadline covers read to write */
+    const uint64_t dt = rt->hal.time_ns(rt->hal.ctx) - t0;
+    rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
+    if (rt->frame.compute_ns > rt->worst_ns)
+        rt->worst_ns = rt->frame.compute_ns;
+    if (dt > rt->period_ns && rrr_safety_running(&rt->safety)) {
+        rt->overruns++;
+        rt->fault_value = (real_t)dt * RR(1e-9);
+        fault(rt, RRR_E_OVERRUN);
+    }
+    emit_telemetry(rt, x_d, &target); /* the estimate this tick used, before its update */
+    if (advance && rrr_safety_running(&rt->safety))
+        rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
+    rt->tick++;
+}
+
+rrr_err_t rrr_runtime_step(rrr_runtime_t *rt)
+{
+    rrr_runtime_tick(rt);
+    int missed = rt->hal.wait_tick(rt->hal.ctx);
+    if (rrr_safety_running(&rt->safety) && missed != 0) {
+        rt->fault_value = (real_t)missed;
+        if (missed > 0)
+            rt->overruns++;
+        fault(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL);
+    }
+    return rt->safety.fault;
+}

@@ -1,0 +1,90 @@
+/*
+ * runtime.h - the control runtime: one fixed tick against a HAL.
+ *
+ * rrr_runtime_tick() reads the joints, senses (theta, thetadot), runs the
+ * kinematic estimator (23), samples the trajectory, applies the control law
+ * (5) or (8)-(9), limits the voltages, checks plausibility, writes the
+ * voltages and emits one telemetry frame; any error trips a latched fault with
+ * the outputs off in the same tick. rrr_runtime_step() is one tick plus the
+ * wait for the next tick boundary (a missed boundary is an overrun fault).
+ *
+ * All state lives in rrr_runtime_t, owned by the caller. No allocation.
+ */
+#ifndef RRR_RUNTIME_H
+#define RRR_RUNTIME_H
+
+#include "control_ctc.h"
+#include "control_pd.h"
+#include "estimator.h"
+#include "hal.h"
+#include "safety.h"
+#include "sense.h"
+#include "telemetry.h"
+#include "trajectory.h"
+
+typedef enum { RRR_LAW_PD = 0, RRR_LAW_CTC = 1 } rrr_law_t;
+
+typedef struct {
+    real_t tick_hz;            /* 500 .. 20000 [Hz] */
+    rrr_law_t law;
+    rrr_pd_gains_t pd;
+    rrr_ctc_gains_t ctc;
+    rrr_est_config_t est;
+    rrr_sense_config_t sense;
+    real_t u_max;              /* the firmware's voltage limit [V] (a limit, not a fault) */
+    real_t residual_max;       /* fault: |phi(theta, yhat)|_inf beyond this [m] */
+    real_t speed_fault;        /* fault: |thetadot_i| beyond this [rad/s] */
+    real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
+    uint32_t stale_ticks;      /* fault: counter unchanged this many ticks ... */
+    real_t stale_volts;        /* ... while |u_i| is at least this [V]; 0 ticks = off */
+} rrr_config_t;
+
+typedef struct {
+    const rrr_model_t *m;
+    rrr_hal_t hal;
+    rrr_config_t cfg;
+    real_t h;                  /* tick period [s] */
+    uint32_t period_ns;
+    rrr_sense_t sense;
+    rrr_est_t est;
+    rrr_traj_t traj;
+    rrr_pd_t pd;
+    rrr_ctc_t ctc;
+    rrr_safety_t safety;
+    rrr_telemetry_frame_t frame;
+    uint32_t tick;             /* ticks since start */
+    uint32_t seq;              /* telemetry sequence number */
+    real_t theta[RRR_NLEG], thetadot[RRR_NLEG];
+    real_t u[RRR_NLEG];        /* voltages written this tick */
+    real_t fault_value;        /* the value behind the error of the current stage */
+    uint32_t worst_ns, overruns, limit_ticks;
+} rrr_runtime_t;
+
+/* The paper's PD scenario configuration (1 kHz, Kp = 950, Kd = 120, K = 100, Euler). */
+void rrr_config_default(rrr_config_t *cfg);
+
+/* Every field in range (tick rate, gains for the selected law and (17), estimator
+ * K and K h < 2, sensing, limits). */
+rrr_err_t rrr_config_check(const rrr_config_t *cfg);
+
+/* Validate cfg and the HAL table (every operation but telemetry required). */
+rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal);
+
+/* Change the law and its gains at a tick boundary; on error nothing changes. */
+rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd,
+                                const rrr_ctc_gains_t *ctc);
+
+/* IDLE -> RUNNING along spec, with the estimator starting at yhat0. A path that is
+ * unreachable or near a singularity anywhere is refused before the robot moves. */
+rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY]);
+
+/* Outputs off, back to IDLE (a latched fault stays). */
+void rrr_runtime_stop(rrr_runtime_t *rt);
+
+/* One control tick. */
+void rrr_runtime_tick(rrr_runtime_t *rt);
+
+/* One tick, then wait for the next boundary. Returns RRR_OK or the latched fault. */
+rrr_err_t rrr_runtime_step(rrr_runtime_t *rt);
+
+#endif

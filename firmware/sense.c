@@ -1,0 +1,51 @@
+#include "sense.h"
+
+rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h)
+{
+    if (!rr_isfinite(cfg->bandwidth) || !rr_isfinite(cfg->speed_max))
+        return RRR_E_NONFINITE;
+    if (!(cfg->bandwidth > RR(0.0)) || !(cfg->bandwidth * h <= RR(0.5)) || !(cfg->speed_max > RR(0.0)))
+        return RRR_E_CONFIG;
+    s->cfg = *cfg;
+    s->started = 0;
+    s->jump = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        s->th_hat[i] = s->w_hat[i] = s->last_theta[i] = RR(0.0);
+        s->last_counts[i] = 0;
+        s->unchanged[i] = 0;
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_sense_update(rrr_sense_t *s, const hal_joints_t *j, real_t h, real_t theta[RRR_NLEG],
+                           real_t thetadot[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (!rr_isfinite(j->theta[i]) || (j->has_velocity && !rr_isfinite(j->thetadot[i])))
+            return RRR_E_NONFINITE;
+    const real_t kp = RR(2.0) * s->cfg.bandwidth, ki = s->cfg.bandwidth * s->cfg.bandwidth;
+    const real_t max_step = s->cfg.speed_max * h + RR(2.0) * j->rad_per_count;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        if (!s->started) {
+            s->th_hat[i] = j->theta[i];
+            s->w_hat[i] = j->has_velocity ? j->thetadot[i] : RR(0.0);
+        } else {
+            const real_t step = j->theta[i] - s->last_theta[i];
+            if (!(rr_fabs(step) <= max_step)) {
+                s->jump = step;
+                return RRR_E_ENCODER;
+            }
+            s->unchanged[i] = (j->counts[i] == s->last_counts[i]) ? s->unchanged[i] + 1u : 0u;
+            s->th_hat[i] += h * s->w_hat[i];
+            const real_t e = j->theta[i] - s->th_hat[i];
+            s->th_hat[i] += h * kp * e;
+            s->w_hat[i] += h * ki * e;
+        }
+        s->last_theta[i] = j->theta[i];
+        s->last_counts[i] = j->counts[i];
+        theta[i] = j->theta[i];
+        thetadot[i] = j->has_velocity ? j->thetadot[i] : s->w_hat[i];
+    }
+    s->started = 1;
+    return RRR_OK;
+}

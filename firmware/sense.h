@@ -1,0 +1,43 @@
+/*
+ * sense.h - from a HAL joint reading to (theta, thetadot), with plausibility.
+ *
+ * When the HAL measures velocity it is used as is. Otherwise a second-order
+ * tracking loop (a "PLL" on the angle) estimates it from the quantised angle:
+ *   predict  th^ += h w^;  e = theta - th^;  th^ += h kp e;  w^ += h ki e,
+ * kp = 2 wb, ki = wb^2, a critically damped loop with bandwidth wb [rad/s]:
+ * the velocity estimate follows the true velocity with a time constant of about
+ * 2/wb and attenuates count noise above wb. wb h <= 0.5 keeps the discrete
+ * loop well inside its stability region (checked at init).
+ *
+ * Plausibility: a change between two ticks beyond what the joint can move in
+ * one tick (speed_max h plus two counts) is an encoder jump (RRR_E_ENCODER).
+ */
+#ifndef RRR_SENSE_H
+#define RRR_SENSE_H
+
+#include "hal.h"
+#include "model.h"
+#include "rrr_error.h"
+
+typedef struct {
+    real_t bandwidth; /* wb [rad/s] of the velocity tracking loop */
+    real_t speed_max; /* physical joint speed bound for the jump check [rad/s] */
+} rrr_sense_config_t;
+
+typedef struct {
+    rrr_sense_config_t cfg;
+    real_t th_hat[RRR_NLEG], w_hat[RRR_NLEG];
+    real_t last_theta[RRR_NLEG];
+    int32_t last_counts[RRR_NLEG];
+    uint32_t unchanged[RRR_NLEG]; /* ticks since the counter last changed */
+    int started;
+    real_t jump;                  /* the offending change on RRR_E_ENCODER [rad] */
+} rrr_sense_t;
+
+rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h);
+
+/* One reading -> theta, thetadot. Errors: RRR_E_NONFINITE, RRR_E_ENCODER. */
+rrr_err_t rrr_sense_update(rrr_sense_t *s, const hal_joints_t *j, real_t h, real_t theta[RRR_NLEG],
+                           real_t thetadot[RRR_NLEG]);
+
+#endif

@@ -1,0 +1,99 @@
+#include "trajectory.h"
+
+void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
+                   real_t xdd[RRR_NLEG])
+{
+    switch (s->kind) {
+    case RRR_TRAJ_MINJERK: {
+        real_t tau = t / s->T;
+        if (tau > RR(1.0))
+            tau = RR(1.0);
+        if (tau < RR(0.0))
+            tau = RR(0.0);
+        const real_t t2 = tau * tau, t3 = t2 * tau;
+        const real_t p = t3 * (RR(10.0) - RR(15.0) * tau + RR(6.0) * t2);       /* s(tau) */
+        const real_t dp = t2 * (RR(30.0) - RR(60.0) * tau + RR(30.0) * t2);     /* s'(tau) */
+        const real_t ddp = tau * (RR(60.0) - RR(180.0) * tau + RR(120.0) * t2); /* s''(tau) */
+        for (int i = 0; i < RRR_NLEG; i++) {
+            const real_t d = s->x1[i] - s->x0[i];
+            x[i] = s->x0[i] + d * p;
+            xd[i] = d * dp / s->T;
+            xdd[i] = d * ddp / (s->T * s->T);
+        }
+        return;
+    }
+    case RRR_TRAJ_CIRCLE: {
+        real_t sn, cs;
+        rr_sincos(s->omega * t + s->phase, &sn, &cs);
+        const real_t rw = s->radius * s->omega, rw2 = rw * s->omega;
+        x[0] = s->centre[0] + s->radius * cs;
+        x[1] = s->centre[1] + s->radius * sn;
+        x[2] = s->phi;
+        xd[0] = -rw * sn;
+        xd[1] = rw * cs;
+        xd[2] = RR(0.0);
+        xdd[0] = -rw2 * cs;
+        xdd[1] = -rw2 * sn;
+        xdd[2] = RR(0.0);
+        return;
+    }
+    case RRR_TRAJ_HOLD:
+    default:
+        for (int i = 0; i < RRR_NLEG; i++) {
+            x[i] = s->x1[i];
+            xd[i] = xdd[i] = RR(0.0);
+        }
+        return;
+    }
+}
+
+static int finite_spec(const rrr_traj_spec_t *s)
+{
+    const real_t v[] = {s->x0[0], s->x0[1], s->x0[2], s->x1[0], s->x1[1], s->x1[2], s->T, s->centre[0],
+                        s->centre[1], s->radius, s->omega, s->phase, s->phi};
+    for (unsigned k = 0; k < sizeof v / sizeof v[0]; k++)
+        if (!rr_isfinite(v[k]))
+            return 0;
+    return 1;
+}
+
+rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_spec_t *spec)
+{
+    if (spec->kind != RRR_TRAJ_HOLD && spec->kind != RRR_TRAJ_MINJERK && spec->kind != RRR_TRAJ_CIRCLE)
+        return RRR_E_ARG;
+    if (!finite_spec(spec))
+        return RRR_E_NONFINITE;
+    if (spec->kind == RRR_TRAJ_MINJERK && !(spec->T > RR(0.0)))
+        return RRR_E_ARG;
+    if (spec->kind == RRR_TRAJ_CIRCLE && (!(spec->radius > RR(0.0)) || spec->omega == RR(0.0)))
+        return RRR_E_ARG;
+    /* sample the whole path: every sample must be reachable and clear of singularities */
+    const int n = spec->kind == RRR_TRAJ_HOLD ? 1 : 256;
+    const real_t span = spec->kind == RRR_TRAJ_MINJERK ? spec->T
+                        : spec->kind == RRR_TRAJ_CIRCLE ? RR(2.0) * RR_PI / rr_fabs(spec->omega)
+                                                        : RR(0.0);
+    rrr_ik_t ik;
+    for (int k = 0; k <= n; k++) {
+        real_t x[3], xd[3], xdd[3];
+        rrr_traj_pose(spec, span * (real_t)k / (real_t)n, x, xd, xdd);
+        rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
+        if (err != RRR_OK)
+            return err;
+    }
+    traj->spec = *spec;
+    if (spec->kind == RRR_TRAJ_HOLD)
+        traj->hold = ik;
+    return RRR_OK;
+}
+
+rrr_err_t rrr_traj_sample(const rrr_traj_t *traj, const rrr_model_t *m, real_t t, real_t x_d[RRR_NLEG],
+                          rrr_ik_t *target)
+{
+    real_t xd[3], xdd[3];
+    rrr_traj_pose(&traj->spec, t, x_d, xd, xdd);
+    if (traj->spec.kind == RRR_TRAJ_HOLD) {
+        *target = traj->hold;
+        return RRR_OK;
+    }
+    return rrr_kin_ik(m, x_d, xd, xdd, target);
+}

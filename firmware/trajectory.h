@@ -1,0 +1,47 @@
+/*
+ * trajectory.h - desired platform motion x_d(t) and its joint-space image.
+ *
+ * Kinds: HOLD a pose (the paper's PD case: a step to x_d), a MINJERK move
+ * between two poses over T seconds (then holding the end pose), and a CIRCLE
+ *   x_d(t) = (cx + R cos(w t + phase), cy + R sin(w t + phase), phi).
+ * Each yields x_d, xdot_d, xddot_d; inverse kinematics gives theta_d,
+ * thetadot_d, thetaddot_d. rrr_traj_set samples the whole path and refuses
+ * it (the robot never starts) when any sample is unreachable or near a
+ * singularity.
+ */
+#ifndef RRR_TRAJECTORY_H
+#define RRR_TRAJECTORY_H
+
+#include "kinematics.h"
+
+typedef enum { RRR_TRAJ_HOLD = 0, RRR_TRAJ_MINJERK = 1, RRR_TRAJ_CIRCLE = 2 } rrr_traj_kind_t;
+
+typedef struct {
+    rrr_traj_kind_t kind;
+    real_t x0[RRR_NLEG];  /* MINJERK start pose */
+    real_t x1[RRR_NLEG];  /* HOLD pose, MINJERK end pose */
+    real_t T;             /* MINJERK duration [s] */
+    real_t centre[2];     /* CIRCLE centre [m] */
+    real_t radius;        /* [m] */
+    real_t omega;         /* [rad/s], sign sets the direction (> 0 counter-clockwise) */
+    real_t phase;         /* [rad] */
+    real_t phi;           /* the platform's constant orientation on the circle [rad] */
+} rrr_traj_spec_t;
+
+typedef struct {
+    rrr_traj_spec_t spec;
+    rrr_ik_t hold;        /* HOLD: the joint targets, computed once */
+} rrr_traj_t;
+
+/* Validate and sample spec; on error traj is unchanged. */
+rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_spec_t *spec);
+
+/* The pose and its derivatives at time t (no kinematics). */
+void rrr_traj_pose(const rrr_traj_spec_t *spec, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
+                   real_t xdd[RRR_NLEG]);
+
+/* x_d(t) and the joint targets at time t. */
+rrr_err_t rrr_traj_sample(const rrr_traj_t *traj, const rrr_model_t *m, real_t t, real_t x_d[RRR_NLEG],
+                          rrr_ik_t *target);
+
+#endif

@@ -1,0 +1,70 @@
+/*
+ * hal.h - the contract between the control core (firmware/) and the world.
+ *
+ * The firmware reaches sensors, actuators, time and telemetry only through one
+ * rrr_hal_t: a table of operations plus a context pointer, handed to the
+ * runtime at init. The same firmware object code runs against the simulated
+ * HAL (sim_hal/), a board's HAL, a bench link, or a test's mock.
+ *
+ * Units are SI. Every operation is called from the tick (one thread / one
+ * interrupt context); none may allocate in the tick path or block longer than
+ * its contract says. Return codes: 0 is success; a negative value is a failure
+ * the runtime turns into a fault (RRR_E_HAL, safe state); positive values carry
+ * the non-fault information named per operation.
+ */
+#ifndef RRR_HAL_H
+#define RRR_HAL_H
+
+#include <stdint.h>
+
+#include "real.h"
+
+#define HAL_NJOINT 3
+
+typedef struct {
+    real_t theta[HAL_NJOINT];    /* active joint angles [rad], already converted from counts
+                                    by the HAL's configuration (counts per joint revolution,
+                                    zero offset); continuous across encoder counter wrap */
+    real_t thetadot[HAL_NJOINT]; /* measured joint velocities [rad/s], valid only when
+                                    has_velocity is 1 */
+    int32_t counts[HAL_NJOINT];  /* raw counter values, for diagnostics and telemetry */
+    real_t rad_per_count;        /* resolution of theta [rad] (0 for an ideal sensor) */
+    int has_velocity;            /* 1: thetadot is a measurement; 0: the firmware estimates it */
+} hal_joints_t;
+
+struct rrr_telemetry_frame; /* firmware/telemetry.h */
+
+typedef struct {
+    void *ctx; /* passed unchanged to every operation */
+
+    /* Sample the three active joints now. Must return within a few microseconds.
+     * < 0: the sensor failed (no reading); out is then undefined. */
+    int (*read_joints)(void *ctx, hal_joints_t *out);
+
+    /* Apply motor voltages u [V], held until the next call. The HAL saturates at
+     * its supply: returns 1 when any voltage was saturated ("a limit is active",
+     * not a fault), 0 when applied as given, < 0 when the sink failed. */
+    int (*write_voltages)(void *ctx, const real_t u[HAL_NJOINT]);
+
+    /* Put the outputs in their safe state (zero voltage, bridges off) now.
+     * Cannot fail; idempotent; callable at any time, also from a fault path. */
+    void (*disable_outputs)(void *ctx);
+
+    /* Monotonic time [ns] for measuring the tick's compute time. */
+    uint64_t (*time_ns)(void *ctx);
+
+    /* Block until the next tick boundary (the HAL owns the tick source).
+     * Returns the number of tick boundaries missed since the last call (0 when on
+     * time); < 0 when the tick source failed. */
+    int (*wait_tick)(void *ctx);
+
+    /* Hand one telemetry frame to the outside. Must not block: a HAL that cannot
+     * take it drops it and counts the drop. May be NULL (no telemetry). */
+    void (*telemetry)(void *ctx, const struct rrr_telemetry_frame *frame);
+
+    /* Tell the HAL's watchdog that the loop is alive; a HAL whose watchdog is not
+     * kicked for its timeout puts the outputs in the safe state by itself. */
+    void (*watchdog_kick)(void *ctx);
+} rrr_hal_t;
+
+#endif /* RRR_HAL_H */

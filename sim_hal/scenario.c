@@ -1,0 +1,198 @@
+/* scenario.c - see scenario.h. */
+#include "scenario.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+void scenario_default(scenario_config_t *c, scenario_kind_t kind)
+{
+    memset(c, 0, sizeof *c);
+    c->kind = kind;
+    plant_params_paper(&c->plant);
+    sim_hal_default_config(&c->hal);
+    rrr_config_default(&c->rt);
+    const double err0[6] = {0.02, -0.02, 0.02, 0.005, -0.005, 0.02};
+    memcpy(c->est_init_error, err0, sizeof err0);
+    if (kind == SCEN_PID) {
+        c->duration = 5.0;
+        c->x0[0] = 0.40, c->x0[1] = 0.38, c->x0[2] = 0.02;
+        c->rt.law = RRR_LAW_CTC;
+        c->traj.kind = RRR_TRAJ_CIRCLE;
+        c->traj.centre[0] = RR(0.30);
+        c->traj.centre[1] = RR(0.40);
+        c->traj.radius = RR(0.12);
+        c->traj.omega = RR(1.5707963267948966); /* pi/2 rad/s, counter-clockwise */
+        c->traj.phase = RR(0.0);
+        c->traj.phi = RR(0.0);
+    } else {
+        c->duration = kind == SCEN_PD ? 3.0 : 1.0;
+        c->x0[0] = 0.36, c->x0[1] = 0.38, c->x0[2] = 0.2;
+        c->rt.law = RRR_LAW_PD;
+        c->traj.kind = RRR_TRAJ_HOLD;
+        c->traj.x1[0] = RR(0.45);
+        c->traj.x1[1] = RR(0.51);
+        c->traj.x1[2] = RR(0.0);
+    }
+}
+
+typedef struct {
+    const scenario_config_t *c;
+    scenario_result_t *res;
+    sim_hal_t *hal;
+    rrr_runtime_t *rt;
+    void (*on_row)(void *, const scenario_row_t *);
+    void *user;
+    double q_at_read[PLANT_NQ], qd_at_read[PLANT_NQ];
+    double sum_sq;
+    long n_sq;
+} run_ctx_t;
+
+/* Called from the tick through the HAL: the truth is the plant's state now. */
+static void on_frame(void *user, const struct rrr_telemetry_frame *f)
+{
+    run_ctx_t *r = user;
+    const double *q = plant_q(&r->hal->plant), *qd = plant_qdot(&r->hal->plant);
+    const double t = sim_hal_time(r->hal);
+    scenario_result_t *res = r->res;
+    double ex = q[6] - (double)f->x_d[0], ey = q[7] - (double)f->x_d[1], ephi = q[8] - (double)f->x_d[2];
+    double epos = sqrt(ex * ex + ey * ey), eest = 0;
+    for (int k = 0; k < 6; k++)
+        eest = fmax(eest, fabs((double)f->yhat[k] - q[3 + k]));
+    if (epos > 1e-3 || fabs(ephi) > 1e-3)
+        res->settle_time = -1; /* not settled yet: reset below */
+    if (res->settle_time < 0 && epos <= 1e-3 && fabs(ephi) <= 1e-3)
+        res->settle_time = t;
+    if (eest > 1e-4)
+        res->est_conv_time = -1;
+    if (res->est_conv_time < 0 && eest <= 1e-4)
+        res->est_conv_time = t;
+    if (t >= res->rms_from - 1e-12) {
+        r->sum_sq += epos * epos;
+        r->n_sq++;
+        res->max_pos_err_after = fmax(res->max_pos_err_after, epos);
+    }
+    res->final_pos_err = epos;
+    res->final_phi_err = fabs(ephi);
+    res->est_err_final = eest;
+    for (int i = 0; i < 3; i++)
+        res->peak_u = fmax(res->peak_u, fabs((double)f->u[i]));
+    if (r->on_row) {
+        scenario_row_t row = {t, q, qd, r->hal->u_applied, f};
+        r->on_row(r->user, &row);
+    }
+}
+
+static double wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
+{
+    const voltage_profile_t *v = &r->c->volts;
+    int k = 0;
+    for (long n = 0; n <= nticks; n++) {
+        double t = sim_hal_time(r->hal);
+        while (k + 1 < v->n && v->t[k + 1] <= t + 1e-12)
+            k++;
+        real_t u[3] = {0, 0, 0};
+        if (v->n > 0 && t >= v->t[0] - 1e-12)
+            for (int i = 0; i < 3; i++)
+                u[i] = (real_t)v->u[k][i];
+        int rc = hal->write_voltages(hal->ctx, u);
+        for (int i = 0; i < 3; i++)
+            r->res->peak_u = fmax(r->res->peak_u, fabs(r->hal->u_applied[i]));
+        if (r->on_row) {
+            scenario_row_t row = {t, plant_q(&r->hal->plant), plant_qdot(&r->hal->plant), r->hal->u_applied, NULL};
+            r->on_row(r->user, &row);
+        }
+        (void)rc;
+        r->res->ticks++;
+        if (n == nticks)
+            break;
+        if (hal->wait_tick(hal->ctx) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+int scenario_run(const scenario_config_t *c, scenario_result_t *res,
+                 void (*on_row)(void *user, const scenario_row_t *row), void *user, char *err, unsigned errlen)
+{
+    memset(res, 0, sizeof *res);
+    res->settle_time = res->est_conv_time = res->fault_time = -1;
+    res->rms_from = c->kind == SCEN_PID ? 1.0 : 0.0;
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    if (plant_ik(&c->plant, c->x0, q)) {
+        snprintf(err, errlen, "start pose (%g, %g, %g) is unreachable", c->x0[0], c->x0[1], c->x0[2]);
+        return -1;
+    }
+    if (!(c->duration > 0) || !isfinite(c->duration)) {
+        snprintf(err, errlen, "duration must be a positive number of seconds");
+        return -1;
+    }
+    static sim_hal_t sim; /* large; one run at a time per process (host code, not firmware) */
+    static rrr_runtime_t rt;
+    run_ctx_t r = {.c = c, .res = res, .hal = &sim, .rt = &rt, .on_row = on_row, .user = user};
+    sim_hal_config_t hc = c->hal;
+    hc.tick_period = 1.0 / (double)c->rt.tick_hz;
+    hc.on_telemetry = on_frame;
+    hc.user = &r;
+    if (sim_hal_init(&sim, &hc, &c->plant, q, qd)) {
+        snprintf(err, errlen, "simulated HAL: bad configuration (tick period %g s must be a multiple of the plant step %g s)",
+                 hc.tick_period, hc.plant_step);
+        return -1;
+    }
+    rrr_hal_t hal = sim_hal_bind(&sim);
+    const long nticks = lround(c->duration * (double)c->rt.tick_hz);
+    const double w0 = wall_now();
+    int rc = 0;
+    if (c->kind == SCEN_OPENLOOP) {
+        rc = run_openloop(&r, &hal, nticks);
+    } else {
+        rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &c->rt, &hal);
+        if (e != RRR_OK) {
+            snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
+            return -1;
+        }
+        real_t yhat0[6];
+        for (int k = 0; k < 6; k++)
+            yhat0[k] = (real_t)(q[3 + k] + c->est_init_error[k]);
+        e = rrr_runtime_start(&rt, &c->traj, yhat0);
+        if (e != RRR_OK) {
+            snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
+            return -1;
+        }
+        for (long n = 0; n <= nticks; n++) {
+            if (n == nticks) {
+                rrr_runtime_tick(&rt); /* the last reading, at t = duration */
+                break;
+            }
+            rrr_runtime_step(&rt);
+            if (sim.plant_error) {
+                rc = -1;
+                break;
+            }
+        }
+        res->ticks = rt.tick;
+        res->limit_ticks = rt.limit_ticks;
+        res->worst_tick_ns = rt.worst_ns;
+        res->fault = rt.safety.fault;
+        if (res->fault != RRR_OK) {
+            res->fault_time = (double)rt.safety.fault_tick / (double)c->rt.tick_hz;
+            res->fault_value = (double)rt.safety.fault_value;
+        }
+    }
+    res->wall_seconds = wall_now() - w0;
+    res->sim_seconds = sim_hal_time(&sim);
+    res->rms_pos_err = r.n_sq ? sqrt(r.sum_sq / (double)r.n_sq) : 0;
+    if (rc) {
+        snprintf(err, errlen, "the plant's constrained system became singular at t = %.4f s", sim_hal_time(&sim));
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,68 @@
+/*
+ * scenario.h - one simulated run: the plant, the simulated HAL and (unless open
+ * loop) the firmware runtime, with the figures a control engineer asks for.
+ * Used by build/rrr-sim and by the closed-loop tests, so both see the same run.
+ */
+#ifndef RRR_SCENARIO_H
+#define RRR_SCENARIO_H
+
+#include "plant.h"
+#include "runtime.h"
+#include "sim_hal.h"
+
+typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2 } scenario_kind_t;
+
+typedef struct {
+    int n;
+    const double *t;         /* increasing [s] */
+    const double (*u)[3];    /* held from t[k] until t[k+1] [V] */
+} voltage_profile_t;
+
+typedef struct {
+    scenario_kind_t kind;
+    double duration;         /* [s] */
+    double x0[3];            /* start pose, at rest */
+    rrr_traj_spec_t traj;    /* the desired motion (PD: HOLD, PID: CIRCLE by default) */
+    rrr_config_t rt;         /* tick rate, law, gains, estimator, limits */
+    double est_init_error[6];/* yhat(0) - y(0) */
+    sim_hal_config_t hal;    /* sensors, encoder, supply, faults, seed, pacing */
+    plant_params_t plant;
+    voltage_profile_t volts; /* open loop only */
+} scenario_config_t;
+
+/* One row per tick, after the tick: the truth and what the firmware said. */
+typedef struct {
+    double t;
+    const double *q;         /* true q (9) at the tick's reading */
+    const double *qdot;      /* true qdot (9) */
+    const double *u;         /* voltages the plant receives over the next tick */
+    const rrr_telemetry_frame_t *frame; /* NULL in open loop */
+} scenario_row_t;
+
+typedef struct {
+    double settle_time;      /* from then on |x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad (-1: never) */
+    double final_pos_err;    /* |(x, y) - (x_d, y_d)| at the end [m] */
+    double final_phi_err;    /* [rad] */
+    double rms_pos_err;      /* over [rms_from, end] [m] */
+    double rms_from;
+    double max_pos_err_after; /* max |(x,y) - x_d| over [rms_from, end] */
+    double est_conv_time;    /* from then on every |yhat_k - y_k| <= 1e-4 (-1: never) */
+    double est_err_final;    /* max_k |yhat_k - y_k| at the end */
+    double peak_u;           /* [V] */
+    uint32_t worst_tick_ns;
+    uint32_t ticks, limit_ticks;
+    rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */
+    double fault_time;       /* [s], -1 if none */
+    double fault_value;
+    double sim_seconds, wall_seconds;
+} scenario_result_t;
+
+/* The paper's scenarios with this project's defaults (see rrr-sim --help). */
+void scenario_default(scenario_config_t *c, scenario_kind_t kind);
+
+/* Run; on_row (may be NULL) sees every tick. Returns 0, or -1 with a message in err
+ * (the set-up was refused: unreachable start, bad configuration, ...). */
+int scenario_run(const scenario_config_t *c, scenario_result_t *res,
+                 void (*on_row)(void *user, const scenario_row_t *row), void *user, char *err, unsigned errlen);
+
+#endif

@@ -1,0 +1,338 @@
+/* sim_hal.c - the simulated HAL (see sim_hal.h). */
+#include "sim_hal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+void sim_hal_default_config(sim_hal_config_t *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    cfg->tick_period = 1e-3;
+    cfg->plant_step = 1e-4;
+    cfg->ideal_sensors = 0;
+    cfg->counts_per_rev = 100000;
+    cfg->supply = 48.0;
+    cfg->watchdog_ticks = 2;
+    cfg->seed = 1;
+}
+
+static uint64_t mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
+
+static double rng_uniform(sim_hal_t *s)
+{
+    s->rng ^= s->rng >> 12;
+    s->rng ^= s->rng << 25;
+    s->rng ^= s->rng >> 27;
+    return (double)((s->rng * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double rng_gauss(sim_hal_t *s)
+{
+    double u1 = rng_uniform(s), u2 = rng_uniform(s);
+    if (u1 < 1e-300)
+        u1 = 1e-300;
+    return sqrt(-2 * log(u1)) * cos(2 * M_PI * u2);
+}
+
+/* The encoder's true count for joint j (before faults). */
+static int64_t true_count(const sim_hal_t *s, int j)
+{
+    double c = plant_q(&s->plant)[j] * (double)s->cfg.counts_per_rev / (2 * M_PI);
+    return s->base_count[j] + (int64_t)floor(c);
+}
+
+static int fault_active(const sim_hal_t *s, sim_fault_kind_t kind, int joint, double *value)
+{
+    for (int k = 0; k < s->cfg.nfaults; k++) {
+        const sim_fault_t *f = &s->cfg.faults[k];
+        if (f->kind == kind && (kind == SIM_FAULT_OVERRUN || f->joint == joint) && s->plant.t >= f->t - 1e-12) {
+            if (value)
+                *value = f->value;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int32_t wrap32(int64_t v)
+{
+    return (int32_t)(uint32_t)(uint64_t)v; /* two's-complement wrap, like a hardware counter */
+}
+
+/* Advance the counters to the plant's present state, applying encoder faults. */
+static void update_counters(sim_hal_t *s)
+{
+    for (int j = 0; j < 3; j++) {
+        if (fault_active(s, SIM_FAULT_ENCODER_STUCK, j, NULL))
+            continue; /* frozen at the last value */
+        for (int k = 0; k < s->cfg.nfaults; k++) {
+            sim_fault_t *f = &s->cfg.faults[k];
+            if (f->kind == SIM_FAULT_ENCODER_GLITCH && f->joint == j && !f->fired && s->plant.t >= f->t - 1e-12) {
+                s->glitch[j] += (int)f->value;
+                f->fired = 1;
+            }
+        }
+        int64_t c = true_count(s, j) + s->glitch[j];
+        double sigma;
+        if (fault_active(s, SIM_FAULT_ENCODER_NOISE, j, &sigma))
+            c += (int64_t)llround(sigma * rng_gauss(s));
+        s->counter[j] = wrap32(c);
+    }
+}
+
+static int op_read_joints(void *ctx, hal_joints_t *out)
+{
+    sim_hal_t *s = ctx;
+    double ms;
+    for (int k = 0; k < s->cfg.nfaults; k++) {
+        sim_fault_t *f = &s->cfg.faults[k];
+        if (f->kind == SIM_FAULT_OVERRUN && !f->fired && fault_active(s, SIM_FAULT_OVERRUN, 0, &ms)) {
+            s->late_ns += ms * 1e6; /* this tick's read comes late */
+            f->fired = 1;
+        }
+    }
+    update_counters(s);
+    const double *q = plant_q(&s->plant), *qd = plant_qdot(&s->plant);
+    const double rpc = 2 * M_PI / (double)s->cfg.counts_per_rev;
+    for (int j = 0; j < 3; j++) {
+        /* wrap-safe accumulation: the difference of two int32 readings modulo 2^32 */
+        int32_t delta = (int32_t)((uint32_t)s->counter[j] - (uint32_t)s->last_counter[j]);
+        s->last_counter[j] = s->counter[j];
+        s->position[j] += delta;
+        out->counts[j] = s->counter[j];
+        if (s->cfg.ideal_sensors) {
+            out->theta[j] = (real_t)q[j];
+            out->thetadot[j] = (real_t)qd[j];
+        } else {
+            out->theta[j] = (real_t)((double)(s->position[j] - s->base_count[j]) * rpc);
+            out->thetadot[j] = 0;
+        }
+    }
+    out->has_velocity = s->cfg.ideal_sensors;
+    out->rad_per_count = s->cfg.ideal_sensors ? 0 : (real_t)rpc;
+    return 0;
+}
+
+static int op_write_voltages(void *ctx, const real_t u[3])
+{
+    sim_hal_t *s = ctx;
+    s->writes++;
+    int sat = 0, bad = 0;
+    for (int j = 0; j < 3; j++) {
+        double v = (double)u[j];
+        s->u_cmd[j] = v;
+        if (!isfinite(v)) {
+            bad = 1;
+            v = 0;
+        } else if (v > s->cfg.supply) {
+            v = s->cfg.supply;
+            sat = 1;
+        } else if (v < -s->cfg.supply) {
+            v = -s->cfg.supply;
+            sat = 1;
+        }
+        s->u_applied[j] = v;
+    }
+    s->saturated = sat;
+    if (sat)
+        s->saturations++;
+    s->sink_failed = fault_active(s, SIM_FAULT_SINK_FAIL, 0, NULL) || fault_active(s, SIM_FAULT_SINK_FAIL, 1, NULL) ||
+                     fault_active(s, SIM_FAULT_SINK_FAIL, 2, NULL);
+    if (s->sink_failed || bad) {
+        for (int j = 0; j < 3; j++)
+            s->u_applied[j] = 0;
+        return -1;
+    }
+    s->outputs_enabled = 1;
+    return sat;
+}
+
+static void op_disable_outputs(void *ctx)
+{
+    sim_hal_t *s = ctx;
+    for (int j = 0; j < 3; j++)
+        s->u_applied[j] = 0;
+    s->outputs_enabled = 0;
+}
+
+static uint64_t op_time_ns(void *ctx)
+{
+    sim_hal_t *s = ctx;
+    return mono_ns() + (uint64_t)s->late_ns;
+}
+
+static int op_wait_tick(void *ctx)
+{
+    sim_hal_t *s = ctx;
+    /* the watchdog: outputs off if the loop stopped kicking */
+    if (s->cfg.watchdog_ticks > 0 && ++s->since_kick > s->cfg.watchdog_ticks) {
+        s->watchdog_tripped = 1;
+        op_disable_outputs(s);
+    }
+    for (int j = 0; j < 3; j++)
+        s->plant.motor_open[j] = fault_active(s, SIM_FAULT_MOTOR_OPEN, j, NULL);
+    memcpy(s->plant.u, s->u_applied, sizeof s->plant.u);
+    for (int k = 0; k < s->substeps; k++) {
+        if (plant_step(&s->plant, s->cfg.plant_step)) {
+            s->plant_error = 1;
+            return -1;
+        }
+    }
+    s->tick++;
+    /* keep the clock exact: t = tick * period, not a sum of rounded steps */
+    s->plant.t = (double)s->tick * s->cfg.tick_period;
+    int missed = (int)floor(s->late_ns * 1e-9 / s->cfg.tick_period);
+    s->late_ns = 0;
+    if (s->cfg.realtime) {
+        uint64_t deadline = s->wall_start_ns + (uint64_t)((double)s->tick * s->cfg.tick_period * 1e9);
+        struct timespec ts = {(time_t)(deadline / 1000000000ull), (long)(deadline % 1000000000ull)};
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) != 0) {
+        }
+    }
+    return missed;
+}
+
+static void op_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
+{
+    sim_hal_t *s = ctx;
+    s->telemetry_frames++;
+    if (s->cfg.on_telemetry)
+        s->cfg.on_telemetry(s->cfg.user, f);
+}
+
+static void op_watchdog_kick(void *ctx)
+{
+    sim_hal_t *s = ctx;
+    s->since_kick = 0;
+}
+
+int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t *p, const double q[PLANT_NQ],
+                 const double qdot[PLANT_NQ])
+{
+    memset(s, 0, sizeof *s);
+    if (!(cfg->tick_period > 0 && cfg->plant_step > 0 && cfg->counts_per_rev > 0 && cfg->supply > 0))
+        return -1;
+    double ratio = cfg->tick_period / cfg->plant_step;
+    int n = (int)lround(ratio);
+    if (n < 1 || fabs(ratio - n) > 1e-9 * ratio || cfg->nfaults < 0 || cfg->nfaults > SIM_MAX_FAULTS)
+        return -1;
+    s->cfg = *cfg;
+    s->substeps = n;
+    s->rng = cfg->seed ? cfg->seed : 0x9E3779B97F4A7C15ull;
+    if (plant_init(&s->plant, p, q, qdot))
+        return -1;
+    for (int j = 0; j < 3; j++) {
+        s->base_count[j] = cfg->count_offset[j];
+        int64_t c = true_count(s, j);
+        s->counter[j] = s->last_counter[j] = wrap32(c);
+        s->position[j] = c;
+    }
+    s->outputs_enabled = 0;
+    s->wall_start_ns = mono_ns();
+    return 0;
+}
+
+rrr_hal_t sim_hal_bind(sim_hal_t *s)
+{
+    rrr_hal_t h = {
+        .ctx = s,
+        .read_joints = op_read_joints,
+        .write_voltages = op_write_voltages,
+        .disable_outputs = op_disable_outputs,
+        .time_ns = op_time_ns,
+        .wait_tick = op_wait_tick,
+        .telemetry = op_telemetry,
+        .watchdog_kick = op_watchdog_kick,
+    };
+    return h;
+}
+
+int sim_hal_parse_fault(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen)
+{
+    static const struct {
+        const char *name;
+        sim_fault_kind_t kind;
+        int has_value;
+    } kinds[] = {
+        {"encoder-stuck", SIM_FAULT_ENCODER_STUCK, 0}, {"encoder-glitch", SIM_FAULT_ENCODER_GLITCH, 1},
+        {"encoder-noise", SIM_FAULT_ENCODER_NOISE, 1}, {"motor-open", SIM_FAULT_MOTOR_OPEN, 0},
+        {"sink-fail", SIM_FAULT_SINK_FAIL, 0},         {"overrun", SIM_FAULT_OVERRUN, 1},
+    };
+    if (cfg->nfaults >= SIM_MAX_FAULTS) {
+        snprintf(err, errlen, "too many faults (at most %d)", SIM_MAX_FAULTS);
+        return -1;
+    }
+    const char *colon = strchr(spec, ':'), *at = strchr(spec, '@');
+    if (!colon || !at || at < colon) {
+        snprintf(err, errlen, "fault '%s': expected KIND:JOINT@TIME", spec);
+        return -1;
+    }
+    char kind[32];
+    size_t klen = (size_t)(colon - spec);
+    if (klen >= sizeof kind) {
+        snprintf(err, errlen, "fault '%s': unknown kind", spec);
+        return -1;
+    }
+    memcpy(kind, spec, klen);
+    kind[klen] = '\0';
+    char *eq = strchr(kind, '=');
+    double value = 0;
+    if (eq) {
+        *eq = '\0';
+        char *end;
+        value = strtod(eq + 1, &end);
+        if (end == eq + 1 || *end != '\0' || !isfinite(value)) {
+            snprintf(err, errlen, "fault '%s': bad value '%s'", spec, eq + 1);
+            return -1;
+        }
+    }
+    int found = -1;
+    for (unsigned k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
+        if (strcmp(kind, kinds[k].name) == 0)
+            found = (int)k;
+    if (found < 0) {
+        snprintf(err, errlen,
+                 "fault '%s': unknown kind '%s' (encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA, motor-open, "
+                 "sink-fail, overrun=MS)",
+                 spec, kind);
+        return -1;
+    }
+    if (kinds[found].has_value != (eq != NULL)) {
+        snprintf(err, errlen, "fault '%s': %s %s a value", spec, kind, kinds[found].has_value ? "needs" : "takes no");
+        return -1;
+    }
+    if ((kinds[found].kind == SIM_FAULT_ENCODER_NOISE || kinds[found].kind == SIM_FAULT_OVERRUN) && !(value > 0)) {
+        snprintf(err, errlen, "fault '%s': value must be positive", spec);
+        return -1;
+    }
+    if (kinds[found].kind == SIM_FAULT_ENCODER_GLITCH && (value != floor(value) || value == 0 || fabs(value) > 1e9)) {
+        snprintf(err, errlen, "fault '%s': N must be a non-zero whole number of counts", spec);
+        return -1;
+    }
+    char *end;
+    long joint = strtol(colon + 1, &end, 10);
+    if (end == colon + 1 || end != at || joint < 1 || joint > 3) {
+        snprintf(err, errlen, "fault '%s': joint must be 1, 2 or 3", spec);
+        return -1;
+    }
+    double t = strtod(at + 1, &end);
+    if (end == at + 1 || *end != '\0' || !isfinite(t) || t < 0) {
+        snprintf(err, errlen, "fault '%s': bad time '%s'", spec, at + 1);
+        return -1;
+    }
+    sim_fault_t *f = &cfg->faults[cfg->nfaults++];
+    f->kind = kinds[found].kind;
+    f->joint = (int)joint - 1;
+    f->t = t;
+    f->value = value;
+    f->fired = 0;
+    return 0;
+}

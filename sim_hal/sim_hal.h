@@ -1,0 +1,99 @@
+/*
+ * sim_hal.h - the simulated HAL: the plant behind the HAL contract.
+ *
+ * Encoders: counts per joint revolution (default 100,000: a 2500-line
+ * quadrature encoder on the motor shaft through the 1:10 gear), int32 counters
+ * that wrap, converted to radians continuously across the wrap. Voltage sink
+ * saturating at the supply (default 48 V) and reporting it. A virtual clock
+ * that advances one tick per wait_tick (optionally paced to the wall clock),
+ * a watchdog, and fault injection (all off by default), driven by a seeded
+ * generator so every run is reproducible.
+ */
+#ifndef RRR_SIM_HAL_H
+#define RRR_SIM_HAL_H
+
+#include <stdint.h>
+
+#include "hal.h"
+#include "plant.h"
+
+typedef enum {
+    SIM_FAULT_ENCODER_STUCK,  /* the counter freezes */
+    SIM_FAULT_ENCODER_GLITCH, /* the counter jumps by N counts, once */
+    SIM_FAULT_ENCODER_NOISE,  /* gaussian noise of SIGMA counts on every reading */
+    SIM_FAULT_MOTOR_OPEN,     /* the motor's leads disconnect: no torque */
+    SIM_FAULT_SINK_FAIL,      /* the voltage sink fails: write returns an error, output zero */
+    SIM_FAULT_OVERRUN,        /* one tick runs late by MS milliseconds */
+    SIM_FAULT__COUNT
+} sim_fault_kind_t;
+
+#define SIM_MAX_FAULTS 16
+
+typedef struct {
+    sim_fault_kind_t kind;
+    int joint;       /* 0..2 (ignored by overrun) */
+    double t;        /* activation time [s] */
+    double value;    /* N counts, SIGMA counts, or MS */
+    int fired;       /* internal: one-shot faults already applied */
+} sim_fault_t;
+
+typedef struct {
+    double tick_period;       /* [s], default 1e-3 */
+    double plant_step;        /* [s], default 1e-4; the tick period must be a multiple */
+    int ideal_sensors;        /* 1: exact theta and thetadot (the paper's assumption) */
+    int32_t counts_per_rev;   /* per joint revolution, default 100000 */
+    int32_t count_offset[3];  /* the counters' value at theta = 0 (to test wrap) */
+    double supply;            /* [V], default 48 */
+    int realtime;             /* 1: pace wait_tick to the wall clock (absolute deadlines) */
+    int watchdog_ticks;       /* outputs off after this many ticks without a kick; 0 = off */
+    uint64_t seed;
+    int nfaults;
+    sim_fault_t faults[SIM_MAX_FAULTS];
+    /* where telemetry frames go (NULL: dropped); called from the tick */
+    void (*on_telemetry)(void *user, const struct rrr_telemetry_frame *f);
+    void *user;
+} sim_hal_config_t;
+
+typedef struct {
+    sim_hal_config_t cfg;
+    plant_t plant;
+    int substeps;             /* plant steps per tick */
+    uint64_t tick;            /* ticks completed */
+    uint64_t rng;
+    int32_t counter[3];       /* the raw counters */
+    int32_t last_counter[3];  /* previous reading, for wrap-safe accumulation */
+    int64_t position[3];      /* accumulated counts since start */
+    int64_t base_count[3];    /* counts at theta = 0 */
+    int glitch[3];            /* applied glitch offsets */
+    double u_cmd[3];          /* last commanded voltages */
+    double u_applied[3];      /* what the plant sees */
+    int saturated;
+    int sink_failed;
+    int outputs_enabled;
+    int since_kick;
+    int watchdog_tripped;
+    double late_ns;           /* injected lateness of the current tick */
+    uint64_t wall_start_ns;
+    int plant_error;
+    /* counters */
+    uint64_t writes, saturations, telemetry_frames;
+} sim_hal_t;
+
+void sim_hal_default_config(sim_hal_config_t *cfg);
+
+/* Start the simulated world at plant state (q, qdot). Returns 0 or -1 (bad config). */
+int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t *p,
+                 const double q[PLANT_NQ], const double qdot[PLANT_NQ]);
+
+/* The HAL table bound to s. */
+rrr_hal_t sim_hal_bind(sim_hal_t *s);
+
+/* Parse "KIND:JOINT@TIME" (KIND: encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA,
+ * motor-open, sink-fail, overrun=MS; JOINT 1..3) into cfg. Returns 0, or -1 with a
+ * message in err (size errlen). */
+int sim_hal_parse_fault(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen);
+
+/* The plant's time [s]. */
+static inline double sim_hal_time(const sim_hal_t *s) { return s->plant.t; }
+
+#endif
