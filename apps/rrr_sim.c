@@ -206,6 +206,8 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
                    r->est_err_final);
         else
             printf("estimator converged never (to 1e-4); final %.3g\n", r->est_err_final);
+        printf("constraint residual %.3g m at the end, max %.3g m over [%g, %g] s\n", r->residual_final,
+               r->residual_max_after, r->rms_from, c->duration);
         printf("worst tick compute  %.1f us\n", 1e-3 * r->worst_tick_ns);
         printf("ticks with a limit  %u of %u\n", r->limit_ticks, r->ticks);
         if (r->fault != RRR_OK)

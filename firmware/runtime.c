@@ -20,8 +20,8 @@ void rrr_config_default(rrr_config_t *c)
     c->residual_max = RR(0.05);
     c->speed_fault = RR(20.0);
     c->track_err_max = RR(1.0);
-    c->stale_ticks = 200;
-    c->stale_volts = RR(10.0);
+    c->stale_ticks = 100;
+    c->stale_volts = RR(5.0);
 }
 
 static rrr_err_t check_positive(real_t v)

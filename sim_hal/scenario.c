@@ -17,6 +17,7 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     memcpy(c->est_init_error, err0, sizeof err0);
     if (kind == SCEN_PID) {
         c->duration = 5.0;
+        c->metrics_from = 1.0;
         c->x0[0] = 0.40, c->x0[1] = 0.38, c->x0[2] = 0.02;
         c->rt.law = RRR_LAW_CTC;
         c->traj.kind = RRR_TRAJ_CIRCLE;
@@ -72,10 +73,12 @@ static void on_frame(void *user, const struct rrr_telemetry_frame *f)
         r->sum_sq += epos * epos;
         r->n_sq++;
         res->max_pos_err_after = fmax(res->max_pos_err_after, epos);
+        res->residual_max_after = fmax(res->residual_max_after, (double)r->rt->est.residual);
     }
     res->final_pos_err = epos;
     res->final_phi_err = fabs(ephi);
     res->est_err_final = eest;
+    res->residual_final = (double)r->rt->est.residual;
     for (int i = 0; i < 3; i++)
         res->peak_u = fmax(res->peak_u, fabs((double)f->u[i]));
     if (r->on_row) {
@@ -125,7 +128,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res,
 {
     memset(res, 0, sizeof *res);
     res->settle_time = res->est_conv_time = res->fault_time = -1;
-    res->rms_from = c->kind == SCEN_PID ? 1.0 : 0.0;
+    res->rms_from = c->metrics_from;
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&c->plant, c->x0, q)) {
         snprintf(err, errlen, "start pose (%g, %g, %g) is unreachable", c->x0[0], c->x0[1], c->x0[2]);

@@ -28,6 +28,7 @@ typedef struct {
     sim_hal_config_t hal;    /* sensors, encoder, supply, faults, seed, pacing */
     plant_params_t plant;
     voltage_profile_t volts; /* open loop only */
+    double metrics_from;     /* RMS and max errors over [metrics_from, end] (pd 0, pid 1) */
 } scenario_config_t;
 
 /* One row per tick, after the tick: the truth and what the firmware said. */
@@ -49,6 +50,8 @@ typedef struct {
     double est_conv_time;    /* from then on every |yhat_k - y_k| <= 1e-4 (-1: never) */
     double est_err_final;    /* max_k |yhat_k - y_k| at the end */
     double peak_u;           /* [V] */
+    double residual_final;   /* |phi(theta, yhat)|_inf at the end [m] */
+    double residual_max_after; /* max over [metrics_from, end] [m] */
     uint32_t worst_tick_ns;
     uint32_t ticks, limit_ticks;
     rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */

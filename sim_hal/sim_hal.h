@@ -8,6 +8,10 @@
  * that advances one tick per wait_tick (optionally paced to the wall clock),
  * a watchdog, and fault injection (all off by default), driven by a seeded
  * generator so every run is reproducible.
+ *
+ * time_ns is the thread's CPU time (CLOCK_THREAD_CPUTIME_ID) when not paced, so
+ * that the host scheduler preempting the simulation is not taken for a tick
+ * overrun, and the monotonic wall clock when paced (--realtime).
  */
 #ifndef RRR_SIM_HAL_H
 #define RRR_SIM_HAL_H

@@ -1,0 +1,409 @@
+/* runtime: the tick against a mock HAL (the firmware reaches the world only
+ * through it), configuration checks, refusals, and the fault paths. Also the
+ * estimator's discretisations on a scripted motion. */
+#include <math.h>
+#include <string.h>
+#include "support.h"
+#include "runtime.h"
+
+static const rrr_model_t *M = &rrr_model_paper;
+
+/* ---- a mock HAL: scripted joint readings, recorded outputs, a fake clock ---- */
+typedef struct {
+    real_t theta[3], thetadot[3];
+    int has_velocity, read_rc, write_rc, wait_rc;
+    uint64_t now_ns, tick_cost_ns;
+    real_t last_u[3];
+    int writes, disables, kicks, frames, reads, waits;
+    uint32_t last_seq;
+    int seq_gaps;
+} mock_t;
+
+static int m_read(void *c, hal_joints_t *j)
+{
+    mock_t *m = c;
+    m->reads++;
+    m->now_ns += m->tick_cost_ns; /* the reading "takes" this long */
+    for (int i = 0; i < 3; i++) {
+        j->theta[i] = m->theta[i];
+        j->thetadot[i] = m->thetadot[i];
+        j->counts[i] = (int32_t)(m->theta[i] * 1e5f);
+    }
+    j->has_velocity = m->has_velocity;
+    j->rad_per_count = 0;
+    return m->read_rc;
+}
+static int m_write(void *c, const real_t u[3])
+{
+    mock_t *m = c;
+    m->writes++;
+    memcpy(m->last_u, u, sizeof m->last_u);
+    return m->write_rc;
+}
+static void m_disable(void *c)
+{
+    mock_t *m = c;
+    m->disables++;
+    m->last_u[0] = m->last_u[1] = m->last_u[2] = 0;
+}
+static uint64_t m_time(void *c) { return ((mock_t *)c)->now_ns; }
+static int m_wait(void *c)
+{
+    mock_t *m = c;
+    m->waits++;
+    m->now_ns += 1000000;
+    return m->wait_rc;
+}
+static void m_telemetry(void *c, const struct rrr_telemetry_frame *f)
+{
+    mock_t *m = c;
+    if (m->frames > 0 && f->seq != m->last_seq + 1)
+        m->seq_gaps++;
+    m->last_seq = f->seq;
+    m->frames++;
+}
+static void m_kick(void *c) { ((mock_t *)c)->kicks++; }
+
+static rrr_hal_t mock_hal(mock_t *m)
+{
+    rrr_hal_t h = {m, m_read, m_write, m_disable, m_time, m_wait, m_telemetry, m_kick};
+    return h;
+}
+
+static rrr_runtime_t RT;
+
+/* The robot at rest at pose x; the mock reads its joint angles. */
+static void at_pose(mock_t *m, const real_t x[3], real_t y[6])
+{
+    rrr_ik_t ik;
+    assert_int_equal(rrr_kin_ik(M, x, NULL, NULL, &ik), RRR_OK);
+    memset(m, 0, sizeof *m);
+    for (int i = 0; i < 3; i++) {
+        m->theta[i] = ik.theta[i];
+        y[i] = ik.beta[i];
+        y[3 + i] = x[i];
+    }
+    m->has_velocity = 1;
+    m->tick_cost_ns = 2000;
+}
+
+static rrr_traj_spec_t hold(real_t x, real_t y, real_t phi)
+{
+    rrr_traj_spec_t s;
+    memset(&s, 0, sizeof s);
+    s.kind = RRR_TRAJ_HOLD;
+    s.x1[0] = x;
+    s.x1[1] = y;
+    s.x1[2] = phi;
+    return s;
+}
+
+static void test_tick_through_the_hal_only(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    rrr_hal_t h = mock_hal(&m);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    assert_int_equal(m.disables, 1); /* outputs off from init */
+    /* idle: ticks read and report, but never drive */
+    for (int k = 0; k < 5; k++)
+        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
+    assert_int_equal(m.writes, 0);
+    assert_int_equal(m.frames, 5);
+    rrr_traj_spec_t s = hold(RR(0.45), RR(0.51), RR(0.0));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    for (int k = 0; k < 20; k++)
+        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
+    assert_int_equal(m.writes, 20);
+    assert_int_equal(m.kicks, 25);
+    assert_int_equal(m.waits, 25);
+    assert_int_equal(m.frames, 25);
+    assert_int_equal(m.seq_gaps, 0);
+    /* PD at rest with the target elsewhere: u = -Kp e / B_s */
+    rrr_ik_t t;
+    assert_int_equal(rrr_kin_ik(M, s.x1, NULL, NULL, &t), RRR_OK);
+    for (int i = 0; i < 3; i++)
+        assert_near(m.last_u[i], -950.0 * (double)rr_wrap_angle(m.theta[i] - t.theta[i]) / 10.0, TOL(1e-9, 1e-3));
+    assert_int_equal(RT.frame.compute_ns, 2000); /* measured through the HAL clock */
+    assert_int_equal(RT.frame.mode, RRR_MODE_RUNNING);
+    rrr_runtime_stop(&RT);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    assert_true(m.last_u[0] == 0);
+}
+
+static void test_config_refused(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    /* each bad field is refused with its code */
+    rrr_config_default(&c); c.tick_hz = RR(499.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
+    rrr_config_default(&c); c.tick_hz = RR(20001.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
+    rrr_config_default(&c); c.tick_hz = (real_t)NAN;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_NONFINITE);
+    rrr_config_default(&c); c.pd.Kp[1] = RR(-1.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
+    rrr_config_default(&c); c.pd.Kd[2] = RR(0.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
+    rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(250.0 * 2850.0 + 1.0); /* violates (17) */
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
+    rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(0.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
+    rrr_config_default(&c); c.est.K[3] = RR(0.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
+    rrr_config_default(&c); c.est.K[0] = RR(2500.0); /* K h = 2.5: Euler unstable */
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
+    rrr_config_default(&c); c.est.method = (rrr_est_method_t)7;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
+    rrr_config_default(&c); c.sense.bandwidth = RR(600.0); /* wb h > 0.5 */
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
+    rrr_config_default(&c); c.u_max = RR(0.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
+    rrr_config_default(&c);
+    rrr_hal_t broken = h;
+    broken.read_joints = NULL;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &broken), RRR_E_ARG);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    for (int r = 0; r < 2; r++) {
+        rrr_config_t ok;
+        rrr_config_default(&ok);
+        ok.tick_hz = r ? RR(20000.0) : RR(500.0);
+        ok.sense.bandwidth = RR(200.0);
+        assert_int_equal(rrr_config_check(&ok), RRR_OK);
+    }
+}
+
+static void test_set_gains_keeps_previous(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_pd_gains_t bad = c.pd;
+    bad.Kp[0] = (real_t)NAN;
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PD, &bad, NULL), RRR_E_NONFINITE);
+    assert_near(RT.pd.g.Kp[0], 950.0, 0);
+    rrr_ctc_gains_t cg = c.ctc;
+    cg.Ki[1] = cg.Kd[1] * cg.Kp[1] * RR(2.0);
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_CTC, NULL, &cg), RRR_E_GAINS);
+    assert_int_equal(RT.cfg.law, RRR_LAW_PD);
+    cg = c.ctc;
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_CTC, NULL, &cg), RRR_OK);
+    assert_int_equal(RT.cfg.law, RRR_LAW_CTC);
+}
+
+static void test_targets_refused_before_moving(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(RR(2.0), RR(2.0), RR(0.0));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_UNREACHABLE);
+    rrr_err_t e;
+    /* rotated into a Phi_y singularity: find one by scanning the orientation */
+    int found = 0;
+    for (int k = 0; k <= 600 && !found; k++) {
+        rrr_ik_t ik;
+        const real_t xs[3] = {RR(0.3), RR(0.4), RR(-3.0) + RR(0.01) * (real_t)k};
+        if (rrr_kin_ik(M, xs, NULL, NULL, &ik) == RRR_E_NEAR_SINGULAR) {
+            found = 1;
+            s = hold(xs[0], xs[1], xs[2]);
+            assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_NEAR_SINGULAR);
+        }
+    }
+    assert_true(found);
+    s = hold((real_t)NAN, RR(0.4), RR(0.0));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_NONFINITE);
+    /* a circle that leaves the workspace somewhere along its way */
+    memset(&s, 0, sizeof s);
+    s.kind = RRR_TRAJ_CIRCLE;
+    s.centre[0] = RR(0.3);
+    s.centre[1] = RR(0.4);
+    s.radius = RR(0.6);
+    s.omega = RR(1.0);
+    e = rrr_runtime_start(&RT, &s, y);
+    assert_true(e == RRR_E_UNREACHABLE || e == RRR_E_NEAR_SINGULAR);
+    s.radius = RR(-0.1);
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_ARG);
+    /* a minimum-jerk move through an unreachable region */
+    memset(&s, 0, sizeof s);
+    s.kind = RRR_TRAJ_MINJERK;
+    s.x0[0] = RR(0.36), s.x0[1] = RR(0.38), s.x0[2] = RR(0.2);
+    s.x1[0] = RR(1.5), s.x1[1] = RR(0.38);
+    s.T = RR(1.0);
+    e = rrr_runtime_start(&RT, &s, y);
+    assert_true(e == RRR_E_UNREACHABLE || e == RRR_E_NEAR_SINGULAR);
+    s.x1[0] = RR(0.45), s.x1[1] = RR(0.51), s.x1[2] = RR(0.0);
+    s.T = RR(0.0);
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_ARG);
+    assert_int_equal(m.writes, 0); /* nothing moved */
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    s.T = RR(1.0);
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_STATE); /* already running */
+}
+
+/* Start running, then break one thing: the fault latches, outputs go off in the same
+ * tick, telemetry keeps coming, and a clear succeeds only once the cause is gone. */
+static void run_fault(void (*breakit)(mock_t *), rrr_err_t want)
+{
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    c.law = RRR_LAW_CTC;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
+    int writes = m.writes, disables = m.disables;
+    breakit(&m);
+    rrr_err_t got = rrr_runtime_step(&RT);
+    if (got != want)
+        fail_msg("wanted %s, got %s (compute %u ns)", rrr_strerror(want), rrr_strerror(got), RT.frame.compute_ns);
+    assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
+    assert_true(m.disables > disables);
+    assert_true(m.last_u[0] == 0 && m.last_u[1] == 0 && m.last_u[2] == 0);
+    assert_true(m.writes <= writes + 1);
+    int frames = m.frames, w = m.writes;
+    for (int k = 0; k < 5; k++)
+        rrr_runtime_step(&RT);
+    assert_int_equal(m.frames, frames + 5); /* still reporting */
+    assert_int_equal(m.writes, w);          /* never driving */
+    assert_int_equal(RT.frame.fault, want);  /* and telemetry says why */
+    assert_int_equal(RT.frame.mode, RRR_MODE_FAULT);
+    assert_int_equal(RT.safety.fault, want);
+    assert_int_equal(rrr_safety_clear(&RT.safety, 0), RRR_E_STATE);
+    assert_int_equal(rrr_safety_clear(&RT.safety, 1), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+}
+
+static void b_nan(mock_t *m) { m->theta[1] = (real_t)NAN; }
+static void b_read(mock_t *m) { m->read_rc = -1; }
+static void b_sink(mock_t *m) { m->write_rc = -1; }
+static void b_jump(mock_t *m) { m->theta[2] += RR(0.5); }
+static void b_overrun(mock_t *m) { m->tick_cost_ns = 1500000; }
+static void b_missed(mock_t *m) { m->wait_rc = 2; }
+static void b_speed(mock_t *m) { m->thetadot[0] = RR(25.0); }
+static void b_tick_source(mock_t *m) { m->wait_rc = -1; }
+
+static void test_faults(void **st)
+{
+    (void)st;
+    run_fault(b_nan, RRR_E_NONFINITE);
+    run_fault(b_read, RRR_E_HAL);
+    run_fault(b_sink, RRR_E_HAL);
+    run_fault(b_jump, RRR_E_ENCODER);
+    run_fault(b_overrun, RRR_E_OVERRUN);
+    run_fault(b_missed, RRR_E_OVERRUN);
+    run_fault(b_speed, RRR_E_SPEED);
+    run_fault(b_tick_source, RRR_E_HAL);
+}
+
+/* Estimator on a scripted motion of the true robot along a circle (ideal theta, thetadot). */
+static double est_run(rrr_est_method_t method, real_t K, double *resid_final, int *ticks_to_1e4)
+{
+    rrr_est_config_t c;
+    for (int k = 0; k < 6; k++)
+        c.K[k] = K;
+    c.method = method;
+    const real_t h = RR(1e-3);
+    rrr_traj_spec_t s;
+    memset(&s, 0, sizeof s);
+    s.kind = RRR_TRAJ_CIRCLE;
+    s.centre[0] = RR(0.3);
+    s.centre[1] = RR(0.4);
+    s.radius = RR(0.12);
+    s.omega = RR(1.5707963);
+    rrr_ik_t ik;
+    real_t x[3], xd[3], xdd[3];
+    rrr_traj_pose(&s, 0, x, xd, xdd);
+    assert_int_equal(rrr_kin_ik(M, x, xd, xdd, &ik), RRR_OK);
+    real_t y0[6] = {ik.beta[0] + RR(0.02), ik.beta[1] - RR(0.02), ik.beta[2] + RR(0.02), x[0] + RR(0.005), x[1] - RR(0.005), x[2] + RR(0.02)};
+    rrr_est_t est;
+    assert_int_equal(rrr_est_init(&est, &c, y0), RRR_OK);
+    double err = 0;
+    *ticks_to_1e4 = -1;
+    for (int k = 0; k <= 2000; k++) {
+        rrr_traj_pose(&s, (real_t)k * h, x, xd, xdd);
+        assert_int_equal(rrr_kin_ik(M, x, xd, xdd, &ik), RRR_OK);
+        assert_int_equal(rrr_est_update(&est, M, ik.theta, ik.thetadot, h), RRR_OK);
+        err = 0;
+        for (int i = 0; i < 3; i++) {
+            err = fmax(err, fabs((double)(est.yhat[i] - ik.beta[i])));
+            err = fmax(err, fabs((double)(est.yhat[3 + i] - x[i])));
+        }
+        if (err > 1e-4)
+            *ticks_to_1e4 = -1;
+        else if (*ticks_to_1e4 < 0)
+            *ticks_to_1e4 = k;
+        rrr_est_advance(&est, h);
+    }
+    *resid_final = (double)est.residual;
+    return err;
+}
+
+static void test_estimator_discretisations(void **st)
+{
+    (void)st;
+    double re, rn, rf;
+    int te, tn, tf;
+    double ee = est_run(RRR_EST_EULER, RR(100.0), &re, &te);
+    double en = est_run(RRR_EST_NEWTON, RR(100.0), &rn, &tn);
+    double en1 = est_run(RRR_EST_NEWTON, RR(1000.0), &rf, &tf); /* K h = 1: a projection */
+    print_message("euler K=100: err %.3g, residual %.3g, %d ticks to 1e-4\n", ee, re, te);
+    print_message("newton K=100: err %.3g, residual %.3g, %d ticks to 1e-4\n", en, rn, tn);
+    print_message("newton K h=1: err %.3g, residual %.3g, %d ticks to 1e-4\n", en1, rf, tf);
+    /* Euler: the constraint error decays like (1 - K h)^k: 0.02 -> 1e-4 in about ln(200)/(K h) ticks */
+    assert_true(te > 40 && te < 80);
+    assert_true(tn > 0 && tn <= te);
+    assert_true(tf >= 0 && tf <= 3);
+    assert_true(ee < TOL(1e-5, 2e-4));
+    assert_true(en1 < TOL(1e-6, 2e-4));
+    rrr_est_config_t c;
+    for (int k = 0; k < 6; k++)
+        c.K[k] = RR(100.0);
+    c.method = RRR_EST_EULER;
+    real_t ynan[6] = {0, 0, 0, 0, (real_t)NAN, 0};
+    rrr_est_t est;
+    assert_int_equal(rrr_est_init(&est, &c, ynan), RRR_E_NONFINITE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_tick_through_the_hal_only),
+        cmocka_unit_test(test_config_refused),
+        cmocka_unit_test(test_set_gains_keeps_previous),
+        cmocka_unit_test(test_targets_refused_before_moving),
+        cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_estimator_discretisations),
+    };
+    return cmocka_run_group_tests_name("runtime", tests, NULL, NULL);
+}
