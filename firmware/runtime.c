@@ -22,6 +22,7 @@ void rrr_config_default(rrr_config_t *c)
     c->track_err_max = RR(1.0);
     c->stale_ticks = 100;
     c->stale_volts = RR(5.0);
+    c->check_compute_time = 1;
 }
 
 static rrr_err_t check_positive(real_t v)
@@ -209,14 +210,17 @@ static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
     return RRR_OK;
 }
 
-static void fault(rrr_runtime_t *rt, rrr_err_t err)
+/* Trip a fault detected in tick number `tick`: outputs off in the same tick. */
+static void fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick)
 {
     rt->hal.disable_outputs(rt->hal.ctx); /* outputs off in the same tick */
     for (int i = 0; i < RRR_NLEG; i++)
         rt->u[i] = RR(0.0);
     rrr_ctc_reset(&rt->ctc);
-    rrr_safety_trip(&rt->safety, err, rt->fault_value, rt->tick);
+    rrr_safety_trip(&rt->safety, err, rt->fault_value, tick);
 }
+
+static void fault(rrr_runtime_t *rt, rrr_err_t err) { fault_at(rt, err, rt->tick); }
 
 static void emit_telemetry(rrr_runtime_t *rt, const real_t x_d[RRR_NLEG], const rrr_ik_t *target)
 {
@@ -291,7 +295,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
     if (rt->frame.compute_ns > rt->worst_ns)
         rt->worst_ns = rt->frame.compute_ns;
-    if (dt > rt->period_ns && rrr_safety_running(&rt->safety)) {
+    if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_running(&rt->safety)) {
         rt->overruns++;
         rt->fault_value = (real_t)dt * RR(1e-9);
         fault(rt, RRR_E_OVERRUN);
@@ -310,7 +314,7 @@ rrr_err_t rrr_runtime_step(rrr_runtime_t *rt)
         rt->fault_value = (real_t)missed;
         if (missed > 0)
             rt->overruns++;
-        fault(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL);
+        fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
     }
     return rt->safety.fault;
 }

@@ -37,6 +37,10 @@ typedef struct {
     real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
     uint32_t stale_ticks;      /* fault: counter unchanged this many ticks ... */
     real_t stale_volts;        /* ... while |u_i| is at least this [V]; 0 ticks = off */
+    int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period is an
+                                  overrun fault; 0: only missed tick boundaries reported by the
+                                  HAL's wait_tick are (a simulation not paced to the wall clock,
+                                  where host time is not the robot's time) */
 } rrr_config_t;
 
 typedef struct {

@@ -157,7 +157,10 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res,
     if (c->kind == SCEN_OPENLOOP) {
         rc = run_openloop(&r, &hal, nticks);
     } else {
-        rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &c->rt, &hal);
+        rrr_config_t rc_cfg = c->rt;
+        if (!c->hal.realtime)
+            rc_cfg.check_compute_time = 0; /* host time is not the robot's: wait_tick reports overruns */
+        rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &rc_cfg, &hal);
         if (e != RRR_OK) {
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
             return -1;

@@ -163,14 +163,10 @@ static void op_disable_outputs(void *ctx)
     s->outputs_enabled = 0;
 }
 
-/* The thread's CPU time when not paced (a host preemption is not the robot's
- * overrun), the wall clock when paced; plus any injected lateness. */
 static uint64_t op_time_ns(void *ctx)
 {
     sim_hal_t *s = ctx;
-    struct timespec ts;
-    clock_gettime(s->cfg.realtime ? CLOCK_MONOTONIC : CLOCK_THREAD_CPUTIME_ID, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec + (uint64_t)s->late_ns;
+    return mono_ns() + (uint64_t)s->late_ns;
 }
 
 static int op_wait_tick(void *ctx)

@@ -9,9 +9,9 @@
  * a watchdog, and fault injection (all off by default), driven by a seeded
  * generator so every run is reproducible.
  *
- * time_ns is the thread's CPU time (CLOCK_THREAD_CPUTIME_ID) when not paced, so
- * that the host scheduler preempting the simulation is not taken for a tick
- * overrun, and the monotonic wall clock when paced (--realtime).
+ * time_ns is the host's monotonic clock (plus injected lateness). A late tick
+ * is reported by wait_tick as missed tick boundaries: when not paced, that is
+ * the injected lateness only, since host preemption is not the robot's time.
  */
 #ifndef RRR_SIM_HAL_H
 #define RRR_SIM_HAL_H
