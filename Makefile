@@ -110,13 +110,14 @@ deps-venv:
 # --- tests ------------------------------------------------------------------
 test: check-deps
 	$(Q)$(MAKE) --no-print-directory test-c
+	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory test-py
 
 test-c: $(TEST_BIN) $(APPS)
 	@fail=0; for t in $(TEST_BIN); do \
 	  echo "=== $$t"; RRR_BUILD=$(BUILD) $$t || fail=1; \
 	done; \
-	echo "=== tests/cli.sh"; BUILD=$(BUILD) sh tests/cli.sh || fail=1; \
+	echo "=== tests/cli.sh"; BUILD=$(BUILD) REAL=$(REAL) sh tests/cli.sh || fail=1; \
 	exit $$fail
 
 test-py: $(APPS)

@@ -16,8 +16,11 @@ out=$($B/rrr-kin ik 0.36 0.38 0.2); rc=$?
 [ $rc = 0 ] && [ $(echo "$out" | wc -w) = 6 ] && ok || bad "ik x0: '$out' rc=$rc"
 set -- $out
 fk=$($B/rrr-kin fk $1 $2 $3); rc=$?
-echo "$fk" | awk '{ e = 0; if ((($4-0.36)^2 + ($5-0.38)^2 + ($6-0.2)^2) > 1e-20) e = 1; exit e }' && [ $rc = 0 ] && ok || bad "fk(ik(x0)) = '$fk'"
-fk2=$($B/rrr-kin fk $1 $2 $3 0.35 0.4 0.1); [ "$fk2" = "$fk" ] && ok || bad "fk with a guess: '$fk2' vs '$fk'"
+# double: exact to ~1e-10 m; float (REAL=float): to the type's resolution
+tol=1e-20; [ "${REAL:-double}" = float ] && tol=1e-8
+echo "$fk" | awk -v tol=$tol '{ e = 0; if ((($4-0.36)^2 + ($5-0.38)^2 + ($6-0.2)^2) > tol) e = 1; exit e }' && [ $rc = 0 ] && ok || bad "fk(ik(x0)) = '$fk'"
+fk2=$($B/rrr-kin fk $1 $2 $3 0.35 0.4 0.1)
+echo "$fk2" | awk -v tol=$tol '{ e = 0; if ((($4-0.36)^2 + ($5-0.38)^2 + ($6-0.2)^2) > tol) e = 1; exit e }' && ok || bad "fk with a guess: '$fk2'"
 
 expect_rc 2 "unreachable ik" $B/rrr-kin ik 2 2 0
 expect_rc 2 "non-number" $B/rrr-kin ik 0.3 abc 0
@@ -28,6 +31,54 @@ expect_rc 2 "unknown command" $B/rrr-kin frob 1 2 3
 expect_rc 2 "fk trailing junk" $B/rrr-kin fk 1 2 3x
 expect_rc 2 "fk impossible joints" $B/rrr-kin fk -1.5 0.5 2.5
 $B/rrr-kin ik 2 2 0 2>&1 | grep -q unreachable && ok || bad "unreachable message"
+
+# ---- rrr-sim ----
+T=$(mktemp -d)
+printf 't,u1,u2,u3\n0,1,-1,0.5\n0.2,0,0,0\n' > $T/v.csv
+expect_rc 0 "openloop" $B/rrr-sim --scenario openloop --voltages $T/v.csv --duration 0.5 --csv $T/o.csv
+head -1 $T/o.csv | grep -q '^t,theta1,theta2,theta3,beta1,beta2,beta3,x,y,phi,u1,u2,u3' && ok || bad "openloop header: $(head -1 $T/o.csv)"
+rows=$(($(wc -l < $T/o.csv) - 1)); [ $rows = 51 ] && ok || bad "openloop rows: $rows, wanted 51 (0..0.5 s every 0.01 s)"
+awk -F, 'NR==2 { exit !($1 == 0 && $11 == 1 && $12 == -1) }' $T/o.csv && ok || bad "first row: $(sed -n 2p $T/o.csv)"
+awk -F, 'NR==22 { exit !($1 + 0 == 0.2 && $11 == 0) }' $T/o.csv && ok || bad "row at 0.2 s holds the next voltages: $(sed -n 22p $T/o.csv)"
+awk -F, 'NR==2 { exit !(($8 - 0.36)^2 < 1e-20 && ($10 - 0.2)^2 < 1e-20) }' $T/o.csv && ok || bad "starts at x0"
+expect_rc 0 "openloop --x0" $B/rrr-sim --scenario openloop --voltages $T/v.csv --duration 0.1 --x0 0.3,0.4,0 --csv $T/o2.csv
+awk -F, 'NR==2 { exit !(($8 - 0.3)^2 < 1e-20) }' $T/o2.csv && ok || bad "--x0 honoured"
+printf 't,u1,u2,u3\n0,1,1,1\n0.1,2,x,2\n' > $T/bad1.csv
+printf 'time,a,b,c\n0,1,1,1\n' > $T/bad2.csv
+printf 't,u1,u2,u3\n0,1,1,1\n0.2,1,1,1\n0.1,1,1,1\n' > $T/bad3.csv
+printf 't,u1,u2,u3\n0,nan,1,1\n' > $T/bad4.csv
+for f in bad1 bad2 bad3 bad4; do
+  rm -f $T/out.csv
+  expect_rc 2 "malformed $f" $B/rrr-sim --scenario openloop --voltages $T/$f.csv --csv $T/out.csv
+  [ ! -e $T/out.csv ] && ok || bad "$f: output written despite the error"
+done
+$B/rrr-sim --scenario openloop --voltages $T/bad1.csv 2>&1 | grep -q "bad1.csv:3" && ok || bad "message names file and line"
+$B/rrr-sim --scenario openloop --voltages $T/bad3.csv 2>&1 | grep -q "bad3.csv:4.*increase" && ok || bad "t not increasing named"
+expect_rc 2 "missing voltage file" $B/rrr-sim --scenario openloop --voltages $T/none.csv
+expect_rc 2 "openloop without voltages" $B/rrr-sim --scenario openloop
+expect_rc 2 "unknown scenario" $B/rrr-sim --scenario fly
+expect_rc 2 "no scenario" $B/rrr-sim
+expect_rc 2 "unknown option" $B/rrr-sim --scenario pd --frobnicate 1
+expect_rc 2 "bad duration" $B/rrr-sim --scenario pd --duration -1
+expect_rc 2 "bad x0" $B/rrr-sim --scenario pd --x0 0.3,0.4
+expect_rc 2 "unreachable x0" $B/rrr-sim --scenario pd --x0 3,3,0
+expect_rc 2 "unreachable target" $B/rrr-sim --scenario pd --xd 2,2,0
+expect_rc 2 "bad gains" $B/rrr-sim --scenario pd --kp -5
+expect_rc 2 "gains violating (17)" $B/rrr-sim --scenario pid --ki 1e7
+expect_rc 2 "tick rate too low" $B/rrr-sim --scenario pd --tick-hz 100
+expect_rc 2 "tick rate too high" $B/rrr-sim --scenario pd --tick-hz 50000
+expect_rc 2 "bad estimator" $B/rrr-sim --scenario pd --estimator magic
+expect_rc 2 "bad K" $B/rrr-sim --scenario pd --K 0
+expect_rc 2 "bad fault kind" $B/rrr-sim --scenario pd --inject frob:1@0
+expect_rc 2 "bad fault joint" $B/rrr-sim --scenario pd --inject motor-open:5@0
+$B/rrr-sim --scenario pd --inject motor-open:5@0 2>&1 | grep -q "joint must be 1, 2 or 3" && ok || bad "bad joint message"
+# closed loop CSV: the extra columns, and the summary
+expect_rc 0 "pd" $B/rrr-sim --scenario pd --duration 0.5 --csv $T/pd.csv
+head -1 $T/pd.csv | grep -q ',beta1_hat,beta2_hat,beta3_hat,x_hat,y_hat,phi_hat,theta1_d,theta2_d,theta3_d,x_d,y_d,phi_d,mode,fault' && ok || bad "pd header"
+$B/rrr-sim --scenario pid --duration 1 | grep -q "^settling time" && ok || bad "summary printed"
+$B/rrr-sim --scenario pd --duration 1 --inject encoder-glitch=5000:1@0.5 | grep -q "^fault.*implausible encoder" && ok || bad "injected fault reported"
+$B/rrr-sim --scenario pd --duration 0.5 --move 0.4 --sensors ideal | grep -q "^fault               none" && ok || bad "minimum-jerk move"
+rm -rf $T
 
 rm -f /tmp/rrr-cli-err.$$
 echo "cli: $pass passed, $fail failed"

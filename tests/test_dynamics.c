@@ -147,6 +147,7 @@ typedef struct {
     real_t y[6];
 } reduced_t;
 
+#ifndef RRR_REAL_FLOAT
 static void reduced_accel(reduced_t *rs, const double th[3], const double thd[3], const double u[3], double thdd[3])
 {
     real_t t[3], td[3], yd[6], rhs[6];
@@ -181,11 +182,13 @@ static void reduced_accel(reduced_t *rs, const double th[3], const double thd[3]
         thdd[i] = (double)f[i];
 }
 
+#endif
+
 static void test_reduced_model_matches_plant(void **st)
 {
     (void)st;
 #ifdef RRR_REAL_FLOAT
-    skip();
+    skip(); /* FK to 1e-14 and a 1e-6 rad agreement need double */
 #else
     plant_params_t p;
     plant_params_paper(&p);
