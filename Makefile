@@ -35,12 +35,21 @@ HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
 INC := -I. -Ifirmware -Ihal -Isim_hal
 LDLIBS := -lm
 
-DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev pkg-config
+DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev pkg-config iproute2
 
 FW_SRC := $(wildcard firmware/*.c)
 SIM_SRC := $(wildcard sim_hal/*.c)
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
+HOST_SRC := $(wildcard host/*.c)
+HOST_OBJ := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+LCMTYPES := $(wildcard lcmtypes/*.lcm)
+GEN := $(BUILD)/lcmgen
+GEN_C := $(LCMTYPES:lcmtypes/%.lcm=$(GEN)/c/%.c)
+GEN_OBJ := $(LCMTYPES:lcmtypes/%.lcm=$(BUILD)/obj/lcmgen/%.o)
+TYPES_JAR := $(GEN)/rrr_types.jar
+LCM_CFLAGS = $(shell pkg-config --cflags lcm 2>/dev/null)
+LCM_LIBS = $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim
@@ -57,6 +66,9 @@ $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@$(if $(Q),echo "  CC(fw)  $<")
 	$(Q)$(CC) $(FW_CFLAGS) -Ifirmware -Ihal -c $< -o $@
 
+$(BUILD)/obj/apps/rrr_sim.o $(BUILD)/obj/apps/sim_args.o $(BUILD)/obj/apps/sim_lcm.o $(BUILD)/obj/apps/sim_replay.o: $(GEN)/.stamp
+$(BUILD)/obj/apps/%.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -Iapps
+
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC      $<")
@@ -72,9 +84,44 @@ $(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
-$(BUILD)/rrr-sim: $(BUILD)/obj/apps/rrr_sim.o $(BUILD)/libsim.a $(BUILD)/libfw.a
+SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c)
+$(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+	$(Q)$(CC) $^ -o $@ $(LCM_LIBS) -lpthread $(LDLIBS)
+
+# --- LCM message contract: C, Python and Java from lcmtypes/ at build time ---
+$(GEN)/.stamp: $(LCMTYPES)
+	@mkdir -p $(GEN)/c $(GEN)/python $(GEN)/java
+	@$(if $(Q),echo "  LCMGEN  $(LCMTYPES)")
+	$(Q)lcm-gen -c --c-cpath $(GEN)/c --c-hpath $(GEN)/c $(LCMTYPES)
+	$(Q)lcm-gen -p --ppath $(GEN)/python $(LCMTYPES)
+	$(Q)lcm-gen -j --jpath $(GEN)/java $(LCMTYPES)
+	@touch $@
+
+$(GEN_C): $(GEN)/.stamp
+	@true
+
+# generated code is kept out of the project's strict warning set
+$(BUILD)/obj/lcmgen/%.o: $(GEN)/c/%.c
+	@mkdir -p $(dir $@)
+	$(Q)$(CC) -std=c11 -O2 -g -Wall -Wextra -Werror -Wno-unused-parameter $(LCM_CFLAGS) -I$(GEN)/c -c $< -o $@
+
+$(BUILD)/liblcmtypes.a: $(GEN_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/obj/host/%.o: host/%.c $(GEN)/.stamp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(LCM_CFLAGS) $(INC) -Ihost -I$(GEN)/c -c $< -o $@
+
+$(BUILD)/libhost.a: $(HOST_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(TYPES_JAR): $(GEN)/.stamp
+	@command -v javac >/dev/null || { echo "installing a JDK for the Java types (lcm-spy)"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q default-jdk-headless; }
+	@mkdir -p $(GEN)/classes
+	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(GEN)/classes $$(find $(GEN)/java -name '*.java')
+	$(Q)jar cf $@ -C $(GEN)/classes .
 
 $(BUILD)/obj/tests/%.o: tests/%.c
 	@mkdir -p $(dir $@)

@@ -77,7 +77,9 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->ctc.g = cfg->ctc;
     rrr_ctc_reset(&rt->ctc);
     rrr_safety_init(&rt->safety);
-    rt->tick = rt->seq = 0;
+    rt->tick = rt->seq = rt->traj_tick0 = 0;
+    rt->est_valid = 0;
+    rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = 0;
     rt->fault_value = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++)
@@ -105,6 +107,24 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
     return RRR_OK;
 }
 
+rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY])
+{
+    rrr_est_t est;
+    rrr_err_t err = rrr_est_init(&est, &rt->cfg.est, yhat0);
+    if (err != RRR_OK)
+        return err;
+    rt->est = est;
+    rt->est_valid = 1;
+    return RRR_OK;
+}
+
+/* Begin trajectory spec now (already validated by rrr_traj_set into traj). */
+static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
+{
+    rt->traj = *traj;
+    rt->traj_tick0 = rt->tick;
+}
+
 rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY])
 {
     if (rt->safety.mode != RRR_MODE_IDLE)
@@ -113,16 +133,81 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
     rrr_err_t err = rrr_traj_set(&traj, rt->m, spec);
     if (err != RRR_OK)
         return err;
-    rrr_est_t est;
-    if ((err = rrr_est_init(&est, &rt->cfg.est, yhat0)) != RRR_OK)
-        return err;
-    if ((err = rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h)) != RRR_OK)
-        return err;
-    rt->traj = traj;
-    rt->est = est;
+    if (yhat0) {
+        rrr_est_t est;
+        if ((err = rrr_est_init(&est, &rt->cfg.est, yhat0)) != RRR_OK)
+            return err;
+        if ((err = rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h)) != RRR_OK)
+            return err;
+        rt->est = est;
+        rt->est_valid = 1;
+    } else if (!rt->est_valid) {
+        return RRR_E_STATE; /* no estimate to control with */
+    }
     rrr_ctc_reset(&rt->ctc);
-    rt->tick = 0;
+    begin(rt, &traj);
     return rrr_safety_start(&rt->safety);
+}
+
+/* The pose the present trajectory asks for now. */
+static void present_target(const rrr_runtime_t *rt, real_t x[RRR_NLEG])
+{
+    real_t xd[RRR_NLEG], xdd[RRR_NLEG];
+    rrr_traj_pose(&rt->traj.spec, (real_t)(rt->tick - rt->traj_tick0) * rt->h, x, xd, xdd);
+}
+
+rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
+{
+    rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)}, RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
+    rrr_traj_t traj;
+    rrr_err_t err;
+    switch (cmd->type) {
+    case RRR_CMD_ARM:
+        if (rt->safety.mode != RRR_MODE_IDLE || !rt->est_valid || rt->health != RRR_OK)
+            return RRR_E_STATE;
+        for (int i = 0; i < RRR_NLEG; i++)
+            spec.x1[i] = rt->est.yhat[3 + i]; /* hold where the robot is */
+        return rrr_runtime_start(rt, &spec, 0);
+    case RRR_CMD_DISARM:
+    case RRR_CMD_STOP:
+        rrr_runtime_stop(rt);
+        return RRR_OK;
+    case RRR_CMD_CLEAR:
+        return rrr_safety_clear(&rt->safety, rt->est_valid && rt->health == RRR_OK);
+    case RRR_CMD_SETPOINT:
+        if (!rrr_safety_running(&rt->safety))
+            return RRR_E_STATE;
+        if (!rr_isfinite(cmd->move_time))
+            return RRR_E_NONFINITE;
+        if (cmd->move_time < RR(0.0) || cmd->move_time > RR(600.0))
+            return RRR_E_ARG;
+        spec.kind = cmd->move_time > RR(0.0) ? RRR_TRAJ_MINJERK : RRR_TRAJ_HOLD;
+        present_target(rt, spec.x0);
+        for (int i = 0; i < RRR_NLEG; i++)
+            spec.x1[i] = cmd->pose[i];
+        spec.T = cmd->move_time;
+        break;
+    case RRR_CMD_CIRCLE:
+        if (!rrr_safety_running(&rt->safety))
+            return RRR_E_STATE;
+        spec.kind = RRR_TRAJ_CIRCLE;
+        spec.centre[0] = cmd->circle[0];
+        spec.centre[1] = cmd->circle[1];
+        spec.radius = cmd->circle[2];
+        spec.omega = cmd->circle[3];
+        spec.phi = cmd->pose[2];
+        break;
+    case RRR_CMD_GAINS:
+        if (cmd->law != RRR_LAW_PD && cmd->law != RRR_LAW_CTC)
+            return RRR_E_ARG;
+        return rrr_runtime_set_gains(rt, (rrr_law_t)cmd->law, &cmd->pd, &cmd->ctc);
+    default:
+        return RRR_E_ARG;
+    }
+    if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK)
+        return err;
+    begin(rt, &traj);
+    return RRR_OK;
 }
 
 void rrr_runtime_stop(rrr_runtime_t *rt)
@@ -138,8 +223,13 @@ static rrr_err_t read_and_sense(rrr_runtime_t *rt)
     hal_joints_t j;
     if (rt->hal.read_joints(rt->hal.ctx, &j) < 0)
         return RRR_E_HAL;
-    for (int i = 0; i < RRR_NLEG; i++)
+    for (int i = 0; i < RRR_NLEG; i++) {
         rt->frame.theta[i] = j.theta[i];
+        rt->frame.hal_thetadot[i] = j.thetadot[i];
+        rt->frame.counts[i] = j.counts[i];
+    }
+    rt->frame.has_velocity = (uint8_t)(j.has_velocity != 0);
+    rt->frame.rad_per_count = j.rad_per_count;
     rrr_err_t err = rrr_sense_update(&rt->sense, &j, rt->h, rt->theta, rt->thetadot);
     rt->fault_value = rt->sense.jump;
     return err;
@@ -227,7 +317,7 @@ static void emit_telemetry(rrr_runtime_t *rt, const real_t x_d[RRR_NLEG], const 
     rrr_telemetry_frame_t *f = &rt->frame;
     f->seq = rt->seq++;
     f->tick = rt->tick;
-    f->t = (real_t)rt->tick * rt->h;
+    f->t = (real_t)(rt->tick - rt->traj_tick0) * rt->h;
     f->mode = (uint8_t)rt->safety.mode;
     f->fault = (uint8_t)rt->safety.fault;
     f->fault_value = rt->safety.fault_value;
@@ -257,15 +347,16 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     rt->frame.limits = 0;
     real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, tau[RRR_NLEG], u_prev[RRR_NLEG];
     rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
-    int limited[RRR_NLEG] = {0, 0, 0}, advance = 0;
+    int limited[RRR_NLEG] = {0, 0, 0};
     for (int i = 0; i < RRR_NLEG; i++)
         u_prev[i] = rt->u[i];
 
     rrr_err_t err = read_and_sense(rt);
+    if (err == RRR_OK && rt->est_valid)
+        err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
+    rt->health = err;
     if (rrr_safety_running(&rt->safety)) {
-        const real_t t = (real_t)rt->tick * rt->h;
-        if (err == RRR_OK)
-            err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23) */
+        const real_t t = (real_t)(rt->tick - rt->traj_tick0) * rt->h;
         if (err == RRR_OK)
             err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
         if (err == RRR_OK) {
@@ -277,7 +368,6 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         if (err == RRR_OK)
             err = write_outputs(rt, limited);
         if (err == RRR_OK) {
-            advance = 1;
             if (rt->cfg.law == RRR_LAW_CTC && rrr_ctc_integrate(&rt->ctc, rt->h, limited))
                 rt->frame.limits |= RRR_LIMIT_ANTIWINDUP;
             if (rt->frame.limits)
@@ -301,7 +391,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         fault(rt, RRR_E_OVERRUN);
     }
     emit_telemetry(rt, x_d, &target); /* the estimate this tick used, before its update */
-    if (advance && rrr_safety_running(&rt->safety))
+    if (rt->est_valid && rt->health == RRR_OK)
         rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
     rt->tick++;
 }

@@ -43,6 +43,27 @@ typedef struct {
                                   where host time is not the robot's time) */
 } rrr_config_t;
 
+/* Commands, applied at a tick boundary (between two ticks). */
+typedef enum {
+    RRR_CMD_ARM = 1,      /* IDLE -> RUNNING, holding the present estimated pose */
+    RRR_CMD_DISARM = 2,   /* -> IDLE, outputs off */
+    RRR_CMD_STOP = 3,     /* outputs off now, -> IDLE */
+    RRR_CMD_CLEAR = 4,    /* FAULT -> IDLE, if the sensing and the estimate are healthy */
+    RRR_CMD_SETPOINT = 5, /* RUNNING: minimum-jerk move from the present target to pose in move_time (0: a step) */
+    RRR_CMD_GAINS = 6,    /* law and gains (checked, (17) for the PID) */
+    RRR_CMD_CIRCLE = 7    /* RUNNING: circle centre circle[0..1], radius circle[2], speed circle[3], phi pose[2] */
+} rrr_cmd_type_t;
+
+typedef struct {
+    uint8_t type;         /* rrr_cmd_type_t */
+    uint8_t law;          /* rrr_law_t, for GAINS */
+    real_t pose[RRR_NLEG];
+    real_t move_time;     /* [s] */
+    rrr_pd_gains_t pd;    /* GAINS with law PD */
+    rrr_ctc_gains_t ctc;  /* GAINS with law CTC */
+    real_t circle[4];
+} rrr_cmd_t;
+
 typedef struct {
     const rrr_model_t *m;
     rrr_hal_t hal;
@@ -56,7 +77,10 @@ typedef struct {
     rrr_ctc_t ctc;
     rrr_safety_t safety;
     rrr_telemetry_frame_t frame;
-    uint32_t tick;             /* ticks since start */
+    uint32_t tick;             /* ticks since init */
+    uint32_t traj_tick0;       /* the tick the present trajectory started at */
+    int est_valid;             /* the estimator has a starting estimate and runs every tick */
+    rrr_err_t health;          /* sensing + estimator result of the latest tick */
     uint32_t seq;              /* telemetry sequence number */
     real_t theta[RRR_NLEG], thetadot[RRR_NLEG];
     real_t u[RRR_NLEG];        /* voltages written this tick */
@@ -78,9 +102,18 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
 rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd,
                                 const rrr_ctc_gains_t *ctc);
 
-/* IDLE -> RUNNING along spec, with the estimator starting at yhat0. A path that is
- * unreachable or near a singularity anywhere is refused before the robot moves. */
+/* Start the estimator from yhat0 (for example forward kinematics of a known pose);
+ * from then on it runs every tick, in every mode. */
+rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]);
+
+/* IDLE -> RUNNING along spec (the estimator restarting at yhat0 unless NULL). A path
+ * that is unreachable or near a singularity anywhere is refused before the robot moves. */
 rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY]);
+
+/* Apply one command at a tick boundary. RRR_OK when accepted; otherwise nothing changed
+ * and the code says why (RRR_E_STATE: not in this mode; RRR_E_GAINS; RRR_E_UNREACHABLE;
+ * RRR_E_NEAR_SINGULAR; RRR_E_NONFINITE; RRR_E_ARG for an unknown type or bad field). */
+rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd);
 
 /* Outputs off, back to IDLE (a latched fault stays). */
 void rrr_runtime_stop(rrr_runtime_t *rt);

@@ -28,7 +28,7 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
         c->traj.phase = RR(0.0);
         c->traj.phi = RR(0.0);
     } else {
-        c->duration = kind == SCEN_PD ? 3.0 : 1.0;
+        c->duration = kind == SCEN_PD ? 3.0 : kind == SCEN_IDLE ? 10.0 : 1.0;
         c->x0[0] = 0.36, c->x0[1] = 0.38, c->x0[2] = 0.2;
         c->rt.law = RRR_LAW_PD;
         c->traj.kind = RRR_TRAJ_HOLD;
@@ -43,8 +43,7 @@ typedef struct {
     scenario_result_t *res;
     sim_hal_t *hal;
     rrr_runtime_t *rt;
-    void (*on_row)(void *, const scenario_row_t *);
-    void *user;
+    scenario_hooks_t hooks;
     double q_at_read[PLANT_NQ], qd_at_read[PLANT_NQ];
     double sum_sq;
     long n_sq;
@@ -81,9 +80,9 @@ static void on_frame(void *user, const struct rrr_telemetry_frame *f)
     res->residual_final = (double)r->rt->est.residual;
     for (int i = 0; i < 3; i++)
         res->peak_u = fmax(res->peak_u, fabs((double)f->u[i]));
-    if (r->on_row) {
-        scenario_row_t row = {t, q, qd, r->hal->u_applied, f};
-        r->on_row(r->user, &row);
+    if (r->hooks.on_row) {
+        scenario_row_t row = {t, q, qd, r->hal->u_applied, f, r->rt};
+        r->hooks.on_row(r->hooks.user, &row);
     }
 }
 
@@ -109,9 +108,9 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
         int rc = hal->write_voltages(hal->ctx, u);
         for (int i = 0; i < 3; i++)
             r->res->peak_u = fmax(r->res->peak_u, fabs(r->hal->u_applied[i]));
-        if (r->on_row) {
-            scenario_row_t row = {t, plant_q(&r->hal->plant), plant_qdot(&r->hal->plant), r->hal->u_applied, NULL};
-            r->on_row(r->user, &row);
+        if (r->hooks.on_row) {
+            scenario_row_t row = {t, plant_q(&r->hal->plant), plant_qdot(&r->hal->plant), r->hal->u_applied, NULL, NULL};
+            r->hooks.on_row(r->hooks.user, &row);
         }
         (void)rc;
         r->res->ticks++;
@@ -123,8 +122,14 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
     return 0;
 }
 
-int scenario_run(const scenario_config_t *c, scenario_result_t *res,
-                 void (*on_row)(void *user, const scenario_row_t *row), void *user, char *err, unsigned errlen)
+void scenario_yhat0(const scenario_config_t *c, const double q0[PLANT_NQ], real_t yhat0[6])
+{
+    for (int k = 0; k < 6; k++)
+        yhat0[k] = (real_t)(q0[3 + k] + c->est_init_error[k]);
+}
+
+int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
+                 unsigned errlen)
 {
     memset(res, 0, sizeof *res);
     res->settle_time = res->est_conv_time = res->fault_time = -1;
@@ -140,7 +145,9 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res,
     }
     static sim_hal_t sim; /* large; one run at a time per process (host code, not firmware) */
     static rrr_runtime_t rt;
-    run_ctx_t r = {.c = c, .res = res, .hal = &sim, .rt = &rt, .on_row = on_row, .user = user};
+    run_ctx_t r = {.c = c, .res = res, .hal = &sim, .rt = &rt};
+    if (hooks)
+        r.hooks = *hooks;
     sim_hal_config_t hc = c->hal;
     hc.tick_period = 1.0 / (double)c->rt.tick_hz;
     hc.on_telemetry = on_frame;
@@ -165,15 +172,16 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res,
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
             return -1;
         }
-        real_t yhat0[6];
-        for (int k = 0; k < 6; k++)
-            yhat0[k] = (real_t)(q[3 + k] + c->est_init_error[k]);
-        e = rrr_runtime_start(&rt, &c->traj, yhat0);
+        scenario_yhat0(c, q, res->yhat0);
+        e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, res->yhat0)
+                                 : rrr_runtime_start(&rt, &c->traj, res->yhat0);
         if (e != RRR_OK) {
             snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
             return -1;
         }
         for (long n = 0; n <= nticks; n++) {
+            if (r.hooks.between)
+                r.hooks.between(r.hooks.user, &rt, sim_hal_time(&sim));
             if (n == nticks) {
                 rrr_runtime_tick(&rt); /* the last reading, at t = duration */
                 break;

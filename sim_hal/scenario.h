@@ -10,7 +10,9 @@
 #include "runtime.h"
 #include "sim_hal.h"
 
-typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2 } scenario_kind_t;
+typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2, SCEN_IDLE = 3 } scenario_kind_t;
+/* SCEN_IDLE: the robot at rest at x0, the runtime idle with its estimator running,
+ * waiting for commands (from the between hook). */
 
 typedef struct {
     int n;
@@ -38,7 +40,15 @@ typedef struct {
     const double *qdot;      /* true qdot (9) */
     const double *u;         /* voltages the plant receives over the next tick */
     const rrr_telemetry_frame_t *frame; /* NULL in open loop */
+    const rrr_runtime_t *rt;            /* NULL in open loop */
 } scenario_row_t;
+
+typedef struct {
+    void (*on_row)(void *user, const scenario_row_t *row);   /* every tick (may be NULL) */
+    void (*between)(void *user, rrr_runtime_t *rt, double t); /* at every tick boundary, before
+                                                                the tick (closed loop; may be NULL) */
+    void *user;
+} scenario_hooks_t;
 
 typedef struct {
     double settle_time;      /* from then on |x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad (-1: never) */
@@ -57,15 +67,19 @@ typedef struct {
     rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */
     double fault_time;       /* [s], -1 if none */
     double fault_value;
+    real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
 } scenario_result_t;
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 
-/* Run; on_row (may be NULL) sees every tick. Returns 0, or -1 with a message in err
- * (the set-up was refused: unreachable start, bad configuration, ...). */
-int scenario_run(const scenario_config_t *c, scenario_result_t *res,
-                 void (*on_row)(void *user, const scenario_row_t *row), void *user, char *err, unsigned errlen);
+/* Run with hooks (may be NULL). Returns 0, or -1 with a message in err (the set-up was
+ * refused: unreachable start, bad configuration, ...). */
+int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
+                 unsigned errlen);
+
+/* The estimator's starting value of a run: y(0) plus the configured error. */
+void scenario_yhat0(const scenario_config_t *c, const double q0[PLANT_NQ], real_t yhat0[6]);
 
 #endif

@@ -31,7 +31,8 @@ static void run(scenario_config_t *c, scenario_result_t *res, track_t *tr)
     char err[256];
     if (tr)
         memset(tr, 0, sizeof *tr);
-    if (scenario_run(c, res, tr ? on_row : NULL, tr, err, sizeof err))
+    scenario_hooks_t hooks = {tr ? on_row : NULL, NULL, tr};
+    if (scenario_run(c, res, &hooks, err, sizeof err))
         fail_msg("%s", err);
 }
 

@@ -1,0 +1,27 @@
+/* sim_args.h - rrr-sim's command line into a scenario configuration (shared by
+ * the runner and the replay, which re-reads a log's recorded arguments). */
+#ifndef RRR_SIM_ARGS_H
+#define RRR_SIM_ARGS_H
+
+#include "scenario.h"
+
+typedef struct {
+    scenario_config_t c;
+    const char *scen;
+    const char *csv_path, *volt_path, *lcm_url, *replay_path;
+    double csv_every;
+    int lcm_every;
+    unsigned lcm_queue;
+    double move_T;
+    double *vt;          /* the voltage profile (owned) */
+    double (*vu)[3];
+    char args[4096];     /* the arguments, joined by single spaces (for the log) */
+} sim_args_t;
+
+/* 0: parsed; 1: --help printed; 2: an error was printed (exit 2). */
+int sim_args_parse(sim_args_t *a, int argc, char **argv);
+void sim_args_free(sim_args_t *a);
+
+int sim_fail(const char *fmt, const char *a, const char *b);
+
+#endif

@@ -1,0 +1,201 @@
+/* sim_lcm.c - see sim_lcm.h. */
+#include "sim_lcm.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen)
+{
+    memset(s, 0, sizeof *s);
+    s->every = every;
+    s->lcm = rrr_lcm_open(url, queue, err, errlen);
+    return s->lcm ? 0 : -1;
+}
+
+void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6])
+{
+    rrr_run_info_t r;
+    memset(&r, 0, sizeof r);
+    r.tick_hz = tick_hz;
+    for (int k = 0; k < 6; k++)
+        r.yhat0[k] = (double)yhat0[k];
+#ifdef RRR_REAL_FLOAT
+    const char *rt = "float";
+#else
+    const char *rt = "double";
+#endif
+    rrr_lcm_push_run_info(s->lcm, &r, args, rt);
+}
+
+static void push_status(sim_lcm_t *s, const rrr_runtime_t *rt, int64_t utime)
+{
+    rrr_lcm_stats_t st;
+    rrr_lcm_stats(s->lcm, &st);
+    rrr_status_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.seq = s->status_seq++;
+    m.mode = (int8_t)rt->safety.mode;
+    m.fault = (int8_t)rt->safety.fault;
+    m.fault_value = (double)rt->safety.fault_value;
+    m.ticks = (int32_t)rt->tick;
+    m.overruns = (int32_t)rt->overruns;
+    m.worst_tick_ns = (int32_t)rt->worst_ns;
+    m.limit_ticks = (int32_t)rt->limit_ticks;
+    m.telemetry_sent = (int32_t)st.published;
+    m.telemetry_dropped = (int32_t)st.dropped;
+    m.commands_accepted = (int32_t)s->cmd_accepted;
+    m.commands_rejected = (int32_t)s->cmd_rejected;
+    rrr_lcm_push_status(s->lcm, &m, rt->safety.fault ? rrr_strerror(rt->safety.fault) : "");
+}
+
+void sim_lcm_row(sim_lcm_t *s, const scenario_row_t *r)
+{
+    if (!r->frame)
+        return;
+    const int64_t utime = (int64_t)llround(r->t * 1e6);
+    if (s->rows++ % (uint32_t)s->every == 0)
+        rrr_lcm_push_telemetry(s->lcm, r->frame, utime, r->q, r->q + 3);
+    if (r->t + 1e-9 >= s->next_status) {
+        push_status(s, r->rt, utime);
+        s->next_status += 0.2; /* 5 Hz */
+    }
+}
+
+static int finite_all(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+/* The paper's scenarios as commands: PD to x_d = (0.45, 0.51, 0); the PID circle. */
+static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reason, size_t len)
+{
+    rrr_cmd_t c;
+    memset(&c, 0, sizeof c);
+    scenario_config_t d;
+    if (strcmp(name, "pd") == 0)
+        scenario_default(&d, SCEN_PD);
+    else if (strcmp(name, "pid") == 0)
+        scenario_default(&d, SCEN_PID);
+    else {
+        snprintf(reason, len, "unknown scenario '%s' (pd, pid)", name);
+        return RRR_E_ARG;
+    }
+    if (rt->safety.mode != RRR_MODE_IDLE && rt->safety.mode != RRR_MODE_RUNNING) {
+        snprintf(reason, len, "%s", rrr_strerror(RRR_E_STATE));
+        return RRR_E_STATE;
+    }
+    /* check the motion first, so that a refusal changes nothing */
+    rrr_traj_t tr;
+    rrr_err_t e = rrr_traj_set(&tr, rt->m, &d.traj);
+    if (e == RRR_OK)
+        e = rrr_config_check(&d.rt);
+    if (e != RRR_OK) {
+        snprintf(reason, len, "%s", rrr_strerror(e));
+        return e;
+    }
+    c.type = RRR_CMD_GAINS;
+    c.law = (uint8_t)d.rt.law;
+    c.pd = d.rt.pd;
+    c.ctc = d.rt.ctc;
+    e = rrr_runtime_command(rt, &c);
+    if (e == RRR_OK && rt->safety.mode == RRR_MODE_IDLE) {
+        c.type = RRR_CMD_ARM;
+        e = rrr_runtime_command(rt, &c);
+    }
+    if (e == RRR_OK) {
+        if (d.traj.kind == RRR_TRAJ_CIRCLE) {
+            c.type = RRR_CMD_CIRCLE;
+            c.circle[0] = d.traj.centre[0];
+            c.circle[1] = d.traj.centre[1];
+            c.circle[2] = d.traj.radius;
+            c.circle[3] = d.traj.omega;
+            c.pose[2] = d.traj.phi;
+        } else {
+            c.type = RRR_CMD_SETPOINT;
+            memcpy(c.pose, d.traj.x1, sizeof c.pose);
+            c.move_time = 0;
+        }
+        e = rrr_runtime_command(rt, &c);
+    }
+    snprintf(reason, len, "%s", rrr_strerror(e));
+    return e;
+}
+
+rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len)
+{
+    rrr_cmd_t c;
+    memset(&c, 0, sizeof c);
+    if (!finite_all(m->pose, 3) || !finite_all(m->kp, 3) || !finite_all(m->kd, 3) || !finite_all(m->ki, 3) ||
+        !finite_all(m->circle, 4) || !isfinite(m->move_time)) {
+        snprintf(reason, len, "%s in a numeric field", rrr_strerror(RRR_E_NONFINITE));
+        return RRR_E_NONFINITE;
+    }
+    if (m->type == RRR_COMMAND_T_SCENARIO)
+        return apply_scenario(rt, m->scenario ? m->scenario : "", reason, len);
+    if (m->type < RRR_COMMAND_T_ARM || m->type > RRR_COMMAND_T_CIRCLE) {
+        snprintf(reason, len, "unknown command type %d", m->type);
+        return RRR_E_ARG;
+    }
+    c.type = (uint8_t)m->type;
+    c.law = (uint8_t)m->law;
+    c.move_time = (real_t)m->move_time;
+    for (int i = 0; i < 3; i++) {
+        c.pose[i] = (real_t)m->pose[i];
+        c.pd.Kp[i] = c.ctc.Kp[i] = (real_t)m->kp[i];
+        c.pd.Kd[i] = c.ctc.Kd[i] = (real_t)m->kd[i];
+        c.ctc.Ki[i] = (real_t)m->ki[i];
+    }
+    for (int i = 0; i < 4; i++)
+        c.circle[i] = (real_t)m->circle[i];
+    rrr_err_t e = rrr_runtime_command(rt, &c);
+    if (e == RRR_E_STATE)
+        snprintf(reason, len, "not allowed in mode %s",
+                 rt->safety.mode == RRR_MODE_IDLE ? "idle" : rt->safety.mode == RRR_MODE_RUNNING ? "running" : "fault");
+    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_CTC)
+        snprintf(reason, len, "%s: the PID needs Kd, Kp, Ki > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
+    else
+        snprintf(reason, len, "%s", rrr_strerror(e));
+    return e;
+}
+
+void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t)
+{
+    rrr_command_t m;
+    char scen[64], reason[256];
+    while (rrr_lcm_pop_command(s->lcm, &m, scen, sizeof scen)) {
+        rrr_err_t e = sim_lcm_apply(rt, &m, reason, sizeof reason);
+        rrr_command_ack_t a;
+        memset(&a, 0, sizeof a);
+        a.utime = (int64_t)llround(t * 1e6);
+        a.seq = m.seq;
+        a.type = m.type;
+        a.accepted = e == RRR_OK;
+        a.error = (int8_t)e;
+        if (e == RRR_OK)
+            s->cmd_accepted++;
+        else
+            s->cmd_rejected++;
+        rrr_lcm_push_ack(s->lcm, &a, e == RRR_OK ? "accepted" : reason);
+    }
+}
+
+void sim_lcm_close(sim_lcm_t *s)
+{
+    if (!s->lcm)
+        return;
+    rrr_lcm_stats_t st;
+    rrr_lcm_close(s->lcm, &st); /* drains the ring first */
+    s->lcm = NULL;
+    printf("telemetry (LCM)     %llu queued, %llu published, %llu dropped, %llu publish errors\n",
+           (unsigned long long)st.pushed, (unsigned long long)st.published, (unsigned long long)st.dropped,
+           (unsigned long long)st.publish_errors);
+    printf("publish cost        %.2f us per message (max %.1f us); commands %llu received, %u accepted, %u refused\n",
+           st.published ? 1e-3 * (double)st.publish_ns_total / (double)st.published : 0.0,
+           1e-3 * (double)st.publish_ns_max, (unsigned long long)st.commands_received, s->cmd_accepted,
+           s->cmd_rejected);
+}

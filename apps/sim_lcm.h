@@ -1,0 +1,27 @@
+/* sim_lcm.h - rrr-sim's LCM side: telemetry and status out, commands in. */
+#ifndef RRR_SIM_LCM_H
+#define RRR_SIM_LCM_H
+
+#include "lcm_io.h"
+#include "scenario.h"
+
+typedef struct {
+    rrr_lcm_t *lcm;
+    int every;                 /* publish every Nth tick */
+    uint32_t rows;
+    double next_status;        /* [s] */
+    int32_t status_seq;
+    uint32_t cmd_accepted, cmd_rejected;
+} sim_lcm_t;
+
+int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen);
+void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6]);
+void sim_lcm_row(sim_lcm_t *s, const scenario_row_t *row);
+/* At a tick boundary: apply every command received since the last one, and ack each. */
+void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t);
+/* Translate and check one LCM command; apply it. Returns the error (RRR_OK: accepted) and a reason. */
+rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len);
+/* Drain, close, print the figures to stdout. */
+void sim_lcm_close(sim_lcm_t *s);
+
+#endif

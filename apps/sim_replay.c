@@ -1,0 +1,196 @@
+/* sim_replay.c - see sim_replay.h. */
+#include "sim_replay.h"
+
+#include <lcm/eventlog.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lcm_io.h"
+#include "sim_args.h"
+
+typedef struct {
+    rrr_telemetry_t *msgs;
+    size_t n, cap;
+    size_t k;             /* the tick being replayed */
+    uint64_t now;
+    rrr_telemetry_frame_t out;
+    int have_out;
+} replay_t;
+
+static int r_read(void *ctx, hal_joints_t *j)
+{
+    replay_t *r = ctx;
+    const rrr_telemetry_t *m = &r->msgs[r->k];
+    for (int i = 0; i < 3; i++) {
+        j->theta[i] = (real_t)m->theta[i];
+        j->thetadot[i] = (real_t)m->hal_thetadot[i];
+        j->counts[i] = m->counts[i];
+    }
+    j->has_velocity = m->has_velocity;
+    j->rad_per_count = (real_t)m->rad_per_count;
+    return 0;
+}
+static int r_write(void *ctx, const real_t u[3])
+{
+    (void)ctx;
+    (void)u;
+    return 0;
+}
+static void r_disable(void *ctx) { (void)ctx; }
+static uint64_t r_time(void *ctx) { return ++((replay_t *)ctx)->now; }
+static int r_wait(void *ctx)
+{
+    ((replay_t *)ctx)->k++;
+    return 0;
+}
+static void r_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
+{
+    replay_t *r = ctx;
+    r->out = *f;
+    r->have_out = 1;
+}
+static void r_kick(void *ctx) { (void)ctx; }
+
+static int load(const char *path, replay_t *r, rrr_run_info_t *info, char *args, size_t args_len, int *acks)
+{
+    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+    if (!log) {
+        fprintf(stderr, "rrr-sim: --replay %s: cannot open the log\n", path);
+        return -1;
+    }
+    int have_info = 0;
+    *acks = 0;
+    for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL; lcm_eventlog_free_event(ev)) {
+        if (strcmp(ev->channel, RRR_CH_RUN_INFO) == 0 && !have_info) {
+            if (rrr_run_info_t_decode(ev->data, 0, ev->datalen, info) >= 0) {
+                snprintf(args, args_len, "%s", info->args);
+                have_info = 1;
+                char rt[16];
+                snprintf(rt, sizeof rt, "%s", info->real_type);
+                rrr_run_info_t_decode_cleanup(info);
+                info->real_type = NULL;
+                info->args = NULL;
+#ifdef RRR_REAL_FLOAT
+                const char *mine = "float";
+#else
+                const char *mine = "double";
+#endif
+                if (strcmp(rt, mine) != 0) {
+                    fprintf(stderr, "rrr-sim: --replay %s: recorded with REAL=%s, this build is REAL=%s\n", path, rt,
+                            mine);
+                    lcm_eventlog_free_event(ev);
+                    lcm_eventlog_destroy(log);
+                    return -1;
+                }
+            }
+        } else if (strcmp(ev->channel, RRR_CH_TELEMETRY) == 0) {
+            if (r->n == r->cap) {
+                r->cap = r->cap ? 2 * r->cap : 4096;
+                r->msgs = realloc(r->msgs, r->cap * sizeof *r->msgs);
+                if (!r->msgs) {
+                    fprintf(stderr, "rrr-sim: out of memory\n");
+                    exit(2);
+                }
+            }
+            if (rrr_telemetry_t_decode(ev->data, 0, ev->datalen, &r->msgs[r->n]) >= 0)
+                r->n++;
+        } else if (strcmp(ev->channel, RRR_CH_ACK) == 0) {
+            (*acks)++;
+        }
+    }
+    lcm_eventlog_destroy(log);
+    if (!have_info) {
+        fprintf(stderr, "rrr-sim: --replay %s: no %s message (not a log of rrr-sim)\n", path, RRR_CH_RUN_INFO);
+        return -1;
+    }
+    if (r->n == 0) {
+        fprintf(stderr, "rrr-sim: --replay %s: no telemetry\n", path);
+        return -1;
+    }
+    for (size_t k = 0; k < r->n; k++)
+        if (r->msgs[k].seq != (int32_t)k) {
+            fprintf(stderr, "rrr-sim: --replay %s: telemetry seq %d where %zu was expected (a decimated or lossy log "
+                            "cannot be replayed)\n", path, r->msgs[k].seq, k);
+            return -1;
+        }
+    return 0;
+}
+
+int sim_replay(const char *log_path)
+{
+    static replay_t r;
+    rrr_run_info_t info;
+    char args[4096];
+    int acks;
+    memset(&r, 0, sizeof r);
+    if (load(log_path, &r, &info, args, sizeof args, &acks))
+        return 2;
+    /* the recorded arguments, re-read */
+    char *argv[256];
+    int argc = 0;
+    argv[argc++] = "rrr-sim";
+    for (char *save = NULL, *tok = strtok_r(args, " ", &save); tok && argc < 255; tok = strtok_r(NULL, " ", &save))
+        argv[argc++] = tok;
+    argv[argc] = NULL;
+    sim_args_t a;
+    if (sim_args_parse(&a, argc, argv) != 0) {
+        fprintf(stderr, "rrr-sim: --replay %s: the recorded arguments do not parse\n", log_path);
+        return 2;
+    }
+    sim_args_free(&a);
+    if (a.c.kind == SCEN_OPENLOOP) {
+        fprintf(stderr, "rrr-sim: --replay %s: an open-loop run has no firmware to replay\n", log_path);
+        return 2;
+    }
+    if (acks)
+        fprintf(stderr, "rrr-sim: --replay: note: the log holds %d command acknowledgements; commands are not "
+                        "replayed, so outputs may differ after the first\n", acks);
+    rrr_config_t cfg = a.c.rt;
+    cfg.check_compute_time = 0;
+    rrr_hal_t hal = {&r, r_read, r_write, r_disable, r_time, r_wait, r_telemetry, r_kick};
+    static rrr_runtime_t rt;
+    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
+    real_t yhat0[6];
+    for (int k = 0; k < 6; k++)
+        yhat0[k] = (real_t)info.yhat0[k];
+    if (e == RRR_OK)
+        e = a.c.kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, yhat0) : rrr_runtime_start(&rt, &a.c.traj, yhat0);
+    if (e != RRR_OK) {
+        fprintf(stderr, "rrr-sim: --replay %s: the recorded configuration is refused: %s\n", log_path, rrr_strerror(e));
+        return 2;
+    }
+    size_t differ = 0, first = 0;
+    double max_du = 0, max_dy = 0;
+    for (size_t k = 0; k < r.n; k++) {
+        r.k = k;
+        r.have_out = 0;
+        rrr_runtime_tick(&rt);
+        const rrr_telemetry_t *m = &r.msgs[k];
+        int same = r.have_out && m->mode == (int8_t)r.out.mode && m->fault == (int8_t)r.out.fault;
+        for (int i = 0; i < 3; i++) {
+            double du = fabs((double)r.out.u[i] - m->u[i]);
+            max_du = fmax(max_du, du);
+            same = same && du == 0;
+        }
+        for (int i = 0; i < 6; i++) {
+            double dy = fabs((double)r.out.yhat[i] - m->yhat[i]);
+            max_dy = fmax(max_dy, dy);
+            same = same && dy == 0;
+        }
+        if (!same && differ++ == 0)
+            first = k;
+        rt.hal.wait_tick(rt.hal.ctx);
+        if (rrr_safety_running(&rt.safety) == 0 && m->mode == RRR_MODE_RUNNING && !same)
+            break;
+    }
+    free(r.msgs);
+    if (differ == 0) {
+        printf("replay: %zu ticks, outputs identical (voltages, estimate, mode, fault)\n", r.n);
+        return 0;
+    }
+    printf("replay: %zu of %zu ticks differ, first at tick %zu; max |du| %.3g V, max |dyhat| %.3g\n", differ, r.n, first,
+           max_du, max_dy);
+    return 1;
+}

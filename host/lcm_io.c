@@ -1,0 +1,313 @@
+/* lcm_io.c - see lcm_io.h. */
+#include "lcm_io.h"
+
+#include <lcm/lcm.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+enum { ITEM_TELEMETRY, ITEM_STATUS, ITEM_ACK, ITEM_RUN_INFO };
+
+typedef struct {
+    int kind;
+    union {
+        rrr_telemetry_t tel;
+        rrr_status_t st;
+        rrr_command_ack_t ack;
+        rrr_run_info_t info;
+    } m;
+    char text[512];
+    char text2[16];
+} item_t;
+
+typedef struct {
+    rrr_command_t cmd;
+    char scenario[64];
+} cmd_item_t;
+
+#define CMD_RING 64
+
+struct rrr_lcm {
+    lcm_t *lcm;
+    int can_receive;
+    pthread_t thread;
+    atomic_int stop;
+    item_t *ring;
+    unsigned cap;
+    atomic_uint head, tail; /* head: next to write (producer), tail: next to read (consumer) */
+    cmd_item_t cmds[CMD_RING];
+    atomic_uint chead, ctail;
+    /* stats: written by one side each */
+    atomic_ullong pushed, dropped, published, publish_errors, pub_ns_total, pub_ns_max;
+    atomic_ullong commands_received, commands_dropped;
+};
+
+static uint64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
+
+void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true,
+                          const double *y_true, rrr_telemetry_t *m)
+{
+    memset(m, 0, sizeof *m);
+    m->utime = utime;
+    m->seq = (int32_t)f->seq;
+    m->tick = (int32_t)f->tick;
+    m->t = (double)f->t;
+    m->mode = (int8_t)f->mode;
+    m->fault = (int8_t)f->fault;
+    m->limits = (int8_t)f->limits;
+    m->fault_value = (double)f->fault_value;
+    for (int i = 0; i < 3; i++) {
+        m->theta[i] = (double)f->theta[i];
+        m->hal_thetadot[i] = (double)f->hal_thetadot[i];
+        m->counts[i] = f->counts[i];
+        m->thetadot[i] = (double)f->thetadot[i];
+        m->theta_d[i] = (double)f->theta_d[i];
+        m->thetadot_d[i] = (double)f->thetadot_d[i];
+        m->thetaddot_d[i] = (double)f->thetaddot_d[i];
+        m->x_d[i] = (double)f->x_d[i];
+        m->u[i] = (double)f->u[i];
+    }
+    m->has_velocity = f->has_velocity;
+    m->rad_per_count = (double)f->rad_per_count;
+    for (int k = 0; k < 6; k++) {
+        m->yhat[k] = (double)f->yhat[k];
+        m->yhat_dot[k] = (double)f->yhat_dot[k];
+        m->phi_res[k] = (double)f->phi_res[k];
+    }
+    m->compute_ns = (int32_t)(f->compute_ns > 0x7fffffffu ? 0x7fffffffu : f->compute_ns);
+    if (theta_true && y_true) {
+        m->has_truth = 1;
+        for (int i = 0; i < 3; i++)
+            m->theta_true[i] = theta_true[i];
+        for (int k = 0; k < 6; k++)
+            m->y_true[k] = y_true[k];
+    }
+}
+
+/* producer side: reserve the next slot, or NULL when full */
+static item_t *reserve(rrr_lcm_t *l)
+{
+    unsigned h = atomic_load_explicit(&l->head, memory_order_relaxed);
+    unsigned t = atomic_load_explicit(&l->tail, memory_order_acquire);
+    if (h - t >= l->cap) {
+        atomic_fetch_add(&l->dropped, 1);
+        return NULL;
+    }
+    return &l->ring[h & (l->cap - 1)];
+}
+
+static void commit(rrr_lcm_t *l)
+{
+    atomic_fetch_add(&l->pushed, 1);
+    atomic_store_explicit(&l->head, atomic_load_explicit(&l->head, memory_order_relaxed) + 1, memory_order_release);
+}
+
+int rrr_lcm_push_telemetry(rrr_lcm_t *l, const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true,
+                           const double *y_true)
+{
+    item_t *it = reserve(l);
+    if (!it)
+        return -1;
+    it->kind = ITEM_TELEMETRY;
+    rrr_lcm_frame_to_msg(f, utime, theta_true, y_true, &it->m.tel);
+    commit(l);
+    return 0;
+}
+
+static void copy_text(char *dst, size_t n, const char *src)
+{
+    snprintf(dst, n, "%s", src ? src : "");
+}
+
+int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_text)
+{
+    item_t *it = reserve(l);
+    if (!it)
+        return -1;
+    it->kind = ITEM_STATUS;
+    it->m.st = *s;
+    copy_text(it->text, sizeof it->text, fault_text);
+    commit(l);
+    return 0;
+}
+
+int rrr_lcm_push_ack(rrr_lcm_t *l, const rrr_command_ack_t *a, const char *reason)
+{
+    item_t *it = reserve(l);
+    if (!it)
+        return -1;
+    it->kind = ITEM_ACK;
+    it->m.ack = *a;
+    copy_text(it->text, sizeof it->text, reason);
+    commit(l);
+    return 0;
+}
+
+int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *args, const char *real_type)
+{
+    item_t *it = reserve(l);
+    if (!it)
+        return -1;
+    it->kind = ITEM_RUN_INFO;
+    it->m.info = *r;
+    copy_text(it->text, sizeof it->text, args);
+    copy_text(it->text2, sizeof it->text2, real_type);
+    commit(l);
+    return 0;
+}
+
+static void publish_item(rrr_lcm_t *l, item_t *it)
+{
+    uint64_t t0 = now_ns();
+    int rc = -1;
+    switch (it->kind) {
+    case ITEM_TELEMETRY:
+        rc = rrr_telemetry_t_publish(l->lcm, RRR_CH_TELEMETRY, &it->m.tel);
+        break;
+    case ITEM_STATUS:
+        it->m.st.fault_text = it->text;
+        rc = rrr_status_t_publish(l->lcm, RRR_CH_STATUS, &it->m.st);
+        break;
+    case ITEM_ACK:
+        it->m.ack.reason = it->text;
+        rc = rrr_command_ack_t_publish(l->lcm, RRR_CH_ACK, &it->m.ack);
+        break;
+    case ITEM_RUN_INFO:
+        it->m.info.args = it->text;
+        it->m.info.real_type = it->text2;
+        rc = rrr_run_info_t_publish(l->lcm, RRR_CH_RUN_INFO, &it->m.info);
+        break;
+    }
+    uint64_t dt = now_ns() - t0;
+    atomic_fetch_add(&l->pub_ns_total, dt);
+    if (dt > atomic_load(&l->pub_ns_max))
+        atomic_store(&l->pub_ns_max, dt);
+    if (rc == 0)
+        atomic_fetch_add(&l->published, 1);
+    else
+        atomic_fetch_add(&l->publish_errors, 1);
+}
+
+static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, const rrr_command_t *msg, void *user)
+{
+    (void)rbuf;
+    (void)channel;
+    rrr_lcm_t *l = user;
+    atomic_fetch_add(&l->commands_received, 1);
+    unsigned h = atomic_load_explicit(&l->chead, memory_order_relaxed);
+    unsigned t = atomic_load_explicit(&l->ctail, memory_order_acquire);
+    if (h - t >= CMD_RING) {
+        atomic_fetch_add(&l->commands_dropped, 1);
+        return;
+    }
+    cmd_item_t *c = &l->cmds[h % CMD_RING];
+    c->cmd = *msg;
+    copy_text(c->scenario, sizeof c->scenario, msg->scenario);
+    c->cmd.scenario = c->scenario;
+    atomic_store_explicit(&l->chead, h + 1, memory_order_release);
+}
+
+int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len)
+{
+    unsigned t = atomic_load_explicit(&l->ctail, memory_order_relaxed);
+    unsigned h = atomic_load_explicit(&l->chead, memory_order_acquire);
+    if (t == h)
+        return 0;
+    cmd_item_t *c = &l->cmds[t % CMD_RING];
+    *cmd = c->cmd;
+    copy_text(scen, scen_len, c->scenario);
+    cmd->scenario = scen;
+    atomic_store_explicit(&l->ctail, t + 1, memory_order_release);
+    return 1;
+}
+
+static void *io_thread(void *arg)
+{
+    rrr_lcm_t *l = arg;
+    for (;;) {
+        unsigned t = atomic_load_explicit(&l->tail, memory_order_relaxed);
+        unsigned h = atomic_load_explicit(&l->head, memory_order_acquire);
+        while (t != h) {
+            publish_item(l, &l->ring[t & (l->cap - 1)]);
+            t++;
+            atomic_store_explicit(&l->tail, t, memory_order_release);
+        }
+        if (atomic_load(&l->stop) && t == atomic_load_explicit(&l->head, memory_order_acquire))
+            break;
+        if (l->can_receive) {
+            lcm_handle_timeout(l->lcm, 1);
+        } else {
+            struct timespec ts = {0, 200000};
+            nanosleep(&ts, NULL);
+        }
+    }
+    return NULL;
+}
+
+rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t errlen)
+{
+    if (queue_len < 2 || (queue_len & (queue_len - 1))) {
+        snprintf(err, errlen, "queue length %u is not a power of two", queue_len);
+        return NULL;
+    }
+    rrr_lcm_t *l = calloc(1, sizeof *l);
+    if (!l || !(l->ring = calloc(queue_len, sizeof(item_t)))) {
+        free(l);
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    l->cap = queue_len;
+    const char *u = (url && strcmp(url, "default") != 0) ? url : NULL;
+    l->lcm = lcm_create(u);
+    if (!l->lcm) {
+        snprintf(err, errlen, "cannot open LCM on '%s'", u ? u : "(default URL)");
+        free(l->ring);
+        free(l);
+        return NULL;
+    }
+    l->can_receive = !(u && strncmp(u, "file://", 7) == 0);
+    if (l->can_receive)
+        rrr_command_t_subscribe(l->lcm, RRR_CH_COMMAND, on_command, l);
+    if (pthread_create(&l->thread, NULL, io_thread, l) != 0) {
+        snprintf(err, errlen, "cannot start the LCM I/O thread");
+        lcm_destroy(l->lcm);
+        free(l->ring);
+        free(l);
+        return NULL;
+    }
+    return l;
+}
+
+void rrr_lcm_stats(const rrr_lcm_t *l, rrr_lcm_stats_t *o)
+{
+    rrr_lcm_t *m = (rrr_lcm_t *)l;
+    o->pushed = atomic_load(&m->pushed);
+    o->dropped = atomic_load(&m->dropped);
+    o->published = atomic_load(&m->published);
+    o->publish_errors = atomic_load(&m->publish_errors);
+    o->publish_ns_total = atomic_load(&m->pub_ns_total);
+    o->publish_ns_max = atomic_load(&m->pub_ns_max);
+    o->commands_received = atomic_load(&m->commands_received);
+    o->commands_dropped = atomic_load(&m->commands_dropped);
+}
+
+void rrr_lcm_close(rrr_lcm_t *l, rrr_lcm_stats_t *final)
+{
+    if (!l)
+        return;
+    atomic_store(&l->stop, 1);
+    pthread_join(l->thread, NULL);
+    if (final)
+        rrr_lcm_stats(l, final);
+    lcm_destroy(l->lcm);
+    free(l->ring);
+    free(l);
+}

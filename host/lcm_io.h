@@ -1,0 +1,68 @@
+/*
+ * lcm_io.h - the host side of telemetry and commands over LCM.
+ *
+ * The tick never waits for LCM: it pushes copies into a bounded single-producer
+ * single-consumer ring, and one I/O thread drains the ring into lcm_publish and
+ * (on providers that can receive) handles incoming commands. A push into a full
+ * ring is counted as dropped, never blocks and is never silent: the counts are in
+ * the status message. The firmware knows nothing of this: it only calls the
+ * HAL's telemetry operation.
+ *
+ * Channels: RRR_TELEMETRY (rrr.telemetry_t, every tick or every Nth), RRR_STATUS
+ * (rrr.status_t, a few Hz), RRR_COMMAND (rrr.command_t, in), RRR_COMMAND_ACK
+ * (rrr.command_ack_t), RRR_RUN_INFO (rrr.run_info_t, once).
+ */
+#ifndef RRR_LCM_IO_H
+#define RRR_LCM_IO_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rrr_command_ack_t.h"
+#include "rrr_command_t.h"
+#include "rrr_run_info_t.h"
+#include "rrr_status_t.h"
+#include "rrr_telemetry_t.h"
+#include "telemetry.h"
+
+#define RRR_CH_TELEMETRY "RRR_TELEMETRY"
+#define RRR_CH_STATUS "RRR_STATUS"
+#define RRR_CH_COMMAND "RRR_COMMAND"
+#define RRR_CH_ACK "RRR_COMMAND_ACK"
+#define RRR_CH_RUN_INFO "RRR_RUN_INFO"
+
+typedef struct rrr_lcm rrr_lcm_t;
+
+typedef struct {
+    uint64_t pushed, dropped, published, publish_errors;
+    uint64_t publish_ns_total, publish_ns_max; /* time spent in lcm_publish */
+    uint64_t commands_received, commands_dropped;
+} rrr_lcm_stats_t;
+
+/* Open url ("default" or NULL: LCM's default, honouring LCM_DEFAULT_URL) with a ring
+ * of queue_len messages (a power of two) and start the I/O thread. NULL with a
+ * message in err on failure. */
+rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t errlen);
+
+/* Queue one tick's telemetry (theta_true, y_true may be NULL outside simulation).
+ * Returns 0, or -1 when the ring is full (counted as dropped). Never blocks. */
+int rrr_lcm_push_telemetry(rrr_lcm_t *l, const rrr_telemetry_frame_t *f, int64_t utime,
+                           const double *theta_true, const double *y_true);
+int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_text);
+int rrr_lcm_push_ack(rrr_lcm_t *l, const rrr_command_ack_t *a, const char *reason);
+int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *args, const char *real_type);
+
+/* Pop one received command (its scenario string copied into scen, size scen_len).
+ * Returns 1 when one was popped, 0 when none is waiting. */
+int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len);
+
+void rrr_lcm_stats(const rrr_lcm_t *l, rrr_lcm_stats_t *out);
+
+/* Drain what is queued, stop the thread, close; the final counts into final (may be NULL). */
+void rrr_lcm_close(rrr_lcm_t *l, rrr_lcm_stats_t *final);
+
+/* The frame as an LCM message (used by the I/O thread and by replay). */
+void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true,
+                          const double *y_true, rrr_telemetry_t *m);
+
+#endif
