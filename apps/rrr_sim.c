@@ -42,7 +42,7 @@ static void csv_row(void *user, const scenario_row_t *r)
     for (int k = 0; k < 9; k++)
         fprintf(c->f, ",%.10g", r->q[k]);
     for (int k = 0; k < 3; k++)
-        fprintf(c->f, ",%.6g", r->u[k]);
+        fprintf(c->f, ",%.10g", r->u[k]);
     if (c->closed_loop) {
         const rrr_telemetry_frame_t *f = r->frame;
         for (int k = 0; k < 6; k++)

@@ -135,6 +135,10 @@ rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason,
         snprintf(reason, len, "%s in a numeric field", rrr_strerror(RRR_E_NONFINITE));
         return RRR_E_NONFINITE;
     }
+    if (m->type == RRR_LCM_MALFORMED) {
+        snprintf(reason, len, "malformed command message (does not decode as rrr.command_t)");
+        return RRR_E_ARG;
+    }
     if (m->type == RRR_COMMAND_T_SCENARIO)
         return apply_scenario(rt, m->scenario ? m->scenario : "", reason, len);
     if (m->type < RRR_COMMAND_T_ARM || m->type > RRR_COMMAND_T_CIRCLE) {

@@ -196,21 +196,34 @@ static void publish_item(rrr_lcm_t *l, item_t *it)
         atomic_fetch_add(&l->publish_errors, 1);
 }
 
-static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, const rrr_command_t *msg, void *user)
+/* Raw subscription: a message that does not decode is still answered (malformed). */
+static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
-    (void)rbuf;
     (void)channel;
     rrr_lcm_t *l = user;
+    rrr_command_t msg;
+    memset(&msg, 0, sizeof msg);
+    int ok = rrr_command_t_decode(rbuf->data, 0, (int)rbuf->data_size, &msg) >= 0;
     atomic_fetch_add(&l->commands_received, 1);
     unsigned h = atomic_load_explicit(&l->chead, memory_order_relaxed);
     unsigned t = atomic_load_explicit(&l->ctail, memory_order_acquire);
     if (h - t >= CMD_RING) {
         atomic_fetch_add(&l->commands_dropped, 1);
+        if (ok)
+            rrr_command_t_decode_cleanup(&msg);
         return;
     }
     cmd_item_t *c = &l->cmds[h % CMD_RING];
-    c->cmd = *msg;
-    copy_text(c->scenario, sizeof c->scenario, msg->scenario);
+    if (ok) {
+        c->cmd = msg;
+        copy_text(c->scenario, sizeof c->scenario, msg.scenario);
+        rrr_command_t_decode_cleanup(&msg);
+    } else {
+        memset(&c->cmd, 0, sizeof c->cmd);
+        c->cmd.type = RRR_LCM_MALFORMED;
+        c->cmd.seq = -1;
+        c->scenario[0] = '\0';
+    }
     c->cmd.scenario = c->scenario;
     atomic_store_explicit(&l->chead, h + 1, memory_order_release);
 }
@@ -275,7 +288,7 @@ rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t e
     }
     l->can_receive = !(u && strncmp(u, "file://", 7) == 0);
     if (l->can_receive)
-        rrr_command_t_subscribe(l->lcm, RRR_CH_COMMAND, on_command, l);
+        lcm_subscribe(l->lcm, RRR_CH_COMMAND, on_command_raw, l);
     if (pthread_create(&l->thread, NULL, io_thread, l) != 0) {
         snprintf(err, errlen, "cannot start the LCM I/O thread");
         lcm_destroy(l->lcm);

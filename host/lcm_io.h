@@ -52,6 +52,9 @@ int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_t
 int rrr_lcm_push_ack(rrr_lcm_t *l, const rrr_command_ack_t *a, const char *reason);
 int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *args, const char *real_type);
 
+/* The type given to a received command that did not decode (truncated, wrong type). */
+#define RRR_LCM_MALFORMED (-1)
+
 /* Pop one received command (its scenario string copied into scen, size scen_len).
  * Returns 1 when one was popped, 0 when none is waiting. */
 int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len);

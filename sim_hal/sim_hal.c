@@ -112,7 +112,8 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
             out->theta[j] = (real_t)q[j];
             out->thetadot[j] = (real_t)qd[j];
         } else {
-            out->theta[j] = (real_t)((double)(s->position[j] - s->base_count[j]) * rpc);
+            /* the middle of the count's interval: an unbiased reading of a truncating counter */
+            out->theta[j] = (real_t)(((double)(s->position[j] - s->base_count[j]) + 0.5) * rpc);
             out->thetadot[j] = 0;
         }
     }

@@ -43,9 +43,9 @@ static void test_quantisation(void **st)
         assert_near(j.rad_per_count, rpc, 1e-12);
         for (int i = 0; i < 3; i++) {
             double err = plant_q(&S.plant)[i] - (double)j.theta[i];
-            assert_true(err >= -1e-9 && err < rpc + TOL(1e-9, 1e-5)); /* floor to the count below */
-            double n = (double)j.theta[i] / rpc;
-            assert_near(n, round(n), TOL(1e-6, 2e-1)); /* a whole number of counts */
+            assert_true(fabs(err) <= rpc / 2 + TOL(1e-9, 1e-5)); /* within half a count */
+            double n = (double)j.theta[i] / rpc - 0.5;
+            assert_near(n, round(n), TOL(1e-6, 2e-1)); /* the middle of a whole count */
         }
         tick(&h, NULL);
     }
@@ -86,7 +86,7 @@ static void test_counter_wrap(void **st)
         if (k > 0 && j.counts[0] < prev)
             wrapped = 1;
         prev = j.counts[0];
-        assert_true(fabs(plant_q(&S.plant)[0] - (double)j.theta[0]) < 2 * M_PI / 100000 + TOL(1e-9, 1e-5));
+        assert_true(fabs(plant_q(&S.plant)[0] - (double)j.theta[0]) <= M_PI / 100000 + TOL(1e-9, 1e-5));
         tick(&h, NULL);
     }
     assert_true(wrapped); /* the raw counter did wrap, and theta stayed continuous */

@@ -1,0 +1,1 @@
+"""Python tools for rrr-runtime: logs, plots, live monitoring and commands over LCM."""

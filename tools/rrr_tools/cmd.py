@@ -1,0 +1,125 @@
+"""rrr-cmd: send one command to a running rrr-sim (or bench) over LCM and print its
+acknowledgement.
+
+  rrr-cmd arm | disarm | stop | clear
+  rrr-cmd setpoint X Y PHI [--time T]
+  rrr-cmd gains pd KP KD            (each a number or three comma-separated numbers)
+  rrr-cmd gains pid KP KI KD
+  rrr-cmd circle CX CY R W [PHI]
+  rrr-cmd scenario pd|pid
+
+Exit status: 0 accepted, 1 refused, 2 bad arguments, 3 no answer in time."""
+import argparse
+import select
+import sys
+import time
+
+from . import types as T
+
+TYPES = {"arm": 1, "disarm": 2, "stop": 3, "clear": 4, "setpoint": 5, "gains": 6, "circle": 7, "scenario": 8}
+
+
+def _triple(s):
+    v = [float(x) for x in s.split(",")]
+    if len(v) == 1:
+        v = v * 3
+    if len(v) != 3:
+        raise ValueError(f"'{s}': expected one or three numbers")
+    return v
+
+
+def build(args):
+    """The command message for parsed arguments (ValueError on bad ones)."""
+    m = T.command_t()
+    m.utime = int(time.time() * 1e6)
+    m.seq = args.seq if args.seq is not None else int(time.time() * 1000) % 2**31
+    m.type = TYPES[args.command]
+    m.pose = [0.0, 0.0, 0.0]
+    m.kp = [0.0] * 3
+    m.kd = [0.0] * 3
+    m.ki = [0.0] * 3
+    m.circle = [0.0] * 4
+    m.scenario = ""
+    v = args.values
+    need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1}
+    if args.command in need and len(v) != need[args.command]:
+        raise ValueError(f"{args.command} takes {need[args.command]} value(s), got {len(v)}")
+    if args.command == "setpoint":
+        m.pose = [float(x) for x in v]
+        m.move_time = args.time
+    elif args.command == "gains":
+        if not v or v[0] not in ("pd", "pid"):
+            raise ValueError("gains takes 'pd KP KD' or 'pid KP KI KD'")
+        if v[0] == "pd":
+            if len(v) != 3:
+                raise ValueError("gains pd takes KP KD")
+            m.law = 0
+            m.kp, m.kd = _triple(v[1]), _triple(v[2])
+        else:
+            if len(v) != 4:
+                raise ValueError("gains pid takes KP KI KD")
+            m.law = 1
+            m.kp, m.ki, m.kd = _triple(v[1]), _triple(v[2]), _triple(v[3])
+    elif args.command == "circle":
+        if len(v) not in (4, 5):
+            raise ValueError("circle takes CX CY R W [PHI]")
+        f = [float(x) for x in v]
+        m.circle = f[:4]
+        m.pose = [0.0, 0.0, f[4] if len(f) == 5 else 0.0]
+    elif args.command == "scenario":
+        m.scenario = v[0]
+    return m
+
+
+def send(lc, m, timeout):
+    """Publish m and wait for its acknowledgement; returns the ack or None."""
+    got = []
+
+    def on_ack(channel, data):
+        a = T.command_ack_t.decode(data)
+        if a.seq == m.seq:
+            got.append(a)
+
+    sub = lc.subscribe(T.CH_ACK, on_ack)
+    try:
+        lc.publish(T.CH_COMMAND, m.encode())
+        end = time.monotonic() + timeout
+        while not got and time.monotonic() < end:
+            r, _, _ = select.select([lc.fileno()], [], [], max(0.0, end - time.monotonic()))
+            if r:
+                lc.handle()
+    finally:
+        lc.unsubscribe(sub)
+    return got[0] if got else None
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="rrr-cmd", description=__doc__.splitlines()[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--lcm", default=None, help="LCM URL (default: LCM's default, honouring LCM_DEFAULT_URL)")
+    p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for the answer (default 2)")
+    p.add_argument("--seq", type=int, default=None, help="sequence number (default: from the clock)")
+    p.add_argument("--time", type=float, default=0.0, help="setpoint: move time [s] (0: a step)")
+    p.add_argument("command", choices=sorted(TYPES))
+    p.add_argument("values", nargs="*")
+    a = p.parse_args(argv)
+    try:
+        m = build(a)
+    except ValueError as e:
+        print(f"rrr-cmd: {e}", file=sys.stderr)
+        return 2
+    import lcm
+    lc = lcm.LCM(a.lcm) if a.lcm else lcm.LCM()
+    ack = send(lc, m, a.timeout)
+    if ack is None:
+        print(f"rrr-cmd: no answer to {a.command} (seq {m.seq}) within {a.timeout} s", file=sys.stderr)
+        return 3
+    if ack.accepted:
+        print(f"{a.command}: accepted (seq {ack.seq})")
+        return 0
+    print(f"{a.command}: refused: {ack.reason} (seq {ack.seq}, error {ack.error})")
+    return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,143 @@
+"""rrr-plot INPUT [-o OUTDIR]: the paper's figures from an LCM log or an rrr-sim CSV.
+
+Writes joints.png (actuated joints vs desired), passive.png (passive joints and their
+estimates), platform.png (platform pose, estimate, desired), path.png (the path in the
+plane with the base and the desired path), est_error.png (estimation errors) and
+voltages.png."""
+import argparse
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import logio  # noqa: E402
+
+L = 1.2
+BASE = np.array([[0.0, 0.0], [L, 0.0], [L / 2, L * math.sqrt(3) / 2]])
+FIGSIZE = (8, 6)
+DPI = 100
+
+
+def _save(fig, outdir, name, written):
+    path = os.path.join(outdir, name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    written.append(path)
+
+
+def plot_run(run, outdir, title=None):
+    os.makedirs(outdir, exist_ok=True)
+    t = run["t"]
+    label = title or os.path.basename(run.source)
+    written = []
+    closed = run.closed_loop
+
+    fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
+    for i, ax in enumerate(axs):
+        ax.plot(t, run[f"theta{i+1}"], label=f"theta{i+1}")
+        if closed:
+            ax.plot(t, run[f"theta{i+1}_d"], "--", label=f"theta{i+1} desired")
+        ax.set_ylabel(f"theta{i+1} [rad]")
+        ax.grid(True)
+        ax.legend(loc="best")
+    axs[-1].set_xlabel("t [s]")
+    fig.suptitle(f"Actuated joints vs desired - {label}")
+    _save(fig, outdir, "joints.png", written)
+
+    fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
+    for i, ax in enumerate(axs):
+        ax.plot(t, run[f"beta{i+1}"], label=f"beta{i+1}")
+        if closed:
+            ax.plot(t, run[f"beta{i+1}_hat"], "--", label=f"beta{i+1} estimated")
+        ax.set_ylabel(f"beta{i+1} [rad]")
+        ax.grid(True)
+        ax.legend(loc="best")
+    axs[-1].set_xlabel("t [s]")
+    fig.suptitle(f"Passive joints and their estimates - {label}")
+    _save(fig, outdir, "passive.png", written)
+
+    fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
+    for ax, name, unit in zip(axs, ("x", "y", "phi"), ("m", "m", "rad")):
+        ax.plot(t, run[name], label=name)
+        if closed:
+            ax.plot(t, run[f"{name}_hat"], "--", label=f"{name} estimated")
+            ax.plot(t, run[f"{name}_d"], ":", label=f"{name} desired")
+        ax.set_ylabel(f"{name} [{unit}]")
+        ax.grid(True)
+        ax.legend(loc="best")
+    axs[-1].set_xlabel("t [s]")
+    fig.suptitle(f"Platform pose - {label}")
+    _save(fig, outdir, "platform.png", written)
+
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    tri = np.vstack([BASE, BASE[:1]])
+    ax.plot(tri[:, 0], tri[:, 1], "k-", lw=1, label="base O1 O2 O3")
+    ax.plot(BASE[:, 0], BASE[:, 1], "ko")
+    if closed:
+        ax.plot(run["x_d"], run["y_d"], "--", color="tab:orange", label="desired")
+        if len(t):
+            ax.plot(run["x_d"][-1], run["y_d"][-1], "x", ms=10, color="tab:orange", label="final target")
+        ax.plot(run["x_hat"], run["y_hat"], ":", color="tab:green", label="estimated")
+    ax.plot(run["x"], run["y"], color="tab:blue", label="platform centre")
+    if len(t):
+        ax.plot(run["x"][0], run["y"][0], "s", color="tab:blue", label="start")
+        ax.plot(run["x"][-1], run["y"][-1], "*", ms=12, color="tab:red", label="end")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True)
+    ax.legend(loc="upper right")
+    ax.set_title(f"Path of the platform in the plane - {label}")
+    _save(fig, outdir, "path.png", written)
+
+    if closed:
+        fig, ax = plt.subplots(figsize=FIGSIZE)
+        for name in ("beta1", "beta2", "beta3", "x", "y", "phi"):
+            err = np.abs(run[f"{name}_hat"] - run[name])
+            ax.semilogy(t, np.maximum(err, 1e-16), label=f"|{name} estimated - {name}|")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("estimation error [rad or m]")
+        ax.grid(True, which="both")
+        ax.legend(loc="best")
+        ax.set_title(f"Estimation errors - {label}")
+        _save(fig, outdir, "est_error.png", written)
+
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    for i in range(3):
+        ax.plot(t, run[f"u{i+1}"], label=f"u{i+1}")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("motor voltage [V]")
+    ax.grid(True)
+    ax.legend(loc="best")
+    ax.set_title(f"Motor voltages - {label}")
+    _save(fig, outdir, "voltages.png", written)
+    return written
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="rrr-plot", description=__doc__.splitlines()[0])
+    p.add_argument("input", help="LCM log (lcm-logger format) or rrr-sim CSV")
+    p.add_argument("-o", "--outdir", default=".", help="where the PNG files go (default: here)")
+    p.add_argument("--title", help="a label for the figure titles (default: the input's name)")
+    a = p.parse_args(argv)
+    try:
+        run = logio.read(a.input, progress=True)
+    except (OSError, ValueError) as e:
+        print(f"rrr-plot: {e}", file=sys.stderr)
+        return 2
+    if len(run["t"]) == 0:
+        print(f"rrr-plot: {a.input}: no telemetry to plot", file=sys.stderr)
+        return 2
+    for path in plot_run(run, a.outdir, a.title):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

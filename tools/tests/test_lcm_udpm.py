@@ -1,0 +1,91 @@
+"""End to end over LCM's default udpm provider, inside a private network namespace
+that the test itself creates (never in the machine's own namespace)."""
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rrr_tools import logio
+
+URL = "udpm://239.255.76.67:7667?ttl=0"
+NETNS_SETUP = "ip link set lo up && ip route add 224.0.0.0/4 dev lo"
+
+
+def _can_unshare():
+    if os.geteuid() != 0 or not shutil.which("unshare") or not shutil.which("ip"):
+        return False
+    return subprocess.run(["unshare", "-n", "sh", "-c", NETNS_SETUP], capture_output=True).returncode == 0
+
+
+pytestmark = pytest.mark.skipif(not _can_unshare(), reason="needs root, unshare and ip for a private netns")
+
+
+def in_netns(script, timeout=60):
+    """Run a shell script inside a fresh network namespace with multicast on lo."""
+    full = f"set -e\n{NETNS_SETUP}\n{script}"
+    return subprocess.run(["unshare", "-n", "sh", "-c", full], capture_output=True, text=True, timeout=timeout)
+
+
+def test_telemetry_over_udpm_every_tick(build, tmp_path):
+    log = tmp_path / "udpm.lcm"
+    sim = os.path.join(build, "rrr-sim")
+    p = in_netns(f"""
+lcm-logger -f --lcm-url='{URL}' '{log}' >/dev/null 2>&1 &
+LOGGER=$!
+sleep 0.7
+LCM_DEFAULT_URL='{URL}' '{sim}' --scenario pd --duration 2 --lcm default --realtime
+sleep 0.7
+kill -INT $LOGGER; wait $LOGGER || true
+""")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert " 0 dropped" in p.stdout
+    run = logio.read(str(log))
+    assert len(run["t"]) == 2001
+    assert np.array_equal(run["seq"], np.arange(2001)), "a sequence gap"
+    assert run["x"][-1] == pytest.approx(0.45, abs=2e-3)
+    from rrr_tools import plot
+    import matplotlib.image as mpimg
+    for f in plot.plot_run(run, str(tmp_path / "plots")):
+        img = mpimg.imread(f)
+        assert img.shape[:2] == (600, 800) and img[..., :3].std() > 0.05
+
+
+def test_command_round_trip(build, tmp_path):
+    sim = os.path.join(build, "rrr-sim")
+    cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
+    raw = f"'{sys.executable}' '{os.path.join(os.path.dirname(__file__), 'publish_raw.py')}' '{URL}'"
+    p = in_netns(f"""
+'{sim}' --scenario idle --duration 7 --realtime --lcm '{URL}' > '{tmp_path}/sim.txt' &
+SIM=$!
+sleep 0.8
+{cmdline} setpoint 0.40 0.45 0 --time 1 || true    # refused: not armed
+{cmdline} arm
+{cmdline} setpoint 0.40 0.45 0 --time 1
+{cmdline} setpoint 2 2 0 || true                   # unreachable
+{cmdline} setpoint nan 0.45 0 || true              # not a number
+{cmdline} gains pid 2850 1e7 250 || true           # violates (17)
+{cmdline} gains pd -1 120 || true                  # Kp <= 0
+{raw} unknown || true
+{raw} truncated || true
+wait $SIM
+cat '{tmp_path}/sim.txt'
+""")
+    out = p.stdout
+    assert p.returncode == 0, out + p.stderr
+    lines = [l for l in out.splitlines() if ": accepted" in l or ": refused" in l or l.startswith("raw")]
+    assert "setpoint: refused: not allowed in mode idle" in out
+    assert "arm: accepted" in out
+    assert out.count("setpoint: accepted") == 1
+    assert "setpoint: refused: pose unreachable by the legs" in out
+    assert "setpoint: refused: NaN or infinity" in out
+    assert "gains: refused: gains violate their conditions: the PID needs" in out
+    assert out.count("gains: refused") == 2
+    assert "raw unknown: refused: unknown command type 42" in out
+    assert "raw truncated: refused: malformed command message" in out
+    # the accepted setpoint moved the platform there, and no refused one changed it
+    final = [l for l in out.splitlines() if l.startswith("final error")][0]
+    assert float(final.split()[2]) < 0.1, final  # mm
+    assert "2 accepted, 7 refused" in out, lines
