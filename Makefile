@@ -58,7 +58,7 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-py run deps deps-apt deps-venv clean check-deps
+.PHONY: all test test-c test-py run live spy types-jar deps deps-apt deps-venv clean check-deps
 all: $(APPS)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
@@ -173,6 +173,27 @@ test-py: $(APPS)
 # --- the paper's scenarios ---------------------------------------------------
 run: check-deps $(APPS)
 	$(Q)sh tools/run_scenarios.sh $(BUILD) $(VPY)
+
+# --- live monitoring (a user's machine: LCM's default udpm URL) ---------------
+# Here, with no network of its own, run it only inside a private network namespace:
+#   unshare -n sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; make live'
+LIVE_SCENARIO ?= pid
+LIVE_DURATION ?= 60
+live: check-deps $(APPS)
+	@echo "rrr-sim --scenario $(LIVE_SCENARIO) paced in real time on LCM's default URL; watch with"
+	@echo "  .venv/bin/rrr-monitor --text    or    make spy"
+	$(Q)$(BUILD)/rrr-sim --scenario $(LIVE_SCENARIO) --duration $(LIVE_DURATION) --realtime --lcm default
+
+types-jar: $(TYPES_JAR)
+
+# lcm-spy with the project's types on its class path, so every channel decodes by name.
+# (Debian's /usr/bin/lcm-spy script passes -Xincgc, which Java 17 refuses.)
+SPY_URL ?= $(or $(LCM_DEFAULT_URL),udpm://239.255.76.67:7667?ttl=0)
+spy: $(TYPES_JAR)
+	@dpkg-query -W -f='$${Status}' libjchart2d-java 2>/dev/null | grep -q 'install ok installed' || \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q libjchart2d-java
+	CLASSPATH=$(abspath $(TYPES_JAR)) java -cp /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$(abspath $(TYPES_JAR)) \
+	  lcm.spy.Spy --lcm-url='$(SPY_URL)'
 
 clean:
 	rm -rf build

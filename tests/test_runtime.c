@@ -395,6 +395,98 @@ static void test_estimator_discretisations(void **st)
     assert_int_equal(rrr_est_init(&est, &c, ynan), RRR_E_NONFINITE);
 }
 
+/* Commands at tick boundaries: each checked, a refused one changes nothing. */
+static void test_commands(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* no estimate yet */
+    assert_int_equal(rrr_runtime_set_estimate(&RT, y), RRR_OK);
+    for (int k = 0; k < 3; k++) /* the estimator runs while idle */
+        rrr_runtime_step(&RT);
+    assert_int_equal(m.writes, 0);
+    assert_true(RT.est.residual < TOL(1e-12, 1e-5));
+    cmd.type = RRR_CMD_SETPOINT;
+    cmd.pose[0] = RR(0.40), cmd.pose[1] = RR(0.45), cmd.pose[2] = RR(0.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* not armed */
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_RUNNING);
+    assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_HOLD);
+    for (int i = 0; i < 3; i++)
+        assert_near(RT.traj.spec.x1[i], x0[i], TOL(1e-12, 1e-5)); /* holds where it is */
+    rrr_runtime_step(&RT);
+    for (int i = 0; i < 3; i++)
+        assert_near(m.last_u[i], 0.0, TOL(1e-6, 1e-2)); /* at the target: no effort */
+    rrr_traj_spec_t before = RT.traj.spec;
+    /* refused: each leaves the motion as it was */
+    cmd.type = RRR_CMD_SETPOINT;
+    cmd.pose[0] = RR(2.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_UNREACHABLE);
+    cmd.pose[0] = RR(0.40);
+    cmd.move_time = (real_t)NAN;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_NONFINITE);
+    cmd.move_time = RR(-1.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
+    cmd.type = RRR_CMD_CIRCLE;
+    cmd.circle[0] = RR(0.3), cmd.circle[1] = RR(0.4), cmd.circle[2] = RR(0.0), cmd.circle[3] = RR(1.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG); /* radius 0 */
+    cmd.type = 99;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
+    cmd.type = RRR_CMD_GAINS;
+    cmd.law = RRR_LAW_CTC;
+    cmd.ctc = c.ctc;
+    cmd.ctc.Ki[2] = RR(1e7);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_GAINS);
+    cmd.law = 5;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
+    assert_memory_equal(&before, &RT.traj.spec, sizeof before);
+    assert_int_equal(RT.cfg.law, RRR_LAW_PD);
+    /* accepted: a minimum-jerk move from the present target */
+    cmd.type = RRR_CMD_SETPOINT;
+    cmd.move_time = RR(1.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_MINJERK);
+    for (int i = 0; i < 3; i++)
+        assert_near(RT.traj.spec.x0[i], x0[i], TOL(1e-12, 1e-5));
+    rrr_runtime_step(&RT);
+    assert_near(RT.frame.x_d[0], x0[0], TOL(1e-9, 1e-5)); /* the move starts where the target was */
+    cmd.type = RRR_CMD_CIRCLE;
+    cmd.circle[2] = RR(0.1);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    cmd.type = RRR_CMD_GAINS;
+    cmd.law = RRR_LAW_CTC;
+    cmd.ctc = c.ctc;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.cfg.law, RRR_LAW_CTC);
+    cmd.type = RRR_CMD_DISARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    /* a fault, cleared only once the cause is gone */
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    real_t keep = m.theta[0];
+    m.theta[0] += RR(0.5); /* a jump: fault, and the sensing stays unhealthy */
+    assert_int_equal(rrr_runtime_step(&RT), RRR_E_ENCODER);
+    rrr_runtime_step(&RT);
+    cmd.type = RRR_CMD_CLEAR;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE);
+    m.theta[0] = keep;
+    rrr_runtime_step(&RT);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -404,6 +496,7 @@ int main(void)
         cmocka_unit_test(test_targets_refused_before_moving),
         cmocka_unit_test(test_faults),
         cmocka_unit_test(test_estimator_discretisations),
+        cmocka_unit_test(test_commands),
     };
     return cmocka_run_group_tests_name("runtime", tests, NULL, NULL);
 }
