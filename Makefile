@@ -58,7 +58,7 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-py run live spy types-jar deps deps-apt deps-venv clean check-deps
+.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable deps deps-apt deps-venv clean check-deps
 all: $(APPS)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
@@ -156,9 +156,11 @@ deps-venv:
 
 # --- tests ------------------------------------------------------------------
 test: check-deps
+	$(Q)$(MAKE) --no-print-directory check-portable
 	$(Q)$(MAKE) --no-print-directory test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory test-py
+	$(Q)$(MAKE) --no-print-directory qemu-test
 
 test-c: $(TEST_BIN) $(APPS)
 	@fail=0; for t in $(TEST_BIN); do \
@@ -195,7 +197,68 @@ spy: $(TYPES_JAR)
 	CLASSPATH=$(abspath $(TYPES_JAR)) java -cp /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$(abspath $(TYPES_JAR)) \
 	  lcm.spy.Spy --lcm-url='$(SPY_URL)'
 
+# --- on the board: Cortex-M4F cross build and the loop in QEMU ----------------
+ARM := arm-none-eabi-
+XB := build/cross
+ARM_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+ARM_OPT := -O2 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contract=fast
+ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
+  -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
+ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
+  -Ifirmware -Ihal -Isim_hal -Ifirmware/boards/qemu
+ARM_LD := $(ARM_ARCH) -T firmware/boards/stm32f405/stm32f405.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+BOARD_DIR := firmware/boards/stm32f405
+XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
+XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(BOARD_DIR)/*.c))
+XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(wildcard firmware/boards/qemu/*.c) sim_hal/plant.c)
+QEMU := qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native -icount shift=0
+
+$(XB)/obj/firmware/boards/qemu/%.o: firmware/boards/qemu/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m4)  $<")
+	$(Q)$(ARM)gcc $(ARM_SIM_CFLAGS) -c $< -o $@
+$(XB)/obj/sim_hal/%.o: sim_hal/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m4)  $<")
+	$(Q)$(ARM)gcc $(ARM_SIM_CFLAGS) -c $< -o $@
+$(XB)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m4)  $<")
+	$(Q)$(ARM)gcc $(ARM_FW_CFLAGS) -c $< -o $@
+
+$(XB)/rrr-board.elf: $(XBOARD_OBJ) $(XFW_OBJ)
+	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+$(XB)/rrr-qemu.elf: $(XQEMU_OBJ) $(XFW_OBJ)
+	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+
+cross-deps:
+	@command -v $(ARM)gcc >/dev/null && [ -f /usr/lib/arm-none-eabi/newlib/thumb/v7e-m+fp/hard/libc_nano.a ] || \
+	  { echo "installing the Arm cross toolchain"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q gcc-arm-none-eabi libnewlib-arm-none-eabi; }
+
+cross: cross-deps
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf
+	@echo "size of the board image (flash = text + data, RAM = data + bss):"
+	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf
+
+qemu-deps: cross-deps
+	@command -v qemu-system-arm >/dev/null || { echo "installing QEMU"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q qemu-system-arm; }
+
+# The PD scenario and a shorter circle on the emulated MCU, compared with the host at REAL=float.
+qemu-test: qemu-deps check-deps
+	$(Q)$(MAKE) --no-print-directory cross
+	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-sim
+	$(Q)timeout 600 $(QEMU) -kernel $(XB)/rrr-qemu.elf 2> $(XB)/qemu-run.txt; rc=$$?; echo "qemu exit code $$rc"; [ $$rc = 0 ]
+	$(Q)$(VPY) tools/compare_qemu.py $(XB)/qemu-run.txt build/float/rrr-sim
+
+# The portable code never names a board (Betaflight's rule), nor includes OS or host headers.
+check-portable:
+	@bad=$$(grep -nE 'stm32|STM32|netduino|#include *[<"][^>"]*(sim_hal|boards)/|#include *[<"](stdio|stdlib|malloc|pthread|unistd|time|lcm/lcm)\.h' \
+	  firmware/*.c firmware/*.h hal/*.h || true); \
+	if [ -n "$$bad" ]; then echo "check-portable: the portable core names a board or an OS header:"; echo "$$bad"; exit 1; fi; \
+	echo "check-portable: firmware/ and hal/ are board- and OS-free"
+
 clean:
 	rm -rf build
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(XB)/obj -name '*.d' 2>/dev/null)

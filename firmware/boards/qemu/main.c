@@ -1,0 +1,138 @@
+/*
+ * main.c - the control loop on the emulated STM32F405 (QEMU netduinoplus2),
+ * closed around the plant running on the MCU. Runs the PD scenario (3 s) and a
+ * shorter circle (1.5 s), prints the platform's path every 10 ms and the
+ * instructions each tick took (TIM2 under -icount shift=0), then exits QEMU with
+ * the result through semihosting.
+ *
+ * Output lines: "P <scenario> <t_ms> <x_um> <y_um> <phi_urad>", then
+ * "I <scenario> <min> <median> <max>" (instructions per tick: the whole tick, i.e.
+ * rrr_runtime_tick; the plant's integration is outside it), then "OK" or "FAIL".
+ */
+#include <stdint.h>
+#include <string.h>
+
+#include "mcu_plant_hal.h"
+#include "runtime.h"
+#include "semihost.h"
+
+static mcu_plant_t sim;
+static rrr_runtime_t rt;
+static uint32_t counts[5001];
+
+static char *put_int(char *p, long long v)
+{
+    char tmp[24];
+    int n = 0;
+    unsigned long long u = v < 0 ? (unsigned long long)(-v) : (unsigned long long)v;
+    do {
+        tmp[n++] = (char)('0' + (int)(u % 10u));
+        u /= 10u;
+    } while (u);
+    if (v < 0)
+        *p++ = '-';
+    while (n)
+        *p++ = tmp[--n];
+    return p;
+}
+
+static char *put_str(char *p, const char *s)
+{
+    while (*s)
+        *p++ = *s++;
+    return p;
+}
+
+static long long rnd(double v) { return (long long)(v < 0 ? v - 0.5 : v + 0.5); }
+
+static void sort_u32(uint32_t *a, int n)
+{
+    for (int i = 1; i < n; i++) { /* insertion sort: n is a few thousand, once */
+        uint32_t v = a[i];
+        int j = i - 1;
+        while (j >= 0 && a[j] > v) {
+            a[j + 1] = a[j];
+            j--;
+        }
+        a[j + 1] = v;
+    }
+}
+
+static int run(const char *name, const double x0[3], const rrr_traj_spec_t *spec, rrr_law_t law, double seconds)
+{
+    const double est_err[6] = {0.02, -0.02, 0.02, 0.005, -0.005, 0.02};
+    if (mcu_plant_init(&sim, x0, 1e-3, 1e-3))
+        return -1;
+    rrr_hal_t hal = mcu_plant_bind(&sim);
+    rrr_config_t cfg;
+    rrr_config_default(&cfg);
+    cfg.law = law;
+    cfg.check_compute_time = 0; /* the clock counts instructions here */
+    real_t yhat0[6];
+    for (int k = 0; k < 6; k++)
+        yhat0[k] = (real_t)(plant_q(&sim.plant)[3 + k] + est_err[k]);
+    if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, spec, yhat0) != RRR_OK)
+        return -1;
+    const int n = (int)(seconds * 1000.0 + 0.5);
+    char line[128];
+    for (int k = 0; k <= n; k++) {
+        if (k % 10 == 0) {
+            const double *q = plant_q(&sim.plant);
+            char *p = put_str(line, "P ");
+            p = put_str(p, name);
+            *p++ = ' ';
+            p = put_int(p, k);
+            *p++ = ' ';
+            p = put_int(p, rnd(q[6] * 1e6));
+            *p++ = ' ';
+            p = put_int(p, rnd(q[7] * 1e6));
+            *p++ = ' ';
+            p = put_int(p, rnd(q[8] * 1e6));
+            *p++ = '\n';
+            *p = '\0';
+            semihost_puts(line);
+        }
+        if (k == n)
+            break;
+        const uint32_t i0 = mcu_instructions();
+        rrr_runtime_tick(&rt);
+        counts[k] = mcu_instructions() - i0;
+        if (rt.hal.wait_tick(rt.hal.ctx) < 0 || rt.safety.fault != RRR_OK)
+            return -1;
+    }
+    sort_u32(counts, n);
+    char *p = put_str(line, "I ");
+    p = put_str(p, name);
+    *p++ = ' ';
+    p = put_int(p, counts[0]);
+    *p++ = ' ';
+    p = put_int(p, counts[n / 2]);
+    *p++ = ' ';
+    p = put_int(p, counts[n - 1]);
+    *p++ = '\n';
+    *p = '\0';
+    semihost_puts(line);
+    return 0;
+}
+
+int main(void)
+{
+    const double pd_x0[3] = {0.36, 0.38, 0.2}, pid_x0[3] = {0.40, 0.38, 0.02};
+    rrr_traj_spec_t pd;
+    memset(&pd, 0, sizeof pd);
+    pd.kind = RRR_TRAJ_HOLD;
+    pd.x1[0] = RR(0.45);
+    pd.x1[1] = RR(0.51);
+    rrr_traj_spec_t circle;
+    memset(&circle, 0, sizeof circle);
+    circle.kind = RRR_TRAJ_CIRCLE;
+    circle.centre[0] = RR(0.30);
+    circle.centre[1] = RR(0.40);
+    circle.radius = RR(0.12);
+    circle.omega = RR(1.5707963267948966);
+    int bad = run("pd", pd_x0, &pd, RRR_LAW_PD, 3.0) != 0;
+    bad |= run("pid", pid_x0, &circle, RRR_LAW_CTC, 1.5) != 0;
+    semihost_puts(bad ? "FAIL\n" : "OK\n");
+    semihost_exit(bad);
+    return 0;
+}

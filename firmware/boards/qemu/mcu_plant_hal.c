@@ -1,0 +1,94 @@
+/* mcu_plant_hal.c - see mcu_plant_hal.h. */
+#include "mcu_plant_hal.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "../stm32f405/regs.h"
+
+uint32_t mcu_instructions(void) { return TIM_CNT(TIM2_BASE); }
+
+int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, double plant_step)
+{
+    memset(s, 0, sizeof *s);
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    if (plant_ik(&p, x0, q) || plant_init(&s->plant, &p, q, qd))
+        return -1;
+    s->tick_period = tick_period;
+    s->plant_step = plant_step;
+    s->substeps = (int)lround(tick_period / plant_step);
+    s->counts_per_rev = 100000;
+    s->supply = 48.0;
+    /* TIM2 free-running with prescaler 0: the instruction counter [RM0090 18.4] */
+    RCC_APB1ENR |= 1u << 0;
+    TIM_PSC(TIM2_BASE) = 0u;
+    TIM_ARR(TIM2_BASE) = 0xFFFFFFFFu;
+    TIM_EGR(TIM2_BASE) = 1u;
+    TIM_CR1(TIM2_BASE) = 1u;
+    return 0;
+}
+
+static int op_read(void *ctx, hal_joints_t *j)
+{
+    mcu_plant_t *s = ctx;
+    const double rpc = 2 * M_PI / (double)s->counts_per_rev;
+    for (int i = 0; i < 3; i++) {
+        const int32_t c = (int32_t)floor(plant_q(&s->plant)[i] / rpc);
+        j->counts[i] = c;
+        j->theta[i] = (real_t)(((double)c + 0.5) * rpc);
+        j->thetadot[i] = RR(0.0);
+    }
+    j->has_velocity = 0;
+    j->rad_per_count = (real_t)rpc;
+    return 0;
+}
+
+static int op_write(void *ctx, const real_t u[3])
+{
+    mcu_plant_t *s = ctx;
+    int sat = 0;
+    for (int i = 0; i < 3; i++) {
+        double v = (double)u[i];
+        if (!isfinite(v))
+            return -1;
+        if (v > s->supply || v < -s->supply) {
+            v = v > 0 ? s->supply : -s->supply;
+            sat = 1;
+        }
+        s->u[i] = v;
+    }
+    return sat;
+}
+
+static void op_disable(void *ctx)
+{
+    mcu_plant_t *s = ctx;
+    s->u[0] = s->u[1] = s->u[2] = 0;
+}
+
+static uint64_t op_time(void *ctx)
+{
+    (void)ctx;
+    return mcu_instructions(); /* "ns" are instructions here: compute time in instructions */
+}
+
+static int op_wait(void *ctx)
+{
+    mcu_plant_t *s = ctx;
+    memcpy(s->plant.u, s->u, sizeof s->u);
+    for (int k = 0; k < s->substeps; k++)
+        if (plant_step(&s->plant, s->plant_step))
+            return -1;
+    s->tick++;
+    return 0;
+}
+
+static void op_kick(void *ctx) { (void)ctx; }
+
+rrr_hal_t mcu_plant_bind(mcu_plant_t *s)
+{
+    rrr_hal_t h = {s, op_read, op_write, op_disable, op_time, op_wait, NULL, op_kick};
+    return h;
+}

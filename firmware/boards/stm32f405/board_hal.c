@@ -1,0 +1,239 @@
+/* board_hal.c - see board_hal.h. Register names and bits: RM0090 (regs.h). */
+#include "board_hal.h"
+
+#include "link.h"
+#include "regs.h"
+
+static void clocks_168mhz(void)
+{
+    RCC_CR |= 1u << 16; /* HSEON */
+    while (!(RCC_CR & (1u << 17))) { /* HSERDY */
+    }
+    FLASH_ACR = 5u | (1u << 8) | (1u << 9) | (1u << 10); /* 5 wait states, prefetch, I- and D-cache */
+    /* PLLM 8, PLLN 336, PLLP /2 (00), PLLSRC HSE, PLLQ 7: 168 MHz core, 48 MHz USB */
+    RCC_PLLCFGR = 8u | (336u << 6) | (0u << 16) | (1u << 22) | (7u << 24);
+    RCC_CR |= 1u << 24; /* PLLON */
+    while (!(RCC_CR & (1u << 25))) { /* PLLRDY */
+    }
+    /* AHB /1, APB1 /4 (42 MHz), APB2 /2 (84 MHz), system clock from the PLL (SW = 10) */
+    RCC_CFGR = (0u << 4) | (5u << 10) | (4u << 13) | 2u;
+    while (((RCC_CFGR >> 2) & 3u) != 2u) { /* SWS = PLL */
+    }
+}
+
+static void pin_af(uint32_t port, uint32_t pin, uint32_t af)
+{
+    GPIO_MODER(port) = (GPIO_MODER(port) & ~(3u << (2 * pin))) | (2u << (2 * pin));
+    if (pin < 8)
+        GPIO_AFRL(port) = (GPIO_AFRL(port) & ~(15u << (4 * pin))) | (af << (4 * pin));
+    else
+        GPIO_AFRH(port) = (GPIO_AFRH(port) & ~(15u << (4 * (pin - 8)))) | (af << (4 * (pin - 8)));
+}
+
+static void pin_out(uint32_t port, uint32_t pin)
+{
+    GPIO_MODER(port) = (GPIO_MODER(port) & ~(3u << (2 * pin))) | (1u << (2 * pin));
+}
+
+static void encoder_timer(uint32_t tim, uint32_t arr)
+{
+    TIM_SMCR(tim) = 3u;                               /* SMS = 011: encoder mode 3 */
+    TIM_CCMR1(tim) = 1u | (1u << 8) | (3u << 4) | (3u << 12); /* CC1S = CC2S = TI, input filter 3 */
+    TIM_CCER(tim) = 0u;                               /* rising polarity on both */
+    TIM_ARR(tim) = arr;
+    TIM_CNT(tim) = 0u;
+    TIM_CR1(tim) = 1u;                                /* CEN */
+}
+
+#define PWM_ARR 4200u /* 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
+
+void board_init(board_t *b, const board_config_t *cfg)
+{
+    b->cfg = *cfg;
+    b->tick_flags = 0;
+    b->tx_head = b->tx_tail = 0;
+    b->tx_dropped = b->frames = 0;
+    b->tx_seq = 0;
+    b->cyc_hi = b->cyc_last = 0;
+    clocks_168mhz();
+    RCC_AHB1ENR |= (1u << 0) | (1u << 1);                           /* GPIOA, GPIOB */
+    RCC_APB1ENR |= (1u << 0) | (1u << 1) | (1u << 2) | (1u << 17); /* TIM2, TIM3, TIM4, USART2 */
+    RCC_APB2ENR |= 1u << 0;                                         /* TIM1 */
+
+    /* encoders: TIM2 AF1 on PA0/PA1, TIM3 AF2 on PA6/PA7, TIM4 AF2 on PB6/PB7 */
+    pin_af(GPIOA_BASE, 0, 1);
+    pin_af(GPIOA_BASE, 1, 1);
+    pin_af(GPIOA_BASE, 6, 2);
+    pin_af(GPIOA_BASE, 7, 2);
+    pin_af(GPIOB_BASE, 6, 2);
+    pin_af(GPIOB_BASE, 7, 2);
+    encoder_timer(TIM2_BASE, 0xFFFFFFFFu);
+    encoder_timer(TIM3_BASE, 0xFFFFu);
+    encoder_timer(TIM4_BASE, 0xFFFFu);
+    for (int i = 0; i < 3; i++) /* the counters start at zero where the robot was homed */
+        b->pos[i] = 0;
+    TIM_CNT(TIM2_BASE) = 0u;
+    b->last16[0] = (uint16_t)TIM_CNT(TIM3_BASE);
+    b->last16[1] = (uint16_t)TIM_CNT(TIM4_BASE);
+
+    /* bridges: TIM1 CH1..3 AF1 on PA8..PA10, PWM mode 1 with preload, center-aligned mode 1 */
+    pin_af(GPIOA_BASE, 8, 1);
+    pin_af(GPIOA_BASE, 9, 1);
+    pin_af(GPIOA_BASE, 10, 1);
+    pin_out(GPIOB_BASE, 0);
+    pin_out(GPIOB_BASE, 1);
+    pin_out(GPIOB_BASE, 2);
+    pin_out(GPIOB_BASE, 12);
+    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* bridges disabled */
+    TIM_PSC(TIM1_BASE) = 0u;
+    TIM_ARR(TIM1_BASE) = PWM_ARR;
+    TIM_CCMR1(TIM1_BASE) = (6u << 4) | (1u << 3) | (6u << 12) | (1u << 11); /* OC1M = OC2M = 110, OCxPE */
+    TIM_CCMR2(TIM1_BASE) = (6u << 4) | (1u << 3);                           /* OC3M = 110, OC3PE */
+    TIM_CCER(TIM1_BASE) = (1u << 0) | (1u << 4) | (1u << 8);                /* CC1E, CC2E, CC3E */
+    TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
+    TIM_BDTR(TIM1_BASE) = 1u << 15;                                         /* MOE */
+    TIM_EGR(TIM1_BASE) = 1u;                                                /* UG: load the preloads */
+    TIM_CR1(TIM1_BASE) = (1u << 5) | (1u << 7) | 1u;                        /* CMS = 01, ARPE, CEN */
+
+    /* telemetry: USART2 TX AF7 on PA2, 2 Mbaud from 42 MHz: USARTDIV 1.3125 = 0x15 */
+    pin_af(GPIOA_BASE, 2, 7);
+    USART_BRR(USART2_BASE) = 0x15u;
+    USART_CR1(USART2_BASE) = (1u << 13) | (1u << 3); /* UE, TE */
+    NVIC_ISER(IRQ_USART2 / 32u) = 1u << (IRQ_USART2 % 32u);
+
+    /* cycle counter for time_ns [ARMv7-M C1.8] */
+    DEMCR |= 1u << 24;
+    DWT_CYCCNT = 0u;
+    DWT_CTRL |= 1u;
+
+    /* tick: SysTick from the processor clock, highest configurable priority */
+    SYST_RVR = BOARD_CORE_HZ / cfg->tick_hz - 1u;
+    SYST_CVR = 0u;
+    SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu);
+    SYST_CSR = 7u; /* ENABLE, TICKINT, CLKSOURCE */
+
+    /* watchdog: LSI 32 kHz / 4 = 8 kHz, reload 80: about 10 ms without a kick resets */
+    RCC_CSR |= 1u;
+    IWDG_KR = 0x5555u;
+    IWDG_PR = 0u;
+    IWDG_RLR = 80u;
+    IWDG_KR = 0xCCCCu;
+}
+
+void board_systick_isr(board_t *b) { b->tick_flags++; }
+
+void board_usart2_isr(board_t *b)
+{
+    if ((USART_SR(USART2_BASE) & (1u << 7)) == 0u)
+        return;
+    if (b->tx_tail != b->tx_head) {
+        USART_DR(USART2_BASE) = b->tx[b->tx_tail % sizeof b->tx];
+        b->tx_tail++;
+    } else {
+        USART_CR1(USART2_BASE) &= ~(1u << 7); /* TXEIE off: nothing more to send */
+    }
+}
+
+static int op_read(void *ctx, hal_joints_t *j)
+{
+    board_t *b = ctx;
+    b->pos[0] = (int32_t)TIM_CNT(TIM2_BASE);
+    const uint16_t c3 = (uint16_t)TIM_CNT(TIM3_BASE), c4 = (uint16_t)TIM_CNT(TIM4_BASE);
+    b->pos[1] += (int16_t)(uint16_t)(c3 - b->last16[0]); /* wrap-safe 16-bit difference */
+    b->pos[2] += (int16_t)(uint16_t)(c4 - b->last16[1]);
+    b->last16[0] = c3;
+    b->last16[1] = c4;
+    const real_t rpc = RR(6.28318530717958647692) / (real_t)b->cfg.counts_per_rev;
+    for (int i = 0; i < 3; i++) {
+        j->counts[i] = b->pos[i];
+        /* the middle of the count's interval: an unbiased reading */
+        j->theta[i] = ((real_t)(b->pos[i] - b->cfg.home_counts[i]) + RR(0.5)) * rpc;
+        j->thetadot[i] = RR(0.0);
+    }
+    j->has_velocity = 0;
+    j->rad_per_count = rpc;
+    return 0;
+}
+
+static void op_disable(void *ctx)
+{
+    (void)ctx;
+    TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
+    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* bridge enable low */
+}
+
+static int op_write(void *ctx, const real_t u[3])
+{
+    board_t *b = ctx;
+    int sat = 0;
+    uint32_t duty[3];
+    for (int i = 0; i < 3; i++) {
+        if (!rr_isfinite(u[i])) {
+            op_disable(ctx);
+            return -1;
+        }
+        real_t d = rr_fabs(u[i]) / b->cfg.supply;
+        if (d > RR(1.0)) {
+            d = RR(1.0);
+            sat = 1;
+        }
+        duty[i] = (uint32_t)(d * (real_t)PWM_ARR);
+        /* direction: PB0..PB2 high for negative voltage */
+        GPIO_BSRR(GPIOB_BASE) = u[i] < RR(0.0) ? (1u << i) : (1u << (16 + i));
+    }
+    TIM_CCR1(TIM1_BASE) = duty[0];
+    TIM_CCR2(TIM1_BASE) = duty[1];
+    TIM_CCR3(TIM1_BASE) = duty[2];
+    GPIO_BSRR(GPIOB_BASE) = 1u << 12; /* bridges enabled */
+    return sat;
+}
+
+static uint64_t op_time(void *ctx)
+{
+    board_t *b = ctx;
+    const uint32_t c = DWT_CYCCNT;
+    if (c < b->cyc_last)
+        b->cyc_hi++;
+    b->cyc_last = c;
+    const uint64_t cyc = ((uint64_t)b->cyc_hi << 32) | c;
+    return cyc * 125u / 21u; /* 1e9 / 168e6 = 125 / 21 ns per cycle */
+}
+
+static int op_wait(void *ctx)
+{
+    board_t *b = ctx;
+    while (b->tick_flags == 0u) { /* busy-wait: the tick period stays exact */
+    }
+    const uint32_t flags = b->tick_flags;
+    b->tick_flags = 0u;
+    return (int)(flags - 1u); /* more than one flag: boundaries were missed */
+}
+
+static void op_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
+{
+    board_t *b = ctx;
+    if (b->frames++ % b->cfg.telemetry_every != 0u)
+        return;
+    uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE];
+    const size_t n = link_pack(LINK_TELEMETRY, b->tx_seq++, pay, link_put_telemetry(f, pay), wire, sizeof wire);
+    if (sizeof b->tx - (b->tx_head - b->tx_tail) < n) {
+        b->tx_dropped++; /* never blocks: counted */
+        return;
+    }
+    for (size_t i = 0; i < n; i++)
+        b->tx[(b->tx_head + i) % sizeof b->tx] = wire[i];
+    b->tx_head += (uint32_t)n;
+    USART_CR1(USART2_BASE) |= 1u << 7; /* TXEIE */
+}
+
+static void op_kick(void *ctx)
+{
+    (void)ctx;
+    IWDG_KR = 0xAAAAu;
+}
+
+rrr_hal_t board_hal_bind(board_t *b)
+{
+    rrr_hal_t h = {b, op_read, op_write, op_disable, op_time, op_wait, op_telemetry, op_kick};
+    return h;
+}

@@ -1,0 +1,45 @@
+/*
+ * board_hal.h - the HAL of an STM32F405 motor-controller board:
+ *   encoders  TIM2 (PA0/PA1, 32-bit), TIM3 (PA6/PA7), TIM4 (PB6/PB7) in encoder mode 3
+ *   bridges   TIM1 CH1..3 (PA8, PA9, PA10) center-aligned PWM at 20 kHz, direction
+ *             PB0..PB2 (sign-magnitude), bridge enable PB12
+ *   tick      SysTick at the configured rate; wait_tick busy-waits on its flag
+ *   telemetry USART2 TX (PA2) at 2 Mbaud, COBS frames (firmware/link.h), interrupt-driven
+ *   watchdog  IWDG, about 10 ms
+ */
+#ifndef RRR_BOARD_HAL_H
+#define RRR_BOARD_HAL_H
+
+#include <stdint.h>
+
+#include "hal.h"
+
+typedef struct {
+    real_t supply;            /* bridge supply [V] */
+    int32_t counts_per_rev;   /* per joint revolution */
+    int32_t home_counts[3];   /* counter value at theta = 0 (from homing) */
+    uint32_t tick_hz;
+    uint32_t telemetry_every; /* send every Nth frame */
+} board_config_t;
+
+typedef struct {
+    board_config_t cfg;
+    volatile uint32_t tick_flags; /* incremented by SysTick */
+    uint16_t last16[2];           /* TIM3, TIM4 16-bit counters, extended in software */
+    int32_t pos[3];
+    uint32_t cyc_hi, cyc_last;    /* DWT cycle counter extended to 64 bits */
+    uint8_t tx[4096];
+    volatile uint32_t tx_head, tx_tail;
+    uint32_t tx_dropped, frames;
+    uint16_t tx_seq;
+} board_t;
+
+#define BOARD_CORE_HZ 168000000u
+
+/* Clocks (HSE 8 MHz -> PLL 168 MHz), pins, timers, USART, SysTick, IWDG. */
+void board_init(board_t *b, const board_config_t *cfg);
+rrr_hal_t board_hal_bind(board_t *b);
+void board_systick_isr(board_t *b);
+void board_usart2_isr(board_t *b);
+
+#endif

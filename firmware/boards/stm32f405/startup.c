@@ -1,0 +1,70 @@
+/*
+ * startup.c - reset and the vector table for the STM32F405 (Cortex-M4F).
+ * The FPU is enabled through CPACR before any code that may use a float
+ * register runs (the firmware is built with -mfloat-abi=hard).
+ */
+#include <stdint.h>
+
+#include "regs.h"
+
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern int main(void);
+
+void Reset_Handler(void);
+void Default_Handler(void);
+void SysTick_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void USART2_IRQHandler(void) __attribute__((weak, alias("Default_Handler")));
+void HardFault_Handler(void) __attribute__((weak, alias("Default_Handler")));
+
+/* Newlib's init hooks, unused with -nostartfiles. */
+void _init(void) {}
+void _fini(void) {}
+
+__attribute__((naked, noreturn)) void Reset_Handler(void)
+{
+    /* CP10 and CP11 full access: the FPU, before anything else [ARMv7-M B3.2.20] */
+    __asm volatile("ldr r0, =0xE000ED88\n"
+                   "ldr r1, [r0]\n"
+                   "orr r1, r1, #(0xF << 20)\n"
+                   "str r1, [r0]\n"
+                   "dsb\n"
+                   "isb\n"
+                   "b reset_c\n");
+}
+
+__attribute__((noreturn, used)) void reset_c(void);
+__attribute__((noreturn, used)) void reset_c(void)
+{
+    uint32_t *src = &_sidata;
+    for (uint32_t *dst = &_sdata; dst < &_edata;)
+        *dst++ = *src++;
+    for (uint32_t *dst = &_sbss; dst < &_ebss;)
+        *dst++ = 0;
+    (void)main();
+    for (;;) {
+    }
+}
+
+void Default_Handler(void)
+{
+    for (;;) {
+    }
+}
+
+/* [RM0090 10.2, table 61]: 16 system entries then 82 interrupts. */
+__attribute__((section(".isr_vector"), used)) void (*const vector_table[16 + 82])(void) = {
+    (void (*)(void))(uintptr_t)&_estack,
+    Reset_Handler,
+    Default_Handler,   /* NMI */
+    HardFault_Handler, /* HardFault */
+    Default_Handler,   /* MemManage */
+    Default_Handler,   /* BusFault */
+    Default_Handler,   /* UsageFault */
+    0, 0, 0, 0,
+    Default_Handler,   /* SVCall */
+    Default_Handler,   /* DebugMon */
+    0,
+    Default_Handler,   /* PendSV */
+    SysTick_Handler,
+    [16 + IRQ_USART2] = USART2_IRQHandler,
+};
