@@ -52,7 +52,7 @@ LCM_CFLAGS = $(shell pkg-config --cflags lcm 2>/dev/null)
 LCM_LIBS = $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
-APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim
+APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim $(BUILD)/rrr-hil-board $(BUILD)/rrr-hil-plant
 
 CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
@@ -66,7 +66,7 @@ $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@$(if $(Q),echo "  CC(fw)  $<")
 	$(Q)$(CC) $(FW_CFLAGS) -Ifirmware -Ihal -c $< -o $@
 
-$(BUILD)/obj/apps/rrr_sim.o $(BUILD)/obj/apps/sim_args.o $(BUILD)/obj/apps/sim_lcm.o $(BUILD)/obj/apps/sim_replay.o: $(GEN)/.stamp
+$(patsubst apps/%.c,$(BUILD)/obj/apps/%.o,$(wildcard apps/*.c)): $(GEN)/.stamp
 $(BUILD)/obj/apps/%.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -Iapps
 
 $(BUILD)/obj/%.o: %.c
@@ -84,8 +84,18 @@ $(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
-SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c)
+SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c apps/sim_csv.c)
 $(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LCM_LIBS) -lpthread $(LDLIBS)
+
+HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c apps/serial_port.c)
+$(BUILD)/rrr-hil-board: $(BUILD)/obj/apps/rrr_hil_board.o $(HIL_COMMON) $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+
+$(BUILD)/rrr-hil-plant: $(BUILD)/obj/apps/rrr_hil_plant.o $(HIL_COMMON) $(BUILD)/obj/apps/sim_csv.o $(BUILD)/libhost.a \
+  $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LCM_LIBS) -lpthread $(LDLIBS)
 

@@ -193,27 +193,48 @@ rrr_err_t link_get_joints(const uint8_t *p, size_t len, link_joints_t *j)
     return RRR_OK;
 }
 
+static void putd(uint8_t *p, double d)
+{
+    union {
+        double d;
+        uint64_t u;
+    } v;
+    v.d = d;
+    put32(p, (uint32_t)(v.u & 0xFFFFFFFFu));
+    put32(p + 4, (uint32_t)(v.u >> 32));
+}
+
+static double getd(const uint8_t *p)
+{
+    union {
+        double d;
+        uint64_t u;
+    } v;
+    v.u = (uint64_t)get32(p) | ((uint64_t)get32(p + 4) << 32);
+    return v.d;
+}
+
 size_t link_put_voltages(const link_voltages_t *v, uint8_t *out)
 {
     put32(out, v->tick);
     for (int i = 0; i < 3; i++)
-        putf(out + 4 + 4 * i, (real_t)v->u[i]);
-    out[16] = v->enabled;
-    return 17;
+        putd(out + 4 + 8 * i, v->u[i]);
+    out[28] = v->enabled;
+    return 29;
 }
 
 rrr_err_t link_get_voltages(const uint8_t *p, size_t len, link_voltages_t *v)
 {
-    if (len != 17)
+    if (len != 29)
         return RRR_E_ARG;
     v->tick = get32(p);
     for (int i = 0; i < 3; i++) {
-        v->u[i] = (float)getf(p + 4 + 4 * i);
-        if (!rr_isfinite((real_t)v->u[i]))
+        v->u[i] = getd(p + 4 + 8 * i);
+        if (!(v->u[i] == v->u[i]) || v->u[i] - v->u[i] != 0.0)
             return RRR_E_NONFINITE;
     }
-    v->enabled = p[16];
-    return p[16] <= 1u ? RRR_OK : RRR_E_ARG;
+    v->enabled = p[28];
+    return p[28] <= 1u ? RRR_OK : RRR_E_ARG;
 }
 
 /* The telemetry frame's reals, in one fixed order. */

@@ -6,7 +6,7 @@
  * payload (0..LINK_MAX_PAYLOAD), CRC-16/CCITT-FALSE over all of that (2, LE).
  * On the wire: COBS-encoded, terminated by one 0x00, so a receiver resynchronises
  * at the next zero after any corruption. Numbers in payloads are little endian;
- * reals travel as IEEE-754 binary32.
+ * telemetry reals travel as IEEE-754 binary32, voltages as binary64.
  */
 #ifndef RRR_LINK_H
 #define RRR_LINK_H
@@ -67,7 +67,7 @@ typedef struct {
 
 typedef struct {
     uint32_t tick;
-    float u[3];
+    double u[3];   /* binary64 on the wire, so the bench applies exactly what the law computed */
     uint8_t enabled;
 } link_voltages_t;
 

@@ -396,10 +396,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     rt->tick++;
 }
 
-rrr_err_t rrr_runtime_step(rrr_runtime_t *rt)
+rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
-    rrr_runtime_tick(rt);
-    int missed = rt->hal.wait_tick(rt->hal.ctx);
     if (rrr_safety_running(&rt->safety) && missed != 0) {
         rt->fault_value = (real_t)missed;
         if (missed > 0)
@@ -407,4 +405,10 @@ rrr_err_t rrr_runtime_step(rrr_runtime_t *rt)
         fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
     }
     return rt->safety.fault;
+}
+
+rrr_err_t rrr_runtime_step(rrr_runtime_t *rt)
+{
+    rrr_runtime_tick(rt);
+    return rrr_runtime_boundary(rt, rt->hal.wait_tick(rt->hal.ctx));
 }

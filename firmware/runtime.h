@@ -121,6 +121,10 @@ void rrr_runtime_stop(rrr_runtime_t *rt);
 /* One control tick. */
 void rrr_runtime_tick(rrr_runtime_t *rt);
 
+/* After the HAL's wait_tick returned missed: a missed boundary (> 0) is an overrun
+ * fault, a failed tick source (< 0) a HAL fault. Returns RRR_OK or the latched fault. */
+rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed);
+
 /* One tick, then wait for the next boundary. Returns RRR_OK or the latched fault. */
 rrr_err_t rrr_runtime_step(rrr_runtime_t *rt);
 

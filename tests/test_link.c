@@ -109,10 +109,10 @@ static void test_payloads(void **st)
     assert_int_equal(link_get_joints(buf, link_put_joints(&j, buf), &j2), RRR_OK);
     assert_memory_equal(&j, &j2, sizeof j);
     assert_int_equal(link_get_joints(buf, 15, &j2), RRR_E_ARG);
-    link_voltages_t v = {9, {1.5f, -47.25f, 0.0f}, 1}, v2;
+    link_voltages_t v = {9, {1.5, -47.25, 0.1}, 1}, v2;
     assert_int_equal(link_get_voltages(buf, link_put_voltages(&v, buf), &v2), RRR_OK);
-    assert_true(v2.u[1] == -47.25f && v2.enabled == 1 && v2.tick == 9);
-    v.u[0] = (float)NAN;
+    assert_true(v2.u[1] == -47.25 && v2.u[2] == 0.1 && v2.enabled == 1 && v2.tick == 9);
+    v.u[0] = NAN;
     assert_int_equal(link_get_voltages(buf, link_put_voltages(&v, buf), &v2), RRR_E_NONFINITE);
     rrr_telemetry_frame_t f, g;
     memset(&f, 0, sizeof f);

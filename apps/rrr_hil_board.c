@@ -1,0 +1,116 @@
+/*
+ * rrr-hil-board - the firmware's control loop (host build) behind a serial link,
+ * the way it runs on a board: its encoders and bridges are frames on the stream
+ * (firmware/hal_link.h), the bench plant (rrr-hil-plant) on the other end.
+ *
+ *   rrr-hil-board --tty PATH | --connect-port N  [--timeout-ms MS] [rrr-sim scenario options]
+ *
+ * The scenario options (--scenario pd|pid, gains, --est-init-error, ...) are rrr-sim's,
+ * so the same run can be made in process and over the link.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "hal_link.h"
+#include "runtime.h"
+#include "serial_port.h"
+#include "sim_args.h"
+
+int main(int argc, char **argv)
+{
+    const char *tty = NULL;
+    int tcp_port = 0;
+    double timeout_ms = 20;
+    char *rest[256];
+    int nrest = 0;
+    rest[nrest++] = "rrr-hil-board";
+    for (int i = 1; i < argc && nrest < 255; i++) {
+        if (strcmp(argv[i], "--tty") == 0 && i + 1 < argc)
+            tty = argv[++i];
+        else if (strcmp(argv[i], "--connect-port") == 0 && i + 1 < argc)
+            tcp_port = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--timeout-ms") == 0 && i + 1 < argc)
+            timeout_ms = atof(argv[++i]);
+        else
+            rest[nrest++] = argv[i];
+    }
+    rest[nrest] = NULL;
+    if ((!tty && tcp_port <= 0) || !(timeout_ms > 0))
+        return sim_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid "
+                        "[options]%s%s", "", "");
+    sim_args_t a;
+    int pr = sim_args_parse(&a, nrest, rest);
+    if (pr != 0)
+        return pr == 1 ? 0 : 2;
+    sim_args_free(&a);
+    scenario_config_t *c = &a.c;
+    if (c->kind == SCEN_OPENLOOP)
+        return sim_fail("rrr-hil-board runs the closed loop: --scenario pd, pid or idle%s%s", "", "");
+
+    int fd = tty ? serial_open_tty(tty) : serial_connect_local(tcp_port, 10000);
+    if (fd < 0)
+        return sim_fail("cannot open the link (%s)%s", tty ? tty : "127.0.0.1", "");
+    link_port_t port = serial_port(&fd);
+    static hal_link_t link;
+    hal_link_config_t lc = {c->hal.counts_per_rev, {c->hal.count_offset[0], c->hal.count_offset[1], c->hal.count_offset[2]},
+                            (uint64_t)(timeout_ms * 1e6), 1u};
+    hal_link_init(&link, &lc, &port);
+    rrr_hal_t hal = hal_link_bind(&link);
+
+    /* the estimator's start: the home pose's inverse kinematics plus the configured error */
+    const real_t x0[3] = {(real_t)c->x0[0], (real_t)c->x0[1], (real_t)c->x0[2]};
+    rrr_ik_t ik;
+    if (rrr_kin_ik(&rrr_model_paper, x0, NULL, NULL, &ik) != RRR_OK)
+        return sim_fail("the start pose is unreachable%s%s", "", "");
+    real_t yhat0[6];
+    for (int i = 0; i < 3; i++) {
+        yhat0[i] = ik.beta[i] + (real_t)c->est_init_error[i];
+        yhat0[3 + i] = x0[i] + (real_t)c->est_init_error[3 + i];
+    }
+    static rrr_runtime_t rt;
+    rrr_config_t cfg = c->rt;
+    cfg.check_compute_time = 0; /* the host is not the board: the link is the tick source */
+    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
+    if (e == RRR_OK)
+        e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, yhat0) : rrr_runtime_start(&rt, &c->traj, yhat0);
+    if (e != RRR_OK)
+        return sim_fail("configuration refused: %s%s", rrr_strerror(e), "");
+
+    /* the first tick boundary: wait for the bench for up to 10 s */
+    link.cfg.timeout_ns = 10000000000ull;
+    if (hal.wait_tick(hal.ctx) < 0)
+        return sim_fail("no JOINTS frame from the bench within 10 s%s%s", "", "");
+    link.cfg.timeout_ns = (uint64_t)(timeout_ms * 1e6);
+
+    const long nticks = lround(c->duration * (double)c->rt.tick_hz);
+    uint64_t last_frame = port.time_ns(port.ctx), safe_at = 0;
+    uint32_t fault_tick = 0;
+    for (long n = 0; n <= nticks; n++) {
+        rrr_runtime_tick(&rt);
+        if (n == nticks)
+            break;
+        uint32_t before = link.rx.frames;
+        int missed = hal.wait_tick(hal.ctx);
+        if (link.rx.frames != before)
+            last_frame = port.time_ns(port.ctx);
+        rrr_runtime_boundary(&rt, missed); /* a silent or skipping link faults: outputs off */
+        if (rt.safety.mode == RRR_MODE_FAULT && safe_at == 0) {
+            safe_at = port.time_ns(port.ctx);
+            fault_tick = rt.safety.fault_tick;
+        }
+        if (safe_at && port.time_ns(port.ctx) - safe_at > 200000000ull)
+            break; /* faulted and silent: stop */
+    }
+    printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
+           link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
+    if (rt.safety.fault != RRR_OK)
+        printf("hil-board: fault %s at tick %u; outputs off %.1f ms after the last frame\n",
+               rrr_strerror(rt.safety.fault), fault_tick, 1e-6 * (double)(safe_at - last_frame));
+    else
+        printf("hil-board: fault none\n");
+    close(fd);
+    return 0;
+}

@@ -1,0 +1,239 @@
+/*
+ * rrr-hil-plant - the bench PC's side of the hardware-in-the-loop bench: the plant
+ * and its encoders (the simulated HAL) behind a serial byte stream, answering a
+ * board's frames (firmware/link.h). It sends JOINTS at each tick boundary, applies
+ * the VOLTAGES the board answers, and records or republishes the board's
+ * TELEMETRY with the plant's truth (CSV like rrr-sim's, or LCM like rrr-sim --lcm).
+ *
+ *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL]
+ *       [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
+ *       [rrr-sim scenario options: --scenario, --x0, --duration, --seed, --inject, ...]
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "lcm_io.h"
+#include "link.h"
+#include "serial_port.h"
+#include "sim_args.h"
+#include "sim_csv.h"
+#include "sim_hal.h"
+
+#define HIST 256
+
+static uint64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
+
+typedef struct {
+    double q[HIST][PLANT_NQ], qd[HIST][PLANT_NQ], u[HIST][3];
+    csv_t csv;
+    rrr_lcm_t *lcm;
+    double h;
+    uint32_t telemetry;
+} record_t;
+
+static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t now_tick)
+{
+    rrr_telemetry_frame_t f;
+    if (link_get_telemetry(pay, len, &f) != RRR_OK || now_tick - f.tick >= HIST)
+        return;
+    r->telemetry++;
+    const unsigned k = f.tick % HIST;
+    scenario_row_t row = {(double)f.tick * r->h, r->q[k], r->qd[k], r->u[k], &f, NULL};
+    if (r->csv.f)
+        csv_row(&r->csv, &row);
+    if (r->lcm)
+        rrr_lcm_push_telemetry(r->lcm, &f, (int64_t)llround(row.t * 1e6), r->q[k], r->q[k] + 3);
+}
+
+int main(int argc, char **argv)
+{
+    const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL;
+    int use_pty = 0, tcp_port = 0, corrupt_every = 0, duplicate_every = 0;
+    double answer_ms = 200, stop_after = -1;
+    char *rest[256];
+    int nrest = 0;
+    rest[nrest++] = "rrr-hil-plant";
+    for (int i = 1; i < argc && nrest < 255; i++) {
+        const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(o, "--pty") == 0)
+            use_pty = 1;
+        else if (strcmp(o, "--tty") == 0 && v)
+            tty = v, i++;
+        else if (strcmp(o, "--connect-port") == 0 && v)
+            tcp_port = atoi(v), i++;
+        else if (strcmp(o, "--csv") == 0 && v)
+            csv_path = v, i++;
+        else if (strcmp(o, "--lcm") == 0 && v)
+            lcm_url = v, i++;
+        else if (strcmp(o, "--answer-timeout-ms") == 0 && v)
+            answer_ms = atof(v), i++;
+        else if (strcmp(o, "--stop-after") == 0 && v)
+            stop_after = atof(v), i++;
+        else if (strcmp(o, "--corrupt-every") == 0 && v)
+            corrupt_every = atoi(v), i++;
+        else if (strcmp(o, "--duplicate-every") == 0 && v)
+            duplicate_every = atoi(v), i++;
+        else
+            rest[nrest++] = argv[i];
+    }
+    rest[nrest] = NULL;
+    if (use_pty + (tty != NULL) + (tcp_port > 0) != 1 || !(answer_ms > 0) || corrupt_every < 0 || duplicate_every < 0)
+        return sim_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
+                        "[--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N] "
+                        "[scenario options]%s%s", "", "");
+    sim_args_t a;
+    int pr = sim_args_parse(&a, nrest, rest);
+    if (pr != 0)
+        return pr == 1 ? 0 : 2;
+    sim_args_free(&a);
+    scenario_config_t *c = &a.c;
+
+    static sim_hal_t sim;
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    if (plant_ik(&c->plant, c->x0, q))
+        return sim_fail("the start pose is unreachable%s%s", "", "");
+    sim_hal_config_t hc = c->hal;
+    hc.tick_period = 1.0 / (double)c->rt.tick_hz;
+    hc.ideal_sensors = 0; /* the link carries counts, as a real encoder would */
+    if (sim_hal_init(&sim, &hc, &c->plant, q, qd))
+        return sim_fail("bad plant configuration%s%s", "", "");
+    rrr_hal_t hal = sim_hal_bind(&sim);
+
+    int fd;
+    char path[256] = "";
+    if (use_pty) {
+        fd = serial_open_pty(path, sizeof path);
+        if (fd >= 0) {
+            printf("pty: %s\n", path);
+            fflush(stdout);
+        }
+    } else {
+        fd = tty ? serial_open_tty(tty) : serial_connect_local(tcp_port, 20000);
+    }
+    if (fd < 0)
+        return sim_fail("cannot open the link%s%s", "", "");
+    link_port_t port = serial_port(&fd);
+
+    static record_t rec;
+    rec.h = hc.tick_period;
+    rec.csv = (csv_t){NULL, a.csv_every, 0, 1};
+    if (csv_path) {
+        rec.csv.f = fopen(csv_path, "w");
+        if (!rec.csv.f)
+            return sim_fail("--csv %s: cannot write%s", csv_path, "");
+        csv_header(&rec.csv);
+    }
+    char err[200];
+    if (lcm_url && !(rec.lcm = rrr_lcm_open(lcm_url, 8192, err, sizeof err)))
+        return sim_fail("--lcm: %s%s", err, "");
+
+    link_rx_t rx;
+    link_rx_init(&rx);
+    uint16_t seq = 0;
+    uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE], buf[256], type;
+    uint16_t rseq;
+    size_t len;
+    const long nticks = lround(c->duration * (double)c->rt.tick_hz);
+    double rtt_sum = 0, rtt_max = 0;
+    long answered = 0, unanswered = 0;
+    int silent = 0;
+    uint32_t k = 0;
+    for (; (long)k <= nticks; k++) {
+        if (stop_after >= 0 && (double)k * rec.h >= stop_after)
+            break; /* the bench goes silent: the board must reach its safe state by itself */
+        hal_joints_t j;
+        hal.read_joints(hal.ctx, &j);
+        memcpy(rec.q[k % HIST], plant_q(&sim.plant), sizeof rec.q[0]);
+        memcpy(rec.qd[k % HIST], plant_qdot(&sim.plant), sizeof rec.qd[0]);
+        link_joints_t jf = {k, {j.counts[0], j.counts[1], j.counts[2]}};
+        size_t n = link_pack(LINK_JOINTS, seq++, pay, link_put_joints(&jf, pay), wire, sizeof wire);
+        if (corrupt_every && k > 0 && k % (uint32_t)corrupt_every == 0)
+            wire[n / 2] ^= 0x10; /* a corrupted frame: the board must count it and miss the tick */
+        const uint64_t t0 = now_ns();
+        uint64_t resend = t0;
+        port.write(port.ctx, wire, n);
+        if (duplicate_every && k % (uint32_t)duplicate_every == 0)
+            port.write(port.ctx, wire, n); /* the same frame twice */
+        int got = 0;
+        link_voltages_t v;
+        while (!got && now_ns() - t0 < (uint64_t)((k == 0 ? 10000.0 : answer_ms) * 1e6)) {
+            int r = port.read(port.ctx, buf, sizeof buf);
+            for (int b = 0; b < r; b++) {
+                if (!link_rx_byte(&rx, buf[b], &type, &rseq, pay, &len))
+                    continue;
+                if (type == LINK_TELEMETRY)
+                    on_telemetry(&rec, pay, len, k);
+                else if (type == LINK_VOLTAGES && link_get_voltages(pay, len, &v) == RRR_OK && v.tick == k) {
+                    got = 1;
+                    real_t u[3] = {(real_t)v.u[0], (real_t)v.u[1], (real_t)v.u[2]};
+                    if (v.enabled) /* applied at once, held over the tick */
+                        hal.write_voltages(hal.ctx, u);
+                    else
+                        hal.disable_outputs(hal.ctx);
+                    hal.watchdog_kick(hal.ctx);
+                    memcpy(rec.u[k % HIST], sim.u_applied, sizeof rec.u[0]);
+                }
+            }
+            if (!got && k == 0 && now_ns() - resend > 100000000ull) { /* start-up: repeat until the board is there */
+                port.write(port.ctx, wire, n);
+                resend = now_ns();
+            }
+        }
+        if (got) {
+            const double rtt = 1e-9 * (double)(now_ns() - t0);
+            if (k > 0) { /* tick 0 waited for the board to start */
+                rtt_sum += rtt;
+                rtt_max = fmax(rtt_max, rtt);
+            }
+            answered++;
+            silent = 0;
+        } else {
+            unanswered++; /* the plant's own watchdog zeroes the voltages after its timeout */
+            memcpy(rec.u[k % HIST], sim.u_applied, sizeof rec.u[0]);
+            if (++silent >= 3) {
+                printf("hil-plant: the board stopped answering at tick %u\n", k);
+                break;
+            }
+        }
+        if ((long)k == nticks)
+            break;
+        if (hal.wait_tick(hal.ctx) < 0)
+            return sim_fail("the plant became singular%s%s", "", "");
+    }
+    /* trailing telemetry */
+    for (uint64_t t0 = now_ns(); now_ns() - t0 < 100000000ull;) {
+        int r = port.read(port.ctx, buf, sizeof buf);
+        for (int b = 0; b < r; b++)
+            if (link_rx_byte(&rx, buf[b], &type, &rseq, pay, &len) && type == LINK_TELEMETRY)
+                on_telemetry(&rec, pay, len, k);
+        if (r <= 0) {
+            struct timespec ts = {0, 1000000};
+            nanosleep(&ts, NULL);
+        }
+    }
+    if (stop_after >= 0) /* silent: keep the link open while the board finds out */
+        for (uint64_t t0 = now_ns(); now_ns() - t0 < 1500000000ull;) {
+            struct timespec ts = {0, 10000000};
+            nanosleep(&ts, NULL);
+        }
+    if (rec.csv.f)
+        fclose(rec.csv.f);
+    if (rec.lcm)
+        rrr_lcm_close(rec.lcm, NULL);
+    const double *qe = plant_q(&sim.plant);
+    printf("hil-plant: %u ticks, answered %ld, unanswered %ld; link frames %u, bad %u, lost %u, out of order %u; "
+           "telemetry %u\n", k, answered, unanswered, rx.frames, rx.bad, rx.lost, rx.out_of_order, rec.telemetry);
+    printf("hil-plant: round trip per tick %.1f us mean, %.1f us max; final pose %.9f %.9f %.9f\n",
+           answered > 1 ? 1e6 * rtt_sum / (double)(answered - 1) : 0.0, 1e6 * rtt_max, qe[6], qe[7], qe[8]);
+    close(fd);
+    return 0;
+}

@@ -1,0 +1,135 @@
+#include "hal_link.h"
+
+void hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port)
+{
+    h->cfg = *cfg;
+    h->port = *port;
+    link_rx_init(&h->rx);
+    h->tx_seq = 0;
+    h->have_joints = 0;
+    h->expect_tick = 0;
+    h->timeouts = h->frames_sent = h->telemetry_n = h->send_errors = 0;
+    h->enabled = 0;
+    h->npend = h->ipend = 0;
+}
+
+static int send(hal_link_t *h, uint8_t type, const uint8_t *pay, size_t len)
+{
+    uint8_t wire[LINK_MAX_WIRE];
+    const size_t n = link_pack(type, h->tx_seq++, pay, len, wire, sizeof wire);
+    if (n == 0 || h->port.write(h->port.ctx, wire, n) < 0) {
+        h->send_errors++;
+        return -1;
+    }
+    h->frames_sent++;
+    return 0;
+}
+
+static int send_voltages(hal_link_t *h, const real_t u[3], uint8_t enabled)
+{
+    link_voltages_t v;
+    v.tick = h->joints.tick;
+    for (int i = 0; i < 3; i++)
+        v.u[i] = enabled ? (double)u[i] : 0.0;
+    v.enabled = enabled;
+    uint8_t pay[32];
+    return send(h, LINK_VOLTAGES, pay, link_put_voltages(&v, pay));
+}
+
+static int op_read(void *ctx, hal_joints_t *j)
+{
+    hal_link_t *h = ctx;
+    if (!h->have_joints)
+        return -1;
+    const real_t rpc = RR(6.28318530717958647692) / (real_t)h->cfg.counts_per_rev;
+    for (int i = 0; i < 3; i++) {
+        j->counts[i] = h->joints.counts[i];
+        j->theta[i] = ((real_t)(h->joints.counts[i] - h->cfg.home_counts[i]) + RR(0.5)) * rpc;
+        j->thetadot[i] = RR(0.0);
+    }
+    j->has_velocity = 0;
+    j->rad_per_count = rpc;
+    return 0;
+}
+
+static int op_write(void *ctx, const real_t u[3])
+{
+    hal_link_t *h = ctx;
+    for (int i = 0; i < 3; i++)
+        if (!rr_isfinite(u[i]))
+            return -1;
+    h->enabled = 1;
+    return send_voltages(h, u, 1) < 0 ? -1 : 0;
+}
+
+static void op_disable(void *ctx)
+{
+    hal_link_t *h = ctx;
+    const real_t zero[3] = {RR(0.0), RR(0.0), RR(0.0)};
+    h->enabled = 0;
+    if (h->have_joints) /* a frame answers a tick: before the first one the bench's outputs are off anyway */
+        (void)send_voltages(h, zero, 0);
+}
+
+static uint64_t op_time(void *ctx)
+{
+    hal_link_t *h = ctx;
+    return h->port.time_ns(h->port.ctx);
+}
+
+static int op_wait(void *ctx)
+{
+    hal_link_t *h = ctx;
+    const uint64_t t0 = h->port.time_ns(h->port.ctx);
+    uint8_t type, pay[LINK_MAX_PAYLOAD];
+    uint16_t seq;
+    size_t len;
+    for (;;) {
+        if (h->ipend >= h->npend) {
+            int n = h->port.read(h->port.ctx, h->pend, sizeof h->pend);
+            if (n < 0)
+                return -1;
+            h->npend = n;
+            h->ipend = 0;
+        }
+        while (h->ipend < h->npend) {
+            if (!link_rx_byte(&h->rx, h->pend[h->ipend++], &type, &seq, pay, &len) || type != LINK_JOINTS)
+                continue;
+            link_joints_t j;
+            if (link_get_joints(pay, len, &j) != RRR_OK) {
+                h->rx.bad++;
+                continue;
+            }
+            if (h->have_joints && (int32_t)(j.tick - h->expect_tick) < 0) {
+                h->rx.out_of_order++; /* a stale tick (a repeat of the start-up frame, or late) */
+                continue;
+            }
+            const uint32_t missed = h->have_joints ? j.tick - h->expect_tick : 0u;
+            h->joints = j;
+            h->have_joints = 1;
+            h->expect_tick = j.tick + 1u;
+            return (int)missed; /* bytes after this frame wait in pend for the next tick */
+        }
+        if (h->port.time_ns(h->port.ctx) - t0 > h->cfg.timeout_ns) {
+            h->timeouts++;
+            return -1;
+        }
+    }
+}
+
+static void op_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
+{
+    hal_link_t *h = ctx;
+    if (h->cfg.telemetry_every == 0 || h->telemetry_n++ % h->cfg.telemetry_every != 0)
+        return;
+    uint8_t pay[LINK_MAX_PAYLOAD];
+    (void)send(h, LINK_TELEMETRY, pay, link_put_telemetry(f, pay));
+}
+
+static void op_kick(void *ctx) { (void)ctx; }
+
+rrr_hal_t hal_link_bind(hal_link_t *h)
+{
+    rrr_hal_t r = {h, op_read, op_write, op_disable, op_time, op_wait, op_telemetry, op_kick};
+    return r;
+}

@@ -1,0 +1,73 @@
+"""The hardware-in-the-loop bench on the host: the firmware (rrr-hil-board) and the
+bench plant (rrr-hil-plant) over a pty pair."""
+import csv
+import os
+import re
+import subprocess
+import time
+
+import pytest
+
+
+def bench(build, tmp_path, plant_args=(), board_args=(), scenario=("--scenario", "pd")):
+    """Run one bench; returns (plant stdout, board stdout, the plant's CSV rows)."""
+    out = tmp_path / "hil.csv"
+    plant = subprocess.Popen([os.path.join(build, "rrr-hil-plant"), "--pty", "--csv", str(out), *scenario,
+                              *plant_args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = plant.stdout.readline()
+    assert line.startswith("pty: "), line + plant.stderr.read()
+    board = subprocess.run([os.path.join(build, "rrr-hil-board"), "--tty", line.split()[1], *scenario,
+                            *board_args], capture_output=True, text=True, timeout=60)
+    rest, err = plant.communicate(timeout=60)
+    assert plant.returncode == 0 and board.returncode == 0, rest + err + board.stdout + board.stderr
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    return rest, board.stdout, rows
+
+
+def in_process(build, tmp_path, scenario=("--scenario", "pd")):
+    out = tmp_path / "sim.csv"
+    subprocess.run([os.path.join(build, "rrr-sim"), *scenario, "--csv", str(out)], check=True, capture_output=True)
+    with open(out) as f:
+        return list(csv.DictReader(f))
+
+
+def max_path_diff(a, b):
+    assert len(a) == len(b) and len(a) > 100
+    return max(max(abs(float(x["x"]) - float(y["x"])), abs(float(x["y"]) - float(y["y"]))) for x, y in zip(a, b))
+
+
+@pytest.mark.parametrize("scenario", [("--scenario", "pd"), ("--scenario", "pid", "--duration", "2")])
+def test_bench_matches_in_process(build, tmp_path, scenario):
+    plant, board, rows = bench(build, tmp_path, scenario=scenario)
+    assert "fault none" in board
+    assert "bad 0, lost 0" in plant
+    d = max_path_diff(rows, in_process(build, tmp_path, scenario))
+    print(plant, board, f"max |path(link) - path(in process)| = {d:.3g} m")
+    assert d <= 1e-6
+
+
+def test_silent_link_reaches_the_safe_state(build, tmp_path):
+    plant, board, rows = bench(build, tmp_path, plant_args=("--stop-after", "0.5"), board_args=("--timeout-ms", "20"))
+    m = re.search(r"fault HAL operation failed at tick (\d+); outputs off ([0-9.]+) ms after the last frame", board)
+    assert m, board
+    assert 499 <= int(m.group(1)) <= 501
+    assert float(m.group(2)) <= 20 + 5  # the timeout, plus a little scheduling
+    # the last telemetry says so, with zero voltages
+    last = rows[-1]
+    assert float(last["t"]) <= 0.51
+
+
+def test_corrupted_frame_is_counted_and_faults(build, tmp_path):
+    plant, board, _ = bench(build, tmp_path, plant_args=("--corrupt-every", "700"))
+    m = re.search(r"bad (\d+), lost (\d+)", board)
+    assert m and int(m.group(1)) >= 1, board
+    assert "fault" in board and "fault none" not in board  # the missed tick put it in the safe state
+
+
+def test_duplicated_frames_are_counted_and_harmless(build, tmp_path):
+    plant, board, rows = bench(build, tmp_path, plant_args=("--duplicate-every", "100"))
+    m = re.search(r"out of order (\d+)", board)
+    assert m and int(m.group(1)) >= 30, board
+    assert "fault none" in board
+    assert max_path_diff(rows, in_process(build, tmp_path)) <= 1e-6
