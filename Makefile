@@ -221,8 +221,13 @@ BOARD_DIR := firmware/boards/stm32f405
 XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
 XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(BOARD_DIR)/*.c))
 XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(wildcard firmware/boards/qemu/*.c) sim_hal/plant.c)
+XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c firmware/boards/qemu_hil/main.c)
 QEMU := qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
+$(XB)/obj/firmware/boards/qemu_hil/%.o: firmware/boards/qemu_hil/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m4)  $<")
+	$(Q)$(ARM)gcc $(ARM_FW_CFLAGS) -c $< -o $@
 $(XB)/obj/firmware/boards/qemu/%.o: firmware/boards/qemu/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC(m4)  $<")
@@ -240,15 +245,17 @@ $(XB)/rrr-board.elf: $(XBOARD_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 $(XB)/rrr-qemu.elf: $(XQEMU_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+$(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
+	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 
 cross-deps:
 	@command -v $(ARM)gcc >/dev/null && [ -f /usr/lib/arm-none-eabi/newlib/thumb/v7e-m+fp/hard/libc_nano.a ] || \
 	  { echo "installing the Arm cross toolchain"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q gcc-arm-none-eabi libnewlib-arm-none-eabi; }
 
 cross: cross-deps
-	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf
-	@echo "size of the board image (flash = text + data, RAM = data + bss):"
-	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
+	@echo "size of the images (flash = text + data, RAM = data + bss):"
+	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
 
 qemu-deps: cross-deps
 	@command -v qemu-system-arm >/dev/null || { echo "installing QEMU"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q qemu-system-arm; }
@@ -259,6 +266,8 @@ qemu-test: qemu-deps check-deps
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-sim
 	$(Q)timeout 600 $(QEMU) -kernel $(XB)/rrr-qemu.elf 2> $(XB)/qemu-run.txt; rc=$$?; echo "qemu exit code $$rc"; [ $$rc = 0 ]
 	$(Q)$(VPY) tools/compare_qemu.py $(XB)/qemu-run.txt build/float/rrr-sim
+	$(Q)$(MAKE) --no-print-directory build/rrr-hil-plant
+	$(Q)sh tools/qemu_hil.sh $(XB)/rrr-qemu-hil.elf build/rrr-hil-plant build/float/rrr-sim $(VPY)
 
 # The portable code never names a board (Betaflight's rule), nor includes OS or host headers.
 check-portable:

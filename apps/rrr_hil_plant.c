@@ -6,7 +6,7 @@
  * TELEMETRY with the plant's truth (CSV like rrr-sim's, or LCM like rrr-sim --lcm).
  *
  *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL]
- *       [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
+ *       [--truth-csv OUT] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
  *       [rrr-sim scenario options: --scenario, --x0, --duration, --seed, --inject, ...]
  */
 #include <math.h>
@@ -56,7 +56,7 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
 
 int main(int argc, char **argv)
 {
-    const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL;
+    const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL, *truth_path = NULL;
     int use_pty = 0, tcp_port = 0, corrupt_every = 0, duplicate_every = 0;
     double answer_ms = 200, stop_after = -1;
     char *rest[256];
@@ -72,6 +72,8 @@ int main(int argc, char **argv)
             tcp_port = atoi(v), i++;
         else if (strcmp(o, "--csv") == 0 && v)
             csv_path = v, i++;
+        else if (strcmp(o, "--truth-csv") == 0 && v)
+            truth_path = v, i++;
         else if (strcmp(o, "--lcm") == 0 && v)
             lcm_url = v, i++;
         else if (strcmp(o, "--answer-timeout-ms") == 0 && v)
@@ -132,6 +134,12 @@ int main(int argc, char **argv)
             return sim_fail("--csv %s: cannot write%s", csv_path, "");
         csv_header(&rec.csv);
     }
+    FILE *truth = NULL;
+    if (truth_path) {
+        if (!(truth = fopen(truth_path, "w")))
+            return sim_fail("--truth-csv %s: cannot write%s", truth_path, "");
+        fprintf(truth, "t,x,y,phi\n");
+    }
     char err[200];
     if (lcm_url && !(rec.lcm = rrr_lcm_open(lcm_url, 8192, err, sizeof err)))
         return sim_fail("--lcm: %s%s", err, "");
@@ -152,6 +160,9 @@ int main(int argc, char **argv)
             break; /* the bench goes silent: the board must reach its safe state by itself */
         hal_joints_t j;
         hal.read_joints(hal.ctx, &j);
+        if (truth && k % 10 == 0) /* the plant's own path, every 10 ticks */
+            fprintf(truth, "%.6f,%.10g,%.10g,%.10g\n", (double)k * rec.h, plant_q(&sim.plant)[6],
+                    plant_q(&sim.plant)[7], plant_q(&sim.plant)[8]);
         memcpy(rec.q[k % HIST], plant_q(&sim.plant), sizeof rec.q[0]);
         memcpy(rec.qd[k % HIST], plant_qdot(&sim.plant), sizeof rec.qd[0]);
         link_joints_t jf = {k, {j.counts[0], j.counts[1], j.counts[2]}};
@@ -227,6 +238,8 @@ int main(int argc, char **argv)
         }
     if (rec.csv.f)
         fclose(rec.csv.f);
+    if (truth)
+        fclose(truth);
     if (rec.lcm)
         rrr_lcm_close(rec.lcm, NULL);
     const double *qe = plant_q(&sim.plant);

@@ -71,3 +71,14 @@ def test_duplicated_frames_are_counted_and_harmless(build, tmp_path):
     assert m and int(m.group(1)) >= 30, board
     assert "fault none" in board
     assert max_path_diff(rows, in_process(build, tmp_path)) <= 1e-6
+
+
+def test_bench_republishes_the_boards_telemetry_on_lcm(build, tmp_path):
+    from rrr_tools import logio
+    log = tmp_path / "bench.lcm"
+    plant, board, rows = bench(build, tmp_path, plant_args=("--lcm", f"file://{log}?mode=w"),
+                               scenario=("--scenario", "pd", "--duration", "1"))
+    run = logio.read(str(log))
+    assert len(run["t"]) == 1001  # every tick's frame, with the plant's truth beside it
+    assert abs(run["x"][-1] - float(rows[-1]["x"])) < 1e-12
+    assert abs(run["x_hat"][-1] - run["x"][-1]) < 1e-3
