@@ -80,5 +80,5 @@ def test_bench_republishes_the_boards_telemetry_on_lcm(build, tmp_path):
                                scenario=("--scenario", "pd", "--duration", "1"))
     run = logio.read(str(log))
     assert len(run["t"]) == 1001  # every tick's frame, with the plant's truth beside it
-    assert abs(run["x"][-1] - float(rows[-1]["x"])) < 1e-12
+    assert abs(run["x"][-1] - float(rows[-1]["x"])) < 1e-9  # the CSV has 10 digits
     assert abs(run["x_hat"][-1] - run["x"][-1]) < 1e-3
