@@ -19,11 +19,13 @@
 #include "serial_port.h"
 #include "sim_args.h"
 
+static rrr_err_t apply(void *rt, const rrr_cmd_t *cmd) { return rrr_runtime_command(rt, cmd); }
+
 int main(int argc, char **argv)
 {
     const char *tty = NULL;
     int tcp_port = 0;
-    double timeout_ms = 20;
+    double timeout_ms = 200;
     char *rest[256];
     int nrest = 0;
     rest[nrest++] = "rrr-hil-board";
@@ -86,7 +88,7 @@ int main(int argc, char **argv)
     link.cfg.timeout_ns = (uint64_t)(timeout_ms * 1e6);
 
     const long nticks = lround(c->duration * (double)c->rt.tick_hz);
-    uint64_t last_frame = port.time_ns(port.ctx), safe_at = 0;
+    uint64_t last_frame = port.time_ns(port.ctx), safe_at = 0, silence = 0;
     uint32_t fault_tick = 0;
     for (long n = 0; n <= nticks; n++) {
         rrr_runtime_tick(&rt);
@@ -97,9 +99,11 @@ int main(int argc, char **argv)
         if (link.rx.frames != before)
             last_frame = port.time_ns(port.ctx);
         rrr_runtime_boundary(&rt, missed); /* a silent or skipping link faults: outputs off */
+        hal_link_commands(&link, &rt, apply); /* commands from the link, at the tick boundary */
         if (rt.safety.mode == RRR_MODE_FAULT && safe_at == 0) {
             safe_at = port.time_ns(port.ctx);
             fault_tick = rt.safety.fault_tick;
+            silence = safe_at - last_frame; /* how long the link was silent when the outputs went off */
         }
         if (safe_at && port.time_ns(port.ctx) - safe_at > 200000000ull)
             break; /* faulted and silent: stop */
@@ -108,7 +112,7 @@ int main(int argc, char **argv)
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
     if (rt.safety.fault != RRR_OK)
         printf("hil-board: fault %s at tick %u; outputs off %.1f ms after the last frame\n",
-               rrr_strerror(rt.safety.fault), fault_tick, 1e-6 * (double)(safe_at - last_frame));
+               rrr_strerror(rt.safety.fault), fault_tick, 1e-6 * (double)silence);
     else
         printf("hil-board: fault none\n");
     close(fd);

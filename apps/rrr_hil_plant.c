@@ -4,9 +4,12 @@
  * board's frames (firmware/link.h). It sends JOINTS at each tick boundary, applies
  * the VOLTAGES the board answers, and records or republishes the board's
  * TELEMETRY with the plant's truth (CSV like rrr-sim's, or LCM like rrr-sim --lcm).
+ * Commands reach the board as COMMAND frames: from --command-at (TYPE setpoint with
+ * X,Y,PHI,MOVE_TIME, arm, disarm, stop, clear), or from LCM's RRR_COMMAND with --lcm,
+ * whose answers (the board's ACK frames) go back out on RRR_COMMAND_ACK.
  *
  *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL]
- *       [--truth-csv OUT] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
+ *       [--truth-csv OUT] [--command-at T:TYPE[,V...]] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
  *       [rrr-sim scenario options: --scenario, --x0, --duration, --seed, --inject, ...]
  */
 #include <math.h>
@@ -22,6 +25,7 @@
 #include "sim_args.h"
 #include "sim_csv.h"
 #include "sim_hal.h"
+#include "sim_lcm.h"
 
 #define HIST 256
 
@@ -59,6 +63,12 @@ int main(int argc, char **argv)
     const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL, *truth_path = NULL;
     int use_pty = 0, tcp_port = 0, corrupt_every = 0, duplicate_every = 0;
     double answer_ms = 200, stop_after = -1;
+    struct {
+        double t;
+        rrr_cmd_t c;
+        int sent;
+    } planned[8];
+    int nplanned = 0;
     char *rest[256];
     int nrest = 0;
     rest[nrest++] = "rrr-hil-plant";
@@ -72,7 +82,21 @@ int main(int argc, char **argv)
             tcp_port = atoi(v), i++;
         else if (strcmp(o, "--csv") == 0 && v)
             csv_path = v, i++;
-        else if (strcmp(o, "--truth-csv") == 0 && v)
+        else if (strcmp(o, "--command-at") == 0 && v && nplanned < 8) {
+            char kind[16];
+            double t, x = 0, y = 0, phi = 0, mt = 0;
+            memset(&planned[nplanned], 0, sizeof planned[nplanned]);
+            int got = sscanf(v, "%lf:%15[a-z],%lf,%lf,%lf,%lf", &t, kind, &x, &y, &phi, &mt);
+            rrr_cmd_t *c = &planned[nplanned].c;
+            c->type = strcmp(kind, "setpoint") == 0 ? RRR_CMD_SETPOINT : strcmp(kind, "arm") == 0 ? RRR_CMD_ARM
+                      : strcmp(kind, "disarm") == 0 ? RRR_CMD_DISARM : strcmp(kind, "stop") == 0 ? RRR_CMD_STOP
+                      : strcmp(kind, "clear") == 0 ? RRR_CMD_CLEAR : 0;
+            if (got < 2 || c->type == 0 || (c->type == RRR_CMD_SETPOINT && got < 6))
+                return sim_fail("--command-at '%s': expected T:setpoint,X,Y,PHI,MOVE or T:arm|disarm|stop|clear%s", v, "");
+            c->pose[0] = (real_t)x, c->pose[1] = (real_t)y, c->pose[2] = (real_t)phi, c->move_time = (real_t)mt;
+            planned[nplanned++].t = t;
+            i++;
+        } else if (strcmp(o, "--truth-csv") == 0 && v)
             truth_path = v, i++;
         else if (strcmp(o, "--lcm") == 0 && v)
             lcm_url = v, i++;
@@ -153,6 +177,10 @@ int main(int argc, char **argv)
     const long nticks = lround(c->duration * (double)c->rt.tick_hz);
     double rtt_sum = 0, rtt_max = 0;
     long answered = 0, unanswered = 0;
+    uint16_t fwd_link[64];
+    int32_t fwd_lcm[64];
+    int8_t fwd_type[64];
+    int nfwd = 0, acks = 0, acks_ok = 0;
     int silent = 0;
     uint32_t k = 0;
     for (; (long)k <= nticks; k++) {
@@ -174,6 +202,33 @@ int main(int argc, char **argv)
         port.write(port.ctx, wire, n);
         if (duplicate_every && k % (uint32_t)duplicate_every == 0)
             port.write(port.ctx, wire, n); /* the same frame twice */
+        for (int p = 0; p < nplanned; p++) /* commands, after the tick's JOINTS frame */
+            if (!planned[p].sent && (double)k * rec.h >= planned[p].t - 1e-12) {
+                size_t m = link_pack(LINK_COMMAND, seq++, pay, link_put_command(&planned[p].c, pay), wire, sizeof wire);
+                port.write(port.ctx, wire, m);
+                planned[p].sent = 1;
+            }
+        if (rec.lcm) {
+            rrr_command_t lm;
+            char scen[64], reason[200];
+            while (rrr_lcm_pop_command(rec.lcm, &lm, scen, sizeof scen)) {
+                rrr_cmd_t cmd;
+                rrr_err_t e = sim_lcm_to_cmd(&lm, &cmd, reason, sizeof reason);
+                if (e == RRR_OK) {
+                    size_t m = link_pack(LINK_COMMAND, seq, pay, link_put_command(&cmd, pay), wire, sizeof wire);
+                    if (nfwd < 64) {
+                        fwd_link[nfwd] = seq;
+                        fwd_lcm[nfwd] = lm.seq;
+                        fwd_type[nfwd++] = lm.type;
+                    }
+                    seq++;
+                    port.write(port.ctx, wire, m);
+                } else {
+                    rrr_command_ack_t ak = {(int64_t)((double)k * rec.h * 1e6), lm.seq, lm.type, 0, (int8_t)e, NULL};
+                    rrr_lcm_push_ack(rec.lcm, &ak, reason);
+                }
+            }
+        }
         int got = 0;
         link_voltages_t v;
         while (!got && now_ns() - t0 < (uint64_t)((k == 0 ? 10000.0 : answer_ms) * 1e6)) {
@@ -183,7 +238,26 @@ int main(int argc, char **argv)
                     continue;
                 if (type == LINK_TELEMETRY)
                     on_telemetry(&rec, pay, len, k);
-                else if (type == LINK_VOLTAGES && link_get_voltages(pay, len, &v) == RRR_OK && v.tick == k) {
+                else if (type == LINK_ACK) {
+                    link_ack_t ak;
+                    if (link_get_ack(pay, len, &ak) == RRR_OK) {
+                        acks++;
+                        if (ak.result == RRR_OK)
+                            acks_ok++;
+                        printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
+                        for (int f = 0; f < nfwd; f++)
+                            if (fwd_link[f] == ak.cmd_seq && rec.lcm) {
+                                char reason[200];
+                                rrr_command_t lm;
+                                memset(&lm, 0, sizeof lm);
+                                lm.type = fwd_type[f];
+                                sim_lcm_reason(NULL, &lm, (rrr_err_t)ak.result, reason, sizeof reason);
+                                rrr_command_ack_t a2 = {(int64_t)((double)k * rec.h * 1e6), fwd_lcm[f], fwd_type[f],
+                                                        ak.result == RRR_OK, (int8_t)ak.result, NULL};
+                                rrr_lcm_push_ack(rec.lcm, &a2, ak.result == RRR_OK ? "accepted" : reason);
+                            }
+                    }
+                } else if (type == LINK_VOLTAGES && link_get_voltages(pay, len, &v) == RRR_OK && v.tick == k) {
                     got = 1;
                     real_t u[3] = {(real_t)v.u[0], (real_t)v.u[1], (real_t)v.u[2]};
                     if (v.enabled) /* applied at once, held over the tick */
@@ -245,6 +319,7 @@ int main(int argc, char **argv)
     const double *qe = plant_q(&sim.plant);
     printf("hil-plant: %u ticks, answered %ld, unanswered %ld; link frames %u, bad %u, lost %u, out of order %u; "
            "telemetry %u\n", k, answered, unanswered, rx.frames, rx.bad, rx.lost, rx.out_of_order, rec.telemetry);
+    printf("hil-plant: commands acknowledged %d (%d accepted)\n", acks, acks_ok);
     printf("hil-plant: round trip per tick %.1f us mean, %.1f us max; final pose %.9f %.9f %.9f\n",
            answered > 1 ? 1e6 * rtt_sum / (double)(answered - 1) : 0.0, 1e6 * rtt_max, qe[6], qe[7], qe[8]);
     close(fd);

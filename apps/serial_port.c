@@ -104,6 +104,8 @@ static int port_write(void *ctx, const uint8_t *p, size_t n)
 static int port_read(void *ctx, uint8_t *p, size_t cap)
 {
     int fd = *(int *)ctx;
+    struct pollfd pf = {fd, POLLIN, 0};
+    (void)poll(&pf, 1, 1); /* wait up to 1 ms for data instead of spinning: the other side needs the core */
     ssize_t r = read(fd, p, cap);
     if (r > 0)
         return (int)r;

@@ -126,44 +126,57 @@ static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reaso
     return e;
 }
 
-rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len)
+rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, size_t len)
 {
-    rrr_cmd_t c;
-    memset(&c, 0, sizeof c);
+    memset(c, 0, sizeof *c);
+    if (m->type == RRR_LCM_MALFORMED) {
+        snprintf(reason, len, "malformed command message (does not decode as rrr.command_t)");
+        return RRR_E_ARG;
+    }
     if (!finite_all(m->pose, 3) || !finite_all(m->kp, 3) || !finite_all(m->kd, 3) || !finite_all(m->ki, 3) ||
         !finite_all(m->circle, 4) || !isfinite(m->move_time)) {
         snprintf(reason, len, "%s in a numeric field", rrr_strerror(RRR_E_NONFINITE));
         return RRR_E_NONFINITE;
     }
-    if (m->type == RRR_LCM_MALFORMED) {
-        snprintf(reason, len, "malformed command message (does not decode as rrr.command_t)");
-        return RRR_E_ARG;
-    }
-    if (m->type == RRR_COMMAND_T_SCENARIO)
-        return apply_scenario(rt, m->scenario ? m->scenario : "", reason, len);
     if (m->type < RRR_COMMAND_T_ARM || m->type > RRR_COMMAND_T_CIRCLE) {
         snprintf(reason, len, "unknown command type %d", m->type);
         return RRR_E_ARG;
     }
-    c.type = (uint8_t)m->type;
-    c.law = (uint8_t)m->law;
-    c.move_time = (real_t)m->move_time;
+    c->type = (uint8_t)m->type;
+    c->law = (uint8_t)m->law;
+    c->move_time = (real_t)m->move_time;
     for (int i = 0; i < 3; i++) {
-        c.pose[i] = (real_t)m->pose[i];
-        c.pd.Kp[i] = c.ctc.Kp[i] = (real_t)m->kp[i];
-        c.pd.Kd[i] = c.ctc.Kd[i] = (real_t)m->kd[i];
-        c.ctc.Ki[i] = (real_t)m->ki[i];
+        c->pose[i] = (real_t)m->pose[i];
+        c->pd.Kp[i] = c->ctc.Kp[i] = (real_t)m->kp[i];
+        c->pd.Kd[i] = c->ctc.Kd[i] = (real_t)m->kd[i];
+        c->ctc.Ki[i] = (real_t)m->ki[i];
     }
     for (int i = 0; i < 4; i++)
-        c.circle[i] = (real_t)m->circle[i];
-    rrr_err_t e = rrr_runtime_command(rt, &c);
-    if (e == RRR_E_STATE)
+        c->circle[i] = (real_t)m->circle[i];
+    return RRR_OK;
+}
+
+void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e, char *reason, size_t len)
+{
+    if (e == RRR_E_STATE && rt)
         snprintf(reason, len, "not allowed in mode %s",
                  rt->safety.mode == RRR_MODE_IDLE ? "idle" : rt->safety.mode == RRR_MODE_RUNNING ? "running" : "fault");
     else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_CTC)
         snprintf(reason, len, "%s: the PID needs Kd, Kp, Ki > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
     else
         snprintf(reason, len, "%s", rrr_strerror(e));
+}
+
+rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len)
+{
+    if (m->type == RRR_COMMAND_T_SCENARIO && finite_all(m->pose, 3))
+        return apply_scenario(rt, m->scenario ? m->scenario : "", reason, len);
+    rrr_cmd_t c;
+    rrr_err_t e = sim_lcm_to_cmd(m, &c, reason, len);
+    if (e != RRR_OK)
+        return e;
+    e = rrr_runtime_command(rt, &c);
+    sim_lcm_reason(rt, m, e, reason, len);
     return e;
 }
 

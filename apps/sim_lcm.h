@@ -21,6 +21,10 @@ void sim_lcm_row(sim_lcm_t *s, const scenario_row_t *row);
 void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t);
 /* Translate and check one LCM command; apply it. Returns the error (RRR_OK: accepted) and a reason. */
 rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len);
+/* An LCM command as the runtime's command (no scenario selection): RRR_OK, or why not. */
+rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, size_t len);
+/* The words for a refusal (rt may be NULL). */
+void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e, char *reason, size_t len);
 /* Drain, close, print the figures to stdout. */
 void sim_lcm_close(sim_lcm_t *s);
 

@@ -11,6 +11,24 @@ void hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_
     h->timeouts = h->frames_sent = h->telemetry_n = h->send_errors = 0;
     h->enabled = 0;
     h->npend = h->ipend = 0;
+    h->ncmd = 0;
+    h->cmd_dropped = 0;
+}
+
+static int send(hal_link_t *h, uint8_t type, const uint8_t *pay, size_t len);
+
+static void ack(hal_link_t *h, uint16_t seq, rrr_err_t result)
+{
+    link_ack_t a = {seq, (uint8_t)result};
+    uint8_t pay[8];
+    (void)send(h, LINK_ACK, pay, link_put_ack(&a, pay));
+}
+
+void hal_link_commands(hal_link_t *h, void *rt, rrr_err_t (*apply)(void *rt, const rrr_cmd_t *cmd))
+{
+    for (int i = 0; i < h->ncmd; i++)
+        ack(h, h->cmd_seq[i], apply(rt, &h->cmd[i]));
+    h->ncmd = 0;
 }
 
 static int send(hal_link_t *h, uint8_t type, const uint8_t *pay, size_t len)
@@ -93,7 +111,21 @@ static int op_wait(void *ctx)
             h->ipend = 0;
         }
         while (h->ipend < h->npend) {
-            if (!link_rx_byte(&h->rx, h->pend[h->ipend++], &type, &seq, pay, &len) || type != LINK_JOINTS)
+            if (!link_rx_byte(&h->rx, h->pend[h->ipend++], &type, &seq, pay, &len))
+                continue;
+            if (type == LINK_COMMAND) {
+                rrr_cmd_t c;
+                if (link_get_command(pay, len, &c) != RRR_OK)
+                    ack(h, seq, RRR_E_ARG);
+                else if (h->ncmd < 4) {
+                    h->cmd[h->ncmd] = c;
+                    h->cmd_seq[h->ncmd++] = seq;
+                } else {
+                    h->cmd_dropped++;
+                }
+                continue;
+            }
+            if (type != LINK_JOINTS)
                 continue;
             link_joints_t j;
             if (link_get_joints(pay, len, &j) != RRR_OK) {

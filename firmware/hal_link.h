@@ -42,11 +42,20 @@ typedef struct {
     uint32_t expect_tick;
     uint32_t timeouts, frames_sent, telemetry_n, send_errors;
     int enabled;
+    rrr_cmd_t cmd[4];         /* commands received, applied at the next tick boundary */
+    uint16_t cmd_seq[4];
+    int ncmd;
+    uint32_t cmd_dropped;
     uint8_t pend[64];         /* bytes read but not yet fed to the receiver */
     int npend, ipend;
 } hal_link_t;
 
 void hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port);
 rrr_hal_t hal_link_bind(hal_link_t *h);
+
+/* Apply the commands received since the last call to rt's runtime through apply
+ * (normally rrr_runtime_command), answering each with an ACK frame. Call it at a tick
+ * boundary. A command frame that does not decode is answered with RRR_E_ARG. */
+void hal_link_commands(hal_link_t *h, void *rt, rrr_err_t (*apply)(void *rt, const rrr_cmd_t *cmd));
 
 #endif

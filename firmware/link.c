@@ -305,3 +305,62 @@ rrr_err_t link_get_telemetry(const uint8_t *p, size_t len, rrr_telemetry_frame_t
         f->u[i] = getf(p + k);
     return RRR_OK;
 }
+
+#define CMD_REALS (3 + 1 + 3 + 3 + 3 + 4)
+
+size_t link_put_command(const rrr_cmd_t *c, uint8_t *out)
+{
+    out[0] = c->type;
+    out[1] = c->law;
+    real_t r[CMD_REALS];
+    int k = 0;
+    for (int i = 0; i < 3; i++) r[k++] = c->pose[i];
+    r[k++] = c->move_time;
+    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kp[i] : c->ctc.Kp[i];
+    for (int i = 0; i < 3; i++) r[k++] = c->ctc.Ki[i];
+    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kd[i] : c->ctc.Kd[i];
+    for (int i = 0; i < 4; i++) r[k++] = c->circle[i];
+    for (k = 0; k < CMD_REALS; k++)
+        putf(out + 2 + 4 * k, r[k]);
+    return 2u + 4u * CMD_REALS;
+}
+
+rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *c)
+{
+    if (len != 2u + 4u * CMD_REALS)
+        return RRR_E_ARG;
+    real_t r[CMD_REALS];
+    for (int k = 0; k < CMD_REALS; k++) {
+        r[k] = getf(p + 2 + 4 * k);
+        if (!rr_isfinite(r[k]))
+            return RRR_E_NONFINITE;
+    }
+    if (p[0] < RRR_CMD_ARM || p[0] > RRR_CMD_CIRCLE || p[1] > 1u)
+        return RRR_E_ARG;
+    c->type = p[0];
+    c->law = p[1];
+    int k = 0;
+    for (int i = 0; i < 3; i++) c->pose[i] = r[k++];
+    c->move_time = r[k++];
+    for (int i = 0; i < 3; i++) c->pd.Kp[i] = c->ctc.Kp[i] = r[k++];
+    for (int i = 0; i < 3; i++) c->ctc.Ki[i] = r[k++];
+    for (int i = 0; i < 3; i++) c->pd.Kd[i] = c->ctc.Kd[i] = r[k++];
+    for (int i = 0; i < 4; i++) c->circle[i] = r[k++];
+    return RRR_OK;
+}
+
+size_t link_put_ack(const link_ack_t *a, uint8_t *out)
+{
+    put16(out, a->cmd_seq);
+    out[2] = a->result;
+    return 3;
+}
+
+rrr_err_t link_get_ack(const uint8_t *p, size_t len, link_ack_t *a)
+{
+    if (len != 3)
+        return RRR_E_ARG;
+    a->cmd_seq = get16(p);
+    a->result = p[2];
+    return RRR_OK;
+}

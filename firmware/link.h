@@ -14,6 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "command.h"
 #include "rrr_error.h"
 #include "telemetry.h"
 
@@ -25,7 +26,9 @@
 typedef enum {
     LINK_JOINTS = 1,    /* bench plant -> board: tick, encoder counts */
     LINK_VOLTAGES = 2,  /* board -> bench plant: tick, voltages, outputs enabled */
-    LINK_TELEMETRY = 3  /* board -> host: one telemetry frame */
+    LINK_TELEMETRY = 3, /* board -> host: one telemetry frame */
+    LINK_COMMAND = 4,   /* host -> board: one command (rrr_cmd_t), applied at a tick boundary */
+    LINK_ACK = 5        /* board -> host: the command's seq and the result (rrr_err_t) */
 } link_type_t;
 
 /* CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF): check value 0x29B1 for "123456789". */
@@ -75,6 +78,18 @@ size_t link_put_joints(const link_joints_t *j, uint8_t *out);
 rrr_err_t link_get_joints(const uint8_t *p, size_t len, link_joints_t *j);
 size_t link_put_voltages(const link_voltages_t *v, uint8_t *out);
 rrr_err_t link_get_voltages(const uint8_t *p, size_t len, link_voltages_t *v);
+/* A command: type, law, pose[3], move_time, Kp[3], Ki[3], Kd[3], circle[4] (binary32). The
+ * decoder checks the lengths, finite numbers and known types; the runtime checks the rest. */
+size_t link_put_command(const rrr_cmd_t *cmd, uint8_t *out);
+rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *cmd);
+
+typedef struct {
+    uint16_t cmd_seq; /* the link seq of the command frame */
+    uint8_t result;   /* rrr_err_t */
+} link_ack_t;
+size_t link_put_ack(const link_ack_t *a, uint8_t *out);
+rrr_err_t link_get_ack(const uint8_t *p, size_t len, link_ack_t *a);
+
 size_t link_put_telemetry(const rrr_telemetry_frame_t *f, uint8_t *out);
 rrr_err_t link_get_telemetry(const uint8_t *p, size_t len, rrr_telemetry_frame_t *f);
 

@@ -48,11 +48,11 @@ def test_bench_matches_in_process(build, tmp_path, scenario):
 
 
 def test_silent_link_reaches_the_safe_state(build, tmp_path):
-    plant, board, rows = bench(build, tmp_path, plant_args=("--stop-after", "0.5"), board_args=("--timeout-ms", "20"))
+    plant, board, rows = bench(build, tmp_path, plant_args=("--stop-after", "0.5"), board_args=("--timeout-ms", "50"))
     m = re.search(r"fault HAL operation failed at tick (\d+); outputs off ([0-9.]+) ms after the last frame", board)
     assert m, board
     assert 499 <= int(m.group(1)) <= 501
-    assert float(m.group(2)) <= 20 + 5  # the timeout, plus a little scheduling
+    assert 50 <= float(m.group(2)) <= 50 + 10  # the timeout, plus a little scheduling
     # the last telemetry says so, with zero voltages
     last = rows[-1]
     assert float(last["t"]) <= 0.51
@@ -82,3 +82,14 @@ def test_bench_republishes_the_boards_telemetry_on_lcm(build, tmp_path):
     assert len(run["t"]) == 1001  # every tick's frame, with the plant's truth beside it
     assert abs(run["x"][-1] - float(rows[-1]["x"])) < 1e-9  # the CSV has 10 digits
     assert abs(run["x_hat"][-1] - run["x"][-1]) < 1e-3
+
+
+def test_commands_over_the_link(build, tmp_path):
+    plant, board, rows = bench(build, tmp_path, plant_args=(
+        "--command-at", "1.0:setpoint,0.40,0.45,0,0.8",   # accepted: a minimum-jerk move
+        "--command-at", "1.5:setpoint,2,2,0,0"))          # refused: unreachable, nothing changes
+    assert "ack of command frame" in plant and "commands acknowledged 2 (1 accepted)" in plant, plant
+    assert "pose unreachable by the legs" in plant
+    assert "fault none" in board
+    last = rows[-1]
+    assert abs(float(last["x"]) - 0.40) < 1e-4 and abs(float(last["y"]) - 0.45) < 1e-4

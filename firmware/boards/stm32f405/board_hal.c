@@ -95,10 +95,13 @@ void board_init(board_t *b, const board_config_t *cfg)
     TIM_EGR(TIM1_BASE) = 1u;                                                /* UG: load the preloads */
     TIM_CR1(TIM1_BASE) = (1u << 5) | (1u << 7) | 1u;                        /* CMS = 01, ARPE, CEN */
 
-    /* telemetry: USART2 TX AF7 on PA2, 2 Mbaud from 42 MHz: USARTDIV 1.3125 = 0x15 */
+    /* telemetry out and commands in: USART2 TX/RX AF7 on PA2/PA3, 2 Mbaud from 42 MHz: USARTDIV 1.3125 = 0x15 */
     pin_af(GPIOA_BASE, 2, 7);
+    pin_af(GPIOA_BASE, 3, 7);
     USART_BRR(USART2_BASE) = 0x15u;
-    USART_CR1(USART2_BASE) = (1u << 13) | (1u << 3); /* UE, TE */
+    USART_CR1(USART2_BASE) = (1u << 13) | (1u << 3) | (1u << 2) | (1u << 5); /* UE, TE, RE, RXNEIE */
+    b->rx_head = b->rx_tail = b->rx_overrun = 0;
+    link_rx_init(&b->link_rx);
     NVIC_ISER(IRQ_USART2 / 32u) = 1u << (IRQ_USART2 % 32u);
 
     /* cycle counter for time_ns [ARMv7-M C1.8] */
@@ -124,7 +127,17 @@ void board_systick_isr(board_t *b) { b->tick_flags++; }
 
 void board_usart2_isr(board_t *b)
 {
-    if ((USART_SR(USART2_BASE) & (1u << 7)) == 0u)
+    const uint32_t sr = USART_SR(USART2_BASE);
+    if (sr & ((1u << 5) | (1u << 3))) { /* RXNE or ORE: reading DR clears both */
+        const uint8_t byte = (uint8_t)USART_DR(USART2_BASE);
+        if (b->rx_head - b->rx_tail < sizeof b->rx) {
+            b->rx[b->rx_head % sizeof b->rx] = byte;
+            b->rx_head++;
+        } else {
+            b->rx_overrun++;
+        }
+    }
+    if ((sr & (1u << 7)) == 0u || (USART_CR1(USART2_BASE) & (1u << 7)) == 0u)
         return;
     if (b->tx_tail != b->tx_head) {
         USART_DR(USART2_BASE) = b->tx[b->tx_tail % sizeof b->tx];
@@ -133,6 +146,8 @@ void board_usart2_isr(board_t *b)
         USART_CR1(USART2_BASE) &= ~(1u << 7); /* TXEIE off: nothing more to send */
     }
 }
+
+static void send_frame(board_t *b, uint8_t type, const uint8_t *pay, size_t len);
 
 static int op_read(void *ctx, hal_joints_t *j)
 {
@@ -214,16 +229,42 @@ static void op_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
     board_t *b = ctx;
     if (b->frames++ % b->cfg.telemetry_every != 0u)
         return;
-    uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE];
-    const size_t n = link_pack(LINK_TELEMETRY, b->tx_seq++, pay, link_put_telemetry(f, pay), wire, sizeof wire);
+    uint8_t pay[LINK_MAX_PAYLOAD];
+    send_frame(b, LINK_TELEMETRY, pay, link_put_telemetry(f, pay)); /* never blocks: a full ring drops, counted */
+}
+
+static void send_frame(board_t *b, uint8_t type, const uint8_t *pay, size_t len)
+{
+    uint8_t wire[LINK_MAX_WIRE];
+    const size_t n = link_pack(type, b->tx_seq++, pay, len, wire, sizeof wire);
     if (sizeof b->tx - (b->tx_head - b->tx_tail) < n) {
-        b->tx_dropped++; /* never blocks: counted */
+        b->tx_dropped++;
         return;
     }
     for (size_t i = 0; i < n; i++)
         b->tx[(b->tx_head + i) % sizeof b->tx] = wire[i];
     b->tx_head += (uint32_t)n;
     USART_CR1(USART2_BASE) |= 1u << 7; /* TXEIE */
+}
+
+void board_commands(board_t *b, void *rt, rrr_err_t (*apply)(void *rt, const rrr_cmd_t *cmd))
+{
+    uint8_t type, pay[LINK_MAX_PAYLOAD];
+    uint16_t seq;
+    size_t len;
+    while (b->rx_tail != b->rx_head) {
+        const uint8_t byte = b->rx[b->rx_tail % sizeof b->rx];
+        b->rx_tail++;
+        if (!link_rx_byte(&b->link_rx, byte, &type, &seq, pay, &len) || type != LINK_COMMAND)
+            continue;
+        rrr_cmd_t c;
+        rrr_err_t e = link_get_command(pay, len, &c);
+        if (e == RRR_OK)
+            e = apply(rt, &c);
+        link_ack_t a = {seq, (uint8_t)e};
+        uint8_t ap[8];
+        send_frame(b, LINK_ACK, ap, link_put_ack(&a, ap));
+    }
 }
 
 static void op_kick(void *ctx)

@@ -12,7 +12,9 @@
 
 #include <stdint.h>
 
+#include "command.h"
 #include "hal.h"
+#include "link.h"
 
 typedef struct {
     real_t supply;            /* bridge supply [V] */
@@ -32,6 +34,10 @@ typedef struct {
     volatile uint32_t tx_head, tx_tail;
     uint32_t tx_dropped, frames;
     uint16_t tx_seq;
+    uint8_t rx[512];              /* USART2 RX ring, filled by the interrupt */
+    volatile uint32_t rx_head;
+    uint32_t rx_tail, rx_overrun;
+    link_rx_t link_rx;
 } board_t;
 
 #define BOARD_CORE_HZ 168000000u
@@ -41,5 +47,8 @@ void board_init(board_t *b, const board_config_t *cfg);
 rrr_hal_t board_hal_bind(board_t *b);
 void board_systick_isr(board_t *b);
 void board_usart2_isr(board_t *b);
+/* At a tick boundary: decode the command frames received on USART2 RX (PA3), apply each
+ * through apply and answer it with an ACK frame on the telemetry stream. */
+void board_commands(board_t *b, void *rt, rrr_err_t (*apply)(void *rt, const rrr_cmd_t *cmd));
 
 #endif

@@ -1,7 +1,7 @@
 /*
  * main.c - the control loop on an STM32F405 board. The robot is homed at the
- * paper's start pose; the loop arms and holds it (commands over the serial link
- * would change the motion; see the HIL bench).
+ * paper's start pose; the loop arms and holds it; commands arrive as COMMAND frames
+ * on USART2 RX and are answered with ACK frames (firmware/link.h).
  */
 #include "board_hal.h"
 #include "runtime.h"
@@ -10,6 +10,7 @@ static board_t board;
 static rrr_runtime_t rt;
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
+static rrr_err_t apply(void *r, const rrr_cmd_t *cmd) { return rrr_runtime_command(r, cmd); }
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
 int main(void)
@@ -33,6 +34,8 @@ int main(void)
     if (rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, &hold, yhat0) != RRR_OK)
         for (;;) {
         }
-    for (;;)
+    for (;;) {
         (void)rrr_runtime_step(&rt);
+        board_commands(&board, &rt, apply); /* at the tick boundary */
+    }
 }

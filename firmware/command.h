@@ -1,0 +1,34 @@
+/*
+ * command.h - a command to the runtime as data (from LCM on the host, from the
+ * serial link on a board); rrr_runtime_command() checks and applies it.
+ */
+#ifndef RRR_COMMAND_H
+#define RRR_COMMAND_H
+
+#include <stdint.h>
+
+#include "control_ctc.h"
+#include "control_pd.h"
+
+/* Commands, applied at a tick boundary (between two ticks). */
+typedef enum {
+    RRR_CMD_ARM = 1,      /* IDLE -> RUNNING, holding the present estimated pose */
+    RRR_CMD_DISARM = 2,   /* -> IDLE, outputs off */
+    RRR_CMD_STOP = 3,     /* outputs off now, -> IDLE */
+    RRR_CMD_CLEAR = 4,    /* FAULT -> IDLE, if the sensing and the estimate are healthy */
+    RRR_CMD_SETPOINT = 5, /* RUNNING: minimum-jerk move from the present target to pose in move_time (0: a step) */
+    RRR_CMD_GAINS = 6,    /* law and gains (checked, (17) for the PID) */
+    RRR_CMD_CIRCLE = 7    /* RUNNING: circle centre circle[0..1], radius circle[2], speed circle[3], phi pose[2] */
+} rrr_cmd_type_t;
+
+typedef struct {
+    uint8_t type;         /* rrr_cmd_type_t */
+    uint8_t law;          /* rrr_law_t (0 PD, 1 PID), for GAINS */
+    real_t pose[RRR_NLEG];
+    real_t move_time;     /* [s] */
+    rrr_pd_gains_t pd;    /* GAINS with law PD */
+    rrr_ctc_gains_t ctc;  /* GAINS with law CTC */
+    real_t circle[4];
+} rrr_cmd_t;
+
+#endif
