@@ -58,7 +58,7 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable deps deps-apt deps-venv clean check-deps
+.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable bench deps deps-apt deps-venv clean check-deps
 all: $(APPS)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
@@ -186,6 +186,13 @@ test-c: $(TEST_BIN) $(APPS)
 
 test-py: $(APPS)
 	$(Q)if ls tools/tests/test_*.py >/dev/null 2>&1; then RRR_BUILD=$(abspath $(BUILD)) $(VPY) -m pytest -q tools/tests; fi
+
+# --- benchmarks: measured side by side, never asserted ------------------------
+bench: check-deps $(APPS)
+	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-bench
+	$(Q)$(MAKE) --no-print-directory cross
+	@command -v valgrind >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q valgrind
+	$(Q)RRR_LCMGEN_PY=$(abspath $(BUILD))/lcmgen/python $(VPY) tools/bench.py $(BUILD)
 
 # --- the paper's scenarios ---------------------------------------------------
 run: check-deps $(APPS)

@@ -20,7 +20,7 @@ void csv_row(void *user, const scenario_row_t *r)
     c->next += c->every;
     fprintf(c->f, "%.6f", r->t);
     for (int k = 0; k < 9; k++)
-        fprintf(c->f, ",%.10g", r->q[k]);
+        fprintf(c->f, ",%.15g", r->q[k]);
     for (int k = 0; k < 3; k++)
         fprintf(c->f, ",%.10g", r->u[k]);
     if (c->closed_loop) {

@@ -487,6 +487,44 @@ static void test_commands(void **st)
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
 }
 
+/* Anti-windup: while a joint's voltage is limited its integral is held, and the
+ * limit is reported as a limit (not a fault). */
+static void test_antiwindup(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    c.law = RRR_LAW_CTC;
+    c.u_max = RR(2.0); /* far below what the step asks for */
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(RR(0.45), RR(0.51), RR(0.0));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    for (int k = 0; k < 10; k++)
+        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
+    assert_true(RT.frame.limits & RRR_LIMIT_VOLTAGE);
+    assert_true(RT.frame.limits & RRR_LIMIT_ANTIWINDUP);
+    assert_int_equal(RT.safety.fault, RRR_OK);
+    for (int i = 0; i < 3; i++) {
+        assert_true(rr_fabs(m.last_u[i]) <= RR(2.0));
+        assert_true(RT.ctc.integral[i] == RR(0.0)); /* held: every joint is at its limit */
+    }
+    /* with room to spare the integral grows */
+    c.u_max = RR(48.0);
+    at_pose(&m, x0, y);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    s = hold(RR(0.365), RR(0.385), RR(0.2));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    for (int k = 0; k < 10; k++)
+        rrr_runtime_step(&RT);
+    assert_false(RT.frame.limits & RRR_LIMIT_ANTIWINDUP);
+    assert_true(RT.ctc.integral[0] != RR(0.0));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -497,6 +535,7 @@ int main(void)
         cmocka_unit_test(test_faults),
         cmocka_unit_test(test_estimator_discretisations),
         cmocka_unit_test(test_commands),
+        cmocka_unit_test(test_antiwindup),
     };
     return cmocka_run_group_tests_name("runtime", tests, NULL, NULL);
 }

@@ -36,12 +36,17 @@ def test_telemetry_over_udpm_every_tick(build, tmp_path):
 lcm-logger -f --lcm-url='{URL}' '{log}' >/dev/null 2>&1 &
 LOGGER=$!
 sleep 0.7
+'{sys.executable}' -m rrr_tools.monitor --text --lcm '{URL}' --duration 1.6 --period 0.5 > '{tmp_path}/mon.txt' &
+MON=$!
 LCM_DEFAULT_URL='{URL}' '{sim}' --scenario pd --duration 2 --lcm default --realtime
+wait $MON
 sleep 0.7
 kill -INT $LOGGER; wait $LOGGER || true
 """)
     assert p.returncode == 0, p.stdout + p.stderr
     assert " 0 dropped" in p.stdout
+    mon = (tmp_path / "mon.txt").read_text().splitlines()
+    assert len(mon) >= 3 and any("mode running" in l and "gaps 0" in l for l in mon), mon
     run = logio.read(str(log))
     assert len(run["t"]) == 2001
     assert np.array_equal(run["seq"], np.arange(2001)), "a sequence gap"

@@ -1,0 +1,177 @@
+"""make bench: what a tick costs, how fast the plant runs, and against what.
+Measured side by side in one run; never asserted. Writes build/bench/results.json and
+prints a table. Usage: bench.py BUILD_DIR"""
+import json
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+B = sys.argv[1] if len(sys.argv) > 1 else "build"
+OUT = os.path.join(B, "bench")
+os.makedirs(OUT, exist_ok=True)
+res = {"machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, {platform.platform()}",
+       "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, capture_output=True, text=True, check=True, **kw)
+
+
+def step(name):
+    print(f"-- {name}", file=sys.stderr, flush=True)
+
+
+# 1. host nanoseconds per tick, double and float
+step("host ns per tick (rrr-bench, 200,000 ticks per law)")
+for real, d in (("double", B), ("float", os.path.join(B, "float"))):
+    j = json.loads(run([os.path.join(d, "rrr-bench"), "--ticks", "200000", "--json"]).stdout)
+    res[f"host_{real}_pd_ns"] = j["pd_ns"]
+    res[f"host_{real}_pid_ns"] = j["pid_ns"]
+
+# 2. host instructions per tick under callgrind (repeatable)
+if shutil.which("valgrind"):
+    step("host instructions per tick (callgrind)")
+    for law in ("pd", "pid"):
+        with tempfile.TemporaryDirectory() as tmp:
+            f = os.path.join(tmp, "cg.out")
+            n = 20000
+            run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--toggle-collect=rrr_runtime_tick",
+                 os.path.join(B, "rrr-bench"), "--ticks", str(n), "--law", law])
+            with open(f) as fh:
+                total = [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
+            res[f"host_callgrind_{law}_instr"] = total / n
+
+# 3. Cortex-M4F instructions per tick under QEMU -icount shift=0
+elf = os.path.join(B, "cross", "rrr-qemu.elf")
+if os.path.exists(elf) and shutil.which("qemu-system-arm"):
+    step("Cortex-M4F instructions per tick (QEMU netduinoplus2, -icount shift=0)")
+    p = subprocess.run(["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-semihosting-config",
+                        "enable=on,target=native", "-icount", "shift=0", "-kernel", elf],
+                       capture_output=True, text=True, timeout=600)
+    for line in p.stderr.splitlines():
+        w = line.split()
+        if w and w[0] == "I":
+            res[f"m4f_{w[1]}_instr"] = [int(v) for v in w[2:5]]
+    size = run(["arm-none-eabi-size", os.path.join(B, "cross", "rrr-board.elf")]).stdout.splitlines()[1].split()
+    text, data, bss = int(size[0]), int(size[1]), int(size[2])
+    res["board_flash_bytes"], res["board_ram_bytes"] = text + data, data + bss
+
+# 4. the same tick in NumPy
+step("the NumPy tick")
+from rrr_tools import numpy_tick  # noqa: E402
+res["numpy_pid_us"] = numpy_tick.time_tick(2000) * 1e6
+res["c_over_numpy"] = res["numpy_pid_us"] * 1e3 / res["host_double_pid_ns"][0]
+
+# 5. the floor: operations one tick truly needs (hand count of the structured algorithm)
+res["floor"] = {
+    "pd": {"flops": 350, "sincos": 7, "sqrt": 3, "atan2": 0},
+    "pid_circle": {"flops": 900, "sincos": 9, "sqrt": 6, "atan2": 6},
+    "note": "estimator: 7 distinct angles (theta_i, psi_i, phi); one 3x3 factorisation shared by every solve; "
+            "flops counted by hand from firmware/kinematics.c, dynamics.c, estimator.c",
+}
+for law, key in (("pd", "pd"), ("pid", "pid_circle")):
+    fl = res["floor"][key]
+    # a floor in M4F instructions: 1 per flop, 40 per sincos pair, 15 per sqrt, 40 per atan2
+    fl["m4f_instr"] = fl["flops"] + 40 * fl["sincos"] + 15 * fl["sqrt"] + 40 * fl["atan2"]
+    if f"m4f_{law}_instr" in res:
+        fl["m4f_over_floor"] = res[f"m4f_{law}_instr"][1] / fl["m4f_instr"]
+
+# 6. the plant: speed and accuracy against a tight run
+step("the plant (open loop, 10 s)")
+with tempfile.TemporaryDirectory() as tmp:
+    v = os.path.join(tmp, "v.csv")
+    with open(v, "w") as f:
+        f.write("t,u1,u2,u3\n")
+        for k in range(100):
+            t = 0.1 * k
+            f.write(f"{t},{3 * (k % 7 - 3) / 3},{-2 * ((k * 3) % 5 - 2) / 2},{1.5 * ((k * 5) % 3 - 1)}\n")
+    def plant(step_s, tag):
+        out = os.path.join(tmp, f"{tag}.csv")
+        p = run([os.path.join(B, "rrr-sim"), "--scenario", "openloop", "--voltages", v, "--duration", "10",
+                 "--plant-step", str(step_s), "--csv", out, "--csv-every", "1"])
+        speed = float(re.search(r"speed\s+([0-9.]+)", p.stdout).group(1))
+        last = open(out).read().splitlines()[-1].split(",")
+        return speed, (float(last[7]), float(last[8]))
+    tight = plant(1e-5, "tight")[1]
+    for s, tag in ((1e-4, "default"), (1e-3, "1ms")):
+        speed, xy = plant(s, tag)
+        res[f"plant_{tag}_sim_s_per_wall_s"] = speed
+        res[f"plant_{tag}_err_m"] = max(abs(xy[0] - tight[0]), abs(xy[1] - tight[1]))
+
+# 7. telemetry: publish cost on memq:// and the peak RSS of rrr-sim
+step("telemetry publish cost, memory")
+p = run(["/usr/bin/time", "-f", "RSS %M", os.path.join(B, "rrr-sim"), "--scenario", "pid", "--lcm", "memq://"])
+m = re.search(r"publish cost\s+([0-9.]+) us per message \(max ([0-9.]+) us\)", p.stdout)
+res["publish_us_mean"], res["publish_us_max"] = float(m.group(1)), float(m.group(2))
+res["rrr_sim_peak_rss_kib"] = int(re.search(r"RSS (\d+)", p.stderr).group(1))
+
+# 8. the highest telemetry rate with no drops end to end (udpm inside a private netns)
+if os.geteuid() == 0 and shutil.which("unshare") and shutil.which("lcm-logger"):
+    step("telemetry rates over udpm in a private network namespace")
+    rates = {}
+    for hz in (1000, 5000, 10000, 20000):
+        with tempfile.TemporaryDirectory() as tmp:
+            log = os.path.join(tmp, "r.lcm")
+            stepp = "5e-5" if hz > 10000 else "1e-4"
+            url = "udpm://239.255.76.67:7667?ttl=0"
+            script = (f"set -e; ip link set lo up; ip route add 224.0.0.0/4 dev lo; "
+                      f"lcm-logger -f --lcm-url='{url}' {log} >/dev/null 2>&1 & L=$!; sleep 0.7; "
+                      f"{os.path.join(B, 'rrr-sim')} --scenario pd --duration 1 --tick-hz {hz} --plant-step {stepp} "
+                      f"--realtime --lcm '{url}' >/dev/null; sleep 0.7; kill -INT $L; wait $L || true")
+            subprocess.run(["unshare", "-n", "sh", "-c", script], check=True, capture_output=True)
+            from rrr_tools import logio
+            got = len(logio.read_lcm(log)["t"])
+            rates[str(hz)] = [got, hz + 1]
+    res["udpm_logged_of_sent"] = rates
+    ok = [int(h) for h, (g, s) in rates.items() if g == s]
+    res["udpm_highest_rate_no_drops_hz"] = max(ok) if ok else 0
+
+with open(os.path.join(OUT, "results.json"), "w") as f:
+    json.dump(res, f, indent=2)
+
+
+def fmt3(v):
+    return " / ".join(f"{x:,.0f}" for x in v)
+
+
+rows = [
+    ("host double, ns per tick (median / p99 / max)", fmt3(res["host_double_pd_ns"]), fmt3(res["host_double_pid_ns"])),
+    ("host float, ns per tick (median / p99 / max)", fmt3(res["host_float_pd_ns"]), fmt3(res["host_float_pid_ns"])),
+]
+if "host_callgrind_pd_instr" in res:
+    rows.append(("host instructions per tick (callgrind)", f"{res['host_callgrind_pd_instr']:,.0f}",
+                 f"{res['host_callgrind_pid_instr']:,.0f}"))
+if "m4f_pd_instr" in res:
+    rows.append(("Cortex-M4F instructions per tick (min / median / max)", fmt3(res["m4f_pd_instr"]),
+                 fmt3(res["m4f_pid_instr"])))
+    rows.append(("  over the floor (median / floor estimate)",
+                 f"{res['floor']['pd'].get('m4f_over_floor', 0):.1f}x of {res['floor']['pd']['m4f_instr']}",
+                 f"{res['floor']['pid_circle'].get('m4f_over_floor', 0):.1f}x of {res['floor']['pid_circle']['m4f_instr']}"))
+rows.append(("NumPy tick (PID + estimator + circle), us", "", f"{res['numpy_pid_us']:.1f} (C is {res['c_over_numpy']:.0f}x faster)"))
+w = max(len(r[0]) for r in rows)
+print(f"\nrrr-runtime benchmark - {res['machine']} - {res['date']}\n")
+print(f"{'':{w}}  {'PD + estimator':>24}  {'computed-torque PID + estimator + circle':>40}")
+for r in rows:
+    print(f"{r[0]:{w}}  {r[1]:>24}  {r[2]:>40}")
+print()
+print(f"plant, default step 1e-4 s RK4: {res['plant_default_sim_s_per_wall_s']:.1f} simulated s per wall s, "
+      f"|x - x_tight| {res['plant_default_err_m']:.2g} m after 10 s")
+print(f"plant, 1e-3 s RK4:              {res['plant_1ms_sim_s_per_wall_s']:.1f} simulated s per wall s, "
+      f"|x - x_tight| {res['plant_1ms_err_m']:.2g} m after 10 s (tight: 1e-5 s)")
+print(f"telemetry: lcm_publish {res['publish_us_mean']:.2f} us per message (max {res['publish_us_max']:.1f} us) on memq://")
+if "udpm_logged_of_sent" in res:
+    print("telemetry over udpm, logged of sent: " + ", ".join(f"{h} Hz {g}/{s}" for h, (g, s) in
+          res["udpm_logged_of_sent"].items()) + f"; highest with no drops {res['udpm_highest_rate_no_drops_hz']} Hz")
+if "board_flash_bytes" in res:
+    print(f"memory: board image flash {res['board_flash_bytes']:,} B, RAM {res['board_ram_bytes']:,} B; "
+          f"rrr-sim peak RSS {res['rrr_sim_peak_rss_kib']:,} KiB")
+print("MuJoCo comparison: not run (see the closing note of the benchmarks issue)")
+print(f"\nresults: {os.path.join(OUT, 'results.json')}")
