@@ -223,7 +223,7 @@ spy: $(TYPES_JAR)
 ARM := arm-none-eabi-
 XB := build/cross
 ARM_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
-ARM_OPT := -O2 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contract=fast
+ARM_OPT := -O3 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contract=fast
 ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
   -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
 ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \

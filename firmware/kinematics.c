@@ -1,12 +1,55 @@
 #include "kinematics.h"
 
+/* The platform matrix A from the legs' and the platform's trigonometry, its
+ * inverse, and the Phi_y measure: |det A'| / prod_i |A'_i| with A' = A whose third
+ * column is divided by b. Returns RRR_E_SINGULAR for a zero or non-finite det. */
+static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
+{
+    real_t prod = RR(1.0), s3[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        s3[i] = ev->sa[i] * ev->cp[i] - ev->ca[i] * ev->sp[i]; /* sin(phi + alpha_i - psi_i) */
+        ev->A[3 * i + 0] = -ev->cp[i];
+        ev->A[3 * i + 1] = -ev->sp[i];
+        ev->A[3 * i + 2] = m->b * s3[i];
+        prod *= RR(1.0) + s3[i] * s3[i];
+    }
+    const real_t *a = ev->A;
+    /* cofactors: Ainv = adj(A) / det(A) */
+    const real_t c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8], c02 = a[3] * a[7] - a[4] * a[6];
+    const real_t det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+    ev->det = det;
+    ev->sing_phiy = rr_fabs(det) / (m->b * rr_sqrt(prod));
+    if (!rr_isfinite(det) || det == RR(0.0)) {
+        ev->sing_phiy = RR(0.0);
+        return RRR_E_SINGULAR;
+    }
+    const real_t inv = RR(1.0) / det;
+    ev->Ainv[0] = c00 * inv;
+    ev->Ainv[3] = c01 * inv;
+    ev->Ainv[6] = c02 * inv;
+    ev->Ainv[1] = (a[2] * a[7] - a[1] * a[8]) * inv;
+    ev->Ainv[4] = (a[0] * a[8] - a[2] * a[6]) * inv;
+    ev->Ainv[7] = (a[1] * a[6] - a[0] * a[7]) * inv;
+    ev->Ainv[2] = (a[1] * a[5] - a[2] * a[4]) * inv;
+    ev->Ainv[5] = (a[2] * a[3] - a[0] * a[5]) * inv;
+    ev->Ainv[8] = (a[0] * a[4] - a[1] * a[3]) * inv;
+    return RRR_OK;
+}
+
+static void platform_trig(const rrr_model_t *m, real_t phi, rrr_kin_eval_t *ev)
+{
+    real_t sphi, cphi;
+    rr_sincos(phi, &sphi, &cphi);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        ev->sa[i] = sphi * m->cos_alpha[i] + cphi * m->sin_alpha[i];
+        ev->ca[i] = cphi * m->cos_alpha[i] - sphi * m->sin_alpha[i];
+    }
+}
+
 rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
                        const real_t y[RRR_NY], rrr_kin_eval_t *ev)
 {
-    real_t sphi, cphi;
-    rr_sincos(y[5], &sphi, &cphi);
-    real_t prod = RR(1.0);
-    real_t ab[9]; /* A with its third column divided by b */
+    platform_trig(m, y[5], ev);
     ev->sing_ik = RR(1.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         rr_sincos(theta[i], &ev->st[i], &ev->ct[i]);
@@ -14,23 +57,9 @@ rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
         /* beta = psi - theta by angle subtraction: no extra trigonometry */
         ev->sb[i] = ev->sp[i] * ev->ct[i] - ev->cp[i] * ev->st[i];
         ev->cb[i] = ev->cp[i] * ev->ct[i] + ev->sp[i] * ev->st[i];
-        ev->sa[i] = sphi * m->cos_alpha[i] + cphi * m->sin_alpha[i];
-        ev->ca[i] = cphi * m->cos_alpha[i] - sphi * m->sin_alpha[i];
-        /* sin(phi + alpha_i - psi_i) */
-        real_t s3 = ev->sa[i] * ev->cp[i] - ev->ca[i] * ev->sp[i];
-        ev->A[3 * i + 0] = -ev->cp[i];
-        ev->A[3 * i + 1] = -ev->sp[i];
-        ev->A[3 * i + 2] = m->b * s3;
-        ab[3 * i + 0] = -ev->cp[i];
-        ab[3 * i + 1] = -ev->sp[i];
-        ab[3 * i + 2] = s3;
-        prod *= rr_sqrt(RR(1.0) + s3 * s3);
         ev->sing_ik = rr_min(ev->sing_ik, rr_fabs(ev->sb[i]));
     }
-    real_t det = ab[0] * (ab[4] * ab[8] - ab[5] * ab[7]) - ab[1] * (ab[3] * ab[8] - ab[5] * ab[6]) +
-                 ab[2] * (ab[3] * ab[7] - ab[4] * ab[6]);
-    ev->sing_phiy = rr_fabs(det) / prod;
-    rrr_err_t err = la_lu_factor(&ev->lu, ev->A, 3, RR(0.0));
+    rrr_err_t err = platform_matrix(m, ev);
     if (err != RRR_OK)
         return err;
     if (!(ev->sing_phiy >= m->sing_min_phiy))
@@ -97,10 +126,11 @@ void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
 void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                      const real_t r[RRR_NY], real_t z[RRR_NY])
 {
-    real_t zx[3];
+    real_t rho[3], zx[3];
     for (int i = 0; i < RRR_NLEG; i++) /* n_i^T r_i */
-        zx[i] = ev->cp[i] * r[2 * i] + ev->sp[i] * r[2 * i + 1];
-    la_lu_solve(&ev->lu, zx, 1);
+        rho[i] = ev->cp[i] * r[2 * i] + ev->sp[i] * r[2 * i + 1];
+    for (int i = 0; i < RRR_NLEG; i++) /* A zx = rho */
+        zx[i] = ev->Ainv[3 * i] * rho[0] + ev->Ainv[3 * i + 1] * rho[1] + ev->Ainv[3 * i + 2] * rho[2];
     for (int i = 0; i < RRR_NLEG; i++) {
         /* beta_i from the t_i component of leg i's rows: l2 zb = t_i^T (r_i - P_i zx) */
         real_t px = -zx[0] + m->b * ev->sa[i] * zx[2];
@@ -117,19 +147,20 @@ void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
 {
     /* z_i = mu_i t_i + nu_i n_i; the beta columns give mu_i = w_beta_i / l2,
      * the x columns give A^T nu = w_x - sum_i mu_i P_i^T t_i. */
-    real_t mu[3], nu[3];
-    nu[0] = w[3];
-    nu[1] = w[4];
-    nu[2] = w[5];
+    real_t mu[3], g[3], nu[3];
+    g[0] = w[3];
+    g[1] = w[4];
+    g[2] = w[5];
     for (int i = 0; i < RRR_NLEG; i++) {
         mu[i] = w[i] / m->l2;
         /* P_i^T t_i = (sin psi, -cos psi, -b cos(phi + alpha_i - psi)) */
         real_t c3 = ev->ca[i] * ev->cp[i] + ev->sa[i] * ev->sp[i];
-        nu[0] -= mu[i] * ev->sp[i];
-        nu[1] += mu[i] * ev->cp[i];
-        nu[2] += mu[i] * m->b * c3;
+        g[0] -= mu[i] * ev->sp[i];
+        g[1] += mu[i] * ev->cp[i];
+        g[2] += mu[i] * m->b * c3;
     }
-    la_lu_solve_t(&ev->lu, nu, 1);
+    for (int i = 0; i < RRR_NLEG; i++) /* A^T nu = g */
+        nu[i] = ev->Ainv[i] * g[0] + ev->Ainv[3 + i] * g[1] + ev->Ainv[6 + i] * g[2];
     for (int i = 0; i < RRR_NLEG; i++) {
         z[2 * i] = -mu[i] * ev->sp[i] + nu[i] * ev->cp[i];
         z[2 * i + 1] = mu[i] * ev->cp[i] + nu[i] * ev->sp[i];
@@ -171,26 +202,35 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         return RRR_E_NONFINITE;
 
     const real_t l1 = m->l1, l2 = m->l2;
-    real_t sphi, cphi;
-    rr_sincos(x[2], &sphi, &cphi);
+    rrr_kin_eval_t ev;
+    platform_trig(m, x[2], &ev);
+    ev.sing_ik = RR(1.0);
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t sa = sphi * m->cos_alpha[i] + cphi * m->sin_alpha[i];
-        real_t ca = cphi * m->cos_alpha[i] - sphi * m->sin_alpha[i];
-        real_t dx = x[0] + m->b * ca - m->O[i][0];
-        real_t dy = x[1] + m->b * sa - m->O[i][1];
-        real_t cb = (dx * dx + dy * dy - l1 * l1 - l2 * l2) / (RR(2.0) * l1 * l2);
+        /* leg i reaches B_i = x + b e(phi + alpha_i) from O_i: d = B_i - O_i */
+        const real_t dx = x[0] + m->b * ev.ca[i] - m->O[i][0];
+        const real_t dy = x[1] + m->b * ev.sa[i] - m->O[i][1];
+        const real_t d2 = dx * dx + dy * dy;
+        const real_t cb = (d2 - l1 * l1 - l2 * l2) / (RR(2.0) * l1 * l2);
         if (!(cb >= RR(-1.0) && cb <= RR(1.0)))
             return RRR_E_UNREACHABLE;
-        real_t sb = -rr_sqrt(RR(1.0) - cb * cb); /* Delta_s(-1,-1,-1) */
+        const real_t sb = -rr_sqrt(RR(1.0) - cb * cb); /* Delta_s(-1,-1,-1) */
+        /* e(theta) is d turned back by the elbow's angle gamma, where
+         * D (cos gamma, sin gamma) = (l1 + l2 cb, l2 sb) and D^2 = d2: no inverse trigonometry */
+        const real_t k1 = l1 + l2 * cb, k2 = l2 * sb;
+        ev.ct[i] = (dx * k1 + dy * k2) / d2;
+        ev.st[i] = (dy * k1 - dx * k2) / d2;
+        ev.cb[i] = cb;
+        ev.sb[i] = sb;
+        ev.cp[i] = ev.ct[i] * cb - ev.st[i] * sb;
+        ev.sp[i] = ev.st[i] * cb + ev.ct[i] * sb;
+        ev.sing_ik = rr_min(ev.sing_ik, rr_fabs(sb));
         out->beta[i] = rr_atan2(sb, cb);
-        out->theta[i] = rr_wrap_angle(rr_atan2(dy, dx) - rr_atan2(l2 * sb, l1 + l2 * cb));
+        out->theta[i] = rr_atan2(ev.st[i], ev.ct[i]);
     }
-    real_t y[RRR_NY] = {out->beta[0], out->beta[1], out->beta[2], x[0], x[1], x[2]};
-    rrr_kin_eval_t ev;
-    rrr_err_t err = rrr_kin_eval(m, out->theta, y, &ev);
+    rrr_err_t err = platform_matrix(m, &ev);
     if (err != RRR_OK)
         return err;
-    if (!(ev.sing_ik >= m->sing_min_ik))
+    if (!(ev.sing_phiy >= m->sing_min_phiy) || !(ev.sing_ik >= m->sing_min_ik))
         return RRR_E_NEAR_SINGULAR;
 
     /* Velocity: projecting leg i's velocity constraint on n_i removes betadot_i:

@@ -28,16 +28,17 @@ typedef struct {
     real_t sb[RRR_NLEG], cb[RRR_NLEG]; /* sin, cos beta_i */
     real_t sa[RRR_NLEG], ca[RRR_NLEG]; /* sin, cos (phi + alpha_i) */
     real_t A[9];                       /* the 3x3 platform matrix, row-major */
-    la_lu_t lu;                        /* its factorisation */
+    real_t Ainv[9];                    /* its inverse (adjugate / det): every solve of the tick */
+    real_t det;                        /* det A; |det Phi_y| = l2^3 |det A| */
     real_t sing_phiy;                  /* Phi_y measure in [0, 1], see rrr_kin_eval */
     real_t sing_ik;                    /* min_i |sin beta_i| */
 } rrr_kin_eval_t;
 
 /*
- * Evaluate trigonometry and factor A at (theta, y). The Phi_y singularity
+ * Evaluate trigonometry and invert A at (theta, y). The Phi_y singularity
  * measure is |det A'| / prod_i |A'_i| with A' = A whose third column is divided
  * by b (1 when the legs' lines are orthogonal in the reduced sense, 0 at a
- * singularity). Returns RRR_E_SINGULAR when A cannot be factored and
+ * singularity). Returns RRR_E_SINGULAR when det A is zero or not finite and
  * RRR_E_NEAR_SINGULAR when the measure is below m->sing_min_phiy (ev is
  * still filled and usable in that case).
  */

@@ -18,7 +18,6 @@ typedef float real_t;
 static inline real_t rr_sin(real_t a) { return sinf(a); }
 static inline real_t rr_cos(real_t a) { return cosf(a); }
 static inline real_t rr_sqrt(real_t a) { return sqrtf(a); }
-static inline real_t rr_atan2(real_t y, real_t x) { return atan2f(y, x); }
 static inline real_t rr_acos(real_t a) { return acosf(a); }
 static inline real_t rr_fabs(real_t a) { return fabsf(a); }
 static inline real_t rr_floor(real_t a) { return floorf(a); }
@@ -29,7 +28,6 @@ typedef double real_t;
 static inline real_t rr_sin(real_t a) { return sin(a); }
 static inline real_t rr_cos(real_t a) { return cos(a); }
 static inline real_t rr_sqrt(real_t a) { return sqrt(a); }
-static inline real_t rr_atan2(real_t y, real_t x) { return atan2(y, x); }
 static inline real_t rr_acos(real_t a) { return acos(a); }
 static inline real_t rr_fabs(real_t a) { return fabs(a); }
 static inline real_t rr_floor(real_t a) { return floor(a); }
@@ -37,12 +35,68 @@ static inline real_t rr_floor(real_t a) { return floor(a); }
 
 #define RR_PI RR(3.14159265358979323846)
 
-/* Sine and cosine of one angle together (one call site to make cheap later). */
+#if defined(RRR_REAL_FLOAT)
+/*
+ * Sine and cosine together, in float, without libm: reduce by the nearest multiple
+ * k of pi/2 (Cody-Waite: pi/2 split in three floats, the first with few enough
+ * bits that k times it is exact), then minimax polynomials on
+ * |r| <= pi/4 (the classic single-precision coefficients), then the quadrant.
+ * Error: below 2.5e-7 for |a| <= 1e3 (tests/test_real.c measures it); joint and
+ * platform angles stay within a few turns. About 30 instructions on a Cortex-M4F.
+ */
+static inline void rr_sincos(real_t a, real_t *s, real_t *c)
+{
+    const float q = a * 0.63661977236758134f; /* 2/pi */
+    const int k = (int)(q + (q >= 0.0f ? 0.5f : -0.5f));
+    const float kf = (float)k;
+    const float r = ((a - kf * 1.5703125f) - kf * 4.837512969970703125e-4f) - kf * 7.54978995489188216e-8f;
+    const float r2 = r * r;
+    const float sr = r + r * r2 * (-1.6666654611e-1f + r2 * (8.3321608736e-3f + r2 * -1.9515295891e-4f));
+    const float cr = 1.0f - 0.5f * r2 + r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
+    switch (k & 3) {
+    case 0: *s = sr; *c = cr; break;
+    case 1: *s = cr; *c = -sr; break;
+    case 2: *s = -sr; *c = -cr; break;
+    default: *s = -cr; *c = sr; break;
+    }
+}
+
+/*
+ * atan2 in float without libm: the octant brings the ratio z into [0, 1], the
+ * identity atan z = pi/6 + atan((sqrt(3) z - 1) / (z + sqrt(3))) into |t| <= tan(pi/12),
+ * where the series to t^9 leaves less than 5e-8. Error below 4e-7 rad (about one
+ * float ulp near pi), measured by tests/test_real.c.
+ */
+static inline real_t rr_atan2(real_t y, real_t x)
+{
+    const float ax = fabsf(x), ay = fabsf(y);
+    if (ax == 0.0f && ay == 0.0f)
+        return 0.0f;
+    const int swap = ay > ax;
+    float z = swap ? ax / ay : ay / ax; /* in [0, 1] */
+    float base = 0.0f;
+    if (z > 0.26794919243112270f) { /* tan(pi/12) */
+        z = (1.7320508075688772f * z - 1.0f) / (z + 1.7320508075688772f);
+        base = 0.52359877559829887f; /* pi/6 */
+    }
+    const float z2 = z * z;
+    float t = base + z * (1.0f + z2 * (-0.33333333f + z2 * (0.2f + z2 * (-0.14285714f + z2 * 0.11111111f))));
+    if (swap)
+        t = 1.5707963267948966f - t;
+    if (x < 0.0f)
+        t = 3.1415926535897932f - t;
+    return y < 0.0f ? -t : t;
+}
+#else
+/* Sine and cosine of one angle together (libm in double). */
 static inline void rr_sincos(real_t a, real_t *s, real_t *c)
 {
     *s = rr_sin(a);
     *c = rr_cos(a);
 }
+
+static inline real_t rr_atan2(real_t y, real_t x) { return atan2(y, x); }
+#endif
 
 /* True when a is neither NaN nor infinite (no libc classification call). */
 static inline int rr_isfinite(real_t a)
@@ -54,6 +108,8 @@ static inline int rr_isfinite(real_t a)
 static inline real_t rr_wrap_angle(real_t a)
 {
     const real_t two_pi = RR(6.28318530717958647692);
+    if (a >= -RR_PI && a < RR_PI)
+        return a; /* the common case: no division, no floor */
     return a - two_pi * rr_floor((a + RR_PI) / two_pi);
 }
 

@@ -352,17 +352,22 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         u_prev[i] = rt->u[i];
 
     rrr_err_t err = read_and_sense(rt);
+    const uint64_t t1 = rt->hal.time_ns(rt->hal.ctx);
     if (err == RRR_OK && rt->est_valid)
         err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
+    const uint64_t t2 = rt->hal.time_ns(rt->hal.ctx);
+    uint64_t t3 = t2, t4 = t2;
     rt->health = err;
     if (rrr_safety_running(&rt->safety)) {
         const real_t t = (real_t)(rt->tick - rt->traj_tick0) * rt->h;
         if (err == RRR_OK)
             err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
-        if (err == RRR_OK) {
+        t3 = rt->hal.time_ns(rt->hal.ctx);
+        if (err == RRR_OK)
             control_law(rt, &target, tau); /* (5) or (8)-(9) */
+        t4 = rt->hal.time_ns(rt->hal.ctx);
+        if (err == RRR_OK)
             err = voltage_limits(rt, tau, limited);
-        }
         if (err == RRR_OK)
             err = plausibility(rt, &target, u_prev);
         if (err == RRR_OK)
@@ -382,6 +387,10 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     }
     /* compute time through the HAL clock: the deadline covers read to write */
     const uint64_t dt = rt->hal.time_ns(rt->hal.ctx) - t0;
+    rt->stage_ns[0] = (uint32_t)(t1 - t0); /* read and sense */
+    rt->stage_ns[1] = (uint32_t)(t2 - t1); /* estimator (23) */
+    rt->stage_ns[2] = (uint32_t)(t3 - t2); /* trajectory and inverse kinematics */
+    rt->stage_ns[3] = (uint32_t)(t4 - t3); /* control law */
     rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
     if (rt->frame.compute_ns > rt->worst_ns)
         rt->worst_ns = rt->frame.compute_ns;

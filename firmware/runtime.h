@@ -67,6 +67,7 @@ typedef struct {
     real_t u[RRR_NLEG];        /* voltages written this tick */
     real_t fault_value;        /* the value behind the error of the current stage */
     uint32_t worst_ns, overruns, limit_ticks;
+    uint32_t stage_ns[4];      /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
 } rrr_runtime_t;
 
 /* The paper's PD scenario configuration (1 kHz, Kp = 950, Kd = 120, K = 100, Euler). */

@@ -156,7 +156,7 @@ static void test_structured_solves(void **st)
         /* det Phi_y vanishes with det A: |det Phi_y| = l2^3 |det A| */
         la_lu_t lu6;
         assert_int_equal(la_lu_factor(&lu6, Py, 6, 0), RRR_OK);
-        double dA = fabs((double)la_lu_det(&ev.lu));
+        double dA = fabs((double)ev.det);
         assert_near(fabs((double)la_lu_det(&lu6)), pow((double)M->l2, 3) * dA, TOL(1e-12, 1e-5));
     }
 }

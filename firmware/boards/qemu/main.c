@@ -6,8 +6,9 @@
  * the result through semihosting.
  *
  * Output lines: "P <scenario> <t_ms> <x_um> <y_um> <phi_urad>", then
- * "I <scenario> <min> <median> <max>" (instructions per tick: the whole tick, i.e.
- * rrr_runtime_tick; the plant's integration is outside it), then "OK" or "FAIL".
+ * "I <scenario> <min> <median> <max> stages <min> <median> <max>" (instructions per tick:
+ * the whole rrr_runtime_tick, then its estimator + trajectory + law stages; the plant's
+ * integration is outside the tick), then "OK" or "FAIL".
  */
 #include <stdint.h>
 #include <string.h>
@@ -18,7 +19,7 @@
 
 static mcu_plant_t sim;
 static rrr_runtime_t rt;
-static uint32_t counts[5001];
+static uint32_t counts[5001], stages[5001];
 
 static char *put_int(char *p, long long v)
 {
@@ -97,10 +98,23 @@ static int run(const char *name, const double x0[3], const rrr_traj_spec_t *spec
         const uint32_t i0 = mcu_instructions();
         rrr_runtime_tick(&rt);
         counts[k] = mcu_instructions() - i0;
+        stages[k] = rt.stage_ns[1] + rt.stage_ns[2] + rt.stage_ns[3]; /* estimator + trajectory + law */
+        if (k == n / 2) { /* one tick's breakdown */
+            char *q = put_str(line, "S ");
+            q = put_str(q, name);
+            for (int st = 0; st < 4; st++) {
+                *q++ = ' ';
+                q = put_int(q, rt.stage_ns[st]);
+            }
+            *q++ = '\n';
+            *q = '\0';
+            semihost_puts(line);
+        }
         if (rt.hal.wait_tick(rt.hal.ctx) < 0 || rt.safety.fault != RRR_OK)
             return -1;
     }
     sort_u32(counts, n);
+    sort_u32(stages, n);
     char *p = put_str(line, "I ");
     p = put_str(p, name);
     *p++ = ' ';
@@ -109,6 +123,12 @@ static int run(const char *name, const double x0[3], const rrr_traj_spec_t *spec
     p = put_int(p, counts[n / 2]);
     *p++ = ' ';
     p = put_int(p, counts[n - 1]);
+    p = put_str(p, " stages ");
+    p = put_int(p, stages[0]);
+    *p++ = ' ';
+    p = put_int(p, stages[n / 2]);
+    *p++ = ' ';
+    p = put_int(p, stages[n - 1]);
     *p++ = '\n';
     *p = '\0';
     semihost_puts(line);

@@ -8,6 +8,8 @@
 
 uint32_t mcu_instructions(void) { return TIM_CNT(TIM2_BASE); }
 
+static void sample(mcu_plant_t *s);
+
 int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, double plant_step)
 {
     memset(s, 0, sizeof *s);
@@ -27,12 +29,13 @@ int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, doubl
     TIM_ARR(TIM2_BASE) = 0xFFFFFFFFu;
     TIM_EGR(TIM2_BASE) = 1u;
     TIM_CR1(TIM2_BASE) = 1u;
+    sample(s);
     return 0;
 }
 
-static int op_read(void *ctx, hal_joints_t *j)
+static void sample(mcu_plant_t *s)
 {
-    mcu_plant_t *s = ctx;
+    hal_joints_t *j = &s->reading;
     const double rpc = 2 * M_PI / (double)s->counts_per_rev;
     for (int i = 0; i < 3; i++) {
         const int32_t c = (int32_t)floor(plant_q(&s->plant)[i] / rpc);
@@ -42,6 +45,12 @@ static int op_read(void *ctx, hal_joints_t *j)
     }
     j->has_velocity = 0;
     j->rad_per_count = (real_t)rpc;
+}
+
+static int op_read(void *ctx, hal_joints_t *j)
+{
+    mcu_plant_t *s = ctx;
+    *j = s->reading;
     return 0;
 }
 
@@ -82,6 +91,7 @@ static int op_wait(void *ctx)
         if (plant_step(&s->plant, s->plant_step))
             return -1;
     s->tick++;
+    sample(s);
     return 0;
 }
 

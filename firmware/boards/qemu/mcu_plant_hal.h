@@ -20,6 +20,8 @@ typedef struct {
     double supply;
     double u[3];
     uint32_t tick;
+    hal_joints_t reading; /* the encoders, sampled at the tick boundary (outside the tick, like a
+                             board's timers, so the tick's count is the firmware's own work) */
 } mcu_plant_t;
 
 int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, double plant_step);
