@@ -192,6 +192,7 @@ bench: check-deps $(APPS)
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-bench
 	$(Q)$(MAKE) --no-print-directory cross
 	@command -v valgrind >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q valgrind
+	@$(VPY) -c 'import mujoco' 2>/dev/null || $(VPY) -m pip install -q --disable-pip-version-check -r tools/requirements-bench.txt
 	$(Q)RRR_LCMGEN_PY=$(abspath $(BUILD))/lcmgen/python $(VPY) tools/bench.py $(BUILD)
 
 # --- the paper's scenarios ---------------------------------------------------

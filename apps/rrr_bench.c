@@ -82,7 +82,7 @@ static int cmp_u64(const void *a, const void *b)
 }
 
 /* Times n ticks of one scenario; fills median, p99, max [ns]. */
-static int bench(scenario_kind_t kind, long n, double out[3])
+static int bench(scenario_kind_t kind, long n, double out[3], long *recorded)
 {
     scenario_config_t c;
     scenario_default(&c, kind);
@@ -120,6 +120,7 @@ static int bench(scenario_kind_t kind, long n, double out[3])
             return -1;
         }
     }
+    *recorded = rd.n; /* ticks the recording run made (they run rrr_runtime_tick too) */
     qsort(t, (size_t)n, sizeof *t, cmp_u64);
     out[0] = (double)t[n / 2];
     out[1] = (double)t[(long)(0.99 * (double)(n - 1))];
@@ -154,13 +155,15 @@ int main(int argc, char **argv)
     const char *real = "double";
 #endif
     double pd[3] = {0}, pid[3] = {0};
-    if ((which & 1) && bench(SCEN_PD, n, pd))
+    long rpd = 0, rpid = 0;
+    if ((which & 1) && bench(SCEN_PD, n, pd, &rpd))
         return 1;
-    if ((which & 2) && bench(SCEN_PID, n, pid))
+    if ((which & 2) && bench(SCEN_PID, n, pid, &rpid))
         return 1;
     if (json)
-        printf("{\"real\": \"%s\", \"ticks\": %ld, \"pd_ns\": [%.0f, %.0f, %.0f], \"pid_ns\": [%.0f, %.0f, %.0f]}\n",
-               real, n, pd[0], pd[1], pd[2], pid[0], pid[1], pid[2]);
+        printf("{\"real\": \"%s\", \"ticks\": %ld, \"pd_ns\": [%.0f, %.0f, %.0f], \"pid_ns\": [%.0f, %.0f, %.0f], "
+               "\"pd_recorded\": %ld, \"pid_recorded\": %ld}\n",
+               real, n, pd[0], pd[1], pd[2], pid[0], pid[1], pid[2], rpd, rpid);
     else
         printf("host %s, %ld ticks: PD median %.0f ns, p99 %.0f, max %.0f; PID median %.0f ns, p99 %.0f, max %.0f\n",
                real, n, pd[0], pd[1], pd[2], pid[0], pid[1], pid[2]);

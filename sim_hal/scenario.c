@@ -105,6 +105,7 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
         if (v->n > 0 && t >= v->t[0] - 1e-12)
             for (int i = 0; i < 3; i++)
                 u[i] = (real_t)v->u[k][i];
+        hal->watchdog_kick(hal->ctx); /* the runner is the loop here: without it the sink's watchdog cuts */
         int rc = hal->write_voltages(hal->ctx, u);
         for (int i = 0; i < 3; i++)
             r->res->peak_u = fmax(r->res->peak_u, fabs(r->hal->u_applied[i]));

@@ -41,6 +41,9 @@ rows=$(($(wc -l < $T/o.csv) - 1)); [ $rows = 51 ] && ok || bad "openloop rows: $
 awk -F, 'NR==2 { exit !($1 == 0 && $11 == 1 && $12 == -1) }' $T/o.csv && ok || bad "first row: $(sed -n 2p $T/o.csv)"
 awk -F, 'NR==22 { exit !($1 + 0 == 0.2 && $11 == 0) }' $T/o.csv && ok || bad "row at 0.2 s holds the next voltages: $(sed -n 22p $T/o.csv)"
 awk -F, 'NR==2 { exit !(($8 - 0.36)^2 < 1e-20 && ($10 - 0.2)^2 < 1e-20) }' $T/o.csv && ok || bad "starts at x0"
+# the voltages are applied for the whole run (the sink's watchdog must not cut an open-loop run)
+awk -F, 'NR==21 { exit !($11 == 1 && $12 == -1) }' $T/o.csv && ok || bad "voltages still applied at 0.19 s: $(sed -n 21p $T/o.csv)"
+awk -F, 'NR==2 { x0 = $8 } NR==21 { exit !(($8 - x0)^2 > 1e-8) }' $T/o.csv && ok || bad "the platform moved under the applied voltages"
 expect_rc 0 "openloop --x0" $B/rrr-sim --scenario openloop --voltages $T/v.csv --duration 0.1 --x0 0.3,0.4,0 --csv $T/o2.csv
 awk -F, 'NR==2 { exit !(($8 - 0.3)^2 < 1e-20) }' $T/o2.csv && ok || bad "--x0 honoured"
 printf 't,u1,u2,u3\n0,1,1,1\n0.1,2,x,2\n' > $T/bad1.csv

@@ -43,11 +43,12 @@ if shutil.which("valgrind"):
         with tempfile.TemporaryDirectory() as tmp:
             f = os.path.join(tmp, "cg.out")
             n = 20000
-            run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--toggle-collect=rrr_runtime_tick",
-                 os.path.join(B, "rrr-bench"), "--ticks", str(n), "--law", law])
+            p = run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--toggle-collect=rrr_runtime_tick",
+                     os.path.join(B, "rrr-bench"), "--ticks", str(n), "--law", law, "--json"])
+            rec = json.loads(p.stdout)[f"{law}_recorded"]  # the recording run's ticks are collected too
             with open(f) as fh:
                 total = [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
-            res[f"host_callgrind_{law}_instr"] = total / n
+            res[f"host_callgrind_{law}_instr"] = total / (n + rec)
 
 # 3. Cortex-M4F instructions per tick under QEMU -icount shift=0
 elf = os.path.join(B, "cross", "rrr-qemu.elf")
@@ -60,6 +61,7 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
         w = line.split()
         if w and w[0] == "I":
             res[f"m4f_{w[1]}_instr"] = [int(v) for v in w[2:5]]
+            res[f"m4f_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]  # estimator + trajectory + law
     size = run(["arm-none-eabi-size", os.path.join(B, "cross", "rrr-board.elf")]).stdout.splitlines()[1].split()
     text, data, bss = int(size[0]), int(size[1]), int(size[2])
     res["board_flash_bytes"], res["board_ram_bytes"] = text + data, data + bss
@@ -84,27 +86,40 @@ for law, key in (("pd", "pd"), ("pid", "pid_circle")):
     if f"m4f_{law}_instr" in res:
         fl["m4f_over_floor"] = res[f"m4f_{law}_instr"][1] / fl["m4f_instr"]
 
-# 6. the plant: speed and accuracy against a tight run
-step("the plant (open loop, 10 s)")
+# 6. the plant: speed and accuracy against a tight run, beside MuJoCo on the same profile
+step("the plant (open loop, 10 s) and MuJoCo")
+PROFILE = [(0.1 * k, 3 * (k % 7 - 3) / 3, -2 * ((k * 3) % 5 - 2) / 2, 1.5 * ((k * 5) % 3 - 1)) for k in range(100)]
 with tempfile.TemporaryDirectory() as tmp:
     v = os.path.join(tmp, "v.csv")
     with open(v, "w") as f:
-        f.write("t,u1,u2,u3\n")
-        for k in range(100):
-            t = 0.1 * k
-            f.write(f"{t},{3 * (k % 7 - 3) / 3},{-2 * ((k * 3) % 5 - 2) / 2},{1.5 * ((k * 5) % 3 - 1)}\n")
+        f.write("t,u1,u2,u3\n" + "".join(f"{t},{a},{b_},{c}\n" for t, a, b_, c in PROFILE))
+
     def plant(step_s, tag):
         out = os.path.join(tmp, f"{tag}.csv")
         p = run([os.path.join(B, "rrr-sim"), "--scenario", "openloop", "--voltages", v, "--duration", "10",
                  "--plant-step", str(step_s), "--csv", out, "--csv-every", "1"])
         speed = float(re.search(r"speed\s+([0-9.]+)", p.stdout).group(1))
-        last = open(out).read().splitlines()[-1].split(",")
-        return speed, (float(last[7]), float(last[8]))
+        rows = [l.split(",") for l in open(out).read().splitlines()[1:]]
+        return speed, [(float(r[7]), float(r[8])) for r in rows]
+
+    def dev(a, b_):
+        return max(max(abs(p[0] - q[0]), abs(p[1] - q[1])) for p, q in zip(a, b_))
+
     tight = plant(1e-5, "tight")[1]
-    for s, tag in ((1e-4, "default"), (1e-3, "1ms")):
-        speed, xy = plant(s, tag)
+    res["plant_moved_m"] = dev(tight, [tight[0]] * len(tight))
+    for s_, tag in ((1e-4, "default"), (1e-3, "1ms")):
+        speed, xy = plant(s_, tag)
         res[f"plant_{tag}_sim_s_per_wall_s"] = speed
-        res[f"plant_{tag}_err_m"] = max(abs(xy[0] - tight[0]), abs(xy[1] - tight[1]))
+        res[f"plant_{tag}_err_m"] = dev(xy, tight)
+    try:
+        from rrr_tools import mujoco_compare
+        for s_, tag in ((1e-4, "1e-4"), (1e-3, "1e-3")):
+            pos, wall = mujoco_compare.run(PROFILE, 10.0, step=s_, every=1.0)
+            res[f"mujoco_{tag}_sim_s_per_wall_s"] = 10.0 / wall
+            res[f"mujoco_{tag}_dev_m"] = dev([tuple(p) for p in pos], tight)
+        res["speed_ratio_vs_mujoco"] = res["plant_1ms_sim_s_per_wall_s"] / res["mujoco_1e-4_sim_s_per_wall_s"]
+    except ImportError as e:
+        res["mujoco"] = f"not available: {e}"
 
 # 7. telemetry: publish cost on memq:// and the peak RSS of rrr-sim
 step("telemetry publish cost, memory")
@@ -152,6 +167,8 @@ if "host_callgrind_pd_instr" in res:
 if "m4f_pd_instr" in res:
     rows.append(("Cortex-M4F instructions per tick (min / median / max)", fmt3(res["m4f_pd_instr"]),
                  fmt3(res["m4f_pid_instr"])))
+    rows.append(("  of which estimator + trajectory + law", fmt3(res["m4f_pd_stages_instr"]),
+                 fmt3(res["m4f_pid_stages_instr"])))
     rows.append(("  over the floor (median / floor estimate)",
                  f"{res['floor']['pd'].get('m4f_over_floor', 0):.1f}x of {res['floor']['pd']['m4f_instr']}",
                  f"{res['floor']['pid_circle'].get('m4f_over_floor', 0):.1f}x of {res['floor']['pid_circle']['m4f_instr']}"))
@@ -173,5 +190,12 @@ if "udpm_logged_of_sent" in res:
 if "board_flash_bytes" in res:
     print(f"memory: board image flash {res['board_flash_bytes']:,} B, RAM {res['board_ram_bytes']:,} B; "
           f"rrr-sim peak RSS {res['rrr_sim_peak_rss_kib']:,} KiB")
-print("MuJoCo comparison: not run (see the closing note of the benchmarks issue)")
+print(f"(the open-loop profile moves the platform {res['plant_moved_m']:.3f} m)")
+if "mujoco_1e-4_sim_s_per_wall_s" in res:
+    for tag in ("1e-4", "1e-3"):
+        print(f"MuJoCo RK4 {tag} s:          {res[f'mujoco_{tag}_sim_s_per_wall_s']:.1f} simulated s per wall s, "
+              f"|x_mujoco - x_tight| {res[f'mujoco_{tag}_dev_m']:.2g} m")
+    print(f"plant at 1 ms RK4 over MuJoCo at 1e-4 s RK4: {res['speed_ratio_vs_mujoco']:.0f}x the speed")
+else:
+    print(f"MuJoCo: {res.get('mujoco')}")
 print(f"\nresults: {os.path.join(OUT, 'results.json')}")
