@@ -7,10 +7,12 @@
 # Options: REAL=double|float (numeric type of the control path), V=1 (verbose).
 
 REAL ?= double
+SAN ?= 0
+SAN_DIR := $(if $(filter 1,$(SAN)),/san,)
 ifeq ($(REAL),double)
-BUILD ?= build
+BUILD ?= build$(SAN_DIR)
 else ifeq ($(REAL),float)
-BUILD ?= build/float
+BUILD ?= build$(SAN_DIR)/float
 else
 $(error REAL must be double or float, not '$(REAL)')
 endif
@@ -34,6 +36,12 @@ FW_CFLAGS := $(BASE_CFLAGS) -Wconversion -Wshadow -Wdouble-promotion
 HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
 INC := -I. -Ifirmware -Ihal -Isim_hal
 LDLIBS := -lm
+# SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
+ifeq ($(SAN),1)
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+BASE_CFLAGS += $(SAN_FLAGS)
+LDLIBS += $(SAN_FLAGS)
+endif
 
 DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev pkg-config iproute2
 
@@ -119,7 +127,7 @@ $(GEN_C): $(GEN)/.stamp
 # generated code is kept out of the project's strict warning set
 $(BUILD)/obj/lcmgen/%.o: $(GEN)/c/%.c
 	@mkdir -p $(dir $@)
-	$(Q)$(CC) -std=c11 -O2 -g -Wall -Wextra -Werror -Wno-unused-parameter $(LCM_CFLAGS) -I$(GEN)/c -c $< -o $@
+	$(Q)$(CC) -std=c11 -O2 -g -Wall -Wextra -Werror -Wno-unused-parameter $(if $(filter 1,$(SAN)),$(SAN_FLAGS)) $(LCM_CFLAGS) -I$(GEN)/c -c $< -o $@
 
 $(BUILD)/liblcmtypes.a: $(GEN_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
@@ -170,12 +178,20 @@ deps-venv:
 	@touch $(VENV)/.stamp
 
 # --- tests ------------------------------------------------------------------
+ifeq ($(SAN),1)
+# the whole C suite (double and float) and the CLI checks under the sanitizers
+test: check-deps
+	$(Q)$(MAKE) --no-print-directory SAN=1 test-c
+	$(Q)$(MAKE) --no-print-directory SAN=1 REAL=float test-c
+else
 test: check-deps
 	$(Q)$(MAKE) --no-print-directory check-portable
 	$(Q)$(MAKE) --no-print-directory test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory test-py
 	$(Q)$(MAKE) --no-print-directory qemu-test
+	$(Q)$(MAKE) --no-print-directory SAN=1 test
+endif
 
 test-c: $(TEST_BIN) $(APPS)
 	@fail=0; for t in $(TEST_BIN); do \

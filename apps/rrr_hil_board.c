@@ -45,8 +45,10 @@ int main(int argc, char **argv)
                         "[options]%s%s", "", "");
     sim_args_t a;
     int pr = sim_args_parse(&a, nrest, rest);
-    if (pr != 0)
+    if (pr != 0) {
+        sim_args_free(&a);
         return pr == 1 ? 0 : 2;
+    }
     sim_args_free(&a);
     scenario_config_t *c = &a.c;
     if (c->kind == SCEN_OPENLOOP)

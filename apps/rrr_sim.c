@@ -75,10 +75,10 @@ int main(int argc, char **argv)
 {
     sim_args_t a;
     int pr = sim_args_parse(&a, argc, argv);
-    if (pr == 1)
-        return 0;
-    if (pr != 0)
-        return 2;
+    if (pr != 0) {
+        sim_args_free(&a); /* what a later check refused may have been loaded */
+        return pr == 1 ? 0 : 2;
+    }
     if (a.replay_path)
         return sim_replay(a.replay_path);
     scenario_config_t *c = &a.c;

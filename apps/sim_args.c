@@ -144,6 +144,13 @@ static int load_voltages(const char *path, volts_t *v, char *msg, size_t msglen)
         rc = -1;
     }
     fclose(f);
+    if (rc) { /* nothing half-read survives an error */
+        free(v->t);
+        free(v->u);
+        v->t = NULL;
+        v->u = NULL;
+        v->n = v->cap = 0;
+    }
     return rc;
 }
 

@@ -136,6 +136,7 @@ int sim_replay(const char *log_path)
     argv[argc] = NULL;
     sim_args_t a;
     if (sim_args_parse(&a, argc, argv) != 0) {
+        sim_args_free(&a);
         fprintf(stderr, "rrr-sim: --replay %s: the recorded arguments do not parse\n", log_path);
         return 2;
     }
