@@ -66,7 +66,7 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable bench deps deps-apt deps-venv clean check-deps
+.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable bench lint test-memcheck deps deps-apt deps-venv clean check-deps
 all: $(APPS)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
@@ -191,7 +191,24 @@ test: check-deps
 	$(Q)$(MAKE) --no-print-directory test-py
 	$(Q)$(MAKE) --no-print-directory qemu-test
 	$(Q)$(MAKE) --no-print-directory SAN=1 test
+	$(Q)$(MAKE) --no-print-directory test-memcheck
+	$(Q)$(MAKE) --no-print-directory lint
 endif
+
+# --- static analysis of the portable core and the boards: zero findings -------
+lint: cross-deps
+	@command -v cppcheck >/dev/null && command -v clang-tidy >/dev/null || \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q cppcheck clang-tidy
+	$(Q)sh tools/lint.sh
+
+# rrr-sim under valgrind memcheck: a closed loop with LCM, and an open-loop run with a CSV
+test-memcheck: $(APPS)
+	@command -v valgrind >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q valgrind
+	$(Q)printf 't,u1,u2,u3\n0,1,-1,0.5\n' > $(BUILD)/memcheck-v.csv
+	$(Q)valgrind --error-exitcode=9 --leak-check=full -q $(BUILD)/rrr-sim --scenario pid --duration 0.3 --lcm memq:// > /dev/null
+	$(Q)valgrind --error-exitcode=9 --leak-check=full -q $(BUILD)/rrr-sim --scenario openloop \
+	  --voltages $(BUILD)/memcheck-v.csv --duration 0.1 --csv $(BUILD)/memcheck.csv > /dev/null
+	@echo "memcheck: rrr-sim clean (no errors, no leaks)"
 
 test-c: $(TEST_BIN) $(APPS)
 	@fail=0; for t in $(TEST_BIN); do \

@@ -345,9 +345,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     const uint64_t t0 = rt->hal.time_ns(rt->hal.ctx);
     rt->hal.watchdog_kick(rt->hal.ctx);
     rt->frame.limits = 0;
-    real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, tau[RRR_NLEG], u_prev[RRR_NLEG];
+    real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, u_prev[RRR_NLEG];
     rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
-    int limited[RRR_NLEG] = {0, 0, 0};
     for (int i = 0; i < RRR_NLEG; i++)
         u_prev[i] = rt->u[i];
 
@@ -360,6 +359,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     rt->health = err;
     if (rrr_safety_running(&rt->safety)) {
         const real_t t = (real_t)(rt->tick - rt->traj_tick0) * rt->h;
+        real_t tau[RRR_NLEG];
+        int limited[RRR_NLEG] = {0, 0, 0};
         if (err == RRR_OK)
             err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
         t3 = rt->hal.time_ns(rt->hal.ctx);

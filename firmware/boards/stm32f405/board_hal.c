@@ -10,13 +10,13 @@ static void clocks_168mhz(void)
     while (!(RCC_CR & (1u << 17))) { /* HSERDY */
     }
     FLASH_ACR = 5u | (1u << 8) | (1u << 9) | (1u << 10); /* 5 wait states, prefetch, I- and D-cache */
-    /* PLLM 8, PLLN 336, PLLP /2 (00), PLLSRC HSE, PLLQ 7: 168 MHz core, 48 MHz USB */
-    RCC_PLLCFGR = 8u | (336u << 6) | (0u << 16) | (1u << 22) | (7u << 24);
+    /* PLLM 8, PLLN 336, PLLP /2 (bits 17:16 = 00), PLLSRC HSE, PLLQ 7: 168 MHz core, 48 MHz USB */
+    RCC_PLLCFGR = 8u | (336u << 6) | (1u << 22) | (7u << 24);
     RCC_CR |= 1u << 24; /* PLLON */
     while (!(RCC_CR & (1u << 25))) { /* PLLRDY */
     }
-    /* AHB /1, APB1 /4 (42 MHz), APB2 /2 (84 MHz), system clock from the PLL (SW = 10) */
-    RCC_CFGR = (0u << 4) | (5u << 10) | (4u << 13) | 2u;
+    /* AHB /1 (HPRE = 0000), APB1 /4 (42 MHz), APB2 /2 (84 MHz), system clock from the PLL (SW = 10) */
+    RCC_CFGR = (5u << 10) | (4u << 13) | 2u;
     while (((RCC_CFGR >> 2) & 3u) != 2u) { /* SWS = PLL */
     }
 }

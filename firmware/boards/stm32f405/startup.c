@@ -7,7 +7,8 @@
 
 #include "regs.h"
 
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+/* names the linker script defines (stm32f405.ld) */
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack; // NOLINT(bugprone-reserved-identifier)
 extern int main(void);
 
 void Reset_Handler(void);
@@ -16,9 +17,11 @@ void SysTick_Handler(void) __attribute__((weak, alias("Default_Handler")));
 void USART2_IRQHandler(void) __attribute__((weak, alias("Default_Handler")));
 void HardFault_Handler(void) __attribute__((weak, alias("Default_Handler")));
 
-/* Newlib's init hooks, unused with -nostartfiles. */
-void _init(void) {}
-void _fini(void) {}
+/* Newlib's init hooks, unused with -nostartfiles: their names are newlib's. */
+void _init(void); // NOLINT(bugprone-reserved-identifier)
+void _fini(void); // NOLINT(bugprone-reserved-identifier)
+void _init(void) {} // NOLINT(bugprone-reserved-identifier)
+void _fini(void) {} // NOLINT(bugprone-reserved-identifier)
 
 __attribute__((naked, noreturn)) void Reset_Handler(void)
 {
@@ -35,9 +38,12 @@ __attribute__((naked, noreturn)) void Reset_Handler(void)
 __attribute__((noreturn, used)) void reset_c(void);
 __attribute__((noreturn, used)) void reset_c(void)
 {
+    /* the linker script's section bounds: comparing them is what they are for */
     uint32_t *src = &_sidata;
+    // cppcheck-suppress comparePointers
     for (uint32_t *dst = &_sdata; dst < &_edata;)
         *dst++ = *src++;
+    // cppcheck-suppress comparePointers
     for (uint32_t *dst = &_sbss; dst < &_ebss;)
         *dst++ = 0;
     (void)main();
