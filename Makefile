@@ -66,7 +66,7 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable bench lint test-memcheck deps deps-apt deps-venv clean check-deps
+.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean check-deps
 all: $(APPS)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
@@ -193,6 +193,7 @@ test: check-deps
 	$(Q)$(MAKE) --no-print-directory SAN=1 test
 	$(Q)$(MAKE) --no-print-directory test-memcheck
 	$(Q)$(MAKE) --no-print-directory lint
+	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
 endif
 
 # --- static analysis of the portable core and the boards: zero findings -------
@@ -200,6 +201,32 @@ lint: cross-deps
 	@command -v cppcheck >/dev/null && command -v clang-tidy >/dev/null || \
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q cppcheck clang-tidy
 	$(Q)sh tools/lint.sh
+
+# --- fuzzing (libFuzzer, clang) of the frame parsers and the command decoders ---
+# make fuzz runs each target FUZZ_TIME seconds (default 60) from the seed corpus in
+# tests/fuzz/corpus/; make test runs a short pass (5 s each).
+FUZZ_TIME ?= 60
+FZ := build/fuzz
+FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -D_DEFAULT_SOURCE \
+  -Ifirmware -Ihal -Isim_hal -Iapps -Ihost -I$(GEN)/c
+$(FZ)/fuzz_link: tests/fuzz/fuzz_link.c $(FW_SRC)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CLANG   $@")
+	$(Q)clang $(FUZZ_FLAGS) $^ -o $@ -lm
+$(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) apps/sim_lcm.c host/lcm_io.c $(GEN_C) $(GEN)/.stamp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CLANG   $@")
+	$(Q)clang $(FUZZ_FLAGS) -Wno-unused-parameter $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) -lpthread -lm
+fuzz-deps:
+	@command -v clang >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q clang
+fuzz: fuzz-deps
+	$(Q)$(MAKE) --no-print-directory $(FZ)/fuzz_link $(FZ)/fuzz_command
+	$(Q)for t in link command; do \
+	  rm -rf $(FZ)/corpus-$$t && mkdir -p $(FZ)/corpus-$$t && cp tests/fuzz/corpus/$$t/* $(FZ)/corpus-$$t/; \
+	  $(FZ)/fuzz_$$t -max_total_time=$(FUZZ_TIME) -print_final_stats=1 $(FZ)/corpus-$$t > $(FZ)/$$t.log 2>&1; rc=$$?; \
+	  grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|Test unit written' $(FZ)/$$t.log | sed "s/^/fuzz_$$t: /"; \
+	  [ $$rc = 0 ] || { echo "fuzz_$$t: FAILED (see $(FZ)/$$t.log)"; exit 1; }; \
+	done
 
 # rrr-sim under valgrind memcheck: a closed loop with LCM, and an open-loop run with a CSV
 test-memcheck: $(APPS)

@@ -196,6 +196,17 @@ static void publish_item(rrr_lcm_t *l, item_t *it)
         atomic_fetch_add(&l->publish_errors, 1);
 }
 
+int rrr_lcm_command_wellformed(const uint8_t *d, size_t n)
+{
+    /* fingerprint 8, utime 8, seq 4, type 1, law 1, pose 24, move_time 8, kp kd ki 72, circle 32 */
+    const size_t fixed = 8 + 8 + 4 + 1 + 1 + 24 + 8 + 72 + 32;
+    if (n < fixed + 4)
+        return 0;
+    const uint32_t len = ((uint32_t)d[fixed] << 24) | ((uint32_t)d[fixed + 1] << 16) | ((uint32_t)d[fixed + 2] << 8) |
+                         (uint32_t)d[fixed + 3];
+    return len >= 1 && len <= 4096 && fixed + 4 + len == n && d[n - 1] == 0;
+}
+
 /* Raw subscription: a message that does not decode is still answered (malformed). */
 static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
@@ -203,7 +214,8 @@ static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void
     rrr_lcm_t *l = user;
     rrr_command_t msg;
     memset(&msg, 0, sizeof msg);
-    int ok = rrr_command_t_decode(rbuf->data, 0, (int)rbuf->data_size, &msg) >= 0;
+    int ok = rrr_lcm_command_wellformed(rbuf->data, rbuf->data_size) &&
+             rrr_command_t_decode(rbuf->data, 0, (int)rbuf->data_size, &msg) >= 0;
     atomic_fetch_add(&l->commands_received, 1);
     unsigned h = atomic_load_explicit(&l->chead, memory_order_relaxed);
     unsigned t = atomic_load_explicit(&l->ctail, memory_order_acquire);

@@ -52,6 +52,12 @@ int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_t
 int rrr_lcm_push_ack(rrr_lcm_t *l, const rrr_command_ack_t *a, const char *reason);
 int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *args, const char *real_type);
 
+/* Whether n bytes are a well-formed rrr.command_t: the fixed fields, then one string whose
+ * declared length (at least 1) matches the rest exactly and ends in its NUL. lcm-gen 1.3.1's
+ * decoder trusts that length (it allocates it, leaks it on a short buffer, and copies with a
+ * negative one), so every received command is checked with this first. */
+int rrr_lcm_command_wellformed(const uint8_t *d, size_t n);
+
 /* The type given to a received command that did not decode (truncated, wrong type). */
 #define RRR_LCM_MALFORMED (-1)
 
