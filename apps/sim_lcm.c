@@ -85,7 +85,7 @@ static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reaso
         snprintf(reason, len, "unknown scenario '%s' (pd, pid)", name);
         return RRR_E_ARG;
     }
-    if (rt->safety.mode != RRR_MODE_IDLE && rt->safety.mode != RRR_MODE_RUNNING) {
+    if (rt->safety.mode != RRR_MODE_IDLE && !rrr_safety_running(&rt->safety)) {
         snprintf(reason, len, "%s", rrr_strerror(RRR_E_STATE));
         return RRR_E_STATE;
     }
@@ -138,7 +138,8 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
         snprintf(reason, len, "%s in a numeric field", rrr_strerror(RRR_E_NONFINITE));
         return RRR_E_NONFINITE;
     }
-    if (m->type < RRR_COMMAND_T_ARM || m->type > RRR_COMMAND_T_CIRCLE) {
+    if (!((m->type >= RRR_COMMAND_T_ARM && m->type <= RRR_COMMAND_T_CIRCLE) || m->type == RRR_COMMAND_T_ESTOP ||
+          m->type == RRR_COMMAND_T_HEARTBEAT)) {
         snprintf(reason, len, "unknown command type %d", m->type);
         return RRR_E_ARG;
     }
@@ -158,9 +159,9 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
 
 void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e, char *reason, size_t len)
 {
+    static const char *const names[] = {"boot", "idle", "running", "fault", "armed", "estop"};
     if (e == RRR_E_STATE && rt)
-        snprintf(reason, len, "not allowed in mode %s",
-                 rt->safety.mode == RRR_MODE_IDLE ? "idle" : rt->safety.mode == RRR_MODE_RUNNING ? "running" : "fault");
+        snprintf(reason, len, "not allowed in mode %s", (unsigned)rt->safety.mode < 6 ? names[rt->safety.mode] : "?");
     else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_CTC)
         snprintf(reason, len, "%s: the PID needs Kd, Kp, Ki > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
     else

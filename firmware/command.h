@@ -12,13 +12,16 @@
 
 /* Commands, applied at a tick boundary (between two ticks). */
 typedef enum {
-    RRR_CMD_ARM = 1,      /* IDLE -> RUNNING, holding the present estimated pose */
+    RRR_CMD_ARM = 1,      /* IDLE -> ARMED, holding the present estimated pose */
     RRR_CMD_DISARM = 2,   /* -> IDLE, outputs off */
     RRR_CMD_STOP = 3,     /* outputs off now, -> IDLE */
-    RRR_CMD_CLEAR = 4,    /* FAULT -> IDLE, if the sensing and the estimate are healthy */
-    RRR_CMD_SETPOINT = 5, /* RUNNING: minimum-jerk move from the present target to pose in move_time (0: a step) */
+    RRR_CMD_CLEAR = 4,    /* FAULT -> IDLE if the sensing and the estimate are healthy; ESTOP -> IDLE */
+    RRR_CMD_SETPOINT = 5, /* ARMED/RUNNING -> RUNNING: minimum-jerk move from the present target to pose in
+                             move_time (0: a step) */
     RRR_CMD_GAINS = 6,    /* law and gains (checked, (17) for the PID) */
-    RRR_CMD_CIRCLE = 7    /* RUNNING: circle centre circle[0..1], radius circle[2], speed circle[3], phi pose[2] */
+    RRR_CMD_CIRCLE = 7,   /* RUNNING: circle centre circle[0..1], radius circle[2], speed circle[3], phi pose[2] */
+    RRR_CMD_ESTOP = 9,    /* any mode -> ESTOP: outputs off, latched until CLEAR */
+    RRR_CMD_HEARTBEAT = 10 /* changes nothing; refreshes the command heartbeat */
 } rrr_cmd_type_t;
 
 typedef struct {

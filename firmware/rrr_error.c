@@ -22,6 +22,8 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_SPEED: return "joint speed beyond its limit";
     case RRR_E_TRACKING: return "tracking error beyond its limit";
     case RRR_E_WATCHDOG: return "watchdog cut the outputs";
+    case RRR_E_SATURATION: return "voltage saturated for too long";
+    case RRR_E_HEARTBEAT: return "command heartbeat lost";
     case RRR_E__COUNT: break;
     }
     return "unknown error";

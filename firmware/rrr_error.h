@@ -25,6 +25,8 @@ typedef enum {
     RRR_E_SPEED,          /* a joint moves faster than its limit */
     RRR_E_TRACKING,       /* the joint tracking error exceeds its limit */
     RRR_E_WATCHDOG,       /* the HAL's watchdog cut the outputs */
+    RRR_E_SATURATION,     /* the voltage stayed at its limit longer than allowed */
+    RRR_E_HEARTBEAT,      /* no command within the heartbeat period */
     RRR_E__COUNT
 } rrr_err_t;
 

@@ -22,6 +22,8 @@ void rrr_config_default(rrr_config_t *c)
     c->track_err_max = RR(1.0);
     c->stale_ticks = 100;
     c->stale_volts = RR(5.0);
+    c->sat_max_ticks = 500;
+    c->heartbeat_ticks = 0;
     c->check_compute_time = 1;
 }
 
@@ -81,6 +83,7 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->est_valid = 0;
     rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = 0;
+    rt->sat_run = rt->since_command = 0;
     rt->fault_value = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++)
         rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
@@ -115,6 +118,7 @@ rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]
         return err;
     rt->est = est;
     rt->est_valid = 1;
+    rrr_safety_booted(&rt->safety);
     return RRR_OK;
 }
 
@@ -127,7 +131,7 @@ static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 
 rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY])
 {
-    if (rt->safety.mode != RRR_MODE_IDLE)
+    if (rt->safety.mode != RRR_MODE_IDLE && !(yhat0 && rt->safety.mode == RRR_MODE_BOOT))
         return RRR_E_STATE;
     rrr_traj_t traj;
     rrr_err_t err = rrr_traj_set(&traj, rt->m, spec);
@@ -141,11 +145,15 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
             return err;
         rt->est = est;
         rt->est_valid = 1;
+        rrr_safety_booted(&rt->safety);
     } else if (!rt->est_valid) {
         return RRR_E_STATE; /* no estimate to control with */
     }
     rrr_ctc_reset(&rt->ctc);
     begin(rt, &traj);
+    rt->since_command = 0;
+    rt->sat_run = 0;
+    (void)rrr_safety_arm(&rt->safety);
     return rrr_safety_start(&rt->safety);
 }
 
@@ -167,10 +175,26 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
             return RRR_E_STATE;
         for (int i = 0; i < RRR_NLEG; i++)
             spec.x1[i] = rt->est.yhat[3 + i]; /* hold where the robot is */
-        return rrr_runtime_start(rt, &spec, 0);
+        if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK)
+            return err;
+        rrr_ctc_reset(&rt->ctc);
+        begin(rt, &traj);
+        rt->since_command = 0;
+        rt->sat_run = 0;
+        return rrr_safety_arm(&rt->safety);
     case RRR_CMD_DISARM:
     case RRR_CMD_STOP:
         rrr_runtime_stop(rt);
+        return RRR_OK;
+    case RRR_CMD_ESTOP:
+        rt->hal.disable_outputs(rt->hal.ctx);
+        for (int i = 0; i < RRR_NLEG; i++)
+            rt->u[i] = RR(0.0);
+        rrr_ctc_reset(&rt->ctc);
+        rrr_safety_estop(&rt->safety);
+        return RRR_OK;
+    case RRR_CMD_HEARTBEAT:
+        rt->since_command = 0;
         return RRR_OK;
     case RRR_CMD_CLEAR:
         return rrr_safety_clear(&rt->safety, rt->est_valid && rt->health == RRR_OK);
@@ -200,14 +224,18 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
     case RRR_CMD_GAINS:
         if (cmd->law != RRR_LAW_PD && cmd->law != RRR_LAW_CTC)
             return RRR_E_ARG;
-        return rrr_runtime_set_gains(rt, (rrr_law_t)cmd->law, &cmd->pd, &cmd->ctc);
+        err = rrr_runtime_set_gains(rt, (rrr_law_t)cmd->law, &cmd->pd, &cmd->ctc);
+        if (err == RRR_OK)
+            rt->since_command = 0;
+        return err;
     default:
         return RRR_E_ARG;
     }
     if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK)
         return err;
     begin(rt, &traj);
-    return RRR_OK;
+    rt->since_command = 0;
+    return rrr_safety_start(&rt->safety); /* ARMED or RUNNING -> RUNNING */
 }
 
 void rrr_runtime_stop(rrr_runtime_t *rt)
@@ -264,6 +292,15 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
 
 static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t u_prev[RRR_NLEG])
 {
+    if (rt->cfg.heartbeat_ticks > 0 && ++rt->since_command > rt->cfg.heartbeat_ticks) {
+        rt->fault_value = (real_t)rt->since_command;
+        return RRR_E_HEARTBEAT;
+    }
+    rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + 1u : 0u;
+    if (rt->cfg.sat_max_ticks > 0 && rt->sat_run > rt->cfg.sat_max_ticks) {
+        rt->fault_value = (real_t)rt->sat_run;
+        return RRR_E_SATURATION;
+    }
     if (rt->est.residual > rt->cfg.residual_max) {
         rt->fault_value = rt->est.residual;
         return RRR_E_RESIDUAL;

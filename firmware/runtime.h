@@ -38,6 +38,8 @@ typedef struct {
     real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
     uint32_t stale_ticks;      /* fault: counter unchanged this many ticks ... */
     real_t stale_volts;        /* ... while |u_i| is at least this [V]; 0 ticks = off */
+    uint32_t sat_max_ticks;    /* fault: the voltage limited this many ticks in a row (0 = off) */
+    uint32_t heartbeat_ticks;  /* fault: no command for this many ticks while driving (0 = off) */
     int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period is an
                                   overrun fault; 0: only missed tick boundaries reported by the
                                   HAL's wait_tick are (a simulation not paced to the wall clock,
@@ -67,6 +69,8 @@ typedef struct {
     real_t u[RRR_NLEG];        /* voltages written this tick */
     real_t fault_value;        /* the value behind the error of the current stage */
     uint32_t worst_ns, overruns, limit_ticks;
+    uint32_t sat_run;          /* consecutive ticks at the voltage limit */
+    uint32_t since_command;    /* ticks since the last accepted command */
     uint32_t stage_ns[4];      /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
 } rrr_runtime_t;
 

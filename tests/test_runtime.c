@@ -259,7 +259,7 @@ static void test_targets_refused_before_moving(void **st)
     s.T = RR(0.0);
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_ARG);
     assert_int_equal(m.writes, 0); /* nothing moved */
-    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    assert_int_equal(RT.safety.mode, RRR_MODE_BOOT); /* and no estimate was taken */
     s.T = RR(1.0);
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_STATE); /* already running */
@@ -421,7 +421,7 @@ static void test_commands(void **st)
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* not armed */
     cmd.type = RRR_CMD_ARM;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
-    assert_int_equal(RT.safety.mode, RRR_MODE_RUNNING);
+    assert_int_equal(RT.safety.mode, RRR_MODE_ARMED);
     assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_HOLD);
     for (int i = 0; i < 3; i++)
         assert_near(RT.traj.spec.x1[i], x0[i], TOL(1e-12, 1e-5)); /* holds where it is */
@@ -457,6 +457,7 @@ static void test_commands(void **st)
     cmd.move_time = RR(1.0);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
     assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_MINJERK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_RUNNING); /* a motion: ARMED -> RUNNING */
     for (int i = 0; i < 3; i++)
         assert_near(RT.traj.spec.x0[i], x0[i], TOL(1e-12, 1e-5));
     rrr_runtime_step(&RT);
@@ -485,6 +486,123 @@ static void test_commands(void **st)
     rrr_runtime_step(&RT);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+}
+
+/* The mode machine (firmware/safety.h), transition by transition. */
+static void test_mode_machine(void **st)
+{
+    (void)st;
+    rrr_safety_t s;
+    rrr_safety_init(&s);
+    assert_int_equal(s.mode, RRR_MODE_BOOT);
+    assert_int_equal(rrr_safety_arm(&s), RRR_E_STATE);   /* no estimate yet */
+    assert_int_equal(rrr_safety_start(&s), RRR_E_STATE);
+    rrr_safety_stop(&s);
+    assert_int_equal(s.mode, RRR_MODE_BOOT);
+    rrr_safety_booted(&s);
+    assert_int_equal(s.mode, RRR_MODE_IDLE);
+    assert_false(rrr_safety_running(&s));
+    assert_int_equal(rrr_safety_start(&s), RRR_E_STATE);  /* a motion needs arming first */
+    assert_int_equal(rrr_safety_arm(&s), RRR_OK);
+    assert_int_equal(s.mode, RRR_MODE_ARMED);
+    assert_true(rrr_safety_running(&s));
+    assert_int_equal(rrr_safety_arm(&s), RRR_E_STATE);
+    assert_int_equal(rrr_safety_start(&s), RRR_OK);
+    assert_int_equal(s.mode, RRR_MODE_RUNNING);
+    assert_int_equal(rrr_safety_start(&s), RRR_OK);       /* a new motion while running */
+    rrr_safety_stop(&s);
+    assert_int_equal(s.mode, RRR_MODE_IDLE);
+    /* a fault latches; the first cause wins; clear needs the cause gone */
+    rrr_safety_arm(&s);
+    rrr_safety_trip(&s, RRR_E_ENCODER, RR(3.0), 17);
+    rrr_safety_trip(&s, RRR_E_SPEED, RR(9.0), 18);
+    assert_int_equal(s.mode, RRR_MODE_FAULT);
+    assert_int_equal(s.fault, RRR_E_ENCODER);
+    assert_int_equal(s.fault_tick, 17);
+    assert_int_equal(s.faults, 2);
+    rrr_safety_stop(&s);
+    assert_int_equal(s.mode, RRR_MODE_FAULT);             /* stop does not clear */
+    assert_int_equal(rrr_safety_arm(&s), RRR_E_STATE);
+    assert_int_equal(rrr_safety_clear(&s, 0), RRR_E_STATE);
+    assert_int_equal(rrr_safety_clear(&s, 1), RRR_OK);
+    assert_int_equal(s.mode, RRR_MODE_IDLE);
+    assert_int_equal(s.fault, RRR_OK);
+    /* the emergency stop: from any mode, latched, a fault does not replace it */
+    rrr_safety_arm(&s);
+    rrr_safety_start(&s);
+    rrr_safety_estop(&s);
+    assert_int_equal(s.mode, RRR_MODE_ESTOP);
+    assert_false(rrr_safety_running(&s));
+    rrr_safety_trip(&s, RRR_E_HAL, RR(0.0), 20);
+    assert_int_equal(s.mode, RRR_MODE_ESTOP);
+    assert_int_equal(rrr_safety_arm(&s), RRR_E_STATE);
+    rrr_safety_stop(&s);
+    assert_int_equal(s.mode, RRR_MODE_ESTOP);
+    assert_int_equal(rrr_safety_clear(&s, 0), RRR_OK);    /* released by an explicit clear */
+    assert_int_equal(s.mode, RRR_MODE_IDLE);
+    assert_int_equal(rrr_safety_clear(&s, 1), RRR_E_STATE); /* nothing to clear */
+}
+
+/* Emergency stop, heartbeat and saturation through the runtime. */
+static void test_estop_heartbeat_saturation(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    at_pose(&m, x0, y);
+    rrr_hal_t h = mock_hal(&m);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    c.heartbeat_ticks = 50;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    rrr_cmd_t beat;
+    memset(&beat, 0, sizeof beat);
+    beat.type = RRR_CMD_HEARTBEAT;
+    for (int k = 0; k < 200; k++) { /* a heartbeat every 40 ticks keeps it alive */
+        if (k % 40 == 0)
+            assert_int_equal(rrr_runtime_command(&RT, &beat), RRR_OK);
+        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
+    }
+    int k = 0;
+    while (rrr_runtime_step(&RT) == RRR_OK && k < 100)
+        k++;
+    assert_int_equal(RT.safety.fault, RRR_E_HEARTBEAT);
+    assert_true(k >= 9 && k <= 12); /* 50 ticks after the last beat at tick 160 */
+    /* an emergency stop, then clear */
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_CLEAR;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    rrr_runtime_step(&RT);
+    int writes = m.writes;
+    cmd.type = RRR_CMD_ESTOP;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_ESTOP);
+    assert_true(m.last_u[0] == 0 && m.last_u[1] == 0 && m.last_u[2] == 0);
+    for (int j = 0; j < 5; j++)
+        rrr_runtime_step(&RT);
+    assert_int_equal(m.writes, writes);
+    assert_int_equal(RT.frame.mode, RRR_MODE_ESTOP);
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE);
+    /* the voltage held at its limit for longer than sat_max_ticks */
+    at_pose(&m, x0, y);
+    rrr_config_default(&c);
+    c.u_max = RR(2.0);
+    c.sat_max_ticks = 30;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    s = hold(RR(0.45), RR(0.51), RR(0.0));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    k = 0;
+    while (rrr_runtime_step(&RT) == RRR_OK && k < 100)
+        k++;
+    assert_int_equal(RT.safety.fault, RRR_E_SATURATION);
+    assert_int_equal(k, 30); /* the 31st limited tick trips */
 }
 
 /* Anti-windup: while a joint's voltage is limited its integral is held, and the
@@ -536,6 +654,8 @@ int main(void)
         cmocka_unit_test(test_estimator_discretisations),
         cmocka_unit_test(test_commands),
         cmocka_unit_test(test_antiwindup),
+        cmocka_unit_test(test_mode_machine),
+        cmocka_unit_test(test_estop_heartbeat_saturation),
     };
     return cmocka_run_group_tests_name("runtime", tests, NULL, NULL);
 }

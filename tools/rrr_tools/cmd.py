@@ -1,7 +1,7 @@
 """rrr-cmd: send one command to a running rrr-sim (or bench) over LCM and print its
 acknowledgement.
 
-  rrr-cmd arm | disarm | stop | clear
+  rrr-cmd arm | disarm | stop | estop | clear | heartbeat
   rrr-cmd setpoint X Y PHI [--time T]
   rrr-cmd gains pd KP KD            (each a number or three comma-separated numbers)
   rrr-cmd gains pid KP KI KD
@@ -16,7 +16,8 @@ import time
 
 from . import types as T
 
-TYPES = {"arm": 1, "disarm": 2, "stop": 3, "clear": 4, "setpoint": 5, "gains": 6, "circle": 7, "scenario": 8}
+TYPES = {"arm": 1, "disarm": 2, "stop": 3, "clear": 4, "setpoint": 5, "gains": 6, "circle": 7, "scenario": 8,
+         "estop": 9, "heartbeat": 10}
 
 
 def _triple(s):
@@ -41,7 +42,7 @@ def build(args):
     m.circle = [0.0] * 4
     m.scenario = ""
     v = args.values
-    need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1}
+    need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1, "estop": 0, "heartbeat": 0}
     if args.command in need and len(v) != need[args.command]:
         raise ValueError(f"{args.command} takes {need[args.command]} value(s), got {len(v)}")
     if args.command == "setpoint":

@@ -27,4 +27,4 @@ CH_COMMAND = "RRR_COMMAND"
 CH_ACK = "RRR_COMMAND_ACK"
 CH_RUN_INFO = "RRR_RUN_INFO"
 
-MODES = {1: "idle", 2: "running", 3: "fault"}
+MODES = {0: "boot", 1: "idle", 2: "running", 3: "fault", 4: "armed", 5: "estop"}
