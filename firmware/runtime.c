@@ -20,10 +20,13 @@ void rrr_config_default(rrr_config_t *c)
     c->residual_max = RR(0.05);
     c->speed_fault = RR(20.0);
     c->track_err_max = RR(1.0);
-    c->stale_ticks = 100;
-    c->stale_volts = RR(5.0);
-    c->sat_max_ticks = 500;
-    c->heartbeat_ticks = 0;
+    c->stale_time = RR(0.1);
+    c->stale_volts = RR(1.0); /* a horizontal robot at rest needs almost no voltage */
+    c->stale_others = RR(0.1); /* 1.6 counts per tick at 1 kHz */
+    c->track_hold_err = RR(0.05);
+    c->track_hold_time = RR(1.0);
+    c->sat_max_time = RR(0.5);
+    c->heartbeat_time = RR(0.0);
     c->check_compute_time = 1;
 }
 
@@ -45,12 +48,18 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     rrr_err_t err = c->law == RRR_LAW_PD ? rrr_pd_check(&c->pd) : rrr_ctc_check(&c->ctc);
     if (err != RRR_OK)
         return err;
-    const real_t vals[] = {c->u_max, c->residual_max, c->speed_fault, c->track_err_max};
+    const real_t vals[] = {c->u_max, c->residual_max, c->speed_fault, c->track_err_max, c->track_hold_err};
     for (unsigned k = 0; k < sizeof vals / sizeof vals[0]; k++)
         if ((err = check_positive(vals[k])) != RRR_OK)
             return err;
-    if (!rr_isfinite(c->stale_volts) || c->stale_volts < RR(0.0))
-        return RRR_E_CONFIG;
+    const real_t nonneg[] = {c->stale_volts, c->stale_others, c->stale_time, c->sat_max_time, c->track_hold_time,
+                             c->heartbeat_time};
+    for (unsigned k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++) {
+        if (!rr_isfinite(nonneg[k]))
+            return RRR_E_NONFINITE;
+        if (nonneg[k] < RR(0.0) || nonneg[k] > RR(3600.0))
+            return RRR_E_CONFIG;
+    }
     const real_t h = RR(1.0) / c->tick_hz;
     rrr_est_t est;
     const real_t y0[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
@@ -75,6 +84,10 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->cfg = *cfg;
     rt->h = RR(1.0) / cfg->tick_hz;
     rt->period_ns = (uint32_t)(RR(1e9) / cfg->tick_hz);
+    rt->stale_ticks = (uint32_t)(cfg->stale_time * cfg->tick_hz + RR(0.5));
+    rt->sat_max_ticks = (uint32_t)(cfg->sat_max_time * cfg->tick_hz + RR(0.5));
+    rt->track_hold_ticks = (uint32_t)(cfg->track_hold_time * cfg->tick_hz + RR(0.5));
+    rt->heartbeat_ticks = (uint32_t)(cfg->heartbeat_time * cfg->tick_hz + RR(0.5));
     rt->pd.g = cfg->pd;
     rt->ctc.g = cfg->ctc;
     rrr_ctc_reset(&rt->ctc);
@@ -84,6 +97,8 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = 0;
     rt->sat_run = rt->since_command = 0;
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->track_run[i] = 0;
     rt->fault_value = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++)
         rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
@@ -127,6 +142,8 @@ static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
     rt->traj = *traj;
     rt->traj_tick0 = rt->tick;
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->track_run[i] = 0;
 }
 
 rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY])
@@ -292,12 +309,12 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
 
 static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t u_prev[RRR_NLEG])
 {
-    if (rt->cfg.heartbeat_ticks > 0 && ++rt->since_command > rt->cfg.heartbeat_ticks) {
+    if (rt->heartbeat_ticks > 0 && ++rt->since_command > rt->heartbeat_ticks) {
         rt->fault_value = (real_t)rt->since_command;
         return RRR_E_HEARTBEAT;
     }
     rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + 1u : 0u;
-    if (rt->cfg.sat_max_ticks > 0 && rt->sat_run > rt->cfg.sat_max_ticks) {
+    if (rt->sat_max_ticks > 0 && rt->sat_run > rt->sat_max_ticks) {
         rt->fault_value = (real_t)rt->sat_run;
         return RRR_E_SATURATION;
     }
@@ -315,8 +332,22 @@ static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             rt->fault_value = e;
             return RRR_E_TRACKING;
         }
-        if (rt->cfg.stale_ticks > 0 && rt->sense.unchanged[i] >= rt->cfg.stale_ticks &&
-            rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) {
+        rt->track_run[i] = rr_fabs(e) > rt->cfg.track_hold_err ? rt->track_run[i] + 1u : 0u;
+        if (rt->track_hold_ticks > 0 && rt->track_run[i] > rt->track_hold_ticks) {
+            rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
+            return RRR_E_TRACKING;
+        }
+        /* a counter that stays still while its motor is driven, or while the closed chain
+         * moves (another joint turning): in this mechanism a joint rarely stands still alone */
+        real_t others = RR(0.0);
+        for (int j = 0; j < RRR_NLEG; j++)
+            if (j != i)
+                others = rr_max(others, rr_fabs(rt->thetadot[j]));
+        const int still = rt->sense.unchanged[i] > 0;
+        rt->stale_run[i] = (still && others >= rt->cfg.stale_others) ? rt->stale_run[i] + 1u : 0u;
+        if (rt->stale_ticks > 0 &&
+            ((rt->sense.unchanged[i] >= rt->stale_ticks && rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) ||
+             rt->stale_run[i] >= rt->stale_ticks)) {
             rt->fault_value = (real_t)(i + 1);
             return RRR_E_ENCODER;
         }

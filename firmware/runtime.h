@@ -36,10 +36,13 @@ typedef struct {
     real_t residual_max;       /* fault: |phi(theta, yhat)|_inf beyond this [m] */
     real_t speed_fault;        /* fault: |thetadot_i| beyond this [rad/s] */
     real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
-    uint32_t stale_ticks;      /* fault: counter unchanged this many ticks ... */
-    real_t stale_volts;        /* ... while |u_i| is at least this [V]; 0 ticks = off */
-    uint32_t sat_max_ticks;    /* fault: the voltage limited this many ticks in a row (0 = off) */
-    uint32_t heartbeat_ticks;  /* fault: no command for this many ticks while driving (0 = off) */
+    real_t stale_time;         /* fault: a counter unchanged this long [s] ... */
+    real_t stale_volts;        /* ... while |u_i| is at least this [V], */
+    real_t stale_others;       /* ... or while another joint moves faster than this [rad/s]; 0 s = off */
+    real_t sat_max_time;       /* fault: the voltage limited this long without a break [s] (0 = off) */
+    real_t track_hold_err;     /* fault: |theta_i - theta_d,i| above this [rad] ... */
+    real_t track_hold_time;    /* ... this long without a break: a motor that does not respond [s] (0 = off) */
+    real_t heartbeat_time;     /* fault: no command this long while driving [s] (0 = off) */
     int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period is an
                                   overrun fault; 0: only missed tick boundaries reported by the
                                   HAL's wait_tick are (a simulation not paced to the wall clock,
@@ -53,6 +56,7 @@ typedef struct {
     rrr_config_t cfg;
     real_t h;                  /* tick period [s] */
     uint32_t period_ns;
+    uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks */
     rrr_sense_t sense;
     rrr_est_t est;
     rrr_traj_t traj;
@@ -70,6 +74,8 @@ typedef struct {
     real_t fault_value;        /* the value behind the error of the current stage */
     uint32_t worst_ns, overruns, limit_ticks;
     uint32_t sat_run;          /* consecutive ticks at the voltage limit */
+    uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error */
+    uint32_t stale_run[RRR_NLEG]; /* ticks a counter stayed still while the mechanism moved */
     uint32_t since_command;    /* ticks since the last accepted command */
     uint32_t stage_ns[4];      /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
 } rrr_runtime_t;

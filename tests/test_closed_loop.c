@@ -166,31 +166,96 @@ static void test_tick_rates(void **st)
     }
 }
 
-/* A fault injected in the simulated HAL trips the runtime's fault with the outputs off. */
-static void check_injected(const char *spec, scenario_kind_t kind, rrr_err_t want, double t_inj, double max_latency)
+/* The fault matrix: every fault the simulated HAL can inject, in both laws. Each is
+ * detected within its stated bound, the outputs are off from then on, telemetry says
+ * which fault, and the telemetry has no gap. */
+typedef struct {
+    uint32_t last_seq, gaps, frames;
+    double first_fault_t;
+    int fault_seen;
+    double u_after_max; /* |u| applied by the plant after the fault's tick */
+} watch_t;
+
+static void watch_row(void *user, const scenario_row_t *r)
+{
+    watch_t *w = user;
+    const rrr_telemetry_frame_t *f = r->frame;
+    if (w->frames++ > 0 && f->seq != w->last_seq + 1)
+        w->gaps++;
+    w->last_seq = f->seq;
+    if (f->fault && !w->fault_seen) {
+        w->fault_seen = f->fault;
+        w->first_fault_t = r->t;
+    } else if (w->fault_seen) {
+        for (int i = 0; i < 3; i++)
+            w->u_after_max = fmax(w->u_after_max, fabs(r->u[i]));
+    }
+}
+
+static void matrix_case2(scenario_kind_t kind, const char *spec, rrr_err_t want, rrr_err_t alt, double t_inj,
+                         double bound)
 {
     scenario_config_t c;
     scenario_result_t r;
     scenario_default(&c, kind);
-    c.duration = 1.0;
+    c.duration = 3.0;
     char err[200];
     assert_int_equal(sim_hal_parse_fault(&c.hal, spec, err, sizeof err), 0);
-    run(&c, &r, NULL);
-    print_message("%-24s -> %s at %.3f s (latency %.0f ticks)\n", spec, rrr_strerror(r.fault), r.fault_time,
-                  (r.fault_time - t_inj) * 1000);
-    assert_int_equal(r.fault, want);
-    assert_true(r.fault_time >= t_inj - 1e-9 && r.fault_time <= t_inj + max_latency + 1e-9);
+    watch_t w;
+    memset(&w, 0, sizeof w);
+    scenario_hooks_t hooks = {watch_row, NULL, &w};
+    if (scenario_run(&c, &r, &hooks, err, sizeof err))
+        fail_msg("%s", err);
+    print_message("%-3s %-26s -> %-42s latency %5.0f ticks (bound %4.0f), |u| after %.1f V, gaps %u\n",
+                  kind == SCEN_PD ? "pd" : "pid", spec, rrr_strerror(r.fault), (r.fault_time - t_inj) * 1000,
+                  bound * 1000, w.u_after_max, w.gaps);
+    assert_true(r.fault == want || r.fault == alt);
+    assert_true(r.fault_time >= t_inj - 1e-9 && r.fault_time <= t_inj + bound + 1e-9);
+    assert_int_equal(w.fault_seen, r.fault); /* telemetry reports it */
+    assert_true(w.u_after_max == 0.0);    /* the safe state from the next tick on */
+    assert_int_equal(w.gaps, 0);          /* and the record has no gap */
+    assert_int_equal(w.frames, r.ticks);
 }
 
-static void test_injected_faults(void **st)
+static void matrix_case(scenario_kind_t kind, const char *spec, rrr_err_t want, double t_inj, double bound)
+{
+    matrix_case2(kind, spec, want, want, t_inj, bound);
+}
+
+static void test_fault_matrix(void **st)
 {
     (void)st;
-    check_injected("encoder-glitch=5000:1@0.2", SCEN_PD, RRR_E_ENCODER, 0.2, 0.0);
-    check_injected("encoder-glitch=-5000:3@0.3", SCEN_PID, RRR_E_ENCODER, 0.3, 0.0);
-    check_injected("overrun=3:1@0.25", SCEN_PD, RRR_E_OVERRUN, 0.25, 0.0);
-    check_injected("sink-fail:2@0.1", SCEN_PID, RRR_E_HAL, 0.1, 0.0);
-    /* a counter frozen while its motor is driven (|u| >= 5 V): stale after 100 ticks */
-    check_injected("encoder-stuck:1@0.0", SCEN_PD, RRR_E_ENCODER, 0.0, 0.101);
+    const scenario_kind_t laws[2] = {SCEN_PD, SCEN_PID};
+    for (int l = 0; l < 2; l++) {
+        const scenario_kind_t k = laws[l];
+        matrix_case(k, "encoder-glitch=5000:2@0.3", RRR_E_ENCODER, 0.3, 0.0);  /* a jump: the same tick */
+        matrix_case(k, "encoder-noise=2000:3@0.3", RRR_E_ENCODER, 0.3, 0.005); /* implausible steps */
+        matrix_case(k, "encoder-stuck:1@0.2", RRR_E_ENCODER, 0.2, 0.101);     /* stale: 0.1 s */
+        matrix_case(k, "sink-fail:2@0.1", RRR_E_HAL, 0.1, 0.0);                 /* the write fails */
+        matrix_case(k, "overrun=3:1@0.25", RRR_E_OVERRUN, 0.25, 0.0);           /* a late tick */
+    }
+    /* a disconnected motor: with no current sensing it shows by its symptoms, whichever comes
+     * first: the chain moving while a counter stands still or a driven joint that does not move
+     * (encoder stale), a tracking error above 0.05 rad for 1 s, the voltage at its limit 0.5 s */
+    matrix_case2(SCEN_PD, "motor-open:1@0.2", RRR_E_ENCODER, RRR_E_TRACKING, 0.2, 1.6);
+    matrix_case2(SCEN_PID, "motor-open:1@0.2", RRR_E_SATURATION, RRR_E_ENCODER, 0.2, 1.2);
+    matrix_case2(SCEN_PD, "motor-open:3@0.4", RRR_E_ENCODER, RRR_E_TRACKING, 0.4, 2.5);
+}
+
+/* Small encoder noise is not a fault: the loop tolerates it. */
+static void test_small_noise_tolerated(void **st)
+{
+    (void)st;
+    scenario_config_t c;
+    scenario_result_t r;
+    scenario_default(&c, SCEN_PD);
+    char err[200];
+    assert_int_equal(sim_hal_parse_fault(&c.hal, "encoder-noise=3:2@0.3", err, sizeof err), 0);
+    run(&c, &r, NULL);
+    print_message("pd with 3-count noise on joint 2: final %.3g mm, fault %s\n", 1e3 * r.final_pos_err,
+                  rrr_strerror(r.fault));
+    assert_int_equal(r.fault, RRR_OK);
+    assert_true(r.final_pos_err < 0.5e-3);
 }
 
 int main(void)
@@ -202,7 +267,8 @@ int main(void)
         cmocka_unit_test(test_estimator_beats_frozen),
         cmocka_unit_test(test_newton_estimator),
         cmocka_unit_test(test_tick_rates),
-        cmocka_unit_test(test_injected_faults),
+        cmocka_unit_test(test_fault_matrix),
+        cmocka_unit_test(test_small_noise_tolerated),
     };
     return cmocka_run_group_tests_name("closed_loop", tests, NULL, NULL);
 }

@@ -554,7 +554,7 @@ static void test_estop_heartbeat_saturation(void **st)
     rrr_hal_t h = mock_hal(&m);
     rrr_config_t c;
     rrr_config_default(&c);
-    c.heartbeat_ticks = 50;
+    c.heartbeat_time = RR(0.05); /* 50 ticks */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
@@ -594,7 +594,7 @@ static void test_estop_heartbeat_saturation(void **st)
     at_pose(&m, x0, y);
     rrr_config_default(&c);
     c.u_max = RR(2.0);
-    c.sat_max_ticks = 30;
+    c.sat_max_time = RR(0.03); /* 30 ticks */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     s = hold(RR(0.45), RR(0.51), RR(0.0));
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
