@@ -43,7 +43,7 @@ BASE_CFLAGS += $(SAN_FLAGS)
 LDLIBS += $(SAN_FLAGS)
 endif
 
-DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev pkg-config iproute2
+DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev libsodium-dev pkg-config iproute2
 
 FW_SRC := $(wildcard firmware/*.c)
 SIM_SRC := $(wildcard sim_hal/*.c)
@@ -57,7 +57,7 @@ GEN_C := $(LCMTYPES:lcmtypes/%.lcm=$(GEN)/c/%.c)
 GEN_OBJ := $(LCMTYPES:lcmtypes/%.lcm=$(BUILD)/obj/lcmgen/%.o)
 TYPES_JAR := $(GEN)/rrr_types.jar
 LCM_CFLAGS = $(shell pkg-config --cflags lcm 2>/dev/null)
-LCM_LIBS = $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
+LCM_LIBS = $(shell pkg-config --libs lcm libsodium 2>/dev/null || echo -llcm -lsodium)
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim $(BUILD)/rrr-hil-board $(BUILD)/rrr-hil-plant $(BUILD)/rrr-bench
@@ -158,7 +158,7 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/l
 
 # --- dependencies: installed only when missing -------------------------------
 check-deps:
-	@pkg-config --exists cmocka lcm glib-2.0 2>/dev/null || $(MAKE) --no-print-directory deps-apt
+	@pkg-config --exists cmocka lcm glib-2.0 libsodium 2>/dev/null || $(MAKE) --no-print-directory deps-apt
 	@[ -x $(VPY) ] && [ $(VENV)/.stamp -nt tools/requirements.txt ] || $(MAKE) --no-print-directory deps-venv
 
 deps: deps-apt deps-venv

@@ -213,7 +213,7 @@ int main(int argc, char **argv)
         if (rec.lcm) {
             rrr_command_t lm;
             char scen[64], reason[200];
-            while (rrr_lcm_pop_command(rec.lcm, &lm, scen, sizeof scen)) {
+            while (rrr_lcm_pop_command(rec.lcm, &lm, scen, sizeof scen, NULL)) {
                 rrr_cmd_t cmd;
                 rrr_err_t e = sim_lcm_to_cmd(&lm, &cmd, reason, sizeof reason);
                 if (e == RRR_OK) {

@@ -105,6 +105,15 @@ int main(int argc, char **argv)
             sim_args_free(&a);
             return sim_fail("--lcm: %s%s", msg, "");
         }
+        if (a.auth_key && sim_lcm_require_auth(&lcm, a.auth_key, msg, sizeof msg)) {
+            sim_lcm_close(&lcm);
+            if (csv.f) {
+                fclose(csv.f);
+                remove(tmp);
+            }
+            sim_args_free(&a);
+            return sim_fail("--auth-key: %s%s", msg, "");
+        }
         /* the estimator's start, for a replay: the same as the run computes */
         double q0[9];
         real_t yhat0[6];

@@ -34,7 +34,9 @@ static const char *USAGE =
     "  --lcm URL               publish telemetry, status and acks on URL ('default': LCM's default,\n"
     "                          honouring LCM_DEFAULT_URL), and take commands on it\n"
     "  --lcm-every N           publish every Nth tick's telemetry (default 1: every tick)\n"
-    "  --lcm-queue N           telemetry ring length, a power of two (default 8192)\n";
+    "  --lcm-queue N           telemetry ring length, a power of two (default 8192)\n"
+    "  --auth-key FILE         commands that can move the robot must come signed on RRR_COMMAND_SIGNED\n"
+    "                          (HMAC-SHA256 with the key in FILE, mode 0600); stop, disarm, estop need not\n";
 
 int sim_fail(const char *fmt, const char *a, const char *b)
 {
@@ -301,6 +303,8 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
             c.hal.seed = s;
         } else if (strcmp(o, "--lcm") == 0) {
             lcm_url = val;
+        } else if (strcmp(o, "--auth-key") == 0) {
+            a->auth_key = val;
         } else if (strcmp(o, "--lcm-every") == 0) {
             if (parse_num(val, &v[0]) || !(v[0] >= 1 && v[0] <= 1e6) || v[0] != floor(v[0]))
                 return sim_fail("--lcm-every '%s': expected a whole number >= 1%s", val, "");
@@ -365,6 +369,8 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
     a->csv_path = csv_path;
     a->volt_path = volt_path;
     a->lcm_url = lcm_url;
+    if (a->auth_key && !lcm_url)
+        return sim_fail("--auth-key needs --lcm%s%s", "", "");
     a->csv_every = csv_every;
     a->lcm_every = lcm_every;
     a->lcm_queue = lcm_queue;

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen)
 {
@@ -11,6 +12,22 @@ int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char 
     s->every = every;
     s->lcm = rrr_lcm_open(url, queue, err, errlen);
     return s->lcm ? 0 : -1;
+}
+
+int sim_lcm_require_auth(sim_lcm_t *s, const char *key_path, char *err, size_t errlen)
+{
+    uint8_t key[256];
+    int n = rrr_lcm_load_key(key_path, key, sizeof key, err, errlen);
+    if (n < 0)
+        return -1;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    /* nothing signed before this run (less 5 s of clock skew) is accepted */
+    const int64_t now_us = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+    rrr_lcm_set_key(s->lcm, key, (size_t)n, now_us - 5000000);
+    memset(key, 0, sizeof key);
+    s->auth_required = 1;
+    return 0;
 }
 
 void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6])
@@ -47,6 +64,9 @@ static void push_status(sim_lcm_t *s, const rrr_runtime_t *rt, int64_t utime)
     m.telemetry_dropped = (int32_t)st.dropped;
     m.commands_accepted = (int32_t)s->cmd_accepted;
     m.commands_rejected = (int32_t)s->cmd_rejected;
+    m.auth_bad_tag = (int32_t)s->auth_bad_tag;
+    m.auth_replayed = (int32_t)s->auth_replayed;
+    m.auth_unsigned = (int32_t)s->auth_unsigned;
     rrr_lcm_push_status(s->lcm, &m, rt->safety.fault ? rrr_strerror(rt->safety.fault) : "");
 }
 
@@ -185,8 +205,26 @@ void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t)
 {
     rrr_command_t m;
     char scen[64], reason[256];
-    while (rrr_lcm_pop_command(s->lcm, &m, scen, sizeof scen)) {
-        rrr_err_t e = sim_lcm_apply(rt, &m, reason, sizeof reason);
+    rrr_auth_t auth;
+    while (rrr_lcm_pop_command(s->lcm, &m, scen, sizeof scen, &auth)) {
+        rrr_err_t e;
+        /* anyone may stop the robot; only the key's holder may move it */
+        const int stops = m.type == RRR_COMMAND_T_STOP || m.type == RRR_COMMAND_T_DISARM || m.type == RRR_COMMAND_T_ESTOP;
+        if (auth == RRR_AUTH_BAD_TAG) {
+            e = RRR_E_ARG;
+            s->auth_bad_tag++;
+            snprintf(reason, sizeof reason, "signature does not verify");
+        } else if (auth == RRR_AUTH_REPLAYED) {
+            e = RRR_E_ARG;
+            s->auth_replayed++;
+            snprintf(reason, sizeof reason, "replayed or old counter");
+        } else if (s->auth_required && auth != RRR_AUTH_OK && !stops) {
+            e = RRR_E_ARG;
+            s->auth_unsigned++;
+            snprintf(reason, sizeof reason, "unsigned command that could move the robot");
+        } else {
+            e = sim_lcm_apply(rt, &m, reason, sizeof reason);
+        }
         rrr_command_ack_t a;
         memset(&a, 0, sizeof a);
         a.utime = (int64_t)llround(t * 1e6);
@@ -212,6 +250,9 @@ void sim_lcm_close(sim_lcm_t *s)
     printf("telemetry (LCM)     %llu queued, %llu published, %llu dropped, %llu publish errors\n",
            (unsigned long long)st.pushed, (unsigned long long)st.published, (unsigned long long)st.dropped,
            (unsigned long long)st.publish_errors);
+    if (s->auth_required)
+        printf("authentication      %u bad tag, %u replayed, %u unsigned refused\n", s->auth_bad_tag, s->auth_replayed,
+               s->auth_unsigned);
     printf("publish cost        %.2f us per message (max %.1f us); commands %llu received, %u accepted, %u refused\n",
            st.published ? 1e-3 * (double)st.publish_ns_total / (double)st.published : 0.0,
            1e-3 * (double)st.publish_ns_max, (unsigned long long)st.commands_received, s->cmd_accepted,

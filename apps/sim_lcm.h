@@ -12,9 +12,13 @@ typedef struct {
     double next_status;        /* [s] */
     int32_t status_seq;
     uint32_t cmd_accepted, cmd_rejected;
+    int auth_required;         /* --auth-key: commands that can move the robot must be signed */
+    uint32_t auth_bad_tag, auth_replayed, auth_unsigned;
 } sim_lcm_t;
 
 int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen);
+/* Require signed commands (HMAC-SHA256 with the key in key_path, mode 0600): 0, or -1 with err. */
+int sim_lcm_require_auth(sim_lcm_t *s, const char *key_path, char *err, size_t errlen);
 void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6]);
 void sim_lcm_row(sim_lcm_t *s, const scenario_row_t *row);
 /* At a tick boundary: apply every command received since the last one, and ack each. */

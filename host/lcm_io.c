@@ -3,6 +3,8 @@
 
 #include <lcm/lcm.h>
 #include <pthread.h>
+#include <sodium.h>
+#include <sys/stat.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +28,7 @@ typedef struct {
 typedef struct {
     rrr_command_t cmd;
     char scenario[64];
+    rrr_auth_t auth;
 } cmd_item_t;
 
 #define CMD_RING 64
@@ -43,6 +46,10 @@ struct rrr_lcm {
     /* stats: written by one side each */
     atomic_ullong pushed, dropped, published, publish_errors, pub_ns_total, pub_ns_max;
     atomic_ullong commands_received, commands_dropped;
+    uint8_t key[256];
+    size_t key_len;       /* 0: no signed channel */
+    atomic_int key_ready; /* set (release) after key and key_len: the I/O thread reads them after */
+    int64_t last_counter; /* the newest accepted signed command's counter (I/O thread only) */
 };
 
 static uint64_t now_ns(void)
@@ -207,15 +214,13 @@ int rrr_lcm_command_wellformed(const uint8_t *d, size_t n)
     return len >= 1 && len <= 4096 && fixed + 4 + len == n && d[n - 1] == 0;
 }
 
-/* Raw subscription: a message that does not decode is still answered (malformed). */
-static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+/* Queue one command (data: an encoded rrr.command_t) with what is known of its
+ * authenticity; one that does not decode is still answered (malformed). */
+static void enqueue(rrr_lcm_t *l, const uint8_t *data, size_t size, rrr_auth_t auth)
 {
-    (void)channel;
-    rrr_lcm_t *l = user;
     rrr_command_t msg;
     memset(&msg, 0, sizeof msg);
-    int ok = rrr_lcm_command_wellformed(rbuf->data, rbuf->data_size) &&
-             rrr_command_t_decode(rbuf->data, 0, (int)rbuf->data_size, &msg) >= 0;
+    int ok = rrr_lcm_command_wellformed(data, size) && rrr_command_t_decode(data, 0, (int)size, &msg) >= 0;
     atomic_fetch_add(&l->commands_received, 1);
     unsigned h = atomic_load_explicit(&l->chead, memory_order_relaxed);
     unsigned t = atomic_load_explicit(&l->ctail, memory_order_acquire);
@@ -237,10 +242,92 @@ static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void
         c->scenario[0] = '\0';
     }
     c->cmd.scenario = c->scenario;
+    c->auth = auth;
     atomic_store_explicit(&l->chead, h + 1, memory_order_release);
 }
 
-int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len)
+static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    enqueue(user, rbuf->data, rbuf->data_size, RRR_AUTH_NONE);
+}
+
+/* The signed channel: fingerprint 8, counter 8, len 4, payload len, tag 32, checked by hand
+ * before anything is decoded (lcm-gen's decoder trusts len). */
+static void on_signed_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    rrr_lcm_t *l = user;
+    const uint8_t *d = rbuf->data;
+    const size_t n = rbuf->data_size;
+    if (n < 8 + 8 + 4 + 32) {
+        enqueue(l, d, 0, RRR_AUTH_BAD_TAG);
+        return;
+    }
+    const uint32_t len = ((uint32_t)d[16] << 24) | ((uint32_t)d[17] << 16) | ((uint32_t)d[18] << 8) | d[19];
+    if ((size_t)len != n - (8 + 8 + 4 + 32)) {
+        enqueue(l, d, 0, RRR_AUTH_BAD_TAG);
+        return;
+    }
+    const uint8_t *counter_be = d + 8, *payload = d + 20, *tag = d + 20 + len;
+    int64_t counter = 0;
+    for (int k = 0; k < 8; k++)
+        counter = (int64_t)((uint64_t)counter << 8 | counter_be[k]);
+    /* HMAC-SHA256(key, "rrr-cmd-v1" || counter || payload), compared in constant time */
+    uint8_t mac[crypto_auth_hmacsha256_BYTES];
+    crypto_auth_hmacsha256_state st;
+    const int ready = atomic_load_explicit(&l->key_ready, memory_order_acquire);
+    crypto_auth_hmacsha256_init(&st, l->key, ready ? l->key_len : 0);
+    crypto_auth_hmacsha256_update(&st, (const uint8_t *)"rrr-cmd-v1", 10);
+    crypto_auth_hmacsha256_update(&st, counter_be, 8);
+    crypto_auth_hmacsha256_update(&st, payload, len);
+    crypto_auth_hmacsha256_final(&st, mac);
+    rrr_auth_t auth = RRR_AUTH_OK;
+    if (!atomic_load_explicit(&l->key_ready, memory_order_acquire) || sodium_memcmp(mac, tag, sizeof mac) != 0)
+        auth = RRR_AUTH_BAD_TAG;
+    else if (counter <= l->last_counter)
+        auth = RRR_AUTH_REPLAYED;
+    else
+        l->last_counter = counter;
+    enqueue(l, payload, len, auth);
+}
+
+int rrr_lcm_load_key(const char *path, uint8_t *key, size_t cap, char *err, size_t errlen)
+{
+    struct stat sb;
+    if (stat(path, &sb) != 0) {
+        snprintf(err, errlen, "%s: cannot read the key file", path);
+        return -1;
+    }
+    if (sb.st_mode & 077) {
+        snprintf(err, errlen, "%s: the key file is readable by others (mode %03o): chmod 600 it", path,
+                 (unsigned)(sb.st_mode & 0777));
+        return -1;
+    }
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open the key file", path);
+        return -1;
+    }
+    size_t n = fread(key, 1, cap, f);
+    int more = fgetc(f) != EOF;
+    fclose(f);
+    if (more || n < 32) {
+        snprintf(err, errlen, "%s: a key must be 32 to %zu bytes", path, cap);
+        return -1;
+    }
+    return (int)n;
+}
+
+void rrr_lcm_set_key(rrr_lcm_t *l, const uint8_t *key, size_t len, int64_t not_before_us)
+{
+    memcpy(l->key, key, len);
+    l->key_len = len;
+    l->last_counter = not_before_us;
+    atomic_store_explicit(&l->key_ready, 1, memory_order_release);
+}
+
+int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len, rrr_auth_t *auth)
 {
     unsigned t = atomic_load_explicit(&l->ctail, memory_order_relaxed);
     unsigned h = atomic_load_explicit(&l->chead, memory_order_acquire);
@@ -250,6 +337,8 @@ int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t sce
     *cmd = c->cmd;
     copy_text(scen, scen_len, c->scenario);
     cmd->scenario = scen;
+    if (auth)
+        *auth = c->auth;
     atomic_store_explicit(&l->ctail, t + 1, memory_order_release);
     return 1;
 }
@@ -279,6 +368,10 @@ static void *io_thread(void *arg)
 
 rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t errlen)
 {
+    if (sodium_init() < 0) {
+        snprintf(err, errlen, "libsodium failed to initialise");
+        return NULL;
+    }
     if (queue_len < 2 || (queue_len & (queue_len - 1))) {
         snprintf(err, errlen, "queue length %u is not a power of two", queue_len);
         return NULL;
@@ -299,8 +392,10 @@ rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t e
         return NULL;
     }
     l->can_receive = !(u && strncmp(u, "file://", 7) == 0);
-    if (l->can_receive)
+    if (l->can_receive) {
         lcm_subscribe(l->lcm, RRR_CH_COMMAND, on_command_raw, l);
+        lcm_subscribe(l->lcm, RRR_CH_COMMAND_SIGNED, on_signed_raw, l);
+    }
     if (pthread_create(&l->thread, NULL, io_thread, l) != 0) {
         snprintf(err, errlen, "cannot start the LCM I/O thread");
         lcm_destroy(l->lcm);

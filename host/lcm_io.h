@@ -21,6 +21,7 @@
 #include "rrr_command_ack_t.h"
 #include "rrr_command_t.h"
 #include "rrr_run_info_t.h"
+#include "rrr_signed_command_t.h"
 #include "rrr_status_t.h"
 #include "rrr_telemetry_t.h"
 #include "telemetry.h"
@@ -28,10 +29,27 @@
 #define RRR_CH_TELEMETRY "RRR_TELEMETRY"
 #define RRR_CH_STATUS "RRR_STATUS"
 #define RRR_CH_COMMAND "RRR_COMMAND"
+#define RRR_CH_COMMAND_SIGNED "RRR_COMMAND_SIGNED"
 #define RRR_CH_ACK "RRR_COMMAND_ACK"
 #define RRR_CH_RUN_INFO "RRR_RUN_INFO"
 
 typedef struct rrr_lcm rrr_lcm_t;
+
+/* What the receiver knows of a command's authenticity. */
+typedef enum {
+    RRR_AUTH_NONE = 0,     /* arrived unsigned on RRR_COMMAND */
+    RRR_AUTH_OK = 1,       /* signed, tag verified, counter fresh */
+    RRR_AUTH_BAD_TAG = 2,  /* signed, but the tag does not verify */
+    RRR_AUTH_REPLAYED = 3  /* signed and verified, but the counter is not newer */
+} rrr_auth_t;
+
+/* Load an HMAC key from a file readable by its owner only (mode 0600 or 0400), at least
+ * 32 bytes. Returns the key length, or -1 with a message in err. */
+int rrr_lcm_load_key(const char *path, uint8_t *key, size_t cap, char *err, size_t errlen);
+
+/* Require signatures: from now on commands on RRR_COMMAND_SIGNED are verified with key, and
+ * counters older than not_before_us are refused. */
+void rrr_lcm_set_key(rrr_lcm_t *l, const uint8_t *key, size_t len, int64_t not_before_us);
 
 typedef struct {
     uint64_t pushed, dropped, published, publish_errors;
@@ -63,7 +81,7 @@ int rrr_lcm_command_wellformed(const uint8_t *d, size_t n);
 
 /* Pop one received command (its scenario string copied into scen, size scen_len).
  * Returns 1 when one was popped, 0 when none is waiting. */
-int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len);
+int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len, rrr_auth_t *auth);
 
 void rrr_lcm_stats(const rrr_lcm_t *l, rrr_lcm_stats_t *out);
 

@@ -8,8 +8,16 @@ acknowledgement.
   rrr-cmd circle CX CY R W [PHI]
   rrr-cmd scenario pd|pid
 
+With --key FILE (the runtime's HMAC key, mode 0600) the command goes signed on
+RRR_COMMAND_SIGNED: tag = HMAC-SHA256(key, "rrr-cmd-v1" || counter || payload), counter in
+microseconds since the epoch, increasing.
+
 Exit status: 0 accepted, 1 refused, 2 bad arguments, 3 no answer in time."""
 import argparse
+import hashlib
+import hmac
+import os
+import stat
 import select
 import sys
 import time
@@ -72,8 +80,36 @@ def build(args):
     return m
 
 
-def send(lc, m, timeout):
-    """Publish m and wait for its acknowledgement; returns the ack or None."""
+def load_key(path):
+    """The key, from a file only its owner may read."""
+    mode = os.stat(path).st_mode
+    if mode & (stat.S_IRWXG | stat.S_IRWXO):
+        raise ValueError(f"{path}: the key file is readable by others (mode {mode & 0o777:03o}): chmod 600 it")
+    key = open(path, "rb").read()
+    if not 32 <= len(key) <= 256:
+        raise ValueError(f"{path}: a key must be 32 to 256 bytes")
+    return key
+
+
+_last_counter = [0]
+
+
+def sign(m, key, counter=None):
+    """The signed message carrying command m."""
+    payload = m.encode()
+    if counter is None:
+        counter = max(int(time.time() * 1e6), _last_counter[0] + 1)
+    _last_counter[0] = counter
+    s = T.signed_command_t()
+    s.counter = counter
+    s.len = len(payload)
+    s.payload = payload
+    s.tag = hmac.new(key, b"rrr-cmd-v1" + counter.to_bytes(8, "big") + payload, hashlib.sha256).digest()
+    return s
+
+
+def send(lc, m, timeout, key=None):
+    """Publish m (signed when key is given) and wait for its acknowledgement; the ack or None."""
     got = []
 
     def on_ack(channel, data):
@@ -83,7 +119,10 @@ def send(lc, m, timeout):
 
     sub = lc.subscribe(T.CH_ACK, on_ack)
     try:
-        lc.publish(T.CH_COMMAND, m.encode())
+        if key is None:
+            lc.publish(T.CH_COMMAND, m.encode())
+        else:
+            lc.publish(T.CH_COMMAND_SIGNED, sign(m, key).encode())
         end = time.monotonic() + timeout
         while not got and time.monotonic() < end:
             r, _, _ = select.select([lc.fileno()], [], [], max(0.0, end - time.monotonic()))
@@ -101,17 +140,19 @@ def main(argv=None):
     p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for the answer (default 2)")
     p.add_argument("--seq", type=int, default=None, help="sequence number (default: from the clock)")
     p.add_argument("--time", type=float, default=0.0, help="setpoint: move time [s] (0: a step)")
+    p.add_argument("--key", default=None, help="sign with the HMAC key in this file (mode 0600)")
     p.add_argument("command", choices=sorted(TYPES))
     p.add_argument("values", nargs="*")
     a = p.parse_args(argv)
     try:
         m = build(a)
-    except ValueError as e:
+        key = load_key(a.key) if a.key else None
+    except (ValueError, OSError) as e:
         print(f"rrr-cmd: {e}", file=sys.stderr)
         return 2
     import lcm
     lc = lcm.LCM(a.lcm) if a.lcm else lcm.LCM()
-    ack = send(lc, m, a.timeout)
+    ack = send(lc, m, a.timeout, key)
     if ack is None:
         print(f"rrr-cmd: no answer to {a.command} (seq {m.seq}) within {a.timeout} s", file=sys.stderr)
         return 3

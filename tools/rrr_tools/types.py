@@ -20,10 +20,12 @@ status_t = rrr.status_t
 command_t = rrr.command_t
 command_ack_t = rrr.command_ack_t
 run_info_t = rrr.run_info_t
+signed_command_t = rrr.signed_command_t
 
 CH_TELEMETRY = "RRR_TELEMETRY"
 CH_STATUS = "RRR_STATUS"
 CH_COMMAND = "RRR_COMMAND"
+CH_COMMAND_SIGNED = "RRR_COMMAND_SIGNED"
 CH_ACK = "RRR_COMMAND_ACK"
 CH_RUN_INFO = "RRR_RUN_INFO"
 

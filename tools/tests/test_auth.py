@@ -1,0 +1,56 @@
+"""Authenticated commands over udpm, inside a private network namespace: a bad tag, a
+replayed or old counter and an unsigned motion command are refused and counted; a signed
+one works; anyone may stop the robot; a key file others can read is refused."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+from test_lcm_udpm import URL, _can_unshare, in_netns
+
+pytestmark = pytest.mark.skipif(not _can_unshare(), reason="needs root, unshare and ip for a private netns")
+
+HELPER = os.path.join(os.path.dirname(__file__), "auth_client.py")
+
+
+def test_signed_commands(build, tmp_path):
+    key, wrong = tmp_path / "key", tmp_path / "wrong"
+    key.write_bytes(os.urandom(32))
+    wrong.write_bytes(os.urandom(32))
+    os.chmod(key, 0o600)
+    os.chmod(wrong, 0o600)
+    sim = os.path.join(build, "rrr-sim")
+    p = in_netns(f"""
+'{sim}' --scenario idle --duration 5 --realtime --lcm '{URL}' --auth-key '{key}' > '{tmp_path}/sim.txt' &
+SIM=$!
+sleep 0.8
+'{sys.executable}' '{HELPER}' '{URL}' '{key}' '{wrong}'
+wait $SIM
+cat '{tmp_path}/sim.txt'
+""")
+    out = p.stdout
+    assert p.returncode == 0, out + p.stderr
+    assert "unsigned arm: refused: unsigned command that could move the robot" in out
+    assert "wrong-key arm: refused: signature does not verify" in out
+    assert "signed arm: accepted" in out
+    assert "replayed arm: refused: replayed or old counter" in out
+    assert "old-counter setpoint: refused: replayed or old counter" in out
+    assert "signed setpoint: accepted" in out
+    assert "unsigned stop: accepted" in out
+    assert "authentication      1 bad tag, 2 replayed, 1 unsigned refused" in out
+
+
+def test_key_file_readable_by_others_is_refused(build, tmp_path):
+    key = tmp_path / "key"
+    key.write_bytes(os.urandom(32))
+    os.chmod(key, 0o644)
+    p = subprocess.run([os.path.join(build, "rrr-sim"), "--scenario", "idle", "--duration", "0.1",
+                        "--lcm", "memq://", "--auth-key", str(key)], capture_output=True, text=True)
+    assert p.returncode == 2 and "readable by others" in p.stderr
+    short = tmp_path / "short"
+    short.write_bytes(b"x" * 8)
+    os.chmod(short, 0o600)
+    p = subprocess.run([os.path.join(build, "rrr-sim"), "--scenario", "idle", "--duration", "0.1",
+                        "--lcm", "memq://", "--auth-key", str(short)], capture_output=True, text=True)
+    assert p.returncode == 2 and "32 to" in p.stderr
