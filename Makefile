@@ -43,7 +43,8 @@ BASE_CFLAGS += $(SAN_FLAGS)
 LDLIBS += $(SAN_FLAGS)
 endif
 
-DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev libsodium-dev pkg-config iproute2
+DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev libsodium-dev pkg-config iproute2 \
+  python3-venv
 
 FW_SRC := $(wildcard firmware/*.c)
 SIM_SRC := $(wildcard sim_hal/*.c)
@@ -141,7 +142,7 @@ $(BUILD)/libhost.a: $(HOST_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
 
 $(TYPES_JAR): $(GEN)/.stamp
-	@command -v javac >/dev/null || { echo "installing a JDK for the Java types (lcm-spy)"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q default-jdk-headless; }
+	@command -v javac >/dev/null || sh tools/apt_install.sh default-jdk-headless
 	@mkdir -p $(GEN)/classes
 	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(GEN)/classes $$(find $(GEN)/java -name '*.java')
 	$(Q)jar cf $@ -C $(GEN)/classes .
@@ -164,12 +165,7 @@ check-deps:
 deps: deps-apt deps-venv
 
 deps-apt:
-	@missing=""; for p in $(DEBIAN_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; done; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing Debian packages:$$missing"; \
-	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
-	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q $$missing; \
-	else echo "Debian packages: all present"; fi
+	@sh tools/apt_install.sh $(DEBIAN_PKGS) && echo "Debian packages: all present"
 
 deps-venv:
 	@[ -x $(VPY) ] || $(PYTHON) -m venv $(VENV)
@@ -198,8 +194,7 @@ endif
 
 # --- static analysis of the portable core and the boards: zero findings -------
 lint: cross-deps
-	@command -v cppcheck >/dev/null && command -v clang-tidy >/dev/null || \
-	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q cppcheck clang-tidy
+	@command -v cppcheck >/dev/null && command -v clang-tidy >/dev/null || sh tools/apt_install.sh cppcheck clang-tidy
 	$(Q)sh tools/lint.sh
 
 # --- fuzzing (libFuzzer, clang) of the frame parsers and the command decoders ---
@@ -218,7 +213,7 @@ $(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) apps/sim_lcm.
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) -Wno-unused-parameter $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) -lpthread -lm
 fuzz-deps:
-	@command -v clang >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q clang
+	@command -v clang >/dev/null || sh tools/apt_install.sh clang
 fuzz: fuzz-deps
 	$(Q)$(MAKE) --no-print-directory $(FZ)/fuzz_link $(FZ)/fuzz_command
 	$(Q)for t in link command; do \
@@ -230,7 +225,7 @@ fuzz: fuzz-deps
 
 # rrr-sim under valgrind memcheck: a closed loop with LCM, and an open-loop run with a CSV
 test-memcheck: $(APPS)
-	@command -v valgrind >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q valgrind
+	@command -v valgrind >/dev/null || sh tools/apt_install.sh valgrind
 	$(Q)printf 't,u1,u2,u3\n0,1,-1,0.5\n' > $(BUILD)/memcheck-v.csv
 	$(Q)valgrind --error-exitcode=9 --leak-check=full -q $(BUILD)/rrr-sim --scenario pid --duration 0.3 --lcm memq:// > /dev/null
 	$(Q)valgrind --error-exitcode=9 --leak-check=full -q $(BUILD)/rrr-sim --scenario openloop \
@@ -251,7 +246,7 @@ test-py: $(APPS)
 bench: check-deps $(APPS)
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-bench
 	$(Q)$(MAKE) --no-print-directory cross
-	@command -v valgrind >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q valgrind
+	@command -v valgrind >/dev/null || sh tools/apt_install.sh valgrind
 	@$(VPY) -c 'import mujoco' 2>/dev/null || $(VPY) -m pip install -q --disable-pip-version-check -r tools/requirements-bench.txt
 	$(Q)RRR_LCMGEN_PY=$(abspath $(BUILD))/lcmgen/python $(VPY) tools/bench.py $(BUILD)
 
@@ -275,8 +270,7 @@ types-jar: $(TYPES_JAR)
 # (Debian's /usr/bin/lcm-spy script passes -Xincgc, which Java 17 refuses.)
 SPY_URL ?= $(or $(LCM_DEFAULT_URL),udpm://239.255.76.67:7667?ttl=0)
 spy: $(TYPES_JAR)
-	@dpkg-query -W -f='$${Status}' libjchart2d-java 2>/dev/null | grep -q 'install ok installed' || \
-	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q libjchart2d-java
+	@sh tools/apt_install.sh libjchart2d-java
 	CLASSPATH=$(abspath $(TYPES_JAR)) java -cp /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$(abspath $(TYPES_JAR)) \
 	  lcm.spy.Spy --lcm-url='$(SPY_URL)'
 
@@ -322,8 +316,7 @@ $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 
 cross-deps:
-	@command -v $(ARM)gcc >/dev/null && [ -f /usr/lib/arm-none-eabi/newlib/thumb/v7e-m+fp/hard/libc_nano.a ] || \
-	  { echo "installing the Arm cross toolchain"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q gcc-arm-none-eabi libnewlib-arm-none-eabi; }
+	@sh tools/apt_install.sh gcc-arm-none-eabi libnewlib-arm-none-eabi
 
 cross: cross-deps
 	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
@@ -331,7 +324,7 @@ cross: cross-deps
 	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
 
 qemu-deps: cross-deps
-	@command -v qemu-system-arm >/dev/null || { echo "installing QEMU"; DEBIAN_FRONTEND=noninteractive apt-get install -y -q qemu-system-arm; }
+	@command -v qemu-system-arm >/dev/null || sh tools/apt_install.sh qemu-system-arm
 
 # The PD scenario and a shorter circle on the emulated MCU, compared with the host at REAL=float.
 qemu-test: qemu-deps check-deps
