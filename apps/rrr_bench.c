@@ -16,12 +16,13 @@
 #include <string.h>
 #include <time.h>
 
+#include "replay_hal.h"
 #include "runtime.h"
 #include "scenario.h"
 
 typedef struct {
     hal_joints_t *r;
-    long n, k;
+    long n;
 } readings_t;
 
 static void record_row(void *user, const scenario_row_t *row)
@@ -37,36 +38,6 @@ static void record_row(void *user, const scenario_row_t *row)
     j->has_velocity = f->has_velocity;
     j->rad_per_count = f->rad_per_count;
 }
-
-static int b_read(void *ctx, hal_joints_t *j)
-{
-    readings_t *rd = ctx;
-    *j = rd->r[rd->k];
-    return 0;
-}
-static int b_write(void *ctx, const real_t u[3])
-{
-    (void)ctx;
-    (void)u;
-    return 0;
-}
-static void b_disable(void *ctx) { (void)ctx; }
-static uint64_t b_time(void *ctx)
-{
-    (void)ctx;
-    return 0;
-}
-static int b_wait(void *ctx)
-{
-    ((readings_t *)ctx)->k++;
-    return 0;
-}
-static void b_tel(void *ctx, const struct rrr_telemetry_frame *f)
-{
-    (void)ctx;
-    (void)f;
-}
-static void b_kick(void *ctx) { (void)ctx; }
 
 static uint64_t now_ns(void)
 {
@@ -88,7 +59,7 @@ static int bench(scenario_kind_t kind, long n, double out[3], long *recorded)
     scenario_default(&c, kind);
     static readings_t rd;
     rd.r = calloc(10000, sizeof *rd.r);
-    rd.n = rd.k = 0;
+    rd.n = 0;
     scenario_hooks_t hooks = {record_row, NULL, &rd};
     scenario_result_t res;
     char err[200];
@@ -96,7 +67,10 @@ static int bench(scenario_kind_t kind, long n, double out[3], long *recorded)
         fprintf(stderr, "rrr-bench: %s\n", err);
         return -1;
     }
-    rrr_hal_t hal = {&rd, b_read, b_write, b_disable, b_time, b_wait, b_tel, b_kick};
+    static replay_hal_t rp;
+    rp.readings = rd.r;
+    rp.n = rd.n;
+    rrr_hal_t hal = replay_hal_bind(&rp);
     rrr_config_t cfg = c.rt;
     cfg.check_compute_time = 0;
     static rrr_runtime_t rt;
@@ -105,11 +79,11 @@ static int bench(scenario_kind_t kind, long n, double out[3], long *recorded)
         return -1;
     long done = 0;
     while (done < n) {
-        rd.k = 0;
+        rp.k = 0;
         if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK ||
             rrr_runtime_start(&rt, &c.traj, res.yhat0) != RRR_OK)
             return -1;
-        for (; rd.k < rd.n && done < n; done++) {
+        for (; rp.k < rp.n && done < n; done++) {
             const uint64_t t0 = now_ns();
             rrr_runtime_tick(&rt);
             t[done] = now_ns() - t0;

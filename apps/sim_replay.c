@@ -8,50 +8,13 @@
 #include <string.h>
 
 #include "lcm_io.h"
+#include "replay_hal.h"
 #include "sim_args.h"
 
 typedef struct {
     rrr_telemetry_t *msgs;
     size_t n, cap;
-    size_t k;             /* the tick being replayed */
-    uint64_t now;
-    rrr_telemetry_frame_t out;
-    int have_out;
 } replay_t;
-
-static int r_read(void *ctx, hal_joints_t *j)
-{
-    replay_t *r = ctx;
-    const rrr_telemetry_t *m = &r->msgs[r->k];
-    for (int i = 0; i < 3; i++) {
-        j->theta[i] = (real_t)m->theta[i];
-        j->thetadot[i] = (real_t)m->hal_thetadot[i];
-        j->counts[i] = m->counts[i];
-    }
-    j->has_velocity = m->has_velocity;
-    j->rad_per_count = (real_t)m->rad_per_count;
-    return 0;
-}
-static int r_write(void *ctx, const real_t u[3])
-{
-    (void)ctx;
-    (void)u;
-    return 0;
-}
-static void r_disable(void *ctx) { (void)ctx; }
-static uint64_t r_time(void *ctx) { return ++((replay_t *)ctx)->now; }
-static int r_wait(void *ctx)
-{
-    ((replay_t *)ctx)->k++;
-    return 0;
-}
-static void r_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
-{
-    replay_t *r = ctx;
-    r->out = *f;
-    r->have_out = 1;
-}
-static void r_kick(void *ctx) { (void)ctx; }
 
 static int load(const char *path, replay_t *r, rrr_run_info_t *info, char *args, size_t args_len, int *acks)
 {
@@ -148,9 +111,29 @@ int sim_replay(const char *log_path)
     if (acks)
         fprintf(stderr, "rrr-sim: --replay: note: the log holds %d command acknowledgements; commands are not "
                         "replayed, so outputs may differ after the first\n", acks);
+    /* the recorded HAL readings, tick by tick */
+    hal_joints_t *readings = calloc(r.n, sizeof *readings);
+    if (!readings) {
+        fprintf(stderr, "rrr-sim: out of memory\n");
+        return 2;
+    }
+    for (size_t k = 0; k < r.n; k++) {
+        const rrr_telemetry_t *m = &r.msgs[k];
+        for (int i = 0; i < 3; i++) {
+            readings[k].theta[i] = (real_t)m->theta[i];
+            readings[k].thetadot[i] = (real_t)m->hal_thetadot[i];
+            readings[k].counts[i] = m->counts[i];
+        }
+        readings[k].has_velocity = m->has_velocity;
+        readings[k].rad_per_count = (real_t)m->rad_per_count;
+    }
+    static replay_hal_t rp;
+    rp.readings = readings;
+    rp.n = (long)r.n;
+    rp.k = 0;
     rrr_config_t cfg = a.c.rt;
     cfg.check_compute_time = 0;
-    rrr_hal_t hal = {&r, r_read, r_write, r_disable, r_time, r_wait, r_telemetry, r_kick};
+    rrr_hal_t hal = replay_hal_bind(&rp);
     static rrr_runtime_t rt;
     rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
     real_t yhat0[6];
@@ -165,18 +148,18 @@ int sim_replay(const char *log_path)
     size_t differ = 0, first = 0;
     double max_du = 0, max_dy = 0;
     for (size_t k = 0; k < r.n; k++) {
-        r.k = k;
-        r.have_out = 0;
+        rp.k = (long)k;
+        rp.have_out = 0;
         rrr_runtime_tick(&rt);
         const rrr_telemetry_t *m = &r.msgs[k];
-        int same = r.have_out && m->mode == (int8_t)r.out.mode && m->fault == (int8_t)r.out.fault;
+        int same = rp.have_out && m->mode == (int8_t)rp.out.mode && m->fault == (int8_t)rp.out.fault;
         for (int i = 0; i < 3; i++) {
-            double du = fabs((double)r.out.u[i] - m->u[i]);
+            double du = fabs((double)rp.out.u[i] - m->u[i]);
             max_du = fmax(max_du, du);
             same = same && du == 0;
         }
         for (int i = 0; i < 6; i++) {
-            double dy = fabs((double)r.out.yhat[i] - m->yhat[i]);
+            double dy = fabs((double)rp.out.yhat[i] - m->yhat[i]);
             max_dy = fmax(max_dy, dy);
             same = same && dy == 0;
         }
@@ -187,6 +170,7 @@ int sim_replay(const char *log_path)
             break;
     }
     free(r.msgs);
+    free(readings);
     if (differ == 0) {
         printf("replay: %zu ticks, outputs identical (voltages, estimate, mode, fault)\n", r.n);
         return 0;

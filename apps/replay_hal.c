@@ -1,0 +1,43 @@
+/* replay_hal.c - see replay_hal.h. */
+#include "replay_hal.h"
+
+static int r_read(void *ctx, hal_joints_t *j)
+{
+    const replay_hal_t *r = ctx;
+    if (r->k < 0 || r->k >= r->n)
+        return -1; /* past the recording */
+    *j = r->readings[r->k];
+    return 0;
+}
+
+static int r_write(void *ctx, const real_t u[3])
+{
+    (void)ctx;
+    (void)u;
+    return 0;
+}
+
+static void r_disable(void *ctx) { (void)ctx; }
+
+static uint64_t r_time(void *ctx) { return ++((replay_hal_t *)ctx)->now; }
+
+static int r_wait(void *ctx)
+{
+    ((replay_hal_t *)ctx)->k++;
+    return 0;
+}
+
+static void r_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
+{
+    replay_hal_t *r = ctx;
+    r->out = *f;
+    r->have_out = 1;
+}
+
+static void r_kick(void *ctx) { (void)ctx; }
+
+rrr_hal_t replay_hal_bind(replay_hal_t *r)
+{
+    rrr_hal_t h = {r, r_read, r_write, r_disable, r_time, r_wait, r_telemetry, r_kick};
+    return h;
+}

@@ -1,0 +1,21 @@
+/* replay_hal.h - a HAL that plays back recorded joint readings, one per tick (no plant):
+ * the outputs go nowhere, the clock counts calls, the last telemetry frame is kept.
+ * Used by the replay of a log (rrr-sim --replay) and by the benchmark (rrr-bench). */
+#ifndef RRR_REPLAY_HAL_H
+#define RRR_REPLAY_HAL_H
+
+#include "hal.h"
+#include "telemetry.h"
+
+typedef struct {
+    const hal_joints_t *readings; /* one per tick */
+    long n;                       /* how many */
+    long k;                       /* the tick being played (wait_tick advances it) */
+    uint64_t now;
+    rrr_telemetry_frame_t out;    /* the last frame the runtime emitted */
+    int have_out;
+} replay_hal_t;
+
+rrr_hal_t replay_hal_bind(replay_hal_t *r);
+
+#endif
