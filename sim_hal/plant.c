@@ -61,27 +61,57 @@ int plant_ik(const plant_params_t *p, const double x[3], double q[NQ])
     return 0;
 }
 
+/* The trigonometry of one configuration, computed once per evaluation. */
+typedef struct {
+    double ct[3], st[3]; /* theta_i */
+    double cp[3], sp[3]; /* psi_i = theta_i + beta_i */
+    double ca[3], sa[3]; /* phi + alpha_i */
+    double cb[3], sb[3]; /* beta_i */
+} trig_t;
+
+static void trig_eval(const plant_params_t *p, const double q[NQ], trig_t *t)
+{
+    for (int i = 0; i < 3; i++) {
+        t->ct[i] = cos(q[i]);
+        t->st[i] = sin(q[i]);
+        t->cb[i] = cos(q[3 + i]);
+        t->sb[i] = sin(q[3 + i]);
+        t->cp[i] = t->ct[i] * t->cb[i] - t->st[i] * t->sb[i];
+        t->sp[i] = t->st[i] * t->cb[i] + t->ct[i] * t->sb[i];
+        t->ca[i] = cos(q[8] + p->alpha[i]);
+        t->sa[i] = sin(q[8] + p->alpha[i]);
+    }
+}
+
+/* phi(q) from its trigonometry. */
+static void constraint_residual(const plant_params_t *p, const double q[NQ], const trig_t *t, double phi[NC])
+{
+    for (int i = 0; i < 3; i++) {
+        phi[2 * i] = p->O[i][0] + p->l1 * t->ct[i] + p->l2 * t->cp[i] - q[6] - p->b * t->ca[i];
+        phi[2 * i + 1] = p->O[i][1] + p->l1 * t->st[i] + p->l2 * t->sp[i] - q[7] - p->b * t->sa[i];
+    }
+}
+
 /* Phi_q (6 x 9, row-major) and gamma = (d/dt Phi_q) qdot. */
-static void constraint_jacobian(const plant_params_t *p, const double q[NQ], const double qd[NQ],
-                                double J[NC * NQ], double gamma[NC])
+static void constraint_jacobian(const plant_params_t *p, const trig_t *t, const double qd[NQ], double J[NC * NQ],
+                                double gamma[NC])
 {
     memset(J, 0, sizeof(double) * NC * NQ);
-    const double phi = q[8], w = qd[8];
+    const double w = qd[8];
     for (int i = 0; i < 3; i++) {
-        const double th = q[i], ps = q[i] + q[3 + i], pa = phi + p->alpha[i];
         const double thd = qd[i], psd = qd[i] + qd[3 + i];
         double *rx = J + (2 * i) * NQ, *ry = J + (2 * i + 1) * NQ;
-        rx[i] = -p->l1 * sin(th) - p->l2 * sin(ps);
-        ry[i] = p->l1 * cos(th) + p->l2 * cos(ps);
-        rx[3 + i] = -p->l2 * sin(ps);
-        ry[3 + i] = p->l2 * cos(ps);
+        rx[i] = -p->l1 * t->st[i] - p->l2 * t->sp[i];
+        ry[i] = p->l1 * t->ct[i] + p->l2 * t->cp[i];
+        rx[3 + i] = -p->l2 * t->sp[i];
+        ry[3 + i] = p->l2 * t->cp[i];
         rx[6] = -1.0;
         ry[7] = -1.0;
-        rx[8] = p->b * sin(pa);
-        ry[8] = -p->b * cos(pa);
+        rx[8] = p->b * t->sa[i];
+        ry[8] = -p->b * t->ca[i];
         if (gamma) {
-            gamma[2 * i] = -p->l1 * cos(th) * thd * thd - p->l2 * cos(ps) * psd * psd + p->b * cos(pa) * w * w;
-            gamma[2 * i + 1] = -p->l1 * sin(th) * thd * thd - p->l2 * sin(ps) * psd * psd + p->b * sin(pa) * w * w;
+            gamma[2 * i] = -p->l1 * t->ct[i] * thd * thd - p->l2 * t->cp[i] * psd * psd + p->b * t->ca[i] * w * w;
+            gamma[2 * i + 1] = -p->l1 * t->st[i] * thd * thd - p->l2 * t->sp[i] * psd * psd + p->b * t->sa[i] * w * w;
         }
     }
 }
@@ -89,14 +119,12 @@ static void constraint_jacobian(const plant_params_t *p, const double q[NQ], con
 void plant_constraints(const plant_params_t *p, const double q[NQ], const double qd[NQ],
                        double phi[NC], double phidot[NC])
 {
-    for (int i = 0; i < 3; i++) {
-        const double ps = q[i] + q[3 + i], pa = q[8] + p->alpha[i];
-        phi[2 * i] = p->O[i][0] + p->l1 * cos(q[i]) + p->l2 * cos(ps) - q[6] - p->b * cos(pa);
-        phi[2 * i + 1] = p->O[i][1] + p->l1 * sin(q[i]) + p->l2 * sin(ps) - q[7] - p->b * sin(pa);
-    }
+    trig_t t;
+    trig_eval(p, q, &t);
+    constraint_residual(p, q, &t, phi);
     if (phidot) {
         double J[NC * NQ];
-        constraint_jacobian(p, q, qd, J, NULL);
+        constraint_jacobian(p, &t, qd, J, NULL);
         for (int r = 0; r < NC; r++) {
             double s = 0;
             for (int c = 0; c < NQ; c++)
@@ -107,10 +135,10 @@ void plant_constraints(const plant_params_t *p, const double q[NQ], const double
 }
 
 /* Leg i's 2x2 mass block over (theta_i, beta_i); derivation in DYNAMICS.md. */
-static void leg_mass(const plant_params_t *p, double beta, double *mtt, double *mtb, double *mbb)
+static void leg_mass(const plant_params_t *p, double cos_beta, double *mtt, double *mtb, double *mbb)
 {
     const double k2 = p->m2 * p->l2 * p->l2 / 4 + p->J2; /* link 2 about its elbow A_i */
-    const double h = p->m2 * p->l1 * p->l2 * cos(beta);
+    const double h = p->m2 * p->l1 * p->l2 * cos_beta;
     *mtt = p->J1 + p->m1 * p->l1 * p->l1 / 4 + p->r * p->r * p->Jm + p->m2 * p->l1 * p->l1 + k2 + h;
     *mtb = k2 + h / 2;
     *mbb = k2;
@@ -121,7 +149,7 @@ void plant_mass_matrix(const plant_params_t *p, const double q[NQ], double M[NQ 
     memset(M, 0, sizeof(double) * NQ * NQ);
     for (int i = 0; i < 3; i++) {
         double mtt, mtb, mbb;
-        leg_mass(p, q[3 + i], &mtt, &mtb, &mbb);
+        leg_mass(p, cos(q[3 + i]), &mtt, &mtb, &mbb);
         M[i * NQ + i] = mtt;
         M[i * NQ + 3 + i] = mtb;
         M[(3 + i) * NQ + i] = mtb;
@@ -130,21 +158,6 @@ void plant_mass_matrix(const plant_params_t *p, const double q[NQ], double M[NQ 
     M[6 * NQ + 6] = p->m3;
     M[7 * NQ + 7] = p->m3;
     M[8 * NQ + 8] = p->J3;
-}
-
-/* out = M^-1 v using the 2x2 leg blocks and the diagonal platform block. */
-static void minv_apply(const plant_params_t *p, const double q[NQ], const double v[NQ], double out[NQ])
-{
-    for (int i = 0; i < 3; i++) {
-        double mtt, mtb, mbb;
-        leg_mass(p, q[3 + i], &mtt, &mtb, &mbb);
-        double det = mtt * mbb - mtb * mtb;
-        out[i] = (mbb * v[i] - mtb * v[3 + i]) / det;
-        out[3 + i] = (-mtb * v[i] + mtt * v[3 + i]) / det;
-    }
-    out[6] = v[6] / p->m3;
-    out[7] = v[7] / p->m3;
-    out[8] = v[8] / p->J3;
 }
 
 /* Cholesky solve of the SPD n x n system S x = b (in place). Returns 0 or -1. */
@@ -179,11 +192,11 @@ static int chol_solve(double *S, int n, double *b)
 }
 
 /* Velocity terms c(q, qdot) = Mdot qdot - 1/2 d(qdot^T M qdot)/dq (DYNAMICS.md). */
-static void velocity_terms(const plant_params_t *p, const double q[NQ], const double qd[NQ], double c[NQ])
+static void velocity_terms(const plant_params_t *p, const trig_t *t, const double qd[NQ], double c[NQ])
 {
     memset(c, 0, sizeof(double) * NQ);
     for (int i = 0; i < 3; i++) {
-        const double h = p->m2 * p->l1 * p->l2 * sin(q[3 + i]);
+        const double h = p->m2 * p->l1 * p->l2 * t->sb[i];
         const double td = qd[i], bd = qd[3 + i];
         c[i] = -h * (td * bd + bd * bd / 2);
         c[3 + i] = h * td * td / 2;
@@ -192,7 +205,7 @@ static void velocity_terms(const plant_params_t *p, const double q[NQ], const do
 
 /* Generalised forces other than the constraints': motors, friction, gravity. Also
  * the input and dissipated power and the current derivatives. */
-static void applied_forces(const plant_params_t *p, const double q[NQ], const double qd[NQ],
+static void applied_forces(const plant_params_t *p, const trig_t *t, const double qd[NQ],
                            const double u[3], const double cur[3], const int open[3],
                            double F[NQ], double *p_in, double *p_diss, double dcur[3])
 {
@@ -224,9 +237,8 @@ static void applied_forces(const plant_params_t *p, const double q[NQ], const do
             pdiss += p->friction * (td * td + qd[3 + i] * qd[3 + i] + wb * wb);
         }
         if (p->g != 0) {
-            const double ps = q[i] + q[3 + i];
-            F[i] -= p->g * (p->m1 * p->l1 / 2 * cos(q[i]) + p->m2 * (p->l1 * cos(q[i]) + p->l2 / 2 * cos(ps)));
-            F[3 + i] -= p->g * p->m2 * p->l2 / 2 * cos(ps);
+            F[i] -= p->g * (p->m1 * p->l1 / 2 * t->ct[i] + p->m2 * (p->l1 * t->ct[i] + p->l2 / 2 * t->cp[i]));
+            F[3 + i] -= p->g * p->m2 * p->l2 / 2 * t->cp[i];
         }
     }
     F[7] -= p->g * p->m3;
@@ -239,45 +251,66 @@ static int accel_full(const plant_params_t *p, const double q[NQ], const double 
                       double lambda[NC], double *p_in, double *p_diss, double dcur[3])
 {
     double J[NC * NQ], gamma[NC], F[NQ], c[NQ], phi[NC];
-    constraint_jacobian(p, q, qd, J, gamma);
-    applied_forces(p, q, qd, u, cur, open, F, p_in, p_diss, dcur);
-    velocity_terms(p, q, qd, c);
+    trig_t t;
+    trig_eval(p, q, &t);
+    constraint_jacobian(p, &t, qd, J, gamma);
+    applied_forces(p, &t, qd, u, cur, open, F, p_in, p_diss, dcur);
+    velocity_terms(p, &t, qd, c);
     for (int k = 0; k < NQ; k++)
         F[k] -= c[k];
-    plant_constraints(p, q, qd, phi, NULL);
+    constraint_residual(p, q, &t, phi);
 
-    /* M qdd = F + J^T lambda, J qdd = rho (Baumgarte: phi'' + 2 a phi' + b^2 phi = 0) */
-    double a0[NQ], W[NQ * NC], S[NC * NC], rhs[NC];
-    minv_apply(p, q, F, a0);
+    /* M qdd = F + J^T lambda, J qdd = rho (Baumgarte: phi'' + 2 a phi' + b^2 phi = 0).
+     * M is block diagonal: each leg's 2x2 block over (theta_i, beta_i), then diag(m3, m3, J3);
+     * row r of J (leg r/2) is zero but for its leg's two columns and the platform's three. */
+    double inv[3][3]; /* each leg's inverse block: [i][0] = (tt), [i][1] = (tb), [i][2] = (bb) */
+    for (int i = 0; i < 3; i++) {
+        double mtt, mtb, mbb;
+        leg_mass(p, t.cb[i], &mtt, &mtb, &mbb);
+        const double det = mtt * mbb - mtb * mtb;
+        inv[i][0] = mbb / det;
+        inv[i][1] = -mtb / det;
+        inv[i][2] = mtt / det;
+    }
+    const double ip[3] = {1 / p->m3, 1 / p->m3, 1 / p->J3};
+    double a0[NQ], W[NC][5], S[NC * NC], rhs[NC];
+    for (int i = 0; i < 3; i++) {
+        a0[i] = inv[i][0] * F[i] + inv[i][1] * F[3 + i];
+        a0[3 + i] = inv[i][1] * F[i] + inv[i][2] * F[3 + i];
+        a0[6 + i] = ip[i] * F[6 + i];
+    }
+    /* W = M^-1 J^T, column r kept as its 5 non-zeros: leg rows (theta, beta), platform rows */
     for (int r = 0; r < NC; r++) {
-        double col[NQ], wcol[NQ];
-        for (int k = 0; k < NQ; k++)
-            col[k] = J[r * NQ + k];
-        minv_apply(p, q, col, wcol);
-        for (int k = 0; k < NQ; k++)
-            W[k * NC + r] = wcol[k];
+        const int i = r / 2;
+        const double *jr = J + r * NQ;
+        W[r][0] = inv[i][0] * jr[i] + inv[i][1] * jr[3 + i];
+        W[r][1] = inv[i][1] * jr[i] + inv[i][2] * jr[3 + i];
+        for (int k = 0; k < 3; k++)
+            W[r][2 + k] = ip[k] * jr[6 + k];
     }
     for (int r = 0; r < NC; r++) {
-        double jqd = 0, ja0 = 0;
-        for (int k = 0; k < NQ; k++) {
-            jqd += J[r * NQ + k] * qd[k];
-            ja0 += J[r * NQ + k] * a0[k];
-        }
+        const int i = r / 2;
+        const double *jr = J + r * NQ;
+        const double jqd = jr[i] * qd[i] + jr[3 + i] * qd[3 + i] + jr[6] * qd[6] + jr[7] * qd[7] + jr[8] * qd[8];
+        const double ja0 = jr[i] * a0[i] + jr[3 + i] * a0[3 + i] + jr[6] * a0[6] + jr[7] * a0[7] + jr[8] * a0[8];
         rhs[r] = -gamma[r] - 2 * p->baumgarte_alpha * jqd - p->baumgarte_beta * p->baumgarte_beta * phi[r] - ja0;
-        for (int s = 0; s < NC; s++) {
-            double v = 0;
-            for (int k = 0; k < NQ; k++)
-                v += J[r * NQ + k] * W[k * NC + s];
-            S[r * NC + s] = v;
+        for (int c2 = 0; c2 < NC; c2++) { /* S = J W: the platform part always, the leg part on the same leg */
+            double v = jr[6] * W[c2][2] + jr[7] * W[c2][3] + jr[8] * W[c2][4];
+            if (c2 / 2 == i)
+                v += jr[i] * W[c2][0] + jr[3 + i] * W[c2][1];
+            S[r * NC + c2] = v;
         }
     }
     if (chol_solve(S, NC, rhs))
         return -1;
-    for (int k = 0; k < NQ; k++) {
-        double v = a0[k];
-        for (int s = 0; s < NC; s++)
-            v += W[k * NC + s] * rhs[s];
-        qdd[k] = v;
+    for (int k = 0; k < NQ; k++)
+        qdd[k] = a0[k];
+    for (int r = 0; r < NC; r++) {
+        const int i = r / 2;
+        qdd[i] += W[r][0] * rhs[r];
+        qdd[3 + i] += W[r][1] * rhs[r];
+        for (int k = 0; k < 3; k++)
+            qdd[6 + k] += W[r][2 + k] * rhs[r];
     }
     if (lambda)
         memcpy(lambda, rhs, sizeof(double) * NC);
@@ -370,7 +403,9 @@ int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const
 {
     double J[NC * NQ], Py[NC * NC], rhs[NC];
     double zero[NQ] = {0};
-    constraint_jacobian(p, q, zero, J, NULL);
+    trig_t t;
+    trig_eval(p, q, &t);
+    constraint_jacobian(p, &t, zero, J, NULL);
     for (int r = 0; r < NC; r++) {
         rhs[r] = 0;
         for (int c = 0; c < 3; c++)
