@@ -153,6 +153,15 @@ $(BUILD)/obj/tests/%.o: tests/%.c
 	@$(if $(Q),echo "  CC(t)   $<")
 	$(Q)$(CC) $(HOST_CFLAGS) $(CMOCKA_CFLAGS) $(INC) -Itests -c $< -o $@
 
+# the host LCM layer's own suite links LCM and libsodium
+$(BUILD)/obj/tests/test_lcm_io.o: $(GEN)/.stamp
+$(BUILD)/obj/tests/test_lcm_io.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -D_DEFAULT_SOURCE
+$(BUILD)/tests/test_lcm_io: $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/support.o $(BUILD)/libhost.a \
+  $(BUILD)/liblcmtypes.a $(BUILD)/libfw.a
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LCM_LIBS) -lpthread $(LDLIBS)
+
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
