@@ -14,11 +14,16 @@ def bench(build, tmp_path, plant_args=(), board_args=(), scenario=("--scenario",
     out = tmp_path / "hil.csv"
     plant = subprocess.Popen([os.path.join(build, "rrr-hil-plant"), "--pty", "--csv", str(out), *scenario,
                               *plant_args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    line = plant.stdout.readline()
-    assert line.startswith("pty: "), line + plant.stderr.read()
-    board = subprocess.run([os.path.join(build, "rrr-hil-board"), "--tty", line.split()[1], *scenario,
-                            *board_args], capture_output=True, text=True, timeout=60)
-    rest, err = plant.communicate(timeout=60)
+    try:
+        line = plant.stdout.readline()
+        assert line.startswith("pty: "), line + plant.stderr.read()
+        board = subprocess.run([os.path.join(build, "rrr-hil-board"), "--tty", line.split()[1], *scenario,
+                                *board_args], capture_output=True, text=True, timeout=60)
+        rest, err = plant.communicate(timeout=60)
+    finally:
+        if plant.poll() is None:  # never leave a bench plant running behind a failed test
+            plant.kill()
+            plant.wait()
     assert plant.returncode == 0 and board.returncode == 0, rest + err + board.stdout + board.stderr
     with open(out) as f:
         rows = list(csv.DictReader(f))
