@@ -56,17 +56,19 @@ static int op_read(void *ctx, hal_joints_t *j)
 
 static int op_write(void *ctx, const real_t u[3])
 {
+    /* in real_t, like a board's PWM code: the plant's doubles are set outside the tick */
     mcu_plant_t *s = ctx;
+    const real_t supply = (real_t)s->supply;
     int sat = 0;
     for (int i = 0; i < 3; i++) {
-        double v = (double)u[i];
-        if (!isfinite(v))
+        real_t v = u[i];
+        if (!rr_isfinite(v))
             return -1;
-        if (v > s->supply || v < -s->supply) {
-            v = v > 0 ? s->supply : -s->supply;
+        if (v > supply || v < -supply) {
+            v = v > RR(0.0) ? supply : -supply;
             sat = 1;
         }
-        s->u[i] = v;
+        s->u_cmd[i] = v;
     }
     return sat;
 }
@@ -74,7 +76,7 @@ static int op_write(void *ctx, const real_t u[3])
 static void op_disable(void *ctx)
 {
     mcu_plant_t *s = ctx;
-    s->u[0] = s->u[1] = s->u[2] = 0;
+    s->u_cmd[0] = s->u_cmd[1] = s->u_cmd[2] = RR(0.0);
 }
 
 static uint64_t op_time(void *ctx)
@@ -86,7 +88,8 @@ static uint64_t op_time(void *ctx)
 static int op_wait(void *ctx)
 {
     mcu_plant_t *s = ctx;
-    memcpy(s->plant.u, s->u, sizeof s->u);
+    for (int i = 0; i < 3; i++)
+        s->plant.u[i] = (double)s->u_cmd[i];
     for (int k = 0; k < s->substeps; k++)
         if (plant_step(&s->plant, s->plant_step))
             return -1;
