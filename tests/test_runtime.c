@@ -87,6 +87,15 @@ static void at_pose(mock_t *m, const real_t x[3], real_t y[6])
     m->tick_cost_ns = 2000;
 }
 
+/* The paper's start pose, and a mock HAL with the robot at rest there. */
+static const real_t X0[3] = {RR(0.36), RR(0.38), RR(0.2)};
+
+static rrr_hal_t at_start(mock_t *m, real_t y[6])
+{
+    at_pose(m, X0, y);
+    return mock_hal(m);
+}
+
 static rrr_traj_spec_t hold(real_t x, real_t y, real_t phi)
 {
     rrr_traj_spec_t s;
@@ -141,9 +150,7 @@ static void test_config_refused(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     /* each bad field is refused with its code */
     rrr_config_default(&c); c.tick_hz = RR(499.0);
@@ -189,9 +196,7 @@ static void test_set_gains_keeps_previous(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     rrr_config_default(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
@@ -213,9 +218,7 @@ static void test_targets_refused_before_moving(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     rrr_config_default(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
@@ -271,9 +274,7 @@ static void run_fault(void (*breakit)(mock_t *), rrr_err_t want)
 {
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     rrr_config_default(&c);
     c.law = RRR_LAW_CTC;
@@ -401,9 +402,8 @@ static void test_commands(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    const real_t *x0 = X0;
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     rrr_config_default(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
@@ -549,9 +549,8 @@ static void test_estop_heartbeat_saturation(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    const real_t *x0 = X0;
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     rrr_config_default(&c);
     c.heartbeat_time = RR(0.05); /* 50 ticks */
@@ -612,9 +611,8 @@ static void test_antiwindup(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    at_pose(&m, x0, y);
-    rrr_hal_t h = mock_hal(&m);
+    const real_t *x0 = X0;
+    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     rrr_config_default(&c);
     c.law = RRR_LAW_CTC;

@@ -38,42 +38,27 @@ def plot_run(run, outdir, title=None):
     written = []
     closed = run.closed_loop
 
-    fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
-    for i, ax in enumerate(axs):
-        ax.plot(t, run[f"theta{i+1}"], label=f"theta{i+1}")
-        if closed:
-            ax.plot(t, run[f"theta{i+1}_d"], "--", label=f"theta{i+1} desired")
-        ax.set_ylabel(f"theta{i+1} [rad]")
-        ax.grid(True)
-        ax.legend(loc="best")
-    axs[-1].set_xlabel("t [s]")
-    fig.suptitle(f"Actuated joints vs desired - {label}")
-    _save(fig, outdir, "joints.png", written)
+    def three(names, units, extra, title, file):
+        """Three stacked panels: each name against time, with its companions (suffix, style, label)."""
+        fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
+        for ax, name, unit in zip(axs, names, units):
+            ax.plot(t, run[name], label=name)
+            if closed:
+                for suffix, style, what in extra:
+                    ax.plot(t, run[f"{name}{suffix}"], style, label=f"{name} {what}")
+            ax.set_ylabel(f"{name} [{unit}]")
+            ax.grid(True)
+            ax.legend(loc="best")
+        axs[-1].set_xlabel("t [s]")
+        fig.suptitle(f"{title} - {label}")
+        _save(fig, outdir, file, written)
 
-    fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
-    for i, ax in enumerate(axs):
-        ax.plot(t, run[f"beta{i+1}"], label=f"beta{i+1}")
-        if closed:
-            ax.plot(t, run[f"beta{i+1}_hat"], "--", label=f"beta{i+1} estimated")
-        ax.set_ylabel(f"beta{i+1} [rad]")
-        ax.grid(True)
-        ax.legend(loc="best")
-    axs[-1].set_xlabel("t [s]")
-    fig.suptitle(f"Passive joints and their estimates - {label}")
-    _save(fig, outdir, "passive.png", written)
-
-    fig, axs = plt.subplots(3, 1, figsize=FIGSIZE, sharex=True)
-    for ax, name, unit in zip(axs, ("x", "y", "phi"), ("m", "m", "rad")):
-        ax.plot(t, run[name], label=name)
-        if closed:
-            ax.plot(t, run[f"{name}_hat"], "--", label=f"{name} estimated")
-            ax.plot(t, run[f"{name}_d"], ":", label=f"{name} desired")
-        ax.set_ylabel(f"{name} [{unit}]")
-        ax.grid(True)
-        ax.legend(loc="best")
-    axs[-1].set_xlabel("t [s]")
-    fig.suptitle(f"Platform pose - {label}")
-    _save(fig, outdir, "platform.png", written)
+    three(["theta1", "theta2", "theta3"], ["rad"] * 3, [("_d", "--", "desired")],
+          "Actuated joints vs desired", "joints.png")
+    three(["beta1", "beta2", "beta3"], ["rad"] * 3, [("_hat", "--", "estimated")],
+          "Passive joints and their estimates", "passive.png")
+    three(["x", "y", "phi"], ["m", "m", "rad"], [("_hat", "--", "estimated"), ("_d", ":", "desired")],
+          "Platform pose", "platform.png")
 
     fig, ax = plt.subplots(figsize=FIGSIZE)
     tri = np.vstack([BASE, BASE[:1]])

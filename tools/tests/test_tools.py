@@ -33,6 +33,27 @@ def test_plot_writes_the_figures(pd_log, tmp_path):
         assert img[..., :3].std() > 0.05, f"{p} looks blank"
 
 
+def test_plot_titles_name_the_run(pd_log, tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    titles = []
+    real_save = plot._save
+
+    def keep(fig, outdir, name, written):
+        titles.append((name, fig._suptitle.get_text() if fig._suptitle else fig.axes[0].get_title()))
+        real_save(fig, outdir, name, written)
+
+    plot._save = keep
+    try:
+        plot.plot_run(logio.read(pd_log[0]), str(tmp_path), title="the pd run")
+    finally:
+        plot._save = real_save
+    assert len(titles) == 6
+    for name, title in titles:
+        assert title.endswith("- the pd run"), (name, title)
+
+
 def test_plot_cli_from_csv_and_errors(pd_log, tmp_path):
     assert plot.main([pd_log[1], "-o", str(tmp_path)]) == 0
     assert (tmp_path / "path.png").exists()
