@@ -98,7 +98,8 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
  * from then on it runs every tick, in every mode. */
 rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]);
 
-/* IDLE -> RUNNING along spec (the estimator restarting at yhat0 unless NULL). A path
+/* IDLE (or BOOT, given yhat0) -> ARMED -> RUNNING along spec, the estimator restarting at
+ * yhat0 unless NULL: the direct start of a scripted run. A path
  * that is unreachable or near a singularity anywhere is refused before the robot moves. */
 rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY]);
 
