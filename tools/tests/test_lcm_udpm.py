@@ -38,13 +38,18 @@ LOGGER=$!
 sleep 0.7
 '{sys.executable}' -m rrr_tools.monitor --text --lcm '{URL}' --duration 1.6 --period 0.5 > '{tmp_path}/mon.txt' &
 MON=$!
+MPLBACKEND=Agg '{sys.executable}' -m rrr_tools.monitor --lcm '{URL}' --duration 1.6 --period 0.4 \
+  > '{tmp_path}/monwin.txt' 2>&1 &
+WIN=$!
 LCM_DEFAULT_URL='{URL}' '{sim}' --scenario pd --duration 2 --lcm default --realtime
 wait $MON
+wait $WIN || echo "window monitor failed: $?"
 sleep 0.7
 kill -INT $LOGGER; wait $LOGGER || true
 """)
     assert p.returncode == 0, p.stdout + p.stderr
     assert " 0 dropped" in p.stdout
+    assert "window monitor failed" not in p.stdout, (tmp_path / "monwin.txt").read_text()
     mon = (tmp_path / "mon.txt").read_text().splitlines()
     assert len(mon) >= 3 and any("mode running" in l and "gaps 0" in l for l in mon), mon
     run = logio.read(str(log))
