@@ -91,6 +91,13 @@ static int finite_all(const double *v, int n)
     return 1;
 }
 
+/* Every numeric field of a command is finite (whatever its type uses). */
+static int fields_finite(const rrr_command_t *m)
+{
+    return finite_all(m->pose, 3) && finite_all(m->kp, 3) && finite_all(m->kd, 3) && finite_all(m->ki, 3) &&
+           finite_all(m->circle, 4) && isfinite(m->move_time);
+}
+
 /* The paper's scenarios as commands: PD to x_d = (0.45, 0.51, 0); the PID circle. */
 static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reason, size_t len)
 {
@@ -153,8 +160,7 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
         snprintf(reason, len, "malformed command message (does not decode as rrr.command_t)");
         return RRR_E_ARG;
     }
-    if (!finite_all(m->pose, 3) || !finite_all(m->kp, 3) || !finite_all(m->kd, 3) || !finite_all(m->ki, 3) ||
-        !finite_all(m->circle, 4) || !isfinite(m->move_time)) {
+    if (!fields_finite(m)) {
         snprintf(reason, len, "%s in a numeric field", rrr_strerror(RRR_E_NONFINITE));
         return RRR_E_NONFINITE;
     }
@@ -190,7 +196,7 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
 
 rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len)
 {
-    if (m->type == RRR_COMMAND_T_SCENARIO && finite_all(m->pose, 3))
+    if (m->type == RRR_COMMAND_T_SCENARIO && fields_finite(m)) /* otherwise refused below */
         return apply_scenario(rt, m->scenario ? m->scenario : "", reason, len);
     rrr_cmd_t c;
     rrr_err_t e = sim_lcm_to_cmd(m, &c, reason, len);

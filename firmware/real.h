@@ -18,7 +18,6 @@ typedef float real_t;
 static inline real_t rr_sin(real_t a) { return sinf(a); }
 static inline real_t rr_cos(real_t a) { return cosf(a); }
 static inline real_t rr_sqrt(real_t a) { return sqrtf(a); }
-static inline real_t rr_acos(real_t a) { return acosf(a); }
 static inline real_t rr_fabs(real_t a) { return fabsf(a); }
 static inline real_t rr_floor(real_t a) { return floorf(a); }
 #else
@@ -28,7 +27,6 @@ typedef double real_t;
 static inline real_t rr_sin(real_t a) { return sin(a); }
 static inline real_t rr_cos(real_t a) { return cos(a); }
 static inline real_t rr_sqrt(real_t a) { return sqrt(a); }
-static inline real_t rr_acos(real_t a) { return acos(a); }
 static inline real_t rr_fabs(real_t a) { return fabs(a); }
 static inline real_t rr_floor(real_t a) { return floor(a); }
 #endif

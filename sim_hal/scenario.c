@@ -44,7 +44,6 @@ typedef struct {
     sim_hal_t *hal;
     rrr_runtime_t *rt;
     scenario_hooks_t hooks;
-    double q_at_read[PLANT_NQ], qd_at_read[PLANT_NQ];
     double sum_sq;
     long n_sq;
 } run_ctx_t;
