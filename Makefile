@@ -4,7 +4,7 @@
 #   make run        the paper's scenarios in simulation, CSVs, summaries and plots
 #   make deps       install what is missing (Debian packages, .venv)
 #   make clean
-# Options: REAL=double|float (numeric type of the control path), V=1 (verbose).
+# Options: REAL=double|float|fixed (numeric type of the control path), V=1 (verbose).
 
 REAL ?= double
 SAN ?= 0
@@ -13,8 +13,10 @@ ifeq ($(REAL),double)
 BUILD ?= build$(SAN_DIR)
 else ifeq ($(REAL),float)
 BUILD ?= build$(SAN_DIR)/float
+else ifeq ($(REAL),fixed)
+BUILD ?= build$(SAN_DIR)/fixed
 else
-$(error REAL must be double or float, not '$(REAL)')
+$(error REAL must be double, float or fixed, not '$(REAL)')
 endif
 
 ifeq ($(V),1)
@@ -28,7 +30,7 @@ PYTHON ?= python3
 VENV := .venv
 VPY := $(VENV)/bin/python
 
-REAL_DEF := $(if $(filter float,$(REAL)),-DRRR_REAL_FLOAT,)
+REAL_DEF := $(if $(filter float,$(REAL)),-DRRR_REAL_FLOAT,)$(if $(filter fixed,$(REAL)),-DRRR_REAL_FIXED,)
 OPT ?= -O2
 BASE_CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -Werror -MMD -MP $(REAL_DEF) -D_DEFAULT_SOURCE
 # The portable control core is held to stricter warnings.

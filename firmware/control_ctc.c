@@ -7,7 +7,7 @@ rrr_err_t rrr_ctc_check(const rrr_ctc_gains_t *g)
             return RRR_E_NONFINITE;
         /* (17) */
         if (!(g->Kd[i] > RR(0.0)) || !(g->Kp[i] > RR(0.0)) || !(g->Ki[i] > RR(0.0)) ||
-            !(g->Kd[i] * g->Kp[i] > g->Ki[i]))
+            !(g->Kp[i] > rr_div(g->Ki[i], g->Kd[i]))) /* Kd Kp > Ki without the product's range */
             return RRR_E_GAINS;
     }
     return RRR_OK;
@@ -35,9 +35,9 @@ void rrr_ctc_update(rrr_ctc_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev
 {
     real_t v[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t e = rr_wrap_angle(theta[i] - theta_d[i]), edot = thetadot[i] - thetadot_d[i];
+        const real_t e = rr_wrap_angle(rr_sub(theta[i], theta_d[i])), edot = rr_sub(thetadot[i], thetadot_d[i]);
         c->e[i] = e;
-        v[i] = thetaddot_d[i] - c->g.Kd[i] * edot - c->g.Kp[i] * e - c->g.Ki[i] * c->integral[i]; /* (9) */
+        v[i] = rr_sub(thetaddot_d[i], rr_dot3(c->g.Kd[i], edot, c->g.Kp[i], e, c->g.Ki[i], c->integral[i])); /* (9) */
     }
     rrr_dyn_inverse(m, ev, thetadot, ydot, v, tau); /* (8) */
 }
@@ -49,7 +49,7 @@ int rrr_ctc_integrate(rrr_ctc_t *c, real_t h, const int limited[RRR_NLEG])
         if (limited[i])
             held = 1;
         else
-            c->integral[i] += h * c->e[i];
+            c->integral[i] = rr_add(c->integral[i], rr_mul(h, c->e[i]));
     }
     return held;
 }

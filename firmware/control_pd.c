@@ -27,7 +27,7 @@ void rrr_pd_update(const rrr_pd_t *pd, const rrr_model_t *m, const rrr_kin_eval_
     real_t g_theta[RRR_NLEG];
     rrr_dyn_gravity(m, ev, g_theta);
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t e = rr_wrap_angle(theta[i] - theta_d[i]), edot = thetadot[i] - thetadot_d[i];
-        tau[i] = -pd->g.Kp[i] * e - pd->g.Kd[i] * edot + g_theta[i]; /* (5) */
+        const real_t e = rr_wrap_angle(rr_sub(theta[i], theta_d[i])), edot = rr_sub(thetadot[i], thetadot_d[i]);
+        tau[i] = rr_sub(g_theta[i], rr_dot2(pd->g.Kp[i], e, pd->g.Kd[i], edot)); /* (5) */
     }
 }

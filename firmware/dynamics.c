@@ -2,10 +2,13 @@
 
 void rrr_dyn_leg_mass(const rrr_model_t *m, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb)
 {
-    const real_t k2 = m->m2 * m->l2 * m->l2 * RR(0.25) + m->J2; /* link 2 about the elbow */
-    const real_t h = m->m2 * m->l1 * m->l2 * cos_beta;
-    *m_tt = m->J1 + m->m1 * m->l1 * m->l1 * RR(0.25) + m->r * m->r * m->Jm + m->m2 * m->l1 * m->l1 + k2 + h;
-    *m_tb = k2 + RR(0.5) * h;
+    /* (a model constant folded on every call: the compiler cannot, in fixed point) */
+    const real_t k2 = rr_add(rr_mul(rr_mul(m->m2, RR(0.25)), rr_mul(m->l2, m->l2)), m->J2); /* link 2 about the elbow */
+    const real_t h = rr_mul(rr_mul(m->m2, rr_mul(m->l1, m->l2)), cos_beta);
+    const real_t l11 = rr_mul(m->l1, m->l1);
+    const real_t legs = rr_dot3(rr_mul(m->m1, RR(0.25)), l11, rr_mul(m->r, m->r), m->Jm, m->m2, l11);
+    *m_tt = rr_add(rr_add(m->J1, legs), rr_add(k2, h));
+    *m_tb = rr_add(k2, rr_mul(RR(0.5), h));
     *m_bb = k2;
 }
 
@@ -30,11 +33,13 @@ void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[
 static void gravity_s(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t gs[RRR_NQ])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        gs[i] = m->g * (m->m1 * m->l1 * RR(0.5) * ev->ct[i] + m->m2 * (m->l1 * ev->ct[i] + m->l2 * RR(0.5) * ev->cp[i]));
-        gs[3 + i] = m->g * m->m2 * m->l2 * RR(0.5) * ev->cp[i];
+        const real_t half_l2 = rr_mul(RR(0.5), m->l2);
+        const real_t a1 = rr_add(rr_mul(rr_mul(RR(0.5), m->m1), m->l1), rr_mul(m->m2, m->l1)); /* theta_i's arm */
+        gs[i] = rr_mul(m->g, rr_dot2(a1, ev->ct[i], rr_mul(m->m2, half_l2), ev->cp[i]));
+        gs[3 + i] = rr_mul(m->g, rr_mul(rr_mul(m->m2, half_l2), ev->cp[i]));
     }
     gs[6] = RR(0.0);
-    gs[7] = m->g * m->m3;
+    gs[7] = rr_mul(m->g, m->m3);
     gs[8] = RR(0.0);
 }
 
@@ -45,7 +50,7 @@ static void project(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t
     rrr_kin_solve_y_t(m, ev, w + RRR_NLEG, z);
     rrr_kin_phi_theta_t_mul(m, ev, z, pz);
     for (int i = 0; i < RRR_NLEG; i++)
-        out[i] = w[i] - pz[i];
+        out[i] = rr_sub(w[i], pz[i]);
 }
 
 void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
@@ -56,7 +61,7 @@ void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_
     rrr_kin_gamma(m, ev, thetadot, ydot, gamma);
     rrr_kin_phi_theta_mul(m, ev, v, rhs);
     for (int k = 0; k < RRR_NY; k++)
-        rhs[k] = -(rhs[k] + gamma[k]);
+        rhs[k] = rr_neg(rr_add(rhs[k], gamma[k]));
     rrr_kin_solve_y(m, ev, rhs, yddot);
 
     /* w = M_s qddot* + c_s(q, qdot) (+ g_s), leg by leg (eq. 1) */
@@ -64,24 +69,25 @@ void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t mtt, mtb, mbb;
         rrr_dyn_leg_mass(m, ev->cb[i], &mtt, &mtb, &mbb);
-        const real_t h = m->m2 * m->l1 * m->l2 * ev->sb[i];
+        const real_t h = rr_mul(rr_mul(m->m2, rr_mul(m->l1, m->l2)), ev->sb[i]);
         const real_t td = thetadot[i], bd = ydot[i];
-        w[i] = mtt * v[i] + mtb * yddot[i] - h * (td * bd + RR(0.5) * bd * bd);
-        w[3 + i] = mtb * v[i] + mbb * yddot[i] + RR(0.5) * h * td * td;
+        const real_t c_t = rr_mul(h, rr_dot2(td, bd, rr_mul(RR(0.5), bd), bd)); /* h (td bd + bd^2 / 2) */
+        w[i] = rr_sub(rr_dot2(mtt, v[i], mtb, yddot[i]), c_t);
+        w[3 + i] = rr_add(rr_dot2(mtb, v[i], mbb, yddot[i]), rr_mul(rr_mul(RR(0.5), h), rr_mul(td, td)));
     }
-    w[6] = m->m3 * yddot[3];
-    w[7] = m->m3 * yddot[4];
-    w[8] = m->J3 * yddot[5];
+    w[6] = rr_mul(m->m3, yddot[3]);
+    w[7] = rr_mul(m->m3, yddot[4]);
+    w[8] = rr_mul(m->J3, yddot[5]);
     if (m->g != RR(0.0)) {
         real_t gs[RRR_NQ];
         gravity_s(m, ev, gs);
         for (int k = 0; k < RRR_NQ; k++)
-            w[k] += gs[k];
+            w[k] = rr_add(w[k], gs[k]);
     }
     project(m, ev, w, tau);
     const real_t D = rrr_model_ds(m); /* D_theta = R^T D_s R = D on the active joints */
     for (int i = 0; i < RRR_NLEG; i++)
-        tau[i] += D * thetadot[i];
+        tau[i] = rr_add(tau[i], rr_mul(D, thetadot[i]));
 }
 
 void rrr_dyn_gravity(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t g_theta[RRR_NLEG])

@@ -23,7 +23,7 @@ rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, const real_t
 rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h)
 {
     for (int k = 0; k < RRR_NY; k++)
-        if (!(cfg->K[k] * h < RR(2.0)))
+        if (!(rr_isfinite(rr_mul(cfg->K[k], h)) && rr_mul(cfg->K[k], h) < RR(2.0)))
             return RRR_E_GAINS;
     return RRR_OK;
 }
@@ -35,10 +35,10 @@ static void rate(rrr_est_t *est, const rrr_model_t *m, const real_t thetadot[RRR
     rrr_kin_phi_theta_mul(m, &est->ev, thetadot, rhs);
     if (feedback)
         for (int k = 0; k < RRR_NY; k++)
-            rhs[k] += est->cfg.K[k] * est->phi[k];
+            rhs[k] = rr_add(rhs[k], rr_mul(est->cfg.K[k], est->phi[k]));
     rrr_kin_solve_y(m, &est->ev, rhs, est->yhat_dot);
     for (int k = 0; k < RRR_NY; k++)
-        est->yhat_dot[k] = -est->yhat_dot[k];
+        est->yhat_dot[k] = rr_neg(est->yhat_dot[k]);
 }
 
 static rrr_err_t evaluate(rrr_est_t *est, const rrr_model_t *m, const real_t theta[RRR_NLEG])
@@ -61,10 +61,10 @@ rrr_err_t rrr_est_update(rrr_est_t *est, const rrr_model_t *m, const real_t thet
         /* damped Newton step on phi(theta_k, .) = 0 with gain min(K h, 1) */
         real_t rhs[RRR_NY], dy[RRR_NY];
         for (int k = 0; k < RRR_NY; k++)
-            rhs[k] = rr_min(est->cfg.K[k] * h, RR(1.0)) * est->phi[k];
+            rhs[k] = rr_mul(rr_min(rr_mul(est->cfg.K[k], h), RR(1.0)), est->phi[k]);
         rrr_kin_solve_y(m, &est->ev, rhs, dy);
         for (int k = 0; k < RRR_NY; k++)
-            est->yhat[k] -= dy[k];
+            est->yhat[k] = rr_sub(est->yhat[k], dy[k]);
         err = evaluate(est, m, theta);
         if (err != RRR_OK)
             return err;
@@ -81,5 +81,5 @@ void rrr_est_advance(rrr_est_t *est, real_t h)
     if (est->cfg.method == RRR_EST_FROZEN)
         return;
     for (int k = 0; k < RRR_NY; k++)
-        est->yhat[k] += h * est->yhat_dot[k];
+        est->yhat[k] = rr_add(est->yhat[k], rr_mul(h, est->yhat_dot[k]));
 }

@@ -48,7 +48,7 @@ static int send_voltages(hal_link_t *h, const real_t u[3], uint8_t enabled)
     link_voltages_t v;
     v.tick = h->joints.tick;
     for (int i = 0; i < 3; i++)
-        v.u[i] = enabled ? (double)u[i] : 0.0;
+        v.u[i] = enabled ? rr_to_double(u[i]) : 0.0;
     v.enabled = enabled;
     uint8_t pay[32];
     return send(h, LINK_VOLTAGES, pay, link_put_voltages(&v, pay));
@@ -59,14 +59,15 @@ static int op_read(void *ctx, hal_joints_t *j)
     hal_link_t *h = ctx;
     if (!h->have_joints)
         return -1;
-    const real_t rpc = RR(6.28318530717958647692) / (real_t)h->cfg.counts_per_rev;
+    /* counts to radians in double: a count can exceed what a fixed-point real_t holds */
+    const double rpc = 6.28318530717958647692 / (double)h->cfg.counts_per_rev;
     for (int i = 0; i < 3; i++) {
         j->counts[i] = h->joints.counts[i];
-        j->theta[i] = ((real_t)(h->joints.counts[i] - h->cfg.home_counts[i]) + RR(0.5)) * rpc;
+        j->theta[i] = rr_from_double(((double)(h->joints.counts[i] - h->cfg.home_counts[i]) + 0.5) * rpc);
         j->thetadot[i] = RR(0.0);
     }
     j->has_velocity = 0;
-    j->rad_per_count = rpc;
+    j->rad_per_count = rr_from_double(rpc);
     return 0;
 }
 

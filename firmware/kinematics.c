@@ -7,32 +7,38 @@ static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
 {
     real_t prod = RR(1.0), s3[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
-        s3[i] = ev->sa[i] * ev->cp[i] - ev->ca[i] * ev->sp[i]; /* sin(phi + alpha_i - psi_i) */
-        ev->A[3 * i + 0] = -ev->cp[i];
-        ev->A[3 * i + 1] = -ev->sp[i];
-        ev->A[3 * i + 2] = m->b * s3[i];
-        prod *= RR(1.0) + s3[i] * s3[i];
+        s3[i] = rr_dot2(ev->sa[i], ev->cp[i], rr_neg(ev->ca[i]), ev->sp[i]); /* sin(phi + alpha_i - psi_i) */
+        ev->A[3 * i + 0] = rr_neg(ev->cp[i]);
+        ev->A[3 * i + 1] = rr_neg(ev->sp[i]);
+        ev->A[3 * i + 2] = rr_mul(m->b, s3[i]);
+        prod = rr_mul(prod, rr_add(RR(1.0), rr_mul(s3[i], s3[i])));
     }
     const real_t *a = ev->A;
     /* cofactors: Ainv = adj(A) / det(A) */
-    const real_t c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8], c02 = a[3] * a[7] - a[4] * a[6];
-    const real_t det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+    const real_t c00 = rr_dot2(a[4], a[8], rr_neg(a[5]), a[7]), c01 = rr_dot2(a[5], a[6], rr_neg(a[3]), a[8]),
+                 c02 = rr_dot2(a[3], a[7], rr_neg(a[4]), a[6]);
+    const real_t det = rr_dot3(a[0], c00, a[1], c01, a[2], c02);
     ev->det = det;
-    ev->sing_phiy = rr_fabs(det) / (m->b * rr_sqrt(prod));
+    /* the measure first: in fixed point it also flags a det too small to invert well */
+    ev->sing_phiy = rr_div(rr_fabs(det), rr_mul(m->b, rr_sqrt(prod)));
     if (!rr_isfinite(det) || det == RR(0.0)) {
         ev->sing_phiy = RR(0.0);
         return RRR_E_SINGULAR;
     }
-    const real_t inv = RR(1.0) / det;
-    ev->Ainv[0] = c00 * inv;
-    ev->Ainv[3] = c01 * inv;
-    ev->Ainv[6] = c02 * inv;
-    ev->Ainv[1] = (a[2] * a[7] - a[1] * a[8]) * inv;
-    ev->Ainv[4] = (a[0] * a[8] - a[2] * a[6]) * inv;
-    ev->Ainv[7] = (a[1] * a[6] - a[0] * a[7]) * inv;
-    ev->Ainv[2] = (a[1] * a[5] - a[2] * a[4]) * inv;
-    ev->Ainv[5] = (a[2] * a[3] - a[0] * a[5]) * inv;
-    ev->Ainv[8] = (a[0] * a[4] - a[1] * a[3]) * inv;
+    ev->Ainv[0] = rr_div(c00, det);
+    ev->Ainv[3] = rr_div(c01, det);
+    ev->Ainv[6] = rr_div(c02, det);
+    ev->Ainv[1] = rr_div(rr_dot2(a[2], a[7], rr_neg(a[1]), a[8]), det);
+    ev->Ainv[4] = rr_div(rr_dot2(a[0], a[8], rr_neg(a[2]), a[6]), det);
+    ev->Ainv[7] = rr_div(rr_dot2(a[1], a[6], rr_neg(a[0]), a[7]), det);
+    ev->Ainv[2] = rr_div(rr_dot2(a[1], a[5], rr_neg(a[2]), a[4]), det);
+    ev->Ainv[5] = rr_div(rr_dot2(a[2], a[3], rr_neg(a[0]), a[5]), det);
+    ev->Ainv[8] = rr_div(rr_dot2(a[0], a[4], rr_neg(a[1]), a[3]), det);
+    for (int k = 0; k < 9; k++)
+        if (!rr_isfinite(ev->Ainv[k])) {
+            ev->sing_phiy = RR(0.0);
+            return RRR_E_SINGULAR;
+        }
     return RRR_OK;
 }
 
@@ -41,8 +47,8 @@ static void platform_trig(const rrr_model_t *m, real_t phi, rrr_kin_eval_t *ev)
     real_t sphi, cphi;
     rr_sincos(phi, &sphi, &cphi);
     for (int i = 0; i < RRR_NLEG; i++) {
-        ev->sa[i] = sphi * m->cos_alpha[i] + cphi * m->sin_alpha[i];
-        ev->ca[i] = cphi * m->cos_alpha[i] - sphi * m->sin_alpha[i];
+        ev->sa[i] = rr_dot2(sphi, m->cos_alpha[i], cphi, m->sin_alpha[i]);
+        ev->ca[i] = rr_dot2(cphi, m->cos_alpha[i], rr_neg(sphi), m->sin_alpha[i]);
     }
 }
 
@@ -53,10 +59,10 @@ rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
     ev->sing_ik = RR(1.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         rr_sincos(theta[i], &ev->st[i], &ev->ct[i]);
-        rr_sincos(theta[i] + y[i], &ev->sp[i], &ev->cp[i]);
+        rr_sincos(rr_add(theta[i], y[i]), &ev->sp[i], &ev->cp[i]);
         /* beta = psi - theta by angle subtraction: no extra trigonometry */
-        ev->sb[i] = ev->sp[i] * ev->ct[i] - ev->cp[i] * ev->st[i];
-        ev->cb[i] = ev->cp[i] * ev->ct[i] + ev->sp[i] * ev->st[i];
+        ev->sb[i] = rr_dot2(ev->sp[i], ev->ct[i], rr_neg(ev->cp[i]), ev->st[i]);
+        ev->cb[i] = rr_dot2(ev->cp[i], ev->ct[i], ev->sp[i], ev->st[i]);
         ev->sing_ik = rr_min(ev->sing_ik, rr_fabs(ev->sb[i]));
     }
     rrr_err_t err = platform_matrix(m, ev);
@@ -71,17 +77,21 @@ void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                     const real_t x[RRR_NLEG], real_t phi[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        phi[2 * i] = m->O[i][0] + m->l1 * ev->ct[i] + m->l2 * ev->cp[i] - x[0] - m->b * ev->ca[i];
-        phi[2 * i + 1] = m->O[i][1] + m->l1 * ev->st[i] + m->l2 * ev->sp[i] - x[1] - m->b * ev->sa[i];
+        phi[2 * i] = rr_add(rr_sub(m->O[i][0], x[0]), rr_dot3(m->l1, ev->ct[i], m->l2, ev->cp[i], rr_neg(m->b), ev->ca[i]));
+        phi[2 * i + 1] =
+            rr_add(rr_sub(m->O[i][1], x[1]), rr_dot3(m->l1, ev->st[i], m->l2, ev->sp[i], rr_neg(m->b), ev->sa[i]));
     }
 }
 
 void rrr_kin_phi(const rrr_model_t *m, const real_t q[RRR_NQ], real_t phi[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t th = q[i], psi = q[i] + q[3 + i], pa = q[8] + m->alpha[i];
-        phi[2 * i] = m->O[i][0] + m->l1 * rr_cos(th) + m->l2 * rr_cos(psi) - q[6] - m->b * rr_cos(pa);
-        phi[2 * i + 1] = m->O[i][1] + m->l1 * rr_sin(th) + m->l2 * rr_sin(psi) - q[7] - m->b * rr_sin(pa);
+        real_t st, ct, sp, cp, sa, ca;
+        rr_sincos(q[i], &st, &ct);
+        rr_sincos(rr_add(q[i], q[3 + i]), &sp, &cp);
+        rr_sincos(rr_add(q[8], m->alpha[i]), &sa, &ca);
+        phi[2 * i] = rr_add(rr_sub(m->O[i][0], q[6]), rr_dot3(m->l1, ct, m->l2, cp, rr_neg(m->b), ca));
+        phi[2 * i + 1] = rr_add(rr_sub(m->O[i][1], q[7]), rr_dot3(m->l1, st, m->l2, sp, rr_neg(m->b), sa));
     }
 }
 
@@ -93,16 +103,19 @@ void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ],
     for (int k = 0; k < RRR_NY * RRR_NY; k++)
         Phi_y[k] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t th = q[i], psi = q[i] + q[3 + i], pa = q[8] + m->alpha[i];
+        real_t st, ct, sp, cp, sa, ca;
+        rr_sincos(q[i], &st, &ct);
+        rr_sincos(rr_add(q[i], q[3 + i]), &sp, &cp);
+        rr_sincos(rr_add(q[8], m->alpha[i]), &sa, &ca);
         int rx = 2 * i, ry = 2 * i + 1;
-        Phi_theta[rx * 3 + i] = -m->l1 * rr_sin(th) - m->l2 * rr_sin(psi);
-        Phi_theta[ry * 3 + i] = m->l1 * rr_cos(th) + m->l2 * rr_cos(psi);
-        Phi_y[rx * 6 + i] = -m->l2 * rr_sin(psi);
-        Phi_y[ry * 6 + i] = m->l2 * rr_cos(psi);
+        Phi_theta[rx * 3 + i] = rr_neg(rr_dot2(m->l1, st, m->l2, sp));
+        Phi_theta[ry * 3 + i] = rr_dot2(m->l1, ct, m->l2, cp);
+        Phi_y[rx * 6 + i] = rr_neg(rr_mul(m->l2, sp));
+        Phi_y[ry * 6 + i] = rr_mul(m->l2, cp);
         Phi_y[rx * 6 + 3] = RR(-1.0);
         Phi_y[ry * 6 + 4] = RR(-1.0);
-        Phi_y[rx * 6 + 5] = m->b * rr_sin(pa);
-        Phi_y[ry * 6 + 5] = -m->b * rr_cos(pa);
+        Phi_y[rx * 6 + 5] = rr_mul(m->b, sa);
+        Phi_y[ry * 6 + 5] = rr_neg(rr_mul(m->b, ca));
     }
 }
 
@@ -110,8 +123,8 @@ void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                            const real_t v[RRR_NLEG], real_t out[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        out[2 * i] = (-m->l1 * ev->st[i] - m->l2 * ev->sp[i]) * v[i];
-        out[2 * i + 1] = (m->l1 * ev->ct[i] + m->l2 * ev->cp[i]) * v[i];
+        out[2 * i] = rr_mul(rr_neg(rr_dot2(m->l1, ev->st[i], m->l2, ev->sp[i])), v[i]);
+        out[2 * i + 1] = rr_mul(rr_dot2(m->l1, ev->ct[i], m->l2, ev->cp[i]), v[i]);
     }
 }
 
@@ -119,8 +132,8 @@ void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                              const real_t z[RRR_NY], real_t out[RRR_NLEG])
 {
     for (int i = 0; i < RRR_NLEG; i++)
-        out[i] = (-m->l1 * ev->st[i] - m->l2 * ev->sp[i]) * z[2 * i] +
-                 (m->l1 * ev->ct[i] + m->l2 * ev->cp[i]) * z[2 * i + 1];
+        out[i] = rr_dot2(rr_neg(rr_dot2(m->l1, ev->st[i], m->l2, ev->sp[i])), z[2 * i],
+                         rr_dot2(m->l1, ev->ct[i], m->l2, ev->cp[i]), z[2 * i + 1]);
 }
 
 void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
@@ -128,14 +141,15 @@ void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
 {
     real_t rho[3], zx[3];
     for (int i = 0; i < RRR_NLEG; i++) /* n_i^T r_i */
-        rho[i] = ev->cp[i] * r[2 * i] + ev->sp[i] * r[2 * i + 1];
+        rho[i] = rr_dot2(ev->cp[i], r[2 * i], ev->sp[i], r[2 * i + 1]);
     for (int i = 0; i < RRR_NLEG; i++) /* A zx = rho */
-        zx[i] = ev->Ainv[3 * i] * rho[0] + ev->Ainv[3 * i + 1] * rho[1] + ev->Ainv[3 * i + 2] * rho[2];
+        zx[i] = rr_dot3(ev->Ainv[3 * i], rho[0], ev->Ainv[3 * i + 1], rho[1], ev->Ainv[3 * i + 2], rho[2]);
     for (int i = 0; i < RRR_NLEG; i++) {
         /* beta_i from the t_i component of leg i's rows: l2 zb = t_i^T (r_i - P_i zx) */
-        real_t px = -zx[0] + m->b * ev->sa[i] * zx[2];
-        real_t py = -zx[1] - m->b * ev->ca[i] * zx[2];
-        z[i] = (-ev->sp[i] * (r[2 * i] - px) + ev->cp[i] * (r[2 * i + 1] - py)) / m->l2;
+        real_t bz = rr_mul(m->b, zx[2]);
+        real_t px = rr_sub(rr_mul(ev->sa[i], bz), zx[0]);
+        real_t py = rr_neg(rr_add(zx[1], rr_mul(ev->ca[i], bz)));
+        z[i] = rr_div(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)), m->l2);
     }
     z[3] = zx[0];
     z[4] = zx[1];
@@ -152,18 +166,18 @@ void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
     g[1] = w[4];
     g[2] = w[5];
     for (int i = 0; i < RRR_NLEG; i++) {
-        mu[i] = w[i] / m->l2;
+        mu[i] = rr_div(w[i], m->l2);
         /* P_i^T t_i = (sin psi, -cos psi, -b cos(phi + alpha_i - psi)) */
-        real_t c3 = ev->ca[i] * ev->cp[i] + ev->sa[i] * ev->sp[i];
-        g[0] -= mu[i] * ev->sp[i];
-        g[1] += mu[i] * ev->cp[i];
-        g[2] += mu[i] * m->b * c3;
+        real_t c3 = rr_dot2(ev->ca[i], ev->cp[i], ev->sa[i], ev->sp[i]);
+        g[0] = rr_sub(g[0], rr_mul(mu[i], ev->sp[i]));
+        g[1] = rr_add(g[1], rr_mul(mu[i], ev->cp[i]));
+        g[2] = rr_add(g[2], rr_mul(mu[i], rr_mul(m->b, c3)));
     }
     for (int i = 0; i < RRR_NLEG; i++) /* A^T nu = g */
-        nu[i] = ev->Ainv[i] * g[0] + ev->Ainv[3 + i] * g[1] + ev->Ainv[6 + i] * g[2];
+        nu[i] = rr_dot3(ev->Ainv[i], g[0], ev->Ainv[3 + i], g[1], ev->Ainv[6 + i], g[2]);
     for (int i = 0; i < RRR_NLEG; i++) {
-        z[2 * i] = -mu[i] * ev->sp[i] + nu[i] * ev->cp[i];
-        z[2 * i + 1] = mu[i] * ev->cp[i] + nu[i] * ev->sp[i];
+        z[2 * i] = rr_dot2(rr_neg(mu[i]), ev->sp[i], nu[i], ev->cp[i]);
+        z[2 * i + 1] = rr_dot2(mu[i], ev->cp[i], nu[i], ev->sp[i]);
     }
 }
 
@@ -171,13 +185,15 @@ void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                    const real_t thetadot[RRR_NLEG], const real_t ydot[RRR_NY],
                    real_t gamma[RRR_NY])
 {
-    real_t w2 = ydot[5] * ydot[5];
+    real_t w2 = rr_mul(ydot[5], ydot[5]);
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t t2 = thetadot[i] * thetadot[i];
-        real_t psid = thetadot[i] + ydot[i];
-        real_t p2 = psid * psid;
-        gamma[2 * i] = -m->l1 * ev->ct[i] * t2 - m->l2 * ev->cp[i] * p2 + m->b * ev->ca[i] * w2;
-        gamma[2 * i + 1] = -m->l1 * ev->st[i] * t2 - m->l2 * ev->sp[i] * p2 + m->b * ev->sa[i] * w2;
+        real_t t2 = rr_mul(thetadot[i], thetadot[i]);
+        real_t psid = rr_add(thetadot[i], ydot[i]);
+        real_t p2 = rr_mul(psid, psid);
+        /* -l1 e(theta) thetadot^2 - l2 e(psi) psidot^2 + b e(phi + alpha) phidot^2 */
+        real_t l1t2 = rr_mul(m->l1, t2), l2p2 = rr_mul(m->l2, p2), bw2 = rr_mul(m->b, w2);
+        gamma[2 * i] = rr_dot3(rr_neg(l1t2), ev->ct[i], rr_neg(l2p2), ev->cp[i], bw2, ev->ca[i]);
+        gamma[2 * i + 1] = rr_dot3(rr_neg(l1t2), ev->st[i], rr_neg(l2p2), ev->sp[i], bw2, ev->sa[i]);
     }
 }
 
@@ -207,22 +223,22 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
     ev.sing_ik = RR(1.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         /* leg i reaches B_i = x + b e(phi + alpha_i) from O_i: d = B_i - O_i */
-        const real_t dx = x[0] + m->b * ev.ca[i] - m->O[i][0];
-        const real_t dy = x[1] + m->b * ev.sa[i] - m->O[i][1];
-        const real_t d2 = dx * dx + dy * dy;
-        const real_t cb = (d2 - l1 * l1 - l2 * l2) / (RR(2.0) * l1 * l2);
-        if (!(cb >= RR(-1.0) && cb <= RR(1.0)))
+        const real_t dx = rr_add(rr_sub(x[0], m->O[i][0]), rr_mul(m->b, ev.ca[i]));
+        const real_t dy = rr_add(rr_sub(x[1], m->O[i][1]), rr_mul(m->b, ev.sa[i]));
+        const real_t d2 = rr_dot2(dx, dx, dy, dy);
+        const real_t cb = rr_div(rr_sub(d2, rr_dot2(l1, l1, l2, l2)), rr_mul(RR(2.0), rr_mul(l1, l2)));
+        if (!rr_isfinite(cb) || !(cb >= RR(-1.0) && cb <= RR(1.0)))
             return RRR_E_UNREACHABLE;
-        const real_t sb = -rr_sqrt(RR(1.0) - cb * cb); /* Delta_s(-1,-1,-1) */
+        const real_t sb = rr_neg(rr_sqrt(rr_sub(RR(1.0), rr_mul(cb, cb)))); /* Delta_s(-1,-1,-1) */
         /* e(theta) is d turned back by the elbow's angle gamma, where
          * D (cos gamma, sin gamma) = (l1 + l2 cb, l2 sb) and D^2 = d2: no inverse trigonometry */
-        const real_t k1 = l1 + l2 * cb, k2 = l2 * sb;
-        ev.ct[i] = (dx * k1 + dy * k2) / d2;
-        ev.st[i] = (dy * k1 - dx * k2) / d2;
+        const real_t k1 = rr_add(l1, rr_mul(l2, cb)), k2 = rr_mul(l2, sb);
+        ev.ct[i] = rr_div(rr_dot2(dx, k1, dy, k2), d2);
+        ev.st[i] = rr_div(rr_dot2(dy, k1, rr_neg(dx), k2), d2);
         ev.cb[i] = cb;
         ev.sb[i] = sb;
-        ev.cp[i] = ev.ct[i] * cb - ev.st[i] * sb;
-        ev.sp[i] = ev.st[i] * cb + ev.ct[i] * sb;
+        ev.cp[i] = rr_dot2(ev.ct[i], cb, rr_neg(ev.st[i]), sb);
+        ev.sp[i] = rr_dot2(ev.st[i], cb, ev.ct[i], sb);
         ev.sing_ik = rr_min(ev.sing_ik, rr_fabs(sb));
         out->beta[i] = rr_atan2(sb, cb);
         out->theta[i] = rr_atan2(ev.st[i], ev.ct[i]);
@@ -237,11 +253,12 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
      * l1 sin(beta_i) thetadot_i + A_i xdot = 0; its t_i part gives betadot_i. */
     real_t ydot[RRR_NY];
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t axd = ev.A[3 * i] * xdot[0] + ev.A[3 * i + 1] * xdot[1] + ev.A[3 * i + 2] * xdot[2];
-        out->thetadot[i] = -axd / (l1 * ev.sb[i]);
-        real_t c3 = ev.ca[i] * ev.cp[i] + ev.sa[i] * ev.sp[i];
-        real_t tpx = ev.sp[i] * xdot[0] - ev.cp[i] * xdot[1] - m->b * c3 * xdot[2];
-        out->betadot[i] = -((l1 * ev.cb[i] + l2) * out->thetadot[i] + tpx) / l2;
+        real_t axd = rr_dot3(ev.A[3 * i], xdot[0], ev.A[3 * i + 1], xdot[1], ev.A[3 * i + 2], xdot[2]);
+        out->thetadot[i] = rr_neg(rr_div(axd, rr_mul(l1, ev.sb[i])));
+        real_t c3 = rr_dot2(ev.ca[i], ev.cp[i], ev.sa[i], ev.sp[i]);
+        real_t tpx = rr_dot3(ev.sp[i], xdot[0], rr_neg(ev.cp[i]), xdot[1], rr_neg(rr_mul(m->b, c3)), xdot[2]);
+        out->betadot[i] =
+            rr_neg(rr_div(rr_add(rr_mul(rr_add(rr_mul(l1, ev.cb[i]), l2), out->thetadot[i]), tpx), l2));
         ydot[i] = out->betadot[i];
         ydot[3 + i] = xdot[i];
     }
@@ -249,9 +266,11 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
     real_t gamma[RRR_NY];
     rrr_kin_gamma(m, &ev, out->thetadot, ydot, gamma);
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t axdd = ev.A[3 * i] * xddot[0] + ev.A[3 * i + 1] * xddot[1] + ev.A[3 * i + 2] * xddot[2];
-        real_t ng = ev.cp[i] * gamma[2 * i] + ev.sp[i] * gamma[2 * i + 1];
-        out->thetaddot[i] = -(axdd + ng) / (l1 * ev.sb[i]);
+        real_t axdd = rr_dot3(ev.A[3 * i], xddot[0], ev.A[3 * i + 1], xddot[1], ev.A[3 * i + 2], xddot[2]);
+        real_t ng = rr_dot2(ev.cp[i], gamma[2 * i], ev.sp[i], gamma[2 * i + 1]);
+        out->thetaddot[i] = rr_neg(rr_div(rr_add(axdd, ng), rr_mul(l1, ev.sb[i])));
+        if (!rr_isfinite(out->thetadot[i]) || !rr_isfinite(out->betadot[i]) || !rr_isfinite(out->thetaddot[i]))
+            return RRR_E_NONFINITE; /* in fixed point: an overflow near the workspace's edge */
     }
     return RRR_OK;
 }
@@ -285,7 +304,7 @@ rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
             break;
         rrr_kin_solve_y(m, &ev, phi, dy);
         for (int k = 0; k < RRR_NY; k++)
-            y[k] -= dy[k];
+            y[k] = rr_sub(y[k], dy[k]);
     }
     return RRR_E_NO_CONVERGENCE;
 }

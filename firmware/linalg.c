@@ -44,17 +44,19 @@ rrr_err_t la_lu_factor(la_lu_t *lu, const real_t *A, int n, real_t rcond_min)
             umax = best;
         if (k == 0 || best < umin)
             umin = best;
-        real_t inv = RR(1.0) / a[k * n + k];
         for (int i = k + 1; i < n; i++) {
-            real_t l = a[i * n + k] * inv;
+            real_t l = rr_div(a[i * n + k], a[k * n + k]);
             a[i * n + k] = l;
             for (int j = k + 1; j < n; j++)
-                a[i * n + j] -= l * a[k * n + j];
+                a[i * n + j] = rr_sub(a[i * n + j], rr_mul(l, a[k * n + j]));
         }
     }
-    lu->rcond = umin / umax;
+    for (int i = 0; i < n * n; i++)
+        if (!rr_isfinite(a[i]))
+            return RRR_E_ILL_COND; /* fixed point: a factor out of range (growth or a tiny pivot) */
+    lu->rcond = rr_div(umin, umax);
     /* A pivot at rounding level relative to the largest one is numerically zero. */
-    if (lu->rcond < RR(16.0) * RR_EPS)
+    if (lu->rcond < (real_t)(16 * RR_EPS))
         return RRR_E_SINGULAR;
     if (lu->rcond < rcond_min)
         return RRR_E_ILL_COND;
@@ -71,11 +73,11 @@ void la_lu_solve(const la_lu_t *lu, real_t *B, int nrhs)
             x[i] = B[lu->piv[i] * nrhs + c];
         for (int i = 1; i < n; i++)
             for (int j = 0; j < i; j++)
-                x[i] -= a[i * n + j] * x[j];
+                x[i] = rr_sub(x[i], rr_mul(a[i * n + j], x[j]));
         for (int i = n - 1; i >= 0; i--) {
             for (int j = i + 1; j < n; j++)
-                x[i] -= a[i * n + j] * x[j];
-            x[i] /= a[i * n + i];
+                x[i] = rr_sub(x[i], rr_mul(a[i * n + j], x[j]));
+            x[i] = rr_div(x[i], a[i * n + i]);
         }
         for (int i = 0; i < n; i++)
             B[i * nrhs + c] = x[i];
@@ -92,12 +94,12 @@ void la_lu_solve_t(const la_lu_t *lu, real_t *B, int nrhs)
         for (int i = 0; i < n; i++) {
             w[i] = B[i * nrhs + c];
             for (int j = 0; j < i; j++)
-                w[i] -= a[j * n + i] * w[j];
-            w[i] /= a[i * n + i];
+                w[i] = rr_sub(w[i], rr_mul(a[j * n + i], w[j]));
+            w[i] = rr_div(w[i], a[i * n + i]);
         }
         for (int i = n - 2; i >= 0; i--)
             for (int j = i + 1; j < n; j++)
-                w[i] -= a[j * n + i] * w[j];
+                w[i] = rr_sub(w[i], rr_mul(a[j * n + i], w[j]));
         for (int i = 0; i < n; i++)
             B[lu->piv[i] * nrhs + c] = w[i];
     }
@@ -105,9 +107,9 @@ void la_lu_solve_t(const la_lu_t *lu, real_t *B, int nrhs)
 
 real_t la_lu_det(const la_lu_t *lu)
 {
-    real_t d = (real_t)lu->sign;
+    real_t d = rr_from_int(lu->sign);
     for (int i = 0; i < lu->n; i++)
-        d *= lu->lu[i * lu->n + i];
+        d = rr_mul(d, lu->lu[i * lu->n + i]);
     return d;
 }
 
@@ -116,7 +118,7 @@ void la_matvec(const real_t *A, int m, int n, const real_t *x, real_t *y)
     for (int i = 0; i < m; i++) {
         real_t s = RR(0.0);
         for (int j = 0; j < n; j++)
-            s += A[i * n + j] * x[j];
+            s = rr_add(s, rr_mul(A[i * n + j], x[j]));
         y[i] = s;
     }
 }
@@ -127,7 +129,7 @@ void la_matvec_t(const real_t *A, int m, int n, const real_t *x, real_t *y)
         y[j] = RR(0.0);
     for (int i = 0; i < m; i++)
         for (int j = 0; j < n; j++)
-            y[j] += A[i * n + j] * x[i];
+            y[j] = rr_add(y[j], rr_mul(A[i * n + j], x[i]));
 }
 
 real_t la_norm_inf(const real_t *x, int n)

@@ -88,7 +88,7 @@ static void putf(uint8_t *p, real_t r)
         float f;
         uint32_t u;
     } v;
-    v.f = (float)r;
+    v.f = (float)rr_to_double(r);
     put32(p, v.u);
 }
 
@@ -99,7 +99,7 @@ static real_t getf(const uint8_t *p)
         uint32_t u;
     } v;
     v.u = get32(p);
-    return (real_t)v.f;
+    return rr_from_double((double)v.f);
 }
 
 size_t link_pack(uint8_t type, uint16_t seq, const uint8_t *payload, size_t len, uint8_t *out, size_t cap)

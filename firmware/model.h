@@ -46,7 +46,10 @@ extern const rrr_model_t rrr_model_paper;
 
 /* Joint-space drive coefficients (same for every joint):
  *   torque = B_s u - D_s thetadot with B_s = r Km / Ra, D_s = r^2 Km Ke / Ra. */
-static inline real_t rrr_model_bs(const rrr_model_t *m) { return m->r * m->Km / m->Ra; }
-static inline real_t rrr_model_ds(const rrr_model_t *m) { return m->r * m->r * m->Km * m->Ke / m->Ra; }
+static inline real_t rrr_model_bs(const rrr_model_t *m) { return rr_div(rr_mul(m->r, m->Km), m->Ra); }
+static inline real_t rrr_model_ds(const rrr_model_t *m)
+{
+    return rr_div(rr_mul(rr_mul(m->r, m->r), rr_mul(m->Km, m->Ke)), m->Ra);
+}
 
 #endif /* RRR_MODEL_H */

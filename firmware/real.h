@@ -1,14 +1,25 @@
 /*
  * real.h - the one numeric type of the control path.
  *
- * real_t is float or double, chosen at build time (REAL=double|float in the
- * Makefile sets RRR_REAL_FLOAT). Every piece of control arithmetic goes
- * through real_t and the rr_* functions below, so that a fixed-point build
- * can later replace them in one place. Units are SI throughout.
+ * real_t is float, double or fixed point, chosen at build time (REAL=double|float|fixed
+ * in the Makefile sets RRR_REAL_FLOAT or RRR_REAL_FIXED). Every piece of control
+ * arithmetic goes through real_t and the rr_* operations below (C has no operator
+ * overloading: a product is rr_mul(a, b), never a * b), so that the fixed-point build
+ * replaces them in one place. Units are SI throughout. Comparisons (<, >, ==) are the
+ * language's: they are exact in every representation.
+ *
+ * The fixed-point representation (RRR_REAL_FIXED) and its reasoning are described in
+ * firmware/FIXED_POINT.md: int32 Q12.19 (range +-4096, step 1.9e-6), int64 intermediates,
+ * and a sticky invalid value RR_NAN (INT32_MIN) that every overflow, division by zero or
+ * domain error produces and every operation propagates, so that rr_isfinite() (the check
+ * the control path already makes on its outputs for NaN) reports an overflow as a fault.
  */
 #ifndef RRR_REAL_H
 #define RRR_REAL_H
 
+#if defined(RRR_REAL_FIXED)
+#include "real_fixed.h"
+#else
 #include <math.h>
 
 #if defined(RRR_REAL_FLOAT)
@@ -31,6 +42,24 @@ static inline real_t rr_fabs(real_t a) { return fabs(a); }
 static inline real_t rr_floor(real_t a) { return floor(a); }
 #endif
 
+/* The arithmetic of the control path: plain operators in floating point. */
+static inline real_t rr_add(real_t a, real_t b) { return a + b; }
+static inline real_t rr_sub(real_t a, real_t b) { return a - b; }
+static inline real_t rr_neg(real_t a) { return -a; }
+static inline real_t rr_mul(real_t a, real_t b) { return a * b; }
+static inline real_t rr_div(real_t a, real_t b) { return a / b; }
+/* a b + c d and a b + c d + e f (one rounding each in fixed point) */
+static inline real_t rr_dot2(real_t a, real_t b, real_t c, real_t d) { return a * b + c * d; }
+static inline real_t rr_dot3(real_t a, real_t b, real_t c, real_t d, real_t e, real_t f)
+{
+    return a * b + c * d + e * f;
+}
+/* Conversions at the boundaries (set-up, HAL, telemetry), never needed in the tick. */
+static inline real_t rr_from_int(long i) { return (real_t)i; }
+static inline real_t rr_from_double(double x) { return (real_t)x; }
+static inline double rr_to_double(real_t a) { return (double)a; }
+/* n / d for an integer count n (ticks): the time of tick n at rate d, say. */
+static inline real_t rr_ratio(long long n, real_t d) { return (real_t)n / d; }
 #define RR_PI RR(3.14159265358979323846)
 
 #if defined(RRR_REAL_FLOAT)
@@ -113,5 +142,6 @@ static inline real_t rr_wrap_angle(real_t a)
 
 static inline real_t rr_max(real_t a, real_t b) { return a > b ? a : b; }
 static inline real_t rr_min(real_t a, real_t b) { return a < b ? a : b; }
+#endif /* RRR_REAL_FIXED */
 
 #endif /* RRR_REAL_H */

@@ -41,7 +41,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
 {
     if (!rr_isfinite(c->tick_hz))
         return RRR_E_NONFINITE;
-    if (!(c->tick_hz >= RR(500.0) && c->tick_hz <= RR(20000.0)))
+    if (!(c->tick_hz >= RR(500.0) && c->tick_hz <= RRR_TICK_HZ_MAX))
         return RRR_E_CONFIG;
     if (c->law != RRR_LAW_PD && c->law != RRR_LAW_CTC)
         return RRR_E_CONFIG;
@@ -60,7 +60,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
         if (nonneg[k] < RR(0.0) || nonneg[k] > RR(3600.0))
             return RRR_E_CONFIG;
     }
-    const real_t h = RR(1.0) / c->tick_hz;
+    const real_t h = rr_div(RR(1.0), c->tick_hz);
     rrr_est_t est;
     const real_t y0[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
     if ((err = rrr_est_init(&est, &c->est, y0)) != RRR_OK)
@@ -69,6 +69,13 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
         return err;
     rrr_sense_t s;
     return rrr_sense_init(&s, &c->sense, h);
+}
+
+/* A duration [s] in ticks at the configured rate, rounded (set-up only: in double, so that
+ * an hour at 20 kHz fits whatever real_t is). */
+static uint32_t to_ticks(const rrr_config_t *cfg, real_t seconds)
+{
+    return (uint32_t)(rr_to_double(seconds) * rr_to_double(cfg->tick_hz) + 0.5);
 }
 
 rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal)
@@ -82,12 +89,12 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->m = m;
     rt->hal = *hal;
     rt->cfg = *cfg;
-    rt->h = RR(1.0) / cfg->tick_hz;
-    rt->period_ns = (uint32_t)(RR(1e9) / cfg->tick_hz);
-    rt->stale_ticks = (uint32_t)(cfg->stale_time * cfg->tick_hz + RR(0.5));
-    rt->sat_max_ticks = (uint32_t)(cfg->sat_max_time * cfg->tick_hz + RR(0.5));
-    rt->track_hold_ticks = (uint32_t)(cfg->track_hold_time * cfg->tick_hz + RR(0.5));
-    rt->heartbeat_ticks = (uint32_t)(cfg->heartbeat_time * cfg->tick_hz + RR(0.5));
+    rt->h = rr_div(RR(1.0), cfg->tick_hz);
+    rt->period_ns = (uint32_t)(1e9 / rr_to_double(cfg->tick_hz));
+    rt->stale_ticks = to_ticks(cfg, cfg->stale_time);
+    rt->sat_max_ticks = to_ticks(cfg, cfg->sat_max_time);
+    rt->track_hold_ticks = to_ticks(cfg, cfg->track_hold_time);
+    rt->heartbeat_ticks = to_ticks(cfg, cfg->heartbeat_time);
     rt->pd.g = cfg->pd;
     rt->ctc.g = cfg->ctc;
     rrr_ctc_reset(&rt->ctc);
@@ -174,11 +181,18 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
     return rrr_safety_start(&rt->safety);
 }
 
+/* The time since the present trajectory began [s]: tick count over the rate (no
+ * accumulated rounding of h). */
+static real_t trajectory_time(const rrr_runtime_t *rt)
+{
+    return rr_ratio((long long)(rt->tick - rt->traj_tick0), rt->cfg.tick_hz);
+}
+
 /* The pose the present trajectory asks for now. */
 static void present_target(const rrr_runtime_t *rt, real_t x[RRR_NLEG])
 {
     real_t xd[RRR_NLEG], xdd[RRR_NLEG];
-    rrr_traj_pose(&rt->traj.spec, (real_t)(rt->tick - rt->traj_tick0) * rt->h, x, xd, xdd);
+    rrr_traj_pose(&rt->traj.spec, trajectory_time(rt), x, xd, xdd);
 }
 
 rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
@@ -294,9 +308,9 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
 {
     const real_t bs = rrr_model_bs(rt->m), umax = rt->cfg.u_max;
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t u = tau[i] / bs;
+        real_t u = rr_div(tau[i], bs);
         if (!rr_isfinite(u)) {
-            rt->fault_value = (real_t)i;
+            rt->fault_value = rr_from_int(i);
             return RRR_E_NONFINITE;
         }
         limited[i] = u > umax || u < -umax;
@@ -310,12 +324,12 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
 static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t u_prev[RRR_NLEG])
 {
     if (rt->heartbeat_ticks > 0 && ++rt->since_command > rt->heartbeat_ticks) {
-        rt->fault_value = (real_t)rt->since_command;
+        rt->fault_value = rr_from_int((long)rt->since_command);
         return RRR_E_HEARTBEAT;
     }
     rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + 1u : 0u;
     if (rt->sat_max_ticks > 0 && rt->sat_run > rt->sat_max_ticks) {
-        rt->fault_value = (real_t)rt->sat_run;
+        rt->fault_value = rr_from_int((long)rt->sat_run);
         return RRR_E_SATURATION;
     }
     if (rt->est.residual > rt->cfg.residual_max) {
@@ -323,7 +337,7 @@ static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
         return RRR_E_RESIDUAL;
     }
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t e = rr_wrap_angle(rt->theta[i] - target->theta[i]);
+        const real_t e = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
         if (rr_fabs(rt->thetadot[i]) > rt->cfg.speed_fault) {
             rt->fault_value = rt->thetadot[i];
             return RRR_E_SPEED;
@@ -348,7 +362,7 @@ static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
         if (rt->stale_ticks > 0 &&
             ((rt->sense.unchanged[i] >= rt->stale_ticks && rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) ||
              rt->stale_run[i] >= rt->stale_ticks)) {
-            rt->fault_value = (real_t)(i + 1);
+            rt->fault_value = rr_from_int(i + 1);
             return RRR_E_ENCODER;
         }
     }
@@ -385,7 +399,7 @@ static void emit_telemetry(rrr_runtime_t *rt, const real_t x_d[RRR_NLEG], const 
     rrr_telemetry_frame_t *f = &rt->frame;
     f->seq = rt->seq++;
     f->tick = rt->tick;
-    f->t = (real_t)(rt->tick - rt->traj_tick0) * rt->h;
+    f->t = trajectory_time(rt);
     f->mode = (uint8_t)rt->safety.mode;
     f->fault = (uint8_t)rt->safety.fault;
     f->fault_value = rt->safety.fault_value;
@@ -426,7 +440,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     uint64_t t3 = t2, t4 = t2;
     rt->health = err;
     if (rrr_safety_running(&rt->safety)) {
-        const real_t t = (real_t)(rt->tick - rt->traj_tick0) * rt->h;
+        const real_t t = trajectory_time(rt);
         real_t tau[RRR_NLEG];
         int limited[RRR_NLEG] = {0, 0, 0};
         if (err == RRR_OK)
@@ -465,7 +479,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         rt->worst_ns = rt->frame.compute_ns;
     if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_running(&rt->safety)) {
         rt->overruns++;
-        rt->fault_value = (real_t)dt * RR(1e-9);
+        rt->fault_value = rr_from_double((double)dt * 1e-9);
         fault(rt, RRR_E_OVERRUN);
     }
     emit_telemetry(rt, x_d, &target); /* the estimate this tick used, before its update */
@@ -477,7 +491,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
 rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
     if (rrr_safety_running(&rt->safety) && missed != 0) {
-        rt->fault_value = (real_t)missed;
+        rt->fault_value = rr_from_int(missed);
         if (missed > 0)
             rt->overruns++;
         fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */

@@ -25,8 +25,15 @@
 
 typedef enum { RRR_LAW_PD = 0, RRR_LAW_CTC = 1 } rrr_law_t;
 
+/* The highest tick rate: 20 kHz, or 4 kHz in fixed point (Q12.19 holds rates below 4096). */
+#if defined(RRR_REAL_FIXED)
+#define RRR_TICK_HZ_MAX RR(4000.0)
+#else
+#define RRR_TICK_HZ_MAX RR(20000.0)
+#endif
+
 typedef struct {
-    real_t tick_hz;            /* 500 .. 20000 [Hz] */
+    real_t tick_hz;            /* 500 .. RRR_TICK_HZ_MAX [Hz] */
     rrr_law_t law;
     rrr_pd_gains_t pd;
     rrr_ctc_gains_t ctc;

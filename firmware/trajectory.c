@@ -5,35 +5,35 @@ void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_
 {
     switch (s->kind) {
     case RRR_TRAJ_MINJERK: {
-        real_t tau = t / s->T;
-        if (tau > RR(1.0))
-            tau = RR(1.0);
+        real_t tau = rr_div(t, s->T);
+        if (!rr_isfinite(tau) || tau > RR(1.0))
+            tau = RR(1.0); /* fixed point: a time past the range is past the end */
         if (tau < RR(0.0))
             tau = RR(0.0);
-        const real_t t2 = tau * tau, t3 = t2 * tau;
-        const real_t p = t3 * (RR(10.0) - RR(15.0) * tau + RR(6.0) * t2);       /* s(tau) */
-        const real_t dp = t2 * (RR(30.0) - RR(60.0) * tau + RR(30.0) * t2);     /* s'(tau) */
-        const real_t ddp = tau * (RR(60.0) - RR(180.0) * tau + RR(120.0) * t2); /* s''(tau) */
+        const real_t t2 = rr_mul(tau, tau), t3 = rr_mul(t2, tau);
+        const real_t p = rr_mul(t3, rr_add(RR(10.0), rr_dot2(RR(-15.0), tau, RR(6.0), t2)));    /* s(tau) */
+        const real_t dp = rr_mul(t2, rr_add(RR(30.0), rr_dot2(RR(-60.0), tau, RR(30.0), t2)));  /* s'(tau) */
+        const real_t ddp = rr_mul(tau, rr_add(RR(60.0), rr_dot2(RR(-180.0), tau, RR(120.0), t2))); /* s''(tau) */
         for (int i = 0; i < RRR_NLEG; i++) {
-            const real_t d = s->x1[i] - s->x0[i];
-            x[i] = s->x0[i] + d * p;
-            xd[i] = d * dp / s->T;
-            xdd[i] = d * ddp / (s->T * s->T);
+            const real_t d = rr_sub(s->x1[i], s->x0[i]);
+            x[i] = rr_add(s->x0[i], rr_mul(d, p));
+            xd[i] = rr_div(rr_mul(d, dp), s->T);
+            xdd[i] = rr_div(rr_div(rr_mul(d, ddp), s->T), s->T);
         }
         return;
     }
     case RRR_TRAJ_CIRCLE: {
         real_t sn, cs;
-        rr_sincos(s->omega * t + s->phase, &sn, &cs);
-        const real_t rw = s->radius * s->omega, rw2 = rw * s->omega;
-        x[0] = s->centre[0] + s->radius * cs;
-        x[1] = s->centre[1] + s->radius * sn;
+        rr_sincos(rr_add(rr_mul(s->omega, t), s->phase), &sn, &cs);
+        const real_t rw = rr_mul(s->radius, s->omega), rw2 = rr_mul(rw, s->omega);
+        x[0] = rr_add(s->centre[0], rr_mul(s->radius, cs));
+        x[1] = rr_add(s->centre[1], rr_mul(s->radius, sn));
         x[2] = s->phi;
-        xd[0] = -rw * sn;
-        xd[1] = rw * cs;
+        xd[0] = rr_neg(rr_mul(rw, sn));
+        xd[1] = rr_mul(rw, cs);
         xd[2] = RR(0.0);
-        xdd[0] = -rw2 * cs;
-        xdd[1] = -rw2 * sn;
+        xdd[0] = rr_neg(rr_mul(rw2, cs));
+        xdd[1] = rr_neg(rr_mul(rw2, sn));
         xdd[2] = RR(0.0);
         return;
     }
@@ -70,12 +70,12 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
     /* sample the whole path: every sample must be reachable and clear of singularities */
     const int n = spec->kind == RRR_TRAJ_HOLD ? 1 : 256;
     const real_t span = spec->kind == RRR_TRAJ_MINJERK ? spec->T
-                        : spec->kind == RRR_TRAJ_CIRCLE ? RR(2.0) * RR_PI / rr_fabs(spec->omega)
+                        : spec->kind == RRR_TRAJ_CIRCLE ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
                                                         : RR(0.0);
     rrr_ik_t ik;
     for (int k = 0; k <= n; k++) {
         real_t x[3], xd[3], xdd[3];
-        rrr_traj_pose(spec, span * (real_t)k / (real_t)n, x, xd, xdd);
+        rrr_traj_pose(spec, rr_mul(span, rr_ratio(k, rr_from_int(n))), x, xd, xdd);
         rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
         if (err != RRR_OK)
             return err;

@@ -1,0 +1,140 @@
+/*
+ * real_fixed.h - real_t in fixed point (REAL=fixed): int32 Q12.19, included by real.h.
+ *
+ * Format: value = v / 2^19, v an int32 in [-INT32_MAX, INT32_MAX]: range +-4096 (less one
+ * step), step 2^-19 = 1.9e-6 (firmware/FIXED_POINT.md gives every quantity's range and
+ * why one working format covers them). INT32_MIN is RR_NAN, the invalid value.
+ *
+ * Every operation:
+ *  - computes in int64 and rounds to nearest, ties toward +inf ("round half up"), except
+ *    where stated;
+ *  - returns RR_NAN when the exact result is outside the range (overflow), when dividing
+ *    by zero, for the square root of a negative number, or when an operand is RR_NAN.
+ *    There is no wrap and no silent clamp: the invalid value is sticky like a float NaN,
+ *    and rr_isfinite() is false for it, so the control path's existing checks (the
+ *    estimator's rate, the voltages, the inverse kinematics) turn any overflow upstream
+ *    into a fault (RRR_E_NONFINITE) in the tick where it happened.
+ * Comparisons use the language's operators (exact). RR_NAN compares below every value, so
+ * a check must test rr_isfinite() first where an operand may be invalid.
+ * Right shifts of negative int64 values are arithmetic (GCC documents this
+ * implementation-defined behaviour; so does every ARM compiler).
+ */
+#ifndef RRR_REAL_FIXED_H
+#define RRR_REAL_FIXED_H
+
+#include <stdint.h>
+
+typedef int32_t real_t;
+
+#define RR_FRAC 19
+#define RR_NAN INT32_MIN
+/* A constant (a double literal) in Q12.19, rounded to nearest; usable in initialisers. */
+#define RR(x) ((real_t)((x) * 524288.0 + ((x) < 0 ? -0.5 : 0.5)))
+#define RR_EPS 1 /* one step, 2^-19 */
+#define RR_PI ((real_t)1647099) /* pi to the step */
+
+/* v (int64, in Q12.19 units) to real_t: RR_NAN outside the range. */
+static inline real_t rr_fx_fit(int64_t v) { return (v > INT32_MAX || v < -INT32_MAX) ? RR_NAN : (real_t)v; }
+/* v / 2^k rounded half up, k >= 1 */
+static inline int64_t rr_fx_round(int64_t v, int k) { return (v + ((int64_t)1 << (k - 1))) >> k; }
+
+static inline int rr_isfinite(real_t a) { return a != RR_NAN; }
+
+static inline real_t rr_add(real_t a, real_t b)
+{
+    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : rr_fx_fit((int64_t)a + b);
+}
+static inline real_t rr_sub(real_t a, real_t b)
+{
+    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : rr_fx_fit((int64_t)a - b);
+}
+static inline real_t rr_neg(real_t a) { return a == RR_NAN ? RR_NAN : -a; } /* exact: the range is symmetric */
+/* a b: the 62-bit product rounded to 19 fractional bits */
+static inline real_t rr_mul(real_t a, real_t b)
+{
+    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : rr_fx_fit(rr_fx_round((int64_t)a * b, RR_FRAC));
+}
+/* a b + c d with one rounding: the sum of two products fits in int64 (< 2^63 - 2^33) */
+static inline real_t rr_dot2(real_t a, real_t b, real_t c, real_t d)
+{
+    if (a == RR_NAN || b == RR_NAN || c == RR_NAN || d == RR_NAN)
+        return RR_NAN;
+    return rr_fx_fit(rr_fx_round((int64_t)a * b + (int64_t)c * d, RR_FRAC));
+}
+/* a b + c d + e f: each product loses its 2 lowest bits (2^-40) so that three fit, then
+ * one rounding */
+static inline real_t rr_dot3(real_t a, real_t b, real_t c, real_t d, real_t e, real_t f)
+{
+    if (a == RR_NAN || b == RR_NAN || c == RR_NAN || d == RR_NAN || e == RR_NAN || f == RR_NAN)
+        return RR_NAN;
+    const int64_t s = (((int64_t)a * b) >> 2) + (((int64_t)c * d) >> 2) + (((int64_t)e * f) >> 2);
+    return rr_fx_fit(rr_fx_round(s, RR_FRAC - 2));
+}
+/* a / b, rounded half away from zero (an int64 division: __aeabi_ldivmod on a Cortex-M3) */
+static inline real_t rr_div(real_t a, real_t b)
+{
+    if (a == RR_NAN || b == RR_NAN || b == 0)
+        return RR_NAN;
+    const int64_t num = (int64_t)a * ((int64_t)1 << RR_FRAC);
+    const int64_t half = (b < 0 ? -(int64_t)b : (int64_t)b) / 2;
+    return rr_fx_fit(((num < 0) != (b < 0) ? num - half : num + half) / b);
+}
+static inline real_t rr_fabs(real_t a) { return a < 0 ? rr_neg(a) : a; }
+static inline real_t rr_max(real_t a, real_t b)
+{
+    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a > b ? a : b);
+}
+static inline real_t rr_min(real_t a, real_t b)
+{
+    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a < b ? a : b);
+}
+
+/* Conversions at the boundaries (set-up, HAL, telemetry); none is needed in the tick. */
+static inline real_t rr_from_int(long i)
+{
+    return (i > 4095L || i < -4095L) ? RR_NAN : (real_t)(i * (1L << RR_FRAC));
+}
+static inline real_t rr_from_double(double x)
+{
+    const double v = x * 524288.0;
+    if (!(v < 2147483647.0 && v > -2147483647.0)) /* also NaN */
+        return RR_NAN;
+    return (real_t)(v < 0 ? v - 0.5 : v + 0.5);
+}
+static inline double rr_to_double(real_t a) { return a == RR_NAN ? (0.0 / 0.0) : (double)a / 524288.0; }
+/* n / d for an integer count n, rounded half away from zero: RR_NAN for |n| >= 2^24 */
+static inline real_t rr_ratio(long long n, real_t d)
+{
+    if (d == RR_NAN || d == 0 || n >= (1LL << 24) || n <= -(1LL << 24))
+        return RR_NAN;
+    const int64_t num = (int64_t)n * ((int64_t)1 << (2 * RR_FRAC));
+    const int64_t half = (d < 0 ? -(int64_t)d : (int64_t)d) / 2;
+    return rr_fx_fit(((num < 0) != (d < 0) ? num - half : num + half) / d);
+}
+
+/* Square root, within one step; RR_NAN for a < 0 (firmware/real_fixed.c). */
+real_t rr_sqrt(real_t a);
+/* sin a and cos a for any a in range: reduced modulo 2 pi exactly enough (2 pi in Q3.29
+ * times at most 652 turns), then CORDIC in Q3.29 (26 rotations); error within 1.5 steps
+ * (measured by tests/test_real.c). RR_NAN in gives RR_NAN out. */
+void rr_sincos(real_t a, real_t *s, real_t *c);
+/* atan2(y, x) in (-pi, pi], CORDIC vectoring in Q3.29 after scaling (y, x) up; within 1.5
+ * steps; atan2(0, 0) = 0 like libm's. */
+real_t rr_atan2(real_t y, real_t x);
+/* a wrapped into [-pi, pi) */
+real_t rr_wrap_angle(real_t a);
+
+static inline real_t rr_sin(real_t a)
+{
+    real_t s, c;
+    rr_sincos(a, &s, &c);
+    return s;
+}
+static inline real_t rr_cos(real_t a)
+{
+    real_t s, c;
+    rr_sincos(a, &s, &c);
+    return c;
+}
+
+#endif /* RRR_REAL_FIXED_H */
