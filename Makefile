@@ -36,6 +36,11 @@ BASE_CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -Werror -MMD -MP $(REAL_DEF) -D_
 # The portable control core is held to stricter warnings.
 FW_CFLAGS := $(BASE_CFLAGS) -Wconversion -Wshadow -Wdouble-promotion
 HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
+# In fixed point a double assigned to a real_t would truncate silently: host code converts
+# with rr_from_double() / rr_to_double(), and the compiler checks it.
+ifeq ($(REAL),fixed)
+HOST_CFLAGS += -Wfloat-conversion
+endif
 INC := -I. -Ifirmware -Ihal -Isim_hal
 LDLIBS := -lm
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal

@@ -123,11 +123,7 @@ int main(int argc, char **argv)
     }
     if (n < 1)
         return 2;
-#ifdef RRR_REAL_FLOAT
-    const char *real = "float";
-#else
-    const char *real = "double";
-#endif
+    const char *real = RR_TYPE_NAME;
     double pd[3] = {0}, pid[3] = {0};
     long rpd = 0, rpid = 0;
     if ((which & 1) && bench(SCEN_PD, n, pd, &rpd))

@@ -65,14 +65,14 @@ int main(int argc, char **argv)
     rrr_hal_t hal = hal_link_bind(&link);
 
     /* the estimator's start: the home pose's inverse kinematics plus the configured error */
-    const real_t x0[3] = {(real_t)c->x0[0], (real_t)c->x0[1], (real_t)c->x0[2]};
+    const real_t x0[3] = {rr_from_double(c->x0[0]), rr_from_double(c->x0[1]), rr_from_double(c->x0[2])};
     rrr_ik_t ik;
     if (rrr_kin_ik(&rrr_model_paper, x0, NULL, NULL, &ik) != RRR_OK)
         return sim_fail("the start pose is unreachable%s%s", "", "");
     real_t yhat0[6];
     for (int i = 0; i < 3; i++) {
-        yhat0[i] = ik.beta[i] + (real_t)c->est_init_error[i];
-        yhat0[3 + i] = x0[i] + (real_t)c->est_init_error[3 + i];
+        yhat0[i] = rr_add(ik.beta[i], rr_from_double(c->est_init_error[i]));
+        yhat0[3 + i] = rr_add(x0[i], rr_from_double(c->est_init_error[3 + i]));
     }
     static rrr_runtime_t rt;
     rrr_config_t cfg = c->rt;
@@ -89,7 +89,7 @@ int main(int argc, char **argv)
         return sim_fail("no JOINTS frame from the bench within 10 s%s%s", "", "");
     link.cfg.timeout_ns = (uint64_t)(timeout_ms * 1e6);
 
-    const long nticks = lround(c->duration * (double)c->rt.tick_hz);
+    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
     uint64_t last_frame = port.time_ns(port.ctx), safe_at = 0, silence = 0;
     uint32_t fault_tick = 0;
     for (long n = 0; n <= nticks; n++) {

@@ -93,7 +93,7 @@ int main(int argc, char **argv)
                       : strcmp(kind, "clear") == 0 ? RRR_CMD_CLEAR : 0;
             if (got < 2 || c->type == 0 || (c->type == RRR_CMD_SETPOINT && got < 6))
                 return sim_fail("--command-at '%s': expected T:setpoint,X,Y,PHI,MOVE or T:arm|disarm|stop|clear%s", v, "");
-            c->pose[0] = (real_t)x, c->pose[1] = (real_t)y, c->pose[2] = (real_t)phi, c->move_time = (real_t)mt;
+            c->pose[0] = rr_from_double(x), c->pose[1] = rr_from_double(y), c->pose[2] = rr_from_double(phi), c->move_time = rr_from_double(mt);
             planned[nplanned++].t = t;
             i++;
         } else if (strcmp(o, "--truth-csv") == 0 && v)
@@ -130,7 +130,7 @@ int main(int argc, char **argv)
     if (plant_ik(&c->plant, c->x0, q))
         return sim_fail("the start pose is unreachable%s%s", "", "");
     sim_hal_config_t hc = c->hal;
-    hc.tick_period = 1.0 / (double)c->rt.tick_hz;
+    hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     hc.ideal_sensors = 0; /* the link carries counts, as a real encoder would */
     if (sim_hal_init(&sim, &hc, &c->plant, q, qd))
         return sim_fail("bad plant configuration%s%s", "", "");
@@ -176,7 +176,7 @@ int main(int argc, char **argv)
     uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE], buf[256], type;
     uint16_t rseq;
     size_t len;
-    const long nticks = lround(c->duration * (double)c->rt.tick_hz);
+    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
     double rtt_sum = 0, rtt_max = 0;
     long answered = 0, unanswered = 0;
     uint16_t fwd_link[64];
@@ -261,7 +261,7 @@ int main(int argc, char **argv)
                     }
                 } else if (type == LINK_VOLTAGES && link_get_voltages(pay, len, &v) == RRR_OK && v.tick == k) {
                     got = 1;
-                    real_t u[3] = {(real_t)v.u[0], (real_t)v.u[1], (real_t)v.u[2]};
+                    real_t u[3] = {rr_from_double(v.u[0]), rr_from_double(v.u[1]), rr_from_double(v.u[2])};
                     if (v.enabled) /* applied at once, held over the tick */
                         hal.write_voltages(hal.ctx, u);
                     else

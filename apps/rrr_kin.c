@@ -28,7 +28,7 @@ static int parse(const char *s, real_t *out)
         fprintf(stderr, "rrr-kin: '%s' is not a finite number\n", s);
         return -1;
     }
-    *out = (real_t)v;
+    *out = rr_from_double(v);
     return 0;
 }
 
@@ -47,12 +47,12 @@ int main(int argc, char **argv)
         rrr_ik_t ik;
         rrr_err_t err = rrr_kin_ik(m, x, NULL, NULL, &ik);
         if (err != RRR_OK) {
-            fprintf(stderr, "rrr-kin: ik (%g, %g, %g): %s\n", (double)x[0], (double)x[1], (double)x[2],
+            fprintf(stderr, "rrr-kin: ik (%g, %g, %g): %s\n", rr_to_double(x[0]), rr_to_double(x[1]), rr_to_double(x[2]),
                     rrr_strerror(err));
             return 2;
         }
-        printf("%.12g %.12g %.12g %.12g %.12g %.12g\n", (double)ik.theta[0], (double)ik.theta[1],
-               (double)ik.theta[2], (double)ik.beta[0], (double)ik.beta[1], (double)ik.beta[2]);
+        printf("%.12g %.12g %.12g %.12g %.12g %.12g\n", rr_to_double(ik.theta[0]), rr_to_double(ik.theta[1]),
+               rr_to_double(ik.theta[2]), rr_to_double(ik.beta[0]), rr_to_double(ik.beta[1]), rr_to_double(ik.beta[2]));
         return 0;
     }
     if (strcmp(argv[1], "fk") == 0) {
@@ -71,19 +71,19 @@ int main(int argc, char **argv)
         rrr_ik_t ik;
         rrr_err_t err = rrr_kin_ik(m, guess, NULL, NULL, &ik);
         if (err != RRR_OK) {
-            fprintf(stderr, "rrr-kin: fk: guess pose (%g, %g, %g): %s\n", (double)guess[0], (double)guess[1],
-                    (double)guess[2], rrr_strerror(err));
+            fprintf(stderr, "rrr-kin: fk: guess pose (%g, %g, %g): %s\n", rr_to_double(guess[0]), rr_to_double(guess[1]),
+                    rr_to_double(guess[2]), rrr_strerror(err));
             return 2;
         }
         real_t y[6] = {ik.beta[0], ik.beta[1], ik.beta[2], guess[0], guess[1], guess[2]};
-        err = rrr_kin_fk(m, th, y, RR(64.0) * RR_EPS, 50);
+        err = rrr_kin_fk(m, th, y, (real_t)(64 * RR_EPS), 50);
         if (err != RRR_OK) {
-            fprintf(stderr, "rrr-kin: fk (%g, %g, %g): %s\n", (double)th[0], (double)th[1], (double)th[2],
+            fprintf(stderr, "rrr-kin: fk (%g, %g, %g): %s\n", rr_to_double(th[0]), rr_to_double(th[1]), rr_to_double(th[2]),
                     rrr_strerror(err));
             return 2;
         }
-        printf("%.12g %.12g %.12g %.12g %.12g %.12g\n", (double)y[0], (double)y[1], (double)y[2], (double)y[3],
-               (double)y[4], (double)y[5]);
+        printf("%.12g %.12g %.12g %.12g %.12g %.12g\n", rr_to_double(y[0]), rr_to_double(y[1]), rr_to_double(y[2]), rr_to_double(y[3]),
+               rr_to_double(y[4]), rr_to_double(y[5]));
         return 0;
     }
     return usage();

@@ -41,7 +41,7 @@ static void between(void *user, rrr_runtime_t *rt, double t)
 static void print_summary(const scenario_config_t *c, const scenario_result_t *r)
 {
     const char *name = c->kind == SCEN_PD ? "pd" : c->kind == SCEN_PID ? "pid" : "openloop";
-    printf("scenario            %s (%g s at %g Hz, %s sensors)\n", name, c->duration, (double)c->rt.tick_hz,
+    printf("scenario            %s (%g s at %g Hz, %s sensors)\n", name, c->duration, rr_to_double(c->rt.tick_hz),
            c->hal.ideal_sensors ? "ideal" : "encoder");
     if (c->kind != SCEN_OPENLOOP) {
         if (r->settle_time >= 0)
@@ -119,7 +119,7 @@ int main(int argc, char **argv)
         real_t yhat0[6];
         plant_ik(&c->plant, c->x0, q0);
         scenario_yhat0(c, q0, yhat0);
-        sim_lcm_run_info(&lcm, a.args, (double)c->rt.tick_hz, yhat0);
+        sim_lcm_run_info(&lcm, a.args, rr_to_double(c->rt.tick_hz), yhat0);
     }
     outputs_t out = {&csv, &lcm};
     scenario_hooks_t hooks = {on_row, between, &out};

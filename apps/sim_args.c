@@ -231,40 +231,40 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
             if (parse_list(val, v, 3, 0))
                 return sim_fail("--xd '%s': expected X,Y,PHI%s", val, "");
             for (int k = 0; k < 3; k++)
-                c.traj.x1[k] = (real_t)v[k];
+                c.traj.x1[k] = rr_from_double(v[k]);
         } else if (strcmp(o, "--move") == 0) {
             if (parse_num(val, &move_T) || !(move_T > 0))
                 return sim_fail("--move '%s': expected a positive duration [s]%s", val, "");
         } else if (strcmp(o, "--circle") == 0) {
             if (parse_list(val, v, 4, 0))
                 return sim_fail("--circle '%s': expected CX,CY,R,W%s", val, "");
-            c.traj.centre[0] = (real_t)v[0];
-            c.traj.centre[1] = (real_t)v[1];
-            c.traj.radius = (real_t)v[2];
-            c.traj.omega = (real_t)v[3];
+            c.traj.centre[0] = rr_from_double(v[0]);
+            c.traj.centre[1] = rr_from_double(v[1]);
+            c.traj.radius = rr_from_double(v[2]);
+            c.traj.omega = rr_from_double(v[3]);
         } else if (strcmp(o, "--kp") == 0 || strcmp(o, "--kd") == 0 || strcmp(o, "--ki") == 0) {
             if (parse_list(val, v, 3, 1))
                 return sim_fail("%s '%s': expected V or V,V,V", o, val);
             for (int k = 0; k < 3; k++) {
                 if (o[3] == 'p') {
-                    c.rt.pd.Kp[k] = (real_t)v[k];
-                    c.rt.ctc.Kp[k] = (real_t)v[k];
+                    c.rt.pd.Kp[k] = rr_from_double(v[k]);
+                    c.rt.ctc.Kp[k] = rr_from_double(v[k]);
                 } else if (o[3] == 'd') {
-                    c.rt.pd.Kd[k] = (real_t)v[k];
-                    c.rt.ctc.Kd[k] = (real_t)v[k];
+                    c.rt.pd.Kd[k] = rr_from_double(v[k]);
+                    c.rt.ctc.Kd[k] = rr_from_double(v[k]);
                 } else {
-                    c.rt.ctc.Ki[k] = (real_t)v[k];
+                    c.rt.ctc.Ki[k] = rr_from_double(v[k]);
                 }
             }
         } else if (strcmp(o, "--tick-hz") == 0) {
             if (parse_num(val, &v[0]))
                 return sim_fail("--tick-hz '%s': expected a number%s", val, "");
-            c.rt.tick_hz = (real_t)v[0];
+            c.rt.tick_hz = rr_from_double(v[0]);
         } else if (strcmp(o, "--K") == 0) {
             if (parse_list(val, v, 6, 1))
                 return sim_fail("--K '%s': expected V or six values%s", val, "");
             for (int k = 0; k < 6; k++)
-                c.rt.est.K[k] = (real_t)v[k];
+                c.rt.est.K[k] = rr_from_double(v[k]);
         } else if (strcmp(o, "--estimator") == 0) {
             if (strcmp(val, "euler") == 0)
                 c.rt.est.method = RRR_EST_EULER;
@@ -331,8 +331,8 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
             return sim_fail("--move applies to --scenario pd%s%s", "", "");
         c.traj.kind = RRR_TRAJ_MINJERK;
         for (int k = 0; k < 3; k++)
-            c.traj.x0[k] = (real_t)c.x0[k];
-        c.traj.T = (real_t)move_T;
+            c.traj.x0[k] = rr_from_double(c.x0[k]);
+        c.traj.T = rr_from_double(move_T);
     }
     volts_t volts = {0, 0, NULL, NULL};
     if (c.kind == SCEN_OPENLOOP) {

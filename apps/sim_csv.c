@@ -26,11 +26,11 @@ void csv_row(void *user, const scenario_row_t *r)
     if (c->closed_loop) {
         const rrr_telemetry_frame_t *f = r->frame;
         for (int k = 0; k < 6; k++)
-            fprintf(c->f, ",%.10g", (double)f->yhat[k]);
+            fprintf(c->f, ",%.10g", rr_to_double(f->yhat[k]));
         for (int k = 0; k < 3; k++)
-            fprintf(c->f, ",%.10g", (double)f->theta_d[k]);
+            fprintf(c->f, ",%.10g", rr_to_double(f->theta_d[k]));
         for (int k = 0; k < 3; k++)
-            fprintf(c->f, ",%.10g", (double)f->x_d[k]);
+            fprintf(c->f, ",%.10g", rr_to_double(f->x_d[k]));
         fprintf(c->f, ",%u,%u,%u", f->mode, f->fault, f->compute_ns);
     }
     fprintf(c->f, "\n");

@@ -36,12 +36,8 @@ void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real
     memset(&r, 0, sizeof r);
     r.tick_hz = tick_hz;
     for (int k = 0; k < 6; k++)
-        r.yhat0[k] = (double)yhat0[k];
-#ifdef RRR_REAL_FLOAT
-    const char *rt = "float";
-#else
-    const char *rt = "double";
-#endif
+        r.yhat0[k] = rr_to_double(yhat0[k]);
+    const char *rt = RR_TYPE_NAME;
     rrr_lcm_push_run_info(s->lcm, &r, args, rt);
 }
 
@@ -55,7 +51,7 @@ static void push_status(sim_lcm_t *s, const rrr_runtime_t *rt, int64_t utime)
     m.seq = s->status_seq++;
     m.mode = (int8_t)rt->safety.mode;
     m.fault = (int8_t)rt->safety.fault;
-    m.fault_value = (double)rt->safety.fault_value;
+    m.fault_value = rr_to_double(rt->safety.fault_value);
     m.ticks = (int32_t)rt->tick;
     m.overruns = (int32_t)rt->overruns;
     m.worst_tick_ns = (int32_t)rt->worst_ns;
@@ -171,15 +167,15 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
     }
     c->type = (uint8_t)m->type;
     c->law = (uint8_t)m->law;
-    c->move_time = (real_t)m->move_time;
+    c->move_time = rr_from_double(m->move_time);
     for (int i = 0; i < 3; i++) {
-        c->pose[i] = (real_t)m->pose[i];
-        c->pd.Kp[i] = c->ctc.Kp[i] = (real_t)m->kp[i];
-        c->pd.Kd[i] = c->ctc.Kd[i] = (real_t)m->kd[i];
-        c->ctc.Ki[i] = (real_t)m->ki[i];
+        c->pose[i] = rr_from_double(m->pose[i]);
+        c->pd.Kp[i] = c->ctc.Kp[i] = rr_from_double(m->kp[i]);
+        c->pd.Kd[i] = c->ctc.Kd[i] = rr_from_double(m->kd[i]);
+        c->ctc.Ki[i] = rr_from_double(m->ki[i]);
     }
     for (int i = 0; i < 4; i++)
-        c->circle[i] = (real_t)m->circle[i];
+        c->circle[i] = rr_from_double(m->circle[i]);
     return RRR_OK;
 }
 

@@ -35,11 +35,7 @@ static int load(const char *path, replay_t *r, rrr_run_info_t *info, char *args,
                 rrr_run_info_t_decode_cleanup(info);
                 info->real_type = NULL;
                 info->args = NULL;
-#ifdef RRR_REAL_FLOAT
-                const char *mine = "float";
-#else
-                const char *mine = "double";
-#endif
+                const char *mine = RR_TYPE_NAME;
                 if (strcmp(rt, mine) != 0) {
                     fprintf(stderr, "rrr-sim: --replay %s: recorded with REAL=%s, this build is REAL=%s\n", path, rt,
                             mine);
@@ -120,12 +116,12 @@ int sim_replay(const char *log_path)
     for (size_t k = 0; k < r.n; k++) {
         const rrr_telemetry_t *m = &r.msgs[k];
         for (int i = 0; i < 3; i++) {
-            readings[k].theta[i] = (real_t)m->theta[i];
-            readings[k].thetadot[i] = (real_t)m->hal_thetadot[i];
+            readings[k].theta[i] = rr_from_double(m->theta[i]);
+            readings[k].thetadot[i] = rr_from_double(m->hal_thetadot[i]);
             readings[k].counts[i] = m->counts[i];
         }
         readings[k].has_velocity = m->has_velocity;
-        readings[k].rad_per_count = (real_t)m->rad_per_count;
+        readings[k].rad_per_count = rr_from_double(m->rad_per_count);
     }
     static replay_hal_t rp;
     rp.readings = readings;
@@ -138,7 +134,7 @@ int sim_replay(const char *log_path)
     rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
     real_t yhat0[6];
     for (int k = 0; k < 6; k++)
-        yhat0[k] = (real_t)info.yhat0[k];
+        yhat0[k] = rr_from_double(info.yhat0[k]);
     if (e == RRR_OK)
         e = a.c.kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, yhat0) : rrr_runtime_start(&rt, &a.c.traj, yhat0);
     if (e != RRR_OK) {
@@ -154,12 +150,12 @@ int sim_replay(const char *log_path)
         const rrr_telemetry_t *m = &r.msgs[k];
         int same = rp.have_out && m->mode == (int8_t)rp.out.mode && m->fault == (int8_t)rp.out.fault;
         for (int i = 0; i < 3; i++) {
-            double du = fabs((double)rp.out.u[i] - m->u[i]);
+            double du = fabs(rr_to_double(rp.out.u[i]) - m->u[i]);
             max_du = fmax(max_du, du);
             same = same && du == 0;
         }
         for (int i = 0; i < 6; i++) {
-            double dy = fabs((double)rp.out.yhat[i] - m->yhat[i]);
+            double dy = fabs(rr_to_double(rp.out.yhat[i]) - m->yhat[i]);
             max_dy = fmax(max_dy, dy);
             same = same && dy == 0;
         }

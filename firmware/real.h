@@ -24,6 +24,7 @@
 
 #if defined(RRR_REAL_FLOAT)
 typedef float real_t;
+#define RR_TYPE_NAME "float"
 #define RR(x) ((real_t)(x##f))
 #define RR_EPS 1.1920929e-7f
 static inline real_t rr_sin(real_t a) { return sinf(a); }
@@ -33,6 +34,7 @@ static inline real_t rr_fabs(real_t a) { return fabsf(a); }
 static inline real_t rr_floor(real_t a) { return floorf(a); }
 #else
 typedef double real_t;
+#define RR_TYPE_NAME "double"
 #define RR(x) ((real_t)(x))
 #define RR_EPS 2.220446049250313e-16
 static inline real_t rr_sin(real_t a) { return sin(a); }

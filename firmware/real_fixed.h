@@ -25,6 +25,7 @@
 #include <stdint.h>
 
 typedef int32_t real_t;
+#define RR_TYPE_NAME "fixed"
 
 #define RR_FRAC 19
 #define RR_NAN INT32_MIN

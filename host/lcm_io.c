@@ -66,28 +66,28 @@ void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const d
     m->utime = utime;
     m->seq = (int32_t)f->seq;
     m->tick = (int32_t)f->tick;
-    m->t = (double)f->t;
+    m->t = rr_to_double(f->t);
     m->mode = (int8_t)f->mode;
     m->fault = (int8_t)f->fault;
     m->limits = (int8_t)f->limits;
-    m->fault_value = (double)f->fault_value;
+    m->fault_value = rr_to_double(f->fault_value);
     for (int i = 0; i < 3; i++) {
-        m->theta[i] = (double)f->theta[i];
-        m->hal_thetadot[i] = (double)f->hal_thetadot[i];
+        m->theta[i] = rr_to_double(f->theta[i]);
+        m->hal_thetadot[i] = rr_to_double(f->hal_thetadot[i]);
         m->counts[i] = f->counts[i];
-        m->thetadot[i] = (double)f->thetadot[i];
-        m->theta_d[i] = (double)f->theta_d[i];
-        m->thetadot_d[i] = (double)f->thetadot_d[i];
-        m->thetaddot_d[i] = (double)f->thetaddot_d[i];
-        m->x_d[i] = (double)f->x_d[i];
-        m->u[i] = (double)f->u[i];
+        m->thetadot[i] = rr_to_double(f->thetadot[i]);
+        m->theta_d[i] = rr_to_double(f->theta_d[i]);
+        m->thetadot_d[i] = rr_to_double(f->thetadot_d[i]);
+        m->thetaddot_d[i] = rr_to_double(f->thetaddot_d[i]);
+        m->x_d[i] = rr_to_double(f->x_d[i]);
+        m->u[i] = rr_to_double(f->u[i]);
     }
     m->has_velocity = f->has_velocity;
-    m->rad_per_count = (double)f->rad_per_count;
+    m->rad_per_count = rr_to_double(f->rad_per_count);
     for (int k = 0; k < 6; k++) {
-        m->yhat[k] = (double)f->yhat[k];
-        m->yhat_dot[k] = (double)f->yhat_dot[k];
-        m->phi_res[k] = (double)f->phi_res[k];
+        m->yhat[k] = rr_to_double(f->yhat[k]);
+        m->yhat_dot[k] = rr_to_double(f->yhat_dot[k]);
+        m->phi_res[k] = rr_to_double(f->phi_res[k]);
     }
     m->compute_ns = (int32_t)(f->compute_ns > 0x7fffffffu ? 0x7fffffffu : f->compute_ns);
     if (theta_true && y_true) {

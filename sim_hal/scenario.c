@@ -55,10 +55,10 @@ static void on_frame(void *user, const struct rrr_telemetry_frame *f)
     const double *q = plant_q(&r->hal->plant), *qd = plant_qdot(&r->hal->plant);
     const double t = sim_hal_time(r->hal);
     scenario_result_t *res = r->res;
-    double ex = q[6] - (double)f->x_d[0], ey = q[7] - (double)f->x_d[1], ephi = q[8] - (double)f->x_d[2];
+    double ex = q[6] - rr_to_double(f->x_d[0]), ey = q[7] - rr_to_double(f->x_d[1]), ephi = q[8] - rr_to_double(f->x_d[2]);
     double epos = sqrt(ex * ex + ey * ey), eest = 0;
     for (int k = 0; k < 6; k++)
-        eest = fmax(eest, fabs((double)f->yhat[k] - q[3 + k]));
+        eest = fmax(eest, fabs(rr_to_double(f->yhat[k]) - q[3 + k]));
     if (epos > 1e-3 || fabs(ephi) > 1e-3)
         res->settle_time = -1; /* not settled yet: reset below */
     if (res->settle_time < 0 && epos <= 1e-3 && fabs(ephi) <= 1e-3)
@@ -71,14 +71,14 @@ static void on_frame(void *user, const struct rrr_telemetry_frame *f)
         r->sum_sq += epos * epos;
         r->n_sq++;
         res->max_pos_err_after = fmax(res->max_pos_err_after, epos);
-        res->residual_max_after = fmax(res->residual_max_after, (double)r->rt->est.residual);
+        res->residual_max_after = fmax(res->residual_max_after, rr_to_double(r->rt->est.residual));
     }
     res->final_pos_err = epos;
     res->final_phi_err = fabs(ephi);
     res->est_err_final = eest;
-    res->residual_final = (double)r->rt->est.residual;
+    res->residual_final = rr_to_double(r->rt->est.residual);
     for (int i = 0; i < 3; i++)
-        res->peak_u = fmax(res->peak_u, fabs((double)f->u[i]));
+        res->peak_u = fmax(res->peak_u, fabs(rr_to_double(f->u[i])));
     if (r->hooks.on_row) {
         scenario_row_t row = {t, q, qd, r->hal->u_applied, f, r->rt};
         r->hooks.on_row(r->hooks.user, &row);
@@ -103,7 +103,7 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
         real_t u[3] = {0, 0, 0};
         if (v->n > 0 && t >= v->t[0] - 1e-12)
             for (int i = 0; i < 3; i++)
-                u[i] = (real_t)v->u[k][i];
+                u[i] = rr_from_double(v->u[k][i]);
         hal->watchdog_kick(hal->ctx); /* the runner is the loop here: without it the sink's watchdog cuts */
         int rc = hal->write_voltages(hal->ctx, u);
         for (int i = 0; i < 3; i++)
@@ -125,7 +125,7 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
 void scenario_yhat0(const scenario_config_t *c, const double q0[PLANT_NQ], real_t yhat0[6])
 {
     for (int k = 0; k < 6; k++)
-        yhat0[k] = (real_t)(q0[3 + k] + c->est_init_error[k]);
+        yhat0[k] = rr_from_double(q0[3 + k] + c->est_init_error[k]);
 }
 
 int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
@@ -149,7 +149,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
     if (hooks)
         r.hooks = *hooks;
     sim_hal_config_t hc = c->hal;
-    hc.tick_period = 1.0 / (double)c->rt.tick_hz;
+    hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     hc.on_telemetry = on_frame;
     hc.user = &r;
     if (sim_hal_init(&sim, &hc, &c->plant, q, qd)) {
@@ -158,7 +158,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         return -1;
     }
     rrr_hal_t hal = sim_hal_bind(&sim);
-    const long nticks = lround(c->duration * (double)c->rt.tick_hz);
+    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
     const double w0 = wall_now();
     int rc = 0;
     if (c->kind == SCEN_OPENLOOP) {
@@ -197,8 +197,8 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         res->worst_tick_ns = rt.worst_ns;
         res->fault = rt.safety.fault;
         if (res->fault != RRR_OK) {
-            res->fault_time = (double)rt.safety.fault_tick / (double)c->rt.tick_hz;
-            res->fault_value = (double)rt.safety.fault_value;
+            res->fault_time = (double)rt.safety.fault_tick / rr_to_double(c->rt.tick_hz);
+            res->fault_value = rr_to_double(rt.safety.fault_value);
         }
     }
     res->wall_seconds = wall_now() - w0;

@@ -109,16 +109,16 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
         s->position[j] += delta;
         out->counts[j] = s->counter[j];
         if (s->cfg.ideal_sensors) {
-            out->theta[j] = (real_t)q[j];
-            out->thetadot[j] = (real_t)qd[j];
+            out->theta[j] = rr_from_double(q[j]);
+            out->thetadot[j] = rr_from_double(qd[j]);
         } else {
             /* the middle of the count's interval: an unbiased reading of a truncating counter */
-            out->theta[j] = (real_t)(((double)(s->position[j] - s->base_count[j]) + 0.5) * rpc);
+            out->theta[j] = rr_from_double(((double)(s->position[j] - s->base_count[j]) + 0.5) * rpc);
             out->thetadot[j] = 0;
         }
     }
     out->has_velocity = s->cfg.ideal_sensors;
-    out->rad_per_count = s->cfg.ideal_sensors ? 0 : (real_t)rpc;
+    out->rad_per_count = s->cfg.ideal_sensors ? 0 : rr_from_double(rpc);
     return 0;
 }
 
@@ -128,7 +128,7 @@ static int op_write_voltages(void *ctx, const real_t u[3])
     s->writes++;
     int sat = 0, bad = 0;
     for (int j = 0; j < 3; j++) {
-        double v = (double)u[j];
+        double v = rr_to_double(u[j]);
         s->u_cmd[j] = v;
         if (!isfinite(v)) {
             bad = 1;

@@ -154,7 +154,7 @@ static void test_tick_rates(void **st)
         scenario_result_t r;
         scenario_default(&c, SCEN_PD);
         c.hal.ideal_sensors = 1;
-        c.rt.tick_hz = (real_t)rates[k];
+        c.rt.tick_hz = rr_from_double(rates[k]);
         c.hal.plant_step = rates[k] > 10000 ? 5e-5 : 1e-4;
         if (rates[k] > 10000)
             c.duration = 1.5;

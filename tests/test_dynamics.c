@@ -29,7 +29,7 @@ static void test_mass_matrix_matches_plant(void **st)
         real_t qr[9], Mf[81];
         consistent_state(&r, &p, q, qd);
         for (int i = 0; i < 9; i++)
-            qr[i] = (real_t)q[i];
+            qr[i] = rr_from_double(q[i]);
         plant_mass_matrix(&p, q, Mp);
         rrr_dyn_mass_matrix(M, qr, Mf);
         for (int i = 0; i < 81; i++)
@@ -49,13 +49,13 @@ static void check_ctc_exact(const rrr_model_t *m, const plant_params_t *p, doubl
         consistent_state(&r, p, q, qd);
         real_t th[3], y[6], thd[3], yd[6], v[3], tau[3];
         for (int i = 0; i < 3; i++) {
-            th[i] = (real_t)q[i];
-            thd[i] = (real_t)qd[i];
-            v[i] = (real_t)test_rng_uniform(&r, -20, 20);
+            th[i] = rr_from_double(q[i]);
+            thd[i] = rr_from_double(qd[i]);
+            v[i] = rr_from_double(test_rng_uniform(&r, -20, 20));
         }
         for (int i = 0; i < 6; i++) {
-            y[i] = (real_t)q[3 + i];
-            yd[i] = (real_t)qd[3 + i];
+            y[i] = rr_from_double(q[3 + i]);
+            yd[i] = rr_from_double(qd[3 + i]);
         }
         rrr_kin_eval_t ev;
         assert_int_equal(rrr_kin_eval(m, th, y, &ev), RRR_OK);
@@ -103,7 +103,7 @@ static void test_mass_theta_dense_oracle(void **st)
         consistent_state(&r, &p, q, qd);
         real_t qr[9];
         for (int i = 0; i < 9; i++)
-            qr[i] = (real_t)q[i];
+            qr[i] = rr_from_double(q[i]);
         /* dense: R = [E; -Phi_y^-1 Phi_theta] with a 6x6 LU */
         real_t Pt[18], Py[36], R[27], Ms[81];
         rrr_kin_jacobians(M, qr, Pt, Py);
@@ -114,7 +114,7 @@ static void test_mass_theta_dense_oracle(void **st)
         la_lu_solve(&lu, X, 3);
         for (int i = 0; i < 9; i++)
             for (int j = 0; j < 3; j++)
-                R[i * 3 + j] = i < 3 ? (real_t)(i == j) : -X[(i - 3) * 3 + j];
+                R[i * 3 + j] = i < 3 ? rr_from_double(i == j) : -X[(i - 3) * 3 + j];
         rrr_dyn_mass_matrix(M, qr, Ms);
         real_t dense[9] = {0};
         for (int a = 0; a < 3; a++)
@@ -152,8 +152,8 @@ static void reduced_accel(reduced_t *rs, const double th[3], const double thd[3]
 {
     real_t t[3], td[3], yd[6], rhs[6];
     for (int i = 0; i < 3; i++) {
-        t[i] = (real_t)th[i];
-        td[i] = (real_t)thd[i];
+        t[i] = rr_from_double(th[i]);
+        td[i] = rr_from_double(thd[i]);
     }
     assert_int_equal(rrr_kin_fk(M, t, rs->y, RR(1e-14), 20), RRR_OK);
     rrr_kin_eval_t ev;
@@ -174,7 +174,7 @@ static void reduced_accel(reduced_t *rs, const double th[3], const double thd[3]
     }
     real_t f[3];
     for (int i = 0; i < 3; i++)
-        f[i] = rrr_model_bs(M) * (real_t)u[i] - b[i]; /* (4): R^T B_s u = B_s u */
+        f[i] = rrr_model_bs(M) * rr_from_double(u[i]) - b[i]; /* (4): R^T B_s u = B_s u */
     la_lu_t lu;
     assert_int_equal(la_lu_factor(&lu, Mt, 3, 0), RRR_OK);
     la_lu_solve(&lu, f, 1);

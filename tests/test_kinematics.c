@@ -28,9 +28,9 @@ static void pose_q(const real_t x[3], real_t q[9])
 static void grid_point(int k, int n, real_t x[3])
 {
     int i = k % n, j = (k / n) % n, l = k / (n * n);
-    x[0] = (real_t)(WX0 + (WX1 - WX0) * i / (n - 1));
-    x[1] = (real_t)(WY0 + (WY1 - WY0) * j / (n - 1));
-    x[2] = (real_t)(WP0 + (WP1 - WP0) * l / (n - 1));
+    x[0] = rr_from_double(WX0 + (WX1 - WX0) * i / (n - 1));
+    x[1] = rr_from_double(WY0 + (WY1 - WY0) * j / (n - 1));
+    x[2] = rr_from_double(WP0 + (WP1 - WP0) * l / (n - 1));
 }
 
 static void test_ik_on_workspace_grid(void **st)
@@ -53,7 +53,7 @@ static void test_ik_on_workspace_grid(void **st)
         /* FK from a perturbed guess returns the pose */
         real_t y[6];
         for (int i = 0; i < 6; i++)
-            y[i] = q[3 + i] + RR(0.05) * (real_t)((i % 2) ? 1 : -1);
+            y[i] = q[3 + i] + RR(0.05) * rr_from_double((i % 2) ? 1 : -1);
         assert_int_equal(rrr_kin_fk(M, q, y, TOL(1e-14, 2e-6), 30), RRR_OK);
         for (int i = 0; i < 6; i++)
             worst_fk = fmax(worst_fk, fabs((double)(y[i] - q[3 + i])));
@@ -73,7 +73,7 @@ static void test_paper_points_inside(void **st)
         assert_int_equal(rrr_kin_ik(M, pts[k], NULL, NULL, &ik), RRR_OK);
     }
     for (int k = 0; k < 360; k++) { /* the circle, centre (0.30, 0.40), radius 0.12, phi = 0 */
-        real_t x[3] = {RR(0.30) + RR(0.12) * rr_cos((real_t)k * RR_PI / 180), RR(0.40) + RR(0.12) * rr_sin((real_t)k * RR_PI / 180), 0};
+        real_t x[3] = {RR(0.30) + RR(0.12) * rr_cos(rr_from_double(k) * RR_PI / 180), RR(0.40) + RR(0.12) * rr_sin(rr_from_double(k) * RR_PI / 180), 0};
         rrr_ik_t ik;
         assert_int_equal(rrr_kin_ik(M, x, NULL, NULL, &ik), RRR_OK);
         assert_true(x[0] >= WX0 && x[0] <= WX1 && x[1] >= WY0 && x[1] <= WY1);
@@ -123,7 +123,7 @@ static void test_structured_solves(void **st)
     test_rng_t r;
     test_rng_seed(&r, 11);
     for (int trial = 0; trial < 100; trial++) {
-        real_t x[3] = {(real_t)test_rng_uniform(&r, WX0, WX1), (real_t)test_rng_uniform(&r, WY0, WY1), (real_t)test_rng_uniform(&r, WP0, WP1)};
+        real_t x[3] = {rr_from_double(test_rng_uniform(&r, WX0, WX1)), rr_from_double(test_rng_uniform(&r, WY0, WY1)), rr_from_double(test_rng_uniform(&r, WP0, WP1))};
         real_t q[9];
         pose_q(x, q);
         real_t Pt[18], Py[36];
@@ -132,9 +132,9 @@ static void test_structured_solves(void **st)
         assert_int_equal(rrr_kin_eval(M, q, q + 3, &ev), RRR_OK);
         real_t v[3], z[6], rhs[6], out6[6], out3[3], ref6[6], ref3[3];
         for (int i = 0; i < 3; i++)
-            v[i] = (real_t)test_rng_uniform(&r, -1, 1);
+            v[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         for (int i = 0; i < 6; i++)
-            rhs[i] = (real_t)test_rng_uniform(&r, -1, 1);
+            rhs[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         rrr_kin_phi_theta_mul(M, &ev, v, out6);
         la_matvec(Pt, 6, 3, v, ref6);
         for (int i = 0; i < 6; i++)
@@ -253,7 +253,7 @@ static void test_unreachable_and_singular(void **st)
     rrr_ik_t ik;
     const real_t far[3] = {RR(2.0), RR(2.0), RR(0.0)};
     assert_int_equal(rrr_kin_ik(M, far, NULL, NULL, &ik), RRR_E_UNREACHABLE);
-    const real_t nanx[3] = {(real_t)NAN, RR(0.4), RR(0.0)};
+    const real_t nanx[3] = {rr_from_double(NAN), RR(0.4), RR(0.0)};
     assert_int_equal(rrr_kin_ik(M, nanx, NULL, NULL, &ik), RRR_E_NONFINITE);
     /* leg 1 almost stretched: B_1 at 0.9999 (l1 + l2) from O_1, so |sin beta_1| -> 0 */
     real_t D = RR(0.9999) * (M->l1 + M->l2), c45 = RR(0.70710678118654752);
@@ -265,7 +265,7 @@ static void test_unreachable_and_singular(void **st)
     int found_phiy = 0;
     /* rotating the platform far enough brings a Phi_y (parallel) singularity */
     for (int k = 0; k <= 400; k++) {
-        real_t x[3] = {RR(0.30), RR(0.40), RR(-1.5) + RR(3.0) * (real_t)k / 400};
+        real_t x[3] = {RR(0.30), RR(0.40), RR(-1.5) + RR(3.0) * rr_from_double(k) / 400};
         rrr_err_t e = rrr_kin_ik(M, x, NULL, NULL, &ik);
         if (e == RRR_E_NEAR_SINGULAR)
             found_phiy = 1;
@@ -277,7 +277,7 @@ static void test_fk_failures(void **st)
 {
     (void)st;
     real_t y[6] = {RR(-2.0), RR(-1.7), RR(-2.1), RR(0.36), RR(0.38), RR(0.2)};
-    const real_t bad_theta[3] = {RR(0.0), (real_t)NAN, RR(0.0)};
+    const real_t bad_theta[3] = {RR(0.0), rr_from_double(NAN), RR(0.0)};
     assert_int_equal(rrr_kin_fk(M, bad_theta, y, RR(1e-6), 30), RRR_E_NONFINITE);
     /* joint angles no pose satisfies: Newton cannot converge */
     const real_t wild[3] = {RR(-1.5), RR(0.5), RR(2.5)};

@@ -30,11 +30,11 @@ static void test_transpose_and_multi_rhs(void **st)
     for (int n = 1; n <= LA_MAX; n++) {
         real_t A[LA_MAX * LA_MAX], X[LA_MAX * 3], B[LA_MAX * 3], BT[LA_MAX * 3];
         for (int i = 0; i < n * n; i++)
-            A[i] = (real_t)test_rng_uniform(&r, -1, 1);
+            A[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         for (int i = 0; i < n; i++)
-            A[i * n + i] += (real_t)n; /* diagonally dominant: well conditioned */
+            A[i * n + i] += rr_from_double(n); /* diagonally dominant: well conditioned */
         for (int i = 0; i < n * 3; i++)
-            X[i] = (real_t)test_rng_uniform(&r, -2, 2);
+            X[i] = rr_from_double(test_rng_uniform(&r, -2, 2));
         for (int i = 0; i < n; i++)
             for (int c = 0; c < 3; c++) {
                 real_t s = 0, sT = 0;
@@ -68,9 +68,9 @@ static void test_random_residual(void **st)
         real_t A[LA_MAX * LA_MAX], b[LA_MAX], x[LA_MAX];
         /* random orthogonal-ish rows: random entries, then accept only a moderate pivot ratio */
         for (int i = 0; i < n * n; i++)
-            A[i] = (real_t)test_rng_uniform(&r, -1, 1);
+            A[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         for (int i = 0; i < n; i++)
-            b[i] = x[i] = (real_t)test_rng_uniform(&r, -1, 1);
+            b[i] = x[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         la_lu_t lu;
         if (la_lu_factor(&lu, A, n, RR(1e-3)) != RRR_OK)
             continue; /* a badly conditioned draw: not part of this test */
@@ -115,11 +115,11 @@ static void test_bad_input(void **st)
     real_t A[4] = {1, 0, 0, 1};
     assert_int_equal(la_lu_factor(&lu, A, 0, 0), RRR_E_ARG);
     assert_int_equal(la_lu_factor(&lu, A, LA_MAX + 1, 0), RRR_E_ARG);
-    A[3] = (real_t)NAN;
+    A[3] = rr_from_double(NAN);
     assert_int_equal(la_lu_factor(&lu, A, 2, 0), RRR_E_NONFINITE);
-    A[3] = (real_t)INFINITY;
+    A[3] = rr_from_double(INFINITY);
     assert_int_equal(la_lu_factor(&lu, A, 2, 0), RRR_E_NONFINITE);
-    real_t v[3] = {1, (real_t)NAN, 2};
+    real_t v[3] = {1, rr_from_double(NAN), 2};
     assert_false(la_norm_inf(v, 3) <= 2); /* NaN is not hidden by the norm */
 }
 

@@ -157,7 +157,7 @@ static void test_config_refused(void **st)
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
     rrr_config_default(&c); c.tick_hz = RR(20001.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c); c.tick_hz = (real_t)NAN;
+    rrr_config_default(&c); c.tick_hz = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_NONFINITE);
     rrr_config_default(&c); c.pd.Kp[1] = RR(-1.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
@@ -201,7 +201,7 @@ static void test_set_gains_keeps_previous(void **st)
     rrr_config_default(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_pd_gains_t bad = c.pd;
-    bad.Kp[0] = (real_t)NAN;
+    bad.Kp[0] = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PD, &bad, NULL), RRR_E_NONFINITE);
     assert_near(RT.pd.g.Kp[0], 950.0, 0);
     rrr_ctc_gains_t cg = c.ctc;
@@ -229,7 +229,7 @@ static void test_targets_refused_before_moving(void **st)
     int found = 0;
     for (int k = 0; k <= 600 && !found; k++) {
         rrr_ik_t ik;
-        const real_t xs[3] = {RR(0.3), RR(0.4), RR(-3.0) + RR(0.01) * (real_t)k};
+        const real_t xs[3] = {RR(0.3), RR(0.4), RR(-3.0) + RR(0.01) * rr_from_double(k)};
         if (rrr_kin_ik(M, xs, NULL, NULL, &ik) == RRR_E_NEAR_SINGULAR) {
             found = 1;
             s = hold(xs[0], xs[1], xs[2]);
@@ -237,7 +237,7 @@ static void test_targets_refused_before_moving(void **st)
         }
     }
     assert_true(found);
-    s = hold((real_t)NAN, RR(0.4), RR(0.0));
+    s = hold(rr_from_double(NAN), RR(0.4), RR(0.0));
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_NONFINITE);
     /* a circle that leaves the workspace somewhere along its way */
     memset(&s, 0, sizeof s);
@@ -305,7 +305,7 @@ static void run_fault(void (*breakit)(mock_t *), rrr_err_t want)
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
 }
 
-static void b_nan(mock_t *m) { m->theta[1] = (real_t)NAN; }
+static void b_nan(mock_t *m) { m->theta[1] = rr_from_double(NAN); }
 static void b_read(mock_t *m) { m->read_rc = -1; }
 static void b_sink(mock_t *m) { m->write_rc = -1; }
 static void b_jump(mock_t *m) { m->theta[2] += RR(0.5); }
@@ -352,7 +352,7 @@ static double est_run(rrr_est_method_t method, real_t K, double *resid_final, in
     double err = 0;
     *ticks_to_1e4 = -1;
     for (int k = 0; k <= 2000; k++) {
-        rrr_traj_pose(&s, (real_t)k * h, x, xd, xdd);
+        rrr_traj_pose(&s, rr_from_double(k) * h, x, xd, xdd);
         assert_int_equal(rrr_kin_ik(M, x, xd, xdd, &ik), RRR_OK);
         assert_int_equal(rrr_est_update(&est, M, ik.theta, ik.thetadot, h), RRR_OK);
         err = 0;
@@ -391,7 +391,7 @@ static void test_estimator_discretisations(void **st)
     for (int k = 0; k < 6; k++)
         c.K[k] = RR(100.0);
     c.method = RRR_EST_EULER;
-    real_t ynan[6] = {0, 0, 0, 0, (real_t)NAN, 0};
+    real_t ynan[6] = {0, 0, 0, 0, rr_from_double(NAN), 0};
     rrr_est_t est;
     assert_int_equal(rrr_est_init(&est, &c, ynan), RRR_E_NONFINITE);
 }
@@ -434,7 +434,7 @@ static void test_commands(void **st)
     cmd.pose[0] = RR(2.0);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_UNREACHABLE);
     cmd.pose[0] = RR(0.40);
-    cmd.move_time = (real_t)NAN;
+    cmd.move_time = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_NONFINITE);
     cmd.move_time = RR(-1.0);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);

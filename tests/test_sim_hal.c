@@ -105,7 +105,7 @@ static void test_sink_saturation_and_nan(void **st)
     assert_near(S.u_applied[0], 48.0, 1e-12);
     assert_near(S.u_applied[1], -48.0, 1e-12);
     assert_near(S.u_applied[2], 1.0, 1e-12);
-    const real_t bad[3] = {(real_t)NAN, RR(1.0), RR(1.0)};
+    const real_t bad[3] = {rr_from_double(NAN), RR(1.0), RR(1.0)};
     assert_int_equal(h.write_voltages(h.ctx, bad), -1);
     for (int i = 0; i < 3; i++)
         assert_true(S.u_applied[i] == 0.0);

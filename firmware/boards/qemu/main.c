@@ -71,7 +71,7 @@ static int run(const char *name, const double x0[3], const rrr_traj_spec_t *spec
     cfg.check_compute_time = 0; /* the clock counts instructions here */
     real_t yhat0[6];
     for (int k = 0; k < 6; k++)
-        yhat0[k] = (real_t)(plant_q(&sim.plant)[3 + k] + est_err[k]);
+        yhat0[k] = rr_from_double(plant_q(&sim.plant)[3 + k] + est_err[k]);
     if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, spec, yhat0) != RRR_OK)
         return -1;
     const int n = (int)(seconds * 1000.0 + 0.5);

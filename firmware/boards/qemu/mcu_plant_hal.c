@@ -40,11 +40,11 @@ static void sample(mcu_plant_t *s)
     for (int i = 0; i < 3; i++) {
         const int32_t c = (int32_t)floor(plant_q(&s->plant)[i] / rpc);
         j->counts[i] = c;
-        j->theta[i] = (real_t)(((double)c + 0.5) * rpc);
+        j->theta[i] = rr_from_double(((double)c + 0.5) * rpc);
         j->thetadot[i] = RR(0.0);
     }
     j->has_velocity = 0;
-    j->rad_per_count = (real_t)rpc;
+    j->rad_per_count = rr_from_double(rpc);
 }
 
 static int op_read(void *ctx, hal_joints_t *j)
@@ -58,7 +58,7 @@ static int op_write(void *ctx, const real_t u[3])
 {
     /* in real_t, like a board's PWM code: the plant's doubles are set outside the tick */
     mcu_plant_t *s = ctx;
-    const real_t supply = (real_t)s->supply;
+    const real_t supply = rr_from_double(s->supply);
     int sat = 0;
     for (int i = 0; i < 3; i++) {
         real_t v = u[i];
@@ -89,7 +89,7 @@ static int op_wait(void *ctx)
 {
     mcu_plant_t *s = ctx;
     for (int i = 0; i < 3; i++)
-        s->plant.u[i] = (double)s->u_cmd[i];
+        s->plant.u[i] = rr_to_double(s->u_cmd[i]);
     for (int k = 0; k < s->substeps; k++)
         if (plant_step(&s->plant, s->plant_step))
             return -1;
