@@ -351,6 +351,47 @@ qemu-test: qemu-deps check-deps
 	$(Q)$(VPY) tools/compare_qemu.py $(XB)/qemu-run.txt build/float/rrr-sim
 	$(Q)$(MAKE) --no-print-directory build/rrr-hil-plant
 	$(Q)sh tools/qemu_hil.sh $(XB)/rrr-qemu-hil.elf build/rrr-hil-plant build/float/rrr-sim $(VPY)
+	$(Q)$(MAKE) --no-print-directory qemu-test-m3
+
+# --- Cortex-M3 (no FPU) in fixed point: the loop in QEMU's mps2-an385 ------------
+XB3 := build/cross-m3
+M3_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+M3_FW_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FIXED -Wall -Wextra -Werror -Wconversion -Wshadow \
+  -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
+M3_SIM_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FIXED -Wall -Wextra -Werror -MMD -MP \
+  -Ifirmware -Ihal -Isim_hal -Ifirmware/boards/qemu
+M3_LD := $(M3_ARCH) -T firmware/boards/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+X3FW_OBJ := $(FW_SRC:%.c=$(XB3)/obj/%.o)
+X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/boards/mps2_an385/*.c) firmware/boards/qemu/main.c \
+  firmware/boards/qemu/mcu_plant_hal.c sim_hal/plant.c)
+QEMU_M3 := qemu-system-arm -M mps2-an385 -nographic -semihosting-config enable=on,target=native -icount shift=0
+
+$(XB3)/obj/firmware/boards/%.o: firmware/boards/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m3)  $<")
+	$(Q)$(ARM)gcc $(M3_SIM_CFLAGS) -c $< -o $@
+$(XB3)/obj/sim_hal/%.o: sim_hal/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m3)  $<")
+	$(Q)$(ARM)gcc $(M3_SIM_CFLAGS) -c $< -o $@
+$(XB3)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m3)  $<")
+	$(Q)$(ARM)gcc $(M3_FW_CFLAGS) -c $< -o $@
+$(XB3)/rrr-qemu-m3.elf: $(X3QEMU_OBJ) $(X3FW_OBJ)
+	$(Q)$(ARM)gcc $(M3_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+
+cross-m3: cross-deps
+	$(Q)$(MAKE) --no-print-directory $(XB3)/rrr-qemu-m3.elf
+	@$(ARM)size $(XB3)/rrr-qemu-m3.elf
+
+# The same two scenarios on an emulated Cortex-M3 in fixed point, compared with the host's
+# REAL=fixed build (the same integer arithmetic: the paths agree to the plant's rounding).
+qemu-test-m3: qemu-deps check-deps
+	$(Q)$(MAKE) --no-print-directory cross-m3
+	$(Q)$(MAKE) --no-print-directory REAL=fixed build/fixed/rrr-sim
+	$(Q)timeout 900 $(QEMU_M3) -kernel $(XB3)/rrr-qemu-m3.elf 2> $(XB3)/qemu-run.txt; rc=$$?; echo "qemu (m3) exit code $$rc"; [ $$rc = 0 ]
+	$(Q)$(VPY) tools/compare_qemu.py $(XB3)/qemu-run.txt build/fixed/rrr-sim 1e-6
 
 # The portable code never names a board (Betaflight's rule), nor includes OS or host headers.
 check-portable:
@@ -364,3 +405,4 @@ clean:
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 -include $(shell find $(XB)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(XB3)/obj -name '*.d' 2>/dev/null)

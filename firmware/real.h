@@ -62,6 +62,12 @@ static inline real_t rr_from_double(double x) { return (real_t)x; }
 static inline double rr_to_double(real_t a) { return (double)a; }
 /* n / d for an integer count n (ticks): the time of tick n at rate d, say. */
 static inline real_t rr_ratio(long long n, real_t d) { return (real_t)n / d; }
+/* n / d for two integers (a time in ns as seconds, say). */
+static inline real_t rr_from_ratio(long long n, long long d) { return (real_t)n / (real_t)d; }
+/* a b rounded to an unsigned count, for set-up (a duration times a rate); a, b >= 0. */
+static inline unsigned long rr_mul_to_count(real_t a, real_t b) { return (unsigned long)(a * b + RR(0.5)); }
+/* n / d truncated to an unsigned count, for set-up (1e9 / rate: a period in ns); d > 0. */
+static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (unsigned long)((real_t)n / d); }
 #define RR_PI RR(3.14159265358979323846)
 
 #if defined(RRR_REAL_FLOAT)

@@ -113,6 +113,26 @@ static inline real_t rr_ratio(long long n, real_t d)
     return rr_fx_fit(((num < 0) != (d < 0) ? num - half : num + half) / d);
 }
 
+/* n / d for two integers, rounded half away from zero: RR_NAN when out of range */
+static inline real_t rr_from_ratio(long long n, long long d)
+{
+    if (d == 0 || n >= (1LL << 43) || n <= -(1LL << 43))
+        return RR_NAN;
+    const int64_t num = (int64_t)n * ((int64_t)1 << RR_FRAC);
+    const int64_t half = (d < 0 ? -(int64_t)d : (int64_t)d) / 2;
+    return rr_fx_fit(((num < 0) != (d < 0) ? num - half : num + half) / d);
+}
+/* a b rounded to an unsigned count, for set-up; a, b >= 0 (the product of two int32 fits) */
+static inline unsigned long rr_mul_to_count(real_t a, real_t b)
+{
+    return (unsigned long)(((int64_t)a * b + ((int64_t)1 << (2 * RR_FRAC - 1))) >> (2 * RR_FRAC));
+}
+/* n / d truncated to an unsigned count, for set-up; d > 0 */
+static inline unsigned long rr_count_over(unsigned long n, real_t d)
+{
+    return (unsigned long)(((int64_t)n * ((int64_t)1 << RR_FRAC)) / d);
+}
+
 /* Square root, within one step; RR_NAN for a < 0 (firmware/real_fixed.c). */
 real_t rr_sqrt(real_t a);
 /* sin a and cos a for any a in range: reduced modulo 2 pi exactly enough (2 pi in Q3.29

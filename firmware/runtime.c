@@ -71,11 +71,11 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     return rrr_sense_init(&s, &c->sense, h);
 }
 
-/* A duration [s] in ticks at the configured rate, rounded (set-up only: in double, so that
- * an hour at 20 kHz fits whatever real_t is). */
+/* A duration [s] in ticks at the configured rate, rounded (an hour at 20 kHz fits: the
+ * product is not a real_t). */
 static uint32_t to_ticks(const rrr_config_t *cfg, real_t seconds)
 {
-    return (uint32_t)(rr_to_double(seconds) * rr_to_double(cfg->tick_hz) + 0.5);
+    return (uint32_t)rr_mul_to_count(seconds, cfg->tick_hz);
 }
 
 rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal)
@@ -90,7 +90,7 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->hal = *hal;
     rt->cfg = *cfg;
     rt->h = rr_div(RR(1.0), cfg->tick_hz);
-    rt->period_ns = (uint32_t)(1e9 / rr_to_double(cfg->tick_hz));
+    rt->period_ns = (uint32_t)rr_count_over(1000000000ul, cfg->tick_hz);
     rt->stale_ticks = to_ticks(cfg, cfg->stale_time);
     rt->sat_max_ticks = to_ticks(cfg, cfg->sat_max_time);
     rt->track_hold_ticks = to_ticks(cfg, cfg->track_hold_time);
@@ -479,7 +479,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         rt->worst_ns = rt->frame.compute_ns;
     if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_running(&rt->safety)) {
         rt->overruns++;
-        rt->fault_value = rr_from_double((double)dt * 1e-9);
+        rt->fault_value = rr_from_ratio((long long)dt, 1000000000LL); /* [s] */
         fault(rt, RRR_E_OVERRUN);
     }
     emit_telemetry(rt, x_d, &target); /* the estimate this tick used, before its update */

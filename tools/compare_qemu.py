@@ -1,6 +1,8 @@
 """Compare the platform's path of the emulated MCU run (QEMU's semihosting output) with the
-host build at REAL=float: the same scenarios, the same plant step (1 ms), the same sensing.
-Usage: compare_qemu.py QEMU_OUTPUT HOST_RRR_SIM.  Exit 0 when every scenario agrees to 1e-4 m."""
+host build of the same numeric type (REAL=float for the M4F, REAL=fixed for the M3): the same
+scenarios, the same plant step (1 ms), the same sensing.
+Usage: compare_qemu.py QEMU_OUTPUT HOST_RRR_SIM [TOL_M].  Exit 0 when every scenario agrees to
+TOL_M (default 1e-4 m; the path is printed in micrometres)."""
 import csv
 import os
 import subprocess
@@ -13,6 +15,7 @@ RUNS = {"pd": ["--scenario", "pd", "--duration", "3"], "pid": ["--scenario", "pi
 
 def main():
     qemu_out, sim = sys.argv[1], sys.argv[2]
+    tol = float(sys.argv[3]) if len(sys.argv) > 3 else TOL
     path, instr, ok = {}, {}, False
     with open(qemu_out) as f:
         for line in f:
@@ -42,8 +45,9 @@ def main():
                 worst = max(worst, abs(x - float(r["x"])), abs(y - float(r["y"])))
                 n += 1
         lo, med, hi = instr.get(name, (0, 0, 0))
-        verdict = "agree" if n > 0 and worst <= TOL else "DIFFER"
-        print(f"qemu-test {name}: {n} points, max |path(M4F) - path(host float)| = {worst:.3g} m -> {verdict}; "
+        verdict = "agree" if n > 0 and worst <= tol else "DIFFER"
+        print(f"qemu-test {name}: {n} points, max |path(MCU) - path(host {os.path.basename(os.path.dirname(sim))})| "
+              f"= {worst:.3g} m (bound {tol:g}) -> {verdict}; "
               f"instructions per tick min {lo} median {med} max {hi}")
         bad |= verdict != "agree"
     return 1 if bad else 0

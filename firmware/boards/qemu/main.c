@@ -1,8 +1,9 @@
 /*
- * main.c - the control loop on the emulated STM32F405 (QEMU netduinoplus2),
+ * main.c - the control loop on an emulated MCU (QEMU: the STM32F405 of netduinoplus2 in
+ * float, or the Cortex-M3 of mps2-an385 in fixed point),
  * closed around the plant running on the MCU. Runs the PD scenario (3 s) and a
  * shorter circle (1.5 s), prints the platform's path every 10 ms and the
- * instructions each tick took (TIM2 under -icount shift=0), then exits QEMU with
+ * instructions each tick took (the board's counter under -icount shift=0), then exits QEMU with
  * the result through semihosting.
  *
  * Output lines: "P <scenario> <t_ms> <x_um> <y_um> <phi_urad>", then

@@ -4,9 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-#include "../stm32f405/regs.h"
-
-uint32_t mcu_instructions(void) { return TIM_CNT(TIM2_BASE); }
 
 static void sample(mcu_plant_t *s);
 
@@ -23,12 +20,7 @@ int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, doubl
     s->substeps = (int)lround(tick_period / plant_step);
     s->counts_per_rev = 100000;
     s->supply = 48.0;
-    /* TIM2 free-running with prescaler 0: the instruction counter [RM0090 18.4] */
-    RCC_APB1ENR |= 1u << 0;
-    TIM_PSC(TIM2_BASE) = 0u;
-    TIM_ARR(TIM2_BASE) = 0xFFFFFFFFu;
-    TIM_EGR(TIM2_BASE) = 1u;
-    TIM_CR1(TIM2_BASE) = 1u;
+    mcu_counter_start();
     sample(s);
     return 0;
 }

@@ -3,8 +3,9 @@
  * double precision) running on the MCU itself, for QEMU, which emulates neither
  * the clock controller's ready flags nor the encoder timers. Encoders quantise like
  * the host's simulated HAL (counts per joint revolution, the middle of the count's
- * interval); the sink saturates at the supply; time is TIM2's counter, which under
- * QEMU's -icount shift=0 with prescaler 0 advances one per guest instruction.
+ * interval); the sink saturates at the supply; time is the board's instruction counter
+ * (mcu_counter_*.c: TIM2 on the STM32F405, one per guest instruction under QEMU's
+ * -icount shift=0; a CMSDK timer on the MPS2 AN385, one per 40 instructions).
  */
 #ifndef RRR_MCU_PLANT_HAL_H
 #define RRR_MCU_PLANT_HAL_H
@@ -26,7 +27,9 @@ typedef struct {
 
 int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, double plant_step);
 rrr_hal_t mcu_plant_bind(mcu_plant_t *s);
-/* TIM2's count (guest instructions under -icount shift=0). */
+/* The board's instruction counter (per board: firmware/boards/<board>/mcu_counter.c):
+ * start it, and read guest instructions since the start (under -icount shift=0). */
+void mcu_counter_start(void);
 uint32_t mcu_instructions(void);
 
 #endif
