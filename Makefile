@@ -262,7 +262,8 @@ test-py: $(APPS)
 # --- benchmarks: measured side by side, never asserted ------------------------
 bench: check-deps $(APPS)
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-bench
-	$(Q)$(MAKE) --no-print-directory cross
+	$(Q)$(MAKE) --no-print-directory REAL=fixed build/fixed/rrr-bench
+	$(Q)$(MAKE) --no-print-directory cross cross-m3
 	@command -v valgrind >/dev/null || sh tools/apt_install.sh valgrind
 	@$(VPY) -c 'import mujoco' 2>/dev/null || $(VPY) -m pip install -q --disable-pip-version-check -r tools/requirements-bench.txt
 	$(Q)RRR_LCMGEN_PY=$(abspath $(BUILD))/lcmgen/python $(VPY) tools/bench.py $(BUILD)

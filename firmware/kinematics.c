@@ -25,15 +25,17 @@ static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
         ev->sing_phiy = RR(0.0);
         return RRR_E_SINGULAR;
     }
-    ev->Ainv[0] = rr_div(c00, det);
-    ev->Ainv[3] = rr_div(c01, det);
-    ev->Ainv[6] = rr_div(c02, det);
-    ev->Ainv[1] = rr_div(rr_dot2(a[2], a[7], rr_neg(a[1]), a[8]), det);
-    ev->Ainv[4] = rr_div(rr_dot2(a[0], a[8], rr_neg(a[2]), a[6]), det);
-    ev->Ainv[7] = rr_div(rr_dot2(a[1], a[6], rr_neg(a[0]), a[7]), det);
-    ev->Ainv[2] = rr_div(rr_dot2(a[1], a[5], rr_neg(a[2]), a[4]), det);
-    ev->Ainv[5] = rr_div(rr_dot2(a[2], a[3], rr_neg(a[0]), a[5]), det);
-    ev->Ainv[8] = rr_div(rr_dot2(a[0], a[4], rr_neg(a[1]), a[3]), det);
+    /* one division (an int64 division in software on a Cortex-M3), nine products */
+    const real_t inv = rr_div(RR(1.0), det);
+    ev->Ainv[0] = rr_mul(c00, inv);
+    ev->Ainv[3] = rr_mul(c01, inv);
+    ev->Ainv[6] = rr_mul(c02, inv);
+    ev->Ainv[1] = rr_mul(rr_dot2(a[2], a[7], rr_neg(a[1]), a[8]), inv);
+    ev->Ainv[4] = rr_mul(rr_dot2(a[0], a[8], rr_neg(a[2]), a[6]), inv);
+    ev->Ainv[7] = rr_mul(rr_dot2(a[1], a[6], rr_neg(a[0]), a[7]), inv);
+    ev->Ainv[2] = rr_mul(rr_dot2(a[1], a[5], rr_neg(a[2]), a[4]), inv);
+    ev->Ainv[5] = rr_mul(rr_dot2(a[2], a[3], rr_neg(a[0]), a[5]), inv);
+    ev->Ainv[8] = rr_mul(rr_dot2(a[0], a[4], rr_neg(a[1]), a[3]), inv);
     for (int k = 0; k < 9; k++)
         if (!rr_isfinite(ev->Ainv[k])) {
             ev->sing_phiy = RR(0.0);

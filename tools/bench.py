@@ -29,9 +29,9 @@ def step(name):
     print(f"-- {name}", file=sys.stderr, flush=True)
 
 
-# 1. host nanoseconds per tick, double and float
+# 1. host nanoseconds per tick, double, float and fixed
 step("host ns per tick (rrr-bench, 200,000 ticks per law)")
-for real, d in (("double", B), ("float", os.path.join(B, "float"))):
+for real, d in (("double", B), ("float", os.path.join(B, "float")), ("fixed", os.path.join(B, "fixed"))):
     j = json.loads(run([os.path.join(d, "rrr-bench"), "--ticks", "200000", "--json"]).stdout)
     res[f"host_{real}_pd_ns"] = j["pd_ns"]
     res[f"host_{real}_pid_ns"] = j["pid_ns"]
@@ -62,6 +62,17 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
         if w and w[0] == "I":
             res[f"m4f_{w[1]}_instr"] = [int(v) for v in w[2:5]]
             res[f"m4f_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]  # estimator + trajectory + law
+    m3 = os.path.join(B, "cross-m3", "rrr-qemu-m3.elf")
+    if os.path.exists(m3):
+        step("Cortex-M3 fixed-point instructions per tick (QEMU mps2-an385, -icount shift=0)")
+        p = subprocess.run(["qemu-system-arm", "-M", "mps2-an385", "-nographic", "-semihosting-config",
+                            "enable=on,target=native", "-icount", "shift=0", "-kernel", m3],
+                           capture_output=True, text=True, timeout=900)
+        for line in p.stderr.splitlines():
+            w = line.split()
+            if w and w[0] == "I":
+                res[f"m3_fixed_{w[1]}_instr"] = [int(v) for v in w[2:5]]
+                res[f"m3_fixed_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]
     size = run(["arm-none-eabi-size", os.path.join(B, "cross", "rrr-board.elf")]).stdout.splitlines()[1].split()
     text, data, bss = int(size[0]), int(size[1]), int(size[2])
     res["board_flash_bytes"], res["board_ram_bytes"] = text + data, data + bss
@@ -160,6 +171,8 @@ def fmt3(v):
 rows = [
     ("host double, ns per tick (median / p99 / max)", fmt3(res["host_double_pd_ns"]), fmt3(res["host_double_pid_ns"])),
     ("host float, ns per tick (median / p99 / max)", fmt3(res["host_float_pd_ns"]), fmt3(res["host_float_pid_ns"])),
+    ("host fixed Q12.19, ns per tick (median / p99 / max)", fmt3(res["host_fixed_pd_ns"]),
+     fmt3(res["host_fixed_pid_ns"])),
 ]
 if "host_callgrind_pd_instr" in res:
     rows.append(("host instructions per tick (callgrind)", f"{res['host_callgrind_pd_instr']:,.0f}",
@@ -172,6 +185,15 @@ if "m4f_pd_instr" in res:
     rows.append(("  over the floor (median / floor estimate)",
                  f"{res['floor']['pd'].get('m4f_over_floor', 0):.1f}x of {res['floor']['pd']['m4f_instr']}",
                  f"{res['floor']['pid_circle'].get('m4f_over_floor', 0):.1f}x of {res['floor']['pid_circle']['m4f_instr']}"))
+if "m3_fixed_pd_instr" in res:
+    rows.append(("Cortex-M3 fixed point, instructions per tick", fmt3(res["m3_fixed_pd_instr"]),
+                 fmt3(res["m3_fixed_pid_instr"])))
+    rows.append(("  of which estimator + trajectory + law", fmt3(res["m3_fixed_pd_stages_instr"]),
+                 fmt3(res["m3_fixed_pid_stages_instr"])))
+    if "m4f_pd_instr" in res:
+        rows.append(("  M3 fixed over M4F float (medians)",
+                     f"{res['m3_fixed_pd_instr'][1] / res['m4f_pd_instr'][1]:.1f}x",
+                     f"{res['m3_fixed_pid_instr'][1] / res['m4f_pid_instr'][1]:.1f}x"))
 rows.append(("NumPy tick (PID + estimator + circle), us", "", f"{res['numpy_pid_us']:.1f} (C is {res['c_over_numpy']:.0f}x faster)"))
 w = max(len(r[0]) for r in rows)
 print(f"\nrrr-runtime benchmark - {res['machine']} - {res['date']}\n")
