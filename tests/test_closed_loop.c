@@ -15,9 +15,9 @@ static void on_row(void *user, const scenario_row_t *r)
 {
     track_t *t = user;
     const rrr_telemetry_frame_t *f = r->frame;
-    double e = hypot(r->q[6] - (double)f->x_d[0], r->q[7] - (double)f->x_d[1]);
+    double e = hypot(r->q[6] - rr_to_double(f->x_d[0]), r->q[7] - rr_to_double(f->x_d[1]));
     for (int i = 0; i < 3; i++)
-        t->sum_abs_e_theta += 1e-3 * fabs(r->q[i] - (double)f->theta_d[i]);
+        t->sum_abs_e_theta += 1e-3 * fabs(r->q[i] - rr_to_double(f->theta_d[i]));
     if (r->t >= 0.5 - 1e-9)
         t->max_err_from_05 = fmax(t->max_err_from_05, e);
     if (r->t >= 1.0 - 1e-9) {
@@ -141,21 +141,32 @@ static void test_newton_estimator(void **st)
     }
     print_message("residual on the circle: euler %.3g m, newton %.3g m; convergence %.3f s vs %.3f s\n",
                   r[0].residual_max_after, r[1].residual_max_after, r[0].est_conv_time, r[1].est_conv_time);
+#if defined(RRR_REAL_FIXED)
+    /* in Q12.19 both sit on the format's floor: phi is six terms rounded to the step, and
+     * |phi|_inf settles within 8 steps (1.5e-5 m) whichever the discretisation */
+    assert_true(r[0].residual_max_after <= STEPS(8) && r[1].residual_max_after <= STEPS(8));
+    assert_true(r[1].est_conv_time < r[0].est_conv_time);
+#else
     assert_true(r[1].residual_max_after < r[0].residual_max_after);
     assert_true(r[1].est_conv_time <= r[0].est_conv_time);
+#endif
 }
 
 static void test_tick_rates(void **st)
 {
     (void)st;
+#if defined(RRR_REAL_FIXED)
+    const double rates[] = {500, 2000, 4000}; /* RRR_TICK_HZ_MAX is 4 kHz in Q12.19 */
+#else
     const double rates[] = {500, 5000, 20000};
+#endif
     for (unsigned k = 0; k < 3; k++) {
         scenario_config_t c;
         scenario_result_t r;
         scenario_default(&c, SCEN_PD);
         c.hal.ideal_sensors = 1;
         c.rt.tick_hz = rr_from_double(rates[k]);
-        c.hal.plant_step = rates[k] > 10000 ? 5e-5 : 1e-4;
+        c.hal.plant_step = rates[k] > 10000 || rates[k] == 4000 ? 5e-5 : 1e-4; /* a divisor of the period */
         if (rates[k] > 10000)
             c.duration = 1.5;
         run(&c, &r, NULL);
