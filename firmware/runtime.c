@@ -321,6 +321,18 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
     return RRR_OK;
 }
 
+/* A joint faster than the limit: checked before the law uses the speed (in fixed point a
+ * wild speed would otherwise overflow the law first and be reported as NaN). */
+static rrr_err_t speeds(rrr_runtime_t *rt)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (rr_fabs(rt->thetadot[i]) > rt->cfg.speed_fault) {
+            rt->fault_value = rt->thetadot[i];
+            return RRR_E_SPEED;
+        }
+    return RRR_OK;
+}
+
 static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t u_prev[RRR_NLEG])
 {
     if (rt->heartbeat_ticks > 0 && ++rt->since_command > rt->heartbeat_ticks) {
@@ -338,10 +350,6 @@ static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
     }
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t e = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
-        if (rr_fabs(rt->thetadot[i]) > rt->cfg.speed_fault) {
-            rt->fault_value = rt->thetadot[i];
-            return RRR_E_SPEED;
-        }
         if (rr_fabs(e) > rt->cfg.track_err_max) {
             rt->fault_value = e;
             return RRR_E_TRACKING;
@@ -443,6 +451,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         const real_t t = trajectory_time(rt);
         real_t tau[RRR_NLEG];
         int limited[RRR_NLEG] = {0, 0, 0};
+        if (err == RRR_OK)
+            err = speeds(rt);
         if (err == RRR_OK)
             err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
         t3 = rt->hal.time_ns(rt->hal.ctx);

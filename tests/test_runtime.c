@@ -137,7 +137,8 @@ static void test_tick_through_the_hal_only(void **st)
     rrr_ik_t t;
     assert_int_equal(rrr_kin_ik(M, s.x1, NULL, NULL, &t), RRR_OK);
     for (int i = 0; i < 3; i++)
-        assert_near(m.last_u[i], -950.0 * (double)rr_wrap_angle(m.theta[i] - t.theta[i]) / 10.0, TOL(1e-9, 1e-3));
+        assert_near(m.last_u[i], -950.0 * rr_to_double(rr_wrap_angle(m.theta[i] - t.theta[i])) / 10.0,
+                    TOL3(1e-9, 1e-3, STEPS(4))); /* fixed: Kp e and / B_s each rounded */
     assert_int_equal(RT.frame.compute_ns, 2000); /* measured through the HAL clock */
     assert_int_equal(RT.frame.mode, RRR_MODE_RUNNING);
     rrr_runtime_stop(&RT);
@@ -155,7 +156,7 @@ static void test_config_refused(void **st)
     /* each bad field is refused with its code */
     rrr_config_default(&c); c.tick_hz = RR(499.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c); c.tick_hz = RR(20001.0);
+    rrr_config_default(&c); c.tick_hz = RRR_TICK_HZ_MAX + RR(1.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
     rrr_config_default(&c); c.tick_hz = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_NONFINITE);
@@ -163,7 +164,7 @@ static void test_config_refused(void **st)
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
     rrr_config_default(&c); c.pd.Kd[2] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(250.0 * 2850.0 + 1.0); /* violates (17) */
+    rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Kp[0] = RR(10.0); c.ctc.Ki[0] = RR(2501.0); /* violates (17) */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
     rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
@@ -185,7 +186,7 @@ static void test_config_refused(void **st)
     for (int r = 0; r < 2; r++) {
         rrr_config_t ok;
         rrr_config_default(&ok);
-        ok.tick_hz = r ? RR(20000.0) : RR(500.0);
+        ok.tick_hz = r ? RRR_TICK_HZ_MAX : RR(500.0);
         ok.sense.bandwidth = RR(200.0);
         assert_int_equal(rrr_config_check(&ok), RRR_OK);
     }
@@ -205,7 +206,7 @@ static void test_set_gains_keeps_previous(void **st)
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PD, &bad, NULL), RRR_E_NONFINITE);
     assert_near(RT.pd.g.Kp[0], 950.0, 0);
     rrr_ctc_gains_t cg = c.ctc;
-    cg.Ki[1] = cg.Kd[1] * cg.Kp[1] * RR(2.0);
+    cg.Kp[1] = RR(1.0), cg.Kd[1] = RR(2.0), cg.Ki[1] = RR(4.0); /* Ki > Kd Kp breaks (17) */
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_CTC, NULL, &cg), RRR_E_GAINS);
     assert_int_equal(RT.cfg.law, RRR_LAW_PD);
     cg = c.ctc;
@@ -229,7 +230,7 @@ static void test_targets_refused_before_moving(void **st)
     int found = 0;
     for (int k = 0; k <= 600 && !found; k++) {
         rrr_ik_t ik;
-        const real_t xs[3] = {RR(0.3), RR(0.4), RR(-3.0) + RR(0.01) * rr_from_double(k)};
+        const real_t xs[3] = {RR(0.3), RR(0.4), RR(-3.0) + rr_mul(RR(0.01), rr_from_int(k))};
         if (rrr_kin_ik(M, xs, NULL, NULL, &ik) == RRR_E_NEAR_SINGULAR) {
             found = 1;
             s = hold(xs[0], xs[1], xs[2]);
@@ -352,13 +353,13 @@ static double est_run(rrr_est_method_t method, real_t K, double *resid_final, in
     double err = 0;
     *ticks_to_1e4 = -1;
     for (int k = 0; k <= 2000; k++) {
-        rrr_traj_pose(&s, rr_from_double(k) * h, x, xd, xdd);
+        rrr_traj_pose(&s, rr_mul(rr_from_int(k), h), x, xd, xdd);
         assert_int_equal(rrr_kin_ik(M, x, xd, xdd, &ik), RRR_OK);
         assert_int_equal(rrr_est_update(&est, M, ik.theta, ik.thetadot, h), RRR_OK);
         err = 0;
         for (int i = 0; i < 3; i++) {
-            err = fmax(err, fabs((double)(est.yhat[i] - ik.beta[i])));
-            err = fmax(err, fabs((double)(est.yhat[3 + i] - x[i])));
+            err = fmax(err, fabs(rr_to_double(est.yhat[i] - ik.beta[i])));
+            err = fmax(err, fabs(rr_to_double(est.yhat[3 + i] - x[i])));
         }
         if (err > 1e-4)
             *ticks_to_1e4 = -1;
@@ -366,7 +367,7 @@ static double est_run(rrr_est_method_t method, real_t K, double *resid_final, in
             *ticks_to_1e4 = k;
         rrr_est_advance(&est, h);
     }
-    *resid_final = (double)est.residual;
+    *resid_final = rr_to_double(est.residual);
     return err;
 }
 
@@ -385,8 +386,8 @@ static void test_estimator_discretisations(void **st)
     assert_true(te > 40 && te < 80);
     assert_true(tn > 0 && tn <= te);
     assert_true(tf >= 0 && tf <= 3);
-    assert_true(ee < TOL(1e-5, 2e-4));
-    assert_true(en1 < TOL(1e-6, 2e-4));
+    assert_true(ee < TOL3(1e-5, 2e-4, 1e-4)); /* fixed: the residual's floor (8 steps) through Phi_y^-1 */
+    assert_true(en1 < TOL3(1e-6, 2e-4, 1e-4));
     rrr_est_config_t c;
     for (int k = 0; k < 6; k++)
         c.K[k] = RR(100.0);
@@ -415,7 +416,8 @@ static void test_commands(void **st)
     for (int k = 0; k < 3; k++) /* the estimator runs while idle */
         rrr_runtime_step(&RT);
     assert_int_equal(m.writes, 0);
-    assert_true(RT.est.residual < TOL(1e-12, 1e-5));
+    print_message("residual at rest after 3 ticks: %.3g m\n", rr_to_double(RT.est.residual));
+    assert_true(rr_to_double(RT.est.residual) < TOL3(1e-12, 1e-5, STEPS(8)));
     cmd.type = RRR_CMD_SETPOINT;
     cmd.pose[0] = RR(0.40), cmd.pose[1] = RR(0.45), cmd.pose[2] = RR(0.0);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* not armed */
@@ -424,10 +426,10 @@ static void test_commands(void **st)
     assert_int_equal(RT.safety.mode, RRR_MODE_ARMED);
     assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_HOLD);
     for (int i = 0; i < 3; i++)
-        assert_near(RT.traj.spec.x1[i], x0[i], TOL(1e-12, 1e-5)); /* holds where it is */
+        assert_near(RT.traj.spec.x1[i], x0[i], TOL3(1e-12, 1e-5, STEPS(16))); /* holds where it is */
     rrr_runtime_step(&RT);
     for (int i = 0; i < 3; i++)
-        assert_near(m.last_u[i], 0.0, TOL(1e-6, 1e-2)); /* at the target: no effort */
+        assert_near(m.last_u[i], 0.0, TOL3(1e-6, 1e-2, 1e-2)); /* at the target: no effort */
     rrr_traj_spec_t before = RT.traj.spec;
     /* refused: each leaves the motion as it was */
     cmd.type = RRR_CMD_SETPOINT;
@@ -446,7 +448,7 @@ static void test_commands(void **st)
     cmd.type = RRR_CMD_GAINS;
     cmd.law = RRR_LAW_CTC;
     cmd.ctc = c.ctc;
-    cmd.ctc.Ki[2] = RR(1e7);
+    cmd.ctc.Kp[2] = RR(1.0), cmd.ctc.Kd[2] = RR(2.0), cmd.ctc.Ki[2] = RR(4.0); /* breaks (17) */
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_GAINS);
     cmd.law = 5;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
@@ -459,9 +461,9 @@ static void test_commands(void **st)
     assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_MINJERK);
     assert_int_equal(RT.safety.mode, RRR_MODE_RUNNING); /* a motion: ARMED -> RUNNING */
     for (int i = 0; i < 3; i++)
-        assert_near(RT.traj.spec.x0[i], x0[i], TOL(1e-12, 1e-5));
+        assert_near(RT.traj.spec.x0[i], x0[i], TOL3(1e-12, 1e-5, STEPS(16)));
     rrr_runtime_step(&RT);
-    assert_near(RT.frame.x_d[0], x0[0], TOL(1e-9, 1e-5)); /* the move starts where the target was */
+    assert_near(RT.frame.x_d[0], x0[0], TOL3(1e-9, 1e-5, STEPS(16))); /* the move starts where the target was */
     cmd.type = RRR_CMD_CIRCLE;
     cmd.circle[2] = RR(0.1);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
