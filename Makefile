@@ -74,7 +74,7 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-py run live spy types-jar cross qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean check-deps
+.PHONY: all test test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean check-deps
 all: $(APPS)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
@@ -196,11 +196,13 @@ ifeq ($(SAN),1)
 test: check-deps
 	$(Q)$(MAKE) --no-print-directory SAN=1 test-c
 	$(Q)$(MAKE) --no-print-directory SAN=1 REAL=float test-c
+	$(Q)$(MAKE) --no-print-directory SAN=1 REAL=fixed test-fixed
 else
 test: check-deps
 	$(Q)$(MAKE) --no-print-directory check-portable
 	$(Q)$(MAKE) --no-print-directory test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
+	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
 	$(Q)$(MAKE) --no-print-directory test-py
 	$(Q)$(MAKE) --no-print-directory qemu-test
 	$(Q)$(MAKE) --no-print-directory SAN=1 test
@@ -255,6 +257,16 @@ test-c: $(TEST_BIN) $(APPS)
 	done; \
 	echo "=== tests/cli.sh"; BUILD=$(BUILD) REAL=$(REAL) sh tests/cli.sh || fail=1; \
 	exit $$fail
+
+# REAL=fixed: the suites that run in the fixed-point build (tolerances in steps of Q12.19), and
+# its closed loop against double (tools/compare_fixed.py). Call as: make REAL=fixed test-fixed
+FIXED_SUITES := real fixed runtime closed_loop plant lcm_io link
+test-fixed: $(FIXED_SUITES:%=$(BUILD)/tests/test_%) $(BUILD)/rrr-sim
+	$(Q)$(MAKE) --no-print-directory REAL=double SAN=0 build/rrr-sim
+	@fail=0; for t in $(FIXED_SUITES); do \
+	  echo "=== $(BUILD)/tests/test_$$t"; RRR_BUILD=$(BUILD) $(BUILD)/tests/test_$$t || fail=1; \
+	done; exit $$fail
+	$(Q)python3 tools/compare_fixed.py build $(BUILD)
 
 test-py: $(APPS)
 	$(Q)if ls tools/tests/test_*.py >/dev/null 2>&1; then RRR_BUILD=$(abspath $(BUILD)) $(VPY) -m pytest -q tools/tests; fi

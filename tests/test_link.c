@@ -1,4 +1,5 @@
 /* link: CRC, COBS, frames, the byte receiver and its loss counting, payloads. */
+#include <math.h>
 #include <string.h>
 #include "support.h"
 #include "link.h"

@@ -328,6 +328,33 @@ static void test_faults(void **st)
     run_fault(b_tick_source, RRR_E_HAL);
 }
 
+#if defined(RRR_REAL_FIXED)
+/* Fixed point: an overflow inside the tick (a product beyond Q12.19's range) is a fault in
+ * that tick, with the outputs off - never a wrapped or clamped voltage. Kd = 4000 V s/rad
+ * and a joint at 2.5 rad/s make Kd edot = 1e4, beyond 4096. */
+static void test_fixed_overflow_is_a_fault(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    rrr_config_t c;
+    rrr_config_default(&c);
+    c.law = RRR_LAW_CTC;
+    for (int i = 0; i < 3; i++)
+        c.ctc.Kd[i] = RR(4000.0);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
+    m.thetadot[0] = RR(2.5); /* below the speed fault (20 rad/s): only the product overflows */
+    assert_int_equal(rrr_runtime_step(&RT), RRR_E_NONFINITE);
+    assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
+    assert_true(m.last_u[0] == 0 && m.last_u[1] == 0 && m.last_u[2] == 0);
+}
+#endif
+
 /* Estimator on a scripted motion of the true robot along a circle (ideal theta, thetadot). */
 static double est_run(rrr_est_method_t method, real_t K, double *resid_final, int *ticks_to_1e4)
 {
@@ -651,6 +678,9 @@ int main(void)
         cmocka_unit_test(test_set_gains_keeps_previous),
         cmocka_unit_test(test_targets_refused_before_moving),
         cmocka_unit_test(test_faults),
+#if defined(RRR_REAL_FIXED)
+        cmocka_unit_test(test_fixed_overflow_is_a_fault),
+#endif
         cmocka_unit_test(test_estimator_discretisations),
         cmocka_unit_test(test_commands),
         cmocka_unit_test(test_antiwindup),
