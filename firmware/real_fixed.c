@@ -80,7 +80,8 @@ real_t rr_atan2(real_t y, real_t x)
         sh++;
     for (int64_t mm = m; mm >= (1LL << 29); mm >>= 1)
         sh--;
-    int32_t xi = (int32_t)(sh >= 0 ? X << sh : X >> -sh), yi = (int32_t)(sh >= 0 ? Y << sh : Y >> -sh);
+    /* a left shift of a negative value is undefined in C: scale by multiplying */
+    int32_t xi = (int32_t)(sh >= 0 ? X * (1LL << sh) : X >> -sh), yi = (int32_t)(sh >= 0 ? Y * (1LL << sh) : Y >> -sh);
     int32_t z = 0;
     for (int i = 0; i < N_ROT; i++) {
         const int32_t dx = yi >> i, dy = xi >> i;

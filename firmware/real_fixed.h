@@ -22,6 +22,7 @@
 #ifndef RRR_REAL_FIXED_H
 #define RRR_REAL_FIXED_H
 
+#include <math.h> /* NAN, for rr_to_double only */
 #include <stdint.h>
 
 typedef int32_t real_t;
@@ -102,7 +103,7 @@ static inline real_t rr_from_double(double x)
         return RR_NAN;
     return (real_t)(v < 0 ? v - 0.5 : v + 0.5);
 }
-static inline double rr_to_double(real_t a) { return a == RR_NAN ? (0.0 / 0.0) : (double)a / 524288.0; }
+static inline double rr_to_double(real_t a) { return a == RR_NAN ? (double)NAN : (double)a / 524288.0; }
 /* n / d for an integer count n, rounded half away from zero: RR_NAN for |n| >= 2^24 */
 static inline real_t rr_ratio(long long n, real_t d)
 {

@@ -3,6 +3,9 @@
  * paper's start pose; the loop arms and holds it; commands arrive as COMMAND frames
  * on USART2 RX and are answered with ACK frames (firmware/link.h).
  */
+#if defined(RRR_REAL_FIXED)
+#error "the STM32F405 board builds with REAL=float (the fixed-point board is firmware/boards/mps2_an385)"
+#endif
 #include "board_hal.h"
 #include "runtime.h"
 
