@@ -2,7 +2,6 @@
 
 void rrr_dyn_leg_mass(const rrr_model_t *m, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb)
 {
-    /* (a model constant folded on every call: the compiler cannot, in fixed point) */
     const real_t k2 = rr_add(rr_mul(rr_mul(m->m2, RR(0.25)), rr_mul(m->l2, m->l2)), m->J2); /* link 2 about the elbow */
     const real_t h = rr_mul(rr_mul(m->m2, rr_mul(m->l1, m->l2)), cos_beta);
     const real_t l11 = rr_mul(m->l1, m->l1);
@@ -32,11 +31,11 @@ void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[
 /* g_s(q) = dPi/dq for gravity along -y (only when m->g != 0). */
 static void gravity_s(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t gs[RRR_NQ])
 {
+    const real_t a1 = rr_add(rr_mul(rr_mul(RR(0.5), m->m1), m->l1), rr_mul(m->m2, m->l1)); /* theta_i's arm */
+    const real_t a2 = rr_mul(m->m2, rr_mul(RR(0.5), m->l2));                                 /* link 2's arm */
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t half_l2 = rr_mul(RR(0.5), m->l2);
-        const real_t a1 = rr_add(rr_mul(rr_mul(RR(0.5), m->m1), m->l1), rr_mul(m->m2, m->l1)); /* theta_i's arm */
-        gs[i] = rr_mul(m->g, rr_dot2(a1, ev->ct[i], rr_mul(m->m2, half_l2), ev->cp[i]));
-        gs[3 + i] = rr_mul(m->g, rr_mul(rr_mul(m->m2, half_l2), ev->cp[i]));
+        gs[i] = rr_mul(m->g, rr_dot2(a1, ev->ct[i], a2, ev->cp[i]));
+        gs[3 + i] = rr_mul(m->g, rr_mul(a2, ev->cp[i]));
     }
     gs[6] = RR(0.0);
     gs[7] = rr_mul(m->g, m->m3);

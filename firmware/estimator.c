@@ -22,9 +22,11 @@ rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, const real_t
 
 rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h)
 {
-    for (int k = 0; k < RRR_NY; k++)
-        if (!(rr_isfinite(rr_mul(cfg->K[k], h)) && rr_mul(cfg->K[k], h) < RR(2.0)))
+    for (int k = 0; k < RRR_NY; k++) {
+        const real_t Kh = rr_mul(cfg->K[k], h);
+        if (!(rr_isfinite(Kh) && Kh < RR(2.0)))
             return RRR_E_GAINS;
+    }
     return RRR_OK;
 }
 

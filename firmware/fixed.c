@@ -80,9 +80,15 @@ fx_t fx_sqrt(fx_t a, int n, uint32_t *st)
         return 0;
     }
     /* sqrt(a / 2^n) * 2^n = sqrt(a * 2^n): an integer square root of a 64-bit value */
-    uint64_t v = (uint64_t)a << n, r = 0, bit = (uint64_t)1 << 62;
-    while (bit > v)
-        bit >>= 2;
+    return sat64((int64_t)fx_isqrt_u64((uint64_t)a << n), st);
+}
+
+uint64_t fx_isqrt_u64(uint64_t v)
+{
+    if (v == 0)
+        return 0;
+    /* start at the highest even bit not above v's leading one (CLZ on a Cortex-M3/M4) */
+    uint64_t r = 0, bit = (uint64_t)1 << ((63 - __builtin_clzll(v)) & ~1);
     while (bit) {
         if (v >= r + bit) {
             v -= r + bit;
@@ -94,7 +100,7 @@ fx_t fx_sqrt(fx_t a, int n, uint32_t *st)
     }
     if (v > r) /* round to nearest */
         r++;
-    return sat64((int64_t)r, st);
+    return r;
 }
 
 /* The CORDIC runs in Q4.60 in 64 bits, 34 iterations: atan(2^-i) and the inverse gain

@@ -45,6 +45,9 @@ fx_t fx_div(fx_t a, int na, fx_t b, int nb, int nr, uint32_t *st);
 /* sqrt(a) with a and the result in n fractional bits, rounded to nearest (within half a
  * unit); a < 0 gives 0 and FX_DOMAIN. */
 fx_t fx_sqrt(fx_t a, int n, uint32_t *st);
+/* The integer square root of v rounded to nearest, bit by bit (fx_sqrt's and the fixed-point
+ * real_t's). Cannot fail. */
+uint64_t fx_isqrt_u64(uint64_t v);
 
 /* sin and cos of an angle in Q4.28 (any value: reduced modulo 2 pi in Q4.60), results in
  * Q2.30, by CORDIC in Q4.60 (34 rotations). Error below 2e-9 (measured 5.8e-10 over the

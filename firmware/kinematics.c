@@ -19,7 +19,6 @@ static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
                  c02 = rr_dot2(a[3], a[7], rr_neg(a[4]), a[6]);
     const real_t det = rr_dot3(a[0], c00, a[1], c01, a[2], c02);
     ev->det = det;
-    /* the measure first: in fixed point it also flags a det too small to invert well */
     ev->sing_phiy = rr_div(rr_fabs(det), rr_mul(m->b, rr_sqrt(prod)));
     if (!rr_isfinite(det) || det == RR(0.0)) {
         ev->sing_phiy = RR(0.0);

@@ -1,6 +1,8 @@
 /* real_fixed.c - the fixed-point real_t's square root and trigonometry (REAL=fixed). */
 #include "real.h"
 
+#include "fixed.h"
+
 #if defined(RRR_REAL_FIXED)
 
 /* CORDIC in Q3.29 (angles up to pi and unit vectors fit in an int32):
@@ -14,6 +16,7 @@ static const int32_t atan_q29[N_ROT] = {
 #define PI_Q29 1686629713
 #define TWO_PI_Q29 3373259426LL
 #define HALF_PI_Q29 843314857
+#define TWO_PI_STEPS 3294199 /* 2 pi in Q12.19 */
 
 /* Q3.29 to Q12.19, rounded half up */
 static real_t q29_to_real(int32_t v) { return (real_t)rr_fx_round(v, 10); }
@@ -111,29 +114,15 @@ real_t rr_wrap_angle(real_t a)
     if (a >= -RR_PI && a < RR_PI)
         return a;
     real_t r = q29_to_real(reduce_q29(a));
-    return r >= RR_PI ? r - (real_t)3294199 : r; /* rounding may reach pi */
+    return r >= RR_PI ? r - TWO_PI_STEPS : r; /* rounding may reach pi */
 }
 
 real_t rr_sqrt(real_t a)
 {
     if (a == RR_NAN || a < 0)
         return RR_NAN;
-    /* sqrt(a / 2^19) 2^19 = sqrt(a 2^19): integer square root of a value below 2^50 */
-    uint64_t v = (uint64_t)a << RR_FRAC, r = 0, bit = (uint64_t)1 << 50;
-    while (bit > v)
-        bit >>= 2;
-    while (bit) {
-        if (v >= r + bit) {
-            v -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
-        }
-        bit >>= 2;
-    }
-    if (v > r) /* round to nearest */
-        r++;
-    return (real_t)r;
+    /* sqrt(a / 2^19) 2^19 = sqrt(a 2^19), below 2^25 */
+    return (real_t)fx_isqrt_u64((uint64_t)a << RR_FRAC);
 }
 
 #endif

@@ -39,6 +39,13 @@ typedef int32_t real_t;
 static inline real_t rr_fx_fit(int64_t v) { return (v > INT32_MAX || v < -INT32_MAX) ? RR_NAN : (real_t)v; }
 /* v / 2^k rounded half up, k >= 1 */
 static inline int64_t rr_fx_round(int64_t v, int k) { return (v + ((int64_t)1 << (k - 1))) >> k; }
+/* num / den rounded half away from zero (den != 0; an int64 division: __aeabi_ldivmod on a
+ * Cortex-M3), then fitted to the range */
+static inline real_t rr_fx_div_round(int64_t num, int64_t den)
+{
+    const int64_t half = (den < 0 ? -den : den) / 2;
+    return rr_fx_fit(((num < 0) != (den < 0) ? num - half : num + half) / den);
+}
 
 static inline int rr_isfinite(real_t a) { return a != RR_NAN; }
 
@@ -72,14 +79,12 @@ static inline real_t rr_dot3(real_t a, real_t b, real_t c, real_t d, real_t e, r
     const int64_t s = (((int64_t)a * b) >> 2) + (((int64_t)c * d) >> 2) + (((int64_t)e * f) >> 2);
     return rr_fx_fit(rr_fx_round(s, RR_FRAC - 2));
 }
-/* a / b, rounded half away from zero (an int64 division: __aeabi_ldivmod on a Cortex-M3) */
+/* a / b, rounded half away from zero */
 static inline real_t rr_div(real_t a, real_t b)
 {
     if (a == RR_NAN || b == RR_NAN || b == 0)
         return RR_NAN;
-    const int64_t num = (int64_t)a * ((int64_t)1 << RR_FRAC);
-    const int64_t half = (b < 0 ? -(int64_t)b : (int64_t)b) / 2;
-    return rr_fx_fit(((num < 0) != (b < 0) ? num - half : num + half) / b);
+    return rr_fx_div_round((int64_t)a * ((int64_t)1 << RR_FRAC), b);
 }
 static inline real_t rr_fabs(real_t a) { return a < 0 ? rr_neg(a) : a; }
 static inline real_t rr_max(real_t a, real_t b)
@@ -109,9 +114,7 @@ static inline real_t rr_ratio(long long n, real_t d)
 {
     if (d == RR_NAN || d == 0 || n >= (1LL << 24) || n <= -(1LL << 24))
         return RR_NAN;
-    const int64_t num = (int64_t)n * ((int64_t)1 << (2 * RR_FRAC));
-    const int64_t half = (d < 0 ? -(int64_t)d : (int64_t)d) / 2;
-    return rr_fx_fit(((num < 0) != (d < 0) ? num - half : num + half) / d);
+    return rr_fx_div_round((int64_t)n * ((int64_t)1 << (2 * RR_FRAC)), d);
 }
 
 /* n / d for two integers, rounded half away from zero: RR_NAN when out of range */
@@ -119,9 +122,7 @@ static inline real_t rr_from_ratio(long long n, long long d)
 {
     if (d == 0 || n >= (1LL << 43) || n <= -(1LL << 43))
         return RR_NAN;
-    const int64_t num = (int64_t)n * ((int64_t)1 << RR_FRAC);
-    const int64_t half = (d < 0 ? -(int64_t)d : (int64_t)d) / 2;
-    return rr_fx_fit(((num < 0) != (d < 0) ? num - half : num + half) / d);
+    return rr_fx_div_round((int64_t)n * ((int64_t)1 << RR_FRAC), d);
 }
 /* a b rounded to an unsigned count, for set-up; a, b >= 0 (the product of two int32 fits) */
 static inline unsigned long rr_mul_to_count(real_t a, real_t b)
@@ -134,7 +135,7 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d)
     return (unsigned long)(((int64_t)n * ((int64_t)1 << RR_FRAC)) / d);
 }
 
-/* Square root, within one step; RR_NAN for a < 0 (firmware/real_fixed.c). */
+/* Square root, rounded to nearest (fx_isqrt_u64 of firmware/fixed.c); RR_NAN for a < 0. */
 real_t rr_sqrt(real_t a);
 /* sin a and cos a for any a in range: reduced modulo 2 pi exactly enough (2 pi in Q3.29
  * times at most 652 turns), then CORDIC in Q3.29 (26 rotations); error within 1.5 steps

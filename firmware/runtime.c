@@ -402,12 +402,12 @@ static void fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick)
 
 static void fault(rrr_runtime_t *rt, rrr_err_t err) { fault_at(rt, err, rt->tick); }
 
-static void emit_telemetry(rrr_runtime_t *rt, const real_t x_d[RRR_NLEG], const rrr_ik_t *target)
+static void emit_telemetry(rrr_runtime_t *rt, real_t t, const real_t x_d[RRR_NLEG], const rrr_ik_t *target)
 {
     rrr_telemetry_frame_t *f = &rt->frame;
     f->seq = rt->seq++;
     f->tick = rt->tick;
-    f->t = trajectory_time(rt);
+    f->t = t;
     f->mode = (uint8_t)rt->safety.mode;
     f->fault = (uint8_t)rt->safety.fault;
     f->fault_value = rt->safety.fault_value;
@@ -446,9 +446,9 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
     const uint64_t t2 = rt->hal.time_ns(rt->hal.ctx);
     uint64_t t3 = t2, t4 = t2;
+    const real_t t = trajectory_time(rt); /* the trajectory stage's, and the frame's */
     rt->health = err;
     if (rrr_safety_running(&rt->safety)) {
-        const real_t t = trajectory_time(rt);
         real_t tau[RRR_NLEG];
         int limited[RRR_NLEG] = {0, 0, 0};
         if (err == RRR_OK)
@@ -492,7 +492,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         rt->fault_value = rr_from_ratio((long long)dt, 1000000000LL); /* [s] */
         fault(rt, RRR_E_OVERRUN);
     }
-    emit_telemetry(rt, x_d, &target); /* the estimate this tick used, before its update */
+    emit_telemetry(rt, t, x_d, &target); /* the estimate this tick used, before its update */
     if (rt->est_valid && rt->health == RRR_OK)
         rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
     rt->tick++;

@@ -75,7 +75,7 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
     rrr_ik_t ik;
     for (int k = 0; k <= n; k++) {
         real_t x[3], xd[3], xdd[3];
-        rrr_traj_pose(spec, rr_mul(span, rr_ratio(k, rr_from_int(n))), x, xd, xdd);
+        rrr_traj_pose(spec, rr_mul(span, rr_from_ratio(k, n)), x, xd, xdd);
         rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
         if (err != RRR_OK)
             return err;

@@ -271,7 +271,7 @@ static void test_targets_refused_before_moving(void **st)
 
 /* Start running, then break one thing: the fault latches, outputs go off in the same
  * tick, telemetry keeps coming, and a clear succeeds only once the cause is gone. */
-static void run_fault(void (*breakit)(mock_t *), rrr_err_t want)
+static void run_fault_with(void (*configure)(rrr_config_t *), void (*breakit)(mock_t *), rrr_err_t want)
 {
     mock_t m;
     real_t y[6];
@@ -279,6 +279,8 @@ static void run_fault(void (*breakit)(mock_t *), rrr_err_t want)
     rrr_config_t c;
     rrr_config_default(&c);
     c.law = RRR_LAW_CTC;
+    if (configure)
+        configure(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
@@ -306,6 +308,8 @@ static void run_fault(void (*breakit)(mock_t *), rrr_err_t want)
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
 }
 
+static void run_fault(void (*breakit)(mock_t *), rrr_err_t want) { run_fault_with(NULL, breakit, want); }
+
 static void b_nan(mock_t *m) { m->theta[1] = rr_from_double(NAN); }
 static void b_read(mock_t *m) { m->read_rc = -1; }
 static void b_sink(mock_t *m) { m->write_rc = -1; }
@@ -331,27 +335,18 @@ static void test_faults(void **st)
 #if defined(RRR_REAL_FIXED)
 /* Fixed point: an overflow inside the tick (a product beyond Q12.19's range) is a fault in
  * that tick, with the outputs off - never a wrapped or clamped voltage. Kd = 4000 V s/rad
- * and a joint at 2.5 rad/s make Kd edot = 1e4, beyond 4096. */
+ * and a joint at 2.5 rad/s (below the speed fault, 20 rad/s) make Kd edot = 1e4, beyond 4096. */
+static void c_stiff_kd(rrr_config_t *c)
+{
+    for (int i = 0; i < 3; i++)
+        c->ctc.Kd[i] = RR(4000.0);
+}
+static void b_moving(mock_t *m) { m->thetadot[0] = RR(2.5); }
+
 static void test_fixed_overflow_is_a_fault(void **st)
 {
     (void)st;
-    mock_t m;
-    real_t y[6];
-    rrr_hal_t h = at_start(&m, y);
-    rrr_config_t c;
-    rrr_config_default(&c);
-    c.law = RRR_LAW_CTC;
-    for (int i = 0; i < 3; i++)
-        c.ctc.Kd[i] = RR(4000.0);
-    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
-    rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
-    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
-    for (int k = 0; k < 3; k++)
-        assert_int_equal(rrr_runtime_step(&RT), RRR_OK);
-    m.thetadot[0] = RR(2.5); /* below the speed fault (20 rad/s): only the product overflows */
-    assert_int_equal(rrr_runtime_step(&RT), RRR_E_NONFINITE);
-    assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
-    assert_true(m.last_u[0] == 0 && m.last_u[1] == 0 && m.last_u[2] == 0);
+    run_fault_with(c_stiff_kd, b_moving, RRR_E_NONFINITE);
 }
 #endif
 

@@ -50,29 +50,28 @@ if shutil.which("valgrind"):
                 total = [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
             res[f"host_callgrind_{law}_instr"] = total / (n + rec)
 
-# 3. Cortex-M4F instructions per tick under QEMU -icount shift=0
-elf = os.path.join(B, "cross", "rrr-qemu.elf")
-if os.path.exists(elf) and shutil.which("qemu-system-arm"):
-    step("Cortex-M4F instructions per tick (QEMU netduinoplus2, -icount shift=0)")
-    p = subprocess.run(["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-semihosting-config",
+# 3. Cortex-M4F (float) and Cortex-M3 (fixed point) instructions per tick under QEMU -icount shift=0
+def qemu_instructions(machine, elf, key, timeout):
+    """Run an emulated image; its "I" lines give the instructions per tick (min, median, max)
+    of the whole tick and of estimator + trajectory + law."""
+    p = subprocess.run(["qemu-system-arm", "-M", machine, "-nographic", "-semihosting-config",
                         "enable=on,target=native", "-icount", "shift=0", "-kernel", elf],
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, timeout=timeout)
     for line in p.stderr.splitlines():
         w = line.split()
         if w and w[0] == "I":
-            res[f"m4f_{w[1]}_instr"] = [int(v) for v in w[2:5]]
-            res[f"m4f_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]  # estimator + trajectory + law
+            res[f"{key}_{w[1]}_instr"] = [int(v) for v in w[2:5]]
+            res[f"{key}_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]
+
+
+elf = os.path.join(B, "cross", "rrr-qemu.elf")
+if os.path.exists(elf) and shutil.which("qemu-system-arm"):
+    step("Cortex-M4F instructions per tick (QEMU netduinoplus2, -icount shift=0)")
+    qemu_instructions("netduinoplus2", elf, "m4f", 600)
     m3 = os.path.join(B, "cross-m3", "rrr-qemu-m3.elf")
     if os.path.exists(m3):
         step("Cortex-M3 fixed-point instructions per tick (QEMU mps2-an385, -icount shift=0)")
-        p = subprocess.run(["qemu-system-arm", "-M", "mps2-an385", "-nographic", "-semihosting-config",
-                            "enable=on,target=native", "-icount", "shift=0", "-kernel", m3],
-                           capture_output=True, text=True, timeout=900)
-        for line in p.stderr.splitlines():
-            w = line.split()
-            if w and w[0] == "I":
-                res[f"m3_fixed_{w[1]}_instr"] = [int(v) for v in w[2:5]]
-                res[f"m3_fixed_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]
+        qemu_instructions("mps2-an385", m3, "m3_fixed", 900)
     size = run(["arm-none-eabi-size", os.path.join(B, "cross", "rrr-board.elf")]).stdout.splitlines()[1].split()
     text, data, bss = int(size[0]), int(size[1]), int(size[2])
     res["board_flash_bytes"], res["board_ram_bytes"] = text + data, data + bss

@@ -11,30 +11,4 @@ MEMORY
 _estack = ORIGIN(RAM) + LENGTH(RAM);
 _min_stack = 0x2000;
 
-SECTIONS
-{
-    .isr_vector : { KEEP(*(.isr_vector)) } > FLASH
-    .text : {
-        *(.text*)
-        *(.rodata*)
-        . = ALIGN(4);
-    } > FLASH
-    .ARM.exidx : { *(.ARM.exidx*) } > FLASH
-    _sidata = LOADADDR(.data);
-    .data : {
-        _sdata = .;
-        *(.data*)
-        . = ALIGN(4);
-        _edata = .;
-    } > RAM AT > FLASH
-    .bss (NOLOAD) : {
-        _sbss = .;
-        *(.bss*)
-        *(COMMON)
-        . = ALIGN(4);
-        _ebss = .;
-    } > RAM
-    ._stack_check (NOLOAD) : {
-        . = . + _min_stack;
-    } > RAM
-}
+INCLUDE firmware/boards/sections.ld

@@ -6,8 +6,7 @@
  */
 #include <stdint.h>
 
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack; // NOLINT(bugprone-reserved-identifier)
-extern int main(void);
+#include "../crt_init.h"
 
 void Reset_Handler(void);
 void Default_Handler(void);
@@ -18,19 +17,7 @@ void _fini(void);   // NOLINT(bugprone-reserved-identifier)
 void _init(void) {} // NOLINT(bugprone-reserved-identifier)
 void _fini(void) {} // NOLINT(bugprone-reserved-identifier)
 
-void Reset_Handler(void)
-{
-    uint32_t *src = &_sidata;
-    // cppcheck-suppress comparePointers
-    for (uint32_t *dst = &_sdata; dst < &_edata;)
-        *dst++ = *src++;
-    // cppcheck-suppress comparePointers
-    for (uint32_t *dst = &_sbss; dst < &_ebss;)
-        *dst++ = 0;
-    (void)main();
-    for (;;) {
-    }
-}
+void Reset_Handler(void) { crt_init_and_run(); }
 
 void Default_Handler(void)
 {

@@ -5,11 +5,8 @@
  */
 #include <stdint.h>
 
+#include "../crt_init.h"
 #include "regs.h"
-
-/* names the linker script defines (stm32f405.ld) */
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack; // NOLINT(bugprone-reserved-identifier)
-extern int main(void);
 
 void Reset_Handler(void);
 void Default_Handler(void);
@@ -36,20 +33,7 @@ __attribute__((naked, noreturn)) void Reset_Handler(void)
 }
 
 __attribute__((noreturn, used)) void reset_c(void);
-__attribute__((noreturn, used)) void reset_c(void)
-{
-    /* the linker script's section bounds: comparing them is what they are for */
-    uint32_t *src = &_sidata;
-    // cppcheck-suppress comparePointers
-    for (uint32_t *dst = &_sdata; dst < &_edata;)
-        *dst++ = *src++;
-    // cppcheck-suppress comparePointers
-    for (uint32_t *dst = &_sbss; dst < &_ebss;)
-        *dst++ = 0;
-    (void)main();
-    for (;;) {
-    }
-}
+__attribute__((noreturn, used)) void reset_c(void) { crt_init_and_run(); }
 
 void Default_Handler(void)
 {
