@@ -1,10 +1,6 @@
-# rrr-runtime - top-level build. See README.md.
-#   make            host build (firmware + simulated HAL + programs) into build/
-#   make test       the whole suite (C unit and closed-loop tests, Python tests)
-#   make run        the paper's scenarios in simulation, CSVs, summaries and plots
-#   make deps       install what is missing (Debian packages, .venv)
-#   make clean
-# Options: REAL=double|float|fixed (numeric type of the control path), V=1 (verbose).
+# rrr-runtime - top-level build. See README.md, or `make help` for the targets and options.
+# Every Debian package a target needs is in tools/debian-packages.txt (tools/deps.sh reads it);
+# every Python wheel in tools/requirements*.txt (tools/venv.sh, from the .wheelhouse).
 
 REAL ?= double
 SAN ?= 0
@@ -50,8 +46,10 @@ BASE_CFLAGS += $(SAN_FLAGS)
 LDLIBS += $(SAN_FLAGS)
 endif
 
-DEBIAN_PKGS := liblcm-dev liblcm-bin liblcm-java libcmocka-dev libglib2.0-dev libsodium-dev pkg-config iproute2 \
-  python3-venv
+# A user-facing target first checks its Debian packages (installs them online, names them
+# offline) and, where it runs the Python tools, the .venv.
+ENSURE = $(Q)sh tools/deps.sh ensure
+VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 
 FW_SRC := $(wildcard firmware/*.c)
 SIM_SRC := $(wildcard sim_hal/*.c)
@@ -74,8 +72,31 @@ CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
-.PHONY: all test test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean check-deps
-all: $(APPS)
+.PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
+  qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps
+all:
+	$(ENSURE) build
+	$(Q)$(MAKE) --no-print-directory apps
+apps: $(APPS)
+
+help:
+	@echo "make [target] [REAL=double|float|fixed] [V=1]"
+	@echo "  make deps       once, with network: every Debian package any target needs"
+	@echo "                  (tools/debian-packages.txt), the wheelhouse and .venv; then all is offline"
+	@echo "  make            host build into build/ (REAL=float: build/float/, REAL=fixed: build/fixed/)"
+	@echo "  make run        the paper's PD and PID scenarios: LCM file:// logs, CSVs, plots in build/run/"
+	@echo "  make test       the whole suite (what .ci/run runs)"
+	@echo "  make bench      tick cost, plant speed, image size: a table and build/bench/results.json"
+	@echo "  make live       a scenario in real time on LCM's default udpm URL (LIVE_SCENARIO, LIVE_DURATION)"
+	@echo "  make spy        lcm-spy with the project's types (SPY_URL)"
+	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (pip install it on any machine)"
+	@echo "  make cross      Cortex-M4F images (build/cross/), sizes;  make cross-m3: Cortex-M3 fixed point"
+	@echo "  make qemu-test  the images in QEMU against the host build (part of make test)"
+	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
+	@echo "  make fuzz       libFuzzer on the link and command decoders (FUZZ_TIME seconds each, default 60)"
+	@echo "  make clean      remove build/ (.venv and .wheelhouse stay)"
+	@echo "Options: REAL (numeric type of the control path), SAN=1 (ASan+UBSan), V=1 (verbose),"
+	@echo "  RRR_OFFLINE=1 (never fetch: a missing package is an error that names it)"
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@mkdir -p $(dir $@)
@@ -150,7 +171,6 @@ $(BUILD)/libhost.a: $(HOST_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
 
 $(TYPES_JAR): $(GEN)/.stamp
-	@command -v javac >/dev/null || sh tools/apt_install.sh default-jdk-headless
 	@mkdir -p $(GEN)/classes
 	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(GEN)/classes $$(find $(GEN)/java -name '*.java')
 	$(Q)jar cf $@ -C $(GEN)/classes .
@@ -174,46 +194,49 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/l
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
-# --- dependencies: installed only when missing -------------------------------
-check-deps:
-	@pkg-config --exists cmocka lcm glib-2.0 libsodium 2>/dev/null || $(MAKE) --no-print-directory deps-apt
-	@[ -x $(VPY) ] && [ $(VENV)/.stamp -nt tools/requirements.txt ] || $(MAKE) --no-print-directory deps-venv
-
+# --- dependencies: one list each (Debian: tools/debian-packages.txt; Python: tools/requirements*.txt)
 deps: deps-apt deps-venv
 
 deps-apt:
-	@sh tools/apt_install.sh $(DEBIAN_PKGS) && echo "Debian packages: all present"
+	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel
+	@echo "Debian packages: all present"
 
 deps-venv:
-	@[ -x $(VPY) ] || $(PYTHON) -m venv $(VENV)
-	$(Q)$(VPY) -m pip install -q --disable-pip-version-check -r tools/requirements.txt
-	$(Q)if [ -f tools/pyproject.toml ]; then $(VPY) -m pip install -q --disable-pip-version-check --no-deps -e tools; fi
-	@touch $(VENV)/.stamp
+	$(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh fetch
+	$(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh install
+	@echo "Python: $(VENV) installed from .wheelhouse"
 
 # --- tests ------------------------------------------------------------------
-ifeq ($(SAN),1)
-# the whole C suite (double and float) and the CLI checks under the sanitizers
-test: check-deps
+# the whole C suite (double, float and fixed) and the CLI checks under the sanitizers
+test-san:
 	$(Q)$(MAKE) --no-print-directory SAN=1 test-c
 	$(Q)$(MAKE) --no-print-directory SAN=1 REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory SAN=1 REAL=fixed test-fixed
+
+ifeq ($(SAN),1)
+test:
+	$(ENSURE) test
+	$(Q)$(MAKE) --no-print-directory test-san
 else
-test: check-deps
+test:
+	$(ENSURE) test
+	$(VENV_OK)
 	$(Q)$(MAKE) --no-print-directory check-portable
+	$(Q)$(MAKE) --no-print-directory test-deps
 	$(Q)$(MAKE) --no-print-directory test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
 	$(Q)$(MAKE) --no-print-directory test-py
 	$(Q)$(MAKE) --no-print-directory qemu-test
-	$(Q)$(MAKE) --no-print-directory SAN=1 test
+	$(Q)$(MAKE) --no-print-directory test-san
 	$(Q)$(MAKE) --no-print-directory test-memcheck
 	$(Q)$(MAKE) --no-print-directory lint
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
 endif
 
 # --- static analysis of the portable core and the boards: zero findings -------
-lint: cross-deps
-	@command -v cppcheck >/dev/null && command -v clang-tidy >/dev/null || sh tools/apt_install.sh cppcheck clang-tidy
+lint:
+	$(ENSURE) lint
 	$(Q)sh tools/lint.sh
 
 # --- fuzzing (libFuzzer, clang) of the frame parsers and the command decoders ---
@@ -231,9 +254,8 @@ $(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) apps/sim_lcm.
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) -Wno-unused-parameter $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) -lpthread -lm
-fuzz-deps:
-	@command -v clang >/dev/null || sh tools/apt_install.sh clang
-fuzz: fuzz-deps
+fuzz:
+	$(ENSURE) fuzz
 	$(Q)$(MAKE) --no-print-directory $(FZ)/fuzz_link $(FZ)/fuzz_command
 	$(Q)for t in link command; do \
 	  rm -rf $(FZ)/corpus-$$t && mkdir -p $(FZ)/corpus-$$t && cp tests/fuzz/corpus/$$t/* $(FZ)/corpus-$$t/; \
@@ -244,7 +266,6 @@ fuzz: fuzz-deps
 
 # rrr-sim under valgrind memcheck: a closed loop with LCM, and an open-loop run with a CSV
 test-memcheck: $(APPS)
-	@command -v valgrind >/dev/null || sh tools/apt_install.sh valgrind
 	$(Q)printf 't,u1,u2,u3\n0,1,-1,0.5\n' > $(BUILD)/memcheck-v.csv
 	$(Q)valgrind --error-exitcode=9 --leak-check=full -q $(BUILD)/rrr-sim --scenario pid --duration 0.3 --lcm memq:// > /dev/null
 	$(Q)valgrind --error-exitcode=9 --leak-check=full -q $(BUILD)/rrr-sim --scenario openloop \
@@ -272,16 +293,20 @@ test-py: $(APPS)
 	$(Q)if ls tools/tests/test_*.py >/dev/null 2>&1; then RRR_BUILD=$(abspath $(BUILD)) $(VPY) -m pytest -q tools/tests; fi
 
 # --- benchmarks: measured side by side, never asserted ------------------------
-bench: check-deps $(APPS)
+bench:
+	$(ENSURE) bench
+	$(VENV_OK)
+	$(Q)$(MAKE) --no-print-directory apps
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-bench
 	$(Q)$(MAKE) --no-print-directory REAL=fixed build/fixed/rrr-bench
 	$(Q)$(MAKE) --no-print-directory cross cross-m3
-	@command -v valgrind >/dev/null || sh tools/apt_install.sh valgrind
-	@$(VPY) -c 'import mujoco' 2>/dev/null || $(VPY) -m pip install -q --disable-pip-version-check -r tools/requirements-bench.txt
-	$(Q)RRR_LCMGEN_PY=$(abspath $(BUILD))/lcmgen/python $(VPY) tools/bench.py $(BUILD)
+	$(Q)$(VPY) tools/bench.py $(BUILD)
 
 # --- the paper's scenarios ---------------------------------------------------
-run: check-deps $(APPS)
+run:
+	$(ENSURE) run
+	$(VENV_OK)
+	$(Q)$(MAKE) --no-print-directory apps
 	$(Q)sh tools/run_scenarios.sh $(BUILD) $(VPY)
 
 # --- live monitoring (a user's machine: LCM's default udpm URL) ---------------
@@ -289,7 +314,10 @@ run: check-deps $(APPS)
 #   unshare -n sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; make live'
 LIVE_SCENARIO ?= pid
 LIVE_DURATION ?= 60
-live: check-deps $(APPS)
+live:
+	$(ENSURE) live
+	$(VENV_OK)
+	$(Q)$(MAKE) --no-print-directory apps
 	@echo "rrr-sim --scenario $(LIVE_SCENARIO) paced in real time on LCM's default URL; watch with"
 	@echo "  .venv/bin/rrr-monitor --text    or    make spy"
 	$(Q)$(BUILD)/rrr-sim --scenario $(LIVE_SCENARIO) --duration $(LIVE_DURATION) --realtime --lcm default
@@ -299,8 +327,9 @@ types-jar: $(TYPES_JAR)
 # lcm-spy with the project's types on its class path, so every channel decodes by name.
 # (Debian's /usr/bin/lcm-spy script passes -Xincgc, which Java 17 refuses.)
 SPY_URL ?= $(or $(LCM_DEFAULT_URL),udpm://239.255.76.67:7667?ttl=0)
-spy: $(TYPES_JAR)
-	@sh tools/apt_install.sh libjchart2d-java
+spy:
+	$(ENSURE) spy
+	$(Q)$(MAKE) --no-print-directory $(TYPES_JAR)
 	CLASSPATH=$(abspath $(TYPES_JAR)) java -cp /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$(abspath $(TYPES_JAR)) \
 	  lcm.spy.Spy --lcm-url='$(SPY_URL)'
 
@@ -345,19 +374,16 @@ $(XB)/rrr-qemu.elf: $(XQEMU_OBJ) $(XFW_OBJ)
 $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 
-cross-deps:
-	@sh tools/apt_install.sh gcc-arm-none-eabi libnewlib-arm-none-eabi
-
-cross: cross-deps
+cross:
+	$(ENSURE) cross
 	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
 	@echo "size of the images (flash = text + data, RAM = data + bss):"
 	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
 
-qemu-deps: cross-deps
-	@command -v qemu-system-arm >/dev/null || sh tools/apt_install.sh qemu-system-arm
-
 # The PD scenario and a shorter circle on the emulated MCU, compared with the host at REAL=float.
-qemu-test: qemu-deps check-deps
+qemu-test:
+	$(ENSURE) qemu-test
+	$(VENV_OK)
 	$(Q)$(MAKE) --no-print-directory cross
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-sim
 	$(Q)timeout 600 $(QEMU) -kernel $(XB)/rrr-qemu.elf 2> $(XB)/qemu-run.txt; rc=$$?; echo "qemu exit code $$rc"; [ $$rc = 0 ]
@@ -394,13 +420,16 @@ $(XB3)/obj/firmware/%.o: firmware/%.c
 $(XB3)/rrr-qemu-m3.elf: $(X3QEMU_OBJ) $(X3FW_OBJ)
 	$(Q)$(ARM)gcc $(M3_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 
-cross-m3: cross-deps
+cross-m3:
+	$(ENSURE) cross-m3
 	$(Q)$(MAKE) --no-print-directory $(XB3)/rrr-qemu-m3.elf
 	@$(ARM)size $(XB3)/rrr-qemu-m3.elf
 
 # The same two scenarios on an emulated Cortex-M3 in fixed point, compared with the host's
 # REAL=fixed build (the same integer arithmetic: the paths agree to the plant's rounding).
-qemu-test-m3: qemu-deps check-deps
+qemu-test-m3:
+	$(ENSURE) qemu-test
+	$(VENV_OK)
 	$(Q)$(MAKE) --no-print-directory cross-m3
 	$(Q)$(MAKE) --no-print-directory REAL=fixed build/fixed/rrr-sim
 	$(Q)timeout 900 $(QEMU_M3) -kernel $(XB3)/rrr-qemu-m3.elf 2> $(XB3)/qemu-run.txt; rc=$$?; echo "qemu (m3) exit code $$rc"; [ $$rc = 0 ]
