@@ -73,7 +73,8 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 .SECONDARY:
 .PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
-  qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps
+  qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
+  lcmtypes-py check-lcmtypes
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -89,7 +90,7 @@ help:
 	@echo "  make bench      tick cost, plant speed, image size: a table and build/bench/results.json"
 	@echo "  make live       a scenario in real time on LCM's default udpm URL (LIVE_SCENARIO, LIVE_DURATION)"
 	@echo "  make spy        lcm-spy with the project's types (SPY_URL)"
-	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (pip install it on any machine)"
+	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (for any machine with pip)"
 	@echo "  make cross      Cortex-M4F images (build/cross/), sizes;  make cross-m3: Cortex-M3 fixed point"
 	@echo "  make qemu-test  the images in QEMU against the host build (part of make test)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
@@ -144,12 +145,31 @@ $(BUILD)/rrr-hil-plant: $(BUILD)/obj/apps/rrr_hil_plant.o $(HIL_COMMON) $(BUILD)
 
 # --- LCM message contract: C, Python and Java from lcmtypes/ at build time ---
 $(GEN)/.stamp: $(LCMTYPES)
-	@mkdir -p $(GEN)/c $(GEN)/python $(GEN)/java
+	@mkdir -p $(GEN)/c $(GEN)/java
 	@$(if $(Q),echo "  LCMGEN  $(LCMTYPES)")
 	$(Q)lcm-gen -c --c-cpath $(GEN)/c --c-hpath $(GEN)/c $(LCMTYPES)
-	$(Q)lcm-gen -p --ppath $(GEN)/python $(LCMTYPES)
 	$(Q)lcm-gen -j --jpath $(GEN)/java $(LCMTYPES)
 	@touch $@
+
+# The Python types are kept in the package (so it installs without lcm-gen): regenerate them
+# after a change of lcmtypes/; make test fails while they differ.
+lcmtypes-py:
+	$(Q)rm -rf tools/rrr_tools/rrr && lcm-gen -p --ppath tools/rrr_tools $(LCMTYPES)
+check-lcmtypes:
+	$(Q)d=$$(mktemp -d) && lcm-gen -p --ppath $$d $(LCMTYPES) >/dev/null && \
+	  if diff -r $$d/rrr tools/rrr_tools/rrr -x __pycache__ > $$d/diff; then echo "lcmtypes: tools/rrr_tools/rrr matches lcmtypes/"; rm -rf $$d; \
+	  else cat $$d/diff; echo "lcmtypes: tools/rrr_tools/rrr differs from lcmtypes/: run make lcmtypes-py"; rm -rf $$d; exit 1; fi
+
+# The tools' wheel, built offline (setuptools from the wheelhouse) from a copy of the package,
+# so nothing is left in tools/ and no stale file slips in. For any machine with pip.
+wheel:
+	$(ENSURE) wheel
+	$(VENV_OK)
+	$(Q)rm -rf build/wheel build/wheel-src && mkdir -p build/wheel-src && \
+	  cp -r tools/pyproject.toml tools/README.md tools/rrr_tools build/wheel-src/ && \
+	  find build/wheel-src -name __pycache__ -prune -exec rm -rf {} + && \
+	  $(VPY) -m pip wheel -q --disable-pip-version-check --no-deps --no-build-isolation -w build/wheel build/wheel-src
+	@ls build/wheel/*.whl
 
 $(GEN_C): $(GEN)/.stamp
 	@true
@@ -223,6 +243,8 @@ test:
 	$(VENV_OK)
 	$(Q)$(MAKE) --no-print-directory check-portable
 	$(Q)$(MAKE) --no-print-directory test-deps
+	$(Q)$(MAKE) --no-print-directory check-lcmtypes
+	$(Q)$(MAKE) --no-print-directory wheel
 	$(Q)$(MAKE) --no-print-directory test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
@@ -258,6 +280,10 @@ fuzz:
 	$(ENSURE) fuzz
 	$(Q)$(MAKE) --no-print-directory $(FZ)/fuzz_link $(FZ)/fuzz_command
 	$(Q)for t in link command; do \
+	  set -- tests/fuzz/regressions/$$t/*[!.]*; \
+	  if [ -e "$$1" ]; then $(FZ)/fuzz_$$t "$$@" > $(FZ)/$$t-regressions.log 2>&1 || \
+	    { echo "fuzz_$$t: a regression input fails again (see $(FZ)/$$t-regressions.log)"; exit 1; }; \
+	    echo "fuzz_$$t: $$# regression input(s) pass"; fi; \
 	  rm -rf $(FZ)/corpus-$$t && mkdir -p $(FZ)/corpus-$$t && cp tests/fuzz/corpus/$$t/* $(FZ)/corpus-$$t/; \
 	  $(FZ)/fuzz_$$t -max_total_time=$(FUZZ_TIME) -print_final_stats=1 $(FZ)/corpus-$$t > $(FZ)/$$t.log 2>&1; rc=$$?; \
 	  grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|Test unit written' $(FZ)/$$t.log | sed "s/^/fuzz_$$t: /"; \
@@ -300,7 +326,7 @@ bench:
 	$(Q)$(MAKE) --no-print-directory REAL=float build/float/rrr-bench
 	$(Q)$(MAKE) --no-print-directory REAL=fixed build/fixed/rrr-bench
 	$(Q)$(MAKE) --no-print-directory cross cross-m3
-	$(Q)$(VPY) tools/bench.py $(BUILD)
+	$(Q)$(VPY) tools/bench/bench.py $(BUILD)
 
 # --- the paper's scenarios ---------------------------------------------------
 run:
@@ -434,6 +460,10 @@ qemu-test-m3:
 	$(Q)$(MAKE) --no-print-directory REAL=fixed build/fixed/rrr-sim
 	$(Q)timeout 900 $(QEMU_M3) -kernel $(XB3)/rrr-qemu-m3.elf 2> $(XB3)/qemu-run.txt; rc=$$?; echo "qemu (m3) exit code $$rc"; [ $$rc = 0 ]
 	$(Q)$(VPY) tools/compare_qemu.py $(XB3)/qemu-run.txt build/fixed/rrr-sim 1e-6
+
+# Nothing installs outside the two dependency lists (tools/debian-packages.txt, requirements*.txt)
+test-deps:
+	$(Q)sh tests/deps_check.sh
 
 # The portable code never names a board (Betaflight's rule), nor includes OS or host headers.
 check-portable:

@@ -14,7 +14,7 @@ for s in pd pid; do
     rm -f "$OUT/$s.lcm"
     "$B/rrr-sim" --scenario "$s" --csv "$OUT/$s.csv" --lcm "file://$OUT/$s.lcm?mode=w" | tee "$OUT/$s-summary.txt"
     "$B/rrr-sim" --replay "$OUT/$s.lcm" | tee -a "$OUT/$s-summary.txt"
-    RRR_LCMGEN_PY="$B/lcmgen/python" "$BIN/rrr-plot" "$OUT/$s.lcm" -o "$OUT/$s-plots" --title "$s scenario" > /dev/null
+    "$BIN/rrr-plot" "$OUT/$s.lcm" -o "$OUT/$s-plots" --title "$s scenario" > /dev/null
 done
 echo
 echo "logs (lcm-logger format): $OUT/pd.lcm $OUT/pid.lcm"

@@ -12,7 +12,7 @@ PY=${PYTHON:-python3}
 VENV=${VENV:-.venv}
 WH=${WHEELHOUSE:-.wheelhouse}
 VPY=$VENV/bin/python
-REQS="tools/requirements.txt tools/requirements-bench.txt tools/requirements-oldest.txt"
+REQS="tools/requirements.txt tools/bench/requirements.txt tools/requirements-oldest.txt"
 PIP="-m pip --disable-pip-version-check -q"
 
 mkvenv() {
@@ -33,7 +33,7 @@ fetch() {
 }
 
 install_offline() {
-    "$VPY" $PIP install --no-index --find-links "$WH" -r tools/requirements.txt -r tools/requirements-bench.txt &&
+    "$VPY" $PIP install --no-index --find-links "$WH" -r tools/requirements.txt -r tools/bench/requirements.txt &&
     "$VPY" $PIP install --no-index --find-links "$WH" --no-deps -e tools
 }
 

@@ -5,7 +5,7 @@ import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BUILD = os.environ.get("RRR_BUILD", os.path.join(ROOT, "build"))
-os.environ.setdefault("RRR_LCMGEN_PY", os.path.join(BUILD, "lcmgen", "python"))
+
 
 
 @pytest.fixture(scope="session")

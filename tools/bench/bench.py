@@ -11,8 +11,6 @@ import sys
 import tempfile
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
 
 B = sys.argv[1] if len(sys.argv) > 1 else "build"
 OUT = os.path.join(B, "bench")
@@ -78,7 +76,7 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
 
 # 4. the same tick in NumPy
 step("the NumPy tick")
-from rrr_tools import numpy_tick  # noqa: E402
+import numpy_tick  # noqa: E402  (beside this script)
 res["numpy_pid_us"] = numpy_tick.time_tick(2000) * 1e6
 res["c_over_numpy"] = res["numpy_pid_us"] * 1e3 / res["host_double_pid_ns"][0]
 
@@ -122,7 +120,7 @@ with tempfile.TemporaryDirectory() as tmp:
         res[f"plant_{tag}_sim_s_per_wall_s"] = speed
         res[f"plant_{tag}_err_m"] = dev(xy, tight)
     try:
-        from rrr_tools import mujoco_compare
+        import mujoco_compare
         for s_, tag in ((1e-4, "1e-4"), (1e-3, "1e-3")):
             pos, wall = mujoco_compare.run(PROFILE, 10.0, step=s_, every=1.0)
             res[f"mujoco_{tag}_sim_s_per_wall_s"] = 10.0 / wall
