@@ -11,7 +11,9 @@ cd "$(dirname "$0")/.."
 fail=0
 bad() { echo "deps-check: $*"; fail=1; }
 
-files=$(git ls-files 'Makefile' '*.sh' '*.py' '*.mk' '.ci/*' 2>/dev/null || find . -name '*.sh' -o -name '*.py')
+files=$(git ls-files 'Makefile' '*.sh' '*.py' '*.mk' '.ci/*' 2>/dev/null) ||
+    files=$(find Makefile .ci tools tests apps -path tools/rrr_tools/rrr -prune -o \( -name Makefile -o -name '*.sh' \
+            -o -name '*.py' -o -name '*.mk' -o -path '.ci/*' \) -type f -print)
 for f in $files; do
     case $f in tools/deps.sh|tools/venv.sh|tests/deps_check.sh) continue ;; esac
     hits=$(grep -nE 'apt-get +(install|update)|apt +install|dpkg +-i|pip(3)? +(install|download)|-m +pip +(install|download)' "$f" |
