@@ -63,6 +63,10 @@ static void push_status(sim_lcm_t *s, const rrr_runtime_t *rt, int64_t utime)
     m.auth_bad_tag = (int32_t)s->auth_bad_tag;
     m.auth_replayed = (int32_t)s->auth_replayed;
     m.auth_unsigned = (int32_t)s->auth_unsigned;
+    m.auth_ahead = (int32_t)s->auth_ahead;
+    m.commands_dropped = (int32_t)st.commands_dropped;
+    m.stops_coalesced = (int32_t)st.stops_coalesced;
+    m.commands_unanswered = (int32_t)s->cmd_unanswered;
     rrr_lcm_push_status(s->lcm, &m, rt->safety.fault ? rrr_strerror(rt->safety.fault) : "");
 }
 
@@ -203,29 +207,44 @@ rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason,
     return e;
 }
 
+#define ACKS_REFUSED_PER_TICK 16
+
 void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t)
 {
     rrr_command_t m;
     char scen[64], reason[256];
     rrr_auth_t auth;
+    unsigned refusals = 0;
     while (rrr_lcm_pop_command(s->lcm, &m, scen, sizeof scen, &auth)) {
         rrr_err_t e;
-        /* anyone may stop the robot; only the key's holder may move it */
-        const int stops = m.type == RRR_COMMAND_T_STOP || m.type == RRR_COMMAND_T_DISARM || m.type == RRR_COMMAND_T_ESTOP;
-        if (auth == RRR_AUTH_BAD_TAG) {
-            e = RRR_E_ARG;
+        /* anyone may stop the robot, however the stop arrives (counted, but obeyed); only the
+         * key's holder may move it */
+        const int stop = rrr_lcm_is_stop(m.type);
+        if (auth == RRR_AUTH_BAD_TAG)
             s->auth_bad_tag++;
-            snprintf(reason, sizeof reason, "signature does not verify");
-        } else if (auth == RRR_AUTH_REPLAYED) {
-            e = RRR_E_ARG;
+        else if (auth == RRR_AUTH_REPLAYED)
             s->auth_replayed++;
-            snprintf(reason, sizeof reason, "replayed or old counter");
-        } else if (s->auth_required && auth != RRR_AUTH_OK && !stops) {
-            e = RRR_E_ARG;
+        else if (auth == RRR_AUTH_AHEAD)
+            s->auth_ahead++;
+        else if (s->auth_required && auth != RRR_AUTH_OK && !stop)
             s->auth_unsigned++;
-            snprintf(reason, sizeof reason, "unsigned command that could move the robot");
-        } else {
+        if (stop || auth == RRR_AUTH_OK || (auth == RRR_AUTH_NONE && !s->auth_required)) {
             e = sim_lcm_apply(rt, &m, reason, sizeof reason);
+        } else {
+            e = RRR_E_ARG;
+            snprintf(reason, sizeof reason, "%s",
+                     auth == RRR_AUTH_BAD_TAG  ? "signature does not verify"
+                     : auth == RRR_AUTH_REPLAYED ? "replayed or old counter"
+                     : auth == RRR_AUTH_AHEAD    ? "counter ahead of the clock (more than 10 s)"
+                                                 : "unsigned command that could move the robot");
+        }
+        /* a flood must not turn into a flood of answers that starves the intake: stops and
+         * accepted commands are always answered, refusals up to ACKS_REFUSED_PER_TICK a tick;
+         * the rest are counted (status: commands_unanswered) */
+        if (e != RRR_OK && !stop && refusals++ >= ACKS_REFUSED_PER_TICK) {
+            s->cmd_rejected++;
+            s->cmd_unanswered++;
+            continue;
         }
         rrr_command_ack_t a;
         memset(&a, 0, sizeof a);
@@ -253,10 +272,13 @@ void sim_lcm_close(sim_lcm_t *s)
            (unsigned long long)st.pushed, (unsigned long long)st.published, (unsigned long long)st.dropped,
            (unsigned long long)st.publish_errors);
     if (s->auth_required)
-        printf("authentication      %u bad tag, %u replayed, %u unsigned refused\n", s->auth_bad_tag, s->auth_replayed,
-               s->auth_unsigned);
+        printf("authentication      %u bad tag, %u replayed, %u ahead of the clock, %u unsigned refused\n",
+               s->auth_bad_tag, s->auth_replayed, s->auth_ahead, s->auth_unsigned);
     printf("publish cost        %.2f us per message (max %.1f us); commands %llu received, %u accepted, %u refused\n",
            st.published ? 1e-3 * (double)st.publish_ns_total / (double)st.published : 0.0,
            1e-3 * (double)st.publish_ns_max, (unsigned long long)st.commands_received, s->cmd_accepted,
            s->cmd_rejected);
+    if (st.commands_dropped || st.stops_coalesced || s->cmd_unanswered)
+        printf("command intake      %llu dropped (queue full), %llu stops coalesced (obeyed), %u refusals unanswered\n",
+               (unsigned long long)st.commands_dropped, (unsigned long long)st.stops_coalesced, s->cmd_unanswered);
 }

@@ -11,9 +11,9 @@ typedef struct {
     uint32_t rows;
     double next_status;        /* [s] */
     int32_t status_seq;
-    uint32_t cmd_accepted, cmd_rejected;
+    uint32_t cmd_accepted, cmd_rejected, cmd_unanswered;
     int auth_required;         /* --auth-key: commands that can move the robot must be signed */
-    uint32_t auth_bad_tag, auth_replayed, auth_unsigned;
+    uint32_t auth_bad_tag, auth_replayed, auth_ahead, auth_unsigned;
 } sim_lcm_t;
 
 int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen);

@@ -31,7 +31,8 @@ typedef struct {
     rrr_auth_t auth;
 } cmd_item_t;
 
-#define CMD_RING 64
+#define CMD_RING 64  /* commands between two ticks */
+#define STOP_RING 16 /* stops between two ticks; more are coalesced into the strongest, never lost */
 
 struct rrr_lcm {
     lcm_t *lcm;
@@ -43,9 +44,12 @@ struct rrr_lcm {
     atomic_uint head, tail; /* head: next to write (producer), tail: next to read (consumer) */
     cmd_item_t cmds[CMD_RING];
     atomic_uint chead, ctail;
+    cmd_item_t stops[STOP_RING]; /* STOP, DISARM, ESTOP: their own ring, popped first */
+    atomic_uint shead, stail;
+    atomic_int stop_overflow;    /* the strongest stop that found its ring full (0: none) */
     /* stats: written by one side each */
     atomic_ullong pushed, dropped, published, publish_errors, pub_ns_total, pub_ns_max;
-    atomic_ullong commands_received, commands_dropped;
+    atomic_ullong commands_received, commands_dropped, stops_coalesced;
     uint8_t key[256];
     size_t key_len;       /* 0: no signed channel */
     atomic_int key_ready; /* set (release) after key and key_len: the I/O thread reads them after */
@@ -214,23 +218,53 @@ int rrr_lcm_command_wellformed(const uint8_t *d, size_t n)
     return len >= 1 && len <= 4096 && fixed + 4 + len == n && d[n - 1] == 0;
 }
 
+int rrr_lcm_is_stop(int type)
+{
+    return type == RRR_COMMAND_T_STOP || type == RRR_COMMAND_T_DISARM || type == RRR_COMMAND_T_ESTOP;
+}
+
+/* How strong a stop is, to coalesce several into one: ESTOP > DISARM > STOP. */
+static int stop_strength(int type)
+{
+    return type == RRR_COMMAND_T_ESTOP ? 3 : type == RRR_COMMAND_T_DISARM ? 2 : type == RRR_COMMAND_T_STOP ? 1 : 0;
+}
+
+/* Push into a single-producer ring of cap slots: the slot, or NULL when full. */
+static cmd_item_t *ring_slot(cmd_item_t *ring, unsigned cap, atomic_uint *head, atomic_uint *tail)
+{
+    unsigned h = atomic_load_explicit(head, memory_order_relaxed);
+    unsigned t = atomic_load_explicit(tail, memory_order_acquire);
+    return h - t >= cap ? NULL : &ring[h % cap];
+}
+
 /* Queue one command (data: an encoded rrr.command_t) with what is known of its
- * authenticity; one that does not decode is still answered (malformed). */
+ * authenticity; one that does not decode is still answered (malformed). A stop goes to its own
+ * ring, which ordinary commands cannot fill; when even that is full, the strongest stop waiting
+ * is kept in stop_overflow, so a stop is never lost. */
 static void enqueue(rrr_lcm_t *l, const uint8_t *data, size_t size, rrr_auth_t auth)
 {
     rrr_command_t msg;
     memset(&msg, 0, sizeof msg);
     int ok = rrr_lcm_command_wellformed(data, size) && rrr_command_t_decode(data, 0, (int)size, &msg) >= 0;
     atomic_fetch_add(&l->commands_received, 1);
-    unsigned h = atomic_load_explicit(&l->chead, memory_order_relaxed);
-    unsigned t = atomic_load_explicit(&l->ctail, memory_order_acquire);
-    if (h - t >= CMD_RING) {
-        atomic_fetch_add(&l->commands_dropped, 1);
+    const int stop = ok && rrr_lcm_is_stop(msg.type);
+    atomic_uint *head = stop ? &l->shead : &l->chead;
+    cmd_item_t *c = stop ? ring_slot(l->stops, STOP_RING, &l->shead, &l->stail)
+                         : ring_slot(l->cmds, CMD_RING, &l->chead, &l->ctail);
+    if (!c) {
+        if (stop) {
+            atomic_fetch_add(&l->stops_coalesced, 1);
+            int want = msg.type, have = atomic_load(&l->stop_overflow);
+            while (stop_strength(want) > stop_strength(have) &&
+                   !atomic_compare_exchange_weak(&l->stop_overflow, &have, want)) {
+            }
+        } else {
+            atomic_fetch_add(&l->commands_dropped, 1);
+        }
         if (ok)
             rrr_command_t_decode_cleanup(&msg);
         return;
     }
-    cmd_item_t *c = &l->cmds[h % CMD_RING];
     if (ok) {
         c->cmd = msg;
         copy_text(c->scenario, sizeof c->scenario, msg.scenario);
@@ -243,23 +277,13 @@ static void enqueue(rrr_lcm_t *l, const uint8_t *data, size_t size, rrr_auth_t a
     }
     c->cmd.scenario = c->scenario;
     c->auth = auth;
-    atomic_store_explicit(&l->chead, h + 1, memory_order_release);
-}
-
-static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
-{
-    (void)channel;
-    enqueue(user, rbuf->data, rbuf->data_size, RRR_AUTH_NONE);
+    atomic_store_explicit(head, atomic_load_explicit(head, memory_order_relaxed) + 1, memory_order_release);
 }
 
 /* The signed channel: fingerprint 8, counter 8, len 4, payload len, tag 32, checked by hand
  * before anything is decoded (lcm-gen's decoder trusts len). */
-static void on_signed_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+static void receive_signed(rrr_lcm_t *l, const uint8_t *d, size_t n)
 {
-    (void)channel;
-    rrr_lcm_t *l = user;
-    const uint8_t *d = rbuf->data;
-    const size_t n = rbuf->data_size;
     if (n < 8 + 8 + 4 + 32) {
         enqueue(l, d, 0, RRR_AUTH_BAD_TAG);
         return;
@@ -287,9 +311,31 @@ static void on_signed_raw(const lcm_recv_buf_t *rbuf, const char *channel, void 
         auth = RRR_AUTH_BAD_TAG;
     else if (counter <= l->last_counter)
         auth = RRR_AUTH_REPLAYED;
+    else if (counter > rrr_lcm_wall_us() + RRR_LCM_COUNTER_AHEAD_US)
+        auth = RRR_AUTH_AHEAD; /* never advances last_counter: cannot lock correct senders out */
     else
         l->last_counter = counter;
     enqueue(l, payload, len, auth);
+}
+
+int64_t rrr_lcm_wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+void rrr_lcm_receive(rrr_lcm_t *l, const char *channel, const uint8_t *data, size_t n)
+{
+    if (strcmp(channel, RRR_CH_COMMAND_SIGNED) == 0)
+        receive_signed(l, data, n);
+    else
+        enqueue(l, data, n, RRR_AUTH_NONE);
+}
+
+static void on_command_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    rrr_lcm_receive(user, channel, rbuf->data, rbuf->data_size);
 }
 
 int rrr_lcm_load_key(const char *path, uint8_t *key, size_t cap, char *err, size_t errlen)
@@ -327,20 +373,40 @@ void rrr_lcm_set_key(rrr_lcm_t *l, const uint8_t *key, size_t len, int64_t not_b
     atomic_store_explicit(&l->key_ready, 1, memory_order_release);
 }
 
-int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len, rrr_auth_t *auth)
+static int ring_pop(cmd_item_t *ring, unsigned cap, atomic_uint *head, atomic_uint *tail, rrr_command_t *cmd,
+                    char *scen, size_t scen_len, rrr_auth_t *auth)
 {
-    unsigned t = atomic_load_explicit(&l->ctail, memory_order_relaxed);
-    unsigned h = atomic_load_explicit(&l->chead, memory_order_acquire);
+    unsigned t = atomic_load_explicit(tail, memory_order_relaxed);
+    unsigned h = atomic_load_explicit(head, memory_order_acquire);
     if (t == h)
         return 0;
-    cmd_item_t *c = &l->cmds[t % CMD_RING];
+    cmd_item_t *c = &ring[t % cap];
     *cmd = c->cmd;
     copy_text(scen, scen_len, c->scenario);
     cmd->scenario = scen;
     if (auth)
         *auth = c->auth;
-    atomic_store_explicit(&l->ctail, t + 1, memory_order_release);
+    atomic_store_explicit(tail, t + 1, memory_order_release);
     return 1;
+}
+
+int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len, rrr_auth_t *auth)
+{
+    if (ring_pop(l->stops, STOP_RING, &l->shead, &l->stail, cmd, scen, scen_len, auth))
+        return 1;
+    const int over = atomic_exchange(&l->stop_overflow, 0);
+    if (over) { /* the strongest of the stops that found their ring full: obeyed, answered with seq -1 */
+        memset(cmd, 0, sizeof *cmd);
+        cmd->type = (int8_t)over;
+        cmd->seq = -1;
+        if (scen_len)
+            scen[0] = '\0';
+        cmd->scenario = scen;
+        if (auth)
+            *auth = RRR_AUTH_NONE;
+        return 1;
+    }
+    return ring_pop(l->cmds, CMD_RING, &l->chead, &l->ctail, cmd, scen, scen_len, auth);
 }
 
 static void *io_thread(void *arg)
@@ -357,7 +423,10 @@ static void *io_thread(void *arg)
         if (atomic_load(&l->stop) && t == atomic_load_explicit(&l->head, memory_order_acquire))
             break;
         if (l->can_receive) {
-            lcm_handle_timeout(l->lcm, 1);
+            /* everything already received, then wait up to 1 ms: a flood is drained as fast as
+             * it arrives, so LCM's own receive buffer does not fill (and drop a stop) */
+            for (int k = 0; k < 1024 && lcm_handle_timeout(l->lcm, k == 0 ? 1 : 0) > 0; k++) {
+            }
         } else {
             struct timespec ts = {0, 200000};
             nanosleep(&ts, NULL);
@@ -394,7 +463,7 @@ rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t e
     l->can_receive = !(u && strncmp(u, "file://", 7) == 0);
     if (l->can_receive) {
         lcm_subscribe(l->lcm, RRR_CH_COMMAND, on_command_raw, l);
-        lcm_subscribe(l->lcm, RRR_CH_COMMAND_SIGNED, on_signed_raw, l);
+        lcm_subscribe(l->lcm, RRR_CH_COMMAND_SIGNED, on_command_raw, l);
     }
     if (pthread_create(&l->thread, NULL, io_thread, l) != 0) {
         snprintf(err, errlen, "cannot start the LCM I/O thread");
@@ -417,6 +486,7 @@ void rrr_lcm_stats(const rrr_lcm_t *l, rrr_lcm_stats_t *o)
     o->publish_ns_max = atomic_load(&m->pub_ns_max);
     o->commands_received = atomic_load(&m->commands_received);
     o->commands_dropped = atomic_load(&m->commands_dropped);
+    o->stops_coalesced = atomic_load(&m->stops_coalesced);
 }
 
 void rrr_lcm_close(rrr_lcm_t *l, rrr_lcm_stats_t *final)

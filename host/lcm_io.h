@@ -40,8 +40,21 @@ typedef enum {
     RRR_AUTH_NONE = 0,     /* arrived unsigned on RRR_COMMAND */
     RRR_AUTH_OK = 1,       /* signed, tag verified, counter fresh */
     RRR_AUTH_BAD_TAG = 2,  /* signed, but the tag does not verify */
-    RRR_AUTH_REPLAYED = 3  /* signed and verified, but the counter is not newer */
+    RRR_AUTH_REPLAYED = 3, /* signed and verified, but the counter is not newer */
+    RRR_AUTH_AHEAD = 4     /* signed and verified, but the counter is ahead of the clock */
 } rrr_auth_t;
+
+/* The counter rule: a signed command is accepted only when its counter (microseconds of the
+ * sender's wall clock) is newer than the last accepted one, not older than the run's start
+ * less 5 s, and not more than RRR_LCM_COUNTER_AHEAD_US ahead of the receiver's wall clock. One
+ * message from the future is refused without moving the window, so it cannot lock correctly
+ * clocked senders out. */
+#define RRR_LCM_COUNTER_AHEAD_US 10000000LL
+int64_t rrr_lcm_wall_us(void);
+
+/* STOP, DISARM and ESTOP: obeyed from anyone, however they arrive (signed or not, bad tag,
+ * old counter), and never dropped: they have their own ring, popped first. */
+int rrr_lcm_is_stop(int type);
 
 /* Load an HMAC key from a file readable by its owner only (mode 0600 or 0400), at least
  * 32 bytes. Returns the key length, or -1 with a message in err. */
@@ -54,7 +67,9 @@ void rrr_lcm_set_key(rrr_lcm_t *l, const uint8_t *key, size_t len, int64_t not_b
 typedef struct {
     uint64_t pushed, dropped, published, publish_errors;
     uint64_t publish_ns_total, publish_ns_max; /* time spent in lcm_publish */
-    uint64_t commands_received, commands_dropped;
+    uint64_t commands_received;
+    uint64_t commands_dropped; /* ordinary commands that found the ring full (CMD_RING between ticks) */
+    uint64_t stops_coalesced;  /* stops beyond their ring's 16 between ticks, obeyed as the strongest */
 } rrr_lcm_stats_t;
 
 /* Open url ("default" or NULL: LCM's default, honouring LCM_DEFAULT_URL) with a ring
@@ -79,8 +94,13 @@ int rrr_lcm_command_wellformed(const uint8_t *d, size_t n);
 /* The type given to a received command that did not decode (truncated, wrong type). */
 #define RRR_LCM_MALFORMED (-1)
 
-/* Pop one received command (its scenario string copied into scen, size scen_len).
- * Returns 1 when one was popped, 0 when none is waiting. */
+/* What the LCM callbacks do with a message on RRR_COMMAND or RRR_COMMAND_SIGNED (also called
+ * directly by tests): check, verify, queue. */
+void rrr_lcm_receive(rrr_lcm_t *l, const char *channel, const uint8_t *data, size_t n);
+
+/* Pop one received command (its scenario string copied into scen, size scen_len): waiting
+ * stops first, then the others in arrival order. Returns 1 when one was popped, 0 when none
+ * is waiting. */
 int rrr_lcm_pop_command(rrr_lcm_t *l, rrr_command_t *cmd, char *scen, size_t scen_len, rrr_auth_t *auth);
 
 void rrr_lcm_stats(const rrr_lcm_t *l, rrr_lcm_stats_t *out);

@@ -108,8 +108,14 @@ def sign(m, key, counter=None):
     return s
 
 
+STOPS = (T.command_t.STOP, T.command_t.DISARM, T.command_t.ESTOP)
+RESEND_S = 0.02
+
+
 def send(lc, m, timeout, key=None):
-    """Publish m (signed when key is given) and wait for its acknowledgement; the ack or None."""
+    """Publish m (signed when key is given) and wait for its acknowledgement; the ack or None.
+    A stop (stop, disarm, estop) is sent again every 20 ms until it is acknowledged: on a
+    lossy or flooded link one copy may be lost, and obeying a stop twice is harmless."""
     got = []
 
     def on_ack(channel, data):
@@ -117,17 +123,25 @@ def send(lc, m, timeout, key=None):
         if a.seq == m.seq:
             got.append(a)
 
-    sub = lc.subscribe(T.CH_ACK, on_ack)
-    try:
+    def publish():
         if key is None:
             lc.publish(T.CH_COMMAND, m.encode())
         else:
             lc.publish(T.CH_COMMAND_SIGNED, sign(m, key).encode())
-        end = time.monotonic() + timeout
+
+    sub = lc.subscribe(T.CH_ACK, on_ack)
+    try:
+        publish()
+        now = time.monotonic()
+        end = now + timeout
+        again = now + RESEND_S if m.type in STOPS else float("inf")
         while not got and time.monotonic() < end:
-            r, _, _ = select.select([lc.fileno()], [], [], max(0.0, end - time.monotonic()))
+            r, _, _ = select.select([lc.fileno()], [], [], max(0.0, min(end, again) - time.monotonic()))
             if r:
                 lc.handle()
+            elif time.monotonic() >= again:
+                publish()
+                again = time.monotonic() + RESEND_S
     finally:
         lc.unsubscribe(sub)
     return got[0] if got else None

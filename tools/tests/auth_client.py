@@ -45,9 +45,25 @@ def main():
     publish_and_wait(lc, T.CH_COMMAND_SIGNED, old, m.seq, "old-counter setpoint")
     m = command("setpoint", ["0.40", "0.45", "0"])
     publish_and_wait(lc, T.CH_COMMAND_SIGNED, cmd.sign(m, key).encode(), m.seq, "signed setpoint")
+    m = command("setpoint", ["0.41", "0.45", "0"])
+    future = cmd.sign(m, key, counter=int((time.time() + 3600) * 1e6)).encode()  # an hour ahead
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, future, m.seq, "future-counter setpoint")
+    cmd._last_counter[0] = 0  # the sender's clock is right: its next counter is now, not the future
+    m = command("setpoint", ["0.40", "0.46", "0"])
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, cmd.sign(m, key).encode(), m.seq, "signed setpoint after it")
     time.sleep(1.0)
     m = command("stop")
     publish_and_wait(lc, T.CH_COMMAND, m.encode(), m.seq, "unsigned stop")
+    m = command("arm")
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, cmd.sign(m, key).encode(), m.seq, "signed arm again")
+    m = command("stop")
+    stop = cmd.sign(m, key).encode()
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, stop, m.seq, "signed stop")
+    m = command("arm")
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, cmd.sign(m, key).encode(), m.seq, "signed arm once more")
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, stop, m.seq - 1, "replayed stop")
+    m = command("estop")
+    publish_and_wait(lc, T.CH_COMMAND_SIGNED, cmd.sign(m, wrong).encode(), m.seq, "wrong-key estop")
 
 
 if __name__ == "__main__":

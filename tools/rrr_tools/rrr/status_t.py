@@ -10,7 +10,7 @@ except ImportError:
 import struct
 
 class status_t(object):
-    __slots__ = ["utime", "seq", "mode", "fault", "fault_text", "fault_value", "ticks", "overruns", "worst_tick_ns", "limit_ticks", "telemetry_sent", "telemetry_dropped", "commands_accepted", "commands_rejected", "auth_bad_tag", "auth_replayed", "auth_unsigned"]
+    __slots__ = ["utime", "seq", "mode", "fault", "fault_text", "fault_value", "ticks", "overruns", "worst_tick_ns", "limit_ticks", "telemetry_sent", "telemetry_dropped", "commands_accepted", "commands_rejected", "auth_bad_tag", "auth_replayed", "auth_unsigned", "auth_ahead", "commands_dropped", "stops_coalesced", "commands_unanswered"]
 
     def __init__(self):
         self.utime = 0
@@ -30,6 +30,10 @@ class status_t(object):
         self.auth_bad_tag = 0
         self.auth_replayed = 0
         self.auth_unsigned = 0
+        self.auth_ahead = 0
+        self.commands_dropped = 0
+        self.stops_coalesced = 0
+        self.commands_unanswered = 0
 
     def encode(self):
         buf = BytesIO()
@@ -43,7 +47,7 @@ class status_t(object):
         buf.write(struct.pack('>I', len(__fault_text_encoded)+1))
         buf.write(__fault_text_encoded)
         buf.write(b"\0")
-        buf.write(struct.pack(">diiiiiiiiiii", self.fault_value, self.ticks, self.overruns, self.worst_tick_ns, self.limit_ticks, self.telemetry_sent, self.telemetry_dropped, self.commands_accepted, self.commands_rejected, self.auth_bad_tag, self.auth_replayed, self.auth_unsigned))
+        buf.write(struct.pack(">diiiiiiiiiiiiiii", self.fault_value, self.ticks, self.overruns, self.worst_tick_ns, self.limit_ticks, self.telemetry_sent, self.telemetry_dropped, self.commands_accepted, self.commands_rejected, self.auth_bad_tag, self.auth_replayed, self.auth_unsigned, self.auth_ahead, self.commands_dropped, self.stops_coalesced, self.commands_unanswered))
 
     def decode(data):
         if hasattr(data, 'read'):
@@ -60,14 +64,14 @@ class status_t(object):
         self.utime, self.seq, self.mode, self.fault = struct.unpack(">qibb", buf.read(14))
         __fault_text_len = struct.unpack('>I', buf.read(4))[0]
         self.fault_text = buf.read(__fault_text_len)[:-1].decode('utf-8', 'replace')
-        self.fault_value, self.ticks, self.overruns, self.worst_tick_ns, self.limit_ticks, self.telemetry_sent, self.telemetry_dropped, self.commands_accepted, self.commands_rejected, self.auth_bad_tag, self.auth_replayed, self.auth_unsigned = struct.unpack(">diiiiiiiiiii", buf.read(52))
+        self.fault_value, self.ticks, self.overruns, self.worst_tick_ns, self.limit_ticks, self.telemetry_sent, self.telemetry_dropped, self.commands_accepted, self.commands_rejected, self.auth_bad_tag, self.auth_replayed, self.auth_unsigned, self.auth_ahead, self.commands_dropped, self.stops_coalesced, self.commands_unanswered = struct.unpack(">diiiiiiiiiiiiiii", buf.read(68))
         return self
     _decode_one = staticmethod(_decode_one)
 
     _hash = None
     def _get_hash_recursive(parents):
         if status_t in parents: return 0
-        tmphash = (0x3d69a77a7f338c67) & 0xffffffffffffffff
+        tmphash = (0xf5db6b936906d56e) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff)  + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _get_hash_recursive = staticmethod(_get_hash_recursive)
