@@ -60,7 +60,7 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
 
 int main(int argc, char **argv)
 {
-    const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL, *truth_path = NULL;
+    const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL, *truth_path = NULL, *key_path = NULL;
     int use_pty = 0, tcp_port = 0, corrupt_every = 0, duplicate_every = 0;
     double answer_ms = 200, stop_after = -1;
     struct {
@@ -100,6 +100,8 @@ int main(int argc, char **argv)
             truth_path = v, i++;
         else if (strcmp(o, "--lcm") == 0 && v)
             lcm_url = v, i++;
+        else if (strcmp(o, "--auth-key") == 0 && v)
+            key_path = v, i++;
         else if (strcmp(o, "--answer-timeout-ms") == 0 && v)
             answer_ms = atof(v), i++;
         else if (strcmp(o, "--stop-after") == 0 && v)
@@ -114,7 +116,7 @@ int main(int argc, char **argv)
     rest[nrest] = NULL;
     if (use_pty + (tty != NULL) + (tcp_port > 0) != 1 || !(answer_ms > 0) || corrupt_every < 0 || duplicate_every < 0)
         return sim_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
-                        "[--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N] "
+                        "[--auth-key FILE] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N] "
                         "[scenario options]%s%s", "", "");
     sim_args_t a;
     int pr = sim_args_parse(&a, nrest, rest);
@@ -169,6 +171,19 @@ int main(int argc, char **argv)
     char err[200];
     if (lcm_url && !(rec.lcm = rrr_lcm_open(lcm_url, 8192, err, sizeof err)))
         return sim_fail("--lcm: %s%s", err, "");
+    /* --auth-key: the bench verifies signatures with the board's key before it forwards a
+     * motion command (the serial link itself is point to point and unsigned) */
+    sim_auth_counts_t auth_n = {0, 0, 0, 0};
+    if (key_path) {
+        uint8_t key[256];
+        int kn;
+        if (!rec.lcm)
+            return sim_fail("--auth-key needs --lcm%s%s", "", "");
+        if ((kn = rrr_lcm_load_key(key_path, key, sizeof key, err, sizeof err)) < 0)
+            return sim_fail("--auth-key: %s%s", err, "");
+        rrr_lcm_set_key(rec.lcm, key, (size_t)kn, rrr_lcm_wall_us() - 5000000);
+        memset(key, 0, sizeof key);
+    }
 
     link_rx_t rx;
     link_rx_init(&rx);
@@ -179,9 +194,12 @@ int main(int argc, char **argv)
     const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
     double rtt_sum = 0, rtt_max = 0;
     long answered = 0, unanswered = 0;
-    uint16_t fwd_link[64];
-    int32_t fwd_lcm[64];
-    int8_t fwd_type[64];
+    /* forwarded LCM commands, to answer each from the board's ACK frame (a ring: the board
+     * answers within a tick, far sooner than FWD commands later) */
+    enum { FWD = 256 };
+    uint16_t fwd_link[FWD];
+    int32_t fwd_lcm[FWD];
+    int8_t fwd_type[FWD];
     int nfwd = 0, acks = 0, acks_ok = 0;
     int silent = 0;
     uint32_t k = 0;
@@ -213,16 +231,18 @@ int main(int argc, char **argv)
         if (rec.lcm) {
             rrr_command_t lm;
             char scen[64], reason[200];
-            while (rrr_lcm_pop_command(rec.lcm, &lm, scen, sizeof scen, NULL)) {
+            rrr_auth_t au;
+            while (rrr_lcm_pop_command(rec.lcm, &lm, scen, sizeof scen, &au)) {
                 rrr_cmd_t cmd;
-                rrr_err_t e = sim_lcm_to_cmd(&lm, &cmd, reason, sizeof reason);
+                rrr_err_t e = sim_lcm_admit(&lm, au, key_path != NULL, &auth_n, reason, sizeof reason);
+                if (e == RRR_OK)
+                    e = sim_lcm_to_cmd(&lm, &cmd, reason, sizeof reason);
                 if (e == RRR_OK) {
                     size_t m = link_pack(LINK_COMMAND, seq, pay, link_put_command(&cmd, pay), wire, sizeof wire);
-                    if (nfwd < 64) {
-                        fwd_link[nfwd] = seq;
-                        fwd_lcm[nfwd] = lm.seq;
-                        fwd_type[nfwd++] = lm.type;
-                    }
+                    fwd_link[nfwd % FWD] = seq;
+                    fwd_lcm[nfwd % FWD] = lm.seq;
+                    fwd_type[nfwd % FWD] = lm.type;
+                    nfwd++;
                     seq++;
                     port.write(port.ctx, wire, m);
                 } else {
@@ -247,16 +267,18 @@ int main(int argc, char **argv)
                         if (ak.result == RRR_OK)
                             acks_ok++;
                         printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
-                        for (int f = 0; f < nfwd; f++)
-                            if (fwd_link[f] == ak.cmd_seq && rec.lcm) {
+                        for (int f = nfwd - 1; f >= 0 && f >= nfwd - FWD; f--) /* the newest match */
+                            if (fwd_link[f % FWD] == ak.cmd_seq && rec.lcm) {
                                 char reason[200];
                                 rrr_command_t lm;
                                 memset(&lm, 0, sizeof lm);
-                                lm.type = fwd_type[f];
+                                lm.type = fwd_type[f % FWD];
                                 sim_lcm_reason(NULL, &lm, (rrr_err_t)ak.result, reason, sizeof reason);
-                                rrr_command_ack_t a2 = {(int64_t)((double)k * rec.h * 1e6), fwd_lcm[f], fwd_type[f],
+                                rrr_command_ack_t a2 = {(int64_t)((double)k * rec.h * 1e6), fwd_lcm[f % FWD],
+                                                        fwd_type[f % FWD],
                                                         ak.result == RRR_OK, (int8_t)ak.result, NULL};
                                 rrr_lcm_push_ack(rec.lcm, &a2, ak.result == RRR_OK ? "accepted" : reason);
+                                break;
                             }
                     }
                 } else if (type == LINK_VOLTAGES && link_get_voltages(pay, len, &v) == RRR_OK && v.tick == k) {
@@ -321,7 +343,10 @@ int main(int argc, char **argv)
     const double *qe = plant_q(&sim.plant);
     printf("hil-plant: %u ticks, answered %ld, unanswered %ld; link frames %u, bad %u, lost %u, out of order %u; "
            "telemetry %u\n", k, answered, unanswered, rx.frames, rx.bad, rx.lost, rx.out_of_order, rec.telemetry);
-    printf("hil-plant: commands acknowledged %d (%d accepted)\n", acks, acks_ok);
+    printf("hil-plant: commands acknowledged %d (%d accepted); LCM commands forwarded %d\n", acks, acks_ok, nfwd);
+    if (key_path)
+        printf("hil-plant: authentication %u bad tag, %u replayed, %u ahead of the clock, %u unsigned refused\n",
+               auth_n.bad_tag, auth_n.replayed, auth_n.ahead, auth_n.unsigned_motion);
     printf("hil-plant: round trip per tick %.1f us mean, %.1f us max; final pose %.9f %.9f %.9f\n",
            answered > 1 ? 1e6 * rtt_sum / (double)(answered - 1) : 0.0, 1e6 * rtt_max, qe[6], qe[7], qe[8]);
     close(fd);

@@ -60,10 +60,10 @@ static void push_status(sim_lcm_t *s, const rrr_runtime_t *rt, int64_t utime)
     m.telemetry_dropped = (int32_t)st.dropped;
     m.commands_accepted = (int32_t)s->cmd_accepted;
     m.commands_rejected = (int32_t)s->cmd_rejected;
-    m.auth_bad_tag = (int32_t)s->auth_bad_tag;
-    m.auth_replayed = (int32_t)s->auth_replayed;
-    m.auth_unsigned = (int32_t)s->auth_unsigned;
-    m.auth_ahead = (int32_t)s->auth_ahead;
+    m.auth_bad_tag = (int32_t)s->auth.bad_tag;
+    m.auth_replayed = (int32_t)s->auth.replayed;
+    m.auth_unsigned = (int32_t)s->auth.unsigned_motion;
+    m.auth_ahead = (int32_t)s->auth.ahead;
     m.commands_dropped = (int32_t)st.commands_dropped;
     m.stops_coalesced = (int32_t)st.stops_coalesced;
     m.commands_unanswered = (int32_t)s->cmd_unanswered;
@@ -207,6 +207,27 @@ rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason,
     return e;
 }
 
+rrr_err_t sim_lcm_admit(const rrr_command_t *m, rrr_auth_t auth, int auth_required, sim_auth_counts_t *n,
+                        char *reason, size_t len)
+{
+    /* anyone may stop the robot, however the stop arrives (counted, but obeyed); only the
+     * key's holder may move it */
+    const int stop = rrr_lcm_is_stop(m->type);
+    const char *why = NULL;
+    if (auth == RRR_AUTH_BAD_TAG)
+        n->bad_tag++, why = "signature does not verify";
+    else if (auth == RRR_AUTH_REPLAYED)
+        n->replayed++, why = "replayed or old counter";
+    else if (auth == RRR_AUTH_AHEAD)
+        n->ahead++, why = "counter ahead of the clock (more than 10 s)";
+    else if (auth_required && auth != RRR_AUTH_OK && !stop)
+        n->unsigned_motion++, why = "unsigned command that could move the robot";
+    if (!why || stop)
+        return RRR_OK;
+    snprintf(reason, len, "%s", why);
+    return RRR_E_ARG;
+}
+
 #define ACKS_REFUSED_PER_TICK 16
 
 void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t)
@@ -216,28 +237,10 @@ void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t)
     rrr_auth_t auth;
     unsigned refusals = 0;
     while (rrr_lcm_pop_command(s->lcm, &m, scen, sizeof scen, &auth)) {
-        rrr_err_t e;
-        /* anyone may stop the robot, however the stop arrives (counted, but obeyed); only the
-         * key's holder may move it */
         const int stop = rrr_lcm_is_stop(m.type);
-        if (auth == RRR_AUTH_BAD_TAG)
-            s->auth_bad_tag++;
-        else if (auth == RRR_AUTH_REPLAYED)
-            s->auth_replayed++;
-        else if (auth == RRR_AUTH_AHEAD)
-            s->auth_ahead++;
-        else if (s->auth_required && auth != RRR_AUTH_OK && !stop)
-            s->auth_unsigned++;
-        if (stop || auth == RRR_AUTH_OK || (auth == RRR_AUTH_NONE && !s->auth_required)) {
+        rrr_err_t e = sim_lcm_admit(&m, auth, s->auth_required, &s->auth, reason, sizeof reason);
+        if (e == RRR_OK)
             e = sim_lcm_apply(rt, &m, reason, sizeof reason);
-        } else {
-            e = RRR_E_ARG;
-            snprintf(reason, sizeof reason, "%s",
-                     auth == RRR_AUTH_BAD_TAG  ? "signature does not verify"
-                     : auth == RRR_AUTH_REPLAYED ? "replayed or old counter"
-                     : auth == RRR_AUTH_AHEAD    ? "counter ahead of the clock (more than 10 s)"
-                                                 : "unsigned command that could move the robot");
-        }
         /* a flood must not turn into a flood of answers that starves the intake: stops and
          * accepted commands are always answered, refusals up to ACKS_REFUSED_PER_TICK a tick;
          * the rest are counted (status: commands_unanswered) */
@@ -273,7 +276,7 @@ void sim_lcm_close(sim_lcm_t *s)
            (unsigned long long)st.publish_errors);
     if (s->auth_required)
         printf("authentication      %u bad tag, %u replayed, %u ahead of the clock, %u unsigned refused\n",
-               s->auth_bad_tag, s->auth_replayed, s->auth_ahead, s->auth_unsigned);
+               s->auth.bad_tag, s->auth.replayed, s->auth.ahead, s->auth.unsigned_motion);
     printf("publish cost        %.2f us per message (max %.1f us); commands %llu received, %u accepted, %u refused\n",
            st.published ? 1e-3 * (double)st.publish_ns_total / (double)st.published : 0.0,
            1e-3 * (double)st.publish_ns_max, (unsigned long long)st.commands_received, s->cmd_accepted,

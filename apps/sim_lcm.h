@@ -5,6 +5,11 @@
 #include "lcm_io.h"
 #include "scenario.h"
 
+/* How many received commands were refused for how they arrived (the status counts them). */
+typedef struct {
+    uint32_t bad_tag, replayed, ahead, unsigned_motion;
+} sim_auth_counts_t;
+
 typedef struct {
     rrr_lcm_t *lcm;
     int every;                 /* publish every Nth tick */
@@ -13,8 +18,15 @@ typedef struct {
     int32_t status_seq;
     uint32_t cmd_accepted, cmd_rejected, cmd_unanswered;
     int auth_required;         /* --auth-key: commands that can move the robot must be signed */
-    uint32_t auth_bad_tag, auth_replayed, auth_ahead, auth_unsigned;
+    sim_auth_counts_t auth;
 } sim_lcm_t;
+
+/* Whether a received command may be carried out, given how it arrived: a stop (STOP, DISARM,
+ * ESTOP) always; any other only when signed and verified, or unsigned when no key is required
+ * (auth_required 0). RRR_OK, or RRR_E_ARG with the reason; refusals and doubtful stops are
+ * counted in n. Used by rrr-sim and by the bench plant before it forwards to a board. */
+rrr_err_t sim_lcm_admit(const rrr_command_t *m, rrr_auth_t auth, int auth_required, sim_auth_counts_t *n,
+                        char *reason, size_t len);
 
 int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen);
 /* Require signed commands (HMAC-SHA256 with the key in key_path, mode 0600): 0, or -1 with err. */

@@ -98,3 +98,36 @@ def test_commands_over_the_link(build, tmp_path):
     assert "fault none" in board
     last = rows[-1]
     assert abs(float(last["x"]) - 0.40) < 1e-4 and abs(float(last["y"]) - 0.45) < 1e-4
+
+
+def test_bench_verifies_and_answers(build, tmp_path):
+    """rrr-hil-plant --lcm --auth-key: a motion command with a bad tag or unsigned never reaches
+    the board; 200 signed commands are forwarded and every one is answered."""
+    from test_lcm_udpm import URL, _can_unshare, in_netns
+    if not _can_unshare():
+        pytest.skip("needs root, unshare and ip for a private netns")
+    import sys
+    key = tmp_path / "key"
+    key.write_bytes(os.urandom(32))
+    os.chmod(key, 0o600)
+    helper = os.path.join(os.path.dirname(__file__), "bench_client.py")
+    p = in_netns(f"""
+'{build}/rrr-hil-plant' --pty --lcm '{URL}' --auth-key '{key}' --scenario idle --duration 12 --realtime > '{tmp_path}/plant.txt' &
+P=$!
+for i in $(seq 50); do grep -q '^pty: ' '{tmp_path}/plant.txt' && break; sleep 0.1; done
+'{build}/rrr-hil-board' --tty $(sed -n 's/^pty: //p' '{tmp_path}/plant.txt' | cut -d' ' -f1) --scenario idle \
+  --duration 12 > '{tmp_path}/board.txt' &
+B=$!
+sleep 0.5
+'{sys.executable}' '{helper}' '{URL}' '{key}'
+wait $P; wait $B
+cat '{tmp_path}/plant.txt'
+""", timeout=120)
+    out = p.stdout
+    assert p.returncode == 0, out + p.stderr
+    assert "zero-tag arm: refused: signature does not verify" in out, out
+    assert "unsigned arm: refused: unsigned command that could move the robot" in out, out
+    assert "signed commands answered: 200 of 200" in out, out
+    fwd = re.search(r"LCM commands forwarded (\d+)", out)
+    assert fwd and int(fwd.group(1)) >= 200, out  # (stops resent until answered may add a few)
+    assert "authentication 1 bad tag, 0 replayed, 0 ahead of the clock, 1 unsigned refused" in out, out
