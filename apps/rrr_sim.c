@@ -61,6 +61,8 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
                r->residual_max_after, r->rms_from, c->duration);
         printf("worst tick compute  %.1f us\n", 1e-3 * r->worst_tick_ns);
         printf("ticks with a limit  %u of %u\n", r->limit_ticks, r->ticks);
+        if (r->ticks_skipped)
+            printf("ticks skipped       %u (tick boundaries missed: never caught up)\n", r->ticks_skipped);
         if (r->fault != RRR_OK)
             printf("fault               %s at t = %.3f s (value %.6g)\n", rrr_strerror(r->fault), r->fault_time,
                    r->fault_value);

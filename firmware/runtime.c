@@ -102,7 +102,7 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->tick = rt->seq = rt->traj_tick0 = 0;
     rt->est_valid = 0;
     rt->health = RRR_OK;
-    rt->worst_ns = rt->overruns = rt->limit_ticks = 0;
+    rt->worst_ns = rt->overruns = rt->limit_ticks = rt->ticks_skipped = 0;
     rt->sat_run = rt->since_command = 0;
     for (int i = 0; i < RRR_NLEG; i++)
         rt->track_run[i] = 0;
@@ -500,11 +500,15 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
 
 rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
+    if (missed > 0) /* counted in every mode; a fault only while driving */
+        rt->overruns++;
     if (rrr_safety_running(&rt->safety) && missed != 0) {
         rt->fault_value = rr_from_int(missed);
-        if (missed > 0)
-            rt->overruns++;
         fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
+    }
+    if (missed > 0) { /* skipped, never caught up: the clock follows the tick source */
+        rt->tick += (uint32_t)missed;
+        rt->ticks_skipped += (uint32_t)missed;
     }
     return rt->safety.fault;
 }

@@ -80,6 +80,7 @@ typedef struct {
     real_t u[RRR_NLEG];        /* voltages written this tick */
     real_t fault_value;        /* the value behind the error of the current stage */
     uint32_t worst_ns, overruns, limit_ticks;
+    uint32_t ticks_skipped;    /* tick boundaries missed and skipped (never caught up) */
     uint32_t sat_run;          /* consecutive ticks at the voltage limit */
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error */
     uint32_t stale_run[RRR_NLEG]; /* ticks a counter stayed still while the mechanism moved */

@@ -179,10 +179,10 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
             snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
             return -1;
         }
-        for (long n = 0; n <= nticks; n++) {
+        for (;;) { /* until the HAL's clock reaches the duration (missed boundaries are skipped) */
             if (r.hooks.between)
                 r.hooks.between(r.hooks.user, &rt, sim_hal_time(&sim));
-            if (n == nticks) {
+            if ((long)sim.tick >= nticks) {
                 rrr_runtime_tick(&rt); /* the last reading, at t = duration */
                 break;
             }
@@ -193,6 +193,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
             }
         }
         res->ticks = rt.tick;
+        res->ticks_skipped = rt.ticks_skipped;
         res->limit_ticks = rt.limit_ticks;
         res->worst_tick_ns = rt.worst_ns;
         res->fault = rt.safety.fault;

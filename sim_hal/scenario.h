@@ -64,6 +64,7 @@ typedef struct {
     double residual_max_after; /* max over [metrics_from, end] [m] */
     uint32_t worst_tick_ns;
     uint32_t ticks, limit_ticks;
+    uint32_t ticks_skipped;     /* boundaries missed (late tick, stall) and skipped */
     rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */
     double fault_time;       /* [s], -1 if none */
     double fault_value;

@@ -1,6 +1,8 @@
 /* sim_hal.c - the simulated HAL (see sim_hal.h). */
 #include "sim_hal.h"
 
+#include <errno.h>
+#include <sched.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -170,9 +172,9 @@ static uint64_t op_time_ns(void *ctx)
     return mono_ns() + (uint64_t)s->late_ns;
 }
 
-static int op_wait_tick(void *ctx)
+/* One tick of the plant with the voltages held: 0, or -1 when the plant became singular. */
+static int plant_tick(sim_hal_t *s)
 {
-    sim_hal_t *s = ctx;
     /* the watchdog: outputs off if the loop stopped kicking */
     if (s->cfg.watchdog_ticks > 0 && ++s->since_kick > s->cfg.watchdog_ticks) {
         s->watchdog_tripped = 1;
@@ -181,22 +183,48 @@ static int op_wait_tick(void *ctx)
     for (int j = 0; j < 3; j++)
         s->plant.motor_open[j] = fault_active(s, SIM_FAULT_MOTOR_OPEN, j, NULL);
     memcpy(s->plant.u, s->u_applied, sizeof s->plant.u);
-    for (int k = 0; k < s->substeps; k++) {
-        if (plant_step(&s->plant, s->cfg.plant_step)) {
-            s->plant_error = 1;
+    for (int k = 0; k < s->substeps; k++)
+        if (plant_step(&s->plant, s->cfg.plant_step))
             return -1;
-        }
-    }
     s->tick++;
     /* keep the clock exact: t = tick * period, not a sum of rounded steps */
     s->plant.t = (double)s->tick * s->cfg.tick_period;
-    int missed = (int)floor(s->late_ns * 1e-9 / s->cfg.tick_period);
+    return 0;
+}
+
+/* The tick boundary. Boundaries missed (a tick that ran late, injected; or, paced to the wall
+ * clock, a stall of the process measured against the deadline) are skipped, never caught up
+ * in a burst: the plant moves on through them with the voltages held, as a robot would, and
+ * the count goes back to the runtime, which faults if it was driving and skips its clock ahead
+ * by as much. */
+static int op_wait_tick(void *ctx)
+{
+    sim_hal_t *s = ctx;
+    if (plant_tick(s)) {
+        s->plant_error = 1;
+        return -1;
+    }
+    const double period_ns = s->cfg.tick_period * 1e9;
+    int missed = (int)floor(s->late_ns / period_ns);
     s->late_ns = 0;
+    uint64_t deadline = s->wall_start_ns + (uint64_t)((double)s->tick * period_ns);
     if (s->cfg.realtime) {
-        uint64_t deadline = s->wall_start_ns + (uint64_t)((double)s->tick * s->cfg.tick_period * 1e9);
-        struct timespec ts = {(time_t)(deadline / 1000000000ull), (long)(deadline % 1000000000ull)};
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) != 0) {
+        const uint64_t now = mono_ns();
+        if (now > deadline) /* boundaries that passed while the process was not running */
+            missed += (int)fmin(floor((double)(now - deadline) / period_ns), 1e6);
+    }
+    for (int m = 0; m < missed; m++)
+        if (plant_tick(s)) {
+            s->plant_error = 1;
+            return -1;
         }
+    if (s->cfg.realtime) {
+        deadline = s->wall_start_ns + (uint64_t)((double)s->tick * period_ns);
+        struct timespec ts = {(time_t)(deadline / 1000000000ull), (long)(deadline % 1000000000ull)};
+        int e;
+        while ((e = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL)) != 0)
+            if (e != EINTR)
+                return -1; /* the tick source failed: an error, not a spin */
     }
     return missed;
 }
@@ -237,6 +265,15 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
         s->position[j] = c;
     }
     s->outputs_enabled = 0;
+    if (cfg->realtime) {
+        /* paced to the wall clock, a missed boundary is an overrun: ask for a real-time
+         * priority for the tick's thread (root or CAP_SYS_NICE); without it, say so */
+        struct sched_param sp = {.sched_priority = 40};
+        s->rt_priority = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+        if (!s->rt_priority)
+            fprintf(stderr, "rrr-sim: no real-time priority (SCHED_FIFO refused): a busy machine may make the "
+                            "loop miss tick boundaries, which are overruns\n");
+    }
     s->wall_start_ns = mono_ns();
     return 0;
 }

@@ -78,6 +78,7 @@ typedef struct {
     int watchdog_tripped;
     double late_ns;           /* injected lateness of the current tick */
     uint64_t wall_start_ns;
+    int rt_priority;          /* paced: 1 when the tick's thread runs at SCHED_FIFO */
     int plant_error;
     /* counters */
     uint64_t writes, saturations, telemetry_frames;

@@ -225,7 +225,7 @@ static void matrix_case2(scenario_kind_t kind, const char *spec, rrr_err_t want,
     assert_int_equal(w.fault_seen, r.fault); /* telemetry reports it */
     assert_true(w.u_after_max == 0.0);    /* the safe state from the next tick on */
     assert_int_equal(w.gaps, 0);          /* and the record has no gap */
-    assert_int_equal(w.frames, r.ticks);
+    assert_int_equal(w.frames + r.ticks_skipped, r.ticks); /* one frame a tick run; skipped ones are counted */
 }
 
 static void matrix_case(scenario_kind_t kind, const char *spec, rrr_err_t want, double t_inj, double bound)
