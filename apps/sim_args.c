@@ -31,6 +31,8 @@ static const char *USAGE =
     "  --inject KIND:JOINT@T   fault injection, repeatable: encoder-stuck, encoder-glitch=N,\n"
     "                          encoder-noise=SIGMA, motor-open, sink-fail, overrun=MS\n"
     "  --realtime              pace the run to the wall clock\n"
+    "  --missed-max N          paced: boundaries missed in one go that are only counted, not a\n"
+    "                          fault (default 0: any missed boundary while driving is a fault)\n"
     "  --lcm URL               publish telemetry, status and acks on URL ('default': LCM's default,\n"
     "                          honouring LCM_DEFAULT_URL), and take commands on it\n"
     "  --lcm-every N           publish every Nth tick's telemetry (default 1: every tick)\n"
@@ -217,6 +219,11 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
         } else if (strcmp(o, "--duration") == 0) {
             if (parse_num(val, &c.duration) || !(c.duration > 0))
                 return sim_fail("--duration '%s': expected a positive number of seconds%s", val, "");
+        } else if (strcmp(o, "--missed-max") == 0) {
+            double n;
+            if (parse_num(val, &n) || !(n >= 0 && n <= 1000) || n != floor(n))
+                return sim_fail("--missed-max '%s': expected a whole number of ticks, 0 to 1000%s", val, "");
+            c.rt.missed_max = (uint32_t)n;
         } else if (strcmp(o, "--csv") == 0) {
             csv_path = val;
         } else if (strcmp(o, "--csv-every") == 0) {

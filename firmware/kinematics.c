@@ -309,3 +309,28 @@ rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
     }
     return RRR_E_NO_CONVERGENCE;
 }
+
+rrr_err_t rrr_kin_follow(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t theta1[RRR_NLEG],
+                         real_t y[RRR_NY], int n)
+{
+    real_t d[RRR_NLEG], th[RRR_NLEG], dmax = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        d[i] = rr_wrap_angle(rr_sub(theta1[i], theta0[i]));
+        dmax = rr_max(dmax, rr_fabs(d[i]));
+    }
+    if (n < 1)
+        return RRR_E_ARG;
+    /* steps of at most 0.05 rad of joint motion (and at most n of them) */
+    const unsigned long need = rr_mul_to_count(dmax, RR(20.0)) + 1u;
+    if (need < (unsigned long)n)
+        n = (int)need;
+    for (int k = 1; k <= n; k++) {
+        const real_t s = rr_from_ratio(k, n);
+        for (int i = 0; i < RRR_NLEG; i++)
+            th[i] = rr_add(theta0[i], rr_mul(s, d[i]));
+        rrr_err_t err = rrr_kin_fk(m, th, y, RR(1e-5), 20);
+        if (err != RRR_OK)
+            return err;
+    }
+    return RRR_OK;
+}

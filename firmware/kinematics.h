@@ -99,4 +99,13 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
 rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
                      real_t y[RRR_NY], real_t tol, int max_iter);
 
+/*
+ * Where the mechanism goes when the joints move along the straight (wrapped) path from
+ * theta0 to theta1: forward kinematics continued from y (in place, the start) in steps of at
+ * most 0.05 rad of joint motion (at most n steps), Newton from the previous step's solution. On return y is the platform's pose at theta1 on
+ * the branch the motion stays on (which need not be the one a target's IK chose).
+ */
+rrr_err_t rrr_kin_follow(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t theta1[RRR_NLEG],
+                         real_t y[RRR_NY], int n);
+
 #endif /* RRR_KINEMATICS_H */

@@ -1,4 +1,5 @@
 #include "runtime.h"
+#include <stddef.h>
 
 void rrr_config_default(rrr_config_t *c)
 {
@@ -27,6 +28,7 @@ void rrr_config_default(rrr_config_t *c)
     c->track_hold_time = RR(1.0);
     c->sat_max_time = RR(0.5);
     c->heartbeat_time = RR(0.0);
+    c->missed_max = 0;
     c->check_compute_time = 1;
 }
 
@@ -60,6 +62,8 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
         if (nonneg[k] < RR(0.0) || nonneg[k] > RR(3600.0))
             return RRR_E_CONFIG;
     }
+    if (c->missed_max > 1000)
+        return RRR_E_CONFIG;
     const real_t h = rr_div(RR(1.0), c->tick_hz);
     rrr_est_t est;
     const real_t y0[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
@@ -161,6 +165,13 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
     rrr_err_t err = rrr_traj_set(&traj, rt->m, spec);
     if (err != RRR_OK)
         return err;
+    if (spec->kind == RRR_TRAJ_HOLD) { /* a step from the start pose: where will the joints take it? */
+        const real_t *y0 = yhat0 ? yhat0 : rt->est.yhat;
+        rrr_ik_t ik0;
+        if ((err = rrr_kin_ik(rt->m, y0 + 3, NULL, NULL, &ik0)) != RRR_OK ||
+            (err = rrr_traj_check_step(rt->m, ik0.theta, y0, spec->x1)) != RRR_OK)
+            return err;
+    }
     if (yhat0) {
         rrr_est_t est;
         if ((err = rrr_est_init(&est, &rt->cfg.est, yhat0)) != RRR_OK)
@@ -241,6 +252,9 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         for (int i = 0; i < RRR_NLEG; i++)
             spec.x1[i] = cmd->pose[i];
         spec.T = cmd->move_time;
+        if (spec.kind == RRR_TRAJ_HOLD && rr_isfinite(spec.x1[0]) && rr_isfinite(spec.x1[1]) &&
+            rr_isfinite(spec.x1[2]) && (err = rrr_traj_check_step(rt->m, rt->theta, rt->est.yhat, spec.x1)) != RRR_OK)
+            return err; /* a step whose joints would carry the platform to another solution */
         break;
     case RRR_CMD_CIRCLE:
         if (!rrr_safety_running(&rt->safety))
@@ -333,7 +347,37 @@ static rrr_err_t speeds(rrr_runtime_t *rt)
     return RRR_OK;
 }
 
-static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t u_prev[RRR_NLEG])
+/* Task-space consistency: with the joints near their targets, the estimated pose must be where
+ * the target's pose plus the Jacobian's share of the joint error puts it,
+ *     r = (xhat - x_d) - J (theta - theta_d),  J = -Phi_y^-1 Phi_theta (the tick's factorisation),
+ * which is second order in the joint error on the target's branch (below 2 mm for joint errors
+ * under 0.05 rad in this workspace) and the distance between two solutions of the same joint
+ * angles on another (tens of millimetres): the platform went to another working mode. */
+#define BRANCH_GATE RR(0.05)   /* [rad] judged only when every joint error is below this */
+#define BRANCH_POS_MAX RR(0.01) /* [m] */
+#define BRANCH_PHI_MAX RR(0.05) /* [rad] */
+static rrr_err_t branch(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG])
+{
+    real_t e[RRR_NLEG], pt[RRR_NY], dy[RRR_NY];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        e[i] = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
+        if (rr_fabs(e[i]) > BRANCH_GATE)
+            return RRR_OK;
+    }
+    rrr_kin_phi_theta_mul(rt->m, &rt->est.ev, e, pt);
+    rrr_kin_solve_y(rt->m, &rt->est.ev, pt, dy); /* J e = -dy */
+    const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
+    const real_t ry = rr_add(rr_sub(rt->est.yhat[4], x_d[1]), dy[4]);
+    const real_t rphi = rr_add(rr_wrap_angle(rr_sub(rt->est.yhat[5], x_d[2])), dy[5]);
+    if (rr_fabs(rx) > BRANCH_POS_MAX || rr_fabs(ry) > BRANCH_POS_MAX || rr_fabs(rphi) > BRANCH_PHI_MAX) {
+        rt->fault_value = rr_max(rr_max(rr_fabs(rx), rr_fabs(ry)), rr_fabs(rphi));
+        return RRR_E_BRANCH;
+    }
+    return RRR_OK;
+}
+
+static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
+                              const real_t u_prev[RRR_NLEG])
 {
     if (rt->heartbeat_ticks > 0 && ++rt->since_command > rt->heartbeat_ticks) {
         rt->fault_value = rr_from_int((long)rt->since_command);
@@ -374,7 +418,7 @@ static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             return RRR_E_ENCODER;
         }
     }
-    return RRR_OK;
+    return branch(rt, target, x_d);
 }
 
 static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
@@ -462,7 +506,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         if (err == RRR_OK)
             err = voltage_limits(rt, tau, limited);
         if (err == RRR_OK)
-            err = plausibility(rt, &target, u_prev);
+            err = plausibility(rt, &target, x_d, u_prev);
         if (err == RRR_OK)
             err = write_outputs(rt, limited);
         if (err == RRR_OK) {
@@ -502,7 +546,7 @@ rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
     if (missed > 0) /* counted in every mode; a fault only while driving */
         rt->overruns++;
-    if (rrr_safety_running(&rt->safety) && missed != 0) {
+    if (rrr_safety_running(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
         rt->fault_value = rr_from_int(missed);
         fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
     }

@@ -50,6 +50,10 @@ typedef struct {
     real_t track_hold_err;     /* fault: |theta_i - theta_d,i| above this [rad] ... */
     real_t track_hold_time;    /* ... this long without a break: a motor that does not respond [s] (0 = off) */
     real_t heartbeat_time;     /* fault: no command this long while driving [s] (0 = off) */
+    uint32_t missed_max;       /* boundaries a run may miss in one go and only count (overruns, skipped
+                                  ticks) before it is an overrun fault while driving: 0 (default), a
+                                  missed boundary is a fault; a few, for a host with scheduling
+                                  jitter (tests on a shared machine); at most 1000 */
     int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period is an
                                   overrun fault; 0: only missed tick boundaries reported by the
                                   HAL's wait_tick are (a simulation not paced to the wall clock,

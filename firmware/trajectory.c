@@ -1,4 +1,5 @@
 #include "trajectory.h"
+#include <stddef.h>
 
 void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
                    real_t xdd[RRR_NLEG])
@@ -96,4 +97,23 @@ rrr_err_t rrr_traj_sample(const rrr_traj_t *traj, const rrr_model_t *m, real_t t
         return RRR_OK;
     }
     return rrr_kin_ik(m, x_d, xd, xdd, target);
+}
+
+rrr_err_t rrr_traj_check_step(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t y0[RRR_NY],
+                              const real_t x1[RRR_NLEG])
+{
+    rrr_ik_t ik;
+    rrr_err_t err = rrr_kin_ik(m, x1, NULL, NULL, &ik);
+    if (err != RRR_OK)
+        return err;
+    real_t y[RRR_NY];
+    for (int k = 0; k < RRR_NY; k++)
+        y[k] = y0[k];
+    if ((err = rrr_kin_follow(m, theta0, ik.theta, y, 64)) != RRR_OK)
+        return err;
+    /* 1 mm and 0.01 rad: far below the distance between two solutions, far above Newton's */
+    if (rr_fabs(rr_sub(y[3], x1[0])) > RR(1e-3) || rr_fabs(rr_sub(y[4], x1[1])) > RR(1e-3) ||
+        rr_fabs(rr_wrap_angle(rr_sub(y[5], x1[2]))) > RR(0.01))
+        return RRR_E_BRANCH;
+    return RRR_OK;
 }

@@ -269,6 +269,61 @@ static void test_small_noise_tolerated(void **st)
     assert_true(r.final_pos_err < 0.5e-3);
 }
 
+/* A step whose joints carry the platform to another solution of the target's joint angles
+ * (the PD to (0.36, 0.38, 3.0) from the paper's start): refused before anything moves; and if
+ * such a motion were running anyway (the trajectory swapped in behind the check's back), the
+ * tick's branch check faults once the joints are near their targets. */
+typedef struct {
+    int tried;
+    rrr_err_t clear, arm, step;
+} after_fault_t;
+
+static void swap_in_bad_step(void *user, rrr_runtime_t *rt, double t)
+{
+    after_fault_t *a = user;
+    if (rt->safety.mode == RRR_MODE_FAULT && !a->tried) { /* CLEAR and ARM while on the other branch */
+        rrr_cmd_t c;
+        memset(&c, 0, sizeof c);
+        c.type = RRR_CMD_CLEAR;
+        a->clear = rrr_runtime_command(rt, &c);
+        c.type = RRR_CMD_ARM;
+        a->arm = rrr_runtime_command(rt, &c);
+        c.type = RRR_CMD_SETPOINT; /* the same step again, from where the platform now is */
+        c.pose[0] = RR(0.36), c.pose[1] = RR(0.38), c.pose[2] = RR(3.0);
+        a->step = rrr_runtime_command(rt, &c);
+        a->tried = 1;
+    }
+    if (t == 0.0) {
+        rrr_traj_spec_t s = rt->traj.spec;
+        s.x1[0] = RR(0.36), s.x1[1] = RR(0.38), s.x1[2] = RR(3.0);
+        assert_int_equal(rrr_traj_set(&rt->traj, rt->m, &s), RRR_OK); /* reachable, clear of singularities */
+    }
+}
+
+static void test_other_branch(void **st)
+{
+    (void)st;
+    scenario_config_t c;
+    scenario_result_t r;
+    scenario_default(&c, SCEN_PD);
+    c.traj.x1[0] = RR(0.36), c.traj.x1[1] = RR(0.38), c.traj.x1[2] = RR(3.0);
+    char err[200];
+    assert_int_not_equal(scenario_run(&c, &r, NULL, err, sizeof err), 0);
+    print_message("pd to (0.36, 0.38, 3.0): %s\n", err);
+    assert_non_null(strstr(err, "another solution"));
+    scenario_default(&c, SCEN_PD);
+    after_fault_t a = {0, RRR_OK, RRR_OK, RRR_OK};
+    scenario_hooks_t hooks = {NULL, swap_in_bad_step, &a};
+    assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+    print_message("the same step run anyway: %s at t = %.3f s (value %.3g); then CLEAR: %s, ARM: %s, the step "
+                  "again: %s\n", rrr_strerror(a.tried ? RRR_E_BRANCH : r.fault), r.fault_time, r.fault_value,
+                  rrr_strerror(a.clear), rrr_strerror(a.arm), rrr_strerror(a.step));
+    assert_true(a.tried);                     /* it faulted (the hook saw FAULT)... */
+    assert_int_equal(a.clear, RRR_OK);        /* the estimate is right (the platform is where it says) */
+    assert_int_equal(a.arm, RRR_OK);          /* holding where it is is safe */
+    assert_int_equal(a.step, RRR_E_BRANCH);   /* ...and the step is refused from there too */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -280,6 +335,7 @@ int main(void)
         cmocka_unit_test(test_tick_rates),
         cmocka_unit_test(test_fault_matrix),
         cmocka_unit_test(test_small_noise_tolerated),
+        cmocka_unit_test(test_other_branch),
     };
     return cmocka_run_group_tests_name("closed_loop", tests, NULL, NULL);
 }

@@ -8,6 +8,11 @@ BUILD = os.environ.get("RRR_BUILD", os.path.join(ROOT, "build"))
 
 
 
+# Paced runs here share 2 cores with the test's own Python processes: the tests that are about
+# LCM, not deadlines, pass `--missed-max 5` (up to 5 boundaries missed in one go are counted,
+# not a fault). test_tools.py::test_stall_on_the_wall_clock checks the strict default.
+
+
 @pytest.fixture(scope="session")
 def build():
     sim = os.path.join(BUILD, "rrr-sim")

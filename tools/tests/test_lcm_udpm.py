@@ -41,7 +41,7 @@ MON=$!
 MPLBACKEND=Agg '{sys.executable}' -m rrr_tools.monitor --lcm '{URL}' --duration 1.6 --period 0.4 \
   > '{tmp_path}/monwin.txt' 2>&1 &
 WIN=$!
-LCM_DEFAULT_URL='{URL}' '{sim}' --scenario pd --duration 2 --lcm default --realtime
+LCM_DEFAULT_URL='{URL}' '{sim}' --scenario pd --duration 2 --lcm default --realtime --missed-max 5
 wait $MON
 wait $WIN || echo "window monitor failed: $?"
 sleep 0.7
@@ -53,8 +53,11 @@ kill -INT $LOGGER; wait $LOGGER || true
     mon = (tmp_path / "mon.txt").read_text().splitlines()
     assert len(mon) >= 3 and any("mode running" in l and "gaps 0" in l for l in mon), mon
     run = logio.read(str(log))
-    assert len(run["t"]) == 2001
-    assert np.array_equal(run["seq"], np.arange(2001)), "a sequence gap"
+    # one message per tick run; boundaries a busy machine made the paced run miss are skipped
+    skipped = int(p.stdout.split("ticks skipped")[1].split()[0]) if "ticks skipped" in p.stdout else 0
+    assert skipped <= 20, p.stdout
+    assert len(run["t"]) == 2001 - skipped
+    assert np.array_equal(run["seq"], np.arange(2001 - skipped)), "a sequence gap"
     assert run["x"][-1] == pytest.approx(0.45, abs=2e-3)
     from rrr_tools import plot
     import matplotlib.image as mpimg
@@ -68,7 +71,7 @@ def test_command_round_trip(build, tmp_path):
     cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
     raw = f"'{sys.executable}' '{os.path.join(os.path.dirname(__file__), 'publish_raw.py')}' '{URL}'"
     p = in_netns(f"""
-'{sim}' --scenario idle --duration 7 --realtime --lcm '{URL}' > '{tmp_path}/sim.txt' &
+'{sim}' --scenario idle --duration 7 --realtime --missed-max 5 --lcm '{URL}' > '{tmp_path}/sim.txt' &
 SIM=$!
 sleep 0.8
 {cmdline} setpoint 0.40 0.45 0 --time 1 || true    # refused: not armed

@@ -96,7 +96,7 @@ def test_commands_from_the_wheel_reach_the_c_side(venv, build, tmp_path):
     cmd = f"'{bin_}/rrr-cmd' --lcm '{URL}'"
     p = in_netns(f"""
 export MPLBACKEND=Agg
-'{sim}' --scenario idle --duration 5 --realtime --lcm '{URL}' > '{tmp_path}/sim.txt' &
+'{sim}' --scenario idle --duration 5 --realtime --missed-max 5 --lcm '{URL}' > '{tmp_path}/sim.txt' &
 SIM=$!
 sleep 0.8
 '{bin_}/rrr-monitor' --text --lcm '{URL}' --duration 2.5 --period 0.5 > '{tmp_path}/mon.txt' &
@@ -114,6 +114,6 @@ cat '{tmp_path}/sim.txt'
     assert "setpoint: refused: pose unreachable by the legs" in out, out
     assert "2 accepted, 1 refused" in out, out
     final = [line for line in out.splitlines() if line.startswith("final error")][0]
-    assert float(final.split()[2]) < 0.1, final  # mm: the platform went where Python asked
+    assert float(final.split()[2]) < 0.1, out  # mm: the platform went where Python asked
     mon = (tmp_path / "mon.txt").read_text().splitlines()
     assert any("mode running" in line or "mode armed" in line for line in mon), mon
