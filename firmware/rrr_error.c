@@ -24,6 +24,7 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_WATCHDOG: return "watchdog cut the outputs";
     case RRR_E_SATURATION: return "voltage saturated for too long";
     case RRR_E_HEARTBEAT: return "command heartbeat lost";
+    case RRR_E_GAINS_RATE: return "gains too high for the tick rate (sampled loop unstable with a gain margin of 2)";
     case RRR_E_BRANCH: return "platform on another solution of the joint angles (working mode)";
     case RRR_E__COUNT: break;
     }

@@ -28,6 +28,7 @@ typedef enum {
     RRR_E_SATURATION,     /* the voltage stayed at its limit longer than allowed */
     RRR_E_HEARTBEAT,      /* no command within the heartbeat period */
     RRR_E_BRANCH,         /* the platform is on another solution of its joint angles than the target's */
+    RRR_E_GAINS_RATE,     /* gains too high for the tick rate: the sampled loop would be unstable */
     RRR_E__COUNT
 } rrr_err_t;
 

@@ -1,4 +1,6 @@
 #include "runtime.h"
+
+#include "gains_sampled.h"
 #include <stddef.h>
 
 void rrr_config_default(rrr_config_t *c)
@@ -82,12 +84,21 @@ static uint32_t to_ticks(const rrr_config_t *cfg, real_t seconds)
     return (uint32_t)rr_mul_to_count(seconds, cfg->tick_hz);
 }
 
+/* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h). */
+static rrr_err_t check_sampled(const rrr_model_t *m, const rrr_config_t *c)
+{
+    const real_t h = rr_div(RR(1.0), c->tick_hz);
+    return c->law == RRR_LAW_PD ? rrr_pd_check_sampled(&c->pd, m, h) : rrr_ctc_check_sampled(&c->ctc, h);
+}
+
 rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal)
 {
     if (!hal->read_joints || !hal->write_voltages || !hal->disable_outputs || !hal->time_ns || !hal->wait_tick ||
         !hal->watchdog_kick)
         return RRR_E_ARG;
     rrr_err_t err = rrr_config_check(cfg);
+    if (err == RRR_OK)
+        err = check_sampled(m, cfg);
     if (err != RRR_OK)
         return err;
     rt->m = m;
@@ -126,6 +137,8 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
     if (ctc)
         c.ctc = *ctc;
     rrr_err_t err = rrr_config_check(&c);
+    if (err == RRR_OK)
+        err = check_sampled(rt->m, &c);
     if (err != RRR_OK)
         return err;
     if (law != rt->cfg.law)

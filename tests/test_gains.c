@@ -1,0 +1,124 @@
+/* gains_sampled: the Jury conditions against the sampled loop itself. For seeded random gains
+ * and tick rates, the check's verdict must equal "every eigenvalue of the loop's transition
+ * matrix, with the gains doubled (the margin), inside the unit circle", the spectral radius
+ * measured directly (Gelfand's formula on the matrix power); and the paper's gains pass at
+ * every rate from 500 Hz to 20 kHz. */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+#include "support.h"
+#include "gains_sampled.h"
+
+static uint64_t rng = 0x2545F4914F6CDD1Dull;
+static double uni(void)
+{
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+/* spectral radius of the n x n matrix A (row-major) by ||A^k||^(1/k), k = 2^30 (the constant in
+ * ||A^k|| ~ C rho^k then moves the estimate by log(C) / k, far below the 1e-3 kept from 1) */
+static double spectral_radius(const double *A, int n)
+{
+    double P[9], Q[9], log_scale = 0;
+    memcpy(P, A, sizeof(double) * (size_t)(n * n));
+    for (int s = 0; s < 30; s++) { /* P <- P^2, renormalised */
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++) {
+                double v = 0;
+                for (int k = 0; k < n; k++)
+                    v += P[i * n + k] * P[k * n + j];
+                Q[i * n + j] = v;
+            }
+        double norm = 0;
+        for (int k = 0; k < n * n; k++)
+            norm = fmax(norm, fabs(Q[k]));
+        if (norm == 0)
+            return 0;
+        for (int k = 0; k < n * n; k++)
+            P[k] = Q[k] / norm;
+        log_scale = 2 * log_scale + log(norm);
+    }
+    return exp(log_scale / 1073741824.0);
+}
+
+/* the sampled loop's transition matrix in (e, h e', z / h), gains doubled */
+static double radius_pid(double Kp, double Kd, double Ki, double h)
+{
+    const double a = 2 * Kp * h * h, b = 2 * Kd * h, c = 2 * Ki * h * h * h;
+    const double A[9] = {1 - a / 2, 1 - b / 2, -c / 2, -a, 1 - b, -c, 1, 0, 1};
+    return spectral_radius(A, 3);
+}
+
+static double radius_pd(double Kp, double Kd, double M, double h)
+{
+    const double a = 2 * Kp * h * h / M, b = 2 * Kd * h / M;
+    const double A[4] = {1 - a / 2, 1 - b / 2, -a, 1 - b};
+    return spectral_radius(A, 2);
+}
+
+static void test_jury_matches_the_loop(void **st)
+{
+    (void)st;
+    const rrr_model_t *m = &rrr_model_paper;
+    const double M = rr_to_double(m->r) * rr_to_double(m->r) * rr_to_double(m->Jm);
+    int n_pd = 0, n_pid = 0, agree = 0, stable = 0;
+    for (int k = 0; k < 4000; k++) {
+        const double hz = 500 * pow(40.0, uni()), h = 1 / hz; /* 500 Hz .. 20 kHz */
+        const double Kd = pow(10, 1 + 4 * uni()), Kp = pow(10, 1 + 7 * uni()), Ki = pow(10, 6 * uni());
+        rrr_pd_gains_t pd;
+        rrr_ctc_gains_t ctc;
+        for (int i = 0; i < 3; i++) {
+            pd.Kp[i] = ctc.Kp[i] = (real_t)Kp;
+            pd.Kd[i] = ctc.Kd[i] = (real_t)Kd;
+            ctc.Ki[i] = (real_t)Ki;
+        }
+        double rho = radius_pd(Kp, Kd, M, h);
+        if (fabs(rho - 1) > 1e-3) { /* away from the boundary, where a float verdict is meaningful */
+            const int ok = rrr_pd_check_sampled(&pd, m, (real_t)h) == RRR_OK;
+            if (ok != (rho < 1))
+                fail_msg("PD Kp %g Kd %g at %g Hz: check says %d, spectral radius %.6f", Kp, Kd, hz, ok, rho);
+            n_pd++, agree++, stable += ok;
+        }
+        rho = radius_pid(Kp, Kd, Ki, h);
+        if (fabs(rho - 1) > 1e-3) {
+            const int ok = rrr_ctc_check_sampled(&ctc, (real_t)h) == RRR_OK;
+            if (ok != (rho < 1))
+                fail_msg("PID Kp %g Kd %g Ki %g at %g Hz: check says %d, spectral radius %.6f", Kp, Kd, Ki, hz, ok,
+                         rho);
+            n_pid++, agree++, stable += ok;
+        }
+    }
+    print_message("gain sets: %d PD and %d PID off the boundary, check = spectral radius in %d, %d stable\n", n_pd,
+                  n_pid, agree, stable);
+    assert_true(n_pd > 2500 && n_pid > 1500);
+    assert_true(stable > 1000 && stable < n_pd + n_pid - 1000); /* both verdicts were exercised */
+}
+
+static void test_paper_gains_at_every_rate(void **st)
+{
+    (void)st;
+    const rrr_pd_gains_t pd = {{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}};
+    const rrr_ctc_gains_t ctc = {{RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(250.0), RR(250.0), RR(250.0)},
+                                 {RR(100.0), RR(100.0), RR(100.0)}};
+    for (double hz = 500; hz <= 20000; hz *= 1.25) {
+        assert_int_equal(rrr_pd_check_sampled(&pd, &rrr_model_paper, (real_t)(1 / hz)), RRR_OK);
+        assert_int_equal(rrr_ctc_check_sampled(&ctc, (real_t)(1 / hz)), RRR_OK);
+    }
+    /* the PID's limit at 500 Hz: Kd h < 1 with the margin */
+    rrr_ctc_gains_t stiff = ctc;
+    stiff.Kd[1] = RR(510.0);
+    assert_int_equal(rrr_ctc_check_sampled(&stiff, RR(0.002)), RRR_E_GAINS_RATE);
+    rrr_pd_gains_t huge = pd;
+    huge.Kp[2] = RR(1e12);
+    assert_int_equal(rrr_pd_check_sampled(&huge, &rrr_model_paper, RR(0.001)), RRR_E_GAINS_RATE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_jury_matches_the_loop),
+        cmocka_unit_test(test_paper_gains_at_every_rate),
+    };
+    return cmocka_run_group_tests_name("gains_sampled", tests, NULL, NULL);
+}
