@@ -161,6 +161,18 @@ rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]
     return RRR_OK;
 }
 
+/* A motion may ask at most 80 % of what the drive gives: of the joint speed (the smaller of the
+ * speed fault and the no-load speed u_max / (Ke r)) and of the voltage limit; the feedback
+ * needs the rest. */
+#define DRIVE_SHARE RR(0.8)
+static rrr_err_t check_drive(rrr_runtime_t *rt, const rrr_traj_t *traj)
+{
+    const real_t no_load = rr_div(rt->cfg.u_max, rr_mul(rt->m->Ke, rt->m->r));
+    const rrr_drive_limits_t lim = {rr_mul(DRIVE_SHARE, rr_min(rt->cfg.speed_fault, no_load)),
+                                    rr_mul(DRIVE_SHARE, rt->cfg.u_max)};
+    return rrr_traj_check_drive(traj, rt->m, &lim, &rt->refused_at);
+}
+
 /* Begin trajectory spec now (already validated by rrr_traj_set into traj). */
 static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
@@ -176,6 +188,8 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
         return RRR_E_STATE;
     rrr_traj_t traj;
     rrr_err_t err = rrr_traj_set(&traj, rt->m, spec);
+    if (err == RRR_OK)
+        err = check_drive(rt, &traj);
     if (err != RRR_OK)
         return err;
     if (spec->kind == RRR_TRAJ_HOLD) { /* a step from the start pose: where will the joints take it? */
@@ -289,7 +303,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
     default:
         return RRR_E_ARG;
     }
-    if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK)
+    if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK || (err = check_drive(rt, &traj)) != RRR_OK)
         return err;
     begin(rt, &traj);
     rt->since_command = 0;

@@ -89,6 +89,8 @@ typedef struct {
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error */
     uint32_t stale_run[RRR_NLEG]; /* ticks a counter stayed still while the mechanism moved */
     uint32_t since_command;    /* ticks since the last accepted command */
+    real_t refused_at;         /* a motion refused with RRR_E_DRIVE: the path time [s] of its first
+                                  failing point */
     uint32_t stage_ns[4];      /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
 } rrr_runtime_t;
 

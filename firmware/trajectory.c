@@ -117,3 +117,37 @@ rrr_err_t rrr_traj_check_step(const rrr_model_t *m, const real_t theta0[RRR_NLEG
         return RRR_E_BRANCH;
     return RRR_OK;
 }
+
+rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, const rrr_drive_limits_t *lim,
+                               real_t *t_fail)
+{
+    const rrr_traj_spec_t *s = &traj->spec;
+    if (s->kind != RRR_TRAJ_MINJERK && s->kind != RRR_TRAJ_CIRCLE)
+        return RRR_OK;
+    const real_t span = s->kind == RRR_TRAJ_MINJERK ? s->T : rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(s->omega));
+    const real_t bs = rrr_model_bs(m);
+    for (int k = 0; k <= 64; k++) {
+        const real_t t = rr_mul(span, rr_from_ratio(k, 64));
+        *t_fail = t;
+        real_t x[3], xd[3], xdd[3], y[RRR_NY], ydot[RRR_NY], tau[RRR_NLEG];
+        rrr_traj_pose(s, t, x, xd, xdd);
+        rrr_ik_t ik;
+        rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
+        if (err != RRR_OK)
+            return err;
+        for (int i = 0; i < RRR_NLEG; i++) {
+            if (!(rr_fabs(ik.thetadot[i]) <= lim->speed_max))
+                return RRR_E_DRIVE;
+            y[i] = ik.beta[i], y[3 + i] = x[i];
+            ydot[i] = ik.betadot[i], ydot[3 + i] = xd[i];
+        }
+        rrr_kin_eval_t ev;
+        if ((err = rrr_kin_eval(m, ik.theta, y, &ev)) != RRR_OK)
+            return err;
+        rrr_dyn_inverse(m, &ev, ik.thetadot, ydot, ik.thetaddot, tau);
+        for (int i = 0; i < RRR_NLEG; i++)
+            if (!(rr_fabs(rr_div(tau[i], bs)) <= lim->u_max)) /* also false for NaN */
+                return RRR_E_DRIVE;
+    }
+    return RRR_OK;
+}

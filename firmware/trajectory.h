@@ -12,7 +12,7 @@
 #ifndef RRR_TRAJECTORY_H
 #define RRR_TRAJECTORY_H
 
-#include "kinematics.h"
+#include "dynamics.h"
 
 typedef enum { RRR_TRAJ_HOLD = 0, RRR_TRAJ_MINJERK = 1, RRR_TRAJ_CIRCLE = 2 } rrr_traj_kind_t;
 
@@ -35,6 +35,20 @@ typedef struct {
 
 /* Validate and sample spec; on error traj is unchanged. */
 rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_spec_t *spec);
+
+/* What the drive can do along a path (rrr_traj_check_drive). */
+typedef struct {
+    real_t speed_max;     /* the fastest a joint may be asked to turn [rad/s] */
+    real_t u_max;         /* the most voltage the motion may ask of a motor [V] */
+} rrr_drive_limits_t;
+
+/* A MINJERK or CIRCLE path against the drive: at 64 points along it (a circle's whole period)
+ * the joint speeds of its inverse kinematics within speed_max and the voltages its inverse
+ * dynamics needs, (M_theta thetaddot_d + C_theta thetadot_d + D_theta thetadot_d + g) / B_s, within
+ * u_max. RRR_OK (HOLD: nothing to check), or RRR_E_DRIVE with *t_fail the path time [s] of the
+ * first point that fails (the kinematic error of a point is returned as is). */
+rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, const rrr_drive_limits_t *lim,
+                               real_t *t_fail);
 
 /* A step to hold x1 from the robot at (theta0, y0): the joints will go to the target's IK
  * roughly along the straight joint path; the platform must arrive at x1 on that path, not on

@@ -175,6 +175,11 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         scenario_yhat0(c, q, res->yhat0);
         e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, res->yhat0)
                                  : rrr_runtime_start(&rt, &c->traj, res->yhat0);
+        if (e == RRR_E_DRIVE) {
+            snprintf(err, errlen, "trajectory refused: %s, first at t = %.4g s of the path", rrr_strerror(e),
+                     rr_to_double(rt.refused_at));
+            return -1;
+        }
         if (e != RRR_OK) {
             snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
             return -1;

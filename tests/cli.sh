@@ -68,6 +68,15 @@ expect_rc 2 "unreachable x0" $B/rrr-sim --scenario pd --x0 3,3,0
 expect_rc 2 "unreachable target" $B/rrr-sim --scenario pd --xd 2,2,0
 expect_rc 2 "bad gains" $B/rrr-sim --scenario pd --kp -5
 expect_rc 2 "gains violating (17)" $B/rrr-sim --scenario pid --ki 1e7
+expect_rc 2 "gains beyond the sampled loop" $B/rrr-sim --scenario pd --kp 1e12
+expect_rc 2 "PID Kd beyond 1/h at 500 Hz" $B/rrr-sim --scenario pid --tick-hz 500 --kd 600
+$B/rrr-sim --scenario pid --tick-hz 500 --kd 600 2>&1 | grep -q "too high for the tick rate" && ok || bad "sampled-loop message"
+expect_rc 2 "circle faster than the drive" $B/rrr-sim --scenario pid --circle 0.30,0.40,0.12,1e6
+expect_rc 2 "circle needing too much voltage" $B/rrr-sim --scenario pid --circle 0.36,0.38,0.05,100
+$B/rrr-sim --scenario pid --circle 0.36,0.38,0.05,100 2>&1 | grep -q "more than the drive gives.*first at t = " && ok ||
+    bad "drive message names the first failing point"
+expect_rc 2 "a step to another solution of the joints" $B/rrr-sim --scenario pd --xd 0.36,0.38,3.0
+$B/rrr-sim --scenario pd --xd 0.36,0.38,3.0 2>&1 | grep -q "another solution of the joint angles" && ok || bad "branch message"
 expect_rc 2 "tick rate too low" $B/rrr-sim --scenario pd --tick-hz 100
 expect_rc 2 "tick rate too high" $B/rrr-sim --scenario pd --tick-hz 50000
 expect_rc 2 "bad estimator" $B/rrr-sim --scenario pd --estimator magic
