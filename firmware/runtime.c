@@ -19,6 +19,7 @@ void rrr_config_default(rrr_config_t *c)
     c->est.method = RRR_EST_EULER;
     c->sense.bandwidth = RR(200.0);
     c->sense.speed_max = RR(60.0); /* above the motors' no-load speed at 48 V (48 rad/s) */
+    c->sense.accel_max = RR(0.0);  /* set from the model by rrr_runtime_init */
     c->u_max = RR(48.0);
     c->residual_max = RR(0.05);
     c->speed_fault = RR(20.0);
@@ -84,6 +85,20 @@ static uint32_t to_ticks(const rrr_config_t *cfg, real_t seconds)
     return (uint32_t)rr_mul_to_count(seconds, cfg->tick_hz);
 }
 
+/* The most the drive can accelerate a joint [rad/s^2], for the sensing's plausibility check:
+ * thetaddot = M_theta^-1 (B_s u - D_s thetadot - C_theta thetadot - g) with M_theta >= r^2 Jm
+ * (the rotor's reflected inertia; the links only add to it), each motor at the voltage limit,
+ * each joint at the speed fault w (beyond it the loop faults anyway), and the velocity-product
+ * terms bounded by w^2: a_max = (2 (B_s u_max + D_s w) + w^2) / (r^2 Jm), the 2 for the coupling
+ * of three joints (the norm of a 3-vector of such torques is at most sqrt(3) times the largest).
+ * The paper's robot: (2 (480 + 200) + 400) / 1 = 1760 rad/s^2. */
+static real_t drive_accel_max(const rrr_model_t *m, const rrr_config_t *c)
+{
+    const real_t w = c->speed_fault;
+    const real_t torque = rr_dot2(rrr_model_bs(m), c->u_max, rrr_model_ds(m), w);
+    return rr_div(rr_add(rr_mul(RR(2.0), torque), rr_mul(w, w)), rr_mul(rr_mul(m->r, m->r), m->Jm));
+}
+
 /* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h). */
 static rrr_err_t check_sampled(const rrr_model_t *m, const rrr_config_t *c)
 {
@@ -125,7 +140,8 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     for (int i = 0; i < RRR_NLEG; i++)
         rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
     rt->hal.disable_outputs(rt->hal.ctx);
-    return rrr_sense_init(&rt->sense, &cfg->sense, rt->h);
+    rt->cfg.sense.accel_max = drive_accel_max(m, cfg);
+    return rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h);
 }
 
 rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd, const rrr_ctc_gains_t *ctc)

@@ -10,7 +10,11 @@
  * loop well inside its stability region (checked at init).
  *
  * Plausibility: a change between two ticks beyond what the joint can move in
- * one tick (speed_max h plus two counts) is an encoder jump (RRR_E_ENCODER).
+ * one tick (speed_max h plus two counts) is an encoder jump (RRR_E_ENCODER); and so is a
+ * change of that change beyond what the drive can accelerate the joint in a tick: the second
+ * difference theta_k - 2 theta_k-1 + theta_k-2 is thetaddot h^2 and must stay within
+ * accel_max h^2 plus four counts (the quantisation of three readings, and one of margin). It
+ * catches a slip of a few tens of counts in the tick it happens (at 1 kHz: 28 counts, 0.0018 rad).
  */
 #ifndef RRR_SENSE_H
 #define RRR_SENSE_H
@@ -22,12 +26,16 @@
 typedef struct {
     real_t bandwidth; /* wb [rad/s] of the velocity tracking loop */
     real_t speed_max; /* physical joint speed bound for the jump check [rad/s] */
+    real_t accel_max; /* what the drive can do to a joint's acceleration [rad/s^2] (0: unchecked);
+                         the runtime sets it from the model (runtime.c, drive_accel_max) */
 } rrr_sense_config_t;
 
 typedef struct {
     rrr_sense_config_t cfg;
     real_t th_hat[RRR_NLEG], w_hat[RRR_NLEG];
     real_t last_theta[RRR_NLEG];
+    real_t last_step[RRR_NLEG];   /* theta_k-1 - theta_k-2 */
+    int steps;                    /* readings since start, up to 2 */
     int32_t last_counts[RRR_NLEG];
     uint32_t unchanged[RRR_NLEG]; /* ticks since the counter last changed */
     int started;

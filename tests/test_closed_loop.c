@@ -240,6 +240,10 @@ static void test_fault_matrix(void **st)
     for (int l = 0; l < 2; l++) {
         const scenario_kind_t k = laws[l];
         matrix_case(k, "encoder-glitch=5000:2@0.3", RRR_E_ENCODER, 0.3, 0.0);  /* a jump: the same tick */
+        /* a slip far below what the joint could move in a tick (955 counts), beyond what the
+         * drive can accelerate it (28 counts at 1 kHz): the same tick */
+        matrix_case(k, "encoder-glitch=60:1@0.37", RRR_E_ENCODER, 0.37, 0.0);
+        matrix_case(k, "encoder-glitch=-600:3@1.13", RRR_E_ENCODER, 1.13, 0.0);
         matrix_case(k, "encoder-noise=2000:3@0.3", RRR_E_ENCODER, 0.3, 0.005); /* implausible steps */
         matrix_case(k, "encoder-stuck:1@0.2", RRR_E_ENCODER, 0.2, 0.101);     /* stale: 0.1 s */
         matrix_case(k, "sink-fail:2@0.1", RRR_E_HAL, 0.1, 0.0);                 /* the write fails */
