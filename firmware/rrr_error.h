@@ -30,6 +30,7 @@ typedef enum {
     RRR_E_BRANCH,         /* the platform is on another solution of its joint angles than the target's */
     RRR_E_GAINS_RATE,     /* gains too high for the tick rate: the sampled loop would be unstable */
     RRR_E_DRIVE,          /* a motion needs more speed or voltage than the drive gives */
+    RRR_E_DRIVE_RESIDUAL, /* a joint does not move as its drive makes it (frozen counter, open motor) */
     RRR_E__COUNT
 } rrr_err_t;
 

@@ -20,6 +20,10 @@ void rrr_config_default(rrr_config_t *c)
     c->sense.bandwidth = RR(200.0);
     c->sense.speed_max = RR(60.0); /* above the motors' no-load speed at 48 V (48 rad/s) */
     c->sense.accel_max = RR(0.0);  /* set from the model by rrr_runtime_init */
+    c->dobs.wo = RR(50.0);
+    c->dobs.d_max = RR(1.0);
+    c->dobs.slow_time = RR(0.1);
+    c->dobs.slow_max = RR(0.4);
     c->u_max = RR(48.0);
     c->residual_max = RR(0.05);
     c->speed_fault = RR(20.0);
@@ -73,6 +77,9 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     if ((err = rrr_est_init(&est, &c->est, y0)) != RRR_OK)
         return err;
     if ((err = rrr_est_check_rate(&c->est, h)) != RRR_OK)
+        return err;
+    rrr_dobs_t o;
+    if ((err = rrr_dobs_init(&o, &c->dobs, h)) != RRR_OK)
         return err;
     rrr_sense_t s;
     return rrr_sense_init(&s, &c->sense, h);
@@ -141,6 +148,8 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
         rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
     rt->hal.disable_outputs(rt->hal.ctx);
     rt->cfg.sense.accel_max = drive_accel_max(m, cfg);
+    if ((err = rrr_dobs_init(&rt->dobs, &cfg->dobs, rt->h)) != RRR_OK)
+        return err;
     return rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h);
 }
 
@@ -173,6 +182,7 @@ rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]
         return err;
     rt->est = est;
     rt->est_valid = 1;
+    rrr_dobs_reset(&rt->dobs);
     rrr_safety_booted(&rt->safety);
     return RRR_OK;
 }
@@ -223,6 +233,7 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
             return err;
         rt->est = est;
         rt->est_valid = 1;
+        rrr_dobs_reset(&rt->dobs);
         rrr_safety_booted(&rt->safety);
     } else if (!rt->est_valid) {
         return RRR_E_STATE; /* no estimate to control with */
@@ -515,6 +526,23 @@ static void emit_telemetry(rrr_runtime_t *rt, real_t t, const real_t x_d[RRR_NLE
         rt->hal.telemetry(rt->hal.ctx, f);
 }
 
+/* The drive residual (drive_observer.h), every tick the sensing and the estimate are healthy,
+ * with the voltages this tick wrote (zero when off); judged only while driving. */
+static void supervise(rrr_runtime_t *rt)
+{
+    if (!rt->est_valid || rt->health != RRR_OK) {
+        rrr_dobs_reset(&rt->dobs);
+        return;
+    }
+    int j = 0;
+    rrr_err_t err = rrr_dobs_update(&rt->dobs, rt->m, &rt->est.ev, rt->theta, rt->thetadot, rt->est.yhat_dot, rt->u,
+                                    rt->h, &j);
+    if (err != RRR_OK && rrr_safety_running(&rt->safety)) {
+        rt->fault_value = err == RRR_E_DRIVE_RESIDUAL ? rt->dobs.d[j] : RR(0.0);
+        fault(rt, err);
+    }
+}
+
 /* ---- the tick -------------------------------------------------------------- */
 
 void rrr_runtime_tick(rrr_runtime_t *rt)
@@ -565,6 +593,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         for (int i = 0; i < RRR_NLEG; i++)
             rt->u[i] = RR(0.0);
     }
+    supervise(rt); /* does each joint move as its drive makes it? */
     /* compute time through the HAL clock: the deadline covers read to write */
     const uint64_t dt = rt->hal.time_ns(rt->hal.ctx) - t0;
     rt->stage_ns[0] = (uint32_t)(t1 - t0); /* read and sense */

@@ -16,6 +16,7 @@
 #include "command.h"
 #include "control_ctc.h"
 #include "control_pd.h"
+#include "drive_observer.h"
 #include "estimator.h"
 #include "hal.h"
 #include "safety.h"
@@ -39,6 +40,7 @@ typedef struct {
     rrr_ctc_gains_t ctc;
     rrr_est_config_t est;
     rrr_sense_config_t sense;
+    rrr_dobs_config_t dobs;    /* the drive residual (drive_observer.h) */
     real_t u_max;              /* the firmware's voltage limit [V] (a limit, not a fault) */
     real_t residual_max;       /* fault: |phi(theta, yhat)|_inf beyond this [m] */
     real_t speed_fault;        /* fault: |thetadot_i| beyond this [rad/s] */
@@ -69,6 +71,7 @@ typedef struct {
     uint32_t period_ns;
     uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks */
     rrr_sense_t sense;
+    rrr_dobs_t dobs;
     rrr_est_t est;
     rrr_traj_t traj;
     rrr_pd_t pd;

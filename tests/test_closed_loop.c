@@ -245,16 +245,16 @@ static void test_fault_matrix(void **st)
         matrix_case(k, "encoder-glitch=60:1@0.37", RRR_E_ENCODER, 0.37, 0.0);
         matrix_case(k, "encoder-glitch=-600:3@1.13", RRR_E_ENCODER, 1.13, 0.0);
         matrix_case(k, "encoder-noise=2000:3@0.3", RRR_E_ENCODER, 0.3, 0.005); /* implausible steps */
-        matrix_case(k, "encoder-stuck:1@0.2", RRR_E_ENCODER, 0.2, 0.101);     /* stale: 0.1 s */
+        /* a frozen counter while its joint moves: the drive residual, or stale after 0.1 s */
+        matrix_case2(k, "encoder-stuck:1@0.2", RRR_E_DRIVE_RESIDUAL, RRR_E_ENCODER, 0.2, 0.101);
         matrix_case(k, "sink-fail:2@0.1", RRR_E_HAL, 0.1, 0.0);                 /* the write fails */
         matrix_case(k, "overrun=3:1@0.25", RRR_E_OVERRUN, 0.25, 0.0);           /* a late tick */
     }
-    /* a disconnected motor: with no current sensing it shows by its symptoms, whichever comes
-     * first: the chain moving while a counter stands still or a driven joint that does not move
-     * (encoder stale), a tracking error above 0.05 rad for 1 s, the voltage at its limit 0.5 s */
-    matrix_case2(SCEN_PD, "motor-open:1@0.2", RRR_E_ENCODER, RRR_E_TRACKING, 0.2, 1.6);
-    matrix_case2(SCEN_PID, "motor-open:1@0.2", RRR_E_SATURATION, RRR_E_ENCODER, 0.2, 1.2);
-    matrix_case2(SCEN_PD, "motor-open:3@0.4", RRR_E_ENCODER, RRR_E_TRACKING, 0.4, 2.5);
+    /* a disconnected motor: with no current sensing it shows by its symptoms: the drive residual
+     * (the joint does not accelerate as its voltage should make it), within 0.15 s here */
+    matrix_case(SCEN_PD, "motor-open:1@0.2", RRR_E_DRIVE_RESIDUAL, 0.2, 0.15);
+    matrix_case(SCEN_PID, "motor-open:1@0.2", RRR_E_DRIVE_RESIDUAL, 0.2, 0.15);
+    matrix_case(SCEN_PD, "motor-open:3@0.4", RRR_E_DRIVE_RESIDUAL, 0.4, 0.15);
 }
 
 /* Small encoder noise is not a fault: the loop tolerates it. */

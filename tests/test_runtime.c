@@ -6,6 +6,14 @@
 #include "support.h"
 #include "runtime.h"
 
+/* The scripted mock does not obey the dynamics (its joints ignore the voltages), so the drive
+ * residual is off here (threshold 0); the closed-loop and campaign suites test it. */
+static void mock_config(rrr_config_t *c)
+{
+    rrr_config_default(c);
+    c->dobs.d_max = c->dobs.slow_max = RR(0.0);
+}
+
 static const rrr_model_t *M = &rrr_model_paper;
 
 /* ---- a mock HAL: scripted joint readings, recorded outputs, a fake clock ---- */
@@ -115,7 +123,7 @@ static void test_tick_through_the_hal_only(void **st)
     const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
     at_pose(&m, x0, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     rrr_hal_t h = mock_hal(&m);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     assert_int_equal(m.disables, 1); /* outputs off from init */
@@ -154,38 +162,38 @@ static void test_config_refused(void **st)
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     /* each bad field is refused with its code */
-    rrr_config_default(&c); c.tick_hz = RR(499.0);
+    mock_config(&c); c.tick_hz = RR(499.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c); c.tick_hz = RRR_TICK_HZ_MAX + RR(1.0);
+    mock_config(&c); c.tick_hz = RRR_TICK_HZ_MAX + RR(1.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c); c.tick_hz = rr_from_double(NAN);
+    mock_config(&c); c.tick_hz = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_NONFINITE);
-    rrr_config_default(&c); c.pd.Kp[1] = RR(-1.0);
+    mock_config(&c); c.pd.Kp[1] = RR(-1.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.pd.Kd[2] = RR(0.0);
+    mock_config(&c); c.pd.Kd[2] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Kp[0] = RR(10.0); c.ctc.Ki[0] = RR(2501.0); /* violates (17) */
+    mock_config(&c); c.law = RRR_LAW_CTC; c.ctc.Kp[0] = RR(10.0); c.ctc.Ki[0] = RR(2501.0); /* violates (17) */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(0.0);
+    mock_config(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.est.K[3] = RR(0.0);
+    mock_config(&c); c.est.K[3] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.est.K[0] = RR(2500.0); /* K h = 2.5: Euler unstable */
+    mock_config(&c); c.est.K[0] = RR(2500.0); /* K h = 2.5: Euler unstable */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    rrr_config_default(&c); c.est.method = (rrr_est_method_t)7;
+    mock_config(&c); c.est.method = (rrr_est_method_t)7;
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c); c.sense.bandwidth = RR(600.0); /* wb h > 0.5 */
+    mock_config(&c); c.sense.bandwidth = RR(600.0); /* wb h > 0.5 */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c); c.u_max = RR(0.0);
+    mock_config(&c); c.u_max = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
-    rrr_config_default(&c);
+    mock_config(&c);
     rrr_hal_t broken = h;
     broken.read_joints = NULL;
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &broken), RRR_E_ARG);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     for (int r = 0; r < 2; r++) {
         rrr_config_t ok;
-        rrr_config_default(&ok);
+        mock_config(&ok);
         ok.tick_hz = r ? RRR_TICK_HZ_MAX : RR(500.0);
         ok.sense.bandwidth = RR(200.0);
         assert_int_equal(rrr_config_check(&ok), RRR_OK);
@@ -199,7 +207,7 @@ static void test_set_gains_keeps_previous(void **st)
     real_t y[6];
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_pd_gains_t bad = c.pd;
     bad.Kp[0] = rr_from_double(NAN);
@@ -221,7 +229,7 @@ static void test_targets_refused_before_moving(void **st)
     real_t y[6];
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_traj_spec_t s = hold(RR(2.0), RR(2.0), RR(0.0));
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_UNREACHABLE);
@@ -277,7 +285,7 @@ static void run_fault_with(void (*configure)(rrr_config_t *), void (*breakit)(mo
     real_t y[6];
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     c.law = RRR_LAW_CTC;
     if (configure)
         configure(&c);
@@ -430,7 +438,7 @@ static void test_commands(void **st)
     const real_t *x0 = X0;
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_cmd_t cmd;
     memset(&cmd, 0, sizeof cmd);
@@ -578,7 +586,7 @@ static void test_estop_heartbeat_saturation(void **st)
     const real_t *x0 = X0;
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     c.heartbeat_time = RR(0.05); /* 50 ticks */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_traj_spec_t s = hold(RR(0.36), RR(0.38), RR(0.2));
@@ -617,7 +625,7 @@ static void test_estop_heartbeat_saturation(void **st)
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE);
     /* the voltage held at its limit for longer than sat_max_ticks */
     at_pose(&m, x0, y);
-    rrr_config_default(&c);
+    mock_config(&c);
     c.u_max = RR(2.0);
     c.sat_max_time = RR(0.03); /* 30 ticks */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
@@ -640,7 +648,7 @@ static void test_antiwindup(void **st)
     const real_t *x0 = X0;
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    rrr_config_default(&c);
+    mock_config(&c);
     c.law = RRR_LAW_CTC;
     c.u_max = RR(2.0); /* far below what the step asks for */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);

@@ -1,0 +1,121 @@
+#include "drive_observer.h"
+
+#include "linalg.h"
+
+/* ticks before d is judged after a start: the observer starts on the reading and the sensed
+ * velocity with d = 0, which is right for a robot that is where it is read and moves as sensed;
+ * two ticks let the first prediction be corrected once */
+static uint32_t settle_ticks(const rrr_dobs_config_t *c, real_t h)
+{
+    (void)c, (void)h;
+    return 2u;
+}
+
+rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
+{
+    if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
+        !rr_isfinite(cfg->slow_max))
+        return RRR_E_NONFINITE;
+    if (!(cfg->wo > RR(0.0)) || !(rr_mul(cfg->wo, h) <= RR(0.2)) || cfg->d_max < RR(0.0) ||
+        !(cfg->slow_time >= h) || cfg->slow_max < RR(0.0))
+        return RRR_E_CONFIG;
+    o->cfg = *cfg;
+    rrr_dobs_reset(o);
+    o->settle = settle_ticks(cfg, h);
+    return RRR_OK;
+}
+
+void rrr_dobs_reset(rrr_dobs_t *o)
+{
+    o->started = 0;
+    for (int i = 0; i < RRR_NLEG; i++)
+        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->d_slow[i] = RR(0.0);
+}
+
+/* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta: the inverse dynamics
+ * at v = 0 gives n, at v = e_j the column j of M_theta plus n (eq. 4). Held over the tick, the
+ * drive's damping acts on the velocity at the tick's middle, thetadot + a h / 2, not its start:
+ * a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration). */
+static rrr_err_t model_accel(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                             const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
+{
+    real_t n[RRR_NLEG], col[RRR_NLEG], M[9];
+    const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+    rrr_dyn_inverse(m, ev, thetadot, yhat_dot, zero, n);
+    for (int j = 0; j < RRR_NLEG; j++) {
+        real_t ej[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+        ej[j] = RR(1.0);
+        rrr_dyn_inverse(m, ev, thetadot, yhat_dot, ej, col);
+        for (int i = 0; i < RRR_NLEG; i++)
+            M[3 * i + j] = rr_sub(col[i], n[i]);
+    }
+    la_lu_t lu;
+    rrr_err_t err = la_lu_factor(&lu, M, 3, RR(0.0));
+    if (err != RRR_OK)
+        return err;
+    const real_t bs = rrr_model_bs(m);
+    for (int i = 0; i < RRR_NLEG; i++)
+        a[i] = rr_sub(rr_mul(bs, u[i]), n[i]);
+    la_lu_solve(&lu, a, 1);
+    real_t corr[RRR_NLEG];
+    const real_t dh2 = rr_mul(rrr_model_ds(m), rr_mul(RR(0.5), h));
+    for (int i = 0; i < RRR_NLEG; i++)
+        corr[i] = rr_mul(dh2, a[i]);
+    la_lu_solve(&lu, corr, 1);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        a[i] = rr_sub(a[i], corr[i]);
+        if (!rr_isfinite(a[i]))
+            return RRR_E_NONFINITE;
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eval_t *ev,
+                          const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
+                          const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, int *joint)
+{
+    const real_t wh = rr_mul(o->cfg.wo, h);
+    const real_t k1 = rr_mul(RR(3.0), wh), k2 = rr_mul(k1, o->cfg.wo), k3 = rr_mul(rr_mul(wh, o->cfg.wo), o->cfg.wo);
+    const real_t ks = rr_div(h, o->cfg.slow_time);
+    rrr_err_t res = RRR_OK;
+    if (!o->started) {
+        for (int i = 0; i < RRR_NLEG; i++) {
+            o->th[i] = theta[i];
+            o->w[i] = thetadot[i];
+            o->d[i] = RR(0.0);
+        }
+        o->started = 1;
+        o->settle = settle_ticks(&o->cfg, h);
+    } else {
+        for (int i = 0; i < RRR_NLEG; i++) { /* correct the prediction made a tick ago */
+            const real_t e = rr_wrap_angle(rr_sub(theta[i], o->th[i]));
+            o->th[i] = rr_add(o->th[i], rr_mul(k1, e));
+            o->w[i] = rr_add(o->w[i], rr_mul(k2, e));
+            o->d[i] = rr_add(o->d[i], rr_mul(k3, e));
+            o->d_slow[i] = rr_add(o->d_slow[i], rr_mul(ks, rr_sub(o->d[i], o->d_slow[i])));
+            if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
+                return RRR_E_NONFINITE;
+            if (o->settle == 0 && res == RRR_OK &&
+                ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > o->cfg.d_max) ||
+                 (o->cfg.slow_max > RR(0.0) && rr_fabs(o->d_slow[i]) > o->cfg.slow_max))) {
+                *joint = i;
+                res = RRR_E_DRIVE_RESIDUAL;
+            }
+        }
+        if (o->settle > 0)
+            o->settle--;
+    }
+    /* the drive's damping D_s thetadot is the model's largest velocity term: take the observer's
+     * own velocity, which the model predicts without the sensing's tracking lag */
+    rrr_err_t err = model_accel(m, ev, o->w, yhat_dot, u, h, o->a);
+    if (err != RRR_OK)
+        return err;
+    const real_t h2 = rr_mul(RR(0.5), h);
+    for (int i = 0; i < RRR_NLEG; i++) { /* predict the next tick: the acceleration held over it */
+        const real_t acc = rr_add(o->a[i], o->d[i]);
+        /* h (w + h/2 acc): h^2 / 2 alone is below Q12.19's step at 1 kHz */
+        o->th[i] = rr_add(o->th[i], rr_mul(h, rr_add(o->w[i], rr_mul(h2, acc))));
+        o->w[i] = rr_add(o->w[i], rr_mul(h, acc));
+    }
+    return res;
+}

@@ -1,0 +1,245 @@
+/* A seeded fault campaign in the closed loop (encoder sensing, both laws): every single fault of
+ * the kinds the simulated HAL injects, on a random joint at a random time with a random size,
+ * against the fault-free run of the same scenario and seed. The figure that matters is the
+ * extra deviation: how far the platform gets from where the fault-free run is at the same moment,
+ * from the fault's onset until the outputs go off (or the end, when it is never detected). It
+ * prints, per kind, the worst extra deviation and the detection latency (median and worst), and
+ * the false trips of nominal runs (rates, poses, targets, circles, seeds); and it asserts the
+ * bar where the supervision meets it (see CAMPAIGN_BAR and the README's safety section).
+ * RRR_CAMPAIGN_SEED and RRR_CAMPAIGN_RUNS change the draw. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "support.h"
+#include "scenario.h"
+
+#define MAXT 6001
+#define BAR 5e-3 /* [m] */
+#if defined(__SANITIZE_ADDRESS__)
+#define RUNS 36    /* under the sanitizers (make test SAN=1), a tenth of the draw */
+#define NOMINAL 12
+#else
+#define RUNS 360
+#define NOMINAL 60
+#endif
+
+static uint64_t rng;
+static double uni(void)
+{
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+typedef struct {
+    double xy[MAXT][2];
+    int n;
+} path_t;
+
+static void record(void *user, const scenario_row_t *r)
+{
+    path_t *p = user;
+    if (p->n < MAXT) {
+        p->xy[p->n][0] = r->q[6];
+        p->xy[p->n][1] = r->q[7];
+        p->n++;
+    }
+}
+
+static void base(scenario_config_t *c, scenario_kind_t k, uint64_t seed)
+{
+    scenario_default(c, k);
+    c->duration = 2.0;
+    c->hal.seed = seed;
+}
+
+static int run_path(const scenario_config_t *c, scenario_result_t *r, path_t *p)
+{
+    char err[256];
+    p->n = 0;
+    scenario_hooks_t hooks = {record, NULL, p};
+    if (scenario_run(c, r, &hooks, err, sizeof err)) {
+        print_message("campaign: set-up refused: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+enum { K_STUCK, K_GLITCH, K_NOISE, K_OPEN, K_SINK, K_OVERRUN, K_N };
+static const char *const kind_name[K_N] = {"encoder-stuck", "encoder-glitch", "encoder-noise", "motor-open",
+                                           "sink-fail", "overrun"};
+
+typedef struct {
+    int n, detected;
+    double worst_dev, worst_lat;
+    double lat[1024];
+    char worst_spec[112];
+} kind_stats_t;
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static path_t ref, got;
+
+static void test_fault_campaign(void **st)
+{
+    (void)st;
+    const char *s_seed = getenv("RRR_CAMPAIGN_SEED"), *s_runs = getenv("RRR_CAMPAIGN_RUNS");
+    rng = s_seed ? strtoull(s_seed, NULL, 0) : 0x5EEDCA4Bull;
+    const int runs = s_runs ? atoi(s_runs) : RUNS;
+    static kind_stats_t ks[K_N];
+    memset(ks, 0, sizeof ks);
+    for (int run = 0; run < runs; run++) {
+        const scenario_kind_t law = run % 2 ? SCEN_PID : SCEN_PD;
+        const int kind = (run / 2) % K_N, joint = 1 + (int)(3 * uni());
+        const uint64_t seed = 1 + (uint64_t)(1000 * uni());
+        const double t = 0.05 + 1.4 * uni();
+        char spec[96];
+        switch (kind) {
+        case K_STUCK: snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t); break;
+        case K_GLITCH: {
+            const double n = (uni() < 0.5 ? -1 : 1) * floor(pow(10, 4 * uni()));
+            snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", n == 0 ? 1 : n, joint, t);
+            break;
+        }
+        case K_NOISE: snprintf(spec, sizeof spec, "encoder-noise=%.1f:%d@%.4f", pow(10, 3.5 * uni()), joint, t); break;
+        case K_OPEN: snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t); break;
+        case K_SINK: snprintf(spec, sizeof spec, "sink-fail:%d@%.4f", joint, t); break;
+        default: snprintf(spec, sizeof spec, "overrun=%.2f:1@%.4f", 1.1 + 20 * uni(), t); break;
+        }
+        scenario_config_t c;
+        scenario_result_t rr, rf;
+        base(&c, law, seed);
+        if (run_path(&c, &rr, &ref))
+            fail_msg("fault-free run refused");
+        assert_int_equal(rr.fault, RRR_OK);
+        char err[200];
+        if (sim_hal_parse_fault(&c.hal, spec, err, sizeof err))
+            fail_msg("%s: %s", spec, err);
+        if (run_path(&c, &rf, &got))
+            fail_msg("%s: refused", spec);
+        const double hz = rr_to_double(c.rt.tick_hz);
+        const int k0 = (int)ceil(t * hz - 1e-9);
+        const int k1 = rf.fault != RRR_OK ? (int)lround(rf.fault_time * hz) : got.n - 1;
+        double dev = 0;
+        for (int k = k0; k <= k1 && k < got.n && k < ref.n; k++)
+            dev = fmax(dev, hypot(got.xy[k][0] - ref.xy[k][0], got.xy[k][1] - ref.xy[k][1]));
+        kind_stats_t *s = &ks[kind];
+        if (rf.fault != RRR_OK) {
+            const double lat = fmax(0, rf.fault_time - t) * 1e3;
+            if (s->detected < 1024)
+                s->lat[s->detected] = lat;
+            s->detected++;
+            s->worst_lat = fmax(s->worst_lat, lat);
+        }
+        s->n++;
+        if (dev > s->worst_dev) {
+            s->worst_dev = dev;
+            snprintf(s->worst_spec, sizeof s->worst_spec, "%s %s", law == SCEN_PD ? "pd" : "pid", spec);
+        }
+    }
+    for (int k = 0; k < K_N; k++) {
+        kind_stats_t *s = &ks[k];
+        const int m = s->detected < 1024 ? s->detected : 1024;
+        qsort(s->lat, (size_t)m, sizeof s->lat[0], cmp_double);
+        print_message("campaign %-15s %3d runs, %3d detected, latency median %6.1f ms worst %6.1f ms, "
+                      "worst extra deviation %7.2f mm (%s)\n",
+                      kind_name[k], s->n, s->detected, m ? s->lat[m / 2] : -1.0, s->worst_lat, 1e3 * s->worst_dev,
+                      s->worst_spec);
+    }
+    /* the bar where the supervision meets it: slips, noise, open motors, sink failures, late ticks.
+     * Not a frozen counter: under a small steady torque its joint drifts at up to tau / D_s while
+     * nothing the encoders and the model see tells (README, safety); its figures are printed. */
+    const int at_bar[] = {K_GLITCH, K_NOISE, K_OPEN, K_SINK, K_OVERRUN};
+    for (unsigned k = 0; k < sizeof at_bar / sizeof at_bar[0]; k++)
+        if (ks[at_bar[k]].worst_dev > BAR)
+            fail_msg("%s cost %.2f mm (> 5 mm): %s", kind_name[at_bar[k]], 1e3 * ks[at_bar[k]].worst_dev,
+                     ks[at_bar[k]].worst_spec);
+}
+
+static double peak_d, d_max, peak_slow, slow_max; /* the drive residual's nominal peaks, thresholds */
+static void watch_d(void *user, rrr_runtime_t *rt, double t)
+{
+    (void)user, (void)t;
+    d_max = rr_to_double(rt->cfg.dobs.d_max);
+    slow_max = rr_to_double(rt->cfg.dobs.slow_max);
+    if (rrr_safety_running(&rt->safety) && rt->dobs.started && rt->dobs.settle == 0)
+        for (int i = 0; i < 3; i++) {
+            peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])));
+            peak_slow = fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])));
+        }
+}
+
+/* Nominal runs never trip: both laws, ideal and encoder sensing, 500 Hz to 20 kHz (4 kHz in
+ * fixed point), other start poses, targets, moves and circles inside the workspace, seeds. */
+static void test_no_false_trips(void **st)
+{
+    (void)st;
+    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
+    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0xF00DF00Dull : 0xF00DF00Dull;
+#if defined(RRR_REAL_FIXED)
+    const double rates[] = {500, 1000, 2000, 4000};
+#else
+    const double rates[] = {500, 1000, 2000, 5000, 20000};
+#endif
+    const int nrates = (int)(sizeof rates / sizeof rates[0]);
+    int n = 0, trips = 0, refused = 0;
+    for (int k = 0; k < NOMINAL; k++) {
+        scenario_config_t c;
+        scenario_result_t r;
+        const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
+        base(&c, law, 1 + (uint64_t)(1000 * uni()));
+        const double hz = rates[k / 2 % nrates];
+        c.rt.tick_hz = rr_from_double(hz);
+        c.hal.plant_step = hz > 10000 || hz == 4000 ? 5e-5 : 1e-4;
+        c.duration = hz > 10000 ? 1.0 : 2.0;
+        c.hal.ideal_sensors = k % 3 == 0;
+        /* start and target poses, a move or a step, a circle: around the paper's workspace */
+        c.x0[0] = 0.33 + 0.08 * uni(), c.x0[1] = 0.35 + 0.08 * uni(), c.x0[2] = -0.2 + 0.5 * uni();
+        if (law == SCEN_PD) {
+            c.traj.x1[0] = rr_from_double(0.36 + 0.12 * uni());
+            c.traj.x1[1] = rr_from_double(0.38 + 0.14 * uni());
+            c.traj.x1[2] = rr_from_double(-0.3 + 0.6 * uni());
+            if (k % 4 == 0) { /* a timed move instead of a step */
+                c.traj.kind = RRR_TRAJ_MINJERK;
+                for (int i = 0; i < 3; i++)
+                    c.traj.x0[i] = rr_from_double(c.x0[i]);
+                c.traj.T = rr_from_double(0.5 + uni());
+            }
+        } else {
+            c.traj.centre[0] = rr_from_double(0.38 + 0.04 * uni());
+            c.traj.centre[1] = rr_from_double(0.40 + 0.04 * uni());
+            c.traj.radius = rr_from_double(0.03 + 0.07 * uni());
+            c.traj.omega = rr_from_double((uni() < 0.5 ? -1 : 1) * (0.5 + 2 * uni()));
+        }
+        char err[256];
+        scenario_hooks_t hooks = {NULL, watch_d, NULL};
+        if (scenario_run(&c, &r, &hooks, err, sizeof err)) {
+            refused++; /* refused before it starts is not a trip (say how many) */
+            continue;
+        }
+        n++;
+        if (r.fault != RRR_OK) {
+            trips++;
+            print_message("false trip: %s at %.3f s, law %s at %g Hz, %s sensors\n", rrr_strerror(r.fault), r.fault_time,
+                          law == SCEN_PD ? "pd" : "pid", hz, c.hal.ideal_sensors ? "ideal" : "encoder");
+        }
+    }
+    print_message("nominal runs: %d run, %d refused before starting, %d false trips; drive residual peak |d| "
+                  "%.3g rad/s^2 (threshold %.3g), of its slow mean %.3g (threshold %.3g)\n", n, refused, trips, peak_d,
+                  d_max, peak_slow, slow_max);
+    assert_int_equal(trips, 0);
+    assert_true(n >= NOMINAL * 2 / 3);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fault_campaign),
+        cmocka_unit_test(test_no_false_trips),
+    };
+    return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
+}
