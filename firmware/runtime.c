@@ -306,9 +306,6 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         for (int i = 0; i < RRR_NLEG; i++)
             spec.x1[i] = cmd->pose[i];
         spec.T = cmd->move_time;
-        if (spec.kind == RRR_TRAJ_HOLD && rr_isfinite(spec.x1[0]) && rr_isfinite(spec.x1[1]) &&
-            rr_isfinite(spec.x1[2]) && (err = rrr_traj_check_step(rt->m, rt->theta, rt->est.yhat, spec.x1)) != RRR_OK)
-            return err; /* a step whose joints would carry the platform to another solution */
         break;
     case RRR_CMD_CIRCLE:
         if (!rrr_safety_running(&rt->safety))
@@ -332,6 +329,8 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
     }
     if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK || (err = check_drive(rt, &traj)) != RRR_OK)
         return err;
+    if (spec.kind == RRR_TRAJ_HOLD && (err = rrr_traj_check_step(rt->m, rt->theta, rt->est.yhat, spec.x1)) != RRR_OK)
+        return err; /* a step whose joints would carry the platform to another solution */
     begin(rt, &traj);
     rt->since_command = 0;
     return rrr_safety_start(&rt->safety); /* ARMED or RUNNING -> RUNNING */
