@@ -5,11 +5,7 @@
 /* ticks before d is judged after a start: the observer starts on the reading and the sensed
  * velocity with d = 0, which is right for a robot that is where it is read and moves as sensed;
  * two ticks let the first prediction be corrected once */
-static uint32_t settle_ticks(const rrr_dobs_config_t *c, real_t h)
-{
-    (void)c, (void)h;
-    return 2u;
-}
+#define SETTLE_TICKS 2u
 
 rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
 {
@@ -21,7 +17,7 @@ rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
         return RRR_E_CONFIG;
     o->cfg = *cfg;
     rrr_dobs_reset(o);
-    o->settle = settle_ticks(cfg, h);
+    o->settle = SETTLE_TICKS;
     return RRR_OK;
 }
 
@@ -85,7 +81,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eva
             o->d[i] = RR(0.0);
         }
         o->started = 1;
-        o->settle = settle_ticks(&o->cfg, h);
+        o->settle = SETTLE_TICKS;
     } else {
         for (int i = 0; i < RRR_NLEG; i++) { /* correct the prediction made a tick ago */
             const real_t e = rr_wrap_angle(rr_sub(theta[i], o->th[i]));
