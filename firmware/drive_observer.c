@@ -16,14 +16,14 @@ rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
         !(cfg->slow_time >= h) || cfg->slow_max < RR(0.0))
         return RRR_E_CONFIG;
     o->cfg = *cfg;
-    rrr_dobs_reset(o);
-    o->settle = SETTLE_TICKS;
+    rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
 }
 
 void rrr_dobs_reset(rrr_dobs_t *o)
 {
     o->started = 0;
+    o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->d_slow[i] = RR(0.0);
 }
