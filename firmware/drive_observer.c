@@ -10,10 +10,12 @@
 rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
 {
     if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
-        !rr_isfinite(cfg->slow_max))
+        !rr_isfinite(cfg->slow_max) || !rr_isfinite(cfg->rel) || !rr_isfinite(cfg->long_time) ||
+        !rr_isfinite(cfg->long_max))
         return RRR_E_NONFINITE;
     if (!(cfg->wo > RR(0.0)) || !(rr_mul(cfg->wo, h) <= RR(0.2)) || cfg->d_max < RR(0.0) ||
-        !(cfg->slow_time >= h) || cfg->slow_max < RR(0.0))
+        !(cfg->slow_time >= h) || cfg->slow_max < RR(0.0) || cfg->rel < RR(0.0) || !(cfg->rel < RR(1.0)) ||
+        !(cfg->long_time >= cfg->slow_time) || cfg->long_max < RR(0.0))
         return RRR_E_CONFIG;
     o->cfg = *cfg;
     rrr_dobs_reset(o); /* the first update starts the observer and its settling */
@@ -25,7 +27,7 @@ void rrr_dobs_reset(rrr_dobs_t *o)
     o->started = 0;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
-        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->d_slow[i] = RR(0.0);
+        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->d_slow[i] = o->a_slow[i] = o->d_long[i] = o->a_long[i] = RR(0.0);
 }
 
 /* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta: the inverse dynamics
@@ -72,7 +74,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eva
 {
     const real_t wh = rr_mul(o->cfg.wo, h);
     const real_t k1 = rr_mul(RR(3.0), wh), k2 = rr_mul(k1, o->cfg.wo), k3 = rr_mul(rr_mul(wh, o->cfg.wo), o->cfg.wo);
-    const real_t ks = rr_div(h, o->cfg.slow_time);
+    const real_t ks = rr_div(h, o->cfg.slow_time), kl = rr_div(h, o->cfg.long_time);
     rrr_err_t res = RRR_OK;
     if (!o->started) {
         for (int i = 0; i < RRR_NLEG; i++) {
@@ -89,11 +91,18 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eva
             o->w[i] = rr_add(o->w[i], rr_mul(k2, e));
             o->d[i] = rr_add(o->d[i], rr_mul(k3, e));
             o->d_slow[i] = rr_add(o->d_slow[i], rr_mul(ks, rr_sub(o->d[i], o->d_slow[i])));
+            o->a_slow[i] = rr_add(o->a_slow[i], rr_mul(ks, rr_sub(rr_fabs(o->a[i]), o->a_slow[i])));
+            o->d_long[i] = rr_add(o->d_long[i], rr_mul(kl, rr_sub(o->d[i], o->d_long[i])));
+            o->a_long[i] = rr_add(o->a_long[i], rr_mul(kl, rr_sub(rr_fabs(o->a[i]), o->a_long[i])));
             if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
                 return RRR_E_NONFINITE;
+            /* o->a is still the acceleration the prediction being corrected assumed */
             if (o->settle == 0 && res == RRR_OK &&
                 ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > o->cfg.d_max) ||
-                 (o->cfg.slow_max > RR(0.0) && rr_fabs(o->d_slow[i]) > o->cfg.slow_max))) {
+                 (o->cfg.slow_max > RR(0.0) &&
+                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->a_slow[i]))) ||
+                 (o->cfg.long_max > RR(0.0) &&
+                  rr_fabs(o->d_long[i]) > rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->a_long[i]))))) {
                 *joint = i;
                 res = RRR_E_DRIVE_RESIDUAL;
             }

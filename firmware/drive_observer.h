@@ -12,15 +12,25 @@
  * (a triple pole at -wo). The model and the plant agree to 1e-11, so nominally d is the
  * encoders' quantisation seen through the observer; a frozen counter under a driving voltage,
  * an open motor under a voltage, a blocked or struck joint make it the acceleration the drive
- * should have produced. |d| beyond d_max on any joint is RRR_E_DRIVE_RESIDUAL, and so is its slow
- * mean beyond slow_max: a steady torque that moves nothing (a horizontal robot at rest needs
- * none) is a counter that froze while its joint drifts, or a joint held by something.
+ * should have produced: d tends to -a. Three tests, each RRR_E_DRIVE_RESIDUAL on any joint:
+ *     |d|      > d_max                         (fast: a large torque that moves nothing)
+ *     |d_slow| > slow_max + rel a_slow          (0.1 s means of d and of |a|)
+ *     |d_long| > long_max + rel a_long          (1 s means: a small steady torque)
+ * rel is the model's relative uncertainty (a real robot's inertias, torque constant and
+ * resistance are known to a few per cent; 0.25 allows a quarter): a model that is wrong by
+ * less than rel never trips, while a torque that moves nothing (d = -a) trips once
+ * (1 - rel) |a| passes the absolute threshold. No gravity, friction or load can hold a joint
+ * of this horizontal robot still against its drive: a steady torque that moves nothing is a
+ * counter that froze while its joint drifts, a motor that opened, or a joint held by something.
  *
- * d_max is set from the measured noise (tests/test_campaign.c prints the nominal peak |d| over
- * its nominal runs): see drive_observer.c. What the observer cannot see: a fault while the drive
- * does nothing (no voltage, no motion) costs nothing until it does; a motor that opens while
- * its voltage is below d_max M / B_s (here 0.5 V at 1 kg m^2) is seen only once the law asks
- * for more.
+ * The absolute thresholds are about three times the nominal peaks that tests/test_campaign.c
+ * measures and prints (both laws, ideal and encoder sensing, 500 Hz to 20 kHz, other poses,
+ * moves, circles, seeds): |d| 0.24 to 0.41, the 0.1 s mean's excess over rel a_slow 0.011 to
+ * 0.022, the 1 s mean's 0.0012 to 0.0034 rad/s^2. What the observer cannot see: a fault while
+ * the drive does nothing costs nothing until it does; a counter that freezes while its drive
+ * asks for less than long_max / (1 - rel) = 0.013 rad/s^2 (about 3 mV at the PD target) is
+ * never seen, and its joint drifts at up to 0.013 M / D_s rad/s (the stall acceleration times
+ * the drive's time constant): about 1.2 mm/s of the platform (README, safety).
  */
 #ifndef RRR_DRIVE_OBSERVER_H
 #define RRR_DRIVE_OBSERVER_H
@@ -34,6 +44,10 @@ typedef struct {
     real_t d_max;      /* the fault threshold on |d| [rad/s^2] (0: not judged) */
     real_t slow_time;  /* time constant of d's slow mean [s] */
     real_t slow_max;   /* the fault threshold on |slow mean of d| [rad/s^2] (0: not judged) */
+    real_t long_time;  /* time constant of d's long mean [s] (>= slow_time) */
+    real_t long_max;   /* the fault threshold on |long mean of d| [rad/s^2] (0: not judged) */
+    real_t rel;        /* the model's relative uncertainty: the slow and long thresholds grow by
+                          rel times the mean of |a| over their window, 0 <= rel < 1 */
 } rrr_dobs_config_t;
 
 typedef struct {
@@ -42,11 +56,13 @@ typedef struct {
     real_t d_slow[RRR_NLEG]; /* d through a first-order low-pass of slow_time: the quantisation's
                                 jitter averages out, a steady torque the motion does not show stays */
     real_t a[RRR_NLEG];  /* the model's acceleration for the tick ahead */
+    real_t a_slow[RRR_NLEG]; /* |a| through the same low-pass as d_slow */
+    real_t d_long[RRR_NLEG], a_long[RRR_NLEG]; /* d and |a| through the long low-pass */
     int started;
     uint32_t settle;     /* ticks left before d is judged (after a start or a reset) */
 } rrr_dobs_t;
 
-/* wo > 0 with wo h <= 0.2; slow_time >= h; d_max, slow_max >= 0. */
+/* wo > 0 with wo h <= 0.2; slow_time >= h; d_max, slow_max >= 0; 0 <= rel < 1. */
 rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h);
 
 /* Start again from the next reading (the observer converges within its settling time). */
@@ -55,7 +71,7 @@ void rrr_dobs_reset(rrr_dobs_t *o);
 /* One tick: correct with the reading theta (the voltages u_prev applied over the tick that
  * ended, zero when the outputs were off), then predict the next tick from this tick's state
  * (ev at (theta, yhat), thetadot, yhat_dot) and the voltages u being written now.
- * RRR_E_DRIVE_RESIDUAL with *joint (0..2) when |d| > d_max. */
+ * RRR_E_DRIVE_RESIDUAL with *joint (0..2) on any of the three tests above. */
 rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eval_t *ev,
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
                           const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, int *joint);

@@ -21,16 +21,18 @@ void rrr_config_default(rrr_config_t *c)
     c->sense.speed_max = RR(60.0); /* above the motors' no-load speed at 48 V (48 rad/s) */
     c->sense.accel_max = RR(0.0);  /* set from the model by rrr_runtime_init */
     c->dobs.wo = RR(50.0);
-    c->dobs.d_max = RR(1.0);
+    c->dobs.d_max = RR(0.8);
     c->dobs.slow_time = RR(0.1);
-    c->dobs.slow_max = RR(0.4);
+    c->dobs.slow_max = RR(0.04);
+    c->dobs.long_time = RR(1.0);
+    c->dobs.long_max = RR(0.01);
+    c->dobs.rel = RR(0.25);
     c->u_max = RR(48.0);
     c->residual_max = RR(0.05);
     c->speed_fault = RR(20.0);
     c->track_err_max = RR(1.0);
     c->stale_time = RR(0.1);
     c->stale_volts = RR(1.0); /* a horizontal robot at rest needs almost no voltage */
-    c->stale_others = RR(0.1); /* 1.6 counts per tick at 1 kHz */
     c->track_hold_err = RR(0.05);
     c->track_hold_time = RR(1.0);
     c->sat_max_time = RR(0.5);
@@ -61,7 +63,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     for (unsigned k = 0; k < sizeof vals / sizeof vals[0]; k++)
         if ((err = check_positive(vals[k])) != RRR_OK)
             return err;
-    const real_t nonneg[] = {c->stale_volts, c->stale_others, c->stale_time, c->sat_max_time, c->track_hold_time,
+    const real_t nonneg[] = {c->stale_volts, c->stale_time, c->sat_max_time, c->track_hold_time,
                              c->heartbeat_time};
     for (unsigned k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++) {
         if (!rr_isfinite(nonneg[k]))
@@ -456,17 +458,10 @@ static rrr_err_t plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
             return RRR_E_TRACKING;
         }
-        /* a counter that stays still while its motor is driven, or while the closed chain
-         * moves (another joint turning): in this mechanism a joint rarely stands still alone */
-        real_t others = RR(0.0);
-        for (int j = 0; j < RRR_NLEG; j++)
-            if (j != i)
-                others = rr_max(others, rr_fabs(rt->thetadot[j]));
-        const int still = rt->sense.unchanged[i] > 0;
-        rt->stale_run[i] = (still && others >= rt->cfg.stale_others) ? rt->stale_run[i] + 1u : 0u;
-        if (rt->stale_ticks > 0 &&
-            ((rt->sense.unchanged[i] >= rt->stale_ticks && rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) ||
-             rt->stale_run[i] >= rt->stale_ticks)) {
+        /* a counter that stays still while its motor is driven hard (the drive residual,
+         * drive_observer.h, judges the motion the whole chain should show, at any voltage) */
+        if (rt->stale_ticks > 0 && rt->sense.unchanged[i] >= rt->stale_ticks &&
+            rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) {
             rt->fault_value = rr_from_int(i + 1);
             return RRR_E_ENCODER;
         }

@@ -46,8 +46,7 @@ typedef struct {
     real_t speed_fault;        /* fault: |thetadot_i| beyond this [rad/s] */
     real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
     real_t stale_time;         /* fault: a counter unchanged this long [s] ... */
-    real_t stale_volts;        /* ... while |u_i| is at least this [V], */
-    real_t stale_others;       /* ... or while another joint moves faster than this [rad/s]; 0 s = off */
+    real_t stale_volts;        /* ... while |u_i| is at least this [V]; 0 s = off */
     real_t sat_max_time;       /* fault: the voltage limited this long without a break [s] (0 = off) */
     real_t track_hold_err;     /* fault: |theta_i - theta_d,i| above this [rad] ... */
     real_t track_hold_time;    /* ... this long without a break: a motor that does not respond [s] (0 = off) */
@@ -90,7 +89,6 @@ typedef struct {
     uint32_t ticks_skipped;    /* tick boundaries missed and skipped (never caught up) */
     uint32_t sat_run;          /* consecutive ticks at the voltage limit */
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error */
-    uint32_t stale_run[RRR_NLEG]; /* ticks a counter stayed still while the mechanism moved */
     uint32_t since_command;    /* ticks since the last accepted command */
     real_t refused_at;         /* a motion refused with RRR_E_DRIVE: the path time [s] of its first
                                   failing point */

@@ -5,8 +5,9 @@
  * from the fault's onset until the outputs go off (or the end, when it is never detected). It
  * prints, per kind, the worst extra deviation and the detection latency (median and worst), and
  * the false trips of nominal runs (rates, poses, targets, circles, seeds); and it asserts the
- * bar where the supervision meets it (see CAMPAIGN_BAR and the README's safety section).
- * RRR_CAMPAIGN_SEED and RRR_CAMPAIGN_RUNS change the draw. */
+ * 5 mm bar for every kind (BAR; the README's safety section says where it holds).
+ * RRR_CAMPAIGN_SEED and RRR_CAMPAIGN_RUNS change the draw; RRR_CAMPAIGN_DURATION (s, at most 20)
+ * the faulted runs' length, with the onsets drawn in [0.05, duration - 0.55] s. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,7 +15,7 @@
 #include "support.h"
 #include "scenario.h"
 
-#define MAXT 6001
+#define MAXT 20001 /* ticks a run may record: 20 s at 1 kHz */
 #define BAR 5e-3 /* [m] */
 #if defined(__SANITIZE_ADDRESS__)
 #define RUNS 36    /* under the sanitizers (make test SAN=1), a tenth of the draw */
@@ -46,10 +47,11 @@ static void record(void *user, const scenario_row_t *r)
     }
 }
 
+static double duration = 2.0;
 static void base(scenario_config_t *c, scenario_kind_t k, uint64_t seed)
 {
     scenario_default(c, k);
-    c->duration = 2.0;
+    c->duration = duration;
     c->hal.seed = seed;
 }
 
@@ -73,7 +75,7 @@ typedef struct {
     int n, detected;
     double worst_dev, worst_lat;
     double lat[1024];
-    char worst_spec[112];
+    char worst_spec[136];
 } kind_stats_t;
 
 static int cmp_double(const void *a, const void *b)
@@ -89,14 +91,18 @@ static void test_fault_campaign(void **st)
     (void)st;
     const char *s_seed = getenv("RRR_CAMPAIGN_SEED"), *s_runs = getenv("RRR_CAMPAIGN_RUNS");
     rng = s_seed ? strtoull(s_seed, NULL, 0) : 0x5EEDCA4Bull;
+    const char *s_dur = getenv("RRR_CAMPAIGN_DURATION");
     const int runs = s_runs ? atoi(s_runs) : RUNS;
+    duration = s_dur ? atof(s_dur) : 2.0;
+    if (!(duration >= 1.0 && duration <= 20.0))
+        fail_msg("RRR_CAMPAIGN_DURATION: %s is not in [1, 20] s", s_dur);
     static kind_stats_t ks[K_N];
     memset(ks, 0, sizeof ks);
     for (int run = 0; run < runs; run++) {
         const scenario_kind_t law = run % 2 ? SCEN_PID : SCEN_PD;
         const int kind = (run / 2) % K_N, joint = 1 + (int)(3 * uni());
         const uint64_t seed = 1 + (uint64_t)(1000 * uni());
-        const double t = 0.05 + 1.4 * uni();
+        const double t = 0.05 + (duration - 0.6) * uni();
         char spec[96];
         switch (kind) {
         case K_STUCK: snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t); break;
@@ -138,7 +144,8 @@ static void test_fault_campaign(void **st)
         s->n++;
         if (dev > s->worst_dev) {
             s->worst_dev = dev;
-            snprintf(s->worst_spec, sizeof s->worst_spec, "%s %s", law == SCEN_PD ? "pd" : "pid", spec);
+            snprintf(s->worst_spec, sizeof s->worst_spec, "%s %s --seed %llu", law == SCEN_PD ? "pd" : "pid", spec,
+                     (unsigned long long)seed);
         }
     }
     for (int k = 0; k < K_N; k++) {
@@ -150,26 +157,27 @@ static void test_fault_campaign(void **st)
                       kind_name[k], s->n, s->detected, m ? s->lat[m / 2] : -1.0, s->worst_lat, 1e3 * s->worst_dev,
                       s->worst_spec);
     }
-    /* the bar where the supervision meets it: slips, noise, open motors, sink failures, late ticks.
-     * Not a frozen counter: under a small steady torque its joint drifts at up to tau / D_s while
-     * nothing the encoders and the model see tells (README, safety); its figures are printed. */
-    const int at_bar[] = {K_GLITCH, K_NOISE, K_OPEN, K_SINK, K_OVERRUN};
-    for (unsigned k = 0; k < sizeof at_bar / sizeof at_bar[0]; k++)
-        if (ks[at_bar[k]].worst_dev > BAR)
-            fail_msg("%s cost %.2f mm (> 5 mm): %s", kind_name[at_bar[k]], 1e3 * ks[at_bar[k]].worst_dev,
-                     ks[at_bar[k]].worst_spec);
+    /* the bar, for every kind. A counter that freezes while its drive asks for almost nothing is
+     * never seen and drifts at up to about 1.2 mm/s (drive_observer.h, README): in the default
+     * 2 s runs that stays under the bar, in longer ones (RRR_CAMPAIGN_DURATION) it may not. */
+    for (int k = 0; k < K_N; k++)
+        if (ks[k].worst_dev > BAR)
+            fail_msg("%s cost %.2f mm (> 5 mm): %s", kind_name[k], 1e3 * ks[k].worst_dev, ks[k].worst_spec);
 }
 
-static double peak_d, d_max, peak_slow, slow_max; /* the drive residual's nominal peaks, thresholds */
+static double peak_d, d_max, peak_slow, slow_max, peak_long, long_max; /* the drive residual's nominal peaks, thresholds */
 static void watch_d(void *user, rrr_runtime_t *rt, double t)
 {
     (void)user, (void)t;
     d_max = rr_to_double(rt->cfg.dobs.d_max);
     slow_max = rr_to_double(rt->cfg.dobs.slow_max);
+    long_max = rr_to_double(rt->cfg.dobs.long_max);
     if (rrr_safety_running(&rt->safety) && rt->dobs.started && rt->dobs.settle == 0)
         for (int i = 0; i < 3; i++) {
-            peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])));
-            peak_slow = fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])));
+            const double rel = rr_to_double(rt->cfg.dobs.rel);
+            peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])) - rel * fabs(rr_to_double(rt->dobs.a[i])));
+            peak_slow = fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])) - rel * rr_to_double(rt->dobs.a_slow[i]));
+            peak_long = fmax(peak_long, fabs(rr_to_double(rt->dobs.d_long[i])) - rel * rr_to_double(rt->dobs.a_long[i]));
         }
 }
 
@@ -224,13 +232,17 @@ static void test_no_false_trips(void **st)
         n++;
         if (r.fault != RRR_OK) {
             trips++;
-            print_message("false trip: %s at %.3f s, law %s at %g Hz, %s sensors\n", rrr_strerror(r.fault), r.fault_time,
-                          law == SCEN_PD ? "pd" : "pid", hz, c.hal.ideal_sensors ? "ideal" : "encoder");
+            print_message("false trip: %s at %.3f s, law %s at %g Hz, %s sensors, seed %llu, x0 %.4f,%.4f,%.4f, "
+                          "target %.4f,%.4f,%.4f, %s\n", rrr_strerror(r.fault), r.fault_time,
+                          law == SCEN_PD ? "pd" : "pid", hz, c.hal.ideal_sensors ? "ideal" : "encoder",
+                          (unsigned long long)c.hal.seed, c.x0[0], c.x0[1], c.x0[2], rr_to_double(c.traj.x1[0]),
+                          rr_to_double(c.traj.x1[1]), rr_to_double(c.traj.x1[2]),
+                          c.traj.kind == RRR_TRAJ_MINJERK ? "move" : "step or circle");
         }
     }
     print_message("nominal runs: %d run, %d refused before starting, %d false trips; drive residual peak |d| "
-                  "%.3g rad/s^2 (threshold %.3g), of its slow mean %.3g (threshold %.3g)\n", n, refused, trips, peak_d,
-                  d_max, peak_slow, slow_max);
+                  "%.3g rad/s^2 (threshold %.3g), of its slow mean %.3g (threshold %.3g), of its long mean %.3g (threshold %.3g)\n", n, refused, trips, peak_d,
+                  d_max, peak_slow, slow_max, peak_long, long_max);
     assert_int_equal(trips, 0);
     assert_true(n >= NOMINAL * 2 / 3);
 }

@@ -11,7 +11,7 @@
 static void mock_config(rrr_config_t *c)
 {
     rrr_config_default(c);
-    c->dobs.d_max = c->dobs.slow_max = RR(0.0);
+    c->dobs.d_max = c->dobs.slow_max = c->dobs.long_max = RR(0.0);
 }
 
 static const rrr_model_t *M = &rrr_model_paper;

@@ -1,0 +1,271 @@
+/* drive_observer: the drive residual against the plant (the independent 9-coordinate model).
+ * Nominal motion under changing voltages stays quiet; a steady torque that moves nothing trips
+ * exactly past its threshold (slow_max + rel |a|, and d_max for the fast test), not before; a
+ * frozen reading under motion and an open motor trip within a stated latency; the config is
+ * checked. */
+#include <math.h>
+#include <string.h>
+#include "support.h"
+#include "drive_observer.h"
+#include "plant.h"
+
+static const rrr_model_t *M = &rrr_model_paper;
+#define H 1e-3
+#define SUB 10 /* plant RK4 steps of H / SUB per tick */
+
+static rrr_dobs_config_t defaults(void)
+{
+    rrr_dobs_config_t c = {RR(50.0), RR(0.8), RR(0.1), RR(0.04), RR(1.0), RR(0.0), RR(0.25)};
+    return c;
+}
+
+typedef struct {
+    plant_t pl;
+    rrr_dobs_t o;
+    double freeze[3]; /* a reading held from the tick it froze (NAN: live) */
+    double u_told[3]; /* the voltages the observer is told were applied (the plant's, plus a lie) */
+} rig_t;
+
+static void rig_init(rig_t *g, const rrr_dobs_config_t *c, const double x[3])
+{
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ], qd[PLANT_NQ];
+    const double thd[3] = {0, 0, 0};
+    assert_int_equal(plant_ik(&p, x, q), 0);
+    assert_int_equal(plant_consistent_velocity(&p, q, thd, qd), 0);
+    assert_int_equal(plant_init(&g->pl, &p, q, qd), 0);
+    assert_int_equal(rrr_dobs_init(&g->o, c, rr_from_double(H)), RRR_OK);
+    for (int i = 0; i < 3; i++)
+        g->freeze[i] = NAN, g->u_told[i] = 0;
+}
+
+/* One tick: the observer reads the plant (true y and ydot: the estimator's job is not under
+ * test), is told the voltages u_told for the tick ahead; then the plant moves under pl.u. */
+static rrr_err_t rig_tick(rig_t *g, int *joint)
+{
+    const double *q = plant_q(&g->pl), *qd = plant_qdot(&g->pl);
+    real_t th[3], thd[3], y[6], yd[6], u[3];
+    for (int i = 0; i < 3; i++) {
+        const int frozen = !isnan(g->freeze[i]);
+        th[i] = rr_from_double(frozen ? g->freeze[i] : q[i]);
+        thd[i] = rr_from_double(frozen ? 0.0 : qd[i]);
+        u[i] = rr_from_double(g->u_told[i]);
+    }
+    for (int k = 0; k < 6; k++)
+        y[k] = rr_from_double(q[3 + k]), yd[k] = rr_from_double(qd[3 + k]);
+    rrr_kin_eval_t ev;
+    if (rrr_kin_eval(M, th, y, &ev) != RRR_OK)
+        fail_msg("kin eval at t = %.3f s: theta %.3f %.3f %.3f", g->pl.t, q[0], q[1], q[2]);
+    const rrr_err_t e = rrr_dobs_update(&g->o, M, &ev, th, thd, yd, u, rr_from_double(H), joint);
+    for (int s = 0; s < SUB; s++)
+        assert_int_equal(plant_step(&g->pl, H / SUB), 0);
+    return e;
+}
+
+static const double X0[3] = {0.36, 0.40, 0.05};
+
+/* The model's acceleration at rest from u: M_theta^-1 B_s u (no gravity, no motion). */
+static void accel_at_rest(const double u[3], double a[3])
+{
+    rrr_dobs_config_t c = defaults();
+    c.d_max = c.slow_max = c.long_max = RR(0.0);
+    rig_t g;
+    rig_init(&g, &c, X0);
+    for (int i = 0; i < 3; i++)
+        g.u_told[i] = u[i];
+    int j;
+    rig_tick(&g, &j); /* the first update predicts with u at rest: o.a is the answer */
+    for (int i = 0; i < 3; i++)
+        a[i] = rr_to_double(g.o.a[i]);
+}
+
+/* Piecewise-constant voltages changing every tick (a smooth sweep plus a random step), the plant
+ * moving up to a few rad/s: d and its slow mean stay far below their thresholds. */
+static void test_nominal_motion_is_quiet(void **st)
+{
+    (void)st;
+    const rrr_dobs_config_t c = defaults();
+    rig_t g;
+    rig_init(&g, &c, X0);
+    test_rng_t r;
+    test_rng_seed(&r, 5);
+    double peak = 0, peak_slow = 0, peak_a = 0;
+    for (int k = 0; k < 1500; k++) {
+        const double t = k * H;
+        for (int i = 0; i < 3; i++) {
+            g.pl.u[i] = 3.0 * cos(2 * M_PI * (5.0 + i) * t) + test_rng_uniform(&r, -0.5, 0.5);
+            g.u_told[i] = g.pl.u[i];
+        }
+        int j = -1;
+        assert_int_equal(rig_tick(&g, &j), RRR_OK);
+        for (int i = 0; i < 3; i++) {
+            peak = fmax(peak, fabs(rr_to_double(g.o.d[i])));
+            peak_slow = fmax(peak_slow, fabs(rr_to_double(g.o.d_slow[i])));
+            peak_a = fmax(peak_a, fabs(rr_to_double(g.o.a[i])));
+        }
+    }
+    print_message("nominal: peak |a| %.1f rad/s^2, |d| %.3g, |d_slow| %.3g\n", peak_a, peak, peak_slow);
+    assert_true(peak_a > 20);          /* it was a real motion */
+    assert_true(peak < 0.25 * 0.8);    /* a quarter of d_max */
+    assert_true(peak_slow < 0.5 * 0.04); /* half of slow_max */
+}
+
+/* Told a voltage that the robot at rest does not show (a torque that moves nothing: what a
+ * frozen counter or an open motor look like to the model), d tends to -a and trips when
+ * (1 - rel) max|a| > slow_max (or long_max): not at 0.9 of that, soon at 1.1 of it. */
+static void run_lie(const rrr_dobs_config_t *c, double scale_to, int expect_trip, double *latency)
+{
+    const double u1[3] = {1.0, -0.4, 0.3};
+    double a[3];
+    accel_at_rest(u1, a);
+    const double amax = fmax(fabs(a[0]), fmax(fabs(a[1]), fabs(a[2])));
+    const double rel = rr_to_double(c->rel);
+    const double thr = rr_to_double(c->slow_max) > 0   ? rr_to_double(c->slow_max) / (1 - rel)
+                       : rr_to_double(c->long_max) > 0 ? rr_to_double(c->long_max) / (1 - rel)
+                                                       : rr_to_double(c->d_max);
+    const double s = scale_to * thr / amax;
+    rig_t g;
+    rig_init(&g, c, X0);
+    for (int i = 0; i < 3; i++)
+        g.u_told[i] = s * u1[i]; /* the plant gets none */
+    int j = -1;
+    rrr_err_t e = RRR_OK;
+    int k = 0;
+    for (; k < 4000 && e == RRR_OK; k++)
+        e = rig_tick(&g, &j);
+    if (expect_trip) {
+        assert_int_equal(e, RRR_E_DRIVE_RESIDUAL);
+        assert_true(j >= 0 && j < 3);
+        *latency = k * H;
+    } else {
+        assert_int_equal(e, RRR_OK);
+    }
+}
+
+static void test_steady_torque_threshold(void **st)
+{
+    (void)st;
+    rrr_dobs_config_t c = defaults();
+    double lat = 0;
+    run_lie(&c, 0.9, 0, &lat);
+    run_lie(&c, 1.1, 1, &lat);
+    print_message("slow mean: a torque 1.1 times past its threshold trips after %.0f ms\n", 1e3 * lat);
+    assert_true(lat < 1.0);
+    c.rel = RR(0.0); /* without the model's uncertainty the threshold is slow_max alone */
+    run_lie(&c, 0.9, 0, &lat);
+    run_lie(&c, 1.1, 1, &lat);
+    c = defaults(); /* the long mean alone (1 s) */
+    c.slow_max = RR(0.0);
+    c.long_max = RR(0.01);
+    run_lie(&c, 0.9, 0, &lat);
+    run_lie(&c, 1.1, 1, &lat);
+    print_message("long mean: a torque 1.1 times past its threshold trips after %.0f ms\n", 1e3 * lat);
+    assert_true(lat < 3.5);
+    c = defaults(); /* the fast test alone: |d| > d_max, no relative term */
+    c.slow_max = RR(0.0);
+    c.rel = RR(0.0);
+    run_lie(&c, 0.95, 0, &lat);
+    run_lie(&c, 1.05, 1, &lat);
+    print_message("fast: a torque 1.05 times past d_max trips after %.0f ms\n", 1e3 * lat);
+}
+
+/* Under motion (2 to 3 V at 4 Hz on every joint), a reading that freezes or a motor that opens trips
+ * within 50 ms, on the faulty joint. */
+static void run_fault(int joint, int open, double *latency)
+{
+    const rrr_dobs_config_t c = defaults();
+    rig_t g;
+    rig_init(&g, &c, X0);
+    const double u[3] = {2.0, -3.0, 2.5};
+    int j = -1;
+    for (int k = 0; k < 400; k++) {
+        for (int i = 0; i < 3; i++)
+            g.pl.u[i] = g.u_told[i] = u[i] * cos(2 * M_PI * 4.0 * k * H);
+        if (k == 200) {
+            if (open)
+                g.pl.motor_open[joint] = 1;
+            else
+                g.freeze[joint] = plant_q(&g.pl)[joint];
+        }
+        const rrr_err_t e = rig_tick(&g, &j);
+        if (k < 200) {
+            assert_int_equal(e, RRR_OK);
+        } else if (e != RRR_OK) {
+            assert_int_equal(e, RRR_E_DRIVE_RESIDUAL);
+            *latency = (k - 200) * H;
+            return;
+        }
+    }
+    fail_msg("%s on joint %d not detected in 200 ms", open ? "open motor" : "frozen reading", joint + 1);
+}
+
+static void test_frozen_and_open_under_motion(void **st)
+{
+    (void)st;
+    for (int open = 0; open < 2; open++)
+        for (int joint = 0; joint < 3; joint++) {
+            double lat = 0;
+            run_fault(joint, open, &lat);
+            print_message("%s on joint %d: detected after %.0f ms\n", open ? "open motor" : "frozen reading",
+                          joint + 1, 1e3 * lat);
+            assert_true(lat <= 0.05);
+        }
+}
+
+/* The observer starts on the reading and does not judge its first ticks; a reset starts again. */
+static void test_settle_and_reset(void **st)
+{
+    (void)st;
+    rrr_dobs_config_t c = defaults();
+    c.d_max = RR(1e-4);
+    c.slow_max = c.long_max = RR(0.0);
+    c.rel = RR(0.0);
+    rig_t g;
+    rig_init(&g, &c, X0);
+    g.u_told[0] = 1.0; /* a lie the first ticks must not judge */
+    int j = -1;
+    assert_int_equal(rig_tick(&g, &j), RRR_OK);
+    assert_int_equal(rig_tick(&g, &j), RRR_OK);
+    rrr_err_t e = RRR_OK;
+    for (int k = 0; k < 10 && e == RRR_OK; k++)
+        e = rig_tick(&g, &j);
+    assert_int_equal(e, RRR_E_DRIVE_RESIDUAL);
+    rrr_dobs_reset(&g.o);
+    assert_int_equal(g.o.started, 0);
+    assert_int_equal(rig_tick(&g, &j), RRR_OK);
+}
+
+static void test_config_checked(void **st)
+{
+    (void)st;
+    rrr_dobs_t o;
+    rrr_dobs_config_t c = defaults();
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_OK);
+    c.rel = RR(1.0);
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_E_CONFIG);
+    c = defaults(), c.rel = RR(-0.1);
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_E_CONFIG);
+    c = defaults(), c.wo = RR(300.0); /* wo h > 0.2 */
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_E_CONFIG);
+    c = defaults(), c.slow_time = RR(1e-4); /* shorter than a tick */
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_E_CONFIG);
+    c = defaults(), c.d_max = RR(-1.0);
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_E_CONFIG);
+#if !defined(RRR_REAL_FIXED)
+    c = defaults(), c.slow_max = (real_t)NAN;
+    assert_int_equal(rrr_dobs_init(&o, &c, rr_from_double(H)), RRR_E_NONFINITE);
+#endif
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_nominal_motion_is_quiet),
+        cmocka_unit_test(test_steady_torque_threshold),
+        cmocka_unit_test(test_frozen_and_open_under_motion),
+        cmocka_unit_test(test_settle_and_reset),
+        cmocka_unit_test(test_config_checked),
+    };
+    return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);
+}
