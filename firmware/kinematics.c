@@ -206,6 +206,16 @@ static int all_finite(const real_t *v, int n)
     return 1;
 }
 
+rrr_err_t rrr_kin_mode(const rrr_model_t *m, const rrr_kin_eval_t *ev)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (!(ev->sb[i] < RR(0.0)))
+            return RRR_E_ASSEMBLY;
+    if (!(m->det_sign < 0 ? ev->det < RR(0.0) : ev->det > RR(0.0)))
+        return RRR_E_BRANCH;
+    return RRR_OK;
+}
+
 rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
                      const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
                      rrr_ik_t *out)
@@ -249,6 +259,8 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         return err;
     if (!(ev.sing_phiy >= m->sing_min_phiy) || !(ev.sing_ik >= m->sing_min_ik))
         return RRR_E_NEAR_SINGULAR;
+    if ((err = rrr_kin_mode(m, &ev)) != RRR_OK)
+        return err;
 
     /* Velocity: projecting leg i's velocity constraint on n_i removes betadot_i:
      * l1 sin(beta_i) thetadot_i + A_i xdot = 0; its t_i part gives betadot_i. */
@@ -296,10 +308,7 @@ rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
         if (res <= tol) {
             if (err == RRR_E_NEAR_SINGULAR)
                 return err;
-            for (int i = 0; i < RRR_NLEG; i++)
-                if (!(ev.sb[i] < RR(0.0)))
-                    return RRR_E_ASSEMBLY;
-            return RRR_OK;
+            return rrr_kin_mode(m, &ev);
         }
         if (it == max_iter)
             break;

@@ -80,12 +80,18 @@ typedef struct {
     real_t beta[RRR_NLEG], betadot[RRR_NLEG];
 } rrr_ik_t;
 
+/* The robot's own branch at ev: RRR_E_ASSEMBLY when some sin(beta_i) >= 0 (another assembly
+ * mode than Delta_s(-1,-1,-1)), RRR_E_BRANCH when det A does not have the model's det_sign
+ * (the other working mode, beyond a type-II singularity), else RRR_OK. */
+rrr_err_t rrr_kin_mode(const rrr_model_t *m, const rrr_kin_eval_t *ev);
+
 /*
  * Inverse kinematics in assembly mode Delta_s(-1,-1,-1), closed form:
  * x -> (theta, beta), and with xdot, xddot (either may be NULL for zero) the
  * velocity and acceleration levels. RRR_E_UNREACHABLE when a leg cannot reach,
  * RRR_E_NEAR_SINGULAR when |sin beta_i| < m->sing_min_ik or the Phi_y measure
- * is below m->sing_min_phiy, RRR_E_NONFINITE for NaN/inf input.
+ * is below m->sing_min_phiy, RRR_E_BRANCH when the pose is in the other working mode
+ * (rrr_kin_mode), RRR_E_NONFINITE for NaN/inf input.
  */
 rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
                      const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
@@ -94,7 +100,7 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
 /*
  * Forward kinematics: theta -> y = (beta, x) by Newton from the guess y (in
  * place). Converged when |phi|_inf <= tol within max_iter iterations; then
- * the assembly mode is checked (RRR_E_ASSEMBLY when another one was found).
+ * the assembly and working modes are checked (rrr_kin_mode: RRR_E_ASSEMBLY, RRR_E_BRANCH).
  */
 rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
                      real_t y[RRR_NY], real_t tol, int max_iter);

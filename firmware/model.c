@@ -21,4 +21,5 @@ const rrr_model_t rrr_model_paper = {
     .Ra = RR(3.0),
     .sing_min_phiy = RR(0.05),
     .sing_min_ik = RR(0.05),
+    .det_sign = -1, /* det A < 0 over the paper's workspace (phi within +-0.6 rad, and beyond) */
 };

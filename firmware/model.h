@@ -7,7 +7,9 @@
  *   beta_i : passive elbow angle at A_i, RELATIVE to link 1 of leg i     [rad]
  *   (xC, yC): platform centre [m], phi: platform orientation [rad]
  *   y = [beta, x] are the dependent coordinates.
- * Assembly mode Delta_s(-1,-1,-1): sin(beta_i) < 0 on every leg.
+ * Assembly mode Delta_s(-1,-1,-1): sin(beta_i) < 0 on every leg. Working mode: the sign of
+ * det Phi_y (of det A, kinematics.h), which changes only through a type-II singularity; the
+ * robot is built and run on one side of them (det_sign).
  */
 #ifndef RRR_MODEL_H
 #define RRR_MODEL_H
@@ -39,6 +41,7 @@ typedef struct {
     /* singularity thresholds (see kinematics.h for the measures) */
     real_t sing_min_phiy;     /* smallest acceptable Phi_y measure */
     real_t sing_min_ik;       /* smallest acceptable |sin beta_i| */
+    int det_sign;             /* the working mode: the sign of det A (+1 or -1) */
 } rrr_model_t;
 
 /* The paper's robot: L = 1.2 m, a = 0.2 m, Section 4.1 parameters. */

@@ -139,7 +139,7 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rrr_ctc_reset(&rt->ctc);
     rrr_safety_init(&rt->safety);
     rt->tick = rt->seq = rt->traj_tick0 = 0;
-    rt->est_valid = 0;
+    rt->est_valid = rt->good_valid = rt->sensed_ok = 0;
     rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = rt->ticks_skipped = 0;
     rt->sat_run = rt->since_command = 0;
@@ -184,6 +184,7 @@ rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]
         return err;
     rt->est = est;
     rt->est_valid = 1;
+    rt->good_valid = 0;
     rrr_dobs_reset(&rt->dobs);
     rrr_safety_booted(&rt->safety);
     return RRR_OK;
@@ -235,6 +236,7 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
             return err;
         rt->est = est;
         rt->est_valid = 1;
+        rt->good_valid = 0;
         rrr_dobs_reset(&rt->dobs);
         rrr_safety_booted(&rt->safety);
     } else if (!rt->est_valid) {
@@ -262,6 +264,36 @@ static void present_target(const rrr_runtime_t *rt, real_t x[RRR_NLEG])
     rrr_traj_pose(&rt->traj.spec, trajectory_time(rt), x, xd, xdd);
 }
 
+/* Re-establish the estimate after a fault: the forward kinematics of the measured joints,
+ * continued from the last healthy estimate along the joints' path since (rrr_kin_follow, so on
+ * the branch the robot moved on, not whichever solution is nearest), and accepted only on the
+ * robot's assembly and working mode (rrr_kin_mode). On success the estimator restarts there and
+ * the health is good again; on failure nothing changes. Up to 64 FK solves: a command's cost,
+ * not a tick's (the outputs are off in FAULT). */
+static rrr_err_t reestablish(rrr_runtime_t *rt)
+{
+    if (!rt->good_valid)
+        return RRR_E_STATE;
+    real_t y[RRR_NY];
+    for (int k = 0; k < RRR_NY; k++)
+        y[k] = rt->y_good[k];
+    rrr_err_t err = rrr_kin_follow(rt->m, rt->theta_good, rt->theta, y, 64);
+    rrr_kin_eval_t ev;
+    if (err == RRR_OK)
+        err = rrr_kin_eval(rt->m, rt->theta, y, &ev);
+    if (err == RRR_OK)
+        err = rrr_kin_mode(rt->m, &ev);
+    rrr_est_t est;
+    if (err == RRR_OK)
+        err = rrr_est_init(&est, &rt->cfg.est, y);
+    if (err != RRR_OK)
+        return err;
+    rt->est = est;
+    rt->health = RRR_OK;
+    rrr_dobs_reset(&rt->dobs);
+    return RRR_OK;
+}
+
 rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
 {
     rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)}, RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
@@ -269,8 +301,10 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
     rrr_err_t err;
     switch (cmd->type) {
     case RRR_CMD_ARM:
-        if (rt->safety.mode != RRR_MODE_IDLE || !rt->est_valid || rt->health != RRR_OK)
+        if (rt->safety.mode != RRR_MODE_IDLE || !rt->est_valid)
             return RRR_E_STATE;
+        if (rt->health != RRR_OK)
+            return rt->health; /* the refusal says why */
         for (int i = 0; i < RRR_NLEG; i++)
             spec.x1[i] = rt->est.yhat[3 + i]; /* hold where the robot is */
         if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK)
@@ -295,7 +329,11 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         rt->since_command = 0;
         return RRR_OK;
     case RRR_CMD_CLEAR:
-        return rrr_safety_clear(&rt->safety, rt->est_valid && rt->health == RRR_OK);
+        if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK && rt->sensed_ok)
+            (void)reestablish(rt);
+        if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK)
+            return rt->health; /* refused, and why: the estimate is not back on the robot's branch */
+        return rrr_safety_clear(&rt->safety, rt->est_valid);
     case RRR_CMD_SETPOINT:
         if (!rrr_safety_running(&rt->safety))
             return RRR_E_STATE;
@@ -550,9 +588,19 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         u_prev[i] = rt->u[i];
 
     rrr_err_t err = read_and_sense(rt);
+    rt->sensed_ok = err == RRR_OK;
     const uint64_t t1 = rt->hal.time_ns(rt->hal.ctx);
     if (err == RRR_OK && rt->est_valid)
         err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
+    if (err == RRR_OK && rt->est_valid && (err = rrr_kin_mode(rt->m, &rt->est.ev)) != RRR_OK)
+        rt->fault_value = rt->est.ev.det; /* the estimate left the robot's branch */
+    if (err == RRR_OK && rt->est_valid && rt->est.residual <= rt->cfg.residual_max) {
+        rt->good_valid = 1; /* where a CLEAR re-establishes the estimate from */
+        for (int k = 0; k < RRR_NY; k++)
+            rt->y_good[k] = rt->est.yhat[k];
+        for (int i = 0; i < RRR_NLEG; i++)
+            rt->theta_good[i] = rt->theta[i];
+    }
     const uint64_t t2 = rt->hal.time_ns(rt->hal.ctx);
     uint64_t t3 = t2, t4 = t2;
     const real_t t = trajectory_time(rt); /* the trajectory stage's, and the frame's */

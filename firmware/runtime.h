@@ -80,7 +80,11 @@ typedef struct {
     uint32_t tick;             /* ticks since init */
     uint32_t traj_tick0;       /* the tick the present trajectory started at */
     int est_valid;             /* the estimator has a starting estimate and runs every tick */
-    rrr_err_t health;          /* sensing + estimator result of the latest tick */
+    rrr_err_t health;          /* sensing + estimator result of the latest tick (the estimate on
+                                  the robot's branch included: rrr_kin_mode) */
+    int sensed_ok;             /* the latest tick's sensing passed its checks */
+    int good_valid;            /* y_good holds the last healthy estimate, at theta_good */
+    real_t y_good[RRR_NY], theta_good[RRR_NLEG];
     uint32_t seq;              /* telemetry sequence number */
     real_t theta[RRR_NLEG], thetadot[RRR_NLEG];
     real_t u[RRR_NLEG];        /* voltages written this tick */

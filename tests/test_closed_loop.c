@@ -278,9 +278,27 @@ static void test_small_noise_tolerated(void **st)
  * such a motion were running anyway (the trajectory swapped in behind the check's back), the
  * tick's branch check faults once the joints are near their targets. */
 typedef struct {
-    int tried;
+    int tried, phase;
     rrr_err_t clear, arm, step;
+    rrr_err_t corrupt_fault, reclear, corrupt_fault2, reclear_no_good; /* the estimate moved off */
+    double restored_err;      /* |re-established pose - last healthy estimate| [m] */
+    double first_fault_t;     /* [s] */
+    rrr_err_t first_fault;
+    real_t yg[RRR_NY];
 } after_fault_t;
+
+/* The other working mode's solution of the present joint angles (near (0.36, 0.38, 3.0)). */
+static void other_mode(const rrr_runtime_t *rt, real_t y[RRR_NY])
+{
+    rrr_model_t other = *rt->m;
+    other.det_sign = -other.det_sign;
+    const real_t xb[3] = {RR(0.36), RR(0.38), RR(3.0)};
+    rrr_ik_t ik;
+    assert_int_equal(rrr_kin_ik(&other, xb, NULL, NULL, &ik), RRR_OK);
+    for (int i = 0; i < 3; i++)
+        y[i] = ik.beta[i], y[3 + i] = xb[i];
+    assert_int_equal(rrr_kin_fk(&other, rt->theta, y, RR(1e-5), 30), RRR_OK);
+}
 
 static void swap_in_bad_step(void *user, rrr_runtime_t *rt, double t)
 {
@@ -288,6 +306,8 @@ static void swap_in_bad_step(void *user, rrr_runtime_t *rt, double t)
     if (rt->safety.mode == RRR_MODE_FAULT && !a->tried) { /* CLEAR and ARM while on the other branch */
         rrr_cmd_t c;
         memset(&c, 0, sizeof c);
+        a->first_fault = rt->safety.fault;
+        a->first_fault_t = t;
         c.type = RRR_CMD_CLEAR;
         a->clear = rrr_runtime_command(rt, &c);
         c.type = RRR_CMD_ARM;
@@ -296,11 +316,39 @@ static void swap_in_bad_step(void *user, rrr_runtime_t *rt, double t)
         c.pose[0] = RR(0.36), c.pose[1] = RR(0.38), c.pose[2] = RR(3.0);
         a->step = rrr_runtime_command(rt, &c);
         a->tried = 1;
+        a->phase = 1;
+        return;
     }
-    if (t == 0.0) {
+    rrr_cmd_t c;
+    memset(&c, 0, sizeof c);
+    if (a->phase == 1 && t > 2.5) { /* holding: the estimate jumps to the other working mode */
+        for (int k = 0; k < RRR_NY; k++)
+            a->yg[k] = rt->est.yhat[k];
+        other_mode(rt, rt->est.yhat);
+        a->phase = 2;
+    } else if (a->phase == 2) { /* faulted at once; a CLEAR re-establishes it from the FK */
+        a->corrupt_fault = rt->safety.fault;
+        c.type = RRR_CMD_CLEAR;
+        a->reclear = rrr_runtime_command(rt, &c);
+        a->restored_err = hypot(rr_to_double(rt->est.yhat[3]) - rr_to_double(a->yg[3]),
+                                rr_to_double(rt->est.yhat[4]) - rr_to_double(a->yg[4]));
+        c.type = RRR_CMD_ARM;
+        assert_int_equal(rrr_runtime_command(rt, &c), RRR_OK);
+        other_mode(rt, rt->est.yhat); /* again, with no healthy estimate to start the FK from */
+        rt->good_valid = 0;
+        a->phase = 3;
+    } else if (a->phase == 3) {
+        a->corrupt_fault2 = rt->safety.fault;
+        c.type = RRR_CMD_CLEAR;
+        a->reclear_no_good = rrr_runtime_command(rt, &c);
+        a->phase = 4;
+    }
+    if (t == 0.0) { /* a step to the other working mode, set behind the checks' back */
         rrr_traj_spec_t s = rt->traj.spec;
         s.x1[0] = RR(0.36), s.x1[1] = RR(0.38), s.x1[2] = RR(3.0);
-        assert_int_equal(rrr_traj_set(&rt->traj, rt->m, &s), RRR_OK); /* reachable, clear of singularities */
+        rrr_model_t other = *rt->m;
+        other.det_sign = -other.det_sign; /* rrr_kin_ik refuses it on the robot's own model */
+        assert_int_equal(rrr_traj_set(&rt->traj, &other, &s), RRR_OK);
     }
 }
 
@@ -316,16 +364,29 @@ static void test_other_branch(void **st)
     print_message("pd to (0.36, 0.38, 3.0): %s\n", err);
     assert_non_null(strstr(err, "another solution"));
     scenario_default(&c, SCEN_PD);
-    after_fault_t a = {0, RRR_OK, RRR_OK, RRR_OK};
+    after_fault_t a;
+    memset(&a, 0, sizeof a);
+    c.duration = 3.0;
     scenario_hooks_t hooks = {NULL, swap_in_bad_step, &a};
     assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
-    print_message("the same step run anyway: %s at t = %.3f s (value %.3g); then CLEAR: %s, ARM: %s, the step "
-                  "again: %s\n", rrr_strerror(a.tried ? RRR_E_BRANCH : r.fault), r.fault_time, r.fault_value,
+    print_message("the same step run anyway: %s at t = %.3f s (last fault value %.3g); then CLEAR: %s, ARM: %s, the step "
+                  "again: %s\n", rrr_strerror(a.first_fault), a.first_fault_t, r.fault_value,
                   rrr_strerror(a.clear), rrr_strerror(a.arm), rrr_strerror(a.step));
     assert_true(a.tried);                     /* it faulted (the hook saw FAULT)... */
+    assert_int_equal(a.first_fault, RRR_E_BRANCH);
     assert_int_equal(a.clear, RRR_OK);        /* the estimate is right (the platform is where it says) */
     assert_int_equal(a.arm, RRR_OK);          /* holding where it is is safe */
     assert_int_equal(a.step, RRR_E_BRANCH);   /* ...and the step is refused from there too */
+    print_message("estimate moved to the other working mode: %s; CLEAR: %s (re-established %.3g mm from the "
+                  "last healthy estimate); again without one: %s, CLEAR: %s\n", rrr_strerror(a.corrupt_fault),
+                  rrr_strerror(a.reclear), 1e3 * a.restored_err, rrr_strerror(a.corrupt_fault2),
+                  rrr_strerror(a.reclear_no_good));
+    assert_int_equal(a.phase, 4);
+    assert_int_equal(a.corrupt_fault, RRR_E_BRANCH);
+    assert_int_equal(a.reclear, RRR_OK);
+    assert_true(a.restored_err < TOL3(1e-4, 1e-4, 2e-4));
+    assert_int_equal(a.corrupt_fault2, RRR_E_BRANCH);
+    assert_int_equal(a.reclear_no_good, RRR_E_BRANCH); /* refused, and why */
 }
 
 int main(void)

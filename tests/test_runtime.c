@@ -515,7 +515,7 @@ static void test_commands(void **st)
     assert_int_equal(rrr_runtime_step(&RT), RRR_E_ENCODER);
     rrr_runtime_step(&RT);
     cmd.type = RRR_CMD_CLEAR;
-    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ENCODER); /* refused, and why */
     m.theta[0] = keep;
     rrr_runtime_step(&RT);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
