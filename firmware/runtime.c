@@ -202,6 +202,17 @@ static rrr_err_t check_drive(rrr_runtime_t *rt, const rrr_traj_t *traj)
     return rrr_traj_check_drive(traj, rt->m, &lim, &rt->refused_at);
 }
 
+/* The path's first point is reached by a step from where the robot is (a setpoint, a circle that
+ * starts away from the platform, a scenario's move): checked along the joints' path, so that
+ * the platform arrives there and not on another solution of the same joint angles. */
+static rrr_err_t check_start(const rrr_runtime_t *rt, const rrr_traj_t *traj, const real_t theta[RRR_NLEG],
+                             const real_t y[RRR_NY])
+{
+    real_t p0[RRR_NLEG], v0[RRR_NLEG], a0[RRR_NLEG];
+    rrr_traj_pose(&traj->spec, RR(0.0), p0, v0, a0);
+    return rrr_traj_check_step(rt->m, theta, y, p0);
+}
+
 /* Begin trajectory spec now (already validated by rrr_traj_set into traj). */
 static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
@@ -221,11 +232,11 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
         err = check_drive(rt, &traj);
     if (err != RRR_OK)
         return err;
-    if (spec->kind == RRR_TRAJ_HOLD) { /* a step from the start pose: where will the joints take it? */
+    { /* from the start pose to the path's first point is a step: where will the joints take it? */
         const real_t *y0 = yhat0 ? yhat0 : rt->est.yhat;
         rrr_ik_t ik0;
         if ((err = rrr_kin_ik(rt->m, y0 + 3, NULL, NULL, &ik0)) != RRR_OK ||
-            (err = rrr_traj_check_step(rt->m, ik0.theta, y0, spec->x1)) != RRR_OK)
+            (err = check_start(rt, &traj, ik0.theta, y0)) != RRR_OK)
             return err;
     }
     if (yhat0) {
@@ -369,7 +380,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
     }
     if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK || (err = check_drive(rt, &traj)) != RRR_OK)
         return err;
-    if (spec.kind == RRR_TRAJ_HOLD && (err = rrr_traj_check_step(rt->m, rt->theta, rt->est.yhat, spec.x1)) != RRR_OK)
+    if ((err = check_start(rt, &traj, rt->theta, rt->est.yhat)) != RRR_OK)
         return err; /* a step whose joints would carry the platform to another solution */
     begin(rt, &traj);
     rt->since_command = 0;
