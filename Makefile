@@ -123,6 +123,7 @@ $(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
 SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c apps/sim_csv.c \
+  apps/cli.c apps/lcm_log.c \
   apps/replay_hal.c)
 $(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
@@ -132,7 +133,7 @@ $(BUILD)/rrr-bench: $(BUILD)/obj/apps/rrr_bench.o $(BUILD)/obj/apps/replay_hal.o
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
-HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c apps/serial_port.c)
+HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c apps/serial_port.c apps/cli.c)
 $(BUILD)/rrr-hil-board: $(BUILD)/obj/apps/rrr_hil_board.o $(HIL_COMMON) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)

@@ -9,11 +9,13 @@
  * so the same run can be made in process and over the link.
  */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "hal_link.h"
 #include "runtime.h"
 #include "serial_port.h"
@@ -23,28 +25,49 @@ static rrr_err_t apply(void *rt, const rrr_cmd_t *cmd) { return rrr_runtime_comm
 
 int main(int argc, char **argv)
 {
+    cli_set_program("rrr-hil-board");
+    signal(SIGPIPE, SIG_IGN); /* a closed peer is a lost link (a write error), not a silent death */
     const char *tty = NULL;
-    int tcp_port = 0;
+    unsigned long long tcp_port = 0;
     double timeout_ms = 200;
-    char *rest[256];
+    char **rest = calloc((size_t)argc + 1, sizeof *rest);
+    if (!rest)
+        return cli_fail("out of memory");
     int nrest = 0;
     rest[nrest++] = "rrr-hil-board";
-    for (int i = 1; i < argc && nrest < 255; i++) {
-        if (strcmp(argv[i], "--tty") == 0 && i + 1 < argc)
-            tty = argv[++i];
-        else if (strcmp(argv[i], "--connect-port") == 0 && i + 1 < argc)
-            tcp_port = atoi(argv[++i]);
-        else if (strcmp(argv[i], "--timeout-ms") == 0 && i + 1 < argc)
-            timeout_ms = atof(argv[++i]);
-        else
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        const int mine = strcmp(o, "--tty") == 0 || strcmp(o, "--connect-port") == 0 || strcmp(o, "--timeout-ms") == 0;
+        if (!mine) {
             rest[nrest++] = argv[i];
+            continue;
+        }
+        if (i + 1 >= argc) {
+            free(rest);
+            return cli_fail("option %s needs a value", o);
+        }
+        const char *v = argv[++i];
+        int bad = 0;
+        if (strcmp(o, "--tty") == 0)
+            tty = v;
+        else if (strcmp(o, "--connect-port") == 0)
+            bad = cli_whole(o, v, 1, 65535, &tcp_port);
+        else
+            bad = cli_number(o, v, 1, 60000, "a link timeout [ms]", &timeout_ms);
+        if (bad) {
+            free(rest);
+            return 2;
+        }
     }
     rest[nrest] = NULL;
-    if ((!tty && tcp_port <= 0) || !(timeout_ms > 0))
-        return sim_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid "
-                        "[options]%s%s", "", "");
+    if ((tty != NULL) == (tcp_port > 0)) {
+        free(rest);
+        return cli_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid|idle "
+                        "[options]");
+    }
     sim_args_t a;
     int pr = sim_args_parse(&a, nrest, rest);
+    free(rest);
     if (pr != 0) {
         sim_args_free(&a);
         return pr == 1 ? 0 : 2;
@@ -52,11 +75,11 @@ int main(int argc, char **argv)
     sim_args_free(&a);
     scenario_config_t *c = &a.c;
     if (c->kind == SCEN_OPENLOOP)
-        return sim_fail("rrr-hil-board runs the closed loop: --scenario pd, pid or idle%s%s", "", "");
+        return cli_fail("rrr-hil-board runs the closed loop: --scenario pd, pid or idle");
 
-    int fd = tty ? serial_open_tty(tty) : serial_connect_local(tcp_port, 10000);
+    int fd = tty ? serial_open_tty(tty) : serial_connect_local((int)tcp_port, 10000);
     if (fd < 0)
-        return sim_fail("cannot open the link (%s)%s", tty ? tty : "127.0.0.1", "");
+        return cli_fail("cannot open the link (%s)", tty ? tty : "127.0.0.1");
     link_port_t port = serial_port(&fd);
     static hal_link_t link;
     hal_link_config_t lc = {c->hal.counts_per_rev, {c->hal.count_offset[0], c->hal.count_offset[1], c->hal.count_offset[2]},
@@ -68,7 +91,7 @@ int main(int argc, char **argv)
     const real_t x0[3] = {rr_from_double(c->x0[0]), rr_from_double(c->x0[1]), rr_from_double(c->x0[2])};
     rrr_ik_t ik;
     if (rrr_kin_ik(&rrr_model_paper, x0, NULL, NULL, &ik) != RRR_OK)
-        return sim_fail("the start pose is unreachable%s%s", "", "");
+        return cli_fail("the start pose is unreachable");
     real_t yhat0[6];
     for (int i = 0; i < 3; i++) {
         yhat0[i] = rr_add(ik.beta[i], rr_from_double(c->est_init_error[i]));
@@ -81,23 +104,25 @@ int main(int argc, char **argv)
     if (e == RRR_OK)
         e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, yhat0) : rrr_runtime_start(&rt, &c->traj, yhat0);
     if (e != RRR_OK)
-        return sim_fail("configuration refused: %s%s", rrr_strerror(e), "");
+        return cli_fail("configuration refused: %s", rrr_strerror(e));
 
     /* the first tick boundary: wait for the bench for up to 10 s */
     link.cfg.timeout_ns = 10000000000ull;
     if (hal.wait_tick(hal.ctx) < 0)
-        return sim_fail("no JOINTS frame from the bench within 10 s%s%s", "", "");
+        return cli_fail("no JOINTS frame from the bench within 10 s (or the link closed)");
     link.cfg.timeout_ns = (uint64_t)(timeout_ms * 1e6);
 
     const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
     uint64_t last_frame = port.time_ns(port.ctx), safe_at = 0, silence = 0;
     uint32_t fault_tick = 0;
-    for (long n = 0; n <= nticks; n++) {
+    const uint64_t give_up_ns = (uint64_t)fmax(5e8, 3 * timeout_ms * 1e6);
+    long n = 0;
+    for (; n <= nticks; n++) {
         rrr_runtime_tick(&rt);
         if (n == nticks)
             break;
         uint32_t before = link.rx.frames;
-        int missed = hal.wait_tick(hal.ctx);
+        const int missed = hal.wait_tick(hal.ctx);
         if (link.rx.frames != before)
             last_frame = port.time_ns(port.ctx);
         rrr_runtime_boundary(&rt, missed); /* a silent or skipping link faults: outputs off */
@@ -107,9 +132,11 @@ int main(int argc, char **argv)
             fault_tick = rt.safety.fault_tick;
             silence = safe_at - last_frame; /* how long the link was silent when the outputs went off */
         }
-        if (safe_at && port.time_ns(port.ctx) - safe_at > 200000000ull)
-            break; /* faulted and silent: stop */
+        if (safe_at && port.time_ns(port.ctx) - (last_frame > safe_at ? last_frame : safe_at) > give_up_ns)
+            break; /* faulted, and the bench silent since for three timeouts (at least 0.5 s): stop */
     }
+    /* ended early because the bench went silent or closed the link */
+    const int lost = (long)rt.tick < nticks; /* ticks, missed ones included */
     printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
     if (rt.safety.fault != RRR_OK)
@@ -117,6 +144,9 @@ int main(int argc, char **argv)
                rrr_strerror(rt.safety.fault), fault_tick, 1e-6 * (double)silence);
     else
         printf("hil-board: fault none\n");
+    if (lost)
+        printf("hil-board: the link was lost at tick %u of %ld (%u send errors): outputs off, run incomplete\n",
+               rt.tick, nticks, link.send_errors);
     close(fd);
-    return 0;
+    return lost ? 1 : 0;
 }

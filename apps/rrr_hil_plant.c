@@ -13,12 +13,14 @@
  *       [rrr-sim scenario options: --scenario, --x0, --duration, --seed, --inject, ...]
  */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "lcm_io.h"
 #include "link.h"
 #include "serial_port.h"
@@ -58,10 +60,50 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
         rrr_lcm_push_telemetry(r->lcm, &f, (int64_t)llround(row.t * 1e6), r->q[k], r->q[k] + 3);
 }
 
+/* "T:setpoint,X,Y,PHI,MOVE" or "T:arm|disarm|stop|clear": 0, or 2 after a message. */
+static int parse_planned(const char *v, double *t, rrr_cmd_t *c)
+{
+    static const char *const expect = "expected T:setpoint,X,Y,PHI,MOVE or T:arm|disarm|stop|clear (T in [0, 1e6] s)";
+    memset(c, 0, sizeof *c);
+    const char *colon = strchr(v, ':');
+    if (!colon || cli_parse_double(v, (size_t)(colon - v), t) || !(*t >= 0 && *t <= 1e6))
+        return cli_fail("--command-at '%s': %s", v, expect);
+    const char *kind = colon + 1, *comma = strchr(kind, ',');
+    const size_t klen = comma ? (size_t)(comma - kind) : strlen(kind);
+    static const struct {
+        const char *name;
+        int type;
+    } kinds[] = {{"setpoint", RRR_CMD_SETPOINT}, {"arm", RRR_CMD_ARM}, {"disarm", RRR_CMD_DISARM},
+                 {"stop", RRR_CMD_STOP}, {"clear", RRR_CMD_CLEAR}};
+    for (unsigned k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
+        if (strlen(kinds[k].name) == klen && strncmp(kind, kinds[k].name, klen) == 0)
+            c->type = (uint8_t)kinds[k].type;
+    if (c->type == 0)
+        return cli_fail("--command-at '%s': %s", v, expect);
+    if (c->type != RRR_CMD_SETPOINT) {
+        if (comma)
+            return cli_fail("--command-at '%s': this command takes no values", v);
+        return 0;
+    }
+    double x[4];
+    char opt[40];
+    snprintf(opt, sizeof opt, "--command-at %.10s:setpoint", v);
+    if (!comma || cli_list(opt, comma + 1, 4, 0, -1e3, 1e3, "X,Y,PHI,MOVE", x))
+        return comma ? 2 : cli_fail("--command-at '%s': %s", v, expect);
+    if (!(x[3] >= 0 && x[3] <= 600))
+        return cli_fail("--command-at '%s': MOVE must be in [0, 600] s", v);
+    c->pose[0] = rr_from_double(x[0]), c->pose[1] = rr_from_double(x[1]), c->pose[2] = rr_from_double(x[2]);
+    c->move_time = rr_from_double(x[3]);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    cli_set_program("rrr-hil-plant");
+    signal(SIGPIPE, SIG_IGN); /* a closed peer is a lost link (a write error), not a silent death */
     const char *tty = NULL, *csv_path = NULL, *lcm_url = NULL, *truth_path = NULL, *key_path = NULL;
-    int use_pty = 0, tcp_port = 0, corrupt_every = 0, duplicate_every = 0;
+    int use_pty = 0;
+    unsigned long long tcp_port = 0, corrupt_every = 0, duplicate_every = 0;
     double answer_ms = 200, stop_after = -1;
     struct {
         double t;
@@ -69,57 +111,72 @@ int main(int argc, char **argv)
         int sent;
     } planned[8];
     int nplanned = 0;
-    char *rest[256];
+    char **rest = calloc((size_t)argc + 1, sizeof *rest);
+    if (!rest)
+        return cli_fail("out of memory");
     int nrest = 0;
     rest[nrest++] = "rrr-hil-plant";
-    for (int i = 1; i < argc && nrest < 255; i++) {
-        const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(o, "--pty") == 0)
+    static const char *const mine[] = {"--tty", "--connect-port", "--csv", "--command-at", "--truth-csv", "--lcm",
+                                       "--auth-key", "--answer-timeout-ms", "--stop-after", "--corrupt-every",
+                                       "--duplicate-every"};
+    int bad = 0;
+    for (int i = 1; i < argc && !bad; i++) {
+        const char *o = argv[i];
+        if (strcmp(o, "--pty") == 0) {
             use_pty = 1;
-        else if (strcmp(o, "--tty") == 0 && v)
-            tty = v, i++;
-        else if (strcmp(o, "--connect-port") == 0 && v)
-            tcp_port = atoi(v), i++;
-        else if (strcmp(o, "--csv") == 0 && v)
-            csv_path = v, i++;
-        else if (strcmp(o, "--command-at") == 0 && v && nplanned < 8) {
-            char kind[16];
-            double t, x = 0, y = 0, phi = 0, mt = 0;
-            memset(&planned[nplanned], 0, sizeof planned[nplanned]);
-            int got = sscanf(v, "%lf:%15[a-z],%lf,%lf,%lf,%lf", &t, kind, &x, &y, &phi, &mt);
-            rrr_cmd_t *c = &planned[nplanned].c;
-            c->type = strcmp(kind, "setpoint") == 0 ? RRR_CMD_SETPOINT : strcmp(kind, "arm") == 0 ? RRR_CMD_ARM
-                      : strcmp(kind, "disarm") == 0 ? RRR_CMD_DISARM : strcmp(kind, "stop") == 0 ? RRR_CMD_STOP
-                      : strcmp(kind, "clear") == 0 ? RRR_CMD_CLEAR : 0;
-            if (got < 2 || c->type == 0 || (c->type == RRR_CMD_SETPOINT && got < 6))
-                return sim_fail("--command-at '%s': expected T:setpoint,X,Y,PHI,MOVE or T:arm|disarm|stop|clear%s", v, "");
-            c->pose[0] = rr_from_double(x), c->pose[1] = rr_from_double(y), c->pose[2] = rr_from_double(phi), c->move_time = rr_from_double(mt);
-            planned[nplanned++].t = t;
-            i++;
-        } else if (strcmp(o, "--truth-csv") == 0 && v)
-            truth_path = v, i++;
-        else if (strcmp(o, "--lcm") == 0 && v)
-            lcm_url = v, i++;
-        else if (strcmp(o, "--auth-key") == 0 && v)
-            key_path = v, i++;
-        else if (strcmp(o, "--answer-timeout-ms") == 0 && v)
-            answer_ms = atof(v), i++;
-        else if (strcmp(o, "--stop-after") == 0 && v)
-            stop_after = atof(v), i++;
-        else if (strcmp(o, "--corrupt-every") == 0 && v)
-            corrupt_every = atoi(v), i++;
-        else if (strcmp(o, "--duplicate-every") == 0 && v)
-            duplicate_every = atoi(v), i++;
-        else
+            continue;
+        }
+        int is_mine = 0;
+        for (unsigned k = 0; k < sizeof mine / sizeof mine[0]; k++)
+            is_mine |= strcmp(o, mine[k]) == 0;
+        if (!is_mine) {
             rest[nrest++] = argv[i];
+            continue;
+        }
+        if (i + 1 >= argc) {
+            bad = cli_fail("option %s needs a value", o);
+            break;
+        }
+        const char *v = argv[++i];
+        if (strcmp(o, "--tty") == 0)
+            tty = v;
+        else if (strcmp(o, "--connect-port") == 0)
+            bad = cli_whole(o, v, 1, 65535, &tcp_port);
+        else if (strcmp(o, "--csv") == 0)
+            csv_path = v;
+        else if (strcmp(o, "--truth-csv") == 0)
+            truth_path = v;
+        else if (strcmp(o, "--lcm") == 0)
+            lcm_url = v;
+        else if (strcmp(o, "--auth-key") == 0)
+            key_path = v;
+        else if (strcmp(o, "--answer-timeout-ms") == 0)
+            bad = cli_number(o, v, 1, 60000, "an answer timeout [ms]", &answer_ms);
+        else if (strcmp(o, "--stop-after") == 0)
+            bad = cli_number(o, v, 0, 1e6, "a time [s]", &stop_after);
+        else if (strcmp(o, "--corrupt-every") == 0)
+            bad = cli_whole(o, v, 0, 1000000, &corrupt_every);
+        else if (strcmp(o, "--duplicate-every") == 0)
+            bad = cli_whole(o, v, 0, 1000000, &duplicate_every);
+        else if (nplanned == 8)
+            bad = cli_fail("--command-at: at most 8");
+        else if ((bad = parse_planned(v, &planned[nplanned].t, &planned[nplanned].c)) == 0)
+            planned[nplanned++].sent = 0;
     }
     rest[nrest] = NULL;
-    if (use_pty + (tty != NULL) + (tcp_port > 0) != 1 || !(answer_ms > 0) || corrupt_every < 0 || duplicate_every < 0)
-        return sim_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
-                        "[--auth-key FILE] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N] "
-                        "[scenario options]%s%s", "", "");
+    if (bad) {
+        free(rest);
+        return 2;
+    }
+    if (use_pty + (tty != NULL) + (tcp_port > 0) != 1) {
+        free(rest);
+        return cli_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
+                        "[--auth-key FILE] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] "
+                        "[--duplicate-every N] [--command-at T:CMD] [--truth-csv OUT] [scenario options]");
+    }
     sim_args_t a;
     int pr = sim_args_parse(&a, nrest, rest);
+    free(rest);
     if (pr != 0) {
         sim_args_free(&a);
         return pr == 1 ? 0 : 2;
@@ -130,12 +187,12 @@ int main(int argc, char **argv)
     static sim_hal_t sim;
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&c->plant, c->x0, q))
-        return sim_fail("the start pose is unreachable%s%s", "", "");
+        return cli_fail("the start pose is unreachable");
     sim_hal_config_t hc = c->hal;
     hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     hc.ideal_sensors = 0; /* the link carries counts, as a real encoder would */
     if (sim_hal_init(&sim, &hc, &c->plant, q, qd))
-        return sim_fail("bad plant configuration%s%s", "", "");
+        return cli_fail("bad plant configuration");
     rrr_hal_t hal = sim_hal_bind(&sim);
 
     int fd;
@@ -147,40 +204,50 @@ int main(int argc, char **argv)
             fflush(stdout);
         }
     } else {
-        fd = tty ? serial_open_tty(tty) : serial_connect_local(tcp_port, 20000);
+        fd = tty ? serial_open_tty(tty) : serial_connect_local((int)tcp_port, 20000);
     }
     if (fd < 0)
-        return sim_fail("cannot open the link%s%s", "", "");
+        return cli_fail("cannot open the link (%s)", use_pty ? "a new pty" : tty ? tty : "127.0.0.1");
     link_port_t port = serial_port(&fd);
 
     static record_t rec;
     rec.h = hc.tick_period;
     rec.csv = (csv_t){NULL, a.csv_every, 0, 1};
+    static cli_out_t out_csv, out_truth;
     if (csv_path) {
-        rec.csv.f = fopen(csv_path, "w");
-        if (!rec.csv.f)
-            return sim_fail("--csv %s: cannot write%s", csv_path, "");
+        if (cli_out_open(&out_csv, "--csv", csv_path))
+            return 2;
+        rec.csv.f = out_csv.f;
         csv_header(&rec.csv);
     }
     FILE *truth = NULL;
     if (truth_path) {
-        if (!(truth = fopen(truth_path, "w")))
-            return sim_fail("--truth-csv %s: cannot write%s", truth_path, "");
+        if (cli_out_open(&out_truth, "--truth-csv", truth_path)) {
+            cli_out_abort(&out_csv);
+            return 2;
+        }
+        truth = out_truth.f;
         fprintf(truth, "t,x,y,phi\n");
     }
     char err[200];
-    if (lcm_url && !(rec.lcm = rrr_lcm_open(lcm_url, 8192, err, sizeof err)))
-        return sim_fail("--lcm: %s%s", err, "");
+    if (lcm_url && !(rec.lcm = rrr_lcm_open(lcm_url, 8192, err, sizeof err))) {
+        cli_out_abort(&out_csv);
+        cli_out_abort(&out_truth);
+        return cli_fail("--lcm: %s", err);
+    }
     /* --auth-key: the bench verifies signatures with the board's key before it forwards a
      * motion command (the serial link itself is point to point and unsigned) */
     sim_auth_counts_t auth_n = {0, 0, 0, 0};
     if (key_path) {
         uint8_t key[256];
         int kn;
-        if (!rec.lcm)
-            return sim_fail("--auth-key needs --lcm%s%s", "", "");
-        if ((kn = rrr_lcm_load_key(key_path, key, sizeof key, err, sizeof err)) < 0)
-            return sim_fail("--auth-key: %s%s", err, "");
+        if (!rec.lcm || (kn = rrr_lcm_load_key(key_path, key, sizeof key, err, sizeof err)) < 0) {
+            cli_out_abort(&out_csv);
+            cli_out_abort(&out_truth);
+            if (rec.lcm)
+                rrr_lcm_close(rec.lcm, NULL);
+            return rec.lcm ? cli_fail("--auth-key: %s", err) : cli_fail("--auth-key needs --lcm");
+        }
         rrr_lcm_set_key(rec.lcm, key, (size_t)kn, rrr_lcm_wall_us() - 5000000);
         memset(key, 0, sizeof key);
     }
@@ -201,7 +268,7 @@ int main(int argc, char **argv)
     int32_t fwd_lcm[FWD];
     int8_t fwd_type[FWD];
     int nfwd = 0, acks = 0, acks_ok = 0;
-    int silent = 0;
+    int silent = 0, link_lost = 0;
     uint32_t k = 0;
     for (; (long)k <= nticks; k++) {
         if (stop_after >= 0 && (double)k * rec.h >= stop_after)
@@ -219,7 +286,11 @@ int main(int argc, char **argv)
             wire[n / 2] ^= 0x10; /* a corrupted frame: the board must count it and miss the tick */
         const uint64_t t0 = now_ns();
         uint64_t resend = t0;
-        port.write(port.ctx, wire, n);
+        if (port.write(port.ctx, wire, n) < 0) {
+            printf("hil-plant: the link was lost at tick %u (a write failed: the board closed it?)\n", k);
+            link_lost = 1;
+            break;
+        }
         if (duplicate_every && k % (uint32_t)duplicate_every == 0)
             port.write(port.ctx, wire, n); /* the same frame twice */
         for (int p = 0; p < nplanned; p++) /* commands, after the tick's JOINTS frame */
@@ -255,6 +326,11 @@ int main(int argc, char **argv)
         link_voltages_t v;
         while (!got && now_ns() - t0 < (uint64_t)((k == 0 ? 10000.0 : answer_ms) * 1e6)) {
             int r = port.read(port.ctx, buf, sizeof buf);
+            if (r < 0 && !use_pty) { /* the board closed the link (a pty's reads say nothing) */
+                printf("hil-plant: the link was closed by the board at tick %u\n", k);
+                link_lost = 1;
+                break;
+            }
             for (int b = 0; b < r; b++) {
                 if (!link_rx_byte(&rx, buf[b], &type, &rseq, pay, &len))
                     continue;
@@ -310,13 +386,17 @@ int main(int argc, char **argv)
             memcpy(rec.u[k % HIST], sim.u_applied, sizeof rec.u[0]);
             if (++silent >= 3) {
                 printf("hil-plant: the board stopped answering at tick %u\n", k);
+                link_lost = 1;
                 break;
             }
         }
         if ((long)k == nticks)
             break;
-        if (hal.wait_tick(hal.ctx) < 0)
-            return sim_fail("the plant became singular%s%s", "", "");
+        if (hal.wait_tick(hal.ctx) < 0) {
+            printf("hil-plant: the plant became singular at tick %u\n", k);
+            link_lost = 1;
+            break;
+        }
     }
     /* trailing telemetry */
     for (uint64_t t0 = now_ns(); now_ns() - t0 < 100000000ull;) {
@@ -334,10 +414,9 @@ int main(int argc, char **argv)
             struct timespec ts = {0, 10000000};
             nanosleep(&ts, NULL);
         }
-    if (rec.csv.f)
-        fclose(rec.csv.f);
-    if (truth)
-        fclose(truth);
+    int status = 0;
+    if (cli_out_commit(&out_csv, "--csv") || cli_out_commit(&out_truth, "--truth-csv"))
+        status = 1;
     if (rec.lcm)
         rrr_lcm_close(rec.lcm, NULL);
     const double *qe = plant_q(&sim.plant);
@@ -350,5 +429,9 @@ int main(int argc, char **argv)
     printf("hil-plant: round trip per tick %.1f us mean, %.1f us max; final pose %.9f %.9f %.9f\n",
            answered > 1 ? 1e6 * rtt_sum / (double)(answered - 1) : 0.0, 1e6 * rtt_max, qe[6], qe[7], qe[8]);
     close(fd);
-    return 0;
+    if (answered == 0) {
+        cli_fail("no board ever answered (%ld ticks unanswered)", unanswered);
+        return 1;
+    }
+    return link_lost ? 1 : status;
 }

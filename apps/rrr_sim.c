@@ -10,8 +10,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "scenario.h"
+#include "cli.h"
+#include "lcm_log.h"
 #include "sim_args.h"
 #include "sim_csv.h"
 #include "sim_lcm.h"
@@ -40,7 +43,10 @@ static void between(void *user, rrr_runtime_t *rt, double t)
 
 static void print_summary(const scenario_config_t *c, const scenario_result_t *r)
 {
-    const char *name = c->kind == SCEN_PD ? "pd" : c->kind == SCEN_PID ? "pid" : "openloop";
+    const char *name = c->kind == SCEN_PD    ? "pd"
+                       : c->kind == SCEN_PID ? "pid"
+                       : c->kind == SCEN_IDLE ? "idle"
+                                              : "openloop";
     printf("scenario            %s (%g s at %g Hz, %s sensors)\n", name, c->duration, rr_to_double(c->rt.tick_hz),
            c->hal.ideal_sensors ? "ideal" : "encoder");
     if (c->kind != SCEN_OPENLOOP) {
@@ -49,7 +55,10 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
                    r->settle_time);
         else
             printf("settling time       never (within 1 mm and 1e-3 rad)\n");
-        printf("final error         %.4g mm, %.4g rad\n", 1e3 * r->final_pos_err, r->final_phi_err);
+        if (r->fault != RRR_OK) /* the target no longer applies once the outputs went off */
+            printf("final error         not measured (the run faulted; the outputs went off)\n");
+        else
+            printf("final error         %.4g mm, %.4g rad\n", 1e3 * r->final_pos_err, r->final_phi_err);
         printf("RMS position error  %.4g mm over [%g, %g] s (max %.4g mm)\n", 1e3 * r->rms_pos_err, r->rms_from,
                c->duration, 1e3 * r->max_pos_err_after);
         if (r->est_conv_time >= 0)
@@ -73,48 +82,79 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
     printf("speed               %.1f simulated s per wall s\n", r->wall_seconds > 0 ? r->sim_seconds / r->wall_seconds : 0);
 }
 
+/* A file:// log must hold every message the run published (a full disk can cut it while LCM's
+ * writer reports nothing); then it is renamed into place. 0, or 1 after a message (the
+ * temporary log removed). */
+static int finish_log(const char *url, const char *tmp, unsigned long long published)
+{
+    char path[4096];
+    if (lcm_log_url_path(url, path, sizeof path))
+        return 0;
+    long events = 0;
+    int bad = lcm_log_read("--lcm", tmp, NULL, NULL, &events) != 0;
+    if (!bad && (unsigned long long)events != published)
+        bad = cli_fail("--lcm %s: the log holds %ld of the %llu messages published (the disk full?)", path, events,
+                       published);
+    if (!bad && rename(tmp, path) != 0)
+        bad = cli_fail("--lcm %s: %s", path, strerror(errno));
+    if (bad) {
+        unlink(tmp);
+        cli_fail("--lcm %s: nothing written", path);
+        return 1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    cli_set_program("rrr-sim");
     sim_args_t a;
     int pr = sim_args_parse(&a, argc, argv);
     if (pr != 0) {
         sim_args_free(&a); /* what a later check refused may have been loaded */
         return pr == 1 ? 0 : 2;
     }
-    if (a.replay_path)
+    if (a.replay_path) {
+        sim_args_free(&a);
         return sim_replay(a.replay_path);
+    }
     scenario_config_t *c = &a.c;
-
+    char logpath[4096], tmp_log[4096] = "", tmp_url[4200], msg[256];
+    const char *url = a.lcm_url;
+    if (a.lcm_url && lcm_log_url_path(a.lcm_url, logpath, sizeof logpath) == 0) {
+        /* a file:// log is written beside its name and renamed into place once verified */
+        if (cli_out_check("--lcm", logpath) ||
+            lcm_log_tmp_url(a.lcm_url, tmp_url, sizeof tmp_url, tmp_log, sizeof tmp_log)) {
+            sim_args_free(&a);
+            return 2;
+        }
+        url = tmp_url;
+    }
     csv_t csv = {NULL, a.csv_every, 0, c->kind != SCEN_OPENLOOP};
+    cli_out_t out_csv = {{0}, {0}, NULL};
     sim_lcm_t lcm;
     memset(&lcm, 0, sizeof lcm);
-    char tmp[4096], msg[256];
     if (a.csv_path) {
-        snprintf(tmp, sizeof tmp, "%s.part", a.csv_path);
-        csv.f = fopen(tmp, "w");
-        if (!csv.f) {
+        if (cli_out_open(&out_csv, "--csv", a.csv_path)) {
             sim_args_free(&a);
-            return sim_fail("--csv %s: %s", a.csv_path, strerror(errno));
+            return 2;
         }
+        csv.f = out_csv.f;
         csv_header(&csv);
     }
     if (a.lcm_url) {
-        if (sim_lcm_open(&lcm, a.lcm_url, a.lcm_queue, a.lcm_every, msg, sizeof msg)) {
-            if (csv.f) {
-                fclose(csv.f);
-                remove(tmp);
-            }
+        int bad = 0;
+        if (sim_lcm_open(&lcm, url, a.lcm_queue, a.lcm_every, msg, sizeof msg))
+            bad = cli_fail("--lcm: %s", msg);
+        else if (a.auth_key && sim_lcm_require_auth(&lcm, a.auth_key, msg, sizeof msg))
+            bad = cli_fail("--auth-key: %s", msg);
+        if (bad) {
+            sim_lcm_discard(&lcm);
+            if (tmp_log[0])
+                unlink(tmp_log);
+            cli_out_abort(&out_csv);
             sim_args_free(&a);
-            return sim_fail("--lcm: %s%s", msg, "");
-        }
-        if (a.auth_key && sim_lcm_require_auth(&lcm, a.auth_key, msg, sizeof msg)) {
-            sim_lcm_close(&lcm);
-            if (csv.f) {
-                fclose(csv.f);
-                remove(tmp);
-            }
-            sim_args_free(&a);
-            return sim_fail("--auth-key: %s%s", msg, "");
+            return 2;
         }
         /* the estimator's start, for a replay: the same as the run computes */
         double q0[9];
@@ -127,19 +167,21 @@ int main(int argc, char **argv)
     scenario_hooks_t hooks = {on_row, between, &out};
     scenario_result_t res;
     int rc = scenario_run(c, &res, &hooks, msg, sizeof msg);
-    sim_args_free(&a);
-    if (csv.f) {
-        if (fclose(csv.f) != 0 || rc != 0 || rename(tmp, a.csv_path) != 0) {
-            remove(tmp);
-            if (rc == 0)
-                return sim_fail("--csv %s: could not write%s", a.csv_path, "");
-        }
-    }
     if (rc) {
-        sim_lcm_close(&lcm);
-        return sim_fail("%s%s", msg, "");
+        sim_lcm_discard(&lcm);
+        if (tmp_log[0])
+            unlink(tmp_log);
+        cli_out_abort(&out_csv);
+        sim_args_free(&a);
+        return cli_fail("%s", msg);
     }
+    int status = cli_out_commit(&out_csv, "--csv") ? 1 : 0;
     print_summary(c, &res);
-    sim_lcm_close(&lcm);
-    return 0;
+    if (a.lcm_url) {
+        const unsigned long long published = sim_lcm_close(&lcm);
+        if (tmp_log[0] && finish_log(a.lcm_url, tmp_log, published))
+            status = 1;
+    }
+    sim_args_free(&a);
+    return status;
 }

@@ -14,6 +14,7 @@
 #include <sys/socket.h>
 #include <termios.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static int raw_mode(int fd)
@@ -111,8 +112,10 @@ static int port_read(void *ctx, uint8_t *p, size_t cap)
         return (int)r;
     if (r < 0 && (errno == EAGAIN || errno == EINTR || errno == EIO))
         return 0; /* EIO: the other end of a pty is not open (yet, or any more) */
-    if (r == 0)
-        return 0;
+    if (r == 0) { /* a raw tty returns 0 when nothing is there; a socket, when the peer closed it */
+        struct stat st;
+        return fstat(fd, &st) == 0 && S_ISSOCK(st.st_mode) ? -1 : 0;
+    }
     return -1;
 }
 

@@ -1,8 +1,12 @@
 /* sim_args.c - see sim_args.h. */
 #include "sim_args.h"
 
+#include "cli.h"
+
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,48 +42,8 @@ static const char *USAGE =
     "  --lcm-every N           publish every Nth tick's telemetry (default 1: every tick)\n"
     "  --lcm-queue N           telemetry ring length, a power of two (default 8192)\n"
     "  --auth-key FILE         commands that can move the robot must come signed on RRR_COMMAND_SIGNED\n"
-    "                          (HMAC-SHA256 with the key in FILE, mode 0600); stop, disarm, estop need not\n";
-
-int sim_fail(const char *fmt, const char *a, const char *b)
-{
-    fprintf(stderr, "rrr-sim: ");
-    fprintf(stderr, fmt, a, b);
-    fprintf(stderr, "\n");
-    return 2;
-}
-
-static int parse_num(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
-        return -1;
-    *out = v;
-    return 0;
-}
-
-/* "a,b,c" into exactly n numbers, or one number repeated n times when allow_one. */
-static int parse_list(const char *s, double *out, int n, int allow_one)
-{
-    char buf[256];
-    if (strlen(s) >= sizeof buf)
-        return -1;
-    strcpy(buf, s);
-    int k = 0;
-    char *save = NULL;
-    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        if (k >= n || parse_num(tok, &out[k]))
-            return -1;
-        k++;
-    }
-    if (k == 1 && allow_one && n > 1) {
-        for (int i = 1; i < n; i++)
-            out[i] = out[0];
-        return 0;
-    }
-    return k == n ? 0 : -1;
-}
+    "                          (HMAC-SHA256 with the key in FILE, mode 0600); stop, disarm, estop need not\n"
+    "  --heartbeat S           fault when no command arrived for S seconds while driving (default 0: off)\n";
 
 /* ---- the voltage file ---- */
 typedef struct {
@@ -88,49 +52,82 @@ typedef struct {
     double (*u)[3];
 } volts_t;
 
-static int load_voltages(const char *path, volts_t *v, char *msg, size_t msglen)
+#define VOLT_LINE_MAX 256 /* bytes in a line of the voltage profile */
+#define VOLT_ROWS_MAX 10000000
+
+/* "t,u1,u2,u3": four fields, each a whole decimal number (no empty field). */
+static int parse_row(const char *line, double vals[4])
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(msg, msglen, "%s: %s", path, strerror(errno));
-        return -1;
+    const char *p = line;
+    for (int k = 0; k < 4; k++) {
+        const char *comma = strchr(p, ',');
+        if ((k < 3) != (comma != NULL))
+            return -1;
+        const size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        if (cli_parse_double(p, len, &vals[k]))
+            return -1;
+        p = comma ? comma + 1 : p + len;
     }
-    char line[512];
-    int lineno = 0, rc = 0;
+    return 0;
+}
+
+static int load_voltages(const char *path, volts_t *v)
+{
     memset(v, 0, sizeof *v);
-    while (fgets(line, sizeof line, f)) {
+    FILE *f = cli_in_open("--voltages", path, 1); /* a FIFO may carry a profile: it is read once */
+    if (!f)
+        return 2;
+    char line[VOLT_LINE_MAX];
+    size_t len;
+    int lineno = 0, rc = 0, got;
+    while (rc == 0 && (got = cli_read_line(f, line, sizeof line, &len)) != 0) {
         lineno++;
-        size_t len = strlen(line);
-        while (len && (line[len - 1] == '\n' || line[len - 1] == '\r' || line[len - 1] == ' '))
-            line[--len] = '\0';
+        if (got == -1) {
+            rc = cli_fail("--voltages %s:%d: a line longer than %d bytes", path, lineno, VOLT_LINE_MAX - 1);
+            break;
+        }
+        if (got == -2) {
+            rc = cli_fail("--voltages %s:%d: a NUL byte (not a text file)", path, lineno);
+            break;
+        }
+        if (got == -3) {
+            rc = cli_fail("--voltages %s:%d: read error: %s", path, lineno, strerror(errno));
+            break;
+        }
         if (lineno == 1) {
-            if (strcmp(line, "t,u1,u2,u3") != 0) {
-                snprintf(msg, msglen, "%s:1: expected the header 't,u1,u2,u3'", path);
-                rc = -1;
-                break;
-            }
+            if (strcmp(line, "t,u1,u2,u3") != 0)
+                rc = cli_fail("--voltages %s:1: expected the header 't,u1,u2,u3'", path);
             continue;
         }
         if (len == 0)
             continue;
         double vals[4];
-        if (parse_list(line, vals, 4, 0)) {
-            snprintf(msg, msglen, "%s:%d: expected four finite numbers 't,u1,u2,u3'", path, lineno);
-            rc = -1;
+        if (parse_row(line, vals)) {
+            rc = cli_fail("--voltages %s:%d: expected four finite numbers 't,u1,u2,u3'", path, lineno);
+            break;
+        }
+        if (!(vals[0] >= 0 && vals[0] <= 1e6) || fabs(vals[1]) > 1e3 || fabs(vals[2]) > 1e3 || fabs(vals[3]) > 1e3) {
+            rc = cli_fail("--voltages %s:%d: expected t in [0, 1e6] s and voltages within +-1000 V", path, lineno);
             break;
         }
         if (v->n > 0 && !(vals[0] > v->t[v->n - 1])) {
-            snprintf(msg, msglen, "%s:%d: t = %g does not increase", path, lineno, vals[0]);
-            rc = -1;
+            rc = cli_fail("--voltages %s:%d: t = %g does not increase", path, lineno, vals[0]);
+            break;
+        }
+        if (v->n == VOLT_ROWS_MAX) {
+            rc = cli_fail("--voltages %s:%d: more than %d rows", path, lineno, VOLT_ROWS_MAX);
             break;
         }
         if (v->n == v->cap) {
             v->cap = v->cap ? 2 * v->cap : 64;
-            v->t = realloc(v->t, sizeof(double) * (size_t)v->cap);
-            v->u = realloc(v->u, sizeof(double[3]) * (size_t)v->cap);
-            if (!v->t || !v->u) {
-                snprintf(msg, msglen, "%s: out of memory", path);
-                rc = -1;
+            double *t = realloc(v->t, sizeof(double) * (size_t)v->cap);
+            if (t)
+                v->t = t;
+            double(*u)[3] = realloc(v->u, sizeof(double[3]) * (size_t)v->cap);
+            if (u)
+                v->u = u;
+            if (!t || !u) {
+                rc = cli_fail("--voltages %s: out of memory", path);
                 break;
             }
         }
@@ -139,14 +136,10 @@ static int load_voltages(const char *path, volts_t *v, char *msg, size_t msglen)
             v->u[v->n][i] = vals[1 + i];
         v->n++;
     }
-    if (rc == 0 && lineno == 0) {
-        snprintf(msg, msglen, "%s: empty file (expected the header 't,u1,u2,u3')", path);
-        rc = -1;
-    }
-    if (rc == 0 && v->n == 0) {
-        snprintf(msg, msglen, "%s: no voltage rows after the header", path);
-        rc = -1;
-    }
+    if (rc == 0 && lineno == 0)
+        rc = cli_fail("--voltages %s: empty file (expected the header 't,u1,u2,u3')", path);
+    if (rc == 0 && v->n == 0)
+        rc = cli_fail("--voltages %s: no voltage rows after the header", path);
     fclose(f);
     if (rc) { /* nothing half-read survives an error */
         free(v->t);
@@ -158,237 +151,357 @@ static int load_voltages(const char *path, volts_t *v, char *msg, size_t msglen)
     return rc;
 }
 
+enum {
+    O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_KP,
+    O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PLANT_STEP, O_SEED,
+    O_INJECT, O_REALTIME, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
+};
+static const struct option OPTIONS[] = {
+    {"scenario", required_argument, NULL, O_SCENARIO},     {"replay", required_argument, NULL, O_REPLAY},
+    {"duration", required_argument, NULL, O_DURATION},     {"csv", required_argument, NULL, O_CSV},
+    {"csv-every", required_argument, NULL, O_CSV_EVERY},   {"x0", required_argument, NULL, O_X0},
+    {"voltages", required_argument, NULL, O_VOLTAGES},     {"xd", required_argument, NULL, O_XD},
+    {"move", required_argument, NULL, O_MOVE},             {"circle", required_argument, NULL, O_CIRCLE},
+    {"kp", required_argument, NULL, O_KP},                 {"kd", required_argument, NULL, O_KD},
+    {"ki", required_argument, NULL, O_KI},                 {"tick-hz", required_argument, NULL, O_TICK_HZ},
+    {"K", required_argument, NULL, O_K},                   {"estimator", required_argument, NULL, O_ESTIMATOR},
+    {"est-init-error", required_argument, NULL, O_EST_INIT}, {"sensors", required_argument, NULL, O_SENSORS},
+    {"counts", required_argument, NULL, O_COUNTS},         {"supply", required_argument, NULL, O_SUPPLY},
+    {"plant-step", required_argument, NULL, O_PLANT_STEP}, {"seed", required_argument, NULL, O_SEED},
+    {"inject", required_argument, NULL, O_INJECT},         {"realtime", no_argument, NULL, O_REALTIME},
+    {"missed-max", required_argument, NULL, O_MISSED_MAX}, {"lcm", required_argument, NULL, O_LCM},
+    {"lcm-every", required_argument, NULL, O_LCM_EVERY},   {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
+    {"auth-key", required_argument, NULL, O_AUTH_KEY},     {"heartbeat", required_argument, NULL, O_HEARTBEAT},
+    {"help", no_argument, NULL, O_HELP},                   {NULL, 0, NULL, 0},
+};
+
+/* The arguments as one string a POSIX shell would split back into them (for the log). */
+static char *join_quoted(int argc, char **argv)
+{
+    size_t need = 1;
+    for (int i = 1; i < argc; i++)
+        need += 3 + 4 * strlen(argv[i]);
+    char *out = malloc(need), *p = out;
+    if (!out)
+        return NULL;
+    for (int i = 1; i < argc; i++) {
+        if (i > 1)
+            *p++ = ' ';
+        const char *s = argv[i];
+        int plain = s[0] != '\0';
+        for (const char *c = s; *c && plain; c++)
+            plain = strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.,:@=/+%", *c) != NULL;
+        if (plain) {
+            p += sprintf(p, "%s", s);
+            continue;
+        }
+        *p++ = '\'';
+        for (const char *c = s; *c; c++) {
+            if (*c == '\'')
+                p += sprintf(p, "'\\''");
+            else
+                *p++ = *c;
+        }
+        *p++ = '\'';
+    }
+    *p = '\0';
+    return out;
+}
+
+int sim_args_split(char *s, char **argv, int max)
+{
+    int argc = 0;
+    char *w = s, *r = s;
+    while (*r) {
+        while (*r == ' ')
+            r++;
+        if (!*r)
+            break;
+        if (argc == max)
+            return -1;
+        argv[argc++] = w;
+        while (*r && *r != ' ') {
+            if (*r == '\'') {
+                r++;
+                while (*r && *r != '\'')
+                    *w++ = *r++;
+                if (*r != '\'')
+                    return -1; /* an unterminated quote */
+                r++;
+            } else if (*r == '\\' && r[1]) {
+                *w++ = r[1];
+                r += 2;
+            } else {
+                *w++ = *r++;
+            }
+        }
+        if (*r)
+            r++;
+        *w++ = '\0';
+        if (w > r)
+            return -1;
+    }
+    return argc;
+}
+
+static int set_gains(scenario_config_t *c, int id, const char *opt, const char *val)
+{
+    double v[3];
+    if (cli_list(opt, val, 3, 1, 0, 1e9, "gains", v))
+        return 2;
+    for (int k = 0; k < 3; k++) {
+        if (id == O_KP)
+            c->rt.pd.Kp[k] = c->rt.ctc.Kp[k] = rr_from_double(v[k]);
+        else if (id == O_KD)
+            c->rt.pd.Kd[k] = c->rt.ctc.Kd[k] = rr_from_double(v[k]);
+        else
+            c->rt.ctc.Ki[k] = rr_from_double(v[k]);
+    }
+    return 0;
+}
+
+/* One option onto the configuration (the scenario's defaults already in place). 0 or 2. */
+static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, const char *val)
+{
+    double v[6];
+    unsigned long long n;
+    switch (id) {
+    case O_SCENARIO: return 0;
+    case O_DURATION: return cli_number(opt, val, 1e-6, 1e6, "a duration [s]", &c->duration);
+    case O_MISSED_MAX:
+        if (cli_whole(opt, val, 0, 1000, &n))
+            return 2;
+        c->rt.missed_max = (uint32_t)n;
+        return 0;
+    case O_CSV: a->csv_path = val; return 0;
+    case O_CSV_EVERY: return cli_number(opt, val, 1e-6, 1e6, "a row interval [s]", &a->csv_every);
+    case O_X0: return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
+    case O_VOLTAGES: a->volt_path = val; return 0;
+    case O_XD:
+        if (cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", v))
+            return 2;
+        for (int k = 0; k < 3; k++)
+            c->traj.x1[k] = rr_from_double(v[k]);
+        return 0;
+    case O_MOVE: return cli_number(opt, val, 1e-3, 4096, "a move's duration [s]", &a->move_T);
+    case O_CIRCLE:
+        if (cli_list(opt, val, 4, 0, -1e6, 1e6, "CX,CY,R,W [m, m, m, rad/s]", v))
+            return 2;
+        c->traj.centre[0] = rr_from_double(v[0]);
+        c->traj.centre[1] = rr_from_double(v[1]);
+        c->traj.radius = rr_from_double(v[2]);
+        c->traj.omega = rr_from_double(v[3]);
+        return 0;
+    case O_KP:
+    case O_KD:
+    case O_KI: return set_gains(c, id, opt, val);
+    case O_TICK_HZ:
+        if (cli_number(opt, val, 500, 20000, "a control rate [Hz]", &v[0]))
+            return 2;
+        c->rt.tick_hz = rr_from_double(v[0]);
+        return 0;
+    case O_K:
+        if (cli_list(opt, val, 6, 1, 0, 1e9, "estimator gains", v))
+            return 2;
+        for (int k = 0; k < 6; k++)
+            c->rt.est.K[k] = rr_from_double(v[k]);
+        return 0;
+    case O_ESTIMATOR:
+        if (strcmp(val, "euler") == 0)
+            c->rt.est.method = RRR_EST_EULER;
+        else if (strcmp(val, "newton") == 0)
+            c->rt.est.method = RRR_EST_NEWTON;
+        else if (strcmp(val, "off") == 0)
+            c->rt.est.method = RRR_EST_FROZEN;
+        else
+            return cli_fail("%s '%s': expected euler, newton or off", opt, val);
+        return 0;
+    case O_EST_INIT: return cli_list(opt, val, 6, 0, -1, 1, "six errors B1,B2,B3,X,Y,PHI", c->est_init_error);
+    case O_SENSORS:
+        if (strcmp(val, "ideal") == 0)
+            c->hal.ideal_sensors = 1;
+        else if (strcmp(val, "encoder") == 0)
+            c->hal.ideal_sensors = 0;
+        else
+            return cli_fail("%s '%s': expected ideal or encoder", opt, val);
+        return 0;
+    case O_COUNTS:
+        if (cli_whole(opt, val, 4, 1000000000ull, &n))
+            return 2;
+        c->hal.counts_per_rev = (int32_t)n;
+        return 0;
+    case O_SUPPLY: return cli_number(opt, val, 0.1, 1000, "a supply voltage [V]", &c->hal.supply);
+    case O_PLANT_STEP: return cli_number(opt, val, 1e-7, 1e-2, "a plant step [s]", &c->hal.plant_step);
+    case O_SEED:
+        if (cli_whole(opt, val, 0, UINT64_MAX, &n))
+            return 2;
+        c->hal.seed = n;
+        return 0;
+    case O_LCM: a->lcm_url = val; return 0;
+    case O_AUTH_KEY: a->auth_key = val; return 0;
+    case O_HEARTBEAT:
+        if (cli_number(opt, val, 0, 3600, "a heartbeat time [s] (0: off)", &v[0]))
+            return 2;
+        c->rt.heartbeat_time = rr_from_double(v[0]);
+        return 0;
+    case O_LCM_EVERY:
+        if (cli_whole(opt, val, 1, 1000000, &n))
+            return 2;
+        a->lcm_every = (int)n;
+        return 0;
+    case O_LCM_QUEUE:
+        if (cli_whole(opt, val, 2, 1048576, &n) || (n & (n - 1)))
+            return cli_fail("%s '%s': expected a power of two from 2 to 1048576", opt, val);
+        a->lcm_queue = (unsigned)n;
+        return 0;
+    case O_REPLAY: return cli_fail("--replay takes only the log: rrr-sim --replay LOG");
+    case O_INJECT: {
+        char msg[256];
+        if (sim_hal_parse_fault(&c->hal, val, msg, sizeof msg))
+            return cli_fail("--inject: %s", msg);
+        return 0;
+    }
+    case O_REALTIME: c->hal.realtime = 1; return 0;
+    default: return cli_fail("option %s: not handled", opt);
+    }
+}
+
+/* The checks that need every option: refuse a bad configuration before any file is written. */
+static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen)
+{
+    if (a->move_T > 0) {
+        if (c->kind != SCEN_PD)
+            return cli_fail("--move applies to --scenario pd");
+        c->traj.kind = RRR_TRAJ_MINJERK;
+        for (int k = 0; k < 3; k++)
+            c->traj.x0[k] = rr_from_double(c->x0[k]);
+        c->traj.T = rr_from_double(a->move_T);
+    }
+    const double hz = rr_to_double(c->rt.tick_hz);
+    if (c->duration * hz > 2147483647.0) /* the tick counter and the logs count in 31 bits */
+        return cli_fail("--duration %g: more ticks than a run can count at %g Hz (at most %.0f s)", c->duration, hz,
+                        2147483647.0 / hz);
+    volts_t volts = {0, 0, NULL, NULL};
+    if (c->kind == SCEN_OPENLOOP) {
+        if (!a->volt_path)
+            return cli_fail("--scenario openloop needs --voltages FILE");
+        int rc = load_voltages(a->volt_path, &volts);
+        if (rc)
+            return rc;
+        c->volts.n = volts.n;
+        c->volts.t = volts.t;
+        c->volts.u = (const double(*)[3])volts.u;
+        a->vt = volts.t;
+        a->vu = volts.u;
+    } else if (a->volt_path) {
+        return cli_fail("--voltages applies to --scenario openloop");
+    }
+    rrr_err_t e = rrr_config_check(&c->rt);
+    if (c->kind != SCEN_OPENLOOP && e != RRR_OK)
+        return cli_fail("configuration refused: %s", rrr_strerror(e));
+    double q0[9];
+    if (plant_ik(&c->plant, c->x0, q0))
+        return cli_fail("--x0: the start pose is unreachable");
+    if (c->kind != SCEN_OPENLOOP) {
+        rrr_traj_t tr;
+        e = rrr_traj_set(&tr, &rrr_model_paper, &c->traj);
+        if (e != RRR_OK)
+            return cli_fail("the desired motion is refused: %s", rrr_strerror(e));
+    }
+    if (a->auth_key && !a->lcm_url)
+        return cli_fail("--auth-key needs --lcm");
+    a->c = *c;
+    a->scen = scen;
+    return 0;
+}
+
 int sim_args_parse(sim_args_t *a, int argc, char **argv)
 {
     scenario_config_t c;
-    const char *scen = NULL, *csv_path = NULL, *volt_path = NULL, *lcm_url = NULL, *replay_path = NULL;
-    double csv_every = 0.01;
-    int lcm_every = 1;
-    unsigned lcm_queue = 8192;
+    const char *scen = NULL, *replay_path = NULL;
     memset(a, 0, sizeof *a);
-    size_t used = 0;
-    for (int i = 1; i < argc; i++) {
-        int n = snprintf(a->args + used, sizeof a->args - used, "%s%s", i > 1 ? " " : "", argv[i]);
-        if (n < 0 || (size_t)n >= sizeof a->args - used)
-            return sim_fail("arguments too long%s%s", "", "");
-        used += (size_t)n;
+    a->csv_every = 0.01;
+    a->lcm_every = 1;
+    a->lcm_queue = 8192;
+    if (!cli_program()[0] || strcmp(cli_program(), "rrr") == 0)
+        cli_set_program("rrr-sim");
+    a->args = join_quoted(argc, argv);
+    if (!a->args)
+        return cli_fail("out of memory");
+    /* one pass with getopt_long into (option, value) pairs: the scenario sets the defaults the
+     * other options change, whatever their order */
+    int (*ids) = calloc((size_t)argc + 1, sizeof *ids);
+    const char **vals = calloc((size_t)argc + 1, sizeof *vals);
+    if (!ids || !vals) {
+        free(ids);
+        free(vals);
+        return cli_fail("out of memory");
     }
-    /* first pass: the scenario sets the defaults the other options change */
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+    int n = 0, rc = 0, opt;
+    optind = 0; /* glibc: start afresh (the replay parses a second command line) */
+    opterr = 0;
+    while (rc == 0 && (opt = getopt_long(argc, argv, "+:h", OPTIONS, NULL)) != -1) {
+        if (opt == 'h' || opt == O_HELP) {
             fputs(USAGE, stdout);
-            return 1;
+            rc = 1;
+        } else if (opt == ':') {
+            rc = cli_fail("option %s needs a value (see --help)", argv[optind - 1]);
+        } else if (opt == '?') {
+            rc = cli_fail("unknown option '%s' (see --help)", argv[optind - 1]);
+        } else {
+            ids[n] = opt;
+            vals[n++] = optarg;
+            if (opt == O_SCENARIO)
+                scen = optarg;
+            if (opt == O_REPLAY)
+                replay_path = optarg;
         }
-        if (strcmp(argv[i], "--scenario") == 0 && i + 1 < argc)
-            scen = argv[i + 1];
-        if (strcmp(argv[i], "--replay") == 0 && i + 1 < argc)
-            replay_path = argv[i + 1];
     }
-    if (replay_path && argc == 3) {
+    if (rc == 0 && optind < argc)
+        rc = cli_fail("unexpected argument '%s' (options take the form --name VALUE; see --help)", argv[optind]);
+    if (rc == 0 && replay_path && n == 1) {
         a->replay_path = replay_path;
+        free(ids);
+        free(vals);
         return 0;
     }
-    if (!scen) {
+    if (rc == 0 && !scen) {
         fputs(USAGE, stderr);
-        return sim_fail("%s%s", "--scenario is required", "");
+        rc = cli_fail("--scenario is required");
     }
-    if (strcmp(scen, "openloop") == 0)
-        scenario_default(&c, SCEN_OPENLOOP);
-    else if (strcmp(scen, "pd") == 0)
-        scenario_default(&c, SCEN_PD);
-    else if (strcmp(scen, "pid") == 0)
-        scenario_default(&c, SCEN_PID);
-    else if (strcmp(scen, "idle") == 0)
-        scenario_default(&c, SCEN_IDLE);
-    else
-        return sim_fail("unknown scenario '%s'%s (openloop, pd, pid, idle)", scen, "");
-
-    double move_T = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-        double v[6];
-        int takes = 1;
-        if (strcmp(o, "--realtime") == 0) {
-            c.hal.realtime = 1;
-            continue;
-        }
-        if (!val)
-            return sim_fail("option %s needs a value%s", o, "");
-        if (strcmp(o, "--scenario") == 0) {
-        } else if (strcmp(o, "--duration") == 0) {
-            if (parse_num(val, &c.duration) || !(c.duration > 0))
-                return sim_fail("--duration '%s': expected a positive number of seconds%s", val, "");
-        } else if (strcmp(o, "--missed-max") == 0) {
-            double n;
-            if (parse_num(val, &n) || !(n >= 0 && n <= 1000) || n != floor(n))
-                return sim_fail("--missed-max '%s': expected a whole number of ticks, 0 to 1000%s", val, "");
-            c.rt.missed_max = (uint32_t)n;
-        } else if (strcmp(o, "--csv") == 0) {
-            csv_path = val;
-        } else if (strcmp(o, "--csv-every") == 0) {
-            if (parse_num(val, &csv_every) || !(csv_every > 0))
-                return sim_fail("--csv-every '%s': expected a positive number of seconds%s", val, "");
-        } else if (strcmp(o, "--x0") == 0) {
-            if (parse_list(val, c.x0, 3, 0))
-                return sim_fail("--x0 '%s': expected X,Y,PHI%s", val, "");
-        } else if (strcmp(o, "--voltages") == 0) {
-            volt_path = val;
-        } else if (strcmp(o, "--xd") == 0) {
-            if (parse_list(val, v, 3, 0))
-                return sim_fail("--xd '%s': expected X,Y,PHI%s", val, "");
-            for (int k = 0; k < 3; k++)
-                c.traj.x1[k] = rr_from_double(v[k]);
-        } else if (strcmp(o, "--move") == 0) {
-            if (parse_num(val, &move_T) || !(move_T > 0))
-                return sim_fail("--move '%s': expected a positive duration [s]%s", val, "");
-        } else if (strcmp(o, "--circle") == 0) {
-            if (parse_list(val, v, 4, 0))
-                return sim_fail("--circle '%s': expected CX,CY,R,W%s", val, "");
-            c.traj.centre[0] = rr_from_double(v[0]);
-            c.traj.centre[1] = rr_from_double(v[1]);
-            c.traj.radius = rr_from_double(v[2]);
-            c.traj.omega = rr_from_double(v[3]);
-        } else if (strcmp(o, "--kp") == 0 || strcmp(o, "--kd") == 0 || strcmp(o, "--ki") == 0) {
-            if (parse_list(val, v, 3, 1))
-                return sim_fail("%s '%s': expected V or V,V,V", o, val);
-            for (int k = 0; k < 3; k++) {
-                if (o[3] == 'p') {
-                    c.rt.pd.Kp[k] = rr_from_double(v[k]);
-                    c.rt.ctc.Kp[k] = rr_from_double(v[k]);
-                } else if (o[3] == 'd') {
-                    c.rt.pd.Kd[k] = rr_from_double(v[k]);
-                    c.rt.ctc.Kd[k] = rr_from_double(v[k]);
-                } else {
-                    c.rt.ctc.Ki[k] = rr_from_double(v[k]);
-                }
-            }
-        } else if (strcmp(o, "--tick-hz") == 0) {
-            if (parse_num(val, &v[0]))
-                return sim_fail("--tick-hz '%s': expected a number%s", val, "");
-            c.rt.tick_hz = rr_from_double(v[0]);
-        } else if (strcmp(o, "--K") == 0) {
-            if (parse_list(val, v, 6, 1))
-                return sim_fail("--K '%s': expected V or six values%s", val, "");
-            for (int k = 0; k < 6; k++)
-                c.rt.est.K[k] = rr_from_double(v[k]);
-        } else if (strcmp(o, "--estimator") == 0) {
-            if (strcmp(val, "euler") == 0)
-                c.rt.est.method = RRR_EST_EULER;
-            else if (strcmp(val, "newton") == 0)
-                c.rt.est.method = RRR_EST_NEWTON;
-            else if (strcmp(val, "off") == 0)
-                c.rt.est.method = RRR_EST_FROZEN;
-            else
-                return sim_fail("--estimator '%s': expected euler, newton or off%s", val, "");
-        } else if (strcmp(o, "--est-init-error") == 0) {
-            if (parse_list(val, c.est_init_error, 6, 0))
-                return sim_fail("--est-init-error '%s': expected six numbers%s", val, "");
-        } else if (strcmp(o, "--sensors") == 0) {
-            if (strcmp(val, "ideal") == 0)
-                c.hal.ideal_sensors = 1;
-            else if (strcmp(val, "encoder") == 0)
-                c.hal.ideal_sensors = 0;
-            else
-                return sim_fail("--sensors '%s': expected ideal or encoder%s", val, "");
-        } else if (strcmp(o, "--counts") == 0) {
-            if (parse_num(val, &v[0]) || !(v[0] >= 4 && v[0] <= 1e9) || v[0] != floor(v[0]))
-                return sim_fail("--counts '%s': expected a whole number from 4 to 1e9%s", val, "");
-            c.hal.counts_per_rev = (int32_t)v[0];
-        } else if (strcmp(o, "--supply") == 0) {
-            if (parse_num(val, &c.hal.supply) || !(c.hal.supply > 0))
-                return sim_fail("--supply '%s': expected a positive voltage%s", val, "");
-        } else if (strcmp(o, "--plant-step") == 0) {
-            if (parse_num(val, &c.hal.plant_step) || !(c.hal.plant_step > 0))
-                return sim_fail("--plant-step '%s': expected a positive step [s]%s", val, "");
-        } else if (strcmp(o, "--seed") == 0) {
-            char *end;
-            errno = 0;
-            unsigned long long s = strtoull(val, &end, 10);
-            if (end == val || *end || errno)
-                return sim_fail("--seed '%s': expected a whole number%s", val, "");
-            c.hal.seed = s;
-        } else if (strcmp(o, "--lcm") == 0) {
-            lcm_url = val;
-        } else if (strcmp(o, "--auth-key") == 0) {
-            a->auth_key = val;
-        } else if (strcmp(o, "--lcm-every") == 0) {
-            if (parse_num(val, &v[0]) || !(v[0] >= 1 && v[0] <= 1e6) || v[0] != floor(v[0]))
-                return sim_fail("--lcm-every '%s': expected a whole number >= 1%s", val, "");
-            lcm_every = (int)v[0];
-        } else if (strcmp(o, "--lcm-queue") == 0) {
-            if (parse_num(val, &v[0]) || !(v[0] >= 2 && v[0] <= 1048576) || v[0] != floor(v[0]) ||
-                ((unsigned)v[0] & ((unsigned)v[0] - 1)))
-                return sim_fail("--lcm-queue '%s': expected a power of two from 2 to 1048576%s", val, "");
-            lcm_queue = (unsigned)v[0];
-        } else if (strcmp(o, "--replay") == 0) {
-            return sim_fail("--replay takes only the log: rrr-sim --replay LOG%s%s", "", "");
-        } else if (strcmp(o, "--inject") == 0) {
-            char msg[256];
-            if (sim_hal_parse_fault(&c.hal, val, msg, sizeof msg))
-                return sim_fail("--inject: %s%s", msg, "");
-        } else {
-            (void)takes;
-            return sim_fail("unknown option '%s'%s (see --help)", o, "");
-        }
-        i++;
+    if (rc == 0) {
+        if (strcmp(scen, "openloop") == 0)
+            scenario_default(&c, SCEN_OPENLOOP);
+        else if (strcmp(scen, "pd") == 0)
+            scenario_default(&c, SCEN_PD);
+        else if (strcmp(scen, "pid") == 0)
+            scenario_default(&c, SCEN_PID);
+        else if (strcmp(scen, "idle") == 0)
+            scenario_default(&c, SCEN_IDLE);
+        else
+            rc = cli_fail("--scenario '%s': expected openloop, pd, pid or idle", scen);
     }
-    if (move_T > 0) {
-        if (c.kind != SCEN_PD)
-            return sim_fail("--move applies to --scenario pd%s%s", "", "");
-        c.traj.kind = RRR_TRAJ_MINJERK;
-        for (int k = 0; k < 3; k++)
-            c.traj.x0[k] = rr_from_double(c.x0[k]);
-        c.traj.T = rr_from_double(move_T);
+    for (int k = 0; rc == 0 && k < n; k++) {
+        char name[40];
+        const struct option *o = OPTIONS;
+        while (o->name && o->val != ids[k])
+            o++;
+        snprintf(name, sizeof name, "--%s", o->name ? o->name : "?");
+        rc = apply(a, &c, ids[k], name, vals[k]);
     }
-    volts_t volts = {0, 0, NULL, NULL};
-    if (c.kind == SCEN_OPENLOOP) {
-        if (!volt_path)
-            return sim_fail("--scenario openloop needs --voltages FILE%s%s", "", "");
-        char msg[600];
-        if (load_voltages(volt_path, &volts, msg, sizeof msg))
-            return sim_fail("%s%s", msg, "");
-        c.volts.n = volts.n;
-        c.volts.t = volts.t;
-        c.volts.u = (const double(*)[3])volts.u;
-        a->vt = volts.t;
-        a->vu = volts.u;
-    } else if (volt_path) {
-        return sim_fail("--voltages applies to --scenario openloop%s%s", "", "");
-    }
-    /* refuse a bad configuration before any file is written */
-    rrr_err_t e = rrr_config_check(&c.rt);
-    if (c.kind != SCEN_OPENLOOP && e != RRR_OK)
-        return sim_fail("configuration refused: %s%s", rrr_strerror(e), "");
-    if (c.kind == SCEN_OPENLOOP && !(c.rt.tick_hz >= 500 && c.rt.tick_hz <= 20000))
-        return sim_fail("--tick-hz: expected 500..20000%s%s", "", "");
-    double q0[9];
-    if (plant_ik(&c.plant, c.x0, q0))
-        return sim_fail("--x0: the start pose is unreachable%s%s", "", "");
-    if (c.kind != SCEN_OPENLOOP) {
-        rrr_traj_t tr;
-        e = rrr_traj_set(&tr, &rrr_model_paper, &c.traj);
-        if (e != RRR_OK)
-            return sim_fail("the desired motion is refused: %s%s", rrr_strerror(e), "");
-    }
-    a->c = c;
-    a->scen = scen;
-    a->csv_path = csv_path;
-    a->volt_path = volt_path;
-    a->lcm_url = lcm_url;
-    if (a->auth_key && !lcm_url)
-        return sim_fail("--auth-key needs --lcm%s%s", "", "");
-    a->csv_every = csv_every;
-    a->lcm_every = lcm_every;
-    a->lcm_queue = lcm_queue;
-    a->move_T = move_T;
-    return 0;
+    free(ids);
+    free(vals);
+    if (rc)
+        return rc;
+    return sim_args_finish(a, &c, scen);
 }
 
 void sim_args_free(sim_args_t *a)
 {
     free(a->vt);
     free(a->vu);
+    free(a->args);
     a->vt = NULL;
     a->vu = NULL;
+    a->args = NULL;
 }

@@ -15,13 +15,15 @@ typedef struct {
     double move_T;
     double *vt;          /* the voltage profile (owned) */
     double (*vu)[3];
-    char args[4096];     /* the arguments, joined by single spaces (for the log) */
+    char *args;          /* the arguments as a POSIX shell would quote them (for the log; owned) */
 } sim_args_t;
 
 /* 0: parsed; 1: --help printed; 2: an error was printed (exit 2). */
 int sim_args_parse(sim_args_t *a, int argc, char **argv);
 void sim_args_free(sim_args_t *a);
 
-int sim_fail(const char *fmt, const char *a, const char *b);
+/* Split a recorded argument string (as sim_args_parse joins them) in place into argv[0..max-1].
+ * The count, or -1 when malformed or more than max. */
+int sim_args_split(char *s, char **argv, int max);
 
 #endif

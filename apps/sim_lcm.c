@@ -266,10 +266,19 @@ void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t)
     }
 }
 
-void sim_lcm_close(sim_lcm_t *s)
+void sim_lcm_discard(sim_lcm_t *s)
 {
     if (!s->lcm)
         return;
+    rrr_lcm_stats_t st;
+    rrr_lcm_close(s->lcm, &st);
+    s->lcm = NULL;
+}
+
+unsigned long long sim_lcm_close(sim_lcm_t *s)
+{
+    if (!s->lcm)
+        return 0;
     rrr_lcm_stats_t st;
     rrr_lcm_close(s->lcm, &st); /* drains the ring first */
     s->lcm = NULL;
@@ -286,4 +295,5 @@ void sim_lcm_close(sim_lcm_t *s)
     if (st.commands_dropped || st.stops_coalesced || s->cmd_unanswered)
         printf("command intake      %llu dropped (queue full), %llu stops coalesced (obeyed), %u refusals unanswered\n",
                (unsigned long long)st.commands_dropped, (unsigned long long)st.stops_coalesced, s->cmd_unanswered);
+    return (unsigned long long)st.published;
 }

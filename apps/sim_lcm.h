@@ -41,7 +41,9 @@ rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason,
 rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, size_t len);
 /* The words for a refusal (rt may be NULL). */
 void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e, char *reason, size_t len);
-/* Drain, close, print the figures to stdout. */
-void sim_lcm_close(sim_lcm_t *s);
+/* Drain, close, print the figures to stdout; the number of messages published. */
+unsigned long long sim_lcm_close(sim_lcm_t *s);
+/* Close without a word (a run refused before it started). */
+void sim_lcm_discard(sim_lcm_t *s);
 
 #endif

@@ -10,70 +10,76 @@
 #include "lcm_io.h"
 #include "replay_hal.h"
 #include "sim_args.h"
+#include "cli.h"
+#include "lcm_log.h"
 
 typedef struct {
     rrr_telemetry_t *msgs;
     size_t n, cap;
 } replay_t;
 
-static int load(const char *path, replay_t *r, rrr_run_info_t *info, char *args, size_t args_len, int *acks)
+typedef struct {
+    replay_t *r;
+    rrr_run_info_t *info;
+    char *args;
+    int have_info, acks, bad;
+    const char *path;
+} load_t;
+
+static int on_event(void *user, const lcm_eventlog_event_t *ev)
 {
-    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
-    if (!log) {
-        fprintf(stderr, "rrr-sim: --replay %s: cannot open the log\n", path);
-        return -1;
-    }
-    int have_info = 0;
-    *acks = 0;
-    for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL; lcm_eventlog_free_event(ev)) {
-        if (strcmp(ev->channel, RRR_CH_RUN_INFO) == 0 && !have_info) {
-            if (rrr_run_info_t_decode(ev->data, 0, ev->datalen, info) >= 0) {
-                snprintf(args, args_len, "%s", info->args);
-                have_info = 1;
-                char rt[16];
-                snprintf(rt, sizeof rt, "%s", info->real_type);
-                rrr_run_info_t_decode_cleanup(info);
-                info->real_type = NULL;
-                info->args = NULL;
-                const char *mine = RR_TYPE_NAME;
-                if (strcmp(rt, mine) != 0) {
-                    fprintf(stderr, "rrr-sim: --replay %s: recorded with REAL=%s, this build is REAL=%s\n", path, rt,
-                            mine);
-                    lcm_eventlog_free_event(ev);
-                    lcm_eventlog_destroy(log);
-                    return -1;
-                }
-            }
-        } else if (strcmp(ev->channel, RRR_CH_TELEMETRY) == 0) {
-            if (r->n == r->cap) {
-                r->cap = r->cap ? 2 * r->cap : 4096;
-                r->msgs = realloc(r->msgs, r->cap * sizeof *r->msgs);
-                if (!r->msgs) {
-                    fprintf(stderr, "rrr-sim: out of memory\n");
-                    exit(2);
-                }
-            }
-            if (rrr_telemetry_t_decode(ev->data, 0, ev->datalen, &r->msgs[r->n]) >= 0)
-                r->n++;
-        } else if (strcmp(ev->channel, RRR_CH_ACK) == 0) {
-            (*acks)++;
+    load_t *L = user;
+    if (strcmp(ev->channel, RRR_CH_RUN_INFO) == 0 && !L->have_info) {
+        if (rrr_run_info_t_decode(ev->data, 0, ev->datalen, L->info) < 0)
+            return cli_fail("--replay %s: event %lld: a %s message that does not decode", L->path,
+                            (long long)ev->eventnum, RRR_CH_RUN_INFO);
+        L->args = strdup(L->info->args);
+        char rt[16];
+        snprintf(rt, sizeof rt, "%s", L->info->real_type);
+        rrr_run_info_t_decode_cleanup(L->info);
+        L->info->real_type = NULL;
+        L->info->args = NULL;
+        L->have_info = 1;
+        if (!L->args)
+            return cli_fail("out of memory");
+        if (strcmp(rt, RR_TYPE_NAME) != 0)
+            return cli_fail("--replay %s: recorded with REAL=%s, this build is REAL=%s", L->path, rt, RR_TYPE_NAME);
+    } else if (strcmp(ev->channel, RRR_CH_TELEMETRY) == 0) {
+        replay_t *r = L->r;
+        if (r->n == r->cap) {
+            r->cap = r->cap ? 2 * r->cap : 4096;
+            rrr_telemetry_t *m = realloc(r->msgs, r->cap * sizeof *r->msgs);
+            if (!m)
+                return cli_fail("out of memory");
+            r->msgs = m;
         }
+        if (rrr_telemetry_t_decode(ev->data, 0, ev->datalen, &r->msgs[r->n]) < 0)
+            return cli_fail("--replay %s: event %lld: a %s message that does not decode", L->path,
+                            (long long)ev->eventnum, RRR_CH_TELEMETRY);
+        r->n++;
+    } else if (strcmp(ev->channel, RRR_CH_ACK) == 0) {
+        L->acks++;
     }
-    lcm_eventlog_destroy(log);
-    if (!have_info) {
-        fprintf(stderr, "rrr-sim: --replay %s: no %s message (not a log of rrr-sim)\n", path, RRR_CH_RUN_INFO);
-        return -1;
-    }
-    if (r->n == 0) {
-        fprintf(stderr, "rrr-sim: --replay %s: no telemetry\n", path);
-        return -1;
-    }
+    return 0;
+}
+
+static int load(const char *path, replay_t *r, rrr_run_info_t *info, char **args, int *acks)
+{
+    load_t L = {r, info, NULL, 0, 0, 0, path};
+    long events;
+    int rc = lcm_log_read("--replay", path, on_event, &L, &events);
+    *args = L.args;
+    *acks = L.acks;
+    if (rc)
+        return rc;
+    if (!L.have_info)
+        return cli_fail("--replay %s: no %s message in %ld events (not a log of rrr-sim)", path, RRR_CH_RUN_INFO, events);
+    if (r->n == 0)
+        return cli_fail("--replay %s: no telemetry", path);
     for (size_t k = 0; k < r->n; k++)
-        if (r->msgs[k].seq != (int32_t)k) {
-            fprintf(stderr, "rrr-sim: --replay %s: telemetry seq %d where %zu was expected (a decimated or lossy log "
-                            "cannot be replayed)\n", path, r->msgs[k].seq, k);
-            return -1;
-        }
+        if (r->msgs[k].seq != (int32_t)k)
+            return cli_fail("--replay %s: telemetry seq %d where %zu was expected (a decimated or lossy log "
+                            "cannot be replayed)", path, r->msgs[k].seq, k);
     return 0;
 }
 
@@ -81,25 +87,40 @@ int sim_replay(const char *log_path)
 {
     static replay_t r;
     rrr_run_info_t info;
-    char args[4096];
+    char *args = NULL;
     int acks;
     memset(&r, 0, sizeof r);
-    if (load(log_path, &r, &info, args, sizeof args, &acks))
+    if (load(log_path, &r, &info, &args, &acks)) {
+        free(args);
+        free(r.msgs);
         return 2;
+    }
     /* the recorded arguments, re-read */
-    char *argv[256];
-    int argc = 0;
-    argv[argc++] = "rrr-sim";
-    for (char *save = NULL, *tok = strtok_r(args, " ", &save); tok && argc < 255; tok = strtok_r(NULL, " ", &save))
-        argv[argc++] = tok;
+    char *argv[1024];
+    argv[0] = "rrr-sim";
+    const int n = sim_args_split(args, argv + 1, 1022);
+    if (n < 0) {
+        free(args);
+        free(r.msgs);
+        return cli_fail("--replay %s: the recorded arguments are malformed", log_path);
+    }
+    const int argc = n + 1;
     argv[argc] = NULL;
     sim_args_t a;
     if (sim_args_parse(&a, argc, argv) != 0) {
         sim_args_free(&a);
-        fprintf(stderr, "rrr-sim: --replay %s: the recorded arguments do not parse\n", log_path);
-        return 2;
+        free(args);
+        free(r.msgs);
+        return cli_fail("--replay %s: the recorded arguments do not parse", log_path);
     }
     sim_args_free(&a);
+    free(args);
+    const long expect = lround(a.c.duration * rr_to_double(a.c.rt.tick_hz)) + 1;
+    if (a.lcm_every == 1 && (long)r.n < expect) {
+        free(r.msgs);
+        return cli_fail("--replay %s: the log holds %zu of the run's %ld ticks (cut short: a full disk, a killed run?)",
+                        log_path, r.n, expect);
+    }
     if (a.c.kind == SCEN_OPENLOOP) {
         fprintf(stderr, "rrr-sim: --replay %s: an open-loop run has no firmware to replay\n", log_path);
         return 2;

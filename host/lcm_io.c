@@ -54,6 +54,7 @@ struct rrr_lcm {
     size_t key_len;       /* 0: no signed channel */
     atomic_int key_ready; /* set (release) after key and key_len: the I/O thread reads them after */
     int64_t last_counter; /* the newest accepted signed command's counter (I/O thread only) */
+    char *run_args;       /* the run info's arguments, whole (any length; owned) */
 };
 
 static uint64_t now_ns(void)
@@ -169,7 +170,14 @@ int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *arg
         return -1;
     it->kind = ITEM_RUN_INFO;
     it->m.info = *r;
-    copy_text(it->text, sizeof it->text, args);
+    /* the arguments, however long: a heap copy the I/O thread publishes (a ring item's text
+     * would cut them, and the replay would then rebuild another run) */
+    char *copy = strdup(args);
+    if (!copy)
+        return -1;
+    free(l->run_args);
+    l->run_args = copy;
+    it->text[0] = '\0';
     copy_text(it->text2, sizeof it->text2, real_type);
     commit(l);
     return 0;
@@ -192,8 +200,8 @@ static void publish_item(rrr_lcm_t *l, item_t *it)
         rc = rrr_command_ack_t_publish(l->lcm, RRR_CH_ACK, &it->m.ack);
         break;
     case ITEM_RUN_INFO:
-        it->m.info.args = it->text;
         it->m.info.real_type = it->text2;
+        it->m.info.args = l->run_args ? l->run_args : it->text;
         rc = rrr_run_info_t_publish(l->lcm, RRR_CH_RUN_INFO, &it->m.info);
         break;
     }
@@ -498,6 +506,7 @@ void rrr_lcm_close(rrr_lcm_t *l, rrr_lcm_stats_t *final)
     if (final)
         rrr_lcm_stats(l, final);
     lcm_destroy(l->lcm);
+    free(l->run_args);
     free(l->ring);
     free(l);
 }

@@ -2,6 +2,7 @@
 #include "sim_hal.h"
 
 #include <errno.h>
+#include <ctype.h>
 #include <sched.h>
 #include <math.h>
 #include <stdio.h>
@@ -327,7 +328,7 @@ int sim_hal_parse_fault(sim_hal_config_t *cfg, const char *spec, char *err, unsi
         *eq = '\0';
         char *end;
         value = strtod(eq + 1, &end);
-        if (end == eq + 1 || *end != '\0' || !isfinite(value)) {
+        if (end == eq + 1 || *end != '\0' || !isfinite(value) || isspace((unsigned char)eq[1])) {
             snprintf(err, errlen, "fault '%s': bad value '%s'", spec, eq + 1);
             return -1;
         }
@@ -347,8 +348,14 @@ int sim_hal_parse_fault(sim_hal_config_t *cfg, const char *spec, char *err, unsi
         snprintf(err, errlen, "fault '%s': %s %s a value", spec, kind, kinds[found].has_value ? "needs" : "takes no");
         return -1;
     }
-    if ((kinds[found].kind == SIM_FAULT_ENCODER_NOISE || kinds[found].kind == SIM_FAULT_OVERRUN) && !(value > 0)) {
-        snprintf(err, errlen, "fault '%s': value must be positive", spec);
+    /* what the simulated HAL represents: counts in 32 bits (noise at most 1e8 counts, so six
+     * sigma stay inside), a late tick of at most 1000 s (the missed boundaries fit an int) */
+    if (kinds[found].kind == SIM_FAULT_ENCODER_NOISE && !(value > 0 && value <= 1e8)) {
+        snprintf(err, errlen, "fault '%s': SIGMA must be a number of counts in (0, 1e8]", spec);
+        return -1;
+    }
+    if (kinds[found].kind == SIM_FAULT_OVERRUN && !(value > 0 && value <= 1e6)) {
+        snprintf(err, errlen, "fault '%s': MS must be a number of milliseconds in (0, 1e6]", spec);
         return -1;
     }
     if (kinds[found].kind == SIM_FAULT_ENCODER_GLITCH && (value != floor(value) || value == 0 || fabs(value) > 1e9)) {
@@ -357,13 +364,13 @@ int sim_hal_parse_fault(sim_hal_config_t *cfg, const char *spec, char *err, unsi
     }
     char *end;
     long joint = strtol(colon + 1, &end, 10);
-    if (end == colon + 1 || end != at || joint < 1 || joint > 3) {
+    if (end != colon + 2 || end != at || joint < 1 || joint > 3) {
         snprintf(err, errlen, "fault '%s': joint must be 1, 2 or 3", spec);
         return -1;
     }
     double t = strtod(at + 1, &end);
-    if (end == at + 1 || *end != '\0' || !isfinite(t) || t < 0) {
-        snprintf(err, errlen, "fault '%s': bad time '%s'", spec, at + 1);
+    if (end == at + 1 || *end != '\0' || !isfinite(t) || t < 0 || t > 1e6 || isspace((unsigned char)at[1])) {
+        snprintf(err, errlen, "fault '%s': TIME '%s' must be a number of seconds in [0, 1e6]", spec, at + 1);
         return -1;
     }
     sim_fault_t *f = &cfg->faults[cfg->nfaults++];

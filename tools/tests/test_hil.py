@@ -9,7 +9,7 @@ import time
 import pytest
 
 
-def bench(build, tmp_path, plant_args=(), board_args=(), scenario=("--scenario", "pd")):
+def bench(build, tmp_path, plant_args=(), board_args=(), scenario=("--scenario", "pd"), board_rc=0, plant_rc=0):
     """Run one bench; returns (plant stdout, board stdout, the plant's CSV rows)."""
     out = tmp_path / "hil.csv"
     plant = subprocess.Popen([os.path.join(build, "rrr-hil-plant"), "--pty", "--csv", str(out), *scenario,
@@ -24,7 +24,7 @@ def bench(build, tmp_path, plant_args=(), board_args=(), scenario=("--scenario",
         if plant.poll() is None:  # never leave a bench plant running behind a failed test
             plant.kill()
             plant.wait()
-    assert plant.returncode == 0 and board.returncode == 0, rest + err + board.stdout + board.stderr
+    assert plant.returncode == plant_rc and board.returncode == board_rc, rest + err + board.stdout + board.stderr
     with open(out) as f:
         rows = list(csv.DictReader(f))
     return rest, board.stdout, rows
@@ -53,7 +53,9 @@ def test_bench_matches_in_process(build, tmp_path, scenario):
 
 
 def test_silent_link_reaches_the_safe_state(build, tmp_path):
-    plant, board, rows = bench(build, tmp_path, plant_args=("--stop-after", "0.5"), board_args=("--timeout-ms", "50"))
+    plant, board, rows = bench(build, tmp_path, plant_args=("--stop-after", "0.5"), board_args=("--timeout-ms", "50"),
+                               board_rc=1)  # a lost link: safe state, a summary, a non-zero exit
+    assert "the link was lost" in board
     m = re.search(r"fault HAL operation failed at tick (\d+); outputs off ([0-9.]+) ms after the last frame", board)
     assert m, board
     assert 499 <= int(m.group(1)) <= 501
@@ -131,3 +133,40 @@ cat '{tmp_path}/plant.txt'
     fwd = re.search(r"LCM commands forwarded (\d+)", out)
     assert fwd and int(fwd.group(1)) >= 200, out  # (stops resent until answered may add a few)
     assert "authentication 1 bad tag, 0 replayed, 0 ahead of the clock, 1 unsigned refused" in out, out
+
+
+def closing_server():
+    """A TCP server on 127.0.0.1 that accepts one connection, reads a little and closes it."""
+    import socket
+    import threading
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(1)
+
+    def serve():
+        conn, _ = srv.accept()
+        conn.settimeout(2)
+        try:
+            conn.recv(64)
+        except OSError:
+            pass
+        conn.close()
+        srv.close()
+    threading.Thread(target=serve, daemon=True).start()
+    return srv.getsockname()[1]
+
+
+@pytest.mark.parametrize("prog", ["rrr-hil-plant", "rrr-hil-board"])
+def test_closed_peer_is_a_lost_link(build, tmp_path, prog):
+    """The peer closes the TCP link: no SIGPIPE death (141), a message, a non-zero exit; the
+    plant's CSV holds the run up to the loss (renamed into place whole), no temporary file stays."""
+    port = closing_server()
+    out = tmp_path / "out.csv"
+    args = [os.path.join(build, prog), "--connect-port", str(port), "--scenario", "pd"]
+    if prog == "rrr-hil-plant":
+        args += ["--csv", str(out)]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=60)
+    assert r.returncode in (1, 2), (r.returncode, r.stdout, r.stderr)
+    assert r.returncode != 141
+    assert ("lost" in r.stdout + r.stderr) or ("closed" in r.stdout + r.stderr) or ("answered" in r.stderr), r.stdout + r.stderr
+    assert not [p for p in os.listdir(tmp_path) if p.startswith(".out.csv")]
