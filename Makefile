@@ -94,7 +94,7 @@ help:
 	@echo "  make cross      Cortex-M4F images (build/cross/), sizes;  make cross-m3: Cortex-M3 fixed point"
 	@echo "  make qemu-test  the images in QEMU against the host build (part of make test)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
-	@echo "  make fuzz       libFuzzer on the link and command decoders (FUZZ_TIME seconds each, default 60)"
+	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make clean      remove build/ (.venv and .wheelhouse stay)"
 	@echo "Options: REAL (numeric type of the control path), SAN=1 (ASan+UBSan), V=1 (verbose),"
 	@echo "  RRR_OFFLINE=1 (never fetch: a missing package is an error that names it)"
@@ -277,10 +277,14 @@ $(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) apps/sim_lcm.
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) -Wno-unused-parameter $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) -lpthread -lm
+$(FZ)/fuzz_files: tests/fuzz/fuzz_files.c $(FW_SRC) $(SIM_SRC) apps/cli.c apps/lcm_log.c apps/sim_args.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CLANG   $@")
+	$(Q)clang $(FUZZ_FLAGS) $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) -lpthread -lm
 fuzz:
 	$(ENSURE) fuzz
-	$(Q)$(MAKE) --no-print-directory $(FZ)/fuzz_link $(FZ)/fuzz_command
-	$(Q)for t in link command; do \
+	$(Q)$(MAKE) --no-print-directory $(FZ)/fuzz_link $(FZ)/fuzz_command $(FZ)/fuzz_files
+	$(Q)for t in link command files; do \
 	  set -- tests/fuzz/regressions/$$t/*[!.]*; \
 	  if [ -e "$$1" ]; then $(FZ)/fuzz_$$t "$$@" > $(FZ)/$$t-regressions.log 2>&1 || \
 	    { echo "fuzz_$$t: a regression input fails again (see $(FZ)/$$t-regressions.log)"; exit 1; }; \
@@ -304,6 +308,7 @@ test-c: $(TEST_BIN) $(APPS)
 	  echo "=== $$t"; RRR_BUILD=$(BUILD) $$t || fail=1; \
 	done; \
 	echo "=== tests/cli.sh"; BUILD=$(BUILD) REAL=$(REAL) sh tests/cli.sh || fail=1; \
+	echo "=== tests/cli_bad.sh"; BUILD=$(BUILD) sh tests/cli_bad.sh || fail=1; \
 	exit $$fail
 
 # REAL=fixed: the suites that run in the fixed-point build (tolerances in steps of Q12.19), and

@@ -12,12 +12,17 @@
 #include <unistd.h>
 
 static const char *program = "rrr";
+static int quiet_mode;
+
+void cli_set_quiet(int quiet) { quiet_mode = quiet; }
 
 void cli_set_program(const char *name) { program = name; }
 const char *cli_program(void) { return program; }
 
 int cli_fail(const char *fmt, ...)
 {
+    if (quiet_mode)
+        return 2;
     va_list ap;
     va_start(ap, fmt);
     fprintf(stderr, "%s: ", program);
@@ -125,7 +130,7 @@ int cli_out_check(const char *opt, const char *path)
             return cli_fail("%s %s: is a directory (expected a file name)", opt, path);
         if (!S_ISREG(st.st_mode))
             return cli_fail("%s %s: is not a regular file (a FIFO, a device or a socket: refused)", opt, path);
-    } else if (errno != ENOENT) {
+    } else if (errno != ENOENT && errno != ENOTDIR) { /* ENOTDIR: the folder check below says it */
         return cli_fail("%s %s: %s", opt, path, strerror(errno));
     }
     char dir[4096];
@@ -140,7 +145,8 @@ int cli_out_check(const char *opt, const char *path)
     if (slash && slash[1] == '\0' && slash != dir)
         return cli_fail("%s %s: expected a file name, not a folder", opt, path);
     if (stat(dir, &st) != 0)
-        return cli_fail("%s %s: the folder %s: %s", opt, path, dir, strerror(errno));
+        return errno == ENOTDIR ? cli_fail("%s %s: %s is not a folder", opt, path, dir)
+                                : cli_fail("%s %s: the folder %s: %s", opt, path, dir, strerror(errno));
     if (!S_ISDIR(st.st_mode))
         return cli_fail("%s %s: %s is not a folder", opt, path, dir);
     return 0;

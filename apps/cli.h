@@ -20,6 +20,9 @@
 void cli_set_program(const char *name);
 const char *cli_program(void);
 
+/* Messages off (a fuzzer calls the readers millions of times). */
+void cli_set_quiet(int quiet);
+
 /* "<program>: <message>\n" on stderr; returns 2 (the exit status of a refused input). */
 int cli_fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 

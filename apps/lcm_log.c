@@ -71,6 +71,8 @@ int lcm_log_tmp_url(const char *url, char *tmp_url, size_t url_len, char *tmp_pa
     if (lcm_log_url_path(url, path, sizeof path))
         return 1;
     const char *slash = strrchr(path, '/'), *opts = strchr(url + 7, '?');
+    if (!opts || !strstr(opts, "mode=w"))
+        return 1; /* LCM reads a file:// URL without mode=w: an input, not our log */
     const int dirlen = slash ? (int)(slash - path) + 1 : 0;
     if ((size_t)snprintf(tmp_path, path_len, "%.*s.%s.XXXXXX", dirlen, path, slash ? slash + 1 : path) >= path_len)
         return cli_fail("--lcm %s: the path is too long", path);

@@ -17,7 +17,7 @@ int lcm_log_url_path(const char *url, char *buf, size_t len);
 
 /* For a file:// URL: a temporary file beside its log (created, so the name is ours) and the
  * same URL naming it, for a run to write to and rename into place once the log is verified.
- * 0; 1 when the URL is not file:// (nothing to do); 2 after a message. */
+ * 0; 1 when the URL is not a file:// URL written with mode=w (nothing to do); 2 after a message. */
 int lcm_log_tmp_url(const char *url, char *tmp_url, size_t url_len, char *tmp_path, size_t path_len);
 
 #endif

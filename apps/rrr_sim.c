@@ -122,13 +122,16 @@ int main(int argc, char **argv)
     char logpath[4096], tmp_log[4096] = "", tmp_url[4200], msg[256];
     const char *url = a.lcm_url;
     if (a.lcm_url && lcm_log_url_path(a.lcm_url, logpath, sizeof logpath) == 0) {
-        /* a file:// log is written beside its name and renamed into place once verified */
-        if (cli_out_check("--lcm", logpath) ||
-            lcm_log_tmp_url(a.lcm_url, tmp_url, sizeof tmp_url, tmp_log, sizeof tmp_log)) {
+        /* a file:// log (mode=w) is written beside its name and renamed into place once verified */
+        int t = cli_out_check("--lcm", logpath);
+        if (t == 0)
+            t = lcm_log_tmp_url(a.lcm_url, tmp_url, sizeof tmp_url, tmp_log, sizeof tmp_log);
+        if (t == 2) {
             sim_args_free(&a);
             return 2;
         }
-        url = tmp_url;
+        if (t == 0)
+            url = tmp_url;
     }
     csv_t csv = {NULL, a.csv_every, 0, c->kind != SCEN_OPENLOOP};
     cli_out_t out_csv = {{0}, {0}, NULL};

@@ -465,10 +465,8 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
         free(vals);
         return 0;
     }
-    if (rc == 0 && !scen) {
-        fputs(USAGE, stderr);
-        rc = cli_fail("--scenario is required");
-    }
+    if (rc == 0 && !scen)
+        rc = cli_fail("--scenario is required (openloop, pd, pid or idle; see --help)");
     if (rc == 0) {
         if (strcmp(scen, "openloop") == 0)
             scenario_default(&c, SCEN_OPENLOOP);

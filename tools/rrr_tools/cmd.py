@@ -16,20 +16,33 @@ Exit status: 0 accepted, 1 refused, 2 bad arguments, 3 no answer in time."""
 import argparse
 import hashlib
 import hmac
+import math
 import os
 import stat
 import select
 import sys
 import time
 
+from . import cli
 from . import types as T
 
 TYPES = {"arm": 1, "disarm": 2, "stop": 3, "clear": 4, "setpoint": 5, "gains": 6, "circle": 7, "scenario": 8,
          "estop": 9, "heartbeat": 10}
 
 
+def _num(s, what="a number"):
+    """A finite number (float() alone takes 'nan' and 'inf')."""
+    try:
+        v = float(s)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise ValueError(f"'{s}': expected {what}, a finite number")
+    return v
+
+
 def _triple(s):
-    v = [float(x) for x in s.split(",")]
+    v = [_num(x, "a gain") for x in s.split(",")]
     if len(v) == 1:
         v = v * 3
     if len(v) != 3:
@@ -54,7 +67,7 @@ def build(args):
     if args.command in need and len(v) != need[args.command]:
         raise ValueError(f"{args.command} takes {need[args.command]} value(s), got {len(v)}")
     if args.command == "setpoint":
-        m.pose = [float(x) for x in v]
+        m.pose = [_num(x, "a pose coordinate") for x in v]
         m.move_time = args.time
     elif args.command == "gains":
         if not v or v[0] not in ("pd", "pid"):
@@ -72,7 +85,7 @@ def build(args):
     elif args.command == "circle":
         if len(v) not in (4, 5):
             raise ValueError("circle takes CX CY R W [PHI]")
-        f = [float(x) for x in v]
+        f = [_num(x, "a circle parameter") for x in v]
         m.circle = f[:4]
         m.pose = [0.0, 0.0, f[4] if len(f) == 5 else 0.0]
     elif args.command == "scenario":
@@ -148,12 +161,15 @@ def send(lc, m, timeout, key=None):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="rrr-cmd", description=__doc__.splitlines()[0],
+    p = cli.Parser(prog="rrr-cmd", description=__doc__.splitlines()[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("--lcm", default=None, help="LCM URL (default: LCM's default, honouring LCM_DEFAULT_URL)")
-    p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for the answer (default 2)")
-    p.add_argument("--seq", type=int, default=None, help="sequence number (default: from the clock)")
-    p.add_argument("--time", type=float, default=0.0, help="setpoint: move time [s] (0: a step)")
+    p.add_argument("--timeout", type=cli.number(0.001, 3600, "a time [s]"), default=2.0,
+                   help="seconds to wait for the answer (default 2)")
+    p.add_argument("--seq", type=cli.whole(0, 2**31 - 1, "a sequence number"), default=None,
+                   help="sequence number, 0 to 2^31-1 (default: from the clock)")
+    p.add_argument("--time", type=cli.number(0, 600, "a move time [s]"), default=0.0,
+                   help="setpoint: move time [s] (0: a step)")
     p.add_argument("--key", default=None, help="sign with the HMAC key in this file (mode 0600)")
     p.add_argument("command", choices=sorted(TYPES))
     p.add_argument("values", nargs="*")
@@ -165,7 +181,11 @@ def main(argv=None):
         print(f"rrr-cmd: {e}", file=sys.stderr)
         return 2
     import lcm
-    lc = lcm.LCM(a.lcm) if a.lcm else lcm.LCM()
+    try:
+        lc = lcm.LCM(a.lcm) if a.lcm else lcm.LCM()
+    except RuntimeError:
+        print(f"rrr-cmd: --lcm {a.lcm or '(default)'}: LCM cannot open this URL", file=sys.stderr)
+        return 2
     ack = send(lc, m, a.timeout, key)
     if ack is None:
         print(f"rrr-cmd: no answer to {a.command} (seq {m.seq}) within {a.timeout} s", file=sys.stderr)

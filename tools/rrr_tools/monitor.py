@@ -2,13 +2,13 @@
 
 --text prints a line a period to the terminal; without it a plotting window scrolls
 the platform's position error, the constraint residual and the voltages."""
-import argparse
 import collections
 import math
 import select
 import sys
 import time
 
+from . import cli
 from . import types as T
 
 
@@ -22,7 +22,11 @@ class State:
         self.hist = collections.deque(maxlen=window)
 
     def on_telemetry(self, channel, data):
-        m = T.telemetry_t.decode(data)
+        try:
+            m = T.telemetry_t.decode(data)
+        except Exception:  # a corrupt or foreign message on the channel: counted, not fatal
+            self.bad = getattr(self, "bad", 0) + 1
+            return
         if self.last_seq is not None and m.seq != self.last_seq + 1:
             self.gaps += 1
         self.last_seq = m.seq
@@ -33,7 +37,10 @@ class State:
         self.hist.append((m.utime * 1e-6, err, max(abs(v) for v in m.phi_res), list(m.u)))
 
     def on_status(self, channel, data):
-        self.status = T.status_t.decode(data)
+        try:
+            self.status = T.status_t.decode(data)
+        except Exception:
+            self.bad = getattr(self, "bad", 0) + 1
 
     def line(self):
         m, s = self.tel, self.status
@@ -62,15 +69,22 @@ def pump(lc, seconds):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="rrr-monitor", description=__doc__.splitlines()[0])
+    p = cli.Parser(prog="rrr-monitor", description=__doc__.splitlines()[0])
     p.add_argument("--lcm", default=None, help="LCM URL (default: LCM's default)")
     p.add_argument("--text", action="store_true", help="print lines to the terminal instead of a window")
-    p.add_argument("--period", type=float, default=0.5, help="seconds between updates (default 0.5)")
-    p.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
-    p.add_argument("--window", type=int, default=5000, help="ticks the plot keeps (default 5000)")
+    p.add_argument("--period", type=cli.number(0.01, 3600, "a period [s]"), default=0.5,
+                   help="seconds between updates (default 0.5)")
+    p.add_argument("--duration", type=cli.number(0, 1e7, "a duration [s]"), default=None,
+                   help="stop after this many seconds")
+    p.add_argument("--window", type=cli.whole(10, 10**7, "a tick count"), default=5000,
+                   help="ticks the plot keeps (default 5000)")
     a = p.parse_args(argv)
     import lcm
-    lc = lcm.LCM(a.lcm) if a.lcm else lcm.LCM()
+    try:
+        lc = lcm.LCM(a.lcm) if a.lcm else lcm.LCM()
+    except RuntimeError:
+        print(f"rrr-monitor: --lcm {a.lcm or '(default)'}: LCM cannot open this URL", file=sys.stderr)
+        return 2
     st = State(a.window)
     lc.subscribe(T.CH_TELEMETRY, st.on_telemetry)
     lc.subscribe(T.CH_STATUS, st.on_status)

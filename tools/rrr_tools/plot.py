@@ -4,7 +4,6 @@ Writes joints.png (actuated joints vs desired), passive.png (passive joints and 
 estimates), platform.png (platform pose, estimate, desired), path.png (the path in the
 plane with the base and the desired path), est_error.png (estimation errors) and
 voltages.png."""
-import argparse
 import math
 import os
 import sys
@@ -15,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import logio  # noqa: E402
+from . import cli, logio  # noqa: E402
 
 L = 1.2
 BASE = np.array([[0.0, 0.0], [L, 0.0], [L / 2, L * math.sqrt(3) / 2]])
@@ -105,23 +104,27 @@ def plot_run(run, outdir, title=None):
     return written
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="rrr-plot", description=__doc__.splitlines()[0])
+def _main(argv):
+    p = cli.Parser(prog="rrr-plot", description=__doc__.splitlines()[0])
     p.add_argument("input", help="LCM log (lcm-logger format) or rrr-sim CSV")
-    p.add_argument("-o", "--outdir", default=".", help="where the PNG files go (default: here)")
+    p.add_argument("-o", "--outdir", default=".", help="the folder the PNG files go into (default: here)")
     p.add_argument("--title", help="a label for the figure titles (default: the input's name)")
     a = p.parse_args(argv)
-    try:
-        run = logio.read(a.input, progress=True)
-    except (OSError, ValueError) as e:
-        print(f"rrr-plot: {e}", file=sys.stderr)
-        return 2
+    run = logio.read(a.input, progress=True)
     if len(run["t"]) == 0:
-        print(f"rrr-plot: {a.input}: no telemetry to plot", file=sys.stderr)
-        return 2
-    for path in plot_run(run, a.outdir, a.title):
+        raise cli.UserError(f"{a.input}: no telemetry to plot")
+    cli.check_output_dir(a.outdir, "-o")
+    try:
+        written = plot_run(run, a.outdir, a.title)
+    except OSError as e:
+        raise cli.UserError(f"-o {a.outdir}: {e.strerror or e}") from None
+    for path in written:
         print(path)
     return 0
+
+
+def main(argv=None):
+    return cli.run("rrr-plot", _main, argv)
 
 
 if __name__ == "__main__":

@@ -78,7 +78,7 @@ sleep 0.8
 {cmdline} arm
 {cmdline} setpoint 0.40 0.45 0 --time 1
 {cmdline} setpoint 2 2 0 || true                   # unreachable
-{cmdline} setpoint nan 0.45 0 || true              # not a number
+{cmdline} setpoint nan 0.45 0 || true              # not a number: refused by rrr-cmd itself
 {cmdline} gains pid 2850 1e7 250 || true           # violates (17)
 {cmdline} gains pd -1 120 || true                  # Kp <= 0
 {raw} unknown || true
@@ -93,7 +93,7 @@ cat '{tmp_path}/sim.txt'
     assert "arm: accepted" in out
     assert out.count("setpoint: accepted") == 1
     assert "setpoint: refused: pose unreachable by the legs" in out
-    assert "setpoint: refused: NaN or infinity" in out
+    assert "'nan': expected a pose coordinate, a finite number" in p.stderr  # never sent
     assert "gains: refused: gains violate their conditions: the PID needs" in out
     assert out.count("gains: refused") == 2
     assert "raw unknown: refused: unknown command type 42" in out
@@ -101,4 +101,4 @@ cat '{tmp_path}/sim.txt'
     # the accepted setpoint moved the platform there, and no refused one changed it
     final = [l for l in out.splitlines() if l.startswith("final error")][0]
     assert float(final.split()[2]) < 0.1, final  # mm
-    assert "2 accepted, 7 refused" in out, lines
+    assert "2 accepted, 6 refused" in out, lines  # the NaN setpoint never left rrr-cmd

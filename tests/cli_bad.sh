@@ -1,0 +1,220 @@
+#!/bin/sh
+# Bad input on every door of the C programs, table-driven: each case asserts the exit status,
+# that stderr names the problem (a regular expression), and that no output file was left
+# behind (nor a temporary file beside it). Then a full disk (a 64 KiB tmpfs in a private
+# mount namespace) for CSV and LCM file output. Prints "N passed, N failed"; exits non-zero
+# on any failure.
+B=${BUILD:-build}
+S=$B/rrr-sim
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# refuse RC REGEX OUT command...: exit RC, stderr matches REGEX, OUT (if not -) not written
+refuse() {
+    want=$1; re=$2; out=$3; shift 3
+    [ "$out" = - ] || rm -f "$out"
+    timeout 60 "$@" > "$T/stdout" 2> "$T/stderr"; rc=$?
+    ok=1
+    [ "$rc" = "$want" ] || { ok=0; bad "$*: exit $rc, wanted $want ($(head -c 300 "$T/stderr"))"; }
+    if [ $ok = 1 ] && ! grep -qE -- "$re" "$T/stderr"; then
+        ok=0; bad "$*: stderr does not say /$re/: $(head -c 300 "$T/stderr")"
+    fi
+    if [ $ok = 1 ] && [ "$(wc -l < "$T/stderr")" -gt 3 ]; then
+        ok=0; bad "$*: more than three lines on stderr"
+    fi
+    if [ $ok = 1 ] && [ "$out" != - ]; then
+        d=$(dirname "$out"); n=$(basename "$out")
+        if [ -e "$out" ] || ls -a "$d" 2>/dev/null | grep -q "^\.$n\."; then ok=0; bad "$*: $out (or a temporary) left behind"; fi
+    fi
+    [ $ok = 1 ] && pass=$((pass + 1))
+}
+
+O=$T/out.csv
+printf 't,u1,u2,u3\n0,1,-1,0.5\n0.2,0,0,0\n' > $T/v.csv
+P="--scenario pd --duration 0.05 --csv $O"
+
+# ---- rrr-sim: numbers, whole and in range ----
+refuse 2 "duration.*1e\+06" $O $S $P --duration 1e16
+refuse 2 "duration" $O $S $P --duration 1e300
+refuse 2 "duration" $O $S $P --duration 0
+refuse 2 "duration" $O $S $P --duration -1
+refuse 2 "duration" $O $S $P --duration nan
+refuse 2 "duration" $O $S $P --duration inf
+refuse 2 "duration" $O $S $P --duration 0x10
+refuse 2 "duration" $O $S $P --duration ' 1'
+refuse 2 "duration" $O $S $P --duration '1 '
+refuse 2 "duration" $O $S $P --duration ''
+refuse 2 "duration" $O $S $P --duration 1s
+refuse 2 "more ticks than a run can count" $O $S $P --duration 900000 --tick-hz 20000
+refuse 2 "xd.*3 numbers" $O $S $P --xd 0.45,,0.51,0
+refuse 2 "xd" $O $S $P --xd 0.45,0.51,
+refuse 2 "xd" $O $S $P --xd ,0.45,0.51
+refuse 2 "xd" $O $S $P --xd 0.45,0.51
+refuse 2 "xd" $O $S $P --xd 0.45,0.51,0,1
+refuse 2 "xd" $O $S $P --xd 0.45,0.51,nan
+refuse 2 "xd" $O $S $P --xd 100,0.51,0
+refuse 2 "x0" $O $S $P --x0 0.36,0.38
+refuse 2 "x0.*unreachable" $O $S $P --x0 3,3,0
+refuse 2 "seed.*whole number" $O $S $P --seed -1
+refuse 2 "seed" $O $S $P --seed 1.5
+refuse 2 "seed" $O $S $P --seed 18446744073709551616
+refuse 2 "seed" $O $S $P --seed 1e3
+refuse 2 "seed" $O $S $P --seed +1
+refuse 2 "tick-hz" $O $S $P --tick-hz 499
+refuse 2 "tick-hz" $O $S $P --tick-hz 20001
+refuse 2 "tick-hz" $O $S $P --tick-hz 1e3x
+refuse 2 "counts" $O $S $P --counts 3
+refuse 2 "counts" $O $S $P --counts 1e5
+refuse 2 "counts" $O $S $P --counts 2000000000
+refuse 2 "supply" $O $S $P --supply 0
+refuse 2 "supply" $O $S $P --supply 1e9
+refuse 2 "plant-step" $O $S $P --plant-step 1
+refuse 2 "plant-step" $O $S $P --plant-step 0
+refuse 2 "csv-every" $O $S $P --csv-every 0
+refuse 2 "kp.*one number or 3" $O $S $P --kp 1,2
+refuse 2 "kp" $O $S $P --kp 1,,3
+refuse 2 "kp" $O $S $P --kp -5
+refuse 2 "gains too high" $O $S $P --kp 1e9
+refuse 2 "kd" $O $S $P --kd abc
+refuse 2 "K" $O $S $P --K 1,2,3
+refuse 2 "est-init-error" $O $S $P --est-init-error 1,2,3,4,5
+refuse 2 "est-init-error" $O $S $P --est-init-error 0,0,0,0,0,5
+refuse 2 "move" $O $S $P --move 0
+refuse 2 "move" $O $S $P --move 5000
+refuse 2 "move applies to --scenario pd" $O $S --scenario pid --duration 0.05 --csv $O --move 1
+refuse 2 "circle" $O $S --scenario pid --csv $O --circle 0.3,0.4,0.12
+refuse 2 "refused" $O $S --scenario pid --csv $O --circle 0.30,0.40,0.12,1e6
+refuse 2 "missed-max" $O $S $P --missed-max 1001
+refuse 2 "missed-max" $O $S $P --missed-max -1
+refuse 2 "lcm-every" $O $S $P --lcm-every 0
+refuse 2 "lcm-queue.*power of two" $O $S $P --lcm-queue 1000
+refuse 2 "heartbeat" $O $S $P --heartbeat -1
+refuse 2 "heartbeat" $O $S $P --heartbeat 1e5
+refuse 2 "estimator" $O $S $P --estimator rk4
+refuse 2 "sensors" $O $S $P --sensors perfect
+refuse 2 "scenario" $O $S --scenario nope --csv $O
+refuse 2 "scenario is required" $O $S --csv $O
+refuse 2 "unknown option" $O $S $P --frob 1
+refuse 2 "unexpected argument" $O $S $P stray
+refuse 2 "needs a value" $O $S $P --duration
+refuse 2 "replay takes only the log" $O $S $P --replay x.log
+refuse 2 "auth-key needs --lcm" $O $S $P --auth-key $T/nokey
+refuse 2 "another solution" $O $S $P --xd 0.36,0.38,3.0
+# ---- fault injection: what the simulated HAL can represent ----
+refuse 2 "SIGMA" $O $S $P --inject encoder-noise=1e300:1@0.01
+refuse 2 "SIGMA" $O $S $P --inject encoder-noise=0:1@0.01
+refuse 2 "MS" $O $S $P --inject overrun=3e9:1@0.01
+refuse 2 "joint must be" $O $S $P --inject encoder-stuck:4@0.01
+refuse 2 "joint must be" $O $S $P --inject encoder-stuck:12@0.01
+refuse 2 "TIME" $O $S $P --inject encoder-stuck:1@nan
+refuse 2 "TIME" $O $S $P --inject encoder-stuck:1@-1
+refuse 2 "TIME" $O $S $P --inject encoder-stuck:1@1e9
+refuse 2 "unknown kind" $O $S $P --inject frobnicate:1@0.1
+refuse 2 "needs a value" $O $S $P --inject encoder-glitch:1@0.1
+refuse 2 "takes no" $O $S $P --inject motor-open=3:1@0.1
+refuse 2 "whole number of counts" $O $S $P --inject encoder-glitch=0.5:1@0.1
+# ---- output paths ----
+mkdir -p $T/adir; : > $T/afile; ln -s $T/target.csv $T/link.csv; mkfifo $T/fifo
+refuse 2 "symbolic link" - $S --scenario pd --duration 0.05 --csv $T/link.csv
+[ ! -e $T/target.csv ] && pass=$((pass + 1)) || bad "the symlink's target was written"
+refuse 2 "not a regular file" - $S --scenario pd --duration 0.05 --csv $T/fifo
+[ -p $T/fifo ] && pass=$((pass + 1)) || bad "the FIFO was replaced"
+refuse 2 "is a directory" - $S --scenario pd --duration 0.05 --csv $T/adir
+refuse 2 "No such file" $T/none/x.csv $S --scenario pd --duration 0.05 --csv $T/none/x.csv
+refuse 2 "not a folder" - $S --scenario pd --duration 0.05 --csv $T/afile/x.csv
+refuse 2 "empty path" - $S --scenario pd --duration 0.05 --csv ''
+refuse 2 "symbolic link" - $S --scenario pd --duration 0.05 --lcm "file://$T/link.csv?mode=w"
+refuse 2 "is a directory" - $S --scenario pd --duration 0.05 --lcm "file://$T/adir?mode=w"
+# ---- the voltage profile ----
+printf 't,u1,u2,u3\n0,1,,1,1\n' > $T/b1.csv
+printf 't,u1,u2,u3\n\0000,1,1,1\n' > $T/b2.csv
+{ printf 't,u1,u2,u3\n'; head -c 200000 /dev/zero; } > $T/b3.csv
+{ printf 't,u1,u2,u3\n0,'; head -c 1000 /dev/zero | tr '\0' '1'; printf ',1,1\n'; } > $T/b4.csv
+printf 't,u1,u2,u3\n0,1,1,\n' > $T/b5.csv
+printf 't,u1,u2,u3\n0,1,1,1e5\n' > $T/b6.csv
+printf 't,u1,u2,u3\n-1,1,1,1\n' > $T/b7.csv
+printf 't,u1,u2,u3\n' > $T/b8.csv
+: > $T/b9.csv
+printf 't,u1,u2,u3\n0, 1,1,1\n' > $T/b10.csv
+V="--scenario openloop --duration 0.05 --csv $O --voltages"
+refuse 2 "b1.csv:2: expected four" $O $S $V $T/b1.csv
+refuse 2 "b2.csv:2: a NUL byte" $O $S $V $T/b2.csv
+refuse 2 "b3.csv:2: a NUL byte" $O $S $V $T/b3.csv
+refuse 2 "b4.csv:2: a line longer" $O $S $V $T/b4.csv
+refuse 2 "b5.csv:2: expected four" $O $S $V $T/b5.csv
+refuse 2 "b6.csv:2: .*1000 V" $O $S $V $T/b6.csv
+refuse 2 "b7.csv:2: .*t in" $O $S $V $T/b7.csv
+refuse 2 "no voltage rows" $O $S $V $T/b8.csv
+refuse 2 "empty file" $O $S $V $T/b9.csv
+refuse 2 "b10.csv:2: expected four" $O $S $V $T/b10.csv
+refuse 2 "is a directory" $O $S $V $T/adir
+refuse 2 "No such file" $O $S $V $T/none.csv
+refuse 2 "needs --voltages" $O $S --scenario openloop --csv $O
+refuse 2 "applies to --scenario openloop" $O $S --scenario pd --csv $O --voltages $T/v.csv
+# ---- the replay's log ----
+$S --scenario pd --duration 0.2 --lcm "file://$T/r.log?mode=w" > /dev/null || bad "a log for the replay"
+sz=$(wc -c < $T/r.log)
+head -c $((sz - 50)) $T/r.log > $T/cut.log
+head -c $((sz / 3)) $T/r.log > $T/third.log
+{ head -c 1000 $T/r.log; head -c 64 /dev/urandom; tail -c $((sz - 1000)) $T/r.log; } > $T/junk.log
+head -c 3000 /dev/urandom > $T/random.log
+: > $T/empty.log
+refuse 2 "truncated or corrupt at byte" - $S --replay $T/cut.log
+refuse 2 "truncated or corrupt at byte" - $S --replay $T/third.log
+refuse 2 "truncated or corrupt at byte [0-9]+ of [0-9]+, after [0-9]+ events" - $S --replay $T/junk.log
+refuse 2 "truncated or corrupt at byte 0" - $S --replay $T/random.log
+refuse 2 "no RRR_RUN_INFO" - $S --replay $T/empty.log
+refuse 2 "not a regular file" - $S --replay /dev/zero
+refuse 2 "No such file" - $S --replay $T/none.log
+refuse 2 "is a directory|not a regular" - $S --replay $T/adir
+out=$($S --replay $T/r.log) && echo "$out" | grep -q identical && pass=$((pass + 1)) || bad "the whole log replays: $out"
+# ---- rrr-kin ----
+refuse 2 "" - $B/rrr-kin ik 0.3 0.4
+refuse 2 "" - $B/rrr-kin ik 0.3 0.4 nan
+refuse 2 "" - $B/rrr-kin fk 1 2 3x
+# ---- the bench programs ----
+H=$B/rrr-hil-board; L=$B/rrr-hil-plant
+refuse 2 "connect-port.*65535" - $H --connect-port 99999 --scenario pd
+refuse 2 "connect-port" - $H --connect-port 0 --scenario pd
+refuse 2 "connect-port" - $H --connect-port 80x --scenario pd
+refuse 2 "timeout-ms" - $H --connect-port 5000 --timeout-ms inf --scenario pd
+refuse 2 "timeout-ms" - $H --connect-port 5000 --timeout-ms 5e11 --scenario pd
+refuse 2 "timeout-ms" - $H --connect-port 5000 --timeout-ms 0 --scenario pd
+refuse 2 "needs a value" - $H --scenario pd --tty
+refuse 2 "usage" - $H --scenario pd
+refuse 2 "^rrr-hil-board: --duration" - $H --tty /dev/null --scenario pd --duration 1e16
+refuse 2 "closed loop|scenario" - $H --tty /dev/null --scenario openloop --voltages $T/v.csv
+refuse 2 "connect-port" - $L --connect-port 99999 --scenario pd
+refuse 2 "command-at" - $L --pty --scenario pd --command-at nan:arm
+refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:frob
+refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:setpoint,0.4,0.4
+refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:setpoint,0.4,,0.4,0
+refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:arm,3
+refuse 2 "answer-timeout-ms" - $L --pty --scenario pd --answer-timeout-ms -1
+refuse 2 "stop-after" - $L --pty --scenario pd --stop-after nan
+refuse 2 "corrupt-every" - $L --pty --scenario pd --corrupt-every -3
+refuse 2 "usage" - $L --scenario pd
+refuse 2 "symbolic link" - $L --pty --scenario pd --csv $T/link.csv
+refuse 2 "auth-key needs --lcm" - $L --pty --scenario pd --auth-key $T/nokey
+
+# ---- a full disk: a write error is an error, and nothing half-written stays ----
+if unshare -m true 2>/dev/null; then
+    mkdir -p $T/full
+    unshare -m sh -c "mount -t tmpfs -o size=64k tmpfs $T/full &&
+      $S --scenario pd --duration 3 --csv-every 0.001 --csv $T/full/o.csv > /dev/null 2> $T/full-csv.err; echo \$? > $T/full-csv.rc;
+      ls -a $T/full > $T/full-csv.ls;
+      $S --scenario pd --duration 3 --lcm file://$T/full/r.log?mode=w > /dev/null 2> $T/full-lcm.err; echo \$? > $T/full-lcm.rc;
+      ls -a $T/full > $T/full-lcm.ls"
+    [ "$(cat $T/full-csv.rc)" = 1 ] && grep -q "write failed after [0-9]* bytes" $T/full-csv.err &&
+      [ "$(grep -vc '^\.\.\?$' $T/full-csv.ls)" = 0 ] && pass=$((pass + 1)) ||
+      bad "full disk, CSV: exit $(cat $T/full-csv.rc), $(cat $T/full-csv.err), left: $(cat $T/full-csv.ls | tr '\n' ' ')"
+    [ "$(cat $T/full-lcm.rc)" = 1 ] && grep -q "truncated or corrupt\|holds" $T/full-lcm.err &&
+      grep -q "nothing written" $T/full-lcm.err && [ "$(grep -vc '^\.\.\?$' $T/full-lcm.ls)" = 0 ] && pass=$((pass + 1)) ||
+      bad "full disk, LCM: exit $(cat $T/full-lcm.rc), $(cat $T/full-lcm.err), left: $(cat $T/full-lcm.ls | tr '\n' ' ')"
+else
+    echo "cli_bad: the full-disk cases need unshare -m (root): skipped"
+fi
+echo "cli_bad: $pass passed, $fail failed"
+[ $fail = 0 ]
