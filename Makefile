@@ -290,7 +290,7 @@ fuzz:
 	    { echo "fuzz_$$t: a regression input fails again (see $(FZ)/$$t-regressions.log)"; exit 1; }; \
 	    echo "fuzz_$$t: $$# regression input(s) pass"; fi; \
 	  rm -rf $(FZ)/corpus-$$t && mkdir -p $(FZ)/corpus-$$t && cp tests/fuzz/corpus/$$t/* $(FZ)/corpus-$$t/; \
-	  $(FZ)/fuzz_$$t -max_total_time=$(FUZZ_TIME) -print_final_stats=1 $(FZ)/corpus-$$t > $(FZ)/$$t.log 2>&1; rc=$$?; \
+	  $(FZ)/fuzz_$$t -max_total_time=$(FUZZ_TIME) -print_final_stats=1 -artifact_prefix=$(FZ)/$$t- $(FZ)/corpus-$$t > $(FZ)/$$t.log 2>&1; rc=$$?; \
 	  grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|Test unit written' $(FZ)/$$t.log | sed "s/^/fuzz_$$t: /"; \
 	  [ $$rc = 0 ] || { echo "fuzz_$$t: FAILED (see $(FZ)/$$t.log)"; exit 1; }; \
 	done
@@ -476,7 +476,14 @@ check-portable:
 	@bad=$$(grep -nE 'stm32|STM32|netduino|#include *[<"][^>"]*(sim_hal|boards)/|#include *[<"](stdio|stdlib|malloc|pthread|unistd|time|lcm/lcm)\.h' \
 	  firmware/*.c firmware/*.h hal/*.h || true); \
 	if [ -n "$$bad" ]; then echo "check-portable: the portable core names a board or an OS header:"; echo "$$bad"; exit 1; fi; \
-	echo "check-portable: firmware/ and hal/ are board- and OS-free"
+	for f in hal/*.h; do for i in $$(sed -n 's/^#include *"\([^"]*\)".*/\1/p' $$f); do \
+	  [ -e hal/$$i ] || { echo "check-portable: $$f includes $$i: hal/ includes nothing but itself"; exit 1; }; done; done; \
+	for f in firmware/*.c firmware/*.h; do for i in $$(sed -n 's/^#include *"\([^"]*\)".*/\1/p' $$f); do \
+	  [ -e firmware/$$i ] || [ -e hal/$$i ] || { echo "check-portable: $$f includes $$i: the core includes only itself and hal/"; exit 1; }; done; done; \
+	for f in firmware/boards/*/*.c firmware/boards/*/*.h; do [ -e "$$f" ] || continue; \
+	  if grep -qE '#include *"(plant|sim_hal|scenario)\.h"' $$f && ! echo $$f | grep -qE 'boards/(qemu|qemu_hil|mps2_an385)/'; then \
+	    echo "check-portable: $$f, a real board, includes the plant"; exit 1; fi; done; \
+	echo "check-portable: firmware/ and hal/ are board- and OS-free; hal/ includes only itself; boards never include the plant"
 
 clean:
 	rm -rf build

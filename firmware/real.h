@@ -17,14 +17,14 @@
 #ifndef RRR_REAL_H
 #define RRR_REAL_H
 
+#include "hal_real.h" /* real_t itself: the HAL contract speaks in it */
+
 #if defined(RRR_REAL_FIXED)
 #include "real_fixed.h"
 #else
 #include <math.h>
 
 #if defined(RRR_REAL_FLOAT)
-typedef float real_t;
-#define RR_TYPE_NAME "float"
 #define RR(x) ((real_t)(x##f))
 #define RR_EPS 1.1920929e-7f
 static inline real_t rr_sin(real_t a) { return sinf(a); }
@@ -33,8 +33,6 @@ static inline real_t rr_sqrt(real_t a) { return sqrtf(a); }
 static inline real_t rr_fabs(real_t a) { return fabsf(a); }
 static inline real_t rr_floor(real_t a) { return floorf(a); }
 #else
-typedef double real_t;
-#define RR_TYPE_NAME "double"
 #define RR(x) ((real_t)(x))
 #define RR_EPS 2.220446049250313e-16
 static inline real_t rr_sin(real_t a) { return sin(a); }

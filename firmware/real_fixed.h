@@ -25,8 +25,7 @@
 #include <math.h> /* NAN, for rr_to_double only */
 #include <stdint.h>
 
-typedef int32_t real_t;
-#define RR_TYPE_NAME "fixed"
+#include "hal_real.h" /* real_t: int32_t, Q12.19 */
 
 #define RR_FRAC 19
 #define RR_NAN INT32_MIN

@@ -17,7 +17,7 @@
 
 #include <stdint.h>
 
-#include "real.h"
+#include "hal_real.h"
 
 #define HAL_NJOINT 3
 

@@ -1,6 +1,8 @@
 /* sim_hal.c - the simulated HAL (see sim_hal.h). */
 #include "sim_hal.h"
 
+#include "real.h" /* the conversions between the plant's doubles and real_t */
+
 #include <errno.h>
 #include <ctype.h>
 #include <sched.h>

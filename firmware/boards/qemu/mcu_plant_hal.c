@@ -1,6 +1,8 @@
 /* mcu_plant_hal.c - see mcu_plant_hal.h. */
 #include "mcu_plant_hal.h"
 
+#include "real.h"
+
 #include <math.h>
 #include <string.h>
 
