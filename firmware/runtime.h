@@ -24,7 +24,7 @@
 #include "telemetry.h"
 #include "trajectory.h"
 
-typedef enum { RRR_LAW_PD = 0, RRR_LAW_CTC = 1 } rrr_law_t;
+typedef enum { RRR_LAW_PD = 0, RRR_LAW_CTC = 1 } rrr_law_t; /* "pd", "pid" (laws.h) */
 
 /* The highest tick rate: 20 kHz, or 4 kHz in fixed point (Q12.19 holds rates below 4096). */
 #if defined(RRR_REAL_FIXED)
@@ -33,7 +33,7 @@ typedef enum { RRR_LAW_PD = 0, RRR_LAW_CTC = 1 } rrr_law_t;
 #define RRR_TICK_HZ_MAX RR(20000.0)
 #endif
 
-typedef struct {
+typedef struct rrr_config {
     real_t tick_hz;            /* 500 .. RRR_TICK_HZ_MAX [Hz] */
     rrr_law_t law;
     rrr_pd_gains_t pd;
@@ -62,7 +62,7 @@ typedef struct {
 } rrr_config_t;
 
 
-typedef struct {
+typedef struct rrr_runtime {
     const rrr_model_t *m;
     rrr_hal_t hal;
     rrr_config_t cfg;

@@ -1,0 +1,116 @@
+/* supervision.c - the tick's fault checks, their counters, and the one "outputs off". */
+#include "runtime_internal.h"
+
+/* The one "outputs off": the bridges off now, the voltages zero, the law's state reset. */
+void rrr_rt_outputs_off(rrr_runtime_t *rt)
+{
+    rt->hal.disable_outputs(rt->hal.ctx);
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->u[i] = RR(0.0);
+    rrr_law_ops(rt->cfg.law)->reset(rt);
+}
+
+/* Trip a fault detected in tick number `tick`: outputs off in the same tick. */
+void rrr_rt_fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick)
+{
+    rrr_rt_outputs_off(rt);
+    rrr_safety_trip(&rt->safety, err, rt->fault_value, tick);
+}
+
+void rrr_rt_fault(rrr_runtime_t *rt, rrr_err_t err) { rrr_rt_fault_at(rt, err, rt->tick); }
+
+/* A joint faster than the limit: checked before the law uses the speed (in fixed point a
+ * wild speed would otherwise overflow the law first and be reported as NaN). */
+rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (rr_fabs(rt->thetadot[i]) > rt->cfg.speed_fault) {
+            rt->fault_value = rt->thetadot[i];
+            return RRR_E_SPEED;
+        }
+    return RRR_OK;
+}
+
+/* Task-space consistency: with the joints near their targets, the estimated pose must be where
+ * the target's pose plus the Jacobian's share of the joint error puts it,
+ *     r = (xhat - x_d) - J (theta - theta_d),  J = -Phi_y^-1 Phi_theta (the tick's factorisation),
+ * which is second order in the joint error on the target's branch (below 2 mm for joint errors
+ * under 0.05 rad in this workspace) and the distance between two solutions of the same joint
+ * angles on another (tens of millimetres): the platform went to another working mode. */
+#define BRANCH_GATE RR(0.05)   /* [rad] judged only when every joint error is below this */
+#define BRANCH_POS_MAX RR(0.01) /* [m] */
+#define BRANCH_PHI_MAX RR(0.05) /* [rad] */
+static rrr_err_t branch(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG])
+{
+    real_t e[RRR_NLEG], pt[RRR_NY], dy[RRR_NY];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        e[i] = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
+        if (rr_fabs(e[i]) > BRANCH_GATE)
+            return RRR_OK;
+    }
+    rrr_kin_phi_theta_mul(rt->m, &rt->est.ev, e, pt);
+    rrr_kin_solve_y(rt->m, &rt->est.ev, pt, dy); /* J e = -dy */
+    const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
+    const real_t ry = rr_add(rr_sub(rt->est.yhat[4], x_d[1]), dy[4]);
+    const real_t rphi = rr_add(rr_wrap_angle(rr_sub(rt->est.yhat[5], x_d[2])), dy[5]);
+    if (rr_fabs(rx) > BRANCH_POS_MAX || rr_fabs(ry) > BRANCH_POS_MAX || rr_fabs(rphi) > BRANCH_PHI_MAX) {
+        rt->fault_value = rr_max(rr_max(rr_fabs(rx), rr_fabs(ry)), rr_fabs(rphi));
+        return RRR_E_BRANCH;
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
+                              const real_t u_prev[RRR_NLEG])
+{
+    if (rt->heartbeat_ticks > 0 && ++rt->since_command > rt->heartbeat_ticks) {
+        rt->fault_value = rr_from_int((long)rt->since_command);
+        return RRR_E_HEARTBEAT;
+    }
+    rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + 1u : 0u;
+    if (rt->sat_max_ticks > 0 && rt->sat_run > rt->sat_max_ticks) {
+        rt->fault_value = rr_from_int((long)rt->sat_run);
+        return RRR_E_SATURATION;
+    }
+    if (rt->est.residual > rt->cfg.residual_max) {
+        rt->fault_value = rt->est.residual;
+        return RRR_E_RESIDUAL;
+    }
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t e = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
+        if (rr_fabs(e) > rt->cfg.track_err_max) {
+            rt->fault_value = e;
+            return RRR_E_TRACKING;
+        }
+        rt->track_run[i] = rr_fabs(e) > rt->cfg.track_hold_err ? rt->track_run[i] + 1u : 0u;
+        if (rt->track_hold_ticks > 0 && rt->track_run[i] > rt->track_hold_ticks) {
+            rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
+            return RRR_E_TRACKING;
+        }
+        /* a counter that stays still while its motor is driven hard (the drive residual,
+         * drive_observer.h, judges the motion the whole chain should show, at any voltage) */
+        if (rt->stale_ticks > 0 && rt->sense.unchanged[i] >= rt->stale_ticks &&
+            rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) {
+            rt->fault_value = rr_from_int(i + 1);
+            return RRR_E_ENCODER;
+        }
+    }
+    return branch(rt, target, x_d);
+}
+
+/* The drive residual (drive_observer.h), every tick the sensing and the estimate are healthy,
+ * with the voltages this tick wrote (zero when off); judged only while driving. */
+void rrr_rt_supervise(rrr_runtime_t *rt)
+{
+    if (!rt->est_valid || rt->health != RRR_OK) {
+        rrr_dobs_reset(&rt->dobs);
+        return;
+    }
+    int j = 0;
+    rrr_err_t err = rrr_dobs_update(&rt->dobs, rt->m, &rt->est.ev, rt->theta, rt->thetadot, rt->est.yhat_dot, rt->u,
+                                    rt->h, &j);
+    if (err != RRR_OK && rrr_safety_running(&rt->safety)) {
+        rt->fault_value = err == RRR_E_DRIVE_RESIDUAL ? rt->dobs.d[j] : RR(0.0);
+        rrr_rt_fault(rt, err);
+    }
+}
