@@ -202,7 +202,8 @@ $(BUILD)/obj/tests/%.o: tests/%.c
 	$(Q)$(CC) $(HOST_CFLAGS) $(CMOCKA_CFLAGS) $(INC) -Itests -c $< -o $@
 
 # the host LCM layer's own suite links LCM and libsodium
-$(BUILD)/obj/tests/test_lcm_io.o: $(GEN)/.stamp
+$(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/test_contract.o: $(GEN)/.stamp
+$(BUILD)/obj/tests/test_contract.o: HOST_CFLAGS += -I$(GEN)/c
 $(BUILD)/obj/tests/test_lcm_io.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -D_DEFAULT_SOURCE
 $(BUILD)/tests/test_lcm_io: $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/support.o $(BUILD)/libhost.a \
   $(BUILD)/liblcmtypes.a $(BUILD)/libfw.a

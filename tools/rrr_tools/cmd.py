@@ -26,8 +26,7 @@ import time
 from . import cli
 from . import types as T
 
-TYPES = {"arm": 1, "disarm": 2, "stop": 3, "clear": 4, "setpoint": 5, "gains": 6, "circle": 7, "scenario": 8,
-         "estop": 9, "heartbeat": 10}
+TYPES = T.COMMANDS
 
 
 def _num(s, what="a number"):
@@ -75,12 +74,12 @@ def build(args):
         if v[0] == "pd":
             if len(v) != 3:
                 raise ValueError("gains pd takes KP KD")
-            m.law = 0
+            m.law = T.LAWS["pd"]
             m.kp, m.kd = _triple(v[1]), _triple(v[2])
         else:
             if len(v) != 4:
                 raise ValueError("gains pid takes KP KI KD")
-            m.law = 1
+            m.law = T.LAWS["pid"]
             m.kp, m.ki, m.kd = _triple(v[1]), _triple(v[2]), _triple(v[3])
     elif args.command == "circle":
         if len(v) not in (4, 5):

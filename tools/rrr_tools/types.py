@@ -18,4 +18,10 @@ CH_COMMAND_SIGNED = "RRR_COMMAND_SIGNED"
 CH_ACK = "RRR_COMMAND_ACK"
 CH_RUN_INFO = "RRR_RUN_INFO"
 
-MODES = {0: "boot", 1: "idle", 2: "running", 3: "fault", 4: "armed", 5: "estop"}
+# The contract's numbers come from the messages' constants (lcmtypes/, checked against the
+# firmware's headers by tests/test_contract.c); nothing is restated here.
+MODES = {getattr(telemetry_t, n): n[len("MODE_"):].lower() for n in dir(telemetry_t) if n.startswith("MODE_")}
+ERRORS = {getattr(command_ack_t, n): n[len("E_"):].lower() for n in dir(command_ack_t) if n.startswith("E_")}
+COMMANDS = {n.lower(): getattr(command_t, n) for n in ("ARM", "DISARM", "STOP", "CLEAR", "SETPOINT", "GAINS", "CIRCLE",
+                                                       "SCENARIO", "ESTOP", "HEARTBEAT")}
+LAWS = {"pd": command_t.LAW_PD, "pid": command_t.LAW_CTC}  # the firmware's laws.h names

@@ -12,6 +12,32 @@ import struct
 class command_ack_t(object):
     __slots__ = ["utime", "seq", "type", "accepted", "error", "reason"]
 
+    E_OK = 0
+    E_ARG = 1
+    E_NONFINITE = 2
+    E_SINGULAR = 3
+    E_ILL_COND = 4
+    E_UNREACHABLE = 5
+    E_NEAR_SINGULAR = 6
+    E_NO_CONVERGENCE = 7
+    E_ASSEMBLY = 8
+    E_GAINS = 9
+    E_CONFIG = 10
+    E_HAL = 11
+    E_OVERRUN = 12
+    E_ENCODER = 13
+    E_RESIDUAL = 14
+    E_STATE = 15
+    E_SPEED = 16
+    E_TRACKING = 17
+    E_WATCHDOG = 18
+    E_SATURATION = 19
+    E_HEARTBEAT = 20
+    E_BRANCH = 21
+    E_GAINS_RATE = 22
+    E_DRIVE = 23
+    E_DRIVE_RESIDUAL = 24
+
     def __init__(self):
         self.utime = 0
         self.seq = 0

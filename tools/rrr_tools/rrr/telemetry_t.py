@@ -12,6 +12,16 @@ import struct
 class telemetry_t(object):
     __slots__ = ["utime", "seq", "tick", "t", "mode", "fault", "limits", "fault_value", "theta", "hal_thetadot", "has_velocity", "counts", "rad_per_count", "thetadot", "theta_d", "thetadot_d", "thetaddot_d", "x_d", "yhat", "yhat_dot", "phi_res", "u", "compute_ns", "has_truth", "theta_true", "y_true"]
 
+    MODE_BOOT = 0
+    MODE_IDLE = 1
+    MODE_RUNNING = 2
+    MODE_FAULT = 3
+    MODE_ARMED = 4
+    MODE_ESTOP = 5
+    LIMIT_VOLTAGE = 1
+    LIMIT_SINK = 2
+    LIMIT_ANTIWINDUP = 4
+
     def __init__(self):
         self.utime = 0
         self.seq = 0
