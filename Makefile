@@ -211,6 +211,8 @@ $(BUILD)/tests/test_lcm_io: $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LCM_LIBS) -lpthread $(LDLIBS)
 
+$(BUILD)/obj/tests/test_fixed.o: HOST_CFLAGS += -Itests/reference
+$(BUILD)/tests/test_fixed: $(BUILD)/obj/tests/reference/fixed.o
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")

@@ -1,7 +1,6 @@
 /* real_fixed.c - the fixed-point real_t's square root and trigonometry (REAL=fixed). */
 #include "real.h"
 
-#include "fixed.h"
 
 #if defined(RRR_REAL_FIXED)
 
@@ -17,6 +16,27 @@ static const int32_t atan_q29[N_ROT] = {
 #define TWO_PI_Q29 3373259426LL
 #define HALF_PI_Q29 843314857
 #define TWO_PI_STEPS 3294199 /* 2 pi in Q12.19 */
+
+/* floor-or-nearest integer square root of a 64-bit value, bit by bit (no division; CLZ on a
+ * Cortex-M3/M4): exact to the nearest integer for every v; 0 for 0 */
+static uint64_t isqrt_u64(uint64_t v)
+{
+    if (v == 0)
+        return 0;
+    uint64_t r = 0, bit = (uint64_t)1 << ((63 - __builtin_clzll(v)) & ~1);
+    while (bit) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    if (v > r) /* round to nearest */
+        r++;
+    return r;
+}
 
 /* Q3.29 to Q12.19, rounded half up */
 static real_t q29_to_real(int32_t v) { return (real_t)rr_fx_round(v, 10); }
@@ -122,7 +142,7 @@ real_t rr_sqrt(real_t a)
     if (a == RR_NAN || a < 0)
         return RR_NAN;
     /* sqrt(a / 2^19) 2^19 = sqrt(a 2^19), below 2^25 */
-    return (real_t)fx_isqrt_u64((uint64_t)a << RR_FRAC);
+    return (real_t)isqrt_u64((uint64_t)a << RR_FRAC);
 }
 
 #endif

@@ -1,6 +1,7 @@
 /*
- * fixed.h - fixed-point arithmetic for the control path: the first building block of a
- * REAL=fixed build (issue 8), not yet used by the tick.
+ * fixed.h - general Q-format routines, kept as a measured reference beside the tests (the tick
+ * uses real_t in Q12.19, firmware/real_fixed.h; this library's explicit per-call formats and
+ * Q4.60 CORDIC are what tests/test_fixed.c measures Q12.19's routines against).
  *
  * Storage: int32_t with an explicit number of fractional bits per quantity ("Qm.n":
  * m integer bits incl. sign, n fractional, m + n = 32). Intermediates: int64_t.
