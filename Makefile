@@ -74,7 +74,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes
+  lcmtypes-py check-lcmtypes coverage
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -95,6 +95,7 @@ help:
 	@echo "  make qemu-test  the images in QEMU against the host build (part of make test)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
+	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"
 	@echo "  make clean      remove build/ (.venv and .wheelhouse stay)"
 	@echo "Options: REAL (numeric type of the control path), SAN=1 (ASan+UBSan), V=1 (verbose),"
 	@echo "  RRR_OFFLINE=1 (never fetch: a missing package is an error that names it)"
@@ -487,6 +488,21 @@ check-portable:
 	  if grep -qE '#include *"(plant|sim_hal|scenario)\.h"' $$f && ! echo $$f | grep -qE 'boards/(qemu|qemu_hil|mps2_an385)/'; then \
 	    echo "check-portable: $$f, a real board, includes the plant"; exit 1; fi; done; \
 	echo "check-portable: firmware/ and hal/ are board- and OS-free; hal/ includes only itself; boards never include the plant"
+
+# Line and branch coverage of firmware/, hal/ and sim_hal/ from the C suites (double), with
+# gcovr; an instrumented build of its own in build/coverage/ (report: build/coverage/index.html).
+COV := build/coverage
+coverage:
+	$(ENSURE) coverage
+	$(Q)rm -rf $(COV) && mkdir -p $(COV)
+	$(Q)$(MAKE) --no-print-directory BUILD=$(COV) OPT="-O0 --coverage" LDLIBS="-lm --coverage" \
+	  $(patsubst build/%,$(COV)/%,$(filter-out build/tests/test_campaign build/tests/test_gains,$(TEST_SRC:tests/%.c=build/tests/%)))
+	$(Q)for t in $(COV)/tests/test_*; do RRR_BUILD=$(COV) $$t > $(COV)/$$(basename $$t).log 2>&1 || \
+	  { echo "coverage: $$t failed (see $(COV)/$$(basename $$t).log)"; exit 1; }; done
+	$(Q)gcovr -r . --object-directory $(COV)/obj --filter 'firmware/' --filter 'hal/' --filter 'sim_hal/' \
+	  --exclude 'firmware/boards/' --branches --exclude-unreachable-branches --exclude-throw-branches \
+	  --html-details $(COV)/index.html --print-summary --txt $(COV)/coverage.txt > $(COV)/summary.txt
+	$(Q)cat $(COV)/coverage.txt; tail -3 $(COV)/summary.txt
 
 clean:
 	rm -rf build
