@@ -1,5 +1,6 @@
 /* link: CRC, COBS, frames, the byte receiver and its loss counting, payloads. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include "support.h"
 #include "link.h"
@@ -132,12 +133,183 @@ static void test_payloads(void **st)
     assert_true(g.yhat[5] == RR(0.25) && g.u[2] == RR(-3.5));
 }
 
+
+/* ---- firmware/LINK.md against the encoder: every documented field, at its offset ---- */
+typedef struct {
+    char name[32];
+    double value;
+} named_t;
+
+static named_t vals[96];
+static int nvals;
+
+static void put_val(const char *name, int i, double v)
+{
+    if (i < 0)
+        snprintf(vals[nvals].name, sizeof vals[nvals].name, "%s", name);
+    else
+        snprintf(vals[nvals].name, sizeof vals[nvals].name, "%s[%d]", name, i);
+    vals[nvals++].value = v;
+}
+
+static int find_val(const char *name, double *v)
+{
+    for (int k = 0; k < nvals; k++)
+        if (strcmp(vals[k].name, name) == 0) {
+            *v = vals[k].value;
+            return 1;
+        }
+    return 0;
+}
+
+static double read_field(const uint8_t *p, const char *type)
+{
+    uint64_t u = 0;
+    const int size = strcmp(type, "u8") == 0 ? 1 : strcmp(type, "u16") == 0 ? 2 : strcmp(type, "f64") == 0 ? 8 : 4;
+    for (int b = size - 1; b >= 0; b--)
+        u = (u << 8) | p[b];
+    if (strcmp(type, "f32") == 0) {
+        float f;
+        uint32_t w = (uint32_t)u;
+        memcpy(&f, &w, 4);
+        return f;
+    }
+    if (strcmp(type, "f64") == 0) {
+        double d;
+        memcpy(&d, &u, 8);
+        return d;
+    }
+    if (strcmp(type, "i32") == 0)
+        return (double)(int32_t)(uint32_t)u;
+    return (double)u;
+}
+
+/* The table after "### <section>" in LINK.md against payload p of length n: every row's field
+ * read at its offset equals the value the encoder was given; the rows cover the payload. */
+static void check_doc(const char *doc, const char *section, const uint8_t *p, size_t n)
+{
+    const char *s = strstr(doc, section);
+    if (!s)
+        fail_msg("firmware/LINK.md has no section '%s'", section);
+    const char *end = strstr(s + 1, "\n### ");
+    size_t covered = 0;
+    int rows = 0;
+    for (const char *l = strchr(s, '\n'); l && (!end || l < end); l = strchr(l + 1, '\n')) {
+        unsigned off, size;
+        char type[8], name[32];
+        if (sscanf(l + 1, "| %u | %u | %7s | %31s |", &off, &size, type, name) != 4)
+            continue;
+        double want = 0, got;
+        if (!find_val(name, &want))
+            fail_msg("%s: LINK.md names '%s', which the test does not set", section, name);
+        if (off + size > n)
+            fail_msg("%s: %s at %u + %u is past the payload's %zu bytes", section, name, off, size, n);
+        got = read_field(p + off, type);
+        if (!(fabs(got - want) <= 1e-6 * fmax(1.0, fabs(want))))
+            fail_msg("%s: %s at offset %u (%s) reads %.9g, the encoder was given %.9g", section, name, off, type, got,
+                     want);
+        covered += size;
+        rows++;
+    }
+    if (rows != nvals || covered != n)
+        fail_msg("%s: LINK.md has %d rows covering %zu bytes; the payload has %d fields in %zu bytes", section, rows,
+                 covered, nvals, n);
+}
+
+static char *read_doc(void)
+{
+    static char doc[65536];
+    FILE *f = fopen("firmware/LINK.md", "r");
+    if (!f)
+        fail_msg("firmware/LINK.md: cannot open (run from the repository's root)");
+    const size_t n = fread(doc, 1, sizeof doc - 1, f);
+    fclose(f);
+    doc[n] = '\0';
+    return doc;
+}
+
+static void test_link_doc_matches_the_encoder(void **st)
+{
+    (void)st;
+    const char *doc = read_doc();
+    uint8_t buf[LINK_MAX_PAYLOAD];
+    /* JOINTS */
+    nvals = 0;
+    link_joints_t j = {0x01020304u, {-5, 123456789, -77}};
+    put_val("tick", -1, j.tick);
+    for (int i = 0; i < 3; i++)
+        put_val("counts", i, j.counts[i]);
+    check_doc(doc, "### JOINTS", buf, link_put_joints(&j, buf));
+    /* VOLTAGES */
+    nvals = 0;
+    link_voltages_t v = {77, {1.5, -47.25, 0.125}, 1};
+    put_val("tick", -1, v.tick);
+    for (int i = 0; i < 3; i++)
+        put_val("u", i, v.u[i]);
+    put_val("enabled", -1, v.enabled);
+    check_doc(doc, "### VOLTAGES", buf, link_put_voltages(&v, buf));
+    /* COMMAND: the PID's, so that every gain travels */
+    nvals = 0;
+    rrr_cmd_t c;
+    memset(&c, 0, sizeof c);
+    c.type = RRR_CMD_SETPOINT;
+    c.law = 1;
+    put_val("type", -1, c.type);
+    put_val("law", -1, c.law);
+    double x = 0.5;
+    for (int i = 0; i < 3; i++, x += 0.25)
+        c.pose[i] = rr_from_double(x), put_val("pose", i, x);
+    c.move_time = rr_from_double(x), put_val("move_time", -1, x), x += 0.25;
+    for (int i = 0; i < 3; i++, x += 0.25)
+        c.ctc.Kp[i] = rr_from_double(x), put_val("kp", i, x);
+    for (int i = 0; i < 3; i++, x += 0.25)
+        c.ctc.Ki[i] = rr_from_double(x), put_val("ki", i, x);
+    for (int i = 0; i < 3; i++, x += 0.25)
+        c.ctc.Kd[i] = rr_from_double(x), put_val("kd", i, x);
+    for (int i = 0; i < 4; i++, x += 0.25)
+        c.circle[i] = rr_from_double(x), put_val("circle", i, x);
+    check_doc(doc, "### COMMAND", buf, link_put_command(&c, buf));
+    /* ACK */
+    nvals = 0;
+    link_ack_t a = {0xBEEF, 21};
+    put_val("cmd_seq", -1, a.cmd_seq);
+    put_val("result", -1, a.result);
+    check_doc(doc, "### ACK", buf, link_put_ack(&a, buf));
+    /* TELEMETRY: every field its own value */
+    nvals = 0;
+    rrr_telemetry_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.seq = 0x0A0B0C0Du, f.tick = 4242u, f.mode = 4, f.fault = 13, f.limits = 5, f.has_velocity = 1;
+    f.compute_ns = 98765u;
+    put_val("seq", -1, f.seq), put_val("tick", -1, f.tick), put_val("mode", -1, f.mode);
+    put_val("fault", -1, f.fault), put_val("limits", -1, f.limits), put_val("has_velocity", -1, f.has_velocity);
+    put_val("compute_ns", -1, f.compute_ns);
+    for (int i = 0; i < 3; i++)
+        f.counts[i] = -1000 * (i + 1), put_val("counts", i, f.counts[i]);
+    f.rad_per_count = rr_from_double(0.0625), put_val("rad_per_count", -1, 0.0625);
+    x = 1.5;
+    f.t = rr_from_double(x), put_val("t", -1, x), x += 0.25;
+    f.fault_value = rr_from_double(x), put_val("fault_value", -1, x), x += 0.25;
+    struct {
+        const char *name;
+        real_t *p;
+        int n;
+    } groups[] = {{"theta", f.theta, 3},   {"hal_thetadot", f.hal_thetadot, 3}, {"thetadot", f.thetadot, 3},
+                  {"theta_d", f.theta_d, 3}, {"thetadot_d", f.thetadot_d, 3},   {"thetaddot_d", f.thetaddot_d, 3},
+                  {"x_d", f.x_d, 3},       {"yhat", f.yhat, 6},                 {"yhat_dot", f.yhat_dot, 6},
+                  {"phi_res", f.phi_res, 6}, {"u", f.u, 3}};
+    for (unsigned g = 0; g < sizeof groups / sizeof groups[0]; g++)
+        for (int i = 0; i < groups[g].n; i++, x += 0.25)
+            groups[g].p[i] = rr_from_double(x), put_val(groups[g].name, i, x);
+    check_doc(doc, "### TELEMETRY", buf, link_put_telemetry(&f, buf));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_crc_check_value),  cmocka_unit_test(test_cobs_round_trip),
         cmocka_unit_test(test_frames_and_corruption), cmocka_unit_test(test_receiver_counts),
-        cmocka_unit_test(test_payloads),
+        cmocka_unit_test(test_payloads), cmocka_unit_test(test_link_doc_matches_the_encoder),
     };
     return cmocka_run_group_tests_name("link", tests, NULL, NULL);
 }
