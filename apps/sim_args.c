@@ -251,11 +251,11 @@ static int set_gains(scenario_config_t *c, int id, const char *opt, const char *
         return 2;
     for (int k = 0; k < 3; k++) {
         if (id == O_KP)
-            c->rt.pd.Kp[k] = c->rt.ctc.Kp[k] = rr_from_double(v[k]);
+            c->rt.pd.Kp[k] = c->rt.pid.Kp[k] = rr_from_double(v[k]);
         else if (id == O_KD)
-            c->rt.pd.Kd[k] = c->rt.ctc.Kd[k] = rr_from_double(v[k]);
+            c->rt.pd.Kd[k] = c->rt.pid.Kd[k] = rr_from_double(v[k]);
         else
-            c->rt.ctc.Ki[k] = rr_from_double(v[k]);
+            c->rt.pid.Ki[k] = rr_from_double(v[k]);
     }
     return 0;
 }

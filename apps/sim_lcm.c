@@ -112,7 +112,7 @@ static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reaso
         snprintf(reason, len, "unknown scenario '%s' (pd, pid)", name);
         return RRR_E_ARG;
     }
-    if (rt->safety.mode != RRR_MODE_IDLE && !rrr_safety_running(&rt->safety)) {
+    if (rt->safety.mode != RRR_MODE_IDLE && !rrr_safety_driving(&rt->safety)) {
         snprintf(reason, len, "%s", rrr_strerror(RRR_E_STATE));
         return RRR_E_STATE;
     }
@@ -128,7 +128,7 @@ static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reaso
     c.type = RRR_CMD_GAINS;
     c.law = (uint8_t)d.rt.law;
     c.pd = d.rt.pd;
-    c.ctc = d.rt.ctc;
+    c.pid = d.rt.pid;
     e = rrr_runtime_command(rt, &c);
     if (e == RRR_OK && rt->safety.mode == RRR_MODE_IDLE) {
         c.type = RRR_CMD_ARM;
@@ -174,9 +174,9 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
     c->move_time = rr_from_double(m->move_time);
     for (int i = 0; i < 3; i++) {
         c->pose[i] = rr_from_double(m->pose[i]);
-        c->pd.Kp[i] = c->ctc.Kp[i] = rr_from_double(m->kp[i]);
-        c->pd.Kd[i] = c->ctc.Kd[i] = rr_from_double(m->kd[i]);
-        c->ctc.Ki[i] = rr_from_double(m->ki[i]);
+        c->pd.Kp[i] = c->pid.Kp[i] = rr_from_double(m->kp[i]);
+        c->pd.Kd[i] = c->pid.Kd[i] = rr_from_double(m->kd[i]);
+        c->pid.Ki[i] = rr_from_double(m->ki[i]);
     }
     for (int i = 0; i < 4; i++)
         c->circle[i] = rr_from_double(m->circle[i]);
@@ -190,7 +190,7 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
         snprintf(reason, len, "not allowed in mode %s", (unsigned)rt->safety.mode < 6 ? names[rt->safety.mode] : "?");
     else if (e == RRR_E_DRIVE && rt)
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
-    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_CTC)
+    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PID)
         snprintf(reason, len, "%s: the PID needs Kd, Kp, Ki > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
     else
         snprintf(reason, len, "%s", rrr_strerror(e));

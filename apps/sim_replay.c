@@ -183,7 +183,7 @@ int sim_replay(const char *log_path)
         if (!same && differ++ == 0)
             first = k;
         rt.hal.wait_tick(rt.hal.ctx);
-        if (rrr_safety_running(&rt.safety) == 0 && m->mode == RRR_MODE_RUNNING && !same)
+        if (rrr_safety_driving(&rt.safety) == 0 && m->mode == RRR_MODE_RUNNING && !same)
             break;
     }
     free(r.msgs);

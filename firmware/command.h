@@ -7,7 +7,7 @@
 
 #include <stdint.h>
 
-#include "control_ctc.h"
+#include "control_pid.h"
 #include "control_pd.h"
 
 /* Commands, applied at a tick boundary (between two ticks). */
@@ -30,7 +30,7 @@ typedef struct {
     real_t pose[RRR_NLEG];
     real_t move_time;     /* [s] */
     rrr_pd_gains_t pd;    /* GAINS with law PD */
-    rrr_ctc_gains_t ctc;  /* GAINS with law CTC */
+    rrr_pid_gains_t pid;  /* GAINS with law PID (computed-torque PID) */
     real_t circle[4];
 } rrr_cmd_t;
 

@@ -18,7 +18,7 @@ rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, re
     return RRR_OK;
 }
 
-rrr_err_t rrr_ctc_check_sampled(const rrr_ctc_gains_t *g, real_t h)
+rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h)
 {
     for (int i = 0; i < RRR_NLEG; i++) {
         /* a = 2 Kp h^2, b = 2 Kd h, c = 2 Ki h^3 (the margin in the 2s); u = b - a/2 + c/2 is

@@ -26,12 +26,12 @@
 #ifndef RRR_GAINS_SAMPLED_H
 #define RRR_GAINS_SAMPLED_H
 
-#include "control_ctc.h"
+#include "control_pid.h"
 #include "control_pd.h"
 
 /* RRR_OK, or RRR_E_GAINS_RATE when a joint's sampled loop would be unstable with a gain margin of
  * 2 at the tick period h (RRR_E_NONFINITE for NaN or an overflow). */
 rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h);
-rrr_err_t rrr_ctc_check_sampled(const rrr_ctc_gains_t *g, real_t h);
+rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h);
 
 #endif

@@ -22,26 +22,26 @@ static int pd_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])
     return 0;
 }
 
-static rrr_err_t pid_check(const rrr_config_t *c) { return rrr_ctc_check(&c->ctc); }
+static rrr_err_t pid_check(const rrr_config_t *c) { return rrr_pid_check(&c->pid); }
 static rrr_err_t pid_check_sampled(const rrr_config_t *c, const rrr_model_t *m, real_t h)
 {
     (void)m;
-    return rrr_ctc_check_sampled(&c->ctc, h);
+    return rrr_pid_check_sampled(&c->pid, h);
 }
 static void pid_update(rrr_runtime_t *rt, const rrr_ik_t *target, real_t tau[RRR_NLEG])
 {
-    rrr_ctc_update(&rt->ctc, rt->m, &rt->est.ev, rt->theta, rt->thetadot, rt->est.yhat_dot, target->theta,
+    rrr_pid_update(&rt->pid, rt->m, &rt->est.ev, rt->theta, rt->thetadot, rt->est.yhat_dot, target->theta,
                    target->thetadot, target->thetaddot, tau);
 }
-static void pid_reset(rrr_runtime_t *rt) { rrr_ctc_reset(&rt->ctc); }
+static void pid_reset(rrr_runtime_t *rt) { rrr_pid_reset(&rt->pid); }
 static int pid_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])
 {
-    return rrr_ctc_integrate(&rt->ctc, rt->h, limited);
+    return rrr_pid_integrate(&rt->pid, rt->h, limited);
 }
 
 static const rrr_law_ops_t LAWS[] = {
     [RRR_LAW_PD] = {"pd", pd_check, pd_check_sampled, pd_update, pd_reset, pd_integrate},
-    [RRR_LAW_CTC] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate},
+    [RRR_LAW_PID] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate},
 };
 
 const rrr_law_ops_t *rrr_law_ops(int law)

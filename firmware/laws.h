@@ -2,7 +2,7 @@
  * laws.h - the control laws behind one table, so that the tick never branches on the law.
  *
  *   "pd"   PD plus gravity compensation in joint space, eq. (5)          (control_pd.h)
- *   "pid"  computed-torque PID on the estimator's model, eqs. (8)-(9)     (control_ctc.h)
+ *   "pid"  computed-torque PID on the estimator's model, eqs. (8)-(9)     (control_pid.h)
  *
  * The names are the ones the command line, the commands, LCM, Python and the README use.
  */

@@ -316,9 +316,9 @@ size_t link_put_command(const rrr_cmd_t *c, uint8_t *out)
     int k = 0;
     for (int i = 0; i < 3; i++) r[k++] = c->pose[i];
     r[k++] = c->move_time;
-    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kp[i] : c->ctc.Kp[i];
-    for (int i = 0; i < 3; i++) r[k++] = c->ctc.Ki[i];
-    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kd[i] : c->ctc.Kd[i];
+    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kp[i] : c->pid.Kp[i];
+    for (int i = 0; i < 3; i++) r[k++] = c->pid.Ki[i];
+    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kd[i] : c->pid.Kd[i];
     for (int i = 0; i < 4; i++) r[k++] = c->circle[i];
     for (k = 0; k < CMD_REALS; k++)
         putf(out + 2 + 4 * k, r[k]);
@@ -342,9 +342,9 @@ rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *c)
     int k = 0;
     for (int i = 0; i < 3; i++) c->pose[i] = r[k++];
     c->move_time = r[k++];
-    for (int i = 0; i < 3; i++) c->pd.Kp[i] = c->ctc.Kp[i] = r[k++];
-    for (int i = 0; i < 3; i++) c->ctc.Ki[i] = r[k++];
-    for (int i = 0; i < 3; i++) c->pd.Kd[i] = c->ctc.Kd[i] = r[k++];
+    for (int i = 0; i < 3; i++) c->pd.Kp[i] = c->pid.Kp[i] = r[k++];
+    for (int i = 0; i < 3; i++) c->pid.Ki[i] = r[k++];
+    for (int i = 0; i < 3; i++) c->pd.Kd[i] = c->pid.Kd[i] = r[k++];
     for (int i = 0; i < 4; i++) c->circle[i] = r[k++];
     return RRR_OK;
 }

@@ -21,8 +21,8 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rt->track_hold_ticks = rrr_rt_to_ticks(cfg, cfg->track_hold_time);
     rt->heartbeat_ticks = rrr_rt_to_ticks(cfg, cfg->heartbeat_time);
     rt->pd.g = cfg->pd;
-    rt->ctc.g = cfg->ctc;
-    rrr_ctc_reset(&rt->ctc);
+    rt->pid.g = cfg->pid;
+    rrr_pid_reset(&rt->pid);
     rrr_safety_init(&rt->safety);
     rt->tick = rt->seq = rt->traj_tick0 = 0;
     rt->est_valid = rt->good_valid = rt->sensed_ok = 0;
@@ -155,7 +155,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     uint64_t t3 = t2, t4 = t2;
     const real_t t = rrr_rt_trajectory_time(rt); /* the trajectory stage's, and the frame's */
     rt->health = err;
-    if (rrr_safety_running(&rt->safety)) {
+    if (rrr_safety_driving(&rt->safety)) {
         real_t tau[RRR_NLEG];
         int limited[RRR_NLEG] = {0, 0, 0};
         if (err == RRR_OK)
@@ -193,7 +193,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
     if (rt->frame.compute_ns > rt->worst_ns)
         rt->worst_ns = rt->frame.compute_ns;
-    if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_running(&rt->safety)) {
+    if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_driving(&rt->safety)) {
         rt->overruns++;
         rt->fault_value = rr_from_ratio((long long)dt, 1000000000LL); /* [s] */
         rrr_rt_fault(rt, RRR_E_OVERRUN);
@@ -208,7 +208,7 @@ rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
     if (missed > 0) /* counted in every mode; a fault only while driving */
         rt->overruns++;
-    if (rrr_safety_running(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
+    if (rrr_safety_driving(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
         rt->fault_value = rr_from_int(missed);
         rrr_rt_fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
     }

@@ -14,7 +14,7 @@
 #define RRR_RUNTIME_H
 
 #include "command.h"
-#include "control_ctc.h"
+#include "control_pid.h"
 #include "control_pd.h"
 #include "drive_observer.h"
 #include "estimator.h"
@@ -24,7 +24,7 @@
 #include "telemetry.h"
 #include "trajectory.h"
 
-typedef enum { RRR_LAW_PD = 0, RRR_LAW_CTC = 1 } rrr_law_t; /* "pd", "pid" (laws.h) */
+typedef enum { RRR_LAW_PD = 0, RRR_LAW_PID = 1 } rrr_law_t; /* "pd", "pid" (laws.h) */
 
 /* The highest tick rate: 20 kHz, or 4 kHz in fixed point (Q12.19 holds rates below 4096). */
 #if defined(RRR_REAL_FIXED)
@@ -37,7 +37,7 @@ typedef struct rrr_config {
     real_t tick_hz;            /* 500 .. RRR_TICK_HZ_MAX [Hz] */
     rrr_law_t law;
     rrr_pd_gains_t pd;
-    rrr_ctc_gains_t ctc;
+    rrr_pid_gains_t pid;
     rrr_est_config_t est;
     rrr_sense_config_t sense;
     rrr_dobs_config_t dobs;    /* the drive residual (drive_observer.h) */
@@ -74,7 +74,7 @@ typedef struct rrr_runtime {
     rrr_est_t est;
     rrr_traj_t traj;
     rrr_pd_t pd;
-    rrr_ctc_t ctc;
+    rrr_pid_t pid;
     rrr_safety_t safety;
     rrr_telemetry_frame_t frame;
     uint32_t tick;             /* ticks since init */
@@ -111,7 +111,7 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
 
 /* Change the law and its gains at a tick boundary; on error nothing changes. */
 rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd,
-                                const rrr_ctc_gains_t *ctc);
+                                const rrr_pid_gains_t *pid);
 
 /* Start the estimator from yhat0 (for example forward kinematics of a known pose);
  * from then on it runs every tick, in every mode. */

@@ -3,14 +3,14 @@
 
 #include <stddef.h>
 
-rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd, const rrr_ctc_gains_t *ctc)
+rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid)
 {
     rrr_config_t c = rt->cfg;
     c.law = law;
     if (pd)
         c.pd = *pd;
-    if (ctc)
-        c.ctc = *ctc;
+    if (pid)
+        c.pid = *pid;
     rrr_err_t err = rrr_config_check(&c);
     if (err == RRR_OK)
         err = rrr_rt_check_sampled(rt->m, &c);
@@ -19,7 +19,7 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
     const int changed = law != rt->cfg.law;
     rt->cfg = c;
     rt->pd.g = c.pd;
-    rt->ctc.g = c.ctc;
+    rt->pid.g = c.pid;
     if (changed)
         rrr_law_ops(law)->reset(rt); /* a new law starts afresh (the PID with an empty integral) */
     return RRR_OK;
@@ -187,7 +187,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
             return rt->health; /* refused, and why: the estimate is not back on the robot's branch */
         return rrr_safety_clear(&rt->safety, rt->est_valid);
     case RRR_CMD_SETPOINT:
-        if (!rrr_safety_running(&rt->safety))
+        if (!rrr_safety_driving(&rt->safety))
             return RRR_E_STATE;
         if (!rr_isfinite(cmd->move_time))
             return RRR_E_NONFINITE;
@@ -200,7 +200,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         spec.T = cmd->move_time;
         break;
     case RRR_CMD_CIRCLE:
-        if (!rrr_safety_running(&rt->safety))
+        if (!rrr_safety_driving(&rt->safety))
             return RRR_E_STATE;
         spec.kind = RRR_TRAJ_CIRCLE;
         spec.centre[0] = cmd->circle[0];
@@ -210,9 +210,9 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         spec.phi = cmd->pose[2];
         break;
     case RRR_CMD_GAINS:
-        if (cmd->law != RRR_LAW_PD && cmd->law != RRR_LAW_CTC)
+        if (cmd->law != RRR_LAW_PD && cmd->law != RRR_LAW_PID)
             return RRR_E_ARG;
-        err = rrr_runtime_set_gains(rt, (rrr_law_t)cmd->law, &cmd->pd, &cmd->ctc);
+        err = rrr_runtime_set_gains(rt, (rrr_law_t)cmd->law, &cmd->pd, &cmd->pid);
         if (err == RRR_OK)
             rt->since_command = 0;
         return err;

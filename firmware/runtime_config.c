@@ -10,9 +10,9 @@ void rrr_config_default(rrr_config_t *c)
     for (int i = 0; i < RRR_NLEG; i++) {
         c->pd.Kp[i] = RR(950.0); /* Section 4.2 */
         c->pd.Kd[i] = RR(120.0);
-        c->ctc.Kp[i] = RR(2850.0); /* Section 4.3 */
-        c->ctc.Ki[i] = RR(100.0);
-        c->ctc.Kd[i] = RR(250.0);
+        c->pid.Kp[i] = RR(2850.0); /* Section 4.3 */
+        c->pid.Ki[i] = RR(100.0);
+        c->pid.Kd[i] = RR(250.0);
     }
     for (int k = 0; k < RRR_NY; k++)
         c->est.K[k] = RR(100.0); /* Section 4.1 */

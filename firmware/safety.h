@@ -52,8 +52,8 @@ void rrr_safety_estop(rrr_safety_t *s);
 /* FAULT -> IDLE when cause_gone; ESTOP -> IDLE. RRR_E_STATE otherwise (nothing changes). */
 rrr_err_t rrr_safety_clear(rrr_safety_t *s, int cause_gone);
 
-/* Whether the motors are driven in this mode. */
-static inline int rrr_safety_running(const rrr_safety_t *s)
+/* Whether the motors are driven in this mode (ARMED or RUNNING). */
+static inline int rrr_safety_driving(const rrr_safety_t *s)
 {
     return s->mode == RRR_MODE_RUNNING || s->mode == RRR_MODE_ARMED;
 }

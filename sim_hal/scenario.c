@@ -19,7 +19,7 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
         c->duration = 5.0;
         c->metrics_from = 1.0;
         c->x0[0] = 0.40, c->x0[1] = 0.38, c->x0[2] = 0.02;
-        c->rt.law = RRR_LAW_CTC;
+        c->rt.law = RRR_LAW_PID;
         c->traj.kind = RRR_TRAJ_CIRCLE;
         c->traj.centre[0] = RR(0.30);
         c->traj.centre[1] = RR(0.40);

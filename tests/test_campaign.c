@@ -172,7 +172,7 @@ static void watch_d(void *user, rrr_runtime_t *rt, double t)
     d_max = rr_to_double(rt->cfg.dobs.d_max);
     slow_max = rr_to_double(rt->cfg.dobs.slow_max);
     long_max = rr_to_double(rt->cfg.dobs.long_max);
-    if (rrr_safety_running(&rt->safety) && rt->dobs.started && rt->dobs.settle == 0)
+    if (rrr_safety_driving(&rt->safety) && rt->dobs.started && rt->dobs.settle == 0)
         for (int i = 0; i < 3; i++) {
             const double rel = rr_to_double(rt->cfg.dobs.rel);
             peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])) - rel * fabs(rr_to_double(rt->dobs.a[i])));

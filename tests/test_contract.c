@@ -93,11 +93,11 @@ static void test_commands_and_laws(void **st)
     {"ESTOP", RRR_CMD_ESTOP, RRR_COMMAND_T_ESTOP},
     {"HEARTBEAT", RRR_CMD_HEARTBEAT, RRR_COMMAND_T_HEARTBEAT},
         {"LAW_PD", RRR_LAW_PD, RRR_COMMAND_T_LAW_PD},
-        {"LAW_CTC (pid)", RRR_LAW_CTC, RRR_COMMAND_T_LAW_CTC},
+        {"LAW_PID (pid)", RRR_LAW_PID, RRR_COMMAND_T_LAW_PID},
     };
     check("command", p, sizeof p / sizeof p[0]);
     assert_string_equal(rrr_law_ops(RRR_LAW_PD)->name, "pd");
-    assert_string_equal(rrr_law_ops(RRR_LAW_CTC)->name, "pid");
+    assert_string_equal(rrr_law_ops(RRR_LAW_PID)->name, "pid");
     assert_null(rrr_law_ops(2));
 }
 

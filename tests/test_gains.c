@@ -67,11 +67,11 @@ static void test_jury_matches_the_loop(void **st)
         const double hz = 500 * pow(40.0, uni()), h = 1 / hz; /* 500 Hz .. 20 kHz */
         const double Kd = pow(10, 1 + 4 * uni()), Kp = pow(10, 1 + 7 * uni()), Ki = pow(10, 6 * uni());
         rrr_pd_gains_t pd;
-        rrr_ctc_gains_t ctc;
+        rrr_pid_gains_t pid;
         for (int i = 0; i < 3; i++) {
-            pd.Kp[i] = ctc.Kp[i] = (real_t)Kp;
-            pd.Kd[i] = ctc.Kd[i] = (real_t)Kd;
-            ctc.Ki[i] = (real_t)Ki;
+            pd.Kp[i] = pid.Kp[i] = (real_t)Kp;
+            pd.Kd[i] = pid.Kd[i] = (real_t)Kd;
+            pid.Ki[i] = (real_t)Ki;
         }
         double rho = radius_pd(Kp, Kd, M, h);
         if (fabs(rho - 1) > 1e-3) { /* away from the boundary, where a float verdict is meaningful */
@@ -82,7 +82,7 @@ static void test_jury_matches_the_loop(void **st)
         }
         rho = radius_pid(Kp, Kd, Ki, h);
         if (fabs(rho - 1) > 1e-3) {
-            const int ok = rrr_ctc_check_sampled(&ctc, (real_t)h) == RRR_OK;
+            const int ok = rrr_pid_check_sampled(&pid, (real_t)h) == RRR_OK;
             if (ok != (rho < 1))
                 fail_msg("PID Kp %g Kd %g Ki %g at %g Hz: check says %d, spectral radius %.6f", Kp, Kd, Ki, hz, ok,
                          rho);
@@ -99,16 +99,16 @@ static void test_paper_gains_at_every_rate(void **st)
 {
     (void)st;
     const rrr_pd_gains_t pd = {{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}};
-    const rrr_ctc_gains_t ctc = {{RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(250.0), RR(250.0), RR(250.0)},
+    const rrr_pid_gains_t pid = {{RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(250.0), RR(250.0), RR(250.0)},
                                  {RR(100.0), RR(100.0), RR(100.0)}};
     for (double hz = 500; hz <= 20000; hz *= 1.25) {
         assert_int_equal(rrr_pd_check_sampled(&pd, &rrr_model_paper, (real_t)(1 / hz)), RRR_OK);
-        assert_int_equal(rrr_ctc_check_sampled(&ctc, (real_t)(1 / hz)), RRR_OK);
+        assert_int_equal(rrr_pid_check_sampled(&pid, (real_t)(1 / hz)), RRR_OK);
     }
     /* the PID's limit at 500 Hz: Kd h < 1 with the margin */
-    rrr_ctc_gains_t stiff = ctc;
+    rrr_pid_gains_t stiff = pid;
     stiff.Kd[1] = RR(510.0);
-    assert_int_equal(rrr_ctc_check_sampled(&stiff, RR(0.002)), RRR_E_GAINS_RATE);
+    assert_int_equal(rrr_pid_check_sampled(&stiff, RR(0.002)), RRR_E_GAINS_RATE);
     rrr_pd_gains_t huge = pd;
     huge.Kp[2] = RR(1e12);
     assert_int_equal(rrr_pd_check_sampled(&huge, &rrr_model_paper, RR(0.001)), RRR_E_GAINS_RATE);

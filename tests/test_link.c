@@ -261,11 +261,11 @@ static void test_link_doc_matches_the_encoder(void **st)
         c.pose[i] = rr_from_double(x), put_val("pose", i, x);
     c.move_time = rr_from_double(x), put_val("move_time", -1, x), x += 0.25;
     for (int i = 0; i < 3; i++, x += 0.25)
-        c.ctc.Kp[i] = rr_from_double(x), put_val("kp", i, x);
+        c.pid.Kp[i] = rr_from_double(x), put_val("kp", i, x);
     for (int i = 0; i < 3; i++, x += 0.25)
-        c.ctc.Ki[i] = rr_from_double(x), put_val("ki", i, x);
+        c.pid.Ki[i] = rr_from_double(x), put_val("ki", i, x);
     for (int i = 0; i < 3; i++, x += 0.25)
-        c.ctc.Kd[i] = rr_from_double(x), put_val("kd", i, x);
+        c.pid.Kd[i] = rr_from_double(x), put_val("kd", i, x);
     for (int i = 0; i < 4; i++, x += 0.25)
         c.circle[i] = rr_from_double(x), put_val("circle", i, x);
     check_doc(doc, "### COMMAND", buf, link_put_command(&c, buf));

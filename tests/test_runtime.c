@@ -172,9 +172,9 @@ static void test_config_refused(void **st)
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
     mock_config(&c); c.pd.Kd[2] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    mock_config(&c); c.law = RRR_LAW_CTC; c.ctc.Kp[0] = RR(10.0); c.ctc.Ki[0] = RR(2501.0); /* violates (17) */
+    mock_config(&c); c.law = RRR_LAW_PID; c.pid.Kp[0] = RR(10.0); c.pid.Ki[0] = RR(2501.0); /* violates (17) */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
-    mock_config(&c); c.law = RRR_LAW_CTC; c.ctc.Ki[0] = RR(0.0);
+    mock_config(&c); c.law = RRR_LAW_PID; c.pid.Ki[0] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
     mock_config(&c); c.est.K[3] = RR(0.0);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_GAINS);
@@ -213,13 +213,13 @@ static void test_set_gains_keeps_previous(void **st)
     bad.Kp[0] = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PD, &bad, NULL), RRR_E_NONFINITE);
     assert_near(RT.pd.g.Kp[0], 950.0, 0);
-    rrr_ctc_gains_t cg = c.ctc;
+    rrr_pid_gains_t cg = c.pid;
     cg.Kp[1] = RR(1.0), cg.Kd[1] = RR(2.0), cg.Ki[1] = RR(4.0); /* Ki > Kd Kp breaks (17) */
-    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_CTC, NULL, &cg), RRR_E_GAINS);
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, &cg), RRR_E_GAINS);
     assert_int_equal(RT.cfg.law, RRR_LAW_PD);
-    cg = c.ctc;
-    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_CTC, NULL, &cg), RRR_OK);
-    assert_int_equal(RT.cfg.law, RRR_LAW_CTC);
+    cg = c.pid;
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, &cg), RRR_OK);
+    assert_int_equal(RT.cfg.law, RRR_LAW_PID);
 }
 
 static void test_targets_refused_before_moving(void **st)
@@ -286,7 +286,7 @@ static void run_fault_with(void (*configure)(rrr_config_t *), void (*breakit)(mo
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     mock_config(&c);
-    c.law = RRR_LAW_CTC;
+    c.law = RRR_LAW_PID;
     if (configure)
         configure(&c);
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
@@ -349,7 +349,7 @@ static void c_stiff_kd(rrr_config_t *c)
 {
     c->tick_hz = RR(4000.0);
     for (int i = 0; i < 3; i++)
-        c->ctc.Kd[i] = RR(3000.0);
+        c->pid.Kd[i] = RR(3000.0);
 }
 static void b_moving(mock_t *m) { m->thetadot[0] = RR(2.5); }
 
@@ -478,9 +478,9 @@ static void test_commands(void **st)
     cmd.type = 99;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
     cmd.type = RRR_CMD_GAINS;
-    cmd.law = RRR_LAW_CTC;
-    cmd.ctc = c.ctc;
-    cmd.ctc.Kp[2] = RR(1.0), cmd.ctc.Kd[2] = RR(2.0), cmd.ctc.Ki[2] = RR(4.0); /* breaks (17) */
+    cmd.law = RRR_LAW_PID;
+    cmd.pid = c.pid;
+    cmd.pid.Kp[2] = RR(1.0), cmd.pid.Kd[2] = RR(2.0), cmd.pid.Ki[2] = RR(4.0); /* breaks (17) */
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_GAINS);
     cmd.law = 5;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
@@ -500,10 +500,10 @@ static void test_commands(void **st)
     cmd.circle[2] = RR(0.1);
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
     cmd.type = RRR_CMD_GAINS;
-    cmd.law = RRR_LAW_CTC;
-    cmd.ctc = c.ctc;
+    cmd.law = RRR_LAW_PID;
+    cmd.pid = c.pid;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
-    assert_int_equal(RT.cfg.law, RRR_LAW_CTC);
+    assert_int_equal(RT.cfg.law, RRR_LAW_PID);
     cmd.type = RRR_CMD_DISARM;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
@@ -535,11 +535,11 @@ static void test_mode_machine(void **st)
     assert_int_equal(s.mode, RRR_MODE_BOOT);
     rrr_safety_booted(&s);
     assert_int_equal(s.mode, RRR_MODE_IDLE);
-    assert_false(rrr_safety_running(&s));
+    assert_false(rrr_safety_driving(&s));
     assert_int_equal(rrr_safety_start(&s), RRR_E_STATE);  /* a motion needs arming first */
     assert_int_equal(rrr_safety_arm(&s), RRR_OK);
     assert_int_equal(s.mode, RRR_MODE_ARMED);
-    assert_true(rrr_safety_running(&s));
+    assert_true(rrr_safety_driving(&s));
     assert_int_equal(rrr_safety_arm(&s), RRR_E_STATE);
     assert_int_equal(rrr_safety_start(&s), RRR_OK);
     assert_int_equal(s.mode, RRR_MODE_RUNNING);
@@ -566,7 +566,7 @@ static void test_mode_machine(void **st)
     rrr_safety_start(&s);
     rrr_safety_estop(&s);
     assert_int_equal(s.mode, RRR_MODE_ESTOP);
-    assert_false(rrr_safety_running(&s));
+    assert_false(rrr_safety_driving(&s));
     rrr_safety_trip(&s, RRR_E_HAL, RR(0.0), 20);
     assert_int_equal(s.mode, RRR_MODE_ESTOP);
     assert_int_equal(rrr_safety_arm(&s), RRR_E_STATE);
@@ -649,7 +649,7 @@ static void test_antiwindup(void **st)
     rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
     mock_config(&c);
-    c.law = RRR_LAW_CTC;
+    c.law = RRR_LAW_PID;
     c.u_max = RR(2.0); /* far below what the step asks for */
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_traj_spec_t s = hold(RR(0.45), RR(0.51), RR(0.0));
@@ -661,7 +661,7 @@ static void test_antiwindup(void **st)
     assert_int_equal(RT.safety.fault, RRR_OK);
     for (int i = 0; i < 3; i++) {
         assert_true(rr_fabs(m.last_u[i]) <= RR(2.0));
-        assert_true(RT.ctc.integral[i] == RR(0.0)); /* held: every joint is at its limit */
+        assert_true(RT.pid.integral[i] == RR(0.0)); /* held: every joint is at its limit */
     }
     /* with room to spare the integral grows */
     c.u_max = RR(48.0);
@@ -672,7 +672,7 @@ static void test_antiwindup(void **st)
     for (int k = 0; k < 10; k++)
         rrr_runtime_step(&RT);
     assert_false(RT.frame.limits & RRR_LIMIT_ANTIWINDUP);
-    assert_true(RT.ctc.integral[0] != RR(0.0));
+    assert_true(RT.pid.integral[0] != RR(0.0));
 }
 
 int main(void)

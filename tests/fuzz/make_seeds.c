@@ -42,7 +42,7 @@ int main(int argc, char **argv)
     c.type = RRR_CMD_GAINS;
     c.law = 1;
     for (int i = 0; i < 3; i++)
-        c.ctc.Kp[i] = RR(2850.0), c.ctc.Ki[i] = RR(100.0), c.ctc.Kd[i] = RR(250.0);
+        c.pid.Kp[i] = RR(2850.0), c.pid.Ki[i] = RR(100.0), c.pid.Kd[i] = RR(250.0);
     pl = link_put_command(&c, pay);
     snprintf(path, sizeof path, "%s/command/link_gains.bin", dir), put(path, pay, pl);
     rrr_command_t m;

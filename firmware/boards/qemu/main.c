@@ -152,7 +152,7 @@ int main(void)
     circle.radius = RR(0.12);
     circle.omega = RR(1.5707963267948966);
     int bad = run("pd", pd_x0, &pd, RRR_LAW_PD, 3.0) != 0;
-    bad |= run("pid", pid_x0, &circle, RRR_LAW_CTC, 1.5) != 0;
+    bad |= run("pid", pid_x0, &circle, RRR_LAW_PID, 1.5) != 0;
     semihost_puts(bad ? "FAIL\n" : "OK\n");
     semihost_exit(bad);
     return 0;

@@ -23,7 +23,7 @@ class command_t(object):
     ESTOP = 9
     HEARTBEAT = 10
     LAW_PD = 0
-    LAW_CTC = 1
+    LAW_PID = 1
 
     def __init__(self):
         self.utime = 0

@@ -1,6 +1,6 @@
-#include "control_ctc.h"
+#include "control_pid.h"
 
-rrr_err_t rrr_ctc_check(const rrr_ctc_gains_t *g)
+rrr_err_t rrr_pid_check(const rrr_pid_gains_t *g)
 {
     for (int i = 0; i < RRR_NLEG; i++) {
         if (!rr_isfinite(g->Kp[i]) || !rr_isfinite(g->Ki[i]) || !rr_isfinite(g->Kd[i]))
@@ -13,21 +13,21 @@ rrr_err_t rrr_ctc_check(const rrr_ctc_gains_t *g)
     return RRR_OK;
 }
 
-rrr_err_t rrr_ctc_set_gains(rrr_ctc_t *c, const rrr_ctc_gains_t *g)
+rrr_err_t rrr_pid_set_gains(rrr_pid_t *c, const rrr_pid_gains_t *g)
 {
-    rrr_err_t err = rrr_ctc_check(g);
+    rrr_err_t err = rrr_pid_check(g);
     if (err == RRR_OK)
         c->g = *g;
     return err;
 }
 
-void rrr_ctc_reset(rrr_ctc_t *c)
+void rrr_pid_reset(rrr_pid_t *c)
 {
     for (int i = 0; i < RRR_NLEG; i++)
         c->integral[i] = c->e[i] = RR(0.0);
 }
 
-void rrr_ctc_update(rrr_ctc_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev,
+void rrr_pid_update(rrr_pid_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev,
                     const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
                     const real_t ydot[RRR_NY], const real_t theta_d[RRR_NLEG],
                     const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG],
@@ -42,7 +42,7 @@ void rrr_ctc_update(rrr_ctc_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev
     rrr_dyn_inverse(m, ev, thetadot, ydot, v, tau); /* (8) */
 }
 
-int rrr_ctc_integrate(rrr_ctc_t *c, real_t h, const int limited[RRR_NLEG])
+int rrr_pid_integrate(rrr_pid_t *c, real_t h, const int limited[RRR_NLEG])
 {
     int held = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
