@@ -1,6 +1,8 @@
 /* scenario.c - see scenario.h. */
 #include "scenario.h"
 
+#include "paper.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -13,29 +15,14 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     plant_params_paper(&c->plant);
     sim_hal_default_config(&c->hal);
     rrr_config_default(&c->rt);
-    const double err0[6] = {0.02, -0.02, 0.02, 0.005, -0.005, 0.02};
-    memcpy(c->est_init_error, err0, sizeof err0);
-    if (kind == SCEN_PID) {
-        c->duration = 5.0;
-        c->metrics_from = 1.0;
-        c->x0[0] = 0.40, c->x0[1] = 0.38, c->x0[2] = 0.02;
-        c->rt.law = RRR_LAW_PID;
-        c->traj.kind = RRR_TRAJ_CIRCLE;
-        c->traj.centre[0] = RR(0.30);
-        c->traj.centre[1] = RR(0.40);
-        c->traj.radius = RR(0.12);
-        c->traj.omega = RR(1.5707963267948966); /* pi/2 rad/s, counter-clockwise */
-        c->traj.phase = RR(0.0);
-        c->traj.phi = RR(0.0);
-    } else {
-        c->duration = kind == SCEN_PD ? 3.0 : kind == SCEN_IDLE ? 10.0 : 1.0;
-        c->x0[0] = 0.36, c->x0[1] = 0.38, c->x0[2] = 0.2;
-        c->rt.law = RRR_LAW_PD;
-        c->traj.kind = RRR_TRAJ_HOLD;
-        c->traj.x1[0] = RR(0.45);
-        c->traj.x1[1] = RR(0.51);
-        c->traj.x1[2] = RR(0.0);
-    }
+    rrr_paper_scenario_t p; /* the paper's scenarios (firmware/paper.h); open loop and idle start at the PD's pose */
+    rrr_paper_scenario(kind == SCEN_PID, &p);
+    memcpy(c->est_init_error, p.est_init_error, sizeof c->est_init_error);
+    memcpy(c->x0, p.x0, sizeof c->x0);
+    c->rt.law = (rrr_law_t)p.law;
+    c->traj = p.traj;
+    c->metrics_from = p.metrics_from;
+    c->duration = kind == SCEN_OPENLOOP ? 1.0 : kind == SCEN_IDLE ? 10.0 : p.duration;
 }
 
 typedef struct {

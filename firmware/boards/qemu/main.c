@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "mcu_plant_hal.h"
+#include "paper.h"
 #include "runtime.h"
 #include "semihost.h"
 
@@ -60,15 +61,16 @@ static void sort_u32(uint32_t *a, int n)
     }
 }
 
-static int run(const char *name, const double x0[3], const rrr_traj_spec_t *spec, rrr_law_t law, double seconds)
+static int run(const char *name, const rrr_paper_scenario_t *sc, double seconds)
 {
-    const double est_err[6] = {0.02, -0.02, 0.02, 0.005, -0.005, 0.02};
+    const double *x0 = sc->x0, *est_err = sc->est_init_error;
+    const rrr_traj_spec_t *spec = &sc->traj;
     if (mcu_plant_init(&sim, x0, 1e-3, 1e-3))
         return -1;
     rrr_hal_t hal = mcu_plant_bind(&sim);
     rrr_config_t cfg;
     rrr_config_default(&cfg);
-    cfg.law = law;
+    cfg.law = (rrr_law_t)sc->law;
     cfg.check_compute_time = 0; /* the clock counts instructions here */
     real_t yhat0[6];
     for (int k = 0; k < 6; k++)
@@ -138,21 +140,11 @@ static int run(const char *name, const double x0[3], const rrr_traj_spec_t *spec
 
 int main(void)
 {
-    const double pd_x0[3] = {0.36, 0.38, 0.2}, pid_x0[3] = {0.40, 0.38, 0.02};
-    rrr_traj_spec_t pd;
-    memset(&pd, 0, sizeof pd);
-    pd.kind = RRR_TRAJ_HOLD;
-    pd.x1[0] = RR(0.45);
-    pd.x1[1] = RR(0.51);
-    rrr_traj_spec_t circle;
-    memset(&circle, 0, sizeof circle);
-    circle.kind = RRR_TRAJ_CIRCLE;
-    circle.centre[0] = RR(0.30);
-    circle.centre[1] = RR(0.40);
-    circle.radius = RR(0.12);
-    circle.omega = RR(1.5707963267948966);
-    int bad = run("pd", pd_x0, &pd, RRR_LAW_PD, 3.0) != 0;
-    bad |= run("pid", pid_x0, &circle, RRR_LAW_PID, 1.5) != 0;
+    rrr_paper_scenario_t pd, pid; /* firmware/paper.h */
+    rrr_paper_scenario(0, &pd);
+    rrr_paper_scenario(1, &pid);
+    int bad = run("pd", &pd, pd.duration) != 0;
+    bad |= run("pid", &pid, 1.5) != 0; /* a shorter circle: the emulator is slow */
     semihost_puts(bad ? "FAIL\n" : "OK\n");
     semihost_exit(bad);
     return 0;

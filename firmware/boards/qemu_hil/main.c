@@ -7,6 +7,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "paper.h"
 #include "../qemu/semihost.h"
 #include "../stm32f405/regs.h"
 #include "hal_link.h"
@@ -82,32 +83,32 @@ int main(void)
     hal_link_init(&link, &lc, &port);
     rrr_hal_t hal = hal_link_bind(&link);
 
-    const real_t x0[3] = {RR(0.36), RR(0.38), RR(0.2)};
-    const real_t err[6] = {RR(0.02), RR(-0.02), RR(0.02), RR(0.005), RR(-0.005), RR(0.02)};
+    rrr_paper_scenario_t paper; /* firmware/paper.h: the PD scenario */
+    rrr_paper_scenario(0, &paper);
+    real_t x0[3];
+    for (int i = 0; i < 3; i++)
+        x0[i] = rr_from_double(paper.x0[i]);
     rrr_ik_t ik;
     rrr_config_t cfg;
     rrr_config_default(&cfg);
     cfg.check_compute_time = 0;
-    rrr_traj_spec_t pd;
-    memset(&pd, 0, sizeof pd);
-    pd.kind = RRR_TRAJ_HOLD;
-    pd.x1[0] = RR(0.45);
-    pd.x1[1] = RR(0.51);
+    const rrr_traj_spec_t pd = paper.traj;
     real_t yhat0[6];
     if (rrr_kin_ik(&rrr_model_paper, x0, 0, 0, &ik) != RRR_OK)
         semihost_exit(2);
     for (int i = 0; i < 3; i++) {
-        yhat0[i] = ik.beta[i] + err[i];
-        yhat0[3 + i] = x0[i] + err[3 + i];
+        yhat0[i] = ik.beta[i] + rr_from_double(paper.est_init_error[i]);
+        yhat0[3 + i] = x0[i] + rr_from_double(paper.est_init_error[3 + i]);
     }
     if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, &pd, yhat0) != RRR_OK)
         semihost_exit(2);
     if (hal.wait_tick(hal.ctx) < 0) /* the first frame: up to 10 s */
         semihost_exit(3);
     link.cfg.timeout_ns = 200000000ull; /* then 200 ms of silence is a failed tick source */
-    for (int n = 0; n <= 3000; n++) {
+    const int nt = (int)(paper.duration * 1000.0 + 0.5); /* at 1 kHz */
+    for (int n = 0; n <= nt; n++) {
         rrr_runtime_tick(&rt);
-        if (n == 3000)
+        if (n == nt)
             break;
         if (rrr_runtime_boundary(&rt, hal.wait_tick(hal.ctx)) != RRR_OK)
             break;
