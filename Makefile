@@ -377,20 +377,20 @@ ARM_OPT := -O3 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contr
 ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
   -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
 ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
-  -Ifirmware -Ihal -Isim_hal -Ifirmware/boards/qemu
+  -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
 ARM_LD := $(ARM_ARCH) -T firmware/boards/stm32f405/stm32f405.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
 BOARD_DIR := firmware/boards/stm32f405
 XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
 XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(BOARD_DIR)/*.c))
-XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(wildcard firmware/boards/qemu/*.c) sim_hal/plant.c)
-XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c firmware/boards/qemu_hil/main.c)
+XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
+XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c firmware/emulation/qemu_hil/main.c)
 QEMU := qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
-$(XB)/obj/firmware/boards/qemu_hil/%.o: firmware/boards/qemu_hil/%.c
+$(XB)/obj/firmware/emulation/qemu_hil/%.o: firmware/emulation/qemu_hil/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC(m4)  $<")
 	$(Q)$(ARM)gcc $(ARM_FW_CFLAGS) -c $< -o $@
-$(XB)/obj/firmware/boards/qemu/%.o: firmware/boards/qemu/%.c
+$(XB)/obj/firmware/emulation/qemu/%.o: firmware/emulation/qemu/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC(m4)  $<")
 	$(Q)$(ARM)gcc $(ARM_SIM_CFLAGS) -c $< -o $@
@@ -434,14 +434,14 @@ M3_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 M3_FW_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FIXED -Wall -Wextra -Werror -Wconversion -Wshadow \
   -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
 M3_SIM_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FIXED -Wall -Wextra -Werror -MMD -MP \
-  -Ifirmware -Ihal -Isim_hal -Ifirmware/boards/qemu
-M3_LD := $(M3_ARCH) -T firmware/boards/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+  -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
+M3_LD := $(M3_ARCH) -T firmware/emulation/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
 X3FW_OBJ := $(FW_SRC:%.c=$(XB3)/obj/%.o)
-X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/boards/mps2_an385/*.c) firmware/boards/qemu/main.c \
-  firmware/boards/qemu/mcu_plant_hal.c sim_hal/plant.c)
+X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/emulation/mps2_an385/*.c) firmware/emulation/qemu/main.c \
+  firmware/emulation/qemu/mcu_plant_hal.c sim_hal/plant.c)
 QEMU_M3 := qemu-system-arm -M mps2-an385 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
-$(XB3)/obj/firmware/boards/%.o: firmware/boards/%.c
+$(XB3)/obj/firmware/emulation/%.o: firmware/emulation/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC(m3)  $<")
 	$(Q)$(ARM)gcc $(M3_SIM_CFLAGS) -c $< -o $@
@@ -485,8 +485,8 @@ check-portable:
 	for f in firmware/*.c firmware/*.h; do for i in $$(sed -n 's/^#include *"\([^"]*\)".*/\1/p' $$f); do \
 	  [ -e firmware/$$i ] || [ -e hal/$$i ] || { echo "check-portable: $$f includes $$i: the core includes only itself and hal/"; exit 1; }; done; done; \
 	for f in firmware/boards/*/*.c firmware/boards/*/*.h; do [ -e "$$f" ] || continue; \
-	  if grep -qE '#include *"(plant|sim_hal|scenario)\.h"' $$f && ! echo $$f | grep -qE 'boards/(qemu|qemu_hil|mps2_an385)/'; then \
-	    echo "check-portable: $$f, a real board, includes the plant"; exit 1; fi; done; \
+	  if grep -qE '#include *"([^"]*/)?(plant|sim_hal|scenario|mcu_plant_hal)\.h"' $$f; then \
+	    echo "check-portable: $$f, a real board, includes the plant (emulation targets live in firmware/emulation/)"; exit 1; fi; done; \
 	echo "check-portable: firmware/ and hal/ are board- and OS-free; hal/ includes only itself; boards never include the plant"
 
 # Line and branch coverage of firmware/, hal/ and sim_hal/ from the C suites (double), with

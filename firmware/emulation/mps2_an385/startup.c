@@ -6,7 +6,7 @@
  */
 #include <stdint.h>
 
-#include "../crt_init.h"
+#include "../../boards/crt_init.h"
 
 void Reset_Handler(void);
 void Default_Handler(void);
