@@ -37,7 +37,7 @@ HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
 ifeq ($(REAL),fixed)
 HOST_CFLAGS += -Wfloat-conversion
 endif
-INC := -I. -Ifirmware -Ihal -Isim_hal
+INC := -I. -Ifirmware -Ihal -Isim_hal -Iapps
 LDLIBS := -lm
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
 ifeq ($(SAN),1)
@@ -52,7 +52,9 @@ ENSURE = $(Q)sh tools/deps.sh ensure
 VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 
 FW_SRC := $(wildcard firmware/*.c)
-SIM_SRC := $(wildcard sim_hal/*.c)
+# the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
+# runtime with its fault specs (apps/scenario.c, fault_spec.c), shared by the programs and tests
+SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
 HOST_SRC := $(wildcard host/*.c)

@@ -2,6 +2,7 @@
 #include "sim_args.h"
 
 #include "cli.h"
+#include "fault_spec.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -357,7 +358,7 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     case O_REPLAY: return cli_fail("--replay takes only the log: rrr-sim --replay LOG");
     case O_INJECT: {
         char msg[256];
-        if (sim_hal_parse_fault(&c->hal, val, msg, sizeof msg))
+        if (fault_spec_parse(&c->hal, val, msg, sizeof msg))
             return cli_fail("--inject: %s", msg);
         return 0;
     }

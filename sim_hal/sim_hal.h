@@ -93,11 +93,6 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
 /* The HAL table bound to s. */
 rrr_hal_t sim_hal_bind(sim_hal_t *s);
 
-/* Parse "KIND:JOINT@TIME" (KIND: encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA,
- * motor-open, sink-fail, overrun=MS; JOINT 1..3) into cfg. Returns 0, or -1 with a
- * message in err (size errlen). */
-int sim_hal_parse_fault(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen);
-
 /* The plant's time [s]. */
 static inline double sim_hal_time(const sim_hal_t *s) { return s->plant.t; }
 

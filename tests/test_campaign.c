@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "fault_spec.h"
 #include "support.h"
 #include "scenario.h"
 
@@ -123,7 +124,7 @@ static void test_fault_campaign(void **st)
             fail_msg("fault-free run refused");
         assert_int_equal(rr.fault, RRR_OK);
         char err[200];
-        if (sim_hal_parse_fault(&c.hal, spec, err, sizeof err))
+        if (fault_spec_parse(&c.hal, spec, err, sizeof err))
             fail_msg("%s: %s", spec, err);
         if (run_path(&c, &rf, &got))
             fail_msg("%s: refused", spec);

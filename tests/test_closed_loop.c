@@ -2,6 +2,7 @@
  * with ideal and encoder sensing, the estimator's value, tick rates, and faults. */
 #include <math.h>
 #include <string.h>
+#include "fault_spec.h"
 #include "support.h"
 #include "scenario.h"
 
@@ -211,7 +212,7 @@ static void matrix_case2(scenario_kind_t kind, const char *spec, rrr_err_t want,
     scenario_default(&c, kind);
     c.duration = 3.0;
     char err[200];
-    assert_int_equal(sim_hal_parse_fault(&c.hal, spec, err, sizeof err), 0);
+    assert_int_equal(fault_spec_parse(&c.hal, spec, err, sizeof err), 0);
     watch_t w;
     memset(&w, 0, sizeof w);
     scenario_hooks_t hooks = {watch_row, NULL, &w};
@@ -265,7 +266,7 @@ static void test_small_noise_tolerated(void **st)
     scenario_result_t r;
     scenario_default(&c, SCEN_PD);
     char err[200];
-    assert_int_equal(sim_hal_parse_fault(&c.hal, "encoder-noise=3:2@0.3", err, sizeof err), 0);
+    assert_int_equal(fault_spec_parse(&c.hal, "encoder-noise=3:2@0.3", err, sizeof err), 0);
     run(&c, &r, NULL);
     print_message("pd with 3-count noise on joint 2: final %.3g mm, fault %s\n", 1e3 * r.final_pos_err,
                   rrr_strerror(r.fault));

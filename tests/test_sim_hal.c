@@ -3,6 +3,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
+#include "fault_spec.h"
 #include "sim_hal.h"
 
 static sim_hal_t S;
@@ -142,7 +143,7 @@ static void test_clock_and_watchdog(void **st)
 static void add(sim_hal_config_t *c, const char *spec)
 {
     char err[200];
-    if (sim_hal_parse_fault(c, spec, err, sizeof err))
+    if (fault_spec_parse(c, spec, err, sizeof err))
         fail_msg("%s", err);
 }
 
@@ -298,9 +299,9 @@ static void test_fault_parse(void **st)
     sim_hal_config_t c;
     sim_hal_default_config(&c);
     char err[200];
-    assert_int_equal(sim_hal_parse_fault(&c, "encoder-stuck:1@0.5", err, sizeof err), 0);
-    assert_int_equal(sim_hal_parse_fault(&c, "encoder-glitch=-40:3@1", err, sizeof err), 0);
-    assert_int_equal(sim_hal_parse_fault(&c, "overrun=2.5:1@0", err, sizeof err), 0);
+    assert_int_equal(fault_spec_parse(&c, "encoder-stuck:1@0.5", err, sizeof err), 0);
+    assert_int_equal(fault_spec_parse(&c, "encoder-glitch=-40:3@1", err, sizeof err), 0);
+    assert_int_equal(fault_spec_parse(&c, "overrun=2.5:1@0", err, sizeof err), 0);
     assert_int_equal(c.nfaults, 3);
     assert_int_equal(c.faults[1].kind, SIM_FAULT_ENCODER_GLITCH);
     assert_int_equal(c.faults[1].joint, 2);
@@ -310,10 +311,10 @@ static void test_fault_parse(void **st)
                          "motor-open:1@-1", "motor-open:1@abc", "sink-fail:x@1", "encoder-glitch=1.5:1@0"};
     for (unsigned k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         err[0] = 0;
-        assert_int_equal(sim_hal_parse_fault(&c, bad[k], err, sizeof err), -1);
+        assert_int_equal(fault_spec_parse(&c, bad[k], err, sizeof err), -1);
         assert_true(strlen(err) > 10);
     }
-    assert_non_null(strstr((sim_hal_parse_fault(&c, "frobnicate:1@0", err, sizeof err), err), "unknown kind"));
+    assert_non_null(strstr((fault_spec_parse(&c, "frobnicate:1@0", err, sizeof err), err), "unknown kind"));
 }
 
 int main(void)

@@ -1,0 +1,13 @@
+/* fault_spec.h - a fault injection written on a command line, "KIND[=VALUE]:JOINT@TIME", into
+ * the simulated HAL's configuration (the HAL itself takes faults as data: sim_hal.h). */
+#ifndef RRR_FAULT_SPEC_H
+#define RRR_FAULT_SPEC_H
+
+#include "sim_hal.h"
+
+/* Parse "KIND:JOINT@TIME" (KIND: encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA,
+ * motor-open, sink-fail, overrun=MS; JOINT 1..3; TIME [s]) into cfg, each value bounded by
+ * what the simulated HAL represents. Returns 0, or -1 with a message in err (size errlen). */
+int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen);
+
+#endif
