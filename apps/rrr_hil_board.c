@@ -23,6 +23,93 @@
 
 static rrr_err_t apply(void *rt, const rrr_cmd_t *cmd) { return rrr_runtime_command(rt, cmd); }
 
+/* The board's own options out of argv (the rest to rest, rest[0] the program). 0 or 2. */
+static int parse_options(int argc, char **argv, const char **tty, unsigned long long *tcp_port, double *timeout_ms,
+                         char **rest, int *nrest)
+{
+    *nrest = 0;
+    rest[(*nrest)++] = "rrr-hil-board";
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        const int mine = strcmp(o, "--tty") == 0 || strcmp(o, "--connect-port") == 0 || strcmp(o, "--timeout-ms") == 0;
+        if (!mine) {
+            rest[(*nrest)++] = argv[i];
+            continue;
+        }
+        if (i + 1 >= argc)
+            return cli_fail("option %s needs a value", o);
+        const char *v = argv[++i];
+        int bad = 0;
+        if (strcmp(o, "--tty") == 0)
+            *tty = v;
+        else if (strcmp(o, "--connect-port") == 0)
+            bad = cli_whole(o, v, 1, 65535, tcp_port);
+        else
+            bad = cli_number(o, v, 1, 60000, "a link timeout [ms]", timeout_ms);
+        if (bad)
+            return 2;
+    }
+    rest[*nrest] = NULL;
+    if ((*tty != NULL) == (*tcp_port > 0))
+        return cli_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid|idle "
+                        "[options]");
+    return 0;
+}
+
+/* The runtime on the link's HAL, its estimator started at the home pose's inverse kinematics
+ * plus the configured error. 0 or 2. */
+static int start_runtime(rrr_runtime_t *rt, const scenario_config_t *c, const rrr_hal_t *hal)
+{
+    const real_t x0[3] = {rr_from_double(c->x0[0]), rr_from_double(c->x0[1]), rr_from_double(c->x0[2])};
+    rrr_ik_t ik;
+    if (rrr_kin_ik(&rrr_model_paper, x0, NULL, NULL, &ik) != RRR_OK)
+        return cli_fail("the start pose is unreachable");
+    real_t yhat0[6];
+    for (int i = 0; i < 3; i++) {
+        yhat0[i] = rr_add(ik.beta[i], rr_from_double(c->est_init_error[i]));
+        yhat0[3 + i] = rr_add(x0[i], rr_from_double(c->est_init_error[3 + i]));
+    }
+    rrr_config_t cfg = c->rt;
+    cfg.check_compute_time = 0; /* the host is not the board: the link is the tick source */
+    rrr_err_t e = rrr_runtime_init(rt, &rrr_model_paper, &cfg, hal);
+    if (e == RRR_OK)
+        e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(rt, yhat0) : rrr_runtime_start(rt, &c->traj, yhat0);
+    return e == RRR_OK ? 0 : cli_fail("configuration refused: %s", rrr_strerror(e));
+}
+
+typedef struct {
+    uint32_t fault_tick;
+    uint64_t silence; /* how long the link was silent when the outputs went off [ns] */
+} outcome_t;
+
+/* The loop: a tick, the next boundary from the link, its commands. Ends at the run's last tick,
+ * or once faulted and the bench silent for three timeouts (at least 0.5 s). */
+static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, long nticks, double timeout_ms,
+                outcome_t *out)
+{
+    rrr_hal_t *hal = &rt->hal;
+    uint64_t last_frame = port->time_ns(port->ctx), safe_at = 0;
+    const uint64_t give_up_ns = (uint64_t)fmax(5e8, 3 * timeout_ms * 1e6);
+    for (long n = 0; n <= nticks; n++) {
+        rrr_runtime_tick(rt);
+        if (n == nticks)
+            break;
+        uint32_t before = link->rx.frames;
+        const int missed = hal->wait_tick(hal->ctx);
+        if (link->rx.frames != before)
+            last_frame = port->time_ns(port->ctx);
+        rrr_runtime_boundary(rt, missed); /* a silent or skipping link faults: outputs off */
+        hal_link_commands(link, rt, apply); /* commands from the link, at the tick boundary */
+        if (rt->safety.mode == RRR_MODE_FAULT && safe_at == 0) {
+            safe_at = port->time_ns(port->ctx);
+            out->fault_tick = rt->safety.fault_tick;
+            out->silence = safe_at - last_frame;
+        }
+        if (safe_at && port->time_ns(port->ctx) - (last_frame > safe_at ? last_frame : safe_at) > give_up_ns)
+            break;
+    }
+}
+
 int main(int argc, char **argv)
 {
     cli_set_program("rrr-hil-board");
@@ -33,115 +120,45 @@ int main(int argc, char **argv)
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest)
         return cli_fail("out of memory");
-    int nrest = 0;
-    rest[nrest++] = "rrr-hil-board";
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        const int mine = strcmp(o, "--tty") == 0 || strcmp(o, "--connect-port") == 0 || strcmp(o, "--timeout-ms") == 0;
-        if (!mine) {
-            rest[nrest++] = argv[i];
-            continue;
-        }
-        if (i + 1 >= argc) {
-            free(rest);
-            return cli_fail("option %s needs a value", o);
-        }
-        const char *v = argv[++i];
-        int bad = 0;
-        if (strcmp(o, "--tty") == 0)
-            tty = v;
-        else if (strcmp(o, "--connect-port") == 0)
-            bad = cli_whole(o, v, 1, 65535, &tcp_port);
-        else
-            bad = cli_number(o, v, 1, 60000, "a link timeout [ms]", &timeout_ms);
-        if (bad) {
-            free(rest);
-            return 2;
-        }
-    }
-    rest[nrest] = NULL;
-    if ((tty != NULL) == (tcp_port > 0)) {
+    int nrest;
+    if (parse_options(argc, argv, &tty, &tcp_port, &timeout_ms, rest, &nrest)) {
         free(rest);
-        return cli_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid|idle "
-                        "[options]");
+        return 2;
     }
     sim_args_t a;
-    int pr = sim_args_parse(&a, nrest, rest);
-    free(rest);
-    if (pr != 0) {
-        sim_args_free(&a);
-        return pr == 1 ? 0 : 2;
-    }
+    const int pr = sim_args_parse(&a, nrest, rest);
     sim_args_free(&a);
-    scenario_config_t *c = &a.c;
-    if (c->kind == SCEN_OPENLOOP)
+    free(rest);
+    if (pr != 0)
+        return pr == 1 ? 0 : 2;
+    static scenario_config_t c;
+    c = a.c;
+    if (c.kind == SCEN_OPENLOOP)
         return cli_fail("rrr-hil-board runs the closed loop: --scenario pd, pid or idle");
-
     int fd = tty ? serial_open_tty(tty) : serial_connect_local((int)tcp_port, 10000);
     if (fd < 0)
         return cli_fail("cannot open the link (%s)", tty ? tty : "127.0.0.1");
     link_port_t port = serial_port(&fd);
     static hal_link_t link;
-    hal_link_config_t lc = {c->hal.counts_per_rev, {c->hal.count_offset[0], c->hal.count_offset[1], c->hal.count_offset[2]},
-                            (uint64_t)(timeout_ms * 1e6), 1u};
+    hal_link_config_t lc = {c.hal.counts_per_rev, {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
+                            10000000000ull, 1u}; /* the first boundary: up to 10 s for the bench */
     hal_link_init(&link, &lc, &port);
     rrr_hal_t hal = hal_link_bind(&link);
-
-    /* the estimator's start: the home pose's inverse kinematics plus the configured error */
-    const real_t x0[3] = {rr_from_double(c->x0[0]), rr_from_double(c->x0[1]), rr_from_double(c->x0[2])};
-    rrr_ik_t ik;
-    if (rrr_kin_ik(&rrr_model_paper, x0, NULL, NULL, &ik) != RRR_OK)
-        return cli_fail("the start pose is unreachable");
-    real_t yhat0[6];
-    for (int i = 0; i < 3; i++) {
-        yhat0[i] = rr_add(ik.beta[i], rr_from_double(c->est_init_error[i]));
-        yhat0[3 + i] = rr_add(x0[i], rr_from_double(c->est_init_error[3 + i]));
-    }
     static rrr_runtime_t rt;
-    rrr_config_t cfg = c->rt;
-    cfg.check_compute_time = 0; /* the host is not the board: the link is the tick source */
-    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
-    if (e == RRR_OK)
-        e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, yhat0) : rrr_runtime_start(&rt, &c->traj, yhat0);
-    if (e != RRR_OK)
-        return cli_fail("configuration refused: %s", rrr_strerror(e));
-
-    /* the first tick boundary: wait for the bench for up to 10 s */
-    link.cfg.timeout_ns = 10000000000ull;
+    if (start_runtime(&rt, &c, &hal))
+        return 2;
     if (hal.wait_tick(hal.ctx) < 0)
         return cli_fail("no JOINTS frame from the bench within 10 s (or the link closed)");
     link.cfg.timeout_ns = (uint64_t)(timeout_ms * 1e6);
-
-    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
-    uint64_t last_frame = port.time_ns(port.ctx), safe_at = 0, silence = 0;
-    uint32_t fault_tick = 0;
-    const uint64_t give_up_ns = (uint64_t)fmax(5e8, 3 * timeout_ms * 1e6);
-    long n = 0;
-    for (; n <= nticks; n++) {
-        rrr_runtime_tick(&rt);
-        if (n == nticks)
-            break;
-        uint32_t before = link.rx.frames;
-        const int missed = hal.wait_tick(hal.ctx);
-        if (link.rx.frames != before)
-            last_frame = port.time_ns(port.ctx);
-        rrr_runtime_boundary(&rt, missed); /* a silent or skipping link faults: outputs off */
-        hal_link_commands(&link, &rt, apply); /* commands from the link, at the tick boundary */
-        if (rt.safety.mode == RRR_MODE_FAULT && safe_at == 0) {
-            safe_at = port.time_ns(port.ctx);
-            fault_tick = rt.safety.fault_tick;
-            silence = safe_at - last_frame; /* how long the link was silent when the outputs went off */
-        }
-        if (safe_at && port.time_ns(port.ctx) - (last_frame > safe_at ? last_frame : safe_at) > give_up_ns)
-            break; /* faulted, and the bench silent since for three timeouts (at least 0.5 s): stop */
-    }
-    /* ended early because the bench went silent or closed the link */
-    const int lost = (long)rt.tick < nticks; /* ticks, missed ones included */
+    const long nticks = lround(c.duration * rr_to_double(c.rt.tick_hz));
+    outcome_t o = {0, 0};
+    run(&rt, &link, &port, nticks, timeout_ms, &o);
+    const int lost = (long)rt.tick < nticks; /* ended early: the bench went silent or closed the link */
     printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
     if (rt.safety.fault != RRR_OK)
         printf("hil-board: fault %s at tick %u; outputs off %.1f ms after the last frame\n",
-               rrr_strerror(rt.safety.fault), fault_tick, 1e-6 * (double)silence);
+               rrr_strerror(rt.safety.fault), o.fault_tick, 1e-6 * (double)o.silence);
     else
         printf("hil-board: fault none\n");
     if (lost)
