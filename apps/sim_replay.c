@@ -83,6 +83,57 @@ static int load(const char *path, replay_t *r, rrr_run_info_t *info, char **args
     return 0;
 }
 
+/* The run's configuration from its recorded arguments (args is split in place). 0 or 2. */
+static int recorded_config(const char *log_path, char *args, sim_args_t *a)
+{
+    char *argv[1024];
+    argv[0] = "rrr-sim";
+    const int n = sim_args_split(args, argv + 1, 1022);
+    if (n < 0)
+        return cli_fail("--replay %s: the recorded arguments are malformed", log_path);
+    argv[n + 1] = NULL;
+    const int rc = sim_args_parse(a, n + 1, argv);
+    sim_args_free(a);
+    if (rc != 0)
+        return cli_fail("--replay %s: the recorded arguments do not parse", log_path);
+    if (a->c.kind == SCEN_OPENLOOP)
+        return cli_fail("--replay %s: an open-loop run has no firmware to replay", log_path);
+    return 0;
+}
+
+typedef struct {
+    size_t differ, first;
+    double max_du, max_dy;
+} diff_t;
+
+/* Feed the recorded readings through the firmware tick by tick, comparing its outputs with the
+ * recorded ones (voltages, estimate, mode, fault). */
+static void compare(rrr_runtime_t *rt, replay_hal_t *rp, const replay_t *r, diff_t *d)
+{
+    for (size_t k = 0; k < r->n; k++) {
+        rp->k = (long)k;
+        rp->have_out = 0;
+        rrr_runtime_tick(rt);
+        const rrr_telemetry_t *m = &r->msgs[k];
+        int same = rp->have_out && m->mode == (int8_t)rp->out.mode && m->fault == (int8_t)rp->out.fault;
+        for (int i = 0; i < 3; i++) {
+            double du = fabs(rr_to_double(rp->out.u[i]) - m->u[i]);
+            d->max_du = fmax(d->max_du, du);
+            same = same && du == 0;
+        }
+        for (int i = 0; i < 6; i++) {
+            double dy = fabs(rr_to_double(rp->out.yhat[i]) - m->yhat[i]);
+            d->max_dy = fmax(d->max_dy, dy);
+            same = same && dy == 0;
+        }
+        if (!same && d->differ++ == 0)
+            d->first = k;
+        rt->hal.wait_tick(rt->hal.ctx);
+        if (rrr_safety_driving(&rt->safety) == 0 && m->mode == RRR_MODE_RUNNING && !same)
+            break;
+    }
+}
+
 int sim_replay(const char *log_path)
 {
     static replay_t r;
@@ -90,51 +141,26 @@ int sim_replay(const char *log_path)
     char *args = NULL;
     int acks;
     memset(&r, 0, sizeof r);
-    if (load(log_path, &r, &info, &args, &acks)) {
-        free(args);
-        free(r.msgs);
-        return 2;
-    }
-    /* the recorded arguments, re-read */
-    char *argv[1024];
-    argv[0] = "rrr-sim";
-    const int n = sim_args_split(args, argv + 1, 1022);
-    if (n < 0) {
-        free(args);
-        free(r.msgs);
-        return cli_fail("--replay %s: the recorded arguments are malformed", log_path);
-    }
-    const int argc = n + 1;
-    argv[argc] = NULL;
     sim_args_t a;
-    if (sim_args_parse(&a, argc, argv) != 0) {
-        sim_args_free(&a);
-        free(args);
-        free(r.msgs);
-        return cli_fail("--replay %s: the recorded arguments do not parse", log_path);
-    }
-    sim_args_free(&a);
+    int rc = load(log_path, &r, &info, &args, &acks);
+    if (rc == 0)
+        rc = recorded_config(log_path, args, &a);
     free(args);
-    const long expect = lround(a.c.duration * rr_to_double(a.c.rt.tick_hz)) + 1;
-    if (a.lcm_every == 1 && (long)r.n < expect) {
+    const long expect = rc == 0 ? lround(a.c.duration * rr_to_double(a.c.rt.tick_hz)) + 1 : 0;
+    if (rc == 0 && a.lcm_every == 1 && (long)r.n < expect)
+        rc = cli_fail("--replay %s: the log holds %zu of the run's %ld ticks (cut short: a full disk, a killed run?)",
+                      log_path, r.n, expect);
+    hal_joints_t *readings = rc == 0 ? calloc(r.n, sizeof *readings) : NULL;
+    if (rc == 0 && !readings)
+        rc = cli_fail("out of memory");
+    if (rc) {
         free(r.msgs);
-        return cli_fail("--replay %s: the log holds %zu of the run's %ld ticks (cut short: a full disk, a killed run?)",
-                        log_path, r.n, expect);
-    }
-    if (a.c.kind == SCEN_OPENLOOP) {
-        fprintf(stderr, "rrr-sim: --replay %s: an open-loop run has no firmware to replay\n", log_path);
         return 2;
     }
     if (acks)
         fprintf(stderr, "rrr-sim: --replay: note: the log holds %d command acknowledgements; commands are not "
                         "replayed, so outputs may differ after the first\n", acks);
-    /* the recorded HAL readings, tick by tick */
-    hal_joints_t *readings = calloc(r.n, sizeof *readings);
-    if (!readings) {
-        fprintf(stderr, "rrr-sim: out of memory\n");
-        return 2;
-    }
-    for (size_t k = 0; k < r.n; k++) {
+    for (size_t k = 0; k < r.n; k++) { /* the recorded HAL readings, tick by tick */
         const rrr_telemetry_t *m = &r.msgs[k];
         for (int i = 0; i < 3; i++) {
             readings[k].theta[i] = rr_from_double(m->theta[i]);
@@ -158,41 +184,18 @@ int sim_replay(const char *log_path)
         yhat0[k] = rr_from_double(info.yhat0[k]);
     if (e == RRR_OK)
         e = a.c.kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, yhat0) : rrr_runtime_start(&rt, &a.c.traj, yhat0);
-    if (e != RRR_OK) {
-        fprintf(stderr, "rrr-sim: --replay %s: the recorded configuration is refused: %s\n", log_path, rrr_strerror(e));
-        return 2;
-    }
-    size_t differ = 0, first = 0;
-    double max_du = 0, max_dy = 0;
-    for (size_t k = 0; k < r.n; k++) {
-        rp.k = (long)k;
-        rp.have_out = 0;
-        rrr_runtime_tick(&rt);
-        const rrr_telemetry_t *m = &r.msgs[k];
-        int same = rp.have_out && m->mode == (int8_t)rp.out.mode && m->fault == (int8_t)rp.out.fault;
-        for (int i = 0; i < 3; i++) {
-            double du = fabs(rr_to_double(rp.out.u[i]) - m->u[i]);
-            max_du = fmax(max_du, du);
-            same = same && du == 0;
-        }
-        for (int i = 0; i < 6; i++) {
-            double dy = fabs(rr_to_double(rp.out.yhat[i]) - m->yhat[i]);
-            max_dy = fmax(max_dy, dy);
-            same = same && dy == 0;
-        }
-        if (!same && differ++ == 0)
-            first = k;
-        rt.hal.wait_tick(rt.hal.ctx);
-        if (rrr_safety_driving(&rt.safety) == 0 && m->mode == RRR_MODE_RUNNING && !same)
-            break;
-    }
+    diff_t d = {0, 0, 0, 0};
+    if (e == RRR_OK)
+        compare(&rt, &rp, &r, &d);
     free(r.msgs);
     free(readings);
-    if (differ == 0) {
+    if (e != RRR_OK)
+        return cli_fail("--replay %s: the recorded configuration is refused: %s", log_path, rrr_strerror(e));
+    if (d.differ == 0) {
         printf("replay: %zu ticks, outputs identical (voltages, estimate, mode, fault)\n", r.n);
         return 0;
     }
-    printf("replay: %zu of %zu ticks differ, first at tick %zu; max |du| %.3g V, max |dyhat| %.3g\n", differ, r.n, first,
-           max_du, max_dy);
+    printf("replay: %zu of %zu ticks differ, first at tick %zu; max |du| %.3g V, max |dyhat| %.3g\n", d.differ, r.n,
+           d.first, d.max_du, d.max_dy);
     return 1;
 }
