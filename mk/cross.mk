@@ -1,0 +1,92 @@
+# mk/cross.mk - the Cortex-M4F and Cortex-M3 images, and their runs in QEMU.
+# (included by the top-level Makefile, which sets BUILD, the flags and the source lists)
+
+# --- on the board: Cortex-M4F cross build and the loop in QEMU ----------------
+ARM := arm-none-eabi-
+XB := $(B)/cross
+ARM_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+ARM_OPT := -O3 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contract=fast
+ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
+  -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
+ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
+  -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
+ARM_LD := $(ARM_ARCH) -T firmware/boards/stm32f405/stm32f405.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+BOARD_DIR := firmware/boards/stm32f405
+XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
+XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(BOARD_DIR)/*.c))
+XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
+XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c firmware/emulation/qemu_hil/main.c)
+QEMU := qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native -icount shift=0
+
+# One compile rule per (target, source folder), from one template: $(call xcc,OUT,DIR,FLAGS-VAR,LABEL).
+# make picks the most specific pattern, so a folder's own rule wins over firmware/'s.
+define xcc
+$(1)/obj/$(2)/%.o: $(2)/%.c
+	@mkdir -p $$(dir $$@)
+	@$$(if $$(Q),echo "  CC($(4))  $$<")
+	$$(Q)$$(ARM)gcc $$($(3)) -c $$< -o $$@
+endef
+$(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
+$(eval $(call xcc,$(XB),firmware/emulation/qemu,ARM_SIM_CFLAGS,m4))
+$(eval $(call xcc,$(XB),sim_hal,ARM_SIM_CFLAGS,m4))
+$(eval $(call xcc,$(XB),firmware,ARM_FW_CFLAGS,m4))
+
+$(XB)/rrr-board.elf: $(XBOARD_OBJ) $(XFW_OBJ)
+	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+$(XB)/rrr-qemu.elf: $(XQEMU_OBJ) $(XFW_OBJ)
+	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+$(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
+	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+
+cross:
+	$(ENSURE) cross
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
+	@echo "size of the images (flash = text + data, RAM = data + bss):"
+	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
+
+# The PD scenario and a shorter circle on the emulated MCU, compared with the host at REAL=float.
+qemu-test:
+	$(ENSURE) qemu-test
+	$(VENV_OK)
+	$(Q)$(MAKE) --no-print-directory cross
+	$(Q)$(MAKE) --no-print-directory REAL=float $(call variant,float)/rrr-sim
+	$(Q)timeout 600 $(QEMU) -kernel $(XB)/rrr-qemu.elf 2> $(XB)/qemu-run.txt; rc=$$?; echo "qemu exit code $$rc"; [ $$rc = 0 ]
+	$(Q)$(VPY) tools/compare_qemu.py $(XB)/qemu-run.txt $(call variant,float)/rrr-sim
+	$(Q)$(MAKE) --no-print-directory $(call variant,double)/rrr-hil-plant
+	$(Q)sh tools/qemu_hil.sh $(XB)/rrr-qemu-hil.elf $(call variant,double)/rrr-hil-plant $(call variant,float)/rrr-sim $(VPY)
+	$(Q)$(MAKE) --no-print-directory qemu-test-m3
+
+# --- Cortex-M3 (no FPU) in fixed point: the loop in QEMU's mps2-an385 ------------
+XB3 := $(B)/cross-m3
+M3_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+M3_FW_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FIXED -Wall -Wextra -Werror -Wconversion -Wshadow \
+  -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
+M3_SIM_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FIXED -Wall -Wextra -Werror -MMD -MP \
+  -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
+M3_LD := $(M3_ARCH) -T firmware/emulation/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+X3FW_OBJ := $(FW_SRC:%.c=$(XB3)/obj/%.o)
+X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/emulation/mps2_an385/*.c) firmware/emulation/qemu/main.c \
+  firmware/emulation/qemu/mcu_plant_hal.c sim_hal/plant.c)
+QEMU_M3 := qemu-system-arm -M mps2-an385 -nographic -semihosting-config enable=on,target=native -icount shift=0
+
+$(eval $(call xcc,$(XB3),firmware/emulation,M3_SIM_CFLAGS,m3))
+$(eval $(call xcc,$(XB3),sim_hal,M3_SIM_CFLAGS,m3))
+$(eval $(call xcc,$(XB3),firmware,M3_FW_CFLAGS,m3))
+$(XB3)/rrr-qemu-m3.elf: $(X3QEMU_OBJ) $(X3FW_OBJ)
+	$(Q)$(ARM)gcc $(M3_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+
+cross-m3:
+	$(ENSURE) cross-m3
+	$(Q)$(MAKE) --no-print-directory $(XB3)/rrr-qemu-m3.elf
+	@$(ARM)size $(XB3)/rrr-qemu-m3.elf
+
+# The same two scenarios on an emulated Cortex-M3 in fixed point, compared with the host's
+# REAL=fixed build (the same integer arithmetic: the paths agree to the plant's rounding).
+qemu-test-m3:
+	$(ENSURE) qemu-test
+	$(VENV_OK)
+	$(Q)$(MAKE) --no-print-directory cross-m3
+	$(Q)$(MAKE) --no-print-directory REAL=fixed $(call variant,fixed)/rrr-sim
+	$(Q)timeout 900 $(QEMU_M3) -kernel $(XB3)/rrr-qemu-m3.elf 2> $(XB3)/qemu-run.txt; rc=$$?; echo "qemu (m3) exit code $$rc"; [ $$rc = 0 ]
+	$(Q)$(VPY) tools/compare_qemu.py $(XB3)/qemu-run.txt $(call variant,fixed)/rrr-sim 1e-6
+

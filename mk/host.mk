@@ -1,0 +1,122 @@
+# mk/host.mk - the host build: objects, libraries, programs, the LCM types, the test binaries.
+# (included by the top-level Makefile, which sets BUILD, the flags and the source lists)
+
+$(BUILD)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(fw)  $<")
+	$(Q)$(CC) $(FW_CFLAGS) -Ifirmware -Ihal -c $< -o $@
+
+$(patsubst apps/%.c,$(BUILD)/obj/apps/%.o,$(wildcard apps/*.c)): $(GEN)/.stamp
+$(BUILD)/obj/apps/%.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -Iapps
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(INC) -c $< -o $@
+
+$(BUILD)/libfw.a: $(FW_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/libsim.a: $(SIM_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+
+SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c apps/sim_csv.c \
+  apps/cli.c apps/lcm_log.c \
+  apps/replay_hal.c)
+$(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LCM_LIBS) -lpthread $(LDLIBS)
+
+$(BUILD)/rrr-bench: $(BUILD)/obj/apps/rrr_bench.o $(BUILD)/obj/apps/replay_hal.o $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+
+HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c apps/serial_port.c apps/cli.c)
+$(BUILD)/rrr-hil-board: $(BUILD)/obj/apps/rrr_hil_board.o $(HIL_COMMON) $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+
+$(BUILD)/rrr-hil-plant: $(BUILD)/obj/apps/rrr_hil_plant.o $(HIL_COMMON) $(BUILD)/obj/apps/sim_csv.o \
+  $(BUILD)/obj/apps/sim_lcm.o $(BUILD)/libhost.a \
+  $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LCM_LIBS) -lpthread $(LDLIBS)
+
+# --- LCM message contract: C, Python and Java from lcmtypes/ at build time ---
+$(GEN)/.stamp: $(LCMTYPES)
+	@mkdir -p $(GEN)/c $(GEN)/java
+	@$(if $(Q),echo "  LCMGEN  $(LCMTYPES)")
+	$(Q)lcm-gen -c --c-cpath $(GEN)/c --c-hpath $(GEN)/c $(LCMTYPES)
+	$(Q)lcm-gen -j --jpath $(GEN)/java $(LCMTYPES)
+	@touch $@
+
+# The Python types are kept in the package (so it installs without lcm-gen): regenerate them
+# after a change of lcmtypes/; make test fails while they differ.
+lcmtypes-py:
+	$(Q)rm -rf tools/rrr_tools/rrr && lcm-gen -p --ppath tools/rrr_tools $(LCMTYPES)
+check-lcmtypes:
+	$(Q)d=$$(mktemp -d) && lcm-gen -p --ppath $$d $(LCMTYPES) >/dev/null && \
+	  if diff -r $$d/rrr tools/rrr_tools/rrr -x __pycache__ > $$d/diff; then echo "lcmtypes: tools/rrr_tools/rrr matches lcmtypes/"; rm -rf $$d; \
+	  else cat $$d/diff; echo "lcmtypes: tools/rrr_tools/rrr differs from lcmtypes/: run make lcmtypes-py"; rm -rf $$d; exit 1; fi
+
+# The tools' wheel, built offline (setuptools from the wheelhouse) from a copy of the package,
+# so nothing is left in tools/ and no stale file slips in. For any machine with pip.
+wheel:
+	$(ENSURE) wheel
+	$(VENV_OK)
+	$(Q)rm -rf $(B)/wheel $(B)/wheel-src && mkdir -p $(B)/wheel-src && \
+	  cp -r tools/pyproject.toml tools/README.md tools/rrr_tools $(B)/wheel-src/ && \
+	  find $(B)/wheel-src -name __pycache__ -prune -exec rm -rf {} + && \
+	  $(VPY) -m pip wheel -q --disable-pip-version-check --no-deps --no-build-isolation -w $(B)/wheel $(B)/wheel-src
+	@ls $(B)/wheel/*.whl
+
+$(GEN_C): $(GEN)/.stamp
+	@true
+
+# generated code is kept out of the project's strict warning set
+$(BUILD)/obj/lcmgen/%.o: $(GEN)/c/%.c
+	@mkdir -p $(dir $@)
+	$(Q)$(CC) -std=c11 -O2 -g -Wall -Wextra -Werror -Wno-unused-parameter $(if $(filter 1,$(SAN)),$(SAN_FLAGS)) $(LCM_CFLAGS) -I$(GEN)/c -c $< -o $@
+
+$(BUILD)/liblcmtypes.a: $(GEN_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/obj/host/%.o: host/%.c $(GEN)/.stamp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(LCM_CFLAGS) $(INC) -Ihost -I$(GEN)/c -c $< -o $@
+
+$(BUILD)/libhost.a: $(HOST_OBJ)
+	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+$(TYPES_JAR): $(GEN)/.stamp
+	@mkdir -p $(GEN)/classes
+	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(GEN)/classes $$(find $(GEN)/java -name '*.java')
+	$(Q)jar cf $@ -C $(GEN)/classes .
+
+$(BUILD)/obj/tests/%.o: tests/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(t)   $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(CMOCKA_CFLAGS) $(INC) -Itests -c $< -o $@
+
+# the host LCM layer's own suite links LCM and libsodium
+$(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/test_contract.o: $(GEN)/.stamp
+$(BUILD)/obj/tests/test_contract.o: HOST_CFLAGS += -I$(GEN)/c
+$(BUILD)/obj/tests/test_lcm_io.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -D_DEFAULT_SOURCE
+$(BUILD)/tests/test_lcm_io: $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/support.o $(BUILD)/libhost.a \
+  $(BUILD)/liblcmtypes.a $(BUILD)/libfw.a
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LCM_LIBS) -lpthread $(LDLIBS)
+
+$(BUILD)/obj/tests/test_fixed.o: HOST_CFLAGS += -Itests/reference
+$(BUILD)/tests/test_fixed: $(BUILD)/obj/tests/reference/fixed.o
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
+
