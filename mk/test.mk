@@ -28,5 +28,5 @@ test-fixed: $(FIXED_SUITES:%=$(BUILD)/tests/test_%) $(BUILD)/rrr-sim
 	$(Q)python3 tools/compare_fixed.py $(B) $(BUILD)
 
 test-py: $(APPS)
-	$(Q)if ls tools/tests/test_*.py >/dev/null 2>&1; then RRR_BUILD=$(abspath $(BUILD)) $(VPY) -m pytest -q tools/tests; fi
+	$(Q)RRR_BUILD=$(abspath $(BUILD)) PYTHONPATH=tests/system $(VPY) -m pytest -q -p rrr_fixtures tests/system tools/tests
 

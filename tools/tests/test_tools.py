@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import run_sim
+from rrr_fixtures import run_sim
 from rrr_tools import cmd, export, logio, plot
 from rrr_tools import types as T
 

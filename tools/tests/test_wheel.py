@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from rrr_fixtures import ROOT
 from rrr_tools import logio
 from test_lcm_udpm import URL, _can_unshare, in_netns
 

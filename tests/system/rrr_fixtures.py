@@ -1,3 +1,5 @@
+"""The fixtures every pytest suite shares (tests/system/: the C programs as a user runs them;
+tools/tests/: the Python package): loaded as a plugin by make test-py (-p rrr_fixtures)."""
 import os
 import subprocess
 
