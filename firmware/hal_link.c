@@ -47,7 +47,7 @@ static int send_voltages(hal_link_t *h, const real_t u[3], uint8_t enabled)
 {
     link_voltages_t v;
     v.tick = h->joints.tick;
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         v.u[i] = enabled ? rr_to_double(u[i]) : 0.0;
     v.enabled = enabled;
     uint8_t pay[32];
@@ -61,7 +61,7 @@ static int op_read(void *ctx, hal_joints_t *j)
         return -1;
     /* counts to radians in double: a count can exceed what a fixed-point real_t holds */
     const double rpc = 6.28318530717958647692 / (double)h->cfg.counts_per_rev;
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < RRR_NLEG; i++) {
         j->counts[i] = h->joints.counts[i];
         j->theta[i] = rr_from_double(((double)(h->joints.counts[i] - h->cfg.home_counts[i]) + 0.5) * rpc);
         j->thetadot[i] = RR(0.0);
@@ -74,7 +74,7 @@ static int op_read(void *ctx, hal_joints_t *j)
 static int op_write(void *ctx, const real_t u[3])
 {
     hal_link_t *h = ctx;
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         if (!rr_isfinite(u[i]))
             return -1;
     h->enabled = 1;

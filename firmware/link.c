@@ -178,7 +178,7 @@ int link_rx_byte(link_rx_t *rx, uint8_t byte, uint8_t *type, uint16_t *seq, uint
 size_t link_put_joints(const link_joints_t *j, uint8_t *out)
 {
     put32(out, j->tick);
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         put32(out + 4 + 4 * i, (uint32_t)j->counts[i]);
     return 16;
 }
@@ -188,7 +188,7 @@ rrr_err_t link_get_joints(const uint8_t *p, size_t len, link_joints_t *j)
     if (len != 16)
         return RRR_E_ARG;
     j->tick = get32(p);
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         j->counts[i] = (int32_t)get32(p + 4 + 4 * i);
     return RRR_OK;
 }
@@ -217,7 +217,7 @@ static double getd(const uint8_t *p)
 size_t link_put_voltages(const link_voltages_t *v, uint8_t *out)
 {
     put32(out, v->tick);
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         putd(out + 4 + 8 * i, v->u[i]);
     out[28] = v->enabled;
     return 29;
@@ -228,7 +228,7 @@ rrr_err_t link_get_voltages(const uint8_t *p, size_t len, link_voltages_t *v)
     if (len != 29)
         return RRR_E_ARG;
     v->tick = get32(p);
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < RRR_NLEG; i++) {
         v->u[i] = getd(p + 4 + 8 * i);
         if (!(v->u[i] == v->u[i]) || v->u[i] - v->u[i] != 0.0)
             return RRR_E_NONFINITE;
@@ -244,17 +244,17 @@ static void tel_reals(const rrr_telemetry_frame_t *f, real_t *r)
     int k = 0;
     r[k++] = f->t;
     r[k++] = f->fault_value;
-    for (int i = 0; i < 3; i++) r[k++] = f->theta[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->hal_thetadot[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->thetadot[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->theta_d[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->thetadot_d[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->thetaddot_d[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->x_d[i];
-    for (int i = 0; i < 6; i++) r[k++] = f->yhat[i];
-    for (int i = 0; i < 6; i++) r[k++] = f->yhat_dot[i];
-    for (int i = 0; i < 6; i++) r[k++] = f->phi_res[i];
-    for (int i = 0; i < 3; i++) r[k++] = f->u[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->theta[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->hal_thetadot[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->thetadot[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->theta_d[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->thetadot_d[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->thetaddot_d[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->x_d[i];
+    for (int i = 0; i < RRR_NY; i++) r[k++] = f->yhat[i];
+    for (int i = 0; i < RRR_NY; i++) r[k++] = f->yhat_dot[i];
+    for (int i = 0; i < RRR_NY; i++) r[k++] = f->phi_res[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->u[i];
 }
 
 size_t link_put_telemetry(const rrr_telemetry_frame_t *f, uint8_t *out)
@@ -267,7 +267,7 @@ size_t link_put_telemetry(const rrr_telemetry_frame_t *f, uint8_t *out)
     out[9] = f->fault;
     out[10] = f->limits;
     out[11] = f->has_velocity;
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         put32(out + 12 + 4 * i, (uint32_t)f->counts[i]);
     putf(out + 24, f->rad_per_count);
     put32(out + 28, f->compute_ns);
@@ -286,7 +286,7 @@ rrr_err_t link_get_telemetry(const uint8_t *p, size_t len, rrr_telemetry_frame_t
     f->fault = p[9];
     f->limits = p[10];
     f->has_velocity = p[11];
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < RRR_NLEG; i++)
         f->counts[i] = (int32_t)get32(p + 12 + 4 * i);
     f->rad_per_count = getf(p + 24);
     f->compute_ns = get32(p + 28);
@@ -295,13 +295,13 @@ rrr_err_t link_get_telemetry(const uint8_t *p, size_t len, rrr_telemetry_frame_t
     f->fault_value = getf(p + k), k += 4;
     real_t *groups[] = {f->theta, f->hal_thetadot, f->thetadot, f->theta_d, f->thetadot_d, f->thetaddot_d, f->x_d};
     for (unsigned g = 0; g < sizeof groups / sizeof groups[0]; g++)
-        for (int i = 0; i < 3; i++, k += 4)
+        for (int i = 0; i < RRR_NLEG; i++, k += 4)
             groups[g][i] = getf(p + k);
     real_t *six[] = {f->yhat, f->yhat_dot, f->phi_res};
     for (unsigned g = 0; g < 3; g++)
-        for (int i = 0; i < 6; i++, k += 4)
+        for (int i = 0; i < RRR_NY; i++, k += 4)
             six[g][i] = getf(p + k);
-    for (int i = 0; i < 3; i++, k += 4)
+    for (int i = 0; i < RRR_NLEG; i++, k += 4)
         f->u[i] = getf(p + k);
     return RRR_OK;
 }
@@ -314,11 +314,11 @@ size_t link_put_command(const rrr_cmd_t *c, uint8_t *out)
     out[1] = c->law;
     real_t r[CMD_REALS];
     int k = 0;
-    for (int i = 0; i < 3; i++) r[k++] = c->pose[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->pose[i];
     r[k++] = c->move_time;
-    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kp[i] : c->pid.Kp[i];
-    for (int i = 0; i < 3; i++) r[k++] = c->pid.Ki[i];
-    for (int i = 0; i < 3; i++) r[k++] = c->law == 0 ? c->pd.Kd[i] : c->pid.Kd[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->law == 0 ? c->pd.Kp[i] : c->pid.Kp[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->pid.Ki[i];
+    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->law == 0 ? c->pd.Kd[i] : c->pid.Kd[i];
     for (int i = 0; i < 4; i++) r[k++] = c->circle[i];
     for (k = 0; k < CMD_REALS; k++)
         putf(out + 2 + 4 * k, r[k]);
@@ -340,11 +340,11 @@ rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *c)
     c->type = p[0];
     c->law = p[1];
     int k = 0;
-    for (int i = 0; i < 3; i++) c->pose[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++) c->pose[i] = r[k++];
     c->move_time = r[k++];
-    for (int i = 0; i < 3; i++) c->pd.Kp[i] = c->pid.Kp[i] = r[k++];
-    for (int i = 0; i < 3; i++) c->pid.Ki[i] = r[k++];
-    for (int i = 0; i < 3; i++) c->pd.Kd[i] = c->pid.Kd[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++) c->pd.Kp[i] = c->pid.Kp[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++) c->pid.Ki[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++) c->pd.Kd[i] = c->pid.Kd[i] = r[k++];
     for (int i = 0; i < 4; i++) c->circle[i] = r[k++];
     return RRR_OK;
 }
