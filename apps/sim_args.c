@@ -261,6 +261,51 @@ static int set_gains(scenario_config_t *c, int id, const char *opt, const char *
     return 0;
 }
 
+/* The options that name a choice, a fault, or the run's LCM side. 0 or 2. */
+static int apply_more(sim_args_t *a, scenario_config_t *c, int id, const char *opt, const char *val)
+{
+    unsigned long long n;
+    switch (id) {
+    case O_ESTIMATOR:
+        if (strcmp(val, "euler") == 0)
+            c->rt.est.method = RRR_EST_EULER;
+        else if (strcmp(val, "newton") == 0)
+            c->rt.est.method = RRR_EST_NEWTON;
+        else if (strcmp(val, "off") == 0)
+            c->rt.est.method = RRR_EST_FROZEN;
+        else
+            return cli_fail("%s '%s': expected euler, newton or off", opt, val);
+        return 0;
+    case O_SENSORS:
+        if (strcmp(val, "ideal") == 0)
+            c->hal.ideal_sensors = 1;
+        else if (strcmp(val, "encoder") == 0)
+            c->hal.ideal_sensors = 0;
+        else
+            return cli_fail("%s '%s': expected ideal or encoder", opt, val);
+        return 0;
+    case O_LCM_EVERY:
+        if (cli_whole(opt, val, 1, 1000000, &n))
+            return 2;
+        a->lcm_every = (int)n;
+        return 0;
+    case O_LCM_QUEUE:
+        if (cli_whole(opt, val, 2, 1048576, &n) || (n & (n - 1)))
+            return cli_fail("%s '%s': expected a power of two from 2 to 1048576", opt, val);
+        a->lcm_queue = (unsigned)n;
+        return 0;
+    case O_REPLAY: return cli_fail("--replay takes only the log: rrr-sim --replay LOG");
+    case O_INJECT: {
+        char msg[256];
+        if (fault_spec_parse(&c->hal, val, msg, sizeof msg))
+            return cli_fail("--inject: %s", msg);
+        return 0;
+    }
+    case O_REALTIME: c->hal.realtime = 1; return 0;
+    default: return cli_fail("option %s: not handled", opt);
+    }
+}
+
 /* One option onto the configuration (the scenario's defaults already in place). 0 or 2. */
 static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, const char *val)
 {
@@ -307,25 +352,7 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
         for (int k = 0; k < 6; k++)
             c->rt.est.K[k] = rr_from_double(v[k]);
         return 0;
-    case O_ESTIMATOR:
-        if (strcmp(val, "euler") == 0)
-            c->rt.est.method = RRR_EST_EULER;
-        else if (strcmp(val, "newton") == 0)
-            c->rt.est.method = RRR_EST_NEWTON;
-        else if (strcmp(val, "off") == 0)
-            c->rt.est.method = RRR_EST_FROZEN;
-        else
-            return cli_fail("%s '%s': expected euler, newton or off", opt, val);
-        return 0;
     case O_EST_INIT: return cli_list(opt, val, 6, 0, -1, 1, "six errors B1,B2,B3,X,Y,PHI", c->est_init_error);
-    case O_SENSORS:
-        if (strcmp(val, "ideal") == 0)
-            c->hal.ideal_sensors = 1;
-        else if (strcmp(val, "encoder") == 0)
-            c->hal.ideal_sensors = 0;
-        else
-            return cli_fail("%s '%s': expected ideal or encoder", opt, val);
-        return 0;
     case O_COUNTS:
         if (cli_whole(opt, val, 4, 1000000000ull, &n))
             return 2;
@@ -345,25 +372,7 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
             return 2;
         c->rt.heartbeat_time = rr_from_double(v[0]);
         return 0;
-    case O_LCM_EVERY:
-        if (cli_whole(opt, val, 1, 1000000, &n))
-            return 2;
-        a->lcm_every = (int)n;
-        return 0;
-    case O_LCM_QUEUE:
-        if (cli_whole(opt, val, 2, 1048576, &n) || (n & (n - 1)))
-            return cli_fail("%s '%s': expected a power of two from 2 to 1048576", opt, val);
-        a->lcm_queue = (unsigned)n;
-        return 0;
-    case O_REPLAY: return cli_fail("--replay takes only the log: rrr-sim --replay LOG");
-    case O_INJECT: {
-        char msg[256];
-        if (fault_spec_parse(&c->hal, val, msg, sizeof msg))
-            return cli_fail("--inject: %s", msg);
-        return 0;
-    }
-    case O_REALTIME: c->hal.realtime = 1; return 0;
-    default: return cli_fail("option %s: not handled", opt);
+    default: return apply_more(a, c, id, opt, val);
     }
 }
 
