@@ -675,6 +675,80 @@ static void test_antiwindup(void **st)
     assert_true(RT.pid.integral[0] != RR(0.0));
 }
 
+
+/* Scripted starts and the commands' remaining doors: each refusal names its reason and leaves
+ * the mode as it was. */
+static void test_start_and_command_refusals(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    rrr_config_t c;
+    mock_config(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(RR(0.37), RR(0.39), RR(0.2));
+    assert_int_equal(rrr_runtime_start(&RT, &s, NULL), RRR_E_STATE); /* BOOT, and no estimate given */
+    rrr_traj_spec_t far = hold(RR(2.0), RR(2.0), RR(0.0));
+    assert_int_equal(rrr_runtime_start(&RT, &far, y), RRR_E_UNREACHABLE);
+    rrr_traj_spec_t fast = s;
+    fast.kind = RRR_TRAJ_CIRCLE, fast.centre[0] = RR(0.30), fast.centre[1] = RR(0.40), fast.radius = RR(0.12);
+    fast.omega = RR(100.0);
+    const rrr_err_t e_fast = rrr_runtime_start(&RT, &fast, y); /* beyond what the drive gives */
+#if defined(RRR_REAL_FIXED)
+    assert_true(e_fast == RRR_E_DRIVE || e_fast == RRR_E_NONFINITE); /* or beyond Q12.19's range on the way */
+#else
+    assert_int_equal(e_fast, RRR_E_DRIVE);
+#endif
+    real_t yfar[6];
+    memcpy(yfar, y, sizeof yfar);
+    yfar[3] = RR(2.0); /* an estimate the legs cannot reach */
+    assert_int_equal(rrr_runtime_start(&RT, &s, yfar), RRR_E_UNREACHABLE);
+    assert_int_equal(RT.safety.mode, RRR_MODE_BOOT); /* nothing changed */
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_RUNNING);
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_STATE); /* already running */
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_HEARTBEAT;
+    RT.since_command = 7;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.since_command, 0);
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* not idle */
+    cmd.type = RRR_CMD_CLEAR;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* nothing to clear */
+    cmd.type = RRR_CMD_STOP;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    assert_int_equal(m.last_u[0], 0); /* outputs off at once */
+    cmd.type = RRR_CMD_CIRCLE;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* not driving */
+    /* a new law starts afresh: the PID's integral is emptied when the law changes to it */
+    RT.pid.integral[0] = RR(0.5);
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, NULL), RRR_OK);
+    assert_int_equal(RT.pid.integral[0], RR(0.0));
+    RT.pid.integral[0] = RR(0.5);
+    assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, NULL), RRR_OK); /* the same law: kept */
+    assert_int_equal(RT.pid.integral[0], RR(0.5));
+    /* ESTOP from idle, then CLEAR: estop is cleared whatever the health */
+    cmd.type = RRR_CMD_ESTOP;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_ESTOP);
+    cmd.type = RRR_CMD_CLEAR;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    /* ARM while the sensing is unhealthy: refused with the reason */
+    rrr_runtime_step(&RT); /* the sensing's first reading since the start */
+    rrr_runtime_step(&RT);
+    real_t keep = m.theta[1];
+    m.theta[1] += RR(0.5);
+    rrr_runtime_step(&RT);
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ENCODER);
+    m.theta[1] = keep;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -688,6 +762,7 @@ int main(void)
 #endif
         cmocka_unit_test(test_estimator_discretisations),
         cmocka_unit_test(test_commands),
+        cmocka_unit_test(test_start_and_command_refusals),
         cmocka_unit_test(test_antiwindup),
         cmocka_unit_test(test_mode_machine),
         cmocka_unit_test(test_estop_heartbeat_saturation),
