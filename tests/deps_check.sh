@@ -22,13 +22,13 @@ for f in $files; do
 done
 
 known=$(sh tools/deps.sh targets)
-ensured=$(sed -n 's/^[[:space:]]*\$(ENSURE)[[:space:]]*//p' Makefile | tr ' ' '\n' | sort -u)
+ensured=$(sed -n 's/^[[:space:]]*\$(ENSURE)[[:space:]]*//p' Makefile mk/*.mk | tr ' ' '\n' | sort -u)
 for t in $ensured; do
     echo "$known" | grep -qx "$t" || bad "the Makefile ensures '$t', which tools/debian-packages.txt does not name"
 done
 for t in $known; do
     [ "$t" = build ] && continue
-    grep -qE "^$t:" Makefile || bad "tools/debian-packages.txt names target '$t', which the Makefile does not have"
+    cat Makefile mk/*.mk | grep -qE "^$t:" || bad "tools/debian-packages.txt names target '$t', which the Makefile does not have"
     echo "$ensured" | grep -qx "$t" || bad "target '$t' is in the list but the Makefile never checks it"
 done
 
