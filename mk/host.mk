@@ -1,18 +1,24 @@
 # mk/host.mk - the host build: objects, libraries, programs, the LCM types, the test binaries.
 # (included by the top-level Makefile, which sets BUILD, the flags and the source lists)
 
-$(BUILD)/obj/firmware/%.o: firmware/%.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC(fw)  $<")
-	$(Q)$(CC) $(FW_CFLAGS) -Ifirmware -Ihal -c $< -o $@
+# One compile rule per (source folder, flags), from one template: $(call hcc,OBJ-DIR,SRC-DIR,FLAGS,LABEL);
+# make picks the most specific pattern. The portable core compiles with its stricter warnings
+# and sees only itself and hal/.
+define hcc
+$(1)/%.o: $(2)/%.c
+	@mkdir -p $$(dir $$@)
+	@$$(if $$(Q),echo "  $(4)$$<")
+	$$(Q)$$(CC) $(3) -c $$< -o $$@
+endef
+$(eval $(call hcc,$(BUILD)/obj/firmware,firmware,$$(FW_CFLAGS) -Ifirmware -Ihal,CC(fw)  ))
+$(eval $(call hcc,$(BUILD)/obj,.,$$(HOST_CFLAGS) $$(INC),CC      ))
+$(eval $(call hcc,$(BUILD)/obj/lcmgen,$(GEN)/c,-std=c11 -O2 -g -Wall -Wextra -Werror -Wno-unused-parameter $$(if $$(filter 1,$$(SAN)),$$(SAN_FLAGS)) $$(LCM_CFLAGS) -I$(GEN)/c,CC(gen) ))
+$(eval $(call hcc,$(BUILD)/obj/host,host,$$(HOST_CFLAGS) $$(LCM_CFLAGS) $$(INC) -Ihost -I$(GEN)/c,CC      ))
+$(eval $(call hcc,$(BUILD)/obj/tests,tests,$$(HOST_CFLAGS) $$(CMOCKA_CFLAGS) $$(INC) -Itests,CC(t)   ))
 
 $(patsubst apps/%.c,$(BUILD)/obj/apps/%.o,$(wildcard apps/*.c)): $(GEN)/.stamp
 $(BUILD)/obj/apps/%.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -Iapps
 
-$(BUILD)/obj/%.o: %.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(HOST_CFLAGS) $(INC) -c $< -o $@
 
 $(BUILD)/libfw.a: $(FW_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
@@ -78,17 +84,11 @@ $(GEN_C): $(GEN)/.stamp
 	@true
 
 # generated code is kept out of the project's strict warning set
-$(BUILD)/obj/lcmgen/%.o: $(GEN)/c/%.c
-	@mkdir -p $(dir $@)
-	$(Q)$(CC) -std=c11 -O2 -g -Wall -Wextra -Werror -Wno-unused-parameter $(if $(filter 1,$(SAN)),$(SAN_FLAGS)) $(LCM_CFLAGS) -I$(GEN)/c -c $< -o $@
 
 $(BUILD)/liblcmtypes.a: $(GEN_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/obj/host/%.o: host/%.c $(GEN)/.stamp
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(HOST_CFLAGS) $(LCM_CFLAGS) $(INC) -Ihost -I$(GEN)/c -c $< -o $@
+$(HOST_OBJ): $(GEN)/.stamp
 
 $(BUILD)/libhost.a: $(HOST_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
@@ -98,10 +98,6 @@ $(TYPES_JAR): $(GEN)/.stamp
 	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(GEN)/classes $$(find $(GEN)/java -name '*.java')
 	$(Q)jar cf $@ -C $(GEN)/classes .
 
-$(BUILD)/obj/tests/%.o: tests/%.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC(t)   $<")
-	$(Q)$(CC) $(HOST_CFLAGS) $(CMOCKA_CFLAGS) $(INC) -Itests -c $< -o $@
 
 # the host LCM layer's own suite links LCM and libsodium
 $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/test_contract.o: $(GEN)/.stamp
