@@ -749,6 +749,84 @@ static void test_start_and_command_refusals(void **st)
     m.theta[1] = keep;
 }
 
+
+/* The supervision's time-based checks against the scripted mock (its joints stand still
+ * whatever the voltages): each trips after its stated time, names its joint or value, and a
+ * check switched off (time 0) never trips. */
+typedef struct {
+    rrr_err_t fault;
+    int ticks;   /* ticks until the fault (or the ones run) */
+    double value;
+} trip_t;
+
+static trip_t run_held(void (*configure)(rrr_config_t *), const real_t x1[3], const real_t dy[6], int max_ticks)
+{
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    rrr_config_t c;
+    mock_config(&c);
+    if (configure)
+        configure(&c);
+    for (int k = 0; k < 6; k++)
+        y[k] = rr_add(y[k], dy ? dy[k] : RR(0.0));
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_traj_spec_t s = hold(x1[0], x1[1], x1[2]);
+    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
+    trip_t t = {RRR_OK, 0, 0.0};
+    for (; t.ticks < max_ticks && t.fault == RRR_OK; t.ticks++)
+        t.fault = rrr_runtime_step(&RT);
+    t.value = rr_to_double(RT.safety.fault_value);
+    return t;
+}
+
+static void c_no_stale(rrr_config_t *c) { c->stale_time = RR(0.0); }
+static void c_no_stale_no_hold(rrr_config_t *c) { c->stale_time = c->track_hold_time = RR(0.0); }
+static void c_tight_tracking(rrr_config_t *c) { c->track_err_max = RR(0.001); }
+static void c_tight_residual(rrr_config_t *c) { c->residual_max = RR(1e-4); }
+static void c_low_limit(rrr_config_t *c) { c->u_max = RR(0.5), c->stale_time = RR(0.0); }
+static void c_low_limit_no_sat(rrr_config_t *c) { c->u_max = RR(0.5), c->stale_time = c->sat_max_time = RR(0.0); }
+
+static void test_supervision_checks(void **st)
+{
+    (void)st;
+    const real_t near[3] = {RR(0.37), RR(0.38), RR(0.2)}; /* 10 mm off: a couple of volts, joints still */
+    const real_t off[3] = {RR(0.41), RR(0.38), RR(0.2)};  /* 50 mm off: joint errors above 0.05 rad */
+    /* a counter unchanged for 0.1 s while its motor gets 1 V or more */
+    trip_t t = run_held(NULL, near, NULL, 400);
+    print_message("stale counter: %s after %d ticks (joint %.0f)\n", rrr_strerror(t.fault), t.ticks, t.value);
+    assert_int_equal(t.fault, RRR_E_ENCODER);
+    assert_true(t.ticks >= 100 && t.ticks <= 103);
+    assert_true(t.value >= 1 && t.value <= 3);
+    t = run_held(c_no_stale, near, NULL, 400);
+    assert_int_equal(t.fault, RRR_OK); /* switched off */
+    /* a joint error above 0.05 rad for 1 s: a motor that does not respond */
+    t = run_held(c_no_stale, off, NULL, 1200);
+    print_message("tracking hold: %s after %d ticks (error %.3f rad)\n", rrr_strerror(t.fault), t.ticks, t.value);
+    assert_int_equal(t.fault, RRR_E_TRACKING);
+    assert_true(t.ticks >= 1000 && t.ticks <= 1003);
+    assert_true(fabs(t.value) > 0.05);
+    t = run_held(c_no_stale_no_hold, off, NULL, 1200);
+    assert_int_equal(t.fault, RRR_OK);
+    /* a joint error beyond track_err_max: at once */
+    t = run_held(c_tight_tracking, near, NULL, 10);
+    assert_int_equal(t.fault, RRR_E_TRACKING);
+    assert_int_equal(t.ticks, 1);
+    /* the estimator's constraint residual beyond residual_max: at once */
+    const real_t dy[6] = {RR(0.0), RR(0.0), RR(0.0), RR(0.002), RR(0.0), RR(0.0)};
+    t = run_held(c_tight_residual, near, dy, 10);
+    assert_int_equal(t.fault, RRR_E_RESIDUAL);
+    assert_int_equal(t.ticks, 1);
+    assert_true(t.value > 1e-4);
+    /* the voltage at its limit for 0.5 s without a break */
+    t = run_held(c_low_limit, near, NULL, 800);
+    print_message("saturation: %s after %d ticks\n", rrr_strerror(t.fault), t.ticks);
+    assert_int_equal(t.fault, RRR_E_SATURATION);
+    assert_true(t.ticks >= 500 && t.ticks <= 503);
+    t = run_held(c_low_limit_no_sat, near, NULL, 800);
+    assert_int_equal(t.fault, RRR_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -757,6 +835,7 @@ int main(void)
         cmocka_unit_test(test_set_gains_keeps_previous),
         cmocka_unit_test(test_targets_refused_before_moving),
         cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_supervision_checks),
 #if defined(RRR_REAL_FIXED)
         cmocka_unit_test(test_fixed_overflow_is_a_fault),
 #endif
