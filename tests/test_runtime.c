@@ -749,6 +749,53 @@ static void test_start_and_command_refusals(void **st)
     m.theta[1] = keep;
 }
 
+/* More of the command doors: a scripted start from IDLE on the running estimate, a move too
+ * long, a circle the drive cannot follow, and a CLEAR while the sensing is still failing. */
+static void test_more_command_doors(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    rrr_config_t c;
+    mock_config(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    assert_int_equal(rrr_runtime_set_estimate(&RT, y), RRR_OK);
+    rrr_runtime_step(&RT);
+    rrr_traj_spec_t s = hold(RR(0.37), RR(0.39), RR(0.2));
+    assert_int_equal(rrr_runtime_start(&RT, &s, NULL), RRR_OK); /* IDLE: on the estimate it has */
+    assert_int_equal(RT.safety.mode, RRR_MODE_RUNNING);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_SETPOINT;
+    cmd.pose[0] = RR(0.37), cmd.pose[1] = RR(0.39), cmd.pose[2] = RR(0.2);
+    cmd.move_time = RR(601.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG); /* a move of more than 600 s */
+    cmd.type = RRR_CMD_CIRCLE;
+    cmd.circle[0] = RR(0.30), cmd.circle[1] = RR(0.40), cmd.circle[2] = RR(0.12), cmd.circle[3] = RR(100.0);
+    const rrr_err_t e = rrr_runtime_command(&RT, &cmd);
+#if defined(RRR_REAL_FIXED)
+    assert_true(e == RRR_E_DRIVE || e == RRR_E_NONFINITE);
+#else
+    assert_int_equal(e, RRR_E_DRIVE); /* the drive cannot follow it: refused, the hold goes on */
+#endif
+    assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_HOLD);
+    cmd.type = RRR_CMD_GAINS;
+    cmd.law = RRR_LAW_PID;
+    cmd.pid = c.pid;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    /* a read failure: FAULT, and a CLEAR while the sensing still fails is refused with why */
+    rrr_runtime_step(&RT);
+    m.read_rc = -1;
+    assert_int_equal(rrr_runtime_step(&RT), RRR_E_HAL);
+    cmd.type = RRR_CMD_CLEAR;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_HAL);
+    m.read_rc = 0;
+    rrr_runtime_step(&RT);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK); /* the cause gone: cleared */
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+}
+
 
 /* The supervision's time-based checks against the scripted mock (its joints stand still
  * whatever the voltages): each trips after its stated time, names its joint or value, and a
@@ -842,6 +889,7 @@ int main(void)
         cmocka_unit_test(test_estimator_discretisations),
         cmocka_unit_test(test_commands),
         cmocka_unit_test(test_start_and_command_refusals),
+        cmocka_unit_test(test_more_command_doors),
         cmocka_unit_test(test_antiwindup),
         cmocka_unit_test(test_mode_machine),
         cmocka_unit_test(test_estop_heartbeat_saturation),
