@@ -25,22 +25,25 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
     return RRR_OK;
 }
 
-/* The estimator (re)started at yhat0, the drive residual and the last healthy estimate with it. */
-static rrr_err_t restart_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY])
+/* The estimator restarted on est (already initialised), the drive residual and the last
+ * healthy estimate with it. */
+static void adopt_estimate(rrr_runtime_t *rt, const rrr_est_t *est)
 {
-    rrr_est_t est;
-    rrr_err_t err = rrr_est_init(&est, &rt->cfg.est, yhat0);
-    if (err != RRR_OK)
-        return err;
-    rt->est = est;
+    rt->est = *est;
     rt->est_valid = 1;
     rt->good_valid = 0;
     rrr_dobs_reset(&rt->dobs);
     rrr_safety_booted(&rt->safety);
-    return RRR_OK;
 }
 
-rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]) { return restart_estimate(rt, yhat0); }
+rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY])
+{
+    rrr_est_t est;
+    rrr_err_t err = rrr_est_init(&est, &rt->cfg.est, yhat0);
+    if (err == RRR_OK)
+        adopt_estimate(rt, &est);
+    return err;
+}
 
 /* A motion may ask at most 80 % of what the drive gives: of the joint speed (the smaller of the
  * speed fault and the no-load speed u_max / (Ke r)) and of the voltage limit; the feedback
@@ -104,9 +107,9 @@ rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, cons
     if (yhat0) {
         rrr_est_t est; /* checked first: on error nothing changes */
         if ((err = rrr_est_init(&est, &rt->cfg.est, yhat0)) != RRR_OK ||
-            (err = rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h)) != RRR_OK ||
-            (err = restart_estimate(rt, yhat0)) != RRR_OK)
+            (err = rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h)) != RRR_OK)
             return err;
+        adopt_estimate(rt, &est);
     } else if (!rt->est_valid) {
         return RRR_E_STATE; /* no estimate to control with */
     }
