@@ -115,6 +115,38 @@ int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, do
                     lo, hi);
 }
 
+static int named(const char *const *list, const char *s)
+{
+    for (; list && *list; list++)
+        if (strcmp(*list, s) == 0)
+            return 1;
+    return 0;
+}
+
+int cli_take_own(int argc, char **argv, const char *prog, const char *const *own, const char *const *flags,
+                 int (*take)(void *user, const char *name, const char *value), void *user, char **rest,
+                 int *nrest)
+{
+    *nrest = 0;
+    rest[(*nrest)++] = (char *)prog;
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        int rc = 0;
+        if (named(flags, o))
+            rc = take(user, o, NULL);
+        else if (!named(own, o))
+            rest[(*nrest)++] = argv[i];
+        else if (i + 1 >= argc)
+            rc = cli_fail("option %s needs a value", o);
+        else
+            rc = take(user, o, argv[++i]);
+        if (rc)
+            return rc;
+    }
+    rest[*nrest] = NULL;
+    return 0;
+}
+
 /* ---- output files ---- */
 int cli_out_check(const char *opt, const char *path)
 {

@@ -41,6 +41,15 @@ int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, do
 /* A number field of a data line: the same rules as cli_number without the message. 0 or -1. */
 int cli_parse_double(const char *s, size_t len, double *out);
 
+/* A program's own options taken out of argv; the others go on, in order, to rest (argc + 1
+ * entries: rest[0] = prog, NULL at the end) for another parser. own: the names that take a
+ * value, flags: those that take none (NULL-terminated lists). Each of the program's options
+ * goes to take(user, name, value) (value NULL for a flag), which returns 0 or 2. 0, or 2 after
+ * a message (an option without its value). */
+int cli_take_own(int argc, char **argv, const char *prog, const char *const *own, const char *const *flags,
+                 int (*take)(void *user, const char *name, const char *value), void *user, char **rest,
+                 int *nrest);
+
 /* ---- output files ---- */
 typedef struct {
     char path[4096], tmp[4096];

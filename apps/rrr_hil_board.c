@@ -24,36 +24,33 @@
 static rrr_err_t apply(void *rt, const rrr_cmd_t *cmd) { return rrr_runtime_command(rt, cmd); }
 
 /* The board's own options out of argv (the rest to rest, rest[0] the program). 0 or 2. */
-static int parse_options(int argc, char **argv, const char **tty, unsigned long long *tcp_port, double *timeout_ms,
-                         char **rest, int *nrest)
+typedef struct {
+    const char *tty;
+    unsigned long long tcp_port;
+    double timeout_ms;
+} board_opts_t;
+
+static int take(void *user, const char *o, const char *v)
 {
-    *nrest = 0;
-    rest[(*nrest)++] = "rrr-hil-board";
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        const int mine = strcmp(o, "--tty") == 0 || strcmp(o, "--connect-port") == 0 || strcmp(o, "--timeout-ms") == 0;
-        if (!mine) {
-            rest[(*nrest)++] = argv[i];
-            continue;
-        }
-        if (i + 1 >= argc)
-            return cli_fail("option %s needs a value", o);
-        const char *v = argv[++i];
-        int bad = 0;
-        if (strcmp(o, "--tty") == 0)
-            *tty = v;
-        else if (strcmp(o, "--connect-port") == 0)
-            bad = cli_whole(o, v, 1, 65535, tcp_port);
-        else
-            bad = cli_number(o, v, 1, 60000, "a link timeout [ms]", timeout_ms);
-        if (bad)
-            return 2;
+    board_opts_t *b = user;
+    if (strcmp(o, "--tty") == 0) {
+        b->tty = v;
+        return 0;
     }
-    rest[*nrest] = NULL;
-    if ((*tty != NULL) == (*tcp_port > 0))
-        return cli_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid|idle "
-                        "[options]");
-    return 0;
+    if (strcmp(o, "--connect-port") == 0)
+        return cli_whole(o, v, 1, 65535, &b->tcp_port);
+    return cli_number(o, v, 1, 60000, "a link timeout [ms]", &b->timeout_ms);
+}
+
+/* The board's own options out of argv (the rest to rest, rest[0] the program). 0 or 2. */
+static int parse_options(int argc, char **argv, board_opts_t *b, char **rest, int *nrest)
+{
+    static const char *const own[] = {"--tty", "--connect-port", "--timeout-ms", NULL};
+    int rc = cli_take_own(argc, argv, "rrr-hil-board", own, NULL, take, b, rest, nrest);
+    if (rc == 0 && (b->tty != NULL) == (b->tcp_port > 0))
+        rc = cli_fail("usage: rrr-hil-board --tty PATH | --connect-port N [--timeout-ms MS] --scenario pd|pid|idle "
+                      "[options]");
+    return rc;
 }
 
 /* The runtime on the link's HAL, its estimator started at the home pose's inverse kinematics
@@ -114,14 +111,12 @@ int main(int argc, char **argv)
 {
     cli_set_program("rrr-hil-board");
     signal(SIGPIPE, SIG_IGN); /* a closed peer is a lost link (a write error), not a silent death */
-    const char *tty = NULL;
-    unsigned long long tcp_port = 0;
-    double timeout_ms = 200;
+    board_opts_t bo = {NULL, 0, 200};
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest)
         return cli_fail("out of memory");
     int nrest;
-    if (parse_options(argc, argv, &tty, &tcp_port, &timeout_ms, rest, &nrest)) {
+    if (parse_options(argc, argv, &bo, rest, &nrest)) {
         free(rest);
         return 2;
     }
@@ -135,9 +130,9 @@ int main(int argc, char **argv)
     c = a.c;
     if (c.kind == SCEN_OPENLOOP)
         return cli_fail("rrr-hil-board runs the closed loop: --scenario pd, pid or idle");
-    int fd = tty ? serial_open_tty(tty) : serial_connect_local((int)tcp_port, 10000);
+    int fd = bo.tty ? serial_open_tty(bo.tty) : serial_connect_local((int)bo.tcp_port, 10000);
     if (fd < 0)
-        return cli_fail("cannot open the link (%s)", tty ? tty : "127.0.0.1");
+        return cli_fail("cannot open the link (%s)", bo.tty ? bo.tty : "127.0.0.1");
     link_port_t port = serial_port(&fd);
     static hal_link_t link;
     hal_link_config_t lc = {c.hal.counts_per_rev, {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
@@ -149,10 +144,10 @@ int main(int argc, char **argv)
         return 2;
     if (hal.wait_tick(hal.ctx) < 0)
         return cli_fail("no JOINTS frame from the bench within 10 s (or the link closed)");
-    link.cfg.timeout_ns = (uint64_t)(timeout_ms * 1e6);
+    link.cfg.timeout_ns = (uint64_t)(bo.timeout_ms * 1e6);
     const long nticks = lround(c.duration * rr_to_double(c.rt.tick_hz));
     outcome_t o = {0, 0};
-    run(&rt, &link, &port, nticks, timeout_ms, &o);
+    run(&rt, &link, &port, nticks, bo.timeout_ms, &o);
     const int lost = (long)rt.tick < nticks; /* ended early: the bench went silent or closed the link */
     printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);

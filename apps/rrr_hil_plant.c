@@ -111,68 +111,57 @@ typedef struct {
     int nplanned;
 } opts_t;
 
+static int take(void *user, const char *opt, const char *v)
+{
+    opts_t *o = user;
+    if (strcmp(opt, "--pty") == 0)
+        o->use_pty = 1;
+    else if (strcmp(opt, "--tty") == 0)
+        o->tty = v;
+    else if (strcmp(opt, "--connect-port") == 0)
+        return cli_whole(opt, v, 1, 65535, &o->tcp_port);
+    else if (strcmp(opt, "--csv") == 0)
+        o->csv_path = v;
+    else if (strcmp(opt, "--truth-csv") == 0)
+        o->truth_path = v;
+    else if (strcmp(opt, "--lcm") == 0)
+        o->lcm_url = v;
+    else if (strcmp(opt, "--auth-key") == 0)
+        o->key_path = v;
+    else if (strcmp(opt, "--answer-timeout-ms") == 0)
+        return cli_number(opt, v, 1, 60000, "an answer timeout [ms]", &o->answer_ms);
+    else if (strcmp(opt, "--stop-after") == 0)
+        return cli_number(opt, v, 0, 1e6, "a time [s]", &o->stop_after);
+    else if (strcmp(opt, "--corrupt-every") == 0)
+        return cli_whole(opt, v, 0, 1000000, &o->corrupt_every);
+    else if (strcmp(opt, "--duplicate-every") == 0)
+        return cli_whole(opt, v, 0, 1000000, &o->duplicate_every);
+    else if (o->nplanned == 8)
+        return cli_fail("--command-at: at most 8");
+    else if (parse_planned(v, &o->planned[o->nplanned].t, &o->planned[o->nplanned].c) != 0)
+        return 2;
+    else
+        o->planned[o->nplanned++].sent = 0;
+    return 0;
+}
+
 /* Take the bench's own options out of argv; the others go to rest (rest[0] is the program).
  * 0, or 2 after a message. */
 static int parse_options(int argc, char **argv, opts_t *o, char **rest, int *nrest)
 {
-    static const char *const mine[] = {"--tty", "--connect-port", "--csv", "--command-at", "--truth-csv", "--lcm",
-                                       "--auth-key", "--answer-timeout-ms", "--stop-after", "--corrupt-every",
-                                       "--duplicate-every"};
+    static const char *const own[] = {"--tty", "--connect-port", "--csv", "--command-at", "--truth-csv", "--lcm",
+                                      "--auth-key", "--answer-timeout-ms", "--stop-after", "--corrupt-every",
+                                      "--duplicate-every", NULL};
+    static const char *const flags[] = {"--pty", NULL};
     memset(o, 0, sizeof *o);
     o->answer_ms = 200;
     o->stop_after = -1;
-    *nrest = 0;
-    rest[(*nrest)++] = "rrr-hil-plant";
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i];
-        if (strcmp(opt, "--pty") == 0) {
-            o->use_pty = 1;
-            continue;
-        }
-        int is_mine = 0;
-        for (unsigned k = 0; k < sizeof mine / sizeof mine[0]; k++)
-            is_mine |= strcmp(opt, mine[k]) == 0;
-        if (!is_mine) {
-            rest[(*nrest)++] = argv[i];
-            continue;
-        }
-        if (i + 1 >= argc)
-            return cli_fail("option %s needs a value", opt);
-        const char *v = argv[++i];
-        int bad = 0;
-        if (strcmp(opt, "--tty") == 0)
-            o->tty = v;
-        else if (strcmp(opt, "--connect-port") == 0)
-            bad = cli_whole(opt, v, 1, 65535, &o->tcp_port);
-        else if (strcmp(opt, "--csv") == 0)
-            o->csv_path = v;
-        else if (strcmp(opt, "--truth-csv") == 0)
-            o->truth_path = v;
-        else if (strcmp(opt, "--lcm") == 0)
-            o->lcm_url = v;
-        else if (strcmp(opt, "--auth-key") == 0)
-            o->key_path = v;
-        else if (strcmp(opt, "--answer-timeout-ms") == 0)
-            bad = cli_number(opt, v, 1, 60000, "an answer timeout [ms]", &o->answer_ms);
-        else if (strcmp(opt, "--stop-after") == 0)
-            bad = cli_number(opt, v, 0, 1e6, "a time [s]", &o->stop_after);
-        else if (strcmp(opt, "--corrupt-every") == 0)
-            bad = cli_whole(opt, v, 0, 1000000, &o->corrupt_every);
-        else if (strcmp(opt, "--duplicate-every") == 0)
-            bad = cli_whole(opt, v, 0, 1000000, &o->duplicate_every);
-        else if (o->nplanned == 8)
-            bad = cli_fail("--command-at: at most 8");
-        else if ((bad = parse_planned(v, &o->planned[o->nplanned].t, &o->planned[o->nplanned].c)) == 0)
-            o->planned[o->nplanned++].sent = 0;
-        if (bad)
-            return 2;
-    }
-    rest[*nrest] = NULL;
-    if (o->use_pty + (o->tty != NULL) + (o->tcp_port > 0) != 1)
-        return cli_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
-                        "[--auth-key FILE] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] "
-                        "[--duplicate-every N] [--command-at T:CMD] [--truth-csv OUT] [scenario options]");
-    return 0;
+    int rc = cli_take_own(argc, argv, "rrr-hil-plant", own, flags, take, o, rest, nrest);
+    if (rc == 0 && o->use_pty + (o->tty != NULL) + (o->tcp_port > 0) != 1)
+        rc = cli_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
+                      "[--auth-key FILE] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] "
+                      "[--duplicate-every N] [--command-at T:CMD] [--truth-csv OUT] [scenario options]");
+    return rc;
 }
 
 /* forwarded LCM commands, to answer each from the board's ACK frame (a ring: the board answers
