@@ -74,6 +74,10 @@ APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim $(BUILD)/rrr-hil-board $(BUILD)/rrr-hi
 CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
+# A target calls $(MAKE) again for two reasons only: after $(ENSURE), so that the packages it
+# needs are installed before any of its prerequisites is built (a prerequisite would be built
+# first), and to build another variant (REAL=, SAN=, FUZZ_TIME=, BUILD=), whose variables differ.
+# Goals of one variant go in one call, built in the order given.
 .SECONDARY:
 .PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
@@ -130,18 +134,10 @@ else
 test:
 	$(ENSURE) test
 	$(VENV_OK)
-	$(Q)$(MAKE) --no-print-directory check-portable
-	$(Q)$(MAKE) --no-print-directory test-deps
-	$(Q)$(MAKE) --no-print-directory check-lcmtypes
-	$(Q)$(MAKE) --no-print-directory wheel
-	$(Q)$(MAKE) --no-print-directory test-c
+	$(Q)$(MAKE) --no-print-directory check-portable test-deps check-lcmtypes wheel test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
-	$(Q)$(MAKE) --no-print-directory test-py
-	$(Q)$(MAKE) --no-print-directory qemu-test
-	$(Q)$(MAKE) --no-print-directory test-san
-	$(Q)$(MAKE) --no-print-directory test-memcheck
-	$(Q)$(MAKE) --no-print-directory lint
+	$(Q)$(MAKE) --no-print-directory test-py qemu-test test-san test-memcheck lint
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
 endif
 

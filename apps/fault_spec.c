@@ -7,6 +7,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* A fault's value within what the simulated HAL represents: counts in 32 bits (noise at most
+ * 1e8 counts, so six sigma stay inside), a late tick of at most 1000 s (the missed boundaries
+ * fit an int). */
+static int check_value(sim_fault_kind_t kind, double value, const char *spec, char *err, unsigned errlen)
+{
+    if (kind == SIM_FAULT_ENCODER_NOISE && !(value > 0 && value <= 1e8)) {
+        snprintf(err, errlen, "fault '%s': SIGMA must be a number of counts in (0, 1e8]", spec);
+        return -1;
+    }
+    if (kind == SIM_FAULT_OVERRUN && !(value > 0 && value <= 1e6)) {
+        snprintf(err, errlen, "fault '%s': MS must be a number of milliseconds in (0, 1e6]", spec);
+        return -1;
+    }
+    if (kind == SIM_FAULT_ENCODER_GLITCH && (value != floor(value) || value == 0 || fabs(value) > 1e9)) {
+        snprintf(err, errlen, "fault '%s': N must be a non-zero whole number of counts", spec);
+        return -1;
+    }
+    return 0;
+}
+
 int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen)
 {
     static const struct {
@@ -61,20 +81,8 @@ int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigne
         snprintf(err, errlen, "fault '%s': %s %s a value", spec, kind, kinds[found].has_value ? "needs" : "takes no");
         return -1;
     }
-    /* what the simulated HAL represents: counts in 32 bits (noise at most 1e8 counts, so six
-     * sigma stay inside), a late tick of at most 1000 s (the missed boundaries fit an int) */
-    if (kinds[found].kind == SIM_FAULT_ENCODER_NOISE && !(value > 0 && value <= 1e8)) {
-        snprintf(err, errlen, "fault '%s': SIGMA must be a number of counts in (0, 1e8]", spec);
+    if (check_value(kinds[found].kind, value, spec, err, errlen) != 0)
         return -1;
-    }
-    if (kinds[found].kind == SIM_FAULT_OVERRUN && !(value > 0 && value <= 1e6)) {
-        snprintf(err, errlen, "fault '%s': MS must be a number of milliseconds in (0, 1e6]", spec);
-        return -1;
-    }
-    if (kinds[found].kind == SIM_FAULT_ENCODER_GLITCH && (value != floor(value) || value == 0 || fabs(value) > 1e9)) {
-        snprintf(err, errlen, "fault '%s': N must be a non-zero whole number of counts", spec);
-        return -1;
-    }
     char *end;
     long joint = strtol(colon + 1, &end, 10);
     if (end != colon + 2 || end != at || joint < 1 || joint > 3) {

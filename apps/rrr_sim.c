@@ -105,6 +105,16 @@ static int finish_log(const char *url, const char *tmp, unsigned long long publi
     return 0;
 }
 
+/* A run that failed leaves no output behind: the log's temporary file, the CSV's. */
+static void discard_outputs(sim_lcm_t *lcm, const char *tmp_log, cli_out_t *out_csv, sim_args_t *a)
+{
+    sim_lcm_discard(lcm);
+    if (tmp_log[0])
+        unlink(tmp_log);
+    cli_out_abort(out_csv);
+    sim_args_free(a);
+}
+
 int main(int argc, char **argv)
 {
     cli_set_program("rrr-sim");
@@ -152,11 +162,7 @@ int main(int argc, char **argv)
         else if (a.auth_key && sim_lcm_require_auth(&lcm, a.auth_key, msg, sizeof msg))
             bad = cli_fail("--auth-key: %s", msg);
         if (bad) {
-            sim_lcm_discard(&lcm);
-            if (tmp_log[0])
-                unlink(tmp_log);
-            cli_out_abort(&out_csv);
-            sim_args_free(&a);
+            discard_outputs(&lcm, tmp_log, &out_csv, &a);
             return 2;
         }
         /* the estimator's start, for a replay: the same as the run computes */
@@ -171,11 +177,7 @@ int main(int argc, char **argv)
     scenario_result_t res;
     int rc = scenario_run(c, &res, &hooks, msg, sizeof msg);
     if (rc) {
-        sim_lcm_discard(&lcm);
-        if (tmp_log[0])
-            unlink(tmp_log);
-        cli_out_abort(&out_csv);
-        sim_args_free(&a);
+        discard_outputs(&lcm, tmp_log, &out_csv, &a);
         return cli_fail("%s", msg);
     }
     int status = cli_out_commit(&out_csv, "--csv") ? 1 : 0;

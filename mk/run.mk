@@ -5,10 +5,9 @@
 bench:
 	$(ENSURE) bench
 	$(VENV_OK)
-	$(Q)$(MAKE) --no-print-directory apps
+	$(Q)$(MAKE) --no-print-directory apps cross cross-m3
 	$(Q)$(MAKE) --no-print-directory REAL=float $(call variant,float)/rrr-bench
 	$(Q)$(MAKE) --no-print-directory REAL=fixed $(call variant,fixed)/rrr-bench
-	$(Q)$(MAKE) --no-print-directory cross cross-m3
 	$(Q)$(VPY) tools/bench/bench.py $(BUILD)
 
 # --- the paper's scenarios ---------------------------------------------------

@@ -797,6 +797,85 @@ static void test_more_command_doors(void **st)
 }
 
 
+/* The command doors' error paths: each refusal leaves the state as it was. */
+static void test_command_error_paths(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    rrr_config_t c;
+    mock_config(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    real_t ynan[6];
+    memcpy(ynan, y, sizeof ynan);
+    ynan[1] = rr_from_double(NAN);
+    assert_int_equal(rrr_runtime_set_estimate(&RT, ynan), RRR_E_NONFINITE);
+    assert_int_equal(RT.safety.mode, RRR_MODE_BOOT); /* no estimate adopted */
+    assert_false(RT.est_valid);
+    assert_int_equal(rrr_runtime_set_estimate(&RT, y), RRR_OK);
+    rrr_runtime_step(&RT);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_ARM;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    /* GAINS: an unknown law, gains that break their conditions; the heartbeat count untouched */
+    RT.since_command = 5;
+    cmd.type = RRR_CMD_GAINS;
+    cmd.law = 7;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
+    cmd.law = RRR_LAW_PD;
+    cmd.pd = c.pd;
+    cmd.pd.Kp[2] = RR(-1.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_GAINS);
+    assert_int_equal(RT.since_command, 5);
+    assert_true(RT.cfg.pd.Kp[2] > RR(0.0)); /* the previous gains stay */
+    /* SETPOINT: a move time that is not a number, or negative */
+    cmd.type = RRR_CMD_SETPOINT;
+    cmd.pose[0] = RR(0.37), cmd.pose[1] = RR(0.39), cmd.pose[2] = RR(0.2);
+    cmd.move_time = rr_from_double(NAN);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_NONFINITE);
+    cmd.move_time = RR(-1.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
+    cmd.move_time = RR(1.0);
+    cmd.pose[0] = RR(2.0), cmd.pose[1] = RR(2.0); /* out of reach */
+    const rrr_err_t e_far = rrr_runtime_command(&RT, &cmd);
+#if defined(RRR_REAL_FIXED)
+    assert_true(e_far == RRR_E_UNREACHABLE || e_far == RRR_E_NONFINITE); /* Q12.19 overflows at the edge first */
+#else
+    assert_int_equal(e_far, RRR_E_UNREACHABLE);
+#endif
+    assert_int_equal(RT.safety.mode, RRR_MODE_ARMED);
+    assert_int_equal(RT.traj.spec.kind, RRR_TRAJ_HOLD);
+    cmd.type = 99; /* not a command */
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ARG);
+    /* A fault, then CLEAR with no healthy estimate to continue from: refused with the health */
+    rrr_runtime_step(&RT);
+    m.read_rc = -1;
+    assert_int_equal(rrr_runtime_step(&RT), RRR_E_HAL);
+    m.read_rc = 0;
+    rrr_runtime_step(&RT);
+    RT.health = RRR_E_ENCODER;
+    RT.good_valid = 0;
+    cmd.type = RRR_CMD_CLEAR;
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ENCODER);
+    assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
+    /* ... or one the joints cannot be followed from: refused too */
+    RT.good_valid = 1;
+    RT.y_good[4] = rr_from_double(NAN);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ENCODER);
+    assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
+    /* ... and from the last healthy estimate itself, it clears */
+    for (int k = 0; k < 6; k++)
+        RT.y_good[k] = y[k];
+    for (int i = 0; i < 3; i++)
+        RT.theta_good[i] = m.theta[i];
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    assert_int_equal(RT.health, RRR_OK);
+}
+
+
 /* The supervision's time-based checks against the scripted mock (its joints stand still
  * whatever the voltages): each trips after its stated time, names its joint or value, and a
  * check switched off (time 0) never trips. */
@@ -890,6 +969,7 @@ int main(void)
         cmocka_unit_test(test_commands),
         cmocka_unit_test(test_start_and_command_refusals),
         cmocka_unit_test(test_more_command_doors),
+        cmocka_unit_test(test_command_error_paths),
         cmocka_unit_test(test_antiwindup),
         cmocka_unit_test(test_mode_machine),
         cmocka_unit_test(test_estop_heartbeat_saturation),
