@@ -31,22 +31,16 @@ void rrr_dobs_reset(rrr_dobs_t *o)
 }
 
 /* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta: the inverse dynamics
- * at v = 0 gives n, at v = e_j the column j of M_theta plus n (eq. 4). Held over the tick, the
+ * at v = 0 gives n; M_theta from its structure, rrr_dyn_mass_theta (eq. 4). Held over the tick, the
  * drive's damping acts on the velocity at the tick's middle, thetadot + a h / 2, not its start:
  * a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration). */
 static rrr_err_t model_accel(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
                              const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
 {
-    real_t n[RRR_NLEG], col[RRR_NLEG], M[9];
+    real_t n[RRR_NLEG], M[9];
     const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
     rrr_dyn_inverse(m, ev, thetadot, yhat_dot, zero, n);
-    for (int j = 0; j < RRR_NLEG; j++) {
-        real_t ej[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
-        ej[j] = RR(1.0);
-        rrr_dyn_inverse(m, ev, thetadot, yhat_dot, ej, col);
-        for (int i = 0; i < RRR_NLEG; i++)
-            M[3 * i + j] = rr_sub(col[i], n[i]);
-    }
+    rrr_dyn_mass_theta(m, ev, M);
     la_lu_t lu;
     rrr_err_t err = la_lu_factor(&lu, M, 3, RR(0.0));
     if (err != RRR_OK)

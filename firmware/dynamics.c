@@ -100,3 +100,32 @@ void rrr_dyn_gravity(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t g_th
     gravity_s(m, ev, gs);
     project(m, ev, gs, g_theta);
 }
+
+void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M[RRR_NLEG * RRR_NLEG])
+{
+    real_t Y[RRR_NLEG][RRR_NY]; /* Y[j]: (betaddot, xddot) for thetaddot = e_j */
+    for (int j = 0; j < RRR_NLEG; j++) {
+        real_t ej[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, rhs[RRR_NY];
+        ej[j] = RR(1.0);
+        rrr_kin_phi_theta_mul(m, ev, ej, rhs);
+        for (int k = 0; k < RRR_NY; k++)
+            rhs[k] = rr_neg(rhs[k]);
+        rrr_kin_solve_y(m, ev, rhs, Y[j]);
+    }
+    real_t mtt[RRR_NLEG], mtb[RRR_NLEG], mbb[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++)
+        rrr_dyn_leg_mass(m, ev->cb[i], &mtt[i], &mtb[i], &mbb[i]);
+    for (int j = 0; j < RRR_NLEG; j++)
+        for (int k = j; k < RRR_NLEG; k++) {
+            /* the platform: m3 (xddot_j . xddot_k) + J3 phiddot_j phiddot_k */
+            real_t s = rr_dot2(m->m3, rr_dot2(Y[j][3], Y[k][3], Y[j][4], Y[k][4]), m->J3, rr_mul(Y[j][5], Y[k][5]));
+            for (int i = 0; i < RRR_NLEG; i++) { /* leg i over (theta_i, beta_i): R's rows i and 3 + i */
+                const real_t tj = i == j ? RR(1.0) : RR(0.0), tk = i == k ? RR(1.0) : RR(0.0);
+                const real_t bj = Y[j][i], bk = Y[k][i];
+                /* [tj bj] [mtt mtb; mtb mbb] [tk; bk] */
+                const real_t row_t = rr_dot2(mtt[i], tk, mtb[i], bk), row_b = rr_dot2(mtb[i], tk, mbb[i], bk);
+                s = rr_add(s, rr_dot2(tj, row_t, bj, row_b));
+            }
+            M[3 * j + k] = M[3 * k + j] = s;
+        }
+}

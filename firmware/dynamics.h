@@ -29,6 +29,10 @@ void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[
 void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
                      const real_t ydot[RRR_NY], const real_t v[RRR_NLEG], real_t tau[RRR_NLEG]);
 
+/* M_theta = R^T M_s R (3x3 row-major, symmetric positive definite; eq. 4): the columns of R
+ * are [e_j; -Phi_y^-1 Phi_theta e_j], three Phi_y solves on the tick's factorisation. */
+void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M[RRR_NLEG * RRR_NLEG]);
+
 /* g_theta = R^T g_s (zero, without work, when m->g == 0). */
 void rrr_dyn_gravity(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t g_theta[RRR_NLEG]);
 

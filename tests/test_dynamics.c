@@ -90,7 +90,8 @@ static void test_ctc_exact_with_gravity(void **st)
     check_ctc_exact(&m, &p, TOL(1e-9, 2e-2));
 }
 
-/* M_theta = R^T M_s R from the structured path equals the dense product. */
+/* M_theta = R^T M_s R from the structured paths (the torques' columns, rrr_dyn_mass_theta)
+ * equals the dense product. */
 static void test_mass_theta_dense_oracle(void **st)
 {
     (void)st;
@@ -133,6 +134,11 @@ static void test_mass_theta_dense_oracle(void **st)
             for (int a = 0; a < 3; a++)
                 assert_near(tau[a], dense[a * 3 + j], TOL(1e-11, 1e-3) * fmax(1, fabs((double)dense[a * 3 + j])));
         }
+        /* and rrr_dyn_mass_theta, from R's columns without the torques */
+        real_t Mt[9];
+        rrr_dyn_mass_theta(M, &ev, Mt);
+        for (int a = 0; a < 9; a++)
+            assert_near(Mt[a], dense[a], TOL(1e-11, 1e-3) * fmax(1, fabs((double)dense[a])));
         /* symmetric, positive definite */
         assert_near(dense[1], dense[3], TOL(1e-11, 1e-3));
         assert_near(dense[2], dense[6], TOL(1e-11, 1e-3));
