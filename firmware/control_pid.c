@@ -27,11 +27,9 @@ void rrr_pid_reset(rrr_pid_t *c)
         c->integral[i] = c->e[i] = RR(0.0);
 }
 
-void rrr_pid_update(rrr_pid_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                    const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                    const real_t ydot[RRR_NY], const real_t theta_d[RRR_NLEG],
-                    const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG],
-                    real_t tau[RRR_NLEG])
+void rrr_pid_update(rrr_pid_t *c, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                    const real_t thetadot[RRR_NLEG], const real_t theta_d[RRR_NLEG],
+                    const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG], real_t tau[RRR_NLEG])
 {
     real_t v[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
@@ -39,7 +37,7 @@ void rrr_pid_update(rrr_pid_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev
         c->e[i] = e;
         v[i] = rr_sub(thetaddot_d[i], rr_dot3(c->g.Kd[i], edot, c->g.Kp[i], e, c->g.Ki[i], c->integral[i])); /* (9) */
     }
-    rrr_dyn_inverse(m, ev, thetadot, ydot, v, tau); /* (8) */
+    rrr_dyn_torque(d, v, tau); /* (8) */
 }
 
 int rrr_pid_integrate(rrr_pid_t *c, real_t h, const int limited[RRR_NLEG])

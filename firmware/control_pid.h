@@ -32,10 +32,11 @@ rrr_err_t rrr_pid_set_gains(rrr_pid_t *c, const rrr_pid_gains_t *g);
 
 void rrr_pid_reset(rrr_pid_t *c);
 
-/* tau from (8)-(9) at the estimate: ev at (theta, yhat), ydot the estimator's rate. */
-void rrr_pid_update(rrr_pid_t *c, const rrr_model_t *m, const rrr_kin_eval_t *ev,
+/* tau from (8)-(9) at the estimate: d the reduced model's terms at (theta, yhat) moving with
+ * (thetadot, the estimator's ydot), rrr_dyn_terms. */
+void rrr_pid_update(rrr_pid_t *c, const rrr_dyn_terms_t *d,
                     const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                    const real_t ydot[RRR_NY], const real_t theta_d[RRR_NLEG],
+                    const real_t theta_d[RRR_NLEG],
                     const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG],
                     real_t tau[RRR_NLEG]);
 

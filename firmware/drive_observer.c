@@ -30,27 +30,26 @@ void rrr_dobs_reset(rrr_dobs_t *o)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->d_slow[i] = o->a_slow[i] = o->d_long[i] = o->a_long[i] = RR(0.0);
 }
 
-/* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta: the inverse dynamics
- * at v = 0 gives n; M_theta from its structure, rrr_dyn_mass_theta (eq. 4). Held over the tick, the
- * drive's damping acts on the velocity at the tick's middle, thetadot + a h / 2, not its start:
- * a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration). */
-static rrr_err_t model_accel(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
-                             const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
+/* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta (eq. 4), at the
+ * observer's own velocity w: the drive's damping D_s thetadot is the model's largest velocity
+ * term, and w has no sensing lag. d holds n at the sensed thetadot; the damping is moved to w,
+ * n + D (w - thetadot) (the Coriolis terms, quadratic in small speeds, stay at thetadot). Held
+ * over the tick, the damping acts on the velocity at the tick's middle, w + a h / 2, not its
+ * start: a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration). */
+static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
+                             const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
 {
-    real_t n[RRR_NLEG], M[9];
-    const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
-    rrr_dyn_inverse(m, ev, thetadot, yhat_dot, zero, n);
-    rrr_dyn_mass_theta(m, ev, M);
+    const real_t D = rrr_model_ds(m);
     la_lu_t lu;
-    rrr_err_t err = la_lu_factor(&lu, M, 3, RR(0.0));
+    rrr_err_t err = la_lu_factor(&lu, d->M, 3, RR(0.0));
     if (err != RRR_OK)
         return err;
     const real_t bs = rrr_model_bs(m);
     for (int i = 0; i < RRR_NLEG; i++)
-        a[i] = rr_sub(rr_mul(bs, u[i]), n[i]);
+        a[i] = rr_sub(rr_sub(rr_mul(bs, u[i]), d->n[i]), rr_mul(D, rr_sub(w[i], thetadot[i])));
     la_lu_solve(&lu, a, 1);
     real_t corr[RRR_NLEG];
-    const real_t dh2 = rr_mul(rrr_model_ds(m), rr_mul(RR(0.5), h));
+    const real_t dh2 = rr_mul(D, rr_mul(RR(0.5), h));
     for (int i = 0; i < RRR_NLEG; i++)
         corr[i] = rr_mul(dh2, a[i]);
     la_lu_solve(&lu, corr, 1);
@@ -62,9 +61,9 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_kin_eval_t *ev, con
     return RRR_OK;
 }
 
-rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eval_t *ev,
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, int *joint)
+                          const real_t u[RRR_NLEG], real_t h, int *joint)
 {
     const real_t wh = rr_mul(o->cfg.wo, h);
     const real_t k1 = rr_mul(RR(3.0), wh), k2 = rr_mul(k1, o->cfg.wo), k3 = rr_mul(rr_mul(wh, o->cfg.wo), o->cfg.wo);
@@ -104,9 +103,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eva
         if (o->settle > 0)
             o->settle--;
     }
-    /* the drive's damping D_s thetadot is the model's largest velocity term: take the observer's
-     * own velocity, which the model predicts without the sensing's tracking lag */
-    rrr_err_t err = model_accel(m, ev, o->w, yhat_dot, u, h, o->a);
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a);
     if (err != RRR_OK)
         return err;
     const real_t h2 = rr_mul(RR(0.5), h);

@@ -70,10 +70,11 @@ void rrr_dobs_reset(rrr_dobs_t *o);
 
 /* One tick: correct with the reading theta (the voltages u_prev applied over the tick that
  * ended, zero when the outputs were off), then predict the next tick from this tick's state
- * (ev at (theta, yhat), thetadot, yhat_dot) and the voltages u being written now.
+ * (d, the reduced model's terms at (theta, yhat) moving with (thetadot, yhat_dot):
+ * rrr_dyn_terms) and the voltages u being written now.
  * RRR_E_DRIVE_RESIDUAL with *joint (0..2) on any of the three tests above. */
-rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_kin_eval_t *ev,
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          const real_t yhat_dot[RRR_NY], const real_t u[RRR_NLEG], real_t h, int *joint);
+                          const real_t u[RRR_NLEG], real_t h, int *joint);
 
 #endif

@@ -129,3 +129,17 @@ void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M
             M[3 * j + k] = M[3 * k + j] = s;
         }
 }
+
+void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                   const real_t ydot[RRR_NY], rrr_dyn_terms_t *d)
+{
+    const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+    rrr_dyn_inverse(m, ev, thetadot, ydot, zero, d->n);
+    rrr_dyn_mass_theta(m, ev, d->M);
+}
+
+void rrr_dyn_torque(const rrr_dyn_terms_t *d, const real_t v[RRR_NLEG], real_t tau[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        tau[i] = rr_add(rr_dot3(d->M[3 * i], v[0], d->M[3 * i + 1], v[1], d->M[3 * i + 2], v[2]), d->n[i]);
+}

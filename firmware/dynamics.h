@@ -33,6 +33,20 @@ void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_
  * are [e_j; -Phi_y^-1 Phi_theta e_j], three Phi_y solves on the tick's factorisation. */
 void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M[RRR_NLEG * RRR_NLEG]);
 
+/* The reduced model's terms at one state (eq. 4): tau = M_theta v + n, with
+ * n = C_theta thetadot + D_theta thetadot + g_theta. Computed once a tick, at the estimate and
+ * the sensed rates, and shared by the computed-torque law and the drive residual. */
+typedef struct {
+    real_t M[RRR_NLEG * RRR_NLEG]; /* M_theta, row-major */
+    real_t n[RRR_NLEG];
+} rrr_dyn_terms_t;
+
+void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                   const real_t ydot[RRR_NY], rrr_dyn_terms_t *d);
+
+/* tau = M_theta v + n (eq. 8's torque for thetaddot = v). */
+void rrr_dyn_torque(const rrr_dyn_terms_t *d, const real_t v[RRR_NLEG], real_t tau[RRR_NLEG]);
+
 /* g_theta = R^T g_s (zero, without work, when m->g == 0). */
 void rrr_dyn_gravity(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t g_theta[RRR_NLEG]);
 

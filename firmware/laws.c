@@ -30,8 +30,8 @@ static rrr_err_t pid_check_sampled(const rrr_config_t *c, const rrr_model_t *m, 
 }
 static void pid_update(rrr_runtime_t *rt, const rrr_ik_t *target, real_t tau[RRR_NLEG])
 {
-    rrr_pid_update(&rt->pid, rt->m, &rt->est.ev, rt->theta, rt->thetadot, rt->est.yhat_dot, target->theta,
-                   target->thetadot, target->thetaddot, tau);
+    rrr_pid_update(&rt->pid, &rt->dyn, rt->theta, rt->thetadot, target->theta, target->thetadot,
+                   target->thetaddot, tau);
 }
 static void pid_reset(rrr_runtime_t *rt) { rrr_pid_reset(&rt->pid); }
 static int pid_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])

@@ -147,6 +147,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
     if (err == RRR_OK && rt->est_valid && (err = rrr_kin_mode(rt->m, &rt->est.ev)) != RRR_OK)
         rt->fault_value = rt->est.ev.det; /* the estimate left the robot's branch */
+    if (err == RRR_OK && rt->est_valid) /* the model at the estimate: the law's and the drive residual's */
+        rrr_dyn_terms(rt->m, &rt->est.ev, rt->thetadot, rt->est.yhat_dot, &rt->dyn);
     if (err == RRR_OK && rt->est_valid && rt->est.residual <= rt->cfg.residual_max) {
         rt->good_valid = 1; /* where a CLEAR re-establishes the estimate from */
         for (int k = 0; k < RRR_NY; k++)
