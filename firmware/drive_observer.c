@@ -40,19 +40,19 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
                              const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
 {
     const real_t D = rrr_model_ds(m);
-    la_lu_t lu;
-    rrr_err_t err = la_lu_factor(&lu, d->M, 3, RR(0.0));
+    real_t Minv[9], det;
+    rrr_err_t err = la_inv3(d->M, Minv, &det);
     if (err != RRR_OK)
         return err;
     const real_t bs = rrr_model_bs(m);
+    real_t f[RRR_NLEG], corr[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++)
-        a[i] = rr_sub(rr_sub(rr_mul(bs, u[i]), d->n[i]), rr_mul(D, rr_sub(w[i], thetadot[i])));
-    la_lu_solve(&lu, a, 1);
-    real_t corr[RRR_NLEG];
+        f[i] = rr_sub(rr_sub(rr_mul(bs, u[i]), d->n[i]), rr_mul(D, rr_sub(w[i], thetadot[i])));
+    la_matvec(Minv, 3, 3, f, a);
     const real_t dh2 = rr_mul(D, rr_mul(RR(0.5), h));
     for (int i = 0; i < RRR_NLEG; i++)
-        corr[i] = rr_mul(dh2, a[i]);
-    la_lu_solve(&lu, corr, 1);
+        f[i] = rr_mul(dh2, a[i]);
+    la_matvec(Minv, 3, 3, f, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);
         if (!rr_isfinite(a[i]))

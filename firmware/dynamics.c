@@ -103,29 +103,39 @@ void rrr_dyn_gravity(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t g_th
 
 void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M[RRR_NLEG * RRR_NLEG])
 {
-    real_t Y[RRR_NLEG][RRR_NY]; /* Y[j]: (betaddot, xddot) for thetaddot = e_j */
+    /* Y[j] = (betaddot, xddot) for thetaddot = e_j: Phi_y Y[j] = -Phi_theta e_j, whose only rows
+     * are leg j's, -(l1 s_theta_j + l2 s_psi_j, -(l1 c_theta_j + l2 c_psi_j)). Projected on n_j
+     * (rrr_kin_solve_y) that is -l1 sin beta_j, so x'' = Ainv[:, j] (-l1 sin beta_j); on t_j it is
+     * -(l1 cos beta_j + l2). */
+    real_t Y[RRR_NLEG][RRR_NY];
+    const real_t inv_l2 = rr_div(RR(1.0), m->l2);
     for (int j = 0; j < RRR_NLEG; j++) {
-        real_t ej[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, rhs[RRR_NY];
-        ej[j] = RR(1.0);
-        rrr_kin_phi_theta_mul(m, ev, ej, rhs);
-        for (int k = 0; k < RRR_NY; k++)
-            rhs[k] = rr_neg(rhs[k]);
-        rrr_kin_solve_y(m, ev, rhs, Y[j]);
+        const real_t rho = rr_neg(rr_mul(m->l1, ev->sb[j]));
+        real_t *x = Y[j] + RRR_NLEG;
+        for (int k = 0; k < RRR_NLEG; k++)
+            x[k] = rr_mul(ev->Ainv[3 * k + j], rho);
+        const real_t bz = rr_mul(m->b, x[2]);
+        for (int i = 0; i < RRR_NLEG; i++) {
+            /* l2 betaddot_i = t_i^T (r_i - P_i x''), as in rrr_kin_solve_y */
+            const real_t px = rr_sub(rr_mul(ev->sa[i], bz), x[0]);
+            const real_t py = rr_neg(rr_add(x[1], rr_mul(ev->ca[i], bz)));
+            const real_t tr = i == j ? rr_neg(rr_add(rr_mul(m->l1, ev->cb[j]), m->l2)) : RR(0.0);
+            Y[j][i] = rr_mul(rr_sub(tr, rr_dot2(rr_neg(ev->sp[i]), px, ev->cp[i], py)), inv_l2);
+        }
     }
     real_t mtt[RRR_NLEG], mtb[RRR_NLEG], mbb[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++)
         rrr_dyn_leg_mass(m, ev->cb[i], &mtt[i], &mtb[i], &mbb[i]);
+    /* R^T M_s R, R's column j = [e_j; Y[j]]: leg i gives d_ij d_ik mtt_i + (d_ij Y_ki + Y_ji d_ik)
+     * mtb_i + Y_ji Y_ki mbb_i; the platform m3 (x''_j . x''_k) + J3 phi''_j phi''_k */
     for (int j = 0; j < RRR_NLEG; j++)
         for (int k = j; k < RRR_NLEG; k++) {
-            /* the platform: m3 (xddot_j . xddot_k) + J3 phiddot_j phiddot_k */
             real_t s = rr_dot2(m->m3, rr_dot2(Y[j][3], Y[k][3], Y[j][4], Y[k][4]), m->J3, rr_mul(Y[j][5], Y[k][5]));
-            for (int i = 0; i < RRR_NLEG; i++) { /* leg i over (theta_i, beta_i): R's rows i and 3 + i */
-                const real_t tj = i == j ? RR(1.0) : RR(0.0), tk = i == k ? RR(1.0) : RR(0.0);
-                const real_t bj = Y[j][i], bk = Y[k][i];
-                /* [tj bj] [mtt mtb; mtb mbb] [tk; bk] */
-                const real_t row_t = rr_dot2(mtt[i], tk, mtb[i], bk), row_b = rr_dot2(mtb[i], tk, mbb[i], bk);
-                s = rr_add(s, rr_dot2(tj, row_t, bj, row_b));
-            }
+            s = rr_add(s, rr_dot3(mbb[0], rr_mul(Y[j][0], Y[k][0]), mbb[1], rr_mul(Y[j][1], Y[k][1]), mbb[2],
+                                  rr_mul(Y[j][2], Y[k][2])));
+            s = rr_add(s, rr_dot2(mtb[j], Y[k][j], mtb[k], Y[j][k]));
+            if (j == k)
+                s = rr_add(s, mtt[j]);
             M[3 * j + k] = M[3 * k + j] = s;
         }
 }

@@ -13,34 +13,9 @@ static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
         ev->A[3 * i + 2] = rr_mul(m->b, s3[i]);
         prod = rr_mul(prod, rr_add(RR(1.0), rr_mul(s3[i], s3[i])));
     }
-    const real_t *a = ev->A;
-    /* cofactors: Ainv = adj(A) / det(A) */
-    const real_t c00 = rr_dot2(a[4], a[8], rr_neg(a[5]), a[7]), c01 = rr_dot2(a[5], a[6], rr_neg(a[3]), a[8]),
-                 c02 = rr_dot2(a[3], a[7], rr_neg(a[4]), a[6]);
-    const real_t det = rr_dot3(a[0], c00, a[1], c01, a[2], c02);
-    ev->det = det;
-    ev->sing_phiy = rr_div(rr_fabs(det), rr_mul(m->b, rr_sqrt(prod)));
-    if (!rr_isfinite(det) || det == RR(0.0)) {
-        ev->sing_phiy = RR(0.0);
-        return RRR_E_SINGULAR;
-    }
-    /* one division (an int64 division in software on a Cortex-M3), nine products */
-    const real_t inv = rr_div(RR(1.0), det);
-    ev->Ainv[0] = rr_mul(c00, inv);
-    ev->Ainv[3] = rr_mul(c01, inv);
-    ev->Ainv[6] = rr_mul(c02, inv);
-    ev->Ainv[1] = rr_mul(rr_dot2(a[2], a[7], rr_neg(a[1]), a[8]), inv);
-    ev->Ainv[4] = rr_mul(rr_dot2(a[0], a[8], rr_neg(a[2]), a[6]), inv);
-    ev->Ainv[7] = rr_mul(rr_dot2(a[1], a[6], rr_neg(a[0]), a[7]), inv);
-    ev->Ainv[2] = rr_mul(rr_dot2(a[1], a[5], rr_neg(a[2]), a[4]), inv);
-    ev->Ainv[5] = rr_mul(rr_dot2(a[2], a[3], rr_neg(a[0]), a[5]), inv);
-    ev->Ainv[8] = rr_mul(rr_dot2(a[0], a[4], rr_neg(a[1]), a[3]), inv);
-    for (int k = 0; k < 9; k++)
-        if (!rr_isfinite(ev->Ainv[k])) {
-            ev->sing_phiy = RR(0.0);
-            return RRR_E_SINGULAR;
-        }
-    return RRR_OK;
+    rrr_err_t err = la_inv3(ev->A, ev->Ainv, &ev->det);
+    ev->sing_phiy = err == RRR_OK ? rr_div(rr_fabs(ev->det), rr_mul(m->b, rr_sqrt(prod))) : RR(0.0);
+    return err;
 }
 
 static void platform_trig(const rrr_model_t *m, real_t phi, rrr_kin_eval_t *ev)

@@ -144,3 +144,28 @@ real_t la_norm_inf(const real_t *x, int n)
     }
     return m;
 }
+
+rrr_err_t la_inv3(const real_t a[9], real_t Ainv[9], real_t *det)
+{
+    const real_t c00 = rr_dot2(a[4], a[8], rr_neg(a[5]), a[7]), c01 = rr_dot2(a[5], a[6], rr_neg(a[3]), a[8]),
+                 c02 = rr_dot2(a[3], a[7], rr_neg(a[4]), a[6]);
+    const real_t d = rr_dot3(a[0], c00, a[1], c01, a[2], c02);
+    *det = d;
+    if (!rr_isfinite(d) || d == RR(0.0))
+        return RRR_E_SINGULAR;
+    /* one division (an int64 division in software on a Cortex-M3), nine products */
+    const real_t inv = rr_div(RR(1.0), d);
+    Ainv[0] = rr_mul(c00, inv);
+    Ainv[3] = rr_mul(c01, inv);
+    Ainv[6] = rr_mul(c02, inv);
+    Ainv[1] = rr_mul(rr_dot2(a[2], a[7], rr_neg(a[1]), a[8]), inv);
+    Ainv[4] = rr_mul(rr_dot2(a[0], a[8], rr_neg(a[2]), a[6]), inv);
+    Ainv[7] = rr_mul(rr_dot2(a[1], a[6], rr_neg(a[0]), a[7]), inv);
+    Ainv[2] = rr_mul(rr_dot2(a[1], a[5], rr_neg(a[2]), a[4]), inv);
+    Ainv[5] = rr_mul(rr_dot2(a[2], a[3], rr_neg(a[0]), a[5]), inv);
+    Ainv[8] = rr_mul(rr_dot2(a[0], a[4], rr_neg(a[1]), a[3]), inv);
+    for (int k = 0; k < 9; k++)
+        if (!rr_isfinite(Ainv[k]))
+            return RRR_E_SINGULAR;
+    return RRR_OK;
+}

@@ -37,6 +37,12 @@ void la_lu_solve_t(const la_lu_t *lu, real_t *B, int nrhs);
 /* Determinant of the factored matrix. */
 real_t la_lu_det(const la_lu_t *lu);
 
+/* The inverse of a 3x3 matrix (row-major) by its adjugate: one division, no pivoting, for the
+ * small well-scaled matrices of the tick (A, M_theta). *det receives det A. RRR_E_SINGULAR
+ * when det A is zero or not finite, or an entry of the inverse is not finite (Ainv then holds
+ * no usable value). */
+rrr_err_t la_inv3(const real_t A[9], real_t Ainv[9], real_t *det);
+
 /* y = A x for an m x n row-major A. */
 void la_matvec(const real_t *A, int m, int n, const real_t *x, real_t *y);
 

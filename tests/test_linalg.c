@@ -108,6 +108,36 @@ static void test_singular(void **st)
     assert_int_equal(la_lu_factor(&lu, N, 3, RR(1e-2)), RRR_E_ILL_COND);
 }
 
+/* la_inv3: A Ainv = I on random matrices, det as the LU's; singular and NaN refused. */
+static void test_inv3(void **st)
+{
+    (void)st;
+    test_rng_t r;
+    test_rng_seed(&r, 11);
+    for (int t = 0; t < 200; t++) {
+        real_t A[9], Ai[9], det;
+        for (int i = 0; i < 9; i++)
+            A[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
+        la_lu_t lu;
+        if (la_lu_factor(&lu, A, 3, RR(1e-3)) != RRR_OK)
+            continue; /* badly conditioned draws say nothing about the inverse */
+        assert_int_equal(la_inv3(A, Ai, &det), RRR_OK);
+        assert_near(det, la_lu_det(&lu), TOL(1e-14, 1e-5));
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                real_t s = 0;
+                for (int k = 0; k < 3; k++)
+                    s += A[3 * i + k] * Ai[3 * k + j];
+                assert_near(s, i == j ? 1.0 : 0.0, TOL(1e-10, 1e-3));
+            }
+    }
+    real_t S[9] = {1, 2, 3, 2, 4, 6, 0, 1, 1}, Si[9], det;
+    assert_int_equal(la_inv3(S, Si, &det), RRR_E_SINGULAR);
+    assert_true(det == RR(0.0));
+    S[1] = rr_from_double(NAN);
+    assert_int_equal(la_inv3(S, Si, &det), RRR_E_SINGULAR);
+}
+
 static void test_bad_input(void **st)
 {
     (void)st;
@@ -131,6 +161,7 @@ int main(void)
         cmocka_unit_test(test_random_residual),
         cmocka_unit_test(test_singular),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_inv3),
     };
     return cmocka_run_group_tests_name("linalg", tests, NULL, NULL);
 }
