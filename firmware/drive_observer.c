@@ -18,6 +18,13 @@ rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
         !(cfg->long_time >= cfg->slow_time) || cfg->long_max < RR(0.0))
         return RRR_E_CONFIG;
     o->cfg = *cfg;
+    o->h = h;
+    const real_t wh = rr_mul(cfg->wo, h);
+    o->k1 = rr_mul(RR(3.0), wh);
+    o->k2 = rr_mul(o->k1, cfg->wo);
+    o->k3 = rr_mul(rr_mul(wh, cfg->wo), cfg->wo);
+    o->ks = rr_div(h, cfg->slow_time);
+    o->kl = rr_div(h, cfg->long_time);
     rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
 }
@@ -63,11 +70,10 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
 
 rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          const real_t u[RRR_NLEG], real_t h, int *joint)
+                          const real_t u[RRR_NLEG], int *joint)
 {
-    const real_t wh = rr_mul(o->cfg.wo, h);
-    const real_t k1 = rr_mul(RR(3.0), wh), k2 = rr_mul(k1, o->cfg.wo), k3 = rr_mul(rr_mul(wh, o->cfg.wo), o->cfg.wo);
-    const real_t ks = rr_div(h, o->cfg.slow_time), kl = rr_div(h, o->cfg.long_time);
+    const real_t h = o->h;
+    const real_t k1 = o->k1, k2 = o->k2, k3 = o->k3, ks = o->ks, kl = o->kl;
     rrr_err_t res = RRR_OK;
     if (!o->started) {
         for (int i = 0; i < RRR_NLEG; i++) {

@@ -52,6 +52,9 @@ typedef struct {
 
 typedef struct {
     rrr_dobs_config_t cfg;
+    real_t h;                /* the tick [s] */
+    real_t k1, k2, k3;       /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
+    real_t ks, kl;           /* the low-passes' steps: h / slow_time, h / long_time */
     real_t th[RRR_NLEG], w[RRR_NLEG], d[RRR_NLEG];
     real_t d_slow[RRR_NLEG]; /* d through a first-order low-pass of slow_time: the quantisation's
                                 jitter averages out, a steady torque the motion does not show stays */
@@ -75,6 +78,6 @@ void rrr_dobs_reset(rrr_dobs_t *o);
  * RRR_E_DRIVE_RESIDUAL with *joint (0..2) on any of the three tests above. */
 rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          const real_t u[RRR_NLEG], real_t h, int *joint);
+                          const real_t u[RRR_NLEG], int *joint);
 
 #endif

@@ -2,13 +2,10 @@
 
 void rrr_dyn_leg_mass(const rrr_model_t *m, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb)
 {
-    const real_t k2 = rr_add(rr_mul(rr_mul(m->m2, RR(0.25)), rr_mul(m->l2, m->l2)), m->J2); /* link 2 about the elbow */
-    const real_t h = rr_mul(rr_mul(m->m2, rr_mul(m->l1, m->l2)), cos_beta);
-    const real_t l11 = rr_mul(m->l1, m->l1);
-    const real_t legs = rr_dot3(rr_mul(m->m1, RR(0.25)), l11, rr_mul(m->r, m->r), m->Jm, m->m2, l11);
-    *m_tt = rr_add(rr_add(m->J1, legs), rr_add(k2, h));
-    *m_tb = rr_add(k2, rr_mul(RR(0.5), h));
-    *m_bb = k2;
+    const real_t h = rr_mul(m->d.h0, cos_beta);
+    *m_tt = rr_add(m->d.m_tt0, h);
+    *m_tb = rr_add(m->d.k2, rr_mul(RR(0.5), h));
+    *m_bb = m->d.k2;
 }
 
 void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[RRR_NQ * RRR_NQ])
@@ -68,7 +65,7 @@ void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t mtt, mtb, mbb;
         rrr_dyn_leg_mass(m, ev->cb[i], &mtt, &mtb, &mbb);
-        const real_t h = rr_mul(rr_mul(m->m2, rr_mul(m->l1, m->l2)), ev->sb[i]);
+        const real_t h = rr_mul(m->d.h0, ev->sb[i]);
         const real_t td = thetadot[i], bd = ydot[i];
         const real_t c_t = rr_mul(h, rr_dot2(td, bd, rr_mul(RR(0.5), bd), bd)); /* h (td bd + bd^2 / 2) */
         w[i] = rr_sub(rr_dot2(mtt, v[i], mtb, yddot[i]), c_t);
@@ -108,7 +105,7 @@ void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M
      * (rrr_kin_solve_y) that is -l1 sin beta_j, so x'' = Ainv[:, j] (-l1 sin beta_j); on t_j it is
      * -(l1 cos beta_j + l2). */
     real_t Y[RRR_NLEG][RRR_NY];
-    const real_t inv_l2 = rr_div(RR(1.0), m->l2);
+    const real_t inv_l2 = m->d.inv_l2;
     for (int j = 0; j < RRR_NLEG; j++) {
         const real_t rho = rr_neg(rr_mul(m->l1, ev->sb[j]));
         real_t *x = Y[j] + RRR_NLEG;

@@ -1,9 +1,10 @@
 #include "kinematics.h"
 
-/* The platform matrix A from the legs' and the platform's trigonometry, its
- * inverse, and the Phi_y measure: |det A'| / prod_i |A'_i| with A' = A whose third
- * column is divided by b. Returns RRR_E_SINGULAR for a zero or non-finite det. */
-static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
+/* The platform matrix A from the legs' and the platform's trigonometry, its inverse (when
+ * inverse != 0: the tick's solves need it, the inverse kinematics does not), and the Phi_y
+ * measure: |det A'| / prod_i |A'_i| with A' = A whose third column is divided by b. Returns
+ * RRR_E_SINGULAR for a zero or non-finite det. */
+static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev, int inverse)
 {
     real_t prod = RR(1.0), s3[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
@@ -13,7 +14,16 @@ static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev)
         ev->A[3 * i + 2] = rr_mul(m->b, s3[i]);
         prod = rr_mul(prod, rr_add(RR(1.0), rr_mul(s3[i], s3[i])));
     }
-    rrr_err_t err = la_inv3(ev->A, ev->Ainv, &ev->det);
+    rrr_err_t err = RRR_OK;
+    if (inverse) {
+        err = la_inv3(ev->A, ev->Ainv, &ev->det);
+    } else {
+        const real_t *a = ev->A;
+        ev->det = rr_dot3(a[0], rr_dot2(a[4], a[8], rr_neg(a[5]), a[7]), a[1], rr_dot2(a[5], a[6], rr_neg(a[3]), a[8]),
+                          a[2], rr_dot2(a[3], a[7], rr_neg(a[4]), a[6]));
+        if (!rr_isfinite(ev->det) || ev->det == RR(0.0))
+            err = RRR_E_SINGULAR;
+    }
     ev->sing_phiy = err == RRR_OK ? rr_div(rr_fabs(ev->det), rr_mul(m->b, rr_sqrt(prod))) : RR(0.0);
     return err;
 }
@@ -41,7 +51,7 @@ rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
         ev->cb[i] = rr_dot2(ev->cp[i], ev->ct[i], ev->sp[i], ev->st[i]);
         ev->sing_ik = rr_min(ev->sing_ik, rr_fabs(ev->sb[i]));
     }
-    rrr_err_t err = platform_matrix(m, ev);
+    rrr_err_t err = platform_matrix(m, ev, 1);
     if (err != RRR_OK)
         return err;
     if (!(ev->sing_phiy >= m->sing_min_phiy))
@@ -125,7 +135,7 @@ void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
         real_t bz = rr_mul(m->b, zx[2]);
         real_t px = rr_sub(rr_mul(ev->sa[i], bz), zx[0]);
         real_t py = rr_neg(rr_add(zx[1], rr_mul(ev->ca[i], bz)));
-        z[i] = rr_div(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)), m->l2);
+        z[i] = rr_mul(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)), m->d.inv_l2);
     }
     z[3] = zx[0];
     z[4] = zx[1];
@@ -142,7 +152,7 @@ void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
     g[1] = w[4];
     g[2] = w[5];
     for (int i = 0; i < RRR_NLEG; i++) {
-        mu[i] = rr_div(w[i], m->l2);
+        mu[i] = rr_mul(w[i], m->d.inv_l2);
         /* P_i^T t_i = (sin psi, -cos psi, -b cos(phi + alpha_i - psi)) */
         real_t c3 = rr_dot2(ev->ca[i], ev->cp[i], ev->sa[i], ev->sp[i]);
         g[0] = rr_sub(g[0], rr_mul(mu[i], ev->sp[i]));
@@ -212,6 +222,8 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         const real_t dx = rr_add(rr_sub(x[0], m->O[i][0]), rr_mul(m->b, ev.ca[i]));
         const real_t dy = rr_add(rr_sub(x[1], m->O[i][1]), rr_mul(m->b, ev.sa[i]));
         const real_t d2 = rr_dot2(dx, dx, dy, dy);
+        /* position level: the constants as expressions and divisions, rounded once (a
+         * rounded constant or a reciprocal's product shows in Q12.19 at the micrometre) */
         const real_t cb = rr_div(rr_sub(d2, rr_dot2(l1, l1, l2, l2)), rr_mul(RR(2.0), rr_mul(l1, l2)));
         if (!rr_isfinite(cb) || !(cb >= RR(-1.0) && cb <= RR(1.0)))
             return RRR_E_UNREACHABLE;
@@ -229,7 +241,7 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         out->beta[i] = rr_atan2(sb, cb);
         out->theta[i] = rr_atan2(ev.st[i], ev.ct[i]);
     }
-    rrr_err_t err = platform_matrix(m, &ev);
+    rrr_err_t err = platform_matrix(m, &ev, 0);
     if (err != RRR_OK)
         return err;
     if (!(ev.sing_phiy >= m->sing_min_phiy) || !(ev.sing_ik >= m->sing_min_ik))
@@ -239,14 +251,15 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
 
     /* Velocity: projecting leg i's velocity constraint on n_i removes betadot_i:
      * l1 sin(beta_i) thetadot_i + A_i xdot = 0; its t_i part gives betadot_i. */
-    real_t ydot[RRR_NY];
+    real_t ydot[RRR_NY], inv_l1sb[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t axd = rr_dot3(ev.A[3 * i], xdot[0], ev.A[3 * i + 1], xdot[1], ev.A[3 * i + 2], xdot[2]);
-        out->thetadot[i] = rr_neg(rr_div(axd, rr_mul(l1, ev.sb[i])));
+        inv_l1sb[i] = rr_div(RR(1.0), rr_mul(l1, ev.sb[i]));
+        out->thetadot[i] = rr_neg(rr_mul(axd, inv_l1sb[i]));
         real_t c3 = rr_dot2(ev.ca[i], ev.cp[i], ev.sa[i], ev.sp[i]);
         real_t tpx = rr_dot3(ev.sp[i], xdot[0], rr_neg(ev.cp[i]), xdot[1], rr_neg(rr_mul(m->b, c3)), xdot[2]);
         out->betadot[i] =
-            rr_neg(rr_div(rr_add(rr_mul(rr_add(rr_mul(l1, ev.cb[i]), l2), out->thetadot[i]), tpx), l2));
+            rr_neg(rr_mul(rr_add(rr_mul(rr_add(rr_mul(l1, ev.cb[i]), l2), out->thetadot[i]), tpx), m->d.inv_l2));
         ydot[i] = out->betadot[i];
         ydot[3 + i] = xdot[i];
     }
@@ -256,7 +269,7 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t axdd = rr_dot3(ev.A[3 * i], xddot[0], ev.A[3 * i + 1], xddot[1], ev.A[3 * i + 2], xddot[2]);
         real_t ng = rr_dot2(ev.cp[i], gamma[2 * i], ev.sp[i], gamma[2 * i + 1]);
-        out->thetaddot[i] = rr_neg(rr_div(rr_add(axdd, ng), rr_mul(l1, ev.sb[i])));
+        out->thetaddot[i] = rr_neg(rr_mul(rr_add(axdd, ng), inv_l1sb[i]));
         if (!rr_isfinite(out->thetadot[i]) || !rr_isfinite(out->betadot[i]) || !rr_isfinite(out->thetaddot[i]))
             return RRR_E_NONFINITE; /* in fixed point: an overflow near the workspace's edge */
     }

@@ -164,8 +164,10 @@ rrr_err_t la_inv3(const real_t a[9], real_t Ainv[9], real_t *det)
     Ainv[2] = rr_mul(rr_dot2(a[1], a[5], rr_neg(a[2]), a[4]), inv);
     Ainv[5] = rr_mul(rr_dot2(a[2], a[3], rr_neg(a[0]), a[5]), inv);
     Ainv[8] = rr_mul(rr_dot2(a[0], a[4], rr_neg(a[1]), a[3]), inv);
+    /* one test for the nine: a NaN or infinity (an overflow in fixed point) reaches the sum, and
+     * a sum that overflows has entries too big to trust anyway */
+    real_t sum = RR(0.0);
     for (int k = 0; k < 9; k++)
-        if (!rr_isfinite(Ainv[k]))
-            return RRR_E_SINGULAR;
-    return RRR_OK;
+        sum = rr_add(sum, rr_fabs(Ainv[k]));
+    return rr_isfinite(sum) ? RRR_OK : RRR_E_SINGULAR;
 }

@@ -42,17 +42,30 @@ typedef struct {
     real_t sing_min_phiy;     /* smallest acceptable Phi_y measure */
     real_t sing_min_ik;       /* smallest acceptable |sin beta_i| */
     int det_sign;             /* the working mode: the sign of det A (+1 or -1) */
+    /* Derived from the values above, so that the tick multiplies instead of dividing (a
+     * division is an int64 division in software on a Cortex-M3) and does not recompute
+     * constants: rrr_model_derive fills them; a test checks the paper's against it. */
+    struct {
+        real_t inv_l2;        /* 1 / l2 */
+        real_t inv_2l1l2;     /* 1 / (2 l1 l2) */
+        real_t l_sq;          /* l1^2 + l2^2 */
+        real_t bs, inv_bs;    /* B_s = r Km / Ra and 1 / B_s */
+        real_t ds;            /* D_s = r^2 Km Ke / Ra */
+        real_t m_tt0;         /* leg mass block (rrr_dyn_leg_mass): m_tt = m_tt0 + h0 cos beta, */
+        real_t k2;            /*   m_tb = k2 + h0 cos beta / 2, m_bb = k2 */
+        real_t h0;            /*   h0 = m2 l1 l2 */
+    } d;
 } rrr_model_t;
 
 /* The paper's robot: L = 1.2 m, a = 0.2 m, Section 4.1 parameters. */
 extern const rrr_model_t rrr_model_paper;
 
+/* Fill m->d from the other fields (a robot built at run time; the paper's is a constant). */
+void rrr_model_derive(rrr_model_t *m);
+
 /* Joint-space drive coefficients (same for every joint):
  *   torque = B_s u - D_s thetadot with B_s = r Km / Ra, D_s = r^2 Km Ke / Ra. */
-static inline real_t rrr_model_bs(const rrr_model_t *m) { return rr_div(rr_mul(m->r, m->Km), m->Ra); }
-static inline real_t rrr_model_ds(const rrr_model_t *m)
-{
-    return rr_div(rr_mul(rr_mul(m->r, m->r), rr_mul(m->Km, m->Ke)), m->Ra);
-}
+static inline real_t rrr_model_bs(const rrr_model_t *m) { return m->d.bs; }
+static inline real_t rrr_model_ds(const rrr_model_t *m) { return m->d.ds; }
 
 #endif /* RRR_MODEL_H */

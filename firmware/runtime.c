@@ -75,7 +75,7 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
 {
     const real_t bs = rrr_model_bs(rt->m), umax = rt->cfg.u_max;
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t u = rr_div(tau[i], bs);
+        real_t u = rr_div(tau[i], bs); /* rounded once: a product with 1/B_s rounds twice */
         if (!rr_isfinite(u)) {
             rt->fault_value = rr_from_int(i);
             return RRR_E_NONFINITE;

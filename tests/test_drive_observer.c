@@ -59,7 +59,7 @@ static rrr_err_t rig_tick(rig_t *g, int *joint)
         fail_msg("kin eval at t = %.3f s: theta %.3f %.3f %.3f", g->pl.t, q[0], q[1], q[2]);
     rrr_dyn_terms_t d;
     rrr_dyn_terms(M, &ev, thd, yd, &d);
-    const rrr_err_t e = rrr_dobs_update(&g->o, M, &d, th, thd, u, rr_from_double(H), joint);
+    const rrr_err_t e = rrr_dobs_update(&g->o, M, &d, th, thd, u, joint);
     for (int s = 0; s < SUB; s++)
         assert_int_equal(plant_step(&g->pl, H / SUB), 0);
     return e;

@@ -115,6 +115,19 @@ static rrr_traj_spec_t hold(real_t x, real_t y, real_t phi)
     return s;
 }
 
+/* The paper model's derived constants are rrr_model_derive's (to the type's rounding). */
+static void test_model_derived(void **st)
+{
+    (void)st;
+    rrr_model_t m = rrr_model_paper;
+    rrr_model_derive(&m);
+    const real_t *a = &rrr_model_paper.d.inv_l2, *b = &m.d.inv_l2;
+    const int n = (int)(sizeof m.d / sizeof m.d.inv_l2);
+    assert_int_equal(n, 9);
+    for (int k = 0; k < n; k++)
+        assert_near(a[k], b[k], TOL3(1e-15, 1e-6, 4e-5) * fmax(1.0, fabs(rr_to_double(b[k]))));
+}
+
 static void test_tick_through_the_hal_only(void **st)
 {
     (void)st;
@@ -956,6 +969,7 @@ static void test_supervision_checks(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_model_derived),
         cmocka_unit_test(test_tick_through_the_hal_only),
         cmocka_unit_test(test_config_refused),
         cmocka_unit_test(test_set_gains_keeps_previous),
