@@ -1,4 +1,5 @@
 /* plant.c - the constrained multibody model (see plant.h and DYNAMICS.md). */
+#define _GNU_SOURCE /* sincos */
 #include "plant.h"
 
 #include <math.h>
@@ -69,18 +70,33 @@ typedef struct {
     double cb[3], sb[3]; /* beta_i */
 } trig_t;
 
-static void trig_eval(const plant_params_t *p, const double q[NQ], trig_t *t)
+/* With alpha's cosines and sines given (a plant caches them), the platform's three angles
+ * come from one sincos by angle addition: seven sincos per evaluation. */
+static void trig_eval_cached(const double q[NQ], const double ca0[3], const double sa0[3], trig_t *t)
 {
+    double sphi, cphi;
+    sincos(q[8], &sphi, &cphi);
     for (int i = 0; i < 3; i++) {
-        t->ct[i] = cos(q[i]);
-        t->st[i] = sin(q[i]);
-        t->cb[i] = cos(q[3 + i]);
-        t->sb[i] = sin(q[3 + i]);
+        sincos(q[i], &t->st[i], &t->ct[i]);
+        sincos(q[3 + i], &t->sb[i], &t->cb[i]);
         t->cp[i] = t->ct[i] * t->cb[i] - t->st[i] * t->sb[i];
         t->sp[i] = t->st[i] * t->cb[i] + t->ct[i] * t->sb[i];
-        t->ca[i] = cos(q[8] + p->alpha[i]);
-        t->sa[i] = sin(q[8] + p->alpha[i]);
+        t->ca[i] = cphi * ca0[i] - sphi * sa0[i];
+        t->sa[i] = sphi * ca0[i] + cphi * sa0[i];
     }
+}
+
+static void alpha_trig(const plant_params_t *p, double ca0[3], double sa0[3])
+{
+    for (int i = 0; i < 3; i++)
+        sincos(p->alpha[i], &sa0[i], &ca0[i]);
+}
+
+static void trig_eval(const plant_params_t *p, const double q[NQ], trig_t *t)
+{
+    double ca0[3], sa0[3];
+    alpha_trig(p, ca0, sa0);
+    trig_eval_cached(q, ca0, sa0, t);
 }
 
 /* phi(q) from its trigonometry. */
@@ -246,13 +262,13 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
     *p_diss = pdiss;
 }
 
-static int accel_full(const plant_params_t *p, const double q[NQ], const double qd[NQ],
-                      const double u[3], const double cur[3], const int open[3], double qdd[NQ],
+static int accel_full(const plant_params_t *p, const double ca0[3], const double sa0[3], const double q[NQ],
+                      const double qd[NQ], const double u[3], const double cur[3], const int open[3], double qdd[NQ],
                       double lambda[NC], double *p_in, double *p_diss, double dcur[3])
 {
     double J[NC * NQ], gamma[NC], F[NQ], c[NQ], phi[NC];
     trig_t t;
-    trig_eval(p, q, &t);
+    trig_eval_cached(q, ca0, sa0, &t);
     constraint_jacobian(p, &t, qd, J, gamma);
     applied_forces(p, &t, qd, u, cur, open, F, p_in, p_diss, dcur);
     velocity_terms(p, &t, qd, c);
@@ -294,11 +310,11 @@ static int accel_full(const plant_params_t *p, const double q[NQ], const double 
         const double jqd = jr[i] * qd[i] + jr[3 + i] * qd[3 + i] + jr[6] * qd[6] + jr[7] * qd[7] + jr[8] * qd[8];
         const double ja0 = jr[i] * a0[i] + jr[3 + i] * a0[3 + i] + jr[6] * a0[6] + jr[7] * a0[7] + jr[8] * a0[8];
         rhs[r] = -gamma[r] - 2 * p->baumgarte_alpha * jqd - p->baumgarte_beta * p->baumgarte_beta * phi[r] - ja0;
-        for (int c2 = 0; c2 < NC; c2++) { /* S = J W: the platform part always, the leg part on the same leg */
+        for (int c2 = 0; c2 <= r; c2++) { /* S = J W (symmetric): the platform part, the leg part on the same leg */
             double v = jr[6] * W[c2][2] + jr[7] * W[c2][3] + jr[8] * W[c2][4];
             if (c2 / 2 == i)
                 v += jr[i] * W[c2][0] + jr[3 + i] * W[c2][1];
-            S[r * NC + c2] = v;
+            S[r * NC + c2] = S[c2 * NC + r] = v;
         }
     }
     if (chol_solve(S, NC, rhs))
@@ -320,17 +336,18 @@ static int accel_full(const plant_params_t *p, const double q[NQ], const double 
 int plant_accel(const plant_params_t *p, const double q[NQ], const double qd[NQ], const double u[3],
                 const double cur[3], const int open[3], double qdd[NQ], double lambda[NC])
 {
-    double pin, pdiss, dcur[3];
+    double pin, pdiss, dcur[3], ca0[3], sa0[3];
     const double zero[3] = {0, 0, 0};
-    return accel_full(p, q, qd, u, cur ? cur : zero, open, qdd, lambda, &pin, &pdiss, dcur);
+    alpha_trig(p, ca0, sa0);
+    return accel_full(p, ca0, sa0, q, qd, u, cur ? cur : zero, open, qdd, lambda, &pin, &pdiss, dcur);
 }
 
 static int deriv(const plant_t *pl, const double x[PLANT_NX], double dx[PLANT_NX])
 {
     double pin, pdiss;
     memcpy(dx, x + NQ, sizeof(double) * NQ);
-    if (accel_full(&pl->p, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, dx + NQ, NULL, &pin, &pdiss,
-                   dx + 2 * NQ))
+    if (accel_full(&pl->p, pl->alpha_c, pl->alpha_s, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, dx + NQ, NULL,
+                   &pin, &pdiss, dx + 2 * NQ))
         return -1;
     dx[2 * NQ + 3] = pin;
     dx[2 * NQ + 4] = pdiss;
@@ -429,6 +446,7 @@ int plant_init(plant_t *pl, const plant_params_t *p, const double q[NQ], const d
         return -1;
     memset(pl, 0, sizeof *pl);
     pl->p = *p;
+    alpha_trig(p, pl->alpha_c, pl->alpha_s);
     memcpy(pl->x, q, sizeof(double) * NQ);
     memcpy(pl->x + NQ, qd, sizeof(double) * NQ);
     return 0;

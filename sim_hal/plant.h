@@ -38,6 +38,7 @@ typedef struct {
     double t;              /* simulated time [s] */
     double u[3];           /* applied motor voltages, held between calls [V] */
     int motor_open[3];     /* 1: the motor's leads are disconnected (no torque, no damping) */
+    double alpha_c[3], alpha_s[3]; /* cos, sin of p.alpha, cached by plant_init */
 } plant_t;
 
 /* The paper's robot (Section 4.1), damping on, no inductance, no friction. */
