@@ -15,7 +15,7 @@ void sim_hal_default_config(sim_hal_config_t *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
     cfg->tick_period = 1e-3;
-    cfg->plant_step = 1e-4;
+    cfg->plant_step = 0.0; /* the tick in equal steps of at most 1 ms */
     cfg->ideal_sensors = 0;
     cfg->counts_per_rev = 100000;
     cfg->supply = 48.0;
@@ -249,13 +249,16 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
                  const double qdot[PLANT_NQ])
 {
     memset(s, 0, sizeof *s);
-    if (!(cfg->tick_period > 0 && cfg->plant_step > 0 && cfg->counts_per_rev > 0 && cfg->supply > 0))
+    if (!(cfg->tick_period > 0 && cfg->plant_step >= 0 && cfg->counts_per_rev > 0 && cfg->supply > 0))
         return -1;
-    double ratio = cfg->tick_period / cfg->plant_step;
+    /* the voltages are held over the tick: the plant's steps divide it */
+    const double step = cfg->plant_step > 0 ? cfg->plant_step : cfg->tick_period / ceil(cfg->tick_period / 1e-3 - 1e-9);
+    double ratio = cfg->tick_period / step;
     int n = (int)lround(ratio);
     if (n < 1 || fabs(ratio - n) > 1e-9 * ratio || cfg->nfaults < 0 || cfg->nfaults > SIM_MAX_FAULTS)
         return -1;
     s->cfg = *cfg;
+    s->cfg.plant_step = step;
     s->substeps = n;
     s->rng = cfg->seed ? cfg->seed : 0x9E3779B97F4A7C15ull;
     if (plant_init(&s->plant, p, q, qdot))

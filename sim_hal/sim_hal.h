@@ -43,7 +43,9 @@ typedef struct {
 
 typedef struct {
     double tick_period;       /* [s], default 1e-3 */
-    double plant_step;        /* [s], default 1e-4; the tick period must be a multiple */
+    double plant_step;        /* [s]; the tick period must be a multiple. 0 (the default): the tick in
+                                 equal steps of at most 1 ms (one step per tick at 1 kHz), where the
+                                 plant's RK4 is within 1.5e-11 m of a 1e-5 s run after 10 s */
     int ideal_sensors;        /* 1: exact theta and thetadot (the paper's assumption) */
     int32_t counts_per_rev;   /* per joint revolution, default 100000 */
     int32_t count_offset[3];  /* the counters' value at theta = 0 (to test wrap) */
