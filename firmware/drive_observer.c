@@ -55,11 +55,11 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
     real_t f[RRR_NLEG], corr[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++)
         f[i] = rr_sub(rr_sub(rr_mul(bs, u[i]), d->n[i]), rr_mul(D, rr_sub(w[i], thetadot[i])));
-    la_matvec(Minv, 3, 3, f, a);
+    la_mat3_vec(Minv, f, a);
     const real_t dh2 = rr_mul(D, rr_mul(RR(0.5), h));
     for (int i = 0; i < RRR_NLEG; i++)
         f[i] = rr_mul(dh2, a[i]);
-    la_matvec(Minv, 3, 3, f, corr);
+    la_mat3_vec(Minv, f, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);
         if (!rr_isfinite(a[i]))

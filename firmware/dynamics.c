@@ -1,5 +1,7 @@
 #include "dynamics.h"
 
+#include <stddef.h>
+
 void rrr_dyn_leg_mass(const rrr_model_t *m, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb)
 {
     const real_t h = rr_mul(m->d.h0, cos_beta);
@@ -49,15 +51,23 @@ static void project(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t
         out[i] = rr_sub(w[i], pz[i]);
 }
 
-void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
-                     const real_t ydot[RRR_NY], const real_t v[RRR_NLEG], real_t tau[RRR_NLEG])
+/* rrr_dyn_inverse, with v = NULL for v = 0 (the terms n: no Phi_theta product) */
+static void inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                    const real_t ydot[RRR_NY], const real_t *v, real_t tau[RRR_NLEG])
 {
+    static const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
     /* dependent accelerations for thetaddot = v: Phi_theta v + Phi_y yddot + gamma = 0 */
     real_t gamma[RRR_NY], rhs[RRR_NY], yddot[RRR_NY];
     rrr_kin_gamma(m, ev, thetadot, ydot, gamma);
-    rrr_kin_phi_theta_mul(m, ev, v, rhs);
-    for (int k = 0; k < RRR_NY; k++)
-        rhs[k] = rr_neg(rr_add(rhs[k], gamma[k]));
+    if (v) {
+        rrr_kin_phi_theta_mul(m, ev, v, rhs);
+        for (int k = 0; k < RRR_NY; k++)
+            rhs[k] = rr_neg(rr_add(rhs[k], gamma[k]));
+    } else {
+        v = zero;
+        for (int k = 0; k < RRR_NY; k++)
+            rhs[k] = rr_neg(gamma[k]);
+    }
     rrr_kin_solve_y(m, ev, rhs, yddot);
 
     /* w = M_s qddot* + c_s(q, qdot) (+ g_s), leg by leg (eq. 1) */
@@ -84,6 +94,12 @@ void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_
     const real_t D = rrr_model_ds(m); /* D_theta = R^T D_s R = D on the active joints */
     for (int i = 0; i < RRR_NLEG; i++)
         tau[i] = rr_add(tau[i], rr_mul(D, thetadot[i]));
+}
+
+void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                     const real_t ydot[RRR_NY], const real_t v[RRR_NLEG], real_t tau[RRR_NLEG])
+{
+    inverse(m, ev, thetadot, ydot, v, tau);
 }
 
 void rrr_dyn_gravity(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t g_theta[RRR_NLEG])
@@ -140,8 +156,7 @@ void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M
 void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
                    const real_t ydot[RRR_NY], rrr_dyn_terms_t *d)
 {
-    const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
-    rrr_dyn_inverse(m, ev, thetadot, ydot, zero, d->n);
+    inverse(m, ev, thetadot, ydot, NULL, d->n);
     rrr_dyn_mass_theta(m, ev, d->M);
 }
 

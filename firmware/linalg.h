@@ -43,6 +43,13 @@ real_t la_lu_det(const la_lu_t *lu);
  * no usable value). */
 rrr_err_t la_inv3(const real_t A[9], real_t Ainv[9], real_t *det);
 
+/* y = A x for a 3x3 row-major A (inline: the tick's small products). */
+static inline void la_mat3_vec(const real_t A[9], const real_t x[3], real_t y[3])
+{
+    for (int i = 0; i < 3; i++)
+        y[i] = rr_dot3(A[3 * i], x[0], A[3 * i + 1], x[1], A[3 * i + 2], x[2]);
+}
+
 /* y = A x for an m x n row-major A. */
 void la_matvec(const real_t *A, int m, int n, const real_t *x, real_t *y);
 
