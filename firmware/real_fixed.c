@@ -4,17 +4,10 @@
 
 #if defined(RRR_REAL_FIXED)
 
-/* CORDIC in Q3.29 (angles up to pi and unit vectors fit in an int32):
- * atan(2^-i) rounded, and the inverse gain prod_i 1/sqrt(1 + 2^-2i) for 26 rotations. */
-#define N_ROT 26
-static const int32_t atan_q29[N_ROT] = {
-    421657428, 248918915, 131521918, 66762579, 33510843, 16771758, 8387925, 4194219, 2097141,
-    1048575,   524288,    262144,    131072,   65536,    32768,    16384,   8192,    4096,
-    2048,      1024,      512,       256,      128,      64,       32,       16};
-#define K_Q29 326016437
+/* Angles in Q3.29 (up to pi fits an int32) for the reduction modulo 2 pi. */
 #define PI_Q29 1686629713
 #define TWO_PI_Q29 3373259426LL
-#define HALF_PI_Q29 843314857
+#define HALF_PI_Q29 843314857 /* pi/2 in Q29 (pi/4 in Q30) */
 #define TWO_PI_STEPS 3294199 /* 2 pi in Q12.19 */
 
 /* floor-or-nearest integer square root of a 64-bit value, bit by bit (no division; CLZ on a
@@ -51,36 +44,50 @@ static int32_t reduce_q29(real_t a)
     return (int32_t)(v - k * TWO_PI_Q29 - PI_Q29);
 }
 
+/* Q30 (int32, 30 fractional bits) for the polynomials: a b / 2^30, floored; |a|, |b| < 2 */
+static inline int32_t q30_mul(int32_t a, int32_t b) { return (int32_t)(((int64_t)a * b) >> 30); }
+
+#define TWO_OVER_PI_Q30 683565276
+/* Taylor coefficients in Q30: sin r = r + r u (S0 + u (S1 + u (S2 + u S3))), u = r^2, the
+ * first term left out, r^11/11! < 1.2e-9 on |r| <= pi/4; cos r = 1 + u (C0 + ... + u C4),
+ * r^12/12! < 1e-10 */
+static const int32_t SIN_Q30[4] = {-178956971, 8947849, -213044, 2959};         /* -1/3!, 1/5!, -1/7!, 1/9! */
+static const int32_t COS_Q30[5] = {-536870912, 44739243, -1491308, 26631, -296}; /* -1/2! ... -1/10! */
+
 void rr_sincos(real_t a, real_t *s, real_t *c)
 {
     if (a == RR_NAN) {
         *s = *c = RR_NAN;
         return;
     }
-    int32_t z = reduce_q29(a), flip = 0;
-    if (z > HALF_PI_Q29) { /* sin(pi - z) = sin z, cos(pi - z) = -cos z */
-        z = PI_Q29 - z;
-        flip = 1;
-    } else if (z < -HALF_PI_Q29) {
-        z = -PI_Q29 - z;
-        flip = 1;
+    /* in [-pi, pi) in Q3.29 (the common case, no division: |a| 2^10 < 2^31), then the nearest
+     * quarter turn q: r = z - q pi/2 in [-pi/4, pi/4] */
+    const int32_t z = (a >= -RR_PI && a < RR_PI) ? a * 1024 : reduce_q29(a);
+    const int32_t q = (int32_t)(((int64_t)z * TWO_OVER_PI_Q30 + (1LL << 58)) >> 59); /* -2..2 */
+    const int32_t r = (z - q * HALF_PI_Q29) * 2;                                      /* Q30 */
+    const int32_t u = q30_mul(r, r);
+    int32_t ps = SIN_Q30[3], pc = COS_Q30[4];
+    for (int k = 2; k >= 0; k--)
+        ps = SIN_Q30[k] + q30_mul(ps, u);
+    for (int k = 3; k >= 0; k--)
+        pc = COS_Q30[k] + q30_mul(pc, u);
+    const int32_t sr = r + q30_mul(r, q30_mul(ps, u)), cr = (1 << 30) + q30_mul(pc, u);
+    const real_t S = (real_t)rr_fx_round(sr, 11), C = (real_t)rr_fx_round(cr, 11);
+    switch (q & 3) {
+    case 0: *s = S, *c = C; break;
+    case 1: *s = C, *c = -S; break;
+    case 2: *s = -S, *c = -C; break;
+    default: *s = -C, *c = S; break;
     }
-    int32_t x = K_Q29, y = 0;
-    for (int i = 0; i < N_ROT; i++) {
-        const int32_t dx = y >> i, dy = x >> i;
-        if (z >= 0) {
-            x -= dx;
-            y += dy;
-            z -= atan_q29[i];
-        } else {
-            x += dx;
-            y -= dy;
-            z += atan_q29[i];
-        }
-    }
-    *s = q29_to_real(y);
-    *c = flip ? -q29_to_real(x) : q29_to_real(x);
 }
+
+/* (-1)^k / (2k + 1), k = 1..7, in Q30: atan t = t + t u (A0 + u (A1 + ...)), u = t^2; the first
+ * term left out, t^17/17 < 2e-8 on |t| <= tan(pi/8) */
+static const int32_t ATAN_Q30[7] = {-357913941, 214748365, -153391689, 119304647, -97612893, 82595525, -71582788};
+#define TAN_PI_8_Q30 444758426
+#define PI_4_Q30 843314857LL
+#define PI_2_Q30 1686629713LL
+#define PI_Q30 3373259426LL
 
 real_t rr_atan2(real_t y, real_t x)
 {
@@ -88,40 +95,29 @@ real_t rr_atan2(real_t y, real_t x)
         return RR_NAN;
     if (x == 0 && y == 0)
         return 0;
-    /* rotate into the right half plane: atan2(y, x) = atan2(-y, -x) +- pi */
-    int32_t base = 0;
-    int64_t X = x, Y = y;
-    if (X < 0) {
-        base = Y >= 0 ? PI_Q29 : -PI_Q29;
-        X = -X;
-        Y = -Y;
+    /* the first octant: z = min / max in [0, 1] (|INT32_MIN| is RR_NAN, so the negations fit);
+     * beyond tan(pi/8), atan z = pi/4 + atan t with t = (z - 1) / (z + 1): one division either way */
+    const int64_t ax = x < 0 ? -(int64_t)x : x, ay = y < 0 ? -(int64_t)y : y;
+    const int64_t mn = ax < ay ? ax : ay, mx = ax < ay ? ay : ax;
+    int64_t base = 0, t;
+    if (mn * (1LL << 30) > mx * TAN_PI_8_Q30) {
+        t = (mn - mx) * (1LL << 30) / (mn + mx);
+        base = PI_4_Q30;
+    } else {
+        t = mn * (1LL << 30) / mx;
     }
-    /* scale up so that max(|X|, |Y|) is in [2^28, 2^29): the gain 1.65 times sqrt 2 then fits */
-    const int64_t ay = Y < 0 ? -Y : Y, m = X > ay ? X : ay;
-    int sh = 0;
-    for (int64_t mm = m; mm < (1LL << 28); mm <<= 1)
-        sh++;
-    for (int64_t mm = m; mm >= (1LL << 29); mm >>= 1)
-        sh--;
-    /* a left shift of a negative value is undefined in C: scale by multiplying */
-    int32_t xi = (int32_t)(sh >= 0 ? X * (1LL << sh) : X >> -sh), yi = (int32_t)(sh >= 0 ? Y * (1LL << sh) : Y >> -sh);
-    int32_t z = 0;
-    for (int i = 0; i < N_ROT; i++) {
-        const int32_t dx = yi >> i, dy = xi >> i;
-        if (yi > 0) {
-            xi += dx;
-            yi -= dy;
-            z += atan_q29[i];
-        } else {
-            xi -= dx;
-            yi += dy;
-            z -= atan_q29[i];
-        }
-    }
-    int64_t t = (int64_t)base + z;
-    if (t > PI_Q29)
-        t -= TWO_PI_Q29;
-    real_t r = q29_to_real((int32_t)t);
+    const int32_t t30 = (int32_t)t, u = q30_mul(t30, t30);
+    int32_t p = ATAN_Q30[6];
+    for (int k = 5; k >= 0; k--)
+        p = ATAN_Q30[k] + q30_mul(p, u);
+    int64_t ang = base + t30 + q30_mul(t30, q30_mul(p, u)); /* [0, pi/4] */
+    if (ay > ax)
+        ang = PI_2_Q30 - ang;
+    if (x < 0)
+        ang = PI_Q30 - ang;
+    if (y < 0)
+        ang = -ang;
+    real_t r = (real_t)rr_fx_round(ang, 11);
     if (r <= -RR_PI)
         r = RR_PI; /* (-pi, pi] like libm */
     return r;

@@ -136,12 +136,16 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d)
 
 /* Square root, rounded to nearest (fx_isqrt_u64 of firmware/fixed.c); RR_NAN for a < 0. */
 real_t rr_sqrt(real_t a);
-/* sin a and cos a for any a in range: reduced modulo 2 pi exactly enough (2 pi in Q3.29
- * times at most 652 turns), then CORDIC in Q3.29 (26 rotations); error within 1.5 steps
- * (measured by tests/test_real.c). RR_NAN in gives RR_NAN out. */
+/* sin a and cos a for any a in range: in [-pi, pi) as it is (the common case), else reduced
+ * modulo 2 pi exactly enough (2 pi in Q3.29 times at most 652 turns, one int64 division);
+ * then the nearest quarter turn, and Taylor polynomials to r^9 and r^10 on |r| <= pi/4 in Q30
+ * (nine products, no table, no loop of rotations). Error within 1 step (measured by
+ * tests/test_real.c: 9.6e-7). RR_NAN in gives RR_NAN out; no overflow is possible inside
+ * (every Q30 value stays below 2 in magnitude). */
 void rr_sincos(real_t a, real_t *s, real_t *c);
-/* atan2(y, x) in (-pi, pi], CORDIC vectoring in Q3.29 after scaling (y, x) up; within 1.5
- * steps; atan2(0, 0) = 0 like libm's. */
+/* atan2(y, x) in (-pi, pi]: the octant, t = min/max or (min - max)/(min + max) beyond tan(pi/8)
+ * (one int64 division), the Taylor series to t^15 in Q30 on |t| <= tan(pi/8); within 1 step
+ * (9.7e-7); atan2(0, 0) = 0 like libm's; no overflow inside (|t| < 0.42, the angle in int64). */
 real_t rr_atan2(real_t y, real_t x);
 /* a wrapped into [-pi, pi) */
 real_t rr_wrap_angle(real_t a);

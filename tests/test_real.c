@@ -15,8 +15,8 @@ static void test_sincos_accuracy(void **st)
         worst = fmax(worst, fmax(fabs(rr_to_double(s) - sin(ar)), fabs(rr_to_double(c) - cos(ar))));
     }
     print_message("sincos: max error %.3g over [-200, 200] rad\n", worst);
-    /* fixed: 26 CORDIC rotations leave 2^-26 rad, the Q3.29 datapath a few 2^-29, the final
-     * rounding half a step: within 1 step */
+    /* fixed: the polynomials leave 1.2e-9, the Q30 datapath a few 2^-30, the final rounding
+     * half a step: within 1 step */
     assert_true(worst < TOL3(1e-15, 2.5e-7, STEPS(1)));
 }
 
@@ -33,6 +33,15 @@ static void test_atan2_accuracy(void **st)
         }
     print_message("atan2: max error %.3g rad\n", worst);
     assert_true(worst < TOL3(1e-15, 4e-7, STEPS(1)));
+    /* the range's edges: one step against the largest values, every octant */
+    const double e[] = {rr_to_double(1), rr_to_double(7), 0.37, 1.0, 4095.0, -4095.0, -0.37, -rr_to_double(1)};
+    for (unsigned i = 0; i < sizeof e / sizeof e[0]; i++)
+        for (unsigned j = 0; j < sizeof e / sizeof e[0]; j++) {
+            const real_t y = rr_from_double(e[i]), x = rr_from_double(e[j]);
+            /* on the circle: -pi + 2e-10 rounds to -pi, which (-pi, pi] writes as pi */
+            const double d = remainder(rr_to_double(rr_atan2(y, x)) - atan2(rr_to_double(y), rr_to_double(x)), 2 * M_PI);
+            assert_near(d, 0.0, TOL3(1e-15, 4e-7, STEPS(1)));
+        }
     assert_true(rr_atan2(RR(0.0), RR(-1.0)) > RR(3.14159));   /* the branch cut: +pi */
     assert_true(rr_atan2(RR(0.0), RR(0.0)) == RR(0.0));
 }
