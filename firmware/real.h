@@ -150,4 +150,13 @@ static inline real_t rr_max(real_t a, real_t b) { return a > b ? a : b; }
 static inline real_t rr_min(real_t a, real_t b) { return a < b ? a : b; }
 #endif /* RRR_REAL_FIXED */
 
+/* 1 when none of v[0..n-1] is NaN, infinite (or, in fixed point, RR_NAN). */
+static inline int rr_all_finite(const real_t *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!rr_isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
 #endif /* RRR_REAL_H */

@@ -26,6 +26,12 @@ $(1)/obj/$(2)/%.o: $(2)/%.c
 	@$$(if $$(Q),echo "  CC($(4))  $$<")
 	$$(Q)$$(ARM)gcc $$($(3)) -c $$< -o $$@
 endef
+# What runs once or per command (set-up, configuration checks, commands, the link's codec, the
+# error strings) is built for size; the tick's modules for speed (-O3): the board has 32 KiB of
+# flash to stay within (make bench reports it).
+FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk
+$(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
+$(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o: ARM_FW_CFLAGS += -Os
 $(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
 $(eval $(call xcc,$(XB),firmware/emulation/qemu,ARM_SIM_CFLAGS,m4))
 $(eval $(call xcc,$(XB),sim_hal,ARM_SIM_CFLAGS,m4))
@@ -69,6 +75,7 @@ X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/emulation/mps2_a
   firmware/emulation/qemu/mcu_plant_hal.c sim_hal/plant.c)
 QEMU_M3 := qemu-system-arm -M mps2-an385 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
+$(FW_COLD:%=$(XB3)/obj/firmware/%.o): M3_FW_CFLAGS += -Os
 $(eval $(call xcc,$(XB3),firmware/emulation,M3_SIM_CFLAGS,m3))
 $(eval $(call xcc,$(XB3),sim_hal,M3_SIM_CFLAGS,m3))
 $(eval $(call xcc,$(XB3),firmware,M3_FW_CFLAGS,m3))
