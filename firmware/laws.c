@@ -4,7 +4,7 @@
 #include <stddef.h>
 
 #include "gains_sampled.h"
-#include "runtime.h"
+#include "runtime_internal.h"
 
 static rrr_err_t pd_check(const rrr_config_t *c) { return rrr_pd_check(&c->pd); }
 static rrr_err_t pd_check_sampled(const rrr_config_t *c, const rrr_model_t *m, real_t h)
@@ -30,7 +30,7 @@ static rrr_err_t pid_check_sampled(const rrr_config_t *c, const rrr_model_t *m, 
 }
 static void pid_update(rrr_runtime_t *rt, const rrr_ik_t *target, real_t tau[RRR_NLEG])
 {
-    rrr_pid_update(&rt->pid, &rt->dyn, rt->theta, rt->thetadot, target->theta, target->thetadot,
+    rrr_pid_update(&rt->pid, rrr_rt_dyn(rt), rt->theta, rt->thetadot, target->theta, target->thetadot,
                    target->thetaddot, tau);
 }
 static void pid_reset(rrr_runtime_t *rt) { rrr_pid_reset(&rt->pid); }

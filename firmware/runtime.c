@@ -28,7 +28,7 @@ rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_co
     rrr_pid_reset(&rt->pid);
     rrr_safety_init(&rt->safety);
     rt->tick = rt->seq = rt->traj_tick0 = 0;
-    rt->est_valid = rt->good_valid = rt->sensed_ok = 0;
+    rt->est_valid = rt->good_valid = rt->sensed_ok = rt->dyn_valid = 0;
     rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = rt->ticks_skipped = 0;
     rt->sat_run = rt->since_command = 0;
@@ -135,6 +135,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     const rrr_law_ops_t *law = rrr_law_ops(rt->cfg.law);
     rt->hal.watchdog_kick(rt->hal.ctx);
     rt->frame.limits = 0;
+    rt->dyn_valid = 0;
     real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, u_prev[RRR_NLEG];
     rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
     for (int i = 0; i < RRR_NLEG; i++)
@@ -147,8 +148,6 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
     if (err == RRR_OK && rt->est_valid && (err = rrr_kin_mode(rt->m, &rt->est.ev)) != RRR_OK)
         rt->fault_value = rt->est.ev.det; /* the estimate left the robot's branch */
-    if (err == RRR_OK && rt->est_valid) /* the model at the estimate: the law's and the drive residual's */
-        rrr_dyn_terms(rt->m, &rt->est.ev, rt->thetadot, rt->est.yhat_dot, &rt->dyn);
     if (err == RRR_OK && rt->est_valid && rt->est.residual <= rt->cfg.residual_max) {
         rt->good_valid = 1; /* where a CLEAR re-establishes the estimate from */
         for (int k = 0; k < RRR_NY; k++)
@@ -207,6 +206,15 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     if (rt->est_valid && rt->health == RRR_OK)
         rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
     rt->tick++;
+}
+
+const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt)
+{
+    if (!rt->dyn_valid) {
+        rrr_dyn_terms(rt->m, &rt->est.ev, rt->thetadot, rt->est.yhat_dot, &rt->dyn);
+        rt->dyn_valid = 1;
+    }
+    return &rt->dyn;
 }
 
 rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)

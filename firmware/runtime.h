@@ -70,7 +70,8 @@ typedef struct rrr_runtime {
     uint32_t period_ns;
     uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks */
     rrr_sense_t sense;
-    rrr_dyn_terms_t dyn;       /* the reduced model at this tick's estimate (valid when health is OK) */
+    rrr_dyn_terms_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */
+    int dyn_valid;             /* dyn is this tick's */
     rrr_dobs_t dobs;
     rrr_est_t est;
     rrr_traj_t traj;

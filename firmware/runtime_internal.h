@@ -21,6 +21,9 @@ rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c);
 
 /* runtime.c */
 real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt);
+/* The reduced model at this tick's estimate (rrr_dyn_terms), computed on its first use in the
+ * tick (the PID law's, else the drive residual's) and shared; only with a healthy estimate. */
+const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt);
 
 /* supervision.c */
 void rrr_rt_outputs_off(rrr_runtime_t *rt);
