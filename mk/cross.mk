@@ -7,7 +7,7 @@ XB := $(B)/cross
 ARM_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
 ARM_OPT := -O3 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contract=fast
 ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
-  -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
+  -Wdouble-promotion -MMD -MP -Ifirmware -Ihal -fcallgraph-info=su
 ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
   -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
 ARM_LD := $(ARM_ARCH) -T firmware/boards/stm32f405/stm32f405.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
@@ -44,11 +44,16 @@ $(XB)/rrr-qemu.elf: $(XQEMU_OBJ) $(XFW_OBJ)
 $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 
+# The board's interrupt handlers, and where its indirect calls go: the HAL's operations and the laws
+BOARD_STACK_ARGS := --isr SysTick_Handler --isr USART2_IRQHandler --indirect $(BOARD_DIR)/board_hal.c:op_ \
+  --indirect 'firmware/laws.c:pid?_'
 cross:
 	$(ENSURE) cross
 	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
 	@echo "size of the images (flash = text + data, RAM = data + bss):"
 	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
+	@echo "the board image's stack (GCC's call graph; the linker keeps 8 KiB for it):"
+	$(Q)python3 tools/stack_usage.py $(BOARD_STACK_ARGS) $(patsubst %.o,%.ci,$(XBOARD_OBJ) $(XFW_OBJ))
 
 # The PD scenario and a shorter circle on the emulated MCU, compared with the host at REAL=float.
 qemu-test:

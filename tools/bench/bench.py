@@ -1,6 +1,7 @@
 """make bench: what a tick costs, how fast the plant runs, and against what.
 Measured side by side in one run; never asserted. Writes build/bench/results.json and
 prints a table. Usage: bench.py BUILD_DIR"""
+import glob
 import json
 import os
 import platform
@@ -13,6 +14,7 @@ import time
 
 
 B = sys.argv[1] if len(sys.argv) > 1 else "build"
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 OUT = os.path.join(B, "bench")
 os.makedirs(OUT, exist_ok=True)
 res = {"machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, {platform.platform()}",
@@ -73,6 +75,17 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
     size = run(["arm-none-eabi-size", os.path.join(B, "cross", "rrr-board.elf")]).stdout.splitlines()[1].split()
     text, data, bss = int(size[0]), int(size[1]), int(size[2])
     res["board_flash_bytes"], res["board_ram_bytes"] = text + data, data + bss
+    # the board image's worst-case stack from GCC's call graph (make cross writes the .ci files)
+    ci = sorted(glob.glob(os.path.join(B, "cross", "obj", "firmware", "**", "*.ci"), recursive=True))
+    ci = [c for c in ci if "/emulation/" not in c]
+    if ci:
+        p = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "stack_usage.py"), "--json",
+                            "--isr", "SysTick_Handler", "--isr", "USART2_IRQHandler",
+                            "--indirect", "firmware/boards/stm32f405/board_hal.c:op_",
+                            "--indirect", "firmware/laws.c:pid?_"] + ci, capture_output=True, text=True)
+        if p.returncode == 0:
+            st = json.loads(p.stdout)
+            res["board_stack_bytes"], res["board_stack_path"] = st["worst_case_bytes"], st["main_path"]
 
 # 4. the same tick in NumPy
 step("the NumPy tick")
@@ -128,6 +141,10 @@ with tempfile.TemporaryDirectory() as tmp:
         res["speed_ratio_vs_mujoco"] = res["plant_1ms_sim_s_per_wall_s"] / res["mujoco_1e-4_sim_s_per_wall_s"]
     except ImportError as e:
         res["mujoco"] = f"not available: {e}"
+
+# 6b. a whole closed-loop run as a user starts it: rrr-sim --scenario pd, its default plant step
+p = run([os.path.join(B, "rrr-sim"), "--scenario", "pd", "--duration", "10"])
+res["rrr_sim_pd_sim_s_per_wall_s"] = float(re.search(r"speed\s+([0-9.]+)", p.stdout).group(1))
 
 # 7. telemetry: publish cost on memq:// and the peak RSS of rrr-sim
 step("telemetry publish cost, memory")
@@ -198,9 +215,9 @@ print(f"{'':{w}}  {'PD + estimator':>24}  {'computed-torque PID + estimator + ci
 for r in rows:
     print(f"{r[0]:{w}}  {r[1]:>24}  {r[2]:>40}")
 print()
-print(f"plant, default step 1e-4 s RK4: {res['plant_default_sim_s_per_wall_s']:.1f} simulated s per wall s, "
+print(f"plant, 1e-4 s RK4:              {res['plant_default_sim_s_per_wall_s']:.1f} simulated s per wall s, "
       f"|x - x_tight| {res['plant_default_err_m']:.2g} m after 10 s")
-print(f"plant, 1e-3 s RK4:              {res['plant_1ms_sim_s_per_wall_s']:.1f} simulated s per wall s, "
+print(f"plant, 1e-3 s RK4 (the default): {res['plant_1ms_sim_s_per_wall_s']:.1f} simulated s per wall s, "
       f"|x - x_tight| {res['plant_1ms_err_m']:.2g} m after 10 s (tight: 1e-5 s)")
 print(f"telemetry: lcm_publish {res['publish_us_mean']:.2f} us per message (max {res['publish_us_max']:.1f} us) on memq://")
 if "udpm_logged_of_sent" in res:
@@ -217,4 +234,60 @@ if "mujoco_1e-4_sim_s_per_wall_s" in res:
     print(f"plant at 1 ms RK4 over MuJoCo at 1e-4 s RK4: {res['speed_ratio_vs_mujoco']:.0f}x the speed")
 else:
     print(f"MuJoCo: {res.get('mujoco')}")
+
+# The performance issue's table: where it stood when filed, at the start of the session that
+# worked on it (with the supervision grown since: the drive residual, the working-mode check),
+# now, and the target.
+BASE = {  # (when the issue was filed, at the session's start)
+    "m4f_pid": ("3,852", "8,013"), "m4f_pid_stages": ("3,077", "3,173"), "m4f_pd": ("2,088", "6,206"),
+    "m3_pid": ("24,680", "50,960"), "m3_pd": ("9,120", "35,360"), "host_pid": ("6,299", "11,755"),
+    "plant": ("76x-130x", "132x"), "sim_pd": ("25-45", "44"), "board": ("27,196 / 14,372", "35,836 / 14,596"),
+}
+trows = []
+
+
+def trow(label, key, now, target, ok):
+    trows.append((label, BASE[key][0], BASE[key][1], now, target, "met" if ok else "not met"))
+
+
+if "m4f_pid_instr" in res:
+    trow("M4F, PID + estimator + circle, whole tick", "m4f_pid", f"{res['m4f_pid_instr'][1]:,}", "<= 2,000",
+         res["m4f_pid_instr"][1] <= 2000)
+    trow("  of which estimator + trajectory + law", "m4f_pid_stages", f"{res['m4f_pid_stages_instr'][1]:,}",
+         "<= 1,400", res["m4f_pid_stages_instr"][1] <= 1400)
+    trow("M4F, PD + estimator, whole tick", "m4f_pd", f"{res['m4f_pd_instr'][1]:,}", "<= 1,500",
+         res["m4f_pd_instr"][1] <= 1500)
+if "m3_fixed_pid_instr" in res:
+    trow("M3 fixed point, PID + circle, whole tick", "m3_pid", f"{res['m3_fixed_pid_instr'][1]:,}", "<= 8,000",
+         res["m3_fixed_pid_instr"][1] <= 8000)
+    trow("M3 fixed point, PD, whole tick", "m3_pd", f"{res['m3_fixed_pd_instr'][1]:,}", "<= 4,000",
+         res["m3_fixed_pd_instr"][1] <= 4000)
+if "host_callgrind_pid_instr" in res:
+    trow("host, PID tick, callgrind instructions", "host_pid", f"{res['host_callgrind_pid_instr']:,.0f}", "<= 3,000",
+         res["host_callgrind_pid_instr"] <= 3000)
+if "mujoco_1e-3_sim_s_per_wall_s" in res:
+    r3 = res["plant_1ms_sim_s_per_wall_s"] / res["mujoco_1e-3_sim_s_per_wall_s"]
+    r4 = res["plant_1ms_sim_s_per_wall_s"] / res["mujoco_1e-4_sim_s_per_wall_s"]
+    res["plant_over_mujoco_1e-3"], res["plant_over_mujoco_1e-4"] = r3, r4
+    trow("plant RK4 1 ms over MuJoCo RK4 1e-3 / 1e-4", "plant", f"{r3:.0f}x / {r4:.0f}x", ">= 25x / >= 250x",
+         r3 >= 25 and r4 >= 250)
+trow("rrr-sim --scenario pd, simulated s per wall s", "sim_pd", f"{res['rrr_sim_pd_sim_s_per_wall_s']:.0f}", ">= 150",
+     res["rrr_sim_pd_sim_s_per_wall_s"] >= 150)
+if "board_flash_bytes" in res:
+    st = res.get("board_stack_bytes")
+    trow("board image: flash / RAM [B]; worst-case stack", "board",
+         f"{res['board_flash_bytes']:,} / {res['board_ram_bytes']:,}; {st:,} B" if st else
+         f"{res['board_flash_bytes']:,} / {res['board_ram_bytes']:,}", "<= 32,768 / <= 16,384; stated",
+         res["board_flash_bytes"] <= 32768 and res["board_ram_bytes"] <= 16384 and st is not None)
+hdr = ("", "issue filed", "session start", "now", "target", "")
+cw = [max(len(str(r[i])) for r in trows + [hdr]) for i in range(6)]
+print("\nthe performance targets (medians):")
+for r in [hdr] + trows:
+    print("  " + r[0].ljust(cw[0]) + "".join("  " + str(r[i]).rjust(cw[i]) for i in range(1, 6)))
+if "m4f_pid_instr" in res:
+    print(f"  the M4F tick over the floor: PD {res['floor']['pd']['m4f_over_floor']:.1f}x, "
+          f"PID {res['floor']['pid_circle']['m4f_over_floor']:.1f}x (the floor counts no supervision)")
+res["targets"] = [dict(zip(("what", "issue_filed", "session_start", "now", "target", "status"), r)) for r in trows]
+with open(os.path.join(OUT, "results.json"), "w") as f:
+    json.dump(res, f, indent=2)
 print(f"\nresults: {os.path.join(OUT, 'results.json')}")
