@@ -81,7 +81,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes coverage
+  lcmtypes-py check-lcmtypes coverage debug-qemu
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -99,7 +99,8 @@ help:
 	@echo "  make spy        lcm-spy with the project's types (SPY_URL)"
 	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (for any machine with pip)"
 	@echo "  make cross      Cortex-M4F images (build/cross/), sizes;  make cross-m3: Cortex-M3 fixed point"
-	@echo "  make qemu-test  the images in QEMU against the host build (part of make test)"
+	@echo "  make qemu-test  the images in QEMU against the host build, and the GDB path (part of make test)"
+	@echo "  make debug-qemu the QEMU image halted at reset, gdb-multiarch attached (GDB_PORT, default 3333)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"
@@ -111,7 +112,7 @@ help:
 deps: deps-apt deps-venv
 
 deps-apt:
-	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel
+	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel debug-qemu
 	@echo "Debian packages: all present"
 
 deps-venv:

@@ -65,7 +65,18 @@ qemu-test:
 	$(Q)$(VPY) tools/compare_qemu.py $(XB)/qemu-run.txt $(call variant,float)/rrr-sim
 	$(Q)$(MAKE) --no-print-directory $(call variant,double)/rrr-hil-plant
 	$(Q)sh tools/qemu_hil.sh $(XB)/rrr-qemu-hil.elf $(call variant,double)/rrr-hil-plant $(call variant,float)/rrr-sim $(VPY)
+	$(Q)sh tools/gdb_check.sh $(XB)/rrr-qemu.elf $(VPY)
 	$(Q)$(MAKE) --no-print-directory qemu-test-m3
+
+# The QEMU image halted at reset with its GDB stub on 127.0.0.1:$(GDB_PORT) and gdb-multiarch
+# attached (break rrr_runtime_tick, print rt->tick, ...). make qemu-test checks the same path in
+# batch mode (tools/gdb_check.sh).
+GDB_PORT ?= 3333
+debug-qemu:
+	$(ENSURE) debug-qemu
+	$(Q)$(MAKE) --no-print-directory cross
+	$(QEMU) -monitor none -gdb tcp:127.0.0.1:$(GDB_PORT) -S -kernel $(XB)/rrr-qemu.elf & Q=$$!; \
+	  gdb-multiarch -nx -ex "target remote 127.0.0.1:$(GDB_PORT)" $(XB)/rrr-qemu.elf; kill $$Q 2>/dev/null || true
 
 # --- Cortex-M3 (no FPU) in fixed point: the loop in QEMU's mps2-an385 ------------
 XB3 := $(B)/cross-m3
