@@ -443,6 +443,11 @@ int main(int argc, char **argv)
     if (pr != 0)
         return pr == 1 ? 0 : 2;
     scenario_config_t *c = &a.c;
+    char rt_err[256];
+    if (rt_apply(&a.rt, rt_err, sizeof rt_err)) { /* before the LCM thread starts: it goes below the loop */
+        cli_fail("%s", rt_err);
+        return 1;
+    }
 
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&c->plant, c->x0, q))

@@ -80,6 +80,9 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
     }
     printf("peak voltage        %.3f V\n", r->peak_u);
     printf("speed               %.1f simulated s per wall s\n", r->wall_seconds > 0 ? r->sim_seconds / r->wall_seconds : 0);
+    if (c->hal.realtime)
+        printf("wake-up latency     mean %.1f us, p99 %.0f us, max %.1f us (after each tick's deadline)\n",
+               r->wake_mean_us, r->wake_p99_us, r->wake_max_us);
 }
 
 /* A file:// log must hold every message the run published (a full disk can cut it while LCM's
@@ -130,6 +133,11 @@ int main(int argc, char **argv)
     }
     scenario_config_t *c = &a.c;
     char logpath[4096], tmp_log[4096] = "", tmp_url[4200], msg[256];
+    if (rt_apply(&a.rt, msg, sizeof msg)) { /* before the LCM thread starts: it goes below the loop */
+        sim_args_free(&a);
+        cli_fail("%s", msg);
+        return 1;
+    }
     const char *url = a.lcm_url;
     if (a.lcm_url && lcm_log_url_path(a.lcm_url, logpath, sizeof logpath) == 0) {
         /* a file:// log (mode=w) is written beside its name and renamed into place once verified */

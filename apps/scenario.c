@@ -186,6 +186,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         }
         res->ticks = rt.tick;
         res->ticks_skipped = rt.ticks_skipped;
+        sim_hal_wake_stats(&sim, &res->wake_mean_us, &res->wake_p99_us, &res->wake_max_us);
         res->limit_ticks = rt.limit_ticks;
         res->worst_tick_ns = rt.worst_ns;
         res->fault = rt.safety.fault;

@@ -70,6 +70,7 @@ typedef struct {
     double fault_value;
     real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
+    double wake_mean_us, wake_p99_us, wake_max_us; /* paced: wake-up latency after the deadlines */
 } scenario_result_t;
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */

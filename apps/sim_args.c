@@ -37,6 +37,9 @@ static const char *USAGE =
     "  --inject KIND:JOINT@T   fault injection, repeatable: encoder-stuck, encoder-glitch=N,\n"
     "                          encoder-noise=SIGMA, motor-open, sink-fail, overrun=MS\n"
     "  --realtime              pace the run to the wall clock\n"
+    "  --rt-priority N         paced: run the loop at SCHED_FIFO priority N (1..99), its memory locked\n"
+    "                          and prefaulted, the LCM I/O thread one step below (default: not real-time)\n"
+    "  --cpu N                 paced: run the loop on CPU N (default: any)\n"
     "  --missed-max N          paced: boundaries missed in one go that are only counted, not a\n"
     "                          fault (default 0: any missed boundary while driving is a fault)\n"
     "  --lcm URL               publish telemetry, status and acks on URL ('default': LCM's default,\n"
@@ -156,7 +159,7 @@ static int load_voltages(const char *path, volts_t *v)
 enum {
     O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_KP,
     O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PLANT_STEP, O_SEED,
-    O_INJECT, O_REALTIME, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
+    O_INJECT, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
 };
 static const struct option OPTIONS[] = {
     {"scenario", required_argument, NULL, O_SCENARIO},     {"replay", required_argument, NULL, O_REPLAY},
@@ -171,6 +174,7 @@ static const struct option OPTIONS[] = {
     {"counts", required_argument, NULL, O_COUNTS},         {"supply", required_argument, NULL, O_SUPPLY},
     {"plant-step", required_argument, NULL, O_PLANT_STEP}, {"seed", required_argument, NULL, O_SEED},
     {"inject", required_argument, NULL, O_INJECT},         {"realtime", no_argument, NULL, O_REALTIME},
+    {"rt-priority", required_argument, NULL, O_RT_PRIORITY}, {"cpu", required_argument, NULL, O_CPU},
     {"missed-max", required_argument, NULL, O_MISSED_MAX}, {"lcm", required_argument, NULL, O_LCM},
     {"lcm-every", required_argument, NULL, O_LCM_EVERY},   {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
     {"auth-key", required_argument, NULL, O_AUTH_KEY},     {"heartbeat", required_argument, NULL, O_HEARTBEAT},
@@ -303,6 +307,17 @@ static int apply_more(sim_args_t *a, scenario_config_t *c, int id, const char *o
         return 0;
     }
     case O_REALTIME: c->hal.realtime = 1; return 0;
+    case O_RT_PRIORITY:
+        if (cli_whole(opt, val, 1, 99, &n))
+            return 2;
+        a->rt.priority = (int)n;
+        a->rt.lock = 1;
+        return 0;
+    case O_CPU:
+        if (cli_whole(opt, val, 0, 1023, &n))
+            return 2;
+        a->rt.cpu = (int)n;
+        return 0;
     default: return cli_fail("option %s: not handled", opt);
     }
 }
@@ -380,6 +395,8 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
 /* The checks that need every option: refuse a bad configuration before any file is written. */
 static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen)
 {
+    if ((a->rt.priority > 0 || a->rt.cpu >= 0) && !c->hal.realtime)
+        return cli_fail("--rt-priority and --cpu apply to a paced run (--realtime)");
     if (a->move_T > 0) {
         if (c->kind != SCEN_PD)
             return cli_fail("--move applies to --scenario pd");
@@ -434,6 +451,7 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
     a->csv_every = 0.01;
     a->lcm_every = 1;
     a->lcm_queue = 8192;
+    a->rt.cpu = -1;
     if (!cli_program()[0] || strcmp(cli_program(), "rrr") == 0)
         cli_set_program("rrr-sim");
     a->args = join_quoted(argc, argv);

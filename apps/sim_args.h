@@ -3,6 +3,7 @@
 #ifndef RRR_SIM_ARGS_H
 #define RRR_SIM_ARGS_H
 
+#include "rt.h"
 #include "scenario.h"
 
 typedef struct {
@@ -16,6 +17,7 @@ typedef struct {
     double *vt;          /* the voltage profile (owned) */
     double (*vu)[3];
     char *args;          /* the arguments as a POSIX shell would quote them (for the log; owned) */
+    rt_opts_t rt;        /* --rt-priority, --cpu (rt_apply before the run) */
 } sim_args_t;
 
 /* 0: parsed; 1: --help printed; 2: an error was printed (exit 2). */

@@ -3,6 +3,7 @@
 
 #include <lcm/lcm.h>
 #include <pthread.h>
+#include <sched.h>
 #include <sodium.h>
 #include <sys/stat.h>
 #include <stdatomic.h>
@@ -10,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#include "rt.h"
 
 enum { ITEM_TELEMETRY, ITEM_STATUS, ITEM_ACK, ITEM_RUN_INFO };
 
@@ -473,7 +476,21 @@ rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t e
         lcm_subscribe(l->lcm, RRR_CH_COMMAND, on_command_raw, l);
         lcm_subscribe(l->lcm, RRR_CH_COMMAND_SIGNED, on_command_raw, l);
     }
-    if (pthread_create(&l->thread, NULL, io_thread, l) != 0) {
+    /* the I/O thread runs below the loop: one SCHED_FIFO step under a real-time caller, else the
+     * default scheduler (never the caller's priority by inheritance) */
+    pthread_attr_t attr;
+    struct sched_param sp = {.sched_priority = rt_helper_priority()};
+    int te = pthread_attr_init(&attr);
+    if (te == 0)
+        te = pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+    if (te == 0)
+        te = pthread_attr_setschedpolicy(&attr, sp.sched_priority > 0 ? SCHED_FIFO : SCHED_OTHER);
+    if (te == 0)
+        te = pthread_attr_setschedparam(&attr, &sp);
+    if (te == 0)
+        te = pthread_create(&l->thread, &attr, io_thread, l);
+    pthread_attr_destroy(&attr);
+    if (te != 0) {
         snprintf(err, errlen, "cannot start the LCM I/O thread");
         lcm_destroy(l->lcm);
         free(l->ring);

@@ -199,6 +199,30 @@ static int plant_tick(sim_hal_t *s)
  * in a burst: the plant moves on through them with the voltages held, as a robot would, and
  * the count goes back to the runtime, which faults if it was driving and skips its clock ahead
  * by as much. */
+/* A paced tick's wake-up latency: how late after its deadline the loop runs again. */
+static void wake_record(sim_hal_t *s, uint64_t late)
+{
+    s->wake_n++;
+    s->wake_sum_ns += late;
+    if (late > s->wake_max_ns)
+        s->wake_max_ns = late;
+    const uint64_t bin = late / SIM_WAKE_BIN_NS;
+    s->wake_hist[bin < SIM_WAKE_BINS ? bin : SIM_WAKE_BINS - 1]++;
+}
+
+void sim_hal_wake_stats(const sim_hal_t *s, double *mean_us, double *p99_us, double *max_us)
+{
+    *mean_us = s->wake_n ? (double)s->wake_sum_ns / (double)s->wake_n / 1e3 : 0.0;
+    *max_us = (double)s->wake_max_ns / 1e3;
+    uint64_t acc = 0, want = s->wake_n - s->wake_n / 100; /* the 99th percentile's rank */
+    *p99_us = 0.0;
+    for (int b = 0; b < SIM_WAKE_BINS && s->wake_n; b++)
+        if ((acc += s->wake_hist[b]) >= want) {
+            *p99_us = (double)(b + 1) * SIM_WAKE_BIN_NS / 1e3; /* the bin's upper edge */
+            break;
+        }
+}
+
 static int op_wait_tick(void *ctx)
 {
     sim_hal_t *s = ctx;
@@ -227,6 +251,7 @@ static int op_wait_tick(void *ctx)
         while ((e = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL)) != 0)
             if (e != EINTR)
                 return -1; /* the tick source failed: an error, not a spin */
+        wake_record(s, mono_ns() - deadline);
     }
     return missed;
 }
@@ -270,15 +295,6 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
         s->position[j] = c;
     }
     s->outputs_enabled = 0;
-    if (cfg->realtime) {
-        /* paced to the wall clock, a missed boundary is an overrun: ask for a real-time
-         * priority for the tick's thread (root or CAP_SYS_NICE); without it, say so */
-        struct sched_param sp = {.sched_priority = 40};
-        s->rt_priority = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-        if (!s->rt_priority)
-            fprintf(stderr, "rrr-sim: no real-time priority (SCHED_FIFO refused): a busy machine may make the "
-                            "loop miss tick boundaries, which are overruns\n");
-    }
     s->wall_start_ns = mono_ns();
     return 0;
 }

@@ -33,6 +33,10 @@ typedef enum {
 
 #define SIM_MAX_FAULTS 16
 
+/* the wake-up latency histogram: 2 us bins up to 10 ms (the last bin holds the rest) */
+#define SIM_WAKE_BIN_NS 2000u
+#define SIM_WAKE_BINS 5000
+
 typedef struct {
     sim_fault_kind_t kind;
     int joint;       /* 0..2 (ignored by overrun) */
@@ -80,7 +84,9 @@ typedef struct {
     int watchdog_tripped;
     double late_ns;           /* injected lateness of the current tick */
     uint64_t wall_start_ns;
-    int rt_priority;          /* paced: 1 when the tick's thread runs at SCHED_FIFO */
+    /* paced: the wake-up latency after each deadline (sim_hal_wake_stats) */
+    uint64_t wake_n, wake_sum_ns, wake_max_ns;
+    uint32_t wake_hist[SIM_WAKE_BINS];
     int plant_error;
     /* counters */
     uint64_t writes, saturations, telemetry_frames;
@@ -94,6 +100,10 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
 
 /* The HAL table bound to s. */
 rrr_hal_t sim_hal_bind(sim_hal_t *s);
+
+/* A paced run's wake-up latency after the tick deadlines so far [us]: mean, 99th percentile
+ * (to the histogram's 2 us bins), max; zeros before any paced tick. */
+void sim_hal_wake_stats(const sim_hal_t *s, double *mean_us, double *p99_us, double *max_us);
 
 /* The plant's time [s]. */
 static inline double sim_hal_time(const sim_hal_t *s) { return s->plant.t; }

@@ -90,6 +90,12 @@ head -1 $T/pd.csv | grep -q ',beta1_hat,beta2_hat,beta3_hat,x_hat,y_hat,phi_hat,
 $B/rrr-sim --scenario pid --duration 1 | grep -q "^settling time" && ok || bad "summary printed"
 $B/rrr-sim --scenario pd --duration 1 --inject encoder-glitch=5000:1@0.5 | grep -q "^fault.*implausible encoder" && ok || bad "injected fault reported"
 $B/rrr-sim --scenario pd --duration 0.5 --move 0.4 --sensors ideal | grep -q "^fault               none" && ok || bad "minimum-jerk move"
+# paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory
+$B/rrr-sim --scenario pd --duration 0.2 --realtime | grep -q "^wake-up latency     mean" && ok || bad "wake-up latency"
+if [ "$(id -u)" = 0 ]; then
+    $B/rrr-sim --scenario pd --duration 0.2 --realtime --rt-priority 10 --cpu 0 | grep -q "^fault               none" &&
+        ok || bad "real-time options as root"
+fi
 rm -rf $T
 
 rm -f /tmp/rrr-cli-err.$$

@@ -175,6 +175,18 @@ refuse 2 "" - $B/rrr-kin ik 0.3 0.4
 refuse 2 "" - $B/rrr-kin ik 0.3 0.4 nan
 refuse 2 "" - $B/rrr-kin fk 1 2 3x
 # ---- the bench programs ----
+# ---- the real-time options ----
+refuse 2 "apply to a paced run" $O $S $P --rt-priority 10
+refuse 2 "apply to a paced run" $O $S $P --cpu 0
+refuse 2 "rt-priority.*1 to 99" $O $S $P --realtime --rt-priority 0
+refuse 2 "rt-priority.*1 to 99" $O $S $P --realtime --rt-priority 100
+refuse 2 "cpu" $O $S $P --realtime --cpu -1
+refuse 1 "cpu 1023: this machine has CPUs" $O $S $P --realtime --cpu 1023
+if [ "$(id -u)" = 0 ] && command -v setpriv > /dev/null; then
+    chmod o+rx "$T"
+    refuse 1 "not permitted|mlockall" $O setpriv --reuid=65534 --regid=65534 --clear-groups $S $P --realtime --rt-priority 10
+fi
+
 H=$B/rrr-hil-board; L=$B/rrr-hil-plant
 refuse 2 "connect-port.*65535" - $H --connect-port 99999 --scenario pd
 refuse 2 "connect-port" - $H --connect-port 0 --scenario pd

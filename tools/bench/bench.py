@@ -146,6 +146,19 @@ with tempfile.TemporaryDirectory() as tmp:
 p = run([os.path.join(B, "rrr-sim"), "--scenario", "pd", "--duration", "10"])
 res["rrr_sim_pd_sim_s_per_wall_s"] = float(re.search(r"speed\s+([0-9.]+)", p.stdout).group(1))
 
+# 6c. the paced loop's wake-up latency after each tick deadline, with and without the real-time
+# options (SCHED_FIFO 80 on CPU 1, memory locked; root or CAP_SYS_NICE)
+step("paced loop: wake-up latency")
+WAKE = re.compile(r"wake-up latency\s+mean ([0-9.]+) us, p99 ([0-9.]+) us, max ([0-9.]+) us")
+for tag, extra in (("default", []), ("rt", ["--rt-priority", "80", "--cpu", str(min(1, (os.cpu_count() or 1) - 1))])):
+    p = subprocess.run([os.path.join(B, "rrr-sim"), "--scenario", "pd", "--duration", "5", "--realtime"] + extra,
+                       capture_output=True, text=True)
+    m = WAKE.search(p.stdout)
+    if p.returncode == 0 and m:
+        res[f"wake_{tag}_us"] = [float(v) for v in m.groups()]
+    else:
+        res[f"wake_{tag}_us"] = f"not measured: {p.stderr.strip()[:200]}"
+
 # 7. telemetry: publish cost on memq:// and the peak RSS of rrr-sim
 step("telemetry publish cost, memory")
 p = run(["/usr/bin/time", "-f", "RSS %M", os.path.join(B, "rrr-sim"), "--scenario", "pid", "--lcm", "memq://"])
@@ -219,6 +232,10 @@ print(f"plant, 1e-4 s RK4:              {res['plant_default_sim_s_per_wall_s']:.
       f"|x - x_tight| {res['plant_default_err_m']:.2g} m after 10 s")
 print(f"plant, 1e-3 s RK4 (the default): {res['plant_1ms_sim_s_per_wall_s']:.1f} simulated s per wall s, "
       f"|x - x_tight| {res['plant_1ms_err_m']:.2g} m after 10 s (tight: 1e-5 s)")
+for tag, what in (("default", "default scheduler"), ("rt", "--rt-priority 80 --cpu 1")):
+    w = res.get(f"wake_{tag}_us")
+    print(f"paced loop wake-up, {what}: " + (f"mean {w[0]:.1f} us, p99 {w[1]:.0f} us, max {w[2]:.0f} us"
+                                             if isinstance(w, list) else str(w)))
 print(f"telemetry: lcm_publish {res['publish_us_mean']:.2f} us per message (max {res['publish_us_max']:.1f} us) on memq://")
 if "udpm_logged_of_sent" in res:
     print("telemetry over udpm, logged of sent: " + ", ".join(f"{h} Hz {g}/{s}" for h, (g, s) in
