@@ -104,6 +104,14 @@ static rrr_hal_t at_start(mock_t *m, real_t y[6])
     return mock_hal(m);
 }
 
+/* The runtime on the mock at the start pose, in the mock's configuration. */
+static void init_on_mock(mock_t *m, real_t y[6], rrr_config_t *c)
+{
+    rrr_hal_t h = at_start(m, y);
+    mock_config(c);
+    assert_int_equal(rrr_runtime_init(&RT, M, c, &h), RRR_OK);
+}
+
 static rrr_traj_spec_t hold(real_t x, real_t y, real_t phi)
 {
     rrr_traj_spec_t s;
@@ -218,10 +226,8 @@ static void test_set_gains_keeps_previous(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    mock_config(&c);
-    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    init_on_mock(&m, y, &c);
     rrr_pd_gains_t bad = c.pd;
     bad.Kp[0] = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PD, &bad, NULL), RRR_E_NONFINITE);
@@ -240,10 +246,8 @@ static void test_targets_refused_before_moving(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    mock_config(&c);
-    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    init_on_mock(&m, y, &c);
     rrr_traj_spec_t s = hold(RR(2.0), RR(2.0), RR(0.0));
     assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_E_UNREACHABLE);
     rrr_err_t e;
@@ -696,10 +700,8 @@ static void test_start_and_command_refusals(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    mock_config(&c);
-    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    init_on_mock(&m, y, &c);
     rrr_traj_spec_t s = hold(RR(0.37), RR(0.39), RR(0.2));
     assert_int_equal(rrr_runtime_start(&RT, &s, NULL), RRR_E_STATE); /* BOOT, and no estimate given */
     rrr_traj_spec_t far = hold(RR(2.0), RR(2.0), RR(0.0));
@@ -769,10 +771,8 @@ static void test_more_command_doors(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    mock_config(&c);
-    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    init_on_mock(&m, y, &c);
     assert_int_equal(rrr_runtime_set_estimate(&RT, y), RRR_OK);
     rrr_runtime_step(&RT);
     rrr_traj_spec_t s = hold(RR(0.37), RR(0.39), RR(0.2));
@@ -816,10 +816,8 @@ static void test_command_error_paths(void **st)
     (void)st;
     mock_t m;
     real_t y[6];
-    rrr_hal_t h = at_start(&m, y);
     rrr_config_t c;
-    mock_config(&c);
-    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    init_on_mock(&m, y, &c);
     real_t ynan[6];
     memcpy(ynan, y, sizeof ynan);
     ynan[1] = rr_from_double(NAN);
