@@ -39,6 +39,8 @@ ifeq ($(REAL),fixed)
 HOST_CFLAGS += -Wfloat-conversion
 endif
 INC := -I. -Ifirmware -Ihal -Isim_hal -Iapps
+# the real board (make cross, the register simulation)
+BOARD_DIR := firmware/boards/stm32f405
 LDLIBS := -lm
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
 ifeq ($(SAN),1)

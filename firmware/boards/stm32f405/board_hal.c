@@ -220,8 +220,8 @@ static uint64_t op_time(void *ctx)
 static int op_wait(void *ctx)
 {
     board_t *b = ctx;
-    while (b->tick_flags == 0u) { /* busy-wait: the tick period stays exact */
-    }
+    while (b->tick_flags == 0u) /* until SysTick: the tick period stays exact */
+        BOARD_IDLE();
     const uint32_t flags = b->tick_flags;
     b->tick_flags = 0u;
     return (int)(flags - 1u); /* more than one flag: boundaries were missed */

@@ -8,7 +8,18 @@
 
 #include <stdint.h>
 
+#if defined(RRR_BOARD_SIM)
+/* the register-level simulation on the host (firmware/emulation/regsim): every access goes
+ * through the model, and the idle point is where its time passes */
+volatile uint32_t *regsim_reg(uint32_t addr);
+void regsim_idle(void);
+#define REG32(addr) (*regsim_reg((uint32_t)(addr)))
+#define BOARD_IDLE() regsim_idle()
+#else
 #define REG32(addr) (*(volatile uint32_t *)(uintptr_t)(addr))
+/* wait for an interrupt: the tick's SysTick wakes the core [ARMv7-M A7.7.261] */
+#define BOARD_IDLE() __asm volatile("wfi")
+#endif
 
 /* RCC [RM0090 7.3] */
 #define RCC_BASE 0x40023800u

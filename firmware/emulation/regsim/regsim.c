@@ -1,0 +1,254 @@
+/* regsim.c - see regsim.h. */
+#include "regsim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+regsim_t regsim;
+void (*regsim_systick_handler)(void);
+void (*regsim_usart2_handler)(void);
+void (*regsim_exit)(int why);
+
+#define CORE_HZ 168e6
+#define LSI_HZ 32000.0
+#define UART_BYTES_PER_S 200000.0 /* 2 Mbaud, 10 bits a byte */
+#define DR_IDLE 0x100u            /* in DR when nothing was written: the board writes bytes only */
+
+/* ---- the register file: one 1 KiB block per peripheral, gated by an RCC enable bit ---- */
+enum { B_RCC, B_FLASH, B_GPIOA, B_GPIOB, B_TIM1, B_TIM2, B_TIM3, B_TIM4, B_USART2, B_IWDG, B_SCS, B_DWT, B_N };
+static const struct {
+    uint32_t base, size;
+    const char *name;
+    int enr;      /* -1: always clocked; else the RCC register offset of its enable bit */
+    uint32_t bit;
+} BLK[B_N] = {
+    {0x40023800u, 0x400u, "RCC", -1, 0},           {0x40023C00u, 0x400u, "FLASH", -1, 0},
+    {0x40020000u, 0x400u, "GPIOA", 0x30, 1u << 0}, {0x40020400u, 0x400u, "GPIOB", 0x30, 1u << 1},
+    {0x40010000u, 0x400u, "TIM1", 0x44, 1u << 0},  {0x40000000u, 0x400u, "TIM2", 0x40, 1u << 0},
+    {0x40000400u, 0x400u, "TIM3", 0x40, 1u << 1},  {0x40000800u, 0x400u, "TIM4", 0x40, 1u << 2},
+    {0x40004400u, 0x400u, "USART2", 0x40, 1u << 17}, {0x40003000u, 0x400u, "IWDG", -1, 0},
+    {0xE000E000u, 0x1000u, "SCS", -1, 0},          {0xE0001000u, 0x100u, "DWT", -1, 0},
+};
+static uint32_t mem[B_N][0x400];
+static uint32_t dummy;
+
+#define R(b, off) mem[b][(off) / 4u]
+static const int ENC_TIM[3] = {B_TIM2, B_TIM3, B_TIM4};
+
+static void error(unsigned *count, const char *fmt, const char *a, uint32_t v)
+{
+    if ((*count)++ == 0 && regsim.first_error[0] == '\0')
+        snprintf(regsim.first_error, sizeof regsim.first_error, fmt, a, (unsigned)v);
+}
+
+static void reset_registers(void)
+{
+    memset(mem, 0, sizeof mem);
+    R(B_RCC, 0x00) = 0x83u;         /* HSION, HSIRDY */
+    R(B_RCC, 0x74) = 0x0E000000u;   /* CSR: PORRSTF, PINRSTF, BORRSTF after power on */
+    R(B_GPIOA, 0x00) = 0xA8000000u; /* PA13..15: the debug port */
+    R(B_GPIOA, 0x0C) = 0x64000000u;
+    R(B_GPIOB, 0x00) = 0x00000280u;
+    R(B_GPIOB, 0x0C) = 0x00000100u;
+    for (int t = B_TIM1; t <= B_TIM4; t++)
+        R(t, 0x2C) = t == B_TIM2 ? 0xFFFFFFFFu : 0xFFFFu;
+    R(B_USART2, 0x00) = 0xC0u; /* TXE, TC */
+    R(B_USART2, 0x04) = DR_IDLE;
+    R(B_IWDG, 0x08) = 0xFFFu;
+    regsim.dr_shadow = DR_IDLE;
+}
+
+/* the plant's count of joint i (floor of the angle in counts, as an incremental encoder) */
+static int64_t plant_count(int i)
+{
+    return (int64_t)floor(plant_q(&regsim.plant)[i] * regsim.cfg.counts_per_rev / (2 * M_PI));
+}
+
+static uint32_t counter_value(int i)
+{
+    const int64_t c = plant_count(i) - regsim.enc_base[i];
+    return ENC_TIM[i] == B_TIM2 ? (uint32_t)c : (uint32_t)c & 0xFFFFu;
+}
+
+/* The effects of the writes since the last access, then the model's own values. */
+static void settle(void)
+{
+    regsim_t *s = &regsim;
+    uint32_t *cr = &R(B_RCC, 0x00), *cfgr = &R(B_RCC, 0x08);
+    if (*cr & (1u << 16))
+        *cr |= 1u << 17; /* HSERDY */
+    if (*cr & (1u << 24))
+        *cr |= 1u << 25; /* PLLRDY */
+    *cfgr = (*cfgr & ~(3u << 2)) | ((*cfgr & 3u) << 2); /* SWS follows SW */
+    R(B_RCC, 0x40) &= ~s->cfg.hold_off_apb1;
+    for (int g = B_GPIOA; g <= B_GPIOB; g++) { /* BSRR into ODR: set wins over reset */
+        const uint32_t bsrr = R(g, 0x18);
+        if (bsrr) {
+            R(g, 0x14) = ((R(g, 0x14) & ~(bsrr >> 16)) | bsrr) & 0xFFFFu;
+            R(g, 0x18) = 0;
+        }
+    }
+    for (int i = 0; i < 3; i++) { /* encoders: a write to CNT re-bases; counting in encoder mode with CEN */
+        const int t = ENC_TIM[i];
+        uint32_t *cnt = &R(t, 0x24);
+        const int counting = (R(t, 0x00) & 1u) && (R(t, 0x08) & 7u) == 3u;
+        if (*cnt != s->enc_shadow[i] || !counting) {
+            const int64_t v = t == B_TIM2 ? (int64_t)*cnt : (int64_t)(*cnt & 0xFFFFu);
+            s->enc_base[i] = plant_count(i) - v;
+        }
+        *cnt = s->enc_shadow[i] = counter_value(i);
+    }
+    const uint32_t kr = R(B_IWDG, 0x00);
+    if (kr == 0xCCCCu)
+        s->iwdg_running = 1;
+    if (kr == 0xCCCCu || kr == 0xAAAAu)
+        s->iwdg_deadline = s->t + (double)((R(B_IWDG, 0x08) & 0xFFFu) + 1u) * 4.0 * (double)(1u << (R(B_IWDG, 0x04) & 7u)) / LSI_HZ;
+    R(B_IWDG, 0x00) = 0;
+    uint32_t *dr = &R(B_USART2, 0x04);
+    if (*dr != s->dr_shadow) { /* the board wrote a byte */
+        if ((R(B_USART2, 0x0C) & ((1u << 13) | (1u << 3))) == ((1u << 13) | (1u << 3)) && s->ntx < REGSIM_TX_MAX)
+            s->tx[s->ntx++] = (uint8_t)*dr;
+        *dr = s->dr_shadow = DR_IDLE;
+    }
+    R(B_DWT, 0x004) = (uint32_t)(uint64_t)(s->t * CORE_HZ);
+}
+
+volatile uint32_t *regsim_reg(uint32_t addr)
+{
+    settle();
+    for (int b = 0; b < B_N; b++)
+        if (addr >= BLK[b].base && addr < BLK[b].base + BLK[b].size) {
+            if (BLK[b].enr >= 0 && !(R(B_RCC, (uint32_t)BLK[b].enr) & BLK[b].bit))
+                error(&regsim.clock_errors, "%s register 0x%08x used before its clock is enabled in RCC", BLK[b].name,
+                      addr);
+            return &mem[b][(addr - BLK[b].base) / 4u];
+        }
+    error(&regsim.unmapped_errors, "%s 0x%08x: no such register in the model", "access to", addr);
+    return &dummy;
+}
+
+int regsim_bridges_enabled(void)
+{
+    const uint32_t moder = R(B_GPIOB, 0x00);
+    return ((moder >> 24) & 3u) == 1u && (R(B_GPIOB, 0x14) & (1u << 12));
+}
+
+/* The voltages at the bridges: the duty of TIM1's channels over ARR, signed by PB0..2, when
+ * the enable pin is high, the timer counts and its outputs are on (MOE) on pins in AF1. */
+static void bridge_voltages(double u[3])
+{
+    const uint32_t arr = R(B_TIM1, 0x2C), ccr[3] = {R(B_TIM1, 0x34), R(B_TIM1, 0x38), R(B_TIM1, 0x3C)};
+    const int on = regsim_bridges_enabled() && (R(B_TIM1, 0x00) & 1u) && (R(B_TIM1, 0x44) & (1u << 15)) && arr > 0;
+    for (int i = 0; i < 3; i++) {
+        const uint32_t pin = 8u + (uint32_t)i;
+        const int af1 = ((R(B_GPIOA, 0x00) >> (2 * pin)) & 3u) == 2u && ((R(B_GPIOA, 0x24) >> (4 * (pin - 8))) & 15u) == 1u;
+        const double duty = fmin((double)ccr[i] / (double)arr, 1.0);
+        const int neg = (R(B_GPIOB, 0x14) >> i) & 1u;
+        u[i] = on && af1 ? (neg ? -1.0 : 1.0) * duty * regsim.cfg.supply : 0.0;
+    }
+}
+
+static void watchdog_reset(void)
+{
+    regsim_t *s = &regsim;
+    s->reset = 1;
+    s->reset_at = s->iwdg_deadline;
+    s->iwdg_running = 0;
+    reset_registers(); /* the pins float: the bridges are off (the board's pull-downs) */
+    R(B_RCC, 0x74) = 1u << 29; /* CSR: IWDGRSTF */
+    for (int i = 0; i < 3; i++)
+        s->u[i] = 0.0;
+    if (s->bridges_on)
+        s->bridges_off_since = s->reset_at;
+    s->bridges_on = 0;
+}
+
+/* One tick of simulated time: the plant under the bridges' voltages, the watchdog, USART2,
+ * then SysTick. */
+static void advance(void)
+{
+    regsim_t *s = &regsim;
+    settle();
+    bridge_voltages(s->u);
+    const int on = regsim_bridges_enabled();
+    if (s->bridges_on && !on)
+        s->bridges_off_since = s->t;
+    s->bridges_on = on;
+    memcpy(s->plant.u, s->u, sizeof s->plant.u);
+    const int n = (int)lround(s->cfg.tick_s / s->cfg.plant_step);
+    for (int k = 0; k < n; k++)
+        if (plant_step(&s->plant, s->cfg.tick_s / n)) {
+            error(&s->unmapped_errors, "%s at tick %u: the plant became singular", "stopped", (uint32_t)s->ticks);
+            break;
+        }
+    s->t += s->cfg.tick_s;
+    if (s->iwdg_running && s->t >= s->iwdg_deadline) {
+        watchdog_reset();
+        return; /* regsim_idle ends the run */
+    }
+    settle();
+    const int usart_on = (R(B_USART2, 0x0C) & (1u << 13)) && (R(B_SCS, 0x100 + 4u) & (1u << (38 - 32)));
+    int budget = (int)(UART_BYTES_PER_S * s->cfg.tick_s);
+    for (int k = 0; k < budget && s->rx_pos < s->nrx && usart_on && (R(B_USART2, 0x0C) & (1u << 5)); k++) {
+        R(B_USART2, 0x04) = s->dr_shadow = s->rx[s->rx_pos++];
+        R(B_USART2, 0x00) |= 1u << 5; /* RXNE */
+        if (regsim_usart2_handler)
+            regsim_usart2_handler();
+        R(B_USART2, 0x00) &= ~(1u << 5); /* the handler read DR */
+        settle();
+    }
+    if (s->rx_pos == s->nrx)
+        s->rx_pos = s->nrx = 0;
+    /* while TXEIE: each TXE interrupt sends a byte, or turns TXEIE off when the ring is empty */
+    for (int k = 0; k < budget && usart_on && (R(B_USART2, 0x0C) & (1u << 7)) && regsim_usart2_handler; k++) {
+        regsim_usart2_handler();
+        settle();
+    }
+    const uint32_t csr = R(B_SCS, 0x010);
+    if ((csr & 3u) == 3u) {
+        s->ticks++;
+        if (fabs((double)(R(B_SCS, 0x014) + 1u) / CORE_HZ - s->cfg.tick_s) > 1e-9)
+            error(&s->unmapped_errors, "%s: SysTick reload 0x%08x does not give the tick", "SYST_RVR", R(B_SCS, 0x014));
+        if (regsim_systick_handler)
+            regsim_systick_handler();
+    }
+    settle();
+}
+
+void regsim_idle(void)
+{
+    for (;;) {
+        advance();
+        if (regsim.reset || regsim.t >= regsim.cfg.end_at - 1e-12) {
+            if (regsim_exit)
+                regsim_exit(regsim.reset ? REGSIM_RESET : REGSIM_END);
+            return;
+        }
+        if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at))
+            return; /* else the board's code never runs again: only the watchdog or the end stop this */
+    }
+}
+
+void regsim_send(const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n && regsim.nrx < REGSIM_RX_MAX; i++)
+        regsim.rx[regsim.nrx++] = p[i];
+}
+
+int regsim_init(const regsim_config_t *cfg, const plant_params_t *p, const double q[PLANT_NQ],
+                const double qd[PLANT_NQ])
+{
+    if (!(cfg->supply > 0 && cfg->counts_per_rev > 0 && cfg->tick_s > 0 && cfg->plant_step > 0))
+        return -1;
+    memset(&regsim, 0, sizeof regsim);
+    regsim.cfg = *cfg;
+    if (plant_init(&regsim.plant, p, q, qd))
+        return -1;
+    reset_registers();
+    for (int i = 0; i < 3; i++)
+        regsim.enc_base[i] = plant_count(i); /* the counters read 0 at power on */
+    regsim.bridges_off_since = 0.0;
+    settle();
+    return 0;
+}

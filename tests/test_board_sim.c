@@ -1,0 +1,221 @@
+/* The board's own code (firmware/boards/stm32f405: board_hal.c, main.c) on the register-level
+ * simulation (firmware/emulation/regsim) against the plant: what a user flashing a board runs
+ * first, exercised here. The board is seen only through its pins, its registers and its
+ * USART2 frames, as a bench would see it. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdlib.h>
+#include <string.h>
+#include "support.h"
+#include "board_hal.h"
+#include "link.h"
+#include "regsim.h"
+#include "safety.h"
+
+/* main.c's entry and handlers (main is renamed board_main in this build) */
+int board_main(void);
+void SysTick_Handler(void);
+void USART2_IRQHandler(void);
+
+static jmp_buf run_end;
+static void on_exit_board(int why) { longjmp(run_end, why); }
+
+static const double HOME[3] = {0.36, 0.38, 0.2};
+
+static void config(regsim_config_t *c, double seconds)
+{
+    memset(c, 0, sizeof *c);
+    c->supply = 48.0;
+    c->counts_per_rev = 100000;
+    c->tick_s = 1e-3;
+    c->plant_step = 1e-3;
+    c->end_at = seconds;
+    c->stall_at = -1.0;
+}
+
+/* Power the board on at pose x (at rest) and run its main until the run ends or it resets. */
+static int run_board(const regsim_config_t *c, const double x[3])
+{
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p, x, q), 0);
+    assert_int_equal(regsim_init(c, &p, q, qd), 0);
+    regsim_systick_handler = SysTick_Handler;
+    regsim_usart2_handler = USART2_IRQHandler;
+    regsim_exit = on_exit_board;
+    const int why = setjmp(run_end);
+    if (why == 0)
+        board_main(); /* never returns: the idle point leaves through regsim_exit */
+    return why;
+}
+
+/* The frames the board sent on USART2 TX. */
+typedef struct {
+    int telemetry, acks, bad;
+    rrr_telemetry_frame_t last;
+    link_ack_t last_ack;
+} tx_frames_t;
+
+static void decode_tx(tx_frames_t *f)
+{
+    memset(f, 0, sizeof *f);
+    link_rx_t rx;
+    link_rx_init(&rx);
+    uint8_t type, pay[LINK_MAX_PAYLOAD];
+    uint16_t seq;
+    size_t len;
+    for (size_t i = 0; i < regsim.ntx; i++) {
+        if (!link_rx_byte(&rx, regsim.tx[i], &type, &seq, pay, &len))
+            continue;
+        if (type == LINK_TELEMETRY && link_get_telemetry(pay, len, &f->last) == RRR_OK)
+            f->telemetry++;
+        else if (type == LINK_ACK && link_get_ack(pay, len, &f->last_ack) == RRR_OK)
+            f->acks++;
+        else
+            f->bad++;
+    }
+}
+
+/* Booted at its home pose, the board holds it: every peripheral clocked before use, SysTick at
+ * the tick, telemetry frames on USART2 every tenth tick, the platform still. */
+static void test_boot_and_hold(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.5);
+    assert_int_equal(run_board(&c, HOME), REGSIM_END);
+    print_message("0.5 s: %llu ticks, %zu bytes sent, errors: %s\n", (unsigned long long)regsim.ticks, regsim.ntx,
+                  regsim.first_error[0] ? regsim.first_error : "none");
+    assert_int_equal(regsim.clock_errors, 0);
+    assert_int_equal(regsim.unmapped_errors, 0);
+    assert_true(regsim.ticks >= 499 && regsim.ticks <= 500);
+    tx_frames_t f;
+    decode_tx(&f);
+    assert_int_equal(f.bad, 0);
+    assert_true(f.telemetry >= 45 && f.telemetry <= 50);
+    assert_true(f.last.fault == RRR_OK);
+    const double *q = plant_q(&regsim.plant);
+    assert_true(fabs(q[6] - HOME[0]) < 1e-4 && fabs(q[7] - HOME[1]) < 1e-4 && fabs(q[8] - HOME[2]) < 1e-3);
+    assert_true(regsim.iwdg_running);
+}
+
+/* The encoders through their 16-bit counters (TIM3, TIM4) and the 32-bit one (TIM2), at the
+ * drive's no-load speed (u_max / (Ke r) = 48 rad/s, 764 counts a tick) for 1 s: about 12 wraps,
+ * one joint forwards and one backwards; the board's extended count equals the plant's. */
+static void test_encoder_wrap_both_ways(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 10.0);
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p, HOME, q), 0);
+    assert_int_equal(regsim_init(&c, &p, q, qd), 0);
+    static board_t b;
+    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    board_init(&b, &bc);
+    rrr_hal_t h = board_hal_bind(&b);
+    const double w[3] = {10.0, 48.0, -48.0}, cpr = 100000.0 / (2 * M_PI);
+    double th0[3];
+    int64_t c0[3];
+    for (int i = 0; i < 3; i++) {
+        th0[i] = q[i];
+        c0[i] = (int64_t)floor(q[i] * cpr);
+    }
+    int worst = 0;
+    for (int k = 1; k <= 1000; k++) {
+        for (int i = 0; i < 3; i++)
+            regsim.plant.x[i] = th0[i] + w[i] * 1e-3 * k; /* the joints alone, as a test bench turns them */
+        hal_joints_t j;
+        assert_int_equal(h.read_joints(h.ctx, &j), 0);
+        for (int i = 0; i < 3; i++) {
+            const int64_t want = (int64_t)floor(regsim.plant.x[i] * cpr) - c0[i];
+            const int d = (int)llabs((long long)(j.counts[i] - want));
+            worst = d > worst ? d : worst;
+        }
+    }
+    print_message("1 s at 10, 48, -48 rad/s: %.1f, %.1f, %.1f wraps of 2^16 counts; worst count error %d\n",
+                  10.0 * cpr / 65536, 48.0 * cpr / 65536, 48.0 * cpr / 65536, worst);
+    assert_int_equal(worst, 0);
+    assert_int_equal(regsim.clock_errors, 0);
+}
+
+/* A peripheral used before its clock is enabled is caught: the model refuses TIM3's enable bit. */
+static void test_clock_left_off_is_caught(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.01);
+    c.hold_off_apb1 = 1u << 1; /* TIM3EN */
+    run_board(&c, HOME);
+    print_message("caught: %s\n", regsim.first_error);
+    assert_true(regsim.clock_errors > 0);
+    assert_non_null(strstr(regsim.first_error, "TIM3"));
+}
+
+/* A loop that hangs: the watchdog resets the board within its period (10.1 ms at 8 kHz, 81
+ * counts), and the bridges are off from then on while the plant coasts. */
+static void test_stall_watchdog_resets(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 1.0);
+    c.stall_at = 0.2;
+    assert_int_equal(run_board(&c, HOME), REGSIM_RESET);
+    const double period = 81.0 * 4.0 / 32000.0;
+    print_message("stalled at 0.200 s: reset at %.4f s, bridges off at %.4f s (period %.4f s)\n", regsim.reset_at,
+                  regsim.bridges_off_since, period);
+    assert_true(regsim.reset);
+    assert_true(regsim.reset_at > 0.2 && regsim.reset_at <= 0.2 + period + 1e-3);
+    assert_false(regsim_bridges_enabled());
+    assert_true(regsim.u[0] == 0.0 && regsim.u[1] == 0.0 && regsim.u[2] == 0.0);
+}
+
+/* A command frame on USART2 RX is applied at a tick boundary and answered with an ACK: STOP
+ * puts the board in IDLE, its outputs off. */
+static void test_command_over_usart(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.3);
+    plant_params_t p;
+    plant_params_paper(&p);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_STOP;
+    uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE];
+    const size_t n = link_pack(LINK_COMMAND, 7, pay, link_put_command(&cmd, pay), wire, sizeof wire);
+    /* the frame goes in after power-on: regsim_init clears the RX queue */
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p, HOME, q), 0);
+    assert_int_equal(regsim_init(&c, &p, q, qd), 0);
+    regsim_send(wire, n);
+    regsim_systick_handler = SysTick_Handler;
+    regsim_usart2_handler = USART2_IRQHandler;
+    regsim_exit = on_exit_board;
+    if (setjmp(run_end) == 0)
+        board_main();
+    tx_frames_t f;
+    decode_tx(&f);
+    print_message("after STOP: %d acks (seq %u, code %u), mode %u\n", f.acks, f.last_ack.cmd_seq, f.last_ack.result,
+                  f.last.mode);
+    assert_int_equal(f.acks, 1);
+    assert_int_equal(f.last_ack.cmd_seq, 7);
+    assert_int_equal(f.last_ack.result, RRR_OK);
+    assert_int_equal(f.last.mode, RRR_MODE_IDLE);
+    assert_false(regsim_bridges_enabled());
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_boot_and_hold),
+        cmocka_unit_test(test_encoder_wrap_both_ways),
+        cmocka_unit_test(test_clock_left_off_is_caught),
+        cmocka_unit_test(test_stall_watchdog_resets),
+        cmocka_unit_test(test_command_over_usart),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
