@@ -27,6 +27,7 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_GAINS_RATE: return "gains too high for the tick rate (sampled loop unstable with a gain margin of 2)";
     case RRR_E_DRIVE: return "motion needs more than the drive gives (joint speed or voltage, with margin)";
     case RRR_E_DRIVE_RESIDUAL: return "joint does not move as its drive makes it (frozen counter, open motor)";
+    case RRR_E_RESET: return "the board restarted other than at power-on (watchdog, brown-out, reset pin)";
     case RRR_E_BRANCH: return "platform on another solution of the joint angles (working mode)";
     case RRR_E__COUNT: break;
     }

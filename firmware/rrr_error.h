@@ -31,6 +31,7 @@ typedef enum {
     RRR_E_GAINS_RATE,     /* gains too high for the tick rate: the sampled loop would be unstable */
     RRR_E_DRIVE,          /* a motion needs more speed or voltage than the drive gives */
     RRR_E_DRIVE_RESIDUAL, /* a joint does not move as its drive makes it (frozen counter, open motor) */
+    RRR_E_RESET,          /* the board restarted other than at power-on (watchdog, brown-out, reset pin) */
     RRR_E__COUNT
 } rrr_err_t;
 

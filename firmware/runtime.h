@@ -132,6 +132,10 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd);
 /* Outputs off, back to IDLE (a latched fault stays). */
 void rrr_runtime_stop(rrr_runtime_t *rt);
 
+/* A fault found outside the tick (the board's reset cause at boot, say): the outputs off and
+ * the fault latched with its value, in any mode but ESTOP, until a CLEAR. */
+void rrr_runtime_trip(rrr_runtime_t *rt, rrr_err_t why, real_t value);
+
 /* One control tick. */
 void rrr_runtime_tick(rrr_runtime_t *rt);
 

@@ -19,6 +19,12 @@ void rrr_rt_fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick)
 
 void rrr_rt_fault(rrr_runtime_t *rt, rrr_err_t err) { rrr_rt_fault_at(rt, err, rt->tick); }
 
+void rrr_runtime_trip(rrr_runtime_t *rt, rrr_err_t why, real_t value)
+{
+    rt->fault_value = value;
+    rrr_rt_fault(rt, why);
+}
+
 /* A joint faster than the limit: checked before the law uses the speed (in fixed point a
  * wild speed would otherwise overflow the law first and be reported as NaN). */
 rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)

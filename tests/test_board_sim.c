@@ -31,30 +31,55 @@ static void config(regsim_config_t *c, double seconds)
     c->plant_step = 1e-3;
     c->end_at = seconds;
     c->stall_at = -1.0;
+    c->fault_at = -1.0;
 }
 
-/* Power the board on at pose x (at rest) and run its main until the run ends or it resets. */
-static int run_board(const regsim_config_t *c, const double x[3])
+/* A command frame for USART2 RX. */
+static size_t command_frame(int type, uint16_t seq, uint8_t *wire, size_t cap)
+{
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = (uint8_t)type;
+    uint8_t pay[LINK_MAX_PAYLOAD];
+    return link_pack(LINK_COMMAND, seq, pay, link_put_command(&cmd, pay), wire, cap);
+}
+
+/* Power the board on at pose x (at rest), after a reset whose RCC_CSR flags are csr (0: power
+ * on), with commands (types, ending in -1) queued on USART2 RX; run its main until the run ends
+ * or it resets. */
+static int run_board_with(const regsim_config_t *c, const double x[3], uint32_t csr, const int *cmds)
 {
     plant_params_t p;
     plant_params_paper(&p);
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     assert_int_equal(plant_ik(&p, x, q), 0);
     assert_int_equal(regsim_init(c, &p, q, qd), 0);
+    if (csr)
+        *regsim_reg(0x40023874u) = csr;
+    for (int k = 0; cmds && cmds[k] >= 0; k++) {
+        uint8_t wire[LINK_MAX_WIRE];
+        regsim_send(wire, command_frame(cmds[k], (uint16_t)(10 + k), wire, sizeof wire));
+    }
     regsim_systick_handler = SysTick_Handler;
     regsim_usart2_handler = USART2_IRQHandler;
     regsim_exit = on_exit_board;
+    regsim_fault_handler = board_fault_stop; /* startup.c's Default_Handler */
     const int why = setjmp(run_end);
     if (why == 0)
         board_main(); /* never returns: the idle point leaves through regsim_exit */
     return why;
 }
 
+static int run_board(const regsim_config_t *c, const double x[3]) { return run_board_with(c, x, 0, NULL); }
+
+static uint32_t reg(uint32_t addr) { return *regsim_reg(addr); }
+
 /* The frames the board sent on USART2 TX. */
 typedef struct {
     int telemetry, acks, bad;
-    rrr_telemetry_frame_t last;
-    link_ack_t last_ack;
+    uint32_t lost, out_of_order;
+    rrr_telemetry_frame_t first, last;
+    link_ack_t ack[8], last_ack;
 } tx_frames_t;
 
 static void decode_tx(tx_frames_t *f)
@@ -68,18 +93,27 @@ static void decode_tx(tx_frames_t *f)
     for (size_t i = 0; i < regsim.ntx; i++) {
         if (!link_rx_byte(&rx, regsim.tx[i], &type, &seq, pay, &len))
             continue;
-        if (type == LINK_TELEMETRY && link_get_telemetry(pay, len, &f->last) == RRR_OK)
-            f->telemetry++;
-        else if (type == LINK_ACK && link_get_ack(pay, len, &f->last_ack) == RRR_OK)
+        if (type == LINK_TELEMETRY && link_get_telemetry(pay, len, &f->last) == RRR_OK) {
+            if (f->telemetry++ == 0)
+                f->first = f->last;
+        } else if (type == LINK_ACK && link_get_ack(pay, len, &f->last_ack) == RRR_OK) {
+            if (f->acks < 8)
+                f->ack[f->acks] = f->last_ack;
             f->acks++;
-        else
+        } else {
             f->bad++;
+        }
     }
+    f->lost = rx.lost;
+    f->out_of_order = rx.out_of_order;
+    f->bad += (int)rx.bad;
 }
 
-/* Booted at its home pose, the board holds it: every peripheral clocked before use, SysTick at
- * the tick, telemetry frames on USART2 every tenth tick, the platform still. */
-static void test_boot_and_hold(void **st)
+/* Power on: the board boots disarmed (IDLE, the bridges never enabled), every peripheral
+ * clocked before use, SysTick at the tick, telemetry on USART2 every tenth tick; its pins in
+ * their safe states (the bridge enable an output driven low with a pull-down, pull-downs on
+ * the PWM lines, a pull-up on RX) and the drive frozen under a debugger (DBGMCU). */
+static void test_boots_disarmed(void **st)
 {
     (void)st;
     regsim_config_t c;
@@ -92,12 +126,101 @@ static void test_boot_and_hold(void **st)
     assert_true(regsim.ticks >= 499 && regsim.ticks <= 500);
     tx_frames_t f;
     decode_tx(&f);
-    assert_int_equal(f.bad, 0);
+    assert_int_equal(f.bad, 0); /* every frame whole and in order */
+    assert_int_equal(f.lost, 0);
+    assert_int_equal(f.out_of_order, 0);
     assert_true(f.telemetry >= 45 && f.telemetry <= 50);
-    assert_true(f.last.fault == RRR_OK);
+    assert_int_equal(f.first.mode, RRR_MODE_IDLE);
+    assert_int_equal(f.last.mode, RRR_MODE_IDLE);
+    assert_int_equal(f.last.fault, RRR_OK);
+    assert_int_equal(regsim.bridges_on_ticks, 0); /* never armed by itself */
+    assert_true(regsim.iwdg_running);
+    const uint32_t moder_b = reg(0x40020400u), pupd_b = reg(0x4002040Cu), odr_b = reg(0x40020414u);
+    const uint32_t pupd_a = reg(0x4002000Cu);
+    assert_int_equal((moder_b >> 24) & 3u, 1u); /* PB12 output */
+    assert_int_equal((odr_b >> 12) & 1u, 0u);   /* driven low */
+    assert_int_equal((pupd_b >> 24) & 3u, 2u);  /* pull-down */
+    for (int pin = 8; pin <= 10; pin++)
+        assert_int_equal((pupd_a >> (2 * pin)) & 3u, 2u); /* PA8..10 pull-down */
+    assert_int_equal((pupd_a >> 6) & 3u, 1u);             /* PA3 (RX) pull-up */
+    assert_int_equal(reg(0xE0042008u) & ((1u << 12) | 7u), (1u << 12) | 7u); /* IWDG, TIM2..4 stop */
+    assert_int_equal(reg(0xE004200Cu) & 1u, 1u);                             /* TIM1 stops */
+    assert_int_equal(reg(0x40023874u) >> 24, 0u); /* the reset flags read and cleared */
+}
+
+/* ARM from the host: the board holds its home pose with the bridges on. */
+static void test_arm_on_command(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.5);
+    const int cmds[] = {RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
+    tx_frames_t f;
+    decode_tx(&f);
+    assert_int_equal(f.acks, 1);
+    assert_int_equal(f.ack[0].result, RRR_OK);
+    assert_int_equal(f.last.mode, RRR_MODE_ARMED);
+    assert_true(regsim_bridges_enabled());
     const double *q = plant_q(&regsim.plant);
     assert_true(fabs(q[6] - HOME[0]) < 1e-4 && fabs(q[7] - HOME[1]) < 1e-4 && fabs(q[8] - HOME[2]) < 1e-3);
-    assert_true(regsim.iwdg_running);
+}
+
+/* After a restart other than at power-on (here the watchdog's) the board says why and refuses
+ * to arm until the host clears it: ARM refused, CLEAR, ARM accepted. */
+static void test_reset_cause_refuses_arm(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.3);
+    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 1u << 29, cmds), REGSIM_END); /* IWDGRSTF */
+    tx_frames_t f;
+    decode_tx(&f);
+    print_message("after a watchdog reset: first frame mode %u fault %u (value %.0f); acks %u %u %u\n", f.first.mode,
+                  f.first.fault, rr_to_double(f.first.fault_value), f.ack[0].result, f.ack[1].result, f.ack[2].result);
+    assert_int_equal(f.first.mode, RRR_MODE_FAULT);
+    assert_int_equal(f.first.fault, RRR_E_RESET);
+    assert_true(rr_to_double(f.first.fault_value) == 32.0); /* IWDGRSTF, bit 29 of RCC_CSR */
+    assert_int_equal(f.bad + (int)f.lost + (int)f.out_of_order, 0);
+    assert_int_equal(f.acks, 3);
+    assert_int_equal(f.ack[0].result, RRR_E_STATE);
+    assert_int_equal(f.ack[1].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_OK);
+    assert_int_equal(f.last.mode, RRR_MODE_ARMED);
+}
+
+/* A fault exception while driving: the handler drops the bridge enable and TIM1's MOE in the
+ * same tick, then the watchdog resets the board. */
+static void test_fault_handler_outputs_off(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 1.0);
+    c.fault_at = 0.2;
+    const int cmds[] = {RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
+    print_message("fault at 0.200 s: bridges off %.4f s, MOE off %.4f s, reset %.4f s\n", regsim.bridges_off_since,
+                  regsim.moe_off_since, regsim.reset_at);
+    assert_true(regsim.bridges_off_since >= 0.2 && regsim.bridges_off_since <= 0.2 + 1.5e-3);
+    assert_true(regsim.moe_off_since >= 0.2 && regsim.moe_off_since <= 0.2 + 1.5e-3);
+    assert_true(regsim.reset_at > 0.2 && regsim.reset_at < 0.22);
+}
+
+/* A crystal that never starts: board_init gives up, the outputs stay off (the enable low), no
+ * clock set-up hangs and nothing is driven. */
+static void test_dead_crystal_stays_safe(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.05);
+    c.hse_dead = 1;
+    assert_int_equal(run_board(&c, HOME), REGSIM_END);
+    assert_int_equal(regsim.bridges_on_ticks, 0);
+    assert_int_equal((reg(0x40020400u) >> 24) & 3u, 1u); /* PB12 output */
+    assert_int_equal((reg(0x40020414u) >> 12) & 1u, 0u); /* low */
+    assert_int_equal(regsim.ntx, 0);
+    assert_false(regsim.iwdg_running);
 }
 
 /* The encoders through their 16-bit counters (TIM3, TIM4) and the 32-bit one (TIM2), at the
@@ -155,20 +278,23 @@ static void test_clock_left_off_is_caught(void **st)
     assert_non_null(strstr(regsim.first_error, "TIM3"));
 }
 
-/* A loop that hangs: the watchdog resets the board within its period (10.1 ms at 8 kHz, 81
- * counts), and the bridges are off from then on while the plant coasts. */
+/* A loop that hangs while the board drives: the watchdog resets the board within its period
+ * (10.1 ms at 8 kHz, 81 counts), and the bridges are off from then on while the plant coasts. */
 static void test_stall_watchdog_resets(void **st)
 {
     (void)st;
     regsim_config_t c;
     config(&c, 1.0);
     c.stall_at = 0.2;
-    assert_int_equal(run_board(&c, HOME), REGSIM_RESET);
+    const int cmds[] = {RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
     const double period = 81.0 * 4.0 / 32000.0;
-    print_message("stalled at 0.200 s: reset at %.4f s, bridges off at %.4f s (period %.4f s)\n", regsim.reset_at,
-                  regsim.bridges_off_since, period);
+    print_message("armed, stalled at 0.200 s: reset at %.4f s, bridges off at %.4f s (period %.4f s)\n",
+                  regsim.reset_at, regsim.bridges_off_since, period);
+    assert_true(regsim.bridges_on_ticks > 150); /* it was driving */
     assert_true(regsim.reset);
     assert_true(regsim.reset_at > 0.2 && regsim.reset_at <= 0.2 + period + 1e-3);
+    assert_true(regsim.bridges_off_since > 0.2 && regsim.bridges_off_since <= 0.2 + period + 1e-3);
     assert_false(regsim_bridges_enabled());
     assert_true(regsim.u[0] == 0.0 && regsim.u[1] == 0.0 && regsim.u[2] == 0.0);
 }
@@ -211,7 +337,11 @@ static void test_command_over_usart(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_boot_and_hold),
+        cmocka_unit_test(test_boots_disarmed),
+        cmocka_unit_test(test_arm_on_command),
+        cmocka_unit_test(test_reset_cause_refuses_arm),
+        cmocka_unit_test(test_fault_handler_outputs_off),
+        cmocka_unit_test(test_dead_crystal_stays_safe),
         cmocka_unit_test(test_encoder_wrap_both_ways),
         cmocka_unit_test(test_clock_left_off_is_caught),
         cmocka_unit_test(test_stall_watchdog_resets),

@@ -55,6 +55,7 @@ static void test_error_codes(void **st)
     {"E_GAINS_RATE", RRR_E_GAINS_RATE, RRR_COMMAND_ACK_T_E_GAINS_RATE},
     {"E_DRIVE", RRR_E_DRIVE, RRR_COMMAND_ACK_T_E_DRIVE},
     {"E_DRIVE_RESIDUAL", RRR_E_DRIVE_RESIDUAL, RRR_COMMAND_ACK_T_E_DRIVE_RESIDUAL},
+    {"E_RESET", RRR_E_RESET, RRR_COMMAND_ACK_T_E_RESET},
     };
     check("error", p, sizeof p / sizeof p[0]);
     assert_int_equal(sizeof p / sizeof p[0], RRR_E__COUNT); /* every code has its constant */

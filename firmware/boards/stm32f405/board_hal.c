@@ -7,21 +7,35 @@
 #include "link.h"
 #include "regs.h"
 
-static void clocks_168mhz(void)
+/* A ready flag within a bounded wait (on the 16 MHz HSI: about 100 ms; HSE start-up is 2 ms). */
+static int wait_set(uint32_t addr, uint32_t mask, uint32_t want)
+{
+    for (uint32_t n = 0; n < 1000000u; n++)
+        if ((REG32(addr) & mask) == want)
+            return 0;
+    return -1;
+}
+
+static int clocks_168mhz(void)
 {
     RCC_CR |= 1u << 16; /* HSEON */
-    while (!(RCC_CR & (1u << 17))) { /* HSERDY */
-    }
+    if (wait_set(RCC_BASE + 0x00u, 1u << 17, 1u << 17)) /* RCC_CR HSERDY: a dead crystal stops here */
+        return -1;
     FLASH_ACR = 5u | (1u << 8) | (1u << 9) | (1u << 10); /* 5 wait states, prefetch, I- and D-cache */
-    /* PLLM 8, PLLN 336, PLLP /2 (bits 17:16 = 00), PLLSRC HSE, PLLQ 7: 168 MHz core, 48 MHz USB */
-    RCC_PLLCFGR = 8u | (336u << 6) | (1u << 22) | (7u << 24);
+    /* PLLM = HSE / 2 MHz, PLLN 168 (VCO 336 MHz), PLLP /2 (bits 17:16 = 00), PLLSRC HSE, PLLQ 7:
+     * 168 MHz core, 48 MHz USB */
+    RCC_PLLCFGR = (BOARD_HSE_HZ / 2000000u) | (168u << 6) | (1u << 22) | (7u << 24);
     RCC_CR |= 1u << 24; /* PLLON */
-    while (!(RCC_CR & (1u << 25))) { /* PLLRDY */
-    }
+    if (wait_set(RCC_BASE + 0x00u, 1u << 25, 1u << 25)) /* RCC_CR PLLRDY */
+        return -1;
     /* AHB /1 (HPRE = 0000), APB1 /4 (42 MHz), APB2 /2 (84 MHz), system clock from the PLL (SW = 10) */
     RCC_CFGR = (5u << 10) | (4u << 13) | 2u;
-    while (((RCC_CFGR >> 2) & 3u) != 2u) { /* SWS = PLL */
-    }
+    return wait_set(RCC_BASE + 0x08u, 3u << 2, 2u << 2); /* RCC_CFGR SWS = PLL */
+}
+
+static void pin_pull(uint32_t port, uint32_t pin, uint32_t pupd) /* 01 up, 10 down */
+{
+    GPIO_PUPDR(port) = (GPIO_PUPDR(port) & ~(3u << (2 * pin))) | (pupd << (2 * pin));
 }
 
 static void pin_af(uint32_t port, uint32_t pin, uint32_t af)
@@ -50,16 +64,32 @@ static void encoder_timer(uint32_t tim, uint32_t arr)
 
 #define PWM_ARR 4200u /* 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
 
-void board_init(board_t *b, const board_config_t *cfg)
+int board_init(board_t *b, const board_config_t *cfg)
 {
+    /* first: the bridge enable PB12 driven low, with its pull-down, and pull-downs on the PWM
+     * pins PA8..10 until TIM1 drives them (on the HSI, before any clock set-up) */
+    RCC_AHB1ENR |= (1u << 0) | (1u << 1); /* GPIOA, GPIOB */
+    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12);
+    pin_pull(GPIOB_BASE, 12, 2u);
+    GPIO_MODER(GPIOB_BASE) = (GPIO_MODER(GPIOB_BASE) & ~(3u << 24)) | (1u << 24);
+    for (uint32_t pin = 8; pin <= 10; pin++)
+        pin_pull(GPIOA_BASE, pin, 2u);
+    /* why the board started (a watchdog, a brown-out, the reset pin, or power-on), then cleared */
+    b->reset_flags = RCC_CSR & 0xFF000000u;
+    RCC_CSR |= 1u << 24; /* RMVF */
+    /* a debugger's halt stops the drive: TIM1, the encoder timers and the watchdog freeze */
+    DBGMCU_CR |= 1u << 0;
+    DBGMCU_APB1_FZ |= (1u << 0) | (1u << 1) | (1u << 2) | (1u << 12);
+    DBGMCU_APB2_FZ |= 1u << 0;
+    b->uart_overruns = 0;
     b->cfg = *cfg;
     b->tick_flags = 0;
     b->tx_head = b->tx_tail = 0;
     b->tx_dropped = b->frames = 0;
     b->tx_seq = 0;
     b->cyc_hi = b->cyc_last = 0;
-    clocks_168mhz();
-    RCC_AHB1ENR |= (1u << 0) | (1u << 1);                           /* GPIOA, GPIOB */
+    if (clocks_168mhz())
+        return -1;
     RCC_APB1ENR |= (1u << 0) | (1u << 1) | (1u << 2) | (1u << 17); /* TIM2, TIM3, TIM4, USART2 */
     RCC_APB2ENR |= 1u << 0;                                         /* TIM1 */
 
@@ -101,6 +131,7 @@ void board_init(board_t *b, const board_config_t *cfg)
     /* telemetry out and commands in: USART2 TX/RX AF7 on PA2/PA3, 2 Mbaud from 42 MHz: USARTDIV 1.3125 = 0x15 */
     pin_af(GPIOA_BASE, 2, 7);
     pin_af(GPIOA_BASE, 3, 7);
+    pin_pull(GPIOA_BASE, 3, 1u); /* RX pulled up: an unplugged line reads idle, not junk */
     USART_BRR(USART2_BASE) = 0x15u;
     USART_CR1(USART2_BASE) = (1u << 13) | (1u << 3) | (1u << 2) | (1u << 5); /* UE, TE, RE, RXNEIE */
     b->rx_head = b->rx_tail = b->rx_overrun = 0;
@@ -124,6 +155,7 @@ void board_init(board_t *b, const board_config_t *cfg)
     IWDG_PR = 0u;
     IWDG_RLR = 80u;
     IWDG_KR = 0xCCCCu;
+    return 0;
 }
 
 void board_systick_isr(board_t *b) { b->tick_flags++; }
@@ -131,6 +163,8 @@ void board_systick_isr(board_t *b) { b->tick_flags++; }
 void board_usart2_isr(board_t *b)
 {
     const uint32_t sr = USART_SR(USART2_BASE);
+    if (sr & (1u << 3))
+        b->uart_overruns++; /* ORE: a byte arrived before the last was read */
     if (sr & ((1u << 5) | (1u << 3))) { /* RXNE or ORE: reading DR clears both */
         const uint8_t byte = (uint8_t)USART_DR(USART2_BASE);
         if (b->rx_head - b->rx_tail < sizeof b->rx) {
@@ -222,8 +256,8 @@ static int op_wait(void *ctx)
     board_t *b = ctx;
     while (b->tick_flags == 0u) /* until SysTick: the tick period stays exact */
         BOARD_IDLE();
-    const uint32_t flags = b->tick_flags;
-    b->tick_flags = 0u;
+    /* taken and cleared in one step (LDREX/STREX): a SysTick in between is not lost */
+    const uint32_t flags = __atomic_exchange_n(&b->tick_flags, 0u, __ATOMIC_SEQ_CST);
     return (int)(flags - 1u); /* more than one flag: boundaries were missed */
 }
 

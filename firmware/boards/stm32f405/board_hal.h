@@ -6,6 +6,8 @@
  *   tick      SysTick at the configured rate; wait_tick busy-waits on its flag
  *   telemetry USART2 TX (PA2) at 2 Mbaud, COBS frames (firmware/link.h), interrupt-driven
  *   watchdog  IWDG, about 10 ms
+ * Boot: the bridge enable driven low (with its pull-down) before anything else, the reset
+ * cause kept (reset_flags), the drive frozen while a debugger halts the core.
  */
 #ifndef RRR_BOARD_HAL_H
 #define RRR_BOARD_HAL_H
@@ -38,12 +40,24 @@ typedef struct {
     volatile uint32_t rx_head;
     uint32_t rx_tail, rx_overrun;
     link_rx_t link_rx;
+    uint32_t reset_flags;         /* RCC_CSR's reset flags at boot (bits 24..31), then cleared */
+    uint32_t uart_overruns;       /* USART2 ORE: bytes the receiver lost */
 } board_t;
 
 #define BOARD_CORE_HZ 168000000u
+/* The crystal: 8 MHz on this board (common F405 boards have 8, 12 or 25 MHz); the PLL's input
+ * divider gives the 2 MHz VCO input RM0090 recommends. */
+#define BOARD_HSE_HZ 8000000u
+#define BOARD_RESET_POWER_ON (1u << 27) /* PORRSTF */
 
-/* Clocks (HSE 8 MHz -> PLL 168 MHz), pins, timers, USART, SysTick, IWDG. */
-void board_init(board_t *b, const board_config_t *cfg);
+/* The bridge enable low, the reset cause, then clocks (HSE -> PLL 168 MHz), pins, timers,
+ * USART, SysTick, IWDG. 0, or -1 when the crystal or the PLL does not start (the outputs stay
+ * off: the caller stops, board_fault_stop). */
+int board_init(board_t *b, const board_config_t *cfg);
+/* The bridges off at once from any state (fault.c): the enable low, TIM1's MOE off, no duty. */
+void board_outputs_safe(void);
+/* board_outputs_safe, then wait for the watchdog (or forever, before it runs). */
+void board_fault_stop(void) __attribute__((noreturn));
 rrr_hal_t board_hal_bind(board_t *b);
 void board_systick_isr(board_t *b);
 void board_usart2_isr(board_t *b);

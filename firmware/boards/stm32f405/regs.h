@@ -15,10 +15,13 @@ volatile uint32_t *regsim_reg(uint32_t addr);
 void regsim_idle(void);
 #define REG32(addr) (*regsim_reg((uint32_t)(addr)))
 #define BOARD_IDLE() regsim_idle()
+#define BOARD_HALT() regsim_idle()
 #else
 #define REG32(addr) (*(volatile uint32_t *)(uintptr_t)(addr))
 /* wait for an interrupt: the tick's SysTick wakes the core [ARMv7-M A7.7.261] */
 #define BOARD_IDLE() __asm volatile("wfi")
+/* the body of a loop that never ends (the watchdog, if started, ends it) */
+#define BOARD_HALT() ((void)0)
 #endif
 
 /* RCC [RM0090 7.3] */
@@ -29,7 +32,9 @@ void regsim_idle(void);
 #define RCC_AHB1ENR REG32(RCC_BASE + 0x30u) /* GPIOAEN bit 0, GPIOBEN bit 1 */
 #define RCC_APB1ENR REG32(RCC_BASE + 0x40u) /* TIM2EN bit 0, TIM3EN bit 1, TIM4EN bit 2, USART2EN bit 17 */
 #define RCC_APB2ENR REG32(RCC_BASE + 0x44u) /* TIM1EN bit 0 */
-#define RCC_CSR REG32(RCC_BASE + 0x74u)     /* LSION bit 0 (the IWDG's clock) */
+#define RCC_CSR REG32(RCC_BASE + 0x74u)     /* LSION bit 0 (the IWDG's clock); RMVF bit 24 clears the
+                                               reset flags BORRSTF 25, PINRSTF 26, PORRSTF 27, SFTRSTF 28,
+                                               IWDGRSTF 29, WWDGRSTF 30, LPWRRSTF 31 */
 
 /* FLASH interface [RM0090 3.9] */
 #define FLASH_ACR REG32(0x40023C00u) /* LATENCY [3:0], PRFTEN bit 8, ICEN bit 9, DCEN bit 10 */
@@ -85,6 +90,11 @@ void regsim_idle(void);
 #define DEMCR REG32(0xE000EDFCu)     /* TRCENA bit 24 */
 #define DWT_CTRL REG32(0xE0001000u)  /* CYCCNTENA bit 0 */
 #define DWT_CYCCNT REG32(0xE0001004u)
+
+/* DBGMCU [RM0090 38.16]: what stops while a debugger halts the core */
+#define DBGMCU_CR REG32(0xE0042004u)      /* DBG_SLEEP bit 0: the debug port stays up in WFI */
+#define DBGMCU_APB1_FZ REG32(0xE0042008u) /* DBG_TIM2/3/4_STOP bits 0..2, DBG_IWDG_STOP bit 12 */
+#define DBGMCU_APB2_FZ REG32(0xE004200Cu) /* DBG_TIM1_STOP bit 0 */
 
 #define IRQ_USART2 38u
 

@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "../crt_init.h"
+#include "board_hal.h"
 #include "regs.h"
 
 void Reset_Handler(void);
@@ -35,11 +36,9 @@ __attribute__((naked, noreturn)) void Reset_Handler(void)
 __attribute__((noreturn, used)) void reset_c(void);
 __attribute__((noreturn, used)) void reset_c(void) { crt_init_and_run(); }
 
-void Default_Handler(void)
-{
-    for (;;) {
-    }
-}
+/* Every fault (HardFault, NMI, an unexpected interrupt): the bridges off first, then wait for
+ * the watchdog's reset (fault.c). */
+void Default_Handler(void) { board_fault_stop(); }
 
 /* [RM0090 10.2, table 61]: 16 system entries then 82 interrupts. */
 __attribute__((section(".isr_vector"), used)) void (*const vector_table[16 + 82])(void) = {

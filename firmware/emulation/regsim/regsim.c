@@ -8,6 +8,7 @@
 regsim_t regsim;
 void (*regsim_systick_handler)(void);
 void (*regsim_usart2_handler)(void);
+void (*regsim_fault_handler)(void);
 void (*regsim_exit)(int why);
 
 #define CORE_HZ 168e6
@@ -16,7 +17,7 @@ void (*regsim_exit)(int why);
 #define DR_IDLE 0x100u            /* in DR when nothing was written: the board writes bytes only */
 
 /* ---- the register file: one 1 KiB block per peripheral, gated by an RCC enable bit ---- */
-enum { B_RCC, B_FLASH, B_GPIOA, B_GPIOB, B_TIM1, B_TIM2, B_TIM3, B_TIM4, B_USART2, B_IWDG, B_SCS, B_DWT, B_N };
+enum { B_RCC, B_FLASH, B_GPIOA, B_GPIOB, B_TIM1, B_TIM2, B_TIM3, B_TIM4, B_USART2, B_IWDG, B_SCS, B_DWT, B_DBGMCU, B_N };
 static const struct {
     uint32_t base, size;
     const char *name;
@@ -29,6 +30,7 @@ static const struct {
     {0x40000400u, 0x400u, "TIM3", 0x40, 1u << 1},  {0x40000800u, 0x400u, "TIM4", 0x40, 1u << 2},
     {0x40004400u, 0x400u, "USART2", 0x40, 1u << 17}, {0x40003000u, 0x400u, "IWDG", -1, 0},
     {0xE000E000u, 0x1000u, "SCS", -1, 0},          {0xE0001000u, 0x100u, "DWT", -1, 0},
+    {0xE0042000u, 0x100u, "DBGMCU", -1, 0},
 };
 static uint32_t mem[B_N][0x400];
 static uint32_t dummy;
@@ -76,10 +78,13 @@ static void settle(void)
 {
     regsim_t *s = &regsim;
     uint32_t *cr = &R(B_RCC, 0x00), *cfgr = &R(B_RCC, 0x08);
-    if (*cr & (1u << 16))
+    if ((*cr & (1u << 16)) && !s->cfg.hse_dead)
         *cr |= 1u << 17; /* HSERDY */
-    if (*cr & (1u << 24))
-        *cr |= 1u << 25; /* PLLRDY */
+    uint32_t *csr = &R(B_RCC, 0x74);
+    if (*csr & (1u << 24)) /* RMVF: the reset flags cleared */
+        *csr &= 0x00FFFFFFu;
+    if ((*cr & (1u << 24)) && (*cr & (1u << 17)))
+        *cr |= 1u << 25; /* PLLRDY, from a running HSE */
     *cfgr = (*cfgr & ~(3u << 2)) | ((*cfgr & 3u) << 2); /* SWS follows SW */
     R(B_RCC, 0x40) &= ~s->cfg.hold_off_apb1;
     for (int g = B_GPIOA; g <= B_GPIOB; g++) { /* BSRR into ODR: set wins over reset */
@@ -171,10 +176,14 @@ static void advance(void)
     regsim_t *s = &regsim;
     settle();
     bridge_voltages(s->u);
-    const int on = regsim_bridges_enabled();
+    const int on = regsim_bridges_enabled(), moe = (R(B_TIM1, 0x44) >> 15) & 1u;
     if (s->bridges_on && !on)
         s->bridges_off_since = s->t;
     s->bridges_on = on;
+    s->bridges_on_ticks += (uint64_t)on;
+    if (s->moe_on && !moe)
+        s->moe_off_since = s->t;
+    s->moe_on = (int)moe;
     memcpy(s->plant.u, s->u, sizeof s->plant.u);
     const int n = (int)lround(s->cfg.tick_s / s->cfg.plant_step);
     for (int k = 0; k < n; k++)
@@ -183,6 +192,10 @@ static void advance(void)
             break;
         }
     s->t += s->cfg.tick_s;
+    if (s->cfg.fault_at >= 0 && s->t >= s->cfg.fault_at && !s->fault_raised && regsim_fault_handler) {
+        s->fault_raised = 1;
+        regsim_fault_handler(); /* a fault handler never returns: it idles until the watchdog */
+    }
     if (s->iwdg_running && s->t >= s->iwdg_deadline) {
         watchdog_reset();
         return; /* regsim_idle ends the run */
@@ -190,14 +203,20 @@ static void advance(void)
     settle();
     const int usart_on = (R(B_USART2, 0x0C) & (1u << 13)) && (R(B_SCS, 0x100 + 4u) & (1u << (38 - 32)));
     int budget = (int)(UART_BYTES_PER_S * s->cfg.tick_s);
+    /* RX: one byte in DR with RXNE, the handler reads it; TXEIE is masked meanwhile, so that a
+     * byte written to DR is always told from one received (a write equal to the byte received
+     * would otherwise go unseen) */
+    const uint32_t txeie = R(B_USART2, 0x0C) & (1u << 7);
+    R(B_USART2, 0x0C) &= ~(1u << 7);
     for (int k = 0; k < budget && s->rx_pos < s->nrx && usart_on && (R(B_USART2, 0x0C) & (1u << 5)); k++) {
         R(B_USART2, 0x04) = s->dr_shadow = s->rx[s->rx_pos++];
         R(B_USART2, 0x00) |= 1u << 5; /* RXNE */
         if (regsim_usart2_handler)
             regsim_usart2_handler();
         R(B_USART2, 0x00) &= ~(1u << 5); /* the handler read DR */
-        settle();
+        R(B_USART2, 0x04) = s->dr_shadow = DR_IDLE;
     }
+    R(B_USART2, 0x0C) |= txeie;
     if (s->rx_pos == s->nrx)
         s->rx_pos = s->nrx = 0;
     /* while TXEIE: each TXE interrupt sends a byte, or turns TXEIE off when the ring is empty */

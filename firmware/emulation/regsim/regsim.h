@@ -37,6 +37,8 @@ typedef struct {
     double end_at;          /* the run ends at this simulated time [s] (regsim_exit(REGSIM_END)) */
     /* faults */
     double stall_at;        /* from this time on the board's code never runs again (a hung loop) (< 0: never) */
+    double fault_at;        /* at this time a fault exception: regsim_fault_handler runs (< 0: never) */
+    int hse_dead;           /* 1: the crystal never starts (HSERDY stays 0) */
     uint32_t hold_off_apb1; /* RCC_APB1ENR bits the model refuses to set (a clock left off) */
 } regsim_config_t;
 
@@ -66,7 +68,11 @@ typedef struct {
     /* the voltages the bridges applied over the last tick [V], and when they were last on */
     double u[3];
     int bridges_on;
+    uint64_t bridges_on_ticks; /* ticks with the bridge enable high */
     double bridges_off_since;
+    int moe_on;               /* TIM1's outputs enabled (MOE) at the last tick */
+    double moe_off_since;
+    int fault_raised;
 } regsim_t;
 
 /* The one simulated board (the board's code has no context argument for its registers). */
@@ -90,6 +96,7 @@ void regsim_send(const uint8_t *p, size_t n);
 enum { REGSIM_END = 1, REGSIM_RESET = 2 };
 extern void (*regsim_systick_handler)(void);
 extern void (*regsim_usart2_handler)(void);
+extern void (*regsim_fault_handler)(void);
 extern void (*regsim_exit)(int why);
 
 /* The state of the outputs as pins show it: 1 when the bridge enable (PB12) is driven high. */

@@ -37,6 +37,7 @@ class command_ack_t(object):
     E_GAINS_RATE = 22
     E_DRIVE = 23
     E_DRIVE_RESIDUAL = 24
+    E_RESET = 25
 
     def __init__(self):
         self.utime = 0
