@@ -72,6 +72,8 @@ LCM_LIBS = $(shell pkg-config --libs lcm libsodium 2>/dev/null || echo -llcm -ls
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 APPS := $(BUILD)/rrr-kin $(BUILD)/rrr-sim $(BUILD)/rrr-hil-board $(BUILD)/rrr-hil-plant $(BUILD)/rrr-bench
+# the F405 board's HAL on the register simulation (the board builds with float or double, not fixed)
+APPS += $(if $(filter fixed,$(REAL)),,$(BUILD)/rrr-board-sim)
 
 CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)

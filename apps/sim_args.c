@@ -31,6 +31,8 @@ static const char *USAGE =
     "  --sensors ideal|encoder exact theta and thetadot, or quantised counts (default encoder)\n"
     "  --counts N              encoder counts per joint revolution (default 100000)\n"
     "  --supply V              supply voltage of the sink (default 48)\n"
+    "  --pwm-steps N           quantise the voltages like a PWM bridge of N steps over the supply\n"
+    "                          (the F405 board: 4200; default 0: continuous)\n"
     "  --plant-step S          plant RK4 step [s], a divisor of the tick (default: the tick in\n"
     "                          equal steps of at most 1 ms)\n"
     "  --seed N                seed of the noise and fault generator (default 1)\n"
@@ -158,7 +160,7 @@ static int load_voltages(const char *path, volts_t *v)
 
 enum {
     O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_KP,
-    O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PLANT_STEP, O_SEED,
+    O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PWM_STEPS, O_PLANT_STEP, O_SEED,
     O_INJECT, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
 };
 static const struct option OPTIONS[] = {
@@ -172,7 +174,7 @@ static const struct option OPTIONS[] = {
     {"K", required_argument, NULL, O_K},                   {"estimator", required_argument, NULL, O_ESTIMATOR},
     {"est-init-error", required_argument, NULL, O_EST_INIT}, {"sensors", required_argument, NULL, O_SENSORS},
     {"counts", required_argument, NULL, O_COUNTS},         {"supply", required_argument, NULL, O_SUPPLY},
-    {"plant-step", required_argument, NULL, O_PLANT_STEP}, {"seed", required_argument, NULL, O_SEED},
+    {"pwm-steps", required_argument, NULL, O_PWM_STEPS}, {"plant-step", required_argument, NULL, O_PLANT_STEP}, {"seed", required_argument, NULL, O_SEED},
     {"inject", required_argument, NULL, O_INJECT},         {"realtime", no_argument, NULL, O_REALTIME},
     {"rt-priority", required_argument, NULL, O_RT_PRIORITY}, {"cpu", required_argument, NULL, O_CPU},
     {"missed-max", required_argument, NULL, O_MISSED_MAX}, {"lcm", required_argument, NULL, O_LCM},
@@ -376,6 +378,11 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
         return 0;
     case O_SUPPLY: return cli_number(opt, val, 0.1, 1000, "a supply voltage [V]", &c->hal.supply);
     case O_PLANT_STEP: return cli_number(opt, val, 1e-7, 1e-2, "a plant step [s]", &c->hal.plant_step);
+    case O_PWM_STEPS:
+        if (cli_whole(opt, val, 0, 1000000, &n))
+            return 2;
+        c->hal.pwm_steps = (int)n;
+        return 0;
     case O_SEED:
         if (cli_whole(opt, val, 0, UINT64_MAX, &n))
             return 2;

@@ -131,3 +131,9 @@ $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
+
+$(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -Ifirmware/emulation/regsim -I$(BOARD_DIR)
+$(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/apps/cli.o \
+  $(filter-out %/main.o,$(REGSIM_OBJ)) $(BUILD)/libsim.a $(BUILD)/libfw.a
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)

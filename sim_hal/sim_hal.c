@@ -92,6 +92,19 @@ static void update_counters(sim_hal_t *s)
     }
 }
 
+/* An encoder count as an angle [rad]: (count + 1/2) 2 pi / counts_per_rev. Where real_t is float
+ * it is computed as a float board computes it (board_hal.c: the count converted, the half count
+ * added, one product with the float 2 pi / N), so that the board's path and this one are the
+ * same; in double, and in fixed point (whose range cannot hold a count), in double, rounded once. */
+static real_t count_reading(int64_t count, int32_t counts_per_rev)
+{
+#if defined(RRR_REAL_FLOAT)
+    return ((real_t)count + RR(0.5)) * (RR(6.28318530717958647692) / (real_t)counts_per_rev);
+#else
+    return rr_from_double(((double)count + 0.5) * (2 * M_PI / (double)counts_per_rev));
+#endif
+}
+
 static int op_read_joints(void *ctx, hal_joints_t *out)
 {
     sim_hal_t *s = ctx;
@@ -117,7 +130,7 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
             out->thetadot[j] = rr_from_double(qd[j]);
         } else {
             /* the middle of the count's interval: an unbiased reading of a truncating counter */
-            out->theta[j] = rr_from_double(((double)(s->position[j] - s->base_count[j]) + 0.5) * rpc);
+            out->theta[j] = count_reading(s->position[j] - s->base_count[j], s->cfg.counts_per_rev);
             out->thetadot[j] = 0;
         }
     }
@@ -137,6 +150,14 @@ static int op_write_voltages(void *ctx, const real_t u[3])
         if (!isfinite(v)) {
             bad = 1;
             v = 0;
+        } else if (s->cfg.pwm_steps > 0) { /* the board's arithmetic (board_hal.c op_write), in real_t */
+            real_t d = rr_div(rr_fabs(u[j]), rr_from_double(s->cfg.supply));
+            if (d > RR(1.0)) {
+                d = RR(1.0);
+                sat = 1;
+            }
+            const unsigned duty = (unsigned)rr_to_double(rr_mul(d, rr_from_int(s->cfg.pwm_steps)));
+            v = (u[j] < RR(0.0) ? -1.0 : 1.0) * (double)duty / s->cfg.pwm_steps * s->cfg.supply;
         } else if (v > s->cfg.supply) {
             v = s->cfg.supply;
             sat = 1;

@@ -54,6 +54,9 @@ typedef struct {
     int32_t counts_per_rev;   /* per joint revolution, default 100000 */
     int32_t count_offset[3];  /* the counters' value at theta = 0 (to test wrap) */
     double supply;            /* [V], default 48 */
+    int pwm_steps;            /* > 0: the voltage quantised like a PWM bridge of that many steps over the
+                                 supply, |u| / supply * steps truncated in real_t as the board does
+                                 (4200 on the F405 board); 0: continuous */
     int realtime;             /* 1: pace wait_tick to the wall clock (absolute deadlines) */
     int watchdog_ticks;       /* outputs off after this many ticks without a kick; 0 = off */
     uint64_t seed;

@@ -90,6 +90,18 @@ head -1 $T/pd.csv | grep -q ',beta1_hat,beta2_hat,beta3_hat,x_hat,y_hat,phi_hat,
 $B/rrr-sim --scenario pid --duration 1 | grep -q "^settling time" && ok || bad "summary printed"
 $B/rrr-sim --scenario pd --duration 1 --inject encoder-glitch=5000:1@0.5 | grep -q "^fault.*implausible encoder" && ok || bad "injected fault reported"
 $B/rrr-sim --scenario pd --duration 0.5 --move 0.4 --sensors ideal | grep -q "^fault               none" && ok || bad "minimum-jerk move"
+# the board's own HAL on the register simulation: rrr-sim's path exactly, given the board's PWM
+if [ -x $B/rrr-board-sim ]; then
+    for s in pd pid; do
+        $B/rrr-board-sim --scenario $s --duration 1 --csv $T/board_$s.csv > /dev/null &&
+            $B/rrr-sim --scenario $s --duration 1 --pwm-steps 4200 --csv $T/sim_$s.csv > /dev/null &&
+            [ "$(cut -d, -f1-27 $T/board_$s.csv | md5sum)" = "$(cut -d, -f1-27 $T/sim_$s.csv | md5sum)" ] &&
+            ok || bad "rrr-board-sim --scenario $s: not rrr-sim's path with --pwm-steps 4200"
+    done
+    expect_rc 2 "board-sim without a scenario" $B/rrr-board-sim
+    $B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.2 | grep -q "^watchdog reset      at 0.2" &&
+        ok || bad "rrr-board-sim: a stalled loop reset by the watchdog"
+fi
 # paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory
 $B/rrr-sim --scenario pd --duration 0.2 --realtime | grep -q "^wake-up latency     mean" && ok || bad "wake-up latency"
 if [ "$(id -u)" = 0 ]; then

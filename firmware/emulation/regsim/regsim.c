@@ -16,6 +16,8 @@ void (*regsim_exit)(int why);
 #define UART_BYTES_PER_S 200000.0 /* 2 Mbaud, 10 bits a byte */
 #define DR_IDLE 0x100u            /* in DR when nothing was written: the board writes bytes only */
 
+static void bridge_voltages(double u[3]);
+
 /* ---- the register file: one 1 KiB block per peripheral, gated by an RCC enable bit ---- */
 enum { B_RCC, B_FLASH, B_GPIOA, B_GPIOB, B_TIM1, B_TIM2, B_TIM3, B_TIM4, B_USART2, B_IWDG, B_SCS, B_DWT, B_DBGMCU, B_N };
 static const struct {
@@ -141,6 +143,12 @@ int regsim_bridges_enabled(void)
 
 /* The voltages at the bridges: the duty of TIM1's channels over ARR, signed by PB0..2, when
  * the enable pin is high, the timer counts and its outputs are on (MOE) on pins in AF1. */
+void regsim_bridge_voltages(double u[3])
+{
+    settle();
+    bridge_voltages(u);
+}
+
 static void bridge_voltages(double u[3])
 {
     const uint32_t arr = R(B_TIM1, 0x2C), ccr[3] = {R(B_TIM1, 0x34), R(B_TIM1, 0x38), R(B_TIM1, 0x3C)};

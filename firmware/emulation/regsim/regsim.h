@@ -101,5 +101,7 @@ extern void (*regsim_exit)(int why);
 
 /* The state of the outputs as pins show it: 1 when the bridge enable (PB12) is driven high. */
 int regsim_bridges_enabled(void);
+/* The voltages the bridges apply from now on, as the registers and pins set them [V]. */
+void regsim_bridge_voltages(double u[3]);
 
 #endif
