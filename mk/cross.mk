@@ -30,7 +30,7 @@ endef
 # flash to stay within (make bench reports it).
 FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
-$(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o: ARM_FW_CFLAGS += -Os
+$(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o $(XB)/obj/$(BOARD_DIR)/board_init.o: ARM_FW_CFLAGS += -Os
 $(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
 $(eval $(call xcc,$(XB),firmware/emulation/qemu,ARM_SIM_CFLAGS,m4))
 $(eval $(call xcc,$(XB),sim_hal,ARM_SIM_CFLAGS,m4))

@@ -238,7 +238,7 @@ static void test_encoder_wrap_both_ways(void **st)
     assert_int_equal(regsim_init(&c, &p, q, qd), 0);
     static board_t b;
     const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
-    board_init(&b, &bc);
+    assert_int_equal(board_init(&b, &bc), 0);
     rrr_hal_t h = board_hal_bind(&b);
     const double w[3] = {10.0, 48.0, -48.0}, cpr = 100000.0 / (2 * M_PI);
     double th0[3];
@@ -263,6 +263,48 @@ static void test_encoder_wrap_both_ways(void **st)
                   10.0 * cpr / 65536, 48.0 * cpr / 65536, 48.0 * cpr / 65536, worst);
     assert_int_equal(worst, 0);
     assert_int_equal(regsim.clock_errors, 0);
+}
+
+/* A reversal on the bridges: the duty goes to zero, then the direction pin, then the new duty,
+ * with TIM1's compare preload off so that each takes effect as written (a preloaded duty drove
+ * the old magnitude the new way until the update event). */
+static void test_reversal_order(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 10.0);
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p, HOME, q), 0);
+    assert_int_equal(regsim_init(&c, &p, q, qd), 0);
+    static board_t b;
+    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    assert_int_equal(board_init(&b, &bc), 0);
+    assert_int_equal(reg(0x40010018u) & ((1u << 3) | (1u << 11)), 0u); /* TIM1 CCMR1: OC1PE, OC2PE off */
+    assert_int_equal(reg(0x4001001Cu) & (1u << 3), 0u);                /* CCMR2: OC3PE off */
+    rrr_hal_t h = board_hal_bind(&b);
+    const real_t up[3] = {RR(5.0), RR(5.0), RR(5.0)}, rev[3] = {RR(-6.0), RR(5.0), RR(5.0)};
+    assert_int_equal(h.write_voltages(h.ctx, up), 0);
+    (void)reg(0x40010000u); /* an access: the model notices the last writes */
+    const unsigned from = regsim.nlog;
+    assert_int_equal(h.write_voltages(h.ctx, rev), 0);
+    (void)reg(0x40010000u);
+    int zero = -1, dir = -1, duty = -1;
+    for (unsigned k = from; k < regsim.nlog; k++) {
+        const int at = (int)(k - from);
+        if (regsim.log[k % 64].reg == REGSIM_CCR1 && regsim.log[k % 64].value == 0u && zero < 0)
+            zero = at;
+        if (regsim.log[k % 64].reg == REGSIM_BSRR_B && (regsim.log[k % 64].value & 1u))
+            dir = at;
+        if (regsim.log[k % 64].reg == REGSIM_CCR1 && regsim.log[k % 64].value == 525u) /* 6 / 48 * 4200 */
+            duty = at;
+    }
+    print_message("reversal of channel 1: duty 0 at write %d, direction at %d, new duty at %d\n", zero, dir, duty);
+    assert_true(zero >= 0 && dir > zero && duty > dir);
+    double u[3];
+    regsim_bridge_voltages(u);
+    assert_true(fabs(u[0] + 6.0) < 48.0 / 4200 && fabs(u[1] - 5.0) < 48.0 / 4200);
 }
 
 /* A peripheral used before its clock is enabled is caught: the model refuses TIM3's enable bit. */
@@ -343,6 +385,7 @@ int main(void)
         cmocka_unit_test(test_fault_handler_outputs_off),
         cmocka_unit_test(test_dead_crystal_stays_safe),
         cmocka_unit_test(test_encoder_wrap_both_ways),
+        cmocka_unit_test(test_reversal_order),
         cmocka_unit_test(test_clock_left_off_is_caught),
         cmocka_unit_test(test_stall_watchdog_resets),
         cmocka_unit_test(test_command_over_usart),

@@ -41,10 +41,12 @@ typedef struct {
     uint32_t rx_tail, rx_overrun;
     link_rx_t link_rx;
     uint32_t reset_flags;         /* RCC_CSR's reset flags at boot (bits 24..31), then cleared */
+    uint8_t dir[3];               /* the direction pins as last written (1: negative) */
     uint32_t uart_overruns;       /* USART2 ORE: bytes the receiver lost */
 } board_t;
 
 #define BOARD_CORE_HZ 168000000u
+#define PWM_ARR 4200u /* TIM1's period: 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
 /* The crystal: 8 MHz on this board (common F405 boards have 8, 12 or 25 MHz); the PLL's input
  * divider gives the 2 MHz VCO input RM0090 recommends. */
 #define BOARD_HSE_HZ 8000000u

@@ -75,6 +75,13 @@ static uint32_t counter_value(int i)
     return ENC_TIM[i] == B_TIM2 ? (uint32_t)c : (uint32_t)c & 0xFFFFu;
 }
 
+static void log_write(uint32_t reg, uint32_t value)
+{
+    regsim.log[regsim.nlog % 64u].reg = reg;
+    regsim.log[regsim.nlog % 64u].value = value;
+    regsim.nlog++;
+}
+
 /* The effects of the writes since the last access, then the model's own values. */
 static void settle(void)
 {
@@ -89,9 +96,18 @@ static void settle(void)
         *cr |= 1u << 25; /* PLLRDY, from a running HSE */
     *cfgr = (*cfgr & ~(3u << 2)) | ((*cfgr & 3u) << 2); /* SWS follows SW */
     R(B_RCC, 0x40) &= ~s->cfg.hold_off_apb1;
+    for (int k = 0; k < 3; k++) { /* TIM1's compare registers: each write logged */
+        const uint32_t v = R(B_TIM1, 0x34 + 4u * (uint32_t)k);
+        if (v != s->ccr_shadow[k]) {
+            log_write(REGSIM_CCR1 + (uint32_t)k, v);
+            s->ccr_shadow[k] = v;
+        }
+    }
     for (int g = B_GPIOA; g <= B_GPIOB; g++) { /* BSRR into ODR: set wins over reset */
         const uint32_t bsrr = R(g, 0x18);
         if (bsrr) {
+            if (g == B_GPIOB)
+                log_write(REGSIM_BSRR_B, bsrr);
             R(g, 0x14) = ((R(g, 0x14) & ~(bsrr >> 16)) | bsrr) & 0xFFFFu;
             R(g, 0x18) = 0;
         }

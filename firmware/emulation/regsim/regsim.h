@@ -73,7 +73,16 @@ typedef struct {
     int moe_on;               /* TIM1's outputs enabled (MOE) at the last tick */
     double moe_off_since;
     int fault_raised;
+    /* the writes to TIM1's CCR1..3 and GPIOB's BSRR, in their order (the last REGSIM_LOG) */
+    struct {
+        uint32_t reg; /* REGSIM_CCR1..3 or REGSIM_BSRR_B */
+        uint32_t value;
+    } log[64];
+    unsigned nlog;
+    uint32_t ccr_shadow[3];
 } regsim_t;
+
+enum { REGSIM_CCR1 = 1, REGSIM_CCR2, REGSIM_CCR3, REGSIM_BSRR_B };
 
 /* The one simulated board (the board's code has no context argument for its registers). */
 extern regsim_t regsim;
