@@ -15,6 +15,7 @@
 
 #include "board_hal.h"
 #include "cli.h"
+#include "fault_spec.h"
 #include "paper.h"
 #include "regsim.h"
 #include "runtime.h"
@@ -34,12 +35,14 @@ static const char USAGE[] =
     "  --csv FILE        rrr-sim's columns, every --csv-every S (default 0.01)\n"
     "  --stall-at T      the board's loop hangs at time T: the watchdog's reset follows\n"
     "  --fault-at T      a fault exception at time T (the handler turns the bridges off)\n"
+    "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N, motor-open, overrun=MS\n"
     "  --help\n";
 
 typedef struct {
     int pid;
     double duration, csv_every, stall_at, fault_at;
     const char *csv;
+    sim_hal_config_t faults; /* the injected faults (fault_spec_parse fills its list) */
 } opts_t;
 
 static int parse(int argc, char **argv, opts_t *o)
@@ -48,7 +51,8 @@ static int parse(int argc, char **argv, opts_t *o)
         {"scenario", required_argument, NULL, 's'}, {"duration", required_argument, NULL, 'd'},
         {"csv", required_argument, NULL, 'c'},      {"csv-every", required_argument, NULL, 'e'},
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
-        {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
+        {"inject", required_argument, NULL, 'i'},   {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
     int scen = -1, k;
     opterr = 0;
     while ((k = getopt_long(argc, argv, "", long_opts, NULL)) != -1) {
@@ -64,6 +68,16 @@ static int parse(int argc, char **argv, opts_t *o)
         case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) return 2; break;
         case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) return 2; break;
         case 'f': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at)) return 2; break;
+        case 'i': {
+            char msg[256];
+            if (fault_spec_parse(&o->faults, optarg, msg, sizeof msg))
+                return cli_fail("--inject: %s", msg);
+            const sim_fault_kind_t kind = o->faults.faults[o->faults.nfaults - 1].kind;
+            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL)
+                return cli_fail("--inject '%s': not modelled on the board's registers (encoder-stuck, "
+                                "encoder-glitch=N, motor-open, overrun=MS are)", optarg);
+            break;
+        }
         case 'h': fputs(USAGE, stdout); return 1;
         default: return cli_fail("%s: unknown option or missing value (see --help)", argv[optind - 1]);
         }
@@ -85,7 +99,9 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&p, sc->x0, q))
         return cli_fail("the start pose is unreachable");
-    const regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, 0};
+    regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, 0, {{0}}, 0};
+    rc.nfaults = o->faults.nfaults;
+    memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
     if (regsim_init(&rc, &p, q, qd))
         return cli_fail("the register simulation refused its configuration");
     regsim_systick_handler = systick;
@@ -116,7 +132,8 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
 int main(int argc, char **argv)
 {
     cli_set_program("rrr-board-sim");
-    opts_t o = {0, -1.0, 0.01, -1.0, -1.0, NULL};
+    static opts_t o; /* zero: no faults */
+    o.duration = -1.0, o.csv_every = 0.01, o.stall_at = -1.0, o.fault_at = -1.0;
     int pr = parse(argc, argv, &o);
     if (pr)
         return pr == 1 ? 0 : 2;
@@ -156,7 +173,10 @@ int main(int argc, char **argv)
     printf("scenario            %s on the board's HAL, register-level simulation (%g s)\n", o.pid ? "pid" : "pd",
            (double)end_t);
     printf("final pose          %.9f %.9f %.9f\n", q[6], q[7], q[8]);
-    printf("mode, fault         %u, %s\n", rt.frame.mode, rrr_strerror(rt.safety.fault));
+    printf("mode, fault         %u, %s", rt.frame.mode, rrr_strerror(rt.safety.fault));
+    if (rt.safety.fault != RRR_OK)
+        printf(" at t = %.3f s", (double)rt.safety.fault_tick * 1e-3);
+    printf("\n");
     printf("register model      %s\n", regsim.first_error[0] ? regsim.first_error : "no error");
     if (why == REGSIM_RESET)
         printf("watchdog reset      at %.4f s; bridges off since %.4f s\n", regsim.reset_at, regsim.bridges_off_since);

@@ -98,6 +98,13 @@ if [ -x $B/rrr-board-sim ]; then
             [ "$(cut -d, -f1-27 $T/board_$s.csv | md5sum)" = "$(cut -d, -f1-27 $T/sim_$s.csv | md5sum)" ] &&
             ok || bad "rrr-board-sim --scenario $s: not rrr-sim's path with --pwm-steps 4200"
     done
+    # injected faults: the board's HAL trips when and as the simulated HAL does
+    for f in encoder-stuck:2@0.5 motor-open:1@0.4 overrun=5:1@0.5; do
+        tb=$($B/rrr-board-sim --scenario pd --duration 1 --inject $f | sed -n 's/^mode, fault  *[0-9]*, \(.*\) at t = \([0-9.]*\) s$/\1 \2/p')
+        ts=$($B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --inject $f | sed -n 's/^fault  *\(.*\) at t = \([0-9.]*\) s .*/\1 \2/p')
+        [ -n "$tb" ] && [ "$tb" = "$ts" ] && ok || bad "rrr-board-sim --inject $f: '$tb', rrr-sim: '$ts'"
+    done
+    expect_rc 2 "board-sim: a fault it cannot model" $B/rrr-board-sim --scenario pd --inject encoder-noise=3:1@0.1
     expect_rc 2 "board-sim without a scenario" $B/rrr-board-sim
     $B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.2 | grep -q "^watchdog reset      at 0.2" &&
         ok || bad "rrr-board-sim: a stalled loop reset by the watchdog"

@@ -82,6 +82,17 @@ static void log_write(uint32_t reg, uint32_t value)
     regsim.nlog++;
 }
 
+/* a fault of this kind on this joint (any joint for -1) has begun */
+static int fault_on(sim_fault_kind_t kind, int joint)
+{
+    for (int k = 0; k < regsim.cfg.nfaults; k++) {
+        const sim_fault_t *f = &regsim.cfg.faults[k];
+        if (f->kind == kind && (joint < 0 || f->joint == joint) && regsim.t >= f->t - 1e-12)
+            return 1;
+    }
+    return 0;
+}
+
 /* The effects of the writes since the last access, then the model's own values. */
 static void settle(void)
 {
@@ -115,7 +126,7 @@ static void settle(void)
     for (int i = 0; i < 3; i++) { /* encoders: a write to CNT re-bases; counting in encoder mode with CEN */
         const int t = ENC_TIM[i];
         uint32_t *cnt = &R(t, 0x24);
-        const int counting = (R(t, 0x00) & 1u) && (R(t, 0x08) & 7u) == 3u;
+        const int counting = (R(t, 0x00) & 1u) && (R(t, 0x08) & 7u) == 3u && !fault_on(SIM_FAULT_ENCODER_STUCK, i);
         if (*cnt != s->enc_shadow[i] || !counting) {
             const int64_t v = t == B_TIM2 ? (int64_t)*cnt : (int64_t)(*cnt & 0xFFFFu);
             s->enc_base[i] = plant_count(i) - v;
@@ -198,6 +209,15 @@ static void watchdog_reset(void)
 static void advance(void)
 {
     regsim_t *s = &regsim;
+    for (int k = 0; k < s->cfg.nfaults; k++) { /* a glitch: the counter jumps by N counts, once */
+        sim_fault_t *f = &s->cfg.faults[k];
+        if (f->kind == SIM_FAULT_ENCODER_GLITCH && !f->fired && s->t >= f->t - 1e-12) {
+            s->enc_base[f->joint] -= (int64_t)f->value;
+            f->fired = 1;
+        }
+    }
+    for (int j = 0; j < 3; j++)
+        s->plant.motor_open[j] = fault_on(SIM_FAULT_MOTOR_OPEN, j);
     settle();
     bridge_voltages(s->u);
     const int on = regsim_bridges_enabled(), moe = (R(B_TIM1, 0x44) >> 15) & 1u;
@@ -263,6 +283,22 @@ void regsim_idle(void)
 {
     for (;;) {
         advance();
+        if (regsim.reset || regsim.t >= regsim.cfg.end_at - 1e-12) {
+            if (regsim_exit)
+                regsim_exit(regsim.reset ? REGSIM_RESET : REGSIM_END);
+            return;
+        }
+        int late = 0; /* overrun=MS: the board's code kept from running that long, SysTick going on */
+        for (int k = 0; k < regsim.cfg.nfaults; k++) {
+            sim_fault_t *f = &regsim.cfg.faults[k];
+            /* the tick at f->t runs late: its boundary (after it) comes MS late */
+            if (f->kind == SIM_FAULT_OVERRUN && !f->fired && regsim.t >= f->t + regsim.cfg.tick_s - 1e-12) {
+                f->fired = 1;
+                late = (int)ceil(f->value * 1e-3 / regsim.cfg.tick_s - 1e-9);
+            }
+        }
+        for (int k = 0; k < late && !regsim.reset && regsim.t < regsim.cfg.end_at - 1e-12; k++)
+            advance();
         if (regsim.reset || regsim.t >= regsim.cfg.end_at - 1e-12) {
             if (regsim_exit)
                 regsim_exit(regsim.reset ? REGSIM_RESET : REGSIM_END);

@@ -25,6 +25,7 @@
 #include <stdint.h>
 
 #include "plant.h"
+#include "sim_hal.h" /* sim_fault_t: the faults a run can inject */
 
 #define REGSIM_TX_MAX 65536
 #define REGSIM_RX_MAX 4096
@@ -40,6 +41,11 @@ typedef struct {
     double fault_at;        /* at this time a fault exception: regsim_fault_handler runs (< 0: never) */
     int hse_dead;           /* 1: the crystal never starts (HSERDY stays 0) */
     uint32_t hold_off_apb1; /* RCC_APB1ENR bits the model refuses to set (a clock left off) */
+    /* from fault_spec_parse: encoder-stuck, encoder-glitch=N, motor-open and overrun=MS are
+     * modelled (the counter of that joint's timer frozen or jumped, the motor's leads open, the
+     * board's code kept from running for MS while SysTick goes on) */
+    sim_fault_t faults[SIM_MAX_FAULTS];
+    int nfaults;
 } regsim_config_t;
 
 typedef struct {
