@@ -85,7 +85,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes coverage debug-qemu
+  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -105,6 +105,9 @@ help:
 	@echo "  make cross      Cortex-M4F images (build/cross/), sizes;  make cross-m3: Cortex-M3 fixed point"
 	@echo "  make qemu-test  the images in QEMU against the host build, and the GDB path (part of make test)"
 	@echo "  make debug-qemu the QEMU image halted at reset, gdb-multiarch attached (GDB_PORT, default 3333)"
+	@echo "  make flash      the board image through an ST-LINK (OpenOCD: program, verify, reset; OPENOCD_CFG)"
+	@echo "  make flash-dfu  the board image through the F405's USB DFU bootloader (dfu-util; BOOT0 high)"
+	@echo "                  (make -n flash, make -n flash-dfu: the exact commands, nothing run)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"
@@ -116,7 +119,7 @@ help:
 deps: deps-apt deps-venv
 
 deps-apt:
-	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel debug-qemu
+	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel debug-qemu flash flash-dfu
 	@echo "Debian packages: all present"
 
 deps-venv:
@@ -142,7 +145,7 @@ test:
 	$(Q)$(MAKE) --no-print-directory check-portable test-deps check-lcmtypes wheel test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
-	$(Q)$(MAKE) --no-print-directory test-py qemu-test test-san test-memcheck lint
+	$(Q)$(MAKE) --no-print-directory test-py qemu-test check-flash test-san test-memcheck lint
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
 endif
 

@@ -112,3 +112,23 @@ qemu-test-m3:
 	$(Q)timeout 900 $(QEMU_M3) -kernel $(XB3)/rrr-qemu-m3.elf 2> $(XB3)/qemu-run.txt; rc=$$?; echo "qemu (m3) exit code $$rc"; [ $$rc = 0 ]
 	$(Q)$(VPY) tools/compare_qemu.py $(XB3)/qemu-run.txt $(call variant,fixed)/rrr-sim 1e-6
 
+
+# --- on a real board: flashing (OpenOCD with an ST-LINK, or the F405's USB DFU bootloader) ----
+# `make -n flash` and `make -n flash-dfu` print the exact commands without running them.
+OPENOCD_CFG ?= -f interface/stlink.cfg -f target/stm32f4x.cfg
+DFU_ID ?= 0483:df11
+$(XB)/rrr-board.bin: $(XB)/rrr-board.elf
+	$(Q)$(ARM)objcopy -O binary $< $@
+flash:
+	$(ENSURE) flash
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf
+	openocd $(OPENOCD_CFG) -c "program $(XB)/rrr-board.elf verify reset exit"
+flash-dfu:
+	$(ENSURE) flash-dfu
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.bin
+	dfu-util -d $(DFU_ID) -a 0 -s 0x08000000:leave -D $(XB)/rrr-board.bin
+# make test's check of both paths without a board: OpenOCD parses its configuration (and stops
+# before it looks for the adapter), dfu-util runs, the image converts, the dry runs print the commands
+check-flash:
+	$(ENSURE) test
+	$(Q)sh tools/flash_check.sh "$(MAKE)" $(XB)
