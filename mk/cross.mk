@@ -28,7 +28,8 @@ endef
 # What runs once or per command (set-up, configuration checks, commands, the link's codec, the
 # error strings) is built for size; the tick's modules for speed (-O3): the board has 32 KiB of
 # flash to stay within (make bench reports it).
-FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk
+FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
+  config_store
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
 $(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o $(XB)/obj/$(BOARD_DIR)/board_init.o: ARM_FW_CFLAGS += -Os
 $(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
