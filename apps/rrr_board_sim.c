@@ -99,7 +99,7 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&p, sc->x0, q))
         return cli_fail("the start pose is unreachable");
-    regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, 0, {{0}}, 0};
+    regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, 0, {{0}}, 0, -1};
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
     if (regsim_init(&rc, &p, q, qd))

@@ -21,7 +21,9 @@ typedef enum {
     RRR_CMD_GAINS = 6,    /* law and gains (checked, (17) for the PID) */
     RRR_CMD_CIRCLE = 7,   /* RUNNING: circle centre circle[0..1], radius circle[2], speed circle[3], phi pose[2] */
     RRR_CMD_ESTOP = 9,    /* any mode -> ESTOP: outputs off, latched until CLEAR */
-    RRR_CMD_HEARTBEAT = 10 /* changes nothing; refreshes the command heartbeat */
+    RRR_CMD_HEARTBEAT = 10, /* changes nothing; refreshes the command heartbeat */
+    RRR_CMD_SAVE = 11,     /* a board, in IDLE: keep the configuration in flash (config_store.h) */
+    RRR_CMD_DEFAULTS = 12  /* a board, in IDLE: the defaults, kept in flash (gains now, the rest at boot) */
 } rrr_cmd_type_t;
 
 typedef struct {

@@ -7,7 +7,7 @@
  * two ticks let the first prediction be corrected once */
 #define SETTLE_TICKS 2u
 
-rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
+RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
 {
     if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
         !rr_isfinite(cfg->slow_max) || !rr_isfinite(cfg->rel) || !rr_isfinite(cfg->long_time) ||

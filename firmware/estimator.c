@@ -1,6 +1,6 @@
 #include "estimator.h"
 
-rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, const real_t yhat0[RRR_NY])
+RRR_COLD rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, const real_t yhat0[RRR_NY])
 {
     if (cfg->method != RRR_EST_EULER && cfg->method != RRR_EST_NEWTON && cfg->method != RRR_EST_FROZEN)
         return RRR_E_CONFIG;

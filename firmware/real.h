@@ -150,6 +150,14 @@ static inline real_t rr_max(real_t a, real_t b) { return a > b ? a : b; }
 static inline real_t rr_min(real_t a, real_t b) { return a < b ? a : b; }
 #endif /* RRR_REAL_FIXED */
 
+/* Set-up code in a file that is otherwise the tick's: built for size where the compiler can
+ * (GCC and Clang's cold attribute), so that the board image keeps within its flash. */
+#if defined(__GNUC__)
+#define RRR_COLD __attribute__((cold))
+#else
+#define RRR_COLD
+#endif
+
 /* 1 when none of v[0..n-1] is NaN, infinite (or, in fixed point, RR_NAN). */
 static inline int rr_all_finite(const real_t *v, int n)
 {

@@ -1,6 +1,6 @@
 #include "sense.h"
 
-rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h)
+RRR_COLD rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h)
 {
     if (!rr_isfinite(cfg->bandwidth) || !rr_isfinite(cfg->speed_max) || !rr_isfinite(cfg->accel_max))
         return RRR_E_NONFINITE;

@@ -48,45 +48,6 @@ void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_
     }
 }
 
-static int finite_spec(const rrr_traj_spec_t *s)
-{
-    const real_t v[] = {s->x0[0], s->x0[1], s->x0[2], s->x1[0], s->x1[1], s->x1[2], s->T, s->centre[0],
-                        s->centre[1], s->radius, s->omega, s->phase, s->phi};
-    for (unsigned k = 0; k < sizeof v / sizeof v[0]; k++)
-        if (!rr_isfinite(v[k]))
-            return 0;
-    return 1;
-}
-
-rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_spec_t *spec)
-{
-    if (spec->kind != RRR_TRAJ_HOLD && spec->kind != RRR_TRAJ_MINJERK && spec->kind != RRR_TRAJ_CIRCLE)
-        return RRR_E_ARG;
-    if (!finite_spec(spec))
-        return RRR_E_NONFINITE;
-    if (spec->kind == RRR_TRAJ_MINJERK && !(spec->T > RR(0.0)))
-        return RRR_E_ARG;
-    if (spec->kind == RRR_TRAJ_CIRCLE && (!(spec->radius > RR(0.0)) || spec->omega == RR(0.0)))
-        return RRR_E_ARG;
-    /* sample the whole path: every sample must be reachable and clear of singularities */
-    const int n = spec->kind == RRR_TRAJ_HOLD ? 1 : 256;
-    const real_t span = spec->kind == RRR_TRAJ_MINJERK ? spec->T
-                        : spec->kind == RRR_TRAJ_CIRCLE ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
-                                                        : RR(0.0);
-    rrr_ik_t ik;
-    for (int k = 0; k <= n; k++) {
-        real_t x[3], xd[3], xdd[3];
-        rrr_traj_pose(spec, rr_mul(span, rr_from_ratio(k, n)), x, xd, xdd);
-        rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
-        if (err != RRR_OK)
-            return err;
-    }
-    traj->spec = *spec;
-    if (spec->kind == RRR_TRAJ_HOLD)
-        traj->hold = ik;
-    return RRR_OK;
-}
-
 rrr_err_t rrr_traj_sample(const rrr_traj_t *traj, const rrr_model_t *m, real_t t, real_t x_d[RRR_NLEG],
                           rrr_ik_t *target)
 {
@@ -97,57 +58,4 @@ rrr_err_t rrr_traj_sample(const rrr_traj_t *traj, const rrr_model_t *m, real_t t
         return RRR_OK;
     }
     return rrr_kin_ik(m, x_d, xd, xdd, target);
-}
-
-rrr_err_t rrr_traj_check_step(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t y0[RRR_NY],
-                              const real_t x1[RRR_NLEG])
-{
-    rrr_ik_t ik;
-    rrr_err_t err = rrr_kin_ik(m, x1, NULL, NULL, &ik);
-    if (err != RRR_OK)
-        return err;
-    real_t y[RRR_NY];
-    for (int k = 0; k < RRR_NY; k++)
-        y[k] = y0[k];
-    if ((err = rrr_kin_follow(m, theta0, ik.theta, y, 64)) != RRR_OK)
-        return err;
-    /* 1 mm and 0.01 rad: far below the distance between two solutions, far above Newton's */
-    if (rr_fabs(rr_sub(y[3], x1[0])) > RR(1e-3) || rr_fabs(rr_sub(y[4], x1[1])) > RR(1e-3) ||
-        rr_fabs(rr_wrap_angle(rr_sub(y[5], x1[2]))) > RR(0.01))
-        return RRR_E_BRANCH;
-    return RRR_OK;
-}
-
-rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, const rrr_drive_limits_t *lim,
-                               real_t *t_fail)
-{
-    const rrr_traj_spec_t *s = &traj->spec;
-    if (s->kind != RRR_TRAJ_MINJERK && s->kind != RRR_TRAJ_CIRCLE)
-        return RRR_OK;
-    const real_t span = s->kind == RRR_TRAJ_MINJERK ? s->T : rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(s->omega));
-    const real_t bs = rrr_model_bs(m);
-    for (int k = 0; k <= 64; k++) {
-        const real_t t = rr_mul(span, rr_from_ratio(k, 64));
-        *t_fail = t;
-        real_t x[3], xd[3], xdd[3], y[RRR_NY], ydot[RRR_NY], tau[RRR_NLEG];
-        rrr_traj_pose(s, t, x, xd, xdd);
-        rrr_ik_t ik;
-        rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
-        if (err != RRR_OK)
-            return err;
-        for (int i = 0; i < RRR_NLEG; i++) {
-            if (!(rr_fabs(ik.thetadot[i]) <= lim->speed_max))
-                return RRR_E_DRIVE;
-            y[i] = ik.beta[i], y[3 + i] = x[i];
-            ydot[i] = ik.betadot[i], ydot[3 + i] = xd[i];
-        }
-        rrr_kin_eval_t ev;
-        if ((err = rrr_kin_eval(m, ik.theta, y, &ev)) != RRR_OK)
-            return err;
-        rrr_dyn_inverse(m, &ev, ik.thetadot, ydot, ik.thetaddot, tau);
-        for (int i = 0; i < RRR_NLEG; i++)
-            if (!(rr_fabs(rr_div(tau[i], bs)) <= lim->u_max)) /* also false for NaN */
-                return RRR_E_DRIVE;
-    }
-    return RRR_OK;
 }

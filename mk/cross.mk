@@ -10,7 +10,9 @@ ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra 
   -Wdouble-promotion -MMD -MP -Ifirmware -Ihal -fcallgraph-info=su
 ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
   -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
-ARM_LD := $(ARM_ARCH) -T firmware/boards/stm32f405/stm32f405.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+ARM_LD_COMMON := $(ARM_ARCH) -nostartfiles --specs=nano.specs -Wl,--gc-sections
+ARM_LD := $(ARM_LD_COMMON) -T firmware/boards/stm32f405/stm32f405.ld
+ARM_LD_QEMU := $(ARM_LD_COMMON) -T firmware/emulation/qemu/netduinoplus2.ld
 XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
 XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(BOARD_DIR)/*.c))
 XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(BOARD_DIR)/fault.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
@@ -29,9 +31,10 @@ endef
 # error strings) is built for size; the tick's modules for speed (-O3): the board has 32 KiB of
 # flash to stay within (make bench reports it).
 FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
-  config_store
+  config_store trajectory_check
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
-$(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o $(XB)/obj/$(BOARD_DIR)/board_init.o: ARM_FW_CFLAGS += -Os
+$(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o $(XB)/obj/$(BOARD_DIR)/board_init.o \
+  $(XB)/obj/$(BOARD_DIR)/board_flash.o: ARM_FW_CFLAGS += -Os
 $(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
 $(eval $(call xcc,$(XB),firmware/emulation/qemu,ARM_SIM_CFLAGS,m4))
 $(eval $(call xcc,$(XB),sim_hal,ARM_SIM_CFLAGS,m4))
@@ -40,9 +43,9 @@ $(eval $(call xcc,$(XB),firmware,ARM_FW_CFLAGS,m4))
 $(XB)/rrr-board.elf: $(XBOARD_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
 $(XB)/rrr-qemu.elf: $(XQEMU_OBJ) $(XFW_OBJ)
-	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+	$(Q)$(ARM)gcc $(ARM_LD_QEMU) -Wl,-Map=$@.map $^ -o $@ -lm
 $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
-	$(Q)$(ARM)gcc $(ARM_LD) -Wl,-Map=$@.map $^ -o $@ -lm
+	$(Q)$(ARM)gcc $(ARM_LD_QEMU) -Wl,-Map=$@.map $^ -o $@ -lm
 
 # The board's interrupt handlers, and where its indirect calls go: the HAL's operations and the laws
 BOARD_STACK_ARGS := --isr SysTick_Handler --isr USART2_IRQHandler --indirect $(BOARD_DIR)/board_hal.c:op_ \

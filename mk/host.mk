@@ -124,7 +124,7 @@ REGSIM_CFLAGS = $(FW_CFLAGS) -DRRR_BOARD_SIM -Ifirmware -Ihal -I$(BOARD_DIR) -If
 $(eval $(call hcc,$(BUILD)/obj/regsim/board,$(BOARD_DIR),$$(REGSIM_CFLAGS) -Dmain=board_main,CC(rs)  ))
 $(eval $(call hcc,$(BUILD)/obj/regsim,firmware/emulation/regsim,$$(HOST_CFLAGS) $$(INC) -Ifirmware/emulation/regsim,CC(rs)  ))
 REGSIM_OBJ := $(BUILD)/obj/regsim/regsim.o $(BUILD)/obj/regsim/board/board_hal.o $(BUILD)/obj/regsim/board/main.o \
-  $(BUILD)/obj/regsim/board/fault.o $(BUILD)/obj/regsim/board/board_init.o
+  $(BUILD)/obj/regsim/board/fault.o $(BUILD)/obj/regsim/board/board_init.o $(BUILD)/obj/regsim/board/board_flash.o
 $(BUILD)/obj/tests/test_board_sim.o: HOST_CFLAGS += -Ifirmware/emulation/regsim -I$(BOARD_DIR)
 $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/tests/support.o $(REGSIM_OBJ) \
   $(BUILD)/libsim.a $(BUILD)/libfw.a

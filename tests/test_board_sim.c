@@ -11,6 +11,7 @@
 #include "link.h"
 #include "regsim.h"
 #include "safety.h"
+#include "config_store.h"
 
 /* main.c's entry and handlers (main is renamed board_main in this build) */
 int board_main(void);
@@ -32,16 +33,22 @@ static void config(regsim_config_t *c, double seconds)
     c->end_at = seconds;
     c->stall_at = -1.0;
     c->fault_at = -1.0;
+    c->flash_cut_at = -1;
 }
 
 /* A command frame for USART2 RX. */
+static size_t cmd_frame(const rrr_cmd_t *cmd, uint16_t seq, uint8_t *wire, size_t cap)
+{
+    uint8_t pay[LINK_MAX_PAYLOAD];
+    return link_pack(LINK_COMMAND, seq, pay, link_put_command(cmd, pay), wire, cap);
+}
+
 static size_t command_frame(int type, uint16_t seq, uint8_t *wire, size_t cap)
 {
     rrr_cmd_t cmd;
     memset(&cmd, 0, sizeof cmd);
     cmd.type = (uint8_t)type;
-    uint8_t pay[LINK_MAX_PAYLOAD];
-    return link_pack(LINK_COMMAND, seq, pay, link_put_command(&cmd, pay), wire, cap);
+    return cmd_frame(&cmd, seq, wire, cap);
 }
 
 /* Power the board on at pose x (at rest), after a reset whose RCC_CSR flags are csr (0: power
@@ -376,6 +383,143 @@ static void test_command_over_usart(void **st)
     assert_false(regsim_bridges_enabled());
 }
 
+/* ---- the configuration in flash ---- */
+
+/* the model's two sectors as the store reads them (the test's view of the chip) */
+static const uint8_t *view_read(void *ctx, int s)
+{
+    (void)ctx;
+    return regsim_flash_sector(s);
+}
+
+static rrr_store_status_t stored(rrr_stored_t *out, uint32_t *seq)
+{
+    const rrr_flash_t v = {NULL, NULL, NULL, view_read};
+    return rrr_store_load(&v, out, seq);
+}
+
+/* Boot with these commands queued: GAINS (PD, Kp[0] = kp0) then SAVE, unless save = 0. */
+static int boot_gains_save(const regsim_config_t *c, double kp0, int save, tx_frames_t *f)
+{
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p, HOME, q), 0);
+    assert_int_equal(regsim_init(c, &p, q, qd), 0);
+    rrr_config_t d;
+    rrr_config_default(&d);
+    rrr_cmd_t g;
+    memset(&g, 0, sizeof g);
+    g.type = RRR_CMD_GAINS;
+    g.law = RRR_LAW_PD;
+    g.pd = d.pd;
+    g.pd.Kp[0] = rr_from_double(kp0);
+    g.pid = d.pid;
+    uint8_t wire[LINK_MAX_WIRE];
+    if (save) {
+        regsim_send(wire, cmd_frame(&g, 20, wire, sizeof wire));
+        regsim_send(wire, command_frame(RRR_CMD_SAVE, 21, wire, sizeof wire));
+    }
+    regsim_systick_handler = SysTick_Handler;
+    regsim_usart2_handler = USART2_IRQHandler;
+    regsim_fault_handler = board_fault_stop;
+    regsim_exit = on_exit_board;
+    const int why = setjmp(run_end);
+    if (why == 0)
+        board_main();
+    decode_tx(f);
+    return why;
+}
+
+/* SAVE keeps the configuration: the record in flash holds the new gain, and the next boot
+ * loads it (no fault: the record is good). */
+static void test_config_save_and_boot(void **st)
+{
+    (void)st;
+    regsim_flash_erase_all();
+    regsim_config_t c;
+    config(&c, 0.1);
+    tx_frames_t f;
+    assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_END);
+    assert_int_equal(f.acks, 2);
+    assert_int_equal(f.ack[0].result, RRR_OK);
+    assert_int_equal(f.ack[1].result, RRR_OK);
+    rrr_stored_t s;
+    uint32_t seq = 0;
+    assert_int_equal(stored(&s, &seq), RRR_STORE_OK);
+    assert_int_equal(seq, 1);
+    assert_true(rr_to_double(s.pd.Kp[0]) == 900.0);
+    assert_int_equal(regsim.flash_errors, 0);
+    assert_int_equal(boot_gains_save(&c, 0, 0, &f), REGSIM_END); /* a power cycle */
+    assert_int_equal(f.first.fault, RRR_OK);
+    assert_int_equal(f.first.mode, RRR_MODE_IDLE);
+}
+
+/* A power cut at every single step of a save (the erase, each of the 31 words), then a boot:
+ * always a good configuration, the last one or the new, and no configuration fault. */
+static void test_config_power_cut_every_step(void **st)
+{
+    (void)st;
+    regsim_flash_erase_all();
+    regsim_config_t c;
+    config(&c, 0.1);
+    tx_frames_t f;
+    assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_END); /* the last configuration */
+    static uint8_t before[2][REGSIM_FLASH_SECTOR];
+    memcpy(before[0], regsim_flash_sector(0), REGSIM_FLASH_SECTOR);
+    memcpy(before[1], regsim_flash_sector(1), REGSIM_FLASH_SECTOR);
+    const long steps = 1 + RRR_STORE_BYTES / 4;
+    int old = 0, new_ = 0;
+    for (long cut = 0; cut <= steps; cut++) {
+        memcpy(regsim_flash_sector(0), before[0], REGSIM_FLASH_SECTOR);
+        memcpy(regsim_flash_sector(1), before[1], REGSIM_FLASH_SECTOR);
+        regsim_config_t cc = c;
+        cc.flash_cut_at = cut;
+        const int why = boot_gains_save(&cc, 800.0, 1, &f);
+        assert_int_equal(why, cut < steps ? REGSIM_POWER : REGSIM_END);
+        assert_int_equal(boot_gains_save(&c, 0, 0, &f), REGSIM_END); /* power back */
+        assert_int_equal(f.first.fault, RRR_OK);
+        rrr_stored_t s;
+        uint32_t seq;
+        assert_int_equal(stored(&s, &seq), RRR_STORE_OK);
+        if (rr_to_double(s.pd.Kp[0]) == 800.0)
+            new_++;
+        else if (rr_to_double(s.pd.Kp[0]) == 900.0)
+            old++;
+        else
+            fail_msg("a cut at step %ld: neither configuration", cut);
+    }
+    print_message("a power cut at each of the %ld steps of a save, and none: %d boots with the last "
+                  "configuration, %d with the new, no configuration fault\n", steps, old, new_);
+    assert_int_equal(old, (int)steps);
+    assert_int_equal(new_, 1);
+}
+
+/* A damaged record (and no good one): the defaults run, RRR_E_CONFIG is latched with the
+ * reason (2: damaged), ARM is refused until a CLEAR. */
+static void test_config_damaged_latches(void **st)
+{
+    (void)st;
+    regsim_flash_erase_all();
+    regsim_config_t c;
+    config(&c, 0.1);
+    tx_frames_t f;
+    assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_END);
+    regsim_flash_sector(0)[30] ^= 0x04; /* the only record: sector 0 (the first save's) */
+    config(&c, 0.3);
+    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
+    decode_tx(&f);
+    print_message("a damaged record: mode %u, fault %u (value %.0f); acks %u %u %u\n", f.first.mode, f.first.fault,
+                  rr_to_double(f.first.fault_value), f.ack[0].result, f.ack[1].result, f.ack[2].result);
+    assert_int_equal(f.first.fault, RRR_E_CONFIG);
+    assert_true(rr_to_double(f.first.fault_value) == (double)RRR_STORE_CORRUPT);
+    assert_int_equal(f.ack[0].result, RRR_E_STATE);
+    assert_int_equal(f.ack[1].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_OK);
+    regsim_flash_erase_all();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -389,6 +533,9 @@ int main(void)
         cmocka_unit_test(test_clock_left_off_is_caught),
         cmocka_unit_test(test_stall_watchdog_resets),
         cmocka_unit_test(test_command_over_usart),
+        cmocka_unit_test(test_config_save_and_boot),
+        cmocka_unit_test(test_config_power_cut_every_step),
+        cmocka_unit_test(test_config_damaged_latches),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "command.h"
+#include "config_store.h"
 #include "hal.h"
 #include "link.h"
 
@@ -56,6 +57,8 @@ typedef struct {
  * USART, SysTick, IWDG. 0, or -1 when the crystal or the PLL does not start (the outputs stay
  * off: the caller stops, board_fault_stop). */
 int board_init(board_t *b, const board_config_t *cfg);
+/* The configuration's two flash sectors (board_flash.c: sectors 2 and 3). */
+rrr_flash_t board_flash(void);
 /* The bridges off at once from any state (fault.c): the enable low, TIM1's MOE off, no duty. */
 void board_outputs_safe(void);
 /* board_outputs_safe, then wait for the watchdog (or forever, before it runs). */

@@ -13,7 +13,25 @@ static board_t board;
 static rrr_runtime_t rt;
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
-static rrr_err_t apply(void *r, const rrr_cmd_t *cmd) { return rrr_runtime_command(r, cmd); }
+/* The board's own commands (the configuration in flash, IDLE only), then the runtime's. */
+static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
+{
+    if (cmd->type != RRR_CMD_SAVE && cmd->type != RRR_CMD_DEFAULTS)
+        return rrr_runtime_command(r, cmd);
+    if (rt.safety.mode != RRR_MODE_IDLE)
+        return RRR_E_STATE;
+    rrr_config_t c = rt.cfg;
+    if (cmd->type == RRR_CMD_DEFAULTS) { /* the gains now; K and the limits at the next boot */
+        rrr_config_default(&c);
+        const rrr_err_t e = rrr_runtime_set_gains(&rt, rt.cfg.law, &c.pd, &c.pid);
+        if (e != RRR_OK)
+            return e;
+    }
+    rrr_stored_t st;
+    rrr_store_from_config(&c, board.cfg.home_counts, &st);
+    const rrr_flash_t fl = board_flash();
+    return rrr_store_save(&fl, &st);
+}
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
 int main(void)
@@ -26,19 +44,34 @@ int main(void)
     board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
     for (int i = 0; i < 3; i++) /* homing put the counters at theta = home */
         bc.home_counts[i] = -(int32_t)(ik.theta[i] * RR(100000.0) / RR(6.28318530717958647692));
+    /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
+    rrr_config_t cfg;
+    rrr_config_default(&cfg);
+    rrr_stored_t st;
+    const rrr_flash_t fl = board_flash();
+    rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
+    if (stored == RRR_STORE_OK)
+        rrr_store_to_config(&st, &cfg, bc.home_counts);
     if (board_init(&board, &bc) != 0)
         board_fault_stop(); /* no clock: the outputs stay off */
     rrr_hal_t hal = board_hal_bind(&board);
-    rrr_config_t cfg;
-    rrr_config_default(&cfg);
     const real_t yhat0[6] = {ik.beta[0], ik.beta[1], ik.beta[2], home[0], home[1], home[2]};
-    if (rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK || rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK)
+    if (stored == RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) {
+        rrr_config_default(&cfg); /* a record the checks refuse: the defaults, and it is said */
+        stored = RRR_STORE_CORRUPT;
+    }
+    if ((stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) ||
+        rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK)
         board_fault_stop();
     /* Boot disarmed: IDLE, the outputs off, until a host sends ARM. After a restart other than
      * at power-on (the watchdog, a brown-out, the reset pin) the fault is latched with the reset
-     * flags: the host sees why and must CLEAR before it can arm. */
+     * flags, and a stored configuration that is damaged or of another version (the defaults
+     * run instead) latches RRR_E_CONFIG with its reason (rrr_store_status_t): the host sees why
+     * and must CLEAR before it can arm. */
     if (!(board.reset_flags & BOARD_RESET_POWER_ON))
         rrr_runtime_trip(&rt, RRR_E_RESET, rr_from_int((long)(board.reset_flags >> 24)));
+    else if (stored == RRR_STORE_CORRUPT || stored == RRR_STORE_UNKNOWN)
+        rrr_runtime_trip(&rt, RRR_E_CONFIG, rr_from_int((long)stored));
     for (;;) {
         (void)rrr_runtime_step(&rt);
         board_commands(&board, &rt, apply); /* at the tick boundary */

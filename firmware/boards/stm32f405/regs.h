@@ -38,6 +38,16 @@ void regsim_idle(void);
 
 /* FLASH interface [RM0090 3.9] */
 #define FLASH_ACR REG32(0x40023C00u) /* LATENCY [3:0], PRFTEN bit 8, ICEN bit 9, DCEN bit 10 */
+#define FLASH_KEYR REG32(0x40023C04u) /* 0x45670123 then 0xCDEF89AB unlock FLASH_CR */
+#define FLASH_SR REG32(0x40023C0Cu)   /* EOP 0, OPERR 1, WRPERR 4, PGAERR 5, PGPERR 6, PGSERR 7, BSY 16 */
+#define FLASH_CR REG32(0x40023C10u)   /* PG 0, SER 1, SNB [6:3], PSIZE [9:8] (10: x32), STRT 16, LOCK 31 */
+/* the flash itself, for reading (a pointer) and programming (a word at a time through FLASH_CR) */
+#if defined(RRR_BOARD_SIM)
+const uint8_t *regsim_flash_ptr(uint32_t addr);
+#define FLASH_BYTES(addr) regsim_flash_ptr((uint32_t)(addr))
+#else
+#define FLASH_BYTES(addr) ((const uint8_t *)(uintptr_t)(addr))
+#endif
 
 /* GPIO [RM0090 8.4] */
 #define GPIOA_BASE 0x40020000u

@@ -1,10 +1,11 @@
-/* STM32F405: 1 MiB flash at 0x08000000; linked for 128 KiB of SRAM (SRAM1+SRAM2) at
- * 0x20000000, as on the real part (QEMU's netduinoplus2 has more). */
+/* STM32F405 board: of the 1 MiB of flash at 0x08000000 the image takes the first two 16 KiB
+ * sectors, and the configuration record sectors 2 and 3 (board_flash.c); 128 KiB of SRAM
+ * (SRAM1 + SRAM2) at 0x20000000. */
 ENTRY(Reset_Handler)
 
 MEMORY
 {
-    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
+    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 32K /* sectors 0 and 1; 2 and 3 hold the configuration */
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
 }
 

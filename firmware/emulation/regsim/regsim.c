@@ -36,6 +36,12 @@ static const struct {
 };
 static uint32_t mem[B_N][0x400];
 static uint32_t dummy;
+/* the configuration's flash sectors (kept across power cycles) and the word being programmed */
+static uint8_t flash_mem[2][REGSIM_FLASH_SECTOR];
+static int flash_ready;
+#define FLASH_BASE 0x08008000u
+#define FLASH_IDLE 0xFFFFFFFFu /* in the latch when nothing is being programmed: a no-op anyway */
+static uint32_t flash_latch = FLASH_IDLE;
 
 #define R(b, off) mem[b][(off) / 4u]
 static const int ENC_TIM[3] = {B_TIM2, B_TIM3, B_TIM4};
@@ -60,6 +66,10 @@ static void reset_registers(void)
     R(B_USART2, 0x00) = 0xC0u; /* TXE, TC */
     R(B_USART2, 0x04) = DR_IDLE;
     R(B_IWDG, 0x08) = 0xFFFu;
+    R(B_FLASH, 0x10) = regsim.flash_cr_shadow = 1u << 31; /* FLASH_CR: LOCK */
+    regsim.flash_keys = 0;
+    regsim.flash_sr = 0;
+    flash_latch = FLASH_IDLE;
     regsim.dr_shadow = DR_IDLE;
 }
 
@@ -91,6 +101,88 @@ static int fault_on(sim_fault_kind_t kind, int joint)
             return 1;
     }
     return 0;
+}
+
+static uint8_t flash_noise(void)
+{
+    static uint32_t x = 2463534242u;
+    x ^= x << 13, x ^= x >> 17, x ^= x << 5;
+    return (uint8_t)x;
+}
+
+static void flash_error(const char *what)
+{
+    regsim.flash_sr |= 1u << 7; /* PGSERR */
+    error(&regsim.flash_errors, "%s 0x%08x", what, regsim.flash_pending_addr);
+}
+
+/* One step of the flash's work; at the configured step the power goes, the step half done. */
+static int flash_step(void)
+{
+    if (regsim.cfg.flash_cut_at >= 0 && regsim.flash_steps == regsim.cfg.flash_cut_at) {
+        if (regsim_exit)
+            regsim_exit(REGSIM_POWER);
+        return -1;
+    }
+    regsim.flash_steps++;
+    return 0;
+}
+
+static int cut_now(void) { return regsim.cfg.flash_cut_at >= 0 && regsim.flash_steps == regsim.cfg.flash_cut_at; }
+
+/* The flash controller [RM0090 3.5-3.6]: the key sequence, the lock, erase and program. */
+static void settle_flash(void)
+{
+    regsim_t *s = &regsim;
+    uint32_t *keyr = &R(B_FLASH, 0x04), *sr = &R(B_FLASH, 0x0C), *cr = &R(B_FLASH, 0x10);
+    if (*keyr) {
+        if (s->flash_keys == 0 && *keyr == 0x45670123u)
+            s->flash_keys = 1;
+        else if (s->flash_keys == 1 && *keyr == 0xCDEF89ABu)
+            s->flash_keys = 2, *cr &= ~(1u << 31), s->flash_cr_shadow = *cr;
+        else
+            s->flash_keys = -1, error(&s->flash_errors, "%s: a wrong key (0x%08x): locked until reset", "FLASH_KEYR", *keyr);
+        *keyr = 0;
+    }
+    if (*sr != s->flash_sr) /* the error flags clear by writing 1 */
+        s->flash_sr &= ~*sr;
+    if (*cr != s->flash_cr_shadow && (s->flash_cr_shadow & (1u << 31)) && !(*cr & (1u << 31))) {
+        error(&s->flash_errors, "%s written while locked (0x%08x)", "FLASH_CR", *cr);
+        *cr = s->flash_cr_shadow;
+    }
+    if ((*cr & (1u << 31)) && !(s->flash_cr_shadow & (1u << 31)) && s->flash_keys > 0)
+        s->flash_keys = 0; /* LOCK written: the keys again next time */
+    if ((*cr & (1u << 16)) && (*cr & (1u << 1))) { /* STRT with SER: a sector erase */
+        const uint32_t snb = (*cr >> 3) & 15u;
+        if (snb != 2u && snb != 3u) {
+            s->flash_pending_addr = snb;
+            flash_error("erase of a sector that is not the configuration's:");
+        } else if (cut_now()) {
+            uint8_t *p = flash_mem[snb - 2u]; /* cut half way: half erased, half what it was, damaged */
+            memset(p, 0xFF, REGSIM_FLASH_SECTOR / 2);
+            for (uint32_t i = REGSIM_FLASH_SECTOR / 2; i < REGSIM_FLASH_SECTOR; i++)
+                p[i] &= flash_noise();
+            flash_step();
+        } else if (flash_step() == 0) {
+            memset(flash_mem[snb - 2u], 0xFF, REGSIM_FLASH_SECTOR);
+        }
+        *cr &= ~(1u << 16);
+    }
+    if (flash_latch != FLASH_IDLE) { /* a word written to the flash */
+        const uint32_t a = s->flash_pending_addr, v = flash_latch;
+        flash_latch = FLASH_IDLE;
+        if ((*cr & 0x301u) != 0x201u || (*cr & (1u << 31)) || (a & 3u)) {
+            flash_error("flash written without PG, PSIZE x32 and the unlock, or unaligned, at");
+        } else {
+            uint8_t *p = &flash_mem[(a - FLASH_BASE) / REGSIM_FLASH_SECTOR][(a - FLASH_BASE) % REGSIM_FLASH_SECTOR];
+            const int cut = cut_now();
+            for (int k = 0; k < 4; k++)
+                p[k] &= (uint8_t)(v >> (8 * k)) | (cut ? flash_noise() : 0u); /* programming clears bits only */
+            flash_step();
+        }
+    }
+    *sr = s->flash_sr;
+    s->flash_cr_shadow = *cr;
 }
 
 /* The effects of the writes since the last access, then the model's own values. */
@@ -133,6 +225,7 @@ static void settle(void)
         }
         *cnt = s->enc_shadow[i] = counter_value(i);
     }
+    settle_flash();
     const uint32_t kr = R(B_IWDG, 0x00);
     if (kr == 0xCCCCu)
         s->iwdg_running = 1;
@@ -158,6 +251,10 @@ volatile uint32_t *regsim_reg(uint32_t addr)
                       addr);
             return &mem[b][(addr - BLK[b].base) / 4u];
         }
+    if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * REGSIM_FLASH_SECTOR) { /* programming a word */
+        regsim.flash_pending_addr = addr;
+        return &flash_latch;
+    }
     error(&regsim.unmapped_errors, "%s 0x%08x: no such register in the model", "access to", addr);
     return &dummy;
 }
@@ -309,6 +406,23 @@ void regsim_idle(void)
     }
 }
 
+void regsim_flash_erase_all(void)
+{
+    memset(flash_mem, 0xFF, sizeof flash_mem);
+    flash_ready = 1;
+}
+
+uint8_t *regsim_flash_sector(int s) { return flash_mem[s]; }
+
+const uint8_t *regsim_flash_ptr(uint32_t addr)
+{
+    settle();
+    if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * REGSIM_FLASH_SECTOR)
+        return &flash_mem[(addr - FLASH_BASE) / REGSIM_FLASH_SECTOR][(addr - FLASH_BASE) % REGSIM_FLASH_SECTOR];
+    error(&regsim.unmapped_errors, "%s 0x%08x: not the configuration's flash", "read of", addr);
+    return flash_mem[0];
+}
+
 void regsim_send(const uint8_t *p, size_t n)
 {
     for (size_t i = 0; i < n && regsim.nrx < REGSIM_RX_MAX; i++)
@@ -322,6 +436,8 @@ int regsim_init(const regsim_config_t *cfg, const plant_params_t *p, const doubl
         return -1;
     memset(&regsim, 0, sizeof regsim);
     regsim.cfg = *cfg;
+    if (!flash_ready) /* a new chip: erased (later power cycles keep what was written) */
+        regsim_flash_erase_all();
     if (plant_init(&regsim.plant, p, q, qd))
         return -1;
     reset_registers();

@@ -46,6 +46,8 @@ typedef struct {
      * board's code kept from running for MS while SysTick goes on) */
     sim_fault_t faults[SIM_MAX_FAULTS];
     int nfaults;
+    long flash_cut_at;      /* the power goes at this flash step (an erase or a word) since power-on,
+                               the step half done (< 0: never) */
 } regsim_config_t;
 
 typedef struct {
@@ -86,6 +88,11 @@ typedef struct {
     } log[64];
     unsigned nlog;
     uint32_t ccr_shadow[3];
+    /* the flash controller: unlock state, the steps done since power-on, errors seen */
+    int flash_keys;           /* 0, 1 (first key seen), 2 (unlocked) */
+    long flash_steps;
+    uint32_t flash_sr, flash_cr_shadow, flash_pending_addr;
+    unsigned flash_errors;
 } regsim_t;
 
 enum { REGSIM_CCR1 = 1, REGSIM_CCR2, REGSIM_CCR3, REGSIM_BSRR_B };
@@ -108,11 +115,18 @@ void regsim_send(const uint8_t *p, size_t n);
  * program that links the board's code (the handlers are main.c's). regsim_exit is called from
  * the idle point when the run ends or the watchdog reset the board, and must not return (a
  * longjmp back to where the run started, typically). */
-enum { REGSIM_END = 1, REGSIM_RESET = 2 };
+enum { REGSIM_END = 1, REGSIM_RESET = 2, REGSIM_POWER = 3 };
 extern void (*regsim_systick_handler)(void);
 extern void (*regsim_usart2_handler)(void);
 extern void (*regsim_fault_handler)(void);
 extern void (*regsim_exit)(int why);
+
+/* The configuration's two flash sectors (2 and 3, 16 KiB each): they keep their contents across
+ * regsim_init (a power cycle), as flash does. */
+#define REGSIM_FLASH_SECTOR 16384u
+void regsim_flash_erase_all(void);
+uint8_t *regsim_flash_sector(int s);       /* s = 0, 1: sector 2, 3 */
+const uint8_t *regsim_flash_ptr(uint32_t addr); /* regs.h's FLASH_BYTES */
 
 /* The state of the outputs as pins show it: 1 when the bridge enable (PB12) is driven high. */
 int regsim_bridges_enabled(void);

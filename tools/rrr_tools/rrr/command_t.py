@@ -22,6 +22,8 @@ class command_t(object):
     SCENARIO = 8
     ESTOP = 9
     HEARTBEAT = 10
+    SAVE = 11
+    DEFAULTS = 12
     LAW_PD = 0
     LAW_PID = 1
 
