@@ -53,10 +53,13 @@ static int parse(int argc, char **argv, opts_t *o)
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
         {"inject", required_argument, NULL, 'i'},   {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
-    int scen = -1, k;
+    int scen = -1, k, li = -1;
     opterr = 0;
-    while ((k = getopt_long(argc, argv, "", long_opts, NULL)) != -1) {
-        const char *opt = argv[optind - 1];
+    while ((k = getopt_long(argc, argv, "", long_opts, &li)) != -1) {
+        char opt[32] = "--";
+        if (li >= 0)
+            strncat(opt, long_opts[li].name, sizeof opt - 3);
+        li = -1;
         switch (k) {
         case 's':
             if (strcmp(optarg, "pd") != 0 && strcmp(optarg, "pid") != 0)

@@ -187,6 +187,22 @@ if [ "$(id -u)" = 0 ] && command -v setpriv > /dev/null; then
     refuse 1 "not permitted|mlockall" $O setpriv --reuid=65534 --regid=65534 --clear-groups $S $P --realtime --rt-priority 10
 fi
 
+# ---- rrr-board-sim (not in the fixed-point build) ----
+if [ -x $B/rrr-board-sim ]; then
+    BS=$B/rrr-board-sim
+    refuse 2 "scenario pd\|pid is required" $O $BS --csv $O
+    refuse 2 "expected pd or pid" $O $BS --scenario nope --csv $O
+    refuse 2 "duration" $O $BS --scenario pd --duration 0 --csv $O
+    refuse 2 "duration" $O $BS --scenario pd --duration abc --csv $O
+    refuse 2 "csv-every" $O $BS --scenario pd --csv-every -1 --csv $O
+    refuse 2 "stall-at" $O $BS --scenario pd --stall-at -2 --csv $O
+    refuse 2 "inject.*expected KIND:JOINT@TIME" $O $BS --scenario pd --inject nonsense --csv $O
+    refuse 2 "not modelled on the board" $O $BS --scenario pd --inject sink-fail:1@0.1 --csv $O
+    refuse 2 "unknown option" $O $BS --scenario pd --frob --csv $O
+    refuse 2 "unexpected argument" $O $BS --scenario pd extra --csv $O
+    refuse 2 "csv" - $BS --scenario pd --duration 0.01 --csv $T/no/such/dir/out.csv
+fi
+
 H=$B/rrr-hil-board; L=$B/rrr-hil-plant
 refuse 2 "connect-port.*65535" - $H --connect-port 99999 --scenario pd
 refuse 2 "connect-port" - $H --connect-port 0 --scenario pd
