@@ -306,13 +306,6 @@ static void watchdog_reset(void)
 static void advance(void)
 {
     regsim_t *s = &regsim;
-    for (int k = 0; k < s->cfg.nfaults; k++) { /* a glitch: the counter jumps by N counts, once */
-        sim_fault_t *f = &s->cfg.faults[k];
-        if (f->kind == SIM_FAULT_ENCODER_GLITCH && !f->fired && s->t >= f->t - 1e-12) {
-            s->enc_base[f->joint] -= (int64_t)f->value;
-            f->fired = 1;
-        }
-    }
     for (int j = 0; j < 3; j++)
         s->plant.motor_open[j] = fault_on(SIM_FAULT_MOTOR_OPEN, j);
     settle();
@@ -333,6 +326,13 @@ static void advance(void)
             break;
         }
     s->t += s->cfg.tick_s;
+    for (int k = 0; k < s->cfg.nfaults; k++) { /* a glitch: the counter jumps by N counts, once, */
+        sim_fault_t *f = &s->cfg.faults[k];   /* before the first reading at or after its time */
+        if (f->kind == SIM_FAULT_ENCODER_GLITCH && !f->fired && s->t >= f->t - 1e-12) {
+            s->enc_base[f->joint] -= (int64_t)f->value;
+            f->fired = 1;
+        }
+    }
     if (s->cfg.fault_at >= 0 && s->t >= s->cfg.fault_at && !s->fault_raised && regsim_fault_handler) {
         s->fault_raised = 1;
         regsim_fault_handler(); /* a fault handler never returns: it idles until the watchdog */
