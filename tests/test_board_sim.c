@@ -36,6 +36,24 @@ static void config(regsim_config_t *c, double seconds)
     c->flash_cut_at = -1;
 }
 
+/* Power on at pose x (at rest; q: its coordinates) with the model's registers at reset. */
+static void power_on(const regsim_config_t *c, const double x[3], double q[PLANT_NQ])
+{
+    plant_params_t p;
+    plant_params_paper(&p);
+    double qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p, x, q), 0);
+    assert_int_equal(regsim_init(c, &p, q, qd), 0);
+}
+
+/* The board's HAL alone, without its main: powered on at home, board_init run. */
+static void board_alone(const regsim_config_t *c, board_t *b, double q[PLANT_NQ])
+{
+    power_on(c, HOME, q);
+    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    assert_int_equal(board_init(b, &bc), 0);
+}
+
 /* A command frame for USART2 RX. */
 static size_t cmd_frame(const rrr_cmd_t *cmd, uint16_t seq, uint8_t *wire, size_t cap)
 {
@@ -56,11 +74,8 @@ static size_t command_frame(int type, uint16_t seq, uint8_t *wire, size_t cap)
  * or it resets. */
 static int run_board_with(const regsim_config_t *c, const double x[3], uint32_t csr, const int *cmds)
 {
-    plant_params_t p;
-    plant_params_paper(&p);
-    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    assert_int_equal(plant_ik(&p, x, q), 0);
-    assert_int_equal(regsim_init(c, &p, q, qd), 0);
+    double q[PLANT_NQ];
+    power_on(c, x, q);
     if (csr)
         *regsim_reg(0x40023874u) = csr;
     for (int k = 0; cmds && cmds[k] >= 0; k++) {
@@ -238,14 +253,9 @@ static void test_encoder_wrap_both_ways(void **st)
     (void)st;
     regsim_config_t c;
     config(&c, 10.0);
-    plant_params_t p;
-    plant_params_paper(&p);
-    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    assert_int_equal(plant_ik(&p, HOME, q), 0);
-    assert_int_equal(regsim_init(&c, &p, q, qd), 0);
+    double q[PLANT_NQ];
     static board_t b;
-    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
-    assert_int_equal(board_init(&b, &bc), 0);
+    board_alone(&c, &b, q);
     rrr_hal_t h = board_hal_bind(&b);
     const double w[3] = {10.0, 48.0, -48.0}, cpr = 100000.0 / (2 * M_PI);
     double th0[3];
@@ -280,14 +290,9 @@ static void test_reversal_order(void **st)
     (void)st;
     regsim_config_t c;
     config(&c, 10.0);
-    plant_params_t p;
-    plant_params_paper(&p);
-    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    assert_int_equal(plant_ik(&p, HOME, q), 0);
-    assert_int_equal(regsim_init(&c, &p, q, qd), 0);
+    double q[PLANT_NQ];
     static board_t b;
-    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
-    assert_int_equal(board_init(&b, &bc), 0);
+    board_alone(&c, &b, q);
     assert_int_equal(reg(0x40010018u) & ((1u << 3) | (1u << 11)), 0u); /* TIM1 CCMR1: OC1PE, OC2PE off */
     assert_int_equal(reg(0x4001001Cu) & (1u << 3), 0u);                /* CCMR2: OC3PE off */
     rrr_hal_t h = board_hal_bind(&b);
@@ -348,37 +353,24 @@ static void test_stall_watchdog_resets(void **st)
     assert_true(regsim.u[0] == 0.0 && regsim.u[1] == 0.0 && regsim.u[2] == 0.0);
 }
 
-/* A command frame on USART2 RX is applied at a tick boundary and answered with an ACK: STOP
- * puts the board in IDLE, its outputs off. */
+/* Command frames on USART2 RX are applied at tick boundaries and answered with ACKs: ARM,
+ * then STOP puts the board back in IDLE, its outputs off. */
 static void test_command_over_usart(void **st)
 {
     (void)st;
     regsim_config_t c;
     config(&c, 0.3);
-    plant_params_t p;
-    plant_params_paper(&p);
-    rrr_cmd_t cmd;
-    memset(&cmd, 0, sizeof cmd);
-    cmd.type = RRR_CMD_STOP;
-    uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE];
-    const size_t n = link_pack(LINK_COMMAND, 7, pay, link_put_command(&cmd, pay), wire, sizeof wire);
-    /* the frame goes in after power-on: regsim_init clears the RX queue */
-    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    assert_int_equal(plant_ik(&p, HOME, q), 0);
-    assert_int_equal(regsim_init(&c, &p, q, qd), 0);
-    regsim_send(wire, n);
-    regsim_systick_handler = SysTick_Handler;
-    regsim_usart2_handler = USART2_IRQHandler;
-    regsim_exit = on_exit_board;
-    if (setjmp(run_end) == 0)
-        board_main();
+    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_STOP, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
     tx_frames_t f;
     decode_tx(&f);
-    print_message("after STOP: %d acks (seq %u, code %u), mode %u\n", f.acks, f.last_ack.cmd_seq, f.last_ack.result,
-                  f.last.mode);
-    assert_int_equal(f.acks, 1);
-    assert_int_equal(f.last_ack.cmd_seq, 7);
-    assert_int_equal(f.last_ack.result, RRR_OK);
+    print_message("ARM, STOP: %d acks (seq %u code %u, seq %u code %u), mode %u\n", f.acks, f.ack[0].cmd_seq,
+                  f.ack[0].result, f.ack[1].cmd_seq, f.ack[1].result, f.last.mode);
+    assert_int_equal(f.acks, 2);
+    assert_int_equal(f.ack[0].cmd_seq, 10);
+    assert_int_equal(f.ack[0].result, RRR_OK);
+    assert_int_equal(f.ack[1].cmd_seq, 11);
+    assert_int_equal(f.ack[1].result, RRR_OK);
     assert_int_equal(f.last.mode, RRR_MODE_IDLE);
     assert_false(regsim_bridges_enabled());
 }
@@ -401,11 +393,8 @@ static rrr_store_status_t stored(rrr_stored_t *out, uint32_t *seq)
 /* Boot with these commands queued: GAINS (PD, Kp[0] = kp0) then SAVE, unless save = 0. */
 static int boot_gains_save(const regsim_config_t *c, double kp0, int save, tx_frames_t *f)
 {
-    plant_params_t p;
-    plant_params_paper(&p);
-    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    assert_int_equal(plant_ik(&p, HOME, q), 0);
-    assert_int_equal(regsim_init(c, &p, q, qd), 0);
+    double q[PLANT_NQ];
+    power_on(c, HOME, q);
     rrr_config_t d;
     rrr_config_default(&d);
     rrr_cmd_t g;

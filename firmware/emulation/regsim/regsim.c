@@ -2,7 +2,6 @@
 #include "regsim.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 regsim_t regsim;
@@ -46,10 +45,37 @@ static uint32_t flash_latch = FLASH_IDLE;
 #define R(b, off) mem[b][(off) / 4u]
 static const int ENC_TIM[3] = {B_TIM2, B_TIM3, B_TIM4};
 
+/* The first error's text: fmt with "%s" for a, "%08x" or "%u" for v (the tree under firmware/
+ * stays without stdio, emulation targets included). */
 static void error(unsigned *count, const char *fmt, const char *a, uint32_t v)
 {
-    if ((*count)++ == 0 && regsim.first_error[0] == '\0')
-        snprintf(regsim.first_error, sizeof regsim.first_error, fmt, a, (unsigned)v);
+    if ((*count)++ != 0 || regsim.first_error[0] != '\0')
+        return;
+    char *o = regsim.first_error, *const end = o + sizeof regsim.first_error - 1;
+    while (*fmt && o < end) {
+        if (fmt[0] == '%' && fmt[1] == 's') {
+            for (const char *q = a; *q && o < end; q++)
+                *o++ = *q;
+            fmt += 2;
+        } else if (fmt[0] == '%' && fmt[1] == 'u') {
+            char d[10];
+            int n = 0;
+            uint32_t x = v;
+            do
+                d[n++] = (char)('0' + x % 10u);
+            while ((x /= 10u) && n < 10);
+            while (n > 0 && o < end)
+                *o++ = d[--n];
+            fmt += 2;
+        } else if (strncmp(fmt, "%08x", 4) == 0) {
+            for (int k = 7; k >= 0 && o < end; k--)
+                *o++ = "0123456789abcdef"[(v >> (4 * k)) & 15u];
+            fmt += 4;
+        } else {
+            *o++ = *fmt++;
+        }
+    }
+    *o = '\0';
 }
 
 static void reset_registers(void)
