@@ -39,8 +39,14 @@ ifeq ($(REAL),fixed)
 HOST_CFLAGS += -Wfloat-conversion
 endif
 INC := -I. -Ifirmware -Ihal -Isim_hal -Iapps
-# the real board (make cross, the register simulation)
-BOARD_DIR := firmware/boards/stm32f405
+# The board (make cross BOARD=..., the register simulation): a folder of firmware/boards with its
+# description (board.c), linker script and board.mk; the F4 platform's code is firmware/boards/stm32f4.
+BOARD ?= stm32f405
+BOARD_DIR := firmware/boards/$(BOARD)
+PLATFORM_DIR := firmware/boards/stm32f4
+BOARDS := $(patsubst firmware/boards/%/board.mk,%,$(wildcard firmware/boards/*/board.mk))
+$(if $(wildcard $(BOARD_DIR)/board.mk),,$(error BOARD=$(BOARD): no such board (one of: $(BOARDS))))
+include $(BOARD_DIR)/board.mk
 LDLIBS := -lm
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
 ifeq ($(SAN),1)
@@ -85,7 +91,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash
+  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -102,7 +108,8 @@ help:
 	@echo "  make live       a scenario in real time on LCM's default udpm URL (LIVE_SCENARIO, LIVE_DURATION)"
 	@echo "  make spy        lcm-spy with the project's types (SPY_URL)"
 	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (for any machine with pip)"
-	@echo "  make cross      Cortex-M4F images (build/cross/), sizes;  make cross-m3: Cortex-M3 fixed point"
+	@echo "  make cross      Cortex-M4F images: QEMU's and every board's (build/cross*/), sizes, stacks;"
+	@echo "                  make cross-m3: Cortex-M3 fixed point; BOARD=$(BOARDS) selects the board elsewhere"
 	@echo "  make qemu-test  the images in QEMU against the host build, and the GDB path (part of make test)"
 	@echo "  make debug-qemu the QEMU image halted at reset, gdb-multiarch attached (GDB_PORT, default 3333)"
 	@echo "  make flash      the board image through an ST-LINK (OpenOCD: program, verify, reset; OPENOCD_CFG)"

@@ -35,11 +35,13 @@ static const char USAGE[] =
     "  --csv FILE        rrr-sim's columns, every --csv-every S (default 0.01)\n"
     "  --stall-at T      the board's loop hangs at time T: the watchdog's reset follows\n"
     "  --fault-at T      a fault exception at time T (the handler turns the bridges off)\n"
+    "  --board NAME      stm32f405 (default: a crystal) or nucleo_f446re (the ST-LINK's clock in bypass)\n"
     "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N, motor-open, overrun=MS\n"
     "  --help\n";
 
 typedef struct {
     int pid;
+    const board_desc_t *board;
     double duration, csv_every, stall_at, fault_at;
     const char *csv;
     sim_hal_config_t faults; /* the injected faults (fault_spec_parse fills its list) */
@@ -51,7 +53,8 @@ static int parse(int argc, char **argv, opts_t *o)
         {"scenario", required_argument, NULL, 's'}, {"duration", required_argument, NULL, 'd'},
         {"csv", required_argument, NULL, 'c'},      {"csv-every", required_argument, NULL, 'e'},
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
-        {"inject", required_argument, NULL, 'i'},   {"help", no_argument, NULL, 'h'},
+        {"inject", required_argument, NULL, 'i'},   {"board", required_argument, NULL, 'b'},
+        {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int scen = -1, k, li = -1;
     opterr = 0;
@@ -81,6 +84,16 @@ static int parse(int argc, char **argv, opts_t *o)
                                 "encoder-glitch=N, motor-open, overrun=MS are)", optarg);
             break;
         }
+        case 'b': {
+            static const board_desc_t *const boards[] = {&board_stm32f405, &board_nucleo_f446re};
+            o->board = NULL;
+            for (unsigned n = 0; n < sizeof boards / sizeof boards[0]; n++)
+                if (strcmp(optarg, boards[n]->name) == 0)
+                    o->board = boards[n];
+            if (!o->board)
+                return cli_fail("--board '%s': expected stm32f405 or nucleo_f446re", optarg);
+            break;
+        }
         case 'h': fputs(USAGE, stdout); return 1;
         default: return cli_fail("%s: unknown option or missing value (see --help)", argv[optind - 1]);
         }
@@ -102,7 +115,8 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&p, sc->x0, q))
         return cli_fail("the start pose is unreachable");
-    regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, 0, {{0}}, 0, -1};
+    regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, o->board->hse_bypass, 0, {{0}}, 0,
+                          -1};
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
     if (regsim_init(&rc, &p, q, qd))
@@ -114,7 +128,7 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
     board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
     for (int i = 0; i < 3; i++) /* the counters read 0 at power-on: homed at the start pose */
         bc.home_counts[i] = -(int32_t)floor(q[i] * 100000.0 / (2 * M_PI));
-    if (board_init(&board, &bc))
+    if (board_init(&board, o->board, &bc))
         return cli_fail("board_init: the clocks did not start");
     const rrr_hal_t hal = board_hal_bind(&board);
     rrr_config_t cfg;
@@ -136,7 +150,7 @@ int main(int argc, char **argv)
 {
     cli_set_program("rrr-board-sim");
     static opts_t o; /* zero: no faults */
-    o.duration = -1.0, o.csv_every = 0.01, o.stall_at = -1.0, o.fault_at = -1.0;
+    o.duration = -1.0, o.csv_every = 0.01, o.stall_at = -1.0, o.fault_at = -1.0, o.board = &board_stm32f405;
     int pr = parse(argc, argv, &o);
     if (pr)
         return pr == 1 ? 0 : 2;
@@ -173,8 +187,8 @@ int main(int argc, char **argv)
     }
     int status = cli_out_commit(&out, "--csv") ? 1 : 0;
     const double *q = plant_q(&regsim.plant);
-    printf("scenario            %s on the board's HAL, register-level simulation (%g s)\n", o.pid ? "pid" : "pd",
-           (double)end_t);
+    printf("scenario            %s on the %s board's HAL, register-level simulation (%g s)\n", o.pid ? "pid" : "pd",
+           o.board->name, (double)end_t);
     printf("final pose          %.9f %.9f %.9f\n", q[6], q[7], q[8]);
     printf("mode, fault         %u, %s", rt.frame.mode, rrr_strerror(rt.safety.fault));
     if (rt.safety.fault != RRR_OK)

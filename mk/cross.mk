@@ -3,7 +3,7 @@
 
 # --- on the board: Cortex-M4F cross build and the loop in QEMU ----------------
 ARM := arm-none-eabi-
-XB := $(B)/cross
+XB := $(B)/cross$(if $(filter stm32f405,$(BOARD)),,-$(BOARD))
 ARM_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
 ARM_OPT := -O3 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contract=fast
 ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
@@ -11,12 +11,12 @@ ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra 
 ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
   -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
 ARM_LD_COMMON := $(ARM_ARCH) -nostartfiles --specs=nano.specs -Wl,--gc-sections
-ARM_LD := $(ARM_LD_COMMON) -T firmware/boards/stm32f405/stm32f405.ld
+ARM_LD := $(ARM_LD_COMMON) -T $(BOARD_LD)
 ARM_LD_QEMU := $(ARM_LD_COMMON) -T firmware/emulation/qemu/netduinoplus2.ld
 XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
-XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(BOARD_DIR)/*.c))
-XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(BOARD_DIR)/fault.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
-XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(BOARD_DIR)/startup.c $(BOARD_DIR)/fault.c firmware/emulation/qemu_hil/main.c)
+XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(PLATFORM_DIR)/*.c) $(BOARD_DIR)/board.c)
+XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
+XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c firmware/emulation/qemu_hil/main.c)
 QEMU := qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
 # One compile rule per (target, source folder), from one template: $(call xcc,OUT,DIR,FLAGS-VAR,LABEL).
@@ -33,8 +33,11 @@ endef
 FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
   config_store trajectory_check
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
-$(XB)/obj/$(BOARD_DIR)/main.o $(XB)/obj/$(BOARD_DIR)/startup.o $(XB)/obj/$(BOARD_DIR)/board_init.o \
-  $(XB)/obj/$(BOARD_DIR)/board_flash.o: ARM_FW_CFLAGS += -Os
+$(XB)/obj/$(PLATFORM_DIR)/main.o $(XB)/obj/$(PLATFORM_DIR)/startup.o $(XB)/obj/$(PLATFORM_DIR)/board_init.o \
+  $(XB)/obj/$(PLATFORM_DIR)/board_flash.o $(XB)/obj/$(BOARD_DIR)/board.o: ARM_FW_CFLAGS += -Os
+# the boards' files see the platform's headers; main.c is told whose description it runs
+$(XB)/obj/firmware/boards/%.o: ARM_FW_CFLAGS += -I$(PLATFORM_DIR)
+$(XB)/obj/$(PLATFORM_DIR)/main.o: ARM_FW_CFLAGS += -DBOARD_DESC=$(BOARD_DESC)
 $(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
 $(eval $(call xcc,$(XB),firmware/emulation/qemu,ARM_SIM_CFLAGS,m4))
 $(eval $(call xcc,$(XB),sim_hal,ARM_SIM_CFLAGS,m4))
@@ -48,14 +51,19 @@ $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
 	$(Q)$(ARM)gcc $(ARM_LD_QEMU) -Wl,-Map=$@.map $^ -o $@ -lm
 
 # The board's interrupt handlers, and where its indirect calls go: the HAL's operations and the laws
-BOARD_STACK_ARGS := --isr SysTick_Handler --isr USART2_IRQHandler --indirect $(BOARD_DIR)/board_hal.c:op_ \
+BOARD_STACK_ARGS := --isr SysTick_Handler --isr USART2_IRQHandler --indirect $(PLATFORM_DIR)/board_hal.c:op_ \
   --indirect 'firmware/laws.c:pid?_'
+# make cross: the QEMU images and every board's image (BOARD= builds one board alone: board-image)
 cross:
 	$(ENSURE) cross
-	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
-	@echo "size of the images (flash = text + data, RAM = data + bss):"
-	@$(ARM)size $(XB)/rrr-board.elf $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
-	@echo "the board image's stack (GCC's call graph; the linker keeps 8 KiB for it):"
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
+	@echo "size of the QEMU images (flash = text + data, RAM = data + bss):"
+	@$(ARM)size $(XB)/rrr-qemu.elf $(XB)/rrr-qemu-hil.elf
+	$(Q)for b in $(BOARDS); do $(MAKE) --no-print-directory BOARD=$$b board-image || exit 1; done
+board-image:
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf
+	@echo "board $(BOARD): $(XB)/rrr-board.elf (flash = text + data, RAM = data + bss; the stack from GCC's call graph, the linker keeps 8 KiB)"
+	@$(ARM)size $(XB)/rrr-board.elf | tail -1
 	$(Q)python3 tools/stack_usage.py $(BOARD_STACK_ARGS) $(patsubst %.o,%.ci,$(XBOARD_OBJ) $(XFW_OBJ))
 
 # The PD scenario and a shorter circle on the emulated MCU, compared with the host at REAL=float.

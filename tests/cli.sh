@@ -105,6 +105,9 @@ if [ -x $B/rrr-board-sim ]; then
         [ -n "$tb" ] && [ "$tb" = "$ts" ] && ok || bad "rrr-board-sim --inject $f: '$tb', rrr-sim: '$ts'"
     done
     expect_rc 2 "board-sim: a fault it cannot model" $B/rrr-board-sim --scenario pd --inject encoder-noise=3:1@0.1
+    $B/rrr-board-sim --scenario pd --duration 1 --board nucleo_f446re --csv $T/board_nucleo.csv > /dev/null &&
+        [ "$(cut -d, -f1-27 $T/board_nucleo.csv | md5sum)" = "$(cut -d, -f1-27 $T/sim_pd.csv | md5sum)" ] &&
+        ok || bad "rrr-board-sim --board nucleo_f446re: not the same path"
     expect_rc 2 "board-sim without a scenario" $B/rrr-board-sim
     $B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.2 | grep -q "^watchdog reset      at 0.2" &&
         ok || bad "rrr-board-sim: a stalled loop reset by the watchdog"

@@ -199,6 +199,7 @@ if [ -x $B/rrr-board-sim ]; then
     refuse 2 "inject.*expected KIND:JOINT@TIME" $O $BS --scenario pd --inject nonsense --csv $O
     refuse 2 "not modelled on the board" $O $BS --scenario pd --inject sink-fail:1@0.1 --csv $O
     refuse 2 "unknown option" $O $BS --scenario pd --frob --csv $O
+    refuse 2 "expected stm32f405 or nucleo_f446re" $O $BS --scenario pd --board nope --csv $O
     refuse 2 "unexpected argument" $O $BS --scenario pd extra --csv $O
     refuse 2 "csv" - $BS --scenario pd --duration 0.01 --csv $T/no/such/dir/out.csv
 fi

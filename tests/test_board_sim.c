@@ -51,7 +51,7 @@ static void board_alone(const regsim_config_t *c, board_t *b, double q[PLANT_NQ]
 {
     power_on(c, HOME, q);
     const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
-    assert_int_equal(board_init(b, &bc), 0);
+    assert_int_equal(board_init(b, &board_stm32f405, &bc), 0);
 }
 
 /* A command frame for USART2 RX. */
@@ -319,6 +319,31 @@ static void test_reversal_order(void **st)
     assert_true(fabs(u[0] + 6.0) < 48.0 / 4200 && fabs(u[1] - 5.0) < 48.0 / 4200);
 }
 
+/* Each board starts its clock the way its oscillator needs: the F405 board's crystal without
+ * bypass, the Nucleo's ST-LINK clock in bypass; a description on the other board's hardware
+ * gets no HSE and stays safe (board_init fails, the bridge enable low). */
+static void test_each_board_its_clock(void **st)
+{
+    (void)st;
+    static const board_desc_t *const descs[2] = {&board_stm32f405, &board_nucleo_f446re};
+    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    for (int hw = 0; hw < 2; hw++)
+        for (int d = 0; d < 2; d++) {
+            regsim_config_t c;
+            config(&c, 1.0);
+            c.hse_external = hw; /* 0: a crystal (the F405 board), 1: the Nucleo's external clock */
+            double q[PLANT_NQ];
+            power_on(&c, HOME, q);
+            static board_t b;
+            const int r = board_init(&b, descs[d], &bc);
+            print_message("%s's description on %s hardware: board_init %s\n", descs[d]->name,
+                          hw ? "Nucleo" : "F405-board", r == 0 ? "ok" : "stopped, no clock");
+            assert_int_equal(r, hw == d ? 0 : -1);
+            assert_int_equal((reg(0x40020414u) >> 12) & 1u, 0u); /* the enable low either way */
+            assert_int_equal(regsim.clock_errors, 0);
+        }
+}
+
 /* A peripheral used before its clock is enabled is caught: the model refuses TIM3's enable bit. */
 static void test_clock_left_off_is_caught(void **st)
 {
@@ -519,6 +544,7 @@ int main(void)
         cmocka_unit_test(test_dead_crystal_stays_safe),
         cmocka_unit_test(test_encoder_wrap_both_ways),
         cmocka_unit_test(test_reversal_order),
+        cmocka_unit_test(test_each_board_its_clock),
         cmocka_unit_test(test_clock_left_off_is_caught),
         cmocka_unit_test(test_stall_watchdog_resets),
         cmocka_unit_test(test_command_over_usart),

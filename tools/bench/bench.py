@@ -81,7 +81,7 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
     if ci:
         p = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "stack_usage.py"), "--json",
                             "--isr", "SysTick_Handler", "--isr", "USART2_IRQHandler",
-                            "--indirect", "firmware/boards/stm32f405/board_hal.c:op_",
+                            "--indirect", "firmware/boards/stm32f4/board_hal.c:op_",
                             "--indirect", "firmware/laws.c:pid?_"] + ci, capture_output=True, text=True)
         if p.returncode == 0:
             st = json.loads(p.stdout)

@@ -1,7 +1,7 @@
 /* The instruction counter of the emulated STM32F405: TIM2 free-running with prescaler 0,
  * which QEMU clocks at 1 GHz of virtual time: one count per guest instruction under
  * -icount shift=0 [RM0090 18.4]. */
-#include "../../boards/stm32f405/regs.h"
+#include "../../boards/stm32f4/regs.h"
 #include "mcu_plant_hal.h"
 
 void mcu_counter_start(void)

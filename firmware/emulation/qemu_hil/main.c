@@ -9,7 +9,7 @@
 
 #include "paper.h"
 #include "../qemu/semihost.h"
-#include "../../boards/stm32f405/regs.h"
+#include "../../boards/stm32f4/regs.h"
 #include "hal_link.h"
 #include "runtime.h"
 

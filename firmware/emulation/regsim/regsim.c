@@ -216,8 +216,9 @@ static void settle(void)
 {
     regsim_t *s = &regsim;
     uint32_t *cr = &R(B_RCC, 0x00), *cfgr = &R(B_RCC, 0x08);
-    if ((*cr & (1u << 16)) && !s->cfg.hse_dead)
-        *cr |= 1u << 17; /* HSERDY */
+    const int bypass = (*cr >> 18) & 1u;
+    if ((*cr & (1u << 16)) && !s->cfg.hse_dead && bypass == s->cfg.hse_external)
+        *cr |= 1u << 17; /* HSERDY: the oscillator the board has, driven the way it needs */
     uint32_t *csr = &R(B_RCC, 0x74);
     if (*csr & (1u << 24)) /* RMVF: the reset flags cleared */
         *csr &= 0x00FFFFFFu;

@@ -40,6 +40,8 @@ typedef struct {
     double stall_at;        /* from this time on the board's code never runs again (a hung loop) (< 0: never) */
     double fault_at;        /* at this time a fault exception: regsim_fault_handler runs (< 0: never) */
     int hse_dead;           /* 1: the crystal never starts (HSERDY stays 0) */
+    int hse_external;       /* 1: no crystal, an external clock on OSC_IN (a Nucleo's ST-LINK MCO): the HSE
+                               starts only in bypass (HSEBYP); 0: a crystal, which does not start in bypass */
     uint32_t hold_off_apb1; /* RCC_APB1ENR bits the model refuses to set (a clock left off) */
     /* from fault_spec_parse: encoder-stuck, encoder-glitch=N, motor-open and overrun=MS are
      * modelled (the counter of that joint's timer frozen or jumped, the motor's leads open, the

@@ -1,6 +1,6 @@
 /* board_hal.c - see board_hal.h. Register names and bits: RM0090 (regs.h). */
 #if defined(RRR_REAL_FIXED)
-#error "the STM32F405 board builds with REAL=float (the fixed-point target is firmware/emulation/mps2_an385)"
+#error "the STM32F4 boards build with REAL=float or double (the fixed-point target is firmware/emulation/mps2_an385)"
 #endif
 #include "board_hal.h"
 

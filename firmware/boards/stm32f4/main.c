@@ -1,10 +1,11 @@
 /*
- * main.c - the control loop on an STM32F405 board. The robot is homed at the
+ * main.c - the control loop on an STM32F4 board (BOARD_DESC: the board's description, from its
+ * board.mk). The robot is homed at the
  * paper's start pose; the loop boots disarmed (IDLE) and waits for a host: commands arrive
  * as COMMAND frames on USART2 RX and are answered with ACK frames (firmware/link.h).
  */
 #if defined(RRR_REAL_FIXED)
-#error "the STM32F405 board builds with REAL=float (the fixed-point target is firmware/emulation/mps2_an385)"
+#error "the STM32F4 boards build with REAL=float or double (the fixed-point target is firmware/emulation/mps2_an385)"
 #endif
 #include "board_hal.h"
 #include "runtime.h"
@@ -52,7 +53,7 @@ int main(void)
     rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
     if (stored == RRR_STORE_OK)
         rrr_store_to_config(&st, &cfg, bc.home_counts);
-    if (board_init(&board, &bc) != 0)
+    if (board_init(&board, &BOARD_DESC, &bc) != 0)
         board_fault_stop(); /* no clock: the outputs stay off */
     rrr_hal_t hal = board_hal_bind(&board);
     const real_t yhat0[6] = {ik.beta[0], ik.beta[1], ik.beta[2], home[0], home[1], home[2]};

@@ -1,5 +1,5 @@
 /*
- * startup.c - reset and the vector table for the STM32F405 (Cortex-M4F).
+ * startup.c - reset and the vector table for the STM32F4 boards (Cortex-M4F).
  * The FPU is enabled through CPACR before any code that may use a float
  * register runs (the firmware is built with -mfloat-abi=hard).
  */
@@ -40,8 +40,10 @@ __attribute__((noreturn, used)) void reset_c(void) { crt_init_and_run(); }
  * the watchdog's reset (fault.c). */
 void Default_Handler(void) { board_fault_stop(); }
 
-/* [RM0090 10.2, table 61]: 16 system entries then 82 interrupts. */
-__attribute__((section(".isr_vector"), used)) void (*const vector_table[16 + 82])(void) = {
+/* [RM0090 10.2, table 61; RM0390 10.2]: 16 system entries then the interrupts, 82 on the F405
+ * and 97 on the F446: the longer table serves both (the entries past a chip's last are never
+ * taken). */
+__attribute__((section(".isr_vector"), used)) void (*const vector_table[16 + 97])(void) = {
     (void (*)(void))(uintptr_t)&_estack,
     Reset_Handler,
     Default_Handler,   /* NMI */

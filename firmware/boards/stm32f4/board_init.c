@@ -1,8 +1,8 @@
-/* board_init.c - the F405 board's start-up (board_hal.h): the safe pin states first, the reset
+/* board_init.c - an F4 board's start-up (board_hal.h): the safe pin states first, the reset
  * cause, the clocks, the pins, timers, USART, SysTick and watchdog. Run once: built for size.
  * Register names and bits: RM0090 (regs.h). */
 #if defined(RRR_REAL_FIXED)
-#error "the STM32F405 board builds with REAL=float (the fixed-point target is firmware/emulation/mps2_an385)"
+#error "the STM32F4 boards build with REAL=float or double (the fixed-point target is firmware/emulation/mps2_an385)"
 #endif
 #include "board_hal.h"
 
@@ -18,15 +18,18 @@ static int wait_set(uint32_t addr, uint32_t mask, uint32_t want)
     return -1;
 }
 
-static int clocks_168mhz(void)
+static int clocks_168mhz(const board_desc_t *d)
 {
+    if (d->hse_bypass)
+        RCC_CR |= 1u << 18; /* HSEBYP: an external clock, before HSEON */
     RCC_CR |= 1u << 16; /* HSEON */
     if (wait_set(RCC_BASE + 0x00u, 1u << 17, 1u << 17)) /* RCC_CR HSERDY: a dead crystal stops here */
         return -1;
     FLASH_ACR = 5u | (1u << 8) | (1u << 9) | (1u << 10); /* 5 wait states, prefetch, I- and D-cache */
     /* PLLM = HSE / 2 MHz, PLLN 168 (VCO 336 MHz), PLLP /2 (bits 17:16 = 00), PLLSRC HSE, PLLQ 7:
      * 168 MHz core, 48 MHz USB */
-    RCC_PLLCFGR = (BOARD_HSE_HZ / 2000000u) | (168u << 6) | (1u << 22) | (7u << 24);
+    const uint32_t fields = 0x3Fu | (0x1FFu << 6) | (3u << 16) | (1u << 22) | (15u << 24); /* the rest kept */
+    RCC_PLLCFGR = (RCC_PLLCFGR & ~fields) | (d->hse_hz / 2000000u) | (168u << 6) | (1u << 22) | (7u << 24);
     RCC_CR |= 1u << 24; /* PLLON */
     if (wait_set(RCC_BASE + 0x00u, 1u << 25, 1u << 25)) /* RCC_CR PLLRDY */
         return -1;
@@ -65,7 +68,7 @@ static void encoder_timer(uint32_t tim, uint32_t arr)
 }
 
 
-int board_init(board_t *b, const board_config_t *cfg)
+int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
 {
     /* first: the bridge enable PB12 driven low, with its pull-down, and pull-downs on the PWM
      * pins PA8..10 until TIM1 drives them (on the HSI, before any clock set-up) */
@@ -89,7 +92,7 @@ int board_init(board_t *b, const board_config_t *cfg)
     b->tx_dropped = b->frames = 0;
     b->tx_seq = 0;
     b->cyc_hi = b->cyc_last = 0;
-    if (clocks_168mhz())
+    if (clocks_168mhz(d))
         return -1;
     RCC_APB1ENR |= (1u << 0) | (1u << 1) | (1u << 2) | (1u << 17); /* TIM2, TIM3, TIM4, USART2 */
     RCC_APB2ENR |= 1u << 0;                                         /* TIM1 */

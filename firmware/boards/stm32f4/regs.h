@@ -1,10 +1,11 @@
 /*
- * regs.h - the STM32F405 and Cortex-M4 registers this board uses, named as in
+ * regs.h - the STM32F4 and Cortex-M4 registers the boards use (the same blocks and bits on the
+ * F405 and the F446 for all of them: RM0090, RM0390), named as in
  * ST's reference manual RM0090 (section in brackets) and ARM's ARMv7-M ARM.
  * Written for this project; only what the board HAL touches.
  */
-#ifndef RRR_STM32F405_REGS_H
-#define RRR_STM32F405_REGS_H
+#ifndef RRR_STM32F4_REGS_H
+#define RRR_STM32F4_REGS_H
 
 #include <stdint.h>
 

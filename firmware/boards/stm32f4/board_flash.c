@@ -1,5 +1,5 @@
 /* board_flash.c - the configuration's two flash sectors (board_hal.h, firmware/config_store.h)
- * through the F405's flash controller [RM0090 3.6]: sectors 2 and 3, 16 KiB each at 0x08008000
+ * through the F4 flash controller [RM0090 3.6, RM0390 3.6]: sectors 2 and 3, 16 KiB each at 0x08008000
  * and 0x0800C000, programmed a word at a time (PSIZE x32, for 2.7 to 3.6 V). Every wait is
  * bounded; a controller error or a timeout fails the operation (the save then reports it and
  * the other sector is untouched). Set-up and command code: built for size. */

@@ -1,5 +1,6 @@
 /*
- * board_hal.h - the HAL of an STM32F405 motor-controller board:
+ * board_hal.h - the HAL of an STM32F4 motor-controller board (the F4 platform's code; a board
+ * is a folder beside this one with its description, board.c, its linker script and board.mk):
  *   encoders  TIM2 (PA0/PA1, 32-bit), TIM3 (PA6/PA7), TIM4 (PB6/PB7) in encoder mode 3
  *   bridges   TIM1 CH1..3 (PA8, PA9, PA10) center-aligned PWM at 20 kHz, direction
  *             PB0..PB2 (sign-magnitude), bridge enable PB12
@@ -18,6 +19,15 @@
 #include "config_store.h"
 #include "hal.h"
 #include "link.h"
+
+/* What differs between the boards of the family (firmware/boards/<board>/board.c). */
+typedef struct {
+    const char *name;         /* the folder's name, BOARD= in make */
+    uint32_t hse_hz;          /* the HSE clock: a crystal, or an external clock in bypass */
+    int hse_bypass;           /* 1: an external clock on OSC_IN (a Nucleo's ST-LINK MCO), no crystal */
+} board_desc_t;
+
+extern const board_desc_t board_stm32f405, board_nucleo_f446re;
 
 typedef struct {
     real_t supply;            /* bridge supply [V] */
@@ -46,17 +56,14 @@ typedef struct {
     uint32_t uart_overruns;       /* USART2 ORE: bytes the receiver lost */
 } board_t;
 
-#define BOARD_CORE_HZ 168000000u
+#define BOARD_CORE_HZ 168000000u /* every board of the family runs its core at 168 MHz */
 #define PWM_ARR 4200u /* TIM1's period: 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
-/* The crystal: 8 MHz on this board (common F405 boards have 8, 12 or 25 MHz); the PLL's input
- * divider gives the 2 MHz VCO input RM0090 recommends. */
-#define BOARD_HSE_HZ 8000000u
 #define BOARD_RESET_POWER_ON (1u << 27) /* PORRSTF */
 
-/* The bridge enable low, the reset cause, then clocks (HSE -> PLL 168 MHz), pins, timers,
+/* The bridge enable low, the reset cause, then clocks (d's HSE -> PLL 168 MHz), pins, timers,
  * USART, SysTick, IWDG. 0, or -1 when the crystal or the PLL does not start (the outputs stay
  * off: the caller stops, board_fault_stop). */
-int board_init(board_t *b, const board_config_t *cfg);
+int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg);
 /* The configuration's two flash sectors (board_flash.c: sectors 2 and 3). */
 rrr_flash_t board_flash(void);
 /* The bridges off at once from any state (fault.c): the enable low, TIM1's MOE off, no duty. */
