@@ -168,6 +168,11 @@ static void test_boots_disarmed(void **st)
     assert_int_equal(reg(0xE0042008u) & ((1u << 12) | 7u), (1u << 12) | 7u); /* IWDG, TIM2..4 stop */
     assert_int_equal(reg(0xE004200Cu) & 1u, 1u);                             /* TIM1 stops */
     assert_int_equal(reg(0x40023874u) >> 24, 0u); /* the reset flags read and cleared */
+    /* and in that order: the enable an output driven low before the flash is read, at once */
+    print_message("the bridge enable low at access %lu, the configuration read at %lu\n", regsim.enable_low_at,
+                  regsim.flash_read_at);
+    assert_true(regsim.enable_low_at > 0 && regsim.enable_low_at < regsim.flash_read_at);
+    assert_true(regsim.enable_low_at <= 8);
 }
 
 /* ARM from the host: the board holds its home pose with the bridges on. */

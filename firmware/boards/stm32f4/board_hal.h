@@ -60,6 +60,9 @@ typedef struct {
 #define PWM_ARR 4200u /* TIM1's period: 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
 #define BOARD_RESET_POWER_ON (1u << 27) /* PORRSTF */
 
+/* The bridge enable driven low with its pull-down, pull-downs on the PWM lines: the first thing
+ * a board does after reset (board_init does it too). */
+void board_pins_safe(void);
 /* The bridge enable low, the reset cause, then clocks (d's HSE -> PLL 168 MHz), pins, timers,
  * USART, SysTick, IWDG. 0, or -1 when the crystal or the PLL does not start (the outputs stay
  * off: the caller stops, board_fault_stop). */

@@ -68,16 +68,21 @@ static void encoder_timer(uint32_t tim, uint32_t arr)
 }
 
 
-int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
+void board_pins_safe(void)
 {
-    /* first: the bridge enable PB12 driven low, with its pull-down, and pull-downs on the PWM
-     * pins PA8..10 until TIM1 drives them (on the HSI, before any clock set-up) */
+    /* the bridge enable PB12 driven low, with its pull-down, and pull-downs on the PWM pins
+     * PA8..10 until TIM1 drives them (on the HSI, before any clock set-up) */
     RCC_AHB1ENR |= (1u << 0) | (1u << 1); /* GPIOA, GPIOB */
     GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12);
     pin_pull(GPIOB_BASE, 12, 2u);
     GPIO_MODER(GPIOB_BASE) = (GPIO_MODER(GPIOB_BASE) & ~(3u << 24)) | (1u << 24);
     for (uint32_t pin = 8; pin <= 10; pin++)
         pin_pull(GPIOA_BASE, pin, 2u);
+}
+
+int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
+{
+    board_pins_safe(); /* first (again, if main did it already: it costs nothing) */
     /* why the board started (a watchdog, a brown-out, the reset pin, or power-on), then cleared */
     b->reset_flags = RCC_CSR & 0xFF000000u;
     RCC_CSR |= 1u << 24; /* RMVF */

@@ -37,6 +37,7 @@ void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
 int main(void)
 {
+    board_pins_safe(); /* before anything else: the bridges held off */
     const rrr_model_t *m = &rrr_model_paper;
     const real_t home[3] = {RR(0.36), RR(0.38), RR(0.2)};
     rrr_ik_t ik;

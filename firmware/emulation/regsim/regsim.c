@@ -226,6 +226,8 @@ static void settle(void)
         *cr |= 1u << 25; /* PLLRDY, from a running HSE */
     *cfgr = (*cfgr & ~(3u << 2)) | ((*cfgr & 3u) << 2); /* SWS follows SW */
     R(B_RCC, 0x40) &= ~s->cfg.hold_off_apb1;
+    if (!s->enable_low_at && ((R(B_GPIOB, 0x00) >> 24) & 3u) == 1u && !(R(B_GPIOB, 0x14) & (1u << 12)))
+        s->enable_low_at = s->accesses + 1u;
     for (int k = 0; k < 3; k++) { /* TIM1's compare registers: each write logged */
         const uint32_t v = R(B_TIM1, 0x34 + 4u * (uint32_t)k);
         if (v != s->ccr_shadow[k]) {
@@ -271,6 +273,7 @@ static void settle(void)
 volatile uint32_t *regsim_reg(uint32_t addr)
 {
     settle();
+    regsim.accesses++;
     for (int b = 0; b < B_N; b++)
         if (addr >= BLK[b].base && addr < BLK[b].base + BLK[b].size) {
             if (BLK[b].enr >= 0 && !(R(B_RCC, (uint32_t)BLK[b].enr) & BLK[b].bit))
@@ -444,6 +447,8 @@ uint8_t *regsim_flash_sector(int s) { return flash_mem[s]; }
 const uint8_t *regsim_flash_ptr(uint32_t addr)
 {
     settle();
+    if (!regsim.flash_read_at)
+        regsim.flash_read_at = regsim.accesses + 1u;
     if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * REGSIM_FLASH_SECTOR)
         return &flash_mem[(addr - FLASH_BASE) / REGSIM_FLASH_SECTOR][(addr - FLASH_BASE) % REGSIM_FLASH_SECTOR];
     error(&regsim.unmapped_errors, "%s 0x%08x: not the configuration's flash", "read of", addr);

@@ -95,6 +95,9 @@ typedef struct {
     long flash_steps;
     uint32_t flash_sr, flash_cr_shadow, flash_pending_addr;
     unsigned flash_errors;
+    /* the order of the start: register accesses so far, and at which the bridge enable was first
+     * an output driven low, and the configuration's flash first read (0: not yet) */
+    unsigned long accesses, enable_low_at, flash_read_at;
 } regsim_t;
 
 enum { REGSIM_CCR1 = 1, REGSIM_CCR2, REGSIM_CCR3, REGSIM_BSRR_B };
