@@ -19,10 +19,12 @@
 #include "sim_csv.h"
 #include "sim_lcm.h"
 #include "sim_replay.h"
+#include "sim_summary.h"
 
 typedef struct {
     csv_t *csv;
     sim_lcm_t *lcm;
+    sim_path_t *path; /* the platform's path, for --summary-json's extra deviation (NULL: none) */
 } outputs_t;
 
 static void on_row(void *user, const scenario_row_t *r)
@@ -32,6 +34,8 @@ static void on_row(void *user, const scenario_row_t *r)
         csv_row(o->csv, r);
     if (o->lcm->lcm)
         sim_lcm_row(o->lcm, r);
+    if (o->path)
+        sim_path_row(o->path, r);
 }
 
 static void between(void *user, rrr_runtime_t *rt, double t)
@@ -108,6 +112,32 @@ static int finish_log(const char *url, const char *tmp, unsigned long long publi
     return 0;
 }
 
+/* --summary-json: the figures, and with faults injected the fault-free twin for the extra
+ * deviation. 0, 1 (not written), 2 (the twin failed). */
+static int write_summary(const sim_args_t *a, const scenario_config_t *c, const scenario_result_t *r,
+                         sim_path_t *faulted)
+{
+    sim_path_t nominal = {NULL, 0, 0, -1};
+    char msg[256];
+    if (c->hal.nfaults > 0 && sim_summary_nominal(c, &nominal, msg, sizeof msg)) {
+        sim_path_free(&nominal);
+        return cli_fail("--summary-json: the fault-free run: %s", msg);
+    }
+    if (faulted && faulted->n < 0) {
+        sim_path_free(&nominal);
+        cli_fail("--summary-json: out of memory for the path");
+        return 1;
+    }
+    cli_out_t o = {{0}, {0}, NULL};
+    int rc = cli_out_open(&o, "--summary-json", a->summary_json) ? 1 : 0;
+    if (rc == 0) {
+        sim_summary_write(o.f, c, r, a->scen, c->hal.nfaults > 0 ? &nominal : NULL, faulted);
+        rc = cli_out_commit(&o, "--summary-json") ? 1 : 0;
+    }
+    sim_path_free(&nominal);
+    return rc;
+}
+
 /* A run that failed leaves no output behind: the log's temporary file, the CSV's. */
 static void discard_outputs(sim_lcm_t *lcm, const char *tmp_log, cli_out_t *out_csv, sim_args_t *a)
 {
@@ -180,7 +210,8 @@ int main(int argc, char **argv)
         scenario_yhat0(c, q0, yhat0);
         sim_lcm_run_info(&lcm, a.args, rr_to_double(c->rt.tick_hz), yhat0);
     }
-    outputs_t out = {&csv, &lcm};
+    sim_path_t path = {NULL, 0, 0, -1};
+    outputs_t out = {&csv, &lcm, a.summary_json && c->hal.nfaults > 0 ? &path : NULL};
     scenario_hooks_t hooks = {on_row, between, &out};
     scenario_result_t res;
     int rc = scenario_run(c, &res, &hooks, msg, sizeof msg);
@@ -190,6 +221,9 @@ int main(int argc, char **argv)
     }
     int status = cli_out_commit(&out_csv, "--csv") ? 1 : 0;
     print_summary(c, &res);
+    if (a.summary_json && write_summary(&a, c, &res, out.path))
+        status = 1;
+    sim_path_free(&path);
     if (a.lcm_url) {
         const unsigned long long published = sim_lcm_close(&lcm);
         if (tmp_log[0] && finish_log(a.lcm_url, tmp_log, published))

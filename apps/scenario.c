@@ -33,6 +33,8 @@ typedef struct {
     scenario_hooks_t hooks;
     double sum_sq;
     long n_sq;
+    double x_d[3]; /* the desired pose: the frame's while driving, the last one since */
+    int have_x_d;
 } run_ctx_t;
 
 /* Called from the tick through the HAL: the truth is the plant's state now. */
@@ -42,7 +44,14 @@ static void on_frame(void *user, const struct rrr_telemetry_frame *f)
     const double *q = plant_q(&r->hal->plant), *qd = plant_qdot(&r->hal->plant);
     const double t = sim_hal_time(r->hal);
     scenario_result_t *res = r->res;
-    double ex = q[6] - rr_to_double(f->x_d[0]), ey = q[7] - rr_to_double(f->x_d[1]), ephi = q[8] - rr_to_double(f->x_d[2]);
+    /* the frame's x_d is the trajectory's only while driving (zero with the outputs off): the
+     * errors are against the last desired pose from then on */
+    if (f->mode == RRR_MODE_RUNNING || f->mode == RRR_MODE_ARMED || !r->have_x_d) {
+        for (int i = 0; i < 3; i++)
+            r->x_d[i] = rr_to_double(f->x_d[i]);
+        r->have_x_d = f->mode == RRR_MODE_RUNNING || f->mode == RRR_MODE_ARMED;
+    }
+    double ex = q[6] - r->x_d[0], ey = q[7] - r->x_d[1], ephi = q[8] - r->x_d[2];
     double epos = sqrt(ex * ex + ey * ey), eest = 0;
     for (int k = 0; k < 6; k++)
         eest = fmax(eest, fabs(rr_to_double(f->yhat[k]) - q[3 + k]));

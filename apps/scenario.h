@@ -52,7 +52,8 @@ typedef struct {
 
 typedef struct {
     double settle_time;      /* from then on |x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad (-1: never) */
-    double final_pos_err;    /* |(x, y) - (x_d, y_d)| at the end [m] */
+    double final_pos_err;    /* |(x, y) - (x_d, y_d)| at the end [m]; x_d: the desired pose while driving,
+                                the last desired pose once the outputs went off */
     double final_phi_err;    /* [rad] */
     double rms_pos_err;      /* over [rms_from, end] [m] */
     double rms_from;

@@ -38,6 +38,8 @@ static const char *USAGE =
     "  --seed N                seed of the noise and fault generator (default 1)\n"
     "  --inject KIND:JOINT@T   fault injection, repeatable: encoder-stuck, encoder-glitch=N,\n"
     "                          encoder-noise=SIGMA, motor-open, sink-fail, overrun=MS\n"
+    "  --summary-json FILE     the run's figures as JSON (with --inject, also the extra deviation from\n"
+    "                          the fault-free run of the same configuration until the outputs went off)\n"
     "  --realtime              pace the run to the wall clock\n"
     "  --rt-priority N         paced: run the loop at SCHED_FIFO priority N (1..99), its memory locked\n"
     "                          and prefaulted, the LCM I/O thread one step below (default: not real-time)\n"
@@ -161,7 +163,7 @@ static int load_voltages(const char *path, volts_t *v)
 enum {
     O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_KP,
     O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PWM_STEPS, O_PLANT_STEP, O_SEED,
-    O_INJECT, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
+    O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
 };
 static const struct option OPTIONS[] = {
     {"scenario", required_argument, NULL, O_SCENARIO},     {"replay", required_argument, NULL, O_REPLAY},
@@ -177,6 +179,7 @@ static const struct option OPTIONS[] = {
     {"pwm-steps", required_argument, NULL, O_PWM_STEPS}, {"plant-step", required_argument, NULL, O_PLANT_STEP}, {"seed", required_argument, NULL, O_SEED},
     {"inject", required_argument, NULL, O_INJECT},         {"realtime", no_argument, NULL, O_REALTIME},
     {"rt-priority", required_argument, NULL, O_RT_PRIORITY}, {"cpu", required_argument, NULL, O_CPU},
+    {"summary-json", required_argument, NULL, O_SUMMARY_JSON},
     {"missed-max", required_argument, NULL, O_MISSED_MAX}, {"lcm", required_argument, NULL, O_LCM},
     {"lcm-every", required_argument, NULL, O_LCM_EVERY},   {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
     {"auth-key", required_argument, NULL, O_AUTH_KEY},     {"heartbeat", required_argument, NULL, O_HEARTBEAT},
@@ -338,6 +341,7 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
         c->rt.missed_max = (uint32_t)n;
         return 0;
     case O_CSV: a->csv_path = val; return 0;
+    case O_SUMMARY_JSON: a->summary_json = val; return 0;
     case O_CSV_EVERY: return cli_number(opt, val, 1e-6, 1e6, "a row interval [s]", &a->csv_every);
     case O_X0: return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
     case O_VOLTAGES: a->volt_path = val; return 0;
@@ -404,6 +408,8 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
 {
     if ((a->rt.priority > 0 || a->rt.cpu >= 0) && !c->hal.realtime)
         return cli_fail("--rt-priority and --cpu apply to a paced run (--realtime)");
+    if (a->summary_json && cli_out_check("--summary-json", a->summary_json))
+        return 2; /* a path that cannot be written is refused before the run */
     if (a->move_T > 0) {
         if (c->kind != SCEN_PD)
             return cli_fail("--move applies to --scenario pd");

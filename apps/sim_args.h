@@ -9,7 +9,7 @@
 typedef struct {
     scenario_config_t c;
     const char *scen;
-    const char *csv_path, *volt_path, *lcm_url, *replay_path, *auth_key;
+    const char *csv_path, *volt_path, *lcm_url, *replay_path, *auth_key, *summary_json;
     double csv_every;
     int lcm_every;
     unsigned lcm_queue;

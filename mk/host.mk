@@ -31,6 +31,7 @@ $(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
 SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c apps/sim_csv.c \
+  apps/sim_summary.c \
   apps/cli.c apps/lcm_log.c \
   apps/replay_hal.c)
 $(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a

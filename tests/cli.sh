@@ -90,6 +90,13 @@ head -1 $T/pd.csv | grep -q ',beta1_hat,beta2_hat,beta3_hat,x_hat,y_hat,phi_hat,
 $B/rrr-sim --scenario pid --duration 1 | grep -q "^settling time" && ok || bad "summary printed"
 $B/rrr-sim --scenario pd --duration 1 --inject encoder-glitch=5000:1@0.5 | grep -q "^fault.*implausible encoder" && ok || bad "injected fault reported"
 $B/rrr-sim --scenario pd --duration 0.5 --move 0.4 --sensors ideal | grep -q "^fault               none" && ok || bad "minimum-jerk move"
+# the summary as JSON: the figures; with a fault, the extra deviation from the fault-free twin
+$B/rrr-sim --scenario pd --duration 1 --summary-json $T/sum.json > /dev/null &&
+    python3 -c "import json,sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d['fault'] == 'ok' and d['settle_time_s'] > 0 and d['extra_deviation_m'] is None else 1)" $T/sum.json &&
+    ok || bad "--summary-json of a clean run"
+$B/rrr-sim --scenario pd --duration 1 --inject encoder-stuck:2@0.5 --summary-json $T/sumf.json > /dev/null &&
+    python3 -c "import json,sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d['fault_code'] == 24 and 0 < d['extra_deviation_m'] < 5e-3 and d['final_pos_err_m'] is None else 1)" $T/sumf.json &&
+    ok || bad "--summary-json of a faulted run: $(cat $T/sumf.json)"
 # the board's own HAL on the register simulation: rrr-sim's path exactly, given the board's PWM
 if [ -x $B/rrr-board-sim ]; then
     for s in pd pid; do

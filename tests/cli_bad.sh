@@ -175,6 +175,8 @@ refuse 2 "" - $B/rrr-kin ik 0.3 0.4
 refuse 2 "" - $B/rrr-kin ik 0.3 0.4 nan
 refuse 2 "" - $B/rrr-kin fk 1 2 3x
 # ---- the bench programs ----
+refuse 2 "summary-json" - $S $P --summary-json $T/no/such/dir/s.json
+
 # ---- the real-time options ----
 refuse 2 "apply to a paced run" $O $S $P --rt-priority 10
 refuse 2 "apply to a paced run" $O $S $P --cpu 0

@@ -1,0 +1,108 @@
+/* sim_summary.c - see sim_summary.h. */
+#include "sim_summary.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void sim_path_row(void *user, const scenario_row_t *r)
+{
+    sim_path_t *p = user;
+    if (p->n < 0)
+        return;
+    if (p->n == p->cap) {
+        const long cap = p->cap ? 2 * p->cap : 4096;
+        float *xy = realloc(p->xy, (size_t)cap * 2 * sizeof *xy);
+        if (!xy) {
+            p->n = -1;
+            return;
+        }
+        p->xy = xy, p->cap = cap;
+    }
+    p->xy[2 * p->n] = (float)r->q[6];
+    p->xy[2 * p->n + 1] = (float)r->q[7];
+    if (p->fault_off < 0 && r->frame && r->frame->fault != RRR_OK)
+        p->fault_off = p->n;
+    p->n++;
+}
+
+void sim_path_free(sim_path_t *p)
+{
+    free(p->xy);
+    p->xy = NULL;
+    p->n = p->cap = 0;
+}
+
+int sim_summary_nominal(const scenario_config_t *c, sim_path_t *p, char *err, size_t errlen)
+{
+    scenario_config_t twin = *c;
+    twin.hal.nfaults = 0;
+    twin.hal.realtime = 0;
+    scenario_hooks_t hooks = {sim_path_row, NULL, p};
+    scenario_result_t r;
+    p->fault_off = -1;
+    if (scenario_run(&twin, &r, &hooks, err, errlen))
+        return -1;
+    if (p->n < 0) {
+        snprintf(err, errlen, "out of memory for the fault-free run's path");
+        return -1;
+    }
+    return 0;
+}
+
+static void num(FILE *f, const char *key, double v, int last)
+{
+    if (isfinite(v))
+        fprintf(f, "  \"%s\": %.10g%s\n", key, v, last ? "" : ",");
+    else
+        fprintf(f, "  \"%s\": null%s\n", key, last ? "" : ",");
+}
+
+/* -1 (never) as null */
+static void when(FILE *f, const char *key, double v) { num(f, key, v >= 0 ? v : NAN, 0); }
+
+void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_result_t *r, const char *scenario,
+                       const sim_path_t *nominal, const sim_path_t *faulted)
+{
+    const double hz = rr_to_double(c->rt.tick_hz);
+    fprintf(f, "{\n  \"scenario\": \"%s\",\n", scenario);
+    num(f, "duration_s", c->duration, 0);
+    num(f, "tick_hz", hz, 0);
+    when(f, "settle_time_s", r->settle_time);
+    /* as the text summary: no final error of a run that faulted (the outputs went off) */
+    num(f, "final_pos_err_m", r->fault == RRR_OK ? r->final_pos_err : NAN, 0);
+    num(f, "final_phi_err_rad", r->fault == RRR_OK ? r->final_phi_err : NAN, 0);
+    num(f, "rms_pos_err_m", r->rms_pos_err, 0);
+    num(f, "max_pos_err_after_m", r->max_pos_err_after, 0);
+    num(f, "metrics_from_s", r->rms_from, 0);
+    when(f, "est_conv_time_s", r->est_conv_time);
+    num(f, "est_err_final", r->est_err_final, 0);
+    num(f, "peak_u_v", r->peak_u, 0);
+    num(f, "residual_final_m", r->residual_final, 0);
+    num(f, "worst_tick_compute_s", 1e-9 * r->worst_tick_ns, 0);
+    num(f, "ticks", r->ticks, 0);
+    num(f, "ticks_with_a_limit", r->limit_ticks, 0);
+    num(f, "ticks_skipped", r->ticks_skipped, 0);
+    fprintf(f, "  \"fault\": \"%s\",\n  \"fault_code\": %d,\n", r->fault == RRR_OK ? "ok" : rrr_strerror(r->fault),
+            (int)r->fault);
+    when(f, "fault_time_s", r->fault != RRR_OK ? r->fault_time : -1);
+    num(f, "fault_value", r->fault != RRR_OK ? r->fault_value : NAN, 0);
+    double onset = NAN, extra = NAN;
+    if (c->hal.nfaults > 0 && nominal && faulted && nominal->n > 0 && faulted->n > 0) {
+        onset = c->hal.faults[0].t;
+        for (int k = 1; k < c->hal.nfaults; k++)
+            onset = fmin(onset, c->hal.faults[k].t);
+        const long from = (long)ceil(onset * hz - 1e-9);
+        const long to = faulted->fault_off >= 0 ? faulted->fault_off : faulted->n - 1;
+        extra = 0;
+        for (long k = from; k <= to && k < faulted->n && k < nominal->n; k++)
+            extra = fmax(extra, hypot((double)faulted->xy[2 * k] - nominal->xy[2 * k],
+                                      (double)faulted->xy[2 * k + 1] - nominal->xy[2 * k + 1]));
+    }
+    fprintf(f, "  \"faults_injected\": %d,\n", c->hal.nfaults);
+    num(f, "fault_onset_s", onset, 0);
+    num(f, "extra_deviation_m", extra, 0);
+    num(f, "sim_seconds", r->sim_seconds, 0);
+    num(f, "wall_seconds", r->wall_seconds, 1);
+    fprintf(f, "}\n");
+}
