@@ -23,18 +23,14 @@ const rrr_model_t rrr_model_paper = {
     .sing_min_ik = RR(0.05),
     .det_sign = -1, /* det A < 0 over the paper's workspace (phi within +-0.6 rad, and beyond) */
     /* rrr_model_derive's values for the above (tests/test_runtime.c checks them) */
-    .d = {.inv_l2 = RR(1.6129032258064517), .inv_2l1l2 = RR(1.3880406418299929), .l_sq = RR(0.721961),
-          .bs = RR(10.0), .inv_bs = RR(0.1), .ds = RR(10.0),
+    .d = {.inv_l2 = RR(1.6129032258064517), .bs = RR(10.0), .ds = RR(10.0),
           .m_tt0 = RR(1.660102348), .k2 = RR(0.102075), .h0 = RR(0.270165)},
 };
 
 void rrr_model_derive(rrr_model_t *m)
 {
     m->d.inv_l2 = rr_div(RR(1.0), m->l2);
-    m->d.inv_2l1l2 = rr_div(RR(1.0), rr_mul(RR(2.0), rr_mul(m->l1, m->l2)));
-    m->d.l_sq = rr_dot2(m->l1, m->l1, m->l2, m->l2);
     m->d.bs = rr_div(rr_mul(m->r, m->Km), m->Ra);
-    m->d.inv_bs = rr_div(m->Ra, rr_mul(m->r, m->Km));
     m->d.ds = rr_div(rr_mul(rr_mul(m->r, m->r), rr_mul(m->Km, m->Ke)), m->Ra);
     /* link 2 about the elbow; the legs' links and the rotor r^2 Jm about the base joint */
     m->d.k2 = rr_add(rr_mul(rr_mul(m->m2, RR(0.25)), rr_mul(m->l2, m->l2)), m->J2);

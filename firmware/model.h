@@ -46,10 +46,8 @@ typedef struct {
      * division is an int64 division in software on a Cortex-M3) and does not recompute
      * constants: rrr_model_derive fills them; a test checks the paper's against it. */
     struct {
-        real_t inv_l2;        /* 1 / l2 */
-        real_t inv_2l1l2;     /* 1 / (2 l1 l2) */
-        real_t l_sq;          /* l1^2 + l2^2 */
-        real_t bs, inv_bs;    /* B_s = r Km / Ra and 1 / B_s */
+        real_t inv_l2;        /* 1 / l2 (velocity level: the position level divides, rounded once) */
+        real_t bs;            /* B_s = r Km / Ra */
         real_t ds;            /* D_s = r^2 Km Ke / Ra */
         real_t m_tt0;         /* leg mass block (rrr_dyn_leg_mass): m_tt = m_tt0 + h0 cos beta, */
         real_t k2;            /*   m_tb = k2 + h0 cos beta / 2, m_bb = k2 */
