@@ -146,6 +146,11 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         r.hooks = *hooks;
     sim_hal_config_t hc = c->hal;
     hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
+    /* the sink's watchdog outlasts the gaps the run is allowed (--missed-max): a loop that may
+     * miss N boundaries goes N + 1 ticks without a kick, and a cut inside an allowed gap would
+     * be a fault (RRR_E_WATCHDOG) the run was configured to ride through */
+    if (hc.watchdog_ticks > 0 && (uint32_t)hc.watchdog_ticks < c->rt.missed_max + 1u)
+        hc.watchdog_ticks = (int)c->rt.missed_max + 1;
     hc.on_telemetry = on_frame;
     hc.user = &r;
     if (sim_hal_init(&sim, &hc, &c->plant, q, qd)) {

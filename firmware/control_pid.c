@@ -1,6 +1,6 @@
 #include "control_pid.h"
 
-rrr_err_t rrr_pid_check(const rrr_pid_gains_t *g)
+RRR_COLD rrr_err_t rrr_pid_check(const rrr_pid_gains_t *g)
 {
     for (int i = 0; i < RRR_NLEG; i++) {
         if (!rr_isfinite(g->Kp[i]) || !rr_isfinite(g->Ki[i]) || !rr_isfinite(g->Kd[i]))
@@ -13,7 +13,7 @@ rrr_err_t rrr_pid_check(const rrr_pid_gains_t *g)
     return RRR_OK;
 }
 
-rrr_err_t rrr_pid_set_gains(rrr_pid_t *c, const rrr_pid_gains_t *g)
+RRR_COLD rrr_err_t rrr_pid_set_gains(rrr_pid_t *c, const rrr_pid_gains_t *g)
 {
     rrr_err_t err = rrr_pid_check(g);
     if (err == RRR_OK)

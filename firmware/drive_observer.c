@@ -68,11 +68,28 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
     return RRR_OK;
 }
 
+/* Predict the next tick: the model's acceleration (with the damping at w) held over it. */
+static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                         const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG])
+{
+    const real_t h = o->h;
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a);
+    if (err != RRR_OK)
+        return err;
+    const real_t h2 = rr_mul(RR(0.5), h);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t acc = rr_add(o->a[i], o->d[i]);
+        /* h (w + h/2 acc): h^2 / 2 alone is below Q12.19's step at 1 kHz */
+        o->th[i] = rr_add(o->th[i], rr_mul(h, rr_add(o->w[i], rr_mul(h2, acc))));
+        o->w[i] = rr_add(o->w[i], rr_mul(h, acc));
+    }
+    return RRR_OK;
+}
+
 rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
                           const real_t u[RRR_NLEG], int *joint)
 {
-    const real_t h = o->h;
     const real_t k1 = o->k1, k2 = o->k2, k3 = o->k3, ks = o->ks, kl = o->kl;
     rrr_err_t res = RRR_OK;
     if (!o->started) {
@@ -109,15 +126,23 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
         if (o->settle > 0)
             o->settle--;
     }
-    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a);
-    if (err != RRR_OK)
-        return err;
-    const real_t h2 = rr_mul(RR(0.5), h);
-    for (int i = 0; i < RRR_NLEG; i++) { /* predict the next tick: the acceleration held over it */
-        const real_t acc = rr_add(o->a[i], o->d[i]);
-        /* h (w + h/2 acc): h^2 / 2 alone is below Q12.19's step at 1 kHz */
-        o->th[i] = rr_add(o->th[i], rr_mul(h, rr_add(o->w[i], rr_mul(h2, acc))));
-        o->w[i] = rr_add(o->w[i], rr_mul(h, acc));
+    rrr_err_t err = predict(o, m, d, thetadot, u);
+    return err != RRR_OK ? err : res;
+}
+
+RRR_COLD rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                        const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed)
+{
+    if (!o->started || missed == 0u)
+        return RRR_OK;
+    if (missed > RRR_DOBS_GAP_MAX) {
+        rrr_dobs_reset(o);
+        return RRR_OK;
     }
-    return res;
+    for (uint32_t k = 0; k < missed; k++) {
+        rrr_err_t err = predict(o, m, d, thetadot, u);
+        if (err != RRR_OK)
+            return err;
+    }
+    return RRR_OK;
 }

@@ -80,4 +80,13 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
                           const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
                           const real_t u[RRR_NLEG], int *joint);
 
+/* The loop missed `missed` tick boundaries after this tick's update; the HAL held the voltages u
+ * over them. The prediction goes on across them tick by tick, from the same model terms d (the
+ * pose moves little in a few ticks) with the damping at the observer's own velocity, so the next
+ * update corrects a prediction for the time that really passed. missed <= RRR_DOBS_GAP_MAX, else
+ * the observer starts again (a gap too long to predict across). */
+#define RRR_DOBS_GAP_MAX 1000u
+rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                        const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed);
+
 #endif

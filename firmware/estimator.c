@@ -20,7 +20,7 @@ RRR_COLD rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, con
     return RRR_OK;
 }
 
-rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h)
+RRR_COLD rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h)
 {
     for (int k = 0; k < RRR_NY; k++) {
         const real_t Kh = rr_mul(cfg->K[k], h);

@@ -31,7 +31,7 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->est_valid = rt->good_valid = rt->sensed_ok = rt->dyn_valid = 0;
     rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = rt->ticks_skipped = 0;
-    rt->sat_run = rt->since_command = 0;
+    rt->sat_run = rt->since_command = rt->gap = 0;
     for (int i = 0; i < RRR_NLEG; i++)
         rt->track_run[i] = 0;
     rt->fault_value = RR(0.0);
@@ -91,6 +91,8 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
 static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
 {
     int r = rt->hal.write_voltages(rt->hal.ctx, rt->u);
+    if (r == HAL_E_WATCHDOG)
+        return RRR_E_WATCHDOG; /* the voltages were not held: the outputs went off by themselves */
     if (r < 0)
         return RRR_E_HAL;
     if (r > 0) {
@@ -205,6 +207,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     emit_telemetry(rt, t, x_d, &target); /* the estimate this tick used, before its update */
     if (rt->est_valid && rt->health == RRR_OK)
         rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
+    rt->gap = 0;
     rt->tick++;
 }
 
@@ -217,10 +220,32 @@ const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt)
     return &rt->dyn;
 }
 
+/* Skipped boundaries are time that passed with the voltages held: the sensing, the estimate
+ * and the drive observer move across it, so that the next tick judges the motion of the time
+ * that really passed (not of one tick), and the runtime's counters of time count it. */
+RRR_COLD static void bridge_gap(rrr_runtime_t *rt, uint32_t missed)
+{
+    rt->gap = missed;
+    rrr_sense_skip(&rt->sense, missed);
+    if (missed > RRR_SENSE_GAP_MAX) /* too long to predict across: the sensing starts again */
+        return;
+    if (rt->est_valid && rt->health == RRR_OK) /* (23) integrated on to the tick that comes */
+        rrr_est_advance(&rt->est, rr_mul(rt->h, rr_from_int((long)missed)));
+    if (rt->dobs.started) {
+        rrr_err_t err = rrr_dobs_skip(&rt->dobs, rt->m, rrr_rt_dyn(rt), rt->thetadot, rt->u, missed);
+        if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
+            rt->fault_value = RR(0.0);
+            rrr_rt_fault_at(rt, err, rt->tick - 1u);
+        }
+    }
+}
+
 rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
-    if (missed > 0) /* counted in every mode; a fault only while driving */
+    if (missed > 0) { /* counted in every mode; a fault only while driving */
         rt->overruns++;
+        bridge_gap(rt, (uint32_t)missed); /* with the voltages that were held over the gap */
+    }
     if (rrr_safety_driving(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
         rt->fault_value = rr_from_int(missed);
         rrr_rt_fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */

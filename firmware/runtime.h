@@ -96,6 +96,8 @@ typedef struct rrr_runtime {
     uint32_t sat_run;          /* consecutive ticks at the voltage limit */
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error */
     uint32_t since_command;    /* ticks since the last accepted command */
+    uint32_t gap;              /* boundaries skipped just before this tick: it comes gap + 1 ticks
+                                  after the last one (rrr_runtime_boundary), 0 but after a skip */
     real_t refused_at;         /* a motion refused with RRR_E_DRIVE: the path time [s] of its first
                                   failing point */
     uint32_t stage_ns[4];      /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */

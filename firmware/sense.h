@@ -15,6 +15,15 @@
  * difference theta_k - 2 theta_k-1 + theta_k-2 is thetaddot h^2 and must stay within
  * accel_max h^2 plus four counts (the quantisation of three readings, and one of margin). It
  * catches a slip of a few tens of counts in the tick it happens (at 1 kHz: 28 counts, 0.0018 rad).
+ *
+ * A gap: when the loop missed n - 1 tick boundaries (rrr_sense_skip), the next reading covers
+ * n ticks, H = n h. The loop predicts over H and corrects once with its usual gains; the jump
+ * bound is speed_max H plus two counts; the second difference compares this step with the last
+ * one scaled to the same length, r = n / n_last:
+ *     |step - r last_step| <= accel_max H (H + n_last h) / 2 + 2 (1 + r) counts,
+ * (the two steps' mean velocities differ by at most accel_max times the time between their
+ * middles; each step carries one count of quantisation), which is the bound above when
+ * n = n_last = 1. `unchanged` counts ticks, so a gap counts as the n ticks it lasted.
  */
 #ifndef RRR_SENSE_H
 #define RRR_SENSE_H
@@ -36,6 +45,8 @@ typedef struct {
     real_t last_theta[RRR_NLEG];
     real_t last_step[RRR_NLEG];   /* theta_k-1 - theta_k-2 */
     int steps;                    /* readings since start, up to 2 */
+    uint32_t n_last;              /* ticks the last step covered (1 but after a gap) */
+    uint32_t gap;                 /* boundaries skipped since the last reading (rrr_sense_skip) */
     int32_t last_counts[RRR_NLEG];
     uint32_t unchanged[RRR_NLEG]; /* ticks since the counter last changed */
     int started;
@@ -43,6 +54,12 @@ typedef struct {
 } rrr_sense_t;
 
 rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h);
+
+/* The loop missed `missed` tick boundaries since the last reading, and bridges them: the next
+ * reading covers missed + 1 ticks (see above). missed <= RRR_SENSE_GAP_MAX, else the velocity
+ * loop starts again from the next reading (a gap too long to predict across). */
+#define RRR_SENSE_GAP_MAX 1000u
+void rrr_sense_skip(rrr_sense_t *s, uint32_t missed);
 
 /* One reading -> theta, thetadot. Errors: RRR_E_NONFINITE, RRR_E_ENCODER. */
 rrr_err_t rrr_sense_update(rrr_sense_t *s, const hal_joints_t *j, real_t h, real_t theta[RRR_NLEG],

@@ -69,11 +69,13 @@ static rrr_err_t branch(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t 
 rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
                               const real_t u_prev[RRR_NLEG])
 {
-    if (rt->heartbeat_ticks > 0 && ++rt->since_command > rt->heartbeat_ticks) {
+    const uint32_t n = rt->gap + 1u; /* the ticks since the last one, a gap's included */
+    rt->since_command += n;
+    if (rt->heartbeat_ticks > 0 && rt->since_command > rt->heartbeat_ticks) {
         rt->fault_value = rr_from_int((long)rt->since_command);
         return RRR_E_HEARTBEAT;
     }
-    rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + 1u : 0u;
+    rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + n : 0u;
     if (rt->sat_max_ticks > 0 && rt->sat_run > rt->sat_max_ticks) {
         rt->fault_value = rr_from_int((long)rt->sat_run);
         return RRR_E_SATURATION;
@@ -88,7 +90,7 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             rt->fault_value = e;
             return RRR_E_TRACKING;
         }
-        rt->track_run[i] = rr_fabs(e) > rt->cfg.track_hold_err ? rt->track_run[i] + 1u : 0u;
+        rt->track_run[i] = rr_fabs(e) > rt->cfg.track_hold_err ? rt->track_run[i] + n : 0u;
         if (rt->track_hold_ticks > 0 && rt->track_run[i] > rt->track_hold_ticks) {
             rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
             return RRR_E_TRACKING;

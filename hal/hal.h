@@ -21,6 +21,8 @@
 
 #define HAL_NJOINT 3
 
+#define HAL_E_WATCHDOG (-2) /* write_voltages: the watchdog cut the outputs */
+
 typedef struct {
     real_t theta[HAL_NJOINT];    /* active joint angles [rad], already converted from counts
                                     by the HAL's configuration (counts per joint revolution,
@@ -43,7 +45,8 @@ typedef struct {
 
     /* Apply motor voltages u [V], held until the next call. The HAL saturates at
      * its supply: returns 1 when any voltage was saturated ("a limit is active",
-     * not a fault), 0 when applied as given, < 0 when the sink failed. */
+     * not a fault), 0 when applied as given, HAL_E_WATCHDOG when the HAL's watchdog
+     * cut the outputs (below) and they stay off, other values < 0 when the sink failed. */
     int (*write_voltages)(void *ctx, const real_t u[HAL_NJOINT]);
 
     /* Put the outputs in their safe state (zero voltage, bridges off) now.
@@ -63,7 +66,10 @@ typedef struct {
     void (*telemetry)(void *ctx, const struct rrr_telemetry_frame *frame);
 
     /* Tell the HAL's watchdog that the loop is alive; a HAL whose watchdog is not
-     * kicked for its timeout puts the outputs in the safe state by itself. */
+     * kicked for its timeout puts the outputs in the safe state by itself and keeps
+     * them there: write_voltages refuses with HAL_E_WATCHDOG until disable_outputs
+     * (the loop learns that its voltages were not held, and faults; a board whose
+     * watchdog resets the chip reports it at boot instead). */
     void (*watchdog_kick)(void *ctx);
 } rrr_hal_t;
 

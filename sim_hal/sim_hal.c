@@ -57,7 +57,7 @@ static int fault_active(const sim_hal_t *s, sim_fault_kind_t kind, int joint, do
 {
     for (int k = 0; k < s->cfg.nfaults; k++) {
         const sim_fault_t *f = &s->cfg.faults[k];
-        if (f->kind == kind && (kind == SIM_FAULT_OVERRUN || f->joint == joint) && s->plant.t >= f->t - 1e-12) {
+        if (f->kind == kind && f->joint == joint && s->plant.t >= f->t - 1e-12) {
             if (value)
                 *value = f->value;
             return 1;
@@ -108,11 +108,10 @@ static real_t count_reading(int64_t count, int32_t counts_per_rev)
 static int op_read_joints(void *ctx, hal_joints_t *out)
 {
     sim_hal_t *s = ctx;
-    double ms;
-    for (int k = 0; k < s->cfg.nfaults; k++) {
+    for (int k = 0; k < s->cfg.nfaults; k++) { /* each overrun once, by its own time and length */
         sim_fault_t *f = &s->cfg.faults[k];
-        if (f->kind == SIM_FAULT_OVERRUN && !f->fired && fault_active(s, SIM_FAULT_OVERRUN, 0, &ms)) {
-            s->late_ns += ms * 1e6; /* this tick's read comes late */
+        if (f->kind == SIM_FAULT_OVERRUN && !f->fired && s->plant.t >= f->t - 1e-12) {
+            s->late_ns += f->value * 1e6; /* this tick's read comes late */
             f->fired = 1;
         }
     }
@@ -170,6 +169,11 @@ static int op_write_voltages(void *ctx, const real_t u[3])
     s->saturated = sat;
     if (sat)
         s->saturations++;
+    if (s->watchdog_cut) { /* off until the loop puts them in the safe state itself */
+        for (int j = 0; j < 3; j++)
+            s->u_applied[j] = 0;
+        return HAL_E_WATCHDOG;
+    }
     s->sink_failed = fault_active(s, SIM_FAULT_SINK_FAIL, 0, NULL) || fault_active(s, SIM_FAULT_SINK_FAIL, 1, NULL) ||
                      fault_active(s, SIM_FAULT_SINK_FAIL, 2, NULL);
     if (s->sink_failed || bad) {
@@ -187,6 +191,7 @@ static void op_disable_outputs(void *ctx)
     for (int j = 0; j < 3; j++)
         s->u_applied[j] = 0;
     s->outputs_enabled = 0;
+    s->watchdog_cut = 0;
 }
 
 static uint64_t op_time_ns(void *ctx)
@@ -200,8 +205,8 @@ static int plant_tick(sim_hal_t *s)
 {
     /* the watchdog: outputs off if the loop stopped kicking */
     if (s->cfg.watchdog_ticks > 0 && ++s->since_kick > s->cfg.watchdog_ticks) {
-        s->watchdog_tripped = 1;
         op_disable_outputs(s);
+        s->watchdog_tripped = s->watchdog_cut = 1; /* latched: write_voltages refuses */
     }
     for (int j = 0; j < 3; j++)
         s->plant.motor_open[j] = fault_active(s, SIM_FAULT_MOTOR_OPEN, j, NULL);

@@ -84,7 +84,8 @@ typedef struct {
     int sink_failed;
     int outputs_enabled;
     int since_kick;
-    int watchdog_tripped;
+    int watchdog_tripped;     /* the watchdog cut the outputs at least once */
+    int watchdog_cut;         /* the outputs held off by the watchdog until disable_outputs */
     double late_ns;           /* injected lateness of the current tick */
     uint64_t wall_start_ns;
     /* paced: the wake-up latency after each deadline (sim_hal_wake_stats) */

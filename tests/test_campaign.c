@@ -248,11 +248,102 @@ static void test_no_false_trips(void **st)
     assert_true(n >= NOMINAL * 2 / 3);
 }
 
+/* Skipped boundaries a run is allowed (missed_max) are time that passed: nominal runs with gaps
+ * never trip, and a fault among the gaps is still caught within the bar. Per run: a law, ideal or
+ * encoder sensing, a rate, missed_max M in 1..8, one to six late ticks each missing up to M
+ * boundaries at random times; half the runs also carry a frozen counter, an open motor or a
+ * glitch, measured against the run with the same gaps and no fault. */
+static void add_fault(scenario_config_t *c, const char *spec)
+{
+    char err[200];
+    if (fault_spec_parse(&c->hal, spec, err, sizeof err))
+        fail_msg("%s: %s", spec, err);
+}
+
+static void test_gaps(void **st)
+{
+    (void)st;
+    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
+    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0x6A95ull : 0x6A95ull;
+    const double rates[] = {500, 1000, 2000, 4000};
+    int trips = 0, faulted = 0, caught = 0, skipped = 0;
+    double worst = 0;
+    char worst_spec[200] = "";
+    for (int k = 0; k < NOMINAL; k++) {
+        scenario_config_t c;
+        scenario_result_t rr, rf;
+        const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
+        base(&c, law, 1 + (uint64_t)(1000 * uni()));
+        const double hz = rates[k / 2 % 4];
+        c.rt.tick_hz = rr_from_double(hz);
+        c.hal.plant_step = hz == 4000 ? 5e-5 : 1e-4;
+        c.hal.ideal_sensors = k % 3 == 0;
+        const int M = 1 + (int)(8 * uni()), ngaps = 1 + (int)(6 * uni());
+        c.rt.missed_max = (uint32_t)M;
+        char gaps[400] = "";
+        for (int g = 0; g < ngaps; g++) {
+            char spec[64];
+            /* a read late by (m + u) periods misses m boundaries, m in 1..M */
+            const int m = 1 + (int)(M * uni());
+            snprintf(spec, sizeof spec, "overrun=%.4f:1@%.4f", (m + 0.5 * uni()) * 1e3 / hz,
+                     0.02 + (duration - 0.1) * uni());
+            add_fault(&c, spec);
+            strncat(gaps, " --inject ", sizeof gaps - strlen(gaps) - 1);
+            strncat(gaps, spec, sizeof gaps - strlen(gaps) - 1);
+        }
+        if (run_path(&c, &rr, &ref))
+            fail_msg("gaps: refused");
+        skipped += (int)rr.ticks_skipped;
+        if (rr.fault != RRR_OK) {
+            trips++;
+            print_message("gaps: false trip: %s at %.4f s, %s at %g Hz, %s sensors, seed %llu, --missed-max %d%s\n",
+                          rrr_strerror(rr.fault), rr.fault_time, law == SCEN_PD ? "pd" : "pid", hz,
+                          c.hal.ideal_sensors ? "ideal" : "encoder", (unsigned long long)c.hal.seed, M, gaps);
+            continue;
+        }
+        if (k % 4 >= 2) /* the fault-free run alone */
+            continue;
+        char spec[96];
+        const int joint = 1 + (int)(3 * uni());
+        const double t = 0.05 + (duration - 0.6) * uni();
+        const int kind = (int)(3 * uni());
+        if (kind == 0)
+            snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t);
+        else if (kind == 1)
+            snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t);
+        else
+            snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))), joint, t);
+        add_fault(&c, spec);
+        if (run_path(&c, &rf, &got))
+            fail_msg("gaps: %s refused", spec);
+        faulted++;
+        caught += rf.fault != RRR_OK;
+        const int k0 = (int)ceil(t * hz - 1e-9);
+        const int k1 = rf.fault != RRR_OK ? (int)lround(rf.fault_time * hz) : got.n - 1;
+        double dev = 0;
+        for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
+            dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
+        if (dev > worst) {
+            worst = dev;
+            snprintf(worst_spec, sizeof worst_spec, "%s at %g Hz --inject %s, --missed-max %d, seed %llu",
+                     law == SCEN_PD ? "pd" : "pid", hz, spec, M, (unsigned long long)c.hal.seed);
+        }
+    }
+    print_message("gaps: %d runs with allowed gaps (%d boundaries skipped in all), %d false trips; %d with a fault, "
+                  "%d caught, worst extra deviation %.2f mm (%s)\n",
+                  NOMINAL, skipped, trips, faulted, caught, 1e3 * worst, worst_spec);
+    assert_int_equal(trips, 0);
+    assert_true(skipped > NOMINAL);
+    if (worst > BAR)
+        fail_msg("a fault among gaps cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fault_campaign),
         cmocka_unit_test(test_no_false_trips),
+        cmocka_unit_test(test_gaps),
     };
     return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
 }

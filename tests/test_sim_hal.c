@@ -138,6 +138,12 @@ static void test_clock_and_watchdog(void **st)
     h.wait_tick(h.ctx);
     assert_int_equal(S.watchdog_tripped, 1);
     assert_true(S.u_applied[0] == 0.0);
+    /* latched: the loop is told, and the outputs stay off until it puts them in the safe state */
+    assert_int_equal(h.write_voltages(h.ctx, u), HAL_E_WATCHDOG);
+    assert_true(S.u_applied[0] == 0.0);
+    h.disable_outputs(h.ctx);
+    assert_int_equal(h.write_voltages(h.ctx, u), 0);
+    assert_true(S.u_applied[0] == 5.0);
 }
 
 static void add(sim_hal_config_t *c, const char *spec)

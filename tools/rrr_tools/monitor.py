@@ -32,8 +32,10 @@ class State:
         self.last_seq = m.seq
         self.tel = m
         self.n += 1
-        err = math.hypot(m.y_true[3] - m.x_d[0], m.y_true[4] - m.x_d[1]) if m.has_truth else \
-            math.hypot(m.yhat[3] - m.x_d[0], m.yhat[4] - m.x_d[1])
+        # x_d is a target only while driving (RUNNING or ARMED); otherwise there is no error to show
+        driving = m.mode in (T.telemetry_t.MODE_RUNNING, T.telemetry_t.MODE_ARMED)
+        x = m.y_true if m.has_truth else m.yhat
+        err = math.hypot(x[3] - m.x_d[0], x[4] - m.x_d[1]) if driving else float("nan")
         self.hist.append((m.utime * 1e-6, err, max(abs(v) for v in m.phi_res), list(m.u)))
 
     def on_status(self, channel, data):
