@@ -46,19 +46,18 @@ void rrr_dobs_reset(rrr_dobs_t *o)
 static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
                              const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
 {
-    const real_t D = rrr_model_ds(m);
     real_t Minv[9], det;
     rrr_err_t err = la_inv3(d->M, Minv, &det);
     if (err != RRR_OK)
         return err;
-    const real_t bs = rrr_model_bs(m);
     real_t f[RRR_NLEG], corr[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++)
-        f[i] = rr_sub(rr_sub(rr_mul(bs, u[i]), d->n[i]), rr_mul(D, rr_sub(w[i], thetadot[i])));
+        f[i] = rr_sub(rr_sub(rr_mul(rrr_model_bs(m, i), u[i]), d->n[i]),
+                      rr_mul(rrr_model_ds(m, i), rr_sub(w[i], thetadot[i])));
     la_mat3_vec(Minv, f, a);
-    const real_t dh2 = rr_mul(D, rr_mul(RR(0.5), h));
+    const real_t h2 = rr_mul(RR(0.5), h);
     for (int i = 0; i < RRR_NLEG; i++)
-        f[i] = rr_mul(dh2, a[i]);
+        f[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
     la_mat3_vec(Minv, f, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);

@@ -2,12 +2,12 @@
 
 #include <stddef.h>
 
-void rrr_dyn_leg_mass(const rrr_model_t *m, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb)
+void rrr_dyn_leg_mass(const rrr_model_t *m, int i, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb)
 {
-    const real_t h = rr_mul(m->d.h0, cos_beta);
-    *m_tt = rr_add(m->d.m_tt0, h);
-    *m_tb = rr_add(m->d.k2, rr_mul(RR(0.5), h));
-    *m_bb = m->d.k2;
+    const real_t h = rr_mul(m->d.h0[i], cos_beta);
+    *m_tt = rr_add(m->d.m_tt0[i], h);
+    *m_tb = rr_add(m->d.k2[i], rr_mul(RR(0.5), h));
+    *m_bb = m->d.k2[i];
 }
 
 void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[RRR_NQ * RRR_NQ])
@@ -16,7 +16,7 @@ void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[
         M[k] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t a, b, c;
-        rrr_dyn_leg_mass(m, rr_cos(q[3 + i]), &a, &b, &c);
+        rrr_dyn_leg_mass(m, i, rr_cos(q[3 + i]), &a, &b, &c);
         M[i * RRR_NQ + i] = a;
         M[i * RRR_NQ + 3 + i] = b;
         M[(3 + i) * RRR_NQ + i] = b;
@@ -30,9 +30,9 @@ void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[
 /* g_s(q) = dPi/dq for gravity along -y (only when m->g != 0). */
 static void gravity_s(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t gs[RRR_NQ])
 {
-    const real_t a1 = rr_add(rr_mul(rr_mul(RR(0.5), m->m1), m->l1), rr_mul(m->m2, m->l1)); /* theta_i's arm */
-    const real_t a2 = rr_mul(m->m2, rr_mul(RR(0.5), m->l2));                                 /* link 2's arm */
     for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t a1 = rr_add(rr_mul(rr_mul(RR(0.5), m->m1[i]), m->l1[i]), rr_mul(m->m2[i], m->l1[i])); /* theta_i's arm */
+        const real_t a2 = rr_mul(m->m2[i], rr_mul(RR(0.5), m->l2[i]));                                 /* link 2's arm */
         gs[i] = rr_mul(m->g, rr_dot2(a1, ev->ct[i], a2, ev->cp[i]));
         gs[3 + i] = rr_mul(m->g, rr_mul(a2, ev->cp[i]));
     }
@@ -74,8 +74,8 @@ static void inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t
     real_t w[RRR_NQ];
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t mtt, mtb, mbb;
-        rrr_dyn_leg_mass(m, ev->cb[i], &mtt, &mtb, &mbb);
-        const real_t h = rr_mul(m->d.h0, ev->sb[i]);
+        rrr_dyn_leg_mass(m, i, ev->cb[i], &mtt, &mtb, &mbb);
+        const real_t h = rr_mul(m->d.h0[i], ev->sb[i]);
         const real_t td = thetadot[i], bd = ydot[i];
         const real_t c_t = rr_mul(h, rr_dot2(td, bd, rr_mul(RR(0.5), bd), bd)); /* h (td bd + bd^2 / 2) */
         w[i] = rr_sub(rr_dot2(mtt, v[i], mtb, yddot[i]), c_t);
@@ -91,9 +91,8 @@ static void inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t
             w[k] = rr_add(w[k], gs[k]);
     }
     project(m, ev, w, tau);
-    const real_t D = rrr_model_ds(m); /* D_theta = R^T D_s R = D on the active joints */
-    for (int i = 0; i < RRR_NLEG; i++)
-        tau[i] = rr_add(tau[i], rr_mul(D, thetadot[i]));
+    for (int i = 0; i < RRR_NLEG; i++) /* D_theta = R^T D_s R = diag(D_s,i) on the active joints */
+        tau[i] = rr_add(tau[i], rr_mul(rrr_model_ds(m, i), thetadot[i]));
 }
 
 void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
@@ -121,9 +120,8 @@ void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M
      * (rrr_kin_solve_y) that is -l1 sin beta_j, so x'' = Ainv[:, j] (-l1 sin beta_j); on t_j it is
      * -(l1 cos beta_j + l2). */
     real_t Y[RRR_NLEG][RRR_NY];
-    const real_t inv_l2 = m->d.inv_l2;
     for (int j = 0; j < RRR_NLEG; j++) {
-        const real_t rho = rr_neg(rr_mul(m->l1, ev->sb[j]));
+        const real_t rho = rr_neg(rr_mul(m->l1[j], ev->sb[j]));
         real_t *x = Y[j] + RRR_NLEG;
         for (int k = 0; k < RRR_NLEG; k++)
             x[k] = rr_mul(ev->Ainv[3 * k + j], rho);
@@ -132,13 +130,13 @@ void rrr_dyn_mass_theta(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t M
             /* l2 betaddot_i = t_i^T (r_i - P_i x''), as in rrr_kin_solve_y */
             const real_t px = rr_sub(rr_mul(ev->sa[i], bz), x[0]);
             const real_t py = rr_neg(rr_add(x[1], rr_mul(ev->ca[i], bz)));
-            const real_t tr = i == j ? rr_neg(rr_add(rr_mul(m->l1, ev->cb[j]), m->l2)) : RR(0.0);
-            Y[j][i] = rr_mul(rr_sub(tr, rr_dot2(rr_neg(ev->sp[i]), px, ev->cp[i], py)), inv_l2);
+            const real_t tr = i == j ? rr_neg(rr_add(rr_mul(m->l1[j], ev->cb[j]), m->l2[j])) : RR(0.0);
+            Y[j][i] = rr_mul(rr_sub(tr, rr_dot2(rr_neg(ev->sp[i]), px, ev->cp[i], py)), m->d.inv_l2[i]);
         }
     }
     real_t mtt[RRR_NLEG], mtb[RRR_NLEG], mbb[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++)
-        rrr_dyn_leg_mass(m, ev->cb[i], &mtt[i], &mtb[i], &mbb[i]);
+        rrr_dyn_leg_mass(m, i, ev->cb[i], &mtt[i], &mtb[i], &mbb[i]);
     /* R^T M_s R, R's column j = [e_j; Y[j]]: leg i gives d_ij d_ik mtt_i + (d_ij Y_ki + Y_ji d_ik)
      * mtb_i + Y_ji Y_ki mbb_i; the platform m3 (x''_j . x''_k) + J3 phi''_j phi''_k */
     for (int j = 0; j < RRR_NLEG; j++)

@@ -16,7 +16,7 @@
 #include "kinematics.h"
 
 /* Leg i's mass block over (theta_i, beta_i) from cos(beta_i), rotor r^2 Jm included. */
-void rrr_dyn_leg_mass(const rrr_model_t *m, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb);
+void rrr_dyn_leg_mass(const rrr_model_t *m, int i, real_t cos_beta, real_t *m_tt, real_t *m_tb, real_t *m_bb);
 
 /* Dense M_s(q) (9x9 row-major), for tests and as an oracle. */
 void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[RRR_NQ * RRR_NQ]);

@@ -6,8 +6,8 @@
  * step): the conditions are divided through by powers of h where that keeps them exact. */
 rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h)
 {
-    const real_t M = rr_mul(rr_mul(m->r, m->r), m->Jm); /* the smallest joint inertia */
     for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]); /* joint i's smallest inertia */
         /* with the margin (2a, 2b): a > 0, a < 2b <=> Kp h < 2 Kd, b < 2 <=> 2 Kd h < 2 M */
         const real_t kph = rr_mul(g->Kp[i], h), kdh = rr_mul(g->Kd[i], h);
         if (!rr_isfinite(kph) || !rr_isfinite(kdh))

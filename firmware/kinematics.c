@@ -63,9 +63,9 @@ void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                     const real_t x[RRR_NLEG], real_t phi[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        phi[2 * i] = rr_add(rr_sub(m->O[i][0], x[0]), rr_dot3(m->l1, ev->ct[i], m->l2, ev->cp[i], rr_neg(m->b), ev->ca[i]));
+        phi[2 * i] = rr_add(rr_sub(m->O[i][0], x[0]), rr_dot3(m->l1[i], ev->ct[i], m->l2[i], ev->cp[i], rr_neg(m->b), ev->ca[i]));
         phi[2 * i + 1] =
-            rr_add(rr_sub(m->O[i][1], x[1]), rr_dot3(m->l1, ev->st[i], m->l2, ev->sp[i], rr_neg(m->b), ev->sa[i]));
+            rr_add(rr_sub(m->O[i][1], x[1]), rr_dot3(m->l1[i], ev->st[i], m->l2[i], ev->sp[i], rr_neg(m->b), ev->sa[i]));
     }
 }
 
@@ -76,8 +76,8 @@ void rrr_kin_phi(const rrr_model_t *m, const real_t q[RRR_NQ], real_t phi[RRR_NY
         rr_sincos(q[i], &st, &ct);
         rr_sincos(rr_add(q[i], q[3 + i]), &sp, &cp);
         rr_sincos(rr_add(q[8], m->alpha[i]), &sa, &ca);
-        phi[2 * i] = rr_add(rr_sub(m->O[i][0], q[6]), rr_dot3(m->l1, ct, m->l2, cp, rr_neg(m->b), ca));
-        phi[2 * i + 1] = rr_add(rr_sub(m->O[i][1], q[7]), rr_dot3(m->l1, st, m->l2, sp, rr_neg(m->b), sa));
+        phi[2 * i] = rr_add(rr_sub(m->O[i][0], q[6]), rr_dot3(m->l1[i], ct, m->l2[i], cp, rr_neg(m->b), ca));
+        phi[2 * i + 1] = rr_add(rr_sub(m->O[i][1], q[7]), rr_dot3(m->l1[i], st, m->l2[i], sp, rr_neg(m->b), sa));
     }
 }
 
@@ -94,10 +94,10 @@ void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ],
         rr_sincos(rr_add(q[i], q[3 + i]), &sp, &cp);
         rr_sincos(rr_add(q[8], m->alpha[i]), &sa, &ca);
         int rx = 2 * i, ry = 2 * i + 1;
-        Phi_theta[rx * 3 + i] = rr_neg(rr_dot2(m->l1, st, m->l2, sp));
-        Phi_theta[ry * 3 + i] = rr_dot2(m->l1, ct, m->l2, cp);
-        Phi_y[rx * 6 + i] = rr_neg(rr_mul(m->l2, sp));
-        Phi_y[ry * 6 + i] = rr_mul(m->l2, cp);
+        Phi_theta[rx * 3 + i] = rr_neg(rr_dot2(m->l1[i], st, m->l2[i], sp));
+        Phi_theta[ry * 3 + i] = rr_dot2(m->l1[i], ct, m->l2[i], cp);
+        Phi_y[rx * 6 + i] = rr_neg(rr_mul(m->l2[i], sp));
+        Phi_y[ry * 6 + i] = rr_mul(m->l2[i], cp);
         Phi_y[rx * 6 + 3] = RR(-1.0);
         Phi_y[ry * 6 + 4] = RR(-1.0);
         Phi_y[rx * 6 + 5] = rr_mul(m->b, sa);
@@ -109,8 +109,8 @@ void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                            const real_t v[RRR_NLEG], real_t out[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        out[2 * i] = rr_mul(rr_neg(rr_dot2(m->l1, ev->st[i], m->l2, ev->sp[i])), v[i]);
-        out[2 * i + 1] = rr_mul(rr_dot2(m->l1, ev->ct[i], m->l2, ev->cp[i]), v[i]);
+        out[2 * i] = rr_mul(rr_neg(rr_dot2(m->l1[i], ev->st[i], m->l2[i], ev->sp[i])), v[i]);
+        out[2 * i + 1] = rr_mul(rr_dot2(m->l1[i], ev->ct[i], m->l2[i], ev->cp[i]), v[i]);
     }
 }
 
@@ -118,8 +118,8 @@ void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
                              const real_t z[RRR_NY], real_t out[RRR_NLEG])
 {
     for (int i = 0; i < RRR_NLEG; i++)
-        out[i] = rr_dot2(rr_neg(rr_dot2(m->l1, ev->st[i], m->l2, ev->sp[i])), z[2 * i],
-                         rr_dot2(m->l1, ev->ct[i], m->l2, ev->cp[i]), z[2 * i + 1]);
+        out[i] = rr_dot2(rr_neg(rr_dot2(m->l1[i], ev->st[i], m->l2[i], ev->sp[i])), z[2 * i],
+                         rr_dot2(m->l1[i], ev->ct[i], m->l2[i], ev->cp[i]), z[2 * i + 1]);
 }
 
 void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
@@ -135,7 +135,7 @@ void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
         real_t bz = rr_mul(m->b, zx[2]);
         real_t px = rr_sub(rr_mul(ev->sa[i], bz), zx[0]);
         real_t py = rr_neg(rr_add(zx[1], rr_mul(ev->ca[i], bz)));
-        z[i] = rr_mul(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)), m->d.inv_l2);
+        z[i] = rr_mul(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)), m->d.inv_l2[i]);
     }
     z[3] = zx[0];
     z[4] = zx[1];
@@ -152,7 +152,7 @@ void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
     g[1] = w[4];
     g[2] = w[5];
     for (int i = 0; i < RRR_NLEG; i++) {
-        mu[i] = rr_mul(w[i], m->d.inv_l2);
+        mu[i] = rr_mul(w[i], m->d.inv_l2[i]);
         /* P_i^T t_i = (sin psi, -cos psi, -b cos(phi + alpha_i - psi)) */
         real_t c3 = rr_dot2(ev->ca[i], ev->cp[i], ev->sa[i], ev->sp[i]);
         g[0] = rr_sub(g[0], rr_mul(mu[i], ev->sp[i]));
@@ -177,7 +177,7 @@ void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev,
         real_t psid = rr_add(thetadot[i], ydot[i]);
         real_t p2 = rr_mul(psid, psid);
         /* -l1 e(theta) thetadot^2 - l2 e(psi) psidot^2 + b e(phi + alpha) phidot^2 */
-        real_t l1t2 = rr_mul(m->l1, t2), l2p2 = rr_mul(m->l2, p2), bw2 = rr_mul(m->b, w2);
+        real_t l1t2 = rr_mul(m->l1[i], t2), l2p2 = rr_mul(m->l2[i], p2), bw2 = rr_mul(m->b, w2);
         gamma[2 * i] = rr_dot3(rr_neg(l1t2), ev->ct[i], rr_neg(l2p2), ev->cp[i], bw2, ev->ca[i]);
         gamma[2 * i + 1] = rr_dot3(rr_neg(l1t2), ev->st[i], rr_neg(l2p2), ev->sp[i], bw2, ev->sa[i]);
     }
@@ -205,7 +205,6 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
     if (!rr_all_finite(x, 3) || !rr_all_finite(xdot, 3) || !rr_all_finite(xddot, 3))
         return RRR_E_NONFINITE;
 
-    const real_t l1 = m->l1, l2 = m->l2;
     rrr_kin_eval_t ev;
     platform_trig(m, x[2], &ev);
     ev.sing_ik = RR(1.0);
@@ -216,13 +215,13 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         const real_t d2 = rr_dot2(dx, dx, dy, dy);
         /* position level: the constants as expressions and divisions, rounded once (a
          * rounded constant or a reciprocal's product shows in Q12.19 at the micrometre) */
-        const real_t cb = rr_div(rr_sub(d2, rr_dot2(l1, l1, l2, l2)), rr_mul(RR(2.0), rr_mul(l1, l2)));
+        const real_t cb = rr_div(rr_sub(d2, rr_dot2(m->l1[i], m->l1[i], m->l2[i], m->l2[i])), rr_mul(RR(2.0), rr_mul(m->l1[i], m->l2[i])));
         if (!rr_isfinite(cb) || !(cb >= RR(-1.0) && cb <= RR(1.0)))
             return RRR_E_UNREACHABLE;
         const real_t sb = rr_neg(rr_sqrt(rr_sub(RR(1.0), rr_mul(cb, cb)))); /* Delta_s(-1,-1,-1) */
         /* e(theta) is d turned back by the elbow's angle gamma, where
-         * D (cos gamma, sin gamma) = (l1 + l2 cb, l2 sb) and D^2 = d2: no inverse trigonometry */
-        const real_t k1 = rr_add(l1, rr_mul(l2, cb)), k2 = rr_mul(l2, sb);
+         * D (cos gamma, sin gamma) = (m->l1[i] + m->l2[i] cb, m->l2[i] sb) and D^2 = d2: no inverse trigonometry */
+        const real_t k1 = rr_add(m->l1[i], rr_mul(m->l2[i], cb)), k2 = rr_mul(m->l2[i], sb);
         ev.ct[i] = rr_div(rr_dot2(dx, k1, dy, k2), d2);
         ev.st[i] = rr_div(rr_dot2(dy, k1, rr_neg(dx), k2), d2);
         ev.cb[i] = cb;
@@ -242,16 +241,16 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         return err;
 
     /* Velocity: projecting leg i's velocity constraint on n_i removes betadot_i:
-     * l1 sin(beta_i) thetadot_i + A_i xdot = 0; its t_i part gives betadot_i. */
+     * m->l1[i] sin(beta_i) thetadot_i + A_i xdot = 0; its t_i part gives betadot_i. */
     real_t ydot[RRR_NY], inv_l1sb[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t axd = rr_dot3(ev.A[3 * i], xdot[0], ev.A[3 * i + 1], xdot[1], ev.A[3 * i + 2], xdot[2]);
-        inv_l1sb[i] = rr_div(RR(1.0), rr_mul(l1, ev.sb[i]));
+        inv_l1sb[i] = rr_div(RR(1.0), rr_mul(m->l1[i], ev.sb[i]));
         out->thetadot[i] = rr_neg(rr_mul(axd, inv_l1sb[i]));
         real_t c3 = rr_dot2(ev.ca[i], ev.cp[i], ev.sa[i], ev.sp[i]);
         real_t tpx = rr_dot3(ev.sp[i], xdot[0], rr_neg(ev.cp[i]), xdot[1], rr_neg(rr_mul(m->b, c3)), xdot[2]);
         out->betadot[i] =
-            rr_neg(rr_mul(rr_add(rr_mul(rr_add(rr_mul(l1, ev.cb[i]), l2), out->thetadot[i]), tpx), m->d.inv_l2));
+            rr_neg(rr_mul(rr_add(rr_mul(rr_add(rr_mul(m->l1[i], ev.cb[i]), m->l2[i]), out->thetadot[i]), tpx), m->d.inv_l2[i]));
         ydot[i] = out->betadot[i];
         ydot[3 + i] = xdot[i];
     }

@@ -58,8 +58,9 @@ static inline real_t rr_dot3(real_t a, real_t b, real_t c, real_t d, real_t e, r
 static inline real_t rr_from_int(long i) { return (real_t)i; }
 static inline real_t rr_from_double(double x) { return (real_t)x; }
 static inline double rr_to_double(real_t a) { return (double)a; }
-/* n / d for an integer count n (ticks): the time of tick n at rate d, say. */
-static inline real_t rr_ratio(long long n, real_t d) { return (real_t)n / d; }
+/* n / d for an integer count n (ticks): the time of tick n at rate d, say. A 32-bit count, so
+ * that a board converts it with one instruction (an int64 conversion is a library call). */
+static inline real_t rr_ratio(int32_t n, real_t d) { return (real_t)n / d; }
 /* n / d for two integers (a time in ns as seconds, say). */
 static inline real_t rr_from_ratio(long long n, long long d) { return (real_t)n / (real_t)d; }
 /* a b rounded to an unsigned count, for set-up (a duration times a rate); a, b >= 0. */

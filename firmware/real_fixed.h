@@ -109,7 +109,7 @@ static inline real_t rr_from_double(double x)
 }
 static inline double rr_to_double(real_t a) { return a == RR_NAN ? (double)NAN : (double)a / 524288.0; }
 /* n / d for an integer count n, rounded half away from zero: RR_NAN for |n| >= 2^24 */
-static inline real_t rr_ratio(long long n, real_t d)
+static inline real_t rr_ratio(int32_t n, real_t d)
 {
     if (d == RR_NAN || d == 0 || n >= (1LL << 24) || n <= -(1LL << 24))
         return RR_NAN;

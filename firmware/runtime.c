@@ -48,7 +48,7 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
  * accumulated rounding of h). */
 real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt)
 {
-    return rr_ratio((long long)(rt->tick - rt->traj_tick0), rt->cfg.tick_hz);
+    return rr_ratio((int32_t)(rt->tick - rt->traj_tick0), rt->cfg.tick_hz); /* to 2^31 ticks: 24 days at 1 kHz */
 }
 
 /* ---- the stages of a tick ------------------------------------------------ */
@@ -73,9 +73,9 @@ static rrr_err_t read_and_sense(rrr_runtime_t *rt)
 /* u = tau / B_s (R^T B_s = B_s on the active joints), then the voltage limit. */
 static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], int limited[RRR_NLEG])
 {
-    const real_t bs = rrr_model_bs(rt->m), umax = rt->cfg.u_max;
+    const real_t umax = rt->cfg.u_max;
     for (int i = 0; i < RRR_NLEG; i++) {
-        real_t u = rr_div(tau[i], bs); /* rounded once: a product with 1/B_s rounds twice */
+        real_t u = rr_div(tau[i], rrr_model_bs(rt->m, i)); /* rounded once: a product with 1/B_s rounds twice */
         if (!rr_isfinite(u)) {
             rt->fault_value = rr_from_int(i);
             return RRR_E_NONFINITE;
@@ -201,7 +201,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         rt->worst_ns = rt->frame.compute_ns;
     if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_driving(&rt->safety)) {
         rt->overruns++;
-        rt->fault_value = rr_from_ratio((long long)dt, 1000000000LL); /* [s] */
+        rt->fault_value = rr_ratio((int32_t)(rt->frame.compute_ns / 1000u), RR(1e6)); /* [s], to the us */
         rrr_rt_fault(rt, RRR_E_OVERRUN);
     }
     emit_telemetry(rt, t, x_d, &target); /* the estimate this tick used, before its update */

@@ -46,12 +46,14 @@ rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]
 }
 
 /* A motion may ask at most 80 % of what the drive gives: of the joint speed (the smaller of the
- * speed fault and the no-load speed u_max / (Ke r)) and of the voltage limit; the feedback
- * needs the rest. */
+ * speed fault and the slowest joint's no-load speed u_max / (Ke r)) and of the voltage limit;
+ * the feedback needs the rest. */
 #define DRIVE_SHARE RR(0.8)
 static rrr_err_t check_drive(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
-    const real_t no_load = rr_div(rt->cfg.u_max, rr_mul(rt->m->Ke, rt->m->r));
+    real_t no_load = rt->cfg.speed_fault;
+    for (int i = 0; i < RRR_NLEG; i++)
+        no_load = rr_min(no_load, rr_div(rt->cfg.u_max, rr_mul(rt->m->Ke[i], rt->m->r[i])));
     const rrr_drive_limits_t lim = {rr_mul(DRIVE_SHARE, rr_min(rt->cfg.speed_fault, no_load)),
                                     rr_mul(DRIVE_SHARE, rt->cfg.u_max)};
     return rrr_traj_check_drive(traj, rt->m, &lim, &rt->refused_at);

@@ -72,7 +72,6 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
     if (s->kind != RRR_TRAJ_MINJERK && s->kind != RRR_TRAJ_CIRCLE)
         return RRR_OK;
     const real_t span = s->kind == RRR_TRAJ_MINJERK ? s->T : rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(s->omega));
-    const real_t bs = rrr_model_bs(m);
     for (int k = 0; k <= 64; k++) {
         const real_t t = rr_mul(span, rr_from_ratio(k, 64));
         *t_fail = t;
@@ -93,7 +92,7 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
             return err;
         rrr_dyn_inverse(m, &ev, ik.thetadot, ydot, ik.thetaddot, tau);
         for (int i = 0; i < RRR_NLEG; i++)
-            if (!(rr_fabs(rr_div(tau[i], bs)) <= lim->u_max)) /* also false for NaN */
+            if (!(rr_fabs(rr_div(tau[i], rrr_model_bs(m, i))) <= lim->u_max)) /* also false for NaN */
                 return RRR_E_DRIVE;
     }
     return RRR_OK;

@@ -18,24 +18,26 @@ void plant_params_paper(plant_params_t *p)
     p->O[1][1] = 0.0;
     p->O[2][0] = L / 2;
     p->O[2][1] = L * sqrt(3.0) / 2;
-    p->l1 = 0.581;
-    p->l2 = 0.620;
+    for (int i = 0; i < 3; i++) { /* the same three legs */
+        p->l1[i] = 0.581;
+        p->l2[i] = 0.620;
+        p->m1[i] = 2.072;
+        p->J1[i] = 0.13;
+        p->m2[i] = 0.750;
+        p->J2[i] = 0.03;
+        p->r[i] = 10.0;
+        p->Jm[i] = 0.01;
+        p->Km[i] = 3.0;
+        p->Ke[i] = 0.1;
+        p->Ra[i] = 3.0;
+    }
     p->b = a / sqrt(3.0);
     p->alpha[0] = 7 * M_PI / 6;
     p->alpha[1] = -M_PI / 6;
     p->alpha[2] = M_PI / 2;
-    p->m1 = 2.072;
-    p->J1 = 0.13;
-    p->m2 = 0.750;
-    p->J2 = 0.03;
     p->m3 = 0.978;
     p->J3 = 0.007;
     p->g = 0.0;
-    p->r = 10.0;
-    p->Jm = 0.01;
-    p->Km = 3.0;
-    p->Ke = 0.1;
-    p->Ra = 3.0;
     p->La = 0.0;
     p->friction = 0.0;
     p->motor_damping = 1;
@@ -49,12 +51,12 @@ int plant_ik(const plant_params_t *p, const double x[3], double q[NQ])
         double bx = x[0] + p->b * cos(x[2] + p->alpha[i]) - p->O[i][0];
         double by = x[1] + p->b * sin(x[2] + p->alpha[i]) - p->O[i][1];
         double d2 = bx * bx + by * by;
-        double c = (d2 - p->l1 * p->l1 - p->l2 * p->l2) / (2 * p->l1 * p->l2);
+        double c = (d2 - p->l1[i] * p->l1[i] - p->l2[i] * p->l2[i]) / (2 * p->l1[i] * p->l2[i]);
         if (!(fabs(c) <= 1.0))
             return -1;
         double beta = -acos(c); /* sin(beta) < 0: Delta_s(-1,-1,-1) */
         /* angle of link 1 = direction to B minus the elbow's offset angle */
-        double k1 = p->l1 + p->l2 * cos(beta), k2 = p->l2 * sin(beta);
+        double k1 = p->l1[i] + p->l2[i] * cos(beta), k2 = p->l2[i] * sin(beta);
         q[i] = atan2(by * k1 - bx * k2, bx * k1 + by * k2);
         q[3 + i] = beta;
         q[6 + i] = x[i];
@@ -103,8 +105,8 @@ static void trig_eval(const plant_params_t *p, const double q[NQ], trig_t *t)
 static void constraint_residual(const plant_params_t *p, const double q[NQ], const trig_t *t, double phi[NC])
 {
     for (int i = 0; i < 3; i++) {
-        phi[2 * i] = p->O[i][0] + p->l1 * t->ct[i] + p->l2 * t->cp[i] - q[6] - p->b * t->ca[i];
-        phi[2 * i + 1] = p->O[i][1] + p->l1 * t->st[i] + p->l2 * t->sp[i] - q[7] - p->b * t->sa[i];
+        phi[2 * i] = p->O[i][0] + p->l1[i] * t->ct[i] + p->l2[i] * t->cp[i] - q[6] - p->b * t->ca[i];
+        phi[2 * i + 1] = p->O[i][1] + p->l1[i] * t->st[i] + p->l2[i] * t->sp[i] - q[7] - p->b * t->sa[i];
     }
 }
 
@@ -117,17 +119,17 @@ static void constraint_jacobian(const plant_params_t *p, const trig_t *t, const 
     for (int i = 0; i < 3; i++) {
         const double thd = qd[i], psd = qd[i] + qd[3 + i];
         double *rx = J + (2 * i) * NQ, *ry = J + (2 * i + 1) * NQ;
-        rx[i] = -p->l1 * t->st[i] - p->l2 * t->sp[i];
-        ry[i] = p->l1 * t->ct[i] + p->l2 * t->cp[i];
-        rx[3 + i] = -p->l2 * t->sp[i];
-        ry[3 + i] = p->l2 * t->cp[i];
+        rx[i] = -p->l1[i] * t->st[i] - p->l2[i] * t->sp[i];
+        ry[i] = p->l1[i] * t->ct[i] + p->l2[i] * t->cp[i];
+        rx[3 + i] = -p->l2[i] * t->sp[i];
+        ry[3 + i] = p->l2[i] * t->cp[i];
         rx[6] = -1.0;
         ry[7] = -1.0;
         rx[8] = p->b * t->sa[i];
         ry[8] = -p->b * t->ca[i];
         if (gamma) {
-            gamma[2 * i] = -p->l1 * t->ct[i] * thd * thd - p->l2 * t->cp[i] * psd * psd + p->b * t->ca[i] * w * w;
-            gamma[2 * i + 1] = -p->l1 * t->st[i] * thd * thd - p->l2 * t->sp[i] * psd * psd + p->b * t->sa[i] * w * w;
+            gamma[2 * i] = -p->l1[i] * t->ct[i] * thd * thd - p->l2[i] * t->cp[i] * psd * psd + p->b * t->ca[i] * w * w;
+            gamma[2 * i + 1] = -p->l1[i] * t->st[i] * thd * thd - p->l2[i] * t->sp[i] * psd * psd + p->b * t->sa[i] * w * w;
         }
     }
 }
@@ -151,11 +153,11 @@ void plant_constraints(const plant_params_t *p, const double q[NQ], const double
 }
 
 /* Leg i's 2x2 mass block over (theta_i, beta_i); derivation in DYNAMICS.md. */
-static void leg_mass(const plant_params_t *p, double cos_beta, double *mtt, double *mtb, double *mbb)
+static void leg_mass(const plant_params_t *p, int i, double cos_beta, double *mtt, double *mtb, double *mbb)
 {
-    const double k2 = p->m2 * p->l2 * p->l2 / 4 + p->J2; /* link 2 about its elbow A_i */
-    const double h = p->m2 * p->l1 * p->l2 * cos_beta;
-    *mtt = p->J1 + p->m1 * p->l1 * p->l1 / 4 + p->r * p->r * p->Jm + p->m2 * p->l1 * p->l1 + k2 + h;
+    const double k2 = p->m2[i] * p->l2[i] * p->l2[i] / 4 + p->J2[i]; /* link 2 about its elbow A_i */
+    const double h = p->m2[i] * p->l1[i] * p->l2[i] * cos_beta;
+    *mtt = p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4 + p->r[i] * p->r[i] * p->Jm[i] + p->m2[i] * p->l1[i] * p->l1[i] + k2 + h;
     *mtb = k2 + h / 2;
     *mbb = k2;
 }
@@ -165,7 +167,7 @@ void plant_mass_matrix(const plant_params_t *p, const double q[NQ], double M[NQ 
     memset(M, 0, sizeof(double) * NQ * NQ);
     for (int i = 0; i < 3; i++) {
         double mtt, mtb, mbb;
-        leg_mass(p, cos(q[3 + i]), &mtt, &mtb, &mbb);
+        leg_mass(p, i, cos(q[3 + i]), &mtt, &mtb, &mbb);
         M[i * NQ + i] = mtt;
         M[i * NQ + 3 + i] = mtb;
         M[(3 + i) * NQ + i] = mtb;
@@ -212,7 +214,7 @@ static void velocity_terms(const plant_params_t *p, const trig_t *t, const doubl
 {
     memset(c, 0, sizeof(double) * NQ);
     for (int i = 0; i < 3; i++) {
-        const double h = p->m2 * p->l1 * p->l2 * t->sb[i];
+        const double h = p->m2[i] * p->l1[i] * p->l2[i] * t->sb[i];
         const double td = qd[i], bd = qd[3 + i];
         c[i] = -h * (td * bd + bd * bd / 2);
         c[3 + i] = h * td * td / 2;
@@ -233,12 +235,12 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
         dcur[i] = 0;
         if (!open || !open[i]) {
             if (p->La > 0) {
-                drive = p->r * p->Km * cur[i];
-                dcur[i] = (u[i] - p->Ra * cur[i] - (p->motor_damping ? p->Ke * p->r * td : 0)) / p->La;
+                drive = p->r[i] * p->Km[i] * cur[i];
+                dcur[i] = (u[i] - p->Ra[i] * cur[i] - (p->motor_damping ? p->Ke[i] * p->r[i] * td : 0)) / p->La;
             } else {
-                drive = p->r * p->Km / p->Ra * u[i];
+                drive = p->r[i] * p->Km[i] / p->Ra[i] * u[i];
                 if (p->motor_damping)
-                    damp = p->r * p->r * p->Km * p->Ke / p->Ra * td;
+                    damp = p->r[i] * p->r[i] * p->Km[i] * p->Ke[i] / p->Ra[i] * td;
             }
         }
         F[i] += drive - damp;
@@ -253,8 +255,8 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
             pdiss += p->friction * (td * td + qd[3 + i] * qd[3 + i] + wb * wb);
         }
         if (p->g != 0) {
-            F[i] -= p->g * (p->m1 * p->l1 / 2 * t->ct[i] + p->m2 * (p->l1 * t->ct[i] + p->l2 / 2 * t->cp[i]));
-            F[3 + i] -= p->g * p->m2 * p->l2 / 2 * t->cp[i];
+            F[i] -= p->g * (p->m1[i] * p->l1[i] / 2 * t->ct[i] + p->m2[i] * (p->l1[i] * t->ct[i] + p->l2[i] / 2 * t->cp[i]));
+            F[3 + i] -= p->g * p->m2[i] * p->l2[i] / 2 * t->cp[i];
         }
     }
     F[7] -= p->g * p->m3;
@@ -282,7 +284,7 @@ static int accel_full(const plant_params_t *p, const double ca0[3], const double
     double inv[3][3]; /* each leg's inverse block: [i][0] = (tt), [i][1] = (tb), [i][2] = (bb) */
     for (int i = 0; i < 3; i++) {
         double mtt, mtb, mbb;
-        leg_mass(p, t.cb[i], &mtt, &mtb, &mbb);
+        leg_mass(p, i, t.cb[i], &mtt, &mtb, &mbb);
         const double det = mtt * mbb - mtb * mtb;
         inv[i][0] = mbb / det;
         inv[i][1] = -mtb / det;
@@ -441,9 +443,11 @@ int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const
 
 int plant_init(plant_t *pl, const plant_params_t *p, const double q[NQ], const double qd[NQ])
 {
-    if (!(p->l1 > 0 && p->l2 > 0 && p->b > 0 && p->m3 > 0 && p->J3 > 0 && p->Ra > 0 && p->r > 0 &&
-          p->La >= 0 && p->friction >= 0))
+    if (!(p->b > 0 && p->m3 > 0 && p->J3 > 0 && p->La >= 0 && p->friction >= 0))
         return -1;
+    for (int i = 0; i < 3; i++)
+        if (!(p->l1[i] > 0 && p->l2[i] > 0 && p->Ra[i] > 0 && p->r[i] > 0))
+            return -1;
     memset(pl, 0, sizeof *pl);
     pl->p = *p;
     alpha_trig(p, pl->alpha_c, pl->alpha_s);
@@ -464,8 +468,8 @@ double plant_energy(const plant_params_t *p, const double q[NQ], const double qd
     if (p->g != 0) {
         for (int i = 0; i < 3; i++) {
             const double ps = q[i] + q[3 + i];
-            V += p->m1 * (p->O[i][1] + p->l1 / 2 * sin(q[i])) +
-                 p->m2 * (p->O[i][1] + p->l1 * sin(q[i]) + p->l2 / 2 * sin(ps));
+            V += p->m1[i] * (p->O[i][1] + p->l1[i] / 2 * sin(q[i])) +
+                 p->m2[i] * (p->O[i][1] + p->l1[i] * sin(q[i]) + p->l2[i] / 2 * sin(ps));
         }
         V = p->g * (V + p->m3 * q[7]);
     }
@@ -479,13 +483,13 @@ double plant_energy_bodies(const plant_params_t *p, const double q[NQ], const do
         const double th = q[i], ps = q[i] + q[3 + i];
         const double w1 = qd[i], w2 = qd[i] + qd[3 + i];
         /* link 1: centre at O + (l1/2) e(theta) */
-        const double v1x = -p->l1 / 2 * sin(th) * w1, v1y = p->l1 / 2 * cos(th) * w1;
+        const double v1x = -p->l1[i] / 2 * sin(th) * w1, v1y = p->l1[i] / 2 * cos(th) * w1;
         /* link 2: centre at O + l1 e(theta) + (l2/2) e(psi) */
-        const double v2x = -p->l1 * sin(th) * w1 - p->l2 / 2 * sin(ps) * w2;
-        const double v2y = p->l1 * cos(th) * w1 + p->l2 / 2 * cos(ps) * w2;
-        T += 0.5 * (p->m1 * (v1x * v1x + v1y * v1y) + p->J1 * w1 * w1);
-        T += 0.5 * (p->m2 * (v2x * v2x + v2y * v2y) + p->J2 * w2 * w2);
-        T += 0.5 * p->Jm * (p->r * w1) * (p->r * w1); /* rotor spins r times the joint */
+        const double v2x = -p->l1[i] * sin(th) * w1 - p->l2[i] / 2 * sin(ps) * w2;
+        const double v2y = p->l1[i] * cos(th) * w1 + p->l2[i] / 2 * cos(ps) * w2;
+        T += 0.5 * (p->m1[i] * (v1x * v1x + v1y * v1y) + p->J1[i] * w1 * w1);
+        T += 0.5 * (p->m2[i] * (v2x * v2x + v2y * v2y) + p->J2[i] * w2 * w2);
+        T += 0.5 * p->Jm[i] * (p->r[i] * w1) * (p->r[i] * w1); /* rotor spins r times the joint */
     }
     T += 0.5 * (p->m3 * (qd[6] * qd[6] + qd[7] * qd[7]) + p->J3 * qd[8] * qd[8]);
     return T;

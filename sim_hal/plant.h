@@ -21,11 +21,13 @@
 
 typedef struct {
     double O[3][2];        /* base joints [m] */
-    double l1, l2, b;      /* link lengths, platform circumradius [m] */
+    double l1[3], l2[3];   /* link lengths, per leg [m] */
+    double b;              /* platform circumradius [m] */
     double alpha[3];       /* platform joint directions [rad] */
-    double m1, J1, m2, J2, m3, J3; /* masses [kg], inertias about the centres [kg m^2] */
+    double m1[3], J1[3], m2[3], J2[3]; /* links, per leg: masses [kg], inertias about the centres [kg m^2] */
+    double m3, J3;         /* the platform */
     double g;              /* gravity along -y of the robot plane [m/s^2] (0: horizontal) */
-    double r, Jm, Km, Ke, Ra; /* gearbox and DC motor */
+    double r[3], Jm[3], Km[3], Ke[3], Ra[3]; /* gearbox and DC motor, per leg */
     double La;             /* armature inductance [H]; 0 = off (the paper has none) */
     double friction;       /* viscous friction on the six revolute joints [N m s/rad]; 0 = off */
     int motor_damping;     /* 1: back-emf damping on (the paper); 0: off (for energy tests) */

@@ -62,7 +62,7 @@ static void check_ctc_exact(const rrr_model_t *m, const plant_params_t *p, doubl
         rrr_dyn_inverse(m, &ev, thd, yd, v, tau);
         double u[3];
         for (int i = 0; i < 3; i++)
-            u[i] = (double)(tau[i] / rrr_model_bs(m));
+            u[i] = (double)(tau[i] / rrr_model_bs(m, i));
         assert_int_equal(plant_accel(p, q, qd, u, NULL, NULL, qdd, NULL), 0);
         for (int i = 0; i < 3; i++)
             worst = fmax(worst, fabs(qdd[i] - (double)v[i]));
@@ -180,7 +180,7 @@ static void reduced_accel(reduced_t *rs, const double th[3], const double thd[3]
     }
     real_t f[3];
     for (int i = 0; i < 3; i++)
-        f[i] = rrr_model_bs(M) * rr_from_double(u[i]) - b[i]; /* (4): R^T B_s u = B_s u */
+        f[i] = rrr_model_bs(M, i) * rr_from_double(u[i]) - b[i]; /* (4): R^T B_s u = B_s u */
     la_lu_t lu;
     assert_int_equal(la_lu_factor(&lu, Mt, 3, 0), RRR_OK);
     la_lu_solve(&lu, f, 1);

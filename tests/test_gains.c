@@ -61,7 +61,7 @@ static void test_jury_matches_the_loop(void **st)
 {
     (void)st;
     const rrr_model_t *m = &rrr_model_paper;
-    const double M = rr_to_double(m->r) * rr_to_double(m->r) * rr_to_double(m->Jm);
+    const double M = rr_to_double(m->r[0]) * rr_to_double(m->r[0]) * rr_to_double(m->Jm[0]); /* the paper's legs are alike */
     int n_pd = 0, n_pid = 0, agree = 0, stable = 0;
     for (int k = 0; k < 4000; k++) {
         const double hz = 500 * pow(40.0, uni()), h = 1 / hz; /* 500 Hz .. 20 kHz */

@@ -153,11 +153,11 @@ static void test_structured_solves(void **st)
         la_matvec_t(Py, 6, 6, z, out6);
         for (int i = 0; i < 6; i++)
             assert_near(out6[i], rhs[i], TOL(1e-12, 1e-4));
-        /* det Phi_y vanishes with det A: |det Phi_y| = l2^3 |det A| */
+        /* det Phi_y vanishes with det A: |det Phi_y| = l2_1 l2_2 l2_3 |det A| */
         la_lu_t lu6;
         assert_int_equal(la_lu_factor(&lu6, Py, 6, 0), RRR_OK);
         double dA = fabs((double)ev.det);
-        assert_near(fabs((double)la_lu_det(&lu6)), pow((double)M->l2, 3) * dA, TOL(1e-12, 1e-5));
+        assert_near(fabs((double)la_lu_det(&lu6)), (double)M->l2[0] * (double)M->l2[1] * (double)M->l2[2] * dA, TOL(1e-12, 1e-5));
     }
 }
 
@@ -256,7 +256,7 @@ static void test_unreachable_and_singular(void **st)
     const real_t nanx[3] = {rr_from_double(NAN), RR(0.4), RR(0.0)};
     assert_int_equal(rrr_kin_ik(M, nanx, NULL, NULL, &ik), RRR_E_NONFINITE);
     /* leg 1 almost stretched: B_1 at 0.9999 (l1 + l2) from O_1, so |sin beta_1| -> 0 */
-    real_t D = RR(0.9999) * (M->l1 + M->l2), c45 = RR(0.70710678118654752);
+    real_t D = RR(0.9999) * (M->l1[0] + M->l2[0]), c45 = RR(0.70710678118654752);
     real_t xs[3] = {D * c45 - M->b * M->cos_alpha[0], D * c45 - M->b * M->sin_alpha[0], 0};
     assert_int_equal(rrr_kin_ik(M, xs, NULL, NULL, &ik), RRR_E_NEAR_SINGULAR);
     xs[0] += RR(0.01); /* and just beyond: unreachable */

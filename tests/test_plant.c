@@ -202,7 +202,7 @@ static void test_bad_parameters(void **st)
     const double far[3] = {2, 2, 0};
     assert_int_equal(plant_ik(&p, far, q), -1);
     plant_t pl;
-    p.Ra = 0;
+    p.Ra[1] = 0; /* one leg's */
     assert_int_equal(plant_init(&pl, &p, q, qd), -1);
 }
 
