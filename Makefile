@@ -47,7 +47,7 @@ PLATFORM_DIR := firmware/boards/stm32f4
 BOARDS := $(patsubst firmware/boards/%/board.mk,%,$(wildcard firmware/boards/*/board.mk))
 $(if $(wildcard $(BOARD_DIR)/board.mk),,$(error BOARD=$(BOARD): no such board (one of: $(BOARDS))))
 include $(BOARD_DIR)/board.mk
-LDLIBS := -lm
+LDLIBS := -lm $(shell pkg-config --libs yaml-0.1 2>/dev/null || echo -lyaml)
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
 ifeq ($(SAN),1)
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -63,7 +63,7 @@ VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 FW_SRC := $(wildcard firmware/*.c)
 # the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
 # runtime with its fault specs (apps/scenario.c, fault_spec.c), shared by the programs and tests
-SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c
+SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
 HOST_SRC := $(wildcard host/*.c)

@@ -1,7 +1,8 @@
 /*
  * rrr-kin - inverse and forward kinematics of the 3RRR robot from the shell.
- *   rrr-kin ik X Y PHI               -> theta1 theta2 theta3 beta1 beta2 beta3
- *   rrr-kin fk TH1 TH2 TH3 [X Y PHI] -> beta1 beta2 beta3 x y phi
+ *   rrr-kin [--robot FILE] ik X Y PHI               -> theta1 theta2 theta3 beta1 beta2 beta3
+ *   rrr-kin [--robot FILE] fk TH1 TH2 TH3 [X Y PHI] -> beta1 beta2 beta3 x y phi
+ * The robot: its description file (robots/README.md), the paper's by default.
  * Radians and metres, printed with %.12g. Bad input: a message on stderr, exit 2.
  */
 #include <errno.h>
@@ -11,11 +12,13 @@
 #include <string.h>
 
 #include "kinematics.h"
+#include "robot_file.h"
 
 static int usage(void)
 {
-    fprintf(stderr, "usage: rrr-kin ik X Y PHI\n"
-                    "       rrr-kin fk TH1 TH2 TH3 [X Y PHI]   (guess pose; default: base centroid, phi = 0)\n");
+    fprintf(stderr, "usage: rrr-kin [--robot FILE] ik X Y PHI\n"
+                    "       rrr-kin [--robot FILE] fk TH1 TH2 TH3 [X Y PHI]   (guess pose; default: base centroid, phi = 0)\n"
+                    "  --robot FILE   the robot's description (robots/README.md; default: the paper's robot)\n");
     return 2;
 }
 
@@ -34,7 +37,24 @@ static int parse(const char *s, real_t *out)
 
 int main(int argc, char **argv)
 {
+    static robot_desc_t desc;
+    static rrr_model_t model;
     const rrr_model_t *m = &rrr_model_paper;
+    if (argc >= 2 && strncmp(argv[1], "--robot", 7) == 0) { /* --robot FILE or --robot=FILE, first */
+        const char *path = argv[1][7] == '=' ? argv[1] + 8 : (argv[1][7] == '\0' && argc >= 3 ? argv[2] : NULL);
+        if (!path)
+            return usage();
+        char err[400];
+        if (robot_load(path, &desc, err, sizeof err)) {
+            fprintf(stderr, "rrr-kin: --robot %s\n", err);
+            return 2;
+        }
+        robot_to_model(&desc, &model);
+        m = &model;
+        const int used = argv[1][7] == '=' ? 1 : 2;
+        argv += used;
+        argc -= used;
+    }
     if (argc < 2)
         return usage();
     if (strcmp(argv[1], "ik") == 0) {

@@ -13,6 +13,7 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     memset(c, 0, sizeof *c);
     c->kind = kind;
     plant_params_paper(&c->plant);
+    c->model = rrr_model_paper;
     sim_hal_default_config(&c->hal);
     rrr_config_default(&c->rt);
     rrr_paper_scenario_t p; /* the paper's scenarios (firmware/paper.h); open loop and idle start at the PD's pose */
@@ -168,7 +169,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         rrr_config_t rc_cfg = c->rt;
         if (!c->hal.realtime)
             rc_cfg.check_compute_time = 0; /* host time is not the robot's: wait_tick reports overruns */
-        rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &rc_cfg, &hal);
+        rrr_err_t e = rrr_runtime_init(&rt, &c->model, &rc_cfg, &hal);
         if (e != RRR_OK) {
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
             return -1;

@@ -28,7 +28,8 @@ typedef struct {
     rrr_config_t rt;         /* tick rate, law, gains, estimator, limits */
     double est_init_error[6];/* yhat(0) - y(0) */
     sim_hal_config_t hal;    /* sensors, encoder, supply, faults, seed, pacing */
-    plant_params_t plant;
+    plant_params_t plant;    /* the simulated robot */
+    rrr_model_t model;       /* the controller's model of it (the paper's by default) */
     voltage_profile_t volts; /* open loop only */
     double metrics_from;     /* RMS and max errors over [metrics_from, end] (pd 0, pid 1) */
 } scenario_config_t;

@@ -1,5 +1,6 @@
 /* sim_args.c - see sim_args.h. */
 #include "sim_args.h"
+#include "robot_file.h"
 
 #include "cli.h"
 #include "fault_spec.h"
@@ -35,6 +36,9 @@ static const char *USAGE =
     "                          (the F405 board: 4200; default 0: continuous)\n"
     "  --plant-step S          plant RK4 step [s], a divisor of the tick (default: the tick in\n"
     "                          equal steps of at most 1 ms)\n"
+    "  --robot FILE            the robot description (robots/README.md) of the controller's model and\n"
+    "                          the plant (default: the paper's robot, robots/paper.yaml)\n"
+    "  --plant-robot FILE      the simulated robot alone: the model and the plant then differ\n"
     "  --seed N                seed of the noise and fault generator (default 1)\n"
     "  --inject KIND:JOINT@T   fault injection, repeatable: encoder-stuck, encoder-glitch=N,\n"
     "                          encoder-noise=SIGMA, motor-open, sink-fail, overrun=MS\n"
@@ -163,7 +167,7 @@ static int load_voltages(const char *path, volts_t *v)
 enum {
     O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_KP,
     O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PWM_STEPS, O_PLANT_STEP, O_SEED,
-    O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_HELP
+    O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_ROBOT, O_PLANT_ROBOT, O_HELP
 };
 static const struct option OPTIONS[] = {
     {"scenario", required_argument, NULL, O_SCENARIO},     {"replay", required_argument, NULL, O_REPLAY},
@@ -183,6 +187,7 @@ static const struct option OPTIONS[] = {
     {"missed-max", required_argument, NULL, O_MISSED_MAX}, {"lcm", required_argument, NULL, O_LCM},
     {"lcm-every", required_argument, NULL, O_LCM_EVERY},   {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
     {"auth-key", required_argument, NULL, O_AUTH_KEY},     {"heartbeat", required_argument, NULL, O_HEARTBEAT},
+    {"robot", required_argument, NULL, O_ROBOT},           {"plant-robot", required_argument, NULL, O_PLANT_ROBOT},
     {"help", no_argument, NULL, O_HELP},                   {NULL, 0, NULL, 0},
 };
 
@@ -379,8 +384,9 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
         if (cli_whole(opt, val, 4, 1000000000ull, &n))
             return 2;
         c->hal.counts_per_rev = (int32_t)n;
+        a->counts_set = 1;
         return 0;
-    case O_SUPPLY: return cli_number(opt, val, 0.1, 1000, "a supply voltage [V]", &c->hal.supply);
+    case O_SUPPLY: a->supply_set = 1; return cli_number(opt, val, 0.1, 1000, "a supply voltage [V]", &c->hal.supply);
     case O_PLANT_STEP: return cli_number(opt, val, 1e-7, 1e-2, "a plant step [s]", &c->hal.plant_step);
     case O_PWM_STEPS:
         if (cli_whole(opt, val, 0, 1000000, &n))
@@ -394,6 +400,8 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
         return 0;
     case O_LCM: a->lcm_url = val; return 0;
     case O_AUTH_KEY: a->auth_key = val; return 0;
+    case O_ROBOT: a->robot_path = val; return 0;
+    case O_PLANT_ROBOT: a->plant_robot_path = val; return 0;
     case O_HEARTBEAT:
         if (cli_number(opt, val, 0, 3600, "a heartbeat time [s] (0: off)", &v[0]))
             return 2;
@@ -403,9 +411,39 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     }
 }
 
+/* --robot sets the controller's model and the plant, --plant-robot the plant alone; the plant's
+ * encoder and supply come with it unless --counts or --supply were given. */
+static int apply_robots(sim_args_t *a, scenario_config_t *c)
+{
+    static robot_desc_t model_robot, plant_robot; /* the model's source points at its path */
+    char err[400];
+    const robot_desc_t *plant = NULL;
+    if (a->robot_path) {
+        if (robot_load(a->robot_path, &model_robot, err, sizeof err))
+            return cli_fail("--robot %s", err);
+        robot_to_model(&model_robot, &c->model);
+        plant = &model_robot;
+    }
+    if (a->plant_robot_path) {
+        if (robot_load(a->plant_robot_path, &plant_robot, err, sizeof err))
+            return cli_fail("--plant-robot %s", err);
+        plant = &plant_robot;
+    }
+    if (plant) {
+        robot_to_plant(plant, &c->plant);
+        if (!a->counts_set)
+            c->hal.counts_per_rev = plant->counts_per_rev;
+        if (!a->supply_set)
+            c->hal.supply = plant->supply;
+    }
+    return 0;
+}
+
 /* The checks that need every option: refuse a bad configuration before any file is written. */
 static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen)
 {
+    if (apply_robots(a, c))
+        return 2;
     if ((a->rt.priority > 0 || a->rt.cpu >= 0) && !c->hal.realtime)
         return cli_fail("--rt-priority and --cpu apply to a paced run (--realtime)");
     if (a->summary_json && cli_out_check("--summary-json", a->summary_json))
@@ -445,7 +483,7 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
         return cli_fail("--x0: the start pose is unreachable");
     if (c->kind != SCEN_OPENLOOP) {
         rrr_traj_t tr;
-        e = rrr_traj_set(&tr, &rrr_model_paper, &c->traj);
+        e = rrr_traj_set(&tr, &c->model, &c->traj);
         if (e != RRR_OK)
             return cli_fail("the desired motion is refused: %s", rrr_strerror(e));
     }

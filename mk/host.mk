@@ -26,7 +26,7 @@ $(BUILD)/libfw.a: $(FW_OBJ)
 $(BUILD)/libsim.a: $(SIM_OBJ)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/libfw.a
+$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/obj/apps/robot_file.o $(BUILD)/obj/sim_hal/plant.o $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 

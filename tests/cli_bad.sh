@@ -35,6 +35,27 @@ O=$T/out.csv
 printf 't,u1,u2,u3\n0,1,-1,0.5\n0.2,0,0,0\n' > $T/v.csv
 P="--scenario pd --duration 0.05 --csv $O"
 
+# ---- robot description files (robots/README.md): the key path and the reason ----
+R=robots/paper.yaml
+robot() { # NAME SED: a copy of the paper's file changed by SED
+    sed "$2" $R > "$T/$1.yaml"
+}
+robot mass 's/mass: 0.978/mass: -1/';                    refuse 2 "platform\.mass: must be positive" $O $S $P --robot $T/mass.yaml
+robot nokey 's/^gravity.*$//';                           refuse 2 "missing key 'gravity'" $O $S $P --robot $T/nokey.yaml
+robot extra 's/^supply: 48.0/supply: 48.0\ncolour: red/'; refuse 2 "unknown key 'colour'" $O $S $P --robot $T/extra.yaml
+robot nan 's/length: 0.581/length: .nan/';               refuse 2 "link1\.length: .*NaN" $O $S $P --robot $T/nan.yaml
+robot two 's/^link1: .*$/link1: [{length: 0.581, mass: 2.072, inertia: 0.13}, {length: 0.581, mass: 2.072, inertia: 0.13}]/'
+refuse 2 "link1: .*per leg \(3\), got 2" $O $S $P --robot $T/two.yaml
+robot leg 's/^link2: .*$/link2: [{length: 0.62, mass: 0.75, inertia: 0.03}, {length: 0.62, mass: 0.75, inertia: 0.03}, {length: 0.62, mass: 0, inertia: 0.03}]/'
+refuse 2 "link2\[2\]\.mass: must be positive" $O $S $P --robot $T/leg.yaml
+robot far 's/^base: .*$/base: [[0.0, 0.0], [4.2, 0.0], [0.6, 1.0392304845413263]]/'
+refuse 2 "no pose .* assembles in the working mode" $O $S $P --robot $T/far.yaml
+robot word 's/resistance: 3.0/resistance: abc/';         refuse 2 "drive\.resistance: must be a number" $O $S $P --plant-robot $T/word.yaml
+robot cpr 's/counts_per_rev: 100000/counts_per_rev: 1000.5/'; refuse 2 "encoder\.counts_per_rev: must be a whole" $O $S $P --robot $T/cpr.yaml
+robot yaml 's/^name: .*$/name: [a/';                      refuse 2 "not YAML" $O $S $P --robot $T/yaml.yaml
+refuse 2 "No such file" $O $S $P --robot $T/none.yaml
+refuse 2 "link1\.length: .*NaN" - $B/rrr-kin --robot $T/nan.yaml ik 0.4 0.35 0
+
 # ---- rrr-sim: numbers, whole and in range ----
 refuse 2 "duration.*1e\+06" $O $S $P --duration 1e16
 refuse 2 "duration" $O $S $P --duration 1e300

@@ -1,0 +1,47 @@
+/*
+ * robot_file.h - a robot description file (robots/README.md) into the firmware's model and the
+ * plant's parameters. Host code: parsed with libyaml; the firmware never parses (a board's
+ * model is generated from the file at build time, apps/robot_gen.c).
+ *
+ * Every key is required and no other is allowed; a value that cannot be is refused with its key
+ * path ("link1[2].mass: must be positive, got -1"). A geometry for which no pose near the base's
+ * centre assembles in the working mode (Delta_s(-1,-1,-1), det A < 0) is refused too.
+ */
+#ifndef RRR_ROBOT_FILE_H
+#define RRR_ROBOT_FILE_H
+
+#include <stdint.h>
+
+#include "model.h"
+#include "plant.h"
+
+typedef struct {
+    char name[64];
+    double base[3][2];            /* O_i [m] */
+    double radius;                /* platform circumradius b [m] */
+    double alpha[3];              /* platform joint directions [rad] */
+    double m3, J3;                /* platform mass [kg], inertia about its centre [kg m^2] */
+    double l1[3], m1[3], J1[3];   /* link 1 per leg */
+    double l2[3], m2[3], J2[3];   /* link 2 per leg */
+    double r[3], Jm[3], Km[3], Ke[3], Ra[3]; /* drive per leg */
+    double friction;              /* viscous, on the revolute joints [N m s/rad] */
+    double gravity;               /* along -y of the robot plane [m/s^2] */
+    int32_t counts_per_rev;       /* encoder counts per joint revolution */
+    double supply;                /* [V] */
+    char path[256];               /* the file it came from */
+    uint32_t hash;                /* FNV-1a of its bytes */
+} robot_desc_t;
+
+/* Read and check FILE. 0, or -1 with the reason ("FILE: key.path: why") in err. */
+int robot_load(const char *path, robot_desc_t *d, char *err, unsigned errlen);
+
+/* The paper's robot, as robots/paper.yaml describes it (no file needed). */
+void robot_paper(robot_desc_t *d);
+
+/* The firmware's model of the robot (derived constants filled; source = the file's path). */
+void robot_to_model(const robot_desc_t *d, rrr_model_t *m);
+
+/* The plant's parameters (damping on, no inductance, the file's friction and gravity). */
+void robot_to_plant(const robot_desc_t *d, plant_params_t *p);
+
+#endif
