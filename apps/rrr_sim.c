@@ -50,6 +50,7 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
     const char *name = c->kind == SCEN_PD    ? "pd"
                        : c->kind == SCEN_PID ? "pid"
                        : c->kind == SCEN_IDLE ? "idle"
+                       : c->kind == SCEN_EXCITE ? "excite"
                                               : "openloop";
     printf("scenario            %s (%g s at %g Hz, %s sensors)\n", name, c->duration, rr_to_double(c->rt.tick_hz),
            c->hal.ideal_sensors ? "ideal" : "encoder");

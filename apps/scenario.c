@@ -24,6 +24,16 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     c->traj = p.traj;
     c->metrics_from = p.metrics_from;
     c->duration = kind == SCEN_OPENLOOP ? 1.0 : kind == SCEN_IDLE ? 10.0 : p.duration;
+    if (kind == SCEN_EXCITE) {
+        c->x0[0] = 0.33, c->x0[1] = 0.37, c->x0[2] = -0.12;
+        c->traj.kind = RRR_TRAJ_EXCITE;
+        for (int i = 0; i < 3; i++)
+            c->traj.x1[i] = rr_from_double(c->x0[i]);
+        c->traj.radius = RR(0.05);
+        c->traj.phi = RR(0.1);
+        c->traj.omega = RR(2.5132741228718345); /* a 2.5 s period: harmonics up to 3.6 Hz */
+        c->duration = 20.0;
+    }
 }
 
 typedef struct {

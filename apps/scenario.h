@@ -10,7 +10,9 @@
 #include "runtime.h"
 #include "sim_hal.h"
 
-typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2, SCEN_IDLE = 3 } scenario_kind_t;
+typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2, SCEN_IDLE = 3, SCEN_EXCITE = 4 } scenario_kind_t;
+/* SCEN_EXCITE: the PD law (it needs no inertial model) on the persistently exciting motion
+ * (trajectory.h, EXCITE) for identification: 20 s, eight periods, within 10 cm and 0.2 rad. */
 /* SCEN_IDLE: the robot at rest at x0, the runtime idle with its estimator running,
  * waiting for commands (from the between hook). */
 

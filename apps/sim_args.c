@@ -14,9 +14,10 @@
 #include <string.h>
 
 static const char *USAGE =
-    "usage: rrr-sim --scenario openloop|pd|pid|idle [options]\n"
+    "usage: rrr-sim --scenario openloop|pd|pid|idle|excite [options]\n"
     "       rrr-sim --replay LOG   (feed a recorded run's joint readings back through the firmware)\n"
-    "  --duration S            run time [s] (openloop 1, pd 3, pid 5)\n"
+    "  --duration S            run time [s] (openloop 1, pd 3, pid 5, excite 20; excite: a persistently\n"
+    "                          exciting motion under PD, for rrr-identify)\n"
     "  --csv OUT               write the run as CSV (one row every --csv-every s)\n"
     "  --csv-every S           CSV row interval [s] (default 0.01)\n"
     "  --x0 X,Y,PHI            start pose, at rest (pd 0.36,0.38,0.2; pid 0.40,0.38,0.02)\n"
@@ -24,6 +25,8 @@ static const char *USAGE =
     "  --xd X,Y,PHI            pd: target pose (default 0.45,0.51,0)\n"
     "  --move T                pd: a minimum-jerk move of T s to the target instead of a step\n"
     "  --circle CX,CY,R,W      pid: circle centre, radius [m], angular speed [rad/s] (0.30,0.40,0.12,pi/2)\n"
+    "  --excite A,PHI,W        excite: position and orientation amplitudes [m, rad], fundamental [rad/s]\n"
+    "                          (0.05,0.1,2.5133: a 2.5 s period, harmonics 1 to 9)\n"
     "  --kp V[,V,V] --kd V[,V,V] --ki V[,V,V]   gains (pd 950/120; pid 2850/250/100)\n"
     "  --tick-hz HZ            control rate, 500..20000 (default 1000)\n"
     "  --K V[,V x6]            estimator gain K (default 100)\n"
@@ -165,7 +168,7 @@ static int load_voltages(const char *path, volts_t *v)
 }
 
 enum {
-    O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_KP,
+    O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_EXCITE, O_KP,
     O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PWM_STEPS, O_PLANT_STEP, O_SEED,
     O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_ROBOT, O_PLANT_ROBOT, O_HELP
 };
@@ -175,6 +178,7 @@ static const struct option OPTIONS[] = {
     {"csv-every", required_argument, NULL, O_CSV_EVERY},   {"x0", required_argument, NULL, O_X0},
     {"voltages", required_argument, NULL, O_VOLTAGES},     {"xd", required_argument, NULL, O_XD},
     {"move", required_argument, NULL, O_MOVE},             {"circle", required_argument, NULL, O_CIRCLE},
+    {"excite", required_argument, NULL, O_EXCITE},
     {"kp", required_argument, NULL, O_KP},                 {"kd", required_argument, NULL, O_KD},
     {"ki", required_argument, NULL, O_KI},                 {"tick-hz", required_argument, NULL, O_TICK_HZ},
     {"K", required_argument, NULL, O_K},                   {"estimator", required_argument, NULL, O_ESTIMATOR},
@@ -365,6 +369,16 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
         c->traj.radius = rr_from_double(v[2]);
         c->traj.omega = rr_from_double(v[3]);
         return 0;
+    case O_EXCITE:
+        if (cli_list(opt, val, 3, 0, 0, 100, "A,PHI,W [m, rad, rad/s]", v))
+            return 2;
+        if (!(v[2] > 0))
+            return cli_fail("%s '%s': the fundamental W must be positive", opt, val);
+        c->traj.radius = rr_from_double(v[0]);
+        c->traj.phi = rr_from_double(v[1]);
+        c->traj.omega = rr_from_double(v[2]);
+        a->excite_set = 1;
+        return 0;
     case O_KP:
     case O_KD:
     case O_KI: return set_gains(c, id, opt, val);
@@ -444,6 +458,11 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
 {
     if (apply_robots(a, c))
         return 2;
+    if (a->excite_set && c->kind != SCEN_EXCITE)
+        return cli_fail("--excite applies to --scenario excite");
+    if (c->kind == SCEN_EXCITE) /* the motion starts at rest where the robot is */
+        for (int k = 0; k < 3; k++)
+            c->traj.x1[k] = rr_from_double(c->x0[k]);
     if ((a->rt.priority > 0 || a->rt.cpu >= 0) && !c->hal.realtime)
         return cli_fail("--rt-priority and --cpu apply to a paced run (--realtime)");
     if (a->summary_json && cli_out_check("--summary-json", a->summary_json))
@@ -546,7 +565,7 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
         return 0;
     }
     if (rc == 0 && !scen)
-        rc = cli_fail("--scenario is required (openloop, pd, pid or idle; see --help)");
+        rc = cli_fail("--scenario is required (openloop, pd, pid, idle or excite; see --help)");
     if (rc == 0) {
         if (strcmp(scen, "openloop") == 0)
             scenario_default(&c, SCEN_OPENLOOP);
@@ -556,8 +575,10 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
             scenario_default(&c, SCEN_PID);
         else if (strcmp(scen, "idle") == 0)
             scenario_default(&c, SCEN_IDLE);
+        else if (strcmp(scen, "excite") == 0)
+            scenario_default(&c, SCEN_EXCITE);
         else
-            rc = cli_fail("--scenario '%s': expected openloop, pd, pid or idle", scen);
+            rc = cli_fail("--scenario '%s': expected openloop, pd, pid, idle or excite", scen);
     }
     for (int k = 0; rc == 0 && k < n; k++) {
         char name[40];

@@ -153,10 +153,14 @@ static inline real_t rr_min(real_t a, real_t b) { return a < b ? a : b; }
 
 /* Set-up code in a file that is otherwise the tick's: built for size where the compiler can
  * (GCC and Clang's cold attribute), so that the board image keeps within its flash. */
+/* RRR_NOINLINE: a function the tick and the set-up both call, kept as one copy (an inlined
+ * copy in the tick would double it in the image for a call's few cycles). */
 #if defined(__GNUC__)
 #define RRR_COLD __attribute__((cold))
+#define RRR_NOINLINE __attribute__((noinline))
 #else
 #define RRR_COLD
+#define RRR_NOINLINE
 #endif
 
 /* 1 when none of v[0..n-1] is NaN, infinite (or, in fixed point, RR_NAN). */

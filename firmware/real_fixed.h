@@ -86,6 +86,9 @@ static inline real_t rr_div(real_t a, real_t b)
     return rr_fx_div_round((int64_t)a * ((int64_t)1 << RR_FRAC), b);
 }
 static inline real_t rr_fabs(real_t a) { return a < 0 ? rr_neg(a) : a; }
+/* the largest whole number <= a: the fraction's bits cleared (two's complement rounds toward
+ * -inf); exact, and RR_NAN stays RR_NAN (its fraction bits are zero) */
+static inline real_t rr_floor(real_t a) { return (real_t)((uint32_t)a & ~(((uint32_t)1 << RR_FRAC) - 1u)); }
 static inline real_t rr_max(real_t a, real_t b)
 {
     return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a > b ? a : b);

@@ -1,10 +1,33 @@
 #include "trajectory.h"
 #include <stddef.h>
 
-void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
+/* EXCITE (trajectory.h): the time taken modulo the period first, so that n w t stays within
+ * 18 pi (Q12.19's range holds 4096) however long the run */
+RRR_COLD static void excite(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
                    real_t xdd[RRR_NLEG])
 {
+    const real_t period = rr_div(rr_mul(RR(2.0), RR_PI), s->omega);
+    const real_t turns = rr_floor(rr_div(t, period));
+    const real_t wt = rr_mul(s->omega, rr_sub(t, rr_mul(turns, period)));
+    for (int j = 0; j < RRR_NLEG; j++) {
+        const real_t a = rr_div(j < 2 ? s->radius : s->phi, RR(3.0));
+        x[j] = s->x1[j], xd[j] = xdd[j] = RR(0.0);
+        for (int k = 0; k < 3; k++) {
+            const real_t n = rr_from_int(1 + j + 3 * k), nw = rr_mul(n, s->omega);
+            real_t sn, cs;
+            rr_sincos(rr_mul(n, wt), &sn, &cs);
+            x[j] = rr_add(x[j], rr_mul(a, rr_sub(RR(1.0), cs)));
+            xd[j] = rr_add(xd[j], rr_mul(rr_mul(a, nw), sn));
+            xdd[j] = rr_add(xdd[j], rr_mul(rr_mul(rr_mul(a, nw), nw), cs));
+        }
+    }
+}
+
+RRR_NOINLINE void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
+                                real_t xdd[RRR_NLEG])
+{
     switch (s->kind) {
+    case RRR_TRAJ_EXCITE: excite(s, t, x, xd, xdd); return;
     case RRR_TRAJ_MINJERK: {
         real_t tau = rr_div(t, s->T);
         if (!rr_isfinite(tau) || tau > RR(1.0))

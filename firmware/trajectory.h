@@ -2,8 +2,12 @@
  * trajectory.h - desired platform motion x_d(t) and its joint-space image.
  *
  * Kinds: HOLD a pose (the paper's PD case: a step to x_d), a MINJERK move
- * between two poses over T seconds (then holding the end pose), and a CIRCLE
- *   x_d(t) = (cx + R cos(w t + phase), cy + R sin(w t + phase), phi).
+ * between two poses over T seconds (then holding the end pose), a CIRCLE
+ *   x_d(t) = (cx + R cos(w t + phase), cy + R sin(w t + phase), phi),
+ * and EXCITE, a persistently exciting motion for identification: from rest at x1, each
+ * coordinate a sum of three harmonics of w, none shared between coordinates,
+ *   x_d,j(t) = x1_j + (a_j / 3) sum_k (1 - cos(n_jk w t)),  n = {1 4 7}, {2 5 8}, {3 6 9},
+ * a = (R, R, phi): the platform stays within [x1, x1 + 2a] and the motion repeats every 2 pi / w.
  * Each yields x_d, xdot_d, xddot_d; inverse kinematics gives theta_d,
  * thetadot_d, thetaddot_d. rrr_traj_set samples the whole path and refuses
  * it (the robot never starts) when any sample is unreachable or near a
@@ -14,18 +18,18 @@
 
 #include "dynamics.h"
 
-typedef enum { RRR_TRAJ_HOLD = 0, RRR_TRAJ_MINJERK = 1, RRR_TRAJ_CIRCLE = 2 } rrr_traj_kind_t;
+typedef enum { RRR_TRAJ_HOLD = 0, RRR_TRAJ_MINJERK = 1, RRR_TRAJ_CIRCLE = 2, RRR_TRAJ_EXCITE = 3 } rrr_traj_kind_t;
 
 typedef struct {
     rrr_traj_kind_t kind;
     real_t x0[RRR_NLEG];  /* MINJERK start pose */
-    real_t x1[RRR_NLEG];  /* HOLD pose, MINJERK end pose */
+    real_t x1[RRR_NLEG];  /* HOLD pose, MINJERK end pose, EXCITE start pose */
     real_t T;             /* MINJERK duration [s] */
     real_t centre[2];     /* CIRCLE centre [m] */
-    real_t radius;        /* [m] */
-    real_t omega;         /* [rad/s], sign sets the direction (> 0 counter-clockwise) */
+    real_t radius;        /* [m]; EXCITE: the position amplitude a */
+    real_t omega;         /* [rad/s], sign sets the direction (> 0 counter-clockwise); EXCITE: w > 0 */
     real_t phase;         /* [rad] */
-    real_t phi;           /* the platform's constant orientation on the circle [rad] */
+    real_t phi;           /* the platform's constant orientation on the circle [rad]; EXCITE: its amplitude */
 } rrr_traj_spec_t;
 
 typedef struct {
@@ -42,7 +46,7 @@ typedef struct {
     real_t u_max;         /* the most voltage the motion may ask of a motor [V] */
 } rrr_drive_limits_t;
 
-/* A MINJERK or CIRCLE path against the drive: at 64 points along it (a circle's whole period)
+/* A MINJERK, CIRCLE or EXCITE path against the drive: at 64 points along it (a period)
  * the joint speeds of its inverse kinematics within speed_max and the voltages its inverse
  * dynamics needs, (M_theta thetaddot_d + C_theta thetadot_d + D_theta thetadot_d + g) / B_s, within
  * u_max. RRR_OK (HOLD: nothing to check), or RRR_E_DRIVE with *t_fail the path time [s] of the

@@ -19,7 +19,8 @@ static int finite_spec(const rrr_traj_spec_t *s)
 
 rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_spec_t *spec)
 {
-    if (spec->kind != RRR_TRAJ_HOLD && spec->kind != RRR_TRAJ_MINJERK && spec->kind != RRR_TRAJ_CIRCLE)
+    if (spec->kind != RRR_TRAJ_HOLD && spec->kind != RRR_TRAJ_MINJERK && spec->kind != RRR_TRAJ_CIRCLE &&
+        spec->kind != RRR_TRAJ_EXCITE)
         return RRR_E_ARG;
     if (!finite_spec(spec))
         return RRR_E_NONFINITE;
@@ -27,11 +28,14 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
         return RRR_E_ARG;
     if (spec->kind == RRR_TRAJ_CIRCLE && (!(spec->radius > RR(0.0)) || spec->omega == RR(0.0)))
         return RRR_E_ARG;
+    if (spec->kind == RRR_TRAJ_EXCITE && (!(spec->radius >= RR(0.0)) || !(spec->phi >= RR(0.0)) ||
+                                          !(spec->omega > RR(0.0)) || !(spec->omega <= RR(100.0))))
+        return RRR_E_ARG;
     /* sample the whole path: every sample must be reachable and clear of singularities */
     const int n = spec->kind == RRR_TRAJ_HOLD ? 1 : 256;
     const real_t span = spec->kind == RRR_TRAJ_MINJERK ? spec->T
-                        : spec->kind == RRR_TRAJ_CIRCLE ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
-                                                        : RR(0.0);
+                        : spec->kind != RRR_TRAJ_HOLD ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
+                                                      : RR(0.0);
     rrr_ik_t ik;
     for (int k = 0; k <= n; k++) {
         real_t x[3], xd[3], xdd[3];
@@ -69,7 +73,7 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
                                real_t *t_fail)
 {
     const rrr_traj_spec_t *s = &traj->spec;
-    if (s->kind != RRR_TRAJ_MINJERK && s->kind != RRR_TRAJ_CIRCLE)
+    if (s->kind == RRR_TRAJ_HOLD)
         return RRR_OK;
     const real_t span = s->kind == RRR_TRAJ_MINJERK ? s->T : rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(s->omega));
     for (int k = 0; k <= 64; k++) {
