@@ -47,7 +47,8 @@ PLATFORM_DIR := firmware/boards/stm32f4
 BOARDS := $(patsubst firmware/boards/%/board.mk,%,$(wildcard firmware/boards/*/board.mk))
 $(if $(wildcard $(BOARD_DIR)/board.mk),,$(error BOARD=$(BOARD): no such board (one of: $(BOARDS))))
 include $(BOARD_DIR)/board.mk
-LDLIBS := -lm $(shell pkg-config --libs yaml-0.1 2>/dev/null || echo -lyaml)
+YAML_LIBS = $(shell pkg-config --libs yaml-0.1 2>/dev/null || echo -lyaml)
+LDLIBS := -lm $(YAML_LIBS)
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
 ifeq ($(SAN),1)
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -89,7 +90,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 # first), and to build another variant (REAL=, SAN=, FUZZ_TIME=, BUILD=), whose variables differ.
 # Goals of one variant go in one call, built in the order given.
 .SECONDARY:
-.PHONY: all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
+.PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
   lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image
 all:
@@ -105,6 +106,7 @@ help:
 	@echo "  make run        the paper's PD and PID scenarios: LCM file:// logs, CSVs, plots in build/run/"
 	@echo "  make test       the whole suite (what .ci/run runs)"
 	@echo "  make bench      tick cost, plant speed, image size: a table and build/bench/results.json"
+	@echo "  make robustness both laws on plants off the model (masses, drive, lengths): a table"
 	@echo "  make live       a scenario in real time on LCM's default udpm URL (LIVE_SCENARIO, LIVE_DURATION)"
 	@echo "  make spy        lcm-spy with the project's types (SPY_URL)"
 	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (for any machine with pip)"

@@ -25,6 +25,8 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->k3 = rr_mul(rr_mul(wh, cfg->wo), cfg->wo);
     o->ks = rr_div(h, cfg->slow_time);
     o->kl = rr_div(h, cfg->long_time);
+    o->kf = rr_div(wh, RR(3.0)); /* the fast envelope decays over 3 / wo, the observer's own lag */
+    o->rpc = RR(0.0);             /* an ideal reading until the caller says otherwise */
     rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
 }
@@ -32,9 +34,18 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
 void rrr_dobs_reset(rrr_dobs_t *o)
 {
     o->started = 0;
+    o->relatch = 0;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
-        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->d_slow[i] = o->a_slow[i] = o->d_long[i] = o->a_long[i] = RR(0.0);
+        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->d_long[i] =
+            o->s_long[i] = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
+        o->still_theta[i] = o->still_x[i] = o->still_v[i] = o->still_dv[i] = o->still_uv[i] = o->still_ux[i] =
+            o->still_t[i] = RR(0.0);
+        o->drift_theta[i] = o->drift_x[i] = o->drift_v[i] = o->drift_dv[i] = o->drift_uv[i] = o->drift_ux[i] =
+            o->drift_t[i] = RR(0.0);
+    }
 }
 
 /* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta (eq. 4), at the
@@ -42,26 +53,40 @@ void rrr_dobs_reset(rrr_dobs_t *o)
  * term, and w has no sensing lag. d holds n at the sensed thetadot; the damping is moved to w,
  * n + D (w - thetadot) (the Coriolis terms, quadratic in small speeds, stay at thetadot). Held
  * over the tick, the damping acts on the velocity at the tick's middle, w + a h / 2, not its
- * start: a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration). */
+ * start: a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration).
+ * s_i = sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|): the size of the model's terms as they reach
+ * joint i through the coupling, which a relative error of any leg's inertias, drive constants or
+ * velocity terms scales (the net a can be small while the terms are not: a drive that balances
+ * its damping; and one leg's error moves the others). */
 static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
-                             const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG])
+                             const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG],
+                             real_t s[RRR_NLEG])
 {
     real_t Minv[9], det;
     rrr_err_t err = la_inv3(d->M, Minv, &det);
     if (err != RRR_OK)
         return err;
-    real_t f[RRR_NLEG], corr[RRR_NLEG];
-    for (int i = 0; i < RRR_NLEG; i++)
-        f[i] = rr_sub(rr_sub(rr_mul(rrr_model_bs(m, i), u[i]), d->n[i]),
-                      rr_mul(rrr_model_ds(m, i), rr_sub(w[i], thetadot[i])));
-    la_mat3_vec(Minv, f, a);
+    real_t fb[RRR_NLEG], fn[RRR_NLEG], ab[RRR_NLEG], an[RRR_NLEG], corr[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        fb[i] = rr_mul(rrr_model_bs(m, i), u[i]);
+        fn[i] = rr_add(d->n[i], rr_mul(rrr_model_ds(m, i), rr_sub(w[i], thetadot[i])));
+    }
+    la_mat3_vec(Minv, fb, ab);
+    la_mat3_vec(Minv, fn, an);
     const real_t h2 = rr_mul(RR(0.5), h);
-    for (int i = 0; i < RRR_NLEG; i++)
-        f[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
-    la_mat3_vec(Minv, f, corr);
+    real_t F[RRR_NLEG]; /* the size of each joint's terms, |B_s u| + |n| */
+    for (int j = 0; j < RRR_NLEG; j++)
+        F[j] = rr_add(rr_fabs(fb[j]), rr_fabs(fn[j]));
+    for (int i = 0; i < RRR_NLEG; i++) {
+        a[i] = rr_sub(ab[i], an[i]);
+        /* through the coupling: an error in leg j's terms moves joint i by Minv_ij of it */
+        s[i] = rr_dot3(rr_fabs(Minv[3 * i]), F[0], rr_fabs(Minv[3 * i + 1]), F[1], rr_fabs(Minv[3 * i + 2]), F[2]);
+        fb[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
+    }
+    la_mat3_vec(Minv, fb, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);
-        if (!rr_isfinite(a[i]))
+        if (!rr_isfinite(a[i]) || !rr_isfinite(s[i]))
             return RRR_E_NONFINITE;
     }
     return RRR_OK;
@@ -72,7 +97,7 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
                          const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG])
 {
     const real_t h = o->h;
-    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a);
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s);
     if (err != RRR_OK)
         return err;
     const real_t h2 = rr_mul(RR(0.5), h);
@@ -83,6 +108,74 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
         o->w[i] = rr_add(o->w[i], rr_mul(h, acc));
     }
     return RRR_OK;
+}
+
+/* The observer's velocity error to an acceleration it does not know: 0.84 u / wo at most after
+ * a step of u (its error dynamics (s + wo)^3), where d does not yet hold it. u here is the change
+ * of what the model may miss over the last 3 / wo; the factor is measured, not derived: 0.5
+ * gives no false trip in test_campaign's mismatch runs over 15 seeds, 1.0 lets a frozen counter
+ * in the first 0.1 s of a PID start cost 6 mm. */
+#define DV_LAG RR(0.5)
+#define NOISE_UNIT RR(1024.0) /* the noise estimate's unit: 2^-10 rad */
+/* the least the tests allow a reading to differ: 1e-5 rad (6 um at the platform), some steps of
+ * Q12.19 (1.9e-6) and of a float angle (2.4e-7 at 3 rad), for an ideal sensor (no counts) */
+#define READING_FLOOR RR(1e-5)
+/* The model's open loop since a reference (drive_observer.h, the still and drift tests): x, v
+ * from (v0, d0) at the reference, u the largest uncertainty since, t the time. */
+typedef struct {
+    real_t *theta, *x, *v, *dv, *uv, *ux, *t;
+} openloop_t;
+
+static void openloop_start(const rrr_dobs_t *o, const openloop_t *s, int i, real_t theta, real_t thetadot)
+{
+    s->theta[i] = theta;
+    s->x[i] = s->t[i] = RR(0.0);
+    s->v[i] = o->w[i];
+    s->uv[i] = s->ux[i] = RR(0.0);
+    /* the velocity's uncertainty: the two estimates' disagreement and the observer's lag to a
+     * change of what the model may miss (its d follows a steady error; a change of the terms
+     * over the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag) */
+    const real_t u_recent = rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), o->cfg.d_max);
+    s->dv[i] = rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
+}
+
+/* One tick on; 1 when the reading is further from the open loop than the model allows. */
+static int openloop_step(const rrr_dobs_t *o, const openloop_t *s, int i, real_t theta, real_t u)
+{
+    const real_t h = o->h;
+    const real_t acc = o->a[i]; /* the model's, the tick that ended: what it misses is within u */
+    s->x[i] = rr_add(s->x[i], rr_mul(h, rr_add(s->v[i], rr_mul(rr_mul(RR(0.5), h), acc))));
+    s->v[i] = rr_add(s->v[i], rr_mul(h, acc));
+    s->t[i] = rr_add(s->t[i], h);
+    /* the uncertainty integrated twice: u held over the tick, like the acceleration */
+    s->ux[i] = rr_add(s->ux[i], rr_mul(h, rr_add(s->uv[i], rr_mul(rr_mul(RR(0.5), h), u))));
+    s->uv[i] = rr_add(s->uv[i], rr_mul(h, u));
+    const real_t dev = rr_fabs(rr_sub(rr_wrap_angle(rr_sub(theta, s->theta[i])), s->x[i]));
+    /* 6 sigma, sigma^2 = e2 / 6 (the second difference of three readings has 6 of their variance) */
+    const real_t reading = rr_add(rr_max(rr_mul(RR(2.0), o->rpc), READING_FLOOR),
+                                  rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
+    const real_t allowed = rr_add(rr_add(s->ux[i], rr_mul(s->dv[i], s->t[i])), reading);
+    return dev > allowed;
+}
+
+#define DRIFT_TIME RR(0.025) /* [s] the drift test's window: short, so that the velocity's uncertainty dv t stays small against the half a t^2 of a missing drive */
+
+/* The still and drift tests (drive_observer.h) for joint i after the correction. */
+static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
+{
+    const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max); /* this tick's uncertainty */
+    const openloop_t still = {o->still_theta, o->still_x, o->still_v, o->still_dv, o->still_uv, o->still_ux, o->still_t};
+    const openloop_t drift = {o->drift_theta, o->drift_x, o->drift_v, o->drift_dv, o->drift_uv, o->drift_ux, o->drift_t};
+    int bad = 0;
+    if (theta != o->still_theta[i] || o->settle > 0 || o->relatch) /* the reading moved: start again */
+        openloop_start(o, &still, i, theta, thetadot);
+    else
+        bad |= openloop_step(o, &still, i, theta, u);
+    if (o->settle > 0 || o->relatch || !(o->drift_t[i] < DRIFT_TIME))
+        openloop_start(o, &drift, i, theta, thetadot);
+    else
+        bad |= openloop_step(o, &drift, i, theta, u);
+    return bad;
 }
 
 rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
@@ -96,6 +189,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->th[i] = theta[i];
             o->w[i] = thetadot[i];
             o->d[i] = RR(0.0);
+            o->r1[i] = o->r2[i] = theta[i];
         }
         o->started = 1;
         o->settle = SETTLE_TICKS;
@@ -106,24 +200,41 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->w[i] = rr_add(o->w[i], rr_mul(k2, e));
             o->d[i] = rr_add(o->d[i], rr_mul(k3, e));
             o->d_slow[i] = rr_add(o->d_slow[i], rr_mul(ks, rr_sub(o->d[i], o->d_slow[i])));
-            o->a_slow[i] = rr_add(o->a_slow[i], rr_mul(ks, rr_sub(rr_fabs(o->a[i]), o->a_slow[i])));
+            {   /* the reading's noise: what its second difference has beyond the model's h^2 a, in
+                 * units of 2^-10 rad (a few counts squared is below Q12.19's step in radians;
+                 * clamped at 60 units, 0.06 rad, so that the square stays in range) */
+                real_t dd = rr_sub(rr_add(rr_sub(theta[i], rr_mul(RR(2.0), o->r1[i])), o->r2[i]),
+                                   rr_mul(rr_mul(o->h, o->h), o->a[i]));
+                dd = rr_mul(dd, NOISE_UNIT);
+                dd = dd > RR(60.0) ? RR(60.0) : (dd < RR(-60.0) ? RR(-60.0) : dd);
+                if (o->settle == 0)
+                    o->e2[i] = rr_add(o->e2[i], rr_mul(ks, rr_sub(rr_mul(dd, dd), o->e2[i])));
+                o->r2[i] = o->r1[i], o->r1[i] = theta[i];
+            }
+            /* o->s is still the scale of the prediction being corrected */
+            o->s_fast[i] = o->s[i] > o->s_fast[i] ? o->s[i] : rr_add(o->s_fast[i], rr_mul(o->kf, rr_sub(o->s[i], o->s_fast[i])));
+            o->s_slow[i] = rr_add(o->s_slow[i], rr_mul(ks, rr_sub(o->s[i], o->s_slow[i])));
             o->d_long[i] = rr_add(o->d_long[i], rr_mul(kl, rr_sub(o->d[i], o->d_long[i])));
-            o->a_long[i] = rr_add(o->a_long[i], rr_mul(kl, rr_sub(rr_fabs(o->a[i]), o->a_long[i])));
+            o->s_long[i] = rr_add(o->s_long[i], rr_mul(kl, rr_sub(o->s[i], o->s_long[i])));
             if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
                 return RRR_E_NONFINITE;
-            /* o->a is still the acceleration the prediction being corrected assumed */
+            if (o->cfg.d_max > RR(0.0) && off_model(o, i, theta[i], thetadot[i]) && res == RRR_OK) {
+                *joint = i;
+                res = RRR_E_DRIVE_RESIDUAL;
+            }
             if (o->settle == 0 && res == RRR_OK &&
-                ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > o->cfg.d_max) ||
+                ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i]))) ||
                  (o->cfg.slow_max > RR(0.0) &&
-                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->a_slow[i]))) ||
+                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_slow[i]))) ||
                  (o->cfg.long_max > RR(0.0) &&
-                  rr_fabs(o->d_long[i]) > rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->a_long[i]))))) {
+                  rr_fabs(o->d_long[i]) > rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i]))))) {
                 *joint = i;
                 res = RRR_E_DRIVE_RESIDUAL;
             }
         }
         if (o->settle > 0)
             o->settle--;
+        o->relatch = 0;
     }
     rrr_err_t err = predict(o, m, d, thetadot, u);
     return err != RRR_OK ? err : res;
@@ -138,6 +249,7 @@ RRR_COLD rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_
         rrr_dobs_reset(o);
         return RRR_OK;
     }
+    o->relatch = 1; /* the open loops start again after the gap */
     for (uint32_t k = 0; k < missed; k++) {
         rrr_err_t err = predict(o, m, d, thetadot, u);
         if (err != RRR_OK)

@@ -13,13 +13,33 @@
  * encoders' quantisation seen through the observer; a frozen counter under a driving voltage,
  * an open motor under a voltage, a blocked or struck joint make it the acceleration the drive
  * should have produced: d tends to -a. Three tests, each RRR_E_DRIVE_RESIDUAL on any joint:
- *     |d|      > d_max                         (fast: a large torque that moves nothing)
- *     |d_slow| > slow_max + rel a_slow          (0.1 s means of d and of |a|)
- *     |d_long| > long_max + rel a_long          (1 s means: a small steady torque)
+ *     |d|      > d_max + rel s_fast             (fast: a large torque that moves nothing)
+ *     |d_slow| > slow_max + rel s_slow          (0.1 s means of d and of s)
+ *     |d_long| > long_max + rel s_long          (1 s means: a small steady torque)
+ * And a fourth, the still test: while a reading does not change, the model's open loop from the
+ * last change (the observer's velocity and disturbance then, the model's acceleration since)
+ * says how far the joint must have moved at least,
+ *     L = |x| - U - dv t,   U = the double integral of rel s + d_max since,
+ *     dv = |w - thetadot| + 0.5 (rel |s_fast - s_slow| + d_max) / wo,
+ * (the acceleration's uncertainty over the time t, and the velocity's then: the two estimates'
+ * disagreement and the observer's lag to a recent change); L beyond two counts and six times
+ * the reading's noise (from the readings' second difference over 0.1 s, where a smooth motion
+ * leaves h^2 a and a frozen counter nothing: a noisy encoder widens the tests, it does not trip
+ * them) with the reading unchanged is a
+ * counter that froze (or a joint held): it is caught in a few ticks at any speed, however large
+ * the model's terms (where the tests on d must wait for rel s). The drift test is the same bound
+ * on |reading - (reading then + x)| over windows of 25 ms: a joint whose motion leaves what the
+ * model allows (an open motor: the drive's whole acceleration missing) is caught by its position,
+ * without the observer's lag.
  * rel is the model's relative uncertainty (a real robot's inertias, torque constant and
- * resistance are known to a few per cent; 0.25 allows a quarter): a model that is wrong by
- * less than rel never trips, while a torque that moves nothing (d = -a) trips once
- * (1 - rel) |a| passes the absolute threshold. No gravity, friction or load can hold a joint
+ * resistance are known to a few per cent; 0.25 allows a quarter), and s the size of the
+ * model's terms reaching each joint, sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|), which such an error scales (an
+ * inertia error by the net a, a drive constant's by the drive's share, a damping error by n's):
+ * s_fast is its envelope (it follows s up at once and decays over 3 / wo, the lag of d), s_slow
+ * and s_long its means. A model that is wrong by less than rel in every term never trips (the
+ * robustness table, rrr-robustness, checks +-10 %), while a torque that moves nothing (d = -a,
+ * a frozen counter; d = -M_theta^-1 B_s u, an open motor) trips once it passes the absolute
+ * threshold by rel s. No gravity, friction or load can hold a joint
  * of this horizontal robot still against its drive: a steady torque that moves nothing is a
  * counter that froze while its joint drifts, a motor that opened, or a joint held by something.
  *
@@ -41,27 +61,41 @@
 
 typedef struct {
     real_t wo;         /* observer bandwidth [rad/s] */
-    real_t d_max;      /* the fault threshold on |d| [rad/s^2] (0: not judged) */
+    real_t d_max;      /* the fault threshold on |d| [rad/s^2] (0: not judged, nor the still and
+                          drift tests) */
     real_t slow_time;  /* time constant of d's slow mean [s] */
     real_t slow_max;   /* the fault threshold on |slow mean of d| [rad/s^2] (0: not judged) */
     real_t long_time;  /* time constant of d's long mean [s] (>= slow_time) */
     real_t long_max;   /* the fault threshold on |long mean of d| [rad/s^2] (0: not judged) */
-    real_t rel;        /* the model's relative uncertainty: the slow and long thresholds grow by
-                          rel times the mean of |a| over their window, 0 <= rel < 1 */
+    real_t rel;        /* the model's relative uncertainty: each threshold grows by rel times the
+                          size of the model's terms over its window, 0 <= rel < 1 */
 } rrr_dobs_config_t;
 
 typedef struct {
     rrr_dobs_config_t cfg;
     real_t h;                /* the tick [s] */
     real_t k1, k2, k3;       /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
-    real_t ks, kl;           /* the low-passes' steps: h / slow_time, h / long_time */
+    real_t ks, kl, kf;       /* the low-passes' steps: h / slow_time, h / long_time, wo h / 3 */
     real_t th[RRR_NLEG], w[RRR_NLEG], d[RRR_NLEG];
     real_t d_slow[RRR_NLEG]; /* d through a first-order low-pass of slow_time: the quantisation's
                                 jitter averages out, a steady torque the motion does not show stays */
     real_t a[RRR_NLEG];  /* the model's acceleration for the tick ahead */
-    real_t a_slow[RRR_NLEG]; /* |a| through the same low-pass as d_slow */
-    real_t d_long[RRR_NLEG], a_long[RRR_NLEG]; /* d and |a| through the long low-pass */
+    real_t s[RRR_NLEG];  /* the size of its terms, |M^-1 B_s u| + |M^-1 n| */
+    /* the motion since the reading last changed, the model's open loop (the still test) */
+    real_t still_theta[RRR_NLEG], still_x[RRR_NLEG], still_v[RRR_NLEG];
+    real_t still_dv[RRR_NLEG], still_uv[RRR_NLEG], still_ux[RRR_NLEG], still_t[RRR_NLEG];
+    /* the same from the start of a window of DRIFT_TIME, against the reading (the drift test) */
+    real_t drift_theta[RRR_NLEG], drift_x[RRR_NLEG], drift_v[RRR_NLEG];
+    real_t drift_dv[RRR_NLEG], drift_uv[RRR_NLEG], drift_ux[RRR_NLEG], drift_t[RRR_NLEG];
+    real_t rpc;          /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t e2[RRR_NLEG]; /* the readings' second difference, less the model's h^2 a, squared, through
+                            the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
+    real_t r1[RRR_NLEG], r2[RRR_NLEG]; /* the last two readings */
+    real_t s_fast[RRR_NLEG]; /* s's envelope: up at once, down over 3 / wo */
+    real_t s_slow[RRR_NLEG]; /* s through the same low-pass as d_slow */
+    real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
     int started;
+    int relatch;         /* a gap was bridged: the still and drift tests start again */
     uint32_t settle;     /* ticks left before d is judged (after a start or a reset) */
 } rrr_dobs_t;
 

@@ -29,9 +29,11 @@ $(1)/obj/$(2)/%.o: $(2)/%.c
 endef
 # What runs once or per command (set-up, configuration checks, commands, the link's codec, the
 # error strings) is built for size; the tick's modules for speed (-O3): the board has 32 KiB of
-# flash to stay within (make bench reports it).
+# flash to stay within (make bench reports it). The supervision (supervision.c and the drive
+# observer, whose model-uncertainty tests grew it by 700 B) is the tick's but built for size too:
+# what it costs in instructions make bench shows.
 FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
-  config_store trajectory_check
+  config_store trajectory_check drive_observer supervision
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
 $(XB)/obj/$(PLATFORM_DIR)/main.o $(XB)/obj/$(PLATFORM_DIR)/startup.o $(XB)/obj/$(PLATFORM_DIR)/board_init.o \
   $(XB)/obj/$(PLATFORM_DIR)/board_flash.o $(XB)/obj/$(BOARD_DIR)/board.o: ARM_FW_CFLAGS += -Os

@@ -17,6 +17,13 @@ run:
 	$(Q)$(MAKE) --no-print-directory apps
 	$(Q)sh tools/run_scenarios.sh $(BUILD) $(VPY)
 
+# --- the laws on plants that differ from the model (the README's robustness table) ---
+robustness:
+	$(ENSURE) run
+	$(VENV_OK)
+	$(Q)$(MAKE) --no-print-directory $(BUILD)/rrr-sim
+	$(Q)$(VPY) -m rrr_tools.robustness --sim $(BUILD)/rrr-sim --robot robots/paper.yaml -o $(BUILD)/robustness.md
+
 # --- live monitoring (a user's machine: LCM's default udpm URL) ---------------
 # Here, with no network of its own, run it only inside a private network namespace:
 #   unshare -n sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; make live'

@@ -176,9 +176,9 @@ static void watch_d(void *user, rrr_runtime_t *rt, double t)
     if (rrr_safety_driving(&rt->safety) && rt->dobs.started && rt->dobs.settle == 0)
         for (int i = 0; i < 3; i++) {
             const double rel = rr_to_double(rt->cfg.dobs.rel);
-            peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])) - rel * fabs(rr_to_double(rt->dobs.a[i])));
-            peak_slow = fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])) - rel * rr_to_double(rt->dobs.a_slow[i]));
-            peak_long = fmax(peak_long, fabs(rr_to_double(rt->dobs.d_long[i])) - rel * rr_to_double(rt->dobs.a_long[i]));
+            peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])) - rel * rr_to_double(rt->dobs.s_fast[i]));
+            peak_slow = fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])) - rel * rr_to_double(rt->dobs.s_slow[i]));
+            peak_long = fmax(peak_long, fabs(rr_to_double(rt->dobs.d_long[i])) - rel * rr_to_double(rt->dobs.s_long[i]));
         }
 }
 
@@ -281,12 +281,20 @@ static void test_gaps(void **st)
         const int M = 1 + (int)(8 * uni()), ngaps = 1 + (int)(6 * uni());
         c.rt.missed_max = (uint32_t)M;
         char gaps[400] = "";
+        double at[6];
         for (int g = 0; g < ngaps; g++) {
             char spec[64];
-            /* a read late by (m + u) periods misses m boundaries, m in 1..M */
+            /* a read late by (m + u) periods misses m boundaries, m in 1..M; the gaps 20 ms apart
+             * (two in one tick would add up to more than M: a real overrun) */
             const int m = 1 + (int)(M * uni());
-            snprintf(spec, sizeof spec, "overrun=%.4f:1@%.4f", (m + 0.5 * uni()) * 1e3 / hz,
-                     0.02 + (duration - 0.1) * uni());
+            int clash;
+            do {
+                at[g] = 0.02 + (duration - 0.1) * uni();
+                clash = 0;
+                for (int e = 0; e < g; e++)
+                    clash |= fabs(at[e] - at[g]) < 0.02;
+            } while (clash);
+            snprintf(spec, sizeof spec, "overrun=%.4f:1@%.4f", (m + 0.5 * uni()) * 1e3 / hz, at[g]);
             add_fault(&c, spec);
             strncat(gaps, " --inject ", sizeof gaps - strlen(gaps) - 1);
             strncat(gaps, spec, sizeof gaps - strlen(gaps) - 1);
@@ -338,12 +346,95 @@ static void test_gaps(void **st)
         fail_msg("a fault among gaps cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
 }
 
+/* The model as a real robot's is known: every inertial value of the plant, per leg, off the
+ * controller's model by up to MISMATCH either way, and each drive constant (Km, Ke, Ra) by up to
+ * DRIVE_MISMATCH, drawn uniformly, so that every term of the model (M_theta, B_s = r Km / Ra,
+ * D_s = r^2 Km Ke / Ra) is within the drive observer's rel = 25 % (D_s: 1.07^3 = 1.23). Nominal
+ * runs never trip, and a fault is still caught within the bar. */
+#define MISMATCH 0.1
+#define DRIVE_MISMATCH 0.07
+static void mismatch_plant(plant_params_t *p)
+{
+    double *per_leg[] = {p->m1, p->J1, p->m2, p->J2, p->Jm, p->Km, p->Ke, p->Ra};
+    for (unsigned k = 0; k < sizeof per_leg / sizeof per_leg[0]; k++)
+        for (int i = 0; i < 3; i++)
+            per_leg[k][i] *= 1 + (k < 5 ? MISMATCH : DRIVE_MISMATCH) * (2 * uni() - 1);
+    p->m3 *= 1 + MISMATCH * (2 * uni() - 1);
+    p->J3 *= 1 + MISMATCH * (2 * uni() - 1);
+}
+
+static void test_mismatch(void **st)
+{
+    (void)st;
+    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
+    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0xA15Dull : 0xA15Dull;
+    const double rates[] = {500, 1000, 2000, 4000};
+    int trips = 0, faulted = 0, caught = 0;
+    double worst = 0, worst_rms[2] = {0, 0};
+    char worst_spec[160] = "";
+    for (int k = 0; k < NOMINAL; k++) {
+        scenario_config_t c;
+        scenario_result_t rr, rf;
+        const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
+        base(&c, law, 1 + (uint64_t)(1000 * uni()));
+        const double hz = rates[k / 2 % 4];
+        c.rt.tick_hz = rr_from_double(hz);
+        c.hal.plant_step = hz == 4000 ? 5e-5 : 1e-4;
+        c.hal.ideal_sensors = k % 3 == 0;
+        mismatch_plant(&c.plant);
+        if (run_path(&c, &rr, &ref))
+            fail_msg("mismatch: refused");
+        worst_rms[law == SCEN_PID] = fmax(worst_rms[law == SCEN_PID], rr.rms_pos_err);
+        if (rr.fault != RRR_OK) {
+            trips++;
+            print_message("mismatch: false trip: %s at %.4f s, %s at %g Hz, %s sensors, seed %llu\n",
+                          rrr_strerror(rr.fault), rr.fault_time, law == SCEN_PD ? "pd" : "pid", hz,
+                          c.hal.ideal_sensors ? "ideal" : "encoder", (unsigned long long)c.hal.seed);
+            continue;
+        }
+        char spec[96];
+        const int joint = 1 + (int)(3 * uni()), kind = (int)(3 * uni());
+        const double t = 0.05 + (duration - 0.6) * uni();
+        if (kind == 0)
+            snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t);
+        else if (kind == 1)
+            snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t);
+        else
+            snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))),
+                     joint, t);
+        add_fault(&c, spec);
+        if (run_path(&c, &rf, &got))
+            fail_msg("mismatch: %s refused", spec);
+        faulted++;
+        caught += rf.fault != RRR_OK;
+        const int k0 = (int)ceil(t * hz - 1e-9);
+        const int k1 = rf.fault != RRR_OK ? (int)lround(rf.fault_time * hz) : got.n - 1;
+        double dev = 0;
+        for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
+            dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
+        if (dev > worst) {
+            worst = dev;
+            snprintf(worst_spec, sizeof worst_spec, "%s at %g Hz --inject %s, seed %llu, draw %d",
+                     law == SCEN_PD ? "pd" : "pid", hz, spec, (unsigned long long)c.hal.seed, k);
+        }
+    }
+    print_message("mismatch: %d runs on plants off the model by up to %.0f %% in every inertial value and %.0f %% in "
+                  "every drive constant, "
+                  "%d false trips (worst RMS: pd %.2f mm, pid %.3f mm); %d with a fault, %d caught, worst extra "
+                  "deviation %.2f mm (%s)\n", NOMINAL, 100 * MISMATCH, 100 * DRIVE_MISMATCH, trips, 1e3 * worst_rms[0], 1e3 * worst_rms[1],
+                  faulted, caught, 1e3 * worst, worst_spec);
+    assert_int_equal(trips, 0);
+    if (worst > BAR)
+        fail_msg("a fault on a mismatched plant cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fault_campaign),
         cmocka_unit_test(test_no_false_trips),
         cmocka_unit_test(test_gaps),
+        cmocka_unit_test(test_mismatch),
     };
     return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
 }

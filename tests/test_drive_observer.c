@@ -68,7 +68,7 @@ static rrr_err_t rig_tick(rig_t *g, int *joint)
 static const double X0[3] = {0.36, 0.40, 0.05};
 
 /* The model's acceleration at rest from u: M_theta^-1 B_s u (no gravity, no motion). */
-static void accel_at_rest(const double u[3], double a[3])
+static void accel_at_rest(const double u[3], double a[3], double s[3])
 {
     rrr_dobs_config_t c = defaults();
     c.d_max = c.slow_max = c.long_max = RR(0.0);
@@ -78,8 +78,10 @@ static void accel_at_rest(const double u[3], double a[3])
         g.u_told[i] = u[i];
     int j;
     rig_tick(&g, &j); /* the first update predicts with u at rest: o.a is the answer */
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 3; i++) {
         a[i] = rr_to_double(g.o.a[i]);
+        s[i] = rr_to_double(g.o.s[i]);
+    }
 }
 
 /* Piecewise-constant voltages changing every tick (a smooth sweep plus a random step), the plant
@@ -115,18 +117,21 @@ static void test_nominal_motion_is_quiet(void **st)
 
 /* Told a voltage that the robot at rest does not show (a torque that moves nothing: what a
  * frozen counter or an open motor look like to the model), d tends to -a and trips when
- * (1 - rel) max|a| > slow_max (or long_max): not at 0.9 of that, soon at 1.1 of it. */
+ * max(|a| - rel s) > slow_max (or long_max; s the size of the model's terms, drive_observer.h):
+ * not at 0.9 of that, soon at 1.1 of it. */
 static void run_lie(const rrr_dobs_config_t *c, double scale_to, int expect_trip, double *latency)
 {
     const double u1[3] = {1.0, -0.4, 0.3};
-    double a[3];
-    accel_at_rest(u1, a);
-    const double amax = fmax(fabs(a[0]), fmax(fabs(a[1]), fabs(a[2])));
+    double a[3], sz[3];
+    accel_at_rest(u1, a, sz);
     const double rel = rr_to_double(c->rel);
-    const double thr = rr_to_double(c->slow_max) > 0   ? rr_to_double(c->slow_max) / (1 - rel)
-                       : rr_to_double(c->long_max) > 0 ? rr_to_double(c->long_max) / (1 - rel)
+    double excess = 0; /* max |a| - rel s at u1; both scale with u at rest */
+    for (int i = 0; i < 3; i++)
+        excess = fmax(excess, fabs(a[i]) - rel * sz[i]);
+    const double thr = rr_to_double(c->slow_max) > 0   ? rr_to_double(c->slow_max)
+                       : rr_to_double(c->long_max) > 0 ? rr_to_double(c->long_max)
                                                        : rr_to_double(c->d_max);
-    const double s = scale_to * thr / amax;
+    const double s = scale_to * thr / excess;
     rig_t g;
     rig_init(&g, c, X0);
     for (int i = 0; i < 3; i++)
@@ -163,7 +168,13 @@ static void test_steady_torque_threshold(void **st)
     run_lie(&c, 0.9, 0, &lat);
     run_lie(&c, 1.1, 1, &lat);
     print_message("long mean: a torque 1.1 times past its threshold trips after %.0f ms\n", 1e3 * lat);
+#if defined(RRR_REAL_FIXED)
+    /* the 1 s means of this 3 mV torque move by some 16 steps of Q12.19 a tick: their rounding
+     * takes a few per cent off the 10 % margin, and the crossing comes later (3.7 s, 2.5 s in float) */
+    assert_true(lat < 4.5);
+#else
     assert_true(lat < 3.5);
+#endif
     c = defaults(); /* the fast test alone: |d| > d_max, no relative term */
     c.slow_max = RR(0.0);
     c.rel = RR(0.0);

@@ -57,14 +57,14 @@ def test_the_wheel_alone_carries_the_tools(venv):
     # what was installed is exactly the tested set, and the package comes from the venv, not the tree
     p = subprocess.run([str(bin_ / "python"), "-c",
                         "import importlib.metadata as m, rrr_tools.types as T; print(T.__file__); "
-                        "print(*[m.version(k) for k in ('numpy', 'matplotlib', 'lcm')])"],
+                        "print(*[m.version(k) for k in ('numpy', 'matplotlib', 'lcm', 'PyYAML')])"],
                        capture_output=True, text=True, cwd=str(d), env=_env(), timeout=60)
     assert p.returncode == 0, p.stderr
     where, versions = p.stdout.split("\n")[:2]
     assert where.startswith(str(d / "v")), where
     pins = _pins(SETS[name])
-    assert versions.split() == [pins["numpy"], pins["matplotlib"], pins["lcm"]]
-    for prog in ("rrr-plot", "rrr-export", "rrr-monitor", "rrr-cmd"):
+    assert versions.split() == [pins["numpy"], pins["matplotlib"], pins["lcm"], pins["PyYAML"]]
+    for prog in ("rrr-plot", "rrr-export", "rrr-monitor", "rrr-cmd", "rrr-identify", "rrr-robustness"):
         h = subprocess.run([str(bin_ / prog), "--help"], capture_output=True, text=True, cwd=str(d), env=_env())
         assert h.returncode == 0 and "usage" in h.stdout, (prog, h.stderr)
     # bench-only modules are not part of the user package
