@@ -67,6 +67,19 @@ FW_SRC := $(wildcard firmware/*.c)
 SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
+# The robot the build is for (robots/README.md): apps/robot_gen.c turns the file into C at build
+# time, the firmware's const model (firmware/model.h, rrr_model_built) and the plant the host
+# programs simulate by default; the firmware never parses. The generator is always the double
+# build's (every digit of the file). A change of ROBOT= alone rebuilds (build/gen/robot.path).
+ROBOT ?= robots/paper.yaml
+ROBOT_GEN := $(B)/robot-gen
+ROBOT_DIR := $(BUILD)/gen
+ROBOT_C := $(ROBOT_DIR)/robot_model.c
+PLANT_C := $(ROBOT_DIR)/robot_plant.c
+ROBOT_O := $(BUILD)/obj/gen/robot_model.o
+PLANT_O := $(BUILD)/obj/gen/robot_plant.o
+$(shell mkdir -p $(ROBOT_DIR) && [ "$$(cat $(ROBOT_DIR)/robot.path 2>/dev/null)" = "$(ROBOT)" ] || \
+  printf '%s\n' "$(ROBOT)" > $(ROBOT_DIR)/robot.path)
 HOST_SRC := $(wildcard host/*.c)
 HOST_OBJ := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
 LCMTYPES := $(wildcard lcmtypes/*.lcm)

@@ -80,7 +80,7 @@ static int bench(scenario_kind_t kind, long n, double out[3], long *recorded)
     long done = 0;
     while (done < n) {
         rp.k = 0;
-        if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK ||
+        if (rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal) != RRR_OK ||
             rrr_runtime_start(&rt, &c.traj, res.yhat0) != RRR_OK)
             return -1;
         for (; rp.k < rp.n && done < n; done++) {

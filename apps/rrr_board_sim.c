@@ -16,6 +16,7 @@
 #include "board_hal.h"
 #include "cli.h"
 #include "fault_spec.h"
+#include "robot_file.h"
 #include "paper.h"
 #include "regsim.h"
 #include "runtime.h"
@@ -37,6 +38,8 @@ static const char USAGE[] =
     "  --fault-at T      a fault exception at time T (the handler turns the bridges off)\n"
     "  --board NAME      stm32f405 (default: a crystal) or nucleo_f446re (the ST-LINK's clock in bypass)\n"
     "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N, motor-open, overrun=MS\n"
+    "  --robot FILE      the simulated robot's description (robots/README.md; default the paper's);\n"
+    "                    the board's own model is the one it was built with (make cross ROBOT=FILE)\n"
     "  --help\n";
 
 typedef struct {
@@ -45,6 +48,7 @@ typedef struct {
     double duration, csv_every, stall_at, fault_at;
     const char *csv;
     sim_hal_config_t faults; /* the injected faults (fault_spec_parse fills its list) */
+    const char *robot;       /* --robot: the plant's description file */
 } opts_t;
 
 static int parse(int argc, char **argv, opts_t *o)
@@ -54,6 +58,7 @@ static int parse(int argc, char **argv, opts_t *o)
         {"csv", required_argument, NULL, 'c'},      {"csv-every", required_argument, NULL, 'e'},
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
         {"inject", required_argument, NULL, 'i'},   {"board", required_argument, NULL, 'b'},
+        {"robot", required_argument, NULL, 'r'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int scen = -1, k, li = -1;
@@ -71,6 +76,7 @@ static int parse(int argc, char **argv, opts_t *o)
             break;
         case 'd': if (cli_number(opt, optarg, 1e-3, 3600, "a duration [s]", &o->duration)) return 2; break;
         case 'c': o->csv = optarg; break;
+        case 'r': o->robot = optarg; break;
         case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) return 2; break;
         case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) return 2; break;
         case 'f': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at)) return 2; break;
@@ -111,12 +117,26 @@ static int parse(int argc, char **argv, opts_t *o)
 static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
 {
     plant_params_t p;
-    plant_params_paper(&p);
+    robot_desc_t d;
+    robot_paper(&d);
+    plant_params_built(&p); /* the robot the build is for, unless --robot */
+    double supply = rr_to_double(rrr_built_supply);
+    int32_t counts = rrr_built_counts_per_rev;
+    if (o->robot) {
+        char err[400];
+        if (robot_load(o->robot, &d, err, sizeof err))
+            return cli_fail("--robot %s", err);
+        if (d.counts_per_rev != rrr_built_counts_per_rev || d.supply != supply) /* the board's own */
+            return cli_fail("--robot %s: the board's image reads %d counts per turn and drives %g V bridges "
+                            "(built for %s); this file has %d and %g V", o->robot, (int)rrr_built_counts_per_rev,
+                            supply, rrr_model_built.source, (int)d.counts_per_rev, d.supply);
+        robot_to_plant(&d, &p);
+    }
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&p, sc->x0, q))
         return cli_fail("the start pose is unreachable");
-    regsim_config_t rc = {48.0, 100000, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, o->board->hse_bypass, 0, {{0}}, 0,
-                          -1};
+    regsim_config_t rc = {supply, counts, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, o->board->hse_bypass, 0,
+                          {{0}}, 0, -1};
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
     if (regsim_init(&rc, &p, q, qd))
@@ -138,7 +158,7 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
     real_t yhat0[RRR_NY];
     for (int k = 0; k < RRR_NY; k++)
         yhat0[k] = rr_from_double(q[3 + k] + sc->est_init_error[k]);
-    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
+    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal);
     if (e == RRR_OK)
         e = rrr_runtime_start(&rt, &sc->traj, yhat0);
     if (e != RRR_OK)

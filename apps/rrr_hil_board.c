@@ -59,7 +59,7 @@ static int start_runtime(rrr_runtime_t *rt, const scenario_config_t *c, const rr
 {
     const real_t x0[3] = {rr_from_double(c->x0[0]), rr_from_double(c->x0[1]), rr_from_double(c->x0[2])};
     rrr_ik_t ik;
-    if (rrr_kin_ik(&rrr_model_paper, x0, NULL, NULL, &ik) != RRR_OK)
+    if (rrr_kin_ik(&rrr_model_built, x0, NULL, NULL, &ik) != RRR_OK)
         return cli_fail("the start pose is unreachable");
     real_t yhat0[6];
     for (int i = 0; i < 3; i++) {
@@ -68,7 +68,7 @@ static int start_runtime(rrr_runtime_t *rt, const scenario_config_t *c, const rr
     }
     rrr_config_t cfg = c->rt;
     cfg.check_compute_time = 0; /* the host is not the board: the link is the tick source */
-    rrr_err_t e = rrr_runtime_init(rt, &rrr_model_paper, &cfg, hal);
+    rrr_err_t e = rrr_runtime_init(rt, &rrr_model_built, &cfg, hal);
     if (e == RRR_OK)
         e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(rt, yhat0) : rrr_runtime_start(rt, &c->traj, yhat0);
     return e == RRR_OK ? 0 : cli_fail("configuration refused: %s", rrr_strerror(e));

@@ -39,7 +39,7 @@ int main(int argc, char **argv)
 {
     static robot_desc_t desc;
     static rrr_model_t model;
-    const rrr_model_t *m = &rrr_model_paper;
+    const rrr_model_t *m = &rrr_model_built; /* the robot the build is for (make ROBOT=FILE) */
     if (argc >= 2 && strncmp(argv[1], "--robot", 7) == 0) { /* --robot FILE or --robot=FILE, first */
         const char *path = argv[1][7] == '=' ? argv[1] + 8 : (argv[1][7] == '\0' && argc >= 3 ? argv[2] : NULL);
         if (!path)

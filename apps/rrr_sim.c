@@ -209,7 +209,7 @@ int main(int argc, char **argv)
         real_t yhat0[6];
         plant_ik(&c->plant, c->x0, q0);
         scenario_yhat0(c, q0, yhat0);
-        sim_lcm_run_info(&lcm, a.args, rr_to_double(c->rt.tick_hz), yhat0);
+        sim_lcm_run_info(&lcm, a.args, rr_to_double(c->rt.tick_hz), yhat0, &c->model, c->plant_source, c->plant_hash);
     }
     sim_path_t path = {NULL, 0, 0, -1};
     outputs_t out = {&csv, &lcm, a.summary_json && c->hal.nfaults > 0 ? &path : NULL};

@@ -12,9 +12,14 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
 {
     memset(c, 0, sizeof *c);
     c->kind = kind;
-    plant_params_paper(&c->plant);
-    c->model = rrr_model_paper;
+    /* the robot the build is for (make ROBOT=FILE): the controller's model and the plant */
+    plant_params_built(&c->plant);
+    c->model = rrr_model_built;
+    c->plant_source = plant_built_source;
+    c->plant_hash = plant_built_hash;
     sim_hal_default_config(&c->hal);
+    c->hal.counts_per_rev = rrr_built_counts_per_rev;
+    c->hal.supply = rr_to_double(rrr_built_supply);
     rrr_config_default(&c->rt);
     rrr_paper_scenario_t p; /* the paper's scenarios (firmware/paper.h); open loop and idle start at the PD's pose */
     rrr_paper_scenario(kind == SCEN_PID, &p);

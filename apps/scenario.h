@@ -32,6 +32,8 @@ typedef struct {
     sim_hal_config_t hal;    /* sensors, encoder, supply, faults, seed, pacing */
     plant_params_t plant;    /* the simulated robot */
     rrr_model_t model;       /* the controller's model of it (the paper's by default) */
+    const char *plant_source; /* the simulated robot's description file, and its hash (robot_file.h) */
+    uint32_t plant_hash;
     voltage_profile_t volts; /* open loop only */
     double metrics_from;     /* RMS and max errors over [metrics_from, end] (pd 0, pid 1) */
 } scenario_config_t;

@@ -445,6 +445,8 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
     }
     if (plant) {
         robot_to_plant(plant, &c->plant);
+        c->plant_source = plant->path;
+        c->plant_hash = plant->hash;
         if (!a->counts_set)
             c->hal.counts_per_rev = plant->counts_per_rev;
         if (!a->supply_set)

@@ -30,11 +30,16 @@ int sim_lcm_require_auth(sim_lcm_t *s, const char *key_path, char *err, size_t e
     return 0;
 }
 
-void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6])
+void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6], const rrr_model_t *model,
+                      const char *plant_robot, uint32_t plant_hash)
 {
     rrr_run_info_t r;
     memset(&r, 0, sizeof r);
     r.tick_hz = tick_hz;
+    r.robot = (char *)(model->source ? model->source : "");
+    r.robot_hash = (int64_t)model->source_hash;
+    r.plant_robot = (char *)plant_robot;
+    r.plant_robot_hash = (int64_t)plant_hash;
     for (int k = 0; k < 6; k++)
         r.yhat0[k] = rr_to_double(yhat0[k]);
     const char *rt = RR_TYPE_NAME;

@@ -31,7 +31,10 @@ rrr_err_t sim_lcm_admit(const rrr_command_t *m, rrr_auth_t auth, int auth_requir
 int sim_lcm_open(sim_lcm_t *s, const char *url, unsigned queue, int every, char *err, size_t errlen);
 /* Require signed commands (HMAC-SHA256 with the key in key_path, mode 0600): 0, or -1 with err. */
 int sim_lcm_require_auth(sim_lcm_t *s, const char *key_path, char *err, size_t errlen);
-void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6]);
+/* The run information, once: the arguments, the tick, the estimator's start, and where the
+ * controller's model and the simulated robot came from (their files and hashes). */
+void sim_lcm_run_info(sim_lcm_t *s, const char *args, double tick_hz, const real_t yhat0[6], const rrr_model_t *model,
+                      const char *plant_robot, uint32_t plant_hash);
 void sim_lcm_row(sim_lcm_t *s, const scenario_row_t *row);
 /* At a tick boundary: apply every command received since the last one, and ack each. */
 void sim_lcm_between(sim_lcm_t *s, rrr_runtime_t *rt, double t);

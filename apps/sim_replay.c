@@ -178,7 +178,7 @@ int sim_replay(const char *log_path)
     cfg.check_compute_time = 0;
     rrr_hal_t hal = replay_hal_bind(&rp);
     static rrr_runtime_t rt;
-    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal);
+    rrr_err_t e = rrr_runtime_init(&rt, &a.c.model, &cfg, &hal); /* the run's model: its --robot */
     real_t yhat0[6];
     for (int k = 0; k < 6; k++)
         yhat0[k] = rr_from_double(info.yhat0[k]);

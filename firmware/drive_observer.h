@@ -43,14 +43,14 @@
  * of this horizontal robot still against its drive: a steady torque that moves nothing is a
  * counter that froze while its joint drifts, a motor that opened, or a joint held by something.
  *
- * The absolute thresholds are about three times the nominal peaks that tests/test_campaign.c
- * measures and prints (both laws, ideal and encoder sensing, 500 Hz to 20 kHz, other poses,
- * moves, circles, seeds): |d| 0.24 to 0.41, the 0.1 s mean's excess over rel a_slow 0.011 to
- * 0.022, the 1 s mean's 0.0012 to 0.0034 rad/s^2. What the observer cannot see: a fault while
- * the drive does nothing costs nothing until it does; a counter that freezes while its drive
- * asks for less than long_max / (1 - rel) = 0.013 rad/s^2 (about 3 mV at the PD target) is
- * never seen, and its joint drifts at up to 0.013 M / D_s rad/s (the stall acceleration times
- * the drive's time constant): about 1.2 mm/s of the platform (README, safety).
+ * The absolute thresholds were set at about three times the nominal peaks that
+ * tests/test_campaign.c measures and prints (both laws, ideal and encoder sensing, 500 Hz to
+ * 20 kHz, other poses, moves, circles, seeds): with the relative terms those peaks are now far
+ * below them (|d| beyond rel s_fast 0.005 to 0.07, the means' 0.01 to 0.017 and 0.001 to
+ * 0.0017 rad/s^2). What the observer cannot see: a fault while the drive does nothing costs
+ * nothing until it does; a counter that freezes while its drive asks for almost nothing, and
+ * whose joint moves less than the still test's uncertainty, drifts slowly until the means or
+ * the stale check see it (README, safety).
  */
 #ifndef RRR_DRIVE_OBSERVER_H
 #define RRR_DRIVE_OBSERVER_H

@@ -65,6 +65,13 @@ typedef struct {
 /* The paper's robot: L = 1.2 m, a = 0.2 m, Section 4.1 parameters. */
 extern const rrr_model_t rrr_model_paper;
 
+/* The robot an image was built for, generated from its description file at build time
+ * (apps/robot_gen.c; make cross ROBOT=FILE, robots/paper.yaml by default): the model (its
+ * source and hash say which file), the encoders' counts per joint turn and the supply [V]. */
+extern const rrr_model_t rrr_model_built;
+extern const int32_t rrr_built_counts_per_rev;
+extern const real_t rrr_built_supply;
+
 /* Fill m->d from the other fields (a robot built at run time; the paper's is a constant). */
 void rrr_model_derive(rrr_model_t *m);
 

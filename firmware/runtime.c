@@ -199,7 +199,10 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
     if (rt->frame.compute_ns > rt->worst_ns)
         rt->worst_ns = rt->frame.compute_ns;
-    if (rt->cfg.check_compute_time && dt > rt->period_ns && rrr_safety_driving(&rt->safety)) {
+    /* a tick longer than the period has missed the boundary after it: as many as missed_max
+     * allows (a host's scheduling, --missed-max) is the gap the boundary then bridges */
+    if (rt->cfg.check_compute_time && dt > (uint64_t)rt->period_ns * (rt->cfg.missed_max + 1u) &&
+        rrr_safety_driving(&rt->safety)) {
         rt->overruns++;
         rt->fault_value = rr_ratio((int32_t)(rt->frame.compute_ns / 1000u), RR(1e6)); /* [s], to the us */
         rrr_rt_fault(rt, RRR_E_OVERRUN);

@@ -55,7 +55,8 @@ typedef struct rrr_config {
                                   ticks) before it is an overrun fault while driving: 0 (default), a
                                   missed boundary is a fault; a few, for a host with scheduling
                                   jitter (tests on a shared machine); at most 1000 */
-    int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period is an
+    int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period (times
+                                  missed_max + 1: the boundaries it may miss) is an
                                   overrun fault; 0: only missed tick boundaries reported by the
                                   HAL's wait_tick are (a simulation not paced to the wall clock,
                                   where host time is not the robot's time) */

@@ -58,6 +58,7 @@ struct rrr_lcm {
     atomic_int key_ready; /* set (release) after key and key_len: the I/O thread reads them after */
     int64_t last_counter; /* the newest accepted signed command's counter (I/O thread only) */
     char *run_args;       /* the run info's arguments, whole (any length; owned) */
+    char *run_robot, *run_plant_robot; /* its description files' names (owned) */
 };
 
 static uint64_t now_ns(void)
@@ -176,10 +177,18 @@ int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *arg
     /* the arguments, however long: a heap copy the I/O thread publishes (a ring item's text
      * would cut them, and the replay would then rebuild another run) */
     char *copy = strdup(args);
-    if (!copy)
+    char *robot = strdup(r->robot ? r->robot : "");
+    char *plant = strdup(r->plant_robot ? r->plant_robot : "");
+    if (!copy || !robot || !plant) {
+        free(copy), free(robot), free(plant);
         return -1;
+    }
     free(l->run_args);
+    free(l->run_robot);
+    free(l->run_plant_robot);
     l->run_args = copy;
+    l->run_robot = robot;
+    l->run_plant_robot = plant;
     it->text[0] = '\0';
     copy_text(it->text2, sizeof it->text2, real_type);
     commit(l);
@@ -205,6 +214,8 @@ static void publish_item(rrr_lcm_t *l, item_t *it)
     case ITEM_RUN_INFO:
         it->m.info.real_type = it->text2;
         it->m.info.args = l->run_args ? l->run_args : it->text;
+        it->m.info.robot = l->run_robot ? l->run_robot : it->text;
+        it->m.info.plant_robot = l->run_plant_robot ? l->run_plant_robot : it->text;
         rc = rrr_run_info_t_publish(l->lcm, RRR_CH_RUN_INFO, &it->m.info);
         break;
     }
@@ -524,6 +535,8 @@ void rrr_lcm_close(rrr_lcm_t *l, rrr_lcm_stats_t *final)
         rrr_lcm_stats(l, final);
     lcm_destroy(l->lcm);
     free(l->run_args);
+    free(l->run_robot);
+    free(l->run_plant_robot);
     free(l->ring);
     free(l);
 }

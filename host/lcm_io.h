@@ -83,6 +83,7 @@ int rrr_lcm_push_telemetry(rrr_lcm_t *l, const rrr_telemetry_frame_t *f, int64_t
                            const double *theta_true, const double *y_true);
 int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_text);
 int rrr_lcm_push_ack(rrr_lcm_t *l, const rrr_command_ack_t *a, const char *reason);
+/* r's strings (args, robot, plant_robot) are copied; the other fields as they are. */
 int rrr_lcm_push_run_info(rrr_lcm_t *l, const rrr_run_info_t *r, const char *args, const char *real_type);
 
 /* Whether n bytes are a well-formed rrr.command_t: the fixed fields, then one string whose

@@ -17,6 +17,19 @@ XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
 XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(PLATFORM_DIR)/*.c) $(BOARD_DIR)/board.c)
 XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
 XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c firmware/emulation/qemu_hil/main.c)
+# the robot the images are built for (ROBOT=, the Makefile): the model in every image, the plant
+# in those that simulate it
+XBOARD_OBJ += $(XB)/obj/gen/robot_model.o
+XQEMU_OBJ += $(XB)/obj/gen/robot_model.o $(XB)/obj/gen/robot_plant.o
+XQEMU_HIL_OBJ += $(XB)/obj/gen/robot_model.o
+$(XB)/obj/gen/robot_model.o: $(ROBOT_C)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m4)  $<")
+	$(Q)$(ARM)gcc $(ARM_FW_CFLAGS) -Os -c $< -o $@
+$(XB)/obj/gen/robot_plant.o: $(PLANT_C)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m4)  $<")
+	$(Q)$(ARM)gcc $(ARM_SIM_CFLAGS) -Os -c $< -o $@
 QEMU := qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
 # One compile rule per (target, source folder), from one template: $(call xcc,OUT,DIR,FLAGS-VAR,LABEL).
@@ -65,6 +78,7 @@ cross:
 board-image:
 	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-board.elf
 	@echo "board $(BOARD): $(XB)/rrr-board.elf (flash = text + data, RAM = data + bss; the stack from GCC's call graph, the linker keeps 8 KiB)"
+	@echo "  built for the robot $(ROBOT) (FNV-1a $$(sed -n 's/.*FNV-1a \(0x[0-9a-f]*\).*/\1/p' $(ROBOT_C)); the image holds both in rrr_model_built)"
 	@$(ARM)size $(XB)/rrr-board.elf | tail -1
 	$(Q)python3 tools/stack_usage.py $(BOARD_STACK_ARGS) $(patsubst %.o,%.ci,$(XBOARD_OBJ) $(XFW_OBJ))
 
@@ -101,7 +115,15 @@ M3_SIM_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FIX
 M3_LD := $(M3_ARCH) -T firmware/emulation/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
 X3FW_OBJ := $(FW_SRC:%.c=$(XB3)/obj/%.o)
 X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/emulation/mps2_an385/*.c) firmware/emulation/qemu/main.c \
-  firmware/emulation/qemu/mcu_plant_hal.c sim_hal/plant.c)
+  firmware/emulation/qemu/mcu_plant_hal.c sim_hal/plant.c) $(XB3)/obj/gen/robot_model.o $(XB3)/obj/gen/robot_plant.o
+$(XB3)/obj/gen/robot_model.o: $(ROBOT_C)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m3)  $<")
+	$(Q)$(ARM)gcc $(M3_FW_CFLAGS) -Os -c $< -o $@
+$(XB3)/obj/gen/robot_plant.o: $(PLANT_C)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(m3)  $<")
+	$(Q)$(ARM)gcc $(M3_SIM_CFLAGS) -Os -c $< -o $@
 QEMU_M3 := qemu-system-arm -M mps2-an385 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
 $(FW_COLD:%=$(XB3)/obj/firmware/%.o): M3_FW_CFLAGS += -Os

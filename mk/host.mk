@@ -20,11 +20,34 @@ $(patsubst apps/%.c,$(BUILD)/obj/apps/%.o,$(wildcard apps/*.c)): $(GEN)/.stamp
 $(BUILD)/obj/apps/%.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -Iapps
 
 
-$(BUILD)/libfw.a: $(FW_OBJ)
+$(BUILD)/libfw.a: $(FW_OBJ) $(ROBOT_O)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/libsim.a: $(SIM_OBJ)
+$(BUILD)/libsim.a: $(SIM_OBJ) $(PLANT_O)
 	$(Q)mkdir -p $(dir $@) && rm -f $@ && ar rcs $@ $^
+
+# --- the robot the build is for: robot-gen (the double build's) writes it as C ---
+ifeq ($(BUILD),$(B))
+$(ROBOT_GEN): $(B)/obj/apps/robot_gen.o $(B)/obj/apps/robot_file.o $(B)/obj/sim_hal/plant.o $(FW_OBJ)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $^ -o $@ $(LDLIBS)
+else
+$(ROBOT_GEN): FORCE
+	$(Q)$(MAKE) --no-print-directory REAL=double BUILD=$(B) SAN= $(ROBOT_GEN)
+endif
+$(ROBOT_C) $(PLANT_C) &: $(ROBOT) $(ROBOT_GEN) $(ROBOT_DIR)/robot.path
+	@$(if $(Q),echo "  GEN     $(ROBOT) -> $(ROBOT_C) and $(PLANT_C)")
+	$(Q)$(ROBOT_GEN) $(ROBOT) $(ROBOT_C) $(PLANT_C)
+$(ROBOT_O): $(ROBOT_C)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC(fw)  $<")
+	$(Q)$(CC) $(FW_CFLAGS) -Ifirmware -Ihal -c $< -o $@
+$(PLANT_O): $(PLANT_C)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(HOST_CFLAGS) $(INC) -c $< -o $@
+.PHONY: FORCE
+FORCE:
 
 $(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/obj/apps/robot_file.o $(BUILD)/obj/sim_hal/plant.o $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")

@@ -38,14 +38,14 @@ void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 int main(void)
 {
     board_pins_safe(); /* before anything else: the bridges held off */
-    const rrr_model_t *m = &rrr_model_paper;
+    const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
     const real_t home[3] = {RR(0.36), RR(0.38), RR(0.2)};
     rrr_ik_t ik;
     if (rrr_kin_ik(m, home, 0, 0, &ik) != RRR_OK)
         board_fault_stop();
-    board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u};
     for (int i = 0; i < 3; i++) /* homing put the counters at theta = home */
-        bc.home_counts[i] = -(int32_t)(ik.theta[i] * RR(100000.0) / RR(6.28318530717958647692));
+        bc.home_counts[i] = -(int32_t)(ik.theta[i] * (real_t)rrr_built_counts_per_rev / RR(6.28318530717958647692));
     /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
     rrr_config_t cfg;
     rrr_config_default(&cfg);

@@ -75,7 +75,7 @@ static int run(const char *name, const rrr_paper_scenario_t *sc, double seconds)
     real_t yhat0[6];
     for (int k = 0; k < 6; k++)
         yhat0[k] = rr_from_double(plant_q(&sim.plant)[3 + k] + est_err[k]);
-    if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, spec, yhat0) != RRR_OK)
+    if (rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, spec, yhat0) != RRR_OK)
         return -1;
     const int n = (int)(seconds * 1000.0 + 0.5);
     char line[128];

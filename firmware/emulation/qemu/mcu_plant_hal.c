@@ -1,6 +1,7 @@
 /* mcu_plant_hal.c - see mcu_plant_hal.h. */
 #include "mcu_plant_hal.h"
 
+#include "model.h"
 #include "real.h"
 
 #include <math.h>
@@ -13,15 +14,15 @@ int mcu_plant_init(mcu_plant_t *s, const double x0[3], double tick_period, doubl
 {
     memset(s, 0, sizeof *s);
     plant_params_t p;
-    plant_params_paper(&p);
+    plant_params_built(&p); /* the robot the image is built for (make cross ROBOT=FILE) */
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (plant_ik(&p, x0, q) || plant_init(&s->plant, &p, q, qd))
         return -1;
     s->tick_period = tick_period;
     s->plant_step = plant_step;
     s->substeps = (int)lround(tick_period / plant_step);
-    s->counts_per_rev = 100000;
-    s->supply = 48.0;
+    s->counts_per_rev = rrr_built_counts_per_rev;
+    s->supply = rr_to_double(rrr_built_supply);
     mcu_counter_start();
     sample(s);
     return 0;

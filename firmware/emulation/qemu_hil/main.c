@@ -94,13 +94,13 @@ int main(void)
     cfg.check_compute_time = 0;
     const rrr_traj_spec_t pd = paper.traj;
     real_t yhat0[6];
-    if (rrr_kin_ik(&rrr_model_paper, x0, 0, 0, &ik) != RRR_OK)
+    if (rrr_kin_ik(&rrr_model_built, x0, 0, 0, &ik) != RRR_OK)
         semihost_exit(2);
     for (int i = 0; i < 3; i++) {
         yhat0[i] = ik.beta[i] + rr_from_double(paper.est_init_error[i]);
         yhat0[3 + i] = x0[i] + rr_from_double(paper.est_init_error[3 + i]);
     }
-    if (rrr_runtime_init(&rt, &rrr_model_paper, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, &pd, yhat0) != RRR_OK)
+    if (rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal) != RRR_OK || rrr_runtime_start(&rt, &pd, yhat0) != RRR_OK)
         semihost_exit(2);
     if (hal.wait_tick(hal.ctx) < 0) /* the first frame: up to 10 s */
         semihost_exit(3);

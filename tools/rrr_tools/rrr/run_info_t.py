@@ -10,7 +10,7 @@ except ImportError:
 import struct
 
 class run_info_t(object):
-    __slots__ = ["utime", "args", "real_type", "tick_hz", "yhat0"]
+    __slots__ = ["utime", "args", "real_type", "tick_hz", "yhat0", "robot", "robot_hash", "plant_robot", "plant_robot_hash"]
 
     def __init__(self):
         self.utime = 0
@@ -18,6 +18,10 @@ class run_info_t(object):
         self.real_type = ""
         self.tick_hz = 0.0
         self.yhat0 = [ 0.0 for dim0 in range(6) ]
+        self.robot = ""
+        self.robot_hash = 0
+        self.plant_robot = ""
+        self.plant_robot_hash = 0
 
     def encode(self):
         buf = BytesIO()
@@ -37,6 +41,16 @@ class run_info_t(object):
         buf.write(b"\0")
         buf.write(struct.pack(">d", self.tick_hz))
         buf.write(struct.pack('>6d', *self.yhat0[:6]))
+        __robot_encoded = self.robot.encode('utf-8')
+        buf.write(struct.pack('>I', len(__robot_encoded)+1))
+        buf.write(__robot_encoded)
+        buf.write(b"\0")
+        buf.write(struct.pack(">q", self.robot_hash))
+        __plant_robot_encoded = self.plant_robot.encode('utf-8')
+        buf.write(struct.pack('>I', len(__plant_robot_encoded)+1))
+        buf.write(__plant_robot_encoded)
+        buf.write(b"\0")
+        buf.write(struct.pack(">q", self.plant_robot_hash))
 
     def decode(data):
         if hasattr(data, 'read'):
@@ -57,13 +71,19 @@ class run_info_t(object):
         self.real_type = buf.read(__real_type_len)[:-1].decode('utf-8', 'replace')
         self.tick_hz = struct.unpack(">d", buf.read(8))[0]
         self.yhat0 = struct.unpack('>6d', buf.read(48))
+        __robot_len = struct.unpack('>I', buf.read(4))[0]
+        self.robot = buf.read(__robot_len)[:-1].decode('utf-8', 'replace')
+        self.robot_hash = struct.unpack(">q", buf.read(8))[0]
+        __plant_robot_len = struct.unpack('>I', buf.read(4))[0]
+        self.plant_robot = buf.read(__plant_robot_len)[:-1].decode('utf-8', 'replace')
+        self.plant_robot_hash = struct.unpack(">q", buf.read(8))[0]
         return self
     _decode_one = staticmethod(_decode_one)
 
     _hash = None
     def _get_hash_recursive(parents):
         if run_info_t in parents: return 0
-        tmphash = (0x55a02b69c6fba470) & 0xffffffffffffffff
+        tmphash = (0x921998581294ecb) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff)  + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _get_hash_recursive = staticmethod(_get_hash_recursive)
