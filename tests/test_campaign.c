@@ -87,6 +87,35 @@ static int cmp_double(const void *a, const void *b)
 
 static path_t ref, got;
 
+/* How far the faulted run got from the fault-free one, from the onset t until the outputs went
+ * off (or the end when never detected) [m]. */
+static double extra_deviation(double t, double hz, const scenario_result_t *rf)
+{
+    const int k0 = (int)ceil(t * hz - 1e-9);
+    const int k1 = rf->fault != RRR_OK ? (int)lround(rf->fault_time * hz) : got.n - 1;
+    double dev = 0;
+    for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
+        dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
+    return dev;
+}
+
+/* A frozen counter, an open motor or a glitch (1 to 10^4 counts) on a random joint at a random
+ * time of the run: the spec, and the time [s]. */
+static double draw_drive_fault(char *spec, size_t n)
+{
+    const int joint = 1 + (int)(3 * uni());
+    const double t = 0.05 + (duration - 0.6) * uni();
+    const int kind = (int)(3 * uni());
+    if (kind == 0)
+        snprintf(spec, n, "encoder-stuck:%d@%.4f", joint, t);
+    else if (kind == 1)
+        snprintf(spec, n, "motor-open:%d@%.4f", joint, t);
+    else
+        snprintf(spec, n, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))), joint, t);
+    return t;
+}
+
+
 static void test_fault_campaign(void **st)
 {
     (void)st;
@@ -128,12 +157,7 @@ static void test_fault_campaign(void **st)
             fail_msg("%s: %s", spec, err);
         if (run_path(&c, &rf, &got))
             fail_msg("%s: refused", spec);
-        const double hz = rr_to_double(c.rt.tick_hz);
-        const int k0 = (int)ceil(t * hz - 1e-9);
-        const int k1 = rf.fault != RRR_OK ? (int)lround(rf.fault_time * hz) : got.n - 1;
-        double dev = 0;
-        for (int k = k0; k <= k1 && k < got.n && k < ref.n; k++)
-            dev = fmax(dev, hypot(got.xy[k][0] - ref.xy[k][0], got.xy[k][1] - ref.xy[k][1]));
+        const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz), &rf);
         kind_stats_t *s = &ks[kind];
         if (rf.fault != RRR_OK) {
             const double lat = fmax(0, rf.fault_time - t) * 1e3;
@@ -312,25 +336,13 @@ static void test_gaps(void **st)
         if (k % 4 >= 2) /* the fault-free run alone */
             continue;
         char spec[96];
-        const int joint = 1 + (int)(3 * uni());
-        const double t = 0.05 + (duration - 0.6) * uni();
-        const int kind = (int)(3 * uni());
-        if (kind == 0)
-            snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t);
-        else if (kind == 1)
-            snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t);
-        else
-            snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))), joint, t);
+        const double t = draw_drive_fault(spec, sizeof spec);
         add_fault(&c, spec);
         if (run_path(&c, &rf, &got))
             fail_msg("gaps: %s refused", spec);
         faulted++;
         caught += rf.fault != RRR_OK;
-        const int k0 = (int)ceil(t * hz - 1e-9);
-        const int k1 = rf.fault != RRR_OK ? (int)lround(rf.fault_time * hz) : got.n - 1;
-        double dev = 0;
-        for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
-            dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
+        const double dev = extra_deviation(t, hz, &rf);
         if (dev > worst) {
             worst = dev;
             snprintf(worst_spec, sizeof worst_spec, "%s at %g Hz --inject %s, --missed-max %d, seed %llu",
@@ -393,25 +405,13 @@ static void test_mismatch(void **st)
             continue;
         }
         char spec[96];
-        const int joint = 1 + (int)(3 * uni()), kind = (int)(3 * uni());
-        const double t = 0.05 + (duration - 0.6) * uni();
-        if (kind == 0)
-            snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t);
-        else if (kind == 1)
-            snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t);
-        else
-            snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))),
-                     joint, t);
+        const double t = draw_drive_fault(spec, sizeof spec);
         add_fault(&c, spec);
         if (run_path(&c, &rf, &got))
             fail_msg("mismatch: %s refused", spec);
         faulted++;
         caught += rf.fault != RRR_OK;
-        const int k0 = (int)ceil(t * hz - 1e-9);
-        const int k1 = rf.fault != RRR_OK ? (int)lround(rf.fault_time * hz) : got.n - 1;
-        double dev = 0;
-        for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
-            dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
+        const double dev = extra_deviation(t, hz, &rf);
         if (dev > worst) {
             worst = dev;
             snprintf(worst_spec, sizeof worst_spec, "%s at %g Hz --inject %s, seed %llu, draw %d",
