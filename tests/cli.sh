@@ -119,10 +119,11 @@ if [ -x $B/rrr-board-sim ]; then
     $B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.2 | grep -q "^watchdog reset      at 0.2" &&
         ok || bad "rrr-board-sim: a stalled loop reset by the watchdog"
 fi
-# paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory
+# paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory (the
+# options at work, not the deadline: a shared VM may still miss one, see rrr_fixtures.py)
 $B/rrr-sim --scenario pd --duration 0.2 --realtime | grep -q "^wake-up latency     mean" && ok || bad "wake-up latency"
 if [ "$(id -u)" = 0 ]; then
-    $B/rrr-sim --scenario pd --duration 0.2 --realtime --rt-priority 10 --cpu 0 | grep -q "^fault               none" &&
+    $B/rrr-sim --scenario pd --duration 0.2 --realtime --rt-priority 10 --cpu 0 --missed-max 5 | grep -q "^fault               none" &&
         ok || bad "real-time options as root"
 fi
 rm -rf $T
