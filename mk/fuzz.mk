@@ -12,11 +12,12 @@ $(FZ)/fuzz_link: tests/fuzz/fuzz_link.c $(FW_SRC)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) $^ -o $@ -lm
-$(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) apps/sim_lcm.c host/lcm_io.c host/rt.c $(GEN_C) $(GEN)/.stamp
+$(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) $(ROBOT_C) $(PLANT_C) apps/sim_lcm.c host/lcm_io.c host/rt.c \
+  $(GEN_C) $(GEN)/.stamp
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) -Wno-unused-parameter $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) $(YAML_LIBS) -lpthread -lm
-$(FZ)/fuzz_files: tests/fuzz/fuzz_files.c $(FW_SRC) $(SIM_SRC) apps/cli.c apps/lcm_log.c apps/sim_args.c
+$(FZ)/fuzz_files: tests/fuzz/fuzz_files.c $(FW_SRC) $(SIM_SRC) $(ROBOT_C) $(PLANT_C) apps/cli.c apps/lcm_log.c apps/sim_args.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) $(YAML_LIBS) -lpthread -lm
