@@ -11,8 +11,9 @@ BUILD = os.environ.get("RRR_BUILD", os.path.join(ROOT, "build"))
 
 
 # Paced runs here share 2 cores with the test's own Python processes: the tests that are about
-# LCM, not deadlines, pass `--missed-max 5` (up to 5 boundaries missed in one go are counted,
-# not a fault). test_tools.py::test_stall_on_the_wall_clock checks the strict default.
+# LCM, not deadlines, pass `--missed-max 50` (up to 50 boundaries missed in one go are counted
+# and bridged, not a fault: a fresh-clone CI run measured 232 missed boundaries in a 2 s run,
+# in gaps of up to 6). test_tools.py::test_stall_on_the_wall_clock checks the strict default.
 
 
 @pytest.fixture(scope="session")

@@ -23,7 +23,7 @@ def test_signed_commands(build, tmp_path):
     os.chmod(wrong, 0o600)
     sim = os.path.join(build, "rrr-sim")
     p = in_netns(f"""
-'{sim}' --scenario idle --duration 5 --realtime --missed-max 5 --lcm '{URL}' --auth-key '{key}' > '{tmp_path}/sim.txt' &
+'{sim}' --scenario idle --duration 5 --realtime --missed-max 50 --lcm '{URL}' --auth-key '{key}' > '{tmp_path}/sim.txt' &
 SIM=$!
 sleep 0.8
 '{sys.executable}' '{HELPER}' '{URL}' '{key}' '{wrong}'
@@ -73,7 +73,7 @@ def test_stop_during_flood(build, tmp_path):
     sim = os.path.join(build, "rrr-sim")
     py = f"'{sys.executable}' '{FLOOD}' '{URL}'"
     p = in_netns(f"""
-'{sim}' --scenario idle --duration 5 --realtime --missed-max 5 --lcm '{URL}' > '{tmp_path}/sim.txt' &
+'{sim}' --scenario idle --duration 5 --realtime --missed-max 50 --lcm '{URL}' > '{tmp_path}/sim.txt' &
 SIM=$!
 sleep 0.8
 {py} stop > '{tmp_path}/stop.txt' &

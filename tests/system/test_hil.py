@@ -114,7 +114,7 @@ def test_bench_verifies_and_answers(build, tmp_path):
     os.chmod(key, 0o600)
     helper = os.path.join(os.path.dirname(__file__), "bench_client.py")
     p = in_netns(f"""
-'{build}/rrr-hil-plant' --pty --lcm '{URL}' --auth-key '{key}' --scenario idle --duration 12 --realtime --missed-max 5 > '{tmp_path}/plant.txt' &
+'{build}/rrr-hil-plant' --pty --lcm '{URL}' --auth-key '{key}' --scenario idle --duration 12 --realtime --missed-max 50 > '{tmp_path}/plant.txt' &
 P=$!
 for i in $(seq 50); do grep -q '^pty: ' '{tmp_path}/plant.txt' && break; sleep 0.1; done
 '{build}/rrr-hil-board' --tty $(sed -n 's/^pty: //p' '{tmp_path}/plant.txt' | cut -d' ' -f1) --scenario idle \

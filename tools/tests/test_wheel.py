@@ -96,7 +96,7 @@ def test_commands_from_the_wheel_reach_the_c_side(venv, build, tmp_path):
     cmd = f"'{bin_}/rrr-cmd' --lcm '{URL}'"
     p = in_netns(f"""
 export MPLBACKEND=Agg
-'{sim}' --scenario idle --duration 5 --realtime --missed-max 5 --lcm '{URL}' > '{tmp_path}/sim.txt' &
+'{sim}' --scenario idle --duration 5 --realtime --missed-max 50 --lcm '{URL}' > '{tmp_path}/sim.txt' &
 SIM=$!
 sleep 0.8
 '{bin_}/rrr-monitor' --text --lcm '{URL}' --duration 2.5 --period 0.5 > '{tmp_path}/mon.txt' &
