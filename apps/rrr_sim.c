@@ -118,7 +118,7 @@ static int finish_log(const char *url, const char *tmp, unsigned long long publi
 static int write_summary(const sim_args_t *a, const scenario_config_t *c, const scenario_result_t *r,
                          sim_path_t *faulted)
 {
-    sim_path_t nominal = {NULL, 0, 0, -1};
+    sim_path_t nominal = {NULL, 0, 0, -1, 0};
     char msg[256];
     if (c->hal.nfaults > 0 && sim_summary_nominal(c, &nominal, msg, sizeof msg)) {
         sim_path_free(&nominal);
@@ -163,6 +163,12 @@ int main(int argc, char **argv)
         return sim_replay(a.replay_path);
     }
     scenario_config_t *c = &a.c;
+    if (a.dry_run) { /* the set-up's refusals without the run: exit 2 as the run would */
+        char why[256];
+        const int bad = scenario_check(c, why, sizeof why) ? cli_fail("%s", why) : 0;
+        sim_args_free(&a);
+        return bad ? 2 : 0;
+    }
     char logpath[4096], tmp_log[4096] = "", tmp_url[4200], msg[256];
     if (rt_apply(&a.rt, msg, sizeof msg)) { /* before the LCM thread starts: it goes below the loop */
         sim_args_free(&a);
@@ -211,7 +217,7 @@ int main(int argc, char **argv)
         scenario_yhat0(c, q0, yhat0);
         sim_lcm_run_info(&lcm, a.args, rr_to_double(c->rt.tick_hz), yhat0, &c->model, c->plant_source, c->plant_hash);
     }
-    sim_path_t path = {NULL, 0, 0, -1};
+    sim_path_t path = {NULL, 0, 0, -1, rr_to_double(c->rt.tick_hz)};
     outputs_t out = {&csv, &lcm, a.summary_json && c->hal.nfaults > 0 ? &path : NULL};
     scenario_hooks_t hooks = {on_row, between, &out};
     scenario_result_t res;

@@ -140,13 +140,15 @@ void scenario_yhat0(const scenario_config_t *c, const double q0[PLANT_NQ], real_
         yhat0[k] = rr_from_double(q0[3 + k] + c->est_init_error[k]);
 }
 
-int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
-                 unsigned errlen)
+/* One run at a time per process (host code, not firmware): the simulated HAL is large. */
+static sim_hal_t g_sim;
+static rrr_runtime_t g_rt;
+
+/* Everything before the first tick: the start pose, the simulated HAL, the runtime's
+ * configuration and the start (the trajectory's check). 0, or -1 with the reason in err. */
+static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_hal_t *hal, char *err, unsigned errlen)
 {
-    memset(res, 0, sizeof *res);
-    res->settle_time = res->est_conv_time = res->fault_time = -1;
-    res->rms_from = c->metrics_from;
-    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    const scenario_config_t *c = r->c;
     if (plant_ik(&c->plant, c->x0, q)) {
         snprintf(err, errlen, "start pose (%g, %g, %g) is unreachable", c->x0[0], c->x0[1], c->x0[2]);
         return -1;
@@ -155,11 +157,6 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
         snprintf(err, errlen, "duration must be a positive number of seconds");
         return -1;
     }
-    static sim_hal_t sim; /* large; one run at a time per process (host code, not firmware) */
-    static rrr_runtime_t rt;
-    run_ctx_t r = {.c = c, .res = res, .hal = &sim, .rt = &rt};
-    if (hooks)
-        r.hooks = *hooks;
     sim_hal_config_t hc = c->hal;
     hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     /* the sink's watchdog outlasts the gaps the run is allowed (--missed-max): a loop that may
@@ -168,68 +165,101 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
     if (hc.watchdog_ticks > 0 && (uint32_t)hc.watchdog_ticks < c->rt.missed_max + 1u)
         hc.watchdog_ticks = (int)c->rt.missed_max + 1;
     hc.on_telemetry = on_frame;
-    hc.user = &r;
-    if (sim_hal_init(&sim, &hc, &c->plant, q, qd)) {
+    hc.user = r;
+    if (sim_hal_init(r->hal, &hc, &c->plant, q, qd)) {
         snprintf(err, errlen, "simulated HAL: bad configuration (tick period %g s must be a multiple of the plant step %g s)",
                  hc.tick_period, hc.plant_step);
         return -1;
     }
-    rrr_hal_t hal = sim_hal_bind(&sim);
-    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
-    const double w0 = wall_now();
+    *hal = sim_hal_bind(r->hal);
+    if (c->kind == SCEN_OPENLOOP)
+        return 0;
+    rrr_config_t rc_cfg = c->rt;
+    if (!c->hal.realtime)
+        rc_cfg.check_compute_time = 0; /* host time is not the robot's: wait_tick reports overruns */
+    rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
+    if (e != RRR_OK) {
+        snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
+        return -1;
+    }
+    scenario_yhat0(c, q, r->res->yhat0);
+    e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(r->rt, r->res->yhat0)
+                             : rrr_runtime_start(r->rt, &c->traj, r->res->yhat0);
+    if (e == RRR_E_DRIVE) {
+        snprintf(err, errlen, "trajectory refused: %s, first at t = %.4g s of the path", rrr_strerror(e),
+                 rr_to_double(r->rt->refused_at));
+        return -1;
+    }
+    if (e != RRR_OK) {
+        snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
+        return -1;
+    }
+    return 0;
+}
+
+/* The closed loop until the HAL's clock reaches the duration (missed boundaries are skipped). */
+static int run_closed_loop(run_ctx_t *r, long nticks)
+{
+    scenario_result_t *res = r->res;
+    const scenario_config_t *c = r->c;
     int rc = 0;
-    if (c->kind == SCEN_OPENLOOP) {
-        rc = run_openloop(&r, &hal, nticks);
-    } else {
-        rrr_config_t rc_cfg = c->rt;
-        if (!c->hal.realtime)
-            rc_cfg.check_compute_time = 0; /* host time is not the robot's: wait_tick reports overruns */
-        rrr_err_t e = rrr_runtime_init(&rt, &c->model, &rc_cfg, &hal);
-        if (e != RRR_OK) {
-            snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
-            return -1;
+    for (;;) {
+        if (r->hooks.between)
+            r->hooks.between(r->hooks.user, r->rt, sim_hal_time(r->hal));
+        if ((long)r->hal->tick >= nticks) {
+            rrr_runtime_tick(r->rt); /* the last reading, at t = duration */
+            break;
         }
-        scenario_yhat0(c, q, res->yhat0);
-        e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(&rt, res->yhat0)
-                                 : rrr_runtime_start(&rt, &c->traj, res->yhat0);
-        if (e == RRR_E_DRIVE) {
-            snprintf(err, errlen, "trajectory refused: %s, first at t = %.4g s of the path", rrr_strerror(e),
-                     rr_to_double(rt.refused_at));
-            return -1;
-        }
-        if (e != RRR_OK) {
-            snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
-            return -1;
-        }
-        for (;;) { /* until the HAL's clock reaches the duration (missed boundaries are skipped) */
-            if (r.hooks.between)
-                r.hooks.between(r.hooks.user, &rt, sim_hal_time(&sim));
-            if ((long)sim.tick >= nticks) {
-                rrr_runtime_tick(&rt); /* the last reading, at t = duration */
-                break;
-            }
-            rrr_runtime_step(&rt);
-            if (sim.plant_error) {
-                rc = -1;
-                break;
-            }
-        }
-        res->ticks = rt.tick;
-        res->ticks_skipped = rt.ticks_skipped;
-        sim_hal_wake_stats(&sim, &res->wake_mean_us, &res->wake_p99_us, &res->wake_max_us);
-        res->limit_ticks = rt.limit_ticks;
-        res->worst_tick_ns = rt.worst_ns;
-        res->fault = rt.safety.fault;
-        if (res->fault != RRR_OK) {
-            res->fault_time = (double)rt.safety.fault_tick / rr_to_double(c->rt.tick_hz);
-            res->fault_value = rr_to_double(rt.safety.fault_value);
+        rrr_runtime_step(r->rt);
+        if (r->hal->plant_error) {
+            rc = -1;
+            break;
         }
     }
+    res->ticks = r->rt->tick;
+    res->ticks_skipped = r->rt->ticks_skipped;
+    sim_hal_wake_stats(r->hal, &res->wake_mean_us, &res->wake_p99_us, &res->wake_max_us);
+    res->limit_ticks = r->rt->limit_ticks;
+    res->worst_tick_ns = r->rt->worst_ns;
+    res->fault = r->rt->safety.fault;
+    if (res->fault != RRR_OK) {
+        res->fault_time = (double)r->rt->safety.fault_tick / rr_to_double(c->rt.tick_hz);
+        res->fault_value = rr_to_double(r->rt->safety.fault_value);
+    }
+    return rc;
+}
+
+int scenario_check(const scenario_config_t *c, char *err, unsigned errlen)
+{
+    scenario_result_t res;
+    memset(&res, 0, sizeof res);
+    run_ctx_t r = {.c = c, .res = &res, .hal = &g_sim, .rt = &g_rt};
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    rrr_hal_t hal;
+    return prepare(&r, q, qd, &hal, err, errlen);
+}
+
+int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
+                 unsigned errlen)
+{
+    memset(res, 0, sizeof *res);
+    res->settle_time = res->est_conv_time = res->fault_time = -1;
+    res->rms_from = c->metrics_from;
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    run_ctx_t r = {.c = c, .res = res, .hal = &g_sim, .rt = &g_rt};
+    if (hooks)
+        r.hooks = *hooks;
+    rrr_hal_t hal;
+    if (prepare(&r, q, qd, &hal, err, errlen))
+        return -1;
+    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
+    const double w0 = wall_now();
+    const int rc = c->kind == SCEN_OPENLOOP ? run_openloop(&r, &hal, nticks) : run_closed_loop(&r, nticks);
     res->wall_seconds = wall_now() - w0;
-    res->sim_seconds = sim_hal_time(&sim);
+    res->sim_seconds = sim_hal_time(&g_sim);
     res->rms_pos_err = r.n_sq ? sqrt(r.sum_sq / (double)r.n_sq) : 0;
     if (rc) {
-        snprintf(err, errlen, "the plant's constrained system became singular at t = %.4f s", sim_hal_time(&sim));
+        snprintf(err, errlen, "the plant's constrained system became singular at t = %.4f s", sim_hal_time(&g_sim));
         return -1;
     }
     return 0;

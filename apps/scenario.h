@@ -87,6 +87,11 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
                  unsigned errlen);
 
+/* What a run does before its first tick (the start pose, the simulated HAL, the runtime's
+ * configuration, the trajectory's check), without running: 0, or -1 with the reason in err,
+ * exactly as scenario_run would refuse the same configuration. */
+int scenario_check(const scenario_config_t *c, char *err, unsigned errlen);
+
 /* The estimator's starting value of a run: y(0) plus the configured error. */
 void scenario_yhat0(const scenario_config_t *c, const double q0[PLANT_NQ], real_t yhat0[6]);
 

@@ -59,7 +59,10 @@ static const char *USAGE =
     "  --lcm-queue N           telemetry ring length, a power of two (default 8192)\n"
     "  --auth-key FILE         commands that can move the robot must come signed on RRR_COMMAND_SIGNED\n"
     "                          (HMAC-SHA256 with the key in FILE, mode 0600); stop, disarm, estop need not\n"
-    "  --heartbeat S           fault when no command arrived for S seconds while driving (default 0: off)\n";
+    "  --heartbeat S           fault when no command arrived for S seconds while driving (default 0: off)\n"
+    "  --dry-run               check the options and the run's set-up (start pose, configuration,\n"
+    "                          trajectory), as the run would refuse them, and exit without running\n"
+    "  --list-options          print the option table (name, value or flag, once or repeatable)\n";
 
 /* ---- the voltage file ---- */
 typedef struct {
@@ -170,7 +173,8 @@ static int load_voltages(const char *path, volts_t *v)
 enum {
     O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_EXCITE, O_KP,
     O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PWM_STEPS, O_PLANT_STEP, O_SEED,
-    O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_ROBOT, O_PLANT_ROBOT, O_HELP
+    O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_ROBOT, O_PLANT_ROBOT, O_HELP,
+    O_DRY_RUN, O_LIST_OPTIONS
 };
 static const struct option OPTIONS[] = {
     {"scenario", required_argument, NULL, O_SCENARIO},     {"replay", required_argument, NULL, O_REPLAY},
@@ -192,8 +196,18 @@ static const struct option OPTIONS[] = {
     {"lcm-every", required_argument, NULL, O_LCM_EVERY},   {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
     {"auth-key", required_argument, NULL, O_AUTH_KEY},     {"heartbeat", required_argument, NULL, O_HEARTBEAT},
     {"robot", required_argument, NULL, O_ROBOT},           {"plant-robot", required_argument, NULL, O_PLANT_ROBOT},
+    {"dry-run", no_argument, NULL, O_DRY_RUN},             {"list-options", no_argument, NULL, O_LIST_OPTIONS},
     {"help", no_argument, NULL, O_HELP},                   {NULL, 0, NULL, 0},
 };
+
+/* --list-options: the table above for programs that build rrr-sim command lines (rrr-campaign),
+ * a line per option: its name, whether it takes a value, whether it may be given more than once. */
+static void list_options(void)
+{
+    for (const struct option *o = OPTIONS; o->name; o++)
+        printf("--%s\t%s\t%s\n", o->name, o->has_arg == no_argument ? "flag" : "value",
+               o->val == O_INJECT ? "repeatable" : "once");
+}
 
 /* The arguments as one string a POSIX shell would split back into them (for the log). */
 static char *join_quoted(int argc, char **argv)
@@ -321,6 +335,7 @@ static int apply_more(sim_args_t *a, scenario_config_t *c, int id, const char *o
         return 0;
     }
     case O_REALTIME: c->hal.realtime = 1; return 0;
+    case O_DRY_RUN: a->dry_run = 1; return 0;
     case O_RT_PRIORITY:
         if (cli_whole(opt, val, 1, 99, &n))
             return 2;
@@ -544,6 +559,9 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
     while (rc == 0 && (opt = getopt_long(argc, argv, "+:h", OPTIONS, NULL)) != -1) {
         if (opt == 'h' || opt == O_HELP) {
             fputs(USAGE, stdout);
+            rc = 1;
+        } else if (opt == O_LIST_OPTIONS) {
+            list_options();
             rc = 1;
         } else if (opt == ':') {
             rc = cli_fail("option %s needs a value (see --help)", argv[optind - 1]);

@@ -19,6 +19,7 @@ typedef struct {
     char *args;          /* the arguments as a POSIX shell would quote them (for the log; owned) */
     rt_opts_t rt;        /* --rt-priority, --cpu (rt_apply before the run) */
     const char *robot_path, *plant_robot_path; /* --robot, --plant-robot */
+    int dry_run;         /* --dry-run: check the set-up, run nothing */
     int counts_set, supply_set, excite_set;                /* given on the command line: a file does not override */
 } sim_args_t;
 

@@ -10,8 +10,13 @@ void sim_path_row(void *user, const scenario_row_t *r)
     sim_path_t *p = user;
     if (p->n < 0)
         return;
-    if (p->n == p->cap) {
-        const long cap = p->cap ? 2 * p->cap : 4096;
+    const long k = lround(r->t * p->hz); /* a run that skipped ticks has rows further apart */
+    if (k < p->n || k > 2147483647L)
+        return;
+    if (k >= p->cap) {
+        long cap = p->cap ? 2 * p->cap : 4096;
+        while (cap <= k)
+            cap *= 2;
         float *xy = realloc(p->xy, (size_t)cap * 2 * sizeof *xy);
         if (!xy) {
             p->n = -1;
@@ -19,11 +24,13 @@ void sim_path_row(void *user, const scenario_row_t *r)
         }
         p->xy = xy, p->cap = cap;
     }
-    p->xy[2 * p->n] = (float)r->q[6];
-    p->xy[2 * p->n + 1] = (float)r->q[7];
+    for (long i = p->n; i < k; i++) /* the ticks skipped: no position there */
+        p->xy[2 * i] = p->xy[2 * i + 1] = NAN;
+    p->xy[2 * k] = (float)r->q[6];
+    p->xy[2 * k + 1] = (float)r->q[7];
     if (p->fault_off < 0 && r->frame && r->frame->fault != RRR_OK)
-        p->fault_off = p->n;
-    p->n++;
+        p->fault_off = k;
+    p->n = k + 1;
 }
 
 void sim_path_free(sim_path_t *p)
@@ -41,6 +48,7 @@ int sim_summary_nominal(const scenario_config_t *c, sim_path_t *p, char *err, si
     scenario_hooks_t hooks = {sim_path_row, NULL, p};
     scenario_result_t r;
     p->fault_off = -1;
+    p->hz = rr_to_double(c->rt.tick_hz);
     if (scenario_run(&twin, &r, &hooks, err, errlen))
         return -1;
     if (p->n < 0) {
@@ -95,7 +103,7 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
         const long from = (long)ceil(onset * hz - 1e-9);
         const long to = faulted->fault_off >= 0 ? faulted->fault_off : faulted->n - 1;
         extra = 0;
-        for (long k = from; k <= to && k < faulted->n && k < nominal->n; k++)
+        for (long k = from; k <= to && k < faulted->n && k < nominal->n; k++) /* fmax skips a NaN: a tick skipped */
             extra = fmax(extra, hypot((double)faulted->xy[2 * k] - nominal->xy[2 * k],
                                       (double)faulted->xy[2 * k + 1] - nominal->xy[2 * k + 1]));
     }

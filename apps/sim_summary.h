@@ -11,9 +11,10 @@
 
 /* The platform's position, tick by tick (float: 8 bytes a tick, 29 MB for an hour at 1 kHz). */
 typedef struct {
-    float *xy;
+    float *xy;      /* x, y at each tick k (t = k / hz); NaN at ticks a run skipped */
     long n, cap;
     long fault_off; /* the tick the outputs went off (-1: never) */
+    double hz;      /* the tick rate: rows go to the tick of their time, so paths with gaps align */
 } sim_path_t;
 
 /* A row's position into the path (a scenario hook's shape: user is the sim_path_t). -1 when out

@@ -34,18 +34,26 @@ static double uni(void)
 }
 
 typedef struct {
-    double xy[MAXT][2];
+    double xy[MAXT][2]; /* the platform at tick k (t = k / hz); NaN at the ticks a run skipped */
     int n;
+    int off; /* the first tick whose frame has the outputs off (-1: never) */
+    double hz;
 } path_t;
 
+/* Rows go to the tick of their time, so that a run that skipped ticks aligns with its twin. */
 static void record(void *user, const scenario_row_t *r)
 {
     path_t *p = user;
-    if (p->n < MAXT) {
-        p->xy[p->n][0] = r->q[6];
-        p->xy[p->n][1] = r->q[7];
-        p->n++;
-    }
+    const long k = lround(r->t * p->hz);
+    if (k < p->n || k >= MAXT)
+        return;
+    for (long i = p->n; i < k; i++)
+        p->xy[i][0] = p->xy[i][1] = NAN;
+    p->xy[k][0] = r->q[6];
+    p->xy[k][1] = r->q[7];
+    if (p->off < 0 && r->frame && r->frame->fault != RRR_OK)
+        p->off = (int)k;
+    p->n = (int)k + 1;
 }
 
 static double duration = 2.0;
@@ -60,6 +68,8 @@ static int run_path(const scenario_config_t *c, scenario_result_t *r, path_t *p)
 {
     char err[256];
     p->n = 0;
+    p->off = -1;
+    p->hz = rr_to_double(c->rt.tick_hz);
     scenario_hooks_t hooks = {record, NULL, p};
     if (scenario_run(c, r, &hooks, err, sizeof err)) {
         print_message("campaign: set-up refused: %s\n", err);
@@ -87,12 +97,12 @@ static int cmp_double(const void *a, const void *b)
 
 static path_t ref, got;
 
-/* How far the faulted run got from the fault-free one, from the onset t until the outputs went
- * off (or the end when never detected) [m]. */
+/* How far the faulted run got from the fault-free one at the same ticks, from the onset t until
+ * the outputs went off (or the end when never detected) [m]. fmax skips a tick the run skipped. */
 static double extra_deviation(double t, double hz, const scenario_result_t *rf)
 {
     const int k0 = (int)ceil(t * hz - 1e-9);
-    const int k1 = rf->fault != RRR_OK ? (int)lround(rf->fault_time * hz) : got.n - 1;
+    const int k1 = rf->fault != RRR_OK && got.off >= 0 ? got.off : got.n - 1;
     double dev = 0;
     for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
         dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
