@@ -7,6 +7,7 @@ import concurrent.futures
 import contextlib
 import functools
 import hashlib
+import importlib
 import json
 import os
 import shlex
@@ -130,6 +131,17 @@ def read_journal(folder):
     return done
 
 
+def _mend_journal(folder):
+    """Cut a torn last line (a crash mid-write), so the next record starts a line of its own."""
+    path = os.path.join(folder, JOURNAL)
+    if not os.path.exists(path):
+        return
+    with open(path, "rb+") as f:
+        data = f.read()
+        if data and not data.endswith(b"\n"):
+            f.truncate(data.rfind(b"\n") + 1)
+
+
 def _check_meta(folder, spec, sim_sha256, restart):
     path = os.path.join(folder, META)
     meta = {"name": spec.name, "sim_sha256": sim_sha256}
@@ -211,10 +223,18 @@ def _dask(todo, sim, sha, address, timeout, on_done):
         client = Client(address, timeout="20s")
     except (OSError, TimeoutError) as e:
         raise cli.UserError(f"--scheduler {address}: cannot connect ({e})") from None
+    try:  # a cluster without workers would leave every run waiting
+        client.wait_for_workers(1, timeout=60)
+    except (TimeoutError, OSError) as e:
+        client.close()
+        raise cli.UserError(f"--scheduler {address}: no worker joined within 60 s ({type(e).__name__}); "
+                            "start some: dask worker ADDRESS") from None
+    # by the module's name, not __main__'s (python -m rrr_tools.campaign): workers import it
+    remote = importlib.import_module("rrr_tools.campaign").execute_one
     try:
         futs = {}
         for r in todo:
-            f = client.submit(execute_one, r.args, sim, sha, timeout, key=f"rrr-run-{r.run_id}", pure=False)
+            f = client.submit(remote, r.args, sim, sha, timeout, key=f"rrr-run-{r.run_id}", pure=False)
             futs[f.key] = (f, r)
         for f in as_completed([f for f, _ in futs.values()]):
             r = futs[f.key][1]
@@ -236,6 +256,7 @@ def run_campaign(spec, folder, sim, scheduler=None, jobs=None, retry_failed=Fals
     _check_meta(folder, spec, sha, restart)
     runs = spec.runs()
     done = read_journal(folder)
+    _mend_journal(folder)
     todo = [r for r in runs if r.run_id not in done or (retry_failed and done[r.run_id]["status"] != "ok")]
     if not quiet:
         print(f"rrr-campaign: {spec.name}: {len(runs)} runs, {len(runs) - len(todo)} done before, {len(todo)} to run "

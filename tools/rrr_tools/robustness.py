@@ -6,14 +6,11 @@ computed-torque PID, encoder sensing; the controller keeps the nominal model) an
 Markdown table: tracking RMS, peak voltage, and the fault if any tripped. Exit 1 when a plant
 within the stated tolerance (the rows marked "within") faulted: the supervision must not trip
 on a robot that is as well known as the README says a robot is."""
-import concurrent.futures
-import json
 import os
-import subprocess
 import sys
 import tempfile
 
-from . import cli, robot
+from . import campaign, campaign_spec, cli, robot
 
 INERTIAS = ("link1.mass", "link1.inertia", "link2.mass", "link2.inertia", "platform.mass", "platform.inertia",
             "drive.rotor_inertia")
@@ -47,17 +44,6 @@ def plant_file(nominal, factors, lengths, folder, k):
     return path
 
 
-def run_one(sim, model, plant, law, duration, folder, tag):
-    js = os.path.join(folder, f"{tag}.json")
-    cmd = [sim, "--scenario", law, "--duration", str(duration), "--sensors", "encoder", "--robot", model,
-           "--plant-robot", plant, "--summary-json", js]
-    p = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    if p.returncode != 0 or not os.path.exists(js):
-        return {"error": (p.stderr or p.stdout).strip().splitlines()[-1:] or ["failed"]}
-    with open(js, encoding="utf-8") as f:
-        return json.load(f)
-
-
 def cell(s):
     if "error" in s:
         return f"refused: {s['error'][0]}", "", ""
@@ -77,24 +63,28 @@ def _main(argv=None):
     cli.input_file(a.robot, "robot description")
     if a.output:
         cli.check_output(a.output)
-    if not os.access(a.sim, os.X_OK):
-        raise cli.UserError(f"--sim {a.sim}: not an executable (build it: make)")
     nominal = robot.load(a.robot)
+    sim = campaign.resolve_sim(a.sim)
     rows, bad = [], []
     with tempfile.TemporaryDirectory(prefix="rrr-robust-") as folder:
-        jobs = {}
-        with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-            for k, (label, factors, lengths, within) in enumerate(cases()):
-                plant = plant_file(nominal, factors, lengths, folder, k)
-                for law in ("pd", "pid"):
-                    jobs[(k, law)] = pool.submit(run_one, a.sim, a.robot, plant, law, a.duration, folder, f"{k}-{law}")
+        plants = [plant_file(nominal, factors, lengths, folder, k)
+                  for k, (label, factors, lengths, within) in enumerate(cases())]
+        # a campaign (rrr-campaign's engine): every plant under both laws, on the local pool
+        spec = campaign_spec.Spec({"name": "robustness",
+                                   "base": {"duration": a.duration, "sensors": "encoder",
+                                            "robot": os.path.abspath(a.robot)},
+                                   "grid": {"plant-robot": plants, "scenario": ["pd", "pid"]}},
+                                  campaign.options_table(sim), src="rrr-robustness")
+        runs, done = campaign.run_campaign(spec, os.path.join(folder, "campaign"), sim, quiet=True)
+        res = {(r.options["plant-robot"], r.options["scenario"]): done[r.run_id] for r in runs}
         for k, (label, factors, lengths, within) in enumerate(cases()):
-            res = {law: jobs[(k, law)].result() for law in ("pd", "pid")}
             line = [label, "within" if within else "beyond"]
             for law in ("pd", "pid"):
-                line += cell(res[law])
-                if within and ("error" in res[law] or res[law]["fault"] != "ok"):
-                    bad.append(f"{label}, {law}: {cell(res[law])[-1] or cell(res[law])[0]}")
+                d = res[(plants[k], law)]
+                s = d["summary"] if d["status"] == "ok" else {"error": [d["error"] or "failed"]}
+                line += cell(s)
+                if within and ("error" in s or s["fault"] != "ok"):
+                    bad.append(f"{label}, {law}: {cell(s)[-1] or cell(s)[0]}")
             rows.append(line)
     head = ("| plant against the model | tolerance | PD RMS [mm] | PD peak [V] | PD fault | PID RMS [mm] | "
             "PID peak [V] | PID fault |\n|---|---|---|---|---|---|---|---|\n")

@@ -57,14 +57,17 @@ def test_the_wheel_alone_carries_the_tools(venv):
     # what was installed is exactly the tested set, and the package comes from the venv, not the tree
     p = subprocess.run([str(bin_ / "python"), "-c",
                         "import importlib.metadata as m, rrr_tools.types as T; print(T.__file__); "
-                        "print(*[m.version(k) for k in ('numpy', 'matplotlib', 'lcm', 'PyYAML')])"],
+                        "print(*[m.version(k) for k in ('numpy', 'matplotlib', 'lcm', 'PyYAML', 'pyarrow', 'dask', "
+                        "'distributed', 'tqdm')])"],
                        capture_output=True, text=True, cwd=str(d), env=_env(), timeout=60)
     assert p.returncode == 0, p.stderr
     where, versions = p.stdout.split("\n")[:2]
     assert where.startswith(str(d / "v")), where
     pins = _pins(SETS[name])
-    assert versions.split() == [pins["numpy"], pins["matplotlib"], pins["lcm"], pins["PyYAML"]]
-    for prog in ("rrr-plot", "rrr-export", "rrr-monitor", "rrr-cmd", "rrr-identify", "rrr-robustness"):
+    assert versions.split() == [pins[k] for k in ("numpy", "matplotlib", "lcm", "PyYAML", "pyarrow", "dask",
+                                                  "distributed", "tqdm")]
+    for prog in ("rrr-plot", "rrr-export", "rrr-monitor", "rrr-cmd", "rrr-identify", "rrr-robustness",
+                 "rrr-campaign"):
         h = subprocess.run([str(bin_ / prog), "--help"], capture_output=True, text=True, cwd=str(d), env=_env())
         assert h.returncode == 0 and "usage" in h.stdout, (prog, h.stderr)
     # bench-only modules are not part of the user package
@@ -87,6 +90,37 @@ def test_a_log_written_by_the_c_side(venv, pd_log, tmp_path):
     assert len(a["t"]) == len(b["t"]) == 501
     for col in ("t", "theta1", "beta3", "x", "phi_hat", "u2", "mode"):
         assert np.allclose(a[col], b[col], rtol=0, atol=1e-8), col
+
+
+def test_a_campaign_from_the_wheel(venv, build, tmp_path):
+    """rrr-campaign with each end's pyarrow, Dask and tqdm: the local pool, and a Dask cluster
+    in the process (distributed.LocalCluster, inproc://: no sockets), the same table both ways."""
+    _, bin_, d = venv
+    spec = tmp_path / "c.yaml"
+    spec.write_text("name: wheel\nbase: {scenario: pd, duration: 0.3}\ngrid: {kp: [600, 950]}\n"
+                    "random: {count: 2, seed: 3, t: [0.05, 0.2], inject: 'encoder-stuck:1@{t:.3f}'}\n")
+    sim = os.path.join(build, "rrr-sim")
+    p = subprocess.run([str(bin_ / "rrr-campaign"), str(spec), "-o", str(tmp_path / "a"), "--sim", sim, "-q"],
+                       capture_output=True, text=True, cwd=str(d), env=_env(), timeout=300)
+    assert p.returncode == 0, p.stderr
+    script = f"""
+import sys
+from distributed import LocalCluster
+from rrr_tools import campaign
+import pyarrow.parquet as pq
+with LocalCluster(n_workers=1, threads_per_worker=2, dashboard_address=None,
+                  processes=False) as c:
+    rc = campaign.main(["{spec}", "-o", "{tmp_path / 'b'}", "--sim", "{sim}", "-q", "--no-plots",
+                        "--scheduler", c.scheduler_address])
+a = pq.read_table("{tmp_path / 'a' / 'results.parquet'}").to_pylist()
+b = pq.read_table("{tmp_path / 'b' / 'results.parquet'}").to_pylist()
+keep = [k for k in a[0] if k not in campaign.TIMING]
+print(rc, len(a), [[r[k] for k in keep] for r in a] == [[r[k] for k in keep] for r in b])
+"""
+    p = subprocess.run([str(bin_ / "python"), "-c", script], capture_output=True, text=True, cwd=str(d), env=_env(),
+                       timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert p.stdout.split() == ["0", "4", "True"], p.stdout + p.stderr[-3000:]
 
 
 @pytest.mark.skipif(not _can_unshare(), reason="needs root, unshare and ip for a private netns")

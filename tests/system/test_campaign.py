@@ -1,0 +1,213 @@
+"""rrr-campaign (issue 21): specs refused with their key path before anything runs; a campaign on
+the local pool into one table (Parquet and CSV) that resumes and keeps a failed run with its
+error; the same spec on a local Dask cluster (a scheduler and two workers on 127.0.0.1) giving the
+same table; and the supervision's fault campaign at the system level, against the 5 mm bar."""
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pyarrow.parquet as pq
+import pytest
+
+from rrr_fixtures import ROOT
+
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+from rrr_tools.campaign import TIMING  # noqa: E402
+
+BAR = 5e-3  # [m], the README's safety section
+SMALL = """name: small
+base: {scenario: pd, duration: 0.5, sensors: encoder, seed: "{run_seed}"}
+grid: {kp: [600, 950], kd: [%s]}
+random: {count: 3, seed: 5, joint: [1, 3], t: [0.1, 0.4], inject: "encoder-stuck:{joint}@{t:.3f}"}
+"""
+
+
+def campaign(*args, cwd=None):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "rrr_tools.campaign", *args], capture_output=True, text=True,
+                          timeout=600, cwd=cwd or ROOT, env=env, stdin=subprocess.DEVNULL)
+
+
+def journal_lines(out):
+    with open(os.path.join(out, "runs.jsonl")) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+BAD = [
+    ("name: a b\nbase: {scenario: pd}\n", "name: required"),
+    ("name: x\nbase: {scenario: pd, kpp: 3}\n", "base.kpp: unknown rrr-sim option --kpp"),
+    ("name: x\nbase: {scenario: pd}\ngrid: {kp: 500}\n", "grid.kp: must be a non-empty list"),
+    ("name: x\nbase: {scenario: pd}\ngrid: {kp: [500, 500]}\n", "grid.kp: a value is listed twice"),
+    ("name: x\nbase: {scenario: pd}\nrandom: {count: 3}\n", "random.seed: required"),
+    ("name: x\nbase: {scenario: pd, summary-json: s.json}\n", "base.summary-json: --summary-json cannot be set"),
+    ("name: x\nbase: {scenario: pd, lcm: 'udpm://'}\n", "base.lcm: --lcm cannot be set"),
+    ("name: x\nbase: {scenario: pd}\nrandom: {count: 2, seed: 1, inject: 'encoder-stuck:{joint}@0.5'}\n",
+     "random.inject: placeholder {joint}: no variable 'joint'"),
+    ("name: x\nbase: {scenario: pd}\nrandom: {count: 2, seed: 1, t: [2, 1]}\n", "random.t: low 2 is above high 1"),
+    ("name: x\nbase: {scenario: pd}\nrandom: {count: 2, seed: 1, t: {normal: [0, 1]}}\n", "random.t: a draw is one of"),
+    ("name: x\nbase: {duration: 1}\n", "base.scenario: required"),
+    ("name: x\nbase: {scenario: pd, csv: run.csv}\n", "base.csv: each run needs its own file"),
+    ("name: x\nbase: {scenario: pd}\ngrid: {kp: [500]}\nrandom: {count: 1, seed: 1, kp: [1, 2]}\n",
+     "random.kp: --kp is also set in grid"),
+    ("name: x\nbase: {scenario: pd}\ngrid: {kp: [500, -5]}\n", "grid.kp[1]: rrr-sim refuses the run"),
+    ("name: x\nbase: {scenario: pd, x0: [9, 9, 0]}\n", "base: rrr-sim refuses the run (rrr-sim: --x0: the start"),
+    ("name: x\nbase: {scenario: pd, kp: 1e8}\n", "base: rrr-sim refuses the run (rrr-sim: runtime configuration"),
+    ("name: x\nbase: {scenario: pd\n", "not valid YAML at line"),
+    ("name: x\nbase: {scenario: pd}\nwhat: 1\n", "(top): unknown key 'what'"),
+]
+
+
+@pytest.mark.parametrize("text,want", BAD, ids=[w.split(":")[0] for _, w in BAD])
+def test_a_bad_spec_is_refused_with_its_key_path(build, tmp_path, text, want):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(text)
+    out = tmp_path / "out"
+    p = campaign(str(spec), "-o", str(out), "--sim", os.path.join(build, "rrr-sim"))
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert want in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr
+    assert not out.exists(), "a refused spec writes nothing"
+
+
+@pytest.fixture()
+def flaky_sim(build, tmp_path):
+    """rrr-sim behind a script that fails every run with --kd 61 until a mark file exists."""
+    mark = tmp_path / "mended"
+    w = tmp_path / "sim.sh"
+    w.write_text(f"""#!/bin/sh
+case " $* " in
+  *" --dry-run "*|*" --list-options "*) ;;
+  *" --kd 61 "*) [ -e {mark} ] || {{ echo "rrr-sim: a flaky machine" >&2; exit 3; }} ;;
+esac
+exec {os.path.join(build, 'rrr-sim')} "$@"
+""")
+    w.chmod(0o755)
+    return str(w), mark
+
+
+def test_a_campaign_on_the_pool_resumes_and_keeps_failures(tmp_path, flaky_sim):
+    sim, mark = flaky_sim
+    spec = tmp_path / "small.yaml"
+    spec.write_text(SMALL % "60, 61")
+    out = str(tmp_path / "out")
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-j", "2")
+    assert p.returncode == 1, p.stderr  # some runs failed: kept, and said
+    rows = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert len(rows) == 12 and [r["index"] for r in rows] == list(range(12))
+    failed = [r for r in rows if r["status"] != "ok"]
+    assert len(failed) == 6 and all(r["opt_kd"] == "61" for r in failed)
+    assert all(r["error"] == "rrr-sim: a flaky machine" and r["exit_code"] == 3 for r in failed)
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert all(r["extra_deviation_m"] is not None and r["fault_onset_s"] == float(r["opt_inject"].split("@")[1])
+               for r in ok)
+    # the grid's points meet the same draws: the same joint, onset and sensing seed
+    assert len({(r["var_joint"], r["var_t"], r["opt_seed"]) for r in rows}) == 3
+    with open(os.path.join(out, "results.csv")) as f:
+        assert len(f.read().strip().split("\n")) == 13
+    report = open(os.path.join(out, "report.md")).read()
+    assert "## Failed runs" in report and "a flaky machine" in report
+    assert "worst runs by extra_deviation_m" in report and f"`{sim} --scenario pd" in report
+    assert os.path.exists(os.path.join(out, "heatmap.png")) and os.path.exists(os.path.join(out, "distribution.png"))
+    # a rerun runs nothing: what is done, failed or not, stays done
+    n = len(journal_lines(out))
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q")
+    assert p.returncode == 1 and len(journal_lines(out)) == n
+    # a torn last line (a crash mid-write) is dropped and its run done again
+    with open(os.path.join(out, "runs.jsonl"), "a") as f:
+        f.write('{"run_id": "abc", "sta')
+    mark.write_text("")
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q", "--retry-failed")
+    assert p.returncode == 0, p.stderr
+    assert len(journal_lines(out)) == n + 6
+    rows2 = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert all(r["status"] == "ok" for r in rows2)
+    keep = [k for k in rows[0] if k not in TIMING]
+    assert [[r[k] for k in keep] for r in rows2 if r["opt_kd"] == "60"] == [[r[k] for k in keep] for r in ok]
+    # a folder of another rrr-sim build is refused rather than mixed
+    p = campaign(str(spec), "-o", out, "--sim", os.path.join(os.path.dirname(sim), "..", "nope"))
+    assert p.returncode == 2
+    other = tmp_path / "other.sh"
+    other.write_text(open(sim).read() + "\n# another build\n")
+    other.chmod(0o755)
+    p = campaign(str(spec), "-o", out, "--sim", str(other))
+    assert p.returncode == 2 and "another rrr-sim build" in p.stderr
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture()
+def dask_cluster(tmp_path):
+    """A Dask scheduler and two single-thread workers, as tools/README.md starts them on several
+    machines, here all on 127.0.0.1 with no dashboard."""
+    dask = os.path.join(os.path.dirname(sys.executable), "dask")
+    if not os.access(dask, os.X_OK):
+        pytest.fail(f"{dask} is missing: the venv lacks distributed (make deps)")
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=open(tmp_path / "scheduler.log", "w"),
+                              start_new_session=True)]
+    try:
+        for i in range(2):
+            procs.append(subprocess.Popen([dask, "worker", addr, "--host", "127.0.0.1", "--nthreads", "1",
+                                           "--no-dashboard", "--name", f"w{i}"],
+                                          stdout=subprocess.DEVNULL, stderr=open(tmp_path / f"worker{i}.log", "w"),
+                                          start_new_session=True))
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            log = open(tmp_path / "scheduler.log").read()
+            if log.count("Register worker") >= 2:
+                break
+            time.sleep(0.3)
+        else:
+            pytest.fail("the Dask workers did not register: " + log[-2000:])
+        yield addr
+    finally:
+        for p in procs:
+            os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+def test_the_same_spec_on_dask_gives_the_same_table(build, tmp_path, dask_cluster):
+    spec = tmp_path / "small.yaml"
+    spec.write_text(SMALL % "60, 120")
+    sim = os.path.join(build, "rrr-sim")
+    p = campaign(str(spec), "-o", str(tmp_path / "pool"), "--sim", sim, "-q")
+    assert p.returncode == 0, p.stderr
+    p = campaign(str(spec), "-o", str(tmp_path / "dask"), "--sim", sim, "-q", "--scheduler", dask_cluster)
+    assert p.returncode == 0, p.stderr
+    a = pq.read_table(tmp_path / "pool" / "results.parquet")
+    b = pq.read_table(tmp_path / "dask" / "results.parquet")
+    assert a.schema == b.schema
+    a, b = a.to_pylist(), b.to_pylist()
+    keep = [k for k in a[0] if k not in TIMING]
+    assert [[r[k] for k in keep] for r in a] == [[r[k] for k in keep] for r in b]
+    assert len({r["worker"] for r in b}) == 2, "both workers ran some"
+    assert all(r["worker"].startswith("tcp://127.0.0.1:") for r in b)
+
+
+def test_the_supervision_campaign_holds_the_bar(build, tmp_path):
+    out = str(tmp_path / "sup")
+    p = campaign(os.path.join(ROOT, "tests", "campaigns", "supervision.yaml"), "-o", out,
+                 "--sim", os.path.join(build, "rrr-sim"), "-q")
+    assert p.returncode == 0, p.stderr
+    rows = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert len(rows) == 240 and all(r["status"] == "ok" for r in rows)
+    worst = max(rows, key=lambda r: r["extra_deviation_m"])
+    assert worst["extra_deviation_m"] <= BAR, f"{worst['extra_deviation_m']:.4g} m: {worst['command']}"
+    for kind in ("sink-fail", "overrun"):  # these the supervision sees at once, whatever their size
+        runs = [r for r in rows if r["opt_inject"].startswith(kind)]
+        assert runs and all(r["fault"] != "ok" and r["fault_time_s"] - r["fault_onset_s"] < 2e-3 for r in runs), kind
