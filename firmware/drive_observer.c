@@ -39,10 +39,12 @@ void rrr_dobs_reset(rrr_dobs_t *o)
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->d_long[i] =
             o->s_long[i] = RR(0.0);
+    for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
+        o->tb[k] = o->tn[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
         o->still_theta[i] = o->still_x[i] = o->still_v[i] = o->still_dv[i] = o->still_uv[i] = o->still_ux[i] =
-            o->still_t[i] = RR(0.0);
+            o->still_t[i] = o->still_di[i] = o->still_dvm[i] = RR(0.0);
         o->drift_theta[i] = o->drift_x[i] = o->drift_v[i] = o->drift_dv[i] = o->drift_uv[i] = o->drift_ux[i] =
             o->drift_t[i] = RR(0.0);
     }
@@ -60,7 +62,7 @@ void rrr_dobs_reset(rrr_dobs_t *o)
  * its damping; and one leg's error moves the others). */
 static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
                              const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG],
-                             real_t s[RRR_NLEG])
+                             real_t s[RRR_NLEG], real_t tb[RRR_NLEG * RRR_NLEG], real_t tn[RRR_NLEG * RRR_NLEG])
 {
     real_t Minv[9], det;
     rrr_err_t err = la_inv3(d->M, Minv, &det);
@@ -77,6 +79,10 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
     real_t F[RRR_NLEG]; /* the size of each joint's terms, |B_s u| + |n| */
     for (int j = 0; j < RRR_NLEG; j++)
         F[j] = rr_add(rr_fabs(fb[j]), rr_fabs(fn[j]));
+    for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++) { /* each term as it reaches joint k / 3 */
+        tb[k] = rr_mul(Minv[k], fb[k % RRR_NLEG]);
+        tn[k] = rr_mul(Minv[k], fn[k % RRR_NLEG]);
+    }
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(ab[i], an[i]);
         /* through the coupling: an error in leg j's terms moves joint i by Minv_ij of it */
@@ -97,7 +103,7 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
                          const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG])
 {
     const real_t h = o->h;
-    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s);
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->tb, o->tn);
     if (err != RRR_OK)
         return err;
     const real_t h2 = rr_mul(RR(0.5), h);
@@ -160,6 +166,26 @@ static int openloop_step(const rrr_dobs_t *o, const openloop_t *s, int i, real_t
 
 #define DRIFT_TIME RR(0.025) /* [s] the drift test's window: short, so that the velocity's uncertainty dv t stays small against the half a t^2 of a missing drive */
 
+/* The still mean (drive_observer.h) of joint i, a tick further into its still period: 1 when
+ * the velocity the model cannot explain since the reading's change is beyond what the model's
+ * error (rel of its terms' signed integrals), the long test's floor and dv allow. */
+static int still_mean(rrr_dobs_t *o, int i)
+{
+    const real_t h = o->h;
+    o->still_di[i] = rr_add(o->still_di[i], rr_mul(h, o->d[i]));
+    real_t terms = RR(0.0);
+    for (int j = 0; j < RRR_NLEG; j++) {
+        const int k = 3 * i + j;
+        o->still_ib[k] = rr_add(o->still_ib[k], rr_mul(h, o->tb[k]));
+        o->still_in[k] = rr_add(o->still_in[k], rr_mul(h, o->tn[k]));
+        terms = rr_add(terms, rr_add(rr_fabs(o->still_ib[k]), rr_fabs(o->still_in[k])));
+    }
+    if (!(o->cfg.long_max > RR(0.0)) || o->still_t[i] < o->cfg.slow_time)
+        return 0;
+    const real_t allowed = rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still_t[i])), rr_mul(o->cfg.rel, terms));
+    return rr_fabs(o->still_di[i]) > allowed;
+}
+
 /* The still and drift tests (drive_observer.h) for joint i after the correction. */
 static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
 {
@@ -167,10 +193,18 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     const openloop_t still = {o->still_theta, o->still_x, o->still_v, o->still_dv, o->still_uv, o->still_ux, o->still_t};
     const openloop_t drift = {o->drift_theta, o->drift_x, o->drift_v, o->drift_dv, o->drift_uv, o->drift_ux, o->drift_t};
     int bad = 0;
-    if (theta != o->still_theta[i] || o->settle > 0 || o->relatch) /* the reading moved: start again */
+    if (theta != o->still_theta[i] || o->settle > 0 || o->relatch) { /* the reading moved: start again */
         openloop_start(o, &still, i, theta, thetadot);
-    else
+        o->still_di[i] = RR(0.0);
+        o->still_dvm[i] = rr_add(rr_fabs(rr_sub(o->w[i], thetadot)),
+                                 rr_mul(DV_LAG, rr_div(rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))),
+                                                              o->cfg.slow_max), o->cfg.wo)));
+        for (int j = 0; j < RRR_NLEG; j++)
+            o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
+    } else {
         bad |= openloop_step(o, &still, i, theta, u);
+        bad |= still_mean(o, i);
+    }
     if (o->settle > 0 || o->relatch || !(o->drift_t[i] < DRIFT_TIME))
         openloop_start(o, &drift, i, theta, thetadot);
     else

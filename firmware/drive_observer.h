@@ -30,7 +30,18 @@
  * the model's terms (where the tests on d must wait for rel s). The drift test is the same bound
  * on |reading - (reading then + x)| over windows of 25 ms: a joint whose motion leaves what the
  * model allows (an open motor: the drive's whole acceleration missing) is caught by its position,
- * without the observer's lag.
+ * without the observer's lag. The still mean: while a reading does not change, the velocity the
+ * model cannot explain since the change, the integral of d, may not exceed the velocity's
+ * uncertainty then (dv, with slow_max for d_max: what d may still lag is bounded by the slow test
+ * that has not tripped, not the fast one), long_max over that time, and rel times the model's terms integrated
+ * over it with their signs, sum_j |int M_theta^-1_ij B_s,j u_j| + |int M_theta^-1_ij n_j| (from
+ * one slow_time on). A model error is a constant factor on each term (a robot's masses and drive
+ * constants do not change, and its pose hardly does while a reading is still), so its integral
+ * is within rel of the terms' signed integrals: chatter of the voltages that averages out widens
+ * nothing, unlike s. It is the long test over the still period alone: a counter
+ * that freezes at the end of a move, under the small steady voltage that then moves the joint
+ * at u / (Ke r) unseen, is not hidden by the move's large terms in the 1 s mean (which trips
+ * it only seconds later: 6 to 13 mm of drift in the gains campaign of tools/README.md).
  * rel is the model's relative uncertainty (a real robot's inertias, torque constant and
  * resistance are known to a few per cent; 0.25 allows a quarter), and s the size of the
  * model's terms reaching each joint, sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|), which such an error scales (an
@@ -84,6 +95,10 @@ typedef struct {
     /* the motion since the reading last changed, the model's open loop (the still test) */
     real_t still_theta[RRR_NLEG], still_x[RRR_NLEG], still_v[RRR_NLEG];
     real_t still_dv[RRR_NLEG], still_uv[RRR_NLEG], still_ux[RRR_NLEG], still_t[RRR_NLEG];
+    /* since the same change: the integral of d, and the signed integrals of each term reaching
+       joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the still mean) */
+    real_t still_di[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG], still_in[RRR_NLEG * RRR_NLEG];
+    real_t tb[RRR_NLEG * RRR_NLEG], tn[RRR_NLEG * RRR_NLEG]; /* those terms, for the tick ahead */
     /* the same from the start of a window of DRIFT_TIME, against the reading (the drift test) */
     real_t drift_theta[RRR_NLEG], drift_x[RRR_NLEG], drift_v[RRR_NLEG];
     real_t drift_dv[RRR_NLEG], drift_uv[RRR_NLEG], drift_ux[RRR_NLEG], drift_t[RRR_NLEG];

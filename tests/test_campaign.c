@@ -21,9 +21,11 @@
 #if defined(__SANITIZE_ADDRESS__)
 #define RUNS 36    /* under the sanitizers (make test SAN=1), a tenth of the draw */
 #define NOMINAL 12
+#define GAIN_ONSETS 2
 #else
 #define RUNS 360
 #define NOMINAL 60
+#define GAIN_ONSETS 6
 #endif
 
 static uint64_t rng;
@@ -438,6 +440,58 @@ static void test_mismatch(void **st)
         fail_msg("a fault on a mismatched plant cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
 }
 
+/* Frozen counters and open motors under other PD gains than the paper's, in 3 s runs, on every
+ * joint at onsets around the end of the move: a slower or less damped loop leaves a small steady
+ * voltage there, which a frozen counter then holds while its joint drifts at u / (Ke r) unseen.
+ * The still mean catches it (before it, such a freeze cost up to 12.9 mm in rrr-campaign's gains
+ * campaign, and 7.4 mm here). The bar holds for every gain pair. */
+static void test_gains(void **st)
+{
+    (void)st;
+    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
+    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0x9A1Full : 0x9A1Full;
+    const double kps[] = {500, 950, 1500, 2500}, kds[] = {40, 60, 120, 200};
+    const double saved = duration;
+    duration = 3.0;
+    double worst = 0;
+    char worst_spec[200] = "";
+    int runs = 0, caught = 0;
+    for (int g = 0; g < 16; g++) {
+        scenario_config_t c;
+        scenario_result_t rr, rf;
+        base(&c, SCEN_PD, 1 + (uint64_t)(1000 * uni()));
+        for (int i = 0; i < 3; i++) {
+            c.rt.pd.Kp[i] = rr_from_double(kps[g / 4]);
+            c.rt.pd.Kd[i] = rr_from_double(kds[g % 4]);
+        }
+        if (run_path(&c, &rr, &ref))
+            fail_msg("gains: kp %g kd %g refused", kps[g / 4], kds[g % 4]);
+        assert_int_equal(rr.fault, RRR_OK);
+        for (int k = 0; k < 3 * GAIN_ONSETS; k++) {
+            char spec[96];
+            const double t = 0.35 + 0.9 * ((double)(k / 3) + uni()) / GAIN_ONSETS;
+            snprintf(spec, sizeof spec, "%s:%d@%.4f", k / 3 % 2 ? "motor-open" : "encoder-stuck", 1 + k % 3, t);
+            scenario_config_t cf = c;
+            add_fault(&cf, spec);
+            if (run_path(&cf, &rf, &got))
+                fail_msg("gains: %s refused", spec);
+            runs++;
+            caught += rf.fault != RRR_OK;
+            const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz), &rf);
+            if (dev > worst) {
+                worst = dev;
+                snprintf(worst_spec, sizeof worst_spec, "pd --kp %g --kd %g --inject %s --seed %llu", kps[g / 4],
+                         kds[g % 4], spec, (unsigned long long)c.hal.seed);
+            }
+        }
+    }
+    duration = saved;
+    print_message("gains: %d faulted runs over 16 PD gain pairs, %d caught, worst extra deviation %.2f mm (%s)\n", runs,
+                  caught, 1e3 * worst, worst_spec);
+    if (worst > BAR)
+        fail_msg("gains: %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -445,6 +499,7 @@ int main(void)
         cmocka_unit_test(test_no_false_trips),
         cmocka_unit_test(test_gaps),
         cmocka_unit_test(test_mismatch),
+        cmocka_unit_test(test_gains),
     };
     return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
 }
