@@ -91,6 +91,16 @@ $B/rrr-sim --scenario pid --duration 1 | grep -q "^settling time" && ok || bad "
 $B/rrr-sim --scenario pd --duration 1 --inject encoder-glitch=5000:1@0.5 | grep -q "^fault.*implausible encoder" && ok || bad "injected fault reported"
 $B/rrr-sim --scenario pd --duration 0.5 --move 0.4 --sensors ideal | grep -q "^fault               none" && ok || bad "minimum-jerk move"
 # the summary as JSON: the figures; with a fault, the extra deviation from the fault-free twin
+# --dry-run: the set-up's refusals without the run (exit 2 as the run would), nothing written
+out=$($B/rrr-sim --scenario pd --dry-run --csv $T/dry.csv); rc=$?
+[ $rc = 0 ] && [ -z "$out" ] && [ ! -e $T/dry.csv ] && ok || bad "--dry-run of a good run: rc $rc, '$out'"
+expect_rc 2 "--dry-run: gains the sampled loop refuses" $B/rrr-sim --scenario pd --kp 1e8 --dry-run
+grep -q 'runtime configuration refused' /tmp/rrr-cli-err.$$ && ok || bad "--dry-run's reason: $(cat /tmp/rrr-cli-err.$$)"
+expect_rc 2 "--dry-run: unreachable start" $B/rrr-sim --scenario pd --x0 9,9,0 --dry-run
+# --list-options: the option table, a line per option (rrr-campaign reads it)
+lo=$($B/rrr-sim --list-options); rc=$?
+[ $rc = 0 ] && echo "$lo" | grep -qx -- '--inject	value	repeatable' && echo "$lo" | grep -qx -- '--realtime	flag	once' &&
+    [ $(echo "$lo" | grep -c -- '^--') = $(echo "$lo" | wc -l) ] && ok || bad "--list-options: rc $rc, '$lo'"
 $B/rrr-sim --scenario pd --duration 1 --summary-json $T/sum.json > /dev/null &&
     python3 -c "import json,sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d['fault'] == 'ok' and d['settle_time_s'] > 0 and d['extra_deviation_m'] is None else 1)" $T/sum.json &&
     ok || bad "--summary-json of a clean run"

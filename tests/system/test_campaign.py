@@ -211,3 +211,38 @@ def test_the_supervision_campaign_holds_the_bar(build, tmp_path):
     for kind in ("sink-fail", "overrun"):  # these the supervision sees at once, whatever their size
         runs = [r for r in rows if r["opt_inject"].startswith(kind)]
         assert runs and all(r["fault"] != "ok" and r["fault_time_s"] - r["fault_onset_s"] < 2e-3 for r in runs), kind
+
+
+@pytest.fixture()
+def edges(tmp_path):
+    good = tmp_path / "good.yaml"
+    good.write_text("name: g\nbase: {scenario: pd, duration: 0.2}\n")
+    (tmp_path / "binary.yaml").write_bytes(b"\xff\xfe\x00name")
+    (tmp_path / "adir").mkdir()
+    os.mkfifo(tmp_path / "fifo")
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "notexec").write_text("#!/bin/sh\n")
+    return tmp_path
+
+
+@pytest.mark.parametrize("args,words", [
+    (["missing.yaml", "-o", "out"], ["missing.yaml", "No such file"]),
+    (["adir", "-o", "out"], ["is a directory"]),
+    (["fifo", "-o", "out"], ["not a regular file"]),
+    (["binary.yaml", "-o", "out"], ["not UTF-8"]),
+    (["good.yaml", "-o", "afile"], ["exists and is not a folder"]),
+    (["good.yaml", "-o", "out", "--sim", "notexec"], ["not an executable"]),
+    (["good.yaml", "-o", "out", "--jobs", "0"], ["--jobs"]),
+    (["good.yaml", "-o", "out", "--timeout", "nan"], ["--timeout"]),
+    (["good.yaml", "-o", "out", "--metric", "nope"], ["--metric nope: not a summary figure"]),
+    (["good.yaml"], ["-o"]),
+])
+def test_bad_arguments_are_refused_in_one_line(build, edges, args, words):
+    sim = ["--sim", os.path.join(build, "rrr-sim")] if "--sim" not in args else []
+    p = campaign(*args, *sim, cwd=str(edges))
+    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
+    assert "Traceback" not in p.stderr, p.stderr
+    if "--metric" not in args:  # refused before anything runs (a bad --metric only once the figures exist)
+        assert len(p.stderr.strip().splitlines()) <= 2 and not (edges / "out").exists(), p.stderr
+    for w in words:
+        assert w in p.stderr, (w, p.stderr)

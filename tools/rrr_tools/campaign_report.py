@@ -100,7 +100,8 @@ def report(spec, rows, folder, metric=None, worst=10, plots=True):
     ok = [r for r in rows if r["status"] == "ok"]
     if ok and not any(metric in r for r in ok):
         raise cli.UserError(f"--metric {metric}: not a summary figure (the table's columns: "
-                            f"{', '.join(k for k in ok[0] if not k.startswith(('opt_', 'var_')))})")
+                            f"{', '.join(k for k in ok[0] if not k.startswith(('opt_', 'var_')))}); the runs are "
+                            f"kept in {folder}: run again with another --metric for the report")
     failed = [r for r in rows if r["status"] != "ok"]
     tripped = [r for r in ok if r.get("fault") not in (None, FAULT_FREE)]
     vals = sorted((v, r["index"]) for r in ok if (v := _num(r.get(metric))) is not None)
