@@ -218,7 +218,7 @@ def _dask(todo, sim, sha, address, timeout, on_done):
     try:
         from distributed import Client, as_completed
     except ImportError:
-        raise cli.UserError("--scheduler needs Dask's distributed package (pip install rrr-tools brings it)") from None
+        raise cli.UserError("--scheduler needs Dask's distributed package, a dependency of rrr-tools: reinstall the package") from None
     try:
         client = Client(address, timeout="20s")
     except (OSError, TimeoutError) as e:
