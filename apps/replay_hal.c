@@ -1,6 +1,8 @@
 /* replay_hal.c - see replay_hal.h. */
 #include "replay_hal.h"
 
+#include "sim_hal.h"
+
 static int r_read(void *ctx, hal_joints_t *j)
 {
     const replay_hal_t *r = ctx;
@@ -12,9 +14,20 @@ static int r_read(void *ctx, hal_joints_t *j)
 
 static int r_write(void *ctx, const real_t u[3])
 {
-    (void)ctx;
-    (void)u;
-    return 0;
+    replay_hal_t *r = ctx;
+    int sat = 0;
+    for (int i = 0; i < 3 && r->pwm_steps > 0; i++) { /* the recorded run's PWM, as its sim_hal applied it */
+        unsigned duty;
+        r->u_out[i] = sim_hal_pwm(u[i], r->pwm_steps, r->supply, &duty, &sat);
+    }
+    return sat;
+}
+
+static void r_applied(void *ctx, real_t u[3])
+{
+    const replay_hal_t *r = ctx;
+    for (int i = 0; i < 3; i++)
+        u[i] = r->u_out[i];
 }
 
 static void r_disable(void *ctx) { (void)ctx; }
@@ -38,6 +51,6 @@ static void r_kick(void *ctx) { (void)ctx; }
 
 rrr_hal_t replay_hal_bind(replay_hal_t *r)
 {
-    rrr_hal_t h = {r, r_read, r_write, r_disable, r_time, r_wait, r_telemetry, r_kick};
+    rrr_hal_t h = {r, r_read, r_write, r_disable, r_time, r_wait, r_telemetry, r_kick, r->pwm_steps > 0 ? r_applied : 0};
     return h;
 }

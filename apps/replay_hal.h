@@ -14,6 +14,9 @@ typedef struct {
     uint64_t now;
     rrr_telemetry_frame_t out;    /* the last frame the runtime emitted */
     int have_out;
+    int pwm_steps;                /* > 0: the recorded run's sink was a PWM of these steps ... */
+    double supply;                /* ... over this supply [V]: the voltages applied are replayed */
+    real_t u_out[3];
 } replay_hal_t;
 
 rrr_hal_t replay_hal_bind(replay_hal_t *r);

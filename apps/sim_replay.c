@@ -174,6 +174,8 @@ int sim_replay(const char *log_path)
     rp.readings = readings;
     rp.n = (long)r.n;
     rp.k = 0;
+    rp.pwm_steps = a.c.hal.pwm_steps;
+    rp.supply = a.c.hal.supply;
     rrr_config_t cfg = a.c.rt;
     cfg.check_compute_time = 0;
     rrr_hal_t hal = replay_hal_bind(&rp);

@@ -163,6 +163,6 @@ static void op_kick(void *ctx) { (void)ctx; }
 
 rrr_hal_t hal_link_bind(hal_link_t *h)
 {
-    rrr_hal_t r = {h, op_read, op_write, op_disable, op_time, op_wait, op_telemetry, op_kick};
+    rrr_hal_t r = {h, op_read, op_write, op_disable, op_time, op_wait, op_telemetry, op_kick, NULL};
     return r;
 }

@@ -95,6 +95,8 @@ static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
         return RRR_E_WATCHDOG; /* the voltages were not held: the outputs went off by themselves */
     if (r < 0)
         return RRR_E_HAL;
+    if (rt->hal.applied_voltages) /* what the motors received: the observer and the frame use it */
+        rt->hal.applied_voltages(rt->hal.ctx, rt->u);
     if (r > 0) {
         rt->frame.limits |= RRR_LIMIT_SINK;
         for (int i = 0; i < RRR_NLEG; i++)

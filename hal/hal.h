@@ -71,6 +71,13 @@ typedef struct {
      * (the loop learns that its voltages were not held, and faults; a board whose
      * watchdog resets the chip reports it at boot instead). */
     void (*watchdog_kick)(void *ctx);
+
+    /* The voltages the last successful write_voltages applied, as the sink's resolution left
+     * them [V] (a PWM's duty steps, its supply limit): the drive observer then predicts the
+     * motion from what the motors received, not from what was asked (a frozen counter and a
+     * PWM that rounds a few mV to nothing look alike otherwise). May be NULL: applied as given,
+     * within the saturation write_voltages reports. */
+    void (*applied_voltages)(void *ctx, real_t u[HAL_NJOINT]);
 } rrr_hal_t;
 
 #endif /* RRR_HAL_H */

@@ -138,6 +138,19 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
     return 0;
 }
 
+real_t sim_hal_pwm(real_t u, int steps, double supply, unsigned *duty, int *sat)
+{
+    real_t d = rr_div(rr_fabs(u), rr_from_double(supply)); /* the board's arithmetic (board_hal.c op_write) */
+    if (d > RR(1.0)) {
+        d = RR(1.0);
+        *sat = 1;
+    }
+    *duty = (unsigned)rr_to_double(rr_mul(d, rr_from_int(steps)));
+    /* what the board's HAL reports as applied (board_hal.c op_applied) */
+    const real_t a = rr_div(rr_mul(rr_from_int((long)*duty), rr_from_double(supply)), rr_from_int(steps));
+    return u < RR(0.0) ? rr_neg(a) : a;
+}
+
 static int op_write_voltages(void *ctx, const real_t u[3])
 {
     sim_hal_t *s = ctx;
@@ -149,13 +162,9 @@ static int op_write_voltages(void *ctx, const real_t u[3])
         if (!isfinite(v)) {
             bad = 1;
             v = 0;
-        } else if (s->cfg.pwm_steps > 0) { /* the board's arithmetic (board_hal.c op_write), in real_t */
-            real_t d = rr_div(rr_fabs(u[j]), rr_from_double(s->cfg.supply));
-            if (d > RR(1.0)) {
-                d = RR(1.0);
-                sat = 1;
-            }
-            const unsigned duty = (unsigned)rr_to_double(rr_mul(d, rr_from_int(s->cfg.pwm_steps)));
+        } else if (s->cfg.pwm_steps > 0) {
+            unsigned duty;
+            s->u_out[j] = sim_hal_pwm(u[j], s->cfg.pwm_steps, s->cfg.supply, &duty, &sat);
             v = (u[j] < RR(0.0) ? -1.0 : 1.0) * (double)duty / s->cfg.pwm_steps * s->cfg.supply;
         } else if (v > s->cfg.supply) {
             v = s->cfg.supply;
@@ -164,6 +173,8 @@ static int op_write_voltages(void *ctx, const real_t u[3])
             v = -s->cfg.supply;
             sat = 1;
         }
+        if (!(s->cfg.pwm_steps > 0) || bad)
+            s->u_out[j] = bad ? RR(0.0) : (sat ? rr_from_double(v) : u[j]);
         s->u_applied[j] = v;
     }
     s->saturated = sat;
@@ -183,6 +194,13 @@ static int op_write_voltages(void *ctx, const real_t u[3])
     }
     s->outputs_enabled = 1;
     return sat;
+}
+
+static void op_applied_voltages(void *ctx, real_t u[3])
+{
+    const sim_hal_t *s = ctx;
+    for (int j = 0; j < 3; j++)
+        u[j] = s->u_out[j];
 }
 
 static void op_disable_outputs(void *ctx)
@@ -336,6 +354,8 @@ rrr_hal_t sim_hal_bind(sim_hal_t *s)
         .wait_tick = op_wait_tick,
         .telemetry = op_telemetry,
         .watchdog_kick = op_watchdog_kick,
+        /* a PWM's steps: the firmware learns what it applied; otherwise it is what was asked */
+        .applied_voltages = s->cfg.pwm_steps > 0 ? op_applied_voltages : NULL,
     };
     return h;
 }

@@ -80,6 +80,7 @@ typedef struct {
     int glitch[3];            /* applied glitch offsets */
     double u_cmd[3];          /* last commanded voltages */
     double u_applied[3];      /* what the plant sees */
+    real_t u_out[3];          /* the same as the firmware's type, for applied_voltages */
     int saturated;
     int sink_failed;
     int outputs_enabled;
@@ -103,6 +104,11 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
                  const double q[PLANT_NQ], const double qdot[PLANT_NQ]);
 
 /* The HAL table bound to s. */
+/* A PWM bridge of `steps` duty steps over `supply` [V], as the F405 board computes it in real_t
+ * (board_hal.c): the duty (truncated toward zero), *sat set when |u| exceeds the supply, and the
+ * voltage the duty applies, which the HAL reports (applied_voltages). */
+real_t sim_hal_pwm(real_t u, int steps, double supply, unsigned *duty, int *sat);
+
 rrr_hal_t sim_hal_bind(sim_hal_t *s);
 
 /* A paced run's wake-up latency after the tick deadlines so far [us]: mean, 99th percentile

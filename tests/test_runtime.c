@@ -74,7 +74,7 @@ static void m_kick(void *c) { ((mock_t *)c)->kicks++; }
 
 static rrr_hal_t mock_hal(mock_t *m)
 {
-    rrr_hal_t h = {m, m_read, m_write, m_disable, m_time, m_wait, m_telemetry, m_kick};
+    rrr_hal_t h = {m, m_read, m_write, m_disable, m_time, m_wait, m_telemetry, m_kick, NULL};
     return h;
 }
 

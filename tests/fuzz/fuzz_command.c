@@ -37,7 +37,7 @@ static rrr_runtime_t rt;
 
 static void fresh(void)
 {
-    rrr_hal_t h = {NULL, m_read, m_write, m_disable, m_time, m_wait, NULL, m_kick};
+    rrr_hal_t h = {NULL, m_read, m_write, m_disable, m_time, m_wait, NULL, m_kick, NULL};
     rrr_config_t cfg;
     rrr_config_default(&cfg);
     cfg.check_compute_time = 0;

@@ -102,9 +102,18 @@ static int op_write(void *ctx, const real_t u[3])
             b->dir[i] = neg;
         }
         pwm_set(i, duty[i]);
+        const real_t a = (real_t)duty[i] * b->cfg.supply / (real_t)PWM_ARR; /* sim_hal.c: the same */
+        b->u_out[i] = neg ? -a : a;
     }
     GPIO_BSRR(GPIOB_BASE) = 1u << 12; /* bridges enabled */
     return sat;
+}
+
+static void op_applied(void *ctx, real_t u[3])
+{
+    const board_t *b = ctx;
+    for (int i = 0; i < 3; i++)
+        u[i] = b->u_out[i];
 }
 
 static uint64_t op_time(void *ctx)
@@ -181,6 +190,6 @@ static void op_kick(void *ctx)
 
 rrr_hal_t board_hal_bind(board_t *b)
 {
-    rrr_hal_t h = {b, op_read, op_write, op_disable, op_time, op_wait, op_telemetry, op_kick};
+    rrr_hal_t h = {b, op_read, op_write, op_disable, op_time, op_wait, op_telemetry, op_kick, op_applied};
     return h;
 }

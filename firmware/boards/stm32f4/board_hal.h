@@ -53,6 +53,7 @@ typedef struct {
     link_rx_t link_rx;
     uint32_t reset_flags;         /* RCC_CSR's reset flags at boot (bits 24..31), then cleared */
     uint8_t dir[3];               /* the direction pins as last written (1: negative) */
+    real_t u_out[3];              /* the voltages the duties apply (applied_voltages) [V] */
     uint32_t uart_overruns;       /* USART2 ORE: bytes the receiver lost */
 } board_t;
 

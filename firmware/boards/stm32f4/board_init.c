@@ -80,6 +80,89 @@ void board_pins_safe(void)
         pin_pull(GPIOA_BASE, pin, 2u);
 }
 
+/* Encoders: TIM2 AF1 on PA0/PA1, TIM3 AF2 on PA6/PA7, TIM4 AF2 on PB6/PB7; the counters start
+ * at zero where the robot was homed. */
+static void encoders_init(board_t *b)
+{
+    pin_af(GPIOA_BASE, 0, 1);
+    pin_af(GPIOA_BASE, 1, 1);
+    pin_af(GPIOA_BASE, 6, 2);
+    pin_af(GPIOA_BASE, 7, 2);
+    pin_af(GPIOB_BASE, 6, 2);
+    pin_af(GPIOB_BASE, 7, 2);
+    encoder_timer(TIM2_BASE, 0xFFFFFFFFu);
+    encoder_timer(TIM3_BASE, 0xFFFFu);
+    encoder_timer(TIM4_BASE, 0xFFFFu);
+    for (int i = 0; i < 3; i++)
+        b->pos[i] = 0;
+    TIM_CNT(TIM2_BASE) = 0u;
+    b->last16[0] = (uint16_t)TIM_CNT(TIM3_BASE);
+    b->last16[1] = (uint16_t)TIM_CNT(TIM4_BASE);
+}
+
+/* Bridges: TIM1 CH1..3 AF1 on PA8..PA10, PWM mode 1, center-aligned mode 1; the directions on
+ * PB0..PB2 and the enable on PB12, disabled. */
+static void bridges_init(board_t *b)
+{
+    pin_af(GPIOA_BASE, 8, 1);
+    pin_af(GPIOA_BASE, 9, 1);
+    pin_af(GPIOA_BASE, 10, 1);
+    GPIO_BSRR(GPIOB_BASE) = (1u << 16) | (1u << 17) | (1u << 18); /* directions: positive */
+    pin_out(GPIOB_BASE, 0);
+    pin_out(GPIOB_BASE, 1);
+    pin_out(GPIOB_BASE, 2);
+    for (int i = 0; i < 3; i++) {
+        b->dir[i] = 0;
+        b->u_out[i] = 0.0f;
+    }
+    pin_out(GPIOB_BASE, 12);
+    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* bridges disabled */
+    TIM_PSC(TIM1_BASE) = 0u;
+    TIM_ARR(TIM1_BASE) = PWM_ARR;
+    /* OC1M = OC2M = OC3M = 110 (PWM mode 1) without preload: a duty takes effect when written, with
+     * its direction pin, not at the next update event (a preloaded duty drove the old magnitude
+     * in the new direction for up to half a period) */
+    TIM_CCMR1(TIM1_BASE) = (6u << 4) | (6u << 12);
+    TIM_CCMR2(TIM1_BASE) = 6u << 4;
+    TIM_CCER(TIM1_BASE) = (1u << 0) | (1u << 4) | (1u << 8);                /* CC1E, CC2E, CC3E */
+    TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
+    TIM_BDTR(TIM1_BASE) = 1u << 15;                                         /* MOE */
+    TIM_EGR(TIM1_BASE) = 1u;                                                /* UG: load the preloads */
+    TIM_CR1(TIM1_BASE) = (1u << 5) | (1u << 7) | 1u;                        /* CMS = 01, ARPE, CEN */
+}
+
+/* Telemetry out and commands in: USART2 TX/RX AF7 on PA2/PA3, 2 Mbaud from 42 MHz (USARTDIV
+ * 1.3125 = 0x15), the receive interrupt on. */
+static void serial_init(board_t *b)
+{
+    pin_af(GPIOA_BASE, 2, 7);
+    pin_af(GPIOA_BASE, 3, 7);
+    pin_pull(GPIOA_BASE, 3, 1u); /* RX pulled up: an unplugged line reads idle, not junk */
+    USART_BRR(USART2_BASE) = 0x15u;
+    USART_CR1(USART2_BASE) = (1u << 13) | (1u << 3) | (1u << 2) | (1u << 5); /* UE, TE, RE, RXNEIE */
+    b->rx_head = b->rx_tail = b->rx_overrun = 0;
+    link_rx_init(&b->link_rx);
+    NVIC_ISER(IRQ_USART2 / 32u) = 1u << (IRQ_USART2 % 32u);
+}
+
+/* The DWT cycle counter (time_ns) [ARMv7-M C1.8], the SysTick tick at the highest configurable
+ * priority, and the watchdog: LSI 32 kHz / 4 = 8 kHz, reload 80: about 10 ms without a kick resets. */
+static void timing_init(const board_config_t *cfg)
+{
+    DEMCR |= 1u << 24;
+    DWT_CYCCNT = 0u;
+    DWT_CTRL |= 1u;
+    SYST_RVR = BOARD_CORE_HZ / cfg->tick_hz - 1u;
+    SYST_CVR = 0u;
+    SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu);
+    SYST_CSR = 7u; /* ENABLE, TICKINT, CLKSOURCE */
+    RCC_CSR |= 1u;
+    IWDG_KR = 0x5555u;
+    IWDG_PR = 0u;
+    IWDG_RLR = 80u;
+    IWDG_KR = 0xCCCCu;
+}
+
 int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
 {
     board_pins_safe(); /* first (again, if main did it already: it costs nothing) */
@@ -101,74 +184,10 @@ int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
         return -1;
     RCC_APB1ENR |= (1u << 0) | (1u << 1) | (1u << 2) | (1u << 17); /* TIM2, TIM3, TIM4, USART2 */
     RCC_APB2ENR |= 1u << 0;                                         /* TIM1 */
-
-    /* encoders: TIM2 AF1 on PA0/PA1, TIM3 AF2 on PA6/PA7, TIM4 AF2 on PB6/PB7 */
-    pin_af(GPIOA_BASE, 0, 1);
-    pin_af(GPIOA_BASE, 1, 1);
-    pin_af(GPIOA_BASE, 6, 2);
-    pin_af(GPIOA_BASE, 7, 2);
-    pin_af(GPIOB_BASE, 6, 2);
-    pin_af(GPIOB_BASE, 7, 2);
-    encoder_timer(TIM2_BASE, 0xFFFFFFFFu);
-    encoder_timer(TIM3_BASE, 0xFFFFu);
-    encoder_timer(TIM4_BASE, 0xFFFFu);
-    for (int i = 0; i < 3; i++) /* the counters start at zero where the robot was homed */
-        b->pos[i] = 0;
-    TIM_CNT(TIM2_BASE) = 0u;
-    b->last16[0] = (uint16_t)TIM_CNT(TIM3_BASE);
-    b->last16[1] = (uint16_t)TIM_CNT(TIM4_BASE);
-
-    /* bridges: TIM1 CH1..3 AF1 on PA8..PA10, PWM mode 1 with preload, center-aligned mode 1 */
-    pin_af(GPIOA_BASE, 8, 1);
-    pin_af(GPIOA_BASE, 9, 1);
-    pin_af(GPIOA_BASE, 10, 1);
-    GPIO_BSRR(GPIOB_BASE) = (1u << 16) | (1u << 17) | (1u << 18); /* directions: positive */
-    pin_out(GPIOB_BASE, 0);
-    pin_out(GPIOB_BASE, 1);
-    pin_out(GPIOB_BASE, 2);
-    b->dir[0] = b->dir[1] = b->dir[2] = 0;
-    pin_out(GPIOB_BASE, 12);
-    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* bridges disabled */
-    TIM_PSC(TIM1_BASE) = 0u;
-    TIM_ARR(TIM1_BASE) = PWM_ARR;
-    /* OC1M = OC2M = OC3M = 110 (PWM mode 1) without preload: a duty takes effect when written, with
-     * its direction pin, not at the next update event (a preloaded duty drove the old magnitude
-     * in the new direction for up to half a period) */
-    TIM_CCMR1(TIM1_BASE) = (6u << 4) | (6u << 12);
-    TIM_CCMR2(TIM1_BASE) = 6u << 4;
-    TIM_CCER(TIM1_BASE) = (1u << 0) | (1u << 4) | (1u << 8);                /* CC1E, CC2E, CC3E */
-    TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
-    TIM_BDTR(TIM1_BASE) = 1u << 15;                                         /* MOE */
-    TIM_EGR(TIM1_BASE) = 1u;                                                /* UG: load the preloads */
-    TIM_CR1(TIM1_BASE) = (1u << 5) | (1u << 7) | 1u;                        /* CMS = 01, ARPE, CEN */
-
-    /* telemetry out and commands in: USART2 TX/RX AF7 on PA2/PA3, 2 Mbaud from 42 MHz: USARTDIV 1.3125 = 0x15 */
-    pin_af(GPIOA_BASE, 2, 7);
-    pin_af(GPIOA_BASE, 3, 7);
-    pin_pull(GPIOA_BASE, 3, 1u); /* RX pulled up: an unplugged line reads idle, not junk */
-    USART_BRR(USART2_BASE) = 0x15u;
-    USART_CR1(USART2_BASE) = (1u << 13) | (1u << 3) | (1u << 2) | (1u << 5); /* UE, TE, RE, RXNEIE */
-    b->rx_head = b->rx_tail = b->rx_overrun = 0;
-    link_rx_init(&b->link_rx);
-    NVIC_ISER(IRQ_USART2 / 32u) = 1u << (IRQ_USART2 % 32u);
-
-    /* cycle counter for time_ns [ARMv7-M C1.8] */
-    DEMCR |= 1u << 24;
-    DWT_CYCCNT = 0u;
-    DWT_CTRL |= 1u;
-
-    /* tick: SysTick from the processor clock, highest configurable priority */
-    SYST_RVR = BOARD_CORE_HZ / cfg->tick_hz - 1u;
-    SYST_CVR = 0u;
-    SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu);
-    SYST_CSR = 7u; /* ENABLE, TICKINT, CLKSOURCE */
-
-    /* watchdog: LSI 32 kHz / 4 = 8 kHz, reload 80: about 10 ms without a kick resets */
-    RCC_CSR |= 1u;
-    IWDG_KR = 0x5555u;
-    IWDG_PR = 0u;
-    IWDG_RLR = 80u;
-    IWDG_KR = 0xCCCCu;
+    encoders_init(b);
+    bridges_init(b);
+    serial_init(b);
+    timing_init(cfg);
     return 0;
 }
 

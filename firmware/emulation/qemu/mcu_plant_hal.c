@@ -97,6 +97,6 @@ static void op_kick(void *ctx) { (void)ctx; }
 
 rrr_hal_t mcu_plant_bind(mcu_plant_t *s)
 {
-    rrr_hal_t h = {s, op_read, op_write, op_disable, op_time, op_wait, NULL, op_kick};
+    rrr_hal_t h = {s, op_read, op_write, op_disable, op_time, op_wait, NULL, op_kick, NULL};
     return h;
 }
