@@ -95,7 +95,8 @@ typedef struct rrr_runtime {
     uint32_t worst_ns, overruns, limit_ticks;
     uint32_t ticks_skipped;    /* tick boundaries missed and skipped (never caught up) */
     uint32_t sat_run;          /* consecutive ticks at the voltage limit */
-    uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error */
+    uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error, not halving */
+    real_t track_ref[RRR_NLEG];   /* |the error| where that run started or last halved [rad] */
     uint32_t since_command;    /* ticks since the last accepted command */
     uint32_t gap;              /* boundaries skipped just before this tick: it comes gap + 1 ticks
                                   after the last one (rrr_runtime_boundary), 0 but after a skip */

@@ -75,8 +75,10 @@ static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
     rt->traj = *traj;
     rt->traj_tick0 = rt->tick;
-    for (int i = 0; i < RRR_NLEG; i++)
+    for (int i = 0; i < RRR_NLEG; i++) {
         rt->track_run[i] = 0;
+        rt->track_ref[i] = RR(0.0);
+    }
 }
 
 /* From IDLE to driving (ARM, or a scripted start): the law afresh, the trajectory begun, the

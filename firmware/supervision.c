@@ -90,7 +90,18 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             rt->fault_value = e;
             return RRR_E_TRACKING;
         }
-        rt->track_run[i] = rr_fabs(e) > rt->cfg.track_hold_err ? rt->track_run[i] + n : 0u;
+        /* a joint that does not follow: its error large for the hold time without halving (a
+         * slow, overdamped law converges and halves it; a disconnected motor or a stuck joint
+         * does not) */
+        const real_t ae = rr_fabs(e);
+        if (!(ae > rt->cfg.track_hold_err)) {
+            rt->track_run[i] = 0u;
+        } else if (rt->track_run[i] == 0u || !(ae > rr_mul(RR(0.5), rt->track_ref[i]))) {
+            rt->track_run[i] = n; /* a run starts, or the error halved: it starts again */
+            rt->track_ref[i] = ae;
+        } else {
+            rt->track_run[i] += n;
+        }
         if (rt->track_hold_ticks > 0 && rt->track_run[i] > rt->track_hold_ticks) {
             rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
             return RRR_E_TRACKING;

@@ -258,6 +258,37 @@ static void test_fault_matrix(void **st)
     matrix_case(SCEN_PD, "motor-open:3@0.4", RRR_E_DRIVE_RESIDUAL, 0.4, 0.15);
 }
 
+/* The tracking hold judges a joint that does not follow, not a slow one: an overdamped PD
+ * (Kp 300, Kd 200, a time constant of about 0.7 s) keeps its error above 0.05 rad for over 1 s
+ * while it converges, and must not trip (it did until the hold restarted on each halving of the
+ * error); with the drive residual off, a motor open from the start, whose joint's error does not
+ * halve, still trips it after the hold time. */
+static void test_tracking_hold(void **st)
+{
+    (void)st;
+    scenario_config_t c;
+    scenario_result_t r;
+    scenario_default(&c, SCEN_PD);
+    c.duration = 4.0;
+    for (int i = 0; i < 3; i++) {
+        c.rt.pd.Kp[i] = RR(300.0);
+        c.rt.pd.Kd[i] = RR(200.0);
+    }
+    run(&c, &r, NULL);
+    print_message("overdamped pd: %s, settle %.3f s\n", rrr_strerror(r.fault), r.settle_time);
+    assert_int_equal(r.fault, RRR_OK);
+    assert_true(r.settle_time > 1.5); /* slow indeed: the error was above 0.05 rad past 1 s */
+    scenario_default(&c, SCEN_PD);
+    c.duration = 3.0;
+    c.rt.dobs.d_max = c.rt.dobs.slow_max = c.rt.dobs.long_max = RR(0.0); /* the residual off */
+    char err[200];
+    assert_int_equal(fault_spec_parse(&c.hal, "motor-open:1@0", err, sizeof err), 0);
+    run(&c, &r, NULL);
+    print_message("open motor, no residual: %s at %.3f s\n", rrr_strerror(r.fault), r.fault_time);
+    assert_int_equal(r.fault, RRR_E_TRACKING);
+    assert_true(r.fault_time > 0.99 && r.fault_time < 1.05);
+}
+
 /* Small encoder noise is not a fault: the loop tolerates it. */
 static void test_small_noise_tolerated(void **st)
 {
@@ -401,6 +432,7 @@ int main(void)
         cmocka_unit_test(test_tick_rates),
         cmocka_unit_test(test_fault_matrix),
         cmocka_unit_test(test_small_noise_tolerated),
+        cmocka_unit_test(test_tracking_hold),
         cmocka_unit_test(test_other_branch),
     };
     return cmocka_run_group_tests_name("closed_loop", tests, NULL, NULL);
