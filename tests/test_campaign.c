@@ -296,18 +296,44 @@ static void add_fault(scenario_config_t *c, const char *spec)
         fail_msg("%s: %s", spec, err);
 }
 
+/* The faulted runs of one campaign: how many, how many caught, the worst extra deviation and how
+ * to reproduce it. */
+typedef struct {
+    int runs, caught;
+    double worst;
+    char worst_spec[200];
+} tally_t;
+
+/* c with the fault spec (onset t) added, run against the fault-free path in ref: counted in tl,
+ * and the worst kept with its description (what: the campaign's name, for a refusal). */
+static void run_faulted(tally_t *tl, const scenario_config_t *c, const char *spec, double t, const char *what,
+                        const char *describe)
+{
+    scenario_config_t cf = *c;
+    scenario_result_t rf;
+    add_fault(&cf, spec);
+    if (run_path(&cf, &rf, &got))
+        fail_msg("%s: %s refused", what, spec);
+    tl->runs++;
+    tl->caught += rf.fault != RRR_OK;
+    const double dev = extra_deviation(t, rr_to_double(c->rt.tick_hz), &rf);
+    if (dev > tl->worst) {
+        tl->worst = dev;
+        snprintf(tl->worst_spec, sizeof tl->worst_spec, "%s --inject %s", describe, spec);
+    }
+}
+
 static void test_gaps(void **st)
 {
     (void)st;
     const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
     rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0x6A95ull : 0x6A95ull;
     const double rates[] = {500, 1000, 2000, 4000};
-    int trips = 0, faulted = 0, caught = 0, skipped = 0;
-    double worst = 0;
-    char worst_spec[200] = "";
+    int trips = 0, skipped = 0;
+    tally_t tl = {0, 0, 0.0, ""};
     for (int k = 0; k < NOMINAL; k++) {
         scenario_config_t c;
-        scenario_result_t rr, rf;
+        scenario_result_t rr;
         const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
         base(&c, law, 1 + (uint64_t)(1000 * uni()));
         const double hz = rates[k / 2 % 4];
@@ -347,27 +373,19 @@ static void test_gaps(void **st)
         }
         if (k % 4 >= 2) /* the fault-free run alone */
             continue;
-        char spec[96];
+        char spec[96], describe[120];
         const double t = draw_drive_fault(spec, sizeof spec);
-        add_fault(&c, spec);
-        if (run_path(&c, &rf, &got))
-            fail_msg("gaps: %s refused", spec);
-        faulted++;
-        caught += rf.fault != RRR_OK;
-        const double dev = extra_deviation(t, hz, &rf);
-        if (dev > worst) {
-            worst = dev;
-            snprintf(worst_spec, sizeof worst_spec, "%s at %g Hz --inject %s, --missed-max %d, seed %llu",
-                     law == SCEN_PD ? "pd" : "pid", hz, spec, M, (unsigned long long)c.hal.seed);
-        }
+        snprintf(describe, sizeof describe, "%s at %g Hz, --missed-max %d, seed %llu", law == SCEN_PD ? "pd" : "pid", hz,
+                 M, (unsigned long long)c.hal.seed);
+        run_faulted(&tl, &c, spec, t, "gaps", describe);
     }
     print_message("gaps: %d runs with allowed gaps (%d boundaries skipped in all), %d false trips; %d with a fault, "
                   "%d caught, worst extra deviation %.2f mm (%s)\n",
-                  NOMINAL, skipped, trips, faulted, caught, 1e3 * worst, worst_spec);
+                  NOMINAL, skipped, trips, tl.runs, tl.caught, 1e3 * tl.worst, tl.worst_spec);
     assert_int_equal(trips, 0);
     assert_true(skipped > NOMINAL);
-    if (worst > BAR)
-        fail_msg("a fault among gaps cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
+    if (tl.worst > BAR)
+        fail_msg("a fault among gaps cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
 }
 
 /* The model as a real robot's is known: every inertial value of the plant, per leg, off the
@@ -393,12 +411,12 @@ static void test_mismatch(void **st)
     const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
     rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0xA15Dull : 0xA15Dull;
     const double rates[] = {500, 1000, 2000, 4000};
-    int trips = 0, faulted = 0, caught = 0;
-    double worst = 0, worst_rms[2] = {0, 0};
-    char worst_spec[160] = "";
+    int trips = 0;
+    double worst_rms[2] = {0, 0};
+    tally_t tl = {0, 0, 0.0, ""};
     for (int k = 0; k < NOMINAL; k++) {
         scenario_config_t c;
-        scenario_result_t rr, rf;
+        scenario_result_t rr;
         const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
         base(&c, law, 1 + (uint64_t)(1000 * uni()));
         const double hz = rates[k / 2 % 4];
@@ -416,28 +434,20 @@ static void test_mismatch(void **st)
                           c.hal.ideal_sensors ? "ideal" : "encoder", (unsigned long long)c.hal.seed);
             continue;
         }
-        char spec[96];
+        char spec[96], describe[120];
         const double t = draw_drive_fault(spec, sizeof spec);
-        add_fault(&c, spec);
-        if (run_path(&c, &rf, &got))
-            fail_msg("mismatch: %s refused", spec);
-        faulted++;
-        caught += rf.fault != RRR_OK;
-        const double dev = extra_deviation(t, hz, &rf);
-        if (dev > worst) {
-            worst = dev;
-            snprintf(worst_spec, sizeof worst_spec, "%s at %g Hz --inject %s, seed %llu, draw %d",
-                     law == SCEN_PD ? "pd" : "pid", hz, spec, (unsigned long long)c.hal.seed, k);
-        }
+        snprintf(describe, sizeof describe, "%s at %g Hz, seed %llu, draw %d", law == SCEN_PD ? "pd" : "pid", hz,
+                 (unsigned long long)c.hal.seed, k);
+        run_faulted(&tl, &c, spec, t, "mismatch", describe);
     }
     print_message("mismatch: %d runs on plants off the model by up to %.0f %% in every inertial value and %.0f %% in "
                   "every drive constant, "
                   "%d false trips (worst RMS: pd %.2f mm, pid %.3f mm); %d with a fault, %d caught, worst extra "
                   "deviation %.2f mm (%s)\n", NOMINAL, 100 * MISMATCH, 100 * DRIVE_MISMATCH, trips, 1e3 * worst_rms[0], 1e3 * worst_rms[1],
-                  faulted, caught, 1e3 * worst, worst_spec);
+                  tl.runs, tl.caught, 1e3 * tl.worst, tl.worst_spec);
     assert_int_equal(trips, 0);
-    if (worst > BAR)
-        fail_msg("a fault on a mismatched plant cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
+    if (tl.worst > BAR)
+        fail_msg("a fault on a mismatched plant cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
 }
 
 /* Frozen counters and open motors under other PD gains than the paper's, in 3 s runs, on every
@@ -453,12 +463,10 @@ static void test_gains(void **st)
     const double kps[] = {500, 950, 1500, 2500}, kds[] = {40, 60, 120, 200};
     const double saved = duration;
     duration = 3.0;
-    double worst = 0;
-    char worst_spec[200] = "";
-    int runs = 0, caught = 0;
+    tally_t tl = {0, 0, 0.0, ""};
     for (int g = 0; g < 16; g++) {
         scenario_config_t c;
-        scenario_result_t rr, rf;
+        scenario_result_t rr;
         base(&c, SCEN_PD, 1 + (uint64_t)(1000 * uni()));
         for (int i = 0; i < 3; i++) {
             c.rt.pd.Kp[i] = rr_from_double(kps[g / 4]);
@@ -471,25 +479,17 @@ static void test_gains(void **st)
             char spec[96];
             const double t = 0.35 + 0.9 * ((double)(k / 3) + uni()) / GAIN_ONSETS;
             snprintf(spec, sizeof spec, "%s:%d@%.4f", k / 3 % 2 ? "motor-open" : "encoder-stuck", 1 + k % 3, t);
-            scenario_config_t cf = c;
-            add_fault(&cf, spec);
-            if (run_path(&cf, &rf, &got))
-                fail_msg("gains: %s refused", spec);
-            runs++;
-            caught += rf.fault != RRR_OK;
-            const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz), &rf);
-            if (dev > worst) {
-                worst = dev;
-                snprintf(worst_spec, sizeof worst_spec, "pd --kp %g --kd %g --inject %s --seed %llu", kps[g / 4],
-                         kds[g % 4], spec, (unsigned long long)c.hal.seed);
-            }
+            char describe[120];
+            snprintf(describe, sizeof describe, "pd --kp %g --kd %g --seed %llu", kps[g / 4], kds[g % 4],
+                     (unsigned long long)c.hal.seed);
+            run_faulted(&tl, &c, spec, t, "gains", describe);
         }
     }
     duration = saved;
-    print_message("gains: %d faulted runs over 16 PD gain pairs, %d caught, worst extra deviation %.2f mm (%s)\n", runs,
-                  caught, 1e3 * worst, worst_spec);
-    if (worst > BAR)
-        fail_msg("gains: %.2f mm (> 5 mm): %s", 1e3 * worst, worst_spec);
+    print_message("gains: %d faulted runs over 16 PD gain pairs, %d caught, worst extra deviation %.2f mm (%s)\n",
+                  tl.runs, tl.caught, 1e3 * tl.worst, tl.worst_spec);
+    if (tl.worst > BAR)
+        fail_msg("gains: %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
 }
 
 int main(void)
