@@ -40,7 +40,9 @@ void rrr_dobs_reset(rrr_dobs_t *o)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->d_long[i] =
             o->s_long[i] = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
-        o->tb[k] = o->tn[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
+        o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
+    for (int j = 0; j < RRR_NLEG; j++)
+        o->fb[j] = o->fn[j] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
         o->still_theta[i] = o->still_x[i] = o->still_v[i] = o->still_dv[i] = o->still_uv[i] = o->still_ux[i] =
@@ -62,7 +64,8 @@ void rrr_dobs_reset(rrr_dobs_t *o)
  * its damping; and one leg's error moves the others). */
 static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
                              const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG],
-                             real_t s[RRR_NLEG], real_t tb[RRR_NLEG * RRR_NLEG], real_t tn[RRR_NLEG * RRR_NLEG])
+                             real_t s[RRR_NLEG], real_t minv[RRR_NLEG * RRR_NLEG], real_t fbo[RRR_NLEG],
+                             real_t fno[RRR_NLEG])
 {
     real_t Minv[9], det;
     rrr_err_t err = la_inv3(d->M, Minv, &det);
@@ -79,10 +82,10 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
     real_t F[RRR_NLEG]; /* the size of each joint's terms, |B_s u| + |n| */
     for (int j = 0; j < RRR_NLEG; j++)
         F[j] = rr_add(rr_fabs(fb[j]), rr_fabs(fn[j]));
-    for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++) { /* each term as it reaches joint k / 3 */
-        tb[k] = rr_mul(Minv[k], fb[k % RRR_NLEG]);
-        tn[k] = rr_mul(Minv[k], fn[k % RRR_NLEG]);
-    }
+    for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++) /* kept for the still mean */
+        minv[k] = Minv[k];
+    for (int j = 0; j < RRR_NLEG; j++)
+        fbo[j] = fb[j], fno[j] = fn[j];
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(ab[i], an[i]);
         /* through the coupling: an error in leg j's terms moves joint i by Minv_ij of it */
@@ -103,7 +106,7 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
                          const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG])
 {
     const real_t h = o->h;
-    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->tb, o->tn);
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->minv, o->fb, o->fn);
     if (err != RRR_OK)
         return err;
     const real_t h2 = rr_mul(RR(0.5), h);
@@ -176,8 +179,9 @@ static int still_mean(rrr_dobs_t *o, int i)
     real_t terms = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++) {
         const int k = 3 * i + j;
-        o->still_ib[k] = rr_add(o->still_ib[k], rr_mul(h, o->tb[k]));
-        o->still_in[k] = rr_add(o->still_in[k], rr_mul(h, o->tn[k]));
+        const real_t hm = rr_mul(h, o->minv[k]); /* each term as it reaches joint i */
+        o->still_ib[k] = rr_add(o->still_ib[k], rr_mul(hm, o->fb[j]));
+        o->still_in[k] = rr_add(o->still_in[k], rr_mul(hm, o->fn[j]));
         terms = rr_add(terms, rr_add(rr_fabs(o->still_ib[k]), rr_fabs(o->still_in[k])));
     }
     if (!(o->cfg.long_max > RR(0.0)) || o->still_t[i] < o->cfg.slow_time)

@@ -98,7 +98,9 @@ typedef struct {
     /* since the same change: the integral of d, and the signed integrals of each term reaching
        joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the still mean) */
     real_t still_di[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG], still_in[RRR_NLEG * RRR_NLEG];
-    real_t tb[RRR_NLEG * RRR_NLEG], tn[RRR_NLEG * RRR_NLEG]; /* those terms, for the tick ahead */
+    /* the prediction's M_theta^-1 and per-joint terms B_s,j u_j and n_j: the still mean's terms
+       are formed from them for the joints whose reading is still */
+    real_t minv[RRR_NLEG * RRR_NLEG], fb[RRR_NLEG], fn[RRR_NLEG];
     /* the same from the start of a window of DRIFT_TIME, against the reading (the drift test) */
     real_t drift_theta[RRR_NLEG], drift_x[RRR_NLEG], drift_v[RRR_NLEG];
     real_t drift_dv[RRR_NLEG], drift_uv[RRR_NLEG], drift_ux[RRR_NLEG], drift_t[RRR_NLEG];
