@@ -135,17 +135,24 @@ typedef struct {
     real_t *theta, *x, *v, *dv, *uv, *ux, *t;
 } openloop_t;
 
+/* The velocity's uncertainty now: the two estimates' disagreement and the observer's lag to a
+ * change of what the model may miss (its d follows a steady error; a change of the terms over
+ * the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag), with floor
+ * the unexplained acceleration the tests allow beyond the model's (d_max, or slow_max over a
+ * still period: the slow test has not tripped). */
+static real_t velocity_uncertainty(const rrr_dobs_t *o, int i, real_t thetadot, real_t floor)
+{
+    const real_t u_recent = rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), floor);
+    return rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
+}
+
 static void openloop_start(const rrr_dobs_t *o, const openloop_t *s, int i, real_t theta, real_t thetadot)
 {
     s->theta[i] = theta;
     s->x[i] = s->t[i] = RR(0.0);
     s->v[i] = o->w[i];
     s->uv[i] = s->ux[i] = RR(0.0);
-    /* the velocity's uncertainty: the two estimates' disagreement and the observer's lag to a
-     * change of what the model may miss (its d follows a steady error; a change of the terms
-     * over the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag) */
-    const real_t u_recent = rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), o->cfg.d_max);
-    s->dv[i] = rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
+    s->dv[i] = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
 }
 
 /* One tick on; 1 when the reading is further from the open loop than the model allows. */
@@ -200,9 +207,7 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     if (theta != o->still_theta[i] || o->settle > 0 || o->relatch) { /* the reading moved: start again */
         openloop_start(o, &still, i, theta, thetadot);
         o->still_di[i] = RR(0.0);
-        o->still_dvm[i] = rr_add(rr_fabs(rr_sub(o->w[i], thetadot)),
-                                 rr_mul(DV_LAG, rr_div(rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))),
-                                                              o->cfg.slow_max), o->cfg.wo)));
+        o->still_dvm[i] = velocity_uncertainty(o, i, thetadot, o->cfg.slow_max);
         for (int j = 0; j < RRR_NLEG; j++)
             o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
     } else {
