@@ -213,15 +213,14 @@ class Spec:
         self.grid = self._grid(data.get("grid", {}))
         self.count, self.seed, self.variables, self.templates = self._random(data.get("random"))
         known = set(self.variables) | set(PER_RUN)
-        for section, opts in (("base", self.base), ("grid", None), ("random", self.templates)):
-            if opts is None:
-                for k, vals in self.grid.items():
-                    for i, v in enumerate(vals):
-                        _check_placeholders(src, f"grid.{k}[{i}]", v, known)
-                continue
-            for k, v in opts.items():
-                if isinstance(v, (str, list)):
-                    _check_placeholders(src, f"{section}.{k}", v, known)
+        for k, v in self.base.items():
+            _check_placeholders(src, f"base.{k}", v, known)
+        for k, vals in self.grid.items():
+            for i, v in enumerate(vals):
+                _check_placeholders(src, f"grid.{k}[{i}]", v, known)
+        for k, v in self.templates.items():
+            if not isinstance(v, Draw):
+                _check_placeholders(src, f"random.{k}", v, known)
         seen = {}
         for section, keys in (("base", self.base), ("grid", self.grid), ("random", self.templates)):
             for k in keys:
