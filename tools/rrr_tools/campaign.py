@@ -249,12 +249,13 @@ def _dask(todo, sim, sha, address, timeout, on_done):
 
 
 def run_campaign(spec, folder, sim, scheduler=None, jobs=None, retry_failed=False, restart=False, timeout=600.0,
-                 quiet=False, worker_sim=None):
-    """Run what the folder does not hold yet; return (runs, {run_id: row})."""
+                 quiet=False, worker_sim=None, runs=None):
+    """Run what the folder does not hold yet (of runs, spec.runs() when not given); return
+    (runs, {run_id: row})."""
     sha = sha256_file(sim)
     cli.check_output_dir(folder)
     _check_meta(folder, spec, sha, restart)
-    runs = spec.runs()
+    runs = runs if runs is not None else spec.runs()
     done = read_journal(folder)
     _mend_journal(folder)
     todo = [r for r in runs if r.run_id not in done or (retry_failed and done[r.run_id]["status"] != "ok")]
@@ -417,7 +418,7 @@ def _main(argv=None):
     runs = spec.runs()
     precheck(spec, runs, sim)
     runs, done = run_campaign(spec, a.output, sim, scheduler=a.scheduler, jobs=a.jobs, retry_failed=a.retry_failed,
-                              restart=a.restart, timeout=a.timeout, quiet=a.quiet, worker_sim=a.worker_sim)
+                              restart=a.restart, timeout=a.timeout, quiet=a.quiet, worker_sim=a.worker_sim, runs=runs)
     rows, cols = table_rows(spec, runs, done, sim)
     write_table(rows, cols, a.output)
     from . import campaign_report
