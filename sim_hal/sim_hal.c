@@ -173,8 +173,6 @@ static int op_write_voltages(void *ctx, const real_t u[3])
             v = -s->cfg.supply;
             sat = 1;
         }
-        if (!(s->cfg.pwm_steps > 0) || bad)
-            s->u_out[j] = bad ? RR(0.0) : (sat ? rr_from_double(v) : u[j]);
         s->u_applied[j] = v;
     }
     s->saturated = sat;

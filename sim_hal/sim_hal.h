@@ -80,7 +80,7 @@ typedef struct {
     int glitch[3];            /* applied glitch offsets */
     double u_cmd[3];          /* last commanded voltages */
     double u_applied[3];      /* what the plant sees */
-    real_t u_out[3];          /* the same as the firmware's type, for applied_voltages */
+    real_t u_out[3];          /* with pwm_steps: what the duties apply, for applied_voltages */
     int saturated;
     int sink_failed;
     int outputs_enabled;
