@@ -38,12 +38,20 @@
 static inline real_t rr_fx_fit(int64_t v) { return (v > INT32_MAX || v < -INT32_MAX) ? RR_NAN : (real_t)v; }
 /* v / 2^k rounded half up, k >= 1 */
 static inline int64_t rr_fx_round(int64_t v, int k) { return (v + ((int64_t)1 << (k - 1))) >> k; }
-/* num / den rounded half away from zero (den != 0; an int64 division: __aeabi_ldivmod on a
- * Cortex-M3), then fitted to the range */
+/* num / den rounded half away from zero, on the magnitudes (an unsigned 64-bit division:
+ * __aeabi_uldivmod on a Cortex-M3), then fitted to the range; RR_NAN for den == 0, which every
+ * caller refuses before. |num| < 2^62 for every caller. (On signed values, it rounded toward
+ * zero instead whenever den < 0: `make prove` found the division it could not show safe.) */
 static inline real_t rr_fx_div_round(int64_t num, int64_t den)
 {
-    const int64_t half = (den < 0 ? -den : den) / 2;
-    return rr_fx_fit(((num < 0) != (den < 0) ? num - half : num + half) / den);
+    const uint64_t n = num < 0 ? (uint64_t)0 - (uint64_t)num : (uint64_t)num;
+    const uint64_t d = den < 0 ? (uint64_t)0 - (uint64_t)den : (uint64_t)den;
+    if (d == 0u)
+        return RR_NAN;
+    const uint64_t q = (n + d / 2u) / d;
+    if (q > (uint64_t)INT32_MAX)
+        return RR_NAN;
+    return (num < 0) != (den < 0) ? -(real_t)q : (real_t)q;
 }
 
 static inline int rr_isfinite(real_t a) { return a != RR_NAN; }

@@ -72,6 +72,17 @@ static void test_fixed_ops(void **st)
     assert_int_equal(rr_mul(RR(1.5), RR(-2.25)), RR(-3.375));
     assert_int_equal(rr_div(RR(1.0), RR(3.0)), RR(0.3333333333333333));
     assert_int_equal(rr_div(RR(-1.0), RR(3.0)), RR(-0.3333333333333333));
+    /* rounded half away from zero whatever the signs (a negative divisor once truncated) */
+    for (int32_t a = -40; a <= 40; a++)
+        for (int32_t b = -7; b <= 7; b++) {
+            if (b == 0)
+                continue;
+            const double q = (double)a * 524288.0 / (double)b; /* exact in units of 2^-19 */
+            const int64_t want = (int64_t)(q < 0 ? -floor(-q + 0.5) : floor(q + 0.5));
+            assert_int_equal(rr_div((real_t)a, (real_t)b), want);
+        }
+    assert_int_equal(rr_div(RR(1.0), RR(-3.0)), RR(-0.3333333333333333));
+    assert_int_equal(rr_from_ratio(2, -3), RR(-0.6666666666666666));
     assert_int_equal(rr_dot2(RR(0.5), RR(0.25), RR(2.0), RR(-1.0)), RR(-1.875));
     assert_int_equal(rr_dot3(RR(1.0), RR(2.0), RR(3.0), RR(4.0), RR(-5.0), RR(1.0)), RR(9.0));
     assert_near(rr_sqrt(RR(2.0)), sqrt(2.0), STEPS(0.5));
