@@ -105,7 +105,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image
+  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -131,6 +131,7 @@ help:
 	@echo "  make flash-dfu  the board image through the F405's USB DFU bootloader (dfu-util; BOOT0 high)"
 	@echo "                  (make -n flash, make -n flash-dfu: the exact commands, nothing run)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
+	@echo "  make prove      Frama-C Eva on the fixed-point code of tests/prove/: no run-time error (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"
 	@echo "  make clean      remove build/ (.venv and .wheelhouse stay)"
@@ -141,7 +142,7 @@ help:
 deps: deps-apt deps-venv
 
 deps-apt:
-	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel debug-qemu flash flash-dfu
+	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel debug-qemu flash flash-dfu prove
 	@echo "Debian packages: all present"
 
 deps-venv:
@@ -167,7 +168,7 @@ test:
 	$(Q)$(MAKE) --no-print-directory check-portable test-deps check-lcmtypes wheel test-c
 	$(Q)$(MAKE) --no-print-directory REAL=float test-c
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
-	$(Q)$(MAKE) --no-print-directory test-py qemu-test check-flash test-san test-memcheck lint
+	$(Q)$(MAKE) --no-print-directory test-py qemu-test check-flash test-san test-memcheck lint prove
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
 endif
 

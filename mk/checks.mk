@@ -6,6 +6,13 @@ lint:
 	$(ENSURE) lint
 	$(Q)sh tools/lint.sh
 
+# Frama-C's Eva on the fixed-point code (tests/prove/: each harness states its input ranges): no
+# run-time error for any input in them, zero alarms, or the target fails
+prove:
+	$(ENSURE) build prove
+	$(Q)$(MAKE) --no-print-directory $(ROBOT_C)
+	$(Q)sh tests/prove/prove.sh $(B)/prove $(ROBOT_C)
+
 # Nothing installs outside the two dependency lists (tools/debian-packages.txt, requirements*.txt)
 test-deps:
 	$(Q)sh tests/deps_check.sh
