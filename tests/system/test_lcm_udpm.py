@@ -55,7 +55,11 @@ kill -INT $LOGGER; wait $LOGGER || true
     run = logio.read(str(log))
     # one message per tick run; boundaries a busy machine made the paced run miss are skipped
     skipped = int(p.stdout.split("ticks skipped")[1].split()[0]) if "ticks skipped" in p.stdout else 0
-    assert skipped <= 200, p.stdout  # a tenth: a noisy VM next to three Python processes skips tens
+    # at most half: this test is about LCM (every tick run is published, logged, in order), not
+    # about pacing (test_tools.py's stall test is). A noisy VM next to three starting Python
+    # processes skips tens of boundaries, and a fresh-clone CI run measured 280 of 2001 (with
+    # publish costs of 190 us a message, 400 times the usual)
+    assert skipped <= 1000, p.stdout
     assert len(run["t"]) == 2001 - skipped
     assert np.array_equal(run["seq"], np.arange(2001 - skipped)), "a sequence gap"
     assert run["x"][-1] == pytest.approx(0.45, abs=2e-3)
