@@ -284,16 +284,25 @@ static void test_no_false_trips(void **st)
     assert_true(n >= NOMINAL * 2 / 3);
 }
 
-/* Skipped boundaries a run is allowed (missed_max) are time that passed: nominal runs with gaps
- * never trip, and a fault among the gaps is still caught within the bar. Per run: a law, ideal or
- * encoder sensing, a rate, missed_max M in 1..8, one to six late ticks each missing up to M
- * boundaries at random times; half the runs also carry a frozen counter, an open motor or a
- * glitch, measured against the run with the same gaps and no fault. */
+/* The fault spec (fault_spec.h, as on rrr-sim's command line) added to c's faults. */
 static void add_fault(scenario_config_t *c, const char *spec)
 {
     char err[200];
     if (fault_spec_parse(&c->hal, spec, err, sizeof err))
         fail_msg("%s: %s", spec, err);
+}
+
+/* Run k of the gaps and mismatch campaigns: the law's paper scenario with a drawn seed, at one of
+ * four rates (in turn, two runs each), ideal sensing every third run. The rate [Hz]. */
+static double draw_run(scenario_config_t *c, scenario_kind_t law, int k)
+{
+    static const double rates[] = {500, 1000, 2000, 4000};
+    base(c, law, 1 + (uint64_t)(1000 * uni()));
+    const double hz = rates[k / 2 % 4];
+    c->rt.tick_hz = rr_from_double(hz);
+    c->hal.plant_step = hz == 4000 ? 5e-5 : 1e-4;
+    c->hal.ideal_sensors = k % 3 == 0;
+    return hz;
 }
 
 /* The faulted runs of one campaign: how many, how many caught, the worst extra deviation and how
@@ -323,23 +332,23 @@ static void run_faulted(tally_t *tl, const scenario_config_t *c, const char *spe
     }
 }
 
+/* Skipped boundaries a run is allowed (missed_max) are time that passed: nominal runs with gaps
+ * never trip, and a fault among the gaps is still caught within the bar. Per run: a law, ideal or
+ * encoder sensing, a rate, missed_max M in 1..8, one to six late ticks each missing up to M
+ * boundaries at random times; half the runs also carry a frozen counter, an open motor or a
+ * glitch, measured against the run with the same gaps and no fault. */
 static void test_gaps(void **st)
 {
     (void)st;
     const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
     rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0x6A95ull : 0x6A95ull;
-    const double rates[] = {500, 1000, 2000, 4000};
     int trips = 0, skipped = 0;
     tally_t tl = {0, 0, 0.0, ""};
     for (int k = 0; k < NOMINAL; k++) {
         scenario_config_t c;
         scenario_result_t rr;
         const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
-        base(&c, law, 1 + (uint64_t)(1000 * uni()));
-        const double hz = rates[k / 2 % 4];
-        c.rt.tick_hz = rr_from_double(hz);
-        c.hal.plant_step = hz == 4000 ? 5e-5 : 1e-4;
-        c.hal.ideal_sensors = k % 3 == 0;
+        const double hz = draw_run(&c, law, k);
         const int M = 1 + (int)(8 * uni()), ngaps = 1 + (int)(6 * uni());
         c.rt.missed_max = (uint32_t)M;
         char gaps[400] = "";
@@ -410,7 +419,6 @@ static void test_mismatch(void **st)
     (void)st;
     const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
     rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0xA15Dull : 0xA15Dull;
-    const double rates[] = {500, 1000, 2000, 4000};
     int trips = 0;
     double worst_rms[2] = {0, 0};
     tally_t tl = {0, 0, 0.0, ""};
@@ -418,11 +426,7 @@ static void test_mismatch(void **st)
         scenario_config_t c;
         scenario_result_t rr;
         const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
-        base(&c, law, 1 + (uint64_t)(1000 * uni()));
-        const double hz = rates[k / 2 % 4];
-        c.rt.tick_hz = rr_from_double(hz);
-        c.hal.plant_step = hz == 4000 ? 5e-5 : 1e-4;
-        c.hal.ideal_sensors = k % 3 == 0;
+        const double hz = draw_run(&c, law, k);
         mismatch_plant(&c.plant);
         if (run_path(&c, &rr, &ref))
             fail_msg("mismatch: refused");
