@@ -35,6 +35,13 @@ static double uni(void)
     return (double)(rng >> 11) / 9007199254740992.0;
 }
 
+/* A campaign's own stream: its salt, XOR RRR_CAMPAIGN_SEED when that is set. */
+static void seed_rng(uint64_t salt)
+{
+    const char *s = getenv("RRR_CAMPAIGN_SEED");
+    rng = s ? strtoull(s, NULL, 0) ^ salt : salt;
+}
+
 typedef struct {
     double xy[MAXT][2]; /* the platform at tick k (t = k / hz); NaN at the ticks a run skipped */
     int n;
@@ -223,8 +230,7 @@ static void watch_d(void *user, rrr_runtime_t *rt, double t)
 static void test_no_false_trips(void **st)
 {
     (void)st;
-    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
-    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0xF00DF00Dull : 0xF00DF00Dull;
+    seed_rng(0xF00DF00Dull);
 #if defined(RRR_REAL_FIXED)
     const double rates[] = {500, 1000, 2000, 4000};
 #else
@@ -340,8 +346,7 @@ static void run_faulted(tally_t *tl, const scenario_config_t *c, const char *spe
 static void test_gaps(void **st)
 {
     (void)st;
-    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
-    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0x6A95ull : 0x6A95ull;
+    seed_rng(0x6A95ull);
     int trips = 0, skipped = 0;
     tally_t tl = {0, 0, 0.0, ""};
     for (int k = 0; k < NOMINAL; k++) {
@@ -417,8 +422,7 @@ static void mismatch_plant(plant_params_t *p)
 static void test_mismatch(void **st)
 {
     (void)st;
-    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
-    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0xA15Dull : 0xA15Dull;
+    seed_rng(0xA15Dull);
     int trips = 0;
     double worst_rms[2] = {0, 0};
     tally_t tl = {0, 0, 0.0, ""};
@@ -462,8 +466,7 @@ static void test_mismatch(void **st)
 static void test_gains(void **st)
 {
     (void)st;
-    const char *s_seed = getenv("RRR_CAMPAIGN_SEED");
-    rng = s_seed ? strtoull(s_seed, NULL, 0) ^ 0x9A1Full : 0x9A1Full;
+    seed_rng(0x9A1Full);
     const double kps[] = {500, 950, 1500, 2500}, kds[] = {40, 60, 120, 200};
     const double saved = duration;
     duration = 3.0;
