@@ -145,9 +145,16 @@ real_t sim_hal_pwm(real_t u, int steps, double supply, unsigned *duty, int *sat)
         d = RR(1.0);
         *sat = 1;
     }
+#if defined(RRR_REAL_FIXED)
+    /* Q12.19 holds neither a count of 4200 steps nor duty x supply: the duty from d's raw value
+     * (truncated, as the float board's conversion), the applied voltage rounded once */
+    *duty = (unsigned)(((int64_t)d * steps) >> RR_FRAC);
+    const real_t a = rr_fx_div_round((int64_t)*duty * rr_from_double(supply), steps);
+#else
     *duty = (unsigned)rr_to_double(rr_mul(d, rr_from_int(steps)));
     /* what the board's HAL reports as applied (board_hal.c op_applied) */
     const real_t a = rr_div(rr_mul(rr_from_int((long)*duty), rr_from_double(supply)), rr_from_int(steps));
+#endif
     return u < RR(0.0) ? rr_neg(a) : a;
 }
 

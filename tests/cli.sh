@@ -107,6 +107,12 @@ $B/rrr-sim --scenario pd --duration 1 --summary-json $T/sum.json > /dev/null &&
 $B/rrr-sim --scenario pd --duration 1 --inject encoder-stuck:2@0.5 --summary-json $T/sumf.json > /dev/null &&
     python3 -c "import json,sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d['fault_code'] == 24 and 0 < d['extra_deviation_m'] < 5e-3 and d['final_pos_err_m'] is None else 1)" $T/sumf.json &&
     ok || bad "--summary-json of a faulted run: $(cat $T/sumf.json)"
+# the PWM's quantisation in every build: Q12.19 holds neither 4200 steps nor duty x supply, so
+# the fixed build once faulted "NaN or infinity" at t = 0 (sim_hal_pwm)
+for s in pd pid; do
+    out=$($B/rrr-sim --scenario $s --duration 2 --pwm-steps 4200); rc=$?
+    [ $rc = 0 ] && echo "$out" | grep -q '^fault  *none' && ok || bad "--pwm-steps 4200, $s: rc $rc, $(echo "$out" | grep '^fault')"
+done
 # the board's own HAL on the register simulation: rrr-sim's path exactly, given the board's PWM
 if [ -x $B/rrr-board-sim ]; then
     for s in pd pid; do
