@@ -45,10 +45,10 @@ void rrr_dobs_reset(rrr_dobs_t *o)
         o->fb[j] = o->fn[j] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
-        o->still_theta[i] = o->still_x[i] = o->still_v[i] = o->still_dv[i] = o->still_uv[i] = o->still_ux[i] =
-            o->still_t[i] = o->still_di[i] = o->still_dvm[i] = RR(0.0);
-        o->drift_theta[i] = o->drift_x[i] = o->drift_v[i] = o->drift_dv[i] = o->drift_uv[i] = o->drift_ux[i] =
-            o->drift_t[i] = RR(0.0);
+        o->still_di[i] = o->still_dvm[i] = RR(0.0);
+        rrr_dobs_openloop_t *s = &o->still[i], *f = &o->drift[i];
+        s->theta = s->x = s->v = s->dv = s->uv = s->ux = s->t = RR(0.0);
+        f->theta = f->x = f->v = f->dv = f->uv = f->ux = f->t = RR(0.0);
     }
 }
 
@@ -129,12 +129,6 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
 /* the least the tests allow a reading to differ: 1e-5 rad (6 um at the platform), some steps of
  * Q12.19 (1.9e-6) and of a float angle (2.4e-7 at 3 rad), for an ideal sensor (no counts) */
 #define READING_FLOOR RR(1e-5)
-/* The model's open loop since a reference (drive_observer.h, the still and drift tests): x, v
- * from (v0, d0) at the reference, u the largest uncertainty since, t the time. */
-typedef struct {
-    real_t *theta, *x, *v, *dv, *uv, *ux, *t;
-} openloop_t;
-
 /* The velocity's uncertainty now: the two estimates' disagreement and the observer's lag to a
  * change of what the model may miss (its d follows a steady error; a change of the terms over
  * the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag), with floor
@@ -146,31 +140,35 @@ static real_t velocity_uncertainty(const rrr_dobs_t *o, int i, real_t thetadot, 
     return rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
 }
 
-static void openloop_start(const rrr_dobs_t *o, const openloop_t *s, int i, real_t theta, real_t thetadot)
+static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta, real_t thetadot)
 {
-    s->theta[i] = theta;
-    s->x[i] = s->t[i] = RR(0.0);
-    s->v[i] = o->w[i];
-    s->uv[i] = s->ux[i] = RR(0.0);
-    s->dv[i] = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
+    s->theta = theta;
+    s->x = s->t = RR(0.0);
+    s->v = o->w[i];
+    s->uv = s->ux = RR(0.0);
+    s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
 }
 
-/* One tick on; 1 when the reading is further from the open loop than the model allows. */
-static int openloop_step(const rrr_dobs_t *o, const openloop_t *s, int i, real_t theta, real_t u)
+/* What a reading may differ from the model by: 6 sigma of its noise, sigma^2 = e2 / 6 (the
+ * second difference of three readings has 6 of their variance), and two counts. */
+static real_t reading_allowance(const rrr_dobs_t *o, int i)
 {
-    const real_t h = o->h;
-    const real_t acc = o->a[i]; /* the model's, the tick that ended: what it misses is within u */
-    s->x[i] = rr_add(s->x[i], rr_mul(h, rr_add(s->v[i], rr_mul(rr_mul(RR(0.5), h), acc))));
-    s->v[i] = rr_add(s->v[i], rr_mul(h, acc));
-    s->t[i] = rr_add(s->t[i], h);
+    return rr_add(rr_max(rr_mul(RR(2.0), o->rpc), READING_FLOOR), rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
+}
+
+/* One tick on; 1 when the reading is further from the open loop than the model allows: u the
+ * tick's uncertainty, acc the model's acceleration over the tick that ended (what it misses is
+ * within u), reading the reading's allowance. */
+static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t theta, real_t acc, real_t u, real_t reading)
+{
+    s->x = rr_add(s->x, rr_mul(h, rr_add(s->v, rr_mul(rr_mul(RR(0.5), h), acc))));
+    s->v = rr_add(s->v, rr_mul(h, acc));
+    s->t = rr_add(s->t, h);
     /* the uncertainty integrated twice: u held over the tick, like the acceleration */
-    s->ux[i] = rr_add(s->ux[i], rr_mul(h, rr_add(s->uv[i], rr_mul(rr_mul(RR(0.5), h), u))));
-    s->uv[i] = rr_add(s->uv[i], rr_mul(h, u));
-    const real_t dev = rr_fabs(rr_sub(rr_wrap_angle(rr_sub(theta, s->theta[i])), s->x[i]));
-    /* 6 sigma, sigma^2 = e2 / 6 (the second difference of three readings has 6 of their variance) */
-    const real_t reading = rr_add(rr_max(rr_mul(RR(2.0), o->rpc), READING_FLOOR),
-                                  rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
-    const real_t allowed = rr_add(rr_add(s->ux[i], rr_mul(s->dv[i], s->t[i])), reading);
+    s->ux = rr_add(s->ux, rr_mul(h, rr_add(s->uv, rr_mul(rr_mul(RR(0.5), h), u))));
+    s->uv = rr_add(s->uv, rr_mul(h, u));
+    const real_t dev = rr_fabs(rr_sub(rr_wrap_angle(rr_sub(theta, s->theta)), s->x));
+    const real_t allowed = rr_add(rr_add(s->ux, rr_mul(s->dv, s->t)), reading);
     return dev > allowed;
 }
 
@@ -191,9 +189,9 @@ static int still_mean(rrr_dobs_t *o, int i)
         o->still_in[k] = rr_add(o->still_in[k], rr_mul(hm, o->fn[j]));
         terms = rr_add(terms, rr_add(rr_fabs(o->still_ib[k]), rr_fabs(o->still_in[k])));
     }
-    if (!(o->cfg.long_max > RR(0.0)) || o->still_t[i] < o->cfg.slow_time)
+    if (!(o->cfg.long_max > RR(0.0)) || o->still[i].t < o->cfg.slow_time)
         return 0;
-    const real_t allowed = rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still_t[i])), rr_mul(o->cfg.rel, terms));
+    const real_t allowed = rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms));
     return rr_fabs(o->still_di[i]) > allowed;
 }
 
@@ -201,23 +199,25 @@ static int still_mean(rrr_dobs_t *o, int i)
 static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
 {
     const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max); /* this tick's uncertainty */
-    const openloop_t still = {o->still_theta, o->still_x, o->still_v, o->still_dv, o->still_uv, o->still_ux, o->still_t};
-    const openloop_t drift = {o->drift_theta, o->drift_x, o->drift_v, o->drift_dv, o->drift_uv, o->drift_ux, o->drift_t};
+    const real_t h = o->h, acc = o->a[i];
     int bad = 0;
-    if (theta != o->still_theta[i] || o->settle > 0 || o->relatch) { /* the reading moved: start again */
-        openloop_start(o, &still, i, theta, thetadot);
+    const int restart_still = theta != o->still[i].theta || o->settle > 0 || o->relatch;
+    const int restart_drift = o->settle > 0 || o->relatch || !(o->drift[i].t < DRIFT_TIME);
+    const real_t reading = restart_still && restart_drift ? RR(0.0) : reading_allowance(o, i);
+    if (restart_still) { /* the reading moved: start again */
+        openloop_start(o, &o->still[i], i, theta, thetadot);
         o->still_di[i] = RR(0.0);
         o->still_dvm[i] = velocity_uncertainty(o, i, thetadot, o->cfg.slow_max);
         for (int j = 0; j < RRR_NLEG; j++)
             o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
     } else {
-        bad |= openloop_step(o, &still, i, theta, u);
+        bad |= openloop_step(&o->still[i], h, theta, acc, u, reading);
         bad |= still_mean(o, i);
     }
-    if (o->settle > 0 || o->relatch || !(o->drift_t[i] < DRIFT_TIME))
-        openloop_start(o, &drift, i, theta, thetadot);
+    if (restart_drift)
+        openloop_start(o, &o->drift[i], i, theta, thetadot);
     else
-        bad |= openloop_step(o, &drift, i, theta, u);
+        bad |= openloop_step(&o->drift[i], h, theta, acc, u, reading);
     return bad;
 }
 

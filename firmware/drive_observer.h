@@ -82,6 +82,14 @@ typedef struct {
                           size of the model's terms over its window, 0 <= rel < 1 */
 } rrr_dobs_config_t;
 
+/* One joint's model open loop since a reference (the still and drift tests): the reading then,
+ * the motion x and velocity v from (w, d) then under the model's accelerations, the velocity's
+ * uncertainty then, the largest unexplained acceleration since integrated once and twice, and
+ * the time since. */
+typedef struct {
+    real_t theta, x, v, dv, uv, ux, t;
+} rrr_dobs_openloop_t;
+
 typedef struct {
     rrr_dobs_config_t cfg;
     real_t h;                /* the tick [s] */
@@ -93,8 +101,7 @@ typedef struct {
     real_t a[RRR_NLEG];  /* the model's acceleration for the tick ahead */
     real_t s[RRR_NLEG];  /* the size of its terms, |M^-1 B_s u| + |M^-1 n| */
     /* the motion since the reading last changed, the model's open loop (the still test) */
-    real_t still_theta[RRR_NLEG], still_x[RRR_NLEG], still_v[RRR_NLEG];
-    real_t still_dv[RRR_NLEG], still_uv[RRR_NLEG], still_ux[RRR_NLEG], still_t[RRR_NLEG];
+    rrr_dobs_openloop_t still[RRR_NLEG];
     /* since the same change: the integral of d, and the signed integrals of each term reaching
        joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the still mean) */
     real_t still_di[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG], still_in[RRR_NLEG * RRR_NLEG];
@@ -102,8 +109,7 @@ typedef struct {
        are formed from them for the joints whose reading is still */
     real_t minv[RRR_NLEG * RRR_NLEG], fb[RRR_NLEG], fn[RRR_NLEG];
     /* the same from the start of a window of DRIFT_TIME, against the reading (the drift test) */
-    real_t drift_theta[RRR_NLEG], drift_x[RRR_NLEG], drift_v[RRR_NLEG];
-    real_t drift_dv[RRR_NLEG], drift_uv[RRR_NLEG], drift_ux[RRR_NLEG], drift_t[RRR_NLEG];
+    rrr_dobs_openloop_t drift[RRR_NLEG];
     real_t rpc;          /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t e2[RRR_NLEG]; /* the readings' second difference, less the model's h^2 a, squared, through
                             the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */

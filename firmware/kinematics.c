@@ -193,9 +193,9 @@ rrr_err_t rrr_kin_mode(const rrr_model_t *m, const rrr_kin_eval_t *ev)
     return RRR_OK;
 }
 
-rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
-                     const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
-                     rrr_ik_t *out)
+/* rrr_kin_ik; with_beta = 0 leaves out->beta as it is (rrr_kin_ik_joints). One copy for both. */
+RRR_NOINLINE static rrr_err_t ik(const rrr_model_t *m, const real_t x[RRR_NLEG], const real_t xdot[RRR_NLEG],
+                    const real_t xddot[RRR_NLEG], rrr_ik_t *out, int with_beta)
 {
     static const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
     if (xdot == 0)
@@ -229,7 +229,8 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         ev.cp[i] = rr_dot2(ev.ct[i], cb, rr_neg(ev.st[i]), sb);
         ev.sp[i] = rr_dot2(ev.st[i], cb, ev.ct[i], sb);
         ev.sing_ik = rr_min(ev.sing_ik, rr_fabs(sb));
-        out->beta[i] = rr_atan2(sb, cb);
+        if (with_beta)
+            out->beta[i] = rr_atan2(sb, cb);
         out->theta[i] = rr_atan2(ev.st[i], ev.ct[i]);
     }
     rrr_err_t err = platform_matrix(m, &ev, 0);
@@ -265,4 +266,16 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
             return RRR_E_NONFINITE; /* in fixed point: an overflow near the workspace's edge */
     }
     return RRR_OK;
+}
+
+rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG], const real_t xdot[RRR_NLEG],
+                     const real_t xddot[RRR_NLEG], rrr_ik_t *out)
+{
+    return ik(m, x, xdot, xddot, out, 1);
+}
+
+rrr_err_t rrr_kin_ik_joints(const rrr_model_t *m, const real_t x[RRR_NLEG], const real_t xdot[RRR_NLEG],
+                            const real_t xddot[RRR_NLEG], rrr_ik_t *out)
+{
+    return ik(m, x, xdot, xddot, out, 0);
 }

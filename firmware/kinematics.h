@@ -97,6 +97,12 @@ rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
                      const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
                      rrr_ik_t *out);
 
+/* The same for the tick's trajectory stage: the active joints' targets and betadot, without
+ * beta's three arctangents (out->beta is left as it was: nothing in the tick reads it). */
+rrr_err_t rrr_kin_ik_joints(const rrr_model_t *m, const real_t x[RRR_NLEG],
+                            const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
+                            rrr_ik_t *out);
+
 /*
  * Forward kinematics: theta -> y = (beta, x) by Newton from the guess y (in
  * place). Converged when |phi|_inf <= tol within max_iter iterations; then

@@ -3,7 +3,7 @@
 
 /* EXCITE (trajectory.h): the time taken modulo the period first, so that n w t stays within
  * 18 pi (Q12.19's range holds 4096) however long the run */
-RRR_COLD static void excite(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
+RRR_COLD RRR_NOINLINE static void excite(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
                    real_t xdd[RRR_NLEG])
 {
     const real_t period = rr_div(rr_mul(RR(2.0), RR_PI), s->omega);
@@ -80,5 +80,5 @@ rrr_err_t rrr_traj_sample(const rrr_traj_t *traj, const rrr_model_t *m, real_t t
         *target = traj->hold;
         return RRR_OK;
     }
-    return rrr_kin_ik(m, x_d, xd, xdd, target);
+    return rrr_kin_ik_joints(m, x_d, xd, xdd, target); /* target->beta: not the tick's */
 }

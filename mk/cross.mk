@@ -41,13 +41,18 @@ $(1)/obj/$(2)/%.o: $(2)/%.c
 	$$(Q)$$(ARM)gcc $$($(3)) -c $$< -o $$@
 endef
 # What runs once or per command (set-up, configuration checks, commands, the link's codec, the
-# error strings) is built for size; the tick's modules for speed (-O3): the board has 32 KiB of
-# flash to stay within (make bench reports it). The supervision (supervision.c and the drive
-# observer, whose model-uncertainty tests grew it by 700 B) is the tick's but built for size too:
-# what it costs in instructions make bench shows.
+# error strings) is built for size; the tick's modules for speed: the board has 32 KiB of flash
+# to stay within (make bench reports it). Each tick module's level is the one measured to buy
+# the most instructions per byte (make bench's M4F counts, the board's flash; README, "The
+# performance work"): -O3 where it pays (the kinematics and dynamics: -O2 costs 350 instructions
+# a tick; the drive observer: -O2 costs 240, -Os 420), -O2 where -O3 buys little for its size
+# (the supervision's checks: 20 instructions for 740 B; the laws, the tick's frame, the sensing:
+# 5 to 35 each for 250 to 650 B).
 FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
-  config_store trajectory_check drive_observer supervision
+  config_store trajectory_check
+FW_O2 := supervision control_pd control_pid runtime sense
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
+$(FW_O2:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -O2
 $(XB)/obj/$(PLATFORM_DIR)/main.o $(XB)/obj/$(PLATFORM_DIR)/startup.o $(XB)/obj/$(PLATFORM_DIR)/board_init.o \
   $(XB)/obj/$(PLATFORM_DIR)/board_flash.o $(XB)/obj/$(BOARD_DIR)/board.o: ARM_FW_CFLAGS += -Os
 # the boards' files see the platform's headers; main.c is told whose description it runs
