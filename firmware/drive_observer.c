@@ -67,11 +67,15 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
                              real_t s[RRR_NLEG], real_t minv[RRR_NLEG * RRR_NLEG], real_t fbo[RRR_NLEG],
                              real_t fno[RRR_NLEG])
 {
-    real_t Minv[9], det;
+    /* M_theta^-1 and the terms B_s u and n written where the still mean keeps them */
+    real_t *Minv = minv, *fb = fbo, *fn = fno, det;
     rrr_err_t err = la_inv3(d->M, Minv, &det);
-    if (err != RRR_OK)
+    if (err != RRR_OK) { /* no inverse to keep: the still mean integrates nothing from it */
+        for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
+            Minv[k] = RR(0.0);
         return err;
-    real_t fb[RRR_NLEG], fn[RRR_NLEG], ab[RRR_NLEG], an[RRR_NLEG], corr[RRR_NLEG];
+    }
+    real_t ab[RRR_NLEG], an[RRR_NLEG], corr[RRR_NLEG], dh[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
         fb[i] = rr_mul(rrr_model_bs(m, i), u[i]);
         fn[i] = rr_add(d->n[i], rr_mul(rrr_model_ds(m, i), rr_sub(w[i], thetadot[i])));
@@ -82,17 +86,13 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
     real_t F[RRR_NLEG]; /* the size of each joint's terms, |B_s u| + |n| */
     for (int j = 0; j < RRR_NLEG; j++)
         F[j] = rr_add(rr_fabs(fb[j]), rr_fabs(fn[j]));
-    for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++) /* kept for the still mean */
-        minv[k] = Minv[k];
-    for (int j = 0; j < RRR_NLEG; j++)
-        fbo[j] = fb[j], fno[j] = fn[j];
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(ab[i], an[i]);
         /* through the coupling: an error in leg j's terms moves joint i by Minv_ij of it */
         s[i] = rr_dot3(rr_fabs(Minv[3 * i]), F[0], rr_fabs(Minv[3 * i + 1]), F[1], rr_fabs(Minv[3 * i + 2]), F[2]);
-        fb[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
+        dh[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
     }
-    la_mat3_vec(Minv, fb, corr);
+    la_mat3_vec(Minv, dh, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);
         if (!rr_isfinite(a[i]) || !rr_isfinite(s[i]))

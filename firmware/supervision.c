@@ -46,14 +46,12 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
 #define BRANCH_GATE RR(0.05)   /* [rad] judged only when every joint error is below this */
 #define BRANCH_POS_MAX RR(0.01) /* [m] */
 #define BRANCH_PHI_MAX RR(0.05) /* [rad] */
-static rrr_err_t branch(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG])
+static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_t x_d[RRR_NLEG])
 {
-    real_t e[RRR_NLEG], pt[RRR_NY], dy[RRR_NY];
-    for (int i = 0; i < RRR_NLEG; i++) {
-        e[i] = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
+    real_t pt[RRR_NY], dy[RRR_NY];
+    for (int i = 0; i < RRR_NLEG; i++)
         if (rr_fabs(e[i]) > BRANCH_GATE)
             return RRR_OK;
-    }
     rrr_kin_phi_theta_mul(rt->m, &rt->est.ev, e, pt);
     rrr_kin_solve_y(rt->m, &rt->est.ev, pt, dy); /* J e = -dy */
     const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
@@ -84,8 +82,9 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
         rt->fault_value = rt->est.residual;
         return RRR_E_RESIDUAL;
     }
+    real_t es[RRR_NLEG]; /* the joint errors, theta - theta_d */
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t e = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
+        const real_t e = es[i] = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
         if (rr_fabs(e) > rt->cfg.track_err_max) {
             rt->fault_value = e;
             return RRR_E_TRACKING;
@@ -114,7 +113,7 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             return RRR_E_ENCODER;
         }
     }
-    return branch(rt, target, x_d);
+    return branch(rt, es, x_d);
 }
 
 /* The drive residual (drive_observer.h), every tick the sensing and the estimate are healthy,
