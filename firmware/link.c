@@ -92,14 +92,28 @@ static void putf(uint8_t *p, real_t r)
     put32(p, v.u);
 }
 
+/* binary32 to real_t. The magnitude's bits below the all-ones exponent are a finite float, read
+ * as such and given its sign after: what make prove's Eva follows (a union read of any 32 bits is
+ * possibly NaN to it). An infinity or a NaN is RR_NAN in fixed point, itself in floating point;
+ * every decoder that needs finite reals refuses it. */
 static real_t getf(const uint8_t *p)
 {
     union {
         float f;
         uint32_t u;
     } v;
-    v.u = get32(p);
-    return rr_from_double((double)v.f);
+    const uint32_t u = get32(p), mag = u & 0x7FFFFFFFu;
+    if (mag >= 0x7F800000u) {
+#if defined(RRR_REAL_FIXED)
+        return RR_NAN;
+#else
+        v.u = u;
+        return (real_t)v.f;
+#endif
+    }
+    v.u = mag;
+    const float f = (u & 0x80000000u) ? -v.f : v.f; /* in float: the board has no double FPU */
+    return rr_from_double((double)f);
 }
 
 size_t link_pack(uint8_t type, uint16_t seq, const uint8_t *payload, size_t len, uint8_t *out, size_t cap)
@@ -204,14 +218,20 @@ static void putd(uint8_t *p, double d)
     put32(p + 4, (uint32_t)(v.u >> 32));
 }
 
-static double getd(const uint8_t *p)
+/* binary64 into *d when finite (0 for an infinity or a NaN, *d untouched), the sign apart as in
+ * getf */
+static int getd(const uint8_t *p, double *d)
 {
     union {
         double d;
         uint64_t u;
     } v;
-    v.u = (uint64_t)get32(p) | ((uint64_t)get32(p + 4) << 32);
-    return v.d;
+    const uint64_t u = (uint64_t)get32(p) | ((uint64_t)get32(p + 4) << 32), mag = u & 0x7FFFFFFFFFFFFFFFu;
+    if (mag >= 0x7FF0000000000000u)
+        return 0;
+    v.u = mag;
+    *d = (u >> 63) ? -v.d : v.d;
+    return 1;
 }
 
 size_t link_put_voltages(const link_voltages_t *v, uint8_t *out)
@@ -229,8 +249,7 @@ rrr_err_t link_get_voltages(const uint8_t *p, size_t len, link_voltages_t *v)
         return RRR_E_ARG;
     v->tick = get32(p);
     for (int i = 0; i < RRR_NLEG; i++) {
-        v->u[i] = getd(p + 4 + 8 * i);
-        if (!(v->u[i] == v->u[i]) || v->u[i] - v->u[i] != 0.0)
+        if (!getd(p + 4 + 8 * i, &v->u[i]))
             return RRR_E_NONFINITE;
     }
     v->enabled = p[28];

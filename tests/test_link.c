@@ -134,6 +134,73 @@ static void test_payloads(void **st)
 }
 
 
+/* The reals' bits on the wire: NaN and both infinities, in binary32 (commands, telemetry) and
+ * binary64 (voltages), are refused or kept as what they are; -0, negatives and the largest
+ * finite values read back as the encoder's (the decoders sort the bits before forming a float:
+ * link.c getf, getd, for make prove). */
+static void put_bits32(uint8_t *p, uint32_t u)
+{
+    for (int b = 0; b < 4; b++)
+        p[b] = (uint8_t)(u >> (8 * b));
+}
+
+static void test_special_floats(void **st)
+{
+    (void)st;
+    uint8_t buf[LINK_MAX_PAYLOAD];
+    rrr_cmd_t c, c2;
+    memset(&c, 0, sizeof c);
+    c.type = RRR_CMD_SETPOINT;
+    c.pose[0] = RR(-0.25);
+    c.pose[1] = RR(0.5);
+    c.move_time = RR(2.0);
+    const size_t n = link_put_command(&c, buf);
+    assert_int_equal(link_get_command(buf, n, &c2), RRR_OK);
+    assert_true(c2.pose[0] == RR(-0.25) && c2.pose[1] == RR(0.5) && c2.move_time == RR(2.0));
+    static const uint32_t special[] = {0x7F800000u, 0xFF800000u, 0x7FC00000u, 0xFFC00001u, 0x7F800001u};
+    for (unsigned k = 0; k < sizeof special / sizeof special[0]; k++)
+        for (int r = 0; r < 17; r++) { /* each real of the command */
+            uint8_t b[LINK_MAX_PAYLOAD];
+            memcpy(b, buf, n);
+            put_bits32(b + 2 + 4 * r, special[k]);
+            assert_int_equal(link_get_command(b, n, &c2), RRR_E_NONFINITE);
+        }
+    put_bits32(buf + 2, 0x80000000u); /* -0 */
+    assert_int_equal(link_get_command(buf, n, &c2), RRR_OK);
+    assert_true(c2.pose[0] == RR(0.0));
+    /* binary64: each special value in each voltage is refused, -0 and the largest finite pass */
+    link_voltages_t v = {3, {0.0, 0.0, 0.0}, 1}, v2;
+    const size_t nv = link_put_voltages(&v, buf);
+    static const uint64_t special64[] = {0x7FF0000000000000u, 0xFFF0000000000000u, 0x7FF8000000000000u,
+                                         0xFFF0000000000001u};
+    for (unsigned k = 0; k < sizeof special64 / sizeof special64[0]; k++)
+        for (int i = 0; i < 3; i++) {
+            uint8_t b[LINK_MAX_PAYLOAD];
+            memcpy(b, buf, nv);
+            put_bits32(b + 4 + 8 * i, (uint32_t)special64[k]);
+            put_bits32(b + 8 + 8 * i, (uint32_t)(special64[k] >> 32));
+            assert_int_equal(link_get_voltages(b, nv, &v2), RRR_E_NONFINITE);
+        }
+    v.u[0] = -0.0;
+    v.u[1] = -1.7976931348623157e308;
+    v.u[2] = -47.125;
+    assert_int_equal(link_get_voltages(buf, link_put_voltages(&v, buf), &v2), RRR_OK);
+    assert_true(v2.u[0] == 0.0 && signbit(v2.u[0]) && v2.u[1] == -1.7976931348623157e308 && v2.u[2] == -47.125);
+    /* telemetry: a special real is what it is (NaN in fixed point, itself in floating point) */
+    rrr_telemetry_frame_t f, g;
+    memset(&f, 0, sizeof f);
+    f.u[1] = RR(-3.5);
+    const size_t nt = link_put_telemetry(&f, buf);
+    assert_int_equal(link_get_telemetry(buf, nt, &g), RRR_OK);
+    assert_true(g.u[1] == RR(-3.5));
+    put_bits32(buf + 32, 0xFF800000u); /* t = -inf */
+    assert_int_equal(link_get_telemetry(buf, nt, &g), RRR_OK);
+    assert_false(rr_isfinite(g.t));
+#if !defined(RRR_REAL_FIXED)
+    assert_true(g.t < RR(0.0));
+#endif
+}
+
 /* ---- firmware/LINK.md against the encoder: every documented field, at its offset ---- */
 typedef struct {
     char name[32];
@@ -309,7 +376,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_crc_check_value),  cmocka_unit_test(test_cobs_round_trip),
         cmocka_unit_test(test_frames_and_corruption), cmocka_unit_test(test_receiver_counts),
-        cmocka_unit_test(test_payloads), cmocka_unit_test(test_link_doc_matches_the_encoder),
+        cmocka_unit_test(test_payloads), cmocka_unit_test(test_special_floats),
+        cmocka_unit_test(test_link_doc_matches_the_encoder),
     };
     return cmocka_run_group_tests_name("link", tests, NULL, NULL);
 }

@@ -23,7 +23,7 @@ run() { # harness sources...
     fi
     # an analysis that stopped early (an Eva error or warning, a function that never returns)
     # would prove nothing of the code after it
-    if ! grep -q 'by the Eva analyzer: *0 errors *0 warnings' "$OUT/$name.log" ||
+    if ! grep -q -e 'by the Eva analyzer: *0 errors *0 warnings' -e 'No errors or warnings raised during the analysis' "$OUT/$name.log" ||
             grep -q 'NON TERMINATING' "$OUT/$name.log"; then
         echo "prove: $name: the analysis did not complete (see $OUT/$name.log)" >&2; fail=1; return
     fi
@@ -35,4 +35,5 @@ run() { # harness sources...
     echo "prove: $name: 0 alarms ($(awk "BEGIN { printf \"%.1f\", $t1 - $t0 }") s)"
 }
 run est_update firmware/estimator.c firmware/kinematics.c firmware/linalg.c firmware/real_fixed.c firmware/model.c "$GEN"
+run link_decode firmware/link.c
 exit $fail

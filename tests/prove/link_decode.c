@@ -1,0 +1,73 @@
+/* link_decode.c - make prove: each payload decoder of the link (link_get_joints, _voltages,
+ * _telemetry, _command, _ack: what a board and the bench decode from the wire, the command
+ * decoder among them) on any payload the link carries, REAL=fixed (the build of a board
+ * without an FPU): every other length up to LINK_MAX_PAYLOAD refused without a byte read, and
+ * its own length with every byte value at every position.
+ * Eva must find no run-time error (no out-of-bounds access, overflow, invalid shift or
+ * uninitialised read) and no non-finite float: bytes that spell a NaN or an infinity in
+ * binary32 or binary64 are sorted out on their bits before any float is formed (link.c getf,
+ * getd), so Eva's default special-float alarms stay on.
+ * Not covered here: the frame level (link_unpack, the COBS decoder, the byte receiver), where
+ * Eva cannot relate the decoded length to the bytes the decoder wrote (a relational fact its
+ * non-relational domains do not hold); tests/test_link.c and make fuzz cover those. */
+#include "__fc_builtin.h"
+#include "link.h"
+
+static uint8_t any_byte(void) { return Frama_C_unsigned_char_interval(0, 255); }
+
+static void payloads(uint8_t type, const uint8_t *p, size_t len)
+{
+    link_joints_t j;
+    link_voltages_t v;
+    rrr_telemetry_frame_t f;
+    rrr_cmd_t c;
+    link_ack_t a;
+    switch (type) {
+    case LINK_JOINTS: (void)link_get_joints(p, len, &j); break;
+    case LINK_VOLTAGES: (void)link_get_voltages(p, len, &v); break;
+    case LINK_TELEMETRY: (void)link_get_telemetry(p, len, &f); break;
+    case LINK_COMMAND: (void)link_get_command(p, len, &c); break;
+    default: (void)link_get_ack(p, len, &a); break;
+    }
+}
+
+/* The length the decoder of `type` accepts: what its encoder writes (not restated here). */
+static size_t accepted_length(uint8_t type)
+{
+    static uint8_t out[LINK_MAX_PAYLOAD];
+    static const link_joints_t j;
+    static const link_voltages_t v;
+    static const rrr_telemetry_frame_t f;
+    static const rrr_cmd_t c;
+    static const link_ack_t a;
+    switch (type) {
+    case LINK_JOINTS: return link_put_joints(&j, out);
+    case LINK_VOLTAGES: return link_put_voltages(&v, out);
+    case LINK_TELEMETRY: return link_put_telemetry(&f, out);
+    case LINK_COMMAND: return link_put_command(&c, out);
+    default: return link_put_ack(&a, out);
+    }
+}
+
+static void decoder(uint8_t type)
+{
+    const size_t n = accepted_length(type);
+    /* any other length: refused before any byte is read (the buffer is uninitialised, so a
+     * read is an alarm) */
+    uint8_t none[LINK_MAX_PAYLOAD];
+    payloads(type, none, Frama_C_size_t_interval(0, n - 1u));
+    payloads(type, none, Frama_C_size_t_interval(n + 1u, LINK_MAX_PAYLOAD));
+    /* its own length: any byte at every position, and nothing read past the length */
+    uint8_t payload[LINK_MAX_PAYLOAD];
+    /*@ loop unroll LINK_MAX_PAYLOAD; */
+    for (size_t i = 0; i < n; i++)
+        payload[i] = any_byte();
+    payloads(type, payload, n);
+}
+
+int main(void)
+{
+    for (uint8_t t = LINK_JOINTS; t <= LINK_ACK; t++)
+        decoder(t);
+    return 0;
+}
