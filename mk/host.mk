@@ -16,6 +16,13 @@ $(eval $(call hcc,$(BUILD)/obj/lcmgen,$(GEN)/c,-std=c11 -O2 -g -Wall -Wextra -We
 $(eval $(call hcc,$(BUILD)/obj/host,host,$$(HOST_CFLAGS) $$(LCM_CFLAGS) $$(INC) -Ihost -I$(GEN)/c,CC      ))
 $(eval $(call hcc,$(BUILD)/obj/tests,tests,$$(HOST_CFLAGS) $$(CMOCKA_CFLAGS) $$(INC) -Itests,CC(t)   ))
 
+# The plant is the simulator's inner loop (four evaluations a step): -O3 takes 22 % of its
+# instructions (callgrind: 17,388 -> 13,582 a 1 ms RK4 step), the path unchanged bit for bit
+# (no fast-math, no contraction in ISO C mode). Only with the default OPT: another (OPT=-O0 for
+# a debugger, the coverage build's) applies to the plant too.
+ifeq ($(OPT),-O2)
+$(BUILD)/obj/sim_hal/plant.o: HOST_CFLAGS += -O3
+endif
 $(patsubst apps/%.c,$(BUILD)/obj/apps/%.o,$(wildcard apps/*.c)): $(GEN)/.stamp
 $(BUILD)/obj/apps/%.o: HOST_CFLAGS += $(LCM_CFLAGS) -Ihost -I$(GEN)/c -Iapps
 
