@@ -7,6 +7,16 @@
 #include "estimator.h"
 #include "model.h"
 
+/* any value of real_t in [lo, hi]: every Q12.19 step, or every float */
+static real_t any_real(double lo, double hi)
+{
+#if defined(RRR_REAL_FIXED)
+    return Frama_C_int_interval(rr_from_double(lo), rr_from_double(hi));
+#else
+    return Frama_C_float_interval((float)lo, (float)hi);
+#endif
+}
+
 int main(void)
 {
     /* the PD's start pose (0.36, 0.38, 0.2): its joint angles and passive angles (rrr-kin ik) */
@@ -14,8 +24,8 @@ int main(void)
     static const double y0[6] = {-2.45028595444, -1.66874568528, -2.08547369937, 0.36, 0.38, 0.2};
     real_t theta[3], thetadot[3], y[6];
     for (int i = 0; i < 3; i++) {
-        theta[i] = Frama_C_int_interval(rr_from_double(theta0[i] - 0.05), rr_from_double(theta0[i] + 0.05));
-        thetadot[i] = Frama_C_int_interval(rr_from_double(-20.0), rr_from_double(20.0));
+        theta[i] = any_real(theta0[i] - 0.05, theta0[i] + 0.05);
+        thetadot[i] = any_real(-20.0, 20.0);
     }
     for (int k = 0; k < 6; k++)
         y[k] = rr_from_double(y0[k]);

@@ -1,19 +1,20 @@
 #!/bin/sh
-# make prove: Frama-C's Eva on each harness of tests/prove/ (REAL=fixed, the board without an
-# FPU), with the firmware sources it reaches; any alarm is a failure. The logs go to
-# $OUT/<harness>.log. Usage: prove.sh OUT GEN_MODEL_C
+# make prove: Frama-C's Eva on each harness of tests/prove/, with the firmware sources it
+# reaches, in the fixed-point build (the board without an FPU) and, where a harness says so, the
+# float build with Eva's special-float alarms (a NaN or an infinity is an alarm); any alarm is a
+# failure. The logs go to $OUT/<name>.log. Usage: prove.sh OUT GEN_MODEL_C
 set -eu
 OUT=$1
 GEN=$2
 mkdir -p "$OUT"
 command -v frama-c > /dev/null || { echo "prove: frama-c is missing (make deps: frama-c-base)" >&2; exit 1; }
-CPP="-Ifirmware -Ihal -I$(dirname "$GEN") -DRRR_REAL_FIXED"
 fail=0
-run() { # harness sources...
-    name=$1; shift
+run() { # name fixed|float harness precision sources...
+    name=$1 real=$2 harness=$3 precision=$4; shift 4
+    cpp="-Ifirmware -Ihal -I$(dirname "$GEN") -DRRR_REAL_$(echo "$real" | tr a-z A-Z)"
     t0=$(date +%s.%N)
-    if ! frama-c -cpp-extra-args="$CPP" tests/prove/builtins.c "$@" tests/prove/$name.c \
-            -eva -eva-precision 3 -main main > "$OUT/$name.log" 2>&1; then
+    if ! frama-c -cpp-extra-args="$cpp" tests/prove/builtins.c "$@" tests/prove/$harness.c \
+            -eva -eva-precision "$precision" -main main > "$OUT/$name.log" 2>&1; then
         echo "prove: $name: frama-c failed (see $OUT/$name.log)" >&2; fail=1; return
     fi
     t1=$(date +%s.%N)
@@ -34,6 +35,10 @@ run() { # harness sources...
     fi
     echo "prove: $name: 0 alarms ($(awk "BEGIN { printf \"%.1f\", $t1 - $t0 }") s)"
 }
-run est_update firmware/estimator.c firmware/kinematics.c firmware/linalg.c firmware/real_fixed.c firmware/model.c "$GEN"
-run link_decode firmware/link.c
+EST="firmware/estimator.c firmware/kinematics.c firmware/linalg.c firmware/model.c $GEN"
+run est_update fixed est_update 3 $EST firmware/real_fixed.c
+# the float build: at precision 3 Eva merges la_inv3's returns and then sees A's inverse as
+# possibly unwritten after a successful factorisation (imprecision); 4 keeps them apart
+run est_update_float float est_update 4 $EST
+run link_decode fixed link_decode 3 firmware/link.c
 exit $fail
