@@ -11,6 +11,7 @@ RRR_COLD rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, con
             return RRR_E_GAINS;
     }
     est->cfg = *cfg;
+    est->ev = (rrr_kin_eval_t){0}; /* until the first update evaluates it: no indeterminate value */
     for (int k = 0; k < RRR_NY; k++) {
         est->yhat[k] = yhat0[k];
         est->yhat_dot[k] = RR(0.0);

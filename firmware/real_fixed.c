@@ -38,16 +38,17 @@ static real_t q29_to_real(int32_t v) { return (real_t)rr_fx_round(v, 10); }
 static int32_t reduce_q29(real_t a)
 {
     const int64_t v = (int64_t)a * 1024 + PI_Q29; /* |a| < 2^31: fits in 42 bits */
-    int64_t k = v / TWO_PI_Q29;
-    if (v - k * TWO_PI_Q29 < 0)
-        k--; /* floor for negative v */
-    return (int32_t)(v - k * TWO_PI_Q29 - PI_Q29);
+    int64_t m = v % TWO_PI_Q29;                      /* in (-2 pi, 2 pi): the remainder's own bound */
+    if (m < 0)
+        m += TWO_PI_Q29; /* floor for negative v */
+    return (int32_t)(m - PI_Q29);
 }
 
 /* Q30 (int32, 30 fractional bits) for the polynomials: a b / 2^30, floored; |a|, |b| < 2 */
 static inline int32_t q30_mul(int32_t a, int32_t b) { return (int32_t)(((int64_t)a * b) >> 30); }
 
 #define TWO_OVER_PI_Q30 683565276
+#define R_MAX_Q30 (843314857LL + 1024) /* pi/4 and 1e-6 rad, in Q30 */
 /* Taylor coefficients in Q30: sin r = r + r u (S0 + u (S1 + u (S2 + u S3))), u = r^2, the
  * first term left out, r^11/11! < 1.2e-9 on |r| <= pi/4; cos r = 1 + u (C0 + ... + u C4),
  * r^12/12! < 1e-10 */
@@ -64,7 +65,11 @@ void rr_sincos(real_t a, real_t *s, real_t *c)
      * quarter turn q: r = z - q pi/2 in [-pi/4, pi/4] */
     const int32_t z = (a >= -RR_PI && a < RR_PI) ? a * 1024 : reduce_q29(a);
     const int32_t q = (int32_t)(((int64_t)z * TWO_OVER_PI_Q30 + (1LL << 58)) >> 59); /* -2..2 */
-    const int32_t r = (z - q * HALF_PI_Q29) * 2;                                      /* Q30 */
+    /* Q30, |r| <= pi/4 and q's rounding (a few steps); the bound stated for make prove's Eva,
+     * which keeps no relation between z and q: never active */
+    int64_t r64 = ((int64_t)z - (int64_t)q * HALF_PI_Q29) * 2;
+    r64 = r64 > R_MAX_Q30 ? R_MAX_Q30 : (r64 < -R_MAX_Q30 ? -R_MAX_Q30 : r64);
+    const int32_t r = (int32_t)r64;
     const int32_t u = q30_mul(r, r);
     int32_t ps = SIN_Q30[3], pc = COS_Q30[4];
     for (int k = 2; k >= 0; k--)
@@ -93,12 +98,12 @@ real_t rr_atan2(real_t y, real_t x)
 {
     if (y == RR_NAN || x == RR_NAN)
         return RR_NAN;
-    if (x == 0 && y == 0)
-        return 0;
     /* the first octant: z = min / max in [0, 1] (|INT32_MIN| is RR_NAN, so the negations fit);
      * beyond tan(pi/8), atan z = pi/4 + atan t with t = (z - 1) / (z + 1): one division either way */
     const int64_t ax = x < 0 ? -(int64_t)x : x, ay = y < 0 ? -(int64_t)y : y;
     const int64_t mn = ax < ay ? ax : ay, mx = ax < ay ? ay : ax;
+    if (mx == 0)
+        return 0; /* x = y = 0 */
     int64_t base = 0, t;
     if (mn * (1LL << 30) > mx * TAN_PI_8_Q30) {
         t = (mn - mx) * (1LL << 30) / (mn + mx);
@@ -106,6 +111,9 @@ real_t rr_atan2(real_t y, real_t x)
     } else {
         t = mn * (1LL << 30) / mx;
     }
+    /* |t| <= tan(pi/8) by the branch (mn <= mx); stated for make prove's Eva, which keeps no
+     * relation between mn and mx: never active */
+    t = t > TAN_PI_8_Q30 ? TAN_PI_8_Q30 : (t < -TAN_PI_8_Q30 ? -TAN_PI_8_Q30 : t);
     const int32_t t30 = (int32_t)t, u = q30_mul(t30, t30);
     int32_t p = ATAN_Q30[6];
     for (int k = 5; k >= 0; k--)

@@ -208,7 +208,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     if (rt->cfg.check_compute_time && dt > (uint64_t)rt->period_ns * (rt->cfg.missed_max + 1u) &&
         rrr_safety_driving(&rt->safety)) {
         rt->overruns++;
-        rt->fault_value = rr_ratio((int32_t)(rt->frame.compute_ns / 1000u), RR(1e6)); /* [s], to the us */
+        rt->fault_value = rr_from_ratio((long long)(rt->frame.compute_ns / 1000u), 1000000); /* [s], to the us */
         rrr_rt_fault(rt, RRR_E_OVERRUN);
     }
     emit_telemetry(rt, t, x_d, &target); /* the estimate this tick used, before its update */

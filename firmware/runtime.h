@@ -30,7 +30,7 @@ typedef enum { RRR_LAW_PD = 0, RRR_LAW_PID = 1 } rrr_law_t; /* "pd", "pid" (laws
 #if defined(RRR_REAL_FIXED)
 #define RRR_TICK_HZ_MAX RR(4000.0)
 #else
-#define RRR_TICK_HZ_MAX RR(20000.0)
+#define RRR_TICK_HZ_MAX RR(20000.0) /* not fixed point */
 #endif
 
 typedef struct rrr_config {

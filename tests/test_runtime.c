@@ -296,6 +296,8 @@ static void test_targets_refused_before_moving(void **st)
 
 /* Start running, then break one thing: the fault latches, outputs go off in the same
  * tick, telemetry keeps coming, and a clear succeeds only once the cause is gone. */
+static double last_fault_value; /* the value the last run_fault's fault latched */
+
 static void run_fault_with(void (*configure)(rrr_config_t *), void (*breakit)(mock_t *), rrr_err_t want)
 {
     mock_t m;
@@ -317,6 +319,7 @@ static void run_fault_with(void (*configure)(rrr_config_t *), void (*breakit)(mo
     if (got != want)
         fail_msg("wanted %s, got %s (compute %u ns)", rrr_strerror(want), rrr_strerror(got), RT.frame.compute_ns);
     assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
+    last_fault_value = rr_to_double(RT.safety.fault_value);
     assert_true(m.disables > disables);
     assert_true(m.last_u[0] == 0 && m.last_u[1] == 0 && m.last_u[2] == 0);
     assert_true(m.writes <= writes + 1);
@@ -352,6 +355,9 @@ static void test_faults(void **st)
     run_fault(b_sink, RRR_E_HAL);
     run_fault(b_jump, RRR_E_ENCODER);
     run_fault(b_overrun, RRR_E_OVERRUN);
+    /* its value: the tick's compute time [s], to the us (in fixed point too, where the divisor
+     * once was RR(1e6), beyond Q12.19: 1.5 ms read as 0.37 s) */
+    assert_true(fabs(last_fault_value - 1.5e-3) < 1e-5);
     run_fault(b_missed, RRR_E_OVERRUN);
     run_fault(b_speed, RRR_E_SPEED);
     run_fault(b_tick_source, RRR_E_HAL);

@@ -21,5 +21,22 @@ run "clang-tidy (boards and emulation, Cortex-M4F)" clang-tidy --quiet firmware/
     --target=armv7em-none-eabi -mcpu=cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DRRR_REAL_FLOAT \
     -D_DEFAULT_SOURCE -isystem /usr/lib/arm-none-eabi/include -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu \
     -Ifirmware/boards/stm32f4 -DBOARD_DESC=board_stm32f405
+# RR(x) is Q12.19 in the fixed build: a literal beyond +-4096 does not fit (converting it is
+# undefined; GCC saturates it silently). make prove found RR(1e6) in the overrun's fault value.
+# A line marked "not fixed point" is another build's.
+range_check() {
+    awk '!/not fixed point/ {
+             line = $0
+             while (match(line, /RR\([-+]?[0-9][0-9.eE+-]*\)/)) {
+                 v = substr(line, RSTART + 3, RLENGTH - 4) + 0
+                 if (v >= 4096 || v <= -4096) {
+                     print FILENAME ":" FNR ": " substr(line, RSTART, RLENGTH) " is beyond Q12.19"; bad = 1
+                 }
+                 line = substr(line, RSTART + RLENGTH)
+             }
+         }
+         END { exit bad }' firmware/*.c firmware/*.h
+}
+run "RR() literals within Q12.19's range" range_check
 rm -f "$out"
 exit $fail
