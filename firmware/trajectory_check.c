@@ -36,7 +36,7 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
     const real_t span = spec->kind == RRR_TRAJ_MINJERK ? spec->T
                         : spec->kind != RRR_TRAJ_HOLD ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
                                                       : RR(0.0);
-    rrr_ik_t ik;
+    rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}}; /* every sample overwrites it */
     for (int k = 0; k <= n; k++) {
         real_t x[3], xd[3], xdd[3];
         rrr_traj_pose(spec, rr_mul(span, rr_from_ratio(k, n)), x, xd, xdd);

@@ -36,5 +36,8 @@ int main(void)
     rrr_est_t est;
     if (rrr_est_init(&est, &cfg, y) != RRR_OK)
         return 1;
-    return (int)rrr_est_update(&est, &rrr_model_built, theta, thetadot, RR(0.001));
+    const rrr_err_t err = rrr_est_update(&est, &rrr_model_built, theta, thetadot, RR(0.001));
+    if (err == RRR_OK)
+        Frama_C_show_each_reached(est.yhat_dot[0]); /* prove.sh: the update was analysed */
+    return (int)err;
 }

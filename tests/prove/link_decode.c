@@ -63,6 +63,7 @@ static void decoder(uint8_t type)
     for (size_t i = 0; i < n; i++)
         payload[i] = any_byte();
     payloads(type, payload, n);
+    Frama_C_show_each_reached(n); /* prove.sh: the decoders were analysed */
 }
 
 int main(void)

@@ -9,12 +9,16 @@ GEN=$2
 mkdir -p "$OUT"
 command -v frama-c > /dev/null || { echo "prove: frama-c is missing (make deps: frama-c-base)" >&2; exit 1; }
 fail=0
-run() { # name fixed|float harness precision sources...
-    name=$1 real=$2 harness=$3 precision=$4; shift 4
+# The machine model: x86_32, the data model of the boards (ILP32: 32-bit int, long and pointers,
+# 64-bit long long, two's complement, little endian), with GCC's choices for what C leaves to
+# the implementation (an arithmetic right shift of a negative value, a narrowing conversion).
+run() { # name fixed|float harness "eva options" sources...
+    name=$1 real=$2 harness=$3 opts=$4; shift 4
     cpp="-Ifirmware -Ihal -I$(dirname "$GEN") -DRRR_REAL_$(echo "$real" | tr a-z A-Z)"
     t0=$(date +%s.%N)
-    if ! frama-c -cpp-extra-args="$cpp" tests/prove/builtins.c "$@" tests/prove/$harness.c \
-            -eva -eva-precision "$precision" -main main > "$OUT/$name.log" 2>&1; then
+    # shellcheck disable=SC2086 # opts: several options
+    if ! frama-c -c11 -machdep x86_32 -cpp-extra-args="$cpp" tests/prove/builtins.c "$@" tests/prove/$harness.c \
+            -eva $opts -main main > "$OUT/$name.log" 2>&1; then
         echo "prove: $name: frama-c failed (see $OUT/$name.log)" >&2; fail=1; return
     fi
     t1=$(date +%s.%N)
@@ -28,6 +32,11 @@ run() { # name fixed|float harness precision sources...
             grep -q 'NON TERMINATING' "$OUT/$name.log"; then
         echo "prove: $name: the analysis did not complete (see $OUT/$name.log)" >&2; fail=1; return
     fi
+    # each harness reports reaching its end (Frama_C_show_each_reached) on a successful path: a
+    # proof where Eva found that path dead would prove nothing of it
+    if ! grep -q 'Frama_C_show_each_reached' "$OUT/$name.log"; then
+        echo "prove: $name: the harness's end was never reached (see $OUT/$name.log)" >&2; fail=1; return
+    fi
     if [ "$alarms" != 0 ]; then
         echo "prove: $name: $alarms alarms:" >&2
         grep -A2 '\[eva:alarm\]' "$OUT/$name.log" >&2
@@ -36,9 +45,16 @@ run() { # name fixed|float harness precision sources...
     echo "prove: $name: 0 alarms ($(awk "BEGIN { printf \"%.1f\", $t1 - $t0 }") s)"
 }
 EST="firmware/estimator.c firmware/kinematics.c firmware/linalg.c firmware/model.c $GEN"
-run est_update fixed est_update 3 $EST firmware/real_fixed.c
+run est_update fixed est_update "-eva-precision 3" $EST firmware/real_fixed.c
 # the float build: at precision 3 Eva merges la_inv3's returns and then sees A's inverse as
 # possibly unwritten after a successful factorisation (imprecision); 4 keeps them apart
-run est_update_float float est_update 4 $EST
-run link_decode fixed link_decode 3 firmware/link.c
+run est_update_float float est_update "-eva-precision 4" $EST
+run link_decode fixed link_decode "-eva-precision 3" firmware/link.c
+# the whole tick: every firmware source but the link's and the configuration store's (the
+# harness runs no command); split-return keeps each function's results apart by its return
+# code (an error path leaves outputs unwritten that a success path writes), about 2 min
+run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/trajectory.c firmware/trajectory_check.c \
+    firmware/kinematics.c firmware/linalg.c firmware/real_fixed.c firmware/model.c firmware/paper.c firmware/dynamics.c "$GEN"
+run tick fixed tick "-eva-precision 1 -eva-split-return auto" \
+    $(ls firmware/*.c | grep -v -e config_store -e hal_link -e 'firmware/link.c') "$GEN"
 exit $fail

@@ -1,0 +1,98 @@
+/* tick.c - make prove: the whole fixed-point tick (rrr_runtime_tick, then the tick boundary,
+ * rrr_runtime_boundary) for any number of ticks, against a HAL whose every answer is any value
+ * its contract (hal/hal.h) allows: any joint angle, velocity and counter value, any resolution
+ * the contract's range holds, with or without a measured velocity, a sensor that may fail, a
+ * sink that may saturate, fail or report its watchdog, any applied voltages, any time, and any
+ * number of missed boundaries or a failed tick source. The runtime starts as a board's does:
+ * the default configuration, the paper's PD or PID scenario from its start pose.
+ * Eva must find no run-time error: no overflow, division by zero, invalid shift, out-of-bounds
+ * access or uninitialised read, whatever the HAL answers, in any state the ticks reach. */
+#include "__fc_builtin.h"
+#include "model.h"
+#include "paper.h"
+#include "runtime.h"
+
+/* any value of real_t: every Q12.19 step and the invalid value RR_NAN */
+static real_t any_real(void) { return Frama_C_int_interval(INT32_MIN, INT32_MAX); }
+
+static int read_joints(void *ctx, hal_joints_t *out)
+{
+    (void)ctx;
+    for (int i = 0; i < HAL_NJOINT; i++) {
+        out->theta[i] = any_real();
+        out->thetadot[i] = any_real();
+        out->counts[i] = Frama_C_int_interval(INT32_MIN, INT32_MAX);
+    }
+    out->rad_per_count = any_real();
+    out->has_velocity = Frama_C_int_interval(0, 1);
+    return Frama_C_int_interval(INT32_MIN, INT32_MAX); /* < 0: the sensor failed */
+}
+
+static int write_voltages(void *ctx, const real_t u[HAL_NJOINT])
+{
+    (void)ctx;
+    (void)u;
+    return Frama_C_int_interval(INT32_MIN, INT32_MAX); /* HAL_E_WATCHDOG, < 0 failed, 0 applied, > 0 saturated */
+}
+
+static void applied_voltages(void *ctx, real_t u[HAL_NJOINT])
+{
+    (void)ctx;
+    for (int i = 0; i < HAL_NJOINT; i++)
+        u[i] = any_real();
+}
+
+static void nothing(void *ctx) { (void)ctx; }
+static uint64_t time_ns(void *ctx)
+{
+    (void)ctx;
+    return Frama_C_unsigned_long_long_interval(0, UINT64_MAX);
+}
+static int wait_tick(void *ctx)
+{
+    (void)ctx;
+    return Frama_C_int_interval(INT32_MIN, INT32_MAX); /* missed boundaries, < 0: the tick source failed */
+}
+static void telemetry(void *ctx, const struct rrr_telemetry_frame *f)
+{
+    (void)ctx;
+    (void)f;
+}
+
+int main(void)
+{
+    static rrr_runtime_t rt;
+    const rrr_hal_t hal = {NULL, read_joints, write_voltages, nothing, time_ns, wait_tick, telemetry, nothing,
+                           applied_voltages};
+    rrr_config_t cfg;
+    rrr_config_default(&cfg);
+    rrr_paper_scenario_t sc;
+    rrr_paper_scenario(Frama_C_interval_split(0, 1), &sc); /* the two scenarios apart */
+    cfg.law = (rrr_law_t)sc.law;
+    if (rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal) != RRR_OK)
+        return 1;
+    /* the start's estimate: the pose's IK, as a board's start computes it */
+    rrr_ik_t ik;
+    real_t x0[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++)
+        x0[i] = rr_from_double(sc.x0[i]);
+    if (rrr_kin_ik(&rrr_model_built, x0, NULL, NULL, &ik) != RRR_OK)
+        return 1;
+    real_t yhat0[RRR_NY];
+    for (int i = 0; i < RRR_NLEG; i++)
+        yhat0[i] = ik.beta[i], yhat0[3 + i] = x0[i];
+    /* held at the start pose: the tick's trajectory stage then gives the held targets (the
+     * paths' own samples are tests/prove/traj.c's) */
+    rrr_traj_spec_t hold = sc.traj;
+    hold.kind = RRR_TRAJ_HOLD;
+    for (int i = 0; i < RRR_NLEG; i++)
+        hold.x1[i] = x0[i];
+    if (rrr_runtime_start(&rt, &hold, yhat0) != RRR_OK)
+        return 1;
+    while (Frama_C_interval(0, 1)) {
+        rrr_runtime_tick(&rt);
+        (void)rrr_runtime_boundary(&rt, rt.hal.wait_tick(rt.hal.ctx));
+        Frama_C_show_each_reached(rt.u[0]); /* prove.sh: the ticks were analysed */
+    }
+    return 0;
+}
