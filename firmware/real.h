@@ -80,6 +80,12 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (u
  */
 static inline void rr_sincos(real_t a, real_t *s, real_t *c)
 {
+    if (!(fabsf(a) < 1.0e9f)) { /* beyond the quadrant count's int (and NaN, inf): no value, a NaN
+                                 * the tick's checks report (make prove's float run found the
+                                 * conversion that was undefined there) */
+        *s = *c = NAN;
+        return;
+    }
     const float q = a * 0.63661977236758134f; /* 2/pi */
     const int k = (int)(q + (q >= 0.0f ? 0.5f : -0.5f));
     const float kf = (float)k;

@@ -18,6 +18,19 @@ static void test_sincos_accuracy(void **st)
     /* fixed: the polynomials leave 1.2e-9, the Q30 datapath a few 2^-30, the final rounding
      * half a step: within 1 step */
     assert_true(worst < TOL3(1e-15, 2.5e-7, STEPS(1)));
+#if defined(RRR_REAL_FLOAT)
+    /* an angle beyond the quadrant count's int, an infinity, a NaN: no value (the count's
+     * conversion was undefined there); the largest angle within still has one */
+    static const float beyond[] = {1e10f, -3e9f, 1e38f, INFINITY, -INFINITY, NAN};
+    for (unsigned k = 0; k < sizeof beyond / sizeof beyond[0]; k++) {
+        real_t s, c;
+        rr_sincos(beyond[k], &s, &c);
+        assert_true(isnan(s) && isnan(c));
+    }
+    real_t s, c;
+    rr_sincos(9.9e8f, &s, &c); /* a value, however inaccurate the reduction is there */
+    assert_true(isfinite(s) && isfinite(c));
+#endif
 }
 
 static void test_atan2_accuracy(void **st)

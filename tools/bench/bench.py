@@ -142,6 +142,19 @@ with tempfile.TemporaryDirectory() as tmp:
     except ImportError as e:
         res["mujoco"] = f"not available: {e}"
 
+# 6a. the plant's instructions per 1 ms RK4 step under callgrind (repeatable, unlike its speed)
+if shutil.which("valgrind"):
+    with tempfile.TemporaryDirectory() as tmp:
+        v, f = os.path.join(tmp, "v.csv"), os.path.join(tmp, "cg.out")
+        with open(v, "w") as fh:
+            fh.write("t,u1,u2,u3\n" + "".join(f"{t},{a},{b_},{c}\n" for t, a, b_, c in PROFILE))
+        run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--toggle-collect=plant_step",
+             os.path.join(B, "rrr-sim"), "--scenario", "openloop", "--voltages", v, "--duration", "2",
+             "--plant-step", "1e-3"])
+        with open(f) as fh:
+            total = [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
+        res["plant_1ms_callgrind_instr_per_step"] = total / 2000
+
 # 6b. a whole closed-loop run as a user starts it: rrr-sim --scenario pd, its default plant step
 p = run([os.path.join(B, "rrr-sim"), "--scenario", "pd", "--duration", "10"])
 res["rrr_sim_pd_sim_s_per_wall_s"] = float(re.search(r"speed\s+([0-9.]+)", p.stdout).group(1))
@@ -244,6 +257,8 @@ if "board_flash_bytes" in res:
     print(f"memory: board image flash {res['board_flash_bytes']:,} B, RAM {res['board_ram_bytes']:,} B; "
           f"rrr-sim peak RSS {res['rrr_sim_peak_rss_kib']:,} KiB")
 print(f"(the open-loop profile moves the platform {res['plant_moved_m']:.3f} m)")
+if "plant_1ms_callgrind_instr_per_step" in res:
+    print(f"plant, instructions per 1 ms RK4 step (callgrind): {res['plant_1ms_callgrind_instr_per_step']:,.0f}")
 if "mujoco_1e-4_sim_s_per_wall_s" in res:
     for tag in ("1e-4", "1e-3"):
         print(f"MuJoCo RK4 {tag} s:          {res[f'mujoco_{tag}_sim_s_per_wall_s']:.1f} simulated s per wall s, "
@@ -255,10 +270,10 @@ else:
 # The performance issue's table: where it stood when filed, at the start of the session that
 # worked on it (with the supervision grown since: the drive residual, the working-mode check),
 # now, and the target.
-BASE = {  # (when the issue was filed, at the session's start)
-    "m4f_pid": ("3,852", "8,013"), "m4f_pid_stages": ("3,077", "3,173"), "m4f_pd": ("2,088", "6,206"),
-    "m3_pid": ("24,680", "50,960"), "m3_pd": ("9,120", "35,360"), "host_pid": ("6,299", "11,755"),
-    "plant": ("76x-130x", "132x"), "sim_pd": ("25-45", "44"), "board": ("27,196 / 14,372", "35,836 / 14,596"),
+BASE = {  # (when the issue was filed, at the start of the session that last worked on it)
+    "m4f_pid": ("3,852", "6,463"), "m4f_pid_stages": ("3,077", "3,447"), "m4f_pd": ("2,088", "5,547"),
+    "m3_pid": ("24,680", "33,240"), "m3_pd": ("9,120", "28,400"), "host_pid": ("6,299", "8,835"),
+    "plant": ("76x-130x", "14x / 150x"), "sim_pd": ("25-45", "208-250"), "board": ("27,196 / 14,372", "32,428 / 15,120"),
 }
 trows = []
 
