@@ -48,7 +48,7 @@ static int32_t reduce_q29(real_t a)
 static inline int32_t q30_mul(int32_t a, int32_t b) { return (int32_t)(((int64_t)a * b) >> 30); }
 
 #define TWO_OVER_PI_Q30 683565276
-#define R_MAX_Q30 (843314857LL + 1024) /* pi/4 and 1e-6 rad, in Q30 */
+#define R_MAX_Q29 (421657428 + 512) /* pi/4 and 1e-6 rad, in Q29 */
 /* Taylor coefficients in Q30: sin r = r + r u (S0 + u (S1 + u (S2 + u S3))), u = r^2, the
  * first term left out, r^11/11! < 1.2e-9 on |r| <= pi/4; cos r = 1 + u (C0 + ... + u C4),
  * r^12/12! < 1e-10 */
@@ -65,11 +65,12 @@ void rr_sincos(real_t a, real_t *s, real_t *c)
      * quarter turn q: r = z - q pi/2 in [-pi/4, pi/4] */
     const int32_t z = (a >= -RR_PI && a < RR_PI) ? a * 1024 : reduce_q29(a);
     const int32_t q = (int32_t)(((int64_t)z * TWO_OVER_PI_Q30 + (1LL << 58)) >> 59); /* -2..2 */
-    /* Q30, |r| <= pi/4 and q's rounding (a few steps); the bound stated for make prove's Eva,
-     * which keeps no relation between z and q: never active */
-    int64_t r64 = ((int64_t)z - (int64_t)q * HALF_PI_Q29) * 2;
-    r64 = r64 > R_MAX_Q30 ? R_MAX_Q30 : (r64 < -R_MAX_Q30 ? -R_MAX_Q30 : r64);
-    const int32_t r = (int32_t)r64;
+    /* z - q pi/2, |.| <= pi/4 and q's rounding (a few steps): in 32 bits without overflow, but
+     * Eva keeps no relation between z and q, so the difference is formed modulo 2^32 (the same
+     * value) and its bound stated (never active); then Q30 */
+    int32_t d = (int32_t)((uint32_t)z - (uint32_t)q * (uint32_t)HALF_PI_Q29);
+    d = d > R_MAX_Q29 ? R_MAX_Q29 : (d < -R_MAX_Q29 ? -R_MAX_Q29 : d);
+    const int32_t r = d * 2;
     const int32_t u = q30_mul(r, r);
     int32_t ps = SIN_Q30[3], pc = COS_Q30[4];
     for (int k = 2; k >= 0; k--)
