@@ -8,10 +8,10 @@ FUZZ_TIME ?= 60
 FZ := $(B)/fuzz
 FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -D_DEFAULT_SOURCE \
   -Ifirmware -Ihal -Isim_hal -Iapps -Ihost -I$(GEN)/c
-$(FZ)/fuzz_link: tests/fuzz/fuzz_link.c $(FW_SRC)
+$(FZ)/fuzz_link: tests/fuzz/fuzz_link.c tests/link_payloads.h $(FW_SRC)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
-	$(Q)clang $(FUZZ_FLAGS) $^ -o $@ -lm
+	$(Q)clang $(FUZZ_FLAGS) $(filter %.c,$^) -o $@ -lm
 $(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) $(ROBOT_C) $(PLANT_C) apps/sim_lcm.c host/lcm_io.c host/rt.c \
   $(GEN_C) $(GEN)/.stamp
 	@mkdir -p $(dir $@)

@@ -11,25 +11,9 @@
  * Eva cannot relate the decoded length to the bytes the decoder wrote (a relational fact its
  * non-relational domains do not hold); tests/test_link.c and make fuzz cover those. */
 #include "__fc_builtin.h"
-#include "link.h"
+#include "../link_payloads.h"
 
 static uint8_t any_byte(void) { return Frama_C_unsigned_char_interval(0, 255); }
-
-static void payloads(uint8_t type, const uint8_t *p, size_t len)
-{
-    link_joints_t j;
-    link_voltages_t v;
-    rrr_telemetry_frame_t f;
-    rrr_cmd_t c;
-    link_ack_t a;
-    switch (type) {
-    case LINK_JOINTS: (void)link_get_joints(p, len, &j); break;
-    case LINK_VOLTAGES: (void)link_get_voltages(p, len, &v); break;
-    case LINK_TELEMETRY: (void)link_get_telemetry(p, len, &f); break;
-    case LINK_COMMAND: (void)link_get_command(p, len, &c); break;
-    default: (void)link_get_ack(p, len, &a); break;
-    }
-}
 
 /* The length the decoder of `type` accepts: what its encoder writes (not restated here). */
 static size_t accepted_length(uint8_t type)
@@ -55,14 +39,14 @@ static void decoder(uint8_t type)
     /* any other length: refused before any byte is read (the buffer is uninitialised, so a
      * read is an alarm) */
     uint8_t none[LINK_MAX_PAYLOAD];
-    payloads(type, none, Frama_C_size_t_interval(0, n - 1u));
-    payloads(type, none, Frama_C_size_t_interval(n + 1u, LINK_MAX_PAYLOAD));
+    link_payload_decode(type, none, Frama_C_size_t_interval(0, n - 1u));
+    link_payload_decode(type, none, Frama_C_size_t_interval(n + 1u, LINK_MAX_PAYLOAD));
     /* its own length: any byte at every position, and nothing read past the length */
     uint8_t payload[LINK_MAX_PAYLOAD];
     /*@ loop unroll LINK_MAX_PAYLOAD; */
     for (size_t i = 0; i < n; i++)
         payload[i] = any_byte();
-    payloads(type, payload, n);
+    link_payload_decode(type, payload, n);
     Frama_C_show_each_reached(n); /* prove.sh: the decoders were analysed */
 }
 
