@@ -131,7 +131,7 @@ help:
 	@echo "  make flash-dfu  the board image through the F405's USB DFU bootloader (dfu-util; BOOT0 high)"
 	@echo "                  (make -n flash, make -n flash-dfu: the exact commands, nothing run)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
-	@echo "  make prove      Frama-C Eva on the fixed-point code of tests/prove/: no run-time error (part of make test)"
+	@echo "  make prove      Frama-C Eva on tests/prove/ (the whole fixed-point tick, any HAL answer): no run-time error (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"
 	@echo "  make clean      remove build/ (.venv and .wheelhouse stay)"
