@@ -50,11 +50,12 @@ run est_update fixed est_update "-eva-precision 3" $EST firmware/real_fixed.c
 # possibly unwritten after a successful factorisation (imprecision); 4 keeps them apart
 run est_update_float float est_update "-eva-precision 4" $EST
 run link_decode fixed link_decode "-eva-precision 3" firmware/link.c
-# the whole tick: every firmware source but the link's and the configuration store's (the
-# harness runs no command); split-return keeps each function's results apart by its return
-# code (an error path leaves outputs unwritten that a success path writes), about 2 min
+# split-return keeps each function's results apart by its return code (an error path leaves
+# outputs unwritten that a success path writes)
 run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/trajectory.c firmware/trajectory_check.c \
     firmware/kinematics.c firmware/linalg.c firmware/real_fixed.c firmware/model.c firmware/paper.c firmware/dynamics.c "$GEN"
+# the whole tick, about 2 min: every firmware source but the link's and the configuration
+# store's (the harness runs no command)
 run tick fixed tick "-eva-precision 1 -eva-split-return auto" \
     $(ls firmware/*.c | grep -v -e config_store -e hal_link -e 'firmware/link.c') "$GEN"
 exit $fail

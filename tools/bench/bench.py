@@ -29,6 +29,12 @@ def step(name):
     print(f"-- {name}", file=sys.stderr, flush=True)
 
 
+def callgrind_total(path):
+    """The instructions a callgrind output file counted (its last totals: or summary: line)."""
+    with open(path) as fh:
+        return [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
+
+
 # 1. host nanoseconds per tick, double, float and fixed
 step("host ns per tick (rrr-bench, 200,000 ticks per law)")
 for real, d in (("double", B), ("float", os.path.join(B, "float")), ("fixed", os.path.join(B, "fixed"))):
@@ -46,9 +52,7 @@ if shutil.which("valgrind"):
             p = run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--toggle-collect=rrr_runtime_tick",
                      os.path.join(B, "rrr-bench"), "--ticks", str(n), "--law", law, "--json"])
             rec = json.loads(p.stdout)[f"{law}_recorded"]  # the recording run's ticks are collected too
-            with open(f) as fh:
-                total = [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
-            res[f"host_callgrind_{law}_instr"] = total / (n + rec)
+            res[f"host_callgrind_{law}_instr"] = callgrind_total(f) / (n + rec)
 
 # 3. Cortex-M4F (float) and Cortex-M3 (fixed point) instructions per tick under QEMU -icount shift=0
 def qemu_instructions(machine, elf, key, timeout):
@@ -126,6 +130,14 @@ with tempfile.TemporaryDirectory() as tmp:
     def dev(a, b_):
         return max(max(abs(p[0] - q[0]), abs(p[1] - q[1])) for p, q in zip(a, b_))
 
+    # the plant's instructions per 1 ms RK4 step under callgrind (repeatable, unlike its speed)
+    if shutil.which("valgrind"):
+        cg = os.path.join(tmp, "cg.out")
+        run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", "--toggle-collect=plant_step",
+             os.path.join(B, "rrr-sim"), "--scenario", "openloop", "--voltages", v, "--duration", "2",
+             "--plant-step", "1e-3"])
+        res["plant_1ms_callgrind_instr_per_step"] = callgrind_total(cg) / 2000
+
     tight = plant(1e-5, "tight")[1]
     res["plant_moved_m"] = dev(tight, [tight[0]] * len(tight))
     for s_, tag in ((1e-4, "default"), (1e-3, "1ms")):
@@ -141,19 +153,6 @@ with tempfile.TemporaryDirectory() as tmp:
         res["speed_ratio_vs_mujoco"] = res["plant_1ms_sim_s_per_wall_s"] / res["mujoco_1e-4_sim_s_per_wall_s"]
     except ImportError as e:
         res["mujoco"] = f"not available: {e}"
-
-# 6a. the plant's instructions per 1 ms RK4 step under callgrind (repeatable, unlike its speed)
-if shutil.which("valgrind"):
-    with tempfile.TemporaryDirectory() as tmp:
-        v, f = os.path.join(tmp, "v.csv"), os.path.join(tmp, "cg.out")
-        with open(v, "w") as fh:
-            fh.write("t,u1,u2,u3\n" + "".join(f"{t},{a},{b_},{c}\n" for t, a, b_, c in PROFILE))
-        run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--toggle-collect=plant_step",
-             os.path.join(B, "rrr-sim"), "--scenario", "openloop", "--voltages", v, "--duration", "2",
-             "--plant-step", "1e-3"])
-        with open(f) as fh:
-            total = [int(l.split()[1]) for l in fh if l.startswith("totals:") or l.startswith("summary:")][-1]
-        res["plant_1ms_callgrind_instr_per_step"] = total / 2000
 
 # 6b. a whole closed-loop run as a user starts it: rrr-sim --scenario pd, its default plant step
 p = run([os.path.join(B, "rrr-sim"), "--scenario", "pd", "--duration", "10"])
