@@ -132,7 +132,9 @@ size_t link_pack(uint8_t type, uint16_t seq, const uint8_t *payload, size_t len,
 
 rrr_err_t link_unpack(const uint8_t *wire, size_t n, uint8_t *type, uint16_t *seq, uint8_t *payload, size_t *len)
 {
-    uint8_t raw[LINK_MAX_RAW];
+    /* zeroed: every read below is of the m bytes the decoder wrote, which make prove's Eva cannot
+     * relate to m; zeroed, no read of raw can be of an uninitialised byte (tests/prove/link_frame.c) */
+    uint8_t raw[LINK_MAX_RAW] = {0};
     int m = link_cobs_decode(wire, n, raw, sizeof raw);
     if (m < 6)
         return RRR_E_ARG;
@@ -149,6 +151,9 @@ rrr_err_t link_unpack(const uint8_t *wire, size_t n, uint8_t *type, uint16_t *se
 
 void link_rx_init(link_rx_t *rx)
 {
+    for (size_t i = 0; i < sizeof rx->buf; i++)
+        rx->buf[i] = 0; /* once: a frame reads only the n bytes received, a relation make prove's
+                         * Eva does not hold; zeroed, none of them is ever uninitialised */
     rx->n = 0;
     rx->overflow = 0;
     rx->frames = rx->bad = rx->lost = rx->out_of_order = 0;

@@ -7,9 +7,7 @@
  * uninitialised read) and no non-finite float: bytes that spell a NaN or an infinity in
  * binary32 or binary64 are sorted out on their bits before any float is formed (link.c getf,
  * getd), so Eva's default special-float alarms stay on.
- * Not covered here: the frame level (link_unpack, the COBS decoder, the byte receiver), where
- * Eva cannot relate the decoded length to the bytes the decoder wrote (a relational fact its
- * non-relational domains do not hold); tests/test_link.c and make fuzz cover those. */
+ * The frame level (link_unpack, the COBS decoder, the byte receiver) is link_frame.c's. */
 #include "__fc_builtin.h"
 #include "../link_payloads.h"
 

@@ -50,6 +50,7 @@ run est_update fixed est_update "-eva-precision 3" $EST firmware/real_fixed.c
 # possibly unwritten after a successful factorisation (imprecision); 4 keeps them apart
 run est_update_float float est_update "-eva-precision 4" $EST
 run link_decode fixed link_decode "-eva-precision 3" firmware/link.c
+run link_frame fixed link_frame "-eva-precision 3 -eva-split-return auto" firmware/link.c
 # split-return keeps each function's results apart by its return code (an error path leaves
 # outputs unwritten that a success path writes)
 run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/trajectory.c firmware/trajectory_check.c \
