@@ -80,9 +80,10 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (u
  */
 static inline void rr_sincos(real_t a, real_t *s, real_t *c)
 {
-    if (!(fabsf(a) < 1.0e9f)) { /* beyond the quadrant count's int (and NaN, inf): no value, a NaN
-                                 * the tick's checks report (make prove's float run found the
-                                 * conversion that was undefined there) */
+    /* beyond the quadrant count's int (and NaN, inf): no value, a NaN the tick's checks report
+     * (make prove's float run found the conversion that was undefined there). Written as Eva
+     * reduces a by: a comparison keeps a NaN in its value, a != a takes it out */
+    if (a != a || !(a > -1.0e9f && a < 1.0e9f)) {
         *s = *c = NAN;
         return;
     }

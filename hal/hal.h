@@ -14,11 +14,11 @@
  *
  * Ranges: every field a HAL fills and every return code may be any value of its type. The
  * firmware judges what it reads (plausibility, the sensing's jump and rate bounds, the drive
- * observer) and never relies on a HAL to stay within a narrower range; in the fixed-point build
- * make prove shows the whole tick free of run-time errors for exactly these ranges
- * (tests/prove/tick.c: any angle, velocity, counter value and resolution, any return code, any
- * time, any applied voltage). A contract that narrows a range must say so here and in that
- * harness.
+ * observer) and never relies on a HAL to stay within a narrower range; make prove shows the
+ * whole tick free of run-time errors for exactly these ranges (tests/prove/tick.c: any angle,
+ * velocity, counter value and resolution, any return code, any time, any applied voltage), in
+ * the fixed-point build and in float, where any value includes the infinities and NaN. A
+ * contract that narrows a range must say so here and in that harness.
  */
 #ifndef RRR_HAL_H
 #define RRR_HAL_H

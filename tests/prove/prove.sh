@@ -55,8 +55,9 @@ run link_frame fixed link_frame "-eva-precision 3 -eva-split-return auto" firmwa
 # outputs unwritten that a success path writes)
 run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/trajectory.c firmware/trajectory_check.c \
     firmware/kinematics.c firmware/linalg.c firmware/real_fixed.c firmware/model.c firmware/paper.c firmware/dynamics.c "$GEN"
-# the whole tick, about 2 min: every firmware source but the link's and the configuration
-# store's (the harness runs no command)
-run tick fixed tick "-eva-precision 1 -eva-split-return auto" \
-    $(ls firmware/*.c | grep -v -e config_store -e hal_link -e 'firmware/link.c') "$GEN"
+# the whole tick, about 2 min each: every firmware source but the link's and the configuration
+# store's (the harness runs no command); in float with the special floats as values (tick.c)
+TICK=$(ls firmware/*.c | grep -v -e config_store -e hal_link -e 'firmware/link.c' -e real_fixed)
+run tick fixed tick "-eva-precision 1 -eva-split-return auto" $TICK firmware/real_fixed.c "$GEN"
+run tick_float float tick "-eva-precision 1 -eva-split-return auto -warn-special-float none" $TICK "$GEN"
 exit $fail

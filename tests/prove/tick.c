@@ -1,4 +1,4 @@
-/* tick.c - make prove: the whole fixed-point tick (rrr_runtime_tick, then the tick boundary,
+/* tick.c - make prove: the whole tick (rrr_runtime_tick, then the tick boundary,
  * rrr_runtime_boundary) for any number of ticks, against a HAL whose every answer is any value
  * its contract (hal/hal.h) allows: any joint angle, velocity and counter value, any resolution
  * the contract's range holds, with or without a measured velocity, a sensor that may fail, a
@@ -6,14 +6,33 @@
  * number of missed boundaries or a failed tick source. The runtime starts as a board's does:
  * the default configuration, the paper's PD or PID scenario from its start pose.
  * Eva must find no run-time error: no overflow, division by zero, invalid shift, out-of-bounds
- * access or uninitialised read, whatever the HAL answers, in any state the ticks reach. */
+ * access or uninitialised read, whatever the HAL answers, in any state the ticks reach.
+ * Two builds: fixed point (the board without an FPU), where any value is every Q12.19 step and
+ * the invalid RR_NAN; and float (the M4F), where any value is any 32 bits, the infinities and
+ * the NaNs among them, and prove.sh runs Eva with special floats as values, not alarms (the
+ * design lets a non-finite reading travel to the checks that fault on it): what it must show
+ * there is that no such value reaches an operation whose result C leaves undefined (a float to
+ * int conversion out of range) and no other run-time error. */
 #include "__fc_builtin.h"
 #include "model.h"
 #include "paper.h"
 #include "runtime.h"
 
+#if defined(RRR_REAL_FIXED)
 /* any value of real_t: every Q12.19 step and the invalid value RR_NAN */
 static real_t any_real(void) { return Frama_C_int_interval(INT32_MIN, INT32_MAX); }
+#else
+/* any value of real_t: any 32 bits read as a float (finite, infinite or NaN) */
+static real_t any_real(void)
+{
+    union {
+        uint32_t u;
+        float f;
+    } v;
+    v.u = Frama_C_unsigned_int_interval(0, UINT32_MAX);
+    return v.f;
+}
+#endif
 
 static int read_joints(void *ctx, hal_joints_t *out)
 {
