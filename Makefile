@@ -50,9 +50,12 @@ include $(BOARD_DIR)/board.mk
 YAML_LIBS = $(shell pkg-config --libs yaml-0.1 2>/dev/null || echo -lyaml)
 LDLIBS := -lm $(YAML_LIBS)
 # SAN=1: AddressSanitizer and UndefinedBehaviorSanitizer on every host object, errors fatal
+# (float-cast-overflow too, which -fsanitize=undefined leaves out in GCC: a float converted to
+# an integer that cannot hold it)
 ifeq ($(SAN),1)
-SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN_FLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
 BASE_CFLAGS += $(SAN_FLAGS)
+FW_CFLAGS += $(SAN_FLAGS)
 LDLIBS += $(SAN_FLAGS)
 endif
 
@@ -131,7 +134,7 @@ help:
 	@echo "  make flash-dfu  the board image through the F405's USB DFU bootloader (dfu-util; BOOT0 high)"
 	@echo "                  (make -n flash, make -n flash-dfu: the exact commands, nothing run)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
-	@echo "  make prove      Frama-C Eva on tests/prove/ (the whole fixed-point tick, any HAL answer): no run-time error (part of make test)"
+	@echo "  make prove      Frama-C Eva on tests/prove/ (the whole tick with commands, any HAL answer, fixed and float; the link): no run-time error (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"
 	@echo "  make clean      remove build/ (.venv and .wheelhouse stay)"

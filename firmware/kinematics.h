@@ -116,6 +116,8 @@ rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
  * theta0 to theta1: forward kinematics continued from y (in place, the start) in steps of at
  * most 0.05 rad of joint motion (at most n steps), Newton from the previous step's solution. On return y is the platform's pose at theta1 on
  * the branch the motion stays on (which need not be the one a target's IK chose).
+ * RRR_E_NONFINITE for a NaN or infinite joint angle, RRR_E_ARG for n < 1 or an angle too large
+ * to wrap, else what the forward kinematics returns; y is unchanged on the first two.
  */
 rrr_err_t rrr_kin_follow(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t theta1[RRR_NLEG],
                          real_t y[RRR_NY], int n);

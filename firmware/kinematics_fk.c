@@ -38,12 +38,21 @@ rrr_err_t rrr_kin_follow(const rrr_model_t *m, const real_t theta0[RRR_NLEG], co
                          real_t y[RRR_NY], int n)
 {
     real_t d[RRR_NLEG], th[RRR_NLEG], dmax = RR(0.0);
-    for (int i = 0; i < RRR_NLEG; i++) {
-        d[i] = rr_wrap_angle(rr_sub(theta1[i], theta0[i]));
-        dmax = rr_max(dmax, rr_fabs(d[i]));
-    }
     if (n < 1)
         return RRR_E_ARG;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        d[i] = rr_wrap_angle(rr_sub(theta1[i], theta0[i]));
+        /* a wrapped difference is within pi (4 leaves room for the rounding); a larger one comes
+         * of an angle too large to wrap, NaN of a non-finite one: no path, and no count formed
+         * from it (the float build converted it to an integer, undefined beyond the type: make
+         * prove found it) */
+        const real_t ad = rr_fabs(d[i]);
+        if (!rr_isfinite(ad))
+            return RRR_E_NONFINITE;
+        if (!(ad <= RR(4.0)))
+            return RRR_E_ARG;
+        dmax = rr_max(dmax, ad);
+    }
     /* steps of at most 0.05 rad of joint motion (and at most n of them) */
     const unsigned long need = rr_mul_to_count(dmax, RR(20.0)) + 1u;
     if (need < (unsigned long)n)

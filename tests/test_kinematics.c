@@ -287,6 +287,42 @@ static void test_fk_failures(void **st)
     assert_int_equal(rrr_kin_fk(M, th, y, RR(0.0), 30), RRR_E_ARG);
 }
 
+/* rrr_kin_follow refuses a joint angle it cannot follow, in any joint and at either end, before it
+ * forms a step count or moves y: NaN and the infinities (RRR_E_NONFINITE; the float build
+ * converted the count of such a path to an integer, which C leaves undefined). A finite angle
+ * however large is an angle: followed or refused, never a crash (make test-san). */
+static void test_follow_bad_angles(void **st)
+{
+    (void)st;
+    const real_t x[3] = {RR(0.3), RR(0.4), RR(0.1)};
+    real_t q[9];
+    pose_q(x, q);
+    const double bad[] = {NAN, INFINITY, -INFINITY, 1e30, -1e30, 3e9};
+    for (int end = 0; end < 2; end++)
+        for (int i = 0; i < 3; i++)
+            for (unsigned b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+                real_t th0[3] = {q[0], q[1], q[2]}, th1[3] = {q[0], q[1], q[2]};
+                (end ? th1 : th0)[i] = rr_from_double(bad[b]);
+                real_t y[6], y0[6];
+                for (int k = 0; k < 6; k++)
+                    y[k] = y0[k] = q[3 + k];
+                const rrr_err_t e = rrr_kin_follow(M, th0, th1, y, 64);
+                if (!rr_isfinite(rr_from_double(bad[b]))) {
+                    assert_int_equal(e, RRR_E_NONFINITE);
+                    assert_memory_equal(y, y0, sizeof y);
+                } else if (e == RRR_OK) {
+                    for (int k = 0; k < 6; k++)
+                        assert_true(rr_isfinite(y[k]));
+                }
+            }
+    /* and the path it follows: to the same joints is no motion */
+    real_t y[6];
+    for (int k = 0; k < 6; k++)
+        y[k] = q[3 + k];
+    assert_int_equal(rrr_kin_follow(M, q, q, y, 64), RRR_OK);
+    assert_true(fabs(rr_to_double(y[3]) - 0.3) < TOL(1e-9, 1e-4));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -298,6 +334,7 @@ int main(void)
         cmocka_unit_test(test_gamma_fd),
         cmocka_unit_test(test_unreachable_and_singular),
         cmocka_unit_test(test_fk_failures),
+        cmocka_unit_test(test_follow_bad_angles),
     };
     return cmocka_run_group_tests_name("kinematics", tests, NULL, NULL);
 }
