@@ -63,8 +63,15 @@ static inline double rr_to_double(real_t a) { return (double)a; }
 static inline real_t rr_ratio(int32_t n, real_t d) { return (real_t)n / d; }
 /* n / d for two integers (a time in ns as seconds, say). */
 static inline real_t rr_from_ratio(long long n, long long d) { return (real_t)n / (real_t)d; }
-/* a b rounded to an unsigned count, for set-up (a duration times a rate); a, b >= 0. */
-static inline unsigned long rr_mul_to_count(real_t a, real_t b) { return (unsigned long)(a * b + RR(0.5)); }
+/* a b rounded to an unsigned count, for set-up (a duration times a rate); a, b >= 0 and the
+ * count within unsigned long, which each caller checks first. A NaN product, never reached so, is
+ * not converted (C leaves that undefined) but counts 0: written for make prove's Eva, which keeps
+ * a NaN through the callers' comparisons. */
+static inline unsigned long rr_mul_to_count(real_t a, real_t b)
+{
+    const real_t p = a * b;
+    return (unsigned long)((p == p ? p : RR(0.0)) + RR(0.5));
+}
 /* n / d truncated to an unsigned count, for set-up (1e9 / rate: a period in ns); d > 0. */
 static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (unsigned long)((real_t)n / d); }
 #define RR_PI RR(3.14159265358979323846)
@@ -80,14 +87,15 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (u
  */
 static inline void rr_sincos(real_t a, real_t *s, real_t *c)
 {
-    /* beyond the quadrant count's int (and NaN, inf): no value, a NaN the tick's checks report
-     * (make prove's float run found the conversion that was undefined there). Written as Eva
-     * reduces a by: a comparison keeps a NaN in its value, a != a takes it out */
-    if (a != a || !(a > -1.0e9f && a < 1.0e9f)) {
+    if (!(a > -1.0e9f && a < 1.0e9f)) { /* beyond the quadrant count's int (and NaN, inf): no
+                                         * value, a NaN the tick's checks report (make prove's
+                                         * float run found the conversion that was undefined) */
         *s = *c = NAN;
         return;
     }
-    const float q = a * 0.63661977236758134f; /* 2/pi */
+    const float q0 = a * 0.63661977236758134f; /* 2/pi */
+    const float q = q0 == q0 ? q0 : 0.0f; /* never NaN here (above); said so for make prove's Eva,
+                                           * which keeps a NaN through the comparisons */
     const int k = (int)(q + (q >= 0.0f ? 0.5f : -0.5f));
     const float kf = (float)k;
     const float r = ((a - kf * 1.5703125f) - kf * 4.837512969970703125e-4f) - kf * 7.54978995489188216e-8f;

@@ -166,7 +166,9 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     const real_t t = rrr_rt_trajectory_time(rt); /* the trajectory stage's, and the frame's */
     rt->health = err;
     if (rrr_safety_driving(&rt->safety)) {
-        real_t tau[RRR_NLEG];
+        /* the law writes tau; zeroed, as x_d and target are: make prove's Eva merges the paths
+         * where the law ran with those where it did not, and must still see it defined */
+        real_t tau[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
         int limited[RRR_NLEG] = {0, 0, 0};
         if (err == RRR_OK)
             err = rrr_rt_speeds(rt);

@@ -45,15 +45,18 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
             return err;
     }
     traj->spec = *spec;
-    if (spec->kind == RRR_TRAJ_HOLD)
-        traj->hold = ik;
+    /* a hold's targets: its one sample. The other kinds never read them; zeroed, so that a
+     * validated trajectory is defined in every field (make prove's Eva does not relate the kind
+     * to what is read) */
+    const rrr_ik_t none = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+    traj->hold = spec->kind == RRR_TRAJ_HOLD ? ik : none;
     return RRR_OK;
 }
 
 rrr_err_t rrr_traj_check_step(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t y0[RRR_NY],
                               const real_t x1[RRR_NLEG])
 {
-    rrr_ik_t ik;
+    rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}}; /* zeroed: as in check_drive */
     rrr_err_t err = rrr_kin_ik(m, x1, NULL, NULL, &ik);
     if (err != RRR_OK)
         return err;
@@ -81,7 +84,10 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
         *t_fail = t;
         real_t x[3], xd[3], xdd[3], y[RRR_NY], ydot[RRR_NY], tau[RRR_NLEG];
         rrr_traj_pose(s, t, x, xd, xdd);
-        rrr_ik_t ik;
+        /* zeroed: what the reads below see once the solves succeed, which make prove's Eva does
+         * not follow through rrr_kin_ik's and rrr_kin_eval's returns */
+        rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+        rrr_kin_eval_t ev = {0};
         rrr_err_t err = rrr_kin_ik(m, x, xd, xdd, &ik);
         if (err != RRR_OK)
             return err;
@@ -91,7 +97,6 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
             y[i] = ik.beta[i], y[3 + i] = x[i];
             ydot[i] = ik.betadot[i], ydot[3 + i] = xd[i];
         }
-        rrr_kin_eval_t ev;
         if ((err = rrr_kin_eval(m, ik.theta, y, &ev)) != RRR_OK)
             return err;
         rrr_dyn_inverse(m, &ev, ik.thetadot, ydot, ik.thetaddot, tau);

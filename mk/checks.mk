@@ -6,9 +6,10 @@ lint:
 	$(ENSURE) lint
 	$(Q)sh tools/lint.sh
 
-# Frama-C's Eva on the harnesses of tests/prove/ (the whole fixed-point tick for any HAL answer,
-# the trajectory stage, the estimator's update in fixed and float, the link's decoders; each
-# states its input ranges): no run-time error for any input in them, zero alarms, or it fails
+# Frama-C's Eva on the harnesses of tests/prove/ (the whole tick with commands for any HAL answer
+# in fixed point and float, the trajectory stage, the estimator's update in fixed and float, the
+# link's decoders and frame level; each states its input ranges): no run-time error for any
+# input in them, zero alarms, or it fails
 prove:
 	$(ENSURE) build prove
 	$(Q)$(MAKE) --no-print-directory $(ROBOT_C)

@@ -1,5 +1,7 @@
 /* tick.c - make prove: the whole tick (rrr_runtime_tick, then the tick boundary,
- * rrr_runtime_boundary) for any number of ticks, against a HAL whose every answer is any value
+ * rrr_runtime_boundary) for any number of ticks, each boundary with or without a command
+ * (rrr_runtime_command: any type byte, any law byte, any value in every field, checked and
+ * applied by the runtime as a received one is), against a HAL whose every answer is any value
  * its contract (hal/hal.h) allows: any joint angle, velocity and counter value, any resolution
  * the contract's range holds, with or without a measured velocity, a sensor that may fail, a
  * sink that may saturate, fail or report its watchdog, any applied voltages, any time, and any
@@ -33,6 +35,24 @@ static real_t any_real(void)
     return v.f;
 }
 #endif
+
+/* any command: what the link's decoder or the LCM handler may hand over */
+static void any_command(rrr_cmd_t *c)
+{
+    c->type = Frama_C_unsigned_char_interval(0, 255);
+    c->law = Frama_C_unsigned_char_interval(0, 255);
+    c->move_time = any_real();
+    for (int i = 0; i < RRR_NLEG; i++) {
+        c->pose[i] = any_real();
+        c->pd.Kp[i] = any_real();
+        c->pd.Kd[i] = any_real();
+        c->pid.Kp[i] = any_real();
+        c->pid.Ki[i] = any_real();
+        c->pid.Kd[i] = any_real();
+    }
+    for (int i = 0; i < 4; i++)
+        c->circle[i] = any_real();
+}
 
 static int read_joints(void *ctx, hal_joints_t *out)
 {
@@ -100,8 +120,8 @@ int main(void)
     real_t yhat0[RRR_NY];
     for (int i = 0; i < RRR_NLEG; i++)
         yhat0[i] = ik.beta[i], yhat0[3 + i] = x0[i];
-    /* held at the start pose: the tick's trajectory stage then gives the held targets (the
-     * paths' own samples are tests/prove/traj.c's) */
+    /* held at the start pose; the commands then begin any path they validate (setpoints, circles)
+     * from whatever state the ticks left */
     rrr_traj_spec_t hold = sc.traj;
     hold.kind = RRR_TRAJ_HOLD;
     for (int i = 0; i < RRR_NLEG; i++)
@@ -111,6 +131,11 @@ int main(void)
     while (Frama_C_interval(0, 1)) {
         rrr_runtime_tick(&rt);
         (void)rrr_runtime_boundary(&rt, rt.hal.wait_tick(rt.hal.ctx));
+        if (Frama_C_interval(0, 1)) { /* a command at the boundary, as the loops apply them */
+            rrr_cmd_t cmd;
+            any_command(&cmd);
+            (void)rrr_runtime_command(&rt, &cmd);
+        }
         Frama_C_show_each_reached(rt.u[0]); /* prove.sh: the ticks were analysed */
     }
     return 0;
