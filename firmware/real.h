@@ -84,8 +84,14 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (u
  * |r| <= pi/4 (the classic single-precision coefficients), then the quadrant.
  * Error: below 2.5e-7 for |a| <= 1e3 (tests/test_real.c measures it); joint and
  * platform angles stay within a few turns. About 30 instructions on a Cortex-M4F.
+ * One copy in each file that calls it, not one per call: GCC gives the NaN select below a copy
+ * of the whole reduction for its constant, 1.2 KB of the board's 32 KiB over the inlined calls,
+ * where a call costs about 6 instructions (7 calls a tick).
  */
-static inline void rr_sincos(real_t a, real_t *s, real_t *c)
+#if defined(__GNUC__)
+__attribute__((noinline, unused))
+#endif
+static void rr_sincos(real_t a, real_t *s, real_t *c)
 {
     if (!(a > -1.0e9f && a < 1.0e9f)) { /* beyond the quadrant count's int (and NaN, inf): no
                                          * value, a NaN the tick's checks report (make prove's
