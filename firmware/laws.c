@@ -44,6 +44,8 @@ static const rrr_law_ops_t LAWS[] = {
     [RRR_LAW_PID] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate},
 };
 
+_Static_assert(sizeof LAWS / sizeof LAWS[0] == RRR_NLAW, "one entry per law");
+
 const rrr_law_ops_t *rrr_law_ops(int law)
 {
     return law >= 0 && (unsigned)law < sizeof LAWS / sizeof LAWS[0] ? &LAWS[law] : NULL;

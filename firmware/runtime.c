@@ -75,15 +75,15 @@ static rrr_err_t read_and_sense(rrr_runtime_t *rt)
 /* u = tau / B_s (R^T B_s = B_s on the active joints), then the voltage limit. */
 static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], int limited[RRR_NLEG])
 {
-    const real_t umax = rt->cfg.u_max;
+    const real_t umax = rt->cfg.u_max, umin = rr_neg(umax); /* u_max > 0 (rrr_config_check) */
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t u = rr_div(tau[i], rrr_model_bs(rt->m, i)); /* rounded once: a product with 1/B_s rounds twice */
         if (!rr_isfinite(u)) {
             rt->fault_value = rr_from_int(i);
             return RRR_E_NONFINITE;
         }
-        limited[i] = u > umax || u < -umax;
-        rt->u[i] = u > umax ? umax : (u < -umax ? -umax : u);
+        limited[i] = u > umax || u < umin;
+        rt->u[i] = u > umax ? umax : (u < umin ? umin : u);
         if (limited[i])
             rt->frame.limits |= RRR_LIMIT_VOLTAGE;
     }

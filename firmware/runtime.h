@@ -25,6 +25,7 @@
 #include "trajectory.h"
 
 typedef enum { RRR_LAW_PD = 0, RRR_LAW_PID = 1 } rrr_law_t; /* "pd", "pid" (laws.h) */
+#define RRR_NLAW 2u /* the laws: 0 .. RRR_NLAW - 1, each in laws.c's table */
 
 /* The highest tick rate: 20 kHz, or 4 kHz in fixed point (Q12.19 holds rates below 4096). */
 #if defined(RRR_REAL_FIXED)

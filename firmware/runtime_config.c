@@ -41,11 +41,20 @@ void rrr_config_default(rrr_config_t *c)
     c->check_compute_time = 1;
 }
 
-static rrr_err_t check_positive(real_t v)
+/* Each check reads the field through its address: the test then narrows the field itself, which
+ * make prove's Eva carries to every later use (a copy's test narrows only the copy). */
+static rrr_err_t check_positive(const real_t *v)
 {
-    if (!rr_isfinite(v))
+    if (!rr_isfinite(*v))
         return RRR_E_NONFINITE;
-    return v > RR(0.0) ? RRR_OK : RRR_E_CONFIG;
+    return *v > RR(0.0) ? RRR_OK : RRR_E_CONFIG;
+}
+
+static rrr_err_t check_duration(const real_t *v) /* [0, 3600] (0 = off), a time or a voltage */
+{
+    if (!rr_isfinite(*v))
+        return RRR_E_NONFINITE;
+    return *v < RR(0.0) || *v > RR(3600.0) ? RRR_E_CONFIG : RRR_OK;
 }
 
 rrr_err_t rrr_config_check(const rrr_config_t *c)
@@ -54,24 +63,24 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
         return RRR_E_NONFINITE;
     if (!(c->tick_hz >= RR(500.0) && c->tick_hz <= RRR_TICK_HZ_MAX))
         return RRR_E_CONFIG;
-    const rrr_law_ops_t *law = rrr_law_ops(c->law);
-    if (!law)
+    /* the law's number itself: what every later rrr_law_ops(cfg.law) relies on (make prove's Eva
+     * narrows c->law by this test, not by the lookup's NULL) */
+    if (!((unsigned)c->law < RRR_NLAW))
         return RRR_E_CONFIG;
+    const rrr_law_ops_t *law = rrr_law_ops(c->law);
     rrr_err_t err = law->check(c);
     if (err != RRR_OK)
         return err;
-    const real_t vals[] = {c->u_max, c->residual_max, c->speed_fault, c->track_err_max, c->track_hold_err};
-    for (unsigned k = 0; k < sizeof vals / sizeof vals[0]; k++)
-        if ((err = check_positive(vals[k])) != RRR_OK)
+    const real_t *const positive[] = {&c->u_max, &c->residual_max, &c->speed_fault, &c->track_err_max,
+                                      &c->track_hold_err};
+    for (unsigned k = 0; k < sizeof positive / sizeof positive[0]; k++)
+        if ((err = check_positive(positive[k])) != RRR_OK)
             return err;
-    const real_t nonneg[] = {c->stale_volts, c->stale_time, c->sat_max_time, c->track_hold_time,
-                             c->heartbeat_time};
-    for (unsigned k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++) {
-        if (!rr_isfinite(nonneg[k]))
-            return RRR_E_NONFINITE;
-        if (nonneg[k] < RR(0.0) || nonneg[k] > RR(3600.0))
-            return RRR_E_CONFIG;
-    }
+    const real_t *const nonneg[] = {&c->stale_volts, &c->stale_time, &c->sat_max_time, &c->track_hold_time,
+                                    &c->heartbeat_time};
+    for (unsigned k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++)
+        if ((err = check_duration(nonneg[k])) != RRR_OK)
+            return err;
     if (c->missed_max > 1000)
         return RRR_E_CONFIG;
     const real_t h = rr_div(RR(1.0), c->tick_hz);

@@ -17,8 +17,9 @@
  * observer) and never relies on a HAL to stay within a narrower range; make prove shows the
  * whole tick free of run-time errors for exactly these ranges (tests/prove/tick.c: any angle,
  * velocity, counter value and resolution, any return code, any time, any applied voltage), in
- * the fixed-point build and in float, where any value includes the infinities and NaN. A
- * contract that narrows a range must say so here and in that harness.
+ * the fixed-point build and in float, where any value includes the infinities and NaN, from
+ * any configuration rrr_config_check accepts (its ranges are stated there, once). A contract
+ * that narrows a range must say so here and in that harness.
  */
 #ifndef RRR_HAL_H
 #define RRR_HAL_H

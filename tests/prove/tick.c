@@ -5,8 +5,9 @@
  * its contract (hal/hal.h) allows: any joint angle, velocity and counter value, any resolution
  * the contract's range holds, with or without a measured velocity, a sensor that may fail, a
  * sink that may saturate, fail or report its watchdog, any applied voltages, any time, and any
- * number of missed boundaries or a failed tick source. The runtime starts as a board's does:
- * the default configuration, the paper's PD or PID scenario from its start pose.
+ * number of missed boundaries or a failed tick source. The runtime starts as a board's does,
+ * from any configuration its checks accept (the law, the gains, the rate, every limit and
+ * threshold), at the paper's PD or PID start pose.
  * Eva must find no run-time error: no overflow, division by zero, invalid shift, out-of-bounds
  * access or uninitialised read, whatever the HAL answers, in any state the ticks reach.
  * Two builds: fixed point (the board without an FPU), where any value is every Q12.19 step and
@@ -104,10 +105,12 @@ int main(void)
     const rrr_hal_t hal = {NULL, read_joints, write_voltages, nothing, time_ns, wait_tick, telemetry, nothing,
                            applied_voltages};
     rrr_config_t cfg;
-    rrr_config_default(&cfg);
     rrr_paper_scenario_t sc;
     rrr_paper_scenario(Frama_C_interval_split(0, 1), &sc); /* the two scenarios apart */
-    cfg.law = (rrr_law_t)sc.law;
+    /* any configuration: every byte of it any value, what a board's flash or a host's options may
+     * hold; rrr_runtime_init's checks (rrr_config_check, the sampled gains, the rates) decide. The
+     * default is one of them. */
+    Frama_C_make_unknown((char *)&cfg, sizeof cfg);
     if (rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal) != RRR_OK)
         return 1;
     /* the start's estimate: the pose's IK, as a board's start computes it */
