@@ -137,7 +137,8 @@ int main(int argc, char **argv)
     static hal_link_t link;
     hal_link_config_t lc = {c.hal.counts_per_rev, {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
                             10000000000ull, 1u}; /* the first boundary: up to 10 s for the bench */
-    hal_link_init(&link, &lc, &port);
+    if (hal_link_init(&link, &lc, &port) != RRR_OK)
+        return cli_fail("the link's configuration: counts per revolution must be > 0 (%ld)", (long)lc.counts_per_rev);
     rrr_hal_t hal = hal_link_bind(&link);
     static rrr_runtime_t rt;
     if (start_runtime(&rt, &c, &hal))

@@ -1,7 +1,9 @@
 #include "hal_link.h"
 
-void hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port)
+rrr_err_t hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port)
 {
+    if (!(cfg->counts_per_rev > 0)) /* the resolution divides by it */
+        return RRR_E_CONFIG;
     h->cfg = *cfg;
     h->port = *port;
     link_rx_init(&h->rx);
@@ -13,6 +15,7 @@ void hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_
     h->npend = h->ipend = 0;
     h->ncmd = 0;
     h->cmd_dropped = 0;
+    return RRR_OK;
 }
 
 static int send(hal_link_t *h, uint8_t type, const uint8_t *pay, size_t len);
@@ -63,7 +66,9 @@ static int op_read(void *ctx, hal_joints_t *j)
     const double rpc = 6.28318530717958647692 / (double)h->cfg.counts_per_rev;
     for (int i = 0; i < RRR_NLEG; i++) {
         j->counts[i] = h->joints.counts[i];
-        j->theta[i] = rr_from_double(((double)(h->joints.counts[i] - h->cfg.home_counts[i]) + 0.5) * rpc);
+        /* the difference in double: exact, where an int32 one overflows for counts the wire may
+         * carry (make prove found it) */
+        j->theta[i] = rr_from_double(((double)h->joints.counts[i] - (double)h->cfg.home_counts[i] + 0.5) * rpc);
         j->thetadot[i] = RR(0.0);
     }
     j->has_velocity = 0;

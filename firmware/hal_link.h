@@ -50,7 +50,8 @@ typedef struct {
     int npend, ipend;
 } hal_link_t;
 
-void hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port);
+/* RRR_E_CONFIG (h untouched) unless counts_per_rev > 0; any home counts, timeout and rate. */
+rrr_err_t hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port);
 rrr_hal_t hal_link_bind(hal_link_t *h);
 
 /* Apply the commands received since the last call to rt's runtime through apply

@@ -91,8 +91,33 @@ static rrr_hal_t setup(uint32_t telemetry_every)
     bench_seq = 0;
     link_port_t port = {&M, m_write, m_read, m_time};
     hal_link_config_t cfg = {100000, {10, -20, 0}, 50000000ull, telemetry_every}; /* 50 ms of silence */
-    hal_link_init(&H, &cfg, &port);
+    assert_int_equal(hal_link_init(&H, &cfg, &port), RRR_OK);
     return hal_link_bind(&H);
+}
+
+/* A resolution the HAL divides by is refused; counts at the ends of int32 read as angles (their
+ * difference from home overflowed an int before: make prove found it). */
+static void test_config_and_extreme_counts(void **st)
+{
+    (void)st;
+    link_port_t port = {&M, m_write, m_read, m_time};
+    for (int32_t bad = -1; bad <= 0; bad++) {
+        hal_link_config_t cfg = {bad, {0, 0, 0}, 50000000ull, 0u};
+        assert_int_equal(hal_link_init(&H, &cfg, &port), RRR_E_CONFIG);
+    }
+    memset(&M, 0, sizeof M);
+    bench_seq = 0;
+    hal_link_config_t cfg = {1 << 30, {INT32_MAX, INT32_MIN, 0}, 50000000ull, 0u};
+    assert_int_equal(hal_link_init(&H, &cfg, &port), RRR_OK);
+    rrr_hal_t hal = hal_link_bind(&H);
+    feed_joints(&M, 0, INT32_MIN, INT32_MAX, INT32_MIN);
+    assert_int_equal(hal.wait_tick(hal.ctx), 0);
+    hal_joints_t j;
+    assert_int_equal(hal.read_joints(hal.ctx, &j), 0);
+    const double rpc = 2 * M_PI / (1 << 30);
+    const double want[3] = {(-4294967295.0 + 0.5) * rpc, (4294967295.0 + 0.5) * rpc, (-2147483648.0 + 0.5) * rpc};
+    for (int i = 0; i < 3; i++)
+        assert_near(j.theta[i], want[i], TOL3(1e-9, 1e-5, STEPS(1)));
 }
 
 static void test_lockstep_and_counts(void **st)
@@ -230,6 +255,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lockstep_and_counts),
+        cmocka_unit_test(test_config_and_extreme_counts),
         cmocka_unit_test(test_silence_skips_and_stale_frames),
         cmocka_unit_test(test_commands_and_acks),
         cmocka_unit_test(test_send_errors_and_telemetry),

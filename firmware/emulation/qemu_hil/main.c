@@ -80,7 +80,8 @@ int main(void)
 
     link_port_t port = {0, port_write, port_read, port_time};
     hal_link_config_t lc = {100000, {0, 0, 0}, 10000000000ull, 0u};
-    hal_link_init(&link, &lc, &port);
+    if (hal_link_init(&link, &lc, &port) != RRR_OK)
+        return 1; /* a constant configuration: never */
     rrr_hal_t hal = hal_link_bind(&link);
 
     rrr_paper_scenario_t paper; /* firmware/paper.h: the PD scenario */
