@@ -15,6 +15,12 @@ rrr_err_t hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_
     h->npend = h->ipend = 0;
     h->ncmd = 0;
     h->cmd_dropped = 0;
+    /* zeroed once: the last joints (read only after one arrived) and the payload buffer (read
+     * only where a frame wrote it), which make prove's Eva does not relate to what was written */
+    const link_joints_t none = {0, {0, 0, 0}};
+    h->joints = none;
+    for (size_t i = 0; i < sizeof h->pay; i++)
+        h->pay[i] = 0;
     return RRR_OK;
 }
 
@@ -101,52 +107,63 @@ static uint64_t op_time(void *ctx)
     return h->port.time_ns(h->port.ctx);
 }
 
+/* One received byte: a frame it completes is handled; 1 when it is the JOINTS frame that ends the
+ * wait, with the boundaries it says were missed. The frame's outputs are fresh for each byte, so
+ * that only the receiver's return says they were written. */
+static int on_byte(hal_link_t *h, uint8_t byte, int *missed)
+{
+    uint8_t type;
+    uint16_t seq;
+    size_t len;
+    if (!link_rx_byte(&h->rx, byte, &type, &seq, h->pay, &len))
+        return 0;
+    if (type == LINK_COMMAND) {
+        rrr_cmd_t c;
+        if (link_get_command(h->pay, len, &c) != RRR_OK)
+            ack(h, seq, RRR_E_ARG);
+        else if (h->ncmd < 4) {
+            h->cmd[h->ncmd] = c;
+            h->cmd_seq[h->ncmd++] = seq;
+        } else {
+            h->cmd_dropped++;
+        }
+        return 0;
+    }
+    if (type != LINK_JOINTS)
+        return 0;
+    link_joints_t j;
+    if (link_get_joints(h->pay, len, &j) != RRR_OK) {
+        h->rx.bad++;
+        return 0;
+    }
+    if (h->have_joints && (int32_t)(j.tick - h->expect_tick) < 0) {
+        h->rx.out_of_order++; /* a stale tick (a repeat of the start-up frame, or late) */
+        return 0;
+    }
+    const uint32_t m = h->have_joints ? j.tick - h->expect_tick : 0u;
+    h->joints = j;
+    h->have_joints = 1;
+    h->expect_tick = j.tick + 1u;
+    *missed = (int)m;
+    return 1;
+}
+
 static int op_wait(void *ctx)
 {
     hal_link_t *h = ctx;
     const uint64_t t0 = h->port.time_ns(h->port.ctx);
-    uint8_t type, pay[LINK_MAX_PAYLOAD];
-    uint16_t seq;
-    size_t len;
     for (;;) {
         if (h->ipend >= h->npend) {
             int n = h->port.read(h->port.ctx, h->pend, sizeof h->pend);
-            if (n < 0)
+            if (n < 0 || n > (int)sizeof h->pend) /* failed, or more than it was given room for */
                 return -1;
             h->npend = n;
             h->ipend = 0;
         }
         while (h->ipend < h->npend) {
-            if (!link_rx_byte(&h->rx, h->pend[h->ipend++], &type, &seq, pay, &len))
-                continue;
-            if (type == LINK_COMMAND) {
-                rrr_cmd_t c;
-                if (link_get_command(pay, len, &c) != RRR_OK)
-                    ack(h, seq, RRR_E_ARG);
-                else if (h->ncmd < 4) {
-                    h->cmd[h->ncmd] = c;
-                    h->cmd_seq[h->ncmd++] = seq;
-                } else {
-                    h->cmd_dropped++;
-                }
-                continue;
-            }
-            if (type != LINK_JOINTS)
-                continue;
-            link_joints_t j;
-            if (link_get_joints(pay, len, &j) != RRR_OK) {
-                h->rx.bad++;
-                continue;
-            }
-            if (h->have_joints && (int32_t)(j.tick - h->expect_tick) < 0) {
-                h->rx.out_of_order++; /* a stale tick (a repeat of the start-up frame, or late) */
-                continue;
-            }
-            const uint32_t missed = h->have_joints ? j.tick - h->expect_tick : 0u;
-            h->joints = j;
-            h->have_joints = 1;
-            h->expect_tick = j.tick + 1u;
-            return (int)missed; /* bytes after this frame wait in pend for the next tick */
+            int missed = 0;
+            if (on_byte(h, h->pend[h->ipend++], &missed))
+                return missed; /* bytes after this frame wait in pend for the next tick */
         }
         if (h->port.time_ns(h->port.ctx) - t0 > h->cfg.timeout_ns) {
             h->timeouts++;
@@ -160,7 +177,8 @@ static void op_telemetry(void *ctx, const struct rrr_telemetry_frame *f)
     hal_link_t *h = ctx;
     if (h->cfg.telemetry_every == 0 || h->telemetry_n++ % h->cfg.telemetry_every != 0)
         return;
-    uint8_t pay[LINK_MAX_PAYLOAD];
+    uint8_t pay[LINK_MAX_PAYLOAD] = {0}; /* the encoder writes every byte it counts; zeroed for
+                                          * make prove's Eva, which does not follow its loops */
     (void)send(h, LINK_TELEMETRY, pay, link_put_telemetry(f, pay));
 }
 

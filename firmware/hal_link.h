@@ -47,6 +47,7 @@ typedef struct {
     int ncmd;
     uint32_t cmd_dropped;
     uint8_t pend[64];         /* bytes read but not yet fed to the receiver */
+    uint8_t pay[LINK_MAX_PAYLOAD]; /* the payload of the frame the receiver completed */
     int npend, ipend;
 } hal_link_t;
 

@@ -5,8 +5,10 @@ uint16_t link_crc16(const uint8_t *p, size_t n)
     uint16_t crc = 0xFFFFu;
     for (size_t i = 0; i < n; i++) {
         crc = (uint16_t)(crc ^ (uint16_t)((uint16_t)p[i] << 8));
+        /* the polynomial where the top bit was set, by a mask, not a branch (one a bit made make
+         * prove's Eva keep a state for each) */
         for (int b = 0; b < 8; b++)
-            crc = (uint16_t)((uint16_t)(crc << 1) ^ ((crc & 0x8000u) ? 0x1021u : 0u));
+            crc = (uint16_t)((uint16_t)(crc << 1) ^ ((0u - (unsigned)(crc >> 15)) & 0x1021u));
     }
     return crc;
 }
@@ -17,8 +19,12 @@ size_t link_cobs_encode(const uint8_t *in, size_t n, uint8_t *out, size_t cap)
     uint8_t code = 1;
     if (cap < 2)
         return 0;
+    /* code_at < o < cap at each write of a code (a relation make prove's Eva does not hold: the
+     * tests of code_at never fail, and run only where a block ends) */
     for (size_t i = 0; i < n; i++) {
         if (in[i] == 0) {
+            if (code_at >= cap)
+                return 0;
             out[code_at] = code;
             code_at = o++;
             code = 1;
@@ -27,6 +33,8 @@ size_t link_cobs_encode(const uint8_t *in, size_t n, uint8_t *out, size_t cap)
                 return 0;
             out[o++] = in[i];
             if (++code == 0xFF) {
+                if (code_at >= cap)
+                    return 0;
                 out[code_at] = code;
                 code_at = o++;
                 code = 1;
@@ -35,9 +43,9 @@ size_t link_cobs_encode(const uint8_t *in, size_t n, uint8_t *out, size_t cap)
         if (o >= cap)
             return 0;
     }
-    out[code_at] = code;
-    if (o >= cap)
+    if (o >= cap || code_at >= cap)
         return 0;
+    out[code_at] = code;
     out[o++] = 0;
     return o;
 }
@@ -118,7 +126,10 @@ static real_t getf(const uint8_t *p)
 
 size_t link_pack(uint8_t type, uint16_t seq, const uint8_t *payload, size_t len, uint8_t *out, size_t cap)
 {
-    uint8_t raw[LINK_MAX_RAW];
+    /* zeroed: the payload's copy below writes len bytes, which make prove's Eva does not follow
+     * byte by byte; zeroed, no read of raw is of an uninitialised byte (next to the frame's
+     * bitwise CRC the cost is small) */
+    uint8_t raw[LINK_MAX_RAW] = {0};
     if (len > LINK_MAX_PAYLOAD)
         return 0;
     raw[0] = (uint8_t)LINK_VERSION;
@@ -176,7 +187,8 @@ int link_rx_byte(link_rx_t *rx, uint8_t byte, uint8_t *type, uint16_t *seq, uint
     rx->overflow = 0;
     if (n == 0)
         return 0; /* an idle zero between frames */
-    if (overflow || link_unpack(rx->buf, n, type, seq, payload, len) != RRR_OK) {
+    /* n within buf: never more (the writes above), said for make prove's Eva */
+    if (overflow || n > sizeof rx->buf || link_unpack(rx->buf, n, type, seq, payload, len) != RRR_OK) {
         rx->bad++;
         return 0;
     }
@@ -353,7 +365,7 @@ rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *c)
 {
     if (len != 2u + 4u * CMD_REALS)
         return RRR_E_ARG;
-    real_t r[CMD_REALS];
+    real_t r[CMD_REALS] = {RR(0.0)}; /* every one written below; zeroed for make prove's Eva */
     for (int k = 0; k < CMD_REALS; k++) {
         r[k] = getf(p + 2 + 4 * k);
         if (!rr_isfinite(r[k]))

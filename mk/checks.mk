@@ -8,7 +8,7 @@ lint:
 
 # Frama-C's Eva on the harnesses of tests/prove/ (the whole tick with commands for any HAL answer
 # in fixed point and float, the trajectory stage, the estimator's update in fixed and float, the
-# link's decoders and frame level; each states its input ranges): no run-time error for any
+# link's decoders, frame level and HAL; each states its input ranges): no run-time error for any
 # input in them, zero alarms, or it fails
 prove:
 	$(ENSURE) build prove

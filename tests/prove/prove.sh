@@ -58,6 +58,9 @@ run est_update fixed est_update "-eva-precision 3" $EST firmware/real_fixed.c ||
 run est_update_float float est_update "-eva-precision 4" $EST || fail=1
 run link_decode fixed link_decode "-eva-precision 3" firmware/link.c || fail=1
 run link_frame fixed link_frame "-eva-precision 3 -eva-split-return auto" firmware/link.c || fail=1
+# the HAL over the link: telemetry carries NaN for what is invalid, so special floats are values
+run hal_link fixed hal_link "-eva-precision 1 -eva-split-return auto -warn-special-float none" firmware/hal_link.c \
+    firmware/link.c firmware/real_fixed.c || fail=1
 # split-return keeps each function's results apart by its return code (an error path leaves
 # outputs unwritten that a success path writes)
 run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/trajectory.c firmware/trajectory_check.c \
