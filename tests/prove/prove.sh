@@ -45,7 +45,7 @@ run() { # name fixed|float harness "eva options" sources...
     fi
     echo "prove: $name: 0 alarms ($(awk "BEGIN { printf \"%.1f\", $t1 - $t0 }") s)"
 }
-# the whole tick, about 75 s and 60 s: every firmware source but the link's and the configuration
+# the whole tick, about 90 s and 80 s: every firmware source but the link's and the configuration
 # store's; in float with the special floats as values (tick.c). The fixed run goes beside the
 # others (two cores: the suite runs nothing else meanwhile), its status through wait.
 TICK=$(ls firmware/*.c | grep -v -e config_store -e hal_link -e 'firmware/link.c' -e real_fixed)

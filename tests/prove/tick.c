@@ -37,24 +37,6 @@ static real_t any_real(void)
 }
 #endif
 
-/* any command: what the link's decoder or the LCM handler may hand over */
-static void any_command(rrr_cmd_t *c)
-{
-    c->type = Frama_C_unsigned_char_interval(0, 255);
-    c->law = Frama_C_unsigned_char_interval(0, 255);
-    c->move_time = any_real();
-    for (int i = 0; i < RRR_NLEG; i++) {
-        c->pose[i] = any_real();
-        c->pd.Kp[i] = any_real();
-        c->pd.Kd[i] = any_real();
-        c->pid.Kp[i] = any_real();
-        c->pid.Ki[i] = any_real();
-        c->pid.Kd[i] = any_real();
-    }
-    for (int i = 0; i < 4; i++)
-        c->circle[i] = any_real();
-}
-
 static int read_joints(void *ctx, hal_joints_t *out)
 {
     (void)ctx;
@@ -135,8 +117,8 @@ int main(void)
         rrr_runtime_tick(&rt);
         (void)rrr_runtime_boundary(&rt, rt.hal.wait_tick(rt.hal.ctx));
         if (Frama_C_interval(0, 1)) { /* a command at the boundary, as the loops apply them */
-            rrr_cmd_t cmd;
-            any_command(&cmd);
+            rrr_cmd_t cmd; /* any command: every byte any value, as the configuration's */
+            Frama_C_make_unknown((char *)&cmd, sizeof cmd);
             (void)rrr_runtime_command(&rt, &cmd);
         }
         Frama_C_show_each_reached(rt.u[0]); /* prove.sh: the ticks were analysed */
