@@ -11,8 +11,6 @@
 #include "__fc_builtin.h"
 #include "../link_payloads.h"
 
-static uint8_t any_byte(void) { return Frama_C_unsigned_char_interval(0, 255); }
-
 /* The length the decoder of `type` accepts: what its encoder writes (not restated here). */
 static size_t accepted_length(uint8_t type)
 {
@@ -41,9 +39,7 @@ static void decoder(uint8_t type)
     link_payload_decode(type, none, Frama_C_size_t_interval(n + 1u, LINK_MAX_PAYLOAD));
     /* its own length: any byte at every position, and nothing read past the length */
     uint8_t payload[LINK_MAX_PAYLOAD];
-    /*@ loop unroll LINK_MAX_PAYLOAD; */
-    for (size_t i = 0; i < n; i++)
-        payload[i] = any_byte();
+    Frama_C_make_unknown((char *)payload, n);
     link_payload_decode(type, payload, n);
     Frama_C_show_each_reached(n); /* prove.sh: the decoders were analysed */
 }

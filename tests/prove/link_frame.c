@@ -34,9 +34,7 @@ int main(void)
 {
     /* one wire frame: any length up to the receiver's buffer, any bytes */
     uint8_t wire[LINK_MAX_WIRE];
-    /*@ loop unroll LINK_MAX_WIRE; */
-    for (size_t i = 0; i < LINK_MAX_WIRE; i++)
-        wire[i] = any_byte();
+    Frama_C_make_unknown((char *)wire, sizeof wire);
     uint8_t type;
     uint16_t seq;
     size_t len;
