@@ -46,8 +46,8 @@ typedef struct rrr_config {
     real_t residual_max;       /* fault: |phi(theta, yhat)|_inf beyond this [m] */
     real_t speed_fault;        /* fault: |thetadot_i| beyond this [rad/s] */
     real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
-    real_t stale_time;         /* fault: a counter unchanged this long [s] ... */
-    real_t stale_volts;        /* ... while |u_i| is at least this [V]; 0 s = off */
+    real_t stale_time;         /* fault: a counter unchanged while driven this long in all [s] ... */
+    real_t stale_volts;        /* ... driven: |u_i| at least this [V]; 0 s = off */
     real_t sat_max_time;       /* fault: the voltage limited this long without a break [s] (0 = off) */
     real_t track_hold_err;     /* fault: |theta_i - theta_d,i| above this [rad] ... */
     real_t track_hold_time;    /* ... this long without a break: a motor that does not respond [s] (0 = off) */
@@ -96,6 +96,7 @@ typedef struct rrr_runtime {
     uint32_t worst_ns, overruns, limit_ticks;
     uint32_t ticks_skipped;    /* tick boundaries missed and skipped (never caught up) */
     uint32_t sat_run;          /* consecutive ticks at the voltage limit */
+    uint32_t stale_run[RRR_NLEG]; /* ticks driven at stale_volts or more since the reading last changed */
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error, not halving */
     real_t track_ref[RRR_NLEG];   /* |the error| where that run started or last halved [rad] */
     uint32_t since_command;    /* ticks since the last accepted command */

@@ -105,10 +105,15 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
             return RRR_E_TRACKING;
         }
-        /* a counter that stays still while its motor is driven hard (the drive residual,
-         * drive_observer.h, judges the motion the whole chain should show, at any voltage) */
-        if (rt->stale_ticks > 0 && rt->sense.unchanged[i] >= rt->stale_ticks &&
-            rr_fabs(u_prev[i]) >= rt->cfg.stale_volts) {
+        /* a counter that stays still while its motor is driven hard: the time *driven* (the
+         * voltage of the ticks that ended at stale_volts or more) since the reading last changed,
+         * not the time since the change, so that a rest of any length before a step counts
+         * nothing (the drive observer, drive_observer.h, judges the motion at any voltage) */
+        if (rt->sense.unchanged[i] == 0u)
+            rt->stale_run[i] = 0u;
+        else if (rr_fabs(u_prev[i]) >= rt->cfg.stale_volts)
+            rt->stale_run[i] += n;
+        if (rt->stale_ticks > 0 && rt->stale_run[i] >= rt->stale_ticks) {
             rt->fault_value = rr_from_int(i + 1);
             return RRR_E_ENCODER;
         }
