@@ -22,6 +22,21 @@ static int pd_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])
     return 0;
 }
 
+/* M e'' + c e' + Kp e = 0 with c = Kd + D_s (the drive's damping adds to the law's): the slow
+ * pole's time constant is at most c / Kp when overdamped, and the envelope's is 2 M / c when
+ * not; their sum bounds both. M: the rotor's reflected inertia r^2 Jm doubled for the links
+ * (the paper's robot: 1 kg m^2 of rotor, the links' share well below it). */
+static real_t pd_tau(const rrr_config_t *c, const rrr_model_t *m)
+{
+    real_t tau = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t damping = rr_add(c->pd.Kd[i], rrr_model_ds(m, i));
+        const real_t M = rr_mul(RR(2.0), rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]));
+        tau = rr_max(tau, rr_add(rr_div(damping, c->pd.Kp[i]), rr_div(rr_mul(RR(2.0), M), damping)));
+    }
+    return tau;
+}
+
 static rrr_err_t pid_check(const rrr_config_t *c) { return rrr_pid_check(&c->pid); }
 static rrr_err_t pid_check_sampled(const rrr_config_t *c, const rrr_model_t *m, real_t h)
 {
@@ -39,9 +54,21 @@ static int pid_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])
     return rrr_pid_integrate(&rt->pid, rt->h, limited);
 }
 
+/* The computed torque leaves e''' + Kd e'' + Kp e' + Ki e = 0 (8)-(9): the same bound with
+ * M = 1 and c = Kd for its proportional-derivative part (the integral's slow mode is small in
+ * amplitude: the integral of an error that the other two remove). */
+static real_t pid_tau(const rrr_config_t *c, const rrr_model_t *m)
+{
+    (void)m;
+    real_t tau = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++)
+        tau = rr_max(tau, rr_add(rr_div(c->pid.Kd[i], c->pid.Kp[i]), rr_div(RR(2.0), c->pid.Kd[i])));
+    return tau;
+}
+
 static const rrr_law_ops_t LAWS[] = {
-    [RRR_LAW_PD] = {"pd", pd_check, pd_check_sampled, pd_update, pd_reset, pd_integrate},
-    [RRR_LAW_PID] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate},
+    [RRR_LAW_PD] = {"pd", pd_check, pd_check_sampled, pd_update, pd_reset, pd_integrate, pd_tau},
+    [RRR_LAW_PID] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate, pid_tau},
 };
 
 _Static_assert(sizeof LAWS / sizeof LAWS[0] == RRR_NLAW, "one entry per law");

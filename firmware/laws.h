@@ -27,6 +27,10 @@ typedef struct {
     void (*reset)(struct rrr_runtime *rt);
     /* after the voltages are written: advance the law's state; 1 when anti-windup held it */
     int (*integrate)(struct rrr_runtime *rt, const int limited[RRR_NLEG]);
+    /* the slowest time constant of a joint's error under the law [s], from the gains and the
+       model: what the supervision's windows that wait for the loop (the hold probe, the
+       tracking hold) scale with */
+    real_t (*tau)(const struct rrr_config *c, const rrr_model_t *m);
 } rrr_law_ops_t;
 
 /* The law's operations, or NULL for a number that is not a law. */

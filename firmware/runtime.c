@@ -21,10 +21,10 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->period_ns = (uint32_t)rr_count_over(1000000000ul, cfg->tick_hz);
     rt->stale_ticks = rrr_rt_to_ticks(cfg, cfg->stale_time);
     rt->sat_max_ticks = rrr_rt_to_ticks(cfg, cfg->sat_max_time);
-    rt->track_hold_ticks = rrr_rt_to_ticks(cfg, cfg->track_hold_time);
     rt->heartbeat_ticks = rrr_rt_to_ticks(cfg, cfg->heartbeat_time);
     rt->pd.g = cfg->pd;
     rt->pid.g = cfg->pid;
+    rrr_rt_derive_law(rt);
     rrr_pid_reset(&rt->pid);
     rrr_safety_init(&rt->safety);
     rt->tick = rt->seq = rt->traj_tick0 = 0;
@@ -174,6 +174,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
             err = rrr_rt_speeds(rt);
         if (err == RRR_OK)
             err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
+        if (err == RRR_OK)
+            err = rrr_rt_probe(rt, &target); /* a joint held still must follow a small move */
         t3 = rt->hal.time_ns(rt->hal.ctx);
         if (err == RRR_OK)
             law->update(rt, &target, tau); /* (5) or (8)-(9) */

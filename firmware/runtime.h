@@ -19,6 +19,7 @@
 #include "drive_observer.h"
 #include "estimator.h"
 #include "hal.h"
+#include "probe.h"
 #include "safety.h"
 #include "sense.h"
 #include "telemetry.h"
@@ -52,6 +53,8 @@ typedef struct rrr_config {
     real_t track_hold_err;     /* fault: |theta_i - theta_d,i| above this [rad] ... */
     real_t track_hold_time;    /* ... this long without a break: a motor that does not respond [s] (0 = off) */
     real_t heartbeat_time;     /* fault: no command this long while driving [s] (0 = off) */
+    real_t probe_after;        /* the hold probe (probe.h): a joint driven this long with an unchanged
+                                  reading must follow a small move of its target [s] (0 = off) */
     uint32_t missed_max;       /* boundaries a run may miss in one go and only count (overruns, skipped
                                   ticks) before it is an overrun fault while driving: 0 (default), a
                                   missed boundary is a fault; a few, for a host with scheduling
@@ -70,7 +73,10 @@ typedef struct rrr_runtime {
     rrr_config_t cfg;
     real_t h;                  /* tick period [s] */
     uint32_t period_ns;
-    uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks */
+    uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks
+                                  (the tracking hold at least 2 law_tau: a slow law's error halves slowly) */
+    real_t law_tau;            /* the law's slowest error time constant [s] (laws.h), for the gains in force */
+    rrr_probe_t probe;         /* the hold probe (probe.h) */
     rrr_sense_t sense;
     rrr_dyn_terms_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */
     int dyn_valid;             /* dyn is this tick's */

@@ -20,6 +20,7 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
     rt->cfg = c;
     rt->pd.g = c.pd;
     rt->pid.g = c.pid;
+    rrr_rt_derive_law(rt);
     if (changed)
         rrr_law_ops(law)->reset(rt); /* a new law starts afresh (the PID with an empty integral) */
     return RRR_OK;
@@ -75,6 +76,7 @@ static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
     rt->traj = *traj;
     rt->traj_tick0 = rt->tick;
+    rrr_probe_reset(&rt->probe);
     for (int i = 0; i < RRR_NLEG; i++) {
         rt->track_run[i] = 0;
         rt->track_ref[i] = RR(0.0);

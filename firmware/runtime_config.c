@@ -35,6 +35,7 @@ void rrr_config_default(rrr_config_t *c)
     c->stale_volts = RR(1.0); /* a horizontal robot at rest needs almost no voltage */
     c->track_hold_err = RR(0.05);
     c->track_hold_time = RR(1.0);
+    c->probe_after = RR(0.2);
     c->sat_max_time = RR(0.5);
     c->heartbeat_time = RR(0.0);
     c->missed_max = 0;
@@ -77,7 +78,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
         if ((err = check_positive(positive[k])) != RRR_OK)
             return err;
     const real_t *const nonneg[] = {&c->stale_volts, &c->stale_time, &c->sat_max_time, &c->track_hold_time,
-                                    &c->heartbeat_time};
+                                    &c->heartbeat_time, &c->probe_after};
     for (unsigned k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++)
         if ((err = check_duration(nonneg[k])) != RRR_OK)
             return err;
@@ -122,6 +123,16 @@ real_t rrr_rt_drive_accel_max(const rrr_model_t *m, const rrr_config_t *c)
         inertia = i == 0 ? Ji : rr_min(inertia, Ji);
     }
     return rr_div(rr_add(rr_mul(RR(2.0), torque), rr_mul(w, w)), inertia);
+}
+
+void rrr_rt_derive_law(rrr_runtime_t *rt)
+{
+    rt->law_tau = rrr_law_ops(rt->cfg.law)->tau(&rt->cfg, rt->m);
+    rt->track_hold_ticks = rrr_rt_to_ticks(&rt->cfg, rt->cfg.track_hold_time);
+    const uint32_t slow = rrr_rt_to_ticks(&rt->cfg, rr_mul(RR(2.0), rt->law_tau));
+    if (rt->track_hold_ticks > 0u && rt->track_hold_ticks < slow)
+        rt->track_hold_ticks = slow; /* a slow, overdamped law halves its error in tau ln 2 */
+    rrr_probe_init(&rt->probe, rt->cfg.probe_after, rt->law_tau, rt->cfg.tick_hz);
 }
 
 /* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h). */

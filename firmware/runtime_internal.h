@@ -18,6 +18,8 @@
 uint32_t rrr_rt_to_ticks(const rrr_config_t *cfg, real_t seconds);
 real_t rrr_rt_drive_accel_max(const rrr_model_t *m, const rrr_config_t *c);
 rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c);
+/* What follows from the law and its gains: law_tau, the tracking hold's ticks, the probe's. */
+void rrr_rt_derive_law(rrr_runtime_t *rt);
 
 /* runtime.c */
 real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt);
@@ -33,5 +35,6 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt);
 rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
                               const real_t u_prev[RRR_NLEG]);
 void rrr_rt_supervise(rrr_runtime_t *rt);
+rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target);
 
 #endif

@@ -121,6 +121,16 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
     return branch(rt, es, x_d);
 }
 
+/* The hold probe (probe.h) on the target's joint angles. */
+rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target)
+{
+    int j = 0;
+    rrr_err_t err = rrr_probe_update(&rt->probe, rt->theta, rt->gap + 1u, rt->frame.rad_per_count, target->theta, &j);
+    if (err != RRR_OK)
+        rt->fault_value = rr_from_int(j + 1);
+    return err;
+}
+
 /* The drive residual (drive_observer.h), every tick the sensing and the estimate are healthy,
  * with the voltages this tick wrote (zero when off); judged only while driving. */
 void rrr_rt_supervise(rrr_runtime_t *rt)

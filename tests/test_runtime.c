@@ -923,12 +923,16 @@ static trip_t run_held(void (*configure)(rrr_config_t *), const real_t x1[3], co
     return t;
 }
 
-static void c_no_stale(rrr_config_t *c) { c->stale_time = RR(0.0); }
-static void c_no_stale_no_hold(rrr_config_t *c) { c->stale_time = c->track_hold_time = RR(0.0); }
+static void c_no_stale(rrr_config_t *c) { c->stale_time = c->probe_after = RR(0.0); }
+static void c_no_stale_no_hold(rrr_config_t *c) { c->stale_time = c->track_hold_time = c->probe_after = RR(0.0); }
 static void c_tight_tracking(rrr_config_t *c) { c->track_err_max = RR(0.001); }
 static void c_tight_residual(rrr_config_t *c) { c->residual_max = RR(1e-4); }
-static void c_low_limit(rrr_config_t *c) { c->u_max = RR(0.5), c->stale_time = RR(0.0); }
-static void c_low_limit_no_sat(rrr_config_t *c) { c->u_max = RR(0.5), c->stale_time = c->sat_max_time = RR(0.0); }
+static void c_low_limit(rrr_config_t *c) { c->u_max = RR(0.5), c->stale_time = c->probe_after = RR(0.0); }
+static void c_low_limit_no_sat(rrr_config_t *c)
+{
+    c->u_max = RR(0.5), c->stale_time = c->sat_max_time = c->probe_after = RR(0.0);
+}
+static void c_probe_only(rrr_config_t *c) { c->stale_time = c->track_hold_time = RR(0.0); }
 
 static void test_supervision_checks(void **st)
 {
@@ -943,6 +947,16 @@ static void test_supervision_checks(void **st)
     assert_true(t.value >= 1 && t.value <= 3);
     t = run_held(c_no_stale, near, NULL, 400);
     assert_int_equal(t.fault, RRR_OK); /* switched off */
+    /* the hold probe (probe.h): a reading unchanged for probe_after while driven gets a probe;
+     * the scripted reading does not follow it, and the deadline after the probe's start is
+     * the ramp, the margin and twice the law's time constant */
+    t = run_held(c_probe_only, near, NULL, 1200);
+    const int probe_at = 200 + (int)lround(1e3 * (0.08 + 2 * rr_to_double(RT.law_tau)));
+    print_message("hold probe: %s after %d ticks (joint %.0f; law tau %.3f s, deadline at tick %d)\n",
+                  rrr_strerror(t.fault), t.ticks, t.value, rr_to_double(RT.law_tau), probe_at);
+    assert_int_equal(t.fault, RRR_E_ENCODER);
+    assert_true(t.ticks >= probe_at && t.ticks <= probe_at + 3);
+    assert_true(t.value >= 1 && t.value <= 3);
     /* a joint error above 0.05 rad for 1 s: a motor that does not respond */
     t = run_held(c_no_stale, off, NULL, 1200);
     print_message("tracking hold: %s after %d ticks (error %.3f rad)\n", rrr_strerror(t.fault), t.ticks, t.value);

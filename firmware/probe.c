@@ -1,0 +1,70 @@
+/* probe.c - the hold probe (probe.h). */
+#include "probe.h"
+
+static uint32_t ticks(real_t seconds, real_t hz) { return (uint32_t)rr_mul_to_count(seconds, hz); }
+
+RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz)
+{
+    p->after = ticks(after, hz);
+    p->ramp = ticks(PROBE_RAMP, hz);
+    p->ramp = p->ramp > 0u ? p->ramp : 1u;
+    p->deadline = ticks(rr_add(rr_add(PROBE_RAMP, PROBE_MARGIN), rr_mul(RR(2.0), tau)), hz);
+    for (int i = 0; i < RRR_NLEG; i++)
+        p->sign[i] = 1;
+    rrr_probe_reset(p);
+}
+
+void rrr_probe_reset(rrr_probe_t *p)
+{
+    p->started = 0;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        p->wait[i] = p->t[i] = 0u;
+        p->back[i] = 0u;
+        p->offset[i] = p->last[i] = RR(0.0);
+    }
+}
+
+rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_t n, real_t rpc,
+                           real_t theta_d[RRR_NLEG], int *joint)
+{
+    const real_t amp = rr_mul(PROBE_COUNTS, rpc > RR(0.0) ? rpc : PROBE_IDEAL_RPC);
+    rrr_err_t res = RRR_OK;
+    const int started = p->started;
+    p->started = 1;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const int changed = !started || theta[i] != p->last[i];
+        p->last[i] = theta[i];
+        if (changed) {
+            p->wait[i] = 0u;
+            if (p->t[i] > 0u)
+                p->back[i] = 1u;
+        } else {
+            p->wait[i] += n;
+        }
+        if (p->t[i] == 0u && p->wait[i] >= p->after && p->after > 0u) { /* a probe starts */
+            p->t[i] = 1u;
+            p->back[i] = 0u;
+            p->sign[i] = (int8_t)-p->sign[i];
+        } else if (p->t[i] > 0u) {
+            p->t[i] += n;
+        }
+        if (p->t[i] == 0u)
+            continue;
+        /* out over the ramp, held, and back at the same rate once the reading has moved */
+        const real_t step = rr_mul(amp, rr_ratio((int32_t)n, rr_from_int((long)p->ramp)));
+        const real_t mag = rr_fabs(p->offset[i]);
+        real_t next = p->back[i] ? rr_sub(mag, step) : rr_min(amp, rr_add(mag, step));
+        if (p->back[i] && !(next > RR(0.0))) { /* back at zero: the probe is over */
+            p->t[i] = 0u;
+            p->back[i] = 0u;
+            next = RR(0.0);
+        }
+        p->offset[i] = p->sign[i] > 0 ? next : rr_neg(next);
+        if (!p->back[i] && p->t[i] > p->deadline && res == RRR_OK) {
+            *joint = i;
+            res = RRR_E_ENCODER; /* driven to move, the reading never did */
+        }
+        theta_d[i] = rr_add(theta_d[i], p->offset[i]);
+    }
+    return res;
+}
