@@ -35,6 +35,7 @@ void rrr_dobs_reset(rrr_dobs_t *o)
 {
     o->started = 0;
     o->relatch = 0;
+    o->anchor_fresh = 1;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->d_long[i] =
@@ -49,6 +50,7 @@ void rrr_dobs_reset(rrr_dobs_t *o)
         rrr_dobs_openloop_t *s = &o->still[i], *f = &o->drift[i];
         s->theta = s->x = s->v = s->dv = s->uv = s->ux = s->t = RR(0.0);
         f->theta = f->x = f->v = f->dv = f->uv = f->ux = f->t = RR(0.0);
+        o->anchor[i] = *f;
     }
 }
 
@@ -172,6 +174,7 @@ static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t theta, real_t 
     return dev > allowed;
 }
 
+#define ANCHOR_TIME RR(0.1) /* [s] the anchored test's longest window: a fast start's first 0.1 s */
 #define DRIFT_TIME RR(0.025) /* [s] the drift test's window: short, so that the velocity's uncertainty dv t stays small against the half a t^2 of a missing drive */
 
 /* The still mean (drive_observer.h) of joint i, a tick further into its still period: 1 when
@@ -218,6 +221,19 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
         openloop_start(o, &o->drift[i], i, theta, thetadot);
     else
         bad |= openloop_step(&o->drift[i], h, theta, acc, u, reading);
+    /* the anchored test: the open loop goes on from the last tick whose velocity was known at
+     * least as well as it knows it now (dv then, plus the uncertainty integrated since), so that
+     * a drive that switches on from rest, whose velocity the observer then lags (dv grows with
+     * the terms' change), is judged from the rest's well-known velocity: a motor that opens or a
+     * counter that freezes in the first milliseconds of a fast start is caught by its position
+     * within the model's rel, not after the drift window's dv t. It restarts at the quietest
+ * ticks, whose reading's noise it keeps: the allowance is both readings' */
+    rrr_dobs_openloop_t *an = &o->anchor[i];
+    const real_t dv_now = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
+    if (o->anchor_fresh || o->relatch || !(dv_now > rr_add(an->dv, an->uv)) || !(an->t < ANCHOR_TIME))
+        openloop_start(o, an, i, theta, thetadot);
+    else
+        bad |= openloop_step(an, h, theta, acc, u, rr_mul(RR(2.0), reading_allowance(o, i))); /* two readings' noise: the start's is not averaged */
     return bad;
 }
 
@@ -233,7 +249,10 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->w[i] = thetadot[i];
             o->d[i] = RR(0.0);
             o->r1[i] = o->r2[i] = theta[i];
+            /* the anchored test from the start's velocity, the one the observer starts on */
+            openloop_start(o, &o->anchor[i], i, theta[i], thetadot[i]);
         }
+        o->anchor_fresh = 0;
         o->started = 1;
         o->settle = SETTLE_TICKS;
     } else {
@@ -278,6 +297,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
         if (o->settle > 0)
             o->settle--;
         o->relatch = 0;
+        o->anchor_fresh = 0;
     }
     rrr_err_t err = predict(o, m, d, thetadot, u);
     return err != RRR_OK ? err : res;

@@ -110,6 +110,9 @@ typedef struct {
     real_t minv[RRR_NLEG * RRR_NLEG], fb[RRR_NLEG], fn[RRR_NLEG];
     /* the same from the start of a window of DRIFT_TIME, against the reading (the drift test) */
     rrr_dobs_openloop_t drift[RRR_NLEG];
+    /* the same from the last tick whose velocity was known at least as well as the open loop
+       knows it now (the anchored test) */
+    rrr_dobs_openloop_t anchor[RRR_NLEG];
     real_t rpc;          /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t e2[RRR_NLEG]; /* the readings' second difference, less the model's h^2 a, squared, through
                             the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
@@ -119,6 +122,7 @@ typedef struct {
     real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
     int started;
     int relatch;         /* a gap was bridged: the still and drift tests start again */
+    int anchor_fresh;    /* the anchored test starts at the next judged tick (after a start) */
     uint32_t settle;     /* ticks left before d is judged (after a start or a reset) */
 } rrr_dobs_t;
 

@@ -6,8 +6,10 @@
  * coupling (about 1 mm/s, without bound; the drive observer, drive_observer.h, cannot see a
  * motion its model does not ask for). The encoders alone close it: a joint driven for
  * probe_after (0.2 s) with an unchanged reading gets a probe, its target moved by up to PROBE_COUNTS
- * counts, ramped over PROBE_RAMP, in the direction opposite to its last probe. A healthy joint
- * follows and its reading changes within the closed loop's settling (the law's time constant
+ * counts, ramped over PROBE_RAMP (20 ms: short, so that the still period it ends is short;
+ * at 50 ms the drive observer's still mean, which integrates the probe's drive over that period,
+ * tripped a fixed-point 4 kHz run on a plant 10 % off the model), in the direction opposite
+ * to its last probe. A healthy joint follows and its reading changes within the closed loop's settling (the law's time constant
  * tau, laws.h); then the probe returns to zero at the same rate. "Changed" is the reading's value
  * (a count, or an ideal sensor's angle, which a joint at rest still moves by its last digits). A reading that does not change
  * within PROBE_RAMP + 2 tau + PROBE_MARGIN of the probe's start is a frozen counter or a stuck
@@ -29,7 +31,7 @@
 #include "model.h"
 #include "rrr_error.h"
 
-#define PROBE_RAMP RR(0.05)    /* [s] the probe's ramp, out and back */
+#define PROBE_RAMP RR(0.02)    /* [s] the probe's ramp, out and back */
 #define PROBE_MARGIN RR(0.03)  /* [s] beyond the ramp and 2 tau */
 #define PROBE_COUNTS RR(6.0)   /* the probe's amplitude in counts of the reading */
 #define PROBE_IDEAL_RPC RR(6.283185307179586e-05) /* a reading without counts: 100,000 a turn */

@@ -25,12 +25,12 @@
 #endif
 
 static uint64_t rng;
-__attribute__((unused)) static double uni(void)
+static double uni(void)
 {
     rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
     return (double)(rng >> 11) / 9007199254740992.0;
 }
-__attribute__((unused)) static void seed_rng(uint64_t salt)
+static void seed_rng(uint64_t salt)
 {
     const char *s = getenv("RRR_LIVE_SEED");
     rng = s ? strtoull(s, NULL, 0) ^ salt : salt;
@@ -104,7 +104,7 @@ static void add_circle(script_t *s, double t, double cx, double cy, double r, do
     c->pose[2] = rr_from_double(phi);
 }
 
-static live_t got;
+static live_t ref, got;
 
 /* The idle scenario at the PD's start pose (the paper's), with the law, duration and seed. */
 static void live_config(scenario_config_t *c, rrr_law_t law, double duration, uint64_t seed)
@@ -178,10 +178,170 @@ static void test_step_after_rest(void **st)
     print_message("step after rest: %d sequences, no fault, every target reached\n", runs);
 }
 
+/* How far the faulted run got from the fault-free one at the same ticks, from the onset t until
+ * the outputs went off (the end when never) [m]. */
+static double extra_deviation(double t, double hz)
+{
+    const int k0 = (int)ceil(t * hz - 1e-9);
+    const int k1 = got.off >= 0 ? got.off : got.n - 1;
+    double dev = 0;
+    for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
+        dev = fmax(dev, hypot((double)got.xy[i][0] - ref.xy[i][0], (double)got.xy[i][1] - ref.xy[i][1]));
+    return dev;
+}
+
+static double log_uniform(double lo, double hi) { return lo * pow(hi / lo, uni()); }
+
+/* A live sequence drawn at random: IDLE for a rest, ARM, a hold, a motion (a step, a move, a
+ * circle; every fourth, a second hold and a second setpoint after it), then a hold to the end.
+ * The times of its events go to ev[] (arm, motion, motion's end, second setpoint): faults are
+ * drawn around them. Returns the run's duration. */
+enum { EV_ARM, EV_GO, EV_END, EV_SECOND, EV_N };
+static double draw_sequence(script_t *s, double ev[EV_N], double tail)
+{
+    memset(s, 0, sizeof *s);
+    const double r0 = uni() < 0.2 ? 0.0 : log_uniform(0.001, 3.0);
+    const double r1 = uni() < 0.2 ? 0.0 : log_uniform(0.001, 5.0);
+    ev[EV_ARM] = 0.02 + r0;
+    ev[EV_GO] = ev[EV_ARM] + r1;
+    add(s, ev[EV_ARM], RRR_CMD_ARM);
+    const int motion = (int)(3 * uni());
+    double T = 0.0;
+    if (motion == 2) { /* a circle that starts where the robot rests (the PD pose, 0.36, 0.38, 0.2) */
+        const double r = 0.02 + 0.06 * uni(), w = (uni() < 0.5 ? -1 : 1) * (0.5 + 1.5 * uni());
+        add_circle(s, ev[EV_GO], 0.36 - r, 0.38, r, w, 0.2); /* a circle starts at its angle 0 */
+        T = 2 * M_PI / fabs(w);
+    } else {
+        const double x[3] = {0.34 + 0.12 * uni(), 0.36 + 0.14 * uni(), -0.2 + 0.4 * uni()};
+        T = motion == 1 ? 0.3 + 1.2 * uni() : 0.0;
+        add_setpoint(s, ev[EV_GO], x, T);
+        T = T > 0 ? T : 0.5; /* a step settles in about 0.5 s */
+    }
+    ev[EV_END] = ev[EV_GO] + T;
+    ev[EV_SECOND] = -1;
+    double end = ev[EV_END];
+    if (motion != 2 && uni() < 0.25) {
+        const double x[3] = {0.36 + 0.08 * uni(), 0.38 + 0.08 * uni(), -0.1 + 0.3 * uni()};
+        ev[EV_SECOND] = ev[EV_END] + log_uniform(0.01, 3.0);
+        add_setpoint(s, ev[EV_SECOND], x, uni() < 0.5 ? 0.0 : 0.5 + uni());
+        end = ev[EV_SECOND] + 1.5;
+    }
+    return end + tail;
+}
+
+/* A fault drawn around one of the sequence's events: its spec in spec (several motors at once
+ * when the kind is "motors"), the onset returned. */
+static double draw_fault(scenario_config_t *c, const double ev[EV_N], double duration, char *what, size_t n)
+{
+    int e;
+    do
+        e = (int)(EV_N * uni());
+    while (ev[e] < 0);
+    /* onsets from the event's first tick on: a few ms, tens of ms, seconds */
+    double t = ev[e] + (uni() < 0.5 ? log_uniform(0.0005, 0.1) : log_uniform(0.1, 5.0));
+    if (t > duration - 0.3)
+        t = ev[e] + log_uniform(0.0005, 0.05);
+    const int joint = 1 + (int)(3 * uni()), kind = (int)(7 * uni());
+    char spec[96];
+    what[0] = 0;
+    switch (kind) {
+    case 0: snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t); break;
+    case 1: snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t); break;
+    case 2:
+        snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))),
+                 joint, t);
+        break;
+    case 3: snprintf(spec, sizeof spec, "encoder-noise=%.1f:%d@%.4f", pow(10, 3.5 * uni()), joint, t); break;
+    case 4: snprintf(spec, sizeof spec, "sink-fail:%d@%.4f", joint, t); break;
+    case 5: snprintf(spec, sizeof spec, "overrun=%.2f:1@%.4f", 1.1 + 20 * uni(), t); break;
+    default: { /* two or three motors at once: a lost bridge supply */
+        const int skip = (int)(4 * uni()); /* 0..2: that joint keeps its motor; 3: all three */
+        for (int j = 1; j <= 3; j++) {
+            if (j - 1 == skip)
+                continue;
+            snprintf(spec, sizeof spec, "motor-open:%d@%.4f", j, t);
+            char err[200];
+            if (fault_spec_parse(&c->hal, spec, err, sizeof err))
+                fail_msg("%s: %s", spec, err);
+            strncat(what, " --inject ", n - strlen(what) - 1);
+            strncat(what, spec, n - strlen(what) - 1);
+        }
+        return t;
+    }
+    }
+    char err[200];
+    if (fault_spec_parse(&c->hal, spec, err, sizeof err))
+        fail_msg("%s: %s", spec, err);
+    snprintf(what, n, " --inject %s", spec);
+    return t;
+}
+
+/* Random live sequences (rests, holds, motions), each run without and then with a fault drawn
+ * around its events (from the first ms on; single, or several motors at once): no false trip,
+ * every fault within the bar. */
+static void test_live_campaign(void **st)
+{
+    (void)st;
+    seed_rng(0x11FEull);
+    const char *s_runs = getenv("RRR_LIVE_RUNS");
+    const int runs = s_runs ? atoi(s_runs) : RUNS;
+    int trips = 0, caught = 0;
+    double worst = 0;
+    char worst_what[400] = "";
+    for (int k = 0; k < runs; k++) {
+        scenario_config_t c;
+        scenario_result_t rr, rf;
+        static script_t s, sf;
+        double ev[EV_N];
+        const rrr_law_t law = k % 2 ? RRR_LAW_PID : RRR_LAW_PD;
+        const double duration = draw_sequence(&s, ev, 0.5 + 2 * uni());
+        live_config(&c, law, duration, 1 + (uint64_t)(1000 * uni()));
+        c.hal.ideal_sensors = k % 5 == 0;
+        if (run_live(&c, &s, &rr, &ref))
+            fail_msg("refused");
+        char desc[200];
+        snprintf(desc, sizeof desc, "run %d: %s, seed %llu, %s sensors, arm %.4f go %.4f end %.4f second %.4f, %.2f s", k,
+                 law == RRR_LAW_PD ? "pd" : "pid", (unsigned long long)c.hal.seed, c.hal.ideal_sensors ? "ideal" : "encoder",
+                 ev[EV_ARM], ev[EV_GO], ev[EV_END], ev[EV_SECOND], duration);
+        int refused = 0;
+        for (int i = 0; i < s.n; i++)
+            refused |= s.got[i] != RRR_OK;
+        if (refused) { /* a drawn target the checks refuse before moving: no run to judge */
+            continue;
+        }
+        if (rr.fault != RRR_OK) {
+            trips++;
+            print_message("live: false trip: %s at %.4f s (value %g), %s\n", rrr_strerror(rr.fault), rr.fault_time,
+                          rr.fault_value, desc);
+            continue;
+        }
+        char what[300];
+        sf = s;
+        const double t = draw_fault(&c, ev, duration, what, sizeof what);
+        if (run_live(&c, &sf, &rf, &got))
+            fail_msg("refused");
+        caught += rf.fault != RRR_OK;
+        const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz));
+        if (dev > worst) {
+            worst = dev;
+            snprintf(worst_what, sizeof worst_what, "%s%s (caught: %s at %.4f s)", desc, what, rrr_strerror(rf.fault),
+                     rf.fault_time);
+        }
+        if (dev > BAR)
+            print_message("live: %.2f mm: %s%s, %s at %.4f s\n", 1e3 * dev, desc, what, rrr_strerror(rf.fault), rf.fault_time);
+    }
+    print_message("live campaign: %d sequences, %d false trips, %d faults caught, worst extra deviation %.2f mm (%s)\n",
+                  runs, trips, caught, 1e3 * worst, worst_what);
+    assert_int_equal(trips, 0);
+    if (worst > BAR)
+        fail_msg("a fault in a live sequence cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_what);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_after_rest),
+        cmocka_unit_test(test_live_campaign),
     };
     return cmocka_run_group_tests_name("live", tests, NULL, NULL);
 }
