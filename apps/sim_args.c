@@ -496,6 +496,11 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->duration * hz > 2147483647.0) /* the tick counter and the logs count in 31 bits */
         return cli_fail("--duration %g: more ticks than a run can count at %g Hz (at most %.0f s)", c->duration, hz,
                         2147483647.0 / hz);
+    for (int k = 0; k < c->hal.nfaults; k++) /* a fault the run never reaches would count as caught at 0 mm */
+        if (c->duration > 0 && c->hal.faults[k].t >= c->duration)
+            return cli_fail("--inject (the %s one): its onset %g s is at or after the run's end (--duration %g s): "
+                            "it would never be injected",
+                            k == 0 ? "first" : k == 1 ? "second" : "third or later", c->hal.faults[k].t, c->duration);
     volts_t volts = {0, 0, NULL, NULL};
     if (c->kind == SCEN_OPENLOOP) {
         if (!a->volt_path)

@@ -246,3 +246,92 @@ def test_bad_arguments_are_refused_in_one_line(build, edges, args, words):
         assert len(p.stderr.strip().splitlines()) <= 2 and not (edges / "out").exists(), p.stderr
     for w in words:
         assert w in p.stderr, (w, p.stderr)
+
+
+# ---- issue 30: data, files and figures ----
+
+def test_a_folder_that_is_not_a_campaign_is_refused(build, tmp_path):
+    """-o into the user's own folder must not overwrite their report.md and results.csv."""
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nbase: {scenario: pd, duration: 0.1}\n")
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "report.md").write_text("my report\n")
+    (mine / "results.csv").write_text("my,data\n")
+    p = campaign(str(spec), "-o", str(mine), "--sim", os.path.join(build, "rrr-sim"), "-q")
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "not empty and holds no campaign" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    assert (mine / "report.md").read_text() == "my report\n" and (mine / "results.csv").read_text() == "my,data\n"
+    assert sorted(os.listdir(mine)) == ["report.md", "results.csv"]
+    p = campaign(str(spec), "-o", str(mine), "--sim", os.path.join(build, "rrr-sim"), "-q", "--restart")
+    assert p.returncode == 2 and (mine / "report.md").read_text() == "my report\n"
+    empty = tmp_path / "empty"  # an empty folder, and a campaign's own folder, are taken
+    empty.mkdir()
+    p = campaign(str(spec), "-o", str(empty), "--sim", os.path.join(build, "rrr-sim"), "-q")
+    assert p.returncode == 0, p.stderr
+    p = campaign(str(spec), "-o", str(empty), "--sim", os.path.join(build, "rrr-sim"), "-q")
+    assert p.returncode == 0, p.stderr
+
+
+def test_a_changed_robot_file_runs_again(build, tmp_path):
+    """The run's identity holds the contents of the files it reads: a resumed campaign whose robot
+    file changed runs again and gives the new figures, not the old ones."""
+    robot = tmp_path / "r.yaml"
+    paper = open(os.path.join(ROOT, "robots", "paper.yaml")).read()
+    robot.write_text(paper)
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nbase: {scenario: pd, duration: 0.3, robot: r.yaml}\ngrid: {kp: [600, 950]}\n")
+    out = str(tmp_path / "out")
+    sim = os.path.join(build, "rrr-sim")
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q")
+    assert p.returncode == 0, p.stderr
+    before = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert len(journal_lines(out)) == 2 and len({r["sha256_robot"] for r in before}) == 1
+    robot.write_text(paper.replace("mass: 0.978", "mass: 1.5"))
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q")
+    assert p.returncode == 0, p.stderr
+    after = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert len(journal_lines(out)) == 4, "both runs ran again"
+    for a, b in zip(before, after):
+        assert a["run_id"] != b["run_id"] and a["sha256_robot"] != b["sha256_robot"]
+        assert a["rms_pos_err_m"] != b["rms_pos_err_m"], "the new figures, not the old ones"
+    robot.write_text(paper)  # back to the first contents: the first runs are found in the journal
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q")
+    assert p.returncode == 0 and len(journal_lines(out)) == 4, p.stderr
+
+
+def test_a_robot_fifo_in_a_spec_is_refused(build, tmp_path):
+    os.mkfifo(tmp_path / "r.yaml")
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nbase: {scenario: pd, duration: 0.3, robot: r.yaml}\n")
+    p = campaign(str(spec), "-o", str(tmp_path / "out"), "--sim", os.path.join(build, "rrr-sim"), "-q")
+    assert p.returncode == 2 and "base.robot" in p.stderr and "not a regular file" in p.stderr, p.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_fault_after_the_run_end_is_refused(build, tmp_path):
+    sim = os.path.join(build, "rrr-sim")
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nbase: {scenario: pd, duration: 0.5}\n"
+                    "random: {count: 20, seed: 1, t: [0.1, 0.9], inject: 'motor-open:1@{t:.3f}'}\n")
+    p = campaign(str(spec), "-o", str(tmp_path / "out"), "--sim", sim, "-q")
+    assert p.returncode == 2, p.stderr
+    assert "random.inject: run " in p.stderr and "at or after the run's end (--duration 0.5 s)" in p.stderr, p.stderr
+    assert not (tmp_path / "out").exists()
+    # rrr-sim itself, for an explicit or a default duration
+    for args in (["--duration", "0.5", "--inject", "motor-open:1@0.5"], ["--inject", "motor-open:1@3.5"]):
+        q = subprocess.run([sim, "--scenario", "pd", *args, "--dry-run"], capture_output=True, text=True, timeout=60)
+        assert q.returncode == 2 and "at or after the run's end" in q.stderr, (args, q.stderr)
+
+
+def test_the_report_says_a_fault_was_missed(build, tmp_path):
+    spec = tmp_path / "s.yaml"  # a noise of one count: never detected
+    spec.write_text("name: s\nbase: {scenario: pd, duration: 0.3, inject: 'encoder-noise=1:1@0.1'}\n")
+    out = tmp_path / "out"
+    p = campaign(str(spec), "-o", str(out), "--sim", os.path.join(build, "rrr-sim"), "-q")
+    assert p.returncode == 0, p.stderr
+    row = pq.read_table(out / "results.parquet").to_pylist()[0]
+    assert row["fault"] == "ok" and row["faults_injected"] == 1
+    report = (out / "report.md").read_text()
+    assert "| missed (never detected) |" in report and "| ok |" not in report, report
+    assert "1 with an injected fault never detected" in report, report

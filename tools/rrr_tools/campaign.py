@@ -142,6 +142,23 @@ def _mend_journal(folder):
             f.truncate(data.rfind(b"\n") + 1)
 
 
+def check_campaign_folder(folder):
+    """-o names a new folder, an empty one, or a campaign's (it holds campaign.json): anything else
+    is the user's and is refused, so that no report.md or results.csv of theirs is overwritten."""
+    if os.path.lexists(folder) and not os.path.isdir(folder):
+        raise cli.UserError(f"-o {folder}: exists and is not a folder")
+    if not os.path.isdir(folder) or os.path.lexists(os.path.join(folder, META)):
+        return
+    try:
+        entries = sorted(os.listdir(folder))
+    except OSError as e:
+        raise cli.UserError(f"-o {folder}: {e.strerror}") from None
+    if entries:
+        shown = ", ".join(entries[:3]) + (", ..." if len(entries) > 3 else "")
+        raise cli.UserError(f"-o {folder}: a folder that is not empty and holds no campaign ({META} is missing; it "
+                            f"holds {shown}): refused, so as not to overwrite its files; name a new or empty folder")
+
+
 def _check_meta(folder, spec, sim_sha256, restart):
     path = os.path.join(folder, META)
     meta = {"name": spec.name, "sim_sha256": sim_sha256}
@@ -253,6 +270,7 @@ def run_campaign(spec, folder, sim, scheduler=None, jobs=None, retry_failed=Fals
     """Run what the folder does not hold yet (of runs, spec.runs() when not given); return
     (runs, {run_id: row})."""
     sha = sha256_file(sim)
+    check_campaign_folder(folder)
     cli.check_output_dir(folder)
     _check_meta(folder, spec, sha, restart)
     runs = runs if runs is not None else spec.runs()
@@ -327,6 +345,8 @@ def table_rows(spec, runs, done, sim):
         for k in opt_names:
             v = r.options.get(k)
             row[f"opt_{k}"] = ";".join(v) if isinstance(v, list) else v
+        for k, h in r.files.items():  # the contents the run read, part of its run_id
+            row[f"sha256_{k}"] = h
         for k in var_names:
             row[f"var_{k}"] = r.variables.get(k)
         row["status"] = d["status"] if d else "not run"
@@ -413,6 +433,7 @@ def _main(argv=None):
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress")
     a = ap.parse_args(argv)
     cli.input_file(a.spec, "campaign spec")
+    check_campaign_folder(a.output)
     sim = resolve_sim(a.sim or ("build/rrr-sim" if os.path.exists("build/rrr-sim") else "rrr-sim"))
     spec = campaign_spec.load(a.spec, options_table(sim))
     runs = spec.runs()

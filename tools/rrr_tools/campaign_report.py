@@ -7,6 +7,7 @@ import os
 from . import cli
 
 FAULT_FREE = "ok"  # the summary's fault field when nothing tripped
+MISSED = "missed (never detected)"  # the fault column when a fault was injected and nothing tripped
 
 
 def _num(v):
@@ -20,6 +21,15 @@ def _num(v):
 def default_metric(spec):
     injected = "inject" in spec.base or "inject" in spec.grid or "inject" in spec.templates
     return "extra_deviation_m" if injected else "rms_pos_err_m"
+
+
+def fault_text(r):
+    """The fault column: the fault that tripped; for an injected fault that nothing detected, that
+    it was missed (the summary's "ok" would read as a success)."""
+    f = r.get("fault")
+    if f == FAULT_FREE and (_num(r.get("faults_injected")) or 0) > 0:
+        return MISSED
+    return _fmt(f)
 
 
 def _fmt(v):
@@ -105,8 +115,11 @@ def report(spec, rows, folder, metric=None, worst=10, plots=True):
     failed = [r for r in rows if r["status"] != "ok"]
     tripped = [r for r in ok if r.get("fault") not in (None, FAULT_FREE)]
     vals = sorted((v, r["index"]) for r in ok if (v := _num(r.get(metric))) is not None)
+    missed = [r for r in ok if fault_text(r) == MISSED]
     lines = [f"# Campaign {spec.name}", "",
-             f"{len(rows)} runs: {len(ok)} ran ({len(tripped)} of them tripped a fault), {len(failed)} failed.", ""]
+             f"{len(rows)} runs: {len(ok)} ran ({len(tripped)} of them tripped a fault"
+             + (f", {len(missed)} with an injected fault never detected" if missed else "")
+             + f"), {len(failed)} failed.", ""]
     if vals:
         q = [v for v, _ in vals]
         med = q[len(q) // 2]
@@ -125,7 +138,7 @@ def report(spec, rows, folder, metric=None, worst=10, plots=True):
                   f"| run | {metric} | fault | command |", "|---|---|---|---|"]
         for v, i in reversed(vals[-worst:]):
             r = by_index[i]
-            lines.append(f"| {i} | {v:.4g} | {_fmt(r.get('fault'))} | `{r['command']}` |")
+            lines.append(f"| {i} | {v:.4g} | {fault_text(r)} | `{r['command']}` |")
         lines.append("")
     if failed:
         lines += ["## Failed runs", "", "| run | error | command |", "|---|---|---|"]

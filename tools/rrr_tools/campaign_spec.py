@@ -14,6 +14,7 @@ import string
 import yaml
 
 from .cli import UserError
+from .cli import input_file as cli_input_file
 
 TOP = ("name", "base", "grid", "random")
 # what a campaign may not set: rrr-campaign owns the summary, and a campaign run is a batch run
@@ -37,15 +38,21 @@ class Run:
     """One run: its number, its stable id, the option values (name -> str or list of str) and
     the drawn variables, and the rrr-sim arguments (without the summary's)."""
 
-    def __init__(self, index, options, variables):
+    def __init__(self, index, options, variables, files=None):
         self.index = index
         self.options = options
         self.variables = variables
+        self.files = dict(files or {})  # option -> sha256 of the contents of the file it names
         self.args = []
         for name, v in options.items():
             for one in (v if isinstance(v, list) else [v]):
                 self.args += [f"--{name}", one]
-        self.run_id = hashlib.sha256("\0".join(self.args).encode()).hexdigest()[:16]
+        # the identity: the arguments and the contents of every file the run reads, so that a
+        # resumed campaign whose robot file changed runs again instead of returning old figures
+        ident = "\0".join(self.args)
+        if self.files:
+            ident += "\0\0files" + "".join(f"\0{k}\0{h}" for k, h in sorted(self.files.items()))
+        self.run_id = hashlib.sha256(ident.encode()).hexdigest()[:16]
 
 
 def _fail(src, path, why):
@@ -200,6 +207,7 @@ class Spec:
 
     def __init__(self, data, table, src="spec", folder="."):
         self.src, self.table, self.folder = src, table, folder
+        self._hashes = {}
         if not isinstance(data, dict):
             _fail(src, "(top)", "a campaign is a mapping with name, base, grid and/or random")
         for k in data:
@@ -322,8 +330,52 @@ class Spec:
                 opts = {}
                 for k, v in itertools.chain(self.base.items(), zip(keys, point), drawn.items()):
                     opts[k] = self._format(k, v, ctx)
-                out.append(Run(index, opts, variables))
+                self._check_onsets(index, opts)
+                out.append(Run(index, opts, variables, self._file_hashes(opts)))
         return out
+
+    def _file_hashes(self, opts):
+        """{option: sha256 of the file's contents} for the run's file options (cached by path, and
+        by the file's size and time, so that 10,000 runs read a robot file once)."""
+        out = {}
+        for k in FILE_OPTIONS:
+            if k not in opts:
+                continue
+            path = opts[k]
+            try:
+                st = os.stat(path)
+                key = (path, st.st_size, st.st_mtime_ns)
+                if key not in self._hashes:
+                    cli_input_file(path, f"--{k}")  # a FIFO or a device: refused, never read
+                    h = hashlib.sha256()
+                    with open(path, "rb") as f:
+                        for block in iter(lambda: f.read(1 << 20), b""):
+                            h.update(block)
+                    self._hashes[key] = h.hexdigest()
+                out[k] = self._hashes[key]
+            except OSError as e:
+                _fail(self.src, f"{self._where(k)}.{k}", f"{path}: {e.strerror}")
+            except UserError as e:
+                _fail(self.src, f"{self._where(k)}.{k}", str(e))
+        return out
+
+    def _where(self, k):
+        return "base" if k in self.base else "grid" if k in self.grid else "random"
+
+    def _check_onsets(self, index, opts):
+        """A fault whose onset is at or after the run's end would be counted as injected and caught
+        at 0 mm: refused here when the run's duration is given (rrr-sim refuses it too, for the
+        scenario's default duration)."""
+        dur = _num(opts.get("duration"))
+        inj = opts.get("inject")
+        if dur is None or dur <= 0 or inj is None:
+            return
+        for text in (inj if isinstance(inj, list) else [inj]):
+            onset = _num(text.rpartition("@")[2]) if "@" in text else None
+            if onset is not None and onset >= dur:
+                _fail(self.src, f"{self._where('inject')}.inject",
+                      f"run {index}: --inject {text}: the onset {onset:g} s is at or after the run's end "
+                      f"(--duration {dur:g} s), so the fault would never be injected; draw onsets within the run")
 
     def _draw(self, j):
         rng = random.Random(f"rrr-campaign/{self.seed}/{j}")
