@@ -2,13 +2,25 @@
 #include "robot_file.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml.h>
 
 #include "kinematics.h"
+
+/* The rules (robots/README.md, "The file's rules"), the same in rrr_tools/robot.py and tested on
+ * one corpus by both (tests/robot_corpus/): a regular file of at most ROBOT_FILE_MAX bytes; UTF-8
+ * text of YAML's printable characters; one YAML document, nested at most MAX_DEPTH deep, without
+ * anchors, aliases, tags or merge keys; every scalar is text (no YAML 1.1 typing: 0_978, 0x10,
+ * yes are what they read), a number is decimal notation within its key's range; keys are unique,
+ * every required key present, an optional section (none yet) checked like the rest when present,
+ * and any other key refused. */
+#define MAX_DEPTH 8
 
 typedef struct {
     yaml_document_t *doc;
@@ -19,7 +31,7 @@ typedef struct {
 
 static int fail(ctx_t *c, const char *path, const char *fmt, const char *what)
 {
-    char why[160];
+    char why[200];
     snprintf(why, sizeof why, fmt, what);
     snprintf(c->err, c->errlen, "%s: %s: %s", c->file, path, why);
     return -1;
@@ -27,31 +39,43 @@ static int fail(ctx_t *c, const char *path, const char *fmt, const char *what)
 
 static yaml_node_t *node(ctx_t *c, int id) { return yaml_document_get_node(c->doc, id); }
 
+static const char *key_name(ctx_t *c, const yaml_node_pair_t *p)
+{
+    yaml_node_t *k = node(c, p->key);
+    return k && k->type == YAML_SCALAR_NODE ? (const char *)k->data.scalar.value : NULL;
+}
+
 /* The value of key in mapping n (NULL when absent). */
 static yaml_node_t *get(ctx_t *c, yaml_node_t *n, const char *key)
 {
     for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = node(c, p->key);
-        if (k && k->type == YAML_SCALAR_NODE && strcmp((const char *)k->data.scalar.value, key) == 0)
+        const char *name = key_name(c, p);
+        if (name && strcmp(name, key) == 0)
             return node(c, p->value);
     }
     return NULL;
 }
 
-/* Mapping n has exactly the keys in keys[] (NULL-terminated). */
-static int keys_exactly(ctx_t *c, yaml_node_t *n, const char *path, const char *const keys[])
+/* Mapping n has the keys in keys[] (NULL-terminated), each once, and of optional[] (NULL or
+ * NULL-terminated) any, and no other. */
+static int keys_of(ctx_t *c, yaml_node_t *n, const char *path, const char *const keys[], const char *const optional[])
 {
     if (!n || n->type != YAML_MAPPING_NODE)
         return fail(c, path, "%s", "must be a mapping");
     for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = node(c, p->key);
-        const char *name = k && k->type == YAML_SCALAR_NODE ? (const char *)k->data.scalar.value : "?";
+        const char *name = key_name(c, p);
+        if (!name)
+            return fail(c, path, "%s", "a key must be a name, not a list or a mapping");
+        if (strcmp(name, "<<") == 0)
+            return fail(c, path, "%s", "merge keys (<<) are not allowed: write each key out");
         int known = 0;
         for (int i = 0; keys[i]; i++)
             known |= strcmp(name, keys[i]) == 0;
+        for (int i = 0; optional && optional[i]; i++)
+            known |= strcmp(name, optional[i]) == 0;
         for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < p; q++) {
-            yaml_node_t *kq = node(c, q->key);
-            if (kq && kq->type == YAML_SCALAR_NODE && strcmp((const char *)kq->data.scalar.value, name) == 0)
+            const char *nq = key_name(c, q);
+            if (nq && strcmp(nq, name) == 0)
                 return fail(c, path, "key '%s' given twice", name);
         }
         if (!known)
@@ -63,34 +87,92 @@ static int keys_exactly(ctx_t *c, yaml_node_t *n, const char *path, const char *
     return 0;
 }
 
-enum { ANY, POSITIVE, NONNEG };
+static int keys_exactly(ctx_t *c, yaml_node_t *n, const char *path, const char *const keys[])
+{
+    return keys_of(c, n, path, keys, NULL);
+}
 
-static int number(ctx_t *c, yaml_node_t *n, const char *path, int sign, double *out)
+/* A value's range [lo, hi]. A value <= 0 where lo > 0 reads "must be positive", one < 0 where lo
+ * is 0 "must not be negative" (rrr_tools/robot.py: the same table). */
+typedef struct {
+    double lo, hi;
+} range_t;
+
+static const range_t R_COORD = {-100, 100};      /* base joints [m] */
+static const range_t R_ANGLE = {-6.3, 6.3};      /* joint directions [rad]: a turn either way */
+static const range_t R_LENGTH = {1e-4, 100};     /* [m] */
+static const range_t R_MASS = {1e-6, 1e4};       /* [kg] */
+static const range_t R_INERTIA = {1e-12, 1e4};   /* [kg m^2] */
+static const range_t R_RATIO = {1e-2, 1e5};      /* gear ratio */
+static const range_t R_ROTOR = {1e-12, 100};     /* rotor inertia [kg m^2] */
+static const range_t R_CONSTANT = {1e-6, 1e3};   /* torque [N m/A] and back-emf [V s/rad] constants */
+static const range_t R_OHM = {1e-6, 1e6};        /* [ohm] */
+static const range_t R_FRICTION = {0, 1e4};      /* [N m s/rad] */
+static const range_t R_GRAVITY = {-100, 100};    /* [m/s^2] */
+static const range_t R_SUPPLY = {0.1, 1000};     /* [V], as rrr-sim --supply */
+static const range_t R_ANY = {-INFINITY, INFINITY}; /* then checked as a whole number of counts */
+
+/* Decimal notation, whole: [+-] digits [. digits] [e [+-] digits], or [+-] . digits ... */
+static int decimal(const char *s)
+{
+    const char *p = s;
+    if (*p == '+' || *p == '-')
+        p++;
+    int digits = 0;
+    while (*p >= '0' && *p <= '9')
+        p++, digits++;
+    if (*p == '.') {
+        p++;
+        while (*p >= '0' && *p <= '9')
+            p++, digits++;
+    }
+    if (!digits)
+        return 0;
+    if (*p == 'e' || *p == 'E') {
+        p++;
+        if (*p == '+' || *p == '-')
+            p++;
+        if (!(*p >= '0' && *p <= '9'))
+            return 0;
+        while (*p >= '0' && *p <= '9')
+            p++;
+    }
+    return *p == '\0';
+}
+
+static int number(ctx_t *c, yaml_node_t *n, const char *path, const range_t *r, double *out)
 {
     if (!n || n->type != YAML_SCALAR_NODE)
         return fail(c, path, "%s", "must be a number");
     const char *s = (const char *)n->data.scalar.value;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE) {
+    if (!decimal(s)) {
         if (strcmp(s, ".nan") == 0 || strcmp(s, ".NaN") == 0 || strcmp(s, ".NAN") == 0)
             return fail(c, path, "%s", "must be a finite number, got NaN");
         if (strstr(s, ".inf") || strstr(s, ".Inf") || strstr(s, ".INF"))
             return fail(c, path, "must be a finite number, got %s", s);
-        return fail(c, path, "must be a number, got '%s'", s);
+        return fail(c, path, "must be a number in decimal notation, got '%s'", s);
     }
-    if (!isfinite(v))
-        return fail(c, path, "must be a finite number, got %s", s);
-    if (sign == POSITIVE && !(v > 0))
+    /* correctly rounded; beyond the double range it is +-HUGE_VAL (refused by the range below),
+     * below it the nearest subnormal or zero, as Python's float() */
+    const double v = strtod(s, NULL);
+    char why[120];
+    if (r->lo > 0 && !(v > 0))
         return fail(c, path, "must be positive, got %s", s);
-    if (sign == NONNEG && !(v >= 0))
+    if (r->lo == 0 && !(v >= 0))
         return fail(c, path, "must not be negative, got %s", s);
+    if (!(v >= r->lo)) {
+        snprintf(why, sizeof why, "must be at least %g, got %%s", r->lo);
+        return fail(c, path, why, s);
+    }
+    if (!(v <= r->hi)) {
+        snprintf(why, sizeof why, "must be at most %g, got %%s", r->hi);
+        return fail(c, path, why, s);
+    }
     *out = v;
     return 0;
 }
 
-static int numbers(ctx_t *c, yaml_node_t *n, const char *path, int count, double *out)
+static int numbers(ctx_t *c, yaml_node_t *n, const char *path, int count, const range_t *r, double *out)
 {
     if (!n || n->type != YAML_SEQUENCE_NODE)
         return fail(c, path, "%s", "must be a list");
@@ -103,14 +185,15 @@ static int numbers(ctx_t *c, yaml_node_t *n, const char *path, int count, double
     for (int i = 0; i < count; i++) {
         char sub[96];
         snprintf(sub, sizeof sub, "%s[%d]", path, i);
-        if (number(c, node(c, n->data.sequence.items.start[i]), sub, ANY, &out[i]))
+        if (number(c, node(c, n->data.sequence.items.start[i]), sub, r, &out[i]))
             return -1;
     }
     return 0;
 }
 
 /* A per-leg group: one mapping for the three legs, or a list of three mappings. */
-static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const keys[], double *const out[])
+static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const keys[], const range_t *const ranges[],
+                   double *const out[])
 {
     if (!n)
         return fail(c, key, "%s", "missing");
@@ -133,7 +216,7 @@ static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const 
         for (int k = 0; keys[k]; k++) {
             char sub[96];
             snprintf(sub, sizeof sub, "%s.%s", path, keys[k]);
-            if (number(c, get(c, m, keys[k]), sub, POSITIVE, &out[k][leg]))
+            if (number(c, get(c, m, keys[k]), sub, ranges[k], &out[k][leg]))
                 return -1;
         }
         if (!list && leg == 0)
@@ -168,24 +251,40 @@ static int assembles(const robot_desc_t *d)
     return 0;
 }
 
+/* The name: 1 to 63 characters of printable ASCII (it travels in the run information and logs). */
+static int name_ok(const yaml_node_t *n)
+{
+    if (n->type != YAML_SCALAR_NODE || n->data.scalar.length == 0 || n->data.scalar.length > 63)
+        return 0;
+    for (size_t i = 0; i < n->data.scalar.length; i++)
+        if (n->data.scalar.value[i] < 0x20 || n->data.scalar.value[i] > 0x7e)
+            return 0;
+    return 1;
+}
+
 static int parse(ctx_t *c, robot_desc_t *d)
 {
     static const char *const top[] = {"name", "base", "platform", "link1", "link2", "drive",
                                       "friction", "gravity", "encoder", "supply", NULL};
+    /* optional top-level sections: none yet (a later one is added here, in robot.py's OPTIONAL,
+     * in robots/README.md and in the corpus, with and without it) */
+    static const char *const optional[] = {NULL};
     static const char *const plat[] = {"radius", "joint_angles", "mass", "inertia", NULL};
     static const char *const link[] = {"length", "mass", "inertia", NULL};
+    static const range_t *const link_r[] = {&R_LENGTH, &R_MASS, &R_INERTIA};
     static const char *const drive[] = {"gear_ratio", "rotor_inertia", "torque_constant", "back_emf_constant",
                                         "resistance", NULL};
+    static const range_t *const drive_r[] = {&R_RATIO, &R_ROTOR, &R_CONSTANT, &R_CONSTANT, &R_OHM};
     static const char *const fric[] = {"viscous", NULL};
     static const char *const enc[] = {"counts_per_rev", NULL};
     yaml_node_t *root = yaml_document_get_root_node(c->doc);
     if (!root)
         return fail(c, "(file)", "%s", "is empty");
-    if (keys_exactly(c, root, "(top level)", top))
+    if (keys_of(c, root, "(top level)", top, optional))
         return -1;
     yaml_node_t *n = get(c, root, "name");
-    if (n->type != YAML_SCALAR_NODE || n->data.scalar.length == 0 || n->data.scalar.length >= sizeof d->name)
-        return fail(c, "name", "%s", "must be a text of 1 to 63 characters");
+    if (!name_ok(n))
+        return fail(c, "name", "%s", "must be a text of 1 to 63 characters (printable ASCII)");
     memcpy(d->name, n->data.scalar.value, n->data.scalar.length + 1);
     yaml_node_t *b = get(c, root, "base");
     if (b->type != YAML_SEQUENCE_NODE || b->data.sequence.items.top - b->data.sequence.items.start != 3)
@@ -193,30 +292,37 @@ static int parse(ctx_t *c, robot_desc_t *d)
     for (int i = 0; i < 3; i++) {
         char path[32];
         snprintf(path, sizeof path, "base[%d]", i);
-        if (numbers(c, node(c, b->data.sequence.items.start[i]), path, 2, d->base[i]))
+        if (numbers(c, node(c, b->data.sequence.items.start[i]), path, 2, &R_COORD, d->base[i]))
             return -1;
     }
     yaml_node_t *p = get(c, root, "platform");
-    if (keys_exactly(c, p, "platform", plat) || number(c, get(c, p, "radius"), "platform.radius", POSITIVE, &d->radius) ||
-        numbers(c, get(c, p, "joint_angles"), "platform.joint_angles", 3, d->alpha) ||
-        number(c, get(c, p, "mass"), "platform.mass", POSITIVE, &d->m3) ||
-        number(c, get(c, p, "inertia"), "platform.inertia", POSITIVE, &d->J3))
+    if (keys_exactly(c, p, "platform", plat) ||
+        number(c, get(c, p, "radius"), "platform.radius", &R_LENGTH, &d->radius) ||
+        numbers(c, get(c, p, "joint_angles"), "platform.joint_angles", 3, &R_ANGLE, d->alpha) ||
+        number(c, get(c, p, "mass"), "platform.mass", &R_MASS, &d->m3) ||
+        number(c, get(c, p, "inertia"), "platform.inertia", &R_INERTIA, &d->J3))
         return -1;
     double *const l1[] = {d->l1, d->m1, d->J1}, *const l2[] = {d->l2, d->m2, d->J2};
     double *const dr[] = {d->r, d->Jm, d->Km, d->Ke, d->Ra};
-    if (per_leg(c, get(c, root, "link1"), "link1", link, l1) || per_leg(c, get(c, root, "link2"), "link2", link, l2) ||
-        per_leg(c, get(c, root, "drive"), "drive", drive, dr))
+    if (per_leg(c, get(c, root, "link1"), "link1", link, link_r, l1) ||
+        per_leg(c, get(c, root, "link2"), "link2", link, link_r, l2) ||
+        per_leg(c, get(c, root, "drive"), "drive", drive, drive_r, dr))
         return -1;
     yaml_node_t *f = get(c, root, "friction"), *e = get(c, root, "encoder");
     double cpr;
-    if (keys_exactly(c, f, "friction", fric) || number(c, get(c, f, "viscous"), "friction.viscous", NONNEG, &d->friction) ||
-        number(c, get(c, root, "gravity"), "gravity", ANY, &d->gravity) || keys_exactly(c, e, "encoder", enc) ||
-        number(c, get(c, e, "counts_per_rev"), "encoder.counts_per_rev", POSITIVE, &cpr) ||
-        number(c, get(c, root, "supply"), "supply", POSITIVE, &d->supply))
+    if (keys_exactly(c, f, "friction", fric) ||
+        number(c, get(c, f, "viscous"), "friction.viscous", &R_FRICTION, &d->friction) ||
+        number(c, get(c, root, "gravity"), "gravity", &R_GRAVITY, &d->gravity) || keys_exactly(c, e, "encoder", enc))
+        return -1;
+    yaml_node_t *cn = get(c, e, "counts_per_rev");
+    if (number(c, cn, "encoder.counts_per_rev", &R_ANY, &cpr))
         return -1;
     if (cpr != floor(cpr) || cpr < 4 || cpr > 2147483647.0)
-        return fail(c, "encoder.counts_per_rev", "%s", "must be a whole number of counts in [4, 2^31)");
+        return fail(c, "encoder.counts_per_rev", "must be a whole number of counts in [4, 2^31), got %s",
+                    (const char *)cn->data.scalar.value);
     d->counts_per_rev = (int32_t)cpr;
+    if (number(c, get(c, root, "supply"), "supply", &R_SUPPLY, &d->supply))
+        return -1;
     if (!assembles(d))
         return fail(c, "base, platform, link1, link2", "%s",
                     "no pose near the middle of the base assembles in the working mode (elbows Delta_s(-1,-1,-1), "
@@ -224,39 +330,200 @@ static int parse(ctx_t *c, robot_desc_t *d)
     return 0;
 }
 
+/* The bytes are UTF-8 (strict: no overlong form, surrogate or code point beyond U+10FFFF) of
+ * YAML's printable characters (tab, line breaks, U+0020..U+007E, U+0085, U+00A0..U+D7FF,
+ * U+E000..U+FFFD without U+FEFF but as the first, U+10000..U+10FFFF). 0, or -1 with the reason. */
+static int text_ok(const unsigned char *s, size_t n, const char *path, char *err, unsigned errlen)
+{
+    for (size_t i = 0; i < n;) {
+        const unsigned b = s[i];
+        unsigned cp, len;
+        if (b < 0x80)
+            cp = b, len = 1;
+        else if (b >= 0xc2 && b <= 0xdf)
+            cp = b & 0x1f, len = 2;
+        else if (b >= 0xe0 && b <= 0xef)
+            cp = b & 0x0f, len = 3;
+        else if (b >= 0xf0 && b <= 0xf4)
+            cp = b & 0x07, len = 4;
+        else
+            len = 0, cp = 0;
+        int ok = len > 0 && i + len <= n;
+        for (unsigned k = 1; ok && k < len; k++) {
+            const unsigned cb = s[i + k];
+            unsigned lo = 0x80, hi = 0xbf;
+            if (k == 1 && b == 0xe0)
+                lo = 0xa0;
+            if (k == 1 && b == 0xed)
+                hi = 0x9f;
+            if (k == 1 && b == 0xf0)
+                lo = 0x90;
+            if (k == 1 && b == 0xf4)
+                hi = 0x8f;
+            ok = cb >= lo && cb <= hi;
+            cp = (cp << 6) | (cb & 0x3f);
+        }
+        if (!ok) {
+            snprintf(err, errlen, "%s: byte %zu: not UTF-8 text", path, i);
+            return -1;
+        }
+        const int printable = cp == 0x09 || cp == 0x0a || cp == 0x0d || (cp >= 0x20 && cp <= 0x7e) || cp == 0x85 ||
+                              (cp >= 0xa0 && cp <= 0xd7ff) || (cp >= 0xe000 && cp <= 0xfffd && (cp != 0xfeff || i == 0)) ||
+                              cp >= 0x10000;
+        if (!printable) {
+            snprintf(err, errlen, "%s: byte %zu: character U+%04X is not allowed (YAML takes printable text)", path, i,
+                     cp);
+            return -1;
+        }
+        i += len;
+    }
+    return 0;
+}
+
+/* The structure, event by event, before any tree is built: one document, at most MAX_DEPTH
+ * deep, no anchor, alias or tag. 0, or -1 with the reason. */
+static int events_ok(const unsigned char *buf, size_t n, const char *path, char *err, unsigned errlen)
+{
+    yaml_parser_t parser;
+    yaml_parser_initialize(&parser);
+    yaml_parser_set_encoding(&parser, YAML_UTF8_ENCODING);
+    yaml_parser_set_input_string(&parser, buf, n);
+    int rc = 0, depth = 0, docs = 0, done = 0;
+    while (!done && rc == 0) {
+        yaml_event_t ev;
+        if (!yaml_parser_parse(&parser, &ev)) {
+            snprintf(err, errlen, "%s:%zu:%zu: not YAML: %s", path, parser.problem_mark.line + 1,
+                     parser.problem_mark.column + 1, parser.problem ? parser.problem : "parse error");
+            rc = -1;
+            break;
+        }
+        const size_t line = ev.start_mark.line + 1, col = ev.start_mark.column + 1;
+        const yaml_char_t *anchor = NULL, *tag = NULL;
+        switch (ev.type) {
+        case YAML_STREAM_END_EVENT: done = 1; break;
+        case YAML_DOCUMENT_START_EVENT:
+            if (++docs > 1) {
+                snprintf(err, errlen, "%s:%zu:%zu: a second YAML document: a robot file holds one", path, line, col);
+                rc = -1;
+            }
+            break;
+        case YAML_ALIAS_EVENT:
+            snprintf(err, errlen, "%s:%zu:%zu: aliases (*%s) are not allowed: write the value out", path, line, col,
+                     (const char *)ev.data.alias.anchor);
+            rc = -1;
+            break;
+        case YAML_SCALAR_EVENT: anchor = ev.data.scalar.anchor, tag = ev.data.scalar.tag; break;
+        case YAML_SEQUENCE_START_EVENT:
+        case YAML_MAPPING_START_EVENT:
+            anchor = ev.type == YAML_SEQUENCE_START_EVENT ? ev.data.sequence_start.anchor : ev.data.mapping_start.anchor;
+            tag = ev.type == YAML_SEQUENCE_START_EVENT ? ev.data.sequence_start.tag : ev.data.mapping_start.tag;
+            if (++depth > MAX_DEPTH) {
+                snprintf(err, errlen, "%s:%zu:%zu: nested deeper than %d levels", path, line, col, MAX_DEPTH);
+                rc = -1;
+            }
+            break;
+        case YAML_SEQUENCE_END_EVENT:
+        case YAML_MAPPING_END_EVENT: depth--; break;
+        default: break;
+        }
+        if (rc == 0 && anchor) {
+            snprintf(err, errlen, "%s:%zu:%zu: anchors (&%s) are not allowed", path, line, col, (const char *)anchor);
+            rc = -1;
+        } else if (rc == 0 && tag) {
+            snprintf(err, errlen, "%s:%zu:%zu: tags (%s) are not allowed: write the plain value", path, line, col,
+                     (const char *)tag);
+            rc = -1;
+        }
+        yaml_event_delete(&ev);
+    }
+    yaml_parser_delete(&parser);
+    return rc;
+}
+
+/* The whole file, if it is a regular file of at most ROBOT_FILE_MAX bytes (a FIFO, a device or a
+ * directory is refused without reading: /dev/zero would never end). malloc'ed, or NULL. */
+static unsigned char *read_whole(const char *path, size_t *len, char *err, unsigned errlen)
+{
+    const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC); /* a FIFO's open does not wait */
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    unsigned char *buf = NULL;
+    if (fstat(fd, &st) != 0)
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+    else if (S_ISDIR(st.st_mode))
+        snprintf(err, errlen, "%s: is a directory (expected a robot description file)", path);
+    else if (!S_ISREG(st.st_mode))
+        snprintf(err, errlen, "%s: not a regular file (a FIFO, a device or a socket: refused)", path);
+    else if (st.st_size > ROBOT_FILE_MAX)
+        snprintf(err, errlen, "%s: %lld bytes: larger than the %d a robot file may be", path, (long long)st.st_size,
+                 ROBOT_FILE_MAX);
+    else if (!(buf = malloc((size_t)ROBOT_FILE_MAX + 1)))
+        snprintf(err, errlen, "%s: out of memory", path);
+    else {
+        size_t n = 0;
+        int failed = 0;
+        for (;;) { /* until the end, however the file grows meanwhile, never beyond the bound */
+            const ssize_t r = read(fd, buf + n, (size_t)ROBOT_FILE_MAX + 1 - n);
+            if (r < 0 && errno == EINTR)
+                continue;
+            if (r < 0) {
+                snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
+                failed = 1;
+                break;
+            }
+            n += (size_t)r;
+            if (r == 0 || n > (size_t)ROBOT_FILE_MAX)
+                break;
+        }
+        if (!failed && n > (size_t)ROBOT_FILE_MAX) {
+            snprintf(err, errlen, "%s: larger than the %d bytes a robot file may be", path, ROBOT_FILE_MAX);
+            failed = 1;
+        }
+        if (!failed) {
+            close(fd);
+            *len = n;
+            return buf;
+        }
+        free(buf);
+        buf = NULL;
+    }
+    close(fd);
+    return NULL;
+}
+
 int robot_load(const char *path, robot_desc_t *d, char *err, unsigned errlen)
 {
     memset(d, 0, sizeof *d);
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+    if (errlen)
+        err[0] = '\0';
+    size_t n = 0;
+    unsigned char *buf = read_whole(path, &n, err, errlen);
+    if (!buf)
         return -1;
-    }
-    /* the hash of the bytes, then the parse of the same bytes */
-    uint32_t h = 2166136261u;
-    for (int ch; (ch = fgetc(fp)) != EOF;)
-        h = (h ^ (uint32_t)ch) * 16777619u;
-    if (ferror(fp)) {
-        snprintf(err, errlen, "%s: cannot read", path);
-        fclose(fp);
-        return -1;
-    }
-    rewind(fp);
-    yaml_parser_t parser;
-    yaml_document_t doc;
-    yaml_parser_initialize(&parser);
-    yaml_parser_set_input_file(&parser, fp);
+    uint32_t h = 2166136261u; /* FNV-1a of the bytes that are parsed */
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ buf[i]) * 16777619u;
     int rc = -1;
-    if (!yaml_parser_load(&parser, &doc)) {
-        snprintf(err, errlen, "%s:%zu:%zu: not YAML: %s", path, parser.problem_mark.line + 1,
-                 parser.problem_mark.column + 1, parser.problem ? parser.problem : "parse error");
-    } else {
-        ctx_t c = {&doc, err, errlen, path};
-        rc = parse(&c, d);
-        yaml_document_delete(&doc);
+    if (text_ok(buf, n, path, err, errlen) == 0 && events_ok(buf, n, path, err, errlen) == 0) {
+        yaml_parser_t parser;
+        yaml_document_t doc;
+        yaml_parser_initialize(&parser);
+        yaml_parser_set_encoding(&parser, YAML_UTF8_ENCODING);
+        yaml_parser_set_input_string(&parser, buf, n);
+        if (!yaml_parser_load(&parser, &doc)) {
+            snprintf(err, errlen, "%s:%zu:%zu: not YAML: %s", path, parser.problem_mark.line + 1,
+                     parser.problem_mark.column + 1, parser.problem ? parser.problem : "parse error");
+        } else {
+            ctx_t c = {&doc, err, errlen, path};
+            rc = parse(&c, d);
+            yaml_document_delete(&doc);
+        }
+        yaml_parser_delete(&parser);
     }
-    yaml_parser_delete(&parser);
-    fclose(fp);
+    free(buf);
     if (rc == 0) {
         snprintf(d->path, sizeof d->path, "%s", path);
         d->hash = h;

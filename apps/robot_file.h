@@ -3,8 +3,11 @@
  * plant's parameters. Host code: parsed with libyaml; the firmware never parses (a board's
  * model is generated from the file at build time, apps/robot_gen.c).
  *
- * Every key is required and no other is allowed; a value that cannot be is refused with its key
- * path ("link1[2].mass: must be positive, got -1"). A geometry for which no pose near the base's
+ * The file's rules are robots/README.md's ("The file's rules"), the same as rrr_tools/robot.py's and
+ * tested on one corpus (tests/robot_corpus/): a regular file of at most ROBOT_FILE_MAX bytes, one
+ * YAML document of printable UTF-8, every required key and no unknown one, each number in decimal
+ * notation within its key's range; a refusal names the key path ("link1[2].mass: must be
+ * positive, got -1"). A geometry for which no pose near the base's
  * centre assembles in the working mode (Delta_s(-1,-1,-1), det A < 0) is refused too.
  */
 #ifndef RRR_ROBOT_FILE_H
@@ -14,6 +17,9 @@
 
 #include "model.h"
 #include "plant.h"
+
+/* A robot file is a regular file of at most this many bytes (rrr_tools/robot.py: MAX_BYTES). */
+#define ROBOT_FILE_MAX (1 << 20)
 
 typedef struct {
     char name[64];

@@ -55,6 +55,19 @@ robot cpr 's/counts_per_rev: 100000/counts_per_rev: 1000.5/'; refuse 2 "encoder\
 robot yaml 's/^name: .*$/name: [a/';                      refuse 2 "not YAML" $O $S $P --robot $T/yaml.yaml
 refuse 2 "No such file" $O $S $P --robot $T/none.yaml
 refuse 2 "link1\.length: .*NaN" - $B/rrr-kin --robot $T/nan.yaml ik 0.4 0.35 0
+# regular files only, of at most 1 MiB (a device or a FIFO spun at 100 % CPU for ever), in every
+# program that reads one; the rules are the corpus's (tests/robot_corpus/, test_robot_file)
+mkfifo $T/rfifo; mkdir -p $T/rdir
+head -c 1048577 /dev/zero | tr '\0' '#' > $T/big.yaml
+for f in /dev/zero $T/rfifo; do
+    refuse 2 "--robot $f: not a regular file" $O $S $P --robot $f
+    refuse 2 "--plant-robot $f: not a regular file" $O $S $P --plant-robot $f
+    refuse 2 "$f: not a regular file" - $B/rrr-kin --robot $f ik 0.4 0.35 0
+    refuse 2 "$f: not a regular file" - $B/rrr-hil-plant --pty --scenario pd --robot $f
+    [ -x $B/rrr-board-sim ] && refuse 2 "$f: not a regular file" $O $B/rrr-board-sim --scenario pd --robot $f --csv $O
+done
+refuse 2 "--robot $T/rdir: is a directory" $O $S $P --robot $T/rdir
+refuse 2 "big.yaml: 1048577 bytes: larger than the 1048576" $O $S $P --robot $T/big.yaml
 
 # ---- rrr-sim: numbers, whole and in range ----
 refuse 2 "duration.*1e\+06" $O $S $P --duration 1e16

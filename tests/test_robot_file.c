@@ -1,10 +1,12 @@
-#define _POSIX_C_SOURCE 200809L /* mkstemp, fdopen */
+#define _POSIX_C_SOURCE 200809L /* mkstemp, mkdtemp, mkfifo, fdopen */
 /* The robot description file (apps/robot_file.h): robots/paper.yaml is the paper's robot, field
  * by field, in the model and in the plant; per-leg lists reach each leg; a file carries its hash. */
 #include <math.h>
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "robot_file.h"
 #include "support.h"
@@ -96,11 +98,124 @@ static void test_per_leg_values(void **st)
     assert_true(p.friction == 0.01 && d.supply == 24);
 }
 
+/* The corpus both parsers read (tests/robot_corpus/expected.txt; tools/tests/test_robot_corpus.py
+ * runs the same list through rrr_tools/robot.py): each file accepted with the values listed, or
+ * refused with the message listed after its path. */
+static int corpus_value(const robot_desc_t *d, const char *kv)
+{
+    const char *eq = strchr(kv, '=');
+    if (!eq)
+        return 0;
+    const size_t k = (size_t)(eq - kv);
+    const char *v = eq + 1;
+    if (k == 4 && strncmp(kv, "name", 4) == 0)
+        return strcmp(d->name, v) == 0;
+    double want = strtod(v, NULL), got;
+    if (k == 13 && strncmp(kv, "platform.mass", k) == 0)
+        got = d->m3;
+    else if (k == 7 && strncmp(kv, "gravity", k) == 0)
+        got = d->gravity;
+    else if (k == 6 && strncmp(kv, "supply", k) == 0)
+        got = d->supply;
+    else if (k == 22 && strncmp(kv, "encoder.counts_per_rev", k) == 0)
+        got = d->counts_per_rev;
+    else
+        return 0;
+    return got == want;
+}
+
+static void test_corpus(void **st)
+{
+    (void)st;
+    FILE *f = fopen("tests/robot_corpus/expected.txt", "r");
+    assert_non_null(f);
+    char line[1024];
+    int n = 0, bad = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == '\n')
+            continue;
+        line[strcspn(line, "\n")] = '\0';
+        char *fields[8] = {0};
+        int nf = 0;
+        for (char *tok = strtok(line, "\t"); tok && nf < 8; tok = strtok(NULL, "\t"))
+            fields[nf++] = tok;
+        assert_true(nf >= 2);
+        char path[512], err[600];
+        snprintf(path, sizeof path, "tests/robot_corpus/%s", fields[0]);
+        robot_desc_t d;
+        const int rc = robot_load(path, &d, err, sizeof err);
+        n++;
+        if (strcmp(fields[1], "accept") == 0) {
+            if (rc != 0) {
+                print_message("%s: refused: %s\n", fields[0], err);
+                bad++;
+                continue;
+            }
+            for (int i = 2; i < nf; i++)
+                if (!corpus_value(&d, fields[i])) {
+                    print_message("%s: %s does not hold\n", fields[0], fields[i]);
+                    bad++;
+                }
+            continue;
+        }
+        assert_true(nf == 3);
+        const size_t pl = strlen(path);
+        const char *tail = err + pl;
+        if (rc == 0 || strncmp(err, path, pl) != 0) {
+            print_message("%s: %s (expected a refusal: %s)\n", fields[0], rc == 0 ? "accepted" : err, fields[2]);
+            bad++;
+            continue;
+        }
+        tail += strncmp(tail, ": ", 2) == 0 ? 2 : 1;
+        if (strncmp(tail, fields[2], strlen(fields[2])) != 0) {
+            print_message("%s: '%s', expected '%s...'\n", fields[0], tail, fields[2]);
+            bad++;
+        }
+    }
+    fclose(f);
+    assert_true(n >= 60);
+    assert_int_equal(bad, 0);
+}
+
+/* Only regular files of at most ROBOT_FILE_MAX bytes are read: a device, a FIFO or a directory
+ * is refused at once (/dev/zero and a FIFO used to spin for ever), a larger file by its size. */
+static void test_special_files(void **st)
+{
+    (void)st;
+    robot_desc_t d;
+    char err[400];
+    assert_int_equal(robot_load("/dev/zero", &d, err, sizeof err), -1);
+    assert_non_null(strstr(err, "/dev/zero: not a regular file"));
+    assert_int_equal(robot_load("tests", &d, err, sizeof err), -1);
+    assert_non_null(strstr(err, "tests: is a directory"));
+    char dir[] = "/tmp/rrr-robot-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char fifo[64], big[64];
+    snprintf(fifo, sizeof fifo, "%s/fifo", dir);
+    snprintf(big, sizeof big, "%s/big.yaml", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    assert_int_equal(robot_load(fifo, &d, err, sizeof err), -1); /* no writer: would block, or spin */
+    assert_non_null(strstr(err, "not a regular file"));
+    FILE *fp = fopen(big, "w");
+    assert_non_null(fp);
+    fputs("# ", fp);
+    for (int i = 0; i < ROBOT_FILE_MAX; i++)
+        fputc('x', fp);
+    fclose(fp);
+    assert_int_equal(robot_load(big, &d, err, sizeof err), -1);
+    assert_non_null(strstr(err, "larger than the 1048576 a robot file may be"));
+    remove(fifo);
+    remove(big);
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_paper_file_is_the_paper),
         cmocka_unit_test(test_per_leg_values),
+        cmocka_unit_test(test_corpus),
+        cmocka_unit_test(test_special_files),
     };
     return cmocka_run_group_tests_name("robot_file", tests, NULL, NULL);
 }
