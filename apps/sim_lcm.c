@@ -169,8 +169,10 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
         snprintf(reason, len, "%s in a numeric field", rrr_strerror(RRR_E_NONFINITE));
         return RRR_E_NONFINITE;
     }
+    /* SAVE and DEFAULTS decode too: the bench (rrr-hil-plant) forwards them to its board, whose
+     * main keeps the configuration in flash; a simulation refuses them (sim_lcm_apply) */
     if (!((m->type >= RRR_COMMAND_T_ARM && m->type <= RRR_COMMAND_T_CIRCLE) || m->type == RRR_COMMAND_T_ESTOP ||
-          m->type == RRR_COMMAND_T_HEARTBEAT)) {
+          m->type == RRR_COMMAND_T_HEARTBEAT || m->type == RRR_COMMAND_T_SAVE || m->type == RRR_COMMAND_T_DEFAULTS)) {
         snprintf(reason, len, "unknown command type %d", m->type);
         return RRR_E_ARG;
     }
@@ -203,6 +205,13 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
 
 rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason, size_t len)
 {
+    if (m->type == RRR_COMMAND_T_SAVE || m->type == RRR_COMMAND_T_DEFAULTS) {
+        snprintf(reason, len,
+                 "%s is for a board: it keeps the configuration in the board's flash, and a simulation has none "
+                 "(the board, or rrr-board-sim, takes it)",
+                 m->type == RRR_COMMAND_T_SAVE ? "SAVE" : "DEFAULTS");
+        return RRR_E_ARG;
+    }
     if (m->type == RRR_COMMAND_T_SCENARIO && fields_finite(m)) /* otherwise refused below */
         return apply_scenario(rt, m->scenario ? m->scenario : "", reason, len);
     rrr_cmd_t c;

@@ -58,6 +58,13 @@ BAD = [
     ("name: x\nbase: {scenario: pd, kp: 1e8}\n", "base: rrr-sim refuses the run (rrr-sim: runtime configuration"),
     ("name: x\nbase: {scenario: pd\n", "not valid YAML at line"),
     ("name: x\nbase: {scenario: pd}\nwhat: 1\n", "(top): unknown key 'what'"),
+    # expansions beyond the exec limit (they were a traceback: OSError, Argument list too long)
+    ("name: x\nbase: {scenario: pd, duration: 0.1}\nrandom: {count: 2, seed: 1, t: [0.01, 0.05], "
+     "inject: 'motor-open:1@{t:0300000.3f}'}\n", "random.inject: placeholder format '0300000.3f': a width"),
+    ("name: x\nbase: {scenario: pd, duration: 0.1}\nrandom: {count: 2, seed: 1, p: {choice: ['" + "y" * 100 + "']}, "
+     "inject: 'motor-open:1@0.01" + "{p}" * 50 + "'}\n", "random.inject: run 0: --inject expands to 5017 bytes"),
+    ("name: x\nbase: {scenario: pd, duration: 0.1}\nrandom: {count: 2, seed: 1, t: [0.01, 0.05], "
+     "inject: 'motor-open:1@{t:09999999999999999999.3f}'}\n", "random.inject: placeholder format"),
 ]
 
 

@@ -75,7 +75,7 @@ def test_command_round_trip(build, tmp_path):
     cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
     raw = f"'{sys.executable}' '{os.path.join(os.path.dirname(__file__), 'publish_raw.py')}' '{URL}'"
     p = in_netns(f"""
-'{sim}' --scenario idle --duration 7 --realtime --missed-max 50 --lcm '{URL}' > '{tmp_path}/sim.txt' &
+'{sim}' --scenario idle --duration 9 --realtime --missed-max 50 --lcm '{URL}' > '{tmp_path}/sim.txt' &
 SIM=$!
 sleep 0.8
 {cmdline} setpoint 0.40 0.45 0 --time 1 || true    # refused: not armed
@@ -87,6 +87,8 @@ sleep 0.8
 {cmdline} gains pd -1 120 || true                  # Kp <= 0
 {raw} unknown || true
 {raw} truncated || true
+{cmdline} save || true                             # for a board: a simulation has no flash
+{cmdline} defaults || true
 wait $SIM
 cat '{tmp_path}/sim.txt'
 """)
@@ -102,7 +104,9 @@ cat '{tmp_path}/sim.txt'
     assert out.count("gains: refused") == 2
     assert "raw unknown: refused: unknown command type 42" in out
     assert "raw truncated: refused: malformed command message" in out
+    assert "save: refused: SAVE is for a board: it keeps the configuration in the board's flash" in out
+    assert "defaults: refused: DEFAULTS is for a board" in out
     # the accepted setpoint moved the platform there, and no refused one changed it
     final = [l for l in out.splitlines() if l.startswith("final error")][0]
     assert float(final.split()[2]) < 0.1, final  # mm
-    assert "2 accepted, 6 refused" in out, lines  # the NaN setpoint never left rrr-cmd
+    assert "2 accepted, 8 refused" in out, lines  # the NaN setpoint never left rrr-cmd

@@ -309,8 +309,12 @@ def precheck(spec, runs, sim):
 
     def check(case):
         where, r = case
-        p = subprocess.run([sim, *r.args, "--dry-run"], capture_output=True, text=True, timeout=120, check=False,
-                           stdin=subprocess.DEVNULL)
+        try:
+            p = subprocess.run([sim, *r.args, "--dry-run"], capture_output=True, text=True, timeout=120, check=False,
+                               stdin=subprocess.DEVNULL)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            raise cli.UserError(f"{spec.src}: {where}: rrr-sim cannot be run with this command line "
+                                f"({getattr(e, 'strerror', None) or e})") from None
         return where, r, p
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:

@@ -30,6 +30,10 @@ FORBIDDEN = {"summary-json": "rrr-campaign writes each run's summary itself",
 FILE_OPTIONS = ("robot", "plant-robot", "voltages")  # paths, relative to the spec's folder
 PER_RUN = ("index", "run_seed")  # placeholders every string may use besides the drawn variables
 MAX_RUNS = 1_000_000
+# a run's command line must fit what exec takes (Linux: 128 KiB an argument, ARG_MAX in all): an
+# option's value after expansion, the whole command line, and any width in a placeholder
+MAX_VALUE = 4096
+MAX_COMMAND = 65536
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 VAR = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,31}$")
 
@@ -149,6 +153,14 @@ def _check_placeholders(src, path, v, known):
             fields = _fields(text)
         except ValueError as e:
             _fail(src, p, str(e))
+        try:
+            specs = [sp for _, f, sp, _ in string.Formatter().parse(text) if f is not None and sp]
+        except ValueError:
+            specs = []
+        for sp in specs:
+            if any(int(w) > MAX_VALUE for w in re.findall(r"\d+", sp)):
+                _fail(src, p, f"placeholder format '{sp}': a width or precision above {MAX_VALUE} (the run's command "
+                              "line must fit the exec limit)")
         for f in fields:
             base = re.split(r"[.\[!:]", f, maxsplit=1)[0]
             if base not in known:
@@ -331,7 +343,9 @@ class Spec:
                 for k, v in itertools.chain(self.base.items(), zip(keys, point), drawn.items()):
                     opts[k] = self._format(k, v, ctx)
                 self._check_onsets(index, opts)
-                out.append(Run(index, opts, variables, self._file_hashes(opts)))
+                run = Run(index, opts, variables, self._file_hashes(opts))
+                self._check_size(run)
+                out.append(run)
         return out
 
     def _file_hashes(self, opts):
@@ -358,6 +372,19 @@ class Spec:
             except UserError as e:
                 _fail(self.src, f"{self._where(k)}.{k}", str(e))
         return out
+
+    def _check_size(self, run):
+        """Every value and the whole command line within what exec takes, refused with the key."""
+        for k, v in run.options.items():
+            for one in (v if isinstance(v, list) else [v]):
+                if len(one.encode()) > MAX_VALUE:
+                    _fail(self.src, f"{self._where(k)}.{k}", f"run {run.index}: --{k} expands to {len(one.encode())} "
+                                                             f"bytes, more than the {MAX_VALUE} an option may have "
+                                                             "(the command line must fit the exec limit)")
+        n = sum(len(a.encode()) + 1 for a in run.args)
+        if n > MAX_COMMAND:
+            _fail(self.src, "(runs)", f"run {run.index}: its command line is {n} bytes, more than {MAX_COMMAND} "
+                                      "(the exec limit): fewer or shorter options")
 
     def _where(self, k):
         return "base" if k in self.base else "grid" if k in self.grid else "random"
