@@ -39,7 +39,7 @@ COV := $(B)/coverage
 coverage:
 	$(ENSURE) coverage
 	$(Q)rm -rf $(COV) && mkdir -p $(COV)
-	$(Q)$(MAKE) --no-print-directory BUILD=$(COV) OPT="-O0 --coverage" LDLIBS="-lm --coverage" \
+	$(Q)$(MAKE) --no-print-directory BUILD=$(COV) OPT="-O0 --coverage" LDLIBS="$(LDLIBS) --coverage" \
 	  $(filter-out $(COV)/tests/test_campaign $(COV)/tests/test_gains,$(TEST_SRC:tests/%.c=$(COV)/tests/%))
 	$(Q)for t in $(COV)/tests/test_*; do RRR_BUILD=$(COV) $$t > $(COV)/$$(basename $$t).log 2>&1 || \
 	  { echo "coverage: $$t failed (see $(COV)/$$(basename $$t).log)"; exit 1; }; done

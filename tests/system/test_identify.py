@@ -51,6 +51,30 @@ def fitted(build, tmp_path_factory):
     return true, out
 
 
+def test_the_deviations_cover_the_error(build, tmp_path):
+    """On the default plant (the model exact, encoder sensing) the least squares' own deviation is
+    far smaller than the error (P2[2]: 7 % off, 38 of them: the filter's bias and the quantisation
+    noise in the regressor, which it leaves out); the printed std dev, with its filter term, covers
+    every parameter's error within 2.5 of it."""
+    log = str(tmp_path / "excite.lcm")
+    run_sim(build, "--scenario", "excite", "--lcm", f"file://{log}?mode=w")
+    q = tool("rrr_tools.identify", log, "--robot", PAPER, "-o", str(tmp_path / "f.yaml"))
+    assert q.returncode == 0, q.stdout + q.stderr
+    assert "(stat.   filter)" in q.stdout and "errors-in-variables" in q.stdout, q.stdout
+    rows = {}
+    for line in q.stdout.splitlines():
+        f = line.split()
+        if len(f) == 6 and f[0][0] in "PmJDB" and f[0] != "parameter":
+            rows[f[0]] = [float(x) for x in f[1:]]
+    assert len(rows) == 15, q.stdout
+    for name, (fitted, sd, stat, filt, nominal) in rows.items():
+        err = abs(fitted - nominal)
+        assert err <= 2.5 * sd, (name, fitted, sd, nominal)
+        assert sd >= stat and sd >= filt
+    fitted, sd, stat, _, nominal = rows["P2[2]"]
+    assert abs(fitted - nominal) > 10 * stat, "the least squares' deviation alone does not cover it"
+
+
 def test_fitted_file_keeps_the_geometry(fitted):
     _, out = fitted
     f, n = robot.load(out), robot.load(PAPER)

@@ -212,6 +212,29 @@ def fit(Y, b):
     return p, sd, float(np.linalg.cond(Ys)), math.sqrt(s2)
 
 
+# The deviations. Least squares' own standard deviation (stat.) counts only the residual's
+# spread, as if each equation's error were independent and the regressor exact. Neither holds:
+# the velocities and accelerations come from a filter of the encoder readings, whose bias (the
+# Savitzky-Golay fit lags and flattens the fast harmonics) and quantisation noise (noise in the
+# regressor biases least squares towards zero, errors-in-variables) enter every equation alike.
+# Measured on the paper's robot with the model exact: P2[2] 7.3 % off with a stat. deviation 38
+# times smaller; with exact readings (--sensors ideal) still 5.6 % off, so the filter's bias is
+# most of it. Both biases change with the filter's width while the parameters do not, so the
+# tool refits at 5/6 and 7/6 of the width and takes the larger change of each parameter as its
+# filter term (filter); std dev combines the two. On that run every parameter is then within
+# 2.5 std devs of the truth (tests/system/test_identify.py), P2[2] within 0.7.
+SPREAD = (5 / 6, 7 / 6)
+DEVIATIONS_NOTE = ("std dev: the least-squares deviation (stat., independent errors and an exact regressor "
+                   "assumed) combined with the filter term (the larger change of the parameter when the filter "
+                   "is 1/6 narrower or wider), which stands for the bias of the filtered rates and the encoders' "
+                   "quantisation noise in them (errors-in-variables); see README, Identification")
+
+
+def filter_spread(p, others):
+    """The filter term of each parameter: the largest change from p among the refits."""
+    return np.max(np.abs(np.array(others) - p), axis=0)
+
+
 def fitted_robot(nominal, p):
     """The nominal description with the fitted values in (module doc)."""
     r = robot.check(nominal)
@@ -285,18 +308,25 @@ def _main(argv=None):
     h = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     if not h > 0:
         raise cli.UserError(f"{a.log}: the samples' times do not increase")
-    window = max(ORDER, int(round(a.window / h)))
     g = Geometry(nominal)
-    th, thd, thdd, y, yd, ydd, u, h = prepare(run, g, window)
     p0, B1, m3 = nominal_params(nominal)
-    Y, b = regressor(g, th, thd, thdd, y, yd, ydd, u, B1, m3)
-    p, sd, cond, rms = fit(Y, b)
-    print(f"rrr-identify: {th.shape[0]} samples ({3 * th.shape[0]} equations), 15 base parameters, "
+
+    def fit_window(w):
+        win = max(ORDER, int(round(w / h)))
+        th, thd, thdd, y, yd, ydd, u, _ = prepare(run, g, win)
+        Y, b = regressor(g, th, thd, thdd, y, yd, ydd, u, B1, m3)
+        return th.shape[0], fit(Y, b)
+
+    n, (p, sd, cond, rms) = fit_window(a.window)
+    bias = filter_spread(p, [fit_window(a.window * f)[1][0] for f in SPREAD])
+    total = np.hypot(sd, bias)
+    print(f"rrr-identify: {n} samples ({3 * n} equations), 15 base parameters, "
           f"B_s[0] fixed at {B1:.6g} N m/V and the platform's mass at {m3:.6g} kg; regressor condition "
           f"number {cond:.3g} (columns scaled); residual RMS {rms:.3g} N m")
-    print(f"{'parameter':10s} {'fitted':>12s} {'std dev':>10s} {'nominal':>12s}")
-    for name, v, s, v0 in zip(NAMES, p, sd, p0):
-        print(f"{name:10s} {v:12.6g} {s:10.2g} {v0:12.6g}")
+    print(f"{'parameter':10s} {'fitted':>12s} {'std dev':>10s} {'(stat.':>9s} {'filter)':>9s} {'nominal':>12s}")
+    for name, v, t, s, f, v0 in zip(NAMES, p, total, sd, bias, p0):
+        print(f"{name:10s} {v:12.6g} {t:10.2g} {s:9.2g} {f:9.2g} {v0:12.6g}")
+    print(DEVIATIONS_NOTE)
     fitted = fitted_robot(nominal, p)
     robot.save(fitted, a.output, header=f"# rrr-identify from {os.path.basename(a.log)} with {a.robot}: "
                                         f"cond {cond:.3g}, residual RMS {rms:.3g} N m\n")
