@@ -198,7 +198,7 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
     else if (e == RRR_E_DRIVE && rt)
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
     else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PID)
-        snprintf(reason, len, "%s: the PID needs Kd, Kp, Ki > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
+        snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
     else
         snprintf(reason, len, "%s", rrr_strerror(e));
 }

@@ -4,7 +4,8 @@ acknowledgement.
   rrr-cmd arm | disarm | stop | estop | clear | heartbeat
   rrr-cmd setpoint X Y PHI [--time T]
   rrr-cmd gains pd KP KD            (each a number or three comma-separated numbers)
-  rrr-cmd gains pid KP KI KD
+  rrr-cmd gains pid KP KI KD        (the order of rrr-sim --help; or by rrr-sim's names, in any
+  rrr-cmd gains pid --kp V --ki V --kd V       order: gains pd --kp V --kd V)
   rrr-cmd circle CX CY R W [PHI]
   rrr-cmd scenario pd|pid
 
@@ -62,6 +63,8 @@ def build(args):
     m.circle = [0.0] * 4
     m.scenario = ""
     v = args.values
+    if args.command != "gains" and any(getattr(args, k, None) is not None for k in ("kp", "ki", "kd")):
+        raise ValueError("--kp, --ki and --kd apply to the gains command")
     need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1, "estop": 0, "heartbeat": 0}
     if args.command in need and len(v) != need[args.command]:
         raise ValueError(f"{args.command} takes {need[args.command]} value(s), got {len(v)}")
@@ -70,7 +73,20 @@ def build(args):
         m.move_time = args.time
     elif args.command == "gains":
         if not v or v[0] not in ("pd", "pid"):
-            raise ValueError("gains takes 'pd KP KD' or 'pid KP KI KD'")
+            raise ValueError("gains takes 'pd KP KD' or 'pid KP KI KD' (or --kp, --ki, --kd)")
+        named = {k: getattr(args, k, None) for k in ("kp", "ki", "kd")}
+        if any(x is not None for x in named.values()):
+            want = ("kp", "kd") if v[0] == "pd" else ("kp", "ki", "kd")
+            if len(v) != 1:
+                raise ValueError("give the gains either in order (gains pid KP KI KD) or by name (--kp, --ki, "
+                                 "--kd), not both")
+            missing = [f"--{k}" for k in want if named[k] is None]
+            extra = [f"--{k}" for k in named if named[k] is not None and k not in want]
+            if missing or extra:
+                raise ValueError(f"gains {v[0]} takes {', '.join('--' + k for k in want)}"
+                                 + (f"; missing {', '.join(missing)}" if missing else "")
+                                 + (f"; {', '.join(extra)} is not a gain of {v[0]}" if extra else ""))
+            v = [v[0]] + [named[k] for k in want]
         if v[0] == "pd":
             if len(v) != 3:
                 raise ValueError("gains pd takes KP KD")
@@ -170,6 +186,9 @@ def main(argv=None):
     p.add_argument("--time", type=cli.number(0, 600, "a move time [s]"), default=0.0,
                    help="setpoint: move time [s] (0: a step)")
     p.add_argument("--key", default=None, help="sign with the HMAC key in this file (mode 0600)")
+    for k, what in (("kp", "proportional"), ("ki", "integral (pid)"), ("kd", "derivative")):
+        p.add_argument(f"--{k}", metavar="V[,V,V]", default=None,
+                       help=f"gains: the {what} gain by name, as rrr-sim's --{k} (instead of the values in order)")
     p.add_argument("command", choices=sorted(TYPES))
     p.add_argument("values", nargs="*")
     a = p.parse_args(argv)

@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from rrr_fixtures import run_sim
+from rrr_fixtures import BUILD, run_sim
 from rrr_tools import cmd, export, logio, plot
 from rrr_tools import types as T
 
@@ -131,10 +131,32 @@ def test_cmd_builds_messages():
     m = cmd.build(ns)
     assert m.law == 1 and list(m.ki) == [100.0] * 3 and list(m.kd) == [250, 250, 240]
     T.command_t.decode(m.encode())  # a valid message
+    # by rrr-sim's names, in any order: the same message as the values in rrr-sim's order Kp Ki Kd
+    ns = argparse.Namespace(command="gains", values=["pid"], seq=1, time=0, kd="250,250,240", kp="2850", ki="100")
+    m2 = cmd.build(ns)
+    assert (m2.law, list(m2.kp), list(m2.ki), list(m2.kd)) == (m.law, list(m.kp), list(m.ki), list(m.kd))
+    ns = argparse.Namespace(command="gains", values=["pd"], seq=1, time=0, kp="950", kd="120", ki=None)
+    m3 = cmd.build(ns)
+    assert m3.law == 0 and list(m3.kp) == [950.0] * 3 and list(m3.kd) == [120.0] * 3
+
+
+def test_the_gains_go_in_one_order():
+    """rrr-sim's help and rrr-cmd's take the PID gains in one order, Kp Ki Kd (they differed)."""
+    import re
+    import subprocess
+    sim = os.path.join(BUILD, "rrr-sim")
+    text = subprocess.run([sim, "--help"], capture_output=True, text=True, timeout=30).stdout
+    line = next(l for l in text.splitlines() if "--kp" in l)
+    assert re.search(r"--kp .*--ki .*--kd", line), line
+    assert "Kp 2850, Ki 100, Kd 250" in text, text
+    assert "pid KP KI KD" in cmd.__doc__ and "--kp V --ki V --kd V" in cmd.__doc__
 
 
 @pytest.mark.parametrize("argv", [["setpoint", "1", "2"], ["gains", "pid", "1", "2"], ["gains", "pq", "1", "2"],
-                                  ["circle", "1"], ["scenario"], ["setpoint", "a", "b", "c"]])
+                                  ["circle", "1"], ["scenario"], ["setpoint", "a", "b", "c"],
+                                  ["gains", "pid", "--kp", "1", "--kd", "2"], ["gains", "pd", "--kp", "1", "--ki", "1",
+                                                                               "--kd", "2"],
+                                  ["gains", "pid", "1", "2", "3", "--kp", "1"], ["arm", "--kp", "1"]])
 def test_cmd_bad_arguments(argv):
     assert cmd.main(argv) == 2
 
