@@ -108,7 +108,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove
+  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove test-targets
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
@@ -173,6 +173,7 @@ test:
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
 	$(Q)$(MAKE) --no-print-directory test-py qemu-test check-flash test-san test-memcheck lint prove
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
+	$(Q)$(MAKE) --no-print-directory test-targets
 endif
 
 # --- the target families, one fragment each ------------------------------------

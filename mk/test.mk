@@ -30,3 +30,9 @@ test-fixed: $(FIXED_SUITES:%=$(BUILD)/tests/test_%) $(BUILD)/rrr-sim
 test-py: $(APPS)
 	$(Q)RRR_BUILD=$(abspath $(BUILD)) PYTHONPATH=tests/system $(VPY) -m pytest -q -p rrr_fixtures tests/system tools/tests
 
+
+# every target make help lists is built, run or dry-run by make test (tests/targets_check.sh:
+# make run and make coverage for real, the heavy, networked, interactive or destructive ones as
+# make -n, the others where make test runs them)
+test-targets:
+	$(Q)sh tests/targets_check.sh "$(MAKE)"
