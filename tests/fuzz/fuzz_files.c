@@ -1,6 +1,6 @@
-/* libFuzzer target: the two readers of user files. The first byte chooses: 'v' the rest is a
- * voltage profile read by rrr-sim's --voltages (sim_args_parse), anything else an LCM log read
- * by the replay's reader (lcm_log_read). Either must end (a bounded read, never a spin), never
+/* libFuzzer target: the readers of user files. The first byte chooses: 'v' the rest is a
+ * voltage profile read by rrr-sim's --voltages (sim_args_parse), 'r' a robot description file
+ * (robot_load), anything else an LCM log read by the replay's reader (lcm_log_read). Either must end (a bounded read, never a spin), never
  * crash, and when it accepts, what it returns must hold: a profile's times increase, its values
  * are finite and in range; a log's events are all of the file. */
 #include <math.h>
@@ -12,6 +12,7 @@
 
 #include "cli.h"
 #include "lcm_log.h"
+#include "robot_file.h"
 #include "sim_args.h"
 
 static char path[64];
@@ -57,6 +58,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             }
         }
         sim_args_free(&a);
+    } else if (data[0] == 'r') { /* a robot description file (robots/README.md, "The file's rules") */
+        robot_desc_t d;
+        char err[600];
+        if (robot_load(path, &d, err, sizeof err) == 0) {
+            const double *v = &d.base[0][0];
+            for (size_t k = 0; k < (size_t)(&d.gravity - &d.base[0][0]) + 1; k++)
+                if (!isfinite(v[k]) || fabs(v[k]) > 1e5)
+                    abort();
+            if (!(d.m3 > 0) || !(d.supply >= 0.1 && d.supply <= 1000) || d.counts_per_rev < 4 || !d.name[0] ||
+                strlen(d.name) > 63)
+                abort();
+        } else if (!err[0] || strncmp(err, path, strlen(path)) != 0) {
+            abort(); /* a refusal names the file */
+        }
     } else {
         long events = 0, seen = 0;
         const int rc = lcm_log_read("--replay", path, count_events, &seen, &events);
