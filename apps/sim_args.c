@@ -27,7 +27,8 @@ static const char *USAGE =
     "  --circle CX,CY,R,W      pid: circle centre, radius [m], angular speed [rad/s] (0.30,0.40,0.12,pi/2)\n"
     "  --excite A,PHI,W        excite: position and orientation amplitudes [m, rad], fundamental [rad/s]\n"
     "                          (0.05,0.1,2.5133: a 2.5 s period, harmonics 1 to 9)\n"
-    "  --kp V[,V,V] --kd V[,V,V] --ki V[,V,V]   gains (pd 950/120; pid 2850/250/100)\n"
+    "  --kp V[,V,V] --ki V[,V,V] --kd V[,V,V]   gains, Kp Ki Kd as rrr-cmd gains takes them\n"
+    "                          (pd: Kp 950, Kd 120; pid: Kp 2850, Ki 100, Kd 250)\n"
     "  --tick-hz HZ            control rate, 500..20000 (default 1000)\n"
     "  --K V[,V x6]            estimator gain K (default 100)\n"
     "  --estimator euler|newton|off   discretisation of (23) (default euler; off = y frozen)\n"
@@ -496,6 +497,11 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->duration * hz > 2147483647.0) /* the tick counter and the logs count in 31 bits */
         return cli_fail("--duration %g: more ticks than a run can count at %g Hz (at most %.0f s)", c->duration, hz,
                         2147483647.0 / hz);
+    for (int k = 0; k < c->hal.nfaults; k++) /* a fault the run never reaches would count as caught at 0 mm */
+        if (c->duration > 0 && c->hal.faults[k].t >= c->duration)
+            return cli_fail("--inject (the %s one): its onset %g s is at or after the run's end (--duration %g s): "
+                            "it would never be injected",
+                            k == 0 ? "first" : k == 1 ? "second" : "third or later", c->hal.faults[k].t, c->duration);
     volts_t volts = {0, 0, NULL, NULL};
     if (c->kind == SCEN_OPENLOOP) {
         if (!a->volt_path)
