@@ -85,9 +85,16 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
     }
     printf("peak voltage        %.3f V\n", r->peak_u);
     printf("speed               %.1f simulated s per wall s\n", r->wall_seconds > 0 ? r->sim_seconds / r->wall_seconds : 0);
-    if (c->hal.realtime)
+    if (c->hal.realtime) {
+        char hist[512];
         printf("wake-up latency     mean %.1f us, p99 %.0f us, max %.1f us (after each tick's deadline)\n",
                r->wake_mean_us, r->wake_p99_us, r->wake_max_us);
+        sim_hal_format_late_hist(r->late_hist, hist, sizeof hist);
+        printf("lateness            %s (wake-ups by how late after their deadline)\n", hist);
+        printf("host stalls         %llu (a wake-up a period or more late), longest %.1f ms, %.3f s in all: "
+               "simulated time stood still, the robot's run unchanged\n",
+               (unsigned long long)r->host_stalls, 1e3 * r->host_stall_max_s, r->host_stall_total_s);
+    }
 }
 
 /* A file:// log must hold every message the run published (a full disk can cut it while LCM's

@@ -175,8 +175,9 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     if (c->kind == SCEN_OPENLOOP)
         return 0;
     rrr_config_t rc_cfg = c->rt;
-    if (!c->hal.realtime)
-        rc_cfg.check_compute_time = 0; /* host time is not the robot's: wait_tick reports overruns */
+    /* host time is not the robot's, paced or not: a tick the host ran late (or stopped) took no
+     * simulated time; the robot's own late ticks (--inject overrun) come from wait_tick */
+    rc_cfg.check_compute_time = 0;
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
         snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
@@ -219,6 +220,10 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
     res->ticks = r->rt->tick;
     res->ticks_skipped = r->rt->ticks_skipped;
     sim_hal_wake_stats(r->hal, &res->wake_mean_us, &res->wake_p99_us, &res->wake_max_us);
+    memcpy(res->late_hist, sim_hal_late_hist(r->hal), sizeof res->late_hist);
+    res->host_stalls = r->hal->stalls;
+    res->host_stall_max_s = 1e-9 * (double)r->hal->stall_max_ns;
+    res->host_stall_total_s = 1e-9 * (double)r->hal->stall_total_ns;
     res->limit_ticks = r->rt->limit_ticks;
     res->worst_tick_ns = r->rt->worst_ns;
     res->fault = r->rt->safety.fault;

@@ -77,6 +77,9 @@ typedef struct {
     real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
     double wake_mean_us, wake_p99_us, wake_max_us; /* paced: wake-up latency after the deadlines */
+    uint32_t late_hist[SIM_LATE_BINS]; /* paced: the wake-ups by lateness (sim_hal_late_edges_us) */
+    uint64_t host_stalls;    /* paced: wake-ups a period or more late: simulated time stood still */
+    double host_stall_max_s, host_stall_total_s;
 } scenario_result_t;
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */

@@ -110,6 +110,21 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
     fprintf(f, "  \"faults_injected\": %d,\n", c->hal.nfaults);
     num(f, "fault_onset_s", onset, 0);
     num(f, "extra_deviation_m", extra, 0);
+    fprintf(f, "  \"paced\": %s,\n", c->hal.realtime ? "true" : "false");
+    num(f, "wake_mean_us", c->hal.realtime ? r->wake_mean_us : NAN, 0);
+    num(f, "wake_p99_us", c->hal.realtime ? r->wake_p99_us : NAN, 0);
+    num(f, "wake_max_us", c->hal.realtime ? r->wake_max_us : NAN, 0);
+    /* the lateness histogram: late_hist[b] wake-ups in [edges[b-1], edges[b]) us (from 0, to inf) */
+    fprintf(f, "  \"late_hist_edges_us\": [");
+    for (int b = 0; b < SIM_LATE_BINS - 1; b++)
+        fprintf(f, "%s%g", b ? ", " : "", sim_hal_late_edges_us[b]);
+    fprintf(f, "],\n  \"late_hist\": [");
+    for (int b = 0; b < SIM_LATE_BINS; b++)
+        fprintf(f, "%s%u", b ? ", " : "", (unsigned)r->late_hist[b]);
+    fprintf(f, "],\n");
+    num(f, "host_stalls", (double)r->host_stalls, 0);
+    num(f, "host_stall_max_s", r->host_stall_max_s, 0);
+    num(f, "host_stall_total_s", r->host_stall_total_s, 0);
     num(f, "sim_seconds", r->sim_seconds, 0);
     num(f, "wall_seconds", r->wall_seconds, 1);
     fprintf(f, "}\n");

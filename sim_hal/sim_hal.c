@@ -243,11 +243,16 @@ static int plant_tick(sim_hal_t *s)
     return 0;
 }
 
-/* The tick boundary. Boundaries missed (a tick that ran late, injected; or, paced to the wall
- * clock, a stall of the process measured against the deadline) are skipped, never caught up
- * in a burst: the plant moves on through them with the voltages held, as a robot would, and
- * the count goes back to the runtime, which faults if it was driving and skips its clock ahead
- * by as much. */
+/* The tick boundary. Boundaries missed by a tick that ran late (injected: the robot's own
+ * overrun) are skipped, never caught up in a burst: the plant moves on through them with the
+ * voltages held, as a robot would, and the count goes back to the runtime, which faults if it
+ * was driving and skips its clock ahead by as much. Paced to the wall clock, the host's own
+ * lateness is not the robot's: a wake-up a period or more after its deadline (the process
+ * stopped, preempted, a busy machine) moves the schedule on by as much, so the plant waits for
+ * the loop and simulated time stands still through the stall; it is measured and reported. */
+const double sim_hal_late_edges_us[SIM_LATE_BINS - 1] = {10,    20,    50,    100,    200,    500,    1e3,   2e3,
+                                                         5e3,   1e4,   2e4,   5e4,    1e5,    2e5,    5e5,   1e6};
+
 /* A paced tick's wake-up latency: how late after its deadline the loop runs again. */
 static void wake_record(sim_hal_t *s, uint64_t late)
 {
@@ -257,6 +262,54 @@ static void wake_record(sim_hal_t *s, uint64_t late)
         s->wake_max_ns = late;
     const uint64_t bin = late / SIM_WAKE_BIN_NS;
     s->wake_hist[bin < SIM_WAKE_BINS ? bin : SIM_WAKE_BINS - 1]++;
+    int b = 0;
+    while (b < SIM_LATE_BINS - 1 && (double)late >= 1e3 * sim_hal_late_edges_us[b])
+        b++;
+    s->late_hist[b]++;
+}
+
+const uint32_t *sim_hal_late_hist(const sim_hal_t *s) { return s->late_hist; }
+
+static void edge_text(double us, char *buf, size_t len)
+{
+    if (us < 1e3)
+        snprintf(buf, len, "%g us", us);
+    else if (us < 1e6)
+        snprintf(buf, len, "%g ms", us / 1e3);
+    else
+        snprintf(buf, len, "%g s", us / 1e6);
+}
+
+void sim_hal_format_late_hist(const uint32_t hist[SIM_LATE_BINS], char *buf, unsigned len)
+{
+    size_t at = 0;
+    buf[0] = '\0';
+    for (int b = 0; b < SIM_LATE_BINS; b++) {
+        if (!hist[b])
+            continue;
+        char lo[16] = "", hi[16] = "", bin[40];
+        if (b > 0)
+            edge_text(sim_hal_late_edges_us[b - 1], lo, sizeof lo);
+        if (b < SIM_LATE_BINS - 1)
+            edge_text(sim_hal_late_edges_us[b], hi, sizeof hi);
+        if (b == 0)
+            snprintf(bin, sizeof bin, "< %s", hi);
+        else if (b == SIM_LATE_BINS - 1)
+            snprintf(bin, sizeof bin, ">= %s", lo);
+        else { /* "10-20 us", "500 us-1 ms" */
+            const char *sp = strchr(lo, ' ');
+            if (sp && strcmp(sp, strchr(hi, ' ')) == 0)
+                snprintf(bin, sizeof bin, "%.*s-%s", (int)(sp - lo), lo, hi);
+            else
+                snprintf(bin, sizeof bin, "%s-%s", lo, hi);
+        }
+        const int n = snprintf(buf + at, len - at, "%s%s %u", at ? ", " : "", bin, (unsigned)hist[b]);
+        if (n < 0 || (size_t)n >= len - at)
+            break;
+        at += (size_t)n;
+    }
+    if (!at)
+        snprintf(buf, len, "none");
 }
 
 void sim_hal_wake_stats(const sim_hal_t *s, double *mean_us, double *p99_us, double *max_us)
@@ -280,27 +333,29 @@ static int op_wait_tick(void *ctx)
         return -1;
     }
     const double period_ns = s->cfg.tick_period * 1e9;
-    int missed = (int)floor(s->late_ns / period_ns);
+    const int missed = (int)floor(s->late_ns / period_ns); /* the robot's late tick (injected) */
     s->late_ns = 0;
-    uint64_t deadline = s->wall_start_ns + (uint64_t)((double)s->tick * period_ns);
-    if (s->cfg.realtime) {
-        const uint64_t now = mono_ns();
-        if (now > deadline) /* boundaries that passed while the process was not running */
-            missed += (int)fmin(floor((double)(now - deadline) / period_ns), 1e6);
-    }
     for (int m = 0; m < missed; m++)
         if (plant_tick(s)) {
             s->plant_error = 1;
             return -1;
         }
     if (s->cfg.realtime) {
-        deadline = s->wall_start_ns + (uint64_t)((double)s->tick * period_ns);
+        const uint64_t deadline = s->wall_start_ns + (uint64_t)((double)s->tick * period_ns);
         struct timespec ts = {(time_t)(deadline / 1000000000ull), (long)(deadline % 1000000000ull)};
         int e;
         while ((e = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL)) != 0)
             if (e != EINTR)
                 return -1; /* the tick source failed: an error, not a spin */
-        wake_record(s, mono_ns() - deadline);
+        const uint64_t now = mono_ns(), late = now > deadline ? now - deadline : 0;
+        wake_record(s, late);
+        if ((double)late >= period_ns) { /* a boundary passed with the loop not running: the host's */
+            s->wall_start_ns += late;     /* time, not the robot's; the next deadline a period on */
+            s->stalls++;
+            s->stall_total_ns += late;
+            if (late > s->stall_max_ns)
+                s->stall_max_ns = late;
+        }
     }
     return missed;
 }

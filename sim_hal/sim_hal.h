@@ -10,8 +10,13 @@
  * generator so every run is reproducible.
  *
  * time_ns is the host's monotonic clock (plus injected lateness). A late tick
- * is reported by wait_tick as missed tick boundaries: when not paced, that is
- * the injected lateness only, since host preemption is not the robot's time.
+ * is reported by wait_tick as missed tick boundaries: that is the injected
+ * lateness only (--inject overrun=MS, the robot's own late tick), paced or not.
+ * The host is not the robot: paced to the wall clock (realtime), a host that
+ * runs the loop late (a stall of the process, a busy machine) stops simulated
+ * time for as long. The plant does not move on while the controller is not
+ * running; the schedule of deadlines moves on by the lateness instead, which is
+ * measured (sim_hal_wake_stats, sim_hal_late_hist) and never simulated.
  */
 #ifndef RRR_SIM_HAL_H
 #define RRR_SIM_HAL_H
@@ -36,6 +41,10 @@ typedef enum {
 /* the wake-up latency histogram: 2 us bins up to 10 ms (the last bin holds the rest) */
 #define SIM_WAKE_BIN_NS 2000u
 #define SIM_WAKE_BINS 5000
+/* the lateness histogram for a report: 1-2-5 bins from 10 us to 1 s (sim_hal_late_edges_us:
+ * bin b holds [edge[b-1], edge[b]), bin 0 below edge[0], the last one from 1 s on) */
+#define SIM_LATE_BINS 17
+extern const double sim_hal_late_edges_us[SIM_LATE_BINS - 1];
 
 typedef struct {
     sim_fault_kind_t kind;
@@ -88,10 +97,15 @@ typedef struct {
     int watchdog_tripped;     /* the watchdog cut the outputs at least once */
     int watchdog_cut;         /* the outputs held off by the watchdog until disable_outputs */
     double late_ns;           /* injected lateness of the current tick */
-    uint64_t wall_start_ns;
+    uint64_t wall_start_ns;   /* paced: the wall clock's time of the plant's t = 0, moved on by the
+                                 host's stalls (simulated time stood still through them) */
     /* paced: the wake-up latency after each deadline (sim_hal_wake_stats) */
     uint64_t wake_n, wake_sum_ns, wake_max_ns;
     uint32_t wake_hist[SIM_WAKE_BINS];
+    uint32_t late_hist[SIM_LATE_BINS];
+    /* paced: wake-ups a whole period or more late (the host did not run the loop through a tick
+     * boundary): how many, the longest, and the wall time they took in all [ns] */
+    uint64_t stalls, stall_max_ns, stall_total_ns;
     int plant_error;
     /* counters */
     uint64_t writes, saturations, telemetry_frames;
@@ -114,6 +128,14 @@ rrr_hal_t sim_hal_bind(sim_hal_t *s);
 /* A paced run's wake-up latency after the tick deadlines so far [us]: mean, 99th percentile
  * (to the histogram's 2 us bins), max; zeros before any paced tick. */
 void sim_hal_wake_stats(const sim_hal_t *s, double *mean_us, double *p99_us, double *max_us);
+
+/* The lateness histogram (SIM_LATE_BINS counts, edges sim_hal_late_edges_us) and the host's
+ * stalls: wake-ups a period or more late, through which simulated time stood still. */
+const uint32_t *sim_hal_late_hist(const sim_hal_t *s);
+
+/* The histogram's non-empty bins as text, "< 10 us 1890, 10-20 us 95, ..., 200-500 ms 1" (or
+ * "none" when empty), into buf of len bytes. */
+void sim_hal_format_late_hist(const uint32_t hist[SIM_LATE_BINS], char *buf, unsigned len);
 
 /* The plant's time [s]. */
 static inline double sim_hal_time(const sim_hal_t *s) { return s->plant.t; }

@@ -2,6 +2,7 @@
  * watchdog, and every fault injection. */
 #include <math.h>
 #include <string.h>
+#include <time.h>
 #include "support.h"
 #include "fault_spec.h"
 #include "sim_hal.h"
@@ -299,6 +300,49 @@ static void test_fault_overrun(void **st)
     }
 }
 
+/* Paced: a stall of the loop (30 ms here, as if the process had been stopped) is the host's time,
+ * not the robot's: no boundary reported missed, the plant one tick on, the stall measured, and
+ * the schedule moved on by it (the next ticks are not a burst of catch-up). */
+static void test_paced_stall_stops_simulated_time(void **st)
+{
+    (void)st;
+    sim_hal_config_t c;
+    sim_hal_default_config(&c);
+    c.realtime = 1;
+    rrr_hal_t h = setup(&c, NULL);
+    struct timespec after_stall = {0, 0}, end = {0, 0};
+    for (int k = 0; k < 20; k++) {
+        if (k == 10) {
+            const struct timespec ts = {0, 30000000};
+            nanosleep(&ts, NULL);
+        }
+        h.watchdog_kick(h.ctx);
+        assert_int_equal(h.wait_tick(h.ctx), 0);
+        assert_near(sim_hal_time(&S), (k + 1) * 1e-3, 1e-12);
+        if (k == 10)
+            clock_gettime(CLOCK_MONOTONIC, &after_stall);
+    }
+    clock_gettime(CLOCK_MONOTONIC, &end);
+    assert_true(S.stalls >= 1);
+    assert_true(S.stall_max_ns >= 29000000u && S.stall_total_ns >= S.stall_max_ns);
+    assert_false(S.watchdog_tripped);
+    uint32_t n = 0, late = 0;
+    for (int b = 0; b < SIM_LATE_BINS; b++) {
+        n += S.late_hist[b];
+        if (b > 0 && sim_hal_late_edges_us[b - 1] >= 2e4) /* the bins from 20 ms on */
+            late += S.late_hist[b];
+    }
+    assert_int_equal(n, 20);
+    assert_true(late >= 1);
+    /* the nine ticks after the stall took their own time: the schedule moved on, no burst of
+     * catch-up (a lower bound only: a busy host makes them longer) */
+    const double dt = (double)(end.tv_sec - after_stall.tv_sec) + 1e-9 * (double)(end.tv_nsec - after_stall.tv_nsec);
+    assert_true(dt >= 8.5e-3);
+    char text[512];
+    sim_hal_format_late_hist(S.late_hist, text, sizeof text);
+    assert_non_null(strstr(text, " ms "));
+}
+
 static void test_fault_parse(void **st)
 {
     (void)st;
@@ -337,6 +381,7 @@ int main(void)
         cmocka_unit_test(test_fault_motor_open),
         cmocka_unit_test(test_fault_sink_fail),
         cmocka_unit_test(test_fault_overrun),
+        cmocka_unit_test(test_paced_stall_stops_simulated_time),
         cmocka_unit_test(test_fault_parse),
     };
     return cmocka_run_group_tests_name("sim_hal", tests, NULL, NULL);

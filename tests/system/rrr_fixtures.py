@@ -10,10 +10,9 @@ BUILD = os.environ.get("RRR_BUILD", os.path.join(ROOT, "build"))
 
 
 
-# Paced runs here share 2 cores with the test's own Python processes: the tests that are about
-# LCM, not deadlines, pass `--missed-max 50` (up to 50 boundaries missed in one go are counted
-# and bridged, not a fault: a fresh-clone CI run measured 232 missed boundaries in a 2 s run,
-# in gaps of up to 6). test_tools.py::test_stall_on_the_wall_clock checks the strict default.
+# Paced runs here share 2 cores with the test's own Python processes. A paced simulation is not
+# hurt by that (the host's lateness stops simulated time: test_paced.py); the LCM tests still
+# pass `--missed-max 50`, harmless, from when it was.
 
 
 @pytest.fixture(scope="session")

@@ -137,34 +137,3 @@ def test_cmd_builds_messages():
                                   ["circle", "1"], ["scenario"], ["setpoint", "a", "b", "c"]])
 def test_cmd_bad_arguments(argv):
     assert cmd.main(argv) == 2
-
-
-@pytest.mark.parametrize("scenario", ["pd", "idle"])
-def test_stall_on_the_wall_clock(build, tmp_path, scenario):
-    """Paced to the wall clock, a 50 ms stall of the process (SIGSTOP) is measured: the missed
-    boundaries are counted, an overrun fault while driving (none while idle), and skipped, never
-    caught up in a burst: the record jumps over them and the run still ends on time."""
-    import signal
-    import time
-    csv = tmp_path / "rt.csv"
-    p = subprocess.Popen([os.path.join(build, "rrr-sim"), "--scenario", scenario, "--realtime", "--duration", "1.5",
-                          "--csv", str(csv), "--csv-every", "0.001"], stdout=subprocess.PIPE, text=True)
-    t0 = time.monotonic()
-    time.sleep(0.6)
-    p.send_signal(signal.SIGSTOP)
-    time.sleep(0.05)
-    p.send_signal(signal.SIGCONT)
-    out, _ = p.communicate(timeout=30)
-    wall = time.monotonic() - t0
-    assert p.returncode == 0, out
-    skipped = int(out.split("ticks skipped")[1].split()[0])
-    assert 40 <= skipped <= 200, out
-    if scenario == "pd":
-        assert "fault               tick overrun (deadline missed)" in out, out
-    else:
-        assert "fault               none" in out, out
-    run = logio.read(str(csv))
-    dt = np.diff(run["t"])
-    assert dt.max() >= 0.04, "no jump in the record: the missed ticks were caught up"
-    assert len(run["t"]) + skipped == 1501
-    assert wall < 1.5 + 0.6, wall  # on time: the stall is not added to the run
