@@ -80,16 +80,17 @@ typedef struct {
 } outcome_t;
 
 /* The loop: a tick, the next boundary from the link, its commands. Ends at the run's last tick,
- * or once faulted and the bench silent for three timeouts (at least 0.5 s). */
+ * or once the bench was silent for three timeouts (at least 0.5 s): after the fault that
+ * silence is while driving, or with the outputs off already when it was not driving. */
 static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, long nticks, double timeout_ms,
                 outcome_t *out)
 {
     rrr_hal_t *hal = &rt->hal;
     uint64_t last_frame = port->time_ns(port->ctx), safe_at = 0;
     const uint64_t give_up_ns = (uint64_t)fmax(5e8, 3 * timeout_ms * 1e6);
-    for (long n = 0; n <= nticks; n++) {
+    for (;;) {
         rrr_runtime_tick(rt);
-        if (n == nticks)
+        if ((long)link->joints.tick >= nticks) /* the run's last tick: the bench's frames are the clock */
             break;
         uint32_t before = link->rx.frames;
         const int missed = hal->wait_tick(hal->ctx);
@@ -104,6 +105,8 @@ static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, lo
         }
         if (safe_at && port->time_ns(port->ctx) - (last_frame > safe_at ? last_frame : safe_at) > give_up_ns)
             break;
+        if (!safe_at && port->time_ns(port->ctx) - last_frame > give_up_ns)
+            break; /* idle (outputs off) and the bench gone */
     }
 }
 
@@ -149,7 +152,7 @@ int main(int argc, char **argv)
     const long nticks = lround(c.duration * rr_to_double(c.rt.tick_hz));
     outcome_t o = {0, 0};
     run(&rt, &link, &port, nticks, bo.timeout_ms, &o);
-    const int lost = (long)rt.tick < nticks; /* ended early: the bench went silent or closed the link */
+    const int lost = (long)link.joints.tick < nticks; /* ended early: the bench went silent or closed the link */
     printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
     if (rt.safety.fault != RRR_OK)

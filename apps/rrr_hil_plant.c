@@ -421,6 +421,17 @@ static void print_summary(const bench_t *b, uint32_t k)
                b->auth_n.bad_tag, b->auth_n.replayed, b->auth_n.ahead, b->auth_n.unsigned_motion);
     printf("hil-plant: round trip per tick %.1f us mean, %.1f us max; final pose %.9f %.9f %.9f\n",
            b->answered > 1 ? 1e6 * b->rtt_sum / (double)(b->answered - 1) : 0.0, 1e6 * b->rtt_max, qe[6], qe[7], qe[8]);
+    if (b->sim.cfg.realtime) {
+        double mean, p99, max;
+        char hist[512];
+        sim_hal_wake_stats(&b->sim, &mean, &p99, &max);
+        sim_hal_format_late_hist(sim_hal_late_hist(&b->sim), hist, sizeof hist);
+        printf("hil-plant: wake-up latency mean %.1f us, p99 %.0f us, max %.1f us; lateness %s\n", mean, p99, max,
+               hist);
+        printf("hil-plant: host stalls %llu (a wake-up a period or more late), longest %.1f ms, %.3f s in all: the "
+               "plant and the board's ticks waited\n", (unsigned long long)b->sim.stalls,
+               1e-6 * (double)b->sim.stall_max_ns, 1e-9 * (double)b->sim.stall_total_ns);
+    }
 }
 
 int main(int argc, char **argv)
@@ -455,6 +466,9 @@ int main(int argc, char **argv)
     sim_hal_config_t hc = c->hal;
     hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     hc.ideal_sensors = 0; /* the link carries counts, as a real encoder would */
+    /* the plant's watchdog outlasts the gaps the board is allowed (--missed-max, as rrr-sim's) */
+    if (hc.watchdog_ticks > 0 && (uint32_t)hc.watchdog_ticks < c->rt.missed_max + 1u)
+        hc.watchdog_ticks = (int)c->rt.missed_max + 1;
     if (sim_hal_init(&b.sim, &hc, &c->plant, q, qd))
         return cli_fail("bad plant configuration");
     b.hal = sim_hal_bind(&b.sim);
@@ -486,10 +500,20 @@ int main(int argc, char **argv)
             break;
         if ((long)k == nticks)
             break;
-        if (b.hal.wait_tick(b.hal.ctx) < 0) {
+        /* The plant advances with the board: one tick per answered frame. Paced, a host that
+         * runs this loop late stops the plant's time with it (sim_hal.h): the board's tick is
+         * the frame, so it waits as long, and neither side sees a gap. Only the robot's own late
+         * tick (--inject overrun) is a gap: the plant moves on through it with the voltages
+         * held, and the next frame's tick number jumps by as much, as a board's timer would. */
+        const int missed = b.hal.wait_tick(b.hal.ctx);
+        if (missed < 0) {
             printf("hil-plant: the plant became singular at tick %u\n", k);
             b.link_lost = 1;
             break;
+        }
+        k += (uint32_t)missed;
+        if ((long)k >= nticks) { /* the gap ran past the end: the run's last reading */
+            k = (uint32_t)nticks - 1u;
         }
     }
     drain(&b, k);
