@@ -50,6 +50,16 @@ int cli_take_own(int argc, char **argv, const char *prog, const char *const *own
                  int (*take)(void *user, const char *name, const char *value), void *user, char **rest,
                  int *nrest);
 
+/* ---- ending a run by a signal ---- */
+/* SIGINT and SIGTERM end the run instead of the process: the loop sees cli_stop_requested() at its
+ * next tick boundary, ends there, and the program writes its summary and completes its files. A
+ * second signal of either kind ends the process at once (the handler is reset by the first). */
+void cli_stop_on_signals(void);
+/* The signal that asked the run to end (SIGINT, SIGTERM), or 0. Async-signal-safe to poll. */
+int cli_stop_requested(void);
+/* "SIGINT", "SIGTERM" (or "a signal"). */
+const char *cli_signal_name(int sig);
+
 /* ---- output files ---- */
 typedef struct {
     char path[4096], tmp[4096];

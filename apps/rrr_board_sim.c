@@ -190,6 +190,7 @@ int main(int argc, char **argv)
         return 2;
     }
     volatile double end_t = 0;
+    cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, the CSV complete */
     const int why = setjmp(run_end);
     if (why == 0) {
         for (;;) { /* the tick, its row, then the board waits for SysTick (simulated time passes) */
@@ -200,7 +201,7 @@ int main(int argc, char **argv)
             if (csv.f)
                 csv_row(&csv, &row);
             end_t = regsim.t;
-            if (regsim.t >= duration - 1e-9)
+            if (regsim.t >= duration - 1e-9 || cli_stop_requested())
                 break;
             (void)rrr_runtime_boundary(&rt, rt.hal.wait_tick(rt.hal.ctx));
         }
@@ -215,6 +216,9 @@ int main(int argc, char **argv)
         printf(" at t = %.3f s", (double)rt.safety.fault_tick * 1e-3);
     printf("\n");
     printf("register model      %s\n", regsim.first_error[0] ? regsim.first_error : "no error");
+    if (cli_stop_requested())
+        printf("stopped             by %s at t = %.3f s: the run ends there, its CSV complete\n",
+               cli_signal_name(cli_stop_requested()), (double)end_t);
     if (why == REGSIM_RESET)
         printf("watchdog reset      at %.4f s; bridges off since %.4f s\n", regsim.reset_at, regsim.bridges_off_since);
     return regsim.clock_errors || regsim.unmapped_errors ? 1 : status;

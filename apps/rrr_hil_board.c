@@ -92,10 +92,14 @@ static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, lo
         rrr_runtime_tick(rt);
         if ((long)link->joints.tick >= nticks) /* the run's last tick: the bench's frames are the clock */
             break;
+        if (cli_stop_requested())
+            break;
         uint32_t before = link->rx.frames;
         const int missed = hal->wait_tick(hal->ctx);
         if (link->rx.frames != before)
             last_frame = port->time_ns(port->ctx);
+        if (missed < 0 && cli_stop_requested())
+            break; /* the wait was cut short by the signal: not the link's silence */
         rrr_runtime_boundary(rt, missed); /* a silent or skipping link faults: outputs off */
         hal_link_commands(link, rt, apply); /* commands from the link, at the tick boundary */
         if (rt->safety.mode == RRR_MODE_FAULT && safe_at == 0) {
@@ -139,20 +143,32 @@ int main(int argc, char **argv)
     link_port_t port = serial_port(&fd);
     static hal_link_t link;
     hal_link_config_t lc = {c.hal.counts_per_rev, {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
-                            10000000000ull, 1u}; /* the first boundary: up to 10 s for the bench */
+                            100000000ull, 1u}; /* the first boundary: up to 10 s for the bench, in 0.1 s waits */
     if (hal_link_init(&link, &lc, &port) != RRR_OK)
         return cli_fail("the link's configuration: counts per revolution must be > 0 (%ld)", (long)lc.counts_per_rev);
     rrr_hal_t hal = hal_link_bind(&link);
     static rrr_runtime_t rt;
     if (start_runtime(&rt, &c, &hal))
         return 2;
-    if (hal.wait_tick(hal.ctx) < 0)
+    cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick with its summary */
+    int first = -1;
+    for (int w = 0; w < 100 && first < 0 && !cli_stop_requested(); w++)
+        first = hal.wait_tick(hal.ctx);
+    link.timeouts = 0; /* the waits for the bench to start are not the link's */
+    if (first < 0 && cli_stop_requested()) {
+        printf("hil-board: stopped by %s before the bench's first frame\n", cli_signal_name(cli_stop_requested()));
+        close(fd);
+        return 0;
+    }
+    if (first < 0)
         return cli_fail("no JOINTS frame from the bench within 10 s (or the link closed)");
     link.cfg.timeout_ns = (uint64_t)(bo.timeout_ms * 1e6);
-    const long nticks = lround(c.duration * rr_to_double(c.rt.tick_hz));
+    const long nticks = c.duration > 0 ? lround(c.duration * rr_to_double(c.rt.tick_hz)) : SCENARIO_TICKS_MAX;
     outcome_t o = {0, 0};
     run(&rt, &link, &port, nticks, bo.timeout_ms, &o);
-    const int lost = (long)link.joints.tick < nticks; /* ended early: the bench went silent or closed the link */
+    const int stopped = cli_stop_requested();
+    /* ended early, and not by a signal: the bench went silent or closed the link */
+    const int lost = !stopped && (long)link.joints.tick < nticks;
     printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
     if (rt.safety.fault != RRR_OK)
@@ -160,6 +176,9 @@ int main(int argc, char **argv)
                rrr_strerror(rt.safety.fault), o.fault_tick, 1e-6 * (double)o.silence);
     else
         printf("hil-board: fault none\n");
+    if (stopped)
+        printf("hil-board: stopped by %s at tick %u: outputs off, the run ends there\n", cli_signal_name(stopped),
+               rt.tick);
     if (lost)
         printf("hil-board: the link was lost at tick %u of %ld (%u send errors): outputs off, run incomplete\n",
                rt.tick, nticks, link.send_errors);

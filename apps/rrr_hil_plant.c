@@ -303,7 +303,7 @@ static int await_voltages(bench_t *b, uint32_t k, const uint8_t *wire, size_t n,
     uint64_t resend = t0;
     const uint64_t limit = (uint64_t)((k == 0 ? 10000.0 : b->o.answer_ms) * 1e6);
     int got = 0;
-    while (!got && now_ns() - t0 < limit) {
+    while (!got && now_ns() - t0 < limit && !(k == 0 && cli_stop_requested())) {
         int r = b->port.read(b->port.ctx, buf, sizeof buf);
         if (r < 0 && !b->o.use_pty) { /* the board closed the link (a pty's reads say nothing) */
             printf("hil-plant: the link was closed by the board at tick %u\n", k);
@@ -454,6 +454,8 @@ int main(int argc, char **argv)
     if (pr != 0)
         return pr == 1 ? 0 : 2;
     scenario_config_t *c = &a.c;
+    if (c->duration == 0 && !c->hal.realtime)
+        return cli_fail("--duration 0 (until stopped) needs a paced run (--realtime): an unpaced one would not end");
     char rt_err[256];
     if (rt_apply(&a.rt, rt_err, sizeof rt_err)) { /* before the LCM thread starts: it goes below the loop */
         cli_fail("%s", rt_err);
@@ -490,12 +492,15 @@ int main(int argc, char **argv)
         return 2;
     link_rx_init(&b.rx);
 
-    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
+    const long nticks = c->duration > 0 ? lround(c->duration * rr_to_double(c->rt.tick_hz)) : SCENARIO_TICKS_MAX;
     int silent = 0;
     uint32_t k = 0;
+    cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, summary and files complete */
     for (; (long)k <= nticks; k++) {
         if (b.o.stop_after >= 0 && (double)k * b.rec.h >= b.o.stop_after)
             break; /* the bench goes silent: the board must reach its safe state by itself */
+        if (cli_stop_requested())
+            break;
         if (!bench_tick(&b, k, &silent))
             break;
         if ((long)k == nticks)
@@ -523,6 +528,9 @@ int main(int argc, char **argv)
     if (b.rec.lcm)
         rrr_lcm_close(b.rec.lcm, NULL);
     print_summary(&b, k);
+    if (cli_stop_requested())
+        printf("hil-plant: stopped by %s at tick %u: the run ends there, its files complete\n",
+               cli_signal_name(cli_stop_requested()), k);
     close(b.fd);
     if (b.answered == 0) {
         cli_fail("no board ever answered (%ld ticks unanswered)", b.unanswered);

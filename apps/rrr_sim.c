@@ -38,6 +38,8 @@ static void on_row(void *user, const scenario_row_t *r)
         sim_path_row(o->path, r);
 }
 
+static int stop_requested(void) { return cli_stop_requested() != 0; }
+
 static void between(void *user, rrr_runtime_t *rt, double t)
 {
     outputs_t *o = user;
@@ -52,8 +54,17 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
                        : c->kind == SCEN_IDLE ? "idle"
                        : c->kind == SCEN_EXCITE ? "excite"
                                               : "openloop";
-    printf("scenario            %s (%g s at %g Hz, %s sensors)\n", name, c->duration, rr_to_double(c->rt.tick_hz),
+    char length[40];
+    if (c->duration > 0)
+        snprintf(length, sizeof length, "%g s", c->duration);
+    else
+        snprintf(length, sizeof length, "until stopped");
+    printf("scenario            %s (%s at %g Hz, %s sensors)\n", name, length, rr_to_double(c->rt.tick_hz),
            c->hal.ideal_sensors ? "ideal" : "encoder");
+    if (r->stopped)
+        printf("stopped             by %s at t = %.3f s: the run ends there, its files complete\n",
+               cli_signal_name(cli_stop_requested()), r->sim_seconds);
+    const double end = r->sim_seconds; /* the duration, or where the run was stopped */
     if (c->kind != SCEN_OPENLOOP) {
         if (r->settle_time >= 0)
             printf("settling time       %.3f s (|x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad from then on)\n",
@@ -65,14 +76,14 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
         else
             printf("final error         %.4g mm, %.4g rad\n", 1e3 * r->final_pos_err, r->final_phi_err);
         printf("RMS position error  %.4g mm over [%g, %g] s (max %.4g mm)\n", 1e3 * r->rms_pos_err, r->rms_from,
-               c->duration, 1e3 * r->max_pos_err_after);
+               end, 1e3 * r->max_pos_err_after);
         if (r->est_conv_time >= 0)
             printf("estimator converged %.3f s (every |yhat - y| <= 1e-4 from then on); final %.3g\n", r->est_conv_time,
                    r->est_err_final);
         else
             printf("estimator converged never (to 1e-4); final %.3g\n", r->est_err_final);
         printf("constraint residual %.3g m at the end, max %.3g m over [%g, %g] s\n", r->residual_final,
-               r->residual_max_after, r->rms_from, c->duration);
+               r->residual_max_after, r->rms_from, end);
         printf("worst tick compute  %.1f us\n", 1e-3 * r->worst_tick_ns);
         printf("ticks with a limit  %u of %u\n", r->limit_ticks, r->ticks);
         if (r->ticks_skipped)
@@ -127,7 +138,10 @@ static int write_summary(const sim_args_t *a, const scenario_config_t *c, const 
 {
     sim_path_t nominal = {NULL, 0, 0, -1, 0};
     char msg[256];
-    if (c->hal.nfaults > 0 && sim_summary_nominal(c, &nominal, msg, sizeof msg)) {
+    scenario_config_t twin = *c; /* the fault-free run as long as this one (stopped, or until stopped) */
+    if (r->stopped || c->duration == 0)
+        twin.duration = r->sim_seconds;
+    if (c->hal.nfaults > 0 && sim_summary_nominal(&twin, &nominal, msg, sizeof msg)) {
         sim_path_free(&nominal);
         return cli_fail("--summary-json: the fault-free run: %s", msg);
     }
@@ -139,7 +153,8 @@ static int write_summary(const sim_args_t *a, const scenario_config_t *c, const 
     cli_out_t o = {{0}, {0}, NULL};
     int rc = cli_out_open(&o, "--summary-json", a->summary_json) ? 1 : 0;
     if (rc == 0) {
-        sim_summary_write(o.f, c, r, a->scen, c->hal.nfaults > 0 ? &nominal : NULL, faulted);
+        sim_summary_write(o.f, c, r, a->scen, c->hal.nfaults > 0 ? &nominal : NULL, faulted,
+                          r->stopped ? cli_signal_name(cli_stop_requested()) : NULL);
         rc = cli_out_commit(&o, "--summary-json") ? 1 : 0;
     }
     sim_path_free(&nominal);
@@ -170,6 +185,10 @@ int main(int argc, char **argv)
         return sim_replay(a.replay_path);
     }
     scenario_config_t *c = &a.c;
+    if (c->duration == 0 && !c->hal.realtime) {
+        sim_args_free(&a);
+        return cli_fail("--duration 0 (until stopped) needs a paced run (--realtime): an unpaced one would not end");
+    }
     if (a.dry_run) { /* the set-up's refusals without the run: exit 2 as the run would */
         char why[256];
         const int bad = scenario_check(c, why, sizeof why) ? cli_fail("%s", why) : 0;
@@ -228,7 +247,10 @@ int main(int argc, char **argv)
     outputs_t out = {&csv, &lcm, a.summary_json && c->hal.nfaults > 0 ? &path : NULL};
     scenario_hooks_t hooks = {on_row, between, &out};
     scenario_result_t res;
+    cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, summary and files complete */
+    scenario_set_stop(stop_requested);
     int rc = scenario_run(c, &res, &hooks, msg, sizeof msg);
+    scenario_set_stop(NULL); /* the fault-free twin of --summary-json runs as long as this run did */
     if (rc) {
         discard_outputs(&lcm, tmp_log, &out_csv, &a);
         return cli_fail("%s", msg);

@@ -41,6 +41,10 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     }
 }
 
+static int (*stop_fn)(void);
+
+void scenario_set_stop(int (*stop)(void)) { stop_fn = stop; }
+
 typedef struct {
     const scenario_config_t *c;
     scenario_result_t *res;
@@ -128,6 +132,10 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
         r->res->ticks++;
         if (n == nticks)
             break;
+        if (stop_fn && stop_fn()) {
+            r->res->stopped = 1;
+            break;
+        }
         if (hal->wait_tick(hal->ctx) < 0)
             return -1;
     }
@@ -153,8 +161,8 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         snprintf(err, errlen, "start pose (%g, %g, %g) is unreachable", c->x0[0], c->x0[1], c->x0[2]);
         return -1;
     }
-    if (!(c->duration > 0) || !isfinite(c->duration)) {
-        snprintf(err, errlen, "duration must be a positive number of seconds");
+    if (!(c->duration >= 0) || !isfinite(c->duration) || (c->duration == 0 && c->kind == SCEN_OPENLOOP)) {
+        snprintf(err, errlen, "duration must be a positive number of seconds (0, until stopped: a closed loop)");
         return -1;
     }
     sim_hal_config_t hc = c->hal;
@@ -207,8 +215,10 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
     for (;;) {
         if (r->hooks.between)
             r->hooks.between(r->hooks.user, r->rt, sim_hal_time(r->hal));
-        if ((long)r->hal->tick >= nticks) {
-            rrr_runtime_tick(r->rt); /* the last reading, at t = duration */
+        const int stop = stop_fn && stop_fn();
+        if ((long)r->hal->tick >= nticks || stop) {
+            rrr_runtime_tick(r->rt); /* the last reading, at t = duration (or where it was stopped) */
+            res->stopped = stop && (long)r->hal->tick < nticks;
             break;
         }
         rrr_runtime_step(r->rt);
@@ -257,7 +267,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
     rrr_hal_t hal;
     if (prepare(&r, q, qd, &hal, err, errlen))
         return -1;
-    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
+    const long nticks = c->duration > 0 ? lround(c->duration * rr_to_double(c->rt.tick_hz)) : SCENARIO_TICKS_MAX;
     const double w0 = wall_now();
     const int rc = c->kind == SCEN_OPENLOOP ? run_openloop(&r, &hal, nticks) : run_closed_loop(&r, nticks);
     res->wall_seconds = wall_now() - w0;

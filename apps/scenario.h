@@ -24,7 +24,7 @@ typedef struct {
 
 typedef struct {
     scenario_kind_t kind;
-    double duration;         /* [s] */
+    double duration;         /* [s]; 0: until stopped (scenario_set_stop), at most the ticks a run counts */
     double x0[3];            /* start pose, at rest */
     rrr_traj_spec_t traj;    /* the desired motion (PD: HOLD, PID: CIRCLE by default) */
     rrr_config_t rt;         /* tick rate, law, gains, estimator, limits */
@@ -55,6 +55,11 @@ typedef struct {
     void *user;
 } scenario_hooks_t;
 
+/* A run's end on request (a signal): stop is polled at every tick boundary, and non-zero ends the
+ * run there, with the tick of that boundary's reading as its last (scenario_result_t.stopped).
+ * For the process's runs from then on; NULL (the default): never. */
+void scenario_set_stop(int (*stop)(void));
+
 typedef struct {
     double settle_time;      /* from then on |x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad (-1: never) */
     double final_pos_err;    /* |(x, y) - (x_d, y_d)| at the end [m]; x_d: the desired pose while driving,
@@ -76,6 +81,7 @@ typedef struct {
     double fault_value;
     real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
+    int stopped;             /* the stop request ended the run before its duration */
     double wake_mean_us, wake_p99_us, wake_max_us; /* paced: wake-up latency after the deadlines */
     uint32_t late_hist[SIM_LATE_BINS]; /* paced: the wake-ups by lateness (sim_hal_late_edges_us) */
     uint64_t host_stalls;    /* paced: wake-ups a period or more late: simulated time stood still */
@@ -87,6 +93,7 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 
 /* Run with hooks (may be NULL). Returns 0, or -1 with a message in err (the set-up was
  * refused: unreachable start, bad configuration, ...). */
+#define SCENARIO_TICKS_MAX 2147483647L /* the tick counter and the logs count in 31 bits */
 int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scenario_hooks_t *hooks, char *err,
                  unsigned errlen);
 

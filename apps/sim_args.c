@@ -16,8 +16,10 @@
 static const char *USAGE =
     "usage: rrr-sim --scenario openloop|pd|pid|idle|excite [options]\n"
     "       rrr-sim --replay LOG   (feed a recorded run's joint readings back through the firmware)\n"
-    "  --duration S            run time [s] (openloop 1, pd 3, pid 5, excite 20; excite: a persistently\n"
-    "                          exciting motion under PD, for rrr-identify)\n"
+    "  --duration S            run time [s] (openloop 1, pd 3, pid 5, idle 10, excite 20; excite: a\n"
+    "                          persistently exciting motion under PD, for rrr-identify). 0: until stopped\n"
+    "                          by SIGINT or SIGTERM (a paced closed loop: with --realtime); a signal ends\n"
+    "                          any run at its next tick with its summary and its files complete\n"
     "  --csv OUT               write the run as CSV (one row every --csv-every s)\n"
     "  --csv-every S           CSV row interval [s] (default 0.01)\n"
     "  --x0 X,Y,PHI            start pose, at rest (pd 0.36,0.38,0.2; pid 0.40,0.38,0.02)\n"
@@ -360,7 +362,12 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     unsigned long long n;
     switch (id) {
     case O_SCENARIO: return 0;
-    case O_DURATION: return cli_number(opt, val, 1e-6, 1e6, "a duration [s]", &c->duration);
+    case O_DURATION:
+        if (cli_number(opt, val, 0, 1e6, "a duration [s] (0: until stopped)", &c->duration))
+            return 2;
+        if (c->duration > 0 && c->duration < 1e-6)
+            return cli_fail("%s '%s': expected a duration [s] in [1e-06, 1e+06], or 0 (until stopped)", opt, val);
+        return 0;
     case O_MISSED_MAX:
         if (cli_whole(opt, val, 0, 1000, &n))
             return 2;
@@ -498,6 +505,8 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->duration * hz > 2147483647.0) /* the tick counter and the logs count in 31 bits */
         return cli_fail("--duration %g: more ticks than a run can count at %g Hz (at most %.0f s)", c->duration, hz,
                         2147483647.0 / hz);
+    if (c->duration == 0 && c->kind == SCEN_OPENLOOP)
+        return cli_fail("--duration 0 (until stopped) applies to a closed loop (pd, pid, idle, excite), not openloop");
     volts_t volts = {0, 0, NULL, NULL};
     if (c->kind == SCEN_OPENLOOP) {
         if (!a->volt_path)

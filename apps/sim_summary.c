@@ -70,11 +70,16 @@ static void num(FILE *f, const char *key, double v, int last)
 static void when(FILE *f, const char *key, double v) { num(f, key, v >= 0 ? v : NAN, 0); }
 
 void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_result_t *r, const char *scenario,
-                       const sim_path_t *nominal, const sim_path_t *faulted)
+                       const sim_path_t *nominal, const sim_path_t *faulted, const char *stopped_by)
 {
     const double hz = rr_to_double(c->rt.tick_hz);
     fprintf(f, "{\n  \"scenario\": \"%s\",\n", scenario);
-    num(f, "duration_s", c->duration, 0);
+    num(f, "duration_s", c->duration, 0); /* 0: until stopped */
+    if (stopped_by)
+        fprintf(f, "  \"stopped_by\": \"%s\",\n", stopped_by);
+    else
+        fprintf(f, "  \"stopped_by\": null,\n");
+    num(f, "end_s", r->sim_seconds, 0);
     num(f, "tick_hz", hz, 0);
     when(f, "settle_time_s", r->settle_time);
     /* as the text summary: no final error of a run that faulted (the outputs went off) */

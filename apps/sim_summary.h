@@ -25,8 +25,9 @@ void sim_path_free(sim_path_t *p);
 /* The fault-free twin of c (its faults removed) run for its path. 0, or -1 with err. */
 int sim_summary_nominal(const scenario_config_t *c, sim_path_t *p, char *err, size_t errlen);
 
-/* The summary object; nominal and faulted may be NULL (no faults injected). */
+/* The summary object; nominal and faulted may be NULL (no faults injected); stopped_by names the
+ * signal that ended the run early ("SIGINT", "SIGTERM"), or NULL. */
 void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_result_t *r, const char *scenario,
-                       const sim_path_t *nominal, const sim_path_t *faulted);
+                       const sim_path_t *nominal, const sim_path_t *faulted, const char *stopped_by);
 
 #endif

@@ -4,6 +4,7 @@
 #include <lcm/lcm.h>
 #include <pthread.h>
 #include <sched.h>
+#include <signal.h>
 #include <sodium.h>
 #include <sys/stat.h>
 #include <stdatomic.h>
@@ -498,8 +499,17 @@ rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t e
         te = pthread_attr_setschedpolicy(&attr, sp.sched_priority > 0 ? SCHED_FIFO : SCHED_OTHER);
     if (te == 0)
         te = pthread_attr_setschedparam(&attr, &sp);
+    /* SIGINT and SIGTERM go to the loop's thread, which ends the run at a tick boundary: the I/O
+     * thread starts with them blocked (it inherits the mask), and the caller's mask is restored */
+    sigset_t stops, old;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    const int masked = pthread_sigmask(SIG_BLOCK, &stops, &old) == 0;
     if (te == 0)
         te = pthread_create(&l->thread, &attr, io_thread, l);
+    if (masked)
+        pthread_sigmask(SIG_SETMASK, &old, NULL);
     pthread_attr_destroy(&attr);
     if (te != 0) {
         snprintf(err, errlen, "cannot start the LCM I/O thread");

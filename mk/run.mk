@@ -27,15 +27,19 @@ robustness:
 # --- live monitoring (a user's machine: LCM's default udpm URL) ---------------
 # Here, with no network of its own, run it only inside a private network namespace:
 #   unshare -n sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; make live'
+# LIVE_DURATION=0 runs until Ctrl-C (SIGINT: the summary, then the exit); LIVE_OPTS adds any rrr-sim
+# option (--summary-json FILE, --auth-key FILE, --rt-priority N --cpu 1, --xd ..., --kp ...).
+# A stall of the host stops the simulated robot's time: a busy machine faults nothing.
 LIVE_SCENARIO ?= pid
 LIVE_DURATION ?= 60
+LIVE_OPTS ?=
 live:
 	$(ENSURE) live
 	$(VENV_OK)
 	$(Q)$(MAKE) --no-print-directory apps
 	@echo "rrr-sim --scenario $(LIVE_SCENARIO) paced in real time on LCM's default URL; watch with"
 	@echo "  .venv/bin/rrr-monitor --text    or    make spy"
-	$(Q)$(BUILD)/rrr-sim --scenario $(LIVE_SCENARIO) --duration $(LIVE_DURATION) --realtime --lcm default
+	$(Q)$(BUILD)/rrr-sim --scenario $(LIVE_SCENARIO) --duration $(LIVE_DURATION) --realtime --lcm default $(LIVE_OPTS)
 
 types-jar: $(TYPES_JAR)
 

@@ -59,7 +59,9 @@ refuse 2 "link1\.length: .*NaN" - $B/rrr-kin --robot $T/nan.yaml ik 0.4 0.35 0
 # ---- rrr-sim: numbers, whole and in range ----
 refuse 2 "duration.*1e\+06" $O $S $P --duration 1e16
 refuse 2 "duration" $O $S $P --duration 1e300
-refuse 2 "duration" $O $S $P --duration 0
+refuse 2 "duration 0 \(until stopped\) needs a paced run" $O $S $P --duration 0
+refuse 2 "duration 0 .*closed loop" $O $S --scenario openloop --voltages $T/v.csv --duration 0 --realtime --csv $O
+refuse 2 "duration" $O $S $P --duration 1e-9
 refuse 2 "duration" $O $S $P --duration -1
 refuse 2 "duration" $O $S $P --duration nan
 refuse 2 "duration" $O $S $P --duration inf
@@ -248,6 +250,7 @@ refuse 2 "answer-timeout-ms" - $L --pty --scenario pd --answer-timeout-ms -1
 refuse 2 "stop-after" - $L --pty --scenario pd --stop-after nan
 refuse 2 "corrupt-every" - $L --pty --scenario pd --corrupt-every -3
 refuse 2 "usage" - $L --scenario pd
+refuse 2 "duration 0 \(until stopped\) needs a paced run" - $L --pty --scenario idle --duration 0
 refuse 2 "symbolic link" - $L --pty --scenario pd --csv $T/link.csv
 refuse 2 "auth-key needs --lcm" - $L --pty --scenario pd --auth-key $T/nokey
 

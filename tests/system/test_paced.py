@@ -175,3 +175,203 @@ def test_a_gap_on_the_bench_is_the_boards_gap(build, tmp_path):
     assert len(run["t"]) == len(ref["t"])
     for k in ("t", "x", "y", "phi"):
         assert np.allclose(run[k], ref[k], rtol=0, atol=1e-6), k
+
+
+# ---- a live session runs until it is stopped; a signal ends every program cleanly ----------
+
+def _wait_for(path, text, timeout=20):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if path.exists() and text in path.read_text():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"{path}: no '{text}' within {timeout} s")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_ends_rrr_sim_with_its_files(build, tmp_path, sig):
+    """rrr-sim --scenario idle --duration 0 --realtime runs until stopped; SIGINT or SIGTERM ends
+    it at a tick boundary with its summary and every file complete: the CSV, the summary JSON
+    and the file:// LCM log (read back whole: one telemetry message per tick). Before, --duration
+    0 was refused and a signal killed the process, leaving only temporary files."""
+    csv, js, log = tmp_path / "live.csv", tmp_path / "live.json", tmp_path / "live.lcm"
+    p = subprocess.Popen([os.path.join(build, "rrr-sim"), "--scenario", "idle", "--duration", "0", "--realtime",
+                          "--csv", str(csv), "--csv-every", "0.001", "--summary-json", str(js),
+                          "--lcm", f"file://{log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.2)
+    assert p.poll() is None, "ended by itself"
+    p.send_signal(sig)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, out + err
+    name = "SIGINT" if sig == signal.SIGINT else "SIGTERM"
+    assert f"stopped             by {name} at t = " in out, out
+    assert "scenario            idle (until stopped at 1000 Hz" in out and "fault               none" in out
+    s = json.loads(js.read_text())
+    assert s["stopped_by"] == name and s["duration_s"] == 0 and s["end_s"] >= 0.5
+    run = logio.read(str(csv))
+    ticks = round(s["end_s"] * 1000)
+    assert len(run["t"]) == ticks + 1 and abs(run["t"][-1] - s["end_s"]) < 1e-9
+    lrun = logio.read(str(log))
+    assert len(lrun["t"]) == ticks + 1
+    assert not [f for f in os.listdir(tmp_path) if f.startswith(".")]  # no temporary file left
+
+
+def test_duration_0_needs_a_paced_run_and_idle_lasts_10_s(build, tmp_path):
+    p = subprocess.run([os.path.join(build, "rrr-sim"), "--scenario", "idle", "--duration", "0"],
+                       capture_output=True, text=True, timeout=30)
+    assert p.returncode == 2 and "--duration 0 (until stopped) needs a paced run (--realtime)" in p.stderr
+    p = subprocess.run([os.path.join(build, "rrr-sim"), "--scenario", "openloop", "--duration", "0", "--realtime"],
+                       capture_output=True, text=True, timeout=30)
+    assert p.returncode == 2 and "applies to a closed loop" in p.stderr, p.stderr
+    h = subprocess.run([os.path.join(build, "rrr-sim"), "--help"], capture_output=True, text=True).stdout
+    assert "idle 10" in h and "0: until stopped" in h
+    p = subprocess.run([os.path.join(build, "rrr-sim"), "--scenario", "idle"], capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 0 and "scenario            idle (10 s at 1000 Hz" in p.stdout
+
+
+def test_a_signal_ends_a_live_bench(build, tmp_path):
+    """The live bench (plant --scenario idle --duration 0 --realtime, board --scenario idle
+    --duration 0) waits for commands until stopped: a command after 1 s of rest is obeyed, and
+    SIGINT to both (a terminal's Ctrl-C) ends both with exit 0, summaries, the plant's CSV whole."""
+    csv, pt, bt = tmp_path / "bench.csv", tmp_path / "plant.txt", tmp_path / "board.txt"
+    with open(pt, "w") as po, open(bt, "w") as bo:
+        plant = subprocess.Popen([os.path.join(build, "rrr-hil-plant"), "--pty", "--scenario", "idle", "--duration",
+                                  "0", "--realtime", "--csv", str(csv), "--command-at", "0.5:arm",
+                                  "--command-at", "1.5:setpoint,0.40,0.45,0,1"], stdout=po, stderr=subprocess.STDOUT)
+        try:
+            _wait_for(pt, "pty: ")
+            tty = pt.read_text().split("pty: ")[1].split()[0]
+            board = subprocess.Popen([os.path.join(build, "rrr-hil-board"), "--tty", tty, "--scenario", "idle",
+                                      "--duration", "0"], stdout=bo, stderr=subprocess.STDOUT)
+            time.sleep(3.5)  # the move (from 1.5 s of the bench's run, 1 s long) is over by then
+            assert plant.poll() is None and board.poll() is None, pt.read_text() + bt.read_text()
+            plant.send_signal(signal.SIGINT)
+            board.send_signal(signal.SIGINT)
+            assert plant.wait(timeout=30) == 0 and board.wait(timeout=30) == 0, pt.read_text() + bt.read_text()
+        finally:
+            for p in (plant, board) if "board" in locals() else (plant,):
+                if p.poll() is None:
+                    p.kill()
+                    p.wait()
+    pout, bout = pt.read_text(), bt.read_text()
+    assert "hil-plant: stopped by SIGINT at tick" in pout, pout
+    assert "hil-board: stopped by SIGINT at tick" in bout and "hil-board: fault none" in bout, bout
+    assert "commands acknowledged 2 (2 accepted)" in pout, pout
+    x = _final(pout)
+    assert abs(x[0] - TARGET[0]) < 1e-4 and abs(x[1] - TARGET[1]) < 1e-4, x
+    run = logio.read(str(csv))
+    assert len(run["t"]) > 300 and np.allclose(np.diff(run["t"]), 0.01, atol=1e-9)
+
+
+def test_a_signal_ends_rrr_board_sim_with_its_csv(build, tmp_path):
+    if not os.access(os.path.join(build, "rrr-board-sim"), os.X_OK):
+        pytest.skip("no rrr-board-sim in this build")
+    csv = tmp_path / "board.csv"
+    p = subprocess.Popen([os.path.join(build, "rrr-board-sim"), "--scenario", "pid", "--duration", "3600", "--csv",
+                          str(csv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, out + err
+    assert "stopped             by SIGTERM at t = " in out, out
+    end = float(out.split("stopped             by SIGTERM at t = ")[1].split()[0])
+    run = logio.read(str(csv))
+    assert 0 < end < 3600 and abs(run["t"][-1] - end) < 0.011
+
+
+def test_make_live_runs_its_whole_duration(build, tmp_path):
+    """make live (here inside a private network namespace: it publishes on LCM's default udpm
+    URL) takes LIVE_OPTS and runs its whole duration without a fault on a busy 2-core host,
+    where before every paced run faulted "tick overrun" within 50 ms."""
+    from test_lcm_udpm import _can_unshare, in_netns
+    from rrr_fixtures import ROOT
+    if not _can_unshare():
+        pytest.skip("needs root, unshare and ip for a private netns")
+    if os.path.realpath(build) != os.path.realpath(os.path.join(ROOT, "build")):
+        pytest.skip("make live runs the default build")
+    js = tmp_path / "live.json"
+    env = "env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS"
+    p = in_netns(f"cd '{ROOT}' && {env} make --no-print-directory live LIVE_SCENARIO=pd LIVE_DURATION=2 "
+                 f"LIVE_OPTS='--summary-json {js}'", timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
+    s = json.loads(js.read_text())
+    assert s["fault"] == "ok" and s["ticks_skipped"] == 0 and s["duration_s"] == 2 and s["end_s"] == 2, s
+    assert "fault               none" in p.stdout
+
+
+def _readme_blocks(after):
+    """The ```sh blocks of the README's paragraph that starts with `after`, as lists of commands
+    (comments stripped)."""
+    from rrr_fixtures import ROOT
+    text = open(os.path.join(ROOT, "README.md")).read()
+    text = text[text.index(after):]
+    blocks, rest = [], text
+    while len(blocks) < 2:
+        a = rest.index("```sh\n") + 6
+        b = rest.index("```", a)
+        blocks.append([ln.split("#")[0].strip() for ln in rest[a:b].splitlines() if ln.split("#")[0].strip()])
+        rest = rest[b + 3:]
+    return blocks
+
+
+def test_the_readmes_bench_commands_work_as_written(build, tmp_path):
+    """The README's two bench commands, as written (build/ the build, /dev/pts/N the pty the
+    plant prints), run the PD scenario over the link to the end: before, the README wrote
+    `rrr-hil-plant --pty`, which exits "--scenario is required"."""
+    (plant_cmd, board_cmd), _ = _readme_blocks("The hardware-in-the-loop bench, in two terminals")
+    assert plant_cmd.startswith("build/rrr-hil-plant --pty") and board_cmd.startswith("build/rrr-hil-board")
+
+    def real(cmd):
+        return cmd.replace("build/", build.rstrip("/") + "/", 1).split()
+    plant = subprocess.Popen(real(plant_cmd), cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = plant.stdout.readline()
+        assert line.startswith("pty: "), line + plant.stderr.read()
+        board = subprocess.run([a.replace("/dev/pts/N", line.split()[1]) for a in real(board_cmd)], cwd=tmp_path,
+                               capture_output=True, text=True, timeout=60)
+        out, err = plant.communicate(timeout=60)
+    finally:
+        if plant.poll() is None:
+            plant.kill()
+            plant.wait()
+    assert plant.returncode == 0 and board.returncode == 0, out + err + board.stdout + board.stderr
+    assert "hil-board: fault none" in board.stdout
+    assert len(logio.read(str(tmp_path / "hil.csv"))["t"]) == 301
+
+
+def test_the_readmes_live_bench_works_as_written(build, tmp_path):
+    """The README's live bench (LCM's default udpm URL: in a private network namespace), as
+    written: it waits for commands, rrr-cmd's arm and 1 s setpoint reach the target, Ctrl-C
+    (SIGINT) ends both sides with exit 0."""
+    from test_lcm_udpm import URL, _can_unshare, in_netns
+    from rrr_fixtures import ROOT
+    if not _can_unshare():
+        pytest.skip("needs root, unshare and ip for a private netns")
+    _, (plant_cmd, board_cmd, cmds) = _readme_blocks("The hardware-in-the-loop bench, in two terminals")
+    b = build.rstrip("/") + "/"
+    plant_cmd, board_cmd = plant_cmd.replace("build/", b, 1), board_cmd.replace("build/", b, 1)
+    cmds = cmds.replace(".venv/", os.path.join(ROOT, ".venv") + "/")
+    d = tmp_path
+    p = in_netns(f"""
+export LCM_DEFAULT_URL='{URL}'
+{plant_cmd} > '{d}/plant.txt' 2>&1 &
+P=$!
+for i in $(seq 50); do grep -q '^pty: ' '{d}/plant.txt' && break; sleep 0.1; done
+PTY=$(sed -n 's/^pty: //p' '{d}/plant.txt')
+{board_cmd.replace("/dev/pts/N", "$PTY")} > '{d}/board.txt' 2>&1 &
+B=$!
+sleep 1
+{cmds}
+sleep 2
+kill -INT $P $B
+wait $P; echo "plant exit $?"
+wait $B; echo "board exit $?"
+""", timeout=120)
+    pout, bout = (d / "plant.txt").read_text(), (d / "board.txt").read_text()
+    assert p.returncode == 0, p.stdout + p.stderr + pout + bout
+    assert "arm: accepted" in p.stdout and "setpoint: accepted" in p.stdout, p.stdout + p.stderr
+    assert "plant exit 0" in p.stdout and "board exit 0" in p.stdout, p.stdout + pout + bout
+    assert "hil-board: fault none" in bout and "stopped by SIGINT" in bout, bout
+    x = _final(pout)
+    assert abs(x[0] - TARGET[0]) < 1e-4 and abs(x[1] - TARGET[1]) < 1e-4, pout
