@@ -4,9 +4,10 @@
  * board's frames (firmware/link.h). It sends JOINTS at each tick boundary, applies
  * the VOLTAGES the board answers, and records or republishes the board's
  * TELEMETRY with the plant's truth (CSV like rrr-sim's, or LCM like rrr-sim --lcm).
- * Commands reach the board as COMMAND frames: from --command-at (TYPE setpoint with
- * X,Y,PHI,MOVE_TIME, arm, disarm, stop, clear), or from LCM's RRR_COMMAND with --lcm,
- * whose answers (the board's ACK frames) go back out on RRR_COMMAND_ACK.
+ * Commands reach the board as COMMAND frames: from --command-at (every command type, in
+ * rrr-cmd's words: bench_cmd.h), or from LCM's RRR_COMMAND with --lcm, whose answers (the
+ * board's ACK frames) go back out on RRR_COMMAND_ACK. A board takes BOARD_CMDS_PER_TICK
+ * command frames a tick (hal_link.h); more wait for the next tick.
  *
  *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL]
  *       [--truth-csv OUT] [--command-at T:TYPE[,V...]] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
@@ -20,6 +21,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench_cmd.h"
 #include "cli.h"
 #include "lcm_io.h"
 #include "link.h"
@@ -44,6 +46,7 @@ typedef struct {
     rrr_lcm_t *lcm;
     double h;
     uint32_t telemetry;
+    int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
 } record_t;
 
 static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t now_tick)
@@ -52,6 +55,7 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
     if (link_get_telemetry(pay, len, &f) != RRR_OK || now_tick - f.tick >= HIST)
         return;
     r->telemetry++;
+    r->board_mode = f.mode;
     const unsigned k = f.tick % HIST;
     scenario_row_t row = {(double)f.tick * r->h, r->q[k], r->qd[k], r->u[k], &f, NULL};
     if (r->csv.f)
@@ -60,56 +64,42 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
         rrr_lcm_push_telemetry(r->lcm, &f, (int64_t)llround(row.t * 1e6), r->q[k], r->q[k] + 3);
 }
 
-/* "T:setpoint,X,Y,PHI,MOVE" or "T:arm|disarm|stop|clear": 0, or 2 after a message. */
-static int parse_planned(const char *v, double *t, rrr_cmd_t *c)
-{
-    static const char *const expect = "expected T:setpoint,X,Y,PHI,MOVE or T:arm|disarm|stop|clear (T in [0, 1e6] s)";
-    memset(c, 0, sizeof *c);
-    const char *colon = strchr(v, ':');
-    if (!colon || cli_parse_double(v, (size_t)(colon - v), t) || !(*t >= 0 && *t <= 1e6))
-        return cli_fail("--command-at '%s': %s", v, expect);
-    const char *kind = colon + 1, *comma = strchr(kind, ',');
-    const size_t klen = comma ? (size_t)(comma - kind) : strlen(kind);
-    static const struct {
-        const char *name;
-        int type;
-    } kinds[] = {{"setpoint", RRR_CMD_SETPOINT}, {"arm", RRR_CMD_ARM}, {"disarm", RRR_CMD_DISARM},
-                 {"stop", RRR_CMD_STOP}, {"clear", RRR_CMD_CLEAR}};
-    for (unsigned k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
-        if (strlen(kinds[k].name) == klen && strncmp(kind, kinds[k].name, klen) == 0)
-            c->type = (uint8_t)kinds[k].type;
-    if (c->type == 0)
-        return cli_fail("--command-at '%s': %s", v, expect);
-    if (c->type != RRR_CMD_SETPOINT) {
-        if (comma)
-            return cli_fail("--command-at '%s': this command takes no values", v);
-        return 0;
-    }
-    double x[4];
-    char opt[40];
-    snprintf(opt, sizeof opt, "--command-at %.10s:setpoint", v);
-    if (!comma || cli_list(opt, comma + 1, 4, 0, -1e3, 1e3, "X,Y,PHI,MOVE", x))
-        return comma ? 2 : cli_fail("--command-at '%s': %s", v, expect);
-    if (!(x[3] >= 0 && x[3] <= 600))
-        return cli_fail("--command-at '%s': MOVE must be in [0, 600] s", v);
-    c->pose[0] = rr_from_double(x[0]), c->pose[1] = rr_from_double(x[1]), c->pose[2] = rr_from_double(x[2]);
-    c->move_time = rr_from_double(x[3]);
-    return 0;
-}
-
 /* The bench's options (its own; the rest are rrr-sim's scenario options). */
 typedef struct {
     const char *tty, *csv_path, *lcm_url, *truth_path, *key_path;
     int use_pty;
     unsigned long long tcp_port, corrupt_every, duplicate_every;
     double answer_ms, stop_after;
-    struct {
-        double t;
-        rrr_cmd_t c;
-        int sent;
-    } planned[8];
-    int nplanned;
+    bench_cmd_t *planned; /* --command-at, in the order given */
+    int *sent;            /* commands of each already sent */
+    int nplanned, cap;
 } opts_t;
+
+#define PLANNED_MAX 100000
+
+/* One --command-at: 0, or 2 after a message. */
+static int add_planned(opts_t *o, const char *v)
+{
+    if (o->nplanned == PLANNED_MAX)
+        return cli_fail("--command-at: at most %d", PLANNED_MAX);
+    if (o->nplanned == o->cap) {
+        const int cap = o->cap ? 2 * o->cap : 16;
+        bench_cmd_t *p = realloc(o->planned, (size_t)cap * sizeof *p);
+        if (p)
+            o->planned = p;
+        int *q = realloc(o->sent, (size_t)cap * sizeof *q);
+        if (q)
+            o->sent = q;
+        if (!p || !q)
+            return cli_fail("out of memory");
+        o->cap = cap;
+    }
+    char err[300];
+    if (bench_cmd_parse(v, &o->planned[o->nplanned], err, sizeof err))
+        return cli_fail("--command-at %s", err);
+    o->sent[o->nplanned++] = 0;
+    return 0;
+}
 
 static int take(void *user, const char *opt, const char *v)
 {
@@ -136,12 +126,8 @@ static int take(void *user, const char *opt, const char *v)
         return cli_whole(opt, v, 0, 1000000, &o->corrupt_every);
     else if (strcmp(opt, "--duplicate-every") == 0)
         return cli_whole(opt, v, 0, 1000000, &o->duplicate_every);
-    else if (o->nplanned == 8)
-        return cli_fail("--command-at: at most 8");
-    else if (parse_planned(v, &o->planned[o->nplanned].t, &o->planned[o->nplanned].c) != 0)
-        return 2;
     else
-        o->planned[o->nplanned++].sent = 0;
+        return add_planned(o, v);
     return 0;
 }
 
@@ -184,7 +170,14 @@ typedef struct {
     uint16_t fwd_link[FWD];
     int32_t fwd_lcm[FWD];
     int8_t fwd_type[FWD];
-    int nfwd, acks, acks_ok;
+    int8_t fwd_last[FWD];  /* the frame whose ack answers the LCM command (a scenario is several) */
+    int fwd_group[FWD];    /* the forwarded LCM command a frame belongs to */
+    int refused_group;     /* the last group answered early: a frame of it was refused */
+    int nfwd, ngroup, acks, acks_ok;
+    uint16_t plan_seq[FWD]; /* the --command-at frames sent, for their acks' words */
+    int plan_line[FWD];
+    uint8_t plan_type[FWD];
+    int nplan_sent;
     double rtt_sum, rtt_max;
     long answered, unanswered;
     int link_lost;
@@ -232,39 +225,95 @@ static int open_outputs(bench_t *b, double csv_every)
     return 0;
 }
 
-/* Commands for the board after the tick's JOINTS frame: the planned ones now due, and those
- * received on LCM that pass admission (refusals answered at once). */
-static void send_commands(bench_t *b, uint32_t k)
+/* A board takes this many command frames a tick (hal_link.c queues 4 and drops the rest): the
+ * bench sends no more, and the rest waits for the next tick. */
+#define BOARD_CMDS_PER_TICK 4
+
+static const char *cmd_name(unsigned type)
+{
+    static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
+                                        "?", "estop", "heartbeat", "save", "defaults"};
+    return type < sizeof names / sizeof names[0] ? names[type] : "?";
+}
+
+static void send_frame(bench_t *b, const rrr_cmd_t *c)
 {
     uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE];
-    for (int p = 0; p < b->o.nplanned; p++)
-        if (!b->o.planned[p].sent && (double)k * b->rec.h >= b->o.planned[p].t - 1e-12) {
-            size_t m = link_pack(LINK_COMMAND, b->seq++, pay, link_put_command(&b->o.planned[p].c, pay), wire, sizeof wire);
-            b->port.write(b->port.ctx, wire, m);
-            b->o.planned[p].sent = 1;
-        }
+    size_t m = link_pack(LINK_COMMAND, b->seq++, pay, link_put_command(c, pay), wire, sizeof wire);
+    b->port.write(b->port.ctx, wire, m);
+}
+
+/* The commands of one line to send now: a scenario's ARM only when the board is idle (armed or
+ * running, it goes straight to the motion, as rrr-sim's scenario command). */
+static int wanted(const bench_t *b, const bench_cmd_t *bc, int i)
+{
+    return i != bc->arm_at || b->rec.board_mode < 0 || b->rec.board_mode == RRR_MODE_IDLE;
+}
+
+/* Commands for the board after the tick's JOINTS frame: the planned ones now due, and those
+ * received on LCM that pass admission (refusals answered at once), at most
+ * BOARD_CMDS_PER_TICK frames, a line's commands in one tick. */
+static void send_commands(bench_t *b, uint32_t k)
+{
+    int budget = BOARD_CMDS_PER_TICK;
+    for (int p = 0; p < b->o.nplanned && budget > 0; p++) {
+        const bench_cmd_t *bc = &b->o.planned[p];
+        if (b->o.sent[p] || (double)k * b->rec.h < bc->t - 1e-12)
+            continue;
+        if (bc->n > budget)
+            break; /* the next tick, in order */
+        for (int i = 0; i < bc->n; i++)
+            if (wanted(b, bc, i)) {
+                const int f = b->nplan_sent++ % FWD;
+                b->plan_seq[f] = b->seq;
+                b->plan_line[f] = p;
+                b->plan_type[f] = bc->c[i].type;
+                send_frame(b, &bc->c[i]);
+                budget--;
+            }
+        b->o.sent[p] = 1;
+    }
     if (!b->rec.lcm)
         return;
     rrr_command_t lm;
     char scen[64], reason[200];
     rrr_auth_t au;
-    while (rrr_lcm_pop_command(b->rec.lcm, &lm, scen, sizeof scen, &au)) {
-        rrr_cmd_t cmd;
+    while (budget >= BENCH_CMD_MAX && rrr_lcm_pop_command(b->rec.lcm, &lm, scen, sizeof scen, &au)) {
+        bench_cmd_t bc;
+        bc.n = 1;
+        bc.arm_at = -1;
         rrr_err_t e = sim_lcm_admit(&lm, au, b->o.key_path != NULL, &b->auth_n, reason, sizeof reason);
-        if (e == RRR_OK)
-            e = sim_lcm_to_cmd(&lm, &cmd, reason, sizeof reason);
-        if (e == RRR_OK) {
-            size_t m = link_pack(LINK_COMMAND, b->seq, pay, link_put_command(&cmd, pay), wire, sizeof wire);
-            b->fwd_link[b->nfwd % FWD] = b->seq;
-            b->fwd_lcm[b->nfwd % FWD] = lm.seq;
-            b->fwd_type[b->nfwd % FWD] = lm.type;
-            b->nfwd++;
-            b->seq++;
-            b->port.write(b->port.ctx, wire, m);
-        } else {
+        if (e == RRR_OK && lm.type == RRR_COMMAND_T_SCENARIO) { /* the commands that start it, checked by the board */
+            if (bench_cmd_scenario(scen, &bc, reason, sizeof reason))
+                e = RRR_E_ARG;
+        } else if (e == RRR_OK && (lm.type == RRR_COMMAND_T_SAVE || lm.type == RRR_COMMAND_T_DEFAULTS)) {
+            memset(&bc.c[0], 0, sizeof bc.c[0]); /* for the board's configuration store */
+            bc.c[0].type = (uint8_t)lm.type;
+        } else if (e == RRR_OK) {
+            e = sim_lcm_to_cmd(&lm, &bc.c[0], reason, sizeof reason);
+        }
+        if (e != RRR_OK) {
             rrr_command_ack_t ak = {(int64_t)((double)k * b->rec.h * 1e6), lm.seq, lm.type, 0, (int8_t)e, NULL};
             rrr_lcm_push_ack(b->rec.lcm, &ak, reason);
+            continue;
         }
+        int last = -1;
+        for (int i = 0; i < bc.n; i++)
+            if (wanted(b, &bc, i))
+                last = i;
+        for (int i = 0; i < bc.n; i++) {
+            if (!wanted(b, &bc, i))
+                continue;
+            const int f = b->nfwd++ % FWD;
+            b->fwd_link[f] = b->seq;
+            b->fwd_lcm[f] = lm.seq;
+            b->fwd_type[f] = lm.type;
+            b->fwd_last[f] = i == last;
+            b->fwd_group[f] = b->ngroup;
+            send_frame(b, &bc.c[i]);
+            budget--;
+        }
+        b->ngroup++;
     }
 }
 
@@ -277,9 +326,28 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
     b->acks++;
     if (ak.result == RRR_OK)
         b->acks_ok++;
-    printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
+    int line = -1;
+    uint8_t type = 0;
+    for (int f = b->nplan_sent - 1; f >= 0 && f >= b->nplan_sent - FWD; f--)
+        if (b->plan_seq[f % FWD] == ak.cmd_seq) {
+            line = b->plan_line[f % FWD];
+            type = b->plan_type[f % FWD];
+            break;
+        }
+    if (line >= 0) /* which --command-at (its time, its place on the command line) and which command */
+        printf("hil-plant: ack of command frame %u (%s of --command-at #%d at %g s): %s\n", ak.cmd_seq,
+               cmd_name(type), line + 1, b->o.planned[line].t, rrr_strerror((rrr_err_t)ak.result));
+    else
+        printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
     for (int f = b->nfwd - 1; f >= 0 && f >= b->nfwd - FWD; f--) /* the newest match */
         if (b->fwd_link[f % FWD] == ak.cmd_seq && b->rec.lcm) {
+            /* a command of several frames (a scenario) is answered once: by its first refusal, or
+             * by its last frame's answer */
+            const int g = b->fwd_group[f % FWD];
+            if (g == b->refused_group || (!b->fwd_last[f % FWD] && ak.result == RRR_OK))
+                break;
+            if (!b->fwd_last[f % FWD])
+                b->refused_group = g;
             char reason[200];
             rrr_command_t lm;
             memset(&lm, 0, sizeof lm);
@@ -439,6 +507,8 @@ int main(int argc, char **argv)
     cli_set_program("rrr-hil-plant");
     signal(SIGPIPE, SIG_IGN); /* a closed peer is a lost link (a write error), not a silent death */
     static bench_t b;
+    b.rec.board_mode = -1; /* no telemetry yet */
+    b.refused_group = -1;
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest)
         return cli_fail("out of memory");

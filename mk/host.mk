@@ -77,7 +77,7 @@ $(BUILD)/rrr-hil-board: $(BUILD)/obj/apps/rrr_hil_board.o $(HIL_COMMON) $(BUILD)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
-$(BUILD)/rrr-hil-plant: $(BUILD)/obj/apps/rrr_hil_plant.o $(HIL_COMMON) $(BUILD)/obj/apps/sim_csv.o \
+$(BUILD)/rrr-hil-plant: $(BUILD)/obj/apps/rrr_hil_plant.o $(BUILD)/obj/apps/bench_cmd.o $(HIL_COMMON) $(BUILD)/obj/apps/sim_csv.o \
   $(BUILD)/obj/apps/sim_lcm.o $(BUILD)/libhost.a \
   $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")

@@ -246,6 +246,16 @@ refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:frob
 refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:setpoint,0.4,0.4
 refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:setpoint,0.4,,0.4,0
 refuse 2 "command-at" - $L --pty --scenario pd --command-at 1:arm,3
+refuse 2 "command-at '1:frob': unknown command 'frob' \(expected one of arm, .*scenario\)" - $L --pty --scenario pd --command-at 1:frob
+refuse 2 "command-at '1:move,0.4,0.45,0,0': move's MOVE must be > 0" - $L --pty --scenario pd --command-at 1:move,0.4,0.45,0,0
+refuse 2 "command-at '1:setpoint,0.4,0.45,0,700': setpoint's MOVE" - $L --pty --scenario pd --command-at 1:setpoint,0.4,0.45,0,700
+refuse 2 "command-at '1:circle,1,2': circle takes CX,CY,R,W\[,PHI\]" - $L --pty --scenario pd --command-at 1:circle,1,2
+refuse 2 "command-at '1:gains,pid,1,2': gains takes pd,KP,KD or pid,KP,KI,KD" - $L --pty --scenario pd --command-at 1:gains,pid,1,2
+refuse 2 "command-at '1:gains,pd,1/2,3': gain '1/2'" - $L --pty --scenario pd --command-at 1:gains,pd,1/2,3
+refuse 2 "command-at '1:gains,pd,nan,3': gain 'nan'" - $L --pty --scenario pd --command-at 1:gains,pd,nan,3
+refuse 2 "command-at '1:scenario,foo': scenario 'foo': expected pd or pid" - $L --pty --scenario pd --command-at 1:scenario,foo
+refuse 2 "command-at '1:stop,': .*no empty field" - $L --pty --scenario pd --command-at 1:stop,
+refuse 2 "command-at '1:heartbeat,1': heartbeat takes no values" - $L --pty --scenario pd --command-at 1:arm --command-at 1:heartbeat,1
 refuse 2 "answer-timeout-ms" - $L --pty --scenario pd --answer-timeout-ms -1
 refuse 2 "stop-after" - $L --pty --scenario pd --stop-after nan
 refuse 2 "corrupt-every" - $L --pty --scenario pd --corrupt-every -3

@@ -375,3 +375,93 @@ wait $B; echo "board exit $?"
     assert "hil-board: fault none" in bout and "stopped by SIGINT" in bout, bout
     x = _final(pout)
     assert abs(x[0] - TARGET[0]) < 1e-4 and abs(x[1] - TARGET[1]) < 1e-4, pout
+
+
+# ---- the bench's --command-at: every command type, as many as needed -----------------------
+
+def _acks(plant_out):
+    """[(command, --command-at's number, result)] from the plant's ack lines, in order."""
+    import re
+    return [(m.group(1), int(m.group(2)), m.group(3)) for m in
+            re.finditer(r"ack of command frame \d+ \((\w+) of --command-at #(\d+) at [0-9.e+-]+ s\): (.*)", plant_out)]
+
+
+def test_bench_command_at_takes_every_command_type(build, tmp_path):
+    """--command-at in rrr-cmd's words, every type the runtime knows, more than 8 of them and
+    more at one time than the board takes in a tick (4: the rest go the next tick, none is
+    dropped); each is answered by the board, in order, with its result. Before, --command-at
+    took setpoint, arm, disarm, stop and clear only, at most 8."""
+    seq = ["0.2:arm", "0.3:gains,pd,950,120", "0.5:move,0.40,0.45,0,1", "2.0:stop", "2.1:estop", "2.2:arm",
+           "2.3:clear", "2.4:heartbeat", "2.5:save", "2.5:defaults", "2.6:arm", "2.6:gains,pid,2850,100,250/250/240",
+           "2.7:setpoint,0.38,0.43,0,1", "2.7:circle,1,1,0.1,1", "4:disarm"] + ["4.1:heartbeat"] * 10
+    args = ["--scenario", "idle", "--duration", "4.5"]
+    pout, bout, _ = _bench(build, tmp_path, [*args, *[a for c in seq for a in ("--command-at", c)]], args)
+    want = [("arm", "ok"), ("gains", "ok"), ("setpoint", "ok"), ("stop", "ok"), ("estop", "ok"),
+            ("arm", "not allowed in the current mode"), ("clear", "ok"), ("heartbeat", "ok"),
+            ("save", "argument out of range"), ("defaults", "argument out of range"),  # a board's flash: not here
+            ("arm", "ok"), ("gains", "ok"), ("setpoint", "ok"), ("circle", "pose unreachable by the legs"),
+            ("disarm", "ok")] + [("heartbeat", "ok")] * 10
+    got = _acks(pout)
+    assert [(c, r) for c, _, r in got] == want, pout
+    assert [n for _, n, _ in got] == list(range(1, len(seq) + 1))
+    assert f"commands acknowledged {len(seq)} ({len(seq) - 4} accepted)" in pout, pout
+    assert "hil-board: fault none" in bout, bout
+    x = _final(pout)  # the PID's 1 s move to (0.38, 0.43), then disarmed at rest
+    assert abs(x[0] - 0.38) < 1e-3 and abs(x[1] - 0.43) < 1e-3, x
+
+
+def test_bench_scenario_command(build, tmp_path):
+    """--command-at T:scenario,pd: the paper's PD step with its gains, armed first (the board is
+    idle), as rrr-sim's scenario command: the target without a fault."""
+    args = ["--scenario", "idle", "--duration", "2"]
+    pout, bout, _ = _bench(build, tmp_path, [*args, "--command-at", "0:scenario,pd"], args)
+    assert [(c, r) for c, _, r in _acks(pout)] == [("gains", "ok"), ("arm", "ok"), ("setpoint", "ok")], pout
+    assert "hil-board: fault none" in bout, bout
+    x = _final(pout)
+    assert abs(x[0] - 0.45) < 1e-4 and abs(x[1] - 0.51) < 1e-4 and abs(x[2]) < 1e-3, x
+
+
+def test_bench_scenario_after_a_rest(build, tmp_path):
+    """The PID scenario commanded after 0.5 s at rest, idle at its start pose, arms and runs the
+    circle without a fault. Fails until the stale-encoder rule is fixed on main (issue 30's first
+    part: the first tick drives more than 1 V after more than 0.1 s of an unchanged reading)."""
+    args = ["--scenario", "idle", "--duration", "2", "--x0", "0.40,0.38,0.02"]
+    pout, bout, _ = _bench(build, tmp_path, [*args, "--command-at", "0.5:scenario,pid"], args)
+    assert [(c, r) for c, _, r in _acks(pout)] == [("gains", "ok"), ("arm", "ok"), ("circle", "ok")], pout
+    assert "hil-board: fault none" in bout, bout
+
+
+def test_bench_forwards_every_lcm_command(build, tmp_path):
+    """Over LCM (udpm, private namespace) the bench forwards what rrr-cmd sends: arm, gains, a
+    1 s setpoint, stop, and the scenario command (its gains, arm and motion, answered once), as
+    rrr-sim takes them: the PID's circle from idle after the stop, then the PD's step from the
+    running circle, to its target. Before, `rrr-cmd scenario pd` on the bench was "unknown
+    command type 8"."""
+    from test_lcm_udpm import URL, _can_unshare, in_netns
+    from rrr_fixtures import ROOT
+    if not _can_unshare():
+        pytest.skip("needs root, unshare and ip for a private netns")
+    d, cmd = tmp_path, os.path.join(ROOT, ".venv", "bin", "rrr-cmd") + f" --lcm '{URL}'"
+    p = in_netns(f"""
+'{build}/rrr-hil-plant' --pty --scenario idle --duration 0 --realtime --lcm '{URL}' > '{d}/plant.txt' 2>&1 &
+P=$!
+for i in $(seq 50); do grep -q '^pty: ' '{d}/plant.txt' && break; sleep 0.1; done
+'{build}/rrr-hil-board' --tty $(sed -n 's/^pty: //p' '{d}/plant.txt') --scenario idle --duration 0 > '{d}/board.txt' 2>&1 &
+B=$!
+sleep 0.5
+{cmd} arm; {cmd} gains pd 950 120; {cmd} setpoint 0.40 0.45 0 --time 1; sleep 1.5; {cmd} stop
+{cmd} scenario pid; sleep 0.5
+{cmd} scenario pd; sleep 1.5
+kill -INT $P $B; wait $P; wait $B
+""", timeout=120)
+    pout, bout = (d / "plant.txt").read_text(), (d / "board.txt").read_text()
+    out = p.stdout
+    assert p.returncode == 0, out + p.stderr + pout + bout
+    for c in ("arm", "gains", "setpoint", "stop", "scenario"):
+        assert f"{c}: accepted" in out, out + pout
+    assert out.count("scenario: accepted") == 2, out
+    assert "commands acknowledged 9 (9 accepted); LCM commands forwarded 9" in pout, pout  # 4, 3 and 2 frames
+    assert "LCM commands forwarded" in pout
+    assert "hil-board: fault none" in bout, bout
+    x = _final(pout)
+    assert abs(x[0] - 0.45) < 1e-4 and abs(x[1] - 0.51) < 1e-4, pout
