@@ -4,9 +4,10 @@
  * board's frames (firmware/link.h). It sends JOINTS at each tick boundary, applies
  * the VOLTAGES the board answers, and records or republishes the board's
  * TELEMETRY with the plant's truth (CSV like rrr-sim's, or LCM like rrr-sim --lcm).
- * Commands reach the board as COMMAND frames: from --command-at (TYPE setpoint with
- * X,Y,PHI,MOVE_TIME, arm, disarm, stop, clear), or from LCM's RRR_COMMAND with --lcm,
- * whose answers (the board's ACK frames) go back out on RRR_COMMAND_ACK.
+ * Commands reach the board as COMMAND frames: from --command-at (every command type, in
+ * rrr-cmd's words: bench_cmd.h), or from LCM's RRR_COMMAND with --lcm, whose answers (the
+ * board's ACK frames) go back out on RRR_COMMAND_ACK. A board takes BOARD_CMDS_PER_TICK
+ * command frames a tick (hal_link.h); more wait for the next tick.
  *
  *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL]
  *       [--truth-csv OUT] [--command-at T:TYPE[,V...]] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
@@ -20,6 +21,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench_cmd.h"
 #include "cli.h"
 #include "lcm_io.h"
 #include "link.h"
@@ -44,6 +46,7 @@ typedef struct {
     rrr_lcm_t *lcm;
     double h;
     uint32_t telemetry;
+    int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
 } record_t;
 
 static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t now_tick)
@@ -52,6 +55,7 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
     if (link_get_telemetry(pay, len, &f) != RRR_OK || now_tick - f.tick >= HIST)
         return;
     r->telemetry++;
+    r->board_mode = f.mode;
     const unsigned k = f.tick % HIST;
     scenario_row_t row = {(double)f.tick * r->h, r->q[k], r->qd[k], r->u[k], &f, NULL};
     if (r->csv.f)
@@ -60,56 +64,42 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
         rrr_lcm_push_telemetry(r->lcm, &f, (int64_t)llround(row.t * 1e6), r->q[k], r->q[k] + 3);
 }
 
-/* "T:setpoint,X,Y,PHI,MOVE" or "T:arm|disarm|stop|clear": 0, or 2 after a message. */
-static int parse_planned(const char *v, double *t, rrr_cmd_t *c)
-{
-    static const char *const expect = "expected T:setpoint,X,Y,PHI,MOVE or T:arm|disarm|stop|clear (T in [0, 1e6] s)";
-    memset(c, 0, sizeof *c);
-    const char *colon = strchr(v, ':');
-    if (!colon || cli_parse_double(v, (size_t)(colon - v), t) || !(*t >= 0 && *t <= 1e6))
-        return cli_fail("--command-at '%s': %s", v, expect);
-    const char *kind = colon + 1, *comma = strchr(kind, ',');
-    const size_t klen = comma ? (size_t)(comma - kind) : strlen(kind);
-    static const struct {
-        const char *name;
-        int type;
-    } kinds[] = {{"setpoint", RRR_CMD_SETPOINT}, {"arm", RRR_CMD_ARM}, {"disarm", RRR_CMD_DISARM},
-                 {"stop", RRR_CMD_STOP}, {"clear", RRR_CMD_CLEAR}};
-    for (unsigned k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
-        if (strlen(kinds[k].name) == klen && strncmp(kind, kinds[k].name, klen) == 0)
-            c->type = (uint8_t)kinds[k].type;
-    if (c->type == 0)
-        return cli_fail("--command-at '%s': %s", v, expect);
-    if (c->type != RRR_CMD_SETPOINT) {
-        if (comma)
-            return cli_fail("--command-at '%s': this command takes no values", v);
-        return 0;
-    }
-    double x[4];
-    char opt[40];
-    snprintf(opt, sizeof opt, "--command-at %.10s:setpoint", v);
-    if (!comma || cli_list(opt, comma + 1, 4, 0, -1e3, 1e3, "X,Y,PHI,MOVE", x))
-        return comma ? 2 : cli_fail("--command-at '%s': %s", v, expect);
-    if (!(x[3] >= 0 && x[3] <= 600))
-        return cli_fail("--command-at '%s': MOVE must be in [0, 600] s", v);
-    c->pose[0] = rr_from_double(x[0]), c->pose[1] = rr_from_double(x[1]), c->pose[2] = rr_from_double(x[2]);
-    c->move_time = rr_from_double(x[3]);
-    return 0;
-}
-
 /* The bench's options (its own; the rest are rrr-sim's scenario options). */
 typedef struct {
     const char *tty, *csv_path, *lcm_url, *truth_path, *key_path;
     int use_pty;
     unsigned long long tcp_port, corrupt_every, duplicate_every;
     double answer_ms, stop_after;
-    struct {
-        double t;
-        rrr_cmd_t c;
-        int sent;
-    } planned[8];
-    int nplanned;
+    bench_cmd_t *planned; /* --command-at, in the order given */
+    int *sent;            /* commands of each already sent */
+    int nplanned, cap;
 } opts_t;
+
+#define PLANNED_MAX 100000
+
+/* One --command-at: 0, or 2 after a message. */
+static int add_planned(opts_t *o, const char *v)
+{
+    if (o->nplanned == PLANNED_MAX)
+        return cli_fail("--command-at: at most %d", PLANNED_MAX);
+    if (o->nplanned == o->cap) {
+        const int cap = o->cap ? 2 * o->cap : 16;
+        bench_cmd_t *p = realloc(o->planned, (size_t)cap * sizeof *p);
+        if (p)
+            o->planned = p;
+        int *q = realloc(o->sent, (size_t)cap * sizeof *q);
+        if (q)
+            o->sent = q;
+        if (!p || !q)
+            return cli_fail("out of memory");
+        o->cap = cap;
+    }
+    char err[300];
+    if (bench_cmd_parse(v, &o->planned[o->nplanned], err, sizeof err))
+        return cli_fail("--command-at %s", err);
+    o->sent[o->nplanned++] = 0;
+    return 0;
+}
 
 static int take(void *user, const char *opt, const char *v)
 {
@@ -136,12 +126,8 @@ static int take(void *user, const char *opt, const char *v)
         return cli_whole(opt, v, 0, 1000000, &o->corrupt_every);
     else if (strcmp(opt, "--duplicate-every") == 0)
         return cli_whole(opt, v, 0, 1000000, &o->duplicate_every);
-    else if (o->nplanned == 8)
-        return cli_fail("--command-at: at most 8");
-    else if (parse_planned(v, &o->planned[o->nplanned].t, &o->planned[o->nplanned].c) != 0)
-        return 2;
     else
-        o->planned[o->nplanned++].sent = 0;
+        return add_planned(o, v);
     return 0;
 }
 
@@ -184,7 +170,14 @@ typedef struct {
     uint16_t fwd_link[FWD];
     int32_t fwd_lcm[FWD];
     int8_t fwd_type[FWD];
-    int nfwd, acks, acks_ok;
+    int8_t fwd_last[FWD];  /* the frame whose ack answers the LCM command (a scenario is several) */
+    int fwd_group[FWD];    /* the forwarded LCM command a frame belongs to */
+    int refused_group;     /* the last group answered early: a frame of it was refused */
+    int nfwd, ngroup, acks, acks_ok;
+    uint16_t plan_seq[FWD]; /* the --command-at frames sent, for their acks' words */
+    int plan_line[FWD];
+    uint8_t plan_type[FWD];
+    int nplan_sent;
     double rtt_sum, rtt_max;
     long answered, unanswered;
     int link_lost;
@@ -232,39 +225,95 @@ static int open_outputs(bench_t *b, double csv_every)
     return 0;
 }
 
-/* Commands for the board after the tick's JOINTS frame: the planned ones now due, and those
- * received on LCM that pass admission (refusals answered at once). */
-static void send_commands(bench_t *b, uint32_t k)
+/* A board takes this many command frames a tick (hal_link.c queues 4 and drops the rest): the
+ * bench sends no more, and the rest waits for the next tick. */
+#define BOARD_CMDS_PER_TICK 4
+
+static const char *cmd_name(unsigned type)
+{
+    static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
+                                        "?", "estop", "heartbeat", "save", "defaults"};
+    return type < sizeof names / sizeof names[0] ? names[type] : "?";
+}
+
+static void send_frame(bench_t *b, const rrr_cmd_t *c)
 {
     uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE];
-    for (int p = 0; p < b->o.nplanned; p++)
-        if (!b->o.planned[p].sent && (double)k * b->rec.h >= b->o.planned[p].t - 1e-12) {
-            size_t m = link_pack(LINK_COMMAND, b->seq++, pay, link_put_command(&b->o.planned[p].c, pay), wire, sizeof wire);
-            b->port.write(b->port.ctx, wire, m);
-            b->o.planned[p].sent = 1;
-        }
+    size_t m = link_pack(LINK_COMMAND, b->seq++, pay, link_put_command(c, pay), wire, sizeof wire);
+    b->port.write(b->port.ctx, wire, m);
+}
+
+/* The commands of one line to send now: a scenario's ARM only when the board is idle (armed or
+ * running, it goes straight to the motion, as rrr-sim's scenario command). */
+static int wanted(const bench_t *b, const bench_cmd_t *bc, int i)
+{
+    return i != bc->arm_at || b->rec.board_mode < 0 || b->rec.board_mode == RRR_MODE_IDLE;
+}
+
+/* Commands for the board after the tick's JOINTS frame: the planned ones now due, and those
+ * received on LCM that pass admission (refusals answered at once), at most
+ * BOARD_CMDS_PER_TICK frames, a line's commands in one tick. */
+static void send_commands(bench_t *b, uint32_t k)
+{
+    int budget = BOARD_CMDS_PER_TICK;
+    for (int p = 0; p < b->o.nplanned && budget > 0; p++) {
+        const bench_cmd_t *bc = &b->o.planned[p];
+        if (b->o.sent[p] || (double)k * b->rec.h < bc->t - 1e-12)
+            continue;
+        if (bc->n > budget)
+            break; /* the next tick, in order */
+        for (int i = 0; i < bc->n; i++)
+            if (wanted(b, bc, i)) {
+                const int f = b->nplan_sent++ % FWD;
+                b->plan_seq[f] = b->seq;
+                b->plan_line[f] = p;
+                b->plan_type[f] = bc->c[i].type;
+                send_frame(b, &bc->c[i]);
+                budget--;
+            }
+        b->o.sent[p] = 1;
+    }
     if (!b->rec.lcm)
         return;
     rrr_command_t lm;
     char scen[64], reason[200];
     rrr_auth_t au;
-    while (rrr_lcm_pop_command(b->rec.lcm, &lm, scen, sizeof scen, &au)) {
-        rrr_cmd_t cmd;
+    while (budget >= BENCH_CMD_MAX && rrr_lcm_pop_command(b->rec.lcm, &lm, scen, sizeof scen, &au)) {
+        bench_cmd_t bc;
+        bc.n = 1;
+        bc.arm_at = -1;
         rrr_err_t e = sim_lcm_admit(&lm, au, b->o.key_path != NULL, &b->auth_n, reason, sizeof reason);
-        if (e == RRR_OK)
-            e = sim_lcm_to_cmd(&lm, &cmd, reason, sizeof reason);
-        if (e == RRR_OK) {
-            size_t m = link_pack(LINK_COMMAND, b->seq, pay, link_put_command(&cmd, pay), wire, sizeof wire);
-            b->fwd_link[b->nfwd % FWD] = b->seq;
-            b->fwd_lcm[b->nfwd % FWD] = lm.seq;
-            b->fwd_type[b->nfwd % FWD] = lm.type;
-            b->nfwd++;
-            b->seq++;
-            b->port.write(b->port.ctx, wire, m);
-        } else {
+        if (e == RRR_OK && lm.type == RRR_COMMAND_T_SCENARIO) { /* the commands that start it, checked by the board */
+            if (bench_cmd_scenario(scen, &bc, reason, sizeof reason))
+                e = RRR_E_ARG;
+        } else if (e == RRR_OK && (lm.type == RRR_COMMAND_T_SAVE || lm.type == RRR_COMMAND_T_DEFAULTS)) {
+            memset(&bc.c[0], 0, sizeof bc.c[0]); /* for the board's configuration store */
+            bc.c[0].type = (uint8_t)lm.type;
+        } else if (e == RRR_OK) {
+            e = sim_lcm_to_cmd(&lm, &bc.c[0], reason, sizeof reason);
+        }
+        if (e != RRR_OK) {
             rrr_command_ack_t ak = {(int64_t)((double)k * b->rec.h * 1e6), lm.seq, lm.type, 0, (int8_t)e, NULL};
             rrr_lcm_push_ack(b->rec.lcm, &ak, reason);
+            continue;
         }
+        int last = -1;
+        for (int i = 0; i < bc.n; i++)
+            if (wanted(b, &bc, i))
+                last = i;
+        for (int i = 0; i < bc.n; i++) {
+            if (!wanted(b, &bc, i))
+                continue;
+            const int f = b->nfwd++ % FWD;
+            b->fwd_link[f] = b->seq;
+            b->fwd_lcm[f] = lm.seq;
+            b->fwd_type[f] = lm.type;
+            b->fwd_last[f] = i == last;
+            b->fwd_group[f] = b->ngroup;
+            send_frame(b, &bc.c[i]);
+            budget--;
+        }
+        b->ngroup++;
     }
 }
 
@@ -277,9 +326,28 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
     b->acks++;
     if (ak.result == RRR_OK)
         b->acks_ok++;
-    printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
+    int line = -1;
+    uint8_t type = 0;
+    for (int f = b->nplan_sent - 1; f >= 0 && f >= b->nplan_sent - FWD; f--)
+        if (b->plan_seq[f % FWD] == ak.cmd_seq) {
+            line = b->plan_line[f % FWD];
+            type = b->plan_type[f % FWD];
+            break;
+        }
+    if (line >= 0) /* which --command-at (its time, its place on the command line) and which command */
+        printf("hil-plant: ack of command frame %u (%s of --command-at #%d at %g s): %s\n", ak.cmd_seq,
+               cmd_name(type), line + 1, b->o.planned[line].t, rrr_strerror((rrr_err_t)ak.result));
+    else
+        printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
     for (int f = b->nfwd - 1; f >= 0 && f >= b->nfwd - FWD; f--) /* the newest match */
         if (b->fwd_link[f % FWD] == ak.cmd_seq && b->rec.lcm) {
+            /* a command of several frames (a scenario) is answered once: by its first refusal, or
+             * by its last frame's answer */
+            const int g = b->fwd_group[f % FWD];
+            if (g == b->refused_group || (!b->fwd_last[f % FWD] && ak.result == RRR_OK))
+                break;
+            if (!b->fwd_last[f % FWD])
+                b->refused_group = g;
             char reason[200];
             rrr_command_t lm;
             memset(&lm, 0, sizeof lm);
@@ -303,7 +371,7 @@ static int await_voltages(bench_t *b, uint32_t k, const uint8_t *wire, size_t n,
     uint64_t resend = t0;
     const uint64_t limit = (uint64_t)((k == 0 ? 10000.0 : b->o.answer_ms) * 1e6);
     int got = 0;
-    while (!got && now_ns() - t0 < limit) {
+    while (!got && now_ns() - t0 < limit && !(k == 0 && cli_stop_requested())) {
         int r = b->port.read(b->port.ctx, buf, sizeof buf);
         if (r < 0 && !b->o.use_pty) { /* the board closed the link (a pty's reads say nothing) */
             printf("hil-plant: the link was closed by the board at tick %u\n", k);
@@ -421,6 +489,17 @@ static void print_summary(const bench_t *b, uint32_t k)
                b->auth_n.bad_tag, b->auth_n.replayed, b->auth_n.ahead, b->auth_n.unsigned_motion);
     printf("hil-plant: round trip per tick %.1f us mean, %.1f us max; final pose %.9f %.9f %.9f\n",
            b->answered > 1 ? 1e6 * b->rtt_sum / (double)(b->answered - 1) : 0.0, 1e6 * b->rtt_max, qe[6], qe[7], qe[8]);
+    if (b->sim.cfg.realtime) {
+        double mean, p99, max;
+        char hist[512];
+        sim_hal_wake_stats(&b->sim, &mean, &p99, &max);
+        sim_hal_format_late_hist(sim_hal_late_hist(&b->sim), hist, sizeof hist);
+        printf("hil-plant: wake-up latency mean %.1f us, p99 %.0f us, max %.1f us; lateness %s\n", mean, p99, max,
+               hist);
+        printf("hil-plant: host stalls %llu (a wake-up a period or more late), longest %.1f ms, %.3f s in all: the "
+               "plant and the board's ticks waited\n", (unsigned long long)b->sim.stalls,
+               1e-6 * (double)b->sim.stall_max_ns, 1e-9 * (double)b->sim.stall_total_ns);
+    }
 }
 
 int main(int argc, char **argv)
@@ -428,6 +507,8 @@ int main(int argc, char **argv)
     cli_set_program("rrr-hil-plant");
     signal(SIGPIPE, SIG_IGN); /* a closed peer is a lost link (a write error), not a silent death */
     static bench_t b;
+    b.rec.board_mode = -1; /* no telemetry yet */
+    b.refused_group = -1;
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest)
         return cli_fail("out of memory");
@@ -443,6 +524,8 @@ int main(int argc, char **argv)
     if (pr != 0)
         return pr == 1 ? 0 : 2;
     scenario_config_t *c = &a.c;
+    if (c->duration == 0 && !c->hal.realtime)
+        return cli_fail("--duration 0 (until stopped) needs a paced run (--realtime): an unpaced one would not end");
     char rt_err[256];
     if (rt_apply(&a.rt, rt_err, sizeof rt_err)) { /* before the LCM thread starts: it goes below the loop */
         cli_fail("%s", rt_err);
@@ -455,6 +538,9 @@ int main(int argc, char **argv)
     sim_hal_config_t hc = c->hal;
     hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     hc.ideal_sensors = 0; /* the link carries counts, as a real encoder would */
+    /* the plant's watchdog outlasts the gaps the board is allowed (--missed-max, as rrr-sim's) */
+    if (hc.watchdog_ticks > 0 && (uint32_t)hc.watchdog_ticks < c->rt.missed_max + 1u)
+        hc.watchdog_ticks = (int)c->rt.missed_max + 1;
     if (sim_hal_init(&b.sim, &hc, &c->plant, q, qd))
         return cli_fail("bad plant configuration");
     b.hal = sim_hal_bind(&b.sim);
@@ -476,20 +562,33 @@ int main(int argc, char **argv)
         return 2;
     link_rx_init(&b.rx);
 
-    const long nticks = lround(c->duration * rr_to_double(c->rt.tick_hz));
+    const long nticks = c->duration > 0 ? lround(c->duration * rr_to_double(c->rt.tick_hz)) : SCENARIO_TICKS_MAX;
     int silent = 0;
     uint32_t k = 0;
+    cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, summary and files complete */
     for (; (long)k <= nticks; k++) {
         if (b.o.stop_after >= 0 && (double)k * b.rec.h >= b.o.stop_after)
             break; /* the bench goes silent: the board must reach its safe state by itself */
+        if (cli_stop_requested())
+            break;
         if (!bench_tick(&b, k, &silent))
             break;
         if ((long)k == nticks)
             break;
-        if (b.hal.wait_tick(b.hal.ctx) < 0) {
+        /* The plant advances with the board: one tick per answered frame. Paced, a host that
+         * runs this loop late stops the plant's time with it (sim_hal.h): the board's tick is
+         * the frame, so it waits as long, and neither side sees a gap. Only the robot's own late
+         * tick (--inject overrun) is a gap: the plant moves on through it with the voltages
+         * held, and the next frame's tick number jumps by as much, as a board's timer would. */
+        const int missed = b.hal.wait_tick(b.hal.ctx);
+        if (missed < 0) {
             printf("hil-plant: the plant became singular at tick %u\n", k);
             b.link_lost = 1;
             break;
+        }
+        k += (uint32_t)missed;
+        if ((long)k >= nticks) { /* the gap ran past the end: the run's last reading */
+            k = (uint32_t)nticks - 1u;
         }
     }
     drain(&b, k);
@@ -499,6 +598,9 @@ int main(int argc, char **argv)
     if (b.rec.lcm)
         rrr_lcm_close(b.rec.lcm, NULL);
     print_summary(&b, k);
+    if (cli_stop_requested())
+        printf("hil-plant: stopped by %s at tick %u: the run ends there, its files complete\n",
+               cli_signal_name(cli_stop_requested()), k);
     close(b.fd);
     if (b.answered == 0) {
         cli_fail("no board ever answered (%ld ticks unanswered)", b.unanswered);

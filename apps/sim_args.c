@@ -16,8 +16,10 @@
 static const char *USAGE =
     "usage: rrr-sim --scenario openloop|pd|pid|idle|excite [options]\n"
     "       rrr-sim --replay LOG   (feed a recorded run's joint readings back through the firmware)\n"
-    "  --duration S            run time [s] (openloop 1, pd 3, pid 5, excite 20; excite: a persistently\n"
-    "                          exciting motion under PD, for rrr-identify)\n"
+    "  --duration S            run time [s] (openloop 1, pd 3, pid 5, idle 10, excite 20; excite: a\n"
+    "                          persistently exciting motion under PD, for rrr-identify). 0: until stopped\n"
+    "                          by SIGINT or SIGTERM (a paced closed loop: with --realtime); a signal ends\n"
+    "                          any run at its next tick with its summary and its files complete\n"
     "  --csv OUT               write the run as CSV (one row every --csv-every s)\n"
     "  --csv-every S           CSV row interval [s] (default 0.01)\n"
     "  --x0 X,Y,PHI            start pose, at rest (pd 0.36,0.38,0.2; pid 0.40,0.38,0.02)\n"
@@ -48,11 +50,13 @@ static const char *USAGE =
     "                          encoder-noise=SIGMA, motor-open, sink-fail, overrun=MS\n"
     "  --summary-json FILE     the run's figures as JSON (with --inject, also the extra deviation from\n"
     "                          the fault-free run of the same configuration until the outputs went off)\n"
-    "  --realtime              pace the run to the wall clock\n"
+    "  --realtime              pace the run to the wall clock (a host that runs the loop late stops\n"
+    "                          simulated time: measured and reported, never the robot's)\n"
     "  --rt-priority N         paced: run the loop at SCHED_FIFO priority N (1..99), its memory locked\n"
     "                          and prefaulted, the LCM I/O thread one step below (default: not real-time)\n"
     "  --cpu N                 paced: run the loop on CPU N (default: any)\n"
-    "  --missed-max N          paced: boundaries missed in one go that are only counted, not a\n"
+    "  --missed-max N          boundaries missed in one go (the robot's late tick: --inject overrun;\n"
+    "                          a board's: frames the bench did not send) that are only counted, not a\n"
     "                          fault (default 0: any missed boundary while driving is a fault)\n"
     "  --lcm URL               publish telemetry, status and acks on URL ('default': LCM's default,\n"
     "                          honouring LCM_DEFAULT_URL), and take commands on it\n"
@@ -359,7 +363,12 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     unsigned long long n;
     switch (id) {
     case O_SCENARIO: return 0;
-    case O_DURATION: return cli_number(opt, val, 1e-6, 1e6, "a duration [s]", &c->duration);
+    case O_DURATION:
+        if (cli_number(opt, val, 0, 1e6, "a duration [s] (0: until stopped)", &c->duration))
+            return 2;
+        if (c->duration > 0 && c->duration < 1e-6)
+            return cli_fail("%s '%s': expected a duration [s] in [1e-06, 1e+06], or 0 (until stopped)", opt, val);
+        return 0;
     case O_MISSED_MAX:
         if (cli_whole(opt, val, 0, 1000, &n))
             return 2;
@@ -502,6 +511,8 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
             return cli_fail("--inject (the %s one): its onset %g s is at or after the run's end (--duration %g s): "
                             "it would never be injected",
                             k == 0 ? "first" : k == 1 ? "second" : "third or later", c->hal.faults[k].t, c->duration);
+    if (c->duration == 0 && c->kind == SCEN_OPENLOOP)
+        return cli_fail("--duration 0 (until stopped) applies to a closed loop (pd, pid, idle, excite), not openloop");
     volts_t volts = {0, 0, NULL, NULL};
     if (c->kind == SCEN_OPENLOOP) {
         if (!a->volt_path)
