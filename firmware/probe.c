@@ -18,7 +18,7 @@ void rrr_probe_reset(rrr_probe_t *p)
 {
     p->started = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
-        p->wait[i] = p->t[i] = 0u;
+        p->wait[i] = p->t[i] = p->k[i] = 0u;
         p->back[i] = 0u;
         p->offset[i] = p->last[i] = RR(0.0);
     }
@@ -50,16 +50,19 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
         }
         if (p->t[i] == 0u)
             continue;
-        /* out over the ramp, held, and back at the same rate once the reading has moved */
-        const real_t step = rr_mul(amp, rr_ratio((int32_t)n, rr_from_int((long)p->ramp)));
-        const real_t mag = rr_fabs(p->offset[i]);
-        real_t next = p->back[i] ? rr_sub(mag, step) : rr_min(amp, rr_add(mag, step));
-        if (p->back[i] && !(next > RR(0.0))) { /* back at zero: the probe is over */
+        /* out over the ramp, held, and back at the same rate once the reading has moved; the
+         * offset from the ramp's position in ticks (a step of amp / ramp a tick is below Q12.19's
+         * resolution at 4 kHz, and would add up to nothing) */
+        if (p->back[i])
+            p->k[i] = p->k[i] > n ? p->k[i] - n : 0u;
+        else
+            p->k[i] = p->ramp - p->k[i] > n ? p->k[i] + n : p->ramp;
+        if (p->back[i] && p->k[i] == 0u) { /* back at zero: the probe is over */
             p->t[i] = 0u;
             p->back[i] = 0u;
-            next = RR(0.0);
         }
-        p->offset[i] = p->sign[i] > 0 ? next : rr_neg(next);
+        const real_t mag = rr_mul(amp, rr_ratio((int32_t)p->k[i], rr_from_int((long)p->ramp)));
+        p->offset[i] = p->sign[i] > 0 ? mag : rr_neg(mag);
         if (!p->back[i] && p->t[i] > p->deadline && res == RRR_OK) {
             *joint = i;
             res = RRR_E_ENCODER; /* driven to move, the reading never did */
