@@ -199,6 +199,12 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
                  rr_to_double(r->rt->refused_at));
         return -1;
     }
+    if (e == RRR_E_TRACKING) {
+        snprintf(err, errlen, "trajectory refused: the step to its first point asks a joint error beyond the "
+                 "tracking limit (%g rad), which the first tick would trip: go there by a move or by nearer steps",
+                 rr_to_double(c->rt.track_err_max));
+        return -1;
+    }
     if (e != RRR_OK) {
         snprintf(err, errlen, "trajectory refused: %s", rrr_strerror(e));
         return -1;

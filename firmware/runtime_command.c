@@ -62,13 +62,22 @@ static rrr_err_t check_drive(rrr_runtime_t *rt, const rrr_traj_t *traj)
 
 /* The path's first point is reached by a step from where the robot is (a setpoint, a circle that
  * starts away from the platform, a scenario's move): checked along the joints' path, so that
- * the platform arrives there and not on another solution of the same joint angles. */
+ * the platform arrives there and not on another solution of the same joint angles; and the
+ * step's joint errors must be within the tracking limit, which the first tick would otherwise
+ * trip (RRR_E_TRACKING, refused before anything moves). */
 static rrr_err_t check_start(const rrr_runtime_t *rt, const rrr_traj_t *traj, const real_t theta[RRR_NLEG],
                              const real_t y[RRR_NY])
 {
     real_t p0[RRR_NLEG], v0[RRR_NLEG], a0[RRR_NLEG];
     rrr_traj_pose(&traj->spec, RR(0.0), p0, v0, a0);
-    return rrr_traj_check_step(rt->m, theta, y, p0);
+    rrr_err_t err = rrr_traj_check_step(rt->m, theta, y, p0);
+    rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+    if (err == RRR_OK)
+        err = rrr_kin_ik(rt->m, p0, NULL, NULL, &ik);
+    for (int i = 0; i < RRR_NLEG && err == RRR_OK; i++)
+        if (!(rr_fabs(rr_wrap_angle(rr_sub(theta[i], ik.theta[i]))) <= rt->cfg.track_err_max))
+            err = RRR_E_TRACKING;
+    return err;
 }
 
 /* Begin trajectory traj now (already validated by rrr_traj_set). */
@@ -84,10 +93,13 @@ static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
 }
 
 /* From IDLE to driving (ARM, or a scripted start): the law afresh, the trajectory begun, the
- * supervision's run counters cleared. */
+ * supervision's run counters cleared, and the drive observer started again: what it accumulated
+ * with the outputs off (its means, a glitch's kick of d before a CLEAR) is not what the drive
+ * does, and its anchored test starts from the robot at rest. */
 static void engage(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
     rrr_law_ops(rt->cfg.law)->reset(rt);
+    rrr_dobs_reset(&rt->dobs);
     begin(rt, traj);
     rt->since_command = 0;
     rt->sat_run = 0;

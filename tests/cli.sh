@@ -76,6 +76,8 @@ expect_rc 2 "circle needing too much voltage" $B/rrr-sim --scenario pid --circle
 $B/rrr-sim --scenario pid --circle 0.36,0.38,0.05,100 2>&1 | grep -q "more than the drive gives.*first at t = " && ok ||
     bad "drive message names the first failing point"
 expect_rc 2 "a step to another solution of the joints" $B/rrr-sim --scenario pd --xd 0.36,0.38,3.0
+expect_rc 2 "a step beyond the tracking limit, refused" $B/rrr-sim --scenario pd --xd 0.70,0.60,0
+$B/rrr-sim --scenario pd --xd 0.70,0.60,0 --dry-run 2>&1 | grep -q "beyond the tracking limit (1 rad)" && ok || bad "tracking-limit message"
 $B/rrr-sim --scenario pd --xd 0.36,0.38,3.0 2>&1 | grep -q "another solution of the joint angles" && ok || bad "branch message"
 expect_rc 2 "tick rate too low" $B/rrr-sim --scenario pd --tick-hz 100
 expect_rc 2 "tick rate too high" $B/rrr-sim --scenario pd --tick-hz 50000

@@ -47,6 +47,7 @@ typedef struct {
 typedef struct {
     float xy[MAXT][2]; /* the platform at tick k; NaN at the ticks a run skipped */
     int n, off;        /* ticks recorded; the first tick whose frame has a fault (-1: never) */
+    int last_mode;     /* the last frame's mode */
     double hz;
     script_t *s;
     int next;
@@ -64,6 +65,8 @@ static void record(void *user, const scenario_row_t *r)
     p->xy[k][1] = (float)r->q[7];
     if (p->off < 0 && r->frame && r->frame->fault != RRR_OK)
         p->off = (int)k;
+    if (r->frame)
+        p->last_mode = r->frame->mode;
     p->n = (int)k + 1;
 }
 
@@ -337,11 +340,79 @@ static void test_live_campaign(void **st)
         fail_msg("a fault in a live sequence cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_what);
 }
 
+/* ARM after CLEAR, following every fault kind: a fault latches during a held step; then CLEAR,
+ * ARM and a step back. An overrun is over: the robot steps without a fault and reaches its
+ * target. A counter that jumped has lost its reference (its offset stays): the CLEAR is refused
+ * while the reading stays where it jumped to (the sensing judges it against the last healthy
+ * one), or, where the jump was caught by another check first, the robot steps without a new
+ * fault. A fault that persists (a frozen counter, an open motor, a failed sink, noise) is
+ * refused at CLEAR or ARM with its reason, or caught again within 0.5 s of the ARM (the
+ * supervision's state accumulates afresh from it). Both laws, every joint. */
+static void test_arm_after_clear(void **st)
+{
+    (void)st;
+    static const char *const kinds[] = {"overrun=5.5:1", "encoder-glitch=40:%d", "encoder-stuck:%d",
+                                        "motor-open:%d", "sink-fail:%d", "encoder-noise=300:%d"};
+    const double back[3] = {0.36, 0.38, 0.2};
+    int n = 0, recovered = 0, recaught = 0, refused = 0;
+    for (int law = 0; law < 2; law++)
+        for (unsigned k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
+            for (int joint = 1; joint <= 3; joint++) {
+                scenario_config_t c;
+                scenario_result_t r;
+                script_t s = {0};
+                live_config(&c, law ? RRR_LAW_PID : RRR_LAW_PD, 3.0, 7 + (uint64_t)joint);
+                char kind[64], spec[96], err[200];
+                snprintf(kind, sizeof kind, kinds[k], joint);
+                snprintf(spec, sizeof spec, "%s@0.6", kind);
+                if (fault_spec_parse(&c.hal, spec, err, sizeof err))
+                    fail_msg("%s: %s", spec, err);
+                add(&s, 0.05, RRR_CMD_ARM);
+                add_setpoint(&s, 0.1, PD_TARGET, 0.0);
+                add(&s, 1.2, RRR_CMD_CLEAR);
+                add(&s, 1.3, RRR_CMD_ARM);
+                add_setpoint(&s, 1.5, back, uni() < 0.5 ? 0.0 : 0.8);
+                seed_rng(0xC1EA4ull + 97 * k + (uint64_t)joint);
+                if (run_live(&c, &s, &r, &got))
+                    fail_msg("refused");
+                n++;
+                const int first_caught = got.off >= 0 && got.off <= lround(1.2 * got.hz);
+                if (!first_caught)
+                    fail_msg("%s %s: the first fault was not caught before the CLEAR", law ? "pid" : "pd", spec);
+                const int transient = k < 2;
+                if (s.got[2] != RRR_OK || s.got[3] != RRR_OK) { /* refused: with a reason, outputs off */
+                    if (k == 0)
+                        fail_msg("%s %s: CLEAR %s, ARM %s after a fault that is over", law ? "pid" : "pd", spec,
+                                 rrr_strerror(s.got[2]), rrr_strerror(s.got[3]));
+                    if (got.last_mode == RRR_MODE_ARMED || got.last_mode == RRR_MODE_RUNNING)
+                        fail_msg("%s %s: CLEAR %s, ARM %s, yet the robot drives at the end", law ? "pid" : "pd", spec,
+                                 rrr_strerror(s.got[2]), rrr_strerror(s.got[3]));
+                    refused++;
+                    continue;
+                }
+                if (transient) {
+                    if (r.fault != RRR_OK)
+                        fail_msg("%s %s: after CLEAR and ARM, %s at %.4f s", law ? "pid" : "pd", spec,
+                                 rrr_strerror(r.fault), r.fault_time);
+                    assert_true(r.final_pos_err < (k == 1 ? 5e-3 : 1e-3)); /* a glitch's offset stays */
+                    recovered++;
+                } else {
+                    if (r.fault == RRR_OK || !(r.fault_time >= 1.3 - 1e-9 && r.fault_time <= 1.8))
+                        fail_msg("%s %s: after CLEAR and ARM the fault was not caught again by 1.8 s (%s at %.4f s)",
+                                 law ? "pid" : "pd", spec, rrr_strerror(r.fault), r.fault_time);
+                    recaught++;
+                }
+            }
+    print_message("ARM after CLEAR: %d runs: %d recovered from a fault that was over, %d caught again, %d refused at "
+                  "CLEAR or ARM\n", n, recovered, recaught, refused);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_after_rest),
         cmocka_unit_test(test_live_campaign),
+        cmocka_unit_test(test_arm_after_clear),
     };
     return cmocka_run_group_tests_name("live", tests, NULL, NULL);
 }

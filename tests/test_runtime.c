@@ -915,8 +915,9 @@ static trip_t run_held(void (*configure)(rrr_config_t *), const real_t x1[3], co
         y[k] = rr_add(y[k], dy ? dy[k] : RR(0.0));
     assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
     rrr_traj_spec_t s = hold(x1[0], x1[1], x1[2]);
-    assert_int_equal(rrr_runtime_start(&RT, &s, y), RRR_OK);
     trip_t t = {RRR_OK, 0, 0.0};
+    if ((t.fault = rrr_runtime_start(&RT, &s, y)) != RRR_OK)
+        return t; /* refused before it moves: 0 ticks */
     for (; t.ticks < max_ticks && t.fault == RRR_OK; t.ticks++)
         t.fault = rrr_runtime_step(&RT);
     t.value = rr_to_double(RT.safety.fault_value);
@@ -966,10 +967,12 @@ static void test_supervision_checks(void **st)
     assert_true(fabs(t.value) > 0.05);
     t = run_held(c_no_stale_no_hold, off, NULL, 1200);
     assert_int_equal(t.fault, RRR_OK);
-    /* a joint error beyond track_err_max: at once */
+    /* a step whose joint errors are beyond track_err_max: refused before it starts (the first
+     * tick would trip it), and the robot is still idle */
     t = run_held(c_tight_tracking, near, NULL, 10);
     assert_int_equal(t.fault, RRR_E_TRACKING);
-    assert_int_equal(t.ticks, 1);
+    assert_int_equal(t.ticks, 0);
+    assert_false(rrr_safety_driving(&RT.safety));
     /* the estimator's constraint residual beyond residual_max: at once */
     const real_t dy[6] = {RR(0.0), RR(0.0), RR(0.0), RR(0.002), RR(0.0), RR(0.0)};
     t = run_held(c_tight_residual, near, dy, 10);
