@@ -31,7 +31,7 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     return RRR_OK;
 }
 
-void rrr_dobs_reset(rrr_dobs_t *o)
+RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
 {
     o->started = 0;
     o->relatch = 0;
@@ -142,7 +142,8 @@ static real_t velocity_uncertainty(const rrr_dobs_t *o, int i, real_t thetadot, 
     return rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
 }
 
-static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta, real_t thetadot)
+RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta,
+                                        real_t thetadot)
 {
     s->theta = theta;
     s->x = s->t = RR(0.0);
@@ -161,7 +162,8 @@ static real_t reading_allowance(const rrr_dobs_t *o, int i)
 /* One tick on; 1 when the reading is further from the open loop than the model allows: u the
  * tick's uncertainty, acc the model's acceleration over the tick that ended (what it misses is
  * within u), reading the reading's allowance. */
-static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t theta, real_t acc, real_t u, real_t reading)
+RRR_NOINLINE static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t theta, real_t acc, real_t u,
+                                      real_t reading)
 {
     s->x = rr_add(s->x, rr_mul(h, rr_add(s->v, rr_mul(rr_mul(RR(0.5), h), acc))));
     s->v = rr_add(s->v, rr_mul(h, acc));
@@ -210,7 +212,12 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     if (restart_still) { /* the reading moved: start again */
         openloop_start(o, &o->still[i], i, theta, thetadot);
         o->still_di[i] = RR(0.0);
-        o->still_dvm[i] = velocity_uncertainty(o, i, thetadot, o->cfg.slow_max);
+        /* and what d carries into the period: the unexplained acceleration of the motion that just
+         * ended, which the observer removes over its settling (the mean of its (s + wo)^3
+         * response, 3 / wo) and which integrates to about |d| 3 / wo meanwhile (a move's end on
+         * a plant whose B_s is 18 % off the model tripped on it at the mean's first judgement) */
+        o->still_dvm[i] = rr_add(velocity_uncertainty(o, i, thetadot, o->cfg.slow_max),
+                                 rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo));
         for (int j = 0; j < RRR_NLEG; j++)
             o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
     } else {

@@ -26,7 +26,7 @@ static int pd_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])
  * pole's time constant is at most c / Kp when overdamped, and the envelope's is 2 M / c when
  * not; their sum bounds both. M: the rotor's reflected inertia r^2 Jm doubled for the links
  * (the paper's robot: 1 kg m^2 of rotor, the links' share well below it). */
-static real_t pd_tau(const rrr_config_t *c, const rrr_model_t *m)
+RRR_COLD static real_t pd_tau(const rrr_config_t *c, const rrr_model_t *m)
 {
     real_t tau = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
@@ -57,7 +57,7 @@ static int pid_integrate(rrr_runtime_t *rt, const int limited[RRR_NLEG])
 /* The computed torque leaves e''' + Kd e'' + Kp e' + Ki e = 0 (8)-(9): the same bound with
  * M = 1 and c = Kd for its proportional-derivative part (the integral's slow mode is small in
  * amplitude: the integral of an error that the other two remove). */
-static real_t pid_tau(const rrr_config_t *c, const rrr_model_t *m)
+RRR_COLD static real_t pid_tau(const rrr_config_t *c, const rrr_model_t *m)
 {
     (void)m;
     real_t tau = RR(0.0);

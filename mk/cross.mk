@@ -47,10 +47,11 @@ endef
 # performance work"): -O3 where it pays (the kinematics and dynamics: -O2 costs 350 instructions
 # a tick; the drive observer: -O2 costs 240, -Os 420), -O2 where -O3 buys little for its size
 # (the supervision's checks: 20 instructions for 740 B; the laws, the tick's frame, the sensing:
-# 5 to 35 each for 250 to 650 B).
+# 5 to 35 each for 250 to 650 B; the estimator: 584 B, the room the hold probe and the drive
+# observer's anchored test took). The hold probe and the laws' table are small and built for size.
 FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
-  config_store trajectory_check
-FW_O2 := supervision control_pd control_pid runtime sense
+  config_store trajectory_check probe laws
+FW_O2 := supervision control_pd control_pid runtime sense estimator
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
 $(FW_O2:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -O2
 $(XB)/obj/$(PLATFORM_DIR)/main.o $(XB)/obj/$(PLATFORM_DIR)/startup.o $(XB)/obj/$(PLATFORM_DIR)/board_init.o \

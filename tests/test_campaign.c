@@ -432,6 +432,15 @@ static void test_mismatch(void **st)
         const scenario_kind_t law = k % 2 ? SCEN_PID : SCEN_PD;
         const double hz = draw_run(&c, law, k);
         mismatch_plant(&c.plant);
+        if (law == SCEN_PD && k % 4 == 0) { /* a minimum-jerk move to a drawn target, not the step */
+            c.traj.kind = RRR_TRAJ_MINJERK;
+            for (int i = 0; i < 3; i++)
+                c.traj.x0[i] = rr_from_double(c.x0[i]);
+            c.traj.x1[0] = rr_from_double(0.36 + 0.12 * uni());
+            c.traj.x1[1] = rr_from_double(0.38 + 0.14 * uni());
+            c.traj.x1[2] = rr_from_double(-0.3 + 0.6 * uni());
+            c.traj.T = rr_from_double(0.5 + uni());
+        }
         if (run_path(&c, &rr, &ref))
             fail_msg("mismatch: refused");
         worst_rms[law == SCEN_PID] = fmax(worst_rms[law == SCEN_PID], rr.rms_pos_err);
