@@ -150,9 +150,10 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/l
 
 # --- the board's own code on simulated registers (firmware/emulation/regsim) -------------
 # board_hal.c and main.c of the F405 board, built for the host with RRR_BOARD_SIM (regs.h then
-# reaches the register model), main renamed so that a test or program can run it.
+# reaches the register model); a test or program runs main.c's board_main (main.c's main is the
+# target's only).
 REGSIM_CFLAGS = $(FW_CFLAGS) -DRRR_BOARD_SIM -Ifirmware -Ihal -I$(PLATFORM_DIR) -Ifirmware/emulation/regsim
-$(eval $(call hcc,$(BUILD)/obj/regsim/board,$(PLATFORM_DIR),$$(REGSIM_CFLAGS) -Dmain=board_main -DBOARD_DESC=$(BOARD_DESC),CC(rs)  ))
+$(eval $(call hcc,$(BUILD)/obj/regsim/board,$(PLATFORM_DIR),$$(REGSIM_CFLAGS) -DBOARD_DESC=$(BOARD_DESC),CC(rs)  ))
 $(eval $(call hcc,$(BUILD)/obj/regsim/boards,firmware/boards,$$(REGSIM_CFLAGS),CC(rs)  ))
 $(eval $(call hcc,$(BUILD)/obj/regsim,firmware/emulation/regsim,$$(HOST_CFLAGS) $$(INC) -Ifirmware/emulation/regsim,CC(rs)  ))
 REGSIM_OBJ := $(BUILD)/obj/regsim/regsim.o $(BUILD)/obj/regsim/board/board_hal.o $(BUILD)/obj/regsim/board/main.o \
@@ -167,6 +168,6 @@ $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/
 
 $(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -Ifirmware/emulation/regsim -I$(PLATFORM_DIR)
 $(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/apps/cli.o \
-  $(filter-out %/main.o,$(REGSIM_OBJ)) $(BUILD)/libsim.a $(BUILD)/libfw.a
+  $(BUILD)/obj/apps/bench_cmd.o $(REGSIM_OBJ) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)

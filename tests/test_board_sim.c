@@ -13,8 +13,7 @@
 #include "safety.h"
 #include "config_store.h"
 
-/* main.c's entry and handlers (main is renamed board_main in this build) */
-int board_main(void);
+/* main.c's handlers (its program, board_main, is board_hal.h's) */
 void SysTick_Handler(void);
 void USART2_IRQHandler(void);
 

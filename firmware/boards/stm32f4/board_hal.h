@@ -81,4 +81,15 @@ void board_usart2_isr(board_t *b);
  * through apply and answer it with an ACK frame on the telemetry stream. */
 void board_commands(board_t *b, void *rt, rrr_err_t (*apply)(void *rt, const rrr_cmd_t *cmd));
 
+/* The board's program (main.c): the pins safe, the homing, the configuration kept in flash,
+ * board_init, the runtime booted disarmed, then the loop (a tick, the commands at its boundary),
+ * never returning. The target's reset handler runs it through main; the register simulation
+ * calls it directly and leaves it through regsim_exit. */
+void board_main(void) __attribute__((noreturn));
+/* The pose the robot is homed at before power-on (x, y [m], phi [rad]): the counters' zero. */
+extern const real_t board_home_pose[3];
+/* main.c's runtime, read only: what a debugger shows (and the simulation's CSV rows). */
+struct rrr_runtime;
+extern const struct rrr_runtime *const board_runtime;
+
 #endif

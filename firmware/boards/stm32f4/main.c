@@ -3,6 +3,9 @@
  * board.mk). The robot is homed at the
  * paper's start pose; the loop boots disarmed (IDLE) and waits for a host: commands arrive
  * as COMMAND frames on USART2 RX and are answered with ACK frames (firmware/link.h).
+ * board_main is the whole program: the target's reset handler reaches it through main
+ * (crt_init.h), and the register simulation (RRR_BOARD_SIM: rrr-board-sim, test_board_sim)
+ * calls it as it is and ends it from the idle point (regsim_exit).
  */
 #if defined(RRR_REAL_FIXED)
 #error "the STM32F4 boards build with REAL=float or double (the fixed-point target is firmware/emulation/mps2_an385)"
@@ -12,6 +15,8 @@
 
 static board_t board;
 static rrr_runtime_t rt;
+const struct rrr_runtime *const board_runtime = &rt;
+const real_t board_home_pose[3] = {RR(0.36), RR(0.38), RR(0.2)};
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
 /* The board's own commands (the configuration in flash, IDLE only), then the runtime's. */
@@ -35,17 +40,22 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
 }
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
-int main(void)
+void board_main(void)
 {
     board_pins_safe(); /* before anything else: the bridges held off */
     const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
-    const real_t home[3] = {RR(0.36), RR(0.38), RR(0.2)};
+    const real_t *const home = board_home_pose;
     rrr_ik_t ik;
     if (rrr_kin_ik(m, home, 0, 0, &ik) != RRR_OK)
         board_fault_stop();
     board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u};
-    for (int i = 0; i < 3; i++) /* homing put the counters at theta = home */
-        bc.home_counts[i] = -(int32_t)(ik.theta[i] * (real_t)rrr_built_counts_per_rev / RR(6.28318530717958647692));
+    for (int i = 0; i < 3; i++) { /* homing put the counters at theta = home: count 0 is the count */
+        const real_t c = ik.theta[i] * (real_t)rrr_built_counts_per_rev / RR(6.28318530717958647692);
+        int32_t n = (int32_t)c; /* interval theta = home lies in, floor(c): a reading then errs by */
+        if ((real_t)n > c)      /* half a count at most (truncated, a joint homed at a negative */
+            n--;                /* angle read up to 1.5 counts off) */
+        bc.home_counts[i] = -n;
+    }
     /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
     rrr_config_t cfg;
     rrr_config_default(&cfg);
@@ -79,3 +89,7 @@ int main(void)
         board_commands(&board, &rt, apply); /* at the tick boundary */
     }
 }
+
+#if !defined(RRR_BOARD_SIM)
+int main(void) { board_main(); } /* the reset handler's (crt_init.h) */
+#endif
