@@ -1,10 +1,15 @@
 /*
- * rrr-board-sim - one of the paper's scenarios run by the F405 board's own HAL (board_hal.c:
- * its encoder timers with the 16-bit extension, its PWM, direction and enable pins, SysTick,
- * the watchdog) on the register-level simulation (firmware/emulation/regsim) against the plant.
- * The CSV has rrr-sim's columns; the path is rrr-sim's with --pwm-steps 4200 (the board's PWM)
- * to the builds' rounding. A stalled loop (--stall-at) or a fault exception (--fault-at) shows
- * what the board does then.
+ * rrr-board-sim - the F405 board's own program (main.c's board_main: the pins safe, the homing,
+ * the configuration kept in flash, board_init, the runtime booted disarmed, the loop) and its
+ * HAL (board_hal.c: the encoder timers with the 16-bit extension, the PWM, direction and enable
+ * pins, SysTick, the watchdog, USART2) on the register-level simulation
+ * (firmware/emulation/regsim) against the plant, powered on at rest at the board's home pose.
+ * Commands reach it as a bench PC's would: COMMAND frames (firmware/link.h) on USART2 RX at
+ * 2 Mbaud, through the board's interrupt handler, applied at its tick boundary; its ACK frames
+ * come back on USART2 TX and are reported. --command-at takes rrr-hil-plant's lines
+ * (bench_cmd.h); --scenario pd|pid is --command-at 0:scenario,pd|pid. The CSV has rrr-sim's
+ * columns. A stalled loop (--stall-at) or a fault exception (--fault-at) shows what the board
+ * does then.
  */
 #include <getopt.h>
 #include <math.h>
@@ -13,26 +18,35 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench_cmd.h"
 #include "board_hal.h"
 #include "cli.h"
 #include "fault_spec.h"
 #include "robot_file.h"
 #include "paper.h"
+#include "link.h"
 #include "regsim.h"
 #include "runtime.h"
+#include "safety.h"
 #include "sim_csv.h"
 
-static board_t board;
-static rrr_runtime_t rt;
-static jmp_buf run_end;
+/* main.c's interrupt handlers, the vector table's entries */
+void SysTick_Handler(void);
+void USART2_IRQHandler(void);
 
-static void systick(void) { board_systick_isr(&board); }
-static void usart2(void) { board_usart2_isr(&board); }
+static jmp_buf run_end;
 static void leave(int why) { longjmp(run_end, why); }
 
 static const char USAGE[] =
-    "usage: rrr-board-sim --scenario pd|pid [options]\n"
-    "  --duration S      simulated time [s] (default: the scenario's)\n"
+    "usage: rrr-board-sim --scenario pd|pid|idle [options]\n"
+    "  The board boots through its own main, disarmed, at rest at its home pose (0.36, 0.38, 0.2);\n"
+    "  pd and pid are --command-at 0:scenario,pd|pid (the paper's gains, ARM, its motion), idle\n"
+    "  sends nothing by itself.\n"
+    "  --command-at T:CMD[,V...]  repeatable: a command frame for the board's USART2 at T s, in\n"
+    "                    rrr-hil-plant's words: arm, disarm, stop, estop, clear, heartbeat, save,\n"
+    "                    defaults, setpoint,X,Y,PHI[,MOVE], move,X,Y,PHI,MOVE, circle,CX,CY,R,W[,PHI],\n"
+    "                    gains,pd,KP,KD, gains,pid,KP,KI,KD, scenario,pd|pid; each ack is printed\n"
+    "  --duration S      simulated time [s] (default: pd 3, pid 5, idle 10)\n"
     "  --csv FILE        rrr-sim's columns, every --csv-every S (default 0.01)\n"
     "  --stall-at T      the board's loop hangs at time T: the watchdog's reset follows\n"
     "  --fault-at T      a fault exception at time T (the handler turns the bridges off)\n"
@@ -43,13 +57,36 @@ static const char USAGE[] =
     "  --help\n";
 
 typedef struct {
-    int pid;
+    int scenario; /* 0 pd, 1 pid, 2 idle */
     const board_desc_t *board;
     double duration, csv_every, stall_at, fault_at;
     const char *csv;
     sim_hal_config_t faults; /* the injected faults (fault_spec_parse fills its list) */
     const char *robot;       /* --robot: the plant's description file */
+    bench_cmd_t *planned;    /* --scenario's commands, then --command-at, in the order given */
+    int nplanned, cap;
 } opts_t;
+
+#define PLANNED_MAX 100000
+
+static int add_planned(opts_t *o, const char *spec)
+{
+    if (o->nplanned == PLANNED_MAX)
+        return cli_fail("--command-at: at most %d", PLANNED_MAX);
+    if (o->nplanned == o->cap) {
+        const int cap = o->cap ? 2 * o->cap : 16;
+        bench_cmd_t *p = realloc(o->planned, (size_t)cap * sizeof *p);
+        if (!p)
+            return cli_fail("out of memory");
+        o->planned = p;
+        o->cap = cap;
+    }
+    char err[300];
+    if (bench_cmd_parse(spec, &o->planned[o->nplanned], err, sizeof err))
+        return cli_fail("--command-at %s", err);
+    o->nplanned++;
+    return 0;
+}
 
 static int parse(int argc, char **argv, opts_t *o)
 {
@@ -58,10 +95,12 @@ static int parse(int argc, char **argv, opts_t *o)
         {"csv", required_argument, NULL, 'c'},      {"csv-every", required_argument, NULL, 'e'},
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
         {"inject", required_argument, NULL, 'i'},   {"board", required_argument, NULL, 'b'},
-        {"robot", required_argument, NULL, 'r'},
+        {"robot", required_argument, NULL, 'r'},    {"command-at", required_argument, NULL, 'a'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int scen = -1, k, li = -1;
+    const char **cmd_specs = NULL;
+    int ncmd = 0;
     opterr = 0;
     while ((k = getopt_long(argc, argv, "", long_opts, &li)) != -1) {
         char opt[32] = "--";
@@ -70,24 +109,45 @@ static int parse(int argc, char **argv, opts_t *o)
         li = -1;
         switch (k) {
         case 's':
-            if (strcmp(optarg, "pd") != 0 && strcmp(optarg, "pid") != 0)
-                return cli_fail("--scenario '%s': expected pd or pid", optarg);
-            scen = strcmp(optarg, "pid") == 0;
+            if (strcmp(optarg, "pd") == 0)
+                scen = 0;
+            else if (strcmp(optarg, "pid") == 0)
+                scen = 1;
+            else if (strcmp(optarg, "idle") == 0)
+                scen = 2;
+            else {
+                free(cmd_specs);
+                return cli_fail("--scenario '%s': expected pd, pid or idle", optarg);
+            }
             break;
-        case 'd': if (cli_number(opt, optarg, 1e-3, 3600, "a duration [s]", &o->duration)) return 2; break;
+        case 'a': {
+            const char **p = realloc(cmd_specs, (size_t)(ncmd + 1) * sizeof *p);
+            if (!p) {
+                free(cmd_specs);
+                return cli_fail("out of memory");
+            }
+            cmd_specs = p;
+            cmd_specs[ncmd++] = optarg;
+            break;
+        }
+        case 'd': if (cli_number(opt, optarg, 1e-3, 3600, "a duration [s]", &o->duration)) goto bad; break;
         case 'c': o->csv = optarg; break;
         case 'r': o->robot = optarg; break;
-        case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) return 2; break;
-        case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) return 2; break;
-        case 'f': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at)) return 2; break;
+        case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) goto bad; break;
+        case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) goto bad; break;
+        case 'f': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at)) goto bad; break;
         case 'i': {
             char msg[256];
-            if (fault_spec_parse(&o->faults, optarg, msg, sizeof msg))
-                return cli_fail("--inject: %s", msg);
+            if (fault_spec_parse(&o->faults, optarg, msg, sizeof msg)) {
+                cli_fail("--inject: %s", msg);
+                goto bad;
+            }
             const sim_fault_kind_t kind = o->faults.faults[o->faults.nfaults - 1].kind;
-            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL)
-                return cli_fail("--inject '%s': not modelled on the board's registers (encoder-stuck, "
-                                "encoder-glitch=N, motor-open, overrun=MS are)", optarg);
+            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL) {
+                cli_fail("--inject '%s': not modelled on the board's registers (encoder-stuck, "
+                         "encoder-glitch=N, motor-open, overrun=MS are)", optarg);
+                goto bad;
+            }
             break;
         }
         case 'b': {
@@ -96,25 +156,177 @@ static int parse(int argc, char **argv, opts_t *o)
             for (unsigned n = 0; n < sizeof boards / sizeof boards[0]; n++)
                 if (strcmp(optarg, boards[n]->name) == 0)
                     o->board = boards[n];
-            if (!o->board)
-                return cli_fail("--board '%s': expected stm32f405 or nucleo_f446re", optarg);
+            if (!o->board) {
+                cli_fail("--board '%s': expected stm32f405 or nucleo_f446re", optarg);
+                goto bad;
+            }
             break;
         }
-        case 'h': fputs(USAGE, stdout); return 1;
-        default: return cli_fail("%s: unknown option or missing value (see --help)", argv[optind - 1]);
+        case 'h': fputs(USAGE, stdout); free(cmd_specs); return 1;
+        default: cli_fail("%s: unknown option or missing value (see --help)", argv[optind - 1]); goto bad;
         }
     }
-    if (optind < argc)
-        return cli_fail("'%s': unexpected argument (see --help)", argv[optind]);
-    if (scen < 0)
-        return cli_fail("--scenario pd|pid is required");
-    o->pid = scen;
+    if (optind < argc) {
+        cli_fail("'%s': unexpected argument (see --help)", argv[optind]);
+        goto bad;
+    }
+    if (scen < 0) {
+        cli_fail("--scenario pd|pid|idle is required");
+        goto bad;
+    }
+    o->scenario = scen;
+    if (scen < 2) { /* the scenario's commands first, at 0 s */
+        if (add_planned(o, scen ? "0:scenario,pid" : "0:scenario,pd"))
+            goto bad;
+    }
+    for (int n = 0; n < ncmd; n++)
+        if (add_planned(o, cmd_specs[n]))
+            goto bad;
+    free(cmd_specs);
     return 0;
+bad:
+    free(cmd_specs);
+    return 2;
 }
 
-/* Power on with the plant at the scenario's start, the board's counters homed there, the
- * runtime started as rrr-sim starts it. */
-static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
+/* ---- the host's side of USART2: command frames out, telemetry and acks in ---- */
+
+typedef struct {
+    const opts_t *o;
+    csv_t *csv;
+    uint16_t seq;                /* the next command frame's */
+    int next_line;               /* the next --command-at line to send */
+    int board_mode;              /* the mode of the board's last telemetry (-1: none yet) */
+    link_rx_t rx;
+    uint32_t telemetry, acks, acks_ok, frames_sent;
+    /* the frames sent, for their acks' words */
+    uint16_t *sent_seq;
+    int *sent_line;
+    uint8_t *sent_type;
+    int nsent, cap;
+    uint32_t last_tick;          /* the runtime's tick of the last CSV row */
+    int rows;
+    double end_t;
+} host_t;
+
+static host_t host;
+
+static const char *cmd_name(unsigned type)
+{
+    static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
+                                        "?", "estop", "heartbeat", "save", "defaults"};
+    return type < sizeof names / sizeof names[0] ? names[type] : "?";
+}
+
+/* The frames the board sent since the last idle point: telemetry gives its mode, each ACK is
+ * reported with the line it answers. The model's TX buffer is emptied, as a host reads it. */
+static void read_tx(host_t *h)
+{
+    uint8_t type, pay[LINK_MAX_PAYLOAD];
+    uint16_t seq;
+    size_t len;
+    for (size_t i = 0; i < regsim.ntx; i++) {
+        if (!link_rx_byte(&h->rx, regsim.tx[i], &type, &seq, pay, &len))
+            continue;
+        rrr_telemetry_frame_t f;
+        link_ack_t ak;
+        if (type == LINK_TELEMETRY && link_get_telemetry(pay, len, &f) == RRR_OK) {
+            h->telemetry++;
+            h->board_mode = f.mode;
+        } else if (type == LINK_ACK && link_get_ack(pay, len, &ak) == RRR_OK) {
+            h->acks++;
+            h->acks_ok += ak.result == RRR_OK;
+            int k = h->nsent - 1;
+            while (k >= 0 && h->sent_seq[k] != ak.cmd_seq)
+                k--;
+            if (k >= 0)
+                printf("board-sim: ack of command frame %u (%s of --command-at #%d at %g s) at t = %.3f s: %s\n",
+                       ak.cmd_seq, cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
+                       regsim.t, ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
+            else
+                printf("board-sim: ack of command frame %u at t = %.3f s: %s\n", ak.cmd_seq, regsim.t,
+                       ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
+        }
+    }
+    regsim.ntx = 0;
+}
+
+/* The lines now due, each line's frames together onto USART2 RX (the model sends them at
+ * 2 Mbaud from this tick on); a line that does not fit in the model's RX buffer waits. A
+ * scenario's ARM goes only to an idle board, as rrr-hil-plant sends it. */
+static void send_due(host_t *h)
+{
+    const opts_t *o = h->o;
+    while (h->next_line < o->nplanned && regsim.t >= o->planned[h->next_line].t - 1e-12) {
+        const bench_cmd_t *bc = &o->planned[h->next_line];
+        uint8_t wire[BENCH_CMD_MAX][LINK_MAX_WIRE];
+        size_t n[BENCH_CMD_MAX], total = 0;
+        int nf = 0;
+        uint8_t types[BENCH_CMD_MAX];
+        for (int i = 0; i < bc->n; i++) {
+            if (i == bc->arm_at && !(h->board_mode < 0 || h->board_mode == RRR_MODE_IDLE))
+                continue;
+            uint8_t pay[LINK_MAX_PAYLOAD];
+            n[nf] = link_pack(LINK_COMMAND, (uint16_t)(h->seq + nf), pay, link_put_command(&bc->c[i], pay), wire[nf],
+                              sizeof wire[nf]);
+            types[nf] = bc->c[i].type;
+            total += n[nf++];
+        }
+        if (REGSIM_RX_MAX - regsim.nrx < total)
+            return; /* the next tick */
+        if (h->nsent + nf > h->cap) {
+            const int cap = h->cap ? 2 * h->cap : 64;
+            uint16_t *a = realloc(h->sent_seq, (size_t)cap * sizeof *a);
+            if (a)
+                h->sent_seq = a;
+            int *b = realloc(h->sent_line, (size_t)cap * sizeof *b);
+            if (b)
+                h->sent_line = b;
+            uint8_t *c = realloc(h->sent_type, (size_t)cap * sizeof *c);
+            if (c)
+                h->sent_type = c;
+            if (!a || !b || !c) {
+                fprintf(stderr, "rrr-board-sim: out of memory\n");
+                exit(1);
+            }
+            h->cap = cap;
+        }
+        for (int f = 0; f < nf; f++) {
+            regsim_send(wire[f], n[f]);
+            h->sent_seq[h->nsent] = h->seq++;
+            h->sent_line[h->nsent] = h->next_line;
+            h->sent_type[h->nsent++] = types[f];
+            h->frames_sent++;
+        }
+        h->next_line++;
+    }
+}
+
+/* The idle point after each of the board's ticks: its row (the runtime's frame, the plant's
+ * truth, the voltages the pins now apply), the board's frames, the commands due. */
+static void on_idle(void)
+{
+    host_t *h = &host;
+    const rrr_runtime_t *rt = board_runtime;
+    read_tx(h);
+    if (rt->tick != h->last_tick) { /* a tick ran since the last idle point (not a halted board's wait) */
+        h->last_tick = rt->tick;
+        double u[3];
+        regsim_bridge_voltages(u);
+        const scenario_row_t row = {regsim.t, plant_q(&regsim.plant), plant_qdot(&regsim.plant), u, &rt->frame, rt};
+        if (h->csv->f)
+            csv_row(h->csv, &row);
+        h->rows++;
+    }
+    h->end_t = regsim.t;
+    if (cli_stop_requested())
+        leave(REGSIM_END);
+    send_due(h);
+}
+
+/* Power on with the plant at rest at the board's home pose (the counters read 0 there, as
+ * homing leaves them), the flash erased (a new chip: the defaults), the handlers wired. */
+static int power_on(const opts_t *o, double duration)
 {
     plant_params_t p;
     robot_desc_t d;
@@ -132,37 +344,25 @@ static int power_on(const opts_t *o, const rrr_paper_scenario_t *sc)
                             supply, rrr_model_built.source, (int)d.counts_per_rev, d.supply);
         robot_to_plant(&d, &p);
     }
+    const double home[3] = {rr_to_double(board_home_pose[0]), rr_to_double(board_home_pose[1]),
+                            rr_to_double(board_home_pose[2])};
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    if (plant_ik(&p, sc->x0, q))
-        return cli_fail("the start pose is unreachable");
-    regsim_config_t rc = {supply, counts, 1e-3, 1e-3, 1e9, o->stall_at, o->fault_at, 0, o->board->hse_bypass, 0,
-                          {{0}}, 0, -1};
+    if (plant_ik(&p, home, q))
+        return cli_fail("the board's home pose (%g, %g, %g) is unreachable for this robot", home[0], home[1], home[2]);
+    /* the run ends after the board's tick at `duration` (half a tick on: the model's end check
+     * follows its time step) */
+    regsim_config_t rc = {supply, counts, 1e-3, 1e-3, duration + 0.5e-3, o->stall_at, o->fault_at, 0,
+                          o->board->hse_bypass, 0, {{0}}, 0, -1};
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
     if (regsim_init(&rc, &p, q, qd))
         return cli_fail("the register simulation refused its configuration");
-    regsim_systick_handler = systick;
-    regsim_usart2_handler = usart2;
-    regsim_fault_handler = board_fault_stop;
+    regsim_systick_handler = SysTick_Handler;
+    regsim_usart2_handler = USART2_IRQHandler;
+    regsim_fault_handler = board_fault_stop; /* startup.c's Default_Handler */
     regsim_exit = leave;
-    board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
-    for (int i = 0; i < 3; i++) /* the counters read 0 at power-on: homed at the start pose */
-        bc.home_counts[i] = -(int32_t)floor(q[i] * 100000.0 / (2 * M_PI));
-    if (board_init(&board, o->board, &bc))
-        return cli_fail("board_init: the clocks did not start");
-    const rrr_hal_t hal = board_hal_bind(&board);
-    rrr_config_t cfg;
-    rrr_config_default(&cfg);
-    cfg.law = (rrr_law_t)sc->law;
-    cfg.check_compute_time = 0; /* the model's time passes only between ticks */
-    real_t yhat0[RRR_NY];
-    for (int k = 0; k < RRR_NY; k++)
-        yhat0[k] = rr_from_double(q[3 + k] + sc->est_init_error[k]);
-    rrr_err_t e = rrr_runtime_init(&rt, &rrr_model_built, &cfg, &hal);
-    if (e == RRR_OK)
-        e = rrr_runtime_start(&rt, &sc->traj, yhat0);
-    if (e != RRR_OK)
-        return cli_fail("the runtime refused the scenario: %s", rrr_strerror(e));
+    regsim_idle_hook = on_idle;
+    board_sim_desc = o->board; /* the description main.c's board_init is given */
     return 0;
 }
 
@@ -174,9 +374,7 @@ int main(int argc, char **argv)
     int pr = parse(argc, argv, &o);
     if (pr)
         return pr == 1 ? 0 : 2;
-    rrr_paper_scenario_t sc;
-    rrr_paper_scenario(o.pid, &sc);
-    const double duration = o.duration > 0 ? o.duration : sc.duration;
+    const double duration = o.duration > 0 ? o.duration : o.scenario == 0 ? 3.0 : o.scenario == 1 ? 5.0 : 10.0;
     cli_out_t out = {{0}, {0}, NULL};
     csv_t csv = {NULL, o.csv_every, 0, 1};
     if (o.csv) {
@@ -185,41 +383,42 @@ int main(int argc, char **argv)
         csv.f = out.f;
         csv_header(&csv);
     }
-    if (power_on(&o, &sc)) {
+    host.o = &o;
+    host.csv = &csv;
+    host.seq = 1;
+    host.board_mode = -1;
+    link_rx_init(&host.rx);
+    if (power_on(&o, duration)) {
         cli_out_abort(&out);
         return 2;
     }
-    volatile double end_t = 0;
     cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, the CSV complete */
     const int why = setjmp(run_end);
-    if (why == 0) {
-        for (;;) { /* the tick, its row, then the board waits for SysTick (simulated time passes) */
-            rrr_runtime_tick(&rt);
-            double u[3];
-            regsim_bridge_voltages(u);
-            const scenario_row_t row = {regsim.t, plant_q(&regsim.plant), plant_qdot(&regsim.plant), u, &rt.frame, &rt};
-            if (csv.f)
-                csv_row(&csv, &row);
-            end_t = regsim.t;
-            if (regsim.t >= duration - 1e-9 || cli_stop_requested())
-                break;
-            (void)rrr_runtime_boundary(&rt, rt.hal.wait_tick(rt.hal.ctx));
-        }
-    }
+    if (why == 0)
+        board_main(); /* the board's program: it never returns, the idle point leaves it */
+    read_tx(&host);   /* the last frames */
+    const rrr_runtime_t *rt = board_runtime;
+    const double end_t = host.end_t;
     int status = cli_out_commit(&out, "--csv") ? 1 : 0;
     const double *q = plant_q(&regsim.plant);
-    printf("scenario            %s on the %s board's HAL, register-level simulation (%g s)\n", o.pid ? "pid" : "pd",
-           o.board->name, (double)end_t);
+    printf("scenario            %s on the %s board's main and HAL, register-level simulation (%g s)\n",
+           o.scenario == 0 ? "pd" : o.scenario == 1 ? "pid" : "idle", o.board->name, end_t);
     printf("final pose          %.9f %.9f %.9f\n", q[6], q[7], q[8]);
-    printf("mode, fault         %u, %s", rt.frame.mode, rrr_strerror(rt.safety.fault));
-    if (rt.safety.fault != RRR_OK)
-        printf(" at t = %.3f s", (double)rt.safety.fault_tick * 1e-3);
+    printf("mode, fault         %u, %s", rt->frame.mode, rrr_strerror(rt->safety.fault));
+    if (rt->safety.fault != RRR_OK)
+        printf(" at t = %.3f s", (double)rt->safety.fault_tick * 1e-3);
     printf("\n");
+    printf("commands            %u frames sent, %u acknowledged (%u accepted); %u telemetry frames\n",
+           host.frames_sent, host.acks, host.acks_ok, host.telemetry);
     printf("register model      %s\n", regsim.first_error[0] ? regsim.first_error : "no error");
     if (cli_stop_requested())
         printf("stopped             by %s at t = %.3f s: the run ends there, its CSV complete\n",
-               cli_signal_name(cli_stop_requested()), (double)end_t);
+               cli_signal_name(cli_stop_requested()), end_t);
     if (why == REGSIM_RESET)
         printf("watchdog reset      at %.4f s; bridges off since %.4f s\n", regsim.reset_at, regsim.bridges_off_since);
+    free(o.planned);
+    free(host.sent_seq);
+    free(host.sent_line);
+    free(host.sent_type);
     return regsim.clock_errors || regsim.unmapped_errors ? 1 : status;
 }

@@ -113,27 +113,36 @@ for s in pd pid; do
     out=$($B/rrr-sim --scenario $s --duration 2 --pwm-steps 4200); rc=$?
     [ $rc = 0 ] && echo "$out" | grep -q '^fault  *none' && ok || bad "--pwm-steps 4200, $s: rc $rc, $(echo "$out" | grep '^fault')"
 done
-# the board's own HAL on the register simulation: rrr-sim's path exactly, given the board's PWM
+# the board's own main and HAL on the register simulation, commanded over its USART: the
+# scenario's frames take two ticks at 2 Mbaud, then rrr-sim's PD path (from rest at the board's
+# home, an exact estimate, the board's PWM), the voltages to the digit (tests/system/test_board_sim.py
+# has the rest)
 if [ -x $B/rrr-board-sim ]; then
-    for s in pd pid; do
-        $B/rrr-board-sim --scenario $s --duration 1 --csv $T/board_$s.csv > /dev/null &&
-            $B/rrr-sim --scenario $s --duration 1 --pwm-steps 4200 --csv $T/sim_$s.csv > /dev/null &&
-            [ "$(cut -d, -f1-27 $T/board_$s.csv | md5sum)" = "$(cut -d, -f1-27 $T/sim_$s.csv | md5sum)" ] &&
-            ok || bad "rrr-board-sim --scenario $s: not rrr-sim's path with --pwm-steps 4200"
-    done
-    # injected faults: the board's HAL trips when and as the simulated HAL does
+    $B/rrr-board-sim --scenario pd --duration 1.002 --csv $T/board_pd.csv --csv-every 0.001 > /dev/null &&
+        $B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --est-init-error 0,0,0,0,0,0 --csv $T/sim_pd.csv --csv-every 0.001 > /dev/null &&
+        [ "$(tail -n +4 $T/board_pd.csv | cut -d, -f11-13 | md5sum)" = "$(tail -n +2 $T/sim_pd.csv | cut -d, -f11-13 | md5sum)" ] &&
+        ok || bad "rrr-board-sim --scenario pd: not rrr-sim's voltages with --pwm-steps 4200, two ticks on"
+    # injected faults: the board's HAL trips as the simulated HAL does, two ticks on
     for f in encoder-stuck:2@0.5 motor-open:1@0.4 overrun=5:1@0.5; do
-        tb=$($B/rrr-board-sim --scenario pd --duration 1 --inject $f | sed -n 's/^mode, fault  *[0-9]*, \(.*\) at t = \([0-9.]*\) s$/\1 \2/p')
-        ts=$($B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --inject $f | sed -n 's/^fault  *\(.*\) at t = \([0-9.]*\) s .*/\1 \2/p')
-        [ -n "$tb" ] && [ "$tb" = "$ts" ] && ok || bad "rrr-board-sim --inject $f: '$tb', rrr-sim: '$ts'"
+        fb=$(echo $f | awk -F@ '{printf "%s@%.3f", $1, $2 + 0.002}')
+        tb=$($B/rrr-board-sim --scenario pd --duration 1 --inject $fb | sed -n 's/^mode, fault  *[0-9]*, \(.*\) at t = \([0-9.]*\) s$/\1 \2/p')
+        ts=$($B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --est-init-error 0,0,0,0,0,0 --inject $f | sed -n 's/^fault  *\(.*\) at t = \([0-9.]*\) s .*/\1 \2/p' |
+             awk '{t = $NF; $NF = ""; printf "%s%.3f", $0, t + 0.002}')
+        [ -n "$tb" ] && [ "$tb" = "$ts" ] && ok || bad "rrr-board-sim --inject $fb: '$tb', rrr-sim two ticks on: '$ts'"
     done
     expect_rc 2 "board-sim: a fault it cannot model" $B/rrr-board-sim --scenario pd --inject encoder-noise=3:1@0.1
-    $B/rrr-board-sim --scenario pd --duration 1 --board nucleo_f446re --csv $T/board_nucleo.csv > /dev/null &&
-        [ "$(cut -d, -f1-27 $T/board_nucleo.csv | md5sum)" = "$(cut -d, -f1-27 $T/sim_pd.csv | md5sum)" ] &&
+    $B/rrr-board-sim --scenario pd --duration 1.002 --board nucleo_f446re --csv $T/board_nucleo.csv --csv-every 0.001 > /dev/null &&
+        [ "$(cut -d, -f1-27 $T/board_nucleo.csv | md5sum)" = "$(cut -d, -f1-27 $T/board_pd.csv | md5sum)" ] &&
         ok || bad "rrr-board-sim --board nucleo_f446re: not the same path"
     expect_rc 2 "board-sim without a scenario" $B/rrr-board-sim
     $B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.2 | grep -q "^watchdog reset      at 0.2" &&
         ok || bad "rrr-board-sim: a stalled loop reset by the watchdog"
+    # a command line of every kind; each ack reported with its line, a refusal with its reason
+    out=$($B/rrr-board-sim --scenario idle --duration 1.5 --command-at 0.1:setpoint,0.4,0.45,0 --command-at 0.2:arm \
+          --command-at 0.3:setpoint,0.40,0.45,0,1); rc=$?
+    [ $rc = 0 ] && echo "$out" | grep -q '^board-sim: ack of command frame 1 (setpoint of --command-at #1 at 0.1 s) at t = 0.102 s: not allowed in the current mode$' &&
+        echo "$out" | grep -q '^mode, fault         2, ok$' && echo "$out" | grep -q '3 frames sent, 3 acknowledged (2 accepted)' &&
+        ok || bad "rrr-board-sim --command-at: rc $rc, $out"
 fi
 # paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory (the
 # options at work, not the deadline: a shared VM may still miss one, see rrr_fixtures.py)

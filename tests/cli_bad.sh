@@ -228,8 +228,13 @@ fi
 # ---- rrr-board-sim (not in the fixed-point build) ----
 if [ -x $B/rrr-board-sim ]; then
     BS=$B/rrr-board-sim
-    refuse 2 "scenario pd\|pid is required" $O $BS --csv $O
-    refuse 2 "expected pd or pid" $O $BS --scenario nope --csv $O
+    refuse 2 "scenario pd\|pid\|idle is required" $O $BS --csv $O
+    refuse 2 "expected pd, pid or idle" $O $BS --scenario nope --csv $O
+    refuse 2 "command-at 'nan:arm': expected T:CMD" $O $BS --scenario idle --command-at nan:arm --csv $O
+    refuse 2 "unknown command 'frob'" $O $BS --scenario idle --command-at 1:frob --csv $O
+    refuse 2 "circle takes CX,CY,R,W\[,PHI\]" $O $BS --scenario idle --command-at 1:circle,1,2 --csv $O
+    refuse 2 "setpoint takes X,Y,PHI" $O $BS --scenario pd --command-at 1:setpoint,0.4,0.4 --csv $O
+    refuse 2 "scenario 'nope': expected pd or pid" $O $BS --scenario idle --command-at 1:scenario,nope --csv $O
     refuse 2 "duration" $O $BS --scenario pd --duration 0 --csv $O
     refuse 2 "duration" $O $BS --scenario pd --duration abc --csv $O
     refuse 2 "csv-every" $O $BS --scenario pd --csv-every -1 --csv $O

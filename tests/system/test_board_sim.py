@@ -1,24 +1,54 @@
-"""The board's own HAL on the register simulation against the simulated HAL, on seeded random
-faults: each draw (scenario, kind, joint, time) runs rrr-board-sim and rrr-sim --pwm-steps 4200;
-the two must trip on the same fault at the same tick, or both run clean, and their paths must
-be the same to the CSV's last digit. Overruns are drawn at 1 ms: a longer one trips the
-simulated HAL's watchdog (2 ticks, outputs off) but not the board's IWDG (10.1 ms, a reset),
-two different watchdogs by design."""
+"""rrr-board-sim: the F405 board's own main and HAL on the register simulation, commanded over
+its simulated USART2 as a bench PC commands a board (COMMAND frames through the receive
+interrupt, applied at the tick boundary, answered with ACK frames).
+
+Against rrr-sim: the board boots IDLE at rest at its home pose with an exact estimate, and
+`--scenario pd|pid` is `--command-at 0:scenario,pd|pid`: the gains and the ARM arrive in the
+first tick, the motion in the second (234 bytes at 2 Mbaud), so the board's tick k + 2 is
+rrr-sim's tick k with the same start (`--x0 0.36,0.38,0.2 --est-init-error 0,...`, the board's
+PWM `--pwm-steps 4200`). The plant's columns (the joints, the pose, the voltages) are then the
+same to the CSV's last digit for the PD step; the estimate's differ by the two ticks the board
+estimated at rest. The circle reaches the board in binary32: within the board's float tolerance.
+
+Seeded random faults: each draw (scenario, kind, joint, time) must trip on the same fault at the
+same tick (two ticks on for the board; on the circle within two ticks more), or both run clean,
+on the same path until the first of the two trips. Overruns are drawn
+at 1 ms: a longer one trips the simulated HAL's watchdog (2 ticks, outputs off) but not the
+board's IWDG (10.1 ms, a reset), two different watchdogs by design.
+
+Live path (issue 30): commands reaching the running board after rests of several lengths."""
 import csv
 import os
 import random
+import re
 import subprocess
 
 import pytest
 
 KINDS = ["encoder-stuck", "encoder-glitch={n}", "motor-open", "overrun={ms}"]
+SHIFT = 2  # ticks from power-on to the scenario's motion over the USART
+HOME = (0.36, 0.38, 0.2)
+TARGET = (0.40, 0.45, 0.0)
+PLANT_COLS = ["theta1", "theta2", "theta3", "beta1", "beta2", "beta3", "x", "y", "phi", "u1", "u2", "u3"]
 
 
-def _run(prog, args, out):
-    p = subprocess.run([prog, *args, "--csv", out, "--csv-every", "0.001"], capture_output=True, text=True,
-                       timeout=120)
-    assert p.returncode == 0, f"{prog} {' '.join(args)}: {p.stderr}"
+def _board(build):
+    b = os.path.join(build, "rrr-board-sim")
+    if not os.access(b, os.X_OK):
+        pytest.skip("rrr-board-sim is not built (the fixed-point build has no board)")
+    return b
+
+
+def _run(prog, args, out=None):
+    extra = ["--csv", out, "--csv-every", "0.001"] if out else []
+    p = subprocess.run([prog, *args, *extra], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, f"{prog} {' '.join(args)}: {p.stdout}{p.stderr}"
     return p.stdout
+
+
+def _rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
 
 
 def _fault(stdout, board):
@@ -28,34 +58,197 @@ def _fault(stdout, board):
             if " at t = " not in rest:
                 return [rest, None]
             what, t = rest.rsplit(" at t = ", 1)
-            return [what, t.split()[0]]
+            return [what, float(t.split()[0])]
         if not board and line.startswith("fault "):
             rest = line[len("fault"):].strip()
             if rest == "none":
                 return ["ok", None]
             what, t = rest.split(" at t = ", 1)
-            return [what, t.split()[0]]
+            return [what, float(t.split()[0])]
     raise AssertionError("no fault line in:\n" + stdout)
 
 
-def _path(path):
-    with open(path) as f:
-        return [(r["t"], r["x"], r["y"], r["phi"]) for r in csv.DictReader(f)]
+def _sim_args(scen):
+    args = ["--scenario", scen, "--pwm-steps", "4200", "--est-init-error", "0,0,0,0,0,0"]
+    return args + (["--x0", ",".join(map(str, HOME))] if scen == "pid" else [])
+
+
+def _same_plant_path(board_rows, sim_rows, shift, circle=False, until=None):
+    """The board's rows from tick `shift` on are rrr-sim's from tick 0 (the times `shift` ms
+    apart): the voltages to the digit and the joints and the pose within 1e-9 (a target that
+    reaches the board as binary32 moves the last digit), or on a circle (whose centre, radius and speed
+    reach the board as binary32) the pose within the board's float tolerance, 3.9e-5 m (README)
+    and 2e-4 rad."""
+    n = min(len(sim_rows), len(board_rows) - shift, len(sim_rows) if until is None else until)
+    assert n > 40
+    for k in range(n):
+        b, s = board_rows[k + shift], sim_rows[k]
+        assert abs(float(b["t"]) - float(s["t"]) - shift * 1e-3) < 1e-9
+        if not circle:  # the voltages to the digit, the pose to the command's binary32 target
+            assert [b[c] for c in PLANT_COLS[9:]] == [s[c] for c in PLANT_COLS[9:]], f"tick {k}: board {b}, rrr-sim {s}"
+            assert max(abs(float(b[c]) - float(s[c])) for c in PLANT_COLS[:9]) < 1e-9, f"tick {k}: board {b}, rrr-sim {s}"
+        else:
+            d = ((float(b["x"]) - float(s["x"])) ** 2 + (float(b["y"]) - float(s["y"])) ** 2) ** 0.5
+            assert d < 3.9e-5 and abs(float(b["phi"]) - float(s["phi"])) < 2e-4, f"tick {k}: board {b}, rrr-sim {s}"
+
+
+@pytest.mark.parametrize("scen", ["pd", "pid"])
+def test_scenario_is_rrr_sims_path(build, tmp_path, scen):
+    board = _board(build)
+    out = _run(board, ["--scenario", scen, "--duration", "5.002"], str(tmp_path / "b.csv"))
+    assert "mode, fault         2, ok" in out, out
+    assert "3 frames sent, 3 acknowledged (3 accepted)" in out, out
+    _run(os.path.join(build, "rrr-sim"), _sim_args(scen) + ["--duration", "5"], str(tmp_path / "s.csv"))
+    _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT, scen == "pid")
 
 
 @pytest.mark.parametrize("seed", range(24))
 def test_board_hal_trips_as_the_simulated_hal(build, tmp_path, seed):
-    board = os.path.join(build, "rrr-board-sim")
-    if not os.access(board, os.X_OK):
-        pytest.skip("rrr-board-sim is not built (the fixed-point build has no board)")
+    board = _board(build)
     rnd = random.Random(1000 + seed)
     scen = rnd.choice(["pd", "pid"])
     kind = rnd.choice(KINDS).format(n=rnd.choice([-40000, -7, 13, 900, 25000]), ms=1)
-    spec = f"{kind}:{rnd.randint(1, 3)}@{rnd.uniform(0.05, 0.9):.4f}"
-    args = ["--scenario", scen, "--duration", "1", "--inject", spec]
-    b = _run(board, args, str(tmp_path / "b.csv"))
-    s = _run(os.path.join(build, "rrr-sim"), args + ["--pwm-steps", "4200"], str(tmp_path / "s.csv"))
+    joint, at = rnd.randint(1, 3), round(rnd.uniform(0.05, 0.9), 3)
+    b = _run(board, ["--scenario", scen, "--duration", "1.002", "--inject", f"{kind}:{joint}@{at + SHIFT * 1e-3:.3f}"],
+             str(tmp_path / "b.csv"))
+    s = _run(os.path.join(build, "rrr-sim"), _sim_args(scen) + ["--duration", "1", "--inject", f"{kind}:{joint}@{at:.3f}"],
+             str(tmp_path / "s.csv"))
     fb, fs = _fault(b, True), _fault(s, False)
-    assert fb[0] == fs[0] and fb[1] == fs[1], f"{scen} {spec}: board {fb}, simulated HAL {fs}"
-    pb, ps = _path(str(tmp_path / "b.csv")), _path(str(tmp_path / "s.csv"))
-    assert pb == ps, f"{scen} {spec}: the paths differ"
+    spec = f"{scen} {kind}:{joint}@{at}"
+    assert fb[0] == fs[0], f"{spec}: board {fb}, simulated HAL {fs}"
+    until = None
+    if fs[1] is not None:  # the same tick on the step; on the circle (binary32) within 2 ticks
+        d = fb[1] - SHIFT * 1e-3 - fs[1]
+        assert abs(d) < (2.5e-3 if scen == "pid" else 1e-9), f"{spec}: board {fb}, simulated HAL {fs}"
+        until = int(round(min(fs[1], fb[1] - SHIFT * 1e-3) * 1000)) + 1  # then both coast, outputs off
+    _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT, scen == "pid", until)
+
+
+# ---- the live path: commands at the running board after rests -------------------------------
+
+ACK = re.compile(r"^board-sim: ack of command frame (\d+) \((\w+) of --command-at #(\d+) at ([0-9.e+-]+) s\) "
+                 r"at t = ([0-9.]+) s: (.*)$")
+
+
+def _live(build, tmp_path, duration, commands, name="live"):
+    """rrr-board-sim --scenario idle with these --command-at lines; returns (stdout, the acks as
+    (type, line, answer, t), the CSV rows of every tick)."""
+    args = ["--scenario", "idle", "--duration", f"{duration:g}"]
+    for c in commands:
+        args += ["--command-at", c]
+    out = _run(_board(build), args, str(tmp_path / f"{name}.csv"))
+    acks = [(m.group(2), int(m.group(3)), m.group(6), float(m.group(5)))
+            for m in map(ACK.match, out.splitlines()) if m]
+    assert "register model      no error" in out, out
+    return out, acks, _rows(tmp_path / f"{name}.csv")
+
+
+def _at(rows, t):
+    return rows[int(round(t * 1000))]
+
+
+def _near(row, pose, pos=1e-4, ang=1e-3):
+    x, y, phi = float(row["x"]), float(row["y"]), float(row["phi"])
+    return abs(x - pose[0]) < pos and abs(y - pose[1]) < pos and abs(phi - pose[2]) < ang
+
+
+@pytest.mark.parametrize("move", [0, 1])
+@pytest.mark.parametrize("rest", [0, 0.1, 0.5, 2.0])
+def test_step_or_move_after_a_rest(build, tmp_path, rest, move):
+    """ARM at 0.3 s, then after a rest ARMED a step (move 0) or a 1 s move to TARGET: both acked
+    in the tick they arrive, the board holds still while it rests (the hold probe's few counts),
+    reaches the target and ends without a fault. Where the robot is still exactly at rest when the
+    motion arrives (rests up to 0.1 s, before the hold probe moves it), the step's path is
+    rrr-sim's to the digit and the move's within 1e-4 m (it starts from the board's estimate at
+    ARM, not from the true pose)."""
+    t_arm, t_cmd = 0.3, 0.3 + rest
+    end = t_cmd + 1.5
+    out, acks, rows = _live(build, tmp_path, end, [f"{t_arm:g}:arm",
+                                                   f"{t_cmd:g}:setpoint,{TARGET[0]},{TARGET[1]},{TARGET[2]},{move}"])
+    assert "mode, fault         2, ok" in out, out
+    assert [a[:3] for a in acks] == [("arm", 1, "ok"), ("setpoint", 2, "ok")], out
+    assert abs(acks[0][3] - t_arm - 0.002) < 1e-9 and abs(acks[1][3] - t_cmd - 0.002) < 1e-9, acks
+    assert all(r["fault"] == "0" for r in rows)
+    # IDLE, then ARMED (RUNNING at once when the motion arrives with the ARM)
+    assert _at(rows, t_arm)["mode"] == "1" and _at(rows, t_arm + 0.001)["mode"] == ("2" if rest == 0 else "4")
+    for k in range(int(round(t_arm * 1000)) + 1, int(round(t_cmd * 1000)) + 1):  # the rest: held
+        assert rows[k]["mode"] == "4" and _near(rows[k], HOME, 2e-4, 2e-3), rows[k]
+    assert _at(rows, t_cmd + 0.001)["mode"] == "2"
+    assert _near(rows[-1], TARGET), rows[-1]
+    if rest <= 0.1:
+        sim = ["--scenario", "pd", "--xd", ",".join(map(str, TARGET)), "--pwm-steps", "4200",
+               "--est-init-error", "0,0,0,0,0,0", "--duration", "1.4"] + (["--move", "1"] if move else [])
+        _run(os.path.join(build, "rrr-sim"), sim, str(tmp_path / "s.csv"))
+        ref, k0 = _rows(tmp_path / "s.csv"), int(round(t_cmd * 1000)) + 1
+        if move == 0:
+            _same_plant_path(rows, ref, k0)
+        else:
+            worst = max(abs(float(rows[k0 + k][c]) - float(ref[k][c])) for k in range(len(ref)) for c in ("x", "y"))
+            assert worst < 1e-4, worst
+
+
+@pytest.mark.parametrize("rest", [0.1, 0.5, 2.0])
+def test_scenario_pid_after_a_rest(build, tmp_path, rest):
+    """`scenario,pid` sent to a board resting IDLE (gains, ARM, the circle: three frames over two
+    ticks), and to one resting ARMED (no ARM: the gains and the circle): the circle is followed
+    without a fault, within 1 mm of the desired pose once the PID has pulled in (from 2 s after
+    the command; it starts 0.06 m away, at the home pose)."""
+    for armed in (0, 1):
+        t_cmd = 0.3 + rest
+        cmds = (["0.3:arm"] if armed else []) + [f"{t_cmd:g}:scenario,pid"]
+        out, acks, rows = _live(build, tmp_path, t_cmd + 4, cmds, name=f"pid{armed}")
+        want = [("arm", 1, "ok")] if armed else []
+        want += [("gains", 1 + armed, "ok")] + ([] if armed else [("arm", 1, "ok")]) + [("circle", 1 + armed, "ok")]
+        assert [a[:3] for a in acks] == want, out
+        assert "mode, fault         2, ok" in out, out
+        worst = max(((float(r["x"]) - float(r["x_d"])) ** 2 + (float(r["y"]) - float(r["y_d"])) ** 2) ** 0.5
+                    for r in rows[int(round((t_cmd + 2) * 1000)):])
+        assert worst < 1e-3, worst
+
+
+def test_stop_estop_clear_sequences(build, tmp_path):
+    """ESTOP in the middle of a move: the outputs off in the next tick and latched (ARM refused)
+    until CLEAR; then ARM and a step reach the target. STOP: IDLE, the outputs off; after a rest
+    IDLE, ARM and a step after 0.5 s ARMED reach the target again, no fault anywhere."""
+    t = {"arm": 0.3, "move": 0.4, "estop": 0.8, "arm2": 0.9, "clear": 1.0, "arm3": 1.1, "step": 1.2,
+         "stop": 2.5, "arm4": 3.0, "step2": 3.5}
+    back = ",".join(map(str, HOME))
+    cmds = [f"{t['arm']}:arm", f"{t['move']}:move,{TARGET[0]},{TARGET[1]},{TARGET[2]},1", f"{t['estop']}:estop",
+            f"{t['arm2']}:arm", f"{t['clear']}:clear", f"{t['arm3']}:arm",
+            f"{t['step']}:setpoint,{TARGET[0]},{TARGET[1]},{TARGET[2]}", f"{t['stop']}:stop", f"{t['arm4']}:arm",
+            f"{t['step2']}:setpoint,{back}"]
+    out, acks, rows = _live(build, tmp_path, 5.0, cmds)
+    answers = [a[2] for a in acks]
+    assert answers == ["ok", "ok", "ok", "not allowed in the current mode", "ok", "ok", "ok", "ok", "ok", "ok"], out
+    k = int(round(t["estop"] * 1000)) + 1
+    assert rows[k]["mode"] == "5" and all(rows[j][u] in ("0", "-0") for j in range(k, k + 100) for u in ("u1", "u2", "u3"))
+    assert all(r["mode"] == "5" for r in rows[k:int(round(t["clear"] * 1000)) + 1])  # latched: ARM refused
+    assert _at(rows, t["clear"] + 0.001)["mode"] == "1"
+    assert _near(_at(rows, t["stop"]), TARGET), _at(rows, t["stop"])
+    ks = int(round(t["stop"] * 1000)) + 1
+    assert all(r["mode"] == "1" and r["u1"] in ("0", "-0") for r in rows[ks:int(round(t["arm4"] * 1000)) + 1])
+    assert _near(rows[-1], HOME), rows[-1]
+    assert all(r["fault"] == "0" for r in rows) and "mode, fault         2, ok" in out, out
+
+
+def test_every_command_type_and_refusals(build, tmp_path):
+    """Every command type the runtime and the board know reaches the board and is answered; a bad
+    one is refused with its reason and changes nothing: a setpoint while IDLE, an unreachable
+    pose, gains that violate their conditions, SAVE while ARMED; the board keeps holding and then
+    follows a valid move and a circle, no fault."""
+    cmds = ["0.1:setpoint,0.4,0.45,0", "0.15:heartbeat", "0.2:gains,pd,950,120", "0.25:save", "0.26:defaults",
+            "0.3:arm", "0.35:setpoint,5,5,0", "0.36:gains,pd,1e9,0", "0.37:save", "0.4:setpoint,0.40,0.45,0,1",
+            "1.6:circle,0.30,0.40,0.12,1.5707963", "3.0:disarm", "3.1:gains,pid,2850,100,250",
+            "3.2:gains,pd,950/950/900,120"]
+    out, acks, rows = _live(build, tmp_path, 3.3, cmds)
+    assert [(a[0], a[2]) for a in acks] == [
+        ("setpoint", "not allowed in the current mode"), ("heartbeat", "ok"), ("gains", "ok"), ("save", "ok"),
+        ("defaults", "ok"), ("arm", "ok"), ("setpoint", "pose unreachable by the legs"),
+        ("gains", "gains violate their conditions"), ("save", "not allowed in the current mode"),
+        ("setpoint", "ok"), ("circle", "ok"), ("disarm", "ok"), ("gains", "ok"), ("gains", "ok")], out
+    assert "14 frames sent, 14 acknowledged (10 accepted)" in out, out
+    for k in range(301, 400):  # the refusals left it holding
+        assert rows[k]["mode"] == "4" and _near(rows[k], HOME, 2e-4, 2e-3), rows[k]
+    assert _near(_at(rows, 1.55), TARGET), _at(rows, 1.55)
+    assert all(r["fault"] == "0" for r in rows)
+    assert _at(rows, 3.0)["mode"] == "2" and rows[-1]["mode"] == "1", rows[-1]

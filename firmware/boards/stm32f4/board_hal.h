@@ -91,5 +91,9 @@ extern const real_t board_home_pose[3];
 /* main.c's runtime, read only: what a debugger shows (and the simulation's CSV rows). */
 struct rrr_runtime;
 extern const struct rrr_runtime *const board_runtime;
+#if defined(RRR_BOARD_SIM)
+/* The register simulation's board: the description board_main runs (default BOARD_DESC's). */
+extern const board_desc_t *board_sim_desc;
+#endif
 
 #endif

@@ -17,6 +17,12 @@ static board_t board;
 static rrr_runtime_t rt;
 const struct rrr_runtime *const board_runtime = &rt;
 const real_t board_home_pose[3] = {RR(0.36), RR(0.38), RR(0.2)};
+#if defined(RRR_BOARD_SIM)
+const board_desc_t *board_sim_desc = &BOARD_DESC; /* the simulated hardware's (rrr-board-sim --board) */
+#define THE_BOARD (*board_sim_desc)
+#else
+#define THE_BOARD BOARD_DESC /* the image's board */
+#endif
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
 /* The board's own commands (the configuration in flash, IDLE only), then the runtime's. */
@@ -64,7 +70,7 @@ void board_main(void)
     rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
     if (stored == RRR_STORE_OK)
         rrr_store_to_config(&st, &cfg, bc.home_counts);
-    if (board_init(&board, &BOARD_DESC, &bc) != 0)
+    if (board_init(&board, &THE_BOARD, &bc) != 0)
         board_fault_stop(); /* no clock: the outputs stay off */
     rrr_hal_t hal = board_hal_bind(&board);
     const real_t yhat0[6] = {ik.beta[0], ik.beta[1], ik.beta[2], home[0], home[1], home[2]};

@@ -9,6 +9,7 @@ void (*regsim_systick_handler)(void);
 void (*regsim_usart2_handler)(void);
 void (*regsim_fault_handler)(void);
 void (*regsim_exit)(int why);
+void (*regsim_idle_hook)(void);
 
 #define CORE_HZ 168e6
 #define LSI_HZ 32000.0
@@ -408,6 +409,8 @@ static void advance(void)
 
 void regsim_idle(void)
 {
+    if (regsim_idle_hook)
+        regsim_idle_hook();
     for (;;) {
         advance();
         if (regsim.reset || regsim.t >= regsim.cfg.end_at - 1e-12) {

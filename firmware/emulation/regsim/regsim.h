@@ -125,6 +125,10 @@ extern void (*regsim_systick_handler)(void);
 extern void (*regsim_usart2_handler)(void);
 extern void (*regsim_fault_handler)(void);
 extern void (*regsim_exit)(int why);
+/* Called at each idle point before its simulated time passes (the board's tick just done, its
+ * voltages written): a program records the tick and queues its bytes for RX there. May leave
+ * through regsim_exit's way (a longjmp); NULL: nothing. */
+extern void (*regsim_idle_hook)(void);
 
 /* The configuration's two flash sectors (2 and 3, 16 KiB each): they keep their contents across
  * regsim_init (a power cycle), as flash does. */
