@@ -1,6 +1,7 @@
 /* scenario.c - see scenario.h. */
 #include "scenario.h"
 
+#include "gains_sampled.h"
 #include "paper.h"
 
 #include <math.h>
@@ -188,7 +189,21 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rc_cfg.check_compute_time = 0;
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
-        snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
+        int j = -1;
+        for (int i = 0; i < 3 && e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD; i++)
+            if (j < 0 && !(rrr_pd_damping(&c->rt.pd, &c->model, i) >= RRR_PD_ZETA_MIN))
+                j = i;
+        if (j >= 0)
+            snprintf(err, errlen, "runtime configuration refused: PD joint %d is damped %.3f, below %.2f: "
+                     "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at least %.2f (here Kd >= %.1f at Kp %g)", j + 1,
+                     rr_to_double(rrr_pd_damping(&c->rt.pd, &c->model, j)), rr_to_double(RRR_PD_ZETA_MIN),
+                     rr_to_double(RRR_PD_ZETA_MIN),
+                     2 * rr_to_double(RRR_PD_ZETA_MIN) *
+                             sqrt(rr_to_double(c->rt.pd.Kp[j]) * rr_to_double(c->model.r[j]) * rr_to_double(c->model.r[j]) *
+                                  rr_to_double(c->model.Jm[j])) - rr_to_double(rrr_model_ds(&c->model, j)),
+                     rr_to_double(c->rt.pd.Kp[j]));
+        else
+            snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
         return -1;
     }
     scenario_yhat0(c, q, r->res->yhat0);

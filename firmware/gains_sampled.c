@@ -4,6 +4,20 @@
 
 /* Written so that nothing small is compared against 1 (float, and Q12.19 where h^3 is below the
  * step): the conditions are divided through by powers of h where that keeps them exact. */
+real_t rrr_pd_damping(const rrr_pd_gains_t *g, const rrr_model_t *m, int i)
+{
+    const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]);
+    return rr_div(rr_add(g->Kd[i], rrr_model_ds(m, i)), rr_mul(RR(2.0), rr_sqrt(rr_mul(g->Kp[i], M))));
+}
+
+rrr_err_t rrr_pd_check_damping(const rrr_pd_gains_t *g, const rrr_model_t *m)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (!(rrr_pd_damping(g, m, i) >= RRR_PD_ZETA_MIN))
+            return RRR_E_GAINS;
+    return RRR_OK;
+}
+
 rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h)
 {
     for (int i = 0; i < RRR_NLEG; i++) {

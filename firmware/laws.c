@@ -9,7 +9,8 @@
 static rrr_err_t pd_check(const rrr_config_t *c) { return rrr_pd_check(&c->pd); }
 static rrr_err_t pd_check_sampled(const rrr_config_t *c, const rrr_model_t *m, real_t h)
 {
-    return rrr_pd_check_sampled(&c->pd, m, h);
+    rrr_err_t err = rrr_pd_check_sampled(&c->pd, m, h);
+    return err != RRR_OK ? err : rrr_pd_check_damping(&c->pd, m); /* damped enough to follow */
 }
 static void pd_update(rrr_runtime_t *rt, const rrr_ik_t *target, real_t tau[RRR_NLEG])
 {

@@ -42,7 +42,12 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
  *     r = (xhat - x_d) - J (theta - theta_d),  J = -Phi_y^-1 Phi_theta (the tick's factorisation),
  * which is second order in the joint error on the target's branch (below 2 mm for joint errors
  * under 0.05 rad in this workspace) and the distance between two solutions of the same joint
- * angles on another (tens of millimetres): the platform went to another working mode. */
+ * angles on another (tens of millimetres): the platform went to another working mode. The
+ * estimate trails a moving platform (the constraint feedback K corrects it at its rate, the
+ * sensed velocity lags an acceleration): each bound grows by the estimate's rate over the least
+ * K, so that a fast pass near the target (a stiff, lightly damped step: PD 8743/138 passed its
+ * joints' targets at 2.9 m/s and 15 rad/s, the estimate 0.07 rad behind) is not taken for
+ * another solution; at rest the bounds are the ones above. */
 #define BRANCH_GATE RR(0.05)   /* [rad] judged only when every joint error is below this */
 #define BRANCH_POS_MAX RR(0.01) /* [m] */
 #define BRANCH_PHI_MAX RR(0.05) /* [rad] */
@@ -57,7 +62,12 @@ static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_
     const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
     const real_t ry = rr_add(rr_sub(rt->est.yhat[4], x_d[1]), dy[4]);
     const real_t rphi = rr_add(rr_wrap_angle(rr_sub(rt->est.yhat[5], x_d[2])), dy[5]);
-    if (rr_fabs(rx) > BRANCH_POS_MAX || rr_fabs(ry) > BRANCH_POS_MAX || rr_fabs(rphi) > BRANCH_PHI_MAX) {
+    real_t kmin = rt->cfg.est.K[0];
+    for (int k = 1; k < RRR_NY; k++)
+        kmin = rr_min(kmin, rt->cfg.est.K[k]);
+    const real_t pos_max = rr_add(BRANCH_POS_MAX, rr_div(rr_add(rr_fabs(rt->est.yhat_dot[3]), rr_fabs(rt->est.yhat_dot[4])), kmin));
+    const real_t phi_max = rr_add(BRANCH_PHI_MAX, rr_div(rr_fabs(rt->est.yhat_dot[5]), kmin));
+    if (rr_fabs(rx) > pos_max || rr_fabs(ry) > pos_max || rr_fabs(rphi) > phi_max) {
         rt->fault_value = rr_max(rr_max(rr_fabs(rx), rr_fabs(ry)), rr_fabs(rphi));
         return RRR_E_BRANCH;
     }

@@ -114,11 +114,33 @@ static void test_paper_gains_at_every_rate(void **st)
     assert_int_equal(rrr_pd_check_sampled(&huge, &rrr_model_paper, RR(0.001)), RRR_E_GAINS_RATE);
 }
 
+/* The PD's damping bound (gains_sampled.h): the paper's gains are damped 2.1; a pair just below
+ * the bound on one joint is refused with RRR_E_GAINS and just above it accepted. */
+static void test_pd_damping_bound(void **st)
+{
+    (void)st;
+    const rrr_model_t *m = &rrr_model_paper;
+    const rrr_pd_gains_t pd = {{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}};
+    assert_true(rr_to_double(rrr_pd_damping(&pd, m, 0)) > 2.0);
+    assert_int_equal(rrr_pd_check_damping(&pd, m), RRR_OK);
+    for (int j = 0; j < 3; j++) {
+        const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
+        const double kd_min = 2 * rr_to_double(RRR_PD_ZETA_MIN) * sqrt(4256.0 * M) - rr_to_double(rrr_model_ds(m, j));
+        rrr_pd_gains_t g = pd;
+        g.Kp[j] = RR(4256.0);
+        g.Kd[j] = (real_t)(kd_min * 0.98);
+        assert_int_equal(rrr_pd_check_damping(&g, m), RRR_E_GAINS);
+        g.Kd[j] = (real_t)(kd_min * 1.02);
+        assert_int_equal(rrr_pd_check_damping(&g, m), RRR_OK);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_jury_matches_the_loop),
         cmocka_unit_test(test_paper_gains_at_every_rate),
+        cmocka_unit_test(test_pd_damping_bound),
     };
     return cmocka_run_group_tests_name("gains_sampled", tests, NULL, NULL);
 }
