@@ -29,7 +29,7 @@ typedef struct {
     int (*integrate)(struct rrr_runtime *rt, const int limited[RRR_NLEG]);
     /* the slowest time constant of a joint's error under the law [s], from the gains and the
        model: what the supervision's windows that wait for the loop (the hold probe, the
-       tracking hold) scale with */
+       tracking hold) scale with; the runtime takes at most 1000 s of it */
     real_t (*tau)(const struct rrr_config *c, const rrr_model_t *m);
 } rrr_law_ops_t;
 

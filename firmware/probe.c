@@ -1,7 +1,19 @@
 /* probe.c - the hold probe (probe.h). */
 #include "probe.h"
 
-static uint32_t ticks(real_t seconds, real_t hz) { return (uint32_t)rr_mul_to_count(seconds, hz); }
+#if defined(RRR_REAL_FIXED)
+#define HZ_MAX RR(4000.0) /* the runtime's highest rate (runtime.h, RRR_TICK_HZ_MAX) */
+#else
+#define HZ_MAX RR(20000.0) /* not fixed point */
+#endif
+/* seconds in [0, 3600] at a rate in [0, HZ_MAX], as the configuration's checks accept them, in
+ * ticks; outside those (never so called) the nearest end, so that the count stays a count */
+static uint32_t ticks(real_t seconds, real_t hz)
+{
+    const real_t s = seconds >= RR(0.0) ? (seconds <= RR(3600.0) ? seconds : RR(3600.0)) : RR(0.0);
+    const real_t f = hz >= RR(0.0) ? (hz <= HZ_MAX ? hz : HZ_MAX) : RR(0.0);
+    return (uint32_t)rr_mul_to_count(s, f);
+}
 
 RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz)
 {

@@ -127,7 +127,12 @@ real_t rrr_rt_drive_accel_max(const rrr_model_t *m, const rrr_config_t *c)
 
 void rrr_rt_derive_law(rrr_runtime_t *rt)
 {
-    rt->law_tau = rrr_law_ops(rt->cfg.law)->tau(&rt->cfg, rt->m);
+    /* at most 1000 s (a law that slow settles nothing the windows could wait for), and a count
+     * every rate holds: the windows below are that in ticks */
+    const real_t tau = rrr_law_ops(rt->cfg.law)->tau(&rt->cfg, rt->m);
+    rt->law_tau = RR(1000.0); /* also for a NaN, which no accepted gains give */
+    if (tau >= RR(0.0) && tau <= RR(1000.0))
+        rt->law_tau = tau;
     rt->track_hold_ticks = rrr_rt_to_ticks(&rt->cfg, rt->cfg.track_hold_time);
     const uint32_t slow = rrr_rt_to_ticks(&rt->cfg, rr_mul(RR(2.0), rt->law_tau));
     if (rt->track_hold_ticks > 0u && rt->track_hold_ticks < slow)
