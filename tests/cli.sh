@@ -119,13 +119,18 @@ for s in pd pid; do
 done
 # the board's own main and HAL on the register simulation, commanded over its USART: the
 # scenario's frames take two ticks at 2 Mbaud, then rrr-sim's PD path (from rest at the board's
-# home, an exact estimate, the board's PWM), the voltages to the digit (tests/system/test_board_sim.py
-# has the rest)
+# home, an exact estimate, the board's PWM): the voltages to the digit over the step's first
+# 0.3 s, and the platform within 1e-5 m over the whole second (at rest the voltages dither about
+# zero by a PWM step of 11 mV, which a difference of 4e-8 rad in the start pose flips: the float
+# build's paths then differ by 2.3 um; tests/system/test_board_sim.py has the rest)
 if [ -x $B/rrr-board-sim ]; then
     $B/rrr-board-sim --scenario pd --duration 1.002 --csv $T/board_pd.csv --csv-every 0.001 > /dev/null &&
         $B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --est-init-error 0,0,0,0,0,0 --csv $T/sim_pd.csv --csv-every 0.001 > /dev/null &&
-        [ "$(tail -n +4 $T/board_pd.csv | cut -d, -f11-13 | md5sum)" = "$(tail -n +2 $T/sim_pd.csv | cut -d, -f11-13 | md5sum)" ] &&
-        ok || bad "rrr-board-sim --scenario pd: not rrr-sim's voltages with --pwm-steps 4200, two ticks on"
+        [ "$(tail -n +4 $T/board_pd.csv | head -300 | cut -d, -f11-13 | md5sum)" = "$(tail -n +2 $T/sim_pd.csv | head -300 | cut -d, -f11-13 | md5sum)" ] &&
+        [ "$(tail -n +4 $T/board_pd.csv | wc -l)" = "$(tail -n +2 $T/sim_pd.csv | wc -l)" ] &&
+        tail -n +4 $T/board_pd.csv | cut -d, -f8,9 > $T/bxy && tail -n +2 $T/sim_pd.csv | cut -d, -f8,9 > $T/sxy &&
+        paste -d, $T/bxy $T/sxy | awk -F, '{d = sqrt(($1 - $3) ^ 2 + ($2 - $4) ^ 2); if (d > m) m = d} END {exit !(NR > 900 && m <= 1e-5)}' &&
+        ok || bad "rrr-board-sim --scenario pd: not rrr-sim's voltages (first 0.3 s) and path (1e-5 m) with --pwm-steps 4200, two ticks on"
     # injected faults: the board's HAL trips as the simulated HAL does, two ticks on
     for f in encoder-stuck:2@0.5 motor-open:1@0.4 overrun=5:1@0.5; do
         fb=$(echo $f | awk -F@ '{printf "%s@%.3f", $1, $2 + 0.002}')
