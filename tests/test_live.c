@@ -290,7 +290,7 @@ static void test_live_campaign(void **st)
     const int runs = s_runs ? atoi(s_runs) : RUNS;
     int trips = 0, caught = 0;
     double worst = 0;
-    char worst_what[400] = "";
+    char worst_what[800] = "";
     for (int k = 0; k < runs; k++) {
         scenario_config_t c;
         scenario_result_t rr, rf;
