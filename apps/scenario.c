@@ -9,6 +9,24 @@
 #include <string.h>
 #include <time.h>
 
+int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len)
+{
+    if (rrr_pd_check(g) != RRR_OK)
+        return 0; /* Kp, Kd > 0 come first: that refusal says it */
+    for (int j = 0; j < 3; j++) {
+        const double z = rr_to_double(rrr_pd_damping(g, m, j)), zmin = rr_to_double(RRR_PD_ZETA_MIN);
+        if (z >= zmin)
+            continue;
+        const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
+        snprintf(why, len, "PD joint %d is damped %.3f, below %.2f: (Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at "
+                 "least %.2f (here Kd >= %.1f at Kp %g)", j + 1, z, zmin, zmin,
+                 2 * zmin * sqrt(rr_to_double(g->Kp[j]) * M) - rr_to_double(rrr_model_ds(m, j)),
+                 rr_to_double(g->Kp[j]));
+        return 1;
+    }
+    return 0;
+}
+
 void scenario_default(scenario_config_t *c, scenario_kind_t kind)
 {
     memset(c, 0, sizeof *c);
@@ -189,19 +207,9 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rc_cfg.check_compute_time = 0;
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
-        int j = -1;
-        for (int i = 0; i < 3 && e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD; i++)
-            if (j < 0 && !(rrr_pd_damping(&c->rt.pd, &c->model, i) >= RRR_PD_ZETA_MIN))
-                j = i;
-        if (j >= 0)
-            snprintf(err, errlen, "runtime configuration refused: PD joint %d is damped %.3f, below %.2f: "
-                     "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at least %.2f (here Kd >= %.1f at Kp %g)", j + 1,
-                     rr_to_double(rrr_pd_damping(&c->rt.pd, &c->model, j)), rr_to_double(RRR_PD_ZETA_MIN),
-                     rr_to_double(RRR_PD_ZETA_MIN),
-                     2 * rr_to_double(RRR_PD_ZETA_MIN) *
-                             sqrt(rr_to_double(c->rt.pd.Kp[j]) * rr_to_double(c->model.r[j]) * rr_to_double(c->model.r[j]) *
-                                  rr_to_double(c->model.Jm[j])) - rr_to_double(rrr_model_ds(&c->model, j)),
-                     rr_to_double(c->rt.pd.Kp[j]));
+        char why[200];
+        if (e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD && scenario_pd_damping_why(&c->rt.pd, &c->model, why, sizeof why))
+            snprintf(err, errlen, "runtime configuration refused: %s", why);
         else
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
         return -1;

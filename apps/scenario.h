@@ -6,6 +6,8 @@
 #ifndef RRR_SCENARIO_H
 #define RRR_SCENARIO_H
 
+#include <stddef.h>
+
 #include "plant.h"
 #include "runtime.h"
 #include "sim_hal.h"
@@ -87,6 +89,11 @@ typedef struct {
     uint64_t host_stalls;    /* paced: wake-ups a period or more late: simulated time stood still */
     double host_stall_max_s, host_stall_total_s;
 } scenario_result_t;
+
+/* The words of the PD's damping refusal (gains_sampled.h): the first joint damped below
+ * RRR_PD_ZETA_MIN, its damping and the Kd it needs, into why; 1, or 0 when every joint passes
+ * (or the gains fail Kp, Kd > 0 first). */
+int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len);
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);

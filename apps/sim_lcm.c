@@ -201,9 +201,16 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
     else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PID)
         snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
-    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PD)
-        snprintf(reason, len, "%s: the PD needs Kp, Kd > 0 and each joint damped at least %.2f, "
-                 "(Kd + D_s) / (2 sqrt(Kp r^2 Jm))", rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
+    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PD) {
+        rrr_cmd_t c;
+        char why[200], ignored[80];
+        if (rt && sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
+            scenario_pd_damping_why(&c.pd, rt->m, why, sizeof why))
+            snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
+        else
+            snprintf(reason, len, "%s: the PD needs Kp, Kd > 0 and each joint damped at least %.2f, "
+                     "(Kd + D_s) / (2 sqrt(Kp r^2 Jm))", rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
+    }
     else
         snprintf(reason, len, "%s", rrr_strerror(e));
 }

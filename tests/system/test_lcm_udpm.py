@@ -85,6 +85,7 @@ sleep 0.8
 {cmdline} setpoint nan 0.45 0 || true              # not a number: refused by rrr-cmd itself
 {cmdline} gains pid 2850 1e7 250 || true           # violates (17)
 {cmdline} gains pd -1 120 || true                  # Kp <= 0
+{cmdline} gains pd 4256 17.9 || true               # damped 0.214, below 0.25
 {raw} unknown || true
 {raw} truncated || true
 {cmdline} save || true                             # for a board: a simulation has no flash
@@ -101,7 +102,9 @@ cat '{tmp_path}/sim.txt'
     assert "setpoint: refused: pose unreachable by the legs" in out
     assert "'nan': expected a pose coordinate, a finite number" in p.stderr  # never sent
     assert "gains: refused: gains violate their conditions: the PID needs" in out
-    assert out.count("gains: refused") == 2
+    assert "gains: refused: gains violate their conditions: PD joint 1 is damped 0.214, below 0.25" in out
+    assert "Kd >= 22.6 at Kp 4256" in out
+    assert out.count("gains: refused") == 3
     assert "raw unknown: refused: unknown command type 42" in out
     assert "raw truncated: refused: malformed command message" in out
     assert "save: refused: SAVE is for a board: it keeps the configuration in the board's flash" in out
@@ -109,4 +112,4 @@ cat '{tmp_path}/sim.txt'
     # the accepted setpoint moved the platform there, and no refused one changed it
     final = [l for l in out.splitlines() if l.startswith("final error")][0]
     assert float(final.split()[2]) < 0.1, final  # mm
-    assert "2 accepted, 8 refused" in out, lines  # the NaN setpoint never left rrr-cmd
+    assert "2 accepted, 9 refused" in out, lines  # the NaN setpoint never left rrr-cmd
