@@ -58,11 +58,7 @@ static int gain(const char *s, real_t g[3])
 int bench_cmd_scenario(const char *name, bench_cmd_t *out, char *err, size_t errlen)
 {
     scenario_config_t d;
-    if (strcmp(name, "pd") == 0)
-        scenario_default(&d, SCEN_PD);
-    else if (strcmp(name, "pid") == 0)
-        scenario_default(&d, SCEN_PID);
-    else {
+    if (scenario_named(&d, name)) {
         snprintf(err, errlen, "scenario '%s': expected pd or pid", name);
         return -1;
     }

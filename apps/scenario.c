@@ -9,6 +9,14 @@
 #include <string.h>
 #include <time.h>
 
+int scenario_named(scenario_config_t *c, const char *name)
+{
+    if (strcmp(name, "pd") != 0 && strcmp(name, "pid") != 0)
+        return -1;
+    scenario_default(c, strcmp(name, "pd") == 0 ? SCEN_PD : SCEN_PID);
+    return 0;
+}
+
 int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len)
 {
     if (rrr_pd_check(g) != RRR_OK)

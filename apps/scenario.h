@@ -98,6 +98,10 @@ int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 
+/* The paper's scenario a command names, "pd" or "pid", with its defaults: 0, or -1 for another
+ * name (c untouched). */
+int scenario_named(scenario_config_t *c, const char *name);
+
 /* Run with hooks (may be NULL). Returns 0, or -1 with a message in err (the set-up was
  * refused: unreachable start, bad configuration, ...). */
 #define SCENARIO_TICKS_MAX 2147483647L /* the tick counter and the logs count in 31 bits */

@@ -111,11 +111,7 @@ static rrr_err_t apply_scenario(rrr_runtime_t *rt, const char *name, char *reaso
     rrr_cmd_t c;
     memset(&c, 0, sizeof c);
     scenario_config_t d;
-    if (strcmp(name, "pd") == 0)
-        scenario_default(&d, SCEN_PD);
-    else if (strcmp(name, "pid") == 0)
-        scenario_default(&d, SCEN_PID);
-    else {
+    if (scenario_named(&d, name)) {
         snprintf(reason, len, "unknown scenario '%s' (pd, pid)", name);
         return RRR_E_ARG;
     }

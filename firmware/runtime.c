@@ -24,6 +24,9 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->heartbeat_ticks = rrr_rt_to_ticks(cfg, cfg->heartbeat_time);
     rt->pd.g = cfg->pd;
     rt->pid.g = cfg->pid;
+    rt->est_kmin = cfg->est.K[0];
+    for (int k = 1; k < RRR_NY; k++)
+        rt->est_kmin = rr_min(rt->est_kmin, cfg->est.K[k]);
     rrr_rt_derive_law(rt);
     rrr_pid_reset(&rt->pid);
     rrr_safety_init(&rt->safety);

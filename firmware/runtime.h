@@ -76,6 +76,7 @@ typedef struct rrr_runtime {
     uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks
                                   (the tracking hold at least 2 law_tau: a slow law's error halves slowly) */
     real_t law_tau;            /* the law's slowest error time constant [s] (laws.h), for the gains in force */
+    real_t est_kmin;           /* the least of the estimator's K [1/s] (the branch check's lag) */
     rrr_probe_t probe;         /* the hold probe (probe.h) */
     rrr_sense_t sense;
     rrr_dyn_terms_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */

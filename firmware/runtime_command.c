@@ -70,12 +70,10 @@ static rrr_err_t check_start(const rrr_runtime_t *rt, const rrr_traj_t *traj, co
 {
     real_t p0[RRR_NLEG], v0[RRR_NLEG], a0[RRR_NLEG];
     rrr_traj_pose(&traj->spec, RR(0.0), p0, v0, a0);
-    rrr_err_t err = rrr_traj_check_step(rt->m, theta, y, p0);
-    rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
-    if (err == RRR_OK)
-        err = rrr_kin_ik(rt->m, p0, NULL, NULL, &ik);
+    real_t theta1[RRR_NLEG];
+    rrr_err_t err = rrr_traj_check_step(rt->m, theta, y, p0, theta1);
     for (int i = 0; i < RRR_NLEG && err == RRR_OK; i++)
-        if (!(rr_fabs(rr_wrap_angle(rr_sub(theta[i], ik.theta[i]))) <= rt->cfg.track_err_max))
+        if (!(rr_fabs(rr_wrap_angle(rr_sub(theta[i], theta1[i]))) <= rt->cfg.track_err_max))
             err = RRR_E_TRACKING;
     return err;
 }

@@ -62,9 +62,7 @@ static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_
     const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
     const real_t ry = rr_add(rr_sub(rt->est.yhat[4], x_d[1]), dy[4]);
     const real_t rphi = rr_add(rr_wrap_angle(rr_sub(rt->est.yhat[5], x_d[2])), dy[5]);
-    real_t kmin = rt->cfg.est.K[0];
-    for (int k = 1; k < RRR_NY; k++)
-        kmin = rr_min(kmin, rt->cfg.est.K[k]);
+    const real_t kmin = rt->est_kmin;
     const real_t pos_max = rr_add(BRANCH_POS_MAX, rr_div(rr_add(rr_fabs(rt->est.yhat_dot[3]), rr_fabs(rt->est.yhat_dot[4])), kmin));
     const real_t phi_max = rr_add(BRANCH_PHI_MAX, rr_div(rr_fabs(rt->est.yhat_dot[5]), kmin));
     if (rr_fabs(rx) > pos_max || rr_fabs(ry) > pos_max || rr_fabs(rphi) > phi_max) {

@@ -57,9 +57,10 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
 /* A step to hold x1 from the robot at (theta0, y0): the joints will go to the target's IK
  * roughly along the straight joint path; the platform must arrive at x1 on that path, not on
  * another solution of the same joint angles. RRR_OK, RRR_E_BRANCH (it would end elsewhere:
- * make it a timed move), or the kinematic error met on the way. */
+ * make it a timed move), or the kinematic error met on the way. theta1: the target's joint
+ * angles (its IK), which the step's joint errors are judged by (runtime_command.c). */
 rrr_err_t rrr_traj_check_step(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t y0[RRR_NY],
-                              const real_t x1[RRR_NLEG]);
+                              const real_t x1[RRR_NLEG], real_t theta1[RRR_NLEG]);
 
 /* The pose and its derivatives at time t (no kinematics). */
 void rrr_traj_pose(const rrr_traj_spec_t *spec, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],

@@ -54,10 +54,12 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
 }
 
 rrr_err_t rrr_traj_check_step(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t y0[RRR_NY],
-                              const real_t x1[RRR_NLEG])
+                              const real_t x1[RRR_NLEG], real_t theta1[RRR_NLEG])
 {
     rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}}; /* zeroed: as in check_drive */
     rrr_err_t err = rrr_kin_ik(m, x1, NULL, NULL, &ik);
+    for (int i = 0; i < RRR_NLEG; i++)
+        theta1[i] = ik.theta[i];
     if (err != RRR_OK)
         return err;
     real_t y[RRR_NY];
