@@ -473,6 +473,36 @@ static void test_config_save_and_boot(void **st)
     assert_int_equal(f.first.mode, RRR_MODE_IDLE);
 }
 
+/* A save's sector erase stalls the core up to 0.5 s (DS8626), longer than the loop's watchdog
+ * period (about 10 ms): the board lengthens the period for the save and restores it after. At
+ * the LSI's slowest, nominal and fastest clocks: the save completes, and a hang after it is
+ * reset within the loop's period again. */
+static void test_config_save_outlasts_erase(void **st)
+{
+    (void)st;
+    static const double lsi[] = {17000.0, 32000.0, 47000.0};
+    for (int k = 0; k < 3; k++) {
+        regsim_flash_erase_all();
+        regsim_config_t c;
+        config(&c, 0.3);
+        c.lsi_hz = lsi[k];
+        c.flash_erase_s = 0.5;
+        c.stall_at = 0.2;
+        tx_frames_t f;
+        assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_RESET); /* the hang's reset */
+        const double period = 81.0 * 4.0 / lsi[k];
+        print_message("LSI %.0f kHz: save acked %u, stalled at 0.200 s: reset at %.4f s (period %.4f s)\n",
+                      lsi[k] / 1e3, f.acks > 1 ? f.ack[1].result : 99u, regsim.reset_at, period);
+        assert_int_equal(f.acks, 2);
+        assert_int_equal(f.ack[1].result, RRR_OK);
+        rrr_stored_t s;
+        uint32_t seq = 0;
+        assert_int_equal(stored(&s, &seq), RRR_STORE_OK);
+        assert_true(rr_to_double(s.pd.Kp[0]) == 900.0);
+        assert_true(regsim.reset_at > 0.2 && regsim.reset_at <= 0.2 + period + 1e-3);
+    }
+}
+
 /* A power cut at every single step of a save (the erase, each of the 31 words), then a boot:
  * always a good configuration, the last one or the new, and no configuration fault. */
 static void test_config_power_cut_every_step(void **st)
@@ -553,6 +583,7 @@ int main(void)
         cmocka_unit_test(test_stall_watchdog_resets),
         cmocka_unit_test(test_command_over_usart),
         cmocka_unit_test(test_config_save_and_boot),
+        cmocka_unit_test(test_config_save_outlasts_erase),
         cmocka_unit_test(test_config_power_cut_every_step),
         cmocka_unit_test(test_config_damaged_latches),
     };

@@ -70,6 +70,9 @@ void board_pins_safe(void);
 int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg);
 /* The configuration's two flash sectors (board_flash.c: sectors 2 and 3). */
 rrr_flash_t board_flash(void);
+/* The watchdog's period: 1 for a save (a sector erase stalls the core up to 0.5 s; the outputs
+ * are off), 0 for the loop's (about 10 ms). */
+void board_watchdog_period(int erase);
 /* The bridges off at once from any state (fault.c): the enable low, TIM1's MOE off, no duty. */
 void board_outputs_safe(void);
 /* board_outputs_safe, then wait for the watchdog (or forever, before it runs). */

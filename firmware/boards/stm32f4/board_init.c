@@ -157,10 +157,23 @@ static void timing_init(const board_config_t *cfg)
     SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu);
     SYST_CSR = 7u; /* ENABLE, TICKINT, CLKSOURCE */
     RCC_CSR |= 1u;
-    IWDG_KR = 0x5555u;
-    IWDG_PR = 0u;
-    IWDG_RLR = 80u;
     IWDG_KR = 0xCCCCu;
+    board_watchdog_period(0);
+}
+
+/* The watchdog's period: about 10 ms (LSI / 4, reload 80), or while a sector erase stalls the
+ * core (its code is fetched from the flash being erased: up to 0.5 s, DS8626 table 42) about 4 s
+ * (LSI / 32, reload 4095; 2.8 s at the LSI's fastest, 47 kHz). The reload waits until the new
+ * values reached the watchdog's clock domain (PVU, RVU: a few LSI cycles), so that it reloads
+ * the new period, not the old. */
+void board_watchdog_period(int erase)
+{
+    IWDG_KR = 0x5555u;
+    IWDG_PR = erase ? 3u : 0u;
+    IWDG_RLR = erase ? 4095u : 80u;
+    for (uint32_t n = 0; n < 100000u && (IWDG_SR & 3u); n++) {
+    }
+    IWDG_KR = 0xAAAAu;
 }
 
 int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)

@@ -42,7 +42,10 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
     rrr_stored_t st;
     rrr_store_from_config(&c, board.cfg.home_counts, &st);
     const rrr_flash_t fl = board_flash();
-    return rrr_store_save(&fl, &st);
+    board_watchdog_period(1); /* the erase stalls the core longer than the loop's period */
+    const rrr_err_t e = rrr_store_save(&fl, &st);
+    board_watchdog_period(0);
+    return e;
 }
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 

@@ -90,6 +90,7 @@ const uint8_t *regsim_flash_ptr(uint32_t addr);
 #define IWDG_KR REG32(0x40003000u)  /* 0x5555 unlock PR/RLR, 0xAAAA reload, 0xCCCC start */
 #define IWDG_PR REG32(0x40003004u)  /* prescaler: 0 = /4 ... 6 = /256 of the 32 kHz LSI */
 #define IWDG_RLR REG32(0x40003008u) /* reload [11:0] */
+#define IWDG_SR REG32(0x4000300Cu)  /* PVU bit 0, RVU bit 1: an update of PR, RLR still on its way */
 
 /* Cortex-M4 system [ARMv7-M ARM B3] */
 #define SYST_CSR REG32(0xE000E010u) /* ENABLE bit 0, TICKINT bit 1, CLKSOURCE bit 2 (processor clock) */

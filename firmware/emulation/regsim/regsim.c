@@ -12,7 +12,6 @@ void (*regsim_exit)(int why);
 void (*regsim_idle_hook)(void);
 
 #define CORE_HZ 168e6
-#define LSI_HZ 32000.0
 #define UART_BYTES_PER_S 200000.0 /* 2 Mbaud, 10 bits a byte */
 #define DR_IDLE 0x100u            /* in DR when nothing was written: the board writes bytes only */
 
@@ -155,6 +154,16 @@ static int flash_step(void)
     return 0;
 }
 
+static void watchdog_reset(void);
+static double lsi_hz(void) { return regsim.cfg.lsi_hz > 0 ? regsim.cfg.lsi_hz : 32000.0; }
+/* A sector erase stalls the core (its code is fetched from the flash being erased) for
+ * flash_erase_s, while the watchdog counts on: 1 when it runs out meanwhile. */
+static int erase_outlives_watchdog(void)
+{
+    const double erase_s = regsim.cfg.flash_erase_s > 0 ? regsim.cfg.flash_erase_s : 0.5;
+    return regsim.iwdg_running && regsim.t + erase_s >= regsim.iwdg_deadline;
+}
+
 static int cut_now(void) { return regsim.cfg.flash_cut_at >= 0 && regsim.flash_steps == regsim.cfg.flash_cut_at; }
 
 /* The flash controller [RM0090 3.5-3.6]: the key sequence, the lock, erase and program. */
@@ -184,11 +193,16 @@ static void settle_flash(void)
         if (snb != 2u && snb != 3u) {
             s->flash_pending_addr = snb;
             flash_error("erase of a sector that is not the configuration's:");
-        } else if (cut_now()) {
+        } else if (cut_now() || erase_outlives_watchdog()) {
             uint8_t *p = flash_mem[snb - 2u]; /* cut half way: half erased, half what it was, damaged */
             memset(p, 0xFF, REGSIM_FLASH_SECTOR / 2);
             for (uint32_t i = REGSIM_FLASH_SECTOR / 2; i < REGSIM_FLASH_SECTOR; i++)
                 p[i] &= flash_noise();
+            if (!cut_now()) { /* the watchdog's reset, half way through the erase */
+                watchdog_reset();
+                if (regsim_exit)
+                    regsim_exit(REGSIM_RESET);
+            }
             flash_step();
         } else if (flash_step() == 0) {
             memset(flash_mem[snb - 2u], 0xFF, REGSIM_FLASH_SECTOR);
@@ -260,7 +274,7 @@ static void settle(void)
     if (kr == 0xCCCCu)
         s->iwdg_running = 1;
     if (kr == 0xCCCCu || kr == 0xAAAAu)
-        s->iwdg_deadline = s->t + (double)((R(B_IWDG, 0x08) & 0xFFFu) + 1u) * 4.0 * (double)(1u << (R(B_IWDG, 0x04) & 7u)) / LSI_HZ;
+        s->iwdg_deadline = s->t + (double)((R(B_IWDG, 0x08) & 0xFFFu) + 1u) * 4.0 * (double)(1u << (R(B_IWDG, 0x04) & 7u)) / lsi_hz();
     R(B_IWDG, 0x00) = 0;
     uint32_t *dr = &R(B_USART2, 0x04);
     if (*dr != s->dr_shadow) { /* the board wrote a byte */

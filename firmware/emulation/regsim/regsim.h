@@ -50,6 +50,10 @@ typedef struct {
     int nfaults;
     long flash_cut_at;      /* the power goes at this flash step (an erase or a word) since power-on,
                                the step half done (< 0: never) */
+    double flash_erase_s;   /* how long a sector erase stalls the core, the watchdog running on [s]
+                               (0: the F405's worst case, 0.5 s for 16 KiB at x32, DS8626 table 42;
+                               judged against the watchdog, simulated time does not pass by it) */
+    double lsi_hz;          /* the watchdog's clock [Hz] (0: 32 kHz; an F4's LSI is 17 to 47 kHz) */
 } regsim_config_t;
 
 typedef struct {
