@@ -352,7 +352,7 @@ static int power_on(const opts_t *o, double duration)
     /* the run ends after the board's tick at `duration` (half a tick on: the model's end check
      * follows its time step) */
     regsim_config_t rc = {supply, counts, 1e-3, 1e-3, duration + 0.5e-3, o->stall_at, o->fault_at, 0,
-                          o->board->hse_bypass, 0, {{0}}, 0, -1};
+                          o->board->hse_bypass, 0, {{0}}, 0, -1, o->board->config_sector, 0, 0};
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
     if (regsim_init(&rc, &p, q, qd))

@@ -41,8 +41,8 @@ $(1)/obj/$(2)/%.o: $(2)/%.c
 	$$(Q)$$(ARM)gcc $$($(3)) -c $$< -o $$@
 endef
 # What runs once or per command (set-up, configuration checks, commands, the link's codec, the
-# error strings) is built for size; the tick's modules for speed: the board has 32 KiB of flash
-# to stay within (make bench reports it). Each tick module's level is the one measured to buy
+# error strings) is built for size; the tick's modules for speed: the board had 32 KiB of flash
+# to stay within until the configuration moved to the chip's last sectors (make bench reports it). Each tick module's level is the one measured to buy
 # the most instructions per byte (make bench's M4F counts, the board's flash; README, "The
 # performance work"): -O3 where it pays (the kinematics and dynamics: -O2 costs 350 instructions
 # a tick; the drive observer: -O2 costs 240, -Os 420), -O2 where -O3 buys little for its size

@@ -33,6 +33,7 @@ static void config(regsim_config_t *c, double seconds)
     c->stall_at = -1.0;
     c->fault_at = -1.0;
     c->flash_cut_at = -1;
+    c->flash_sector = board_stm32f405.config_sector;
 }
 
 /* Power on at pose x (at rest; q: its coordinates) with the model's registers at reset. */
@@ -473,7 +474,7 @@ static void test_config_save_and_boot(void **st)
     assert_int_equal(f.first.mode, RRR_MODE_IDLE);
 }
 
-/* A save's sector erase stalls the core up to 0.5 s (DS8626), longer than the loop's watchdog
+/* A save's sector erase stalls the core up to 2 s (128 KiB, DS8626), longer than the loop's watchdog
  * period (about 10 ms): the board lengthens the period for the save and restores it after. At
  * the LSI's slowest, nominal and fastest clocks: the save completes, and a hang after it is
  * reset within the loop's period again. */
@@ -486,7 +487,7 @@ static void test_config_save_outlasts_erase(void **st)
         regsim_config_t c;
         config(&c, 0.3);
         c.lsi_hz = lsi[k];
-        c.flash_erase_s = 0.5;
+        c.flash_erase_s = 2.0;
         c.stall_at = 0.2;
         tx_frames_t f;
         assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_RESET); /* the hang's reset */

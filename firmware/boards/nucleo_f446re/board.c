@@ -4,4 +4,4 @@
  * commands travel over the programming cable. */
 #include "board_hal.h"
 
-const board_desc_t board_nucleo_f446re = {"nucleo_f446re", 8000000u, 1};
+const board_desc_t board_nucleo_f446re = {"nucleo_f446re", 8000000u, 1, 6u}; /* 512 KiB: sectors 6, 7 */

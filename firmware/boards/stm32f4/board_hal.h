@@ -25,6 +25,8 @@ typedef struct {
     const char *name;         /* the folder's name, BOARD= in make */
     uint32_t hse_hz;          /* the HSE clock: a crystal, or an external clock in bypass */
     int hse_bypass;           /* 1: an external clock on OSC_IN (a Nucleo's ST-LINK MCO), no crystal */
+    uint32_t config_sector;   /* the first of the configuration's two flash sectors (board_flash.c):
+                                 the chip's last two, 128 KiB each, after the image */
 } board_desc_t;
 
 extern const board_desc_t board_stm32f405, board_nucleo_f446re;
@@ -68,9 +70,9 @@ void board_pins_safe(void);
  * USART, SysTick, IWDG. 0, or -1 when the crystal or the PLL does not start (the outputs stay
  * off: the caller stops, board_fault_stop). */
 int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg);
-/* The configuration's two flash sectors (board_flash.c: sectors 2 and 3). */
-rrr_flash_t board_flash(void);
-/* The watchdog's period: 1 for a save (a sector erase stalls the core up to 0.5 s; the outputs
+/* The configuration's two flash sectors (board_flash.c: the board's config_sector and the next). */
+rrr_flash_t board_flash(const board_desc_t *d);
+/* The watchdog's period: 1 for a save (a sector erase stalls the core up to 2 s; the outputs
  * are off), 0 for the loop's (about 10 ms). */
 void board_watchdog_period(int erase);
 /* The bridges off at once from any state (fault.c): the enable low, TIM1's MOE off, no duty. */

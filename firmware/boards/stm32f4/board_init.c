@@ -162,14 +162,14 @@ static void timing_init(const board_config_t *cfg)
 }
 
 /* The watchdog's period: about 10 ms (LSI / 4, reload 80), or while a sector erase stalls the
- * core (its code is fetched from the flash being erased: up to 0.5 s, DS8626 table 42) about 4 s
- * (LSI / 32, reload 4095; 2.8 s at the LSI's fastest, 47 kHz). The reload waits until the new
+ * core (its code is fetched from the flash being erased: up to 2 s for 128 KiB, DS8626 table
+ * 42) about 8 s (LSI / 64, reload 4095; 5.6 s at the LSI's fastest, 47 kHz). The reload waits until the new
  * values reached the watchdog's clock domain (PVU, RVU: a few LSI cycles), so that it reloads
  * the new period, not the old. */
 void board_watchdog_period(int erase)
 {
     IWDG_KR = 0x5555u;
-    IWDG_PR = erase ? 3u : 0u;
+    IWDG_PR = erase ? 4u : 0u;
     IWDG_RLR = erase ? 4095u : 80u;
     for (uint32_t n = 0; n < 100000u && (IWDG_SR & 3u); n++) {
     }

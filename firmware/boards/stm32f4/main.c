@@ -41,7 +41,7 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
     }
     rrr_stored_t st;
     rrr_store_from_config(&c, board.cfg.home_counts, &st);
-    const rrr_flash_t fl = board_flash();
+    const rrr_flash_t fl = board_flash(&THE_BOARD);
     board_watchdog_period(1); /* the erase stalls the core longer than the loop's period */
     const rrr_err_t e = rrr_store_save(&fl, &st);
     board_watchdog_period(0);
@@ -69,7 +69,7 @@ void board_main(void)
     rrr_config_t cfg;
     rrr_config_default(&cfg);
     rrr_stored_t st;
-    const rrr_flash_t fl = board_flash();
+    const rrr_flash_t fl = board_flash(&THE_BOARD);
     rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
     if (stored == RRR_STORE_OK)
         rrr_store_to_config(&st, &cfg, bc.home_counts);

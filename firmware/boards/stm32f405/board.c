@@ -2,4 +2,4 @@
  * firmware/boards/stm32f4, does the rest; the pins are in the README's table). */
 #include "board_hal.h"
 
-const board_desc_t board_stm32f405 = {"stm32f405", 8000000u, 0};
+const board_desc_t board_stm32f405 = {"stm32f405", 8000000u, 0, 10u}; /* 1 MiB: sectors 10, 11 */

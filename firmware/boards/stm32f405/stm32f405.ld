@@ -1,11 +1,11 @@
-/* STM32F405 board: of the 1 MiB of flash at 0x08000000 the image takes the first two 16 KiB
- * sectors, and the configuration record sectors 2 and 3 (board_flash.c); 128 KiB of SRAM
+/* STM32F405 board: of the 1 MiB of flash at 0x08000000 the image takes everything below
+ * the last two 128 KiB sectors, 10 and 11, which hold the configuration record (board_flash.c); 128 KiB of SRAM
  * (SRAM1 + SRAM2) at 0x20000000. */
 ENTRY(Reset_Handler)
 
 MEMORY
 {
-    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 32K /* sectors 0 and 1; 2 and 3 hold the configuration */
+    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 768K /* up to sector 10, which holds the configuration */
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
 }
 

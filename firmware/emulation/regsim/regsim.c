@@ -38,7 +38,15 @@ static uint32_t dummy;
 /* the configuration's flash sectors (kept across power cycles) and the word being programmed */
 static uint8_t flash_mem[2][REGSIM_FLASH_SECTOR];
 static int flash_ready;
-#define FLASH_BASE 0x08008000u
+/* The F4's sector map [RM0090 3.3, RM0390 3.3]: sectors 0..3 of 16 KiB from 0x08000000, 4 of
+ * 64 KiB, then 128 KiB each. */
+static uint32_t sector_base(uint32_t n)
+{
+    return n < 4u ? 0x08000000u + n * 0x4000u : n == 4u ? 0x08010000u : 0x08020000u + (n - 5u) * 0x20000u;
+}
+static uint32_t sector_size(uint32_t n) { return n < 4u ? 0x4000u : n == 4u ? 0x10000u : 0x20000u; }
+#define FLASH_BASE sector_base(regsim.cfg.flash_sector)
+#define FLASH_SECTOR sector_size(regsim.cfg.flash_sector) /* the configuration's sectors' size */
 #define FLASH_IDLE 0xFFFFFFFFu /* in the latch when nothing is being programmed: a no-op anyway */
 static uint32_t flash_latch = FLASH_IDLE;
 
@@ -160,7 +168,8 @@ static double lsi_hz(void) { return regsim.cfg.lsi_hz > 0 ? regsim.cfg.lsi_hz : 
  * flash_erase_s, while the watchdog counts on: 1 when it runs out meanwhile. */
 static int erase_outlives_watchdog(void)
 {
-    const double erase_s = regsim.cfg.flash_erase_s > 0 ? regsim.cfg.flash_erase_s : 0.5;
+    const double worst = FLASH_SECTOR == 0x4000u ? 0.5 : FLASH_SECTOR == 0x10000u ? 1.1 : 2.0;
+    const double erase_s = regsim.cfg.flash_erase_s > 0 ? regsim.cfg.flash_erase_s : worst;
     return regsim.iwdg_running && regsim.t + erase_s >= regsim.iwdg_deadline;
 }
 
@@ -190,13 +199,13 @@ static void settle_flash(void)
         s->flash_keys = 0; /* LOCK written: the keys again next time */
     if ((*cr & (1u << 16)) && (*cr & (1u << 1))) { /* STRT with SER: a sector erase */
         const uint32_t snb = (*cr >> 3) & 15u;
-        if (snb != 2u && snb != 3u) {
+        if (snb != regsim.cfg.flash_sector && snb != regsim.cfg.flash_sector + 1u) {
             s->flash_pending_addr = snb;
             flash_error("erase of a sector that is not the configuration's:");
         } else if (cut_now() || erase_outlives_watchdog()) {
-            uint8_t *p = flash_mem[snb - 2u]; /* cut half way: half erased, half what it was, damaged */
-            memset(p, 0xFF, REGSIM_FLASH_SECTOR / 2);
-            for (uint32_t i = REGSIM_FLASH_SECTOR / 2; i < REGSIM_FLASH_SECTOR; i++)
+            uint8_t *p = flash_mem[snb - regsim.cfg.flash_sector]; /* cut half way: half erased, half what it was, damaged */
+            memset(p, 0xFF, FLASH_SECTOR / 2);
+            for (uint32_t i = FLASH_SECTOR / 2; i < FLASH_SECTOR; i++)
                 p[i] &= flash_noise();
             if (!cut_now()) { /* the watchdog's reset, half way through the erase */
                 watchdog_reset();
@@ -205,7 +214,7 @@ static void settle_flash(void)
             }
             flash_step();
         } else if (flash_step() == 0) {
-            memset(flash_mem[snb - 2u], 0xFF, REGSIM_FLASH_SECTOR);
+            memset(flash_mem[snb - regsim.cfg.flash_sector], 0xFF, FLASH_SECTOR);
         }
         *cr &= ~(1u << 16);
     }
@@ -215,7 +224,7 @@ static void settle_flash(void)
         if ((*cr & 0x301u) != 0x201u || (*cr & (1u << 31)) || (a & 3u)) {
             flash_error("flash written without PG, PSIZE x32 and the unlock, or unaligned, at");
         } else {
-            uint8_t *p = &flash_mem[(a - FLASH_BASE) / REGSIM_FLASH_SECTOR][(a - FLASH_BASE) % REGSIM_FLASH_SECTOR];
+            uint8_t *p = &flash_mem[(a - FLASH_BASE) / FLASH_SECTOR][(a - FLASH_BASE) % FLASH_SECTOR];
             const int cut = cut_now();
             for (int k = 0; k < 4; k++)
                 p[k] &= (uint8_t)(v >> (8 * k)) | (cut ? flash_noise() : 0u); /* programming clears bits only */
@@ -296,7 +305,7 @@ volatile uint32_t *regsim_reg(uint32_t addr)
                       addr);
             return &mem[b][(addr - BLK[b].base) / 4u];
         }
-    if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * REGSIM_FLASH_SECTOR) { /* programming a word */
+    if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * FLASH_SECTOR) { /* programming a word */
         regsim.flash_pending_addr = addr;
         return &flash_latch;
     }
@@ -466,8 +475,8 @@ const uint8_t *regsim_flash_ptr(uint32_t addr)
     settle();
     if (!regsim.flash_read_at)
         regsim.flash_read_at = regsim.accesses + 1u;
-    if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * REGSIM_FLASH_SECTOR)
-        return &flash_mem[(addr - FLASH_BASE) / REGSIM_FLASH_SECTOR][(addr - FLASH_BASE) % REGSIM_FLASH_SECTOR];
+    if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * FLASH_SECTOR)
+        return &flash_mem[(addr - FLASH_BASE) / FLASH_SECTOR][(addr - FLASH_BASE) % FLASH_SECTOR];
     error(&regsim.unmapped_errors, "%s 0x%08x: not the configuration's flash", "read of", addr);
     return flash_mem[0];
 }
@@ -482,6 +491,9 @@ int regsim_init(const regsim_config_t *cfg, const plant_params_t *p, const doubl
                 const double qd[PLANT_NQ])
 {
     if (!(cfg->supply > 0 && cfg->counts_per_rev > 0 && cfg->tick_s > 0 && cfg->plant_step > 0))
+        return -1;
+    /* two configuration sectors of one size, after the vector table's sector 0, within the chip */
+    if (cfg->flash_sector < 1u || cfg->flash_sector > 10u || sector_size(cfg->flash_sector) != sector_size(cfg->flash_sector + 1u))
         return -1;
     memset(&regsim, 0, sizeof regsim);
     regsim.cfg = *cfg;

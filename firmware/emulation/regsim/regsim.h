@@ -50,9 +50,13 @@ typedef struct {
     int nfaults;
     long flash_cut_at;      /* the power goes at this flash step (an erase or a word) since power-on,
                                the step half done (< 0: never) */
+    uint32_t flash_sector;  /* the board's first configuration sector (board_desc_t), of the F4's map
+                               (0..3: 16 KiB from 0x08000000, 4: 64 KiB, 5..11: 128 KiB); the
+                               second follows it and is as large */
     double flash_erase_s;   /* how long a sector erase stalls the core, the watchdog running on [s]
-                               (0: the F405's worst case, 0.5 s for 16 KiB at x32, DS8626 table 42;
-                               judged against the watchdog, simulated time does not pass by it) */
+                               (0: the F405's worst case at x32 for the sector's size, DS8626 table
+                               42: 0.5 s for 16 KiB, 1.1 s for 64 KiB, 2 s for 128 KiB; judged
+                               against the watchdog, simulated time does not pass by it) */
     double lsi_hz;          /* the watchdog's clock [Hz] (0: 32 kHz; an F4's LSI is 17 to 47 kHz) */
 } regsim_config_t;
 
@@ -134,11 +138,12 @@ extern void (*regsim_exit)(int why);
  * through regsim_exit's way (a longjmp); NULL: nothing. */
 extern void (*regsim_idle_hook)(void);
 
-/* The configuration's two flash sectors (2 and 3, 16 KiB each): they keep their contents across
- * regsim_init (a power cycle), as flash does. */
-#define REGSIM_FLASH_SECTOR 16384u
+/* The configuration's two flash sectors (cfg.flash_sector and the next): they keep their
+ * contents across regsim_init (a power cycle), as flash does. REGSIM_FLASH_SECTOR is the room
+ * the model keeps for each, the F4's largest sector; the board's may be smaller. */
+#define REGSIM_FLASH_SECTOR 131072u
 void regsim_flash_erase_all(void);
-uint8_t *regsim_flash_sector(int s);       /* s = 0, 1: sector 2, 3 */
+uint8_t *regsim_flash_sector(int s);       /* s = 0, 1: cfg.flash_sector, the next */
 const uint8_t *regsim_flash_ptr(uint32_t addr); /* regs.h's FLASH_BYTES */
 
 /* The state of the outputs as pins show it: 1 when the bridge enable (PB12) is driven high. */
