@@ -383,6 +383,39 @@ static void test_stall_watchdog_resets(void **st)
     assert_true(regsim.u[0] == 0.0 && regsim.u[1] == 0.0 && regsim.u[2] == 0.0);
 }
 
+/* A loop that runs late while the bridges drive (overrun=MS: the board's code kept from running,
+ * SysTick going on): the output watchdog cuts the bridges at the second boundary the loop
+ * misses, not when the loop comes back or the IWDG resets the chip. A 5 ms overrun: off within
+ * 2 ms, the board still running, the fault latched when the loop comes back. A 13 ms one: off
+ * within 2 ms, then the IWDG's reset (the loop did not kick it for longer than its period). */
+static void test_overrun_cuts_the_bridges(void **st)
+{
+    (void)st;
+    static const double ms[] = {5.0, 13.0};
+    for (int k = 0; k < 2; k++) {
+        regsim_config_t c;
+        config(&c, 0.4);
+        c.faults[0] = (sim_fault_t){SIM_FAULT_OVERRUN, 0, 0.2, ms[k], 0};
+        c.nfaults = 1;
+        const int cmds[] = {RRR_CMD_ARM, -1};
+        const int why = run_board_with(&c, HOME, 0, cmds);
+        tx_frames_t f;
+        decode_tx(&f);
+        print_message("armed, %.0f ms overrun at 0.200 s: bridges off at %.4f s, %s, last frame fault %u\n", ms[k],
+                      regsim.bridges_off_since, why == REGSIM_RESET ? "watchdog reset" : "running", f.last.fault);
+        assert_true(regsim.bridges_on_ticks > 150); /* it was driving */
+        assert_true(regsim.bridges_off_since > 0.2 && regsim.bridges_off_since <= 0.2 + 2.5e-3);
+        assert_false(regsim_bridges_enabled());
+        if (k == 0) {
+            assert_int_equal(why, REGSIM_END);
+            assert_int_equal(f.last.mode, RRR_MODE_FAULT);
+            assert_true(f.last.fault == RRR_E_OVERRUN || f.last.fault == RRR_E_WATCHDOG);
+        } else {
+            assert_int_equal(why, REGSIM_RESET);
+        }
+    }
+}
+
 /* Command frames on USART2 RX are applied at tick boundaries and answered with ACKs: ARM,
  * then STOP puts the board back in IDLE, its outputs off. */
 static void test_command_over_usart(void **st)
@@ -582,6 +615,7 @@ int main(void)
         cmocka_unit_test(test_each_board_its_clock),
         cmocka_unit_test(test_clock_left_off_is_caught),
         cmocka_unit_test(test_stall_watchdog_resets),
+        cmocka_unit_test(test_overrun_cuts_the_bridges),
         cmocka_unit_test(test_command_over_usart),
         cmocka_unit_test(test_config_save_and_boot),
         cmocka_unit_test(test_config_save_outlasts_erase),

@@ -7,7 +7,25 @@
 #include "link.h"
 #include "regs.h"
 
-void board_systick_isr(board_t *b) { b->tick_flags++; }
+static void bridges_off(void)
+{
+    TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
+    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* bridge enable low */
+}
+
+/* The tick's flag, and the output watchdog: a loop that has missed more boundaries than it may
+ * while the bridges drive has stopped controlling them, and they go off now (as the simulated
+ * sink's watchdog does), not when the loop comes back or the IWDG resets the chip (7 to 19 ms,
+ * with the LSI's spread). */
+void board_systick_isr(board_t *b)
+{
+    b->tick_flags++;
+    if (b->driving && b->tick_flags > b->cut_after) {
+        bridges_off();
+        b->cut = 1;
+        b->driving = 0;
+    }
+}
 
 void board_usart2_isr(board_t *b)
 {
@@ -60,9 +78,10 @@ static int op_read(void *ctx, hal_joints_t *j)
 
 static void op_disable(void *ctx)
 {
-    (void)ctx;
-    TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
-    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* bridge enable low */
+    board_t *b = ctx;
+    b->driving = 0;
+    bridges_off();
+    b->cut = 0; /* the safe state the loop asked for: the output watchdog rearms */
 }
 
 static void pwm_set(int i, uint32_t duty)
@@ -78,6 +97,8 @@ static void pwm_set(int i, uint32_t duty)
 static int op_write(void *ctx, const real_t u[3])
 {
     board_t *b = ctx;
+    if (b->cut)
+        return HAL_E_WATCHDOG; /* off until the loop puts them in the safe state itself */
     int sat = 0;
     uint32_t duty[3];
     for (int i = 0; i < 3; i++) {
@@ -92,6 +113,7 @@ static int op_write(void *ctx, const real_t u[3])
         }
         duty[i] = (uint32_t)(d * (real_t)PWM_ARR);
     }
+    b->driving = 1; /* before the pins: SysTick may cut them from here on */
     for (int i = 0; i < 3; i++) {
         /* direction: PB0..PB2 high for negative voltage; on a reversal the duty goes to zero
          * first, so that no moment drives the old magnitude the new way */
@@ -106,6 +128,10 @@ static int op_write(void *ctx, const real_t u[3])
         b->u_out[i] = neg ? -a : a;
     }
     GPIO_BSRR(GPIOB_BASE) = 1u << 12; /* bridges enabled */
+    if (b->cut) { /* SysTick cut them while they were being written */
+        bridges_off();
+        return HAL_E_WATCHDOG;
+    }
     return sat;
 }
 

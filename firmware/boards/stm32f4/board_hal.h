@@ -6,7 +6,8 @@
  *             PB0..PB2 (sign-magnitude), bridge enable PB12
  *   tick      SysTick at the configured rate; wait_tick busy-waits on its flag
  *   telemetry USART2 TX (PA2) at 2 Mbaud, COBS frames (firmware/link.h), interrupt-driven
- *   watchdog  IWDG, about 10 ms
+ *   watchdog  IWDG, about 10 ms; and the outputs' own: SysTick cuts the bridges when the loop
+ *             has missed more boundaries than it may while they drive
  * Boot: the bridge enable driven low (with its pull-down) before anything else, the reset
  * cause kept (reset_flags), the drive frozen while a debugger halts the core.
  */
@@ -42,6 +43,11 @@ typedef struct {
 typedef struct {
     board_config_t cfg;
     volatile uint32_t tick_flags; /* incremented by SysTick */
+    /* the output watchdog (board_systick_isr): SysTick cuts the bridges once more than cut_after
+       flags wait while they drive (the runtime's missed_max + 1), and write_voltages refuses with
+       HAL_E_WATCHDOG until disable_outputs */
+    uint32_t cut_after;
+    volatile uint8_t driving, cut;
     uint16_t last16[2];           /* TIM3, TIM4 16-bit counters, extended in software */
     int32_t pos[3];
     uint32_t cyc_hi, cyc_last;    /* DWT cycle counter extended to 64 bits */

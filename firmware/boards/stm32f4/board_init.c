@@ -189,6 +189,8 @@ int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
     b->uart_overruns = 0;
     b->cfg = *cfg;
     b->tick_flags = 0;
+    b->cut_after = 1u; /* missed_max 0 until main says otherwise */
+    b->driving = b->cut = 0;
     b->tx_head = b->tx_tail = 0;
     b->tx_dropped = b->frames = 0;
     b->tx_seq = 0;

@@ -84,6 +84,7 @@ void board_main(void)
     if ((stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) ||
         rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK)
         board_fault_stop();
+    board.cut_after = rt.cfg.missed_max + 1u; /* the boundaries the runtime may miss, and one */
     /* Boot disarmed: IDLE, the outputs off, until a host sends ARM. After a restart other than
      * at power-on (the watchdog, a brown-out, the reset pin) the fault is latched with the reset
      * flags, and a stored configuration that is damaged or of another version (the defaults
