@@ -274,11 +274,32 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
     res->limit_ticks = r->rt->limit_ticks;
     res->worst_tick_ns = r->rt->worst_ns;
     res->fault = r->rt->safety.fault;
+    res->outputs_cut_time = r->hal->watchdog_tripped ? r->hal->watchdog_cut_at : -1.0;
+    res->outputs_cut_xy[0] = r->hal->watchdog_cut_xy[0];
+    res->outputs_cut_xy[1] = r->hal->watchdog_cut_xy[1];
     if (res->fault != RRR_OK) {
         res->fault_time = (double)r->rt->safety.fault_tick / rr_to_double(c->rt.tick_hz);
         res->fault_value = rr_to_double(r->rt->safety.fault_value);
     }
     return rc;
+}
+
+double scenario_extra_deviation(const float *fxy, long fn, long foff, const float *nxy, long nn, double onset, double hz,
+                                const scenario_result_t *r)
+{
+    const long from = (long)ceil(onset * hz - 1e-9);
+    long to = foff >= 0 ? foff : fn - 1;
+    double extra = 0;
+    if (r->outputs_cut_time >= 0) {
+        const long kc = lround(r->outputs_cut_time * hz);
+        if (kc < to)
+            to = kc;
+        if (kc >= from && kc < nn)
+            extra = hypot(r->outputs_cut_xy[0] - nxy[2 * kc], r->outputs_cut_xy[1] - nxy[2 * kc + 1]);
+    }
+    for (long k = from; k <= to && k < fn && k < nn; k++) /* fmax skips a NaN: a tick skipped */
+        extra = fmax(extra, hypot((double)fxy[2 * k] - nxy[2 * k], (double)fxy[2 * k + 1] - nxy[2 * k + 1]));
+    return extra;
 }
 
 int scenario_check(const scenario_config_t *c, char *err, unsigned errlen)

@@ -81,6 +81,10 @@ typedef struct {
     rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */
     double fault_time;       /* [s], -1 if none */
     double fault_value;
+    double outputs_cut_time; /* [s] the simulated sink's watchdog first cut the outputs (a tick that ran
+                                late: the robot's overrun), -1 if never: they went off then, before
+                                the runtime's frames say so */
+    double outputs_cut_xy[2]; /* the platform's x, y then [m] */
     real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
     int stopped;             /* the stop request ended the run before its duration */
@@ -101,6 +105,15 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 /* The paper's scenario a command names, "pd" or "pid", with its defaults: 0, or -1 for another
  * name (c untouched). */
 int scenario_named(scenario_config_t *c, const char *name);
+
+/* The extra deviation [m]: the largest distance between the faulted run's platform (fxy, fn
+ * ticks; x, y at 2k, 2k + 1, NaN where it skipped a tick) and the fault-free run's (nxy, nn) at
+ * the same tick, from the onset [s] until the outputs went off: the first tick whose frame says
+ * so (foff; -1: never, then the end), or earlier where the simulated sink's watchdog cut them
+ * (r->outputs_cut_time: a tick that ran late, whose frames come only after it), its position then
+ * included. */
+double scenario_extra_deviation(const float *fxy, long fn, long foff, const float *nxy, long nn, double onset, double hz,
+                                const scenario_result_t *r);
 
 /* Run with hooks (may be NULL). Returns 0, or -1 with a message in err (the set-up was
  * refused: unreachable start, bad configuration, ...). */

@@ -105,12 +105,7 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
         onset = c->hal.faults[0].t;
         for (int k = 1; k < c->hal.nfaults; k++)
             onset = fmin(onset, c->hal.faults[k].t);
-        const long from = (long)ceil(onset * hz - 1e-9);
-        const long to = faulted->fault_off >= 0 ? faulted->fault_off : faulted->n - 1;
-        extra = 0;
-        for (long k = from; k <= to && k < faulted->n && k < nominal->n; k++) /* fmax skips a NaN: a tick skipped */
-            extra = fmax(extra, hypot((double)faulted->xy[2 * k] - nominal->xy[2 * k],
-                                      (double)faulted->xy[2 * k + 1] - nominal->xy[2 * k + 1]));
+        extra = scenario_extra_deviation(faulted->xy, faulted->n, faulted->fault_off, nominal->xy, nominal->n, onset, hz, r);
     }
     fprintf(f, "  \"faults_injected\": %d,\n", c->hal.nfaults);
     num(f, "fault_onset_s", onset, 0);

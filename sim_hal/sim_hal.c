@@ -229,6 +229,11 @@ static int plant_tick(sim_hal_t *s)
     /* the watchdog: outputs off if the loop stopped kicking */
     if (s->cfg.watchdog_ticks > 0 && ++s->since_kick > s->cfg.watchdog_ticks) {
         op_disable_outputs(s);
+        if (!s->watchdog_tripped) {
+            s->watchdog_cut_at = s->plant.t;
+            s->watchdog_cut_xy[0] = plant_q(&s->plant)[6];
+            s->watchdog_cut_xy[1] = plant_q(&s->plant)[7];
+        }
         s->watchdog_tripped = s->watchdog_cut = 1; /* latched: write_voltages refuses */
     }
     for (int j = 0; j < 3; j++)

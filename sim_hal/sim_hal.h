@@ -95,6 +95,8 @@ typedef struct {
     int outputs_enabled;
     int since_kick;
     int watchdog_tripped;     /* the watchdog cut the outputs at least once */
+    double watchdog_cut_at;   /* the plant's time at its first cut [s] (valid when watchdog_tripped) */
+    double watchdog_cut_xy[2]; /* the platform's x, y then [m] */
     int watchdog_cut;         /* the outputs held off by the watchdog until disable_outputs */
     double late_ns;           /* injected lateness of the current tick */
     uint64_t wall_start_ns;   /* paced: the wall clock's time of the plant's t = 0, moved on by the

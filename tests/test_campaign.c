@@ -43,7 +43,7 @@ static void seed_rng(uint64_t salt)
 }
 
 typedef struct {
-    double xy[MAXT][2]; /* the platform at tick k (t = k / hz); NaN at the ticks a run skipped */
+    float xy[MAXT][2]; /* the platform at tick k (t = k / hz); NaN at the ticks a run skipped */
     int n;
     int off; /* the first tick whose frame has the outputs off (-1: never) */
     double hz;
@@ -58,8 +58,8 @@ static void record(void *user, const scenario_row_t *r)
         return;
     for (long i = p->n; i < k; i++)
         p->xy[i][0] = p->xy[i][1] = NAN;
-    p->xy[k][0] = r->q[6];
-    p->xy[k][1] = r->q[7];
+    p->xy[k][0] = (float)r->q[6];
+    p->xy[k][1] = (float)r->q[7];
     if (p->off < 0 && r->frame && r->frame->fault != RRR_OK)
         p->off = (int)k;
     p->n = (int)k + 1;
@@ -110,12 +110,8 @@ static path_t ref, got;
  * the outputs went off (or the end when never detected) [m]. fmax skips a tick the run skipped. */
 static double extra_deviation(double t, double hz, const scenario_result_t *rf)
 {
-    const int k0 = (int)ceil(t * hz - 1e-9);
-    const int k1 = rf->fault != RRR_OK && got.off >= 0 ? got.off : got.n - 1;
-    double dev = 0;
-    for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
-        dev = fmax(dev, hypot(got.xy[i][0] - ref.xy[i][0], got.xy[i][1] - ref.xy[i][1]));
-    return dev;
+    return scenario_extra_deviation(&got.xy[0][0], got.n, rf->fault != RRR_OK ? got.off : -1, &ref.xy[0][0], ref.n, t,
+                                    hz, rf);
 }
 
 /* A frozen counter, an open motor or a glitch (1 to 10^4 counts) on a random joint at a random

@@ -183,14 +183,9 @@ static void test_step_after_rest(void **st)
 
 /* How far the faulted run got from the fault-free one at the same ticks, from the onset t until
  * the outputs went off (the end when never) [m]. */
-static double extra_deviation(double t, double hz)
+static double extra_deviation(double t, double hz, const scenario_result_t *rf)
 {
-    const int k0 = (int)ceil(t * hz - 1e-9);
-    const int k1 = got.off >= 0 ? got.off : got.n - 1;
-    double dev = 0;
-    for (int i = k0; i <= k1 && i < got.n && i < ref.n; i++)
-        dev = fmax(dev, hypot((double)got.xy[i][0] - ref.xy[i][0], (double)got.xy[i][1] - ref.xy[i][1]));
-    return dev;
+    return scenario_extra_deviation(&got.xy[0][0], got.n, got.off, &ref.xy[0][0], ref.n, t, hz, rf);
 }
 
 static double log_uniform(double lo, double hi) { return lo * pow(hi / lo, uni()); }
@@ -324,7 +319,7 @@ static void test_live_campaign(void **st)
         if (run_live(&c, &sf, &rf, &got))
             fail_msg("refused");
         caught += rf.fault != RRR_OK;
-        const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz));
+        const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz), &rf);
         if (dev > worst) {
             worst = dev;
             snprintf(worst_what, sizeof worst_what, "%s%s (caught: %s at %.4f s)", desc, what, rrr_strerror(rf.fault),
