@@ -38,7 +38,7 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     o->anchor_fresh = 1;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
-        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->d_long[i] =
+        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] = o->d_long[i] =
             o->s_long[i] = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
         o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
@@ -283,6 +283,10 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             /* o->s is still the scale of the prediction being corrected */
             o->s_fast[i] = o->s[i] > o->s_fast[i] ? o->s[i] : rr_add(o->s_fast[i], rr_mul(o->kf, rr_sub(o->s[i], o->s_fast[i])));
             o->s_slow[i] = rr_add(o->s_slow[i], rr_mul(ks, rr_sub(o->s[i], o->s_slow[i])));
+            /* the slow test's scale, the mean of the envelope, not of s: d follows the terms' error
+             * over the observer's settling, so at a move's end d_slow still holds what s had while s
+             * falls (a plant 20 to 25 % off in B_s and D_s tripped 1 to 3 % of its moves there) */
+            o->s_env[i] = rr_add(o->s_env[i], rr_mul(ks, rr_sub(o->s_fast[i], o->s_env[i])));
             o->d_long[i] = rr_add(o->d_long[i], rr_mul(kl, rr_sub(o->d[i], o->d_long[i])));
             o->s_long[i] = rr_add(o->s_long[i], rr_mul(kl, rr_sub(o->s[i], o->s_long[i])));
             if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
@@ -294,7 +298,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             if (o->settle == 0 && res == RRR_OK &&
                 ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i]))) ||
                  (o->cfg.slow_max > RR(0.0) &&
-                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_slow[i]))) ||
+                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_env[i]))) ||
                  (o->cfg.long_max > RR(0.0) &&
                   rr_fabs(o->d_long[i]) > rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i]))))) {
                 *joint = i;

@@ -14,7 +14,7 @@
  * an open motor under a voltage, a blocked or struck joint make it the acceleration the drive
  * should have produced: d tends to -a. Three tests, each RRR_E_DRIVE_RESIDUAL on any joint:
  *     |d|      > d_max + rel s_fast             (fast: a large torque that moves nothing)
- *     |d_slow| > slow_max + rel s_slow          (0.1 s means of d and of s)
+ *     |d_slow| > slow_max + rel s_env           (0.1 s means of d and of s's envelope)
  *     |d_long| > long_max + rel s_long          (1 s means: a small steady torque)
  * And a fourth, the still test: while a reading does not change, the model's open loop from the
  * last change (the observer's velocity and disturbance then, the model's acceleration since)
@@ -47,7 +47,7 @@
  * model's terms reaching each joint, sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|), which such an error scales (an
  * inertia error by the net a, a drive constant's by the drive's share, a damping error by n's):
  * s_fast is its envelope (it follows s up at once and decays over 3 / wo, the lag of d), s_slow
- * and s_long its means. A model that is wrong by less than rel in every term never trips (the
+ * and s_long its means, and the slow test's scale the envelope's mean (d_slow lags as d does). A model that is wrong by less than rel in every term never trips (the
  * robustness table, rrr-robustness, checks +-10 %), while a torque that moves nothing (d = -a,
  * a frozen counter; d = -M_theta^-1 B_s u, an open motor) trips once it passes the absolute
  * threshold by rel s. No gravity, friction or load can hold a joint
@@ -119,6 +119,8 @@ typedef struct {
     real_t r1[RRR_NLEG], r2[RRR_NLEG]; /* the last two readings */
     real_t s_fast[RRR_NLEG]; /* s's envelope: up at once, down over 3 / wo */
     real_t s_slow[RRR_NLEG]; /* s through the same low-pass as d_slow */
+    real_t s_env[RRR_NLEG];  /* s_fast through it, the slow test's scale: d lags s by the observer's
+                                settling, the envelope by as much */
     real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
     int started;
     int relatch;         /* a gap was bridged: the still and drift tests start again */

@@ -463,6 +463,60 @@ static void test_mismatch(void **st)
         fail_msg("a fault on a mismatched plant cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
 }
 
+/* The drive known to the drive observer's rel: each leg's B_s and D_s off the model by up to 25 %
+ * either way (through Km, which scales both, and Ke, which scales D_s), on the paper's step,
+ * minimum-jerk moves (which end where the observer's d lags its terms) and the PID circle.
+ * Nominal runs never trip (before the slow test was judged against its terms' envelope, 1 to 3 %
+ * of such moves tripped at their end), and a fault is still caught within the bar. */
+#define DRIVE_REL 0.25
+static void test_drive_mismatch(void **st)
+{
+    (void)st;
+    seed_rng(0xD51Aull);
+    int trips = 0;
+    tally_t tl = {0, 0, 0.0, ""};
+    for (int k = 0; k < NOMINAL; k++) {
+        scenario_config_t c;
+        scenario_result_t rr;
+        const scenario_kind_t law = k % 3 == 2 ? SCEN_PID : SCEN_PD;
+        const double hz = draw_run(&c, law, k);
+        for (int i = 0; i < 3; i++) {
+            const double b = 1 + DRIVE_REL * (2 * uni() - 1), d = 1 + DRIVE_REL * (2 * uni() - 1);
+            c.plant.Km[i] *= b;     /* B_s = r Km / Ra: x b */
+            c.plant.Ke[i] *= d / b; /* D_s = r^2 Km Ke / Ra: x d */
+        }
+        if (law == SCEN_PD && k % 3 == 1) { /* a minimum-jerk move to a drawn target */
+            c.traj.kind = RRR_TRAJ_MINJERK;
+            for (int i = 0; i < 3; i++)
+                c.traj.x0[i] = rr_from_double(c.x0[i]);
+            c.traj.x1[0] = rr_from_double(0.36 + 0.12 * uni());
+            c.traj.x1[1] = rr_from_double(0.38 + 0.14 * uni());
+            c.traj.x1[2] = rr_from_double(-0.3 + 0.6 * uni());
+            c.traj.T = rr_from_double(0.5 + uni());
+        }
+        if (run_path(&c, &rr, &ref))
+            fail_msg("drive mismatch: refused");
+        if (rr.fault != RRR_OK) {
+            trips++;
+            print_message("drive mismatch: false trip: %s at %.4f s, %s at %g Hz, %s sensors, seed %llu, draw %d\n",
+                          rrr_strerror(rr.fault), rr.fault_time, law == SCEN_PD ? "pd" : "pid", hz,
+                          c.hal.ideal_sensors ? "ideal" : "encoder", (unsigned long long)c.hal.seed, k);
+            continue;
+        }
+        char spec[96], describe[120];
+        const double t = draw_drive_fault(spec, sizeof spec);
+        snprintf(describe, sizeof describe, "%s at %g Hz, seed %llu, draw %d", law == SCEN_PD ? "pd" : "pid", hz,
+                 (unsigned long long)c.hal.seed, k);
+        run_faulted(&tl, &c, spec, t, "drive mismatch", describe);
+    }
+    print_message("drive mismatch: %d runs on plants whose B_s and D_s are off by up to %.0f %%, %d false trips; %d "
+                  "with a fault, %d caught, worst extra deviation %.2f mm (%s)\n",
+                  NOMINAL, 100 * DRIVE_REL, trips, tl.runs, tl.caught, 1e3 * tl.worst, tl.worst_spec);
+    assert_int_equal(trips, 0);
+    if (tl.worst > BAR)
+        fail_msg("a fault on a mismatched drive cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
+}
+
 /* Frozen counters and open motors under other PD gains than the paper's, in 3 s runs, on every
  * joint at onsets around the end of the move: a slower or less damped loop leaves a small steady
  * voltage there, which a frozen counter then holds while its joint drifts at u / (Ke r) unseen.
@@ -511,6 +565,7 @@ int main(void)
         cmocka_unit_test(test_no_false_trips),
         cmocka_unit_test(test_gaps),
         cmocka_unit_test(test_mismatch),
+        cmocka_unit_test(test_drive_mismatch),
         cmocka_unit_test(test_gains),
     };
     return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
