@@ -35,6 +35,32 @@ int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char 
     return 0;
 }
 
+int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len)
+{
+    if (scenario_pd_damping_why(g, m, why, len))
+        return 1;
+    if (rrr_pd_check(g) != RRR_OK)
+        return 0;
+    double kmin = rr_to_double(K[0]);
+    for (int k = 1; k < RRR_NY; k++)
+        kmin = fmin(kmin, rr_to_double(K[k]));
+    for (int j = 0; j < 3; j++) {
+        const double lag = rr_to_double(rrr_pd_lag(g, m, rr_from_double(kmin), j)), lmax = rr_to_double(RRR_PD_LAG_MAX);
+        if (lag <= lmax)
+            continue;
+        /* the damping whose overshoot brings the product to the bound, and the Kd that gives it */
+        const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
+        const double w = sqrt(rr_to_double(g->Kp[j]) / M), trail = w / sqrt(kmin * kmin + w * w);
+        const double lo = log(fmin(lmax / trail, 1.0)), zeta = -lo / sqrt(M_PI * M_PI + lo * lo);
+        snprintf(why, len, "PD joint %d rings faster than the estimate follows: overshoot x w / sqrt(K^2 + w^2) = "
+                 "%.3f, above %.2f (w = sqrt(Kp / (r^2 Jm)) = %.1f rad/s, the estimator's K %g 1/s; here Kd >= %.1f "
+                 "at Kp %g)", j + 1, lag, lmax, w, kmin, 2 * zeta * sqrt(rr_to_double(g->Kp[j]) * M) -
+                 rr_to_double(rrr_model_ds(m, j)), rr_to_double(g->Kp[j]));
+        return 1;
+    }
+    return 0;
+}
+
 void scenario_default(scenario_config_t *c, scenario_kind_t kind)
 {
     memset(c, 0, sizeof *c);
@@ -216,7 +242,7 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
         char why[200];
-        if (e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD && scenario_pd_damping_why(&c->rt.pd, &c->model, why, sizeof why))
+        if (e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD && scenario_pd_why(&c->rt.pd, &c->model, c->rt.est.K, why, sizeof why))
             snprintf(err, errlen, "runtime configuration refused: %s", why);
         else
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));

@@ -98,6 +98,10 @@ typedef struct {
  * RRR_PD_ZETA_MIN, its damping and the Kd it needs, into why; 1, or 0 when every joint passes
  * (or the gains fail Kp, Kd > 0 first). */
 int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len);
+/* The words of any PD model refusal: the damping's (above), or the first joint whose loop is
+ * faster than the estimator's least K (rrr_pd_check_bandwidth: its frequency and the largest Kp
+ * then). 1, or 0 when every joint passes both. */
+int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len);
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);

@@ -201,11 +201,12 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
         rrr_cmd_t c;
         char why[200], ignored[80];
         if (rt && sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
-            scenario_pd_damping_why(&c.pd, rt->m, why, sizeof why))
+            scenario_pd_why(&c.pd, rt->m, rt->cfg.est.K, why, sizeof why))
             snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
         else
-            snprintf(reason, len, "%s: the PD needs Kp, Kd > 0 and each joint damped at least %.2f, "
-                     "(Kd + D_s) / (2 sqrt(Kp r^2 Jm))", rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
+            snprintf(reason, len, "%s: the PD needs Kp, Kd > 0, each joint damped at least %.2f, "
+                     "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and sqrt(Kp / (r^2 Jm)) within the estimator's K",
+                     rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
     }
     else
         snprintf(reason, len, "%s", rrr_strerror(e));

@@ -18,6 +18,42 @@ rrr_err_t rrr_pd_check_damping(const rrr_pd_gains_t *g, const rrr_model_t *m)
     return RRR_OK;
 }
 
+/* e^-x for x >= 0: (e^-(x/16))^16, the inner one by its Taylor series to the fourth power (within
+ * 1.3 % up to x = 10), and 0 from x = 10 (below 5e-5) */
+static real_t exp_neg(real_t x)
+{
+    if (!(x < RR(10.0)))
+        return RR(0.0);
+    const real_t y = rr_mul(x, RR(0.0625));
+    real_t e = rr_sub(RR(1.0), rr_mul(y, rr_sub(RR(1.0), rr_mul(y, rr_sub(RR(0.5), rr_mul(y, rr_sub(RR(0.166666667), rr_mul(y, RR(0.0416666667)))))))));
+    for (int k = 0; k < 4; k++)
+        e = rr_mul(e, e);
+    return e;
+}
+
+real_t rrr_pd_lag(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin, int i)
+{
+    const real_t z = rrr_pd_damping(g, m, i);
+    if (!(z < RR(1.0)) || !(g->Kp[i] > RR(0.0)))
+        return RR(0.0); /* no overshoot */
+    const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]);
+    const real_t w = rr_sqrt(rr_div(g->Kp[i], M));
+    const real_t q = rr_div(kmin, w); /* w / sqrt(kmin^2 + w^2) = 1 / sqrt(1 + q^2) */
+    if (!(q < RR(60.0)))
+        return RR(0.0); /* below 1/60 of the overshoot, which is below 1 */
+    const real_t trail = rr_div(RR(1.0), rr_sqrt(rr_add(RR(1.0), rr_mul(q, q))));
+    const real_t overshoot = exp_neg(rr_div(rr_mul(RR(3.14159265358979), z), rr_sqrt(rr_sub(RR(1.0), rr_mul(z, z)))));
+    return rr_mul(overshoot, trail);
+}
+
+rrr_err_t rrr_pd_check_bandwidth(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (!(rrr_pd_lag(g, m, kmin, i) <= RRR_PD_LAG_MAX))
+            return RRR_E_GAINS;
+    return RRR_OK;
+}
+
 rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h)
 {
     for (int i = 0; i < RRR_NLEG; i++) {

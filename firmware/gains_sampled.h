@@ -38,13 +38,25 @@ rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, re
  * zeta = (Kd + D_s) / (2 sqrt(Kp M)). Below RRR_PD_ZETA_MIN the paper's step rings so hard that
  * the estimate cannot follow and the platform overshoots towards a singularity or the other
  * solution: over 1,948 random gain pairs the stability check accepts (Kp 10 to 10^4, Kd 1 to
- * 10^3), the step faulted in 67 of the 252 below 0.25 and in 1 of the 1,696 above it. The
- * paper's 950/120: 2.1. */
+ * 10^3), the step faulted in 67 of the 252 below 0.25 and in 1 of the 1,696 above it (that one,
+ * 9572/78, a lag bound of the branch check, now runs). The paper's 950/120: 2.1. */
 #define RRR_PD_ZETA_MIN RR(0.25)
 real_t rrr_pd_damping(const rrr_pd_gains_t *g, const rrr_model_t *m, int i);
 /* RRR_OK, or RRR_E_GAINS when a joint is damped below RRR_PD_ZETA_MIN (the PD law's model check,
  * laws.c, with the sampled one). */
 rrr_err_t rrr_pd_check_damping(const rrr_pd_gains_t *g, const rrr_model_t *m);
+/* The estimate's lag behind the same loop's ringing: the law acts on the estimate, which follows
+ * the platform at the estimator's least rate kmin (its K, eq. 23), so at the loop's natural
+ * frequency w = sqrt(Kp / M) it trails a motion by w / sqrt(kmin^2 + w^2) of it; the step rings
+ * by its overshoot exp(-pi zeta / sqrt(1 - zeta^2)) (0 from zeta = 1). Their product, how much of
+ * the step the estimate may trail by while the platform rings, is at most RRR_PD_LAG_MAX. Over
+ * 12,000 random pairs (Kp 10 to 2 10^4, Kd 1 to 2 10^3) the paper's step faulted in 50 of the
+ * 8,800 the other checks accept (near a singularity or on the other solution at 86 to 91 ms),
+ * every one at a product from 0.227, and 100 ran at 0.2 or more: this refuses those 150 (a plain
+ * bound w <= kmin refused 379 and let 6 of the faults through). RRR_OK, or RRR_E_GAINS. */
+#define RRR_PD_LAG_MAX RR(0.2)
+real_t rrr_pd_lag(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin, int i);
+rrr_err_t rrr_pd_check_bandwidth(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin);
 rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h);
 
 #endif

@@ -10,7 +10,12 @@ static rrr_err_t pd_check(const rrr_config_t *c) { return rrr_pd_check(&c->pd); 
 static rrr_err_t pd_check_sampled(const rrr_config_t *c, const rrr_model_t *m, real_t h)
 {
     rrr_err_t err = rrr_pd_check_sampled(&c->pd, m, h);
-    return err != RRR_OK ? err : rrr_pd_check_damping(&c->pd, m); /* damped enough to follow */
+    if (err == RRR_OK)
+        err = rrr_pd_check_damping(&c->pd, m); /* damped enough to follow */
+    real_t kmin = c->est.K[0];
+    for (int k = 1; k < RRR_NY; k++)
+        kmin = rr_min(kmin, c->est.K[k]);
+    return err != RRR_OK ? err : rrr_pd_check_bandwidth(&c->pd, m, kmin); /* no faster than the estimate */
 }
 static void pd_update(rrr_runtime_t *rt, const rrr_ik_t *target, real_t tau[RRR_NLEG])
 {

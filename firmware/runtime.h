@@ -77,6 +77,8 @@ typedef struct rrr_runtime {
                                   (the tracking hold at least 2 law_tau: a slow law's error halves slowly) */
     real_t law_tau;            /* the law's slowest error time constant [s] (laws.h), for the gains in force */
     real_t est_kmin;           /* the least of the estimator's K [1/s] (the branch check's lag) */
+    real_t branch_lag[2];      /* the estimate's lag bound [m, rad]: |yhat_dot| / K through a low-pass
+                                  at K (the branch check, supervision.c) */
     rrr_probe_t probe;         /* the hold probe (probe.h) */
     rrr_sense_t sense;
     rrr_dyn_terms_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */

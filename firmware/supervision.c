@@ -54,6 +54,14 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
 static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_t x_d[RRR_NLEG])
 {
     real_t pt[RRR_NY], dy[RRR_NY];
+    /* the lag of an estimate that follows at rate K: the integral of e^-K(t-s) |yhat_dot(s)| ds,
+     * |yhat_dot| / K through a first-order low-pass at K (a step of at most one: a gap's ticks) */
+    const real_t kmin = rt->est_kmin;
+    const real_t v_pos = rr_div(rr_add(rr_fabs(rt->est.yhat_dot[3]), rr_fabs(rt->est.yhat_dot[4])), kmin);
+    const real_t v_phi = rr_div(rr_fabs(rt->est.yhat_dot[5]), kmin);
+    const real_t alpha = rr_min(RR(1.0), rr_mul(rr_mul(kmin, rt->h), rr_from_int((long)rt->gap + 1)));
+    rt->branch_lag[0] = rr_add(rt->branch_lag[0], rr_mul(alpha, rr_sub(v_pos, rt->branch_lag[0])));
+    rt->branch_lag[1] = rr_add(rt->branch_lag[1], rr_mul(alpha, rr_sub(v_phi, rt->branch_lag[1])));
     for (int i = 0; i < RRR_NLEG; i++)
         if (rr_fabs(e[i]) > BRANCH_GATE)
             return RRR_OK;
@@ -62,9 +70,8 @@ static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_
     const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
     const real_t ry = rr_add(rr_sub(rt->est.yhat[4], x_d[1]), dy[4]);
     const real_t rphi = rr_add(rr_wrap_angle(rr_sub(rt->est.yhat[5], x_d[2])), dy[5]);
-    const real_t kmin = rt->est_kmin;
-    const real_t pos_max = rr_add(BRANCH_POS_MAX, rr_div(rr_add(rr_fabs(rt->est.yhat_dot[3]), rr_fabs(rt->est.yhat_dot[4])), kmin));
-    const real_t phi_max = rr_add(BRANCH_PHI_MAX, rr_div(rr_fabs(rt->est.yhat_dot[5]), kmin));
+    const real_t pos_max = rr_add(BRANCH_POS_MAX, rr_max(v_pos, rt->branch_lag[0]));
+    const real_t phi_max = rr_add(BRANCH_PHI_MAX, rr_max(v_phi, rt->branch_lag[1]));
     if (rr_fabs(rx) > pos_max || rr_fabs(ry) > pos_max || rr_fabs(rphi) > phi_max) {
         rt->fault_value = rr_max(rr_max(rr_fabs(rx), rr_fabs(ry)), rr_fabs(rphi));
         return RRR_E_BRANCH;

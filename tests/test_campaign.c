@@ -517,6 +517,43 @@ static void test_drive_mismatch(void **st)
         fail_msg("a fault on a mismatched drive cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
 }
 
+/* The gain checks and the loop agree: PD gain pairs drawn log-uniformly (Kp 10 to 2 10^4, Kd 1
+ * to 2 10^3), each run on the paper's step when the checks accept it. None of the accepted trips
+ * (before the bandwidth bound, 15 of 2,171 did, every one with sqrt(Kp / (r^2 Jm)) above the
+ * estimator's K); what they refuse they refuse before the run. */
+static void test_accepted_pd_gains(void **st)
+{
+    (void)st;
+    seed_rng(0x6A1Bull);
+    int accepted = 0, trips = 0;
+    const int draws = NOMINAL * 5;
+    for (int k = 0; k < draws; k++) {
+        scenario_config_t c;
+        scenario_default(&c, SCEN_PD);
+        c.hal.seed = 1 + (uint64_t)k;
+        const double kp = 10 * pow(2000, uni()), kd = pow(2000, uni());
+        for (int i = 0; i < 3; i++) {
+            c.rt.pd.Kp[i] = rr_from_double(kp);
+            c.rt.pd.Kd[i] = rr_from_double(kd);
+        }
+        char err[256];
+        scenario_result_t r;
+        if (scenario_check(&c, err, sizeof err))
+            continue;
+        accepted++;
+        if (scenario_run(&c, &r, NULL, err, sizeof err))
+            fail_msg("accepted gains %g/%g refused at the run: %s", kp, kd, err);
+        if (r.fault != RRR_OK) {
+            trips++;
+            print_message("accepted PD gains: %g/%g faulted %s at %.4f s\n", kp, kd, rrr_strerror(r.fault), r.fault_time);
+        }
+    }
+    print_message("accepted PD gains: %d of %d drawn pairs accepted, %d faulted on the paper's step\n", accepted, draws,
+                  trips);
+    assert_true(accepted > draws / 2);
+    assert_int_equal(trips, 0);
+}
+
 /* Frozen counters and open motors under other PD gains than the paper's, in 3 s runs, on every
  * joint at onsets around the end of the move: a slower or less damped loop leaves a small steady
  * voltage there, which a frozen counter then holds while its joint drifts at u / (Ke r) unseen.
@@ -567,6 +604,7 @@ int main(void)
         cmocka_unit_test(test_mismatch),
         cmocka_unit_test(test_drive_mismatch),
         cmocka_unit_test(test_gains),
+        cmocka_unit_test(test_accepted_pd_gains),
     };
     return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
 }

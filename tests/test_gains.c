@@ -135,12 +135,49 @@ static void test_pd_damping_bound(void **st)
     }
 }
 
+/* The PD's lag bound (gains_sampled.h): rrr_pd_lag is the overshoot times w / sqrt(K^2 + w^2)
+ * within 2 % at dampings from 0.25 to 1; at Kp 3000 (w = 54.8 rad/s against K = 100) the Kd
+ * whose overshoot brings it to RRR_PD_LAG_MAX splits the refused from the accepted, 2 % either
+ * way, while the damping bound passes both; the paper's gains are far inside. */
+static void test_pd_lag_bound(void **st)
+{
+    (void)st;
+    const rrr_model_t *m = &rrr_model_paper;
+    const real_t K = RR(100.0);
+    const rrr_pd_gains_t pd = {{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}};
+    assert_int_equal(rrr_pd_check_bandwidth(&pd, m, K), RRR_OK);
+    assert_true(rr_to_double(rrr_pd_lag(&pd, m, K, 0)) == 0.0); /* overdamped: no overshoot */
+    const double M = rr_to_double(m->r[0]) * rr_to_double(m->r[0]) * rr_to_double(m->Jm[0]);
+    const double ds = rr_to_double(rrr_model_ds(m, 0)), kp = 3000.0, w = sqrt(kp / M), trail = w / sqrt(1e4 + w * w);
+    for (double z = 0.25; z < 1.0; z += 0.05) {
+        rrr_pd_gains_t g = pd;
+        g.Kp[0] = RR(3000.0);
+        g.Kd[0] = rr_from_double(2 * z * sqrt(kp * M) - ds);
+        const double want = exp(-M_PI * z / sqrt(1 - z * z)) * trail, got = rr_to_double(rrr_pd_lag(&g, m, K, 0));
+        if (fabs(got - want) > 0.02 * want + 1e-4)
+            fail_msg("zeta %.2f: lag %.5f, want %.5f", z, got, want);
+    }
+    const double lo = log(rr_to_double(RRR_PD_LAG_MAX) / trail), zeta = -lo / sqrt(M_PI * M_PI + lo * lo);
+    const double kd = 2 * zeta * sqrt(kp * M) - ds;
+    for (int j = 0; j < 3; j++) {
+        rrr_pd_gains_t g = pd;
+        g.Kp[j] = RR(3000.0);
+        g.Kd[j] = rr_from_double(kd * 0.98);
+        assert_int_equal(rrr_pd_check_damping(&g, m), RRR_OK);
+        assert_int_equal(rrr_pd_check_bandwidth(&g, m, K), RRR_E_GAINS);
+        g.Kd[j] = rr_from_double(kd * 1.02);
+        assert_int_equal(rrr_pd_check_bandwidth(&g, m, K), RRR_OK);
+    }
+    print_message("lag bound at Kp 3000: Kd from %.2f (zeta %.3f)\n", kd, zeta);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_jury_matches_the_loop),
         cmocka_unit_test(test_paper_gains_at_every_rate),
         cmocka_unit_test(test_pd_damping_bound),
+        cmocka_unit_test(test_pd_lag_bound),
     };
     return cmocka_run_group_tests_name("gains_sampled", tests, NULL, NULL);
 }
