@@ -59,7 +59,9 @@ static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_
     const real_t kmin = rt->est_kmin;
     const real_t v_pos = rr_div(rr_add(rr_fabs(rt->est.yhat_dot[3]), rr_fabs(rt->est.yhat_dot[4])), kmin);
     const real_t v_phi = rr_div(rr_fabs(rt->est.yhat_dot[5]), kmin);
-    const real_t alpha = rr_min(RR(1.0), rr_mul(rr_mul(kmin, rt->h), rr_from_int((long)rt->gap + 1)));
+    const real_t kh = rr_mul(kmin, rt->h);
+    const uint32_t n = rt->gap < 1000u ? rt->gap + 1u : 1000u; /* a gap beyond: one step anyway */
+    const real_t alpha = kh < RR(1.0) ? rr_min(RR(1.0), rr_mul(kh, rr_from_int((long)n))) : RR(1.0);
     rt->branch_lag[0] = rr_add(rt->branch_lag[0], rr_mul(alpha, rr_sub(v_pos, rt->branch_lag[0])));
     rt->branch_lag[1] = rr_add(rt->branch_lag[1], rr_mul(alpha, rr_sub(v_phi, rt->branch_lag[1])));
     for (int i = 0; i < RRR_NLEG; i++)
