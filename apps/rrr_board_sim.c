@@ -203,6 +203,7 @@ typedef struct {
     uint16_t *sent_seq;
     int *sent_line;
     uint8_t *sent_type;
+    rrr_cmd_t *sent_cmd;         /* the command each carried (a refusal's words: its gains) */
     int nsent, cap;
     uint32_t last_tick;          /* the runtime's tick of the last CSV row */
     int rows;
@@ -239,13 +240,18 @@ static void read_tx(host_t *h)
             int k = h->nsent - 1;
             while (k >= 0 && h->sent_seq[k] != ak.cmd_seq)
                 k--;
+            /* the ACK carries the code alone: a GAINS refusal's condition is recomputed from the
+             * gains sent and the board's model, in rrr-sim's words (scenario_gains_refusal) */
+            char words[300];
+            snprintf(words, sizeof words, "%s", ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
+            if (k >= 0)
+                scenario_gains_refusal(&h->sent_cmd[k], &rrr_model_built, (rrr_err_t)ak.result, words, sizeof words);
             if (k >= 0)
                 printf("board-sim: ack of command frame %u (%s of --command-at #%d at %g s) at t = %.3f s: %s\n",
                        ak.cmd_seq, cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
-                       regsim.t, ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
+                       regsim.t, words);
             else
-                printf("board-sim: ack of command frame %u at t = %.3f s: %s\n", ak.cmd_seq, regsim.t,
-                       ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
+                printf("board-sim: ack of command frame %u at t = %.3f s: %s\n", ak.cmd_seq, regsim.t, words);
         }
     }
     regsim.ntx = 0;
@@ -263,6 +269,7 @@ static void send_due(host_t *h)
         size_t n[BENCH_CMD_MAX], total = 0;
         int nf = 0;
         uint8_t types[BENCH_CMD_MAX];
+        int which[BENCH_CMD_MAX];
         for (int i = 0; i < bc->n; i++) {
             if (i == bc->arm_at && !(h->board_mode < 0 || h->board_mode == RRR_MODE_IDLE))
                 continue;
@@ -270,6 +277,7 @@ static void send_due(host_t *h)
             n[nf] = link_pack(LINK_COMMAND, (uint16_t)(h->seq + nf), pay, link_put_command(&bc->c[i], pay), wire[nf],
                               sizeof wire[nf]);
             types[nf] = bc->c[i].type;
+            which[nf] = i;
             total += n[nf++];
         }
         if (REGSIM_RX_MAX - regsim.nrx < total)
@@ -285,7 +293,10 @@ static void send_due(host_t *h)
             uint8_t *c = realloc(h->sent_type, (size_t)cap * sizeof *c);
             if (c)
                 h->sent_type = c;
-            if (!a || !b || !c) {
+            rrr_cmd_t *d = realloc(h->sent_cmd, (size_t)cap * sizeof *d);
+            if (d)
+                h->sent_cmd = d;
+            if (!a || !b || !c || !d) {
                 fprintf(stderr, "rrr-board-sim: out of memory\n");
                 exit(1);
             }
@@ -295,6 +306,7 @@ static void send_due(host_t *h)
             regsim_send(wire[f], n[f]);
             h->sent_seq[h->nsent] = h->seq++;
             h->sent_line[h->nsent] = h->next_line;
+            h->sent_cmd[h->nsent] = bc->c[which[f]];
             h->sent_type[h->nsent++] = types[f];
             h->frames_sent++;
         }
@@ -420,5 +432,6 @@ int main(int argc, char **argv)
     free(host.sent_seq);
     free(host.sent_line);
     free(host.sent_type);
+    free(host.sent_cmd);
     return regsim.clock_errors || regsim.unmapped_errors ? 1 : status;
 }

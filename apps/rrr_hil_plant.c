@@ -172,11 +172,13 @@ typedef struct {
     int8_t fwd_type[FWD];
     int8_t fwd_last[FWD];  /* the frame whose ack answers the LCM command (a scenario is several) */
     int fwd_group[FWD];    /* the forwarded LCM command a frame belongs to */
+    rrr_cmd_t fwd_cmd[FWD]; /* the command each frame carried (a refusal's words: its gains) */
     int refused_group;     /* the last group answered early: a frame of it was refused */
     int nfwd, ngroup, acks, acks_ok;
     uint16_t plan_seq[FWD]; /* the --command-at frames sent, for their acks' words */
     int plan_line[FWD];
     uint8_t plan_type[FWD];
+    rrr_cmd_t plan_cmd[FWD];
     int nplan_sent;
     double rtt_sum, rtt_max;
     long answered, unanswered;
@@ -268,6 +270,7 @@ static void send_commands(bench_t *b, uint32_t k)
                 b->plan_seq[f] = b->seq;
                 b->plan_line[f] = p;
                 b->plan_type[f] = bc->c[i].type;
+                b->plan_cmd[f] = bc->c[i];
                 send_frame(b, &bc->c[i]);
                 budget--;
             }
@@ -308,6 +311,7 @@ static void send_commands(bench_t *b, uint32_t k)
             b->fwd_link[f] = b->seq;
             b->fwd_lcm[f] = lm.seq;
             b->fwd_type[f] = lm.type;
+            b->fwd_cmd[f] = bc.c[i];
             b->fwd_last[f] = i == last;
             b->fwd_group[f] = b->ngroup;
             send_frame(b, &bc.c[i]);
@@ -328,17 +332,28 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
         b->acks_ok++;
     int line = -1;
     uint8_t type = 0;
+    const rrr_cmd_t *sent = NULL; /* the command the frame carried, when the bench knows it */
     for (int f = b->nplan_sent - 1; f >= 0 && f >= b->nplan_sent - FWD; f--)
         if (b->plan_seq[f % FWD] == ak.cmd_seq) {
             line = b->plan_line[f % FWD];
             type = b->plan_type[f % FWD];
+            sent = &b->plan_cmd[f % FWD];
             break;
         }
+    for (int f = b->nfwd - 1; !sent && f >= 0 && f >= b->nfwd - FWD; f--)
+        if (b->fwd_link[f % FWD] == ak.cmd_seq)
+            sent = &b->fwd_cmd[f % FWD];
+    /* the board's ACK carries the code alone: a GAINS refusal's condition is recomputed from the
+     * gains sent and the board's model, in rrr-sim's words (scenario_gains_refusal) */
+    char words[300];
+    snprintf(words, sizeof words, "%s", rrr_strerror((rrr_err_t)ak.result));
+    if (sent)
+        scenario_gains_refusal(sent, &rrr_model_built, (rrr_err_t)ak.result, words, sizeof words);
     if (line >= 0) /* which --command-at (its time, its place on the command line) and which command */
         printf("hil-plant: ack of command frame %u (%s of --command-at #%d at %g s): %s\n", ak.cmd_seq,
-               cmd_name(type), line + 1, b->o.planned[line].t, rrr_strerror((rrr_err_t)ak.result));
+               cmd_name(type), line + 1, b->o.planned[line].t, words);
     else
-        printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, rrr_strerror((rrr_err_t)ak.result));
+        printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, words);
     for (int f = b->nfwd - 1; f >= 0 && f >= b->nfwd - FWD; f--) /* the newest match */
         if (b->fwd_link[f % FWD] == ak.cmd_seq && b->rec.lcm) {
             /* a command of several frames (a scenario) is answered once: by its first refusal, or
@@ -348,11 +363,13 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
                 break;
             if (!b->fwd_last[f % FWD])
                 b->refused_group = g;
-            char reason[200];
+            char reason[300];
             rrr_command_t lm;
             memset(&lm, 0, sizeof lm);
             lm.type = b->fwd_type[f % FWD];
-            sim_lcm_reason(NULL, &lm, (rrr_err_t)ak.result, reason, sizeof reason);
+            if (!scenario_gains_refusal(&b->fwd_cmd[f % FWD], &rrr_model_built, (rrr_err_t)ak.result, reason,
+                                        sizeof reason))
+                sim_lcm_reason(NULL, &lm, (rrr_err_t)ak.result, reason, sizeof reason);
             rrr_command_ack_t a2 = {(int64_t)((double)k * b->rec.h * 1e6), b->fwd_lcm[f % FWD], b->fwd_type[f % FWD],
                                     ak.result == RRR_OK, (int8_t)ak.result, NULL};
             rrr_lcm_push_ack(b->rec.lcm, &a2, ak.result == RRR_OK ? "accepted" : reason);

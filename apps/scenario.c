@@ -35,6 +35,23 @@ int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char 
     return 0;
 }
 
+int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, rrr_err_t e, char *reason, size_t len)
+{
+    if (e != RRR_E_GAINS || c->type != RRR_CMD_GAINS || (c->law != RRR_LAW_PD && c->law != RRR_LAW_PID))
+        return 0;
+    if (c->law == RRR_LAW_PID) {
+        snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
+        return 1;
+    }
+    char why[200];
+    if (m && scenario_pd_damping_why(&c->pd, m, why, sizeof why))
+        snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
+    else
+        snprintf(reason, len, "%s: the PD needs Kp, Kd > 0 and each joint damped at least %.2f, "
+                 "(Kd + D_s) / (2 sqrt(Kp r^2 Jm))", rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
+    return 1;
+}
+
 void scenario_default(scenario_config_t *c, scenario_kind_t kind)
 {
     memset(c, 0, sizeof *c);

@@ -95,6 +95,14 @@ typedef struct {
  * (or the gains fail Kp, Kd > 0 first). */
 int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len);
 
+/* The words of a GAINS command's refusal as rrr-sim answers it on LCM (RRR_COMMAND_ACK), for
+ * every program that reports one: a board's ACK frame carries only the code, and the host that
+ * sent c knows the gains and the board's model m (rrr_model_built), so rrr-board-sim and the
+ * bench name the same condition. For RRR_E_GAINS on a GAINS command of law PD or PID: the
+ * condition (the PID's (17); the PD's damping bound with the joint, its damping and the Kd it
+ * needs, or Kp, Kd > 0) into reason, 1; else 0 (reason untouched: the error's own text says it). */
+int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, rrr_err_t e, char *reason, size_t len);
+
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 

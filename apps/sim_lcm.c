@@ -191,23 +191,14 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
 void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e, char *reason, size_t len)
 {
     static const char *const names[] = {"boot", "idle", "running", "fault", "armed", "estop"};
+    rrr_cmd_t c;
+    char ignored[80];
     if (e == RRR_E_STATE && rt)
         snprintf(reason, len, "not allowed in mode %s", (unsigned)rt->safety.mode < 6 ? names[rt->safety.mode] : "?");
     else if (e == RRR_E_DRIVE && rt)
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
-    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PID)
-        snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
-    else if (e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && m->law == RRR_COMMAND_T_LAW_PD) {
-        rrr_cmd_t c;
-        char why[200], ignored[80];
-        if (rt && sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
-            scenario_pd_damping_why(&c.pd, rt->m, why, sizeof why))
-            snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
-        else
-            snprintf(reason, len, "%s: the PD needs Kp, Kd > 0 and each joint damped at least %.2f, "
-                     "(Kd + D_s) / (2 sqrt(Kp r^2 Jm))", rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
-    }
-    else
+    else if (!(e == RRR_E_GAINS && m->type == RRR_COMMAND_T_GAINS && sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
+               scenario_gains_refusal(&c, rt ? rt->m : NULL, e, reason, len))) /* else the condition is named */
         snprintf(reason, len, "%s", rrr_strerror(e));
 }
 

@@ -244,7 +244,8 @@ def test_every_command_type_and_refusals(build, tmp_path):
     assert [(a[0], a[2]) for a in acks] == [
         ("setpoint", "not allowed in the current mode"), ("heartbeat", "ok"), ("gains", "ok"), ("save", "ok"),
         ("defaults", "ok"), ("arm", "ok"), ("setpoint", "pose unreachable by the legs"),
-        ("gains", "gains violate their conditions"), ("save", "not allowed in the current mode"),
+        ("gains", "gains violate their conditions: the PD needs Kp, Kd > 0 and each joint damped at least 0.25, "
+                  "(Kd + D_s) / (2 sqrt(Kp r^2 Jm))"), ("save", "not allowed in the current mode"),
         ("setpoint", "ok"), ("circle", "ok"), ("disarm", "ok"), ("gains", "ok"), ("gains", "ok")], out
     assert "14 frames sent, 14 acknowledged (10 accepted)" in out, out
     for k in range(301, 400):  # the refusals left it holding

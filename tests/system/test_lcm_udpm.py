@@ -1,6 +1,7 @@
 """End to end over LCM's default udpm provider, inside a private network namespace
 that the test itself creates (never in the machine's own namespace)."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -113,3 +114,49 @@ cat '{tmp_path}/sim.txt'
     final = [l for l in out.splitlines() if l.startswith("final error")][0]
     assert float(final.split()[2]) < 0.1, final  # mm
     assert "2 accepted, 9 refused" in out, lines  # the NaN setpoint never left rrr-cmd
+
+
+# GAINS refusals: a board's ACK frame carries only the code, and the host that sent the gains
+# names the condition (scenario_gains_refusal); the words must be rrr-sim's LCM answer's.
+REFUSED_GAINS = [("pd", "4256", "17.9"), ("pd", "3000", "10"), ("pd", "950", "0"), ("pid", "2850", "1e7", "250"),
+                 ("pid", "100", "200", "1")]
+
+
+def test_board_and_bench_refusals_name_the_condition_as_rrr_sim(build, tmp_path):
+    sim = os.path.join(build, "rrr-sim")
+    cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
+    sends = "\n".join(f"{cmdline} gains {' '.join(g)} || true" for g in REFUSED_GAINS)
+    p = in_netns(f"""
+'{sim}' --scenario idle --duration 4 --realtime --missed-max 50 --lcm '{URL}' > /dev/null &
+SIM=$!
+sleep 0.8
+{sends}
+wait $SIM
+""")
+    assert p.returncode == 0, p.stdout + p.stderr
+    sim_words = [re.sub(r" \(seq \d+, error \d+\)$", "", l.split("gains: refused: ", 1)[1])  # rrr-cmd's tail
+                 for l in p.stdout.splitlines() if "gains: refused: " in l]
+    assert len(sim_words) == len(REFUSED_GAINS), p.stdout
+    assert all(w.startswith("gains violate their conditions: ") for w in sim_words), sim_words
+    at = [f"{0.1 + 0.05 * k:g}:gains,{','.join(g)}" for k, g in enumerate(REFUSED_GAINS)]
+    args = [a for c in at for a in ("--command-at", c)]
+    b = subprocess.run([os.path.join(build, "rrr-board-sim"), "--scenario", "idle", "--duration", "0.5", *args],
+                       capture_output=True, text=True, timeout=60)
+    assert b.returncode == 0, b.stdout + b.stderr
+    board_words = [l.split(" s: ", 1)[1] for l in b.stdout.splitlines() if l.startswith("board-sim: ack of")]
+    assert board_words == sim_words, (board_words, sim_words)
+    plant = subprocess.Popen([os.path.join(build, "rrr-hil-plant"), "--pty", "--scenario", "idle", "--duration", "0.5",
+                              *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = plant.stdout.readline()
+        assert line.startswith("pty: "), line + plant.stderr.read()
+        hb = subprocess.run([os.path.join(build, "rrr-hil-board"), "--tty", line.split()[1], "--scenario", "idle",
+                             "--duration", "0.5"], capture_output=True, text=True, timeout=60)
+        rest, err = plant.communicate(timeout=60)
+    finally:
+        if plant.poll() is None:
+            plant.kill()
+            plant.wait()
+    assert plant.returncode == 0 and hb.returncode == 0, rest + err + hb.stdout + hb.stderr
+    bench_words = [l.split(" s): ", 1)[1] for l in rest.splitlines() if l.startswith("hil-plant: ack of")]
+    assert bench_words == sim_words, (bench_words, sim_words)
