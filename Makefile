@@ -67,7 +67,7 @@ VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 FW_SRC := $(wildcard firmware/*.c)
 # the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
 # runtime with its fault specs (apps/scenario.c, fault_spec.c), shared by the programs and tests
-SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c
+SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c apps/fault_log.c
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
 # The robot the build is for (robots/README.md): apps/robot_gen.c turns the file into C at build

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fault_log.h"
 #include "hal_link.h"
 #include "runtime.h"
 #include "serial_port.h"
@@ -77,7 +78,14 @@ static int start_runtime(rrr_runtime_t *rt, const scenario_config_t *c, const rr
 typedef struct {
     uint32_t fault_tick;
     uint64_t silence; /* how long the link was silent when the outputs went off [ns] */
+    fault_log_t faults; /* every fault latched in the run (a CLEAR does not remove it) */
 } outcome_t;
+
+static void see_fault(const rrr_runtime_t *rt, outcome_t *out)
+{
+    fault_log_see(&out->faults, rt->safety.fault, rt->safety.fault_tick,
+                  (double)rt->safety.fault_tick / rr_to_double(rt->cfg.tick_hz), rr_to_double(rt->safety.fault_value));
+}
 
 /* The loop: a tick, the next boundary from the link, its commands. Ends at the run's last tick,
  * or once the bench was silent for three timeouts (at least 0.5 s): after the fault that
@@ -90,6 +98,7 @@ static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, lo
     const uint64_t give_up_ns = (uint64_t)fmax(5e8, 3 * timeout_ms * 1e6);
     for (;;) {
         rrr_runtime_tick(rt);
+        see_fault(rt, out);
         if ((long)link->joints.tick >= nticks) /* the run's last tick: the bench's frames are the clock */
             break;
         if (cli_stop_requested())
@@ -101,7 +110,9 @@ static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, lo
         if (missed < 0 && cli_stop_requested())
             break; /* the wait was cut short by the signal: not the link's silence */
         rrr_runtime_boundary(rt, missed); /* a silent or skipping link faults: outputs off */
+        see_fault(rt, out);                 /* before a CLEAR can remove it */
         hal_link_commands(link, rt, apply); /* commands from the link, at the tick boundary */
+        see_fault(rt, out);
         if (rt->safety.mode == RRR_MODE_FAULT && safe_at == 0) {
             safe_at = port->time_ns(port->ctx);
             out->fault_tick = rt->safety.fault_tick;
@@ -164,18 +175,28 @@ int main(int argc, char **argv)
         return cli_fail("no JOINTS frame from the bench within 10 s (or the link closed)");
     link.cfg.timeout_ns = (uint64_t)(bo.timeout_ms * 1e6);
     const long nticks = c.duration > 0 ? lround(c.duration * rr_to_double(c.rt.tick_hz)) : SCENARIO_TICKS_MAX;
-    outcome_t o = {0, 0};
+    static outcome_t o;
+    fault_log_init(&o.faults);
     run(&rt, &link, &port, nticks, bo.timeout_ms, &o);
     const int stopped = cli_stop_requested();
     /* ended early, and not by a signal: the bench went silent or closed the link */
     const int lost = !stopped && (long)link.joints.tick < nticks;
     printf("hil-board: %u ticks, link frames %u, bad %u, lost %u, out of order %u, timeouts %u, sent %u\n", rt.tick,
            link.rx.frames, link.rx.bad, link.rx.lost, link.rx.out_of_order, link.timeouts, link.frames_sent);
-    if (rt.safety.fault != RRR_OK)
-        printf("hil-board: fault %s at tick %u; outputs off %.1f ms after the last frame\n",
-               rrr_strerror(rt.safety.fault), o.fault_tick, 1e-6 * (double)o.silence);
-    else
+    /* the first fault latched (kept after a CLEAR), how many, the last, and the end's */
+    const double hz = rr_to_double(rt.cfg.tick_hz);
+    if (o.faults.latched) {
+        printf("hil-board: fault %s at tick %ld; outputs off %.1f ms after the last frame",
+               rrr_strerror(o.faults.first.kind), lround(o.faults.first.t * hz), 1e-6 * (double)o.silence);
+        if (o.faults.latched > 1)
+            printf("; %u latched in the run, the last: %s at tick %ld", o.faults.latched,
+                   rrr_strerror(o.faults.last.kind), lround(o.faults.last.t * hz));
+        if (rt.safety.fault == RRR_OK)
+            printf("; none latched at the end (cleared)");
+        printf("\n");
+    } else {
         printf("hil-board: fault none\n");
+    }
     if (stopped)
         printf("hil-board: stopped by %s at tick %u: outputs off, the run ends there\n", cli_signal_name(stopped),
                rt.tick);

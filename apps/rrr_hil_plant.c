@@ -47,6 +47,8 @@ typedef struct {
     double h;
     uint32_t telemetry;
     int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
+    fault_log_t faults; /* the faults the board's telemetry showed latched (a CLEAR does not remove them) */
+    rrr_err_t fault_now; /* in its last frame */
 } record_t;
 
 static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t now_tick)
@@ -56,6 +58,10 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
         return;
     r->telemetry++;
     r->board_mode = f.mode;
+    /* a frame carries the fault and its value, not its tick: a new latch is one after a frame
+     * without it, or of another kind or value; its time is the first frame's that shows it */
+    fault_log_see(&r->faults, (rrr_err_t)f.fault, 0, (double)f.tick * r->h, rr_to_double(f.fault_value));
+    r->fault_now = (rrr_err_t)f.fault;
     const unsigned k = f.tick % HIST;
     scenario_row_t row = {(double)f.tick * r->h, r->q[k], r->qd[k], r->u[k], &f, NULL};
     if (r->csv.f)
@@ -501,6 +507,9 @@ static void print_summary(const bench_t *b, uint32_t k)
            b->rec.telemetry);
     printf("hil-plant: commands acknowledged %d (%d accepted); LCM commands forwarded %d\n", b->acks, b->acks_ok,
            b->nfwd);
+    char faults[400];
+    fault_log_text(&b->rec.faults, b->rec.fault_now, faults, sizeof faults);
+    printf("hil-plant: the board's faults (its telemetry) %s\n", faults);
     if (b->o.key_path)
         printf("hil-plant: authentication %u bad tag, %u replayed, %u ahead of the clock, %u unsigned refused\n",
                b->auth_n.bad_tag, b->auth_n.replayed, b->auth_n.ahead, b->auth_n.unsigned_motion);

@@ -88,11 +88,9 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
         printf("ticks with a limit  %u of %u\n", r->limit_ticks, r->ticks);
         if (r->ticks_skipped)
             printf("ticks skipped       %u (tick boundaries missed: never caught up)\n", r->ticks_skipped);
-        if (r->fault != RRR_OK)
-            printf("fault               %s at t = %.3f s (value %.6g)\n", rrr_strerror(r->fault), r->fault_time,
-                   r->fault_value);
-        else
-            printf("fault               none\n");
+        char faults[400]; /* the first latched (kept after a CLEAR), how many, the last */
+        fault_log_text(&r->faults, r->fault, faults, sizeof faults);
+        printf("fault               %s\n", faults);
     }
     printf("peak voltage        %.3f V\n", r->peak_u);
     printf("speed               %.1f simulated s per wall s\n", r->wall_seconds > 0 ? r->sim_seconds / r->wall_seconds : 0);

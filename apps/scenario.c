@@ -261,14 +261,24 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
 }
 
 /* The closed loop until the HAL's clock reaches the duration (missed boundaries are skipped). */
+/* The latched fault now into the run's record (before a command can clear it, and after each tick). */
+static void see_fault(run_ctx_t *r)
+{
+    const rrr_safety_t *s = &r->rt->safety;
+    fault_log_see(&r->res->faults, s->fault, s->fault_tick, (double)s->fault_tick / rr_to_double(r->c->rt.tick_hz),
+                  rr_to_double(s->fault_value));
+}
+
 static int run_closed_loop(run_ctx_t *r, long nticks)
 {
     scenario_result_t *res = r->res;
     const scenario_config_t *c = r->c;
     int rc = 0;
     for (;;) {
+        see_fault(r);
         if (r->hooks.between)
             r->hooks.between(r->hooks.user, r->rt, sim_hal_time(r->hal));
+        see_fault(r); /* a command's own trip */
         const int stop = stop_fn && stop_fn();
         if ((long)r->hal->tick >= nticks || stop) {
             rrr_runtime_tick(r->rt); /* the last reading, at t = duration (or where it was stopped) */
@@ -281,6 +291,7 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
             break;
         }
     }
+    see_fault(r);
     res->ticks = r->rt->tick;
     res->ticks_skipped = r->rt->ticks_skipped;
     sim_hal_wake_stats(r->hal, &res->wake_mean_us, &res->wake_p99_us, &res->wake_max_us);
@@ -312,6 +323,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
                  unsigned errlen)
 {
     memset(res, 0, sizeof *res);
+    fault_log_init(&res->faults);
     res->settle_time = res->est_conv_time = res->fault_time = -1;
     res->rms_from = c->metrics_from;
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};

@@ -8,6 +8,7 @@
 
 #include <stddef.h>
 
+#include "fault_log.h"
 #include "plant.h"
 #include "runtime.h"
 #include "sim_hal.h"
@@ -81,6 +82,8 @@ typedef struct {
     rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */
     double fault_time;       /* [s], -1 if none */
     double fault_value;
+    fault_log_t faults;      /* every fault latched in the run (a CLEAR does not remove it): the
+                                first, the last, how many; the summaries report these */
     real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
     int stopped;             /* the stop request ended the run before its duration */

@@ -96,10 +96,9 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
     num(f, "ticks", r->ticks, 0);
     num(f, "ticks_with_a_limit", r->limit_ticks, 0);
     num(f, "ticks_skipped", r->ticks_skipped, 0);
-    fprintf(f, "  \"fault\": \"%s\",\n  \"fault_code\": %d,\n", r->fault == RRR_OK ? "ok" : rrr_strerror(r->fault),
-            (int)r->fault);
-    when(f, "fault_time_s", r->fault != RRR_OK ? r->fault_time : -1);
-    num(f, "fault_value", r->fault != RRR_OK ? r->fault_value : NAN, 0);
+    /* the first fault latched in the run (a CLEAR does not remove it), how many, the last, and
+     * what was latched at the end */
+    fault_log_json(f, &r->faults, r->fault);
     double onset = NAN, extra = NAN;
     if (c->hal.nfaults > 0 && nominal && faulted && nominal->n > 0 && faulted->n > 0) {
         onset = c->hal.faults[0].t;

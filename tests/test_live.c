@@ -380,6 +380,12 @@ static void test_arm_after_clear(void **st)
                 if (!first_caught)
                     fail_msg("%s %s: the first fault was not caught before the CLEAR", law ? "pid" : "pd", spec);
                 const int transient = k < 2;
+                /* the run's record keeps the first fault through the CLEAR (issue 30: it vanished
+                 * from the summaries), and counts each latch */
+                if (!(r.faults.latched >= 1 && r.faults.first.t >= 0.6 - 1e-9 && r.faults.first.t <= 1.2))
+                    fail_msg("%s %s: the run's record lost the first fault (%u latched, first %s at %.4f s)",
+                             law ? "pid" : "pd", spec, r.faults.latched, rrr_strerror(r.faults.first.kind),
+                             r.faults.first.t);
                 if (s.got[2] != RRR_OK || s.got[3] != RRR_OK) { /* refused: with a reason, outputs off */
                     if (k == 0)
                         fail_msg("%s %s: CLEAR %s, ARM %s after a fault that is over", law ? "pid" : "pd", spec,
@@ -395,11 +401,19 @@ static void test_arm_after_clear(void **st)
                         fail_msg("%s %s: after CLEAR and ARM, %s at %.4f s", law ? "pid" : "pd", spec,
                                  rrr_strerror(r.fault), r.fault_time);
                     assert_true(r.final_pos_err < (k == 1 ? 5e-3 : 1e-3)); /* a glitch's offset stays */
+                    assert_int_equal(r.faults.latched, 1); /* cleared, and still in the record */
+                    char words[400];
+                    fault_log_text(&r.faults, r.fault, words, sizeof words);
+                    assert_non_null(strstr(words, "; none latched at the end (cleared)"));
                     recovered++;
                 } else {
                     if (r.fault == RRR_OK || !(r.fault_time >= 1.3 - 1e-9 && r.fault_time <= 1.8))
                         fail_msg("%s %s: after CLEAR and ARM the fault was not caught again by 1.8 s (%s at %.4f s)",
                                  law ? "pid" : "pd", spec, rrr_strerror(r.fault), r.fault_time);
+                    if (!(r.faults.latched >= 2 && r.faults.last.t >= 1.3 - 1e-9 && r.faults.last.kind == r.fault))
+                        fail_msg("%s %s: caught again, yet the record has %u latched, the last %s at %.4f s",
+                                 law ? "pid" : "pd", spec, r.faults.latched, rrr_strerror(r.faults.last.kind),
+                                 r.faults.last.t);
                     recaught++;
                 }
             }

@@ -170,3 +170,16 @@ def test_closed_peer_is_a_lost_link(build, tmp_path, prog):
     assert r.returncode != 141
     assert ("lost" in r.stdout + r.stderr) or ("closed" in r.stdout + r.stderr) or ("answered" in r.stderr), r.stdout + r.stderr
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".out.csv")]
+
+
+def test_a_cleared_fault_stays_in_both_summaries(build, tmp_path):
+    """A glitch latches a fault, CLEAR and ARM recover: both sides still report the first fault
+    (its kind and time) and that none was latched at the end."""
+    plant, board, rows = bench(build, tmp_path, plant_args=(
+        "--inject", "encoder-glitch=40:1@0.6", "--command-at", "1.2:clear", "--command-at", "1.3:arm",
+        "--command-at", "1.5:setpoint,0.45,0.51,0,0.3"), scenario=("--scenario", "pd", "--duration", "2"))
+    assert "commands acknowledged 3 (3 accepted)" in plant, plant
+    assert ("hil-board: fault implausible encoder reading at tick 600; outputs off" in board
+            and "; none latched at the end (cleared)" in board), board
+    assert ("hil-plant: the board's faults (its telemetry) implausible encoder reading at t = 0.600 s" in plant
+            and "; none latched at the end (cleared)" in plant), plant

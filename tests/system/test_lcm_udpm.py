@@ -160,3 +160,30 @@ wait $SIM
     assert plant.returncode == 0 and hb.returncode == 0, rest + err + hb.stdout + hb.stderr
     bench_words = [l.split(" s): ", 1)[1] for l in rest.splitlines() if l.startswith("hil-plant: ack of")]
     assert bench_words == sim_words, (bench_words, sim_words)
+
+
+def test_a_cleared_fault_stays_in_the_summary(build, tmp_path):
+    """A fault that CLEAR removed is still the run's first fault in rrr-sim's summary and
+    --summary-json; each latch is counted, the last one named, and the state at the end said."""
+    sim = os.path.join(build, "rrr-sim")
+    js = tmp_path / "s.json"
+    cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
+    p = in_netns(f"""
+'{sim}' --scenario pd --duration 5 --realtime --missed-max 50 --inject overrun=100:1@0.5 --inject overrun=100:1@4 \\
+  --lcm '{URL}' --summary-json '{js}' > '{tmp_path}/sim.txt' &
+SIM=$!
+sleep 1.6
+{cmdline} clear
+{cmdline} arm
+wait $SIM
+cat '{tmp_path}/sim.txt'
+""")
+    assert p.returncode == 0, p.stdout + p.stderr
+    line = [l for l in p.stdout.splitlines() if l.startswith("fault ")][0]
+    assert line.startswith("fault               tick overrun (deadline missed) at t = 0.500 s (value 100); "
+                           "2 latched in the run, the last: tick overrun (deadline missed) at t = 4.000 s"), line
+    import json
+    s = json.loads(js.read_text())
+    assert (s["fault"], s["fault_time_s"], s["fault_value"]) == ("tick overrun (deadline missed)", 0.5, 100), s
+    assert s["faults_latched"] == 2 and s["last_fault_time_s"] == 4.0 and s["last_fault_value"] == 100, s
+    assert s["last_fault"] == s["fault_at_end"] == "tick overrun (deadline missed)", s
