@@ -9,7 +9,12 @@
  * come back on USART2 TX and are reported. --command-at takes rrr-hil-plant's lines
  * (bench_cmd.h); --scenario pd|pid is --command-at 0:scenario,pd|pid. The CSV has rrr-sim's
  * columns. A stalled loop (--stall-at) or a fault exception (--fault-at) shows what the board
- * does then.
+ * does then. A watchdog reset (a stall, an --inject overrun=MS of 10 ms or more) is what a real
+ * board does: the bridges off, then the board boots again through its main (its RAM zeroed, the
+ * flash kept), latches "the board restarted" with the reset flags and refuses to drive until
+ * CLEAR; the later commands reach it and are answered. The summary (and --summary-json) names
+ * each reset, its time and the flags the board reported, the commands it cut off, and the
+ * faults latched in the run (the first, the last, how many; a CLEAR does not remove them).
  */
 #include <getopt.h>
 #include <math.h>
@@ -21,6 +26,7 @@
 #include "bench_cmd.h"
 #include "board_hal.h"
 #include "cli.h"
+#include "fault_log.h"
 #include "fault_spec.h"
 #include "robot_file.h"
 #include "paper.h"
@@ -35,7 +41,12 @@ void SysTick_Handler(void);
 void USART2_IRQHandler(void);
 
 static jmp_buf run_end;
-static void leave(int why) { longjmp(run_end, why); }
+static volatile int left_why; /* why the board's program was left (REGSIM_END, REGSIM_RESET, ...) */
+static void leave(int why)
+{
+    left_why = why;
+    longjmp(run_end, why);
+}
 
 static const char USAGE[] =
     "usage: rrr-board-sim --scenario pd|pid|idle [options]\n"
@@ -48,7 +59,11 @@ static const char USAGE[] =
     "                    gains,pd,KP,KD, gains,pid,KP,KI,KD, scenario,pd|pid; each ack is printed\n"
     "  --duration S      simulated time [s] (default: pd 3, pid 5, idle 10)\n"
     "  --csv FILE        rrr-sim's columns, every --csv-every S (default 0.01)\n"
-    "  --stall-at T      the board's loop hangs at time T: the watchdog's reset follows\n"
+    "  --summary-json FILE   the run's figures: the faults latched (the first, the last, how many),\n"
+    "                    each watchdog reset (time, the reset flags the board reported), the commands\n"
+    "                    (sent, answered, accepted, cut off by a reset)\n"
+    "  --stall-at T      the board's loop hangs at time T: the watchdog's reset follows, and the\n"
+    "                    board boots again (as after an --inject overrun=MS of 10 ms or more)\n"
     "  --fault-at T      a fault exception at time T (the handler turns the bridges off)\n"
     "  --board NAME      stm32f405 (default: a crystal) or nucleo_f446re (the ST-LINK's clock in bypass)\n"
     "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N, motor-open, overrun=MS\n"
@@ -60,7 +75,7 @@ typedef struct {
     int scenario; /* 0 pd, 1 pid, 2 idle */
     const board_desc_t *board;
     double duration, csv_every, stall_at, fault_at;
-    const char *csv;
+    const char *csv, *summary_json;
     sim_hal_config_t faults; /* the injected faults (fault_spec_parse fills its list) */
     const char *robot;       /* --robot: the plant's description file */
     bench_cmd_t *planned;    /* --scenario's commands, then --command-at, in the order given */
@@ -96,7 +111,7 @@ static int parse(int argc, char **argv, opts_t *o)
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
         {"inject", required_argument, NULL, 'i'},   {"board", required_argument, NULL, 'b'},
         {"robot", required_argument, NULL, 'r'},    {"command-at", required_argument, NULL, 'a'},
-        {"help", no_argument, NULL, 'h'},
+        {"summary-json", required_argument, NULL, 'j'}, {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int scen = -1, k, li = -1;
     const char **cmd_specs = NULL;
@@ -132,6 +147,7 @@ static int parse(int argc, char **argv, opts_t *o)
         }
         case 'd': if (cli_number(opt, optarg, 1e-3, 3600, "a duration [s]", &o->duration)) goto bad; break;
         case 'c': o->csv = optarg; break;
+        case 'j': o->summary_json = optarg; break;
         case 'r': o->robot = optarg; break;
         case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) goto bad; break;
         case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) goto bad; break;
@@ -205,10 +221,23 @@ typedef struct {
     uint8_t *sent_type;
     rrr_cmd_t *sent_cmd;         /* the command each carried (a refusal's words: its gains) */
     int nsent, cap;
+    uint8_t *sent_fate;          /* 0 waiting, 1 answered, 2 cut off by a watchdog reset */
     uint32_t last_tick;          /* the runtime's tick of the last CSV row */
     int rows;
     double end_t;
+    /* the board's boots: the faults latched in the run, on its clock from this boot's start */
+    double boot_t;
+    fault_log_t faults;
+    /* the watchdog resets (the first RESETS_KEPT in detail) */
+    unsigned resets;
+    struct {
+        double t, bridges_off;
+        double off_home;         /* how far the platform stood from the home pose at the reboot [m] */
+        int flags;               /* RCC_CSR >> 24 as the board reported it at boot (-1: not yet) */
+        unsigned cut;            /* command frames sent and not answered before it */
+    } reset[8];
 } host_t;
+#define RESETS_KEPT 8
 
 static host_t host;
 
@@ -234,6 +263,9 @@ static void read_tx(host_t *h)
         if (type == LINK_TELEMETRY && link_get_telemetry(pay, len, &f) == RRR_OK) {
             h->telemetry++;
             h->board_mode = f.mode;
+            const unsigned r = h->resets - 1; /* the board's report of why it started again */
+            if (h->resets && r < RESETS_KEPT && h->reset[r].flags < 0 && f.fault == RRR_E_RESET)
+                h->reset[r].flags = (int)rr_to_double(f.fault_value);
         } else if (type == LINK_ACK && link_get_ack(pay, len, &ak) == RRR_OK) {
             h->acks++;
             h->acks_ok += ak.result == RRR_OK;
@@ -246,6 +278,8 @@ static void read_tx(host_t *h)
             snprintf(words, sizeof words, "%s", ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
             if (k >= 0)
                 scenario_gains_refusal(&h->sent_cmd[k], &rrr_model_built, (rrr_err_t)ak.result, words, sizeof words);
+            if (k >= 0 && h->sent_fate[k] == 0)
+                h->sent_fate[k] = 1;
             if (k >= 0)
                 printf("board-sim: ack of command frame %u (%s of --command-at #%d at %g s) at t = %.3f s: %s\n",
                        ak.cmd_seq, cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
@@ -296,7 +330,10 @@ static void send_due(host_t *h)
             rrr_cmd_t *d = realloc(h->sent_cmd, (size_t)cap * sizeof *d);
             if (d)
                 h->sent_cmd = d;
-            if (!a || !b || !c || !d) {
+            uint8_t *e = realloc(h->sent_fate, (size_t)cap * sizeof *e);
+            if (e)
+                h->sent_fate = e;
+            if (!a || !b || !c || !d || !e) {
                 fprintf(stderr, "rrr-board-sim: out of memory\n");
                 exit(1);
             }
@@ -307,6 +344,7 @@ static void send_due(host_t *h)
             h->sent_seq[h->nsent] = h->seq++;
             h->sent_line[h->nsent] = h->next_line;
             h->sent_cmd[h->nsent] = bc->c[which[f]];
+            h->sent_fate[h->nsent] = 0;
             h->sent_type[h->nsent++] = types[f];
             h->frames_sent++;
         }
@@ -321,6 +359,10 @@ static void on_idle(void)
     host_t *h = &host;
     const rrr_runtime_t *rt = board_runtime;
     read_tx(h);
+    /* the fault latched now into the run's record, on the run's clock (before a command due now
+     * can clear it) */
+    fault_log_see(&h->faults, rt->safety.fault, rt->safety.fault_tick, h->boot_t + (double)rt->safety.fault_tick * 1e-3,
+                  rr_to_double(rt->safety.fault_value));
     if (rt->tick != h->last_tick) { /* a tick ran since the last idle point (not a halted board's wait) */
         h->last_tick = rt->tick;
         double u[3];
@@ -378,6 +420,77 @@ static int power_on(const opts_t *o, double duration)
     return 0;
 }
 
+static const char *mode_name(unsigned m)
+{
+    static const char *const names[] = {"boot", "idle", "running", "fault", "armed", "estop"};
+    return m < 6 ? names[m] : "?";
+}
+
+/* RCC_CSR's reset flags (bits 24..31, as the board reports them shifted down) by name */
+static void flag_names(int flags, char *buf, size_t len)
+{
+    static const char *const names[8] = {"RMVF", "BORRSTF", "PINRSTF", "PORRSTF", "SFTRSTF", "IWDGRSTF", "WWDGRSTF",
+                                          "LPWRRSTF"};
+    size_t n = 0;
+    buf[0] = '\0';
+    if (flags < 0) {
+        snprintf(buf, len, "none reported (the run ended first)");
+        return;
+    }
+    for (int b = 0; b < 8; b++)
+        if ((flags >> b) & 1)
+            n += (size_t)snprintf(buf + n, n < len ? len - n : 0, "%s%s", n ? " " : "", names[b]);
+    if (n == 0)
+        snprintf(buf, len, "none");
+}
+
+/* The commands sent and not answered, each with its line: cut off by a reset, or by the end. */
+static unsigned print_unanswered(const host_t *h)
+{
+    unsigned n = 0;
+    for (int k = 0; k < h->nsent; k++) {
+        if (h->sent_fate[k] == 1)
+            continue;
+        n++;
+        printf("board-sim: command frame %u (%s of --command-at #%d at %g s) was not answered: %s\n", h->sent_seq[k],
+               cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
+               h->sent_fate[k] == 2 ? "the watchdog reset the board before it answered" : "the run ended first");
+    }
+    return n;
+}
+
+static void json_summary(FILE *f, const opts_t *o, const host_t *h, const rrr_runtime_t *rt, double end_t,
+                         unsigned unanswered)
+{
+    const double *q = plant_q(&regsim.plant);
+    const int stop = cli_stop_requested();
+    fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"board\": \"%s\",\n", o->scenario == 0 ? "pd" : o->scenario == 1 ? "pid" : "idle",
+            o->board->name);
+    fprintf(f, "  \"stopped_by\": %s%s%s,\n", stop ? "\"" : "", stop ? cli_signal_name(stop) : "null", stop ? "\"" : "");
+    fprintf(f, "  \"end_s\": %.10g,\n  \"tick_hz\": 1000,\n  \"ticks\": %llu,\n", end_t, (unsigned long long)regsim.ticks);
+    fprintf(f, "  \"final_pose\": [%.10g, %.10g, %.10g],\n", q[6], q[7], q[8]);
+    fprintf(f, "  \"mode_at_end\": \"%s\",\n", mode_name(rt->frame.mode));
+    fault_log_json(f, &h->faults, rt->safety.fault);
+    fprintf(f, "  \"faults_injected\": %d,\n", o->faults.nfaults);
+    fprintf(f, "  \"watchdog_resets\": %u,\n  \"resets\": [", h->resets);
+    for (unsigned r = 0; r < h->resets && r < RESETS_KEPT; r++) {
+        char names[120];
+        flag_names(h->reset[r].flags, names, sizeof names);
+        fprintf(f, "%s\n    {\"t_s\": %.10g, \"bridges_off_s\": %.10g, \"flags\": ", r ? "," : "", h->reset[r].t,
+                h->reset[r].bridges_off);
+        if (h->reset[r].flags >= 0)
+            fprintf(f, "%d, \"flags_named\": \"%s\", ", h->reset[r].flags, names);
+        else
+            fprintf(f, "null, \"flags_named\": null, ");
+        fprintf(f, "\"commands_cut_off\": %u, \"off_home_m\": %.6g}", h->reset[r].cut, h->reset[r].off_home);
+    }
+    fprintf(f, "%s],\n", h->resets ? "\n  " : "");
+    fprintf(f, "  \"commands_sent\": %u,\n  \"commands_answered\": %u,\n  \"commands_accepted\": %u,\n",
+            h->frames_sent, h->acks, h->acks_ok);
+    fprintf(f, "  \"commands_unanswered\": %u,\n  \"telemetry_frames\": %u,\n", unanswered, h->telemetry);
+    fprintf(f, "  \"register_model_errors\": %u\n}\n", regsim.clock_errors + regsim.unmapped_errors);
+}
+
 int main(int argc, char **argv)
 {
     cli_set_program("rrr-board-sim");
@@ -387,7 +500,7 @@ int main(int argc, char **argv)
     if (pr)
         return pr == 1 ? 0 : 2;
     const double duration = o.duration > 0 ? o.duration : o.scenario == 0 ? 3.0 : o.scenario == 1 ? 5.0 : 10.0;
-    cli_out_t out = {{0}, {0}, NULL};
+    cli_out_t out = {{0}, {0}, NULL}, out_json = {{0}, {0}, NULL};
     csv_t csv = {NULL, o.csv_every, 0, 1};
     if (o.csv) {
         if (cli_out_open(&out, "--csv", o.csv))
@@ -395,21 +508,57 @@ int main(int argc, char **argv)
         csv.f = out.f;
         csv_header(&csv);
     }
+    if (o.summary_json && cli_out_open(&out_json, "--summary-json", o.summary_json)) {
+        cli_out_abort(&out);
+        return 2;
+    }
     host.o = &o;
     host.csv = &csv;
     host.seq = 1;
     host.board_mode = -1;
+    fault_log_init(&host.faults);
     link_rx_init(&host.rx);
     if (power_on(&o, duration)) {
         cli_out_abort(&out);
+        cli_out_abort(&out_json);
         return 2;
     }
     cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, the CSV complete */
-    const int why = setjmp(run_end);
-    if (why == 0)
-        board_main(); /* the board's program: it never returns, the idle point leaves it */
-    read_tx(&host);   /* the last frames */
     const rrr_runtime_t *rt = board_runtime;
+    for (;;) {
+        if (setjmp(run_end) == 0)
+            board_main(); /* the board's program: it never returns, the idle point leaves it */
+        read_tx(&host);   /* the last frames */
+        if (left_why != REGSIM_RESET || cli_stop_requested())
+            break;
+        /* The watchdog reset the board: the bridges went off with its pins. It boots again as a
+         * real board does, from its reset vector: its RAM zeroed (the startup code's .bss; the
+         * runtime's state with it), the registers at reset with IWDGRSTF, the flash kept. */
+        const unsigned r = host.resets++;
+        unsigned cut = 0;
+        for (int k = 0; k < host.nsent; k++)
+            if (host.sent_fate[k] == 0)
+                host.sent_fate[k] = 2, cut++;
+        if (r < RESETS_KEPT) {
+            host.reset[r].t = regsim.reset_at;
+            host.reset[r].bridges_off = regsim.bridges_off_since;
+            host.reset[r].flags = -1; /* the board says at boot */
+            host.reset[r].cut = cut;
+            /* the counters restart at 0 with the timers, and the board's main takes that for its
+             * home pose (homing put it there at power-on): where the robot really stands */
+            const double *qr = plant_q(&regsim.plant);
+            host.reset[r].off_home = hypot(qr[6] - rr_to_double(board_home_pose[0]), qr[7] - rr_to_double(board_home_pose[1]));
+        }
+        printf("board-sim: the watchdog reset the board at t = %.4f s (the loop did not kick it for its 10.1 ms); "
+               "it boots again\n", regsim.reset_at);
+        link_rx_init(&host.rx); /* a frame the reset cut is not a frame */
+        host.boot_t = regsim.t;
+        host.last_tick = 0;
+        host.board_mode = -1;
+        fault_log_forget(&host.faults);
+        memset((void *)board_runtime, 0, sizeof(rrr_runtime_t));
+        regsim_reboot();
+    }
     const double end_t = host.end_t;
     int status = cli_out_commit(&out, "--csv") ? 1 : 0;
     const double *q = plant_q(&regsim.plant);
@@ -418,20 +567,46 @@ int main(int argc, char **argv)
     printf("final pose          %.9f %.9f %.9f\n", q[6], q[7], q[8]);
     printf("mode, fault         %u, %s", rt->frame.mode, rrr_strerror(rt->safety.fault));
     if (rt->safety.fault != RRR_OK)
-        printf(" at t = %.3f s", (double)rt->safety.fault_tick * 1e-3);
+        printf(" at t = %.3f s", host.boot_t + (double)rt->safety.fault_tick * 1e-3);
     printf("\n");
+    char faults[400]; /* the first latched (kept after a CLEAR and through a reset), how many, the last */
+    fault_log_text(&host.faults, rt->safety.fault, faults, sizeof faults);
+    printf("faults latched      %u%s%s\n", host.faults.latched, host.faults.latched ? ": first " : "",
+           host.faults.latched ? faults : "");
+    const unsigned unanswered = print_unanswered(&host);
     printf("commands            %u frames sent, %u acknowledged (%u accepted); %u telemetry frames\n",
            host.frames_sent, host.acks, host.acks_ok, host.telemetry);
+    if (unanswered)
+        printf("unanswered          %u command frames (listed above)\n", unanswered);
     printf("register model      %s\n", regsim.first_error[0] ? regsim.first_error : "no error");
     if (cli_stop_requested())
         printf("stopped             by %s at t = %.3f s: the run ends there, its CSV complete\n",
                cli_signal_name(cli_stop_requested()), end_t);
-    if (why == REGSIM_RESET)
-        printf("watchdog reset      at %.4f s; bridges off since %.4f s\n", regsim.reset_at, regsim.bridges_off_since);
+    for (unsigned r = 0; r < host.resets && r < RESETS_KEPT; r++) {
+        char names[120];
+        flag_names(host.reset[r].flags, names, sizeof names);
+        printf("watchdog reset      at %.4f s; bridges off since %.4f s; the board reported %s at boot; %u command "
+               "frames cut off\n", host.reset[r].t, host.reset[r].bridges_off, names, host.reset[r].cut);
+        if (host.reset[r].off_home > 1e-4)
+            printf("                    the platform stood %.1f mm from the home pose, which the rebooted board "
+                   "takes for where it is (its counters restart at 0): re-home it before ARM\n",
+                   1e3 * host.reset[r].off_home);
+    }
+    if (host.resets > RESETS_KEPT)
+        printf("watchdog reset      %u in all (the first %d above)\n", host.resets, RESETS_KEPT);
+    if (left_why == REGSIM_RESET) /* a reset ended the run (a signal meanwhile): it did not boot again */
+        printf("watchdog reset      at %.4f s; bridges off since %.4f s: the run ended there\n", regsim.reset_at,
+               regsim.bridges_off_since);
+    if (o.summary_json) {
+        json_summary(out_json.f, &o, &host, rt, end_t, unanswered);
+        if (cli_out_commit(&out_json, "--summary-json"))
+            status = 1;
+    }
     free(o.planned);
     free(host.sent_seq);
     free(host.sent_line);
     free(host.sent_type);
     free(host.sent_cmd);
+    free(host.sent_fate);
     return regsim.clock_errors || regsim.unmapped_errors ? 1 : status;
 }

@@ -245,6 +245,7 @@ if [ -x $B/rrr-board-sim ]; then
     refuse 2 "expected stm32f405 or nucleo_f446re" $O $BS --scenario pd --board nope --csv $O
     refuse 2 "unexpected argument" $O $BS --scenario pd extra --csv $O
     refuse 2 "csv" - $BS --scenario pd --duration 0.01 --csv $T/no/such/dir/out.csv
+    refuse 2 "summary-json" $O $BS --scenario pd --duration 0.01 --csv $O --summary-json $T/no/such/dir/s.json
 fi
 
 H=$B/rrr-hil-board; L=$B/rrr-hil-plant

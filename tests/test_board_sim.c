@@ -10,6 +10,7 @@
 #include "board_hal.h"
 #include "link.h"
 #include "regsim.h"
+#include "runtime.h"
 #include "safety.h"
 #include "config_store.h"
 
@@ -54,6 +55,7 @@ static void board_alone(const regsim_config_t *c, board_t *b, double q[PLANT_NQ]
 }
 
 /* A command frame for USART2 RX. */
+static size_t command_frame(int type, uint16_t seq, uint8_t *wire, size_t cap);
 static size_t cmd_frame(const rrr_cmd_t *cmd, uint16_t seq, uint8_t *wire, size_t cap)
 {
     uint8_t pay[LINK_MAX_PAYLOAD];
@@ -214,6 +216,54 @@ static void test_reset_cause_refuses_arm(void **st)
     assert_int_equal(f.ack[1].result, RRR_OK);
     assert_int_equal(f.ack[2].result, RRR_OK);
     assert_int_equal(f.last.mode, RRR_MODE_ARMED);
+}
+
+/* A watchdog reset while driving, then what a real board does: it boots again through its main
+ * (its RAM zeroed as the startup code does, the registers at reset with IWDGRSTF, the plant and
+ * time going on), says why, and refuses to arm until the host clears it: the commands after the
+ * reset are answered (rrr-board-sim goes on the same way). */
+static void test_watchdog_reset_boots_again(void **st)
+{
+    (void)st;
+    regsim_config_t c;
+    config(&c, 0.6);
+    c.stall_at = 0.2;
+    const int cmds[] = {RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
+    const double reset_at = regsim.reset_at;
+    assert_false(regsim_bridges_enabled());
+    regsim.ntx = 0; /* the frames before the reset */
+    static const int after[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM};
+    for (int k = 0; k < 3; k++) {
+        uint8_t wire[LINK_MAX_WIRE];
+        regsim_send(wire, command_frame(after[k], (uint16_t)(20 + k), wire, sizeof wire));
+    }
+    memset((void *)board_runtime, 0, sizeof(rrr_runtime_t)); /* .bss, as crt_init zeroes it */
+    regsim_reboot();
+    const uint64_t ticks0 = regsim.ticks;
+    const int why = setjmp(run_end);
+    if (why == 0)
+        board_main(); /* from its reset vector */
+    assert_int_equal(why, REGSIM_END);
+    tx_frames_t f;
+    decode_tx(&f);
+    print_message("watchdog reset at %.4f s, booted again: first frame mode %u fault %u (value %.0f); acks %u %u %u; "
+                  "%llu ticks after the reset\n", reset_at, f.first.mode, f.first.fault, rr_to_double(f.first.fault_value),
+                  f.ack[0].result, f.ack[1].result, f.ack[2].result, (unsigned long long)(regsim.ticks - ticks0));
+    assert_true(reset_at > 0.2 && reset_at < 0.2 + 10.2e-3);
+    assert_int_equal(regsim.resets, 1);
+    assert_false(regsim.reset);
+    assert_true(regsim.ticks - ticks0 >= 385); /* it ran to the end: the stall ended with the reset */
+    assert_int_equal(f.first.mode, RRR_MODE_FAULT);
+    assert_int_equal(f.first.fault, RRR_E_RESET);
+    assert_true(rr_to_double(f.first.fault_value) == 32.0); /* IWDGRSTF */
+    assert_int_equal(f.bad + (int)f.lost + (int)f.out_of_order, 0);
+    assert_int_equal(f.acks, 3);
+    assert_int_equal(f.ack[0].result, RRR_E_STATE); /* ARM before CLEAR: refused */
+    assert_int_equal(f.ack[1].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_OK);
+    assert_int_equal(f.last.mode, RRR_MODE_ARMED);
+    assert_int_equal(regsim.clock_errors + regsim.unmapped_errors, 0);
 }
 
 /* A fault exception while driving: the handler drops the bridge enable and TIM1's MOE in the
@@ -544,6 +594,7 @@ int main(void)
         cmocka_unit_test(test_boots_disarmed),
         cmocka_unit_test(test_arm_on_command),
         cmocka_unit_test(test_reset_cause_refuses_arm),
+        cmocka_unit_test(test_watchdog_reset_boots_again),
         cmocka_unit_test(test_fault_handler_outputs_off),
         cmocka_unit_test(test_dead_crystal_stays_safe),
         cmocka_unit_test(test_encoder_wrap_both_ways),

@@ -321,6 +321,7 @@ static void watchdog_reset(void)
 {
     regsim_t *s = &regsim;
     s->reset = 1;
+    s->resets++;
     s->reset_at = s->iwdg_deadline;
     s->iwdg_running = 0;
     reset_registers(); /* the pins float: the bridges are off (the board's pull-downs) */
@@ -437,6 +438,13 @@ void regsim_idle(void)
         if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at))
             return; /* else the board's code never runs again: only the watchdog or the end stop this */
     }
+}
+
+void regsim_reboot(void)
+{
+    regsim.reset = 0;
+    if (regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at - 1e-12)
+        regsim.cfg.stall_at = -1.0; /* the hung loop runs again from reset */
 }
 
 void regsim_flash_erase_all(void)

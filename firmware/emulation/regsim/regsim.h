@@ -63,8 +63,9 @@ typedef struct {
     /* the watchdog */
     int iwdg_running;
     double iwdg_deadline;     /* when it resets without a reload [s] */
-    int reset;                /* 1 once the watchdog reset the board */
-    double reset_at;
+    int reset;                /* 1 once the watchdog reset the board (until regsim_reboot) */
+    double reset_at;          /* the last reset's time [s] */
+    unsigned resets;          /* watchdog resets so far */
     /* the encoders: count = plant count - base (per timer) */
     int64_t enc_base[3];
     uint32_t enc_shadow[3];
@@ -129,6 +130,13 @@ extern void (*regsim_exit)(int why);
  * voltages written): a program records the tick and queues its bytes for RX there. May leave
  * through regsim_exit's way (a longjmp); NULL: nothing. */
 extern void (*regsim_idle_hook)(void);
+
+/* After regsim_exit(REGSIM_RESET), the board's code may run again from its reset vector: the
+ * program calls board_main anew (with the board's RAM zeroed, as its startup code does). The
+ * registers are at their reset values with the flags the watchdog left in RCC_CSR (IWDGRSTF),
+ * which the board reads at boot; the plant and simulated time go on, and bytes on their way to
+ * USART2 RX still arrive. A stall (stall_at) was the program's hang: it ends with the reset. */
+void regsim_reboot(void);
 
 /* The configuration's two flash sectors (2 and 3, 16 KiB each): they keep their contents across
  * regsim_init (a power cycle), as flash does. */
