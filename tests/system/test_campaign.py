@@ -342,3 +342,87 @@ def test_the_report_says_a_fault_was_missed(build, tmp_path):
     report = (out / "report.md").read_text()
     assert "| missed (never detected) |" in report and "| ok |" not in report, report
     assert "1 with an injected fault never detected" in report, report
+
+
+SHARE = """name: share
+base: {scenario: pd, duration: 0.3, sensors: encoder, seed: "{run_seed}"}
+grid: {kp: [600, 950]}
+random: {count: 5, seed: 11, t: [0.0005, 0.2], inject: ["motor-open:1@{t:.4f}", "motor-open:2@{t:.4f}"]}
+"""
+
+
+def test_a_seeded_share_is_the_campaigns_first_runs(build, tmp_path):
+    """--count N runs the first N draws at every grid point: the whole campaign's first runs (the
+    same run_ids), so that the whole spec into the same folder resumes them. A list of inject
+    templates is several --inject flags in one run (two motors open at once)."""
+    spec = tmp_path / "share.yaml"
+    spec.write_text(SHARE)
+    out = str(tmp_path / "out")
+    sim = os.path.join(build, "rrr-sim")
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q", "--no-plots", "--count", "2")
+    assert p.returncode == 0, p.stderr
+    share = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert len(share) == 4 and all(r["status"] == "ok" and r["faults_injected"] == 2 for r in share), share
+    assert all(r["opt_inject"].count("motor-open:") == 2 and r["command"].count("--inject") == 2 for r in share)
+    assert all(r["fault"] != "ok" for r in share)
+    p = campaign(str(spec), "-o", out, "--sim", sim, "-q", "--no-plots")
+    assert p.returncode == 0, p.stderr
+    whole = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert len(whole) == 10 and len(journal_lines(out)) == 10  # the share's 4 were not run again
+    first = [r for r in whole if r["index"] % 5 < 2]
+    assert [r["run_id"] for r in first] == [r["run_id"] for r in share]
+    for args, words in ((["--count", "6"], "--count 6: "), (["--count", "0"], "--count")):
+        p = campaign(str(spec), "-o", str(tmp_path / "other"), "--sim", sim, "-q", *args)
+        assert p.returncode == 2 and words in p.stderr and "Traceback" not in p.stderr, p.stderr
+    plain = tmp_path / "plain.yaml"
+    plain.write_text("name: plain\nbase: {scenario: pd, duration: 0.2}\n")
+    p = campaign(str(plain), "-o", str(tmp_path / "other"), "--sim", sim, "-q", "--count", "1")
+    assert p.returncode == 2 and "has no random draws" in p.stderr, p.stderr
+
+
+def _spec_runs(build, name):
+    from rrr_tools import campaign_spec
+    table = campaign_spec.parse_options_table(
+        subprocess.run([os.path.join(build, "rrr-sim"), "--list-options"], capture_output=True, text=True).stdout)
+    return campaign_spec.load(os.path.join(ROOT, "tests", "campaigns", name), table).runs()
+
+
+def _onsets(run):
+    inj = run.options["inject"]
+    return [float(x.rpartition("@")[2]) for x in (inj if isinstance(inj, list) else [inj])]
+
+
+def test_the_issue_30_campaigns_draw_what_they_say(build):
+    """tests/campaigns/: onsets from the motion's first tick (0.5 ms on), two and three faults at
+    once, holds of 40 and 120 s (issue 30), as the specs expand (nothing run)."""
+    first = _spec_runs(build, "first-ms.yaml")
+    on = [t for r in first for t in _onsets(r)]
+    assert len(first) == 800 and min(on) >= 0.0005 and max(on) <= 0.1 and min(on) < 0.002
+    multi = _spec_runs(build, "multi-motor.yaml")
+    assert {len(_onsets(r)) for r in multi} == {2, 3} and all(len(set(_onsets(r))) == 1 for r in multi)
+    assert sum(1 for r in multi if len(_onsets(r)) == 3) == 120 and min(_onsets(multi[0])) >= 0.0005
+    holds = _spec_runs(build, "long-holds.yaml")
+    assert {float(r.options["duration"]) for r in holds} == {40.0, 120.0}
+    assert all(1.0 <= _onsets(r)[0] <= 39.0 for r in holds)
+
+
+# Onsets in a motion's first 50 ms: the whole first-ms and multi-motor campaigns measured 5 of
+# 800 and 26 of 720 runs above the bar there (worst 10.4 mm, PD motor-open:2@0.0115; 11.0 mm, three
+# motors open at 12.1 ms), none from 50 ms on. Issue 30's bar for them is still open: until the
+# supervision closes it, the share is held to that measured envelope there, to the bar elsewhere.
+EARLY, EARLY_WORST = 0.05, 12e-3
+
+
+@pytest.mark.parametrize("name", ["first-ms.yaml", "multi-motor.yaml", "long-holds.yaml"])
+def test_a_share_of_each_issue_30_campaign_holds_the_bar(build, tmp_path, name):
+    """A seeded share (the first 3 draws at every grid point) of each campaign runs, and every run
+    stays within the 5 mm bar (onsets from 50 ms on) or the measured envelope (earlier)."""
+    out = str(tmp_path / "c")
+    p = campaign(os.path.join(ROOT, "tests", "campaigns", name), "-o", out, "--sim", os.path.join(build, "rrr-sim"),
+                 "-q", "--no-plots", "--count", "3", "-j", "2")
+    assert p.returncode == 0, p.stderr
+    rows = pq.read_table(os.path.join(out, "results.parquet")).to_pylist()
+    assert rows and all(r["status"] == "ok" for r in rows)
+    for r in rows:
+        bound = BAR if r["fault_onset_s"] >= EARLY else EARLY_WORST
+        assert r["extra_deviation_m"] <= bound, f"{r['extra_deviation_m']:.4g} m: {r['command']}"

@@ -426,6 +426,10 @@ def _main(argv=None):
                     help="local pool: runs at a time (default: the CPU count)")
     ap.add_argument("--timeout", type=cli.number(1, 86400, "seconds"), default=600.0,
                     help="a run taking longer is stopped and kept as failed (default 600 s)")
+    ap.add_argument("--count", type=cli.whole(1, campaign_spec.MAX_RUNS, "a number of draws"),
+                    help="a seeded share: only the first N of the spec's random draws, at every grid point (the "
+                         "same runs as the whole campaign's first N: a later run of the whole spec into the same "
+                         "folder resumes them)")
     ap.add_argument("--retry-failed", action="store_true", help="run again the runs that failed before")
     ap.add_argument("--restart", action="store_true", help="discard the runs the folder holds and start afresh")
     ap.add_argument("--metric", default=None,
@@ -440,6 +444,12 @@ def _main(argv=None):
     check_campaign_folder(a.output)
     sim = resolve_sim(a.sim or ("build/rrr-sim" if os.path.exists("build/rrr-sim") else "rrr-sim"))
     spec = campaign_spec.load(a.spec, options_table(sim))
+    if a.count is not None:
+        if not spec.count:
+            raise cli.UserError(f"--count {a.count}: {a.spec} has no random draws to take a share of")
+        if a.count > spec.count:
+            raise cli.UserError(f"--count {a.count}: {a.spec} draws {spec.count} (random.count)")
+        spec.count = a.count  # draw j depends only on the seed and j: the share is the campaign's first runs
     runs = spec.runs()
     precheck(spec, runs, sim)
     runs, done = run_campaign(spec, a.output, sim, scheduler=a.scheduler, jobs=a.jobs, retry_failed=a.retry_failed,
