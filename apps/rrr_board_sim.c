@@ -561,6 +561,7 @@ int main(int argc, char **argv)
     }
     const double end_t = host.end_t;
     int status = cli_out_commit(&out, "--csv") ? 1 : 0;
+    const unsigned unanswered = print_unanswered(&host);
     const double *q = plant_q(&regsim.plant);
     printf("scenario            %s on the %s board's main and HAL, register-level simulation (%g s)\n",
            o.scenario == 0 ? "pd" : o.scenario == 1 ? "pid" : "idle", o.board->name, end_t);
@@ -573,7 +574,6 @@ int main(int argc, char **argv)
     fault_log_text(&host.faults, rt->safety.fault, faults, sizeof faults);
     printf("faults latched      %u%s%s\n", host.faults.latched, host.faults.latched ? ": first " : "",
            host.faults.latched ? faults : "");
-    const unsigned unanswered = print_unanswered(&host);
     printf("commands            %u frames sent, %u acknowledged (%u accepted); %u telemetry frames\n",
            host.frames_sent, host.acks, host.acks_ok, host.telemetry);
     if (unanswered)

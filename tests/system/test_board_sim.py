@@ -260,9 +260,11 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     """An overrun of 12 ms while driving (the IWDG's period is 10.1 ms): the watchdog resets the
     board, which boots again as a real board does, reports the reset flags (IWDGRSTF) and refuses
     to drive until CLEAR. The summary and --summary-json name the reset (time, flags) and keep
-    the fault it latched after the CLEAR; the commands after it are answered."""
+    the fault it latched after the CLEAR; the commands after it are answered. A command sent
+    while the board's code was held (the overrun) was in its RAM when it reset: never answered,
+    and said so."""
     js = tmp_path / "s.json"
-    cmds = ["0.8:setpoint,0.36,0.38,0.2", "1.0:clear", "1.1:arm", "1.2:setpoint,0.36,0.38,0.2,0.5"]
+    cmds = ["0.505:stop", "0.8:setpoint,0.36,0.38,0.2", "1.0:clear", "1.1:arm", "1.2:setpoint,0.36,0.38,0.2,0.5"]
     args = ["--scenario", "pd", "--inject", "overrun=12:1@0.5", "--duration", "2", "--summary-json", str(js)]
     out = _run(_board(build), args + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
     acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
@@ -270,7 +272,9 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
                         ("setpoint", "ok")], out
     assert "board-sim: the watchdog reset the board at t = 0.5101 s" in out, out
     assert re.search(r"^watchdog reset      at 0\.5101 s; bridges off since 0\.5101 s; the board reported IWDGRSTF "
-                     r"at boot", out, re.M), out
+                     r"at boot; 1 command frames cut off$", out, re.M), out
+    assert ("board-sim: command frame 4 (stop of --command-at #2 at 0.505 s) was not answered: the watchdog reset "
+            "the board before it answered") in out, out
     assert re.search(r"^faults latched      1: first the board restarted other than at power-on .* at t = 0\.51\d s "
                      r"\(value 32\); none latched at the end \(cleared\)$", out, re.M), out
     s = json.loads(js.read_text())
@@ -278,7 +282,8 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     assert abs(s["resets"][0]["t_s"] - 0.5101) < 1e-4 and s["resets"][0]["flags"] == 32, s
     assert s["fault"].startswith("the board restarted") and s["fault_value"] == 32 and s["faults_latched"] == 1, s
     assert s["fault_at_end"] == "ok" and s["mode_at_end"] == "running", s
-    assert s["commands_sent"] == 7 and s["commands_answered"] == 7 and s["commands_unanswered"] == 0, s
+    assert s["commands_sent"] == 8 and s["commands_answered"] == 7 and s["commands_unanswered"] == 1, s
+    assert s["resets"][0]["commands_cut_off"] == 1 and s["resets"][0]["off_home_m"] > 0.1, s
     rows = _rows(tmp_path / "r.csv")  # by time: the ticks the overrun held back have no row
     between = [r for r in rows if 0.5115 < float(r["t"]) < 1.0995]
     assert len(between) > 580

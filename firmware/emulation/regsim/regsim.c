@@ -428,8 +428,11 @@ void regsim_idle(void)
                 late = (int)ceil(f->value * 1e-3 / regsim.cfg.tick_s - 1e-9);
             }
         }
-        for (int k = 0; k < late && !regsim.reset && regsim.t < regsim.cfg.end_at - 1e-12; k++)
+        for (int k = 0; k < late && !regsim.reset && regsim.t < regsim.cfg.end_at - 1e-12; k++) {
+            if (regsim_idle_hook) /* the host's side of the wire goes on while the board's code is held */
+                regsim_idle_hook();
             advance();
+        }
         if (regsim.reset || regsim.t >= regsim.cfg.end_at - 1e-12) {
             if (regsim_exit)
                 regsim_exit(regsim.reset ? REGSIM_RESET : REGSIM_END);
@@ -437,6 +440,8 @@ void regsim_idle(void)
         }
         if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at))
             return; /* else the board's code never runs again: only the watchdog or the end stop this */
+        if (regsim_idle_hook) /* the host goes on meanwhile */
+            regsim_idle_hook();
     }
 }
 

@@ -127,8 +127,10 @@ extern void (*regsim_usart2_handler)(void);
 extern void (*regsim_fault_handler)(void);
 extern void (*regsim_exit)(int why);
 /* Called at each idle point before its simulated time passes (the board's tick just done, its
- * voltages written): a program records the tick and queues its bytes for RX there. May leave
- * through regsim_exit's way (a longjmp); NULL: nothing. */
+ * voltages written), and before each tick that passes while the board's code is held (an
+ * overrun, a stall: the host's side of the wire does not wait for the board): a program records
+ * the tick and queues its bytes for RX there. May leave through regsim_exit's way (a longjmp);
+ * NULL: nothing. */
 extern void (*regsim_idle_hook)(void);
 
 /* After regsim_exit(REGSIM_RESET), the board's code may run again from its reset vector: the
