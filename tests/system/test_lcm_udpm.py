@@ -160,6 +160,22 @@ wait $SIM
     assert plant.returncode == 0 and hb.returncode == 0, rest + err + hb.stdout + hb.stderr
     bench_words = [l.split(" s): ", 1)[1] for l in rest.splitlines() if l.startswith("hil-plant: ack of")]
     assert bench_words == sim_words, (bench_words, sim_words)
+    # and the bench's answer on LCM (RRR_COMMAND_ACK) to the same gains forwarded to its board
+    p = in_netns(f"""
+'{build}/rrr-hil-plant' --pty --lcm '{URL}' --scenario idle --duration 5 --realtime --missed-max 50 > '{tmp_path}/plant.txt' &
+P=$!
+for i in $(seq 50); do grep -q '^pty: ' '{tmp_path}/plant.txt' && break; sleep 0.1; done
+'{build}/rrr-hil-board' --tty $(sed -n 's/^pty: //p' '{tmp_path}/plant.txt' | cut -d' ' -f1) --scenario idle \
+  --duration 5 > /dev/null &
+B=$!
+sleep 0.8
+{sends}
+wait $P; wait $B
+""", timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
+    lcm_words = [re.sub(r" \(seq \d+, error \d+\)$", "", l.split("gains: refused: ", 1)[1])
+                 for l in p.stdout.splitlines() if "gains: refused: " in l]
+    assert lcm_words == sim_words, (lcm_words, sim_words)
 
 
 def test_a_cleared_fault_stays_in_the_summary(build, tmp_path):
