@@ -66,7 +66,8 @@ VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 
 FW_SRC := $(wildcard firmware/*.c)
 # the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
-# runtime with its fault specs (apps/scenario.c, fault_spec.c), shared by the programs and tests
+# runtime with its fault specs and the record of its faults (apps/scenario.c, fault_spec.c,
+# fault_log.c), shared by the programs and tests
 SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c apps/fault_log.c
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
