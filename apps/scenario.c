@@ -61,6 +61,27 @@ int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t 
     return 0;
 }
 
+int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const real_t *K, rrr_err_t e, char *reason,
+                           size_t len)
+{
+    if (e != RRR_E_GAINS || c->type != RRR_CMD_GAINS || (c->law != RRR_LAW_PD && c->law != RRR_LAW_PID))
+        return 0;
+    if (c->law == RRR_LAW_PID) {
+        snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
+        return 1;
+    }
+    char why[300];
+    rrr_config_t d;
+    rrr_config_default(&d); /* a board's K unless the caller knows its own */
+    if (m && scenario_pd_why(&c->pd, m, K ? K : d.est.K, why, sizeof why))
+        snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
+    else
+        snprintf(reason, len, "%s: the PD needs Kp, Kd > 0, each joint damped at least %.2f, "
+                 "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and its ringing within the estimate's reach", rrr_strerror(e),
+                 rr_to_double(RRR_PD_ZETA_MIN));
+    return 1;
+}
+
 void scenario_default(scenario_config_t *c, scenario_kind_t kind)
 {
     memset(c, 0, sizeof *c);
@@ -270,14 +291,24 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
 }
 
 /* The closed loop until the HAL's clock reaches the duration (missed boundaries are skipped). */
+/* The latched fault now into the run's record (before a command can clear it, and after each tick). */
+static void see_fault(run_ctx_t *r)
+{
+    const rrr_safety_t *s = &r->rt->safety;
+    fault_log_see(&r->res->faults, s->fault, s->fault_tick, (double)s->fault_tick / rr_to_double(r->c->rt.tick_hz),
+                  rr_to_double(s->fault_value));
+}
+
 static int run_closed_loop(run_ctx_t *r, long nticks)
 {
     scenario_result_t *res = r->res;
     const scenario_config_t *c = r->c;
     int rc = 0;
     for (;;) {
+        see_fault(r);
         if (r->hooks.between)
             r->hooks.between(r->hooks.user, r->rt, sim_hal_time(r->hal));
+        see_fault(r); /* a command's own trip */
         const int stop = stop_fn && stop_fn();
         if ((long)r->hal->tick >= nticks || stop) {
             rrr_runtime_tick(r->rt); /* the last reading, at t = duration (or where it was stopped) */
@@ -290,6 +321,7 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
             break;
         }
     }
+    see_fault(r);
     res->ticks = r->rt->tick;
     res->ticks_skipped = r->rt->ticks_skipped;
     sim_hal_wake_stats(r->hal, &res->wake_mean_us, &res->wake_p99_us, &res->wake_max_us);
@@ -342,6 +374,7 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
                  unsigned errlen)
 {
     memset(res, 0, sizeof *res);
+    fault_log_init(&res->faults);
     res->settle_time = res->est_conv_time = res->fault_time = -1;
     res->rms_from = c->metrics_from;
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};

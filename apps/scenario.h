@@ -8,6 +8,7 @@
 
 #include <stddef.h>
 
+#include "fault_log.h"
 #include "plant.h"
 #include "runtime.h"
 #include "sim_hal.h"
@@ -85,6 +86,8 @@ typedef struct {
                                 late: the robot's overrun), -1 if never: they went off then, before
                                 the runtime's frames say so */
     double outputs_cut_xy[2]; /* the platform's x, y then [m] */
+    fault_log_t faults;      /* every fault latched in the run (a CLEAR does not remove it): the
+                                first, the last, how many; the summaries report these */
     real_t yhat0[6];         /* the estimator's start */
     double sim_seconds, wall_seconds;
     int stopped;             /* the stop request ended the run before its duration */
@@ -102,6 +105,16 @@ int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char 
  * faster than the estimator's least K (rrr_pd_check_bandwidth: its frequency and the largest Kp
  * then). 1, or 0 when every joint passes both. */
 int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len);
+
+/* The words of a GAINS command's refusal as rrr-sim answers it on LCM (RRR_COMMAND_ACK), for
+ * every program that reports one: a board's ACK frame carries only the code, and the host that
+ * sent c knows the gains and the board's model m (rrr_model_built), so rrr-board-sim and the
+ * bench name the same condition. For RRR_E_GAINS on a GAINS command of law PD or PID: the
+ * condition (the PID's (17); the PD's damping or lag bound with the joint and the Kd it needs,
+ * or Kp, Kd > 0; K the estimator's gains the lag bound is judged by, NULL: the defaults') into
+ * reason, 1; else 0 (reason untouched: the error's own text says it). */
+int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const real_t *K, rrr_err_t e, char *reason,
+                           size_t len);
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);

@@ -344,6 +344,7 @@ static void watchdog_reset(void)
 {
     regsim_t *s = &regsim;
     s->reset = 1;
+    s->resets++;
     s->reset_at = s->iwdg_deadline;
     s->iwdg_running = 0;
     reset_registers(); /* the pins float: the bridges are off (the board's pull-downs) */
@@ -450,8 +451,11 @@ void regsim_idle(void)
                 late = (int)ceil(f->value * 1e-3 / regsim.cfg.tick_s - 1e-9);
             }
         }
-        for (int k = 0; k < late && !regsim.reset && regsim.t < regsim.cfg.end_at - 1e-12; k++)
+        for (int k = 0; k < late && !regsim.reset && regsim.t < regsim.cfg.end_at - 1e-12; k++) {
+            if (regsim_idle_hook) /* the host's side of the wire goes on while the board's code is held */
+                regsim_idle_hook();
             advance();
+        }
         if (regsim.reset || regsim.t >= regsim.cfg.end_at - 1e-12) {
             if (regsim_exit)
                 regsim_exit(regsim.reset ? REGSIM_RESET : REGSIM_END);
@@ -459,7 +463,16 @@ void regsim_idle(void)
         }
         if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at))
             return; /* else the board's code never runs again: only the watchdog or the end stop this */
+        if (regsim_idle_hook) /* the host goes on meanwhile */
+            regsim_idle_hook();
     }
+}
+
+void regsim_reboot(void)
+{
+    regsim.reset = 0;
+    if (regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at - 1e-12)
+        regsim.cfg.stall_at = -1.0; /* the hung loop runs again from reset */
 }
 
 void regsim_flash_erase_all(void)
