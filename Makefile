@@ -108,32 +108,54 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 .SECONDARY:
 .PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
-  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove test-targets
+  lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove test-targets check-docs
 all:
 	$(ENSURE) build
 	$(Q)$(MAKE) --no-print-directory apps
 apps: $(APPS)
 
 help:
-	@echo "make [target] [REAL=double|float|fixed] [V=1]"
+	@echo "make [target] [REAL=double|float|fixed] [SAN=1] [V=1]   (docs/user-guide.md: the targets)"
+	@echo "Set-up:"
 	@echo "  make deps       once, with network: every Debian package any target needs"
 	@echo "                  (tools/debian-packages.txt), the wheelhouse and .venv; then all is offline"
+	@echo "  make deps-apt   the Debian packages alone (tools/deps.sh)"
+	@echo "  make deps-venv  the wheelhouse and .venv alone (tools/venv.sh)"
+	@echo "Build and run:"
 	@echo "  make            host build into build/ (REAL=float: build/float/, REAL=fixed: build/fixed/)"
 	@echo "  make run        the paper's PD and PID scenarios: LCM file:// logs, CSVs, plots in build/run/"
-	@echo "  make test       the whole suite (what .ci/run runs)"
-	@echo "  make bench      tick cost, plant speed, image size: a table and build/bench/results.json"
-	@echo "  make robustness both laws on plants off the model (masses, drive, lengths): a table"
 	@echo "  make live       a scenario in real time on LCM's default udpm URL (LIVE_SCENARIO=pid,"
 	@echo "                  LIVE_DURATION=60, 0: until Ctrl-C; LIVE_OPTS: more rrr-sim options)"
 	@echo "  make spy        lcm-spy with the project's types (SPY_URL)"
+	@echo "  make types-jar  the LCM types as a Java jar for lcm-spy (build/lcmgen/rrr_types.jar)"
 	@echo "  make wheel      the rrr-tools wheel in build/wheel/ (for any machine with pip)"
+	@echo "  make lcmtypes-py  regenerate the Python LCM types in tools/rrr_tools/rrr/ after a change of lcmtypes/"
+	@echo "  make bench      tick cost, plant speed, image size: a table and build/bench/results.json"
+	@echo "  make robustness both laws on plants off the model (masses, drive, lengths): a table"
+	@echo "Cross and board:"
 	@echo "  make cross      Cortex-M4F images: QEMU's and every board's (build/cross*/), sizes, stacks;"
-	@echo "                  make cross-m3: Cortex-M3 fixed point; BOARD=$(BOARDS) selects the board elsewhere"
+	@echo "                  BOARD=$(BOARDS) selects the board elsewhere"
+	@echo "  make board-image  one board's image (BOARD=), its size and worst-case stack"
+	@echo "  make cross-m3   the Cortex-M3 fixed-point image for QEMU's mps2-an385 (build/cross-m3/)"
 	@echo "  make qemu-test  the images in QEMU against the host build, and the GDB path (part of make test)"
+	@echo "  make qemu-test-m3  the M3 fixed-point image in QEMU against the host REAL=fixed build"
 	@echo "  make debug-qemu the QEMU image halted at reset, gdb-multiarch attached (GDB_PORT, default 3333)"
 	@echo "  make flash      the board image through an ST-LINK (OpenOCD: program, verify, reset; OPENOCD_CFG)"
 	@echo "  make flash-dfu  the board image through the F405's USB DFU bootloader (dfu-util; BOOT0 high)"
 	@echo "                  (make -n flash, make -n flash-dfu: the exact commands, nothing run)"
+	@echo "  make check-flash  both flashing paths checked without a board (part of make test)"
+	@echo "Tests (make test runs them all, about 25 min):"
+	@echo "  make test       the whole suite (what .ci/run runs)"
+	@echo "  make test-c     the C suites and the CLI checks of one build (REAL=double|float)"
+	@echo "  make test-fixed the suites of the fixed-point build and its loop against double (REAL=fixed)"
+	@echo "  make test-py    the pytest suites (tests/system, tools/tests)"
+	@echo "  make test-san   the C suites under ASan and UBSan, in double, float and fixed"
+	@echo "  make test-memcheck  rrr-sim under valgrind memcheck"
+	@echo "  make test-deps  nothing installs outside the dependency lists"
+	@echo "  make test-targets  every target listed here is built, run or dry-run by make test"
+	@echo "  make check-portable  firmware/ and hal/ name no board, OS or host header"
+	@echo "  make check-lcmtypes  the Python LCM types match lcmtypes/"
+	@echo "  make check-docs every shell command in the docs run, dry-run or marked shown (tools/docs_check.py)"
 	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
 	@echo "  make prove      Frama-C Eva on tests/prove/ (the whole tick with commands, any HAL answer, fixed and float; the link): no run-time error (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
@@ -174,7 +196,7 @@ test:
 	$(Q)$(MAKE) --no-print-directory REAL=fixed test-fixed
 	$(Q)$(MAKE) --no-print-directory test-py qemu-test check-flash test-san test-memcheck lint prove
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_TIME=5
-	$(Q)$(MAKE) --no-print-directory test-targets
+	$(Q)$(MAKE) --no-print-directory test-targets check-docs
 endif
 
 # --- the target families, one fragment each ------------------------------------

@@ -36,3 +36,9 @@ test-py: $(APPS)
 # make -n, the others where make test runs them)
 test-targets:
 	$(Q)sh tests/targets_check.sh "$(MAKE)"
+
+# every shell command in the docs (README.md, docs/, tools/README.md, robots/README.md) is run,
+# dry-run (make -n) or marked shown only; an unmarked block fails (tools/docs_check.py)
+check-docs: $(APPS)
+	$(VENV_OK)
+	$(Q)python3 tools/docs_check.py

@@ -16,8 +16,16 @@ how() {
     case $1 in
     test) echo self ;;
     wheel|qemu-test|lint|prove|fuzz) echo test ;;
+    test-c|test-fixed|test-py|test-san|test-memcheck|test-deps|test-targets) echo test ;;
+    check-portable|check-lcmtypes|check-flash|check-docs) echo test ;;
     cross) echo "via qemu-test cross" ;;
+    board-image) echo "via cross board-image" ;;
     cross-m3) echo "via qemu-test-m3 cross-m3" ;;
+    qemu-test-m3) echo "via qemu-test qemu-test-m3" ;;
+    types-jar) echo run ;;
+    deps-apt) echo "dry tools/deps.sh ensure" ;;
+    deps-venv) echo "dry tools/venv.sh fetch" ;;
+    lcmtypes-py) echo "dry lcm-gen -p" ;;            # rewrites tools/rrr_tools/rrr (check-lcmtypes compares it)
     flash|flash-dfu) echo "via check-flash flash_check.sh" ;;
     run|coverage) echo run ;;
     deps) echo "dry tools/venv.sh" ;;
