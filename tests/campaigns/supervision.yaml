@@ -1,5 +1,5 @@
 # The supervision's fault campaign at the system level, as rrr-campaign runs it in make test
-# (tests/system/test_campaign.py asserts the 5 mm bar of the README's safety section on every
+# (tests/system/test_campaign.py asserts the 5 mm bar of docs/safety.md on every
 # run): both laws, each against the same 120 draws of a single fault (kind, joint, onset, size)
 # and a seed of the sensing noise per draw.
 name: supervision

@@ -77,7 +77,7 @@ def _same_plant_path(board_rows, sim_rows, shift, circle=False, until=None):
     """The board's rows from tick `shift` on are rrr-sim's from tick 0 (the times `shift` ms
     apart): the voltages to the digit and the joints and the pose within 1e-9 (a target that
     reaches the board as binary32 moves the last digit), or on a circle (whose centre, radius and speed
-    reach the board as binary32) the pose within the board's float tolerance, 3.9e-5 m (README)
+    reach the board as binary32) the pose within the board's float tolerance, 3.9e-5 m (docs/bring-up.md)
     and 2e-4 rad."""
     n = min(len(sim_rows), len(board_rows) - shift, len(sim_rows) if until is None else until)
     assert n > 40

@@ -18,7 +18,7 @@ from rrr_fixtures import ROOT
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 from rrr_tools.campaign import TIMING  # noqa: E402
 
-BAR = 5e-3  # [m], the README's safety section
+BAR = 5e-3  # [m], the bar of docs/safety.md (the README's safety section until issue 31)
 SMALL = """name: small
 base: {scenario: pd, duration: 0.5, sensors: encoder, seed: "{run_seed}"}
 grid: {kp: [600, 950], kd: [%s]}

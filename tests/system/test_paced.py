@@ -301,14 +301,15 @@ def test_make_live_runs_its_whole_duration(build, tmp_path):
 
 
 def _readme_blocks(after):
-    """The ```sh blocks of the README's paragraph that starts with `after`, as lists of commands
-    (comments stripped)."""
+    """The first two ```sh shown blocks after the paragraph of docs/bring-up.md (the README's
+    bench section until issue 31) that starts with `after`, as lists of commands (comments
+    stripped)."""
     from rrr_fixtures import ROOT
-    text = open(os.path.join(ROOT, "README.md")).read()
+    text = open(os.path.join(ROOT, "docs", "bring-up.md")).read()
     text = text[text.index(after):]
     blocks, rest = [], text
     while len(blocks) < 2:
-        a = rest.index("```sh\n") + 6
+        a = rest.index("```sh shown\n") + len("```sh shown\n")
         b = rest.index("```", a)
         blocks.append([ln.split("#")[0].strip() for ln in rest[a:b].splitlines() if ln.split("#")[0].strip()])
         rest = rest[b + 3:]

@@ -227,7 +227,7 @@ SPREAD = (5 / 6, 7 / 6)
 DEVIATIONS_NOTE = ("std dev: the least-squares deviation (stat., independent errors and an exact regressor "
                    "assumed) combined with the filter term (the larger change of the parameter when the filter "
                    "is 1/6 narrower or wider), which stands for the bias of the filtered rates and the encoders' "
-                   "quantisation noise in them (errors-in-variables); see README, Identification")
+                   "quantisation noise in them (errors-in-variables); see docs/user-guide.md, Identification")
 
 
 def filter_spread(p, others):

@@ -5,7 +5,7 @@ link lengths are off by stated amounts, runs `rrr-sim --plant-robot` on each (PD
 computed-torque PID, encoder sensing; the controller keeps the nominal model) and prints a
 Markdown table: tracking RMS, peak voltage, and the fault if any tripped. Exit 1 when a plant
 within the stated tolerance (the rows marked "within") faulted: the supervision must not trip
-on a robot that is as well known as the README says a robot is."""
+on a robot that is as well known as docs/safety.md ("Model mismatch") says a robot is."""
 import os
 import sys
 import tempfile
