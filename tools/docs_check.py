@@ -13,7 +13,9 @@ A fenced block's info string says what it is (docs/README.md, "Commands in these
     ```text / ```yaml / ```c ...   not a command
 
 A block of sh, bash, shell or console without one of the three classes fails, and so does a
-block without an info string, so a command cannot slip in unmarked. A `timeout=S` word gives a
+block without an info string, so a command cannot slip in unmarked. Every relative link
+(`[text](path#anchor)`) must name a file that exists and, in a checked Markdown file, a heading
+that exists. A `timeout=S` word gives a
 run block more than the default 120 s.
 
 Usage: docs_check.py [--list] [FILE.md ...]   (default: README.md docs/*.md tools/README.md
@@ -50,6 +52,35 @@ def blocks(path):
                 cur[3].append(line)
     if cur is not None:
         out.append((cur[0], cur[2], None))  # never closed
+    return out
+
+
+def slug(heading):
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces as dashes."""
+    h = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return h.replace(" ", "-")
+
+
+def headings(path):
+    text = re.sub(r"^```.*?^```", "", open(path, encoding="utf-8").read(), flags=re.S | re.M)
+    return {slug(m.group(1)) for m in re.finditer(r"^#+\s+(.*)$", text, re.M)}
+
+
+def bad_links(path):
+    """Relative links of a Markdown file whose file or heading does not exist."""
+    out = []
+    text = open(path, encoding="utf-8").read()
+    for m in re.finditer(r"\]\(([^)\s]+)\)", text):
+        link = m.group(1)
+        if re.match(r"^[a-z]+:", link):
+            continue  # http:, https:, mailto:
+        target, _, anchor = link.partition("#")
+        full = os.path.normpath(os.path.join(os.path.dirname(path), target)) if target else os.path.normpath(path)
+        line = text.count("\n", 0, m.start()) + 1
+        if not os.path.exists(full):
+            out.append(f"{path}:{line}: link to {link}: no such file")
+        elif anchor and full.endswith(".md") and anchor not in headings(full):
+            out.append(f"{path}:{line}: link to {link}: no such heading in {full}")
     return out
 
 
@@ -92,6 +123,7 @@ def main(argv):
         if not os.path.exists(path):
             fails.append(f"{path}: no such file")
             continue
+        fails.extend(bad_links(path))
         for line, info, text in blocks(path):
             where = f"{path}:{line}"
             if text is None:
