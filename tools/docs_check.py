@@ -88,6 +88,10 @@ def clean_env():
     env = dict(os.environ)
     for k in ("MAKEFLAGS", "MAKELEVEL", "MFLAGS", "MAKEOVERRIDES"):
         env.pop(k, None)  # the commands run as a user types them, not as part of make test's make
+    # .venv/bin's programs import this tree's rrr_tools: .venv's editable install names the
+    # checkout that last installed it, which need not be this one (a second worktree, say)
+    tools = os.path.abspath("tools")
+    env["PYTHONPATH"] = tools + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     return env
 
 

@@ -90,6 +90,8 @@ def read_lcm(path, progress=False):
     except (OSError, IOError, ValueError) as e:
         raise UserError(f"{path}: cannot open the log: {e}") from None
     rows, info, status = [], None, []
+    tty = progress and sys.stderr.isatty()
+    cr, nl = ("\r", "") if tty else ("", "\n")
     n = 0
     good = 0  # where the last whole event ended: each must follow the last exactly
     decoders = {T.CH_TELEMETRY: T.telemetry_t, T.CH_RUN_INFO: T.run_info_t, T.CH_STATUS: T.status_t}
@@ -101,7 +103,8 @@ def read_lcm(path, progress=False):
             good = at
             n += 1
             if progress and n % 2000 == 0:
-                sys.stderr.write(f"\rreading {path}: {100.0 * at / max(size, 1):5.1f} %")
+                # on a terminal one line rewritten in place; elsewhere (a pipe, a file) a line each
+                sys.stderr.write(f"{cr}reading {path}: {100.0 * at / max(size, 1):5.1f} %{nl}")
             kind = decoders.get(ev.channel)
             if kind is None:
                 continue
@@ -120,7 +123,7 @@ def read_lcm(path, progress=False):
     if good != size:
         raise UserError(f"{path}: truncated or corrupt at byte {good} of {size}, after {n} events")
     if progress:
-        sys.stderr.write(f"\rreading {path}: {len(rows)} telemetry messages\n")
+        sys.stderr.write(f"{cr}reading {path}: {len(rows)} telemetry messages\n")
     cols = {}
     m = len(rows)
 

@@ -96,7 +96,12 @@ def main(argv=None):
             pump(lc, a.period)
             print(st.line(), flush=True)
         return 0
+    import matplotlib
     import matplotlib.pyplot as plt
+    backend = matplotlib.get_backend().lower()
+    if backend in ("agg", "pdf", "ps", "svg", "cairo", "template") or backend.startswith("module://matplotlib_inline"):
+        print(f"rrr-monitor: no window to draw in (matplotlib's backend is {matplotlib.get_backend()}: no display?); "
+              "nothing will be shown. Use --text for lines on the terminal.", file=sys.stderr, flush=True)
     fig, axs = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     plt.ion()
     while a.duration is None or time.monotonic() - t0 < a.duration:
