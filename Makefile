@@ -40,10 +40,10 @@ HOST_CFLAGS += -Wfloat-conversion
 endif
 INC := -I. -Ifirmware -Ihal -Isim_hal -Iapps
 # The board (make cross BOARD=..., the register simulation): a folder of firmware/boards with its
-# description (board.c), linker script and board.mk; the F4 platform's code is firmware/boards/stm32f4.
+# description (board.c), linker script and board.mk; the F4 platform's code is firmware/platform/stm32f4.
 BOARD ?= stm32f405
 BOARD_DIR := firmware/boards/$(BOARD)
-PLATFORM_DIR := firmware/boards/stm32f4
+PLATFORM_DIR := firmware/platform/stm32f4
 BOARDS := $(patsubst firmware/boards/%/board.mk,%,$(wildcard firmware/boards/*/board.mk))
 $(if $(wildcard $(BOARD_DIR)/board.mk),,$(error BOARD=$(BOARD): no such board (one of: $(BOARDS))))
 include $(BOARD_DIR)/board.mk
@@ -64,14 +64,17 @@ endif
 ENSURE = $(Q)sh tools/deps.sh ensure
 VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 
-FW_SRC := $(wildcard firmware/*.c)
+# The portable core: firmware/'s layer folders, lowest first; each includes only itself, the
+# folders before it and hal/ (make check-portable; firmware/README.md)
+FW_LAYERS := num robot estimation control runtime io
+FW_SRC := $(wildcard $(FW_LAYERS:%=firmware/%/*.c))
 # the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
 # runtime with its fault specs (apps/scenario.c, fault_spec.c), shared by the programs and tests
 SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
 # The robot the build is for (robots/README.md): apps/robot_gen.c turns the file into C at build
-# time, the firmware's const model (firmware/model.h, rrr_model_built) and the plant the host
+# time, the firmware's const model (firmware/robot/model.h, rrr_model_built) and the plant the host
 # programs simulate by default; the firmware never parses. The generator is always the double
 # build's (every digit of the file). A change of ROBOT= alone rebuilds (build/gen/robot.path).
 ROBOT ?= robots/paper.yaml

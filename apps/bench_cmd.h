@@ -18,7 +18,7 @@
 
 #include <stddef.h>
 
-#include "command.h"
+#include "runtime/command.h"
 
 #define BENCH_CMD_MAX 3 /* commands one line becomes (a scenario: gains, arm, the motion) */
 

@@ -5,7 +5,7 @@
 #define RRR_REPLAY_HAL_H
 
 #include "hal.h"
-#include "telemetry.h"
+#include "runtime/telemetry.h"
 
 typedef struct {
     const hal_joints_t *readings; /* one per tick */

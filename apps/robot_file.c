@@ -11,7 +11,7 @@
 #include <unistd.h>
 #include <yaml.h>
 
-#include "kinematics.h"
+#include "robot/kinematics.h"
 
 /* The rules (robots/README.md, "The file's rules"), the same in rrr_tools/robot.py and tested on
  * one corpus by both (tests/robot_corpus/): a regular file of at most ROBOT_FILE_MAX bytes; UTF-8

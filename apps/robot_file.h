@@ -15,7 +15,7 @@
 
 #include <stdint.h>
 
-#include "model.h"
+#include "robot/model.h"
 #include "plant.h"
 
 /* A robot file is a regular file of at most this many bytes (rrr_tools/robot.py: MAX_BYTES). */

@@ -17,7 +17,7 @@
 #include <time.h>
 
 #include "replay_hal.h"
-#include "runtime.h"
+#include "runtime/runtime.h"
 #include "scenario.h"
 
 typedef struct {

@@ -3,8 +3,8 @@
  * the configuration kept in flash, board_init, the runtime booted disarmed, the loop) and its
  * HAL (board_hal.c: the encoder timers with the 16-bit extension, the PWM, direction and enable
  * pins, SysTick, the watchdog, USART2) on the register-level simulation
- * (firmware/emulation/regsim) against the plant, powered on at rest at the board's home pose.
- * Commands reach it as a bench PC's would: COMMAND frames (firmware/link.h) on USART2 RX at
+ * (sim_hal/regsim) against the plant, powered on at rest at the board's home pose.
+ * Commands reach it as a bench PC's would: COMMAND frames (firmware/io/link.h) on USART2 RX at
  * 2 Mbaud, through the board's interrupt handler, applied at its tick boundary; its ACK frames
  * come back on USART2 TX and are reported. --command-at takes rrr-hil-plant's lines
  * (bench_cmd.h); --scenario pd|pid is --command-at 0:scenario,pd|pid. The CSV has rrr-sim's
@@ -19,15 +19,15 @@
 #include <string.h>
 
 #include "bench_cmd.h"
-#include "board_hal.h"
+#include "platform/stm32f4/board_hal.h"
 #include "cli.h"
 #include "fault_spec.h"
 #include "robot_file.h"
-#include "paper.h"
-#include "link.h"
-#include "regsim.h"
-#include "runtime.h"
-#include "safety.h"
+#include "runtime/paper.h"
+#include "io/link.h"
+#include "regsim/regsim.h"
+#include "runtime/runtime.h"
+#include "runtime/safety.h"
 #include "sim_csv.h"
 
 /* main.c's interrupt handlers, the vector table's entries */

@@ -1,7 +1,7 @@
 /*
  * rrr-hil-board - the firmware's control loop (host build) behind a serial link,
  * the way it runs on a board: its encoders and bridges are frames on the stream
- * (firmware/hal_link.h), the bench plant (rrr-hil-plant) on the other end.
+ * (firmware/io/hal_link.h), the bench plant (rrr-hil-plant) on the other end.
  *
  *   rrr-hil-board --tty PATH | --connect-port N  [--timeout-ms MS] [rrr-sim scenario options]
  *
@@ -16,8 +16,8 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "hal_link.h"
-#include "runtime.h"
+#include "io/hal_link.h"
+#include "runtime/runtime.h"
 #include "serial_port.h"
 #include "sim_args.h"
 

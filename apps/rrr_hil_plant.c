@@ -1,7 +1,7 @@
 /*
  * rrr-hil-plant - the bench PC's side of the hardware-in-the-loop bench: the plant
  * and its encoders (the simulated HAL) behind a serial byte stream, answering a
- * board's frames (firmware/link.h). It sends JOINTS at each tick boundary, applies
+ * board's frames (firmware/io/link.h). It sends JOINTS at each tick boundary, applies
  * the VOLTAGES the board answers, and records or republishes the board's
  * TELEMETRY with the plant's truth (CSV like rrr-sim's, or LCM like rrr-sim --lcm).
  * Commands reach the board as COMMAND frames: from --command-at (every command type, in
@@ -24,7 +24,7 @@
 #include "bench_cmd.h"
 #include "cli.h"
 #include "lcm_io.h"
-#include "link.h"
+#include "io/link.h"
 #include "serial_port.h"
 #include "sim_args.h"
 #include "sim_csv.h"

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "kinematics.h"
+#include "robot/kinematics.h"
 #include "robot_file.h"
 
 static int usage(void)

@@ -1,8 +1,8 @@
 /* scenario.c - see scenario.h. */
 #include "scenario.h"
 
-#include "gains_sampled.h"
-#include "paper.h"
+#include "control/gains_sampled.h"
+#include "runtime/paper.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -48,7 +48,7 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     c->hal.counts_per_rev = rrr_built_counts_per_rev;
     c->hal.supply = rr_to_double(rrr_built_supply);
     rrr_config_default(&c->rt);
-    rrr_paper_scenario_t p; /* the paper's scenarios (firmware/paper.h); open loop and idle start at the PD's pose */
+    rrr_paper_scenario_t p; /* the paper's scenarios (firmware/runtime/paper.h); open loop and idle start at the PD's pose */
     rrr_paper_scenario(kind == SCEN_PID, &p);
     memcpy(c->est_init_error, p.est_init_error, sizeof c->est_init_error);
     memcpy(c->x0, p.x0, sizeof c->x0);

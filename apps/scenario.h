@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #include "plant.h"
-#include "runtime.h"
+#include "runtime/runtime.h"
 #include "sim_hal.h"
 
 typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2, SCEN_IDLE = 3, SCEN_EXCITE = 4 } scenario_kind_t;

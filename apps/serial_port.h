@@ -5,7 +5,7 @@
 
 #include <stddef.h>
 
-#include "hal_link.h"
+#include "io/hal_link.h"
 
 /* A new pty: returns the master fd and writes the slave's path into path. -1 on error. */
 int serial_open_pty(char *path, size_t len);

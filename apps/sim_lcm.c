@@ -1,7 +1,7 @@
 /* sim_lcm.c - see sim_lcm.h. */
 #include "sim_lcm.h"
 
-#include "gains_sampled.h"
+#include "control/gains_sampled.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -43,7 +43,7 @@ typedef struct {
     int has_velocity;            /* 1: thetadot is a measurement; 0: the firmware estimates it */
 } hal_joints_t;
 
-struct rrr_telemetry_frame; /* firmware/telemetry.h */
+struct rrr_telemetry_frame; /* firmware/runtime/telemetry.h */
 
 typedef struct {
     void *ctx; /* passed unchanged to every operation */

@@ -3,8 +3,8 @@
  *
  * Chosen at build time, once for the whole image: double (default), float
  * (RRR_REAL_FLOAT) or int32 Q12.19 fixed point (RRR_REAL_FIXED: value = raw / 2^19, range
- * +-4096, step 1.9e-6; firmware/FIXED_POINT.md). A HAL converts its readings into this
- * type and its outputs from it; the arithmetic on it lives with the core (firmware/real.h),
+ * +-4096, step 1.9e-6; firmware/num/FIXED_POINT.md). A HAL converts its readings into this
+ * type and its outputs from it; the arithmetic on it lives with the core (firmware/num/real.h),
  * so the contract depends on nothing of the core it serves.
  */
 #ifndef RRR_HAL_REAL_H

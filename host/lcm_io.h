@@ -24,7 +24,7 @@
 #include "rrr_signed_command_t.h"
 #include "rrr_status_t.h"
 #include "rrr_telemetry_t.h"
-#include "telemetry.h"
+#include "runtime/telemetry.h"
 
 #define RRR_CH_TELEMETRY "RRR_TELEMETRY"
 #define RRR_CH_STATUS "RRR_STATUS"

@@ -9,14 +9,14 @@ ARM_OPT := -O3 -g -ffunction-sections -fdata-sections -fno-math-errno -ffp-contr
 ARM_FW_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FLOAT -Wall -Wextra -Werror -Wconversion -Wshadow \
   -Wdouble-promotion -MMD -MP -Ifirmware -Ihal -fcallgraph-info=su
 ARM_SIM_CFLAGS := $(ARM_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FLOAT -Wall -Wextra -Werror -MMD -MP \
-  -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
+  -Ifirmware -Ihal -Isim_hal
 ARM_LD_COMMON := $(ARM_ARCH) -nostartfiles --specs=nano.specs -Wl,--gc-sections
 ARM_LD := $(ARM_LD_COMMON) -T $(BOARD_LD)
-ARM_LD_QEMU := $(ARM_LD_COMMON) -T firmware/emulation/qemu/netduinoplus2.ld
+ARM_LD_QEMU := $(ARM_LD_COMMON) -T firmware/boards/netduinoplus2/netduinoplus2.ld
 XFW_OBJ := $(FW_SRC:%.c=$(XB)/obj/%.o)
 XBOARD_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(wildcard $(PLATFORM_DIR)/*.c) $(BOARD_DIR)/board.c)
-XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c $(wildcard firmware/emulation/qemu/*.c) sim_hal/plant.c)
-XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c firmware/emulation/qemu_hil/main.c)
+XQEMU_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c $(wildcard sim_hal/mcu/*.c) sim_hal/plant.c)
+XQEMU_HIL_OBJ := $(patsubst %.c,$(XB)/obj/%.o,$(PLATFORM_DIR)/startup.c $(PLATFORM_DIR)/fault.c firmware/boards/netduinoplus2/main.c)
 # the robot the images are built for (ROBOT=, the Makefile): the model in every image, the plant
 # in those that simulate it
 XBOARD_OBJ += $(XB)/obj/gen/robot_model.o
@@ -49,18 +49,18 @@ endef
 # (the supervision's checks: 20 instructions for 740 B; the laws, the tick's frame, the sensing:
 # 5 to 35 each for 250 to 650 B; the estimator: 584 B, the room the hold probe and the drive
 # observer's anchored test took). The hold probe and the laws' table are small and built for size.
-FW_COLD := runtime_config runtime_command gains_sampled link hal_link rrr_error safety paper model kinematics_fk \
-  config_store trajectory_check probe laws
-FW_O2 := supervision control_pd control_pid runtime sense estimator
+# (a module is its path under firmware/, without .c; a name that is no source stops the build)
+FW_COLD := runtime/runtime_config runtime/runtime_command control/gains_sampled io/link io/hal_link num/rrr_error \
+  runtime/safety runtime/paper robot/model robot/kinematics_fk io/config_store control/trajectory_check runtime/probe \
+  runtime/laws
+FW_O2 := runtime/supervision control/control_pd control/control_pid runtime/runtime estimation/sense estimation/estimator
+$(foreach m,$(FW_COLD) $(FW_O2),$(if $(wildcard firmware/$(m).c),,$(error mk/cross.mk: FW_COLD/FW_O2 name $(m), not a source under firmware/)))
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
 $(FW_O2:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -O2
 $(XB)/obj/$(PLATFORM_DIR)/main.o $(XB)/obj/$(PLATFORM_DIR)/startup.o $(XB)/obj/$(PLATFORM_DIR)/board_init.o \
   $(XB)/obj/$(PLATFORM_DIR)/board_flash.o $(XB)/obj/$(BOARD_DIR)/board.o: ARM_FW_CFLAGS += -Os
-# the boards' files see the platform's headers; main.c is told whose description it runs
-$(XB)/obj/firmware/boards/%.o: ARM_FW_CFLAGS += -I$(PLATFORM_DIR)
+# main.c is told whose description it runs
 $(XB)/obj/$(PLATFORM_DIR)/main.o: ARM_FW_CFLAGS += -DBOARD_DESC=$(BOARD_DESC)
-$(eval $(call xcc,$(XB),firmware/emulation/qemu_hil,ARM_FW_CFLAGS,m4))
-$(eval $(call xcc,$(XB),firmware/emulation/qemu,ARM_SIM_CFLAGS,m4))
 $(eval $(call xcc,$(XB),sim_hal,ARM_SIM_CFLAGS,m4))
 $(eval $(call xcc,$(XB),firmware,ARM_FW_CFLAGS,m4))
 
@@ -73,7 +73,7 @@ $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
 
 # The board's interrupt handlers, and where its indirect calls go: the HAL's operations and the laws
 BOARD_STACK_ARGS := --isr SysTick_Handler --isr USART2_IRQHandler --indirect $(PLATFORM_DIR)/board_hal.c:op_ \
-  --indirect 'firmware/laws.c:pid?_'
+  --indirect 'firmware/runtime/laws.c:pid?_'
 # make cross: the QEMU images and every board's image (BOARD= builds one board alone: board-image)
 cross:
 	$(ENSURE) cross
@@ -117,11 +117,11 @@ M3_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 M3_FW_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -DRRR_REAL_FIXED -Wall -Wextra -Werror -Wconversion -Wshadow \
   -Wdouble-promotion -MMD -MP -Ifirmware -Ihal
 M3_SIM_CFLAGS := $(M3_ARCH) $(ARM_OPT) -std=c11 -D_DEFAULT_SOURCE -DRRR_REAL_FIXED -Wall -Wextra -Werror -MMD -MP \
-  -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu
-M3_LD := $(M3_ARCH) -T firmware/emulation/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
+  -Ifirmware -Ihal -Isim_hal
+M3_LD := $(M3_ARCH) -T sim_hal/mcu/mps2_an385/mps2_an385.ld -nostartfiles --specs=nano.specs -Wl,--gc-sections
 X3FW_OBJ := $(FW_SRC:%.c=$(XB3)/obj/%.o)
-X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard firmware/emulation/mps2_an385/*.c) firmware/emulation/qemu/main.c \
-  firmware/emulation/qemu/mcu_plant_hal.c sim_hal/plant.c) $(XB3)/obj/gen/robot_model.o $(XB3)/obj/gen/robot_plant.o
+X3QEMU_OBJ := $(patsubst %.c,$(XB3)/obj/%.o,$(wildcard sim_hal/mcu/mps2_an385/*.c) sim_hal/mcu/main.c \
+  sim_hal/mcu/mcu_plant_hal.c sim_hal/plant.c) $(XB3)/obj/gen/robot_model.o $(XB3)/obj/gen/robot_plant.o
 $(XB3)/obj/gen/robot_model.o: $(ROBOT_C)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC(m3)  $<")
@@ -133,7 +133,6 @@ $(XB3)/obj/gen/robot_plant.o: $(PLANT_C)
 QEMU_M3 := qemu-system-arm -M mps2-an385 -nographic -semihosting-config enable=on,target=native -icount shift=0
 
 $(FW_COLD:%=$(XB3)/obj/firmware/%.o): M3_FW_CFLAGS += -Os
-$(eval $(call xcc,$(XB3),firmware/emulation,M3_SIM_CFLAGS,m3))
 $(eval $(call xcc,$(XB3),sim_hal,M3_SIM_CFLAGS,m3))
 $(eval $(call xcc,$(XB3),firmware,M3_FW_CFLAGS,m3))
 $(XB3)/rrr-qemu-m3.elf: $(X3QEMU_OBJ) $(X3FW_OBJ)

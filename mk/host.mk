@@ -148,25 +148,24 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/l
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
 
-# --- the board's own code on simulated registers (firmware/emulation/regsim) -------------
+# --- the board's own code on simulated registers (sim_hal/regsim) ------------------------
 # board_hal.c and main.c of the F405 board, built for the host with RRR_BOARD_SIM (regs.h then
 # reaches the register model); a test or program runs main.c's board_main (main.c's main is the
 # target's only).
-REGSIM_CFLAGS = $(FW_CFLAGS) -DRRR_BOARD_SIM -Ifirmware -Ihal -I$(PLATFORM_DIR) -Ifirmware/emulation/regsim
+REGSIM_CFLAGS = $(FW_CFLAGS) -DRRR_BOARD_SIM -Ifirmware -Ihal
 $(eval $(call hcc,$(BUILD)/obj/regsim/board,$(PLATFORM_DIR),$$(REGSIM_CFLAGS) -DBOARD_DESC=$(BOARD_DESC),CC(rs)  ))
 $(eval $(call hcc,$(BUILD)/obj/regsim/boards,firmware/boards,$$(REGSIM_CFLAGS),CC(rs)  ))
-$(eval $(call hcc,$(BUILD)/obj/regsim,firmware/emulation/regsim,$$(HOST_CFLAGS) $$(INC) -Ifirmware/emulation/regsim,CC(rs)  ))
+$(eval $(call hcc,$(BUILD)/obj/regsim,sim_hal/regsim,$$(HOST_CFLAGS) $$(INC),CC(rs)  ))
 REGSIM_OBJ := $(BUILD)/obj/regsim/regsim.o $(BUILD)/obj/regsim/board/board_hal.o $(BUILD)/obj/regsim/board/main.o \
   $(BUILD)/obj/regsim/board/fault.o $(BUILD)/obj/regsim/board/board_init.o $(BUILD)/obj/regsim/board/board_flash.o \
   $(BOARDS:%=$(BUILD)/obj/regsim/boards/%/board.o)
-$(BUILD)/obj/tests/test_board_sim.o: HOST_CFLAGS += -Ifirmware/emulation/regsim -I$(PLATFORM_DIR)
 $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/tests/support.o $(REGSIM_OBJ) \
   $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
-$(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -DRRR_BOARD_SIM -Ifirmware/emulation/regsim -I$(PLATFORM_DIR)
+$(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -DRRR_BOARD_SIM
 $(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/apps/cli.o \
   $(BUILD)/obj/apps/bench_cmd.o $(REGSIM_OBJ) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")

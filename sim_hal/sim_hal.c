@@ -1,7 +1,7 @@
 /* sim_hal.c - the simulated HAL (see sim_hal.h). */
 #include "sim_hal.h"
 
-#include "real.h" /* the conversions between the plant's doubles and real_t */
+#include "num/real.h" /* the conversions between the plant's doubles and real_t */
 
 #include <errno.h>
 #include <sched.h>

@@ -1,10 +1,10 @@
-/* link_payloads.h - the payload of a received frame through its type's decoder (firmware/link.h),
+/* link_payloads.h - the payload of a received frame through its type's decoder (firmware/io/link.h),
  * the result discarded: what the link's fuzz target and make prove's decoder harness both drive
  * (tests/fuzz/fuzz_link.c, tests/prove/link_decode.c). An unknown type decodes nothing. */
 #ifndef RRR_TESTS_LINK_PAYLOADS_H
 #define RRR_TESTS_LINK_PAYLOADS_H
 
-#include "link.h"
+#include "io/link.h"
 
 static inline void link_payload_decode(uint8_t type, const uint8_t *p, size_t len)
 {

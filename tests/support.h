@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "real.h"
+#include "num/real.h"
 
 /* Deterministic uniform numbers in [lo, hi) (xorshift64*), seeded per test. */
 typedef struct { uint64_t s; } test_rng_t;

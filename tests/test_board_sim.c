@@ -1,5 +1,5 @@
-/* The board's own code (firmware/boards/stm32f405: board_hal.c, main.c) on the register-level
- * simulation (firmware/emulation/regsim) against the plant: what a user flashing a board runs
+/* The board's own code (firmware/platform/stm32f4: board_hal.c, main.c) on the register-level
+ * simulation (sim_hal/regsim) against the plant: what a user flashing a board runs
  * first, exercised here. The board is seen only through its pins, its registers and its
  * USART2 frames, as a bench would see it. */
 #include <math.h>
@@ -7,11 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include "support.h"
-#include "board_hal.h"
-#include "link.h"
-#include "regsim.h"
-#include "safety.h"
-#include "config_store.h"
+#include "platform/stm32f4/board_hal.h"
+#include "io/link.h"
+#include "regsim/regsim.h"
+#include "runtime/safety.h"
+#include "io/config_store.h"
 
 /* main.c's handlers (its program, board_main, is board_hal.h's) */
 void SysTick_Handler(void);

@@ -3,7 +3,7 @@
  * the board always loads the last or the new configuration, never garbage, never nothing. */
 #include <string.h>
 #include "support.h"
-#include "config_store.h"
+#include "io/config_store.h"
 
 #define SECTOR 256
 typedef struct {

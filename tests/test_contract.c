@@ -4,15 +4,15 @@
 #include <string.h>
 #include "support.h"
 
-#include "command.h"
-#include "laws.h"
+#include "runtime/command.h"
+#include "runtime/laws.h"
 #include "rrr_command_ack_t.h"
 #include "rrr_command_t.h"
-#include "rrr_error.h"
+#include "num/rrr_error.h"
 #include "rrr_telemetry_t.h"
-#include "runtime.h"
-#include "safety.h"
-#include "telemetry.h"
+#include "runtime/runtime.h"
+#include "runtime/safety.h"
+#include "runtime/telemetry.h"
 
 typedef struct {
     const char *name;

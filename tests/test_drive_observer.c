@@ -6,7 +6,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
-#include "drive_observer.h"
+#include "estimation/drive_observer.h"
 #include "plant.h"
 
 static const rrr_model_t *M = &rrr_model_paper;

@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
-#include "dynamics.h"
+#include "robot/dynamics.h"
 #include "plant.h"
 
 static const rrr_model_t *M = &rrr_model_paper;

@@ -7,7 +7,7 @@
 #include <stdint.h>
 #include <string.h>
 #include "support.h"
-#include "gains_sampled.h"
+#include "control/gains_sampled.h"
 
 static uint64_t rng = 0x2545F4914F6CDD1Dull;
 static double uni(void)

@@ -5,7 +5,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
-#include "hal_link.h"
+#include "io/hal_link.h"
 
 typedef struct {
     uint8_t in[8192];    /* bytes the board will read */

@@ -2,7 +2,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
-#include "kinematics.h"
+#include "robot/kinematics.h"
 
 static const rrr_model_t *M = &rrr_model_paper;
 

@@ -1,7 +1,7 @@
 /* linalg: LU with partial pivoting, solves, determinant, conditioning. */
 #include <math.h>
 #include "support.h"
-#include "linalg.h"
+#include "num/linalg.h"
 
 static void test_known_system(void **st)
 {

@@ -3,7 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "support.h"
-#include "link.h"
+#include "io/link.h"
 
 static void test_crc_check_value(void **st)
 {
@@ -201,7 +201,7 @@ static void test_special_floats(void **st)
 #endif
 }
 
-/* ---- firmware/LINK.md against the encoder: every documented field, at its offset ---- */
+/* ---- firmware/io/LINK.md against the encoder: every documented field, at its offset ---- */
 typedef struct {
     char name[32];
     double value;
@@ -257,7 +257,7 @@ static void check_doc(const char *doc, const char *section, const uint8_t *p, si
 {
     const char *s = strstr(doc, section);
     if (!s)
-        fail_msg("firmware/LINK.md has no section '%s'", section);
+        fail_msg("firmware/io/LINK.md has no section '%s'", section);
     const char *end = strstr(s + 1, "\n### ");
     size_t covered = 0;
     int rows = 0;
@@ -286,9 +286,9 @@ static void check_doc(const char *doc, const char *section, const uint8_t *p, si
 static char *read_doc(void)
 {
     static char doc[65536];
-    FILE *f = fopen("firmware/LINK.md", "r");
+    FILE *f = fopen("firmware/io/LINK.md", "r");
     if (!f)
-        fail_msg("firmware/LINK.md: cannot open (run from the repository's root)");
+        fail_msg("firmware/io/LINK.md: cannot open (run from the repository's root)");
     const size_t n = fread(doc, 1, sizeof doc - 1, f);
     fclose(f);
     doc[n] = '\0';

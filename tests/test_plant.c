@@ -15,7 +15,7 @@ static void start(plant_t *pl, const plant_params_t *p, const double x0[3], cons
 
 static double det_phiy_sign(const plant_params_t *p, const double q[PLANT_NQ])
 {
-    /* sign of the reduced platform determinant (see firmware/kinematics.h) computed here
+    /* sign of the reduced platform determinant (see firmware/robot/kinematics.h) computed here
      * from first principles: rows n_i^T P_i */
     double A[9];
     for (int i = 0; i < 3; i++) {

@@ -1,7 +1,7 @@
 /* real.h: the control path's own trigonometry (float builds) and angle wrapping. */
 #include <math.h>
 #include "support.h"
-#include "real.h"
+#include "num/real.h"
 
 static void test_sincos_accuracy(void **st)
 {

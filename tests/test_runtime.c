@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
-#include "runtime.h"
+#include "runtime/runtime.h"
 
 /* The scripted mock does not obey the dynamics (its joints ignore the voltages), so the drive
  * residual is off here (threshold 0); the closed-loop and campaign suites test it. */
@@ -545,7 +545,7 @@ static void test_commands(void **st)
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
 }
 
-/* The mode machine (firmware/safety.h), transition by transition. */
+/* The mode machine (firmware/runtime/safety.h), transition by transition. */
 static void test_mode_machine(void **st)
 {
     (void)st;

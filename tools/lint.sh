@@ -1,5 +1,7 @@
 #!/bin/sh
 # make lint: cppcheck and clang-tidy (configured in .clang-tidy) on firmware/ and hal/.
+# firmware/*/*.c is the portable core (its layer folders); the platform's and the boards' sources
+# sit a level deeper (make check-portable holds both).
 # Any finding fails. The boards are analysed for their own target (Cortex-M4F, newlib headers).
 set -u
 fail=0
@@ -13,14 +15,14 @@ run() { # what, command...
 # parameter (real_t y[RRR_NY]) from an unrelated 3-element declaration; checked by hand and by
 # the sanitizers (make test SAN=1), so that one check is off.
 run "cppcheck" cppcheck --enable=warning,style,performance,portability --std=c11 --inline-suppr -q \
-    --suppress=ctuArrayIndex --error-exitcode=1 -Ifirmware -Ihal -Ifirmware/boards/stm32f4 -DBOARD_DESC=board_stm32f405 \
-    firmware/*.c firmware/boards/*/*.c firmware/emulation/*/*.c hal/*.h
-run "clang-tidy (double)" clang-tidy --quiet firmware/*.c -- -std=c11 -Ifirmware -Ihal
-run "clang-tidy (float)" clang-tidy --quiet firmware/*.c -- -std=c11 -Ifirmware -Ihal -DRRR_REAL_FLOAT
-run "clang-tidy (boards and emulation, Cortex-M4F)" clang-tidy --quiet firmware/boards/*/*.c firmware/emulation/qemu*/*.c -- -std=c11 \
+    --suppress=ctuArrayIndex --error-exitcode=1 -Ifirmware -Ihal -DBOARD_DESC=board_stm32f405 \
+    firmware/*/*.c firmware/platform/*/*.c firmware/boards/*/*.c sim_hal/regsim/*.c sim_hal/mcu/*.c sim_hal/mcu/*/*.c hal/*.h
+run "clang-tidy (double)" clang-tidy --quiet firmware/*/*.c -- -std=c11 -Ifirmware -Ihal
+run "clang-tidy (float)" clang-tidy --quiet firmware/*/*.c -- -std=c11 -Ifirmware -Ihal -DRRR_REAL_FLOAT
+run "clang-tidy (platform, boards and QEMU images, Cortex-M4F)" clang-tidy --quiet firmware/platform/*/*.c \
+    firmware/boards/*/*.c sim_hal/mcu/*.c -- -std=c11 \
     --target=armv7em-none-eabi -mcpu=cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DRRR_REAL_FLOAT \
-    -D_DEFAULT_SOURCE -isystem /usr/lib/arm-none-eabi/include -Ifirmware -Ihal -Isim_hal -Ifirmware/emulation/qemu \
-    -Ifirmware/boards/stm32f4 -DBOARD_DESC=board_stm32f405
+    -D_DEFAULT_SOURCE -isystem /usr/lib/arm-none-eabi/include -Ifirmware -Ihal -Isim_hal -DBOARD_DESC=board_stm32f405
 # RR(x) is Q12.19 in the fixed build: a literal beyond +-4096 does not fit (converting it is
 # undefined; GCC saturates it silently). make prove found RR(1e6) in the overrun's fault value.
 # A line marked "not fixed point" is another build's.
@@ -35,7 +37,7 @@ range_check() {
                  line = substr(line, RSTART + RLENGTH)
              }
          }
-         END { exit bad }' firmware/*.c firmware/*.h
+         END { exit bad }' firmware/*/*.c firmware/*/*.h
 }
 run "RR() literals within Q12.19's range" range_check
 rm -f "$out"

@@ -9,9 +9,9 @@
 #include <string.h>
 
 #include "lcm_io.h"
-#include "link.h"
+#include "io/link.h"
 #include "rrr_command_t.h"
-#include "runtime.h"
+#include "runtime/runtime.h"
 #include "sim_lcm.h"
 
 static int m_read(void *c, hal_joints_t *j)

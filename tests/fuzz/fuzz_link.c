@@ -1,4 +1,4 @@
-/* libFuzzer target: every parser of the serial link (firmware/link.h). Any input must be
+/* libFuzzer target: every parser of the serial link (firmware/io/link.h). Any input must be
  * refused or decoded, never crash, hang or read out of bounds. */
 #include <stddef.h>
 #include <stdint.h>

@@ -2,7 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "link.h"
+#include "io/link.h"
 #include "rrr_command_t.h"
 
 static void put(const char *path, const uint8_t *p, size_t n)

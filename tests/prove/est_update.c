@@ -4,8 +4,8 @@
  * Eva must find no run-time error: no overflow, division by zero, invalid shift or
  * uninitialised read, for any value in those intervals. */
 #include "__fc_builtin.h"
-#include "estimator.h"
-#include "model.h"
+#include "estimation/estimator.h"
+#include "robot/model.h"
 
 /* any value of real_t in [lo, hi]: every Q12.19 step, or every float */
 static real_t any_real(double lo, double hi)

@@ -1,4 +1,4 @@
-/* hal_link.c - make prove: the HAL over a serial link (firmware/hal_link.c, what a board behind a
+/* hal_link.c - make prove: the HAL over a serial link (firmware/io/hal_link.c, what a board behind a
  * bench PC runs; apps/rrr_hil_board.c) in the fixed-point build, against a port whose every
  * answer is any value its contract (hal_link.h, link_port_t) allows: a read of any count of any
  * bytes up to what was asked, or a failure; a write that succeeds or fails; any time. From any
@@ -9,8 +9,8 @@
  * Eva must find no run-time error: no out-of-bounds access, overflow, invalid shift, division
  * by zero or uninitialised read, whatever the bytes and the time. */
 #include "__fc_builtin.h"
-#include "hal_link.h"
-#include "telemetry.h"
+#include "io/hal_link.h"
+#include "runtime/telemetry.h"
 
 static int port_write(void *ctx, const uint8_t *p, size_t n)
 {

@@ -48,23 +48,23 @@ run() { # name fixed|float harness "eva options" sources...
 # the whole tick, about 90 s and 80 s: every firmware source but the link's and the configuration
 # store's; in float with the special floats as values (tick.c). The fixed run goes beside the
 # others (two cores: the suite runs nothing else meanwhile), its status through wait.
-TICK=$(ls firmware/*.c | grep -v -e config_store -e hal_link -e 'firmware/link.c' -e real_fixed)
-run tick fixed tick "-eva-precision 1 -eva-split-return auto" $TICK firmware/real_fixed.c "$GEN" &
+TICK=$(ls firmware/*/*.c | grep -v -e config_store -e hal_link -e 'firmware/io/link.c' -e real_fixed)
+run tick fixed tick "-eva-precision 1 -eva-split-return auto" $TICK firmware/num/real_fixed.c "$GEN" &
 tick_pid=$!
-EST="firmware/estimator.c firmware/kinematics.c firmware/linalg.c firmware/model.c $GEN"
-run est_update fixed est_update "-eva-precision 3" $EST firmware/real_fixed.c || fail=1
+EST="firmware/estimation/estimator.c firmware/robot/kinematics.c firmware/num/linalg.c firmware/robot/model.c $GEN"
+run est_update fixed est_update "-eva-precision 3" $EST firmware/num/real_fixed.c || fail=1
 # the float build: at precision 3 Eva merges la_inv3's returns and then sees A's inverse as
 # possibly unwritten after a successful factorisation (imprecision); 4 keeps them apart
 run est_update_float float est_update "-eva-precision 4" $EST || fail=1
-run link_decode fixed link_decode "-eva-precision 3" firmware/link.c || fail=1
-run link_frame fixed link_frame "-eva-precision 3 -eva-split-return auto" firmware/link.c || fail=1
+run link_decode fixed link_decode "-eva-precision 3" firmware/io/link.c || fail=1
+run link_frame fixed link_frame "-eva-precision 3 -eva-split-return auto" firmware/io/link.c || fail=1
 # the HAL over the link: telemetry carries NaN for what is invalid, so special floats are values
-run hal_link fixed hal_link "-eva-precision 1 -eva-split-return auto -warn-special-float none" firmware/hal_link.c \
-    firmware/link.c firmware/real_fixed.c || fail=1
+run hal_link fixed hal_link "-eva-precision 1 -eva-split-return auto -warn-special-float none" firmware/io/hal_link.c \
+    firmware/io/link.c firmware/num/real_fixed.c || fail=1
 # split-return keeps each function's results apart by its return code (an error path leaves
 # outputs unwritten that a success path writes)
-run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/trajectory.c firmware/trajectory_check.c \
-    firmware/kinematics.c firmware/linalg.c firmware/real_fixed.c firmware/model.c firmware/paper.c firmware/dynamics.c "$GEN" || fail=1
+run traj fixed traj "-eva-precision 1 -eva-split-return auto" firmware/control/trajectory.c firmware/control/trajectory_check.c \
+    firmware/robot/kinematics.c firmware/num/linalg.c firmware/num/real_fixed.c firmware/robot/model.c firmware/runtime/paper.c firmware/robot/dynamics.c "$GEN" || fail=1
 run tick_float float tick "-eva-precision 1 -eva-split-return auto -warn-special-float none" $TICK "$GEN" || fail=1
 wait $tick_pid || fail=1
 exit $fail

@@ -17,9 +17,9 @@
  * there is that no such value reaches an operation whose result C leaves undefined (a float to
  * int conversion out of range) and no other run-time error. */
 #include "__fc_builtin.h"
-#include "model.h"
-#include "paper.h"
-#include "runtime.h"
+#include "robot/model.h"
+#include "runtime/paper.h"
+#include "runtime/runtime.h"
 
 #if defined(RRR_REAL_FIXED)
 /* any value of real_t: every Q12.19 step and the invalid value RR_NAN */

@@ -5,9 +5,9 @@
  * rrr_traj_set as the runtime does. tests/prove/tick.c covers the rest of the tick with the
  * targets held. Eva must find no run-time error, whatever t. */
 #include "__fc_builtin.h"
-#include "model.h"
-#include "paper.h"
-#include "trajectory.h"
+#include "robot/model.h"
+#include "runtime/paper.h"
+#include "control/trajectory.h"
 
 static void any_time(const rrr_traj_spec_t *spec)
 {

@@ -1,6 +1,6 @@
 /*
  * fixed.h - general Q-format routines, kept as a measured reference beside the tests (the tick
- * uses real_t in Q12.19, firmware/real_fixed.h; this library's explicit per-call formats and
+ * uses real_t in Q12.19, firmware/num/real_fixed.h; this library's explicit per-call formats and
  * Q4.60 CORDIC are what tests/test_fixed.c measures Q12.19's routines against).
  *
  * Storage: int32_t with an explicit number of fractional bits per quantity ("Qm.n":

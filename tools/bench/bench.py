@@ -81,12 +81,14 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
     res["board_flash_bytes"], res["board_ram_bytes"] = text + data, data + bss
     # the board image's worst-case stack from GCC's call graph (make cross writes the .ci files)
     ci = sorted(glob.glob(os.path.join(B, "cross", "obj", "firmware", "**", "*.ci"), recursive=True))
-    ci = [c for c in ci if "/emulation/" not in c]
+    # the board's image: the core, the platform and the F405's description (not the bench-link
+    # image's main.c in boards/netduinoplus2, nor another board's)
+    ci = [c for c in ci if "/boards/" not in c or "/boards/stm32f405/" in c]
     if ci:
         p = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "stack_usage.py"), "--json",
                             "--isr", "SysTick_Handler", "--isr", "USART2_IRQHandler",
-                            "--indirect", "firmware/boards/stm32f4/board_hal.c:op_",
-                            "--indirect", "firmware/laws.c:pid?_"] + ci, capture_output=True, text=True)
+                            "--indirect", "firmware/platform/stm32f4/board_hal.c:op_",
+                            "--indirect", "firmware/runtime/laws.c:pid?_"] + ci, capture_output=True, text=True)
         if p.returncode == 0:
             st = json.loads(p.stdout)
             res["board_stack_bytes"], res["board_stack_path"] = st["worst_case_bytes"], st["main_path"]
@@ -102,7 +104,7 @@ res["floor"] = {
     "pd": {"flops": 350, "sincos": 7, "sqrt": 3, "atan2": 0},
     "pid_circle": {"flops": 900, "sincos": 9, "sqrt": 6, "atan2": 6},
     "note": "estimator: 7 distinct angles (theta_i, psi_i, phi); one 3x3 factorisation shared by every solve; "
-            "flops counted by hand from firmware/kinematics.c, dynamics.c, estimator.c",
+            "flops counted by hand from firmware/robot/kinematics.c, dynamics.c, estimator.c",
 }
 for law, key in (("pd", "pd"), ("pid", "pid_circle")):
     fl = res["floor"][key]

@@ -21,21 +21,21 @@ def test_channels():
 
 
 def test_modes():
-    c = {int(v): k.lower() for k, v in re.findall(r"RRR_MODE_(\w+) = (\d+)", header("firmware/safety.h"))}
+    c = {int(v): k.lower() for k, v in re.findall(r"RRR_MODE_(\w+) = (\d+)", header("firmware/runtime/safety.h"))}
     assert c and T.MODES == c
 
 
 def test_commands():
-    c = {k.lower(): int(v) for k, v in re.findall(r"RRR_CMD_(\w+) = (\d+)", header("firmware/command.h"))}
+    c = {k.lower(): int(v) for k, v in re.findall(r"RRR_CMD_(\w+) = (\d+)", header("firmware/runtime/command.h"))}
     assert c and {k: v for k, v in T.COMMANDS.items() if k != "scenario"} == c  # scenario: rrr-sim's own
 
 
 def test_errors():
-    names = re.findall(r"^\s+RRR_(OK|E_\w+)", header("firmware/rrr_error.h"), re.M)
+    names = re.findall(r"^\s+RRR_(OK|E_\w+)", header("firmware/num/rrr_error.h"), re.M)
     c = {i: ("ok" if n == "OK" else n[len("E_"):].lower()) for i, n in enumerate(n for n in names if n != "E__COUNT")}
     assert c and T.ERRORS == c
 
 
 def test_laws():
-    assert re.search(r'\{"pd", ', header("firmware/laws.c")) and re.search(r'\{"pid", ', header("firmware/laws.c"))
+    assert re.search(r'\{"pd", ', header("firmware/runtime/laws.c")) and re.search(r'\{"pid", ', header("firmware/runtime/laws.c"))
     assert set(T.LAWS) == {"pd", "pid"}

@@ -2,6 +2,6 @@
  * on OSC_IN in bypass. The same pins as the F405 board, on the Arduino and morpho headers
  * (the README's table); USART2 is the ST-LINK's virtual COM port, so the telemetry and the
  * commands travel over the programming cable. */
-#include "board_hal.h"
+#include "platform/stm32f4/board_hal.h"
 
 const board_desc_t board_nucleo_f446re = {"nucleo_f446re", 8000000u, 1};

@@ -12,4 +12,4 @@ MEMORY
 _estack = ORIGIN(RAM) + LENGTH(RAM);
 _min_stack = 0x2000;
 
-INCLUDE firmware/boards/sections.ld
+INCLUDE firmware/platform/cortex_m/sections.ld

@@ -1,0 +1,62 @@
+#include "control/gains_sampled.h"
+
+#define MARGIN RR(2.0) /* the gain margin asked for */
+
+/* Written so that nothing small is compared against 1 (float, and Q12.19 where h^3 is below the
+ * step): the conditions are divided through by powers of h where that keeps them exact. */
+real_t rrr_pd_damping(const rrr_pd_gains_t *g, const rrr_model_t *m, int i)
+{
+    const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]);
+    return rr_div(rr_add(g->Kd[i], rrr_model_ds(m, i)), rr_mul(RR(2.0), rr_sqrt(rr_mul(g->Kp[i], M))));
+}
+
+rrr_err_t rrr_pd_check_damping(const rrr_pd_gains_t *g, const rrr_model_t *m)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (!(rrr_pd_damping(g, m, i) >= RRR_PD_ZETA_MIN))
+            return RRR_E_GAINS;
+    return RRR_OK;
+}
+
+rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h)
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]); /* joint i's smallest inertia */
+        /* with the margin (2a, 2b): a > 0, a < 2b <=> Kp h < 2 Kd, b < 2 <=> 2 Kd h < 2 M */
+        const real_t kph = rr_mul(g->Kp[i], h), kdh = rr_mul(g->Kd[i], h);
+        if (!rr_isfinite(kph) || !rr_isfinite(kdh))
+            return RRR_E_NONFINITE;
+        if (!(g->Kp[i] > RR(0.0)) || !(kph < rr_mul(RR(2.0), g->Kd[i])) || !(rr_mul(MARGIN, kdh) < rr_mul(RR(2.0), M)))
+            return RRR_E_GAINS_RATE;
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h)
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        /* a = 2 Kp h^2, b = 2 Kd h, c = 2 Ki h^3 (the margin in the 2s); u = b - a/2 + c/2 is
+         * p0 + 1, w = 2 - b - a/2. Jury: c > 0; b < 2; 0 < u < 2; and |p0^2 - 1| > |p0 p2 - p1|,
+         * which is u (2 - u) > |c - u (b + a/2 - 2)|, and for w > 0 exactly u (a - c/2) > c, or
+         * divided by 2 h^2 u: Kp - Ki h / 2 > Ki h / u (every term within Q12.19's range). */
+        const real_t kih = rr_mul(g->Ki[i], h);
+        const real_t a = rr_mul(MARGIN, rr_mul(rr_mul(g->Kp[i], h), h));
+        const real_t b = rr_mul(MARGIN, rr_mul(g->Kd[i], h));
+        const real_t c = rr_mul(MARGIN, rr_mul(rr_mul(kih, h), h));
+        const real_t ha = rr_mul(RR(0.5), a);
+        const real_t u = rr_add(rr_sub(b, ha), rr_mul(RR(0.5), c));
+        const real_t w = rr_sub(rr_sub(RR(2.0), b), ha);
+        if (!rr_isfinite(kih) || !rr_isfinite(u) || !rr_isfinite(w))
+            return RRR_E_NONFINITE;
+        if (!(g->Ki[i] > RR(0.0)) || !(b < RR(2.0)) || !(u > RR(0.0)) || !(u < RR(2.0)))
+            return RRR_E_GAINS_RATE;
+        int jury;
+        if (w > RR(0.0))
+            jury = rr_sub(g->Kp[i], rr_mul(RR(0.5), kih)) > rr_div(kih, u);
+        else
+            jury = rr_mul(u, rr_sub(RR(2.0), u)) > rr_fabs(rr_add(c, rr_mul(u, w)));
+        if (!jury)
+            return RRR_E_GAINS_RATE;
+    }
+    return RRR_OK;
+}

@@ -1,0 +1,50 @@
+/*
+ * gains_sampled.h - are the gains stable for the loop as it is sampled?
+ *
+ * The laws are designed in continuous time; the runtime computes them once a tick of h seconds
+ * and holds the voltage until the next (zero-order hold). Per joint, with the joint's error
+ * e = theta - theta_d, its rate and (PID) its integral z as the state, the sampled loop is
+ *
+ *   PD (5), joint inertia M:     M e'' = -Kp e - Kd e'          a = Kp h^2 / M, b = Kd h / M
+ *   PID (8)-(9), linearised:     e''   = -Kp e - Kd e' - Ki z   a = Kp h^2,     b = Kd h,
+ *                                                               c = Ki h^3
+ *
+ * held over the tick: e+ = e + h e' + h^2/2 v, e'+ = e' + h v, z+ = z + h e. In the scaled state
+ * (e, h e', z / h) its characteristic polynomial is exactly
+ *
+ *   PD:  l^2 + (b + a/2 - 2) l + (1 - b + a/2)
+ *   PID: l^3 + (b + a/2 - 3) l^2 + (3 - 2b + c/2) l + (b - a/2 - 1 + c/2)
+ *
+ * and the Jury criterion gives the exact conditions for every root inside the unit circle:
+ * PD: 0 < a < 2b and b < 2; PID: c > 0, b < 2, |p0| < 1 and |p0^2 - 1| > |p0 p2 - p1|.
+ * The check asks for that with a gain margin of 2 (the conditions hold for 2a, 2b, 2c), and takes
+ * for M the smallest joint inertia there is, the rotor's reflected r^2 Jm (the links only add to
+ * it): the fastest joint. The drive's own damping (back-emf) is left out, so the bound is on the
+ * safe side. With the paper's gains this leaves room to spare: the PID's b = Kd h is 0.25 at 1 kHz
+ * and 0.5 at 500 Hz against a limit of 1; the PD's Kp at 950 against about 1.2e5 at 500 Hz.
+ */
+#ifndef RRR_GAINS_SAMPLED_H
+#define RRR_GAINS_SAMPLED_H
+
+#include "control/control_pid.h"
+#include "control/control_pd.h"
+
+/* RRR_OK, or RRR_E_GAINS_RATE when a joint's sampled loop would be unstable with a gain margin of
+ * 2 at the tick period h (RRR_E_NONFINITE for NaN or an overflow). */
+rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h);
+
+/* The PD's joint loop M e'' + (Kd + D_s) e' + Kp e = 0 with M = r^2 Jm (the rotor's reflected
+ * inertia, the fastest joint), the drive's back-emf damping D_s included: its damping ratio
+ * zeta = (Kd + D_s) / (2 sqrt(Kp M)). Below RRR_PD_ZETA_MIN the paper's step rings so hard that
+ * the estimate cannot follow and the platform overshoots towards a singularity or the other
+ * solution: over 1,948 random gain pairs the stability check accepts (Kp 10 to 10^4, Kd 1 to
+ * 10^3), the step faulted in 67 of the 252 below 0.25 and in 1 of the 1,696 above it. The
+ * paper's 950/120: 2.1. */
+#define RRR_PD_ZETA_MIN RR(0.25)
+real_t rrr_pd_damping(const rrr_pd_gains_t *g, const rrr_model_t *m, int i);
+/* RRR_OK, or RRR_E_GAINS when a joint is damped below RRR_PD_ZETA_MIN (the PD law's model check,
+ * laws.c, with the sampled one). */
+rrr_err_t rrr_pd_check_damping(const rrr_pd_gains_t *g, const rrr_model_t *m);
+rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h);
+
+#endif

@@ -1,0 +1,329 @@
+#include "estimation/drive_observer.h"
+
+#include "num/linalg.h"
+
+/* ticks before d is judged after a start: the observer starts on the reading and the sensed
+ * velocity with d = 0, which is right for a robot that is where it is read and moves as sensed;
+ * two ticks let the first prediction be corrected once */
+#define SETTLE_TICKS 2u
+
+RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
+{
+    if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
+        !rr_isfinite(cfg->slow_max) || !rr_isfinite(cfg->rel) || !rr_isfinite(cfg->long_time) ||
+        !rr_isfinite(cfg->long_max))
+        return RRR_E_NONFINITE;
+    if (!(cfg->wo > RR(0.0)) || !(rr_mul(cfg->wo, h) <= RR(0.2)) || cfg->d_max < RR(0.0) ||
+        !(cfg->slow_time >= h) || cfg->slow_max < RR(0.0) || cfg->rel < RR(0.0) || !(cfg->rel < RR(1.0)) ||
+        !(cfg->long_time >= cfg->slow_time) || cfg->long_max < RR(0.0))
+        return RRR_E_CONFIG;
+    o->cfg = *cfg;
+    o->h = h;
+    const real_t wh = rr_mul(cfg->wo, h);
+    o->k1 = rr_mul(RR(3.0), wh);
+    o->k2 = rr_mul(o->k1, cfg->wo);
+    o->k3 = rr_mul(rr_mul(wh, cfg->wo), cfg->wo);
+    o->ks = rr_div(h, cfg->slow_time);
+    o->kl = rr_div(h, cfg->long_time);
+    o->kf = rr_div(wh, RR(3.0)); /* the fast envelope decays over 3 / wo, the observer's own lag */
+    o->rpc = RR(0.0);             /* an ideal reading until the caller says otherwise */
+    rrr_dobs_reset(o); /* the first update starts the observer and its settling */
+    return RRR_OK;
+}
+
+RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
+{
+    o->started = 0;
+    o->relatch = 0;
+    o->anchor_fresh = 1;
+    o->settle = SETTLE_TICKS;
+    for (int i = 0; i < RRR_NLEG; i++)
+        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->d_long[i] =
+            o->s_long[i] = RR(0.0);
+    for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
+        o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
+    for (int j = 0; j < RRR_NLEG; j++)
+        o->fb[j] = o->fn[j] = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
+        o->still_di[i] = o->still_dvm[i] = RR(0.0);
+        rrr_dobs_openloop_t *s = &o->still[i], *f = &o->drift[i];
+        s->theta = s->x = s->v = s->dv = s->uv = s->ux = s->t = RR(0.0);
+        f->theta = f->x = f->v = f->dv = f->uv = f->ux = f->t = RR(0.0);
+        o->anchor[i] = *f;
+    }
+}
+
+/* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta (eq. 4), at the
+ * observer's own velocity w: the drive's damping D_s thetadot is the model's largest velocity
+ * term, and w has no sensing lag. d holds n at the sensed thetadot; the damping is moved to w,
+ * n + D (w - thetadot) (the Coriolis terms, quadratic in small speeds, stay at thetadot). Held
+ * over the tick, the damping acts on the velocity at the tick's middle, w + a h / 2, not its
+ * start: a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration).
+ * s_i = sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|): the size of the model's terms as they reach
+ * joint i through the coupling, which a relative error of any leg's inertias, drive constants or
+ * velocity terms scales (the net a can be small while the terms are not: a drive that balances
+ * its damping; and one leg's error moves the others). */
+static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
+                             const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG],
+                             real_t s[RRR_NLEG], real_t minv[RRR_NLEG * RRR_NLEG], real_t fbo[RRR_NLEG],
+                             real_t fno[RRR_NLEG])
+{
+    /* M_theta^-1 and the terms B_s u and n written where the still mean keeps them */
+    real_t *Minv = minv, *fb = fbo, *fn = fno, det;
+    rrr_err_t err = la_inv3(d->M, Minv, &det);
+    if (err != RRR_OK) { /* no inverse to keep: the still mean integrates nothing from it */
+        for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
+            Minv[k] = RR(0.0);
+        return err;
+    }
+    real_t ab[RRR_NLEG], an[RRR_NLEG], corr[RRR_NLEG], dh[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        fb[i] = rr_mul(rrr_model_bs(m, i), u[i]);
+        fn[i] = rr_add(d->n[i], rr_mul(rrr_model_ds(m, i), rr_sub(w[i], thetadot[i])));
+    }
+    la_mat3_vec(Minv, fb, ab);
+    la_mat3_vec(Minv, fn, an);
+    const real_t h2 = rr_mul(RR(0.5), h);
+    real_t F[RRR_NLEG]; /* the size of each joint's terms, |B_s u| + |n| */
+    for (int j = 0; j < RRR_NLEG; j++)
+        F[j] = rr_add(rr_fabs(fb[j]), rr_fabs(fn[j]));
+    for (int i = 0; i < RRR_NLEG; i++) {
+        a[i] = rr_sub(ab[i], an[i]);
+        /* through the coupling: an error in leg j's terms moves joint i by Minv_ij of it */
+        s[i] = rr_dot3(rr_fabs(Minv[3 * i]), F[0], rr_fabs(Minv[3 * i + 1]), F[1], rr_fabs(Minv[3 * i + 2]), F[2]);
+        dh[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
+    }
+    la_mat3_vec(Minv, dh, corr);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        a[i] = rr_sub(a[i], corr[i]);
+        if (!rr_isfinite(a[i]) || !rr_isfinite(s[i]))
+            return RRR_E_NONFINITE;
+    }
+    return RRR_OK;
+}
+
+/* Predict the next tick: the model's acceleration (with the damping at w) held over it. */
+static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                         const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG])
+{
+    const real_t h = o->h;
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->minv, o->fb, o->fn);
+    if (err != RRR_OK)
+        return err;
+    const real_t h2 = rr_mul(RR(0.5), h);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t acc = rr_add(o->a[i], o->d[i]);
+        /* h (w + h/2 acc): h^2 / 2 alone is below Q12.19's step at 1 kHz */
+        o->th[i] = rr_add(o->th[i], rr_mul(h, rr_add(o->w[i], rr_mul(h2, acc))));
+        o->w[i] = rr_add(o->w[i], rr_mul(h, acc));
+    }
+    return RRR_OK;
+}
+
+/* The observer's velocity error to an acceleration it does not know: 0.84 u / wo at most after
+ * a step of u (its error dynamics (s + wo)^3), where d does not yet hold it. u here is the change
+ * of what the model may miss over the last 3 / wo; the factor is measured, not derived: 0.5
+ * gives no false trip in test_campaign's mismatch runs over 15 seeds, 1.0 lets a frozen counter
+ * in the first 0.1 s of a PID start cost 6 mm. */
+#define DV_LAG RR(0.5)
+#define NOISE_UNIT RR(1024.0) /* the noise estimate's unit: 2^-10 rad */
+/* the least the tests allow a reading to differ: 1e-5 rad (6 um at the platform), some steps of
+ * Q12.19 (1.9e-6) and of a float angle (2.4e-7 at 3 rad), for an ideal sensor (no counts) */
+#define READING_FLOOR RR(1e-5)
+/* The velocity's uncertainty now: the two estimates' disagreement and the observer's lag to a
+ * change of what the model may miss (its d follows a steady error; a change of the terms over
+ * the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag), with floor
+ * the unexplained acceleration the tests allow beyond the model's (d_max, or slow_max over a
+ * still period: the slow test has not tripped). */
+static real_t velocity_uncertainty(const rrr_dobs_t *o, int i, real_t thetadot, real_t floor)
+{
+    const real_t u_recent = rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), floor);
+    return rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
+}
+
+RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta,
+                                        real_t thetadot)
+{
+    s->theta = theta;
+    s->x = s->t = RR(0.0);
+    s->v = o->w[i];
+    s->uv = s->ux = RR(0.0);
+    s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
+}
+
+/* What a reading may differ from the model by: 6 sigma of its noise, sigma^2 = e2 / 6 (the
+ * second difference of three readings has 6 of their variance), and two counts. */
+static real_t reading_allowance(const rrr_dobs_t *o, int i)
+{
+    return rr_add(rr_max(rr_mul(RR(2.0), o->rpc), READING_FLOOR), rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
+}
+
+/* One tick on; 1 when the reading is further from the open loop than the model allows: u the
+ * tick's uncertainty, acc the model's acceleration over the tick that ended (what it misses is
+ * within u), reading the reading's allowance. */
+RRR_NOINLINE static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t theta, real_t acc, real_t u,
+                                      real_t reading)
+{
+    s->x = rr_add(s->x, rr_mul(h, rr_add(s->v, rr_mul(rr_mul(RR(0.5), h), acc))));
+    s->v = rr_add(s->v, rr_mul(h, acc));
+    s->t = rr_add(s->t, h);
+    /* the uncertainty integrated twice: u held over the tick, like the acceleration */
+    s->ux = rr_add(s->ux, rr_mul(h, rr_add(s->uv, rr_mul(rr_mul(RR(0.5), h), u))));
+    s->uv = rr_add(s->uv, rr_mul(h, u));
+    const real_t dev = rr_fabs(rr_sub(rr_wrap_angle(rr_sub(theta, s->theta)), s->x));
+    const real_t allowed = rr_add(rr_add(s->ux, rr_mul(s->dv, s->t)), reading);
+    return dev > allowed;
+}
+
+#define ANCHOR_TIME RR(0.1) /* [s] the anchored test's longest window: a fast start's first 0.1 s */
+#define DRIFT_TIME RR(0.025) /* [s] the drift test's window: short, so that the velocity's uncertainty dv t stays small against the half a t^2 of a missing drive */
+
+/* The still mean (drive_observer.h) of joint i, a tick further into its still period: 1 when
+ * the velocity the model cannot explain since the reading's change is beyond what the model's
+ * error (rel of its terms' signed integrals), the long test's floor and dv allow. */
+static int still_mean(rrr_dobs_t *o, int i)
+{
+    const real_t h = o->h;
+    o->still_di[i] = rr_add(o->still_di[i], rr_mul(h, o->d[i]));
+    real_t terms = RR(0.0);
+    for (int j = 0; j < RRR_NLEG; j++) {
+        const int k = 3 * i + j;
+        const real_t hm = rr_mul(h, o->minv[k]); /* each term as it reaches joint i */
+        o->still_ib[k] = rr_add(o->still_ib[k], rr_mul(hm, o->fb[j]));
+        o->still_in[k] = rr_add(o->still_in[k], rr_mul(hm, o->fn[j]));
+        terms = rr_add(terms, rr_add(rr_fabs(o->still_ib[k]), rr_fabs(o->still_in[k])));
+    }
+    if (!(o->cfg.long_max > RR(0.0)) || o->still[i].t < o->cfg.slow_time)
+        return 0;
+    const real_t allowed = rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms));
+    return rr_fabs(o->still_di[i]) > allowed;
+}
+
+/* The still and drift tests (drive_observer.h) for joint i after the correction. */
+static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
+{
+    const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max); /* this tick's uncertainty */
+    const real_t h = o->h, acc = o->a[i];
+    int bad = 0;
+    const int restart_still = theta != o->still[i].theta || o->settle > 0 || o->relatch;
+    const int restart_drift = o->settle > 0 || o->relatch || !(o->drift[i].t < DRIFT_TIME);
+    const real_t reading = restart_still && restart_drift ? RR(0.0) : reading_allowance(o, i);
+    if (restart_still) { /* the reading moved: start again */
+        openloop_start(o, &o->still[i], i, theta, thetadot);
+        o->still_di[i] = RR(0.0);
+        /* and what d carries into the period: the unexplained acceleration of the motion that just
+         * ended, which the observer removes over its settling (the mean of its (s + wo)^3
+         * response, 3 / wo) and which integrates to about |d| 3 / wo meanwhile (a move's end on
+         * a plant whose B_s is 18 % off the model tripped on it at the mean's first judgement) */
+        o->still_dvm[i] = rr_add(velocity_uncertainty(o, i, thetadot, o->cfg.slow_max),
+                                 rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo));
+        for (int j = 0; j < RRR_NLEG; j++)
+            o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
+    } else {
+        bad |= openloop_step(&o->still[i], h, theta, acc, u, reading);
+        bad |= still_mean(o, i);
+    }
+    if (restart_drift)
+        openloop_start(o, &o->drift[i], i, theta, thetadot);
+    else
+        bad |= openloop_step(&o->drift[i], h, theta, acc, u, reading);
+    /* the anchored test: the open loop goes on from the last tick whose velocity was known at
+     * least as well as it knows it now (dv then, plus the uncertainty integrated since), so that
+     * a drive that switches on from rest, whose velocity the observer then lags (dv grows with
+     * the terms' change), is judged from the rest's well-known velocity: a motor that opens or a
+     * counter that freezes in the first milliseconds of a fast start is caught by its position
+     * within the model's rel, not after the drift window's dv t. It restarts at the quietest
+ * ticks, whose reading's noise it keeps: the allowance is both readings' */
+    rrr_dobs_openloop_t *an = &o->anchor[i];
+    const real_t dv_now = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
+    if (o->anchor_fresh || o->relatch || !(dv_now > rr_add(an->dv, an->uv)) || !(an->t < ANCHOR_TIME))
+        openloop_start(o, an, i, theta, thetadot);
+    else
+        bad |= openloop_step(an, h, theta, acc, u, rr_mul(RR(2.0), reading_allowance(o, i))); /* two readings' noise: the start's is not averaged */
+    return bad;
+}
+
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                          const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
+                          const real_t u[RRR_NLEG], int *joint)
+{
+    const real_t k1 = o->k1, k2 = o->k2, k3 = o->k3, ks = o->ks, kl = o->kl;
+    rrr_err_t res = RRR_OK;
+    if (!o->started) {
+        for (int i = 0; i < RRR_NLEG; i++) {
+            o->th[i] = theta[i];
+            o->w[i] = thetadot[i];
+            o->d[i] = RR(0.0);
+            o->r1[i] = o->r2[i] = theta[i];
+            /* the anchored test from the start's velocity, the one the observer starts on */
+            openloop_start(o, &o->anchor[i], i, theta[i], thetadot[i]);
+        }
+        o->anchor_fresh = 0;
+        o->started = 1;
+        o->settle = SETTLE_TICKS;
+    } else {
+        for (int i = 0; i < RRR_NLEG; i++) { /* correct the prediction made a tick ago */
+            const real_t e = rr_wrap_angle(rr_sub(theta[i], o->th[i]));
+            o->th[i] = rr_add(o->th[i], rr_mul(k1, e));
+            o->w[i] = rr_add(o->w[i], rr_mul(k2, e));
+            o->d[i] = rr_add(o->d[i], rr_mul(k3, e));
+            o->d_slow[i] = rr_add(o->d_slow[i], rr_mul(ks, rr_sub(o->d[i], o->d_slow[i])));
+            {   /* the reading's noise: what its second difference has beyond the model's h^2 a, in
+                 * units of 2^-10 rad (a few counts squared is below Q12.19's step in radians;
+                 * clamped at 60 units, 0.06 rad, so that the square stays in range) */
+                real_t dd = rr_sub(rr_add(rr_sub(theta[i], rr_mul(RR(2.0), o->r1[i])), o->r2[i]),
+                                   rr_mul(rr_mul(o->h, o->h), o->a[i]));
+                dd = rr_mul(dd, NOISE_UNIT);
+                dd = dd > RR(60.0) ? RR(60.0) : (dd < RR(-60.0) ? RR(-60.0) : dd);
+                if (o->settle == 0)
+                    o->e2[i] = rr_add(o->e2[i], rr_mul(ks, rr_sub(rr_mul(dd, dd), o->e2[i])));
+                o->r2[i] = o->r1[i], o->r1[i] = theta[i];
+            }
+            /* o->s is still the scale of the prediction being corrected */
+            o->s_fast[i] = o->s[i] > o->s_fast[i] ? o->s[i] : rr_add(o->s_fast[i], rr_mul(o->kf, rr_sub(o->s[i], o->s_fast[i])));
+            o->s_slow[i] = rr_add(o->s_slow[i], rr_mul(ks, rr_sub(o->s[i], o->s_slow[i])));
+            o->d_long[i] = rr_add(o->d_long[i], rr_mul(kl, rr_sub(o->d[i], o->d_long[i])));
+            o->s_long[i] = rr_add(o->s_long[i], rr_mul(kl, rr_sub(o->s[i], o->s_long[i])));
+            if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
+                return RRR_E_NONFINITE;
+            if (o->cfg.d_max > RR(0.0) && off_model(o, i, theta[i], thetadot[i]) && res == RRR_OK) {
+                *joint = i;
+                res = RRR_E_DRIVE_RESIDUAL;
+            }
+            if (o->settle == 0 && res == RRR_OK &&
+                ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i]))) ||
+                 (o->cfg.slow_max > RR(0.0) &&
+                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_slow[i]))) ||
+                 (o->cfg.long_max > RR(0.0) &&
+                  rr_fabs(o->d_long[i]) > rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i]))))) {
+                *joint = i;
+                res = RRR_E_DRIVE_RESIDUAL;
+            }
+        }
+        if (o->settle > 0)
+            o->settle--;
+        o->relatch = 0;
+        o->anchor_fresh = 0;
+    }
+    rrr_err_t err = predict(o, m, d, thetadot, u);
+    return err != RRR_OK ? err : res;
+}
+
+RRR_COLD rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                        const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed)
+{
+    if (!o->started || missed == 0u)
+        return RRR_OK;
+    if (missed > RRR_DOBS_GAP_MAX) {
+        rrr_dobs_reset(o);
+        return RRR_OK;
+    }
+    o->relatch = 1; /* the open loops start again after the gap */
+    for (uint32_t k = 0; k < missed; k++) {
+        rrr_err_t err = predict(o, m, d, thetadot, u);
+        if (err != RRR_OK)
+            return err;
+    }
+    return RRR_OK;
+}

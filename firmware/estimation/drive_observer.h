@@ -1,0 +1,153 @@
+/*
+ * drive_observer.h - does each joint move as its drive makes it? A residual from the dynamics.
+ *
+ * The encoders alone cannot tell a joint that stands still from a counter that froze, nor a
+ * motor that does its work from one whose circuit opened. The model can: per joint, a
+ * third-order observer of the measured angle predicts the motion from the voltages the drive
+ * applied, through the reduced dynamics (4),
+ *     a = M_theta^-1 (B_s u - (C_theta + D_theta) thetadot - g_theta),
+ * and estimates what the model does not explain as an acceleration d:
+ *     predict  th += h w + h^2/2 (a + d),  w += h (a + d)
+ *     correct  e = theta - th;  th += 3 wo h e;  w += 3 wo^2 h e;  d += wo^3 h e
+ * (a triple pole at -wo). The model and the plant agree to 1e-11, so nominally d is the
+ * encoders' quantisation seen through the observer; a frozen counter under a driving voltage,
+ * an open motor under a voltage, a blocked or struck joint make it the acceleration the drive
+ * should have produced: d tends to -a. Three tests, each RRR_E_DRIVE_RESIDUAL on any joint:
+ *     |d|      > d_max + rel s_fast             (fast: a large torque that moves nothing)
+ *     |d_slow| > slow_max + rel s_slow          (0.1 s means of d and of s)
+ *     |d_long| > long_max + rel s_long          (1 s means: a small steady torque)
+ * And a fourth, the still test: while a reading does not change, the model's open loop from the
+ * last change (the observer's velocity and disturbance then, the model's acceleration since)
+ * says how far the joint must have moved at least,
+ *     L = |x| - U - dv t,   U = the double integral of rel s + d_max since,
+ *     dv = |w - thetadot| + 0.5 (rel |s_fast - s_slow| + d_max) / wo,
+ * (the acceleration's uncertainty over the time t, and the velocity's then: the two estimates'
+ * disagreement and the observer's lag to a recent change); L beyond two counts and six times
+ * the reading's noise (from the readings' second difference over 0.1 s, where a smooth motion
+ * leaves h^2 a and a frozen counter nothing: a noisy encoder widens the tests, it does not trip
+ * them) with the reading unchanged is a
+ * counter that froze (or a joint held): it is caught in a few ticks at any speed, however large
+ * the model's terms (where the tests on d must wait for rel s). The drift test is the same bound
+ * on |reading - (reading then + x)| over windows of 25 ms: a joint whose motion leaves what the
+ * model allows (an open motor: the drive's whole acceleration missing) is caught by its position,
+ * without the observer's lag. The still mean: while a reading does not change, the velocity the
+ * model cannot explain since the change, the integral of d, may not exceed the velocity's
+ * uncertainty then (dv, with slow_max for d_max: what d may still lag is bounded by the slow test
+ * that has not tripped, not the fast one), long_max over that time, and rel times the model's terms integrated
+ * over it with their signs, sum_j |int M_theta^-1_ij B_s,j u_j| + |int M_theta^-1_ij n_j| (from
+ * one slow_time on). A model error is a constant factor on each term (a robot's masses and drive
+ * constants do not change, and its pose hardly does while a reading is still), so its integral
+ * is within rel of the terms' signed integrals: chatter of the voltages that averages out widens
+ * nothing, unlike s. It is the long test over the still period alone: a counter
+ * that freezes at the end of a move, under the small steady voltage that then moves the joint
+ * at u / (Ke r) unseen, is not hidden by the move's large terms in the 1 s mean (which trips
+ * it only seconds later: 6 to 13 mm of drift in the gains campaign of tools/README.md).
+ * rel is the model's relative uncertainty (a real robot's inertias, torque constant and
+ * resistance are known to a few per cent; 0.25 allows a quarter), and s the size of the
+ * model's terms reaching each joint, sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|), which such an error scales (an
+ * inertia error by the net a, a drive constant's by the drive's share, a damping error by n's):
+ * s_fast is its envelope (it follows s up at once and decays over 3 / wo, the lag of d), s_slow
+ * and s_long its means. A model that is wrong by less than rel in every term never trips (the
+ * robustness table, rrr-robustness, checks +-10 %), while a torque that moves nothing (d = -a,
+ * a frozen counter; d = -M_theta^-1 B_s u, an open motor) trips once it passes the absolute
+ * threshold by rel s. No gravity, friction or load can hold a joint
+ * of this horizontal robot still against its drive: a steady torque that moves nothing is a
+ * counter that froze while its joint drifts, a motor that opened, or a joint held by something.
+ *
+ * The absolute thresholds were set at about three times the nominal peaks that
+ * tests/test_campaign.c measures and prints (both laws, ideal and encoder sensing, 500 Hz to
+ * 20 kHz, other poses, moves, circles, seeds): with the relative terms those peaks are now far
+ * below them (|d| beyond rel s_fast 0.005 to 0.07, the means' 0.01 to 0.017 and 0.001 to
+ * 0.0017 rad/s^2). What the observer cannot see: a fault while the drive does nothing costs
+ * nothing until it does; a counter that freezes while its drive asks for almost nothing, and
+ * whose joint moves less than the still test's uncertainty, drifts slowly until the means or
+ * the stale check see it (README, safety).
+ */
+#ifndef RRR_DRIVE_OBSERVER_H
+#define RRR_DRIVE_OBSERVER_H
+
+#include <stdint.h>
+
+#include "robot/dynamics.h"
+
+typedef struct {
+    real_t wo;         /* observer bandwidth [rad/s] */
+    real_t d_max;      /* the fault threshold on |d| [rad/s^2] (0: not judged, nor the still and
+                          drift tests) */
+    real_t slow_time;  /* time constant of d's slow mean [s] */
+    real_t slow_max;   /* the fault threshold on |slow mean of d| [rad/s^2] (0: not judged) */
+    real_t long_time;  /* time constant of d's long mean [s] (>= slow_time) */
+    real_t long_max;   /* the fault threshold on |long mean of d| [rad/s^2] (0: not judged) */
+    real_t rel;        /* the model's relative uncertainty: each threshold grows by rel times the
+                          size of the model's terms over its window, 0 <= rel < 1 */
+} rrr_dobs_config_t;
+
+/* One joint's model open loop since a reference (the still and drift tests): the reading then,
+ * the motion x and velocity v from (w, d) then under the model's accelerations, the velocity's
+ * uncertainty then, the largest unexplained acceleration since integrated once and twice, and
+ * the time since. */
+typedef struct {
+    real_t theta, x, v, dv, uv, ux, t;
+} rrr_dobs_openloop_t;
+
+typedef struct {
+    rrr_dobs_config_t cfg;
+    real_t h;                /* the tick [s] */
+    real_t k1, k2, k3;       /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
+    real_t ks, kl, kf;       /* the low-passes' steps: h / slow_time, h / long_time, wo h / 3 */
+    real_t th[RRR_NLEG], w[RRR_NLEG], d[RRR_NLEG];
+    real_t d_slow[RRR_NLEG]; /* d through a first-order low-pass of slow_time: the quantisation's
+                                jitter averages out, a steady torque the motion does not show stays */
+    real_t a[RRR_NLEG];  /* the model's acceleration for the tick ahead */
+    real_t s[RRR_NLEG];  /* the size of its terms, |M^-1 B_s u| + |M^-1 n| */
+    /* the motion since the reading last changed, the model's open loop (the still test) */
+    rrr_dobs_openloop_t still[RRR_NLEG];
+    /* since the same change: the integral of d, and the signed integrals of each term reaching
+       joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the still mean) */
+    real_t still_di[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG], still_in[RRR_NLEG * RRR_NLEG];
+    /* the prediction's M_theta^-1 and per-joint terms B_s,j u_j and n_j: the still mean's terms
+       are formed from them for the joints whose reading is still */
+    real_t minv[RRR_NLEG * RRR_NLEG], fb[RRR_NLEG], fn[RRR_NLEG];
+    /* the same from the start of a window of DRIFT_TIME, against the reading (the drift test) */
+    rrr_dobs_openloop_t drift[RRR_NLEG];
+    /* the same from the last tick whose velocity was known at least as well as the open loop
+       knows it now (the anchored test) */
+    rrr_dobs_openloop_t anchor[RRR_NLEG];
+    real_t rpc;          /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t e2[RRR_NLEG]; /* the readings' second difference, less the model's h^2 a, squared, through
+                            the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
+    real_t r1[RRR_NLEG], r2[RRR_NLEG]; /* the last two readings */
+    real_t s_fast[RRR_NLEG]; /* s's envelope: up at once, down over 3 / wo */
+    real_t s_slow[RRR_NLEG]; /* s through the same low-pass as d_slow */
+    real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
+    int started;
+    int relatch;         /* a gap was bridged: the still and drift tests start again */
+    int anchor_fresh;    /* the anchored test starts at the next judged tick (after a start) */
+    uint32_t settle;     /* ticks left before d is judged (after a start or a reset) */
+} rrr_dobs_t;
+
+/* wo > 0 with wo h <= 0.2; slow_time >= h; d_max, slow_max >= 0; 0 <= rel < 1. */
+rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h);
+
+/* Start again from the next reading (the observer converges within its settling time). */
+void rrr_dobs_reset(rrr_dobs_t *o);
+
+/* One tick: correct with the reading theta (the voltages u_prev applied over the tick that
+ * ended, zero when the outputs were off), then predict the next tick from this tick's state
+ * (d, the reduced model's terms at (theta, yhat) moving with (thetadot, yhat_dot):
+ * rrr_dyn_terms) and the voltages u being written now.
+ * RRR_E_DRIVE_RESIDUAL with *joint (0..2) on any of the three tests above. */
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                          const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
+                          const real_t u[RRR_NLEG], int *joint);
+
+/* The loop missed `missed` tick boundaries after this tick's update; the HAL held the voltages u
+ * over them. The prediction goes on across them tick by tick, from the same model terms d (the
+ * pose moves little in a few ticks) with the damping at the observer's own velocity, so the next
+ * update corrects a prediction for the time that really passed. missed <= RRR_DOBS_GAP_MAX, else
+ * the observer starts again (a gap too long to predict across). */
+#define RRR_DOBS_GAP_MAX 1000u
+rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
+                        const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed);
+
+#endif

@@ -1,0 +1,62 @@
+/*
+ * config_store.h - the configuration a board keeps across power cycles: gains, the estimator's
+ * K, the home counts and the limits, as a versioned record with a CRC in two flash sectors
+ * written in turn. A save erases and writes the sector that does not hold the newest good
+ * record, so a power cut at any moment of a save leaves that record intact; a load takes the
+ * newest good one. Portable: the flash is three operations the board gives.
+ *
+ * Record (little endian, 124 bytes; every real as an IEEE float32):
+ *   0  4  magic "RRRC"          8  4  seq (+1 per save)
+ *   4  2  version (1)          12 108 payload: pd Kp[3] Kd[3], pid Kp[3] Kd[3] Ki[3], K[6],
+ *   6  2  payload length (108)         u_max, speed_fault, track_err_max, home_counts[3] (int32)
+ *   120 4 CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF) of bytes 0..119
+ */
+#ifndef RRR_CONFIG_STORE_H
+#define RRR_CONFIG_STORE_H
+
+#include <stdint.h>
+
+#include "runtime/runtime.h"
+
+#define RRR_STORE_VERSION 1u
+#define RRR_STORE_BYTES 124u
+
+/* What persists. */
+typedef struct {
+    rrr_pd_gains_t pd;
+    rrr_pid_gains_t pid;
+    real_t K[RRR_NY];
+    real_t u_max, speed_fault, track_err_max;
+    int32_t home_counts[RRR_NLEG];
+} rrr_stored_t;
+
+/* Two sectors of flash: erase one to 0xFF, program bytes into an erased one, read one. Each
+ * returns 0 or -1 (the save then fails, the other sector untouched). */
+typedef struct {
+    void *ctx;
+    int (*erase)(void *ctx, int sector);
+    int (*program)(void *ctx, int sector, uint32_t offset, const uint8_t *p, uint32_t n);
+    const uint8_t *(*read)(void *ctx, int sector);
+} rrr_flash_t;
+
+typedef enum {
+    RRR_STORE_OK = 0,  /* a good record was loaded */
+    RRR_STORE_EMPTY,   /* both sectors erased: a new board, the defaults */
+    RRR_STORE_CORRUPT, /* no good record, one at least damaged (bad CRC, magic, length): the defaults */
+    RRR_STORE_UNKNOWN, /* no good record, one of another version: the defaults */
+} rrr_store_status_t;
+
+/* The newest good record into *out (and its seq); on anything but RRR_STORE_OK *out is left. */
+rrr_store_status_t rrr_store_load(const rrr_flash_t *f, rrr_stored_t *out, uint32_t *seq);
+
+/* Write *in as the next record, into the sector that does not hold the newest good one. */
+rrr_err_t rrr_store_save(const rrr_flash_t *f, const rrr_stored_t *in);
+
+/* Between a runtime configuration (and the board's home counts) and what persists. */
+void rrr_store_from_config(const rrr_config_t *c, const int32_t home_counts[RRR_NLEG], rrr_stored_t *s);
+void rrr_store_to_config(const rrr_stored_t *s, rrr_config_t *c, int32_t home_counts[RRR_NLEG]);
+
+/* CRC-32 (IEEE 802.3) of n bytes, bit by bit (no table: 124 bytes at boot and at a save). */
+uint32_t rrr_crc32(const uint8_t *p, uint32_t n);
+
+#endif

@@ -1,0 +1,35 @@
+#include "num/rrr_error.h"
+
+const char *rrr_strerror(rrr_err_t err)
+{
+    switch (err) {
+    case RRR_OK: return "ok";
+    case RRR_E_ARG: return "argument out of range";
+    case RRR_E_NONFINITE: return "NaN or infinity";
+    case RRR_E_SINGULAR: return "singular matrix";
+    case RRR_E_ILL_COND: return "matrix too badly conditioned";
+    case RRR_E_UNREACHABLE: return "pose unreachable by the legs";
+    case RRR_E_NEAR_SINGULAR: return "pose too close to a singularity";
+    case RRR_E_NO_CONVERGENCE: return "iteration did not converge";
+    case RRR_E_ASSEMBLY: return "solution in another assembly mode";
+    case RRR_E_GAINS: return "gains violate their conditions";
+    case RRR_E_CONFIG: return "configuration value out of range";
+    case RRR_E_HAL: return "HAL operation failed";
+    case RRR_E_OVERRUN: return "tick overrun (deadline missed)";
+    case RRR_E_ENCODER: return "implausible encoder reading";
+    case RRR_E_RESIDUAL: return "constraint residual too large (estimator lost)";
+    case RRR_E_STATE: return "not allowed in the current mode";
+    case RRR_E_SPEED: return "joint speed beyond its limit";
+    case RRR_E_TRACKING: return "tracking error beyond its limit";
+    case RRR_E_WATCHDOG: return "watchdog cut the outputs";
+    case RRR_E_SATURATION: return "voltage saturated for too long";
+    case RRR_E_HEARTBEAT: return "command heartbeat lost";
+    case RRR_E_GAINS_RATE: return "gains too high for the tick rate (sampled loop unstable with a gain margin of 2)";
+    case RRR_E_DRIVE: return "motion needs more than the drive gives (joint speed or voltage, with margin)";
+    case RRR_E_DRIVE_RESIDUAL: return "joint does not move as its drive makes it (frozen counter, open motor)";
+    case RRR_E_RESET: return "the board restarted other than at power-on (watchdog, brown-out, reset pin)";
+    case RRR_E_BRANCH: return "platform on another solution of the joint angles (working mode)";
+    case RRR_E__COUNT: break;
+    }
+    return "unknown error";
+}

@@ -1,0 +1,101 @@
+/*
+ * main.c - the control loop on an STM32F4 board (BOARD_DESC: the board's description, from its
+ * board.mk). The robot is homed at the
+ * paper's start pose; the loop boots disarmed (IDLE) and waits for a host: commands arrive
+ * as COMMAND frames on USART2 RX and are answered with ACK frames (firmware/io/link.h).
+ * board_main is the whole program: the target's reset handler reaches it through main
+ * (crt_init.h), and the register simulation (RRR_BOARD_SIM: rrr-board-sim, test_board_sim)
+ * calls it as it is and ends it from the idle point (regsim_exit).
+ */
+#if defined(RRR_REAL_FIXED)
+#error "the STM32F4 boards build with REAL=float or double (the fixed-point target is sim_hal/mcu/mps2_an385)"
+#endif
+#include "platform/stm32f4/board_hal.h"
+#include "runtime/runtime.h"
+
+static board_t board;
+static rrr_runtime_t rt;
+const struct rrr_runtime *const board_runtime = &rt;
+const real_t board_home_pose[3] = {RR(0.36), RR(0.38), RR(0.2)};
+#if defined(RRR_BOARD_SIM)
+const board_desc_t *board_sim_desc = &BOARD_DESC; /* the simulated hardware's (rrr-board-sim --board) */
+#define THE_BOARD (*board_sim_desc)
+#else
+#define THE_BOARD BOARD_DESC /* the image's board */
+#endif
+
+void SysTick_Handler(void) { board_systick_isr(&board); }
+/* The board's own commands (the configuration in flash, IDLE only), then the runtime's. */
+static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
+{
+    if (cmd->type != RRR_CMD_SAVE && cmd->type != RRR_CMD_DEFAULTS)
+        return rrr_runtime_command(r, cmd);
+    if (rt.safety.mode != RRR_MODE_IDLE)
+        return RRR_E_STATE;
+    rrr_config_t c = rt.cfg;
+    if (cmd->type == RRR_CMD_DEFAULTS) { /* the gains now; K and the limits at the next boot */
+        rrr_config_default(&c);
+        const rrr_err_t e = rrr_runtime_set_gains(&rt, rt.cfg.law, &c.pd, &c.pid);
+        if (e != RRR_OK)
+            return e;
+    }
+    rrr_stored_t st;
+    rrr_store_from_config(&c, board.cfg.home_counts, &st);
+    const rrr_flash_t fl = board_flash();
+    return rrr_store_save(&fl, &st);
+}
+void USART2_IRQHandler(void) { board_usart2_isr(&board); }
+
+void board_main(void)
+{
+    board_pins_safe(); /* before anything else: the bridges held off */
+    const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
+    const real_t *const home = board_home_pose;
+    rrr_ik_t ik;
+    if (rrr_kin_ik(m, home, 0, 0, &ik) != RRR_OK)
+        board_fault_stop();
+    board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u};
+    for (int i = 0; i < 3; i++) { /* homing put the counters at theta = home: count 0 is the count */
+        const real_t c = ik.theta[i] * (real_t)rrr_built_counts_per_rev / RR(6.28318530717958647692);
+        int32_t n = (int32_t)c; /* interval theta = home lies in, floor(c): a reading then errs by */
+        if ((real_t)n > c)      /* half a count at most (truncated, a joint homed at a negative */
+            n--;                /* angle read up to 1.5 counts off) */
+        bc.home_counts[i] = -n;
+    }
+    /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
+    rrr_config_t cfg;
+    rrr_config_default(&cfg);
+    rrr_stored_t st;
+    const rrr_flash_t fl = board_flash();
+    rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
+    if (stored == RRR_STORE_OK)
+        rrr_store_to_config(&st, &cfg, bc.home_counts);
+    if (board_init(&board, &THE_BOARD, &bc) != 0)
+        board_fault_stop(); /* no clock: the outputs stay off */
+    rrr_hal_t hal = board_hal_bind(&board);
+    const real_t yhat0[6] = {ik.beta[0], ik.beta[1], ik.beta[2], home[0], home[1], home[2]};
+    if (stored == RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) {
+        rrr_config_default(&cfg); /* a record the checks refuse: the defaults, and it is said */
+        stored = RRR_STORE_CORRUPT;
+    }
+    if ((stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) ||
+        rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK)
+        board_fault_stop();
+    /* Boot disarmed: IDLE, the outputs off, until a host sends ARM. After a restart other than
+     * at power-on (the watchdog, a brown-out, the reset pin) the fault is latched with the reset
+     * flags, and a stored configuration that is damaged or of another version (the defaults
+     * run instead) latches RRR_E_CONFIG with its reason (rrr_store_status_t): the host sees why
+     * and must CLEAR before it can arm. */
+    if (!(board.reset_flags & BOARD_RESET_POWER_ON))
+        rrr_runtime_trip(&rt, RRR_E_RESET, rr_from_int((long)(board.reset_flags >> 24)));
+    else if (stored == RRR_STORE_CORRUPT || stored == RRR_STORE_UNKNOWN)
+        rrr_runtime_trip(&rt, RRR_E_CONFIG, rr_from_int((long)stored));
+    for (;;) {
+        (void)rrr_runtime_step(&rt);
+        board_commands(&board, &rt, apply); /* at the tick boundary */
+    }
+}
+
+#if !defined(RRR_BOARD_SIM)
+int main(void) { board_main(); } /* the reset handler's (crt_init.h) */
+#endif

@@ -1,0 +1,85 @@
+/* probe.c - the hold probe (probe.h). */
+#include "runtime/probe.h"
+
+#if defined(RRR_REAL_FIXED)
+#define HZ_MAX RR(4000.0) /* the runtime's highest rate (runtime.h, RRR_TICK_HZ_MAX) */
+#else
+#define HZ_MAX RR(20000.0) /* not fixed point */
+#endif
+/* seconds in [0, 3600] at a rate in [0, HZ_MAX], as the configuration's checks accept them, in
+ * ticks; outside those (never so called) the nearest end, so that the count stays a count */
+static uint32_t ticks(real_t seconds, real_t hz)
+{
+    const real_t s = seconds >= RR(0.0) ? (seconds <= RR(3600.0) ? seconds : RR(3600.0)) : RR(0.0);
+    const real_t f = hz >= RR(0.0) ? (hz <= HZ_MAX ? hz : HZ_MAX) : RR(0.0);
+    return (uint32_t)rr_mul_to_count(s, f);
+}
+
+RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz)
+{
+    p->after = ticks(after, hz);
+    p->ramp = ticks(PROBE_RAMP, hz);
+    p->ramp = p->ramp > 0u ? p->ramp : 1u;
+    p->deadline = ticks(rr_add(rr_add(PROBE_RAMP, PROBE_MARGIN), rr_mul(RR(2.0), tau)), hz);
+    for (int i = 0; i < RRR_NLEG; i++)
+        p->sign[i] = 1;
+    rrr_probe_reset(p);
+}
+
+void rrr_probe_reset(rrr_probe_t *p)
+{
+    p->started = 0;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        p->wait[i] = p->t[i] = p->k[i] = 0u;
+        p->back[i] = 0u;
+        p->offset[i] = p->last[i] = RR(0.0);
+    }
+}
+
+rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_t n, real_t rpc,
+                           real_t theta_d[RRR_NLEG], int *joint)
+{
+    const real_t amp = rr_mul(PROBE_COUNTS, rpc > RR(0.0) ? rpc : PROBE_IDEAL_RPC);
+    rrr_err_t res = RRR_OK;
+    const int started = p->started;
+    p->started = 1;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const int changed = !started || theta[i] != p->last[i];
+        p->last[i] = theta[i];
+        if (changed) {
+            p->wait[i] = 0u;
+            if (p->t[i] > 0u)
+                p->back[i] = 1u;
+        } else {
+            p->wait[i] += n;
+        }
+        if (p->t[i] == 0u && p->wait[i] >= p->after && p->after > 0u) { /* a probe starts */
+            p->t[i] = 1u;
+            p->back[i] = 0u;
+            p->sign[i] = (int8_t)-p->sign[i];
+        } else if (p->t[i] > 0u) {
+            p->t[i] += n;
+        }
+        if (p->t[i] == 0u)
+            continue;
+        /* out over the ramp, held, and back at the same rate once the reading has moved; the
+         * offset from the ramp's position in ticks (a step of amp / ramp a tick is below Q12.19's
+         * resolution at 4 kHz, and would add up to nothing) */
+        if (p->back[i])
+            p->k[i] = p->k[i] > n ? p->k[i] - n : 0u;
+        else
+            p->k[i] = p->ramp - p->k[i] > n ? p->k[i] + n : p->ramp;
+        if (p->back[i] && p->k[i] == 0u) { /* back at zero: the probe is over */
+            p->t[i] = 0u;
+            p->back[i] = 0u;
+        }
+        const real_t mag = rr_mul(amp, rr_ratio((int32_t)p->k[i], rr_from_int((long)p->ramp)));
+        p->offset[i] = p->sign[i] > 0 ? mag : rr_neg(mag);
+        if (!p->back[i] && p->t[i] > p->deadline && res == RRR_OK) {
+            *joint = i;
+            res = RRR_E_ENCODER; /* driven to move, the reading never did */
+        }
+        theta_d[i] = rr_add(theta_d[i], p->offset[i]);
+    }
+    return res;
+}

@@ -1,0 +1,68 @@
+/*
+ * probe.h - the hold probe: a joint held with an unchanged reading must follow a small move.
+ *
+ * While the robot holds a pose, a counter that froze reads exactly what a joint at rest reads:
+ * the law sees no error, drives almost nothing, and the joint drifts unseen under the others'
+ * coupling (about 1 mm/s, without bound; the drive observer, drive_observer.h, cannot see a
+ * motion its model does not ask for). The encoders alone close it: a joint driven for
+ * probe_after (0.2 s) with an unchanged reading gets a probe: its target moves by up to
+ * PROBE_COUNTS counts, ramped over PROBE_RAMP, in the direction opposite to its last probe. A
+ * healthy joint follows, and its reading changes within the closed loop's settling (the law's
+ * time constant tau, laws.h); then the probe returns to zero at the same rate. "Changed" is the
+ * reading's value (a count, or an ideal sensor's angle, which a joint at rest still moves by its
+ * last digits). A reading that does not change within PROBE_RAMP + 2 tau + PROBE_MARGIN of the
+ * probe's start is a frozen counter or a stuck joint: RRR_E_ENCODER with the joint's number.
+ * The ramp is slow (4 counts in 0.1 s: 2.5 mrad/s, a lag of 2.5e-5 rad in an estimator of
+ * K = 100): the estimate's error at rest in the PD scenario, the encoders' quantisation where
+ * the joints rest (up to 1.6e-4 before the probe too), has an RMS over the last second of
+ * 7.5e-5 in fixed point (4.6e-5 without the probe). In fixed point the offset comes from the
+ * ramp's position in ticks: 4 counts / 400 ticks at 4 kHz is below Q12.19's step.
+ *
+ * What the hold gives for it: its target moves by at most PROBE_COUNTS counts (4 counts of the
+ * paper's 100,000-count encoder: 0.25 mrad, about 0.05 mm at the platform), once per still
+ * period of probe_after or more, at most every 0.4 s on a joint that rests exactly; a joint
+ * whose reading changes on its own (a motion, a dither of one count) is never probed. With the
+ * still and drift tests it sits this way: they judge the motion the drive asks for, the probe
+ * makes the drive ask for some. The probe's motion is part of the target, so the tracking and
+ * branch checks see it as the law does.
+ */
+#ifndef RRR_PROBE_H
+#define RRR_PROBE_H
+
+#include <stdint.h>
+
+#include "robot/model.h"
+#include "num/rrr_error.h"
+
+#define PROBE_RAMP RR(0.1)     /* [s] the probe's ramp, out and back */
+#define PROBE_MARGIN RR(0.03)  /* [s] beyond the ramp and 2 tau */
+#define PROBE_COUNTS RR(4.0)   /* the probe's amplitude in counts of the reading */
+#define PROBE_IDEAL_RPC RR(6.283185307179586e-05) /* a reading without counts: 100,000 a turn */
+
+typedef struct {
+    uint32_t after, ramp, deadline; /* in ticks (rrr_probe_init); after 0: no probe */
+    int started;              /* last[] holds the previous reading */
+    real_t last[RRR_NLEG];    /* the previous reading [rad] */
+    uint32_t wait[RRR_NLEG];  /* ticks driven since the reading last changed */
+    uint32_t t[RRR_NLEG];     /* ticks since the probe started (0: none) */
+    uint8_t back[RRR_NLEG];   /* the reading changed: the probe returns */
+    uint32_t k[RRR_NLEG];     /* the ramp's position, 0 .. ramp ticks */
+    int8_t sign[RRR_NLEG];    /* the direction of the last probe */
+    real_t offset[RRR_NLEG];  /* the target's offset now [rad] */
+} rrr_probe_t;
+
+/* after [s]: driven this long with an unchanged reading before a probe (0: never; the
+ * configuration's probe_after, 0.2 s by default); tau [s]: the law's slowest time constant of
+ * the joint error (laws.h); hz the tick rate. */
+void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz);
+
+/* No probe; the still periods start again (ARM, a new motion, a fault). */
+void rrr_probe_reset(rrr_probe_t *p);
+
+/* One driving tick that covered n ticks: theta the readings, rpc their resolution [rad] (0 for
+ * an ideal one). Moves theta_d by the probes; RRR_E_ENCODER with *joint (0..2) when a probed
+ * reading did not follow in time. */
+rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_t n, real_t rpc,
+                           real_t theta_d[RRR_NLEG], int *joint);
+
+#endif

@@ -1,0 +1,278 @@
+/* runtime.c - init and the tick (runtime.h); the other modules: runtime_internal.h. */
+#include "runtime/runtime_internal.h"
+
+/* one count of legs: the model's and the HAL contract's */
+_Static_assert(RRR_NLEG == HAL_NJOINT, "the HAL reads one joint per leg");
+
+RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal)
+{
+    if (!hal->read_joints || !hal->write_voltages || !hal->disable_outputs || !hal->time_ns || !hal->wait_tick ||
+        !hal->watchdog_kick)
+        return RRR_E_ARG;
+    rrr_err_t err = rrr_config_check(cfg);
+    if (err == RRR_OK)
+        err = rrr_rt_check_sampled(m, cfg);
+    if (err != RRR_OK)
+        return err;
+    rt->m = m;
+    rt->hal = *hal;
+    rt->cfg = *cfg;
+    rt->h = rr_div(RR(1.0), cfg->tick_hz);
+    rt->period_ns = (uint32_t)rr_count_over(1000000000ul, cfg->tick_hz);
+    rt->stale_ticks = rrr_rt_to_ticks(cfg, cfg->stale_time);
+    rt->sat_max_ticks = rrr_rt_to_ticks(cfg, cfg->sat_max_time);
+    rt->heartbeat_ticks = rrr_rt_to_ticks(cfg, cfg->heartbeat_time);
+    rt->pd.g = cfg->pd;
+    rt->pid.g = cfg->pid;
+    rt->est_kmin = cfg->est.K[0];
+    for (int k = 1; k < RRR_NY; k++)
+        rt->est_kmin = rr_min(rt->est_kmin, cfg->est.K[k]);
+    rrr_rt_derive_law(rt);
+    rrr_pid_reset(&rt->pid);
+    rrr_safety_init(&rt->safety);
+    rt->tick = rt->seq = rt->traj_tick0 = 0;
+    rt->est_valid = rt->good_valid = rt->sensed_ok = rt->dyn_valid = 0;
+    rt->health = RRR_OK;
+    rt->worst_ns = rt->overruns = rt->limit_ticks = rt->ticks_skipped = 0;
+    rt->sat_run = rt->since_command = rt->gap = 0;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        rt->track_run[i] = rt->stale_run[i] = 0;
+        rt->track_ref[i] = RR(0.0);
+    }
+    rt->fault_value = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
+    rt->hal.disable_outputs(rt->hal.ctx);
+    rt->cfg.sense.accel_max = rrr_rt_drive_accel_max(m, cfg);
+    if ((err = rrr_dobs_init(&rt->dobs, &cfg->dobs, rt->h)) != RRR_OK)
+        return err;
+    return rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h);
+}
+
+/* The time since the present trajectory began [s]: tick count over the rate (no
+ * accumulated rounding of h). */
+real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt)
+{
+    return rr_ratio((int32_t)(rt->tick - rt->traj_tick0), rt->cfg.tick_hz); /* to 2^31 ticks: 24 days at 1 kHz */
+}
+
+/* ---- the stages of a tick ------------------------------------------------ */
+
+static rrr_err_t read_and_sense(rrr_runtime_t *rt)
+{
+    hal_joints_t j;
+    if (rt->hal.read_joints(rt->hal.ctx, &j) < 0)
+        return RRR_E_HAL;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        rt->frame.theta[i] = j.theta[i];
+        rt->frame.hal_thetadot[i] = j.thetadot[i];
+        rt->frame.counts[i] = j.counts[i];
+    }
+    rt->frame.has_velocity = (uint8_t)(j.has_velocity != 0);
+    rt->frame.rad_per_count = j.rad_per_count;
+    rrr_err_t err = rrr_sense_update(&rt->sense, &j, rt->h, rt->theta, rt->thetadot);
+    rt->fault_value = rt->sense.jump;
+    return err;
+}
+
+/* u = tau / B_s (R^T B_s = B_s on the active joints), then the voltage limit. */
+static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], int limited[RRR_NLEG])
+{
+    const real_t umax = rt->cfg.u_max, umin = rr_neg(umax); /* u_max > 0 (rrr_config_check) */
+    for (int i = 0; i < RRR_NLEG; i++) {
+        real_t u = rr_div(tau[i], rrr_model_bs(rt->m, i)); /* rounded once: a product with 1/B_s rounds twice */
+        if (!rr_isfinite(u)) {
+            rt->fault_value = rr_from_int(i);
+            return RRR_E_NONFINITE;
+        }
+        limited[i] = u > umax || u < umin;
+        rt->u[i] = u > umax ? umax : (u < umin ? umin : u);
+        if (limited[i])
+            rt->frame.limits |= RRR_LIMIT_VOLTAGE;
+    }
+    return RRR_OK;
+}
+
+static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
+{
+    int r = rt->hal.write_voltages(rt->hal.ctx, rt->u);
+    if (r == HAL_E_WATCHDOG)
+        return RRR_E_WATCHDOG; /* the voltages were not held: the outputs went off by themselves */
+    if (r < 0)
+        return RRR_E_HAL;
+    if (rt->hal.applied_voltages) /* what the motors received: the observer and the frame use it */
+        rt->hal.applied_voltages(rt->hal.ctx, rt->u);
+    if (r > 0) {
+        rt->frame.limits |= RRR_LIMIT_SINK;
+        for (int i = 0; i < RRR_NLEG; i++)
+            limited[i] = 1;
+    }
+    return RRR_OK;
+}
+
+static void emit_telemetry(rrr_runtime_t *rt, real_t t, const real_t x_d[RRR_NLEG], const rrr_ik_t *target)
+{
+    rrr_telemetry_frame_t *f = &rt->frame;
+    f->seq = rt->seq++;
+    f->tick = rt->tick;
+    f->t = t;
+    f->mode = (uint8_t)rt->safety.mode;
+    f->fault = (uint8_t)rt->safety.fault;
+    f->fault_value = rt->safety.fault_value;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        f->thetadot[i] = rt->thetadot[i];
+        f->theta_d[i] = target->theta[i];
+        f->thetadot_d[i] = target->thetadot[i];
+        f->thetaddot_d[i] = target->thetaddot[i];
+        f->x_d[i] = x_d[i];
+        f->u[i] = rt->u[i];
+    }
+    for (int k = 0; k < RRR_NY; k++) {
+        f->yhat[k] = rt->est.yhat[k];
+        f->yhat_dot[k] = rt->est.yhat_dot[k];
+        f->phi_res[k] = rt->est.phi[k];
+    }
+    if (rt->hal.telemetry)
+        rt->hal.telemetry(rt->hal.ctx, f);
+}
+
+/* ---- the tick -------------------------------------------------------------- */
+
+void rrr_runtime_tick(rrr_runtime_t *rt)
+{
+    const uint64_t t0 = rt->hal.time_ns(rt->hal.ctx);
+    const rrr_law_ops_t *law = rrr_law_ops(rt->cfg.law);
+    rt->hal.watchdog_kick(rt->hal.ctx);
+    rt->frame.limits = 0;
+    rt->dyn_valid = 0;
+    real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, u_prev[RRR_NLEG];
+    rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+    for (int i = 0; i < RRR_NLEG; i++)
+        u_prev[i] = rt->u[i];
+
+    rrr_err_t err = read_and_sense(rt);
+    rt->sensed_ok = err == RRR_OK;
+    const uint64_t t1 = rt->hal.time_ns(rt->hal.ctx);
+    if (err == RRR_OK && rt->est_valid)
+        err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
+    if (err == RRR_OK && rt->est_valid && (err = rrr_kin_mode(rt->m, &rt->est.ev)) != RRR_OK)
+        rt->fault_value = rt->est.ev.det; /* the estimate left the robot's branch */
+    if (err == RRR_OK && rt->est_valid && rt->est.residual <= rt->cfg.residual_max) {
+        rt->good_valid = 1; /* where a CLEAR re-establishes the estimate from */
+        for (int k = 0; k < RRR_NY; k++)
+            rt->y_good[k] = rt->est.yhat[k];
+        for (int i = 0; i < RRR_NLEG; i++)
+            rt->theta_good[i] = rt->theta[i];
+    }
+    const uint64_t t2 = rt->hal.time_ns(rt->hal.ctx);
+    uint64_t t3 = t2, t4 = t2;
+    const real_t t = rrr_rt_trajectory_time(rt); /* the trajectory stage's, and the frame's */
+    rt->health = err;
+    if (rrr_safety_driving(&rt->safety)) {
+        /* the law writes tau; zeroed, as x_d and target are: make prove's Eva merges the paths
+         * where the law ran with those where it did not, and must still see it defined */
+        real_t tau[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+        int limited[RRR_NLEG] = {0, 0, 0};
+        if (err == RRR_OK)
+            err = rrr_rt_speeds(rt);
+        if (err == RRR_OK)
+            err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
+        if (err == RRR_OK)
+            err = rrr_rt_probe(rt, &target); /* a joint held still must follow a small move */
+        t3 = rt->hal.time_ns(rt->hal.ctx);
+        if (err == RRR_OK)
+            law->update(rt, &target, tau); /* (5) or (8)-(9) */
+        t4 = rt->hal.time_ns(rt->hal.ctx);
+        if (err == RRR_OK)
+            err = voltage_limits(rt, tau, limited);
+        if (err == RRR_OK)
+            err = rrr_rt_plausibility(rt, &target, x_d, u_prev);
+        if (err == RRR_OK)
+            err = write_outputs(rt, limited);
+        if (err == RRR_OK) {
+            if (law->integrate(rt, limited))
+                rt->frame.limits |= RRR_LIMIT_ANTIWINDUP;
+            if (rt->frame.limits)
+                rt->limit_ticks++;
+        } else {
+            rrr_rt_fault(rt, err);
+        }
+    } else {
+        rrr_rt_outputs_off(rt);
+    }
+    rrr_rt_supervise(rt); /* does each joint move as its drive makes it? */
+    /* compute time through the HAL clock: the deadline covers read to write */
+    const uint64_t dt = rt->hal.time_ns(rt->hal.ctx) - t0;
+    rt->stage_ns[0] = (uint32_t)(t1 - t0); /* read and sense */
+    rt->stage_ns[1] = (uint32_t)(t2 - t1); /* estimator (23) */
+    rt->stage_ns[2] = (uint32_t)(t3 - t2); /* trajectory and inverse kinematics */
+    rt->stage_ns[3] = (uint32_t)(t4 - t3); /* control law */
+    rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
+    if (rt->frame.compute_ns > rt->worst_ns)
+        rt->worst_ns = rt->frame.compute_ns;
+    /* a tick longer than the period has missed the boundary after it: as many as missed_max
+     * allows (a host's scheduling, --missed-max) is the gap the boundary then bridges */
+    if (rt->cfg.check_compute_time && dt > (uint64_t)rt->period_ns * (rt->cfg.missed_max + 1u) &&
+        rrr_safety_driving(&rt->safety)) {
+        rt->overruns++;
+        rt->fault_value = rr_from_ratio((long long)(rt->frame.compute_ns / 1000u), 1000000); /* [s], to the us */
+        rrr_rt_fault(rt, RRR_E_OVERRUN);
+    }
+    emit_telemetry(rt, t, x_d, &target); /* the estimate this tick used, before its update */
+    if (rt->est_valid && rt->health == RRR_OK)
+        rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
+    rt->gap = 0;
+    rt->tick++;
+}
+
+const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt)
+{
+    if (!rt->dyn_valid) {
+        rrr_dyn_terms(rt->m, &rt->est.ev, rt->thetadot, rt->est.yhat_dot, &rt->dyn);
+        rt->dyn_valid = 1;
+    }
+    return &rt->dyn;
+}
+
+/* Skipped boundaries are time that passed with the voltages held: the sensing, the estimate
+ * and the drive observer move across it, so that the next tick judges the motion of the time
+ * that really passed (not of one tick), and the runtime's counters of time count it. */
+RRR_COLD static void bridge_gap(rrr_runtime_t *rt, uint32_t missed)
+{
+    rt->gap = missed;
+    rrr_sense_skip(&rt->sense, missed);
+    if (missed > RRR_SENSE_GAP_MAX) /* too long to predict across: the sensing starts again */
+        return;
+    if (rt->est_valid && rt->health == RRR_OK) /* (23) integrated on to the tick that comes */
+        rrr_est_advance(&rt->est, rr_mul(rt->h, rr_from_int((long)missed)));
+    if (rt->dobs.started) {
+        rrr_err_t err = rrr_dobs_skip(&rt->dobs, rt->m, rrr_rt_dyn(rt), rt->thetadot, rt->u, missed);
+        if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
+            rt->fault_value = RR(0.0);
+            rrr_rt_fault_at(rt, err, rt->tick - 1u);
+        }
+    }
+}
+
+rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
+{
+    if (missed > 0) { /* counted in every mode; a fault only while driving */
+        rt->overruns++;
+        bridge_gap(rt, (uint32_t)missed); /* with the voltages that were held over the gap */
+    }
+    if (rrr_safety_driving(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
+        rt->fault_value = rr_from_int(missed);
+        rrr_rt_fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
+    }
+    if (missed > 0) { /* skipped, never caught up: the clock follows the tick source */
+        rt->tick += (uint32_t)missed;
+        rt->ticks_skipped += (uint32_t)missed;
+    }
+    return rt->safety.fault;
+}
+
+rrr_err_t rrr_runtime_step(rrr_runtime_t *rt)
+{
+    rrr_runtime_tick(rt);
+    return rrr_runtime_boundary(rt, rt->hal.wait_tick(rt->hal.ctx));
+}

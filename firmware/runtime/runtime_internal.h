@@ -1,0 +1,40 @@
+/*
+ * runtime_internal.h - what the runtime's modules share, and nothing outside them uses.
+ *
+ * The runtime is four modules around one state (rrr_runtime_t, runtime.h):
+ *   runtime_config.c   defaults, checks, and the values derived from a configuration;
+ *   runtime_command.c  commands and scripted starts: every motion checked before it is begun;
+ *   supervision.c      the fault checks, their counters, and the one "outputs off";
+ *   runtime.c          init and the tick, a list of stages.
+ * The control laws sit behind a table (laws.h).
+ */
+#ifndef RRR_RUNTIME_INTERNAL_H
+#define RRR_RUNTIME_INTERNAL_H
+
+#include "runtime/laws.h"
+#include "runtime/runtime.h"
+
+/* runtime_config.c */
+uint32_t rrr_rt_to_ticks(const rrr_config_t *cfg, real_t seconds);
+real_t rrr_rt_drive_accel_max(const rrr_model_t *m, const rrr_config_t *c);
+rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c);
+/* What follows from the law and its gains: law_tau, the tracking hold's ticks, the probe's. */
+void rrr_rt_derive_law(rrr_runtime_t *rt);
+
+/* runtime.c */
+real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt);
+/* The reduced model at this tick's estimate (rrr_dyn_terms), computed on its first use in the
+ * tick (the PID law's, else the drive residual's) and shared; only with a healthy estimate. */
+const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt);
+
+/* supervision.c */
+void rrr_rt_outputs_off(rrr_runtime_t *rt);
+void rrr_rt_fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick);
+void rrr_rt_fault(rrr_runtime_t *rt, rrr_err_t err);
+rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt);
+rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
+                              const real_t u_prev[RRR_NLEG]);
+void rrr_rt_supervise(rrr_runtime_t *rt);
+rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target);
+
+#endif

@@ -1,0 +1,157 @@
+/* supervision.c - the tick's fault checks, their counters, and the one "outputs off". */
+#include "runtime/runtime_internal.h"
+
+/* The one "outputs off": the bridges off now, the voltages zero, the law's state reset. */
+void rrr_rt_outputs_off(rrr_runtime_t *rt)
+{
+    rt->hal.disable_outputs(rt->hal.ctx);
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->u[i] = RR(0.0);
+    rrr_law_ops(rt->cfg.law)->reset(rt);
+}
+
+/* Trip a fault detected in tick number `tick`: outputs off in the same tick. */
+void rrr_rt_fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick)
+{
+    rrr_rt_outputs_off(rt);
+    rrr_safety_trip(&rt->safety, err, rt->fault_value, tick);
+}
+
+void rrr_rt_fault(rrr_runtime_t *rt, rrr_err_t err) { rrr_rt_fault_at(rt, err, rt->tick); }
+
+void rrr_runtime_trip(rrr_runtime_t *rt, rrr_err_t why, real_t value)
+{
+    rt->fault_value = value;
+    rrr_rt_fault(rt, why);
+}
+
+/* A joint faster than the limit: checked before the law uses the speed (in fixed point a
+ * wild speed would otherwise overflow the law first and be reported as NaN). */
+rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (rr_fabs(rt->thetadot[i]) > rt->cfg.speed_fault) {
+            rt->fault_value = rt->thetadot[i];
+            return RRR_E_SPEED;
+        }
+    return RRR_OK;
+}
+
+/* Task-space consistency: with the joints near their targets, the estimated pose must be where
+ * the target's pose plus the Jacobian's share of the joint error puts it,
+ *     r = (xhat - x_d) - J (theta - theta_d),  J = -Phi_y^-1 Phi_theta (the tick's factorisation),
+ * which is second order in the joint error on the target's branch (below 2 mm for joint errors
+ * under 0.05 rad in this workspace) and the distance between two solutions of the same joint
+ * angles on another (tens of millimetres): the platform went to another working mode. The
+ * estimate trails a moving platform (the constraint feedback K corrects it at its rate, the
+ * sensed velocity lags an acceleration): each bound grows by the estimate's rate over the least
+ * K, so that a fast pass near the target (a stiff, lightly damped step: PD 8743/138 passed its
+ * joints' targets at 2.9 m/s and 15 rad/s, the estimate 0.07 rad behind) is not taken for
+ * another solution; at rest the bounds are the ones above. */
+#define BRANCH_GATE RR(0.05)   /* [rad] judged only when every joint error is below this */
+#define BRANCH_POS_MAX RR(0.01) /* [m] */
+#define BRANCH_PHI_MAX RR(0.05) /* [rad] */
+static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_t x_d[RRR_NLEG])
+{
+    real_t pt[RRR_NY], dy[RRR_NY];
+    for (int i = 0; i < RRR_NLEG; i++)
+        if (rr_fabs(e[i]) > BRANCH_GATE)
+            return RRR_OK;
+    rrr_kin_phi_theta_mul(rt->m, &rt->est.ev, e, pt);
+    rrr_kin_solve_y(rt->m, &rt->est.ev, pt, dy); /* J e = -dy */
+    const real_t rx = rr_add(rr_sub(rt->est.yhat[3], x_d[0]), dy[3]);
+    const real_t ry = rr_add(rr_sub(rt->est.yhat[4], x_d[1]), dy[4]);
+    const real_t rphi = rr_add(rr_wrap_angle(rr_sub(rt->est.yhat[5], x_d[2])), dy[5]);
+    const real_t kmin = rt->est_kmin;
+    const real_t pos_max = rr_add(BRANCH_POS_MAX, rr_div(rr_add(rr_fabs(rt->est.yhat_dot[3]), rr_fabs(rt->est.yhat_dot[4])), kmin));
+    const real_t phi_max = rr_add(BRANCH_PHI_MAX, rr_div(rr_fabs(rt->est.yhat_dot[5]), kmin));
+    if (rr_fabs(rx) > pos_max || rr_fabs(ry) > pos_max || rr_fabs(rphi) > phi_max) {
+        rt->fault_value = rr_max(rr_max(rr_fabs(rx), rr_fabs(ry)), rr_fabs(rphi));
+        return RRR_E_BRANCH;
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
+                              const real_t u_prev[RRR_NLEG])
+{
+    const uint32_t n = rt->gap + 1u; /* the ticks since the last one, a gap's included */
+    rt->since_command += n;
+    if (rt->heartbeat_ticks > 0 && rt->since_command > rt->heartbeat_ticks) {
+        rt->fault_value = rr_from_int((long)rt->since_command);
+        return RRR_E_HEARTBEAT;
+    }
+    rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + n : 0u;
+    if (rt->sat_max_ticks > 0 && rt->sat_run > rt->sat_max_ticks) {
+        rt->fault_value = rr_from_int((long)rt->sat_run);
+        return RRR_E_SATURATION;
+    }
+    if (rt->est.residual > rt->cfg.residual_max) {
+        rt->fault_value = rt->est.residual;
+        return RRR_E_RESIDUAL;
+    }
+    real_t es[RRR_NLEG]; /* the joint errors, theta - theta_d */
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t e = es[i] = rr_wrap_angle(rr_sub(rt->theta[i], target->theta[i]));
+        if (rr_fabs(e) > rt->cfg.track_err_max) {
+            rt->fault_value = e;
+            return RRR_E_TRACKING;
+        }
+        /* a joint that does not follow: its error large for the hold time without halving (a
+         * slow, overdamped law converges and halves it; a disconnected motor or a stuck joint
+         * does not) */
+        const real_t ae = rr_fabs(e);
+        if (!(ae > rt->cfg.track_hold_err)) {
+            rt->track_run[i] = 0u;
+        } else if (rt->track_run[i] == 0u || !(ae > rr_mul(RR(0.5), rt->track_ref[i]))) {
+            rt->track_run[i] = n; /* a run starts, or the error halved: it starts again */
+            rt->track_ref[i] = ae;
+        } else {
+            rt->track_run[i] += n;
+        }
+        if (rt->track_hold_ticks > 0 && rt->track_run[i] > rt->track_hold_ticks) {
+            rt->fault_value = e; /* the joint does not follow: a disconnected motor, a stuck joint */
+            return RRR_E_TRACKING;
+        }
+        /* a counter that stays still while its motor is driven hard: the time *driven* (the
+         * voltage of the ticks that ended at stale_volts or more) since the reading last changed,
+         * not the time since the change, so that a rest of any length before a step counts
+         * nothing (the drive observer, drive_observer.h, judges the motion at any voltage) */
+        if (rt->sense.unchanged[i] == 0u)
+            rt->stale_run[i] = 0u;
+        else if (rr_fabs(u_prev[i]) >= rt->cfg.stale_volts)
+            rt->stale_run[i] += n;
+        if (rt->stale_ticks > 0 && rt->stale_run[i] >= rt->stale_ticks) {
+            rt->fault_value = rr_from_int(i + 1);
+            return RRR_E_ENCODER;
+        }
+    }
+    return branch(rt, es, x_d);
+}
+
+/* The hold probe (probe.h) on the target's joint angles. */
+rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target)
+{
+    int j = 0;
+    rrr_err_t err = rrr_probe_update(&rt->probe, rt->theta, rt->gap + 1u, rt->frame.rad_per_count, target->theta, &j);
+    if (err != RRR_OK)
+        rt->fault_value = rr_from_int(j + 1);
+    return err;
+}
+
+/* The drive residual (drive_observer.h), every tick the sensing and the estimate are healthy,
+ * with the voltages this tick wrote (zero when off); judged only while driving. */
+void rrr_rt_supervise(rrr_runtime_t *rt)
+{
+    if (!rt->est_valid || rt->health != RRR_OK) {
+        rrr_dobs_reset(&rt->dobs);
+        return;
+    }
+    int j = 0;
+    rt->dobs.rpc = rt->frame.rad_per_count;
+    rrr_err_t err = rrr_dobs_update(&rt->dobs, rt->m, rrr_rt_dyn(rt), rt->theta, rt->thetadot, rt->u, &j);
+    if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
+        rt->fault_value = err == RRR_E_DRIVE_RESIDUAL ? rt->dobs.d[j] : RR(0.0);
+        rrr_rt_fault(rt, err);
+    }
+}
