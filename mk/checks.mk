@@ -19,19 +19,11 @@ prove:
 test-deps:
 	$(Q)sh tests/deps_check.sh
 
-# The portable code never names a board (Betaflight's rule), nor includes OS or host headers.
+# The layers of firmware/ (FW_LAYERS, lowest first): each folder includes only itself, the
+# folders below it and hal/; nothing under firmware/ includes an OS header or sim_hal/; the core
+# names no board (Betaflight's rule); a glob that matches nothing fails (tests/portable_check.sh).
 check-portable:
-	@bad=$$(grep -nE 'stm32|STM32|netduino|#include *[<"][^>"]*(sim_hal|boards)/|#include *[<"](stdio|stdlib|malloc|pthread|unistd|time|lcm/lcm)\.h' \
-	  firmware/*/*.c firmware/*/*.h hal/*.h || true); \
-	if [ -n "$$bad" ]; then echo "check-portable: the portable core names a board or an OS header:"; echo "$$bad"; exit 1; fi; \
-	for f in hal/*.h; do for i in $$(sed -n 's/^#include *"\([^"]*\)".*/\1/p' $$f); do \
-	  [ -e hal/$$i ] || { echo "check-portable: $$f includes $$i: hal/ includes nothing but itself"; exit 1; }; done; done; \
-	for f in firmware/*/*.c firmware/*/*.h; do for i in $$(sed -n 's/^#include *"\([^"]*\)".*/\1/p' $$f); do \
-	  [ -e firmware/$$i ] || [ -e hal/$$i ] || { echo "check-portable: $$f includes $$i: the core includes only itself and hal/"; exit 1; }; done; done; \
-	for f in firmware/boards/*/*.c firmware/boards/*/*.h firmware/platform/*/*.c firmware/platform/*/*.h; do [ -e "$$f" ] || continue; \
-	  if grep -qE '#include *"([^"]*/)?(plant|sim_hal|scenario|mcu_plant_hal)\.h"' $$f; then \
-	    echo "check-portable: $$f, a real board, includes the plant (the plant's images live in sim_hal/mcu/)"; exit 1; fi; done; \
-	echo "check-portable: firmware/ and hal/ are board- and OS-free; hal/ includes only itself; boards never include the plant"
+	$(Q)sh tests/portable_check.sh $(FW_LAYERS)
 
 # Line and branch coverage of firmware/, hal/ and sim_hal/ from the C suites (double), with
 # gcovr; an instrumented build of its own in build/coverage/ (report: build/coverage/index.html).
