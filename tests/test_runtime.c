@@ -231,7 +231,7 @@ static void test_set_gains_keeps_previous(void **st)
     rrr_pd_gains_t bad = c.pd;
     bad.Kp[0] = rr_from_double(NAN);
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PD, &bad, NULL), RRR_E_NONFINITE);
-    assert_near(RT.pd.g.Kp[0], 950.0, 0);
+    assert_near(RT.laws.pd.g.Kp[0], 950.0, 0);
     rrr_pid_gains_t cg = c.pid;
     cg.Kp[1] = RR(1.0), cg.Kd[1] = RR(2.0), cg.Ki[1] = RR(4.0); /* Ki > Kd Kp breaks (17) */
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, &cg), RRR_E_GAINS);
@@ -684,7 +684,7 @@ static void test_antiwindup(void **st)
     assert_int_equal(RT.safety.fault, RRR_OK);
     for (int i = 0; i < 3; i++) {
         assert_true(rr_fabs(m.last_u[i]) <= RR(2.0));
-        assert_true(RT.pid.integral[i] == RR(0.0)); /* held: every joint is at its limit */
+        assert_true(RT.laws.pid.integral[i] == RR(0.0)); /* held: every joint is at its limit */
     }
     /* with room to spare the integral grows */
     c.u_max = RR(48.0);
@@ -695,7 +695,7 @@ static void test_antiwindup(void **st)
     for (int k = 0; k < 10; k++)
         rrr_runtime_step(&RT);
     assert_false(RT.frame.limits & RRR_LIMIT_ANTIWINDUP);
-    assert_true(RT.pid.integral[0] != RR(0.0));
+    assert_true(RT.laws.pid.integral[0] != RR(0.0));
 }
 
 
@@ -746,12 +746,12 @@ static void test_start_and_command_refusals(void **st)
     cmd.type = RRR_CMD_CIRCLE;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* not driving */
     /* a new law starts afresh: the PID's integral is emptied when the law changes to it */
-    RT.pid.integral[0] = RR(0.5);
+    RT.laws.pid.integral[0] = RR(0.5);
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, NULL), RRR_OK);
-    assert_int_equal(RT.pid.integral[0], RR(0.0));
-    RT.pid.integral[0] = RR(0.5);
+    assert_int_equal(RT.laws.pid.integral[0], RR(0.0));
+    RT.laws.pid.integral[0] = RR(0.5);
     assert_int_equal(rrr_runtime_set_gains(&RT, RRR_LAW_PID, NULL, NULL), RRR_OK); /* the same law: kept */
-    assert_int_equal(RT.pid.integral[0], RR(0.5));
+    assert_int_equal(RT.laws.pid.integral[0], RR(0.5));
     /* ESTOP from idle, then CLEAR: estop is cleared whatever the health */
     cmd.type = RRR_CMD_ESTOP;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);

@@ -158,6 +158,16 @@ void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t 
     rrr_dyn_mass_theta(m, ev, d->M);
 }
 
+const rrr_dyn_terms_t *rrr_dyn_cached(rrr_dyn_cache_t *c, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                                      const real_t ydot[RRR_NY])
+{
+    if (!c->valid) {
+        rrr_dyn_terms(c->m, ev, thetadot, ydot, &c->terms);
+        c->valid = 1;
+    }
+    return &c->terms;
+}
+
 void rrr_dyn_torque(const rrr_dyn_terms_t *d, const real_t v[RRR_NLEG], real_t tau[RRR_NLEG])
 {
     for (int i = 0; i < RRR_NLEG; i++)

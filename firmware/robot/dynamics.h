@@ -44,6 +44,19 @@ typedef struct {
 void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
                    const real_t ydot[RRR_NY], rrr_dyn_terms_t *d);
 
+/* The reduced model of the robot m at one tick's estimate, computed on its first use in the
+ * tick and shared by the computed-torque law and the drive residual: valid = 0 at the tick's
+ * start. */
+typedef struct {
+    rrr_dyn_terms_t terms;
+    const rrr_model_t *m;
+    int valid;             /* terms are this tick's */
+} rrr_dyn_cache_t;
+
+/* The cache's terms, computed first (rrr_dyn_terms with c->m) when they are not this tick's. */
+const rrr_dyn_terms_t *rrr_dyn_cached(rrr_dyn_cache_t *c, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                                      const real_t ydot[RRR_NY]);
+
 /* tau = M_theta v + n (eq. 8's torque for thetaddot = v). */
 void rrr_dyn_torque(const rrr_dyn_terms_t *d, const real_t v[RRR_NLEG], real_t tau[RRR_NLEG]);
 

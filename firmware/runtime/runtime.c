@@ -14,7 +14,7 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
         err = rrr_rt_check_sampled(m, cfg);
     if (err != RRR_OK)
         return err;
-    rt->m = m;
+    rt->m = rt->dyn.m = m;
     rt->hal = *hal;
     rt->cfg = *cfg;
     rt->h = rr_div(RR(1.0), cfg->tick_hz);
@@ -22,16 +22,16 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->stale_ticks = rrr_rt_to_ticks(cfg, cfg->stale_time);
     rt->sat_max_ticks = rrr_rt_to_ticks(cfg, cfg->sat_max_time);
     rt->heartbeat_ticks = rrr_rt_to_ticks(cfg, cfg->heartbeat_time);
-    rt->pd.g = cfg->pd;
-    rt->pid.g = cfg->pid;
+    rt->laws.pd.g = cfg->pd;
+    rt->laws.pid.g = cfg->pid;
     rt->est_kmin = cfg->est.K[0];
     for (int k = 1; k < RRR_NY; k++)
         rt->est_kmin = rr_min(rt->est_kmin, cfg->est.K[k]);
     rrr_rt_derive_law(rt);
-    rrr_pid_reset(&rt->pid);
+    rrr_pid_reset(&rt->laws.pid);
     rrr_safety_init(&rt->safety);
     rt->tick = rt->seq = rt->traj_tick0 = 0;
-    rt->est_valid = rt->good_valid = rt->sensed_ok = rt->dyn_valid = 0;
+    rt->est_valid = rt->good_valid = rt->sensed_ok = rt->dyn.valid = 0;
     rt->health = RRR_OK;
     rt->worst_ns = rt->overruns = rt->limit_ticks = rt->ticks_skipped = 0;
     rt->sat_run = rt->since_command = rt->gap = 0;
@@ -144,7 +144,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     const rrr_law_ops_t *law = rrr_law_ops(rt->cfg.law);
     rt->hal.watchdog_kick(rt->hal.ctx);
     rt->frame.limits = 0;
-    rt->dyn_valid = 0;
+    rt->dyn.valid = 0;
     real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, u_prev[RRR_NLEG];
     rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
     for (int i = 0; i < RRR_NLEG; i++)
@@ -173,6 +173,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
          * where the law ran with those where it did not, and must still see it defined */
         real_t tau[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
         int limited[RRR_NLEG] = {0, 0, 0};
+        const rrr_law_in_t in = {rt->m, &rt->est, rt->theta, rt->thetadot, &rt->dyn};
         if (err == RRR_OK)
             err = rrr_rt_speeds(rt);
         if (err == RRR_OK)
@@ -181,7 +182,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
             err = rrr_rt_probe(rt, &target); /* a joint held still must follow a small move */
         t3 = rt->hal.time_ns(rt->hal.ctx);
         if (err == RRR_OK)
-            law->update(rt, &target, tau); /* (5) or (8)-(9) */
+            law->update(&rt->laws, &in, &target, tau); /* (5) or (8)-(9) */
         t4 = rt->hal.time_ns(rt->hal.ctx);
         if (err == RRR_OK)
             err = voltage_limits(rt, tau, limited);
@@ -190,7 +191,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         if (err == RRR_OK)
             err = write_outputs(rt, limited);
         if (err == RRR_OK) {
-            if (law->integrate(rt, limited))
+            if (law->integrate(&rt->laws, rt->h, limited))
                 rt->frame.limits |= RRR_LIMIT_ANTIWINDUP;
             if (rt->frame.limits)
                 rt->limit_ticks++;
@@ -227,11 +228,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
 
 const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt)
 {
-    if (!rt->dyn_valid) {
-        rrr_dyn_terms(rt->m, &rt->est.ev, rt->thetadot, rt->est.yhat_dot, &rt->dyn);
-        rt->dyn_valid = 1;
-    }
-    return &rt->dyn;
+    return rrr_dyn_cached(&rt->dyn, &rt->est.ev, rt->thetadot, rt->est.yhat_dot);
 }
 
 /* Skipped boundaries are time that passed with the voltages held: the sensing, the estimate

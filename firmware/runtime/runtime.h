@@ -16,6 +16,7 @@
 #include "runtime/command.h"
 #include "control/control_pid.h"
 #include "control/control_pd.h"
+#include "runtime/laws.h"
 #include "estimation/drive_observer.h"
 #include "estimation/estimator.h"
 #include "hal.h"
@@ -24,9 +25,6 @@
 #include "estimation/sense.h"
 #include "runtime/telemetry.h"
 #include "control/trajectory.h"
-
-typedef enum { RRR_LAW_PD = 0, RRR_LAW_PID = 1 } rrr_law_t; /* "pd", "pid" (laws.h) */
-#define RRR_NLAW 2u /* the laws: 0 .. RRR_NLAW - 1, each in laws.c's table */
 
 /* The highest tick rate: 20 kHz, or 4 kHz in fixed point (Q12.19 holds rates below 4096). */
 #if defined(RRR_REAL_FIXED)
@@ -79,13 +77,11 @@ typedef struct rrr_runtime {
     real_t est_kmin;           /* the least of the estimator's K [1/s] (the branch check's lag) */
     rrr_probe_t probe;         /* the hold probe (probe.h) */
     rrr_sense_t sense;
-    rrr_dyn_terms_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */
-    int dyn_valid;             /* dyn is this tick's */
+    rrr_dyn_cache_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */
     rrr_dobs_t dobs;
     rrr_est_t est;
     rrr_traj_t traj;
-    rrr_pd_t pd;
-    rrr_pid_t pid;
+    rrr_law_state_t laws;      /* the laws' own state (laws.h) */
     rrr_safety_t safety;
     rrr_telemetry_frame_t frame;
     uint32_t tick;             /* ticks since init */

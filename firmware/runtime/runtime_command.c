@@ -18,11 +18,11 @@ rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_g
         return err;
     const int changed = law != rt->cfg.law;
     rt->cfg = c;
-    rt->pd.g = c.pd;
-    rt->pid.g = c.pid;
+    rt->laws.pd.g = c.pd;
+    rt->laws.pid.g = c.pid;
     rrr_rt_derive_law(rt);
     if (changed)
-        rrr_law_ops(law)->reset(rt); /* a new law starts afresh (the PID with an empty integral) */
+        rrr_law_ops(law)->reset(&rt->laws); /* a new law starts afresh (the PID with an empty integral) */
     return RRR_OK;
 }
 
@@ -96,7 +96,7 @@ static void begin(rrr_runtime_t *rt, const rrr_traj_t *traj)
  * does, and its anchored test starts from the robot at rest. */
 static void engage(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
-    rrr_law_ops(rt->cfg.law)->reset(rt);
+    rrr_law_ops(rt->cfg.law)->reset(&rt->laws);
     rrr_dobs_reset(&rt->dobs);
     begin(rt, traj);
     rt->since_command = 0;

@@ -69,7 +69,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     if (!((unsigned)c->law < RRR_NLAW))
         return RRR_E_CONFIG;
     const rrr_law_ops_t *law = rrr_law_ops(c->law);
-    rrr_err_t err = law->check(c);
+    rrr_err_t err = law->check(&c->pd, &c->pid);
     if (err != RRR_OK)
         return err;
     const real_t *const positive[] = {&c->u_max, &c->residual_max, &c->speed_fault, &c->track_err_max,
@@ -129,7 +129,7 @@ void rrr_rt_derive_law(rrr_runtime_t *rt)
 {
     /* at most 1000 s (a law that slow settles nothing the windows could wait for), and a count
      * every rate holds: the windows below are that in ticks */
-    const real_t tau = rrr_law_ops(rt->cfg.law)->tau(&rt->cfg, rt->m);
+    const real_t tau = rrr_law_ops(rt->cfg.law)->tau(&rt->cfg.pd, &rt->cfg.pid, rt->m);
     rt->law_tau = RR(1000.0); /* also for a NaN, which no accepted gains give */
     if (tau >= RR(0.0) && tau <= RR(1000.0))
         rt->law_tau = tau;
@@ -143,5 +143,5 @@ void rrr_rt_derive_law(rrr_runtime_t *rt)
 /* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h). */
 rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c)
 {
-    return rrr_law_ops(c->law)->check_sampled(c, m, rr_div(RR(1.0), c->tick_hz));
+    return rrr_law_ops(c->law)->check_sampled(&c->pd, &c->pid, m, rr_div(RR(1.0), c->tick_hz));
 }

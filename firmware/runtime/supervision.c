@@ -7,7 +7,7 @@ void rrr_rt_outputs_off(rrr_runtime_t *rt)
     rt->hal.disable_outputs(rt->hal.ctx);
     for (int i = 0; i < RRR_NLEG; i++)
         rt->u[i] = RR(0.0);
-    rrr_law_ops(rt->cfg.law)->reset(rt);
+    rrr_law_ops(rt->cfg.law)->reset(&rt->laws);
 }
 
 /* Trip a fault detected in tick number `tick`: outputs off in the same tick. */
