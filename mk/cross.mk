@@ -52,7 +52,7 @@ endef
 # (a module is its path under firmware/, without .c; a name that is no source stops the build)
 FW_COLD := runtime/runtime_config runtime/runtime_command control/gains_sampled io/link io/hal_link num/rrr_error \
   runtime/safety runtime/paper robot/model robot/kinematics_fk io/config_store control/trajectory_check runtime/probe \
-  runtime/laws
+  control/laws
 FW_O2 := runtime/supervision control/control_pd control/control_pid runtime/runtime estimation/sense estimation/estimator
 $(foreach m,$(FW_COLD) $(FW_O2),$(if $(wildcard firmware/$(m).c),,$(error mk/cross.mk: FW_COLD/FW_O2 name $(m), not a source under firmware/)))
 $(FW_COLD:%=$(XB)/obj/firmware/%.o): ARM_FW_CFLAGS += -Os
@@ -73,7 +73,7 @@ $(XB)/rrr-qemu-hil.elf: $(XQEMU_HIL_OBJ) $(XFW_OBJ)
 
 # The board's interrupt handlers, and where its indirect calls go: the HAL's operations and the laws
 BOARD_STACK_ARGS := --isr SysTick_Handler --isr USART2_IRQHandler --indirect $(PLATFORM_DIR)/board_hal.c:op_ \
-  --indirect 'firmware/runtime/laws.c:pid?_'
+  --indirect 'firmware/control/laws.c:pid?_'
 # make cross: the QEMU images and every board's image (BOARD= builds one board alone: board-image)
 cross:
 	$(ENSURE) cross

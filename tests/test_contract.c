@@ -5,7 +5,7 @@
 #include "support.h"
 
 #include "runtime/command.h"
-#include "runtime/laws.h"
+#include "control/laws.h"
 #include "rrr_command_ack_t.h"
 #include "rrr_command_t.h"
 #include "num/rrr_error.h"

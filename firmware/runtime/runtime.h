@@ -16,7 +16,7 @@
 #include "runtime/command.h"
 #include "control/control_pid.h"
 #include "control/control_pd.h"
-#include "runtime/laws.h"
+#include "control/laws.h"
 #include "estimation/drive_observer.h"
 #include "estimation/estimator.h"
 #include "hal.h"

@@ -6,7 +6,7 @@
  *   runtime_command.c  commands and scripted starts: every motion checked before it is begun;
  *   supervision.c      the fault checks, their counters, and the one "outputs off";
  *   runtime.c          init and the tick, a list of stages.
- * The control laws sit behind a table (laws.h) and read rrr_law_in_t, not this state.
+ * The control laws sit behind a table (control/laws.h) and read rrr_law_in_t, not this state.
  */
 #ifndef RRR_RUNTIME_INTERNAL_H
 #define RRR_RUNTIME_INTERNAL_H

@@ -88,7 +88,7 @@ if os.path.exists(elf) and shutil.which("qemu-system-arm"):
         p = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "stack_usage.py"), "--json",
                             "--isr", "SysTick_Handler", "--isr", "USART2_IRQHandler",
                             "--indirect", "firmware/platform/stm32f4/board_hal.c:op_",
-                            "--indirect", "firmware/runtime/laws.c:pid?_"] + ci, capture_output=True, text=True)
+                            "--indirect", "firmware/control/laws.c:pid?_"] + ci, capture_output=True, text=True)
         if p.returncode == 0:
             st = json.loads(p.stdout)
             res["board_stack_bytes"], res["board_stack_path"] = st["worst_case_bytes"], st["main_path"]

@@ -37,5 +37,5 @@ def test_errors():
 
 
 def test_laws():
-    assert re.search(r'\{"pd", ', header("firmware/runtime/laws.c")) and re.search(r'\{"pid", ', header("firmware/runtime/laws.c"))
+    assert re.search(r'\{"pd", ', header("firmware/control/laws.c")) and re.search(r'\{"pid", ', header("firmware/control/laws.c"))
     assert set(T.LAWS) == {"pd", "pid"}

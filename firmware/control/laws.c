@@ -1,5 +1,5 @@
 /* laws.c - see laws.h. */
-#include "runtime/laws.h"
+#include "control/laws.h"
 
 #include <stddef.h>
 
