@@ -136,78 +136,80 @@ static void emit_telemetry(rrr_runtime_t *rt, real_t t, const real_t x_d[RRR_NLE
         rt->hal.telemetry(rt->hal.ctx, f);
 }
 
-/* ---- the tick -------------------------------------------------------------- */
-
-void rrr_runtime_tick(rrr_runtime_t *rt)
+/* The end of a stage begun at `since` (HAL clock): its time into stage_ns[stage]; returns now,
+ * where the next stage begins. */
+static uint64_t stage_end(rrr_runtime_t *rt, unsigned stage, uint64_t since)
 {
-    const uint64_t t0 = rt->hal.time_ns(rt->hal.ctx);
-    const rrr_law_ops_t *law = rrr_law_ops(rt->cfg.law);
-    rt->hal.watchdog_kick(rt->hal.ctx);
-    rt->frame.limits = 0;
-    rt->dyn.valid = 0;
-    real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, u_prev[RRR_NLEG];
-    rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
-    for (int i = 0; i < RRR_NLEG; i++)
-        u_prev[i] = rt->u[i];
+    const uint64_t now = rt->hal.time_ns(rt->hal.ctx);
+    rt->stage_ns[stage] = (uint32_t)(now - since);
+    return now;
+}
 
-    rrr_err_t err = read_and_sense(rt);
-    rt->sensed_ok = err == RRR_OK;
-    const uint64_t t1 = rt->hal.time_ns(rt->hal.ctx);
-    if (err == RRR_OK && rt->est_valid)
-        err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h); /* (23), in every mode */
-    if (err == RRR_OK && rt->est_valid && (err = rrr_kin_mode(rt->m, &rt->est.ev)) != RRR_OK)
+/* The estimator (23), in every mode, once it has a starting estimate: the estimate must stay on
+ * the robot's branch, and a healthy one is kept (y_good) for a CLEAR to re-establish from. */
+static rrr_err_t estimate(rrr_runtime_t *rt, rrr_err_t err)
+{
+    if (err != RRR_OK || !rt->est_valid)
+        return err;
+    if ((err = rrr_est_update(&rt->est, rt->m, rt->theta, rt->thetadot, rt->h)) != RRR_OK)
+        return err;
+    if ((err = rrr_kin_mode(rt->m, &rt->est.ev)) != RRR_OK) {
         rt->fault_value = rt->est.ev.det; /* the estimate left the robot's branch */
-    if (err == RRR_OK && rt->est_valid && rt->est.residual <= rt->cfg.residual_max) {
-        rt->good_valid = 1; /* where a CLEAR re-establishes the estimate from */
+        return err;
+    }
+    if (rt->est.residual <= rt->cfg.residual_max) {
+        rt->good_valid = 1;
         for (int k = 0; k < RRR_NY; k++)
             rt->y_good[k] = rt->est.yhat[k];
         for (int i = 0; i < RRR_NLEG; i++)
             rt->theta_good[i] = rt->theta[i];
     }
-    const uint64_t t2 = rt->hal.time_ns(rt->hal.ctx);
-    uint64_t t3 = t2, t4 = t2;
-    const real_t t = rrr_rt_trajectory_time(rt); /* the trajectory stage's, and the frame's */
-    rt->health = err;
-    if (rrr_safety_driving(&rt->safety)) {
-        /* the law writes tau; zeroed, as x_d and target are: make prove's Eva merges the paths
-         * where the law ran with those where it did not, and must still see it defined */
-        real_t tau[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
-        int limited[RRR_NLEG] = {0, 0, 0};
-        const rrr_law_in_t in = {rt->m, &rt->est, rt->theta, rt->thetadot, &rt->dyn};
-        if (err == RRR_OK)
-            err = rrr_rt_speeds(rt);
-        if (err == RRR_OK)
-            err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, &target);
-        if (err == RRR_OK)
-            err = rrr_rt_probe(rt, &target); /* a joint held still must follow a small move */
-        t3 = rt->hal.time_ns(rt->hal.ctx);
-        if (err == RRR_OK)
-            law->update(&rt->laws, &in, &target, tau); /* (5) or (8)-(9) */
-        t4 = rt->hal.time_ns(rt->hal.ctx);
-        if (err == RRR_OK)
-            err = voltage_limits(rt, tau, limited);
-        if (err == RRR_OK)
-            err = rrr_rt_plausibility(rt, &target, x_d, u_prev);
-        if (err == RRR_OK)
-            err = write_outputs(rt, limited);
-        if (err == RRR_OK) {
-            if (law->integrate(&rt->laws, rt->h, limited))
-                rt->frame.limits |= RRR_LIMIT_ANTIWINDUP;
-            if (rt->frame.limits)
-                rt->limit_ticks++;
-        } else {
-            rrr_rt_fault(rt, err);
-        }
-    } else {
-        rrr_rt_outputs_off(rt);
+    return RRR_OK;
+}
+
+/* Driving (ARMED or RUNNING), after a healthy sensing and estimate (err): the joint speeds, the
+ * trajectory and its inverse kinematics (x_d, target), the hold probe, the law, the voltage
+ * limits, the plausibility checks, the outputs. Any error is a fault: the outputs off in this
+ * tick. */
+static void drive(rrr_runtime_t *rt, rrr_err_t err, real_t t, const real_t u_prev[RRR_NLEG], real_t x_d[RRR_NLEG],
+                  rrr_ik_t *target, uint64_t stamp)
+{
+    const rrr_law_ops_t *law = rrr_law_ops(rt->cfg.law);
+    const rrr_law_in_t in = {rt->m, &rt->est, rt->theta, rt->thetadot, &rt->dyn};
+    /* the law writes tau; zeroed, as x_d and target are: make prove's Eva merges the paths
+     * where the law ran with those where it did not, and must still see it defined */
+    real_t tau[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+    int limited[RRR_NLEG] = {0, 0, 0};
+    if (err == RRR_OK)
+        err = rrr_rt_speeds(rt);
+    if (err == RRR_OK)
+        err = rrr_traj_sample(&rt->traj, rt->m, t, x_d, target);
+    if (err == RRR_OK)
+        err = rrr_rt_probe(rt, target); /* a joint held still must follow a small move */
+    stamp = stage_end(rt, 2, stamp);
+    if (err == RRR_OK)
+        law->update(&rt->laws, &in, target, tau); /* (5) or (8)-(9) */
+    (void)stage_end(rt, 3, stamp);
+    if (err == RRR_OK)
+        err = voltage_limits(rt, tau, limited);
+    if (err == RRR_OK)
+        err = rrr_rt_plausibility(rt, target, x_d, u_prev);
+    if (err == RRR_OK)
+        err = write_outputs(rt, limited);
+    if (err != RRR_OK) {
+        rrr_rt_fault(rt, err);
+        return;
     }
-    rrr_rt_supervise(rt); /* does each joint move as its drive makes it? */
-    /* compute time through the HAL clock: the deadline covers read to write */
+    if (law->integrate(&rt->laws, rt->h, limited))
+        rt->frame.limits |= RRR_LIMIT_ANTIWINDUP;
+    if (rt->frame.limits)
+        rt->limit_ticks++;
+}
+
+/* The tick's compute time through the HAL clock, since t0: the deadline covers read to write. */
+static void compute_time(rrr_runtime_t *rt, uint64_t t0)
+{
     const uint64_t dt = rt->hal.time_ns(rt->hal.ctx) - t0;
-    rt->stage_ns[0] = (uint32_t)(t1 - t0); /* read and sense */
-    rt->stage_ns[1] = (uint32_t)(t2 - t1); /* estimator (23) */
-    rt->stage_ns[2] = (uint32_t)(t3 - t2); /* trajectory and inverse kinematics */
-    rt->stage_ns[3] = (uint32_t)(t4 - t3); /* control law */
     rt->frame.compute_ns = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)dt;
     if (rt->frame.compute_ns > rt->worst_ns)
         rt->worst_ns = rt->frame.compute_ns;
@@ -219,9 +221,47 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
         rt->fault_value = rr_from_ratio((long long)(rt->frame.compute_ns / 1000u), 1000000); /* [s], to the us */
         rrr_rt_fault(rt, RRR_E_OVERRUN);
     }
-    emit_telemetry(rt, t, x_d, &target); /* the estimate this tick used, before its update */
+}
+
+/* ---- the tick -------------------------------------------------------------- */
+
+void rrr_runtime_tick(rrr_runtime_t *rt)
+{
+    /* 1. the start: the HAL clock, the watchdog; stage_ns: read+sense, estimate, trajectory
+     * (with the checks before the law), law; the last two stay 0 while not driving */
+    const uint64_t t0 = rt->hal.time_ns(rt->hal.ctx);
+    rt->hal.watchdog_kick(rt->hal.ctx);
+    rt->frame.limits = 0;
+    rt->dyn.valid = 0;
+    rt->stage_ns[2] = rt->stage_ns[3] = 0;
+    real_t x_d[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)}, u_prev[RRR_NLEG];
+    rrr_ik_t target = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+    for (int i = 0; i < RRR_NLEG; i++)
+        u_prev[i] = rt->u[i];
+
+    /* 2. the HAL's reading, sensed */
+    rrr_err_t err = read_and_sense(rt);
+    rt->sensed_ok = err == RRR_OK;
+    uint64_t stamp = stage_end(rt, 0, t0);
+    /* 3. the estimate (23), in every mode */
+    err = estimate(rt, err);
+    stamp = stage_end(rt, 1, stamp);
+    const real_t t = rrr_rt_trajectory_time(rt); /* the trajectory stage's, and the frame's */
+    rt->health = err;
+    /* 4. driving: the law on the trajectory, the outputs written; else the outputs off (6: any
+     * error is a fault, the outputs off in this tick) */
+    if (rrr_safety_driving(&rt->safety))
+        drive(rt, err, t, u_prev, x_d, &target, stamp);
+    else
+        rrr_rt_outputs_off(rt);
+    /* 5. does each joint move as its drive makes it? */
+    rrr_rt_supervise(rt);
+    /* 7. the compute time, the frame (the estimate this tick used, before its update), the
+     * estimator integrated to the next tick */
+    compute_time(rt, t0);
+    emit_telemetry(rt, t, x_d, &target);
     if (rt->est_valid && rt->health == RRR_OK)
-        rrr_est_advance(&rt->est, rt->h); /* integrate (23) to the next tick */
+        rrr_est_advance(&rt->est, rt->h);
     rt->gap = 0;
     rt->tick++;
 }
