@@ -11,7 +11,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "rrr_error.h"
+#include "num/rrr_error.h"
 
 typedef struct {
     rrr_err_t kind;
