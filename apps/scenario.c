@@ -61,19 +61,88 @@ int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t 
     return 0;
 }
 
-int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const real_t *K, rrr_err_t e, char *reason,
-                           size_t len)
+/* Whether joint j's PID loop with the velocity tracking passes at Kd (the other gains as given). */
+static int pid_vloop_ok(const rrr_pid_gains_t *g, int j, double kd, real_t h, real_t wb)
 {
-    if (e != RRR_E_GAINS || c->type != RRR_CMD_GAINS || (c->law != RRR_LAW_PD && c->law != RRR_LAW_PID))
+    rrr_pid_gains_t t = *g;
+    for (int i = 0; i < 3; i++) /* the joint alone */
+        t.Kp[i] = g->Kp[j], t.Ki[i] = g->Ki[j], t.Kd[i] = rr_from_double(kd);
+    return rrr_pid_check_velocity_loop(&t, h, wb) == RRR_OK;
+}
+
+int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len)
+{
+    const real_t h = rr_div(RR(1.0), cfg->tick_hz), wb = cfg->sense.bandwidth;
+    if (rrr_pid_check(g) != RRR_OK || rrr_pid_check_sampled(g, h) != RRR_OK)
+        return 0; /* their own refusals come first */
+    for (int j = 0; j < 3; j++) {
+        if (pid_vloop_ok(g, j, rr_to_double(g->Kd[j]), h, wb))
+            continue;
+        /* the Kd that pass at this Kp: scanned on a log grid from 0.01 to 10^4, each edge refined */
+        double lo = -1, hi = -1, prev = 0;
+        int was = 0;
+        for (int k = 0; k <= 120; k++) {
+            const double kd = 0.01 * pow(10.0, k / 20.0);
+            const int ok = pid_vloop_ok(g, j, kd, h, wb);
+            if (ok && !was && lo < 0) {
+                double a = prev, b = kd; /* refine the lower edge */
+                for (int n = 0; n < 40 && k > 0; n++) {
+                    const double mid = 0.5 * (a + b);
+                    if (pid_vloop_ok(g, j, mid, h, wb))
+                        b = mid;
+                    else
+                        a = mid;
+                }
+                lo = b;
+            }
+            if (!ok && was && hi < 0) {
+                double a = prev, b = kd; /* and the upper */
+                for (int n = 0; n < 40; n++) {
+                    const double mid = 0.5 * (a + b);
+                    if (pid_vloop_ok(g, j, mid, h, wb))
+                        a = mid;
+                    else
+                        b = mid;
+                }
+                hi = a;
+            }
+            was = ok, prev = kd;
+        }
+        if (lo < 0)
+            snprintf(why, len, "PID joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
+                     "unstable at this tick for every Kd at Kp %g: lower Kp", j + 1, rr_to_double(wb),
+                     rr_to_double(g->Kp[j]));
+        else
+            snprintf(why, len, "PID joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
+                     "unstable at this tick: Kd %g, stable from %.3g to %.4g at Kp %g", j + 1, rr_to_double(wb),
+                     rr_to_double(g->Kd[j]), lo, hi > 0 ? hi : 1e4, rr_to_double(g->Kp[j]));
+        return 1;
+    }
+    return 0;
+}
+
+int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const rrr_config_t *cfg, rrr_err_t e,
+                           char *reason, size_t len)
+{
+    if ((e != RRR_E_GAINS && e != RRR_E_GAINS_RATE) || c->type != RRR_CMD_GAINS ||
+        (c->law != RRR_LAW_PD && c->law != RRR_LAW_PID))
         return 0;
+    char why[300];
+    rrr_config_t d;
+    rrr_config_default(&d); /* a board's K, tick and sensing unless the caller knows its own */
+    if (!cfg)
+        cfg = &d;
+    if (e == RRR_E_GAINS_RATE) {
+        if (c->law != RRR_LAW_PID || !scenario_pid_why(&c->pid, cfg, why, sizeof why))
+            return 0;
+        snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
+        return 1;
+    }
     if (c->law == RRR_LAW_PID) {
         snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
         return 1;
     }
-    char why[300];
-    rrr_config_t d;
-    rrr_config_default(&d); /* a board's K unless the caller knows its own */
-    if (m && scenario_pd_why(&c->pd, m, K ? K : d.est.K, why, sizeof why))
+    if (m && scenario_pd_why(&c->pd, m, cfg->est.K, why, sizeof why))
         snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
     else
         snprintf(reason, len, "%s: the PD needs Kp, Kd > 0, each joint damped at least %.2f, "
@@ -262,8 +331,9 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rc_cfg.check_compute_time = 0;
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
-        char why[200];
-        if (e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD && scenario_pd_why(&c->rt.pd, &c->model, c->rt.est.K, why, sizeof why))
+        char why[300];
+        if ((e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD && scenario_pd_why(&c->rt.pd, &c->model, c->rt.est.K, why, sizeof why)) ||
+            (e == RRR_E_GAINS_RATE && c->rt.law == RRR_LAW_PID && scenario_pid_why(&c->rt.pid, &c->rt, why, sizeof why)))
             snprintf(err, errlen, "runtime configuration refused: %s", why);
         else
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));

@@ -554,6 +554,44 @@ static void test_accepted_pd_gains(void **st)
     assert_int_equal(trips, 0);
 }
 
+/* The same for the PID on the paper's circle: sets drawn log-uniformly (Kp 10 to 10^5, Kd 1 to
+ * 2 10^3, Ki 1 to 10^6). None of the accepted trips (before the velocity-loop check, 200 of 871
+ * did: the voltage saturated for too long, every one unstable with the tracked velocity). */
+static void test_accepted_pid_gains(void **st)
+{
+    (void)st;
+    seed_rng(0x91D5ull);
+    int accepted = 0, trips = 0;
+    const int draws = NOMINAL * 4;
+    for (int k = 0; k < draws; k++) {
+        scenario_config_t c;
+        scenario_default(&c, SCEN_PID);
+        c.hal.seed = 1 + (uint64_t)k;
+        const double kp = 10 * pow(1e4, uni()), kd = pow(2000, uni()), ki = pow(1e6, uni());
+        for (int i = 0; i < 3; i++) {
+            c.rt.pid.Kp[i] = rr_from_double(kp);
+            c.rt.pid.Kd[i] = rr_from_double(kd);
+            c.rt.pid.Ki[i] = rr_from_double(ki);
+        }
+        char err[256];
+        scenario_result_t r;
+        if (scenario_check(&c, err, sizeof err))
+            continue;
+        accepted++;
+        if (scenario_run(&c, &r, NULL, err, sizeof err))
+            fail_msg("accepted gains %g/%g/%g refused at the run: %s", kp, kd, ki, err);
+        if (r.fault != RRR_OK) {
+            trips++;
+            print_message("accepted PID gains: Kp %g Kd %g Ki %g faulted %s at %.4f s\n", kp, kd, ki,
+                          rrr_strerror(r.fault), r.fault_time);
+        }
+    }
+    print_message("accepted PID gains: %d of %d drawn sets accepted, %d faulted on the paper's circle\n", accepted,
+                  draws, trips);
+    assert_true(accepted > draws / 4);
+    assert_int_equal(trips, 0);
+}
+
 /* Frozen counters and open motors under other PD gains than the paper's, in 3 s runs, on every
  * joint at onsets around the end of the move: a slower or less damped loop leaves a small steady
  * voltage there, which a frozen counter then holds while its joint drifts at u / (Ke r) unseen.
@@ -605,6 +643,7 @@ int main(void)
         cmocka_unit_test(test_drive_mismatch),
         cmocka_unit_test(test_gains),
         cmocka_unit_test(test_accepted_pd_gains),
+        cmocka_unit_test(test_accepted_pid_gains),
     };
     return cmocka_run_group_tests_name("campaign", tests, NULL, NULL);
 }

@@ -171,6 +171,82 @@ static void test_pd_lag_bound(void **st)
     print_message("lag bound at Kp 3000: Kd from %.2f (zeta %.3f)\n", kd, zeta);
 }
 
+/* spectral radius of a 4 x 4 matrix by ||A^k||^(1/k), k = 2^30, as spectral_radius does */
+static double spectral_radius4(const double *A)
+{
+    double P[16], Q[16], log_scale = 0;
+    memcpy(P, A, sizeof P);
+    for (int s = 0; s < 30; s++) {
+        double norm = 0;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double v = 0;
+                for (int k = 0; k < 4; k++)
+                    v += P[i * 4 + k] * P[k * 4 + j];
+                Q[i * 4 + j] = v;
+                norm = fmax(norm, fabs(v));
+            }
+        if (norm == 0)
+            return 0;
+        for (int k = 0; k < 16; k++)
+            P[k] = Q[k] / norm;
+        log_scale = 2 * log_scale + log(norm);
+    }
+    return exp(log_scale / 1073741824.0);
+}
+
+/* The PID's joint loop with the tracked velocity (the sampled unit double integrator, the
+ * sensing's tracking loop at wb, v = -Kp e - Kd w^), in (e, h e', th^, h w^): its transition. */
+static double radius_pid_velocity(double Kp, double Kd, double h, double wb)
+{
+    double A[16];
+    for (int j = 0; j < 4; j++) {
+        double x[4] = {0, 0, 0, 0};
+        x[j] = 1;
+        const double e = x[0], v = x[1] / h, th = x[2], w = x[3] / h;
+        const double thp = th + h * w, err = e - thp, th2 = thp + h * 2 * wb * err, w2 = w + h * wb * wb * err;
+        const double u = -(Kd * w2 + Kp * e);
+        A[0 * 4 + j] = e + h * v + h * h / 2 * u;
+        A[1 * 4 + j] = h * (v + h * u);
+        A[2 * 4 + j] = th2;
+        A[3 * 4 + j] = h * w2;
+    }
+    return spectral_radius4(A);
+}
+
+/* rrr_pid_check_velocity_loop's verdict is the loop's: stable (spectral radius below 1) or not,
+ * for seeded random Kp, Kd and tick rates from 500 Hz to 20 kHz, at the sensing's default 200
+ * rad/s; the paper's gains pass at every rate. */
+static void test_pid_velocity_loop_matches_the_loop(void **st)
+{
+    (void)st;
+    static const double rates[] = {500, 1000, 2000, 4000, 10000, 20000};
+    int n = 0, agree = 0, stable = 0, near = 0;
+    for (int k = 0; k < 3000; k++) {
+        const double hz = rates[k % 6], h = 1 / hz, Kp = 10 * pow(10, 2.6 * uni()), Kd = pow(10, 3.3 * uni());
+        const rrr_pid_gains_t g = {{rr_from_double(Kp), rr_from_double(Kp), rr_from_double(Kp)},
+                                   {RR(1.0), RR(1.0), RR(1.0)},
+                                   {rr_from_double(Kd), rr_from_double(Kd), rr_from_double(Kd)}};
+        const double rho = radius_pid_velocity(Kp, Kd, h, 200.0);
+        if (fabs(rho - 1) < 0.1 * h) { /* on the boundary (a decay or growth below 0.1 / s): rounding decides */
+            near++;
+            continue;
+        }
+        const int ok = rrr_pid_check_velocity_loop(&g, rr_from_double(h), RR(200.0)) == RRR_OK;
+        n++, agree += ok == (rho < 1), stable += rho < 1;
+        if (ok != (rho < 1))
+            print_message("disagree: Kp %g Kd %g at %g Hz: radius %.6f, check %s\n", Kp, Kd, hz, rho, ok ? "ok" : "refused");
+    }
+    print_message("PID velocity loop: %d of %d random sets agree with the loop's spectral radius (%d stable; %d on "
+                  "the boundary skipped)\n", agree, n, stable, near);
+    assert_int_equal(agree, n);
+    assert_true(stable > n / 4 && stable < n);
+    const rrr_pid_gains_t paper = {{RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(100.0), RR(100.0), RR(100.0)},
+                                   {RR(250.0), RR(250.0), RR(250.0)}};
+    for (int k = 0; k < 6; k++)
+        assert_int_equal(rrr_pid_check_velocity_loop(&paper, rr_from_double(1 / rates[k]), RR(200.0)), RRR_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -178,6 +254,7 @@ int main(void)
         cmocka_unit_test(test_paper_gains_at_every_rate),
         cmocka_unit_test(test_pd_damping_bound),
         cmocka_unit_test(test_pd_lag_bound),
+        cmocka_unit_test(test_pid_velocity_loop_matches_the_loop),
     };
     return cmocka_run_group_tests_name("gains_sampled", tests, NULL, NULL);
 }

@@ -68,6 +68,30 @@ rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, re
     return RRR_OK;
 }
 
+rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t wb)
+{
+    const real_t s = rr_mul(RR(0.5), rr_mul(wb, h));
+    const real_t s2 = rr_mul(s, s), s3 = rr_mul(s2, s);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t al = rr_div(rr_div(g->Kp[i], wb), wb), be = rr_div(g->Kd[i], wb);
+        if (!rr_isfinite(al) || !rr_isfinite(be))
+            return RRR_E_NONFINITE;
+        const real_t as = rr_mul(al, s);
+        const real_t r0 = al;
+        const real_t r1 = rr_sub(rr_add(rr_mul(RR(2.0), al), be), as);
+        const real_t r2 = rr_sub(rr_sub(rr_add(RR(1.0), al), rr_mul(RR(4.0), as)), rr_mul(al, s2));
+        const real_t r3 = rr_sub(rr_add(rr_add(rr_sub(RR(2.0), as), rr_mul(RR(2.0), rr_mul(al, s2))), rr_mul(al, s3)),
+                                 rr_mul(be, s2));
+        const real_t r4 = rr_sub(rr_sub(RR(1.0), rr_mul(RR(2.0), s)), s2);
+        if (!(r0 > RR(0.0)) || !(r1 > RR(0.0)) || !(r2 > RR(0.0)) || !(r3 > RR(0.0)) || !(r4 > RR(0.0)))
+            return RRR_E_GAINS_RATE;
+        const real_t d2 = rr_sub(rr_mul(r3, r2), rr_mul(r4, r1));
+        if (!(d2 > RR(0.0)) || !(rr_mul(r1, d2) > rr_mul(rr_mul(r3, r3), r0)))
+            return RRR_E_GAINS_RATE;
+    }
+    return RRR_OK;
+}
+
 rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h)
 {
     for (int i = 0; i < RRR_NLEG; i++) {

@@ -140,13 +140,17 @@ void rrr_rt_derive_law(rrr_runtime_t *rt)
     rrr_probe_init(&rt->probe, rt->cfg.probe_after, rt->law_tau, rt->cfg.tick_hz);
 }
 
-/* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h),
- * and the PD's ringing against the estimator's least K, which follows it (the lag bound). */
+/* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h);
+ * the PID's loop with the sensing's velocity tracking, the PD's ringing against the estimator's
+ * least K, which follows it (the lag bound). */
 rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c)
 {
-    const rrr_err_t err = rrr_law_ops(c->law)->check_sampled(&c->pd, &c->pid, m, rr_div(RR(1.0), c->tick_hz));
-    if (err != RRR_OK || c->law != RRR_LAW_PD)
+    const real_t h = rr_div(RR(1.0), c->tick_hz);
+    const rrr_err_t err = rrr_law_ops(c->law)->check_sampled(&c->pd, &c->pid, m, h);
+    if (err != RRR_OK)
         return err;
+    if (c->law == RRR_LAW_PID) /* the derivative acts on the sensing's tracked velocity */
+        return rrr_pid_check_velocity_loop(&c->pid, h, c->sense.bandwidth);
     real_t kmin = c->est.K[0];
     for (int k = 1; k < RRR_NY; k++)
         kmin = rr_min(kmin, c->est.K[k]);
