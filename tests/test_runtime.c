@@ -365,16 +365,16 @@ static void test_faults(void **st)
 
 #if defined(RRR_REAL_FIXED)
 /* Fixed point: an overflow inside the tick (a product beyond Q12.19's range) is a fault in
- * that tick, with the outputs off - never a wrapped or clamped voltage. Kd = 3000 1/s (at 4 kHz,
- * so that the sampled loop is stable: Kd h = 0.75) and a joint at 2.5 rad/s (below the speed
- * fault, 20 rad/s) make Kd edot = 7500, beyond 4096. */
+ * that tick, with the outputs off - never a wrapped or clamped voltage. Kd = 380 1/s (at 4 kHz,
+ * so that the sampled loop is stable with the tracked velocity too: up to 390 there) and a
+ * joint at 15 rad/s (below the speed fault, 20 rad/s) make Kd edot = 5700, beyond 4096. */
 static void c_stiff_kd(rrr_config_t *c)
 {
     c->tick_hz = RR(4000.0);
     for (int i = 0; i < 3; i++)
-        c->pid.Kd[i] = RR(3000.0);
+        c->pid.Kd[i] = RR(380.0);
 }
-static void b_moving(mock_t *m) { m->thetadot[0] = RR(2.5); }
+static void b_moving(mock_t *m) { m->thetadot[0] = RR(15.0); }
 
 static void test_fixed_overflow_is_a_fault(void **st)
 {
