@@ -1,4 +1,4 @@
-/* bench_cmd.c - see bench_cmd.h. */
+/* bench_cmd.c - the bench's commands to a board, and the paper's scenarios as commands (bench_cmd.h). */
 #include "bench_cmd.h"
 
 #include <stdio.h>

@@ -1,4 +1,4 @@
-/* cli.c - see cli.h. */
+/* cli.c - what every host program does at its edges: options, numbers, files (cli.h). */
 #include "cli.h"
 
 #include <errno.h>

@@ -1,4 +1,4 @@
-/* fault_log.c - see fault_log.h. */
+/* fault_log.c - the faults a run latched, first and last, as a host program sees them (fault_log.h). */
 #include "fault_log.h"
 
 #include <math.h>

@@ -1,4 +1,4 @@
-/* fault_spec.c - see fault_spec.h. */
+/* fault_spec.c - a fault injection written on a command line, into the simulated HAL's (fault_spec.h). */
 #include "fault_spec.h"
 
 #include <ctype.h>

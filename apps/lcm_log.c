@@ -1,4 +1,4 @@
-/* lcm_log.c - see lcm_log.h. */
+/* lcm_log.c - an LCM log file read whole, or not at all (lcm_log.h). */
 #include "lcm_log.h"
 
 #include <errno.h>

@@ -1,4 +1,4 @@
-/* replay_hal.c - see replay_hal.h. */
+/* replay_hal.c - a HAL that plays back recorded joint readings, one per tick (replay_hal.h). */
 #include "replay_hal.h"
 
 #include "sim_hal.h"

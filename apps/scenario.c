@@ -1,4 +1,4 @@
-/* scenario.c - see scenario.h. */
+/* scenario.c - one simulated run: the plant, the simulated HAL and the runtime (scenario.h). */
 #include "scenario.h"
 
 #include "control/gains_sampled.h"

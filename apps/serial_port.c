@@ -1,4 +1,4 @@
-/* serial_port.c - see serial_port.h. */
+/* serial_port.c - host byte streams for the bench: a pty pair, a tty or a TCP port (serial_port.h). */
 #define _XOPEN_SOURCE 600
 #include "serial_port.h"
 

@@ -1,4 +1,4 @@
-/* sim_args.c - see sim_args.h. */
+/* sim_args.c - rrr-sim's command line into a scenario configuration (sim_args.h). */
 #include "sim_args.h"
 #include "robot_file.h"
 

@@ -1,4 +1,4 @@
-/* sim_csv.c - see sim_csv.h. */
+/* sim_csv.c - rrr-sim's CSV output, also written by the bench plant (sim_csv.h). */
 #include "sim_csv.h"
 
 

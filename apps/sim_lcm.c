@@ -1,4 +1,4 @@
-/* sim_lcm.c - see sim_lcm.h. */
+/* sim_lcm.c - rrr-sim's LCM side: telemetry and status out, commands in (sim_lcm.h). */
 #include "sim_lcm.h"
 
 #include "control/gains_sampled.h"

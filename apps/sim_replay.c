@@ -1,4 +1,4 @@
-/* sim_replay.c - see sim_replay.h. */
+/* sim_replay.c - a recorded run's joint readings fed back through the firmware (sim_replay.h). */
 #include "sim_replay.h"
 
 #include <lcm/eventlog.h>

@@ -1,4 +1,4 @@
-/* sim_summary.c - see sim_summary.h. */
+/* sim_summary.c - rrr-sim's summary of a run as JSON, --summary-json (sim_summary.h). */
 #include "sim_summary.h"
 
 #include <math.h>

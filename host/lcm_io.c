@@ -1,4 +1,4 @@
-/* lcm_io.c - see lcm_io.h. */
+/* lcm_io.c - the host side of telemetry and commands over LCM (lcm_io.h). */
 #include "lcm_io.h"
 
 #include <lcm/lcm.h>

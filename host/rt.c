@@ -1,4 +1,4 @@
-/* rt.c - see rt.h. */
+/* rt.c - a paced loop as a Linux real-time process: priority, affinity, locked memory (rt.h). */
 #define _GNU_SOURCE /* sched_setaffinity, CPU_SET */
 #include "rt.h"
 

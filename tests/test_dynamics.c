@@ -108,11 +108,11 @@ static void test_mass_theta_dense_oracle(void **st)
         /* dense: R = [E; -Phi_y^-1 Phi_theta] with a 6x6 LU */
         real_t Pt[18], Py[36], R[27], Ms[81];
         rrr_kin_jacobians(M, qr, Pt, Py);
-        la_lu_t lu;
-        assert_int_equal(la_lu_factor(&lu, Py, 6, 0), RRR_OK);
+        rrr_la_lu_t lu;
+        assert_int_equal(rrr_la_lu_factor(&lu, Py, 6, 0), RRR_OK);
         real_t X[18];
         memcpy(X, Pt, sizeof X);
-        la_lu_solve(&lu, X, 3);
+        rrr_la_lu_solve(&lu, X, 3);
         for (int i = 0; i < 9; i++)
             for (int j = 0; j < 3; j++)
                 R[i * 3 + j] = i < 3 ? rr_from_double(i == j) : -X[(i - 3) * 3 + j];
@@ -181,9 +181,9 @@ static void reduced_accel(reduced_t *rs, const double th[3], const double thd[3]
     real_t f[3];
     for (int i = 0; i < 3; i++)
         f[i] = rrr_model_bs(M, i) * rr_from_double(u[i]) - b[i]; /* (4): R^T B_s u = B_s u */
-    la_lu_t lu;
-    assert_int_equal(la_lu_factor(&lu, Mt, 3, 0), RRR_OK);
-    la_lu_solve(&lu, f, 1);
+    rrr_la_lu_t lu;
+    assert_int_equal(rrr_la_lu_factor(&lu, Mt, 3, 0), RRR_OK);
+    rrr_la_lu_solve(&lu, f, 1);
     for (int i = 0; i < 3; i++)
         thdd[i] = (double)f[i];
 }

@@ -43,7 +43,7 @@ static void test_ik_on_workspace_grid(void **st)
         grid_point(k, n, x);
         pose_q(x, q);
         rrr_kin_phi(M, q, phi);
-        worst_phi = fmax(worst_phi, (double)la_norm_inf(phi, 6));
+        worst_phi = fmax(worst_phi, (double)rrr_la_norm_inf(phi, 6));
         for (int i = 0; i < 3; i++)
             assert_true(sin((double)q[3 + i]) < 0); /* assembly mode Delta_s(-1,-1,-1) */
         rrr_kin_eval_t ev;
@@ -136,28 +136,28 @@ static void test_structured_solves(void **st)
         for (int i = 0; i < 6; i++)
             rhs[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         rrr_kin_phi_theta_mul(M, &ev, v, out6);
-        la_matvec(Pt, 6, 3, v, ref6);
+        rrr_la_matvec(Pt, 6, 3, v, ref6);
         for (int i = 0; i < 6; i++)
             assert_near(out6[i], ref6[i], TOL(1e-14, 1e-5));
         rrr_kin_phi_theta_t_mul(M, &ev, rhs, out3);
-        la_matvec_t(Pt, 6, 3, rhs, ref3);
+        rrr_la_matvec_t(Pt, 6, 3, rhs, ref3);
         for (int i = 0; i < 3; i++)
             assert_near(out3[i], ref3[i], TOL(1e-14, 1e-5));
         /* Phi_y z = rhs */
         rrr_kin_solve_y(M, &ev, rhs, z);
-        la_matvec(Py, 6, 6, z, out6);
+        rrr_la_matvec(Py, 6, 6, z, out6);
         for (int i = 0; i < 6; i++)
             assert_near(out6[i], rhs[i], TOL(1e-12, 1e-4));
         /* Phi_y^T z = rhs */
         rrr_kin_solve_y_t(M, &ev, rhs, z);
-        la_matvec_t(Py, 6, 6, z, out6);
+        rrr_la_matvec_t(Py, 6, 6, z, out6);
         for (int i = 0; i < 6; i++)
             assert_near(out6[i], rhs[i], TOL(1e-12, 1e-4));
         /* det Phi_y vanishes with det A: |det Phi_y| = l2_1 l2_2 l2_3 |det A| */
-        la_lu_t lu6;
-        assert_int_equal(la_lu_factor(&lu6, Py, 6, 0), RRR_OK);
+        rrr_la_lu_t lu6;
+        assert_int_equal(rrr_la_lu_factor(&lu6, Py, 6, 0), RRR_OK);
         double dA = fabs((double)ev.det);
-        assert_near(fabs((double)la_lu_det(&lu6)), (double)M->l2[0] * (double)M->l2[1] * (double)M->l2[2] * dA, TOL(1e-12, 1e-5));
+        assert_near(fabs((double)rrr_la_lu_det(&lu6)), (double)M->l2[0] * (double)M->l2[1] * (double)M->l2[2] * dA, TOL(1e-12, 1e-5));
     }
 }
 
@@ -234,8 +234,8 @@ static void test_gamma_fd(void **st)
         rrr_kin_phi(M, qm, fm);
         real_t Pt[18], Py[36], a1[6], a2[6], g[6];
         rrr_kin_jacobians(M, q0, Pt, Py);
-        la_matvec(Pt, 6, 3, qdd, a1);
-        la_matvec(Py, 6, 6, qdd + 3, a2);
+        rrr_la_matvec(Pt, 6, 3, qdd, a1);
+        rrr_la_matvec(Py, 6, 6, qdd + 3, a2);
         rrr_kin_eval_t ev;
         rrr_kin_eval(M, q0, q0 + 3, &ev);
         rrr_kin_gamma(M, &ev, qd, qd + 3, g);

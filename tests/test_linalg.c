@@ -12,14 +12,14 @@ static void test_known_system(void **st)
     b[0] = RR(0.0) * 1 + RR(2.0) * 2 + RR(1.0) * 3;
     b[1] = RR(1.0) * 1 + RR(1.0) * 2 + RR(1.0) * 3;
     b[2] = RR(2.0) * 1 + RR(1.0) * 2 + RR(3.0) * 3;
-    la_lu_t lu;
-    assert_int_equal(la_lu_factor(&lu, A, 3, RR(0.0)), RRR_OK);
-    la_lu_solve(&lu, b, 1);
+    rrr_la_lu_t lu;
+    assert_int_equal(rrr_la_lu_factor(&lu, A, 3, RR(0.0)), RRR_OK);
+    rrr_la_lu_solve(&lu, b, 1);
     assert_near(b[0], 1.0, TOL(1e-14, 1e-5));
     assert_near(b[1], 2.0, TOL(1e-14, 1e-5));
     assert_near(b[2], 3.0, TOL(1e-14, 1e-5));
     /* det = 0*(3-1) - 2*(3-2) + 1*(1-2) = -3 */
-    assert_near(la_lu_det(&lu), -3.0, TOL(1e-14, 1e-5));
+    assert_near(rrr_la_lu_det(&lu), -3.0, TOL(1e-14, 1e-5));
 }
 
 static void test_transpose_and_multi_rhs(void **st)
@@ -45,10 +45,10 @@ static void test_transpose_and_multi_rhs(void **st)
                 B[i * 3 + c] = s;
                 BT[i * 3 + c] = sT;
             }
-        la_lu_t lu;
-        assert_int_equal(la_lu_factor(&lu, A, n, RR(1e-6)), RRR_OK);
-        la_lu_solve(&lu, B, 3);
-        la_lu_solve_t(&lu, BT, 3);
+        rrr_la_lu_t lu;
+        assert_int_equal(rrr_la_lu_factor(&lu, A, n, RR(1e-6)), RRR_OK);
+        rrr_la_lu_solve(&lu, B, 3);
+        rrr_la_lu_solve_t(&lu, BT, 3);
         for (int i = 0; i < n * 3; i++) {
             assert_near(B[i], X[i], TOL(1e-12, 1e-4));
             assert_near(BT[i], X[i], TOL(1e-12, 1e-4));
@@ -71,12 +71,12 @@ static void test_random_residual(void **st)
             A[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
         for (int i = 0; i < n; i++)
             b[i] = x[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
-        la_lu_t lu;
-        if (la_lu_factor(&lu, A, n, RR(1e-3)) != RRR_OK)
+        rrr_la_lu_t lu;
+        if (rrr_la_lu_factor(&lu, A, n, RR(1e-3)) != RRR_OK)
             continue; /* a badly conditioned draw: not part of this test */
-        la_lu_solve(&lu, x, 1);
+        rrr_la_lu_solve(&lu, x, 1);
         real_t Ax[LA_MAX];
-        la_matvec(A, n, n, x, Ax);
+        rrr_la_matvec(A, n, n, x, Ax);
         for (int i = 0; i < n; i++) {
             double res = fabs((double)Ax[i] - (double)b[i]);
             if (res > worst)
@@ -90,25 +90,25 @@ static void test_random_residual(void **st)
 static void test_singular(void **st)
 {
     (void)st;
-    la_lu_t lu;
+    rrr_la_lu_t lu;
     const real_t Z[4] = {0, 0, 0, 0};
-    assert_int_equal(la_lu_factor(&lu, Z, 2, 0), RRR_E_SINGULAR);
+    assert_int_equal(rrr_la_lu_factor(&lu, Z, 2, 0), RRR_E_SINGULAR);
     /* rank 2 in 3x3: row 3 = row 1 + row 2 */
     const real_t S[9] = {1, 2, 3, 4, 5, 6, 5, 7, 9};
-    assert_int_equal(la_lu_factor(&lu, S, 3, 0), RRR_E_SINGULAR);
+    assert_int_equal(rrr_la_lu_factor(&lu, S, 3, 0), RRR_E_SINGULAR);
     /* near-singular: a perturbation of 1e-9 relative; fine at threshold 0, refused at 1e-6 */
     real_t N[9] = {1, 2, 3, 4, 5, 6, 5, 7, RR(9.0) + RR(1e-9) * 9};
 #ifndef RRR_REAL_FLOAT
-    assert_int_equal(la_lu_factor(&lu, N, 3, 0), RRR_OK);
+    assert_int_equal(rrr_la_lu_factor(&lu, N, 3, 0), RRR_OK);
     assert_true(lu.rcond < 1e-8);
 #endif
-    assert_int_not_equal(la_lu_factor(&lu, N, 3, RR(1e-6)), RRR_OK);
+    assert_int_not_equal(rrr_la_lu_factor(&lu, N, 3, RR(1e-6)), RRR_OK);
     N[8] = RR(9.0) + RR(1e-3);
-    assert_int_equal(la_lu_factor(&lu, N, 3, RR(1e-6)), RRR_OK);
-    assert_int_equal(la_lu_factor(&lu, N, 3, RR(1e-2)), RRR_E_ILL_COND);
+    assert_int_equal(rrr_la_lu_factor(&lu, N, 3, RR(1e-6)), RRR_OK);
+    assert_int_equal(rrr_la_lu_factor(&lu, N, 3, RR(1e-2)), RRR_E_ILL_COND);
 }
 
-/* la_inv3: A Ainv = I on random matrices, det as the LU's; singular and NaN refused. */
+/* rrr_la_inv3: A Ainv = I on random matrices, det as the LU's; singular and NaN refused. */
 static void test_inv3(void **st)
 {
     (void)st;
@@ -118,11 +118,11 @@ static void test_inv3(void **st)
         real_t A[9], Ai[9], det;
         for (int i = 0; i < 9; i++)
             A[i] = rr_from_double(test_rng_uniform(&r, -1, 1));
-        la_lu_t lu;
-        if (la_lu_factor(&lu, A, 3, RR(1e-3)) != RRR_OK)
+        rrr_la_lu_t lu;
+        if (rrr_la_lu_factor(&lu, A, 3, RR(1e-3)) != RRR_OK)
             continue; /* badly conditioned draws say nothing about the inverse */
-        assert_int_equal(la_inv3(A, Ai, &det), RRR_OK);
-        assert_near(det, la_lu_det(&lu), TOL(1e-14, 1e-5));
+        assert_int_equal(rrr_la_inv3(A, Ai, &det), RRR_OK);
+        assert_near(det, rrr_la_lu_det(&lu), TOL(1e-14, 1e-5));
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++) {
                 real_t s = 0;
@@ -132,25 +132,25 @@ static void test_inv3(void **st)
             }
     }
     real_t S[9] = {1, 2, 3, 2, 4, 6, 0, 1, 1}, Si[9], det;
-    assert_int_equal(la_inv3(S, Si, &det), RRR_E_SINGULAR);
+    assert_int_equal(rrr_la_inv3(S, Si, &det), RRR_E_SINGULAR);
     assert_true(det == RR(0.0));
     S[1] = rr_from_double(NAN);
-    assert_int_equal(la_inv3(S, Si, &det), RRR_E_SINGULAR);
+    assert_int_equal(rrr_la_inv3(S, Si, &det), RRR_E_SINGULAR);
 }
 
 static void test_bad_input(void **st)
 {
     (void)st;
-    la_lu_t lu;
+    rrr_la_lu_t lu;
     real_t A[4] = {1, 0, 0, 1};
-    assert_int_equal(la_lu_factor(&lu, A, 0, 0), RRR_E_ARG);
-    assert_int_equal(la_lu_factor(&lu, A, LA_MAX + 1, 0), RRR_E_ARG);
+    assert_int_equal(rrr_la_lu_factor(&lu, A, 0, 0), RRR_E_ARG);
+    assert_int_equal(rrr_la_lu_factor(&lu, A, LA_MAX + 1, 0), RRR_E_ARG);
     A[3] = rr_from_double(NAN);
-    assert_int_equal(la_lu_factor(&lu, A, 2, 0), RRR_E_NONFINITE);
+    assert_int_equal(rrr_la_lu_factor(&lu, A, 2, 0), RRR_E_NONFINITE);
     A[3] = rr_from_double(INFINITY);
-    assert_int_equal(la_lu_factor(&lu, A, 2, 0), RRR_E_NONFINITE);
+    assert_int_equal(rrr_la_lu_factor(&lu, A, 2, 0), RRR_E_NONFINITE);
     real_t v[3] = {1, rr_from_double(NAN), 2};
-    assert_false(la_norm_inf(v, 3) <= 2); /* NaN is not hidden by the norm */
+    assert_false(rrr_la_norm_inf(v, 3) <= 2); /* NaN is not hidden by the norm */
 }
 
 int main(void)

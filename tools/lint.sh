@@ -1,5 +1,6 @@
 #!/bin/sh
-# make lint: cppcheck and clang-tidy (configured in .clang-tidy) on firmware/ and hal/.
+# make lint: cppcheck and clang-tidy (configured in .clang-tidy) on firmware/ and hal/; the names
+# and the opening line of every C file.
 # firmware/*/*.c is the portable core (its layer folders); the platform's and the boards' sources
 # sit a level deeper (make check-portable holds both).
 # Any finding fails. The boards are analysed for their own target (Cortex-M4F, newlib headers).
@@ -40,5 +41,56 @@ range_check() {
          END { exit bad }' firmware/*/*.c firmware/*/*.h
 }
 run "RR() literals within Q12.19's range" range_check
+# Names (docs/architecture.md, "Names"): every symbol the firmware's objects export begins with a
+# prefix of the table; the portable core in double, float and fixed, the platform and the boards
+# for their target. A new prefix goes into the table and the doc together.
+CORE_PREFIXES='rrr_ rr_ hal_ link_'
+PLATFORM_PREFIXES='board_ main Reset_Handler reset_c vector_table _init _fini'
+names_check() {
+    dir=$(mktemp -d); bad=0
+    for real in "" -DRRR_REAL_FLOAT -DRRR_REAL_FIXED; do
+        for c in firmware/*/*.c; do
+            cc -std=c11 -c $real -Ifirmware -Ihal -o "$(obj "$dir" "$c")" "$c" || bad=1
+        done
+        (cd "$dir" && nm -A -g --defined-only $(find . -name '*.o')) | exported_outside "$CORE_PREFIXES" || bad=1
+        find "$dir" -name '*.o' -exec rm -f {} +
+    done
+    for c in firmware/platform/*/*.c firmware/boards/*/*.c; do
+        arm-none-eabi-gcc -std=c11 -c -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
+            -DRRR_REAL_FLOAT -Ifirmware -Ihal -DBOARD_DESC=board_stm32f405 \
+            -o "$(obj "$dir" "$c")" "$c" || bad=1
+    done
+    (cd "$dir" && nm -A -g --defined-only $(find . -name '*.o')) | exported_outside "$CORE_PREFIXES $PLATFORM_PREFIXES" || bad=1
+    rm -rf "$dir"
+    return $bad
+}
+obj() { mkdir -p "$1/${2%/*}" && echo "$1/$2.o"; } # the object of source $2 under folder $1
+exported_outside() { # prefixes (a word without "_" at its end is a whole name); stdin: nm -A
+    awk -v prefixes="$1" 'BEGIN { n = split(prefixes, p, " ") }
+        { name = $NF; ok = 0
+          for (i = 1; i <= n; i++)
+              if (substr(p[i], length(p[i])) == "_" ? index(name, p[i]) == 1 : name == p[i]) ok = 1
+          if (name ~ /_(IRQ)?Handler$/) ok = 1  # the vector table'"'"'s (CMSIS names)
+          if (!ok) { sub(/:.*/, "", $1); sub(/^\.\//, "", $1); sub(/\.o$/, "", $1); print $1 ": " name " is outside the table of prefixes"; bad = 1 } }
+        END { exit bad }'
+}
+run "exported names within the table of prefixes" names_check
+# Every C file opens with a line that says what it is: "/* name.c - what it does." (a program's
+# may name the program, "rrr-sim - ...", on the line after a lone "/*"); "see name.h" is not it.
+opening_check() {
+    bad=0
+    for f in $(git ls-files 'firmware/*.c' 'hal/*.c' 'sim_hal/*.c' 'apps/*.c' 'host/*.c'); do
+        base=${f##*/}; prog=$(echo "${base%.c}" | tr _ -)
+        first=$(sed -n 1p "$f"); second=$(sed -n 2p "$f")
+        case "$first" in
+        "/* $base - see "*) ;;
+        "/* $base - "?*) continue ;;
+        "/*") case "$second" in " * $base - "?* | " * $prog "*" - "?* | " * $prog - "?*) continue ;; esac ;;
+        esac
+        echo "$f:1: does not open with \"/* $base - what it is.\""; bad=1
+    done
+    return $bad
+}
+run "every C file opens with what it is" opening_check
 rm -f "$out"
 exit $fail

@@ -1,3 +1,4 @@
+/* control_pd.c - PD plus gravity compensation, eq. (5) (control_pd.h). */
 #include "control/control_pd.h"
 
 rrr_err_t rrr_pd_check(const rrr_pd_gains_t *g)

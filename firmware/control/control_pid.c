@@ -1,3 +1,4 @@
+/* control_pid.c - computed-torque PID, eqs. (8)-(9) (control_pid.h). */
 #include "control/control_pid.h"
 
 RRR_COLD rrr_err_t rrr_pid_check(const rrr_pid_gains_t *g)

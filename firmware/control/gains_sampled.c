@@ -1,3 +1,4 @@
+/* gains_sampled.c - are the gains stable for the loop as it is sampled? (gains_sampled.h). */
 #include "control/gains_sampled.h"
 
 #define MARGIN RR(2.0) /* the gain margin asked for */

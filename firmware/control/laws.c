@@ -1,4 +1,4 @@
-/* laws.c - see laws.h. */
+/* laws.c - the control laws behind one table, so that the tick never branches on the law (laws.h). */
 #include "control/laws.h"
 
 #include <stddef.h>

@@ -1,3 +1,4 @@
+/* trajectory.c - desired platform motion x_d(t) and its joint-space image (trajectory.h). */
 #include "control/trajectory.h"
 #include <stddef.h>
 

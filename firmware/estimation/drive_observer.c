@@ -1,3 +1,4 @@
+/* drive_observer.c - does each joint move as its drive makes it? A residual from the dynamics. */
 #include "estimation/drive_observer.h"
 
 #include "num/linalg.h"
@@ -71,7 +72,7 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
 {
     /* M_theta^-1 and the terms B_s u and n written where the still mean keeps them */
     real_t *Minv = minv, *fb = fbo, *fn = fno, det;
-    rrr_err_t err = la_inv3(d->M, Minv, &det);
+    rrr_err_t err = rrr_la_inv3(d->M, Minv, &det);
     if (err != RRR_OK) { /* no inverse to keep: the still mean integrates nothing from it */
         for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
             Minv[k] = RR(0.0);
@@ -82,8 +83,8 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
         fb[i] = rr_mul(rrr_model_bs(m, i), u[i]);
         fn[i] = rr_add(d->n[i], rr_mul(rrr_model_ds(m, i), rr_sub(w[i], thetadot[i])));
     }
-    la_mat3_vec(Minv, fb, ab);
-    la_mat3_vec(Minv, fn, an);
+    rrr_la_mat3_vec(Minv, fb, ab);
+    rrr_la_mat3_vec(Minv, fn, an);
     const real_t h2 = rr_mul(RR(0.5), h);
     real_t F[RRR_NLEG]; /* the size of each joint's terms, |B_s u| + |n| */
     for (int j = 0; j < RRR_NLEG; j++)
@@ -94,7 +95,7 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
         s[i] = rr_dot3(rr_fabs(Minv[3 * i]), F[0], rr_fabs(Minv[3 * i + 1]), F[1], rr_fabs(Minv[3 * i + 2]), F[2]);
         dh[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
     }
-    la_mat3_vec(Minv, dh, corr);
+    rrr_la_mat3_vec(Minv, dh, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);
         if (!rr_isfinite(a[i]) || !rr_isfinite(s[i]))

@@ -1,3 +1,4 @@
+/* estimator.c - the kinematic estimator of the passive joints and the pose, eq. (23) (estimator.h). */
 #include "estimation/estimator.h"
 
 RRR_COLD rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, const real_t yhat0[RRR_NY])
@@ -50,7 +51,7 @@ static rrr_err_t evaluate(rrr_est_t *est, const rrr_model_t *m, const real_t the
     if (err != RRR_OK)
         return err;
     rrr_kin_phi_ev(m, &est->ev, est->yhat + 3, est->phi);
-    est->residual = la_norm_inf(est->phi, RRR_NY);
+    est->residual = rrr_la_norm_inf(est->phi, RRR_NY);
     return rr_isfinite(est->residual) ? RRR_OK : RRR_E_NONFINITE;
 }
 

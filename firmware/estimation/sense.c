@@ -1,3 +1,4 @@
+/* sense.c - from a HAL joint reading to (theta, thetadot), with plausibility (sense.h). */
 #include "estimation/sense.h"
 
 RRR_COLD rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h)

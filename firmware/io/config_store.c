@@ -1,4 +1,4 @@
-/* config_store.c - see config_store.h. */
+/* config_store.c - the configuration a board keeps across power cycles, in two flash sectors (config_store.h). */
 #include "io/config_store.h"
 
 #define MAGIC 0x43525252u /* "RRRC" little endian */

@@ -1,3 +1,4 @@
+/* hal_link.c - a HAL whose encoders and motor outputs are frames on a serial link (hal_link.h). */
 #include "io/hal_link.h"
 
 rrr_err_t hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_port_t *port)

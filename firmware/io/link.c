@@ -1,3 +1,4 @@
+/* link.c - framing for point-to-point serial links: COBS, CRC, payloads (link.h). */
 #include "io/link.h"
 
 uint16_t link_crc16(const uint8_t *p, size_t n)

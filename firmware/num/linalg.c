@@ -1,6 +1,7 @@
+/* linalg.c - fixed-size dense linear algebra, no allocation (linalg.h). */
 #include "num/linalg.h"
 
-rrr_err_t la_lu_factor(la_lu_t *lu, const real_t *A, int n, real_t rcond_min)
+rrr_err_t rrr_la_lu_factor(rrr_la_lu_t *lu, const real_t *A, int n, real_t rcond_min)
 {
     if (n < 1 || n > LA_MAX)
         return RRR_E_ARG;
@@ -63,7 +64,7 @@ rrr_err_t la_lu_factor(la_lu_t *lu, const real_t *A, int n, real_t rcond_min)
     return RRR_OK;
 }
 
-void la_lu_solve(const la_lu_t *lu, real_t *B, int nrhs)
+void rrr_la_lu_solve(const rrr_la_lu_t *lu, real_t *B, int nrhs)
 {
     const int n = lu->n;
     const real_t *a = lu->lu;
@@ -84,7 +85,7 @@ void la_lu_solve(const la_lu_t *lu, real_t *B, int nrhs)
     }
 }
 
-void la_lu_solve_t(const la_lu_t *lu, real_t *B, int nrhs)
+void rrr_la_lu_solve_t(const rrr_la_lu_t *lu, real_t *B, int nrhs)
 {
     /* A^T = U^T L^T P, so A^T x = b is U^T w = b, L^T z = w, x = P^T z. */
     const int n = lu->n;
@@ -105,7 +106,7 @@ void la_lu_solve_t(const la_lu_t *lu, real_t *B, int nrhs)
     }
 }
 
-real_t la_lu_det(const la_lu_t *lu)
+real_t rrr_la_lu_det(const rrr_la_lu_t *lu)
 {
     real_t d = rr_from_int(lu->sign);
     for (int i = 0; i < lu->n; i++)
@@ -113,7 +114,7 @@ real_t la_lu_det(const la_lu_t *lu)
     return d;
 }
 
-void la_matvec(const real_t *A, int m, int n, const real_t *x, real_t *y)
+void rrr_la_matvec(const real_t *A, int m, int n, const real_t *x, real_t *y)
 {
     for (int i = 0; i < m; i++) {
         real_t s = RR(0.0);
@@ -123,7 +124,7 @@ void la_matvec(const real_t *A, int m, int n, const real_t *x, real_t *y)
     }
 }
 
-void la_matvec_t(const real_t *A, int m, int n, const real_t *x, real_t *y)
+void rrr_la_matvec_t(const real_t *A, int m, int n, const real_t *x, real_t *y)
 {
     for (int j = 0; j < n; j++)
         y[j] = RR(0.0);
@@ -132,7 +133,7 @@ void la_matvec_t(const real_t *A, int m, int n, const real_t *x, real_t *y)
             y[j] = rr_add(y[j], rr_mul(A[i * n + j], x[i]));
 }
 
-real_t la_norm_inf(const real_t *x, int n)
+real_t rrr_la_norm_inf(const real_t *x, int n)
 {
     real_t m = RR(0.0);
     for (int i = 0; i < n; i++) {
@@ -145,7 +146,7 @@ real_t la_norm_inf(const real_t *x, int n)
     return m;
 }
 
-rrr_err_t la_inv3(const real_t a[9], real_t Ainv[9], real_t *det)
+rrr_err_t rrr_la_inv3(const real_t a[9], real_t Ainv[9], real_t *det)
 {
     const real_t c00 = rr_dot2(a[4], a[8], rr_neg(a[5]), a[7]), c01 = rr_dot2(a[5], a[6], rr_neg(a[3]), a[8]),
                  c02 = rr_dot2(a[3], a[7], rr_neg(a[4]), a[6]);

@@ -1,3 +1,4 @@
+/* rrr_error.c - the runtime's error codes as strings (rrr_error.h). */
 #include "num/rrr_error.h"
 
 const char *rrr_strerror(rrr_err_t err)

@@ -1,3 +1,4 @@
+/* dynamics.c - the robot's dynamics in the structured form the laws need (dynamics.h). */
 #include "robot/dynamics.h"
 
 #include <stddef.h>

@@ -1,3 +1,4 @@
+/* kinematics.c - constraints, Jacobians and inverse kinematics (kinematics.h). */
 #include "robot/kinematics.h"
 
 /* The platform matrix A from the legs' and the platform's trigonometry, its inverse (when
@@ -16,7 +17,7 @@ static rrr_err_t platform_matrix(const rrr_model_t *m, rrr_kin_eval_t *ev, int i
     }
     rrr_err_t err = RRR_OK;
     if (inverse) {
-        err = la_inv3(ev->A, ev->Ainv, &ev->det);
+        err = rrr_la_inv3(ev->A, ev->Ainv, &ev->det);
     } else {
         const real_t *a = ev->A;
         ev->det = rr_dot3(a[0], rr_dot2(a[4], a[8], rr_neg(a[5]), a[7]), a[1], rr_dot2(a[5], a[6], rr_neg(a[3]), a[8]),

@@ -17,7 +17,7 @@ rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
         if (err != RRR_OK && err != RRR_E_NEAR_SINGULAR)
             return err;
         rrr_kin_phi_ev(m, &ev, y + 3, phi);
-        real_t res = la_norm_inf(phi, RRR_NY);
+        real_t res = rrr_la_norm_inf(phi, RRR_NY);
         if (!rr_isfinite(res))
             return RRR_E_NONFINITE;
         if (res <= tol) {

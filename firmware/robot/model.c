@@ -1,3 +1,4 @@
+/* model.c - the paper's robot parameters as data, Section 4.1 (model.h). */
 #include "robot/model.h"
 
 /* Section 4.1. b = a / sqrt(3) with a = 0.2 m; O3 = (L/2, L sqrt(3)/2), L = 1.2 m. */

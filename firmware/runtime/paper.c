@@ -1,4 +1,4 @@
-/* paper.c - see paper.h. */
+/* paper.c - the paper's two scenarios, defined once (paper.h). */
 #include "runtime/paper.h"
 
 #include "runtime/runtime.h"

@@ -1,3 +1,4 @@
+/* safety.c - the supervisor: the mode machine and the latched fault (safety.h). */
 #include "runtime/safety.h"
 
 void rrr_safety_init(rrr_safety_t *s)

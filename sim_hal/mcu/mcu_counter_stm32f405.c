@@ -1,4 +1,4 @@
-/* The instruction counter of the emulated STM32F405: TIM2 free-running with prescaler 0,
+/* mcu_counter_stm32f405.c - the instruction counter of the emulated STM32F405: TIM2 free-running with prescaler 0,
  * which QEMU clocks at 1 GHz of virtual time: one count per guest instruction under
  * -icount shift=0 [RM0090 18.4]. */
 #include "platform/stm32f4/regs.h"

@@ -1,4 +1,4 @@
-/* mcu_plant_hal.c - see mcu_plant_hal.h. */
+/* mcu_plant_hal.c - a HAL whose world is the simulated plant running on the MCU (mcu_plant_hal.h). */
 #include "mcu/mcu_plant_hal.h"
 
 #include "robot/model.h"

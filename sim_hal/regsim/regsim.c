@@ -1,4 +1,4 @@
-/* regsim.c - see regsim.h. */
+/* regsim.c - the STM32F405 board's code run on the host against simulated registers (regsim.h). */
 #include "regsim/regsim.h"
 
 #include <math.h>

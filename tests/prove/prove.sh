@@ -53,7 +53,7 @@ run tick fixed tick "-eva-precision 1 -eva-split-return auto" $TICK firmware/num
 tick_pid=$!
 EST="firmware/estimation/estimator.c firmware/robot/kinematics.c firmware/num/linalg.c firmware/robot/model.c $GEN"
 run est_update fixed est_update "-eva-precision 3" $EST firmware/num/real_fixed.c || fail=1
-# the float build: at precision 3 Eva merges la_inv3's returns and then sees A's inverse as
+# the float build: at precision 3 Eva merges rrr_la_inv3's returns and then sees A's inverse as
 # possibly unwritten after a successful factorisation (imprecision); 4 keeps them apart
 run est_update_float float est_update "-eva-precision 4" $EST || fail=1
 run link_decode fixed link_decode "-eva-precision 3" firmware/io/link.c || fail=1

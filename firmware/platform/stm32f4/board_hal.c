@@ -1,4 +1,4 @@
-/* board_hal.c - see board_hal.h. Register names and bits: RM0090 (regs.h). */
+/* board_hal.c - the HAL of an STM32F4 board (board_hal.h). Register names and bits: RM0090 (regs.h). */
 #if defined(RRR_REAL_FIXED)
 #error "the STM32F4 boards build with REAL=float or double (the fixed-point target is sim_hal/mcu/mps2_an385)"
 #endif

@@ -1,4 +1,4 @@
-/* The instruction counter of the emulated MPS2 AN385 (Cortex-M3): CMSDK APB TIMER0 at
+/* mcu_counter.c - the instruction counter of the emulated MPS2 AN385 (Cortex-M3): CMSDK APB TIMER0 at
  * 0x40000000 [ARM DDI 0479, 3.4], a 32-bit down-counter at the 25 MHz peripheral clock.
  * Under -icount shift=0 a guest instruction is 1 ns of virtual time, so the timer counts
  * once per 40 instructions: this counter's resolution is 40 instructions. */
