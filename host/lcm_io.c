@@ -50,15 +50,15 @@ struct rrr_lcm {
     atomic_uint chead, ctail;
     cmd_item_t stops[STOP_RING]; /* STOP, DISARM, ESTOP: their own ring, popped first */
     atomic_uint shead, stail;
-    atomic_int stop_overflow;    /* the strongest stop that found its ring full (0: none) */
+    atomic_int stop_overflow; /* the strongest stop that found its ring full (0: none) */
     /* stats: written by one side each */
     atomic_ullong pushed, dropped, published, publish_errors, pub_ns_total, pub_ns_max;
     atomic_ullong commands_received, commands_dropped, stops_coalesced;
     uint8_t key[256];
-    size_t key_len;       /* 0: no signed channel */
-    atomic_int key_ready; /* set (release) after key and key_len: the I/O thread reads them after */
-    int64_t last_counter; /* the newest accepted signed command's counter (I/O thread only) */
-    char *run_args;       /* the run info's arguments, whole (any length; owned) */
+    size_t key_len;                    /* 0: no signed channel */
+    atomic_int key_ready;              /* set (release) after key and key_len: the I/O thread reads them after */
+    int64_t last_counter;              /* the newest accepted signed command's counter (I/O thread only) */
+    char *run_args;                    /* the run info's arguments, whole (any length; owned) */
     char *run_robot, *run_plant_robot; /* its description files' names (owned) */
 };
 
@@ -69,8 +69,8 @@ static uint64_t now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
 }
 
-void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true,
-                          const double *y_true, rrr_telemetry_t *m)
+void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true, const double *y_true,
+                          rrr_telemetry_t *m)
 {
     memset(m, 0, sizeof *m);
     m->utime = utime;
@@ -139,10 +139,7 @@ int rrr_lcm_push_telemetry(rrr_lcm_t *l, const rrr_telemetry_frame_t *f, int64_t
     return 0;
 }
 
-static void copy_text(char *dst, size_t n, const char *src)
-{
-    snprintf(dst, n, "%s", src ? src : "");
-}
+static void copy_text(char *dst, size_t n, const char *src) { snprintf(dst, n, "%s", src ? src : ""); }
 
 int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_text)
 {
@@ -201,9 +198,7 @@ static void publish_item(rrr_lcm_t *l, item_t *it)
     uint64_t t0 = now_ns();
     int rc = -1;
     switch (it->kind) {
-    case ITEM_TELEMETRY:
-        rc = rrr_telemetry_t_publish(l->lcm, RRR_CH_TELEMETRY, &it->m.tel);
-        break;
+    case ITEM_TELEMETRY: rc = rrr_telemetry_t_publish(l->lcm, RRR_CH_TELEMETRY, &it->m.tel); break;
     case ITEM_STATUS:
         it->m.st.fault_text = it->text;
         rc = rrr_status_t_publish(l->lcm, RRR_CH_STATUS, &it->m.st);

@@ -79,8 +79,8 @@ rrr_lcm_t *rrr_lcm_open(const char *url, unsigned queue_len, char *err, size_t e
 
 /* Queue one tick's telemetry (theta_true, y_true may be NULL outside simulation).
  * Returns 0, or -1 when the ring is full (counted as dropped). Never blocks. */
-int rrr_lcm_push_telemetry(rrr_lcm_t *l, const rrr_telemetry_frame_t *f, int64_t utime,
-                           const double *theta_true, const double *y_true);
+int rrr_lcm_push_telemetry(rrr_lcm_t *l, const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true,
+                           const double *y_true);
 int rrr_lcm_push_status(rrr_lcm_t *l, const rrr_status_t *s, const char *fault_text);
 int rrr_lcm_push_ack(rrr_lcm_t *l, const rrr_command_ack_t *a, const char *reason);
 /* r's strings (args, robot, plant_robot) are copied; the other fields as they are. */
@@ -110,7 +110,7 @@ void rrr_lcm_stats(const rrr_lcm_t *l, rrr_lcm_stats_t *out);
 void rrr_lcm_close(rrr_lcm_t *l, rrr_lcm_stats_t *final);
 
 /* The frame as an LCM message (used by the I/O thread and by replay). */
-void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true,
-                          const double *y_true, rrr_telemetry_t *m);
+void rrr_lcm_frame_to_msg(const rrr_telemetry_frame_t *f, int64_t utime, const double *theta_true, const double *y_true,
+                          rrr_telemetry_t *m);
 
 #endif

@@ -129,13 +129,14 @@ static void constraint_jacobian(const plant_params_t *p, const trig_t *t, const 
         ry[8] = -p->b * t->ca[i];
         if (gamma) {
             gamma[2 * i] = -p->l1[i] * t->ct[i] * thd * thd - p->l2[i] * t->cp[i] * psd * psd + p->b * t->ca[i] * w * w;
-            gamma[2 * i + 1] = -p->l1[i] * t->st[i] * thd * thd - p->l2[i] * t->sp[i] * psd * psd + p->b * t->sa[i] * w * w;
+            gamma[2 * i + 1] =
+                -p->l1[i] * t->st[i] * thd * thd - p->l2[i] * t->sp[i] * psd * psd + p->b * t->sa[i] * w * w;
         }
     }
 }
 
-void plant_constraints(const plant_params_t *p, const double q[NQ], const double qd[NQ],
-                       double phi[NC], double phidot[NC])
+void plant_constraints(const plant_params_t *p, const double q[NQ], const double qd[NQ], double phi[NC],
+                       double phidot[NC])
 {
     trig_t t;
     trig_eval(p, q, &t);
@@ -157,7 +158,8 @@ static void leg_mass(const plant_params_t *p, int i, double cos_beta, double *mt
 {
     const double k2 = p->m2[i] * p->l2[i] * p->l2[i] / 4 + p->J2[i]; /* link 2 about its elbow A_i */
     const double h = p->m2[i] * p->l1[i] * p->l2[i] * cos_beta;
-    *mtt = p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4 + p->r[i] * p->r[i] * p->Jm[i] + p->m2[i] * p->l1[i] * p->l1[i] + k2 + h;
+    *mtt = p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4 + p->r[i] * p->r[i] * p->Jm[i] +
+           p->m2[i] * p->l1[i] * p->l1[i] + k2 + h;
     *mtb = k2 + h / 2;
     *mbb = k2;
 }
@@ -223,9 +225,9 @@ static void velocity_terms(const plant_params_t *p, const trig_t *t, const doubl
 
 /* Generalised forces other than the constraints': motors, friction, gravity. Also
  * the input and dissipated power and the current derivatives. */
-static void applied_forces(const plant_params_t *p, const trig_t *t, const double qd[NQ],
-                           const double u[3], const double cur[3], const int open[3],
-                           double F[NQ], double *p_in, double *p_diss, double dcur[3])
+static void applied_forces(const plant_params_t *p, const trig_t *t, const double qd[NQ], const double u[3],
+                           const double cur[3], const int open[3], double F[NQ], double *p_in, double *p_diss,
+                           double dcur[3])
 {
     memset(F, 0, sizeof(double) * NQ);
     double pin = 0, pdiss = 0;
@@ -255,7 +257,8 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
             pdiss += p->friction * (td * td + qd[3 + i] * qd[3 + i] + wb * wb);
         }
         if (p->g != 0) {
-            F[i] -= p->g * (p->m1[i] * p->l1[i] / 2 * t->ct[i] + p->m2[i] * (p->l1[i] * t->ct[i] + p->l2[i] / 2 * t->cp[i]));
+            F[i] -= p->g *
+                    (p->m1[i] * p->l1[i] / 2 * t->ct[i] + p->m2[i] * (p->l1[i] * t->ct[i] + p->l2[i] / 2 * t->cp[i]));
             F[3 + i] -= p->g * p->m2[i] * p->l2[i] / 2 * t->cp[i];
         }
     }
@@ -348,8 +351,8 @@ static int deriv(const plant_t *pl, const double x[PLANT_NX], double dx[PLANT_NX
 {
     double pin, pdiss;
     memcpy(dx, x + NQ, sizeof(double) * NQ);
-    if (accel_full(&pl->p, pl->alpha_c, pl->alpha_s, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, dx + NQ, NULL,
-                   &pin, &pdiss, dx + 2 * NQ))
+    if (accel_full(&pl->p, pl->alpha_c, pl->alpha_s, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, dx + NQ, NULL, &pin,
+                   &pdiss, dx + 2 * NQ))
         return -1;
     dx[2 * NQ + 3] = pin;
     dx[2 * NQ + 4] = pdiss;
@@ -417,8 +420,7 @@ static int gauss_solve(double *A, int n, double *b)
     return 0;
 }
 
-int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const double thetadot[3],
-                              double qd[NQ])
+int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const double thetadot[3], double qd[NQ])
 {
     double J[NC * NQ], Py[NC * NC], rhs[NC];
     double zero[NQ] = {0};

@@ -20,26 +20,26 @@
 #define PLANT_NX (2 * PLANT_NQ + 3 + 2)
 
 typedef struct {
-    double O[3][2];        /* base joints [m] */
-    double l1[3], l2[3];   /* link lengths, per leg [m] */
-    double b;              /* platform circumradius [m] */
-    double alpha[3];       /* platform joint directions [rad] */
-    double m1[3], J1[3], m2[3], J2[3]; /* links, per leg: masses [kg], inertias about the centres [kg m^2] */
-    double m3, J3;         /* the platform */
-    double g;              /* gravity along -y of the robot plane [m/s^2] (0: horizontal) */
+    double O[3][2];                          /* base joints [m] */
+    double l1[3], l2[3];                     /* link lengths, per leg [m] */
+    double b;                                /* platform circumradius [m] */
+    double alpha[3];                         /* platform joint directions [rad] */
+    double m1[3], J1[3], m2[3], J2[3];       /* links, per leg: masses [kg], inertias about the centres [kg m^2] */
+    double m3, J3;                           /* the platform */
+    double g;                                /* gravity along -y of the robot plane [m/s^2] (0: horizontal) */
     double r[3], Jm[3], Km[3], Ke[3], Ra[3]; /* gearbox and DC motor, per leg */
-    double La;             /* armature inductance [H]; 0 = off (the paper has none) */
-    double friction;       /* viscous friction on the six revolute joints [N m s/rad]; 0 = off */
-    int motor_damping;     /* 1: back-emf damping on (the paper); 0: off (for energy tests) */
-    double baumgarte_alpha, baumgarte_beta; /* constraint stabilisation [1/s] */
+    double La;                               /* armature inductance [H]; 0 = off (the paper has none) */
+    double friction;                         /* viscous friction on the six revolute joints [N m s/rad]; 0 = off */
+    int motor_damping;                       /* 1: back-emf damping on (the paper); 0: off (for energy tests) */
+    double baumgarte_alpha, baumgarte_beta;  /* constraint stabilisation [1/s] */
 } plant_params_t;
 
 typedef struct {
     plant_params_t p;
-    double x[PLANT_NX];    /* q, qdot, currents, W_in, W_diss */
-    double t;              /* simulated time [s] */
-    double u[3];           /* applied motor voltages, held between calls [V] */
-    int motor_open[3];     /* 1: the motor's leads are disconnected (no torque, no damping) */
+    double x[PLANT_NX];            /* q, qdot, currents, W_in, W_diss */
+    double t;                      /* simulated time [s] */
+    double u[3];                   /* applied motor voltages, held between calls [V] */
+    int motor_open[3];             /* 1: the motor's leads are disconnected (no torque, no damping) */
     double alpha_c[3], alpha_s[3]; /* cos, sin of p.alpha, cached by plant_init */
 } plant_t;
 
@@ -62,25 +62,23 @@ int plant_ik(const plant_params_t *p, const double x[3], double q[PLANT_NQ]);
  * A velocity consistent with the constraints: given q and thetadot, fills qdot
  * (thetadot and the dependent velocities). Returns 0, or -1 if Phi_y is singular.
  */
-int plant_consistent_velocity(const plant_params_t *p, const double q[PLANT_NQ],
-                              const double thetadot[3], double qdot[PLANT_NQ]);
+int plant_consistent_velocity(const plant_params_t *p, const double q[PLANT_NQ], const double thetadot[3],
+                              double qdot[PLANT_NQ]);
 
 /* Start at (q, qdot) at t = 0 with zero voltages. Returns 0, or -1 for bad parameters. */
-int plant_init(plant_t *pl, const plant_params_t *p, const double q[PLANT_NQ],
-               const double qdot[PLANT_NQ]);
+int plant_init(plant_t *pl, const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ]);
 
 /* Advance by one RK4 step of h seconds with the held voltages. Returns 0, or -1
  * when the constrained system became singular or the state non-finite. */
 int plant_step(plant_t *pl, double h);
 
 /* Accelerations (and multipliers, if lambda is not NULL) at a state. Returns 0 or -1. */
-int plant_accel(const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ],
-                const double u[3], const double cur[3], const int open[3],
-                double qddot[PLANT_NQ], double lambda[PLANT_NC]);
+int plant_accel(const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ], const double u[3],
+                const double cur[3], const int open[3], double qddot[PLANT_NQ], double lambda[PLANT_NC]);
 
 /* Constraint residuals phi(q) and Phi_q qdot. */
-void plant_constraints(const plant_params_t *p, const double q[PLANT_NQ],
-                       const double qdot[PLANT_NQ], double phi[PLANT_NC], double phidot[PLANT_NC]);
+void plant_constraints(const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ],
+                       double phi[PLANT_NC], double phidot[PLANT_NC]);
 
 /* Mass matrix M_s(q) (9x9, row-major) including the rotors' r^2 Jm. */
 void plant_mass_matrix(const plant_params_t *p, const double q[PLANT_NQ], double M[PLANT_NQ * PLANT_NQ]);

@@ -255,8 +255,8 @@ static int plant_tick(sim_hal_t *s)
  * lateness is not the robot's: a wake-up a period or more after its deadline (the process
  * stopped, preempted, a busy machine) moves the schedule on by as much, so the plant waits for
  * the loop and simulated time stands still through the stall; it is measured and reported. */
-const double sim_hal_late_edges_us[SIM_LATE_BINS - 1] = {10,    20,    50,    100,    200,    500,    1e3,   2e3,
-                                                         5e3,   1e4,   2e4,   5e4,    1e5,    2e5,    5e5,   1e6};
+const double sim_hal_late_edges_us[SIM_LATE_BINS - 1] = {10,  20,  50,  100, 200, 500, 1e3, 2e3,
+                                                         5e3, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5, 1e6};
 
 /* A paced tick's wake-up latency: how late after its deadline the loop runs again. */
 static void wake_record(sim_hal_t *s, uint64_t late)
@@ -355,7 +355,7 @@ static int op_wait_tick(void *ctx)
         const uint64_t now = mono_ns(), late = now > deadline ? now - deadline : 0;
         wake_record(s, late);
         if ((double)late >= period_ns) { /* a boundary passed with the loop not running: the host's */
-            s->wall_start_ns += late;     /* time, not the robot's; the next deadline a period on */
+            s->wall_start_ns += late;    /* time, not the robot's; the next deadline a period on */
             s->stalls++;
             s->stall_total_ns += late;
             if (late > s->stall_max_ns)
@@ -424,4 +424,3 @@ rrr_hal_t sim_hal_bind(sim_hal_t *s)
     };
     return h;
 }
-

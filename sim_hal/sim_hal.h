@@ -48,26 +48,26 @@ extern const double sim_hal_late_edges_us[SIM_LATE_BINS - 1];
 
 typedef struct {
     sim_fault_kind_t kind;
-    int joint;       /* 0..2 (ignored by overrun) */
-    double t;        /* activation time [s] */
-    double value;    /* N counts, SIGMA counts, or MS */
-    int fired;       /* internal: one-shot faults already applied */
+    int joint;    /* 0..2 (ignored by overrun) */
+    double t;     /* activation time [s] */
+    double value; /* N counts, SIGMA counts, or MS */
+    int fired;    /* internal: one-shot faults already applied */
 } sim_fault_t;
 
 typedef struct {
-    double tick_period;       /* [s], default 1e-3 */
-    double plant_step;        /* [s]; the tick period must be a multiple. 0 (the default): the tick in
-                                 equal steps of at most 1 ms (one step per tick at 1 kHz), where the
-                                 plant's RK4 is within 1.5e-11 m of a 1e-5 s run after 10 s */
-    int ideal_sensors;        /* 1: exact theta and thetadot (the paper's assumption) */
-    int32_t counts_per_rev;   /* per joint revolution, default 100000 */
-    int32_t count_offset[3];  /* the counters' value at theta = 0 (to test wrap) */
-    double supply;            /* [V], default 48 */
-    int pwm_steps;            /* > 0: the voltage quantised like a PWM bridge of that many steps over the
-                                 supply, |u| / supply * steps truncated in real_t as the board does
-                                 (4200 on the F405 board); 0: continuous */
-    int realtime;             /* 1: pace wait_tick to the wall clock (absolute deadlines) */
-    int watchdog_ticks;       /* outputs off after this many ticks without a kick; 0 = off */
+    double tick_period;      /* [s], default 1e-3 */
+    double plant_step;       /* [s]; the tick period must be a multiple. 0 (the default): the tick in
+                                equal steps of at most 1 ms (one step per tick at 1 kHz), where the
+                                plant's RK4 is within 1.5e-11 m of a 1e-5 s run after 10 s */
+    int ideal_sensors;       /* 1: exact theta and thetadot (the paper's assumption) */
+    int32_t counts_per_rev;  /* per joint revolution, default 100000 */
+    int32_t count_offset[3]; /* the counters' value at theta = 0 (to test wrap) */
+    double supply;           /* [V], default 48 */
+    int pwm_steps;           /* > 0: the voltage quantised like a PWM bridge of that many steps over the
+                                supply, |u| / supply * steps truncated in real_t as the board does
+                                (4200 on the F405 board); 0: continuous */
+    int realtime;            /* 1: pace wait_tick to the wall clock (absolute deadlines) */
+    int watchdog_ticks;      /* outputs off after this many ticks without a kick; 0 = off */
     uint64_t seed;
     int nfaults;
     sim_fault_t faults[SIM_MAX_FAULTS];
@@ -79,28 +79,28 @@ typedef struct {
 typedef struct {
     sim_hal_config_t cfg;
     plant_t plant;
-    int substeps;             /* plant steps per tick */
-    uint64_t tick;            /* ticks completed */
+    int substeps;  /* plant steps per tick */
+    uint64_t tick; /* ticks completed */
     uint64_t rng;
-    int32_t counter[3];       /* the raw counters */
-    int32_t last_counter[3];  /* previous reading, for wrap-safe accumulation */
-    int64_t position[3];      /* accumulated counts since start */
-    int64_t base_count[3];    /* counts at theta = 0 */
-    int glitch[3];            /* applied glitch offsets */
-    double u_cmd[3];          /* last commanded voltages */
-    double u_applied[3];      /* what the plant sees */
-    real_t u_out[3];          /* with pwm_steps: what the duties apply, for applied_voltages */
+    int32_t counter[3];      /* the raw counters */
+    int32_t last_counter[3]; /* previous reading, for wrap-safe accumulation */
+    int64_t position[3];     /* accumulated counts since start */
+    int64_t base_count[3];   /* counts at theta = 0 */
+    int glitch[3];           /* applied glitch offsets */
+    double u_cmd[3];         /* last commanded voltages */
+    double u_applied[3];     /* what the plant sees */
+    real_t u_out[3];         /* with pwm_steps: what the duties apply, for applied_voltages */
     int saturated;
     int sink_failed;
     int outputs_enabled;
     int since_kick;
-    int watchdog_tripped;     /* the watchdog cut the outputs at least once */
-    double watchdog_cut_at;   /* the plant's time at its first cut [s] (valid when watchdog_tripped) */
+    int watchdog_tripped;      /* the watchdog cut the outputs at least once */
+    double watchdog_cut_at;    /* the plant's time at its first cut [s] (valid when watchdog_tripped) */
     double watchdog_cut_xy[2]; /* the platform's x, y then [m] */
-    int watchdog_cut;         /* the outputs held off by the watchdog until disable_outputs */
-    double late_ns;           /* injected lateness of the current tick */
-    uint64_t wall_start_ns;   /* paced: the wall clock's time of the plant's t = 0, moved on by the
-                                 host's stalls (simulated time stood still through them) */
+    int watchdog_cut;          /* the outputs held off by the watchdog until disable_outputs */
+    double late_ns;            /* injected lateness of the current tick */
+    uint64_t wall_start_ns;    /* paced: the wall clock's time of the plant's t = 0, moved on by the
+                                  host's stalls (simulated time stood still through them) */
     /* paced: the wake-up latency after each deadline (sim_hal_wake_stats) */
     uint64_t wake_n, wake_sum_ns, wake_max_ns;
     uint32_t wake_hist[SIM_WAKE_BINS];
@@ -116,8 +116,8 @@ typedef struct {
 void sim_hal_default_config(sim_hal_config_t *cfg);
 
 /* Start the simulated world at plant state (q, qdot). Returns 0 or -1 (bad config). */
-int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t *p,
-                 const double q[PLANT_NQ], const double qdot[PLANT_NQ]);
+int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t *p, const double q[PLANT_NQ],
+                 const double qdot[PLANT_NQ]);
 
 /* The HAL table bound to s. */
 /* A PWM bridge of `steps` duty steps over `supply` [V], as the F405 board computes it in real_t

@@ -26,9 +26,8 @@ rrr_err_t rrr_pd_check(const rrr_pd_gains_t *g);
 rrr_err_t rrr_pd_set_gains(rrr_pd_t *pd, const rrr_pd_gains_t *g);
 
 /* tau = -Kp e - Kd edot + g_theta (5) */
-void rrr_pd_update(const rrr_pd_t *pd, const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                   const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                   const real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG],
+void rrr_pd_update(const rrr_pd_t *pd, const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t theta[RRR_NLEG],
+                   const real_t thetadot[RRR_NLEG], const real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG],
                    real_t tau[RRR_NLEG]);
 
 #endif

@@ -29,8 +29,8 @@ void rrr_pid_reset(rrr_pid_t *c)
 }
 
 void rrr_pid_update(rrr_pid_t *c, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
-                    const real_t thetadot[RRR_NLEG], const real_t theta_d[RRR_NLEG],
-                    const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG], real_t tau[RRR_NLEG])
+                    const real_t thetadot[RRR_NLEG], const real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG],
+                    const real_t thetaddot_d[RRR_NLEG], real_t tau[RRR_NLEG])
 {
     real_t v[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {

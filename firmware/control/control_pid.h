@@ -34,11 +34,9 @@ void rrr_pid_reset(rrr_pid_t *c);
 
 /* tau from (8)-(9) at the estimate: d the reduced model's terms at (theta, yhat) moving with
  * (thetadot, the estimator's ydot), rrr_dyn_terms. */
-void rrr_pid_update(rrr_pid_t *c, const rrr_dyn_terms_t *d,
-                    const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                    const real_t theta_d[RRR_NLEG],
-                    const real_t thetadot_d[RRR_NLEG], const real_t thetaddot_d[RRR_NLEG],
-                    real_t tau[RRR_NLEG]);
+void rrr_pid_update(rrr_pid_t *c, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                    const real_t thetadot[RRR_NLEG], const real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG],
+                    const real_t thetaddot_d[RRR_NLEG], real_t tau[RRR_NLEG]);
 
 /* After the voltage limits: integrate e over h, except on joints whose voltage
  * was limited (limited[i] != 0). Returns 1 when any joint was held. */

@@ -26,7 +26,10 @@ static real_t exp_neg(real_t x)
     if (!(x < RR(10.0)))
         return RR(0.0);
     const real_t y = rr_mul(x, RR(0.0625));
-    real_t e = rr_sub(RR(1.0), rr_mul(y, rr_sub(RR(1.0), rr_mul(y, rr_sub(RR(0.5), rr_mul(y, rr_sub(RR(0.166666667), rr_mul(y, RR(0.0416666667)))))))));
+    real_t e = rr_sub(
+        RR(1.0),
+        rr_mul(y, rr_sub(RR(1.0),
+                         rr_mul(y, rr_sub(RR(0.5), rr_mul(y, rr_sub(RR(0.166666667), rr_mul(y, RR(0.0416666667)))))))));
     for (int k = 0; k < 4; k++)
         e = rr_mul(e, e);
     return e;

@@ -10,8 +10,7 @@ static rrr_err_t pd_check(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid)
     (void)pid;
     return rrr_pd_check(pd);
 }
-static rrr_err_t pd_check_sampled(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m,
-                                  real_t h)
+static rrr_err_t pd_check_sampled(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m, real_t h)
 {
     (void)pid;
     rrr_err_t err = rrr_pd_check_sampled(pd, m, h);
@@ -49,8 +48,7 @@ static rrr_err_t pid_check(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid)
     (void)pd;
     return rrr_pid_check(pid);
 }
-static rrr_err_t pid_check_sampled(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m,
-                                   real_t h)
+static rrr_err_t pid_check_sampled(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m, real_t h)
 {
     (void)pd, (void)m;
     return rrr_pid_check_sampled(pid, h);

@@ -16,7 +16,7 @@
 #include "num/rrr_error.h"
 
 typedef enum { RRR_LAW_PD = 0, RRR_LAW_PID = 1 } rrr_law_t; /* "pd", "pid" */
-#define RRR_NLAW 2u /* the laws: 0 .. RRR_NLAW - 1, each in laws.c's table */
+#define RRR_NLAW 2u                                         /* the laws: 0 .. RRR_NLAW - 1, each in laws.c's table */
 
 /* What a law's update reads at a tick: the model, the estimate, the sensed joints and the
  * tick's dynamics (not the runtime's state; the step, h, goes to integrate). */
@@ -38,8 +38,7 @@ typedef struct {
     /* the gains' own conditions (positive, (17)); each law reads its own */
     rrr_err_t (*check)(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid);
     /* the gains against the sampled loop at tick period h (gains_sampled.h) */
-    rrr_err_t (*check_sampled)(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m,
-                               real_t h);
+    rrr_err_t (*check_sampled)(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m, real_t h);
     /* joint torques for the target at this tick's state */
     void (*update)(rrr_law_state_t *s, const rrr_law_in_t *in, const rrr_ik_t *target, real_t tau[RRR_NLEG]);
     /* start afresh (an empty integral) */

@@ -5,7 +5,7 @@
 /* EXCITE (trajectory.h): the time taken modulo the period first, so that n w t stays within
  * 18 pi (Q12.19's range holds 4096) however long the run */
 RRR_COLD RRR_NOINLINE static void excite(const rrr_traj_spec_t *s, real_t t, real_t x[RRR_NLEG], real_t xd[RRR_NLEG],
-                   real_t xdd[RRR_NLEG])
+                                         real_t xdd[RRR_NLEG])
 {
     const real_t period = rr_div(rr_mul(RR(2.0), RR_PI), s->omega);
     const real_t turns = rr_floor(rr_div(t, period));
@@ -36,8 +36,8 @@ RRR_NOINLINE void rrr_traj_pose(const rrr_traj_spec_t *s, real_t t, real_t x[RRR
         if (tau < RR(0.0))
             tau = RR(0.0);
         const real_t t2 = rr_mul(tau, tau), t3 = rr_mul(t2, tau);
-        const real_t p = rr_mul(t3, rr_add(RR(10.0), rr_dot2(RR(-15.0), tau, RR(6.0), t2)));    /* s(tau) */
-        const real_t dp = rr_mul(t2, rr_add(RR(30.0), rr_dot2(RR(-60.0), tau, RR(30.0), t2)));  /* s'(tau) */
+        const real_t p = rr_mul(t3, rr_add(RR(10.0), rr_dot2(RR(-15.0), tau, RR(6.0), t2)));       /* s(tau) */
+        const real_t dp = rr_mul(t2, rr_add(RR(30.0), rr_dot2(RR(-60.0), tau, RR(30.0), t2)));     /* s'(tau) */
         const real_t ddp = rr_mul(tau, rr_add(RR(60.0), rr_dot2(RR(-180.0), tau, RR(120.0), t2))); /* s''(tau) */
         for (int i = 0; i < RRR_NLEG; i++) {
             const real_t d = rr_sub(s->x1[i], s->x0[i]);

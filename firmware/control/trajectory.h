@@ -22,19 +22,19 @@ typedef enum { RRR_TRAJ_HOLD = 0, RRR_TRAJ_MINJERK = 1, RRR_TRAJ_CIRCLE = 2, RRR
 
 typedef struct {
     rrr_traj_kind_t kind;
-    real_t x0[RRR_NLEG];  /* MINJERK start pose */
-    real_t x1[RRR_NLEG];  /* HOLD pose, MINJERK end pose, EXCITE start pose */
-    real_t T;             /* MINJERK duration [s] */
-    real_t centre[2];     /* CIRCLE centre [m] */
-    real_t radius;        /* [m]; EXCITE: the position amplitude a */
-    real_t omega;         /* [rad/s], sign sets the direction (> 0 counter-clockwise); EXCITE: w > 0 */
-    real_t phase;         /* [rad] */
-    real_t phi;           /* the platform's constant orientation on the circle [rad]; EXCITE: its amplitude */
+    real_t x0[RRR_NLEG]; /* MINJERK start pose */
+    real_t x1[RRR_NLEG]; /* HOLD pose, MINJERK end pose, EXCITE start pose */
+    real_t T;            /* MINJERK duration [s] */
+    real_t centre[2];    /* CIRCLE centre [m] */
+    real_t radius;       /* [m]; EXCITE: the position amplitude a */
+    real_t omega;        /* [rad/s], sign sets the direction (> 0 counter-clockwise); EXCITE: w > 0 */
+    real_t phase;        /* [rad] */
+    real_t phi;          /* the platform's constant orientation on the circle [rad]; EXCITE: its amplitude */
 } rrr_traj_spec_t;
 
 typedef struct {
     rrr_traj_spec_t spec;
-    rrr_ik_t hold;        /* HOLD: the joint targets, computed once */
+    rrr_ik_t hold; /* HOLD: the joint targets, computed once */
 } rrr_traj_t;
 
 /* Validate and sample spec; on error traj is unchanged. */
@@ -42,8 +42,8 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
 
 /* What the drive can do along a path (rrr_traj_check_drive). */
 typedef struct {
-    real_t speed_max;     /* the fastest a joint may be asked to turn [rad/s] */
-    real_t u_max;         /* the most voltage the motion may ask of a motor [V] */
+    real_t speed_max; /* the fastest a joint may be asked to turn [rad/s] */
+    real_t u_max;     /* the most voltage the motion may ask of a motor [V] */
 } rrr_drive_limits_t;
 
 /* A MINJERK, CIRCLE or EXCITE path against the drive: at 64 points along it (a period)

@@ -9,8 +9,8 @@
 
 static int finite_spec(const rrr_traj_spec_t *s)
 {
-    const real_t v[] = {s->x0[0], s->x0[1], s->x0[2], s->x1[0], s->x1[1], s->x1[2], s->T, s->centre[0],
-                        s->centre[1], s->radius, s->omega, s->phase, s->phi};
+    const real_t v[] = {s->x0[0],     s->x0[1],     s->x0[2],  s->x1[0], s->x1[1], s->x1[2], s->T,
+                        s->centre[0], s->centre[1], s->radius, s->omega, s->phase, s->phi};
     for (unsigned k = 0; k < sizeof v / sizeof v[0]; k++)
         if (!rr_isfinite(v[k]))
             return 0;
@@ -34,8 +34,8 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
     /* sample the whole path: every sample must be reachable and clear of singularities */
     const int n = spec->kind == RRR_TRAJ_HOLD ? 1 : 256;
     const real_t span = spec->kind == RRR_TRAJ_MINJERK ? spec->T
-                        : spec->kind != RRR_TRAJ_HOLD ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
-                                                      : RR(0.0);
+                        : spec->kind != RRR_TRAJ_HOLD  ? rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(spec->omega))
+                                                       : RR(0.0);
     rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}}; /* every sample overwrites it */
     for (int k = 0; k <= n; k++) {
         real_t x[3], xd[3], xdd[3];

@@ -14,9 +14,9 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
         !rr_isfinite(cfg->slow_max) || !rr_isfinite(cfg->rel) || !rr_isfinite(cfg->long_time) ||
         !rr_isfinite(cfg->long_max))
         return RRR_E_NONFINITE;
-    if (!(cfg->wo > RR(0.0)) || !(rr_mul(cfg->wo, h) <= RR(0.2)) || cfg->d_max < RR(0.0) ||
-        !(cfg->slow_time >= h) || cfg->slow_max < RR(0.0) || cfg->rel < RR(0.0) || !(cfg->rel < RR(1.0)) ||
-        !(cfg->long_time >= cfg->slow_time) || cfg->long_max < RR(0.0))
+    if (!(cfg->wo > RR(0.0)) || !(rr_mul(cfg->wo, h) <= RR(0.2)) || cfg->d_max < RR(0.0) || !(cfg->slow_time >= h) ||
+        cfg->slow_max < RR(0.0) || cfg->rel < RR(0.0) || !(cfg->rel < RR(1.0)) || !(cfg->long_time >= cfg->slow_time) ||
+        cfg->long_max < RR(0.0))
         return RRR_E_CONFIG;
     o->cfg = *cfg;
     o->h = h;
@@ -27,8 +27,8 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->ks = rr_div(h, cfg->slow_time);
     o->kl = rr_div(h, cfg->long_time);
     o->kf = rr_div(wh, RR(3.0)); /* the fast envelope decays over 3 / wo, the observer's own lag */
-    o->rpc = RR(0.0);             /* an ideal reading until the caller says otherwise */
-    rrr_dobs_reset(o); /* the first update starts the observer and its settling */
+    o->rpc = RR(0.0);            /* an ideal reading until the caller says otherwise */
+    rrr_dobs_reset(o);           /* the first update starts the observer and its settling */
     return RRR_OK;
 }
 
@@ -39,8 +39,8 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     o->anchor_fresh = 1;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
-        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] = o->d_long[i] =
-            o->s_long[i] = RR(0.0);
+        o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
+            o->d_long[i] = o->s_long[i] = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
         o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++)
@@ -105,8 +105,8 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
 }
 
 /* Predict the next tick: the model's acceleration (with the damping at w) held over it. */
-static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
-                         const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG])
+static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
+                         const real_t u[RRR_NLEG])
 {
     const real_t h = o->h;
     rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->minv, o->fb, o->fn);
@@ -157,7 +157,8 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
  * second difference of three readings has 6 of their variance), and two counts. */
 static real_t reading_allowance(const rrr_dobs_t *o, int i)
 {
-    return rr_add(rr_max(rr_mul(RR(2.0), o->rpc), READING_FLOOR), rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
+    return rr_add(rr_max(rr_mul(RR(2.0), o->rpc), READING_FLOOR),
+                  rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
 }
 
 /* One tick on; 1 when the reading is further from the open loop than the model allows: u the
@@ -178,7 +179,9 @@ RRR_NOINLINE static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t t
 }
 
 #define ANCHOR_TIME RR(0.1) /* [s] the anchored test's longest window: a fast start's first 0.1 s */
-#define DRIFT_TIME RR(0.025) /* [s] the drift test's window: short, so that the velocity's uncertainty dv t stays small against the half a t^2 of a missing drive */
+/* [s] the drift test's window: short, so that the velocity's uncertainty dv t stays small against
+ * the half a t^2 of a missing drive */
+#define DRIFT_TIME RR(0.025)
 
 /* The still mean (drive_observer.h) of joint i, a tick further into its still period: 1 when
  * the velocity the model cannot explain since the reading's change is beyond what the model's
@@ -197,7 +200,8 @@ static int still_mean(rrr_dobs_t *o, int i)
     }
     if (!(o->cfg.long_max > RR(0.0)) || o->still[i].t < o->cfg.slow_time)
         return 0;
-    const real_t allowed = rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms));
+    const real_t allowed =
+        rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms));
     return rr_fabs(o->still_di[i]) > allowed;
 }
 
@@ -241,13 +245,14 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     if (o->anchor_fresh || o->relatch || !(dv_now > rr_add(an->dv, an->uv)) || !(an->t < ANCHOR_TIME))
         openloop_start(o, an, i, theta, thetadot);
     else
-        bad |= openloop_step(an, h, theta, acc, u, rr_mul(RR(2.0), reading_allowance(o, i))); /* two readings' noise: the start's is not averaged */
+        bad |= openloop_step(
+            an, h, theta, acc, u,
+            rr_mul(RR(2.0), reading_allowance(o, i))); /* two readings' noise: the start's is not averaged */
     return bad;
 }
 
-rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
-                          const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          const real_t u[RRR_NLEG], int *joint)
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                          const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], int *joint)
 {
     const real_t k1 = o->k1, k2 = o->k2, k3 = o->k3, ks = o->ks, kl = o->kl;
     rrr_err_t res = RRR_OK;
@@ -270,9 +275,9 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->w[i] = rr_add(o->w[i], rr_mul(k2, e));
             o->d[i] = rr_add(o->d[i], rr_mul(k3, e));
             o->d_slow[i] = rr_add(o->d_slow[i], rr_mul(ks, rr_sub(o->d[i], o->d_slow[i])));
-            {   /* the reading's noise: what its second difference has beyond the model's h^2 a, in
-                 * units of 2^-10 rad (a few counts squared is below Q12.19's step in radians;
-                 * clamped at 60 units, 0.06 rad, so that the square stays in range) */
+            { /* the reading's noise: what its second difference has beyond the model's h^2 a, in
+               * units of 2^-10 rad (a few counts squared is below Q12.19's step in radians;
+               * clamped at 60 units, 0.06 rad, so that the square stays in range) */
                 real_t dd = rr_sub(rr_add(rr_sub(theta[i], rr_mul(RR(2.0), o->r1[i])), o->r2[i]),
                                    rr_mul(rr_mul(o->h, o->h), o->a[i]));
                 dd = rr_mul(dd, NOISE_UNIT);
@@ -282,7 +287,8 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
                 o->r2[i] = o->r1[i], o->r1[i] = theta[i];
             }
             /* o->s is still the scale of the prediction being corrected */
-            o->s_fast[i] = o->s[i] > o->s_fast[i] ? o->s[i] : rr_add(o->s_fast[i], rr_mul(o->kf, rr_sub(o->s[i], o->s_fast[i])));
+            o->s_fast[i] =
+                o->s[i] > o->s_fast[i] ? o->s[i] : rr_add(o->s_fast[i], rr_mul(o->kf, rr_sub(o->s[i], o->s_fast[i])));
             o->s_slow[i] = rr_add(o->s_slow[i], rr_mul(ks, rr_sub(o->s[i], o->s_slow[i])));
             /* the slow test's scale, the mean of the envelope, not of s: d follows the terms' error
              * over the observer's settling, so at a move's end d_slow still holds what s had while s
@@ -297,7 +303,8 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
                 res = RRR_E_DRIVE_RESIDUAL;
             }
             if (o->settle == 0 && res == RRR_OK &&
-                ((o->cfg.d_max > RR(0.0) && rr_fabs(o->d[i]) > rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i]))) ||
+                ((o->cfg.d_max > RR(0.0) &&
+                  rr_fabs(o->d[i]) > rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i]))) ||
                  (o->cfg.slow_max > RR(0.0) &&
                   rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_env[i]))) ||
                  (o->cfg.long_max > RR(0.0) &&
@@ -316,7 +323,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
 }
 
 RRR_COLD rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
-                        const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed)
+                                 const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed)
 {
     if (!o->started || missed == 0u)
         return RRR_OK;

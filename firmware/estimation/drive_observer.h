@@ -71,15 +71,15 @@
 #include "robot/dynamics.h"
 
 typedef struct {
-    real_t wo;         /* observer bandwidth [rad/s] */
-    real_t d_max;      /* the fault threshold on |d| [rad/s^2] (0: not judged, nor the still and
-                          drift tests) */
-    real_t slow_time;  /* time constant of d's slow mean [s] */
-    real_t slow_max;   /* the fault threshold on |slow mean of d| [rad/s^2] (0: not judged) */
-    real_t long_time;  /* time constant of d's long mean [s] (>= slow_time) */
-    real_t long_max;   /* the fault threshold on |long mean of d| [rad/s^2] (0: not judged) */
-    real_t rel;        /* the model's relative uncertainty: each threshold grows by rel times the
-                          size of the model's terms over its window, 0 <= rel < 1 */
+    real_t wo;        /* observer bandwidth [rad/s] */
+    real_t d_max;     /* the fault threshold on |d| [rad/s^2] (0: not judged, nor the still and
+                         drift tests) */
+    real_t slow_time; /* time constant of d's slow mean [s] */
+    real_t slow_max;  /* the fault threshold on |slow mean of d| [rad/s^2] (0: not judged) */
+    real_t long_time; /* time constant of d's long mean [s] (>= slow_time) */
+    real_t long_max;  /* the fault threshold on |long mean of d| [rad/s^2] (0: not judged) */
+    real_t rel;       /* the model's relative uncertainty: each threshold grows by rel times the
+                         size of the model's terms over its window, 0 <= rel < 1 */
 } rrr_dobs_config_t;
 
 /* One joint's model open loop since a reference (the still and drift tests): the reading then,
@@ -92,14 +92,14 @@ typedef struct {
 
 typedef struct {
     rrr_dobs_config_t cfg;
-    real_t h;                /* the tick [s] */
-    real_t k1, k2, k3;       /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
-    real_t ks, kl, kf;       /* the low-passes' steps: h / slow_time, h / long_time, wo h / 3 */
+    real_t h;          /* the tick [s] */
+    real_t k1, k2, k3; /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
+    real_t ks, kl, kf; /* the low-passes' steps: h / slow_time, h / long_time, wo h / 3 */
     real_t th[RRR_NLEG], w[RRR_NLEG], d[RRR_NLEG];
     real_t d_slow[RRR_NLEG]; /* d through a first-order low-pass of slow_time: the quantisation's
                                 jitter averages out, a steady torque the motion does not show stays */
-    real_t a[RRR_NLEG];  /* the model's acceleration for the tick ahead */
-    real_t s[RRR_NLEG];  /* the size of its terms, |M^-1 B_s u| + |M^-1 n| */
+    real_t a[RRR_NLEG];      /* the model's acceleration for the tick ahead */
+    real_t s[RRR_NLEG];      /* the size of its terms, |M^-1 B_s u| + |M^-1 n| */
     /* the motion since the reading last changed, the model's open loop (the still test) */
     rrr_dobs_openloop_t still[RRR_NLEG];
     /* since the same change: the integral of d, and the signed integrals of each term reaching
@@ -113,19 +113,19 @@ typedef struct {
     /* the same from the last tick whose velocity was known at least as well as the open loop
        knows it now (the anchored test) */
     rrr_dobs_openloop_t anchor[RRR_NLEG];
-    real_t rpc;          /* the reading's resolution [rad] (the caller's, from the HAL) */
-    real_t e2[RRR_NLEG]; /* the readings' second difference, less the model's h^2 a, squared, through
-                            the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
+    real_t rpc;                        /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t e2[RRR_NLEG];               /* the readings' second difference, less the model's h^2 a, squared, through
+                                          the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
     real_t r1[RRR_NLEG], r2[RRR_NLEG]; /* the last two readings */
-    real_t s_fast[RRR_NLEG]; /* s's envelope: up at once, down over 3 / wo */
-    real_t s_slow[RRR_NLEG]; /* s through the same low-pass as d_slow */
-    real_t s_env[RRR_NLEG];  /* s_fast through it, the slow test's scale: d lags s by the observer's
-                                settling, the envelope by as much */
+    real_t s_fast[RRR_NLEG];           /* s's envelope: up at once, down over 3 / wo */
+    real_t s_slow[RRR_NLEG];           /* s through the same low-pass as d_slow */
+    real_t s_env[RRR_NLEG];            /* s_fast through it, the slow test's scale: d lags s by the observer's
+                                          settling, the envelope by as much */
     real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
     int started;
-    int relatch;         /* a gap was bridged: the still and drift tests start again */
-    int anchor_fresh;    /* the anchored test starts at the next judged tick (after a start) */
-    uint32_t settle;     /* ticks left before d is judged (after a start or a reset) */
+    int relatch;      /* a gap was bridged: the still and drift tests start again */
+    int anchor_fresh; /* the anchored test starts at the next judged tick (after a start) */
+    uint32_t settle;  /* ticks left before d is judged (after a start or a reset) */
 } rrr_dobs_t;
 
 /* wo > 0 with wo h <= 0.2; slow_time >= h; d_max, slow_max >= 0; 0 <= rel < 1. */
@@ -139,9 +139,8 @@ void rrr_dobs_reset(rrr_dobs_t *o);
  * (d, the reduced model's terms at (theta, yhat) moving with (thetadot, yhat_dot):
  * rrr_dyn_terms) and the voltages u being written now.
  * RRR_E_DRIVE_RESIDUAL with *joint (0..2) on any of the three tests above. */
-rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
-                          const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          const real_t u[RRR_NLEG], int *joint);
+rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                          const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], int *joint);
 
 /* The loop missed `missed` tick boundaries after this tick's update; the HAL held the voltages u
  * over them. The prediction goes on across them tick by tick, from the same model terms d (the
@@ -149,7 +148,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
  * update corrects a prediction for the time that really passed. missed <= RRR_DOBS_GAP_MAX, else
  * the observer starts again (a gap too long to predict across). */
 #define RRR_DOBS_GAP_MAX 1000u
-rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d,
-                        const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], uint32_t missed);
+rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
+                        const real_t u[RRR_NLEG], uint32_t missed);
 
 #endif

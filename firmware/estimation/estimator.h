@@ -24,7 +24,7 @@
 typedef enum { RRR_EST_EULER = 0, RRR_EST_NEWTON = 1, RRR_EST_FROZEN = 2 } rrr_est_method_t;
 
 typedef struct {
-    real_t K[RRR_NY];        /* eq. (21) gains [1/s], > 0 */
+    real_t K[RRR_NY]; /* eq. (21) gains [1/s], > 0 */
     rrr_est_method_t method;
 } rrr_est_config_t;
 

@@ -37,13 +37,13 @@ RRR_COLD void rrr_sense_skip(rrr_sense_t *s, uint32_t missed)
  * second difference's bound, and r = n / n_last. The usual step (n = n_last = 1) is the
  * caller's, computed without a division. */
 RRR_COLD static void gap_bounds(const rrr_sense_t *s, real_t h, real_t rpc, uint32_t n, real_t *max_step,
-                       real_t *max_change, real_t *r)
+                                real_t *max_change, real_t *r)
 {
     const real_t H = rr_mul(h, rr_from_int((long)n)), H1 = rr_mul(h, rr_from_int((long)s->n_last));
     *r = rr_div(rr_from_int((long)n), rr_from_int((long)s->n_last));
     *max_step = rr_dot2(s->cfg.speed_max, H, RR(2.0), rpc);
-    *max_change = rr_dot2(rr_mul(s->cfg.accel_max, H), rr_mul(RR(0.5), rr_add(H, H1)),
-                          rr_mul(RR(2.0), rr_add(RR(1.0), *r)), rpc);
+    *max_change =
+        rr_dot2(rr_mul(s->cfg.accel_max, H), rr_mul(RR(0.5), rr_add(H, H1)), rr_mul(RR(2.0), rr_add(RR(1.0), *r)), rpc);
 }
 
 rrr_err_t rrr_sense_update(rrr_sense_t *s, const hal_joints_t *j, real_t h, real_t theta[RRR_NLEG],

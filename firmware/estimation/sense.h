@@ -43,14 +43,14 @@ typedef struct {
     rrr_sense_config_t cfg;
     real_t th_hat[RRR_NLEG], w_hat[RRR_NLEG];
     real_t last_theta[RRR_NLEG];
-    real_t last_step[RRR_NLEG];   /* theta_k-1 - theta_k-2 */
-    int steps;                    /* readings since start, up to 2 */
-    uint32_t n_last;              /* ticks the last step covered (1 but after a gap) */
-    uint32_t gap;                 /* boundaries skipped since the last reading (rrr_sense_skip) */
+    real_t last_step[RRR_NLEG]; /* theta_k-1 - theta_k-2 */
+    int steps;                  /* readings since start, up to 2 */
+    uint32_t n_last;            /* ticks the last step covered (1 but after a gap) */
+    uint32_t gap;               /* boundaries skipped since the last reading (rrr_sense_skip) */
     int32_t last_counts[RRR_NLEG];
     uint32_t unchanged[RRR_NLEG]; /* ticks since the counter last changed */
     int started;
-    real_t jump;                  /* the offending change on RRR_E_ENCODER [rad] */
+    real_t jump; /* the offending change on RRR_E_ENCODER [rad] */
 } rrr_sense_t;
 
 rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h);

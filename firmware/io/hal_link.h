@@ -42,11 +42,11 @@ typedef struct {
     uint32_t expect_tick;
     uint32_t timeouts, frames_sent, telemetry_n, send_errors;
     int enabled;
-    rrr_cmd_t cmd[4];         /* commands received, applied at the next tick boundary */
+    rrr_cmd_t cmd[4]; /* commands received, applied at the next tick boundary */
     uint16_t cmd_seq[4];
     int ncmd;
     uint32_t cmd_dropped;
-    uint8_t pend[64];         /* bytes read but not yet fed to the receiver */
+    uint8_t pend[64];              /* bytes read but not yet fed to the receiver */
     uint8_t pay[LINK_MAX_PAYLOAD]; /* the payload of the frame the receiver completed */
     int npend, ipend;
 } hal_link_t;

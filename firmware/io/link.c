@@ -281,17 +281,28 @@ static void tel_reals(const rrr_telemetry_frame_t *f, real_t *r)
     int k = 0;
     r[k++] = f->t;
     r[k++] = f->fault_value;
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->theta[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->hal_thetadot[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->thetadot[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->theta_d[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->thetadot_d[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->thetaddot_d[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->x_d[i];
-    for (int i = 0; i < RRR_NY; i++) r[k++] = f->yhat[i];
-    for (int i = 0; i < RRR_NY; i++) r[k++] = f->yhat_dot[i];
-    for (int i = 0; i < RRR_NY; i++) r[k++] = f->phi_res[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = f->u[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->theta[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->hal_thetadot[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->thetadot[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->theta_d[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->thetadot_d[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->thetaddot_d[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->x_d[i];
+    for (int i = 0; i < RRR_NY; i++)
+        r[k++] = f->yhat[i];
+    for (int i = 0; i < RRR_NY; i++)
+        r[k++] = f->yhat_dot[i];
+    for (int i = 0; i < RRR_NY; i++)
+        r[k++] = f->phi_res[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = f->u[i];
 }
 
 size_t link_put_telemetry(const rrr_telemetry_frame_t *f, uint8_t *out)
@@ -351,12 +362,17 @@ size_t link_put_command(const rrr_cmd_t *c, uint8_t *out)
     out[1] = c->law;
     real_t r[CMD_REALS];
     int k = 0;
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->pose[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = c->pose[i];
     r[k++] = c->move_time;
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->law == 0 ? c->pd.Kp[i] : c->pid.Kp[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->pid.Ki[i];
-    for (int i = 0; i < RRR_NLEG; i++) r[k++] = c->law == 0 ? c->pd.Kd[i] : c->pid.Kd[i];
-    for (int i = 0; i < 4; i++) r[k++] = c->circle[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = c->law == 0 ? c->pd.Kp[i] : c->pid.Kp[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = c->pid.Ki[i];
+    for (int i = 0; i < RRR_NLEG; i++)
+        r[k++] = c->law == 0 ? c->pd.Kd[i] : c->pid.Kd[i];
+    for (int i = 0; i < 4; i++)
+        r[k++] = c->circle[i];
     for (k = 0; k < CMD_REALS; k++)
         putf(out + 2 + 4 * k, r[k]);
     return 2u + 4u * CMD_REALS;
@@ -378,12 +394,17 @@ rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *c)
     c->type = p[0];
     c->law = p[1];
     int k = 0;
-    for (int i = 0; i < RRR_NLEG; i++) c->pose[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++)
+        c->pose[i] = r[k++];
     c->move_time = r[k++];
-    for (int i = 0; i < RRR_NLEG; i++) c->pd.Kp[i] = c->pid.Kp[i] = r[k++];
-    for (int i = 0; i < RRR_NLEG; i++) c->pid.Ki[i] = r[k++];
-    for (int i = 0; i < RRR_NLEG; i++) c->pd.Kd[i] = c->pid.Kd[i] = r[k++];
-    for (int i = 0; i < 4; i++) c->circle[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++)
+        c->pd.Kp[i] = c->pid.Kp[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++)
+        c->pid.Ki[i] = r[k++];
+    for (int i = 0; i < RRR_NLEG; i++)
+        c->pd.Kd[i] = c->pid.Kd[i] = r[k++];
+    for (int i = 0; i < 4; i++)
+        c->circle[i] = r[k++];
     return RRR_OK;
 }
 

@@ -44,8 +44,7 @@ size_t link_pack(uint8_t type, uint16_t seq, const uint8_t *payload, size_t len,
 
 /* One received wire frame (without its trailing 0) into type, seq and payload.
  * RRR_E_ARG: malformed (COBS, length, CRC or version), never a crash. */
-rrr_err_t link_unpack(const uint8_t *wire, size_t n, uint8_t *type, uint16_t *seq, uint8_t *payload,
-                      size_t *len);
+rrr_err_t link_unpack(const uint8_t *wire, size_t n, uint8_t *type, uint16_t *seq, uint8_t *payload, size_t *len);
 
 /* A byte-at-a-time receiver: feed bytes, get whole frames, count what was wrong. */
 typedef struct {
@@ -70,7 +69,7 @@ typedef struct {
 
 typedef struct {
     uint32_t tick;
-    double u[3];   /* binary64 on the wire, so the bench applies exactly what the law computed */
+    double u[3]; /* binary64 on the wire, so the bench applies exactly what the law computed */
     uint8_t enabled;
 } link_voltages_t;
 

@@ -17,8 +17,8 @@ typedef struct {
     real_t lu[LA_MAX * LA_MAX]; /* L (unit lower, below diagonal) and U, row-major n x n */
     int piv[LA_MAX];            /* row i of PA is row piv[i] of A */
     int n;
-    int sign;                   /* +1 or -1: the permutation's parity */
-    real_t rcond;               /* min|u_ii| / max|u_ii|: a cheap conditioning measure */
+    int sign;     /* +1 or -1: the permutation's parity */
+    real_t rcond; /* min|u_ii| / max|u_ii|: a cheap conditioning measure */
 } rrr_la_lu_t;
 
 /*

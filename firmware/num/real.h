@@ -88,10 +88,12 @@ static inline unsigned long rr_count_over(unsigned long n, real_t d) { return (u
  * of the whole reduction for its constant, 1.2 KB of the board's 32 KiB over the inlined calls,
  * where a call costs about 6 instructions (7 calls a tick).
  */
+/* clang-format off */ /* its #if would split the declaration's first line */
 #if defined(__GNUC__)
 __attribute__((noinline, unused))
 #endif
 static void rr_sincos(real_t a, real_t *s, real_t *c)
+/* clang-format on */
 {
     if (!(a > -1.0e9f && a < 1.0e9f)) { /* beyond the quadrant count's int (and NaN, inf): no
                                          * value, a NaN the tick's checks report (make prove's
@@ -100,19 +102,32 @@ static void rr_sincos(real_t a, real_t *s, real_t *c)
         return;
     }
     const float q0 = a * 0.63661977236758134f; /* 2/pi */
-    const float q = q0 == q0 ? q0 : 0.0f; /* never NaN here (above); said so for make prove's Eva,
-                                           * which keeps a NaN through the comparisons */
+    const float q = q0 == q0 ? q0 : 0.0f;      /* never NaN here (above); said so for make prove's Eva,
+                                                * which keeps a NaN through the comparisons */
     const int k = (int)(q + (q >= 0.0f ? 0.5f : -0.5f));
     const float kf = (float)k;
     const float r = ((a - kf * 1.5703125f) - kf * 4.837512969970703125e-4f) - kf * 7.54978995489188216e-8f;
     const float r2 = r * r;
     const float sr = r + r * r2 * (-1.6666654611e-1f + r2 * (8.3321608736e-3f + r2 * -1.9515295891e-4f));
-    const float cr = 1.0f - 0.5f * r2 + r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
+    const float cr = 1.0f - 0.5f * r2 +
+                     r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
     switch (k & 3) {
-    case 0: *s = sr; *c = cr; break;
-    case 1: *s = cr; *c = -sr; break;
-    case 2: *s = -sr; *c = -cr; break;
-    default: *s = -cr; *c = sr; break;
+    case 0:
+        *s = sr;
+        *c = cr;
+        break;
+    case 1:
+        *s = cr;
+        *c = -sr;
+        break;
+    case 2:
+        *s = -sr;
+        *c = -cr;
+        break;
+    default:
+        *s = -cr;
+        *c = sr;
+        break;
     }
 }
 
@@ -154,10 +169,7 @@ static inline real_t rr_atan2(real_t y, real_t x) { return atan2(y, x); }
 #endif
 
 /* True when a is neither NaN nor infinite (no libc classification call). */
-static inline int rr_isfinite(real_t a)
-{
-    return (a == a) && (a - a == RR(0.0));
-}
+static inline int rr_isfinite(real_t a) { return (a == a) && (a - a == RR(0.0)); }
 
 /* An angle wrapped into [-pi, pi): joint errors are differences of angles. */
 static inline real_t rr_wrap_angle(real_t a)

@@ -8,7 +8,7 @@
 #define PI_Q29 1686629713
 #define TWO_PI_Q29 3373259426LL
 #define HALF_PI_Q29 843314857 /* pi/2 in Q29 (pi/4 in Q30) */
-#define TWO_PI_STEPS 3294199 /* 2 pi in Q12.19 */
+#define TWO_PI_STEPS 3294199  /* 2 pi in Q12.19 */
 
 /* floor-or-nearest integer square root of a 64-bit value, bit by bit (no division; CLZ on a
  * Cortex-M3/M4): exact to the nearest integer for every v; 0 for 0 */
@@ -38,7 +38,7 @@ static real_t q29_to_real(int32_t v) { return (real_t)rr_fx_round(v, 10); }
 static int32_t reduce_q29(real_t a)
 {
     const int64_t v = (int64_t)a * 1024 + PI_Q29; /* |a| < 2^31: fits in 42 bits */
-    int64_t m = v % TWO_PI_Q29;                      /* in (-2 pi, 2 pi): the remainder's own bound */
+    int64_t m = v % TWO_PI_Q29;                   /* in (-2 pi, 2 pi): the remainder's own bound */
     if (m < 0)
         m += TWO_PI_Q29; /* floor for negative v */
     return (int32_t)(m - PI_Q29);
@@ -52,7 +52,7 @@ static inline int32_t q30_mul(int32_t a, int32_t b) { return (int32_t)(((int64_t
 /* Taylor coefficients in Q30: sin r = r + r u (S0 + u (S1 + u (S2 + u S3))), u = r^2, the
  * first term left out, r^11/11! < 1.2e-9 on |r| <= pi/4; cos r = 1 + u (C0 + ... + u C4),
  * r^12/12! < 1e-10 */
-static const int32_t SIN_Q30[4] = {-178956971, 8947849, -213044, 2959};         /* -1/3!, 1/5!, -1/7!, 1/9! */
+static const int32_t SIN_Q30[4] = {-178956971, 8947849, -213044, 2959};          /* -1/3!, 1/5!, -1/7!, 1/9! */
 static const int32_t COS_Q30[5] = {-536870912, 44739243, -1491308, 26631, -296}; /* -1/2! ... -1/10! */
 
 void rr_sincos(real_t a, real_t *s, real_t *c)

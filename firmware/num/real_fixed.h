@@ -30,8 +30,8 @@
 #define RR_FRAC 19
 #define RR_NAN INT32_MIN
 /* A constant (a double literal) in Q12.19, rounded to nearest; usable in initialisers. */
-#define RR(x) ((real_t)((x) * 524288.0 + ((x) < 0 ? -0.5 : 0.5)))
-#define RR_EPS 1 /* one step, 2^-19 */
+#define RR(x) ((real_t)((x)*524288.0 + ((x) < 0 ? -0.5 : 0.5)))
+#define RR_EPS 1                /* one step, 2^-19 */
 #define RR_PI ((real_t)1647099) /* pi to the step */
 
 /* v (int64, in Q12.19 units) to real_t: RR_NAN outside the range. */
@@ -97,20 +97,11 @@ static inline real_t rr_fabs(real_t a) { return a < 0 ? rr_neg(a) : a; }
 /* the largest whole number <= a: the fraction's bits cleared (two's complement rounds toward
  * -inf); exact, and RR_NAN stays RR_NAN (its fraction bits are zero) */
 static inline real_t rr_floor(real_t a) { return (real_t)((uint32_t)a & ~(((uint32_t)1 << RR_FRAC) - 1u)); }
-static inline real_t rr_max(real_t a, real_t b)
-{
-    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a > b ? a : b);
-}
-static inline real_t rr_min(real_t a, real_t b)
-{
-    return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a < b ? a : b);
-}
+static inline real_t rr_max(real_t a, real_t b) { return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a > b ? a : b); }
+static inline real_t rr_min(real_t a, real_t b) { return (a == RR_NAN || b == RR_NAN) ? RR_NAN : (a < b ? a : b); }
 
 /* Conversions at the boundaries (set-up, HAL, telemetry); none is needed in the tick. */
-static inline real_t rr_from_int(long i)
-{
-    return (i > 4095L || i < -4095L) ? RR_NAN : (real_t)(i * (1L << RR_FRAC));
-}
+static inline real_t rr_from_int(long i) { return (i > 4095L || i < -4095L) ? RR_NAN : (real_t)(i * (1L << RR_FRAC)); }
 static inline real_t rr_from_double(double x)
 {
     const double v = x * 524288.0;

@@ -32,8 +32,9 @@ void rrr_dyn_mass_matrix(const rrr_model_t *m, const real_t q[RRR_NQ], real_t M[
 static void gravity_s(const rrr_model_t *m, const rrr_kin_eval_t *ev, real_t gs[RRR_NQ])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t a1 = rr_add(rr_mul(rr_mul(RR(0.5), m->m1[i]), m->l1[i]), rr_mul(m->m2[i], m->l1[i])); /* theta_i's arm */
-        const real_t a2 = rr_mul(m->m2[i], rr_mul(RR(0.5), m->l2[i]));                                 /* link 2's arm */
+        const real_t a1 =
+            rr_add(rr_mul(rr_mul(RR(0.5), m->m1[i]), m->l1[i]), rr_mul(m->m2[i], m->l1[i])); /* theta_i's arm */
+        const real_t a2 = rr_mul(m->m2[i], rr_mul(RR(0.5), m->l2[i]));                       /* link 2's arm */
         gs[i] = rr_mul(m->g, rr_dot2(a1, ev->ct[i], a2, ev->cp[i]));
         gs[3 + i] = rr_mul(m->g, rr_mul(a2, ev->cp[i]));
     }

@@ -50,7 +50,7 @@ void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t 
 typedef struct {
     rrr_dyn_terms_t terms;
     const rrr_model_t *m;
-    int valid;             /* terms are this tick's */
+    int valid; /* terms are this tick's */
 } rrr_dyn_cache_t;
 
 /* The cache's terms, computed first (rrr_dyn_terms with c->m) when they are not this tick's. */

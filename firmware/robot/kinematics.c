@@ -39,8 +39,7 @@ static void platform_trig(const rrr_model_t *m, real_t phi, rrr_kin_eval_t *ev)
     }
 }
 
-rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
-                       const real_t y[RRR_NY], rrr_kin_eval_t *ev)
+rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG], const real_t y[RRR_NY], rrr_kin_eval_t *ev)
 {
     platform_trig(m, y[5], ev);
     ev->sing_ik = RR(1.0);
@@ -60,13 +59,13 @@ rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
     return RRR_OK;
 }
 
-void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                    const real_t x[RRR_NLEG], real_t phi[RRR_NY])
+void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t x[RRR_NLEG], real_t phi[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        phi[2 * i] = rr_add(rr_sub(m->O[i][0], x[0]), rr_dot3(m->l1[i], ev->ct[i], m->l2[i], ev->cp[i], rr_neg(m->b), ev->ca[i]));
-        phi[2 * i + 1] =
-            rr_add(rr_sub(m->O[i][1], x[1]), rr_dot3(m->l1[i], ev->st[i], m->l2[i], ev->sp[i], rr_neg(m->b), ev->sa[i]));
+        phi[2 * i] = rr_add(rr_sub(m->O[i][0], x[0]),
+                            rr_dot3(m->l1[i], ev->ct[i], m->l2[i], ev->cp[i], rr_neg(m->b), ev->ca[i]));
+        phi[2 * i + 1] = rr_add(rr_sub(m->O[i][1], x[1]),
+                                rr_dot3(m->l1[i], ev->st[i], m->l2[i], ev->sp[i], rr_neg(m->b), ev->sa[i]));
     }
 }
 
@@ -82,8 +81,8 @@ void rrr_kin_phi(const rrr_model_t *m, const real_t q[RRR_NQ], real_t phi[RRR_NY
     }
 }
 
-void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ],
-                       real_t Phi_theta[RRR_NY * RRR_NLEG], real_t Phi_y[RRR_NY * RRR_NY])
+void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ], real_t Phi_theta[RRR_NY * RRR_NLEG],
+                       real_t Phi_y[RRR_NY * RRR_NY])
 {
     for (int k = 0; k < RRR_NY * RRR_NLEG; k++)
         Phi_theta[k] = RR(0.0);
@@ -106,8 +105,7 @@ void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ],
     }
 }
 
-void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                           const real_t v[RRR_NLEG], real_t out[RRR_NY])
+void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t v[RRR_NLEG], real_t out[RRR_NY])
 {
     for (int i = 0; i < RRR_NLEG; i++) {
         out[2 * i] = rr_mul(rr_neg(rr_dot2(m->l1[i], ev->st[i], m->l2[i], ev->sp[i])), v[i]);
@@ -115,16 +113,15 @@ void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
     }
 }
 
-void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                             const real_t z[RRR_NY], real_t out[RRR_NLEG])
+void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t z[RRR_NY],
+                             real_t out[RRR_NLEG])
 {
     for (int i = 0; i < RRR_NLEG; i++)
         out[i] = rr_dot2(rr_neg(rr_dot2(m->l1[i], ev->st[i], m->l2[i], ev->sp[i])), z[2 * i],
                          rr_dot2(m->l1[i], ev->ct[i], m->l2[i], ev->cp[i]), z[2 * i + 1]);
 }
 
-void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                     const real_t r[RRR_NY], real_t z[RRR_NY])
+void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t r[RRR_NY], real_t z[RRR_NY])
 {
     real_t rho[3], zx[3];
     for (int i = 0; i < RRR_NLEG; i++) /* n_i^T r_i */
@@ -136,15 +133,15 @@ void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
         real_t bz = rr_mul(m->b, zx[2]);
         real_t px = rr_sub(rr_mul(ev->sa[i], bz), zx[0]);
         real_t py = rr_neg(rr_add(zx[1], rr_mul(ev->ca[i], bz)));
-        z[i] = rr_mul(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)), m->d.inv_l2[i]);
+        z[i] = rr_mul(rr_dot2(rr_neg(ev->sp[i]), rr_sub(r[2 * i], px), ev->cp[i], rr_sub(r[2 * i + 1], py)),
+                      m->d.inv_l2[i]);
     }
     z[3] = zx[0];
     z[4] = zx[1];
     z[5] = zx[2];
 }
 
-void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                       const real_t w[RRR_NY], real_t z[RRR_NY])
+void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t w[RRR_NY], real_t z[RRR_NY])
 {
     /* z_i = mu_i t_i + nu_i n_i; the beta columns give mu_i = w_beta_i / l2,
      * the x columns give A^T nu = w_x - sum_i mu_i P_i^T t_i. */
@@ -168,9 +165,8 @@ void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
     }
 }
 
-void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                   const real_t thetadot[RRR_NLEG], const real_t ydot[RRR_NY],
-                   real_t gamma[RRR_NY])
+void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                   const real_t ydot[RRR_NY], real_t gamma[RRR_NY])
 {
     real_t w2 = rr_mul(ydot[5], ydot[5]);
     for (int i = 0; i < RRR_NLEG; i++) {
@@ -196,7 +192,7 @@ rrr_err_t rrr_kin_mode(const rrr_model_t *m, const rrr_kin_eval_t *ev)
 
 /* rrr_kin_ik; with_beta = 0 leaves out->beta as it is (rrr_kin_ik_joints). One copy for both. */
 RRR_NOINLINE static rrr_err_t ik(const rrr_model_t *m, const real_t x[RRR_NLEG], const real_t xdot[RRR_NLEG],
-                    const real_t xddot[RRR_NLEG], rrr_ik_t *out, int with_beta)
+                                 const real_t xddot[RRR_NLEG], rrr_ik_t *out, int with_beta)
 {
     static const real_t zero[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
     if (xdot == 0)
@@ -216,7 +212,8 @@ RRR_NOINLINE static rrr_err_t ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         const real_t d2 = rr_dot2(dx, dx, dy, dy);
         /* position level: the constants as expressions and divisions, rounded once (a
          * rounded constant or a reciprocal's product shows in Q12.19 at the micrometre) */
-        const real_t cb = rr_div(rr_sub(d2, rr_dot2(m->l1[i], m->l1[i], m->l2[i], m->l2[i])), rr_mul(RR(2.0), rr_mul(m->l1[i], m->l2[i])));
+        const real_t cb = rr_div(rr_sub(d2, rr_dot2(m->l1[i], m->l1[i], m->l2[i], m->l2[i])),
+                                 rr_mul(RR(2.0), rr_mul(m->l1[i], m->l2[i])));
         if (!rr_isfinite(cb) || !(cb >= RR(-1.0) && cb <= RR(1.0)))
             return RRR_E_UNREACHABLE;
         const real_t sb = rr_neg(rr_sqrt(rr_sub(RR(1.0), rr_mul(cb, cb)))); /* Delta_s(-1,-1,-1) */
@@ -251,8 +248,8 @@ RRR_NOINLINE static rrr_err_t ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
         out->thetadot[i] = rr_neg(rr_mul(axd, inv_l1sb[i]));
         real_t c3 = rr_dot2(ev.ca[i], ev.cp[i], ev.sa[i], ev.sp[i]);
         real_t tpx = rr_dot3(ev.sp[i], xdot[0], rr_neg(ev.cp[i]), xdot[1], rr_neg(rr_mul(m->b, c3)), xdot[2]);
-        out->betadot[i] =
-            rr_neg(rr_mul(rr_add(rr_mul(rr_add(rr_mul(m->l1[i], ev.cb[i]), m->l2[i]), out->thetadot[i]), tpx), m->d.inv_l2[i]));
+        out->betadot[i] = rr_neg(rr_mul(
+            rr_add(rr_mul(rr_add(rr_mul(m->l1[i], ev.cb[i]), m->l2[i]), out->thetadot[i]), tpx), m->d.inv_l2[i]));
         ydot[i] = out->betadot[i];
         ydot[3 + i] = xdot[i];
     }

@@ -42,37 +42,32 @@ typedef struct {
  * RRR_E_NEAR_SINGULAR when the measure is below m->sing_min_phiy (ev is
  * still filled and usable in that case).
  */
-rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG],
-                       const real_t y[RRR_NY], rrr_kin_eval_t *ev);
+rrr_err_t rrr_kin_eval(const rrr_model_t *m, const real_t theta[RRR_NLEG], const real_t y[RRR_NY], rrr_kin_eval_t *ev);
 
 /* phi(q) (6 rows) from an evaluation; x = (xC, yC, phi) is y + 3. */
-void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                    const real_t x[RRR_NLEG], real_t phi[RRR_NY]);
+void rrr_kin_phi_ev(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t x[RRR_NLEG], real_t phi[RRR_NY]);
 
 /* phi(q) directly from q = [theta, beta, x]. */
 void rrr_kin_phi(const rrr_model_t *m, const real_t q[RRR_NQ], real_t phi[RRR_NY]);
 
 /* Dense analytic Jacobians: Phi_theta 6x3 and Phi_y 6x6, row-major. */
-void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ],
-                       real_t Phi_theta[RRR_NY * RRR_NLEG], real_t Phi_y[RRR_NY * RRR_NY]);
+void rrr_kin_jacobians(const rrr_model_t *m, const real_t q[RRR_NQ], real_t Phi_theta[RRR_NY * RRR_NLEG],
+                       real_t Phi_y[RRR_NY * RRR_NY]);
 
 /* out = Phi_theta v (6) and out = Phi_theta^T z (3), structured. */
-void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                           const real_t v[RRR_NLEG], real_t out[RRR_NY]);
-void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                             const real_t z[RRR_NY], real_t out[RRR_NLEG]);
+void rrr_kin_phi_theta_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t v[RRR_NLEG],
+                           real_t out[RRR_NY]);
+void rrr_kin_phi_theta_t_mul(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t z[RRR_NY],
+                             real_t out[RRR_NLEG]);
 
 /* Solve Phi_y z = r and Phi_y^T z = w, structured (one 3x3 solve each). */
-void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                     const real_t r[RRR_NY], real_t z[RRR_NY]);
-void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                       const real_t w[RRR_NY], real_t z[RRR_NY]);
+void rrr_kin_solve_y(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t r[RRR_NY], real_t z[RRR_NY]);
+void rrr_kin_solve_y_t(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t w[RRR_NY], real_t z[RRR_NY]);
 
 /* gamma = (d/dt Phi_q) qdot (6), from thetadot and ydot, so that
  * Phi_theta thetaddot + Phi_y yddot + gamma = 0 along any motion. */
-void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev,
-                   const real_t thetadot[RRR_NLEG], const real_t ydot[RRR_NY],
-                   real_t gamma[RRR_NY]);
+void rrr_kin_gamma(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
+                   const real_t ydot[RRR_NY], real_t gamma[RRR_NY]);
 
 /* Joint-space targets from a platform pose and its derivatives. */
 typedef struct {
@@ -93,23 +88,20 @@ rrr_err_t rrr_kin_mode(const rrr_model_t *m, const rrr_kin_eval_t *ev);
  * is below m->sing_min_phiy, RRR_E_BRANCH when the pose is in the other working mode
  * (rrr_kin_mode), RRR_E_NONFINITE for NaN/inf input.
  */
-rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG],
-                     const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
-                     rrr_ik_t *out);
+rrr_err_t rrr_kin_ik(const rrr_model_t *m, const real_t x[RRR_NLEG], const real_t xdot[RRR_NLEG],
+                     const real_t xddot[RRR_NLEG], rrr_ik_t *out);
 
 /* The same for the tick's trajectory stage: the active joints' targets and betadot, without
  * beta's three arctangents (out->beta is left as it was: nothing in the tick reads it). */
-rrr_err_t rrr_kin_ik_joints(const rrr_model_t *m, const real_t x[RRR_NLEG],
-                            const real_t xdot[RRR_NLEG], const real_t xddot[RRR_NLEG],
-                            rrr_ik_t *out);
+rrr_err_t rrr_kin_ik_joints(const rrr_model_t *m, const real_t x[RRR_NLEG], const real_t xdot[RRR_NLEG],
+                            const real_t xddot[RRR_NLEG], rrr_ik_t *out);
 
 /*
  * Forward kinematics: theta -> y = (beta, x) by Newton from the guess y (in
  * place). Converged when |phi|_inf <= tol within max_iter iterations; then
  * the assembly and working modes are checked (rrr_kin_mode: RRR_E_ASSEMBLY, RRR_E_BRANCH).
  */
-rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
-                     real_t y[RRR_NY], real_t tol, int max_iter);
+rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t y[RRR_NY], real_t tol, int max_iter);
 
 /*
  * Where the mechanism goes when the joints move along the straight (wrapped) path from

@@ -3,8 +3,7 @@
  * builds it for size. */
 #include "robot/kinematics.h"
 
-rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG],
-                     real_t y[RRR_NY], real_t tol, int max_iter)
+rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t y[RRR_NY], real_t tol, int max_iter)
 {
     if (!rr_all_finite(theta, 3) || !rr_all_finite(y, 6))
         return RRR_E_NONFINITE;

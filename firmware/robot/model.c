@@ -2,7 +2,10 @@
 #include "robot/model.h"
 
 /* Section 4.1. b = a / sqrt(3) with a = 0.2 m; O3 = (L/2, L sqrt(3)/2), L = 1.2 m. */
-#define LEGS(v) {RR(v), RR(v), RR(v)} /* the paper's three legs are the same */
+#define LEGS(v)                                                                                                        \
+    {                                                                                                                  \
+        RR(v), RR(v), RR(v)                                                                                            \
+    } /* the paper's three legs are the same */
 const rrr_model_t rrr_model_paper = {
     .O = {{RR(0.0), RR(0.0)}, {RR(1.2), RR(0.0)}, {RR(0.6), RR(1.0392304845413263)}},
     .l1 = LEGS(0.581),
@@ -12,9 +15,12 @@ const rrr_model_t rrr_model_paper = {
     .alpha = {RR(3.6651914291880923), RR(-0.5235987755982988), RR(1.5707963267948966)},
     .cos_alpha = {RR(-0.8660254037844387), RR(0.8660254037844387), RR(0.0)},
     .sin_alpha = {RR(-0.5), RR(-0.5), RR(1.0)},
-    .m1 = LEGS(2.072), .J1 = LEGS(0.13),
-    .m2 = LEGS(0.750), .J2 = LEGS(0.03),
-    .m3 = RR(0.978), .J3 = RR(0.007),
+    .m1 = LEGS(2.072),
+    .J1 = LEGS(0.13),
+    .m2 = LEGS(0.750),
+    .J2 = LEGS(0.03),
+    .m3 = RR(0.978),
+    .J3 = RR(0.007),
     .g = RR(0.0),
     .r = LEGS(10.0),
     .Jm = LEGS(0.01),
@@ -25,8 +31,12 @@ const rrr_model_t rrr_model_paper = {
     .sing_min_ik = RR(0.05),
     .det_sign = -1, /* det A < 0 over the paper's workspace (phi within +-0.6 rad, and beyond) */
     /* rrr_model_derive's values for the above (tests/test_runtime.c checks them) */
-    .d = {.inv_l2 = LEGS(1.6129032258064517), .bs = LEGS(10.0), .ds = LEGS(10.0),
-          .m_tt0 = LEGS(1.660102348), .k2 = LEGS(0.102075), .h0 = LEGS(0.270165)},
+    .d = {.inv_l2 = LEGS(1.6129032258064517),
+          .bs = LEGS(10.0),
+          .ds = LEGS(10.0),
+          .m_tt0 = LEGS(1.660102348),
+          .k2 = LEGS(0.102075),
+          .h0 = LEGS(0.270165)},
     .source = "the paper, Section 4.1 (firmware/robot/model.c)",
     .source_hash = 0u,
 };

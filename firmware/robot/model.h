@@ -24,27 +24,27 @@
 
 typedef struct {
     /* geometry; the legs' values per leg (manufacturing makes them differ) */
-    real_t O[RRR_NLEG][2];    /* base joints O_i [m] */
-    real_t l1[RRR_NLEG];      /* link lengths O_iA_i [m] */
-    real_t l2[RRR_NLEG];      /*   and A_iB_i [m] */
-    real_t b;                 /* platform circumradius a/sqrt(3) [m] */
-    real_t alpha[RRR_NLEG];   /* platform joint directions alpha_i [rad] */
+    real_t O[RRR_NLEG][2];  /* base joints O_i [m] */
+    real_t l1[RRR_NLEG];    /* link lengths O_iA_i [m] */
+    real_t l2[RRR_NLEG];    /*   and A_iB_i [m] */
+    real_t b;               /* platform circumradius a/sqrt(3) [m] */
+    real_t alpha[RRR_NLEG]; /* platform joint directions alpha_i [rad] */
     real_t cos_alpha[RRR_NLEG], sin_alpha[RRR_NLEG];
     /* inertia (centres of mass at the links' midpoints) */
     real_t m1[RRR_NLEG], J1[RRR_NLEG]; /* link 1: mass [kg], inertia about its centre [kg m^2] */
     real_t m2[RRR_NLEG], J2[RRR_NLEG]; /* link 2 */
-    real_t m3, J3;            /* platform */
-    real_t g;                 /* gravity along -y of the robot plane [m/s^2]; 0 when horizontal */
+    real_t m3, J3;                     /* platform */
+    real_t g;                          /* gravity along -y of the robot plane [m/s^2]; 0 when horizontal */
     /* drive: DC motor through a gearbox, per active joint */
-    real_t r[RRR_NLEG];       /* gear ratio */
-    real_t Jm[RRR_NLEG];      /* rotor inertia [kg m^2] */
-    real_t Km[RRR_NLEG];      /* torque constant [N m/A] */
-    real_t Ke[RRR_NLEG];      /* back-emf constant [V s/rad] */
-    real_t Ra[RRR_NLEG];      /* armature resistance [ohm] */
+    real_t r[RRR_NLEG];  /* gear ratio */
+    real_t Jm[RRR_NLEG]; /* rotor inertia [kg m^2] */
+    real_t Km[RRR_NLEG]; /* torque constant [N m/A] */
+    real_t Ke[RRR_NLEG]; /* back-emf constant [V s/rad] */
+    real_t Ra[RRR_NLEG]; /* armature resistance [ohm] */
     /* singularity thresholds (see kinematics.h for the measures) */
-    real_t sing_min_phiy;     /* smallest acceptable Phi_y measure */
-    real_t sing_min_ik;       /* smallest acceptable |sin beta_i| */
-    int det_sign;             /* the working mode: the sign of det A (+1 or -1) */
+    real_t sing_min_phiy; /* smallest acceptable Phi_y measure */
+    real_t sing_min_ik;   /* smallest acceptable |sin beta_i| */
+    int det_sign;         /* the working mode: the sign of det A (+1 or -1) */
     /* Derived from the values above, so that the tick multiplies instead of dividing (a
      * division is an int64 division in software on a Cortex-M3) and does not recompute
      * constants: rrr_model_derive fills them; a test checks the paper's against it. Per leg. */

@@ -14,12 +14,12 @@
 #include "control/trajectory.h"
 
 typedef struct {
-    double x0[RRR_NLEG];          /* the start pose, at rest */
-    rrr_traj_spec_t traj;         /* the commanded motion */
-    int law;                      /* rrr_law_t: RRR_LAW_PD or RRR_LAW_PID */
-    double duration;              /* [s] */
-    double metrics_from;          /* errors are measured from this time on [s] */
-    double est_init_error[RRR_NY];/* yhat(0) - y(0) */
+    double x0[RRR_NLEG];           /* the start pose, at rest */
+    rrr_traj_spec_t traj;          /* the commanded motion */
+    int law;                       /* rrr_law_t: RRR_LAW_PD or RRR_LAW_PID */
+    double duration;               /* [s] */
+    double metrics_from;           /* errors are measured from this time on [s] */
+    double est_init_error[RRR_NY]; /* yhat(0) - y(0) */
 } rrr_paper_scenario_t;
 
 /* The PD scenario (pid = 0) or the PID circle (pid = 1). */

@@ -34,21 +34,21 @@
 #include "robot/model.h"
 #include "num/rrr_error.h"
 
-#define PROBE_RAMP RR(0.1)     /* [s] the probe's ramp, out and back */
-#define PROBE_MARGIN RR(0.03)  /* [s] beyond the ramp and 2 tau */
-#define PROBE_COUNTS RR(4.0)   /* the probe's amplitude in counts of the reading */
+#define PROBE_RAMP RR(0.1)                        /* [s] the probe's ramp, out and back */
+#define PROBE_MARGIN RR(0.03)                     /* [s] beyond the ramp and 2 tau */
+#define PROBE_COUNTS RR(4.0)                      /* the probe's amplitude in counts of the reading */
 #define PROBE_IDEAL_RPC RR(6.283185307179586e-05) /* a reading without counts: 100,000 a turn */
 
 typedef struct {
     uint32_t after, ramp, deadline; /* in ticks (rrr_probe_init); after 0: no probe */
-    int started;              /* last[] holds the previous reading */
-    real_t last[RRR_NLEG];    /* the previous reading [rad] */
-    uint32_t wait[RRR_NLEG];  /* ticks driven since the reading last changed */
-    uint32_t t[RRR_NLEG];     /* ticks since the probe started (0: none) */
-    uint8_t back[RRR_NLEG];   /* the reading changed: the probe returns */
-    uint32_t k[RRR_NLEG];     /* the ramp's position, 0 .. ramp ticks */
-    int8_t sign[RRR_NLEG];    /* the direction of the last probe */
-    real_t offset[RRR_NLEG];  /* the target's offset now [rad] */
+    int started;                    /* last[] holds the previous reading */
+    real_t last[RRR_NLEG];          /* the previous reading [rad] */
+    uint32_t wait[RRR_NLEG];        /* ticks driven since the reading last changed */
+    uint32_t t[RRR_NLEG];           /* ticks since the probe started (0: none) */
+    uint8_t back[RRR_NLEG];         /* the reading changed: the probe returns */
+    uint32_t k[RRR_NLEG];           /* the ramp's position, 0 .. ramp ticks */
+    int8_t sign[RRR_NLEG];          /* the direction of the last probe */
+    real_t offset[RRR_NLEG];        /* the target's offset now [rad] */
 } rrr_probe_t;
 
 /* after [s]: driven this long with an unchanged reading before a probe (0: never; the

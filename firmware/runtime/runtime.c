@@ -4,7 +4,8 @@
 /* one count of legs: the model's and the HAL contract's */
 _Static_assert(RRR_NLEG == HAL_NJOINT, "the HAL reads one joint per leg");
 
-RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal)
+RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg,
+                                    const rrr_hal_t *hal)
 {
     if (!hal->read_joints || !hal->write_voltages || !hal->disable_outputs || !hal->time_ns || !hal->wait_tick ||
         !hal->watchdog_kick)

@@ -34,34 +34,34 @@
 #endif
 
 typedef struct rrr_config {
-    real_t tick_hz;            /* 500 .. RRR_TICK_HZ_MAX [Hz] */
+    real_t tick_hz; /* 500 .. RRR_TICK_HZ_MAX [Hz] */
     rrr_law_t law;
     rrr_pd_gains_t pd;
     rrr_pid_gains_t pid;
     rrr_est_config_t est;
     rrr_sense_config_t sense;
-    rrr_dobs_config_t dobs;    /* the drive residual (drive_observer.h) */
-    real_t u_max;              /* the firmware's voltage limit [V] (a limit, not a fault) */
-    real_t residual_max;       /* fault: |phi(theta, yhat)|_inf beyond this [m] */
-    real_t speed_fault;        /* fault: |thetadot_i| beyond this [rad/s] */
-    real_t track_err_max;      /* fault: |theta_i - theta_d,i| beyond this [rad] */
-    real_t stale_time;         /* fault: a counter unchanged while driven this long in all [s] ... */
-    real_t stale_volts;        /* ... driven: |u_i| at least this [V]; 0 s = off */
-    real_t sat_max_time;       /* fault: the voltage limited this long without a break [s] (0 = off) */
-    real_t track_hold_err;     /* fault: |theta_i - theta_d,i| above this [rad] ... */
-    real_t track_hold_time;    /* ... this long without a break: a motor that does not respond [s] (0 = off) */
-    real_t heartbeat_time;     /* fault: no command this long while driving [s] (0 = off) */
-    real_t probe_after;        /* the hold probe (probe.h): a joint driven this long with an unchanged
-                                  reading must follow a small move of its target [s] (0 = off) */
-    uint32_t missed_max;       /* boundaries a run may miss in one go and only count (overruns, skipped
-                                  ticks) before it is an overrun fault while driving: 0 (default), a
-                                  missed boundary is a fault; a few, for a host with scheduling
-                                  jitter (tests on a shared machine); at most 1000 */
-    int check_compute_time;    /* 1: a tick whose compute time (HAL clock) exceeds the period (times
-                                  missed_max + 1: the boundaries it may miss) is an
-                                  overrun fault; 0: only missed tick boundaries reported by the
-                                  HAL's wait_tick are (a simulation not paced to the wall clock,
-                                  where host time is not the robot's time) */
+    rrr_dobs_config_t dobs; /* the drive residual (drive_observer.h) */
+    real_t u_max;           /* the firmware's voltage limit [V] (a limit, not a fault) */
+    real_t residual_max;    /* fault: |phi(theta, yhat)|_inf beyond this [m] */
+    real_t speed_fault;     /* fault: |thetadot_i| beyond this [rad/s] */
+    real_t track_err_max;   /* fault: |theta_i - theta_d,i| beyond this [rad] */
+    real_t stale_time;      /* fault: a counter unchanged while driven this long in all [s] ... */
+    real_t stale_volts;     /* ... driven: |u_i| at least this [V]; 0 s = off */
+    real_t sat_max_time;    /* fault: the voltage limited this long without a break [s] (0 = off) */
+    real_t track_hold_err;  /* fault: |theta_i - theta_d,i| above this [rad] ... */
+    real_t track_hold_time; /* ... this long without a break: a motor that does not respond [s] (0 = off) */
+    real_t heartbeat_time;  /* fault: no command this long while driving [s] (0 = off) */
+    real_t probe_after;     /* the hold probe (probe.h): a joint driven this long with an unchanged
+                               reading must follow a small move of its target [s] (0 = off) */
+    uint32_t missed_max;    /* boundaries a run may miss in one go and only count (overruns, skipped
+                               ticks) before it is an overrun fault while driving: 0 (default), a
+                               missed boundary is a fault; a few, for a host with scheduling
+                               jitter (tests on a shared machine); at most 1000 */
+    int check_compute_time; /* 1: a tick whose compute time (HAL clock) exceeds the period (times
+                               missed_max + 1: the boundaries it may miss) is an
+                               overrun fault; 0: only missed tick boundaries reported by the
+                               HAL's wait_tick are (a simulation not paced to the wall clock,
+                               where host time is not the robot's time) */
 } rrr_config_t;
 
 
@@ -69,47 +69,47 @@ typedef struct rrr_runtime {
     const rrr_model_t *m;
     rrr_hal_t hal;
     rrr_config_t cfg;
-    real_t h;                  /* tick period [s] */
+    real_t h; /* tick period [s] */
     uint32_t period_ns;
     uint32_t stale_ticks, sat_max_ticks, track_hold_ticks, heartbeat_ticks; /* the times above in ticks
                                   (the tracking hold at least 2 law_tau: a slow law's error halves slowly) */
-    real_t law_tau;            /* the law's slowest error time constant [s] (laws.h), for the gains in force */
-    real_t est_kmin;           /* the least of the estimator's K [1/s] (the branch check's lag) */
-    real_t branch_lag[2];      /* the estimate's lag bound [m, rad]: |yhat_dot| / K through a low-pass
-                                  at K (the branch check, supervision.c) */
-    rrr_probe_t probe;         /* the hold probe (probe.h) */
+    real_t law_tau;       /* the law's slowest error time constant [s] (laws.h), for the gains in force */
+    real_t est_kmin;      /* the least of the estimator's K [1/s] (the branch check's lag) */
+    real_t branch_lag[2]; /* the estimate's lag bound [m, rad]: |yhat_dot| / K through a low-pass
+                             at K (the branch check, supervision.c) */
+    rrr_probe_t probe;    /* the hold probe (probe.h) */
     rrr_sense_t sense;
-    rrr_dyn_cache_t dyn;       /* the reduced model at this tick's estimate (rrr_rt_dyn) */
+    rrr_dyn_cache_t dyn; /* the reduced model at this tick's estimate (rrr_rt_dyn) */
     rrr_dobs_t dobs;
     rrr_est_t est;
     rrr_traj_t traj;
-    rrr_law_state_t laws;      /* the laws' own state (laws.h) */
+    rrr_law_state_t laws; /* the laws' own state (laws.h) */
     rrr_safety_t safety;
     rrr_telemetry_frame_t frame;
-    uint32_t tick;             /* ticks since init */
-    uint32_t traj_tick0;       /* the tick the present trajectory started at */
-    int est_valid;             /* the estimator has a starting estimate and runs every tick */
-    rrr_err_t health;          /* sensing + estimator result of the latest tick (the estimate on
-                                  the robot's branch included: rrr_kin_mode) */
-    int sensed_ok;             /* the latest tick's sensing passed its checks */
-    int good_valid;            /* y_good holds the last healthy estimate, at theta_good */
+    uint32_t tick;       /* ticks since init */
+    uint32_t traj_tick0; /* the tick the present trajectory started at */
+    int est_valid;       /* the estimator has a starting estimate and runs every tick */
+    rrr_err_t health;    /* sensing + estimator result of the latest tick (the estimate on
+                            the robot's branch included: rrr_kin_mode) */
+    int sensed_ok;       /* the latest tick's sensing passed its checks */
+    int good_valid;      /* y_good holds the last healthy estimate, at theta_good */
     real_t y_good[RRR_NY], theta_good[RRR_NLEG];
-    uint32_t seq;              /* telemetry sequence number */
+    uint32_t seq; /* telemetry sequence number */
     real_t theta[RRR_NLEG], thetadot[RRR_NLEG];
-    real_t u[RRR_NLEG];        /* voltages written this tick */
-    real_t fault_value;        /* the value behind the error of the current stage */
+    real_t u[RRR_NLEG]; /* voltages written this tick */
+    real_t fault_value; /* the value behind the error of the current stage */
     uint32_t worst_ns, overruns, limit_ticks;
-    uint32_t ticks_skipped;    /* tick boundaries missed and skipped (never caught up) */
-    uint32_t sat_run;          /* consecutive ticks at the voltage limit */
+    uint32_t ticks_skipped;       /* tick boundaries missed and skipped (never caught up) */
+    uint32_t sat_run;             /* consecutive ticks at the voltage limit */
     uint32_t stale_run[RRR_NLEG]; /* ticks driven at stale_volts or more since the reading last changed */
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error, not halving */
     real_t track_ref[RRR_NLEG];   /* |the error| where that run started or last halved [rad] */
-    uint32_t since_command;    /* ticks since the last accepted command */
-    uint32_t gap;              /* boundaries skipped just before this tick: it comes gap + 1 ticks
-                                  after the last one (rrr_runtime_boundary), 0 but after a skip */
-    real_t refused_at;         /* a motion refused with RRR_E_DRIVE: the path time [s] of its first
-                                  failing point */
-    uint32_t stage_ns[4];      /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
+    uint32_t since_command;       /* ticks since the last accepted command */
+    uint32_t gap;                 /* boundaries skipped just before this tick: it comes gap + 1 ticks
+                                     after the last one (rrr_runtime_boundary), 0 but after a skip */
+    real_t refused_at;            /* a motion refused with RRR_E_DRIVE: the path time [s] of its first
+                                     failing point */
+    uint32_t stage_ns[4];         /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
 } rrr_runtime_t;
 
 /* The paper's PD scenario configuration (1 kHz, Kp = 950, Kd = 120, K = 100, Euler). */
@@ -123,8 +123,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *cfg);
 rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, const rrr_config_t *cfg, const rrr_hal_t *hal);
 
 /* Change the law and its gains at a tick boundary; on error nothing changes. */
-rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd,
-                                const rrr_pid_gains_t *pid);
+rrr_err_t rrr_runtime_set_gains(rrr_runtime_t *rt, rrr_law_t law, const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid);
 
 /* Start the estimator from yhat0 (for example forward kinematics of a known pose);
  * from then on it runs every tick, in every mode. */

@@ -175,7 +175,8 @@ static rrr_err_t reestablish(rrr_runtime_t *rt)
 
 rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
 {
-    rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)}, RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
+    rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)},
+                            RR(0.0),       RR(0.0),   RR(0.0),   RR(0.0)};
     rrr_traj_t traj;
     rrr_err_t err;
     switch (cmd->type) {
@@ -191,16 +192,12 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         engage(rt, &traj);
         return rrr_safety_arm(&rt->safety);
     case RRR_CMD_DISARM:
-    case RRR_CMD_STOP:
-        rrr_runtime_stop(rt);
-        return RRR_OK;
+    case RRR_CMD_STOP: rrr_runtime_stop(rt); return RRR_OK;
     case RRR_CMD_ESTOP:
         rrr_rt_outputs_off(rt);
         rrr_safety_estop(&rt->safety);
         return RRR_OK;
-    case RRR_CMD_HEARTBEAT:
-        rt->since_command = 0;
-        return RRR_OK;
+    case RRR_CMD_HEARTBEAT: rt->since_command = 0; return RRR_OK;
     case RRR_CMD_CLEAR:
         if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK && rt->sensed_ok)
             (void)reestablish(rt);
@@ -237,8 +234,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         if (err == RRR_OK)
             rt->since_command = 0;
         return err;
-    default:
-        return RRR_E_ARG;
+    default: return RRR_E_ARG;
     }
     if ((err = rrr_traj_set(&traj, rt->m, &spec)) != RRR_OK || (err = check_drive(rt, &traj)) != RRR_OK)
         return err;

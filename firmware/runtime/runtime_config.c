@@ -77,8 +77,8 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     for (unsigned k = 0; k < sizeof positive / sizeof positive[0]; k++)
         if ((err = check_positive(positive[k])) != RRR_OK)
             return err;
-    const real_t *const nonneg[] = {&c->stale_volts, &c->stale_time, &c->sat_max_time, &c->track_hold_time,
-                                    &c->heartbeat_time, &c->probe_after};
+    const real_t *const nonneg[] = {&c->stale_volts,     &c->stale_time,     &c->sat_max_time,
+                                    &c->track_hold_time, &c->heartbeat_time, &c->probe_after};
     for (unsigned k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++)
         if ((err = check_duration(nonneg[k])) != RRR_OK)
             return err;

@@ -30,10 +30,10 @@ typedef enum {
 
 typedef struct {
     rrr_mode_t mode;
-    rrr_err_t fault;     /* RRR_OK when none */
+    rrr_err_t fault; /* RRR_OK when none */
     real_t fault_value;
     uint32_t fault_tick;
-    uint32_t faults;     /* faults raised since init */
+    uint32_t faults; /* faults raised since init */
 } rrr_safety_t;
 
 void rrr_safety_init(rrr_safety_t *s);

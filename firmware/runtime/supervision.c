@@ -48,7 +48,7 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
  * K, so that a fast pass near the target (a stiff, lightly damped step: PD 8743/138 passed its
  * joints' targets at 2.9 m/s and 15 rad/s, the estimate 0.07 rad behind) is not taken for
  * another solution; at rest the bounds are the ones above. */
-#define BRANCH_GATE RR(0.05)   /* [rad] judged only when every joint error is below this */
+#define BRANCH_GATE RR(0.05)    /* [rad] judged only when every joint error is below this */
 #define BRANCH_POS_MAX RR(0.01) /* [m] */
 #define BRANCH_PHI_MAX RR(0.05) /* [rad] */
 static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_t x_d[RRR_NLEG])

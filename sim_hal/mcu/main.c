@@ -102,7 +102,7 @@ static int run(const char *name, const rrr_paper_scenario_t *sc, double seconds)
         rrr_runtime_tick(&rt);
         counts[k] = mcu_instructions() - i0;
         stages[k] = rt.stage_ns[1] + rt.stage_ns[2] + rt.stage_ns[3]; /* estimator + trajectory + law */
-        if (k == n / 2) { /* one tick's breakdown */
+        if (k == n / 2) {                                             /* one tick's breakdown */
             char *q = put_str(line, "S ");
             q = put_str(q, name);
             for (int st = 0; st < 4; st++) {

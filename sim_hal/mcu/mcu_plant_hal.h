@@ -19,7 +19,7 @@ typedef struct {
     int substeps;
     int32_t counts_per_rev;
     double supply;
-    real_t u_cmd[3];      /* the voltages written this tick, applied by wait_tick */
+    real_t u_cmd[3]; /* the voltages written this tick, applied by wait_tick */
     uint32_t tick;
     hal_joints_t reading; /* the encoders, sampled at the tick boundary (outside the tick, like a
                              board's timers, so the tick's count is the firmware's own work) */

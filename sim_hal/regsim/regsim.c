@@ -18,19 +18,40 @@ void (*regsim_idle_hook)(void);
 static void bridge_voltages(double u[3]);
 
 /* ---- the register file: one 1 KiB block per peripheral, gated by an RCC enable bit ---- */
-enum { B_RCC, B_FLASH, B_GPIOA, B_GPIOB, B_TIM1, B_TIM2, B_TIM3, B_TIM4, B_USART2, B_IWDG, B_SCS, B_DWT, B_DBGMCU, B_N };
+enum {
+    B_RCC,
+    B_FLASH,
+    B_GPIOA,
+    B_GPIOB,
+    B_TIM1,
+    B_TIM2,
+    B_TIM3,
+    B_TIM4,
+    B_USART2,
+    B_IWDG,
+    B_SCS,
+    B_DWT,
+    B_DBGMCU,
+    B_N
+};
 static const struct {
     uint32_t base, size;
     const char *name;
-    int enr;      /* -1: always clocked; else the RCC register offset of its enable bit */
+    int enr; /* -1: always clocked; else the RCC register offset of its enable bit */
     uint32_t bit;
 } BLK[B_N] = {
-    {0x40023800u, 0x400u, "RCC", -1, 0},           {0x40023C00u, 0x400u, "FLASH", -1, 0},
-    {0x40020000u, 0x400u, "GPIOA", 0x30, 1u << 0}, {0x40020400u, 0x400u, "GPIOB", 0x30, 1u << 1},
-    {0x40010000u, 0x400u, "TIM1", 0x44, 1u << 0},  {0x40000000u, 0x400u, "TIM2", 0x40, 1u << 0},
-    {0x40000400u, 0x400u, "TIM3", 0x40, 1u << 1},  {0x40000800u, 0x400u, "TIM4", 0x40, 1u << 2},
-    {0x40004400u, 0x400u, "USART2", 0x40, 1u << 17}, {0x40003000u, 0x400u, "IWDG", -1, 0},
-    {0xE000E000u, 0x1000u, "SCS", -1, 0},          {0xE0001000u, 0x100u, "DWT", -1, 0},
+    {0x40023800u, 0x400u, "RCC", -1, 0},
+    {0x40023C00u, 0x400u, "FLASH", -1, 0},
+    {0x40020000u, 0x400u, "GPIOA", 0x30, 1u << 0},
+    {0x40020400u, 0x400u, "GPIOB", 0x30, 1u << 1},
+    {0x40010000u, 0x400u, "TIM1", 0x44, 1u << 0},
+    {0x40000000u, 0x400u, "TIM2", 0x40, 1u << 0},
+    {0x40000400u, 0x400u, "TIM3", 0x40, 1u << 1},
+    {0x40000800u, 0x400u, "TIM4", 0x40, 1u << 2},
+    {0x40004400u, 0x400u, "USART2", 0x40, 1u << 17},
+    {0x40003000u, 0x400u, "IWDG", -1, 0},
+    {0xE000E000u, 0x1000u, "SCS", -1, 0},
+    {0xE0001000u, 0x100u, "DWT", -1, 0},
     {0xE0042000u, 0x100u, "DBGMCU", -1, 0},
 };
 static uint32_t mem[B_N][0x400];
@@ -186,7 +207,8 @@ static void settle_flash(void)
         else if (s->flash_keys == 1 && *keyr == 0xCDEF89ABu)
             s->flash_keys = 2, *cr &= ~(1u << 31), s->flash_cr_shadow = *cr;
         else
-            s->flash_keys = -1, error(&s->flash_errors, "%s: a wrong key (0x%08x): locked until reset", "FLASH_KEYR", *keyr);
+            s->flash_keys = -1,
+            error(&s->flash_errors, "%s: a wrong key (0x%08x): locked until reset", "FLASH_KEYR", *keyr);
         *keyr = 0;
     }
     if (*sr != s->flash_sr) /* the error flags clear by writing 1 */
@@ -196,14 +218,15 @@ static void settle_flash(void)
         *cr = s->flash_cr_shadow;
     }
     if ((*cr & (1u << 31)) && !(s->flash_cr_shadow & (1u << 31)) && s->flash_keys > 0)
-        s->flash_keys = 0; /* LOCK written: the keys again next time */
+        s->flash_keys = 0;                         /* LOCK written: the keys again next time */
     if ((*cr & (1u << 16)) && (*cr & (1u << 1))) { /* STRT with SER: a sector erase */
         const uint32_t snb = (*cr >> 3) & 15u;
         if (snb != regsim.cfg.flash_sector && snb != regsim.cfg.flash_sector + 1u) {
             s->flash_pending_addr = snb;
             flash_error("erase of a sector that is not the configuration's:");
         } else if (cut_now() || erase_outlives_watchdog()) {
-            uint8_t *p = flash_mem[snb - regsim.cfg.flash_sector]; /* cut half way: half erased, half what it was, damaged */
+            uint8_t *p =
+                flash_mem[snb - regsim.cfg.flash_sector]; /* cut half way: half erased, half what it was, damaged */
             memset(p, 0xFF, FLASH_SECTOR / 2);
             for (uint32_t i = FLASH_SECTOR / 2; i < FLASH_SECTOR; i++)
                 p[i] &= flash_noise();
@@ -247,7 +270,7 @@ static void settle(void)
     if (*csr & (1u << 24)) /* RMVF: the reset flags cleared */
         *csr &= 0x00FFFFFFu;
     if ((*cr & (1u << 24)) && (*cr & (1u << 17)))
-        *cr |= 1u << 25; /* PLLRDY, from a running HSE */
+        *cr |= 1u << 25;                                /* PLLRDY, from a running HSE */
     *cfgr = (*cfgr & ~(3u << 2)) | ((*cfgr & 3u) << 2); /* SWS follows SW */
     R(B_RCC, 0x40) &= ~s->cfg.hold_off_apb1;
     if (!s->enable_low_at && ((R(B_GPIOB, 0x00) >> 24) & 3u) == 1u && !(R(B_GPIOB, 0x14) & (1u << 12)))
@@ -283,7 +306,8 @@ static void settle(void)
     if (kr == 0xCCCCu)
         s->iwdg_running = 1;
     if (kr == 0xCCCCu || kr == 0xAAAAu)
-        s->iwdg_deadline = s->t + (double)((R(B_IWDG, 0x08) & 0xFFFu) + 1u) * 4.0 * (double)(1u << (R(B_IWDG, 0x04) & 7u)) / lsi_hz();
+        s->iwdg_deadline =
+            s->t + (double)((R(B_IWDG, 0x08) & 0xFFFu) + 1u) * 4.0 * (double)(1u << (R(B_IWDG, 0x04) & 7u)) / lsi_hz();
     R(B_IWDG, 0x00) = 0;
     uint32_t *dr = &R(B_USART2, 0x04);
     if (*dr != s->dr_shadow) { /* the board wrote a byte */
@@ -333,7 +357,8 @@ static void bridge_voltages(double u[3])
     const int on = regsim_bridges_enabled() && (R(B_TIM1, 0x00) & 1u) && (R(B_TIM1, 0x44) & (1u << 15)) && arr > 0;
     for (int i = 0; i < 3; i++) {
         const uint32_t pin = 8u + (uint32_t)i;
-        const int af1 = ((R(B_GPIOA, 0x00) >> (2 * pin)) & 3u) == 2u && ((R(B_GPIOA, 0x24) >> (4 * (pin - 8))) & 15u) == 1u;
+        const int af1 =
+            ((R(B_GPIOA, 0x00) >> (2 * pin)) & 3u) == 2u && ((R(B_GPIOA, 0x24) >> (4 * (pin - 8))) & 15u) == 1u;
         const double duty = fmin((double)ccr[i] / (double)arr, 1.0);
         const int neg = (R(B_GPIOB, 0x14) >> i) & 1u;
         u[i] = on && af1 ? (neg ? -1.0 : 1.0) * duty * regsim.cfg.supply : 0.0;
@@ -347,7 +372,7 @@ static void watchdog_reset(void)
     s->resets++;
     s->reset_at = s->iwdg_deadline;
     s->iwdg_running = 0;
-    reset_registers(); /* the pins float: the bridges are off (the board's pull-downs) */
+    reset_registers();         /* the pins float: the bridges are off (the board's pull-downs) */
     R(B_RCC, 0x74) = 1u << 29; /* CSR: IWDGRSTF */
     for (int i = 0; i < 3; i++)
         s->u[i] = 0.0;
@@ -382,7 +407,7 @@ static void advance(void)
         }
     s->t += s->cfg.tick_s;
     for (int k = 0; k < s->cfg.nfaults; k++) { /* a glitch: the counter jumps by N counts, once, */
-        sim_fault_t *f = &s->cfg.faults[k];   /* before the first reading at or after its time */
+        sim_fault_t *f = &s->cfg.faults[k];    /* before the first reading at or after its time */
         if (f->kind == SIM_FAULT_ENCODER_GLITCH && !f->fired && s->t >= f->t - 1e-12) {
             s->enc_base[f->joint] -= (int64_t)f->value;
             f->fired = 1;
@@ -462,7 +487,7 @@ void regsim_idle(void)
             return;
         }
         if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at))
-            return; /* else the board's code never runs again: only the watchdog or the end stop this */
+            return;           /* else the board's code never runs again: only the watchdog or the end stop this */
         if (regsim_idle_hook) /* the host goes on meanwhile */
             regsim_idle_hook();
     }
@@ -506,7 +531,8 @@ int regsim_init(const regsim_config_t *cfg, const plant_params_t *p, const doubl
     if (!(cfg->supply > 0 && cfg->counts_per_rev > 0 && cfg->tick_s > 0 && cfg->plant_step > 0))
         return -1;
     /* two configuration sectors of one size, after the vector table's sector 0, within the chip */
-    if (cfg->flash_sector < 1u || cfg->flash_sector > 10u || sector_size(cfg->flash_sector) != sector_size(cfg->flash_sector + 1u))
+    if (cfg->flash_sector < 1u || cfg->flash_sector > 10u ||
+        sector_size(cfg->flash_sector) != sector_size(cfg->flash_sector + 1u))
         return -1;
     memset(&regsim, 0, sizeof regsim);
     regsim.cfg = *cfg;

@@ -48,32 +48,32 @@ typedef struct {
      * board's code kept from running for MS while SysTick goes on) */
     sim_fault_t faults[SIM_MAX_FAULTS];
     int nfaults;
-    long flash_cut_at;      /* the power goes at this flash step (an erase or a word) since power-on,
-                               the step half done (< 0: never) */
-    uint32_t flash_sector;  /* the board's first configuration sector (board_desc_t), of the F4's map
-                               (0..3: 16 KiB from 0x08000000, 4: 64 KiB, 5..11: 128 KiB); the
-                               second follows it and is as large */
-    double flash_erase_s;   /* how long a sector erase stalls the core, the watchdog running on [s]
-                               (0: the F405's worst case at x32 for the sector's size, DS8626 table
-                               42: 0.5 s for 16 KiB, 1.1 s for 64 KiB, 2 s for 128 KiB; judged
-                               against the watchdog, simulated time does not pass by it) */
-    double lsi_hz;          /* the watchdog's clock [Hz] (0: 32 kHz; an F4's LSI is 17 to 47 kHz) */
+    long flash_cut_at;     /* the power goes at this flash step (an erase or a word) since power-on,
+                              the step half done (< 0: never) */
+    uint32_t flash_sector; /* the board's first configuration sector (board_desc_t), of the F4's map
+                              (0..3: 16 KiB from 0x08000000, 4: 64 KiB, 5..11: 128 KiB); the
+                              second follows it and is as large */
+    double flash_erase_s;  /* how long a sector erase stalls the core, the watchdog running on [s]
+                              (0: the F405's worst case at x32 for the sector's size, DS8626 table
+                              42: 0.5 s for 16 KiB, 1.1 s for 64 KiB, 2 s for 128 KiB; judged
+                              against the watchdog, simulated time does not pass by it) */
+    double lsi_hz;         /* the watchdog's clock [Hz] (0: 32 kHz; an F4's LSI is 17 to 47 kHz) */
 } regsim_config_t;
 
 typedef struct {
     regsim_config_t cfg;
     plant_t plant;
-    double t;                 /* simulated time [s] */
-    uint64_t ticks;           /* SysTick interrupts raised */
+    double t;       /* simulated time [s] */
+    uint64_t ticks; /* SysTick interrupts raised */
     /* the errors the model caught (the first of each kind is kept in text) */
     unsigned clock_errors, unmapped_errors;
     char first_error[160];
     /* the watchdog */
     int iwdg_running;
-    double iwdg_deadline;     /* when it resets without a reload [s] */
-    int reset;                /* 1 once the watchdog reset the board (until regsim_reboot) */
-    double reset_at;          /* the last reset's time [s] */
-    unsigned resets;          /* watchdog resets so far */
+    double iwdg_deadline; /* when it resets without a reload [s] */
+    int reset;            /* 1 once the watchdog reset the board (until regsim_reboot) */
+    double reset_at;      /* the last reset's time [s] */
+    unsigned resets;      /* watchdog resets so far */
     /* the encoders: count = plant count - base (per timer) */
     int64_t enc_base[3];
     uint32_t enc_shadow[3];
@@ -89,7 +89,7 @@ typedef struct {
     int bridges_on;
     uint64_t bridges_on_ticks; /* ticks with the bridge enable high */
     double bridges_off_since;
-    int moe_on;               /* TIM1's outputs enabled (MOE) at the last tick */
+    int moe_on; /* TIM1's outputs enabled (MOE) at the last tick */
     double moe_off_since;
     int fault_raised;
     /* the writes to TIM1's CCR1..3 and GPIOB's BSRR, in their order (the last REGSIM_LOG) */
@@ -100,7 +100,7 @@ typedef struct {
     unsigned nlog;
     uint32_t ccr_shadow[3];
     /* the flash controller: unlock state, the steps done since power-on, errors seen */
-    int flash_keys;           /* 0, 1 (first key seen), 2 (unlocked) */
+    int flash_keys; /* 0, 1 (first key seen), 2 (unlocked) */
     long flash_steps;
     uint32_t flash_sr, flash_cr_shadow, flash_pending_addr;
     unsigned flash_errors;
@@ -153,7 +153,7 @@ void regsim_reboot(void);
  * the model keeps for each, the F4's largest sector; the board's may be smaller. */
 #define REGSIM_FLASH_SECTOR 131072u
 void regsim_flash_erase_all(void);
-uint8_t *regsim_flash_sector(int s);       /* s = 0, 1: cfg.flash_sector, the next */
+uint8_t *regsim_flash_sector(int s);            /* s = 0, 1: cfg.flash_sector, the next */
 const uint8_t *regsim_flash_ptr(uint32_t addr); /* regs.h's FLASH_BYTES */
 
 /* The state of the outputs as pins show it: 1 when the bridge enable (PB12) is driven high. */

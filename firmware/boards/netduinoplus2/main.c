@@ -105,7 +105,7 @@ int main(void)
         semihost_exit(2);
     if (hal.wait_tick(hal.ctx) < 0) /* the first frame: up to 10 s */
         semihost_exit(3);
-    link.cfg.timeout_ns = 200000000ull; /* then 200 ms of silence is a failed tick source */
+    link.cfg.timeout_ns = 200000000ull;                  /* then 200 ms of silence is a failed tick source */
     const int nt = (int)(paper.duration * 1000.0 + 0.5); /* at 1 kHz */
     for (int n = 0; n <= nt; n++) {
         rrr_runtime_tick(&rt);

@@ -10,7 +10,10 @@
 #include "platform/stm32f4/regs.h"
 
 /* where sector n >= 5 starts: the F4's sectors 0..3 are 16 KiB, 4 is 64 KiB, then 128 KiB each */
-static uint32_t base(const board_desc_t *d, int s) { return 0x08020000u + (d->config_sector + (uint32_t)s - 5u) * 0x20000u; }
+static uint32_t base(const board_desc_t *d, int s)
+{
+    return 0x08020000u + (d->config_sector + (uint32_t)s - 5u) * 0x20000u;
+}
 #define SR_ERRORS ((1u << 1) | (1u << 4) | (1u << 5) | (1u << 6) | (1u << 7))
 
 static int idle(void)
@@ -37,7 +40,7 @@ static int f_erase(void *ctx, int s)
     if (idle())
         return -1;
     FLASH_CR = (2u << 8) | ((d->config_sector + (uint32_t)s) << 3) | (1u << 1); /* PSIZE x32, SNB, SER */
-    FLASH_CR |= 1u << 16;                                               /* STRT */
+    FLASH_CR |= 1u << 16;                                                       /* STRT */
     const int r = idle();
     FLASH_CR = 1u << 31; /* LOCK */
     return r;
@@ -52,8 +55,8 @@ static int f_program(void *ctx, int s, uint32_t off, const uint8_t *p, uint32_t 
     int r = idle();
     for (uint32_t w = 0; w < n && r == 0; w += 4) {
         FLASH_CR = (2u << 8) | 1u; /* PSIZE x32, PG */
-        REG32(at + w) = (uint32_t)p[w] | ((uint32_t)p[w + 1] << 8) | ((uint32_t)p[w + 2] << 16) |
-                                   ((uint32_t)p[w + 3] << 24);
+        REG32(at + w) =
+            (uint32_t)p[w] | ((uint32_t)p[w + 1] << 8) | ((uint32_t)p[w + 2] << 16) | ((uint32_t)p[w + 3] << 24);
         r = idle();
     }
     FLASH_CR = 1u << 31; /* LOCK */

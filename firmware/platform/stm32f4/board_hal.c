@@ -31,7 +31,7 @@ void board_usart2_isr(board_t *b)
 {
     const uint32_t sr = USART_SR(USART2_BASE);
     if (sr & (1u << 3))
-        b->uart_overruns++; /* ORE: a byte arrived before the last was read */
+        b->uart_overruns++;             /* ORE: a byte arrived before the last was read */
     if (sr & ((1u << 5) | (1u << 3))) { /* RXNE or ORE: reading DR clears both */
         const uint8_t byte = (uint8_t)USART_DR(USART2_BASE);
         if (b->rx_head - b->rx_tail < sizeof b->rx) {
@@ -128,7 +128,7 @@ static int op_write(void *ctx, const real_t u[3])
         b->u_out[i] = neg ? -a : a;
     }
     GPIO_BSRR(GPIOB_BASE) = 1u << 12; /* bridges enabled */
-    if (b->cut) { /* SysTick cut them while they were being written */
+    if (b->cut) {                     /* SysTick cut them while they were being written */
         bridges_off();
         return HAL_E_WATCHDOG;
     }

@@ -23,19 +23,19 @@
 
 /* What differs between the boards of the family (firmware/boards/<board>/board.c). */
 typedef struct {
-    const char *name;         /* the folder's name, BOARD= in make */
-    uint32_t hse_hz;          /* the HSE clock: a crystal, or an external clock in bypass */
-    int hse_bypass;           /* 1: an external clock on OSC_IN (a Nucleo's ST-LINK MCO), no crystal */
-    uint32_t config_sector;   /* the first of the configuration's two flash sectors (board_flash.c):
-                                 the chip's last two, 128 KiB each, after the image */
+    const char *name;       /* the folder's name, BOARD= in make */
+    uint32_t hse_hz;        /* the HSE clock: a crystal, or an external clock in bypass */
+    int hse_bypass;         /* 1: an external clock on OSC_IN (a Nucleo's ST-LINK MCO), no crystal */
+    uint32_t config_sector; /* the first of the configuration's two flash sectors (board_flash.c):
+                               the chip's last two, 128 KiB each, after the image */
 } board_desc_t;
 
 extern const board_desc_t board_stm32f405, board_nucleo_f446re;
 
 typedef struct {
-    real_t supply;            /* bridge supply [V] */
-    int32_t counts_per_rev;   /* per joint revolution */
-    int32_t home_counts[3];   /* counter value at theta = 0 (from homing) */
+    real_t supply;          /* bridge supply [V] */
+    int32_t counts_per_rev; /* per joint revolution */
+    int32_t home_counts[3]; /* counter value at theta = 0 (from homing) */
     uint32_t tick_hz;
     uint32_t telemetry_every; /* send every Nth frame */
 } board_config_t;
@@ -48,25 +48,25 @@ typedef struct {
        HAL_E_WATCHDOG until disable_outputs */
     uint32_t cut_after;
     volatile uint8_t driving, cut;
-    uint16_t last16[2];           /* TIM3, TIM4 16-bit counters, extended in software */
+    uint16_t last16[2]; /* TIM3, TIM4 16-bit counters, extended in software */
     int32_t pos[3];
-    uint32_t cyc_hi, cyc_last;    /* DWT cycle counter extended to 64 bits */
+    uint32_t cyc_hi, cyc_last; /* DWT cycle counter extended to 64 bits */
     uint8_t tx[4096];
     volatile uint32_t tx_head, tx_tail;
     uint32_t tx_dropped, frames;
     uint16_t tx_seq;
-    uint8_t rx[512];              /* USART2 RX ring, filled by the interrupt */
+    uint8_t rx[512]; /* USART2 RX ring, filled by the interrupt */
     volatile uint32_t rx_head;
     uint32_t rx_tail, rx_overrun;
     link_rx_t link_rx;
-    uint32_t reset_flags;         /* RCC_CSR's reset flags at boot (bits 24..31), then cleared */
-    uint8_t dir[3];               /* the direction pins as last written (1: negative) */
-    real_t u_out[3];              /* the voltages the duties apply (applied_voltages) [V] */
-    uint32_t uart_overruns;       /* USART2 ORE: bytes the receiver lost */
+    uint32_t reset_flags;   /* RCC_CSR's reset flags at boot (bits 24..31), then cleared */
+    uint8_t dir[3];         /* the direction pins as last written (1: negative) */
+    real_t u_out[3];        /* the voltages the duties apply (applied_voltages) [V] */
+    uint32_t uart_overruns; /* USART2 ORE: bytes the receiver lost */
 } board_t;
 
-#define BOARD_CORE_HZ 168000000u /* every board of the family runs its core at 168 MHz */
-#define PWM_ARR 4200u /* TIM1's period: 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
+#define BOARD_CORE_HZ 168000000u        /* every board of the family runs its core at 168 MHz */
+#define PWM_ARR 4200u                   /* TIM1's period: 168 MHz / (2 * 4200) = 20 kHz, center-aligned */
 #define BOARD_RESET_POWER_ON (1u << 27) /* PORRSTF */
 
 /* The bridge enable driven low with its pull-down, pull-downs on the PWM lines: the first thing

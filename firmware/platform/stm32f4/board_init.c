@@ -21,8 +21,8 @@ static int wait_set(uint32_t addr, uint32_t mask, uint32_t want)
 static int clocks_168mhz(const board_desc_t *d)
 {
     if (d->hse_bypass)
-        RCC_CR |= 1u << 18; /* HSEBYP: an external clock, before HSEON */
-    RCC_CR |= 1u << 16; /* HSEON */
+        RCC_CR |= 1u << 18;                             /* HSEBYP: an external clock, before HSEON */
+    RCC_CR |= 1u << 16;                                 /* HSEON */
     if (wait_set(RCC_BASE + 0x00u, 1u << 17, 1u << 17)) /* RCC_CR HSERDY: a dead crystal stops here */
         return -1;
     FLASH_ACR = 5u | (1u << 8) | (1u << 9) | (1u << 10); /* 5 wait states, prefetch, I- and D-cache */
@@ -30,7 +30,7 @@ static int clocks_168mhz(const board_desc_t *d)
      * 168 MHz core, 48 MHz USB */
     const uint32_t fields = 0x3Fu | (0x1FFu << 6) | (3u << 16) | (1u << 22) | (15u << 24); /* the rest kept */
     RCC_PLLCFGR = (RCC_PLLCFGR & ~fields) | (d->hse_hz / 2000000u) | (168u << 6) | (1u << 22) | (7u << 24);
-    RCC_CR |= 1u << 24; /* PLLON */
+    RCC_CR |= 1u << 24;                                 /* PLLON */
     if (wait_set(RCC_BASE + 0x00u, 1u << 25, 1u << 25)) /* RCC_CR PLLRDY */
         return -1;
     /* AHB /1 (HPRE = 0000), APB1 /4 (42 MHz), APB2 /2 (84 MHz), system clock from the PLL (SW = 10) */
@@ -59,12 +59,12 @@ static void pin_out(uint32_t port, uint32_t pin)
 
 static void encoder_timer(uint32_t tim, uint32_t arr)
 {
-    TIM_SMCR(tim) = 3u;                               /* SMS = 011: encoder mode 3 */
+    TIM_SMCR(tim) = 3u;                                       /* SMS = 011: encoder mode 3 */
     TIM_CCMR1(tim) = 1u | (1u << 8) | (3u << 4) | (3u << 12); /* CC1S = CC2S = TI, input filter 3 */
-    TIM_CCER(tim) = 0u;                               /* rising polarity on both */
+    TIM_CCER(tim) = 0u;                                       /* rising polarity on both */
     TIM_ARR(tim) = arr;
     TIM_CNT(tim) = 0u;
-    TIM_CR1(tim) = 1u;                                /* CEN */
+    TIM_CR1(tim) = 1u; /* CEN */
 }
 
 
@@ -124,11 +124,11 @@ static void bridges_init(board_t *b)
      * in the new direction for up to half a period) */
     TIM_CCMR1(TIM1_BASE) = (6u << 4) | (6u << 12);
     TIM_CCMR2(TIM1_BASE) = 6u << 4;
-    TIM_CCER(TIM1_BASE) = (1u << 0) | (1u << 4) | (1u << 8);                /* CC1E, CC2E, CC3E */
+    TIM_CCER(TIM1_BASE) = (1u << 0) | (1u << 4) | (1u << 8); /* CC1E, CC2E, CC3E */
     TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
-    TIM_BDTR(TIM1_BASE) = 1u << 15;                                         /* MOE */
-    TIM_EGR(TIM1_BASE) = 1u;                                                /* UG: load the preloads */
-    TIM_CR1(TIM1_BASE) = (1u << 5) | (1u << 7) | 1u;                        /* CMS = 01, ARPE, CEN */
+    TIM_BDTR(TIM1_BASE) = 1u << 15;                  /* MOE */
+    TIM_EGR(TIM1_BASE) = 1u;                         /* UG: load the preloads */
+    TIM_CR1(TIM1_BASE) = (1u << 5) | (1u << 7) | 1u; /* CMS = 01, ARPE, CEN */
 }
 
 /* Telemetry out and commands in: USART2 TX/RX AF7 on PA2/PA3, 2 Mbaud from 42 MHz (USARTDIV
@@ -198,11 +198,10 @@ int board_init(board_t *b, const board_desc_t *d, const board_config_t *cfg)
     if (clocks_168mhz(d))
         return -1;
     RCC_APB1ENR |= (1u << 0) | (1u << 1) | (1u << 2) | (1u << 17); /* TIM2, TIM3, TIM4, USART2 */
-    RCC_APB2ENR |= 1u << 0;                                         /* TIM1 */
+    RCC_APB2ENR |= 1u << 0;                                        /* TIM1 */
     encoders_init(b);
     bridges_init(b);
     serial_init(b);
     timing_init(cfg);
     return 0;
 }
-

@@ -6,8 +6,8 @@
 
 void board_outputs_safe(void)
 {
-    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12);             /* the bridge enable low, first */
-    TIM_BDTR(TIM1_BASE) &= ~(1u << 15);                   /* TIM1's outputs off (MOE) */
+    GPIO_BSRR(GPIOB_BASE) = 1u << (16 + 12); /* the bridge enable low, first */
+    TIM_BDTR(TIM1_BASE) &= ~(1u << 15);      /* TIM1's outputs off (MOE) */
     TIM_CCR1(TIM1_BASE) = TIM_CCR2(TIM1_BASE) = TIM_CCR3(TIM1_BASE) = 0u;
 }
 

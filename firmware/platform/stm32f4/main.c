@@ -51,7 +51,7 @@ void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
 void board_main(void)
 {
-    board_pins_safe(); /* before anything else: the bridges held off */
+    board_pins_safe();                       /* before anything else: the bridges held off */
     const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
     const real_t *const home = board_home_pose;
     rrr_ik_t ik;

@@ -33,12 +33,13 @@ void regsim_idle(void);
 #define RCC_AHB1ENR REG32(RCC_BASE + 0x30u) /* GPIOAEN bit 0, GPIOBEN bit 1 */
 #define RCC_APB1ENR REG32(RCC_BASE + 0x40u) /* TIM2EN bit 0, TIM3EN bit 1, TIM4EN bit 2, USART2EN bit 17 */
 #define RCC_APB2ENR REG32(RCC_BASE + 0x44u) /* TIM1EN bit 0 */
-#define RCC_CSR REG32(RCC_BASE + 0x74u)     /* LSION bit 0 (the IWDG's clock); RMVF bit 24 clears the
-                                               reset flags BORRSTF 25, PINRSTF 26, PORRSTF 27, SFTRSTF 28,
-                                               IWDGRSTF 29, WWDGRSTF 30, LPWRRSTF 31 */
+#define RCC_CSR                                                                                                        \
+    REG32(RCC_BASE + 0x74u) /* LSION bit 0 (the IWDG's clock); RMVF bit 24 clears the
+                               reset flags BORRSTF 25, PINRSTF 26, PORRSTF 27, SFTRSTF 28,
+                               IWDGRSTF 29, WWDGRSTF 30, LPWRRSTF 31 */
 
 /* FLASH interface [RM0090 3.9] */
-#define FLASH_ACR REG32(0x40023C00u) /* LATENCY [3:0], PRFTEN bit 8, ICEN bit 9, DCEN bit 10 */
+#define FLASH_ACR REG32(0x40023C00u)  /* LATENCY [3:0], PRFTEN bit 8, ICEN bit 9, DCEN bit 10 */
 #define FLASH_KEYR REG32(0x40023C04u) /* 0x45670123 then 0xCDEF89AB unlock FLASH_CR */
 #define FLASH_SR REG32(0x40023C0Cu)   /* EOP 0, OPERR 1, WRPERR 4, PGAERR 5, PGPERR 6, PGSERR 7, BSY 16 */
 #define FLASH_CR REG32(0x40023C10u)   /* PG 0, SER 1, SNB [6:3], PSIZE [9:8] (10: x32), STRT 16, LOCK 31 */
@@ -53,12 +54,12 @@ const uint8_t *regsim_flash_ptr(uint32_t addr);
 /* GPIO [RM0090 8.4] */
 #define GPIOA_BASE 0x40020000u
 #define GPIOB_BASE 0x40020400u
-#define GPIO_MODER(b) REG32((b) + 0x00u)   /* 2 bits per pin: 00 in, 01 out, 10 alternate */
+#define GPIO_MODER(b) REG32((b) + 0x00u) /* 2 bits per pin: 00 in, 01 out, 10 alternate */
 #define GPIO_OSPEEDR(b) REG32((b) + 0x08u)
 #define GPIO_PUPDR(b) REG32((b) + 0x0Cu)
-#define GPIO_BSRR(b) REG32((b) + 0x18u)    /* BS [15:0] set, BR [31:16] reset */
-#define GPIO_AFRL(b) REG32((b) + 0x20u)    /* 4 bits per pin 0..7 */
-#define GPIO_AFRH(b) REG32((b) + 0x24u)    /* 4 bits per pin 8..15 */
+#define GPIO_BSRR(b) REG32((b) + 0x18u) /* BS [15:0] set, BR [31:16] reset */
+#define GPIO_AFRL(b) REG32((b) + 0x20u) /* 4 bits per pin 0..7 */
+#define GPIO_AFRH(b) REG32((b) + 0x24u) /* 4 bits per pin 8..15 */
 
 /* Timers [RM0090 17.4 (TIM1), 18.4 (TIM2..5)] */
 #define TIM1_BASE 0x40010000u
@@ -77,11 +78,11 @@ const uint8_t *regsim_flash_ptr(uint32_t addr);
 #define TIM_CCR1(b) REG32((b) + 0x34u)
 #define TIM_CCR2(b) REG32((b) + 0x38u)
 #define TIM_CCR3(b) REG32((b) + 0x3Cu)
-#define TIM_BDTR(b) REG32((b) + 0x44u)  /* MOE bit 15 (TIM1 only): main output enable */
+#define TIM_BDTR(b) REG32((b) + 0x44u) /* MOE bit 15 (TIM1 only): main output enable */
 
 /* USART2 [RM0090 30.6] */
 #define USART2_BASE 0x40004400u
-#define USART_SR(b) REG32((b) + 0x00u)  /* RXNE bit 5, TXE bit 7, ORE bit 3 */
+#define USART_SR(b) REG32((b) + 0x00u) /* RXNE bit 5, TXE bit 7, ORE bit 3 */
 #define USART_DR(b) REG32((b) + 0x04u)
 #define USART_BRR(b) REG32((b) + 0x08u) /* mantissa [15:4], fraction [3:0] of fck / (16 baud) */
 #define USART_CR1(b) REG32((b) + 0x0Cu) /* UE bit 13, TXEIE bit 7, RXNEIE bit 5, TE bit 3, RE bit 2 */

@@ -16,8 +16,8 @@ void USART2_IRQHandler(void) __attribute__((weak, alias("Default_Handler")));
 void HardFault_Handler(void) __attribute__((weak, alias("Default_Handler")));
 
 /* Newlib's init hooks, unused with -nostartfiles: their names are newlib's. */
-void _init(void); // NOLINT(bugprone-reserved-identifier)
-void _fini(void); // NOLINT(bugprone-reserved-identifier)
+void _init(void);   // NOLINT(bugprone-reserved-identifier)
+void _fini(void);   // NOLINT(bugprone-reserved-identifier)
 void _init(void) {} // NOLINT(bugprone-reserved-identifier)
 void _fini(void) {} // NOLINT(bugprone-reserved-identifier)
 
@@ -51,11 +51,14 @@ __attribute__((section(".isr_vector"), used)) void (*const vector_table[16 + 97]
     Default_Handler,   /* MemManage */
     Default_Handler,   /* BusFault */
     Default_Handler,   /* UsageFault */
-    0, 0, 0, 0,
-    Default_Handler,   /* SVCall */
-    Default_Handler,   /* DebugMon */
     0,
-    Default_Handler,   /* PendSV */
+    0,
+    0,
+    0,
+    Default_Handler, /* SVCall */
+    Default_Handler, /* DebugMon */
+    0,
+    Default_Handler, /* PendSV */
     SysTick_Handler,
     [16 + IRQ_USART2] = USART2_IRQHandler,
 };
