@@ -160,7 +160,7 @@ help:
 	@echo "  make check-portable  firmware/ and hal/ name no board, OS or host header"
 	@echo "  make check-lcmtypes  the Python LCM types match lcmtypes/"
 	@echo "  make check-docs every shell command in the docs run, dry-run or marked shown (tools/docs_check.py)"
-	@echo "  make lint       cppcheck, clang-tidy, the names and each C file's opening line (part of make test)"
+	@echo "  make lint       cppcheck, clang-tidy, the names, each C file's opening line, the format (part of make test)"
 	@echo "  make prove      Frama-C Eva on tests/prove/ (the whole tick with commands, any HAL answer, fixed and float; the link): no run-time error (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"

@@ -1,6 +1,6 @@
 #!/bin/sh
-# make lint: cppcheck and clang-tidy (configured in .clang-tidy) on firmware/ and hal/; the names
-# and the opening line of every C file.
+# make lint: cppcheck and clang-tidy (configured in .clang-tidy) on firmware/ and hal/; the names,
+# the opening line of every C file and the format (.clang-format).
 # firmware/*/*.c is the portable core (its layer folders); the platform's and the boards' sources
 # sit a level deeper (make check-portable holds both).
 # Any finding fails. The boards are analysed for their own target (Cortex-M4F, newlib headers).
@@ -92,5 +92,14 @@ opening_check() {
     return $bad
 }
 run "every C file opens with what it is" opening_check
+# The format: .clang-format, pinned to clang-format-14 (another version formats otherwise).
+# clang-format-14 -i FILE formats a file in place.
+FORMATTED='firmware hal sim_hal host'
+format_check() {
+    set -f # the patterns are git's (they match in subfolders too), not the shell's
+    clang-format-14 --dry-run -Werror $(git ls-files $(for d in $FORMATTED; do printf "%s/*.c %s/*.h " "$d" "$d"; done))
+    rc=$?; set +f; return $rc
+}
+run "the format (.clang-format) of $FORMATTED" format_check
 rm -f "$out"
 exit $fail
