@@ -39,8 +39,10 @@ $(ROBOT_GEN): $(B)/obj/apps/robot_gen.o $(B)/obj/apps/robot_file.o $(B)/obj/sim_
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 else
+# (OPT and LDLIBS pinned: a caller's command line, make coverage's "-O0 --coverage", would
+# otherwise reach the double build's objects that the generator links, and stay there)
 $(ROBOT_GEN): FORCE
-	$(Q)$(MAKE) --no-print-directory REAL=double BUILD=$(B) SAN= $(ROBOT_GEN)
+	$(Q)$(MAKE) --no-print-directory REAL=double BUILD=$(B) SAN= OPT=-O2 LDLIBS='-lm $(YAML_LIBS)' $(ROBOT_GEN)
 endif
 $(ROBOT_C) $(PLANT_C) &: $(ROBOT) $(ROBOT_GEN) $(ROBOT_DIR)/robot.path
 	@$(if $(Q),echo "  GEN     $(ROBOT) -> $(ROBOT_C) and $(PLANT_C)")
