@@ -142,12 +142,15 @@ $(BUILD)/tests/test_lcm_io: $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LCM_LIBS) -lpthread $(LDLIBS)
 
+# the runtime's suites, one per file of firmware/runtime/, share a mock HAL (tests/runtime_mock.c)
+RUNTIME_SUITES := runtime runtime_config runtime_command supervision
+$(RUNTIME_SUITES:%=$(BUILD)/tests/test_%): $(BUILD)/obj/tests/runtime_mock.o
 $(BUILD)/obj/tests/test_fixed.o: HOST_CFLAGS += -Itests/reference
 $(BUILD)/tests/test_fixed: $(BUILD)/obj/tests/reference/fixed.o
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
+	$(Q)$(CC) $(filter-out %.a,$^) $(filter %.a,$^) -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
 
 # --- the board's own code on simulated registers (sim_hal/regsim) ------------------------

@@ -30,7 +30,7 @@ const rrr_model_t rrr_model_paper = {
     .sing_min_phiy = RR(0.05),
     .sing_min_ik = RR(0.05),
     .det_sign = -1, /* det A < 0 over the paper's workspace (phi within +-0.6 rad, and beyond) */
-    /* rrr_model_derive's values for the above (tests/test_runtime.c checks them) */
+    /* rrr_model_derive's values for the above (tests/test_model.c checks them) */
     .d = {.inv_l2 = LEGS(1.6129032258064517),
           .bs = LEGS(10.0),
           .ds = LEGS(10.0),
