@@ -110,7 +110,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 # first), and to build another variant (REAL=, SAN=, FUZZ_TIME=, BUILD=), whose variables differ.
 # Goals of one variant go in one call, built in the order given.
 .SECONDARY:
-.PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
+.PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 qemu-run test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
   lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove test-targets check-docs
 all:
@@ -141,6 +141,7 @@ help:
 	@echo "                  BOARD=$(BOARDS) selects the board elsewhere"
 	@echo "  make board-image  one board's image (BOARD=), its size and worst-case stack"
 	@echo "  make cross-m3   the Cortex-M3 fixed-point image for QEMU's mps2-an385 (build/cross-m3/)"
+	@echo "  make qemu-run   the QEMU image run in QEMU (the PD step and a circle, about 3 s); it ends by itself"
 	@echo "  make qemu-test  the images in QEMU against the host build, and the GDB path (part of make test)"
 	@echo "  make qemu-test-m3  the M3 fixed-point image in QEMU against the host REAL=fixed build"
 	@echo "  make debug-qemu the QEMU image halted at reset, gdb-multiarch attached (GDB_PORT, default 3333)"

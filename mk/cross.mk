@@ -101,6 +101,16 @@ qemu-test:
 	$(Q)sh tools/gdb_check.sh $(XB)/rrr-qemu.elf $(VPY)
 	$(Q)$(MAKE) --no-print-directory qemu-test-m3
 
+# The QEMU image run as it is, and nothing else: the PD step and a circle on the emulated STM32F405
+# with the plant beside the loop (about 3 s). Its semihosting output less the per-tick path (P
+# lines, kept in $(XB)/qemu-run.txt), then QEMU's exit code. The image ends itself (semihosting
+# exit, 0 after OK); the timeout is make qemu-test's, for an image that would not.
+qemu-run:
+	$(ENSURE) qemu-test
+	$(Q)$(MAKE) --no-print-directory $(XB)/rrr-qemu.elf
+	$(Q){ timeout 600 $(QEMU) -kernel $(XB)/rrr-qemu.elf; echo $$? > $(XB)/qemu-run.rc; } 2>&1 | \
+	  tee $(XB)/qemu-run.txt | grep -v '^P '; rc=$$(cat $(XB)/qemu-run.rc); echo "qemu exit code $$rc"; [ $$rc = 0 ]
+
 # The QEMU image halted at reset with its GDB stub on 127.0.0.1:$(GDB_PORT) and gdb-multiarch
 # attached (break rrr_runtime_tick, print rt->tick, ...). make qemu-test checks the same path in
 # batch mode (tools/gdb_check.sh).

@@ -27,7 +27,7 @@ how() {
     deps-venv) echo "dry tools/venv.sh fetch" ;;
     lcmtypes-py) echo "dry lcm-gen -p" ;;            # rewrites tools/rrr_tools/rrr (check-lcmtypes compares it)
     flash|flash-dfu) echo "via check-flash flash_check.sh" ;;
-    run|coverage) echo run ;;
+    run|coverage|qemu-run) echo run ;;
     deps) echo "dry tools/venv.sh" ;;
     bench) echo "dry tools/bench/bench.py" ;;
     robustness) echo "dry rrr_tools.robustness" ;;
