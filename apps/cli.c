@@ -37,10 +37,7 @@ void cli_stop_on_signals(void)
 
 int cli_stop_requested(void) { return (int)stop_signal; }
 
-const char *cli_signal_name(int sig)
-{
-    return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
-}
+const char *cli_signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
 
 int cli_fail(const char *fmt, ...)
 {
@@ -108,8 +105,7 @@ int cli_whole(const char *opt, const char *s, unsigned long long lo, unsigned lo
     return 0;
 }
 
-int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, double hi, const char *what,
-             double *out)
+int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, double hi, const char *what, double *out)
 {
     int k = 0;
     const char *p = s;
@@ -134,8 +130,8 @@ int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, do
     if (allow_one && n > 1)
         return cli_fail("%s '%s': expected %s: one number or %d, comma-separated, each from %g to %g", opt, shown(s),
                         what, n, lo, hi);
-    return cli_fail("%s '%s': expected %s: %d numbers, comma-separated, each from %g to %g", opt, shown(s), what, n,
-                    lo, hi);
+    return cli_fail("%s '%s': expected %s: %d numbers, comma-separated, each from %g to %g", opt, shown(s), what, n, lo,
+                    hi);
 }
 
 static int named(const char *const *list, const char *s)
@@ -147,8 +143,7 @@ static int named(const char *const *list, const char *s)
 }
 
 int cli_take_own(int argc, char **argv, const char *prog, const char *const *own, const char *const *flags,
-                 int (*take)(void *user, const char *name, const char *value), void *user, char **rest,
-                 int *nrest)
+                 int (*take)(void *user, const char *name, const char *value), void *user, char **rest, int *nrest)
 {
     *nrest = 0;
     rest[(*nrest)++] = (char *)prog;

@@ -35,8 +35,7 @@ int cli_whole(const char *opt, const char *s, unsigned long long lo, unsigned lo
 
 /* "a,b,c": exactly n finite numbers in [lo, hi] (or one, repeated n times, when allow_one); an
  * empty field is an error. 0 or 2. */
-int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, double hi, const char *what,
-             double *out);
+int cli_list(const char *opt, const char *s, int n, int allow_one, double lo, double hi, const char *what, double *out);
 
 /* A number field of a data line: the same rules as cli_number without the message. 0 or -1. */
 int cli_parse_double(const char *s, size_t len, double *out);
@@ -47,8 +46,7 @@ int cli_parse_double(const char *s, size_t len, double *out);
  * goes to take(user, name, value) (value NULL for a flag), which returns 0 or 2. 0, or 2 after
  * a message (an option without its value). */
 int cli_take_own(int argc, char **argv, const char *prog, const char *const *own, const char *const *flags,
-                 int (*take)(void *user, const char *name, const char *value), void *user, char **rest,
-                 int *nrest);
+                 int (*take)(void *user, const char *name, const char *value), void *user, char **rest, int *nrest);
 
 /* ---- ending a run by a signal ---- */
 /* SIGINT and SIGTERM end the run instead of the process: the loop sees cli_stop_requested() at its

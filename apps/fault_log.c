@@ -34,8 +34,8 @@ void fault_log_text(const fault_log_t *l, rrr_err_t at_end, char *buf, size_t le
         snprintf(buf, len, "none");
         return;
     }
-    int n = snprintf(buf, len, "%s at t = %.3f s (value %.6g)", rrr_strerror(l->first.kind), l->first.t,
-                     l->first.value);
+    int n =
+        snprintf(buf, len, "%s at t = %.3f s (value %.6g)", rrr_strerror(l->first.kind), l->first.t, l->first.value);
     if (l->latched > 1 && n >= 0 && (size_t)n < len)
         n += snprintf(buf + n, len - (size_t)n, "; %u latched in the run, the last: %s at t = %.3f s (value %.6g)",
                       l->latched, rrr_strerror(l->last.kind), l->last.t, l->last.value);

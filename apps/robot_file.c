@@ -98,18 +98,18 @@ typedef struct {
     double lo, hi;
 } range_t;
 
-static const range_t R_COORD = {-100, 100};      /* base joints [m] */
-static const range_t R_ANGLE = {-6.3, 6.3};      /* joint directions [rad]: a turn either way */
-static const range_t R_LENGTH = {1e-4, 100};     /* [m] */
-static const range_t R_MASS = {1e-6, 1e4};       /* [kg] */
-static const range_t R_INERTIA = {1e-12, 1e4};   /* [kg m^2] */
-static const range_t R_RATIO = {1e-2, 1e5};      /* gear ratio */
-static const range_t R_ROTOR = {1e-12, 100};     /* rotor inertia [kg m^2] */
-static const range_t R_CONSTANT = {1e-6, 1e3};   /* torque [N m/A] and back-emf [V s/rad] constants */
-static const range_t R_OHM = {1e-6, 1e6};        /* [ohm] */
-static const range_t R_FRICTION = {0, 1e4};      /* [N m s/rad] */
-static const range_t R_GRAVITY = {-100, 100};    /* [m/s^2] */
-static const range_t R_SUPPLY = {0.1, 1000};     /* [V], as rrr-sim --supply */
+static const range_t R_COORD = {-100, 100};         /* base joints [m] */
+static const range_t R_ANGLE = {-6.3, 6.3};         /* joint directions [rad]: a turn either way */
+static const range_t R_LENGTH = {1e-4, 100};        /* [m] */
+static const range_t R_MASS = {1e-6, 1e4};          /* [kg] */
+static const range_t R_INERTIA = {1e-12, 1e4};      /* [kg m^2] */
+static const range_t R_RATIO = {1e-2, 1e5};         /* gear ratio */
+static const range_t R_ROTOR = {1e-12, 100};        /* rotor inertia [kg m^2] */
+static const range_t R_CONSTANT = {1e-6, 1e3};      /* torque [N m/A] and back-emf [V s/rad] constants */
+static const range_t R_OHM = {1e-6, 1e6};           /* [ohm] */
+static const range_t R_FRICTION = {0, 1e4};         /* [N m s/rad] */
+static const range_t R_GRAVITY = {-100, 100};       /* [m/s^2] */
+static const range_t R_SUPPLY = {0.1, 1000};        /* [V], as rrr-sim --supply */
 static const range_t R_ANY = {-INFINITY, INFINITY}; /* then checked as a whole number of counts */
 
 /* Decimal notation, whole: [+-] digits [. digits] [e [+-] digits], or [+-] . digits ... */
@@ -264,16 +264,16 @@ static int name_ok(const yaml_node_t *n)
 
 static int parse(ctx_t *c, robot_desc_t *d)
 {
-    static const char *const top[] = {"name", "base", "platform", "link1", "link2", "drive",
-                                      "friction", "gravity", "encoder", "supply", NULL};
+    static const char *const top[] = {"name",     "base",    "platform", "link1",  "link2", "drive",
+                                      "friction", "gravity", "encoder",  "supply", NULL};
     /* optional top-level sections: none yet (a later one is added here, in robot.py's OPTIONAL,
      * in robots/README.md and in the corpus, with and without it) */
     static const char *const optional[] = {NULL};
     static const char *const plat[] = {"radius", "joint_angles", "mass", "inertia", NULL};
     static const char *const link[] = {"length", "mass", "inertia", NULL};
     static const range_t *const link_r[] = {&R_LENGTH, &R_MASS, &R_INERTIA};
-    static const char *const drive[] = {"gear_ratio", "rotor_inertia", "torque_constant", "back_emf_constant",
-                                        "resistance", NULL};
+    static const char *const drive[] = {"gear_ratio",        "rotor_inertia", "torque_constant",
+                                        "back_emf_constant", "resistance",    NULL};
     static const range_t *const drive_r[] = {&R_RATIO, &R_ROTOR, &R_CONSTANT, &R_CONSTANT, &R_OHM};
     static const char *const fric[] = {"viscous", NULL};
     static const char *const enc[] = {"counts_per_rev", NULL};
@@ -368,8 +368,8 @@ static int text_ok(const unsigned char *s, size_t n, const char *path, char *err
             return -1;
         }
         const int printable = cp == 0x09 || cp == 0x0a || cp == 0x0d || (cp >= 0x20 && cp <= 0x7e) || cp == 0x85 ||
-                              (cp >= 0xa0 && cp <= 0xd7ff) || (cp >= 0xe000 && cp <= 0xfffd && (cp != 0xfeff || i == 0)) ||
-                              cp >= 0x10000;
+                              (cp >= 0xa0 && cp <= 0xd7ff) ||
+                              (cp >= 0xe000 && cp <= 0xfffd && (cp != 0xfeff || i == 0)) || cp >= 0x10000;
         if (!printable) {
             snprintf(err, errlen, "%s: byte %zu: character U+%04X is not allowed (YAML takes printable text)", path, i,
                      cp);
@@ -415,7 +415,8 @@ static int events_ok(const unsigned char *buf, size_t n, const char *path, char 
         case YAML_SCALAR_EVENT: anchor = ev.data.scalar.anchor, tag = ev.data.scalar.tag; break;
         case YAML_SEQUENCE_START_EVENT:
         case YAML_MAPPING_START_EVENT:
-            anchor = ev.type == YAML_SEQUENCE_START_EVENT ? ev.data.sequence_start.anchor : ev.data.mapping_start.anchor;
+            anchor =
+                ev.type == YAML_SEQUENCE_START_EVENT ? ev.data.sequence_start.anchor : ev.data.mapping_start.anchor;
             tag = ev.type == YAML_SEQUENCE_START_EVENT ? ev.data.sequence_start.tag : ev.data.mapping_start.tag;
             if (++depth > MAX_DEPTH) {
                 snprintf(err, errlen, "%s:%zu:%zu: nested deeper than %d levels", path, line, col, MAX_DEPTH);

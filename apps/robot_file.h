@@ -23,19 +23,19 @@
 
 typedef struct {
     char name[64];
-    double base[3][2];            /* O_i [m] */
-    double radius;                /* platform circumradius b [m] */
-    double alpha[3];              /* platform joint directions [rad] */
-    double m3, J3;                /* platform mass [kg], inertia about its centre [kg m^2] */
-    double l1[3], m1[3], J1[3];   /* link 1 per leg */
-    double l2[3], m2[3], J2[3];   /* link 2 per leg */
+    double base[3][2];                       /* O_i [m] */
+    double radius;                           /* platform circumradius b [m] */
+    double alpha[3];                         /* platform joint directions [rad] */
+    double m3, J3;                           /* platform mass [kg], inertia about its centre [kg m^2] */
+    double l1[3], m1[3], J1[3];              /* link 1 per leg */
+    double l2[3], m2[3], J2[3];              /* link 2 per leg */
     double r[3], Jm[3], Km[3], Ke[3], Ra[3]; /* drive per leg */
-    double friction;              /* viscous, on the revolute joints [N m s/rad] */
-    double gravity;               /* along -y of the robot plane [m/s^2] */
-    int32_t counts_per_rev;       /* encoder counts per joint revolution */
-    double supply;                /* [V] */
-    char path[256];               /* the file it came from */
-    uint32_t hash;                /* FNV-1a of its bytes */
+    double friction;                         /* viscous, on the revolute joints [N m s/rad] */
+    double gravity;                          /* along -y of the robot plane [m/s^2] */
+    int32_t counts_per_rev;                  /* encoder counts per joint revolution */
+    double supply;                           /* [V] */
+    char path[256];                          /* the file it came from */
+    uint32_t hash;                           /* FNV-1a of its bytes */
 } robot_desc_t;
 
 /* Read and check FILE. 0, or -1 with the reason ("FILE: key.path: why") in err. */

@@ -26,9 +26,10 @@ int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char 
         if (z >= zmin)
             continue;
         const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
-        snprintf(why, len, "PD joint %d is damped %.3f, below %.2f: (Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at "
-                 "least %.2f (here Kd >= %.1f at Kp %g)", j + 1, z, zmin, zmin,
-                 2 * zmin * sqrt(rr_to_double(g->Kp[j]) * M) - rr_to_double(rrr_model_ds(m, j)),
+        snprintf(why, len,
+                 "PD joint %d is damped %.3f, below %.2f: (Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at "
+                 "least %.2f (here Kd >= %.1f at Kp %g)",
+                 j + 1, z, zmin, zmin, 2 * zmin * sqrt(rr_to_double(g->Kp[j]) * M) - rr_to_double(rrr_model_ds(m, j)),
                  rr_to_double(g->Kp[j]));
         return 1;
     }
@@ -52,10 +53,13 @@ int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t 
         const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
         const double w = sqrt(rr_to_double(g->Kp[j]) / M), trail = w / sqrt(kmin * kmin + w * w);
         const double lo = log(fmin(lmax / trail, 1.0)), zeta = -lo / sqrt(M_PI * M_PI + lo * lo);
-        snprintf(why, len, "PD joint %d rings faster than the estimate follows: overshoot x w / sqrt(K^2 + w^2) = "
+        snprintf(why, len,
+                 "PD joint %d rings faster than the estimate follows: overshoot x w / sqrt(K^2 + w^2) = "
                  "%.3f, above %.2f (w = sqrt(Kp / (r^2 Jm)) = %.1f rad/s, the estimator's K %g 1/s; here Kd >= %.1f "
-                 "at Kp %g)", j + 1, lag, lmax, w, kmin, 2 * zeta * sqrt(rr_to_double(g->Kp[j]) * M) -
-                 rr_to_double(rrr_model_ds(m, j)), rr_to_double(g->Kp[j]));
+                 "at Kp %g)",
+                 j + 1, lag, lmax, w, kmin,
+                 2 * zeta * sqrt(rr_to_double(g->Kp[j]) * M) - rr_to_double(rrr_model_ds(m, j)),
+                 rr_to_double(g->Kp[j]));
         return 1;
     }
     return 0;
@@ -76,9 +80,10 @@ int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const real_
     if (m && scenario_pd_why(&c->pd, m, K ? K : d.est.K, why, sizeof why))
         snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
     else
-        snprintf(reason, len, "%s: the PD needs Kp, Kd > 0, each joint damped at least %.2f, "
-                 "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and its ringing within the estimate's reach", rrr_strerror(e),
-                 rr_to_double(RRR_PD_ZETA_MIN));
+        snprintf(reason, len,
+                 "%s: the PD needs Kp, Kd > 0, each joint damped at least %.2f, "
+                 "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and its ringing within the estimate's reach",
+                 rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
     return 1;
 }
 
@@ -95,7 +100,8 @@ void scenario_default(scenario_config_t *c, scenario_kind_t kind)
     c->hal.counts_per_rev = rrr_built_counts_per_rev;
     c->hal.supply = rr_to_double(rrr_built_supply);
     rrr_config_default(&c->rt);
-    rrr_paper_scenario_t p; /* the paper's scenarios (firmware/runtime/paper.h); open loop and idle start at the PD's pose */
+    rrr_paper_scenario_t
+        p; /* the paper's scenarios (firmware/runtime/paper.h); open loop and idle start at the PD's pose */
     rrr_paper_scenario(kind == SCEN_PID, &p);
     memcpy(c->est_init_error, p.est_init_error, sizeof c->est_init_error);
     memcpy(c->x0, p.x0, sizeof c->x0);
@@ -199,7 +205,8 @@ static int run_openloop(run_ctx_t *r, rrr_hal_t *hal, long nticks)
         for (int i = 0; i < 3; i++)
             r->res->peak_u = fmax(r->res->peak_u, fabs(r->hal->u_applied[i]));
         if (r->hooks.on_row) {
-            scenario_row_t row = {t, plant_q(&r->hal->plant), plant_qdot(&r->hal->plant), r->hal->u_applied, NULL, NULL};
+            scenario_row_t row = {t,   plant_q(&r->hal->plant), plant_qdot(&r->hal->plant), r->hal->u_applied, NULL,
+                                  NULL};
             r->hooks.on_row(r->hooks.user, &row);
         }
         (void)rc;
@@ -249,7 +256,8 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     hc.on_telemetry = on_frame;
     hc.user = r;
     if (sim_hal_init(r->hal, &hc, &c->plant, q, qd)) {
-        snprintf(err, errlen, "simulated HAL: bad configuration (tick period %g s must be a multiple of the plant step %g s)",
+        snprintf(err, errlen,
+                 "simulated HAL: bad configuration (tick period %g s must be a multiple of the plant step %g s)",
                  hc.tick_period, hc.plant_step);
         return -1;
     }
@@ -263,7 +271,8 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
         char why[200];
-        if (e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD && scenario_pd_why(&c->rt.pd, &c->model, c->rt.est.K, why, sizeof why))
+        if (e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD &&
+            scenario_pd_why(&c->rt.pd, &c->model, c->rt.est.K, why, sizeof why))
             snprintf(err, errlen, "runtime configuration refused: %s", why);
         else
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));
@@ -278,7 +287,8 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         return -1;
     }
     if (e == RRR_E_TRACKING) {
-        snprintf(err, errlen, "trajectory refused: the step to its first point asks a joint error beyond the "
+        snprintf(err, errlen,
+                 "trajectory refused: the step to its first point asks a joint error beyond the "
                  "tracking limit (%g rad), which the first tick would trip: go there by a move or by nearer steps",
                  rr_to_double(c->rt.track_err_max));
         return -1;
@@ -342,8 +352,8 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
     return rc;
 }
 
-double scenario_extra_deviation(const float *fxy, long fn, long foff, const float *nxy, long nn, double onset, double hz,
-                                const scenario_result_t *r)
+double scenario_extra_deviation(const float *fxy, long fn, long foff, const float *nxy, long nn, double onset,
+                                double hz, const scenario_result_t *r)
 {
     const long from = (long)ceil(onset * hz - 1e-9);
     long to = foff >= 0 ? foff : fn - 1;

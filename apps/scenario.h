@@ -21,20 +21,20 @@ typedef enum { SCEN_OPENLOOP = 0, SCEN_PD = 1, SCEN_PID = 2, SCEN_IDLE = 3, SCEN
 
 typedef struct {
     int n;
-    const double *t;         /* increasing [s] */
-    const double (*u)[3];    /* held from t[k] until t[k+1] [V] */
+    const double *t;      /* increasing [s] */
+    const double (*u)[3]; /* held from t[k] until t[k+1] [V] */
 } voltage_profile_t;
 
 typedef struct {
     scenario_kind_t kind;
-    double duration;         /* [s]; 0: until stopped (scenario_set_stop), at most the ticks a run counts */
-    double x0[3];            /* start pose, at rest */
-    rrr_traj_spec_t traj;    /* the desired motion (PD: HOLD, PID: CIRCLE by default) */
-    rrr_config_t rt;         /* tick rate, law, gains, estimator, limits */
-    double est_init_error[6];/* yhat(0) - y(0) */
-    sim_hal_config_t hal;    /* sensors, encoder, supply, faults, seed, pacing */
-    plant_params_t plant;    /* the simulated robot */
-    rrr_model_t model;       /* the controller's model of it (the paper's by default) */
+    double duration;          /* [s]; 0: until stopped (scenario_set_stop), at most the ticks a run counts */
+    double x0[3];             /* start pose, at rest */
+    rrr_traj_spec_t traj;     /* the desired motion (PD: HOLD, PID: CIRCLE by default) */
+    rrr_config_t rt;          /* tick rate, law, gains, estimator, limits */
+    double est_init_error[6]; /* yhat(0) - y(0) */
+    sim_hal_config_t hal;     /* sensors, encoder, supply, faults, seed, pacing */
+    plant_params_t plant;     /* the simulated robot */
+    rrr_model_t model;        /* the controller's model of it (the paper's by default) */
     const char *plant_source; /* the simulated robot's description file, and its hash (robot_file.h) */
     uint32_t plant_hash;
     voltage_profile_t volts; /* open loop only */
@@ -44,15 +44,15 @@ typedef struct {
 /* One row per tick, after the tick: the truth and what the firmware said. */
 typedef struct {
     double t;
-    const double *q;         /* true q (9) at the tick's reading */
-    const double *qdot;      /* true qdot (9) */
-    const double *u;         /* voltages the plant receives over the next tick */
+    const double *q;                    /* true q (9) at the tick's reading */
+    const double *qdot;                 /* true qdot (9) */
+    const double *u;                    /* voltages the plant receives over the next tick */
     const rrr_telemetry_frame_t *frame; /* NULL in open loop */
     const rrr_runtime_t *rt;            /* NULL in open loop */
 } scenario_row_t;
 
 typedef struct {
-    void (*on_row)(void *user, const scenario_row_t *row);   /* every tick (may be NULL) */
+    void (*on_row)(void *user, const scenario_row_t *row);    /* every tick (may be NULL) */
     void (*between)(void *user, rrr_runtime_t *rt, double t); /* at every tick boundary, before
                                                                 the tick (closed loop; may be NULL) */
     void *user;
@@ -64,36 +64,36 @@ typedef struct {
 void scenario_set_stop(int (*stop)(void));
 
 typedef struct {
-    double settle_time;      /* from then on |x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad (-1: never) */
-    double final_pos_err;    /* |(x, y) - (x_d, y_d)| at the end [m]; x_d: the desired pose while driving,
-                                the last desired pose once the outputs went off */
-    double final_phi_err;    /* [rad] */
-    double rms_pos_err;      /* over [rms_from, end] [m] */
+    double settle_time;   /* from then on |x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad (-1: never) */
+    double final_pos_err; /* |(x, y) - (x_d, y_d)| at the end [m]; x_d: the desired pose while driving,
+                             the last desired pose once the outputs went off */
+    double final_phi_err; /* [rad] */
+    double rms_pos_err;   /* over [rms_from, end] [m] */
     double rms_from;
-    double max_pos_err_after; /* max |(x,y) - x_d| over [rms_from, end] */
-    double est_conv_time;    /* from then on every |yhat_k - y_k| <= 1e-4 (-1: never) */
-    double est_err_final;    /* max_k |yhat_k - y_k| at the end */
-    double peak_u;           /* [V] */
-    double residual_final;   /* |phi(theta, yhat)|_inf at the end [m] */
+    double max_pos_err_after;  /* max |(x,y) - x_d| over [rms_from, end] */
+    double est_conv_time;      /* from then on every |yhat_k - y_k| <= 1e-4 (-1: never) */
+    double est_err_final;      /* max_k |yhat_k - y_k| at the end */
+    double peak_u;             /* [V] */
+    double residual_final;     /* |phi(theta, yhat)|_inf at the end [m] */
     double residual_max_after; /* max over [metrics_from, end] [m] */
     uint32_t worst_tick_ns;
     uint32_t ticks, limit_ticks;
-    uint32_t ticks_skipped;     /* boundaries missed (late tick, stall) and skipped */
-    rrr_err_t fault;         /* latched fault at the end (RRR_OK: none) */
-    double fault_time;       /* [s], -1 if none */
+    uint32_t ticks_skipped; /* boundaries missed (late tick, stall) and skipped */
+    rrr_err_t fault;        /* latched fault at the end (RRR_OK: none) */
+    double fault_time;      /* [s], -1 if none */
     double fault_value;
-    double outputs_cut_time; /* [s] the simulated sink's watchdog first cut the outputs (a tick that ran
-                                late: the robot's overrun), -1 if never: they went off then, before
-                                the runtime's frames say so */
+    double outputs_cut_time;  /* [s] the simulated sink's watchdog first cut the outputs (a tick that ran
+                                 late: the robot's overrun), -1 if never: they went off then, before
+                                 the runtime's frames say so */
     double outputs_cut_xy[2]; /* the platform's x, y then [m] */
-    fault_log_t faults;      /* every fault latched in the run (a CLEAR does not remove it): the
-                                first, the last, how many; the summaries report these */
-    real_t yhat0[6];         /* the estimator's start */
+    fault_log_t faults;       /* every fault latched in the run (a CLEAR does not remove it): the
+                                 first, the last, how many; the summaries report these */
+    real_t yhat0[6];          /* the estimator's start */
     double sim_seconds, wall_seconds;
-    int stopped;             /* the stop request ended the run before its duration */
+    int stopped;                                   /* the stop request ended the run before its duration */
     double wake_mean_us, wake_p99_us, wake_max_us; /* paced: wake-up latency after the deadlines */
-    uint32_t late_hist[SIM_LATE_BINS]; /* paced: the wake-ups by lateness (sim_hal_late_edges_us) */
-    uint64_t host_stalls;    /* paced: wake-ups a period or more late: simulated time stood still */
+    uint32_t late_hist[SIM_LATE_BINS];             /* paced: the wake-ups by lateness (sim_hal_late_edges_us) */
+    uint64_t host_stalls; /* paced: wake-ups a period or more late: simulated time stood still */
     double host_stall_max_s, host_stall_total_s;
 } scenario_result_t;
 
@@ -129,8 +129,8 @@ int scenario_named(scenario_config_t *c, const char *name);
  * so (foff; -1: never, then the end), or earlier where the simulated sink's watchdog cut them
  * (r->outputs_cut_time: a tick that ran late, whose frames come only after it), its position then
  * included. */
-double scenario_extra_deviation(const float *fxy, long fn, long foff, const float *nxy, long nn, double onset, double hz,
-                                const scenario_result_t *r);
+double scenario_extra_deviation(const float *fxy, long fn, long foff, const float *nxy, long nn, double onset,
+                                double hz, const scenario_result_t *r);
 
 /* Run with hooks (may be NULL). Returns 0, or -1 with a message in err (the set-up was
  * refused: unreachable start, bad configuration, ...). */
