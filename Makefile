@@ -38,7 +38,7 @@ HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
 ifeq ($(REAL),fixed)
 HOST_CFLAGS += -Wfloat-conversion
 endif
-INC := -I. -Ifirmware -Ihal -Isim_hal -Iapps
+INC := -I. -Ifirmware -Ihal -Isim_hal -Isim -Ihost -Iapps
 # The board (make cross BOARD=..., the register simulation): a folder of firmware/boards with its
 # description (board.c), linker script and board.mk; the F4 platform's code is firmware/platform/stm32f4.
 BOARD ?= stm32f405
@@ -69,9 +69,9 @@ VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 FW_LAYERS := num robot estimation control runtime io
 FW_SRC := $(wildcard $(FW_LAYERS:%=firmware/%/*.c))
 # the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
-# runtime with its fault specs and the record of its faults (apps/scenario.c, fault_spec.c,
-# fault_log.c), shared by the programs and tests
-SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c apps/fault_log.c
+# runtime with its fault specs, the record of its faults and the robot file's reader (sim/),
+# shared by the programs and tests
+SIM_SRC := $(wildcard sim_hal/*.c) $(wildcard sim/*.c)
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
 # The robot the build is for (robots/README.md): apps/robot_gen.c turns the file into C at build
@@ -87,7 +87,10 @@ ROBOT_O := $(BUILD)/obj/gen/robot_model.o
 PLANT_O := $(BUILD)/obj/gen/robot_plant.o
 $(shell mkdir -p $(ROBOT_DIR) && [ "$$(cat $(ROBOT_DIR)/robot.path 2>/dev/null)" = "$(ROBOT)" ] || \
   printf '%s\n' "$(ROBOT)" > $(ROBOT_DIR)/robot.path)
-HOST_SRC := $(wildcard host/*.c)
+# the host's LCM and real-time side (host/lcm_io.c, rt.c: libhost.a); host/ also holds the
+# programs' edges, their serial ports and LCM log reading (cli.c, serial_port.c, lcm_log.c),
+# linked by the programs that use them
+HOST_SRC := host/lcm_io.c host/rt.c
 HOST_OBJ := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
 LCMTYPES := $(wildcard lcmtypes/*.lcm)
 GEN := $(BUILD)/lcmgen

@@ -7,7 +7,7 @@
 FUZZ_TIME ?= 60
 FZ := $(B)/fuzz
 FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -D_DEFAULT_SOURCE \
-  -Ifirmware -Ihal -Isim_hal -Iapps -Ihost -I$(GEN)/c
+  -Ifirmware -Ihal -Isim_hal -Isim -Iapps -Ihost -I$(GEN)/c
 $(FZ)/fuzz_link: tests/fuzz/fuzz_link.c tests/link_payloads.h $(FW_SRC)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
@@ -17,7 +17,7 @@ $(FZ)/fuzz_command: tests/fuzz/fuzz_command.c $(FW_SRC) $(SIM_SRC) $(ROBOT_C) $(
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) -Wno-unused-parameter $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) $(YAML_LIBS) -lpthread -lm
-$(FZ)/fuzz_files: tests/fuzz/fuzz_files.c $(FW_SRC) $(SIM_SRC) $(ROBOT_C) $(PLANT_C) apps/cli.c apps/lcm_log.c apps/sim_args.c
+$(FZ)/fuzz_files: tests/fuzz/fuzz_files.c $(FW_SRC) $(SIM_SRC) $(ROBOT_C) $(PLANT_C) host/cli.c host/lcm_log.c apps/sim_args.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CLANG   $@")
 	$(Q)clang $(FUZZ_FLAGS) $(LCM_CFLAGS) $(filter %.c,$^) -o $@ $(LCM_LIBS) $(YAML_LIBS) -lpthread -lm

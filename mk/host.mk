@@ -35,7 +35,7 @@ $(BUILD)/libsim.a: $(SIM_OBJ) $(PLANT_O)
 
 # --- the robot the build is for: robot-gen (the double build's) writes it as C ---
 ifeq ($(BUILD),$(B))
-$(ROBOT_GEN): $(B)/obj/apps/robot_gen.o $(B)/obj/apps/robot_file.o $(B)/obj/sim_hal/plant.o $(FW_OBJ)
+$(ROBOT_GEN): $(B)/obj/apps/robot_gen.o $(B)/obj/sim/robot_file.o $(B)/obj/sim_hal/plant.o $(FW_OBJ)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 else
@@ -58,13 +58,13 @@ $(PLANT_O): $(PLANT_C)
 .PHONY: FORCE
 FORCE:
 
-$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/obj/apps/robot_file.o $(BUILD)/obj/sim_hal/plant.o $(BUILD)/libfw.a
+$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/obj/sim/robot_file.o $(BUILD)/obj/sim_hal/plant.o $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
 SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c apps/sim_csv.c \
   apps/sim_summary.c \
-  apps/cli.c apps/lcm_log.c \
+  host/cli.c host/lcm_log.c \
   apps/replay_hal.c)
 $(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
@@ -74,7 +74,7 @@ $(BUILD)/rrr-bench: $(BUILD)/obj/apps/rrr_bench.o $(BUILD)/obj/apps/replay_hal.o
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
-HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c apps/serial_port.c apps/cli.c)
+HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c host/serial_port.c host/cli.c)
 $(BUILD)/rrr-hil-board: $(BUILD)/obj/apps/rrr_hil_board.o $(HIL_COMMON) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
@@ -171,7 +171,7 @@ $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
 $(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -DRRR_BOARD_SIM
-$(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/apps/cli.o \
+$(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/host/cli.o \
   $(BUILD)/obj/apps/bench_cmd.o $(REGSIM_OBJ) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)

@@ -1,5 +1,5 @@
 #define _POSIX_C_SOURCE 200809L /* mkstemp, mkdtemp, mkfifo, fdopen */
-/* The robot description file (apps/robot_file.h): robots/paper.yaml is the paper's robot, field
+/* The robot description file (sim/robot_file.h): robots/paper.yaml is the paper's robot, field
  * by field, in the model and in the plant; per-leg lists reach each leg; a file carries its hash. */
 #include <math.h>
 #include <stdlib.h>

@@ -79,7 +79,7 @@ run "exported names within the table of prefixes" names_check
 # may name the program, "rrr-sim - ...", on the line after a lone "/*"); "see name.h" is not it.
 opening_check() {
     bad=0
-    for f in $(git ls-files 'firmware/*.c' 'hal/*.c' 'sim_hal/*.c' 'apps/*.c' 'host/*.c'); do
+    for f in $(git ls-files 'firmware/*.c' 'hal/*.c' 'sim_hal/*.c' 'sim/*.c' 'apps/*.c' 'host/*.c'); do
         base=${f##*/}; prog=$(echo "${base%.c}" | tr _ -)
         first=$(sed -n 1p "$f"); second=$(sed -n 2p "$f")
         case "$first" in
@@ -94,7 +94,7 @@ opening_check() {
 run "every C file opens with what it is" opening_check
 # The format: .clang-format, pinned to clang-format-14 (another version formats otherwise).
 # clang-format-14 -i FILE formats a file in place.
-FORMATTED='firmware hal sim_hal host'
+FORMATTED='firmware hal sim_hal sim host'
 format_check() {
     set -f # the patterns are git's (they match in subfolders too), not the shell's
     clang-format-14 --dry-run -Werror $(git ls-files $(for d in $FORMATTED; do printf "%s/*.c %s/*.h " "$d" "$d"; done))

@@ -1,5 +1,5 @@
 """Robot description files (robots/README.md) with PyYAML: load and check them by the same rules as
-the C programs (apps/robot_file.c; robots/README.md, "The file's rules"; both run on the one corpus
+the C programs (sim/robot_file.c; robots/README.md, "The file's rules"; both run on the one corpus
 tests/robot_corpus/), with the same messages, and write them back. The per-leg groups (link1,
 link2, drive) are returned as lists of three mappings, whatever form the file used.
 
@@ -17,16 +17,16 @@ from .cli import UserError, atomic_output
 
 TOP = ("name", "base", "platform", "link1", "link2", "drive", "friction", "gravity", "encoder", "supply")
 # Optional top-level sections: none yet. A later one goes here (name -> its check and default),
-# in apps/robot_file.c's optional[], robots/README.md and the corpus; any other key is refused.
+# in sim/robot_file.c's optional[], robots/README.md and the corpus; any other key is refused.
 OPTIONAL = {}
 PLATFORM = ("radius", "joint_angles", "mass", "inertia")
 LINK = ("length", "mass", "inertia")
 DRIVE = ("gear_ratio", "rotor_inertia", "torque_constant", "back_emf_constant", "resistance")
 PER_LEG = {"link1": LINK, "link2": LINK, "drive": DRIVE}
-MAX_BYTES = 1 << 20  # apps/robot_file.h: ROBOT_FILE_MAX
+MAX_BYTES = 1 << 20  # sim/robot_file.h: ROBOT_FILE_MAX
 MAX_DEPTH = 8
 
-# [low, high] of each kind of value, as apps/robot_file.c's range_t (a value <= 0 where low > 0
+# [low, high] of each kind of value, as sim/robot_file.c's range_t (a value <= 0 where low > 0
 # reads "must be positive", one < 0 where low is 0 "must not be negative")
 COORD, ANGLE, FRICTION, GRAVITY = (-100, 100), (-6.3, 6.3), (0, 1e4), (-100, 100)
 LENGTH, MASS, INERTIA = (1e-4, 100), (1e-6, 1e4), (1e-12, 1e4)
@@ -195,7 +195,7 @@ def _read_bytes(path):
 
 
 def _text(path, data):
-    """The bytes as text: strict UTF-8 of YAML's printable characters (apps/robot_file.c: text_ok)."""
+    """The bytes as text: strict UTF-8 of YAML's printable characters (sim/robot_file.c: text_ok)."""
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -218,7 +218,7 @@ def _yaml_error(path, e):
 
 
 def _events_ok(path, text):
-    """One document, at most MAX_DEPTH deep, no anchor, alias or tag (apps/robot_file.c: events_ok),
+    """One document, at most MAX_DEPTH deep, no anchor, alias or tag (sim/robot_file.c: events_ok),
     judged on the events before any tree is built."""
     depth = docs = 0
     try:
