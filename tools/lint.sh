@@ -75,11 +75,24 @@ exported_outside() { # prefixes (a word without "_" at its end is a whole name);
         END { exit bad }'
 }
 run "exported names within the table of prefixes" names_check
+# The files of the folders given, with these suffixes, at any depth: git's list in a checkout,
+# find's outside one (a copy of the tree). None is an error: a check must not pass on nothing.
+files_of() { # "folder ..." suffix...
+    dirs=$1; shift
+    list=$(if git rev-parse --is-inside-work-tree > /dev/null 2>&1; then
+        for d in $dirs; do for x in "$@"; do git ls-files -- "$d/*.$x"; done; done
+    else
+        for d in $dirs; do for x in "$@"; do find "$d" -type f -name "*.$x"; done; done
+    fi | sort -u)
+    [ -n "$list" ] || { echo "lint: no .$* file under $dirs" >&2; return 1; }
+    echo "$list"
+}
 # Every C file opens with a line that says what it is: "/* name.c - what it does." (a program's
 # may name the program, "rrr-sim - ...", on the line after a lone "/*"); "see name.h" is not it.
 opening_check() {
+    list=$(files_of 'firmware hal sim_hal sim apps host' c) || return 1
     bad=0
-    for f in $(git ls-files 'firmware/*.c' 'hal/*.c' 'sim_hal/*.c' 'sim/*.c' 'apps/*.c' 'host/*.c'); do
+    for f in $list; do
         base=${f##*/}; prog=$(echo "${base%.c}" | tr _ -)
         first=$(sed -n 1p "$f"); second=$(sed -n 2p "$f")
         case "$first" in
@@ -96,9 +109,8 @@ run "every C file opens with what it is" opening_check
 # clang-format-14 -i FILE formats a file in place.
 FORMATTED='firmware hal sim_hal sim host'
 format_check() {
-    set -f # the patterns are git's (they match in subfolders too), not the shell's
-    clang-format-14 --dry-run -Werror $(git ls-files $(for d in $FORMATTED; do printf "%s/*.c %s/*.h " "$d" "$d"; done))
-    rc=$?; set +f; return $rc
+    list=$(files_of "$FORMATTED" c h) || return 1
+    clang-format-14 --dry-run -Werror $list
 }
 run "the format (.clang-format) of $FORMATTED" format_check
 rm -f "$out"
