@@ -38,7 +38,7 @@ HOST_CFLAGS := $(BASE_CFLAGS) -Wshadow
 ifeq ($(REAL),fixed)
 HOST_CFLAGS += -Wfloat-conversion
 endif
-INC := -I. -Ifirmware -Ihal -Isim_hal -Iapps
+INC := -I. -Ifirmware -Ihal -Isim_hal -Isim -Ihost -Iapps
 # The board (make cross BOARD=..., the register simulation): a folder of firmware/boards with its
 # description (board.c), linker script and board.mk; the F4 platform's code is firmware/platform/stm32f4.
 BOARD ?= stm32f405
@@ -69,9 +69,9 @@ VENV_OK = $(Q)PYTHON=$(PYTHON) VENV=$(VENV) sh tools/venv.sh check
 FW_LAYERS := num robot estimation control runtime io
 FW_SRC := $(wildcard $(FW_LAYERS:%=firmware/%/*.c))
 # the simulation: the plant and the simulated HAL (sim_hal/), and the closed-loop run of the
-# runtime with its fault specs and the record of its faults (apps/scenario.c, fault_spec.c,
-# fault_log.c), shared by the programs and tests
-SIM_SRC := $(wildcard sim_hal/*.c) apps/scenario.c apps/fault_spec.c apps/robot_file.c apps/fault_log.c
+# runtime with its fault specs, the record of its faults and the robot file's reader (sim/),
+# shared by the programs and tests
+SIM_SRC := $(wildcard sim_hal/*.c) $(wildcard sim/*.c)
 FW_OBJ := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 SIM_OBJ := $(SIM_SRC:%.c=$(BUILD)/obj/%.o)
 # The robot the build is for (robots/README.md): apps/robot_gen.c turns the file into C at build
@@ -87,7 +87,10 @@ ROBOT_O := $(BUILD)/obj/gen/robot_model.o
 PLANT_O := $(BUILD)/obj/gen/robot_plant.o
 $(shell mkdir -p $(ROBOT_DIR) && [ "$$(cat $(ROBOT_DIR)/robot.path 2>/dev/null)" = "$(ROBOT)" ] || \
   printf '%s\n' "$(ROBOT)" > $(ROBOT_DIR)/robot.path)
-HOST_SRC := $(wildcard host/*.c)
+# the host's LCM and real-time side (host/lcm_io.c, rt.c: libhost.a); host/ also holds the
+# programs' edges, their serial ports and LCM log reading (cli.c, serial_port.c, lcm_log.c),
+# linked by the programs that use them
+HOST_SRC := host/lcm_io.c host/rt.c
 HOST_OBJ := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
 LCMTYPES := $(wildcard lcmtypes/*.lcm)
 GEN := $(BUILD)/lcmgen
@@ -110,7 +113,7 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 # first), and to build another variant (REAL=, SAN=, FUZZ_TIME=, BUILD=), whose variables differ.
 # Goals of one variant go in one call, built in the order given.
 .SECONDARY:
-.PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 test-py run live spy types-jar cross \
+.PHONY: robustness all apps help test test-san test-c test-fixed cross-m3 qemu-test-m3 qemu-run test-py run live spy types-jar cross \
   qemu-test check-portable bench lint test-memcheck fuzz deps deps-apt deps-venv clean wheel test-deps \
   lcmtypes-py check-lcmtypes coverage debug-qemu flash flash-dfu check-flash board-image prove test-targets check-docs
 all:
@@ -141,6 +144,7 @@ help:
 	@echo "                  BOARD=$(BOARDS) selects the board elsewhere"
 	@echo "  make board-image  one board's image (BOARD=), its size and worst-case stack"
 	@echo "  make cross-m3   the Cortex-M3 fixed-point image for QEMU's mps2-an385 (build/cross-m3/)"
+	@echo "  make qemu-run   the QEMU image run in QEMU (the PD step and a circle, about 3 s); it ends by itself"
 	@echo "  make qemu-test  the images in QEMU against the host build, and the GDB path (part of make test)"
 	@echo "  make qemu-test-m3  the M3 fixed-point image in QEMU against the host REAL=fixed build"
 	@echo "  make debug-qemu the QEMU image halted at reset, gdb-multiarch attached (GDB_PORT, default 3333)"
@@ -160,7 +164,7 @@ help:
 	@echo "  make check-portable  firmware/ and hal/ name no board, OS or host header"
 	@echo "  make check-lcmtypes  the Python LCM types match lcmtypes/"
 	@echo "  make check-docs every shell command in the docs run, dry-run or marked shown (tools/docs_check.py)"
-	@echo "  make lint       cppcheck and clang-tidy on firmware/ and the boards (part of make test)"
+	@echo "  make lint       cppcheck, clang-tidy, the names, each C file's opening line, the format (part of make test)"
 	@echo "  make prove      Frama-C Eva on tests/prove/ (the whole tick with commands, any HAL answer, fixed and float; the link): no run-time error (part of make test)"
 	@echo "  make fuzz       libFuzzer on the link and command decoders and the file readers (FUZZ_TIME s each)"
 	@echo "  make coverage   line and branch coverage of firmware/, hal/, sim_hal/ from the C suites (gcovr)"

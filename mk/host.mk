@@ -35,12 +35,14 @@ $(BUILD)/libsim.a: $(SIM_OBJ) $(PLANT_O)
 
 # --- the robot the build is for: robot-gen (the double build's) writes it as C ---
 ifeq ($(BUILD),$(B))
-$(ROBOT_GEN): $(B)/obj/apps/robot_gen.o $(B)/obj/apps/robot_file.o $(B)/obj/sim_hal/plant.o $(FW_OBJ)
+$(ROBOT_GEN): $(B)/obj/apps/robot_gen.o $(B)/obj/sim/robot_file.o $(B)/obj/sim_hal/plant.o $(FW_OBJ)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 else
+# (OPT and LDLIBS pinned: a caller's command line, make coverage's "-O0 --coverage", would
+# otherwise reach the double build's objects that the generator links, and stay there)
 $(ROBOT_GEN): FORCE
-	$(Q)$(MAKE) --no-print-directory REAL=double BUILD=$(B) SAN= $(ROBOT_GEN)
+	$(Q)$(MAKE) --no-print-directory REAL=double BUILD=$(B) SAN= OPT=-O2 LDLIBS='-lm $(YAML_LIBS)' $(ROBOT_GEN)
 endif
 $(ROBOT_C) $(PLANT_C) &: $(ROBOT) $(ROBOT_GEN) $(ROBOT_DIR)/robot.path
 	@$(if $(Q),echo "  GEN     $(ROBOT) -> $(ROBOT_C) and $(PLANT_C)")
@@ -56,13 +58,13 @@ $(PLANT_O): $(PLANT_C)
 .PHONY: FORCE
 FORCE:
 
-$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/obj/apps/robot_file.o $(BUILD)/obj/sim_hal/plant.o $(BUILD)/libfw.a
+$(BUILD)/rrr-kin: $(BUILD)/obj/apps/rrr_kin.o $(BUILD)/obj/sim/robot_file.o $(BUILD)/obj/sim_hal/plant.o $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
 SIM_APP_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,apps/rrr_sim.c apps/sim_args.c apps/sim_lcm.c apps/sim_replay.c apps/sim_csv.c \
   apps/sim_summary.c \
-  apps/cli.c apps/lcm_log.c \
+  host/cli.c host/lcm_log.c \
   apps/replay_hal.c)
 $(BUILD)/rrr-sim: $(SIM_APP_OBJ) $(BUILD)/libhost.a $(BUILD)/liblcmtypes.a $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
@@ -72,7 +74,7 @@ $(BUILD)/rrr-bench: $(BUILD)/obj/apps/rrr_bench.o $(BUILD)/obj/apps/replay_hal.o
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
 
-HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c apps/serial_port.c apps/cli.c)
+HIL_COMMON := $(patsubst %.c,$(BUILD)/obj/%.o,apps/sim_args.c host/serial_port.c host/cli.c)
 $(BUILD)/rrr-hil-board: $(BUILD)/obj/apps/rrr_hil_board.o $(HIL_COMMON) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)
@@ -140,12 +142,15 @@ $(BUILD)/tests/test_lcm_io: $(BUILD)/obj/tests/test_lcm_io.o $(BUILD)/obj/tests/
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LCM_LIBS) -lpthread $(LDLIBS)
 
+# the runtime's suites, one per file of firmware/runtime/, share a mock HAL (tests/runtime_mock.c)
+RUNTIME_SUITES := runtime runtime_config runtime_command supervision
+$(RUNTIME_SUITES:%=$(BUILD)/tests/test_%): $(BUILD)/obj/tests/runtime_mock.o
 $(BUILD)/obj/tests/test_fixed.o: HOST_CFLAGS += -Itests/reference
 $(BUILD)/tests/test_fixed: $(BUILD)/obj/tests/reference/fixed.o
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/support.o $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
+	$(Q)$(CC) $(filter-out %.a,$^) $(filter %.a,$^) -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
 
 # --- the board's own code on simulated registers (sim_hal/regsim) ------------------------
@@ -166,7 +171,7 @@ $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
 $(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -DRRR_BOARD_SIM
-$(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/apps/cli.o \
+$(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/host/cli.o \
   $(BUILD)/obj/apps/bench_cmd.o $(REGSIM_OBJ) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(LDLIBS)

@@ -1,4 +1,4 @@
-/* board_hal.c - see board_hal.h. Register names and bits: RM0090 (regs.h). */
+/* board_hal.c - the HAL of an STM32F4 board (board_hal.h). Register names and bits: RM0090 (regs.h). */
 #if defined(RRR_REAL_FIXED)
 #error "the STM32F4 boards build with REAL=float or double (the fixed-point target is sim_hal/mcu/mps2_an385)"
 #endif
@@ -31,7 +31,7 @@ void board_usart2_isr(board_t *b)
 {
     const uint32_t sr = USART_SR(USART2_BASE);
     if (sr & (1u << 3))
-        b->uart_overruns++; /* ORE: a byte arrived before the last was read */
+        b->uart_overruns++;             /* ORE: a byte arrived before the last was read */
     if (sr & ((1u << 5) | (1u << 3))) { /* RXNE or ORE: reading DR clears both */
         const uint8_t byte = (uint8_t)USART_DR(USART2_BASE);
         if (b->rx_head - b->rx_tail < sizeof b->rx) {
@@ -128,7 +128,7 @@ static int op_write(void *ctx, const real_t u[3])
         b->u_out[i] = neg ? -a : a;
     }
     GPIO_BSRR(GPIOB_BASE) = 1u << 12; /* bridges enabled */
-    if (b->cut) { /* SysTick cut them while they were being written */
+    if (b->cut) {                     /* SysTick cut them while they were being written */
         bridges_off();
         return HAL_E_WATCHDOG;
     }
