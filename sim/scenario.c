@@ -17,61 +17,86 @@ int scenario_named(scenario_config_t *c, const char *name)
     return 0;
 }
 
-int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len)
+/* Whether joint j passes the PD's model checks (damping, lag) at Kd, its Kp as given. */
+static int pd_model_ok(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin, int j, double kd)
 {
-    if (rrr_pd_check(g) != RRR_OK)
-        return 0; /* Kp, Kd > 0 come first: that refusal says it */
-    for (int j = 0; j < 3; j++) {
-        const double z = rr_to_double(rrr_pd_damping(g, m, j)), zmin = rr_to_double(RRR_PD_ZETA_MIN);
-        if (z >= zmin)
-            continue;
-        const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
-        snprintf(why, len,
-                 "PD joint %d is damped %.3f, below %.2f: (Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at "
-                 "least %.2f (here Kd >= %.1f at Kp %g)",
-                 j + 1, z, zmin, zmin, 2 * zmin * sqrt(rr_to_double(g->Kp[j]) * M) - rr_to_double(rrr_model_ds(m, j)),
-                 rr_to_double(g->Kp[j]));
-        return 1;
-    }
-    return 0;
+    rrr_pd_gains_t t = *g;
+    t.Kd[j] = rr_from_double(kd);
+    return rrr_pd_damping(&t, m, j) >= RRR_PD_ZETA_MIN && rrr_pd_lag(&t, m, kmin, j) <= RRR_PD_LAG_MAX;
+}
+
+/* The least Kd, on a 0.1 grid, at which joint j passes both model checks at its Kp: from the
+ * two bounds' own estimates (the damping's, and the one whose overshoot brings the lag to its
+ * bound), rounded up, then checked as the runtime checks it; -1 when none within 10^5 does. */
+static double pd_kd_needed(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin, int j)
+{
+    const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
+    const double kp = rr_to_double(g->Kp[j]), ds = rr_to_double(rrr_model_ds(m, j)), k = rr_to_double(kmin);
+    const double w = sqrt(kp / M), trail = w / sqrt(k * k + w * w);
+    const double lo = log(fmin(rr_to_double(RRR_PD_LAG_MAX) / trail, 1.0)), zlag = -lo / sqrt(M_PI * M_PI + lo * lo);
+    const double zeta = fmax(rr_to_double(RRR_PD_ZETA_MIN), zlag);
+    double kd = ceil(10 * fmax(0.1, 2 * zeta * sqrt(kp * M) - ds)) / 10;
+    for (int n = 0; n < 2000 && kd <= 1e5; n++, kd = ceil(10 * (kd * 1.001 + 0.1)) / 10)
+        if (pd_model_ok(g, m, kmin, j, kd))
+            return kd;
+    return -1;
 }
 
 int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len)
 {
-    if (scenario_pd_damping_why(g, m, why, len))
-        return 1;
     if (rrr_pd_check(g) != RRR_OK)
-        return 0;
-    double kmin = rr_to_double(K[0]);
+        return 0; /* Kp, Kd > 0 come first: that refusal says it */
+    real_t kmin = K[0];
     for (int k = 1; k < RRR_NY; k++)
-        kmin = fmin(kmin, rr_to_double(K[k]));
+        kmin = rr_min(kmin, K[k]);
     for (int j = 0; j < 3; j++) {
-        const double lag = rr_to_double(rrr_pd_lag(g, m, rr_from_double(kmin), j)), lmax = rr_to_double(RRR_PD_LAG_MAX);
-        if (lag <= lmax)
+        const double z = rr_to_double(rrr_pd_damping(g, m, j)), zmin = rr_to_double(RRR_PD_ZETA_MIN);
+        const double lag = rr_to_double(rrr_pd_lag(g, m, kmin, j)), lmax = rr_to_double(RRR_PD_LAG_MAX);
+        if (z >= zmin && lag <= lmax)
             continue;
-        /* the damping whose overshoot brings the product to the bound, and the Kd that gives it */
+        char need[80];
+        const double kd = pd_kd_needed(g, m, kmin, j);
+        if (kd > 0)
+            snprintf(need, sizeof need, "here Kd >= %.1f at Kp %g", kd, rr_to_double(g->Kp[j]));
+        else
+            snprintf(need, sizeof need, "no Kd passes at Kp %g: lower Kp", rr_to_double(g->Kp[j]));
         const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
-        const double w = sqrt(rr_to_double(g->Kp[j]) / M), trail = w / sqrt(kmin * kmin + w * w);
-        const double lo = log(fmin(lmax / trail, 1.0)), zeta = -lo / sqrt(M_PI * M_PI + lo * lo);
-        snprintf(why, len,
-                 "PD joint %d rings faster than the estimate follows: overshoot x w / sqrt(K^2 + w^2) = "
-                 "%.3f, above %.2f (w = sqrt(Kp / (r^2 Jm)) = %.1f rad/s, the estimator's K %g 1/s; here Kd >= %.1f "
-                 "at Kp %g)",
-                 j + 1, lag, lmax, w, kmin,
-                 2 * zeta * sqrt(rr_to_double(g->Kp[j]) * M) - rr_to_double(rrr_model_ds(m, j)),
-                 rr_to_double(g->Kp[j]));
+        if (z < zmin)
+            snprintf(why, len,
+                     "PD joint %d is damped %.3f, below %.2f: (Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at least %.2f "
+                     "(%s)",
+                     j + 1, z, zmin, zmin, need);
+        else
+            snprintf(
+                why, len,
+                "PD joint %d rings faster than the estimate follows: overshoot x w / sqrt(K^2 + w^2) = %.3f, above "
+                "%.2f (w = sqrt(Kp / (r^2 Jm)) = %.1f rad/s, the estimator's K %g 1/s; %s)",
+                j + 1, lag, lmax, sqrt(rr_to_double(g->Kp[j]) / M), rr_to_double(kmin), need);
         return 1;
     }
     return 0;
 }
 
-/* Whether joint j's PID loop with the velocity tracking passes at Kd (the other gains as given). */
+/* Whether joint j's PID passes every gain check at Kd (the other gains as given): (17), the
+ * sampled loop's and the loop with the velocity tracking. */
 static int pid_vloop_ok(const rrr_pid_gains_t *g, int j, double kd, real_t h, real_t wb)
 {
     rrr_pid_gains_t t = *g;
     for (int i = 0; i < 3; i++) /* the joint alone */
         t.Kp[i] = g->Kp[j], t.Ki[i] = g->Ki[j], t.Kd[i] = rr_from_double(kd);
-    return rrr_pid_check_velocity_loop(&t, h, wb) == RRR_OK;
+    return rrr_pid_check(&t) == RRR_OK && rrr_pid_check_sampled(&t, h) == RRR_OK &&
+           rrr_pid_check_velocity_loop(&t, h, wb) == RRR_OK;
+}
+
+/* v rounded to three significant digits, up (dir > 0) or down, moved inward until joint j
+ * passes there (an edge stated is one that passes) */
+static double pid_edge(const rrr_pid_gains_t *g, int j, double v, int dir, real_t h, real_t wb)
+{
+    const double step = pow(10.0, floor(log10(v)) - 2);
+    double r = dir > 0 ? ceil(v / step) * step : floor(v / step) * step;
+    for (int n = 0; n < 20 && !pid_vloop_ok(g, j, r, h, wb); n++)
+        r += dir > 0 ? step : -step;
+    return r;
 }
 
 int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len)
@@ -112,6 +137,10 @@ int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *wh
             }
             was = ok, prev = kd;
         }
+        if (lo > 0)
+            lo = pid_edge(g, j, lo, 1, h, wb);
+        if (hi > 0)
+            hi = pid_edge(g, j, hi, -1, h, wb);
         if (lo < 0)
             snprintf(why, len,
                      "PID joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
@@ -141,7 +170,7 @@ int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const rrr_c
     if (e == RRR_E_GAINS_RATE) {
         if (c->law != RRR_LAW_PID || !scenario_pid_why(&c->pid, cfg, why, sizeof why))
             return 0;
-        snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
+        snprintf(reason, len, "gains unstable at this tick: %s", why); /* not only too high: too low too */
         return 1;
     }
     if (c->law == RRR_LAW_PID) {

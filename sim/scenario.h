@@ -97,13 +97,10 @@ typedef struct {
     double host_stall_max_s, host_stall_total_s;
 } scenario_result_t;
 
-/* The words of the PD's damping refusal (gains_sampled.h): the first joint damped below
- * RRR_PD_ZETA_MIN, its damping and the Kd it needs, into why; 1, or 0 when every joint passes
- * (or the gains fail Kp, Kd > 0 first). */
-int scenario_pd_damping_why(const rrr_pd_gains_t *g, const rrr_model_t *m, char *why, size_t len);
-/* The words of any PD model refusal: the damping's (above), or the first joint whose loop is
- * faster than the estimator's least K (rrr_pd_check_bandwidth: its frequency and the largest Kp
- * then). 1, or 0 when every joint passes both. */
+/* The words of the PD's model refusals (gains_sampled.h): the first joint damped below
+ * RRR_PD_ZETA_MIN, or whose ringing the estimate cannot follow at the estimator's least K
+ * (rrr_pd_check_bandwidth), with the least Kd that passes both at its Kp (checked as the
+ * runtime checks it). 1, or 0 when every joint passes (or Kp, Kd > 0 fails first). */
 int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len);
 
 /* The words of a GAINS command's refusal as rrr-sim answers it on LCM (RRR_COMMAND_ACK), for
