@@ -354,15 +354,23 @@ static void send_due(host_t *h)
 
 /* The idle point after each of the board's ticks: its row (the runtime's frame, the plant's
  * truth, the voltages the pins now apply), the board's frames, the commands due. */
+/* The fault latched now into the run's record, on the run's clock: after each tick, before the
+ * board applies the commands it received (a CLEAR in the same loop would remove it unseen),
+ * and at each idle point. */
+static void see_fault(void)
+{
+    host_t *h = &host;
+    const rrr_runtime_t *rt = board_runtime;
+    fault_log_see(&h->faults, rt->safety.fault, rt->safety.fault_tick, h->boot_t + (double)rt->safety.fault_tick * 1e-3,
+                  rr_to_double(rt->safety.fault_value));
+}
+
 static void on_idle(void)
 {
     host_t *h = &host;
     const rrr_runtime_t *rt = board_runtime;
     read_tx(h);
-    /* the fault latched now into the run's record, on the run's clock (before a command due now
-     * can clear it) */
-    fault_log_see(&h->faults, rt->safety.fault, rt->safety.fault_tick, h->boot_t + (double)rt->safety.fault_tick * 1e-3,
-                  rr_to_double(rt->safety.fault_value));
+    see_fault();
     if (rt->tick != h->last_tick) { /* a tick ran since the last idle point (not a halted board's wait) */
         h->last_tick = rt->tick;
         double u[3];
@@ -416,6 +424,7 @@ static int power_on(const opts_t *o, double duration)
     regsim_fault_handler = board_fault_stop; /* startup.c's Default_Handler */
     regsim_exit = leave;
     regsim_idle_hook = on_idle;
+    regsim_after_tick_hook = see_fault;
     board_sim_desc = o->board; /* the description main.c's board_init is given */
     return 0;
 }

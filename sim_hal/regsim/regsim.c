@@ -10,6 +10,13 @@ void (*regsim_usart2_handler)(void);
 void (*regsim_fault_handler)(void);
 void (*regsim_exit)(int why);
 void (*regsim_idle_hook)(void);
+void (*regsim_after_tick_hook)(void);
+
+void regsim_after_tick(void)
+{
+    if (regsim_after_tick_hook)
+        regsim_after_tick_hook();
+}
 
 #define CORE_HZ 168e6
 #define UART_BYTES_PER_S 200000.0 /* 2 Mbaud, 10 bits a byte */

@@ -140,6 +140,10 @@ extern void (*regsim_exit)(int why);
  * the tick and queues its bytes for RX there. May leave through regsim_exit's way (a longjmp);
  * NULL: nothing. */
 extern void (*regsim_idle_hook)(void);
+/* Called by the board's loop after each tick, before it applies the commands received (a fault
+ * the tick latched is seen before a CLEAR removes it); NULL: nothing. */
+extern void (*regsim_after_tick_hook)(void);
+void regsim_after_tick(void);
 
 /* After regsim_exit(REGSIM_RESET), the board's code may run again from its reset vector: the
  * program calls board_main anew (with the board's RAM zeroed, as its startup code does). The

@@ -292,3 +292,14 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     assert all(r[u] in ("0", "-0") for r in between for u in ("u1", "u2", "u3")), between[0]
     assert all(r["mode"] == "3" for r in between if float(r["t"]) < 1.0)
     assert [r for r in rows if abs(float(r["t"]) - 1.5) < 1e-6][0]["mode"] == "2"
+
+
+@pytest.mark.parametrize("ms,clear_at", [(1, 0.5005), (5, 0.505)])
+def test_a_fault_cleared_in_the_same_loop_is_recorded(build, tmp_path, ms, clear_at):
+    """A fault the tick latches and a CLEAR that the board applies right after it, in the same
+    turn of its loop (before the next idle point): the run's record still has it (before, such
+    a fault vanished: "faults latched 0", `fault` ok). An outside test's case."""
+    out = _run(_board(build), ["--scenario", "pd", "--duration", "1", "--inject", f"overrun={ms}:1@0.5",
+                               "--command-at", f"{clear_at}:clear"])
+    assert re.search(rf"^faults latched      1: first tick overrun \(deadline missed\) at t = 0\.50\d s \(value {ms}\); "
+                     r"none latched at the end \(cleared\)$", out, re.M), out

@@ -12,6 +12,7 @@
 #endif
 #include "platform/stm32f4/board_hal.h"
 #include "runtime/runtime.h"
+#include "platform/stm32f4/regs.h"
 
 static board_t board;
 static rrr_runtime_t rt;
@@ -96,6 +97,7 @@ void board_main(void)
         rrr_runtime_trip(&rt, RRR_E_CONFIG, rr_from_int((long)stored));
     for (;;) {
         (void)rrr_runtime_step(&rt);
+        BOARD_AFTER_TICK();                 /* the simulation's look at the tick, before a command can change it */
         board_commands(&board, &rt, apply); /* at the tick boundary */
     }
 }

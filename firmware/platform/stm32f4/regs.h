@@ -14,15 +14,19 @@
  * through the model, and the idle point is where its time passes */
 volatile uint32_t *regsim_reg(uint32_t addr);
 void regsim_idle(void);
+void regsim_after_tick(void);
 #define REG32(addr) (*regsim_reg((uint32_t)(addr)))
 #define BOARD_IDLE() regsim_idle()
 #define BOARD_HALT() regsim_idle()
+#define BOARD_AFTER_TICK() regsim_after_tick()
 #else
 #define REG32(addr) (*(volatile uint32_t *)(uintptr_t)(addr))
 /* wait for an interrupt: the tick's SysTick wakes the core [ARMv7-M A7.7.261] */
 #define BOARD_IDLE() __asm volatile("wfi")
 /* the body of a loop that never ends (the watchdog, if started, ends it) */
 #define BOARD_HALT() ((void)0)
+/* after each tick, before the commands: nothing on a board (the simulation records the tick) */
+#define BOARD_AFTER_TICK() ((void)0)
 #endif
 
 /* RCC [RM0090 7.3] */
