@@ -46,9 +46,7 @@ int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t 
 {
     if (rrr_pd_check(g) != RRR_OK)
         return 0; /* Kp, Kd > 0 come first: that refusal says it */
-    real_t kmin = K[0];
-    for (int k = 1; k < RRR_NY; k++)
-        kmin = rr_min(kmin, K[k]);
+    const real_t kmin = rrr_est_kmin(K);
     for (int j = 0; j < 3; j++) {
         const double z = rr_to_double(rrr_pd_damping(g, m, j)), zmin = rr_to_double(RRR_PD_ZETA_MIN);
         const double lag = rr_to_double(rrr_pd_lag(g, m, kmin, j)), lmax = rr_to_double(RRR_PD_LAG_MAX);
@@ -99,6 +97,20 @@ static double pid_edge(const rrr_pid_gains_t *g, int j, double v, int dir, real_
     return r;
 }
 
+/* The edge between a Kd that fails (bad) and one that passes (good), by bisection: the passing
+ * side's end. */
+static double pid_edge_between(const rrr_pid_gains_t *g, int j, double bad, double good, real_t h, real_t wb)
+{
+    for (int n = 0; n < 40; n++) {
+        const double mid = 0.5 * (bad + good);
+        if (pid_vloop_ok(g, j, mid, h, wb))
+            good = mid;
+        else
+            bad = mid;
+    }
+    return good;
+}
+
 int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len)
 {
     const real_t h = rr_div(RR(1.0), cfg->tick_hz), wb = cfg->sense.bandwidth;
@@ -113,28 +125,10 @@ int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *wh
         for (int k = 0; k <= 120; k++) {
             const double kd = 0.01 * pow(10.0, k / 20.0);
             const int ok = pid_vloop_ok(g, j, kd, h, wb);
-            if (ok && !was && lo < 0) {
-                double a = prev, b = kd; /* refine the lower edge */
-                for (int n = 0; n < 40 && k > 0; n++) {
-                    const double mid = 0.5 * (a + b);
-                    if (pid_vloop_ok(g, j, mid, h, wb))
-                        b = mid;
-                    else
-                        a = mid;
-                }
-                lo = b;
-            }
-            if (!ok && was && hi < 0) {
-                double a = prev, b = kd; /* and the upper */
-                for (int n = 0; n < 40; n++) {
-                    const double mid = 0.5 * (a + b);
-                    if (pid_vloop_ok(g, j, mid, h, wb))
-                        a = mid;
-                    else
-                        b = mid;
-                }
-                hi = a;
-            }
+            if (ok && !was && lo < 0)
+                lo = k > 0 ? pid_edge_between(g, j, prev, kd, h, wb) : kd; /* the lower edge */
+            if (!ok && was && hi < 0)
+                hi = pid_edge_between(g, j, kd, prev, h, wb); /* and the upper */
             was = ok, prev = kd;
         }
         if (lo > 0)

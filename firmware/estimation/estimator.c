@@ -22,6 +22,14 @@ RRR_COLD rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, con
     return RRR_OK;
 }
 
+RRR_COLD real_t rrr_est_kmin(const real_t K[RRR_NY])
+{
+    real_t kmin = K[0];
+    for (int k = 1; k < RRR_NY; k++)
+        kmin = rr_min(kmin, K[k]);
+    return kmin;
+}
+
 RRR_COLD rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h)
 {
     for (int k = 0; k < RRR_NY; k++) {

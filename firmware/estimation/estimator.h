@@ -44,6 +44,9 @@ rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, const real_t
 /* Whether the discretisation is stable at tick period h: 0 < K h < 2 (Euler). */
 rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h);
 
+/* The least of the gains K: the rate at which the slowest coordinate of the estimate follows. */
+real_t rrr_est_kmin(const real_t K[RRR_NY]);
+
 /* Evaluate at (theta, yhat) with measured thetadot. Errors: RRR_E_SINGULAR,
  * RRR_E_NEAR_SINGULAR (Phi_y), RRR_E_NONFINITE. */
 rrr_err_t rrr_est_update(rrr_est_t *est, const rrr_model_t *m, const real_t theta[RRR_NLEG],

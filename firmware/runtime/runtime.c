@@ -25,9 +25,7 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->heartbeat_ticks = rrr_rt_to_ticks(cfg, cfg->heartbeat_time);
     rt->laws.pd.g = cfg->pd;
     rt->laws.pid.g = cfg->pid;
-    rt->est_kmin = cfg->est.K[0];
-    for (int k = 1; k < RRR_NY; k++)
-        rt->est_kmin = rr_min(rt->est_kmin, cfg->est.K[k]);
+    rt->est_kmin = rrr_est_kmin(cfg->est.K);
     rrr_rt_derive_law(rt);
     rrr_pid_reset(&rt->laws.pid);
     rrr_safety_init(&rt->safety);

@@ -151,8 +151,5 @@ rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c)
         return err;
     if (c->law == RRR_LAW_PID) /* the derivative acts on the sensing's tracked velocity */
         return rrr_pid_check_velocity_loop(&c->pid, h, c->sense.bandwidth);
-    real_t kmin = c->est.K[0];
-    for (int k = 1; k < RRR_NY; k++)
-        kmin = rr_min(kmin, c->est.K[k]);
-    return rrr_pd_check_bandwidth(&c->pd, m, kmin);
+    return rrr_pd_check_bandwidth(&c->pd, m, rrr_est_kmin(c->est.K));
 }
