@@ -529,8 +529,11 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
         return cli_fail("--voltages applies to --scenario openloop");
     }
     rrr_err_t e = rrr_config_check(&c->rt);
-    if (c->kind != SCEN_OPENLOOP && e != RRR_OK)
-        return cli_fail("configuration refused: %s", rrr_strerror(e));
+    if (c->kind != SCEN_OPENLOOP && e != RRR_OK) {
+        char why[300];
+        return cli_fail("configuration refused: %s",
+                        scenario_config_why(&c->rt, &c->model, e, why, sizeof why) ? why : rrr_strerror(e));
+    }
     double q0[9];
     if (plant_ik(&c->plant, c->x0, q0))
         return cli_fail("--x0: the start pose is unreachable");

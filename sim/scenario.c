@@ -150,6 +150,24 @@ int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *wh
     return 0;
 }
 
+int scenario_config_why(const rrr_config_t *cfg, const rrr_model_t *m, rrr_err_t e, char *why, size_t len)
+{
+    const real_t h = rr_div(RR(1.0), cfg->tick_hz);
+    if (e == RRR_E_GAINS && rrr_est_check_rate(&cfg->est, h) != RRR_OK) {
+        int k = 0; /* the first gain whose K h is not below 2 */
+        while (k < RRR_NY - 1 && rr_mul(cfg->est.K[k], h) < RR(2.0))
+            k++;
+        snprintf(why, len,
+                 "estimator K[%d] = %g /s at %g Hz is K h = %g: the discretisation of (23) needs K h < 2 "
+                 "(K below %g /s at this tick)",
+                 k + 1, rr_to_double(cfg->est.K[k]), rr_to_double(cfg->tick_hz),
+                 rr_to_double(cfg->est.K[k]) / rr_to_double(cfg->tick_hz), 2.0 * rr_to_double(cfg->tick_hz));
+        return 1;
+    }
+    return (e == RRR_E_GAINS && cfg->law == RRR_LAW_PD && scenario_pd_why(&cfg->pd, m, cfg->est.K, why, len)) ||
+           (e == RRR_E_GAINS_RATE && cfg->law == RRR_LAW_PID && scenario_pid_why(&cfg->pid, cfg, why, len));
+}
+
 int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const rrr_config_t *cfg, rrr_err_t e, char *reason,
                            size_t len)
 {
@@ -365,10 +383,7 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
         char why[300];
-        if ((e == RRR_E_GAINS && c->rt.law == RRR_LAW_PD &&
-             scenario_pd_why(&c->rt.pd, &c->model, c->rt.est.K, why, sizeof why)) ||
-            (e == RRR_E_GAINS_RATE && c->rt.law == RRR_LAW_PID &&
-             scenario_pid_why(&c->rt.pid, &c->rt, why, sizeof why)))
+        if (scenario_config_why(&c->rt, &c->model, e, why, sizeof why))
             snprintf(err, errlen, "runtime configuration refused: %s", why);
         else
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));

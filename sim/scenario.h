@@ -117,6 +117,11 @@ int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const rrr_c
  * earlier check refuses first). */
 int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len);
 
+/* The words of a configuration refusal that names its cause: the estimator's K against the tick
+ * (Euler's K h < 2, rrr_est_check_rate), the PD's model bounds or the PID's velocity loop. 1 with
+ * the words in why, or 0 (the error's own text says it). */
+int scenario_config_why(const rrr_config_t *cfg, const rrr_model_t *m, rrr_err_t e, char *why, size_t len);
+
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 

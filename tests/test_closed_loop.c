@@ -178,6 +178,50 @@ static void test_tick_rates(void **st)
     }
 }
 
+/* Every estimator gain the rate check accepts (K h < 2) starts without a false trip, both laws,
+ * ideal and encoder sensing, from the scenario's initial estimation error: the estimate's
+ * correction -Phi_y^-1 K phi moves the estimate, not the robot, and the dynamics (the PID's
+ * and the drive observer's) take the velocity from thetadot alone (estimator.h, ydot_kin).
+ * Before, K h >= 0.8 (PID, ideal) tripped "joint does not move as its drive makes it" in 2 ms:
+ * K times a 5 mm error is metres per second of velocity the robot does not have. */
+static void test_estimator_gain_range(void **st)
+{
+    (void)st;
+#if defined(RRR_REAL_FIXED)
+    const double rates[] = {500, 1000, 4000};
+#else
+    const double rates[] = {500, 1000, 5000, 20000};
+#endif
+    const double kh[] = {0.3, 0.8, 1.2, 1.9};
+    int runs = 0;
+    for (unsigned ri = 0; ri < sizeof rates / sizeof rates[0]; ri++)
+        for (unsigned ki = 0; ki < 4; ki++)
+            for (int law = 0; law < 2; law++)
+                for (int ideal = 0; ideal < 2; ideal++) {
+                    const double K = kh[ki] * rates[ri];
+#if defined(RRR_REAL_FIXED)
+                    if (K > 2000.0) /* Q12.19 holds K h phi, not K beyond a few thousand */
+                        continue;
+#endif
+                    scenario_config_t c;
+                    scenario_result_t r;
+                    scenario_default(&c, law ? SCEN_PID : SCEN_PD);
+                    c.hal.ideal_sensors = ideal;
+                    c.rt.tick_hz = rr_from_double(rates[ri]);
+                    c.hal.plant_step = rates[ri] > 10000 || rates[ri] == 4000 ? 5e-5 : 1e-4;
+                    for (int k = 0; k < RRR_NY; k++)
+                        c.rt.est.K[k] = rr_from_double(K);
+                    c.duration = 0.3;
+                    run(&c, &r, NULL);
+                    if (r.fault != RRR_OK)
+                        fail_msg("%s %s at %g Hz, K %g (K h %.2f): %s at %.4f s", law ? "pid" : "pd",
+                                 ideal ? "ideal" : "encoder", rates[ri], K, kh[ki], rrr_strerror(r.fault),
+                                 r.fault_time);
+                    runs++;
+                }
+    print_message("estimator K h from 0.3 to 1.9: %d runs, no fault\n", runs);
+}
+
 /* The fault matrix: every fault the simulated HAL can inject, in both laws. Each is
  * detected within its stated bound, the outputs are off from then on, telemetry says
  * which fault, and the telemetry has no gap. */
@@ -430,6 +474,7 @@ int main(void)
         cmocka_unit_test(test_estimator_beats_frozen),
         cmocka_unit_test(test_newton_estimator),
         cmocka_unit_test(test_tick_rates),
+        cmocka_unit_test(test_estimator_gain_range),
         cmocka_unit_test(test_fault_matrix),
         cmocka_unit_test(test_small_noise_tolerated),
         cmocka_unit_test(test_tracking_hold),

@@ -55,7 +55,7 @@ static rrr_err_t pid_check_sampled(const rrr_pd_gains_t *pd, const rrr_pid_gains
 }
 static void pid_update(rrr_law_state_t *s, const rrr_law_in_t *in, const rrr_ik_t *target, real_t tau[RRR_NLEG])
 {
-    const rrr_dyn_terms_t *d = rrr_dyn_cached(in->dyn, &in->est->ev, in->thetadot, in->est->yhat_dot);
+    const rrr_dyn_terms_t *d = rrr_dyn_cached(in->dyn, &in->est->ev, in->thetadot, in->est->ydot_kin);
     rrr_pid_update(&s->pid, d, in->theta, in->thetadot, target->theta, target->thetadot, target->thetaddot, tau);
 }
 static void pid_reset(rrr_law_state_t *s) { rrr_pid_reset(&s->pid); }

@@ -22,7 +22,7 @@ typedef enum { RRR_LAW_PD = 0, RRR_LAW_PID = 1 } rrr_law_t; /* "pd", "pid" */
  * tick's dynamics (not the runtime's state; the step, h, goes to integrate). */
 typedef struct {
     const rrr_model_t *m;
-    const rrr_est_t *est;           /* the estimate: its kinematics (ev) and rate (yhat_dot) */
+    const rrr_est_t *est;           /* the estimate: its kinematics (ev) and rate (ydot_kin) */
     const real_t *theta, *thetadot; /* the sensed joints [RRR_NLEG] */
     rrr_dyn_cache_t *dyn;           /* the reduced model at the estimate, on its first use in the tick */
 } rrr_law_in_t;

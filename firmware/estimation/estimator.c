@@ -15,7 +15,7 @@ RRR_COLD rrr_err_t rrr_est_init(rrr_est_t *est, const rrr_est_config_t *cfg, con
     est->ev = (rrr_kin_eval_t){0}; /* until the first update evaluates it: no indeterminate value */
     for (int k = 0; k < RRR_NY; k++) {
         est->yhat[k] = yhat0[k];
-        est->yhat_dot[k] = RR(0.0);
+        est->yhat_dot[k] = est->ydot_kin[k] = RR(0.0);
         est->phi[k] = RR(0.0);
     }
     est->residual = RR(0.0);
@@ -40,17 +40,21 @@ RRR_COLD rrr_err_t rrr_est_check_rate(const rrr_est_config_t *cfg, real_t h)
     return RRR_OK;
 }
 
-/* yhat_dot = -Phi_y^-1 (Phi_theta thetadot + K phi)   (23) */
+/* yhat_dot = -Phi_y^-1 (Phi_theta thetadot + K phi)   (23), in its two parts: the motion the
+ * measured thetadot implies on the constraint, ydot_kin = -Phi_y^-1 Phi_theta thetadot, and the
+ * feedback's correction -Phi_y^-1 K phi, which moves the estimate, not the robot */
 static void rate(rrr_est_t *est, const rrr_model_t *m, const real_t thetadot[RRR_NLEG], int feedback)
 {
-    real_t rhs[RRR_NY];
+    real_t rhs[RRR_NY], corr[RRR_NY];
     rrr_kin_phi_theta_mul(m, &est->ev, thetadot, rhs);
-    if (feedback)
-        for (int k = 0; k < RRR_NY; k++)
-            rhs[k] = rr_add(rhs[k], rr_mul(est->cfg.K[k], est->phi[k]));
-    rrr_kin_solve_y(m, &est->ev, rhs, est->yhat_dot);
+    rrr_kin_solve_y(m, &est->ev, rhs, est->ydot_kin);
     for (int k = 0; k < RRR_NY; k++)
-        est->yhat_dot[k] = rr_neg(est->yhat_dot[k]);
+        rhs[k] = feedback ? rr_mul(est->cfg.K[k], est->phi[k]) : RR(0.0);
+    rrr_kin_solve_y(m, &est->ev, rhs, corr);
+    for (int k = 0; k < RRR_NY; k++) {
+        est->ydot_kin[k] = rr_neg(est->ydot_kin[k]);
+        est->yhat_dot[k] = rr_sub(est->ydot_kin[k], corr[k]);
+    }
 }
 
 static rrr_err_t evaluate(rrr_est_t *est, const rrr_model_t *m, const real_t theta[RRR_NLEG])
@@ -83,7 +87,7 @@ rrr_err_t rrr_est_update(rrr_est_t *est, const rrr_model_t *m, const real_t thet
     }
     rate(est, m, thetadot, est->cfg.method != RRR_EST_FROZEN);
     for (int k = 0; k < RRR_NY; k++)
-        if (!rr_isfinite(est->yhat_dot[k]))
+        if (!rr_isfinite(est->yhat_dot[k]) || !rr_isfinite(est->ydot_kin[k]))
             return RRR_E_NONFINITE;
     return RRR_OK;
 }

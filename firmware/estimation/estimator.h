@@ -32,6 +32,9 @@ typedef struct {
     rrr_est_config_t cfg;
     real_t yhat[RRR_NY];     /* the estimate this tick uses (beta, x) */
     real_t yhat_dot[RRR_NY]; /* its rate, eq. (23) */
+    real_t ydot_kin[RRR_NY]; /* the part of it the measured thetadot implies on the constraint,
+                                -Phi_y^-1 Phi_theta thetadot: the robot's own velocity at yhat,
+                                without the feedback's correction (what the dynamics use) */
     real_t phi[RRR_NY];      /* phi(theta, yhat) at yhat [m] */
     real_t residual;         /* |phi|_inf [m] */
     rrr_kin_eval_t ev;       /* kinematics at (theta, yhat) */

@@ -268,7 +268,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
 
 const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt)
 {
-    return rrr_dyn_cached(&rt->dyn, &rt->est.ev, rt->thetadot, rt->est.yhat_dot);
+    return rrr_dyn_cached(&rt->dyn, &rt->est.ev, rt->thetadot, rt->est.ydot_kin);
 }
 
 /* Skipped boundaries are time that passed with the voltages held: the sensing, the estimate
