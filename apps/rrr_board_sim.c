@@ -28,6 +28,7 @@
 #include "cli.h"
 #include "fault_log.h"
 #include "fault_spec.h"
+#include "gains_words.h"
 #include "robot_file.h"
 #include "runtime/paper.h"
 #include "io/link.h"
@@ -273,11 +274,11 @@ static void read_tx(host_t *h)
             while (k >= 0 && h->sent_seq[k] != ak.cmd_seq)
                 k--;
             /* the ACK carries the code alone: a GAINS refusal's condition is recomputed from the
-             * gains sent and the board's model, in rrr-sim's words (scenario_gains_refusal) */
+             * gains sent and the board's model, in rrr-sim's words (gains_words_command) */
             char words[300];
             snprintf(words, sizeof words, "%s", ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
             if (k >= 0)
-                scenario_gains_refusal(&h->sent_cmd[k], &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
+                gains_words_command(&h->sent_cmd[k], &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
             if (k >= 0 && h->sent_fate[k] == 0)
                 h->sent_fate[k] = 1;
             if (k >= 0)

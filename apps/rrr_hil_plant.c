@@ -23,6 +23,7 @@
 
 #include "bench_cmd.h"
 #include "cli.h"
+#include "gains_words.h"
 #include "lcm_io.h"
 #include "io/link.h"
 #include "serial_port.h"
@@ -350,11 +351,11 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
         if (b->fwd_link[f % FWD] == ak.cmd_seq)
             sent = &b->fwd_cmd[f % FWD];
     /* the board's ACK carries the code alone: a GAINS refusal's condition is recomputed from the
-     * gains sent and the board's model, in rrr-sim's words (scenario_gains_refusal) */
+     * gains sent and the board's model, in rrr-sim's words (gains_words_command) */
     char words[300];
     snprintf(words, sizeof words, "%s", rrr_strerror((rrr_err_t)ak.result));
     if (sent)
-        scenario_gains_refusal(sent, &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
+        gains_words_command(sent, &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
     if (line >= 0) /* which --command-at (its time, its place on the command line) and which command */
         printf("hil-plant: ack of command frame %u (%s of --command-at #%d at %g s): %s\n", ak.cmd_seq,
                cmd_name(type), line + 1, b->o.planned[line].t, words);
@@ -373,7 +374,7 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
             rrr_command_t lm;
             memset(&lm, 0, sizeof lm);
             lm.type = b->fwd_type[f % FWD];
-            if (!scenario_gains_refusal(&b->fwd_cmd[f % FWD], &rrr_model_built, NULL, (rrr_err_t)ak.result, reason,
+            if (!gains_words_command(&b->fwd_cmd[f % FWD], &rrr_model_built, NULL, (rrr_err_t)ak.result, reason,
                                         sizeof reason))
                 sim_lcm_reason(NULL, &lm, (rrr_err_t)ak.result, reason, sizeof reason);
             rrr_command_ack_t a2 = {(int64_t)((double)k * b->rec.h * 1e6), b->fwd_lcm[f % FWD], b->fwd_type[f % FWD],

@@ -4,6 +4,7 @@
 
 #include "cli.h"
 #include "fault_spec.h"
+#include "gains_words.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -532,7 +533,7 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->kind != SCEN_OPENLOOP && e != RRR_OK) {
         char why[300];
         return cli_fail("configuration refused: %s",
-                        scenario_config_why(&c->rt, &c->model, e, why, sizeof why) ? why : rrr_strerror(e));
+                        gains_words_config(&c->rt, &c->model, e, why, sizeof why) ? why : rrr_strerror(e));
     }
     double q0[9];
     if (plant_ik(&c->plant, c->x0, q0))

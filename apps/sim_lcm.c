@@ -2,6 +2,7 @@
 #include "sim_lcm.h"
 
 #include "control/gains_sampled.h"
+#include "gains_words.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -198,7 +199,7 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
     else if (e == RRR_E_DRIVE && rt)
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
     else if (!((e == RRR_E_GAINS || e == RRR_E_GAINS_RATE) && m->type == RRR_COMMAND_T_GAINS && sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
-               scenario_gains_refusal(&c, rt ? rt->m : NULL, rt ? &rt->cfg : NULL, e, reason, len))) /* else the condition is named */
+               gains_words_command(&c, rt ? rt->m : NULL, rt ? &rt->cfg : NULL, e, reason, len))) /* else the condition is named */
         snprintf(reason, len, "%s", rrr_strerror(e));
 }
 

@@ -1,7 +1,7 @@
 /* scenario.c - one simulated run: the plant, the simulated HAL and the runtime (scenario.h). */
 #include "scenario.h"
 
-#include "control/gains_sampled.h"
+#include "gains_words.h"
 #include "runtime/paper.h"
 
 #include <math.h>
@@ -15,188 +15,6 @@ int scenario_named(scenario_config_t *c, const char *name)
         return -1;
     scenario_default(c, strcmp(name, "pd") == 0 ? SCEN_PD : SCEN_PID);
     return 0;
-}
-
-/* Whether joint j passes the PD's model checks (damping, lag) at Kd, its Kp as given. */
-static int pd_model_ok(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin, int j, double kd)
-{
-    rrr_pd_gains_t t = *g;
-    t.Kd[j] = rr_from_double(kd);
-    return rrr_pd_damping(&t, m, j) >= RRR_PD_ZETA_MIN && rrr_pd_lag(&t, m, kmin, j) <= RRR_PD_LAG_MAX;
-}
-
-/* The least Kd, on a 0.1 grid, at which joint j passes both model checks at its Kp: from the
- * two bounds' own estimates (the damping's, and the one whose overshoot brings the lag to its
- * bound), rounded up, then checked as the runtime checks it; -1 when none within 10^5 does. */
-static double pd_kd_needed(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t kmin, int j)
-{
-    const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
-    const double kp = rr_to_double(g->Kp[j]), ds = rr_to_double(rrr_model_ds(m, j)), k = rr_to_double(kmin);
-    const double w = sqrt(kp / M), trail = w / sqrt(k * k + w * w);
-    const double lo = log(fmin(rr_to_double(RRR_PD_LAG_MAX) / trail, 1.0)), zlag = -lo / sqrt(M_PI * M_PI + lo * lo);
-    const double zeta = fmax(rr_to_double(RRR_PD_ZETA_MIN), zlag);
-    double kd = ceil(10 * fmax(0.1, 2 * zeta * sqrt(kp * M) - ds)) / 10;
-    for (int n = 0; n < 2000 && kd <= 1e5; n++, kd = ceil(10 * (kd * 1.001 + 0.1)) / 10)
-        if (pd_model_ok(g, m, kmin, j, kd))
-            return kd;
-    return -1;
-}
-
-int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len)
-{
-    if (rrr_pd_check(g) != RRR_OK)
-        return 0; /* Kp, Kd > 0 come first: that refusal says it */
-    const real_t kmin = rrr_est_kmin(K);
-    for (int j = 0; j < 3; j++) {
-        const double z = rr_to_double(rrr_pd_damping(g, m, j)), zmin = rr_to_double(RRR_PD_ZETA_MIN);
-        const double lag = rr_to_double(rrr_pd_lag(g, m, kmin, j)), lmax = rr_to_double(RRR_PD_LAG_MAX);
-        if (z >= zmin && lag <= lmax)
-            continue;
-        char need[80];
-        const double kd = pd_kd_needed(g, m, kmin, j);
-        if (kd > 0)
-            snprintf(need, sizeof need, "here Kd >= %.1f at Kp %g", kd, rr_to_double(g->Kp[j]));
-        else
-            snprintf(need, sizeof need, "no Kd passes at Kp %g: lower Kp", rr_to_double(g->Kp[j]));
-        const double M = rr_to_double(m->r[j]) * rr_to_double(m->r[j]) * rr_to_double(m->Jm[j]);
-        if (z < zmin)
-            snprintf(why, len,
-                     "PD joint %d is damped %.3f, below %.2f: (Kd + D_s) / (2 sqrt(Kp r^2 Jm)) must be at least %.2f "
-                     "(%s)",
-                     j + 1, z, zmin, zmin, need);
-        else
-            snprintf(
-                why, len,
-                "PD joint %d rings faster than the estimate follows: overshoot x w / sqrt(K^2 + w^2) = %.3f, above "
-                "%.2f (w = sqrt(Kp / (r^2 Jm)) = %.1f rad/s, the estimator's K %g 1/s; %s)",
-                j + 1, lag, lmax, sqrt(rr_to_double(g->Kp[j]) / M), rr_to_double(kmin), need);
-        return 1;
-    }
-    return 0;
-}
-
-/* Whether joint j's PID passes every gain check at Kd (the other gains as given): (17), the
- * sampled loop's and the loop with the velocity tracking. */
-static int pid_vloop_ok(const rrr_pid_gains_t *g, int j, double kd, real_t h, real_t wb)
-{
-    rrr_pid_gains_t t = *g;
-    for (int i = 0; i < 3; i++) /* the joint alone */
-        t.Kp[i] = g->Kp[j], t.Ki[i] = g->Ki[j], t.Kd[i] = rr_from_double(kd);
-    return rrr_pid_check(&t) == RRR_OK && rrr_pid_check_sampled(&t, h) == RRR_OK &&
-           rrr_pid_check_velocity_loop(&t, h, wb) == RRR_OK;
-}
-
-/* v rounded to three significant digits, up (dir > 0) or down, moved inward until joint j
- * passes there (an edge stated is one that passes) */
-static double pid_edge(const rrr_pid_gains_t *g, int j, double v, int dir, real_t h, real_t wb)
-{
-    const double step = pow(10.0, floor(log10(v)) - 2);
-    double r = dir > 0 ? ceil(v / step) * step : floor(v / step) * step;
-    for (int n = 0; n < 20 && !pid_vloop_ok(g, j, r, h, wb); n++)
-        r += dir > 0 ? step : -step;
-    return r;
-}
-
-/* The edge between a Kd that fails (bad) and one that passes (good), by bisection: the passing
- * side's end. */
-static double pid_edge_between(const rrr_pid_gains_t *g, int j, double bad, double good, real_t h, real_t wb)
-{
-    for (int n = 0; n < 40; n++) {
-        const double mid = 0.5 * (bad + good);
-        if (pid_vloop_ok(g, j, mid, h, wb))
-            good = mid;
-        else
-            bad = mid;
-    }
-    return good;
-}
-
-int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len)
-{
-    const real_t h = rr_div(RR(1.0), cfg->tick_hz), wb = cfg->sense.bandwidth;
-    if (rrr_pid_check(g) != RRR_OK || rrr_pid_check_sampled(g, h) != RRR_OK)
-        return 0; /* their own refusals come first */
-    for (int j = 0; j < 3; j++) {
-        if (pid_vloop_ok(g, j, rr_to_double(g->Kd[j]), h, wb))
-            continue;
-        /* the Kd that pass at this Kp: scanned on a log grid from 0.01 to 10^4, each edge refined */
-        double lo = -1, hi = -1, prev = 0;
-        int was = 0;
-        for (int k = 0; k <= 120; k++) {
-            const double kd = 0.01 * pow(10.0, k / 20.0);
-            const int ok = pid_vloop_ok(g, j, kd, h, wb);
-            if (ok && !was && lo < 0)
-                lo = k > 0 ? pid_edge_between(g, j, prev, kd, h, wb) : kd; /* the lower edge */
-            if (!ok && was && hi < 0)
-                hi = pid_edge_between(g, j, kd, prev, h, wb); /* and the upper */
-            was = ok, prev = kd;
-        }
-        if (lo > 0)
-            lo = pid_edge(g, j, lo, 1, h, wb);
-        if (hi > 0)
-            hi = pid_edge(g, j, hi, -1, h, wb);
-        if (lo < 0)
-            snprintf(why, len,
-                     "PID joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
-                     "unstable at this tick for every Kd at Kp %g: lower Kp",
-                     j + 1, rr_to_double(wb), rr_to_double(g->Kp[j]));
-        else
-            snprintf(why, len,
-                     "PID joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
-                     "unstable at this tick: Kd %g, stable from %.3g to %.4g at Kp %g",
-                     j + 1, rr_to_double(wb), rr_to_double(g->Kd[j]), lo, hi > 0 ? hi : 1e4, rr_to_double(g->Kp[j]));
-        return 1;
-    }
-    return 0;
-}
-
-int scenario_config_why(const rrr_config_t *cfg, const rrr_model_t *m, rrr_err_t e, char *why, size_t len)
-{
-    const real_t h = rr_div(RR(1.0), cfg->tick_hz);
-    if (e == RRR_E_GAINS && rrr_est_check_rate(&cfg->est, h) != RRR_OK) {
-        int k = 0; /* the first gain whose K h is not below 2 */
-        while (k < RRR_NY - 1 && rr_mul(cfg->est.K[k], h) < RR(2.0))
-            k++;
-        snprintf(why, len,
-                 "estimator K[%d] = %g /s at %g Hz is K h = %g: the discretisation of (23) needs K h < 2 "
-                 "(K below %g /s at this tick)",
-                 k + 1, rr_to_double(cfg->est.K[k]), rr_to_double(cfg->tick_hz),
-                 rr_to_double(cfg->est.K[k]) / rr_to_double(cfg->tick_hz), 2.0 * rr_to_double(cfg->tick_hz));
-        return 1;
-    }
-    return (e == RRR_E_GAINS && cfg->law == RRR_LAW_PD && scenario_pd_why(&cfg->pd, m, cfg->est.K, why, len)) ||
-           (e == RRR_E_GAINS_RATE && cfg->law == RRR_LAW_PID && scenario_pid_why(&cfg->pid, cfg, why, len));
-}
-
-int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const rrr_config_t *cfg, rrr_err_t e, char *reason,
-                           size_t len)
-{
-    if ((e != RRR_E_GAINS && e != RRR_E_GAINS_RATE) || c->type != RRR_CMD_GAINS ||
-        (c->law != RRR_LAW_PD && c->law != RRR_LAW_PID))
-        return 0;
-    char why[300];
-    rrr_config_t d;
-    rrr_config_default(&d); /* a board's K, tick and sensing unless the caller knows its own */
-    if (!cfg)
-        cfg = &d;
-    if (e == RRR_E_GAINS_RATE) {
-        if (c->law != RRR_LAW_PID || !scenario_pid_why(&c->pid, cfg, why, sizeof why))
-            return 0;
-        snprintf(reason, len, "gains unstable at this tick: %s", why); /* not only too high: too low too */
-        return 1;
-    }
-    if (c->law == RRR_LAW_PID) {
-        snprintf(reason, len, "%s: the PID needs Kp, Ki, Kd > 0 and Kd Kp > Ki (17)", rrr_strerror(e));
-        return 1;
-    }
-    if (m && scenario_pd_why(&c->pd, m, cfg->est.K, why, sizeof why))
-        snprintf(reason, len, "%s: %s", rrr_strerror(e), why);
-    else
-        snprintf(reason, len,
-                 "%s: the PD needs Kp, Kd > 0, each joint damped at least %.2f, "
-                 "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and its ringing within the estimate's reach",
-                 rrr_strerror(e), rr_to_double(RRR_PD_ZETA_MIN));
-    return 1;
 }
 
 void scenario_default(scenario_config_t *c, scenario_kind_t kind)
@@ -383,7 +201,7 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
     rrr_err_t e = rrr_runtime_init(r->rt, &c->model, &rc_cfg, hal);
     if (e != RRR_OK) {
         char why[300];
-        if (scenario_config_why(&c->rt, &c->model, e, why, sizeof why))
+        if (gains_words_config(&c->rt, &c->model, e, why, sizeof why))
             snprintf(err, errlen, "runtime configuration refused: %s", why);
         else
             snprintf(err, errlen, "runtime configuration refused: %s", rrr_strerror(e));

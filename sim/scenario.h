@@ -97,31 +97,6 @@ typedef struct {
     double host_stall_max_s, host_stall_total_s;
 } scenario_result_t;
 
-/* The words of the PD's model refusals (gains_sampled.h): the first joint damped below
- * RRR_PD_ZETA_MIN, or whose ringing the estimate cannot follow at the estimator's least K
- * (rrr_pd_check_bandwidth), with the least Kd that passes both at its Kp (checked as the
- * runtime checks it). 1, or 0 when every joint passes (or Kp, Kd > 0 fails first). */
-int scenario_pd_why(const rrr_pd_gains_t *g, const rrr_model_t *m, const real_t K[RRR_NY], char *why, size_t len);
-
-/* The words of a GAINS command's refusal as rrr-sim answers it on LCM (RRR_COMMAND_ACK), for
- * every program that reports one: a board's ACK frame carries only the code, and the host that
- * sent c knows the gains and the board's model m (rrr_model_built), so rrr-board-sim and the
- * bench name the same condition. For RRR_E_GAINS on a GAINS command of law PD or PID: the
- * condition (the PID's (17); the PD's damping or lag bound with the joint and the Kd it needs,
- * or Kp, Kd > 0; for RRR_E_GAINS_RATE the PID's velocity loop; cfg the configuration they are
- * judged under, K, tick and sensing, NULL: the defaults') into reason, 1; else 0 (reason untouched: the error's own text says it). */
-int scenario_gains_refusal(const rrr_cmd_t *c, const rrr_model_t *m, const rrr_config_t *cfg, rrr_err_t e, char *reason,
-                           size_t len);
-/* The words of the PID's velocity-loop refusal (rrr_pid_check_velocity_loop) under cfg's tick and
- * sensing: the first joint, and the Kd that would pass at its Kp. 1, or 0 when it passes (or an
- * earlier check refuses first). */
-int scenario_pid_why(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len);
-
-/* The words of a configuration refusal that names its cause: the estimator's K against the tick
- * (Euler's K h < 2, rrr_est_check_rate), the PD's model bounds or the PID's velocity loop. 1 with
- * the words in why, or 0 (the error's own text says it). */
-int scenario_config_why(const rrr_config_t *cfg, const rrr_model_t *m, rrr_err_t e, char *why, size_t len);
-
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);
 

@@ -517,41 +517,75 @@ static void test_drive_mismatch(void **st)
         fail_msg("a fault on a mismatched drive cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
 }
 
-/* The gain checks and the loop agree: PD gain pairs drawn log-uniformly (Kp 10 to 2 10^4, Kd 1
- * to 2 10^3), each run on the paper's step when the checks accept it. None of the accepted trips
- * (before the bandwidth bound, 15 of 2,171 did, every one with sqrt(Kp / (r^2 Jm)) above the
- * estimator's K); what they refuse they refuse before the run. */
+/* At the voltage limit in the run's last half second: a loop that ends in a limit cycle (unstable
+ * with the tracked velocity, held by the saturation) rather than settling. */
+typedef struct {
+    double from;
+    long limited;
+} tail_t;
+
+static void count_tail_limits(void *user, const scenario_row_t *r)
+{
+    tail_t *t = user;
+    if (r->t >= t->from && r->frame->limits)
+        t->limited++;
+}
+
+/* The gain checks and the loop agree: PD gain pairs drawn log-uniformly (Kp 10 to 2 10^5, Kd 1
+ * to 10^4) at ticks of 1 to 20 kHz, each run on the paper's step when the checks accept it. None
+ * of the accepted trips, and none ends at the voltage limit (before the bandwidth bound, 15 of
+ * 2,171 tripped, every one with sqrt(Kp / (r^2 Jm)) above the estimator's K; before the velocity-
+ * loop bound, an outside test's Kp above 2 10^4 tripped near a singularity at 85 ms, Kd in the
+ * thousands at 10 to 20 kHz saturated for too long, and Kp 5000 with Kd 1000 at 2 kHz ended in a
+ * limit cycle at the voltage limit); what they refuse they refuse before the run. */
 static void test_accepted_pd_gains(void **st)
 {
     (void)st;
     seed_rng(0x6A1Bull);
-    int accepted = 0, trips = 0;
+    static const double rates[] = {1000, 2000, 5000, 10000, 20000};
+    int accepted = 0, trips = 0, cycles = 0;
     const int draws = NOMINAL * 5;
     for (int k = 0; k < draws; k++) {
         scenario_config_t c;
         scenario_default(&c, SCEN_PD);
         c.hal.seed = 1 + (uint64_t)k;
-        const double kp = 10 * pow(2000, uni()), kd = pow(2000, uni());
+        const double kp = 10 * pow(2e4, uni()), kd = pow(1e4, uni()), hz = rates[k % 5];
         for (int i = 0; i < 3; i++) {
             c.rt.pd.Kp[i] = rr_from_double(kp);
             c.rt.pd.Kd[i] = rr_from_double(kd);
         }
+#if defined(RRR_REAL_FIXED)
+        if (hz > 4000)
+            continue; /* RRR_TICK_HZ_MAX */
+#endif
+        c.rt.tick_hz = rr_from_double(hz);
+        c.hal.plant_step = hz > 2000 ? 5e-5 : 1e-4;
+        c.duration = 1.5;
         char err[256];
         scenario_result_t r;
         if (scenario_check(&c, err, sizeof err))
             continue;
         accepted++;
-        if (scenario_run(&c, &r, NULL, err, sizeof err))
+        tail_t tail = {c.duration - 0.5, 0};
+        scenario_hooks_t hooks = {count_tail_limits, NULL, &tail};
+        if (scenario_run(&c, &r, &hooks, err, sizeof err))
             fail_msg("accepted gains %g/%g refused at the run: %s", kp, kd, err);
         if (r.fault != RRR_OK) {
             trips++;
-            print_message("accepted PD gains: %g/%g faulted %s at %.4f s\n", kp, kd, rrr_strerror(r.fault), r.fault_time);
+            print_message("accepted PD gains: %g/%g at %g Hz faulted %s at %.4f s\n", kp, kd, hz, rrr_strerror(r.fault),
+                          r.fault_time);
+        } else if (tail.limited > 0) {
+            cycles++;
+            print_message("accepted PD gains: %g/%g at %g Hz at the voltage limit in %ld ticks of the last 0.5 s\n", kp,
+                          kd, hz, tail.limited);
         }
     }
-    print_message("accepted PD gains: %d of %d drawn pairs accepted, %d faulted on the paper's step\n", accepted, draws,
-                  trips);
-    assert_true(accepted > draws / 2);
+    print_message("accepted PD gains: %d of %d drawn pairs accepted, %d faulted on the paper's step, %d ended at the "
+                  "voltage limit\n",
+                  accepted, draws, trips, cycles);
+    assert_true(accepted > draws / 4);
     assert_int_equal(trips, 0);
+    assert_int_equal(cycles, 0);
 }
 
 /* The same for the PID on the paper's circle: sets drawn log-uniformly (Kp 10 to 10^5, Kd 1 to

@@ -247,6 +247,45 @@ static void test_pid_velocity_loop_matches_the_loop(void **st)
         assert_int_equal(rrr_pid_check_velocity_loop(&paper, rr_from_double(1 / rates[k]), RR(200.0)), RRR_OK);
 }
 
+/* The PD's loop with the tracked velocity is the same loop on the joint's least inertia M:
+ * rrr_pd_check_velocity_loop's verdict is the spectral radius's of the sampled loop M e'' = -Kp e
+ * - Kd w^ for seeded random Kp, Kd and rates; the paper's 950/120 passes at every rate, and so
+ * does every gain pair of the tests' and campaigns' grids (Kd up to 250). */
+static void test_pd_velocity_loop_matches_the_loop(void **st)
+{
+    (void)st;
+    static const double rates[] = {500, 1000, 2000, 4000, 10000, 20000};
+    const rrr_model_t *m = &rrr_model_built;
+    const double M = rr_to_double(rrr_model_joint_inertia_min(m, 0));
+    /* r^2 Jm and link 1 about its joint: 1 + 0.13 + 2.072 (0.581 / 2)^2 for the paper's robot */
+    assert_true(fabs(M - (1.0 + 0.13 + 2.072 * 0.2905 * 0.2905)) < 1e-5);
+    int n = 0, agree = 0, stable = 0, near = 0;
+    for (int k = 0; k < 3000; k++) {
+        const double hz = rates[k % 6], h = 1 / hz, Kp = 10 * pow(10, 3.0 * uni()), Kd = pow(10, 3.3 * uni());
+        const rrr_pd_gains_t g = {{rr_from_double(Kp), rr_from_double(Kp), rr_from_double(Kp)},
+                                  {rr_from_double(Kd), rr_from_double(Kd), rr_from_double(Kd)}};
+        const double rho = radius_pid_velocity(Kp / M, Kd / M, h, 200.0);
+        if (fabs(rho - 1) < 0.1 * h) {
+            near++;
+            continue;
+        }
+        const int ok = rrr_pd_check_velocity_loop(&g, m, rr_from_double(h), RR(200.0)) == RRR_OK;
+        n++, agree += ok == (rho < 1), stable += rho < 1;
+        if (ok != (rho < 1))
+            print_message("disagree: Kp %g Kd %g at %g Hz: radius %.6f, check %s\n", Kp, Kd, hz, rho, ok ? "ok" : "refused");
+    }
+    print_message("PD velocity loop: %d of %d random pairs agree with the loop's spectral radius (%d stable; %d on the "
+                  "boundary skipped)\n", agree, n, stable, near);
+    assert_int_equal(agree, n);
+    assert_true(stable > n / 4 && stable < n);
+    const rrr_pd_gains_t grid[] = {{{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}},
+                                   {{RR(3000.0), RR(3000.0), RR(3000.0)}, {RR(250.0), RR(250.0), RR(250.0)}},
+                                   {{RR(300.0), RR(300.0), RR(300.0)}, {RR(250.0), RR(250.0), RR(250.0)}}};
+    for (int k = 0; k < 6; k++)
+        for (unsigned q = 0; q < sizeof grid / sizeof grid[0]; q++)
+            assert_int_equal(rrr_pd_check_velocity_loop(&grid[q], m, rr_from_double(1 / rates[k]), RR(200.0)), RRR_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -255,6 +294,7 @@ int main(void)
         cmocka_unit_test(test_pd_damping_bound),
         cmocka_unit_test(test_pd_lag_bound),
         cmocka_unit_test(test_pid_velocity_loop_matches_the_loop),
+        cmocka_unit_test(test_pd_velocity_loop_matches_the_loop),
     };
     return cmocka_run_group_tests_name("gains_sampled", tests, NULL, NULL);
 }

@@ -58,42 +58,92 @@ rrr_err_t rrr_pd_check_bandwidth(const rrr_pd_gains_t *g, const rrr_model_t *m, 
     return RRR_OK;
 }
 
+static rrr_err_t pd_sampled_joint(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, int i)
+{
+    const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]); /* joint i's smallest inertia */
+    /* with the margin (2a, 2b): a > 0, a < 2b <=> Kp h < 2 Kd, b < 2 <=> 2 Kd h < 2 M */
+    const real_t kph = rr_mul(g->Kp[i], h), kdh = rr_mul(g->Kd[i], h);
+    if (!rr_isfinite(kph) || !rr_isfinite(kdh))
+        return RRR_E_NONFINITE;
+    if (!(g->Kp[i] > RR(0.0)) || !(kph < rr_mul(RR(2.0), g->Kd[i])) || !(rr_mul(MARGIN, kdh) < rr_mul(RR(2.0), M)))
+        return RRR_E_GAINS_RATE;
+    return RRR_OK;
+}
+
 rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h)
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t M = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]); /* joint i's smallest inertia */
-        /* with the margin (2a, 2b): a > 0, a < 2b <=> Kp h < 2 Kd, b < 2 <=> 2 Kd h < 2 M */
-        const real_t kph = rr_mul(g->Kp[i], h), kdh = rr_mul(g->Kd[i], h);
-        if (!rr_isfinite(kph) || !rr_isfinite(kdh))
+        const rrr_err_t err = pd_sampled_joint(g, m, h, i);
+        if (err != RRR_OK)
+            return err;
+    }
+    return RRR_OK;
+}
+
+/* One joint's loop on the unit double integrator, v = -kp e - kd w^ with w^ the tracking loop's
+ * velocity (gains_sampled.h): 1 when stable at the tick, 0 when not, -1 for a NaN or an overflow. */
+static int velocity_loop_stable(real_t kp, real_t kd, real_t h, real_t wb)
+{
+    const real_t s = rr_mul(RR(0.5), rr_mul(wb, h));
+    const real_t s2 = rr_mul(s, s), s3 = rr_mul(s2, s);
+    const real_t al = rr_div(rr_div(kp, wb), wb), be = rr_div(kd, wb);
+    if (!rr_isfinite(al) || !rr_isfinite(be))
+        return -1;
+    const real_t as = rr_mul(al, s);
+    const real_t r0 = al;
+    const real_t r1 = rr_sub(rr_add(rr_mul(RR(2.0), al), be), as);
+    const real_t r2 = rr_sub(rr_sub(rr_add(RR(1.0), al), rr_mul(RR(4.0), as)), rr_mul(al, s2));
+    const real_t r3 =
+        rr_sub(rr_add(rr_add(rr_sub(RR(2.0), as), rr_mul(RR(2.0), rr_mul(al, s2))), rr_mul(al, s3)), rr_mul(be, s2));
+    const real_t r4 = rr_sub(rr_sub(RR(1.0), rr_mul(RR(2.0), s)), s2);
+    if (!(r0 > RR(0.0)) || !(r1 > RR(0.0)) || !(r2 > RR(0.0)) || !(r3 > RR(0.0)) || !(r4 > RR(0.0)))
+        return 0;
+    const real_t d2 = rr_sub(rr_mul(r3, r2), rr_mul(r4, r1));
+    return d2 > RR(0.0) && rr_mul(r1, d2) > rr_mul(rr_mul(r3, r3), r0);
+}
+
+rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t wb)
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const int ok = velocity_loop_stable(g->Kp[i], g->Kd[i], h, wb);
+        if (ok < 0)
             return RRR_E_NONFINITE;
-        if (!(g->Kp[i] > RR(0.0)) || !(kph < rr_mul(RR(2.0), g->Kd[i])) || !(rr_mul(MARGIN, kdh) < rr_mul(RR(2.0), M)))
+        if (!ok)
             return RRR_E_GAINS_RATE;
     }
     return RRR_OK;
 }
 
-rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t wb)
+static rrr_err_t pd_velocity_joint(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb, int i)
 {
-    const real_t s = rr_mul(RR(0.5), rr_mul(wb, h));
-    const real_t s2 = rr_mul(s, s), s3 = rr_mul(s2, s);
+    const real_t M = rrr_model_joint_inertia_min(m, i);
+    const int ok = velocity_loop_stable(rr_div(g->Kp[i], M), rr_div(g->Kd[i], M), h, wb);
+    return ok < 0 ? RRR_E_NONFINITE : (ok ? RRR_OK : RRR_E_GAINS_RATE);
+}
+
+rrr_err_t rrr_pd_check_velocity_loop(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb)
+{
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t al = rr_div(rr_div(g->Kp[i], wb), wb), be = rr_div(g->Kd[i], wb);
-        if (!rr_isfinite(al) || !rr_isfinite(be))
-            return RRR_E_NONFINITE;
-        const real_t as = rr_mul(al, s);
-        const real_t r0 = al;
-        const real_t r1 = rr_sub(rr_add(rr_mul(RR(2.0), al), be), as);
-        const real_t r2 = rr_sub(rr_sub(rr_add(RR(1.0), al), rr_mul(RR(4.0), as)), rr_mul(al, s2));
-        const real_t r3 = rr_sub(rr_add(rr_add(rr_sub(RR(2.0), as), rr_mul(RR(2.0), rr_mul(al, s2))), rr_mul(al, s3)),
-                                 rr_mul(be, s2));
-        const real_t r4 = rr_sub(rr_sub(RR(1.0), rr_mul(RR(2.0), s)), s2);
-        if (!(r0 > RR(0.0)) || !(r1 > RR(0.0)) || !(r2 > RR(0.0)) || !(r3 > RR(0.0)) || !(r4 > RR(0.0)))
-            return RRR_E_GAINS_RATE;
-        const real_t d2 = rr_sub(rr_mul(r3, r2), rr_mul(r4, r1));
-        if (!(d2 > RR(0.0)) || !(rr_mul(r1, d2) > rr_mul(rr_mul(r3, r3), r0)))
-            return RRR_E_GAINS_RATE;
+        const rrr_err_t err = pd_velocity_joint(g, m, h, wb, i);
+        if (err != RRR_OK)
+            return err;
     }
     return RRR_OK;
+}
+
+rrr_err_t rrr_pd_check_joint(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb, real_t kmin, int i)
+{
+    if (!rr_isfinite(g->Kp[i]) || !rr_isfinite(g->Kd[i]))
+        return RRR_E_NONFINITE;
+    if (!(g->Kp[i] > RR(0.0)) || !(g->Kd[i] > RR(0.0)))
+        return RRR_E_GAINS;
+    rrr_err_t err = pd_sampled_joint(g, m, h, i);
+    if (err == RRR_OK)
+        err = pd_velocity_joint(g, m, h, wb, i);
+    if (err != RRR_OK)
+        return err;
+    return rrr_pd_damping(g, m, i) >= RRR_PD_ZETA_MIN && rrr_pd_lag(g, m, kmin, i) <= RRR_PD_LAG_MAX ? RRR_OK
+                                                                                                     : RRR_E_GAINS;
 }
 
 rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h)

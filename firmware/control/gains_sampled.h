@@ -81,4 +81,21 @@ rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h);
  * doubled the paper's 2850/250/100 would not pass. RRR_OK, or RRR_E_GAINS_RATE. */
 rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t wb);
 
+/* The PD's joint loop with the velocity it is given, the same loop on the joint's least inertia
+ * M (rrr_model_joint_inertia_min): M e'' = -Kp e - Kd w^, so the check above with Kp / M and
+ * Kd / M (the drive's back-emf damping, which acts on the true velocity, left out: the safe
+ * side). A loop whose natural frequency sqrt(Kp / M) nears the tracking loop's wb, or whose
+ * Kd / M is beyond about 2 wb, is unstable with the tracked velocity, and the step ends in a
+ * limit cycle at the voltage limit (Kp 5000, Kd 1000 at 2 kHz: 65 % of its ticks at the limit,
+ * 1 mm off, never settling) or faults (Kp 5 10^4, Kd 200: the platform near a singularity at
+ * 85 ms; Kd 5000 at 10 to 20 kHz: the voltage saturated for too long). With ideal sensing (a
+ * measured velocity) the check is on the safe side. RRR_OK, or RRR_E_GAINS_RATE. */
+rrr_err_t rrr_pd_check_velocity_loop(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb);
+
+
+/* Every PD check for joint i alone, as the runtime makes them (Kp, Kd > 0, the sampled loop, the
+ * velocity loop, the damping and the lag bound at the estimator's least K kmin): RRR_OK, or the
+ * first one's code. For the words of a refusal (sim/gains_words.h), which search the Kd that pass. */
+rrr_err_t rrr_pd_check_joint(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb, real_t kmin, int i);
+
 #endif

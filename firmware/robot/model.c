@@ -55,3 +55,11 @@ void rrr_model_derive(rrr_model_t *m)
         m->d.m_tt0[i] = rr_add(rr_add(m->J1[i], legs), m->d.k2[i]);
     }
 }
+
+real_t rrr_model_joint_inertia_min(const rrr_model_t *m, int i)
+{
+    /* the rotor's r^2 Jm and link 1 about its joint, J1 + m1 (l1 / 2)^2, which turns with theta_i
+     * whatever the pose (the passive link and the platform only add) */
+    const real_t lc = rr_mul(RR(0.5), m->l1[i]);
+    return rr_add(rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]), rr_add(m->J1[i], rr_mul(m->m1[i], rr_mul(lc, lc))));
+}

@@ -77,6 +77,10 @@ void rrr_model_derive(rrr_model_t *m);
 
 /* Joint i's drive coefficients:
  *   torque = B_s u - D_s thetadot with B_s = r Km / Ra, D_s = r^2 Km Ke / Ra. */
+/* Joint i's least inertia [kg m^2]: the rotor's reflected r^2 Jm and link 1's about the joint,
+ * J1 + m1 (l1 / 2)^2 (the passive link and the platform only add to it, at any pose). */
+real_t rrr_model_joint_inertia_min(const rrr_model_t *m, int i);
+
 static inline real_t rrr_model_bs(const rrr_model_t *m, int i) { return m->d.bs[i]; }
 static inline real_t rrr_model_ds(const rrr_model_t *m, int i) { return m->d.ds[i]; }
 

@@ -141,7 +141,7 @@ void rrr_rt_derive_law(rrr_runtime_t *rt)
 }
 
 /* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h);
- * the PID's loop with the sensing's velocity tracking, the PD's ringing against the estimator's
+ * both laws' loops with the sensing's velocity tracking, the PD's ringing against the estimator's
  * least K, which follows it (the lag bound). */
 rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c)
 {
@@ -151,5 +151,6 @@ rrr_err_t rrr_rt_check_sampled(const rrr_model_t *m, const rrr_config_t *c)
         return err;
     if (c->law == RRR_LAW_PID) /* the derivative acts on the sensing's tracked velocity */
         return rrr_pid_check_velocity_loop(&c->pid, h, c->sense.bandwidth);
-    return rrr_pd_check_bandwidth(&c->pd, m, rrr_est_kmin(c->est.K));
+    const rrr_err_t vel = rrr_pd_check_velocity_loop(&c->pd, m, h, c->sense.bandwidth);
+    return vel != RRR_OK ? vel : rrr_pd_check_bandwidth(&c->pd, m, rrr_est_kmin(c->est.K));
 }

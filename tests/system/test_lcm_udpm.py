@@ -117,9 +117,9 @@ cat '{tmp_path}/sim.txt'
 
 
 # GAINS refusals: a board's ACK frame carries only the code, and the host that sent the gains
-# names the condition (scenario_gains_refusal); the words must be rrr-sim's LCM answer's.
+# names the condition (gains_words_command); the words must be rrr-sim's LCM answer's.
 REFUSED_GAINS = [("pd", "4256", "17.9"), ("pd", "3000", "10"), ("pd", "950", "0"), ("pid", "2850", "1e7", "250"),
-                 ("pid", "100", "200", "1")]
+                 ("pid", "100", "200", "1"), ("pd", "20000", "400")]
 
 
 def test_board_and_bench_refusals_name_the_condition_as_rrr_sim(build, tmp_path):
@@ -137,7 +137,8 @@ wait $SIM
     sim_words = [re.sub(r" \(seq \d+, error \d+\)$", "", l.split("gains: refused: ", 1)[1])  # rrr-cmd's tail
                  for l in p.stdout.splitlines() if "gains: refused: " in l]
     assert len(sim_words) == len(REFUSED_GAINS), p.stdout
-    assert all(w.startswith("gains violate their conditions: ") for w in sim_words), sim_words
+    assert all(w.startswith("gains violate their conditions: ") for w in sim_words[:5]), sim_words
+    assert sim_words[5].startswith("gains unstable at this tick: PD joint 1 with the velocity it is given"), sim_words
     at = [f"{0.1 + 0.05 * k:g}:gains,{','.join(g)}" for k, g in enumerate(REFUSED_GAINS)]
     args = [a for c in at for a in ("--command-at", c)]
     b = subprocess.run([os.path.join(build, "rrr-board-sim"), "--scenario", "idle", "--duration", "0.5", *args],
