@@ -57,14 +57,16 @@ static const char USAGE[] =
     "                    rrr-hil-plant's words: arm, disarm, stop, estop, clear, heartbeat, save,\n"
     "                    defaults, setpoint,X,Y,PHI[,MOVE], move,X,Y,PHI,MOVE, circle,CX,CY,R,W[,PHI],\n"
     "                    gains,pd,KP,KD, gains,pid,KP,KI,KD, scenario,pd|pid; each ack is printed\n"
-    "  --duration S      simulated time [s] (default: pd 3, pid 5, idle 10)\n"
+    "  --duration S      simulated time [s] (default: pd 3, pid 5, idle 10); each time T of\n"
+    "                    --command-at, --stall-at, --fault-at and --inject comes before it\n"
     "  --csv FILE        rrr-sim's columns, every --csv-every S (default 0.01)\n"
     "  --summary-json FILE   the run's figures: the faults latched (the first, the last, how many),\n"
     "                    each watchdog reset (time, the reset flags the board reported), the commands\n"
     "                    (sent, answered, accepted, cut off by a reset)\n"
     "  --stall-at T      the board's loop hangs at time T: the watchdog's reset follows, and the\n"
     "                    board boots again (as after an --inject overrun=MS of 10 ms or more)\n"
-    "  --fault-at T      a fault exception at time T (the handler turns the bridges off)\n"
+    "  --fault-at T      a fault exception at time T (the handler turns the bridges off; the\n"
+    "                    watchdog's reset follows)\n"
     "  --board NAME      stm32f405 (default: a crystal) or nucleo_f446re (the ST-LINK's clock in bypass)\n"
     "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N, motor-open, overrun=MS\n"
     "  --robot FILE      the simulated robot's description (robots/README.md; default the paper's);\n"
@@ -191,13 +193,39 @@ static int parse(int argc, char **argv, opts_t *o)
         goto bad;
     }
     o->scenario = scen;
+    if (o->duration < 0)
+        o->duration = scen == 0 ? 3.0 : scen == 1 ? 5.0 : 10.0;
+    /* A time the run never reaches would be silently without effect: refused, as rrr-sim refuses
+     * an --inject onset. The board's last tick is at the duration, and a hang, an exception, a
+     * fault or a frame at that tick shows nothing before the run ends. */
+    if (o->stall_at >= o->duration) {
+        cli_fail("--stall-at %g: at or after the run's end (--duration %g s): the loop would never hang", o->stall_at,
+                 o->duration);
+        goto bad;
+    }
+    if (o->fault_at >= o->duration) {
+        cli_fail("--fault-at %g: at or after the run's end (--duration %g s): the fault exception would never be "
+                 "raised", o->fault_at, o->duration);
+        goto bad;
+    }
+    char end_err[200];
+    if (fault_spec_check_end(&o->faults, o->duration, end_err, sizeof end_err)) {
+        cli_fail("%s", end_err);
+        goto bad;
+    }
     if (scen < 2) { /* the scenario's commands first, at 0 s */
         if (add_planned(o, scen ? "0:scenario,pid" : "0:scenario,pd"))
             goto bad;
     }
-    for (int n = 0; n < ncmd; n++)
+    for (int n = 0; n < ncmd; n++) {
         if (add_planned(o, cmd_specs[n]))
             goto bad;
+        if (o->planned[o->nplanned - 1].t >= o->duration) {
+            cli_fail("--command-at '%s': at or after the run's end (--duration %g s): it would never be sent",
+                     cmd_specs[n], o->duration);
+            goto bad;
+        }
+    }
     free(cmd_specs);
     return 0;
 bad:
@@ -230,6 +258,7 @@ typedef struct {
     fault_log_t faults;
     /* the watchdog resets (the first RESETS_KEPT in detail) */
     unsigned resets;
+    int exception_reset;         /* a reset followed the --fault-at exception */
     struct {
         double t, bridges_off;
         double off_home;         /* how far the platform stood from the home pose at the reboot [m] */
@@ -508,7 +537,7 @@ int main(int argc, char **argv)
     int pr = parse(argc, argv, &o);
     if (pr)
         return pr == 1 ? 0 : 2;
-    const double duration = o.duration > 0 ? o.duration : o.scenario == 0 ? 3.0 : o.scenario == 1 ? 5.0 : 10.0;
+    const double duration = o.duration; /* the scenario's default when not given */
     cli_out_t out = {{0}, {0}, NULL}, out_json = {{0}, {0}, NULL};
     csv_t csv = {NULL, o.csv_every, 0, 1};
     if (o.csv) {
@@ -544,6 +573,7 @@ int main(int argc, char **argv)
          * real board does, from its reset vector: its RAM zeroed (the startup code's .bss; the
          * runtime's state with it), the registers at reset with IWDGRSTF, the flash kept. */
         const unsigned r = host.resets++;
+        host.exception_reset |= regsim.fault_raised;
         unsigned cut = 0;
         for (int k = 0; k < host.nsent; k++)
             if (host.sent_fate[k] == 0)
@@ -606,6 +636,13 @@ int main(int argc, char **argv)
     if (left_why == REGSIM_RESET) /* a reset ended the run (a signal meanwhile): it did not boot again */
         printf("watchdog reset      at %.4f s; bridges off since %.4f s: the run ended there\n", regsim.reset_at,
                regsim.bridges_off_since);
+    /* a hang or an exception in the run's last 10 ms: no reset to report, but it happened */
+    if (left_why == REGSIM_END && regsim.cfg.stall_at >= 0 && end_t >= regsim.cfg.stall_at - 1e-12)
+        printf("loop hung           at %g s (--stall-at): the run ended before the watchdog's reset\n",
+               regsim.cfg.stall_at);
+    if (regsim.fault_raised && !host.exception_reset && left_why == REGSIM_END)
+        printf("fault exception     at %g s (--fault-at): the handler turned the bridges off; the run ended before "
+               "the watchdog's reset\n", o.fault_at);
     if (o.summary_json) {
         json_summary(out_json.f, &o, &host, rt, end_t, unanswered);
         if (cli_out_commit(&out_json, "--summary-json"))

@@ -77,6 +77,7 @@ typedef struct {
     unsigned long long tcp_port, corrupt_every, duplicate_every;
     double answer_ms, stop_after;
     bench_cmd_t *planned; /* --command-at, in the order given */
+    const char **text;    /* each as written (argv's) */
     int *sent;            /* commands of each already sent */
     int nplanned, cap;
 } opts_t;
@@ -96,13 +97,17 @@ static int add_planned(opts_t *o, const char *v)
         int *q = realloc(o->sent, (size_t)cap * sizeof *q);
         if (q)
             o->sent = q;
-        if (!p || !q)
+        const char **t = realloc(o->text, (size_t)cap * sizeof *t);
+        if (t)
+            o->text = t;
+        if (!p || !q || !t)
             return cli_fail("out of memory");
         o->cap = cap;
     }
     char err[300];
     if (bench_cmd_parse(v, &o->planned[o->nplanned], err, sizeof err))
         return cli_fail("--command-at %s", err);
+    o->text[o->nplanned] = v;
     o->sent[o->nplanned++] = 0;
     return 0;
 }
@@ -552,6 +557,15 @@ int main(int argc, char **argv)
     scenario_config_t *c = &a.c;
     if (c->duration == 0 && !c->hal.realtime)
         return cli_fail("--duration 0 (until stopped) needs a paced run (--realtime): an unpaced one would not end");
+    /* A time the run never reaches would be silently without effect: refused, as an --inject
+     * onset is (sim_args_parse). The run's last tick is at the duration. */
+    if (c->duration > 0 && b.o.stop_after >= c->duration)
+        return cli_fail("--stop-after %g: at or after the run's end (--duration %g s): the bench would never go silent",
+                        b.o.stop_after, c->duration);
+    for (int p = 0; c->duration > 0 && p < b.o.nplanned; p++)
+        if (b.o.planned[p].t >= c->duration)
+            return cli_fail("--command-at '%s': at or after the run's end (--duration %g s): it would never be sent",
+                            b.o.text[p], c->duration);
     char rt_err[256];
     if (rt_apply(&a.rt, rt_err, sizeof rt_err)) { /* before the LCM thread starts: it goes below the loop */
         cli_fail("%s", rt_err);

@@ -46,8 +46,9 @@ static const char *USAGE =
     "                          the plant (default: the paper's robot, robots/paper.yaml)\n"
     "  --plant-robot FILE      the simulated robot alone: the model and the plant then differ\n"
     "  --seed N                seed of the noise and fault generator (default 1)\n"
-    "  --inject KIND:JOINT@T   fault injection, repeatable: encoder-stuck, encoder-glitch=N,\n"
-    "                          encoder-noise=SIGMA, motor-open, sink-fail, overrun=MS\n"
+    "  --inject KIND:JOINT@T   fault injection from T s on (before the run's end), repeatable:\n"
+    "                          encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA, motor-open,\n"
+    "                          sink-fail, overrun=MS\n"
     "  --summary-json FILE     the run's figures as JSON (with --inject, also the extra deviation from\n"
     "                          the fault-free run of the same configuration until the outputs went off)\n"
     "  --realtime              pace the run to the wall clock (a host that runs the loop late stops\n"
@@ -506,11 +507,9 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->duration * hz > 2147483647.0) /* the tick counter and the logs count in 31 bits */
         return cli_fail("--duration %g: more ticks than a run can count at %g Hz (at most %.0f s)", c->duration, hz,
                         2147483647.0 / hz);
-    for (int k = 0; k < c->hal.nfaults; k++) /* a fault the run never reaches would count as caught at 0 mm */
-        if (c->duration > 0 && c->hal.faults[k].t >= c->duration)
-            return cli_fail("--inject (the %s one): its onset %g s is at or after the run's end (--duration %g s): "
-                            "it would never be injected",
-                            k == 0 ? "first" : k == 1 ? "second" : "third or later", c->hal.faults[k].t, c->duration);
+    char end_err[200]; /* a fault the run never reaches would count as caught at 0 mm */
+    if (fault_spec_check_end(&c->hal, c->duration, end_err, sizeof end_err))
+        return cli_fail("%s", end_err);
     if (c->duration == 0 && c->kind == SCEN_OPENLOOP)
         return cli_fail("--duration 0 (until stopped) applies to a closed loop (pd, pid, idle, excite), not openloop");
     volts_t volts = {0, 0, NULL, NULL};

@@ -102,3 +102,17 @@ int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigne
     f->fired = 0;
     return 0;
 }
+
+int fault_spec_check_end(const sim_hal_config_t *cfg, double duration, char *err, unsigned errlen)
+{
+    static const char *const nth[] = {"first", "second", "third or later"};
+    for (int k = 0; k < cfg->nfaults; k++)
+        if (duration > 0 && cfg->faults[k].t >= duration) {
+            snprintf(err, errlen,
+                     "--inject (the %s one): its onset %g s is at or after the run's end (--duration %g s): it would "
+                     "never be injected",
+                     nth[k < 2 ? k : 2], cfg->faults[k].t, duration);
+            return -1;
+        }
+    return 0;
+}

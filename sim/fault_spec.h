@@ -10,4 +10,9 @@
  * what the simulated HAL represents. Returns 0, or -1 with a message in err (size errlen). */
 int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen);
 
+/* A fault whose onset is at or after the run's end (duration > 0; 0: until stopped) would never
+ * be injected, and a campaign would count it as caught at 0 mm: -1 with a message naming the
+ * first such fault (rrr-sim's, rrr-hil-plant's and rrr-board-sim's words), else 0. */
+int fault_spec_check_end(const sim_hal_config_t *cfg, double duration, char *err, unsigned errlen);
+
 #endif

@@ -146,6 +146,16 @@ if [ -x $B/rrr-board-sim ]; then
     expect_rc 2 "board-sim without a scenario" $B/rrr-board-sim
     $B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.2 | grep -q "^watchdog reset      at 0.2" &&
         ok || bad "rrr-board-sim: a stalled loop reset by the watchdog"
+    # a hang or a fault exception in the run's last 10 ms has no reset to show: the summary says so
+    out=$($B/rrr-board-sim --scenario pd --duration 0.5 --stall-at 0.495)
+    echo "$out" | grep -q "^loop hung           at 0.495 s (--stall-at): the run ended before the watchdog's reset$" &&
+        ! echo "$out" | grep -q "^watchdog reset" && ok || bad "rrr-board-sim: a hang the run ended before its reset: $out"
+    out=$($B/rrr-board-sim --scenario pd --duration 0.5 --fault-at 0.495)
+    echo "$out" | grep -q "^fault exception     at 0.495 s (--fault-at): the handler turned the bridges off; the run ended before the watchdog's reset$" &&
+        ok || bad "rrr-board-sim: an exception the run ended before its reset: $out"
+    out=$($B/rrr-board-sim --scenario pd --duration 0.5 --fault-at 0.2)
+    echo "$out" | grep -q "^watchdog reset      at 0.2" && ! echo "$out" | grep -q "^fault exception" &&
+        ok || bad "rrr-board-sim: an exception and its reset: $out"
     # a command line of every kind; each ack reported with its line, a refusal with its reason
     out=$($B/rrr-board-sim --scenario idle --duration 1.5 --command-at 0.1:setpoint,0.4,0.45,0 --command-at 0.2:arm \
           --command-at 0.3:setpoint,0.40,0.45,0,1); rc=$?

@@ -153,6 +153,10 @@ refuse 2 "unknown kind" $O $S $P --inject frobnicate:1@0.1
 refuse 2 "needs a value" $O $S $P --inject encoder-glitch:1@0.1
 refuse 2 "takes no" $O $S $P --inject motor-open=3:1@0.1
 refuse 2 "whole number of counts" $O $S $P --inject encoder-glitch=0.5:1@0.1
+# a time the run never reaches, in every program that takes one: at or after the run's end (the
+# given duration, or the scenario's default), refused, not silently without effect
+refuse 2 "^rrr-sim: --inject \(the first one\): its onset 0.05 s is at or after the run's end \(--duration 0.05 s\): it would never be injected$" $O $S $P --inject motor-open:1@0.05
+refuse 2 "inject \(the second one\): its onset 3 s is at or after the run's end \(--duration 3 s\)" $O $S --scenario pd --csv $O --inject motor-open:1@1 --inject motor-open:2@3
 # ---- output paths ----
 mkdir -p $T/adir; : > $T/afile; ln -s $T/target.csv $T/link.csv; mkfifo $T/fifo
 refuse 2 "symbolic link" - $S --scenario pd --duration 0.05 --csv $T/link.csv
@@ -241,6 +245,11 @@ if [ -x $B/rrr-board-sim ]; then
     refuse 2 "duration" $O $BS --scenario pd --duration abc --csv $O
     refuse 2 "csv-every" $O $BS --scenario pd --csv-every -1 --csv $O
     refuse 2 "stall-at" $O $BS --scenario pd --stall-at -2 --csv $O
+    refuse 2 "^rrr-board-sim: --stall-at 3: at or after the run's end \(--duration 3 s\): the loop would never hang$" $O $BS --scenario pd --stall-at 3 --csv $O
+    refuse 2 "^rrr-board-sim: --stall-at 1.5: at or after the run's end \(--duration 1 s\)" $O $BS --scenario pd --duration 1 --stall-at 1.5 --csv $O
+    refuse 2 "^rrr-board-sim: --fault-at 10: at or after the run's end \(--duration 10 s\): the fault exception would never be raised$" $O $BS --scenario idle --fault-at 10 --csv $O
+    refuse 2 "^rrr-board-sim: --inject \(the first one\): its onset 5 s is at or after the run's end \(--duration 5 s\): it would never be injected$" $O $BS --scenario pid --inject motor-open:1@5 --csv $O
+    refuse 2 "^rrr-board-sim: --command-at '0.5:stop': at or after the run's end \(--duration 0.5 s\): it would never be sent$" $O $BS --scenario pd --duration 0.5 --command-at 0.1:arm --command-at 0.5:stop --csv $O
     refuse 2 "inject.*expected KIND:JOINT@TIME" $O $BS --scenario pd --inject nonsense --csv $O
     refuse 2 "not modelled on the board" $O $BS --scenario pd --inject sink-fail:1@0.1 --csv $O
     refuse 2 "unknown option" $O $BS --scenario pd --frob --csv $O
@@ -284,6 +293,9 @@ refuse 2 "usage" - $L --scenario pd
 refuse 2 "duration 0 \(until stopped\) needs a paced run" - $L --pty --scenario idle --duration 0
 refuse 2 "symbolic link" - $L --pty --scenario pd --csv $T/link.csv
 refuse 2 "auth-key needs --lcm" - $L --pty --scenario pd --auth-key $T/nokey
+refuse 2 "^rrr-hil-plant: --stop-after 3: at or after the run's end \(--duration 3 s\): the bench would never go silent$" - $L --pty --scenario pd --stop-after 3
+refuse 2 "^rrr-hil-plant: --command-at '2:stop': at or after the run's end \(--duration 2 s\): it would never be sent$" - $L --pty --scenario pd --duration 2 --command-at 1:arm --command-at 2:stop
+refuse 2 "^rrr-hil-plant: --inject \(the first one\): its onset 5 s is at or after the run's end \(--duration 5 s\)" - $L --pty --scenario pid --inject motor-open:1@5
 
 # ---- a full disk: a write error is an error, and nothing half-written stays ----
 if unshare -m true 2>/dev/null; then
