@@ -272,16 +272,20 @@ static void test_watchdog_reset_boots_again(void **st)
 static void test_fault_handler_outputs_off(void **st)
 {
     (void)st;
-    regsim_config_t c;
-    config(&c, 1.0);
-    c.fault_at = 0.2;
-    const int cmds[] = {RRR_CMD_ARM, -1};
-    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
-    print_message("fault at 0.200 s: bridges off %.4f s, MOE off %.4f s, reset %.4f s\n", regsim.bridges_off_since,
-                  regsim.moe_off_since, regsim.reset_at);
-    assert_true(regsim.bridges_off_since >= 0.2 && regsim.bridges_off_since <= 0.2 + 1.5e-3);
-    assert_true(regsim.moe_off_since >= 0.2 && regsim.moe_off_since <= 0.2 + 1.5e-3);
-    assert_true(regsim.reset_at > 0.2 && regsim.reset_at < 0.22);
+    static const double at[] = {0.2, 0.2005, 1.3}; /* at 1.3 s the clock comes a little short of T */
+    for (unsigned k = 0; k < sizeof at / sizeof at[0]; k++) {
+        regsim_config_t c;
+        config(&c, at[k] + 0.05);
+        c.fault_at = at[k];
+        const int cmds[] = {RRR_CMD_ARM, -1};
+        assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
+        const double first = ceil(at[k] / c.tick_s - 1e-6) * c.tick_s; /* the first boundary at or after T */
+        print_message("fault at %.4f s: bridges off %.4f s, MOE off %.4f s, reset %.4f s\n", at[k],
+                      regsim.bridges_off_since, regsim.moe_off_since, regsim.reset_at);
+        assert_true(fabs(regsim.bridges_off_since - first) < 1e-9);
+        assert_true(fabs(regsim.moe_off_since - first) < 1e-9);
+        assert_true(regsim.reset_at > at[k] && regsim.reset_at < at[k] + 0.02);
+    }
 }
 
 /* A crystal that never starts: board_init gives up, the outputs stay off (the enable low), no
@@ -412,25 +416,39 @@ static void test_clock_left_off_is_caught(void **st)
     assert_non_null(strstr(regsim.first_error, "TIM3"));
 }
 
-/* A loop that hangs while the board drives: the watchdog resets the board within its period
- * (10.1 ms at 8 kHz, 81 counts), and the bridges are off from then on while the plant coasts. */
+/* A loop that hangs at T while the board drives. The hang's first boundary is the first at or
+ * after T: the loop never takes its flag. SysTick cuts the bridges once more flags wait than
+ * missed_max + 1 (board_systick_isr, cut_after), so at the (missed_max + 1)-th boundary after
+ * that one: missed_max + 1 ticks after a T on a boundary, up to missed_max + 2 after a T within a
+ * tick, never later. The watchdog then resets the board within its period (10.1 ms at 8 kHz, 81
+ * counts), and the bridges stay off while the plant coasts. T on boundaries and at phases within
+ * a tick; at 1.3 and 2.1 s the simulated clock (a sum of 1 ms steps) comes a little short of T,
+ * and the hang and the cut once came a tick late. */
 static void test_stall_watchdog_resets(void **st)
 {
     (void)st;
-    regsim_config_t c;
-    config(&c, 1.0);
-    c.stall_at = 0.2;
-    const int cmds[] = {RRR_CMD_ARM, -1};
-    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
+    static const double at[] = {0.2, 0.2003, 0.2005, 0.2009, 1.3, 1.3007, 2.1};
     const double period = 81.0 * 4.0 / 32000.0;
-    print_message("armed, stalled at 0.200 s: reset at %.4f s, bridges off at %.4f s (period %.4f s)\n",
-                  regsim.reset_at, regsim.bridges_off_since, period);
-    assert_true(regsim.bridges_on_ticks > 150); /* it was driving */
-    assert_true(regsim.reset);
-    assert_true(regsim.reset_at > 0.2 && regsim.reset_at <= 0.2 + period + 1e-3);
-    assert_true(regsim.bridges_off_since > 0.2 && regsim.bridges_off_since <= 0.2 + period + 1e-3);
-    assert_false(regsim_bridges_enabled());
-    assert_true(regsim.u[0] == 0.0 && regsim.u[1] == 0.0 && regsim.u[2] == 0.0);
+    for (unsigned k = 0; k < sizeof at / sizeof at[0]; k++) {
+        regsim_config_t c;
+        config(&c, at[k] + 0.05);
+        c.stall_at = at[k];
+        const int cmds[] = {RRR_CMD_ARM, -1};
+        assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
+        const double h = c.tick_s, missed_max = (double)board_runtime->cfg.missed_max;
+        const double first = ceil(at[k] / h - 1e-6) * h, cut = first + (missed_max + 1) * h;
+        print_message("armed, stalled at %.4f s (missed_max %.0f): bridges off at %.4f s, %.1f ticks on (rule: "
+                      "%.4f s); reset at %.4f s (period %.4f s)\n", at[k], missed_max, regsim.bridges_off_since,
+                      (regsim.bridges_off_since - at[k]) / h, cut, regsim.reset_at, period);
+        assert_true(regsim.bridges_on_ticks > 150); /* it was driving */
+        assert_true(fabs(regsim.bridges_off_since - cut) < 1e-9);
+        assert_true(regsim.bridges_off_since - at[k] >= (missed_max + 1) * h - 1e-9);
+        assert_true(regsim.bridges_off_since - at[k] <= (missed_max + 2) * h + 1e-9); /* the bound */
+        assert_true(regsim.reset);
+        assert_true(regsim.reset_at > at[k] && regsim.reset_at <= at[k] + period + 1e-3);
+        assert_false(regsim_bridges_enabled());
+        assert_true(regsim.u[0] == 0.0 && regsim.u[1] == 0.0 && regsim.u[2] == 0.0);
+    }
 }
 
 /* A loop that runs late while the bridges drive (overrun=MS: the board's code kept from running,

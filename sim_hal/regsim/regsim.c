@@ -420,7 +420,9 @@ static void advance(void)
             f->fired = 1;
         }
     }
-    if (s->cfg.fault_at >= 0 && s->t >= s->cfg.fault_at && !s->fault_raised && regsim_fault_handler) {
+    /* the stall's and the exception's times as the faults': simulated time is a sum of ticks, a
+     * little short of a boundary now and then, and a time on one means that boundary */
+    if (s->cfg.fault_at >= 0 && s->t >= s->cfg.fault_at - 1e-12 && !s->fault_raised && regsim_fault_handler) {
         s->fault_raised = 1;
         regsim_fault_handler(); /* a fault handler never returns: it idles until the watchdog */
     }
@@ -493,7 +495,7 @@ void regsim_idle(void)
                 regsim_exit(regsim.reset ? REGSIM_RESET : REGSIM_END);
             return;
         }
-        if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at))
+        if (!(regsim.cfg.stall_at >= 0 && regsim.t >= regsim.cfg.stall_at - 1e-12))
             return;           /* else the board's code never runs again: only the watchdog or the end stop this */
         if (regsim_idle_hook) /* the host goes on meanwhile */
             regsim_idle_hook();
