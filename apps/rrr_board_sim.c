@@ -68,7 +68,8 @@ static const char USAGE[] =
     "  --fault-at T      a fault exception at time T (the handler turns the bridges off; the\n"
     "                    watchdog's reset follows)\n"
     "  --board NAME      stm32f405 (default: a crystal) or nucleo_f446re (the ST-LINK's clock in bypass)\n"
-    "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N, motor-open, overrun=MS\n"
+    "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N (counts), motor-open,\n"
+    "                    overrun=MS (milliseconds), as rrr-sim's\n"
     "  --robot FILE      the simulated robot's description (robots/README.md; default the paper's);\n"
     "                    the board's own model is the one it was built with (make cross ROBOT=FILE)\n"
     "  --help\n";

@@ -7,7 +7,9 @@
 
 /* Parse "KIND:JOINT@TIME" (KIND: encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA,
  * motor-open, sink-fail, overrun=MS; JOINT 1..3; TIME [s]) into cfg, each value bounded by
- * what the simulated HAL represents. Returns 0, or -1 with a message in err (size errlen). */
+ * what the simulated HAL represents: N and SIGMA in encoder counts (a jump; the standard
+ * deviation of the gaussian noise on each reading), MS in milliseconds. Returns 0, or -1 with
+ * a message in err (size errlen). */
 int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigned errlen);
 
 /* A fault whose onset is at or after the run's end (duration > 0; 0: until stopped) would never

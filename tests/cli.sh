@@ -88,6 +88,11 @@ expect_rc 2 "bad K" $B/rrr-sim --scenario pd --K 0
 expect_rc 2 "bad fault kind" $B/rrr-sim --scenario pd --inject frob:1@0
 expect_rc 2 "bad fault joint" $B/rrr-sim --scenario pd --inject motor-open:5@0
 $B/rrr-sim --scenario pd --inject motor-open:5@0 2>&1 | grep -q "joint must be 1, 2 or 3" && ok || bad "bad joint message"
+# --help names each fault value's unit (encoder-noise's SIGMA: its standard deviation in counts)
+h=$($B/rrr-sim --help | tr -s ' \n' ' ')
+echo "$h" | grep -q "encoder-glitch=N (the counter jumps N counts, once)" &&
+    echo "$h" | grep -q "encoder-noise=SIGMA (gaussian noise on every reading, its standard deviation SIGMA encoder counts" &&
+    echo "$h" | grep -q "overrun=MS (one tick MS milliseconds late)" && ok || bad "rrr-sim --help: the faults' units"
 # closed loop CSV: the extra columns, and the summary
 expect_rc 0 "pd" $B/rrr-sim --scenario pd --duration 0.5 --csv $T/pd.csv
 head -1 $T/pd.csv | grep -q ',beta1_hat,beta2_hat,beta3_hat,x_hat,y_hat,phi_hat,theta1_d,theta2_d,theta3_d,x_d,y_d,phi_d,mode,fault' && ok || bad "pd header"

@@ -10,10 +10,10 @@ random:
   seed: 20261217
   joint: [1, 3]
   t: [0.05, 1.45]
-  size: {log-uniform: [1, 10000]}
+  size: {log-uniform: [1, 10000]}    # encoder-glitch's N: a jump of N encoder counts
   sign: {choice: ["", "-"]}
-  sigma: {log-uniform: [1, 3000]}
-  ms: [1.1, 21.1]
+  sigma: {log-uniform: [1, 3000]}    # encoder-noise's SIGMA: the standard deviation in counts (1 count: 62.8 urad)
+  ms: [1.1, 21.1]                    # overrun's MS: milliseconds late
   fault:
     choice:
       - "encoder-stuck:{joint}@{t:.4f}"
