@@ -459,10 +459,22 @@ static int power_on(const opts_t *o, double duration)
     return 0;
 }
 
+/* the mode in --summary-json's words (lower case) and in the text summary's, the names
+ * runtime/safety.h gives them */
 static const char *mode_name(unsigned m)
 {
-    static const char *const names[] = {"boot", "idle", "running", "fault", "armed", "estop"};
-    return m < 6 ? names[m] : "?";
+    static const char *const names[] = {[RRR_MODE_BOOT] = "boot",       [RRR_MODE_IDLE] = "idle",
+                                        [RRR_MODE_RUNNING] = "running", [RRR_MODE_FAULT] = "fault",
+                                        [RRR_MODE_ARMED] = "armed",     [RRR_MODE_ESTOP] = "estop"};
+    return m < sizeof names / sizeof names[0] ? names[m] : "?";
+}
+
+static const char *mode_text(unsigned m)
+{
+    static const char *const names[] = {[RRR_MODE_BOOT] = "BOOT",       [RRR_MODE_IDLE] = "IDLE",
+                                        [RRR_MODE_RUNNING] = "RUNNING", [RRR_MODE_FAULT] = "FAULT",
+                                        [RRR_MODE_ARMED] = "ARMED",     [RRR_MODE_ESTOP] = "ESTOP"};
+    return m < sizeof names / sizeof names[0] ? names[m] : "?";
 }
 
 /* RCC_CSR's reset flags (bits 24..31, as the board reports them shifted down) by name */
@@ -606,7 +618,7 @@ int main(int argc, char **argv)
     printf("scenario            %s on the %s board's main and HAL, register-level simulation (%g s)\n",
            o.scenario == 0 ? "pd" : o.scenario == 1 ? "pid" : "idle", o.board->name, end_t);
     printf("final pose          %.9f %.9f %.9f\n", q[6], q[7], q[8]);
-    printf("mode, fault         %u, %s", rt->frame.mode, rrr_strerror(rt->safety.fault));
+    printf("mode, fault         %s, %s", mode_text(rt->frame.mode), rrr_strerror(rt->safety.fault));
     if (rt->safety.fault != RRR_OK)
         printf(" at t = %.3f s", host.boot_t + (double)rt->safety.fault_tick * 1e-3);
     printf("\n");

@@ -139,10 +139,17 @@ if [ -x $B/rrr-board-sim ]; then
     # injected faults: the board's HAL trips as the simulated HAL does, two ticks on
     for f in encoder-stuck:2@0.5 motor-open:1@0.4 overrun=5:1@0.5; do
         fb=$(echo $f | awk -F@ '{printf "%s@%.3f", $1, $2 + 0.002}')
-        tb=$($B/rrr-board-sim --scenario pd --duration 1 --inject $fb | sed -n 's/^mode, fault  *[0-9]*, \(.*\) at t = \([0-9.]*\) s$/\1 \2/p')
+        tb=$($B/rrr-board-sim --scenario pd --duration 1 --inject $fb | sed -n 's/^mode, fault  *FAULT, \(.*\) at t = \([0-9.]*\) s$/\1 \2/p')
         ts=$($B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --est-init-error 0,0,0,0,0,0 --inject $f | sed -n 's/^fault  *\(.*\) at t = \([0-9.]*\) s .*/\1 \2/p' |
              awk '{t = $NF; $NF = ""; printf "%s%.3f", $0, t + 0.002}')
         [ -n "$tb" ] && [ "$tb" = "$ts" ] && ok || bad "rrr-board-sim --inject $fb: '$tb', rrr-sim two ticks on: '$ts'"
+    done
+    # the summary's mode by the name safety.h gives it, not its number
+    for m in "IDLE:--scenario idle --duration 0.2" "ARMED:--scenario idle --duration 0.2 --command-at 0.1:arm" \
+             "RUNNING:--scenario pd --duration 0.2" "ESTOP:--scenario pd --duration 0.2 --command-at 0.1:estop" \
+             "FAULT:--scenario pd --duration 0.2 --inject motor-open:1@0.01"; do
+        line=$($B/rrr-board-sim ${m#*:} | grep '^mode, fault')
+        echo "$line" | grep -q "^mode, fault         ${m%%:*}, " && ok || bad "rrr-board-sim ${m#*:}: '$line', wanted mode ${m%%:*}"
     done
     expect_rc 2 "board-sim: a fault it cannot model" $B/rrr-board-sim --scenario pd --inject encoder-noise=3:1@0.1
     $B/rrr-board-sim --scenario pd --duration 1.002 --board nucleo_f446re --csv $T/board_nucleo.csv --csv-every 0.001 > /dev/null &&
@@ -165,7 +172,7 @@ if [ -x $B/rrr-board-sim ]; then
     out=$($B/rrr-board-sim --scenario idle --duration 1.5 --command-at 0.1:setpoint,0.4,0.45,0 --command-at 0.2:arm \
           --command-at 0.3:setpoint,0.40,0.45,0,1); rc=$?
     [ $rc = 0 ] && echo "$out" | grep -q '^board-sim: ack of command frame 1 (setpoint of --command-at #1 at 0.1 s) at t = 0.102 s: not allowed in the current mode$' &&
-        echo "$out" | grep -q '^mode, fault         2, ok$' && echo "$out" | grep -q '3 frames sent, 3 acknowledged (2 accepted)' &&
+        echo "$out" | grep -q '^mode, fault         RUNNING, ok$' && echo "$out" | grep -q '3 frames sent, 3 acknowledged (2 accepted)' &&
         ok || bad "rrr-board-sim --command-at: rc $rc, $out"
 fi
 # paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory (the

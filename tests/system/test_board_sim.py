@@ -97,7 +97,7 @@ def _same_plant_path(board_rows, sim_rows, shift, circle=False, until=None):
 def test_scenario_is_rrr_sims_path(build, tmp_path, scen):
     board = _board(build)
     out = _run(board, ["--scenario", scen, "--duration", "5.002"], str(tmp_path / "b.csv"))
-    assert "mode, fault         2, ok" in out, out
+    assert "mode, fault         RUNNING, ok" in out, out
     assert "3 frames sent, 3 acknowledged (3 accepted)" in out, out
     _run(os.path.join(build, "rrr-sim"), _sim_args(scen) + ["--duration", "5"], str(tmp_path / "s.csv"))
     _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT, scen == "pid")
@@ -166,7 +166,7 @@ def test_step_or_move_after_a_rest(build, tmp_path, rest, move):
     end = t_cmd + 1.5
     out, acks, rows = _live(build, tmp_path, end, [f"{t_arm:g}:arm",
                                                    f"{t_cmd:g}:setpoint,{TARGET[0]},{TARGET[1]},{TARGET[2]},{move}"])
-    assert "mode, fault         2, ok" in out, out
+    assert "mode, fault         RUNNING, ok" in out, out
     assert [a[:3] for a in acks] == [("arm", 1, "ok"), ("setpoint", 2, "ok")], out
     assert abs(acks[0][3] - t_arm - 0.002) < 1e-9 and abs(acks[1][3] - t_cmd - 0.002) < 1e-9, acks
     assert all(r["fault"] == "0" for r in rows)
@@ -201,7 +201,7 @@ def test_scenario_pid_after_a_rest(build, tmp_path, rest):
         want = [("arm", 1, "ok")] if armed else []
         want += [("gains", 1 + armed, "ok")] + ([] if armed else [("arm", 1, "ok")]) + [("circle", 1 + armed, "ok")]
         assert [a[:3] for a in acks] == want, out
-        assert "mode, fault         2, ok" in out, out
+        assert "mode, fault         RUNNING, ok" in out, out
         worst = max(((float(r["x"]) - float(r["x_d"])) ** 2 + (float(r["y"]) - float(r["y_d"])) ** 2) ** 0.5
                     for r in rows[int(round((t_cmd + 2) * 1000)):])
         assert worst < 1e-3, worst
@@ -229,7 +229,7 @@ def test_stop_estop_clear_sequences(build, tmp_path):
     ks = int(round(t["stop"] * 1000)) + 1
     assert all(r["mode"] == "1" and r["u1"] in ("0", "-0") for r in rows[ks:int(round(t["arm4"] * 1000)) + 1])
     assert _near(rows[-1], HOME), rows[-1]
-    assert all(r["fault"] == "0" for r in rows) and "mode, fault         2, ok" in out, out
+    assert all(r["fault"] == "0" for r in rows) and "mode, fault         RUNNING, ok" in out, out
 
 
 def test_every_command_type_and_refusals(build, tmp_path):
