@@ -37,6 +37,7 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     o->started = 0;
     o->relatch = 0;
     o->anchor_fresh = 1;
+    o->ta.on = 0;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
@@ -251,6 +252,68 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     return bad;
 }
 
+/* The torque anchor (drive_observer.h) starts at this tick: the three readings, the observer's
+ * velocities and their uncertainties dv. */
+static void torque_anchor_start(rrr_dobs_t *o, const real_t theta[RRR_NLEG], const real_t dv[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        o->ta.theta[i] = theta[i];
+        o->ta.x[i] = o->ta.uv[i] = o->ta.ux[i] = RR(0.0);
+        o->ta.v[i] = o->w[i];
+        o->ta.dv[i] = dv[i];
+    }
+    o->ta.t = RR(0.0);
+    o->ta.on = 1;
+}
+
+/* The torque anchor a tick further: the three joints' open loop from its start, its deviation
+ * from the readings mapped into torque by M_theta, and each leg's torque judged against rel of
+ * that leg's own terms (with d_max through M, the velocities' uncertainty and the readings'
+ * noise as the other tests take them). It restarts while every joint's velocity is known at
+ * least as well as at its start (at rest: every tick, so that a motion is judged from its last
+ * quiet tick), after a gap, and after ANCHOR_TIME. 1 with *joint on a fault. */
+static int torque_anchor(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                         const real_t thetadot[RRR_NLEG], int *joint)
+{
+    const real_t h = o->h;
+    real_t dv_now[RRR_NLEG];
+    int quiet = 1;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        dv_now[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
+        quiet &= !(dv_now[i] > o->ta.dv[i]);
+    }
+    if (!o->ta.on || o->relatch || quiet || !(o->ta.t < ANCHOR_TIME)) {
+        torque_anchor_start(o, theta, dv_now);
+        return 0;
+    }
+    o->ta.t = rr_add(o->ta.t, h);
+    real_t dev[RRR_NLEG], slack[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) { /* the model's acceleration over the tick that ended */
+        o->ta.x[i] = rr_add(o->ta.x[i], rr_mul(h, rr_add(o->ta.v[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
+        o->ta.v[i] = rr_add(o->ta.v[i], rr_mul(h, o->a[i]));
+        dev[i] = rr_sub(rr_wrap_angle(rr_sub(theta[i], o->ta.theta[i])), o->ta.x[i]);
+        /* the start's velocity uncertainty over the time since, and both readings' noise */
+        slack[i] = rr_add(rr_mul(o->ta.dv[i], o->ta.t), rr_mul(RR(2.0), reading_allowance(o, i)));
+    }
+    int bad = 0;
+    for (int j = 0; j < RRR_NLEG; j++) {
+        const real_t *Mj = &d->M[3 * j];
+        const real_t T = rr_dot3(Mj[0], dev[0], Mj[1], dev[1], Mj[2], dev[2]);
+        const real_t mrow = rr_add(rr_add(rr_fabs(Mj[0]), rr_fabs(Mj[1])), rr_fabs(Mj[2]));
+        const real_t allowed_x = rr_dot3(rr_fabs(Mj[0]), slack[0], rr_fabs(Mj[1]), slack[1], rr_fabs(Mj[2]), slack[2]);
+        /* leg j's uncertainty over the tick that ended: rel of its own terms, d_max through M */
+        const real_t u =
+            rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(mrow, o->cfg.d_max));
+        o->ta.ux[j] = rr_add(o->ta.ux[j], rr_mul(h, rr_add(o->ta.uv[j], rr_mul(rr_mul(RR(0.5), h), u))));
+        o->ta.uv[j] = rr_add(o->ta.uv[j], rr_mul(h, u));
+        if (!bad && rr_fabs(T) > rr_add(o->ta.ux[j], allowed_x)) {
+            *joint = j;
+            bad = 1;
+        }
+    }
+    return bad;
+}
+
 rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
                           const real_t thetadot[RRR_NLEG], const real_t u[RRR_NLEG], int *joint)
 {
@@ -265,6 +328,10 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             /* the anchored test from the start's velocity, the one the observer starts on */
             openloop_start(o, &o->anchor[i], i, theta[i], thetadot[i]);
         }
+        real_t dv[RRR_NLEG]; /* the torque anchor from the start too, before the terms' first change */
+        for (int i = 0; i < RRR_NLEG; i++)
+            dv[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
+        torque_anchor_start(o, theta, dv);
         o->anchor_fresh = 0;
         o->started = 1;
         o->settle = SETTLE_TICKS;
@@ -312,6 +379,11 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
                 *joint = i;
                 res = RRR_E_DRIVE_RESIDUAL;
             }
+        }
+        int tj = 0; /* the torque anchor, on all three joints at once */
+        if (o->cfg.d_max > RR(0.0) && torque_anchor(o, d, theta, thetadot, &tj) && res == RRR_OK) {
+            *joint = tj;
+            res = RRR_E_DRIVE_RESIDUAL;
         }
         if (o->settle > 0)
             o->settle--;

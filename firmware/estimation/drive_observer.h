@@ -42,6 +42,15 @@
  * that freezes at the end of a move, under the small steady voltage that then moves the joint
  * at u / (Ke r) unseen, is not hidden by the move's large terms in the 1 s mean (which trips
  * it only seconds later: 6 to 13 mm of drift in the gains campaign of tools/README.md).
+ * The torque anchor: the three joints' open loop from one tick (at rest, the motion's last quiet
+ * tick; the velocities then known to dv), its deviation from the readings mapped into torque,
+ * T = M_theta (reading - reading then - x), and judged per leg j against rel of leg j's own
+ * terms integrated twice, rel (|B_s,j u_j| + |n_j|), with d_max, dv t and the readings' noise
+ * through M_theta's row. The joint-space tests allow rel of every term reaching a joint through
+ * the coupling (s_i); in a saturated start the other legs' terms are the larger part of s_i,
+ * and an open motor, which removes its own leg's whole drive term, hides in them. In torque
+ * space the missing term is its leg's own: `--scenario pd --inject motor-open:2@0.0115` is
+ * caught at 35 ms with 4.4 mm (67 ms, 10.4 mm before it).
  * rel is the model's relative uncertainty (a real robot's inertias, torque constant and
  * resistance are known to a few per cent; 0.25 allows a quarter), and s the size of the
  * model's terms reaching each joint, sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|), which such an error scales (an
@@ -113,6 +122,12 @@ typedef struct {
     /* the same from the last tick whose velocity was known at least as well as the open loop
        knows it now (the anchored test) */
     rrr_dobs_openloop_t anchor[RRR_NLEG];
+    /* the torque anchor: the three joints' open loop from one tick (readings, motion, velocities
+       and their uncertainty then), and per leg its torque uncertainty integrated once and twice */
+    struct {
+        real_t theta[RRR_NLEG], x[RRR_NLEG], v[RRR_NLEG], dv[RRR_NLEG], uv[RRR_NLEG], ux[RRR_NLEG], t;
+        int on;
+    } ta;
     real_t rpc;                        /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t e2[RRR_NLEG];               /* the readings' second difference, less the model's h^2 a, squared, through
                                           the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
