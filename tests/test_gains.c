@@ -172,23 +172,23 @@ static void test_pd_lag_bound(void **st)
 }
 
 /* spectral radius of a 4 x 4 matrix by ||A^k||^(1/k), k = 2^30, as spectral_radius does */
-static double spectral_radius4(const double *A)
+static double spectral_radius_n(const double *A, int n) /* n <= 5 */
 {
-    double P[16], Q[16], log_scale = 0;
-    memcpy(P, A, sizeof P);
+    double P[25], Q[25], log_scale = 0;
+    memcpy(P, A, sizeof(double) * (size_t)(n * n));
     for (int s = 0; s < 30; s++) {
         double norm = 0;
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++) {
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++) {
                 double v = 0;
-                for (int k = 0; k < 4; k++)
-                    v += P[i * 4 + k] * P[k * 4 + j];
-                Q[i * 4 + j] = v;
+                for (int k = 0; k < n; k++)
+                    v += P[i * n + k] * P[k * n + j];
+                Q[i * n + j] = v;
                 norm = fmax(norm, fabs(v));
             }
         if (norm == 0)
             return 0;
-        for (int k = 0; k < 16; k++)
+        for (int k = 0; k < n * n; k++)
             P[k] = Q[k] / norm;
         log_scale = 2 * log_scale + log(norm);
     }
@@ -196,22 +196,26 @@ static double spectral_radius4(const double *A)
 }
 
 /* The PID's joint loop with the tracked velocity (the sampled unit double integrator, the
- * sensing's tracking loop at wb, v = -Kp e - Kd w^), in (e, h e', th^, h w^): its transition. */
-static double radius_pid_velocity(double Kp, double Kd, double h, double wb)
+ * sensing's tracking loop at wb, v = -Kp e - Kd w^ - Ki z), in (e, h e', th^, h w^, z / h): its
+ * transition; Ki = 0 leaves z out (the PD's loop, and the integral's pole at 1). */
+static double radius_pid_velocity(double Kp, double Kd, double Ki, double h, double wb)
 {
-    double A[16];
-    for (int j = 0; j < 4; j++) {
-        double x[4] = {0, 0, 0, 0};
+    const int n = Ki > 0 ? 5 : 4;
+    double A[25];
+    for (int j = 0; j < n; j++) {
+        double x[5] = {0, 0, 0, 0, 0};
         x[j] = 1;
-        const double e = x[0], v = x[1] / h, th = x[2], w = x[3] / h;
+        const double e = x[0], v = x[1] / h, th = x[2], w = x[3] / h, z = x[4] * h;
         const double thp = th + h * w, err = e - thp, th2 = thp + h * 2 * wb * err, w2 = w + h * wb * wb * err;
-        const double u = -(Kd * w2 + Kp * e);
-        A[0 * 4 + j] = e + h * v + h * h / 2 * u;
-        A[1 * 4 + j] = h * (v + h * u);
-        A[2 * 4 + j] = th2;
-        A[3 * 4 + j] = h * w2;
+        const double u = -(Kd * w2 + Kp * e + Ki * z);
+        A[0 * n + j] = e + h * v + h * h / 2 * u;
+        A[1 * n + j] = h * (v + h * u);
+        A[2 * n + j] = th2;
+        A[3 * n + j] = h * w2;
+        if (n == 5)
+            A[4 * n + j] = (z + h * e) / h;
     }
-    return spectral_radius4(A);
+    return spectral_radius_n(A, n);
 }
 
 /* rrr_pid_check_velocity_loop's verdict is the loop's: stable (spectral radius below 1) or not,
@@ -224,10 +228,11 @@ static void test_pid_velocity_loop_matches_the_loop(void **st)
     int n = 0, agree = 0, stable = 0, near = 0;
     for (int k = 0; k < 3000; k++) {
         const double hz = rates[k % 6], h = 1 / hz, Kp = 10 * pow(10, 2.6 * uni()), Kd = pow(10, 3.3 * uni());
+        const double Ki = Kp * Kd * pow(10, -2 * uni()); /* 1 % of (17)'s Kd Kp to all of it */
         const rrr_pid_gains_t g = {{rr_from_double(Kp), rr_from_double(Kp), rr_from_double(Kp)},
-                                   {RR(1.0), RR(1.0), RR(1.0)},
+                                   {rr_from_double(Ki), rr_from_double(Ki), rr_from_double(Ki)},
                                    {rr_from_double(Kd), rr_from_double(Kd), rr_from_double(Kd)}};
-        const double rho = radius_pid_velocity(Kp, Kd, h, 200.0);
+        const double rho = radius_pid_velocity(Kp, Kd, Ki, h, 200.0);
         if (fabs(rho - 1) < 0.1 * h) { /* on the boundary (a decay or growth below 0.1 / s): rounding decides */
             near++;
             continue;
@@ -235,7 +240,8 @@ static void test_pid_velocity_loop_matches_the_loop(void **st)
         const int ok = rrr_pid_check_velocity_loop(&g, rr_from_double(h), RR(200.0)) == RRR_OK;
         n++, agree += ok == (rho < 1), stable += rho < 1;
         if (ok != (rho < 1))
-            print_message("disagree: Kp %g Kd %g at %g Hz: radius %.6f, check %s\n", Kp, Kd, hz, rho, ok ? "ok" : "refused");
+            print_message("disagree: Kp %g Ki %g Kd %g at %g Hz: radius %.6f, check %s\n", Kp, Ki, Kd, hz, rho,
+                          ok ? "ok" : "refused");
     }
     print_message("PID velocity loop: %d of %d random sets agree with the loop's spectral radius (%d stable; %d on "
                   "the boundary skipped)\n", agree, n, stable, near);
@@ -264,7 +270,7 @@ static void test_pd_velocity_loop_matches_the_loop(void **st)
         const double hz = rates[k % 6], h = 1 / hz, Kp = 10 * pow(10, 3.0 * uni()), Kd = pow(10, 3.3 * uni());
         const rrr_pd_gains_t g = {{rr_from_double(Kp), rr_from_double(Kp), rr_from_double(Kp)},
                                   {rr_from_double(Kd), rr_from_double(Kd), rr_from_double(Kd)}};
-        const double rho = radius_pid_velocity(Kp / M, Kd / M, h, 200.0);
+        const double rho = radius_pid_velocity(Kp / M, Kd / M, 0.0, h, 200.0);
         if (fabs(rho - 1) < 0.1 * h) {
             near++;
             continue;

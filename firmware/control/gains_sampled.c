@@ -80,32 +80,56 @@ rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, re
     return RRR_OK;
 }
 
-/* One joint's loop on the unit double integrator, v = -kp e - kd w^ with w^ the tracking loop's
- * velocity (gains_sampled.h): 1 when stable at the tick, 0 when not, -1 for a NaN or an overflow. */
-static int velocity_loop_stable(real_t kp, real_t kd, real_t h, real_t wb)
+/* One joint's loop on the unit double integrator, v = -kp e - kd w^ - ki z with w^ the tracking
+ * loop's velocity and z the error's integral (gains_sampled.h): 1 when stable at the tick, 0 when
+ * not, -1 for a NaN or an overflow. ki = 0 (the PD) drops the integral's pole at z = 1. */
+static int velocity_loop_stable(real_t kp, real_t kd, real_t ki, real_t h, real_t wb)
 {
     const real_t s = rr_mul(RR(0.5), rr_mul(wb, h));
-    const real_t s2 = rr_mul(s, s), s3 = rr_mul(s2, s);
-    const real_t al = rr_div(rr_div(kp, wb), wb), be = rr_div(kd, wb);
-    if (!rr_isfinite(al) || !rr_isfinite(be))
+    const real_t s2 = rr_mul(s, s), s3 = rr_mul(s2, s), s4 = rr_mul(s3, s);
+    const real_t al = rr_div(rr_div(kp, wb), wb), be = rr_div(kd, wb), ga = rr_div(rr_div(rr_div(ki, wb), wb), wb);
+    if (!rr_isfinite(al) || !rr_isfinite(be) || !rr_isfinite(ga))
         return -1;
     const real_t as = rr_mul(al, s);
-    const real_t r0 = al;
+    /* the coefficients of W^1 .. W^5 (gains_sampled.h), each with ga's share */
     const real_t r1 = rr_sub(rr_add(rr_mul(RR(2.0), al), be), as);
     const real_t r2 = rr_sub(rr_sub(rr_add(RR(1.0), al), rr_mul(RR(4.0), as)), rr_mul(al, s2));
     const real_t r3 =
         rr_sub(rr_add(rr_add(rr_sub(RR(2.0), as), rr_mul(RR(2.0), rr_mul(al, s2))), rr_mul(al, s3)), rr_mul(be, s2));
     const real_t r4 = rr_sub(rr_sub(RR(1.0), rr_mul(RR(2.0), s)), s2);
-    if (!(r0 > RR(0.0)) || !(r1 > RR(0.0)) || !(r2 > RR(0.0)) || !(r3 > RR(0.0)) || !(r4 > RR(0.0)))
+    if (!(ga > RR(0.0))) { /* the PD: r1 .. r4 are a quartic's, r0 = al (W divided out) */
+        const real_t r0 = al;
+        if (!(r0 > RR(0.0)) || !(r1 > RR(0.0)) || !(r2 > RR(0.0)) || !(r3 > RR(0.0)) || !(r4 > RR(0.0)))
+            return 0;
+        const real_t d2 = rr_sub(rr_mul(r3, r2), rr_mul(r4, r1));
+        return d2 > RR(0.0) && rr_mul(r1, d2) > rr_mul(rr_mul(r3, r3), r0);
+    }
+    /* with the integral: q0 + q1 W + ... + q5 W^5 */
+    const real_t q0 = ga;
+    const real_t q1 = rr_add(al, rr_mul(rr_mul(RR(2.0), ga), rr_sub(RR(1.0), s)));
+    const real_t q2 = rr_add(r1, rr_mul(ga, rr_sub(RR(1.0), rr_mul(RR(6.0), s))));
+    const real_t q3 =
+        rr_add(r2, rr_mul(ga, rr_add(rr_sub(rr_mul(RR(2.0), s3), rr_mul(RR(2.0), s)), rr_mul(RR(6.0), s2))));
+    const real_t q4 = rr_sub(r3, rr_mul(ga, rr_sub(rr_add(s4, rr_mul(RR(2.0), s3)), s2)));
+    const real_t q5 = r4;
+    if (!(q0 > RR(0.0)) || !(q1 > RR(0.0)) || !(q2 > RR(0.0)) || !(q3 > RR(0.0)) || !(q4 > RR(0.0)) || !(q5 > RR(0.0)))
         return 0;
-    const real_t d2 = rr_sub(rr_mul(r3, r2), rr_mul(r4, r1));
-    return d2 > RR(0.0) && rr_mul(r1, d2) > rr_mul(rr_mul(r3, r3), r0);
+    /* Routh's first column, each entry multiplied by the positive ones before it: B1 = q4 q3 - q5 q2,
+     * B2 = q4 q1 - q5 q0, C1 = B1 q2 - q4 B2, and C1 B2 > B1^2 q0 */
+    const real_t B1 = rr_sub(rr_mul(q4, q3), rr_mul(q5, q2));
+    const real_t B2 = rr_sub(rr_mul(q4, q1), rr_mul(q5, q0));
+    if (!(B1 > RR(0.0)))
+        return 0;
+    const real_t C1 = rr_sub(rr_mul(B1, q2), rr_mul(q4, B2));
+    if (!rr_isfinite(C1))
+        return -1;
+    return C1 > RR(0.0) && rr_mul(C1, B2) > rr_mul(rr_mul(B1, B1), q0);
 }
 
 rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t wb)
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        const int ok = velocity_loop_stable(g->Kp[i], g->Kd[i], h, wb);
+        const int ok = velocity_loop_stable(g->Kp[i], g->Kd[i], g->Ki[i], h, wb);
         if (ok < 0)
             return RRR_E_NONFINITE;
         if (!ok)
@@ -117,7 +141,7 @@ rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t
 static rrr_err_t pd_velocity_joint(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb, int i)
 {
     const real_t M = rrr_model_joint_inertia_min(m, i);
-    const int ok = velocity_loop_stable(rr_div(g->Kp[i], M), rr_div(g->Kd[i], M), h, wb);
+    const int ok = velocity_loop_stable(rr_div(g->Kp[i], M), rr_div(g->Kd[i], M), RR(0.0), h, wb);
     return ok < 0 ? RRR_E_NONFINITE : (ok ? RRR_OK : RRR_E_GAINS_RATE);
 }
 

@@ -62,23 +62,27 @@ rrr_err_t rrr_pid_check_sampled(const rrr_pid_gains_t *g, real_t h);
 /* The computed-torque PID's joint loop with the velocity it is given: the law's Kd acts on the
  * sensing's tracking-loop velocity (sense.h: bandwidth wb, kp = 2 wb, ki = wb^2), whose lag the
  * check above leaves out. Per joint, the sampled loop of the unit double integrator (held
- * acceleration), the tracking loop and v = -Kp e - Kd w^ (the integral's slow pole apart) must
- * be stable at the tick h: its characteristic polynomial in the delta operator, d = z - 1,
- *     d^4 + c1 d^3 + c2 d^2 + c3 d + c4,  with a = Kp h^2, b = Kd h, p = 2 wb h, q = (wb h)^2,
- *     c1 = (a + b q + 2 p + 2 q) / 2,  c2 = (a p + a q + 2 a + 3 b q + 2 q) / 2,
- *     c3 = (2 a p + 3 a q + 2 b q) / 2,  c4 = a q,
- * mapped onto the left half-plane by w = d / (2 + d) (the unit circle's inside) and scaled by
+ * acceleration), the tracking loop, the error's integral z and v = -Kp e - Kd w^ - Ki z must be
+ * stable at the tick h. Its characteristic polynomial in the delta operator d = z - 1, mapped
+ * onto the left half-plane by w = d / (2 + d) (the unit circle's inside) and scaled by
  * s = wb h / 2, w = s W, so that its coefficients stay of order one at any tick (the poles near
- * z = 1 of a fast tick are what a test in z loses to rounding): with alpha = Kp / wb^2,
- * beta = Kd / wb,
+ * z = 1 of a fast tick are what a test in z loses to rounding), is, with alpha = Kp / wb^2,
+ * beta = Kd / wb, gamma = Ki / wb^3 (derived with sympy from the loop's transition matrix, up to
+ * a factor 32 s^5),
+ *     q0 = gamma,  q1 = alpha + 2 gamma (1 - s),  q2 = r1 + gamma (1 - 6 s),
+ *     q3 = r2 + gamma (2 s^3 + 6 s^2 - 2 s),  q4 = r3 - gamma (s^4 + 2 s^3 - s^2),  q5 = r4,
+ * where without the integral (gamma = 0, one root W = 0 divided out: the PD's loop)
  *     r0 = alpha,  r1 = 2 alpha + beta - alpha s,  r2 = 1 + alpha - 4 alpha s - alpha s^2,
- *     r3 = 2 - alpha s + 2 alpha s^2 + alpha s^3 - beta s^2,  r4 = 1 - 2 s - s^2,
- * stable when every r > 0, r3 r2 > r4 r1 and r1 (r3 r2 - r4 r1) > r3^2 r0 (Routh-Hurwitz). It
- * agrees with the loop's eigenvalues in 20,000 of 20,000 random draws from 500 Hz to 20 kHz.
- * Over 1,500 random PID sets (Kp 10 to 10^5, Kd 1 to 2 10^3, Ki 1 to 10^6) 200 of the 871 the
- * other checks accepted faulted on the paper's circle (the voltage saturated for too long),
- * every one of them unstable here; 586 of the 599 stable here ran. No margin: with the gains
- * doubled the paper's 2850/250/100 would not pass. RRR_OK, or RRR_E_GAINS_RATE. */
+ *     r3 = 2 - alpha s + 2 alpha s^2 + alpha s^3 - beta s^2,  r4 = 1 - 2 s - s^2;
+ * stable when every coefficient is positive and the Routh array's first column is: for the
+ * quartic r3 r2 > r4 r1 and r1 (r3 r2 - r4 r1) > r3^2 r0; for the quintic B1 = q4 q3 - q5 q2 > 0,
+ * C1 = B1 q2 - q4 (q4 q1 - q5 q0) > 0 and C1 (q4 q1 - q5 q0) > B1^2 q0. It agrees with the loop's
+ * spectral radius in every random draw of tests/test_gains.c from 500 Hz to 20 kHz (Ki from 1 %
+ * of (17)'s Kd Kp to all of it). Over 1,500 random PID sets (Kp 10 to 10^5, Kd 1 to 2 10^3, Ki 1
+ * to 10^6) 200 of the 871 the other checks accepted faulted on the paper's circle (the voltage
+ * saturated for too long), every one of them unstable here; the integral, left out at first, let
+ * an outside seed's Kp 14576, Kd 24.4, Ki 281141 through (saturated at 3.3 s). No margin: with
+ * the gains doubled the paper's 2850/250/100 would not pass. RRR_OK, or RRR_E_GAINS_RATE. */
 rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t wb);
 
 /* The PD's joint loop with the velocity it is given, the same loop on the joint's least inertia
