@@ -543,7 +543,7 @@ static void test_accepted_pd_gains(void **st)
     (void)st;
     seed_rng(0x6A1Bull);
     static const double rates[] = {1000, 2000, 5000, 10000, 20000};
-    int accepted = 0, trips = 0, cycles = 0;
+    int accepted = 0, trips = 0, cycles = 0, considered = 0;
     const int draws = NOMINAL * 5;
     for (int k = 0; k < draws; k++) {
         scenario_config_t c;
@@ -558,6 +558,7 @@ static void test_accepted_pd_gains(void **st)
         if (hz > 4000)
             continue; /* RRR_TICK_HZ_MAX */
 #endif
+        considered++;
         c.rt.tick_hz = rr_from_double(hz);
         c.hal.plant_step = hz > 2000 ? 5e-5 : 1e-4;
         c.duration = 1.5;
@@ -582,8 +583,8 @@ static void test_accepted_pd_gains(void **st)
     }
     print_message("accepted PD gains: %d of %d drawn pairs accepted, %d faulted on the paper's step, %d ended at the "
                   "voltage limit\n",
-                  accepted, draws, trips, cycles);
-    assert_true(accepted > draws / 4);
+                  accepted, considered, trips, cycles);
+    assert_true(accepted > considered / 4); /* 42 % in double, 37 % in Q12.19 (1 and 2 kHz) */
     assert_int_equal(trips, 0);
     assert_int_equal(cycles, 0);
 }
