@@ -37,7 +37,9 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     o->started = 0;
     o->relatch = 0;
     o->anchor_fresh = 1;
-    o->ta.on = 0;
+    for (int k = 0; k < RRR_DOBS_ANCHORS; k++)
+        o->ta[k].on = 0;
+    o->vf.valid = o->vf.fresh = 0;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
@@ -252,48 +254,80 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     return bad;
 }
 
-/* The torque anchor (drive_observer.h) starts at this tick: the three readings, the observer's
- * velocities and their uncertainties dv. */
-static void torque_anchor_start(rrr_dobs_t *o, const real_t theta[RRR_NLEG], const real_t dv[RRR_NLEG])
-{
-    for (int i = 0; i < RRR_NLEG; i++) {
-        o->ta.theta[i] = theta[i];
-        o->ta.x[i] = o->ta.uv[i] = o->ta.ux[i] = RR(0.0);
-        o->ta.v[i] = o->w[i];
-        o->ta.dv[i] = dv[i];
-    }
-    o->ta.t = RR(0.0);
-    o->ta.on = 1;
-}
+#define TANCHOR_TIME RR(0.03) /* [s] each torque anchor's window */
+#define VFIX_TIME                                                                                                      \
+    RR(0.004) /* [s] the velocity fix's window: the readings' allowance over it and
+                                  the acceleration's uncertainty over it, both small */
 
-/* The torque anchor a tick further: the three joints' open loop from its start, its deviation
- * from the readings mapped into torque by M_theta, and each leg's torque judged against rel of
- * that leg's own terms (with d_max through M, the velocities' uncertainty and the readings'
- * noise as the other tests take them). It restarts while every joint's velocity is known at
- * least as well as at its start (at rest: every tick, so that a motion is judged from its last
- * quiet tick), after a gap, and after ANCHOR_TIME. 1 with *joint on a fault. */
-static int torque_anchor(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
-                         const real_t thetadot[RRR_NLEG], int *joint)
+/* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
+ * integrated (the acceleration and its uncertainty of the tick that ended), and at the window's
+ * end the velocity it implies with its uncertainty (vf.fresh), the window starting again. */
+static void velocity_fix(rrr_dobs_t *o, const real_t theta[RRR_NLEG])
 {
     const real_t h = o->h;
-    real_t dv_now[RRR_NLEG];
-    int quiet = 1;
+    o->vf.fresh = 0;
+    if (!o->vf.valid || o->relatch) { /* the window starts at this reading */
+        for (int i = 0; i < RRR_NLEG; i++) {
+            o->vf.theta0[i] = theta[i];
+            o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
+        }
+        o->vf.t = RR(0.0);
+        o->vf.valid = 1;
+        return;
+    }
+    o->vf.t = rr_add(o->vf.t, h);
     for (int i = 0; i < RRR_NLEG; i++) {
-        dv_now[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
-        quiet &= !(dv_now[i] > o->ta.dv[i]);
+        const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max);
+        o->vf.xa[i] = rr_add(o->vf.xa[i], rr_mul(h, rr_add(o->vf.va[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
+        o->vf.va[i] = rr_add(o->vf.va[i], rr_mul(h, o->a[i]));
+        o->vf.ux[i] = rr_add(o->vf.ux[i], rr_mul(h, rr_add(o->vf.uv[i], rr_mul(rr_mul(RR(0.5), h), u))));
+        o->vf.uv[i] = rr_add(o->vf.uv[i], rr_mul(h, u));
     }
-    if (!o->ta.on || o->relatch || quiet || !(o->ta.t < ANCHOR_TIME)) {
-        torque_anchor_start(o, theta, dv_now);
-        return 0;
+    if (o->vf.t < VFIX_TIME)
+        return;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t moved = rr_sub(rr_wrap_angle(rr_sub(theta[i], o->vf.theta0[i])), o->vf.xa[i]);
+        o->vf.v[i] = rr_add(rr_div(moved, o->vf.t), o->vf.va[i]);
+        o->vf.dv[i] =
+            rr_add(rr_div(rr_add(rr_mul(RR(2.0), reading_allowance(o, i)), o->vf.ux[i]), o->vf.t), o->vf.uv[i]);
+        o->vf.theta0[i] = theta[i];
+        o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
     }
-    o->ta.t = rr_add(o->ta.t, h);
+    o->vf.t = RR(0.0);
+    o->vf.fresh = 1;
+}
+
+/* A torque anchor starts at this tick: the three readings, and per joint the better known of
+ * the observer's velocity (uncertainty dv_obs) and a fix made at this tick. */
+static void torque_anchor_start(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const real_t theta[RRR_NLEG],
+                                const real_t dv_obs[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const int fix = o->vf.fresh && o->vf.dv[i] < dv_obs[i];
+        ta->theta[i] = theta[i];
+        ta->x[i] = ta->uv[i] = ta->ux[i] = RR(0.0);
+        ta->v[i] = fix ? o->vf.v[i] : o->w[i];
+        ta->dv[i] = fix ? o->vf.dv[i] : dv_obs[i];
+    }
+    ta->t = RR(0.0);
+    ta->on = 1;
+}
+
+/* One torque anchor a tick further: the three joints' open loop from its start, its deviation
+ * from the readings mapped into torque by M_theta, and each leg's torque judged against rel of
+ * that leg's own terms (with d_max through M, the start's velocity uncertainty and the readings'
+ * noise as the other tests take them). 1 with *joint on a fault. */
+static int torque_anchor_step(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const rrr_dyn_terms_t *d,
+                              const real_t theta[RRR_NLEG], const real_t reading[RRR_NLEG], int *joint)
+{
+    const real_t h = o->h;
+    ta->t = rr_add(ta->t, h);
     real_t dev[RRR_NLEG], slack[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) { /* the model's acceleration over the tick that ended */
-        o->ta.x[i] = rr_add(o->ta.x[i], rr_mul(h, rr_add(o->ta.v[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
-        o->ta.v[i] = rr_add(o->ta.v[i], rr_mul(h, o->a[i]));
-        dev[i] = rr_sub(rr_wrap_angle(rr_sub(theta[i], o->ta.theta[i])), o->ta.x[i]);
-        /* the start's velocity uncertainty over the time since, and both readings' noise */
-        slack[i] = rr_add(rr_mul(o->ta.dv[i], o->ta.t), rr_mul(RR(2.0), reading_allowance(o, i)));
+        ta->x[i] = rr_add(ta->x[i], rr_mul(h, rr_add(ta->v[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
+        ta->v[i] = rr_add(ta->v[i], rr_mul(h, o->a[i]));
+        dev[i] = rr_sub(rr_wrap_angle(rr_sub(theta[i], ta->theta[i])), ta->x[i]);
+        slack[i] = rr_add(rr_mul(ta->dv[i], ta->t), reading[i]);
     }
     int bad = 0;
     for (int j = 0; j < RRR_NLEG; j++) {
@@ -304,11 +338,56 @@ static int torque_anchor(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t t
         /* leg j's uncertainty over the tick that ended: rel of its own terms, d_max through M */
         const real_t u =
             rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(mrow, o->cfg.d_max));
-        o->ta.ux[j] = rr_add(o->ta.ux[j], rr_mul(h, rr_add(o->ta.uv[j], rr_mul(rr_mul(RR(0.5), h), u))));
-        o->ta.uv[j] = rr_add(o->ta.uv[j], rr_mul(h, u));
-        if (!bad && rr_fabs(T) > rr_add(o->ta.ux[j], allowed_x)) {
+        ta->ux[j] = rr_add(ta->ux[j], rr_mul(h, rr_add(ta->uv[j], rr_mul(rr_mul(RR(0.5), h), u))));
+        ta->uv[j] = rr_add(ta->uv[j], rr_mul(h, u));
+        if (!bad && rr_fabs(T) > rr_add(ta->ux[j], allowed_x)) {
             *joint = j;
             bad = 1;
+        }
+    }
+    return bad;
+}
+
+/* The torque anchors a tick further (drive_observer.h). While every joint's velocity is known
+ * at least as well as at an anchor's start (at rest: every tick), the first starts again there
+ * and the others stop; while the robot moves, a stopped one starts at the first velocity fix a
+ * stagger after the youngest, and each runs for TANCHOR_TIME. 1 with *joint on a fault. */
+static int torque_anchors(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                          const real_t thetadot[RRR_NLEG], int *joint)
+{
+    real_t dv_obs[RRR_NLEG], reading[RRR_NLEG];
+    velocity_fix(o, theta);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        dv_obs[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
+        reading[i] = rr_mul(RR(2.0), reading_allowance(o, i)); /* both readings' noise */
+    }
+    const real_t stagger = rr_div(TANCHOR_TIME, rr_from_int(RRR_DOBS_ANCHORS));
+    int bad = 0;
+    for (int k = 0; k < RRR_DOBS_ANCHORS; k++) {
+        rrr_dobs_tanchor_t *ta = &o->ta[k];
+        int quiet = ta->on;
+        for (int i = 0; i < RRR_NLEG; i++)
+            quiet &= !(dv_obs[i] > ta->dv[i]);
+        if (o->relatch || quiet) {
+            if (k == 0)
+                torque_anchor_start(o, ta, theta, dv_obs);
+            else
+                ta->on = 0;
+        } else if (!ta->on) {
+            real_t young = TANCHOR_TIME;
+            for (int q = 0; q < RRR_DOBS_ANCHORS; q++)
+                if (o->ta[q].on && o->ta[q].t < young)
+                    young = o->ta[q].t;
+            if (o->vf.fresh && !(young < stagger))
+                torque_anchor_start(o, ta, theta, dv_obs);
+        } else if (!(ta->t < TANCHOR_TIME)) {
+            ta->on = 0; /* its turn comes again */
+        } else {
+            int j = 0;
+            if (torque_anchor_step(o, ta, d, theta, reading, &j) && !bad) {
+                *joint = j;
+                bad = 1;
+            }
         }
     }
     return bad;
@@ -328,10 +407,10 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             /* the anchored test from the start's velocity, the one the observer starts on */
             openloop_start(o, &o->anchor[i], i, theta[i], thetadot[i]);
         }
-        real_t dv[RRR_NLEG]; /* the torque anchor from the start too, before the terms' first change */
+        real_t dv[RRR_NLEG]; /* the first torque anchor from the start too, before the terms change */
         for (int i = 0; i < RRR_NLEG; i++)
             dv[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
-        torque_anchor_start(o, theta, dv);
+        torque_anchor_start(o, &o->ta[0], theta, dv);
         o->anchor_fresh = 0;
         o->started = 1;
         o->settle = SETTLE_TICKS;
@@ -380,8 +459,8 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
                 res = RRR_E_DRIVE_RESIDUAL;
             }
         }
-        int tj = 0; /* the torque anchor, on all three joints at once */
-        if (o->cfg.d_max > RR(0.0) && torque_anchor(o, d, theta, thetadot, &tj) && res == RRR_OK) {
+        int tj = 0; /* the torque anchors, on all three joints at once */
+        if (o->cfg.d_max > RR(0.0) && torque_anchors(o, d, theta, thetadot, &tj) && res == RRR_OK) {
             *joint = tj;
             res = RRR_E_DRIVE_RESIDUAL;
         }

@@ -49,8 +49,19 @@
  * through M_theta's row. The joint-space tests allow rel of every term reaching a joint through
  * the coupling (s_i); in a saturated start the other legs' terms are the larger part of s_i,
  * and an open motor, which removes its own leg's whole drive term, hides in them. In torque
- * space the missing term is its leg's own: `--scenario pd --inject motor-open:2@0.0115` is
- * caught at 35 ms with 4.4 mm (67 ms, 10.4 mm before it).
+ * space the missing term is its leg's own. The anchors start from the motion's last quiet tick
+ * and then every TANCHOR_TIME / RRR_DOBS_ANCHORS (6 ms) while it moves, each for TANCHOR_TIME
+ * (30 ms), so that a fault mid-motion meets an anchor that began just before it, not one whose
+ * allowance has grown since the start. A mid-motion anchor needs the velocity at its start: the
+ * observer's is known to dv, about 0.5 rad/s in a fast motion (the sensing's lag under
+ * acceleration, the observer's to the terms' change); the velocity fix knows it better, from the
+ * readings over the last VFIX_TIME (4 ms) against the model's motion over them:
+ *     v = (reading - reading then - x_model) / T + v_model,
+ *     dv = (2 readings' allowance + the uncertainty integrated twice) / T + once,
+ * about 0.1 to 0.2 rad/s, and the anchor takes the better of the two per joint.
+ * `--scenario pd --inject motor-open:2@0.0115` is caught at 35 ms with 4.4 mm (67 ms and
+ * 10.4 mm with the joint-space tests alone); two motors opening 47 ms into the step, 2.9 mm
+ * (10.4).
  * rel is the model's relative uncertainty (a real robot's inertias, torque constant and
  * resistance are known to a few per cent; 0.25 allows a quarter), and s the size of the
  * model's terms reaching each joint, sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|), which such an error scales (an
@@ -99,6 +110,16 @@ typedef struct {
     real_t theta, x, v, dv, uv, ux, t;
 } rrr_dobs_openloop_t;
 
+/* One torque anchor: the three joints' open loop from one tick (readings, motion, velocities and
+ * their uncertainty then), and per leg its torque uncertainty integrated once and twice. */
+typedef struct {
+    real_t theta[RRR_NLEG], x[RRR_NLEG], v[RRR_NLEG], dv[RRR_NLEG], uv[RRR_NLEG], ux[RRR_NLEG], t;
+    int on;
+} rrr_dobs_tanchor_t;
+
+/* Torque anchors at once, started a window / RRR_DOBS_ANCHORS apart while the robot moves. */
+#define RRR_DOBS_ANCHORS 5
+
 typedef struct {
     rrr_dobs_config_t cfg;
     real_t h;          /* the tick [s] */
@@ -122,12 +143,16 @@ typedef struct {
     /* the same from the last tick whose velocity was known at least as well as the open loop
        knows it now (the anchored test) */
     rrr_dobs_openloop_t anchor[RRR_NLEG];
-    /* the torque anchor: the three joints' open loop from one tick (readings, motion, velocities
-       and their uncertainty then), and per leg its torque uncertainty integrated once and twice */
+    /* the torque anchors, staggered (RRR_DOBS_ANCHORS) */
+    rrr_dobs_tanchor_t ta[RRR_DOBS_ANCHORS];
+    /* the velocity fix: the readings over a short window (VFIX_TIME) against the model's motion,
+       the window's start and the model's motion and uncertainty since, and the last fix */
     struct {
-        real_t theta[RRR_NLEG], x[RRR_NLEG], v[RRR_NLEG], dv[RRR_NLEG], uv[RRR_NLEG], ux[RRR_NLEG], t;
-        int on;
-    } ta;
+        real_t theta0[RRR_NLEG], xa[RRR_NLEG], va[RRR_NLEG], ux[RRR_NLEG], uv[RRR_NLEG], t;
+        real_t v[RRR_NLEG], dv[RRR_NLEG]; /* the velocity at the last fix and its uncertainty */
+        int valid;                        /* the window runs (after a start or a gap: from the next tick) */
+        int fresh;                        /* a fix was made at this tick */
+    } vf;
     real_t rpc;                        /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t e2[RRR_NLEG];               /* the readings' second difference, less the model's h^2 a, squared, through
                                           the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */

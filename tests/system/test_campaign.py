@@ -406,12 +406,12 @@ def test_the_issue_30_campaigns_draw_what_they_say(build):
     assert all(1.0 <= _onsets(r)[0] <= 39.0 for r in holds)
 
 
-# Onsets in a motion's first 50 ms: the whole first-ms and multi-motor campaigns measured 2 of
-# 800 and 24 of 720 runs above the bar there with the torque anchor (worst 5.6 mm, PD
-# motor-open:2@0.0135; 10.4 mm, two motors open at 46.6 ms; before it 5 and 26, worst 10.4 and
+# Onsets in a motion's first 50 ms: the whole first-ms and multi-motor campaigns measured 0 of
+# 800 and 4 of 720 runs above the bar there with the staggered torque anchors (worst 3.84 mm,
+# and 5.3 mm, two and three motors open at 12 and 15 ms; before them 5 and 26, worst 10.4 and
 # 11.0 mm), none from 50 ms on. Issue 30's bar for them is still open: until the supervision
 # closes it, the share is held to that measured envelope there, to the bar elsewhere.
-EARLY, EARLY_WORST = 0.05, 11e-3
+EARLY, EARLY_WORST = 0.05, 6e-3
 
 
 @pytest.mark.parametrize("name", ["first-ms.yaml", "multi-motor.yaml", "long-holds.yaml"])
