@@ -262,18 +262,32 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
 /* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
  * integrated (the acceleration and its uncertainty of the tick that ended), and at the window's
  * end the velocity it implies with its uncertainty (vf.fresh), the window starting again. */
-static void velocity_fix(rrr_dobs_t *o, const real_t theta[RRR_NLEG])
+/* Leg j's torque uncertainty over the tick that ended [N m]: rel of its own terms, and d_max
+ * through M_theta's row (Mj), whose absolute sum goes to *mrow. */
+static real_t leg_uncertainty(const rrr_dobs_t *o, const real_t *Mj, int j, real_t *mrow)
+{
+    *mrow = rr_add(rr_add(rr_fabs(Mj[0]), rr_fabs(Mj[1])), rr_fabs(Mj[2]));
+    return rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(*mrow, o->cfg.d_max));
+}
+
+static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG])
 {
     const real_t h = o->h;
     o->vf.fresh = 0;
     if (!o->vf.valid || o->relatch) { /* the window starts at this reading */
         for (int i = 0; i < RRR_NLEG; i++) {
             o->vf.theta0[i] = theta[i];
-            o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
+            o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = o->vf.pux[i] = o->vf.puv[i] = RR(0.0);
         }
         o->vf.t = RR(0.0);
         o->vf.valid = 1;
         return;
+    }
+    for (int j = 0; j < RRR_NLEG; j++) {
+        real_t mrow;
+        const real_t u = leg_uncertainty(o, &d->M[3 * j], j, &mrow);
+        o->vf.pux[j] = rr_add(o->vf.pux[j], rr_mul(h, rr_add(o->vf.puv[j], rr_mul(rr_mul(RR(0.5), h), u))));
+        o->vf.puv[j] = rr_add(o->vf.puv[j], rr_mul(h, u));
     }
     o->vf.t = rr_add(o->vf.t, h);
     for (int i = 0; i < RRR_NLEG; i++) {
@@ -285,11 +299,21 @@ static void velocity_fix(rrr_dobs_t *o, const real_t theta[RRR_NLEG])
     }
     if (o->vf.t < VFIX_TIME)
         return;
+    real_t ra[RRR_NLEG]; /* both readings' noise, the window's start and its end */
+    for (int i = 0; i < RRR_NLEG; i++)
+        ra[i] = rr_mul(RR(2.0), reading_allowance(o, i));
+    /* per leg through M_theta: M (v - v_true) T is the twice-integrated torque error and the
+     * readings' (M hardly changes over the window), and the once-integrated one adds since */
+    for (int j = 0; j < RRR_NLEG; j++) {
+        const real_t *Mj = &d->M[3 * j];
+        const real_t rd = rr_dot3(rr_fabs(Mj[0]), ra[0], rr_fabs(Mj[1]), ra[1], rr_fabs(Mj[2]), ra[2]);
+        o->vf.dp[j] = rr_add(rr_div(rr_add(rd, o->vf.pux[j]), o->vf.t), o->vf.puv[j]);
+        o->vf.pux[j] = o->vf.puv[j] = RR(0.0);
+    }
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t moved = rr_sub(rr_wrap_angle(rr_sub(theta[i], o->vf.theta0[i])), o->vf.xa[i]);
         o->vf.v[i] = rr_add(rr_div(moved, o->vf.t), o->vf.va[i]);
-        o->vf.dv[i] =
-            rr_add(rr_div(rr_add(rr_mul(RR(2.0), reading_allowance(o, i)), o->vf.ux[i]), o->vf.t), o->vf.uv[i]);
+        o->vf.dv[i] = rr_add(rr_div(rr_add(ra[i], o->vf.ux[i]), o->vf.t), o->vf.uv[i]);
         o->vf.theta0[i] = theta[i];
         o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
     }
@@ -297,17 +321,26 @@ static void velocity_fix(rrr_dobs_t *o, const real_t theta[RRR_NLEG])
     o->vf.fresh = 1;
 }
 
-/* A torque anchor starts at this tick: the three readings, and per joint the better known of
- * the observer's velocity (uncertainty dv_obs) and a fix made at this tick. */
-static void torque_anchor_start(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const real_t theta[RRR_NLEG],
-                                const real_t dv_obs[RRR_NLEG])
+/* A torque anchor starts at this tick: the three readings, and the better known of the observer's
+ * velocity (uncertainty dv_obs per joint, |M_theta| dv_obs per leg) and a fix made at this tick
+ * (its per-leg uncertainty dp), judged by the sum over the legs. */
+static void torque_anchor_start(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const rrr_dyn_terms_t *d,
+                                const real_t theta[RRR_NLEG], const real_t dv_obs[RRR_NLEG])
 {
+    real_t dp_obs[RRR_NLEG], sum_obs = RR(0.0), sum_fix = RR(0.0);
+    for (int j = 0; j < RRR_NLEG; j++) {
+        const real_t *Mj = &d->M[3 * j];
+        dp_obs[j] = rr_dot3(rr_fabs(Mj[0]), dv_obs[0], rr_fabs(Mj[1]), dv_obs[1], rr_fabs(Mj[2]), dv_obs[2]);
+        sum_obs = rr_add(sum_obs, dp_obs[j]);
+        sum_fix = rr_add(sum_fix, o->vf.dp[j]);
+    }
+    const int fix = o->vf.fresh && sum_fix < sum_obs;
     for (int i = 0; i < RRR_NLEG; i++) {
-        const int fix = o->vf.fresh && o->vf.dv[i] < dv_obs[i];
         ta->theta[i] = theta[i];
         ta->x[i] = ta->uv[i] = ta->ux[i] = RR(0.0);
         ta->v[i] = fix ? o->vf.v[i] : o->w[i];
         ta->dv[i] = fix ? o->vf.dv[i] : dv_obs[i];
+        ta->dp[i] = fix ? o->vf.dp[i] : dp_obs[i];
     }
     ta->t = RR(0.0);
     ta->on = 1;
@@ -322,25 +355,24 @@ static int torque_anchor_step(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const
 {
     const real_t h = o->h;
     ta->t = rr_add(ta->t, h);
-    real_t dev[RRR_NLEG], slack[RRR_NLEG];
+    real_t dev[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) { /* the model's acceleration over the tick that ended */
         ta->x[i] = rr_add(ta->x[i], rr_mul(h, rr_add(ta->v[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
         ta->v[i] = rr_add(ta->v[i], rr_mul(h, o->a[i]));
         dev[i] = rr_sub(rr_wrap_angle(rr_sub(theta[i], ta->theta[i])), ta->x[i]);
-        slack[i] = rr_add(rr_mul(ta->dv[i], ta->t), reading[i]);
     }
     int bad = 0;
     for (int j = 0; j < RRR_NLEG; j++) {
         const real_t *Mj = &d->M[3 * j];
         const real_t T = rr_dot3(Mj[0], dev[0], Mj[1], dev[1], Mj[2], dev[2]);
-        const real_t mrow = rr_add(rr_add(rr_fabs(Mj[0]), rr_fabs(Mj[1])), rr_fabs(Mj[2]));
-        const real_t allowed_x = rr_dot3(rr_fabs(Mj[0]), slack[0], rr_fabs(Mj[1]), slack[1], rr_fabs(Mj[2]), slack[2]);
-        /* leg j's uncertainty over the tick that ended: rel of its own terms, d_max through M */
-        const real_t u =
-            rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(mrow, o->cfg.d_max));
+        real_t mrow;
+        const real_t u = leg_uncertainty(o, Mj, j, &mrow);
         ta->ux[j] = rr_add(ta->ux[j], rr_mul(h, rr_add(ta->uv[j], rr_mul(rr_mul(RR(0.5), h), u))));
         ta->uv[j] = rr_add(ta->uv[j], rr_mul(h, u));
-        if (!bad && rr_fabs(T) > rr_add(ta->ux[j], allowed_x)) {
+        /* the start velocity's uncertainty over the time since, and both readings' noise */
+        const real_t slack = rr_add(rr_mul(ta->dp[j], ta->t), rr_dot3(rr_fabs(Mj[0]), reading[0], rr_fabs(Mj[1]),
+                                                                      reading[1], rr_fabs(Mj[2]), reading[2]));
+        if (!bad && rr_fabs(T) > rr_add(ta->ux[j], slack)) {
             *joint = j;
             bad = 1;
         }
@@ -356,7 +388,7 @@ static int torque_anchors(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t 
                           const real_t thetadot[RRR_NLEG], int *joint)
 {
     real_t dv_obs[RRR_NLEG], reading[RRR_NLEG];
-    velocity_fix(o, theta);
+    velocity_fix(o, d, theta);
     for (int i = 0; i < RRR_NLEG; i++) {
         dv_obs[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
         reading[i] = rr_mul(RR(2.0), reading_allowance(o, i)); /* both readings' noise */
@@ -370,7 +402,7 @@ static int torque_anchors(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t 
             quiet &= !(dv_obs[i] > ta->dv[i]);
         if (o->relatch || quiet) {
             if (k == 0)
-                torque_anchor_start(o, ta, theta, dv_obs);
+                torque_anchor_start(o, ta, d, theta, dv_obs);
             else
                 ta->on = 0;
         } else if (!ta->on) {
@@ -379,7 +411,7 @@ static int torque_anchors(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t 
                 if (o->ta[q].on && o->ta[q].t < young)
                     young = o->ta[q].t;
             if (o->vf.fresh && !(young < stagger))
-                torque_anchor_start(o, ta, theta, dv_obs);
+                torque_anchor_start(o, ta, d, theta, dv_obs);
         } else if (!(ta->t < TANCHOR_TIME)) {
             ta->on = 0; /* its turn comes again */
         } else {
@@ -410,7 +442,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
         real_t dv[RRR_NLEG]; /* the first torque anchor from the start too, before the terms change */
         for (int i = 0; i < RRR_NLEG; i++)
             dv[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
-        torque_anchor_start(o, &o->ta[0], theta, dv);
+        torque_anchor_start(o, &o->ta[0], d, theta, dv);
         o->anchor_fresh = 0;
         o->started = 1;
         o->settle = SETTLE_TICKS;

@@ -55,10 +55,13 @@
  * allowance has grown since the start. A mid-motion anchor needs the velocity at its start: the
  * observer's is known to dv, about 0.5 rad/s in a fast motion (the sensing's lag under
  * acceleration, the observer's to the terms' change); the velocity fix knows it better, from the
- * readings over the last VFIX_TIME (4 ms) against the model's motion over them:
+ * readings over the last VFIX_TIME (4 ms) against the model's motion over them,
  *     v = (reading - reading then - x_model) / T + v_model,
- *     dv = (2 readings' allowance + the uncertainty integrated twice) / T + once,
- * about 0.1 to 0.2 rad/s, and the anchor takes the better of the two per joint.
+ * whose error, through M_theta per leg, is the leg's own torque uncertainty integrated twice
+ * over T (and both readings' noise through M) divided by T, plus once: dp_j, in the torque
+ * space where the anchor judges it (in joint space the coupling of the other legs' terms would
+ * widen it again, about 0.2 to 0.3 rad/s against 0.1 through the leg's own). The anchor takes the
+ * fix or the observer, whichever is known better summed over the legs.
  * `--scenario pd --inject motor-open:2@0.0115` is caught at 35 ms with 4.4 mm (67 ms and
  * 10.4 mm with the joint-space tests alone); two motors opening 47 ms into the step, 2.9 mm
  * (10.4).
@@ -114,6 +117,7 @@ typedef struct {
  * their uncertainty then), and per leg its torque uncertainty integrated once and twice. */
 typedef struct {
     real_t theta[RRR_NLEG], x[RRR_NLEG], v[RRR_NLEG], dv[RRR_NLEG], uv[RRR_NLEG], ux[RRR_NLEG], t;
+    real_t dp[RRR_NLEG]; /* the start velocity's uncertainty per leg, through M_theta [N m s] */
     int on;
 } rrr_dobs_tanchor_t;
 
@@ -149,9 +153,11 @@ typedef struct {
        the window's start and the model's motion and uncertainty since, and the last fix */
     struct {
         real_t theta0[RRR_NLEG], xa[RRR_NLEG], va[RRR_NLEG], ux[RRR_NLEG], uv[RRR_NLEG], t;
-        real_t v[RRR_NLEG], dv[RRR_NLEG]; /* the velocity at the last fix and its uncertainty */
-        int valid;                        /* the window runs (after a start or a gap: from the next tick) */
-        int fresh;                        /* a fix was made at this tick */
+        real_t pux[RRR_NLEG], puv[RRR_NLEG]; /* per leg: its torque uncertainty integrated twice, once */
+        real_t v[RRR_NLEG], dv[RRR_NLEG];    /* the velocity at the last fix and its uncertainty */
+        real_t dp[RRR_NLEG];                 /* and that uncertainty per leg through M_theta [N m s] */
+        int valid;                           /* the window runs (after a start or a gap: from the next tick) */
+        int fresh;                           /* a fix was made at this tick */
     } vf;
     real_t rpc;                        /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t e2[RRR_NLEG];               /* the readings' second difference, less the model's h^2 a, squared, through

@@ -406,12 +406,10 @@ def test_the_issue_30_campaigns_draw_what_they_say(build):
     assert all(1.0 <= _onsets(r)[0] <= 39.0 for r in holds)
 
 
-# Onsets in a motion's first 50 ms: the whole first-ms and multi-motor campaigns measured 0 of
-# 800 and 4 of 720 runs above the bar there with the staggered torque anchors (worst 3.84 mm,
-# and 5.3 mm, two and three motors open at 12 and 15 ms; before them 5 and 26, worst 10.4 and
-# 11.0 mm), none from 50 ms on. Issue 30's bar for them is still open: until the supervision
-# closes it, the share is held to that measured envelope there, to the bar elsewhere.
-EARLY, EARLY_WORST = 0.05, 6e-3
+# Onsets in a motion's first 50 ms: before the staggered torque anchors the whole first-ms and
+# multi-motor campaigns measured 5 of 800 and 26 of 720 runs above the bar there (worst 10.4 and
+# 11.0 mm); with them none (worst 3.29 and 4.50 mm), so the bar holds there too.
+EARLY, EARLY_WORST = 0.05, BAR
 
 
 @pytest.mark.parametrize("name", ["first-ms.yaml", "multi-motor.yaml", "long-holds.yaml"])
