@@ -32,7 +32,7 @@ static const char *USAGE =
     "                          (0.05,0.1,2.5133: a 2.5 s period, harmonics 1 to 9)\n"
     "  --kp V[,V,V] --ki V[,V,V] --kd V[,V,V]   gains, Kp Ki Kd as rrr-cmd gains takes them\n"
     "                          (pd: Kp 950, Kd 120; pid: Kp 2850, Ki 100, Kd 250)\n"
-    "  --tick-hz HZ            control rate, 500..20000 (default 1000)\n"
+    "  --tick-hz HZ            control rate, 500..20000 (4000 in the fixed-point build; default 1000)\n"
     "  --K V[,V x6]            estimator gain K (default 100)\n"
     "  --estimator euler|newton|off   discretisation of (23) (default euler; off = y frozen)\n"
     "  --est-init-error B1,B2,B3,X,Y,PHI   yhat(0) - y(0) (default 0.02,-0.02,0.02,0.005,-0.005,0.02)\n"
@@ -412,8 +412,11 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     case O_KP:
     case O_KD:
     case O_KI: return set_gains(c, id, opt, val);
-    case O_TICK_HZ:
-        if (cli_number(opt, val, 500, 20000, "a control rate [Hz]", &v[0]))
+    case O_TICK_HZ: /* the build's highest rate: 20 kHz, 4 kHz in fixed point (runtime.h) */
+        if (cli_number(opt, val, 500, rr_to_double(RRR_TICK_HZ_MAX),
+                       RRR_TICK_HZ_MAX < RR(20000.0) ? "a control rate [Hz] (this fixed-point build's highest: 4000)"
+                                                     : "a control rate [Hz]",
+                       &v[0]))
             return 2;
         c->rt.tick_hz = rr_from_double(v[0]);
         return 0;
