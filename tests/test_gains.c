@@ -18,9 +18,9 @@ static double uni(void)
 
 /* spectral radius of the n x n matrix A (row-major) by ||A^k||^(1/k), k = 2^30 (the constant in
  * ||A^k|| ~ C rho^k then moves the estimate by log(C) / k, far below the 1e-3 kept from 1) */
-static double spectral_radius(const double *A, int n)
+static double spectral_radius(const double *A, int n) /* n <= 5 */
 {
-    double P[9], Q[9], log_scale = 0;
+    double P[25], Q[25], log_scale = 0;
     memcpy(P, A, sizeof(double) * (size_t)(n * n));
     for (int s = 0; s < 30; s++) { /* P <- P^2, renormalised */
         for (int i = 0; i < n; i++)
@@ -172,29 +172,6 @@ static void test_pd_lag_bound(void **st)
 }
 
 /* spectral radius of a 4 x 4 matrix by ||A^k||^(1/k), k = 2^30, as spectral_radius does */
-static double spectral_radius_n(const double *A, int n) /* n <= 5 */
-{
-    double P[25], Q[25], log_scale = 0;
-    memcpy(P, A, sizeof(double) * (size_t)(n * n));
-    for (int s = 0; s < 30; s++) {
-        double norm = 0;
-        for (int i = 0; i < n; i++)
-            for (int j = 0; j < n; j++) {
-                double v = 0;
-                for (int k = 0; k < n; k++)
-                    v += P[i * n + k] * P[k * n + j];
-                Q[i * n + j] = v;
-                norm = fmax(norm, fabs(v));
-            }
-        if (norm == 0)
-            return 0;
-        for (int k = 0; k < n * n; k++)
-            P[k] = Q[k] / norm;
-        log_scale = 2 * log_scale + log(norm);
-    }
-    return exp(log_scale / 1073741824.0);
-}
-
 /* The PID's joint loop with the tracked velocity (the sampled unit double integrator, the
  * sensing's tracking loop at wb, v = -Kp e - Kd w^ - Ki z), in (e, h e', th^, h w^, z / h): its
  * transition; Ki = 0 leaves z out (the PD's loop, and the integral's pole at 1). */
@@ -215,7 +192,7 @@ static double radius_pid_velocity(double Kp, double Kd, double Ki, double h, dou
         if (n == 5)
             A[4 * n + j] = (z + h * e) / h;
     }
-    return spectral_radius_n(A, n);
+    return spectral_radius(A, n);
 }
 
 /* rrr_pid_check_velocity_loop's verdict is the loop's: stable (spectral radius below 1) or not,

@@ -164,18 +164,24 @@ static real_t reading_allowance(const rrr_dobs_t *o, int i)
                   rr_div(rr_sqrt(rr_mul(RR(6.0), o->e2[i])), NOISE_UNIT));
 }
 
+/* One tick of h with the acceleration a held: x += h (v + h/2 a), v += h a (the motion's open
+ * loops and their uncertainties, integrated once and twice alike). */
+static inline void held_step(real_t *x, real_t *v, real_t h, real_t a)
+{
+    *x = rr_add(*x, rr_mul(h, rr_add(*v, rr_mul(rr_mul(RR(0.5), h), a))));
+    *v = rr_add(*v, rr_mul(h, a));
+}
+
 /* One tick on; 1 when the reading is further from the open loop than the model allows: u the
  * tick's uncertainty, acc the model's acceleration over the tick that ended (what it misses is
  * within u), reading the reading's allowance. */
 RRR_NOINLINE static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t theta, real_t acc, real_t u,
                                       real_t reading)
 {
-    s->x = rr_add(s->x, rr_mul(h, rr_add(s->v, rr_mul(rr_mul(RR(0.5), h), acc))));
-    s->v = rr_add(s->v, rr_mul(h, acc));
+    held_step(&s->x, &s->v, h, acc);
     s->t = rr_add(s->t, h);
     /* the uncertainty integrated twice: u held over the tick, like the acceleration */
-    s->ux = rr_add(s->ux, rr_mul(h, rr_add(s->uv, rr_mul(rr_mul(RR(0.5), h), u))));
-    s->uv = rr_add(s->uv, rr_mul(h, u));
+    held_step(&s->ux, &s->uv, h, u);
     const real_t dev = rr_fabs(rr_sub(rr_wrap_angle(rr_sub(theta, s->theta)), s->x));
     const real_t allowed = rr_add(rr_add(s->ux, rr_mul(s->dv, s->t)), reading);
     return dev > allowed;
@@ -259,9 +265,6 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     RR(0.004) /* [s] the velocity fix's window: the readings' allowance over it and
                                   the acceleration's uncertainty over it, both small */
 
-/* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
- * integrated (the acceleration and its uncertainty of the tick that ended), and at the window's
- * end the velocity it implies with its uncertainty (vf.fresh), the window starting again. */
 /* Leg j's torque uncertainty over the tick that ended [N m]: rel of its own terms, and d_max
  * through M_theta's row (Mj), whose absolute sum goes to *mrow. */
 static real_t leg_uncertainty(const rrr_dobs_t *o, const real_t *Mj, int j, real_t *mrow)
@@ -270,7 +273,12 @@ static real_t leg_uncertainty(const rrr_dobs_t *o, const real_t *Mj, int j, real
     return rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(*mrow, o->cfg.d_max));
 }
 
-static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG])
+/* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
+ * integrated (the acceleration and its uncertainty of the tick that ended), and at the window's
+ * end the velocity it implies with its uncertainty (vf.fresh), the window starting again. ra is
+ * both readings' noise per joint (the window's start and its end). */
+static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
+                         const real_t ra[RRR_NLEG])
 {
     const real_t h = o->h;
     o->vf.fresh = 0;
@@ -286,22 +294,16 @@ static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t t
     for (int j = 0; j < RRR_NLEG; j++) {
         real_t mrow;
         const real_t u = leg_uncertainty(o, &d->M[3 * j], j, &mrow);
-        o->vf.pux[j] = rr_add(o->vf.pux[j], rr_mul(h, rr_add(o->vf.puv[j], rr_mul(rr_mul(RR(0.5), h), u))));
-        o->vf.puv[j] = rr_add(o->vf.puv[j], rr_mul(h, u));
+        held_step(&o->vf.pux[j], &o->vf.puv[j], h, u);
     }
     o->vf.t = rr_add(o->vf.t, h);
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max);
-        o->vf.xa[i] = rr_add(o->vf.xa[i], rr_mul(h, rr_add(o->vf.va[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
-        o->vf.va[i] = rr_add(o->vf.va[i], rr_mul(h, o->a[i]));
-        o->vf.ux[i] = rr_add(o->vf.ux[i], rr_mul(h, rr_add(o->vf.uv[i], rr_mul(rr_mul(RR(0.5), h), u))));
-        o->vf.uv[i] = rr_add(o->vf.uv[i], rr_mul(h, u));
+        held_step(&o->vf.xa[i], &o->vf.va[i], h, o->a[i]);
+        held_step(&o->vf.ux[i], &o->vf.uv[i], h, u);
     }
     if (o->vf.t < VFIX_TIME)
         return;
-    real_t ra[RRR_NLEG]; /* both readings' noise, the window's start and its end */
-    for (int i = 0; i < RRR_NLEG; i++)
-        ra[i] = rr_mul(RR(2.0), reading_allowance(o, i));
     /* per leg through M_theta: M (v - v_true) T is the twice-integrated torque error and the
      * readings' (M hardly changes over the window), and the once-integrated one adds since */
     for (int j = 0; j < RRR_NLEG; j++) {
@@ -357,8 +359,7 @@ static int torque_anchor_step(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const
     ta->t = rr_add(ta->t, h);
     real_t dev[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) { /* the model's acceleration over the tick that ended */
-        ta->x[i] = rr_add(ta->x[i], rr_mul(h, rr_add(ta->v[i], rr_mul(rr_mul(RR(0.5), h), o->a[i]))));
-        ta->v[i] = rr_add(ta->v[i], rr_mul(h, o->a[i]));
+        held_step(&ta->x[i], &ta->v[i], h, o->a[i]);
         dev[i] = rr_sub(rr_wrap_angle(rr_sub(theta[i], ta->theta[i])), ta->x[i]);
     }
     int bad = 0;
@@ -367,8 +368,7 @@ static int torque_anchor_step(const rrr_dobs_t *o, rrr_dobs_tanchor_t *ta, const
         const real_t T = rr_dot3(Mj[0], dev[0], Mj[1], dev[1], Mj[2], dev[2]);
         real_t mrow;
         const real_t u = leg_uncertainty(o, Mj, j, &mrow);
-        ta->ux[j] = rr_add(ta->ux[j], rr_mul(h, rr_add(ta->uv[j], rr_mul(rr_mul(RR(0.5), h), u))));
-        ta->uv[j] = rr_add(ta->uv[j], rr_mul(h, u));
+        held_step(&ta->ux[j], &ta->uv[j], h, u);
         /* the start velocity's uncertainty over the time since, and both readings' noise */
         const real_t slack = rr_add(rr_mul(ta->dp[j], ta->t), rr_dot3(rr_fabs(Mj[0]), reading[0], rr_fabs(Mj[1]),
                                                                       reading[1], rr_fabs(Mj[2]), reading[2]));
@@ -388,11 +388,11 @@ static int torque_anchors(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t 
                           const real_t thetadot[RRR_NLEG], int *joint)
 {
     real_t dv_obs[RRR_NLEG], reading[RRR_NLEG];
-    velocity_fix(o, d, theta);
     for (int i = 0; i < RRR_NLEG; i++) {
         dv_obs[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
         reading[i] = rr_mul(RR(2.0), reading_allowance(o, i)); /* both readings' noise */
     }
+    velocity_fix(o, d, theta, reading);
     const real_t stagger = rr_div(TANCHOR_TIME, rr_from_int(RRR_DOBS_ANCHORS));
     int bad = 0;
     for (int k = 0; k < RRR_DOBS_ANCHORS; k++) {
