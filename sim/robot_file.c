@@ -18,7 +18,7 @@
  * text of YAML's printable characters; one YAML document, nested at most MAX_DEPTH deep, without
  * anchors, aliases, tags or merge keys; every scalar is text (no YAML 1.1 typing: 0_978, 0x10,
  * yes are what they read), a number is decimal notation within its key's range; keys are unique,
- * every required key present, an optional section (none yet) checked like the rest when present,
+ * every required key present, an optional section (referencing, wiring) checked like the rest when present,
  * and any other key refused. */
 #define MAX_DEPTH 8
 
@@ -262,13 +262,117 @@ static int name_ok(const yaml_node_t *n)
     return 1;
 }
 
+/* encoder.counts_per_motor_rev (optional): a whole number of counts per motor turn, the index's
+ * period, with counts_per_rev = counts_per_motor_rev x each leg's gear_ratio. */
+static int motor_counts(ctx_t *c, yaml_node_t *e, robot_desc_t *d)
+{
+    yaml_node_t *n = get(c, e, "counts_per_motor_rev");
+    d->counts_per_motor_rev = 0;
+    if (!n)
+        return 0;
+    double v;
+    if (number(c, n, "encoder.counts_per_motor_rev", &R_ANY, &v))
+        return -1;
+    if (v != floor(v) || v < 4 || v > d->counts_per_rev)
+        return fail(c, "encoder.counts_per_motor_rev", "must be a whole number of counts from 4 to counts_per_rev, got %s",
+                    (const char *)n->data.scalar.value);
+    for (int i = 0; i < 3; i++)
+        if (fabs(v * d->r[i] - d->counts_per_rev) > 1e-9 * d->counts_per_rev) {
+            char why[160];
+            snprintf(why, sizeof why,
+                     "times drive[%d].gear_ratio %g must be counts_per_rev %ld (the encoder on the motor), got %%s", i,
+                     d->r[i], (long)d->counts_per_rev);
+            return fail(c, "encoder.counts_per_motor_rev", why, (const char *)n->data.scalar.value);
+        }
+    d->counts_per_motor_rev = (int32_t)v;
+    return 0;
+}
+
+/* wiring (optional): motor_sign and encoder_sign, three of +1 or -1 each. */
+static int wiring(ctx_t *c, yaml_node_t *w, robot_desc_t *d)
+{
+    for (int i = 0; i < 3; i++)
+        d->motor_sign[i] = d->encoder_sign[i] = 1;
+    if (!w)
+        return 0;
+    static const char *const keys[] = {"motor_sign", "encoder_sign", NULL};
+    if (keys_exactly(c, w, "wiring", keys))
+        return -1;
+    int *const out[] = {d->motor_sign, d->encoder_sign};
+    for (int k = 0; k < 2; k++) {
+        char path[32];
+        double v[3];
+        snprintf(path, sizeof path, "wiring.%s", keys[k]);
+        if (numbers(c, get(c, w, keys[k]), path, 3, &R_ANY, v))
+            return -1;
+        for (int i = 0; i < 3; i++) {
+            if (v[i] != 1 && v[i] != -1) {
+                char sub[48], got[32];
+                snprintf(sub, sizeof sub, "%s[%d]", path, i);
+                snprintf(got, sizeof got, "%g", v[i]);
+                return fail(c, sub, "must be 1 or -1, got %s", got);
+            }
+            out[k][i] = (int)v[i];
+        }
+    }
+    return 0;
+}
+
+/* The index's least distance from the min stop, in motor turns: closer, a stop found a little
+ * off would put the reference one turn away (robots/README.md, referencing). */
+#define INDEX_MARGIN 0.1
+
+/* referencing (optional): stops [[min, max] x 3] and index_angle [3] [rad], with
+ * encoder.counts_per_motor_rev; the index within (INDEX_MARGIN, 1 - INDEX_MARGIN) of a motor turn
+ * past the min stop. */
+static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
+{
+    d->referenced = 0;
+    if (!r)
+        return 0;
+    static const char *const keys[] = {"stops", "index_angle", NULL};
+    if (keys_exactly(c, r, "referencing", keys))
+        return -1;
+    if (!d->counts_per_motor_rev)
+        return fail(c, "referencing", "%s",
+                    "needs encoder.counts_per_motor_rev (the index comes once per motor turn)");
+    yaml_node_t *s = get(c, r, "stops");
+    if (s->type != YAML_SEQUENCE_NODE || s->data.sequence.items.top - s->data.sequence.items.start != 3)
+        return fail(c, "referencing.stops", "%s", "must be a list of three [min, max]");
+    for (int i = 0; i < 3; i++) {
+        char path[48];
+        snprintf(path, sizeof path, "referencing.stops[%d]", i);
+        if (numbers(c, node(c, s->data.sequence.items.start[i]), path, 2, &R_ANGLE, d->stop[i]))
+            return -1;
+        if (!(d->stop[i][1] - d->stop[i][0] > 2 * M_PI / d->r[i]))
+            return fail(c, path, "%s", "max must be more than one motor turn (2 pi / gear_ratio) above min");
+    }
+    if (numbers(c, get(c, r, "index_angle"), "referencing.index_angle", 3, &R_ANGLE, d->index_angle))
+        return -1;
+    for (int i = 0; i < 3; i++) {
+        const double turn = 2 * M_PI / d->r[i], past = (d->index_angle[i] - d->stop[i][0]) / turn;
+        if (!(past >= INDEX_MARGIN && past <= 1 - INDEX_MARGIN)) {
+            char path[48], why[200];
+            snprintf(path, sizeof path, "referencing.index_angle[%d]", i);
+            snprintf(why, sizeof why,
+                     "must lie %g to %g of a motor turn (%.4g rad) past the min stop %g, got %%s (%.3g of a turn)",
+                     INDEX_MARGIN, 1 - INDEX_MARGIN, turn, d->stop[i][0], past);
+            char got[32];
+            snprintf(got, sizeof got, "%g", d->index_angle[i]);
+            return fail(c, path, why, got);
+        }
+    }
+    d->referenced = 1;
+    return 0;
+}
+
 static int parse(ctx_t *c, robot_desc_t *d)
 {
     static const char *const top[] = {"name",     "base",    "platform", "link1",  "link2", "drive",
                                       "friction", "gravity", "encoder",  "supply", NULL};
-    /* optional top-level sections: none yet (a later one is added here, in robot.py's OPTIONAL,
-     * in robots/README.md and in the corpus, with and without it) */
-    static const char *const optional[] = {NULL};
+    /* optional top-level sections (each also in robot.py's OPTIONAL, in robots/README.md and in
+     * the corpus, with and without it) */
+    static const char *const optional[] = {"referencing", "wiring", NULL};
     static const char *const plat[] = {"radius", "joint_angles", "mass", "inertia", NULL};
     static const char *const link[] = {"length", "mass", "inertia", NULL};
     static const range_t *const link_r[] = {&R_LENGTH, &R_MASS, &R_INERTIA};
@@ -277,6 +381,7 @@ static int parse(ctx_t *c, robot_desc_t *d)
     static const range_t *const drive_r[] = {&R_RATIO, &R_ROTOR, &R_CONSTANT, &R_CONSTANT, &R_OHM};
     static const char *const fric[] = {"viscous", NULL};
     static const char *const enc[] = {"counts_per_rev", NULL};
+    static const char *const enc_opt[] = {"counts_per_motor_rev", NULL};
     yaml_node_t *root = yaml_document_get_root_node(c->doc);
     if (!root)
         return fail(c, "(file)", "%s", "is empty");
@@ -312,7 +417,8 @@ static int parse(ctx_t *c, robot_desc_t *d)
     double cpr;
     if (keys_exactly(c, f, "friction", fric) ||
         number(c, get(c, f, "viscous"), "friction.viscous", &R_FRICTION, &d->friction) ||
-        number(c, get(c, root, "gravity"), "gravity", &R_GRAVITY, &d->gravity) || keys_exactly(c, e, "encoder", enc))
+        number(c, get(c, root, "gravity"), "gravity", &R_GRAVITY, &d->gravity) ||
+        keys_of(c, e, "encoder", enc, enc_opt))
         return -1;
     yaml_node_t *cn = get(c, e, "counts_per_rev");
     if (number(c, cn, "encoder.counts_per_rev", &R_ANY, &cpr))
@@ -321,7 +427,8 @@ static int parse(ctx_t *c, robot_desc_t *d)
         return fail(c, "encoder.counts_per_rev", "must be a whole number of counts in [4, 2^31), got %s",
                     (const char *)cn->data.scalar.value);
     d->counts_per_rev = (int32_t)cpr;
-    if (number(c, get(c, root, "supply"), "supply", &R_SUPPLY, &d->supply))
+    if (number(c, get(c, root, "supply"), "supply", &R_SUPPLY, &d->supply) || motor_counts(c, e, d) ||
+        wiring(c, get(c, root, "wiring"), d) || referencing(c, get(c, root, "referencing"), d))
         return -1;
     if (!assembles(d))
         return fail(c, "base, platform, link1, link2", "%s",
@@ -550,6 +657,8 @@ void robot_paper(robot_desc_t *d)
     }
     d->counts_per_rev = 100000;
     d->supply = 48.0;
+    for (int i = 0; i < 3; i++)
+        d->motor_sign[i] = d->encoder_sign[i] = 1;
 }
 
 void robot_to_model(const robot_desc_t *d, rrr_model_t *m)

@@ -33,6 +33,13 @@ typedef struct {
     double friction;                         /* viscous, on the revolute joints [N m s/rad] */
     double gravity;                          /* along -y of the robot plane [m/s^2] */
     int32_t counts_per_rev;                  /* encoder counts per joint revolution */
+    int32_t counts_per_motor_rev;            /* encoder.counts_per_motor_rev: counts per motor turn, the
+                                                index's period (0: not given) */
+    int referenced;                          /* 1: the file has a referencing section */
+    double stop[3][2];                       /* referencing.stops: each joint's [min, max] [rad] */
+    double index_angle[3];                   /* referencing.index_angle: the joint angle of the index edge
+                                                that follows the min stop [rad] */
+    int motor_sign[3], encoder_sign[3];      /* wiring: +1 or -1 each (default +1) */
     double supply;                           /* [V] */
     char path[256];                          /* the file it came from */
     uint32_t hash;                           /* FNV-1a of its bytes */
