@@ -251,6 +251,39 @@ static int assembles(const robot_desc_t *d)
     return 0;
 }
 
+/* The joints at their home stops assemble in the working mode: forward kinematics from guesses
+ * across the base (each guess's passive angles from its inverse kinematics) converges there. */
+static int home_corner_assembles(const robot_desc_t *d, double pose[3])
+{
+    rrr_model_t m;
+    robot_to_model(d, &m);
+    real_t th[3];
+    for (int i = 0; i < 3; i++)
+        th[i] = rr_from_double(d->stop[i][d->home[i]]);
+    const double cx = (d->base[0][0] + d->base[1][0] + d->base[2][0]) / 3;
+    const double cy = (d->base[0][1] + d->base[1][1] + d->base[2][1]) / 3;
+    double span = 0;
+    for (int i = 0; i < 3; i++)
+        span = fmax(span, hypot(d->base[i][0] - cx, d->base[i][1] - cy));
+    for (int ring = 0; ring <= 6; ring++)
+        for (int k = 0; k < (ring ? 12 : 1); k++)
+            for (int p = -3; p <= 3; p++) {
+                const double a = 2 * M_PI * k / 12, rad = span * ring / 12;
+                const real_t x[3] = {rr_from_double(cx + rad * cos(a)), rr_from_double(cy + rad * sin(a)),
+                                     rr_from_double(0.15 * p)};
+                rrr_ik_t ik;
+                if (rrr_kin_ik(&m, x, NULL, NULL, &ik) != RRR_OK)
+                    continue;
+                real_t y[RRR_NY] = {ik.beta[0], ik.beta[1], ik.beta[2], x[0], x[1], x[2]};
+                if (rrr_kin_fk(&m, th, y, RR(1e-5), 50) == RRR_OK) {
+                    for (int i = 0; i < 3; i++)
+                        pose[i] = rr_to_double(y[3 + i]);
+                    return 1;
+                }
+            }
+    return 0;
+}
+
 /* The name: 1 to 63 characters of printable ASCII (it travels in the run information and logs). */
 static int name_ok(const yaml_node_t *n)
 {
@@ -274,7 +307,8 @@ static int motor_counts(ctx_t *c, yaml_node_t *e, robot_desc_t *d)
     if (number(c, n, "encoder.counts_per_motor_rev", &R_ANY, &v))
         return -1;
     if (v != floor(v) || v < 4 || v > d->counts_per_rev)
-        return fail(c, "encoder.counts_per_motor_rev", "must be a whole number of counts from 4 to counts_per_rev, got %s",
+        return fail(c, "encoder.counts_per_motor_rev",
+                    "must be a whole number of counts from 4 to counts_per_rev, got %s",
                     (const char *)n->data.scalar.value);
     for (int i = 0; i < 3; i++)
         if (fabs(v * d->r[i] - d->counts_per_rev) > 1e-9 * d->counts_per_rev) {
@@ -318,24 +352,40 @@ static int wiring(ctx_t *c, yaml_node_t *w, robot_desc_t *d)
     return 0;
 }
 
-/* The index's least distance from the min stop, in motor turns: closer, a stop found a little
+/* The index's least distance from the home stop, in motor turns: closer, a stop found a little
  * off would put the reference one turn away (robots/README.md, referencing). */
 #define INDEX_MARGIN 0.1
 
-/* referencing (optional): stops [[min, max] x 3] and index_angle [3] [rad], with
- * encoder.counts_per_motor_rev; the index within (INDEX_MARGIN, 1 - INDEX_MARGIN) of a motor turn
- * past the min stop. */
+/* referencing.home: which stop each joint homes against, "min" or "max" (0 or 1 in d->home). */
+static int home_sides(ctx_t *c, yaml_node_t *n, robot_desc_t *d)
+{
+    if (!n || n->type != YAML_SEQUENCE_NODE || n->data.sequence.items.top - n->data.sequence.items.start != 3)
+        return fail(c, "referencing.home", "%s", "must be a list of three of min or max");
+    for (int i = 0; i < 3; i++) {
+        yaml_node_t *v = node(c, n->data.sequence.items.start[i]);
+        const char *t = v && v->type == YAML_SCALAR_NODE ? (const char *)v->data.scalar.value : NULL;
+        char path[48];
+        snprintf(path, sizeof path, "referencing.home[%d]", i);
+        if (!t || (strcmp(t, "min") != 0 && strcmp(t, "max") != 0))
+            return fail(c, path, "must be min or max, got %s", t ? t : "(not a word)");
+        d->home[i] = strcmp(t, "max") == 0;
+    }
+    return 0;
+}
+
+/* referencing (optional): stops [[min, max] x 3] and index_angle [3] [rad], home [3] (min or max),
+ * with encoder.counts_per_motor_rev; each index within (INDEX_MARGIN, 1 - INDEX_MARGIN) of a motor
+ * turn away from its home stop, into the joint's range. */
 static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
 {
     d->referenced = 0;
     if (!r)
         return 0;
-    static const char *const keys[] = {"stops", "index_angle", NULL};
+    static const char *const keys[] = {"stops", "home", "index_angle", NULL};
     if (keys_exactly(c, r, "referencing", keys))
         return -1;
     if (!d->counts_per_motor_rev)
-        return fail(c, "referencing", "%s",
-                    "needs encoder.counts_per_motor_rev (the index comes once per motor turn)");
+        return fail(c, "referencing", "%s", "needs encoder.counts_per_motor_rev (the index comes once per motor turn)");
     yaml_node_t *s = get(c, r, "stops");
     if (s->type != YAML_SEQUENCE_NODE || s->data.sequence.items.top - s->data.sequence.items.start != 3)
         return fail(c, "referencing.stops", "%s", "must be a list of three [min, max]");
@@ -347,21 +397,34 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
         if (!(d->stop[i][1] - d->stop[i][0] > 2 * M_PI / d->r[i]))
             return fail(c, path, "%s", "max must be more than one motor turn (2 pi / gear_ratio) above min");
     }
-    if (numbers(c, get(c, r, "index_angle"), "referencing.index_angle", 3, &R_ANGLE, d->index_angle))
+    if (home_sides(c, get(c, r, "home"), d) ||
+        numbers(c, get(c, r, "index_angle"), "referencing.index_angle", 3, &R_ANGLE, d->index_angle))
         return -1;
     for (int i = 0; i < 3; i++) {
-        const double turn = 2 * M_PI / d->r[i], past = (d->index_angle[i] - d->stop[i][0]) / turn;
+        const double turn = 2 * M_PI / d->r[i];
+        const double past =
+            d->home[i] ? (d->stop[i][1] - d->index_angle[i]) / turn : (d->index_angle[i] - d->stop[i][0]) / turn;
         if (!(past >= INDEX_MARGIN && past <= 1 - INDEX_MARGIN)) {
-            char path[48], why[200];
+            char path[48], why[200], got[32];
             snprintf(path, sizeof path, "referencing.index_angle[%d]", i);
-            snprintf(why, sizeof why,
-                     "must lie %g to %g of a motor turn (%.4g rad) past the min stop %g, got %%s (%.3g of a turn)",
-                     INDEX_MARGIN, 1 - INDEX_MARGIN, turn, d->stop[i][0], past);
-            char got[32];
+            snprintf(
+                why, sizeof why,
+                "must lie %g to %g of a motor turn (%.4g rad) from the %s stop %g into the range, got %%s (%.3g of "
+                "a turn)",
+                INDEX_MARGIN, 1 - INDEX_MARGIN, turn, d->home[i] ? "max" : "min", d->stop[i][d->home[i]], past);
             snprintf(got, sizeof got, "%g", d->index_angle[i]);
             return fail(c, path, why, got);
         }
     }
+    double pose[3];
+    if (!home_corner_assembles(d, pose)) {
+        char why[160];
+        snprintf(why, sizeof why, "the home corner (%g, %g, %g) rad does not assemble in the working mode",
+                 d->stop[0][d->home[0]], d->stop[1][d->home[1]], d->stop[2][d->home[2]]);
+        return fail(c, "referencing.stops, referencing.home", "%s", why);
+    }
+    for (int i = 0; i < 3; i++)
+        d->home_pose[i] = pose[i];
     d->referenced = 1;
     return 0;
 }

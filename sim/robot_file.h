@@ -37,8 +37,10 @@ typedef struct {
                                                 index's period (0: not given) */
     int referenced;                          /* 1: the file has a referencing section */
     double stop[3][2];                       /* referencing.stops: each joint's [min, max] [rad] */
-    double index_angle[3];                   /* referencing.index_angle: the joint angle of the index edge
-                                                that follows the min stop [rad] */
+    int home[3];                             /* referencing.home: the stop each joint homes against (0 min, 1 max) */
+    double home_pose[3];                     /* the pose of the home corner (x, y, phi) [m, m, rad] */
+    double index_angle[3];                   /* referencing.index_angle: the joint angle of the first index edge
+                                                met travelling away from the home stop [rad] */
     int motor_sign[3], encoder_sign[3];      /* wiring: +1 or -1 each (default +1) */
     double supply;                           /* [V] */
     char path[256];                          /* the file it came from */

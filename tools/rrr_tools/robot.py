@@ -16,9 +16,10 @@ import yaml
 from .cli import UserError, atomic_output
 
 TOP = ("name", "base", "platform", "link1", "link2", "drive", "friction", "gravity", "encoder", "supply")
-# Optional top-level sections: none yet. A later one goes here (name -> its check and default),
-# in sim/robot_file.c's optional[], robots/README.md and the corpus; any other key is refused.
-OPTIONAL = {}
+# Optional top-level sections (each also in sim/robot_file.c's optional[], robots/README.md and the
+# corpus, with and without it); any other key is refused.
+OPTIONAL = ("referencing", "wiring")
+INDEX_MARGIN = 0.1  # sim/robot_file.c: the index's least distance from the home stop [motor turns]
 PLATFORM = ("radius", "joint_angles", "mass", "inertia")
 LINK = ("length", "mass", "inertia")
 DRIVE = ("gear_ratio", "rotor_inertia", "torque_constant", "back_emf_constant", "resistance")
@@ -152,7 +153,7 @@ def check(d, src="(robot)"):
     _keys(src, d["friction"], "friction", ("viscous",))
     out["friction"] = {"viscous": _number(src, d["friction"]["viscous"], "friction.viscous", FRICTION)}
     out["gravity"] = _number(src, d["gravity"], "gravity", GRAVITY)
-    _keys(src, d["encoder"], "encoder", ("counts_per_rev",))
+    _keys(src, d["encoder"], "encoder", ("counts_per_rev",), ("counts_per_motor_rev",))
     v = d["encoder"]["counts_per_rev"]
     cpr = _number(src, v, "encoder.counts_per_rev", ANY)
     if not (math.isfinite(cpr) and cpr == math.floor(cpr) and 4 <= cpr <= 2 ** 31 - 1):
@@ -160,7 +161,78 @@ def check(d, src="(robot)"):
                                              f"{v if isinstance(v, str) else repr(v)}")
     out["encoder"] = {"counts_per_rev": int(cpr)}
     out["supply"] = _number(src, d["supply"], "supply", SUPPLY)
+    _motor_counts(src, d["encoder"], out)
+    if "wiring" in d:
+        _wiring(src, d["wiring"], out)
+    if "referencing" in d:
+        _referencing(src, d["referencing"], out)
     return out
+
+
+def _motor_counts(src, e, out):
+    """encoder.counts_per_motor_rev (optional): whole counts per motor turn, the index's period;
+    times each leg's gear ratio it is counts_per_rev (the encoder on the motor)."""
+    if "counts_per_motor_rev" not in e:
+        return
+    v = e["counts_per_motor_rev"]
+    path, cpr = "encoder.counts_per_motor_rev", out["encoder"]["counts_per_rev"]
+    x = _number(src, v, path, ANY)
+    text = v if isinstance(v, str) else repr(v)
+    if not (math.isfinite(x) and x == math.floor(x) and 4 <= x <= cpr):
+        _fail(src, path, f"must be a whole number of counts from 4 to counts_per_rev, got {text}")
+    for i in range(3):
+        r = out["drive"][i]["gear_ratio"]
+        if abs(x * r - cpr) > 1e-9 * cpr:
+            _fail(src, path, f"times drive[{i}].gear_ratio {_g(r)} must be counts_per_rev {cpr} (the encoder on "
+                             f"the motor), got {text}")
+    out["encoder"]["counts_per_motor_rev"] = int(x)
+
+
+def _wiring(src, w, out):
+    """wiring (optional): motor_sign and encoder_sign, three of 1 or -1 each."""
+    _keys(src, w, "wiring", ("motor_sign", "encoder_sign"))
+    out["wiring"] = {}
+    for k in ("motor_sign", "encoder_sign"):
+        v = _numbers(src, w[k], f"wiring.{k}", 3, ANY)
+        for i, x in enumerate(v):
+            if x not in (1, -1):
+                _fail(src, f"wiring.{k}[{i}]", f"must be 1 or -1, got {_g(x)}")
+        out["wiring"][k] = [int(x) for x in v]
+
+
+def _referencing(src, r, out):
+    """referencing (optional): stops [[min, max] x 3], home [min|max x 3], index_angle [3] [rad],
+    with encoder.counts_per_motor_rev; each index 0.1 to 0.9 of a motor turn from its home stop
+    into the range. The C programs also check that the home corner assembles."""
+    _keys(src, r, "referencing", ("stops", "home", "index_angle"))
+    if "counts_per_motor_rev" not in out["encoder"]:
+        _fail(src, "referencing", "needs encoder.counts_per_motor_rev (the index comes once per motor turn)")
+    s = r["stops"]
+    if not isinstance(s, list) or len(s) != 3:
+        _fail(src, "referencing.stops", "must be a list of three [min, max]")
+    stops = []
+    for i, pair in enumerate(s):
+        lo, hi = _numbers(src, pair, f"referencing.stops[{i}]", 2, ANGLE)
+        if not hi - lo > 2 * math.pi / out["drive"][i]["gear_ratio"]:
+            _fail(src, f"referencing.stops[{i}]", "max must be more than one motor turn (2 pi / gear_ratio) above min")
+        stops.append([lo, hi])
+    h = r["home"]
+    if not isinstance(h, list) or len(h) != 3:
+        _fail(src, "referencing.home", "must be a list of three of min or max")
+    for i, v in enumerate(h):
+        if v not in ("min", "max"):
+            _fail(src, f"referencing.home[{i}]", f"must be min or max, got {v if isinstance(v, str) else '(not a word)'}")
+    index = _numbers(src, r["index_angle"], "referencing.index_angle", 3, ANGLE)
+    for i in range(3):
+        turn = 2 * math.pi / out["drive"][i]["gear_ratio"]
+        side = h[i]
+        past = (stops[i][1] - index[i]) / turn if side == "max" else (index[i] - stops[i][0]) / turn
+        if not INDEX_MARGIN <= past <= 1 - INDEX_MARGIN:
+            stop = stops[i][1] if side == "max" else stops[i][0]
+            _fail(src, f"referencing.index_angle[{i}]",
+                  f"must lie {_g(INDEX_MARGIN)} to {_g(1 - INDEX_MARGIN)} of a motor turn ({'%.4g' % turn} rad) from "
+                  f"the {side} stop {_g(stop)} into the range, got {_g(index[i])} ({'%.3g' % past} of a turn)")
+    out["referencing"] = {"stops": stops, "home": list(h), "index_angle": index}
 
 
 def _read_bytes(path):
