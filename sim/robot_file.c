@@ -764,4 +764,6 @@ void robot_to_plant(const robot_desc_t *d, plant_params_t *p)
     }
     p->friction = d->friction;
     p->g = d->gravity;
+    p->stops = d->referenced; /* the plant meets the file's end stops */
+    memcpy(p->stop, d->stop, sizeof p->stop);
 }

@@ -223,11 +223,41 @@ static void velocity_terms(const plant_params_t *p, const trig_t *t, const doubl
     }
 }
 
-/* Generalised forces other than the constraints': motors, friction, gravity. Also
+void plant_stop_gains(const plant_params_t *p, int i, double *k, double *c)
+{
+    const double J = p->r[i] * p->r[i] * p->Jm[i] + p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4;
+    *k = J * PLANT_STOP_W * PLANT_STOP_W;
+    *c = 2 * PLANT_STOP_ZETA * J * PLANT_STOP_W;
+}
+
+/* Joint i's end-stop contact: how far it presses past a stop (delta >= 0, 0 when clear) and the
+ * torque on theta_i. The contact pushes only: k delta + c delta_dot, never below 0 (a joint that
+ * leaves fast is not held back). */
+static double stop_contact(const plant_params_t *p, int i, double th, double td, double *delta, double *ddelta)
+{
+    *delta = *ddelta = 0;
+    if (!p->stops)
+        return 0;
+    double sign;
+    if (th > p->stop[i][1])
+        sign = -1, *delta = th - p->stop[i][1], *ddelta = td;
+    else if (th < p->stop[i][0])
+        sign = 1, *delta = p->stop[i][0] - th, *ddelta = -td;
+    else
+        return 0;
+    double k, c;
+    plant_stop_gains(p, i, &k, &c);
+    /* the damping grows in over the first PLANT_STOP_SKIN of depth, so that the force is
+     * continuous at the touch (a step there would cost RK4 its order) */
+    const double push = k * *delta + c * fmin(1.0, *delta / PLANT_STOP_SKIN) * *ddelta;
+    return push > 0 ? sign * push : 0;
+}
+
+/* Generalised forces other than the constraints': motors, friction, gravity, end stops. Also
  * the input and dissipated power and the current derivatives. */
-static void applied_forces(const plant_params_t *p, const trig_t *t, const double qd[NQ], const double u[3],
-                           const double cur[3], const int open[3], double F[NQ], double *p_in, double *p_diss,
-                           double dcur[3])
+static void applied_forces(const plant_params_t *p, const trig_t *t, const double q[NQ], const double qd[NQ],
+                           const double u[3], const double cur[3], const int open[3], double F[NQ], double *p_in,
+                           double *p_diss, double dcur[3])
 {
     memset(F, 0, sizeof(double) * NQ);
     double pin = 0, pdiss = 0;
@@ -248,6 +278,14 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
         F[i] += drive - damp;
         pin += drive * td;
         pdiss += damp * td;
+        double delta, ddelta;
+        const double tau_stop = stop_contact(p, i, q[i], td, &delta, &ddelta);
+        if (delta > 0) { /* the spring's power goes to its energy (plant_energy), the rest is lost */
+            double k, c;
+            plant_stop_gains(p, i, &k, &c);
+            F[i] += tau_stop;
+            pdiss += (fabs(tau_stop) - k * delta) * ddelta;
+        }
         if (p->friction > 0) {
             /* viscous friction at O_i (theta_i), A_i (beta_i) and B_i (phi - psi_i) */
             const double wb = qd[8] - qd[i] - qd[3 + i];
@@ -275,7 +313,7 @@ static int accel_full(const plant_params_t *p, const double ca0[3], const double
     trig_t t;
     trig_eval_cached(q, ca0, sa0, &t);
     constraint_jacobian(p, &t, qd, J, gamma);
-    applied_forces(p, &t, qd, u, cur, open, F, p_in, p_diss, dcur);
+    applied_forces(p, &t, q, qd, u, cur, open, F, p_in, p_diss, dcur);
     velocity_terms(p, &t, qd, c);
     for (int k = 0; k < NQ; k++)
         F[k] -= c[k];
@@ -474,6 +512,12 @@ double plant_energy(const plant_params_t *p, const double q[NQ], const double qd
                  p->m2[i] * (p->O[i][1] + p->l1[i] * sin(q[i]) + p->l2[i] / 2 * sin(ps));
         }
         V = p->g * (V + p->m3 * q[7]);
+    }
+    for (int i = 0; i < 3; i++) {
+        double delta, ddelta, k, c;
+        stop_contact(p, i, q[i], 0, &delta, &ddelta);
+        plant_stop_gains(p, i, &k, &c);
+        V += 0.5 * k * delta * delta;
     }
     return T + V;
 }

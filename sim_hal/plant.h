@@ -32,7 +32,21 @@ typedef struct {
     double friction;                         /* viscous friction on the six revolute joints [N m s/rad]; 0 = off */
     int motor_damping;                       /* 1: back-emf damping on (the paper); 0: off (for energy tests) */
     double baumgarte_alpha, baumgarte_beta;  /* constraint stabilisation [1/s] */
+    /* End stops on the active joints (0: none, the paper's): a stiff damped contact past
+     * stop[i][0] or stop[i][1] [rad], pushing only. Its stiffness and damping per joint follow from
+     * the joint's least inertia J = r^2 Jm + J1 + m1 (l1/2)^2 (the leg alone; the chain only adds):
+     * k = J w^2, c = 2 zeta J w, with w = PLANT_STOP_W and zeta = PLANT_STOP_ZETA. */
+    int stops;
+    double stop[3][2];
 } plant_params_t;
+
+/* The contact's frequency on the least inertia [rad/s] and damping ratio: w h = 0.4 at the
+ * plant's longest default step (1 ms), well inside RK4's stable 2.8; at the paper's stall torque
+ * (480 N m at 48 V) a joint presses 2.3 mrad (37 counts) into its stop. */
+#define PLANT_STOP_W 400.0
+#define PLANT_STOP_ZETA 0.5
+/* [rad] the depth over which the contact's damping grows in (a tenth of the stall depth) */
+#define PLANT_STOP_SKIN 5e-5
 
 typedef struct {
     plant_params_t p;
@@ -83,7 +97,11 @@ void plant_constraints(const plant_params_t *p, const double q[PLANT_NQ], const 
 /* Mass matrix M_s(q) (9x9, row-major) including the rotors' r^2 Jm. */
 void plant_mass_matrix(const plant_params_t *p, const double q[PLANT_NQ], double M[PLANT_NQ * PLANT_NQ]);
 
-/* Kinetic energy 1/2 qdot^T M_s qdot plus potential energy [J]. */
+/* The end stops' stiffness [N m/rad] and damping [N m s/rad] on joint i (plant_params_t). */
+void plant_stop_gains(const plant_params_t *p, int i, double *k, double *c);
+
+/* Kinetic energy 1/2 qdot^T M_s qdot plus potential energy (gravity's, and the end stops'
+ * springs 1/2 k delta^2 while pressed) [J]. */
 double plant_energy(const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ]);
 
 /* Kinetic energy summed body by body from the bodies' centre velocities (an

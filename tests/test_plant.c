@@ -24,7 +24,8 @@ static double det_phiy_sign(const plant_params_t *p, const double q[PLANT_NQ])
         A[3 * i + 1] = -sin(ps);
         A[3 * i + 2] = p->b * sin(pa - ps);
     }
-    double d = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+    double d =
+        A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
     return d > 0 ? 1 : -1;
 }
 
@@ -193,6 +194,97 @@ static void test_energy_conserved_gravity(void **st)
     assert_true(worst < 1e-8 * T); /* and the energy stayed */
 }
 
+/* End stops 0.04 rad either side of the start: driven into them again and again, the energy
+ * balance holds with the contacts' springs and damping, and no joint goes further past a stop
+ * than its impact speed over the contact's frequency and the stall torque over the stiffness
+ * allow (three times the leg's own: the chain passes the other legs' torques too). */
+static void test_stops_energy_and_depth(void **st)
+{
+    (void)st;
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ];
+    const double x0[3] = {0.36, 0.38, 0.2};
+    assert_int_equal(plant_ik(&p, x0, q), 0);
+    p.stops = 1;
+    for (int i = 0; i < 3; i++)
+        p.stop[i][0] = q[i] - 0.04, p.stop[i][1] = q[i] + 0.04;
+    for (int pass = 0; pass < 2; pass++) { /* 0.1 ms, then the plant's default 1 ms */
+        const double h = pass ? 1e-3 : 1e-4;
+        plant_t pl;
+        const double thd[3] = {0, 0, 0};
+        start(&pl, &p, x0, thd);
+        double E0 = plant_energy(&p, plant_q(&pl), plant_qdot(&pl)), worst = 0, scale = 0, depth = 0, vmax = 0;
+        int touches = 0, was[3] = {0, 0, 0};
+        const int n = (int)(4.0 / h);
+        for (int k = 0; k < n; k++) {
+            const double t = pl.t;
+            pl.u[0] = 12.0 * sin(2 * t);
+            pl.u[1] = -10.0 * sin(3 * t + 0.5);
+            pl.u[2] = 11.0 * cos(2.5 * t);
+            assert_int_equal(plant_step(&pl, h), 0);
+            const double E = plant_energy(&p, plant_q(&pl), plant_qdot(&pl));
+            worst = fmax(worst, fabs((E - E0) - (plant_work_in(&pl) - plant_work_diss(&pl))));
+            scale = fmax(scale, fmax(fabs(plant_work_in(&pl)), fabs(plant_work_diss(&pl))));
+            for (int i = 0; i < 3; i++) {
+                const double th = plant_q(&pl)[i];
+                vmax = fmax(vmax, fabs(plant_qdot(&pl)[i]));
+                const double past = fmax(th - p.stop[i][1], p.stop[i][0] - th);
+                depth = fmax(depth, past);
+                touches += past > 0 && !was[i];
+                was[i] = past > 0;
+            }
+        }
+        double k, c, stall = 0;
+        plant_stop_gains(&p, 0, &k, &c);
+        for (int i = 0; i < 3; i++)
+            stall = fmax(stall, p.r[i] * p.Km[i] / p.Ra[i] * 12.0);
+        const double bound = vmax / PLANT_STOP_W + 3 * stall / k;
+        print_message("stops at h = %g s: %d contacts, deepest %.3g mrad (bound %.3g: %.3g rad/s over w, stall / k "
+                      "%.3g), |balance| %.3g J of %.3g J\n",
+                      h, touches, depth * 1e3, bound * 1e3, vmax, stall / k * 1e3, worst, scale);
+        assert_true(touches >= 6);
+        assert_true(depth < bound);
+        /* at 1 ms a contact lasts about eight steps (pi / w = 7.9 ms): RK4 loses about 0.15 % of each
+         * impact's energy to the touch's kink, against 1e-5 at 0.1 ms */
+        assert_true(worst / scale < (pass ? 1e-2 : 1e-4));
+    }
+}
+
+/* A joint pressed into its stop by a steady voltage comes to rest there, pressed by about its
+ * torque over the stiffness, and stays: no chatter, no creep. */
+static void test_stop_holds(void **st)
+{
+    (void)st;
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[PLANT_NQ];
+    const double x0[3] = {0.36, 0.38, 0.2};
+    assert_int_equal(plant_ik(&p, x0, q), 0);
+    p.stops = 1;
+    for (int i = 0; i < 3; i++)
+        p.stop[i][0] = q[i] - 0.5, p.stop[i][1] = q[i] + 0.5;
+    p.stop[0][1] = q[0] + 0.02; /* joint 1 meets its max stop soon */
+    plant_t pl;
+    const double thd[3] = {0, 0, 0};
+    start(&pl, &p, x0, thd);
+    pl.u[0] = 4.0; /* 40 N m at the joint */
+    double th_1s = 0;
+    for (int k = 0; k < 2000; k++) {
+        assert_int_equal(plant_step(&pl, 1e-3), 0);
+        if (k == 999)
+            th_1s = plant_q(&pl)[0];
+    }
+    const double past = plant_q(&pl)[0] - p.stop[0][1];
+    double kk, c;
+    plant_stop_gains(&p, 0, &kk, &c);
+    print_message("held: %.3g mrad past the stop (40 N m / k = %.3g), moved %.3g urad in the second second, "
+                  "speed %.3g rad/s\n",
+                  past * 1e3, 40.0 / kk * 1e3, fabs(plant_q(&pl)[0] - th_1s) * 1e6, plant_qdot(&pl)[0]);
+    assert_true(past > 0 && past < 2 * 40.0 / kk);
+    assert_true(fabs(plant_qdot(&pl)[0]) < 1e-4);
+}
+
 static void test_bad_parameters(void **st)
 {
     (void)st;
@@ -215,6 +307,8 @@ int main(void)
         cmocka_unit_test(test_energy_balance),
         cmocka_unit_test(test_constraint_drift),
         cmocka_unit_test(test_convergence_order),
+        cmocka_unit_test(test_stops_energy_and_depth),
+        cmocka_unit_test(test_stop_holds),
         cmocka_unit_test(test_bad_parameters),
     };
     return cmocka_run_group_tests_name("plant", tests, NULL, NULL);

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "plant.h"
 #include "robot_file.h"
 #include "support.h"
 
@@ -29,7 +30,7 @@ static void test_paper_file_is_the_paper(void **st)
     /* the numbers, to the last bit of a double (the file prints them with 17 digits) */
     const double *a = &f.base[0][0], *b = &p.base[0][0];
     const size_t n = (size_t)(&f.friction - &f.base[0][0]) + 3; /* base .. Ra, friction, gravity, */
-    for (size_t k = 0; k < n - 1; k++)                           /* not counts_per_rev */
+    for (size_t k = 0; k < n - 1; k++)                          /* not counts_per_rev */
         assert_true(fabs(a[k] - b[k]) <= 4e-16 * fmax(1.0, fabs(b[k])));
     assert_int_equal(f.counts_per_rev, p.counts_per_rev);
     assert_true(f.supply == p.supply);
@@ -67,18 +68,19 @@ static void test_per_leg_values(void **st)
     const int fd = mkstemp(path);
     assert_true(fd >= 0);
     FILE *fp = fdopen(fd, "w");
-    fputs("name: legs\n"
-          "base: [[0.0, 0.0], [1.2, 0.0], [0.6, 1.0392304845413263]]\n"
-          "platform: {radius: 0.11547005383792516, joint_angles: [3.6651914291880923, -0.5235987755982988, "
-          "1.5707963267948966], mass: 0.978, inertia: 0.007}\n"
-          "link1: [{length: 0.580, mass: 2.0, inertia: 0.12}, {length: 0.581, mass: 2.1, inertia: 0.13},"
-          " {length: 0.582, mass: 2.2, inertia: 0.14}]\n"
-          "link2: {length: 0.620, mass: 0.750, inertia: 0.03}\n"
-          "drive: [{gear_ratio: 10, rotor_inertia: 0.01, torque_constant: 3.0, back_emf_constant: 0.1, resistance: 3.0},"
-          " {gear_ratio: 10, rotor_inertia: 0.01, torque_constant: 3.1, back_emf_constant: 0.1, resistance: 3.0},"
-          " {gear_ratio: 12, rotor_inertia: 0.01, torque_constant: 3.0, back_emf_constant: 0.1, resistance: 2.5}]\n"
-          "friction: {viscous: 0.01}\ngravity: 0.0\nencoder: {counts_per_rev: 4096}\nsupply: 24\n",
-          fp);
+    fputs(
+        "name: legs\n"
+        "base: [[0.0, 0.0], [1.2, 0.0], [0.6, 1.0392304845413263]]\n"
+        "platform: {radius: 0.11547005383792516, joint_angles: [3.6651914291880923, -0.5235987755982988, "
+        "1.5707963267948966], mass: 0.978, inertia: 0.007}\n"
+        "link1: [{length: 0.580, mass: 2.0, inertia: 0.12}, {length: 0.581, mass: 2.1, inertia: 0.13},"
+        " {length: 0.582, mass: 2.2, inertia: 0.14}]\n"
+        "link2: {length: 0.620, mass: 0.750, inertia: 0.03}\n"
+        "drive: [{gear_ratio: 10, rotor_inertia: 0.01, torque_constant: 3.0, back_emf_constant: 0.1, resistance: 3.0},"
+        " {gear_ratio: 10, rotor_inertia: 0.01, torque_constant: 3.1, back_emf_constant: 0.1, resistance: 3.0},"
+        " {gear_ratio: 12, rotor_inertia: 0.01, torque_constant: 3.0, back_emf_constant: 0.1, resistance: 2.5}]\n"
+        "friction: {viscous: 0.01}\ngravity: 0.0\nencoder: {counts_per_rev: 4096}\nsupply: 24\n",
+        fp);
     fclose(fp);
     robot_desc_t d;
     load(path, &d);
@@ -209,6 +211,43 @@ static void test_special_files(void **st)
     rmdir(dir);
 }
 
+/* robots/paper-referenced.yaml: the plant meets the file's stops. Driven open loop towards the
+ * home stops (min, min, max) from the PD scenario's start, the three legs come to rest at the
+ * home corner, pressed by their torque over the contact's stiffness, and the platform at the
+ * corner's pose the reader computed. */
+static void test_referenced_plant_homes_to_corner(void **st)
+{
+    (void)st;
+    robot_desc_t d;
+    char err[600];
+    assert_int_equal(robot_load("robots/paper-referenced.yaml", &d, err, sizeof err), 0);
+    assert_true(d.referenced && d.home[0] == 0 && d.home[1] == 0 && d.home[2] == 1);
+    assert_int_equal(d.counts_per_motor_rev, 10000);
+    plant_params_t p;
+    robot_to_plant(&d, &p);
+    assert_true(p.stops);
+    double q[PLANT_NQ], qd[PLANT_NQ];
+    const double x0[3] = {0.36, 0.38, 0.2}, thd[3] = {0, 0, 0};
+    assert_int_equal(plant_ik(&p, x0, q), 0);
+    assert_int_equal(plant_consistent_velocity(&p, q, thd, qd), 0);
+    plant_t pl;
+    assert_int_equal(plant_init(&pl, &p, q, qd), 0);
+    for (int i = 0; i < 3; i++)
+        pl.u[i] = d.home[i] ? 3.0 : -3.0;
+    for (int k = 0; k < 3000; k++)
+        assert_int_equal(plant_step(&pl, 1e-3), 0);
+    for (int i = 0; i < 3; i++) {
+        const double past = d.home[i] ? plant_q(&pl)[i] - d.stop[i][1] : d.stop[i][0] - plant_q(&pl)[i];
+        print_message("joint %d: %.3g mrad past its home stop, %.2g rad/s\n", i + 1, past * 1e3, plant_qdot(&pl)[i]);
+        assert_true(past > 0 && past < 1e-3);
+        assert_true(fabs(plant_qdot(&pl)[i]) < 1e-6);
+    }
+    const double *y = plant_q(&pl) + 6;
+    print_message("platform at (%.4f, %.4f, %.4f), the home corner's pose (%.4f, %.4f, %.4f)\n", y[0], y[1], y[2],
+                  d.home_pose[0], d.home_pose[1], d.home_pose[2]);
+    assert_true(hypot(y[0] - d.home_pose[0], y[1] - d.home_pose[1]) < 1e-3 && fabs(y[2] - d.home_pose[2]) < 2e-3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -216,6 +255,7 @@ int main(void)
         cmocka_unit_test(test_per_leg_values),
         cmocka_unit_test(test_corpus),
         cmocka_unit_test(test_special_files),
+        cmocka_unit_test(test_referenced_plant_homes_to_corner),
     };
     return cmocka_run_group_tests_name("robot_file", tests, NULL, NULL);
 }
