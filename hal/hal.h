@@ -30,6 +30,10 @@
 
 #define HAL_NJOINT 3
 
+/* The contract's version: 2 added the index capture (hal_joints_t: index_count, index_edges,
+ * has_index). A HAL built for another version does not link against this header's users. */
+#define HAL_CONTRACT_VERSION 2
+
 #define HAL_E_WATCHDOG (-2) /* write_voltages: the watchdog cut the outputs */
 
 typedef struct {
@@ -41,6 +45,13 @@ typedef struct {
     int32_t counts[HAL_NJOINT];  /* raw counter values, for diagnostics and telemetry */
     real_t rad_per_count;        /* resolution of theta [rad] (0 for an ideal sensor) */
     int has_velocity;            /* 1: thetadot is a measurement; 0: the firmware estimates it */
+    /* The index capture (version 2): each encoder's index pulse, once per motor turn, latches
+     * the counter; index_count is the value latched at the last edge, index_edges how many
+     * edges came since power-up (it wraps). Valid only when has_index is 1; a HAL without an
+     * index input sets has_index to 0. Any values: the firmware judges them (homing.h). */
+    int32_t index_count[HAL_NJOINT];
+    uint32_t index_edges[HAL_NJOINT];
+    int has_index;
 } hal_joints_t;
 
 struct rrr_telemetry_frame; /* firmware/runtime/telemetry.h */

@@ -21,6 +21,8 @@ void sim_hal_default_config(sim_hal_config_t *cfg)
     cfg->supply = 48.0;
     cfg->watchdog_ticks = 2;
     cfg->seed = 1;
+    for (int j = 0; j < 3; j++)
+        cfg->motor_sign[j] = cfg->encoder_sign[j] = 1;
 }
 
 static uint64_t mono_ns(void)
@@ -46,11 +48,19 @@ static double rng_gauss(sim_hal_t *s)
     return sqrt(-2 * log(u1)) * cos(2 * M_PI * u2);
 }
 
-/* The encoder's true count for joint j (before faults). */
-static int64_t true_count(const sim_hal_t *s, int j)
+/* The encoder's true count for joint j at angle theta (before faults): counting down with the
+ * angle when the encoder is wired the other way round. */
+static int64_t count_at(const sim_hal_t *s, int j, double theta)
 {
-    double c = plant_q(&s->plant)[j] * (double)s->cfg.counts_per_rev / (2 * M_PI);
-    return s->base_count[j] + (int64_t)floor(c);
+    const int64_t c = (int64_t)floor(theta * (double)s->cfg.counts_per_rev / (2 * M_PI));
+    return s->base_count[j] + (s->cfg.encoder_sign[j] < 0 ? -c : c);
+}
+
+static int64_t true_count(const sim_hal_t *s, int j) { return count_at(s, j, plant_q(&s->plant)[j]); }
+
+static int64_t index_period_of(const sim_hal_t *s, int j, double theta)
+{
+    return (int64_t)floor((theta - s->cfg.index_angle[j]) / s->cfg.index_period[j]);
 }
 
 static int fault_active(const sim_hal_t *s, sim_fault_kind_t kind, int joint, double *value)
@@ -92,6 +102,31 @@ static void update_counters(sim_hal_t *s)
     }
 }
 
+/* The index edges since the last reading: the rising edge of the last pulse crossed latches the
+ * counter as it was there (a frozen counter latches its frozen value). */
+static void update_index(sim_hal_t *s)
+{
+    if (!s->cfg.has_index)
+        return;
+    for (int j = 0; j < 3; j++) {
+        const double th = plant_q(&s->plant)[j];
+        const int64_t k = index_period_of(s, j, th);
+        if (k == s->index_k[j])
+            continue;
+        const int64_t n = k > s->index_k[j] ? k - s->index_k[j] : s->index_k[j] - k;
+        const double w = 0.25 * 2 * M_PI / (double)s->cfg.counts_per_rev; /* the pulse's width */
+        /* met from below: the lower end of the last pulse crossed; from above: the upper end */
+        const double edge = k > s->index_k[j]
+                                ? s->cfg.index_angle[j] + (double)k * s->cfg.index_period[j]
+                                : s->cfg.index_angle[j] + (double)s->index_k[j] * s->cfg.index_period[j] + w;
+        s->index_k[j] = k;
+        s->index_edges[j] += (uint32_t)n;
+        s->index_count[j] = fault_active(s, SIM_FAULT_ENCODER_STUCK, j, NULL)
+                                ? s->counter[j]
+                                : wrap32(count_at(s, j, edge) + s->glitch[j]);
+    }
+}
+
 /* An encoder count as an angle [rad]: (count + 1/2) 2 pi / counts_per_rev. Where real_t is float
  * it is computed as a float board computes it (board_hal.c: the count converted, the half count
  * added, one product with the float 2 pi / N), so that the board's path and this one are the
@@ -116,6 +151,7 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
         }
     }
     update_counters(s);
+    update_index(s);
     const double *q = plant_q(&s->plant), *qd = plant_qdot(&s->plant);
     const double rpc = 2 * M_PI / (double)s->cfg.counts_per_rev;
     for (int j = 0; j < 3; j++) {
@@ -129,10 +165,15 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
             out->thetadot[j] = rr_from_double(qd[j]);
         } else {
             /* the middle of the count's interval: an unbiased reading of a truncating counter */
-            out->theta[j] = count_reading(s->position[j] - s->base_count[j], s->cfg.counts_per_rev);
+            out->theta[j] =
+                count_reading(s->position[j] - (s->cfg.power_up_zero ? s->start_position[j] : s->base_count[j]),
+                              s->cfg.counts_per_rev);
             out->thetadot[j] = 0;
         }
+        out->index_count[j] = s->index_count[j];
+        out->index_edges[j] = s->index_edges[j];
     }
+    out->has_index = s->cfg.has_index;
     out->has_velocity = s->cfg.ideal_sensors;
     out->rad_per_count = s->cfg.ideal_sensors ? 0 : rr_from_double(rpc);
     return 0;
@@ -238,7 +279,8 @@ static int plant_tick(sim_hal_t *s)
     }
     for (int j = 0; j < 3; j++)
         s->plant.motor_open[j] = fault_active(s, SIM_FAULT_MOTOR_OPEN, j, NULL);
-    memcpy(s->plant.u, s->u_applied, sizeof s->plant.u);
+    for (int j = 0; j < 3; j++) /* the motor's leads the other way round: the torque reverses */
+        s->plant.u[j] = s->cfg.motor_sign[j] < 0 ? -s->u_applied[j] : s->u_applied[j];
     for (int k = 0; k < s->substeps; k++)
         if (plant_step(&s->plant, s->cfg.plant_step))
             return -1;
@@ -398,10 +440,22 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
     if (plant_init(&s->plant, p, q, qdot))
         return -1;
     for (int j = 0; j < 3; j++) {
+        if (cfg->has_index && !(cfg->index_period[j] > 0))
+            return -1;
+        if (cfg->encoder_sign[j] != 1 && cfg->encoder_sign[j] != -1)
+            return -1;
+        if (cfg->motor_sign[j] != 1 && cfg->motor_sign[j] != -1)
+            return -1;
+        if (cfg->ideal_sensors && cfg->power_up_zero)
+            return -1; /* an ideal sensor reads the joint angle itself */
         s->base_count[j] = cfg->count_offset[j];
         int64_t c = true_count(s, j);
         s->counter[j] = s->last_counter[j] = wrap32(c);
-        s->position[j] = c;
+        s->position[j] = s->start_position[j] = c;
+        if (cfg->has_index) {
+            s->index_k[j] = index_period_of(s, j, q[j]);
+            s->index_count[j] = s->counter[j]; /* no edge yet: what a reset capture register holds */
+        }
     }
     s->outputs_enabled = 0;
     s->wall_start_ns = mono_ns();

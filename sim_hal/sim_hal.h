@@ -68,6 +68,17 @@ typedef struct {
                                 (4200 on the F405 board); 0: continuous */
     int realtime;            /* 1: pace wait_tick to the wall clock (absolute deadlines) */
     int watchdog_ticks;      /* outputs off after this many ticks without a kick; 0 = off */
+    /* A robot that powers up where it is: the counters read 0 at the plant's start and theta
+     * counts from there (the controller must home to know where the joints are); 0: theta is
+     * the joint angle (the robot as if homed, count_offset at theta = 0) */
+    int power_up_zero;
+    /* The index capture (hal.h, version 2): an index pulse once per index_period[j] [rad] of
+     * joint j, at index_angle[j] + k index_period[j], a quarter count wide; its rising edge
+     * latches the counter (met from below at its lower end, from above at its upper end). */
+    int has_index;
+    double index_angle[3], index_period[3];
+    /* The wiring's truth: a motor or an encoder connected the other way round (-1); default 1 */
+    int motor_sign[3], encoder_sign[3];
     uint64_t seed;
     int nfaults;
     sim_fault_t faults[SIM_MAX_FAULTS];
@@ -82,14 +93,18 @@ typedef struct {
     int substeps;  /* plant steps per tick */
     uint64_t tick; /* ticks completed */
     uint64_t rng;
-    int32_t counter[3];      /* the raw counters */
-    int32_t last_counter[3]; /* previous reading, for wrap-safe accumulation */
-    int64_t position[3];     /* accumulated counts since start */
-    int64_t base_count[3];   /* counts at theta = 0 */
-    int glitch[3];           /* applied glitch offsets */
-    double u_cmd[3];         /* last commanded voltages */
-    double u_applied[3];     /* what the plant sees */
-    real_t u_out[3];         /* with pwm_steps: what the duties apply, for applied_voltages */
+    int32_t counter[3];        /* the raw counters */
+    int32_t last_counter[3];   /* previous reading, for wrap-safe accumulation */
+    int64_t position[3];       /* accumulated counts since start */
+    int64_t base_count[3];     /* counts at theta = 0 */
+    int glitch[3];             /* applied glitch offsets */
+    int64_t start_position[3]; /* power_up_zero: the counts at the start */
+    int64_t index_k[3];        /* the index period the joint is in: floor((theta - index_angle) / period) */
+    int32_t index_count[3];    /* the counter latched at the last index edge */
+    uint32_t index_edges[3];   /* index edges since the start */
+    double u_cmd[3];           /* last commanded voltages */
+    double u_applied[3];       /* what the plant sees */
+    real_t u_out[3];           /* with pwm_steps: what the duties apply, for applied_voltages */
     int saturated;
     int sink_failed;
     int outputs_enabled;

@@ -1,6 +1,7 @@
 /* sim_hal: encoder quantisation and wrap, the voltage sink, the clock and
  * watchdog, and every fault injection. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include "support.h"
@@ -76,8 +77,8 @@ static void test_counter_wrap(void **st)
     (void)st;
     sim_hal_config_t c;
     sim_hal_default_config(&c);
-    const double thd[3] = {0.5, 0.5, 0.5}; /* about 8 counts per tick upwards on joint 1 */
-    c.count_offset[0] = INT32_MAX - 400000;    /* theta1 ~ 2.15 rad is ~34,000 counts: wraps soon */
+    const double thd[3] = {0.5, 0.5, 0.5};  /* about 8 counts per tick upwards on joint 1 */
+    c.count_offset[0] = INT32_MAX - 400000; /* theta1 ~ 2.15 rad is ~34,000 counts: wraps soon */
     c.count_offset[0] += 400000 - 34300;
     rrr_hal_t h = setup(&c, thd);
     int wrapped = 0;
@@ -169,7 +170,7 @@ static void test_fault_encoder_stuck(void **st)
         if (k == 9)
             at_stick = j.counts[0];
         if (k >= 10) {
-            assert_int_equal(j.counts[0], at_stick);   /* frozen */
+            assert_int_equal(j.counts[0], at_stick); /* frozen */
             assert_int_not_equal(j.counts[1], 0);
         }
         tick(&h, NULL);
@@ -356,9 +357,9 @@ static void test_fault_parse(void **st)
     assert_int_equal(c.faults[1].kind, SIM_FAULT_ENCODER_GLITCH);
     assert_int_equal(c.faults[1].joint, 2);
     assert_near(c.faults[1].value, -40, 0);
-    const char *bad[] = {"frobnicate:1@0", "encoder-stuck:0@1", "encoder-stuck:4@1", "encoder-stuck:1",
+    const char *bad[] = {"frobnicate:1@0",     "encoder-stuck:0@1",   "encoder-stuck:4@1",    "encoder-stuck:1",
                          "encoder-glitch:1@1", "encoder-stuck=3:1@1", "encoder-noise=-1:1@0", "overrun=x:1@0",
-                         "motor-open:1@-1", "motor-open:1@abc", "sink-fail:x@1", "encoder-glitch=1.5:1@0"};
+                         "motor-open:1@-1",    "motor-open:1@abc",    "sink-fail:x@1",        "encoder-glitch=1.5:1@0"};
     for (unsigned k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         err[0] = 0;
         assert_int_equal(fault_spec_parse(&c, bad[k], err, sizeof err), -1);
@@ -367,10 +368,74 @@ static void test_fault_parse(void **st)
     assert_non_null(strstr((fault_spec_parse(&c, "frobnicate:1@0", err, sizeof err), err), "unknown kind"));
 }
 
+/* A robot that powers up where it is: the readings count from 0 at the start; the index
+ * pulses once per motor turn (2 pi / 10 of the joint) and latches the counter at its edge, at the
+ * count of the index angle whichever way the joint meets it (within the quarter-count pulse); a
+ * reversed encoder counts down and a reversed motor turns the joint against its voltage. */
+static void test_power_up_index_wiring(void **st)
+{
+    (void)st;
+    const double rpc = 2 * M_PI / 100000, period = 2 * M_PI / 10;
+    for (int rev = 0; rev < 2; rev++) {
+        sim_hal_config_t c;
+        sim_hal_default_config(&c);
+        c.power_up_zero = 1;
+        c.has_index = 1;
+        plant_params_t p;
+        plant_params_paper(&p);
+        double q[9];
+        const double x0[3] = {0.36, 0.38, 0.2};
+        assert_int_equal(plant_ik(&p, x0, q), 0);
+        for (int i = 0; i < 3; i++) {
+            c.index_period[i] = period;
+            c.index_angle[i] = q[i] + 0.0123 + 1e-3 * i; /* just ahead of the start */
+        }
+        c.encoder_sign[1] = rev ? -1 : 1;
+        c.motor_sign[2] = rev ? -1 : 1;
+        rrr_hal_t h = setup(&c, NULL);
+        hal_joints_t j;
+        assert_int_equal(h.read_joints(h.ctx, &j), 0);
+        assert_int_equal(j.has_index, 1);
+        for (int i = 0; i < 3; i++) {
+            assert_true(fabs((double)j.theta[i]) <= rpc); /* 0 at the start, whatever the joint angle */
+            assert_int_equal(j.index_edges[i], 0);
+        }
+        /* 1 V on every joint for 0.3 s: each joint passes its index once, upwards */
+        const real_t up[3] = {RR(1.0), RR(1.0), RR(1.0)}, down[3] = {RR(-1.0), RR(-1.0), RR(-1.0)};
+        for (int k = 0; k < 300; k++)
+            tick(&h, up);
+        assert_int_equal(h.read_joints(h.ctx, &j), 0);
+        const double moved2 = plant_q(&S.plant)[2] - q[2];
+        print_message("%s: joints moved %.4f %.4f %.4f rad, edges %u %u %u, joint 2 reads %.4f\n",
+                      rev ? "reversed" : "straight", plant_q(&S.plant)[0] - q[0], plant_q(&S.plant)[1] - q[1], moved2,
+                      j.index_edges[0], j.index_edges[1], j.index_edges[2], (double)j.theta[1]);
+        assert_true(rev ? moved2 < -0.01 : moved2 > 0.01); /* the reversed motor turns the joint back */
+        for (int i = 0; i < 2; i++) {
+            assert_true(plant_q(&S.plant)[i] - q[i] > 0.02 && plant_q(&S.plant)[i] - q[i] < period);
+            assert_int_equal(j.index_edges[i], 1);
+            /* the reading at the latched count is the index angle, to the count */
+            const int32_t dc = (int32_t)((uint32_t)j.counts[i] - (uint32_t)j.index_count[i]);
+            const double at = (double)j.theta[i] - (double)dc * rpc;
+            const double sign = i == 1 && rev ? -1 : 1, truth = sign * (c.index_angle[i] - q[i]);
+            assert_true(fabs(at - truth) <= 1.5 * rpc);
+        }
+        assert_true(rev ? (double)j.theta[1] < -0.02 : (double)j.theta[1] > 0.02); /* the reversed encoder */
+        /* and back down through it: a second edge, at the same count within one */
+        const int32_t first = j.index_count[0];
+        for (int k = 0; k < 600; k++)
+            tick(&h, down);
+        assert_int_equal(h.read_joints(h.ctx, &j), 0);
+        assert_true(plant_q(&S.plant)[0] < c.index_angle[0]);
+        assert_int_equal(j.index_edges[0], 2);
+        assert_true(abs((int)(j.index_count[0] - first)) <= 1);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_quantisation),
+        cmocka_unit_test(test_power_up_index_wiring),
         cmocka_unit_test(test_ideal_sensors),
         cmocka_unit_test(test_counter_wrap),
         cmocka_unit_test(test_sink_saturation_and_nan),

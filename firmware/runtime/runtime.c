@@ -60,7 +60,8 @@ real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt)
 
 static rrr_err_t read_and_sense(rrr_runtime_t *rt)
 {
-    hal_joints_t j;
+    /* zeroed: a HAL that fills only version 1's fields reports no index (has_index 0) */
+    hal_joints_t j = {{RR(0.0)}, {RR(0.0)}, {0}, RR(0.0), 0, {0}, {0u}, 0};
     if (rt->hal.read_joints(rt->hal.ctx, &j) < 0)
         return RRR_E_HAL;
     for (int i = 0; i < RRR_NLEG; i++) {

@@ -44,9 +44,12 @@ static int read_joints(void *ctx, hal_joints_t *out)
         out->theta[i] = any_real();
         out->thetadot[i] = any_real();
         out->counts[i] = Frama_C_int_interval(INT32_MIN, INT32_MAX);
+        out->index_count[i] = Frama_C_int_interval(INT32_MIN, INT32_MAX);
+        out->index_edges[i] = (uint32_t)Frama_C_unsigned_int_interval(0u, UINT32_MAX);
     }
     out->rad_per_count = any_real();
     out->has_velocity = Frama_C_int_interval(0, 1);
+    out->has_index = Frama_C_int_interval(INT32_MIN, INT32_MAX);
     return Frama_C_int_interval(INT32_MIN, INT32_MAX); /* < 0: the sensor failed */
 }
 
