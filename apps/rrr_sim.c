@@ -49,11 +49,11 @@ static void between(void *user, rrr_runtime_t *rt, double t)
 
 static void print_summary(const scenario_config_t *c, const scenario_result_t *r)
 {
-    const char *name = c->kind == SCEN_PD    ? "pd"
-                       : c->kind == SCEN_PID ? "pid"
-                       : c->kind == SCEN_IDLE ? "idle"
+    const char *name = c->kind == SCEN_PD       ? "pd"
+                       : c->kind == SCEN_PID    ? "pid"
+                       : c->kind == SCEN_IDLE   ? "idle"
                        : c->kind == SCEN_EXCITE ? "excite"
-                                              : "openloop";
+                                                : "openloop";
     char length[40];
     if (c->duration > 0)
         snprintf(length, sizeof length, "%g s", c->duration);
@@ -65,6 +65,17 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
         printf("stopped             by %s at t = %.3f s: the run ends there, its files complete\n",
                cli_signal_name(cli_stop_requested()), r->sim_seconds);
     const double end = r->sim_seconds; /* the duration, or where the run was stopped */
+    if (r->homing_ran && r->homing_result == RRR_OK)
+        printf("homing              homed at t = %.3f s; references %.2f, %.2f, %.2f counts from the truth%s%s\n",
+               r->homing_time, r->reference_error_counts[0], r->reference_error_counts[1], r->reference_error_counts[2],
+               r->start_result == RRR_OK ? "" : "; the scenario refused from there: ",
+               r->start_result == RRR_OK ? "" : rrr_strerror(r->start_result));
+    else if (r->homing_ran && r->homing_joint >= 1)
+        printf("homing              failed: joint %d: %s\n", r->homing_joint, rrr_strerror(r->homing_result));
+    else if (r->homing_ran)
+        printf("homing              failed: %s\n", r->homing_result == RRR_E_STATE && r->faults.latched == 0
+                                                       ? "did not end within 120 s"
+                                                       : rrr_strerror(r->homing_result));
     if (c->kind != SCEN_OPENLOOP) {
         if (r->settle_time >= 0)
             printf("settling time       %.3f s (|x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad from then on)\n",
@@ -75,8 +86,8 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
             printf("final error         not measured (the run faulted; the outputs went off)\n");
         else
             printf("final error         %.4g mm, %.4g rad\n", 1e3 * r->final_pos_err, r->final_phi_err);
-        printf("RMS position error  %.4g mm over [%g, %g] s (max %.4g mm)\n", 1e3 * r->rms_pos_err, r->rms_from,
-               end, 1e3 * r->max_pos_err_after);
+        printf("RMS position error  %.4g mm over [%g, %g] s (max %.4g mm)\n", 1e3 * r->rms_pos_err, r->rms_from, end,
+               1e3 * r->max_pos_err_after);
         if (r->est_conv_time >= 0)
             printf("estimator converged %.3f s (every |yhat - y| <= 1e-4 from then on); final %.3g\n", r->est_conv_time,
                    r->est_err_final);
@@ -93,7 +104,8 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
         printf("fault               %s\n", faults);
     }
     printf("peak voltage        %.3f V\n", r->peak_u);
-    printf("speed               %.1f simulated s per wall s\n", r->wall_seconds > 0 ? r->sim_seconds / r->wall_seconds : 0);
+    printf("speed               %.1f simulated s per wall s\n",
+           r->wall_seconds > 0 ? r->sim_seconds / r->wall_seconds : 0);
     if (c->hal.realtime) {
         char hist[512];
         printf("wake-up latency     mean %.1f us, p99 %.0f us, max %.1f us (after each tick's deadline)\n",

@@ -24,6 +24,12 @@ static const char *USAGE =
     "  --csv OUT               write the run as CSV (one row every --csv-every s)\n"
     "  --csv-every S           CSV row interval [s] (default 0.01)\n"
     "  --x0 X,Y,PHI            start pose, at rest (pd 0.36,0.38,0.2; pid 0.40,0.38,0.02)\n"
+    "  --home                  the robot powers up where it is (the counters read 0 there) and homes\n"
+    "                          first (wiring check, to the stops, to the index; docs/bring-up.md), then\n"
+    "                          runs the scenario from where homing parked it (a --move, a circle near\n"
+    "                          it, idle); needs a --robot file with referencing\n"
+    "  --start-joints T1,T2,T3 with --home: the plant's true joint angles at the start [rad], in the\n"
+    "                          working mode (instead of --x0); the controller is not told them\n"
     "  --voltages FILE         openloop: CSV 't,u1,u2,u3', each row held until the next\n"
     "  --xd X,Y,PHI            pd: target pose (default 0.45,0.51,0)\n"
     "  --move T                pd: a minimum-jerk move of T s to the target instead of a step\n"
@@ -181,33 +187,93 @@ static int load_voltages(const char *path, volts_t *v)
 }
 
 enum {
-    O_SCENARIO = 256, O_REPLAY, O_DURATION, O_CSV, O_CSV_EVERY, O_X0, O_VOLTAGES, O_XD, O_MOVE, O_CIRCLE, O_EXCITE, O_KP,
-    O_KD, O_KI, O_TICK_HZ, O_K, O_ESTIMATOR, O_EST_INIT, O_SENSORS, O_COUNTS, O_SUPPLY, O_PWM_STEPS, O_PLANT_STEP, O_SEED,
-    O_INJECT, O_SUMMARY_JSON, O_REALTIME, O_RT_PRIORITY, O_CPU, O_MISSED_MAX, O_LCM, O_LCM_EVERY, O_LCM_QUEUE, O_AUTH_KEY, O_HEARTBEAT, O_ROBOT, O_PLANT_ROBOT, O_HELP,
-    O_DRY_RUN, O_LIST_OPTIONS
+    O_SCENARIO = 256,
+    O_REPLAY,
+    O_DURATION,
+    O_CSV,
+    O_CSV_EVERY,
+    O_X0,
+    O_VOLTAGES,
+    O_XD,
+    O_MOVE,
+    O_CIRCLE,
+    O_EXCITE,
+    O_KP,
+    O_KD,
+    O_KI,
+    O_TICK_HZ,
+    O_K,
+    O_ESTIMATOR,
+    O_EST_INIT,
+    O_SENSORS,
+    O_COUNTS,
+    O_SUPPLY,
+    O_PWM_STEPS,
+    O_PLANT_STEP,
+    O_SEED,
+    O_INJECT,
+    O_SUMMARY_JSON,
+    O_REALTIME,
+    O_RT_PRIORITY,
+    O_CPU,
+    O_MISSED_MAX,
+    O_LCM,
+    O_LCM_EVERY,
+    O_LCM_QUEUE,
+    O_AUTH_KEY,
+    O_HEARTBEAT,
+    O_ROBOT,
+    O_PLANT_ROBOT,
+    O_HELP,
+    O_DRY_RUN,
+    O_LIST_OPTIONS,
+    O_HOME,
+    O_START_JOINTS
 };
 static const struct option OPTIONS[] = {
-    {"scenario", required_argument, NULL, O_SCENARIO},     {"replay", required_argument, NULL, O_REPLAY},
-    {"duration", required_argument, NULL, O_DURATION},     {"csv", required_argument, NULL, O_CSV},
-    {"csv-every", required_argument, NULL, O_CSV_EVERY},   {"x0", required_argument, NULL, O_X0},
-    {"voltages", required_argument, NULL, O_VOLTAGES},     {"xd", required_argument, NULL, O_XD},
-    {"move", required_argument, NULL, O_MOVE},             {"circle", required_argument, NULL, O_CIRCLE},
+    {"scenario", required_argument, NULL, O_SCENARIO},
+    {"replay", required_argument, NULL, O_REPLAY},
+    {"duration", required_argument, NULL, O_DURATION},
+    {"csv", required_argument, NULL, O_CSV},
+    {"csv-every", required_argument, NULL, O_CSV_EVERY},
+    {"x0", required_argument, NULL, O_X0},
+    {"voltages", required_argument, NULL, O_VOLTAGES},
+    {"xd", required_argument, NULL, O_XD},
+    {"move", required_argument, NULL, O_MOVE},
+    {"circle", required_argument, NULL, O_CIRCLE},
     {"excite", required_argument, NULL, O_EXCITE},
-    {"kp", required_argument, NULL, O_KP},                 {"kd", required_argument, NULL, O_KD},
-    {"ki", required_argument, NULL, O_KI},                 {"tick-hz", required_argument, NULL, O_TICK_HZ},
-    {"K", required_argument, NULL, O_K},                   {"estimator", required_argument, NULL, O_ESTIMATOR},
-    {"est-init-error", required_argument, NULL, O_EST_INIT}, {"sensors", required_argument, NULL, O_SENSORS},
-    {"counts", required_argument, NULL, O_COUNTS},         {"supply", required_argument, NULL, O_SUPPLY},
-    {"pwm-steps", required_argument, NULL, O_PWM_STEPS}, {"plant-step", required_argument, NULL, O_PLANT_STEP}, {"seed", required_argument, NULL, O_SEED},
-    {"inject", required_argument, NULL, O_INJECT},         {"realtime", no_argument, NULL, O_REALTIME},
-    {"rt-priority", required_argument, NULL, O_RT_PRIORITY}, {"cpu", required_argument, NULL, O_CPU},
+    {"kp", required_argument, NULL, O_KP},
+    {"kd", required_argument, NULL, O_KD},
+    {"ki", required_argument, NULL, O_KI},
+    {"tick-hz", required_argument, NULL, O_TICK_HZ},
+    {"K", required_argument, NULL, O_K},
+    {"estimator", required_argument, NULL, O_ESTIMATOR},
+    {"est-init-error", required_argument, NULL, O_EST_INIT},
+    {"sensors", required_argument, NULL, O_SENSORS},
+    {"counts", required_argument, NULL, O_COUNTS},
+    {"supply", required_argument, NULL, O_SUPPLY},
+    {"pwm-steps", required_argument, NULL, O_PWM_STEPS},
+    {"plant-step", required_argument, NULL, O_PLANT_STEP},
+    {"seed", required_argument, NULL, O_SEED},
+    {"inject", required_argument, NULL, O_INJECT},
+    {"realtime", no_argument, NULL, O_REALTIME},
+    {"rt-priority", required_argument, NULL, O_RT_PRIORITY},
+    {"cpu", required_argument, NULL, O_CPU},
     {"summary-json", required_argument, NULL, O_SUMMARY_JSON},
-    {"missed-max", required_argument, NULL, O_MISSED_MAX}, {"lcm", required_argument, NULL, O_LCM},
-    {"lcm-every", required_argument, NULL, O_LCM_EVERY},   {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
-    {"auth-key", required_argument, NULL, O_AUTH_KEY},     {"heartbeat", required_argument, NULL, O_HEARTBEAT},
-    {"robot", required_argument, NULL, O_ROBOT},           {"plant-robot", required_argument, NULL, O_PLANT_ROBOT},
-    {"dry-run", no_argument, NULL, O_DRY_RUN},             {"list-options", no_argument, NULL, O_LIST_OPTIONS},
-    {"help", no_argument, NULL, O_HELP},                   {NULL, 0, NULL, 0},
+    {"missed-max", required_argument, NULL, O_MISSED_MAX},
+    {"lcm", required_argument, NULL, O_LCM},
+    {"lcm-every", required_argument, NULL, O_LCM_EVERY},
+    {"lcm-queue", required_argument, NULL, O_LCM_QUEUE},
+    {"auth-key", required_argument, NULL, O_AUTH_KEY},
+    {"heartbeat", required_argument, NULL, O_HEARTBEAT},
+    {"robot", required_argument, NULL, O_ROBOT},
+    {"plant-robot", required_argument, NULL, O_PLANT_ROBOT},
+    {"dry-run", no_argument, NULL, O_DRY_RUN},
+    {"list-options", no_argument, NULL, O_LIST_OPTIONS},
+    {"home", no_argument, NULL, O_HOME},
+    {"start-joints", required_argument, NULL, O_START_JOINTS},
+    {"help", no_argument, NULL, O_HELP},
+    {NULL, 0, NULL, 0},
 };
 
 /* --list-options: the table above for programs that build rrr-sim command lines (rrr-campaign),
@@ -346,6 +412,7 @@ static int apply_more(sim_args_t *a, scenario_config_t *c, int id, const char *o
     }
     case O_REALTIME: c->hal.realtime = 1; return 0;
     case O_DRY_RUN: a->dry_run = 1; return 0;
+    case O_HOME: c->home = 1; return 0;
     case O_RT_PRIORITY:
         if (cli_whole(opt, val, 1, 99, &n))
             return 2;
@@ -383,6 +450,9 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     case O_SUMMARY_JSON: a->summary_json = val; return 0;
     case O_CSV_EVERY: return cli_number(opt, val, 1e-6, 1e6, "a row interval [s]", &a->csv_every);
     case O_X0: return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
+    case O_START_JOINTS:
+        c->start_joints = 1;
+        return cli_list(opt, val, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", c->start_theta);
     case O_VOLTAGES: a->volt_path = val; return 0;
     case O_XD:
         if (cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", v))
@@ -469,6 +539,7 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
         if (robot_load(a->robot_path, &model_robot, err, sizeof err))
             return cli_fail("--robot %s", err);
         robot_to_model(&model_robot, &c->model);
+        robot_to_homing(&model_robot, &c->rt.homing); /* what the controller believes */
         plant = &model_robot;
     }
     if (a->plant_robot_path) {
@@ -478,6 +549,7 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
     }
     if (plant) {
         robot_to_plant(plant, &c->plant);
+        robot_to_sim_encoders(plant, &c->hal); /* the truth: the index, the wiring */
         c->plant_source = plant->path;
         c->plant_hash = plant->hash;
         if (!a->counts_set)
@@ -541,7 +613,21 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
                         gains_words_config(&c->rt, &c->model, e, why, sizeof why) ? why : rrr_strerror(e));
     }
     double q0[9];
-    if (plant_ik(&c->plant, c->x0, q0))
+    if (c->start_joints && !c->home)
+        return cli_fail("--start-joints needs --home: the controller does not know where the joints are");
+    if (c->home && c->kind == SCEN_OPENLOOP)
+        return cli_fail("--home applies to a closed loop (pd, pid, idle, excite), not openloop");
+    if (c->home && !c->rt.homing.enabled)
+        return cli_fail("--home needs a robot file with referencing (--robot robots/paper-referenced.yaml)");
+    if (c->home && (!c->hal.has_index || c->hal.ideal_sensors))
+        return cli_fail("--home needs encoders with an index: a plant robot file with referencing and "
+                        "--sensors encoder");
+    if (c->start_joints) {
+        double x[3];
+        if (plant_fk(&c->plant, c->start_theta, x, q0))
+            return cli_fail("--start-joints %g,%g,%g: the joints do not assemble in the working mode",
+                            c->start_theta[0], c->start_theta[1], c->start_theta[2]);
+    } else if (plant_ik(&c->plant, c->x0, q0))
         return cli_fail("--x0: the start pose is unreachable");
     if (c->kind != SCEN_OPENLOOP) {
         rrr_traj_t tr;
@@ -572,7 +658,7 @@ int sim_args_parse(sim_args_t *a, int argc, char **argv)
         return cli_fail("out of memory");
     /* one pass with getopt_long into (option, value) pairs: the scenario sets the defaults the
      * other options change, whatever their order */
-    int (*ids) = calloc((size_t)argc + 1, sizeof *ids);
+    int(*ids) = calloc((size_t)argc + 1, sizeof *ids);
     const char **vals = calloc((size_t)argc + 1, sizeof *vals);
     if (!ids || !vals) {
         free(ids);

@@ -96,6 +96,24 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
     num(f, "ticks", r->ticks, 0);
     num(f, "ticks_with_a_limit", r->limit_ticks, 0);
     num(f, "ticks_skipped", r->ticks_skipped, 0);
+    /* --home: how homing went (null without it) */
+    if (r->homing_ran) {
+        fprintf(f, "  \"homing\": {\"result\": \"%s\", ",
+                r->homing_result == RRR_OK ? "ok" : rrr_strerror(r->homing_result));
+        if (r->homing_result == RRR_OK || r->homing_joint < 1)
+            fprintf(f, "\"joint\": null, ");
+        else
+            fprintf(f, "\"joint\": %d, ", r->homing_joint);
+        if (r->homing_result == RRR_OK)
+            fprintf(f, "\"time_s\": %.10g, \"reference_error_counts\": [%.4g, %.4g, %.4g], ", r->homing_time,
+                    r->reference_error_counts[0], r->reference_error_counts[1], r->reference_error_counts[2]);
+        else
+            fprintf(f, "\"time_s\": null, \"reference_error_counts\": null, ");
+        fprintf(f, "\"start\": \"%s\"},\n", r->start_result == RRR_OK ? "ok" : rrr_strerror(r->start_result));
+    } else {
+        fprintf(f, "  \"homing\": null,\n");
+    }
+    fprintf(f, "  \"start_pose\": [%.10g, %.10g, %.10g],\n", r->start_x[0], r->start_x[1], r->start_x[2]);
     /* the first fault latched in the run (a CLEAR does not remove it), how many, the last, and
      * what was latched at the end */
     fault_log_json(f, &r->faults, r->fault);
@@ -104,7 +122,8 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
         onset = c->hal.faults[0].t;
         for (int k = 1; k < c->hal.nfaults; k++)
             onset = fmin(onset, c->hal.faults[k].t);
-        extra = scenario_extra_deviation(faulted->xy, faulted->n, faulted->fault_off, nominal->xy, nominal->n, onset, hz, r);
+        extra = scenario_extra_deviation(faulted->xy, faulted->n, faulted->fault_off, nominal->xy, nominal->n, onset,
+                                         hz, r);
     }
     fprintf(f, "  \"faults_injected\": %d,\n", c->hal.nfaults);
     num(f, "fault_onset_s", onset, 0);

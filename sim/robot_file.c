@@ -767,3 +767,35 @@ void robot_to_plant(const robot_desc_t *d, plant_params_t *p)
     p->stops = d->referenced; /* the plant meets the file's end stops */
     memcpy(p->stop, d->stop, sizeof p->stop);
 }
+
+void robot_to_homing(const robot_desc_t *d, rrr_homing_config_t *h)
+{
+    rrr_homing_config_default(h);
+    h->enabled = d->referenced;
+    if (!d->referenced)
+        return;
+    for (int i = 0; i < 3; i++) {
+        h->stop[i][0] = rr_from_double(d->stop[i][0]);
+        h->stop[i][1] = rr_from_double(d->stop[i][1]);
+        h->home[i] = (uint8_t)d->home[i];
+        h->index_angle[i] = rr_from_double(d->index_angle[i]);
+        h->home_pose[i] = rr_from_double(d->home_pose[i]);
+    }
+}
+
+void robot_to_sim_encoders(const robot_desc_t *d, sim_hal_config_t *c)
+{
+    for (int i = 0; i < 3; i++) {
+        c->motor_sign[i] = d->motor_sign[i];
+        c->encoder_sign[i] = d->encoder_sign[i];
+    }
+    c->has_index = d->referenced;
+    if (!d->referenced)
+        return;
+    const double w = 0.25 * 2 * M_PI / (double)d->counts_per_rev; /* sim_hal.h: the pulse's width */
+    for (int i = 0; i < 3; i++) {
+        c->index_period[i] = 2 * M_PI / d->r[i];
+        /* met from below at its lower end (a min home travels up), from above at its upper end */
+        c->index_angle[i] = d->index_angle[i] - (d->home[i] ? w : 0.0);
+    }
+}

@@ -17,6 +17,8 @@
 
 #include "robot/model.h"
 #include "plant.h"
+#include "runtime/homing.h"
+#include "sim_hal.h"
 
 /* A robot file is a regular file of at most this many bytes (rrr_tools/robot.py: MAX_BYTES). */
 #define ROBOT_FILE_MAX (1 << 20)
@@ -56,7 +58,16 @@ void robot_paper(robot_desc_t *d);
 /* The firmware's model of the robot (derived constants filled; source = the file's path). */
 void robot_to_model(const robot_desc_t *d, rrr_model_t *m);
 
-/* The plant's parameters (damping on, no inductance, the file's friction and gravity). */
+/* The plant's parameters (damping on, no inductance, the file's friction and gravity, its stops). */
 void robot_to_plant(const robot_desc_t *d, plant_params_t *p);
+
+/* What homing needs of a referenced file (the controller's: what it believes), with the
+ * defaults of homing.h for the rest; enabled 0 for a file without referencing. */
+void robot_to_homing(const robot_desc_t *d, rrr_homing_config_t *h);
+
+/* The simulated encoders of a referenced file (the plant's: the truth): the index once per motor
+ * turn, placed so that the edge met travelling away from the home stop is at index_angle (the
+ * quarter-count pulse's other end faces the stop), and the wiring's signs. */
+void robot_to_sim_encoders(const robot_desc_t *d, sim_hal_config_t *c);
 
 #endif

@@ -168,8 +168,30 @@ static rrr_runtime_t g_rt;
 static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_hal_t *hal, char *err, unsigned errlen)
 {
     const scenario_config_t *c = r->c;
-    if (plant_ik(&c->plant, c->x0, q)) {
+    if (c->start_joints) {
+        if (plant_fk(&c->plant, c->start_theta, r->res->start_x, q)) {
+            snprintf(err, errlen, "start joints (%g, %g, %g) rad do not assemble in the working mode",
+                     c->start_theta[0], c->start_theta[1], c->start_theta[2]);
+            return -1;
+        }
+    } else if (plant_ik(&c->plant, c->x0, q)) {
         snprintf(err, errlen, "start pose (%g, %g, %g) is unreachable", c->x0[0], c->x0[1], c->x0[2]);
+        return -1;
+    } else {
+        memcpy(r->res->start_x, c->x0, sizeof r->res->start_x);
+    }
+    if (c->home && c->kind == SCEN_OPENLOOP) {
+        snprintf(err, errlen, "homing needs a closed loop (pd, pid, idle, excite), not openloop");
+        return -1;
+    }
+    if (c->home && !c->rt.homing.enabled) {
+        snprintf(err, errlen, "homing needs a robot file with referencing (robots/paper-referenced.yaml)");
+        return -1;
+    }
+    if (c->home && (!c->hal.has_index || c->hal.ideal_sensors)) {
+        snprintf(err, errlen,
+                 "homing needs encoders with an index (a plant robot file with referencing, "
+                 "--sensors encoder)");
         return -1;
     }
     if (!(c->duration >= 0) || !isfinite(c->duration) || (c->duration == 0 && c->kind == SCEN_OPENLOOP)) {
@@ -185,6 +207,7 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         hc.watchdog_ticks = (int)c->rt.missed_max + 1;
     hc.on_telemetry = on_frame;
     hc.user = r;
+    hc.power_up_zero = c->home; /* homing: the counters read 0 where the robot is */
     if (sim_hal_init(r->hal, &hc, &c->plant, q, qd)) {
         snprintf(err, errlen,
                  "simulated HAL: bad configuration (tick period %g s must be a multiple of the plant step %g s)",
@@ -208,6 +231,8 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         return -1;
     }
     scenario_yhat0(c, q, r->res->yhat0);
+    if (c->home)
+        return 0; /* no estimate: the run HOMEs first (run_closed_loop) */
     e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(r->rt, r->res->yhat0)
                              : rrr_runtime_start(r->rt, &c->traj, r->res->yhat0);
     if (e == RRR_E_DRIVE) {
@@ -238,18 +263,75 @@ static void see_fault(run_ctx_t *r)
                   rr_to_double(s->fault_value));
 }
 
+/* Homing ended (the runtime left HOMING): its result, each joint's reference against the truth,
+ * and the scenario started where homing parked the robot. 0 to go on, 1 to end the run. */
+static int homing_ended(run_ctx_t *r)
+{
+    scenario_result_t *res = r->res;
+    const scenario_config_t *c = r->c;
+    rrr_runtime_t *rt = r->rt;
+    res->homing_time = sim_hal_time(r->hal);
+    /* the readings count from the start's count (sim_hal.h, power_up_zero), the middle of a count:
+     * the reference is right when it is that count's angle */
+    const double rpc = 2 * M_PI / (double)c->hal.counts_per_rev;
+    for (int i = 0; i < 3; i++)
+        res->reference_error_counts[i] =
+            rr_to_double(rt->homing.offset[i]) / rpc - (double)(r->hal->start_position[i] - r->hal->base_count[i]);
+    if (rt->safety.mode != RRR_MODE_IDLE) {
+        res->homing_result = rt->safety.fault != RRR_OK ? rt->safety.fault : RRR_E_STATE;
+        res->homing_joint = (int)lround(rr_to_double(rt->safety.fault_value));
+        return 1;
+    }
+    res->homing_result = RRR_OK;
+    res->rms_from = res->homing_time + c->metrics_from; /* the metrics are the scenario's */
+    r->sum_sq = 0;
+    r->n_sq = 0;
+    res->max_pos_err_after = res->residual_max_after = 0;
+    if (c->kind == SCEN_IDLE)
+        return 0;
+    rrr_traj_spec_t spec = c->traj; /* from where homing parked the robot */
+    if (spec.kind == RRR_TRAJ_MINJERK)
+        for (int k = 0; k < 3; k++)
+            spec.x0[k] = rt->est.yhat[3 + k];
+    if (c->kind == SCEN_EXCITE)
+        for (int k = 0; k < 3; k++)
+            spec.x1[k] = rt->est.yhat[3 + k];
+    res->start_result = rrr_runtime_start(rt, &spec, NULL);
+    return res->start_result != RRR_OK;
+}
+
 static int run_closed_loop(run_ctx_t *r, long nticks)
 {
     scenario_result_t *res = r->res;
     const scenario_config_t *c = r->c;
     int rc = 0;
+    int homing = 0;
+    if (c->home) {
+        const rrr_cmd_t home = {.type = RRR_CMD_HOME};
+        res->homing_ran = 1;
+        res->homing_result = rrr_runtime_command(r->rt, &home);
+        if (res->homing_result != RRR_OK)
+            return 0;
+        homing = 1;
+    }
     for (;;) {
+        if (homing && r->rt->safety.mode != RRR_MODE_HOMING) {
+            homing = 0;
+            if (homing_ended(r))
+                break;
+            if (nticks < SCENARIO_TICKS_MAX - (long)r->hal->tick)
+                nticks += (long)r->hal->tick; /* the scenario's duration from here */
+        }
+        if (homing && sim_hal_time(r->hal) > SCENARIO_HOMING_MAX) {
+            res->homing_result = RRR_E_STATE;
+            break;
+        }
         see_fault(r);
         if (r->hooks.between)
             r->hooks.between(r->hooks.user, r->rt, sim_hal_time(r->hal));
         see_fault(r); /* a command's own trip */
         const int stop = stop_fn && stop_fn();
-        if ((long)r->hal->tick >= nticks || stop) {
+        if (((long)r->hal->tick >= nticks && !homing) || stop) {
             rrr_runtime_tick(r->rt); /* the last reading, at t = duration (or where it was stopped) */
             res->stopped = stop && (long)r->hal->tick < nticks;
             break;

@@ -39,6 +39,12 @@ typedef struct {
     uint32_t plant_hash;
     voltage_profile_t volts; /* open loop only */
     double metrics_from;     /* RMS and max errors over [metrics_from, end] (pd 0, pid 1) */
+    int home;                /* 1: the robot powers up where it is (the readings count from 0 there) and
+                                HOMEs before the scenario, which then starts where homing parked it
+                                (its duration and metrics_from counted from there); the controller is
+                                given no estimate */
+    int start_joints;        /* 1: the plant starts at start_theta (the working mode's pose), not at x0 */
+    double start_theta[3];   /* [rad] */
 } scenario_config_t;
 
 /* One row per tick, after the tick: the truth and what the firmware said. */
@@ -95,7 +101,19 @@ typedef struct {
     uint32_t late_hist[SIM_LATE_BINS];             /* paced: the wake-ups by lateness (sim_hal_late_edges_us) */
     uint64_t host_stalls; /* paced: wake-ups a period or more late: simulated time stood still */
     double host_stall_max_s, host_stall_total_s;
+    /* with home: how homing went (homing_result RRR_OK: homed at homing_time; else the fault it
+       ended in, on joint homing_joint 1..3, or RRR_E_STATE when it did not end within
+       SCENARIO_HOMING_MAX), each joint's reference against the plant's truth in counts, and the
+       scenario's start from the park pose (start_result: RRR_OK, or why it was refused) */
+    int homing_ran;
+    rrr_err_t homing_result, start_result;
+    double homing_time;
+    int homing_joint;
+    double reference_error_counts[3];
+    double start_x[3]; /* the plant's start pose (x0, or where start_theta assembles) */
 } scenario_result_t;
+
+#define SCENARIO_HOMING_MAX 120.0 /* [s] a run's homing ends by then */
 
 /* The paper's scenarios with this project's defaults (see rrr-sim --help). */
 void scenario_default(scenario_config_t *c, scenario_kind_t kind);

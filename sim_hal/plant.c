@@ -458,6 +458,61 @@ static int gauss_solve(double *A, int n, double *b)
     return 0;
 }
 
+/* Newton on the pose from x (in place): theta(x) = target, 0 when it converged. */
+static int fk_newton(const plant_params_t *p, const double theta[3], double x[3], double q[NQ])
+{
+    for (int it = 0; it < 40; it++) {
+        if (plant_ik(p, x, q))
+            return -1;
+        double r[3], worst = 0;
+        for (int i = 0; i < 3; i++) {
+            r[i] = remainder(q[i] - theta[i], 2 * M_PI);
+            worst = fmax(worst, fabs(r[i]));
+        }
+        if (worst < 1e-12)
+            return 0;
+        double J[9], qe[NQ];
+        const double e = 1e-7;
+        for (int k = 0; k < 3; k++) {
+            double xe[3] = {x[0], x[1], x[2]};
+            xe[k] += e;
+            if (plant_ik(p, xe, qe))
+                return -1;
+            for (int i = 0; i < 3; i++)
+                J[3 * i + k] = remainder(qe[i] - q[i], 2 * M_PI) / e;
+        }
+        double b[3] = {-r[0], -r[1], -r[2]};
+        if (gauss_solve(J, 3, b))
+            return -1;
+        double step = fmax(fabs(b[0]), fmax(fabs(b[1]), fabs(b[2])));
+        const double s = step > 0.05 ? 0.05 / step : 1; /* damped far from the solution */
+        for (int k = 0; k < 3; k++)
+            x[k] += s * b[k];
+    }
+    return -1;
+}
+
+int plant_fk(const plant_params_t *p, const double theta[3], double x[3], double q[NQ])
+{
+    const double cx = (p->O[0][0] + p->O[1][0] + p->O[2][0]) / 3, cy = (p->O[0][1] + p->O[1][1] + p->O[2][1]) / 3;
+    double span = 0;
+    for (int i = 0; i < 3; i++)
+        span = fmax(span, hypot(p->O[i][0] - cx, p->O[i][1] - cy));
+    for (int ring = 0; ring <= 6; ring++)
+        for (int k = 0; k < (ring ? 12 : 1); k++)
+            for (int ph = -3; ph <= 3; ph++) {
+                const double a = 2 * M_PI * k / 12, rad = span * ring / 12;
+                double g[3] = {cx + rad * cos(a), cy + rad * sin(a), 0.15 * ph};
+                if (fk_newton(p, theta, g, q) == 0) {
+                    memcpy(x, g, sizeof g);
+                    for (int i = 0; i < 3; i++)
+                        q[i] = theta[i]; /* the joints as given (the wrap plant_ik chose aside) */
+                    return 0;
+                }
+            }
+    return -1;
+}
+
 int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const double thetadot[3], double qd[NQ])
 {
     double J[NC * NQ], Py[NC * NC], rhs[NC];

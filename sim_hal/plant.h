@@ -73,6 +73,13 @@ extern const unsigned plant_built_hash;
 int plant_ik(const plant_params_t *p, const double x[3], double q[PLANT_NQ]);
 
 /*
+ * Forward kinematics in the working mode: the pose x whose inverse kinematics (plant_ik) gives
+ * the joint angles theta, by Newton from guesses across the base (finite-difference Jacobian);
+ * q filled as plant_ik fills it. Returns 0, or -1 when no pose within 1e-12 rad was found.
+ */
+int plant_fk(const plant_params_t *p, const double theta[3], double x[3], double q[PLANT_NQ]);
+
+/*
  * A velocity consistent with the constraints: given q and thetadot, fills qdot
  * (thetadot and the dependent velocities). Returns 0, or -1 if Phi_y is singular.
  */

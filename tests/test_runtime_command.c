@@ -92,7 +92,7 @@ static void test_commands(void **st)
     rrr_cmd_t cmd;
     memset(&cmd, 0, sizeof cmd);
     cmd.type = RRR_CMD_ARM;
-    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* no estimate yet */
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_NOT_HOMED); /* no estimate yet: BOOT */
     assert_int_equal(rrr_runtime_set_estimate(&RT, y), RRR_OK);
     for (int k = 0; k < 3; k++) /* the estimator runs while idle */
         rrr_runtime_step(&RT);

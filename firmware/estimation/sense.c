@@ -22,6 +22,14 @@ RRR_COLD rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg,
     return RRR_OK;
 }
 
+RRR_COLD void rrr_sense_shift(rrr_sense_t *s, const real_t offset[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        s->th_hat[i] = rr_add(s->th_hat[i], offset[i]);
+        s->last_theta[i] = rr_add(s->last_theta[i], offset[i]);
+    }
+}
+
 RRR_COLD void rrr_sense_skip(rrr_sense_t *s, uint32_t missed)
 {
     if (missed > RRR_SENSE_GAP_MAX - s->gap) { /* too long to bridge: start the loop again */

@@ -61,6 +61,10 @@ rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg, real_t h
 #define RRR_SENSE_GAP_MAX 1000u
 void rrr_sense_skip(rrr_sense_t *s, uint32_t missed);
 
+/* The readings' frame moved by offset (homing's reference, homing.h): the velocity loop goes on
+ * across it, its angles moved with it, so that neither a jump nor a restart is seen. */
+void rrr_sense_shift(rrr_sense_t *s, const real_t offset[RRR_NLEG]);
+
 /* One reading -> theta, thetadot. Errors: RRR_E_NONFINITE, RRR_E_ENCODER. */
 rrr_err_t rrr_sense_update(rrr_sense_t *s, const hal_joints_t *j, real_t h, real_t theta[RRR_NLEG],
                            real_t thetadot[RRR_NLEG]);

@@ -23,7 +23,8 @@ typedef enum {
     RRR_CMD_ESTOP = 9,      /* any mode -> ESTOP: outputs off, latched until CLEAR */
     RRR_CMD_HEARTBEAT = 10, /* changes nothing; refreshes the command heartbeat */
     RRR_CMD_SAVE = 11,      /* a board, in IDLE: keep the configuration in flash (config_store.h) */
-    RRR_CMD_DEFAULTS = 12   /* a board, in IDLE: the defaults, kept in flash (gains now, the rest at boot) */
+    RRR_CMD_DEFAULTS = 12,  /* a board, in IDLE: the defaults, kept in flash (gains now, the rest at boot) */
+    RRR_CMD_HOME = 13       /* BOOT or IDLE -> HOMING: reference the joints (homing.h), then IDLE, homed */
 } rrr_cmd_type_t;
 
 typedef struct {

@@ -41,7 +41,11 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     }
     rt->fault_value = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++)
-        rt->u[i] = rt->theta[i] = rt->thetadot[i] = RR(0.0);
+        rt->u[i] = rt->theta[i] = rt->thetadot[i] = rt->theta_ref[i] = RR(0.0);
+    rt->referenced = 0;
+    rt->homing.step = RRR_HOMING_OFF;
+    const hal_joints_t none = {{RR(0.0)}, {RR(0.0)}, {0}, RR(0.0), 0, {0}, {0u}, 0};
+    rt->joints = none;
     rt->hal.disable_outputs(rt->hal.ctx);
     rt->cfg.sense.accel_max = rrr_rt_drive_accel_max(m, cfg);
     if ((err = rrr_dobs_init(&rt->dobs, &cfg->dobs, rt->h)) != RRR_OK)
@@ -64,6 +68,10 @@ static rrr_err_t read_and_sense(rrr_runtime_t *rt)
     hal_joints_t j = {{RR(0.0)}, {RR(0.0)}, {0}, RR(0.0), 0, {0}, {0u}, 0};
     if (rt->hal.read_joints(rt->hal.ctx, &j) < 0)
         return RRR_E_HAL;
+    rt->joints = j;
+    if (rt->referenced) /* homed: the reading plus the reference is the joint angle */
+        for (int i = 0; i < RRR_NLEG; i++)
+            j.theta[i] = rr_add(j.theta[i], rt->theta_ref[i]);
     for (int i = 0; i < RRR_NLEG; i++) {
         rt->frame.theta[i] = j.theta[i];
         rt->frame.hal_thetadot[i] = j.thetadot[i];
@@ -207,6 +215,47 @@ static void drive(rrr_runtime_t *rt, rrr_err_t err, real_t t, const real_t u_pre
         rt->limit_ticks++;
 }
 
+/* HOMING: the sequence of homing.h on the sensed readings, within the speed fault, its voltages
+ * limited and written; at its end the reference taken, the sensing started again on the
+ * referenced readings and the estimator at the referenced pose: IDLE, homed. Any error is a
+ * fault with the joint's number (1..3) as its value. */
+RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
+{
+    real_t u[RRR_NLEG];
+    if (err == RRR_OK)
+        err = rrr_rt_speeds(rt);
+    if (err == RRR_OK) {
+        err = rrr_homing_update(&rt->homing, rt->m, &rt->joints, rt->theta, rt->thetadot, rt->h, u);
+        rt->fault_value = rr_from_int(rt->homing.fail_joint + 1);
+    }
+    for (int i = 0; i < RRR_NLEG && err == RRR_OK; i++) {
+        const real_t umax = rt->cfg.u_max;
+        rt->u[i] = u[i] > umax ? umax : (u[i] < rr_neg(umax) ? rr_neg(umax) : u[i]);
+    }
+    if (err == RRR_OK) {
+        int limited[RRR_NLEG] = {0, 0, 0};
+        err = write_outputs(rt, limited);
+    }
+    if (err != RRR_OK) {
+        rrr_rt_fault(rt, err);
+        return;
+    }
+    if (rt->homing.step != RRR_HOMING_DONE)
+        return;
+    rrr_rt_outputs_off(rt); /* parked where the index edges stopped it */
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->theta_ref[i] = rt->homing.offset[i];
+    rt->referenced = 1;
+    rrr_sense_shift(&rt->sense, rt->theta_ref); /* the readings' frame moves by the reference */
+    if (rrr_runtime_set_estimate(rt, rt->homing.y) != RRR_OK) {
+        rt->fault_value = RR(0.0);
+        rrr_rt_fault(rt, RRR_E_ASSEMBLY);
+        return;
+    }
+    rrr_safety_homed(&rt->safety);
+    rt->health = RRR_E_STATE; /* the estimate runs from the next tick: nothing judges it in this one */
+}
+
 /* The tick's compute time through the HAL clock, since t0: the deadline covers read to write. */
 static void compute_time(rrr_runtime_t *rt, uint64_t t0)
 {
@@ -253,6 +302,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
      * error is a fault, the outputs off in this tick) */
     if (rrr_safety_driving(&rt->safety))
         drive(rt, err, t, u_prev, x_d, &target, stamp);
+    else if (rt->safety.mode == RRR_MODE_HOMING)
+        home(rt, err);
     else
         rrr_rt_outputs_off(rt);
     /* 5. does each joint move as its drive makes it? */

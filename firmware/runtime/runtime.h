@@ -20,6 +20,7 @@
 #include "estimation/drive_observer.h"
 #include "estimation/estimator.h"
 #include "hal.h"
+#include "runtime/homing.h"
 #include "runtime/probe.h"
 #include "runtime/safety.h"
 #include "estimation/sense.h"
@@ -40,24 +41,25 @@ typedef struct rrr_config {
     rrr_pid_gains_t pid;
     rrr_est_config_t est;
     rrr_sense_config_t sense;
-    rrr_dobs_config_t dobs; /* the drive residual (drive_observer.h) */
-    real_t u_max;           /* the firmware's voltage limit [V] (a limit, not a fault) */
-    real_t residual_max;    /* fault: |phi(theta, yhat)|_inf beyond this [m] */
-    real_t speed_fault;     /* fault: |thetadot_i| beyond this [rad/s] */
-    real_t track_err_max;   /* fault: |theta_i - theta_d,i| beyond this [rad] */
-    real_t stale_time;      /* fault: a counter unchanged while driven this long in all [s] ... */
-    real_t stale_volts;     /* ... driven: |u_i| at least this [V]; 0 s = off */
-    real_t sat_max_time;    /* fault: the voltage limited this long without a break [s] (0 = off) */
-    real_t track_hold_err;  /* fault: |theta_i - theta_d,i| above this [rad] ... */
-    real_t track_hold_time; /* ... this long without a break: a motor that does not respond [s] (0 = off) */
-    real_t heartbeat_time;  /* fault: no command this long while driving [s] (0 = off) */
-    real_t probe_after;     /* the hold probe (probe.h): a joint driven this long with an unchanged
+    rrr_dobs_config_t dobs;     /* the drive residual (drive_observer.h) */
+    rrr_homing_config_t homing; /* referencing from power-up (homing.h; disabled: start on a jig) */
+    real_t u_max;               /* the firmware's voltage limit [V] (a limit, not a fault) */
+    real_t residual_max;        /* fault: |phi(theta, yhat)|_inf beyond this [m] */
+    real_t speed_fault;         /* fault: |thetadot_i| beyond this [rad/s] */
+    real_t track_err_max;       /* fault: |theta_i - theta_d,i| beyond this [rad] */
+    real_t stale_time;          /* fault: a counter unchanged while driven this long in all [s] ... */
+    real_t stale_volts;         /* ... driven: |u_i| at least this [V]; 0 s = off */
+    real_t sat_max_time;        /* fault: the voltage limited this long without a break [s] (0 = off) */
+    real_t track_hold_err;      /* fault: |theta_i - theta_d,i| above this [rad] ... */
+    real_t track_hold_time;     /* ... this long without a break: a motor that does not respond [s] (0 = off) */
+    real_t heartbeat_time;      /* fault: no command this long while driving [s] (0 = off) */
+    real_t probe_after;         /* the hold probe (probe.h): a joint driven this long with an unchanged
                                reading must follow a small move of its target [s] (0 = off) */
-    uint32_t missed_max;    /* boundaries a run may miss in one go and only count (overruns, skipped
+    uint32_t missed_max;        /* boundaries a run may miss in one go and only count (overruns, skipped
                                ticks) before it is an overrun fault while driving: 0 (default), a
                                missed boundary is a fault; a few, for a host with scheduling
                                jitter (tests on a shared machine); at most 1000 */
-    int check_compute_time; /* 1: a tick whose compute time (HAL clock) exceeds the period (times
+    int check_compute_time;     /* 1: a tick whose compute time (HAL clock) exceeds the period (times
                                missed_max + 1: the boundaries it may miss) is an
                                overrun fault; 0: only missed tick boundaries reported by the
                                HAL's wait_tick are (a simulation not paced to the wall clock,
@@ -110,6 +112,10 @@ typedef struct rrr_runtime {
     real_t refused_at;            /* a motion refused with RRR_E_DRIVE: the path time [s] of its first
                                      failing point */
     uint32_t stage_ns[4];         /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
+    rrr_homing_t homing;          /* HOME's sequence (homing.h) */
+    hal_joints_t joints;          /* the latest reading as the HAL gave it (homing reads its index) */
+    real_t theta_ref[RRR_NLEG];   /* homed: the joint angle is the HAL's reading plus this */
+    int referenced;               /* 1: theta_ref holds homing's reference */
 } rrr_runtime_t;
 
 /* The paper's PD scenario configuration (1 kHz, Kp = 950, Kd = 120, K = 100, Euler). */

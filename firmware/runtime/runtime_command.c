@@ -181,6 +181,8 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
     rrr_err_t err;
     switch (cmd->type) {
     case RRR_CMD_ARM:
+        if (rt->safety.mode == RRR_MODE_BOOT)
+            return RRR_E_NOT_HOMED;
         if (rt->safety.mode != RRR_MODE_IDLE || !rt->est_valid)
             return RRR_E_STATE;
         if (rt->health != RRR_OK)
@@ -198,11 +200,30 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         rrr_safety_estop(&rt->safety);
         return RRR_OK;
     case RRR_CMD_HEARTBEAT: rt->since_command = 0; return RRR_OK;
+    case RRR_CMD_HOME:
+        if (!rt->cfg.homing.enabled)
+            return RRR_E_CONFIG; /* no referencing in the robot's description: start it on a jig */
+        if ((err = rrr_safety_home(&rt->safety)) != RRR_OK)
+            return err;
+        /* the pose is no longer known: the readings as the HAL gives them, no estimate */
+        rt->est_valid = rt->good_valid = 0;
+        rt->referenced = 0;
+        for (int i = 0; i < RRR_NLEG; i++)
+            rt->theta_ref[i] = RR(0.0);
+        (void)rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h);
+        rrr_homing_start(&rt->homing, &rt->cfg.homing);
+        rt->since_command = 0;
+        return RRR_OK;
     case RRR_CMD_CLEAR:
         if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK && rt->sensed_ok)
             (void)reestablish(rt);
         if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK)
             return rt->health; /* refused, and why: the estimate is not back on the robot's branch */
+        if (!rt->est_valid) {  /* a robot that is not homed clears to BOOT */
+            if ((err = rrr_safety_clear(&rt->safety, 1)) == RRR_OK)
+                rrr_safety_unreferenced(&rt->safety);
+            return err;
+        }
         return rrr_safety_clear(&rt->safety, rt->est_valid);
     case RRR_CMD_SETPOINT:
         if (!rrr_safety_driving(&rt->safety))

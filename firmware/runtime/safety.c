@@ -36,6 +36,28 @@ void rrr_safety_stop(rrr_safety_t *s)
 {
     if (s->mode == RRR_MODE_ARMED || s->mode == RRR_MODE_RUNNING)
         s->mode = RRR_MODE_IDLE;
+    else if (s->mode == RRR_MODE_HOMING)
+        s->mode = RRR_MODE_BOOT;
+}
+
+rrr_err_t rrr_safety_home(rrr_safety_t *s)
+{
+    if (s->mode != RRR_MODE_BOOT && s->mode != RRR_MODE_IDLE)
+        return RRR_E_STATE;
+    s->mode = RRR_MODE_HOMING;
+    return RRR_OK;
+}
+
+void rrr_safety_homed(rrr_safety_t *s)
+{
+    if (s->mode == RRR_MODE_HOMING)
+        s->mode = RRR_MODE_IDLE;
+}
+
+void rrr_safety_unreferenced(rrr_safety_t *s)
+{
+    if (s->mode == RRR_MODE_IDLE)
+        s->mode = RRR_MODE_BOOT;
 }
 
 void rrr_safety_trip(rrr_safety_t *s, rrr_err_t err, real_t value, uint32_t tick)

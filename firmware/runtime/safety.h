@@ -2,6 +2,7 @@
  * safety.h - the supervisor: the mode machine and the latched fault.
  *
  *   BOOT --estimate set--> IDLE --arm--> ARMED --motion--> RUNNING
+ *   BOOT, IDLE --home--> HOMING --referenced--> IDLE;  HOMING --stop--> BOOT
  *   ARMED, RUNNING --disarm / stop--> IDLE
  *   any driving mode --fault--> FAULT --clear (cause gone)--> IDLE
  *   any mode --emergency stop--> ESTOP --clear--> IDLE
@@ -25,7 +26,8 @@ typedef enum {
     RRR_MODE_RUNNING = 2, /* following a commanded motion */
     RRR_MODE_FAULT = 3,   /* latched fault, outputs off */
     RRR_MODE_ARMED = 4,   /* holding the pose it was armed at */
-    RRR_MODE_ESTOP = 5    /* emergency stop, latched, outputs off */
+    RRR_MODE_ESTOP = 5,   /* emergency stop, latched, outputs off */
+    RRR_MODE_HOMING = 6   /* referencing the joints from power-up (homing.h), driving */
 } rrr_mode_t;
 
 typedef struct {
@@ -43,10 +45,16 @@ void rrr_safety_booted(rrr_safety_t *s);
 rrr_err_t rrr_safety_arm(rrr_safety_t *s);
 /* ARMED or RUNNING -> RUNNING (a motion starts); RRR_E_STATE otherwise. */
 rrr_err_t rrr_safety_start(rrr_safety_t *s);
-/* ARMED, RUNNING -> IDLE; FAULT and ESTOP stay latched; BOOT stays. */
+/* ARMED, RUNNING -> IDLE; HOMING -> BOOT; FAULT and ESTOP stay latched; BOOT stays. */
 void rrr_safety_stop(rrr_safety_t *s);
 /* Latch a fault (the first one wins) and go to FAULT (an ESTOP stays ESTOP). */
 void rrr_safety_trip(rrr_safety_t *s, rrr_err_t err, real_t value, uint32_t tick);
+/* BOOT or IDLE -> HOMING; RRR_E_STATE from any other mode. */
+rrr_err_t rrr_safety_home(rrr_safety_t *s);
+/* HOMING -> IDLE: the joints are referenced and the estimate started. */
+void rrr_safety_homed(rrr_safety_t *s);
+/* IDLE -> BOOT: the pose is no longer known (a CLEAR without an estimate, a new HOME). */
+void rrr_safety_unreferenced(rrr_safety_t *s);
 /* Any mode -> ESTOP. */
 void rrr_safety_estop(rrr_safety_t *s);
 /* FAULT -> IDLE when cause_gone; ESTOP -> IDLE. RRR_E_STATE otherwise (nothing changes). */

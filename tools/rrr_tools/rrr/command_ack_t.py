@@ -38,6 +38,12 @@ class command_ack_t(object):
     E_DRIVE = 23
     E_DRIVE_RESIDUAL = 24
     E_RESET = 25
+    E_NOT_HOMED = 26
+    E_WIRING_NO_MOTION = 27
+    E_WIRING_REVERSED = 28
+    E_HOME_NO_STOP = 29
+    E_HOME_SHORT = 30
+    E_HOME_NO_INDEX = 31
 
     def __init__(self):
         self.utime = 0

@@ -1,0 +1,273 @@
+/* homing.c - referencing a robot that powers up where it is (homing.h). */
+#include "runtime/homing.h"
+
+#include <stddef.h>
+
+#include "robot/kinematics.h"
+
+#define REST_TIME RR(0.05)    /* [s] after a wiring pulse, before the motion is judged */
+#define SPEED_SETTLE RR(0.05) /* [s] a joint gets to speed before it can count as stalled */
+#define KV_SHARE RR(4.0)      /* the velocity loop's gain in units of Ke r: its pole at 5 D / J */
+#define IDEAL_RPC RR(1e-5)    /* [rad] a reading without counts: the least motion that counts */
+#define PARK_SPEED RR(0.005)  /* [rad/s] parked: every joint slower than this */
+#define PARK_TIME RR(1.0)     /* [s] or this long after the last index edge */
+
+RRR_COLD void rrr_homing_config_default(rrr_homing_config_t *c)
+{
+    c->enabled = 0;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        c->stop[i][0] = RR(-3.0);
+        c->stop[i][1] = RR(3.0);
+        c->home[i] = 0;
+        c->index_angle[i] = RR(0.0);
+        c->home_pose[i] = RR(0.0);
+    }
+    c->speed = RR(0.2);
+    c->index_speed = RR(0.1);
+    c->u_cap = RR(6.0);
+    c->u_hold = RR(2.0);
+    c->pulse_u = RR(2.0);
+    c->pulse_time = RR(0.15);
+}
+
+RRR_COLD rrr_err_t rrr_homing_config_check(const rrr_homing_config_t *c)
+{
+    const real_t v[] = {c->speed, c->index_speed, c->u_cap, c->u_hold, c->pulse_u, c->pulse_time};
+    for (unsigned k = 0; k < sizeof v / sizeof v[0]; k++)
+        if (!rr_isfinite(v[k]) || !(v[k] > RR(0.0)))
+            return RRR_E_CONFIG;
+    if (!(c->u_hold <= c->u_cap) || !(c->pulse_u <= c->u_cap))
+        return RRR_E_CONFIG;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        if (!rr_isfinite(c->stop[i][0]) || !rr_isfinite(c->stop[i][1]) || !(c->stop[i][0] < c->stop[i][1]) ||
+            !rr_isfinite(c->index_angle[i]) || !rr_isfinite(c->home_pose[i]) || c->home[i] > 1)
+            return RRR_E_CONFIG;
+    }
+    return RRR_OK;
+}
+
+RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
+{
+    hm->cfg = *cfg;
+    hm->step = RRR_HOMING_WIRING;
+    hm->joint = hm->phase = 0;
+    hm->t = hm->t_total = RR(0.0);
+    hm->fail_joint = 0;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = RR(0.0);
+        hm->at[i] = 0;
+        hm->edges0[i] = 0u;
+        hm->theta0[i] = RR(0.0);
+    }
+    for (int k = 0; k < RRR_NY; k++)
+        hm->y[k] = RR(0.0);
+    hm->phase = -1; /* the first update takes the readings */
+}
+
+static rrr_err_t fail(rrr_homing_t *hm, rrr_err_t err, int joint, real_t u[RRR_NLEG])
+{
+    hm->step = RRR_HOMING_FAILED;
+    hm->fail_joint = joint;
+    for (int i = 0; i < RRR_NLEG; i++)
+        u[i] = RR(0.0);
+    return err;
+}
+
+static real_t cap(real_t u, real_t c) { return u > c ? c : (u < rr_neg(c) ? rr_neg(c) : u); }
+
+/* The voltage that holds joint i's velocity at v: the back-emf's feed-forward and a proportional
+ * loop on the sensed velocity, capped. */
+static real_t velocity_drive(const rrr_homing_t *hm, const rrr_model_t *m, int i, real_t v, real_t thetadot)
+{
+    const real_t ker = rr_mul(m->Ke[i], m->r[i]);
+    return cap(rr_add(rr_mul(ker, v), rr_mul(rr_mul(KV_SHARE, ker), rr_sub(v, thetadot))), hm->cfg.u_cap);
+}
+
+static real_t home_dir(const rrr_homing_t *hm, int i) { return hm->cfg.home[i] ? RR(1.0) : RR(-1.0); }
+
+/* Step 1, one joint at a time: pulse, rest, judge; the other way when it did not move. */
+static rrr_err_t wiring(rrr_homing_t *hm, const real_t theta[RRR_NLEG], real_t rpc, real_t h, real_t u[RRR_NLEG])
+{
+    const int i = hm->joint;
+    const real_t moved = rr_sub(theta[i], hm->theta0[i]);
+    const real_t sign = hm->phase < 2 ? RR(1.0) : RR(-1.0);
+    hm->t = rr_add(hm->t, h);
+    if (hm->phase == 0 || hm->phase == 2) { /* the pulse, until the joint moved enough */
+        if (rr_fabs(moved) >= rr_mul(rr_from_int(RRR_HOMING_WIRING_COUNTS), rpc) || !(hm->t < hm->cfg.pulse_time)) {
+            hm->phase++;
+            hm->t = RR(0.0);
+        } else {
+            u[i] = rr_mul(sign, hm->cfg.pulse_u);
+        }
+        return RRR_OK;
+    }
+    if (hm->t < REST_TIME)
+        return RRR_OK;
+    const real_t least = rr_mul(rr_from_int(RRR_HOMING_WIRING_MIN), rpc);
+    const real_t along = rr_mul(sign, moved); /* the motion in the pulse's direction */
+    if (along <= rr_neg(least))
+        return RRR_E_WIRING_REVERSED;
+    if (!(along >= least)) {
+        if (hm->phase == 3)
+            return RRR_E_WIRING_NO_MOTION;
+        hm->phase = 2; /* it may rest on a stop that way: the other way */
+    } else {
+        hm->joint++;
+        hm->phase = 0;
+    }
+    hm->t = RR(0.0);
+    for (int k = 0; k < RRR_NLEG; k++)
+        hm->theta0[k] = theta[k];
+    if (hm->joint == RRR_NLEG) {
+        hm->step = RRR_HOMING_TO_STOPS;
+        for (int k = 0; k < RRR_NLEG; k++)
+            hm->slow[k] = RR(0.0), hm->at[k] = 0;
+    }
+    return RRR_OK;
+}
+
+/* Step 2: the three toward their home stops; each stalled one held there. */
+static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t theta[RRR_NLEG],
+                          const real_t thetadot[RRR_NLEG], real_t h, real_t u[RRR_NLEG], int *joint)
+{
+    hm->t = rr_add(hm->t, h);
+    int all = 1;
+    real_t span = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t dir = home_dir(hm, i);
+        span = rr_max(span, rr_sub(hm->cfg.stop[i][1], hm->cfg.stop[i][0]));
+        if (hm->at[i]) {
+            u[i] = rr_mul(dir, hm->cfg.u_hold);
+            continue;
+        }
+        all = 0;
+        u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed), thetadot[i]);
+        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.25), hm->cfg.speed);
+        hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
+        if (!(hm->slow[i] < RRR_HOMING_STALL_TIME)) {
+            hm->at[i] = 1;
+            hm->theta_stop[i] = theta[i];
+        }
+    }
+    if (all) {
+        hm->step = RRR_HOMING_TO_INDEX;
+        hm->t = RR(0.0);
+        for (int i = 0; i < RRR_NLEG; i++)
+            hm->at[i] = 0, hm->theta0[i] = theta[i], hm->slow[i] = RR(0.0);
+        return RRR_OK;
+    }
+    /* the whole travel at speed, twice over, and the time to get to speed and stall */
+    const real_t limit = rr_add(rr_mul(RR(2.0), rr_div(span, hm->cfg.speed)), RR(1.0));
+    if (!(hm->t < limit)) {
+        for (int i = 0; i < RRR_NLEG; i++)
+            if (!hm->at[i]) {
+                *joint = i;
+                break;
+            }
+        return RRR_E_HOME_NO_STOP;
+    }
+    return RRR_OK;
+}
+
+/* Step 3: the three away from the stops until each one's index edge; the reference from it. */
+static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_joints_t *j, const real_t theta[RRR_NLEG],
+                          const real_t thetadot[RRR_NLEG], real_t rpc, real_t h, real_t u[RRR_NLEG], int *joint)
+{
+    if (hm->t == RR(0.0))
+        for (int i = 0; i < RRR_NLEG; i++)
+            hm->edges0[i] = j->index_edges[i];
+    hm->t = rr_add(hm->t, h);
+    int all = 1;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        if (hm->at[i]) { /* past its index: braked to rest */
+            u[i] = velocity_drive(hm, m, i, RR(0.0), thetadot[i]);
+            continue;
+        }
+        if (j->index_edges[i] != hm->edges0[i]) {
+            /* the reading at the latched count: this reading less the counts since (wrap-safe) */
+            const int32_t since = (int32_t)((uint32_t)j->counts[i] - (uint32_t)j->index_count[i]);
+            const real_t at = rr_sub(theta[i], rr_mul(rr_from_int(since), rpc));
+            hm->offset[i] = rr_sub(hm->cfg.index_angle[i], at);
+            hm->at[i] = 1;
+            u[i] = RR(0.0);
+            continue;
+        }
+        all = 0;
+        const real_t turn = rr_div(RR(6.28318530717958647692), m->r[i]);
+        if (rr_fabs(rr_sub(theta[i], hm->theta0[i])) > rr_mul(RRR_HOMING_INDEX_TURNS, turn) ||
+            !(hm->t < rr_add(rr_div(rr_mul(RR(2.0), turn), hm->cfg.index_speed), RR(1.0)))) {
+            *joint = i;
+            return RRR_E_HOME_NO_INDEX;
+        }
+        u[i] = velocity_drive(hm, m, i, rr_mul(rr_neg(home_dir(hm, i)), hm->cfg.index_speed), thetadot[i]);
+    }
+    if (!all)
+        return RRR_OK;
+    /* every joint has its reference: parked once all are at rest (or after PARK_TIME) */
+    int rest = 1;
+    for (int i = 0; i < RRR_NLEG; i++)
+        rest &= rr_fabs(thetadot[i]) < PARK_SPEED;
+    hm->slow[0] = rr_add(hm->slow[0], h);
+    return rest || !(hm->slow[0] < PARK_TIME) ? RRR_E__COUNT : RRR_OK; /* RRR_E__COUNT: parked */
+}
+
+/* Step 4: the stalls where the stops are, and the referenced joints assembled in the working
+ * mode, continued from the home corner. */
+static rrr_err_t check(rrr_homing_t *hm, const rrr_model_t *m, const real_t theta[RRR_NLEG], int *joint)
+{
+    real_t corner[RRR_NLEG], now[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) {
+        corner[i] = hm->cfg.stop[i][hm->cfg.home[i]];
+        now[i] = rr_add(theta[i], hm->offset[i]);
+        if (!(rr_fabs(rr_sub(rr_add(hm->theta_stop[i], hm->offset[i]), corner[i])) <= RRR_HOMING_STOP_TOL)) {
+            *joint = i;
+            return RRR_E_HOME_SHORT;
+        }
+    }
+    rrr_ik_t ik;
+    rrr_err_t err = rrr_kin_ik(m, hm->cfg.home_pose, NULL, NULL, &ik);
+    if (err != RRR_OK)
+        return err;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        hm->y[i] = ik.beta[i];
+        hm->y[RRR_NLEG + i] = hm->cfg.home_pose[i];
+    }
+    return rrr_kin_follow(m, corner, now, hm->y, 40);
+}
+
+rrr_err_t rrr_homing_update(rrr_homing_t *hm, const rrr_model_t *m, const hal_joints_t *j, const real_t theta[RRR_NLEG],
+                            const real_t thetadot[RRR_NLEG], real_t h, real_t u[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        u[i] = RR(0.0);
+    if (hm->step == RRR_HOMING_DONE || hm->step == RRR_HOMING_FAILED || hm->step == RRR_HOMING_OFF)
+        return RRR_OK;
+    if (!j->has_index)
+        return fail(hm, RRR_E_HOME_NO_INDEX, 0, u);
+    if (hm->phase < 0) { /* the first tick: where the joints are */
+        for (int i = 0; i < RRR_NLEG; i++)
+            hm->theta0[i] = theta[i];
+        hm->phase = 0;
+    }
+    hm->t_total = rr_add(hm->t_total, h);
+    const real_t rpc = j->rad_per_count > IDEAL_RPC ? j->rad_per_count : IDEAL_RPC;
+    int joint = 0;
+    rrr_err_t err = RRR_OK;
+    switch (hm->step) {
+    case RRR_HOMING_WIRING:
+        joint = hm->joint;
+        err = wiring(hm, theta, rpc, h, u);
+        break;
+    case RRR_HOMING_TO_STOPS: err = to_stops(hm, m, theta, thetadot, h, u, &joint); break;
+    case RRR_HOMING_TO_INDEX:
+        err = to_index(hm, m, j, theta, thetadot, rpc, h, u, &joint);
+        if (err == RRR_E__COUNT) {
+            err = check(hm, m, theta, &joint);
+            if (err == RRR_OK)
+                hm->step = RRR_HOMING_DONE;
+        }
+        break;
+    default: break;
+    }
+    return err == RRR_OK ? RRR_OK : fail(hm, err, joint, u);
+}

@@ -1,0 +1,102 @@
+/*
+ * homing.h - referencing a robot that powers up where it is: wiring check, to the stops, to the
+ * index, check (robots/README.md, "Referencing and wiring"; docs/bring-up.md).
+ *
+ * At power-up the encoders count from wherever the joints were: theta = reading + offset with the
+ * offset unknown, so the runtime has no estimate (BOOT) and will not arm. HOME runs, all from
+ * the readings and the voltages alone (there is no estimate to base the model's checks on):
+ *   1. Wiring, joint by joint: a pulse of pulse_u until the reading moved WIRING_COUNTS counts
+ *      (at most pulse_time), then a rest; the joint must have moved at least WIRING_MIN counts
+ *      in the pulse's direction. No motion: the pulse the other way (a joint may rest on a stop);
+ *      none either way is RRR_E_WIRING_NO_MOTION, motion against the pulse RRR_E_WIRING_REVERSED.
+ *      A pulse sees the product of the motor's and the encoder's signs: a double reversal passes
+ *      it and is left to step 2's travel and step 4's check.
+ *   2. To the stops, the three legs at once (moving one alone sweeps the platform along a path
+ *      the others' unknown angles set): each joint's velocity held at speed toward its home stop
+ *      by u = Ke r v + kv (v - thetadot), capped at u_cap. A joint whose speed stays below a
+ *      quarter of it for STALL_TIME is at its stop, and is then held there at u_hold. When the
+ *      three are, the robot is at the home corner. A joint not there within its whole travel
+ *      (the stops' span) at speed, twice over, is RRR_E_HOME_NO_STOP.
+ *   3. To the index, the three at once: away from the stop at index_speed until the joint's index
+ *      edge count changes; the count latched there is where the joint angle is index_angle
+ *      (within the count's width and the quarter-count pulse), so offset = index_angle - the
+ *      reading at that count. No edge within INDEX_TURNS motor turns is RRR_E_HOME_NO_INDEX.
+ *   4. Check: each joint's reading where it stalled, referenced, must be its stop within
+ *      STOP_TOL (else it stalled short: RRR_E_HOME_SHORT, bound by the chain or an obstacle, or a
+ *      reference a motor turn off); and the forward kinematics of the referenced joints, from the
+ *      home corner's pose, must assemble in the working mode (RRR_E_ASSEMBLY). The robot parks
+ *      where the index edges stopped it; the estimate starts there (the runtime: IDLE, homed).
+ * Every failure names the joint (fault value 1..3). "Homed" is never saved; STOP and ESTOP end
+ * homing at once (the runtime).
+ *
+ * The torque at a stop is at most u_cap's stall torque, B_s u_cap (60 N m on the paper's robot
+ * at the default 6 V), plus what the chain passes from the other legs, held at u_hold (2 V).
+ */
+#ifndef RRR_HOMING_H
+#define RRR_HOMING_H
+
+#include <stdint.h>
+
+#include "hal.h"
+#include "robot/model.h"
+#include "num/rrr_error.h"
+
+typedef struct {
+    int enabled;                  /* 1: the robot file has referencing (the values below) */
+    real_t stop[RRR_NLEG][2];     /* each joint's [min, max] stop [rad] */
+    uint8_t home[RRR_NLEG];       /* the stop each joint homes against: 0 min, 1 max */
+    real_t index_angle[RRR_NLEG]; /* the first index edge's angle travelling away from the stop [rad] */
+    real_t home_pose[RRR_NLEG];   /* the home corner's pose: the forward kinematics' guess */
+    real_t speed, index_speed;    /* toward the stops, to the index [rad/s] */
+    real_t u_cap, u_hold;         /* the voltage's cap while homing, and at a stop [V] */
+    real_t pulse_u, pulse_time;   /* the wiring pulse [V, s] */
+} rrr_homing_config_t;
+
+#define RRR_HOMING_WIRING_COUNTS 12    /* the pulse ends once the joint moved this many counts */
+#define RRR_HOMING_WIRING_MIN 3        /* a joint that moved less did not move */
+#define RRR_HOMING_STALL_TIME RR(0.1)  /* [s] below a quarter of the speed: at the stop */
+#define RRR_HOMING_STOP_TOL RR(0.02)   /* [rad] a stall this far from the stop is short of it */
+#define RRR_HOMING_INDEX_TURNS RR(1.1) /* motor turns without an edge: no index */
+
+typedef enum {
+    RRR_HOMING_OFF = 0,
+    RRR_HOMING_WIRING = 1,
+    RRR_HOMING_TO_STOPS = 2,
+    RRR_HOMING_TO_INDEX = 3,
+    RRR_HOMING_DONE = 4,
+    RRR_HOMING_FAILED = 5
+} rrr_homing_step_t;
+
+typedef struct {
+    rrr_homing_config_t cfg;
+    rrr_homing_step_t step;
+    int joint, phase;            /* the wiring check's joint and its phase (pulse, rest; +, -) */
+    real_t t;                    /* time in the step or phase [s] */
+    real_t t_total;              /* since HOME [s] */
+    real_t theta0[RRR_NLEG];     /* the readings at the phase's start */
+    real_t slow[RRR_NLEG];       /* time below a quarter of the speed [s] */
+    int at[RRR_NLEG];            /* at the stop (step 2), past the index (step 3) */
+    real_t theta_stop[RRR_NLEG]; /* the reading where the joint stalled */
+    uint32_t edges0[RRR_NLEG];   /* the index edges at step 3's start */
+    real_t offset[RRR_NLEG];     /* the reference: joint angle = reading + offset */
+    real_t y[RRR_NY];            /* step 4: the referenced pose and passive angles */
+    int fail_joint;              /* 0..2 on a failure */
+} rrr_homing_t;
+
+/* The defaults (disabled); enabled needs a robot file's referencing. */
+void rrr_homing_config_default(rrr_homing_config_t *c);
+/* RRR_E_CONFIG unless every value is finite and in range (stops ordered, speeds and voltages
+ * positive, u_hold <= u_cap). */
+rrr_err_t rrr_homing_config_check(const rrr_homing_config_t *c);
+
+/* Begin at step 1 from the present readings. */
+void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg);
+
+/* One tick of h: the readings (j, as the HAL gave them; theta and thetadot sensed from them, not
+ * referenced) in, the voltages out. RRR_OK while it runs and once it is DONE (offset and y then
+ * hold the reference and the estimate's start); a failure's code with fail_joint (step FAILED,
+ * u zero). */
+rrr_err_t rrr_homing_update(rrr_homing_t *hm, const rrr_model_t *m, const hal_joints_t *j, const real_t theta[RRR_NLEG],
+                            const real_t thetadot[RRR_NLEG], real_t h, real_t u[RRR_NLEG]);
+
+#endif
