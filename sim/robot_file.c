@@ -111,6 +111,7 @@ static const range_t R_FRICTION = {0, 1e4};         /* [N m s/rad] */
 static const range_t R_GRAVITY = {-100, 100};       /* [m/s^2] */
 static const range_t R_SUPPLY = {0.1, 1000};        /* [V], as rrr-sim --supply */
 static const range_t R_ANY = {-INFINITY, INFINITY}; /* then checked as a whole number of counts */
+static const range_t R_HOME_SPEED = {1e-3, 1};      /* homing's joint speeds [rad/s] */
 
 /* Decimal notation, whole: [+-] digits [. digits] [e [+-] digits], or [+-] . digits ... */
 static int decimal(const char *s)
@@ -284,6 +285,102 @@ static int home_corner_assembles(const robot_desc_t *d, double pose[3])
     return 0;
 }
 
+/* Homing's path (firmware/runtime/homing.h, step 2: each joint at its speed toward its home
+ * stop, the fastest moving HOME_PATH_STEP a step) from every start on a grid, quasi-static: the
+ * forward kinematics continued along it stays in the working mode and on the branch. The starts:
+ * poses over the base's bounding box every span / 12 (span: the base's circumradius), phi from
+ * -HOME_PHI to HOME_PHI every 0.1 rad, whose inverse kinematics holds (clear of the singularity
+ * thresholds) and whose joints lie HOME_MARGIN inside the stops. 1 when every path is clear;
+ * else 0 with the first start that is not in from. */
+#define HOME_PHI 0.5
+#define HOME_MARGIN 0.05
+#define HOME_PATH_STEP 0.02
+/* The quasi-static path from joints th (passive angles and pose y6 there) with each joint moving
+ * at its speed toward its target until it is there: 1 when the forward kinematics continued along
+ * it stays in the working mode and on the branch. */
+static int path_clear(const rrr_model_t *m, const robot_desc_t *d, real_t th[3], real_t y6[RRR_NY],
+                      const double target[3])
+{
+    double vmax = 0;
+    for (int i = 0; i < 3; i++)
+        vmax = fmax(vmax, d->home_speed[i]);
+    for (int step = 0; step < 100000; step++) {
+        real_t th1[3];
+        int moving = 0;
+        for (int i = 0; i < 3; i++) {
+            const double to = target[i], now = rr_to_double(th[i]);
+            const double st = HOME_PATH_STEP * d->home_speed[i] / vmax;
+            th1[i] = rr_from_double(fabs(to - now) <= st ? to : now + (to > now ? st : -st));
+            moving |= th1[i] != th[i];
+        }
+        if (!moving)
+            return 1;
+        rrr_kin_eval_t ev;
+        if (rrr_kin_follow(m, th, th1, y6, 4) != RRR_OK || rrr_kin_eval(m, th1, y6, &ev) != RRR_OK ||
+            rrr_kin_mode(m, &ev) != RRR_OK)
+            return 0;
+        for (int i = 0; i < 3; i++)
+            th[i] = th1[i];
+    }
+    return 0;
+}
+
+static int homing_paths_clear(const robot_desc_t *d, double from[3])
+{
+    rrr_model_t m;
+    robot_to_model(d, &m);
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, cx = 0, cy = 0, span = 0;
+    for (int i = 0; i < 3; i++) {
+        for (int k = 0; k < 2; k++)
+            lo[k] = fmin(lo[k], d->base[i][k]), hi[k] = fmax(hi[k], d->base[i][k]);
+        cx += d->base[i][0] / 3, cy += d->base[i][1] / 3;
+    }
+    for (int i = 0; i < 3; i++)
+        span = fmax(span, hypot(d->base[i][0] - cx, d->base[i][1] - cy));
+    const double dxy = span / 12;
+    double corner[3];
+    for (int i = 0; i < 3; i++)
+        corner[i] = d->stop[i][d->home[i]];
+    for (double x = lo[0]; x <= hi[0] + 1e-9; x += dxy)
+        for (double y = lo[1]; y <= hi[1] + 1e-9; y += dxy)
+            for (int ph = -5; ph <= 5; ph++) {
+                const real_t X[3] = {rr_from_double(x), rr_from_double(y), rr_from_double(HOME_PHI * ph / 5)};
+                rrr_ik_t ik;
+                if (rrr_kin_ik(&m, X, NULL, NULL, &ik) != RRR_OK)
+                    continue;
+                int inside = 1;
+                for (int i = 0; i < 3; i++) {
+                    const double t = rr_to_double(ik.theta[i]);
+                    inside &= t > d->stop[i][0] + HOME_MARGIN && t < d->stop[i][1] - HOME_MARGIN;
+                }
+                if (!inside)
+                    continue;
+                real_t y6[RRR_NY] = {ik.beta[0], ik.beta[1], ik.beta[2], X[0], X[1], X[2]};
+                real_t th[3] = {ik.theta[0], ik.theta[1], ik.theta[2]};
+                if (!path_clear(&m, d, th, y6, corner)) {
+                    from[0] = x, from[1] = y, from[2] = HOME_PHI * ph / 5;
+                    return 0;
+                }
+            }
+    /* step 3: from the corner away to the index angles, the same for every start */
+    real_t th[3], y6[RRR_NY];
+    rrr_ik_t ik;
+    const real_t hp[3] = {rr_from_double(d->home_pose[0]), rr_from_double(d->home_pose[1]),
+                          rr_from_double(d->home_pose[2])};
+    if (rrr_kin_ik(&m, hp, NULL, NULL, &ik) != RRR_OK)
+        return 0;
+    for (int i = 0; i < 3; i++) {
+        th[i] = rr_from_double(corner[i]);
+        y6[i] = ik.beta[i];
+        y6[3 + i] = hp[i];
+    }
+    if (!path_clear(&m, d, th, y6, d->index_angle)) {
+        memcpy(from, d->home_pose, 3 * sizeof *from);
+        return 0;
+    }
+    return 1;
+}
+
 /* The name: 1 to 63 characters of printable ASCII (it travels in the run information and logs). */
 static int name_ok(const yaml_node_t *n)
 {
@@ -381,7 +478,7 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
     d->referenced = 0;
     if (!r)
         return 0;
-    static const char *const keys[] = {"stops", "home", "index_angle", NULL};
+    static const char *const keys[] = {"stops", "home", "index_angle", "speed", NULL};
     if (keys_exactly(c, r, "referencing", keys))
         return -1;
     if (!d->counts_per_motor_rev)
@@ -398,7 +495,8 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
             return fail(c, path, "%s", "max must be more than one motor turn (2 pi / gear_ratio) above min");
     }
     if (home_sides(c, get(c, r, "home"), d) ||
-        numbers(c, get(c, r, "index_angle"), "referencing.index_angle", 3, &R_ANGLE, d->index_angle))
+        numbers(c, get(c, r, "index_angle"), "referencing.index_angle", 3, &R_ANGLE, d->index_angle) ||
+        numbers(c, get(c, r, "speed"), "referencing.speed", 3, &R_HOME_SPEED, d->home_speed))
         return -1;
     for (int i = 0; i < 3; i++) {
         const double turn = 2 * M_PI / d->r[i];
@@ -425,6 +523,15 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
     }
     for (int i = 0; i < 3; i++)
         d->home_pose[i] = pose[i];
+    double from[3];
+    if (!homing_paths_clear(d, from)) {
+        char why[160];
+        snprintf(why, sizeof why,
+                 "homing's path from (%.3g, %.3g, %.3g) crosses a singularity or leaves the working mode: "
+                 "other speeds, stops or home",
+                 from[0], from[1], from[2]);
+        return fail(c, "referencing.speed", "%s", why);
+    }
     d->referenced = 1;
     return 0;
 }
@@ -768,6 +875,12 @@ void robot_to_plant(const robot_desc_t *d, plant_params_t *p)
     memcpy(p->stop, d->stop, sizeof p->stop);
 }
 
+int robot_referencing_check(robot_desc_t *d)
+{
+    double from[3];
+    return home_corner_assembles(d, d->home_pose) && homing_paths_clear(d, from) ? 0 : -1;
+}
+
 void robot_to_homing(const robot_desc_t *d, rrr_homing_config_t *h)
 {
     rrr_homing_config_default(h);
@@ -780,6 +893,7 @@ void robot_to_homing(const robot_desc_t *d, rrr_homing_config_t *h)
         h->home[i] = (uint8_t)d->home[i];
         h->index_angle[i] = rr_from_double(d->index_angle[i]);
         h->home_pose[i] = rr_from_double(d->home_pose[i]);
+        h->speed[i] = rr_from_double(d->home_speed[i]);
     }
 }
 

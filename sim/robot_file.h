@@ -41,6 +41,7 @@ typedef struct {
     double stop[3][2];                       /* referencing.stops: each joint's [min, max] [rad] */
     int home[3];                             /* referencing.home: the stop each joint homes against (0 min, 1 max) */
     double home_pose[3];                     /* the pose of the home corner (x, y, phi) [m, m, rad] */
+    double home_speed[3];                    /* referencing.speed: each joint's homing speed [rad/s] */
     double index_angle[3];                   /* referencing.index_angle: the joint angle of the first index edge
                                                 met travelling away from the home stop [rad] */
     int motor_sign[3], encoder_sign[3];      /* wiring: +1 or -1 each (default +1) */
@@ -60,6 +61,11 @@ void robot_to_model(const robot_desc_t *d, rrr_model_t *m);
 
 /* The plant's parameters (damping on, no inductance, the file's friction and gravity, its stops). */
 void robot_to_plant(const robot_desc_t *d, plant_params_t *p);
+
+/* A referenced description checked again after its stops, home or speeds changed, as the reader
+ * checks a file: the home corner's pose (home_pose), and homing's path clear of singularities
+ * from every start. 0, or -1 when the reader would refuse it. */
+int robot_referencing_check(robot_desc_t *d);
 
 /* What homing needs of a referenced file (the controller's: what it believes), with the
  * defaults of homing.h for the rest; enabled 0 for a file without referencing. */

@@ -6,6 +6,8 @@
 #include "robot/kinematics.h"
 
 #define REST_TIME RR(0.05)    /* [s] after a wiring pulse, before the motion is judged */
+#define SETTLE_SPEED RR(0.01) /* [rad/s] at rest before a wiring pulse ... */
+#define SETTLE_TIME RR(0.05)  /* [s] ... for this long */
 #define SPEED_SETTLE RR(0.05) /* [s] a joint gets to speed before it can count as stalled */
 #define KV_SHARE RR(4.0)      /* the velocity loop's gain in units of Ke r: its pole at 5 D / J */
 #define IDEAL_RPC RR(1e-5)    /* [rad] a reading without counts: the least motion that counts */
@@ -22,17 +24,16 @@ RRR_COLD void rrr_homing_config_default(rrr_homing_config_t *c)
         c->index_angle[i] = RR(0.0);
         c->home_pose[i] = RR(0.0);
     }
-    c->speed = RR(0.2);
-    c->index_speed = RR(0.1);
+    for (int i = 0; i < RRR_NLEG; i++)
+        c->speed[i] = RR(0.1);
     c->u_cap = RR(6.0);
     c->u_hold = RR(2.0);
-    c->pulse_u = RR(2.0);
-    c->pulse_time = RR(0.15);
+    c->pulse_u = RR(1.5);
 }
 
 RRR_COLD rrr_err_t rrr_homing_config_check(const rrr_homing_config_t *c)
 {
-    const real_t v[] = {c->speed, c->index_speed, c->u_cap, c->u_hold, c->pulse_u, c->pulse_time};
+    const real_t v[] = {c->speed[0], c->speed[1], c->speed[2], c->u_cap, c->u_hold, c->pulse_u};
     for (unsigned k = 0; k < sizeof v / sizeof v[0]; k++)
         if (!rr_isfinite(v[k]) || !(v[k] > RR(0.0)))
             return RRR_E_CONFIG;
@@ -46,12 +47,19 @@ RRR_COLD rrr_err_t rrr_homing_config_check(const rrr_homing_config_t *c)
     return RRR_OK;
 }
 
+real_t rrr_homing_pulse_time(const rrr_homing_config_t *c, const rrr_model_t *m, int i, real_t rpc)
+{
+    const real_t J = rr_mul(RRR_HOMING_WIRING_INERTIA, rrr_model_joint_inertia_min(m, i));
+    const real_t x = rr_mul(rr_from_int(RRR_HOMING_WIRING_COUNTS), rpc);
+    return rr_sqrt(rr_div(rr_mul(RR(2.0), rr_mul(J, x)), rr_mul(rrr_model_bs(m, i), c->pulse_u)));
+}
+
 RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
 {
     hm->cfg = *cfg;
     hm->step = RRR_HOMING_WIRING;
     hm->joint = hm->phase = 0;
-    hm->t = hm->t_total = RR(0.0);
+    hm->t = hm->t_total = hm->still = RR(0.0);
     hm->fail_joint = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
         hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = RR(0.0);
@@ -85,19 +93,45 @@ static real_t velocity_drive(const rrr_homing_t *hm, const rrr_model_t *m, int i
 
 static real_t home_dir(const rrr_homing_t *hm, int i) { return hm->cfg.home[i] ? RR(1.0) : RR(-1.0); }
 
-/* Step 1, one joint at a time: pulse, rest, judge; the other way when it did not move. */
-static rrr_err_t wiring(rrr_homing_t *hm, const real_t theta[RRR_NLEG], real_t rpc, real_t h, real_t u[RRR_NLEG])
+/* Step 1, one joint at a time: settle, a doublet (the pulse, then as long the other way, so that
+ * the joint ends near rest whichever way it is wired), rest, judge; the other way when it did
+ * not move. Phases 0 to 3 the pulse's positive way, 4 to 7 its negative. */
+static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t theta[RRR_NLEG],
+                        const real_t thetadot[RRR_NLEG], real_t rpc, real_t h, real_t u[RRR_NLEG])
 {
-    const int i = hm->joint;
+    const int i = hm->joint, ph = hm->phase & 3;
+    const real_t sign = hm->phase < 4 ? RR(1.0) : RR(-1.0);
     const real_t moved = rr_sub(theta[i], hm->theta0[i]);
-    const real_t sign = hm->phase < 2 ? RR(1.0) : RR(-1.0);
     hm->t = rr_add(hm->t, h);
-    if (hm->phase == 0 || hm->phase == 2) { /* the pulse, until the joint moved enough */
-        if (rr_fabs(moved) >= rr_mul(rr_from_int(RRR_HOMING_WIRING_COUNTS), rpc) || !(hm->t < hm->cfg.pulse_time)) {
+    if (ph == 0) { /* settle: every joint at rest, or a second at most */
+        int rest = 1;
+        for (int k = 0; k < RRR_NLEG; k++)
+            rest &= rr_fabs(thetadot[k]) < SETTLE_SPEED;
+        hm->still = rest ? rr_add(hm->still, h) : RR(0.0);
+        if (!(hm->still < SETTLE_TIME) || !(hm->t < RR(1.0))) {
             hm->phase++;
+            hm->t = hm->still = RR(0.0);
+            for (int k = 0; k < RRR_NLEG; k++)
+                hm->theta0[k] = theta[k];
+        }
+        return RRR_OK;
+    }
+    if (ph == 1) { /* the pulse, until the joint moved enough or the drive equation's time */
+        if (rr_fabs(moved) >= rr_mul(rr_from_int(RRR_HOMING_WIRING_COUNTS), rpc) ||
+            !(hm->t < rrr_homing_pulse_time(&hm->cfg, m, i, rpc))) {
+            hm->phase++;
+            hm->still = hm->t; /* the pulse's length, for the counter-pulse */
             hm->t = RR(0.0);
+        }
+        u[i] = rr_mul(sign, hm->cfg.pulse_u);
+        return RRR_OK;
+    }
+    if (ph == 2) { /* the counter-pulse, as long */
+        if (!(hm->t < hm->still)) {
+            hm->phase++;
+            hm->t = hm->still = RR(0.0);
         } else {
-            u[i] = rr_mul(sign, hm->cfg.pulse_u);
+            u[i] = rr_mul(rr_neg(sign), hm->cfg.pulse_u);
         }
         return RRR_OK;
     }
@@ -107,21 +141,19 @@ static rrr_err_t wiring(rrr_homing_t *hm, const real_t theta[RRR_NLEG], real_t r
     const real_t along = rr_mul(sign, moved); /* the motion in the pulse's direction */
     if (along <= rr_neg(least))
         return RRR_E_WIRING_REVERSED;
-    if (!(along >= least)) {
-        if (hm->phase == 3)
-            return RRR_E_WIRING_NO_MOTION;
-        hm->phase = 2; /* it may rest on a stop that way: the other way */
-    } else {
-        hm->joint++;
-        hm->phase = 0;
-    }
     hm->t = RR(0.0);
-    for (int k = 0; k < RRR_NLEG; k++)
-        hm->theta0[k] = theta[k];
+    if (!(along >= least)) {
+        if (hm->phase == 7)
+            return RRR_E_WIRING_NO_MOTION;
+        hm->phase = 4; /* it may rest on a stop that way: the other way */
+        return RRR_OK;
+    }
+    hm->joint++;
+    hm->phase = 0;
     if (hm->joint == RRR_NLEG) {
         hm->step = RRR_HOMING_TO_STOPS;
         for (int k = 0; k < RRR_NLEG; k++)
-            hm->slow[k] = RR(0.0), hm->at[k] = 0;
+            hm->slow[k] = RR(0.0), hm->at[k] = 0, hm->theta0[k] = theta[k];
     }
     return RRR_OK;
 }
@@ -132,17 +164,21 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
 {
     hm->t = rr_add(hm->t, h);
     int all = 1;
-    real_t span = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t dir = home_dir(hm, i);
-        span = rr_max(span, rr_sub(hm->cfg.stop[i][1], hm->cfg.stop[i][0]));
         if (hm->at[i]) {
             u[i] = rr_mul(dir, hm->cfg.u_hold);
             continue;
         }
         all = 0;
-        u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed), thetadot[i]);
-        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.25), hm->cfg.speed);
+        /* no stop: the whole span (and a tenth) travelled without a stall */
+        const real_t span = rr_sub(hm->cfg.stop[i][1], hm->cfg.stop[i][0]);
+        if (rr_fabs(rr_sub(theta[i], hm->theta0[i])) > rr_mul(RR(1.1), span)) {
+            *joint = i;
+            return RRR_E_HOME_NO_STOP;
+        }
+        u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed[i]), thetadot[i]);
+        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.25), hm->cfg.speed[i]);
         hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
         if (!(hm->slow[i] < RRR_HOMING_STALL_TIME)) {
             hm->at[i] = 1;
@@ -154,17 +190,6 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
         hm->t = RR(0.0);
         for (int i = 0; i < RRR_NLEG; i++)
             hm->at[i] = 0, hm->theta0[i] = theta[i], hm->slow[i] = RR(0.0);
-        return RRR_OK;
-    }
-    /* the whole travel at speed, twice over, and the time to get to speed and stall */
-    const real_t limit = rr_add(rr_mul(RR(2.0), rr_div(span, hm->cfg.speed)), RR(1.0));
-    if (!(hm->t < limit)) {
-        for (int i = 0; i < RRR_NLEG; i++)
-            if (!hm->at[i]) {
-                *joint = i;
-                break;
-            }
-        return RRR_E_HOME_NO_STOP;
     }
     return RRR_OK;
 }
@@ -195,11 +220,12 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
         all = 0;
         const real_t turn = rr_div(RR(6.28318530717958647692), m->r[i]);
         if (rr_fabs(rr_sub(theta[i], hm->theta0[i])) > rr_mul(RRR_HOMING_INDEX_TURNS, turn) ||
-            !(hm->t < rr_add(rr_div(rr_mul(RR(2.0), turn), hm->cfg.index_speed), RR(1.0)))) {
+            !(hm->t < rr_add(rr_div(rr_mul(RR(4.0), turn), hm->cfg.speed[i]), RR(1.0)))) {
             *joint = i;
             return RRR_E_HOME_NO_INDEX;
         }
-        u[i] = velocity_drive(hm, m, i, rr_mul(rr_neg(home_dir(hm, i)), hm->cfg.index_speed), thetadot[i]);
+        u[i] =
+            velocity_drive(hm, m, i, rr_mul(rr_neg(home_dir(hm, i)), rr_mul(RR(0.5), hm->cfg.speed[i])), thetadot[i]);
     }
     if (!all)
         return RRR_OK;
@@ -256,7 +282,7 @@ rrr_err_t rrr_homing_update(rrr_homing_t *hm, const rrr_model_t *m, const hal_jo
     switch (hm->step) {
     case RRR_HOMING_WIRING:
         joint = hm->joint;
-        err = wiring(hm, theta, rpc, h, u);
+        err = wiring(hm, m, theta, thetadot, rpc, h, u);
         break;
     case RRR_HOMING_TO_STOPS: err = to_stops(hm, m, theta, thetadot, h, u, &joint); break;
     case RRR_HOMING_TO_INDEX:

@@ -5,19 +5,23 @@
  * At power-up the encoders count from wherever the joints were: theta = reading + offset with the
  * offset unknown, so the runtime has no estimate (BOOT) and will not arm. HOME runs, all from
  * the readings and the voltages alone (there is no estimate to base the model's checks on):
- *   1. Wiring, joint by joint: a pulse of pulse_u until the reading moved WIRING_COUNTS counts
- *      (at most pulse_time), then a rest; the joint must have moved at least WIRING_MIN counts
- *      in the pulse's direction. No motion: the pulse the other way (a joint may rest on a stop);
- *      none either way is RRR_E_WIRING_NO_MOTION, motion against the pulse RRR_E_WIRING_REVERSED.
- *      A pulse sees the product of the motor's and the encoder's signs: a double reversal passes
- *      it and is left to step 2's travel and step 4's check.
+ *   1. Wiring, joint by joint: once every joint is at rest (below SETTLE_SPEED for SETTLE_TIME,
+ *      at most 1 s), a pulse of pulse_u until the reading moved WIRING_COUNTS counts, for at most
+ *      the time in which the drive equation moves the joint that many counts at WIRING_INERTIA
+ *      times its least inertia (homing_pulse_time), then as long the other way (a doublet: the
+ *      joint ends near rest whichever way it is wired, so a reversed joint moves no more than a
+ *      healthy one), then a rest; the joint must have moved at least WIRING_MIN counts in the
+ *      pulse's direction. No motion: the pulse the other way (a
+ *      joint may rest on a stop); none either way is RRR_E_WIRING_NO_MOTION, motion against the
+ *      pulse RRR_E_WIRING_REVERSED. A pulse sees the product of the motor's and the encoder's
+ *      signs: a double reversal passes it and is left to step 2's travel and step 4's check.
  *   2. To the stops, the three legs at once (moving one alone sweeps the platform along a path
- *      the others' unknown angles set): each joint's velocity held at speed toward its home stop
- *      by u = Ke r v + kv (v - thetadot), capped at u_cap. A joint whose speed stays below a
+ *      the others' unknown angles set): each joint's velocity held at its speed toward its home
+ *      stop by u = Ke r v + kv (v - thetadot), capped at u_cap. A joint whose speed stays below a
  *      quarter of it for STALL_TIME is at its stop, and is then held there at u_hold. When the
- *      three are, the robot is at the home corner. A joint not there within its whole travel
- *      (the stops' span) at speed, twice over, is RRR_E_HOME_NO_STOP.
- *   3. To the index, the three at once: away from the stop at index_speed until the joint's index
+ *      three are, the robot is at the home corner. A joint that travelled its stops' span (plus
+ *      a tenth) without stalling has no stop: RRR_E_HOME_NO_STOP.
+ *   3. To the index, the three at once: away from the stop at half its speed until the joint's index
  *      edge count changes; the count latched there is where the joint angle is index_angle
  *      (within the count's width and the quarter-count pulse), so offset = index_angle - the
  *      reading at that count. No edge within INDEX_TURNS motor turns is RRR_E_HOME_NO_INDEX.
@@ -47,16 +51,19 @@ typedef struct {
     uint8_t home[RRR_NLEG];       /* the stop each joint homes against: 0 min, 1 max */
     real_t index_angle[RRR_NLEG]; /* the first index edge's angle travelling away from the stop [rad] */
     real_t home_pose[RRR_NLEG];   /* the home corner's pose: the forward kinematics' guess */
-    real_t speed, index_speed;    /* toward the stops, to the index [rad/s] */
+    real_t speed[RRR_NLEG];       /* each joint's speed toward its stop [rad/s] (half that to the index):
+                                     their ratio sets homing's path, which the robot file's reader
+                                     checks clear of singularities from every start (robots/README.md) */
     real_t u_cap, u_hold;         /* the voltage's cap while homing, and at a stop [V] */
-    real_t pulse_u, pulse_time;   /* the wiring pulse [V, s] */
+    real_t pulse_u;               /* the wiring pulse [V] */
 } rrr_homing_config_t;
 
-#define RRR_HOMING_WIRING_COUNTS 12    /* the pulse ends once the joint moved this many counts */
-#define RRR_HOMING_WIRING_MIN 3        /* a joint that moved less did not move */
-#define RRR_HOMING_STALL_TIME RR(0.1)  /* [s] below a quarter of the speed: at the stop */
-#define RRR_HOMING_STOP_TOL RR(0.02)   /* [rad] a stall this far from the stop is short of it */
-#define RRR_HOMING_INDEX_TURNS RR(1.1) /* motor turns without an edge: no index */
+#define RRR_HOMING_WIRING_COUNTS 8        /* the pulse ends once the joint moved this many counts */
+#define RRR_HOMING_WIRING_INERTIA RR(4.0) /* the pulse's length: for this many times the least inertia */
+#define RRR_HOMING_WIRING_MIN 3           /* a joint that moved less did not move */
+#define RRR_HOMING_STALL_TIME RR(0.1)     /* [s] below a quarter of the speed: at the stop */
+#define RRR_HOMING_STOP_TOL RR(0.02)      /* [rad] a stall this far from the stop is short of it */
+#define RRR_HOMING_INDEX_TURNS RR(1.1)    /* motor turns without an edge: no index */
 
 typedef enum {
     RRR_HOMING_OFF = 0,
@@ -70,7 +77,9 @@ typedef enum {
 typedef struct {
     rrr_homing_config_t cfg;
     rrr_homing_step_t step;
-    int joint, phase;            /* the wiring check's joint and its phase (pulse, rest; +, -) */
+    int joint, phase;            /* the wiring check's joint and its phase: settle, pulse, counter-pulse, rest
+                                    (0 to 3 positive, 4 to 7 negative) */
+    real_t still;                /* settling: time every joint has been at rest; the pulse's length [s] */
     real_t t;                    /* time in the step or phase [s] */
     real_t t_total;              /* since HOME [s] */
     real_t theta0[RRR_NLEG];     /* the readings at the phase's start */
@@ -85,6 +94,13 @@ typedef struct {
 
 /* The defaults (disabled); enabled needs a robot file's referencing. */
 void rrr_homing_config_default(rrr_homing_config_t *c);
+/* The wiring pulse's longest time on joint i [s]: what the drive equation, from rest, needs to move
+ * a joint of RRR_HOMING_WIRING_INERTIA times its least inertia (rrr_model_joint_inertia_min)
+ * RRR_HOMING_WIRING_COUNTS counts of rpc at pulse_u, the back-emf neglected:
+ * t = sqrt(2 J N rpc / (B_s u)). A joint that has not moved by then is not connected; one that is
+ * free moves by at most a few times those counts (the platform, a few millimetres). */
+real_t rrr_homing_pulse_time(const rrr_homing_config_t *c, const rrr_model_t *m, int i, real_t rpc);
+
 /* RRR_E_CONFIG unless every value is finite and in range (stops ordered, speeds and voltages
  * positive, u_hold <= u_cap). */
 rrr_err_t rrr_homing_config_check(const rrr_homing_config_t *c);

@@ -253,7 +253,9 @@ RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
         return;
     }
     rrr_safety_homed(&rt->safety);
-    rt->health = RRR_E_STATE; /* the estimate runs from the next tick: nothing judges it in this one */
+    for (int i = 0; i < RRR_NLEG; i++) /* this tick's reading, referenced, and the estimate on it */
+        rt->theta[i] = rr_add(rt->theta[i], rt->theta_ref[i]);
+    rt->health = estimate(rt, RRR_OK);
 }
 
 /* The tick's compute time through the HAL clock, since t0: the deadline covers read to write. */

@@ -18,7 +18,10 @@ referencing:
   # each joint's end stops [rad], outside the paper's workspace (its scenarios pass theta 1.6 to 2.8,
   # -3.05 to -2.5 and -1.25 to -0.1); the home corner (1.5, -3.15, 0.0) assembles in the working
   # mode at (0.718, 0.592, 0.474)
-  stops: [[1.5, 3.0], [-3.15, -2.3], [-1.5, 0.0]]
+  stops: [[1.5, 2.9], [-3.15, -2.4], [-1.35, 0.0]]
   home: [min, min, max]              # the stop each joint homes against
   index_angle: [1.7513, -2.9301, -0.2827]   # the first index met from the home stop [rad], measured once
+  # homing's joint speeds [rad/s]: their ratio sets the path to the home corner, clear of
+  # singularities from every start within the stops (|phi| <= 0.5; equal speeds are not: 61 of 832)
+  speed: [0.2, 0.1, 0.12]
 wiring: {motor_sign: [1, 1, 1], encoder_sign: [1, 1, 1]}

@@ -21,4 +21,5 @@ referencing:
   stops: [[1.5, 3.0], [-3.15, -2.6], [-1.5, 0.0]]
   home: [min, min, max]              # the stop each joint homes against
   index_angle: [1.7513, -2.9301, -0.2827]   # the first index met from the home stop [rad], measured once
+  speed: [0.2, 0.1, 0.12]
 wiring: {motor_sign: [1, 1, 1], encoder_sign: [1, 1, 1]}

@@ -33,6 +33,7 @@ COORD, ANGLE, FRICTION, GRAVITY = (-100, 100), (-6.3, 6.3), (0, 1e4), (-100, 100
 LENGTH, MASS, INERTIA = (1e-4, 100), (1e-6, 1e4), (1e-12, 1e4)
 RATIO, ROTOR, CONSTANT, OHM = (1e-2, 1e5), (1e-12, 100), (1e-6, 1e3), (1e-6, 1e6)
 SUPPLY, ANY = (0.1, 1000), (-math.inf, math.inf)  # ANY: then checked as a whole number of counts
+HOME_SPEED = (1e-3, 1)  # referencing.speed [rad/s]
 RANGES = {"length": LENGTH, "mass": MASS, "inertia": INERTIA, "gear_ratio": RATIO, "rotor_inertia": ROTOR,
           "torque_constant": CONSTANT, "back_emf_constant": CONSTANT, "resistance": OHM}
 DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
@@ -202,9 +203,10 @@ def _wiring(src, w, out):
 
 def _referencing(src, r, out):
     """referencing (optional): stops [[min, max] x 3], home [min|max x 3], index_angle [3] [rad],
-    with encoder.counts_per_motor_rev; each index 0.1 to 0.9 of a motor turn from its home stop
-    into the range. The C programs also check that the home corner assembles."""
-    _keys(src, r, "referencing", ("stops", "home", "index_angle"))
+    speed [3] [rad/s], with encoder.counts_per_motor_rev; each index 0.1 to 0.9 of a motor turn
+    from its home stop into the range. The C programs also check that the home corner assembles
+    and that homing's path is clear of singularities from every start."""
+    _keys(src, r, "referencing", ("stops", "home", "index_angle", "speed"))
     if "counts_per_motor_rev" not in out["encoder"]:
         _fail(src, "referencing", "needs encoder.counts_per_motor_rev (the index comes once per motor turn)")
     s = r["stops"]
@@ -223,6 +225,7 @@ def _referencing(src, r, out):
         if v not in ("min", "max"):
             _fail(src, f"referencing.home[{i}]", f"must be min or max, got {v if isinstance(v, str) else '(not a word)'}")
     index = _numbers(src, r["index_angle"], "referencing.index_angle", 3, ANGLE)
+    speed = _numbers(src, r["speed"], "referencing.speed", 3, HOME_SPEED)
     for i in range(3):
         turn = 2 * math.pi / out["drive"][i]["gear_ratio"]
         side = h[i]
@@ -232,7 +235,7 @@ def _referencing(src, r, out):
             _fail(src, f"referencing.index_angle[{i}]",
                   f"must lie {_g(INDEX_MARGIN)} to {_g(1 - INDEX_MARGIN)} of a motor turn ({'%.4g' % turn} rad) from "
                   f"the {side} stop {_g(stop)} into the range, got {_g(index[i])} ({'%.3g' % past} of a turn)")
-    out["referencing"] = {"stops": stops, "home": list(h), "index_angle": index}
+    out["referencing"] = {"stops": stops, "home": list(h), "index_angle": index, "speed": speed}
 
 
 def _read_bytes(path):

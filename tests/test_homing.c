@@ -1,0 +1,326 @@
+/* homing (firmware/runtime/homing.h) in the closed loop: the plant powers up where it is with its
+ * counters at 0, and the runtime homes it. A seeded campaign of start poses, stops and index
+ * angles: every homing succeeds, every reference is the plant's truth within one count, the
+ * plant's working mode never changes. A wiring campaign: every fault refused with its cause and
+ * joint, the platform moving only millimetres. And the commands around it. RRR_HOMING_SEED and
+ * RRR_HOMING_RUNS change the draw. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "fault_spec.h"
+#include "robot_file.h"
+#include "scenario.h"
+#include "support.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define RUNS 8
+#else
+#define RUNS 40
+#endif
+/* what the wiring campaign allows the platform to move before the outputs go off [m] */
+#define WIRING_MOVE_MAX 5e-3
+
+static uint64_t rng;
+static double uni(void)
+{
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+static robot_desc_t ROBOT; /* robots/paper-referenced.yaml */
+
+static int setup(void **st)
+{
+    (void)st;
+    char err[600];
+    if (robot_load("robots/paper-referenced.yaml", &ROBOT, err, sizeof err)) {
+        print_error("%s\n", err);
+        return -1;
+    }
+    const char *s = getenv("RRR_HOMING_SEED");
+    rng = s ? strtoull(s, NULL, 0) ^ 0x5eed4f0beULL : 0x5eed4f0beULL;
+    return 0;
+}
+
+/* A homing run of the idle scenario on robot d (controller and plant alike unless plant is
+ * given), from the joints th. */
+static void config(scenario_config_t *c, const robot_desc_t *d, const robot_desc_t *plant, const double th[3])
+{
+    scenario_default(c, SCEN_IDLE);
+    c->duration = 0.2;
+    robot_to_model(d, &c->model);
+    robot_to_homing(d, &c->rt.homing);
+    robot_to_plant(plant ? plant : d, &c->plant);
+    robot_to_sim_encoders(plant ? plant : d, &c->hal);
+    c->hal.counts_per_rev = d->counts_per_rev;
+    c->home = 1;
+    c->start_joints = 1;
+    memcpy(c->start_theta, th, sizeof c->start_theta);
+}
+
+/* The plant's working mode along the run: every elbow and the platform's determinant keep the
+ * sign they started with; and how far the platform went from its start until the outputs went
+ * off for good. */
+typedef struct {
+    int n, mode_changed;
+    double sign[4], x0[2], moved, last_drive_t;
+    int off;
+} watch_t;
+
+static void watch_row(void *user, const scenario_row_t *r)
+{
+    watch_t *w = user;
+    const double *q = r->q;
+    double s[4], A[9];
+    for (int i = 0; i < 3; i++) {
+        s[i] = sin(q[3 + i]) > 0 ? 1 : -1;
+        const double ps = q[i] + q[3 + i], pa = q[8] + ROBOT.alpha[i];
+        A[3 * i] = -cos(ps), A[3 * i + 1] = -sin(ps), A[3 * i + 2] = ROBOT.radius * sin(pa - ps);
+    }
+    const double det =
+        A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+    s[3] = det > 0 ? 1 : -1;
+    if (w->n++ == 0) {
+        memcpy(w->sign, s, sizeof s);
+        w->x0[0] = q[6], w->x0[1] = q[7];
+    }
+    for (int k = 0; k < 4; k++) {
+        if (s[k] != w->sign[k] && !w->mode_changed && getenv("RRR_HOMING_DEBUG"))
+            print_message("  sign %d changed at %.3f s: q %.4f %.4f %.4f beta %.4f %.4f %.4f x %.4f %.4f %.4f\n", k,
+                          r->t, q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8]);
+        w->mode_changed |= s[k] != w->sign[k];
+    }
+    const int driving = r->frame && r->frame->mode == RRR_MODE_HOMING;
+    if (driving || !w->off) {
+        w->moved = fmax(w->moved, hypot(q[6] - w->x0[0], q[7] - w->x0[1]));
+        if (!driving && w->n > 1)
+            w->off = 1;
+    }
+}
+
+/* Joint angles within the stops (a margin of 0.08 rad) that assemble, from poses across the
+ * paper's workspace. */
+static void draw_start(const robot_desc_t *d, double th[3])
+{
+    plant_params_t p;
+    robot_to_plant(d, &p);
+    for (;;) {
+        const double x[3] = {0.2 + 0.4 * uni(), 0.3 + 0.3 * uni(), -0.3 + 0.6 * uni()};
+        double q[PLANT_NQ];
+        if (plant_ik(&p, x, q))
+            continue;
+        int ok = 1;
+        for (int i = 0; i < 3; i++)
+            ok &= q[i] > d->stop[i][0] + 0.08 && q[i] < d->stop[i][1] - 0.08;
+        if (ok) {
+            memcpy(th, q, 3 * sizeof *th);
+            return;
+        }
+    }
+}
+
+static void test_homing_campaign(void **st)
+{
+    (void)st;
+    double tmax = 0, tsum = 0, emax = 0;
+    const char *env = getenv("RRR_HOMING_RUNS");
+    const int runs = env ? atoi(env) : RUNS;
+    int fails = 0, refused = 0;
+    for (int k = 0; k < runs; k++) {
+        robot_desc_t d;
+        int tries = 0;
+        do { /* the home stops within 0.03 rad either way, the others up to 0.1 rad inward, the index
+              * anywhere in 0.15 to 0.85 of a turn: a robot file the reader accepts */
+            d = ROBOT;
+            for (int i = 0; i < 3; i++) {
+                const int hs = d.home[i];
+                d.stop[i][hs] += 0.06 * (uni() - 0.5);
+                d.stop[i][!hs] += (hs ? 0.1 : -0.1) * uni();
+                const double turn = 2 * M_PI / d.r[i], past = (0.15 + 0.7 * uni()) * turn;
+                d.index_angle[i] = d.home[i] ? d.stop[i][1] - past : d.stop[i][0] + past;
+            }
+            tries++;
+        } while (robot_referencing_check(&d) && tries < 100);
+        assert_true(tries < 100);
+        refused += tries - 1;
+        double th[3];
+        draw_start(&d, th);
+        scenario_config_t c;
+        config(&c, &d, NULL, th);
+        c.hal.seed = (uint64_t)k + 1;
+        watch_t w;
+        memset(&w, 0, sizeof w);
+        scenario_hooks_t hooks = {watch_row, NULL, &w};
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+        double e = 0;
+        for (int i = 0; i < 3; i++)
+            e = fmax(e, fabs(r.reference_error_counts[i]));
+        if (r.homing_result != RRR_OK || e > 1.0 || w.mode_changed) {
+            print_message("run %d from (%.3f, %.3f, %.3f): %s (joint %d), references %.2f %.2f %.2f counts%s\n", k,
+                          th[0], th[1], th[2], rrr_strerror(r.homing_result), r.homing_joint,
+                          r.reference_error_counts[0], r.reference_error_counts[1], r.reference_error_counts[2],
+                          w.mode_changed ? ", the working mode changed" : "");
+            fails++;
+            continue;
+        }
+        emax = fmax(emax, e);
+        tmax = fmax(tmax, r.homing_time);
+        tsum += r.homing_time;
+    }
+    print_message("homing: %d runs from start poses across the workspace (%d drawn robots the reader refused), %d "
+                  "failed; references within %.2f counts of the truth; time to home mean %.2f s, worst %.2f s\n",
+                  runs, refused, fails, emax, runs > fails ? tsum / (runs - fails) : 0, tmax);
+    assert_int_equal(fails, 0);
+}
+
+typedef struct {
+    const char *what;
+    int joint;      /* 0..2 */
+    rrr_err_t want; /* the refusal */
+} wiring_case_t;
+
+static void test_wiring_campaign(void **st)
+{
+    (void)st;
+    static const wiring_case_t cases[] = {
+        {"motor reversed", 0, RRR_E_WIRING_REVERSED},
+        {"encoder reversed", 0, RRR_E_WIRING_REVERSED},
+        {"motor open", 0, RRR_E_WIRING_NO_MOTION},
+        {"encoder dead", 0, RRR_E_WIRING_NO_MOTION},
+        {"no stops", 0, RRR_E__COUNT}, /* any of the step 2 to 4 refusals */
+        {"both reversed", 0, RRR_E__COUNT},
+    };
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183}; /* the PD scenario's start */
+    int bad = 0;
+    double worst = 0;
+    for (unsigned k = 0; k < sizeof cases / sizeof cases[0]; k++)
+        for (int j = 0; j < 3; j++) {
+            robot_desc_t plant = ROBOT;
+            const char *what = cases[k].what;
+            scenario_config_t c;
+            if (strcmp(what, "motor reversed") == 0 || strcmp(what, "both reversed") == 0)
+                plant.motor_sign[j] = -1;
+            if (strcmp(what, "encoder reversed") == 0 || strcmp(what, "both reversed") == 0)
+                plant.encoder_sign[j] = -1;
+            config(&c, &ROBOT, &plant, th);
+            if (strcmp(what, "no stops") == 0)
+                c.plant.stop[j][ROBOT.home[j]] += ROBOT.home[j] ? 3.0 : -3.0; /* nothing there */
+            char spec[64], msg[200];
+            if (strcmp(what, "motor open") == 0 || strcmp(what, "encoder dead") == 0) {
+                snprintf(spec, sizeof spec, "%s:%d@0", strcmp(what, "motor open") == 0 ? "motor-open" : "encoder-stuck",
+                         j + 1);
+                assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
+            }
+            watch_t w;
+            memset(&w, 0, sizeof w);
+            scenario_hooks_t hooks = {watch_row, NULL, &w};
+            scenario_result_t r;
+            char err[300];
+            assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+            const int refused = r.homing_result != RRR_OK && r.homing_result != RRR_E_STATE;
+            const int cause_ok = cases[k].want == RRR_E__COUNT ? refused : r.homing_result == cases[k].want;
+            const int joint_ok = cases[k].want == RRR_E__COUNT || r.homing_joint == j + 1;
+            print_message("%-16s joint %d: %s (joint %d) at %.2f s, the platform moved %.2f mm before the outputs "
+                          "went off\n",
+                          what, j + 1, r.homing_result == RRR_OK ? "homed" : rrr_strerror(r.homing_result),
+                          r.homing_joint, r.sim_seconds, 1e3 * w.moved);
+            if (!cause_ok || !joint_ok) {
+                bad++;
+                continue;
+            }
+            if (cases[k].want != RRR_E__COUNT) /* step 1's refusals, before the legs travel */
+                worst = fmax(worst, w.moved);
+        }
+    print_message("wiring: step 1's refusals moved the platform at most %.2f mm (bound %.0f mm)\n", 1e3 * worst,
+                  1e3 * WIRING_MOVE_MAX);
+    assert_int_equal(bad, 0);
+    assert_true(worst < WIRING_MOVE_MAX);
+}
+
+/* The commands around homing: ARM before it is "not homed"; HOME without referencing is refused;
+ * STOP during homing goes back to BOOT; a homing fault clears to BOOT; HOME again re-homes. */
+typedef struct {
+    int step;
+    rrr_err_t got[8];
+} script_t;
+
+static void script(void *user, rrr_runtime_t *rt, double t)
+{
+    script_t *s = user;
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    if (s->step == 0 && t > 0.5) { /* homing: STOP ends it */
+        cmd.type = RRR_CMD_STOP;
+        s->got[0] = rrr_runtime_command(rt, &cmd);
+        s->got[1] = (rrr_err_t)rt->safety.mode;
+        cmd.type = RRR_CMD_ARM;
+        s->got[2] = rrr_runtime_command(rt, &cmd);
+        cmd.type = RRR_CMD_HOME;
+        s->got[3] = rrr_runtime_command(rt, &cmd);
+        s->step = 1;
+    } else if (s->step == 1 && rt->safety.mode == RRR_MODE_IDLE) { /* homed again: arm, then home again */
+        cmd.type = RRR_CMD_ARM;
+        s->got[4] = rrr_runtime_command(rt, &cmd);
+        cmd.type = RRR_CMD_HOME;
+        s->got[5] = rrr_runtime_command(rt, &cmd); /* not while armed */
+        cmd.type = RRR_CMD_DISARM;
+        (void)rrr_runtime_command(rt, &cmd);
+        cmd.type = RRR_CMD_HOME;
+        s->got[6] = rrr_runtime_command(rt, &cmd); /* from IDLE: the pose is forgotten */
+        s->got[7] = (rrr_err_t)rt->est_valid;
+        s->step = 2;
+    }
+}
+
+static void test_homing_commands(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    scenario_config_t c;
+    config(&c, &ROBOT, NULL, th);
+    c.duration = 20.0; /* the run HOMEs at its start; the script stops it, homes again, arms, ... */
+    script_t s;
+    memset(&s, 0, sizeof s);
+    scenario_hooks_t hooks = {NULL, script, &s};
+    scenario_result_t r;
+    char err[300];
+    assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+    assert_int_equal(s.step, 2);
+    assert_int_equal(s.got[0], RRR_OK);
+    assert_int_equal(s.got[1], RRR_MODE_BOOT);
+    assert_int_equal(s.got[2], RRR_E_NOT_HOMED);
+    assert_int_equal(s.got[3], RRR_OK);
+    assert_int_equal(s.got[4], RRR_OK);
+    assert_int_equal(s.got[5], RRR_E_STATE);
+    assert_int_equal(s.got[6], RRR_OK);
+    assert_int_equal(s.got[7], 0);
+    /* HOME on a robot without referencing */
+    rrr_runtime_t *rt = test_malloc(sizeof *rt);
+    scenario_config_t p;
+    scenario_default(&p, SCEN_IDLE);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_HOME;
+    sim_hal_t *hal = test_malloc(sizeof *hal);
+    double q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_ik(&p.plant, p.x0, q), 0);
+    assert_int_equal(sim_hal_init(hal, &p.hal, &p.plant, q, qd), 0);
+    rrr_hal_t h = sim_hal_bind(hal);
+    assert_int_equal(rrr_runtime_init(rt, &p.model, &p.rt, &h), RRR_OK);
+    assert_int_equal(rrr_runtime_command(rt, &cmd), RRR_E_CONFIG);
+    test_free(hal);
+    test_free(rt);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_homing_campaign),
+        cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_commands),
+    };
+    return cmocka_run_group_tests_name("homing", tests, setup, NULL);
+}
