@@ -1,7 +1,7 @@
 """rrr-cmd: send one command to a running rrr-sim (or bench) over LCM and print its
 acknowledgement.
 
-  rrr-cmd arm | disarm | stop | estop | clear | heartbeat
+  rrr-cmd arm | disarm | stop | estop | clear | heartbeat | home
   rrr-cmd setpoint X Y PHI [--time T]
   rrr-cmd gains pd KP KD            (each a number or three comma-separated numbers)
   rrr-cmd gains pid KP KI KD        (the order of rrr-sim --help; or by rrr-sim's names, in any
@@ -65,7 +65,8 @@ def build(args):
     v = args.values
     if args.command != "gains" and any(getattr(args, k, None) is not None for k in ("kp", "ki", "kd")):
         raise ValueError("--kp, --ki and --kd apply to the gains command")
-    need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1, "estop": 0, "heartbeat": 0}
+    need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1, "estop": 0, "heartbeat": 0,
+            "home": 0}
     if args.command in need and len(v) != need[args.command]:
         raise ValueError(f"{args.command} takes {need[args.command]} value(s), got {len(v)}")
     if args.command == "setpoint":

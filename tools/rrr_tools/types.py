@@ -23,5 +23,6 @@ CH_RUN_INFO = "RRR_RUN_INFO"
 MODES = {getattr(telemetry_t, n): n[len("MODE_"):].lower() for n in dir(telemetry_t) if n.startswith("MODE_")}
 ERRORS = {getattr(command_ack_t, n): n[len("E_"):].lower() for n in dir(command_ack_t) if n.startswith("E_")}
 COMMANDS = {n.lower(): getattr(command_t, n) for n in ("ARM", "DISARM", "STOP", "CLEAR", "SETPOINT", "GAINS", "CIRCLE",
-                                                       "SCENARIO", "ESTOP", "HEARTBEAT", "SAVE", "DEFAULTS")}
+                                                       "SCENARIO", "ESTOP", "HEARTBEAT", "SAVE", "DEFAULTS",
+                                                       "HOME")}
 LAWS = {"pd": command_t.LAW_PD, "pid": command_t.LAW_PID}  # the firmware's laws.h names

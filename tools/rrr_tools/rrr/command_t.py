@@ -24,6 +24,7 @@ class command_t(object):
     HEARTBEAT = 10
     SAVE = 11
     DEFAULTS = 12
+    HOME = 13
     LAW_PD = 0
     LAW_PID = 1
 

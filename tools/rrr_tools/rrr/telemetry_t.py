@@ -18,6 +18,7 @@ class telemetry_t(object):
     MODE_FAULT = 3
     MODE_ARMED = 4
     MODE_ESTOP = 5
+    MODE_HOMING = 6
     LIMIT_VOLTAGE = 1
     LIMIT_SINK = 2
     LIMIT_ANTIWINDUP = 4
