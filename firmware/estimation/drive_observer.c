@@ -28,6 +28,7 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->kl = rr_div(h, cfg->long_time);
     o->kf = rr_div(wh, RR(3.0)); /* the fast envelope decays over 3 / wo, the observer's own lag */
     o->rpc = RR(0.0);            /* an ideal reading until the caller says otherwise */
+    o->wb = RR(0.0);             /* and a measured velocity */
     rrr_dobs_reset(o);           /* the first update starts the observer and its settling */
     return RRR_OK;
 }
@@ -39,11 +40,11 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     o->anchor_fresh = 1;
     for (int k = 0; k < RRR_DOBS_ANCHORS; k++)
         o->ta[k].on = 0;
-    o->vf.valid = o->vf.fresh = 0;
+    o->vf.valid = o->vf.fresh = o->vf.have = 0;
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
-            o->d_long[i] = o->s_long[i] = RR(0.0);
+            o->d_long[i] = o->s_long[i] = o->lag_x[i] = o->lag_v[i] = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
         o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++)
@@ -121,6 +122,10 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
         /* h (w + h/2 acc): h^2 / 2 alone is below Q12.19's step at 1 kHz */
         o->th[i] = rr_add(o->th[i], rr_mul(h, rr_add(o->w[i], rr_mul(h2, acc))));
         o->w[i] = rr_add(o->w[i], rr_mul(h, acc));
+        /* the sensing's tracking loop's error under the same acceleration (its prediction holds
+         * its velocity over the tick; a gap is the same ticks without a correction, sense.h) */
+        o->lag_x[i] = rr_add(o->lag_x[i], rr_mul(h, rr_add(o->lag_v[i], rr_mul(h2, acc))));
+        o->lag_v[i] = rr_add(o->lag_v[i], rr_mul(h, acc));
     }
     return RRR_OK;
 }
@@ -135,15 +140,26 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
 /* the least the tests allow a reading to differ: 1e-5 rad (6 um at the platform), some steps of
  * Q12.19 (1.9e-6) and of a float angle (2.4e-7 at 3 rad), for an ideal sensor (no counts) */
 #define READING_FLOOR RR(1e-5)
+/* The absolute integral of the tracking loop's velocity error to an acceleration, s / (s + wb)^2,
+ * whose impulse response (1 - wb t) e^(-wb t) has 1 / (e wb) on either side of zero: 2 / (e wb). */
+#define LAG_L1 RR(0.7358)
 /* The velocity's uncertainty now: the two estimates' disagreement and the observer's lag to a
  * change of what the model may miss (its d follows a steady error; a change of the terms over
  * the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag), with floor
  * the unexplained acceleration the tests allow beyond the model's (d_max, or slow_max over a
- * still period: the slow test has not tripped). */
+ * still period: the slow test has not tripped). When the velocity is the sensing's tracking loop
+ * (wb > 0), the disagreement is taken less that loop's own lag under the observer's acceleration
+ * (lag_v: w - thetadot = (w - v) + (v - thetadot)), and the lag's error to what that acceleration
+ * misses, within the same recent change, is added: 2 / (e wb) of it. */
 static real_t velocity_uncertainty(const rrr_dobs_t *o, int i, real_t thetadot, real_t floor)
 {
     const real_t u_recent = rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), floor);
-    return rr_add(rr_fabs(rr_sub(o->w[i], thetadot)), rr_mul(DV_LAG, rr_div(u_recent, o->cfg.wo)));
+    real_t gap = rr_sub(o->w[i], thetadot), k = rr_div(DV_LAG, o->cfg.wo);
+    if (o->wb > RR(0.0)) {
+        gap = rr_sub(gap, o->lag_v[i]);
+        k = rr_add(k, rr_div(LAG_L1, o->wb));
+    }
+    return rr_add(rr_fabs(gap), rr_mul(k, u_recent));
 }
 
 RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta,
@@ -154,6 +170,14 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
     s->v = o->w[i];
     s->uv = s->ux = RR(0.0);
     s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
+    if (o->vf.have) { /* the last velocity fix carried on by the model to this reading */
+        const real_t h = o->h, u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max);
+        const real_t dvf = rr_add(rr_add(o->vf.dv[i], o->vf.uv[i]), rr_mul(h, u));
+        if (dvf < s->dv) {
+            s->v = rr_add(rr_add(o->vf.v[i], o->vf.va[i]), rr_mul(h, o->a[i]));
+            s->dv = dvf;
+        }
+    }
 }
 
 /* What a reading may differ from the model by: 6 sigma of its noise, sigma^2 = e2 / 6 (the
@@ -289,6 +313,7 @@ static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t t
         }
         o->vf.t = RR(0.0);
         o->vf.valid = 1;
+        o->vf.have = 0; /* no fix to carry on from */
         return;
     }
     for (int j = 0; j < RRR_NLEG; j++) {
@@ -320,7 +345,7 @@ static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t t
         o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
     }
     o->vf.t = RR(0.0);
-    o->vf.fresh = 1;
+    o->vf.fresh = o->vf.have = 1;
 }
 
 /* A torque anchor starts at this tick: the three readings, and the better known of the observer's
@@ -452,6 +477,13 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->th[i] = rr_add(o->th[i], rr_mul(k1, e));
             o->w[i] = rr_add(o->w[i], rr_mul(k2, e));
             o->d[i] = rr_add(o->d[i], rr_mul(k3, e));
+            if (o->wb > RR(0.0)) { /* the tracking loop's correction (sense.c): kp = 2 wb, ki = wb^2 */
+                const real_t hb = rr_mul(o->h, o->wb), el = o->lag_x[i];
+                o->lag_x[i] = rr_sub(el, rr_mul(rr_mul(RR(2.0), hb), el));
+                o->lag_v[i] = rr_sub(o->lag_v[i], rr_mul(rr_mul(hb, o->wb), el));
+            } else {
+                o->lag_x[i] = o->lag_v[i] = RR(0.0);
+            }
             o->d_slow[i] = rr_add(o->d_slow[i], rr_mul(ks, rr_sub(o->d[i], o->d_slow[i])));
             { /* the reading's noise: what its second difference has beyond the model's h^2 a, in
                * units of 2^-10 rad (a few counts squared is below Q12.19's step in radians;

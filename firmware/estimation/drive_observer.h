@@ -20,9 +20,14 @@
  * last change (the observer's velocity and disturbance then, the model's acceleration since)
  * says how far the joint must have moved at least,
  *     L = |x| - U - dv t,   U = the double integral of rel s + d_max since,
- *     dv = |w - thetadot| + 0.5 (rel |s_fast - s_slow| + d_max) / wo,
+ *     dv = |w - thetadot - lag| + (0.5 / wo + 0.74 / wb) (rel |s_fast - s_slow| + d_max),
  * (the acceleration's uncertainty over the time t, and the velocity's then: the two estimates'
- * disagreement and the observer's lag to a recent change); L beyond two counts and six times
+ * disagreement and the observer's lag to a recent change; when thetadot is the sensing's
+ * tracking loop at wb (sense.h; lag and wb are 0 when the HAL measures velocity), less that
+ * loop's lag under jerk, predicted from the observer's acceleration through its s / (s + wb)^2,
+ * plus that prediction's error to what the acceleration misses, 2 / (e wb) of it: at a fast
+ * move's end the lag alone was 0.6 rad/s), or the last velocity fix (below) carried on by the
+ * model when it is known better; L beyond two counts and six times
  * the reading's noise (from the readings' second difference over 0.1 s, where a smooth motion
  * leaves h^2 a and a frozen counter nothing: a noisy encoder widens the tests, it does not trip
  * them) with the reading unchanged is a
@@ -158,8 +163,13 @@ typedef struct {
         real_t dp[RRR_NLEG];                 /* and that uncertainty per leg through M_theta [N m s] */
         int valid;                           /* the window runs (after a start or a gap: from the next tick) */
         int fresh;                           /* a fix was made at this tick */
+        int have;                            /* a fix was made since the window last started */
     } vf;
     real_t rpc;                        /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t wb;                         /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
+                                          caller's, sense.h), 0 when the HAL measures the velocity */
+    real_t lag_x[RRR_NLEG], lag_v[RRR_NLEG]; /* that loop's error under the observer's acceleration: its
+                                                velocity's lag (v - thetadot) predicted */
     real_t e2[RRR_NLEG];               /* the readings' second difference, less the model's h^2 a, squared, through
                                           the slow low-pass: 6 sigma^2 of the reading's noise [(2^-10 rad)^2] */
     real_t r1[RRR_NLEG], r2[RRR_NLEG]; /* the last two readings */
