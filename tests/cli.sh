@@ -184,6 +184,24 @@ if [ "$(id -u)" = 0 ]; then
 fi
 rm -rf $T
 
+# homing (docs/homing.md): from the PD start and from given joints, then the scenario from the park
+# pose; the summary's homing says homed, every reference within a count of the truth
+if [ -x $B/rrr-sim ]; then
+    for start in "" "--start-joints 1.95,-2.85,-0.45"; do
+        j=/tmp/rrr-cli-home.$$.json
+        $B/rrr-sim --scenario pd --move 2 --home --robot robots/paper-referenced.yaml $start --summary-json $j \
+            > /dev/null 2>/tmp/rrr-cli-err.$$ && python3 - "$j" <<'PY' && ok || bad "rrr-sim --home $start: $(cat /tmp/rrr-cli-err.$$)"
+import json, sys
+d = json.load(open(sys.argv[1]))
+h = d["homing"]
+assert h["result"] == "ok" and h["start"] == "ok", h
+assert max(abs(e) for e in h["reference_error_counts"]) <= 1, h
+assert d["fault"] == "ok" and d["final_pos_err_m"] < 1e-4, (d["fault"], d["final_pos_err_m"])
+PY
+        rm -f $j
+    done
+fi
+
 rm -f /tmp/rrr-cli-err.$$
 echo "cli: $pass passed, $fail failed"
 [ $fail = 0 ]

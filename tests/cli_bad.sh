@@ -93,6 +93,17 @@ refuse 2 "xd" $O $S $P --xd 0.45,0.51,nan
 refuse 2 "xd" $O $S $P --xd 100,0.51,0
 refuse 2 "x0" $O $S $P --x0 0.36,0.38
 refuse 2 "x0.*unreachable" $O $S $P --x0 3,3,0
+# homing (docs/homing.md): what --home and --start-joints need
+RR=robots/paper-referenced.yaml
+refuse 2 "start-joints needs --home" $O $S $P --robot $RR --start-joints 2.15,-2.71,-0.92
+refuse 2 "home needs a robot file with referencing" $O $S $P --home
+refuse 2 "home needs a robot file with referencing" $O $S $P --home --robot robots/paper.yaml
+refuse 2 "home applies to a closed loop" $O $S --scenario openloop --voltages $T/v.csv --home --robot $RR --csv $O
+refuse 2 "home needs encoders with an index" $O $S $P --home --robot $RR --sensors ideal
+refuse 2 "home needs encoders with an index" $O $S $P --home --robot $RR --plant-robot robots/paper.yaml
+refuse 2 "start-joints 1,1,1: the joints do not assemble" $O $S $P --home --robot $RR --start-joints 1,1,1
+refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 1,1
+refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 2,nan,1
 refuse 2 "seed.*whole number" $O $S $P --seed -1
 refuse 2 "seed" $O $S $P --seed 1.5
 refuse 2 "seed" $O $S $P --seed 18446744073709551616
