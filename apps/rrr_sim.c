@@ -65,17 +65,21 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
         printf("stopped             by %s at t = %.3f s: the run ends there, its files complete\n",
                cli_signal_name(cli_stop_requested()), r->sim_seconds);
     const double end = r->sim_seconds; /* the duration, or where the run was stopped */
-    if (r->homing_ran && r->homing_result == RRR_OK)
+    if (r->homing_ran && r->homing_result == RRR_OK) {
         printf("homing              homed at t = %.3f s; references %.2f, %.2f, %.2f counts from the truth%s%s\n",
                r->homing_time, r->reference_error_counts[0], r->reference_error_counts[1], r->reference_error_counts[2],
                r->start_result == RRR_OK ? "" : "; the scenario refused from there: ",
                r->start_result == RRR_OK ? "" : rrr_strerror(r->start_result));
+        if (r->homing_pose_error > 1e-3 || r->homing_phi_error > 1e-2) /* beyond the references' counts */
+            printf("homing              but the estimate starts %.1f mm, %.3f rad from the platform: it was in another "
+                   "assembly than the one homing's check assumes (docs/homing.md)\n",
+                   1e3 * r->homing_pose_error, r->homing_phi_error);
+    } else if (r->homing_ran && r->homing_stopped)
+        printf("homing              stopped while homing: not homed\n");
     else if (r->homing_ran && r->homing_joint >= 1)
         printf("homing              failed: joint %d: %s\n", r->homing_joint, rrr_strerror(r->homing_result));
     else if (r->homing_ran)
-        printf("homing              failed: %s\n", r->homing_result == RRR_E_STATE && r->faults.latched == 0
-                                                       ? "did not end within 120 s"
-                                                       : rrr_strerror(r->homing_result));
+        printf("homing              failed: %s\n", rrr_strerror(r->homing_result));
     if (c->kind != SCEN_OPENLOOP) {
         if (r->settle_time >= 0)
             printf("settling time       %.3f s (|x - x_d| <= 1 mm and |phi - phi_d| <= 1e-3 rad from then on)\n",

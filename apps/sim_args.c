@@ -543,7 +543,7 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
         plant = &model_robot;
     }
     if (a->plant_robot_path) {
-        if (robot_load(a->plant_robot_path, &plant_robot, err, sizeof err))
+        if (robot_load_truth(a->plant_robot_path, &plant_robot, err, sizeof err))
             return cli_fail("--plant-robot %s", err);
         plant = &plant_robot;
     }
@@ -587,7 +587,9 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
         return cli_fail("--duration %g: more ticks than a run can count at %g Hz (at most %.0f s)", c->duration, hz,
                         2147483647.0 / hz);
     char end_err[200]; /* a fault the run never reaches would count as caught at 0 mm */
-    if (fault_spec_check_end(&c->hal, c->duration, end_err, sizeof end_err))
+    /* with --home the duration counts from homing's end, which comes by SCENARIO_HOMING_MAX */
+    if (fault_spec_check_end(&c->hal, c->duration > 0 && c->home ? c->duration + SCENARIO_HOMING_MAX : c->duration,
+                             end_err, sizeof end_err))
         return cli_fail("%s", end_err);
     if (c->duration == 0 && c->kind == SCEN_OPENLOOP)
         return cli_fail("--duration 0 (until stopped) applies to a closed loop (pd, pid, idle, excite), not openloop");
@@ -622,6 +624,14 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->home && (!c->hal.has_index || c->hal.ideal_sensors))
         return cli_fail("--home needs encoders with an index: a plant robot file with referencing and "
                         "--sensors encoder");
+    if (c->start_joints && c->plant.stops) /* the joint angles as the stops count them, inside them */
+        for (int i = 0; i < 3; i++) {
+            const double mid = 0.5 * (c->plant.stop[i][0] + c->plant.stop[i][1]);
+            c->start_theta[i] = mid + remainder(c->start_theta[i] - mid, 2 * M_PI);
+            if (c->start_theta[i] < c->plant.stop[i][0] || c->start_theta[i] > c->plant.stop[i][1])
+                return cli_fail("--start-joints: joint %d at %g rad is outside its stops [%g, %g] rad", i + 1,
+                                c->start_theta[i], c->plant.stop[i][0], c->plant.stop[i][1]);
+        }
     if (c->start_joints) {
         double x[3];
         if (plant_fk(&c->plant, c->start_theta, x, q0))

@@ -198,12 +198,15 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
     if (e == RRR_E_STATE && rt)
         snprintf(reason, len, "not allowed in mode %s", (unsigned)rt->safety.mode < 7 ? names[rt->safety.mode] : "?");
     else if (e == RRR_E_CONFIG && m->type == RRR_COMMAND_T_HOME)
-        snprintf(reason, len, "HOME needs a robot file with referencing (stops, index): this robot was started at a "
-                              "known pose (on a jig) and needs no homing");
+        snprintf(reason, len,
+                 "HOME needs a robot file with referencing (stops, index): this robot was started at a "
+                 "known pose (on a jig) and needs no homing");
     else if (e == RRR_E_DRIVE && rt)
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
-    else if (!((e == RRR_E_GAINS || e == RRR_E_GAINS_RATE) && m->type == RRR_COMMAND_T_GAINS && sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
-               gains_words_command(&c, rt ? rt->m : NULL, rt ? &rt->cfg : NULL, e, reason, len))) /* else the condition is named */
+    else if (!((e == RRR_E_GAINS || e == RRR_E_GAINS_RATE) && m->type == RRR_COMMAND_T_GAINS &&
+               sim_lcm_to_cmd(m, &c, ignored, sizeof ignored) == RRR_OK &&
+               gains_words_command(&c, rt ? rt->m : NULL, rt ? &rt->cfg : NULL, e, reason,
+                                   len))) /* else the condition is named */
         snprintf(reason, len, "%s", rrr_strerror(e));
 }
 
@@ -227,8 +230,8 @@ rrr_err_t sim_lcm_apply(rrr_runtime_t *rt, const rrr_command_t *m, char *reason,
     return e;
 }
 
-rrr_err_t sim_lcm_admit(const rrr_command_t *m, rrr_auth_t auth, int auth_required, sim_auth_counts_t *n,
-                        char *reason, size_t len)
+rrr_err_t sim_lcm_admit(const rrr_command_t *m, rrr_auth_t auth, int auth_required, sim_auth_counts_t *n, char *reason,
+                        size_t len)
 {
     /* anyone may stop the robot, however the stop arrives (counted, but obeyed); only the
      * key's holder may move it */

@@ -96,19 +96,25 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
     num(f, "ticks", r->ticks, 0);
     num(f, "ticks_with_a_limit", r->limit_ticks, 0);
     num(f, "ticks_skipped", r->ticks_skipped, 0);
-    /* --home: how homing went (null without it) */
+    /* --home (or a HOME command): how homing went (null when none ran) */
     if (r->homing_ran) {
-        fprintf(f, "  \"homing\": {\"result\": \"%s\", ",
-                r->homing_result == RRR_OK ? "ok" : rrr_strerror(r->homing_result));
-        if (r->homing_result == RRR_OK || r->homing_joint < 1)
-            fprintf(f, "\"joint\": null, ");
-        else
+        const char *result = r->homing_result == RRR_OK ? "ok"
+                             : r->homing_stopped        ? "stopped while homing"
+                                                        : rrr_strerror(r->homing_result);
+        fprintf(f, "  \"homing\": {\"result\": \"%s\", ", result);
+        if (r->homing_joint >= 1)
             fprintf(f, "\"joint\": %d, ", r->homing_joint);
-        if (r->homing_result == RRR_OK)
-            fprintf(f, "\"time_s\": %.10g, \"reference_error_counts\": [%.4g, %.4g, %.4g], ", r->homing_time,
-                    r->reference_error_counts[0], r->reference_error_counts[1], r->reference_error_counts[2]);
         else
-            fprintf(f, "\"time_s\": null, \"reference_error_counts\": null, ");
+            fprintf(f, "\"joint\": null, ");
+        if (r->homing_result == RRR_OK)
+            fprintf(f,
+                    "\"time_s\": %.10g, \"reference_error_counts\": [%.4g, %.4g, %.4g], \"pose_error_m\": %.4g, "
+                    "\"phi_error_rad\": %.4g, ",
+                    r->homing_time, r->reference_error_counts[0], r->reference_error_counts[1],
+                    r->reference_error_counts[2], r->homing_pose_error, r->homing_phi_error);
+        else
+            fprintf(f, "\"time_s\": null, \"reference_error_counts\": null, \"pose_error_m\": null, "
+                       "\"phi_error_rad\": null, ");
         fprintf(f, "\"start\": \"%s\"},\n", r->start_result == RRR_OK ? "ok" : rrr_strerror(r->start_result));
     } else {
         fprintf(f, "  \"homing\": null,\n");

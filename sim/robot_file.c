@@ -27,6 +27,7 @@ typedef struct {
     char *err;
     unsigned errlen;
     const char *file;
+    int truth; /* a plant's file (robot_load_truth): referencing's homing checks left out */
 } ctx_t;
 
 static int fail(ctx_t *c, const char *path, const char *fmt, const char *what)
@@ -498,7 +499,7 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
         numbers(c, get(c, r, "index_angle"), "referencing.index_angle", 3, &R_ANGLE, d->index_angle) ||
         numbers(c, get(c, r, "speed"), "referencing.speed", 3, &R_HOME_SPEED, d->home_speed))
         return -1;
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 3 && !c->truth; i++) {
         const double turn = 2 * M_PI / d->r[i];
         const double past =
             d->home[i] ? (d->stop[i][1] - d->index_angle[i]) / turn : (d->index_angle[i] - d->stop[i][0]) / turn;
@@ -515,6 +516,12 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
         }
     }
     double pose[3];
+    if (c->truth) { /* the plant: what it is, whether homing could work on it or not */
+        d->referenced = 1;
+        if (home_corner_assembles(d, pose))
+            memcpy(d->home_pose, pose, sizeof pose);
+        return 0;
+    }
     if (!home_corner_assembles(d, pose)) {
         char why[160];
         snprintf(why, sizeof why, "the home corner (%g, %g, %g) rad does not assemble in the working mode",
@@ -772,7 +779,16 @@ static unsigned char *read_whole(const char *path, size_t *len, char *err, unsig
     return NULL;
 }
 
-int robot_load(const char *path, robot_desc_t *d, char *err, unsigned errlen)
+static int load(const char *path, robot_desc_t *d, char *err, unsigned errlen, int truth);
+
+int robot_load(const char *path, robot_desc_t *d, char *err, unsigned errlen) { return load(path, d, err, errlen, 0); }
+
+int robot_load_truth(const char *path, robot_desc_t *d, char *err, unsigned errlen)
+{
+    return load(path, d, err, errlen, 1);
+}
+
+static int load(const char *path, robot_desc_t *d, char *err, unsigned errlen, int truth)
 {
     memset(d, 0, sizeof *d);
     if (errlen)
@@ -795,7 +811,7 @@ int robot_load(const char *path, robot_desc_t *d, char *err, unsigned errlen)
             snprintf(err, errlen, "%s:%zu:%zu: not YAML: %s", path, parser.problem_mark.line + 1,
                      parser.problem_mark.column + 1, parser.problem ? parser.problem : "parse error");
         } else {
-            ctx_t c = {&doc, err, errlen, path};
+            ctx_t c = {&doc, err, errlen, path, truth};
             rc = parse(&c, d);
             yaml_document_delete(&doc);
         }
@@ -906,10 +922,10 @@ void robot_to_sim_encoders(const robot_desc_t *d, sim_hal_config_t *c)
     c->has_index = d->referenced;
     if (!d->referenced)
         return;
-    const double w = 0.25 * 2 * M_PI / (double)d->counts_per_rev; /* sim_hal.h: the pulse's width */
     for (int i = 0; i < 3; i++) {
         c->index_period[i] = 2 * M_PI / d->r[i];
         /* met from below at its lower end (a min home travels up), from above at its upper end */
-        c->index_angle[i] = d->index_angle[i] - (d->home[i] ? w : 0.0);
+        c->index_angle[i] = d->index_angle[i];
+        c->index_from_above[i] = d->home[i];
     }
 }

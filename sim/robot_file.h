@@ -53,6 +53,11 @@ typedef struct {
 /* Read and check FILE. 0, or -1 with the reason ("FILE: key.path: why") in err. */
 int robot_load(const char *path, robot_desc_t *d, char *err, unsigned errlen);
 
+/* The same for a plant's file (rrr-sim --plant-robot): the truth of a simulated robot, which
+ * may be one homing refuses (a stop missing, an index near its stop), so referencing's homing
+ * checks (the index's margin, the home corner, homing's path) are left out. */
+int robot_load_truth(const char *path, robot_desc_t *d, char *err, unsigned errlen);
+
 /* The paper's robot, as robots/paper.yaml describes it (no file needed). */
 void robot_paper(robot_desc_t *d);
 

@@ -265,24 +265,39 @@ static void see_fault(run_ctx_t *r)
 
 /* Homing ended (the runtime left HOMING): its result, each joint's reference against the truth,
  * and the scenario started where homing parked the robot. 0 to go on, 1 to end the run. */
-static int homing_ended(run_ctx_t *r)
+/* Whether a fault is one of homing's own, whose value is the joint's number. */
+static int homing_fault(rrr_err_t e)
+{
+    return e == RRR_E_WIRING_NO_MOTION || e == RRR_E_WIRING_REVERSED || e == RRR_E_HOME_NO_STOP ||
+           e == RRR_E_HOME_SHORT || e == RRR_E_HOME_NO_INDEX;
+}
+
+static int homing_ended(run_ctx_t *r, int scripted)
 {
     scenario_result_t *res = r->res;
     const scenario_config_t *c = r->c;
     rrr_runtime_t *rt = r->rt;
     res->homing_time = sim_hal_time(r->hal);
-    /* the readings count from the start's count (sim_hal.h, power_up_zero), the middle of a count:
-     * the reference is right when it is that count's angle */
+    /* each reference against the truth, in counts: the readings count from the start's count
+     * (sim_hal.h, power_up_zero) and read the middle of a count, so the right reference is that
+     * count's angle, less what a glitch added to the counter since (the reading's own half count
+     * apart); and the estimate's start against the platform's pose */
     const double rpc = 2 * M_PI / (double)c->hal.counts_per_rev;
     for (int i = 0; i < 3; i++)
         res->reference_error_counts[i] =
-            rr_to_double(rt->homing.offset[i]) / rpc - (double)(r->hal->start_position[i] - r->hal->base_count[i]);
+            rr_to_double(rt->homing.offset[i]) / rpc -
+            (double)(r->hal->start_position[i] - r->hal->base_count[i] - (int64_t)r->hal->glitch[i]);
+    const double *q = plant_q(&r->hal->plant);
+    res->homing_pose_error = hypot(rr_to_double(rt->est.yhat[3]) - q[6], rr_to_double(rt->est.yhat[4]) - q[7]);
+    res->homing_phi_error = fabs(rr_to_double(rt->est.yhat[5]) - q[8]);
     if (rt->safety.mode != RRR_MODE_IDLE) {
         res->homing_result = rt->safety.fault != RRR_OK ? rt->safety.fault : RRR_E_STATE;
-        res->homing_joint = (int)lround(rr_to_double(rt->safety.fault_value));
-        return 1;
+        res->homing_joint = homing_fault(rt->safety.fault) ? (int)lround(rr_to_double(rt->safety.fault_value)) : 0;
+        return scripted;
     }
     res->homing_result = RRR_OK;
+    if (!scripted)
+        return 0;                                       /* a HOME a command sent: the run goes on as it was */
     res->rms_from = res->homing_time + c->metrics_from; /* the metrics are the scenario's */
     r->sum_sq = 0;
     r->n_sq = 0;
@@ -305,25 +320,32 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
     scenario_result_t *res = r->res;
     const scenario_config_t *c = r->c;
     int rc = 0;
-    int homing = 0;
+    int homing = 0, scripted = 0; /* homing now; the run's own HOME (--home), before its scenario */
     if (c->home) {
         const rrr_cmd_t home = {.type = RRR_CMD_HOME};
         res->homing_ran = 1;
         res->homing_result = rrr_runtime_command(r->rt, &home);
         if (res->homing_result != RRR_OK)
             return 0;
-        homing = 1;
+        homing = scripted = 1;
     }
     for (;;) {
+        if (!homing && r->rt->safety.mode == RRR_MODE_HOMING) { /* a HOME from a command */
+            homing = res->homing_ran = 1;
+            res->homing_stopped = 0;
+        }
         if (homing && r->rt->safety.mode != RRR_MODE_HOMING) {
             homing = 0;
-            if (homing_ended(r))
+            const int end = homing_ended(r, scripted);
+            if (end)
                 break;
-            if (nticks < SCENARIO_TICKS_MAX - (long)r->hal->tick)
+            if (scripted && nticks < SCENARIO_TICKS_MAX - (long)r->hal->tick)
                 nticks += (long)r->hal->tick; /* the scenario's duration from here */
+            scripted = 0;
         }
-        if (homing && sim_hal_time(r->hal) > SCENARIO_HOMING_MAX) {
+        if (scripted && sim_hal_time(r->hal) > SCENARIO_HOMING_MAX) {
             res->homing_result = RRR_E_STATE;
+            res->homing_stopped = 1;
             break;
         }
         see_fault(r);
@@ -331,9 +353,13 @@ static int run_closed_loop(run_ctx_t *r, long nticks)
             r->hooks.between(r->hooks.user, r->rt, sim_hal_time(r->hal));
         see_fault(r); /* a command's own trip */
         const int stop = stop_fn && stop_fn();
-        if (((long)r->hal->tick >= nticks && !homing) || stop) {
+        if (((long)r->hal->tick >= nticks && !scripted) || stop) {
             rrr_runtime_tick(r->rt); /* the last reading, at t = duration (or where it was stopped) */
             res->stopped = stop && (long)r->hal->tick < nticks;
+            if (homing) { /* the run ended in homing: not homed */
+                res->homing_result = RRR_E_STATE;
+                res->homing_stopped = 1;
+            }
             break;
         }
         rrr_runtime_step(r->rt);

@@ -107,10 +107,14 @@ typedef struct {
        scenario's start from the park pose (start_result: RRR_OK, or why it was refused) */
     int homing_ran;
     rrr_err_t homing_result, start_result;
+    int homing_stopped; /* the run ended (its end, a signal, SCENARIO_HOMING_MAX) while homing */
     double homing_time;
-    int homing_joint;
-    double reference_error_counts[3];
-    double start_x[3]; /* the plant's start pose (x0, or where start_theta assembles) */
+    int homing_joint;                           /* 1..3 for homing's own refusals, else 0 */
+    double reference_error_counts[3];           /* (the reading + the reference - the joint angle) / rpc */
+    double homing_pose_error, homing_phi_error; /* the estimate's start against the platform [m, rad]:
+                                                   nonzero beyond the sensing's when the robot was in
+                                                   another assembly than homing's check assumes */
+    double start_x[3];                          /* the plant's start pose (x0, or where start_theta assembles) */
 } scenario_result_t;
 
 #define SCENARIO_HOMING_MAX 120.0 /* [s] a run's homing ends by then */

@@ -498,19 +498,27 @@ int plant_fk(const plant_params_t *p, const double theta[3], double x[3], double
     double span = 0;
     for (int i = 0; i < 3; i++)
         span = fmax(span, hypot(p->O[i][0] - cx, p->O[i][1] - cy));
+    /* the joints may close the chain at several poses: the one of least |phi| (the pose a robot
+     * is usually in; rrr-sim reports the start it took) */
+    int found = 0;
+    double qbest[NQ];
     for (int ring = 0; ring <= 6; ring++)
         for (int k = 0; k < (ring ? 12 : 1); k++)
             for (int ph = -3; ph <= 3; ph++) {
                 const double a = 2 * M_PI * k / 12, rad = span * ring / 12;
-                double g[3] = {cx + rad * cos(a), cy + rad * sin(a), 0.15 * ph};
-                if (fk_newton(p, theta, g, q) == 0) {
+                double g[3] = {cx + rad * cos(a), cy + rad * sin(a), 0.15 * ph}, qg[NQ];
+                if (fk_newton(p, theta, g, qg) == 0 && (!found || fabs(g[2]) < fabs(x[2]) - 1e-9)) {
                     memcpy(x, g, sizeof g);
-                    for (int i = 0; i < 3; i++)
-                        q[i] = theta[i]; /* the joints as given (the wrap plant_ik chose aside) */
-                    return 0;
+                    memcpy(qbest, qg, sizeof qbest);
+                    found = 1;
                 }
             }
-    return -1;
+    if (!found)
+        return -1;
+    memcpy(q, qbest, sizeof qbest);
+    for (int i = 0; i < 3; i++)
+        q[i] = theta[i]; /* the joints as given (the wrap plant_ik chose aside) */
+    return 0;
 }
 
 int plant_consistent_velocity(const plant_params_t *p, const double q[NQ], const double thetadot[3], double qd[NQ])

@@ -58,9 +58,16 @@ static int64_t count_at(const sim_hal_t *s, int j, double theta)
 
 static int64_t true_count(const sim_hal_t *s, int j) { return count_at(s, j, plant_q(&s->plant)[j]); }
 
+/* The pulse's lower end: index_angle, or a quarter count below it when that is its upper end. */
+static double index_low(const sim_hal_t *s, int j)
+{
+    const double w = 0.25 * 2 * M_PI / (double)s->cfg.counts_per_rev;
+    return s->cfg.index_angle[j] - (s->cfg.index_from_above[j] ? w : 0.0);
+}
+
 static int64_t index_period_of(const sim_hal_t *s, int j, double theta)
 {
-    return (int64_t)floor((theta - s->cfg.index_angle[j]) / s->cfg.index_period[j]);
+    return (int64_t)floor((theta - index_low(s, j)) / s->cfg.index_period[j]);
 }
 
 static int fault_active(const sim_hal_t *s, sim_fault_kind_t kind, int joint, double *value)
@@ -116,9 +123,8 @@ static void update_index(sim_hal_t *s)
         const int64_t n = k > s->index_k[j] ? k - s->index_k[j] : s->index_k[j] - k;
         const double w = 0.25 * 2 * M_PI / (double)s->cfg.counts_per_rev; /* the pulse's width */
         /* met from below: the lower end of the last pulse crossed; from above: the upper end */
-        const double edge = k > s->index_k[j]
-                                ? s->cfg.index_angle[j] + (double)k * s->cfg.index_period[j]
-                                : s->cfg.index_angle[j] + (double)s->index_k[j] * s->cfg.index_period[j] + w;
+        const double edge = k > s->index_k[j] ? index_low(s, j) + (double)k * s->cfg.index_period[j]
+                                              : index_low(s, j) + (double)s->index_k[j] * s->cfg.index_period[j] + w;
         s->index_k[j] = k;
         s->index_edges[j] += (uint32_t)n;
         s->index_count[j] = fault_active(s, SIM_FAULT_ENCODER_STUCK, j, NULL)
@@ -153,6 +159,8 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
     update_counters(s);
     update_index(s);
     const double *q = plant_q(&s->plant), *qd = plant_qdot(&s->plant);
+    for (int j = 0; j < 3; j++)
+        s->read_q[j] = q[j];
     const double rpc = 2 * M_PI / (double)s->cfg.counts_per_rev;
     for (int j = 0; j < 3; j++) {
         /* wrap-safe accumulation: the difference of two int32 readings modulo 2^32 */

@@ -77,6 +77,8 @@ typedef struct {
      * latches the counter (met from below at its lower end, from above at its upper end). */
     int has_index;
     double index_angle[3], index_period[3];
+    int index_from_above[3]; /* 1: index_angle is the pulse's upper end (the edge met travelling down:
+                                a joint that homes against its max stop), 0: its lower end */
     /* The wiring's truth: a motor or an encoder connected the other way round (-1); default 1 */
     int motor_sign[3], encoder_sign[3];
     uint64_t seed;
@@ -102,6 +104,7 @@ typedef struct {
     int64_t index_k[3];        /* the index period the joint is in: floor((theta - index_angle) / period) */
     int32_t index_count[3];    /* the counter latched at the last index edge */
     uint32_t index_edges[3];   /* index edges since the start */
+    double read_q[3];          /* the true joint angles at the last reading */
     double u_cmd[3];           /* last commanded voltages */
     double u_applied[3];       /* what the plant sees */
     real_t u_out[3];           /* with pwm_steps: what the duties apply, for applied_voltages */

@@ -101,7 +101,8 @@ refuse 2 "home needs a robot file with referencing" $O $S $P --home --robot robo
 refuse 2 "home applies to a closed loop" $O $S --scenario openloop --voltages $T/v.csv --home --robot $RR --csv $O
 refuse 2 "home needs encoders with an index" $O $S $P --home --robot $RR --sensors ideal
 refuse 2 "home needs encoders with an index" $O $S $P --home --robot $RR --plant-robot robots/paper.yaml
-refuse 2 "start-joints 1,1,1: the joints do not assemble" $O $S $P --home --robot $RR --start-joints 1,1,1
+refuse 2 "start-joints: joint 1 at 1 rad is outside its stops" $O $S $P --home --robot $RR --start-joints 1,1,1
+refuse 2 "start-joints 2.8,-3.1,-0.05: the joints do not assemble" $O $S $P --home --robot $RR --start-joints 2.8,-3.1,-0.05
 refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 1,1
 refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 2,nan,1
 refuse 2 "seed.*whole number" $O $S $P --seed -1

@@ -120,6 +120,27 @@ static void draw_start(const robot_desc_t *d, double th[3])
     }
 }
 
+/* A robot resting on its stops at power-up (after a STOP in homing, say): the pulse that pushes
+ * into a stop moves nothing, the other way does; it homes. */
+static void test_homing_from_the_stops(void **st)
+{
+    (void)st;
+    static const double starts[][3] = {{1.5, -2.9, 0.0}, {1.6, -3.0, 0.0}, {1.5, -3.15, -0.5}};
+    for (unsigned k = 0; k < sizeof starts / sizeof starts[0]; k++) {
+        scenario_config_t c;
+        config(&c, &ROBOT, NULL, starts[k]);
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, NULL, err, sizeof err), 0);
+        print_message("from (%.2f, %.2f, %.2f), on its stops: %s at %.2f s, the estimate %.2g mm from the platform\n",
+                      starts[k][0], starts[k][1], starts[k][2],
+                      r.homing_result == RRR_OK ? "homed" : rrr_strerror(r.homing_result), r.homing_time,
+                      1e3 * r.homing_pose_error);
+        assert_int_equal(r.homing_result, RRR_OK);
+        assert_true(r.homing_pose_error < 1e-3);
+    }
+}
+
 static void test_homing_campaign(void **st)
 {
     (void)st;
@@ -158,7 +179,7 @@ static void test_homing_campaign(void **st)
         double e = 0;
         for (int i = 0; i < 3; i++)
             e = fmax(e, fabs(r.reference_error_counts[i]));
-        if (r.homing_result != RRR_OK || e > 1.0 || w.mode_changed) {
+        if (r.homing_result != RRR_OK || e > 1.0 || w.mode_changed || r.homing_pose_error > 1e-3) {
             print_message("run %d from (%.3f, %.3f, %.3f): %s (joint %d), references %.2f %.2f %.2f counts%s\n", k,
                           th[0], th[1], th[2], rrr_strerror(r.homing_result), r.homing_joint,
                           r.reference_error_counts[0], r.reference_error_counts[1], r.reference_error_counts[2],
@@ -319,6 +340,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_homing_campaign),
+        cmocka_unit_test(test_homing_from_the_stops),
         cmocka_unit_test(test_wiring_campaign),
         cmocka_unit_test(test_homing_commands),
     };

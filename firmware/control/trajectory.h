@@ -44,13 +44,17 @@ rrr_err_t rrr_traj_set(rrr_traj_t *traj, const rrr_model_t *m, const rrr_traj_sp
 typedef struct {
     real_t speed_max; /* the fastest a joint may be asked to turn [rad/s] */
     real_t u_max;     /* the most voltage the motion may ask of a motor [V] */
+    int has_range;    /* 1: every joint angle of the path within [lo, hi] (the soft joint limits: a
+                         referenced robot's end stops, less a margin) */
+    real_t lo[RRR_NLEG], hi[RRR_NLEG];
 } rrr_drive_limits_t;
 
 /* A MINJERK, CIRCLE or EXCITE path against the drive: at 64 points along it (a period)
  * the joint speeds of its inverse kinematics within speed_max and the voltages its inverse
  * dynamics needs, (M_theta thetaddot_d + C_theta thetadot_d + D_theta thetadot_d + g) / B_s, within
- * u_max. RRR_OK (HOLD: nothing to check), or RRR_E_DRIVE with *t_fail the path time [s] of the
- * first point that fails (the kinematic error of a point is returned as is). */
+ * u_max, and with has_range every joint angle within [lo, hi] (a HOLD: its pose's). RRR_OK,
+ * RRR_E_DRIVE or RRR_E_JOINT_LIMIT with *t_fail the path time [s] of the first point that fails
+ * (the kinematic error of a point is returned as is). */
 rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, const rrr_drive_limits_t *lim,
                                real_t *t_fail);
 

@@ -78,8 +78,19 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
                                real_t *t_fail)
 {
     const rrr_traj_spec_t *s = &traj->spec;
-    if (s->kind == RRR_TRAJ_HOLD)
+    if (s->kind == RRR_TRAJ_HOLD) { /* the pose held: its joints within the range */
+        rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
+        *t_fail = RR(0.0);
+        if (!lim->has_range)
+            return RRR_OK;
+        rrr_err_t err = rrr_kin_ik(m, s->x1, NULL, NULL, &ik);
+        if (err != RRR_OK)
+            return err;
+        for (int i = 0; i < RRR_NLEG; i++)
+            if (!(ik.theta[i] >= lim->lo[i] && ik.theta[i] <= lim->hi[i]))
+                return RRR_E_JOINT_LIMIT;
         return RRR_OK;
+    }
     const real_t span = s->kind == RRR_TRAJ_MINJERK ? s->T : rr_div(rr_mul(RR(2.0), RR_PI), rr_fabs(s->omega));
     for (int k = 0; k <= 64; k++) {
         const real_t t = rr_mul(span, rr_from_ratio(k, 64));
@@ -96,6 +107,8 @@ rrr_err_t rrr_traj_check_drive(const rrr_traj_t *traj, const rrr_model_t *m, con
         for (int i = 0; i < RRR_NLEG; i++) {
             if (!(rr_fabs(ik.thetadot[i]) <= lim->speed_max))
                 return RRR_E_DRIVE;
+            if (lim->has_range && !(ik.theta[i] >= lim->lo[i] && ik.theta[i] <= lim->hi[i]))
+                return RRR_E_JOINT_LIMIT;
             y[i] = ik.beta[i], y[3 + i] = x[i];
             ydot[i] = ik.betadot[i], ydot[3 + i] = xd[i];
         }

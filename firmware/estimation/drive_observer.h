@@ -165,8 +165,8 @@ typedef struct {
         int fresh;                           /* a fix was made at this tick */
         int have;                            /* a fix was made since the window last started */
     } vf;
-    real_t rpc;                        /* the reading's resolution [rad] (the caller's, from the HAL) */
-    real_t wb;                         /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
+    real_t rpc;                              /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t wb;                               /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
                                           caller's, sense.h), 0 when the HAL measures the velocity */
     real_t lag_x[RRR_NLEG], lag_v[RRR_NLEG]; /* that loop's error under the observer's acceleration: its
                                                 velocity's lag (v - thetadot) predicted */

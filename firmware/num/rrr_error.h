@@ -38,6 +38,7 @@ typedef enum {
     RRR_E_HOME_NO_STOP,     /* homing: no end stop within the joint's travel */
     RRR_E_HOME_SHORT,       /* homing: stalled short of its end stop (bound by the chain, an obstacle) */
     RRR_E_HOME_NO_INDEX,    /* homing: no index edge within a motor turn (index not connected) */
+    RRR_E_JOINT_LIMIT,      /* a motion leaves the joints' range (a referenced robot's end stops) */
     RRR_E__COUNT
 } rrr_err_t;
 

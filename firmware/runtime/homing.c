@@ -11,8 +11,9 @@
 #define SPEED_SETTLE RR(0.05) /* [s] a joint gets to speed before it can count as stalled */
 #define KV_SHARE RR(4.0)      /* the velocity loop's gain in units of Ke r: its pole at 5 D / J */
 #define IDEAL_RPC RR(1e-5)    /* [rad] a reading without counts: the least motion that counts */
-#define PARK_SPEED RR(0.005)  /* [rad/s] parked: every joint slower than this */
-#define PARK_TIME RR(1.0)     /* [s] or this long after the last index edge */
+#define PARK_SPEED RR(0.005)  /* [rad/s] parked: every joint slower than this (or two counts) ... */
+#define PARK_WINDOW RR(0.2)   /* [s] ... over this window */
+#define PARK_TIME RR(2.0)     /* [s] a joint still moving this long after the last index edge: not held */
 
 RRR_COLD void rrr_homing_config_default(rrr_homing_config_t *c)
 {
@@ -59,7 +60,7 @@ RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
     hm->cfg = *cfg;
     hm->step = RRR_HOMING_WIRING;
     hm->joint = hm->phase = 0;
-    hm->t = hm->t_total = hm->still = RR(0.0);
+    hm->t = hm->t_total = hm->still = hm->pulse_moved = RR(0.0);
     hm->fail_joint = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
         hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = RR(0.0);
@@ -116,11 +117,16 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
         }
         return RRR_OK;
     }
+    const real_t least = rr_mul(rr_from_int(RRR_HOMING_WIRING_MIN), rpc);
     if (ph == 1) { /* the pulse, until the joint moved enough or the drive equation's time */
         if (rr_fabs(moved) >= rr_mul(rr_from_int(RRR_HOMING_WIRING_COUNTS), rpc) ||
             !(hm->t < rrr_homing_pulse_time(&hm->cfg, m, i, rpc))) {
+            /* judged on the pulse's motion, not the doublet's: a joint on a stop the pulse pushes
+             * into does not move, and the counter-pulse then moves it off the stop */
+            hm->pulse_moved = moved;
             hm->phase++;
-            hm->still = hm->t; /* the pulse's length, for the counter-pulse */
+            hm->still = hm->t; /* the pulse's length, for the counter-pulse (also when nothing moved:
+                                  a dead encoder's joint moved all the same) */
             hm->t = RR(0.0);
         }
         u[i] = rr_mul(sign, hm->cfg.pulse_u);
@@ -137,12 +143,15 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
     }
     if (hm->t < REST_TIME)
         return RRR_OK;
-    const real_t least = rr_mul(rr_from_int(RRR_HOMING_WIRING_MIN), rpc);
-    const real_t along = rr_mul(sign, moved); /* the motion in the pulse's direction */
-    if (along <= rr_neg(least))
+    /* the motion in the pulse's direction over the pulse (p) and over the doublet (f): the pulse's
+     * own decides, and the doublet's, which is about twice as long a motion, where the pulse's is
+     * a count or two of a coarse encoder in the same direction; a joint the pulse pushes into a
+     * stop moves not at all (or into it) over the pulse, whatever the counter-pulse then does */
+    const real_t p = rr_mul(sign, hm->pulse_moved), f = rr_mul(sign, moved);
+    if (p <= rr_neg(least) || (f <= rr_neg(least) && p < RR(0.0)))
         return RRR_E_WIRING_REVERSED;
     hm->t = RR(0.0);
-    if (!(along >= least)) {
+    if (!(p >= least || (f >= least && p > RR(0.0)))) {
         if (hm->phase == 7)
             return RRR_E_WIRING_NO_MOTION;
         hm->phase = 4; /* it may rest on a stop that way: the other way */
@@ -176,6 +185,12 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
         if (rr_fabs(rr_sub(theta[i], hm->theta0[i])) > rr_mul(RR(1.1), span)) {
             *joint = i;
             return RRR_E_HOME_NO_STOP;
+        }
+        /* carried back against its drive: another leg (a motor and its encoder both reversed
+         * drives its joint the other way while it reads right) or the joint's own wiring */
+        if (rr_mul(dir, rr_sub(theta[i], hm->theta0[i])) < rr_neg(RRR_HOMING_DRAG_MAX)) {
+            *joint = i;
+            return RRR_E_WIRING_REVERSED;
         }
         u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed[i]), thetadot[i]);
         const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.25), hm->cfg.speed[i]);
@@ -229,12 +244,37 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
     }
     if (!all)
         return RRR_OK;
-    /* every joint has its reference: parked once all are at rest (or after PARK_TIME) */
-    int rest = 1;
-    for (int i = 0; i < RRR_NLEG; i++)
-        rest &= rr_fabs(thetadot[i]) < PARK_SPEED;
+    /* every joint has its reference: parked once no reading moved more than two counts (or
+     * PARK_SPEED over the window) over a PARK_WINDOW; one still moving after PARK_TIME is not
+     * held by its motor (an open motor, the chain carrying it) */
+    if (hm->slow[1] == RR(0.0))
+        for (int i = 0; i < RRR_NLEG; i++)
+            hm->theta0[i] = theta[i];
     hm->slow[0] = rr_add(hm->slow[0], h);
-    return rest || !(hm->slow[0] < PARK_TIME) ? RRR_E__COUNT : RRR_OK; /* RRR_E__COUNT: parked */
+    hm->slow[1] = rr_add(hm->slow[1], h);
+    if (!(hm->slow[1] < PARK_WINDOW)) {
+        const real_t still = rr_max(rr_mul(RR(2.0), rpc), rr_mul(PARK_SPEED, PARK_WINDOW));
+        int rest = 1;
+        real_t most = RR(0.0);
+        for (int i = 0; i < RRR_NLEG; i++) {
+            const real_t d = rr_fabs(rr_sub(theta[i], hm->theta0[i]));
+            if (d > still) {
+                rest = 0;
+                if (d > most) {
+                    most = d;
+                    hm->fail_joint = i;
+                }
+            }
+        }
+        if (rest)
+            return RRR_E__COUNT; /* parked */
+        hm->slow[1] = RR(0.0);
+    }
+    if (!(hm->slow[0] < PARK_TIME)) {
+        *joint = hm->fail_joint;
+        return RRR_E_WIRING_NO_MOTION;
+    }
+    return RRR_OK;
 }
 
 /* Step 4: the stalls where the stops are, and the referenced joints assembled in the working
@@ -276,7 +316,9 @@ rrr_err_t rrr_homing_update(rrr_homing_t *hm, const rrr_model_t *m, const hal_jo
         hm->phase = 0;
     }
     hm->t_total = rr_add(hm->t_total, h);
-    const real_t rpc = j->rad_per_count > IDEAL_RPC ? j->rad_per_count : IDEAL_RPC;
+    /* the counts' resolution: the index's count converts with it; the wiring's thresholds use it,
+     * or IDEAL_RPC for a reading without counts */
+    const real_t rpc = j->rad_per_count > RR(0.0) ? j->rad_per_count : IDEAL_RPC;
     int joint = 0;
     rrr_err_t err = RRR_OK;
     switch (hm->step) {

@@ -1,6 +1,6 @@
 /*
  * homing.h - referencing a robot that powers up where it is: wiring check, to the stops, to the
- * index, check (robots/README.md, "Referencing and wiring"; docs/bring-up.md).
+ * index, check (robots/README.md, "Referencing and wiring"; docs/homing.md).
  *
  * At power-up the encoders count from wherever the joints were: theta = reading + offset with the
  * offset unknown, so the runtime has no estimate (BOOT) and will not arm. HOME runs, all from
@@ -20,7 +20,9 @@
  *      stop by u = Ke r v + kv (v - thetadot), capped at u_cap. A joint whose speed stays below a
  *      quarter of it for STALL_TIME is at its stop, and is then held there at u_hold. When the
  *      three are, the robot is at the home corner. A joint that travelled its stops' span (plus
- *      a tenth) without stalling has no stop: RRR_E_HOME_NO_STOP.
+ *      a tenth) without stalling has no stop: RRR_E_HOME_NO_STOP. A joint carried back against
+ *      its drive by DRAG_MAX is RRR_E_WIRING_REVERSED: it, or another leg whose motor and encoder
+ *      are both reversed (which drives its joint the wrong way while reading right).
  *   3. To the index, the three at once: away from the stop at half its speed until the joint's index
  *      edge count changes; the count latched there is where the joint angle is index_angle
  *      (within the count's width and the quarter-count pulse), so offset = index_angle - the
@@ -29,7 +31,9 @@
  *      STOP_TOL (else it stalled short: RRR_E_HOME_SHORT, bound by the chain or an obstacle, or a
  *      reference a motor turn off); and the forward kinematics of the referenced joints, from the
  *      home corner's pose, must assemble in the working mode (RRR_E_ASSEMBLY). The robot parks
- *      where the index edges stopped it; the estimate starts there (the runtime: IDLE, homed).
+ *      where the index edges stopped it, every joint at rest within PARK_TIME (one still moving
+ *      is not held by its motor: RRR_E_WIRING_NO_MOTION); the estimate starts there (the
+ *      runtime: IDLE, homed).
  * Every failure names the joint (fault value 1..3). "Homed" is never saved; STOP and ESTOP end
  * homing at once (the runtime).
  *
@@ -62,6 +66,7 @@ typedef struct {
 #define RRR_HOMING_WIRING_INERTIA RR(4.0) /* the pulse's length: for this many times the least inertia */
 #define RRR_HOMING_WIRING_MIN 3           /* a joint that moved less did not move */
 #define RRR_HOMING_STALL_TIME RR(0.1)     /* [s] below a quarter of the speed: at the stop */
+#define RRR_HOMING_DRAG_MAX RR(0.05)      /* [rad] step 2: a joint carried back this far against its drive */
 #define RRR_HOMING_STOP_TOL RR(0.02)      /* [rad] a stall this far from the stop is short of it */
 #define RRR_HOMING_INDEX_TURNS RR(1.1)    /* motor turns without an edge: no index */
 
@@ -80,6 +85,7 @@ typedef struct {
     int joint, phase;            /* the wiring check's joint and its phase: settle, pulse, counter-pulse, rest
                                     (0 to 3 positive, 4 to 7 negative) */
     real_t still;                /* settling: time every joint has been at rest; the pulse's length [s] */
+    real_t pulse_moved;          /* the joint's motion over the pulse, which is judged [rad] */
     real_t t;                    /* time in the step or phase [s] */
     real_t t_total;              /* since HOME [s] */
     real_t theta0[RRR_NLEG];     /* the readings at the phase's start */

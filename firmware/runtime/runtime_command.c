@@ -50,13 +50,22 @@ rrr_err_t rrr_runtime_set_estimate(rrr_runtime_t *rt, const real_t yhat0[RRR_NY]
  * speed fault and the slowest joint's no-load speed u_max / (Ke r)) and of the voltage limit;
  * the feedback needs the rest. */
 #define DRIVE_SHARE RR(0.8)
+/* [rad] a motion keeps this far inside a referenced robot's end stops */
+#define SOFT_LIMIT_MARGIN RR(0.02)
 static rrr_err_t check_drive(rrr_runtime_t *rt, const rrr_traj_t *traj)
 {
     real_t no_load = rt->cfg.speed_fault;
     for (int i = 0; i < RRR_NLEG; i++)
         no_load = rr_min(no_load, rr_div(rt->cfg.u_max, rr_mul(rt->m->Ke[i], rt->m->r[i])));
-    const rrr_drive_limits_t lim = {rr_mul(DRIVE_SHARE, rr_min(rt->cfg.speed_fault, no_load)),
-                                    rr_mul(DRIVE_SHARE, rt->cfg.u_max)};
+    rrr_drive_limits_t lim = {rr_mul(DRIVE_SHARE, rr_min(rt->cfg.speed_fault, no_load)),
+                              rr_mul(DRIVE_SHARE, rt->cfg.u_max),
+                              rt->cfg.homing.enabled,
+                              {RR(0.0), RR(0.0), RR(0.0)},
+                              {RR(0.0), RR(0.0), RR(0.0)}};
+    for (int i = 0; i < RRR_NLEG; i++) { /* a referenced robot's stops are its soft joint limits */
+        lim.lo[i] = rr_add(rt->cfg.homing.stop[i][0], SOFT_LIMIT_MARGIN);
+        lim.hi[i] = rr_sub(rt->cfg.homing.stop[i][1], SOFT_LIMIT_MARGIN);
+    }
     return rrr_traj_check_drive(traj, rt->m, &lim, &rt->refused_at);
 }
 

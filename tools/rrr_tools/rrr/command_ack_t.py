@@ -44,6 +44,7 @@ class command_ack_t(object):
     E_HOME_NO_STOP = 29
     E_HOME_SHORT = 30
     E_HOME_NO_INDEX = 31
+    E_JOINT_LIMIT = 32
 
     def __init__(self):
         self.utime = 0
