@@ -45,9 +45,10 @@ static int setup(void **st)
 
 /* A homing run of the idle scenario on robot d (controller and plant alike unless plant is
  * given), from the joints th. */
-static void config(scenario_config_t *c, const robot_desc_t *d, const robot_desc_t *plant, const double th[3])
+static void config_kind(scenario_config_t *c, const robot_desc_t *d, const robot_desc_t *plant, const double th[3],
+                        scenario_kind_t kind)
 {
-    scenario_default(c, SCEN_IDLE);
+    scenario_default(c, kind);
     c->duration = 0.2;
     robot_to_model(d, &c->model);
     robot_to_homing(d, &c->rt.homing);
@@ -57,6 +58,11 @@ static void config(scenario_config_t *c, const robot_desc_t *d, const robot_desc
     c->home = 1;
     c->start_joints = 1;
     memcpy(c->start_theta, th, sizeof c->start_theta);
+}
+
+static void config(scenario_config_t *c, const robot_desc_t *d, const robot_desc_t *plant, const double th[3])
+{
+    config_kind(c, d, plant, th, SCEN_IDLE);
 }
 
 /* The plant's working mode along the run: every elbow and the platform's determinant keep the
@@ -336,12 +342,44 @@ static void test_homing_commands(void **st)
     test_free(rt);
 }
 
+/* The index while homed: the paper's circle after homing crosses index positions on every joint
+ * without a fault; a counter that gained or lost a few counts (too few for the drive observer
+ * to see) is caught at the next index edge, naming its joint, and the robot is no longer homed. */
+static void test_index_while_running(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    for (int k = 0; k <= 6; k++) {
+        scenario_config_t c;
+        config_kind(&c, &ROBOT, NULL, th, SCEN_PID);
+        c.duration = 6.0;
+        const int joint = (k - 1) % 3 + 1, counts = k <= 3 ? 5 : -4;
+        if (k > 0) {
+            char spec[64], msg[200];
+            snprintf(spec, sizeof spec, "encoder-glitch=%d:%d@14", counts, joint); /* homed at 12 s */
+            assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
+        }
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, NULL, err, sizeof err), 0);
+        assert_int_equal(r.homing_result, RRR_OK);
+        print_message("circle after homing%s: %s at %.3f s (value %g)\n", k ? " with a glitch" : "",
+                      r.fault == RRR_OK ? "no fault" : rrr_strerror(r.fault), r.fault_time, r.fault_value);
+        if (k == 0) {
+            assert_int_equal(r.fault, RRR_OK);
+            continue;
+        }
+        assert_int_equal(r.fault, RRR_E_LOST_COUNTS);
+        assert_int_equal((int)lround(r.fault_value), joint);
+        assert_true(r.fault_time > 14.0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),
-        cmocka_unit_test(test_homing_from_the_stops),
-        cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_campaign),     cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_index_while_running), cmocka_unit_test(test_wiring_campaign),
         cmocka_unit_test(test_homing_commands),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);

@@ -36,6 +36,9 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_HOME_SHORT: return "stalled short of its end stop: bound by the chain or an obstacle (homing)";
     case RRR_E_HOME_NO_INDEX: return "no index edge within a motor turn: index not connected (homing)";
     case RRR_E_JOINT_LIMIT: return "motion leaves the joints' range (the end stops, less 0.02 rad)";
+    case RRR_E_LOST_COUNTS:
+        return "encoder lost counts: an index edge came elsewhere than the reference puts it, or not at all (not "
+               "homed)";
     case RRR_E_BRANCH: return "platform on another solution of the joint angles (working mode)";
     case RRR_E__COUNT: break;
     }

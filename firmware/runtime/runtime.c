@@ -43,6 +43,8 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     for (int i = 0; i < RRR_NLEG; i++)
         rt->u[i] = rt->theta[i] = rt->thetadot[i] = rt->theta_ref[i] = RR(0.0);
     rt->referenced = 0;
+    for (int i = 0; i < RRR_NLEG; i++)
+        rt->idx_last[i] = 0u, rt->idx_period[i] = rt->idx_edge_at[i] = 0;
     rt->homing.step = RRR_HOMING_OFF;
     const hal_joints_t none = {{RR(0.0)}, {RR(0.0)}, {0}, RR(0.0), 0, {0}, {0u}, 0};
     rt->joints = none;
@@ -247,15 +249,16 @@ RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
         rt->theta_ref[i] = rt->homing.offset[i];
     rt->referenced = 1;
     rrr_sense_shift(&rt->sense, rt->theta_ref); /* the readings' frame moves by the reference */
+    for (int i = 0; i < RRR_NLEG; i++)          /* this tick's reading, referenced */
+        rt->theta[i] = rr_add(rt->theta[i], rt->theta_ref[i]);
+    rrr_rt_index_start(rt);
     if (rrr_runtime_set_estimate(rt, rt->homing.y) != RRR_OK) {
         rt->fault_value = RR(0.0);
         rrr_rt_fault(rt, RRR_E_ASSEMBLY);
         return;
     }
     rrr_safety_homed(&rt->safety);
-    for (int i = 0; i < RRR_NLEG; i++) /* this tick's reading, referenced, and the estimate on it */
-        rt->theta[i] = rr_add(rt->theta[i], rt->theta_ref[i]);
-    rt->health = estimate(rt, RRR_OK);
+    rt->health = estimate(rt, RRR_OK); /* on this tick's referenced reading */
 }
 
 /* The tick's compute time through the HAL clock, since t0: the deadline covers read to write. */

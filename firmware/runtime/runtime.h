@@ -116,6 +116,11 @@ typedef struct rrr_runtime {
     hal_joints_t joints;          /* the latest reading as the HAL gave it (homing reads its index) */
     real_t theta_ref[RRR_NLEG];   /* homed: the joint angle is the HAL's reading plus this */
     int referenced;               /* 1: theta_ref holds homing's reference */
+    /* the index while homed (supervision.c, rrr_rt_index): the edges counted and the index
+       positions crossed since homing, and the angle's last index period */
+    uint32_t idx_last[RRR_NLEG];                         /* the HAL's edge count at the last edge judged */
+    int32_t idx_period[RRR_NLEG], idx_edge_at[RRR_NLEG]; /* the angle's index period; the position of the
+                                                           last edge (INT32_MIN: none yet) */
 } rrr_runtime_t;
 
 /* The paper's PD scenario configuration (1 kHz, Kp = 950, Kd = 120, K = 100, Euler). */

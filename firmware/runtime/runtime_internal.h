@@ -35,5 +35,8 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
                               const real_t u_prev[RRR_NLEG]);
 void rrr_rt_supervise(rrr_runtime_t *rt);
 rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target);
+/* Homed: every index edge where the reference puts an index, and no index crossed without one. */
+void rrr_rt_index_start(rrr_runtime_t *rt);
+rrr_err_t rrr_rt_index(rrr_runtime_t *rt);
 
 #endif

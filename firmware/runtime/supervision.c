@@ -150,8 +150,86 @@ rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target)
 
 /* The drive residual (drive_observer.h), every tick the sensing and the estimate are healthy,
  * with the voltages this tick wrote (zero when off); judged only while driving. */
+/* The index while homed. The index positions are index_angle + k 2 pi / r; an edge latches the
+ * counter there, so the latched count, referenced, must be such a position within INDEX_TOL
+ * counts (the count's width either side, and the quarter-count pulse met from the other side),
+ * and each crossing of a position (counted INDEX_HYST counts past it, so that its edge came
+ * first) must have had its edge there. A counter that lost or gained counts (a glitch, noise, a
+ * slipping encoder) puts the next edge elsewhere; a dead index misses it. Either is
+ * RRR_E_LOST_COUNTS with the joint's number, and the robot is no longer homed (the estimate
+ * dropped: a CLEAR leads to BOOT). Edges again at the same position (a joint at rest on an
+ * index) are judged each, and need no crossing. */
+#define INDEX_TOL RR(2.5)  /* [counts] */
+#define INDEX_HYST RR(4.0) /* [counts] */
+
+/* floor((theta - index_angle) / turn), within +-2047 (a joint's range holds a few motor turns;
+ * the offset keeps it a count in every numeric type) */
+static int32_t index_period(const rrr_runtime_t *rt, int i, real_t theta, real_t turn)
+{
+    real_t k = rr_floor(rr_div(rr_sub(theta, rt->cfg.homing.index_angle[i]), turn));
+    k = k > RR(2047.0) ? RR(2047.0) : (k < RR(-2047.0) ? RR(-2047.0) : k);
+    return (int32_t)rr_mul_to_count(rr_add(k, RR(2048.0)), RR(1.0)) - 2048;
+}
+
+void rrr_rt_index_start(rrr_runtime_t *rt)
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t turn = rr_div(RR(6.28318530717958647692), rt->m->r[i]);
+        rt->idx_last[i] = rt->joints.index_edges[i];
+        rt->idx_period[i] = index_period(rt, i, rt->theta[i], turn);
+        /* homing ended past its index: that position's edge was seen */
+        rt->idx_edge_at[i] = index_period(rt, i, rr_add(rt->theta[i], rr_mul(RR(0.5), turn)), turn);
+    }
+}
+
+rrr_err_t rrr_rt_index(rrr_runtime_t *rt)
+{
+    const hal_joints_t *j = &rt->joints;
+    if (!rt->referenced || !j->has_index)
+        return RRR_OK;
+    const real_t rpc = j->rad_per_count;
+    for (int i = 0; i < RRR_NLEG; i++) {
+        const real_t turn = rr_div(RR(6.28318530717958647692), rt->m->r[i]);
+        if (j->index_edges[i] != rt->idx_last[i]) { /* an edge: where the reference puts one? */
+            rt->idx_last[i] = j->index_edges[i];
+            const int32_t since = (int32_t)((uint32_t)j->counts[i] - (uint32_t)j->index_count[i]);
+            const real_t at = rr_sub(rt->theta[i], rr_mul(rr_from_int(since), rpc));
+            /* its offset from the nearest position, in motor angle (a turn is 2 pi there) */
+            const real_t off = rr_wrap_angle(rr_mul(rr_sub(at, rt->cfg.homing.index_angle[i]), rt->m->r[i]));
+            if (rr_fabs(off) > rr_mul(INDEX_TOL, rr_mul(rpc, rt->m->r[i]))) {
+                rt->fault_value = rr_from_int(i + 1);
+                return RRR_E_LOST_COUNTS;
+            }
+            rt->idx_edge_at[i] = index_period(rt, i, rr_add(at, rr_mul(RR(0.5), turn)), turn);
+        }
+        /* a position crossed INDEX_HYST counts past it: its edge must be the last one seen */
+        const real_t hyst = rr_mul(INDEX_HYST, rpc);
+        const int32_t up = index_period(rt, i, rr_sub(rt->theta[i], hyst), turn);
+        const int32_t down = index_period(rt, i, rr_add(rt->theta[i], hyst), turn);
+        int32_t crossed = INT32_MIN;
+        if (up > rt->idx_period[i])
+            crossed = rt->idx_period[i] = up; /* from below: the position up */
+        else if (down < rt->idx_period[i]) {  /* from above: the position of the period left */
+            crossed = rt->idx_period[i];
+            rt->idx_period[i] = down;
+        }
+        if (crossed != INT32_MIN && crossed != rt->idx_edge_at[i]) {
+            rt->fault_value = rr_from_int(i + 1);
+            return RRR_E_LOST_COUNTS;
+        }
+    }
+    return RRR_OK;
+}
+
 void rrr_rt_supervise(rrr_runtime_t *rt)
 {
+    if (rt->safety.mode != RRR_MODE_HOMING && rrr_rt_index(rt) != RRR_OK) {
+        rrr_rt_fault(rt, RRR_E_LOST_COUNTS); /* in any mode: the counts are wrong */
+        rt->referenced = 0;                  /* and the robot no longer homed */
+        rt->est_valid = rt->good_valid = 0;
+        rrr_dobs_reset(&rt->dobs);
+        return;
+    }
     if (!rt->est_valid || rt->health != RRR_OK) {
         rrr_dobs_reset(&rt->dobs);
         return;

@@ -45,6 +45,7 @@ class command_ack_t(object):
     E_HOME_SHORT = 30
     E_HOME_NO_INDEX = 31
     E_JOINT_LIMIT = 32
+    E_LOST_COUNTS = 33
 
     def __init__(self):
         self.utime = 0
