@@ -100,6 +100,8 @@ static real_t home_dir(const rrr_homing_t *hm, int i) { return hm->cfg.home[i] ?
 static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t theta[RRR_NLEG],
                         const real_t thetadot[RRR_NLEG], real_t rpc, real_t h, real_t u[RRR_NLEG])
 {
+    if (hm->joint < 0 || hm->joint >= RRR_NLEG || hm->phase < 0 || hm->phase > 7)
+        return RRR_E_STATE; /* not a state homing_start or this step leaves (make prove draws any) */
     const int i = hm->joint, ph = hm->phase & 3;
     const real_t sign = hm->phase < 4 ? RR(1.0) : RR(-1.0);
     const real_t moved = rr_sub(theta[i], hm->theta0[i]);
@@ -283,14 +285,14 @@ static rrr_err_t check(rrr_homing_t *hm, const rrr_model_t *m, const real_t thet
 {
     real_t corner[RRR_NLEG], now[RRR_NLEG];
     for (int i = 0; i < RRR_NLEG; i++) {
-        corner[i] = hm->cfg.stop[i][hm->cfg.home[i]];
+        corner[i] = hm->cfg.stop[i][hm->cfg.home[i] ? 1 : 0];
         now[i] = rr_add(theta[i], hm->offset[i]);
         if (!(rr_fabs(rr_sub(rr_add(hm->theta_stop[i], hm->offset[i]), corner[i])) <= RRR_HOMING_STOP_TOL)) {
             *joint = i;
             return RRR_E_HOME_SHORT;
         }
     }
-    rrr_ik_t ik;
+    rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}};
     rrr_err_t err = rrr_kin_ik(m, hm->cfg.home_pose, NULL, NULL, &ik);
     if (err != RRR_OK)
         return err;
