@@ -230,31 +230,41 @@ static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const 
     return 0;
 }
 
-/* Some pose near the middle of the base assembles in the working mode. */
-static int assembles(const robot_desc_t *d)
+/* The poses the set-up checks start from: rings about the base's centroid out to half its
+ * circumradius (the centre, then 6 rings of 12), phi within +-0.45 rad in 7 steps; guess n of
+ * BASE_GUESSES in that order. */
+#define BASE_GUESSES ((1 + 6 * 12) * 7)
+static void base_guess(const robot_desc_t *d, int n, real_t x[3])
 {
-    rrr_model_t m;
-    robot_to_model(d, &m);
     const double cx = (d->base[0][0] + d->base[1][0] + d->base[2][0]) / 3;
     const double cy = (d->base[0][1] + d->base[1][1] + d->base[2][1]) / 3;
     double span = 0;
     for (int i = 0; i < 3; i++)
         span = fmax(span, hypot(d->base[i][0] - cx, d->base[i][1] - cy));
-    for (int ring = 0; ring <= 6; ring++)
-        for (int k = 0; k < (ring ? 12 : 1); k++)
-            for (int p = -3; p <= 3; p++) {
-                const double a = 2 * M_PI * k / 12, rad = span * ring / 12;
-                const real_t x[3] = {rr_from_double(cx + rad * cos(a)), rr_from_double(cy + rad * sin(a)),
-                                     rr_from_double(0.15 * p)};
-                rrr_ik_t ik;
-                if (rrr_kin_ik(&m, x, NULL, NULL, &ik) == RRR_OK)
-                    return 1;
-            }
+    const int rk = n / 7, p = n % 7 - 3, ring = rk ? 1 + (rk - 1) / 12 : 0, k = rk ? (rk - 1) % 12 : 0;
+    const double a = 2 * M_PI * k / 12, rad = span * ring / 12;
+    x[0] = rr_from_double(cx + rad * cos(a));
+    x[1] = rr_from_double(cy + rad * sin(a));
+    x[2] = rr_from_double(0.15 * p);
+}
+
+/* Some pose near the middle of the base assembles in the working mode. */
+static int assembles(const robot_desc_t *d)
+{
+    rrr_model_t m;
+    robot_to_model(d, &m);
+    for (int n = 0; n < BASE_GUESSES; n++) {
+        real_t x[3];
+        rrr_ik_t ik;
+        base_guess(d, n, x);
+        if (rrr_kin_ik(&m, x, NULL, NULL, &ik) == RRR_OK)
+            return 1;
+    }
     return 0;
 }
 
-/* The joints at their home stops assemble in the working mode: forward kinematics from guesses
- * across the base (each guess's passive angles from its inverse kinematics) converges there. */
+/* The joints at their home stops assemble in the working mode: forward kinematics from the base's
+ * guesses (each guess's passive angles from its inverse kinematics) converges there. */
 static int home_corner_assembles(const robot_desc_t *d, double pose[3])
 {
     rrr_model_t m;
@@ -262,27 +272,19 @@ static int home_corner_assembles(const robot_desc_t *d, double pose[3])
     real_t th[3];
     for (int i = 0; i < 3; i++)
         th[i] = rr_from_double(d->stop[i][d->home[i]]);
-    const double cx = (d->base[0][0] + d->base[1][0] + d->base[2][0]) / 3;
-    const double cy = (d->base[0][1] + d->base[1][1] + d->base[2][1]) / 3;
-    double span = 0;
-    for (int i = 0; i < 3; i++)
-        span = fmax(span, hypot(d->base[i][0] - cx, d->base[i][1] - cy));
-    for (int ring = 0; ring <= 6; ring++)
-        for (int k = 0; k < (ring ? 12 : 1); k++)
-            for (int p = -3; p <= 3; p++) {
-                const double a = 2 * M_PI * k / 12, rad = span * ring / 12;
-                const real_t x[3] = {rr_from_double(cx + rad * cos(a)), rr_from_double(cy + rad * sin(a)),
-                                     rr_from_double(0.15 * p)};
-                rrr_ik_t ik;
-                if (rrr_kin_ik(&m, x, NULL, NULL, &ik) != RRR_OK)
-                    continue;
-                real_t y[RRR_NY] = {ik.beta[0], ik.beta[1], ik.beta[2], x[0], x[1], x[2]};
-                if (rrr_kin_fk(&m, th, y, RR(1e-5), 50) == RRR_OK) {
-                    for (int i = 0; i < 3; i++)
-                        pose[i] = rr_to_double(y[3 + i]);
-                    return 1;
-                }
-            }
+    for (int n = 0; n < BASE_GUESSES; n++) {
+        real_t x[3];
+        rrr_ik_t ik;
+        base_guess(d, n, x);
+        if (rrr_kin_ik(&m, x, NULL, NULL, &ik) != RRR_OK)
+            continue;
+        real_t y[RRR_NY] = {ik.beta[0], ik.beta[1], ik.beta[2], x[0], x[1], x[2]};
+        if (rrr_kin_fk(&m, th, y, RR(1e-5), 50) == RRR_OK) {
+            for (int i = 0; i < 3; i++)
+                pose[i] = rr_to_double(y[3 + i]);
+            return 1;
+        }
+    }
     return 0;
 }
 
