@@ -162,11 +162,17 @@ rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target)
 #define INDEX_TOL RR(2.5)  /* [counts] */
 #define INDEX_HYST RR(4.0) /* [counts] */
 
-/* floor((theta - index_angle) / turn), within +-2047 (a joint's range holds a few motor turns;
- * the offset keeps it a count in every numeric type) */
-static int32_t index_period(const rrr_runtime_t *rt, int i, real_t theta, real_t turn)
+/* theta - index_angle in motor turns, (theta - index_angle) r / (2 pi): a product, no division */
+static real_t motor_turns(const rrr_runtime_t *rt, int i, real_t theta)
 {
-    real_t k = rr_floor(rr_div(rr_sub(theta, rt->cfg.homing.index_angle[i]), turn));
+    return rr_mul(rr_sub(theta, rt->cfg.homing.index_angle[i]), rr_mul(rt->m->r[i], RR(0.15915494309189533577)));
+}
+
+/* floor(turns), within +-2047 (a joint's range holds a few motor turns; the offset keeps it a
+ * count in every numeric type) */
+static int32_t index_period(real_t turns)
+{
+    real_t k = rr_floor(turns);
     k = k > RR(2047.0) ? RR(2047.0) : (k < RR(-2047.0) ? RR(-2047.0) : k);
     return (int32_t)rr_mul_to_count(rr_add(k, RR(2048.0)), RR(1.0)) - 2048;
 }
@@ -174,11 +180,11 @@ static int32_t index_period(const rrr_runtime_t *rt, int i, real_t theta, real_t
 void rrr_rt_index_start(rrr_runtime_t *rt)
 {
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t turn = rr_div(RR(6.28318530717958647692), rt->m->r[i]);
+        const real_t turns = motor_turns(rt, i, rt->theta[i]);
         rt->idx_last[i] = rt->joints.index_edges[i];
-        rt->idx_period[i] = index_period(rt, i, rt->theta[i], turn);
+        rt->idx_period[i] = index_period(turns);
         /* homing ended past its index: that position's edge was seen */
-        rt->idx_edge_at[i] = index_period(rt, i, rr_add(rt->theta[i], rr_mul(RR(0.5), turn)), turn);
+        rt->idx_edge_at[i] = index_period(rr_add(turns, RR(0.5)));
     }
 }
 
@@ -189,7 +195,6 @@ rrr_err_t rrr_rt_index(rrr_runtime_t *rt)
         return RRR_OK;
     const real_t rpc = j->rad_per_count;
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t turn = rr_div(RR(6.28318530717958647692), rt->m->r[i]);
         if (j->index_edges[i] != rt->idx_last[i]) { /* an edge: where the reference puts one? */
             rt->idx_last[i] = j->index_edges[i];
             const int32_t since = (int32_t)((uint32_t)j->counts[i] - (uint32_t)j->index_count[i]);
@@ -200,12 +205,12 @@ rrr_err_t rrr_rt_index(rrr_runtime_t *rt)
                 rt->fault_value = rr_from_int(i + 1);
                 return RRR_E_LOST_COUNTS;
             }
-            rt->idx_edge_at[i] = index_period(rt, i, rr_add(at, rr_mul(RR(0.5), turn)), turn);
+            rt->idx_edge_at[i] = index_period(rr_add(motor_turns(rt, i, at), RR(0.5)));
         }
         /* a position crossed INDEX_HYST counts past it: its edge must be the last one seen */
         const real_t hyst = rr_mul(INDEX_HYST, rpc);
-        const int32_t up = index_period(rt, i, rr_sub(rt->theta[i], hyst), turn);
-        const int32_t down = index_period(rt, i, rr_add(rt->theta[i], hyst), turn);
+        const int32_t up = index_period(motor_turns(rt, i, rr_sub(rt->theta[i], hyst)));
+        const int32_t down = index_period(motor_turns(rt, i, rr_add(rt->theta[i], hyst)));
         int32_t crossed = INT32_MIN;
         if (up > rt->idx_period[i])
             crossed = rt->idx_period[i] = up; /* from below: the position up */
