@@ -253,6 +253,7 @@ RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
         rt->theta[i] = rr_add(rt->theta[i], rt->theta_ref[i]);
     rrr_rt_index_start(rt);
     if (rrr_runtime_set_estimate(rt, rt->homing.y) != RRR_OK) {
+        rt->referenced = 0; /* not homed: no reference, and no index check on it */
         rt->fault_value = RR(0.0);
         rrr_rt_fault(rt, RRR_E_ASSEMBLY);
         return;
