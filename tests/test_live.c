@@ -12,11 +12,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include "fault_spec.h"
+#include "robot_file.h"
 #include "support.h"
 #include "scenario.h"
 
-#define BAR 5e-3 /* [m] */
-#define MAXT 40001 /* ticks a run may record: 40 s at 1 kHz */
+#define BAR 5e-3    /* [m] */
+#define MAXT 160001 /* ticks a run may record: 40 s at 4 kHz (homing's 13 to 20 s, then the sequence) */
 #define MAXCMD 16
 #if defined(__SANITIZE_ADDRESS__)
 #define RUNS 12
@@ -51,6 +52,11 @@ typedef struct {
     double hz;
     script_t *s;
     int next;
+    int homed; /* 1: the script's times count from homing's end (t0), which the run finds */
+    double t0; /* where the script's times count from [s]: 0, or homing's end (-1 until then) */
+    /* optional: called at every tick boundary with the runtime (after the script's commands) */
+    void (*peek)(void *user, const rrr_runtime_t *rt, double t);
+    void *peek_user;
 } live_t;
 
 static void record(void *user, const scenario_row_t *r)
@@ -73,10 +79,14 @@ static void record(void *user, const scenario_row_t *r)
 static void between(void *user, rrr_runtime_t *rt, double t)
 {
     live_t *p = user;
-    while (p->next < p->s->n && p->s->t[p->next] <= t + 1e-9) {
+    if (p->t0 < 0 && rt->referenced && rt->safety.mode == RRR_MODE_IDLE)
+        p->t0 = t; /* homed: the script starts */
+    while (p->t0 >= 0 && p->next < p->s->n && p->t0 + p->s->t[p->next] <= t + 1e-9) {
         p->s->got[p->next] = rrr_runtime_command(rt, &p->s->cmd[p->next]);
         p->next++;
     }
+    if (p->peek)
+        p->peek(p->peek_user, rt, t);
 }
 
 static void add(script_t *s, double t, rrr_cmd_type_t type)
@@ -126,8 +136,12 @@ static int run_live(const scenario_config_t *c, script_t *s, scenario_result_t *
     p->next = 0;
     p->s = s;
     p->hz = rr_to_double(c->rt.tick_hz);
+    p->homed = c->home;
+    p->t0 = c->home ? -1.0 : 0.0;
     scenario_hooks_t hooks = {record, between, p};
-    if (scenario_run(c, r, &hooks, err, sizeof err)) {
+    const int rc = scenario_run(c, r, &hooks, err, sizeof err);
+    p->peek = NULL; /* the caller's, for this run only */
+    if (rc) {
         print_message("live: set-up refused: %s\n", err);
         return -1;
     }
@@ -172,8 +186,10 @@ static void test_step_after_rest(void **st)
             assert_accepted(&s, "step after rest");
             if (r.fault != RRR_OK)
                 fail_msg("rest %g s, %s: fault %s at %.4f s (value %g)", rests[k],
-                         motion == 0 ? "step" : motion == 1 ? "move" : "circle", rrr_strerror(r.fault), r.fault_time,
-                         r.fault_value);
+                         motion == 0   ? "step"
+                         : motion == 1 ? "move"
+                                       : "circle",
+                         rrr_strerror(r.fault), r.fault_time, r.fault_value);
             if (motion < 2)
                 assert_true(r.final_pos_err < 1e-3);
             runs++;
@@ -188,14 +204,38 @@ static double extra_deviation(double t, double hz, const scenario_result_t *rf)
     return scenario_extra_deviation(&got.xy[0][0], got.n, got.off, &ref.xy[0][0], ref.n, t, hz, rf);
 }
 
+/* How far the faulted run's platform went from where it stood at tick k, from then on until a
+ * fault or the end [m]. */
+static double still_from(long k)
+{
+    double far = 0;
+    const long to = got.off >= 0 ? got.off : got.n - 1;
+    if (k >= got.n)
+        return 0;
+    for (long i = k; i <= to && i < got.n; i++)
+        far = fmax(far, hypot((double)got.xy[i][0] - got.xy[k][0], (double)got.xy[i][1] - got.xy[k][1]));
+    return far;
+}
+
 static double log_uniform(double lo, double hi) { return lo * pow(hi / lo, uni()); }
+
+/* Where a live sequence's motions go: the pose the robot rests at (a circle starts there), and
+ * the boxes its first and second targets are drawn in (lowest corner, then span). */
+typedef struct {
+    double rest[3];
+    double first[3][2], second[3][2];
+} workspace_t;
+
+/* the paper's PD start (the idle scenario's pose), its step's target inside the box */
+static const workspace_t PAPER_WS = {
+    {0.36, 0.38, 0.2}, {{0.34, 0.12}, {0.36, 0.14}, {-0.2, 0.4}}, {{0.36, 0.08}, {0.38, 0.08}, {-0.1, 0.3}}};
 
 /* A live sequence drawn at random: IDLE for a rest, ARM, a hold, a motion (a step, a move, a
  * circle; every fourth, a second hold and a second setpoint after it), then a hold to the end.
  * The times of its events go to ev[] (arm, motion, motion's end, second setpoint): faults are
  * drawn around them. Returns the run's duration. */
-enum { EV_ARM, EV_GO, EV_END, EV_SECOND, EV_N };
-static double draw_sequence(script_t *s, double ev[EV_N], double tail)
+enum { EV_ARM, EV_GO, EV_END, EV_SECOND, EV_START, EV_N };
+static double draw_sequence(script_t *s, double ev[EV_N], double tail, const workspace_t *ws)
 {
     memset(s, 0, sizeof *s);
     const double r0 = uni() < 0.2 ? 0.0 : log_uniform(0.001, 3.0);
@@ -205,12 +245,14 @@ static double draw_sequence(script_t *s, double ev[EV_N], double tail)
     add(s, ev[EV_ARM], RRR_CMD_ARM);
     const int motion = (int)(3 * uni());
     double T = 0.0;
-    if (motion == 2) { /* a circle that starts where the robot rests (the PD pose, 0.36, 0.38, 0.2) */
+    if (motion == 2) { /* a circle that starts where the robot rests */
         const double r = 0.02 + 0.06 * uni(), w = (uni() < 0.5 ? -1 : 1) * (0.5 + 1.5 * uni());
-        add_circle(s, ev[EV_GO], 0.36 - r, 0.38, r, w, 0.2); /* a circle starts at its angle 0 */
+        add_circle(s, ev[EV_GO], ws->rest[0] - r, ws->rest[1], r, w, ws->rest[2]); /* a circle starts at its angle 0 */
         T = 2 * M_PI / fabs(w);
     } else {
-        const double x[3] = {0.34 + 0.12 * uni(), 0.36 + 0.14 * uni(), -0.2 + 0.4 * uni()};
+        double x[3];
+        for (int i = 0; i < 3; i++)
+            x[i] = ws->first[i][0] + ws->first[i][1] * uni();
         T = motion == 1 ? 0.3 + 1.2 * uni() : 0.0;
         add_setpoint(s, ev[EV_GO], x, T);
         T = T > 0 ? T : 0.5; /* a step settles in about 0.5 s */
@@ -219,26 +261,32 @@ static double draw_sequence(script_t *s, double ev[EV_N], double tail)
     ev[EV_SECOND] = -1;
     double end = ev[EV_END];
     if (motion != 2 && uni() < 0.25) {
-        const double x[3] = {0.36 + 0.08 * uni(), 0.38 + 0.08 * uni(), -0.1 + 0.3 * uni()};
+        double x[3];
+        for (int i = 0; i < 3; i++)
+            x[i] = ws->second[i][0] + ws->second[i][1] * uni();
         ev[EV_SECOND] = ev[EV_END] + log_uniform(0.01, 3.0);
         add_setpoint(s, ev[EV_SECOND], x, uni() < 0.5 ? 0.0 : 0.5 + uni());
         end = ev[EV_SECOND] + 1.5;
     }
+    ev[EV_START] = -1; /* the robot's own start (homing's end), where there is one */
     return end + tail;
 }
 
-/* A fault drawn around one of the sequence's events: its spec in spec (several motors at once
- * when the kind is "motors"), the onset returned. */
-static double draw_fault(scenario_config_t *c, const double ev[EV_N], double duration, char *what, size_t n)
+/* A fault drawn around one of the sequence's events (their times from t0, the script's start):
+ * its spec in spec (several motors at once when the kind is "motors"), the onset returned (from
+ * the run's start). */
+static double draw_fault(scenario_config_t *c, const double ev[EV_N], double t0, double duration, char *what, size_t n)
 {
     int e;
+    const int n_ev = ev[EV_START] >= 0 ? EV_N : EV_START;
     do
-        e = (int)(EV_N * uni());
+        e = (int)(n_ev * uni());
     while (ev[e] < 0);
     /* onsets from the event's first tick on: a few ms, tens of ms, seconds */
     double t = ev[e] + (uni() < 0.5 ? log_uniform(0.0005, 0.1) : log_uniform(0.1, 5.0));
     if (t > duration - 0.3)
         t = ev[e] + log_uniform(0.0005, 0.05);
+    t += t0;
     const int joint = 1 + (int)(3 * uni()), kind = (int)(7 * uni());
     char spec[96];
     what[0] = 0;
@@ -246,13 +294,13 @@ static double draw_fault(scenario_config_t *c, const double ev[EV_N], double dur
     case 0: snprintf(spec, sizeof spec, "encoder-stuck:%d@%.4f", joint, t); break;
     case 1: snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, t); break;
     case 2:
-        snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))),
-                 joint, t);
+        snprintf(spec, sizeof spec, "encoder-glitch=%.0f:%d@%.4f",
+                 (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))), joint, t);
         break;
     case 3: snprintf(spec, sizeof spec, "encoder-noise=%.1f:%d@%.4f", pow(10, 3.5 * uni()), joint, t); break;
     case 4: snprintf(spec, sizeof spec, "sink-fail:%d@%.4f", joint, t); break;
     case 5: snprintf(spec, sizeof spec, "overrun=%.2f:1@%.4f", 1.1 + 20 * uni(), t); break;
-    default: { /* two or three motors at once: a lost bridge supply */
+    default: {                             /* two or three motors at once: a lost bridge supply */
         const int skip = (int)(4 * uni()); /* 0..2: that joint keeps its motor; 3: all three */
         for (int j = 1; j <= 3; j++) {
             if (j - 1 == skip)
@@ -274,39 +322,105 @@ static double draw_fault(scenario_config_t *c, const double ev[EV_N], double dur
     return t;
 }
 
-/* Random live sequences (rests, holds, motions), each run without and then with a fault drawn
- * around its events (from the first ms on; single, or several motors at once): no false trip,
- * every fault within the bar. */
-static void test_live_campaign(void **st)
+/* robots/paper-referenced.yaml: a robot that powers up where it is and homes (setup) */
+static robot_desc_t REF;
+
+static int setup(void **st)
 {
     (void)st;
-    seed_rng(0x11FEull);
-    const char *s_runs = getenv("RRR_LIVE_RUNS");
-    const int runs = s_runs ? atoi(s_runs) : RUNS;
-    int trips = 0, caught = 0;
+    char err[600];
+    if (robot_load("robots/paper-referenced.yaml", &REF, err, sizeof err)) {
+        print_error("%s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+/* Where homing parks the referenced robot (its index angles' pose), and targets toward the
+ * paper's workspace from there, inside the soft joint limits (the stops). */
+static const workspace_t HOMED_WS = {
+    {0.596, 0.536, 0.138}, {{0.50, 0.10}, {0.44, 0.10}, {-0.05, 0.25}}, {{0.50, 0.08}, {0.45, 0.08}, {0.0, 0.2}}};
+
+/* Joint angles the referenced robot powers up at: a pose drawn near the paper's PD start whose
+ * joints lie 0.08 rad inside the stops. */
+static void draw_start(double th[3])
+{
+    plant_params_t p;
+    robot_to_plant(&REF, &p);
+    for (;;) {
+        const double x[3] = {0.30 + 0.12 * uni(), 0.34 + 0.10 * uni(), 0.3 * uni()};
+        double q[PLANT_NQ];
+        int ok = plant_ik(&p, x, q) == 0;
+        for (int i = 0; ok && i < 3; i++)
+            ok = q[i] > REF.stop[i][0] + 0.08 && q[i] < REF.stop[i][1] - 0.08;
+        if (ok) {
+            memcpy(th, q, 3 * sizeof *th);
+            return;
+        }
+    }
+}
+
+/* The idle scenario on the referenced robot, powered up at th with its counters at 0: the run
+ * HOMEs first, and the duration (and a script's times) count from homing's end. */
+static void homed_config(scenario_config_t *c, rrr_law_t law, double duration, uint64_t seed, const double th[3])
+{
+    live_config(c, law, duration, seed);
+    robot_to_model(&REF, &c->model);
+    robot_to_homing(&REF, &c->rt.homing);
+    robot_to_plant(&REF, &c->plant);
+    robot_to_sim_encoders(&REF, &c->hal);
+    c->hal.counts_per_rev = REF.counts_per_rev;
+    c->home = 1;
+    c->start_joints = 1;
+    memcpy(c->start_theta, th, sizeof c->start_theta);
+}
+
+/* Random live sequences (rests, holds, motions), each run without and then with a fault drawn
+ * around its events (from the first ms on; single, or several motors at once): no false trip,
+ * every fault within the bar. On the robot on its jig (homed 0), and on the referenced robot
+ * after homing from a drawn start, the faults then also drawn around homing's end. */
+static void live_campaign(int homed, uint64_t salt, int runs)
+{
+    seed_rng(salt);
+    const char *name = homed ? "live campaign after homing" : "live campaign";
+    int trips = 0, caught = 0, judged = 0, refusals = 0;
     double worst = 0;
     char worst_what[800] = "";
     for (int k = 0; k < runs; k++) {
         scenario_config_t c;
         scenario_result_t rr, rf;
         static script_t s, sf;
-        double ev[EV_N];
+        double ev[EV_N], th[3];
         const rrr_law_t law = k % 2 ? RRR_LAW_PID : RRR_LAW_PD;
-        const double duration = draw_sequence(&s, ev, 0.5 + 2 * uni());
-        live_config(&c, law, duration, 1 + (uint64_t)(1000 * uni()));
-        c.hal.ideal_sensors = k % 5 == 0;
+        const double duration = draw_sequence(&s, ev, 0.5 + 2 * uni(), homed ? &HOMED_WS : &PAPER_WS);
+        const uint64_t seed = 1 + (uint64_t)(1000 * uni());
+        if (homed) {
+            draw_start(th);
+            homed_config(&c, law, duration, seed, th);
+            ev[EV_START] = 0.0;
+        } else {
+            live_config(&c, law, duration, seed);
+            c.hal.ideal_sensors = k % 5 == 0;
+        }
         if (run_live(&c, &s, &rr, &ref))
             fail_msg("refused");
-        char desc[200];
-        snprintf(desc, sizeof desc, "run %d: %s, seed %llu, %s sensors, arm %.4f go %.4f end %.4f second %.4f, %.2f s", k,
-                 law == RRR_LAW_PD ? "pd" : "pid", (unsigned long long)c.hal.seed, c.hal.ideal_sensors ? "ideal" : "encoder",
-                 ev[EV_ARM], ev[EV_GO], ev[EV_END], ev[EV_SECOND], duration);
+        char desc[300];
+        int at = snprintf(desc, sizeof desc, "run %d: %s, seed %llu, %s sensors", k, law == RRR_LAW_PD ? "pd" : "pid",
+                          (unsigned long long)c.hal.seed, c.hal.ideal_sensors ? "ideal" : "encoder");
+        if (homed) {
+            if (rr.homing_result != RRR_OK || ref.t0 < 0)
+                fail_msg("%s: homing from %.4f, %.4f, %.4f: %s", desc, th[0], th[1], th[2],
+                         rrr_strerror(rr.homing_result));
+            at += snprintf(desc + at, sizeof desc - (size_t)at,
+                           ", from %.4f,%.4f,%.4f homed at %.4f s (times from there)", th[0], th[1], th[2], ref.t0);
+        }
+        snprintf(desc + at, sizeof desc - (size_t)at, ", arm %.4f go %.4f end %.4f second %.4f, %.2f s", ev[EV_ARM],
+                 ev[EV_GO], ev[EV_END], ev[EV_SECOND], duration);
         int refused = 0;
         for (int i = 0; i < s.n; i++)
             refused |= s.got[i] != RRR_OK;
-        if (refused) { /* a drawn target the checks refuse before moving: no run to judge */
+        if (refused) /* a drawn target the checks refuse before moving: no run to judge */
             continue;
-        }
         if (rr.fault != RRR_OK) {
             trips++;
             print_message("live: false trip: %s at %.4f s (value %g), %s\n", rrr_strerror(rr.fault), rr.fault_time,
@@ -315,24 +429,69 @@ static void test_live_campaign(void **st)
         }
         char what[300];
         sf = s;
-        const double t = draw_fault(&c, ev, duration, what, sizeof what);
+        const double t = draw_fault(&c, ev, ref.t0, duration, what, sizeof what);
         if (run_live(&c, &sf, &rf, &got))
             fail_msg("refused");
+        judged++;
         caught += rf.fault != RRR_OK;
-        const double dev = extra_deviation(t, rr_to_double(c.rt.tick_hz), &rf);
+        /* a command the fault made the runtime refuse (ARM on an implausible reading, say): the
+         * robot stays where it was from then on, its path no longer the fault-free run's */
+        const double hz = rr_to_double(c.rt.tick_hz);
+        int first_refused = -1;
+        for (int i = 0; i < sf.n && first_refused < 0; i++)
+            if (sf.got[i] != RRR_OK)
+                first_refused = i;
+        if (first_refused >= 0) {
+            refusals++;
+            const long kr = lround((got.t0 + sf.t[first_refused]) * hz);
+            if (got.off < 0 || got.off > kr) {
+                const double held = still_from(kr);
+                if (held > BAR)
+                    fail_msg("%s%s: %s refused (%s) at %.4f s, yet the robot went %.2f mm on", desc, what,
+                             sf.cmd[first_refused].type == RRR_CMD_ARM ? "ARM" : "a command",
+                             rrr_strerror(sf.got[first_refused]), got.t0 + sf.t[first_refused], 1e3 * held);
+                got.off = (int)kr; /* judged until the refusal */
+            }
+        }
+        const double dev = extra_deviation(t, hz, &rf);
         if (dev > worst) {
             worst = dev;
             snprintf(worst_what, sizeof worst_what, "%s%s (caught: %s at %.4f s)", desc, what, rrr_strerror(rf.fault),
                      rf.fault_time);
         }
-        if (dev > BAR)
-            print_message("live: %.2f mm: %s%s, %s at %.4f s\n", 1e3 * dev, desc, what, rrr_strerror(rf.fault), rf.fault_time);
+        if (dev > BAR) {
+            print_message("live: %.2f mm: %s%s, %s at %.4f s\n", 1e3 * dev, desc, what, rrr_strerror(rf.fault),
+                          rf.fault_time);
+            for (int i = 0; i < sf.n; i++)
+                print_message("   cmd %d type %d at %.4f: %s\n", i, sf.cmd[i].type, sf.t[i], rrr_strerror(sf.got[i]));
+        }
     }
-    print_message("live campaign: %d sequences, %d false trips, %d faults caught, worst extra deviation %.2f mm (%s)\n",
-                  runs, trips, caught, 1e3 * worst, worst_what);
+    print_message("%s: %d sequences, %d judged with a fault, %d false trips, %d faults caught, %d refused a command "
+                  "(the robot held), worst extra deviation %.2f mm (%s)\n",
+                  name, runs, judged, trips, caught, refusals, 1e3 * worst, worst_what);
     assert_int_equal(trips, 0);
+    assert_true(judged >= runs / 2); /* the drawn targets are mostly accepted: the campaign judges */
     if (worst > BAR)
         fail_msg("a fault in a live sequence cost %.2f mm (> 5 mm): %s", 1e3 * worst, worst_what);
+}
+
+static int live_runs(int dflt)
+{
+    const char *s = getenv("RRR_LIVE_RUNS");
+    return s ? atoi(s) : dflt;
+}
+
+static void test_live_campaign(void **st)
+{
+    (void)st;
+    live_campaign(0, 0x11FEull, live_runs(RUNS));
+}
+
+/* The same after homing: rests after homing's end, the index check live all along */
+static void test_live_campaign_homed(void **st)
+{
+    (void)st;
+    live_campaign(1, 0x40FEDull, live_runs(RUNS / 2));
 }
 
 /* ARM after CLEAR, following every fault kind: a fault latches during a held step; then CLEAR,
@@ -347,7 +506,7 @@ static void test_arm_after_clear(void **st)
 {
     (void)st;
     static const char *const kinds[] = {"overrun=5.5:1", "encoder-glitch=40:%d", "encoder-stuck:%d",
-                                        "motor-open:%d", "sink-fail:%d", "encoder-noise=300:%d"};
+                                        "motor-open:%d", "sink-fail:%d",         "encoder-noise=300:%d"};
     const double back[3] = {0.36, 0.38, 0.2};
     int n = 0, recovered = 0, recaught = 0, refused = 0;
     for (int law = 0; law < 2; law++)
@@ -396,7 +555,7 @@ static void test_arm_after_clear(void **st)
                         fail_msg("%s %s: after CLEAR and ARM, %s at %.4f s", law ? "pid" : "pd", spec,
                                  rrr_strerror(r.fault), r.fault_time);
                     assert_true(r.final_pos_err < (k == 1 ? 5e-3 : 1e-3)); /* a glitch's offset stays */
-                    assert_int_equal(r.faults.latched, 1); /* cleared, and still in the record */
+                    assert_int_equal(r.faults.latched, 1);                 /* cleared, and still in the record */
                     char words[400];
                     fault_log_text(&r.faults, r.fault, words, sizeof words);
                     assert_non_null(strstr(words, "; none latched at the end (cleared)"));
@@ -413,7 +572,8 @@ static void test_arm_after_clear(void **st)
                 }
             }
     print_message("ARM after CLEAR: %d runs: %d recovered from a fault that was over, %d caught again, %d refused at "
-                  "CLEAR or ARM\n", n, recovered, recaught, refused);
+                  "CLEAR or ARM\n",
+                  n, recovered, recaught, refused);
 }
 
 int main(void)
@@ -421,7 +581,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_after_rest),
         cmocka_unit_test(test_live_campaign),
+        cmocka_unit_test(test_live_campaign_homed),
         cmocka_unit_test(test_arm_after_clear),
     };
-    return cmocka_run_group_tests_name("live", tests, NULL, NULL);
+    return cmocka_run_group_tests_name("live", tests, setup, NULL);
 }
