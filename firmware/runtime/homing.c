@@ -243,6 +243,14 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
         }
         u[i] =
             velocity_drive(hm, m, i, rr_mul(rr_neg(home_dir(hm, i)), rr_mul(RR(0.5), hm->cfg.speed[i])), thetadot[i]);
+        /* stalled away from its stop, driven: not held back by a stop, so by no motor (an open
+         * one: the chain carries the joint, or nothing does) */
+        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.125), hm->cfg.speed[i]);
+        hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
+        if (!(hm->slow[i] < rr_mul(RR(3.0), RRR_HOMING_STALL_TIME))) {
+            *joint = i;
+            return RRR_E_WIRING_NO_MOTION;
+        }
     }
     if (!all)
         return RRR_OK;

@@ -182,6 +182,16 @@ static rrr_err_t reestablish(rrr_runtime_t *rt)
     return RRR_OK;
 }
 
+/* Whether a homed robot's reference survives a fault of kind e: only faults that say nothing
+ * of the counts (a late tick, the sink's or the HAL's failure, the watchdog, a heartbeat, a
+ * reset). Every other one may come from counts that slipped (a jump, a frozen counter, a
+ * tracking or drive error they cause), which the readings cannot tell apart from a pose that
+ * changed: after it the robot is homed again, not trusted. */
+static int counts_kept(rrr_err_t e)
+{
+    return e == RRR_E_OVERRUN || e == RRR_E_HAL || e == RRR_E_WATCHDOG || e == RRR_E_HEARTBEAT || e == RRR_E_RESET;
+}
+
 rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
 {
     rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)},
@@ -224,6 +234,13 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         rt->since_command = 0;
         return RRR_OK;
     case RRR_CMD_CLEAR:
+        if (rt->safety.mode == RRR_MODE_FAULT && rt->referenced && !counts_kept(rt->safety.fault)) {
+            /* a homed robot whose counts this fault puts in doubt: its pose is forgotten, and
+               HOME references it again (the CLEAR goes to BOOT) */
+            rt->referenced = 0;
+            rt->est_valid = rt->good_valid = 0;
+            rrr_dobs_reset(&rt->dobs);
+        }
         if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK && rt->sensed_ok)
             (void)reestablish(rt);
         if (rt->safety.mode == RRR_MODE_FAULT && rt->est_valid && rt->health != RRR_OK)
