@@ -576,13 +576,190 @@ static void test_arm_after_clear(void **st)
                   n, recovered, recaught, refused);
 }
 
+/* The referenced robot after homing, through every fault and its CLEAR: ARM, a step, a fault at
+ * 0.6 s, CLEAR at 1.2 s (or once a few counts lost were caught at an index) and ARM. A fault that is over (an overrun): armed again, the robot steps
+ * back without a new fault. Where the pose cannot be re-established from the readings (a counter
+ * that jumped, one that lost counts at an index), the CLEAR forgets it: BOOT, ARM "not homed",
+ * and HOME references the robot again, after which it arms and steps back to its target, every
+ * reference within a count of the truth. A fault that persists is refused at CLEAR or ARM with
+ * its reason, caught again after the ARM, or refused by homing naming a reason: never a robot
+ * that drives at the end. Both laws, every joint. */
+typedef struct {
+    int state; /* 0 before the CLEAR, 1 after it, 2 homing again, 3 homed again, 4 armed again */
+    rrr_err_t clear, arm, home, arm2, back;
+    int mode_after_clear;
+    double t_rehomed;
+    rrr_err_t homing_fault;
+    uint32_t edges_at_fault[3], edges_met[3]; /* the index edges at the fault, and met until the CLEAR */
+} clear_flow_t;
+static clear_flow_t flow;
+static const double HOMED_TARGET[3] = {0.55, 0.49, 0.10}, HOMED_BACK[3] = {0.57, 0.51, 0.12};
+
+static void clear_between(void *user, rrr_runtime_t *rt, double t)
+{
+    live_t *p = user;
+    between(user, rt, t); /* the script: ARM, the step */
+    if (p->t0 < 0)
+        return;
+    const double ts = t - p->t0;
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    for (int i = 0; i < 3; i++)
+        if (flow.state == 0 && ts < 0.6)
+            flow.edges_at_fault[i] = rt->joints.index_edges[i];
+        else if (flow.state == 0)
+            flow.edges_met[i] = rt->joints.index_edges[i] - flow.edges_at_fault[i];
+    if (flow.state == 0 && ts >= 1.2 - 1e-9 && (rt->safety.mode == RRR_MODE_FAULT || ts >= 12.0)) {
+        cmd.type = RRR_CMD_CLEAR;
+        flow.clear = rrr_runtime_command(rt, &cmd);
+        flow.mode_after_clear = rt->safety.mode;
+        cmd.type = RRR_CMD_ARM;
+        flow.arm = rrr_runtime_command(rt, &cmd);
+        flow.state = 1;
+        if (flow.arm == RRR_E_NOT_HOMED) {
+            cmd.type = RRR_CMD_HOME;
+            flow.home = rrr_runtime_command(rt, &cmd);
+            flow.state = flow.home == RRR_OK ? 2 : 1;
+        } else if (flow.arm == RRR_OK) {
+            flow.state = 4;
+        }
+    } else if (flow.state == 1 && ts >= 1.5 - 1e-9 && flow.arm == RRR_OK) {
+        flow.state = 4;
+    } else if (flow.state == 2 && rt->safety.mode != RRR_MODE_HOMING) {
+        flow.homing_fault = rt->safety.fault;
+        flow.state = 1; /* refused by homing */
+        if (rt->safety.mode == RRR_MODE_IDLE && rt->referenced) {
+            flow.t_rehomed = ts;
+            cmd.type = RRR_CMD_ARM;
+            flow.arm2 = rrr_runtime_command(rt, &cmd);
+            flow.state = 3;
+        }
+    } else if (flow.state == 3 && ts >= flow.t_rehomed + 0.3) {
+        cmd.type = RRR_CMD_SETPOINT;
+        for (int i = 0; i < 3; i++)
+            cmd.pose[i] = rr_from_double(HOMED_BACK[i]);
+        cmd.move_time = rr_from_double(0.8);
+        flow.back = rrr_runtime_command(rt, &cmd);
+        flow.state = 5;
+    }
+    if (flow.state == 4 && ts >= 1.5 - 1e-9) {
+        cmd.type = RRR_CMD_SETPOINT;
+        for (int i = 0; i < 3; i++)
+            cmd.pose[i] = rr_from_double(HOMED_BACK[i]);
+        cmd.move_time = rr_from_double(0.8);
+        flow.back = rrr_runtime_command(rt, &cmd);
+        flow.state = 5;
+    }
+}
+
+static void test_clear_after_homing(void **st)
+{
+    (void)st;
+    static const char *const kinds[] = {"overrun=5.5:1",       "encoder-glitch=40:%d", "encoder-glitch=5:%d",
+                                        "encoder-stuck:%d",    "motor-open:%d",        "sink-fail:%d",
+                                        "encoder-noise=300:%d"};
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    int n = 0, recovered = 0, rehomed = 0, recaught = 0, refused = 0, unseen = 0;
+    for (int law = 0; law < 2; law++)
+        for (unsigned k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
+            for (int joint = 1; joint <= 3; joint++) {
+                scenario_config_t c;
+                scenario_result_t r;
+                script_t s = {0};
+                homed_config(&c, law ? RRR_LAW_PID : RRR_LAW_PD, 25.0, 7 + (uint64_t)joint, th);
+                add(&s, 0.05, RRR_CMD_ARM);
+                if (k == 2) /* a few counts lost: a circle across the index positions finds them */
+                    add_circle(&s, 0.1, HOMED_WS.rest[0] - 0.03, HOMED_WS.rest[1], 0.03, 3.0, HOMED_WS.rest[2]);
+                else
+                    add_setpoint(&s, 0.1, HOMED_TARGET, 0.0);
+                /* the fault 0.6 s after homing's end, which a run without it finds */
+                char kind[64], spec[96], err[200], what[160];
+                script_t none = {0};
+                c.duration = 0.01;
+                if (run_live(&c, &none, &r, &ref) || ref.t0 < 0)
+                    fail_msg("homing from th: %s", rrr_strerror(r.homing_result));
+                c.duration = 30.0;
+                memset(&flow, 0, sizeof flow);
+                flow.clear = flow.arm = flow.home = flow.arm2 = flow.back = flow.homing_fault =
+                    RRR_E__COUNT; /* not sent */
+                snprintf(kind, sizeof kind, kinds[k], joint);
+                snprintf(spec, sizeof spec, "%s@%.4f", kind, ref.t0 + 0.6);
+                if (fault_spec_parse(&c.hal, spec, err, sizeof err))
+                    fail_msg("%s: %s", spec, err);
+                snprintf(what, sizeof what, "%s %s", law ? "pid" : "pd", spec);
+                got.n = 0, got.off = -1, got.next = 0, got.s = &s, got.hz = rr_to_double(c.rt.tick_hz);
+                got.homed = 1, got.t0 = -1, got.peek = NULL;
+                scenario_hooks_t hooks = {record, clear_between, &got};
+                if (scenario_run(&c, &r, &hooks, err, sizeof err))
+                    fail_msg("%s: %s", what, err);
+                n++;
+                if (fabs(got.t0 - ref.t0) > 1e-9)
+                    fail_msg("%s: homed at %.4f s, not %.4f s: the fault's onset is off", what, got.t0, ref.t0);
+#define NAME(e) ((e) == RRR_E__COUNT ? "(not sent)" : rrr_strerror(e))
+                char words[600];
+                snprintf(words, sizeof words,
+                         "%s: first %s at %.4f s; CLEAR %s (mode %d), ARM %s, HOME %s (homing's fault: %s), ARM %s, "
+                         "back %s; at the end %s, mode %d",
+                         what, rrr_strerror(r.faults.first.kind), r.faults.first.t, NAME(flow.clear),
+                         flow.mode_after_clear, NAME(flow.arm), NAME(flow.home), NAME(flow.homing_fault),
+                         NAME(flow.arm2), NAME(flow.back), rrr_strerror(r.fault), got.last_mode);
+#undef NAME
+                if (getenv("RRR_LIVE_DEBUG"))
+                    print_message("%s\n", words);
+                if (!(r.faults.latched >= 1 && r.faults.first.t >= ref.t0 + 0.6 - 1e-9 &&
+                      (r.faults.first.t <= ref.t0 + 1.2 || k == 2))) {
+                    /* a few counts lost show only at an index: a joint that met none keeps them */
+                    if (k == 2 && flow.edges_met[joint - 1] == 0 && r.fault == RRR_OK) {
+                        unseen++;
+                        continue;
+                    }
+                    fail_msg("the fault was not caught before the CLEAR: %s", words);
+                }
+                const float *end = got.xy[got.n - 1];
+                const double off_back = hypot(end[0] - HOMED_BACK[0], end[1] - HOMED_BACK[1]);
+                if (got.last_mode == RRR_MODE_ARMED || got.last_mode == RRR_MODE_RUNNING) {
+                    /* driving at the end: only after a fault that is over, or homed again */
+                    if (r.fault != RRR_OK || flow.back != RRR_OK || off_back > 1e-3)
+                        fail_msg("driving at the end, %.2f mm from the target: %s", 1e3 * off_back, words);
+                    if (k == 0)
+                        recovered++;
+                    else if (flow.state == 5 && flow.arm2 == RRR_OK) {
+                        for (int i = 0; i < 3; i++)
+                            if (fabs(r.reference_error_counts[i]) > 1.0)
+                                fail_msg("homed again, joint %d's reference %.2f counts off: %s", i + 1,
+                                         r.reference_error_counts[i], words);
+                        rehomed++;
+                    } else
+                        fail_msg("driving at the end without homing again: %s", words);
+                    continue;
+                }
+                if (k == 0 || k == 1 || k == 2) /* over: the counts jumped once, nothing persists */
+                    fail_msg("not back on its target after a fault that is over: %s", words);
+                /* a fault that persists: refused (by CLEAR, ARM or homing) or caught again, with its reason */
+                if (r.fault == RRR_OK && flow.homing_fault == RRR_E__COUNT && flow.clear == RRR_OK &&
+                    flow.arm == RRR_OK)
+                    fail_msg("a fault that persists, neither refused nor caught again: %s", words);
+                if (k != 5 && (flow.clear != RRR_OK || flow.mode_after_clear != RRR_MODE_BOOT))
+                    fail_msg("a fault that puts the counts in doubt did not clear to BOOT: %s", words);
+                if (flow.homing_fault != RRR_E__COUNT && flow.homing_fault != RRR_OK)
+                    refused++;
+                else
+                    recaught++;
+            }
+    print_message("CLEAR after homing: %d runs: %d back after a fault that was over, %d homed again and back, %d "
+                  "caught again, %d refused by homing, %d with a few counts lost and no index met (not seen)\n",
+                  n, recovered, rehomed, recaught, refused, unseen);
+    assert_int_equal(recovered, 6);         /* every overrun */
+    assert_int_equal(rehomed + unseen, 12); /* every jump, large or a few counts */
+    assert_true(unseen <= 3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_step_after_rest),
-        cmocka_unit_test(test_live_campaign),
-        cmocka_unit_test(test_live_campaign_homed),
-        cmocka_unit_test(test_arm_after_clear),
+        cmocka_unit_test(test_step_after_rest),     cmocka_unit_test(test_live_campaign),
+        cmocka_unit_test(test_live_campaign_homed), cmocka_unit_test(test_arm_after_clear),
+        cmocka_unit_test(test_clear_after_homing),
     };
     return cmocka_run_group_tests_name("live", tests, setup, NULL);
 }
