@@ -754,12 +754,120 @@ static void test_clear_after_homing(void **st)
     assert_true(unseen <= 3);
 }
 
+/* The referenced robot after rests and holds of several lengths from homing's end: IDLE for a
+ * rest, ARM, a hold, then a step, a move or a circle; no fault, every target reached. */
+static void test_homed_after_rests(void **st)
+{
+    (void)st;
+    static const double rests[] = {0.0, 0.001, 0.1, 0.5, 3.0}, holds[] = {0.0, 0.1, 1.0, 3.0};
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    int runs = 0;
+    for (unsigned k = 0; k < sizeof rests / sizeof rests[0]; k++)
+        for (int motion = 0; motion < 3; motion++) {
+            scenario_config_t c;
+            scenario_result_t r;
+            script_t s = {0};
+            const double hold = holds[(k + (unsigned)motion) % 4], t_go = rests[k] + hold;
+            homed_config(&c, motion == 2 ? RRR_LAW_PID : RRR_LAW_PD, t_go + 3.0, 1 + k, th);
+            add(&s, rests[k], RRR_CMD_ARM);
+            if (motion == 2)
+                add_circle(&s, t_go, HOMED_WS.rest[0] - 0.03, HOMED_WS.rest[1], 0.03, 3.0, HOMED_WS.rest[2]);
+            else
+                add_setpoint(&s, t_go, HOMED_TARGET, motion == 0 ? 0.0 : 1.0);
+            if (run_live(&c, &s, &r, &got))
+                fail_msg("refused");
+            if (r.homing_result != RRR_OK)
+                fail_msg("homing: %s", rrr_strerror(r.homing_result));
+            assert_accepted(&s, "after homing, a rest and a hold");
+            if (r.fault != RRR_OK)
+                fail_msg("rest %g s, hold %g s after homing, %s: fault %s at %.4f s (value %g)", rests[k], hold,
+                         motion == 0   ? "step"
+                         : motion == 1 ? "move"
+                                       : "circle",
+                         rrr_strerror(r.fault), r.fault_time, r.fault_value);
+            const float *end = got.xy[got.n - 1];
+            if (motion < 2 && hypot(end[0] - HOMED_TARGET[0], end[1] - HOMED_TARGET[1]) > 1e-3)
+                fail_msg("rest %g s, hold %g s after homing: %.2f mm from the target", rests[k], hold,
+                         1e3 * hypot(end[0] - HOMED_TARGET[0], end[1] - HOMED_TARGET[1]));
+            runs++;
+        }
+    print_message("after homing, rests and holds: %d sequences, no fault, every target reached\n", runs);
+}
+
+/* A homed robot held with its joints on their index edges, and moved back and forth across them
+ * by a few counts: every repeated edge is judged, none is a fault, the robot stays homed. */
+typedef struct {
+    uint32_t edges0[3], edges[3];
+    int started, referenced;
+} edge_watch_t;
+
+static void watch_edges(void *user, const rrr_runtime_t *rt, double t)
+{
+    (void)t;
+    edge_watch_t *w = user;
+    if (!w->started && got.t0 >= 0) {
+        w->started = 1;
+        memcpy(w->edges0, rt->joints.index_edges, sizeof w->edges0);
+    }
+    for (int i = 0; w->started && i < 3; i++)
+        w->edges[i] = rt->joints.index_edges[i] - w->edges0[i];
+    w->referenced = rt->referenced;
+}
+
+static void test_rest_on_index(void **st)
+{
+    (void)st;
+    static const double holds[] = {0.3, 2.0, 8.0};
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    plant_params_t p;
+    robot_to_plant(&REF, &p);
+    const double rpc = 2 * M_PI / (double)REF.counts_per_rev;
+    double on[3], q[PLANT_NQ], by[2][3];
+    assert_int_equal(plant_fk(&p, REF.index_angle, on, q), 0); /* every joint on its index edge */
+    for (int sgn = 0; sgn < 2; sgn++) {                        /* and two counts either side */
+        double t2[3];
+        for (int i = 0; i < 3; i++)
+            t2[i] = REF.index_angle[i] + (sgn ? 2 : -2) * rpc;
+        assert_int_equal(plant_fk(&p, t2, by[sgn], q), 0);
+    }
+    uint32_t least = UINT32_MAX;
+    for (unsigned k = 0; k < sizeof holds / sizeof holds[0]; k++)
+        for (int law = 0; law < 2; law++) {
+            scenario_config_t c;
+            scenario_result_t r;
+            script_t s = {0};
+            add(&s, 0.05, RRR_CMD_ARM);
+            add_setpoint(&s, 0.1, on, 0.5);
+            double t = 0.6 + holds[k];
+            for (int d = 0; d < 8; d++, t += 0.4) /* across the edges and back, a move each */
+                add_setpoint(&s, t, by[d % 2], 0.3);
+            add_setpoint(&s, t, on, 0.3);
+            homed_config(&c, law ? RRR_LAW_PID : RRR_LAW_PD, t + holds[k], 3 + k, th);
+            edge_watch_t w;
+            memset(&w, 0, sizeof w);
+            got.peek = watch_edges, got.peek_user = &w;
+            if (run_live(&c, &s, &r, &got))
+                fail_msg("refused");
+            assert_accepted(&s, "on the index");
+            if (r.fault != RRR_OK || !w.referenced)
+                fail_msg("%s, held %g s on the index edges: %s at %.4f s (value %g), %s", law ? "pid" : "pd", holds[k],
+                         rrr_strerror(r.fault), r.fault_time, r.fault_value, w.referenced ? "homed" : "not homed");
+            for (int i = 0; i < 3; i++)
+                least = w.edges[i] < least ? w.edges[i] : least;
+        }
+    print_message("on the index: 6 runs, every joint held on its index edge and moved across it, at least %u edges "
+                  "each after homing, no fault, still homed\n",
+                  least);
+    assert_true(least >= 4); /* the edges were crossed, again and again (8 moves across) */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_after_rest),     cmocka_unit_test(test_live_campaign),
         cmocka_unit_test(test_live_campaign_homed), cmocka_unit_test(test_arm_after_clear),
-        cmocka_unit_test(test_clear_after_homing),
+        cmocka_unit_test(test_clear_after_homing),  cmocka_unit_test(test_homed_after_rests),
+        cmocka_unit_test(test_rest_on_index),
     };
     return cmocka_run_group_tests_name("live", tests, setup, NULL);
 }
