@@ -204,3 +204,58 @@ cat '{tmp_path}/sim.txt'
     assert (s["fault"], s["fault_time_s"], s["fault_value"]) == ("tick overrun (deadline missed)", 0.5, 100), s
     assert s["faults_latched"] == 2 and s["last_fault_time_s"] == 4.0 and s["last_fault_value"] == 100, s
     assert s["last_fault"] == s["fault_at_end"] == "tick overrun (deadline missed)", s
+
+
+def test_a_homed_robot_live_over_lcm(build, tmp_path):
+    """The referenced robot powered up where it is, over LCM in a paced run: refused until homed,
+    then a step and a move after rests, STOP, a rest in IDLE, ARM and a circle, ESTOP mid-circle
+    (refused ARM until CLEAR, homed all along), HOME again from IDLE, and a step after it. Every
+    answer as it should be, no fault, the platform on the last target."""
+    import json
+    sim = os.path.join(build, "rrr-sim")
+    js = tmp_path / "s.json"
+    cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
+    p = in_netns(f"""
+'{sim}' --scenario idle --duration 0 --realtime --missed-max 50 --robot robots/paper-referenced.yaml --home \\
+  --start-joints 2.25,-2.75,-0.95 --lcm '{URL}' --summary-json '{js}' > '{tmp_path}/sim.txt' &
+SIM=$!
+sleep 0.8
+{cmdline} setpoint 0.55 0.49 0.10 || true      # refused: homing
+{cmdline} home || true                        # refused: homing already
+homed() {{ for i in $(seq 120); do {cmdline} arm > /dev/null 2>&1 && echo "homed, armed" && return 0; sleep 0.25; done; return 1; }}
+homed
+{cmdline} setpoint 0.55 0.49 0.10
+sleep 1.2
+{cmdline} setpoint 0.57 0.51 0.12 --time 0.8
+sleep 1.5
+{cmdline} stop
+sleep 2
+{cmdline} arm
+{cmdline} circle 0.54 0.51 0.03 3.0 0.12
+sleep 1
+{cmdline} estop
+{cmdline} arm || true                         # refused: estop
+{cmdline} clear
+{cmdline} arm
+{cmdline} disarm
+{cmdline} home                                # from IDLE: the pose forgotten, homed again
+{cmdline} arm || true                         # refused: homing
+homed
+{cmdline} setpoint 0.55 0.49 0.10 --time 1
+sleep 2
+kill -INT $SIM
+wait $SIM || true
+cat '{tmp_path}/sim.txt'
+""", timeout=150)
+    out = p.stdout
+    assert p.returncode == 0, out + p.stderr
+    assert "setpoint: refused: not allowed in mode homing" in out, out
+    assert "home: refused: not allowed in mode homing" in out, out
+    assert out.count("homed, armed") == 2, out
+    assert "arm: refused: not allowed in mode estop" in out, out
+    assert out.count("setpoint: accepted") == 3 and "circle: accepted" in out, out
+    assert "clear: accepted" in out and "home: accepted" in out and "stop: accepted" in out, out
+    s = json.loads(js.read_text())
+    assert s["fault"] == "ok" and s["faults_latched"] == 0, s
+    assert s["homing"]["result"] == "ok" and max(abs(e) for e in s["homing"]["reference_error_counts"]) < 1, s
+    assert s["final_pos_err_m"] < 1e-3, s  # on the last setpoint, after homing again
