@@ -163,7 +163,7 @@ static int parse(int argc, char **argv, opts_t *o)
                 goto bad;
             }
             const sim_fault_kind_t kind = o->faults.faults[o->faults.nfaults - 1].kind;
-            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL) {
+            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL || kind == SIM_FAULT_INDEX_DEAD) {
                 cli_fail("--inject '%s': not modelled on the board's registers (encoder-stuck, "
                          "encoder-glitch=N, motor-open, overrun=MS are)", optarg);
                 goto bad;

@@ -58,7 +58,8 @@ static const char *USAGE =
     "                          N counts, once), encoder-noise=SIGMA (gaussian noise on every reading,\n"
     "                          its standard deviation SIGMA encoder counts, each count 2 pi / --counts\n"
     "                          rad: 62.8 urad at 100000), motor-open, sink-fail, overrun=MS (one tick\n"
-    "                          MS milliseconds late)\n"
+    "                          MS milliseconds late), index-dead (no index edge from T on; needs a\n"
+    "                          plant robot file with referencing)\n"
     "  --summary-json FILE     the run's figures as JSON (with --inject, also the extra deviation from\n"
     "                          the fault-free run of the same configuration until the outputs went off)\n"
     "  --realtime              pace the run to the wall clock (a host that runs the loop late stops\n"
@@ -624,6 +625,9 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->home && (!c->hal.has_index || c->hal.ideal_sensors))
         return cli_fail("--home needs encoders with an index: a plant robot file with referencing and "
                         "--sensors encoder");
+    for (int k = 0; k < c->hal.nfaults; k++) /* a dead index on a plant without one would change nothing */
+        if (c->hal.faults[k].kind == SIM_FAULT_INDEX_DEAD && !c->hal.has_index)
+            return cli_fail("--inject index-dead: the plant has no index (a plant robot file with referencing)");
     if (c->start_joints && c->plant.stops) /* the joint angles as the stops count them, inside them */
         for (int i = 0; i < 3; i++) {
             const double mid = 0.5 * (c->plant.stop[i][0] + c->plant.stop[i][1]);

@@ -37,6 +37,7 @@ int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigne
         {"encoder-stuck", SIM_FAULT_ENCODER_STUCK, 0}, {"encoder-glitch", SIM_FAULT_ENCODER_GLITCH, 1},
         {"encoder-noise", SIM_FAULT_ENCODER_NOISE, 1}, {"motor-open", SIM_FAULT_MOTOR_OPEN, 0},
         {"sink-fail", SIM_FAULT_SINK_FAIL, 0},         {"overrun", SIM_FAULT_OVERRUN, 1},
+        {"index-dead", SIM_FAULT_INDEX_DEAD, 0},
     };
     if (cfg->nfaults >= SIM_MAX_FAULTS) {
         snprintf(err, errlen, "too many faults (at most %d)", SIM_MAX_FAULTS);
@@ -73,7 +74,7 @@ int fault_spec_parse(sim_hal_config_t *cfg, const char *spec, char *err, unsigne
     if (found < 0) {
         snprintf(err, errlen,
                  "fault '%s': unknown kind '%s' (encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA, motor-open, "
-                 "sink-fail, overrun=MS)",
+                 "sink-fail, overrun=MS, index-dead)",
                  spec, kind);
         return -1;
     }

@@ -6,7 +6,7 @@
 #include "sim_hal.h"
 
 /* Parse "KIND:JOINT@TIME" (KIND: encoder-stuck, encoder-glitch=N, encoder-noise=SIGMA,
- * motor-open, sink-fail, overrun=MS; JOINT 1..3; TIME [s]) into cfg, each value bounded by
+ * motor-open, sink-fail, overrun=MS, index-dead; JOINT 1..3; TIME [s]) into cfg, each value bounded by
  * what the simulated HAL represents: N and SIGMA in encoder counts (a jump; the standard
  * deviation of the gaussian noise on each reading), MS in milliseconds. Returns 0, or -1 with
  * a message in err (size errlen). */

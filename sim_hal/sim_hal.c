@@ -110,7 +110,8 @@ static void update_counters(sim_hal_t *s)
 }
 
 /* The index edges since the last reading: the rising edge of the last pulse crossed latches the
- * counter as it was there (a frozen counter latches its frozen value). */
+ * counter as it was there (a frozen counter latches its frozen value); a dead index (index-dead)
+ * gives none. */
 static void update_index(sim_hal_t *s)
 {
     if (!s->cfg.has_index)
@@ -120,6 +121,10 @@ static void update_index(sim_hal_t *s)
         const int64_t k = index_period_of(s, j, th);
         if (k == s->index_k[j])
             continue;
+        if (fault_active(s, SIM_FAULT_INDEX_DEAD, j, NULL)) { /* the pulse no longer comes: no edge, */
+            s->index_k[j] = k;                                /* the latch holds its last count */
+            continue;
+        }
         const int64_t n = k > s->index_k[j] ? k - s->index_k[j] : s->index_k[j] - k;
         const double w = 0.25 * 2 * M_PI / (double)s->cfg.counts_per_rev; /* the pulse's width */
         /* met from below: the lower end of the last pulse crossed; from above: the upper end */

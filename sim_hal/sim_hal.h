@@ -33,6 +33,7 @@ typedef enum {
     SIM_FAULT_MOTOR_OPEN,     /* the motor's leads disconnect: no torque */
     SIM_FAULT_SINK_FAIL,      /* the voltage sink fails: write returns an error, output zero */
     SIM_FAULT_OVERRUN,        /* one tick runs late by MS milliseconds */
+    SIM_FAULT_INDEX_DEAD,     /* the index pulse no longer latches: no index edge from then on */
     SIM_FAULT__COUNT
 } sim_fault_kind_t;
 

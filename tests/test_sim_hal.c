@@ -431,22 +431,54 @@ static void test_power_up_index_wiring(void **st)
     }
 }
 
+/* A dead index (index-dead): the joint passes its index position and no edge comes, the latch
+ * keeping its count; the other joints' edges come as before. */
+static void test_fault_index_dead(void **st)
+{
+    (void)st;
+    sim_hal_config_t c;
+    sim_hal_default_config(&c);
+    c.power_up_zero = 1;
+    c.has_index = 1;
+    plant_params_t p;
+    plant_params_paper(&p);
+    double q[9];
+    const double x0[3] = {0.36, 0.38, 0.2};
+    assert_int_equal(plant_ik(&p, x0, q), 0);
+    for (int i = 0; i < 3; i++) {
+        c.index_period[i] = 2 * M_PI / 10;
+        c.index_angle[i] = q[i] + 0.0123 + 1e-3 * i; /* just ahead of the start */
+    }
+    char err[200];
+    assert_int_equal(fault_spec_parse(&c, "index-dead:1@0", err, sizeof err), 0);
+    assert_int_equal(c.faults[0].kind, SIM_FAULT_INDEX_DEAD);
+    assert_int_equal(fault_spec_parse(&c, "index-dead=2:1@0", err, sizeof err), -1);
+    assert_non_null(strstr(err, "takes no"));
+    rrr_hal_t h = setup(&c, NULL);
+    hal_joints_t j;
+    assert_int_equal(h.read_joints(h.ctx, &j), 0);
+    const int32_t start = j.counts[0];
+    const real_t up[3] = {RR(1.0), RR(1.0), RR(1.0)};
+    for (int k = 0; k < 300; k++)
+        tick(&h, up);
+    assert_int_equal(h.read_joints(h.ctx, &j), 0);
+    assert_true(plant_q(&S.plant)[0] > c.index_angle[0]); /* past its index position */
+    assert_int_equal(j.index_edges[0], 0);
+    assert_int_equal(j.index_count[0], start); /* the reset capture's value: the counter at the start */
+    assert_int_equal(j.index_edges[1], 1);
+    assert_int_equal(j.index_edges[2], 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_quantisation),
-        cmocka_unit_test(test_power_up_index_wiring),
-        cmocka_unit_test(test_ideal_sensors),
-        cmocka_unit_test(test_counter_wrap),
-        cmocka_unit_test(test_sink_saturation_and_nan),
-        cmocka_unit_test(test_clock_and_watchdog),
-        cmocka_unit_test(test_fault_encoder_stuck),
-        cmocka_unit_test(test_fault_encoder_glitch),
-        cmocka_unit_test(test_fault_encoder_noise),
-        cmocka_unit_test(test_fault_motor_open),
-        cmocka_unit_test(test_fault_sink_fail),
-        cmocka_unit_test(test_fault_overrun),
-        cmocka_unit_test(test_paced_stall_stops_simulated_time),
+        cmocka_unit_test(test_quantisation),         cmocka_unit_test(test_power_up_index_wiring),
+        cmocka_unit_test(test_fault_index_dead),     cmocka_unit_test(test_ideal_sensors),
+        cmocka_unit_test(test_counter_wrap),         cmocka_unit_test(test_sink_saturation_and_nan),
+        cmocka_unit_test(test_clock_and_watchdog),   cmocka_unit_test(test_fault_encoder_stuck),
+        cmocka_unit_test(test_fault_encoder_glitch), cmocka_unit_test(test_fault_encoder_noise),
+        cmocka_unit_test(test_fault_motor_open),     cmocka_unit_test(test_fault_sink_fail),
+        cmocka_unit_test(test_fault_overrun),        cmocka_unit_test(test_paced_stall_stops_simulated_time),
         cmocka_unit_test(test_fault_parse),
     };
     return cmocka_run_group_tests_name("sim_hal", tests, NULL, NULL);
