@@ -120,7 +120,8 @@ typedef struct rrr_runtime {
        positions crossed since homing, and the angle's last index period */
     uint32_t idx_last[RRR_NLEG];                         /* the HAL's edge count at the last edge judged */
     int32_t idx_period[RRR_NLEG], idx_edge_at[RRR_NLEG]; /* the angle's index period; the position of the
-                                                           last edge (INT32_MIN: none yet) */
+                                                           last edge (INT32_MIN: none, or spent by a
+                                                           crossing) */
 } rrr_runtime_t;
 
 /* The paper's PD scenario configuration (1 kHz, Kp = 950, Kd = 120, K = 100, Euler). */

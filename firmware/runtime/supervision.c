@@ -154,7 +154,8 @@ rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target)
  * counter there, so the latched count, referenced, must be such a position within INDEX_TOL
  * counts (the count's width either side, and the quarter-count pulse met from the other side),
  * and each crossing of a position (counted INDEX_HYST counts past it, so that its edge came
- * first) must have had its edge there. A counter that lost or gained counts (a glitch, noise, a
+ * first) must have had its own edge there: the last edge seen, at that position, and not one an
+ * earlier crossing already spent (a joint going back and forth over one position). A counter that lost or gained counts (a glitch, noise, a
  * slipping encoder) puts the next edge elsewhere; a dead index misses it. Either is
  * RRR_E_LOST_COUNTS with the joint's number, and the robot is no longer homed (the estimate
  * dropped: a CLEAR leads to BOOT). Edges again at the same position (a joint at rest on an
@@ -183,8 +184,12 @@ void rrr_rt_index_start(rrr_runtime_t *rt)
         const real_t turns = motor_turns(rt, i, rt->theta[i]);
         rt->idx_last[i] = rt->joints.index_edges[i];
         rt->idx_period[i] = index_period(turns);
-        /* homing ended past its index: that position's edge was seen */
-        rt->idx_edge_at[i] = index_period(rr_add(turns, RR(0.5)));
+        /* homing ended at its index, travelling away from the home stop: that position's edge was
+         * seen, and is kept for the crossing it belongs to while the reading has not yet counted
+         * that crossing (up from a min stop, down from a max stop); once counted it is spent */
+        const int32_t at = index_period(rr_add(turns, RR(0.5)));
+        const int pending = rt->cfg.homing.home[i] ? rt->idx_period[i] >= at : rt->idx_period[i] < at;
+        rt->idx_edge_at[i] = pending ? at : INT32_MIN;
     }
 }
 
@@ -218,9 +223,12 @@ rrr_err_t rrr_rt_index(rrr_runtime_t *rt)
             crossed = rt->idx_period[i];
             rt->idx_period[i] = down;
         }
-        if (crossed != INT32_MIN && crossed != rt->idx_edge_at[i]) {
-            rt->fault_value = rr_from_int(i + 1);
-            return RRR_E_LOST_COUNTS;
+        if (crossed != INT32_MIN) {
+            if (crossed != rt->idx_edge_at[i]) {
+                rt->fault_value = rr_from_int(i + 1);
+                return RRR_E_LOST_COUNTS;
+            }
+            rt->idx_edge_at[i] = INT32_MIN; /* spent: the next crossing needs an edge of its own */
         }
     }
     return RRR_OK;
