@@ -166,6 +166,7 @@ refuse 2 "unknown kind" $O $S $P --inject frobnicate:1@0.1
 refuse 2 "needs a value" $O $S $P --inject encoder-glitch:1@0.1
 refuse 2 "takes no" $O $S $P --inject motor-open=3:1@0.1
 refuse 2 "whole number of counts" $O $S $P --inject encoder-glitch=0.5:1@0.1
+refuse 2 "^rrr-sim: --inject index-dead: the plant has no index" $O $S $P --inject index-dead:1@0.01
 # a time the run never reaches, in every program that takes one: at or after the run's end (the
 # given duration, or the scenario's default), refused, not silently without effect
 refuse 2 "^rrr-sim: --inject \(the first one\): its onset 0.05 s is at or after the run's end \(--duration 0.05 s\): it would never be injected$" $O $S $P --inject motor-open:1@0.05
@@ -265,6 +266,7 @@ if [ -x $B/rrr-board-sim ]; then
     refuse 2 "^rrr-board-sim: --command-at '0.5:stop': at or after the run's end \(--duration 0.5 s\): it would never be sent$" $O $BS --scenario pd --duration 0.5 --command-at 0.1:arm --command-at 0.5:stop --csv $O
     refuse 2 "inject.*expected KIND:JOINT@TIME" $O $BS --scenario pd --inject nonsense --csv $O
     refuse 2 "not modelled on the board" $O $BS --scenario pd --inject sink-fail:1@0.1 --csv $O
+    refuse 2 "not modelled on the board" $O $BS --scenario pd --inject index-dead:1@0.1 --csv $O
     refuse 2 "unknown option" $O $BS --scenario pd --frob --csv $O
     refuse 2 "expected stm32f405 or nucleo_f446re" $O $BS --scenario pd --board nope --csv $O
     refuse 2 "unexpected argument" $O $BS --scenario pd extra --csv $O

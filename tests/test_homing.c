@@ -375,12 +375,100 @@ static void test_index_while_running(void **st)
     }
 }
 
+/* A dead index, the true crossings of joint j's index positions (the plant's joint angle past
+ * index_angle + k period) from the onset on: the first two. */
+typedef struct {
+    int j;
+    double onset, low, period;
+    long k;
+    int n, started;
+    double at[2], speed[2]; /* the crossings' times [s] and the joint's speed there [rad/s] */
+    int step_at_onset;      /* homing's step at the onset */
+} crossing_t;
+
+static void crossing_row(void *user, const scenario_row_t *r)
+{
+    crossing_t *w = user;
+    const long k = (long)floor((r->q[w->j] - w->low) / w->period);
+    if (w->started && k != w->k && r->t >= w->onset && w->n < 2) {
+        w->speed[w->n] = r->qdot[w->j];
+        w->at[w->n++] = r->t;
+    }
+    w->k = k;
+    w->started = 1;
+    if (r->rt && r->t <= w->onset)
+        w->step_at_onset = (int)r->rt->homing.step;
+}
+
+static void crossing_init(crossing_t *w, const scenario_config_t *c, int j, double onset)
+{
+    memset(w, 0, sizeof *w);
+    w->j = j;
+    w->onset = onset;
+    w->period = c->hal.index_period[j];
+    /* the pulse's lower end (sim_hal.c, index_low): the sim's own index periods */
+    w->low = c->hal.index_angle[j] - (c->hal.index_from_above[j] ? 0.5 * M_PI / (double)c->hal.counts_per_rev : 0.0);
+    w->at[0] = w->at[1] = -1;
+}
+
+/* A dead index (index-dead): after homing, the circle's next crossing of an index position on the
+ * joint finds no edge there: "encoder lost counts" naming the joint, within one crossing; during
+ * homing (before step 3 meets the index) step 3 finds none: "no index edge" naming the joint. */
+static void test_index_dead(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    for (int j = 0; j < 3; j++) {
+        scenario_config_t c;
+        config_kind(&c, &ROBOT, NULL, th, SCEN_PID);
+        c.duration = 6.0;
+        char spec[64], msg[200];
+        snprintf(spec, sizeof spec, "index-dead:%d@14", j + 1); /* homed by 13.5 s */
+        assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
+        crossing_t w;
+        crossing_init(&w, &c, j, 14.0);
+        scenario_hooks_t hooks = {crossing_row, NULL, &w};
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+        assert_int_equal(r.homing_result, RRR_OK);
+        print_message("index dead on joint %d at 14 s (homed at %.3f s): %s (value %g) at %.3f s; the joint crossed "
+                      "an index position at %.3f s at %.3f rad/s: %.1f ms after the crossing\n",
+                      j + 1, r.homing_time, r.fault == RRR_OK ? "no fault" : rrr_strerror(r.fault), r.fault_value,
+                      r.fault_time, w.at[0], w.speed[0], 1e3 * (r.fault_time - w.at[0]));
+        assert_true(r.homing_time < 14.0);
+        assert_int_equal(r.fault, RRR_E_LOST_COUNTS);
+        assert_int_equal((int)lround(r.fault_value), j + 1);
+        assert_true(w.at[0] > 14.0 && r.fault_time >= w.at[0]);
+        assert_true(w.at[1] < 0 || r.fault_time <= w.at[1]); /* within one crossing */
+    }
+    for (int j = 0; j < 3; j++) {
+        scenario_config_t c;
+        config(&c, &ROBOT, NULL, th);
+        char spec[64], msg[200];
+        snprintf(spec, sizeof spec, "index-dead:%d@5", j + 1);
+        assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
+        crossing_t w;
+        crossing_init(&w, &c, j, 5.0);
+        scenario_hooks_t hooks = {crossing_row, NULL, &w};
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+        print_message("index dead on joint %d at 5 s (homing in step %d then): %s (joint %d) at %.3f s\n", j + 1,
+                      w.step_at_onset, r.homing_result == RRR_OK ? "homed" : rrr_strerror(r.homing_result),
+                      r.homing_joint, r.sim_seconds);
+        assert_true(w.step_at_onset < RRR_HOMING_TO_INDEX);
+        assert_int_equal(r.homing_result, RRR_E_HOME_NO_INDEX);
+        assert_int_equal(r.homing_joint, j + 1);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_homing_campaign),     cmocka_unit_test(test_homing_from_the_stops),
         cmocka_unit_test(test_index_while_running), cmocka_unit_test(test_wiring_campaign),
-        cmocka_unit_test(test_homing_commands),
+        cmocka_unit_test(test_homing_commands),     cmocka_unit_test(test_index_dead),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }
