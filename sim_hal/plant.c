@@ -153,13 +153,18 @@ void plant_constraints(const plant_params_t *p, const double q[NQ], const double
     }
 }
 
+/* The rotor at joint i's scale, r^2 Jm [kg m^2]: on theta_i with a rigid gear, a body of its own
+ * with backlash (none on theta_i then). */
+static double rotor_inertia(const plant_params_t *p, int i) { return p->r[i] * p->r[i] * p->Jm[i]; }
+static int has_gear(const plant_params_t *p, int i) { return p->backlash[i] > 0; }
+
 /* Leg i's 2x2 mass block over (theta_i, beta_i); derivation in DYNAMICS.md. */
 static void leg_mass(const plant_params_t *p, int i, double cos_beta, double *mtt, double *mtb, double *mbb)
 {
     const double k2 = p->m2[i] * p->l2[i] * p->l2[i] / 4 + p->J2[i]; /* link 2 about its elbow A_i */
     const double h = p->m2[i] * p->l1[i] * p->l2[i] * cos_beta;
-    *mtt = p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4 + p->r[i] * p->r[i] * p->Jm[i] +
-           p->m2[i] * p->l1[i] * p->l1[i] + k2 + h;
+    const double rotor = has_gear(p, i) ? 0.0 : rotor_inertia(p, i);
+    *mtt = p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4 + rotor + p->m2[i] * p->l1[i] * p->l1[i] + k2 + h;
     *mtb = k2 + h / 2;
     *mbb = k2;
 }
@@ -230,6 +235,44 @@ void plant_stop_gains(const plant_params_t *p, int i, double *k, double *c)
     *c = 2 * PLANT_STOP_ZETA * J * PLANT_STOP_W;
 }
 
+/* The link's least inertia on theta_i, alone: J1 + m1 (l1/2)^2 [kg m^2]. */
+static double link_inertia(const plant_params_t *p, int i) { return p->J1[i] + p->m1[i] * p->l1[i] * p->l1[i] / 4; }
+
+void plant_gear_gains(const plant_params_t *p, int i, double *k, double *c)
+{
+    const double Jr = rotor_inertia(p, i), Jl = link_inertia(p, i), mu = Jr * Jl / (Jr + Jl);
+    *k = mu * PLANT_STOP_W * PLANT_STOP_W;
+    *c = 2 * PLANT_STOP_ZETA * mu * PLANT_STOP_W;
+}
+
+double plant_coulomb_width(const plant_params_t *p, int i)
+{
+    if (!(p->coulomb[i] > 0))
+        return 0;
+    const double J = link_inertia(p, i) + (has_gear(p, i) ? 0.0 : rotor_inertia(p, i));
+    return p->coulomb[i] / (J * PLANT_COULOMB_RATE);
+}
+
+/* Joint i's gear past its play: how far the rotor presses past half the play (pen >= 0, 0 inside
+ * it) and the torque on the joint (the rotor takes its opposite), for d = theta_m - theta_i and
+ * its rate dd. Pushing only, the damping grown in over PLANT_STOP_SKIN, as a stop's contact. */
+static double gear_contact(const plant_params_t *p, int i, double d, double dd, double *pen, double *dpen)
+{
+    const double a = p->backlash[i] / 2;
+    double sign;
+    *pen = *dpen = 0;
+    if (d > a)
+        sign = 1, *pen = d - a, *dpen = dd;
+    else if (d < -a)
+        sign = -1, *pen = -a - d, *dpen = -dd;
+    else
+        return 0;
+    double k, c;
+    plant_gear_gains(p, i, &k, &c);
+    const double push = k * *pen + c * fmin(1.0, *pen / PLANT_STOP_SKIN) * *dpen;
+    return push > 0 ? sign * push : 0;
+}
+
 /* Joint i's end-stop contact: how far it presses past a stop (delta >= 0, 0 when clear) and the
  * torque on theta_i. The contact pushes only: k delta + c delta_dot, never below 0 (a joint that
  * leaves fast is not held back). */
@@ -253,31 +296,46 @@ static double stop_contact(const plant_params_t *p, int i, double th, double td,
     return push > 0 ? sign * push : 0;
 }
 
-/* Generalised forces other than the constraints': motors, friction, gravity, end stops. Also
- * the input and dissipated power and the current derivatives. */
+/* Generalised forces other than the constraints': motors, friction, gravity, end stops, the
+ * gears. Also the input and dissipated power, the current derivatives, and for a leg with
+ * backlash its rotor's (xm: theta_m (3), omega_m (3); dxm their rates). */
 static void applied_forces(const plant_params_t *p, const trig_t *t, const double q[NQ], const double qd[NQ],
-                           const double u[3], const double cur[3], const int open[3], double F[NQ], double *p_in,
-                           double *p_diss, double dcur[3])
+                           const double u[3], const double cur[3], const int open[3], const double xm[6], double F[NQ],
+                           double *p_in, double *p_diss, double dcur[3], double dxm[6])
 {
     memset(F, 0, sizeof(double) * NQ);
     double pin = 0, pdiss = 0;
     for (int i = 0; i < 3; i++) {
         const double td = qd[i];
+        const int gear = has_gear(p, i);
+        const double w = gear ? xm[3 + i] : td; /* the rotor's speed at the joint's scale */
         double drive = 0, damp = 0;
         dcur[i] = 0;
         if (!open || !open[i]) {
             if (p->La > 0) {
                 drive = p->r[i] * p->Km[i] * cur[i];
-                dcur[i] = (u[i] - p->Ra[i] * cur[i] - (p->motor_damping ? p->Ke[i] * p->r[i] * td : 0)) / p->La;
+                dcur[i] = (u[i] - p->Ra[i] * cur[i] - (p->motor_damping ? p->Ke[i] * p->r[i] * w : 0)) / p->La;
             } else {
                 drive = p->r[i] * p->Km[i] / p->Ra[i] * u[i];
                 if (p->motor_damping)
-                    damp = p->r[i] * p->r[i] * p->Km[i] * p->Ke[i] / p->Ra[i] * td;
+                    damp = p->r[i] * p->r[i] * p->Km[i] * p->Ke[i] / p->Ra[i] * w;
             }
         }
-        F[i] += drive - damp;
-        pin += drive * td;
-        pdiss += damp * td;
+        if (gear) { /* the motor drives its rotor; the rotor the joint, through the play */
+            double pen, dpen, k, c;
+            const double tau = gear_contact(p, i, xm[i] - q[i], w - td, &pen, &dpen);
+            plant_gear_gains(p, i, &k, &c);
+            dxm[i] = w;
+            dxm[3 + i] = (drive - damp - tau) / rotor_inertia(p, i);
+            F[i] += tau;
+            pdiss += (fabs(tau) - k * pen) * dpen; /* the spring's power to its energy, the rest lost */
+        } else {
+            F[i] += drive - damp;
+            if (xm)
+                dxm[i] = dxm[3 + i] = 0;
+        }
+        pin += drive * w;
+        pdiss += damp * w;
         double delta, ddelta;
         const double tau_stop = stop_contact(p, i, q[i], td, &delta, &ddelta);
         if (delta > 0) { /* the spring's power goes to its energy (plant_energy), the rest is lost */
@@ -294,6 +352,11 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
             F[8] += -p->friction * wb;
             pdiss += p->friction * (td * td + qd[3 + i] * qd[3 + i] + wb * wb);
         }
+        if (p->coulomb[i] > 0) { /* against theta_i's velocity, smoothed near rest */
+            const double tau_f = p->coulomb[i] * tanh(td / plant_coulomb_width(p, i));
+            F[i] -= tau_f;
+            pdiss += tau_f * td;
+        }
         if (p->g != 0) {
             F[i] -= p->g *
                     (p->m1[i] * p->l1[i] / 2 * t->ct[i] + p->m2[i] * (p->l1[i] * t->ct[i] + p->l2[i] / 2 * t->cp[i]));
@@ -306,14 +369,15 @@ static void applied_forces(const plant_params_t *p, const trig_t *t, const doubl
 }
 
 static int accel_full(const plant_params_t *p, const double ca0[3], const double sa0[3], const double q[NQ],
-                      const double qd[NQ], const double u[3], const double cur[3], const int open[3], double qdd[NQ],
-                      double lambda[NC], double *p_in, double *p_diss, double dcur[3])
+                      const double qd[NQ], const double u[3], const double cur[3], const int open[3],
+                      const double xm[6], double qdd[NQ], double lambda[NC], double *p_in, double *p_diss,
+                      double dcur[3], double dxm[6])
 {
     double J[NC * NQ], gamma[NC], F[NQ], c[NQ], phi[NC];
     trig_t t;
     trig_eval_cached(q, ca0, sa0, &t);
     constraint_jacobian(p, &t, qd, J, gamma);
-    applied_forces(p, &t, q, qd, u, cur, open, F, p_in, p_diss, dcur);
+    applied_forces(p, &t, q, qd, u, cur, open, xm, F, p_in, p_diss, dcur, dxm);
     velocity_terms(p, &t, qd, c);
     for (int k = 0; k < NQ; k++)
         F[k] -= c[k];
@@ -379,18 +443,20 @@ static int accel_full(const plant_params_t *p, const double ca0[3], const double
 int plant_accel(const plant_params_t *p, const double q[NQ], const double qd[NQ], const double u[3],
                 const double cur[3], const int open[3], double qdd[NQ], double lambda[NC])
 {
-    double pin, pdiss, dcur[3], ca0[3], sa0[3];
+    double pin, pdiss, dcur[3], ca0[3], sa0[3], xm[6], dxm[6];
     const double zero[3] = {0, 0, 0};
+    for (int i = 0; i < 3; i++) /* a rotor with backlash in the middle of its play */
+        xm[i] = q[i], xm[3 + i] = qd[i];
     alpha_trig(p, ca0, sa0);
-    return accel_full(p, ca0, sa0, q, qd, u, cur ? cur : zero, open, qdd, lambda, &pin, &pdiss, dcur);
+    return accel_full(p, ca0, sa0, q, qd, u, cur ? cur : zero, open, xm, qdd, lambda, &pin, &pdiss, dcur, dxm);
 }
 
 static int deriv(const plant_t *pl, const double x[PLANT_NX], double dx[PLANT_NX])
 {
     double pin, pdiss;
     memcpy(dx, x + NQ, sizeof(double) * NQ);
-    if (accel_full(&pl->p, pl->alpha_c, pl->alpha_s, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, dx + NQ, NULL, &pin,
-                   &pdiss, dx + 2 * NQ))
+    if (accel_full(&pl->p, pl->alpha_c, pl->alpha_s, x, x + NQ, pl->u, x + 2 * NQ, pl->motor_open, x + PLANT_XM,
+                   dx + NQ, NULL, &pin, &pdiss, dx + 2 * NQ, dx + PLANT_XM))
         return -1;
     dx[2 * NQ + 3] = pin;
     dx[2 * NQ + 4] = pdiss;
@@ -549,13 +615,20 @@ int plant_init(plant_t *pl, const plant_params_t *p, const double q[NQ], const d
     if (!(p->b > 0 && p->m3 > 0 && p->J3 > 0 && p->La >= 0 && p->friction >= 0))
         return -1;
     for (int i = 0; i < 3; i++)
-        if (!(p->l1[i] > 0 && p->l2[i] > 0 && p->Ra[i] > 0 && p->r[i] > 0))
+        if (!(p->l1[i] > 0 && p->l2[i] > 0 && p->Ra[i] > 0 && p->r[i] > 0) || !(p->coulomb[i] >= 0) ||
+            !(p->coulomb[i] < INFINITY) || !(p->backlash[i] >= 0) || !(p->backlash[i] <= 1.0) ||
+            (p->backlash[i] > 0 && !(p->Jm[i] > 0)))
             return -1;
     memset(pl, 0, sizeof *pl);
     pl->p = *p;
     alpha_trig(p, pl->alpha_c, pl->alpha_s);
     memcpy(pl->x, q, sizeof(double) * NQ);
     memcpy(pl->x + NQ, qd, sizeof(double) * NQ);
+    for (int i = 0; i < 3; i++)
+        if (has_gear(p, i)) { /* the rotor in the middle of its play, moving with the joint */
+            pl->x[PLANT_XM + i] = q[i];
+            pl->x[PLANT_XM + 3 + i] = qd[i];
+        }
     return 0;
 }
 
@@ -598,8 +671,25 @@ double plant_energy_bodies(const plant_params_t *p, const double q[NQ], const do
         const double v2y = p->l1[i] * cos(th) * w1 + p->l2[i] / 2 * cos(ps) * w2;
         T += 0.5 * (p->m1[i] * (v1x * v1x + v1y * v1y) + p->J1[i] * w1 * w1);
         T += 0.5 * (p->m2[i] * (v2x * v2x + v2y * v2y) + p->J2[i] * w2 * w2);
-        T += 0.5 * p->Jm[i] * (p->r[i] * w1) * (p->r[i] * w1); /* rotor spins r times the joint */
+        if (!has_gear(p, i)) /* the rotor spins r times the joint (with backlash: plant_energy_total) */
+            T += 0.5 * p->Jm[i] * (p->r[i] * w1) * (p->r[i] * w1);
     }
     T += 0.5 * (p->m3 * (qd[6] * qd[6] + qd[7] * qd[7]) + p->J3 * qd[8] * qd[8]);
     return T;
+}
+
+double plant_energy_total(const plant_t *pl)
+{
+    const plant_params_t *p = &pl->p;
+    double E = plant_energy(p, plant_q(pl), plant_qdot(pl));
+    for (int i = 0; i < 3; i++) {
+        if (!has_gear(p, i))
+            continue;
+        const double w = pl->x[PLANT_XM + 3 + i];
+        double pen, dpen, k, c;
+        gear_contact(p, i, pl->x[PLANT_XM + i] - pl->x[i], 0, &pen, &dpen);
+        plant_gear_gains(p, i, &k, &c);
+        E += 0.5 * rotor_inertia(p, i) * w * w + 0.5 * k * pen * pen;
+    }
+    return E;
 }

@@ -9,15 +9,18 @@
  *
  * State: q (9), qdot (9) in the project's coordinate order
  * [theta1..3, beta1..3 (relative), xC, yC, phi], the armature currents (3, used
- * only when inductance La > 0), and two energy integrals (input work and
- * dissipated work) integrated with the motion by the same RK4.
+ * only when inductance La > 0), two energy integrals (input work and
+ * dissipated work) integrated with the motion by the same RK4, and the rotors'
+ * angles and speeds at the joints' scale (3 + 3, used only by a leg with
+ * backlash; PLANT_XM).
  */
 #ifndef RRR_PLANT_H
 #define RRR_PLANT_H
 
 #define PLANT_NQ 9
 #define PLANT_NC 6
-#define PLANT_NX (2 * PLANT_NQ + 3 + 2)
+#define PLANT_XM (2 * PLANT_NQ + 3 + 2) /* the rotors' angles theta_m (3), then their speeds (3) */
+#define PLANT_NX (PLANT_XM + 6)
 
 typedef struct {
     double O[3][2];                          /* base joints [m] */
@@ -38,7 +41,22 @@ typedef struct {
      * k = J w^2, c = 2 zeta J w, with w = PLANT_STOP_W and zeta = PLANT_STOP_ZETA. */
     int stops;
     double stop[3][2];
+    /* Coulomb friction on the active joints (0: off, the paper's): a torque coulomb[i] [N m]
+     * against theta_i's velocity, smoothed near rest as coulomb[i] tanh(thetadot_i / v_s): its
+     * slope at rest is a damping of PLANT_COULOMB_RATE times the least inertia it acts on
+     * (plant_coulomb_width gives v_s). On the joint, past the gear's play. */
+    double coulomb[3];
+    /* Gear backlash on the active joints (0: off, the paper's): a dead band of backlash[i] [rad, at
+     * the joint] between the motor and the joint. The rotor (r^2 Jm) is then a body of its own,
+     * its angle theta_m at the joint's scale (motor angle / r), driven by the motor and coupled to
+     * theta_i by a stiff damped contact past |theta_m - theta_i| = backlash[i] / 2, pushing only
+     * (plant_gear_gains). The encoder and the index are on the motor: they read theta_m. */
+    double backlash[3];
 } plant_params_t;
+
+/* The Coulomb friction's slope at rest, as a damping rate on the least inertia [1/s]: w h = 0.4 at
+ * the plant's longest default step (1 ms), as the stops' contact. */
+#define PLANT_COULOMB_RATE 400.0
 
 /* The contact's frequency on the least inertia [rad/s] and damping ratio: w h = 0.4 at the
  * plant's longest default step (1 ms), well inside RK4's stable 2.8; at the paper's stall torque
@@ -93,7 +111,9 @@ int plant_init(plant_t *pl, const plant_params_t *p, const double q[PLANT_NQ], c
  * when the constrained system became singular or the state non-finite. */
 int plant_step(plant_t *pl, double h);
 
-/* Accelerations (and multipliers, if lambda is not NULL) at a state. Returns 0 or -1. */
+/* Accelerations (and multipliers, if lambda is not NULL) at a state. Returns 0 or -1. A leg with
+ * backlash is taken with its rotor in the middle of the play (theta_m = theta, omega_m = thetadot:
+ * no torque through the gear). */
 int plant_accel(const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ], const double u[3],
                 const double cur[3], const int open[3], double qddot[PLANT_NQ], double lambda[PLANT_NC]);
 
@@ -107,9 +127,24 @@ void plant_mass_matrix(const plant_params_t *p, const double q[PLANT_NQ], double
 /* The end stops' stiffness [N m/rad] and damping [N m s/rad] on joint i (plant_params_t). */
 void plant_stop_gains(const plant_params_t *p, int i, double *k, double *c);
 
+/* The gear's contact past its play on joint i: stiffness [N m/rad] and damping [N m s/rad] from the
+ * reduced inertia mu = Jr Jl / (Jr + Jl) of the rotor Jr = r^2 Jm and the link Jl = J1 + m1 (l1/2)^2
+ * (the leg alone: the chain only adds to Jl, which lowers the frequency): k = mu w^2,
+ * c = 2 zeta mu w, w = PLANT_STOP_W, zeta = PLANT_STOP_ZETA. */
+void plant_gear_gains(const plant_params_t *p, int i, double *k, double *c);
+
+/* The Coulomb friction's smoothing width v_s on joint i [rad/s]: coulomb[i] / (J PLANT_COULOMB_RATE),
+ * J the least inertia on theta_i (the link's Jl with backlash, Jl + r^2 Jm without); 0 when off. */
+double plant_coulomb_width(const plant_params_t *p, int i);
+
 /* Kinetic energy 1/2 qdot^T M_s qdot plus potential energy (gravity's, and the end stops'
- * springs 1/2 k delta^2 while pressed) [J]. */
+ * springs 1/2 k delta^2 while pressed) [J]. A leg with backlash has its rotor apart (not in M_s):
+ * plant_energy_total adds it. */
 double plant_energy(const plant_params_t *p, const double q[PLANT_NQ], const double qdot[PLANT_NQ]);
+
+/* The whole plant's energy [J]: plant_energy, and of each leg with backlash its rotor's kinetic
+ * energy 1/2 r^2 Jm omega_m^2 and its gear contact's spring 1/2 k delta^2 while pressed. */
+double plant_energy_total(const plant_t *pl);
 
 /* Kinetic energy summed body by body from the bodies' centre velocities (an
  * independent check on M_s): sum 1/2 (m v^2 + J omega^2) + rotors. */
@@ -120,5 +155,15 @@ static inline const double *plant_q(const plant_t *pl) { return pl->x; }
 static inline const double *plant_qdot(const plant_t *pl) { return pl->x + PLANT_NQ; }
 static inline double plant_work_in(const plant_t *pl) { return pl->x[2 * PLANT_NQ + 3]; }
 static inline double plant_work_diss(const plant_t *pl) { return pl->x[2 * PLANT_NQ + 4]; }
+/* The motor's angle and speed at joint i's scale (motor angle / r) [rad, rad/s]: what the encoder
+ * on the motor counts. The joint's own with a rigid gear (no backlash). */
+static inline double plant_motor_angle(const plant_t *pl, int i)
+{
+    return pl->p.backlash[i] > 0 ? pl->x[PLANT_XM + i] : pl->x[i];
+}
+static inline double plant_motor_rate(const plant_t *pl, int i)
+{
+    return pl->p.backlash[i] > 0 ? pl->x[PLANT_XM + 3 + i] : pl->x[PLANT_NQ + i];
+}
 
 #endif

@@ -49,14 +49,15 @@ static double rng_gauss(sim_hal_t *s)
 }
 
 /* The encoder's true count for joint j at angle theta (before faults): counting down with the
- * angle when the encoder is wired the other way round. */
+ * angle when the encoder is wired the other way round. The encoder and the index are on the
+ * motor: theta is the motor's angle at the joint's scale (the joint's, but with backlash). */
 static int64_t count_at(const sim_hal_t *s, int j, double theta)
 {
     const int64_t c = (int64_t)floor(theta * (double)s->cfg.counts_per_rev / (2 * M_PI));
     return s->base_count[j] + (s->cfg.encoder_sign[j] < 0 ? -c : c);
 }
 
-static int64_t true_count(const sim_hal_t *s, int j) { return count_at(s, j, plant_q(&s->plant)[j]); }
+static int64_t true_count(const sim_hal_t *s, int j) { return count_at(s, j, plant_motor_angle(&s->plant, j)); }
 
 /* The pulse's lower end: index_angle, or a quarter count below it when that is its upper end. */
 static double index_low(const sim_hal_t *s, int j)
@@ -117,7 +118,7 @@ static void update_index(sim_hal_t *s)
     if (!s->cfg.has_index)
         return;
     for (int j = 0; j < 3; j++) {
-        const double th = plant_q(&s->plant)[j];
+        const double th = plant_motor_angle(&s->plant, j);
         const int64_t k = index_period_of(s, j, th);
         if (k == s->index_k[j])
             continue;
@@ -163,7 +164,7 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
     }
     update_counters(s);
     update_index(s);
-    const double *q = plant_q(&s->plant), *qd = plant_qdot(&s->plant);
+    const double *q = plant_q(&s->plant);
     for (int j = 0; j < 3; j++)
         s->read_q[j] = q[j];
     const double rpc = 2 * M_PI / (double)s->cfg.counts_per_rev;
@@ -173,9 +174,9 @@ static int op_read_joints(void *ctx, hal_joints_t *out)
         s->last_counter[j] = s->counter[j];
         s->position[j] += delta;
         out->counts[j] = s->counter[j];
-        if (s->cfg.ideal_sensors) {
-            out->theta[j] = rr_from_double(q[j]);
-            out->thetadot[j] = rr_from_double(qd[j]);
+        if (s->cfg.ideal_sensors) { /* the motor's, exactly (the joint's but with backlash) */
+            out->theta[j] = rr_from_double(plant_motor_angle(&s->plant, j));
+            out->thetadot[j] = rr_from_double(plant_motor_rate(&s->plant, j));
         } else {
             /* the middle of the count's interval: an unbiased reading of a truncating counter */
             out->theta[j] =
@@ -466,7 +467,7 @@ int sim_hal_init(sim_hal_t *s, const sim_hal_config_t *cfg, const plant_params_t
         s->counter[j] = s->last_counter[j] = wrap32(c);
         s->position[j] = s->start_position[j] = c;
         if (cfg->has_index) {
-            s->index_k[j] = index_period_of(s, j, q[j]);
+            s->index_k[j] = index_period_of(s, j, plant_motor_angle(&s->plant, j));
             s->index_count[j] = s->counter[j]; /* no edge yet: what a reset capture register holds */
         }
     }

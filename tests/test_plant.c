@@ -44,6 +44,7 @@ static void test_mass_matrix_is_kinetic_energy(void **st)
         }
         double a = plant_energy(&p, q, qd), b = plant_energy_bodies(&p, q, qd);
         assert_near(a, b, 1e-13 * fmax(1, fabs(b)));
+        p.backlash[k % 3] = k % 2 ? 2e-3 : 0; /* a rotor apart: in neither */
     }
 }
 
@@ -69,21 +70,21 @@ static void test_energy_conserved(void **st)
     assert_true(worst < 1e-8);
 }
 
-/* Damping and input: E(t) - E(0) = W_in - W_diss to 1e-6 relative. Friction and
- * inductance on as well, so every power path is checked. */
+/* Damping and input: E(t) - E(0) = W_in - W_diss to 1e-6 relative. Friction, Coulomb friction,
+ * backlash and inductance on as well, so every power path is checked. */
 static void check_balance(plant_params_t *p, const char *what)
 {
     plant_t pl;
     const double x0[3] = {0.36, 0.38, 0.2}, thd[3] = {0, 0, 0};
     start(&pl, p, x0, thd);
-    double E0 = plant_energy(p, plant_q(&pl), plant_qdot(&pl)), worst = 0, scale = 0;
+    double E0 = plant_energy_total(&pl), worst = 0, scale = 0;
     for (int k = 0; k < 20000; k++) {
         double t = pl.t;
         pl.u[0] = 3.0 * sin(2 * t);
         pl.u[1] = -2.0 * sin(3 * t + 0.5);
         pl.u[2] = 2.5 * cos(2.5 * t);
         assert_int_equal(plant_step(&pl, 1e-4), 0);
-        double E = plant_energy(p, plant_q(&pl), plant_qdot(&pl));
+        double E = plant_energy_total(&pl);
         double bal = (E - E0) - (plant_work_in(&pl) - plant_work_diss(&pl));
         scale = fmax(scale, fmax(fabs(plant_work_in(&pl)), fabs(plant_work_diss(&pl))));
         worst = fmax(worst, fabs(bal));
@@ -102,6 +103,89 @@ static void test_energy_balance(void **st)
     p.friction = 0.05;
     p.La = 2e-3;
     check_balance(&p, "motors + inductance + friction");
+    const double coulomb[3] = {0.5, 0.3, 0.8}, backlash[3] = {2e-3, 1e-3, 5e-3};
+    memcpy(p.coulomb, coulomb, sizeof p.coulomb);
+    check_balance(&p, "motors + inductance + friction + Coulomb friction");
+    memcpy(p.backlash, backlash, sizeof p.backlash);
+    check_balance(&p, "motors + inductance + friction + Coulomb friction + backlash");
+}
+
+/* Backlash: driven back and forth, each rotor crosses its play both ways and presses past it no
+ * further than the drive's torque over the gear's stiffness (three times: the chain passes the
+ * other legs' torques too) and its speed over the contact's frequency allow; the energy balance
+ * holds with the rotors and the gears' springs, at 0.1 ms and at the default 1 ms. */
+static void test_backlash_play(void **st)
+{
+    (void)st;
+    plant_params_t p;
+    plant_params_paper(&p);
+    const double backlash[3] = {2e-3, 1e-3, 5e-3};
+    memcpy(p.backlash, backlash, sizeof p.backlash);
+    for (int pass = 0; pass < 2; pass++) {
+        const double h = pass ? 1e-3 : 1e-4;
+        plant_t pl;
+        const double x0[3] = {0.36, 0.38, 0.2}, thd[3] = {0, 0, 0};
+        start(&pl, &p, x0, thd);
+        double E0 = plant_energy_total(&pl), worst = 0, scale = 0, dmin[3] = {0, 0, 0}, dmax[3] = {0, 0, 0}, past = 0,
+               vrel = 0;
+        const int n = (int)(4.0 / h);
+        for (int k = 0; k < n; k++) {
+            const double t = pl.t;
+            pl.u[0] = 3.0 * sin(2 * M_PI * 0.5 * t);
+            pl.u[1] = -2.0 * sin(2 * M_PI * 0.7 * t);
+            pl.u[2] = 2.5 * cos(2 * M_PI * 0.6 * t);
+            assert_int_equal(plant_step(&pl, h), 0);
+            worst = fmax(worst, fabs((plant_energy_total(&pl) - E0) - (plant_work_in(&pl) - plant_work_diss(&pl))));
+            scale = fmax(scale, fmax(fabs(plant_work_in(&pl)), fabs(plant_work_diss(&pl))));
+            for (int i = 0; i < 3; i++) {
+                const double d = plant_motor_angle(&pl, i) - plant_q(&pl)[i];
+                dmin[i] = fmin(dmin[i], d), dmax[i] = fmax(dmax[i], d);
+                past = fmax(past, fabs(d) - p.backlash[i] / 2);
+                vrel = fmax(vrel, fabs(plant_motor_rate(&pl, i) - plant_qdot(&pl)[i]));
+            }
+        }
+        double k, c, stall = 0;
+        plant_gear_gains(&p, 0, &k, &c);
+        for (int i = 0; i < 3; i++)
+            stall = fmax(stall, p.r[i] * p.Km[i] / p.Ra[i] * 3.0);
+        const double bound = vrel / PLANT_STOP_W + 3 * stall / k;
+        print_message("backlash at h = %g s: d from %.3g to %.3g mrad on joint 1 (play %.3g), pressed %.3g mrad past "
+                      "(bound %.3g), |balance| %.3g J of %.3g J\n",
+                      h, dmin[0] * 1e3, dmax[0] * 1e3, p.backlash[0] * 1e3, past * 1e3, bound * 1e3, worst, scale);
+        for (int i = 0; i < 3; i++) /* across the play both ways */
+            assert_true(dmin[i] < -p.backlash[i] / 2 && dmax[i] > p.backlash[i] / 2);
+        assert_true(past < bound);
+        assert_true(worst / scale < (pass ? 1e-2 : 1e-4));
+    }
+}
+
+/* Coulomb friction: a drive's torque well below it moves a joint no faster than the smoothing's
+ * width (it sticks, creeping at v_s atanh(tau / F_c)); above it the joints move. At the default
+ * step of 1 ms, with a friction 20 times the drive: no chatter. */
+static void test_coulomb_sticks(void **st)
+{
+    (void)st;
+    plant_params_t p;
+    plant_params_paper(&p);
+    for (int i = 0; i < 3; i++)
+        p.coulomb[i] = 20.0;
+    for (int pass = 0; pass < 2; pass++) {
+        plant_t pl;
+        const double x0[3] = {0.36, 0.38, 0.2}, thd[3] = {0, 0, 0};
+        start(&pl, &p, x0, thd);
+        const double u = pass ? 4.0 : 0.1; /* 40 N m, 1 N m at each joint */
+        double vmax = 0;
+        for (int k = 0; k < 2000; k++) {
+            pl.u[0] = u, pl.u[1] = -u, pl.u[2] = u;
+            assert_int_equal(plant_step(&pl, 1e-3), 0);
+            for (int i = 0; i < 3; i++)
+                vmax = fmax(vmax, fabs(plant_qdot(&pl)[i]));
+        }
+        const double vs = plant_coulomb_width(&p, 0);
+        print_message("Coulomb friction 20 N m, drive %g N m: the joints' speed at most %.3g rad/s (v_s %.3g)\n",
+                      10 * u, vmax, vs);
+        assert_true(pass ? vmax > 10 * vs : vmax < vs);
+    }
 }
 
 /* |phi| < 1e-9 and |Phi_q qdot| < 1e-7 over a 10 s driven run. */
@@ -296,6 +380,12 @@ static void test_bad_parameters(void **st)
     plant_t pl;
     p.Ra[1] = 0; /* one leg's */
     assert_int_equal(plant_init(&pl, &p, q, qd), -1);
+    plant_params_paper(&p);
+    p.coulomb[2] = -1;
+    assert_int_equal(plant_init(&pl, &p, q, qd), -1);
+    plant_params_paper(&p);
+    p.backlash[0] = NAN;
+    assert_int_equal(plant_init(&pl, &p, q, qd), -1);
 }
 
 int main(void)
@@ -309,6 +399,8 @@ int main(void)
         cmocka_unit_test(test_convergence_order),
         cmocka_unit_test(test_stops_energy_and_depth),
         cmocka_unit_test(test_stop_holds),
+        cmocka_unit_test(test_backlash_play),
+        cmocka_unit_test(test_coulomb_sticks),
         cmocka_unit_test(test_bad_parameters),
     };
     return cmocka_run_group_tests_name("plant", tests, NULL, NULL);

@@ -135,10 +135,11 @@ static void reset_registers(void)
     regsim.dr_shadow = DR_IDLE;
 }
 
-/* the plant's count of joint i (floor of the angle in counts, as an incremental encoder) */
+/* the plant's count of joint i (floor of the angle in counts, as an incremental encoder on the
+ * motor: the motor's angle at the joint's scale, the joint's but with backlash) */
 static int64_t plant_count(int i)
 {
-    return (int64_t)floor(plant_q(&regsim.plant)[i] * regsim.cfg.counts_per_rev / (2 * M_PI));
+    return (int64_t)floor(plant_motor_angle(&regsim.plant, i) * regsim.cfg.counts_per_rev / (2 * M_PI));
 }
 
 static uint32_t counter_value(int i)
