@@ -107,6 +107,9 @@ static int write_plant(const robot_desc_t *d, const char *out)
                 p.J2[i], i, p.r[i], i, p.Jm[i]);
         fprintf(f, "    p->Km[%d] = %.17g, p->Ke[%d] = %.17g, p->Ra[%d] = %.17g;\n", i, p.Km[i], i, p.Ke[i], i, p.Ra[i]);
     }
+    for (int i = 0; i < 3; i++) /* the plant's options, written only when on (the paper's: off) */
+        if (p.coulomb[i] != 0 || p.backlash[i] != 0)
+            fprintf(f, "    p->coulomb[%d] = %.17g, p->backlash[%d] = %.17g;\n", i, p.coulomb[i], i, p.backlash[i]);
     fprintf(f, "    p->b = %.17g, p->m3 = %.17g, p->J3 = %.17g, p->g = %.17g, p->friction = %.17g;\n}\n", p.b, p.m3, p.J3,
             p.g, p.friction);
     fprintf(f, "\nconst char plant_built_source[] = ");

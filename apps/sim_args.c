@@ -52,6 +52,10 @@ static const char *USAGE =
     "  --robot FILE            the robot description (robots/README.md) of the controller's model and\n"
     "                          the plant (default: the paper's robot, robots/paper.yaml)\n"
     "  --plant-robot FILE      the simulated robot alone: the model and the plant then differ\n"
+    "  --coulomb N_M[,N_M,N_M] the plant's Coulomb friction on each active joint [N m], smoothed near\n"
+    "                          rest (sim_hal/DYNAMICS.md; default the plant robot file's, else 0: off)\n"
+    "  --backlash RAD[,RAD,RAD] the plant's gear backlash: a play between each motor and its joint\n"
+    "                          [rad at the joint]; the encoder is on the motor (default the file's, else 0)\n"
     "  --seed N                seed of the noise and fault generator (default 1)\n"
     "  --inject KIND:JOINT@T   fault injection from T s on (before the run's end), repeatable:\n"
     "                          encoder-stuck (the counter frozen), encoder-glitch=N (the counter jumps\n"
@@ -229,7 +233,9 @@ enum {
     O_DRY_RUN,
     O_LIST_OPTIONS,
     O_HOME,
-    O_START_JOINTS
+    O_START_JOINTS,
+    O_COULOMB,
+    O_BACKLASH
 };
 static const struct option OPTIONS[] = {
     {"scenario", required_argument, NULL, O_SCENARIO},
@@ -273,6 +279,8 @@ static const struct option OPTIONS[] = {
     {"list-options", no_argument, NULL, O_LIST_OPTIONS},
     {"home", no_argument, NULL, O_HOME},
     {"start-joints", required_argument, NULL, O_START_JOINTS},
+    {"coulomb", required_argument, NULL, O_COULOMB},
+    {"backlash", required_argument, NULL, O_BACKLASH},
     {"help", no_argument, NULL, O_HELP},
     {NULL, 0, NULL, 0},
 };
@@ -451,6 +459,8 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     case O_SUMMARY_JSON: a->summary_json = val; return 0;
     case O_CSV_EVERY: return cli_number(opt, val, 1e-6, 1e6, "a row interval [s]", &a->csv_every);
     case O_X0: return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
+    case O_COULOMB: a->coulomb_set = 1; return cli_list(opt, val, 3, 1, 0, 1e4, "torques [N m]", a->coulomb);
+    case O_BACKLASH: a->backlash_set = 1; return cli_list(opt, val, 3, 1, 0, 0.1, "plays [rad]", a->backlash);
     case O_START_JOINTS:
         c->start_joints = 1;
         return cli_list(opt, val, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", c->start_theta);
@@ -557,6 +567,12 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
             c->hal.counts_per_rev = plant->counts_per_rev;
         if (!a->supply_set)
             c->hal.supply = plant->supply;
+    }
+    for (int i = 0; i < 3; i++) { /* the command line over the file */
+        if (a->coulomb_set)
+            c->plant.coulomb[i] = a->coulomb[i];
+        if (a->backlash_set)
+            c->plant.backlash[i] = a->backlash[i];
     }
     return 0;
 }

@@ -109,6 +109,8 @@ static const range_t R_ROTOR = {1e-12, 100};        /* rotor inertia [kg m^2] */
 static const range_t R_CONSTANT = {1e-6, 1e3};      /* torque [N m/A] and back-emf [V s/rad] constants */
 static const range_t R_OHM = {1e-6, 1e6};           /* [ohm] */
 static const range_t R_FRICTION = {0, 1e4};         /* [N m s/rad] */
+static const range_t R_COULOMB = {0, 1e4};          /* [N m] */
+static const range_t R_BACKLASH = {0, 0.1};         /* [rad at the joint] */
 static const range_t R_GRAVITY = {-100, 100};       /* [m/s^2] */
 static const range_t R_SUPPLY = {0.1, 1000};        /* [V], as rrr-sim --supply */
 static const range_t R_ANY = {-INFINITY, INFINITY}; /* then checked as a whole number of counts */
@@ -193,9 +195,11 @@ static int numbers(ctx_t *c, yaml_node_t *n, const char *path, int count, const 
     return 0;
 }
 
-/* A per-leg group: one mapping for the three legs, or a list of three mappings. */
-static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const keys[], const range_t *const ranges[],
-                   double *const out[])
+/* A per-leg group: one mapping for the three legs, or a list of three mappings; the keys of
+ * optional (NULL or NULL-terminated, ranges opt_ranges, into opt_out) may be left out, 0 then. */
+static int per_leg_opt(ctx_t *c, yaml_node_t *n, const char *key, const char *const keys[],
+                       const range_t *const ranges[], double *const out[], const char *const optional[],
+                       const range_t *const opt_ranges[], double *const opt_out[])
 {
     if (!n)
         return fail(c, key, "%s", "missing");
@@ -213,7 +217,7 @@ static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const 
             snprintf(path, sizeof path, "%s[%d]", key, leg);
         else
             snprintf(path, sizeof path, "%s", key);
-        if (keys_exactly(c, m, path, keys))
+        if (keys_of(c, m, path, keys, optional))
             return -1;
         for (int k = 0; keys[k]; k++) {
             char sub[96];
@@ -221,13 +225,30 @@ static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const 
             if (number(c, get(c, m, keys[k]), sub, ranges[k], &out[k][leg]))
                 return -1;
         }
-        if (!list && leg == 0)
+        for (int k = 0; optional && optional[k]; k++) {
+            char sub[96];
+            snprintf(sub, sizeof sub, "%s.%s", path, optional[k]);
+            yaml_node_t *v = get(c, m, optional[k]);
+            opt_out[k][leg] = 0;
+            if (v && number(c, v, sub, opt_ranges[k], &opt_out[k][leg]))
+                return -1;
+        }
+        if (!list && leg == 0) {
             for (int k = 0; keys[k]; k++)
                 out[k][1] = out[k][2] = out[k][0];
+            for (int k = 0; optional && optional[k]; k++)
+                opt_out[k][1] = opt_out[k][2] = opt_out[k][0];
+        }
         if (!list)
             break;
     }
     return 0;
+}
+
+static int per_leg(ctx_t *c, yaml_node_t *n, const char *key, const char *const keys[], const range_t *const ranges[],
+                   double *const out[])
+{
+    return per_leg_opt(c, n, key, keys, ranges, out, NULL, NULL, NULL);
 }
 
 /* The poses the set-up checks start from: rings about the base's centroid out to half its
@@ -545,6 +566,21 @@ static int referencing(ctx_t *c, yaml_node_t *r, robot_desc_t *d)
     return 0;
 }
 
+/* friction.coulomb (optional, 0 when absent): one torque for the three active joints, or a list
+ * of three [N m]. */
+static int coulomb(ctx_t *c, yaml_node_t *f, robot_desc_t *d)
+{
+    yaml_node_t *v = get(c, f, "coulomb");
+    if (!v)
+        return 0;
+    if (v->type == YAML_SEQUENCE_NODE)
+        return numbers(c, v, "friction.coulomb", 3, &R_COULOMB, d->coulomb);
+    if (number(c, v, "friction.coulomb", &R_COULOMB, &d->coulomb[0]))
+        return -1;
+    d->coulomb[1] = d->coulomb[2] = d->coulomb[0];
+    return 0;
+}
+
 static int parse(ctx_t *c, robot_desc_t *d)
 {
     static const char *const top[] = {"name",     "base",    "platform", "link1",  "link2", "drive",
@@ -558,7 +594,10 @@ static int parse(ctx_t *c, robot_desc_t *d)
     static const char *const drive[] = {"gear_ratio",        "rotor_inertia", "torque_constant",
                                         "back_emf_constant", "resistance",    NULL};
     static const range_t *const drive_r[] = {&R_RATIO, &R_ROTOR, &R_CONSTANT, &R_CONSTANT, &R_OHM};
+    static const char *const drive_opt[] = {"backlash", NULL}; /* the plant's: the gear's play */
+    static const range_t *const drive_opt_r[] = {&R_BACKLASH};
     static const char *const fric[] = {"viscous", NULL};
+    static const char *const fric_opt[] = {"coulomb", NULL}; /* the plant's, on the active joints */
     static const char *const enc[] = {"counts_per_rev", NULL};
     static const char *const enc_opt[] = {"counts_per_motor_rev", NULL};
     yaml_node_t *root = yaml_document_get_root_node(c->doc);
@@ -587,15 +626,15 @@ static int parse(ctx_t *c, robot_desc_t *d)
         number(c, get(c, p, "inertia"), "platform.inertia", &R_INERTIA, &d->J3))
         return -1;
     double *const l1[] = {d->l1, d->m1, d->J1}, *const l2[] = {d->l2, d->m2, d->J2};
-    double *const dr[] = {d->r, d->Jm, d->Km, d->Ke, d->Ra};
+    double *const dr[] = {d->r, d->Jm, d->Km, d->Ke, d->Ra}, *const dr_opt[] = {d->backlash};
     if (per_leg(c, get(c, root, "link1"), "link1", link, link_r, l1) ||
         per_leg(c, get(c, root, "link2"), "link2", link, link_r, l2) ||
-        per_leg(c, get(c, root, "drive"), "drive", drive, drive_r, dr))
+        per_leg_opt(c, get(c, root, "drive"), "drive", drive, drive_r, dr, drive_opt, drive_opt_r, dr_opt))
         return -1;
     yaml_node_t *f = get(c, root, "friction"), *e = get(c, root, "encoder");
     double cpr;
-    if (keys_exactly(c, f, "friction", fric) ||
-        number(c, get(c, f, "viscous"), "friction.viscous", &R_FRICTION, &d->friction) ||
+    if (keys_of(c, f, "friction", fric, fric_opt) ||
+        number(c, get(c, f, "viscous"), "friction.viscous", &R_FRICTION, &d->friction) || coulomb(c, f, d) ||
         number(c, get(c, root, "gravity"), "gravity", &R_GRAVITY, &d->gravity) ||
         keys_of(c, e, "encoder", enc, enc_opt))
         return -1;
@@ -888,6 +927,8 @@ void robot_to_plant(const robot_desc_t *d, plant_params_t *p)
         p->r[i] = d->r[i], p->Jm[i] = d->Jm[i], p->Km[i] = d->Km[i], p->Ke[i] = d->Ke[i], p->Ra[i] = d->Ra[i];
     }
     p->friction = d->friction;
+    memcpy(p->coulomb, d->coulomb, sizeof p->coulomb);
+    memcpy(p->backlash, d->backlash, sizeof p->backlash);
     p->g = d->gravity;
     p->stops = d->referenced; /* the plant meets the file's end stops */
     memcpy(p->stop, d->stop, sizeof p->stop);

@@ -167,6 +167,9 @@ refuse 2 "needs a value" $O $S $P --inject encoder-glitch:1@0.1
 refuse 2 "takes no" $O $S $P --inject motor-open=3:1@0.1
 refuse 2 "whole number of counts" $O $S $P --inject encoder-glitch=0.5:1@0.1
 refuse 2 "^rrr-sim: --inject index-dead: the plant has no index" $O $S $P --inject index-dead:1@0.01
+refuse 2 "^rrr-sim: --backlash '0.5': expected plays \[rad\]: one number or 3" $O $S $P --backlash 0.5
+refuse 2 "^rrr-sim: --coulomb '1,2': expected torques \[N m\]" $O $S $P --coulomb 1,2
+refuse 2 "^rrr-sim: --coulomb '-1'" $O $S $P --coulomb -1
 # a time the run never reaches, in every program that takes one: at or after the run's end (the
 # given duration, or the scenario's default), refused, not silently without effect
 refuse 2 "^rrr-sim: --inject \(the first one\): its onset 0.05 s is at or after the run's end \(--duration 0.05 s\): it would never be injected$" $O $S $P --inject motor-open:1@0.05

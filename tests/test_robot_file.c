@@ -113,6 +113,16 @@ static int corpus_value(const robot_desc_t *d, const char *kv)
     if (k == 4 && strncmp(kv, "name", 4) == 0)
         return strcmp(d->name, v) == 0;
     double want = strtod(v, NULL), got;
+    int leg = -1;
+    char tail;
+    if (k == 16 && strncmp(kv, "friction.coulomb", k) == 0) /* every joint's */
+        return d->coulomb[0] == want && d->coulomb[1] == want && d->coulomb[2] == want;
+    if (k == 14 && strncmp(kv, "drive.backlash", k) == 0)
+        return d->backlash[0] == want && d->backlash[1] == want && d->backlash[2] == want;
+    if (sscanf(kv, "friction.coulomb[%d%c", &leg, &tail) == 2 && tail == ']' && leg >= 0 && leg < 3)
+        return k == 19 && d->coulomb[leg] == want;
+    if (sscanf(kv, "drive[%d%c", &leg, &tail) == 2 && tail == ']' && leg >= 0 && leg < 3)
+        return k == 17 && strncmp(kv + 8, ".backlash", 9) == 0 && d->backlash[leg] == want;
     if (k == 13 && strncmp(kv, "platform.mass", k) == 0)
         got = d->m3;
     else if (k == 7 && strncmp(kv, "gravity", k) == 0)

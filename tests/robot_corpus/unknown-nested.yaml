@@ -10,7 +10,7 @@ platform:
 link1: {length: 0.581, mass: 2.072, inertia: 0.13}   # the same for the three legs
 link2: {length: 0.620, mass: 0.750, inertia: 0.03}
 drive: {gear_ratio: 10, rotor_inertia: 0.01, torque_constant: 3.0, back_emf_constant: 0.1, resistance: 3.0}
-friction: {viscous: 0.0, coulomb: 0.1}             # [N m s/rad] on the revolute joints
+friction: {viscous: 0.0, stiction: 0.1}             # [N m s/rad] on the revolute joints
 gravity: 0.0                         # [m/s^2] along -y of the robot plane (horizontal: 0)
 encoder: {counts_per_rev: 100000}
 supply: 48.0                         # [V]

@@ -24,18 +24,21 @@ PLATFORM = ("radius", "joint_angles", "mass", "inertia")
 LINK = ("length", "mass", "inertia")
 DRIVE = ("gear_ratio", "rotor_inertia", "torque_constant", "back_emf_constant", "resistance")
 PER_LEG = {"link1": LINK, "link2": LINK, "drive": DRIVE}
+# optional per-leg keys (sim/robot_file.c: drive_opt[]), kept only when given: the plant's gear play
+PER_LEG_OPTIONAL = {"link1": (), "link2": (), "drive": ("backlash",)}
 MAX_BYTES = 1 << 20  # sim/robot_file.h: ROBOT_FILE_MAX
 MAX_DEPTH = 8
 
 # [low, high] of each kind of value, as sim/robot_file.c's range_t (a value <= 0 where low > 0
 # reads "must be positive", one < 0 where low is 0 "must not be negative")
 COORD, ANGLE, FRICTION, GRAVITY = (-100, 100), (-6.3, 6.3), (0, 1e4), (-100, 100)
+COULOMB, BACKLASH = (0, 1e4), (0, 0.1)  # friction.coulomb [N m], drive.backlash [rad at the joint]
 LENGTH, MASS, INERTIA = (1e-4, 100), (1e-6, 1e4), (1e-12, 1e4)
 RATIO, ROTOR, CONSTANT, OHM = (1e-2, 1e5), (1e-12, 100), (1e-6, 1e3), (1e-6, 1e6)
 SUPPLY, ANY = (0.1, 1000), (-math.inf, math.inf)  # ANY: then checked as a whole number of counts
 HOME_SPEED = (1e-3, 1)  # referencing.speed [rad/s]
 RANGES = {"length": LENGTH, "mass": MASS, "inertia": INERTIA, "gear_ratio": RATIO, "rotor_inertia": ROTOR,
-          "torque_constant": CONSTANT, "back_emf_constant": CONSTANT, "resistance": OHM}
+          "torque_constant": CONSTANT, "back_emf_constant": CONSTANT, "resistance": OHM, "backlash": BACKLASH}
 DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 # YAML's printable characters (U+FEFF only as the first)
 NOT_PRINTABLE = re.compile("[^\t\n\r\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufefe\uff00-\ufffd\U00010000-\U0010ffff]")
@@ -147,12 +150,18 @@ def check(d, src="(robot)"):
             legs = [(key, v)]
         out[key] = []
         for path, m in legs:
-            _keys(src, m, path, fields)
-            out[key].append({f: _number(src, m[f], f"{path}.{f}", RANGES[f]) for f in fields})
+            _keys(src, m, path, fields, PER_LEG_OPTIONAL[key])
+            leg = {f: _number(src, m[f], f"{path}.{f}", RANGES[f]) for f in fields}
+            leg.update({f: _number(src, m[f], f"{path}.{f}", RANGES[f]) for f in PER_LEG_OPTIONAL[key] if f in m})
+            out[key].append(leg)
         if len(out[key]) == 1:
             out[key] = [dict(out[key][0]) for _ in range(3)]
-    _keys(src, d["friction"], "friction", ("viscous",))
+    _keys(src, d["friction"], "friction", ("viscous",), ("coulomb",))
     out["friction"] = {"viscous": _number(src, d["friction"]["viscous"], "friction.viscous", FRICTION)}
+    if "coulomb" in d["friction"]:  # optional: one torque for the three active joints, or a list of three
+        v = d["friction"]["coulomb"]
+        out["friction"]["coulomb"] = (_numbers(src, v, "friction.coulomb", 3, COULOMB) if isinstance(v, list)
+                                      else [_number(src, v, "friction.coulomb", COULOMB)] * 3)
     out["gravity"] = _number(src, d["gravity"], "gravity", GRAVITY)
     _keys(src, d["encoder"], "encoder", ("counts_per_rev",), ("counts_per_motor_rev",))
     v = d["encoder"]["counts_per_rev"]

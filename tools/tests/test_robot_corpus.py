@@ -2,6 +2,7 @@
 accepts and refuses each file as the C reader does (tests/test_robot_file.c runs the same list),
 with the same message after the file's path."""
 import os
+import re
 
 import pytest
 
@@ -22,6 +23,15 @@ def cases():
 
 
 def value(d, key):
+    """A value the corpus names; friction.coulomb and drive.backlash alone: every joint's, if equal."""
+    m = re.fullmatch(r"friction\.coulomb\[(\d)\]|drive\[(\d)\]\.backlash", key)
+    if m:
+        return (d["friction"].get("coulomb", [0.0] * 3)[int(m[1])] if m[1] is not None
+                else d["drive"][int(m[2])].get("backlash", 0.0))
+    if key in ("friction.coulomb", "drive.backlash"):
+        vals = {value(d, f"friction.coulomb[{i}]" if key == "friction.coulomb" else f"drive[{i}].backlash")
+                for i in range(3)}
+        return vals.pop() if len(vals) == 1 else None
     if key == "encoder.counts_per_rev":
         return d["encoder"]["counts_per_rev"]
     if key == "platform.mass":
