@@ -70,10 +70,14 @@ static void print_summary(const scenario_config_t *c, const scenario_result_t *r
                r->homing_time, r->reference_error_counts[0], r->reference_error_counts[1], r->reference_error_counts[2],
                r->start_result == RRR_OK ? "" : "; the scenario refused from there: ",
                r->start_result == RRR_OK ? "" : rrr_strerror(r->start_result));
+        const int play = c->plant.backlash[0] > 0 || c->plant.backlash[1] > 0 || c->plant.backlash[2] > 0;
         if (r->homing_pose_error > 1e-3 || r->homing_phi_error > 1e-2) /* beyond the references' counts */
-            printf("homing              but the estimate starts %.1f mm, %.3f rad from the platform: it was in another "
-                   "assembly than the one homing's check assumes (docs/homing.md)\n",
-                   1e3 * r->homing_pose_error, r->homing_phi_error);
+            printf("homing              but the estimate starts %.1f mm, %.3f rad from the platform: %s "
+                   "(docs/homing.md)\n",
+                   1e3 * r->homing_pose_error, r->homing_phi_error,
+                   play ? "the encoders count the motors, and the joints lie within the gears' play of them "
+                          "(backlash), or the robot was in another assembly than the one homing's check assumes"
+                        : "it was in another assembly than the one homing's check assumes");
     } else if (r->homing_ran && r->homing_stopped)
         printf("homing              stopped while homing: not homed\n");
     else if (r->homing_ran && r->homing_joint >= 1)

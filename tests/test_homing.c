@@ -375,6 +375,62 @@ static void test_index_while_running(void **st)
     }
 }
 
+/* A plant with Coulomb friction (0.5 N m on each active joint), with backlash (2 mrad), and with
+ * both, from starts across the workspace and on the stops: every homing succeeds, every reference
+ * within one count of the truth (the counter's, on the motor), the working mode never changing. */
+static void test_homing_friction_backlash(void **st)
+{
+    (void)st;
+    static const struct {
+        const char *what;
+        double coulomb, backlash;
+    } plants[] = {{"Coulomb friction 0.5 N m", 0.5, 0}, {"backlash 2 mrad", 0, 2e-3}, {"both", 0.5, 2e-3}};
+    double starts[5][3] = {{2.15256558857, -2.7107049764, -0.921202447183}, {1.5, -2.9, 0.0}};
+    const uint64_t saved = rng;
+    rng = 0x5eedf41c7ULL; /* the campaign's draws stay as they were */
+    for (int k = 2; k < 5; k++)
+        draw_start(&ROBOT, starts[k]);
+    rng = saved;
+    int fails = 0;
+    double emax = 0, pose = 0, tmax = 0;
+    for (unsigned m = 0; m < sizeof plants / sizeof plants[0]; m++)
+        for (int k = 0; k < 5; k++) {
+            scenario_config_t c;
+            config(&c, &ROBOT, NULL, starts[k]);
+            for (int i = 0; i < 3; i++)
+                c.plant.coulomb[i] = plants[m].coulomb, c.plant.backlash[i] = plants[m].backlash;
+            c.hal.seed = (uint64_t)k + 1;
+            watch_t w;
+            memset(&w, 0, sizeof w);
+            scenario_hooks_t hooks = {watch_row, NULL, &w};
+            scenario_result_t r;
+            char err[300];
+            assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+            double e = 0;
+            for (int i = 0; i < 3; i++)
+                e = fmax(e, fabs(r.reference_error_counts[i]));
+            const int ok = r.homing_result == RRR_OK && e <= 1.0 && !w.mode_changed;
+            print_message("%-24s from (%.3f, %.3f, %.3f): %s (joint %d) at %.2f s, references %.2f %.2f %.2f counts, "
+                          "the estimate %.2f mm from the platform%s\n",
+                          plants[m].what, starts[k][0], starts[k][1], starts[k][2],
+                          r.homing_result == RRR_OK ? "homed" : rrr_strerror(r.homing_result), r.homing_joint,
+                          r.homing_time, r.reference_error_counts[0], r.reference_error_counts[1],
+                          r.reference_error_counts[2], 1e3 * r.homing_pose_error,
+                          w.mode_changed ? ", the working mode changed" : "");
+            if (!ok) {
+                fails++;
+                continue;
+            }
+            emax = fmax(emax, e);
+            pose = fmax(pose, r.homing_pose_error);
+            tmax = fmax(tmax, r.homing_time);
+        }
+    print_message("friction and backlash: %d of 15 homings failed; references within %.2f counts, the estimate within "
+                  "%.2f mm of the platform, homed by %.2f s\n",
+                  fails, emax, 1e3 * pose, tmax);
+    assert_int_equal(fails, 0);
+}
+
 /* A dead index, the true crossings of joint j's index positions (the plant's joint angle past
  * index_angle + k period) from the onset on: the first two. */
 typedef struct {
@@ -466,9 +522,10 @@ static void test_index_dead(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),     cmocka_unit_test(test_homing_from_the_stops),
-        cmocka_unit_test(test_index_while_running), cmocka_unit_test(test_wiring_campaign),
-        cmocka_unit_test(test_homing_commands),     cmocka_unit_test(test_index_dead),
+        cmocka_unit_test(test_homing_campaign),          cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_index_while_running),      cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_commands),          cmocka_unit_test(test_index_dead),
+        cmocka_unit_test(test_homing_friction_backlash),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }
