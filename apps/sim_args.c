@@ -52,13 +52,18 @@ static const char *USAGE =
     "  --robot FILE            the robot description (robots/README.md) of the controller's model and\n"
     "                          the plant (default: the paper's robot, robots/paper.yaml)\n"
     "  --plant-robot FILE      the simulated robot alone: the model and the plant then differ\n"
+    "  --coulomb N_M[,N_M,N_M] the plant's Coulomb friction on each active joint [N m], smoothed near\n"
+    "                          rest (sim_hal/DYNAMICS.md; default the plant robot file's, else 0: off)\n"
+    "  --backlash RAD[,RAD,RAD] the plant's gear backlash: a play between each motor and its joint\n"
+    "                          [rad at the joint]; the encoder is on the motor (default the file's, else 0)\n"
     "  --seed N                seed of the noise and fault generator (default 1)\n"
     "  --inject KIND:JOINT@T   fault injection from T s on (before the run's end), repeatable:\n"
     "                          encoder-stuck (the counter frozen), encoder-glitch=N (the counter jumps\n"
     "                          N counts, once), encoder-noise=SIGMA (gaussian noise on every reading,\n"
     "                          its standard deviation SIGMA encoder counts, each count 2 pi / --counts\n"
     "                          rad: 62.8 urad at 100000), motor-open, sink-fail, overrun=MS (one tick\n"
-    "                          MS milliseconds late)\n"
+    "                          MS milliseconds late), index-dead (no index edge from T on; needs a\n"
+    "                          plant robot file with referencing)\n"
     "  --summary-json FILE     the run's figures as JSON (with --inject, also the extra deviation from\n"
     "                          the fault-free run of the same configuration until the outputs went off)\n"
     "  --realtime              pace the run to the wall clock (a host that runs the loop late stops\n"
@@ -228,7 +233,9 @@ enum {
     O_DRY_RUN,
     O_LIST_OPTIONS,
     O_HOME,
-    O_START_JOINTS
+    O_START_JOINTS,
+    O_COULOMB,
+    O_BACKLASH
 };
 static const struct option OPTIONS[] = {
     {"scenario", required_argument, NULL, O_SCENARIO},
@@ -272,6 +279,8 @@ static const struct option OPTIONS[] = {
     {"list-options", no_argument, NULL, O_LIST_OPTIONS},
     {"home", no_argument, NULL, O_HOME},
     {"start-joints", required_argument, NULL, O_START_JOINTS},
+    {"coulomb", required_argument, NULL, O_COULOMB},
+    {"backlash", required_argument, NULL, O_BACKLASH},
     {"help", no_argument, NULL, O_HELP},
     {NULL, 0, NULL, 0},
 };
@@ -450,6 +459,8 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     case O_SUMMARY_JSON: a->summary_json = val; return 0;
     case O_CSV_EVERY: return cli_number(opt, val, 1e-6, 1e6, "a row interval [s]", &a->csv_every);
     case O_X0: return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
+    case O_COULOMB: a->coulomb_set = 1; return cli_list(opt, val, 3, 1, 0, 1e4, "torques [N m]", a->coulomb);
+    case O_BACKLASH: a->backlash_set = 1; return cli_list(opt, val, 3, 1, 0, 0.1, "plays [rad]", a->backlash);
     case O_START_JOINTS:
         c->start_joints = 1;
         return cli_list(opt, val, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", c->start_theta);
@@ -557,6 +568,12 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
         if (!a->supply_set)
             c->hal.supply = plant->supply;
     }
+    for (int i = 0; i < 3; i++) { /* the command line over the file */
+        if (a->coulomb_set)
+            c->plant.coulomb[i] = a->coulomb[i];
+        if (a->backlash_set)
+            c->plant.backlash[i] = a->backlash[i];
+    }
     return 0;
 }
 
@@ -624,6 +641,9 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     if (c->home && (!c->hal.has_index || c->hal.ideal_sensors))
         return cli_fail("--home needs encoders with an index: a plant robot file with referencing and "
                         "--sensors encoder");
+    for (int k = 0; k < c->hal.nfaults; k++) /* a dead index on a plant without one would change nothing */
+        if (c->hal.faults[k].kind == SIM_FAULT_INDEX_DEAD && !c->hal.has_index)
+            return cli_fail("--inject index-dead: the plant has no index (a plant robot file with referencing)");
     if (c->start_joints && c->plant.stops) /* the joint angles as the stops count them, inside them */
         for (int i = 0; i < 3; i++) {
             const double mid = 0.5 * (c->plant.stop[i][0] + c->plant.stop[i][1]);
