@@ -287,7 +287,8 @@ static double draw_fault(scenario_config_t *c, const double ev[EV_N], double t0,
     if (t > duration - 0.3)
         t = ev[e] + log_uniform(0.0005, 0.05);
     t += t0;
-    const int joint = 1 + (int)(3 * uni()), kind = (int)(7 * uni());
+    /* the referenced robot also: an index that stops latching (index-dead) */
+    const int joint = 1 + (int)(3 * uni()), kind = (int)((ev[EV_START] >= 0 ? 8 : 7) * uni());
     char spec[96];
     what[0] = 0;
     switch (kind) {
@@ -300,6 +301,7 @@ static double draw_fault(scenario_config_t *c, const double ev[EV_N], double t0,
     case 3: snprintf(spec, sizeof spec, "encoder-noise=%.1f:%d@%.4f", pow(10, 3.5 * uni()), joint, t); break;
     case 4: snprintf(spec, sizeof spec, "sink-fail:%d@%.4f", joint, t); break;
     case 5: snprintf(spec, sizeof spec, "overrun=%.2f:1@%.4f", 1.1 + 20 * uni(), t); break;
+    case 7: snprintf(spec, sizeof spec, "index-dead:%d@%.4f", joint, t); break;
     default: {                             /* two or three motors at once: a lost bridge supply */
         const int skip = (int)(4 * uni()); /* 0..2: that joint keeps its motor; 3: all three */
         for (int j = 1; j <= 3; j++) {
