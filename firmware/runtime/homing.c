@@ -10,6 +10,7 @@
 #define SETTLE_TIME RR(0.05)  /* [s] ... for this long */
 #define SPEED_SETTLE RR(0.05) /* [s] a joint gets to speed before it can count as stalled */
 #define KV_SHARE RR(4.0)      /* the velocity loop's gain in units of Ke r: its pole at 5 D / J */
+#define KI_RATE RR(40.0)      /* [1/s] its integral's, KV_SHARE / 0.1 s: friction and load overcome in a few 0.1 s */
 #define IDEAL_RPC RR(1e-5)    /* [rad] a reading without counts: the least motion that counts */
 #define PARK_SPEED RR(0.005)  /* [rad/s] parked: every joint slower than this (or two counts) ... */
 #define PARK_WINDOW RR(0.2)   /* [s] ... over this window */
@@ -63,7 +64,7 @@ RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
     hm->t = hm->t_total = hm->still = hm->pulse_moved = RR(0.0);
     hm->fail_joint = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
-        hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = RR(0.0);
+        hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = hm->ui[i] = RR(0.0);
         hm->at[i] = 0;
         hm->edges0[i] = 0u;
         hm->theta0[i] = RR(0.0);
@@ -84,12 +85,20 @@ static rrr_err_t fail(rrr_homing_t *hm, rrr_err_t err, int joint, real_t u[RRR_N
 
 static real_t cap(real_t u, real_t c) { return u > c ? c : (u < rr_neg(c) ? rr_neg(c) : u); }
 
-/* The voltage that holds joint i's velocity at v: the back-emf's feed-forward and a proportional
- * loop on the sensed velocity, capped. */
-static real_t velocity_drive(const rrr_homing_t *hm, const rrr_model_t *m, int i, real_t v, real_t thetadot)
+/* The voltage that holds joint i's velocity at v: the back-emf's feed-forward and a PI loop on
+ * the sensed velocity (the integral, ui, supplies what friction or a load takes: without it a
+ * Coulomb friction F_c slowed a leg by F_c / (B_s KV_SHARE Ke r), and the index search crept
+ * past its bound from 2.25 N m), capped; the integral stops where the cap holds the voltage
+ * (no wind-up) and never exceeds the cap itself. */
+static real_t velocity_drive(rrr_homing_t *hm, const rrr_model_t *m, int i, real_t v, real_t thetadot, real_t h)
 {
-    const real_t ker = rr_mul(m->Ke[i], m->r[i]);
-    return cap(rr_add(rr_mul(ker, v), rr_mul(rr_mul(KV_SHARE, ker), rr_sub(v, thetadot))), hm->cfg.u_cap);
+    const real_t ker = rr_mul(m->Ke[i], m->r[i]), e = rr_sub(v, thetadot);
+    const real_t p = rr_add(rr_mul(ker, v), rr_mul(rr_mul(KV_SHARE, ker), e));
+    const real_t ui = cap(rr_add(hm->ui[i], rr_mul(rr_mul(h, KI_RATE), rr_mul(ker, e))), hm->cfg.u_cap);
+    const real_t u = rr_add(p, ui);
+    if (!((u > hm->cfg.u_cap && e > RR(0.0)) || (u < rr_neg(hm->cfg.u_cap) && e < RR(0.0))))
+        hm->ui[i] = ui;
+    return cap(rr_add(p, hm->ui[i]), hm->cfg.u_cap);
 }
 
 static real_t home_dir(const rrr_homing_t *hm, int i) { return hm->cfg.home[i] ? RR(1.0) : RR(-1.0); }
@@ -164,7 +173,7 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
     if (hm->joint == RRR_NLEG) {
         hm->step = RRR_HOMING_TO_STOPS;
         for (int k = 0; k < RRR_NLEG; k++)
-            hm->slow[k] = RR(0.0), hm->at[k] = 0, hm->theta0[k] = theta[k];
+            hm->slow[k] = hm->ui[k] = RR(0.0), hm->at[k] = 0, hm->theta0[k] = theta[k];
     }
     return RRR_OK;
 }
@@ -178,6 +187,12 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t dir = home_dir(hm, i);
         if (hm->at[i]) {
+            /* held into its stop, it stays there: one the chain carries off it stalled on the
+             * chain (or on an obstacle), not on its stop, and homing's path is not the one checked */
+            if (rr_fabs(rr_sub(theta[i], hm->theta_stop[i])) > RRR_HOMING_DRAG_MAX) {
+                *joint = i;
+                return RRR_E_HOME_SHORT;
+            }
             u[i] = rr_mul(dir, hm->cfg.u_hold);
             continue;
         }
@@ -194,7 +209,7 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
             *joint = i;
             return RRR_E_WIRING_REVERSED;
         }
-        u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed[i]), thetadot[i]);
+        u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed[i]), thetadot[i], h);
         const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.25), hm->cfg.speed[i]);
         hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
         if (!(hm->slow[i] < RRR_HOMING_STALL_TIME)) {
@@ -206,7 +221,7 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
         hm->step = RRR_HOMING_TO_INDEX;
         hm->t = RR(0.0);
         for (int i = 0; i < RRR_NLEG; i++)
-            hm->at[i] = 0, hm->theta0[i] = theta[i], hm->slow[i] = RR(0.0);
+            hm->at[i] = 0, hm->theta0[i] = theta[i], hm->slow[i] = hm->ui[i] = RR(0.0);
     }
     return RRR_OK;
 }
@@ -222,7 +237,7 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
     int all = 1;
     for (int i = 0; i < RRR_NLEG; i++) {
         if (hm->at[i]) { /* past its index: braked to rest */
-            u[i] = velocity_drive(hm, m, i, RR(0.0), thetadot[i]);
+            u[i] = velocity_drive(hm, m, i, RR(0.0), thetadot[i], h);
             continue;
         }
         if (j->index_edges[i] != hm->edges0[i]) {
@@ -231,6 +246,7 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
             const real_t at = rr_sub(theta[i], rr_mul(rr_from_int(since), rpc));
             hm->offset[i] = rr_sub(hm->cfg.index_angle[i], at);
             hm->at[i] = 1;
+            hm->slow[i] = hm->ui[i] = RR(0.0); /* the park's timers (below) start at 0 */
             u[i] = RR(0.0);
             continue;
         }
@@ -241,15 +257,17 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
             *joint = i;
             return RRR_E_HOME_NO_INDEX;
         }
-        u[i] =
-            velocity_drive(hm, m, i, rr_mul(rr_neg(home_dir(hm, i)), rr_mul(RR(0.5), hm->cfg.speed[i])), thetadot[i]);
-        /* stalled away from its stop, driven: not held back by a stop, so by no motor (an open
-         * one: the chain carries the joint, or nothing does) */
-        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.125), hm->cfg.speed[i]);
+        u[i] = velocity_drive(hm, m, i, rr_mul(rr_neg(home_dir(hm, i)), rr_mul(RR(0.5), hm->cfg.speed[i])), thetadot[i],
+                              h);
+        /* stalled away from its stop with the whole voltage the cap allows: no stop holds it
+         * there, so no motor drives it (an open one), or something blocks it */
+        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.125), hm->cfg.speed[i]) &&
+                         !(rr_fabs(u[i]) < hm->cfg.u_cap);
         hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
         if (!(hm->slow[i] < rr_mul(RR(3.0), RRR_HOMING_STALL_TIME))) {
-            *joint = i;
-            return RRR_E_WIRING_NO_MOTION;
+            *joint = i; /* blocked where it left the stop, or further on, past where its index is */
+            return rr_fabs(rr_sub(theta[i], hm->theta0[i])) < rr_mul(RR(0.1), turn) ? RRR_E_WIRING_NO_MOTION
+                                                                                    : RRR_E_HOME_NO_INDEX;
         }
     }
     if (!all)

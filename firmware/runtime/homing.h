@@ -17,7 +17,8 @@
  *      signs: a double reversal passes it and is left to step 2's travel and step 4's check.
  *   2. To the stops, the three legs at once (moving one alone sweeps the platform along a path
  *      the others' unknown angles set): each joint's velocity held at its speed toward its home
- *      stop by u = Ke r v + kv (v - thetadot), capped at u_cap. A joint whose speed stays below a
+ *      stop by u = Ke r v + kv (v - thetadot) + ki int (v - thetadot), capped at u_cap (the
+ *      integral supplies friction and load). A joint whose speed stays below a
  *      quarter of it for STALL_TIME is at its stop, and is then held there at u_hold. When the
  *      three are, the robot is at the home corner. A joint that travelled its stops' span (plus
  *      a tenth) without stalling has no stop: RRR_E_HOME_NO_STOP. A joint carried back against
@@ -26,7 +27,11 @@
  *   3. To the index, the three at once: away from the stop at half its speed until the joint's index
  *      edge count changes; the count latched there is where the joint angle is index_angle
  *      (within the count's width and the quarter-count pulse), so offset = index_angle - the
- *      reading at that count. No edge within INDEX_TURNS motor turns is RRR_E_HOME_NO_INDEX.
+ *      reading at that count. No edge within INDEX_TURNS motor turns (or four turns' time at
+ *      the search speed and a second) is RRR_E_HOME_NO_INDEX; a joint below an eighth of its
+ *      speed for 3 STALL_TIME at the voltage's cap is RRR_E_WIRING_NO_MOTION within a tenth
+ *      of a turn of its stop (an open motor that the chain does not carry, or an obstacle), and
+ *      RRR_E_HOME_NO_INDEX further on (blocked past where its index is).
  *   4. Check: each joint's reading where it stalled, referenced, must be its stop within
  *      STOP_TOL (else it stalled short: RRR_E_HOME_SHORT, bound by the chain or an obstacle, or a
  *      reference a motor turn off); and the forward kinematics of the referenced joints, from the
@@ -94,6 +99,7 @@ typedef struct {
     real_t theta_stop[RRR_NLEG]; /* the reading where the joint stalled */
     uint32_t edges0[RRR_NLEG];   /* the index edges at step 3's start */
     real_t offset[RRR_NLEG];     /* the reference: joint angle = reading + offset */
+    real_t ui[RRR_NLEG];         /* steps 2 and 3: the velocity loops' integrals [V] */
     real_t y[RRR_NY];            /* step 4: the referenced pose and passive angles */
     int fail_joint;              /* 0..2 on a failure */
 } rrr_homing_t;
