@@ -319,6 +319,7 @@ static int home_corner_assembles(const robot_desc_t *d, double pose[3])
 #define HOME_PHI 0.5
 #define HOME_MARGIN 0.05
 #define HOME_PATH_STEP 0.02
+#define HOME_PARK_PAST 0.02 /* [rad] the park checked this far past the index angles */
 /* The quasi-static path from joints th (passive angles and pose y6 there) with each joint moving
  * at its speed toward its target until it is there: 1 when the forward kinematics continued along
  * it stays in the working mode and on the branch. */
@@ -386,21 +387,29 @@ static int homing_paths_clear(const robot_desc_t *d, double from[3])
                     return 0;
                 }
             }
-    /* step 3: from the corner away to the index angles, the same for every start */
-    real_t th[3], y6[RRR_NY];
-    rrr_ik_t ik;
+    /* step 3: from the corner away to the index angles, the same for every start; and to the
+     * index angles with any of the joints HOME_PARK_PAST beyond its own: each joint brakes after
+     * its edge and parks a little past it (0.0035 rad at the paper's speeds) while the others
+     * may still move on, where an index pose within a hair of a singularity would carry the
+     * platform across it */
     const real_t hp[3] = {rr_from_double(d->home_pose[0]), rr_from_double(d->home_pose[1]),
                           rr_from_double(d->home_pose[2])};
+    rrr_ik_t ik;
     if (rrr_kin_ik(&m, hp, NULL, NULL, &ik) != RRR_OK)
         return 0;
-    for (int i = 0; i < 3; i++) {
-        th[i] = rr_from_double(corner[i]);
-        y6[i] = ik.beta[i];
-        y6[3 + i] = hp[i];
-    }
-    if (!path_clear(&m, d, th, y6, d->index_angle)) {
-        memcpy(from, d->home_pose, 3 * sizeof *from);
-        return 0;
+    for (int past = 0; past < 8; past++) {
+        real_t th[3], y6[RRR_NY];
+        double to[3];
+        for (int i = 0; i < 3; i++) {
+            th[i] = rr_from_double(corner[i]);
+            y6[i] = ik.beta[i];
+            y6[3 + i] = hp[i];
+            to[i] = d->index_angle[i] + (past >> i & 1 ? (d->home[i] ? -HOME_PARK_PAST : HOME_PARK_PAST) : 0.0);
+        }
+        if (!path_clear(&m, d, th, y6, to)) {
+            memcpy(from, d->home_pose, 3 * sizeof *from);
+            return 0;
+        }
     }
     return 1;
 }
