@@ -14,9 +14,9 @@
 #include "support.h"
 
 #if defined(__SANITIZE_ADDRESS__)
-#define RUNS 8
+#define RUNS 12
 #else
-#define RUNS 40
+#define RUNS 100
 #endif
 /* what the wiring campaign allows the platform to move before the outputs go off [m] */
 #define WIRING_MOVE_MAX 5e-3
