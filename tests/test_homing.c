@@ -519,13 +519,41 @@ static void test_index_dead(void **st)
     }
 }
 
+/* The checks of time hold while homing drives: a late tick (an overrun past --missed-max) and a
+ * heartbeat that stopped are faults during homing as they are while armed; the robot is then not
+ * homed, CLEAR goes to BOOT and HOME homes it again. */
+static void test_homing_time_faults(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    for (int k = 0; k < 2; k++) {
+        scenario_config_t c;
+        config(&c, &ROBOT, NULL, th);
+        char spec[64], msg[200];
+        if (k == 0) {
+            snprintf(spec, sizeof spec, "overrun=1.9:1@5");
+            assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
+        } else {
+            c.rt.heartbeat_time = RR(0.5);
+        }
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, NULL, err, sizeof err), 0);
+        print_message("homing with %s: %s at %.3f s\n",
+                      k ? "a heartbeat of 0.5 s and no command" : "a 1.9 ms late tick", rrr_strerror(r.homing_result),
+                      r.fault_time);
+        assert_int_equal(r.homing_result, k ? RRR_E_HEARTBEAT : RRR_E_OVERRUN);
+        assert_true(r.fault_time >= (k ? 0.5 : 5.0) && r.fault_time < (k ? 0.6 : 5.01));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),          cmocka_unit_test(test_homing_from_the_stops),
-        cmocka_unit_test(test_index_while_running),      cmocka_unit_test(test_wiring_campaign),
-        cmocka_unit_test(test_homing_commands),          cmocka_unit_test(test_index_dead),
-        cmocka_unit_test(test_homing_friction_backlash),
+        cmocka_unit_test(test_homing_campaign),     cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_index_while_running), cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_commands),     cmocka_unit_test(test_homing_time_faults),
+        cmocka_unit_test(test_index_dead),          cmocka_unit_test(test_homing_friction_backlash),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }

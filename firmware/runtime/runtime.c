@@ -224,6 +224,11 @@ static void drive(rrr_runtime_t *rt, rrr_err_t err, real_t t, const real_t u_pre
 RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
 {
     real_t u[RRR_NLEG];
+    rt->since_command += rt->gap + 1u; /* the heartbeat holds while homing drives, too */
+    if (err == RRR_OK && rt->heartbeat_ticks > 0 && rt->since_command > rt->heartbeat_ticks) {
+        rt->fault_value = rr_from_int((long)rt->since_command);
+        err = RRR_E_HEARTBEAT;
+    }
     if (err == RRR_OK)
         err = rrr_rt_speeds(rt);
     if (err == RRR_OK) {
@@ -272,7 +277,7 @@ static void compute_time(rrr_runtime_t *rt, uint64_t t0)
     /* a tick longer than the period has missed the boundary after it: as many as missed_max
      * allows (a host's scheduling, --missed-max) is the gap the boundary then bridges */
     if (rt->cfg.check_compute_time && dt > (uint64_t)rt->period_ns * (rt->cfg.missed_max + 1u) &&
-        rrr_safety_driving(&rt->safety)) {
+        rrr_safety_outputs_on(&rt->safety)) {
         rt->overruns++;
         rt->fault_value = rr_from_ratio((long long)(rt->frame.compute_ns / 1000u), 1000000); /* [s], to the us */
         rrr_rt_fault(rt, RRR_E_OVERRUN);
@@ -351,11 +356,11 @@ RRR_COLD static void bridge_gap(rrr_runtime_t *rt, uint32_t missed)
 
 rrr_err_t rrr_runtime_boundary(rrr_runtime_t *rt, int missed)
 {
-    if (missed > 0) { /* counted in every mode; a fault only while driving */
+    if (missed > 0) { /* counted in every mode; a fault only while the outputs are on */
         rt->overruns++;
         bridge_gap(rt, (uint32_t)missed); /* with the voltages that were held over the gap */
     }
-    if (rrr_safety_driving(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
+    if (rrr_safety_outputs_on(&rt->safety) && (missed < 0 || (uint32_t)missed > rt->cfg.missed_max)) {
         rt->fault_value = rr_from_int(missed);
         rrr_rt_fault_at(rt, missed > 0 ? RRR_E_OVERRUN : RRR_E_HAL, rt->tick - 1u); /* the tick that ran late */
     }

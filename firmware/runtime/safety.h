@@ -66,4 +66,11 @@ static inline int rrr_safety_driving(const rrr_safety_t *s)
     return s->mode == RRR_MODE_RUNNING || s->mode == RRR_MODE_ARMED;
 }
 
+/* Whether the outputs are on: driving, or homing (which drives without an estimate). The
+ * checks of time (a late tick, a missed boundary) hold in both. */
+static inline int rrr_safety_outputs_on(const rrr_safety_t *s)
+{
+    return rrr_safety_driving(s) || s->mode == RRR_MODE_HOMING;
+}
+
 #endif
