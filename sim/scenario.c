@@ -292,8 +292,11 @@ static int homing_ended(run_ctx_t *r, int scripted)
     res->homing_phi_error = fabs(rr_to_double(rt->est.yhat[5]) - q[8]);
     if (rt->safety.mode != RRR_MODE_IDLE) {
         res->homing_result = rt->safety.fault != RRR_OK ? rt->safety.fault : RRR_E_STATE;
+        res->homing_stopped = rt->safety.fault == RRR_OK; /* a STOP, DISARM or ESTOP ended it */
         res->homing_joint = homing_fault(rt->safety.fault) ? (int)lround(rr_to_double(rt->safety.fault_value)) : 0;
-        return scripted;
+        /* a batch run ends with its homing; a live one (until a signal) goes on in BOOT, FAULT
+           or ESTOP, where CLEAR and HOME reach it */
+        return scripted && c->duration > 0;
     }
     res->homing_result = RRR_OK;
     if (!scripted)

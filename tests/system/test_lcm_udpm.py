@@ -259,3 +259,39 @@ cat '{tmp_path}/sim.txt'
     assert s["fault"] == "ok" and s["faults_latched"] == 0, s
     assert s["homing"]["result"] == "ok" and max(abs(e) for e in s["homing"]["reference_error_counts"]) < 1, s
     assert s["final_pos_err_m"] < 1e-3, s  # on the last setpoint, after homing again
+
+
+def test_a_live_run_outlives_its_homing_stopped_or_refused(build, tmp_path):
+    """rrr-sim --home --duration 0 (live): a STOP during its own homing, or homing refused (an
+    open motor), leaves the run going in BOOT or FAULT, where CLEAR and HOME reach it."""
+    import json
+    sim = os.path.join(build, "rrr-sim")
+    cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
+    for case, inject in (("stop", ""), ("refused", "--inject motor-open:1@0.001")):
+        js = tmp_path / f"{case}.json"
+        p = in_netns(f"""
+'{sim}' --scenario idle --duration 0 --realtime --missed-max 50 --robot robots/paper-referenced.yaml --home {inject} \\
+  --lcm '{URL}' --summary-json '{js}' > '{tmp_path}/sim.txt' &
+SIM=$!
+sleep 1.5
+{cmdline} stop
+sleep 0.3
+{cmdline} arm || true                        # refused: not homed (or in FAULT)
+{cmdline} clear || true                      # FAULT -> BOOT
+{cmdline} home
+sleep 0.5
+{cmdline} stop
+kill -INT $SIM
+wait $SIM || true
+""", timeout=60)
+        out = p.stdout
+        assert p.returncode == 0, out + p.stderr
+        assert ("arm: refused: not homed" if case == "stop" else "arm: refused: not allowed in mode fault") in out, out
+        assert "home: accepted" in out and out.count("stop: accepted") == 2, (case, out)
+        s = json.loads(js.read_text())
+        # the last homing's record: stopped by the STOP; refused again (the motor is still open)
+        want = "stopped while homing" if case == "stop" else "joint does not move when driven: motor or encoder not connected"
+        assert s["homing"]["result"] == want, (case, s["homing"])
+        if case == "refused":
+            assert s["fault"] == "joint does not move when driven: motor or encoder not connected", s
+            assert "clear: accepted" in out, out
