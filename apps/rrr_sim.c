@@ -275,6 +275,13 @@ int main(int argc, char **argv)
     }
     int status = cli_out_commit(&out_csv, "--csv") ? 1 : 0;
     print_summary(c, &res);
+    if (res.homing_ran && res.homing_result == RRR_OK && res.start_result != RRR_OK) {
+        /* the motion could only be checked from where homing parked the robot: refused there,
+           as a set-up the checks refuse before a run is (its files are written all the same) */
+        fprintf(stderr, "rrr-sim: the scenario refused from where homing parked the robot: %s\n",
+                rrr_strerror(res.start_result));
+        status = 2;
+    }
     if (a.summary_json && write_summary(&a, c, &res, out.path))
         status = 1;
     sim_path_free(&path);

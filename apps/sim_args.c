@@ -458,7 +458,7 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     case O_CSV: a->csv_path = val; return 0;
     case O_SUMMARY_JSON: a->summary_json = val; return 0;
     case O_CSV_EVERY: return cli_number(opt, val, 1e-6, 1e6, "a row interval [s]", &a->csv_every);
-    case O_X0: return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
+    case O_X0: a->x0_set = 1; return cli_list(opt, val, 3, 0, -10, 10, "a pose X,Y,PHI [m, m, rad]", c->x0);
     case O_COULOMB: a->coulomb_set = 1; return cli_list(opt, val, 3, 1, 0, 1e4, "torques [N m]", a->coulomb);
     case O_BACKLASH: a->backlash_set = 1; return cli_list(opt, val, 3, 1, 0, 0.1, "plays [rad]", a->backlash);
     case O_START_JOINTS:
@@ -634,6 +634,8 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
     double q0[9];
     if (c->start_joints && !c->home)
         return cli_fail("--start-joints needs --home: the controller does not know where the joints are");
+    if (c->start_joints && a->x0_set)
+        return cli_fail("--x0 and --start-joints both set the plant's start: give one");
     if (c->home && c->kind == SCEN_OPENLOOP)
         return cli_fail("--home applies to a closed loop (pd, pid, idle, excite), not openloop");
     if (c->home && !c->rt.homing.enabled)

@@ -21,6 +21,7 @@ typedef struct {
     const char *robot_path, *plant_robot_path; /* --robot, --plant-robot */
     int dry_run;         /* --dry-run: check the set-up, run nothing */
     int counts_set, supply_set, excite_set;                /* given on the command line: a file does not override */
+    int x0_set;                                            /* --x0 given */
     int coulomb_set, backlash_set;                         /* --coulomb, --backlash: over the plant file's */
     double coulomb[3], backlash[3];                        /* [N m], [rad] */
 } sim_args_t;

@@ -105,6 +105,9 @@ refuse 2 "start-joints: joint 1 at 1 rad is outside its stops" $O $S $P --home -
 refuse 2 "start-joints 2.8,-3.1,-0.05: the joints do not assemble" $O $S $P --home --robot $RR --start-joints 2.8,-3.1,-0.05
 refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 1,1
 refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 2,nan,1
+refuse 2 "x0 and --start-joints both set the plant's start" $O $S $P --home --robot $RR --x0 0.5,0.5,0 --start-joints 2.15,-2.71,-0.92
+# a motion only checked from where homing parked the robot: the run's files are written, exit 2
+refuse 2 "refused from where homing parked the robot: motion leaves the joints' range" - $S --scenario pd --move 1 --xd 0.9,0.6,0.2 --home --robot $RR --duration 0.1
 refuse 2 "seed.*whole number" $O $S $P --seed -1
 refuse 2 "seed" $O $S $P --seed 1.5
 refuse 2 "seed" $O $S $P --seed 18446744073709551616
