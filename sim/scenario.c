@@ -283,11 +283,15 @@ static int homing_ended(run_ctx_t *r, int scripted)
      * count's angle, less what a glitch added to the counter since (the reading's own half count
      * apart); and the estimate's start against the platform's pose */
     const double rpc = 2 * M_PI / (double)c->hal.counts_per_rev;
+    const double *q = plant_q(&r->hal->plant);
     for (int i = 0; i < 3; i++)
         res->reference_error_counts[i] =
-            rr_to_double(rt->homing.offset[i]) / rpc -
-            (double)(r->hal->start_position[i] - r->hal->base_count[i] - (int64_t)r->hal->glitch[i]);
-    const double *q = plant_q(&r->hal->plant);
+            c->home ? rr_to_double(rt->homing.offset[i]) / rpc -
+                          (double)(r->hal->start_position[i] - r->hal->base_count[i] - (int64_t)r->hal->glitch[i])
+                    /* a robot started on its jig, homed by a command: the readings count the joint
+                       angle already, so the truth is the joint's angle less this reading (within the
+                       reading's half count) */
+                    : (rr_to_double(rt->homing.offset[i]) - (q[i] - rr_to_double(rt->joints.theta[i]))) / rpc;
     res->homing_pose_error = hypot(rr_to_double(rt->est.yhat[3]) - q[6], rr_to_double(rt->est.yhat[4]) - q[7]);
     res->homing_phi_error = fabs(rr_to_double(rt->est.yhat[5]) - q[8]);
     if (rt->safety.mode != RRR_MODE_IDLE) {

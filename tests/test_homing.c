@@ -519,6 +519,44 @@ static void test_index_dead(void **st)
     }
 }
 
+/* A referenced robot started on its jig (no --home: the readings are the joint angles), homed by
+ * a HOME command: the run's record of the reference against the truth holds there too. */
+static void home_at_start(void *user, rrr_runtime_t *rt, double t)
+{
+    int *sent = user;
+    if (*sent || t < 0.1)
+        return;
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_HOME;
+    assert_int_equal(rrr_runtime_command(rt, &cmd), RRR_OK);
+    *sent = 1;
+}
+
+static void test_homing_from_the_jig(void **st)
+{
+    (void)st;
+    scenario_config_t c;
+    scenario_default(&c, SCEN_IDLE);
+    robot_to_model(&ROBOT, &c.model);
+    robot_to_homing(&ROBOT, &c.rt.homing);
+    robot_to_plant(&ROBOT, &c.plant);
+    robot_to_sim_encoders(&ROBOT, &c.hal);
+    c.hal.counts_per_rev = ROBOT.counts_per_rev;
+    c.duration = 25.0;
+    int sent = 0;
+    scenario_hooks_t hooks = {NULL, home_at_start, &sent};
+    scenario_result_t r;
+    char err[300];
+    assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+    print_message("homed from the jig by a command: %s at %.3f s, references %.2f %.2f %.2f counts\n",
+                  rrr_strerror(r.homing_result), r.homing_time, r.reference_error_counts[0],
+                  r.reference_error_counts[1], r.reference_error_counts[2]);
+    assert_int_equal(r.homing_result, RRR_OK);
+    for (int i = 0; i < 3; i++)
+        assert_true(fabs(r.reference_error_counts[i]) <= 1.0);
+}
+
 /* The checks of time hold while homing drives: a late tick (an overrun past --missed-max) and a
  * heartbeat that stopped are faults during homing as they are while armed; the robot is then not
  * homed, CLEAR goes to BOOT and HOME homes it again. */
@@ -550,10 +588,11 @@ static void test_homing_time_faults(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),     cmocka_unit_test(test_homing_from_the_stops),
-        cmocka_unit_test(test_index_while_running), cmocka_unit_test(test_wiring_campaign),
-        cmocka_unit_test(test_homing_commands),     cmocka_unit_test(test_homing_time_faults),
-        cmocka_unit_test(test_index_dead),          cmocka_unit_test(test_homing_friction_backlash),
+        cmocka_unit_test(test_homing_campaign),          cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_index_while_running),      cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_commands),          cmocka_unit_test(test_homing_time_faults),
+        cmocka_unit_test(test_homing_from_the_jig),      cmocka_unit_test(test_index_dead),
+        cmocka_unit_test(test_homing_friction_backlash),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }
