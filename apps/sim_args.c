@@ -33,7 +33,8 @@ static const char *USAGE =
     "  --voltages FILE         openloop: CSV 't,u1,u2,u3', each row held until the next\n"
     "  --xd X,Y,PHI            pd: target pose (default 0.45,0.51,0)\n"
     "  --move T                pd: a minimum-jerk move of T s to the target instead of a step\n"
-    "  --circle CX,CY,R,W      pid: circle centre, radius [m], angular speed [rad/s] (0.30,0.40,0.12,pi/2)\n"
+    "  --circle CX,CY,R,W[,PHI] pid: circle centre, radius [m], angular speed [rad/s] (0.30,0.40,0.12,pi/2),\n"
+    "                          and the platform's orientation along it [rad] (default 0; rrr-cmd circle's)\n"
     "  --excite A,PHI,W        excite: position and orientation amplitudes [m, rad], fundamental [rad/s]\n"
     "                          (0.05,0.1,2.5133: a 2.5 s period, harmonics 1 to 9)\n"
     "  --kp V[,V,V] --ki V[,V,V] --kd V[,V,V]   gains, Kp Ki Kd as rrr-cmd gains takes them\n"
@@ -472,14 +473,21 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
             c->traj.x1[k] = rr_from_double(v[k]);
         return 0;
     case O_MOVE: return cli_number(opt, val, 1e-3, 4096, "a move's duration [s]", &a->move_T);
-    case O_CIRCLE:
-        if (cli_list(opt, val, 4, 0, -1e6, 1e6, "CX,CY,R,W [m, m, m, rad/s]", v))
+    case O_CIRCLE: {
+        int commas = 0; /* CX,CY,R,W and, as rrr-cmd circle takes it, the platform's PHI */
+        for (const char *p = val; *p; p++)
+            commas += *p == ',';
+        const int nv = commas == 4 ? 5 : 4; /* other counts: the list's own error */
+        if (cli_list(opt, val, nv, 0, -1e6, 1e6, "CX,CY,R,W[,PHI] [m, m, m, rad/s, rad]", v))
             return 2;
         c->traj.centre[0] = rr_from_double(v[0]);
         c->traj.centre[1] = rr_from_double(v[1]);
         c->traj.radius = rr_from_double(v[2]);
         c->traj.omega = rr_from_double(v[3]);
+        if (nv == 5)
+            c->traj.phi = rr_from_double(v[4]);
         return 0;
+    }
     case O_EXCITE:
         if (cli_list(opt, val, 3, 0, 0, 100, "A,PHI,W [m, rad, rad/s]", v))
             return 2;
