@@ -7,7 +7,8 @@
 
 #define REST_TIME RR(0.05)    /* [s] after a wiring pulse, before the motion is judged */
 #define SETTLE_SPEED RR(0.01) /* [rad/s] at rest before a wiring pulse ... */
-#define SETTLE_TIME RR(0.05)  /* [s] ... for this long */
+#define SETTLE_TIME RR(0.05)  /* [s] ... for this long ... */
+#define SETTLE_MAX RR(1.0)    /* [s] ... or this long at most (then the drift is judged) */
 #define SPEED_SETTLE RR(0.05) /* [s] a joint gets to speed before it can count as stalled */
 #define KV_SHARE RR(4.0)      /* the velocity loop's gain in units of Ke r: its pole at 5 D / J */
 #define KI_RATE RR(40.0)      /* [1/s] its integral's, KV_SHARE / 0.1 s: friction and load overcome in a few 0.1 s */
@@ -61,7 +62,7 @@ RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
     hm->cfg = *cfg;
     hm->step = RRR_HOMING_WIRING;
     hm->joint = hm->phase = 0;
-    hm->t = hm->t_total = hm->still = hm->pulse_moved = RR(0.0);
+    hm->t = hm->t_total = hm->still = hm->pulse_moved = hm->drift = hm->t_wire = RR(0.0);
     hm->fail_joint = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
         hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = hm->ui[i] = RR(0.0);
@@ -113,16 +114,22 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
         return RRR_E_STATE; /* not a state homing_start or this step leaves (make prove draws any) */
     const int i = hm->joint, ph = hm->phase & 3;
     const real_t sign = hm->phase < 4 ? RR(1.0) : RR(-1.0);
-    const real_t moved = rr_sub(theta[i], hm->theta0[i]);
     hm->t = rr_add(hm->t, h);
+    if (ph != 0)
+        hm->t_wire = rr_add(hm->t_wire, h);
+    /* the motion since the pulse began, less the drift the joint had then: a robot still
+     * coasting (a CLEAR and a HOME right after a fault in a motion) moves by that whatever the
+     * pulse does, and an open motor's joint carried by it looked driven, either way */
+    const real_t moved = rr_sub(rr_sub(theta[i], hm->theta0[i]), rr_mul(hm->drift, hm->t_wire));
     if (ph == 0) { /* settle: every joint at rest, or a second at most */
         int rest = 1;
         for (int k = 0; k < RRR_NLEG; k++)
             rest &= rr_fabs(thetadot[k]) < SETTLE_SPEED;
         hm->still = rest ? rr_add(hm->still, h) : RR(0.0);
-        if (!(hm->still < SETTLE_TIME) || !(hm->t < RR(1.0))) {
+        if (!(hm->still < SETTLE_TIME) || !(hm->t < SETTLE_MAX)) {
             hm->phase++;
-            hm->t = hm->still = RR(0.0);
+            hm->t = hm->still = hm->t_wire = RR(0.0);
+            hm->drift = rest ? RR(0.0) : thetadot[i]; /* still moving after the second */
             for (int k = 0; k < RRR_NLEG; k++)
                 hm->theta0[k] = theta[k];
         }

@@ -91,6 +91,8 @@ typedef struct {
                                     (0 to 3 positive, 4 to 7 negative) */
     real_t still;                /* settling: time every joint has been at rest; the pulse's length [s] */
     real_t pulse_moved;          /* the joint's motion over the pulse, which is judged [rad] */
+    real_t drift, t_wire;        /* the joint's velocity when its pulse began, if not at rest [rad/s],
+                                    and the time since [s]: the motion judged is less drift t_wire */
     real_t t;                    /* time in the step or phase [s] */
     real_t t_total;              /* since HOME [s] */
     real_t theta0[RRR_NLEG];     /* the readings at the phase's start */
