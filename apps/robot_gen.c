@@ -160,6 +160,7 @@ int main(int argc, char **argv)
     row(f, "Km", m.Km, 3);
     row(f, "Ke", m.Ke, 3);
     row(f, "Ra", m.Ra, 3);
+    row(f, "coulomb", m.coulomb, 3);
     one(f, "sing_min_phiy", m.sing_min_phiy);
     one(f, "sing_min_ik", m.sing_min_ik);
     fprintf(f, "    .det_sign = %d,\n    .d = {\n", m.det_sign);

@@ -901,6 +901,7 @@ void robot_to_model(const robot_desc_t *d, rrr_model_t *m)
         m->l2[i] = rr_from_double(d->l2[i]), m->m2[i] = rr_from_double(d->m2[i]), m->J2[i] = rr_from_double(d->J2[i]);
         m->r[i] = rr_from_double(d->r[i]), m->Jm[i] = rr_from_double(d->Jm[i]), m->Km[i] = rr_from_double(d->Km[i]);
         m->Ke[i] = rr_from_double(d->Ke[i]), m->Ra[i] = rr_from_double(d->Ra[i]);
+        m->coulomb[i] = rr_from_double(d->coulomb[i]); /* the bound the drive observer allows for */
     }
     m->b = rr_from_double(d->radius);
     m->m3 = rr_from_double(d->m3), m->J3 = rr_from_double(d->J3);

@@ -33,7 +33,8 @@ typedef struct {
     double l2[3], m2[3], J2[3];              /* link 2 per leg */
     double r[3], Jm[3], Km[3], Ke[3], Ra[3]; /* drive per leg */
     double friction;                         /* viscous, on the revolute joints [N m s/rad] */
-    double coulomb[3];                       /* friction.coulomb: the plant's, on each active joint [N m] (0: none) */
+    double coulomb[3];                       /* friction.coulomb: on each active joint [N m] (0: none): the plant's,
+                                                and the model's bound (drive_observer.h) */
     double backlash[3];                      /* drive.backlash: the plant's gear play [rad at the joint] (0: none) */
     double gravity;                          /* along -y of the robot plane [m/s^2] */
     int32_t counts_per_rev;                  /* encoder counts per joint revolution */
@@ -63,7 +64,8 @@ int robot_load_truth(const char *path, robot_desc_t *d, char *err, unsigned errl
 /* The paper's robot, as robots/paper.yaml describes it (no file needed). */
 void robot_paper(robot_desc_t *d);
 
-/* The firmware's model of the robot (derived constants filled; source = the file's path). */
+/* The firmware's model of the robot (derived constants filled; source = the file's path; the
+ * Coulomb friction's bound from friction.coulomb). */
 void robot_to_model(const robot_desc_t *d, rrr_model_t *m);
 
 /* The plant's parameters (damping on, no inductance, the file's friction, Coulomb friction,

@@ -41,6 +41,11 @@ typedef struct {
     real_t Km[RRR_NLEG]; /* torque constant [N m/A] */
     real_t Ke[RRR_NLEG]; /* back-emf constant [V s/rad] */
     real_t Ra[RRR_NLEG]; /* armature resistance [ohm] */
+    /* Coulomb friction at each active joint: the bound F_c [N m] of a torque that opposes the
+     * joint's motion (anything in [-F_c, F_c] at rest); the robot file's friction.coulomb, 0 by
+     * default (the paper's). The control laws do not compensate it; the drive observer allows for
+     * it (drive_observer.h). */
+    real_t coulomb[RRR_NLEG];
     /* singularity thresholds (see kinematics.h for the measures) */
     real_t sing_min_phiy; /* smallest acceptable Phi_y measure */
     real_t sing_min_ik;   /* smallest acceptable |sin beta_i| */

@@ -13,6 +13,12 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rrr_err_t err = rrr_config_check(cfg);
     if (err == RRR_OK)
         err = rrr_rt_check_sampled(m, cfg);
+    for (int i = 0; i < RRR_NLEG && err == RRR_OK; i++) { /* the friction bound the drive observer allows */
+        if (!rr_isfinite(m->coulomb[i]))
+            err = RRR_E_NONFINITE;
+        else if (m->coulomb[i] < RR(0.0))
+            err = RRR_E_CONFIG;
+    }
     if (err != RRR_OK)
         return err;
     rt->m = rt->dyn.m = m;

@@ -113,7 +113,8 @@ uint32_t rrr_rt_to_ticks(const rrr_config_t *cfg, real_t seconds)
  * (the rotor's reflected inertia; the links only add to it), each motor at the voltage limit,
  * each joint at the speed fault w (beyond it the loop faults anyway), and the velocity-product
  * terms bounded by w^2: a_max = (2 (B_s u_max + D_s w) + w^2) / (r^2 Jm), the 2 for the coupling
- * of three joints (the norm of a 3-vector of such torques is at most sqrt(3) times the largest).
+ * of three joints (the norm of a 3-vector of such torques is at most sqrt(3) times the largest);
+ * the Coulomb friction's bound F_c adds to the torque (it may act with a braking drive).
  * The paper's robot: (2 (480 + 200) + 400) / 1 = 1760 rad/s^2. Per leg, the largest torque over
  * the smallest rotor inertia. */
 real_t rrr_rt_drive_accel_max(const rrr_model_t *m, const rrr_config_t *c)
@@ -121,7 +122,7 @@ real_t rrr_rt_drive_accel_max(const rrr_model_t *m, const rrr_config_t *c)
     const real_t w = c->speed_fault;
     real_t torque = RR(0.0), inertia = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
-        torque = rr_max(torque, rr_dot2(rrr_model_bs(m, i), c->u_max, rrr_model_ds(m, i), w));
+        torque = rr_max(torque, rr_add(rr_dot2(rrr_model_bs(m, i), c->u_max, rrr_model_ds(m, i), w), m->coulomb[i]));
         const real_t Ji = rr_mul(rr_mul(m->r[i], m->r[i]), m->Jm[i]);
         inertia = i == 0 ? Ji : rr_min(inertia, Ji);
     }
