@@ -53,7 +53,8 @@ static const char *USAGE =
     "                          the plant (default: the paper's robot, robots/paper.yaml)\n"
     "  --plant-robot FILE      the simulated robot alone: the model and the plant then differ\n"
     "  --coulomb N_M[,N_M,N_M] the plant's Coulomb friction on each active joint [N m], smoothed near\n"
-    "                          rest (sim_hal/DYNAMICS.md; default the plant robot file's, else 0: off)\n"
+    "                          rest (sim_hal/DYNAMICS.md; default the plant robot file's, else 0: off),\n"
+    "                          and the controller model's bound of it unless --plant-robot is given\n"
     "  --backlash RAD[,RAD,RAD] the plant's gear backlash: a play between each motor and its joint\n"
     "                          [rad at the joint]; the encoder is on the motor (default the file's, else 0)\n"
     "  --seed N                seed of the noise and fault generator (default 1)\n"
@@ -571,6 +572,8 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
     for (int i = 0; i < 3; i++) { /* the command line over the file */
         if (a->coulomb_set)
             c->plant.coulomb[i] = a->coulomb[i];
+        if (a->coulomb_set && !a->plant_robot_path) /* the robot's: the model's bound too */
+            c->model.coulomb[i] = rr_from_double(a->coulomb[i]);
         if (a->backlash_set)
             c->plant.backlash[i] = a->backlash[i];
     }

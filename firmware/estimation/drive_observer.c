@@ -44,11 +44,12 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     o->settle = SETTLE_TICKS;
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
-            o->d_long[i] = o->s_long[i] = o->lag_x[i] = o->lag_v[i] = RR(0.0);
+            o->d_long[i] = o->s_long[i] = o->lag_x[i] = o->lag_v[i] = o->f[i] = o->f_fast[i] = o->f_env[i] =
+                o->f_long[i] = o->still_fi[i] = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
         o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++)
-        o->fb[j] = o->fn[j] = RR(0.0);
+        o->fb[j] = o->fn[j] = o->fc[j] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
         o->still_di[i] = o->still_dvm[i] = RR(0.0);
@@ -72,7 +73,7 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
 static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, const real_t thetadot[RRR_NLEG],
                              const real_t w[RRR_NLEG], const real_t u[RRR_NLEG], real_t h, real_t a[RRR_NLEG],
                              real_t s[RRR_NLEG], real_t minv[RRR_NLEG * RRR_NLEG], real_t fbo[RRR_NLEG],
-                             real_t fno[RRR_NLEG])
+                             real_t fno[RRR_NLEG], real_t f[RRR_NLEG])
 {
     /* M_theta^-1 and the terms B_s u and n written where the still mean keeps them */
     real_t *Minv = minv, *fb = fbo, *fn = fno, det;
@@ -97,12 +98,15 @@ static rrr_err_t model_accel(const rrr_model_t *m, const rrr_dyn_terms_t *d, con
         a[i] = rr_sub(ab[i], an[i]);
         /* through the coupling: an error in leg j's terms moves joint i by Minv_ij of it */
         s[i] = rr_dot3(rr_fabs(Minv[3 * i]), F[0], rr_fabs(Minv[3 * i + 1]), F[1], rr_fabs(Minv[3 * i + 2]), F[2]);
+        /* the Coulomb friction's bound as it reaches joint i: any torque within +-F_c,j on each leg */
+        f[i] = rr_dot3(rr_fabs(Minv[3 * i]), m->coulomb[0], rr_fabs(Minv[3 * i + 1]), m->coulomb[1],
+                       rr_fabs(Minv[3 * i + 2]), m->coulomb[2]);
         dh[i] = rr_mul(rr_mul(rrr_model_ds(m, i), h2), a[i]);
     }
     rrr_la_mat3_vec(Minv, dh, corr);
     for (int i = 0; i < RRR_NLEG; i++) {
         a[i] = rr_sub(a[i], corr[i]);
-        if (!rr_isfinite(a[i]) || !rr_isfinite(s[i]))
+        if (!rr_isfinite(a[i]) || !rr_isfinite(s[i]) || !rr_isfinite(f[i]))
             return RRR_E_NONFINITE;
     }
     return RRR_OK;
@@ -113,9 +117,11 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
                          const real_t u[RRR_NLEG])
 {
     const real_t h = o->h;
-    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->minv, o->fb, o->fn);
+    rrr_err_t err = model_accel(m, d, thetadot, o->w, u, h, o->a, o->s, o->minv, o->fb, o->fn, o->f);
     if (err != RRR_OK)
         return err;
+    for (int j = 0; j < RRR_NLEG; j++)
+        o->fc[j] = m->coulomb[j]; /* the torque anchors' and the velocity fix's, per leg */
     const real_t h2 = rr_mul(RR(0.5), h);
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t acc = rr_add(o->a[i], o->d[i]);
@@ -150,16 +156,26 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
  * still period: the slow test has not tripped). When the velocity is the sensing's tracking loop
  * (wb > 0), the disagreement is taken less that loop's own lag under the observer's acceleration
  * (lag_v: w - thetadot = (w - v) + (v - thetadot)), and the lag's error to what that acceleration
- * misses, within the same recent change, is added: 2 / (e wb) of it. */
+ * misses, within the same recent change, is added: 2 / (e wb) of it. The Coulomb friction may
+ * have changed by up to twice its bound in that time (a reversal from +f to -f, or a joint that
+ * breaks away from sticking): 2 f_fast. */
 static real_t velocity_uncertainty(const rrr_dobs_t *o, int i, real_t thetadot, real_t floor)
 {
-    const real_t u_recent = rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), floor);
+    const real_t u_recent = rr_add(rr_add(rr_mul(o->cfg.rel, rr_fabs(rr_sub(o->s_fast[i], o->s_slow[i]))), floor),
+                                   rr_mul(RR(2.0), o->f_fast[i]));
     real_t gap = rr_sub(o->w[i], thetadot), k = rr_div(DV_LAG, o->cfg.wo);
     if (o->wb > RR(0.0)) {
         gap = rr_sub(gap, o->lag_v[i]);
         k = rr_add(k, rr_div(LAG_L1, o->wb));
     }
     return rr_add(rr_fabs(gap), rr_mul(k, u_recent));
+}
+
+/* Joint i's unexplained acceleration over the tick ahead, at most: rel of the model's terms, d_max,
+ * and the Coulomb friction's bound through M_theta^-1 (f). */
+static real_t joint_uncertainty(const rrr_dobs_t *o, int i)
+{
+    return rr_add(rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max), o->f[i]);
 }
 
 RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta,
@@ -171,7 +187,7 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
     s->uv = s->ux = RR(0.0);
     s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
     if (o->vf.have) { /* the last velocity fix carried on by the model to this reading */
-        const real_t h = o->h, u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max);
+        const real_t h = o->h, u = joint_uncertainty(o, i);
         const real_t dvf = rr_add(rr_add(o->vf.dv[i], o->vf.uv[i]), rr_mul(h, u));
         if (dvf < s->dv) {
             s->v = rr_add(rr_add(o->vf.v[i], o->vf.va[i]), rr_mul(h, o->a[i]));
@@ -223,6 +239,7 @@ static int still_mean(rrr_dobs_t *o, int i)
 {
     const real_t h = o->h;
     o->still_di[i] = rr_add(o->still_di[i], rr_mul(h, o->d[i]));
+    o->still_fi[i] = rr_add(o->still_fi[i], rr_mul(h, o->f[i])); /* the friction's bound over the period */
     real_t terms = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++) {
         const int k = 3 * i + j;
@@ -234,14 +251,15 @@ static int still_mean(rrr_dobs_t *o, int i)
     if (!(o->cfg.long_max > RR(0.0)) || o->still[i].t < o->cfg.slow_time)
         return 0;
     const real_t allowed =
-        rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms));
+        rr_add(rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms)),
+               o->still_fi[i]);
     return rr_fabs(o->still_di[i]) > allowed;
 }
 
 /* The still and drift tests (drive_observer.h) for joint i after the correction. */
 static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
 {
-    const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max); /* this tick's uncertainty */
+    const real_t u = joint_uncertainty(o, i); /* this tick's uncertainty */
     const real_t h = o->h, acc = o->a[i];
     int bad = 0;
     const int restart_still = theta != o->still[i].theta || o->settle > 0 || o->relatch;
@@ -249,7 +267,7 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     const real_t reading = restart_still && restart_drift ? RR(0.0) : reading_allowance(o, i);
     if (restart_still) { /* the reading moved: start again */
         openloop_start(o, &o->still[i], i, theta, thetadot);
-        o->still_di[i] = RR(0.0);
+        o->still_di[i] = o->still_fi[i] = RR(0.0);
         /* and what d carries into the period: the unexplained acceleration of the motion that just
          * ended, which the observer removes over its settling (the mean of its (s + wo)^3
          * response, 3 / wo) and which integrates to about |d| 3 / wo meanwhile (a move's end on
@@ -289,12 +307,14 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
     RR(0.004) /* [s] the velocity fix's window: the readings' allowance over it and
                                   the acceleration's uncertainty over it, both small */
 
-/* Leg j's torque uncertainty over the tick that ended [N m]: rel of its own terms, and d_max
- * through M_theta's row (Mj), whose absolute sum goes to *mrow. */
+/* Leg j's torque uncertainty over the tick that ended [N m]: rel of its own terms, d_max
+ * through M_theta's row (Mj), whose absolute sum goes to *mrow, and the leg's own Coulomb
+ * friction bound F_c,j (a torque on that leg alone). */
 static real_t leg_uncertainty(const rrr_dobs_t *o, const real_t *Mj, int j, real_t *mrow)
 {
     *mrow = rr_add(rr_add(rr_fabs(Mj[0]), rr_fabs(Mj[1])), rr_fabs(Mj[2]));
-    return rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(*mrow, o->cfg.d_max));
+    return rr_add(rr_add(rr_mul(o->cfg.rel, rr_add(rr_fabs(o->fb[j]), rr_fabs(o->fn[j]))), rr_mul(*mrow, o->cfg.d_max)),
+                  o->fc[j]);
 }
 
 /* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
@@ -323,7 +343,7 @@ static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t t
     }
     o->vf.t = rr_add(o->vf.t, h);
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t u = rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max);
+        const real_t u = joint_uncertainty(o, i);
         held_step(&o->vf.xa[i], &o->vf.va[i], h, o->a[i]);
         held_step(&o->vf.ux[i], &o->vf.uv[i], h, u);
     }
@@ -506,6 +526,12 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->s_env[i] = rr_add(o->s_env[i], rr_mul(ks, rr_sub(o->s_fast[i], o->s_env[i])));
             o->d_long[i] = rr_add(o->d_long[i], rr_mul(kl, rr_sub(o->d[i], o->d_long[i])));
             o->s_long[i] = rr_add(o->s_long[i], rr_mul(kl, rr_sub(o->s[i], o->s_long[i])));
+            /* the friction's bound through the same filters: d holds the friction of the last
+             * 3 / wo (its envelope f_fast), its means the envelope's means */
+            o->f_fast[i] =
+                o->f[i] > o->f_fast[i] ? o->f[i] : rr_add(o->f_fast[i], rr_mul(o->kf, rr_sub(o->f[i], o->f_fast[i])));
+            o->f_env[i] = rr_add(o->f_env[i], rr_mul(ks, rr_sub(o->f_fast[i], o->f_env[i])));
+            o->f_long[i] = rr_add(o->f_long[i], rr_mul(kl, rr_sub(o->f_fast[i], o->f_long[i])));
             if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
                 return RRR_E_NONFINITE;
             if (o->cfg.d_max > RR(0.0) && off_model(o, i, theta[i], thetadot[i]) && res == RRR_OK) {
@@ -514,11 +540,13 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             }
             if (o->settle == 0 && res == RRR_OK &&
                 ((o->cfg.d_max > RR(0.0) &&
-                  rr_fabs(o->d[i]) > rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i]))) ||
+                  rr_fabs(o->d[i]) > rr_add(rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i])), o->f_fast[i])) ||
                  (o->cfg.slow_max > RR(0.0) &&
-                  rr_fabs(o->d_slow[i]) > rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_env[i]))) ||
+                  rr_fabs(o->d_slow[i]) >
+                      rr_add(rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_env[i])), o->f_env[i])) ||
                  (o->cfg.long_max > RR(0.0) &&
-                  rr_fabs(o->d_long[i]) > rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i]))))) {
+                  rr_fabs(o->d_long[i]) >
+                      rr_add(rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i])), o->f_long[i])))) {
                 *joint = i;
                 res = RRR_E_DRIVE_RESIDUAL;
             }

@@ -13,14 +13,16 @@
  * encoders' quantisation seen through the observer; a frozen counter under a driving voltage,
  * an open motor under a voltage, a blocked or struck joint make it the acceleration the drive
  * should have produced: d tends to -a. Three tests, each RRR_E_DRIVE_RESIDUAL on any joint:
- *     |d|      > d_max + rel s_fast             (fast: a large torque that moves nothing)
- *     |d_slow| > slow_max + rel s_env           (0.1 s means of d and of s's envelope)
- *     |d_long| > long_max + rel s_long          (1 s means: a small steady torque)
+ *     |d|      > d_max + rel s_fast + f_fast       (fast: a large torque that moves nothing)
+ *     |d_slow| > slow_max + rel s_env + f_env       (0.1 s means of d and of s's envelope)
+ *     |d_long| > long_max + rel s_long + f_long     (1 s means: a small steady torque)
+ * (f the Coulomb friction's bound as it reaches the joint, below; 0 for a robot without it).
  * And a fourth, the still test: while a reading does not change, the model's open loop from the
  * last change (the observer's velocity and disturbance then, the model's acceleration since)
  * says how far the joint must have moved at least,
- *     L = |x| - U - dv t,   U = the double integral of rel s + d_max since,
- *     dv = |w - thetadot - lag| + (0.5 / wo + 0.74 / wb) (rel |s_fast - s_slow| + d_max),
+ *     L = |x| - U - dv t,   U = the double integral of rel s + d_max + f since,
+ *     dv = |w - thetadot - lag|
+ *          + (0.5 / wo + 0.74 / wb) (rel |s_fast - s_slow| + d_max + 2 f_fast),
  * (the acceleration's uncertainty over the time t, and the velocity's then: the two estimates'
  * disagreement and the observer's lag to a recent change; when thetadot is the sensing's
  * tracking loop at wb (sense.h; lag and wb are 0 when the HAL measures velocity), less that
@@ -38,10 +40,11 @@
  * without the observer's lag. The still mean: while a reading does not change, the velocity the
  * model cannot explain since the change, the integral of d, may not exceed the velocity's
  * uncertainty then (dv, with slow_max for d_max: what d may still lag is bounded by the slow test
- * that has not tripped, not the fast one), long_max over that time, and rel times the model's terms integrated
- * over it with their signs, sum_j |int M_theta^-1_ij B_s,j u_j| + |int M_theta^-1_ij n_j| (from
- * one slow_time on). A model error is a constant factor on each term (a robot's masses and drive
- * constants do not change, and its pose hardly does while a reading is still), so its integral
+ * that has not tripped, not the fast one), long_max and f integrated over that time, and rel
+ * times the model's terms integrated over it with their signs,
+ * sum_j |int M_theta^-1_ij B_s,j u_j| + |int M_theta^-1_ij n_j| (from one slow_time on). A
+ * model error is a constant factor on each term (a robot's masses and drive constants do not
+ * change, and its pose hardly does while a reading is still), so its integral
  * is within rel of the terms' signed integrals: chatter of the voltages that averages out widens
  * nothing, unlike s. It is the long test over the still period alone: a counter
  * that freezes at the end of a move, under the small steady voltage that then moves the joint
@@ -49,21 +52,21 @@
  * it only seconds later: 6 to 13 mm of drift in the gains campaign of tools/README.md).
  * The torque anchor: the three joints' open loop from one tick (at rest, the motion's last quiet
  * tick; the velocities then known to dv), its deviation from the readings mapped into torque,
- * T = M_theta (reading - reading then - x), and judged per leg j against rel of leg j's own
- * terms integrated twice, rel (|B_s,j u_j| + |n_j|), with d_max, dv t and the readings' noise
- * through M_theta's row. The joint-space tests allow rel of every term reaching a joint through
- * the coupling (s_i); in a saturated start the other legs' terms are the larger part of s_i,
- * and an open motor, which removes its own leg's whole drive term, hides in them. In torque
- * space the missing term is its leg's own. The anchors start from the motion's last quiet tick
- * and then every TANCHOR_TIME / RRR_DOBS_ANCHORS (6 ms) while it moves, each for TANCHOR_TIME
- * (30 ms), so that a fault mid-motion meets an anchor that began just before it, not one whose
- * allowance has grown since the start. A mid-motion anchor needs the velocity at its start: the
- * observer's is known to dv, about 0.5 rad/s in a fast motion (the sensing's lag under
+ * T = M_theta (reading - reading then - x), and judged per leg j against rel of leg j's own terms
+ * integrated twice, rel (|B_s,j u_j| + |n_j|) + F_c,j (the leg's own friction bound), with d_max,
+ * dv t and the readings' noise through M_theta's row. The joint-space tests allow rel of every term
+ * reaching a joint through the coupling (s_i); in a saturated start the other legs' terms are the
+ * larger part of s_i, and an open motor, which removes its own leg's whole drive term, hides in
+ * them. In torque space the missing term is its leg's own. The anchors start from the motion's last
+ * quiet tick and then every TANCHOR_TIME / RRR_DOBS_ANCHORS (6 ms) while it moves, each for
+ * TANCHOR_TIME (30 ms), so that a fault mid-motion meets an anchor that began just before it, not
+ * one whose allowance has grown since the start. A mid-motion anchor needs the velocity at its
+ * start: the observer's is known to dv, about 0.5 rad/s in a fast motion (the sensing's lag under
  * acceleration, the observer's to the terms' change); the velocity fix knows it better, from the
  * readings over the last VFIX_TIME (4 ms) against the model's motion over them,
  *     v = (reading - reading then - x_model) / T + v_model,
- * whose error, through M_theta per leg, is the leg's own torque uncertainty integrated twice
- * over T (and both readings' noise through M) divided by T, plus once: dp_j, in the torque
+ * whose error, through M_theta per leg, is the leg's own torque uncertainty (with F_c,j) integrated
+ * twice over T (and both readings' noise through M) divided by T, plus once: dp_j, in the torque
  * space where the anchor judges it (in joint space the coupling of the other legs' terms would
  * widen it again, about 0.2 to 0.3 rad/s against 0.1 through the leg's own). The anchor takes the
  * fix or the observer, whichever is known better summed over the legs.
@@ -78,9 +81,38 @@
  * and s_long its means, and the slow test's scale the envelope's mean (d_slow lags as d does). A model that is wrong by less than rel in every term never trips (the
  * robustness table, rrr-robustness, checks +-10 %), while a torque that moves nothing (d = -a,
  * a frozen counter; d = -M_theta^-1 B_s u, an open motor) trips once it passes the absolute
- * threshold by rel s. No gravity, friction or load can hold a joint
- * of this horizontal robot still against its drive: a steady torque that moves nothing is a
- * counter that froze while its joint drifts, a motor that opened, or a joint held by something.
+ * threshold by rel s and the friction's bound. No gravity or load can hold a joint of this
+ * horizontal robot still against its drive, and friction only up to its bound: a steady torque
+ * beyond it that moves nothing is a counter that froze while its joint drifts, a motor that
+ * opened, or a joint held by something.
+ *
+ * Coulomb friction (the model's coulomb[j], F_c,j [N m], the robot file's friction.coulomb): a
+ * torque of at most F_c,j against leg j's motion, and anything within +-F_c,j while it sticks,
+ * which a does not contain. It is allowed for, not predicted: an unmodelled torque on leg j of
+ * at most F_c,j reaches joint i as at most
+ *     f_i = sum_j |M_theta^-1_ij| F_c,j,
+ * and every absolute allowance gains it where d_max stands: f's envelope (f_fast, as s_fast: d
+ * holds the friction of the last 3 / wo, reached through the (s + wo)^3 response, which has no
+ * overshoot) and that envelope's 0.1 s and 1 s means (f_env, f_long) in the tests on d; f in the
+ * acceleration's uncertainty of the still, drift and anchored tests and of the velocity fix;
+ * 2 f_fast in dv (the friction may have reversed within the observer's lag: from +f to -f);
+ * f's integral in the still mean; F_c,j itself per leg in torque space (the torque anchors, the
+ * fix's per-leg uncertainty), where it is the leg's own torque. Predicting it instead,
+ * a -= M_theta^-1 F_c sign(thetadot) smoothed, would narrow the allowance only while every
+ * joint's sign is known, at speeds beyond the velocity's uncertainty (dv, 0.5 rad/s in a fast
+ * motion): at rest, at a start and at a reversal the friction is anything within the bound and
+ * the allowance is the whole f again, and those are the still test's periods, the anchors'
+ * starts and a move's end, where the tests catch what they catch. F_c is also a bound, not an
+ * identified value (friction changes with temperature, load and wear): a prediction at a
+ * value it does not have is a bias that an allowance of the same size would have to cover.
+ * The price, physical: a torque within the bound that moves nothing is a joint the friction
+ * holds, to the model as to anyone, so a fault whose missing torque is within f (a counter that
+ * freezes or a motor that opens at rest, under the few mV that hold a pose) is left to the hold
+ * probe (probe.h) and the stale check. At the paper's poses f is 0.56 to 0.72 rad/s^2 per N m
+ * (d_max 0.8). A robot whose friction exceeds its stated bound trips these tests: the plant of
+ * paper.yaml with 0.1 N m against a model without it trips the PD step at 1.4 s, with 1 N m
+ * against a bound of 0.5 at 0.65 s (0.7 holds); a robot file must state its friction's bound
+ * (robots/README.md).
  *
  * The absolute thresholds were set at about three times the nominal peaks that
  * tests/test_campaign.c measures and prints (both laws, ideal and encoder sensing, 500 Hz to
@@ -139,11 +171,15 @@ typedef struct {
                                 jitter averages out, a steady torque the motion does not show stays */
     real_t a[RRR_NLEG];      /* the model's acceleration for the tick ahead */
     real_t s[RRR_NLEG];      /* the size of its terms, |M^-1 B_s u| + |M^-1 n| */
+    real_t f[RRR_NLEG];      /* the Coulomb friction's bound reaching joint i, sum_j |M^-1_ij| F_c,j */
+    real_t fc[RRR_NLEG];     /* and per leg, F_c,j (the model's, at the last prediction) [N m] */
     /* the motion since the reading last changed, the model's open loop (the still test) */
     rrr_dobs_openloop_t still[RRR_NLEG];
-    /* since the same change: the integral of d, and the signed integrals of each term reaching
-       joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the still mean) */
-    real_t still_di[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG], still_in[RRR_NLEG * RRR_NLEG];
+    /* since the same change: the integral of d, that of the friction's bound f, and the signed
+       integrals of each term reaching joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the
+       still mean) */
+    real_t still_di[RRR_NLEG], still_fi[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG],
+        still_in[RRR_NLEG * RRR_NLEG];
     /* the prediction's M_theta^-1 and per-joint terms B_s,j u_j and n_j: the still mean's terms
        are formed from them for the joints whose reading is still */
     real_t minv[RRR_NLEG * RRR_NLEG], fb[RRR_NLEG], fn[RRR_NLEG];
@@ -178,6 +214,8 @@ typedef struct {
     real_t s_env[RRR_NLEG];            /* s_fast through it, the slow test's scale: d lags s by the observer's
                                           settling, the envelope by as much */
     real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
+    /* f's envelope (as s_fast), and the envelope through the slow and the long low-pass */
+    real_t f_fast[RRR_NLEG], f_env[RRR_NLEG], f_long[RRR_NLEG];
     int started;
     int relatch;      /* a gap was bridged: the still and drift tests start again */
     int anchor_fresh; /* the anchored test starts at the next judged tick (after a start) */
