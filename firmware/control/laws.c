@@ -43,6 +43,13 @@ RRR_COLD static real_t pd_tau(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *p
     return tau;
 }
 
+/* tau = -Kp e - Kd edot (5): Kp per radian of the joint's error */
+RRR_COLD static real_t pd_stiffness(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m, int i)
+{
+    (void)pid, (void)m;
+    return pd->Kp[i];
+}
+
 static rrr_err_t pid_check(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid)
 {
     (void)pd;
@@ -76,9 +83,18 @@ RRR_COLD static real_t pid_tau(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *
     return tau;
 }
 
+/* The computed torque M_theta (Kp e + ...): its diagonal is at least the joint's least inertia
+ * (model.h), the proportional part's torque on joint i's own error at least that times Kp (the
+ * integral only adds, given time). */
+RRR_COLD static real_t pid_stiffness(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m, int i)
+{
+    (void)pd;
+    return rr_mul(pid->Kp[i], rrr_model_joint_inertia_min(m, i));
+}
+
 static const rrr_law_ops_t LAWS[] = {
-    [RRR_LAW_PD] = {"pd", pd_check, pd_check_sampled, pd_update, pd_reset, pd_integrate, pd_tau},
-    [RRR_LAW_PID] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate, pid_tau},
+    [RRR_LAW_PD] = {"pd", pd_check, pd_check_sampled, pd_update, pd_reset, pd_integrate, pd_tau, pd_stiffness},
+    [RRR_LAW_PID] = {"pid", pid_check, pid_check_sampled, pid_update, pid_reset, pid_integrate, pid_tau, pid_stiffness},
 };
 
 _Static_assert(sizeof LAWS / sizeof LAWS[0] == RRR_NLAW, "one entry per law");

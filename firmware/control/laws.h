@@ -50,6 +50,9 @@ typedef struct {
        model: what the supervision's windows that wait for the loop (the hold probe, the
        tracking hold) scale with; the runtime takes at most 1000 s of it */
     real_t (*tau)(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m);
+    /* the least torque per radian of joint i's error under the law [N m/rad] (the hold probe's
+       break-away from the Coulomb friction, probe.h) */
+    real_t (*stiffness)(const rrr_pd_gains_t *pd, const rrr_pid_gains_t *pid, const rrr_model_t *m, int i);
 } rrr_law_ops_t;
 
 /* The law's operations, or NULL for a number that is not a law. */

@@ -15,8 +15,10 @@ static uint32_t ticks(real_t seconds, real_t hz)
     return (uint32_t)rr_mul_to_count(s, f);
 }
 
-RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz)
+RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz, const real_t breakaway[RRR_NLEG])
 {
+    for (int i = 0; i < RRR_NLEG; i++) /* at most 0.5 rad, and 0 for a NaN (never so called) */
+        p->breakaway[i] = breakaway[i] >= RR(0.0) ? (breakaway[i] <= RR(0.5) ? breakaway[i] : RR(0.5)) : RR(0.0);
     p->after = ticks(after, hz);
     p->ramp = ticks(PROBE_RAMP, hz);
     p->ramp = p->ramp > 0u ? p->ramp : 1u;
@@ -32,7 +34,7 @@ void rrr_probe_reset(rrr_probe_t *p)
     for (int i = 0; i < RRR_NLEG; i++) {
         p->wait[i] = p->t[i] = p->k[i] = 0u;
         p->back[i] = 0u;
-        p->offset[i] = p->last[i] = RR(0.0);
+        p->offset[i] = p->last[i] = p->extra[i] = RR(0.0);
     }
 }
 
@@ -57,6 +59,13 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
             p->t[i] = 1u;
             p->back[i] = 0u;
             p->sign[i] = (int8_t)-p->sign[i];
+            p->extra[i] = RR(0.0);
+            if (p->breakaway[i] > RR(0.0)) { /* from the stuck error to F_c beyond (probe.h) */
+                const real_t e0 = rr_sub(theta[i], theta_d[i]);
+                const real_t x = rr_add(p->breakaway[i], p->sign[i] > 0 ? e0 : rr_neg(e0));
+                const real_t top = rr_mul(RR(2.0), p->breakaway[i]);
+                p->extra[i] = x > RR(0.0) ? (x < top ? x : top) : RR(0.0);
+            }
         } else if (p->t[i] > 0u) {
             p->t[i] += n;
         }
@@ -73,7 +82,7 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
             p->t[i] = 0u;
             p->back[i] = 0u;
         }
-        const real_t mag = rr_mul(amp, rr_ratio((int32_t)p->k[i], rr_from_int((long)p->ramp)));
+        const real_t mag = rr_mul(rr_add(amp, p->extra[i]), rr_ratio((int32_t)p->k[i], rr_from_int((long)p->ramp)));
         p->offset[i] = p->sign[i] > 0 ? mag : rr_neg(mag);
         if (!p->back[i] && p->t[i] > p->deadline && res == RRR_OK) {
             *joint = i;

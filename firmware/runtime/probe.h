@@ -25,6 +25,19 @@
  * still and drift tests it sits this way: they judge the motion the drive asks for, the probe
  * makes the drive ask for some. The probe's motion is part of the target, so the tracking and
  * branch checks see it as the law does.
+ *
+ * Coulomb friction (the model's bound F_c, model.h) holds a joint still against any torque
+ * within it, and leaves the law's error anywhere within +-F_c / k at rest (k the law's
+ * stiffness on that joint, laws.h: Kp for the PD, Kp times the joint's least inertia for the
+ * computed torque); 4 counts then move nothing (0.24 N m at the PD's Kp 950; and the drive
+ * observer allows for the friction, drive_observer.h, so the probe is what catches a counter
+ * that froze at rest). Each probe's amplitude gains F_c / k + s e0 (within 0 and 2 F_c / k), e0
+ * the law's error (theta - theta_d) at its start and s its direction, so that the law's torque
+ * at the probe's end is F_c + PROBE_COUNTS' worth in the probe's direction whatever the stuck
+ * error: a healthy joint breaks away, and a frozen counter's joint is pushed no harder beyond
+ * the friction than without it (twice F_c / k more, as a first try, cost a frozen counter at
+ * rest 5.3 mm at 1 N m). Up to 34 counts more at 1 N m under the PD (2.1 mrad), 8.6 under the
+ * PID; nothing without friction.
  */
 #ifndef RRR_PROBE_H
 #define RRR_PROBE_H
@@ -49,12 +62,16 @@ typedef struct {
     uint32_t k[RRR_NLEG];           /* the ramp's position, 0 .. ramp ticks */
     int8_t sign[RRR_NLEG];          /* the direction of the last probe */
     real_t offset[RRR_NLEG];        /* the target's offset now [rad] */
+    real_t breakaway[RRR_NLEG];     /* F_c / k: the law's error the Coulomb friction holds [rad] */
+    real_t extra[RRR_NLEG];         /* this probe's amplitude beyond PROBE_COUNTS' [rad] */
 } rrr_probe_t;
 
 /* after [s]: driven this long with an unchanged reading before a probe (0: never; the
  * configuration's probe_after, 0.2 s by default); tau [s]: the law's slowest time constant of
- * the joint error (laws.h); hz the tick rate. */
-void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz);
+ * the joint error (laws.h); hz the tick rate; breakaway [rad] per joint, F_c / k: the most
+ * joint error the Coulomb friction holds under the law (k its stiffness, laws.h; 0 without
+ * friction). */
+void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz, const real_t breakaway[RRR_NLEG]);
 
 /* No probe; the still periods start again (ARM, a new motion, a fault). */
 void rrr_probe_reset(rrr_probe_t *p);

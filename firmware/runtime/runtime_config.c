@@ -141,7 +141,12 @@ void rrr_rt_derive_law(rrr_runtime_t *rt)
     const uint32_t slow = rrr_rt_to_ticks(&rt->cfg, rr_mul(RR(2.0), rt->law_tau));
     if (rt->track_hold_ticks > 0u && rt->track_hold_ticks < slow)
         rt->track_hold_ticks = slow; /* a slow, overdamped law halves its error in tau ln 2 */
-    rrr_probe_init(&rt->probe, rt->cfg.probe_after, rt->law_tau, rt->cfg.tick_hz);
+    /* the probe's break-away from the Coulomb friction: F_c over the law's stiffness (probe.h) */
+    real_t breakaway[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++)
+        breakaway[i] =
+            rr_div(rt->m->coulomb[i], rrr_law_ops(rt->cfg.law)->stiffness(&rt->cfg.pd, &rt->cfg.pid, rt->m, i));
+    rrr_probe_init(&rt->probe, rt->cfg.probe_after, rt->law_tau, rt->cfg.tick_hz, breakaway);
 }
 
 /* The selected law's gains against the sampled loop at the configured tick (gains_sampled.h);
