@@ -1,13 +1,16 @@
 /* drive_observer: the drive residual against the plant (the independent 9-coordinate model).
  * Nominal motion under changing voltages stays quiet; a steady torque that moves nothing trips
  * exactly past its threshold (slow_max + rel |a|, and d_max for the fast test), not before; a
- * frozen reading under motion and an open motor trip within a stated latency; the config is
- * checked. */
+ * frozen reading under motion and an open motor trip within a stated latency; with Coulomb
+ * friction in the plant and its bound in the model, the closed loop runs without a false trip
+ * and its faults are still caught within 5 mm; the config is checked. */
 #include <math.h>
 #include <string.h>
 #include "support.h"
 #include "estimation/drive_observer.h"
+#include "fault_spec.h"
 #include "plant.h"
+#include "scenario.h"
 
 static const rrr_model_t *M = &rrr_model_paper;
 #define H 1e-3
@@ -110,8 +113,8 @@ static void test_nominal_motion_is_quiet(void **st)
         }
     }
     print_message("nominal: peak |a| %.1f rad/s^2, |d| %.3g, |d_slow| %.3g\n", peak_a, peak, peak_slow);
-    assert_true(peak_a > 20);          /* it was a real motion */
-    assert_true(peak < 0.25 * 0.8);    /* a quarter of d_max */
+    assert_true(peak_a > 20);            /* it was a real motion */
+    assert_true(peak < 0.25 * 0.8);      /* a quarter of d_max */
     assert_true(peak_slow < 0.5 * 0.04); /* half of slow_max */
 }
 
@@ -220,10 +223,144 @@ static void test_frozen_and_open_under_motion(void **st)
         for (int joint = 0; joint < 3; joint++) {
             double lat = 0;
             run_fault(joint, open, &lat);
-            print_message("%s on joint %d: detected after %.0f ms\n", open ? "open motor" : "frozen reading",
-                          joint + 1, 1e3 * lat);
+            print_message("%s on joint %d: detected after %.0f ms\n", open ? "open motor" : "frozen reading", joint + 1,
+                          1e3 * lat);
             assert_true(lat <= 0.05);
         }
+}
+
+/* Coulomb friction F_c on every active joint of the plant, and the same bound in the controller's
+ * model (the robot file's friction.coulomb): the closed loop (scenario.h, encoder sensing) at
+ * 0.1, 0.5 and 1 N m, and at 0 for comparison. The PD step, a 1 s PD move, the PID circle and
+ * idle never trip; a motor that opens and a counter that freezes, on each joint at onsets in the
+ * PD step and the PID circle, are caught with an extra deviation (scenario_extra_deviation: the
+ * platform against the same run without the fault, until the outputs go off) under 5 mm. */
+#define FR_MAXT 20001 /* ticks a run may record: 5 s at 4 kHz */
+typedef struct {
+    float xy[FR_MAXT][2];
+    long n, off;
+    double hz;
+} fr_path_t;
+static fr_path_t fr_ref, fr_got;
+
+static void fr_record(void *user, const scenario_row_t *r)
+{
+    fr_path_t *p = user;
+    const long k = lround(r->t * p->hz);
+    if (k < p->n || k >= FR_MAXT)
+        return;
+    for (long i = p->n; i < k; i++)
+        p->xy[i][0] = p->xy[i][1] = NAN;
+    p->xy[k][0] = (float)r->q[6];
+    p->xy[k][1] = (float)r->q[7];
+    if (p->off < 0 && r->frame && r->frame->fault != RRR_OK)
+        p->off = k;
+    p->n = k + 1;
+}
+
+static void fr_run(const scenario_config_t *c, scenario_result_t *r, fr_path_t *p)
+{
+    char err[256];
+    p->n = 0;
+    p->off = -1;
+    p->hz = rr_to_double(c->rt.tick_hz);
+    scenario_hooks_t hooks = {fr_record, NULL, p};
+    if (scenario_run(c, r, &hooks, err, sizeof err))
+        fail_msg("set-up refused: %s", err);
+}
+
+/* The scenario with Coulomb friction fc in the plant and the model's bound (model_fc). */
+static void fr_config(scenario_config_t *c, scenario_kind_t kind, int move, double fc, double model_fc, double duration)
+{
+    scenario_default(c, kind);
+    c->duration = duration;
+    if (move) { /* a 1 s minimum-jerk move to the step's target (rrr-sim --move 1) */
+        c->traj.kind = RRR_TRAJ_MINJERK;
+        for (int k = 0; k < 3; k++)
+            c->traj.x0[k] = rr_from_double(c->x0[k]);
+        c->traj.T = RR(1.0);
+    }
+    for (int i = 0; i < 3; i++) {
+        c->plant.coulomb[i] = fc;
+        c->model.coulomb[i] = rr_from_double(model_fc);
+    }
+}
+
+static void test_coulomb_friction(void **st)
+{
+    (void)st;
+    static const double fcs[] = {0.0, 0.1, 0.5, 1.0};
+    static const struct {
+        const char *name;
+        scenario_kind_t kind;
+        int move;
+        double duration;
+    } nominal[] = {{"PD step", SCEN_PD, 0, 3.0},
+                   {"PD move", SCEN_PD, 1, 3.0},
+                   {"PID circle", SCEN_PID, 0, 5.0},
+                   {"idle", SCEN_IDLE, 0, 3.0}};
+    for (size_t f = 0; f < sizeof fcs / sizeof fcs[0]; f++)
+        for (size_t k = 0; k < sizeof nominal / sizeof nominal[0]; k++) {
+            scenario_config_t c;
+            scenario_result_t r;
+            fr_config(&c, nominal[k].kind, nominal[k].move, fcs[f], fcs[f], nominal[k].duration);
+            fr_run(&c, &r, &fr_ref);
+            if (r.fault != RRR_OK)
+                fail_msg("Coulomb friction %.1f N m, %s: %s at %.3f s", fcs[f], nominal[k].name, rrr_strerror(r.fault),
+                         r.fault_time);
+        }
+    /* the faults: onsets in the PD step's saturated start, its motion, its approach and at rest
+     * after it, and along the circle */
+    static const struct {
+        scenario_kind_t kind;
+        double onset[4];
+    } faulted[] = {{SCEN_PD, {0.01, 0.1, 0.4, 1.5}}, {SCEN_PID, {0.05, 0.5, 1.2, 1.9}}};
+    static const char *const kinds[] = {"motor-open", "encoder-stuck"};
+    for (size_t f = 0; f < sizeof fcs / sizeof fcs[0]; f++)
+        for (size_t s = 0; s < 2; s++)
+            for (int kd = 0; kd < 2; kd++) {
+                double worst = 0, worst_lat = 0, sum_lat = 0;
+                int runs = 0, caught = 0;
+                char worst_spec[96] = "";
+                for (int o = 0; o < 4; o++) {
+                    scenario_config_t c;
+                    scenario_result_t rr, rf;
+                    fr_config(&c, faulted[s].kind, 0, fcs[f], fcs[f], 2.5);
+                    fr_run(&c, &rr, &fr_ref);
+                    assert_int_equal(rr.fault, RRR_OK);
+                    for (int j = 1; j <= 3; j++) {
+                        scenario_config_t cf = c;
+                        char spec[96], err[200];
+                        const double t = faulted[s].onset[o];
+                        snprintf(spec, sizeof spec, "%s:%d@%.3f", kinds[kd], j, t);
+                        if (fault_spec_parse(&cf.hal, spec, err, sizeof err))
+                            fail_msg("%s: %s", spec, err);
+                        fr_run(&cf, &rf, &fr_got);
+                        const double dev =
+                            scenario_extra_deviation(&fr_got.xy[0][0], fr_got.n, rf.fault != RRR_OK ? fr_got.off : -1,
+                                                     &fr_ref.xy[0][0], fr_ref.n, t, fr_got.hz, &rf);
+                        runs++;
+                        if (rf.fault != RRR_OK) {
+                            caught++;
+                            const double lat = fmax(0, rf.fault_time - t);
+                            sum_lat += lat;
+                            worst_lat = fmax(worst_lat, lat);
+                        }
+                        if (rf.fault == RRR_OK || dev > 5e-3)
+                            fail_msg("Coulomb friction %.1f N m, %s --inject %s: %s, %.2f mm", fcs[f],
+                                     faulted[s].kind == SCEN_PD ? "pd" : "pid", spec,
+                                     rf.fault == RRR_OK ? "not caught" : rrr_strerror(rf.fault), 1e3 * dev);
+                        if (dev > worst) {
+                            worst = dev;
+                            snprintf(worst_spec, sizeof worst_spec, "%s", spec);
+                        }
+                    }
+                }
+                print_message("Coulomb friction %.1f N m, %s, %s: %d of %d caught, latency mean %.0f ms worst %.0f ms, "
+                              "worst extra deviation %.2f mm (%s)\n",
+                              fcs[f], faulted[s].kind == SCEN_PD ? "PD step" : "PID circle", kinds[kd], caught, runs,
+                              caught ? 1e3 * sum_lat / caught : -1.0, 1e3 * worst_lat, 1e3 * worst, worst_spec);
+            }
 }
 
 /* The observer starts on the reading and does not judge its first ticks; a reset starts again. */
@@ -277,6 +414,7 @@ int main(void)
         cmocka_unit_test(test_nominal_motion_is_quiet),
         cmocka_unit_test(test_steady_torque_threshold),
         cmocka_unit_test(test_frozen_and_open_under_motion),
+        cmocka_unit_test(test_coulomb_friction),
         cmocka_unit_test(test_settle_and_reset),
         cmocka_unit_test(test_config_checked),
     };
