@@ -396,10 +396,14 @@ static void live_campaign(int homed, uint64_t salt, int runs)
         const rrr_law_t law = k % 2 ? RRR_LAW_PID : RRR_LAW_PD;
         const double duration = draw_sequence(&s, ev, 0.5 + 2 * uni(), homed ? &HOMED_WS : &PAPER_WS);
         const uint64_t seed = 1 + (uint64_t)(1000 * uni());
+        double fc = 0; /* the referenced robot: every other run with Coulomb friction, its bound known */
         if (homed) {
             draw_start(th);
             homed_config(&c, law, duration, seed, th);
             ev[EV_START] = 0.0;
+            fc = (k / 2) % 2 ? uni() : 0.0;
+            for (int i = 0; i < 3; i++)
+                c.plant.coulomb[i] = fc, c.model.coulomb[i] = rr_from_double(fc);
         } else {
             live_config(&c, law, duration, seed);
             c.hal.ideal_sensors = k % 5 == 0;
@@ -410,6 +414,7 @@ static void live_campaign(int homed, uint64_t salt, int runs)
         int at = snprintf(desc, sizeof desc, "run %d: %s, seed %llu, %s sensors", k, law == RRR_LAW_PD ? "pd" : "pid",
                           (unsigned long long)c.hal.seed, c.hal.ideal_sensors ? "ideal" : "encoder");
         if (homed) {
+            at += snprintf(desc + at, sizeof desc - (size_t)at, ", --coulomb %.3f", fc);
             if (rr.homing_result != RRR_OK || ref.t0 < 0)
                 fail_msg("%s: homing from %.4f, %.4f, %.4f: %s", desc, th[0], th[1], th[2],
                          rrr_strerror(rr.homing_result));
