@@ -75,11 +75,12 @@ static void on_frame(void *user, const struct rrr_telemetry_frame *f)
     const double t = sim_hal_time(r->hal);
     scenario_result_t *res = r->res;
     /* the frame's x_d is the trajectory's only while driving (zero with the outputs off): the
-     * errors are against the last desired pose from then on */
-    if (f->mode == RRR_MODE_RUNNING || f->mode == RRR_MODE_ARMED || !r->have_x_d) {
+     * errors are against the last desired pose from then on, and before the robot first drives
+     * against where it rests (its start, or where homing parked it: scenario_run, homing_ended) */
+    if (f->mode == RRR_MODE_RUNNING || f->mode == RRR_MODE_ARMED) {
         for (int i = 0; i < 3; i++)
             r->x_d[i] = rr_to_double(f->x_d[i]);
-        r->have_x_d = f->mode == RRR_MODE_RUNNING || f->mode == RRR_MODE_ARMED;
+        r->have_x_d = 1;
     }
     double ex = q[6] - r->x_d[0], ey = q[7] - r->x_d[1], ephi = q[8] - r->x_d[2];
     double epos = sqrt(ex * ex + ey * ey), eest = 0;
@@ -303,6 +304,9 @@ static int homing_ended(run_ctx_t *r, int scripted)
         return scripted && c->duration > 0;
     }
     res->homing_result = RRR_OK;
+    if (!rrr_safety_driving(&rt->safety))
+        for (int i = 0; i < 3; i++) /* parked: the desired pose until the robot drives again */
+            r->x_d[i] = q[6 + i];
     if (!scripted)
         return 0;                                       /* a HOME a command sent: the run goes on as it was */
     res->rms_from = res->homing_time + c->metrics_from; /* the metrics are the scenario's */
@@ -438,6 +442,8 @@ int scenario_run(const scenario_config_t *c, scenario_result_t *res, const scena
     rrr_hal_t hal;
     if (prepare(&r, q, qd, &hal, err, errlen))
         return -1;
+    for (int i = 0; i < 3; i++) /* the desired pose until the robot drives: where it rests */
+        r.x_d[i] = q[6 + i];
     const long nticks = c->duration > 0 ? lround(c->duration * rr_to_double(c->rt.tick_hz)) : SCENARIO_TICKS_MAX;
     const double w0 = wall_now();
     const int rc = c->kind == SCEN_OPENLOOP ? run_openloop(&r, &hal, nticks) : run_closed_loop(&r, nticks);
