@@ -104,6 +104,11 @@ typedef struct {
     int fail_joint;              /* 0..2 on a failure */
 } rrr_homing_t;
 
+/* The referencing of the robot an image was built for (apps/robot_gen.c, beside rrr_model_built;
+ * make cross ROBOT=FILE): its file's referencing section (sim/robot_file.c robot_to_homing), or
+ * the defaults with enabled 0 for a file without one (a robot started on a jig). */
+extern const rrr_homing_config_t rrr_built_homing;
+
 /* The defaults (disabled); enabled needs a robot file's referencing. */
 void rrr_homing_config_default(rrr_homing_config_t *c);
 /* The wiring pulse's longest time on joint i [s]: what the drive equation, from rest, needs to move
