@@ -51,7 +51,7 @@ static void power_on(const regsim_config_t *c, const double x[3], double q[PLANT
 static void board_alone(const regsim_config_t *c, board_t *b, double q[PLANT_NQ])
 {
     power_on(c, HOME, q);
-    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u, 0};
     assert_int_equal(board_init(b, &board_stm32f405, &bc), 0);
 }
 
@@ -385,7 +385,7 @@ static void test_each_board_its_clock(void **st)
 {
     (void)st;
     static const board_desc_t *const descs[2] = {&board_stm32f405, &board_nucleo_f446re};
-    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u};
+    const board_config_t bc = {RR(48.0), 100000, {0, 0, 0}, 1000u, 10u, 0};
     for (int hw = 0; hw < 2; hw++)
         for (int d = 0; d < 2; d++) {
             regsim_config_t c;

@@ -55,6 +55,28 @@ void board_usart2_isr(board_t *b)
 
 static void send_frame(board_t *b, uint8_t type, const uint8_t *pay, size_t len);
 
+/* Joint i's index capture since the last tick (board_hal.h): CC3IF says an edge latched CNT in
+ * CCR3, and reading CCR3 clears it. The capture is put on pos's scale as the counter is: TIM2's
+ * 32-bit count is pos itself; TIM3's and TIM4's 16 bits extend by their wrap-safe difference to
+ * this tick's CNT (cnt, pos[i]'s reading), for an edge within half their range of it (32768
+ * counts, 3.3 motor turns of the paper's encoder: far more than a tick's motion). SR is read again after CCR3: CC3OF, an edge while CC3IF was still set
+ * (one since the last tick, or one between the two reads, whose count CCR3 then holds), says
+ * that more than one edge came; they count as 2, the fewest it can mean (the firmware judges the
+ * last one's count, homing.h; an index once per motor turn gives two edges in a 1 ms tick only
+ * above 60000 motor rpm, or from noise). CC3OF is cleared by writing it 0 (rc_w0: the 1s written leave
+ * the other flags). */
+static void index_read(board_t *b, int i, uint32_t tim, uint16_t cnt)
+{
+    if ((TIM_SR(tim) & TIM_SR_CC3IF) == 0u)
+        return;
+    const uint32_t ccr = TIM_CCR3(tim);
+    const uint32_t over = TIM_SR(tim) & TIM_SR_CC3OF;
+    b->index_count[i] = i == 0 ? (int32_t)ccr : b->pos[i] + (int16_t)(uint16_t)((uint16_t)ccr - cnt);
+    b->index_edges[i] += over ? 2u : 1u;
+    if (over)
+        TIM_SR(tim) = ~TIM_SR_CC3OF;
+}
+
 static int op_read(void *ctx, hal_joints_t *j)
 {
     board_t *b = ctx;
@@ -64,6 +86,11 @@ static int op_read(void *ctx, hal_joints_t *j)
     b->pos[2] += (int16_t)(uint16_t)(c4 - b->last16[1]);
     b->last16[0] = c3;
     b->last16[1] = c4;
+    if (b->cfg.has_index) { /* after the counters: an edge latched since is a count or so ahead */
+        index_read(b, 0, TIM2_BASE, 0u);
+        index_read(b, 1, TIM3_BASE, c3);
+        index_read(b, 2, TIM4_BASE, c4);
+    }
     const real_t rpc = RR(6.28318530717958647692) / (real_t)b->cfg.counts_per_rev;
     for (int i = 0; i < 3; i++) {
         j->counts[i] = b->pos[i];
@@ -71,6 +98,13 @@ static int op_read(void *ctx, hal_joints_t *j)
         j->theta[i] = ((real_t)(b->pos[i] - b->cfg.home_counts[i]) + RR(0.5)) * rpc;
         j->thetadot[i] = RR(0.0);
     }
+    /* the index in counts as the counters give them (hal.h): the firmware takes the counts since
+     * the edge, counts[i] - index_count[i], so home_counts, theta's offset, does not enter */
+    for (int i = 0; i < 3; i++) {
+        j->index_count[i] = b->index_count[i];
+        j->index_edges[i] = b->index_edges[i];
+    }
+    j->has_index = b->cfg.has_index;
     j->has_velocity = 0;
     j->rad_per_count = rpc;
     return 0;

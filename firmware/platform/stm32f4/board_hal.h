@@ -2,6 +2,10 @@
  * board_hal.h - the HAL of an STM32F4 motor-controller board (the F4 platform's code; a board
  * is a folder beside this one with its description, board.c, its linker script and board.mk):
  *   encoders  TIM2 (PA0/PA1, 32-bit), TIM3 (PA6/PA7), TIM4 (PB6/PB7) in encoder mode 3
+ *   index     a referenced robot's (has_index): each encoder's index pulse on its timer's
+ *             channel 3 in input capture, CNT latched on the rising edge: TIM2_CH3 on PB10
+ *             (AF1), TIM3_CH3 on PC8 (AF2), TIM4_CH3 on PB8 (AF2), the same on the F405 and
+ *             the F446 (DS8626 table 9, DS10693 table 11: no clash with the pins below)
  *   bridges   TIM1 CH1..3 (PA8, PA9, PA10) center-aligned PWM at 20 kHz, direction
  *             PB0..PB2 (sign-magnitude), bridge enable PB12
  *   tick      SysTick at the configured rate; wait_tick busy-waits on its flag
@@ -38,6 +42,7 @@ typedef struct {
     int32_t home_counts[3]; /* counter value at theta = 0 (from homing) */
     uint32_t tick_hz;
     uint32_t telemetry_every; /* send every Nth frame */
+    int has_index;            /* 1: the robot homes (its file's referencing): the index inputs captured */
 } board_config_t;
 
 typedef struct {
@@ -50,6 +55,10 @@ typedef struct {
     volatile uint8_t driving, cut;
     uint16_t last16[2]; /* TIM3, TIM4 16-bit counters, extended in software */
     int32_t pos[3];
+    /* the index capture (has_index): the count latched at the last edge, on pos's scale, and the
+       edges since power-up (hal.h, version 2) */
+    int32_t index_count[3];
+    uint32_t index_edges[3];
     uint32_t cyc_hi, cyc_last; /* DWT cycle counter extended to 64 bits */
     uint8_t tx[4096];
     volatile uint32_t tx_head, tx_tail;
@@ -92,12 +101,14 @@ void board_usart2_isr(board_t *b);
  * through apply and answer it with an ACK frame on the telemetry stream. */
 void board_commands(board_t *b, void *rt, rrr_err_t (*apply)(void *rt, const rrr_cmd_t *cmd));
 
-/* The board's program (main.c): the pins safe, the homing, the configuration kept in flash,
- * board_init, the runtime booted disarmed, then the loop (a tick, the commands at its boundary),
+/* The board's program (main.c): the pins safe, the jig's pose (a robot without referencing), the
+ * configuration kept in flash, board_init, the runtime booted disarmed (BOOT until HOME for a
+ * referenced robot), then the loop (a tick, the commands at its boundary),
  * never returning. The target's reset handler runs it through main; the register simulation
  * calls it directly and leaves it through regsim_exit. */
 void board_main(void) __attribute__((noreturn));
-/* The pose the robot is homed at before power-on (x, y [m], phi [rad]): the counters' zero. */
+/* The pose a robot without referencing stands at on its jig at power-on (x, y [m], phi [rad]):
+ * the counters' zero. A referenced robot powers up anywhere and homes (HOME). */
 extern const real_t board_home_pose[3];
 /* main.c's runtime, read only: what a debugger shows (and the simulation's CSV rows). */
 struct rrr_runtime;
@@ -105,6 +116,8 @@ extern const struct rrr_runtime *const board_runtime;
 #if defined(RRR_BOARD_SIM)
 /* The register simulation's board: the description board_main runs (default BOARD_DESC's). */
 extern const board_desc_t *board_sim_desc;
+/* The referencing board_main runs (default the built one, rrr_built_homing). */
+extern const rrr_homing_config_t *board_sim_homing;
 #endif
 
 #endif

@@ -80,8 +80,20 @@ void board_pins_safe(void)
         pin_pull(GPIOA_BASE, pin, 2u);
 }
 
+/* The index on channel 3 (board_hal.h): CC3S = 01 (IC3 on TI3), the encoder inputs' filter
+ * (IC3F = 0011: 8 samples at fCK_INT), the rising edge (CC3P = CC3NP = 0), the capture enabled
+ * (CC3E); the flags cleared (rc_w0). CH3 is the timer's own: encoder mode counts on TI1 and TI2
+ * alone and leaves CH3 and CH4 free to capture CNT (RM0090, the encoder interface mode). */
+static void index_capture(uint32_t tim)
+{
+    TIM_CCMR2(tim) = 1u | (3u << 4);
+    TIM_CCER(tim) |= 1u << 8;
+    TIM_SR(tim) = 0u;
+}
+
 /* Encoders: TIM2 AF1 on PA0/PA1, TIM3 AF2 on PA6/PA7, TIM4 AF2 on PB6/PB7; the counters start
- * at zero where the robot was homed. */
+ * at zero where the robot stands (a jig's pose, or anywhere for a robot that homes). With the
+ * index (has_index): TIM2_CH3 AF1 on PB10, TIM3_CH3 AF2 on PC8, TIM4_CH3 AF2 on PB8. */
 static void encoders_init(board_t *b)
 {
     pin_af(GPIOA_BASE, 0, 1);
@@ -93,8 +105,20 @@ static void encoders_init(board_t *b)
     encoder_timer(TIM2_BASE, 0xFFFFFFFFu);
     encoder_timer(TIM3_BASE, 0xFFFFu);
     encoder_timer(TIM4_BASE, 0xFFFFu);
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 3; i++) {
         b->pos[i] = 0;
+        b->index_count[i] = 0; /* no edge yet: a reset capture register's 0 */
+        b->index_edges[i] = 0u;
+    }
+    if (b->cfg.has_index) {
+        RCC_AHB1ENR |= 1u << 2; /* GPIOC */
+        pin_af(GPIOB_BASE, 10, 1);
+        pin_af(GPIOC_BASE, 8, 2);
+        pin_af(GPIOB_BASE, 8, 2);
+        index_capture(TIM2_BASE);
+        index_capture(TIM3_BASE);
+        index_capture(TIM4_BASE);
+    }
     TIM_CNT(TIM2_BASE) = 0u;
     b->last16[0] = (uint16_t)TIM_CNT(TIM3_BASE);
     b->last16[1] = (uint16_t)TIM_CNT(TIM4_BASE);

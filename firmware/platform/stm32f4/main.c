@@ -1,8 +1,11 @@
 /*
  * main.c - the control loop on an STM32F4 board (BOARD_DESC: the board's description, from its
- * board.mk). The robot is homed at the
- * paper's start pose; the loop boots disarmed (IDLE) and waits for a host: commands arrive
- * as COMMAND frames on USART2 RX and are answered with ACK frames (firmware/io/link.h).
+ * board.mk). A robot built with referencing (rrr_built_homing.enabled: make cross ROBOT=FILE with
+ * a file that has a referencing section) powers up where it is: the counters at 0, no estimate,
+ * BOOT; ARM answers "not homed" until a HOME command has homed it (docs/homing.md). A robot
+ * built without it stands on a jig at the paper's start pose (board_home_pose) at power-on and
+ * boots IDLE with that estimate. The loop waits for a host: commands arrive as COMMAND frames
+ * on USART2 RX and are answered with ACK frames (firmware/io/link.h).
  * board_main is the whole program: the target's reset handler reaches it through main
  * (crt_init.h), and the register simulation (RRR_BOARD_SIM: rrr-board-sim, test_board_sim)
  * calls it as it is and ends it from the idle point (regsim_exit).
@@ -23,6 +26,14 @@ const board_desc_t *board_sim_desc = &BOARD_DESC; /* the simulated hardware's (r
 #define THE_BOARD (*board_sim_desc)
 #else
 #define THE_BOARD BOARD_DESC /* the image's board */
+#endif
+#if defined(RRR_BOARD_SIM)
+/* the simulated image's referencing (rrr-board-sim --robot, test_board_sim: a file's, as make
+ * cross ROBOT=FILE would build it; the image's model stays the built one) */
+const rrr_homing_config_t *board_sim_homing = &rrr_built_homing;
+#define THE_HOMING (*board_sim_homing)
+#else
+#define THE_HOMING rrr_built_homing /* the image's robot */
 #endif
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
@@ -50,43 +61,67 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
 }
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
-void board_main(void)
+/* A robot on a jig (no referencing): the counts at theta = 0 (bc->home_counts) from the jig's
+ * pose, where the counters start at 0, and the estimate there (yhat0). */
+static void jig_pose(const rrr_model_t *m, board_config_t *bc, real_t yhat0[6])
 {
-    board_pins_safe();                       /* before anything else: the bridges held off */
-    const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
     const real_t *const home = board_home_pose;
     rrr_ik_t ik;
     if (rrr_kin_ik(m, home, 0, 0, &ik) != RRR_OK)
         board_fault_stop();
-    board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u};
-    for (int i = 0; i < 3; i++) { /* homing put the counters at theta = home: count 0 is the count */
+    for (int i = 0; i < 3; i++) { /* the counters start at theta = home: count 0 is the count */
         const real_t c = ik.theta[i] * (real_t)rrr_built_counts_per_rev / RR(6.28318530717958647692);
         int32_t n = (int32_t)c; /* interval theta = home lies in, floor(c): a reading then errs by */
         if ((real_t)n > c)      /* half a count at most (truncated, a joint homed at a negative */
             n--;                /* angle read up to 1.5 counts off) */
-        bc.home_counts[i] = -n;
+        bc->home_counts[i] = -n;
     }
+    for (int i = 0; i < 3; i++) {
+        yhat0[i] = ik.beta[i];
+        yhat0[3 + i] = home[i];
+    }
+}
+
+void board_main(void)
+{
+    board_pins_safe();                       /* before anything else: the bridges held off */
+    const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
+    const int referenced = THE_HOMING.enabled;
+    /* a referenced robot: the counters count from where it powered up (home_counts 0), its
+     * encoders' index captured (board_hal.h) */
+    board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u, referenced};
+    real_t yhat0[6] = {RR(0.0)};
+    if (!referenced)
+        jig_pose(m, &bc, yhat0);
     /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
     rrr_config_t cfg;
     rrr_config_default(&cfg);
+    cfg.homing = THE_HOMING;
     rrr_stored_t st;
     const rrr_flash_t fl = board_flash(&THE_BOARD);
     rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
+    /* The record's home counts are a jig's: a referenced robot homes after every reset and
+     * takes none of them (the record keeps the field, unused: the store is version 1, and its
+     * version 2 drops it, docs/homing.md). */
+    int32_t stored_home[3];
     if (stored == RRR_STORE_OK)
-        rrr_store_to_config(&st, &cfg, bc.home_counts);
+        rrr_store_to_config(&st, &cfg, referenced ? stored_home : bc.home_counts);
     if (board_init(&board, &THE_BOARD, &bc) != 0)
         board_fault_stop(); /* no clock: the outputs stay off */
     rrr_hal_t hal = board_hal_bind(&board);
-    const real_t yhat0[6] = {ik.beta[0], ik.beta[1], ik.beta[2], home[0], home[1], home[2]};
     if (stored == RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) {
         rrr_config_default(&cfg); /* a record the checks refuse: the defaults, and it is said */
+        cfg.homing = THE_HOMING;
         stored = RRR_STORE_CORRUPT;
     }
+    /* a referenced robot stays in BOOT, without an estimate, until HOME; one on a jig is IDLE at
+     * the jig's pose */
     if ((stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) ||
-        rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK)
+        (!referenced && rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK))
         board_fault_stop();
     board.cut_after = rt.cfg.missed_max + 1u; /* the boundaries the runtime may miss, and one */
-    /* Boot disarmed: IDLE, the outputs off, until a host sends ARM. After a restart other than
+    /* Boot disarmed: IDLE (BOOT for a referenced robot), the outputs off, until a host sends ARM
+     * (HOME first). After a restart other than
      * at power-on (the watchdog, a brown-out, the reset pin) the fault is latched with the reset
      * flags, and a stored configuration that is damaged or of another version (the defaults
      * run instead) latches RRR_E_CONFIG with its reason (rrr_store_status_t): the host sees why

@@ -34,7 +34,7 @@ void regsim_after_tick(void);
 #define RCC_CR REG32(RCC_BASE + 0x00u)      /* HSEON bit 16, HSERDY bit 17, PLLON bit 24, PLLRDY bit 25 */
 #define RCC_PLLCFGR REG32(RCC_BASE + 0x04u) /* PLLM [5:0], PLLN [14:6], PLLP [17:16], PLLSRC bit 22, PLLQ [27:24] */
 #define RCC_CFGR REG32(RCC_BASE + 0x08u)    /* SW [1:0], SWS [3:2], HPRE [7:4], PPRE1 [12:10], PPRE2 [15:13] */
-#define RCC_AHB1ENR REG32(RCC_BASE + 0x30u) /* GPIOAEN bit 0, GPIOBEN bit 1 */
+#define RCC_AHB1ENR REG32(RCC_BASE + 0x30u) /* GPIOAEN bit 0, GPIOBEN bit 1, GPIOCEN bit 2 */
 #define RCC_APB1ENR REG32(RCC_BASE + 0x40u) /* TIM2EN bit 0, TIM3EN bit 1, TIM4EN bit 2, USART2EN bit 17 */
 #define RCC_APB2ENR REG32(RCC_BASE + 0x44u) /* TIM1EN bit 0 */
 #define RCC_CSR                                                                                                        \
@@ -58,6 +58,7 @@ const uint8_t *regsim_flash_ptr(uint32_t addr);
 /* GPIO [RM0090 8.4] */
 #define GPIOA_BASE 0x40020000u
 #define GPIOB_BASE 0x40020400u
+#define GPIOC_BASE 0x40020800u
 #define GPIO_MODER(b) REG32((b) + 0x00u) /* 2 bits per pin: 00 in, 01 out, 10 alternate */
 #define GPIO_OSPEEDR(b) REG32((b) + 0x08u)
 #define GPIO_PUPDR(b) REG32((b) + 0x0Cu)
@@ -70,18 +71,21 @@ const uint8_t *regsim_flash_ptr(uint32_t addr);
 #define TIM2_BASE 0x40000000u
 #define TIM3_BASE 0x40000400u
 #define TIM4_BASE 0x40000800u
-#define TIM_CR1(b) REG32((b) + 0x00u)   /* CEN bit 0, CMS [6:5], ARPE bit 7 */
-#define TIM_SMCR(b) REG32((b) + 0x08u)  /* SMS [2:0]: 011 = encoder mode 3 (both edges of TI1 and TI2) */
+#define TIM_CR1(b) REG32((b) + 0x00u)  /* CEN bit 0, CMS [6:5], ARPE bit 7 */
+#define TIM_SMCR(b) REG32((b) + 0x08u) /* SMS [2:0]: 011 = encoder mode 3 (both edges of TI1 and TI2) */
+#define TIM_SR(b) REG32((b) + 0x10u)   /* CC3IF bit 3 (reading CCR3 clears it), CC3OF bit 11; rc_w0 */
+#define TIM_SR_CC3IF (1u << 3)
+#define TIM_SR_CC3OF (1u << 11)
 #define TIM_EGR(b) REG32((b) + 0x14u)   /* UG bit 0 */
 #define TIM_CCMR1(b) REG32((b) + 0x18u) /* CC1S [1:0], OC1PE bit 3, OC1M [6:4], CC2S [9:8], IC1F [7:4], IC2F [15:12] */
-#define TIM_CCMR2(b) REG32((b) + 0x1Cu) /* CC3S [1:0], OC3PE bit 3, OC3M [6:4] */
-#define TIM_CCER(b) REG32((b) + 0x20u)  /* CC1E bit 0, CC1P bit 1, CC2E bit 4, CC2P bit 5, CC3E bit 8 */
+#define TIM_CCMR2(b) REG32((b) + 0x1Cu) /* CC3S [1:0] (01: input IC3 on TI3), OC3PE bit 3, OC3M [6:4], IC3F [7:4] */
+#define TIM_CCER(b) REG32((b) + 0x20u)  /* CCxE bit 4 (x - 1), CCxP +1, CCxNP +3: CC3E 8, CC3P 9, CC3NP 11 */
 #define TIM_CNT(b) REG32((b) + 0x24u)
 #define TIM_PSC(b) REG32((b) + 0x28u)
 #define TIM_ARR(b) REG32((b) + 0x2Cu)
 #define TIM_CCR1(b) REG32((b) + 0x34u)
 #define TIM_CCR2(b) REG32((b) + 0x38u)
-#define TIM_CCR3(b) REG32((b) + 0x3Cu)
+#define TIM_CCR3(b) REG32((b) + 0x3Cu) /* in input capture: the count latched at the edge */
 #define TIM_BDTR(b) REG32((b) + 0x44u) /* MOE bit 15 (TIM1 only): main output enable */
 
 /* USART2 [RM0090 30.6] */
