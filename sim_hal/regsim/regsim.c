@@ -30,6 +30,7 @@ enum {
     B_FLASH,
     B_GPIOA,
     B_GPIOB,
+    B_GPIOC,
     B_TIM1,
     B_TIM2,
     B_TIM3,
@@ -47,19 +48,13 @@ static const struct {
     int enr; /* -1: always clocked; else the RCC register offset of its enable bit */
     uint32_t bit;
 } BLK[B_N] = {
-    {0x40023800u, 0x400u, "RCC", -1, 0},
-    {0x40023C00u, 0x400u, "FLASH", -1, 0},
-    {0x40020000u, 0x400u, "GPIOA", 0x30, 1u << 0},
-    {0x40020400u, 0x400u, "GPIOB", 0x30, 1u << 1},
-    {0x40010000u, 0x400u, "TIM1", 0x44, 1u << 0},
-    {0x40000000u, 0x400u, "TIM2", 0x40, 1u << 0},
-    {0x40000400u, 0x400u, "TIM3", 0x40, 1u << 1},
-    {0x40000800u, 0x400u, "TIM4", 0x40, 1u << 2},
-    {0x40004400u, 0x400u, "USART2", 0x40, 1u << 17},
-    {0x40003000u, 0x400u, "IWDG", -1, 0},
-    {0xE000E000u, 0x1000u, "SCS", -1, 0},
-    {0xE0001000u, 0x100u, "DWT", -1, 0},
-    {0xE0042000u, 0x100u, "DBGMCU", -1, 0},
+    {0x40023800u, 0x400u, "RCC", -1, 0},           {0x40023C00u, 0x400u, "FLASH", -1, 0},
+    {0x40020000u, 0x400u, "GPIOA", 0x30, 1u << 0}, {0x40020400u, 0x400u, "GPIOB", 0x30, 1u << 1},
+    {0x40020800u, 0x400u, "GPIOC", 0x30, 1u << 2}, {0x40010000u, 0x400u, "TIM1", 0x44, 1u << 0},
+    {0x40000000u, 0x400u, "TIM2", 0x40, 1u << 0},  {0x40000400u, 0x400u, "TIM3", 0x40, 1u << 1},
+    {0x40000800u, 0x400u, "TIM4", 0x40, 1u << 2},  {0x40004400u, 0x400u, "USART2", 0x40, 1u << 17},
+    {0x40003000u, 0x400u, "IWDG", -1, 0},          {0xE000E000u, 0x1000u, "SCS", -1, 0},
+    {0xE0001000u, 0x100u, "DWT", -1, 0},           {0xE0042000u, 0x100u, "DBGMCU", -1, 0},
 };
 static uint32_t mem[B_N][0x400];
 static uint32_t dummy;
@@ -146,6 +141,72 @@ static uint32_t counter_value(int i)
 {
     const int64_t c = plant_count(i) - regsim.enc_base[i];
     return ENC_TIM[i] == B_TIM2 ? (uint32_t)c : (uint32_t)c & 0xFFFFu;
+}
+
+/* ---- the index (regsim_config_t's pulses; sim_hal.c's model of them) ---- */
+static double index_width(void) { return 0.25 * 2 * M_PI / (double)regsim.cfg.counts_per_rev; }
+/* the pulse's lower end: index_angle, or a quarter count below it when that is its upper end */
+static double index_low(int j)
+{
+    return regsim.cfg.index_angle[j] - (regsim.cfg.index_from_above[j] ? index_width() : 0.0);
+}
+static int64_t index_period_of(int j)
+{
+    return (int64_t)floor((plant_motor_angle(&regsim.plant, j) - index_low(j)) / regsim.cfg.index_period[j]);
+}
+
+/* The index input of joint i reaches its timer's capture: the pin (PB10 AF1, PC8 AF2, PB8 AF2)
+ * in its alternate function, CH3 an input on TI3 (CC3S = 01) with the capture enabled (CC3E) on
+ * the rising edge (CC3P = CC3NP = 0), the timer counting (CEN). */
+static int index_captured(int i)
+{
+    static const struct {
+        int gpio;
+        uint32_t pin, af;
+    } PIN[3] = {{B_GPIOB, 10, 1}, {B_GPIOC, 8, 2}, {B_GPIOB, 8, 2}};
+    const int g = PIN[i].gpio, t = ENC_TIM[i];
+    const uint32_t pin = PIN[i].pin;
+    const uint32_t afr = pin < 8 ? R(g, 0x20) >> (4 * pin) : R(g, 0x24) >> (4 * (pin - 8));
+    return ((R(g, 0x00) >> (2 * pin)) & 3u) == 2u && (afr & 15u) == PIN[i].af && (R(t, 0x1C) & 3u) == 1u &&
+           (R(t, 0x20) & ((1u << 8) | (1u << 9) | (1u << 11))) == (1u << 8) && (R(t, 0x00) & 1u);
+}
+
+static int fault_on(sim_fault_kind_t kind, int joint);
+
+/* The edges since the last tick: each index position the motor's angle crossed is an edge (a dead
+ * index gives none); the last one's count is latched in CCR3 with CC3IF, CC3OF as well when
+ * CC3IF was still set or more than one came. A frozen counter latches its frozen value. */
+static void index_update(void)
+{
+    regsim_t *s = &regsim;
+    if (!s->cfg.has_index)
+        return;
+    for (int i = 0; i < 3; i++) {
+        const int64_t k = index_period_of(i);
+        if (k == s->index_k[i])
+            continue;
+        const int64_t n = k > s->index_k[i] ? k - s->index_k[i] : s->index_k[i] - k;
+        /* met from below: the lower end of the last pulse crossed; from above: its upper end */
+        const double edge = k > s->index_k[i]
+                                ? index_low(i) + (double)k * s->cfg.index_period[i]
+                                : index_low(i) + (double)s->index_k[i] * s->cfg.index_period[i] + index_width();
+        s->index_k[i] = k;
+        if (fault_on(SIM_FAULT_INDEX_DEAD, i))
+            continue;
+        s->index_edges[i] += (uint32_t)n;
+        if (!index_captured(i))
+            continue;
+        const int t = ENC_TIM[i];
+        const int64_t c = (int64_t)floor(edge * s->cfg.counts_per_rev / (2 * M_PI)) - s->enc_base[i];
+        const uint32_t v = fault_on(SIM_FAULT_ENCODER_STUCK, i) ? s->enc_shadow[i]
+                           : t == B_TIM2                        ? (uint32_t)c
+                                                                : (uint32_t)c & 0xFFFFu;
+        R(t, 0x3C) = v;
+        uint32_t sr = s->tim_sr[i];
+        if ((sr & (1u << 3)) || n > 1)
+            sr |= 1u << 11; /* CC3OF */
+        R(t, 0x10) = s->tim_sr[i] = sr | (1u << 3);
+    }
 }
 
 static void log_write(uint32_t reg, uint32_t value)
@@ -290,7 +351,7 @@ static void settle(void)
             s->ccr_shadow[k] = v;
         }
     }
-    for (int g = B_GPIOA; g <= B_GPIOB; g++) { /* BSRR into ODR: set wins over reset */
+    for (int g = B_GPIOA; g <= B_GPIOC; g++) { /* BSRR into ODR: set wins over reset */
         const uint32_t bsrr = R(g, 0x18);
         if (bsrr) {
             if (g == B_GPIOB)
@@ -308,6 +369,10 @@ static void settle(void)
             s->enc_base[i] = plant_count(i) - v;
         }
         *cnt = s->enc_shadow[i] = counter_value(i);
+        uint32_t *sr = &R(t, 0x10); /* SR's flags: rc_w0, a 0 written clears, a 1 leaves it */
+        if (*sr != s->tim_sr[i])
+            *sr &= s->tim_sr[i];
+        s->tim_sr[i] = *sr;
     }
     settle_flash();
     const uint32_t kr = R(B_IWDG, 0x00);
@@ -335,6 +400,9 @@ volatile uint32_t *regsim_reg(uint32_t addr)
             if (BLK[b].enr >= 0 && !(R(B_RCC, (uint32_t)BLK[b].enr) & BLK[b].bit))
                 error(&regsim.clock_errors, "%s register 0x%08x used before its clock is enabled in RCC", BLK[b].name,
                       addr);
+            for (int i = 0; i < 3; i++) /* an encoder timer's CCR3 in input capture: read only, */
+                if (b == ENC_TIM[i] && addr - BLK[b].base == 0x3Cu && (R(b, 0x1C) & 3u) != 0u)
+                    R(b, 0x10) = regsim.tim_sr[i] &= ~(1u << 3); /* and its read clears CC3IF */
             return &mem[b][(addr - BLK[b].base) / 4u];
         }
     if (addr >= FLASH_BASE && addr < FLASH_BASE + 2u * FLASH_SECTOR) { /* programming a word */
@@ -421,6 +489,8 @@ static void advance(void)
             f->fired = 1;
         }
     }
+    settle(); /* the board's last writes, before the edges set their flags */
+    index_update();
     /* the stall's and the exception's times as the faults': simulated time is a sum of ticks, a
      * little short of a boundary now and then, and a time on one means that boundary */
     if (s->cfg.fault_at >= 0 && s->t >= s->cfg.fault_at - 1e-12 && !s->fault_raised && regsim_fault_handler) {
@@ -551,8 +621,13 @@ int regsim_init(const regsim_config_t *cfg, const plant_params_t *p, const doubl
     if (plant_init(&regsim.plant, p, q, qd))
         return -1;
     reset_registers();
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 3; i++) {
         regsim.enc_base[i] = plant_count(i); /* the counters read 0 at power on */
+        if (cfg->has_index && !(cfg->index_period[i] > 0))
+            return -1;
+        if (cfg->has_index)
+            regsim.index_k[i] = index_period_of(i);
+    }
     regsim.bridges_off_since = 0.0;
     settle();
     return 0;

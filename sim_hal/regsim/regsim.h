@@ -12,9 +12,13 @@
  * and TIM4), SysTick and USART2 raise their handlers, the watchdog counts.
  *
  * Models (RM0090): RCC (HSE, PLL and SWS ready at once; the enable bits gate every block),
- * GPIOA/B (MODER, PUPDR, BSRR into ODR), TIM1 (CCR1..3 over ARR, MOE, CEN) with the
+ * GPIOA/B/C (MODER, PUPDR, BSRR into ODR), TIM1 (CCR1..3 over ARR, MOE, CEN) with the
  * direction pins PB0..2 and the bridge enable PB12, TIM2/3/4 in encoder mode (a write to CNT
- * re-bases the count), SysTick at RVR + 1 core cycles, DWT_CYCCNT from simulated time, IWDG
+ * re-bases the count) with the index on channel 3 (has_index: an edge where the motor's angle
+ * crosses an index position, as sim_hal's, latches the count in CCR3 and sets CC3IF in SR, or
+ * CC3OF as well when CC3IF was still set or more than one edge came in a tick; only with CH3 in
+ * input capture on TI3, CC3S = 01 and CC3E, rising edge, and its pin PB10, PC8 or PB8 in AF1, AF2,
+ * AF2; reading CCR3 clears CC3IF, writing SR's flags 0 clears them), SysTick at RVR + 1 core cycles, DWT_CYCCNT from simulated time, IWDG
  * (LSI 32 kHz / 4 / (RLR + 1); expiry resets the board: the bridges go off, the run ends
  * through regsim_exit), USART2 at 2 Mbaud (200 bytes a millisecond each way).
  */
@@ -43,9 +47,10 @@ typedef struct {
     int hse_external;       /* 1: no crystal, an external clock on OSC_IN (a Nucleo's ST-LINK MCO): the HSE
                                starts only in bypass (HSEBYP); 0: a crystal, which does not start in bypass */
     uint32_t hold_off_apb1; /* RCC_APB1ENR bits the model refuses to set (a clock left off) */
-    /* from fault_spec_parse: encoder-stuck, encoder-glitch=N, motor-open and overrun=MS are
-     * modelled (the counter of that joint's timer frozen or jumped, the motor's leads open, the
-     * board's code kept from running for MS while SysTick goes on) */
+    /* from fault_spec_parse: encoder-stuck, encoder-glitch=N, motor-open, index-dead and
+     * overrun=MS are modelled (the counter of that joint's timer frozen or jumped, the motor's
+     * leads open, the index pulse gone, the board's code kept from running for MS while SysTick
+     * goes on) */
     sim_fault_t faults[SIM_MAX_FAULTS];
     int nfaults;
     long flash_cut_at;     /* the power goes at this flash step (an erase or a word) since power-on,
@@ -58,6 +63,13 @@ typedef struct {
                               42: 0.5 s for 16 KiB, 1.1 s for 64 KiB, 2 s for 128 KiB; judged
                               against the watchdog, simulated time does not pass by it) */
     double lsi_hz;         /* the watchdog's clock [Hz] (0: 32 kHz; an F4's LSI is 17 to 47 kHz) */
+    /* The index pulses (sim_hal_config_t's, robot_to_sim_encoders): one per index_period[j]
+     * [rad] of joint j's motor angle, at index_angle[j] + k index_period[j], a quarter count
+     * wide, met from below at its lower end, from above at its upper end (index_from_above[j]: 1
+     * when index_angle is its upper end). 0: no index wired (the capture never fires). */
+    int has_index;
+    double index_angle[3], index_period[3];
+    int index_from_above[3];
 } regsim_config_t;
 
 typedef struct {
@@ -77,6 +89,11 @@ typedef struct {
     /* the encoders: count = plant count - base (per timer) */
     int64_t enc_base[3];
     uint32_t enc_shadow[3];
+    /* the index: the period each motor angle is in, the timers' SR as the model last left it,
+       and the edges the pulses gave (captured or not: the truth, for a test) */
+    int64_t index_k[3];
+    uint32_t tim_sr[3];
+    uint32_t index_edges[3];
     /* USART2 */
     uint8_t tx[REGSIM_TX_MAX];
     size_t ntx;
