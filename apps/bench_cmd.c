@@ -7,7 +7,7 @@
 #include "cli.h"
 #include "scenario.h"
 
-#define KINDS "arm, disarm, stop, estop, clear, heartbeat, save, defaults, setpoint, move, circle, gains, scenario"
+#define KINDS "arm, disarm, stop, estop, clear, heartbeat, save, defaults, home, setpoint, move, circle, gains, scenario"
 
 /* The comma-separated fields after the command's name: at most max, each up to 63 bytes. */
 static int split(const char *s, char f[][64], int max)
@@ -105,7 +105,7 @@ int bench_cmd_parse(const char *spec, bench_cmd_t *out, char *err, size_t errlen
         int type;
     } bare[] = {{"arm", RRR_CMD_ARM},     {"disarm", RRR_CMD_DISARM},       {"stop", RRR_CMD_STOP},
                 {"estop", RRR_CMD_ESTOP}, {"clear", RRR_CMD_CLEAR},         {"heartbeat", RRR_CMD_HEARTBEAT},
-                {"save", RRR_CMD_SAVE},   {"defaults", RRR_CMD_DEFAULTS}};
+                {"save", RRR_CMD_SAVE},   {"defaults", RRR_CMD_DEFAULTS},   {"home", RRR_CMD_HOME}};
     const char *kind = f[0];
     const int nv = nf - 1;
     rrr_cmd_t *c = &out->c[0];

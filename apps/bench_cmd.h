@@ -2,7 +2,7 @@
  * bench_cmd.h - the bench's commands to a board (rrr-hil-plant): a --command-at line
  * "T:CMD[,V...]" in rrr-cmd's words, and the paper's scenarios as the commands that start them.
  *
- *   T:arm | disarm | stop | estop | clear | heartbeat | save | defaults
+ *   T:arm | disarm | stop | estop | clear | heartbeat | save | defaults | home
  *   T:setpoint,X,Y,PHI[,MOVE]        a step (MOVE 0, the default) or a minimum-jerk move of MOVE s
  *   T:move,X,Y,PHI,MOVE              the same with MOVE > 0
  *   T:circle,CX,CY,R,W[,PHI]

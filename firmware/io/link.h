@@ -18,7 +18,9 @@
 #include "num/rrr_error.h"
 #include "runtime/telemetry.h"
 
-#define LINK_VERSION 1u
+/* 2 (issue 32): COMMAND takes type 13, HOME, and TELEMETRY's mode may be 6, HOMING, with homing's
+ * fault codes (LINK.md, "Versions"); a frame of another version is dropped and counted. */
+#define LINK_VERSION 2u
 #define LINK_MAX_PAYLOAD 320u
 #define LINK_MAX_RAW (4u + LINK_MAX_PAYLOAD + 2u)
 #define LINK_MAX_WIRE (LINK_MAX_RAW + LINK_MAX_RAW / 254u + 2u)
