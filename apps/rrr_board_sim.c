@@ -3,7 +3,10 @@
  * the configuration kept in flash, board_init, the runtime booted disarmed, the loop) and its
  * HAL (board_hal.c: the encoder timers with the 16-bit extension, the PWM, direction and enable
  * pins, SysTick, the watchdog, USART2) on the register-level simulation
- * (sim_hal/regsim) against the plant, powered on at rest at the board's home pose.
+ * (sim_hal/regsim) against the plant, powered on at rest at the board's home pose (a robot on a
+ * jig), or, for a referenced robot (--robot FILE with referencing), anywhere: --start-joints
+ * T1,T2,T3 sets the plant's joints, the counters read 0 there, the board boots in BOOT and homes
+ * on a HOME command (--command-at T:home) through its index capture (TIM2..4 CH3).
  * Commands reach it as a bench PC's would: COMMAND frames (firmware/io/link.h) on USART2 RX at
  * 2 Mbaud, through the board's interrupt handler, applied at its tick boundary; its ACK frames
  * come back on USART2 TX and are reported. --command-at takes rrr-hil-plant's lines
@@ -51,12 +54,13 @@ static void leave(int why)
 
 static const char USAGE[] =
     "usage: rrr-board-sim --scenario pd|pid|idle [options]\n"
-    "  The board boots through its own main, disarmed, at rest at its home pose (0.36, 0.38, 0.2);\n"
-    "  pd and pid are --command-at 0:scenario,pd|pid (the paper's gains, ARM, its motion), idle\n"
-    "  sends nothing by itself.\n"
+    "  The board boots through its own main, disarmed, at rest at its home pose (0.36, 0.38, 0.2)\n"
+    "  (a robot on a jig), or anywhere for a referenced robot (--robot with referencing: BOOT until\n"
+    "  HOME); pd and pid are --command-at 0:scenario,pd|pid (the paper's gains, ARM, its motion),\n"
+    "  idle sends nothing by itself.\n"
     "  --command-at T:CMD[,V...]  repeatable: a command frame for the board's USART2 at T s, in\n"
     "                    rrr-hil-plant's words: arm, disarm, stop, estop, clear, heartbeat, save,\n"
-    "                    defaults, setpoint,X,Y,PHI[,MOVE], move,X,Y,PHI,MOVE, circle,CX,CY,R,W[,PHI],\n"
+    "                    defaults, home, setpoint,X,Y,PHI[,MOVE], move,X,Y,PHI,MOVE, circle,CX,CY,R,W[,PHI],\n"
     "                    gains,pd,KP,KD, gains,pid,KP,KI,KD, scenario,pd|pid; each ack is printed\n"
     "  --duration S      simulated time [s] (default: pd 3, pid 5, idle 10); each time T of\n"
     "                    --command-at, --stall-at, --fault-at and --inject comes before it\n"
@@ -70,9 +74,13 @@ static const char USAGE[] =
     "                    watchdog's reset follows)\n"
     "  --board NAME      stm32f405 (default: a crystal) or nucleo_f446re (the ST-LINK's clock in bypass)\n"
     "  --inject KIND:JOINT@T   repeatable: encoder-stuck, encoder-glitch=N (counts), motor-open,\n"
-    "                    overrun=MS (milliseconds), as rrr-sim's\n"
+    "                    index-dead (a referenced robot's), overrun=MS (milliseconds), as rrr-sim's\n"
     "  --robot FILE      the simulated robot's description (robots/README.md; default the paper's);\n"
-    "                    the board's own model is the one it was built with (make cross ROBOT=FILE)\n"
+    "                    the board's own model is the one it was built with (make cross ROBOT=FILE),\n"
+    "                    which a referenced file's must be: its referencing is then the board's, as\n"
+    "                    an image built with ROBOT=FILE has it, and its index the plant's\n"
+    "  --start-joints T1,T2,T3   a referenced robot powers up with its joints there [rad] (the\n"
+    "                    working mode's pose; default the home pose's), its counters at 0\n"
     "  --help\n";
 
 typedef struct {
@@ -82,6 +90,8 @@ typedef struct {
     const char *csv, *summary_json;
     sim_hal_config_t faults; /* the injected faults (fault_spec_parse fills its list) */
     const char *robot;       /* --robot: the plant's description file */
+    int start_joints;        /* --start-joints: the plant powers up at start_theta */
+    double start_theta[3];
     bench_cmd_t *planned;    /* --scenario's commands, then --command-at, in the order given */
     int nplanned, cap;
 } opts_t;
@@ -115,7 +125,8 @@ static int parse(int argc, char **argv, opts_t *o)
         {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
         {"inject", required_argument, NULL, 'i'},   {"board", required_argument, NULL, 'b'},
         {"robot", required_argument, NULL, 'r'},    {"command-at", required_argument, NULL, 'a'},
-        {"summary-json", required_argument, NULL, 'j'}, {"help", no_argument, NULL, 'h'},
+        {"summary-json", required_argument, NULL, 'j'}, {"start-joints", required_argument, NULL, 'J'},
+        {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int scen = -1, k, li = -1;
     const char **cmd_specs = NULL;
@@ -153,6 +164,10 @@ static int parse(int argc, char **argv, opts_t *o)
         case 'c': o->csv = optarg; break;
         case 'j': o->summary_json = optarg; break;
         case 'r': o->robot = optarg; break;
+        case 'J':
+            o->start_joints = 1;
+            if (cli_list(opt, optarg, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", o->start_theta)) goto bad;
+            break;
         case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) goto bad; break;
         case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) goto bad; break;
         case 'f': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at)) goto bad; break;
@@ -163,9 +178,9 @@ static int parse(int argc, char **argv, opts_t *o)
                 goto bad;
             }
             const sim_fault_kind_t kind = o->faults.faults[o->faults.nfaults - 1].kind;
-            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL || kind == SIM_FAULT_INDEX_DEAD) {
+            if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL) {
                 cli_fail("--inject '%s': not modelled on the board's registers (encoder-stuck, "
-                         "encoder-glitch=N, motor-open, overrun=MS are)", optarg);
+                         "encoder-glitch=N, motor-open, index-dead, overrun=MS are)", optarg);
                 goto bad;
             }
             break;
@@ -267,6 +282,14 @@ typedef struct {
         int flags;               /* RCC_CSR >> 24 as the board reported it at boot (-1: not yet) */
         unsigned cut;            /* command frames sent and not answered before it */
     } reset[8];
+    /* the last homing: how it ended, on the run's clock, and its references against the truth */
+    int homing_step_seen;          /* the board's homing step at the last idle point */
+    int homings;                   /* homings that ended (homed or refused) */
+    int homing_result;             /* RRR_OK, or the fault that ended it */
+    int homing_joint;              /* the refusal's joint (1..3), 0: none */
+    double homing_at, homing_time; /* when it ended [s], how long it took [s] */
+    double reference_error_counts[3];
+    double homing_pose_error, homing_phi_error; /* the estimate's start against the platform [m, rad] */
 } host_t;
 #define RESETS_KEPT 8
 
@@ -275,7 +298,7 @@ static host_t host;
 static const char *cmd_name(unsigned type)
 {
     static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
-                                        "?", "estop", "heartbeat", "save", "defaults"};
+                                        "?", "estop", "heartbeat", "save", "defaults", "home"};
     return type < sizeof names / sizeof names[0] ? names[type] : "?";
 }
 
@@ -396,12 +419,40 @@ static void see_fault(void)
                   rr_to_double(rt->safety.fault_value));
 }
 
+/* The board's homing ended (homed, DONE, or refused, FAILED): its time, and each reference
+ * against the truth in counts. The board's counters count from where the robot powered up (a
+ * timer's count is the plant's less enc_base), a reading is the middle of its count, and the
+ * reference puts the joint at reading + offset: the truth is enc_base's count. */
+static void see_homing(host_t *h, const rrr_runtime_t *rt)
+{
+    const int step = (int)rt->homing.step;
+    if (step == h->homing_step_seen)
+        return;
+    h->homing_step_seen = step;
+    if (step != RRR_HOMING_DONE && step != RRR_HOMING_FAILED)
+        return;
+    h->homings++;
+    h->homing_at = regsim.t;
+    h->homing_time = rr_to_double(rt->homing.t_total);
+    h->homing_result = step == RRR_HOMING_DONE && rt->safety.mode == RRR_MODE_IDLE ? RRR_OK
+                       : rt->safety.fault != RRR_OK                                ? rt->safety.fault
+                                                                                   : RRR_E_STATE;
+    h->homing_joint = step == RRR_HOMING_FAILED ? rt->homing.fail_joint + 1 : 0;
+    const double rpc = 2 * M_PI / (double)regsim.cfg.counts_per_rev;
+    for (int i = 0; i < 3; i++)
+        h->reference_error_counts[i] = rr_to_double(rt->homing.offset[i]) / rpc - (double)regsim.enc_base[i];
+    const double *q = plant_q(&regsim.plant);
+    h->homing_pose_error = hypot(rr_to_double(rt->homing.y[3]) - q[6], rr_to_double(rt->homing.y[4]) - q[7]);
+    h->homing_phi_error = fabs(rr_to_double(rt->homing.y[5]) - q[8]);
+}
+
 static void on_idle(void)
 {
     host_t *h = &host;
     const rrr_runtime_t *rt = board_runtime;
     read_tx(h);
     see_fault();
+    see_homing(h, rt);
     if (rt->tick != h->last_tick) { /* a tick ran since the last idle point (not a halted board's wait) */
         h->last_tick = rt->tick;
         double u[3];
@@ -417,8 +468,21 @@ static void on_idle(void)
     send_due(h);
 }
 
-/* Power on with the plant at rest at the board's home pose (the counters read 0 there, as
- * homing leaves them), the flash erased (a new chip: the defaults), the handlers wired. */
+/* The image's model against a file's: the geometry, inertia, drive and working mode, every value
+ * as the build has it (the firmware's arithmetic is compiled in; the file must be its robot). */
+static int same_model(const rrr_model_t *a, const rrr_model_t *b)
+{
+    return memcmp(a, b, offsetof(rrr_model_t, det_sign) + sizeof a->det_sign) == 0;
+}
+
+/* The board's referencing, as an image built for `d` has it (make cross ROBOT=FILE): the file's,
+ * which main.c's board_main runs (board_sim_homing). */
+static rrr_homing_config_t sim_homing;
+
+/* Power on with the plant at rest at the board's home pose (the counters read 0 there, as the
+ * jig leaves them), or for a referenced robot at --start-joints (the counters read 0 there, where
+ * the board does not know it stands), the flash erased (a new chip: the defaults), the handlers
+ * wired. */
 static int power_on(const opts_t *o, double duration)
 {
     plant_params_t p;
@@ -427,6 +491,7 @@ static int power_on(const opts_t *o, double duration)
     plant_params_built(&p); /* the robot the build is for, unless --robot */
     double supply = rr_to_double(rrr_built_supply);
     int32_t counts = rrr_built_counts_per_rev;
+    board_sim_homing = &rrr_built_homing;
     if (o->robot) {
         char err[400];
         if (robot_load(o->robot, &d, err, sizeof err))
@@ -436,18 +501,63 @@ static int power_on(const opts_t *o, double duration)
                             "(built for %s); this file has %d and %g V", o->robot, (int)rrr_built_counts_per_rev,
                             supply, rrr_model_built.source, (int)d.counts_per_rev, d.supply);
         robot_to_plant(&d, &p);
+        rrr_model_t m;
+        robot_to_model(&d, &m);
+        if (d.referenced && !same_model(&m, &rrr_model_built))
+            return cli_fail("--robot %s: its referencing needs the board's image built for it (make ROBOT=%s): "
+                            "the image's model is %s's", o->robot, o->robot, rrr_model_built.source);
+        robot_to_homing(&d, &sim_homing);
+        if (d.referenced || rrr_built_homing.enabled)
+            board_sim_homing = &sim_homing; /* the file's referencing, or none */
     }
+    const int referenced = board_sim_homing->enabled;
+    if (o->start_joints && !referenced)
+        return cli_fail("--start-joints needs a referenced robot (--robot robots/paper-referenced.yaml): the board "
+                        "built for %s takes the home pose for where it stands", rrr_model_built.source);
+    for (int k = 0; k < o->faults.nfaults; k++)
+        if (o->faults.faults[k].kind == SIM_FAULT_INDEX_DEAD && !d.referenced)
+            return cli_fail("--inject index-dead: the robot has no index (--robot with referencing)");
     const double home[3] = {rr_to_double(board_home_pose[0]), rr_to_double(board_home_pose[1]),
                             rr_to_double(board_home_pose[2])};
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    if (plant_ik(&p, home, q))
+    if (o->start_joints) {
+        double th[3], x[3];
+        for (int i = 0; i < 3; i++) { /* the joint angles as the stops count them, inside them */
+            const double mid = 0.5 * (d.stop[i][0] + d.stop[i][1]);
+            th[i] = mid + remainder(o->start_theta[i] - mid, 2 * M_PI);
+            if (th[i] < d.stop[i][0] || th[i] > d.stop[i][1])
+                return cli_fail("--start-joints: joint %d at %g rad is outside its stops [%g, %g] rad", i + 1, th[i],
+                                d.stop[i][0], d.stop[i][1]);
+        }
+        if (plant_fk(&p, th, x, q))
+            return cli_fail("--start-joints %g,%g,%g: the joints do not assemble in the working mode",
+                            o->start_theta[0], o->start_theta[1], o->start_theta[2]);
+    } else if (plant_ik(&p, home, q))
         return cli_fail("the board's home pose (%g, %g, %g) is unreachable for this robot", home[0], home[1], home[2]);
     /* the run ends after the board's tick at `duration` (half a tick on: the model's end check
      * follows its time step) */
-    regsim_config_t rc = {supply, counts, 1e-3, 1e-3, duration + 0.5e-3, o->stall_at, o->fault_at, 0,
-                          o->board->hse_bypass, 0, {{0}}, 0, -1, o->board->config_sector, 0, 0};
+    regsim_config_t rc;
+    memset(&rc, 0, sizeof rc);
+    rc.supply = supply;
+    rc.counts_per_rev = counts;
+    rc.tick_s = rc.plant_step = 1e-3;
+    rc.end_at = duration + 0.5e-3;
+    rc.stall_at = o->stall_at;
+    rc.fault_at = o->fault_at;
+    rc.hse_external = o->board->hse_bypass;
+    rc.flash_cut_at = -1;
+    rc.flash_sector = o->board->config_sector;
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
+    sim_hal_config_t enc; /* the plant's index, as rrr-sim's (robot_to_sim_encoders) */
+    memset(&enc, 0, sizeof enc);
+    robot_to_sim_encoders(&d, &enc);
+    rc.has_index = enc.has_index;
+    for (int i = 0; i < 3; i++) {
+        rc.index_angle[i] = enc.index_angle[i];
+        rc.index_period[i] = enc.index_period[i];
+        rc.index_from_above[i] = enc.index_from_above[i];
+    }
     if (regsim_init(&rc, &p, q, qd))
         return cli_fail("the register simulation refused its configuration");
     regsim_systick_handler = SysTick_Handler;
@@ -466,7 +576,8 @@ static const char *mode_name(unsigned m)
 {
     static const char *const names[] = {[RRR_MODE_BOOT] = "boot",       [RRR_MODE_IDLE] = "idle",
                                         [RRR_MODE_RUNNING] = "running", [RRR_MODE_FAULT] = "fault",
-                                        [RRR_MODE_ARMED] = "armed",     [RRR_MODE_ESTOP] = "estop"};
+                                        [RRR_MODE_ARMED] = "armed",     [RRR_MODE_ESTOP] = "estop",
+                                        [RRR_MODE_HOMING] = "homing"};
     return m < sizeof names / sizeof names[0] ? names[m] : "?";
 }
 
@@ -474,7 +585,8 @@ static const char *mode_text(unsigned m)
 {
     static const char *const names[] = {[RRR_MODE_BOOT] = "BOOT",       [RRR_MODE_IDLE] = "IDLE",
                                         [RRR_MODE_RUNNING] = "RUNNING", [RRR_MODE_FAULT] = "FAULT",
-                                        [RRR_MODE_ARMED] = "ARMED",     [RRR_MODE_ESTOP] = "ESTOP"};
+                                        [RRR_MODE_ARMED] = "ARMED",     [RRR_MODE_ESTOP] = "ESTOP",
+                                        [RRR_MODE_HOMING] = "HOMING"};
     return m < sizeof names / sizeof names[0] ? names[m] : "?";
 }
 
@@ -540,6 +652,20 @@ static void json_summary(FILE *f, const opts_t *o, const host_t *h, const rrr_ru
     fprintf(f, "  \"commands_sent\": %u,\n  \"commands_answered\": %u,\n  \"commands_accepted\": %u,\n",
             h->frames_sent, h->acks, h->acks_ok);
     fprintf(f, "  \"commands_unanswered\": %u,\n  \"telemetry_frames\": %u,\n", unanswered, h->telemetry);
+    if (h->homings) {
+        fprintf(f, "  \"homing\": {\"result\": \"%s\", \"joint\": ",
+                h->homing_result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)h->homing_result));
+        if (h->homing_joint)
+            fprintf(f, "%d", h->homing_joint);
+        else
+            fprintf(f, "null");
+        fprintf(f, ", \"homings\": %d, \"end_s\": %.10g, \"time_s\": %.10g, \"reference_error_counts\": [%.6g, %.6g, %.6g], "
+                   "\"pose_error_m\": %.6g, \"phi_error_rad\": %.6g},\n",
+                h->homings, h->homing_at, h->homing_time, h->reference_error_counts[0], h->reference_error_counts[1],
+                h->reference_error_counts[2], h->homing_pose_error, h->homing_phi_error);
+    } else {
+        fprintf(f, "  \"homing\": null,\n");
+    }
     fprintf(f, "  \"register_model_errors\": %u\n}\n", regsim.clock_errors + regsim.unmapped_errors);
 }
 
@@ -632,6 +758,14 @@ int main(int argc, char **argv)
     if (unanswered)
         printf("unanswered          %u command frames (listed above)\n", unanswered);
     printf("register model      %s\n", regsim.first_error[0] ? regsim.first_error : "no error");
+    if (host.homings && host.homing_result == RRR_OK)
+        printf("homing              homed at t = %.3f s (%.3f s after HOME); references %.2f, %.2f, %.2f counts from "
+               "the truth\n", host.homing_at, host.homing_time, host.reference_error_counts[0],
+               host.reference_error_counts[1], host.reference_error_counts[2]);
+    else if (host.homings)
+        printf("homing              refused at t = %.3f s (%.3f s after HOME): %s%s%.0d\n", host.homing_at,
+               host.homing_time, rrr_strerror((rrr_err_t)host.homing_result), host.homing_joint ? ", joint " : "",
+               host.homing_joint);
     if (cli_stop_requested())
         printf("stopped             by %s at t = %.3f s: the run ends there, its CSV complete\n",
                cli_signal_name(cli_stop_requested()), end_t);
