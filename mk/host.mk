@@ -170,7 +170,7 @@ $(BUILD)/tests/test_board_sim: $(BUILD)/obj/tests/test_board_sim.o $(BUILD)/obj/
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $^ -o $@ $(CMOCKA_LIBS) $(LDLIBS)
 
-$(BUILD)/obj/apps/rrr_board_sim.o: HOST_CFLAGS += -DRRR_BOARD_SIM
+$(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/tests/test_board_sim.o: HOST_CFLAGS += -DRRR_BOARD_SIM
 $(BUILD)/rrr-board-sim: $(BUILD)/obj/apps/rrr_board_sim.o $(BUILD)/obj/apps/sim_csv.o $(BUILD)/obj/host/cli.o \
   $(BUILD)/obj/apps/bench_cmd.o $(REGSIM_OBJ) $(BUILD)/libsim.a $(BUILD)/libfw.a
 	@$(if $(Q),echo "  LD      $@")

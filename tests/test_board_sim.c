@@ -13,6 +13,8 @@
 #include "runtime/runtime.h"
 #include "runtime/safety.h"
 #include "io/config_store.h"
+#include "robot_file.h"
+#include "runtime/homing.h"
 
 /* main.c's handlers (its program, board_main, is board_hal.h's) */
 void SysTick_Handler(void);
@@ -165,11 +167,11 @@ static void test_boots_disarmed(void **st)
     assert_int_equal((odr_b >> 12) & 1u, 0u);   /* driven low */
     assert_int_equal((pupd_b >> 24) & 3u, 2u);  /* pull-down */
     for (int pin = 8; pin <= 10; pin++)
-        assert_int_equal((pupd_a >> (2 * pin)) & 3u, 2u); /* PA8..10 pull-down */
-    assert_int_equal((pupd_a >> 6) & 3u, 1u);             /* PA3 (RX) pull-up */
+        assert_int_equal((pupd_a >> (2 * pin)) & 3u, 2u);                    /* PA8..10 pull-down */
+    assert_int_equal((pupd_a >> 6) & 3u, 1u);                                /* PA3 (RX) pull-up */
     assert_int_equal(reg(0xE0042008u) & ((1u << 12) | 7u), (1u << 12) | 7u); /* IWDG, TIM2..4 stop */
     assert_int_equal(reg(0xE004200Cu) & 1u, 1u);                             /* TIM1 stops */
-    assert_int_equal(reg(0x40023874u) >> 24, 0u); /* the reset flags read and cleared */
+    assert_int_equal(reg(0x40023874u) >> 24, 0u);                            /* the reset flags read and cleared */
     /* and in that order: the enable an output driven low before the flash is read, at once */
     print_message("the bridge enable low at access %lu, the configuration read at %lu\n", regsim.enable_low_at,
                   regsim.flash_read_at);
@@ -249,8 +251,9 @@ static void test_watchdog_reset_boots_again(void **st)
     tx_frames_t f;
     decode_tx(&f);
     print_message("watchdog reset at %.4f s, booted again: first frame mode %u fault %u (value %.0f); acks %u %u %u; "
-                  "%llu ticks after the reset\n", reset_at, f.first.mode, f.first.fault, rr_to_double(f.first.fault_value),
-                  f.ack[0].result, f.ack[1].result, f.ack[2].result, (unsigned long long)(regsim.ticks - ticks0));
+                  "%llu ticks after the reset\n",
+                  reset_at, f.first.mode, f.first.fault, rr_to_double(f.first.fault_value), f.ack[0].result,
+                  f.ack[1].result, f.ack[2].result, (unsigned long long)(regsim.ticks - ticks0));
     assert_true(reset_at > 0.2 && reset_at < 0.2 + 10.2e-3);
     assert_int_equal(regsim.resets, 1);
     assert_false(regsim.reset);
@@ -438,8 +441,9 @@ static void test_stall_watchdog_resets(void **st)
         const double h = c.tick_s, missed_max = (double)board_runtime->cfg.missed_max;
         const double first = ceil(at[k] / h - 1e-6) * h, cut = first + (missed_max + 1) * h;
         print_message("armed, stalled at %.4f s (missed_max %.0f): bridges off at %.4f s, %.1f ticks on (rule: "
-                      "%.4f s); reset at %.4f s (period %.4f s)\n", at[k], missed_max, regsim.bridges_off_since,
-                      (regsim.bridges_off_since - at[k]) / h, cut, regsim.reset_at, period);
+                      "%.4f s); reset at %.4f s (period %.4f s)\n",
+                      at[k], missed_max, regsim.bridges_off_since, (regsim.bridges_off_since - at[k]) / h, cut,
+                      regsim.reset_at, period);
         assert_true(regsim.bridges_on_ticks > 150); /* it was driving */
         assert_true(fabs(regsim.bridges_off_since - cut) < 1e-9);
         assert_true(regsim.bridges_off_since - at[k] >= (missed_max + 1) * h - 1e-9);
@@ -640,7 +644,8 @@ static void test_config_power_cut_every_step(void **st)
             fail_msg("a cut at step %ld: neither configuration", cut);
     }
     print_message("a power cut at each of the %ld steps of a save, and none: %d boots with the last "
-                  "configuration, %d with the new, no configuration fault\n", steps, old, new_);
+                  "configuration, %d with the new, no configuration fault\n",
+                  steps, old, new_);
     assert_int_equal(old, (int)steps);
     assert_int_equal(new_, 1);
 }
@@ -670,6 +675,194 @@ static void test_config_damaged_latches(void **st)
     regsim_flash_erase_all();
 }
 
+/* ---- a referenced robot (robots/paper-referenced.yaml): it powers up anywhere and homes ---- */
+
+static robot_desc_t REF;
+static rrr_homing_config_t REF_HOMING;
+
+/* The board image as built for the referenced robot (its model is the paper's, the built one):
+ * its referencing for main.c, the plant's index for the model's timers. */
+static void ref_config(regsim_config_t *c, double seconds)
+{
+    char err[400];
+    if (robot_load("robots/paper-referenced.yaml", &REF, err, sizeof err))
+        fail_msg("%s", err);
+    robot_to_homing(&REF, &REF_HOMING);
+    config(c, seconds);
+    sim_hal_config_t e;
+    memset(&e, 0, sizeof e);
+    robot_to_sim_encoders(&REF, &e);
+    c->has_index = e.has_index;
+    for (int i = 0; i < 3; i++) {
+        c->index_angle[i] = e.index_angle[i];
+        c->index_period[i] = e.index_period[i];
+        c->index_from_above[i] = e.index_from_above[i];
+    }
+}
+
+/* A host's commands at their times, sent from the idle point. */
+static struct {
+    double t;
+    rrr_cmd_t cmd;
+    int sent;
+} timed[8];
+static int ntimed;
+static uint16_t timed_seq;
+static void timed_cmd(double t, int type, double x, double y, double phi, double move)
+{
+    memset(&timed[ntimed], 0, sizeof timed[ntimed]);
+    timed[ntimed].t = t;
+    timed[ntimed].cmd.type = (uint8_t)type;
+    timed[ntimed].cmd.pose[0] = RR(x);
+    timed[ntimed].cmd.pose[1] = RR(y);
+    timed[ntimed].cmd.pose[2] = RR(phi);
+    timed[ntimed].cmd.move_time = RR(move);
+    ntimed++;
+}
+/* The board's frames as a host reads them, as they come (the model's TX buffer holds 65 KiB:
+ * 3 s of telemetry): the first telemetry's mode and the acks. */
+static struct {
+    link_rx_t rx;
+    int telemetry, acks;
+    unsigned first_mode;
+    link_ack_t ack[8];
+} host_rx;
+static void read_board_tx(void)
+{
+    uint8_t type, pay[LINK_MAX_PAYLOAD];
+    uint16_t seq;
+    size_t len;
+    for (size_t i = 0; i < regsim.ntx; i++) {
+        if (!link_rx_byte(&host_rx.rx, regsim.tx[i], &type, &seq, pay, &len))
+            continue;
+        rrr_telemetry_frame_t f;
+        link_ack_t a;
+        if (type == LINK_TELEMETRY && link_get_telemetry(pay, len, &f) == RRR_OK && host_rx.telemetry++ == 0)
+            host_rx.first_mode = f.mode;
+        else if (type == LINK_ACK && link_get_ack(pay, len, &a) == RRR_OK && host_rx.acks < 8)
+            host_rx.ack[host_rx.acks++] = a;
+    }
+    regsim.ntx = 0;
+}
+
+static void send_timed(void)
+{
+    read_board_tx();
+    for (int k = 0; k < ntimed; k++)
+        if (!timed[k].sent && regsim.t >= timed[k].t - 1e-12) {
+            uint8_t wire[LINK_MAX_WIRE];
+            regsim_send(wire, cmd_frame(&timed[k].cmd, timed_seq++, wire, sizeof wire));
+            timed[k].sent = 1;
+        }
+}
+
+/* Power the referenced robot up with its joints at theta (at rest, its counters at 0 there) and
+ * run the board's main until the end, the timed commands sent. */
+static int run_referenced(const regsim_config_t *c, const double theta[3])
+{
+    plant_params_t p;
+    robot_to_plant(&REF, &p);
+    double x[3], q[PLANT_NQ], qd[PLANT_NQ] = {0};
+    assert_int_equal(plant_fk(&p, theta, x, q), 0);
+    assert_int_equal(regsim_init(c, &p, q, qd), 0);
+    board_sim_homing = &REF_HOMING;
+    regsim_systick_handler = SysTick_Handler;
+    regsim_usart2_handler = USART2_IRQHandler;
+    regsim_exit = on_exit_board;
+    regsim_fault_handler = board_fault_stop;
+    regsim_idle_hook = send_timed;
+    timed_seq = 1;
+    memset(&host_rx, 0, sizeof host_rx);
+    link_rx_init(&host_rx.rx);
+    const int why = setjmp(run_end);
+    if (why == 0)
+        board_main();
+    read_board_tx();
+    regsim_idle_hook = NULL;
+    board_sim_homing = &rrr_built_homing;
+    ntimed = 0;
+    return why;
+}
+
+/* Homing on the board: the board image built for a referenced robot powers up at a start the
+ * board does not know, in BOOT; ARM is refused "not homed"; HOME over USART2 homes it through
+ * the timers' index capture (channel 3) within a count of the truth; then ARM and a move, no
+ * fault. */
+static void test_referenced_homes_over_usart(void **st)
+{
+    (void)st;
+    regsim_flash_erase_all();
+    regsim_config_t c;
+    ref_config(&c, 24.0);
+    static const double starts[2][3] = {{2.25, -2.75, -0.95}, {2.0, -2.9, -0.9}};
+    for (int s = 0; s < 2; s++) {
+        timed_cmd(0.1, RRR_CMD_ARM, 0, 0, 0, 0);
+        timed_cmd(0.2, RRR_CMD_HOME, 0, 0, 0, 0);
+        timed_cmd(20.0, RRR_CMD_ARM, 0, 0, 0, 0);
+        timed_cmd(20.1, RRR_CMD_SETPOINT, 0.36, 0.38, 0.2, 2.0);
+        assert_int_equal(run_referenced(&c, starts[s]), REGSIM_END);
+        const rrr_runtime_t *rt = board_runtime;
+        const double rpc = 2 * M_PI / 100000.0;
+        double worst = 0;
+        for (int i = 0; i < 3; i++) /* the counters count from the start: the truth is its count */
+            worst = fmax(worst, fabs(rr_to_double(rt->homing.offset[i]) / rpc - (double)regsim.enc_base[i]));
+        const double *q = plant_q(&regsim.plant);
+        const double miss = hypot(q[6] - 0.36, q[7] - 0.38);
+        print_message("start (%g, %g, %g) rad: first mode %u; acks %u %u %u %u; homed in %.3f s, references within "
+                      "%.2f counts of the truth; after the move %.3f mm from the target, mode %u, fault %u\n",
+                      starts[s][0], starts[s][1], starts[s][2], host_rx.first_mode, host_rx.ack[0].result,
+                      host_rx.ack[1].result, host_rx.ack[2].result, host_rx.ack[3].result,
+                      rr_to_double(rt->homing.t_total), worst, 1e3 * miss, rt->safety.mode, rt->safety.fault);
+        assert_int_equal(host_rx.first_mode, RRR_MODE_BOOT);
+        assert_int_equal(host_rx.acks, 4);
+        assert_int_equal(host_rx.ack[0].result, RRR_E_NOT_HOMED);
+        assert_int_equal(host_rx.ack[1].result, RRR_OK);
+        assert_int_equal(host_rx.ack[2].result, RRR_OK);
+        assert_int_equal(host_rx.ack[3].result, RRR_OK);
+        assert_int_equal(rt->homing.step, RRR_HOMING_DONE);
+        assert_true(worst <= 1.0);
+        assert_int_equal(rt->safety.fault, RRR_OK);
+        assert_true(rt->safety.mode == RRR_MODE_RUNNING || rt->safety.mode == RRR_MODE_ARMED);
+        assert_true(miss < 1e-3);
+        assert_int_equal(regsim.clock_errors + regsim.unmapped_errors, 0);
+        for (int i = 0; i < 3; i++) /* the edges the board counted are the pulses' */
+            assert_int_equal(rt->joints.index_edges[i], regsim.index_edges[i]);
+    }
+}
+
+/* A dead index (index-dead on joint 2 from power-up) and an index not wired at all: HOME is
+ * refused "no index edge", naming the joint, with the outputs off. */
+static void test_referenced_no_index_refused(void **st)
+{
+    (void)st;
+    regsim_flash_erase_all();
+    static const double start[3] = {2.25, -2.75, -0.95};
+    for (int k = 0; k < 2; k++) {
+        regsim_config_t c;
+        ref_config(&c, 30.0);
+        if (k == 0) {
+            c.faults[0].kind = SIM_FAULT_INDEX_DEAD;
+            c.faults[0].joint = 1;
+            c.faults[0].t = 0.0;
+            c.nfaults = 1;
+        } else {
+            c.has_index = 0; /* no pulse reaches the capture: the index wire open */
+        }
+        timed_cmd(0.2, RRR_CMD_HOME, 0, 0, 0, 0);
+        assert_int_equal(run_referenced(&c, start), REGSIM_END);
+        const rrr_runtime_t *rt = board_runtime;
+        print_message("%s: mode %u, fault %u (%s), joint %.0f, after %.3f s of homing; bridges %s\n",
+                      k ? "no index wired" : "index-dead on joint 2", rt->safety.mode, rt->safety.fault,
+                      rrr_strerror(rt->safety.fault), rr_to_double(rt->safety.fault_value),
+                      rr_to_double(rt->homing.t_total), regsim_bridges_enabled() ? "on" : "off");
+        assert_int_equal(rt->safety.mode, RRR_MODE_FAULT);
+        assert_int_equal(rt->safety.fault, RRR_E_HOME_NO_INDEX);
+        if (k == 0)
+            assert_true(rr_to_double(rt->safety.fault_value) == 2.0);
+        assert_false(regsim_bridges_enabled());
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -690,6 +883,8 @@ int main(void)
         cmocka_unit_test(test_config_save_outlasts_erase),
         cmocka_unit_test(test_config_power_cut_every_step),
         cmocka_unit_test(test_config_damaged_latches),
+        cmocka_unit_test(test_referenced_homes_over_usart),
+        cmocka_unit_test(test_referenced_no_index_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
