@@ -332,6 +332,9 @@ static void read_tx(host_t *h)
             snprintf(words, sizeof words, "%s", ak.result == RRR_OK ? "ok" : rrr_strerror((rrr_err_t)ak.result));
             if (k >= 0)
                 gains_words_command(&h->sent_cmd[k], &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
+            if (k >= 0 && h->sent_cmd[k].type == RRR_CMD_HOME && ak.result == RRR_E_CONFIG) /* rrr-sim's words */
+                snprintf(words, sizeof words, "HOME needs a robot file with referencing (stops, index): this robot "
+                                              "was started at a known pose (on a jig) and needs no homing");
             if (k >= 0 && h->sent_fate[k] == 0)
                 h->sent_fate[k] = 1;
             if (k >= 0)

@@ -303,3 +303,71 @@ def test_a_fault_cleared_in_the_same_loop_is_recorded(build, tmp_path, ms, clear
                                "--command-at", f"{clear_at}:clear"])
     assert re.search(rf"^faults latched      1: first tick overrun \(deadline missed\) at t = 0\.50\d s \(value {ms}\); "
                      r"none latched at the end \(cleared\)$", out, re.M), out
+
+
+REF_ROBOT = "robots/paper-referenced.yaml"
+
+
+@pytest.mark.parametrize("start", ["2.25,-2.75,-0.95", "2.0,-2.9,-0.9"])
+def test_referenced_board_homes_from_where_it_powered_up(build, tmp_path, start):
+    """Issue 32 on the board: the image for a referenced robot (its referencing, as `make cross
+    ROBOT=robots/paper-referenced.yaml` builds it) powers up at a start it is not told, its
+    counters at 0, in BOOT. ARM is refused "not homed"; HOME over the USART homes it through the
+    timers' index capture, each reference within a count of the plant's truth and as rrr-sim's
+    homing from the same start finds it (the same firmware on the simulated HAL); then ARM and a
+    move reach the target without a fault."""
+    js, sim_js = tmp_path / "b.json", tmp_path / "s.json"
+    cmds = ["0.1:arm", "0.2:home", "20:arm", "20.1:move,0.36,0.38,0.2,2"]
+    out = _run(_board(build), ["--scenario", "idle", "--robot", REF_ROBOT, "--start-joints", start,
+                               "--duration", "23", "--summary-json", str(js)]
+               + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
+    acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
+    assert acks == [("arm", "not homed: the robot's pose is unknown (HOME it, or start it on a jig)"),
+                    ("home", "ok"), ("arm", "ok"), ("setpoint", "ok")], out
+    s = json.loads(js.read_text())
+    h = s["homing"]
+    assert h["result"] == "ok" and h["joint"] is None and h["homings"] == 1, s
+    assert all(abs(e) <= 1.0 for e in h["reference_error_counts"]), h
+    assert h["pose_error_m"] < 1e-3, h
+    assert s["faults_latched"] == 0 and s["fault_at_end"] == "ok" and s["mode_at_end"] == "running", s
+    assert s["register_model_errors"] == 0, s
+    rows = _rows(tmp_path / "r.csv")
+    assert rows[50]["mode"] == "0", rows[50]  # BOOT until HOME
+    assert _near(rows[-1], HOME, 1e-3, 1e-2), rows[-1]
+    _run(os.path.join(build, "rrr-sim"), ["--scenario", "idle", "--home", "--robot", REF_ROBOT, "--start-joints",
+                                          start, "--duration", "16", "--summary-json", str(sim_js)])
+    sim = json.loads(sim_js.read_text())["homing"]
+    assert sim["result"] == "ok", sim
+    assert abs(h["time_s"] - sim["time_s"]) < 0.1, (h, sim)
+    for b, r in zip(h["reference_error_counts"], sim["reference_error_counts"]):
+        assert abs(b - r) < 0.01, (h, sim)
+
+
+@pytest.mark.parametrize("joint", [1, 2, 3])
+def test_referenced_board_refuses_a_dead_index(build, tmp_path, joint):
+    """A dead index (index-dead from power-up) on each joint: HOME is refused "no index edge",
+    naming the joint, and the board stays in FAULT with the outputs off."""
+    js = tmp_path / "b.json"
+    out = _run(_board(build), ["--scenario", "idle", "--robot", REF_ROBOT, "--start-joints", "2.25,-2.75,-0.95",
+                               "--inject", f"index-dead:{joint}@0", "--command-at", "0.2:home", "--duration", "30",
+                               "--summary-json", str(js)], str(tmp_path / "r.csv"))
+    s = json.loads(js.read_text())
+    assert s["homing"]["result"].startswith("no index edge"), s
+    assert s["homing"]["joint"] == joint, s
+    assert s["mode_at_end"] == "fault" and s["fault_value"] == joint, s
+    assert re.search(rf"^homing              refused at t = [0-9.]+ s \([0-9.]+ s after HOME\): no index edge .*, "
+                     rf"joint {joint}$", out, re.M), out
+    rows = _rows(tmp_path / "r.csv")
+    assert all(r[u] in ("0", "-0") for r in rows[-100:] for u in ("u1", "u2", "u3")), rows[-1]
+
+
+def test_unreferenced_board_needs_no_homing(build, tmp_path):
+    """The default image (robots/paper.yaml, no referencing): the board boots IDLE at its jig's
+    pose as before; HOME is refused (a configuration without referencing), --start-joints too."""
+    out = _run(_board(build), ["--scenario", "idle", "--duration", "0.5", "--command-at", "0.1:home",
+                               "--command-at", "0.2:arm"])
+    acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
+    assert acks[0][0] == "home" and acks[0][1].endswith("needs no homing") and acks[1] == ("arm", "ok"), out
+    p = subprocess.run([_board(build), "--scenario", "idle", "--start-joints", "2.25,-2.75,-0.95"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "--start-joints needs a referenced robot" in p.stderr, p.stderr
