@@ -1,5 +1,5 @@
 /*
- * rrr-board-sim - the F405 board's own program (main.c's board_main: the pins safe, the homing,
+ * rrr-board-sim - the F405 board's own program (main.c's board_main: the pins safe, the jig's pose,
  * the configuration kept in flash, board_init, the runtime booted disarmed, the loop) and its
  * HAL (board_hal.c: the encoder timers with the 16-bit extension, the PWM, direction and enable
  * pins, SysTick, the watchdog, USART2) on the register-level simulation
