@@ -103,9 +103,10 @@ void board_main(void)
     /* The record's home counts are a jig's: a referenced robot homes after every reset and
      * takes none of them (the record keeps the field, unused: the store is version 1, and its
      * version 2 drops it, docs/homing.md). */
-    int32_t stored_home[3];
-    if (stored == RRR_STORE_OK)
+    if (stored == RRR_STORE_OK) {
+        int32_t stored_home[3];
         rrr_store_to_config(&st, &cfg, referenced ? stored_home : bc.home_counts);
+    }
     if (board_init(&board, &THE_BOARD, &bc) != 0)
         board_fault_stop(); /* no clock: the outputs stay off */
     rrr_hal_t hal = board_hal_bind(&board);
