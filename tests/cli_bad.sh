@@ -269,7 +269,7 @@ if [ -x $B/rrr-board-sim ]; then
     refuse 2 "^rrr-board-sim: --command-at '0.5:stop': at or after the run's end \(--duration 0.5 s\): it would never be sent$" $O $BS --scenario pd --duration 0.5 --command-at 0.1:arm --command-at 0.5:stop --csv $O
     refuse 2 "inject.*expected KIND:JOINT@TIME" $O $BS --scenario pd --inject nonsense --csv $O
     refuse 2 "not modelled on the board" $O $BS --scenario pd --inject sink-fail:1@0.1 --csv $O
-    refuse 2 "not modelled on the board" $O $BS --scenario pd --inject index-dead:1@0.1 --csv $O
+    refuse 2 "^rrr-board-sim: --inject index-dead: the robot has no index \(--robot with referencing\)$" $O $BS --scenario pd --inject index-dead:1@0.1 --csv $O
     refuse 2 "unknown option" $O $BS --scenario pd --frob --csv $O
     refuse 2 "expected stm32f405 or nucleo_f446re" $O $BS --scenario pd --board nope --csv $O
     refuse 2 "unexpected argument" $O $BS --scenario pd extra --csv $O
