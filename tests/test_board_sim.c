@@ -713,10 +713,10 @@ static void timed_cmd(double t, int type, double x, double y, double phi, double
     memset(&timed[ntimed], 0, sizeof timed[ntimed]);
     timed[ntimed].t = t;
     timed[ntimed].cmd.type = (uint8_t)type;
-    timed[ntimed].cmd.pose[0] = RR(x);
-    timed[ntimed].cmd.pose[1] = RR(y);
-    timed[ntimed].cmd.pose[2] = RR(phi);
-    timed[ntimed].cmd.move_time = RR(move);
+    timed[ntimed].cmd.pose[0] = rr_from_double(x);
+    timed[ntimed].cmd.pose[1] = rr_from_double(y);
+    timed[ntimed].cmd.pose[2] = rr_from_double(phi);
+    timed[ntimed].cmd.move_time = rr_from_double(move);
     ntimed++;
 }
 /* The board's frames as a host reads them, as they come (the model's TX buffer holds 65 KiB:
