@@ -8,12 +8,12 @@
 #include "io/hal_link.h"
 
 typedef struct {
-    uint8_t in[8192];    /* bytes the board will read */
+    uint8_t in[8192]; /* bytes the board will read */
     size_t n_in, at_in;
-    uint8_t out[8192];   /* bytes the board wrote */
+    uint8_t out[8192]; /* bytes the board wrote */
     size_t n_out;
     int fail_write, fail_read;
-    uint64_t now;        /* advances on every read (the port's clock) */
+    uint64_t now; /* advances on every read (the port's clock) */
 } mem_t;
 
 static int m_write(void *c, const uint8_t *p, size_t n)
@@ -52,7 +52,7 @@ static void feed(mem_t *m, uint8_t type, const uint8_t *pay, size_t len)
 static void feed_joints(mem_t *m, uint32_t tick, int32_t c0, int32_t c1, int32_t c2)
 {
     uint8_t pay[LINK_MAX_PAYLOAD];
-    link_joints_t j = {tick, {c0, c1, c2}};
+    link_joints_t j = {tick, {c0, c1, c2}, {0, 0, 0}, {0u, 0u, 0u}, 0u}; /* no index */
     feed(m, LINK_JOINTS, pay, link_put_joints(&j, pay));
 }
 
@@ -126,7 +126,7 @@ static void test_lockstep_and_counts(void **st)
     rrr_hal_t hal = setup(0);
     hal_joints_t j;
     assert_true(hal.read_joints(hal.ctx, &j) < 0); /* no reading before the first frame */
-    hal.disable_outputs(hal.ctx);                    /* and no VOLTAGES frame for no tick */
+    hal.disable_outputs(hal.ctx);                  /* and no VOLTAGES frame for no tick */
     assert_int_equal(M.n_out, 0);
     feed_joints(&M, 0, 10 + 25000, -20, 0 - 50000); /* a quarter turn, zero, minus half a turn */
     assert_int_equal(hal.wait_tick(hal.ctx), 0);
@@ -157,24 +157,56 @@ static void test_lockstep_and_counts(void **st)
 #endif
 }
 
+/* The index capture travels in the JOINTS frame (link version 3) into hal.h's fields as the
+ * bench latched it; a frame without an index says so, and a bad has_index is not a tick. */
+static void test_index_capture(void **st)
+{
+    (void)st;
+    rrr_hal_t hal = setup(0);
+    uint8_t pay[LINK_MAX_PAYLOAD];
+    link_joints_t jf = {0, {100, -200, 300}, {40, -2147483647 - 1, 299}, {1u, 0xFFFFFFFFu, 7u}, 1u};
+    feed(&M, LINK_JOINTS, pay, link_put_joints(&jf, pay));
+    assert_int_equal(hal.wait_tick(hal.ctx), 0);
+    hal_joints_t j;
+    memset(&j, 0x5A, sizeof j);
+    assert_int_equal(hal.read_joints(hal.ctx, &j), 0);
+    assert_int_equal(j.has_index, 1);
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(j.counts[i], jf.counts[i]);
+        assert_int_equal(j.index_count[i], jf.index_count[i]);
+        assert_int_equal(j.index_edges[i], jf.index_edges[i]);
+    }
+    jf.tick = 1;
+    const size_t n = link_put_joints(&jf, pay);
+    pay[n - 1] = 2; /* has_index 2: refused, counted, no tick */
+    feed(&M, LINK_JOINTS, pay, n);
+    const link_joints_t none = {2, {1, 2, 3}, {0, 0, 0}, {0u, 0u, 0u}, 0u};
+    feed(&M, LINK_JOINTS, pay, link_put_joints(&none, pay));
+    assert_int_equal(hal.wait_tick(hal.ctx), 1); /* tick 1 never arrived whole */
+    assert_int_equal(H.rx.bad, 1);
+    assert_int_equal(hal.read_joints(hal.ctx, &j), 0);
+    assert_int_equal(j.has_index, 0);
+    assert_int_equal(j.counts[2], 3);
+}
+
 static void test_silence_skips_and_stale_frames(void **st)
 {
     (void)st;
     rrr_hal_t hal = setup(0);
     feed_joints(&M, 5, 0, 0, 0);
-    assert_int_equal(hal.wait_tick(hal.ctx), 0);     /* the first frame sets the tick */
-    feed_joints(&M, 5, 0, 0, 0);                     /* a repeat: stale, skipped */
-    feed_joints(&M, 9, 0, 0, 0);                     /* 6, 7, 8 missed */
+    assert_int_equal(hal.wait_tick(hal.ctx), 0); /* the first frame sets the tick */
+    feed_joints(&M, 5, 0, 0, 0);                 /* a repeat: stale, skipped */
+    feed_joints(&M, 9, 0, 0, 0);                 /* 6, 7, 8 missed */
     assert_int_equal(hal.wait_tick(hal.ctx), 3);
     assert_int_equal(H.rx.out_of_order, 1);
-    assert_int_equal(hal.wait_tick(hal.ctx), -1);    /* nothing more: 50 ms of silence fails */
+    assert_int_equal(hal.wait_tick(hal.ctx), -1); /* nothing more: 50 ms of silence fails */
     assert_int_equal(H.timeouts, 1);
     /* a corrupted frame is counted and skipped; the next whole one is the tick */
     const size_t before = M.n_in;
     feed_joints(&M, 10, 1, 2, 3);
     M.in[before + 5] ^= 0x40;
     feed_joints(&M, 11, 4, 5, 6);
-    assert_int_equal(hal.wait_tick(hal.ctx), 1);     /* 10 never arrived whole */
+    assert_int_equal(hal.wait_tick(hal.ctx), 1); /* 10 never arrived whole */
     assert_int_equal(H.rx.bad, 1);
     hal_joints_t j;
     assert_int_equal(hal.read_joints(hal.ctx, &j), 0);
@@ -204,8 +236,8 @@ static void test_commands_and_acks(void **st)
     c.type = RRR_CMD_STOP;
     feed(&M, LINK_COMMAND, pay, link_put_command(&c, pay)); /* 1 */
     uint8_t junk[5] = {99, 0, 0, 0, 0};
-    feed(&M, LINK_COMMAND, junk, sizeof junk);                /* 2: does not decode: RRR_E_ARG at once */
-    for (int k = 0; k < 5; k++) {                              /* 3..7: more than the queue holds */
+    feed(&M, LINK_COMMAND, junk, sizeof junk); /* 2: does not decode: RRR_E_ARG at once */
+    for (int k = 0; k < 5; k++) {              /* 3..7: more than the queue holds */
         c.type = RRR_CMD_HEARTBEAT;
         feed(&M, LINK_COMMAND, pay, link_put_command(&c, pay));
     }
@@ -254,11 +286,9 @@ static void test_send_errors_and_telemetry(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lockstep_and_counts),
-        cmocka_unit_test(test_config_and_extreme_counts),
-        cmocka_unit_test(test_silence_skips_and_stale_frames),
-        cmocka_unit_test(test_commands_and_acks),
-        cmocka_unit_test(test_send_errors_and_telemetry),
+        cmocka_unit_test(test_lockstep_and_counts), cmocka_unit_test(test_config_and_extreme_counts),
+        cmocka_unit_test(test_index_capture),       cmocka_unit_test(test_silence_skips_and_stale_frames),
+        cmocka_unit_test(test_commands_and_acks),   cmocka_unit_test(test_send_errors_and_telemetry),
     };
     return cmocka_run_group_tests_name("hal_link", tests, NULL, NULL);
 }

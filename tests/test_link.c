@@ -21,7 +21,9 @@ static void test_cobs_round_trip(void **st)
         size_t n = (size_t)test_rng_uniform(&r, 0, 600);
         int zeros = trial % 3;
         for (size_t i = 0; i < n; i++)
-            in[i] = zeros == 0 ? 0 : zeros == 1 ? (uint8_t)(1 + (int)test_rng_uniform(&r, 0, 255)) : (uint8_t)test_rng_uniform(&r, 0, 3);
+            in[i] = zeros == 0   ? 0
+                    : zeros == 1 ? (uint8_t)(1 + (int)test_rng_uniform(&r, 0, 255))
+                                 : (uint8_t)test_rng_uniform(&r, 0, 3);
         size_t m = link_cobs_encode(in, n, enc, sizeof enc);
         assert_true(m > 0 && m <= n + n / 254 + 2);
         assert_int_equal(enc[m - 1], 0);
@@ -81,9 +83,9 @@ static void test_receiver_counts(void **st)
             delivered += link_rx_byte(&rx, wire[i], &type, &seq, got, &len);
         }
     }
-    assert_int_equal(delivered, 5);      /* 10 11 13 14 15 */
+    assert_int_equal(delivered, 5); /* 10 11 13 14 15 */
     assert_int_equal(rx.bad, 1);
-    assert_int_equal(rx.lost, 1);        /* 12 was missing when 13 came */
+    assert_int_equal(rx.lost, 1);         /* 12 was missing when 13 came */
     assert_int_equal(rx.out_of_order, 1); /* 12 came late */
     /* garbage, then a good frame: resynchronised at the next zero */
     for (int i = 0; i < 2000; i++) {
@@ -107,10 +109,26 @@ static void test_payloads(void **st)
 {
     (void)st;
     uint8_t buf[LINK_MAX_PAYLOAD];
-    link_joints_t j = {77, {-5, 123456789, -2147483647 - 1}}, j2;
-    assert_int_equal(link_get_joints(buf, link_put_joints(&j, buf), &j2), RRR_OK);
+    link_joints_t j, j2;
+    memset(&j, 0, sizeof j); /* the padding too: compared whole below */
+    memset(&j2, 0, sizeof j2);
+    j.tick = 77;
+    j.counts[0] = -5, j.counts[1] = 123456789, j.counts[2] = -2147483647 - 1;
+    j.index_count[0] = 2147483647, j.index_count[1] = -1, j.index_count[2] = 40000;
+    j.index_edges[0] = 0u, j.index_edges[1] = 3u, j.index_edges[2] = 0xFFFFFFFFu;
+    j.has_index = 1;
+    const size_t nj = link_put_joints(&j, buf);
+    assert_int_equal(nj, 41);
+    assert_int_equal(link_get_joints(buf, nj, &j2), RRR_OK);
     assert_memory_equal(&j, &j2, sizeof j);
     assert_int_equal(link_get_joints(buf, 15, &j2), RRR_E_ARG);
+    assert_int_equal(link_get_joints(buf, 16, &j2), RRR_E_ARG); /* version 2's length */
+    assert_int_equal(link_get_joints(buf, nj - 1, &j2), RRR_E_ARG);
+    buf[40] = 2; /* has_index is 0 or 1 */
+    assert_int_equal(link_get_joints(buf, nj, &j2), RRR_E_ARG);
+    buf[40] = 0;
+    assert_int_equal(link_get_joints(buf, nj, &j2), RRR_OK);
+    assert_int_equal(j2.has_index, 0);
     link_voltages_t v = {9, {1.5, -47.25, 0.1}, 1}, v2;
     assert_int_equal(link_get_voltages(buf, link_put_voltages(&v, buf), &v2), RRR_OK);
     assert_true(v2.u[1] == -47.25 && v2.u[2] == 0.1 && v2.enabled == 1 && v2.tick == 9);
@@ -302,10 +320,15 @@ static void test_link_doc_matches_the_encoder(void **st)
     uint8_t buf[LINK_MAX_PAYLOAD];
     /* JOINTS */
     nvals = 0;
-    link_joints_t j = {0x01020304u, {-5, 123456789, -77}};
+    link_joints_t j = {0x01020304u, {-5, 123456789, -77}, {-70000, 2147483647, 12}, {1u, 4000000000u, 77u}, 1u};
     put_val("tick", -1, j.tick);
     for (int i = 0; i < 3; i++)
         put_val("counts", i, j.counts[i]);
+    for (int i = 0; i < 3; i++)
+        put_val("index_count", i, j.index_count[i]);
+    for (int i = 0; i < 3; i++)
+        put_val("index_edges", i, j.index_edges[i]);
+    put_val("has_index", -1, j.has_index);
     check_doc(doc, "### JOINTS", buf, link_put_joints(&j, buf));
     /* VOLTAGES */
     nvals = 0;
@@ -361,10 +384,17 @@ static void test_link_doc_matches_the_encoder(void **st)
         const char *name;
         real_t *p;
         int n;
-    } groups[] = {{"theta", f.theta, 3},   {"hal_thetadot", f.hal_thetadot, 3}, {"thetadot", f.thetadot, 3},
-                  {"theta_d", f.theta_d, 3}, {"thetadot_d", f.thetadot_d, 3},   {"thetaddot_d", f.thetaddot_d, 3},
-                  {"x_d", f.x_d, 3},       {"yhat", f.yhat, 6},                 {"yhat_dot", f.yhat_dot, 6},
-                  {"phi_res", f.phi_res, 6}, {"u", f.u, 3}};
+    } groups[] = {{"theta", f.theta, 3},
+                  {"hal_thetadot", f.hal_thetadot, 3},
+                  {"thetadot", f.thetadot, 3},
+                  {"theta_d", f.theta_d, 3},
+                  {"thetadot_d", f.thetadot_d, 3},
+                  {"thetaddot_d", f.thetaddot_d, 3},
+                  {"x_d", f.x_d, 3},
+                  {"yhat", f.yhat, 6},
+                  {"yhat_dot", f.yhat_dot, 6},
+                  {"phi_res", f.phi_res, 6},
+                  {"u", f.u, 3}};
     for (unsigned g = 0; g < sizeof groups / sizeof groups[0]; g++)
         for (int i = 0; i < groups[g].n; i++, x += 0.25)
             groups[g].p[i] = rr_from_double(x), put_val(groups[g].name, i, x);
@@ -374,9 +404,12 @@ static void test_link_doc_matches_the_encoder(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_crc_check_value),  cmocka_unit_test(test_cobs_round_trip),
-        cmocka_unit_test(test_frames_and_corruption), cmocka_unit_test(test_receiver_counts),
-        cmocka_unit_test(test_payloads), cmocka_unit_test(test_special_floats),
+        cmocka_unit_test(test_crc_check_value),
+        cmocka_unit_test(test_cobs_round_trip),
+        cmocka_unit_test(test_frames_and_corruption),
+        cmocka_unit_test(test_receiver_counts),
+        cmocka_unit_test(test_payloads),
+        cmocka_unit_test(test_special_floats),
         cmocka_unit_test(test_link_doc_matches_the_encoder),
     };
     return cmocka_run_group_tests_name("link", tests, NULL, NULL);

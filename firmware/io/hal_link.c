@@ -18,7 +18,7 @@ rrr_err_t hal_link_init(hal_link_t *h, const hal_link_config_t *cfg, const link_
     h->cmd_dropped = 0;
     /* zeroed once: the last joints (read only after one arrived) and the payload buffer (read
      * only where a frame wrote it), which make prove's Eva does not relate to what was written */
-    const link_joints_t none = {0, {0, 0, 0}};
+    const link_joints_t none = {0, {0, 0, 0}, {0, 0, 0}, {0u, 0u, 0u}, 0u};
     h->joints = none;
     for (size_t i = 0; i < sizeof h->pay; i++)
         h->pay[i] = 0;
@@ -77,7 +77,12 @@ static int op_read(void *ctx, hal_joints_t *j)
          * carry (make prove found it) */
         j->theta[i] = rr_from_double(((double)h->joints.counts[i] - (double)h->cfg.home_counts[i] + 0.5) * rpc);
         j->thetadot[i] = RR(0.0);
+        /* the index capture as the bench's encoders latched it (the counter's own frame: homing
+         * takes the counts since the edge, hal.h) */
+        j->index_count[i] = h->joints.index_count[i];
+        j->index_edges[i] = h->joints.index_edges[i];
     }
+    j->has_index = h->joints.has_index;
     j->has_velocity = 0;
     j->rad_per_count = rr_from_double(rpc);
     return 0;

@@ -5,7 +5,8 @@
  *
  * Lockstep: the bench sends JOINTS(tick k) at each tick boundary; wait_tick
  * returns when it arrives (the bench is the tick source), read_joints converts its
- * counts, write_voltages answers VOLTAGES(k). Silence longer than timeout_ns in
+ * counts and passes its index capture on (hal.h's index_count, index_edges, has_index: the
+ * frame's, link version 3), write_voltages answers VOLTAGES(k). Silence longer than timeout_ns in
  * wait_tick is a failure of the tick source (the runtime faults, outputs off); a
  * JOINTS frame whose tick skips ahead reports the missed boundaries (an overrun).
  * Lost, corrupted and out-of-order frames are counted by the receiver.

@@ -210,18 +210,26 @@ int link_rx_byte(link_rx_t *rx, uint8_t byte, uint8_t *type, uint16_t *seq, uint
 size_t link_put_joints(const link_joints_t *j, uint8_t *out)
 {
     put32(out, j->tick);
-    for (int i = 0; i < RRR_NLEG; i++)
+    for (int i = 0; i < RRR_NLEG; i++) {
         put32(out + 4 + 4 * i, (uint32_t)j->counts[i]);
-    return 16;
+        put32(out + 16 + 4 * i, (uint32_t)j->index_count[i]);
+        put32(out + 28 + 4 * i, j->index_edges[i]);
+    }
+    out[40] = j->has_index;
+    return LINK_JOINTS_LEN;
 }
 
 rrr_err_t link_get_joints(const uint8_t *p, size_t len, link_joints_t *j)
 {
-    if (len != 16)
+    if (len != LINK_JOINTS_LEN || p[40] > 1u)
         return RRR_E_ARG;
     j->tick = get32(p);
-    for (int i = 0; i < RRR_NLEG; i++)
+    for (int i = 0; i < RRR_NLEG; i++) {
         j->counts[i] = (int32_t)get32(p + 4 + 4 * i);
+        j->index_count[i] = (int32_t)get32(p + 16 + 4 * i);
+        j->index_edges[i] = get32(p + 28 + 4 * i);
+    }
+    j->has_index = p[40];
     return RRR_OK;
 }
 

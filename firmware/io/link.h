@@ -19,14 +19,15 @@
 #include "runtime/telemetry.h"
 
 /* 2 (issue 32): COMMAND takes type 13, HOME, and TELEMETRY's mode may be 6, HOMING, with homing's
- * fault codes (LINK.md, "Versions"); a frame of another version is dropped and counted. */
-#define LINK_VERSION 2u
+ * fault codes; 3: JOINTS carries the index capture (41 bytes) (LINK.md, "Versions"); a frame of
+ * another version is dropped and counted. */
+#define LINK_VERSION 3u
 #define LINK_MAX_PAYLOAD 320u
 #define LINK_MAX_RAW (4u + LINK_MAX_PAYLOAD + 2u)
 #define LINK_MAX_WIRE (LINK_MAX_RAW + LINK_MAX_RAW / 254u + 2u)
 
 typedef enum {
-    LINK_JOINTS = 1,    /* bench plant -> board: tick, encoder counts */
+    LINK_JOINTS = 1,    /* bench plant -> board: tick, encoder counts, index capture */
     LINK_VOLTAGES = 2,  /* board -> bench plant: tick, voltages, outputs enabled */
     LINK_TELEMETRY = 3, /* board -> host: one telemetry frame */
     LINK_COMMAND = 4,   /* host -> board: one command (rrr_cmd_t), applied at a tick boundary */
@@ -67,7 +68,15 @@ int link_rx_byte(link_rx_t *rx, uint8_t byte, uint8_t *type, uint16_t *seq, uint
 typedef struct {
     uint32_t tick;
     int32_t counts[3];
+    /* the index capture (hal.h, version 2; link version 3): the counter latched at each joint's
+     * last index edge, the edges since power-up, and whether the encoders have an index (0 or 1;
+     * the decoder refuses other values) */
+    int32_t index_count[3];
+    uint32_t index_edges[3];
+    uint8_t has_index;
 } link_joints_t;
+
+#define LINK_JOINTS_LEN 41u /* tick, counts, index_count, index_edges (4 bytes each), has_index */
 
 typedef struct {
     uint32_t tick;

@@ -20,7 +20,7 @@ int main(int argc, char **argv)
     char path[512];
     uint8_t pay[LINK_MAX_PAYLOAD], wire[LINK_MAX_WIRE * 3];
     size_t n;
-    link_joints_t j = {7, {100, -200, 300}};
+    link_joints_t j = {7, {100, -200, 300}, {40, -60, 290}, {1u, 2u, 1u}, 1u};
     n = link_pack(LINK_JOINTS, 1, pay, link_put_joints(&j, pay), wire, sizeof wire);
     snprintf(path, sizeof path, "%s/link/joints.bin", dir), put(path, wire, n);
     link_voltages_t v = {7, {1.5, -2.0, 0.25}, 1};
