@@ -6,7 +6,10 @@
  *   rrr-hil-board --tty PATH | --connect-port N  [--timeout-ms MS] [rrr-sim scenario options]
  *
  * The scenario options (--scenario pd|pid, gains, --est-init-error, ...) are rrr-sim's,
- * so the same run can be made in process and over the link.
+ * so the same run can be made in process and over the link. A referenced robot (--robot FILE
+ * with referencing, as rrr-hil-plant's) powers up where it is, its counters at 0: the runtime
+ * has its homing configuration (robot_to_homing) and no estimate, BOOT, until a HOME command
+ * (rrr-hil-plant --command-at T:home) homes it through the index the JOINTS frames carry.
  */
 #include <math.h>
 #include <signal.h>
@@ -55,21 +58,26 @@ static int parse_options(int argc, char **argv, board_opts_t *b, char **rest, in
 }
 
 /* The runtime on the link's HAL, its estimator started at the home pose's inverse kinematics
- * plus the configured error. 0 or 2. */
+ * plus the configured error; for a referenced robot (c->rt.homing, from --robot) with no
+ * estimate (BOOT: HOME first). 0 or 2. */
 static int start_runtime(rrr_runtime_t *rt, const scenario_config_t *c, const rrr_hal_t *hal)
 {
+    rrr_config_t cfg = c->rt;
+    cfg.check_compute_time = 0; /* the host is not the board: the link is the tick source */
+    if (cfg.homing.enabled) {
+        const rrr_err_t e = rrr_runtime_init(rt, &c->model, &cfg, hal);
+        return e == RRR_OK ? 0 : cli_fail("configuration refused: %s", rrr_strerror(e));
+    }
     const real_t x0[3] = {rr_from_double(c->x0[0]), rr_from_double(c->x0[1]), rr_from_double(c->x0[2])};
     rrr_ik_t ik;
-    if (rrr_kin_ik(&rrr_model_built, x0, NULL, NULL, &ik) != RRR_OK)
+    if (rrr_kin_ik(&c->model, x0, NULL, NULL, &ik) != RRR_OK)
         return cli_fail("the start pose is unreachable");
     real_t yhat0[6];
     for (int i = 0; i < 3; i++) {
         yhat0[i] = rr_add(ik.beta[i], rr_from_double(c->est_init_error[i]));
         yhat0[3 + i] = rr_add(x0[i], rr_from_double(c->est_init_error[3 + i]));
     }
-    rrr_config_t cfg = c->rt;
-    cfg.check_compute_time = 0; /* the host is not the board: the link is the tick source */
-    rrr_err_t e = rrr_runtime_init(rt, &rrr_model_built, &cfg, hal);
+    rrr_err_t e = rrr_runtime_init(rt, &c->model, &cfg, hal);
     if (e == RRR_OK)
         e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(rt, yhat0) : rrr_runtime_start(rt, &c->traj, yhat0);
     return e == RRR_OK ? 0 : cli_fail("configuration refused: %s", rrr_strerror(e));
@@ -79,7 +87,31 @@ typedef struct {
     uint32_t fault_tick;
     uint64_t silence; /* how long the link was silent when the outputs went off [ns] */
     fault_log_t faults; /* every fault latched in the run (a CLEAR does not remove it) */
+    /* the last homing: its step when last seen, how many ended, how the last ended (RRR_OK:
+     * homed), its joint (1..3 on a refusal), its time since HOME [s] and its end's tick */
+    int homing_step, homings, homing_joint;
+    rrr_err_t homing_result;
+    double homing_time;
+    uint32_t homing_tick;
 } outcome_t;
+
+/* A homing that ended (DONE or FAILED) since the last look: its result and time. */
+static void see_homing(const rrr_runtime_t *rt, outcome_t *out)
+{
+    const int step = (int)rt->homing.step;
+    if (step == out->homing_step)
+        return;
+    out->homing_step = step;
+    if (step != RRR_HOMING_DONE && step != RRR_HOMING_FAILED)
+        return;
+    out->homings++;
+    out->homing_tick = rt->tick;
+    out->homing_time = rr_to_double(rt->homing.t_total);
+    out->homing_result = step == RRR_HOMING_DONE && rt->safety.mode == RRR_MODE_IDLE ? RRR_OK
+                         : rt->safety.fault != RRR_OK                                ? rt->safety.fault
+                                                                                     : RRR_E_STATE;
+    out->homing_joint = step == RRR_HOMING_FAILED ? rt->homing.fail_joint + 1 : 0;
+}
 
 static void see_fault(const rrr_runtime_t *rt, outcome_t *out)
 {
@@ -99,6 +131,7 @@ static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, lo
     for (;;) {
         rrr_runtime_tick(rt);
         see_fault(rt, out);
+        see_homing(rt, out);
         if ((long)link->joints.tick >= nticks) /* the run's last tick: the bench's frames are the clock */
             break;
         if (cli_stop_requested())
@@ -148,6 +181,13 @@ int main(int argc, char **argv)
     c = a.c;
     if (c.kind == SCEN_OPENLOOP)
         return cli_fail("rrr-hil-board runs the closed loop: --scenario pd, pid or idle");
+    if (c.home)
+        return cli_fail("--home: on the bench a referenced robot (--robot with referencing) boots in BOOT and "
+                        "homes by a HOME command (rrr-hil-plant --command-at T:home)");
+    const int referenced = c.rt.homing.enabled;
+    if (referenced && c.kind != SCEN_IDLE)
+        return cli_fail("--robot %s: a referenced robot boots in BOOT, its pose unknown until HOME: --scenario idle "
+                        "(the motion by commands after HOME)", c.plant_source ? c.plant_source : "");
     int fd = bo.tty ? serial_open_tty(bo.tty) : serial_connect_local((int)bo.tcp_port, 10000);
     if (fd < 0)
         return cli_fail("cannot open the link (%s)", bo.tty ? bo.tty : "127.0.0.1");
@@ -155,6 +195,9 @@ int main(int argc, char **argv)
     static hal_link_t link;
     hal_link_config_t lc = {c.hal.counts_per_rev, {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
                             100000000ull, 1u}; /* the first boundary: up to 10 s for the bench, in 0.1 s waits */
+    if (referenced) /* the counters read 0 where the robot powered up: homing finds the rest */
+        for (int i = 0; i < 3; i++)
+            lc.home_counts[i] = 0;
     if (hal_link_init(&link, &lc, &port) != RRR_OK)
         return cli_fail("the link's configuration: counts per revolution must be > 0 (%ld)", (long)lc.counts_per_rev);
     rrr_hal_t hal = hal_link_bind(&link);
@@ -177,6 +220,7 @@ int main(int argc, char **argv)
     const long nticks = c.duration > 0 ? lround(c.duration * rr_to_double(c.rt.tick_hz)) : SCENARIO_TICKS_MAX;
     static outcome_t o;
     fault_log_init(&o.faults);
+    o.homing_step = (int)rt.homing.step;
     run(&rt, &link, &port, nticks, bo.timeout_ms, &o);
     const int stopped = cli_stop_requested();
     /* ended early, and not by a signal: the bench went silent or closed the link */
@@ -197,6 +241,18 @@ int main(int argc, char **argv)
     } else {
         printf("hil-board: fault none\n");
     }
+    if (o.homings && o.homing_result == RRR_OK)
+        printf("hil-board: homed at tick %u, %.3f s after HOME\n", o.homing_tick, o.homing_time);
+    else if (o.homings && o.homing_joint)
+        printf("hil-board: homing refused at tick %u, %.3f s after HOME: %s, joint %d\n", o.homing_tick,
+               o.homing_time, rrr_strerror(o.homing_result), o.homing_joint);
+    else if (o.homings)
+        printf("hil-board: homing refused at tick %u, %.3f s after HOME: %s\n", o.homing_tick, o.homing_time,
+               rrr_strerror(o.homing_result));
+    else if (rt.homing.step != RRR_HOMING_OFF)
+        printf("hil-board: homing still running at the end (not homed)\n");
+    else if (referenced)
+        printf("hil-board: not homed (no HOME command): the pose stayed unknown\n");
     if (stopped)
         printf("hil-board: stopped by %s at tick %u: outputs off, the run ends there\n", cli_signal_name(stopped),
                rt.tick);

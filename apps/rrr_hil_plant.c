@@ -8,8 +8,13 @@
  * rrr-cmd's words: bench_cmd.h), or from LCM's RRR_COMMAND with --lcm, whose answers (the
  * board's ACK frames) go back out on RRR_COMMAND_ACK. A board takes BOARD_CMDS_PER_TICK
  * command frames a tick (hal_link.h); more wait for the next tick.
+ * A referenced robot (--robot FILE with referencing) powers up where it is, at --start-joints
+ * T1,T2,T3 or at the scenario's start pose: its counters read 0 there (sim_hal.h, power_up_zero)
+ * and the JOINTS frames carry the simulated encoders' index (link version 3), so that the board
+ * (rrr-hil-board with the same --robot, in BOOT) homes on a HOME command (--command-at T:home);
+ * the summary says how the homing went against the plant's truth.
  *
- *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL]
+ *   rrr-hil-plant --pty | --tty PATH | --connect-port N  [--csv OUT] [--lcm URL] [--start-joints T1,T2,T3]
  *       [--truth-csv OUT] [--command-at T:TYPE[,V...]] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] [--duplicate-every N]
  *       [rrr-sim scenario options: --scenario, --x0, --duration, --seed, --inject, ...]
  */
@@ -41,6 +46,18 @@ static uint64_t now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
 }
 
+/* A referenced robot's homing as the board's telemetry shows it, against the plant's truth. */
+typedef struct {
+    const sim_hal_t *sim; /* the plant and its encoders: the truth (NULL: not referenced) */
+    int homing;           /* the last frame was in HOMING */
+    int homings, judged;  /* homings that ended; the last one's reference judged (a later frame) */
+    uint32_t end_tick;    /* the tick of the first frame after it */
+    double start_t, end_t;
+    rrr_err_t result;                   /* RRR_OK: homed (IDLE after HOMING), else the fault it ended in */
+    double reference_error_counts[3];   /* (the board's joint angle - the truth) in counts, as rrr-sim's */
+    double pose_error, phi_error;       /* the estimate's start against the platform [m, rad] */
+} homing_seen_t;
+
 typedef struct {
     double q[HIST][PLANT_NQ], qd[HIST][PLANT_NQ], u[HIST][3];
     csv_t csv;
@@ -50,7 +67,47 @@ typedef struct {
     int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
     fault_log_t faults; /* the faults the board's telemetry showed latched (a CLEAR does not remove them) */
     rrr_err_t fault_now; /* in its last frame */
+    homing_seen_t hm;
 } record_t;
+
+/* The homing in the board's frames: its start (the first HOMING frame) and end (the first frame
+ * after), and at the frame after that, IDLE at rest, each reference against the truth. The board
+ * reads (counts + 1/2) rpc and a homed frame's theta adds the reference; the counts it received
+ * count from the start's count (the plant's start_position, less base_count: the joint's angle
+ * in counts), less what a glitch added since. */
+static void see_homing(record_t *r, const rrr_telemetry_frame_t *f, const double *q)
+{
+    homing_seen_t *hm = &r->hm;
+    const double t = (double)f->tick * r->h;
+    if (!hm->sim)
+        return;
+    if (f->mode == RRR_MODE_HOMING) {
+        if (!hm->homing)
+            hm->start_t = t;
+        hm->homing = 1;
+        return;
+    }
+    if (hm->homing) {
+        hm->homing = 0;
+        hm->homings++;
+        hm->judged = 0;
+        hm->end_t = t;
+        hm->end_tick = f->tick;
+        hm->result = f->mode == RRR_MODE_IDLE ? RRR_OK : f->fault != RRR_OK ? (rrr_err_t)f->fault : RRR_E_STATE;
+        return;
+    }
+    if (hm->homings == 0 || hm->judged || hm->result != RRR_OK || f->tick == hm->end_tick)
+        return;
+    hm->judged = 1;
+    const sim_hal_t *s = hm->sim;
+    const double rpc = 2 * M_PI / (double)s->cfg.counts_per_rev;
+    for (int i = 0; i < 3; i++)
+        hm->reference_error_counts[i] =
+            rr_to_double(f->theta[i]) / rpc - ((double)f->counts[i] + 0.5) -
+            (double)(s->start_position[i] - s->base_count[i] - (int64_t)s->glitch[i]);
+    hm->pose_error = hypot(rr_to_double(f->yhat[3]) - q[6], rr_to_double(f->yhat[4]) - q[7]);
+    hm->phi_error = fabs(rr_to_double(f->yhat[5]) - q[8]);
+}
 
 static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t now_tick)
 {
@@ -64,6 +121,7 @@ static void on_telemetry(record_t *r, const uint8_t *pay, size_t len, uint32_t n
     fault_log_see(&r->faults, (rrr_err_t)f.fault, 0, (double)f.tick * r->h, rr_to_double(f.fault_value));
     r->fault_now = (rrr_err_t)f.fault;
     const unsigned k = f.tick % HIST;
+    see_homing(r, &f, r->q[k]);
     scenario_row_t row = {(double)f.tick * r->h, r->q[k], r->qd[k], r->u[k], &f, NULL};
     if (r->csv.f)
         csv_row(&r->csv, &row);
@@ -77,6 +135,8 @@ typedef struct {
     int use_pty;
     unsigned long long tcp_port, corrupt_every, duplicate_every;
     double answer_ms, stop_after;
+    int start_joints;       /* --start-joints: a referenced robot powers up with its joints there */
+    double start_theta[3];  /* [rad] */
     bench_cmd_t *planned; /* --command-at, in the order given */
     const char **text;    /* each as written (argv's) */
     int *sent;            /* commands of each already sent */
@@ -138,7 +198,10 @@ static int take(void *user, const char *opt, const char *v)
         return cli_whole(opt, v, 0, 1000000, &o->corrupt_every);
     else if (strcmp(opt, "--duplicate-every") == 0)
         return cli_whole(opt, v, 0, 1000000, &o->duplicate_every);
-    else
+    else if (strcmp(opt, "--start-joints") == 0) {
+        o->start_joints = 1;
+        return cli_list(opt, v, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", o->start_theta);
+    } else
         return add_planned(o, v);
     return 0;
 }
@@ -149,7 +212,7 @@ static int parse_options(int argc, char **argv, opts_t *o, char **rest, int *nre
 {
     static const char *const own[] = {"--tty", "--connect-port", "--csv", "--command-at", "--truth-csv", "--lcm",
                                       "--auth-key", "--answer-timeout-ms", "--stop-after", "--corrupt-every",
-                                      "--duplicate-every", NULL};
+                                      "--duplicate-every", "--start-joints", NULL};
     static const char *const flags[] = {"--pty", NULL};
     memset(o, 0, sizeof *o);
     o->answer_ms = 200;
@@ -158,7 +221,8 @@ static int parse_options(int argc, char **argv, opts_t *o, char **rest, int *nre
     if (rc == 0 && o->use_pty + (o->tty != NULL) + (o->tcp_port > 0) != 1)
         rc = cli_fail("usage: rrr-hil-plant --pty | --tty PATH | --connect-port N [--csv OUT] [--lcm URL] "
                       "[--auth-key FILE] [--answer-timeout-ms MS] [--stop-after S] [--corrupt-every N] "
-                      "[--duplicate-every N] [--command-at T:CMD] [--truth-csv OUT] [scenario options]");
+                      "[--duplicate-every N] [--command-at T:CMD] [--truth-csv OUT] [--start-joints T1,T2,T3] "
+                      "[scenario options]");
     return rc;
 }
 
@@ -246,7 +310,7 @@ static int open_outputs(bench_t *b, double csv_every)
 static const char *cmd_name(unsigned type)
 {
     static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
-                                        "?", "estop", "heartbeat", "save", "defaults"};
+                                        "?", "estop", "heartbeat", "save", "defaults", "home"};
     return type < sizeof names / sizeof names[0] ? names[type] : "?";
 }
 
@@ -446,7 +510,18 @@ static int bench_tick(bench_t *b, uint32_t k, int *silent)
                 plant_q(&b->sim.plant)[7], plant_q(&b->sim.plant)[8]);
     memcpy(b->rec.q[k % HIST], plant_q(&b->sim.plant), sizeof b->rec.q[0]);
     memcpy(b->rec.qd[k % HIST], plant_qdot(&b->sim.plant), sizeof b->rec.qd[0]);
-    link_joints_t jf = {k, {j.counts[0], j.counts[1], j.counts[2]}};
+    /* the counters and the index latch as the board's encoder inputs count them: from 0 where a
+     * referenced robot powered up (a timer reset at power-up), else as the plant's counters */
+    link_joints_t jf;
+    memset(&jf, 0, sizeof jf);
+    jf.tick = k;
+    jf.has_index = (uint8_t)(j.has_index != 0);
+    for (int i = 0; i < 3; i++) {
+        const uint32_t zero = b->rec.hm.sim ? (uint32_t)b->sim.start_position[i] : 0u;
+        jf.counts[i] = (int32_t)((uint32_t)j.counts[i] - zero);
+        jf.index_count[i] = j.has_index ? (int32_t)((uint32_t)j.index_count[i] - zero) : 0;
+        jf.index_edges[i] = j.has_index ? j.index_edges[i] : 0u;
+    }
     size_t n = link_pack(LINK_JOINTS, b->seq++, pay, link_put_joints(&jf, pay), wire, sizeof wire);
     if (b->o.corrupt_every && k > 0 && k % (uint32_t)b->o.corrupt_every == 0)
         wire[n / 2] ^= 0x10; /* a corrupted frame: the board must count it and miss the tick */
@@ -516,6 +591,22 @@ static void print_summary(const bench_t *b, uint32_t k)
     char faults[400];
     fault_log_text(&b->rec.faults, b->rec.fault_now, faults, sizeof faults);
     printf("hil-plant: the board's faults (its telemetry) %s\n", faults);
+    const homing_seen_t *hm = &b->rec.hm;
+    if (hm->sim && hm->homings && hm->result == RRR_OK && hm->judged)
+        printf("hil-plant: homed at t = %.3f s, %.3f s after HOME; references against the plant's truth %.3f %.3f "
+               "%.3f counts; the estimate's start %.3g m, %.3g rad from the platform\n", hm->end_t,
+               hm->end_t - hm->start_t, hm->reference_error_counts[0], hm->reference_error_counts[1],
+               hm->reference_error_counts[2], hm->pose_error, hm->phi_error);
+    else if (hm->sim && hm->homings && hm->result == RRR_OK)
+        printf("hil-plant: homed at t = %.3f s, %.3f s after HOME (no later frame to judge it by)\n", hm->end_t,
+               hm->end_t - hm->start_t);
+    else if (hm->sim && hm->homings)
+        printf("hil-plant: homing refused at t = %.3f s, %.3f s after HOME: %s\n", hm->end_t, hm->end_t - hm->start_t,
+               rrr_strerror(hm->result));
+    else if (hm->sim && hm->homing)
+        printf("hil-plant: still homing at the end (since t = %.3f s): not homed\n", hm->start_t);
+    else if (hm->sim)
+        printf("hil-plant: not homed (no HOME reached the board)\n");
     if (b->o.key_path)
         printf("hil-plant: authentication %u bad tag, %u replayed, %u ahead of the clock, %u unsigned refused\n",
                b->auth_n.bad_tag, b->auth_n.replayed, b->auth_n.ahead, b->auth_n.unsigned_motion);
@@ -573,10 +664,37 @@ int main(int argc, char **argv)
         return 1;
     }
 
+    /* a referenced robot (its encoders have an index: a file with referencing) powers up where it
+     * is, its counters at 0 there, and the board homes it by a HOME command */
+    const int referenced = c->hal.has_index;
+    if (c->home)
+        return cli_fail("--home: on the bench a referenced robot powers up where it is and homes by a HOME "
+                        "command (--command-at T:home)");
+    if (b.o.start_joints && !referenced)
+        return cli_fail("--start-joints needs a referenced robot (--robot robots/paper-referenced.yaml): without "
+                        "referencing the board takes the start pose for where it stands");
+    if (b.o.start_joints && a.x0_set)
+        return cli_fail("--x0 and --start-joints both set the plant's start: give one");
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
-    if (plant_ik(&c->plant, c->x0, q))
+    if (b.o.start_joints) {
+        double th[3], x[3];
+        for (int i = 0; i < 3; i++) { /* the joint angles as the stops count them, inside them */
+            th[i] = b.o.start_theta[i];
+            if (!c->plant.stops)
+                continue;
+            const double mid = 0.5 * (c->plant.stop[i][0] + c->plant.stop[i][1]);
+            th[i] = mid + remainder(th[i] - mid, 2 * M_PI);
+            if (th[i] < c->plant.stop[i][0] || th[i] > c->plant.stop[i][1])
+                return cli_fail("--start-joints: joint %d at %g rad is outside its stops [%g, %g] rad", i + 1, th[i],
+                                c->plant.stop[i][0], c->plant.stop[i][1]);
+        }
+        if (plant_fk(&c->plant, th, x, q))
+            return cli_fail("--start-joints %g,%g,%g: the joints do not assemble in the working mode",
+                            b.o.start_theta[0], b.o.start_theta[1], b.o.start_theta[2]);
+    } else if (plant_ik(&c->plant, c->x0, q))
         return cli_fail("the start pose is unreachable");
     sim_hal_config_t hc = c->hal;
+    hc.power_up_zero = referenced; /* the counters read 0 where the robot powers up */
     hc.tick_period = 1.0 / rr_to_double(c->rt.tick_hz);
     hc.ideal_sensors = 0; /* the link carries counts, as a real encoder would */
     /* the plant's watchdog outlasts the gaps the board is allowed (--missed-max, as rrr-sim's) */
@@ -585,6 +703,7 @@ int main(int argc, char **argv)
     if (sim_hal_init(&b.sim, &hc, &c->plant, q, qd))
         return cli_fail("bad plant configuration");
     b.hal = sim_hal_bind(&b.sim);
+    b.rec.hm.sim = referenced ? &b.sim : NULL;
     char path[256] = "";
     if (b.o.use_pty) {
         b.fd = serial_open_pty(path, sizeof path);
