@@ -1,6 +1,8 @@
 """The hardware-in-the-loop bench on the host: the firmware (rrr-hil-board) and the
 bench plant (rrr-hil-plant) over a pty pair."""
 import csv
+import json
+import math
 import os
 import re
 import subprocess
@@ -183,3 +185,56 @@ def test_a_cleared_fault_stays_in_both_summaries(build, tmp_path):
             and "; none latched at the end (cleared)" in board), board
     assert ("hil-plant: the board's faults (its telemetry) implausible encoder reading at t = 0.600 s" in plant
             and "; none latched at the end (cleared)" in plant), plant
+
+
+REF_ROBOT = "robots/paper-referenced.yaml"
+ACK = re.compile(r"^hil-plant: ack of command frame \d+ \((\w+) of --command-at #\d+ at [0-9.]+ s\): (.*)$", re.M)
+
+
+@pytest.mark.parametrize("start", ["2.25,-2.75,-0.95", "2.0,-2.9,-0.9"])
+def test_referenced_robot_homes_on_the_bench(build, tmp_path, start):
+    """Homing over the serial link (link version 3: JOINTS carries the index capture): a
+    referenced robot powers up at a start neither side is told, its counters at 0; the board
+    boots in BOOT and ARM is refused "not homed"; HOME homes it through the index the frames
+    carry, each reference within a count of the plant's truth and as rrr-sim's homing from the
+    same start finds it; then ARM and a move end within 1 mm of the target, no fault."""
+    cmds = ["0.1:arm", "0.2:home", "20:arm", "20.1:move,0.55,0.49,0.10,2"]
+    plant, board, rows = bench(build, tmp_path, plant_args=["--start-joints", start]
+                               + [a for c in cmds for a in ("--command-at", c)],
+                               scenario=("--scenario", "idle", "--robot", REF_ROBOT, "--duration", "24"))
+    assert ACK.findall(plant) == [("arm", "not homed: the robot's pose is unknown (HOME it, or start it on a jig)"),
+                                  ("home", "ok"), ("arm", "ok"), ("setpoint", "ok")], plant
+    m = re.search(r"^hil-plant: homed at t = ([0-9.]+) s, ([0-9.]+) s after HOME; references against the plant's "
+                  r"truth (\S+) (\S+) (\S+) counts; the estimate's start (\S+) m", plant, re.M)
+    assert m, plant
+    refs = [float(m.group(k)) for k in (3, 4, 5)]
+    assert all(abs(e) <= 1.0 for e in refs) and float(m.group(6)) < 1e-3, plant
+    assert "hil-board: homed at tick" in board and "hil-board: fault none" in board, board
+    assert "the board's faults (its telemetry) none" in plant and "bad 0, lost 0" in plant, plant
+    assert rows[15]["t"] == "0.150000" and rows[15]["mode"] == "0", rows[15]  # BOOT until HOME (at 0.2 s)
+    last = rows[-1]
+    assert math.hypot(float(last["x"]) - 0.55, float(last["y"]) - 0.49) <= 1e-3, last
+    assert abs(float(last["phi"]) - 0.10) <= 1e-2 and last["fault"] == "0", last
+    # the same firmware on the simulated HAL, from the same start: the same homing
+    js = tmp_path / "sim.json"
+    subprocess.run([os.path.join(build, "rrr-sim"), "--scenario", "idle", "--home", "--robot", REF_ROBOT,
+                    "--start-joints", start, "--duration", "1", "--summary-json", str(js)], check=True,
+                   capture_output=True)
+    sim = json.loads(js.read_text())["homing"]
+    assert sim["result"] == "ok", sim
+    print(f"bench homing from {start}: {float(m.group(2)):.3f} s after HOME (rrr-sim {sim['time_s']:.3f} s); "
+          f"references {refs} counts (rrr-sim {sim['reference_error_counts']})")
+    assert abs(float(m.group(2)) - sim["time_s"]) < 0.01, (plant, sim)
+    for b, r in zip(refs, sim["reference_error_counts"]):
+        assert abs(b - r) < 0.01, (plant, sim)
+
+
+def test_the_bench_refuses_what_a_referenced_robot_does_not_need(build, tmp_path):
+    """--start-joints needs a referenced robot; --home is a command on the bench, not an option."""
+    p = subprocess.run([os.path.join(build, "rrr-hil-plant"), "--pty", "--scenario", "idle", "--start-joints",
+                        "2.25,-2.75,-0.95"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "--start-joints needs a referenced robot" in p.stderr, p.stderr
+    for prog, link in (("rrr-hil-plant", "--pty"), ("rrr-hil-board", "--tty=/dev/null")):
+        p = subprocess.run([os.path.join(build, prog), *link.split("="), "--scenario", "idle", "--home", "--robot",
+                            REF_ROBOT], capture_output=True, text=True, timeout=60)
+        assert p.returncode == 2 and "homes by a HOME command" in p.stderr, (prog, p.stderr)
