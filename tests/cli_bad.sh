@@ -317,6 +317,15 @@ refuse 2 "auth-key needs --lcm" - $L --pty --scenario pd --auth-key $T/nokey
 refuse 2 "^rrr-hil-plant: --stop-after 3: at or after the run's end \(--duration 3 s\): the bench would never go silent$" - $L --pty --scenario pd --stop-after 3
 refuse 2 "^rrr-hil-plant: --command-at '2:stop': at or after the run's end \(--duration 2 s\): it would never be sent$" - $L --pty --scenario pd --duration 2 --command-at 1:arm --command-at 2:stop
 refuse 2 "^rrr-hil-plant: --inject \(the first one\): its onset 5 s is at or after the run's end \(--duration 5 s\)" - $L --pty --scenario pid --inject motor-open:1@5
+# a referenced robot on the bench: it powers up where it is (--start-joints) and homes by a command
+R=robots/paper-referenced.yaml
+refuse 2 "^rrr-hil-plant: --start-joints needs a referenced robot" - $L --pty --scenario idle --start-joints 2.25,-2.75,-0.95
+refuse 2 "^rrr-hil-plant: --start-joints: joint 1 at 1 rad is outside its stops" - $L --pty --scenario idle --robot $R --start-joints 1,-2.75,-0.95
+refuse 2 "^rrr-hil-plant: --start-joints" - $L --pty --scenario idle --robot $R --start-joints 2.25,nan,-0.95
+refuse 2 "^rrr-hil-plant: --x0 and --start-joints both" - $L --pty --scenario idle --robot $R --x0 0.5,0.5,0 --start-joints 2.25,-2.75,-0.95
+refuse 2 "^rrr-hil-plant: --home: on the bench .* homes by a HOME command" - $L --pty --scenario idle --home --robot $R
+refuse 2 "^rrr-hil-board: --home: on the bench .* homes by a HOME command" - $H --tty /dev/null --scenario idle --home --robot $R
+refuse 2 "^rrr-hil-board: --robot robots/paper-referenced.yaml: a referenced robot boots in BOOT.*--scenario idle" - $H --tty /dev/null --scenario pd --robot $R
 
 # ---- a full disk: a write error is an error, and nothing half-written stays ----
 if unshare -m true 2>/dev/null; then
