@@ -105,6 +105,19 @@ static void watch_row(void *user, const scenario_row_t *r)
     }
 }
 
+/* A homing run watched (watch_row): its result in r, the largest reference error [counts]. */
+static double watched_run(const scenario_config_t *c, watch_t *w, scenario_result_t *r)
+{
+    memset(w, 0, sizeof *w);
+    scenario_hooks_t hooks = {watch_row, NULL, w};
+    char err[300];
+    assert_int_equal(scenario_run(c, r, &hooks, err, sizeof err), 0);
+    double e = 0;
+    for (int i = 0; i < 3; i++)
+        e = fmax(e, fabs(r->reference_error_counts[i]));
+    return e;
+}
+
 /* Joint angles within the stops (a margin of 0.08 rad) that assemble, from poses across the
  * paper's workspace. */
 static void draw_start(const robot_desc_t *d, double th[3])
@@ -177,14 +190,8 @@ static void test_homing_campaign(void **st)
         config(&c, &d, NULL, th);
         c.hal.seed = (uint64_t)k + 1;
         watch_t w;
-        memset(&w, 0, sizeof w);
-        scenario_hooks_t hooks = {watch_row, NULL, &w};
         scenario_result_t r;
-        char err[300];
-        assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
-        double e = 0;
-        for (int i = 0; i < 3; i++)
-            e = fmax(e, fabs(r.reference_error_counts[i]));
+        const double e = watched_run(&c, &w, &r);
         if (r.homing_result != RRR_OK || e > 1.0 || w.mode_changed || r.homing_pose_error > 1e-3) {
             print_message("run %d from (%.3f, %.3f, %.3f): %s (joint %d), references %.2f %.2f %.2f counts%s\n", k,
                           th[0], th[1], th[2], rrr_strerror(r.homing_result), r.homing_joint,
@@ -401,14 +408,8 @@ static void test_homing_friction_backlash(void **st)
                 c.plant.coulomb[i] = plants[m].coulomb, c.plant.backlash[i] = plants[m].backlash;
             c.hal.seed = (uint64_t)k + 1;
             watch_t w;
-            memset(&w, 0, sizeof w);
-            scenario_hooks_t hooks = {watch_row, NULL, &w};
             scenario_result_t r;
-            char err[300];
-            assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
-            double e = 0;
-            for (int i = 0; i < 3; i++)
-                e = fmax(e, fabs(r.reference_error_counts[i]));
+            const double e = watched_run(&c, &w, &r);
             const int ok = r.homing_result == RRR_OK && e <= 1.0 && !w.mode_changed;
             print_message("%-24s from (%.3f, %.3f, %.3f): %s (joint %d) at %.2f s, references %.2f %.2f %.2f counts, "
                           "the estimate %.2f mm from the platform%s\n",

@@ -602,6 +602,19 @@ typedef struct {
 static clear_flow_t flow;
 static const double HOMED_TARGET[3] = {0.55, 0.49, 0.10}, HOMED_BACK[3] = {0.57, 0.51, 0.12};
 
+/* The step back to HOMED_BACK, armed again (after the CLEAR, or after homing again). */
+static void send_back(rrr_runtime_t *rt)
+{
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_SETPOINT;
+    for (int i = 0; i < 3; i++)
+        cmd.pose[i] = rr_from_double(HOMED_BACK[i]);
+    cmd.move_time = rr_from_double(0.8);
+    flow.back = rrr_runtime_command(rt, &cmd);
+    flow.state = 5;
+}
+
 static void clear_between(void *user, rrr_runtime_t *rt, double t)
 {
     live_t *p = user;
@@ -642,20 +655,10 @@ static void clear_between(void *user, rrr_runtime_t *rt, double t)
             flow.state = 3;
         }
     } else if (flow.state == 3 && ts >= flow.t_rehomed + 0.3) {
-        cmd.type = RRR_CMD_SETPOINT;
-        for (int i = 0; i < 3; i++)
-            cmd.pose[i] = rr_from_double(HOMED_BACK[i]);
-        cmd.move_time = rr_from_double(0.8);
-        flow.back = rrr_runtime_command(rt, &cmd);
-        flow.state = 5;
+        send_back(rt);
     }
     if (flow.state == 4 && ts >= 1.5 - 1e-9) {
-        cmd.type = RRR_CMD_SETPOINT;
-        for (int i = 0; i < 3; i++)
-            cmd.pose[i] = rr_from_double(HOMED_BACK[i]);
-        cmd.move_time = rr_from_double(0.8);
-        flow.back = rrr_runtime_command(rt, &cmd);
-        flow.state = 5;
+        send_back(rt);
     }
 }
 

@@ -102,6 +102,15 @@ static real_t velocity_drive(rrr_homing_t *hm, const rrr_model_t *m, int i, real
     return cap(rr_add(p, hm->ui[i]), hm->cfg.u_cap);
 }
 
+/* Joint i's time below frac of its speed (once SPEED_SETTLE into the step, and where the caller's
+ * condition holds), kept in slow[i]: 0 again as soon as it is faster. */
+static real_t slow_time(rrr_homing_t *hm, int i, real_t thetadot, real_t frac, int also, real_t h)
+{
+    const int slow = also && hm->t > SPEED_SETTLE && rr_fabs(thetadot) < rr_mul(frac, hm->cfg.speed[i]);
+    hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
+    return hm->slow[i];
+}
+
 static real_t home_dir(const rrr_homing_t *hm, int i) { return hm->cfg.home[i] ? RR(1.0) : RR(-1.0); }
 
 /* Step 1, one joint at a time: settle, a doublet (the pulse, then as long the other way, so that
@@ -217,9 +226,7 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
             return RRR_E_WIRING_REVERSED;
         }
         u[i] = velocity_drive(hm, m, i, rr_mul(dir, hm->cfg.speed[i]), thetadot[i], h);
-        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.25), hm->cfg.speed[i]);
-        hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
-        if (!(hm->slow[i] < RRR_HOMING_STALL_TIME)) {
+        if (!(slow_time(hm, i, thetadot[i], RR(0.25), 1, h) < RRR_HOMING_STALL_TIME)) {
             hm->at[i] = 1;
             hm->theta_stop[i] = theta[i];
         }
@@ -268,10 +275,8 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
                               h);
         /* stalled away from its stop with the whole voltage the cap allows: no stop holds it
          * there, so no motor drives it (an open one), or something blocks it */
-        const int slow = hm->t > SPEED_SETTLE && rr_fabs(thetadot[i]) < rr_mul(RR(0.125), hm->cfg.speed[i]) &&
-                         !(rr_fabs(u[i]) < hm->cfg.u_cap);
-        hm->slow[i] = slow ? rr_add(hm->slow[i], h) : RR(0.0);
-        if (!(hm->slow[i] < rr_mul(RR(3.0), RRR_HOMING_STALL_TIME))) {
+        const int at_cap = !(rr_fabs(u[i]) < hm->cfg.u_cap);
+        if (!(slow_time(hm, i, thetadot[i], RR(0.125), at_cap, h) < rr_mul(RR(3.0), RRR_HOMING_STALL_TIME))) {
             *joint = i; /* blocked where it left the stop, or further on, past where its index is */
             return rr_fabs(rr_sub(theta[i], hm->theta0[i])) < rr_mul(RR(0.1), turn) ? RRR_E_WIRING_NO_MOTION
                                                                                     : RRR_E_HOME_NO_INDEX;

@@ -230,11 +230,8 @@ static void drive(rrr_runtime_t *rt, rrr_err_t err, real_t t, const real_t u_pre
 RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
 {
     real_t u[RRR_NLEG];
-    rt->since_command += rt->gap + 1u; /* the heartbeat holds while homing drives, too */
-    if (err == RRR_OK && rt->heartbeat_ticks > 0 && rt->since_command > rt->heartbeat_ticks) {
-        rt->fault_value = rr_from_int((long)rt->since_command);
-        err = RRR_E_HEARTBEAT;
-    }
+    if (err == RRR_OK) /* the heartbeat holds while homing drives, too */
+        err = rrr_rt_heartbeat(rt);
     if (err == RRR_OK)
         err = rrr_rt_speeds(rt);
     if (err == RRR_OK) {

@@ -31,6 +31,9 @@ void rrr_rt_outputs_off(rrr_runtime_t *rt);
 void rrr_rt_fault_at(rrr_runtime_t *rt, rrr_err_t err, uint32_t tick);
 void rrr_rt_fault(rrr_runtime_t *rt, rrr_err_t err);
 rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt);
+/* The heartbeat: the ticks since the last command counted (a gap's included), RRR_E_HEARTBEAT
+ * (fault_value those ticks) beyond heartbeat_ticks when that is set. */
+rrr_err_t rrr_rt_heartbeat(rrr_runtime_t *rt);
 rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
                               const real_t u_prev[RRR_NLEG]);
 void rrr_rt_supervise(rrr_runtime_t *rt);

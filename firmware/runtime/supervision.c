@@ -81,15 +81,22 @@ static rrr_err_t branch(rrr_runtime_t *rt, const real_t e[RRR_NLEG], const real_
     return RRR_OK;
 }
 
-rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
-                              const real_t u_prev[RRR_NLEG])
+rrr_err_t rrr_rt_heartbeat(rrr_runtime_t *rt)
 {
-    const uint32_t n = rt->gap + 1u; /* the ticks since the last one, a gap's included */
-    rt->since_command += n;
+    rt->since_command += rt->gap + 1u; /* the ticks since the last one, a gap's included */
     if (rt->heartbeat_ticks > 0 && rt->since_command > rt->heartbeat_ticks) {
         rt->fault_value = rr_from_int((long)rt->since_command);
         return RRR_E_HEARTBEAT;
     }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
+                              const real_t u_prev[RRR_NLEG])
+{
+    const uint32_t n = rt->gap + 1u; /* the ticks since the last one, a gap's included */
+    if (rrr_rt_heartbeat(rt) != RRR_OK)
+        return RRR_E_HEARTBEAT;
     rt->sat_run = (rt->frame.limits & RRR_LIMIT_VOLTAGE) ? rt->sat_run + n : 0u;
     if (rt->sat_max_ticks > 0 && rt->sat_run > rt->sat_max_ticks) {
         rt->fault_value = rr_from_int((long)rt->sat_run);
