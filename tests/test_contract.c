@@ -64,6 +64,7 @@ static void test_error_codes(void **st)
     {"E_HOME_NO_INDEX", RRR_E_HOME_NO_INDEX, RRR_COMMAND_ACK_T_E_HOME_NO_INDEX},
     {"E_JOINT_LIMIT", RRR_E_JOINT_LIMIT, RRR_COMMAND_ACK_T_E_JOINT_LIMIT},
     {"E_LOST_COUNTS", RRR_E_LOST_COUNTS, RRR_COMMAND_ACK_T_E_LOST_COUNTS},
+    {"E_HOME_PATH", RRR_E_HOME_PATH, RRR_COMMAND_ACK_T_E_HOME_PATH},
     };
     check("error", p, sizeof p / sizeof p[0]);
     assert_int_equal(sizeof p / sizeof p[0], RRR_E__COUNT); /* every code has its constant */

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "fault_spec.h"
+#include "runtime/homing_path.h"
 #include "robot_file.h"
 #include "scenario.h"
 #include "support.h"
@@ -72,6 +73,7 @@ typedef struct {
     int n, mode_changed;
     double sign[4], x0[2], moved, last_drive_t;
     int off;
+    double meas_min; /* the plant's singularity measure's least while homing drives */
 } watch_t;
 
 static void watch_row(void *user, const scenario_row_t *r)
@@ -87,6 +89,14 @@ static void watch_row(void *user, const scenario_row_t *r)
     const double det =
         A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
     s[3] = det > 0 ? 1 : -1;
+    {
+        double prod = 1;
+        for (int i = 0; i < 3; i++)
+            prod *= 1 + A[3 * i + 2] * A[3 * i + 2] / (ROBOT.radius * ROBOT.radius);
+        const double meas = fabs(det) / (ROBOT.radius * sqrt(prod));
+        if (w->n == 0 || (r->frame && r->frame->mode == RRR_MODE_HOMING && meas < w->meas_min))
+            w->meas_min = meas;
+    }
     if (w->n++ == 0) {
         memcpy(w->sign, s, sizeof s);
         w->x0[0] = q[6], w->x0[1] = q[7];
@@ -163,7 +173,7 @@ static void test_homing_from_the_stops(void **st)
 static void test_homing_campaign(void **st)
 {
     (void)st;
-    double tmax = 0, tsum = 0, emax = 0;
+    double tmax = 0, tsum = 0, emax = 0, meas = 1;
     const char *env = getenv("RRR_HOMING_RUNS");
     const int runs = env ? atoi(env) : RUNS;
     int fails = 0, refused = 0;
@@ -200,14 +210,76 @@ static void test_homing_campaign(void **st)
             fails++;
             continue;
         }
+        meas = fmin(meas, w.meas_min);
         emax = fmax(emax, e);
         tmax = fmax(tmax, r.homing_time);
         tsum += r.homing_time;
     }
     print_message("homing: %d runs from start poses across the workspace (%d drawn robots the reader refused), %d "
-                  "failed; references within %.2f counts of the truth; time to home mean %.2f s, worst %.2f s\n",
-                  runs, refused, fails, emax, runs > fails ? tsum / (runs - fails) : 0, tmax);
+                  "failed; references within %.2f counts of the truth; time to home mean %.2f s, worst %.2f s; "
+                  "the singularity measure along the plant's path at least %.3f (the path check's margin %.2f)\n",
+                  runs, refused, fails, emax, runs > fails ? tsum / (runs - fails) : 0, tmax, meas,
+                  rr_to_double(RRR_HOMING_SING_MIN));
     assert_int_equal(fails, 0);
+}
+
+/* Starts anywhere the robot assembles in its working mode, with the joints within the stops: any
+ * orientation, not only the region the robot file's reader checks homing's path from
+ * (docs/homing.md). From outside it the path may cross a singularity, and the platform then comes
+ * out on another solution of the same joint angles (the tester's start (1.5, -2.59, -1.35) came
+ * out 62 mm and 4.3 rad from the estimate). Every run either homes with the estimate on the
+ * platform, or is refused: never homed elsewhere. */
+static void test_homing_from_anywhere(void **st)
+{
+    (void)st;
+    const char *env = getenv("RRR_HOMING_RUNS");
+    const int runs = env ? atoi(env) / 2 : RUNS / 2;
+    plant_params_t p;
+    robot_to_plant(&ROBOT, &p);
+    int homed = 0, path = 0, other = 0, wrong = 0;
+    double worst = 0;
+    for (int k = 0; k <= runs; k++) {
+        double th[3] = {1.5, -2.59, -1.35}; /* the tester's, then drawn */
+        while (k > 0) {
+            const double x[3] = {0.1 + 0.9 * uni(), 0.05 + 0.85 * uni(), M_PI * (2 * uni() - 1)};
+            double q[PLANT_NQ];
+            if (plant_ik(&p, x, q))
+                continue;
+            int ok = 1;
+            for (int i = 0; i < 3; i++)
+                ok &= q[i] > ROBOT.stop[i][0] + 0.02 && q[i] < ROBOT.stop[i][1] - 0.02;
+            if (ok) {
+                memcpy(th, q, sizeof th);
+                break;
+            }
+        }
+        scenario_config_t c;
+        config(&c, &ROBOT, NULL, th);
+        c.hal.seed = (uint64_t)k + 7;
+        watch_t w;
+        scenario_result_t r;
+        watched_run(&c, &w, &r);
+        const int ok = r.homing_result == RRR_OK;
+        if (ok && (r.homing_pose_error > 1e-3 || w.mode_changed)) {
+            print_message("run %d from (%.3f, %.3f, %.3f): homed, but the estimate %.1f mm from the platform%s\n", k,
+                          th[0], th[1], th[2], 1e3 * r.homing_pose_error,
+                          w.mode_changed ? " (the working mode changed)" : "");
+            wrong++;
+        }
+        if (ok)
+            homed++, worst = fmax(worst, r.homing_pose_error);
+        else if (r.homing_result == RRR_E_HOME_PATH)
+            path++;
+        else
+            other++;
+        if (k == 0)
+            assert_int_equal(r.homing_result, RRR_E_HOME_PATH);
+    }
+    print_message("homing from anywhere in the working mode: %d runs; %d homed (the estimate within %.2f mm), %d "
+                  "refused by the path check, %d by another; %d homed elsewhere\n",
+                  runs + 1, homed, 1e3 * worst, path, other, wrong);
+    assert_int_equal(wrong, 0);
+    assert_true(homed > 0 && path > 0);
 }
 
 typedef struct {
@@ -589,7 +661,8 @@ static void test_homing_time_faults(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),          cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_homing_campaign),
+        cmocka_unit_test(test_homing_from_anywhere),          cmocka_unit_test(test_homing_from_the_stops),
         cmocka_unit_test(test_index_while_running),      cmocka_unit_test(test_wiring_campaign),
         cmocka_unit_test(test_homing_commands),          cmocka_unit_test(test_homing_time_faults),
         cmocka_unit_test(test_homing_from_the_jig),      cmocka_unit_test(test_index_dead),

@@ -39,6 +39,9 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_LOST_COUNTS:
         return "encoder lost counts: an index edge came elsewhere than the reference puts it, or not at all (not "
                "homed)";
+    case RRR_E_HOME_PATH:
+        return "homing's path from where the robot started may have left its assembly: move it by hand into the "
+               "checked region and home again (homing)";
     case RRR_E_BRANCH: return "platform on another solution of the joint angles (working mode)";
     case RRR_E__COUNT: break;
     }

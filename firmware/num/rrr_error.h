@@ -40,6 +40,7 @@ typedef enum {
     RRR_E_HOME_NO_INDEX,    /* homing: no index edge within a motor turn (index not connected) */
     RRR_E_JOINT_LIMIT,      /* a motion leaves the joints' range (a referenced robot's end stops) */
     RRR_E_LOST_COUNTS,      /* homed: an index edge elsewhere than the reference puts it, or none */
+    RRR_E_HOME_PATH,        /* homing: the start or homing's path may have left the assembly (homing_path.h) */
     RRR_E__COUNT
 } rrr_err_t;
 

@@ -106,12 +106,29 @@ rrr_err_t rrr_kin_fk(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t 
 /*
  * Where the mechanism goes when the joints move along the straight (wrapped) path from
  * theta0 to theta1: forward kinematics continued from y (in place, the start) in steps of at
- * most 0.05 rad of joint motion (at most n steps), Newton from the previous step's solution. On return y is the platform's pose at theta1 on
+ * most 0.05 rad of joint motion (at most n steps), each a tangent predictor and Newton's corrector, halved
+ * where the two disagree or the platform would move more than 0.1 m or rad (a fold of the branch:
+ * kinematics_fk.c). On return y is the platform's pose at theta1 on
  * the branch the motion stays on (which need not be the one a target's IK chose).
  * RRR_E_NONFINITE for a NaN or infinite joint angle, RRR_E_ARG for n < 1 or an angle too large
  * to wrap, else what the forward kinematics returns; y is unchanged on the first two.
  */
 rrr_err_t rrr_kin_follow(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t theta1[RRR_NLEG],
                          real_t y[RRR_NY], int n);
+/* The same with the singularity measure held at sing_min or above (rather than the model's
+ * sing_min_phiy) at every step: homing's path check asks a wider margin (homing_path.h). */
+rrr_err_t rrr_kin_follow_clear(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t theta1[RRR_NLEG],
+                               real_t y[RRR_NY], int n, real_t sing_min);
+
+/*
+ * Every solution of the forward kinematics, one orientation at a time: with the elbows A_i fixed
+ * by theta, a platform at orientation phi has its centre on legs 1's and 2's circles of radius
+ * l2 about A_i - b e(phi + alpha_i). Each of their intersections (branch -1 or +1) leaves leg 3
+ * the residual f = |B_3 - A_3|^2 - l2^2 [m^2], and the zeros of f over phi in [-pi, pi) on the
+ * two branches (which join where the circles touch) are the mechanism's assemblies. Returns 0
+ * where the circles do not meet, else 1 with f and y = (beta, x) there (a guess for rrr_kin_fk).
+ */
+int rrr_kin_fk_residual(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t phi, int branch, real_t *f,
+                        real_t y[RRR_NY]);
 
 #endif /* RRR_KINEMATICS_H */

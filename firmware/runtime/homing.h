@@ -37,8 +37,10 @@
  *      reference a motor turn off); and the forward kinematics of the referenced joints, from the
  *      home corner's pose, must assemble in the working mode (RRR_E_ASSEMBLY). The robot parks
  *      where the index edges stopped it, every joint at rest within PARK_TIME (one still moving
- *      is not held by its motor: RRR_E_WIRING_NO_MOTION); the estimate starts there (the
- *      runtime: IDLE, homed).
+ *      is not held by its motor: RRR_E_WIRING_NO_MOTION). Then, held there over the next ticks
+ *      (step CHECK), where step 2 began, referenced, must have one solution in the working mode,
+ *      and it must come along the readings' path to this one without nearing a singularity
+ *      (homing_path.h: else RRR_E_HOME_PATH); the estimate starts there (the runtime: IDLE, homed).
  * Every failure names the joint (fault value 1..3). "Homed" is never saved; STOP and ESTOP end
  * homing at once (the runtime).
  *
@@ -52,6 +54,7 @@
 
 #include "hal.h"
 #include "robot/model.h"
+#include "runtime/homing_path.h"
 #include "num/rrr_error.h"
 
 typedef struct {
@@ -81,7 +84,8 @@ typedef enum {
     RRR_HOMING_TO_STOPS = 2,
     RRR_HOMING_TO_INDEX = 3,
     RRR_HOMING_DONE = 4,
-    RRR_HOMING_FAILED = 5
+    RRR_HOMING_FAILED = 5,
+    RRR_HOMING_CHECK = 6 /* step 4's path check, over the ticks after the park (homing_path.h) */
 } rrr_homing_step_t;
 
 typedef struct {
@@ -103,6 +107,8 @@ typedef struct {
     real_t offset[RRR_NLEG];     /* the reference: joint angle = reading + offset */
     real_t ui[RRR_NLEG];         /* steps 2 and 3: the velocity loops' integrals [V] */
     real_t y[RRR_NY];            /* step 4: the referenced pose and passive angles */
+    rrr_homing_trace_t trace;    /* the readings along steps 2 and 3 */
+    rrr_homing_path_t path;      /* step 4's check of the start and the path */
     int fail_joint;              /* 0..2 on a failure */
 } rrr_homing_t;
 

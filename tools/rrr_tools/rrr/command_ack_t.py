@@ -46,6 +46,7 @@ class command_ack_t(object):
     E_HOME_NO_INDEX = 31
     E_JOINT_LIMIT = 32
     E_LOST_COUNTS = 33
+    E_HOME_PATH = 34
 
     def __init__(self):
         self.utime = 0

@@ -1,0 +1,167 @@
+/* homing_path.c - the start's assemblies and homing's path through them (homing_path.h). */
+#include "runtime/homing_path.h"
+
+#include "robot/kinematics.h"
+
+#define PI RR(3.14159265358979323846)
+#define SAME_POS RR(1e-3) /* [m] two solutions this close are one ... */
+#define SAME_PHI RR(1e-2) /* [rad] ... (and the path's end is where step 4 put the platform) */
+
+void rrr_homing_trace_start(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], real_t dv)
+{
+    static const real_t rest[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+    tr->n = 0;
+    tr->step = RRR_HOMING_TRACE_STEP;
+    tr->dv = dv;
+    rrr_homing_trace_add(tr, theta, rest, 1);
+}
+
+void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
+                          int force)
+{
+    if (tr->n < 0 || tr->n > RRR_HOMING_TRACE)
+        tr->n = 0; /* not a state trace_start leaves (make prove draws any) */
+    if (!force && tr->n > 0) {
+        /* a sample where a joint went the spacing, or where the velocities changed by dv since
+         * the last (the path's corners: a joint stopping or starting, one the chain drags: a
+         * chord across a corner passes up to centimetres of joint angle from it, and the
+         * singularity measure falls by about 25 a radian near one) */
+        real_t most = RR(0.0), turn = RR(0.0);
+        for (int i = 0; i < RRR_NLEG; i++) {
+            most = rr_max(most, rr_fabs(rr_sub(theta[i], tr->theta[tr->n - 1][i])));
+            turn = rr_max(turn, rr_fabs(rr_sub(thetadot[i], tr->v0[i])));
+        }
+        if (most < tr->step && !(turn > tr->dv))
+            return;
+    }
+    if (tr->n == RRR_HOMING_TRACE) { /* full: every other sample, twice the spacing */
+        for (int k = 1; 2 * k < RRR_HOMING_TRACE; k++)
+            for (int i = 0; i < RRR_NLEG; i++)
+                tr->theta[k][i] = tr->theta[2 * k][i];
+        tr->n = RRR_HOMING_TRACE / 2;
+        tr->step = rr_mul(RR(2.0), tr->step);
+    }
+    for (int i = 0; i < RRR_NLEG; i++)
+        tr->theta[tr->n][i] = theta[i], tr->v0[i] = thetadot[i];
+    tr->n++;
+}
+
+void rrr_homing_path_start(rrr_homing_path_t *pc)
+{
+    pc->phase = pc->k = pc->nstart = pc->cand = pc->seg = 0;
+    pc->have[0] = pc->have[1] = 0;
+    pc->fprev[0] = pc->fprev[1] = RR(0.0);
+}
+
+static void referenced(const rrr_homing_trace_t *tr, int k, const real_t offset[RRR_NLEG], real_t th[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++)
+        th[i] = rr_add(tr->theta[k][i], offset[i]);
+}
+
+static int same(const real_t a[RRR_NY], const real_t b[RRR_NY])
+{
+    return rr_fabs(rr_sub(a[3], b[3])) <= SAME_POS && rr_fabs(rr_sub(a[4], b[4])) <= SAME_POS &&
+           rr_fabs(rr_wrap_angle(rr_sub(a[5], b[5]))) <= SAME_PHI;
+}
+
+/* A zero of the sweep near guess y: refined, and kept when it is in the working mode. */
+static rrr_err_t refine(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t th[RRR_NLEG], real_t y[RRR_NY])
+{
+    const rrr_err_t err = rrr_kin_fk(m, th, y, RR(1e-5), 30);
+    if (err == RRR_E_ASSEMBLY || err == RRR_E_BRANCH)
+        return RRR_OK; /* another assembly or working mode: not where the robot is */
+    if (err != RRR_OK)
+        return RRR_E_HOME_PATH; /* near a singularity, or unsettled: which one, no one can tell */
+    for (int c = 0; c < pc->nstart; c++)
+        if (same(pc->start[c], y))
+            return RRR_OK;
+    if (pc->nstart == RRR_HOMING_STARTS)
+        return RRR_E_HOME_PATH;
+    for (int k = 0; k < RRR_NY; k++)
+        pc->start[pc->nstart][k] = y[k];
+    pc->nstart++;
+    return RRR_OK;
+}
+
+/* Orientations k of the sweep at the start th: a zero of leg 3's residual between two samples of
+ * a branch, or between the two branches where they join (the circles touch between a sample
+ * where they meet and one where they do not: the residuals' signs there differ). */
+static rrr_err_t sweep(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t th[RRR_NLEG])
+{
+    const int end = pc->k + RRR_HOMING_SWEEP_TICK;
+    for (; pc->k <= RRR_HOMING_SWEEP && pc->k < end; pc->k++) {
+        const real_t phi = rr_sub(rr_mul(RR(2.0), rr_mul(PI, rr_from_ratio(pc->k, RRR_HOMING_SWEEP))), PI);
+        real_t f[2] = {RR(0.0), RR(0.0)}, y[2][RRR_NY];
+        int ok[2];
+        for (int b = 0; b < 2; b++)
+            ok[b] = rrr_kin_fk_residual(m, th, phi, b ? 1 : -1, &f[b], y[b]);
+        rrr_err_t err = RRR_OK;
+        for (int b = 0; b < 2 && err == RRR_OK; b++)
+            if (ok[b] && pc->have[b] && (f[b] < RR(0.0)) != (pc->fprev[b] < RR(0.0)))
+                err = refine(pc, m, th, y[b]);
+        if (err == RRR_OK && ok[0] != pc->have[0] && pc->k > 0) { /* the branches join here */
+            const real_t *fv = ok[0] ? f : pc->fprev;
+            if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0)) && ok[0])
+                err = refine(pc, m, th, y[0]);
+            else if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0))) {
+                /* the guess from the last sample where they met: at this orientation less a step */
+                const real_t back = rr_sub(phi, rr_mul(RR(2.0), rr_div(PI, rr_from_int(RRR_HOMING_SWEEP))));
+                real_t fb, yb[RRR_NY];
+                if (rrr_kin_fk_residual(m, th, back, -1, &fb, yb))
+                    err = refine(pc, m, th, yb);
+            }
+        }
+        if (err != RRR_OK)
+            return err;
+        for (int b = 0; b < 2; b++)
+            pc->have[b] = ok[b], pc->fprev[b] = f[b];
+    }
+    return RRR_OK;
+}
+
+rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t *tr, const rrr_model_t *m,
+                                 const real_t offset[RRR_NLEG], const real_t y_end[RRR_NY])
+{
+    if (tr->n < 1 || tr->n > RRR_HOMING_TRACE || pc->nstart < 0 || pc->nstart > RRR_HOMING_STARTS)
+        return RRR_E_STATE; /* not a state trace_start and path_start leave (make prove draws any) */
+    real_t a[RRR_NLEG];
+    if (pc->phase == 0) {
+        referenced(tr, 0, offset, a);
+        const rrr_err_t err = sweep(pc, m, a);
+        if (err != RRR_OK)
+            return err;
+        if (pc->k <= RRR_HOMING_SWEEP)
+            return RRR_E__COUNT;
+        if (pc->nstart == 0)
+            return RRR_E_HOME_PATH; /* the start does not assemble in the working mode */
+        pc->phase = 1;
+        pc->cand = pc->seg = 0;
+        for (int k = 0; k < RRR_NY; k++)
+            pc->y[k] = pc->start[0][k];
+        return RRR_E__COUNT;
+    }
+    if (pc->phase != 1)
+        return pc->phase == 2 ? RRR_OK : RRR_E_STATE;
+    if (pc->cand < 0 || pc->cand >= pc->nstart || pc->seg < 0 || pc->seg >= tr->n)
+        return RRR_E_STATE;
+    if (pc->seg < tr->n - 1) { /* one segment a tick */
+        real_t b[RRR_NLEG];
+        referenced(tr, pc->seg, offset, a);
+        referenced(tr, pc->seg + 1, offset, b);
+        if (rrr_kin_follow_clear(m, a, b, pc->y, 64, RRR_HOMING_SING_MIN) != RRR_OK)
+            return RRR_E_HOME_PATH;
+        pc->seg++;
+        return RRR_E__COUNT;
+    }
+    if (!same(pc->y, y_end))
+        return RRR_E_HOME_PATH; /* this start comes out on another branch than the corner's */
+    if (++pc->cand == pc->nstart) {
+        pc->phase = 2;
+        return RRR_OK;
+    }
+    pc->seg = 0;
+    for (int k = 0; k < RRR_NY; k++)
+        pc->y[k] = pc->start[pc->cand][k];
+    return RRR_E__COUNT;
+}
