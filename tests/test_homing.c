@@ -428,6 +428,8 @@ static void test_index_while_running(void **st)
 {
     (void)st;
     const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    int by_index = 0;
+    double at = 14.0; /* the glitch: 0.87 s into the circle, from the fault-free run's homing */
     for (int k = 0; k <= 6; k++) {
         scenario_config_t c;
         config_kind(&c, &ROBOT, NULL, th, SCEN_PID);
@@ -435,7 +437,7 @@ static void test_index_while_running(void **st)
         const int joint = (k - 1) % 3 + 1, counts = k <= 3 ? 5 : -4;
         if (k > 0) {
             char spec[64], msg[200];
-            snprintf(spec, sizeof spec, "encoder-glitch=%d:%d@14", counts, joint); /* homed at 12 s */
+            snprintf(spec, sizeof spec, "encoder-glitch=%d:%d@%.4f", counts, joint, at);
             assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
         }
         scenario_result_t r;
@@ -446,12 +448,19 @@ static void test_index_while_running(void **st)
                       r.fault == RRR_OK ? "no fault" : rrr_strerror(r.fault), r.fault_time, r.fault_value);
         if (k == 0) {
             assert_int_equal(r.fault, RRR_OK);
+            at = r.homing_time + 0.87;
             continue;
         }
-        assert_int_equal(r.fault, RRR_E_LOST_COUNTS);
-        assert_int_equal((int)lround(r.fault_value), joint);
-        assert_true(r.fault_time > 14.0);
+        /* caught at the next index edge, naming the joint; or at once by the drive observer, where
+         * the circle's phase makes the jump motion the drive did not make */
+        assert_true(r.fault == RRR_E_LOST_COUNTS || (r.fault == RRR_E_DRIVE_RESIDUAL && r.fault_time < at + 0.01));
+        if (r.fault == RRR_E_LOST_COUNTS) {
+            assert_int_equal((int)lround(r.fault_value), joint);
+            assert_true(r.fault_time > at);
+            by_index++;
+        }
     }
+    assert_true(by_index >= 4); /* the index check's own share */
 }
 
 /* A plant with Coulomb friction (0.5 N m on each active joint), with backlash (2 mrad), and with

@@ -120,15 +120,19 @@ rrr_err_t rrr_kin_follow(const rrr_model_t *m, const real_t theta0[RRR_NLEG], co
 rrr_err_t rrr_kin_follow_clear(const rrr_model_t *m, const real_t theta0[RRR_NLEG], const real_t theta1[RRR_NLEG],
                                real_t y[RRR_NY], int n, real_t sing_min);
 
+/* The elbows A_i = O_i + l1 e(theta_i) [m], for rrr_kin_fk_residual. */
+void rrr_kin_elbows(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t elbow[RRR_NLEG][2]);
+
 /*
  * Every solution of the forward kinematics, one orientation at a time: with the elbows A_i fixed
- * by theta, a platform at orientation phi has its centre on legs 1's and 2's circles of radius
- * l2 about A_i - b e(phi + alpha_i). Each of their intersections (branch -1 or +1) leaves leg 3
- * the residual f = |B_3 - A_3|^2 - l2^2 [m^2], and the zeros of f over phi in [-pi, pi) on the
- * two branches (which join where the circles touch) are the mechanism's assemblies. Returns 0
- * where the circles do not meet, else 1 with f and y = (beta, x) there (a guess for rrr_kin_fk).
+ * by theta (rrr_kin_elbows), a platform at orientation phi has its centre on legs 1's and 2's
+ * circles of radius l2 about A_i - b e(phi + alpha_i). Each of their intersections (branch -1 or
+ * +1) leaves leg 3 the residual f = |B_3 - A_3|^2 - l2^2 [m^2], and the zeros of f over phi in
+ * [-pi, pi) on the two branches (which join where the circles touch) are the mechanism's
+ * assemblies. Returns 0 where the circles do not meet, else 1 with f and, unless y is NULL,
+ * y = (beta, x) there (a guess for rrr_kin_fk).
  */
-int rrr_kin_fk_residual(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t phi, int branch, real_t *f,
-                        real_t y[RRR_NY]);
+int rrr_kin_fk_residual(const rrr_model_t *m, const real_t theta[RRR_NLEG], const real_t elbow[RRR_NLEG][2], real_t phi,
+                        int branch, real_t *f, real_t y[RRR_NY]);
 
 #endif /* RRR_KINEMATICS_H */

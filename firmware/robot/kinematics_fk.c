@@ -126,23 +126,28 @@ rrr_err_t rrr_kin_follow_clear(const rrr_model_t *m, const real_t theta0[RRR_NLE
     return RRR_OK;
 }
 
-int rrr_kin_fk_residual(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t phi, int branch, real_t *f,
-                        real_t y[RRR_NY])
+void rrr_kin_elbows(const rrr_model_t *m, const real_t theta[RRR_NLEG], real_t elbow[RRR_NLEG][2])
 {
-    real_t sphi, cphi, ax[RRR_NLEG], ay[RRR_NLEG], cx[RRR_NLEG], cy[RRR_NLEG];
-    rr_sincos(phi, &sphi, &cphi);
     for (int i = 0; i < RRR_NLEG; i++) {
         real_t st, ct;
         rr_sincos(theta[i], &st, &ct);
-        ax[i] = rr_add(m->O[i][0], rr_mul(m->l1[i], ct)); /* the elbow A_i */
-        ay[i] = rr_add(m->O[i][1], rr_mul(m->l1[i], st));
-        /* b e(phi + alpha_i): the platform joint B_i from the centre */
+        elbow[i][0] = rr_add(m->O[i][0], rr_mul(m->l1[i], ct));
+        elbow[i][1] = rr_add(m->O[i][1], rr_mul(m->l1[i], st));
+    }
+}
+
+int rrr_kin_fk_residual(const rrr_model_t *m, const real_t theta[RRR_NLEG], const real_t elbow[RRR_NLEG][2], real_t phi,
+                        int branch, real_t *f, real_t y[RRR_NY])
+{
+    real_t sphi, cphi, cx[RRR_NLEG], cy[RRR_NLEG];
+    rr_sincos(phi, &sphi, &cphi);
+    for (int i = 0; i < RRR_NLEG; i++) { /* b e(phi + alpha_i): the platform joint B_i from the centre */
         cx[i] = rr_mul(m->b, rr_dot2(cphi, m->cos_alpha[i], rr_neg(sphi), m->sin_alpha[i]));
         cy[i] = rr_mul(m->b, rr_dot2(sphi, m->cos_alpha[i], cphi, m->sin_alpha[i]));
     }
     /* the centre on legs 1's and 2's circles of radius l2 about A_i - b e(phi + alpha_i) */
-    const real_t p0x = rr_sub(ax[0], cx[0]), p0y = rr_sub(ay[0], cy[0]);
-    const real_t dx = rr_sub(rr_sub(ax[1], cx[1]), p0x), dy = rr_sub(rr_sub(ay[1], cy[1]), p0y);
+    const real_t p0x = rr_sub(elbow[0][0], cx[0]), p0y = rr_sub(elbow[0][1], cy[0]);
+    const real_t dx = rr_sub(rr_sub(elbow[1][0], cx[1]), p0x), dy = rr_sub(rr_sub(elbow[1][1], cy[1]), p0y);
     const real_t d2 = rr_dot2(dx, dx, dy, dy);
     if (!(d2 > RR(1e-4)))
         return 0; /* concentric within a centimetre: no intersection to speak of */
@@ -154,14 +159,16 @@ int rrr_kin_fk_residual(const rrr_model_t *m, const real_t theta[RRR_NLEG], real
     const real_t hr = branch < 0 ? rr_neg(rr_sqrt(h2)) : rr_sqrt(h2);
     const real_t px = rr_sub(rr_add(p0x, rr_mul(a, dx)), rr_mul(hr, dy));
     const real_t py = rr_add(rr_add(p0y, rr_mul(a, dy)), rr_mul(hr, dx));
-    for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t ex = rr_sub(rr_add(px, cx[i]), ax[i]), ey = rr_sub(rr_add(py, cy[i]), ay[i]);
-        y[i] = rr_wrap_angle(rr_sub(rr_atan2(ey, ex), theta[i]));
-        if (i == 2)
-            *f = rr_sub(rr_dot2(ex, ex, ey, ey), rr_mul(m->l2[2], m->l2[2]));
+    const real_t ex = rr_sub(rr_add(px, cx[2]), elbow[2][0]), ey = rr_sub(rr_add(py, cy[2]), elbow[2][1]);
+    *f = rr_sub(rr_dot2(ex, ex, ey, ey), rr_mul(m->l2[2], m->l2[2]));
+    if (y) {
+        for (int i = 0; i < RRR_NLEG; i++) {
+            const real_t bx = rr_sub(rr_add(px, cx[i]), elbow[i][0]), by = rr_sub(rr_add(py, cy[i]), elbow[i][1]);
+            y[i] = rr_wrap_angle(rr_sub(rr_atan2(by, bx), theta[i]));
+        }
+        y[3] = px;
+        y[4] = py;
+        y[5] = phi;
     }
-    y[3] = px;
-    y[4] = py;
-    y[5] = phi;
     return 1;
 }

@@ -1,6 +1,8 @@
 /* homing_path.c - the start's assemblies and homing's path through them (homing_path.h). */
 #include "runtime/homing_path.h"
 
+#include <stddef.h>
+
 #include "robot/kinematics.h"
 
 #define PI RR(3.14159265358979323846)
@@ -49,6 +51,7 @@ void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], 
 void rrr_homing_path_start(rrr_homing_path_t *pc)
 {
     pc->phase = pc->k = pc->nstart = pc->cand = pc->seg = 0;
+    pc->s = RR(0.0);
     pc->have[0] = pc->have[1] = 0;
     pc->fprev[0] = pc->fprev[1] = RR(0.0);
 }
@@ -89,29 +92,30 @@ static rrr_err_t refine(rrr_homing_path_t *pc, const rrr_model_t *m, const real_
  * where they meet and one where they do not: the residuals' signs there differ). */
 static rrr_err_t sweep(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t th[RRR_NLEG])
 {
+    const real_t dphi = rr_div(rr_mul(RR(2.0), PI), rr_from_int(RRR_HOMING_SWEEP));
     const int end = pc->k + RRR_HOMING_SWEEP_TICK;
     for (; pc->k <= RRR_HOMING_SWEEP && pc->k < end; pc->k++) {
-        const real_t phi = rr_sub(rr_mul(RR(2.0), rr_mul(PI, rr_from_ratio(pc->k, RRR_HOMING_SWEEP))), PI);
-        real_t f[2] = {RR(0.0), RR(0.0)}, y[2][RRR_NY];
-        int ok[2];
+        const real_t phi = rr_sub(rr_mul(rr_from_int(pc->k), dphi), PI);
+        real_t f[2] = {RR(0.0), RR(0.0)}, y[RRR_NY];
+        int ok[2], zero = -1;
         for (int b = 0; b < 2; b++)
-            ok[b] = rrr_kin_fk_residual(m, th, phi, b ? 1 : -1, &f[b], y[b]);
-        rrr_err_t err = RRR_OK;
-        for (int b = 0; b < 2 && err == RRR_OK; b++)
+            ok[b] = rrr_kin_fk_residual(m, th, pc->elbow, phi, b ? 1 : -1, &f[b], NULL);
+        for (int b = 0; b < 2; b++)
             if (ok[b] && pc->have[b] && (f[b] < RR(0.0)) != (pc->fprev[b] < RR(0.0)))
-                err = refine(pc, m, th, y[b]);
-        if (err == RRR_OK && ok[0] != pc->have[0] && pc->k > 0) { /* the branches join here */
+                zero = b; /* (both at once: the next guess finds the other, or Newton does) */
+        real_t at = phi;
+        if (zero < 0 && ok[0] != pc->have[0] && pc->k > 0) { /* the branches join here */
             const real_t *fv = ok[0] ? f : pc->fprev;
-            if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0)) && ok[0])
-                err = refine(pc, m, th, y[0]);
-            else if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0))) {
-                /* the guess from the last sample where they met: at this orientation less a step */
-                const real_t back = rr_sub(phi, rr_mul(RR(2.0), rr_div(PI, rr_from_int(RRR_HOMING_SWEEP))));
-                real_t fb, yb[RRR_NY];
-                if (rrr_kin_fk_residual(m, th, back, -1, &fb, yb))
-                    err = refine(pc, m, th, yb);
-            }
+            if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0)))
+                zero = 0, at = ok[0] ? phi : rr_sub(phi, dphi); /* from the sample where they met */
         }
+        rrr_err_t err = RRR_OK;
+        if (zero >= 0 && rrr_kin_fk_residual(m, th, pc->elbow, at, zero ? 1 : -1, &f[zero], y))
+            err = refine(pc, m, th, y);
+        else if (zero >= 0)
+            err = RRR_E_HOME_PATH;
+        if (zero >= 0 && ok[zero] && at == phi && err == RRR_OK) /* the residual there, as swept */
+            (void)rrr_kin_fk_residual(m, th, pc->elbow, phi, zero ? 1 : -1, &f[zero], NULL);
         if (err != RRR_OK)
             return err;
         for (int b = 0; b < 2; b++)
@@ -128,6 +132,8 @@ rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t
     real_t a[RRR_NLEG];
     if (pc->phase == 0) {
         referenced(tr, 0, offset, a);
+        if (pc->k == 0)
+            rrr_kin_elbows(m, a, pc->elbow);
         const rrr_err_t err = sweep(pc, m, a);
         if (err != RRR_OK)
             return err;
@@ -137,6 +143,7 @@ rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t
             return RRR_E_HOME_PATH; /* the start does not assemble in the working mode */
         pc->phase = 1;
         pc->cand = pc->seg = 0;
+        pc->s = RR(0.0);
         for (int k = 0; k < RRR_NY; k++)
             pc->y[k] = pc->start[0][k];
         return RRR_E__COUNT;
@@ -145,13 +152,26 @@ rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t
         return pc->phase == 2 ? RRR_OK : RRR_E_STATE;
     if (pc->cand < 0 || pc->cand >= pc->nstart || pc->seg < 0 || pc->seg >= tr->n)
         return RRR_E_STATE;
-    if (pc->seg < tr->n - 1) { /* one segment a tick */
-        real_t b[RRR_NLEG];
+    if (pc->seg < tr->n - 1) {
+        /* at most RRR_HOMING_FOLLOW_TICK of joint motion a tick: along segment seg from s */
+        real_t b[RRR_NLEG], from[RRR_NLEG], to[RRR_NLEG], span = RR(0.0);
         referenced(tr, pc->seg, offset, a);
         referenced(tr, pc->seg + 1, offset, b);
-        if (rrr_kin_follow_clear(m, a, b, pc->y, 64, RRR_HOMING_SING_MIN) != RRR_OK)
+        for (int i = 0; i < RRR_NLEG; i++)
+            span = rr_max(span, rr_fabs(rr_sub(b[i], a[i])));
+        const real_t s1 = span > RRR_HOMING_FOLLOW_TICK
+                              ? rr_min(RR(1.0), rr_add(pc->s, rr_div(RRR_HOMING_FOLLOW_TICK, span)))
+                              : RR(1.0);
+        for (int i = 0; i < RRR_NLEG; i++) {
+            const real_t d = rr_sub(b[i], a[i]);
+            from[i] = rr_add(a[i], rr_mul(pc->s, d));
+            to[i] = s1 < RR(1.0) ? rr_add(a[i], rr_mul(s1, d)) : b[i];
+        }
+        if (rrr_kin_follow_clear(m, from, to, pc->y, 1, RRR_HOMING_SING_MIN) != RRR_OK)
             return RRR_E_HOME_PATH;
-        pc->seg++;
+        pc->s = s1;
+        if (!(s1 < RR(1.0)))
+            pc->seg++, pc->s = RR(0.0);
         return RRR_E__COUNT;
     }
     if (!same(pc->y, y_end))
@@ -161,6 +181,7 @@ rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t
         return RRR_OK;
     }
     pc->seg = 0;
+    pc->s = RR(0.0);
     for (int k = 0; k < RRR_NY; k++)
         pc->y[k] = pc->start[pc->cand][k];
     return RRR_E__COUNT;

@@ -28,11 +28,12 @@
 #include "robot/model.h"
 #include "num/rrr_error.h"
 
-#define RRR_HOMING_TRACE 48            /* readings kept along homing's path */
-#define RRR_HOMING_TRACE_STEP RR(0.05) /* [rad] their first spacing (doubled whenever full) */
-#define RRR_HOMING_SWEEP 720           /* orientations the start's forward kinematics samples */
-#define RRR_HOMING_SWEEP_TICK 24       /* of which one tick samples at most */
-#define RRR_HOMING_STARTS 4            /* solutions at the start in the working mode: more are refused */
+#define RRR_HOMING_TRACE 48             /* readings kept along homing's path */
+#define RRR_HOMING_TRACE_STEP RR(0.05)  /* [rad] their first spacing (doubled whenever full) */
+#define RRR_HOMING_SWEEP 720            /* orientations the start's forward kinematics samples */
+#define RRR_HOMING_SWEEP_TICK 24        /* of which one tick samples at most */
+#define RRR_HOMING_FOLLOW_TICK RR(0.02) /* [rad] the path a tick follows at most (one step of rrr_kin_follow) */
+#define RRR_HOMING_STARTS 4             /* solutions at the start in the working mode: more are refused */
 /* The singularity measure homing's path keeps (kinematics.h; motions keep the model's 0.05): a
  * plant driven at homing's speeds went through a type-II singularity from quasi-static paths that
  * came within 0.078 of one (its inertia carries the platform across where the chain barely holds
@@ -55,8 +56,10 @@ typedef struct {
     real_t fprev[2];                         /* ... with this residual */
     real_t start[RRR_HOMING_STARTS][RRR_NY]; /* the start's solutions in the working mode */
     int nstart;
-    int cand, seg;    /* following solution cand along segment seg */
-    real_t y[RRR_NY]; /* where it is */
+    int cand, seg;             /* following solution cand along segment seg ... */
+    real_t s;                  /* ... from this fraction of it */
+    real_t y[RRR_NY];          /* where it is */
+    real_t elbow[RRR_NLEG][2]; /* the start's elbows [m] */
 } rrr_homing_path_t;
 
 /* Start a trace at readings theta, its corners velocity changes of dv [rad/s]; add the readings
