@@ -39,7 +39,9 @@
 typedef struct {
     real_t theta[HAL_NJOINT];    /* active joint angles [rad], already converted from counts
                                     by the HAL's configuration (counts per joint revolution,
-                                    zero offset); continuous across encoder counter wrap */
+                                    zero offset); continuous across encoder counter wrap. In
+                                    the encoder's own sense, as every field here: the runtime
+                                    turns a reversed encoder's round (runtime/wiring.h) */
     real_t thetadot[HAL_NJOINT]; /* measured joint velocities [rad/s], valid only when
                                     has_velocity is 1 */
     int32_t counts[HAL_NJOINT];  /* raw counter values, for diagnostics and telemetry */

@@ -1,5 +1,6 @@
 /* test_runtime_config.c - the runtime's configuration (firmware/runtime/runtime_config.c):
- * every bad field is refused at init with its code, and the edges of the ranges pass. */
+ * every bad field is refused at init with its code, and the edges of the ranges pass; the
+ * wiring's signs too (firmware/runtime/wiring.h). */
 #include <math.h>
 #include <string.h>
 #include "runtime_mock.h"
@@ -50,10 +51,45 @@ static void test_config_refused(void **st)
     }
 }
 
+/* The wiring's signs (wiring.h): +1 or -1 on each joint, anything else refused, the motor's and
+ * the encoder's alike, at the check and at init; every mix of +1 and -1 passes. */
+static void test_wiring_signs(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    rrr_config_t c;
+    mock_config(&c);
+    for (int i = 0; i < 3; i++) /* the default: the normal way */
+        assert_true(c.wiring.motor_sign[i] == 1 && c.wiring.encoder_sign[i] == 1);
+    static const int8_t bad[] = {0, 2, -2, 127, -128};
+    for (int i = 0; i < 3; i++)
+        for (int enc = 0; enc < 2; enc++)
+            for (unsigned b = 0; b < sizeof bad; b++) {
+                mock_config(&c);
+                int8_t *sign = enc ? &c.wiring.encoder_sign[i] : &c.wiring.motor_sign[i];
+                *sign = bad[b];
+                assert_int_equal(rrr_wiring_check(&c.wiring), RRR_E_CONFIG);
+                assert_int_equal(rrr_config_check(&c), RRR_E_CONFIG);
+                assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_E_CONFIG);
+            }
+    for (int mix = 0; mix < 64; mix++) {
+        mock_config(&c);
+        for (int i = 0; i < 3; i++) {
+            c.wiring.motor_sign[i] = (int8_t)(mix >> i & 1 ? -1 : 1);
+            c.wiring.encoder_sign[i] = (int8_t)(mix >> (3 + i) & 1 ? -1 : 1);
+        }
+        assert_int_equal(rrr_config_check(&c), RRR_OK);
+        assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_config_refused),
+        cmocka_unit_test(test_wiring_signs),
     };
     return cmocka_run_group_tests_name("runtime_config", tests, NULL, NULL);
 }

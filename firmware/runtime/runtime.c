@@ -76,6 +76,7 @@ static rrr_err_t read_and_sense(rrr_runtime_t *rt)
     hal_joints_t j = {{RR(0.0)}, {RR(0.0)}, {0}, RR(0.0), 0, {0}, {0u}, 0};
     if (rt->hal.read_joints(rt->hal.ctx, &j) < 0)
         return RRR_E_HAL;
+    rrr_wiring_reading(&rt->cfg.wiring, &j); /* the joints' sense, before anything reads it */
     rt->joints = j;
     if (rt->referenced) /* homed: the reading plus the reference is the joint angle */
         for (int i = 0; i < RRR_NLEG; i++)
@@ -110,15 +111,21 @@ static rrr_err_t voltage_limits(rrr_runtime_t *rt, const real_t tau[RRR_NLEG], i
     return RRR_OK;
 }
 
+/* The voltages rt->u (the joints' sense) to the motors, each turned round where its leads are
+ * (wiring.h); what the HAL applied back into rt->u, in the joints' sense. */
 static rrr_err_t write_outputs(rrr_runtime_t *rt, int limited[RRR_NLEG])
 {
-    int r = rt->hal.write_voltages(rt->hal.ctx, rt->u);
+    real_t motor[RRR_NLEG];
+    rrr_wiring_motor(&rt->cfg.wiring, rt->u, motor);
+    int r = rt->hal.write_voltages(rt->hal.ctx, motor);
     if (r == HAL_E_WATCHDOG)
         return RRR_E_WATCHDOG; /* the voltages were not held: the outputs went off by themselves */
     if (r < 0)
         return RRR_E_HAL;
-    if (rt->hal.applied_voltages) /* what the motors received: the observer and the frame use it */
-        rt->hal.applied_voltages(rt->hal.ctx, rt->u);
+    if (rt->hal.applied_voltages) { /* what the motors received: the observer and the frame use it */
+        rt->hal.applied_voltages(rt->hal.ctx, motor);
+        rrr_wiring_motor(&rt->cfg.wiring, motor, rt->u);
+    }
     if (r > 0) {
         rt->frame.limits |= RRR_LIMIT_SINK;
         for (int i = 0; i < RRR_NLEG; i++)
@@ -303,7 +310,7 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     for (int i = 0; i < RRR_NLEG; i++)
         u_prev[i] = rt->u[i];
 
-    /* 2. the HAL's reading, sensed */
+    /* 2. the HAL's reading, in the joints' sense (the wiring), sensed */
     rrr_err_t err = read_and_sense(rt);
     rt->sensed_ok = err == RRR_OK;
     uint64_t stamp = stage_end(rt, 0, t0);

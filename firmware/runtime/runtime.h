@@ -1,10 +1,11 @@
 /*
  * runtime.h - the control runtime: one fixed tick against a HAL.
  *
- * rrr_runtime_tick() reads the joints, senses (theta, thetadot), runs the
+ * rrr_runtime_tick() reads the joints (turned into the joints' sense by the
+ * configured wiring, wiring.h), senses (theta, thetadot), runs the
  * kinematic estimator (23), samples the trajectory, applies the control law
  * (5) or (8)-(9), limits the voltages, checks plausibility, writes the
- * voltages and emits one telemetry frame; any error trips a latched fault with
+ * voltages (each motor's turned round where the wiring says) and emits one telemetry frame; any error trips a latched fault with
  * the outputs off in the same tick. rrr_runtime_step() is one tick plus the
  * wait for the next tick boundary (a missed boundary is an overrun fault).
  *
@@ -25,6 +26,7 @@
 #include "runtime/safety.h"
 #include "estimation/sense.h"
 #include "runtime/telemetry.h"
+#include "runtime/wiring.h"
 #include "control/trajectory.h"
 
 /* The highest tick rate: 20 kHz, or 4 kHz in fixed point (Q12.19 holds rates below 4096). */
@@ -43,6 +45,7 @@ typedef struct rrr_config {
     rrr_sense_config_t sense;
     rrr_dobs_config_t dobs;     /* the drive residual (drive_observer.h) */
     rrr_homing_config_t homing; /* referencing from power-up (homing.h; disabled: start on a jig) */
+    rrr_wiring_t wiring;        /* each motor's and encoder's sense, applied at the HAL (wiring.h) */
     real_t u_max;               /* the firmware's voltage limit [V] (a limit, not a fault) */
     real_t residual_max;        /* fault: |phi(theta, yhat)|_inf beyond this [m] */
     real_t speed_fault;         /* fault: |thetadot_i| beyond this [rad/s] */
@@ -113,7 +116,8 @@ typedef struct rrr_runtime {
                                      failing point */
     uint32_t stage_ns[4];         /* this tick: read+sense, estimator, trajectory+IK, law (HAL clock) */
     rrr_homing_t homing;          /* HOME's sequence (homing.h) */
-    hal_joints_t joints;          /* the latest reading as the HAL gave it (homing reads its index) */
+    hal_joints_t joints;          /* the latest reading as the HAL gave it, in the joints' sense (wiring.h;
+                                     homing reads its index) */
     real_t theta_ref[RRR_NLEG];   /* homed: the joint angle is the HAL's reading plus this */
     int referenced;               /* 1: theta_ref holds homing's reference */
     /* the index while homed (supervision.c, rrr_rt_index): the edges counted and the index
@@ -128,7 +132,7 @@ typedef struct rrr_runtime {
 void rrr_config_default(rrr_config_t *cfg);
 
 /* Every field in range (tick rate, gains for the selected law and (17), estimator
- * K and K h < 2, sensing, limits). */
+ * K and K h < 2, sensing, limits, the wiring's signs +1 or -1). */
 rrr_err_t rrr_config_check(const rrr_config_t *cfg);
 
 /* Validate cfg and the HAL table (every operation but telemetry required). */

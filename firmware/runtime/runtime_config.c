@@ -28,6 +28,7 @@ void rrr_config_default(rrr_config_t *c)
     c->dobs.long_max = RR(0.01);
     c->dobs.rel = RR(0.25);
     rrr_homing_config_default(&c->homing);
+    rrr_wiring_default(&c->wiring);
     c->u_max = RR(48.0);
     c->residual_max = RR(0.05);
     c->speed_fault = RR(20.0);
@@ -96,6 +97,8 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
     if ((err = rrr_dobs_init(&o, &c->dobs, h)) != RRR_OK)
         return err;
     if (c->homing.enabled && (err = rrr_homing_config_check(&c->homing)) != RRR_OK)
+        return err;
+    if ((err = rrr_wiring_check(&c->wiring)) != RRR_OK)
         return err;
     rrr_sense_t s;
     return rrr_sense_init(&s, &c->sense, h);

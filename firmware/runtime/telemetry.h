@@ -18,9 +18,10 @@ typedef struct rrr_telemetry_frame {
     uint8_t fault;                 /* rrr_err_t of the latched fault, 0 = none */
     uint8_t limits;                /* RRR_LIMIT_* flags: a limit was active this tick */
     real_t fault_value;            /* the value that tripped the fault */
-    real_t theta[RRR_NLEG];        /* the HAL's joint reading [rad] */
-    real_t hal_thetadot[RRR_NLEG]; /* the HAL's velocity reading [rad/s], valid when has_velocity */
-    int32_t counts[RRR_NLEG];      /* the raw counters */
+    real_t theta[RRR_NLEG];        /* the HAL's joint reading [rad] (these three in the joints' sense, */
+    real_t hal_thetadot[RRR_NLEG]; /* the wiring applied: wiring.h); its velocity reading [rad/s], valid
+                                      when has_velocity */
+    int32_t counts[RRR_NLEG];      /* the counters */
     real_t rad_per_count;
     uint8_t has_velocity;
     real_t thetadot[RRR_NLEG]; /* measured or estimated joint velocities [rad/s] */
