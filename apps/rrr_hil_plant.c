@@ -74,7 +74,8 @@ typedef struct {
  * after), and at the frame after that, IDLE at rest, each reference against the truth. The board
  * reads (counts + 1/2) rpc and a homed frame's theta adds the reference; the counts it received
  * count from the start's count (the plant's start_position, less base_count: the joint's angle
- * in counts), less what a glitch added since. */
+ * in counts), less what a glitch added since; all of it counted the other way by an encoder wired
+ * reversed, whose readings and counts the board turns round (wiring.h), frame and all. */
 static void see_homing(record_t *r, const rrr_telemetry_frame_t *f, const double *q)
 {
     homing_seen_t *hm = &r->hm;
@@ -104,7 +105,8 @@ static void see_homing(record_t *r, const rrr_telemetry_frame_t *f, const double
     for (int i = 0; i < 3; i++)
         hm->reference_error_counts[i] =
             rr_to_double(f->theta[i]) / rpc - ((double)f->counts[i] + 0.5) -
-            (double)(s->start_position[i] - s->base_count[i] - (int64_t)s->glitch[i]);
+            (double)(s->cfg.encoder_sign[i] < 0 ? -1 : 1) *
+                (double)(s->start_position[i] - s->base_count[i] - (int64_t)s->glitch[i]);
     hm->pose_error = hypot(rr_to_double(f->yhat[3]) - q[6], rr_to_double(f->yhat[4]) - q[7]);
     hm->phi_error = fabs(rr_to_double(f->yhat[5]) - q[8]);
 }

@@ -548,8 +548,9 @@ static int apply(sim_args_t *a, scenario_config_t *c, int id, const char *opt, c
     }
 }
 
-/* --robot sets the controller's model and the plant, --plant-robot the plant alone; the plant's
- * encoder and supply come with it unless --counts or --supply were given. */
+/* --robot sets the controller's model, referencing and wiring, and the plant, --plant-robot the
+ * plant alone (its wiring the truth, the controller's the --robot file's); the plant's encoder and
+ * supply come with it unless --counts or --supply were given. */
 static int apply_robots(sim_args_t *a, scenario_config_t *c)
 {
     static robot_desc_t model_robot, plant_robot; /* the model's source points at its path */
@@ -560,6 +561,7 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
             return cli_fail("--robot %s", err);
         robot_to_model(&model_robot, &c->model);
         robot_to_homing(&model_robot, &c->rt.homing); /* what the controller believes */
+        robot_to_wiring(&model_robot, &c->rt.wiring);
         plant = &model_robot;
     }
     if (a->plant_robot_path) {

@@ -178,6 +178,9 @@ int sim_replay(const char *log_path)
     rp.supply = a.c.hal.supply;
     rrr_config_t cfg = a.c.rt;
     cfg.check_compute_time = 0;
+    /* the frames hold the readings in the joints' sense, the run's wiring applied already, and
+     * its voltages in the joints' sense: replayed as wired the normal way */
+    rrr_wiring_default(&cfg.wiring);
     rrr_hal_t hal = replay_hal_bind(&rp);
     static rrr_runtime_t rt;
     rrr_err_t e = rrr_runtime_init(&rt, &a.c.model, &cfg, &hal); /* the run's model: its --robot */

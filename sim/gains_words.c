@@ -195,6 +195,14 @@ int gains_words_pid(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why
 
 int gains_words_config(const rrr_config_t *cfg, const rrr_model_t *m, rrr_err_t e, char *why, size_t len)
 {
+    for (int i = 0; i < RRR_NLEG && e == RRR_E_CONFIG; i++) { /* a wiring sign neither +1 nor -1 */
+        const int ms = cfg->wiring.motor_sign[i], es = cfg->wiring.encoder_sign[i];
+        if ((ms != 1 && ms != -1) || (es != 1 && es != -1)) {
+            snprintf(why, len, "wiring: joint %d's %s is %d: each motor's and encoder's sign must be 1 or -1", i + 1,
+                     ms != 1 && ms != -1 ? "motor_sign" : "encoder_sign", ms != 1 && ms != -1 ? ms : es);
+            return 1;
+        }
+    }
     const real_t h = rr_div(RR(1.0), cfg->tick_hz);
     if (e == RRR_E_GAINS && rrr_est_check_rate(&cfg->est, h) != RRR_OK) {
         int k = 0; /* the first gain whose K h is not below 2 */

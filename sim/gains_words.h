@@ -28,7 +28,8 @@ int gains_words_pd_velocity(const rrr_pd_gains_t *g, const rrr_model_t *m, const
                             size_t len);
 int gains_words_pid(const rrr_pid_gains_t *g, const rrr_config_t *cfg, char *why, size_t len);
 
-/* A configuration refusal that names its cause: the estimator's K against the tick (K h < 2,
+/* A configuration refusal that names its cause: a wiring sign neither 1 nor -1 (the joint and
+ * which sign), the estimator's K against the tick (K h < 2,
  * rrr_est_check_rate), the PD's model bounds, either law's velocity loop. 1 with the words in
  * why, or 0 (the error's own text says it). */
 int gains_words_config(const rrr_config_t *cfg, const rrr_model_t *m, rrr_err_t e, char *why, size_t len);

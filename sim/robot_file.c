@@ -966,6 +966,14 @@ void robot_to_homing(const robot_desc_t *d, rrr_homing_config_t *h)
     }
 }
 
+void robot_to_wiring(const robot_desc_t *d, rrr_wiring_t *w)
+{
+    for (int i = 0; i < 3; i++) {
+        w->motor_sign[i] = (int8_t)(d->motor_sign[i] < 0 ? -1 : 1);
+        w->encoder_sign[i] = (int8_t)(d->encoder_sign[i] < 0 ? -1 : 1);
+    }
+}
+
 void robot_to_sim_encoders(const robot_desc_t *d, sim_hal_config_t *c)
 {
     for (int i = 0; i < 3; i++) {

@@ -18,6 +18,7 @@
 #include "robot/model.h"
 #include "plant.h"
 #include "runtime/homing.h"
+#include "runtime/wiring.h"
 #include "sim_hal.h"
 
 /* A robot file is a regular file of at most this many bytes (rrr_tools/robot.py: MAX_BYTES). */
@@ -80,6 +81,10 @@ int robot_referencing_check(robot_desc_t *d);
 /* What homing needs of a referenced file (the controller's: what it believes), with the
  * defaults of homing.h for the rest; enabled 0 for a file without referencing. */
 void robot_to_homing(const robot_desc_t *d, rrr_homing_config_t *h);
+
+/* The file's wiring as the controller takes it (what it believes of each motor's and encoder's
+ * sense, the firmware's wiring.h): the signs, +1 where the file has no wiring. */
+void robot_to_wiring(const robot_desc_t *d, rrr_wiring_t *w);
 
 /* The simulated encoders of a referenced file (the plant's: the truth): the index once per motor
  * turn, placed so that the edge met travelling away from the home stop is at index_angle (the

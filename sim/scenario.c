@@ -282,13 +282,15 @@ static int homing_ended(run_ctx_t *r, int scripted)
     /* each reference against the truth, in counts: the readings count from the start's count
      * (sim_hal.h, power_up_zero) and read the middle of a count, so the right reference is that
      * count's angle, less what a glitch added to the counter since (the reading's own half count
-     * apart); and the estimate's start against the platform's pose */
+     * apart), counted the other way by an encoder wired reversed (whose reading the controller
+     * turns round, wiring.h); and the estimate's start against the platform's pose */
     const double rpc = 2 * M_PI / (double)c->hal.counts_per_rev;
     const double *q = plant_q(&r->hal->plant);
     for (int i = 0; i < 3; i++)
         res->reference_error_counts[i] =
             c->home ? rr_to_double(rt->homing.offset[i]) / rpc -
-                          (double)(r->hal->start_position[i] - r->hal->base_count[i] - (int64_t)r->hal->glitch[i])
+                          (double)(c->hal.encoder_sign[i] < 0 ? -1 : 1) *
+                              (double)(r->hal->start_position[i] - r->hal->base_count[i] - (int64_t)r->hal->glitch[i])
                     /* a robot started on its jig, homed by a command: the readings count the joint
                        angle already, so the truth is the joint's angle less this reading (within the
                        reading's half count) */

@@ -2,7 +2,10 @@
  * counters at 0, and the runtime homes it. A seeded campaign of start poses, stops and index
  * angles: every homing succeeds, every reference is the plant's truth within one count, the
  * plant's working mode never changes. A wiring campaign: every fault refused with its cause and
- * joint, the platform moving only millimetres. And the commands around it. RRR_HOMING_SEED and
+ * joint, the platform moving only millimetres. The robot file's wiring applied by the controller
+ * (firmware/runtime/wiring.h): a robot wired reversed whose controller is told so homes and moves
+ * as the normal one, a controller told a reversal the robot does not have is refused, a sign
+ * neither 1 nor -1 is refused with its words. And the commands around it. RRR_HOMING_SEED and
  * RRR_HOMING_RUNS change the draw. */
 #include <math.h>
 #include <stdio.h>
@@ -52,6 +55,7 @@ static void config_kind(scenario_config_t *c, const robot_desc_t *d, const robot
     c->duration = 0.2;
     robot_to_model(d, &c->model);
     robot_to_homing(d, &c->rt.homing);
+    robot_to_wiring(d, &c->rt.wiring); /* what the controller believes of the wiring */
     robot_to_plant(plant ? plant : d, &c->plant);
     robot_to_sim_encoders(plant ? plant : d, &c->hal);
     c->hal.counts_per_rev = d->counts_per_rev;
@@ -272,6 +276,222 @@ static void test_wiring_campaign(void **st)
                   1e3 * WIRING_MOVE_MAX);
     assert_int_equal(bad, 0);
     assert_true(worst < WIRING_MOVE_MAX);
+}
+
+/* A robot wired reversed (a motor, an encoder, both; on each joint) and a controller told so (the
+ * robot file's wiring, controller and plant alike): it homes as the robot wired the normal way
+ * does, every reference within a count of the truth, and a PD move from the park pose reaches its
+ * target as the normal robot's does; the paper's circle after homing crosses index positions on
+ * every joint without a fault, and a counter that jumped is caught at the next index edge as on
+ * the normal robot (the index latch turned round with the counts). */
+typedef struct {
+    const char *what;
+    int motor, encoder; /* reversed */
+} reversal_t;
+
+static const reversal_t REVERSALS[] = {{"motor reversed", 1, 0}, {"encoder reversed", 0, 1}, {"both reversed", 1, 1}};
+
+static robot_desc_t reversed(const reversal_t *k, int j)
+{
+    robot_desc_t d = ROBOT;
+    d.motor_sign[j] = k->motor ? -1 : 1;
+    d.encoder_sign[j] = k->encoder ? -1 : 1;
+    return d;
+}
+
+/* Homing, then a 2 s PD move from the park pose to the PD scenario's target. */
+static void move_after_homing(const robot_desc_t *d, scenario_result_t *r)
+{
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183}; /* the PD scenario's start */
+    scenario_config_t c;
+    config_kind(&c, d, NULL, th, SCEN_PD);
+    c.traj.kind = RRR_TRAJ_MINJERK;
+    c.traj.T = RR(2.0);
+    c.duration = 3.0;
+    char err[300];
+    assert_int_equal(scenario_run(&c, r, NULL, err, sizeof err), 0);
+}
+
+static void test_wiring_told(void **st)
+{
+    (void)st;
+    scenario_result_t n;
+    move_after_homing(&ROBOT, &n);
+    print_message("wired the normal way: homed at %.3f s, references %.2f %.2f %.2f counts; the move's final error "
+                  "%.4f mm\n",
+                  n.homing_time, n.reference_error_counts[0], n.reference_error_counts[1], n.reference_error_counts[2],
+                  1e3 * n.final_pos_err);
+    assert_int_equal(n.homing_result, RRR_OK);
+    assert_int_equal(n.start_result, RRR_OK);
+    assert_int_equal(n.fault, RRR_OK);
+    assert_true(n.final_pos_err < 1e-4);
+    for (unsigned k = 0; k < sizeof REVERSALS / sizeof REVERSALS[0]; k++)
+        for (int j = 0; j < 3; j++) {
+            const robot_desc_t d = reversed(&REVERSALS[k], j);
+            scenario_result_t r;
+            move_after_homing(&d, &r);
+            print_message("%-16s joint %d, the controller told: %s at %.3f s, references %.2f %.2f %.2f counts; the "
+                          "move's final error %.4f mm, %.2g rad, settled at %.3f s (%s)\n",
+                          REVERSALS[k].what, j + 1, r.homing_result == RRR_OK ? "homed" : rrr_strerror(r.homing_result),
+                          r.homing_time, r.reference_error_counts[0], r.reference_error_counts[1],
+                          r.reference_error_counts[2], 1e3 * r.final_pos_err, r.final_phi_err, r.settle_time,
+                          r.fault == RRR_OK ? "no fault" : rrr_strerror(r.fault));
+            assert_int_equal(r.homing_result, RRR_OK);
+            for (int i = 0; i < 3; i++)
+                assert_true(fabs(r.reference_error_counts[i]) <= 1.0);
+            assert_true(fabs(r.homing_time - n.homing_time) < 0.01);
+            assert_int_equal(r.start_result, RRR_OK);
+            assert_int_equal(r.fault, RRR_OK);
+            /* the move as the normal robot's: its final error, its settling (a reading turned
+             * round rounds once more: in double the same run within 1e-12, in float within tens
+             * of micrometres) */
+            assert_true(r.final_pos_err < 1e-4);
+            assert_true(fabs(r.final_pos_err - n.final_pos_err) <= TOL3(1e-9, 1e-5, 1e-5));
+            assert_true(fabs(r.final_phi_err - n.final_phi_err) <= TOL3(1e-9, 1e-4, 1e-4));
+            assert_true(r.settle_time >= 0 && fabs(r.settle_time - n.settle_time) <= TOL3(1e-9, 0.05, 0.05));
+        }
+    /* the index while homed, the encoder reversed on each joint: the circle crosses index positions
+     * without a fault; a 5-count jump of the counter is caught at the next edge, naming the joint */
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    for (int j = 0; j < 3; j++)
+        for (int glitch = 0; glitch < 2; glitch++) {
+            const robot_desc_t d = reversed(&REVERSALS[1], j);
+            scenario_config_t c;
+            config_kind(&c, &d, NULL, th, SCEN_PID);
+            c.duration = 6.0;
+            if (glitch) {
+                char spec[64], msg[200];
+                snprintf(spec, sizeof spec, "encoder-glitch=5:%d@14", j + 1); /* homed at 13 s */
+                assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
+            }
+            scenario_result_t r;
+            char err[300];
+            assert_int_equal(scenario_run(&c, &r, NULL, err, sizeof err), 0);
+            print_message("encoder reversed joint %d, the controller told: the circle after homing%s: %s at %.3f s\n",
+                          j + 1, glitch ? " with a glitch" : "", r.fault == RRR_OK ? "no fault" : rrr_strerror(r.fault),
+                          r.fault_time);
+            assert_int_equal(r.homing_result, RRR_OK);
+            if (!glitch) {
+                assert_int_equal(r.fault, RRR_OK);
+                continue;
+            }
+            assert_int_equal(r.fault, RRR_E_LOST_COUNTS);
+            assert_int_equal((int)lround(r.fault_value), j + 1);
+            assert_true(r.fault_time > 14.0);
+        }
+}
+
+/* A controller told of a reversal the robot does not have (a motor, an encoder, both; on each
+ * joint): refused as a plant wired reversed whose controller was not told is (test_wiring_campaign),
+ * a single reversal by the wiring check naming the joint before the legs travel, a double one by
+ * a later step. */
+static void test_wiring_believed_wrongly(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183}; /* the PD scenario's start */
+    int bad = 0;
+    double worst = 0;
+    for (unsigned k = 0; k < sizeof REVERSALS / sizeof REVERSALS[0]; k++)
+        for (int j = 0; j < 3; j++) {
+            const robot_desc_t d = reversed(&REVERSALS[k], j);
+            scenario_config_t c;
+            config(&c, &d, &ROBOT, th); /* the controller believes d; the plant is wired the normal way */
+            watch_t w;
+            scenario_result_t r;
+            (void)watched_run(&c, &w, &r);
+            const int single = REVERSALS[k].motor != REVERSALS[k].encoder;
+            const int refused = r.homing_result != RRR_OK && r.homing_result != RRR_E_STATE;
+            const int ok = single ? r.homing_result == RRR_E_WIRING_REVERSED && r.homing_joint == j + 1 : refused;
+            print_message("%-16s joint %d, the robot not: %s (joint %d) at %.2f s, the platform moved %.2f mm\n",
+                          REVERSALS[k].what, j + 1, r.homing_result == RRR_OK ? "homed" : rrr_strerror(r.homing_result),
+                          r.homing_joint, r.sim_seconds, 1e3 * w.moved);
+            bad += !ok;
+            if (single)
+                worst = fmax(worst, w.moved);
+        }
+    assert_int_equal(bad, 0);
+    assert_true(worst < WIRING_MOVE_MAX);
+}
+
+/* A wiring sign neither 1 nor -1 in the controller's configuration (a robot file's reader allows
+ * none, robots/README.md; code may set one): the run is refused before it starts, its words
+ * naming the joint and the sign. */
+static void test_wiring_signs_refused(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    static const struct {
+        int joint, encoder, value;
+        const char *words;
+    } bad[] = {{1, 0, 0, "wiring: joint 2's motor_sign is 0: each motor's and encoder's sign must be 1 or -1"},
+               {2, 1, 2, "wiring: joint 3's encoder_sign is 2: each motor's and encoder's sign must be 1 or -1"},
+               {0, 1, -3, "wiring: joint 1's encoder_sign is -3"}};
+    for (unsigned k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        scenario_config_t c;
+        config(&c, &ROBOT, NULL, th);
+        int8_t *sign = bad[k].encoder ? c.rt.wiring.encoder_sign : c.rt.wiring.motor_sign;
+        sign[bad[k].joint] = (int8_t)bad[k].value;
+        assert_int_equal(rrr_config_check(&c.rt), RRR_E_CONFIG);
+        char err[300];
+        assert_int_equal(scenario_check(&c, err, sizeof err), -1);
+        print_message("refused: %s\n", err);
+        assert_non_null(strstr(err, bad[k].words));
+        scenario_result_t r;
+        assert_int_equal(scenario_run(&c, &r, NULL, err, sizeof err), -1);
+    }
+}
+
+/* A robot on its jig (no homing: the readings are the joint angles), an encoder wired reversed and
+ * the controller told: the reading turned round is the joint's angle within half a count, as the
+ * normal encoder's (its count's middle, not a count below it: wiring.h), and the PD step as the
+ * normal robot's. */
+typedef struct {
+    double worst; /* |the reading - the motor's angle| [counts] */
+} jig_watch_t;
+
+static void jig_row(void *user, const scenario_row_t *r)
+{
+    jig_watch_t *w = user;
+    if (!r->rt)
+        return;
+    for (int i = 0; i < 3; i++)
+        w->worst = fmax(w->worst, fabs(rr_to_double(r->rt->theta[i]) - r->q[i]) * 100000 / (2 * M_PI));
+}
+
+static void test_wiring_told_on_the_jig(void **st)
+{
+    (void)st;
+    scenario_result_t n;
+    for (int k = 0; k < 4; k++) { /* the normal wiring, then each joint's encoder and motor reversed */
+        robot_desc_t d;
+        robot_paper(&d);
+        if (k > 0)
+            d.encoder_sign[k - 1] = d.motor_sign[(k + 1) % 3] = -1;
+        scenario_config_t c;
+        scenario_default(&c, SCEN_PD);
+        robot_to_model(&d, &c.model);
+        robot_to_wiring(&d, &c.rt.wiring);
+        robot_to_plant(&d, &c.plant);
+        robot_to_sim_encoders(&d, &c.hal);
+        c.hal.counts_per_rev = d.counts_per_rev;
+        jig_watch_t w = {0};
+        scenario_hooks_t hooks = {jig_row, NULL, &w};
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+        print_message("on the jig, %s: the reading within %.3f counts of the joint; the step's final error %.4f mm, "
+                      "settled at %.3f s\n",
+                      k ? "an encoder and a motor reversed, told" : "wired the normal way", w.worst,
+                      1e3 * r.final_pos_err, r.settle_time);
+        assert_int_equal(r.fault, RRR_OK);
+        assert_true(w.worst <= 0.5 + TOL3(1e-6, 0.01, 0.01)); /* float: the angle's own rounding */
+        if (k == 0) {
+            n = r;
+            continue;
+        }
+        assert_true(fabs(r.final_pos_err - n.final_pos_err) <= TOL3(1e-9, 1e-5, 1e-5));
+        assert_true(r.settle_time >= 0 && fabs(r.settle_time - n.settle_time) <= TOL3(1e-9, 0.05, 0.05));
+    }
 }
 
 /* The commands around homing: ARM before it is "not homed"; HOME without referencing is refused;
@@ -593,7 +813,9 @@ int main(void)
         cmocka_unit_test(test_index_while_running),      cmocka_unit_test(test_wiring_campaign),
         cmocka_unit_test(test_homing_commands),          cmocka_unit_test(test_homing_time_faults),
         cmocka_unit_test(test_homing_from_the_jig),      cmocka_unit_test(test_index_dead),
-        cmocka_unit_test(test_homing_friction_backlash),
+        cmocka_unit_test(test_homing_friction_backlash), cmocka_unit_test(test_wiring_told),
+        cmocka_unit_test(test_wiring_believed_wrongly),  cmocka_unit_test(test_wiring_told_on_the_jig),
+        cmocka_unit_test(test_wiring_signs_refused),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }
