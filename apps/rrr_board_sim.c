@@ -443,7 +443,9 @@ static void see_homing(host_t *h, const rrr_runtime_t *rt)
     h->homing_joint = step == RRR_HOMING_FAILED ? rt->homing.fail_joint + 1 : 0;
     const double rpc = 2 * M_PI / (double)regsim.cfg.counts_per_rev;
     for (int i = 0; i < 3; i++)
-        h->reference_error_counts[i] = rr_to_double(rt->homing.offset[i]) / rpc - (double)regsim.enc_base[i];
+        h->reference_error_counts[i] = /* a counter counting down: the reading turned round (wiring.h) */
+            rr_to_double(rt->homing.offset[i]) / rpc -
+            (regsim.cfg.encoder_reversed[i] ? -1.0 : 1.0) * (double)regsim.enc_base[i];
     const double *q = plant_q(&regsim.plant);
     h->homing_pose_error = hypot(rr_to_double(rt->homing.y[3]) - q[6], rr_to_double(rt->homing.y[4]) - q[7]);
     h->homing_phi_error = fabs(rr_to_double(rt->homing.y[5]) - q[8]);
@@ -478,9 +480,10 @@ static int same_model(const rrr_model_t *a, const rrr_model_t *b)
     return memcmp(a, b, offsetof(rrr_model_t, det_sign) + sizeof a->det_sign) == 0;
 }
 
-/* The board's referencing, as an image built for `d` has it (make cross ROBOT=FILE): the file's,
- * which main.c's board_main runs (board_sim_homing). */
+/* The board's referencing and wiring, as an image built for `d` has them (make cross
+ * ROBOT=FILE): the file's, which main.c's board_main runs (board_sim_homing, board_sim_wiring). */
 static rrr_homing_config_t sim_homing;
+static rrr_wiring_t sim_wiring;
 
 /* Power on with the plant at rest at the board's home pose (the counters read 0 there, as the
  * jig leaves them), or for a referenced robot at --start-joints (the counters read 0 there, where
@@ -495,6 +498,7 @@ static int power_on(const opts_t *o, double duration)
     double supply = rr_to_double(rrr_built_supply);
     int32_t counts = rrr_built_counts_per_rev;
     board_sim_homing = &rrr_built_homing;
+    board_sim_wiring = &rrr_built_wiring;
     if (o->robot) {
         char err[400];
         if (robot_load(o->robot, &d, err, sizeof err))
@@ -512,6 +516,8 @@ static int power_on(const opts_t *o, double duration)
         robot_to_homing(&d, &sim_homing);
         if (d.referenced || rrr_built_homing.enabled)
             board_sim_homing = &sim_homing; /* the file's referencing, or none */
+        robot_to_wiring(&d, &sim_wiring); /* the board believes the file's wiring, */
+        board_sim_wiring = &sim_wiring;
     }
     const int referenced = board_sim_homing->enabled;
     if (o->start_joints && !referenced)
@@ -552,7 +558,7 @@ static int power_on(const opts_t *o, double duration)
     rc.flash_sector = o->board->config_sector;
     rc.nfaults = o->faults.nfaults;
     memcpy(rc.faults, o->faults.faults, sizeof rc.faults);
-    sim_hal_config_t enc; /* the plant's index, as rrr-sim's (robot_to_sim_encoders) */
+    sim_hal_config_t enc; /* the plant's index and wiring, as rrr-sim's (robot_to_sim_encoders) */
     memset(&enc, 0, sizeof enc);
     robot_to_sim_encoders(&d, &enc);
     rc.has_index = enc.has_index;
@@ -560,6 +566,8 @@ static int power_on(const opts_t *o, double duration)
         rc.index_angle[i] = enc.index_angle[i];
         rc.index_period[i] = enc.index_period[i];
         rc.index_from_above[i] = enc.index_from_above[i];
+        rc.motor_reversed[i] = enc.motor_sign[i] < 0; /* ... and the plant is wired so: the truth */
+        rc.encoder_reversed[i] = enc.encoder_sign[i] < 0;
     }
     if (regsim_init(&rc, &p, q, qd))
         return cli_fail("the register simulation refused its configuration");

@@ -202,6 +202,46 @@ PY
     done
 fi
 
+# the robot file's wiring (robots/README.md): a robot wired reversed (the motor of joint 2, the
+# encoder of joint 3) whose controller is told so by its file homes and moves exactly as the
+# normal one; told a reversal the plant (--plant-robot) does not have, homing refuses, naming the
+# joint; a log of a run wired reversed replays as it ran; the board's image in the register
+# simulation takes the file's wiring too. In float a
+# reading turned round rounds once more: the homing line the same, the move's end within its
+# tolerance, not to the digit (tests/test_homing.c measures it)
+if [ -x $B/rrr-sim ]; then
+    W=$(mktemp -d)
+    same='^(homing|final error|fault|final pose|mode, fault) '
+    [ "${REAL:-double}" = double ] || same='^(homing|fault|mode, fault) '
+    sed 's/^wiring:.*/wiring: {motor_sign: [1, -1, 1], encoder_sign: [1, 1, -1]}/' robots/paper-referenced.yaml > $W/rev.yaml
+    grep -q 'motor_sign: \[1, -1, 1\]' $W/rev.yaml && ok || bad "the reversed robot file: no wiring line to change"
+    for f in robots/paper-referenced.yaml $W/rev.yaml; do
+        $B/rrr-sim --scenario pd --move 2 --home --robot $f | grep -E "$same" > $W/$(basename $f).txt \
+            || bad "rrr-sim --home --robot $f"
+    done
+    cmp -s $W/paper-referenced.yaml.txt $W/rev.yaml.txt && grep -q '^homing  *homed at' $W/rev.yaml.txt \
+        && grep -q '^fault  *none' $W/rev.yaml.txt && ok \
+        || bad "rrr-sim --home, wired reversed and told: $(cat $W/rev.yaml.txt), not as the normal robot: $(cat $W/paper-referenced.yaml.txt)"
+    $B/rrr-sim --scenario pd --move 2 --home --robot $W/rev.yaml --plant-robot robots/paper-referenced.yaml \
+        | grep -q '^homing  *failed: joint 2: joint moves against its drive' && ok \
+        || bad "rrr-sim --home told a reversal the plant does not have: not refused on joint 2"
+    # a run's log replays as it ran: its frames hold the readings in the joints' sense already
+    { cat robots/paper.yaml; echo 'wiring: {motor_sign: [-1, 1, 1], encoder_sign: [1, -1, 1]}'; } > $W/jig.yaml
+    $B/rrr-sim --scenario pd --duration 0.5 --robot $W/jig.yaml --lcm "file://$W/rev.lcm?mode=w" > /dev/null \
+        && $B/rrr-sim --replay $W/rev.lcm | grep -q 'outputs identical' && ok \
+        || bad "rrr-sim --replay of a run wired reversed: not identical"
+    if [ -x $B/rrr-board-sim ]; then
+        for f in robots/paper-referenced.yaml $W/rev.yaml; do
+            $B/rrr-board-sim --scenario idle --robot $f --start-joints 2.25,-2.75,-0.95 --command-at 0.2:home \
+                --command-at 20:arm --command-at 20.1:move,0.36,0.38,0.2,2 --duration 23 2>/dev/null \
+                | grep -E "$same" > $W/board-$(basename $f).txt || bad "rrr-board-sim --robot $f"
+        done
+        cmp -s $W/board-paper-referenced.yaml.txt $W/board-rev.yaml.txt && grep -q '^homing  *homed at' $W/board-rev.yaml.txt \
+            && ok || bad "rrr-board-sim, wired reversed and told: $(cat $W/board-rev.yaml.txt)"
+    fi
+    rm -rf $W
+fi
+
 rm -f /tmp/rrr-cli-err.$$
 echo "cli: $pass passed, $fail failed"
 [ $fail = 0 ]

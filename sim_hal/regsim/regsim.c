@@ -130,12 +130,15 @@ static void reset_registers(void)
     regsim.dr_shadow = DR_IDLE;
 }
 
-/* the plant's count of joint i (floor of the angle in counts, as an incremental encoder on the
- * motor: the motor's angle at the joint's scale, the joint's but with backlash) */
-static int64_t plant_count(int i)
+/* the plant's count of joint i at the motor's angle a (floor of the angle in counts, as an
+ * incremental encoder on the motor: the motor's angle at the joint's scale, the joint's but with
+ * backlash), counting down with the angle when the encoder is wired the other way round */
+static int64_t count_at(int i, double a)
 {
-    return (int64_t)floor(plant_motor_angle(&regsim.plant, i) * regsim.cfg.counts_per_rev / (2 * M_PI));
+    const int64_t c = (int64_t)floor(a * regsim.cfg.counts_per_rev / (2 * M_PI));
+    return regsim.cfg.encoder_reversed[i] ? -c : c;
 }
+static int64_t plant_count(int i) { return count_at(i, plant_motor_angle(&regsim.plant, i)); }
 
 static uint32_t counter_value(int i)
 {
@@ -197,7 +200,7 @@ static void index_update(void)
         if (!index_captured(i))
             continue;
         const int t = ENC_TIM[i];
-        const int64_t c = (int64_t)floor(edge * s->cfg.counts_per_rev / (2 * M_PI)) - s->enc_base[i];
+        const int64_t c = count_at(i, edge) - s->enc_base[i];
         const uint32_t v = fault_on(SIM_FAULT_ENCODER_STUCK, i) ? s->enc_shadow[i]
                            : t == B_TIM2                        ? (uint32_t)c
                                                                 : (uint32_t)c & 0xFFFFu;
@@ -474,7 +477,8 @@ static void advance(void)
     if (s->moe_on && !moe)
         s->moe_off_since = s->t;
     s->moe_on = (int)moe;
-    memcpy(s->plant.u, s->u, sizeof s->plant.u);
+    for (int j = 0; j < 3; j++) /* the motor's leads the other way round: the torque reverses */
+        s->plant.u[j] = s->cfg.motor_reversed[j] ? -s->u[j] : s->u[j];
     const int n = (int)lround(s->cfg.tick_s / s->cfg.plant_step);
     for (int k = 0; k < n; k++)
         if (plant_step(&s->plant, s->cfg.tick_s / n)) {

@@ -70,6 +70,10 @@ typedef struct {
     int has_index;
     double index_angle[3], index_period[3];
     int index_from_above[3];
+    /* The wiring's truth (sim_hal_config_t's signs, robot_to_sim_encoders): 1 where joint j's
+     * motor's leads are the other way round (the plant's torque reverses) or its encoder's A and B
+     * (its timer counts down as the motor's angle rises); 0, the normal way */
+    int motor_reversed[3], encoder_reversed[3];
 } regsim_config_t;
 
 typedef struct {

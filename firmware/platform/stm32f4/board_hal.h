@@ -116,8 +116,10 @@ extern const struct rrr_runtime *const board_runtime;
 #if defined(RRR_BOARD_SIM)
 /* The register simulation's board: the description board_main runs (default BOARD_DESC's). */
 extern const board_desc_t *board_sim_desc;
-/* The referencing board_main runs (default the built one, rrr_built_homing). */
+/* The referencing board_main runs (default the built one, rrr_built_homing), and the wiring
+ * (default rrr_built_wiring). */
 extern const rrr_homing_config_t *board_sim_homing;
+extern const rrr_wiring_t *board_sim_wiring;
 #endif
 
 #endif

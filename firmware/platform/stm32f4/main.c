@@ -4,7 +4,8 @@
  * a file that has a referencing section) powers up where it is: the counters at 0, no estimate,
  * BOOT; ARM answers "not homed" until a HOME command has homed it (docs/homing.md). A robot
  * built without it stands on a jig at the paper's start pose (board_home_pose) at power-on and
- * boots IDLE with that estimate. The loop waits for a host: commands arrive as COMMAND frames
+ * boots IDLE with that estimate. Either way the runtime applies the built wiring
+ * (rrr_built_wiring: each motor's and encoder's sense, the file's `wiring`). The loop waits for a host: commands arrive as COMMAND frames
  * on USART2 RX and are answered with ACK frames (firmware/io/link.h).
  * board_main is the whole program: the target's reset handler reaches it through main
  * (crt_init.h), and the register simulation (RRR_BOARD_SIM: rrr-board-sim, test_board_sim)
@@ -28,12 +29,15 @@ const board_desc_t *board_sim_desc = &BOARD_DESC; /* the simulated hardware's (r
 #define THE_BOARD BOARD_DESC /* the image's board */
 #endif
 #if defined(RRR_BOARD_SIM)
-/* the simulated image's referencing (rrr-board-sim --robot, test_board_sim: a file's, as make
- * cross ROBOT=FILE would build it; the image's model stays the built one) */
+/* the simulated image's referencing and wiring (rrr-board-sim --robot, test_board_sim: a file's,
+ * as make cross ROBOT=FILE would build them; the image's model stays the built one) */
 const rrr_homing_config_t *board_sim_homing = &rrr_built_homing;
+const rrr_wiring_t *board_sim_wiring = &rrr_built_wiring;
 #define THE_HOMING (*board_sim_homing)
+#define THE_WIRING (*board_sim_wiring)
 #else
 #define THE_HOMING rrr_built_homing /* the image's robot */
+#define THE_WIRING rrr_built_wiring
 #endif
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
@@ -62,8 +66,10 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
 /* A robot on a jig (no referencing): the counts at theta = 0 (bc->home_counts) from the jig's
- * pose, where the counters start at 0, and the estimate there (yhat0). */
-static void jig_pose(const rrr_model_t *m, board_config_t *bc, real_t yhat0[6])
+ * pose, where the counters start at 0, and the estimate there (yhat0). An encoder wired reversed
+ * counts down from there: the reading the runtime turns round (wiring.h) is the jig's angle when
+ * the counter's zero lies the other way, at +n. */
+static void jig_pose(const rrr_model_t *m, const rrr_wiring_t *w, board_config_t *bc, real_t yhat0[6])
 {
     const real_t *const home = board_home_pose;
     rrr_ik_t ik;
@@ -74,7 +80,7 @@ static void jig_pose(const rrr_model_t *m, board_config_t *bc, real_t yhat0[6])
         int32_t n = (int32_t)c; /* interval theta = home lies in, floor(c): a reading then errs by */
         if ((real_t)n > c)      /* half a count at most (truncated, a joint homed at a negative */
             n--;                /* angle read up to 1.5 counts off) */
-        bc->home_counts[i] = -n;
+        bc->home_counts[i] = w->encoder_sign[i] < 0 ? n : -n;
     }
     for (int i = 0; i < 3; i++) {
         yhat0[i] = ik.beta[i];
@@ -92,11 +98,12 @@ void board_main(void)
     board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u, referenced};
     real_t yhat0[6] = {RR(0.0)};
     if (!referenced)
-        jig_pose(m, &bc, yhat0);
+        jig_pose(m, &THE_WIRING, &bc, yhat0);
     /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
     rrr_config_t cfg;
     rrr_config_default(&cfg);
     cfg.homing = THE_HOMING;
+    cfg.wiring = THE_WIRING; /* each motor's and encoder's sense, as the image's robot file says */
     rrr_stored_t st;
     const rrr_flash_t fl = board_flash(&THE_BOARD);
     rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
@@ -113,6 +120,7 @@ void board_main(void)
     if (stored == RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) {
         rrr_config_default(&cfg); /* a record the checks refuse: the defaults, and it is said */
         cfg.homing = THE_HOMING;
+        cfg.wiring = THE_WIRING;
         stored = RRR_STORE_CORRUPT;
     }
     /* a referenced robot stays in BOOT, without an estimate, until HOME; one on a jig is IDLE at
