@@ -137,13 +137,14 @@ static int w_read(void *c, hal_joints_t *j)
     const int rc = h.read_joints(&w->m, j);
     j->has_index = 1;
     for (int i = 0; i < 3; i++) {
-        j->index_count[i] = j->counts[i] - 17 * (i + 1); /* an edge a few counts behind */
+        /* an edge a few counts behind */
+        j->index_count[i] = (int32_t)((uint32_t)j->counts[i] - 17u * (uint32_t)(i + 1));
         j->index_edges[i] = 4u;
         if (w->enc[i]) { /* counting down: the mock's joint turned round (an ideal reading) */
             j->theta[i] = rr_neg(j->theta[i]);
             j->thetadot[i] = rr_neg(j->thetadot[i]);
-            j->counts[i] = -j->counts[i];
-            j->index_count[i] = -j->index_count[i];
+            j->counts[i] = (int32_t)(0u - (uint32_t)j->counts[i]); /* modulo 2^32, as a counter */
+            j->index_count[i] = (int32_t)(0u - (uint32_t)j->index_count[i]);
         }
     }
     return rc;
