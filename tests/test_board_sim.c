@@ -830,6 +830,66 @@ static void test_referenced_homes_over_usart(void **st)
     }
 }
 
+/* The board's image applies its wiring (main.c: rrr_built_wiring, here board_sim_wiring): the
+ * robot's motors 1 and 3 and encoders 2 and 3 wired reversed (the register simulation's plant)
+ * and the image told so home and move as the normal robot does, every reference within a count
+ * of the truth; an image told so of a robot wired the normal way refuses HOME, "moves against
+ * its drive", on the first joint it believes reversed. */
+static void test_referenced_wired_reversed(void **st)
+{
+    (void)st;
+    static const double start[3] = {2.25, -2.75, -0.95};
+    static const int motor[3] = {1, 0, 1}, encoder[3] = {0, 1, 1};
+    static rrr_wiring_t told;
+    double t_normal = 0;
+    for (int k = 0; k < 3; k++) { /* the normal robot; reversed and told; told, not reversed */
+        regsim_flash_erase_all();
+        regsim_config_t c;
+        ref_config(&c, 24.0);
+        rrr_wiring_default(&told);
+        for (int i = 0; i < 3 && k > 0; i++) {
+            told.motor_sign[i] = (int8_t)(motor[i] ? -1 : 1);
+            told.encoder_sign[i] = (int8_t)(encoder[i] ? -1 : 1);
+            c.motor_reversed[i] = k == 1 && motor[i];
+            c.encoder_reversed[i] = k == 1 && encoder[i];
+        }
+        board_sim_wiring = &told;
+        timed_cmd(0.2, RRR_CMD_HOME, 0, 0, 0, 0);
+        timed_cmd(20.0, RRR_CMD_ARM, 0, 0, 0, 0);
+        timed_cmd(20.1, RRR_CMD_SETPOINT, 0.36, 0.38, 0.2, 2.0);
+        const int why = run_referenced(&c, start);
+        board_sim_wiring = &rrr_built_wiring;
+        assert_int_equal(why, REGSIM_END);
+        const rrr_runtime_t *rt = board_runtime;
+        const double rpc = 2 * M_PI / 100000.0;
+        double worst = 0;
+        for (int i = 0; i < 3; i++) /* the truth: the start's count, counted down by a reversed encoder */
+            worst = fmax(worst, fabs(rr_to_double(rt->homing.offset[i]) / rpc -
+                                     (c.encoder_reversed[i] ? -1.0 : 1.0) * (double)regsim.enc_base[i]));
+        const double *q = plant_q(&regsim.plant);
+        const double miss = hypot(q[6] - 0.36, q[7] - 0.38);
+        print_message("%s: homing step %d, fault %s (value %g) after %.3f s of homing; references within %.2f counts; "
+                      "%.3f mm from the move's target\n",
+                      k == 0 ? "wired the normal way" : k == 1 ? "wired reversed, the image told" : "told, not reversed",
+                      (int)rt->homing.step, rrr_strerror(rt->safety.fault), rr_to_double(rt->safety.fault_value),
+                      rr_to_double(rt->homing.t_total), worst, 1e3 * miss);
+        if (k == 2) {
+            assert_int_equal(rt->safety.fault, RRR_E_WIRING_REVERSED);
+            assert_true(rr_to_double(rt->safety.fault_value) == 1.0);
+            assert_false(regsim_bridges_enabled());
+            continue;
+        }
+        assert_int_equal(rt->homing.step, RRR_HOMING_DONE);
+        assert_true(worst <= 1.0);
+        assert_int_equal(rt->safety.fault, RRR_OK);
+        assert_true(miss < 1e-3);
+        if (k == 0)
+            t_normal = rr_to_double(rt->homing.t_total);
+        else
+            assert_true(fabs(rr_to_double(rt->homing.t_total) - t_normal) < 0.01);
+    }
+}
+
 /* A dead index (index-dead on joint 2 from power-up) and an index not wired at all: HOME is
  * refused "no index edge", naming the joint, with the outputs off. */
 static void test_referenced_no_index_refused(void **st)
@@ -885,6 +945,7 @@ int main(void)
         cmocka_unit_test(test_config_damaged_latches),
         cmocka_unit_test(test_referenced_homes_over_usart),
         cmocka_unit_test(test_referenced_no_index_refused),
+        cmocka_unit_test(test_referenced_wired_reversed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

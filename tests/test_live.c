@@ -369,6 +369,7 @@ static void homed_config(scenario_config_t *c, rrr_law_t law, double duration, u
     live_config(c, law, duration, seed);
     robot_to_model(&REF, &c->model);
     robot_to_homing(&REF, &c->rt.homing);
+    robot_to_wiring(&REF, &c->rt.wiring);
     robot_to_plant(&REF, &c->plant);
     robot_to_sim_encoders(&REF, &c->hal);
     c->hal.counts_per_rev = REF.counts_per_rev;
