@@ -425,6 +425,7 @@ static void test_wiring_told(void **st)
     /* the index while homed, the encoder reversed on each joint: the circle crosses index positions
      * without a fault; a 5-count jump of the counter is caught at the next edge, naming the joint */
     const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    double at = 14.0; /* the glitch: 0.87 s into the circle, from the fault-free run's homing */
     for (int j = 0; j < 3; j++)
         for (int glitch = 0; glitch < 2; glitch++) {
             const robot_desc_t d = reversed(&REVERSALS[1], j);
@@ -433,7 +434,7 @@ static void test_wiring_told(void **st)
             c.duration = 6.0;
             if (glitch) {
                 char spec[64], msg[200];
-                snprintf(spec, sizeof spec, "encoder-glitch=5:%d@14", j + 1); /* homed at 13 s */
+                snprintf(spec, sizeof spec, "encoder-glitch=5:%d@%.4f", j + 1, at);
                 assert_int_equal(fault_spec_parse(&c.hal, spec, msg, sizeof msg), 0);
             }
             scenario_result_t r;
@@ -445,11 +446,12 @@ static void test_wiring_told(void **st)
             assert_int_equal(r.homing_result, RRR_OK);
             if (!glitch) {
                 assert_int_equal(r.fault, RRR_OK);
+                at = r.homing_time + 0.87;
                 continue;
             }
             assert_int_equal(r.fault, RRR_E_LOST_COUNTS);
             assert_int_equal((int)lround(r.fault_value), j + 1);
-            assert_true(r.fault_time > 14.0);
+            assert_true(r.fault_time > at);
         }
 }
 

@@ -88,6 +88,8 @@ rrr_err_t rrr_kin_follow_clear(const rrr_model_t *m, const real_t theta0[RRR_NLE
             dth[i] = rr_mul(rr_sub(s1, s), d[i]);
         }
         rrr_kin_eval_t ev;
+        for (int k = 0; k < 9; k++) /* (an evaluation that fails leaves the inverse unwritten) */
+            ev.Ainv[k] = RR(0.0);
         rrr_err_t err = rrr_kin_eval(m, th, y, &ev);
         if (err != RRR_OK && err != RRR_E_NEAR_SINGULAR)
             return err;

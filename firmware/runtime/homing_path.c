@@ -12,6 +12,9 @@
 void rrr_homing_trace_start(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], real_t dv)
 {
     static const real_t rest[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
+    for (int k = 0; k < RRR_HOMING_TRACE; k++) /* every sample written before any is read */
+        for (int i = 0; i < RRR_NLEG; i++)
+            tr->theta[k][i] = RR(0.0);
     tr->n = 0;
     tr->step = RRR_HOMING_TRACE_STEP;
     tr->dv = dv;
@@ -37,7 +40,7 @@ void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], 
             return;
     }
     if (tr->n == RRR_HOMING_TRACE) { /* full: every other sample, twice the spacing */
-        for (int k = 1; 2 * k < RRR_HOMING_TRACE; k++)
+        for (int k = 1; k < RRR_HOMING_TRACE / 2; k++)
             for (int i = 0; i < RRR_NLEG; i++)
                 tr->theta[k][i] = tr->theta[2 * k][i];
         tr->n = RRR_HOMING_TRACE / 2;
@@ -52,6 +55,13 @@ void rrr_homing_path_start(rrr_homing_path_t *pc)
 {
     pc->phase = pc->k = pc->nstart = pc->cand = pc->seg = 0;
     pc->s = RR(0.0);
+    for (int k = 0; k < RRR_NY; k++) {
+        pc->y[k] = RR(0.0);
+        for (int c = 0; c < RRR_HOMING_STARTS; c++)
+            pc->start[c][k] = RR(0.0);
+    }
+    for (int i = 0; i < RRR_NLEG; i++)
+        pc->elbow[i][0] = pc->elbow[i][1] = RR(0.0);
     pc->have[0] = pc->have[1] = 0;
     pc->fprev[0] = pc->fprev[1] = RR(0.0);
 }
@@ -127,7 +137,8 @@ static rrr_err_t sweep(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t
 rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t *tr, const rrr_model_t *m,
                                  const real_t offset[RRR_NLEG], const real_t y_end[RRR_NY])
 {
-    if (tr->n < 1 || tr->n > RRR_HOMING_TRACE || pc->nstart < 0 || pc->nstart > RRR_HOMING_STARTS)
+    if (tr->n < 1 || tr->n > RRR_HOMING_TRACE || pc->nstart < 0 || pc->nstart > RRR_HOMING_STARTS || pc->k < 0 ||
+        pc->k > RRR_HOMING_SWEEP + 1)
         return RRR_E_STATE; /* not a state trace_start and path_start leave (make prove draws any) */
     real_t a[RRR_NLEG];
     if (pc->phase == 0) {
@@ -176,7 +187,8 @@ rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t
     }
     if (!same(pc->y, y_end))
         return RRR_E_HOME_PATH; /* this start comes out on another branch than the corner's */
-    if (++pc->cand == pc->nstart) {
+    pc->cand++;
+    if (pc->cand >= pc->nstart || pc->cand >= RRR_HOMING_STARTS) {
         pc->phase = 2;
         return RRR_OK;
     }
