@@ -7,7 +7,7 @@
 #include "cli.h"
 #include "scenario.h"
 
-#define KINDS "arm, disarm, stop, estop, clear, heartbeat, save, defaults, home, setpoint, move, circle, gains, scenario"
+#define KINDS "arm, disarm, stop, estop, clear, heartbeat, save, defaults, home, jig, setpoint, move, circle, gains, scenario"
 
 /* The comma-separated fields after the command's name: at most max, each up to 63 bytes. */
 static int split(const char *s, char f[][64], int max)
@@ -120,6 +120,21 @@ int bench_cmd_parse(const char *spec, bench_cmd_t *out, char *err, size_t errlen
             return 0;
         }
     double v[6];
+    if (strcmp(kind, "jig") == 0) { /* the robot stands at X,Y,PHI now (its jig) */
+        if (nv != 3) {
+            snprintf(err, errlen, "'%s': jig takes X,Y,PHI", spec);
+            return -1;
+        }
+        for (int i = 0; i < 3; i++)
+            if (number(f[1 + i], -1e3, 1e3, &v[i])) {
+                snprintf(err, errlen, "'%s': jig's value '%s': expected a number in [-1e3, 1e3] (m, rad)", spec, f[1 + i]);
+                return -1;
+            }
+        c->type = RRR_CMD_JIG;
+        for (int i = 0; i < 3; i++)
+            c->pose[i] = rr_from_double(v[i]);
+        return 0;
+    }
     if (strcmp(kind, "setpoint") == 0 || strcmp(kind, "move") == 0) {
         const int move = kind[0] == 'm';
         if (!(nv == 4 || (!move && nv == 3))) {

@@ -3,6 +3,7 @@
  * "T:CMD[,V...]" in rrr-cmd's words, and the paper's scenarios as the commands that start them.
  *
  *   T:arm | disarm | stop | estop | clear | heartbeat | save | defaults | home
+ *   T:jig,X,Y,PHI                    a robot without referencing stands at this pose now
  *   T:setpoint,X,Y,PHI[,MOVE]        a step (MOVE 0, the default) or a minimum-jerk move of MOVE s
  *   T:move,X,Y,PHI,MOVE              the same with MOVE > 0
  *   T:circle,CX,CY,R,W[,PHI]

@@ -172,7 +172,7 @@ rrr_err_t sim_lcm_to_cmd(const rrr_command_t *m, rrr_cmd_t *c, char *reason, siz
      * main keeps the configuration in flash; a simulation refuses them (sim_lcm_apply) */
     if (!((m->type >= RRR_COMMAND_T_ARM && m->type <= RRR_COMMAND_T_CIRCLE) || m->type == RRR_COMMAND_T_ESTOP ||
           m->type == RRR_COMMAND_T_HEARTBEAT || m->type == RRR_COMMAND_T_SAVE || m->type == RRR_COMMAND_T_DEFAULTS ||
-          m->type == RRR_COMMAND_T_HOME)) {
+          m->type == RRR_COMMAND_T_HOME || m->type == RRR_COMMAND_T_JIG)) {
         snprintf(reason, len, "unknown command type %d", m->type);
         return RRR_E_ARG;
     }
@@ -201,6 +201,8 @@ void sim_lcm_reason(const rrr_runtime_t *rt, const rrr_command_t *m, rrr_err_t e
         snprintf(reason, len,
                  "HOME needs a robot file with referencing (stops, index): this robot was started at a "
                  "known pose (on a jig) and needs no homing");
+    else if (e == RRR_E_CONFIG && m->type == RRR_COMMAND_T_JIG)
+        snprintf(reason, len, "JIG is for a robot without referencing: this one homes (HOME)");
     else if (e == RRR_E_DRIVE && rt)
         snprintf(reason, len, "%s, first at t = %.4g s of the path", rrr_strerror(e), rr_to_double(rt->refused_at));
     else if (!((e == RRR_E_GAINS || e == RRR_E_GAINS_RATE) && m->type == RRR_COMMAND_T_GAINS &&

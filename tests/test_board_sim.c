@@ -70,6 +70,8 @@ static size_t command_frame(int type, uint16_t seq, uint8_t *wire, size_t cap)
     rrr_cmd_t cmd;
     memset(&cmd, 0, sizeof cmd);
     cmd.type = (uint8_t)type;
+    for (int i = 0; i < 3 && type == RRR_CMD_JIG; i++) /* the robot stands at its jig's pose */
+        cmd.pose[i] = rr_from_double(HOME[i]);
     return cmd_frame(&cmd, seq, wire, cap);
 }
 
@@ -198,13 +200,15 @@ static void test_arm_on_command(void **st)
 }
 
 /* After a restart other than at power-on (here the watchdog's) the board says why and refuses
- * to arm until the host clears it: ARM refused, CLEAR, ARM accepted. */
+ * to arm until the host clears it; a robot on a jig no longer assumes it stands on its jig: CLEAR
+ * leaves it in BOOT, ARM is "not homed" until JIG says where it is. ARM refused, CLEAR, ARM
+ * refused, JIG, ARM accepted. */
 static void test_reset_cause_refuses_arm(void **st)
 {
     (void)st;
     regsim_config_t c;
     config(&c, 0.3);
-    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, -1};
+    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, RRR_CMD_JIG, RRR_CMD_ARM, -1};
     assert_int_equal(run_board_with(&c, HOME, 1u << 29, cmds), REGSIM_END); /* IWDGRSTF */
     tx_frames_t f;
     decode_tx(&f);
@@ -214,10 +218,12 @@ static void test_reset_cause_refuses_arm(void **st)
     assert_int_equal(f.first.fault, RRR_E_RESET);
     assert_true(rr_to_double(f.first.fault_value) == 32.0); /* IWDGRSTF, bit 29 of RCC_CSR */
     assert_int_equal(f.bad + (int)f.lost + (int)f.out_of_order, 0);
-    assert_int_equal(f.acks, 3);
+    assert_int_equal(f.acks, 5);
     assert_int_equal(f.ack[0].result, RRR_E_STATE);
     assert_int_equal(f.ack[1].result, RRR_OK);
-    assert_int_equal(f.ack[2].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_E_NOT_HOMED);
+    assert_int_equal(f.ack[3].result, RRR_OK);
+    assert_int_equal(f.ack[4].result, RRR_OK);
     assert_int_equal(f.last.mode, RRR_MODE_ARMED);
 }
 
@@ -236,8 +242,8 @@ static void test_watchdog_reset_boots_again(void **st)
     const double reset_at = regsim.reset_at;
     assert_false(regsim_bridges_enabled());
     regsim.ntx = 0; /* the frames before the reset */
-    static const int after[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM};
-    for (int k = 0; k < 3; k++) {
+    static const int after[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, RRR_CMD_JIG, RRR_CMD_ARM};
+    for (int k = 0; k < 5; k++) {
         uint8_t wire[LINK_MAX_WIRE];
         regsim_send(wire, command_frame(after[k], (uint16_t)(20 + k), wire, sizeof wire));
     }
@@ -262,10 +268,12 @@ static void test_watchdog_reset_boots_again(void **st)
     assert_int_equal(f.first.fault, RRR_E_RESET);
     assert_true(rr_to_double(f.first.fault_value) == 32.0); /* IWDGRSTF */
     assert_int_equal(f.bad + (int)f.lost + (int)f.out_of_order, 0);
-    assert_int_equal(f.acks, 3);
+    assert_int_equal(f.acks, 5);
     assert_int_equal(f.ack[0].result, RRR_E_STATE); /* ARM before CLEAR: refused */
     assert_int_equal(f.ack[1].result, RRR_OK);
-    assert_int_equal(f.ack[2].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_E_NOT_HOMED); /* the robot is not on its jig: where is it? */
+    assert_int_equal(f.ack[3].result, RRR_OK);          /* JIG: on its jig again */
+    assert_int_equal(f.ack[4].result, RRR_OK);
     assert_int_equal(f.last.mode, RRR_MODE_ARMED);
     assert_int_equal(regsim.clock_errors + regsim.unmapped_errors, 0);
 }

@@ -106,6 +106,7 @@ static void test_commands_and_laws(void **st)
     {"SAVE", RRR_CMD_SAVE, RRR_COMMAND_T_SAVE},
     {"DEFAULTS", RRR_CMD_DEFAULTS, RRR_COMMAND_T_DEFAULTS},
     {"HOME", RRR_CMD_HOME, RRR_COMMAND_T_HOME},
+    {"JIG", RRR_CMD_JIG, RRR_COMMAND_T_JIG},
         {"LAW_PD", RRR_LAW_PD, RRR_COMMAND_T_LAW_PD},
         {"LAW_PID (pid)", RRR_LAW_PID, RRR_COMMAND_T_LAW_PID},
     };

@@ -288,6 +288,56 @@ static void test_more_command_doors(void **st)
 }
 
 /* The command doors' error paths: each refusal leaves the state as it was. */
+/* JIG: a robot without referencing told where it stands. From BOOT (no estimate) the readings
+ * are referenced to the pose's joint angles (here the mock reads 0.3 rad off each: a robot that
+ * did not power up at its jig, a board after a watchdog reset) and the estimator starts there:
+ * IDLE, then ARM holds that pose. Refused: before a reading sensed, an unreachable pose, while
+ * armed, and on a robot that homes. */
+static void test_jig(void **st)
+{
+    (void)st;
+    mock_t m;
+    real_t y[6];
+    rrr_hal_t h = at_start(&m, y);
+    const real_t truth[3] = {m.theta[0], m.theta[1], m.theta[2]};
+    for (int i = 0; i < 3; i++)
+        m.theta[i] = rr_sub(m.theta[i], RR(0.3)); /* the counters' zero elsewhere */
+    rrr_config_t c;
+    mock_config(&c);
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.type = RRR_CMD_JIG;
+    for (int i = 0; i < 3; i++)
+        cmd.pose[i] = X0[i];
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ENCODER); /* no reading yet */
+    rrr_runtime_step(&RT);
+    assert_int_equal(RT.safety.mode, RRR_MODE_BOOT);
+    cmd.pose[0] = RR(2.0);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_UNREACHABLE);
+    assert_int_equal(RT.safety.mode, RRR_MODE_BOOT);
+    cmd.pose[0] = X0[0];
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
+    assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
+    for (int k = 0; k < 3; k++)
+        rrr_runtime_step(&RT);
+    for (int i = 0; i < 3; i++) {
+        assert_near(RT.theta[i], truth[i], TOL3(1e-9, 1e-5, STEPS(8))); /* the readings referenced */
+        assert_near(RT.est.yhat[3 + i], X0[i], TOL3(1e-9, 1e-4, STEPS(64)));
+    }
+    assert_int_equal(RT.health, RRR_OK);
+    rrr_cmd_t arm = {.type = RRR_CMD_ARM};
+    assert_int_equal(rrr_runtime_command(&RT, &arm), RRR_OK);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE); /* armed */
+    rrr_runtime_stop(&RT);
+    /* a robot that homes is told nothing by a jig */
+    mock_config(&c);
+    c.homing.enabled = 1;
+    assert_int_equal(rrr_runtime_init(&RT, M, &c, &h), RRR_OK);
+    rrr_runtime_step(&RT);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_CONFIG);
+}
+
 static void test_command_error_paths(void **st)
 {
     (void)st;
@@ -372,6 +422,7 @@ int main(void)
         cmocka_unit_test(test_start_and_command_refusals),
         cmocka_unit_test(test_more_command_doors),
         cmocka_unit_test(test_command_error_paths),
+        cmocka_unit_test(test_jig),
     };
     return cmocka_run_group_tests_name("runtime_command", tests, NULL, NULL);
 }

@@ -396,7 +396,7 @@ rrr_err_t link_get_command(const uint8_t *p, size_t len, rrr_cmd_t *c)
         if (!rr_isfinite(r[k]))
             return RRR_E_NONFINITE;
     }
-    if (!((p[0] >= RRR_CMD_ARM && p[0] <= RRR_CMD_CIRCLE) || (p[0] >= RRR_CMD_ESTOP && p[0] <= RRR_CMD_HOME)) ||
+    if (!((p[0] >= RRR_CMD_ARM && p[0] <= RRR_CMD_CIRCLE) || (p[0] >= RRR_CMD_ESTOP && p[0] <= RRR_CMD_JIG)) ||
         p[1] > 1u)
         return RRR_E_ARG;
     c->type = p[0];

@@ -24,7 +24,8 @@ typedef enum {
     RRR_CMD_HEARTBEAT = 10, /* changes nothing; refreshes the command heartbeat */
     RRR_CMD_SAVE = 11,      /* a board, in IDLE: keep the configuration in flash (config_store.h) */
     RRR_CMD_DEFAULTS = 12,  /* a board, in IDLE: the defaults, kept in flash (gains now, the rest at boot) */
-    RRR_CMD_HOME = 13       /* BOOT or IDLE -> HOMING: reference the joints (homing.h), then IDLE, homed */
+    RRR_CMD_HOME = 13,      /* BOOT or IDLE -> HOMING: reference the joints (homing.h), then IDLE, homed */
+    RRR_CMD_JIG = 14        /* BOOT or IDLE -> IDLE, a robot without referencing: it stands at pose (its jig) now */
 } rrr_cmd_type_t;
 
 typedef struct {

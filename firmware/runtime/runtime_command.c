@@ -192,6 +192,39 @@ static int counts_kept(rrr_err_t e)
     return e == RRR_E_OVERRUN || e == RRR_E_HAL || e == RRR_E_WATCHDOG || e == RRR_E_HEARTBEAT || e == RRR_E_RESET;
 }
 
+/* JIG: a robot without referencing stands at pose x now (its jig; docs/homing.md, "A robot on a
+ * jig"): the readings are referenced to the pose's joint angles, as homing's are to the index, and
+ * the estimator starts there; BOOT or IDLE -> IDLE, referenced. A referenced robot homes instead
+ * (RRR_E_CONFIG); a pose the inverse kinematics refuses is refused with its reason; a reading
+ * that did not sense (none yet, or an implausible one) is RRR_E_ENCODER. */
+static rrr_err_t on_jig(rrr_runtime_t *rt, const real_t x[RRR_NLEG])
+{
+    if (rt->cfg.homing.enabled)
+        return RRR_E_CONFIG;
+    if (rt->safety.mode != RRR_MODE_BOOT && rt->safety.mode != RRR_MODE_IDLE)
+        return RRR_E_STATE;
+    if (!rt->sensed_ok)
+        return RRR_E_ENCODER;
+    rrr_ik_t ik;
+    rrr_err_t err = rrr_kin_ik(rt->m, x, NULL, NULL, &ik);
+    if (err != RRR_OK)
+        return err;
+    const real_t y[RRR_NY] = {ik.beta[0], ik.beta[1], ik.beta[2], x[0], x[1], x[2]};
+    rrr_est_t est;
+    if ((err = rrr_est_init(&est, &rt->cfg.est, y)) != RRR_OK)
+        return err;
+    real_t shift[RRR_NLEG];
+    for (int i = 0; i < RRR_NLEG; i++) { /* the reference moves by this: the sensing's frame with it */
+        shift[i] = rr_sub(ik.theta[i], rt->theta[i]);
+        rt->theta_ref[i] = rr_add(rt->referenced ? rt->theta_ref[i] : RR(0.0), shift[i]);
+        rt->theta[i] = ik.theta[i];
+    }
+    rrr_sense_shift(&rt->sense, shift);
+    rt->referenced = 1;
+    adopt_estimate(rt, &est); /* BOOT -> IDLE */
+    return RRR_OK;
+}
+
 rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
 {
     rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)},
@@ -233,6 +266,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         rrr_homing_start(&rt->homing, &rt->cfg.homing);
         rt->since_command = 0;
         return RRR_OK;
+    case RRR_CMD_JIG: return on_jig(rt, cmd->pose);
     case RRR_CMD_CLEAR:
         if (rt->safety.mode == RRR_MODE_FAULT && rt->referenced && !counts_kept(rt->safety.fault)) {
             /* a homed robot whose counts this fault puts in doubt: its pose is forgotten, and

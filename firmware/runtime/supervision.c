@@ -203,7 +203,7 @@ void rrr_rt_index_start(rrr_runtime_t *rt)
 rrr_err_t rrr_rt_index(rrr_runtime_t *rt)
 {
     const hal_joints_t *j = &rt->joints;
-    if (!rt->referenced || !j->has_index)
+    if (!rt->referenced || !j->has_index || !rt->cfg.homing.enabled) /* (a jig's reference has no index) */
         return RRR_OK;
     const real_t rpc = j->rad_per_count;
     for (int i = 0; i < RRR_NLEG; i++) {

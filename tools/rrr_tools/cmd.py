@@ -3,6 +3,7 @@ acknowledgement.
 
   rrr-cmd arm | disarm | stop | estop | clear | heartbeat | home
   rrr-cmd setpoint X Y PHI [--time T]
+  rrr-cmd jig X Y PHI               (a robot without referencing stands at this pose now)
   rrr-cmd gains pd KP KD            (each a number or three comma-separated numbers)
   rrr-cmd gains pid KP KI KD        (the order of rrr-sim --help; or by rrr-sim's names, in any
   rrr-cmd gains pid --kp V --ki V --kd V       order: gains pd --kp V --kd V)
@@ -66,12 +67,14 @@ def build(args):
     if args.command != "gains" and any(getattr(args, k, None) is not None for k in ("kp", "ki", "kd")):
         raise ValueError("--kp, --ki and --kd apply to the gains command")
     need = {"arm": 0, "disarm": 0, "stop": 0, "clear": 0, "setpoint": 3, "scenario": 1, "estop": 0, "heartbeat": 0,
-            "home": 0}
+            "home": 0, "jig": 3}
     if args.command in need and len(v) != need[args.command]:
         raise ValueError(f"{args.command} takes {need[args.command]} value(s), got {len(v)}")
     if args.command == "setpoint":
         m.pose = [_num(x, "a pose coordinate") for x in v]
         m.move_time = args.time
+    elif args.command == "jig":
+        m.pose = [_num(x, "a pose coordinate") for x in v]
     elif args.command == "gains":
         if not v or v[0] not in ("pd", "pid"):
             raise ValueError("gains takes 'pd KP KD' or 'pid KP KI KD' (or --kp, --ki, --kd)")

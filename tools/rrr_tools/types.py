@@ -24,5 +24,5 @@ MODES = {getattr(telemetry_t, n): n[len("MODE_"):].lower() for n in dir(telemetr
 ERRORS = {getattr(command_ack_t, n): n[len("E_"):].lower() for n in dir(command_ack_t) if n.startswith("E_")}
 COMMANDS = {n.lower(): getattr(command_t, n) for n in ("ARM", "DISARM", "STOP", "CLEAR", "SETPOINT", "GAINS", "CIRCLE",
                                                        "SCENARIO", "ESTOP", "HEARTBEAT", "SAVE", "DEFAULTS",
-                                                       "HOME")}
+                                                       "HOME", "JIG")}
 LAWS = {"pd": command_t.LAW_PD, "pid": command_t.LAW_PID}  # the firmware's laws.h names

@@ -123,10 +123,13 @@ void board_main(void)
         cfg.wiring = THE_WIRING;
         stored = RRR_STORE_CORRUPT;
     }
-    /* a referenced robot stays in BOOT, without an estimate, until HOME; one on a jig is IDLE at
-     * the jig's pose */
+    /* a referenced robot stays in BOOT, without an estimate, until HOME. One on a jig is IDLE at
+     * the jig's pose at power-on (it powers up standing on its jig), but not after a restart other
+     * than at power-on (the watchdog, a brown-out, the reset pin): the robot then stands wherever
+     * it was, and stays in BOOT until a JIG command says it is on its jig again */
+    const int on_jig = !referenced && (board.reset_flags & BOARD_RESET_POWER_ON);
     if ((stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) ||
-        (!referenced && rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK))
+        (on_jig && rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK))
         board_fault_stop();
     board.cut_after = rt.cfg.missed_max + 1u; /* the boundaries the runtime may miss, and one */
     /* Boot disarmed: IDLE (BOOT for a referenced robot), the outputs off, until a host sends ARM

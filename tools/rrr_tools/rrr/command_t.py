@@ -25,6 +25,7 @@ class command_t(object):
     SAVE = 11
     DEFAULTS = 12
     HOME = 13
+    JIG = 14
     LAW_PD = 0
     LAW_PID = 1
 
