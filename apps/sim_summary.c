@@ -115,6 +115,8 @@ void sim_summary_write(FILE *f, const scenario_config_t *c, const scenario_resul
         else
             fprintf(f, "\"time_s\": null, \"reference_error_counts\": null, \"pose_error_m\": null, "
                        "\"phi_error_rad\": null, ");
+        /* how near the path check found homing's path to a singularity (1: it followed none) */
+        fprintf(f, "\"path_measure\": %.4g, ", r->homing_path_measure);
         fprintf(f, "\"start\": \"%s\"},\n", r->start_result == RRR_OK ? "ok" : rrr_strerror(r->start_result));
     } else {
         fprintf(f, "  \"homing\": null,\n");

@@ -12,6 +12,7 @@
 #include <yaml.h>
 
 #include "robot/kinematics.h"
+#include "runtime/homing_path.h"
 
 /* The rules (robots/README.md, "The file's rules"), the same in rrr_tools/robot.py and tested on
  * one corpus by both (tests/robot_corpus/): a regular file of at most ROBOT_FILE_MAX bytes; UTF-8
@@ -322,7 +323,8 @@ static int home_corner_assembles(const robot_desc_t *d, double pose[3])
 #define HOME_PARK_PAST 0.02 /* [rad] the park checked this far past the index angles */
 /* The quasi-static path from joints th (passive angles and pose y6 there) with each joint moving
  * at its speed toward its target until it is there: 1 when the forward kinematics continued along
- * it stays in the working mode and on the branch. */
+ * it stays in the working mode and on the branch, with the margin homing's own path check keeps
+ * (RRR_HOMING_SING_MIN): a start in the region it checks is not refused by that check. */
 static int path_clear(const rrr_model_t *m, const robot_desc_t *d, real_t th[3], real_t y6[RRR_NY],
                       const double target[3])
 {
@@ -341,8 +343,8 @@ static int path_clear(const rrr_model_t *m, const robot_desc_t *d, real_t th[3],
         if (!moving)
             return 1;
         rrr_kin_eval_t ev;
-        if (rrr_kin_follow(m, th, th1, y6, 4) != RRR_OK || rrr_kin_eval(m, th1, y6, &ev) != RRR_OK ||
-            rrr_kin_mode(m, &ev) != RRR_OK)
+        if (rrr_kin_follow_clear(m, th, th1, y6, 4, RRR_HOMING_SING_MIN) != RRR_OK ||
+            rrr_kin_eval(m, th1, y6, &ev) != RRR_OK || rrr_kin_mode(m, &ev) != RRR_OK)
             return 0;
         for (int i = 0; i < 3; i++)
             th[i] = th1[i];

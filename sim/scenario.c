@@ -297,6 +297,7 @@ static int homing_ended(run_ctx_t *r, int scripted)
                     : (rr_to_double(rt->homing.offset[i]) - (q[i] - rr_to_double(rt->joints.theta[i]))) / rpc;
     res->homing_pose_error = hypot(rr_to_double(rt->est.yhat[3]) - q[6], rr_to_double(rt->est.yhat[4]) - q[7]);
     res->homing_phi_error = fabs(rr_to_double(rt->est.yhat[5]) - q[8]);
+    res->homing_path_measure = rr_to_double(rt->homing.path.measure);
     if (rt->safety.mode != RRR_MODE_IDLE) {
         res->homing_result = rt->safety.fault != RRR_OK ? rt->safety.fault : RRR_E_STATE;
         res->homing_stopped = rt->safety.fault == RRR_OK; /* a STOP, DISARM or ESTOP ended it */

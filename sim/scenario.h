@@ -115,6 +115,8 @@ typedef struct {
                                                    nonzero beyond the sensing's when the robot was in
                                                    another assembly than homing's check assumes */
     double start_x[3];                          /* the plant's start pose (x0, or where start_theta assembles) */
+    double homing_path_measure;                 /* the least singularity measure homing's path check met (1 when it
+                                   followed none): how near its path came to one */
 } scenario_result_t;
 
 #define SCENARIO_HOMING_MAX 120.0 /* [s] a run's homing ends by then */

@@ -72,7 +72,7 @@ RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
     }
     for (int k = 0; k < RRR_NY; k++)
         hm->y[k] = RR(0.0);
-    rrr_homing_trace_start(&hm->trace, hm->theta0, RR(1.0));
+    rrr_homing_trace_start(&hm->trace, hm->theta0);
     rrr_homing_path_start(&hm->path);
     hm->phase = -1; /* the first update takes the readings */
 }
@@ -192,9 +192,7 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
         hm->step = RRR_HOMING_TO_STOPS;
         for (int k = 0; k < RRR_NLEG; k++)
             hm->slow[k] = hm->ui[k] = RR(0.0), hm->at[k] = 0, hm->theta0[k] = theta[k];
-        /* where homing's path begins; its corners: a quarter of the slowest speed */
-        rrr_homing_trace_start(&hm->trace, theta,
-                               rr_mul(RR(0.25), rr_min(hm->cfg.speed[0], rr_min(hm->cfg.speed[1], hm->cfg.speed[2]))));
+        rrr_homing_trace_start(&hm->trace, theta); /* where homing's path begins */
     }
     return RRR_OK;
 }
@@ -204,7 +202,7 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
                           const real_t thetadot[RRR_NLEG], real_t h, real_t u[RRR_NLEG], int *joint)
 {
     hm->t = rr_add(hm->t, h);
-    rrr_homing_trace_add(&hm->trace, theta, thetadot, 0);
+    rrr_homing_trace_add(&hm->trace, theta, 0);
     int all = 1;
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t dir = home_dir(hm, i);
@@ -235,7 +233,7 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
         if (!(slow_time(hm, i, thetadot[i], RR(0.25), 1, h) < RRR_HOMING_STALL_TIME)) {
             hm->at[i] = 1;
             hm->theta_stop[i] = theta[i];
-            rrr_homing_trace_add(&hm->trace, theta, thetadot, 1); /* a corner of the path */
+            rrr_homing_trace_add(&hm->trace, theta, 1); /* a corner of the path */
         }
     }
     if (all) {
@@ -255,7 +253,7 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
         for (int i = 0; i < RRR_NLEG; i++)
             hm->edges0[i] = j->index_edges[i];
     hm->t = rr_add(hm->t, h);
-    rrr_homing_trace_add(&hm->trace, theta, thetadot, 0);
+    rrr_homing_trace_add(&hm->trace, theta, 0);
     int all = 1;
     for (int i = 0; i < RRR_NLEG; i++) {
         if (hm->at[i]) { /* past its index: braked to rest */
@@ -270,7 +268,7 @@ static rrr_err_t to_index(rrr_homing_t *hm, const rrr_model_t *m, const hal_join
             hm->at[i] = 1;
             hm->slow[i] = hm->ui[i] = RR(0.0); /* the park's timers (below) start at 0 */
             u[i] = RR(0.0);
-            rrr_homing_trace_add(&hm->trace, theta, thetadot, 1);
+            rrr_homing_trace_add(&hm->trace, theta, 1);
             continue;
         }
         all = 0;
@@ -381,7 +379,7 @@ rrr_err_t rrr_homing_update(rrr_homing_t *hm, const rrr_model_t *m, const hal_jo
         if (err == RRR_E__COUNT) {
             err = check(hm, m, theta, &joint);
             if (err == RRR_OK) {
-                rrr_homing_trace_add(&hm->trace, theta, thetadot, 1); /* the path ends at the park */
+                rrr_homing_trace_add(&hm->trace, theta, 1); /* the path ends at the park */
                 rrr_homing_path_start(&hm->path);
                 hm->step = RRR_HOMING_CHECK;
             }

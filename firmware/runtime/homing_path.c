@@ -9,45 +9,60 @@
 #define SAME_POS RR(1e-3) /* [m] two solutions this close are one ... */
 #define SAME_PHI RR(1e-2) /* [rad] ... (and the path's end is where step 4 put the platform) */
 
-void rrr_homing_trace_start(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], real_t dv)
+void rrr_homing_trace_start(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG])
 {
-    static const real_t rest[RRR_NLEG] = {RR(0.0), RR(0.0), RR(0.0)};
     for (int k = 0; k < RRR_HOMING_TRACE; k++) /* every sample written before any is read */
         for (int i = 0; i < RRR_NLEG; i++)
             tr->theta[k][i] = RR(0.0);
     tr->n = 0;
-    tr->step = RRR_HOMING_TRACE_STEP;
-    tr->dv = dv;
-    rrr_homing_trace_add(tr, theta, rest, 1);
+    rrr_homing_trace_add(tr, theta, 1);
 }
 
-void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          int force)
+/* How far sample p lies off the chord from a to b [rad, the largest joint's]: the chord's point
+ * at p's share of the way along its longest joint. */
+static real_t off_chord(const real_t a[RRR_NLEG], const real_t p[RRR_NLEG], const real_t b[RRR_NLEG])
+{
+    int j = 0;
+    for (int i = 1; i < RRR_NLEG; i++)
+        if (rr_fabs(rr_sub(b[i], a[i])) > rr_fabs(rr_sub(b[j], a[j])))
+            j = i;
+    const real_t len = rr_sub(b[j], a[j]);
+    real_t t = rr_fabs(len) > RR(0.0) ? rr_div(rr_sub(p[j], a[j]), len) : RR(0.0);
+    t = rr_min(RR(1.0), rr_max(RR(0.0), t));
+    real_t off = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++)
+        off = rr_max(off, rr_fabs(rr_sub(p[i], rr_add(a[i], rr_mul(t, rr_sub(b[i], a[i]))))));
+    return off;
+}
+
+void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], int force)
 {
     if (tr->n < 0 || tr->n > RRR_HOMING_TRACE)
-        tr->n = 0; /* not a state trace_start leaves (make prove draws any) */
-    if (!force && tr->n > 0) {
-        /* a sample where a joint went the spacing, or where the velocities changed by dv since
-         * the last (the path's corners: a joint stopping or starting, one the chain drags: a
-         * chord across a corner passes up to centimetres of joint angle from it, and the
-         * singularity measure falls by about 25 a radian near one) */
-        real_t most = RR(0.0), turn = RR(0.0);
-        for (int i = 0; i < RRR_NLEG; i++) {
+        tr->n = 0;             /* not a state trace_start leaves (make prove draws any) */
+    if (!force && tr->n > 0) { /* a sample each RRR_HOMING_TRACE_STEP a joint moves */
+        real_t most = RR(0.0);
+        for (int i = 0; i < RRR_NLEG; i++)
             most = rr_max(most, rr_fabs(rr_sub(theta[i], tr->theta[tr->n - 1][i])));
-            turn = rr_max(turn, rr_fabs(rr_sub(thetadot[i], tr->v0[i])));
-        }
-        if (most < tr->step && !(turn > tr->dv))
+        if (most < RRR_HOMING_TRACE_STEP)
             return;
     }
-    if (tr->n == RRR_HOMING_TRACE) { /* full: every other sample, twice the spacing */
-        for (int k = 1; k < RRR_HOMING_TRACE / 2; k++)
+    if (tr->n == RRR_HOMING_TRACE) {
+        /* full: the sample nearest the chord of its neighbours goes (a straight run's before a
+         * corner's), never the first or the last */
+        int drop = 1;
+        real_t least = RR(0.0);
+        for (int k = 1; k < RRR_HOMING_TRACE - 1; k++) {
+            const real_t off = off_chord(tr->theta[k - 1], tr->theta[k], tr->theta[k + 1]);
+            if (k == 1 || off < least)
+                least = off, drop = k;
+        }
+        for (int k = drop; k < RRR_HOMING_TRACE - 1; k++)
             for (int i = 0; i < RRR_NLEG; i++)
-                tr->theta[k][i] = tr->theta[2 * k][i];
-        tr->n = RRR_HOMING_TRACE / 2;
-        tr->step = rr_mul(RR(2.0), tr->step);
+                tr->theta[k][i] = tr->theta[k + 1][i];
+        tr->n = RRR_HOMING_TRACE - 1;
     }
     for (int i = 0; i < RRR_NLEG; i++)
-        tr->theta[tr->n][i] = theta[i], tr->v0[i] = thetadot[i];
+        tr->theta[tr->n][i] = theta[i];
     tr->n++;
 }
 
@@ -55,6 +70,7 @@ void rrr_homing_path_start(rrr_homing_path_t *pc)
 {
     pc->phase = pc->k = pc->nstart = pc->cand = pc->seg = 0;
     pc->s = RR(0.0);
+    pc->measure = RR(1.0);
     for (int k = 0; k < RRR_NY; k++) {
         pc->y[k] = RR(0.0);
         for (int c = 0; c < RRR_HOMING_STARTS; c++)
@@ -106,7 +122,7 @@ static rrr_err_t sweep(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t
     const int end = pc->k + RRR_HOMING_SWEEP_TICK;
     for (; pc->k <= RRR_HOMING_SWEEP && pc->k < end; pc->k++) {
         const real_t phi = rr_sub(rr_mul(rr_from_int(pc->k), dphi), PI);
-        real_t f[2] = {RR(0.0), RR(0.0)}, y[RRR_NY];
+        real_t f[2] = {RR(0.0), RR(0.0)}, y[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
         int ok[2], zero = -1;
         for (int b = 0; b < 2; b++)
             ok[b] = rrr_kin_fk_residual(m, th, pc->elbow, phi, b ? 1 : -1, &f[b], NULL);
@@ -164,25 +180,34 @@ rrr_err_t rrr_homing_path_update(rrr_homing_path_t *pc, const rrr_homing_trace_t
     if (pc->cand < 0 || pc->cand >= pc->nstart || pc->seg < 0 || pc->seg >= tr->n)
         return RRR_E_STATE;
     if (pc->seg < tr->n - 1) {
-        /* at most RRR_HOMING_FOLLOW_TICK of joint motion a tick: along segment seg from s */
-        real_t b[RRR_NLEG], from[RRR_NLEG], to[RRR_NLEG], span = RR(0.0);
-        referenced(tr, pc->seg, offset, a);
-        referenced(tr, pc->seg + 1, offset, b);
-        for (int i = 0; i < RRR_NLEG; i++)
-            span = rr_max(span, rr_fabs(rr_sub(b[i], a[i])));
-        const real_t s1 = span > RRR_HOMING_FOLLOW_TICK
-                              ? rr_min(RR(1.0), rr_add(pc->s, rr_div(RRR_HOMING_FOLLOW_TICK, span)))
-                              : RR(1.0);
-        for (int i = 0; i < RRR_NLEG; i++) {
-            const real_t d = rr_sub(b[i], a[i]);
-            from[i] = rr_add(a[i], rr_mul(pc->s, d));
-            to[i] = s1 < RR(1.0) ? rr_add(a[i], rr_mul(s1, d)) : b[i];
+        /* RRR_HOMING_FOLLOW_TICK of joint motion a tick, from fraction s of segment seg on, over
+         * as many segments as that takes (and RRR_HOMING_FOLLOW_STEPS steps at most) */
+        real_t budget = RRR_HOMING_FOLLOW_TICK;
+        for (int steps = 0; steps < RRR_HOMING_FOLLOW_STEPS && budget > RR(0.0) && pc->seg < tr->n - 1; steps++) {
+            real_t b[RRR_NLEG], from[RRR_NLEG], to[RRR_NLEG], span = RR(0.0);
+            referenced(tr, pc->seg, offset, a);
+            referenced(tr, pc->seg + 1, offset, b);
+            for (int i = 0; i < RRR_NLEG; i++)
+                span = rr_max(span, rr_fabs(rr_sub(b[i], a[i])));
+            const real_t left = rr_mul(rr_sub(RR(1.0), pc->s), span); /* of this segment */
+            const real_t s1 = left > budget ? rr_min(RR(1.0), rr_add(pc->s, rr_div(budget, span))) : RR(1.0);
+            budget = left > budget ? RR(0.0) : rr_sub(budget, left);
+            for (int i = 0; i < RRR_NLEG; i++) {
+                const real_t d = rr_sub(b[i], a[i]);
+                from[i] = rr_add(a[i], rr_mul(pc->s, d));
+                to[i] = s1 < RR(1.0) ? rr_add(a[i], rr_mul(s1, d)) : b[i];
+            }
+            rrr_kin_eval_t ev;
+            if (rrr_kin_follow_clear(m, from, to, pc->y, 1, RRR_HOMING_SING_MIN) != RRR_OK ||
+                rrr_kin_eval(m, to, pc->y, &ev) != RRR_OK) {
+                pc->measure = RR(0.0);
+                return RRR_E_HOME_PATH;
+            }
+            pc->measure = rr_min(pc->measure, ev.sing_phiy);
+            pc->s = s1;
+            if (!(s1 < RR(1.0)))
+                pc->seg++, pc->s = RR(0.0);
         }
-        if (rrr_kin_follow_clear(m, from, to, pc->y, 1, RRR_HOMING_SING_MIN) != RRR_OK)
-            return RRR_E_HOME_PATH;
-        pc->s = s1;
-        if (!(s1 < RR(1.0)))
-            pc->seg++, pc->s = RR(0.0);
         return RRR_E__COUNT;
     }
     if (!same(pc->y, y_end))

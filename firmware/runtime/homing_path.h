@@ -7,9 +7,10 @@
  * the one the corner's forward kinematics takes: the estimate is then wrong by centimetres and
  * no reading tells (the encoders see only the joints). Once the references are known the start
  * is too: the joint angles where step 2 began are those readings plus the offsets. So homing
- * keeps the readings along its path (a trace, at most RRR_HOMING_TRACE samples, a sample each
- * time a joint moved trace_step or the velocities changed by dv, the spacing doubled when it is
- * full) and, over the ticks after
+ * keeps the readings along its path (a trace: a sample each time a joint moved
+ * RRR_HOMING_TRACE_STEP; when its RRR_HOMING_TRACE are full, the sample nearest the chord of its
+ * neighbours goes, a straight run's before a corner's, so that the path's corners stay where
+ * they were met, within a sample) and, over the ticks after
  * the park, checks:
  *   1. every solution of the forward kinematics at the start (rrr_kin_fk_residual's sweep of
  *      RRR_HOMING_SWEEP orientations, each zero refined by Newton) in the robot's assembly and
@@ -28,25 +29,26 @@
 #include "robot/model.h"
 #include "num/rrr_error.h"
 
-#define RRR_HOMING_TRACE 48             /* readings kept along homing's path */
-#define RRR_HOMING_TRACE_STEP RR(0.05)  /* [rad] their first spacing (doubled whenever full) */
+#define RRR_HOMING_TRACE 64             /* readings kept along homing's path */
+#define RRR_HOMING_TRACE_STEP RR(2e-3)  /* [rad] a reading each time a joint moved this far */
 #define RRR_HOMING_SWEEP 720            /* orientations the start's forward kinematics samples */
 #define RRR_HOMING_SWEEP_TICK 24        /* of which one tick samples at most */
+#define RRR_HOMING_FOLLOW_STEPS 16      /* and in at most this many steps */
 #define RRR_HOMING_FOLLOW_TICK RR(0.02) /* [rad] the path a tick follows at most (one step of rrr_kin_follow) */
 #define RRR_HOMING_STARTS 4             /* solutions at the start in the working mode: more are refused */
-/* The singularity measure homing's path keeps (kinematics.h; motions keep the model's 0.05): a
- * plant driven at homing's speeds went through a type-II singularity from quasi-static paths that
- * came within 0.078 of one (its inertia carries the platform across where the chain barely holds
- * it), while every path from the region the robot file's reader checks stays above 0.39 on the
- * paper's robot (tests/test_homing.c, 400 runs). */
-#define RRR_HOMING_SING_MIN RR(0.25)
+/* The singularity measure homing's path keeps (kinematics.h; motions keep the model's 0.05): the
+ * motions' margin and what the trace's sampling may miss of the real path (a corner cut by up to
+ * a sample's 2 mrad, where the measure falls by about 25 a radian). With a trace of 0.05 rad and
+ * corners found by the velocities, chords that cut corners by up to 6.5 mrad kept 0.066 and
+ * 0.078 along paths the plant crossed a singularity on; with this one, every crossing of 201
+ * starts anywhere met the motions' 0.05, and the paths the plant took without crossing kept
+ * 0.10 (the reader's region, an outside test) and 0.118 (anywhere) at least. The robot file's
+ * reader checks homing's path from its region with this margin too (robots/README.md). */
+#define RRR_HOMING_SING_MIN RR(0.08)
 
 typedef struct {
     real_t theta[RRR_HOMING_TRACE][RRR_NLEG]; /* the readings, not referenced */
     int n;                                    /* samples kept */
-    real_t step;                              /* their spacing [rad] */
-    real_t v0[RRR_NLEG];                      /* the velocities at the last sample [rad/s] */
-    real_t dv;                                /* a change of them by this is a corner [rad/s] */
 } rrr_homing_trace_t;
 
 typedef struct {
@@ -60,13 +62,12 @@ typedef struct {
     real_t s;                  /* ... from this fraction of it */
     real_t y[RRR_NY];          /* where it is */
     real_t elbow[RRR_NLEG][2]; /* the start's elbows [m] */
+    real_t measure;            /* the least singularity measure met along the paths */
 } rrr_homing_path_t;
 
-/* Start a trace at readings theta, its corners velocity changes of dv [rad/s]; add the readings
- * and velocities of a tick (force: a sample whatever they are). */
-void rrr_homing_trace_start(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], real_t dv);
-void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], const real_t thetadot[RRR_NLEG],
-                          int force);
+/* Start a trace at readings theta; add a tick's (force: whatever the spacing). */
+void rrr_homing_trace_start(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG]);
+void rrr_homing_trace_add(rrr_homing_trace_t *tr, const real_t theta[RRR_NLEG], int force);
 
 /* Begin the check (the trace ends at the readings of the park, the last sample). */
 void rrr_homing_path_start(rrr_homing_path_t *pc);
