@@ -19,7 +19,7 @@ test-c: $(TEST_BIN) $(APPS)
 
 # REAL=fixed: the suites that run in the fixed-point build (tolerances in steps of Q12.19), and
 # its closed loop against double (tools/compare_fixed.py). Call as: make REAL=fixed test-fixed
-FIXED_SUITES := real fixed model sense estimator runtime runtime_config runtime_command supervision safety closed_loop plant lcm_io link campaign live drive_observer hal_link config_store
+FIXED_SUITES := real fixed model sense estimator runtime runtime_config runtime_command supervision safety closed_loop plant lcm_io link campaign live drive_observer hal_link config_store homing
 test-fixed: $(FIXED_SUITES:%=$(BUILD)/tests/test_%) $(BUILD)/rrr-sim
 	$(Q)$(MAKE) --no-print-directory REAL=double SAN=0 $(B)/rrr-sim
 	@fail=0; for t in $(FIXED_SUITES); do \

@@ -426,6 +426,7 @@ static void test_wiring_told(void **st)
      * without a fault; a 5-count jump of the counter is caught at the next edge, naming the joint */
     const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
     double at = 14.0; /* the glitch: 0.87 s into the circle, from the fault-free run's homing */
+    int by_index = 0;
     for (int j = 0; j < 3; j++)
         for (int glitch = 0; glitch < 2; glitch++) {
             const robot_desc_t d = reversed(&REVERSALS[1], j);
@@ -449,10 +450,16 @@ static void test_wiring_told(void **st)
                 at = r.homing_time + 0.87;
                 continue;
             }
-            assert_int_equal(r.fault, RRR_E_LOST_COUNTS);
-            assert_int_equal((int)lround(r.fault_value), j + 1);
-            assert_true(r.fault_time > at);
+            /* at the next index edge, naming the joint; or at once by the drive observer, where the
+             * circle's phase makes the jump motion the drive did not make (the fixed-point build) */
+            assert_true(r.fault == RRR_E_LOST_COUNTS || (r.fault == RRR_E_DRIVE_RESIDUAL && r.fault_time < at + 0.05));
+            if (r.fault == RRR_E_LOST_COUNTS) {
+                assert_int_equal((int)lround(r.fault_value), j + 1);
+                assert_true(r.fault_time > at);
+                by_index++;
+            }
         }
+    assert_true(by_index >= 2);
 }
 
 /* A controller told of a reversal the robot does not have (a motor, an encoder, both; on each
@@ -558,7 +565,7 @@ static void test_wiring_told_on_the_jig(void **st)
                       k ? "an encoder and a motor reversed, told" : "wired the normal way", w.worst,
                       1e3 * r.final_pos_err, r.settle_time);
         assert_int_equal(r.fault, RRR_OK);
-        assert_true(w.worst <= 0.5 + TOL3(1e-6, 0.01, 0.01)); /* float: the angle's own rounding */
+        assert_true(w.worst <= 0.5 + TOL3(1e-6, 0.01, 0.03)); /* the angle's own rounding (Q12.19: 0.03 count) */
         if (k == 0) {
             n = r;
             continue;
