@@ -243,7 +243,8 @@ RRR_COLD static void home(rrr_runtime_t *rt, rrr_err_t err)
         err = rrr_rt_speeds(rt);
     if (err == RRR_OK) {
         err = rrr_homing_update(&rt->homing, rt->m, &rt->joints, rt->theta, rt->thetadot, rt->h, u);
-        rt->fault_value = rr_from_int((rt->homing.fail_joint & 3) + 1);
+        /* the joint homing names (1..3); the path check names none (0) */
+        rt->fault_value = err == RRR_E_HOME_PATH ? RR(0.0) : rr_from_int((rt->homing.fail_joint & 3) + 1);
     }
     for (int i = 0; i < RRR_NLEG && err == RRR_OK; i++) {
         const real_t umax = rt->cfg.u_max;
