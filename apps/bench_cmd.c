@@ -7,7 +7,8 @@
 #include "cli.h"
 #include "scenario.h"
 
-#define KINDS "arm, disarm, stop, estop, clear, heartbeat, save, defaults, home, jig, setpoint, move, circle, gains, scenario"
+#define KINDS                                                                                                          \
+    "arm, disarm, stop, estop, clear, heartbeat, save, defaults, home, jig, setpoint, move, circle, gains, scenario"
 
 /* The comma-separated fields after the command's name: at most max, each up to 63 bytes. */
 static int split(const char *s, char f[][64], int max)
@@ -103,9 +104,9 @@ int bench_cmd_parse(const char *spec, bench_cmd_t *out, char *err, size_t errlen
     static const struct {
         const char *name;
         int type;
-    } bare[] = {{"arm", RRR_CMD_ARM},     {"disarm", RRR_CMD_DISARM},       {"stop", RRR_CMD_STOP},
-                {"estop", RRR_CMD_ESTOP}, {"clear", RRR_CMD_CLEAR},         {"heartbeat", RRR_CMD_HEARTBEAT},
-                {"save", RRR_CMD_SAVE},   {"defaults", RRR_CMD_DEFAULTS},   {"home", RRR_CMD_HOME}};
+    } bare[] = {{"arm", RRR_CMD_ARM},     {"disarm", RRR_CMD_DISARM},     {"stop", RRR_CMD_STOP},
+                {"estop", RRR_CMD_ESTOP}, {"clear", RRR_CMD_CLEAR},       {"heartbeat", RRR_CMD_HEARTBEAT},
+                {"save", RRR_CMD_SAVE},   {"defaults", RRR_CMD_DEFAULTS}, {"home", RRR_CMD_HOME}};
     const char *kind = f[0];
     const int nv = nf - 1;
     rrr_cmd_t *c = &out->c[0];
@@ -127,7 +128,8 @@ int bench_cmd_parse(const char *spec, bench_cmd_t *out, char *err, size_t errlen
         }
         for (int i = 0; i < 3; i++)
             if (number(f[1 + i], -1e3, 1e3, &v[i])) {
-                snprintf(err, errlen, "'%s': jig's value '%s': expected a number in [-1e3, 1e3] (m, rad)", spec, f[1 + i]);
+                snprintf(err, errlen, "'%s': jig's value '%s': expected a number in [-1e3, 1e3] (m, rad)", spec,
+                         f[1 + i]);
                 return -1;
             }
         c->type = RRR_CMD_JIG;
@@ -218,4 +220,11 @@ int bench_cmd_parse(const char *spec, bench_cmd_t *out, char *err, size_t errlen
     }
     snprintf(err, errlen, "'%s': unknown command '%s' (expected one of %s)", spec, kind, KINDS);
     return -1;
+}
+
+const char *bench_cmd_name(unsigned type)
+{
+    static const char *const names[] = {"?", "arm",   "disarm",    "stop", "clear",    "setpoint", "gains", "circle",
+                                        "?", "estop", "heartbeat", "save", "defaults", "home",     "jig"};
+    return type < sizeof names / sizeof names[0] ? names[type] : "?";
 }

@@ -24,15 +24,18 @@
 #define BENCH_CMD_MAX 3 /* commands one line becomes (a scenario: gains, arm, the motion) */
 
 typedef struct {
-    double t;                   /* [s] */
-    int n;                      /* commands in c */
+    double t; /* [s] */
+    int n;    /* commands in c */
     rrr_cmd_t c[BENCH_CMD_MAX];
-    int arm_at;                 /* the index of an ARM to send only when the board is IDLE, or -1 */
+    int arm_at; /* the index of an ARM to send only when the board is IDLE, or -1 */
 } bench_cmd_t;
 
 /* Parse one --command-at value. 0, or -1 with the reason (naming the value and what was
  * expected) in err. */
 int bench_cmd_parse(const char *spec, bench_cmd_t *out, char *err, size_t errlen);
+
+/* A command type's word as --command-at writes it ("?" for a type without one). */
+const char *bench_cmd_name(unsigned type);
 
 /* The paper's scenario `name` (pd, pid) as commands: its gains, an ARM (arm_at) and its motion.
  * 0, or -1 with the reason in err. */

@@ -93,7 +93,7 @@ typedef struct {
     const char *robot;       /* --robot: the plant's description file */
     int start_joints;        /* --start-joints: the plant powers up at start_theta */
     double start_theta[3];
-    bench_cmd_t *planned;    /* --scenario's commands, then --command-at, in the order given */
+    bench_cmd_t *planned; /* --scenario's commands, then --command-at, in the order given */
     int nplanned, cap;
 } opts_t;
 
@@ -120,15 +120,20 @@ static int add_planned(opts_t *o, const char *spec)
 
 static int parse(int argc, char **argv, opts_t *o)
 {
-    static const struct option long_opts[] = {
-        {"scenario", required_argument, NULL, 's'}, {"duration", required_argument, NULL, 'd'},
-        {"csv", required_argument, NULL, 'c'},      {"csv-every", required_argument, NULL, 'e'},
-        {"stall-at", required_argument, NULL, 't'}, {"fault-at", required_argument, NULL, 'f'},
-        {"inject", required_argument, NULL, 'i'},   {"board", required_argument, NULL, 'b'},
-        {"robot", required_argument, NULL, 'r'},    {"command-at", required_argument, NULL, 'a'},
-        {"summary-json", required_argument, NULL, 'j'}, {"start-joints", required_argument, NULL, 'J'},
-        {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
+    static const struct option long_opts[] = {{"scenario", required_argument, NULL, 's'},
+                                              {"duration", required_argument, NULL, 'd'},
+                                              {"csv", required_argument, NULL, 'c'},
+                                              {"csv-every", required_argument, NULL, 'e'},
+                                              {"stall-at", required_argument, NULL, 't'},
+                                              {"fault-at", required_argument, NULL, 'f'},
+                                              {"inject", required_argument, NULL, 'i'},
+                                              {"board", required_argument, NULL, 'b'},
+                                              {"robot", required_argument, NULL, 'r'},
+                                              {"command-at", required_argument, NULL, 'a'},
+                                              {"summary-json", required_argument, NULL, 'j'},
+                                              {"start-joints", required_argument, NULL, 'J'},
+                                              {"help", no_argument, NULL, 'h'},
+                                              {NULL, 0, NULL, 0}};
     int scen = -1, k, li = -1;
     const char **cmd_specs = NULL;
     int ncmd = 0;
@@ -161,17 +166,30 @@ static int parse(int argc, char **argv, opts_t *o)
             cmd_specs[ncmd++] = optarg;
             break;
         }
-        case 'd': if (cli_number(opt, optarg, 1e-3, 3600, "a duration [s]", &o->duration)) goto bad; break;
+        case 'd':
+            if (cli_number(opt, optarg, 1e-3, 3600, "a duration [s]", &o->duration))
+                goto bad;
+            break;
         case 'c': o->csv = optarg; break;
         case 'j': o->summary_json = optarg; break;
         case 'r': o->robot = optarg; break;
         case 'J':
             o->start_joints = 1;
-            if (cli_list(opt, optarg, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", o->start_theta)) goto bad;
+            if (cli_list(opt, optarg, 3, 0, -6.3, 6.3, "joint angles T1,T2,T3 [rad]", o->start_theta))
+                goto bad;
             break;
-        case 'e': if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every)) goto bad; break;
-        case 't': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at)) goto bad; break;
-        case 'f': if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at)) goto bad; break;
+        case 'e':
+            if (cli_number(opt, optarg, 1e-3, 3600, "a row interval [s]", &o->csv_every))
+                goto bad;
+            break;
+        case 't':
+            if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->stall_at))
+                goto bad;
+            break;
+        case 'f':
+            if (cli_number(opt, optarg, 0, 3600, "a time [s]", &o->fault_at))
+                goto bad;
+            break;
         case 'i': {
             char msg[256];
             if (fault_spec_parse(&o->faults, optarg, msg, sizeof msg)) {
@@ -181,7 +199,8 @@ static int parse(int argc, char **argv, opts_t *o)
             const sim_fault_kind_t kind = o->faults.faults[o->faults.nfaults - 1].kind;
             if (kind == SIM_FAULT_ENCODER_NOISE || kind == SIM_FAULT_SINK_FAIL) {
                 cli_fail("--inject '%s': not modelled on the board's registers (encoder-stuck, "
-                         "encoder-glitch=N, motor-open, index-dead, overrun=MS are)", optarg);
+                         "encoder-glitch=N, motor-open, index-dead, overrun=MS are)",
+                         optarg);
                 goto bad;
             }
             break;
@@ -198,7 +217,10 @@ static int parse(int argc, char **argv, opts_t *o)
             }
             break;
         }
-        case 'h': fputs(USAGE, stdout); free(cmd_specs); return 1;
+        case 'h':
+            fputs(USAGE, stdout);
+            free(cmd_specs);
+            return 1;
         default: cli_fail("%s: unknown option or missing value (see --help)", argv[optind - 1]); goto bad;
         }
     }
@@ -223,7 +245,8 @@ static int parse(int argc, char **argv, opts_t *o)
     }
     if (o->fault_at >= o->duration) {
         cli_fail("--fault-at %g: at or after the run's end (--duration %g s): the fault exception would never be "
-                 "raised", o->fault_at, o->duration);
+                 "raised",
+                 o->fault_at, o->duration);
         goto bad;
     }
     char end_err[200];
@@ -256,19 +279,19 @@ bad:
 typedef struct {
     const opts_t *o;
     csv_t *csv;
-    uint16_t seq;                /* the next command frame's */
-    int next_line;               /* the next --command-at line to send */
-    int board_mode;              /* the mode of the board's last telemetry (-1: none yet) */
+    uint16_t seq;   /* the next command frame's */
+    int next_line;  /* the next --command-at line to send */
+    int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
     link_rx_t rx;
     uint32_t telemetry, acks, acks_ok, frames_sent;
     /* the frames sent, for their acks' words */
     uint16_t *sent_seq;
     int *sent_line;
     uint8_t *sent_type;
-    rrr_cmd_t *sent_cmd;         /* the command each carried (a refusal's words: its gains) */
+    rrr_cmd_t *sent_cmd; /* the command each carried (a refusal's words: its gains) */
     int nsent, cap;
-    uint8_t *sent_fate;          /* 0 waiting, 1 answered, 2 cut off by a watchdog reset */
-    uint32_t last_tick;          /* the runtime's tick of the last CSV row */
+    uint8_t *sent_fate; /* 0 waiting, 1 answered, 2 cut off by a watchdog reset */
+    uint32_t last_tick; /* the runtime's tick of the last CSV row */
     int rows;
     double end_t;
     /* the board's boots: the faults latched in the run, on its clock from this boot's start */
@@ -276,12 +299,12 @@ typedef struct {
     fault_log_t faults;
     /* the watchdog resets (the first RESETS_KEPT in detail) */
     unsigned resets;
-    int exception_reset;         /* a reset followed the --fault-at exception */
+    int exception_reset; /* a reset followed the --fault-at exception */
     struct {
         double t, bridges_off;
-        double off_home;         /* how far the platform stood from the home pose at the reboot [m] */
-        int flags;               /* RCC_CSR >> 24 as the board reported it at boot (-1: not yet) */
-        unsigned cut;            /* command frames sent and not answered before it */
+        double off_home; /* how far the platform stood from the home pose at the reboot [m] */
+        int flags;       /* RCC_CSR >> 24 as the board reported it at boot (-1: not yet) */
+        unsigned cut;    /* command frames sent and not answered before it */
     } reset[8];
     /* the last homing: how it ended, on the run's clock, and its references against the truth */
     int homing_step_seen;          /* the board's homing step at the last idle point */
@@ -295,13 +318,6 @@ typedef struct {
 #define RESETS_KEPT 8
 
 static host_t host;
-
-static const char *cmd_name(unsigned type)
-{
-    static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
-                                        "?", "estop", "heartbeat", "save", "defaults", "home"};
-    return type < sizeof names / sizeof names[0] ? names[type] : "?";
-}
 
 /* The frames the board sent since the last idle point: telemetry gives its mode, each ACK is
  * reported with the line it answers. The model's TX buffer is emptied, as a host reads it. */
@@ -334,14 +350,15 @@ static void read_tx(host_t *h)
             if (k >= 0)
                 gains_words_command(&h->sent_cmd[k], &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
             if (k >= 0 && h->sent_cmd[k].type == RRR_CMD_HOME && ak.result == RRR_E_CONFIG) /* rrr-sim's words */
-                snprintf(words, sizeof words, "HOME needs a robot file with referencing (stops, index): this robot "
-                                              "was started at a known pose (on a jig) and needs no homing");
+                snprintf(words, sizeof words,
+                         "HOME needs a robot file with referencing (stops, index): this robot "
+                         "was started at a known pose (on a jig) and needs no homing");
             if (k >= 0 && h->sent_fate[k] == 0)
                 h->sent_fate[k] = 1;
             if (k >= 0)
                 printf("board-sim: ack of command frame %u (%s of --command-at #%d at %g s) at t = %.3f s: %s\n",
-                       ak.cmd_seq, cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
-                       regsim.t, words);
+                       ak.cmd_seq, bench_cmd_name(h->sent_type[k]), h->sent_line[k] + 1,
+                       h->o->planned[h->sent_line[k]].t, regsim.t, words);
             else
                 printf("board-sim: ack of command frame %u at t = %.3f s: %s\n", ak.cmd_seq, regsim.t, words);
         }
@@ -441,7 +458,8 @@ static void see_homing(host_t *h, const rrr_runtime_t *rt)
     h->homing_result = step == RRR_HOMING_DONE && rt->safety.mode == RRR_MODE_IDLE ? RRR_OK
                        : rt->safety.fault != RRR_OK                                ? rt->safety.fault
                                                                                    : RRR_E_STATE;
-    h->homing_joint = step == RRR_HOMING_FAILED ? rt->homing.fail_joint + 1 : 0;
+    /* the joint a refusal names (the path check names none) */
+    h->homing_joint = step == RRR_HOMING_FAILED && h->homing_result != RRR_E_HOME_PATH ? rt->homing.fail_joint + 1 : 0;
     const double rpc = 2 * M_PI / (double)regsim.cfg.counts_per_rev;
     for (int i = 0; i < 3; i++)
         h->reference_error_counts[i] = /* a counter counting down: the reading turned round (wiring.h) */
@@ -506,24 +524,27 @@ static int power_on(const opts_t *o, double duration)
             return cli_fail("--robot %s", err);
         if (d.counts_per_rev != rrr_built_counts_per_rev || d.supply != supply) /* the board's own */
             return cli_fail("--robot %s: the board's image reads %d counts per turn and drives %g V bridges "
-                            "(built for %s); this file has %d and %g V", o->robot, (int)rrr_built_counts_per_rev,
-                            supply, rrr_model_built.source, (int)d.counts_per_rev, d.supply);
+                            "(built for %s); this file has %d and %g V",
+                            o->robot, (int)rrr_built_counts_per_rev, supply, rrr_model_built.source,
+                            (int)d.counts_per_rev, d.supply);
         robot_to_plant(&d, &p);
         rrr_model_t m;
         robot_to_model(&d, &m);
         if (d.referenced && !same_model(&m, &rrr_model_built))
             return cli_fail("--robot %s: its referencing needs the board's image built for it (make ROBOT=%s): "
-                            "the image's model is %s's", o->robot, o->robot, rrr_model_built.source);
+                            "the image's model is %s's",
+                            o->robot, o->robot, rrr_model_built.source);
         robot_to_homing(&d, &sim_homing);
         if (d.referenced || rrr_built_homing.enabled)
             board_sim_homing = &sim_homing; /* the file's referencing, or none */
-        robot_to_wiring(&d, &sim_wiring); /* the board believes the file's wiring, */
+        robot_to_wiring(&d, &sim_wiring);   /* the board believes the file's wiring, */
         board_sim_wiring = &sim_wiring;
     }
     const int referenced = board_sim_homing->enabled;
     if (o->start_joints && !referenced)
         return cli_fail("--start-joints needs a referenced robot (--robot robots/paper-referenced.yaml): the board "
-                        "built for %s takes the home pose for where it stands", rrr_model_built.source);
+                        "built for %s takes the home pose for where it stands",
+                        rrr_model_built.source);
     for (int k = 0; k < o->faults.nfaults; k++)
         if (o->faults.faults[k].kind == SIM_FAULT_INDEX_DEAD && !d.referenced)
             return cli_fail("--inject index-dead: the robot has no index (--robot with referencing)");
@@ -586,27 +607,27 @@ static int power_on(const opts_t *o, double duration)
  * runtime/safety.h gives them */
 static const char *mode_name(unsigned m)
 {
-    static const char *const names[] = {[RRR_MODE_BOOT] = "boot",       [RRR_MODE_IDLE] = "idle",
-                                        [RRR_MODE_RUNNING] = "running", [RRR_MODE_FAULT] = "fault",
-                                        [RRR_MODE_ARMED] = "armed",     [RRR_MODE_ESTOP] = "estop",
-                                        [RRR_MODE_HOMING] = "homing"};
+    static const char *const names[] = {
+        [RRR_MODE_BOOT] = "boot",    [RRR_MODE_IDLE] = "idle",   [RRR_MODE_RUNNING] = "running",
+        [RRR_MODE_FAULT] = "fault",  [RRR_MODE_ARMED] = "armed", [RRR_MODE_ESTOP] = "estop",
+        [RRR_MODE_HOMING] = "homing"};
     return m < sizeof names / sizeof names[0] ? names[m] : "?";
 }
 
 static const char *mode_text(unsigned m)
 {
-    static const char *const names[] = {[RRR_MODE_BOOT] = "BOOT",       [RRR_MODE_IDLE] = "IDLE",
-                                        [RRR_MODE_RUNNING] = "RUNNING", [RRR_MODE_FAULT] = "FAULT",
-                                        [RRR_MODE_ARMED] = "ARMED",     [RRR_MODE_ESTOP] = "ESTOP",
-                                        [RRR_MODE_HOMING] = "HOMING"};
+    static const char *const names[] = {
+        [RRR_MODE_BOOT] = "BOOT",    [RRR_MODE_IDLE] = "IDLE",   [RRR_MODE_RUNNING] = "RUNNING",
+        [RRR_MODE_FAULT] = "FAULT",  [RRR_MODE_ARMED] = "ARMED", [RRR_MODE_ESTOP] = "ESTOP",
+        [RRR_MODE_HOMING] = "HOMING"};
     return m < sizeof names / sizeof names[0] ? names[m] : "?";
 }
 
 /* RCC_CSR's reset flags (bits 24..31, as the board reports them shifted down) by name */
 static void flag_names(int flags, char *buf, size_t len)
 {
-    static const char *const names[8] = {"RMVF", "BORRSTF", "PINRSTF", "PORRSTF", "SFTRSTF", "IWDGRSTF", "WWDGRSTF",
-                                          "LPWRRSTF"};
+    static const char *const names[8] = {"RMVF",    "BORRSTF",  "PINRSTF",  "PORRSTF",
+                                         "SFTRSTF", "IWDGRSTF", "WWDGRSTF", "LPWRRSTF"};
     size_t n = 0;
     buf[0] = '\0';
     if (flags < 0) {
@@ -629,7 +650,7 @@ static unsigned print_unanswered(const host_t *h)
             continue;
         n++;
         printf("board-sim: command frame %u (%s of --command-at #%d at %g s) was not answered: %s\n", h->sent_seq[k],
-               cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
+               bench_cmd_name(h->sent_type[k]), h->sent_line[k] + 1, h->o->planned[h->sent_line[k]].t,
                h->sent_fate[k] == 2 ? "the watchdog reset the board before it answered" : "the run ended first");
     }
     return n;
@@ -640,10 +661,15 @@ static void json_summary(FILE *f, const opts_t *o, const host_t *h, const rrr_ru
 {
     const double *q = plant_q(&regsim.plant);
     const int stop = cli_stop_requested();
-    fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"board\": \"%s\",\n", o->scenario == 0 ? "pd" : o->scenario == 1 ? "pid" : "idle",
+    fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"board\": \"%s\",\n",
+            o->scenario == 0   ? "pd"
+            : o->scenario == 1 ? "pid"
+                               : "idle",
             o->board->name);
-    fprintf(f, "  \"stopped_by\": %s%s%s,\n", stop ? "\"" : "", stop ? cli_signal_name(stop) : "null", stop ? "\"" : "");
-    fprintf(f, "  \"end_s\": %.10g,\n  \"tick_hz\": 1000,\n  \"ticks\": %llu,\n", end_t, (unsigned long long)regsim.ticks);
+    fprintf(f, "  \"stopped_by\": %s%s%s,\n", stop ? "\"" : "", stop ? cli_signal_name(stop) : "null",
+            stop ? "\"" : "");
+    fprintf(f, "  \"end_s\": %.10g,\n  \"tick_hz\": 1000,\n  \"ticks\": %llu,\n", end_t,
+            (unsigned long long)regsim.ticks);
     fprintf(f, "  \"final_pose\": [%.10g, %.10g, %.10g],\n", q[6], q[7], q[8]);
     fprintf(f, "  \"mode_at_end\": \"%s\",\n", mode_name(rt->frame.mode));
     fault_log_json(f, &h->faults, rt->safety.fault);
@@ -661,8 +687,8 @@ static void json_summary(FILE *f, const opts_t *o, const host_t *h, const rrr_ru
         fprintf(f, "\"commands_cut_off\": %u, \"off_home_m\": %.6g}", h->reset[r].cut, h->reset[r].off_home);
     }
     fprintf(f, "%s],\n", h->resets ? "\n  " : "");
-    fprintf(f, "  \"commands_sent\": %u,\n  \"commands_answered\": %u,\n  \"commands_accepted\": %u,\n",
-            h->frames_sent, h->acks, h->acks_ok);
+    fprintf(f, "  \"commands_sent\": %u,\n  \"commands_answered\": %u,\n  \"commands_accepted\": %u,\n", h->frames_sent,
+            h->acks, h->acks_ok);
     fprintf(f, "  \"commands_unanswered\": %u,\n  \"telemetry_frames\": %u,\n", unanswered, h->telemetry);
     if (h->homings) {
         fprintf(f, "  \"homing\": {\"result\": \"%s\", \"joint\": ",
@@ -671,10 +697,12 @@ static void json_summary(FILE *f, const opts_t *o, const host_t *h, const rrr_ru
             fprintf(f, "%d", h->homing_joint);
         else
             fprintf(f, "null");
-        fprintf(f, ", \"homings\": %d, \"end_s\": %.10g, \"time_s\": %.10g, \"reference_error_counts\": [%.6g, %.6g, %.6g], "
-                   "\"pose_error_m\": %.6g, \"phi_error_rad\": %.6g},\n",
-                h->homings, h->homing_at, h->homing_time, h->reference_error_counts[0], h->reference_error_counts[1],
-                h->reference_error_counts[2], h->homing_pose_error, h->homing_phi_error);
+        fprintf(
+            f,
+            ", \"homings\": %d, \"end_s\": %.10g, \"time_s\": %.10g, \"reference_error_counts\": [%.6g, %.6g, %.6g], "
+            "\"pose_error_m\": %.6g, \"phi_error_rad\": %.6g},\n",
+            h->homings, h->homing_at, h->homing_time, h->reference_error_counts[0], h->reference_error_counts[1],
+            h->reference_error_counts[2], h->homing_pose_error, h->homing_phi_error);
     } else {
         fprintf(f, "  \"homing\": null,\n");
     }
@@ -738,10 +766,12 @@ int main(int argc, char **argv)
             /* the counters restart at 0 with the timers, and the board's main takes that for its
              * home pose (homing put it there at power-on): where the robot really stands */
             const double *qr = plant_q(&regsim.plant);
-            host.reset[r].off_home = hypot(qr[6] - rr_to_double(board_home_pose[0]), qr[7] - rr_to_double(board_home_pose[1]));
+            host.reset[r].off_home =
+                hypot(qr[6] - rr_to_double(board_home_pose[0]), qr[7] - rr_to_double(board_home_pose[1]));
         }
         printf("board-sim: the watchdog reset the board at t = %.4f s (the loop did not kick it for its 10.1 ms); "
-               "it boots again\n", regsim.reset_at);
+               "it boots again\n",
+               regsim.reset_at);
         link_rx_init(&host.rx); /* a frame the reset cut is not a frame */
         host.boot_t = regsim.t;
         host.last_tick = 0;
@@ -755,7 +785,10 @@ int main(int argc, char **argv)
     const unsigned unanswered = print_unanswered(&host);
     const double *q = plant_q(&regsim.plant);
     printf("scenario            %s on the %s board's main and HAL, register-level simulation (%g s)\n",
-           o.scenario == 0 ? "pd" : o.scenario == 1 ? "pid" : "idle", o.board->name, end_t);
+           o.scenario == 0   ? "pd"
+           : o.scenario == 1 ? "pid"
+                             : "idle",
+           o.board->name, end_t);
     printf("final pose          %.9f %.9f %.9f\n", q[6], q[7], q[8]);
     printf("mode, fault         %s, %s", mode_text(rt->frame.mode), rrr_strerror(rt->safety.fault));
     if (rt->safety.fault != RRR_OK)
@@ -765,15 +798,16 @@ int main(int argc, char **argv)
     fault_log_text(&host.faults, rt->safety.fault, faults, sizeof faults);
     printf("faults latched      %u%s%s\n", host.faults.latched, host.faults.latched ? ": first " : "",
            host.faults.latched ? faults : "");
-    printf("commands            %u frames sent, %u acknowledged (%u accepted); %u telemetry frames\n",
-           host.frames_sent, host.acks, host.acks_ok, host.telemetry);
+    printf("commands            %u frames sent, %u acknowledged (%u accepted); %u telemetry frames\n", host.frames_sent,
+           host.acks, host.acks_ok, host.telemetry);
     if (unanswered)
         printf("unanswered          %u command frames (listed above)\n", unanswered);
     printf("register model      %s\n", regsim.first_error[0] ? regsim.first_error : "no error");
     if (host.homings && host.homing_result == RRR_OK)
         printf("homing              homed at t = %.3f s (%.3f s after HOME); references %.2f, %.2f, %.2f counts from "
-               "the truth\n", host.homing_at, host.homing_time, host.reference_error_counts[0],
-               host.reference_error_counts[1], host.reference_error_counts[2]);
+               "the truth\n",
+               host.homing_at, host.homing_time, host.reference_error_counts[0], host.reference_error_counts[1],
+               host.reference_error_counts[2]);
     else if (host.homings)
         printf("homing              refused at t = %.3f s (%.3f s after HOME): %s%s%.0d\n", host.homing_at,
                host.homing_time, rrr_strerror((rrr_err_t)host.homing_result), host.homing_joint ? ", joint " : "",
@@ -785,7 +819,8 @@ int main(int argc, char **argv)
         char names[120];
         flag_names(host.reset[r].flags, names, sizeof names);
         printf("watchdog reset      at %.4f s; bridges off since %.4f s; the board reported %s at boot; %u command "
-               "frames cut off\n", host.reset[r].t, host.reset[r].bridges_off, names, host.reset[r].cut);
+               "frames cut off\n",
+               host.reset[r].t, host.reset[r].bridges_off, names, host.reset[r].cut);
         if (host.reset[r].off_home > 1e-4)
             printf("                    the platform stood %.1f mm from the home pose, which the rebooted board "
                    "takes for where it is (its counters restart at 0): re-home it before ARM\n",
@@ -802,7 +837,8 @@ int main(int argc, char **argv)
                regsim.cfg.stall_at);
     if (regsim.fault_raised && !host.exception_reset && left_why == REGSIM_END)
         printf("fault exception     at %g s (--fault-at): the handler turned the bridges off; the run ended before "
-               "the watchdog's reset\n", o.fault_at);
+               "the watchdog's reset\n",
+               o.fault_at);
     if (o.summary_json) {
         json_summary(out_json.f, &o, &host, rt, end_t, unanswered);
         if (cli_out_commit(&out_json, "--summary-json"))

@@ -85,7 +85,7 @@ static int start_runtime(rrr_runtime_t *rt, const scenario_config_t *c, const rr
 
 typedef struct {
     uint32_t fault_tick;
-    uint64_t silence; /* how long the link was silent when the outputs went off [ns] */
+    uint64_t silence;   /* how long the link was silent when the outputs went off [ns] */
     fault_log_t faults; /* every fault latched in the run (a CLEAR does not remove it) */
     /* the last homing: its step when last seen, how many ended, how the last ended (RRR_OK:
      * homed), its joint (1..3 on a refusal), its time since HOME [s] and its end's tick */
@@ -110,7 +110,9 @@ static void see_homing(const rrr_runtime_t *rt, outcome_t *out)
     out->homing_result = step == RRR_HOMING_DONE && rt->safety.mode == RRR_MODE_IDLE ? RRR_OK
                          : rt->safety.fault != RRR_OK                                ? rt->safety.fault
                                                                                      : RRR_E_STATE;
-    out->homing_joint = step == RRR_HOMING_FAILED ? rt->homing.fail_joint + 1 : 0;
+    /* the joint a refusal names (the path check names none) */
+    out->homing_joint =
+        step == RRR_HOMING_FAILED && out->homing_result != RRR_E_HOME_PATH ? rt->homing.fail_joint + 1 : 0;
 }
 
 static void see_fault(const rrr_runtime_t *rt, outcome_t *out)
@@ -141,8 +143,8 @@ static void run(rrr_runtime_t *rt, hal_link_t *link, const link_port_t *port, lo
         if (link->rx.frames != before)
             last_frame = port->time_ns(port->ctx);
         if (missed < 0 && cli_stop_requested())
-            break; /* the wait was cut short by the signal: not the link's silence */
-        rrr_runtime_boundary(rt, missed); /* a silent or skipping link faults: outputs off */
+            break;                          /* the wait was cut short by the signal: not the link's silence */
+        rrr_runtime_boundary(rt, missed);   /* a silent or skipping link faults: outputs off */
         see_fault(rt, out);                 /* before a CLEAR can remove it */
         hal_link_commands(link, rt, apply); /* commands from the link, at the tick boundary */
         see_fault(rt, out);
@@ -187,15 +189,18 @@ int main(int argc, char **argv)
     const int referenced = c.rt.homing.enabled;
     if (referenced && c.kind != SCEN_IDLE)
         return cli_fail("--robot %s: a referenced robot boots in BOOT, its pose unknown until HOME: --scenario idle "
-                        "(the motion by commands after HOME)", c.plant_source ? c.plant_source : "");
+                        "(the motion by commands after HOME)",
+                        c.plant_source ? c.plant_source : "");
     int fd = bo.tty ? serial_open_tty(bo.tty) : serial_connect_local((int)bo.tcp_port, 10000);
     if (fd < 0)
         return cli_fail("cannot open the link (%s)", bo.tty ? bo.tty : "127.0.0.1");
     link_port_t port = serial_port(&fd);
     static hal_link_t link;
-    hal_link_config_t lc = {c.hal.counts_per_rev, {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
-                            100000000ull, 1u}; /* the first boundary: up to 10 s for the bench, in 0.1 s waits */
-    if (referenced) /* the counters read 0 where the robot powered up: homing finds the rest */
+    hal_link_config_t lc = {c.hal.counts_per_rev,
+                            {c.hal.count_offset[0], c.hal.count_offset[1], c.hal.count_offset[2]},
+                            100000000ull,
+                            1u}; /* the first boundary: up to 10 s for the bench, in 0.1 s waits */
+    if (referenced)              /* the counters read 0 where the robot powered up: homing finds the rest */
         for (int i = 0; i < 3; i++)
             lc.home_counts[i] = 0;
     if (hal_link_init(&link, &lc, &port) != RRR_OK)
@@ -244,8 +249,8 @@ int main(int argc, char **argv)
     if (o.homings && o.homing_result == RRR_OK)
         printf("hil-board: homed at tick %u, %.3f s after HOME\n", o.homing_tick, o.homing_time);
     else if (o.homings && o.homing_joint)
-        printf("hil-board: homing refused at tick %u, %.3f s after HOME: %s, joint %d\n", o.homing_tick,
-               o.homing_time, rrr_strerror(o.homing_result), o.homing_joint);
+        printf("hil-board: homing refused at tick %u, %.3f s after HOME: %s, joint %d\n", o.homing_tick, o.homing_time,
+               rrr_strerror(o.homing_result), o.homing_joint);
     else if (o.homings)
         printf("hil-board: homing refused at tick %u, %.3f s after HOME: %s\n", o.homing_tick, o.homing_time,
                rrr_strerror(o.homing_result));

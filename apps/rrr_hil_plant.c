@@ -53,9 +53,9 @@ typedef struct {
     int homings, judged;  /* homings that ended; the last one's reference judged (a later frame) */
     uint32_t end_tick;    /* the tick of the first frame after it */
     double start_t, end_t;
-    rrr_err_t result;                   /* RRR_OK: homed (IDLE after HOMING), else the fault it ended in */
-    double reference_error_counts[3];   /* (the board's joint angle - the truth) in counts, as rrr-sim's */
-    double pose_error, phi_error;       /* the estimate's start against the platform [m, rad] */
+    rrr_err_t result;                 /* RRR_OK: homed (IDLE after HOMING), else the fault it ended in */
+    double reference_error_counts[3]; /* (the board's joint angle - the truth) in counts, as rrr-sim's */
+    double pose_error, phi_error;     /* the estimate's start against the platform [m, rad] */
 } homing_seen_t;
 
 typedef struct {
@@ -64,8 +64,8 @@ typedef struct {
     rrr_lcm_t *lcm;
     double h;
     uint32_t telemetry;
-    int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
-    fault_log_t faults; /* the faults the board's telemetry showed latched (a CLEAR does not remove them) */
+    int board_mode;      /* the mode of the board's last telemetry (-1: none yet) */
+    fault_log_t faults;  /* the faults the board's telemetry showed latched (a CLEAR does not remove them) */
     rrr_err_t fault_now; /* in its last frame */
     homing_seen_t hm;
 } record_t;
@@ -103,10 +103,9 @@ static void see_homing(record_t *r, const rrr_telemetry_frame_t *f, const double
     const sim_hal_t *s = hm->sim;
     const double rpc = 2 * M_PI / (double)s->cfg.counts_per_rev;
     for (int i = 0; i < 3; i++)
-        hm->reference_error_counts[i] =
-            rr_to_double(f->theta[i]) / rpc - ((double)f->counts[i] + 0.5) -
-            (double)(s->cfg.encoder_sign[i] < 0 ? -1 : 1) *
-                (double)(s->start_position[i] - s->base_count[i] - (int64_t)s->glitch[i]);
+        hm->reference_error_counts[i] = rr_to_double(f->theta[i]) / rpc - ((double)f->counts[i] + 0.5) -
+                                        (double)(s->cfg.encoder_sign[i] < 0 ? -1 : 1) *
+                                            (double)(s->start_position[i] - s->base_count[i] - (int64_t)s->glitch[i]);
     hm->pose_error = hypot(rr_to_double(f->yhat[3]) - q[6], rr_to_double(f->yhat[4]) - q[7]);
     hm->phi_error = fabs(rr_to_double(f->yhat[5]) - q[8]);
 }
@@ -137,11 +136,11 @@ typedef struct {
     int use_pty;
     unsigned long long tcp_port, corrupt_every, duplicate_every;
     double answer_ms, stop_after;
-    int start_joints;       /* --start-joints: a referenced robot powers up with its joints there */
-    double start_theta[3];  /* [rad] */
-    bench_cmd_t *planned; /* --command-at, in the order given */
-    const char **text;    /* each as written (argv's) */
-    int *sent;            /* commands of each already sent */
+    int start_joints;      /* --start-joints: a referenced robot powers up with its joints there */
+    double start_theta[3]; /* [rad] */
+    bench_cmd_t *planned;  /* --command-at, in the order given */
+    const char **text;     /* each as written (argv's) */
+    int *sent;             /* commands of each already sent */
     int nplanned, cap;
 } opts_t;
 
@@ -212,9 +211,10 @@ static int take(void *user, const char *opt, const char *v)
  * 0, or 2 after a message. */
 static int parse_options(int argc, char **argv, opts_t *o, char **rest, int *nrest)
 {
-    static const char *const own[] = {"--tty", "--connect-port", "--csv", "--command-at", "--truth-csv", "--lcm",
-                                      "--auth-key", "--answer-timeout-ms", "--stop-after", "--corrupt-every",
-                                      "--duplicate-every", "--start-joints", NULL};
+    static const char *const own[] = {
+        "--tty",      "--connect-port",      "--csv",        "--command-at",    "--truth-csv",       "--lcm",
+        "--auth-key", "--answer-timeout-ms", "--stop-after", "--corrupt-every", "--duplicate-every", "--start-joints",
+        NULL};
     static const char *const flags[] = {"--pty", NULL};
     memset(o, 0, sizeof *o);
     o->answer_ms = 200;
@@ -248,10 +248,10 @@ typedef struct {
     uint16_t fwd_link[FWD];
     int32_t fwd_lcm[FWD];
     int8_t fwd_type[FWD];
-    int8_t fwd_last[FWD];  /* the frame whose ack answers the LCM command (a scenario is several) */
-    int fwd_group[FWD];    /* the forwarded LCM command a frame belongs to */
+    int8_t fwd_last[FWD];   /* the frame whose ack answers the LCM command (a scenario is several) */
+    int fwd_group[FWD];     /* the forwarded LCM command a frame belongs to */
     rrr_cmd_t fwd_cmd[FWD]; /* the command each frame carried (a refusal's words: its gains) */
-    int refused_group;     /* the last group answered early: a frame of it was refused */
+    int refused_group;      /* the last group answered early: a frame of it was refused */
     int nfwd, ngroup, acks, acks_ok;
     uint16_t plan_seq[FWD]; /* the --command-at frames sent, for their acks' words */
     int plan_line[FWD];
@@ -308,13 +308,6 @@ static int open_outputs(bench_t *b, double csv_every)
 /* A board takes this many command frames a tick (hal_link.c queues 4 and drops the rest): the
  * bench sends no more, and the rest waits for the next tick. */
 #define BOARD_CMDS_PER_TICK 4
-
-static const char *cmd_name(unsigned type)
-{
-    static const char *const names[] = {"?", "arm", "disarm", "stop", "clear", "setpoint", "gains", "circle",
-                                        "?", "estop", "heartbeat", "save", "defaults", "home"};
-    return type < sizeof names / sizeof names[0] ? names[type] : "?";
-}
 
 static void send_frame(bench_t *b, const rrr_cmd_t *c)
 {
@@ -429,7 +422,7 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
         gains_words_command(sent, &rrr_model_built, NULL, (rrr_err_t)ak.result, words, sizeof words);
     if (line >= 0) /* which --command-at (its time, its place on the command line) and which command */
         printf("hil-plant: ack of command frame %u (%s of --command-at #%d at %g s): %s\n", ak.cmd_seq,
-               cmd_name(type), line + 1, b->o.planned[line].t, words);
+               bench_cmd_name(type), line + 1, b->o.planned[line].t, words);
     else
         printf("hil-plant: ack of command frame %u: %s\n", ak.cmd_seq, words);
     for (int f = b->nfwd - 1; f >= 0 && f >= b->nfwd - FWD; f--) /* the newest match */
@@ -446,10 +439,14 @@ static void on_ack(bench_t *b, const uint8_t *pay, size_t len, uint32_t k)
             memset(&lm, 0, sizeof lm);
             lm.type = b->fwd_type[f % FWD];
             if (!gains_words_command(&b->fwd_cmd[f % FWD], &rrr_model_built, NULL, (rrr_err_t)ak.result, reason,
-                                        sizeof reason))
+                                     sizeof reason))
                 sim_lcm_reason(NULL, &lm, (rrr_err_t)ak.result, reason, sizeof reason);
-            rrr_command_ack_t a2 = {(int64_t)((double)k * b->rec.h * 1e6), b->fwd_lcm[f % FWD], b->fwd_type[f % FWD],
-                                    ak.result == RRR_OK, (int8_t)ak.result, NULL};
+            rrr_command_ack_t a2 = {(int64_t)((double)k * b->rec.h * 1e6),
+                                    b->fwd_lcm[f % FWD],
+                                    b->fwd_type[f % FWD],
+                                    ak.result == RRR_OK,
+                                    (int8_t)ak.result,
+                                    NULL};
             rrr_lcm_push_ack(b->rec.lcm, &a2, ak.result == RRR_OK ? "accepted" : reason);
             break;
         }
@@ -586,8 +583,8 @@ static void print_summary(const bench_t *b, uint32_t k)
 {
     const double *qe = plant_q(&b->sim.plant);
     printf("hil-plant: %u ticks, answered %ld, unanswered %ld; link frames %u, bad %u, lost %u, out of order %u; "
-           "telemetry %u\n", k, b->answered, b->unanswered, b->rx.frames, b->rx.bad, b->rx.lost, b->rx.out_of_order,
-           b->rec.telemetry);
+           "telemetry %u\n",
+           k, b->answered, b->unanswered, b->rx.frames, b->rx.bad, b->rx.lost, b->rx.out_of_order, b->rec.telemetry);
     printf("hil-plant: commands acknowledged %d (%d accepted); LCM commands forwarded %d\n", b->acks, b->acks_ok,
            b->nfwd);
     char faults[400];
@@ -596,8 +593,8 @@ static void print_summary(const bench_t *b, uint32_t k)
     const homing_seen_t *hm = &b->rec.hm;
     if (hm->sim && hm->homings && hm->result == RRR_OK && hm->judged)
         printf("hil-plant: homed at t = %.3f s, %.3f s after HOME; references against the plant's truth %.3f %.3f "
-               "%.3f counts; the estimate's start %.3g m, %.3g rad from the platform\n", hm->end_t,
-               hm->end_t - hm->start_t, hm->reference_error_counts[0], hm->reference_error_counts[1],
+               "%.3f counts; the estimate's start %.3g m, %.3g rad from the platform\n",
+               hm->end_t, hm->end_t - hm->start_t, hm->reference_error_counts[0], hm->reference_error_counts[1],
                hm->reference_error_counts[2], hm->pose_error, hm->phi_error);
     else if (hm->sim && hm->homings && hm->result == RRR_OK)
         printf("hil-plant: homed at t = %.3f s, %.3f s after HOME (no later frame to judge it by)\n", hm->end_t,
@@ -622,8 +619,9 @@ static void print_summary(const bench_t *b, uint32_t k)
         printf("hil-plant: wake-up latency mean %.1f us, p99 %.0f us, max %.1f us; lateness %s\n", mean, p99, max,
                hist);
         printf("hil-plant: host stalls %llu (a wake-up a period or more late), longest %.1f ms, %.3f s in all: the "
-               "plant and the board's ticks waited\n", (unsigned long long)b->sim.stalls,
-               1e-6 * (double)b->sim.stall_max_ns, 1e-9 * (double)b->sim.stall_total_ns);
+               "plant and the board's ticks waited\n",
+               (unsigned long long)b->sim.stalls, 1e-6 * (double)b->sim.stall_max_ns,
+               1e-9 * (double)b->sim.stall_total_ns);
     }
 }
 

@@ -29,7 +29,7 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_DRIVE: return "motion needs more than the drive gives (joint speed or voltage, with margin)";
     case RRR_E_DRIVE_RESIDUAL: return "joint does not move as its drive makes it (frozen counter, open motor)";
     case RRR_E_RESET: return "the board restarted other than at power-on (watchdog, brown-out, reset pin)";
-    case RRR_E_NOT_HOMED: return "not homed: the robot's pose is unknown (HOME it, or start it on a jig)";
+    case RRR_E_NOT_HOMED: return "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)";
     case RRR_E_WIRING_NO_MOTION: return "joint does not move when driven: motor or encoder not connected";
     case RRR_E_WIRING_REVERSED: return "joint moves against its drive: motor or encoder polarity reversed";
     case RRR_E_HOME_NO_STOP: return "no end stop within the joint's travel (homing)";

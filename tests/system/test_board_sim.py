@@ -265,12 +265,16 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     while the board's code was held (the overrun) was in its RAM when it reset: never answered,
     and said so."""
     js = tmp_path / "s.json"
-    cmds = ["0.505:stop", "0.8:setpoint,0.36,0.38,0.2", "1.0:clear", "1.1:arm", "1.2:setpoint,0.36,0.38,0.2,0.5"]
+    # the robot on a jig no longer stands on it after the reset: CLEAR leaves it in BOOT, ARM is
+    # "not homed" until JIG says where it is (here where the step left it)
+    cmds = ["0.505:stop", "0.8:setpoint,0.36,0.38,0.2", "1.0:clear", "1.05:arm", "1.08:jig,0.45,0.51,0", "1.1:arm",
+            "1.2:setpoint,0.36,0.38,0.2,0.5"]
     args = ["--scenario", "pd", "--inject", "overrun=12:1@0.5", "--duration", "2", "--summary-json", str(js)]
     out = _run(_board(build), args + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
     acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
-    assert acks[3:] == [("setpoint", "not allowed in the current mode"), ("clear", "ok"), ("arm", "ok"),
-                        ("setpoint", "ok")], out
+    assert acks[3:] == [("setpoint", "not allowed in the current mode"), ("clear", "ok"),
+                        ("arm", "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)"), ("jig", "ok"),
+                        ("arm", "ok"), ("setpoint", "ok")], out
     assert "board-sim: the watchdog reset the board at t = 0.5101 s" in out, out
     assert re.search(r"^watchdog reset      at 0\.5101 s; bridges off since 0\.5020 s; the board reported IWDGRSTF "
                      r"at boot; 1 command frames cut off$", out, re.M), out
@@ -283,7 +287,7 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     assert abs(s["resets"][0]["t_s"] - 0.5101) < 1e-4 and s["resets"][0]["flags"] == 32, s
     assert s["fault"].startswith("the board restarted") and s["fault_value"] == 32 and s["faults_latched"] == 1, s
     assert s["fault_at_end"] == "ok" and s["mode_at_end"] == "running", s
-    assert s["commands_sent"] == 8 and s["commands_answered"] == 7 and s["commands_unanswered"] == 1, s
+    assert s["commands_sent"] == 10 and s["commands_answered"] == 9 and s["commands_unanswered"] == 1, s
     assert s["resets"][0]["commands_cut_off"] == 1 and s["resets"][0]["off_home_m"] > 0.1, s
     rows = _rows(tmp_path / "r.csv")  # by time: the ticks the overrun held back have no row
     between = [r for r in rows if 0.5115 < float(r["t"]) < 1.0995]
@@ -322,7 +326,7 @@ def test_referenced_board_homes_from_where_it_powered_up(build, tmp_path, start)
                                "--duration", "23", "--summary-json", str(js)]
                + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
     acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
-    assert acks == [("arm", "not homed: the robot's pose is unknown (HOME it, or start it on a jig)"),
+    assert acks == [("arm", "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)"),
                     ("home", "ok"), ("arm", "ok"), ("setpoint", "ok")], out
     s = json.loads(js.read_text())
     h = s["homing"]

@@ -202,7 +202,7 @@ def test_referenced_robot_homes_on_the_bench(build, tmp_path, start):
     plant, board, rows = bench(build, tmp_path, plant_args=["--start-joints", start]
                                + [a for c in cmds for a in ("--command-at", c)],
                                scenario=("--scenario", "idle", "--robot", REF_ROBOT, "--duration", "24"))
-    assert ACK.findall(plant) == [("arm", "not homed: the robot's pose is unknown (HOME it, or start it on a jig)"),
+    assert ACK.findall(plant) == [("arm", "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)"),
                                   ("home", "ok"), ("arm", "ok"), ("setpoint", "ok")], plant
     m = re.search(r"^hil-plant: homed at t = ([0-9.]+) s, ([0-9.]+) s after HOME; references against the plant's "
                   r"truth (\S+) (\S+) (\S+) counts; the estimate's start (\S+) m", plant, re.M)
