@@ -3,6 +3,7 @@
 #include <string.h>
 #include "support.h"
 #include "robot/kinematics.h"
+#include "runtime/homing_path.h"
 
 static const rrr_model_t *M = &rrr_model_paper;
 
@@ -323,6 +324,44 @@ static void test_follow_bad_angles(void **st)
     assert_true(fabs(rr_to_double(y[3]) - 0.3) < TOL(1e-9, 1e-4));
 }
 
+/* Every solution of the forward kinematics, as homing's path check finds them (homing_path.h: the
+ * sweep of leg 3's residual over phi, both branches and where they join), at a path of one point:
+ * at the paper robot's home corner (1.5, -3.15, 0) the one in the robot's assembly and working
+ * mode is (0.718, 0.592, 0.474) (the other solution, at phi -2.087, lies across a type-II
+ * singularity); at a start an outside test homed from, (1.5, -2.59, -1.35), the one is at phi
+ * 1.309, where the two branches of legs 1's and 2's circles join (a zero the branches' own signs
+ * do not show). The check ends at the pose given, and refuses another. */
+static rrr_err_t check_at(const real_t th[3], const real_t x_end[3], int *nstart)
+{
+    rrr_ik_t ik;
+    assert_int_equal(rrr_kin_ik(M, x_end, NULL, NULL, &ik), RRR_OK);
+    const real_t y_end[RRR_NY] = {ik.beta[0], ik.beta[1], ik.beta[2], x_end[0], x_end[1], x_end[2]};
+    static rrr_homing_trace_t tr;
+    static rrr_homing_path_t pc;
+    const real_t offset[3] = {RR(0.0), RR(0.0), RR(0.0)};
+    rrr_homing_trace_start(&tr, th);
+    rrr_homing_path_start(&pc);
+    rrr_err_t e = RRR_E__COUNT;
+    for (int tick = 0; tick < 1000 && e == RRR_E__COUNT; tick++)
+        e = rrr_homing_path_update(&pc, &tr, M, offset, y_end);
+    *nstart = pc.nstart;
+    return e;
+}
+
+static void test_fk_every_solution(void **st)
+{
+    (void)st;
+    int n;
+    const real_t corner[3] = {RR(1.5), RR(-3.15), RR(0.0)}, e[3] = {RR(0.71797), RR(0.59239), RR(0.47409)};
+    assert_int_equal(check_at(corner, e, &n), RRR_OK);
+    assert_int_equal(n, 1);
+    const real_t start[3] = {RR(1.5), RR(-2.59), RR(-1.35)}, s0[3] = {RR(0.29708), RR(0.14093), RR(1.30942)};
+    assert_int_equal(check_at(start, s0, &n), RRR_OK);
+    assert_int_equal(n, 1);
+    const real_t other[3] = {RR(0.30), RR(0.16), RR(1.2)}; /* a pose of other joints: not the start's */
+    assert_int_equal(check_at(start, other, &n), RRR_E_HOME_PATH);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -335,6 +374,7 @@ int main(void)
         cmocka_unit_test(test_unreachable_and_singular),
         cmocka_unit_test(test_fk_failures),
         cmocka_unit_test(test_follow_bad_angles),
+        cmocka_unit_test(test_fk_every_solution),
     };
     return cmocka_run_group_tests_name("kinematics", tests, NULL, NULL);
 }

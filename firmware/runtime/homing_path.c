@@ -113,6 +113,15 @@ static rrr_err_t refine(rrr_homing_path_t *pc, const rrr_model_t *m, const real_
     return RRR_OK;
 }
 
+/* The zero near orientation phi on branch b (a guess there), refined. */
+static rrr_err_t zero_at(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t th[RRR_NLEG], real_t phi, int b)
+{
+    real_t f, y[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
+    if (!rrr_kin_fk_residual(m, th, pc->elbow, phi, b ? 1 : -1, &f, y))
+        return RRR_E_HOME_PATH; /* (the sample met the branch a moment ago: no guess, no vouching) */
+    return refine(pc, m, th, y);
+}
+
 /* Orientations k of the sweep at the start th: a zero of leg 3's residual between two samples of
  * a branch, or between the two branches where they join (the circles touch between a sample
  * where they meet and one where they do not: the residuals' signs there differ). */
@@ -122,26 +131,20 @@ static rrr_err_t sweep(rrr_homing_path_t *pc, const rrr_model_t *m, const real_t
     const int end = pc->k + RRR_HOMING_SWEEP_TICK;
     for (; pc->k <= RRR_HOMING_SWEEP && pc->k < end; pc->k++) {
         const real_t phi = rr_sub(rr_mul(rr_from_int(pc->k), dphi), PI);
-        real_t f[2] = {RR(0.0), RR(0.0)}, y[RRR_NY] = {RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0), RR(0.0)};
-        int ok[2], zero = -1;
+        real_t f[2] = {RR(0.0), RR(0.0)};
+        int ok[2];
         for (int b = 0; b < 2; b++)
             ok[b] = rrr_kin_fk_residual(m, th, pc->elbow, phi, b ? 1 : -1, &f[b], NULL);
-        for (int b = 0; b < 2; b++)
-            if (ok[b] && pc->have[b] && (f[b] < RR(0.0)) != (pc->fprev[b] < RR(0.0)))
-                zero = b; /* (both at once: the next guess finds the other, or Newton does) */
-        real_t at = phi;
-        if (zero < 0 && ok[0] != pc->have[0] && pc->k > 0) { /* the branches join here */
-            const real_t *fv = ok[0] ? f : pc->fprev;
-            if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0)))
-                zero = 0, at = ok[0] ? phi : rr_sub(phi, dphi); /* from the sample where they met */
-        }
         rrr_err_t err = RRR_OK;
-        if (zero >= 0 && rrr_kin_fk_residual(m, th, pc->elbow, at, zero ? 1 : -1, &f[zero], y))
-            err = refine(pc, m, th, y);
-        else if (zero >= 0)
-            err = RRR_E_HOME_PATH;
-        if (zero >= 0 && ok[zero] && at == phi && err == RRR_OK) /* the residual there, as swept */
-            (void)rrr_kin_fk_residual(m, th, pc->elbow, phi, zero ? 1 : -1, &f[zero], NULL);
+        /* a zero on either branch (both in one step of the sweep: each its own) */
+        for (int b = 0; b < 2 && err == RRR_OK; b++)
+            if (ok[b] && pc->have[b] && (f[b] < RR(0.0)) != (pc->fprev[b] < RR(0.0)))
+                err = zero_at(pc, m, th, phi, b);
+        if (err == RRR_OK && ok[0] != pc->have[0] && pc->k > 0) { /* the branches join here */
+            const real_t *fv = ok[0] ? f : pc->fprev;
+            if ((fv[0] < RR(0.0)) != (fv[1] < RR(0.0))) /* from the sample where they met */
+                err = zero_at(pc, m, th, ok[0] ? phi : rr_sub(phi, dphi), 0);
+        }
         if (err != RRR_OK)
             return err;
         for (int b = 0; b < 2; b++)
