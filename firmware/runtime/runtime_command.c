@@ -205,7 +205,7 @@ static rrr_err_t on_jig(rrr_runtime_t *rt, const real_t x[RRR_NLEG])
         return RRR_E_STATE;
     if (!rt->sensed_ok)
         return RRR_E_ENCODER;
-    rrr_ik_t ik;
+    rrr_ik_t ik = {{RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}, {RR(0.0)}}; /* (written on RRR_OK; Eva merges) */
     rrr_err_t err = rrr_kin_ik(rt->m, x, NULL, NULL, &ik);
     if (err != RRR_OK)
         return err;
