@@ -28,7 +28,10 @@ static const char *USAGE =
     "                          first (wiring check, to the stops, to the index; docs/bring-up.md), then\n"
     "                          runs the scenario from where homing parked it (a --move, a circle near\n"
     "                          it, idle); needs a --robot file with referencing\n"
-    "  --start-joints T1,T2,T3 with --home: the plant's true joint angles at the start [rad], in the\n"
+    "  --boot                  idle: the robot powers up where it is with no estimate (its counters at 0),\n"
+    "                          as a board after a reset: BOOT until a JIG X Y PHI command says where it\n"
+    "                          stands (or HOME, on a robot with referencing); docs/homing.md\n"
+    "  --start-joints T1,T2,T3 with --home or --boot: the plant's true joint angles at the start [rad], in the\n"
     "                          working mode (instead of --x0); the controller is not told them\n"
     "  --voltages FILE         openloop: CSV 't,u1,u2,u3', each row held until the next\n"
     "  --xd X,Y,PHI            pd: target pose (default 0.45,0.51,0)\n"
@@ -235,6 +238,7 @@ enum {
     O_DRY_RUN,
     O_LIST_OPTIONS,
     O_HOME,
+    O_BOOT,
     O_START_JOINTS,
     O_COULOMB,
     O_BACKLASH
@@ -280,6 +284,7 @@ static const struct option OPTIONS[] = {
     {"dry-run", no_argument, NULL, O_DRY_RUN},
     {"list-options", no_argument, NULL, O_LIST_OPTIONS},
     {"home", no_argument, NULL, O_HOME},
+    {"boot", no_argument, NULL, O_BOOT},
     {"start-joints", required_argument, NULL, O_START_JOINTS},
     {"coulomb", required_argument, NULL, O_COULOMB},
     {"backlash", required_argument, NULL, O_BACKLASH},
@@ -424,6 +429,7 @@ static int apply_more(sim_args_t *a, scenario_config_t *c, int id, const char *o
     case O_REALTIME: c->hal.realtime = 1; return 0;
     case O_DRY_RUN: a->dry_run = 1; return 0;
     case O_HOME: c->home = 1; return 0;
+    case O_BOOT: c->boot = 1; return 0;
     case O_RT_PRIORITY:
         if (cli_whole(opt, val, 1, 99, &n))
             return 2;
@@ -645,8 +651,14 @@ static int sim_args_finish(sim_args_t *a, scenario_config_t *c, const char *scen
                         gains_words_config(&c->rt, &c->model, e, why, sizeof why) ? why : rrr_strerror(e));
     }
     double q0[9];
-    if (c->start_joints && !c->home)
-        return cli_fail("--start-joints needs --home: the controller does not know where the joints are");
+    if (c->start_joints && !c->home && !c->boot)
+        return cli_fail("--start-joints needs --home or --boot: the controller does not know where the joints are");
+    if (c->boot && c->home)
+        return cli_fail("--boot and --home: give one (--home powers up with no estimate and homes; --boot waits)");
+    if (c->boot && c->kind != SCEN_IDLE)
+        return cli_fail("--boot applies to --scenario idle: the robot waits in BOOT for JIG or HOME");
+    if (c->boot && c->hal.ideal_sensors)
+        return cli_fail("--boot needs --sensors encoder: the counters read 0 where the robot powers up");
     if (c->start_joints && a->x0_set)
         return cli_fail("--x0 and --start-joints both set the plant's start: give one");
     if (c->home && c->kind == SCEN_OPENLOOP)

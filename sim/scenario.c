@@ -185,6 +185,16 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         snprintf(err, errlen, "homing needs a closed loop (pd, pid, idle, excite), not openloop");
         return -1;
     }
+    if (c->boot && c->kind != SCEN_IDLE) {
+        snprintf(err, errlen,
+                 "a robot that powers up with no estimate (boot) waits for JIG or HOME: the idle scenario");
+        return -1;
+    }
+    if (c->boot && c->hal.ideal_sensors) {
+        snprintf(err, errlen,
+                 "a robot that powers up with no estimate (boot) counts from where it is: --sensors encoder");
+        return -1;
+    }
     if (c->home && !c->rt.homing.enabled) {
         snprintf(err, errlen, "homing needs a robot file with referencing (robots/paper-referenced.yaml)");
         return -1;
@@ -208,7 +218,7 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         hc.watchdog_ticks = (int)c->rt.missed_max + 1;
     hc.on_telemetry = on_frame;
     hc.user = r;
-    hc.power_up_zero = c->home; /* homing: the counters read 0 where the robot is */
+    hc.power_up_zero = c->home || c->boot; /* homing, a JIG: the counters read 0 where the robot is */
     if (sim_hal_init(r->hal, &hc, &c->plant, q, qd)) {
         snprintf(err, errlen,
                  "simulated HAL: bad configuration (tick period %g s must be a multiple of the plant step %g s)",
@@ -232,8 +242,8 @@ static int prepare(run_ctx_t *r, double q[PLANT_NQ], double qd[PLANT_NQ], rrr_ha
         return -1;
     }
     scenario_yhat0(c, q, r->res->yhat0);
-    if (c->home)
-        return 0; /* no estimate: the run HOMEs first (run_closed_loop) */
+    if (c->home || c->boot)
+        return 0; /* no estimate: the run HOMEs first (run_closed_loop), or waits for a JIG */
     e = c->kind == SCEN_IDLE ? rrr_runtime_set_estimate(r->rt, r->res->yhat0)
                              : rrr_runtime_start(r->rt, &c->traj, r->res->yhat0);
     if (e == RRR_E_DRIVE) {

@@ -43,6 +43,9 @@ typedef struct {
                                 HOMEs before the scenario, which then starts where homing parked it
                                 (its duration and metrics_from counted from there); the controller is
                                 given no estimate */
+    int boot;                /* 1 (idle): the robot powers up where it is, the readings counting from 0
+                                there, with no estimate, as a board after a reset: BOOT until a
+                                command JIGs it (or HOMEs a referenced robot) */
     int start_joints;        /* 1: the plant starts at start_theta (the working mode's pose), not at x0 */
     double start_theta[3];   /* [rad] */
 } scenario_config_t;

@@ -95,7 +95,10 @@ refuse 2 "x0" $O $S $P --x0 0.36,0.38
 refuse 2 "x0.*unreachable" $O $S $P --x0 3,3,0
 # homing (docs/homing.md): what --home and --start-joints need
 RR=robots/paper-referenced.yaml
-refuse 2 "start-joints needs --home" $O $S $P --robot $RR --start-joints 2.15,-2.71,-0.92
+refuse 2 "start-joints needs --home or --boot" $O $S $P --robot $RR --start-joints 2.15,-2.71,-0.92
+refuse 2 "boot applies to --scenario idle" $O $S $P --boot
+refuse 2 "boot and --home: give one" $O $S --scenario idle --boot --home --robot $RR
+refuse 2 "boot needs --sensors encoder" $O $S --scenario idle --boot --sensors ideal
 refuse 2 "home needs a robot file with referencing" $O $S $P --home
 refuse 2 "home needs a robot file with referencing" $O $S $P --home --robot robots/paper.yaml
 refuse 2 "home applies to a closed loop" $O $S --scenario openloop --voltages $T/v.csv --home --robot $RR --csv $O

@@ -53,7 +53,12 @@ typedef struct {
     script_t *s;
     int next;
     int homed; /* 1: the script's times count from homing's end (t0), which the run finds */
-    double t0; /* where the script's times count from [s]: 0, or homing's end (-1 until then) */
+    double t0; /* where the script's times count from [s]: 0, or homing's end or the JIG (-1 until then) */
+    /* a robot that powered up with no estimate (scenario boot): JIG at jig_t [s], its answer */
+    const rrr_cmd_t *jig;
+    double jig_t;
+    rrr_err_t jig_got;
+    int jig_sent;
     /* optional: called at every tick boundary with the runtime (after the script's commands) */
     void (*peek)(void *user, const rrr_runtime_t *rt, double t);
     void *peek_user;
@@ -79,8 +84,12 @@ static void record(void *user, const scenario_row_t *r)
 static void between(void *user, rrr_runtime_t *rt, double t)
 {
     live_t *p = user;
+    if (p->jig && !p->jig_sent && p->jig_t <= t + 1e-9) {
+        p->jig_got = rrr_runtime_command(rt, p->jig);
+        p->jig_sent = 1;
+    }
     if (p->t0 < 0 && rt->referenced && rt->safety.mode == RRR_MODE_IDLE)
-        p->t0 = t; /* homed: the script starts */
+        p->t0 = t; /* homed or on its jig: the script starts */
     while (p->t0 >= 0 && p->next < p->s->n && p->t0 + p->s->t[p->next] <= t + 1e-9) {
         p->s->got[p->next] = rrr_runtime_command(rt, &p->s->cmd[p->next]);
         p->next++;
@@ -137,10 +146,13 @@ static int run_live(const scenario_config_t *c, script_t *s, scenario_result_t *
     p->s = s;
     p->hz = rr_to_double(c->rt.tick_hz);
     p->homed = c->home;
-    p->t0 = c->home ? -1.0 : 0.0;
+    p->t0 = c->home || c->boot ? -1.0 : 0.0;
+    p->jig_sent = 0;
+    p->jig_got = RRR_OK;
     scenario_hooks_t hooks = {record, between, p};
     const int rc = scenario_run(c, r, &hooks, err, sizeof err);
     p->peek = NULL; /* the caller's, for this run only */
+    p->jig = NULL;
     if (rc) {
         print_message("live: set-up refused: %s\n", err);
         return -1;
@@ -288,7 +300,7 @@ static double draw_fault(scenario_config_t *c, const double ev[EV_N], double t0,
         t = ev[e] + log_uniform(0.0005, 0.05);
     t += t0;
     /* the referenced robot also: an index that stops latching (index-dead) */
-    const int joint = 1 + (int)(3 * uni()), kind = (int)((ev[EV_START] >= 0 ? 8 : 7) * uni());
+    const int joint = 1 + (int)(3 * uni()), kind = (int)((c->hal.has_index ? 8 : 7) * uni());
     char spec[96];
     what[0] = 0;
     switch (kind) {
@@ -378,14 +390,40 @@ static void homed_config(scenario_config_t *c, rrr_law_t law, double duration, u
     memcpy(c->start_theta, th, sizeof c->start_theta);
 }
 
+/* A wiring drawn at random, the same in the robot (the simulated HAL's signs) and in what the
+ * controller is told (its configuration): each motor and each encoder reversed one time in four.
+ * Its words for a run's description (empty when all are as the robot file's). */
+static void draw_wiring(scenario_config_t *c, char *words, size_t n)
+{
+    words[0] = 0;
+    for (int i = 0; i < 3; i++) {
+        const int ms = uni() < 0.25 ? -1 : 1, es = uni() < 0.25 ? -1 : 1;
+        c->hal.motor_sign[i] = ms, c->hal.encoder_sign[i] = es;
+        c->rt.wiring.motor_sign[i] = (int8_t)ms, c->rt.wiring.encoder_sign[i] = (int8_t)es;
+    }
+    if (c->hal.motor_sign[0] + c->hal.motor_sign[1] + c->hal.motor_sign[2] + c->hal.encoder_sign[0] +
+            c->hal.encoder_sign[1] + c->hal.encoder_sign[2] <
+        6)
+        snprintf(words, n, ", wiring motor_sign [%d, %d, %d] encoder_sign [%d, %d, %d]", c->hal.motor_sign[0],
+                 c->hal.motor_sign[1], c->hal.motor_sign[2], c->hal.encoder_sign[0], c->hal.encoder_sign[1],
+                 c->hal.encoder_sign[2]);
+}
+
+/* The robots a live campaign runs on: the paper's on its jig with the estimate given (PLAIN);
+ * the referenced robot after homing from a drawn start (HOMED); the paper's robot powered up with
+ * no estimate, as a board after a reset, referenced by a JIG after a drawn rest (JIG). */
+typedef enum { LIVE_PLAIN, LIVE_HOMED, LIVE_JIG } live_kind_t;
+
 /* Random live sequences (rests, holds, motions), each run without and then with a fault drawn
  * around its events (from the first ms on; single, or several motors at once): no false trip,
- * every fault within the bar. On the robot on its jig (homed 0), and on the referenced robot
- * after homing from a drawn start, the faults then also drawn around homing's end. */
-static void live_campaign(int homed, uint64_t salt, int runs)
+ * every fault within the bar. HOMED and JIG also draw the faults around homing's end or the JIG,
+ * and every other run a reversed wiring (the robot's and the controller's the same). */
+static void live_campaign(live_kind_t kind, uint64_t salt, int runs)
 {
     seed_rng(salt);
-    const char *name = homed ? "live campaign after homing" : "live campaign";
+    static const char *const names[] = {"live campaign", "live campaign after homing", "live campaign after a JIG"};
+    const char *name = names[kind];
+    const int homed = kind == LIVE_HOMED;
     int trips = 0, caught = 0, judged = 0, refusals = 0;
     double worst = 0;
     char worst_what[800] = "";
@@ -395,9 +433,12 @@ static void live_campaign(int homed, uint64_t salt, int runs)
         static script_t s, sf;
         double ev[EV_N], th[3];
         const rrr_law_t law = k % 2 ? RRR_LAW_PID : RRR_LAW_PD;
-        const double duration = draw_sequence(&s, ev, 0.5 + 2 * uni(), homed ? &HOMED_WS : &PAPER_WS);
+        const double duration = draw_sequence(&s, ev, 0.5 + 2 * uni(), kind == LIVE_HOMED ? &HOMED_WS : &PAPER_WS);
         const uint64_t seed = 1 + (uint64_t)(1000 * uni());
         double fc = 0; /* the referenced robot: every other run with Coulomb friction, its bound known */
+        char wiring[120] = "", jig_words[160] = "";
+        rrr_cmd_t jig;
+        double jig_t = 0;
         if (homed) {
             draw_start(th);
             homed_config(&c, law, duration, seed, th);
@@ -407,13 +448,34 @@ static void live_campaign(int homed, uint64_t salt, int runs)
                 c.plant.coulomb[i] = fc, c.model.coulomb[i] = rr_from_double(fc);
         } else {
             live_config(&c, law, duration, seed);
-            c.hal.ideal_sensors = k % 5 == 0;
+            c.hal.ideal_sensors = kind == LIVE_PLAIN && k % 5 == 0;
         }
+        if (kind == LIVE_JIG) { /* the jig's pose as the user gives it: within 0.3 mm and 1 mrad, or exact */
+            c.boot = 1;
+            jig_t = uni() < 0.2 ? 0.001 : log_uniform(0.001, 3.0); /* from the first reading on (tick 1) */
+            c.duration += jig_t;
+            memset(&jig, 0, sizeof jig);
+            jig.type = RRR_CMD_JIG;
+            const double off = uni() < 0.5 ? 0.0 : 1.0, a = 2 * M_PI * uni();
+            const double x[3] = {c.x0[0] + off * 3e-4 * uni() * cos(a), c.x0[1] + off * 3e-4 * uni() * sin(a),
+                                 c.x0[2] + off * 1e-3 * (2 * uni() - 1)};
+            for (int i = 0; i < 3; i++)
+                jig.pose[i] = rr_from_double(x[i]);
+            ev[EV_START] = 0.0;
+            snprintf(jig_words, sizeof jig_words, ", --boot, JIG %.5f,%.5f,%.5f at %.4f s (times from there)", x[0],
+                     x[1], x[2], jig_t);
+        }
+        if (kind != LIVE_PLAIN && k % 2 == 0)
+            draw_wiring(&c, wiring, sizeof wiring);
+        ref.jig = kind == LIVE_JIG ? &jig : NULL, ref.jig_t = jig_t;
         if (run_live(&c, &s, &rr, &ref))
             fail_msg("refused");
-        char desc[300];
-        int at = snprintf(desc, sizeof desc, "run %d: %s, seed %llu, %s sensors", k, law == RRR_LAW_PD ? "pd" : "pid",
-                          (unsigned long long)c.hal.seed, c.hal.ideal_sensors ? "ideal" : "encoder");
+        char desc[600];
+        int at =
+            snprintf(desc, sizeof desc, "run %d: %s, seed %llu, %s sensors%s%s", k, law == RRR_LAW_PD ? "pd" : "pid",
+                     (unsigned long long)c.hal.seed, c.hal.ideal_sensors ? "ideal" : "encoder", wiring, jig_words);
+        if (kind == LIVE_JIG && (ref.jig_got != RRR_OK || ref.t0 < 0))
+            fail_msg("%s: the JIG was refused: %s", desc, rrr_strerror(ref.jig_got));
         if (homed) {
             at += snprintf(desc + at, sizeof desc - (size_t)at, ", --coulomb %.3f", fc);
             if (rr.homing_result != RRR_OK || ref.t0 < 0)
@@ -438,8 +500,11 @@ static void live_campaign(int homed, uint64_t salt, int runs)
         char what[300];
         sf = s;
         const double t = draw_fault(&c, ev, ref.t0, duration, what, sizeof what);
+        got.jig = kind == LIVE_JIG ? &jig : NULL, got.jig_t = jig_t;
         if (run_live(&c, &sf, &rf, &got))
             fail_msg("refused");
+        if (kind == LIVE_JIG && got.jig_got != RRR_OK)
+            fail_msg("%s%s: the JIG was refused: %s", desc, what, rrr_strerror(got.jig_got));
         judged++;
         caught += rf.fault != RRR_OK;
         /* a command the fault made the runtime refuse (ARM on an implausible reading, say): the
@@ -492,14 +557,22 @@ static int live_runs(int dflt)
 static void test_live_campaign(void **st)
 {
     (void)st;
-    live_campaign(0, 0x11FEull, live_runs(RUNS));
+    live_campaign(LIVE_PLAIN, 0x11FEull, live_runs(RUNS));
 }
 
 /* The same after homing: rests after homing's end, the index check live all along */
 static void test_live_campaign_homed(void **st)
 {
     (void)st;
-    live_campaign(1, 0x40FEDull, live_runs(RUNS / 2));
+    live_campaign(LIVE_HOMED, 0x40FEDull, live_runs(RUNS / 2));
+}
+
+/* The same on a robot that powered up with no estimate (a board after a reset): rests before
+ * and after the JIG, faults from the JIG's first ms on, the jig's pose exact or a little off */
+static void test_live_campaign_jig(void **st)
+{
+    (void)st;
+    live_campaign(LIVE_JIG, 0x71C5ull, live_runs(RUNS / 2));
 }
 
 /* ARM after CLEAR, following every fault kind: a fault latches during a held step; then CLEAR,
@@ -876,9 +949,9 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_after_rest),     cmocka_unit_test(test_live_campaign),
-        cmocka_unit_test(test_live_campaign_homed), cmocka_unit_test(test_arm_after_clear),
-        cmocka_unit_test(test_clear_after_homing),  cmocka_unit_test(test_homed_after_rests),
-        cmocka_unit_test(test_rest_on_index),
+        cmocka_unit_test(test_live_campaign_homed), cmocka_unit_test(test_live_campaign_jig),
+        cmocka_unit_test(test_arm_after_clear),     cmocka_unit_test(test_clear_after_homing),
+        cmocka_unit_test(test_homed_after_rests),   cmocka_unit_test(test_rest_on_index),
     };
     return cmocka_run_group_tests_name("live", tests, setup, NULL);
 }

@@ -261,6 +261,52 @@ cat '{tmp_path}/sim.txt'
     assert s["final_pos_err_m"] < 1e-3, s  # on the last setpoint, after homing again
 
 
+def test_a_robot_with_no_estimate_is_jigged_live_over_lcm(build, tmp_path):
+    """rrr-sim --boot: the paper's robot powered up where it is with no estimate, as a board after
+    a reset, over LCM in a paced run. ARM and a step are refused (not homed) and HOME is for a
+    robot with referencing; after a rest JIG to where it stands, a rest, ARM, a step right after
+    it, a second JIG refused while armed, STOP, a rest IDLE, JIG again (IDLE: referenced anew),
+    ARM and a move back. Every answer as it should be, no fault, the platform on the target."""
+    import json
+    sim = os.path.join(build, "rrr-sim")
+    js = tmp_path / "s.json"
+    cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
+    p = in_netns(f"""
+'{sim}' --scenario idle --duration 0 --realtime --missed-max 50 --boot --x0 0.36,0.38,0.2 \
+  --lcm '{URL}' --summary-json '{js}' > '{tmp_path}/sim.txt' &
+SIM=$!
+sleep 0.8
+{cmdline} arm || true                         # refused: not homed
+{cmdline} setpoint 0.45 0.51 0 || true        # refused: BOOT
+{cmdline} home || true                        # refused: no referencing
+sleep 0.5
+{cmdline} jig 0.36 0.38 0.2
+sleep 0.3
+{cmdline} arm
+{cmdline} setpoint 0.45 0.51 0
+{cmdline} jig 0.45 0.51 0 || true             # refused: armed
+sleep 1.5
+{cmdline} stop
+sleep 1
+{cmdline} jig 0.45 0.51 0
+{cmdline} arm
+{cmdline} setpoint 0.40 0.45 0.1 --time 1
+sleep 2
+kill -INT $SIM
+wait $SIM || true
+cat '{tmp_path}/sim.txt'
+""", timeout=90)
+    out = p.stdout
+    assert p.returncode == 0, out + p.stderr
+    assert "arm: refused: not homed" in out, out
+    assert "home: refused" in out and "jig: refused: not allowed in mode" in out, out
+    assert out.count("jig: accepted") == 2 and out.count("arm: accepted") == 2, out
+    assert out.count("setpoint: accepted") == 2 and "stop: accepted" in out, out
+    s = json.loads(js.read_text())
+    assert s["fault"] == "ok" and s["faults_latched"] == 0, s
+    assert s["final_pos_err_m"] < 1e-3, s  # on the move's target
+
+
 def test_a_live_run_outlives_its_homing_stopped_or_refused(build, tmp_path):
     """rrr-sim --home --duration 0 (live): a STOP during its own homing, or homing refused (an
     open motor), leaves the run going in BOOT or FAULT, where CLEAR and HOME reach it."""
