@@ -238,3 +238,69 @@ def test_the_bench_refuses_what_a_referenced_robot_does_not_need(build, tmp_path
         p = subprocess.run([os.path.join(build, prog), *link.split("="), "--scenario", "idle", "--home", "--robot",
                             REF_ROBOT], capture_output=True, text=True, timeout=60)
         assert p.returncode == 2 and "homes by a HOME command" in p.stderr, (prog, p.stderr)
+
+
+def _xy(row):
+    return float(row["x"]), float(row["y"])
+
+
+def test_jig_then_faults_from_the_motions_first_ms_on_the_bench(build, tmp_path):
+    """Seeded live sequences over the serial link: a rest IDLE, JIG where the robot stands, a
+    hold, ARM, a hold, then a step or a move; each bench run without a fault (acked, no fault, on
+    the target) and with one drawn from the motion's first ms on (a frozen counter, a jump, an
+    open motor, two or three open at once): the board's telemetry names it, and the plant stays
+    within the 5 mm bar of the fault-free run's path until then; or, where the fault came before
+    the ARM or the motion reached the board, that command refused and the robot held where it
+    was. RRR_BENCH_LIVE_RUNS draws more."""
+    import random
+    rnd = random.Random(0xBE7C)
+    runs = int(os.environ.get("RRR_BENCH_LIVE_RUNS", "6"))
+    target = (0.40, 0.45, 0.0)
+    worst, held = 0.0, 0
+    for k in range(runs):
+        t_jig = 10 ** rnd.uniform(-2.5, 0.3)
+        t_arm = t_jig + (0.0 if rnd.random() < 0.3 else 10 ** rnd.uniform(-3, 0.3))
+        t_go = t_arm + (0.0 if rnd.random() < 0.3 else 10 ** rnd.uniform(-3, 0.3))
+        move = 0 if rnd.random() < 0.5 else round(rnd.uniform(0.3, 1.2), 3)
+        end = t_go + max(move, 0.5) + 1.0
+        cmds = [f"{t_jig:.4f}:jig,0.36,0.38,0.2", f"{t_arm:.4f}:arm",
+                f"{t_go:.4f}:setpoint,{target[0]},{target[1]},{target[2]},{move}"]
+        scen = ("--scenario", "idle", "--duration", f"{end:.4f}")
+        args = [a for c in cmds for a in ("--command-at", c)] + ["--csv-every", "0.001"]
+        what = f"run {k}: {' '.join(scen + tuple(args))}"
+        plant, board, ref = bench(build, tmp_path, plant_args=args, scenario=scen)
+        assert ACK.findall(plant) == [("jig", "ok"), ("arm", "ok"), ("setpoint", "ok")], what + "\n" + plant
+        assert all(r["fault"] == "0" for r in ref), what
+        end_xy = _xy(ref[-1])
+        assert ((end_xy[0] - target[0]) ** 2 + (end_xy[1] - target[1]) ** 2) ** 0.5 < 1e-3, (what, ref[-1])
+        onset = round(t_go + 10 ** rnd.uniform(-3.3, -1), 4)  # the motion's first 0.5 to 100 ms
+        kind, joint = rnd.randrange(4), rnd.randrange(1, 4)
+        if kind == 3:  # two or three motors at once: a lost bridge supply
+            inject = [f"motor-open:{j}@{onset:.4f}" for j in (1, 2, 3) if j != rnd.randrange(1, 5)]
+        else:
+            spec = ["encoder-stuck", f"encoder-glitch={rnd.choice([-1, 1]) * rnd.randrange(2, 3000)}",
+                    "motor-open"][kind]
+            inject = [f"{spec}:{joint}@{onset:.4f}"]
+        fargs = args + [a for i in inject for a in ("--inject", i)]
+        what = f"run {k}: {' '.join(scen + tuple(fargs))}"
+        plant, board, got = bench(build, tmp_path, plant_args=fargs, scenario=scen)
+        acks = ACK.findall(plant)
+        refused = [(i, a) for i, a in enumerate(acks) if a[1] != "ok"]
+        if refused:  # a reading gone bad before the ARM or the motion reached the board
+            i, a = refused[0]
+            assert a[0] in ("arm", "setpoint"), f"{what}: {acks}"
+            t_ref = float(cmds[i].split(":")[0])
+            at = [_xy(g) for g in got if float(g["t"]) >= t_ref]
+            far = max(((x - at[0][0]) ** 2 + (y - at[0][1]) ** 2) ** 0.5 for x, y in at)
+            assert far < 5e-3, f"{what}: {a}, yet the robot went {far * 1e3:.2f} mm"
+            held += 1
+            continue
+        tripped = [float(r["t"]) for r in got if r["fault"] != "0"]
+        assert tripped, f"{what}: never caught\n{board}"
+        assert tripped[0] >= onset - 1e-9, f"{what}: a fault at {tripped[0]} s, before the onset"
+        dev = max(((_xy(g)[0] - _xy(r)[0]) ** 2 + (_xy(g)[1] - _xy(r)[1]) ** 2) ** 0.5
+                  for g, r in zip(got, ref) if onset - 1e-9 <= float(g["t"]) <= tripped[0] + 1e-9)
+        worst = max(worst, dev)
+        assert dev < 5e-3, f"{what}: {dev * 1e3:.2f} mm before it was caught at {tripped[0]} s"
+    print(f"bench, JIG: {runs} sequences, {runs - held} faults caught, worst {worst * 1e3:.2f} mm; "
+          f"{held} refused the ARM or the motion (the fault came first) and held")
