@@ -617,7 +617,7 @@ static void test_config_save_outlasts_erase(void **st)
     }
 }
 
-/* A power cut at every single step of a save (the erase, each of the 31 words), then a boot:
+/* A power cut at every single step of a save (the erase, each of the 28 words), then a boot:
  * always a good configuration, the last one or the new, and no configuration fault. */
 static void test_config_power_cut_every_step(void **st)
 {
@@ -656,6 +656,55 @@ static void test_config_power_cut_every_step(void **st)
                   steps, old, new_);
     assert_int_equal(old, (int)steps);
     assert_int_equal(new_, 1);
+}
+
+/* A version 1 record, as an older image saved it, with home counts 4,000 counts off each joint's
+ * jig reading (what a record of another robot, wiring or jig would hold): the new image loads
+ * its gains and no fault is latched, but takes none of its home counts. The robot on its jig at
+ * power-on is estimated where it stands, ARMs and holds there; the next SAVE writes version 2. */
+static void put_le32(uint8_t *p, uint32_t v)
+{
+    for (int k = 0; k < 4; k++)
+        p[k] = (uint8_t)(v >> (8 * k));
+}
+static void test_config_version_1_home_counts_ignored(void **st)
+{
+    (void)st;
+    regsim_flash_erase_all();
+    regsim_config_t c;
+    config(&c, 0.1);
+    tx_frames_t f;
+    assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_END);
+    uint8_t *r = regsim_flash_sector(0); /* the first save's: version 2, made version 1 */
+    assert_int_equal(r[4], 2);
+    r[4] = 1, r[6] = 108;
+    for (int i = 0; i < 3; i++)
+        put_le32(r + 108 + 4 * i, (uint32_t)(i == 1 ? -4000 : 4000));
+    put_le32(r + 120, rrr_crc32(r, 120));
+    rrr_stored_t s;
+    uint32_t seq = 0;
+    assert_int_equal(stored(&s, &seq), RRR_STORE_OK);
+    assert_true(rr_to_double(s.pd.Kp[0]) == 900.0);
+    config(&c, 0.5);
+    const int cmds[] = {RRR_CMD_ARM, -1};
+    assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
+    decode_tx(&f);
+    const double ex = rr_to_double(f.last.yhat[3]) - HOME[0], ey = rr_to_double(f.last.yhat[4]) - HOME[1];
+    const double *q = plant_q(&regsim.plant);
+    const double miss = hypot(q[6] - HOME[0], q[7] - HOME[1]);
+    print_message("a version 1 record with home counts 4000 off: fault %u, ARM %u, the estimate %.2g m from the jig, "
+                  "the platform %.2g m\n",
+                  f.first.fault, f.ack[0].result, hypot(ex, ey), miss);
+    assert_int_equal(f.first.fault, RRR_OK);
+    assert_int_equal(f.ack[0].result, RRR_OK);
+    assert_int_equal(f.last.mode, RRR_MODE_ARMED);
+    assert_true(hypot(ex, ey) < 1e-4);
+    assert_true(miss < 1e-4);
+    assert_int_equal(boot_gains_save(&c, 950.0, 1, &f), REGSIM_END);
+    assert_int_equal(stored(&s, &seq), RRR_STORE_OK);
+    assert_true(rr_to_double(s.pd.Kp[0]) == 950.0);
+    assert_int_equal(regsim_flash_sector(1)[4], 2);
+    regsim_flash_erase_all();
 }
 
 /* A damaged record (and no good one): the defaults run, RRR_E_CONFIG is latched with the
@@ -878,7 +927,9 @@ static void test_referenced_wired_reversed(void **st)
         const double miss = hypot(q[6] - 0.36, q[7] - 0.38);
         print_message("%s: homing step %d, fault %s (value %g) after %.3f s of homing; references within %.2f counts; "
                       "%.3f mm from the move's target\n",
-                      k == 0 ? "wired the normal way" : k == 1 ? "wired reversed, the image told" : "told, not reversed",
+                      k == 0   ? "wired the normal way"
+                      : k == 1 ? "wired reversed, the image told"
+                               : "told, not reversed",
                       (int)rt->homing.step, rrr_strerror(rt->safety.fault), rr_to_double(rt->safety.fault_value),
                       rr_to_double(rt->homing.t_total), worst, 1e3 * miss);
         if (k == 2) {
@@ -951,6 +1002,7 @@ int main(void)
         cmocka_unit_test(test_config_save_outlasts_erase),
         cmocka_unit_test(test_config_power_cut_every_step),
         cmocka_unit_test(test_config_damaged_latches),
+        cmocka_unit_test(test_config_version_1_home_counts_ignored),
         cmocka_unit_test(test_referenced_homes_over_usart),
         cmocka_unit_test(test_referenced_no_index_refused),
         cmocka_unit_test(test_referenced_wired_reversed),

@@ -8,8 +8,8 @@
 #define SECTOR 256
 typedef struct {
     uint8_t mem[2][SECTOR];
-    long budget;   /* operations left before the power goes (< 0: no limit) */
-    int cut;       /* the power went */
+    long budget; /* operations left before the power goes (< 0: no limit) */
+    int cut;     /* the power went */
     uint32_t rng;
 } ramflash_t;
 
@@ -84,11 +84,10 @@ static rrr_stored_t config_n(int n)
 {
     rrr_config_t c;
     rrr_config_default(&c);
-    const int32_t home[3] = {1000 * n, -2000 * n, 3 * n};
     c.pd.Kp[0] = rr_from_double(900.0 + n);
     c.est.K[2] = rr_from_double(100.0 + n);
     rrr_stored_t s;
-    rrr_store_from_config(&c, home, &s);
+    rrr_store_from_config(&c, &s);
     return s;
 }
 
@@ -96,8 +95,7 @@ static rrr_stored_t config_n(int n)
 static int same(const rrr_stored_t *a, const rrr_stored_t *b)
 {
     return rr_to_double(a->pd.Kp[0]) == rr_to_double(b->pd.Kp[0]) && rr_to_double(a->K[2]) == rr_to_double(b->K[2]) &&
-           rr_to_double(a->u_max) == rr_to_double(b->u_max) && a->home_counts[0] == b->home_counts[0] &&
-           a->home_counts[1] == b->home_counts[1] && a->home_counts[2] == b->home_counts[2];
+           rr_to_double(a->u_max) == rr_to_double(b->u_max);
 }
 
 /* Empty flash, a first save, a second, and a damaged newest copy: the older one is loaded. */
@@ -128,7 +126,8 @@ static void test_empty_round_trip_damage(void **st)
     assert_int_equal(rrr_store_load(&x, &out, &seq), RRR_STORE_CORRUPT);
 }
 
-/* A record of another version (and none good): its own reason, the defaults. */
+/* A record of another version (and none good): its own reason, the defaults. Its CRC must match
+ * at its stated length; one that does not is damage. */
 static void test_unknown_version(void **st)
 {
     (void)st;
@@ -138,13 +137,55 @@ static void test_unknown_version(void **st)
     const rrr_stored_t a = config_n(3);
     assert_int_equal(rrr_store_save(&x, &a), RRR_OK);
     const int s = f.mem[0][0] == 0xFF ? 1 : 0;
-    f.mem[s][4] = 2; /* version 2, and a CRC that matches it */
-    const uint32_t c = rrr_crc32(f.mem[s], 120);
+    f.mem[s][4] = 3; /* version 3, and a CRC that matches it */
+    const uint32_t c = rrr_crc32(f.mem[s], 108);
     for (int k = 0; k < 4; k++)
-        f.mem[s][120 + k] = (uint8_t)(c >> (8 * k));
+        f.mem[s][108 + k] = (uint8_t)(c >> (8 * k));
     rrr_stored_t out;
     uint32_t seq;
     assert_int_equal(rrr_store_load(&x, &out, &seq), RRR_STORE_UNKNOWN);
+    f.mem[s][20] ^= 0x04; /* damaged: no longer its CRC */
+    assert_int_equal(rrr_store_load(&x, &out, &seq), RRR_STORE_CORRUPT);
+}
+
+/* A version 1 record (124 bytes: the same reals, then the home counts, its CRC at 120), as a
+ * board saved it before version 2: its gains, K and limits are loaded, its home counts are not
+ * (where the joints are is never kept), and the next save writes version 2 beside it. */
+static void put_le(uint8_t *p, uint32_t v)
+{
+    for (int k = 0; k < 4; k++)
+        p[k] = (uint8_t)(v >> (8 * k));
+}
+static void test_version_1_is_read_without_home_counts(void **st)
+{
+    (void)st;
+    ramflash_t f;
+    fresh(&f);
+    rrr_flash_t x = bind(&f);
+    const rrr_stored_t a = config_n(7), b = config_n(8);
+    assert_int_equal(rrr_store_save(&x, &a), RRR_OK); /* version 2, made version 1 below */
+    const int s = f.mem[0][0] == 0xFF ? 1 : 0;
+    assert_int_equal(f.mem[s][4], 2);
+    assert_int_equal(f.mem[s][6], 96);
+    f.mem[s][4] = 1, f.mem[s][6] = 108;
+    const int32_t home[3] = {-5, 70000, -2147483000};
+    for (int i = 0; i < 3; i++)
+        put_le(&f.mem[s][108 + 4 * i], (uint32_t)home[i]);
+    put_le(&f.mem[s][120], rrr_crc32(f.mem[s], 120));
+    rrr_stored_t out;
+    uint32_t seq = 0;
+    assert_int_equal(rrr_store_load(&x, &out, &seq), RRR_STORE_OK);
+    assert_int_equal(seq, 1);
+    assert_true(same(&out, &a));
+    f.mem[s][6] = 96; /* a version 1 header with version 2's length: damage */
+    assert_int_equal(rrr_store_load(&x, &out, &seq), RRR_STORE_CORRUPT);
+    f.mem[s][6] = 108;
+    assert_int_equal(rrr_store_save(&x, &b), RRR_OK);
+    assert_int_equal(rrr_store_load(&x, &out, &seq), RRR_STORE_OK);
+    assert_int_equal(seq, 2);
+    assert_true(same(&out, &b));
+    assert_int_equal(f.mem[1 - s][4], 2); /* the new record is version 2, the old one kept */
+    assert_int_equal(f.mem[s][4], 1);
 }
 
 /* Count the steps of one save, then cut the power before each of them in turn (and after the
@@ -162,7 +203,7 @@ static void test_power_cut_at_every_step(void **st)
     f.budget = 1000000;
     assert_int_equal(rrr_store_save(&x, &c), RRR_OK);
     const long steps = 1000000 - f.budget;
-    assert_true(steps == 1 + RRR_STORE_BYTES / 4); /* one erase, 31 words */
+    assert_true(steps == 1 + RRR_STORE_BYTES / 4); /* one erase, 28 words */
     int old = 0, new_ = 0;
     for (long cut = 0; cut <= steps; cut++) {
         f = base;
@@ -182,7 +223,8 @@ static void test_power_cut_at_every_step(void **st)
             fail_msg("cut before step %ld: neither the last nor the new configuration", cut);
     }
     print_message("power cut before each of the %ld steps of a save and after it: %d boots with the last "
-                  "configuration, %d with the new\n", steps, old, new_);
+                  "configuration, %d with the new\n",
+                  steps, old, new_);
     assert_int_equal(new_, 1);
     assert_int_equal(old, (int)steps);
 }
@@ -196,22 +238,17 @@ static void test_config_round_trip(void **st)
     rrr_config_default(&d);
     c.pid.Ki[1] = rr_from_double(123.25);
     c.u_max = rr_from_double(20.5);
-    const int32_t home[3] = {-5, 70000, -2147483000};
     ramflash_t f;
     fresh(&f);
     rrr_flash_t x = bind(&f);
     rrr_stored_t s, out;
-    rrr_store_from_config(&c, home, &s);
+    rrr_store_from_config(&c, &s);
     assert_int_equal(rrr_store_save(&x, &s), RRR_OK);
     assert_int_equal(rrr_store_load(&x, &out, NULL), RRR_STORE_OK);
-    int32_t h[3];
-    rrr_store_to_config(&out, &d, h);
+    rrr_store_to_config(&out, &d);
     assert_near(d.pid.Ki[1], 123.25, TOL3(0, 0, STEPS(1)));
     assert_near(d.u_max, 20.5, TOL3(0, 0, STEPS(1)));
     assert_near(d.pd.Kp[2], rr_to_double(c.pd.Kp[2]), TOL3(1e-4, 0, STEPS(1)));
-    assert_int_equal(h[0], home[0]);
-    assert_int_equal(h[1], home[1]);
-    assert_int_equal(h[2], home[2]);
     assert_int_equal(rrr_config_check(&d), RRR_OK);
 }
 
@@ -220,6 +257,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_empty_round_trip_damage),
         cmocka_unit_test(test_unknown_version),
+        cmocka_unit_test(test_version_1_is_read_without_home_counts),
         cmocka_unit_test(test_power_cut_at_every_step),
         cmocka_unit_test(test_config_round_trip),
     };

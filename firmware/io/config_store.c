@@ -2,7 +2,8 @@
 #include "io/config_store.h"
 
 #define MAGIC 0x43525252u /* "RRRC" little endian */
-#define PAYLOAD 108u
+#define PAYLOAD 96u       /* version 2: the reals */
+#define PAYLOAD_V1 108u   /* version 1: the reals, then home_counts[3], which a load skips */
 
 uint32_t rrr_crc32(const uint8_t *p, uint32_t n)
 {
@@ -78,31 +79,35 @@ static void encode(const rrr_stored_t *in, uint32_t seq, uint8_t out[RRR_STORE_B
     put32(out + 8, seq);
     for (int k = 0; k < n; k++)
         put32(out + 12 + 4 * k, real_bits(*r[k]));
-    for (int i = 0; i < RRR_NLEG; i++)
-        put32(out + 12 + 4 * (uint32_t)n + 4 * (uint32_t)i, (uint32_t)s.home_counts[i]);
-    put32(out + 120, rrr_crc32(out, 120));
+    put32(out + 12 + PAYLOAD, rrr_crc32(out, 12 + PAYLOAD));
 }
 
-/* one sector: RRR_STORE_OK with the record decoded, or why not */
+/* one sector: RRR_STORE_OK with the record decoded (version 2, or 1 without its home counts),
+ * or why not. The version and the length say where the CRC is; a length that is not the
+ * version's is damage. */
 static rrr_store_status_t decode(const uint8_t *p, rrr_stored_t *out, uint32_t *seq)
 {
     int erased = 1;
-    for (uint32_t i = 0; i < RRR_STORE_BYTES; i++)
+    for (uint32_t i = 0; i < RRR_STORE_V1_BYTES; i++)
         erased &= p[i] == 0xFFu;
     if (erased)
         return RRR_STORE_EMPTY;
-    if (get32(p) != MAGIC || get32(p + 120) != rrr_crc32(p, 120))
+    if (get32(p) != MAGIC)
         return RRR_STORE_CORRUPT;
-    if ((p[4] | (p[5] << 8)) != (int)RRR_STORE_VERSION)
+    const uint32_t version = (uint32_t)(p[4] | (p[5] << 8)), len = (uint32_t)(p[6] | (p[7] << 8));
+    const int known = version == RRR_STORE_VERSION || version == 1u;
+    /* a known version's own length; another's at most the longest read here (its CRC must
+       match at its length: a damaged record is not taken for a newer one) */
+    if (known ? len != (version == 1u ? PAYLOAD_V1 : PAYLOAD) : len > PAYLOAD_V1 || (len & 3u))
+        return RRR_STORE_CORRUPT;
+    if (get32(p + 12 + len) != rrr_crc32(p, 12 + len))
+        return RRR_STORE_CORRUPT;
+    if (!known)
         return RRR_STORE_UNKNOWN;
-    if ((p[6] | (p[7] << 8)) != (int)PAYLOAD)
-        return RRR_STORE_CORRUPT;
     real_t *r[24];
     const int n = reals(out, r);
     for (int k = 0; k < n; k++)
         *r[k] = bits_real(get32(p + 12 + 4 * k));
-    for (int i = 0; i < RRR_NLEG; i++)
-        out->home_counts[i] = (int32_t)get32(p + 12 + 4 * (uint32_t)n + 4 * (uint32_t)i);
     *seq = get32(p + 8);
     return RRR_STORE_OK;
 }
@@ -160,7 +165,7 @@ rrr_err_t rrr_store_save(const rrr_flash_t *f, const rrr_stored_t *in)
     return RRR_OK;
 }
 
-void rrr_store_from_config(const rrr_config_t *c, const int32_t home_counts[RRR_NLEG], rrr_stored_t *s)
+void rrr_store_from_config(const rrr_config_t *c, rrr_stored_t *s)
 {
     s->pd = c->pd;
     s->pid = c->pid;
@@ -169,11 +174,9 @@ void rrr_store_from_config(const rrr_config_t *c, const int32_t home_counts[RRR_
     s->u_max = c->u_max;
     s->speed_fault = c->speed_fault;
     s->track_err_max = c->track_err_max;
-    for (int i = 0; i < RRR_NLEG; i++)
-        s->home_counts[i] = home_counts[i];
 }
 
-void rrr_store_to_config(const rrr_stored_t *s, rrr_config_t *c, int32_t home_counts[RRR_NLEG])
+void rrr_store_to_config(const rrr_stored_t *s, rrr_config_t *c)
 {
     c->pd = s->pd;
     c->pid = s->pid;
@@ -182,6 +185,4 @@ void rrr_store_to_config(const rrr_stored_t *s, rrr_config_t *c, int32_t home_co
     c->u_max = s->u_max;
     c->speed_fault = s->speed_fault;
     c->track_err_max = s->track_err_max;
-    for (int i = 0; i < RRR_NLEG; i++)
-        home_counts[i] = s->home_counts[i];
 }

@@ -56,7 +56,7 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
             return e;
     }
     rrr_stored_t st;
-    rrr_store_from_config(&c, board.cfg.home_counts, &st);
+    rrr_store_from_config(&c, &st);
     const rrr_flash_t fl = board_flash(&THE_BOARD);
     board_watchdog_period(1); /* the erase stalls the core longer than the loop's period */
     const rrr_err_t e = rrr_store_save(&fl, &st);
@@ -107,13 +107,10 @@ void board_main(void)
     rrr_stored_t st;
     const rrr_flash_t fl = board_flash(&THE_BOARD);
     rrr_store_status_t stored = rrr_store_load(&fl, &st, 0);
-    /* The record's home counts are a jig's: a referenced robot homes after every reset and
-     * takes none of them (the record keeps the field, unused: the store is version 1, and its
-     * version 2 drops it, docs/homing.md). */
-    if (stored == RRR_STORE_OK) {
-        int32_t stored_home[3];
-        rrr_store_to_config(&st, &cfg, referenced ? stored_home : bc.home_counts);
-    }
+    /* The record keeps no home counts (store version 2; a version 1 record's are not read): the
+     * counters read 0 at every power-up, and the jig's pose or homing says where that is. */
+    if (stored == RRR_STORE_OK)
+        rrr_store_to_config(&st, &cfg);
     if (board_init(&board, &THE_BOARD, &bc) != 0)
         board_fault_stop(); /* no clock: the outputs stay off */
     rrr_hal_t hal = board_hal_bind(&board);
