@@ -838,6 +838,112 @@ static void test_clear_after_homing(void **st)
     assert_true(unseen <= 3);
 }
 
+/* An open motor in a motion after homing, then CLEAR and HOME half a second after the fault
+ * latched (the robot still coasting, the open motor's leg free): homing again refuses, naming
+ * that motor's joint, and its cause, "does not move when driven" (the wiring check's), in all but
+ * a few runs. The free leg coasts on, across its stop and back, while the others brake: the
+ * wiring check judges each pulse against the joint's drift, fitted to its readings, and a joint
+ * that moves on otherwise than a drift does after a second of braking is its motor's (before:
+ * 18 of 240 such runs named another cause, "reversed" or "stalled short"; now 8, where the
+ * free leg bounced off its stop just before its pulse and the fit misses the bounce). */
+typedef struct {
+    int state;
+    double t_fault;
+    rrr_err_t home, fault;
+    double value, t_end;
+} rehome_t;
+
+static const rehome_t *rehome_now; /* the run's, which ends once homing again has ended */
+static int rehome_done(void) { return rehome_now && rehome_now->state == 3; }
+
+static void rehome_between(void *user, rrr_runtime_t *rt, double t)
+{
+    live_t *p = user;
+    rehome_t *w = p->peek_user;
+    between(user, rt, t);
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    if (w->state == 0 && p->t0 >= 0 && rt->safety.mode == RRR_MODE_FAULT) {
+        w->state = 1;
+        w->t_fault = t;
+    } else if (w->state == 1 && t >= w->t_fault + 0.5) {
+        cmd.type = RRR_CMD_CLEAR;
+        (void)rrr_runtime_command(rt, &cmd);
+        cmd.type = RRR_CMD_HOME;
+        w->home = rrr_runtime_command(rt, &cmd);
+        w->state = w->home == RRR_OK ? 2 : 3;
+    } else if (w->state == 2 && rt->safety.mode != RRR_MODE_HOMING) {
+        w->fault = rt->safety.fault;
+        w->t_end = t;
+        w->value = rr_to_double(rt->safety.fault_value);
+        w->state = 3;
+    }
+}
+
+static void test_home_after_open_motor(void **st)
+{
+    (void)st;
+    seed_rng(0x0BE4);
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    const int runs = live_runs(RUNS / 5);
+    int named = 0, judged = 0;
+    for (int k = 0; k < runs; k++) {
+        scenario_config_t c;
+        scenario_result_t r;
+        script_t s = {0};
+        const int pid = k % 2, joint = 1 + (k / 2) % 3;
+        homed_config(&c, pid ? RRR_LAW_PID : RRR_LAW_PD, 40.0, 11 + (uint64_t)k, th);
+        add(&s, 0.05, RRR_CMD_ARM);
+        if (pid)
+            add_circle(&s, 0.1, HOMED_WS.rest[0] - 0.04, HOMED_WS.rest[1], 0.04, 1.5708, HOMED_WS.rest[2]);
+        else
+            add_setpoint(&s, 0.1, HOMED_TARGET, 1.0);
+        script_t none = {0};
+        c.duration = 0.01;
+        if (run_live(&c, &none, &r, &ref) || ref.t0 < 0)
+            fail_msg("homing: %s", rrr_strerror(r.homing_result));
+        c.duration = 40.0;
+        char spec[96], err[200];
+        const double onset = ref.t0 + 0.1 + (pid ? 4.0 : 1.2) * uni();
+        snprintf(spec, sizeof spec, "motor-open:%d@%.4f", joint, onset);
+        if (fault_spec_parse(&c.hal, spec, err, sizeof err))
+            fail_msg("%s: %s", spec, err);
+        rehome_t w = {0, 0, RRR_E__COUNT, RRR_E__COUNT, 0, 0};
+        got.peek_user = &w;
+        got.n = 0, got.off = -1, got.next = 0, got.s = &s, got.hz = rr_to_double(c.rt.tick_hz);
+        got.homed = 1, got.t0 = -1, got.peek = NULL, got.jig = NULL;
+        scenario_hooks_t hooks = {record, rehome_between, &got};
+        rehome_now = &w;
+        scenario_set_stop(rehome_done);
+        const int rc = scenario_run(&c, &r, &hooks, err, sizeof err);
+        scenario_set_stop(NULL);
+        rehome_now = NULL;
+        if (rc)
+            fail_msg("%s: %s", spec, err);
+        if (w.state < 2) /* not caught, or caught too late to home again in the run */
+            fail_msg("%s %s: the open motor caught %s", pid ? "pid" : "pd", spec, w.state ? "too late" : "never");
+        if (w.home != RRR_OK || w.fault == RRR_E__COUNT || w.fault == RRR_OK)
+            fail_msg("%s %s: HOME %s, homing's end %s: homed with an open motor?", pid ? "pid" : "pd", spec,
+                     rrr_strerror(w.home), w.fault == RRR_E__COUNT ? "(not reached)" : rrr_strerror(w.fault));
+        judged++;
+        if ((int)lround(w.value) != joint)
+            fail_msg("%s %s: homing refused with %s naming joint %.0f, not the open motor's", pid ? "pid" : "pd", spec,
+                     rrr_strerror(w.fault), w.value);
+        if (getenv("RRR_LIVE_DEBUG"))
+            print_message("%s: fault at %.3f, homing again ended %s at %.3f\n", spec, w.t_fault, rrr_strerror(w.fault),
+                          w.t_end);
+        if (w.fault == RRR_E_WIRING_NO_MOTION)
+            named++;
+        else
+            print_message("%s %s: homing refused, joint %d, with \"%s\"\n", pid ? "pid" : "pd", spec, joint,
+                          rrr_strerror(w.fault));
+    }
+    print_message("HOME after an open motor: %d runs, every refusal names its joint, %d of them \"%s\"\n", judged,
+                  named, rrr_strerror(RRR_E_WIRING_NO_MOTION));
+    assert_int_equal(judged, runs);
+    assert_true(named * 10 >= judged * 9); /* 232 of 240: a bounce off a stop in progress is the rest */
+}
+
 /* The referenced robot after rests and holds of several lengths from homing's end: IDLE for a
  * rest, ARM, a hold, then a step, a move or a circle; no fault, every target reached. */
 static void test_homed_after_rests(void **st)
@@ -948,10 +1054,11 @@ static void test_rest_on_index(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_step_after_rest),     cmocka_unit_test(test_live_campaign),
-        cmocka_unit_test(test_live_campaign_homed), cmocka_unit_test(test_live_campaign_jig),
-        cmocka_unit_test(test_arm_after_clear),     cmocka_unit_test(test_clear_after_homing),
-        cmocka_unit_test(test_homed_after_rests),   cmocka_unit_test(test_rest_on_index),
+        cmocka_unit_test(test_step_after_rest),       cmocka_unit_test(test_live_campaign),
+        cmocka_unit_test(test_live_campaign_homed),   cmocka_unit_test(test_live_campaign_jig),
+        cmocka_unit_test(test_arm_after_clear),       cmocka_unit_test(test_clear_after_homing),
+        cmocka_unit_test(test_homed_after_rests),     cmocka_unit_test(test_rest_on_index),
+        cmocka_unit_test(test_home_after_open_motor),
     };
     return cmocka_run_group_tests_name("live", tests, setup, NULL);
 }

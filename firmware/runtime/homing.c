@@ -7,8 +7,9 @@
 
 #define REST_TIME RR(0.05)    /* [s] after a wiring pulse, before the motion is judged */
 #define SETTLE_SPEED RR(0.01) /* [rad/s] at rest before a wiring pulse ... */
-#define SETTLE_TIME RR(0.05)  /* [s] ... for this long ... */
-#define SETTLE_MAX RR(1.0)    /* [s] ... or this long at most (then the drift is judged) */
+#define SETTLE_TIME RR(0.2)   /* [s] ... for this long ... */
+#define SETTLE_MAX RR(1.0)    /* [s] ... or this long at most (then the drift is judged) ... */
+#define SETTLE_WIN RR(0.2)    /* [s] ... over its last this long: the drift from the readings */
 #define SPEED_SETTLE RR(0.05) /* [s] a joint gets to speed before it can count as stalled */
 #define KV_SHARE RR(4.0)      /* the velocity loop's gain in units of Ke r: its pole at 5 D / J */
 #define KI_RATE RR(40.0)      /* [1/s] its integral's, KV_SHARE / 0.1 s: friction and load overcome in a few 0.1 s */
@@ -63,6 +64,12 @@ RRR_COLD void rrr_homing_start(rrr_homing_t *hm, const rrr_homing_config_t *cfg)
     hm->step = RRR_HOMING_WIRING;
     hm->joint = hm->phase = 0;
     hm->t = hm->t_total = hm->still = hm->pulse_moved = hm->drift = hm->t_wire = RR(0.0);
+    hm->drift_acc = hm->drift_uv = hm->drift_ua = hm->t_samp = hm->pulse_slack = RR(0.0);
+    hm->ring_k = hm->ring_n = 0;
+    for (int k = 0; k < RRR_HOMING_DRIFT_SAMPLES; k++)
+        hm->ring[k] = RR(0.0);
+    for (int k = 0; k < RRR_NLEG; k++)
+        hm->travel[k] = RR(0.0);
     hm->fail_joint = 0;
     for (int i = 0; i < RRR_NLEG; i++) {
         hm->slow[i] = hm->offset[i] = hm->theta_stop[i] = hm->ui[i] = RR(0.0);
@@ -115,6 +122,47 @@ static real_t slow_time(rrr_homing_t *hm, int i, real_t thetadot, real_t frac, i
 
 static real_t home_dir(const rrr_homing_t *hm, int i) { return hm->cfg.home[i] ? RR(1.0) : RR(-1.0); }
 
+/* The joint's drift as its readings while settling show it (the ring: one every SETTLE_WIN / 4,
+ * over the last SETTLE_WIN and up to a quarter more, the newest t_samp ago): none when its
+ * counter did not change (at rest); else its velocity now and its acceleration, from the oldest,
+ * the middle and this reading (a free joint the chain carries after a fault slows down: a
+ * straight line over-predicts its motion by counts). Each reading errs by half a count, which
+ * puts the prediction t on within uv t + ua t^2: 8 half counts over the window for the velocity
+ * (3, 4 and 1 of them, the middle half way) and 16 over its square for half the acceleration. */
+static int settle_drift(rrr_homing_t *hm, real_t theta, real_t rpc)
+{
+    const real_t q = rr_mul(RR(0.25), SETTLE_WIN);
+    hm->drift = hm->drift_acc = hm->drift_uv = hm->drift_ua = RR(0.0);
+    const int n = hm->ring_n;
+    if (n < 3)
+        return 1; /* (a settle lasts SETTLE_TIME at least: 4 readings) */
+    const int old = (hm->ring_k - n + 2 * RRR_HOMING_DRIFT_SAMPLES) % RRR_HOMING_DRIFT_SAMPLES;
+    const int mid = (old + n / 2) % RRR_HOMING_DRIFT_SAMPLES;
+    const real_t s0 = hm->ring[old], m = hm->ring[mid];
+    const real_t T = rr_add(hm->t_samp, rr_mul(rr_from_int(n - 1), q));
+    const real_t t1 = rr_mul(rr_from_int(n / 2), q); /* the middle reading's time from the oldest */
+    if (theta == s0 && m == s0)
+        return 1;
+    const real_t v1 = rr_div(rr_sub(m, s0), t1), v2 = rr_div(rr_sub(theta, m), rr_sub(T, t1));
+    hm->drift_acc = rr_div(rr_mul(RR(2.0), rr_sub(v2, v1)), T);
+    hm->drift = rr_add(v2, rr_mul(rr_mul(RR(0.5), rr_sub(T, t1)), hm->drift_acc));
+    hm->drift_uv = rr_div(rr_mul(RR(4.0), rpc), T);
+    hm->drift_ua = rr_div(hm->drift_uv, T);
+    /* the other readings on the same parabola, within their half counts and the fit's (3 counts),
+       and the velocity not reversed (a load's drift under braking approaches its speed, it does
+       not turn round): else the joint's motion is not one a drift describes (a bounce off a stop) */
+    const real_t v0 = rr_sub(v1, rr_mul(rr_mul(RR(0.5), t1), hm->drift_acc)); /* at the oldest */
+    int fits = !((v0 > hm->drift_uv && hm->drift < rr_neg(hm->drift_uv)) ||
+                 (v0 < rr_neg(hm->drift_uv) && hm->drift > hm->drift_uv));
+    for (int k = 1; k < n; k++) {
+        const real_t tk = rr_mul(rr_from_int(k), q);
+        const real_t at = rr_add(s0, rr_mul(tk, rr_add(v0, rr_mul(rr_mul(RR(0.5), tk), hm->drift_acc))));
+        const real_t r = hm->ring[(old + k) % RRR_HOMING_DRIFT_SAMPLES];
+        fits &= !(rr_fabs(rr_sub(r, at)) > rr_mul(RR(3.0), rpc));
+    }
+    return fits;
+}
+
 /* Step 1, one joint at a time: settle, a doublet (the pulse, then as long the other way, so that
  * the joint ends near rest whichever way it is wired), rest, judge; the other way when it did
  * not move. Phases 0 to 3 the pulse's positive way, 4 to 7 its negative. */
@@ -131,16 +179,48 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
     /* the motion since the pulse began, less the drift the joint had then: a robot still
      * coasting (a CLEAR and a HOME right after a fault in a motion) moves by that whatever the
      * pulse does, and an open motor's joint carried by it looked driven, either way */
-    const real_t moved = rr_sub(rr_sub(theta[i], hm->theta0[i]), rr_mul(hm->drift, hm->t_wire));
+    const real_t tw = hm->t_wire;
+    const real_t moved = rr_sub(rr_sub(theta[i], hm->theta0[i]),
+                                rr_mul(tw, rr_add(hm->drift, rr_mul(rr_mul(RR(0.5), tw), hm->drift_acc))));
+    const real_t slack = rr_mul(tw, rr_add(hm->drift_uv, rr_mul(tw, hm->drift_ua)));
     if (ph == 0) { /* settle: every joint at rest, or a second at most */
         int rest = 1;
         for (int k = 0; k < RRR_NLEG; k++)
             rest &= rr_fabs(thetadot[k]) < SETTLE_SPEED;
         hm->still = rest ? rr_add(hm->still, h) : RR(0.0);
+        /* the joint's readings every quarter of the drift's window, the last five kept; and how
+           far each joint travels meanwhile */
+        for (int k = 0; k < RRR_NLEG; k++)
+            hm->travel[k] = rr_add(hm->travel[k], rr_mul(h, rr_fabs(thetadot[k])));
+        hm->t_samp = rr_add(hm->t_samp, h);
+        if (!(hm->t <= h) && hm->t_samp < rr_sub(rr_mul(RR(0.25), SETTLE_WIN), rr_mul(RR(0.5), h))) {
+            /* not yet the next */
+        } else {
+            if (hm->t <= h) { /* the settle's first tick */
+                hm->ring_n = 0;
+                for (int k = 0; k < RRR_NLEG; k++)
+                    hm->travel[k] = RR(0.0);
+            }
+            hm->ring[hm->ring_k] = theta[i];
+            hm->ring_k = (hm->ring_k + 1) % RRR_HOMING_DRIFT_SAMPLES;
+            hm->ring_n = hm->ring_n < RRR_HOMING_DRIFT_SAMPLES ? hm->ring_n + 1 : RRR_HOMING_DRIFT_SAMPLES;
+            hm->t_samp = RR(0.0);
+        }
         if (!(hm->still < SETTLE_TIME) || !(hm->t < SETTLE_MAX)) {
+            /* a joint that moves on after a second with every motor braking (0 V), and not as a
+               steady drift (a load's) does: nor can its pulse be told from that motion. The
+               joint that travelled furthest over the second is the one whose motor brakes
+               nothing, not connected (a braked leg the chain carries moves less): homing
+               refuses, naming it */
+            if (!settle_drift(hm, theta[i], rpc) && hm->still < SETTLE_TIME) {
+                int fast = i;
+                for (int k = 0; k < RRR_NLEG; k++)
+                    fast = hm->travel[k] > hm->travel[fast] ? k : fast;
+                hm->joint = fast;
+                return RRR_E_WIRING_NO_MOTION;
+            }
             hm->phase++;
             hm->t = hm->still = hm->t_wire = RR(0.0);
-            hm->drift = rest ? RR(0.0) : thetadot[i]; /* still moving after the second */
             for (int k = 0; k < RRR_NLEG; k++)
                 hm->theta0[k] = theta[k];
         }
@@ -153,6 +233,7 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
             /* judged on the pulse's motion, not the doublet's: a joint on a stop the pulse pushes
              * into does not move, and the counter-pulse then moves it off the stop */
             hm->pulse_moved = moved;
+            hm->pulse_slack = slack;
             hm->phase++;
             hm->still = hm->t; /* the pulse's length, for the counter-pulse (also when nothing moved:
                                   a dead encoder's joint moved all the same) */
@@ -174,13 +255,17 @@ static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t the
         return RRR_OK;
     /* the motion in the pulse's direction over the pulse (p) and over the doublet (f): the pulse's
      * own decides, and the doublet's, which is about twice as long a motion, where the pulse's is
-     * a count or two of a coarse encoder in the same direction; a joint the pulse pushes into a
-     * stop moves not at all (or into it) over the pulse, whatever the counter-pulse then does */
+     * a count or two of a coarse encoder in the same direction (a whole count at least: less is
+     * no reading's change, only what the drift's correction leaves, and the doublet's motion a
+     * change of the drift, as a free joint's carried by the chain after a fault shows); a joint
+     * the pulse pushes into a stop moves not at all (or into it) over the pulse, whatever the
+     * counter-pulse then does */
     const real_t p = rr_mul(sign, hm->pulse_moved), f = rr_mul(sign, moved);
-    if (p <= rr_neg(least) || (f <= rr_neg(least) && p < RR(0.0)))
+    const real_t lp = rr_add(least, hm->pulse_slack), lf = rr_add(least, slack), cp = rr_add(rpc, hm->pulse_slack);
+    if (p <= rr_neg(lp) || (f <= rr_neg(lf) && p <= rr_neg(cp)))
         return RRR_E_WIRING_REVERSED;
     hm->t = RR(0.0);
-    if (!(p >= least || (f >= least && p > RR(0.0)))) {
+    if (!(p >= lp || (f >= lf && p >= cp))) {
         if (hm->phase == 7)
             return RRR_E_WIRING_NO_MOTION;
         hm->phase = 4; /* it may rest on a stop that way: the other way */
@@ -370,8 +455,8 @@ rrr_err_t rrr_homing_update(rrr_homing_t *hm, const rrr_model_t *m, const hal_jo
     rrr_err_t err = RRR_OK;
     switch (hm->step) {
     case RRR_HOMING_WIRING:
-        joint = hm->joint;
         err = wiring(hm, m, theta, thetadot, rpc, h, u);
+        joint = hm->joint < RRR_NLEG ? hm->joint : RRR_NLEG - 1; /* (the joint judged, or named) */
         break;
     case RRR_HOMING_TO_STOPS: err = to_stops(hm, m, theta, thetadot, h, u, &joint); break;
     case RRR_HOMING_TO_INDEX:

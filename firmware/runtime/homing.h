@@ -88,28 +88,40 @@ typedef enum {
     RRR_HOMING_CHECK = 6 /* step 4's path check, over the ticks after the park (homing_path.h) */
 } rrr_homing_step_t;
 
+#define RRR_HOMING_DRIFT_SAMPLES 5 /* the settle's readings kept: its last 0.2 s, every 0.05 s */
+
 typedef struct {
     rrr_homing_config_t cfg;
     rrr_homing_step_t step;
-    int joint, phase;            /* the wiring check's joint and its phase: settle, pulse, counter-pulse, rest
+    int joint, phase;                      /* the wiring check's joint and its phase: settle, pulse, counter-pulse, rest
                                     (0 to 3 positive, 4 to 7 negative) */
-    real_t still;                /* settling: time every joint has been at rest; the pulse's length [s] */
-    real_t pulse_moved;          /* the joint's motion over the pulse, which is judged [rad] */
-    real_t drift, t_wire;        /* the joint's velocity when its pulse began, if not at rest [rad/s],
-                                    and the time since [s]: the motion judged is less drift t_wire */
-    real_t t;                    /* time in the step or phase [s] */
-    real_t t_total;              /* since HOME [s] */
-    real_t theta0[RRR_NLEG];     /* the readings at the phase's start */
-    real_t slow[RRR_NLEG];       /* time below a quarter of the speed [s] */
-    int at[RRR_NLEG];            /* at the stop (step 2), past the index (step 3) */
-    real_t theta_stop[RRR_NLEG]; /* the reading where the joint stalled */
-    uint32_t edges0[RRR_NLEG];   /* the index edges at step 3's start */
-    real_t offset[RRR_NLEG];     /* the reference: joint angle = reading + offset */
-    real_t ui[RRR_NLEG];         /* steps 2 and 3: the velocity loops' integrals [V] */
-    real_t y[RRR_NY];            /* step 4: the referenced pose and passive angles */
-    rrr_homing_trace_t trace;    /* the readings along steps 2 and 3 */
-    rrr_homing_path_t path;      /* step 4's check of the start and the path */
-    int fail_joint;              /* 0..2 on a failure */
+    real_t still;                          /* settling: time every joint has been at rest; the pulse's length [s] */
+    real_t pulse_moved;                    /* the joint's motion over the pulse, which is judged [rad] */
+    real_t drift, t_wire;                  /* the joint's velocity when its pulse began, from its readings while
+                                    settling [rad/s], and the time since [s] (while settling: the
+                                    drift's window) */
+    real_t drift_acc;                      /* and its acceleration [rad/s^2]: the motion judged is less
+                                    drift t_wire + drift_acc t_wire^2 / 2 */
+    real_t drift_uv, drift_ua;             /* that prediction's quantisation error, unc(t) = uv t + ua t^2 [rad] */
+    real_t ring[RRR_HOMING_DRIFT_SAMPLES]; /* settling: the joint's readings every quarter of the
+                                             drift's window, the newest at ring_k - 1 [rad] */
+    int ring_k, ring_n;                    /* the next slot, and how many are filled */
+    real_t t_samp;                         /* since the newest [s] */
+    real_t travel[RRR_NLEG];               /* settling: each joint's speed integrated [rad] */
+    real_t pulse_slack;                    /* unc at the pulse's end, with pulse_moved [rad] */
+    real_t t;                              /* time in the step or phase [s] */
+    real_t t_total;                        /* since HOME [s] */
+    real_t theta0[RRR_NLEG];               /* the readings at the phase's start */
+    real_t slow[RRR_NLEG];                 /* time below a quarter of the speed [s] */
+    int at[RRR_NLEG];                      /* at the stop (step 2), past the index (step 3) */
+    real_t theta_stop[RRR_NLEG];           /* the reading where the joint stalled */
+    uint32_t edges0[RRR_NLEG];             /* the index edges at step 3's start */
+    real_t offset[RRR_NLEG];               /* the reference: joint angle = reading + offset */
+    real_t ui[RRR_NLEG];                   /* steps 2 and 3: the velocity loops' integrals [V] */
+    real_t y[RRR_NY];                      /* step 4: the referenced pose and passive angles */
+    rrr_homing_trace_t trace;              /* the readings along steps 2 and 3 */
+    rrr_homing_path_t path;                /* step 4's check of the start and the path */
+    int fail_joint;                        /* 0..2 on a failure */
 } rrr_homing_t;
 
 /* The referencing of the robot an image was built for (apps/robot_gen.c, beside rrr_model_built;
