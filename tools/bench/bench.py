@@ -66,6 +66,10 @@ def qemu_instructions(machine, elf, key, timeout):
         if w and w[0] == "I":
             res[f"{key}_{w[1]}_instr"] = [int(v) for v in w[2:5]]
             res[f"{key}_{w[1]}_stages_instr"] = [int(v) for v in w[6:9]]
+        if w and w[0] == "C":  # homing's path check, a call a tick (sim_hal/mcu/main.c)
+            res[f"{key}_home_check_instr"] = [int(v) for v in w[2:5]]
+            res[f"{key}_home_check_ticks"] = int(w[6])
+            res[f"{key}_home_check_worst"] = {"sweep": int(w[8]), "follow": int(w[10])}
 
 
 elf = os.path.join(B, "cross", "rrr-qemu.elf")
@@ -235,6 +239,12 @@ if "m3_fixed_pd_instr" in res:
         rows.append(("  M3 fixed over M4F float (medians)",
                      f"{res['m3_fixed_pd_instr'][1] / res['m4f_pd_instr'][1]:.1f}x",
                      f"{res['m3_fixed_pid_instr'][1] / res['m4f_pid_instr'][1]:.1f}x"))
+for key, name in (("m4f", "Cortex-M4F"), ("m3_fixed", "Cortex-M3 fixed point")):
+    if f"{key}_home_check_instr" in res:
+        wc = res[f"{key}_home_check_worst"]
+        rows.append((f"{name}, homing's path check per tick", "",
+                     f"{fmt3(res[f'{key}_home_check_instr'])} over {res[f'{key}_home_check_ticks']} ticks "
+                     f"(worst sweep {wc['sweep']:,}, follow {wc['follow']:,})"))
 rows.append(("NumPy tick (PID + estimator + circle), us", "", f"{res['numpy_pid_us']:.1f} (C is {res['c_over_numpy']:.0f}x faster)"))
 w = max(len(r[0]) for r in rows)
 print(f"\nrrr-runtime benchmark - {res['machine']} - {res['date']}\n")
