@@ -78,7 +78,7 @@ $B/rrr-sim --scenario pid --circle 0.36,0.38,0.05,100 2>&1 | grep -q "more than 
 expect_rc 2 "a step to another solution of the joints" $B/rrr-sim --scenario pd --xd 0.36,0.38,3.0
 expect_rc 2 "a step beyond the tracking limit, refused" $B/rrr-sim --scenario pd --xd 0.70,0.60,0
 expect_rc 2 "PD gains damped below the bound" $B/rrr-sim --scenario pd --kp 4256 --kd 17.9 --dry-run
-$B/rrr-sim --scenario pd --kp 4256 --kd 17.9 --dry-run 2>&1 | grep -q "damped 0.214, below 0.25" && ok || bad "damping message"
+$B/rrr-sim --scenario pd --kp 4256 --kd 17.9 --dry-run 2>&1 | grep -q "damped 0.214, below 0.70" && ok || bad "damping message"
 $B/rrr-sim --scenario pd --xd 0.70,0.60,0 --dry-run 2>&1 | grep -q "beyond the tracking limit (1 rad)" && ok || bad "tracking-limit message"
 $B/rrr-sim --scenario pd --xd 0.36,0.38,3.0 2>&1 | grep -q "another solution of the joint angles" && ok || bad "branch message"
 expect_rc 2 "tick rate too low" $B/rrr-sim --scenario pd --tick-hz 100

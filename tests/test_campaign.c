@@ -12,14 +12,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "control/gains_sampled.h"
 #include "fault_spec.h"
 #include "support.h"
 #include "scenario.h"
 
 #define MAXT 20001 /* ticks a run may record: 20 s at 1 kHz */
-#define BAR 5e-3 /* [m] */
+#define BAR 5e-3   /* [m] */
 #if defined(__SANITIZE_ADDRESS__)
-#define RUNS 36    /* under the sanitizers (make test SAN=1), a tenth of the draw */
+#define RUNS 36 /* under the sanitizers (make test SAN=1), a tenth of the draw */
 #define NOMINAL 12
 #define GAIN_ONSETS 2
 #else
@@ -88,8 +89,8 @@ static int run_path(const scenario_config_t *c, scenario_result_t *r, path_t *p)
 }
 
 enum { K_STUCK, K_GLITCH, K_NOISE, K_OPEN, K_SINK, K_OVERRUN, K_N };
-static const char *const kind_name[K_N] = {"encoder-stuck", "encoder-glitch", "encoder-noise", "motor-open",
-                                           "sink-fail", "overrun"};
+static const char *const kind_name[K_N] = {"encoder-stuck", "encoder-glitch", "encoder-noise",
+                                           "motor-open",    "sink-fail",      "overrun"};
 
 typedef struct {
     int n, detected;
@@ -126,7 +127,8 @@ static double draw_drive_fault(char *spec, size_t n)
     else if (kind == 1)
         snprintf(spec, n, "motor-open:%d@%.4f", joint, t);
     else
-        snprintf(spec, n, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))), joint, t);
+        snprintf(spec, n, "encoder-glitch=%.0f:%d@%.4f", (uni() < 0.5 ? -1 : 1) * (1 + floor(pow(10, 4 * uni()))),
+                 joint, t);
     return t;
 }
 
@@ -205,7 +207,8 @@ static void test_fault_campaign(void **st)
             fail_msg("%s cost %.2f mm (> 5 mm): %s", kind_name[k], 1e3 * ks[k].worst_dev, ks[k].worst_spec);
 }
 
-static double peak_d, d_max, peak_slow, slow_max, peak_long, long_max; /* the drive residual's nominal peaks, thresholds */
+static double peak_d, d_max, peak_slow, slow_max, peak_long,
+    long_max; /* the drive residual's nominal peaks, thresholds */
 static void watch_d(void *user, rrr_runtime_t *rt, double t)
 {
     (void)user, (void)t;
@@ -216,8 +219,10 @@ static void watch_d(void *user, rrr_runtime_t *rt, double t)
         for (int i = 0; i < 3; i++) {
             const double rel = rr_to_double(rt->cfg.dobs.rel);
             peak_d = fmax(peak_d, fabs(rr_to_double(rt->dobs.d[i])) - rel * rr_to_double(rt->dobs.s_fast[i]));
-            peak_slow = fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])) - rel * rr_to_double(rt->dobs.s_slow[i]));
-            peak_long = fmax(peak_long, fabs(rr_to_double(rt->dobs.d_long[i])) - rel * rr_to_double(rt->dobs.s_long[i]));
+            peak_slow =
+                fmax(peak_slow, fabs(rr_to_double(rt->dobs.d_slow[i])) - rel * rr_to_double(rt->dobs.s_slow[i]));
+            peak_long =
+                fmax(peak_long, fabs(rr_to_double(rt->dobs.d_long[i])) - rel * rr_to_double(rt->dobs.s_long[i]));
         }
 }
 
@@ -272,16 +277,17 @@ static void test_no_false_trips(void **st)
         if (r.fault != RRR_OK) {
             trips++;
             print_message("false trip: %s at %.3f s, law %s at %g Hz, %s sensors, seed %llu, x0 %.4f,%.4f,%.4f, "
-                          "target %.4f,%.4f,%.4f, %s\n", rrr_strerror(r.fault), r.fault_time,
-                          law == SCEN_PD ? "pd" : "pid", hz, c.hal.ideal_sensors ? "ideal" : "encoder",
-                          (unsigned long long)c.hal.seed, c.x0[0], c.x0[1], c.x0[2], rr_to_double(c.traj.x1[0]),
-                          rr_to_double(c.traj.x1[1]), rr_to_double(c.traj.x1[2]),
+                          "target %.4f,%.4f,%.4f, %s\n",
+                          rrr_strerror(r.fault), r.fault_time, law == SCEN_PD ? "pd" : "pid", hz,
+                          c.hal.ideal_sensors ? "ideal" : "encoder", (unsigned long long)c.hal.seed, c.x0[0], c.x0[1],
+                          c.x0[2], rr_to_double(c.traj.x1[0]), rr_to_double(c.traj.x1[1]), rr_to_double(c.traj.x1[2]),
                           c.traj.kind == RRR_TRAJ_MINJERK ? "move" : "step or circle");
         }
     }
     print_message("nominal runs: %d run, %d refused before starting, %d false trips; drive residual peak |d| "
-                  "%.3g rad/s^2 (threshold %.3g), of its slow mean %.3g (threshold %.3g), of its long mean %.3g (threshold %.3g)\n", n, refused, trips, peak_d,
-                  d_max, peak_slow, slow_max, peak_long, long_max);
+                  "%.3g rad/s^2 (threshold %.3g), of its slow mean %.3g (threshold %.3g), of its long mean %.3g "
+                  "(threshold %.3g)\n",
+                  n, refused, trips, peak_d, d_max, peak_slow, slow_max, peak_long, long_max);
     assert_int_equal(trips, 0);
     assert_true(n >= NOMINAL * 2 / 3);
 }
@@ -385,8 +391,8 @@ static void test_gaps(void **st)
             continue;
         char spec[96], describe[120];
         const double t = draw_drive_fault(spec, sizeof spec);
-        snprintf(describe, sizeof describe, "%s at %g Hz, --missed-max %d, seed %llu", law == SCEN_PD ? "pd" : "pid", hz,
-                 M, (unsigned long long)c.hal.seed);
+        snprintf(describe, sizeof describe, "%s at %g Hz, --missed-max %d, seed %llu", law == SCEN_PD ? "pd" : "pid",
+                 hz, M, (unsigned long long)c.hal.seed);
         run_faulted(&tl, &c, spec, t, "gaps", describe);
     }
     print_message("gaps: %d runs with allowed gaps (%d boundaries skipped in all), %d false trips; %d with a fault, "
@@ -456,8 +462,9 @@ static void test_mismatch(void **st)
     print_message("mismatch: %d runs on plants off the model by up to %.0f %% in every inertial value and %.0f %% in "
                   "every drive constant, "
                   "%d false trips (worst RMS: pd %.2f mm, pid %.3f mm); %d with a fault, %d caught, worst extra "
-                  "deviation %.2f mm (%s)\n", NOMINAL, 100 * MISMATCH, 100 * DRIVE_MISMATCH, trips, 1e3 * worst_rms[0], 1e3 * worst_rms[1],
-                  tl.runs, tl.caught, 1e3 * tl.worst, tl.worst_spec);
+                  "deviation %.2f mm (%s)\n",
+                  NOMINAL, 100 * MISMATCH, 100 * DRIVE_MISMATCH, trips, 1e3 * worst_rms[0], 1e3 * worst_rms[1], tl.runs,
+                  tl.caught, 1e3 * tl.worst, tl.worst_spec);
     assert_int_equal(trips, 0);
     if (tl.worst > BAR)
         fail_msg("a fault on a mismatched plant cost %.2f mm (> 5 mm): %s", 1e3 * tl.worst, tl.worst_spec);
@@ -532,7 +539,10 @@ static void count_tail_limits(void *user, const scenario_row_t *r)
 }
 
 /* The gain checks and the loop agree: PD gain pairs drawn log-uniformly (Kp 10 to 2 10^5, Kd 1
- * to 10^4) at ticks of 1 to 20 kHz, each run on the paper's step when the checks accept it. None
+ * to 10^4) at ticks of 1 to 20 kHz, and every third where users tune (Kp 300 to 5,000, Kd 1 to
+ * 300, 1 kHz), each run on the paper's step or (every other) a step to a target drawn over the
+ * workspace when the checks accept it (before the damping bound of 0.7, 2 of 147 accepted then
+ * tripped, damped 0.37 and 0.38, on steps to other targets). None
  * of the accepted trips, and none ends at the voltage limit (before the bandwidth bound, 15 of
  * 2,171 tripped, every one with sqrt(Kp / (r^2 Jm)) above the estimator's K; before the velocity-
  * loop bound, an outside test's Kp above 2 10^4 tripped near a singularity at 85 ms, Kd in the
@@ -549,10 +559,21 @@ static void test_accepted_pd_gains(void **st)
         scenario_config_t c;
         scenario_default(&c, SCEN_PD);
         c.hal.seed = 1 + (uint64_t)k;
-        const double kp = 10 * pow(2e4, uni()), kd = pow(1e4, uni()), hz = rates[k % 5];
+        /* every third pair from where users tune (Kp 300 to 5,000, Kd 1 to 300, at 1 kHz), whose
+           light damping the steps to other targets than the paper's find */
+        const int tuned = k % 3 == 2;
+        const double kp = tuned ? 300 * pow(5000.0 / 300, uni()) : 10 * pow(2e4, uni());
+        const double kd = tuned ? pow(300, uni()) : pow(1e4, uni()), hz = tuned ? 1000 : rates[k % 5];
         for (int i = 0; i < 3; i++) {
             c.rt.pd.Kp[i] = rr_from_double(kp);
             c.rt.pd.Kd[i] = rr_from_double(kd);
+        }
+        /* every other run a step to a target drawn over the workspace, rotations of up to 0.5 rad */
+        double xd[3] = {rr_to_double(c.traj.x1[0]), rr_to_double(c.traj.x1[1]), rr_to_double(c.traj.x1[2])};
+        if (k % 2) {
+            xd[0] = 0.30 + 0.30 * uni(), xd[1] = 0.35 + 0.25 * uni(), xd[2] = -0.3 + 0.7 * uni();
+            for (int i = 0; i < 3; i++)
+                c.traj.x1[i] = rr_from_double(xd[i]);
         }
 #if defined(RRR_REAL_FIXED)
         if (hz > 4000)
@@ -573,8 +594,10 @@ static void test_accepted_pd_gains(void **st)
             fail_msg("accepted gains %g/%g refused at the run: %s", kp, kd, err);
         if (r.fault != RRR_OK) {
             trips++;
-            print_message("accepted PD gains: %g/%g at %g Hz faulted %s at %.4f s\n", kp, kd, hz, rrr_strerror(r.fault),
-                          r.fault_time);
+            print_message(
+                "accepted PD gains: %g/%g (damped %.2f) at %g Hz, --xd %.3f,%.3f,%.3f, faulted %s at %.4f s\n", kp, kd,
+                rr_to_double(rrr_pd_damping(&c.rt.pd, &c.model, 0)), hz, xd[0], xd[1], xd[2], rrr_strerror(r.fault),
+                r.fault_time);
         } else if (tail.limited > 0) {
             cycles++;
             print_message("accepted PD gains: %g/%g at %g Hz at the voltage limit in %ld ticks of the last 0.5 s\n", kp,
@@ -584,7 +607,7 @@ static void test_accepted_pd_gains(void **st)
     print_message("accepted PD gains: %d of %d drawn pairs accepted, %d faulted on the paper's step, %d ended at the "
                   "voltage limit\n",
                   accepted, considered, trips, cycles);
-    assert_true(accepted > considered / 4); /* 42 % in double, 37 % in Q12.19 (1 and 2 kHz) */
+    assert_true(accepted > considered / 4); /* 31 % in double, 29 % in Q12.19 (1 and 2 kHz) */
     assert_int_equal(trips, 0);
     assert_int_equal(cycles, 0);
 }
@@ -636,7 +659,7 @@ static void test_gains(void **st)
 {
     (void)st;
     seed_rng(0x9A1Full);
-    const double kps[] = {500, 950, 1500, 2500}, kds[] = {40, 60, 120, 200};
+    const double kps[] = {500, 950, 1500, 2500}, kds[] = {65, 90, 120, 200}; /* Kd 60.0 at least at 2500 */
     const double saved = duration;
     duration = 3.0;
     tally_t tl = {0, 0, 0.0, ""};

@@ -61,7 +61,8 @@ static void test_jury_matches_the_loop(void **st)
 {
     (void)st;
     const rrr_model_t *m = &rrr_model_paper;
-    const double M = rr_to_double(m->r[0]) * rr_to_double(m->r[0]) * rr_to_double(m->Jm[0]); /* the paper's legs are alike */
+    const double M =
+        rr_to_double(m->r[0]) * rr_to_double(m->r[0]) * rr_to_double(m->Jm[0]); /* the paper's legs are alike */
     int n_pd = 0, n_pid = 0, agree = 0, stable = 0;
     for (int k = 0; k < 4000; k++) {
         const double hz = 500 * pow(40.0, uni()), h = 1 / hz; /* 500 Hz .. 20 kHz */
@@ -99,8 +100,8 @@ static void test_paper_gains_at_every_rate(void **st)
 {
     (void)st;
     const rrr_pd_gains_t pd = {{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}};
-    const rrr_pid_gains_t pid = {{RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(250.0), RR(250.0), RR(250.0)},
-                                 {RR(100.0), RR(100.0), RR(100.0)}};
+    const rrr_pid_gains_t pid = {
+        {RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(250.0), RR(250.0), RR(250.0)}, {RR(100.0), RR(100.0), RR(100.0)}};
     for (double hz = 500; hz <= 20000; hz *= 1.25) {
         assert_int_equal(rrr_pd_check_sampled(&pd, &rrr_model_paper, (real_t)(1 / hz)), RRR_OK);
         assert_int_equal(rrr_pid_check_sampled(&pid, (real_t)(1 / hz)), RRR_OK);
@@ -138,7 +139,8 @@ static void test_pd_damping_bound(void **st)
 /* The PD's lag bound (gains_sampled.h): rrr_pd_lag is the overshoot times w / sqrt(K^2 + w^2)
  * within 2 % at dampings from 0.25 to 1; at Kp 3000 (w = 54.8 rad/s against K = 100) the Kd
  * whose overshoot brings it to RRR_PD_LAG_MAX splits the refused from the accepted, 2 % either
- * way, while the damping bound passes both; the paper's gains are far inside. */
+ * way; that Kd is below the damping bound, which now implies the lag bound at every Kp; the
+ * paper's gains are far inside. */
 static void test_pd_lag_bound(void **st)
 {
     (void)st;
@@ -163,12 +165,24 @@ static void test_pd_lag_bound(void **st)
         rrr_pd_gains_t g = pd;
         g.Kp[j] = RR(3000.0);
         g.Kd[j] = rr_from_double(kd * 0.98);
-        assert_int_equal(rrr_pd_check_damping(&g, m), RRR_OK);
         assert_int_equal(rrr_pd_check_bandwidth(&g, m, K), RRR_E_GAINS);
         g.Kd[j] = rr_from_double(kd * 1.02);
         assert_int_equal(rrr_pd_check_bandwidth(&g, m, K), RRR_OK);
     }
-    print_message("lag bound at Kp 3000: Kd from %.2f (zeta %.3f)\n", kd, zeta);
+    /* the damping bound implies this one now: at RRR_PD_ZETA_MIN the overshoot alone is below
+     * RRR_PD_LAG_MAX, whatever w; the check stays for a lower damping bound */
+    const double zmin = rr_to_double(RRR_PD_ZETA_MIN), over = exp(-M_PI * zmin / sqrt(1 - zmin * zmin));
+    assert_true(zeta < zmin && over < rr_to_double(RRR_PD_LAG_MAX));
+    for (double kpw = 100; kpw < 2e5; kpw *= 1.7) {
+        rrr_pd_gains_t g = pd;
+        g.Kp[0] = rr_from_double(kpw);
+        g.Kd[0] = rr_from_double(2 * zmin * 1.001 * sqrt(kpw * M) - ds);
+        assert_int_equal(rrr_pd_check_damping(&g, m), RRR_OK);
+        assert_int_equal(rrr_pd_check_bandwidth(&g, m, K), RRR_OK);
+    }
+    print_message("lag bound at Kp 3000: Kd from %.2f (zeta %.3f, below the damping bound's %.2f, whose overshoot "
+                  "%.3f is below the lag bound %.2f)\n",
+                  kd, zeta, zmin, over, rr_to_double(RRR_PD_LAG_MAX));
 }
 
 /* spectral radius of a 4 x 4 matrix by ||A^k||^(1/k), k = 2^30, as spectral_radius does */
@@ -221,11 +235,12 @@ static void test_pid_velocity_loop_matches_the_loop(void **st)
                           ok ? "ok" : "refused");
     }
     print_message("PID velocity loop: %d of %d random sets agree with the loop's spectral radius (%d stable; %d on "
-                  "the boundary skipped)\n", agree, n, stable, near);
+                  "the boundary skipped)\n",
+                  agree, n, stable, near);
     assert_int_equal(agree, n);
     assert_true(stable > n / 4 && stable < n);
-    const rrr_pid_gains_t paper = {{RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(100.0), RR(100.0), RR(100.0)},
-                                   {RR(250.0), RR(250.0), RR(250.0)}};
+    const rrr_pid_gains_t paper = {
+        {RR(2850.0), RR(2850.0), RR(2850.0)}, {RR(100.0), RR(100.0), RR(100.0)}, {RR(250.0), RR(250.0), RR(250.0)}};
     for (int k = 0; k < 6; k++)
         assert_int_equal(rrr_pid_check_velocity_loop(&paper, rr_from_double(1 / rates[k]), RR(200.0)), RRR_OK);
 }
@@ -255,10 +270,12 @@ static void test_pd_velocity_loop_matches_the_loop(void **st)
         const int ok = rrr_pd_check_velocity_loop(&g, m, rr_from_double(h), RR(200.0)) == RRR_OK;
         n++, agree += ok == (rho < 1), stable += rho < 1;
         if (ok != (rho < 1))
-            print_message("disagree: Kp %g Kd %g at %g Hz: radius %.6f, check %s\n", Kp, Kd, hz, rho, ok ? "ok" : "refused");
+            print_message("disagree: Kp %g Kd %g at %g Hz: radius %.6f, check %s\n", Kp, Kd, hz, rho,
+                          ok ? "ok" : "refused");
     }
     print_message("PD velocity loop: %d of %d random pairs agree with the loop's spectral radius (%d stable; %d on the "
-                  "boundary skipped)\n", agree, n, stable, near);
+                  "boundary skipped)\n",
+                  agree, n, stable, near);
     assert_int_equal(agree, n);
     assert_true(stable > n / 4 && stable < n);
     const rrr_pd_gains_t grid[] = {{{RR(950.0), RR(950.0), RR(950.0)}, {RR(120.0), RR(120.0), RR(120.0)}},

@@ -35,12 +35,18 @@ rrr_err_t rrr_pd_check_sampled(const rrr_pd_gains_t *g, const rrr_model_t *m, re
 
 /* The PD's joint loop M e'' + (Kd + D_s) e' + Kp e = 0 with M = r^2 Jm (the rotor's reflected
  * inertia, the fastest joint), the drive's back-emf damping D_s included: its damping ratio
- * zeta = (Kd + D_s) / (2 sqrt(Kp M)). Below RRR_PD_ZETA_MIN the paper's step rings so hard that
- * the estimate cannot follow and the platform overshoots towards a singularity or the other
- * solution: over 1,948 random gain pairs the stability check accepts (Kp 10 to 10^4, Kd 1 to
- * 10^3), the step faulted in 67 of the 252 below 0.25 and in 1 of the 1,696 above it (that one,
- * 9572/78, a lag bound of the branch check, now runs). The paper's 950/120: 2.1. */
-#define RRR_PD_ZETA_MIN RR(0.25)
+ * zeta = (Kd + D_s) / (2 sqrt(Kp M)). Below RRR_PD_ZETA_MIN a step rings so hard that the
+ * estimate cannot follow and the platform overshoots towards a singularity or the other
+ * solution, or the saturated swing back trips the drive observer. On the paper's step alone,
+ * over 1,948 random gain pairs the stability check accepts (Kp 10 to 10^4, Kd 1 to 10^3), it
+ * faulted in 67 of the 252 below 0.25 and in 1 of the 1,696 above it, which set 0.25 first. On
+ * steps to targets over the workspace (x 0.30 to 0.60, y 0.35 to 0.60, phi -0.3 to 0.4 from the
+ * PD start; Kp 300 to 5,000, Kd 1 to 300, 1 kHz; 2,069 accepted runs), 107 of the 970 damped
+ * 0.25 to 0.7 faulted (25 of 195 at 0.2 to 0.3, 8 of 147 at 0.5 to 0.6, 1 of 90 at 0.6 to 0.7),
+ * none of the 1,099 from 0.7: a damping ratio of 0.7 is the textbook's well damped loop (5 %
+ * overshoot), here of the fastest joint (the real joints, heavier, are damped less). The
+ * paper's 950/120: 2.1. */
+#define RRR_PD_ZETA_MIN RR(0.7)
 real_t rrr_pd_damping(const rrr_pd_gains_t *g, const rrr_model_t *m, int i);
 /* RRR_OK, or RRR_E_GAINS when a joint is damped below RRR_PD_ZETA_MIN (the PD law's model check,
  * laws.c, with the sampled one). */

@@ -86,7 +86,7 @@ sleep 0.8
 {cmdline} setpoint nan 0.45 0 || true              # not a number: refused by rrr-cmd itself
 {cmdline} gains pid 2850 1e7 250 || true           # violates (17)
 {cmdline} gains pd -1 120 || true                  # Kp <= 0
-{cmdline} gains pd 4256 17.9 || true               # damped 0.214, below 0.25
+{cmdline} gains pd 4256 17.9 || true               # damped 0.214, below 0.70
 {raw} unknown || true
 {raw} truncated || true
 {cmdline} save || true                             # for a board: a simulation has no flash
@@ -103,8 +103,8 @@ cat '{tmp_path}/sim.txt'
     assert "setpoint: refused: pose unreachable by the legs" in out
     assert "'nan': expected a pose coordinate, a finite number" in p.stderr  # never sent
     assert "gains: refused: gains violate their conditions: the PID needs" in out
-    assert "gains: refused: gains violate their conditions: PD joint 1 is damped 0.214, below 0.25" in out
-    assert "Kd from 29.8 to 599 at Kp 4256" in out
+    assert "gains: refused: gains violate their conditions: PD joint 1 is damped 0.214, below 0.70" in out
+    assert "Kd from 81.4 to 599 at Kp 4256" in out
     assert out.count("gains: refused") == 3
     assert "raw unknown: refused: unknown command type 42" in out
     assert "raw truncated: refused: malformed command message" in out

@@ -7,7 +7,7 @@ name: pd-gains
 base: {scenario: pd, duration: 3, sensors: encoder, seed: "{run_seed}"}
 grid:
   kp: [300, 500, 700, 950, 1200, 1500, 1800, 2200, 2600, 3000]
-  kd: [30, 45, 60, 80, 100, 120, 150, 180, 210, 250]
+  kd: [70, 85, 100, 120, 140, 160, 180, 200, 225, 250]   # from the damping bound's 66.7 at kp 3000
 random:
   count: 100
   seed: 2026
