@@ -1,12 +1,13 @@
 /* test_sense.c - sensing (firmware/estimation/sense.c) on scripted readings: the configuration's
  * checks, a measured velocity used as is, the tracking loop's velocity from a quantised angle,
- * the jump and second-difference checks, a non-finite reading, and a gap bridged or too long. */
+ * the jump and second-difference checks, a non-finite reading, a gap bridged or too long, and the
+ * bound of the loop's velocity error from the readings' quantisation. */
 #include <math.h>
 #include <string.h>
 #include "support.h"
 #include "estimation/sense.h"
 
-#define H RR(1e-3)              /* the tick [s] */
+#define H RR(1e-3)               /* the tick [s] */
 #define RPC 6.283185307179586e-5 /* one count of a 100,000-count encoder [rad] */
 
 static rrr_sense_config_t config(void)
@@ -180,15 +181,75 @@ static void test_sense_gap(void **st)
     assert_true(thetadot[0] == RR(0.0));
 }
 
+/* The loop's velocity carries the readings' quantisation (sense.h's qv): 0 at its start, the L1
+ * norm of its response a few 1 / wb later (0.77 wb at wb h = 0.2), and a joint at rest read off
+ * by up to half a count (of 4,000 a turn), at random or in the worst order, moves w^ by at most
+ * qv rpc / 2, the worst order by nearly that. */
+static void test_sense_quantisation_bound(void **st)
+{
+    (void)st;
+    const double q = 2 * M_PI / 4000, th0 = 0.3, half = 0.5 * q;
+    rrr_sense_config_t c = config();
+    c.bandwidth = RR(200.0);
+    rrr_sense_t s;
+    real_t theta[3], thetadot[3];
+    /* the response to a reading off once, per radian (by 0.01 rad: fixed point's limit cycle of a
+     * few steps in w^ is then a small part of it) */
+    double g[200];
+    const double once = 0.01;
+    assert_int_equal(rrr_sense_init(&s, &c, H), RRR_OK);
+    for (int k = 0; k <= 200; k++) {
+        const hal_joints_t j = reading(th0 + (k == 1 ? once : 0.0), 0);
+        assert_int_equal(rrr_sense_update(&s, &j, H, theta, thetadot), RRR_OK);
+        if (k == 0)
+            assert_true(s.qv == RR(0.0));
+        else
+            g[k - 1] = rr_to_double(thetadot[0]) / once;
+    }
+    const double qv = rr_to_double(s.qv);
+    double l1 = 0;
+    for (int k = 0; k < 200; k++)
+        l1 += fabs(g[k]);
+    print_message("quantisation: qv %.2f (0.77 wb: %.2f), the response's L1 norm %.2f\n", qv, 0.77 * 200, l1);
+    assert_true(fabs(qv - 0.77 * 200) < 0.01 * 0.77 * 200);
+    assert_true(fabs(l1 - qv) < TOL3(0.02, 0.02, 0.08) * qv); /* fixed point: its limit cycle in the sum */
+    /* the worst order for the velocity at tick T: each reading off by half a count with the sign
+     * of the response at its lag */
+    const int T = 100;
+    assert_int_equal(rrr_sense_init(&s, &c, H), RRR_OK);
+    for (int k = 0; k <= T; k++) {
+        const double n = k == 0 ? 0.0 : (g[T - k] >= 0 ? half : -half);
+        const hal_joints_t j = reading(th0 + n, 0);
+        assert_int_equal(rrr_sense_update(&s, &j, H, theta, thetadot), RRR_OK);
+    }
+    const double worst = fabs(rr_to_double(thetadot[0])), bound = rr_to_double(s.qv) * half;
+    print_message("quantisation: the worst order moves w^ by %.4f rad/s, the bound %.4f\n", worst, bound);
+    assert_true(worst <= bound + 1e-4 && worst >= 0.95 * bound);
+    /* at random, every tick within the bound */
+    test_rng_t r;
+    test_rng_seed(&r, 7);
+    assert_int_equal(rrr_sense_init(&s, &c, H), RRR_OK);
+    for (int k = 0; k < 2000; k++) {
+        const hal_joints_t j = reading(th0 + test_rng_uniform(&r, -half, half), 0);
+        assert_int_equal(rrr_sense_update(&s, &j, H, theta, thetadot), RRR_OK);
+        assert_true(fabs(rr_to_double(thetadot[0])) <= rr_to_double(s.qv) * half + 1e-4);
+    }
+    /* spent after 30 / wb: it no longer moves (fixed point's limit cycle would add up for ever) */
+    const real_t spent = s.qv;
+    for (int k = 0; k < 20000; k++) {
+        const hal_joints_t j = reading(th0, 0);
+        assert_int_equal(rrr_sense_update(&s, &j, H, theta, thetadot), RRR_OK);
+    }
+    assert_true(s.qv == spent);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sense_config_refused),
-        cmocka_unit_test(test_sense_measured_velocity_as_is),
-        cmocka_unit_test(test_sense_velocity_from_angle),
-        cmocka_unit_test(test_sense_jump_and_slip),
-        cmocka_unit_test(test_sense_nonfinite),
-        cmocka_unit_test(test_sense_gap),
+        cmocka_unit_test(test_sense_config_refused),      cmocka_unit_test(test_sense_measured_velocity_as_is),
+        cmocka_unit_test(test_sense_velocity_from_angle), cmocka_unit_test(test_sense_jump_and_slip),
+        cmocka_unit_test(test_sense_nonfinite),           cmocka_unit_test(test_sense_gap),
+        cmocka_unit_test(test_sense_quantisation_bound),
     };
     return cmocka_run_group_tests_name("sense", tests, NULL, NULL);
 }

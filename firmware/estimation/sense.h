@@ -24,6 +24,13 @@
  * (the two steps' mean velocities differ by at most accel_max times the time between their
  * middles; each step carries one count of quantisation), which is the bound above when
  * n = n_last = 1. `unchanged` counts ticks, so a gap counts as the n ticks it lasted.
+ *
+ * The loop's velocity carries the readings' quantisation: a reading off the angle by n moves w^
+ * by g(k) n k ticks later (g the loop's impulse response), so with every reading within rpc / 2
+ * w^ is off by at most qv rpc / 2, qv = sum |g| over the loop's history plus the start reading's
+ * own response (th^ starts on it). qv is 0 at the loop's start and grows to the L1 norm of g,
+ * 0.74 wb as h -> 0 (0.77 wb at wb h = 0.2, wb at 0.5) within a few 1 / wb: a drive observer
+ * that starts on w^ then (drive_observer.h) knows how far its velocity may be off.
  */
 #ifndef RRR_SENSE_H
 #define RRR_SENSE_H
@@ -49,6 +56,11 @@ typedef struct {
     uint32_t gap;               /* boundaries skipped since the last reading (rrr_sense_skip) */
     int32_t last_counts[RRR_NLEG];
     uint32_t unchanged[RRR_NLEG]; /* ticks since the counter last changed */
+    real_t qv;                    /* w^'s error per radian of the readings' error, at most [1/s] (above) */
+    real_t qsum;                  /* sum |g| so far */
+    real_t qt;                    /* the loop's age [1 / wb], up to where its response is spent */
+    real_t qgx, qgw, qzx, qzw;    /* the loop's response to a reading's error (g), and to the start's */
+    int qg;                       /* g has started (from the second reading) */
     int started;
     real_t jump; /* the offending change on RRR_E_ENCODER [rad] */
 } rrr_sense_t;
