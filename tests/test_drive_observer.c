@@ -3,7 +3,8 @@
  * exactly past its threshold (slow_max + rel |a|, and d_max for the fast test), not before; a
  * frozen reading under motion and an open motor trip within a stated latency; with Coulomb
  * friction in the plant and its bound in the model, the closed loop runs without a false trip
- * and its faults are still caught within 5 mm; the config is checked. */
+ * and its faults are still caught within 5 mm; coarse encoders' readings stay within the
+ * quantisation's allowance; the config is checked. */
 #include <math.h>
 #include <string.h>
 #include "support.h"
@@ -27,6 +28,7 @@ typedef struct {
     rrr_dobs_t o;
     double freeze[3]; /* a reading held from the tick it froze (NAN: live) */
     double u_told[3]; /* the voltages the observer is told were applied (the plant's, plus a lie) */
+    double rpc;       /* the readings' resolution [rad] (0: exact), read at a count's middle */
 } rig_t;
 
 static void rig_init(rig_t *g, const rrr_dobs_config_t *c, const double x[3])
@@ -41,6 +43,7 @@ static void rig_init(rig_t *g, const rrr_dobs_config_t *c, const double x[3])
     assert_int_equal(rrr_dobs_init(&g->o, c, rr_from_double(H)), RRR_OK);
     for (int i = 0; i < 3; i++)
         g->freeze[i] = NAN, g->u_told[i] = 0;
+    g->rpc = 0;
 }
 
 /* One tick: the observer reads the plant (true y and ydot: the estimator's job is not under
@@ -51,7 +54,8 @@ static rrr_err_t rig_tick(rig_t *g, int *joint)
     real_t th[3], thd[3], y[6], yd[6], u[3];
     for (int i = 0; i < 3; i++) {
         const int frozen = !isnan(g->freeze[i]);
-        th[i] = rr_from_double(frozen ? g->freeze[i] : q[i]);
+        const double a = frozen ? g->freeze[i] : q[i];
+        th[i] = rr_from_double(g->rpc > 0 ? (floor(a / g->rpc) + 0.5) * g->rpc : a);
         thd[i] = rr_from_double(frozen ? 0.0 : qd[i]);
         u[i] = rr_from_double(g->u_told[i]);
     }
@@ -62,6 +66,7 @@ static rrr_err_t rig_tick(rig_t *g, int *joint)
         fail_msg("kin eval at t = %.3f s: theta %.3f %.3f %.3f", g->pl.t, q[0], q[1], q[2]);
     rrr_dyn_terms_t d;
     rrr_dyn_terms(M, &ev, thd, yd, &d);
+    g->o.rpc = rr_from_double(g->rpc);
     const rrr_err_t e = rrr_dobs_update(&g->o, M, &d, th, thd, u, joint);
     for (int s = 0; s < SUB; s++)
         assert_int_equal(plant_step(&g->pl, H / SUB), 0);
@@ -116,6 +121,50 @@ static void test_nominal_motion_is_quiet(void **st)
     assert_true(peak_a > 20);            /* it was a real motion */
     assert_true(peak < 0.25 * 0.8);      /* a quarter of d_max */
     assert_true(peak_slow < 0.5 * 0.04); /* half of slow_max */
+}
+
+/* The same motion, and a joint at rest, read by coarse encoders (1,000 to 8,192 counts a turn):
+ * the readings' quantisation moves d and its means (drive_observer.c's Q_FAST, Q_MEAN), and none
+ * of the tests trips on it; the peaks stay within the allowance the resolution gives. */
+static void test_quantised_readings_are_quiet(void **st)
+{
+    (void)st;
+    static const double counts[] = {1000, 2048, 4096, 8192};
+    const rrr_dobs_config_t c = defaults();
+    for (int n = 0; n < 4; n++)
+        for (int moving = 0; moving < 2; moving++) {
+            rig_t g;
+            rig_init(&g, &c, X0);
+            g.rpc = 2 * M_PI / counts[n];
+            test_rng_t r;
+            test_rng_seed(&r, 5);
+            double peak = 0, peak_slow = 0, peak_long = 0;
+            for (int k = 0; k < 3000; k++) {
+                const double t = k * H;
+                for (int i = 0; i < 3; i++) {
+                    g.pl.u[i] = moving ? 3.0 * cos(2 * M_PI * (5.0 + i) * t) + test_rng_uniform(&r, -0.5, 0.5)
+                                       : 0.02 * cos(2 * M_PI * (0.5 + i) * t);
+                    g.u_told[i] = g.pl.u[i];
+                }
+                int j = -1;
+                const rrr_err_t e = rig_tick(&g, &j);
+                if (e != RRR_OK)
+                    fail_msg("%.0f counts, %s: %s on joint %d at %.3f s (d %.3g)", counts[n],
+                             moving ? "moving" : "nearly at rest", rrr_strerror(e), j + 1, t,
+                             j >= 0 ? rr_to_double(g.o.d[j]) : 0.0);
+                for (int i = 0; i < 3; i++) {
+                    peak = fmax(peak, fabs(rr_to_double(g.o.d[i])));
+                    peak_slow = fmax(peak_slow, fabs(rr_to_double(g.o.d_slow[i])));
+                    peak_long = fmax(peak_long, fabs(rr_to_double(g.o.d_long[i])));
+                }
+            }
+            const double wq = 50.0 * g.rpc; /* wo rpc */
+            print_message("%.0f counts, %s: peak |d| %.3g (allowed %.3g), |d_slow| %.3g (%.3g), |d_long| %.3g (%.3g)\n",
+                          counts[n], moving ? "moving" : "nearly at rest", peak, 0.33 * 50 * wq, peak_slow,
+                          0.3 * wq / 0.1, peak_long, 0.3 * wq / 1.0);
+            /* the model is the plant's: d is the quantisation alone, within its bounds */
+            assert_true(peak <= 0.33 * 50 * wq && peak_slow <= 0.3 * wq / 0.1 && peak_long <= 0.3 * wq / 1.0);
+        }
 }
 
 /* Told a voltage that the robot at rest does not show (a torque that moves nothing: what a
@@ -411,11 +460,9 @@ static void test_config_checked(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_nominal_motion_is_quiet),
-        cmocka_unit_test(test_steady_torque_threshold),
-        cmocka_unit_test(test_frozen_and_open_under_motion),
-        cmocka_unit_test(test_coulomb_friction),
-        cmocka_unit_test(test_settle_and_reset),
+        cmocka_unit_test(test_nominal_motion_is_quiet), cmocka_unit_test(test_quantised_readings_are_quiet),
+        cmocka_unit_test(test_steady_torque_threshold), cmocka_unit_test(test_frozen_and_open_under_motion),
+        cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_settle_and_reset),
         cmocka_unit_test(test_config_checked),
     };
     return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);

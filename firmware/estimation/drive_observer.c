@@ -29,7 +29,8 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->kf = rr_div(wh, RR(3.0)); /* the fast envelope decays over 3 / wo, the observer's own lag */
     o->rpc = RR(0.0);            /* an ideal reading until the caller says otherwise */
     o->wb = RR(0.0);             /* and a measured velocity */
-    rrr_dobs_reset(o);           /* the first update starts the observer and its settling */
+    o->vq = RR(0.0);
+    rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
 }
 
@@ -46,6 +47,7 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
             o->d_long[i] = o->s_long[i] = o->lag_x[i] = o->lag_v[i] = o->f[i] = o->f_fast[i] = o->f_env[i] =
                 o->f_long[i] = o->still_fi[i] = RR(0.0);
+    o->sx = o->sv = o->sd = o->sd_slow = o->sd_long = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
         o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++)
@@ -133,6 +135,8 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
         o->lag_x[i] = rr_add(o->lag_x[i], rr_mul(h, rr_add(o->lag_v[i], rr_mul(h2, acc))));
         o->lag_v[i] = rr_add(o->lag_v[i], rr_mul(h, acc));
     }
+    o->sx = rr_add(o->sx, rr_mul(h, rr_add(o->sv, rr_mul(h2, o->sd)))); /* the start's error, unforced */
+    o->sv = rr_add(o->sv, rr_mul(h, o->sd));
     return RRR_OK;
 }
 
@@ -149,6 +153,20 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
 /* The absolute integral of the tracking loop's velocity error to an acceleration, s / (s + wb)^2,
  * whose impulse response (1 - wb t) e^(-wb t) has 1 / (e wb) on either side of zero: 2 / (e wb). */
 #define LAG_L1 RR(0.7358)
+/* The readings' quantisation through the observer. Readings within rpc / 2 of the angle (a count,
+ * read at its middle) move d by at most the L1 norm of d's response to a reading times rpc / 2:
+ * 0.62 wo^2 rpc / 2 (0.65 at wo h = 0.2); a mean of d over T by 0.58 wo / T of it (wo T >= 1;
+ * less below); the integral of d by 0.54 wo rpc / 2, which bounds what the readings of a still
+ * period add to it (what d carried into the period is the still mean's 3 |d| / wo). From the
+ * discrete observer's impulse response at wo h from 0.0025 to 0.2; per wo^2 rpc, per wo rpc / T
+ * and per wo rpc. */
+#define Q_FAST RR(0.33)
+#define Q_MEAN RR(0.3)
+#define Q_STILL RR(0.27)
+
+/* wo rpc [rad/s]: the scale of the reading's quantisation through the observer (0 for an ideal
+ * reading) */
+static real_t reading_rate(const rrr_dobs_t *o) { return rr_mul(o->cfg.wo, o->rpc > RR(0.0) ? o->rpc : RR(0.0)); }
 /* The velocity's uncertainty now: the two estimates' disagreement and the observer's lag to a
  * change of what the model may miss (its d follows a steady error; a change of the terms over
  * the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag), with floor
@@ -252,7 +270,7 @@ static int still_mean(rrr_dobs_t *o, int i)
         return 0;
     const real_t allowed =
         rr_add(rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms)),
-               o->still_fi[i]);
+               rr_add(o->still_fi[i], rr_mul(Q_STILL, reading_rate(o))));
     return rr_fabs(o->still_di[i]) > allowed;
 }
 
@@ -272,8 +290,9 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
          * ended, which the observer removes over its settling (the mean of its (s + wo)^3
          * response, 3 / wo) and which integrates to about |d| 3 / wo meanwhile (a move's end on
          * a plant whose B_s is 18 % off the model tripped on it at the mean's first judgement) */
-        o->still_dvm[i] = rr_add(velocity_uncertainty(o, i, thetadot, o->cfg.slow_max),
-                                 rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo));
+        o->still_dvm[i] = rr_add(rr_add(velocity_uncertainty(o, i, thetadot, o->cfg.slow_max),
+                                        rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo)),
+                                 rr_fabs(o->sv)); /* and the start's velocity error not yet removed */
         for (int j = 0; j < RRR_NLEG; j++)
             o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
     } else {
@@ -488,10 +507,26 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
         for (int i = 0; i < RRR_NLEG; i++)
             dv[i] = velocity_uncertainty(o, i, thetadot[i], o->cfg.d_max);
         torque_anchor_start(o, &o->ta[0], d, theta, dv);
+        /* the velocity it starts on is off by up to vq (the caller's: the readings' quantisation) */
+        o->sx = o->sd = o->sd_slow = o->sd_long = RR(0.0);
+        o->sv = o->vq > RR(0.0) ? o->vq : RR(0.0);
         o->anchor_fresh = 0;
         o->started = 1;
         o->settle = SETTLE_TICKS;
     } else {
+        { /* the start's velocity error, corrected as the observer corrects (the reading exact) */
+            const real_t se = rr_neg(o->sx);
+            o->sx = rr_add(o->sx, rr_mul(k1, se));
+            o->sv = rr_add(o->sv, rr_mul(k2, se));
+            o->sd = rr_add(o->sd, rr_mul(k3, se));
+            o->sd_slow = rr_add(o->sd_slow, rr_mul(ks, rr_sub(rr_fabs(o->sd), o->sd_slow)));
+            o->sd_long = rr_add(o->sd_long, rr_mul(kl, rr_sub(rr_fabs(o->sd), o->sd_long)));
+        }
+        /* what the reading's quantisation and the start's velocity error put into d and its means */
+        const real_t wq = reading_rate(o);
+        const real_t q_fast = rr_add(rr_mul(rr_mul(Q_FAST, o->cfg.wo), wq), rr_fabs(o->sd));
+        const real_t q_slow = rr_add(rr_div(rr_mul(Q_MEAN, wq), o->cfg.slow_time), o->sd_slow);
+        const real_t q_long = rr_add(rr_div(rr_mul(Q_MEAN, wq), o->cfg.long_time), o->sd_long);
         for (int i = 0; i < RRR_NLEG; i++) { /* correct the prediction made a tick ago */
             const real_t e = rr_wrap_angle(rr_sub(theta[i], o->th[i]));
             o->th[i] = rr_add(o->th[i], rr_mul(k1, e));
@@ -540,13 +575,15 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             }
             if (o->settle == 0 && res == RRR_OK &&
                 ((o->cfg.d_max > RR(0.0) &&
-                  rr_fabs(o->d[i]) > rr_add(rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i])), o->f_fast[i])) ||
+                  rr_fabs(o->d[i]) >
+                      rr_add(rr_add(rr_add(o->cfg.d_max, rr_mul(o->cfg.rel, o->s_fast[i])), o->f_fast[i]), q_fast)) ||
                  (o->cfg.slow_max > RR(0.0) &&
                   rr_fabs(o->d_slow[i]) >
-                      rr_add(rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_env[i])), o->f_env[i])) ||
+                      rr_add(rr_add(rr_add(o->cfg.slow_max, rr_mul(o->cfg.rel, o->s_env[i])), o->f_env[i]), q_slow)) ||
                  (o->cfg.long_max > RR(0.0) &&
                   rr_fabs(o->d_long[i]) >
-                      rr_add(rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i])), o->f_long[i])))) {
+                      rr_add(rr_add(rr_add(o->cfg.long_max, rr_mul(o->cfg.rel, o->s_long[i])), o->f_long[i]),
+                             q_long)))) {
                 *joint = i;
                 res = RRR_E_DRIVE_RESIDUAL;
             }

@@ -13,10 +13,11 @@
  * encoders' quantisation seen through the observer; a frozen counter under a driving voltage,
  * an open motor under a voltage, a blocked or struck joint make it the acceleration the drive
  * should have produced: d tends to -a. Three tests, each RRR_E_DRIVE_RESIDUAL on any joint:
- *     |d|      > d_max + rel s_fast + f_fast       (fast: a large torque that moves nothing)
- *     |d_slow| > slow_max + rel s_env + f_env       (0.1 s means of d and of s's envelope)
- *     |d_long| > long_max + rel s_long + f_long     (1 s means: a small steady torque)
- * (f the Coulomb friction's bound as it reaches the joint, below; 0 for a robot without it).
+ *     |d|      > d_max + rel s_fast + f_fast + q_fast       (fast: a large torque that moves nothing)
+ *     |d_slow| > slow_max + rel s_env + f_env + q_slow      (0.1 s means of d and of s's envelope)
+ *     |d_long| > long_max + rel s_long + f_long + q_long    (1 s means: a small steady torque)
+ * (f the Coulomb friction's bound as it reaches the joint, below; 0 for a robot without it; q the
+ * readings' quantisation, below).
  * And a fourth, the still test: while a reading does not change, the model's open loop from the
  * last change (the observer's velocity and disturbance then, the model's acceleration since)
  * says how far the joint must have moved at least,
@@ -114,6 +115,21 @@
  * against a bound of 0.5 at 0.65 s (0.7 holds); a robot file must state its friction's bound
  * (robots/README.md).
  *
+ * The readings' quantisation (q): a reading is its count's middle, within rpc / 2 of the angle,
+ * and d answers the readings through the observer, so the quantisation alone moves d by up to the
+ * L1 norm of that answer times rpc / 2: q_fast = 0.33 wo^2 rpc, the means over T by 0.3 wo rpc /
+ * T (q_slow, q_long), the integral of d over a still period by 0.27 wo rpc (the still mean); and
+ * the velocity the observer starts on, the tracking loop's, is off by up to vq = qv rpc / 2
+ * (sense.h: 0.77 wb rpc / 2 once the loop has run a few 1 / wb, 0 at its own start). The start's
+ * error goes through the observer's own error dynamics (sx, sv, sd: what d spends removing it,
+ * whose integral is that error) into q_fast (|sd|), the means (|sd| through their low-passes) and
+ * the still mean (|sv| at the period's start). At the default 100,000 counts a turn these are
+ * 0.05, 0.009 and 0.0009 rad/s^2 (6 %, 24 % and 9 % of d_max, slow_max, long_max); at 4,096 counts
+ * 1.3, 0.23 and 0.023. Before them a coarse encoder tripped the means: after homing, where the
+ * observer started on a velocity 0.09 rad/s off (4,000 counts), the 1 s mean 20 to 80 ms into a
+ * move, and from rest the still mean at its first judgement, on a joint that moved less than a
+ * count while the model said it moved (67 of 1,500 random runs at 2,000 to 20,000 counts).
+ *
  * The absolute thresholds were set at about three times the nominal peaks that
  * tests/test_campaign.c measures and prints (both laws, ideal and encoder sensing, 500 Hz to
  * 20 kHz, other poses, moves, circles, seeds): with the relative terms those peaks are now far
@@ -204,6 +220,8 @@ typedef struct {
     real_t rpc;                              /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t wb;                               /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
                                           caller's, sense.h), 0 when the HAL measures the velocity */
+    real_t vq;                               /* how far thetadot may be off from the readings' quantisation [rad/s]
+                                                (the caller's, sense.h's qv rpc / 2): where the observer starts */
     real_t lag_x[RRR_NLEG], lag_v[RRR_NLEG]; /* that loop's error under the observer's acceleration: its
                                                 velocity's lag (v - thetadot) predicted */
     real_t e2[RRR_NLEG];               /* the readings' second difference, less the model's h^2 a, squared, through
@@ -216,6 +234,9 @@ typedef struct {
     real_t d_long[RRR_NLEG], s_long[RRR_NLEG]; /* d and s through the long low-pass */
     /* f's envelope (as s_fast), and the envelope through the slow and the long low-pass */
     real_t f_fast[RRR_NLEG], f_env[RRR_NLEG], f_long[RRR_NLEG];
+    /* the start's velocity error through the observer's own error dynamics (the same for every
+       joint): position, velocity and d of that error, |d| through the slow and the long low-pass */
+    real_t sx, sv, sd, sd_slow, sd_long;
     int started;
     int relatch;      /* a gap was bridged: the still and drift tests start again */
     int anchor_fresh; /* the anchored test starts at the next judged tick (after a start) */
