@@ -5,8 +5,9 @@
  * joint, the platform moving only millimetres. The robot file's wiring applied by the controller
  * (firmware/runtime/wiring.h): a robot wired reversed whose controller is told so homes and moves
  * as the normal one, a controller told a reversal the robot does not have is refused, a sign
- * neither 1 nor -1 is refused with its words. And the commands around it. RRR_HOMING_SEED and
- * RRR_HOMING_RUNS change the draw. */
+ * neither 1 nor -1 is refused with its words. And the commands around it; and coarse encoders,
+ * whose joints park within a count of the index: no false "encoder lost counts". RRR_HOMING_SEED
+ * and RRR_HOMING_RUNS change the draw. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -830,6 +831,80 @@ static void test_index_dead(void **st)
     }
 }
 
+/* Coarse encoders (2,000 to 5,000 counts a joint turn, 200 to 500 a motor turn): homing parks a
+ * joint within a count of its index, maybe inside the quarter-count pulse, which gives no new
+ * edge whichever way the joint leaves it. A step or a move from the park (drawn toward the paper's
+ * workspace, at 500 to 2000 Hz) may then take the joint back over the position, toward its stop:
+ * that is the crossing whose edge homing saw (rrr_rt_index_start), not one that needs an edge of
+ * its own. Before, 11 of 600 such runs at 2,000 to 10,000 counts faulted "encoder lost counts"
+ * 16 ms to 0.8 s after homing (none at 20,000 and more). */
+static void test_index_coarse_encoders(void **st)
+{
+    (void)st;
+    static const int32_t counts[] = {2000, 4000, 4100, 5000};
+    static const double rates[] = {500, 1000, 2000};
+    test_rng_t g;
+    test_rng_seed(&g, 0x1D8C0A25ULL);
+    const int runs = 80;
+    int judged = 0, trips = 0;
+    for (int k = 0; k < runs; k++) {
+        double th[3];
+        for (int ok = 0; !ok;) { /* as draw_start, from the local generator */
+            plant_params_t p;
+            robot_to_plant(&ROBOT, &p);
+            const double x[3] = {test_rng_uniform(&g, 0.2, 0.6), test_rng_uniform(&g, 0.3, 0.6),
+                                 test_rng_uniform(&g, -0.3, 0.3)};
+            double q[PLANT_NQ];
+            ok = plant_ik(&p, x, q) == 0;
+            for (int i = 0; ok && i < 3; i++)
+                ok = q[i] > ROBOT.stop[i][0] + 0.08 && q[i] < ROBOT.stop[i][1] - 0.08;
+            memcpy(th, q, sizeof th);
+        }
+        scenario_config_t c;
+        config_kind(&c, &ROBOT, NULL, th, SCEN_PD);
+        c.duration = 0.5;
+        c.hal.counts_per_rev = counts[(int)test_rng_uniform(&g, 0, 4)];
+        c.rt.tick_hz = rr_from_double(rates[(int)test_rng_uniform(&g, 0, 3)]);
+        c.hal.seed = 1 + (uint64_t)test_rng_uniform(&g, 0, 1e6);
+        const double x1[3] = {test_rng_uniform(&g, 0.40, 0.60), test_rng_uniform(&g, 0.34, 0.54),
+                              test_rng_uniform(&g, -0.05, 0.25)};
+        for (int i = 0; i < 3; i++)
+            c.traj.x1[i] = rr_from_double(x1[i]);
+        const int move = test_rng_uniform(&g, 0, 1) < 0.5;
+        const double T = test_rng_uniform(&g, 0.3, 1.0);
+        if (move) {
+            c.traj.kind = RRR_TRAJ_MINJERK;
+            c.traj.T = rr_from_double(T);
+        }
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, NULL, err, sizeof err), 0);
+        char desc[300], mv[32] = "";
+        if (move)
+            snprintf(mv, sizeof mv, " --move %.4f", T);
+        snprintf(desc, sizeof desc,
+                 "--scenario pd --robot robots/paper-referenced.yaml --home --start-joints %.9f,%.9f,%.9f --xd "
+                 "%.4f,%.4f,%.4f%s --duration 0.5 --counts %ld --tick-hz %.0f --seed %llu",
+                 th[0], th[1], th[2], x1[0], x1[1], x1[2], mv, (long)c.hal.counts_per_rev, rr_to_double(c.rt.tick_hz),
+                 (unsigned long long)c.hal.seed);
+        if (r.homing_result != RRR_OK)
+            fail_msg("run %d (rrr-sim %s): homing: %s", k, desc, rrr_strerror(r.homing_result));
+        if (r.start_result != RRR_OK)
+            continue; /* a target the motion's checks refuse from the park */
+        judged++;
+        if (r.fault != RRR_OK) {
+            trips++;
+            print_message("coarse encoders after homing: false trip in run %d (rrr-sim %s): %s (value %g) %.3f s "
+                          "after homing\n",
+                          k, desc, rrr_strerror(r.fault), r.fault_value, r.fault_time - r.homing_time);
+        }
+    }
+    print_message("coarse encoders after homing: %d steps and moves judged of %d, %d false trips\n", judged, runs,
+                  trips);
+    assert_true(judged >= runs * 3 / 4);
+    assert_int_equal(trips, 0);
+}
+
 /* A referenced robot started on its jig (no --home: the readings are the joint angles), homed by
  * a HOME command: the run's record of the reference against the truth holds there too. */
 static void home_at_start(void *user, rrr_runtime_t *rt, double t)
@@ -900,13 +975,20 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_homing_campaign),
-        cmocka_unit_test(test_homing_from_anywhere),          cmocka_unit_test(test_homing_from_the_stops),
-        cmocka_unit_test(test_index_while_running),      cmocka_unit_test(test_wiring_campaign),
-        cmocka_unit_test(test_homing_commands),          cmocka_unit_test(test_homing_time_faults),
-        cmocka_unit_test(test_homing_from_the_jig),      cmocka_unit_test(test_index_dead),
-        cmocka_unit_test(test_homing_friction_backlash), cmocka_unit_test(test_wiring_told),
-        cmocka_unit_test(test_wiring_believed_wrongly),  cmocka_unit_test(test_wiring_told_on_the_jig),
+        cmocka_unit_test(test_homing_from_anywhere),
+        cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_index_while_running),
+        cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_commands),
+        cmocka_unit_test(test_homing_time_faults),
+        cmocka_unit_test(test_homing_from_the_jig),
+        cmocka_unit_test(test_index_dead),
+        cmocka_unit_test(test_homing_friction_backlash),
+        cmocka_unit_test(test_wiring_told),
+        cmocka_unit_test(test_wiring_believed_wrongly),
+        cmocka_unit_test(test_wiring_told_on_the_jig),
         cmocka_unit_test(test_wiring_signs_refused),
+        cmocka_unit_test(test_index_coarse_encoders),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }

@@ -187,13 +187,19 @@ static int32_t index_period(real_t turns)
 
 void rrr_rt_index_start(rrr_runtime_t *rt)
 {
+    const real_t hyst = rr_mul(INDEX_HYST, rt->joints.rad_per_count);
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t turns = motor_turns(rt, i, rt->theta[i]);
         rt->idx_last[i] = rt->joints.index_edges[i];
-        rt->idx_period[i] = index_period(turns);
         /* homing ended at its index, travelling away from the home stop: that position's edge was
          * seen, and is kept for the crossing it belongs to while the reading has not yet counted
-         * that crossing (up from a min stop, down from a max stop); once counted it is spent */
+         * that crossing (up from a min stop, down from a max stop: INDEX_HYST counts past the
+         * position, as rrr_rt_index counts it); once counted it is spent. The period is the one
+         * that count gives from the stop's side: a joint parked within INDEX_HYST of the position
+         * (a coarse encoder parks within a count of it, maybe inside the pulse, which gives no
+         * new edge whichever way it leaves) has not crossed it either way yet */
+        rt->idx_period[i] = index_period(
+            motor_turns(rt, i, rt->cfg.homing.home[i] ? rr_add(rt->theta[i], hyst) : rr_sub(rt->theta[i], hyst)));
         const int32_t at = index_period(rr_add(turns, RR(0.5)));
         const int pending = rt->cfg.homing.home[i] ? rt->idx_period[i] >= at : rt->idx_period[i] < at;
         rt->idx_edge_at[i] = pending ? at : INT32_MIN;
