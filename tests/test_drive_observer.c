@@ -3,14 +3,15 @@
  * exactly past its threshold (slow_max + rel |a|, and d_max for the fast test), not before; a
  * frozen reading under motion and an open motor trip within a stated latency; with Coulomb
  * friction in the plant and its bound in the model, the closed loop runs without a false trip
- * and its faults are still caught within 5 mm; coarse encoders' readings stay within the
- * quantisation's allowance; the config is checked. */
+ * and its faults are still caught within 5 mm; coarse encoders (2,000 to 20,000 counts a turn),
+ * homed or not, run without a false trip; the config is checked. */
 #include <math.h>
 #include <string.h>
 #include "support.h"
 #include "estimation/drive_observer.h"
 #include "fault_spec.h"
 #include "plant.h"
+#include "robot_file.h"
 #include "scenario.h"
 
 static const rrr_model_t *M = &rrr_model_paper;
@@ -412,6 +413,113 @@ static void test_coulomb_friction(void **st)
             }
 }
 
+/* Coarse encoders: nominal runs drawn (seeded) at 2,000 to 20,000 counts a joint turn, PD steps,
+ * PD moves of 0.3 to 2 s and PID circles, at 500 to 2000 Hz, a third with Coulomb friction up to
+ * 0.5 N m (in the plant and the model's bound): the referenced robot (robots/paper-referenced.yaml,
+ * whose counts are a whole number a motor turn) homed from a drawn start, and the paper's robot
+ * from a drawn pose. None may trip. Before the observer allowed for the readings' quantisation
+ * (Q_FAST, Q_MEAN, Q_STILL in drive_observer.c) and for the velocity it starts on (sense.h's qv),
+ * moves tripped the long mean 20 to 80 ms after homing and the still mean at 0.1 s from rest:
+ * 67 of 1,500 such runs, most at 2,000 to 4,100 counts (the outside test's 2 of 14 at 8192). */
+static double cu(test_rng_t *r) { return test_rng_uniform(r, 0.0, 1.0); }
+
+static void test_coarse_encoders(void **st)
+{
+    (void)st;
+    static const int32_t ref_counts[] = {2000, 4000, 4100, 5000, 8200, 20000};
+    static const int32_t counts[] = {2048, 4096, 8192, 16384};
+    static const double rates[] = {500, 1000, 2000};
+    robot_desc_t ref;
+    char err[600];
+    if (robot_load("robots/paper-referenced.yaml", &ref, err, sizeof err))
+        fail_msg("%s", err);
+    test_rng_t r;
+    test_rng_seed(&r, 0xC0A25E);
+    const int runs = 60;
+    int trips = 0, judged = 0;
+    for (int k = 0; k < runs; k++) {
+        const double kd = cu(&r); /* half of them moves, the class that tripped */
+        const int homed = k % 3 != 2, kind = kd < 0.25 ? 0 : kd < 0.75 ? 1 : 2; /* PD step, PD move, PID circle */
+        scenario_config_t c;
+        scenario_default(&c, kind == 2 ? SCEN_PID : SCEN_PD);
+        c.duration = 3.0;
+        c.rt.tick_hz = rr_from_double(rates[(int)(3 * cu(&r))]);
+        c.hal.seed = 1 + (uint64_t)(1e6 * cu(&r));
+        double th[3] = {0, 0, 0};
+        if (homed) {
+            robot_to_model(&ref, &c.model);
+            robot_to_homing(&ref, &c.rt.homing);
+            robot_to_wiring(&ref, &c.rt.wiring);
+            robot_to_plant(&ref, &c.plant);
+            robot_to_sim_encoders(&ref, &c.hal);
+            c.hal.counts_per_rev = ref_counts[(int)(6 * cu(&r))];
+            for (int ok = 0; !ok;) { /* a start as test_live's, 0.08 rad inside the stops */
+                const double x[3] = {0.30 + 0.12 * cu(&r), 0.34 + 0.10 * cu(&r), 0.3 * cu(&r)};
+                double q[PLANT_NQ];
+                ok = plant_ik(&c.plant, x, q) == 0;
+                for (int i = 0; ok && i < 3; i++)
+                    ok = q[i] > ref.stop[i][0] + 0.08 && q[i] < ref.stop[i][1] - 0.08;
+                memcpy(th, q, sizeof th);
+            }
+            c.home = c.start_joints = 1;
+            memcpy(c.start_theta, th, sizeof th);
+        } else {
+            c.hal.counts_per_rev = counts[(int)(4 * cu(&r))];
+            if (kind != 2)
+                c.x0[0] = 0.32 + 0.16 * cu(&r), c.x0[1] = 0.36 + 0.14 * cu(&r), c.x0[2] = -0.1 + 0.3 * cu(&r);
+        }
+        double T = 0;
+        if (kind != 2) { /* the target: from where homing parked the robot, or from x0 */
+            const double x1[3] = {homed ? 0.40 + 0.20 * cu(&r) : 0.32 + 0.16 * cu(&r),
+                                  homed ? 0.34 + 0.20 * cu(&r) : 0.36 + 0.14 * cu(&r), -0.05 + 0.3 * cu(&r)};
+            for (int i = 0; i < 3; i++)
+                c.traj.x1[i] = rr_from_double(x1[i]);
+        }
+        if (kind == 1) {
+            T = 0.3 + 1.7 * cu(&r);
+            c.traj.kind = RRR_TRAJ_MINJERK;
+            for (int i = 0; i < 3; i++)
+                c.traj.x0[i] = rr_from_double(c.x0[i]);
+            c.traj.T = rr_from_double(T);
+        }
+        const double fc = cu(&r) < 1.0 / 3 ? 0.5 * cu(&r) : 0.0;
+        for (int i = 0; i < 3; i++)
+            c.plant.coulomb[i] = fc, c.model.coulomb[i] = rr_from_double(fc);
+        char desc[400];
+        int at = snprintf(desc, sizeof desc, "--scenario %s", kind == 2 ? "pid" : "pd");
+        if (homed)
+            at += snprintf(desc + at, sizeof desc - (size_t)at,
+                           " --robot robots/paper-referenced.yaml --home --start-joints %.9f,%.9f,%.9f", th[0], th[1],
+                           th[2]);
+        else if (kind != 2)
+            at += snprintf(desc + at, sizeof desc - (size_t)at, " --x0 %.4f,%.4f,%.4f", c.x0[0], c.x0[1], c.x0[2]);
+        if (kind != 2)
+            at += snprintf(desc + at, sizeof desc - (size_t)at, " --xd %.4f,%.4f,%.4f", rr_to_double(c.traj.x1[0]),
+                           rr_to_double(c.traj.x1[1]), rr_to_double(c.traj.x1[2]));
+        if (kind == 1)
+            at += snprintf(desc + at, sizeof desc - (size_t)at, " --move %.4f", T);
+        snprintf(desc + at, sizeof desc - (size_t)at,
+                 " --duration 3 --counts %ld --tick-hz %.0f --coulomb %.4f --seed %llu", (long)c.hal.counts_per_rev,
+                 rr_to_double(c.rt.tick_hz), fc, (unsigned long long)c.hal.seed);
+        scenario_result_t res;
+        if (scenario_run(&c, &res, NULL, err, sizeof err))
+            continue; /* a drawn pose the set-up refuses: no run */
+        if (homed && res.homing_result != RRR_OK)
+            fail_msg("run %d (rrr-sim %s): homing: %s", k, desc, rrr_strerror(res.homing_result));
+        if (homed && res.start_result != RRR_OK)
+            continue; /* a target the motion's checks refuse from the park */
+        judged++;
+        if (res.fault != RRR_OK) {
+            trips++;
+            print_message("coarse encoders: false trip in run %d (rrr-sim %s): %s %.3f s after the start\n", k, desc,
+                          rrr_strerror(res.fault), res.fault_time - (homed ? res.homing_time : 0.0));
+        }
+    }
+    print_message("coarse encoders: %d runs judged of %d, %d false trips\n", judged, runs, trips);
+    assert_true(judged >= runs * 3 / 4);
+    assert_int_equal(trips, 0);
+}
+
 /* The observer starts on the reading and does not judge its first ticks; a reset starts again. */
 static void test_settle_and_reset(void **st)
 {
@@ -462,8 +570,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_nominal_motion_is_quiet), cmocka_unit_test(test_quantised_readings_are_quiet),
         cmocka_unit_test(test_steady_torque_threshold), cmocka_unit_test(test_frozen_and_open_under_motion),
-        cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_settle_and_reset),
-        cmocka_unit_test(test_config_checked),
+        cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_coarse_encoders),
+        cmocka_unit_test(test_settle_and_reset),        cmocka_unit_test(test_config_checked),
     };
     return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);
 }
