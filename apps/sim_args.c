@@ -584,6 +584,16 @@ static int apply_robots(sim_args_t *a, scenario_config_t *c)
             c->hal.counts_per_rev = plant->counts_per_rev;
         if (!a->supply_set)
             c->hal.supply = plant->supply;
+        /* an index once per motor turn: the encoder is on the motor, so a joint turn's counts are
+         * a whole number a motor turn times the gear (the robot file's counts_per_motor_rev) */
+        for (int i = 0; a->counts_set && plant->referenced && i < 3; i++) {
+            const double n = (double)c->hal.counts_per_rev, per = n / plant->r[i];
+            if (per < 4 || fabs(round(per) * plant->r[i] - n) > 1e-9 * n)
+                return cli_fail("--counts %ld: the plant's encoder is on the motor (an index once per motor turn): "
+                                "counts per joint turn must be a whole number of counts per motor turn, 4 or more, "
+                                "times drive[%d].gear_ratio %g; got %g a motor turn",
+                                (long)c->hal.counts_per_rev, i, plant->r[i], per);
+        }
     }
     for (int i = 0; i < 3; i++) { /* the command line over the file */
         if (a->coulomb_set)

@@ -200,6 +200,9 @@ assert d["fault"] == "ok" and d["final_pos_err_m"] < 1e-4, (d["fault"], d["final
 PY
         rm -f $j
     done
+    # a coarse encoder, a whole number of counts a motor turn (200): homed, and the move without a fault
+    $B/rrr-sim --scenario pd --move 1 --home --robot robots/paper-referenced.yaml --counts 2000 \
+        --start-joints 1.924158171,-2.634171475,-0.5146243255 | grep -q "^fault  *none" && ok || bad "rrr-sim --home --counts 2000"
 fi
 
 # the robot file's wiring (robots/README.md): a robot wired reversed (the motor of joint 2, the

@@ -109,6 +109,11 @@ refuse 2 "start-joints 2.8,-3.1,-0.05: the joints do not assemble" $O $S $P --ho
 refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 1,1
 refuse 2 "start-joints" $O $S $P --home --robot $RR --start-joints 2,nan,1
 refuse 2 "x0 and --start-joints both set the plant's start" $O $S $P --home --robot $RR --x0 0.5,0.5,0 --start-joints 2.15,-2.71,-0.92
+# --counts on a plant with an index (robots/README.md, encoder.counts_per_motor_rev): the encoder is
+# on the motor, so a joint turn is a whole number of counts a motor turn, 4 or more, times the gear
+refuse 2 "counts 8192: the plant's encoder is on the motor.*gear_ratio 10; got 819\.2 a motor turn" $O $S $P --home --robot $RR --counts 8192
+refuse 2 "counts 30: .*4 or more.*got 3 a motor turn" $O $S $P --robot $RR --counts 30
+refuse 2 "counts 4096: the plant's encoder is on the motor" $O $S $P --robot robots/paper.yaml --plant-robot $RR --counts 4096
 # a motion only checked from where homing parked the robot: the run's files are written, exit 2
 refuse 2 "refused from where homing parked the robot: motion leaves the joints' range" - $S --scenario pd --move 1 --xd 0.9,0.6,0.2 --home --robot $RR --duration 0.1
 refuse 2 "seed.*whole number" $O $S $P --seed -1
