@@ -187,13 +187,19 @@ static int32_t index_period(real_t turns)
 
 void rrr_rt_index_start(rrr_runtime_t *rt)
 {
+    const real_t hyst = rr_mul(INDEX_HYST, rt->joints.rad_per_count);
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t turns = motor_turns(rt, i, rt->theta[i]);
         rt->idx_last[i] = rt->joints.index_edges[i];
-        rt->idx_period[i] = index_period(turns);
         /* homing ended at its index, travelling away from the home stop: that position's edge was
          * seen, and is kept for the crossing it belongs to while the reading has not yet counted
-         * that crossing (up from a min stop, down from a max stop); once counted it is spent */
+         * that crossing (up from a min stop, down from a max stop: INDEX_HYST counts past the
+         * position, as rrr_rt_index counts it); once counted it is spent. The period is the one
+         * that count gives from the stop's side: a joint parked within INDEX_HYST of the position
+         * (a coarse encoder parks within a count of it, maybe inside the pulse, which gives no
+         * new edge whichever way it leaves) has not crossed it either way yet */
+        rt->idx_period[i] = index_period(
+            motor_turns(rt, i, rt->cfg.homing.home[i] ? rr_add(rt->theta[i], hyst) : rr_sub(rt->theta[i], hyst)));
         const int32_t at = index_period(rr_add(turns, RR(0.5)));
         const int pending = rt->cfg.homing.home[i] ? rt->idx_period[i] >= at : rt->idx_period[i] < at;
         rt->idx_edge_at[i] = pending ? at : INT32_MIN;
@@ -257,6 +263,9 @@ void rrr_rt_supervise(rrr_runtime_t *rt)
     int j = 0;
     rt->dobs.rpc = rt->frame.rad_per_count;
     rt->dobs.wb = rt->frame.has_velocity ? RR(0.0) : rt->sense.cfg.bandwidth;
+    rt->dobs.vq = rt->frame.has_velocity || !(rt->frame.rad_per_count > RR(0.0))
+                      ? RR(0.0)
+                      : rr_mul(rt->sense.qv, rr_mul(RR(0.5), rt->frame.rad_per_count));
     rrr_err_t err = rrr_dobs_update(&rt->dobs, rt->m, rrr_rt_dyn(rt), rt->theta, rt->thetadot, rt->u, &j);
     if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
         rt->fault_value = err == RRR_E_DRIVE_RESIDUAL ? rt->dobs.d[j] : RR(0.0);
