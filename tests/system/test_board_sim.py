@@ -26,6 +26,8 @@ import subprocess
 
 import pytest
 
+import live_judge
+
 KINDS = ["encoder-stuck", "encoder-glitch={n}", "motor-open", "overrun={ms}"]
 SHIFT = 2  # ticks from power-on to the scenario's motion over the USART
 HOME = (0.36, 0.38, 0.2)
@@ -377,10 +379,6 @@ def test_unreferenced_board_needs_no_homing(build, tmp_path):
     assert p.returncode == 2 and "--start-joints needs a referenced robot" in p.stderr, p.stderr
 
 
-def _xy(row):
-    return float(row["x"]), float(row["y"])
-
-
 def test_jig_after_a_reset_then_faults_from_the_motions_first_ms(build, tmp_path):
     """Seeded live sequences on the board's own main after a watchdog reset: CLEAR (BOOT), a rest,
     JIG where the robot stands, a hold IDLE, ARM, a hold, then a step or a move; each run without
@@ -413,35 +411,15 @@ def test_jig_after_a_reset_then_faults_from_the_motions_first_ms(build, tmp_path
         t_ok = t_clear + 0.003  # the reset's fault latched until the CLEAR
         assert all(r["fault"] == "0" for r in ref if float(r["t"]) > t_ok), what
         assert _near(ref[-1], TARGET, 1e-3, 1e-2), (what, ref[-1])
-        onset = round(t_go + 10 ** rnd.uniform(-3.3, -1), 4)  # the motion's first 0.5 to 100 ms
-        kind = rnd.randrange(4)
-        joint = rnd.randrange(1, 4)
-        if kind == 3:  # two or three motors at once: a lost bridge supply
-            joints = [j for j in (1, 2, 3) if j != rnd.randrange(1, 5)]
-            inject = [f"motor-open:{j}@{onset:.4f}" for j in joints]
-        else:
-            spec = ["encoder-stuck", f"encoder-glitch={rnd.choice([-1, 1]) * rnd.randrange(2, 3000)}",
-                    "motor-open"][kind]
-            inject = [f"{spec}:{joint}@{onset:.4f}"]
+        onset, inject = live_judge.draw_inject(rnd, t_go)  # the motion's first 0.5 to 100 ms
         fargs = base + [a for i in inject for a in ("--inject", i)]
         what = f"run {k}: {' '.join(fargs)}"
         out = _run(_board(build), fargs, str(tmp_path / "f.csv"))
-        got = _rows(tmp_path / "f.csv")
         fa = [(m.group(2), m.group(6), float(m.group(5))) for m in map(ACK.match, out.splitlines()) if m]
-        refused = [a for a in fa if a[1] != "ok"]
-        if refused:  # a reading gone bad before the ARM or the motion reached the board: refused, held
-            assert refused[0][0] in ("arm", "setpoint"), f"{what}: {refused}"
-            at = [_xy(g) for g in got if float(g["t"]) >= refused[0][2] - 1e-9]
-            far = max(((x - at[0][0]) ** 2 + (y - at[0][1]) ** 2) ** 0.5 for x, y in at)
-            assert far < 5e-3, f"{what}: {refused[0]}, yet the robot went {far * 1e3:.2f} mm"
-            held += 1
-            continue
-        tripped = [float(r["t"]) for r in got if float(r["t"]) > t_ok and r["fault"] != "0"]
-        assert tripped, f"{what}: never caught"
-        assert tripped[0] >= onset - 1e-9, f"{what}: a fault at {tripped[0]} s, before the onset"
-        dev = max(((_xy(g)[0] - _xy(r)[0]) ** 2 + (_xy(g)[1] - _xy(r)[1]) ** 2) ** 0.5
-                  for g, r in zip(got, ref) if onset - 1e-9 <= float(g["t"]) <= tripped[0] + 1e-9)
-        worst = max(worst, dev)
-        assert dev < 5e-3, f"{what}: {dev * 1e3:.2f} mm before it was caught at {tripped[0]} s"
+        refused = [a for a in fa if a[1] != "ok"]  # a reading gone bad before the ARM or the motion
+        assert not refused or refused[0][0] in ("arm", "setpoint"), f"{what}: {refused}"
+        dev = live_judge.judge(_rows(tmp_path / "f.csv"), ref, onset, refused[0][2] if refused else None, t_ok, what)
+        held += dev is None
+        worst = max(worst, dev or 0.0)
     print(f"board after a reset, JIG: {runs} sequences, {runs - held} faults caught, worst {worst * 1e3:.2f} mm; "
           f"{held} refused the ARM or the motion (the fault came first) and held")

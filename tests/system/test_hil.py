@@ -10,6 +10,8 @@ import time
 
 import pytest
 
+import live_judge
+
 
 def bench(build, tmp_path, plant_args=(), board_args=(), scenario=("--scenario", "pd"), board_rc=0, plant_rc=0):
     """Run one bench; returns (plant stdout, board stdout, the plant's CSV rows)."""
@@ -240,10 +242,6 @@ def test_the_bench_refuses_what_a_referenced_robot_does_not_need(build, tmp_path
         assert p.returncode == 2 and "homes by a HOME command" in p.stderr, (prog, p.stderr)
 
 
-def _xy(row):
-    return float(row["x"]), float(row["y"])
-
-
 def test_jig_then_faults_from_the_motions_first_ms_on_the_bench(build, tmp_path):
     """Seeded live sequences over the serial link: a rest IDLE, JIG where the robot stands, a
     hold, ARM, a hold, then a step or a move; each bench run without a fault (acked, no fault, on
@@ -271,36 +269,18 @@ def test_jig_then_faults_from_the_motions_first_ms_on_the_bench(build, tmp_path)
         plant, board, ref = bench(build, tmp_path, plant_args=args, scenario=scen)
         assert ACK.findall(plant) == [("jig", "ok"), ("arm", "ok"), ("setpoint", "ok")], what + "\n" + plant
         assert all(r["fault"] == "0" for r in ref), what
-        end_xy = _xy(ref[-1])
-        assert ((end_xy[0] - target[0]) ** 2 + (end_xy[1] - target[1]) ** 2) ** 0.5 < 1e-3, (what, ref[-1])
-        onset = round(t_go + 10 ** rnd.uniform(-3.3, -1), 4)  # the motion's first 0.5 to 100 ms
-        kind, joint = rnd.randrange(4), rnd.randrange(1, 4)
-        if kind == 3:  # two or three motors at once: a lost bridge supply
-            inject = [f"motor-open:{j}@{onset:.4f}" for j in (1, 2, 3) if j != rnd.randrange(1, 5)]
-        else:
-            spec = ["encoder-stuck", f"encoder-glitch={rnd.choice([-1, 1]) * rnd.randrange(2, 3000)}",
-                    "motor-open"][kind]
-            inject = [f"{spec}:{joint}@{onset:.4f}"]
+        end_x, end_y = float(ref[-1]["x"]), float(ref[-1]["y"])
+        assert ((end_x - target[0]) ** 2 + (end_y - target[1]) ** 2) ** 0.5 < 1e-3, (what, ref[-1])
+        onset, inject = live_judge.draw_inject(rnd, t_go)  # the motion's first 0.5 to 100 ms
         fargs = args + [a for i in inject for a in ("--inject", i)]
         what = f"run {k}: {' '.join(scen + tuple(fargs))}"
         plant, board, got = bench(build, tmp_path, plant_args=fargs, scenario=scen)
         acks = ACK.findall(plant)
-        refused = [(i, a) for i, a in enumerate(acks) if a[1] != "ok"]
-        if refused:  # a reading gone bad before the ARM or the motion reached the board
-            i, a = refused[0]
-            assert a[0] in ("arm", "setpoint"), f"{what}: {acks}"
-            t_ref = float(cmds[i].split(":")[0])
-            at = [_xy(g) for g in got if float(g["t"]) >= t_ref]
-            far = max(((x - at[0][0]) ** 2 + (y - at[0][1]) ** 2) ** 0.5 for x, y in at)
-            assert far < 5e-3, f"{what}: {a}, yet the robot went {far * 1e3:.2f} mm"
-            held += 1
-            continue
-        tripped = [float(r["t"]) for r in got if r["fault"] != "0"]
-        assert tripped, f"{what}: never caught\n{board}"
-        assert tripped[0] >= onset - 1e-9, f"{what}: a fault at {tripped[0]} s, before the onset"
-        dev = max(((_xy(g)[0] - _xy(r)[0]) ** 2 + (_xy(g)[1] - _xy(r)[1]) ** 2) ** 0.5
-                  for g, r in zip(got, ref) if onset - 1e-9 <= float(g["t"]) <= tripped[0] + 1e-9)
-        worst = max(worst, dev)
-        assert dev < 5e-3, f"{what}: {dev * 1e3:.2f} mm before it was caught at {tripped[0]} s"
+        refused = [i for i, a in enumerate(acks) if a[1] != "ok"]  # a reading gone bad first
+        assert not refused or acks[refused[0]][0] in ("arm", "setpoint"), f"{what}: {acks}"
+        t_ref = float(cmds[refused[0]].split(":")[0]) if refused else None
+        dev = live_judge.judge(got, ref, onset, t_ref, -1.0, f"{what}\n{board}")
+        held += dev is None
+        worst = max(worst, dev or 0.0)
     print(f"bench, JIG: {runs} sequences, {runs - held} faults caught, worst {worst * 1e3:.2f} mm; "
           f"{held} refused the ARM or the motion (the fault came first) and held")
