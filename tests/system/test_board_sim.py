@@ -247,7 +247,7 @@ def test_every_command_type_and_refusals(build, tmp_path):
     assert [(a[0], a[2]) for a in acks] == [
         ("setpoint", "not allowed in the current mode"), ("heartbeat", "ok"), ("gains", "ok"), ("save", "ok"),
         ("defaults", "ok"), ("arm", "ok"), ("setpoint", "pose unreachable by the legs"),
-        ("gains", "gains violate their conditions: the PD needs Kp, Kd > 0, each joint damped at least 0.25, "
+        ("gains", "gains violate their conditions: the PD needs Kp, Kd > 0, each joint damped at least 0.70, "
                   "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and its ringing within the estimate's reach"),
         ("save", "not allowed in the current mode"),
         ("setpoint", "ok"), ("circle", "ok"), ("disarm", "ok"), ("gains", "ok"), ("gains", "ok")], out
