@@ -169,7 +169,8 @@ static int settle_drift(rrr_homing_t *hm, real_t theta, real_t rpc)
 static rrr_err_t wiring(rrr_homing_t *hm, const rrr_model_t *m, const real_t theta[RRR_NLEG],
                         const real_t thetadot[RRR_NLEG], real_t rpc, real_t h, real_t u[RRR_NLEG])
 {
-    if (hm->joint < 0 || hm->joint >= RRR_NLEG || hm->phase < 0 || hm->phase > 7)
+    if (hm->joint < 0 || hm->joint >= RRR_NLEG || hm->phase < 0 || hm->phase > 7 || hm->ring_k < 0 ||
+        hm->ring_k >= RRR_HOMING_DRIFT_SAMPLES || hm->ring_n < 0 || hm->ring_n > RRR_HOMING_DRIFT_SAMPLES)
         return RRR_E_STATE; /* not a state homing_start or this step leaves (make prove draws any) */
     const int i = hm->joint, ph = hm->phase & 3;
     const real_t sign = hm->phase < 4 ? RR(1.0) : RR(-1.0);
