@@ -426,7 +426,7 @@ static void live_campaign(live_kind_t kind, uint64_t salt, int runs)
     const int homed = kind == LIVE_HOMED;
     int trips = 0, caught = 0, judged = 0, refusals = 0;
     double worst = 0;
-    char worst_what[800] = "";
+    char worst_what[1200] = "";
     for (int k = 0; k < runs; k++) {
         scenario_config_t c;
         scenario_result_t rr, rf;
