@@ -315,6 +315,10 @@ def test_a_live_run_outlives_its_homing_stopped_or_refused(build, tmp_path):
     cmdline = f"'{sys.executable}' -m rrr_tools.cmd --lcm '{URL}'"
     for case, inject in (("stop", ""), ("refused", "--inject motor-open:1@0.001")):
         js = tmp_path / f"{case}.json"
+        # the STOP comes 0.5 s into the second homing; the refusal takes about 0.4 s of the
+        # robot's time, which a busy host paces slower: wait (at most 10 s) for it
+        wait = "sleep 0.5" if case == "stop" else (
+            f"for i in $(seq 100); do {cmdline} arm 2>&1 | grep -q 'mode fault' && break; sleep 0.1; done")
         p = in_netns(f"""
 '{sim}' --scenario idle --duration 0 --realtime --missed-max 50 --robot robots/paper-referenced.yaml --home {inject} \\
   --lcm '{URL}' --summary-json '{js}' > '{tmp_path}/sim.txt' &
@@ -325,7 +329,7 @@ sleep 0.3
 {cmdline} arm || true                        # refused: not homed (or in FAULT)
 {cmdline} clear || true                      # FAULT -> BOOT
 {cmdline} home
-sleep 0.5
+{wait}
 {cmdline} stop
 kill -INT $SIM
 wait $SIM || true
