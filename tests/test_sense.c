@@ -181,10 +181,10 @@ static void test_sense_gap(void **st)
     assert_true(thetadot[0] == RR(0.0));
 }
 
-/* The loop's velocity carries the readings' quantisation (sense.h's qv): 0 at its start, the L1
- * norm of its response a few 1 / wb later (0.77 wb at wb h = 0.2), and a joint at rest read off
- * by up to half a count (of 4,000 a turn), at random or in the worst order, moves w^ by at most
- * qv rpc / 2, the worst order by nearly that. */
+/* The loop's velocity carries the readings' quantisation (sense.h's qv): 0 at its first reading,
+ * then a bound of its response's L1 norm (0.77 wb at wb h = 0.2, qv 0.79 wb), and a joint at rest
+ * read off by up to half a count (of 4,000 a turn), at random or in the worst order, moves w^ by
+ * at most qv rpc / 2, the worst order by nearly that. */
 static void test_sense_quantisation_bound(void **st)
 {
     (void)st;
@@ -210,9 +210,10 @@ static void test_sense_quantisation_bound(void **st)
     double l1 = 0;
     for (int k = 0; k < 200; k++)
         l1 += fabs(g[k]);
-    print_message("quantisation: qv %.2f (0.77 wb: %.2f), the response's L1 norm %.2f\n", qv, 0.77 * 200, l1);
-    assert_true(fabs(qv - 0.77 * 200) < 0.01 * 0.77 * 200);
-    assert_true(fabs(l1 - qv) < TOL3(0.02, 0.02, 0.08) * qv); /* fixed point: its limit cycle in the sum */
+    print_message("quantisation: qv %.2f (0.79 wb: %.2f), the response's L1 norm %.2f\n", qv, 0.79 * 200, l1);
+    assert_true(fabs(qv - 0.79 * 200) < TOL3(0.01, 0.01, 0.05));
+    /* fixed point: a limit cycle of a few steps in w^ adds to the sum */
+    assert_true(l1 <= TOL3(1.0, 1.0, 1.05) * qv && l1 >= 0.95 * qv);
     /* the worst order for the velocity at tick T: each reading off by half a count with the sign
      * of the response at its lag */
     const int T = 100;
@@ -234,13 +235,6 @@ static void test_sense_quantisation_bound(void **st)
         assert_int_equal(rrr_sense_update(&s, &j, H, theta, thetadot), RRR_OK);
         assert_true(fabs(rr_to_double(thetadot[0])) <= rr_to_double(s.qv) * half + 1e-4);
     }
-    /* spent after 30 / wb: it no longer moves (fixed point's limit cycle would add up for ever) */
-    const real_t spent = s.qv;
-    for (int k = 0; k < 20000; k++) {
-        const hal_joints_t j = reading(th0, 0);
-        assert_int_equal(rrr_sense_update(&s, &j, H, theta, thetadot), RRR_OK);
-    }
-    assert_true(s.qv == spent);
 }
 
 int main(void)

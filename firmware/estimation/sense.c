@@ -19,8 +19,11 @@ RRR_COLD rrr_err_t rrr_sense_init(rrr_sense_t *s, const rrr_sense_config_t *cfg,
         s->last_counts[i] = 0;
         s->unchanged[i] = 0;
     }
-    s->qv = s->qsum = s->qgx = s->qgw = s->qzx = s->qzw = s->qt = RR(0.0);
-    s->qg = 0;
+    /* the L1 norm of the loop's velocity response to a reading, per wb: 0.74 + 0.25 wb h bounds it
+     * up to wb h = 0.4 (0.736 as h -> 0, 0.770 at 0.2, 0.833 at 0.39), 2 wb h from 0.42 to 0.5 */
+    const real_t hb = rr_mul(h, cfg->bandwidth);
+    s->qv_max = rr_mul(cfg->bandwidth, rr_max(rr_add(RR(0.74), rr_mul(RR(0.25), hb)), rr_mul(RR(2.0), hb)));
+    s->qv = RR(0.0);
     return RRR_OK;
 }
 
@@ -41,36 +44,6 @@ RRR_COLD void rrr_sense_skip(rrr_sense_t *s, uint32_t missed)
         return;
     }
     s->gap += missed;
-}
-
-/* The loop's response decays as e^(-wb t): past QV_AGE / wb what is left is below e^-30 of it,
- * and fixed point's rounding keeps a limit cycle of a few steps that would add up for ever. */
-#define QV_AGE RR(30.0)
-
-/* The loop's velocity error per radian of the readings' error, a reading further (sense.h): its
- * response to a reading's error (from the reading after the start's, and each later one's the
- * same at a later lag), summed in absolute value, and the start reading's own; until QV_AGE. */
-static void quant_step(rrr_sense_t *s, real_t H, real_t hkp, real_t hki)
-{
-    if (!(s->qt < QV_AGE))
-        return;
-    s->qt = rr_add(s->qt, rr_mul(H, s->cfg.bandwidth));
-    if (!s->qg) { /* g at lag 0: the correction's gains */
-        s->qgx = hkp;
-        s->qgw = hki;
-        s->qg = 1;
-    } else {
-        s->qgx = rr_add(s->qgx, rr_mul(H, s->qgw));
-        const real_t e = rr_neg(s->qgx);
-        s->qgx = rr_add(s->qgx, rr_mul(hkp, e));
-        s->qgw = rr_add(s->qgw, rr_mul(hki, e));
-    }
-    s->qsum = rr_add(s->qsum, rr_fabs(s->qgw));
-    s->qzx = rr_add(s->qzx, rr_mul(H, s->qzw));
-    const real_t e = rr_neg(s->qzx);
-    s->qzx = rr_add(s->qzx, rr_mul(hkp, e));
-    s->qzw = rr_add(s->qzw, rr_mul(hki, e));
-    s->qv = rr_add(s->qsum, rr_fabs(s->qzw));
 }
 
 /* The bounds of one step covering n ticks after one of n_last (sense.h): the jump bound, the
@@ -106,13 +79,7 @@ rrr_err_t rrr_sense_update(rrr_sense_t *s, const hal_joints_t *j, real_t h, real
         H = rr_mul(h, rr_from_int((long)n));
     }
     const int judge_accel = s->steps >= 2 && s->cfg.accel_max > RR(0.0);
-    if (!s->started) { /* no error in w^ yet; th^ starts on the reading: a unit error there */
-        s->qv = s->qsum = s->qgx = s->qgw = s->qzw = s->qt = RR(0.0);
-        s->qzx = RR(1.0);
-        s->qg = 0;
-    } else {
-        quant_step(s, H, hkp, hki);
-    }
+    s->qv = s->started ? s->qv_max : RR(0.0); /* the first reading's w^ has no reading's error in it */
     for (int i = 0; i < RRR_NLEG; i++) {
         if (!s->started) {
             s->th_hat[i] = j->theta[i];

@@ -27,10 +27,9 @@
  *
  * The loop's velocity carries the readings' quantisation: a reading off the angle by n moves w^
  * by g(k) n k ticks later (g the loop's impulse response), so with every reading within rpc / 2
- * w^ is off by at most qv rpc / 2, qv = sum |g| over the loop's history plus the start reading's
- * own response (th^ starts on it). qv is 0 at the loop's start and grows to the L1 norm of g,
- * 0.74 wb as h -> 0 (0.77 wb at wb h = 0.2, wb at 0.5) within a few 1 / wb: a drive observer
- * that starts on w^ then (drive_observer.h) knows how far its velocity may be off.
+ * w^ is off by at most qv rpc / 2, qv the L1 norm of g: 0.74 wb as h -> 0, 0.77 wb at wb h = 0.2,
+ * wb at 0.5; qv is a bound of it (0.79 wb at 0.2), and 0 at the loop's first reading. A drive
+ * observer that starts on w^ (drive_observer.h) knows how far its velocity may be off.
  */
 #ifndef RRR_SENSE_H
 #define RRR_SENSE_H
@@ -57,10 +56,7 @@ typedef struct {
     int32_t last_counts[RRR_NLEG];
     uint32_t unchanged[RRR_NLEG]; /* ticks since the counter last changed */
     real_t qv;                    /* w^'s error per radian of the readings' error, at most [1/s] (above) */
-    real_t qsum;                  /* sum |g| so far */
-    real_t qt;                    /* the loop's age [1 / wb], up to where its response is spent */
-    real_t qgx, qgw, qzx, qzw;    /* the loop's response to a reading's error (g), and to the start's */
-    int qg;                       /* g has started (from the second reading) */
+    real_t qv_max;                /* qv once the loop has corrected (from the configuration) */
     int started;
     real_t jump; /* the offending change on RRR_E_ENCODER [rad] */
 } rrr_sense_t;
