@@ -8,6 +8,17 @@
  * two ticks let the first prediction be corrected once */
 #define SETTLE_TICKS 2u
 
+/* The readings' quantisation through the observer. Readings within rpc / 2 of the angle (a count,
+ * read at its middle) move d by at most the L1 norm of d's response to a reading times rpc / 2:
+ * 0.62 wo^2 rpc / 2 (0.65 at wo h = 0.2); a mean of d over T by 0.58 wo / T of it (wo T >= 1;
+ * less below); the integral of d by 0.54 wo rpc / 2, which bounds what the readings of a still
+ * period add to it (what d carried into the period is the still mean's 3 |d| / wo). From the
+ * discrete observer's impulse response at wo h from 0.0025 to 0.2; per wo^2 rpc, per wo rpc / T
+ * and per wo rpc. */
+#define Q_FAST RR(0.33)
+#define Q_MEAN RR(0.3)
+#define Q_STILL RR(0.27)
+
 RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
 {
     if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
@@ -27,8 +38,12 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->ks = rr_div(h, cfg->slow_time);
     o->kl = rr_div(h, cfg->long_time);
     o->kf = rr_div(wh, RR(3.0)); /* the fast envelope decays over 3 / wo, the observer's own lag */
-    o->rpc = RR(0.0);            /* an ideal reading until the caller says otherwise */
-    o->wb = RR(0.0);             /* and a measured velocity */
+    /* the readings' quantisation per wo rpc (below): on d, and on its means over slow_time, long_time */
+    o->qk_fast = rr_mul(Q_FAST, cfg->wo);
+    o->qk_slow = rr_div(Q_MEAN, cfg->slow_time);
+    o->qk_long = rr_div(Q_MEAN, cfg->long_time);
+    o->rpc = RR(0.0); /* an ideal reading until the caller says otherwise */
+    o->wb = RR(0.0);  /* and a measured velocity */
     o->vq = RR(0.0);
     rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
@@ -153,20 +168,6 @@ static rrr_err_t predict(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_term
 /* The absolute integral of the tracking loop's velocity error to an acceleration, s / (s + wb)^2,
  * whose impulse response (1 - wb t) e^(-wb t) has 1 / (e wb) on either side of zero: 2 / (e wb). */
 #define LAG_L1 RR(0.7358)
-/* The readings' quantisation through the observer. Readings within rpc / 2 of the angle (a count,
- * read at its middle) move d by at most the L1 norm of d's response to a reading times rpc / 2:
- * 0.62 wo^2 rpc / 2 (0.65 at wo h = 0.2); a mean of d over T by 0.58 wo / T of it (wo T >= 1;
- * less below); the integral of d by 0.54 wo rpc / 2, which bounds what the readings of a still
- * period add to it (what d carried into the period is the still mean's 3 |d| / wo). From the
- * discrete observer's impulse response at wo h from 0.0025 to 0.2; per wo^2 rpc, per wo rpc / T
- * and per wo rpc. */
-#define Q_FAST RR(0.33)
-#define Q_MEAN RR(0.3)
-#define Q_STILL RR(0.27)
-
-/* wo rpc [rad/s]: the scale of the reading's quantisation through the observer (0 for an ideal
- * reading) */
-static real_t reading_rate(const rrr_dobs_t *o) { return rr_mul(o->cfg.wo, o->rpc > RR(0.0) ? o->rpc : RR(0.0)); }
 /* The velocity's uncertainty now: the two estimates' disagreement and the observer's lag to a
  * change of what the model may miss (its d follows a steady error; a change of the terms over
  * the last 3 / wo, the envelope against the 0.1 s mean, is what it may still lag), with floor
@@ -252,8 +253,9 @@ RRR_NOINLINE static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t t
 
 /* The still mean (drive_observer.h) of joint i, a tick further into its still period: 1 when
  * the velocity the model cannot explain since the reading's change is beyond what the model's
- * error (rel of its terms' signed integrals), the long test's floor and dv allow. */
-static int still_mean(rrr_dobs_t *o, int i)
+ * error (rel of its terms' signed integrals), the long test's floor, dv and the readings'
+ * quantisation (q) allow. */
+static int still_mean(rrr_dobs_t *o, int i, real_t q)
 {
     const real_t h = o->h;
     o->still_di[i] = rr_add(o->still_di[i], rr_mul(h, o->d[i]));
@@ -270,12 +272,13 @@ static int still_mean(rrr_dobs_t *o, int i)
         return 0;
     const real_t allowed =
         rr_add(rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms)),
-               rr_add(o->still_fi[i], rr_mul(Q_STILL, reading_rate(o))));
+               rr_add(o->still_fi[i], q));
     return rr_fabs(o->still_di[i]) > allowed;
 }
 
-/* The still and drift tests (drive_observer.h) for joint i after the correction. */
-static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
+/* The still and drift tests (drive_observer.h) for joint i after the correction; q_still the
+ * readings' quantisation in the still mean. */
+static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot, real_t q_still)
 {
     const real_t u = joint_uncertainty(o, i); /* this tick's uncertainty */
     const real_t h = o->h, acc = o->a[i];
@@ -297,7 +300,7 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot)
             o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
     } else {
         bad |= openloop_step(&o->still[i], h, theta, acc, u, reading);
-        bad |= still_mean(o, i);
+        bad |= still_mean(o, i, q_still);
     }
     if (restart_drift)
         openloop_start(o, &o->drift[i], i, theta, thetadot);
@@ -523,10 +526,11 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->sd_long = rr_add(o->sd_long, rr_mul(kl, rr_sub(rr_fabs(o->sd), o->sd_long)));
         }
         /* what the reading's quantisation and the start's velocity error put into d and its means */
-        const real_t wq = reading_rate(o);
-        const real_t q_fast = rr_add(rr_mul(rr_mul(Q_FAST, o->cfg.wo), wq), rr_fabs(o->sd));
-        const real_t q_slow = rr_add(rr_div(rr_mul(Q_MEAN, wq), o->cfg.slow_time), o->sd_slow);
-        const real_t q_long = rr_add(rr_div(rr_mul(Q_MEAN, wq), o->cfg.long_time), o->sd_long);
+        const real_t wq = rr_mul(o->cfg.wo, o->rpc > RR(0.0) ? o->rpc : RR(0.0)); /* wo rpc [rad/s] */
+        const real_t q_fast = rr_add(rr_mul(o->qk_fast, wq), rr_fabs(o->sd));
+        const real_t q_slow = rr_add(rr_mul(o->qk_slow, wq), o->sd_slow);
+        const real_t q_long = rr_add(rr_mul(o->qk_long, wq), o->sd_long);
+        const real_t q_still = rr_mul(Q_STILL, wq);
         for (int i = 0; i < RRR_NLEG; i++) { /* correct the prediction made a tick ago */
             const real_t e = rr_wrap_angle(rr_sub(theta[i], o->th[i]));
             o->th[i] = rr_add(o->th[i], rr_mul(k1, e));
@@ -569,7 +573,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
             o->f_long[i] = rr_add(o->f_long[i], rr_mul(kl, rr_sub(o->f_fast[i], o->f_long[i])));
             if (!rr_isfinite(o->d[i]) || !rr_isfinite(o->d_slow[i]))
                 return RRR_E_NONFINITE;
-            if (o->cfg.d_max > RR(0.0) && off_model(o, i, theta[i], thetadot[i]) && res == RRR_OK) {
+            if (o->cfg.d_max > RR(0.0) && off_model(o, i, theta[i], thetadot[i], q_still) && res == RRR_OK) {
                 *joint = i;
                 res = RRR_E_DRIVE_RESIDUAL;
             }

@@ -120,7 +120,7 @@
  * L1 norm of that answer times rpc / 2: q_fast = 0.33 wo^2 rpc, the means over T by 0.3 wo rpc /
  * T (q_slow, q_long), the integral of d over a still period by 0.27 wo rpc (the still mean); and
  * the velocity the observer starts on, the tracking loop's, is off by up to vq = qv rpc / 2
- * (sense.h: 0.77 wb rpc / 2 once the loop has run a few 1 / wb, 0 at its own start). The start's
+ * (sense.h: 0.79 wb rpc / 2 at wb h = 0.2, 0 at the loop's first reading). The start's
  * error goes through the observer's own error dynamics (sx, sv, sd: what d spends removing it,
  * whose integral is that error) into q_fast (|sd|), the means (|sd| through their low-passes) and
  * the still mean (|sv| at the period's start). At the default 100,000 counts a turn these are
@@ -179,9 +179,10 @@ typedef struct {
 
 typedef struct {
     rrr_dobs_config_t cfg;
-    real_t h;          /* the tick [s] */
-    real_t k1, k2, k3; /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
-    real_t ks, kl, kf; /* the low-passes' steps: h / slow_time, h / long_time, wo h / 3 */
+    real_t h;                         /* the tick [s] */
+    real_t k1, k2, k3;                /* the observer's gains per tick: 3 wo h, 3 wo^2 h, wo^3 h */
+    real_t ks, kl, kf;                /* the low-passes' steps: h / slow_time, h / long_time, wo h / 3 */
+    real_t qk_fast, qk_slow, qk_long; /* the readings' quantisation on d and its means, per wo rpc */
     real_t th[RRR_NLEG], w[RRR_NLEG], d[RRR_NLEG];
     real_t d_slow[RRR_NLEG]; /* d through a first-order low-pass of slow_time: the quantisation's
                                 jitter averages out, a steady torque the motion does not show stays */
