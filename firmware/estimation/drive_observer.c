@@ -339,6 +339,14 @@ static real_t leg_uncertainty(const rrr_dobs_t *o, const real_t *Mj, int j, real
                   o->fc[j]);
 }
 
+/* The fix's error from what the model misses, e(tau) within u(tau) over the window: the fix is
+ * the window's mean velocity carried on by the model to its end, v = moved / T + va, so e enters
+ * it once integrated (va) less twice integrated over T (moved), int_0^T e dtau - int_0^T
+ * (T - tau) e dtau / T = int_0^T tau e dtau / T: at most int tau u / T = uv - ux / T, exactly
+ * so for the held steps (each tick's weight (k + 1/2) / N). Half of u T for a steady u, a third
+ * of the uv + ux / T that adds the two integrals' bounds as if e could take both signs at once. */
+static real_t fix_weight(real_t uv, real_t ux, real_t t) { return rr_max(rr_sub(uv, rr_div(ux, t)), RR(0.0)); }
+
 /* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
  * integrated (the acceleration and its uncertainty of the tick that ended), and at the window's
  * end the velocity it implies with its uncertainty (vf.fresh), the window starting again. ra is
@@ -371,18 +379,18 @@ static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t t
     }
     if (o->vf.t < VFIX_TIME)
         return;
-    /* per leg through M_theta: M (v - v_true) T is the twice-integrated torque error and the
-     * readings' (M hardly changes over the window), and the once-integrated one adds since */
+    /* per leg through M_theta (M hardly changes over the window): M (v - v_true) is the readings'
+     * error over T and the torque error e(tau) weighted by tau / T (below) */
     for (int j = 0; j < RRR_NLEG; j++) {
         const real_t *Mj = &d->M[3 * j];
         const real_t rd = rr_dot3(rr_fabs(Mj[0]), ra[0], rr_fabs(Mj[1]), ra[1], rr_fabs(Mj[2]), ra[2]);
-        o->vf.dp[j] = rr_add(rr_div(rr_add(rd, o->vf.pux[j]), o->vf.t), o->vf.puv[j]);
+        o->vf.dp[j] = rr_add(rr_div(rd, o->vf.t), fix_weight(o->vf.puv[j], o->vf.pux[j], o->vf.t));
         o->vf.pux[j] = o->vf.puv[j] = RR(0.0);
     }
     for (int i = 0; i < RRR_NLEG; i++) {
         const real_t moved = rr_sub(rr_wrap_angle(rr_sub(theta[i], o->vf.theta0[i])), o->vf.xa[i]);
         o->vf.v[i] = rr_add(rr_div(moved, o->vf.t), o->vf.va[i]);
-        o->vf.dv[i] = rr_add(rr_div(rr_add(ra[i], o->vf.ux[i]), o->vf.t), o->vf.uv[i]);
+        o->vf.dv[i] = rr_add(rr_div(ra[i], o->vf.t), fix_weight(o->vf.uv[i], o->vf.ux[i], o->vf.t));
         o->vf.theta0[i] = theta[i];
         o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
     }

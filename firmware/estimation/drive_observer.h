@@ -66,8 +66,9 @@
  * acceleration, the observer's to the terms' change); the velocity fix knows it better, from the
  * readings over the last VFIX_TIME (4 ms) against the model's motion over them,
  *     v = (reading - reading then - x_model) / T + v_model,
- * whose error, through M_theta per leg, is the leg's own torque uncertainty (with F_c,j) integrated
- * twice over T (and both readings' noise through M) divided by T, plus once: dp_j, in the torque
+ * whose error, through M_theta per leg, is both readings' noise through M divided by T and the
+ * leg's own torque uncertainty (with F_c,j) weighted by tau / T over the window (it enters once
+ * integrated less twice integrated over T: half of it times T when steady), dp_j, in the torque
  * space where the anchor judges it (in joint space the coupling of the other legs' terms would
  * widen it again, about 0.2 to 0.3 rad/s against 0.1 through the leg's own). The anchor takes the
  * fix or the observer, whichever is known better summed over the legs.

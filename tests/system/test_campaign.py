@@ -404,6 +404,11 @@ def test_the_issue_30_campaigns_draw_what_they_say(build):
     holds = _spec_runs(build, "long-holds.yaml")
     assert {float(r.options["duration"]) for r in holds} == {40.0, 120.0}
     assert all(1.0 <= _onsets(r)[0] <= 39.0 for r in holds)
+    fast = _spec_runs(build, "fast-moves.yaml")
+    moves = {float(r.options["move"]) for r in fast}
+    on = [_onsets(r)[0] for r in fast]
+    # onsets over the moves and 0.3 s after the longest one (the first 100 ms: first-ms.yaml)
+    assert len(fast) == 500 and min(moves) == 0.1 and max(moves) == 0.4 and 0.0005 <= min(on) < 0.03 and 0.65 < max(on) <= 0.7
 
 
 # Onsets in a motion's first 50 ms: before the staggered torque anchors the whole first-ms and
@@ -412,7 +417,7 @@ def test_the_issue_30_campaigns_draw_what_they_say(build):
 EARLY, EARLY_WORST = 0.05, BAR
 
 
-@pytest.mark.parametrize("name", ["first-ms.yaml", "multi-motor.yaml", "long-holds.yaml"])
+@pytest.mark.parametrize("name", ["first-ms.yaml", "multi-motor.yaml", "long-holds.yaml", "fast-moves.yaml"])
 def test_a_share_of_each_issue_30_campaign_holds_the_bar(build, tmp_path, name):
     """A seeded share (the first 3 draws at every grid point) of each campaign runs, and every run
     stays within the 5 mm bar (onsets from 50 ms on) or the measured envelope (earlier)."""
