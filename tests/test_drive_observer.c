@@ -413,6 +413,50 @@ static void test_coulomb_friction(void **st)
             }
 }
 
+/* The fastest move the drive allows (a 0.1 s minimum-jerk PD move to the step's target): a counter
+ * that freezes or a motor that opens on any joint from the move's last 20 ms to 30 ms after its
+ * end, where the joints settle and reverse under the move's last large voltages, costs under
+ * 5 mm. The torque anchors and the still test start there on the velocity fix; when its error
+ * bound added what the model misses twice (uv + ux / T) and its window was 4 ms whatever the
+ * readings' share, a counter frozen at 0.11 s cost 21 mm and at 0.12 s on joint 1 6.9 mm. */
+static void test_faults_at_a_fast_moves_end(void **st)
+{
+    (void)st;
+    scenario_config_t c;
+    scenario_result_t rr, rf;
+    fr_config(&c, SCEN_PD, 1, 0.0, 0.0, 0.8);
+    c.traj.T = RR(0.1);
+    fr_run(&c, &rr, &fr_ref);
+    assert_int_equal(rr.fault, RRR_OK);
+    static const char *const kinds[] = {"encoder-stuck", "motor-open"};
+    double worst = 0;
+    char worst_spec[64] = "";
+    int runs = 0;
+    for (int kd = 0; kd < 2; kd++)
+        for (int j = 1; j <= 3; j++)
+            for (double t = 0.08; t < 0.1305; t += 0.005) {
+                scenario_config_t cf = c;
+                char spec[64], err[200];
+                snprintf(spec, sizeof spec, "%s:%d@%.3f", kinds[kd], j, t);
+                if (fault_spec_parse(&cf.hal, spec, err, sizeof err))
+                    fail_msg("%s: %s", spec, err);
+                fr_run(&cf, &rf, &fr_got);
+                const double dev =
+                    scenario_extra_deviation(&fr_got.xy[0][0], fr_got.n, rf.fault != RRR_OK ? fr_got.off : -1,
+                                             &fr_ref.xy[0][0], fr_ref.n, t, fr_got.hz, &rf);
+                runs++;
+                if (rf.fault == RRR_OK || dev > 5e-3)
+                    fail_msg("pd --move 0.1 --inject %s: %s, %.2f mm", spec,
+                             rf.fault == RRR_OK ? "not caught" : rrr_strerror(rf.fault), 1e3 * dev);
+                if (dev > worst) {
+                    worst = dev;
+                    snprintf(worst_spec, sizeof worst_spec, "%s", spec);
+                }
+            }
+    print_message("a 0.1 s move's end: %d faults caught, worst extra deviation %.2f mm (%s)\n", runs, 1e3 * worst,
+                  worst_spec);
+}
+
 /* Coarse encoders: nominal runs drawn (seeded) at 2,000 to 20,000 counts a joint turn, PD steps,
  * PD moves of 0.3 to 2 s and PID circles, at 500 to 2000 Hz, a third with Coulomb friction up to
  * 0.5 N m (in the plant and the model's bound): the referenced robot (robots/paper-referenced.yaml,
@@ -570,8 +614,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_nominal_motion_is_quiet), cmocka_unit_test(test_quantised_readings_are_quiet),
         cmocka_unit_test(test_steady_torque_threshold), cmocka_unit_test(test_frozen_and_open_under_motion),
-        cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_coarse_encoders),
-        cmocka_unit_test(test_settle_and_reset),        cmocka_unit_test(test_config_checked),
+        cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_faults_at_a_fast_moves_end),
+        cmocka_unit_test(test_coarse_encoders),         cmocka_unit_test(test_settle_and_reset),
+        cmocka_unit_test(test_config_checked),
     };
     return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);
 }

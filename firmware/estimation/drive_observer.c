@@ -207,12 +207,28 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
     s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
     if (o->vf.have) { /* the last velocity fix carried on by the model to this reading */
         const real_t h = o->h, u = joint_uncertainty(o, i);
-        const real_t dvf = rr_add(rr_add(o->vf.dv[i], o->vf.uv[i]), rr_mul(h, u));
+        const real_t dvf = rr_add(rr_add(o->vf.dv[i], o->vf.win[o->vf.head].uv[i]), rr_mul(h, u));
         if (dvf < s->dv) {
-            s->v = rr_add(rr_add(o->vf.v[i], o->vf.va[i]), rr_mul(h, o->a[i]));
+            s->v = rr_add(rr_add(o->vf.v[i], o->vf.win[o->vf.head].va[i]), rr_mul(h, o->a[i]));
             s->dv = dvf;
         }
     }
+}
+
+/* How far the observer's velocity w may be off at a still period's start (the still mean's
+ * allowance for it): its own uncertainty, with slow_max for d_max, or, when the last velocity fix
+ * carried on by the model knows the velocity better, w's distance from it and the fix's
+ * uncertainty. */
+static real_t start_velocity_error(const rrr_dobs_t *o, int i, real_t thetadot)
+{
+    const real_t dv = velocity_uncertainty(o, i, thetadot, o->cfg.slow_max);
+    if (!o->vf.have)
+        return dv;
+    const real_t h = o->h;
+    const real_t v = rr_add(rr_add(o->vf.v[i], o->vf.win[o->vf.head].va[i]), rr_mul(h, o->a[i]));
+    const real_t dvf = rr_add(rr_add(rr_fabs(rr_sub(o->w[i], v)), rr_add(o->vf.dv[i], o->vf.win[o->vf.head].uv[i])),
+                              rr_mul(h, joint_uncertainty(o, i)));
+    return rr_min(dv, dvf);
 }
 
 /* What a reading may differ from the model by: 6 sigma of its noise, sigma^2 = e2 / 6 (the
@@ -293,9 +309,9 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot, real_t
          * ended, which the observer removes over its settling (the mean of its (s + wo)^3
          * response, 3 / wo) and which integrates to about |d| 3 / wo meanwhile (a move's end on
          * a plant whose B_s is 18 % off the model tripped on it at the mean's first judgement) */
-        o->still_dvm[i] = rr_add(rr_add(velocity_uncertainty(o, i, thetadot, o->cfg.slow_max),
-                                        rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo)),
-                                 rr_fabs(o->sv)); /* and the start's velocity error not yet removed */
+        o->still_dvm[i] =
+            rr_add(rr_add(start_velocity_error(o, i, thetadot), rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo)),
+                   rr_fabs(o->sv)); /* and the start's velocity error not yet removed */
         for (int j = 0; j < RRR_NLEG; j++)
             o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
     } else {
@@ -325,9 +341,11 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot, real_t
 }
 
 #define TANCHOR_TIME RR(0.03) /* [s] each torque anchor's window */
-#define VFIX_TIME                                                                                                      \
-    RR(0.004) /* [s] the velocity fix's window: the readings' allowance over it and
-                                  the acceleration's uncertainty over it, both small */
+/* [s] the velocity fix's window, at least (the readings' allowance over it and the acceleration's
+ * uncertainty over it, both small in a fast motion) and at most (near rest, where the readings'
+ * allowance is the larger part for longer) */
+#define VFIX_TIME RR(0.004)
+#define VFIX_MAX RR(0.032)
 
 /* Leg j's torque uncertainty over the tick that ended [N m]: rel of its own terms, d_max
  * through M_theta's row (Mj), whose absolute sum goes to *mrow, and the leg's own Coulomb
@@ -347,54 +365,96 @@ static real_t leg_uncertainty(const rrr_dobs_t *o, const real_t *Mj, int j, real
  * of the uv + ux / T that adds the two integrals' bounds as if e could take both signs at once. */
 static real_t fix_weight(real_t uv, real_t ux, real_t t) { return rr_max(rr_sub(uv, rr_div(ux, t)), RR(0.0)); }
 
-/* The velocity fix (drive_observer.h) a tick further: the window's model motion and uncertainty
- * integrated (the acceleration and its uncertainty of the tick that ended), and at the window's
- * end the velocity it implies with its uncertainty (vf.fresh), the window starting again. ra is
- * both readings' noise per joint (the window's start and its end). */
+static void vwin_start(rrr_dobs_vwin_t *w, const real_t theta[RRR_NLEG])
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        w->theta0[i] = theta[i];
+        w->xa[i] = w->va[i] = w->ux[i] = w->uv[i] = w->pux[i] = w->puv[i] = RR(0.0);
+    }
+    w->t = RR(0.0);
+}
+
+/* The window a, then c: one window from a's start to c's end (held steps join exactly: a's
+ * motion and its once-integrated uncertainties carried over c's length). */
+static void vwin_join(const rrr_dobs_vwin_t *a, rrr_dobs_vwin_t *c)
+{
+    for (int i = 0; i < RRR_NLEG; i++) {
+        c->theta0[i] = a->theta0[i];
+        c->xa[i] = rr_add(rr_add(a->xa[i], rr_mul(a->va[i], c->t)), c->xa[i]);
+        c->va[i] = rr_add(a->va[i], c->va[i]);
+        c->ux[i] = rr_add(rr_add(a->ux[i], rr_mul(a->uv[i], c->t)), c->ux[i]);
+        c->uv[i] = rr_add(a->uv[i], c->uv[i]);
+        c->pux[i] = rr_add(rr_add(a->pux[i], rr_mul(a->puv[i], c->t)), c->pux[i]);
+        c->puv[i] = rr_add(a->puv[i], c->puv[i]);
+    }
+    c->t = rr_add(a->t, c->t);
+}
+
+/* A window's fix error summed over the joints: both readings' noise over T and fix_weight. */
+static real_t vwin_error(const rrr_dobs_vwin_t *w, const real_t ra[RRR_NLEG])
+{
+    real_t e = RR(0.0);
+    for (int i = 0; i < RRR_NLEG; i++)
+        e = rr_add(e, rr_add(rr_div(ra[i], w->t), fix_weight(w->uv[i], w->ux[i], w->t)));
+    return e;
+}
+
+/* The velocity fix (drive_observer.h) a tick further: the running window's model motion and
+ * uncertainty integrated (the acceleration and its uncertainty of the tick that ended), and at
+ * its end (VFIX_TIME) the velocity that the best window ending here implies, with its
+ * uncertainty (vf.fresh): the running one alone or joined with the last ones that ended, up to
+ * RRR_DOBS_VWINS of them. Then the next window starts. ra is both readings' noise per joint (a
+ * window's start and its end). */
 static void velocity_fix(rrr_dobs_t *o, const rrr_dyn_terms_t *d, const real_t theta[RRR_NLEG],
                          const real_t ra[RRR_NLEG])
 {
     const real_t h = o->h;
     o->vf.fresh = 0;
-    if (!o->vf.valid || o->relatch) { /* the window starts at this reading */
-        for (int i = 0; i < RRR_NLEG; i++) {
-            o->vf.theta0[i] = theta[i];
-            o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = o->vf.pux[i] = o->vf.puv[i] = RR(0.0);
-        }
-        o->vf.t = RR(0.0);
+    if (!o->vf.valid || o->relatch || !(o->vf.head < RRR_DOBS_VWINS) || !(o->vf.kept < RRR_DOBS_VWINS)) {
+        o->vf.head = o->vf.kept = 0; /* the first window starts at this reading */
+        vwin_start(&o->vf.win[0], theta);
         o->vf.valid = 1;
         o->vf.have = 0; /* no fix to carry on from */
         return;
     }
-    for (int j = 0; j < RRR_NLEG; j++) {
-        real_t mrow;
-        const real_t u = leg_uncertainty(o, &d->M[3 * j], j, &mrow);
-        held_step(&o->vf.pux[j], &o->vf.puv[j], h, u);
-    }
-    o->vf.t = rr_add(o->vf.t, h);
+    rrr_dobs_vwin_t *run = &o->vf.win[o->vf.head];
+    run->t = rr_add(run->t, h);
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t u = joint_uncertainty(o, i);
-        held_step(&o->vf.xa[i], &o->vf.va[i], h, o->a[i]);
-        held_step(&o->vf.ux[i], &o->vf.uv[i], h, u);
+        real_t mrow;
+        held_step(&run->pux[i], &run->puv[i], h, leg_uncertainty(o, &d->M[3 * i], i, &mrow));
+        held_step(&run->xa[i], &run->va[i], h, o->a[i]);
+        held_step(&run->ux[i], &run->uv[i], h, joint_uncertainty(o, i));
     }
-    if (o->vf.t < VFIX_TIME)
+    if (run->t < VFIX_TIME)
         return;
+    /* the best window ending here: the readings' share falls as 1 / T, what the model misses
+     * grows with T (4 to 5 ms in a fast motion, about 14 ms as a move settles) */
+    rrr_dobs_vwin_t join = *run, best = *run;
+    real_t e_best = vwin_error(run, ra);
+    for (uint32_t k = 1; k <= o->vf.kept; k++) {
+        vwin_join(&o->vf.win[(o->vf.head + RRR_DOBS_VWINS - k) % RRR_DOBS_VWINS], &join);
+        const real_t e = vwin_error(&join, ra);
+        if (e < e_best) {
+            e_best = e;
+            best = join;
+        }
+    }
     /* per leg through M_theta (M hardly changes over the window): M (v - v_true) is the readings'
-     * error over T and the torque error e(tau) weighted by tau / T (below) */
+     * error over T and the torque error e(tau) weighted by tau / T (fix_weight) */
     for (int j = 0; j < RRR_NLEG; j++) {
         const real_t *Mj = &d->M[3 * j];
         const real_t rd = rr_dot3(rr_fabs(Mj[0]), ra[0], rr_fabs(Mj[1]), ra[1], rr_fabs(Mj[2]), ra[2]);
-        o->vf.dp[j] = rr_add(rr_div(rd, o->vf.t), fix_weight(o->vf.puv[j], o->vf.pux[j], o->vf.t));
-        o->vf.pux[j] = o->vf.puv[j] = RR(0.0);
+        o->vf.dp[j] = rr_add(rr_div(rd, best.t), fix_weight(best.puv[j], best.pux[j], best.t));
     }
     for (int i = 0; i < RRR_NLEG; i++) {
-        const real_t moved = rr_sub(rr_wrap_angle(rr_sub(theta[i], o->vf.theta0[i])), o->vf.xa[i]);
-        o->vf.v[i] = rr_add(rr_div(moved, o->vf.t), o->vf.va[i]);
-        o->vf.dv[i] = rr_add(rr_div(ra[i], o->vf.t), fix_weight(o->vf.uv[i], o->vf.ux[i], o->vf.t));
-        o->vf.theta0[i] = theta[i];
-        o->vf.xa[i] = o->vf.va[i] = o->vf.ux[i] = o->vf.uv[i] = RR(0.0);
+        const real_t moved = rr_sub(rr_wrap_angle(rr_sub(theta[i], best.theta0[i])), best.xa[i]);
+        o->vf.v[i] = rr_add(rr_div(moved, best.t), best.va[i]);
+        o->vf.dv[i] = rr_add(rr_div(ra[i], best.t), fix_weight(best.uv[i], best.ux[i], best.t));
     }
-    o->vf.t = RR(0.0);
+    o->vf.head = (o->vf.head + 1u) % RRR_DOBS_VWINS; /* the oldest gives way to the next */
+    if (o->vf.kept < RRR_DOBS_VWINS - 1u)
+        o->vf.kept++;
+    vwin_start(&o->vf.win[o->vf.head], theta); /* its va, uv: the model's motion since the fix */
     o->vf.fresh = o->vf.have = 1;
 }
 

@@ -64,14 +64,21 @@
  * one whose allowance has grown since the start. A mid-motion anchor needs the velocity at its
  * start: the observer's is known to dv, about 0.5 rad/s in a fast motion (the sensing's lag under
  * acceleration, the observer's to the terms' change); the velocity fix knows it better, from the
- * readings over the last VFIX_TIME (4 ms) against the model's motion over them,
+ * readings over a window of T against the model's motion over it,
  *     v = (reading - reading then - x_model) / T + v_model,
  * whose error, through M_theta per leg, is both readings' noise through M divided by T and the
  * leg's own torque uncertainty (with F_c,j) weighted by tau / T over the window (it enters once
  * integrated less twice integrated over T: half of it times T when steady), dp_j, in the torque
  * space where the anchor judges it (in joint space the coupling of the other legs' terms would
  * widen it again, about 0.2 to 0.3 rad/s against 0.1 through the leg's own). The anchor takes the
- * fix or the observer, whichever is known better summed over the legs.
+ * fix or the observer, whichever is known better summed over the legs. The window runs from
+ * VFIX_TIME (4 ms) for as long as the fix's error, summed over the joints, still falls (the
+ * readings' share falls as 1 / T, the model's grows with T), to VFIX_MAX (32 ms): 4 to 5 ms in a
+ * fast motion, about 14 ms as a move settles (0.06 rad/s against 0.11 at 4 ms), the whole 32 ms
+ * near rest. The still mean starts on the fix too when it knows the velocity better (the
+ * observer's w, then, off by |w - v| and the fix's error). A counter frozen 10 ms after a 0.1 s
+ * move (`--scenario pd --move 0.1 --inject encoder-stuck:2@0.11`) was caught at 0.231 s with 21 mm
+ * when the fix added both integrals' bounds and ran 4 ms; at 0.124 s with 0.14 mm now.
  * `--scenario pd --inject motor-open:2@0.0115` is caught at 35 ms with 4.4 mm (67 ms and
  * 10.4 mm with the joint-space tests alone); two motors opening 47 ms into the step, 2.9 mm
  * (10.4).
@@ -175,6 +182,17 @@ typedef struct {
     int on;
 } rrr_dobs_tanchor_t;
 
+/* One velocity fix window: the readings at its start, the model's motion (x, v) and the joints'
+ * and legs' uncertainties integrated twice and once since, and its length. */
+typedef struct {
+    real_t theta0[RRR_NLEG], xa[RRR_NLEG], va[RRR_NLEG], ux[RRR_NLEG], uv[RRR_NLEG], t;
+    real_t pux[RRR_NLEG], puv[RRR_NLEG]; /* per leg: its torque uncertainty integrated twice, once */
+} rrr_dobs_vwin_t;
+
+/* The velocity fix's windows kept: the one running and the last ones that ended, which joined
+ * with it make windows of 1 to RRR_DOBS_VWINS short windows. */
+#define RRR_DOBS_VWINS 8
+
 /* Torque anchors at once, started a window / RRR_DOBS_ANCHORS apart while the robot moves. */
 #define RRR_DOBS_ANCHORS 5
 
@@ -208,16 +226,17 @@ typedef struct {
     rrr_dobs_openloop_t anchor[RRR_NLEG];
     /* the torque anchors, staggered (RRR_DOBS_ANCHORS) */
     rrr_dobs_tanchor_t ta[RRR_DOBS_ANCHORS];
-    /* the velocity fix: the readings over a short window (VFIX_TIME) against the model's motion,
-       the window's start and the model's motion and uncertainty since, and the last fix */
+    /* the velocity fix: the readings over short windows (VFIX_TIME) against the model's motion,
+       the running one (win[head]) and the last ones that ended (a ring), and the last fix made
+       over the best of them joined */
     struct {
-        real_t theta0[RRR_NLEG], xa[RRR_NLEG], va[RRR_NLEG], ux[RRR_NLEG], uv[RRR_NLEG], t;
-        real_t pux[RRR_NLEG], puv[RRR_NLEG]; /* per leg: its torque uncertainty integrated twice, once */
-        real_t v[RRR_NLEG], dv[RRR_NLEG];    /* the velocity at the last fix and its uncertainty */
-        real_t dp[RRR_NLEG];                 /* and that uncertainty per leg through M_theta [N m s] */
-        int valid;                           /* the window runs (after a start or a gap: from the next tick) */
-        int fresh;                           /* a fix was made at this tick */
-        int have;                            /* a fix was made since the window last started */
+        rrr_dobs_vwin_t win[RRR_DOBS_VWINS];
+        uint32_t head, kept;              /* the running window, and how many before it have ended (< RRR_DOBS_VWINS) */
+        real_t v[RRR_NLEG], dv[RRR_NLEG]; /* the velocity at the last fix and its uncertainty */
+        real_t dp[RRR_NLEG];              /* and that uncertainty per leg through M_theta [N m s] */
+        int valid;                        /* the windows run (after a start or a gap: from the next tick) */
+        int fresh;                        /* a fix was made at this tick */
+        int have;                         /* a fix was made since the windows last started */
     } vf;
     real_t rpc;                              /* the reading's resolution [rad] (the caller's, from the HAL) */
     real_t wb;                               /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
