@@ -341,11 +341,9 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot, real_t
 }
 
 #define TANCHOR_TIME RR(0.03) /* [s] each torque anchor's window */
-/* [s] the velocity fix's window, at least (the readings' allowance over it and the acceleration's
- * uncertainty over it, both small in a fast motion) and at most (near rest, where the readings'
- * allowance is the larger part for longer) */
+/* [s] the velocity fix's short window: a fix at each one's end, over it or joined with the ones
+ * before it (up to RRR_DOBS_VWINS of them, 32 ms) */
 #define VFIX_TIME RR(0.004)
-#define VFIX_MAX RR(0.032)
 
 /* Leg j's torque uncertainty over the tick that ended [N m]: rel of its own terms, d_max
  * through M_theta's row (Mj), whose absolute sum goes to *mrow, and the leg's own Coulomb

@@ -71,14 +71,15 @@
  * integrated less twice integrated over T: half of it times T when steady), dp_j, in the torque
  * space where the anchor judges it (in joint space the coupling of the other legs' terms would
  * widen it again, about 0.2 to 0.3 rad/s against 0.1 through the leg's own). The anchor takes the
- * fix or the observer, whichever is known better summed over the legs. The window runs from
- * VFIX_TIME (4 ms) for as long as the fix's error, summed over the joints, still falls (the
- * readings' share falls as 1 / T, the model's grows with T), to VFIX_MAX (32 ms): 4 to 5 ms in a
- * fast motion, about 14 ms as a move settles (0.06 rad/s against 0.11 at 4 ms), the whole 32 ms
- * near rest. The still mean starts on the fix too when it knows the velocity better (the
- * observer's w, then, off by |w - v| and the fix's error). A counter frozen 10 ms after a 0.1 s
- * move (`--scenario pd --move 0.1 --inject encoder-stuck:2@0.11`) was caught at 0.231 s with 21 mm
- * when the fix added both integrals' bounds and ran 4 ms; at 0.124 s with 0.14 mm now.
+ * fix or the observer, whichever is known better summed over the legs. A fix is made every
+ * VFIX_TIME (4 ms) from the best window ending there: the last 4 ms alone or joined with the ones
+ * before it, up to RRR_DOBS_VWINS (32 ms), whichever's error summed over the joints is least (the
+ * readings' share falls as 1 / T, the model's grows with T): about 4 ms in a fast motion, 14 ms as
+ * a move settles (0.06 rad/s against 0.11 at 4 ms), 32 ms near rest. The still mean starts on the
+ * fix too when it knows the velocity better (the observer's w, then, off by |w - v| and the fix's
+ * error). A counter frozen 10 ms after a 0.1 s move (`--scenario pd --move 0.1 --inject
+ * encoder-stuck:2@0.11`) was caught at 0.231 s with 21 mm when the fix added both integrals'
+ * bounds and read 4 ms; at 0.122 s with 0.08 mm now.
  * `--scenario pd --inject motor-open:2@0.0115` is caught at 35 ms with 4.4 mm (67 ms and
  * 10.4 mm with the joint-space tests alone); two motors opening 47 ms into the step, 2.9 mm
  * (10.4).
