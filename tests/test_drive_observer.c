@@ -319,6 +319,21 @@ static void fr_run(const scenario_config_t *c, scenario_result_t *r, fr_path_t *
         fail_msg("set-up refused: %s", err);
 }
 
+/* c with the fault kind:joint@t injected, run against the fault-free path in fr_ref: the extra
+ * deviation (spec gets the fault's words, rf the run's result). */
+static double fr_faulted(const scenario_config_t *c, const char *kind, int joint, double t, scenario_result_t *rf,
+                         char *spec, size_t n)
+{
+    scenario_config_t cf = *c;
+    char err[200];
+    snprintf(spec, n, "%s:%d@%.3f", kind, joint, t);
+    if (fault_spec_parse(&cf.hal, spec, err, sizeof err))
+        fail_msg("%s: %s", spec, err);
+    fr_run(&cf, rf, &fr_got);
+    return scenario_extra_deviation(&fr_got.xy[0][0], fr_got.n, rf->fault != RRR_OK ? fr_got.off : -1, &fr_ref.xy[0][0],
+                                    fr_ref.n, t, fr_got.hz, rf);
+}
+
 /* The scenario with Coulomb friction fc in the plant and the model's bound (model_fc). */
 static void fr_config(scenario_config_t *c, scenario_kind_t kind, int move, double fc, double model_fc, double duration)
 {
@@ -379,16 +394,9 @@ static void test_coulomb_friction(void **st)
                     fr_run(&c, &rr, &fr_ref);
                     assert_int_equal(rr.fault, RRR_OK);
                     for (int j = 1; j <= 3; j++) {
-                        scenario_config_t cf = c;
-                        char spec[96], err[200];
+                        char spec[96];
                         const double t = faulted[s].onset[o];
-                        snprintf(spec, sizeof spec, "%s:%d@%.3f", kinds[kd], j, t);
-                        if (fault_spec_parse(&cf.hal, spec, err, sizeof err))
-                            fail_msg("%s: %s", spec, err);
-                        fr_run(&cf, &rf, &fr_got);
-                        const double dev =
-                            scenario_extra_deviation(&fr_got.xy[0][0], fr_got.n, rf.fault != RRR_OK ? fr_got.off : -1,
-                                                     &fr_ref.xy[0][0], fr_ref.n, t, fr_got.hz, &rf);
+                        const double dev = fr_faulted(&c, kinds[kd], j, t, &rf, spec, sizeof spec);
                         runs++;
                         if (rf.fault != RRR_OK) {
                             caught++;
@@ -434,16 +442,10 @@ static void test_faults_at_a_fast_moves_end(void **st)
     int runs = 0;
     for (int kd = 0; kd < 2; kd++)
         for (int j = 1; j <= 3; j++)
-            for (double t = 0.08; t < 0.1305; t += 0.005) {
-                scenario_config_t cf = c;
-                char spec[64], err[200];
-                snprintf(spec, sizeof spec, "%s:%d@%.3f", kinds[kd], j, t);
-                if (fault_spec_parse(&cf.hal, spec, err, sizeof err))
-                    fail_msg("%s: %s", spec, err);
-                fr_run(&cf, &rf, &fr_got);
-                const double dev =
-                    scenario_extra_deviation(&fr_got.xy[0][0], fr_got.n, rf.fault != RRR_OK ? fr_got.off : -1,
-                                             &fr_ref.xy[0][0], fr_ref.n, t, fr_got.hz, &rf);
+            for (int k = 0; k <= 10; k++) { /* 0.08 to 0.13 s */
+                char spec[64];
+                const double t = 0.08 + 0.005 * k;
+                const double dev = fr_faulted(&c, kinds[kd], j, t, &rf, spec, sizeof spec);
                 runs++;
                 if (rf.fault == RRR_OK || dev > 5e-3)
                     fail_msg("pd --move 0.1 --inject %s: %s, %.2f mm", spec,
