@@ -19,7 +19,7 @@
 #define Q_MEAN RR(0.3)
 #define Q_STILL RR(0.27)
 
-RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
+RRR_COLD rrr_err_t rrr_dobs_config_check(const rrr_dobs_config_t *cfg, real_t h)
 {
     if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
         !rr_isfinite(cfg->slow_max) || !rr_isfinite(cfg->rel) || !rr_isfinite(cfg->long_time) ||
@@ -29,6 +29,14 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
         cfg->slow_max < RR(0.0) || cfg->rel < RR(0.0) || !(cfg->rel < RR(1.0)) || !(cfg->long_time >= cfg->slow_time) ||
         cfg->long_max < RR(0.0))
         return RRR_E_CONFIG;
+    return RRR_OK;
+}
+
+RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h)
+{
+    const rrr_err_t err = rrr_dobs_config_check(cfg, h);
+    if (err != RRR_OK)
+        return err;
     o->cfg = *cfg;
     o->h = h;
     const real_t wh = rr_mul(cfg->wo, h);

@@ -268,6 +268,9 @@ typedef struct {
 /* wo > 0 with wo h <= 0.2; slow_time >= h; d_max, slow_max >= 0; 0 <= rel < 1. */
 rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, real_t h);
 
+/* The same checks alone (RRR_E_NONFINITE, RRR_E_CONFIG), without an observer to set up. */
+rrr_err_t rrr_dobs_config_check(const rrr_dobs_config_t *cfg, real_t h);
+
 /* Start again from the next reading (the observer converges within its settling time). */
 void rrr_dobs_reset(rrr_dobs_t *o);
 

@@ -93,8 +93,7 @@ rrr_err_t rrr_config_check(const rrr_config_t *c)
         return err;
     if ((err = rrr_est_check_rate(&c->est, h)) != RRR_OK)
         return err;
-    rrr_dobs_t o;
-    if ((err = rrr_dobs_init(&o, &c->dobs, h)) != RRR_OK)
+    if ((err = rrr_dobs_config_check(&c->dobs, h)) != RRR_OK)
         return err;
     if (c->homing.enabled && (err = rrr_homing_config_check(&c->homing)) != RRR_OK)
         return err;
