@@ -116,6 +116,13 @@ $B/rrr-sim --scenario pd --duration 1 --summary-json $T/sum.json > /dev/null &&
 $B/rrr-sim --scenario pd --duration 1 --inject encoder-stuck:2@0.5 --summary-json $T/sumf.json > /dev/null &&
     python3 -c "import json,sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d['fault_code'] == 24 and 0 < d['extra_deviation_m'] < 5e-3 and d['final_pos_err_m'] is None else 1)" $T/sumf.json &&
     ok || bad "--summary-json of a faulted run: $(cat $T/sumf.json)"
+# the stale rule counts the net drive: the PID after homing at 1,000 counts a turn and 500 Hz
+# chatters +-10 V tick to tick about a pose within a count, which counted as driven once faulted
+# "implausible encoder reading" at 16.31 s (a seeded coarse-encoder campaign, seventh session)
+$B/rrr-sim --robot robots/paper-referenced.yaml --home --start-joints 2.038892624,-2.804139728,-0.704209538 \
+    --scenario pid --counts 1000 --seed 405456174 --tick-hz 500 --coulomb 0.21 --summary-json $T/sumc.json > /dev/null &&
+    python3 -c "import json,sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d['fault'] == 'ok' else 1)" $T/sumc.json &&
+    ok || bad "a chattering coarse PID is no stale counter: $(cat $T/sumc.json)"
 # the PWM's quantisation in every build: Q12.19 holds neither 4200 steps nor duty x supply, so
 # the fixed build once faulted "NaN or infinity" at t = 0 (sim_hal_pwm)
 for s in pd pid; do

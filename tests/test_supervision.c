@@ -5,6 +5,7 @@
 #include <math.h>
 #include <string.h>
 #include "runtime_mock.h"
+#include "runtime/runtime_internal.h"
 
 /* Start running, then break one thing: the fault latches, outputs go off in the same
  * tick, telemetry keeps coming, and a clear succeeds only once the cause is gone. */
@@ -40,7 +41,7 @@ static void run_fault_with(void (*configure)(rrr_config_t *), void (*breakit)(mo
         rrr_runtime_step(&RT);
     assert_int_equal(m.frames, frames + 5); /* still reporting */
     assert_int_equal(m.writes, w);          /* never driving */
-    assert_int_equal(RT.frame.fault, want);  /* and telemetry says why */
+    assert_int_equal(RT.frame.fault, want); /* and telemetry says why */
     assert_int_equal(RT.frame.mode, RRR_MODE_FAULT);
     assert_int_equal(RT.safety.fault, want);
     assert_int_equal(rrr_safety_clear(&RT.safety, 0), RRR_E_STATE);
@@ -161,7 +162,7 @@ static void test_estop_heartbeat_saturation(void **st)
  * check switched off (time 0) never trips. */
 typedef struct {
     rrr_err_t fault;
-    int ticks;   /* ticks until the fault (or the ones run) */
+    int ticks; /* ticks until the fault (or the ones run) */
     double value;
 } trip_t;
 
@@ -197,6 +198,31 @@ static void c_low_limit_no_sat(rrr_config_t *c)
     c->u_max = RR(0.5), c->stale_time = c->sat_max_time = c->probe_after = RR(0.0);
 }
 static void c_probe_only(rrr_config_t *c) { c->stale_time = c->track_hold_time = RR(0.0); }
+
+/* The stale rule's net drive: ticks driven one way add, the other way take back and may turn
+ * the run; a drive that alternates tick by tick (a loop chattering within a count) never builds
+ * a run, one that mostly drives one way builds its net. */
+static void test_stale_net_drive(void **st)
+{
+    (void)st;
+    uint32_t run = 0;
+    int8_t dir = 0;
+    rrr_rt_stale_step(&run, &dir, 1, 5);
+    assert_true(run == 5 && dir == 1);
+    rrr_rt_stale_step(&run, &dir, -1, 3);
+    assert_true(run == 2 && dir == 1);
+    rrr_rt_stale_step(&run, &dir, -1, 4);
+    assert_true(run == 2 && dir == -1);
+    run = 0, dir = 0;
+    for (int k = 0; k < 10000; k++) {
+        rrr_rt_stale_step(&run, &dir, k % 2 ? -1 : 1, 1);
+        assert_true(run <= 1);
+    }
+    run = 0, dir = 0;
+    for (int k = 0; k < 400; k++) /* three ticks one way, one the other: half the ticks on net */
+        rrr_rt_stale_step(&run, &dir, k % 4 == 3 ? -1 : 1, 1);
+    assert_true(run == 200 && dir == 1);
+}
 
 static void test_supervision_checks(void **st)
 {
@@ -256,6 +282,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_faults),
         cmocka_unit_test(test_supervision_checks),
+        cmocka_unit_test(test_stale_net_drive),
 #if defined(RRR_REAL_FIXED)
         cmocka_unit_test(test_fixed_overflow_is_a_fault),
 #endif

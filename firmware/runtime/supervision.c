@@ -37,6 +37,19 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
     return RRR_OK;
 }
 
+void rrr_rt_stale_step(uint32_t *run, int8_t *run_dir, int dir, uint32_t n)
+{
+    if (*run == 0u || *run_dir == dir) {
+        *run += n;
+        *run_dir = (int8_t)dir;
+    } else if (*run > n) {
+        *run -= n;
+    } else {
+        *run = n - *run;
+        *run_dir = (int8_t)dir;
+    }
+}
+
 /* Task-space consistency: with the joints near their targets, the estimated pose must be where
  * the target's pose plus the Jacobian's share of the joint error puts it,
  *     r = (xhat - x_d) - J (theta - theta_d),  J = -Phi_y^-1 Phi_theta (the tick's factorisation),
@@ -132,11 +145,14 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
         /* a counter that stays still while its motor is driven hard: the time *driven* (the
          * voltage of the ticks that ended at stale_volts or more) since the reading last changed,
          * not the time since the change, so that a rest of any length before a step counts
-         * nothing (the drive observer, drive_observer.h, judges the motion at any voltage) */
+         * nothing (the drive observer, drive_observer.h, judges the motion at any voltage); and
+         * driven one way on net: ticks driven the other way take it back, so that a loop that
+         * chatters about a pose within a count (a coarse encoder: the PID at 1,000 counts a
+         * turn and 500 Hz swings +-10 V tick to tick) is not a stale counter */
         if (rt->sense.unchanged[i] == 0u)
             rt->stale_run[i] = 0u;
         else if (rr_fabs(u_prev[i]) >= rt->cfg.stale_volts)
-            rt->stale_run[i] += n;
+            rrr_rt_stale_step(&rt->stale_run[i], &rt->stale_dir[i], u_prev[i] > RR(0.0) ? 1 : -1, n);
         if (rt->stale_ticks > 0 && rt->stale_run[i] >= rt->stale_ticks) {
             rt->fault_value = rr_from_int(i + 1);
             return RRR_E_ENCODER;
