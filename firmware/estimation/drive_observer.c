@@ -205,6 +205,14 @@ static real_t joint_uncertainty(const rrr_dobs_t *o, int i)
     return rr_add(rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max), o->f[i]);
 }
 
+/* The running fix window, whose va and uv are the model's motion and uncertainty since the last
+ * fix; NULL without a fix (or with a window index out of its ring: a state from outside, which
+ * velocity_fix starts again). */
+static const rrr_dobs_vwin_t *fix_since(const rrr_dobs_t *o)
+{
+    return o->vf.have && o->vf.head < RRR_DOBS_VWINS ? &o->vf.win[o->vf.head] : 0;
+}
+
 RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta,
                                         real_t thetadot)
 {
@@ -213,11 +221,12 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
     s->v = o->w[i];
     s->uv = s->ux = RR(0.0);
     s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
-    if (o->vf.have) { /* the last velocity fix carried on by the model to this reading */
+    const rrr_dobs_vwin_t *since = fix_since(o);
+    if (since) { /* the last velocity fix carried on by the model to this reading */
         const real_t h = o->h, u = joint_uncertainty(o, i);
-        const real_t dvf = rr_add(rr_add(o->vf.dv[i], o->vf.win[o->vf.head].uv[i]), rr_mul(h, u));
+        const real_t dvf = rr_add(rr_add(o->vf.dv[i], since->uv[i]), rr_mul(h, u));
         if (dvf < s->dv) {
-            s->v = rr_add(rr_add(o->vf.v[i], o->vf.win[o->vf.head].va[i]), rr_mul(h, o->a[i]));
+            s->v = rr_add(rr_add(o->vf.v[i], since->va[i]), rr_mul(h, o->a[i]));
             s->dv = dvf;
         }
     }
@@ -230,11 +239,12 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
 static real_t start_velocity_error(const rrr_dobs_t *o, int i, real_t thetadot)
 {
     const real_t dv = velocity_uncertainty(o, i, thetadot, o->cfg.slow_max);
-    if (!o->vf.have)
+    const rrr_dobs_vwin_t *since = fix_since(o);
+    if (!since)
         return dv;
     const real_t h = o->h;
-    const real_t v = rr_add(rr_add(o->vf.v[i], o->vf.win[o->vf.head].va[i]), rr_mul(h, o->a[i]));
-    const real_t dvf = rr_add(rr_add(rr_fabs(rr_sub(o->w[i], v)), rr_add(o->vf.dv[i], o->vf.win[o->vf.head].uv[i])),
+    const real_t v = rr_add(rr_add(o->vf.v[i], since->va[i]), rr_mul(h, o->a[i]));
+    const real_t dvf = rr_add(rr_add(rr_fabs(rr_sub(o->w[i], v)), rr_add(o->vf.dv[i], since->uv[i])),
                               rr_mul(h, joint_uncertainty(o, i)));
     return rr_min(dv, dvf);
 }
