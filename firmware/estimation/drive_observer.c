@@ -205,12 +205,19 @@ static real_t joint_uncertainty(const rrr_dobs_t *o, int i)
     return rr_add(rr_add(rr_mul(o->cfg.rel, o->s[i]), o->cfg.d_max), o->f[i]);
 }
 
-/* The running fix window, whose va and uv are the model's motion and uncertainty since the last
- * fix; NULL without a fix (or with a window index out of its ring: a state from outside, which
- * velocity_fix starts again). */
-static const rrr_dobs_vwin_t *fix_since(const rrr_dobs_t *o)
+/* The last velocity fix carried on by the model to this reading, for joint i: its velocity v and
+ * that velocity's uncertainty dv (the fix's, and the model's uncertainty since, in the running
+ * window's uv, and over the tick ahead). 0 without a fix (or with a window index out of its ring:
+ * a state from outside, which velocity_fix starts again). */
+static int fix_carried(const rrr_dobs_t *o, int i, real_t *v, real_t *dv)
 {
-    return o->vf.have && o->vf.head < RRR_DOBS_VWINS ? &o->vf.win[o->vf.head] : 0;
+    if (!o->vf.have || !(o->vf.head < RRR_DOBS_VWINS))
+        return 0;
+    const rrr_dobs_vwin_t *since = &o->vf.win[o->vf.head];
+    const real_t h = o->h;
+    *v = rr_add(rr_add(o->vf.v[i], since->va[i]), rr_mul(h, o->a[i]));
+    *dv = rr_add(rr_add(o->vf.dv[i], since->uv[i]), rr_mul(h, joint_uncertainty(o, i)));
+    return 1;
 }
 
 RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t *s, int i, real_t theta,
@@ -221,14 +228,10 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
     s->v = o->w[i];
     s->uv = s->ux = RR(0.0);
     s->dv = velocity_uncertainty(o, i, thetadot, o->cfg.d_max);
-    const rrr_dobs_vwin_t *since = fix_since(o);
-    if (since) { /* the last velocity fix carried on by the model to this reading */
-        const real_t h = o->h, u = joint_uncertainty(o, i);
-        const real_t dvf = rr_add(rr_add(o->vf.dv[i], since->uv[i]), rr_mul(h, u));
-        if (dvf < s->dv) {
-            s->v = rr_add(rr_add(o->vf.v[i], since->va[i]), rr_mul(h, o->a[i]));
-            s->dv = dvf;
-        }
+    real_t v, dvf;
+    if (fix_carried(o, i, &v, &dvf) && dvf < s->dv) { /* the fix knows it better */
+        s->v = v;
+        s->dv = dvf;
     }
 }
 
@@ -239,14 +242,10 @@ RRR_NOINLINE static void openloop_start(const rrr_dobs_t *o, rrr_dobs_openloop_t
 static real_t start_velocity_error(const rrr_dobs_t *o, int i, real_t thetadot)
 {
     const real_t dv = velocity_uncertainty(o, i, thetadot, o->cfg.slow_max);
-    const rrr_dobs_vwin_t *since = fix_since(o);
-    if (!since)
+    real_t v, dvf;
+    if (!fix_carried(o, i, &v, &dvf))
         return dv;
-    const real_t h = o->h;
-    const real_t v = rr_add(rr_add(o->vf.v[i], since->va[i]), rr_mul(h, o->a[i]));
-    const real_t dvf = rr_add(rr_add(rr_fabs(rr_sub(o->w[i], v)), rr_add(o->vf.dv[i], since->uv[i])),
-                              rr_mul(h, joint_uncertainty(o, i)));
-    return rr_min(dv, dvf);
+    return rr_min(dv, rr_add(rr_fabs(rr_sub(o->w[i], v)), dvf));
 }
 
 /* What a reading may differ from the model by: 6 sigma of its noise, sigma^2 = e2 / 6 (the
