@@ -205,23 +205,28 @@ static void c_probe_only(rrr_config_t *c) { c->stale_time = c->track_hold_time =
 static void test_stale_net_drive(void **st)
 {
     (void)st;
-    uint32_t run = 0;
-    int8_t dir = 0;
-    rrr_rt_stale_step(&run, &dir, 1, 5);
-    assert_true(run == 5 && dir == 1);
-    rrr_rt_stale_step(&run, &dir, -1, 3);
-    assert_true(run == 2 && dir == 1);
-    rrr_rt_stale_step(&run, &dir, -1, 4);
-    assert_true(run == 2 && dir == -1);
-    run = 0, dir = 0;
+    int32_t net = 0;
+    rrr_rt_stale_step(&net, 1, 5);
+    assert_true(net == 5);
+    rrr_rt_stale_step(&net, -1, 3);
+    assert_true(net == 2);
+    rrr_rt_stale_step(&net, -1, 4);
+    assert_true(net == -2);
+    net = 0;
     for (int k = 0; k < 10000; k++) {
-        rrr_rt_stale_step(&run, &dir, k % 2 ? -1 : 1, 1);
-        assert_true(run <= 1);
+        rrr_rt_stale_step(&net, k % 2 ? -1 : 1, 1);
+        assert_true(net >= -1 && net <= 1);
     }
-    run = 0, dir = 0;
+    net = 0;
     for (int k = 0; k < 400; k++) /* three ticks one way, one the other: half the ticks on net */
-        rrr_rt_stale_step(&run, &dir, k % 4 == 3 ? -1 : 1, 1);
-    assert_true(run == 200 && dir == 1);
+        rrr_rt_stale_step(&net, k % 4 == 3 ? -1 : 1, 1);
+    assert_true(net == 200);
+    net = RRR_STALE_NET_MAX - 1; /* held within its bound, either way */
+    rrr_rt_stale_step(&net, 1, 1000u);
+    assert_true(net == RRR_STALE_NET_MAX);
+    net = -RRR_STALE_NET_MAX + 1;
+    rrr_rt_stale_step(&net, -1, 1000u);
+    assert_true(net == -RRR_STALE_NET_MAX);
 }
 
 static void test_supervision_checks(void **st)

@@ -42,8 +42,8 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->sat_run = rt->since_command = rt->gap = 0;
     rt->branch_lag[0] = rt->branch_lag[1] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
-        rt->track_run[i] = rt->stale_run[i] = 0;
-        rt->stale_dir[i] = 0;
+        rt->track_run[i] = 0;
+        rt->stale_net[i] = 0;
         rt->track_ref[i] = RR(0.0);
     }
     rt->fault_value = RR(0.0);

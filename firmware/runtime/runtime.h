@@ -106,9 +106,8 @@ typedef struct rrr_runtime {
     uint32_t worst_ns, overruns, limit_ticks;
     uint32_t ticks_skipped;       /* tick boundaries missed and skipped (never caught up) */
     uint32_t sat_run;             /* consecutive ticks at the voltage limit */
-    uint32_t stale_run[RRR_NLEG]; /* ticks driven at stale_volts or more since the reading last changed,
-                                     on net: one way less the other (supervision.c) */
-    int8_t stale_dir[RRR_NLEG];   /* the way of that run's drive (+1, -1) */
+    int32_t stale_net[RRR_NLEG];  /* ticks driven at stale_volts or more since the reading last changed,
+                                     on net: positive voltage less negative (supervision.c) */
     uint32_t track_run[RRR_NLEG]; /* consecutive ticks with a large tracking error, not halving */
     real_t track_ref[RRR_NLEG];   /* |the error| where that run started or last halved [rad] */
     uint32_t since_command;       /* ticks since the last accepted command */

@@ -111,7 +111,7 @@ static void engage(rrr_runtime_t *rt, const rrr_traj_t *traj)
     rt->since_command = 0;
     rt->sat_run = 0;
     for (int i = 0; i < RRR_NLEG; i++)
-        rt->stale_run[i] = 0, rt->stale_dir[i] = 0;
+        rt->stale_net[i] = 0;
 }
 
 rrr_err_t rrr_runtime_start(rrr_runtime_t *rt, const rrr_traj_spec_t *spec, const real_t yhat0[RRR_NY])

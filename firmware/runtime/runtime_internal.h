@@ -37,9 +37,10 @@ rrr_err_t rrr_rt_heartbeat(rrr_runtime_t *rt);
 rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const real_t x_d[RRR_NLEG],
                               const real_t u_prev[RRR_NLEG]);
 void rrr_rt_supervise(rrr_runtime_t *rt);
-/* The stale rule's net drive (supervision.c): n ticks driven in direction dir (+1 or -1) add to a
- * run the same way and take back from a run the other way, which may turn it. */
-void rrr_rt_stale_step(uint32_t *run, int8_t *run_dir, int dir, uint32_t n);
+/* The stale rule's net drive (supervision.c): n ticks driven in direction dir (+1 or -1) added,
+ * held within +-RRR_STALE_NET_MAX. */
+#define RRR_STALE_NET_MAX 0x40000000
+void rrr_rt_stale_step(int32_t *net, int dir, uint32_t n);
 rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target);
 /* Homed: every index edge where the reference puts an index, and no index crossed without one. */
 void rrr_rt_index_start(rrr_runtime_t *rt);

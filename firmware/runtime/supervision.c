@@ -37,17 +37,10 @@ rrr_err_t rrr_rt_speeds(rrr_runtime_t *rt)
     return RRR_OK;
 }
 
-void rrr_rt_stale_step(uint32_t *run, int8_t *run_dir, int dir, uint32_t n)
+void rrr_rt_stale_step(int32_t *net, int dir, uint32_t n)
 {
-    if (*run == 0u || *run_dir == dir) {
-        *run += n;
-        *run_dir = (int8_t)dir;
-    } else if (*run > n) {
-        *run -= n;
-    } else {
-        *run = n - *run;
-        *run_dir = (int8_t)dir;
-    }
+    const int64_t v = (int64_t)*net + (dir > 0 ? (int64_t)n : -(int64_t)n);
+    *net = (int32_t)(v > RRR_STALE_NET_MAX ? RRR_STALE_NET_MAX : v < -RRR_STALE_NET_MAX ? -RRR_STALE_NET_MAX : v);
 }
 
 /* Task-space consistency: with the joints near their targets, the estimated pose must be where
@@ -150,10 +143,11 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
          * chatters about a pose within a count (a coarse encoder: the PID at 1,000 counts a
          * turn and 500 Hz swings +-10 V tick to tick) is not a stale counter */
         if (rt->sense.unchanged[i] == 0u)
-            rt->stale_run[i] = 0u;
+            rt->stale_net[i] = 0;
         else if (rr_fabs(u_prev[i]) >= rt->cfg.stale_volts)
-            rrr_rt_stale_step(&rt->stale_run[i], &rt->stale_dir[i], u_prev[i] > RR(0.0) ? 1 : -1, n);
-        if (rt->stale_ticks > 0 && rt->stale_run[i] >= rt->stale_ticks) {
+            rrr_rt_stale_step(&rt->stale_net[i], u_prev[i] > RR(0.0) ? 1 : -1, n);
+        const int64_t net = rt->stale_net[i];
+        if (rt->stale_ticks > 0 && (net < 0 ? -net : net) >= (int64_t)rt->stale_ticks) {
             rt->fault_value = rr_from_int(i + 1);
             return RRR_E_ENCODER;
         }
