@@ -19,6 +19,16 @@
 #define Q_MEAN RR(0.3)
 #define Q_STILL RR(0.27)
 
+/* One step of an angle (|theta| <= pi < 4) in the build's numeric type: the observer corrects
+ * th by k1 e, so a reading's error below a step / k1 moves it by nothing and the observer's
+ * velocity w wanders by about a step per tick (0.004 rad/s in Q12.19 at 4 kHz; nothing in
+ * double). */
+#if defined(RRR_REAL_FIXED)
+#define ANGLE_STEP RR_EPS
+#else
+#define ANGLE_STEP rr_mul(RR(4.0), RR_EPS)
+#endif
+
 RRR_COLD rrr_err_t rrr_dobs_config_check(const rrr_dobs_config_t *cfg, real_t h)
 {
     if (!rr_isfinite(cfg->wo) || !rr_isfinite(cfg->d_max) || !rr_isfinite(cfg->slow_time) ||
@@ -50,11 +60,20 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->qk_fast = rr_mul(Q_FAST, cfg->wo);
     o->qk_slow = rr_div(Q_MEAN, cfg->slow_time);
     o->qk_long = rr_div(Q_MEAN, cfg->long_time);
+    o->wres = rr_div(ANGLE_STEP, h);
     o->rpc = RR(0.0); /* an ideal reading until the caller says otherwise */
     o->wb = RR(0.0);  /* and a measured velocity */
     o->vq = RR(0.0);
     rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
+}
+
+static void smean_start(rrr_dobs_smean_t *sm, real_t dvm)
+{
+    sm->di = sm->fi = sm->t = RR(0.0);
+    sm->dvm = dvm;
+    for (int j = 0; j < RRR_NLEG; j++)
+        sm->ib[j] = sm->in[j] = RR(0.0);
 }
 
 RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
@@ -69,15 +88,16 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
     for (int i = 0; i < RRR_NLEG; i++)
         o->th[i] = o->w[i] = o->d[i] = o->a[i] = o->s[i] = o->s_fast[i] = o->d_slow[i] = o->s_slow[i] = o->s_env[i] =
             o->d_long[i] = o->s_long[i] = o->lag_x[i] = o->lag_v[i] = o->f[i] = o->f_fast[i] = o->f_env[i] =
-                o->f_long[i] = o->still_fi[i] = RR(0.0);
+                o->f_long[i] = RR(0.0);
     o->sx = o->sv = o->sd = o->sd_slow = o->sd_long = RR(0.0);
     for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
-        o->minv[k] = o->still_ib[k] = o->still_in[k] = RR(0.0);
+        o->minv[k] = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++)
         o->fb[j] = o->fn[j] = o->fc[j] = RR(0.0);
     for (int i = 0; i < RRR_NLEG; i++) {
         o->e2[i] = o->r1[i] = o->r2[i] = RR(0.0);
-        o->still_di[i] = o->still_dvm[i] = RR(0.0);
+        for (int k = 0; k < 2; k++)
+            smean_start(&o->smean[i][k], RR(0.0));
         rrr_dobs_openloop_t *s = &o->still[i], *f = &o->drift[i];
         s->theta = s->x = s->v = s->dv = s->uv = s->ux = s->t = RR(0.0);
         f->theta = f->x = f->v = f->dv = f->uv = f->ux = f->t = RR(0.0);
@@ -284,29 +304,58 @@ RRR_NOINLINE static int openloop_step(rrr_dobs_openloop_t *s, real_t h, real_t t
  * the half a t^2 of a missing drive */
 #define DRIFT_TIME RR(0.025)
 
-/* The still mean (drive_observer.h) of joint i, a tick further into its still period: 1 when
- * the velocity the model cannot explain since the reading's change is beyond what the model's
- * error (rel of its terms' signed integrals), the long test's floor, dv and the readings'
- * quantisation (q) allow. */
-static int still_mean(rrr_dobs_t *o, int i, real_t q)
+/* The still mean's allowance for the velocity at a start, for joint i: the observer's velocity
+ * error then (start_velocity_error), what d carries into the period (the unexplained
+ * acceleration of the motion that just ended, which the observer removes over its settling: the
+ * mean of its (s + wo)^3 response, 3 / wo, over which it integrates to about |d| 3 / wo; a move's
+ * end on a plant whose B_s is 18 % off the model tripped on it at the mean's first judgement),
+ * and the start's velocity error not yet removed. */
+static real_t smean_allowance(const rrr_dobs_t *o, int i, real_t thetadot)
+{
+    return rr_add(rr_add(start_velocity_error(o, i, thetadot), rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo)),
+                  rr_fabs(o->sv));
+}
+
+/* One still mean a tick on; its slack: what the model's error (rel of its terms' signed
+ * integrals), the long test's floor, the friction's bound, the velocity's allowance at its start
+ * and the readings' quantisation (q) allow, less the velocity the model cannot explain since. */
+static real_t smean_step(const rrr_dobs_t *o, rrr_dobs_smean_t *sm, int i, real_t q)
 {
     const real_t h = o->h;
-    o->still_di[i] = rr_add(o->still_di[i], rr_mul(h, o->d[i]));
-    o->still_fi[i] = rr_add(o->still_fi[i], rr_mul(h, o->f[i])); /* the friction's bound over the period */
+    sm->di = rr_add(sm->di, rr_mul(h, o->d[i]));
+    sm->fi = rr_add(sm->fi, rr_mul(h, o->f[i]));
+    sm->t = rr_add(sm->t, h);
     real_t terms = RR(0.0);
     for (int j = 0; j < RRR_NLEG; j++) {
-        const int k = 3 * i + j;
-        const real_t hm = rr_mul(h, o->minv[k]); /* each term as it reaches joint i */
-        o->still_ib[k] = rr_add(o->still_ib[k], rr_mul(hm, o->fb[j]));
-        o->still_in[k] = rr_add(o->still_in[k], rr_mul(hm, o->fn[j]));
-        terms = rr_add(terms, rr_add(rr_fabs(o->still_ib[k]), rr_fabs(o->still_in[k])));
+        const real_t hm = rr_mul(h, o->minv[3 * i + j]); /* each term as it reaches joint i */
+        sm->ib[j] = rr_add(sm->ib[j], rr_mul(hm, o->fb[j]));
+        sm->in[j] = rr_add(sm->in[j], rr_mul(hm, o->fn[j]));
+        terms = rr_add(terms, rr_add(rr_fabs(sm->ib[j]), rr_fabs(sm->in[j])));
     }
+    const real_t allowed =
+        rr_add(rr_add(rr_add(sm->dvm, rr_mul(o->cfg.long_max, sm->t)), rr_mul(o->cfg.rel, terms)), rr_add(sm->fi, q));
+    return rr_sub(allowed, rr_fabs(sm->di));
+}
+
+/* The still means (drive_observer.h) of joint i, a tick further into its still period: 1 when
+ * the velocity the model cannot explain since the reading's change, or since the tick of the
+ * period whose start was the tightest, is beyond what the model allows. The second starts
+ * again at any tick whose start would leave less slack than it has now: where the velocity is
+ * known better than at the change (a velocity fix over the still readings; the observer
+ * settled on them), which at a move's end is a few tens of milliseconds into the period. */
+static int still_mean(rrr_dobs_t *o, int i, real_t thetadot, real_t q)
+{
+    const real_t slack0 = smean_step(o, &o->smean[i][0], i, q);
+    const real_t slack1 = smean_step(o, &o->smean[i][1], i, q);
+    /* mid-period the observer and the tracking loop have both settled on the still reading: what
+       the readings' quantisation leaves the tracking loop's velocity off by (vq), and what the
+       numeric type's rounding leaves w off by, then and at the end (wres each), are added */
+    const real_t dvm = rr_add(smean_allowance(o, i, thetadot), rr_add(o->vq, rr_mul(RR(2.0), o->wres)));
+    if (rr_add(dvm, q) < slack1)
+        smean_start(&o->smean[i][1], dvm);
     if (!(o->cfg.long_max > RR(0.0)) || o->still[i].t < o->cfg.slow_time)
         return 0;
-    const real_t allowed =
-        rr_add(rr_add(rr_add(o->still_dvm[i], rr_mul(o->cfg.long_max, o->still[i].t)), rr_mul(o->cfg.rel, terms)),
-               rr_add(o->still_fi[i], q));
-    return rr_fabs(o->still_di[i]) > allowed;
+    return slack0 < RR(0.0) || slack1 < RR(0.0);
 }
 
 /* The still and drift tests (drive_observer.h) for joint i after the correction; q_still the
@@ -321,19 +370,12 @@ static int off_model(rrr_dobs_t *o, int i, real_t theta, real_t thetadot, real_t
     const real_t reading = restart_still && restart_drift ? RR(0.0) : reading_allowance(o, i);
     if (restart_still) { /* the reading moved: start again */
         openloop_start(o, &o->still[i], i, theta, thetadot);
-        o->still_di[i] = o->still_fi[i] = RR(0.0);
-        /* and what d carries into the period: the unexplained acceleration of the motion that just
-         * ended, which the observer removes over its settling (the mean of its (s + wo)^3
-         * response, 3 / wo) and which integrates to about |d| 3 / wo meanwhile (a move's end on
-         * a plant whose B_s is 18 % off the model tripped on it at the mean's first judgement) */
-        o->still_dvm[i] =
-            rr_add(rr_add(start_velocity_error(o, i, thetadot), rr_div(rr_mul(RR(3.0), rr_fabs(o->d[i])), o->cfg.wo)),
-                   rr_fabs(o->sv)); /* and the start's velocity error not yet removed */
-        for (int j = 0; j < RRR_NLEG; j++)
-            o->still_ib[3 * i + j] = o->still_in[3 * i + j] = RR(0.0);
+        const real_t dvm = smean_allowance(o, i, thetadot);
+        smean_start(&o->smean[i][0], dvm);
+        smean_start(&o->smean[i][1], dvm);
     } else {
         bad |= openloop_step(&o->still[i], h, theta, acc, u, reading);
-        bad |= still_mean(o, i, q_still);
+        bad |= still_mean(o, i, thetadot, q_still);
     }
     if (restart_drift)
         openloop_start(o, &o->drift[i], i, theta, thetadot);

@@ -51,6 +51,14 @@
  * that freezes at the end of a move, under the small steady voltage that then moves the joint
  * at u / (Ke r) unseen, is not hidden by the move's large terms in the 1 s mean (which trips
  * it only seconds later: 6 to 13 mm of drift in the gains campaign of tools/README.md).
+ * It is judged twice: from the change, and from the tick of the period whose start leaves the
+ * least slack (restarted whenever a start there, its allowance for the velocity with the
+ * tracking loop's quantisation vq added, would leave less than the running one has left). At a
+ * fast move's end the change's allowance is about 0.08 rad/s, the observer's lag to the move; a
+ * few tens of milliseconds later the velocity fix over the still readings, and the observer
+ * settled on them, know it to 0.03. A counter frozen 40 ms after a 0.1 s move (`--scenario pd
+ * --move 0.1 --inject encoder-stuck:2@0.14`), whose joint the other legs then drag at up to
+ * 0.1 rad/s, was caught at 0.519 s with 10.3 mm from the change alone; at 0.318 s with 1.9 mm.
  * The torque anchor: the three joints' open loop from one tick (at rest, the motion's last quiet
  * tick; the velocities then known to dv), its deviation from the readings mapped into torque,
  * T = M_theta (reading - reading then - x), and judged per leg j against rel of leg j's own terms
@@ -175,6 +183,14 @@ typedef struct {
     real_t theta, x, v, dv, uv, ux, t;
 } rrr_dobs_openloop_t;
 
+/* One still mean (the still test's integral of d): since its start, the integral of d, that of
+ * the friction's bound f, and the signed integrals of each term reaching the joint, M_theta^-1_ij
+ * B_s,j u_j and M_theta^-1_ij n_j; the allowance for the velocity then, and the time since. */
+typedef struct {
+    real_t di, fi, dvm, t;
+    real_t ib[RRR_NLEG], in[RRR_NLEG];
+} rrr_dobs_smean_t;
+
 /* One torque anchor: the three joints' open loop from one tick (readings, motion, velocities and
  * their uncertainty then), and per leg its torque uncertainty integrated once and twice. */
 typedef struct {
@@ -212,11 +228,9 @@ typedef struct {
     real_t fc[RRR_NLEG];     /* and per leg, F_c,j (the model's, at the last prediction) [N m] */
     /* the motion since the reading last changed, the model's open loop (the still test) */
     rrr_dobs_openloop_t still[RRR_NLEG];
-    /* since the same change: the integral of d, that of the friction's bound f, and the signed
-       integrals of each term reaching joint i, M_theta^-1_ij B_s,j u_j and M_theta^-1_ij n_j (the
-       still mean) */
-    real_t still_di[RRR_NLEG], still_fi[RRR_NLEG], still_dvm[RRR_NLEG], still_ib[RRR_NLEG * RRR_NLEG],
-        still_in[RRR_NLEG * RRR_NLEG];
+    /* the still means: [0] since the same change, [1] since the tick in that still period whose
+       start was the tightest (rrr_dobs_smean_t) */
+    rrr_dobs_smean_t smean[RRR_NLEG][2];
     /* the prediction's M_theta^-1 and per-joint terms B_s,j u_j and n_j: the still mean's terms
        are formed from them for the joints whose reading is still */
     real_t minv[RRR_NLEG * RRR_NLEG], fb[RRR_NLEG], fn[RRR_NLEG];
@@ -239,10 +253,11 @@ typedef struct {
         int fresh;                        /* a fix was made at this tick */
         int have;                         /* a fix was made since the windows last started */
     } vf;
-    real_t rpc;                              /* the reading's resolution [rad] (the caller's, from the HAL) */
-    real_t wb;                               /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
+    real_t rpc;  /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t wb;   /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
                                           caller's, sense.h), 0 when the HAL measures the velocity */
-    real_t vq;                               /* how far thetadot may be off from the readings' quantisation [rad/s]
+    real_t wres; /* the observer's velocity resolution in the numeric type: an angle's step per tick [rad/s] */
+    real_t vq;   /* how far thetadot may be off from the readings' quantisation [rad/s]
                                                 (the caller's, sense.h's qv rpc / 2): where the observer starts */
     real_t lag_x[RRR_NLEG], lag_v[RRR_NLEG]; /* that loop's error under the observer's acceleration: its
                                                 velocity's lag (v - thetadot) predicted */
