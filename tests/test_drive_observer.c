@@ -422,17 +422,19 @@ static void test_coulomb_friction(void **st)
 }
 
 /* The fastest move the drive allows (a 0.1 s minimum-jerk PD move to the step's target): a counter
- * that freezes or a motor that opens on any joint from the move's last 20 ms to 30 ms after its
+ * that freezes or a motor that opens on any joint from the move's last 20 ms to 80 ms after its
  * end, where the joints settle and reverse under the move's last large voltages, costs under
  * 5 mm. The torque anchors and the still test start there on the velocity fix; when its error
  * bound added what the model misses twice (uv + ux / T) and its window was 4 ms whatever the
- * readings' share, a counter frozen at 0.11 s cost 21 mm and at 0.12 s on joint 1 6.9 mm. */
+ * readings' share, a counter frozen at 0.11 s cost 21 mm and at 0.12 s on joint 1 6.9 mm. With
+ * the still mean from the reading's change alone, joint 2's counter frozen at 0.14 s cost 10.3 mm
+ * and at 0.15 s 7.2 mm (the second still mean, drive_observer.h). */
 static void test_faults_at_a_fast_moves_end(void **st)
 {
     (void)st;
     scenario_config_t c;
     scenario_result_t rr, rf;
-    fr_config(&c, SCEN_PD, 1, 0.0, 0.0, 0.8);
+    fr_config(&c, SCEN_PD, 1, 0.0, 0.0, 1.0);
     c.traj.T = RR(0.1);
     fr_run(&c, &rr, &fr_ref);
     assert_int_equal(rr.fault, RRR_OK);
@@ -442,7 +444,7 @@ static void test_faults_at_a_fast_moves_end(void **st)
     int runs = 0;
     for (int kd = 0; kd < 2; kd++)
         for (int j = 1; j <= 3; j++)
-            for (int k = 0; k <= 10; k++) { /* 0.08 to 0.13 s */
+            for (int k = 0; k <= 20; k++) { /* 0.08 to 0.18 s */
                 char spec[64];
                 const double t = 0.08 + 0.005 * k;
                 const double dev = fr_faulted(&c, kinds[kd], j, t, &rf, spec, sizeof spec);
@@ -457,6 +459,41 @@ static void test_faults_at_a_fast_moves_end(void **st)
             }
     print_message("a 0.1 s move's end: %d faults caught, worst extra deviation %.2f mm (%s)\n", runs, 1e3 * worst,
                   worst_spec);
+}
+
+/* A gap early in the PID circle's start, where the joints accelerate at up to 90 rad/s^2: the
+ * loop misses 6 tick boundaries (allowed) and must not trip. The velocity fix made before the gap
+ * is not carried across it: its windows follow the model's motion only at the ticks that ran, and
+ * carried on without the gap's 0.4 rad/s it started the drift test that far off, which tripped at
+ * 34 ms (test_campaign's gaps, RRR_CAMPAIGN_SEED=11). */
+static void test_gap_at_a_circles_start(void **st)
+{
+    (void)st;
+    char err[256];
+    static const struct {
+        double hz;
+        int missed;
+        uint64_t seed;
+        const char *spec;
+    } g[] = {{1000, 6, 689, "overrun=6.4365:1@0.0246"}, {500, 8, 193, "overrun=14.9462:1@0.0530"}};
+    for (size_t k = 0; k < sizeof g / sizeof g[0]; k++) {
+        scenario_config_t c;
+        scenario_result_t r;
+        scenario_default(&c, SCEN_PID);
+        c.duration = 0.5;
+        c.rt.tick_hz = rr_from_double(g[k].hz);
+        c.rt.missed_max = (uint32_t)g[k].missed;
+        c.hal.seed = g[k].seed;
+        c.hal.ideal_sensors = g[k].hz < 1000;
+        if (fault_spec_parse(&c.hal, g[k].spec, err, sizeof err))
+            fail_msg("%s", err);
+        if (scenario_run(&c, &r, NULL, err, sizeof err))
+            fail_msg("%s", err);
+        if (r.fault != RRR_OK)
+            fail_msg("pid at %.0f Hz --missed-max %d --inject %s: %s at %.4f s", g[k].hz, g[k].missed, g[k].spec,
+                     rrr_strerror(r.fault), r.fault_time);
+        assert_true(r.ticks_skipped > 0);
+    }
 }
 
 /* Coarse encoders: nominal runs drawn (seeded) at 2,000 to 20,000 counts a joint turn, PD steps,
@@ -617,8 +654,8 @@ int main(void)
         cmocka_unit_test(test_nominal_motion_is_quiet), cmocka_unit_test(test_quantised_readings_are_quiet),
         cmocka_unit_test(test_steady_torque_threshold), cmocka_unit_test(test_frozen_and_open_under_motion),
         cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_faults_at_a_fast_moves_end),
-        cmocka_unit_test(test_coarse_encoders),         cmocka_unit_test(test_settle_and_reset),
-        cmocka_unit_test(test_config_checked),
+        cmocka_unit_test(test_gap_at_a_circles_start),  cmocka_unit_test(test_coarse_encoders),
+        cmocka_unit_test(test_settle_and_reset),        cmocka_unit_test(test_config_checked),
     };
     return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);
 }

@@ -741,6 +741,10 @@ RRR_COLD rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_
         return RRR_OK;
     }
     o->relatch = 1; /* the open loops start again after the gap */
+    /* and no velocity fix is carried across it: the fix's windows follow the model's motion
+     * only at the ticks that ran (a fix made before a 6-tick gap at a PID start, carried on
+     * without the gap's 0.4 rad/s, started the drift test 0.38 rad/s off and tripped it) */
+    o->vf.valid = o->vf.have = 0;
     for (uint32_t k = 0; k < missed; k++) {
         rrr_err_t err = predict(o, m, d, thetadot, u);
         if (err != RRR_OK)
