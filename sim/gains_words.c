@@ -161,16 +161,18 @@ static int velocity_words(const rrr_config_t *cfg, const rrr_model_t *m, char *w
         const double kd = rr_to_double(pid ? cfg->pid.Kd[j] : cfg->pd.Kd[j]);
         double lo, hi;
         const char *law = pid ? "PID" : "PD";
+        /* the PD's check asks for a gain margin of 2 (gains_sampled.h), the PID's for stability */
+        const char *margin = pid ? "" : " with a gain margin of 2 (at twice Kp and Kd)";
         if (!kd_range(&p, &lo, &hi))
             snprintf(why, len,
                      "%s joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
-                     "unstable at this tick for every Kd at Kp %g: lower Kp",
-                     law, j + 1, rr_to_double(wb), kp);
+                     "unstable at this tick%s for every Kd at Kp %g: lower Kp",
+                     law, j + 1, rr_to_double(wb), margin, kp);
         else
             snprintf(why, len,
                      "%s joint %d with the velocity it is given (the sensing's tracking loop, %g rad/s) is "
-                     "unstable at this tick: Kd %g, stable from %.3g to %.4g at Kp %g",
-                     law, j + 1, rr_to_double(wb), kd, lo, hi > 0 ? hi : 1e5, kp);
+                     "unstable at this tick%s: Kd %g, stable from %.3g to %.4g at Kp %g",
+                     law, j + 1, rr_to_double(wb), margin, kd, lo, hi > 0 ? hi : 1e5, kp);
         return 1;
     }
     return 0;

@@ -140,7 +140,8 @@ refuse 2 "kd" $O $S $P --kd abc
 refuse 2 "K" $O $S $P --K 1,2,3
 refuse 2 "estimator K\[1\] = 2000 /s at 1000 Hz is K h = 2.*K below 2000" $O $S $P --K 2000
 refuse 2 "estimator K\[6\].*K below 4000" $O $S $P --tick-hz 2000 --K 100,100,100,100,100,1e4
-refuse 2 "PD joint 1 with the velocity it is given \(the sensing.s tracking loop, 200 rad/s\) is unstable at this tick: Kd 400, stable from 188 to 380 at Kp 20000" $O $S $P --kp 20000 --kd 400
+refuse 2 "PD joint 1 with the velocity it is given \(the sensing.s tracking loop, 200 rad/s\) is unstable at this tick with a gain margin of 2 \(at twice Kp and Kd\): Kd 300, stable from 89 to 262 at Kp 5000" $O $S $P --kp 5000 --kd 300
+refuse 2 "PD joint 1 with the velocity it is given \(the sensing.s tracking loop, 200 rad/s\) is unstable at this tick with a gain margin of 2 \(at twice Kp and Kd\) for every Kd at Kp 20000: lower Kp" $O $S $P --kp 20000 --kd 400
 refuse 2 "est-init-error" $O $S $P --est-init-error 1,2,3,4,5
 refuse 2 "est-init-error" $O $S $P --est-init-error 0,0,0,0,0,5
 refuse 2 "move" $O $S $P --move 0

@@ -245,10 +245,11 @@ static void test_pid_velocity_loop_matches_the_loop(void **st)
         assert_int_equal(rrr_pid_check_velocity_loop(&paper, rr_from_double(1 / rates[k]), RR(200.0)), RRR_OK);
 }
 
-/* The PD's loop with the tracked velocity is the same loop on the joint's least inertia M:
- * rrr_pd_check_velocity_loop's verdict is the spectral radius's of the sampled loop M e'' = -Kp e
- * - Kd w^ for seeded random Kp, Kd and rates; the paper's 950/120 passes at every rate, and so
- * does every gain pair of the tests' and campaigns' grids (Kd up to 250). */
+/* The PD's loop with the tracked velocity is the same loop on the joint's least inertia M, checked
+ * with a gain margin of 2: rrr_pd_check_velocity_loop's verdict is the spectral radius's of the
+ * sampled loop M e'' = -2 Kp e - 2 Kd w^ for seeded random Kp, Kd and rates; the paper's 950/120
+ * passes at every rate, and so does every gain pair of the tests' and campaigns' grids (Kd up to
+ * 250) at their rates (500 Hz to 2 kHz; Kd 250 is refused from 5 kHz). */
 static void test_pd_velocity_loop_matches_the_loop(void **st)
 {
     (void)st;
@@ -262,7 +263,7 @@ static void test_pd_velocity_loop_matches_the_loop(void **st)
         const double hz = rates[k % 6], h = 1 / hz, Kp = 10 * pow(10, 3.0 * uni()), Kd = pow(10, 3.3 * uni());
         const rrr_pd_gains_t g = {{rr_from_double(Kp), rr_from_double(Kp), rr_from_double(Kp)},
                                   {rr_from_double(Kd), rr_from_double(Kd), rr_from_double(Kd)}};
-        const double rho = radius_pid_velocity(Kp / M, Kd / M, 0.0, h, 200.0);
+        const double rho = radius_pid_velocity(2 * Kp / M, 2 * Kd / M, 0.0, h, 200.0);
         if (fabs(rho - 1) < 0.1 * h) {
             near++;
             continue;
@@ -283,7 +284,9 @@ static void test_pd_velocity_loop_matches_the_loop(void **st)
                                    {{RR(300.0), RR(300.0), RR(300.0)}, {RR(250.0), RR(250.0), RR(250.0)}}};
     for (int k = 0; k < 6; k++)
         for (unsigned q = 0; q < sizeof grid / sizeof grid[0]; q++)
-            assert_int_equal(rrr_pd_check_velocity_loop(&grid[q], m, rr_from_double(1 / rates[k]), RR(200.0)), RRR_OK);
+            if (q == 0 || rates[k] <= 2000)
+                assert_int_equal(rrr_pd_check_velocity_loop(&grid[q], m, rr_from_double(1 / rates[k]), RR(200.0)),
+                                 RRR_OK);
 }
 
 int main(void)

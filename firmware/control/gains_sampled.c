@@ -140,7 +140,8 @@ rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t
 
 static rrr_err_t pd_velocity_joint(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb, int i)
 {
-    const real_t M = rrr_model_joint_inertia_min(m, i);
+    /* with a gain margin of 2, as the sampled check: the loop stable at twice Kp and Kd */
+    const real_t M = rr_mul(RR(0.5), rrr_model_joint_inertia_min(m, i));
     const int ok = velocity_loop_stable(rr_div(g->Kp[i], M), rr_div(g->Kd[i], M), RR(0.0), h, wb);
     return ok < 0 ? RRR_E_NONFINITE : (ok ? RRR_OK : RRR_E_GAINS_RATE);
 }

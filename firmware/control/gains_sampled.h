@@ -99,7 +99,11 @@ rrr_err_t rrr_pid_check_velocity_loop(const rrr_pid_gains_t *g, real_t h, real_t
  * limit cycle at the voltage limit (Kp 5000, Kd 1000 at 2 kHz: 65 % of its ticks at the limit,
  * 1 mm off, never settling) or faults (Kp 5 10^4, Kd 200: the platform near a singularity at
  * 85 ms; Kd 5000 at 10 to 20 kHz: the voltage saturated for too long). With ideal sensing (a
- * measured velocity) the check is on the safe side. RRR_OK, or RRR_E_GAINS_RATE. */
+ * measured velocity) the check is on the safe side. It asks for a gain margin of 2 (the loop
+ * stable at twice Kp and Kd), as the sampled check does: stable pairs near the edge rang with the
+ * tracked velocity, and its lag put the model's velocity terms so far off that the drive observer
+ * tripped on large steps (Kp 15108 / Kd 233 at 1 kHz to 24084 / 220 at 5 kHz; docs/safety.md).
+ * RRR_OK, or RRR_E_GAINS_RATE. */
 rrr_err_t rrr_pd_check_velocity_loop(const rrr_pd_gains_t *g, const rrr_model_t *m, real_t h, real_t wb);
 
 

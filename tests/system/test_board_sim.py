@@ -423,3 +423,39 @@ def test_jig_after_a_reset_then_faults_from_the_motions_first_ms(build, tmp_path
         worst = max(worst, dev or 0.0)
     print(f"board after a reset, JIG: {runs} sequences, {runs - held} faults caught, worst {worst * 1e3:.2f} mm; "
           f"{held} refused the ARM or the motion (the fault came first) and held")
+
+
+def test_faults_at_a_fast_moves_end_live(build, tmp_path):
+    """Seeded live sequences on the board's own main: ARM after a rest of 1 ms to 3 s, a hold of
+    as long, then the fastest move the drive allows (0.1 to 0.15 s) to the PD target, and a frozen
+    counter or an open motor on a drawn joint from the move's last 20 ms to 50 ms after its end,
+    where the joints settle and reverse under the move's last large voltages and a still reading
+    starts while the velocity is known worst: caught, and within the 5 mm bar of the fault-free
+    run's path. Before the second still mean (firmware/estimation/drive_observer.h) 5 of 200 such
+    runs cost 6.0 to 9.6 mm, all joint 2's counter frozen 32 to 44 ms after the move's end.
+    RRR_BOARD_FAST_RUNS draws more."""
+    rnd = random.Random(7)
+    runs = int(os.environ.get("RRR_BOARD_FAST_RUNS", "30"))
+    worst, worst_what = 0.0, ""
+    for k in range(runs):
+        t_arm = 0.01 + 10 ** rnd.uniform(-3, 0.5)
+        t_go = t_arm + 10 ** rnd.uniform(-3, 0.5)
+        move = round(rnd.uniform(0.1, 0.15), 3)
+        end = t_go + move + 1.0
+        cmds = [f"{t_arm:.4f}:arm", f"{t_go:.4f}:setpoint,{TARGET[0]},{TARGET[1]},{TARGET[2]},{move}"]
+        base = ["--scenario", "idle", "--duration", f"{end:.4f}"]
+        base += [a for c in cmds for a in ("--command-at", c)]
+        out = _run(_board(build), base, str(tmp_path / "ref.csv"))
+        acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
+        assert acks == [("arm", "ok"), ("setpoint", "ok")], f"run {k}: {' '.join(base)}\n{out}"
+        ref = _rows(tmp_path / "ref.csv")
+        assert all(r["fault"] == "0" for r in ref), f"run {k}: {' '.join(base)}"
+        onset = round(t_go + move + rnd.uniform(-0.02, 0.05), 4)
+        inject = f"{rnd.choice(['encoder-stuck', 'motor-open'])}:{rnd.randrange(1, 4)}@{onset:.4f}"
+        fargs = base + ["--inject", inject]
+        what = f"run {k}: {' '.join(fargs)}"
+        _run(_board(build), fargs, str(tmp_path / "f.csv"))
+        dev = live_judge.judge(_rows(tmp_path / "f.csv"), ref, onset, None, 0.0, what)
+        if dev > worst:
+            worst, worst_what = dev, what
+    print(f"board, a fast move's end: {runs} faults caught, worst {worst * 1e3:.2f} mm ({worst_what})")
