@@ -607,7 +607,9 @@ static void test_accepted_pd_gains(void **st)
     print_message("accepted PD gains: %d of %d drawn pairs accepted, %d faulted on the paper's step, %d ended at the "
                   "voltage limit\n",
                   accepted, considered, trips, cycles);
-    assert_true(accepted > considered / 4); /* 31 % in double, 29 % in Q12.19 (1 and 2 kHz) */
+    /* 27 % in double and float, 24 % in Q12.19 (1 and 2 kHz) since the velocity loop's gain
+       margin (31 and 29 % before) */
+    assert_true(accepted > considered / 5);
     assert_int_equal(trips, 0);
     assert_int_equal(cycles, 0);
 }
