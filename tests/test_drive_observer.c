@@ -496,6 +496,44 @@ static void test_gap_at_a_circles_start(void **st)
     }
 }
 
+/* A step that saturates every drive, with accepted stiff gains (Kp 4430, Kd 87 at 1 kHz, to
+ * (0.306, 0.584, -0.029)): the sensing's tracking loop trails the joints by up to 2 rad/s, and the
+ * model's Coriolis terms at its velocity were 43 N m off where rel allowed 19 (the torque anchor
+ * tripped at 88 ms). The observer takes them at its own velocity (rrr_dyn_n_at): no trip, and a
+ * frozen counter in the step is still caught within the bar. */
+static void test_saturated_stiff_step(void **st)
+{
+    (void)st;
+#if defined(RRR_REAL_FIXED)
+    skip(); /* Kp 4430 is beyond Q12.19's 4096 */
+#endif
+    scenario_config_t c;
+    scenario_result_t rr, rf;
+    fr_config(&c, SCEN_PD, 0, 0.0, 0.0, 1.0);
+    for (int k = 0; k < 3; k++) {
+        c.rt.pd.Kp[k] = RR(4429.69);
+        c.rt.pd.Kd[k] = RR(87.4484);
+    }
+    static const double xd[3] = {0.306, 0.584, -0.029};
+    for (int k = 0; k < 3; k++)
+        c.traj.x1[k] = rr_from_double(xd[k]);
+    fr_run(&c, &rr, &fr_ref);
+    if (rr.fault != RRR_OK)
+        fail_msg("pd --kp 4429.69 --kd 87.4484 --xd 0.306,0.584,-0.029: %s at %.4f s", rrr_strerror(rr.fault),
+                 rr.fault_time);
+    double worst = 0;
+    for (int j = 1; j <= 3; j++)
+        for (int k = 0; k < 4; k++) {
+            char spec[64];
+            const double dev = fr_faulted(&c, "encoder-stuck", j, 0.02 + 0.03 * k, &rf, spec, sizeof spec);
+            if (rf.fault == RRR_OK || dev > 5e-3)
+                fail_msg("the stiff step --inject %s: %s, %.2f mm", spec,
+                         rf.fault == RRR_OK ? "not caught" : rrr_strerror(rf.fault), 1e3 * dev);
+            worst = fmax(worst, dev);
+        }
+    print_message("a saturated stiff step: no trip; 12 frozen counters in it caught, worst %.2f mm\n", 1e3 * worst);
+}
+
 /* Coarse encoders: nominal runs drawn (seeded) at 2,000 to 20,000 counts a joint turn, PD steps,
  * PD moves of 0.3 to 2 s and PID circles, at 500 to 2000 Hz, a third with Coulomb friction up to
  * 0.5 N m (in the plant and the model's bound): the referenced robot (robots/paper-referenced.yaml,
@@ -654,8 +692,9 @@ int main(void)
         cmocka_unit_test(test_nominal_motion_is_quiet), cmocka_unit_test(test_quantised_readings_are_quiet),
         cmocka_unit_test(test_steady_torque_threshold), cmocka_unit_test(test_frozen_and_open_under_motion),
         cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_faults_at_a_fast_moves_end),
-        cmocka_unit_test(test_gap_at_a_circles_start),  cmocka_unit_test(test_coarse_encoders),
-        cmocka_unit_test(test_settle_and_reset),        cmocka_unit_test(test_config_checked),
+        cmocka_unit_test(test_gap_at_a_circles_start),  cmocka_unit_test(test_saturated_stiff_step),
+        cmocka_unit_test(test_coarse_encoders),         cmocka_unit_test(test_settle_and_reset),
+        cmocka_unit_test(test_config_checked),
     };
     return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);
 }

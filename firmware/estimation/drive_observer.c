@@ -64,6 +64,7 @@ RRR_COLD rrr_err_t rrr_dobs_init(rrr_dobs_t *o, const rrr_dobs_config_t *cfg, re
     o->rpc = RR(0.0); /* an ideal reading until the caller says otherwise */
     o->wb = RR(0.0);  /* and a measured velocity */
     o->vq = RR(0.0);
+    o->terms_at_w = 0; /* the terms at thetadot until the caller says otherwise */
     rrr_dobs_reset(o); /* the first update starts the observer and its settling */
     return RRR_OK;
 }
@@ -106,9 +107,12 @@ RRR_COLD void rrr_dobs_reset(rrr_dobs_t *o)
 }
 
 /* a = M_theta^-1 (B_s u - n), n = (C_theta + D_theta) thetadot + g_theta (eq. 4), at the
- * observer's own velocity w: the drive's damping D_s thetadot is the model's largest velocity
- * term, and w has no sensing lag. d holds n at the sensed thetadot; the damping is moved to w,
- * n + D (w - thetadot) (the Coriolis terms, quadratic in small speeds, stay at thetadot). Held
+ * observer's own velocity w, which has no sensing lag. d holds n at vn: the observer's velocity
+ * as the tick's prediction left it when the caller takes the terms there (terms_at_w, the
+ * runtime's), else the sensed thetadot; the damping, linear, is moved to w, n + D (w - vn). At
+ * thetadot the Coriolis terms lag with the sensing: in a saturated step (Kp 4430, Kd 87 at 1 kHz)
+ * the tracking loop trailed the joints by up to 2 rad/s and the Coriolis torque at it was off by
+ * 43 N m, where rel of the terms allowed 19, which tripped the torque anchor at 88 ms. Held
  * over the tick, the damping acts on the velocity at the tick's middle, w + a h / 2, not its
  * start: a -= M_theta^-1 D_s a h / 2 (else a bias of D_s a h / (2 M) during every acceleration).
  * s_i = sum_j |M_theta^-1|_ij (|B_s,j u_j| + |n_j|): the size of the model's terms as they reach
@@ -622,6 +626,9 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
 {
     const real_t k1 = o->k1, k2 = o->k2, k3 = o->k3, ks = o->ks, kl = o->kl;
     rrr_err_t res = RRR_OK;
+    real_t vn[RRR_NLEG]; /* the velocity the caller took the terms' n at (terms_at_w) */
+    for (int i = 0; i < RRR_NLEG; i++)
+        vn[i] = o->terms_at_w && o->started ? o->w[i] : thetadot[i];
     if (!o->started) {
         for (int i = 0; i < RRR_NLEG; i++) {
             o->th[i] = theta[i];
@@ -727,7 +734,7 @@ rrr_err_t rrr_dobs_update(rrr_dobs_t *o, const rrr_model_t *m, const rrr_dyn_ter
         o->relatch = 0;
         o->anchor_fresh = 0;
     }
-    rrr_err_t err = predict(o, m, d, thetadot, u);
+    rrr_err_t err = predict(o, m, d, vn, u);
     return err != RRR_OK ? err : res;
 }
 
@@ -740,13 +747,16 @@ RRR_COLD rrr_err_t rrr_dobs_skip(rrr_dobs_t *o, const rrr_model_t *m, const rrr_
         rrr_dobs_reset(o);
         return RRR_OK;
     }
+    real_t vn[RRR_NLEG]; /* the velocity the caller took the terms' n at, held over the gap */
+    for (int i = 0; i < RRR_NLEG; i++)
+        vn[i] = o->terms_at_w ? o->w[i] : thetadot[i];
     o->relatch = 1; /* the open loops start again after the gap */
     /* and no velocity fix is carried across it: the fix's windows follow the model's motion
      * only at the ticks that ran (a fix made before a 6-tick gap at a PID start, carried on
      * without the gap's 0.4 rad/s, started the drift test 0.38 rad/s off and tripped it) */
     o->vf.valid = o->vf.have = 0;
     for (uint32_t k = 0; k < missed; k++) {
-        rrr_err_t err = predict(o, m, d, thetadot, u);
+        rrr_err_t err = predict(o, m, d, vn, u);
         if (err != RRR_OK)
             return err;
     }

@@ -253,11 +253,13 @@ typedef struct {
         int fresh;                        /* a fix was made at this tick */
         int have;                         /* a fix was made since the windows last started */
     } vf;
-    real_t rpc;  /* the reading's resolution [rad] (the caller's, from the HAL) */
-    real_t wb;   /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
+    real_t rpc;     /* the reading's resolution [rad] (the caller's, from the HAL) */
+    real_t wb;      /* the bandwidth of the tracking loop thetadot comes from [rad/s] (the
                                           caller's, sense.h), 0 when the HAL measures the velocity */
-    real_t wres; /* the observer's velocity resolution in the numeric type: an angle's step per tick [rad/s] */
-    real_t vq;   /* how far thetadot may be off from the readings' quantisation [rad/s]
+    int terms_at_w; /* 1: the caller takes the terms' n at the observer's velocity w as the last
+                       prediction left it (rrr_dyn_n_at), not at thetadot; 0 by default */
+    real_t wres;    /* the observer's velocity resolution in the numeric type: an angle's step per tick [rad/s] */
+    real_t vq;      /* how far thetadot may be off from the readings' quantisation [rad/s]
                                                 (the caller's, sense.h's qv rpc / 2): where the observer starts */
     real_t lag_x[RRR_NLEG], lag_v[RRR_NLEG]; /* that loop's error under the observer's acceleration: its
                                                 velocity's lag (v - thetadot) predicted */

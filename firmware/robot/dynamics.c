@@ -97,6 +97,16 @@ static void inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t
         tau[i] = rr_add(tau[i], rr_mul(rrr_model_ds(m, i), thetadot[i]));
 }
 
+void rrr_dyn_n_at(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t v[RRR_NLEG], real_t n[RRR_NLEG])
+{
+    real_t rhs[RRR_NY], ydot[RRR_NY];
+    rrr_kin_phi_theta_mul(m, ev, v, rhs);
+    rrr_kin_solve_y(m, ev, rhs, ydot);
+    for (int k = 0; k < RRR_NY; k++)
+        ydot[k] = rr_neg(ydot[k]);
+    inverse(m, ev, v, ydot, NULL, n);
+}
+
 void rrr_dyn_inverse(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
                      const real_t ydot[RRR_NY], const real_t v[RRR_NLEG], real_t tau[RRR_NLEG])
 {

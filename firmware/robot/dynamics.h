@@ -44,6 +44,11 @@ typedef struct {
 void rrr_dyn_terms(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t thetadot[RRR_NLEG],
                    const real_t ydot[RRR_NY], rrr_dyn_terms_t *d);
 
+/* The terms' n alone at the active joints' velocity v, the dependent velocities those the
+ * constraint implies, ydot = -Phi_y^-1 Phi_theta v (the drive observer's terms at its own
+ * velocity, which has no sensing lag). */
+void rrr_dyn_n_at(const rrr_model_t *m, const rrr_kin_eval_t *ev, const real_t v[RRR_NLEG], real_t n[RRR_NLEG]);
+
 /* The reduced model of the robot m at one tick's estimate, computed on its first use in the
  * tick and shared by the computed-torque law and the drive residual: valid = 0 at the tick's
  * start. */

@@ -59,6 +59,7 @@ RRR_COLD rrr_err_t rrr_runtime_init(rrr_runtime_t *rt, const rrr_model_t *m, con
     rt->cfg.sense.accel_max = rrr_rt_drive_accel_max(m, cfg);
     if ((err = rrr_dobs_init(&rt->dobs, &cfg->dobs, rt->h)) != RRR_OK)
         return err;
+    rt->dobs.terms_at_w = 1; /* rrr_rt_dobs_terms */
     return rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h);
 }
 
@@ -346,6 +347,19 @@ const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt)
     return rrr_dyn_cached(&rt->dyn, &rt->est.ev, rt->thetadot, rt->est.ydot_kin);
 }
 
+const rrr_dyn_terms_t *rrr_rt_dobs_terms(rrr_runtime_t *rt, rrr_dyn_terms_t *buf)
+{
+    if (!rt->dobs.started) /* it starts on thetadot */
+        return rrr_rt_dyn(rt);
+    if (rt->dyn.valid) /* the law's (the PID's): its M_theta */
+        for (int k = 0; k < RRR_NLEG * RRR_NLEG; k++)
+            buf->M[k] = rt->dyn.terms.M[k];
+    else /* no law needs n at thetadot this tick (the PD's): M_theta alone */
+        rrr_dyn_mass_theta(rt->m, &rt->est.ev, buf->M);
+    rrr_dyn_n_at(rt->m, &rt->est.ev, rt->dobs.w, buf->n);
+    return buf;
+}
+
 /* Skipped boundaries are time that passed with the voltages held: the sensing, the estimate
  * and the drive observer move across it, so that the next tick judges the motion of the time
  * that really passed (not of one tick), and the runtime's counters of time count it. */
@@ -358,7 +372,8 @@ RRR_COLD static void bridge_gap(rrr_runtime_t *rt, uint32_t missed)
     if (rt->est_valid && rt->health == RRR_OK) /* (23) integrated on to the tick that comes */
         rrr_est_advance(&rt->est, rr_mul(rt->h, rr_from_int((long)missed)));
     if (rt->dobs.started) {
-        rrr_err_t err = rrr_dobs_skip(&rt->dobs, rt->m, rrr_rt_dyn(rt), rt->thetadot, rt->u, missed);
+        rrr_dyn_terms_t t;
+        rrr_err_t err = rrr_dobs_skip(&rt->dobs, rt->m, rrr_rt_dobs_terms(rt, &t), rt->thetadot, rt->u, missed);
         if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
             rt->fault_value = RR(0.0);
             rrr_rt_fault_at(rt, err, rt->tick - 1u);

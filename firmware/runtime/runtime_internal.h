@@ -25,6 +25,9 @@ real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt);
 /* The reduced model at this tick's estimate (rrr_dyn_terms), computed on its first use in the
  * tick (the PID law's, else the drive residual's) and shared; only with a healthy estimate. */
 const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt);
+/* The drive observer's terms: the tick's M_theta (rrr_rt_dyn) and n at the observer's own
+ * velocity (rrr_dyn_n_at), written to buf; rrr_rt_dyn's before it starts. */
+const rrr_dyn_terms_t *rrr_rt_dobs_terms(rrr_runtime_t *rt, rrr_dyn_terms_t *buf);
 
 /* supervision.c */
 void rrr_rt_outputs_off(rrr_runtime_t *rt);
