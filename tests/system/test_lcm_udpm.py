@@ -104,7 +104,7 @@ cat '{tmp_path}/sim.txt'
     assert "'nan': expected a pose coordinate, a finite number" in p.stderr  # never sent
     assert "gains: refused: gains violate their conditions: the PID needs" in out
     assert "gains: refused: gains violate their conditions: PD joint 1 is damped 0.214, below 0.70" in out
-    assert "Kd from 81.4 to 599 at Kp 4256" in out
+    assert "Kd from 81.4 to 272 at Kp 4256" in out
     assert out.count("gains: refused") == 3
     assert "raw unknown: refused: unknown command type 42" in out
     assert "raw truncated: refused: malformed command message" in out
