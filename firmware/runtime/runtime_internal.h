@@ -23,7 +23,8 @@ void rrr_rt_derive_law(rrr_runtime_t *rt);
 /* runtime.c */
 real_t rrr_rt_trajectory_time(const rrr_runtime_t *rt);
 /* The reduced model at this tick's estimate (rrr_dyn_terms), computed on its first use in the
- * tick (the PID law's, else the drive residual's) and shared; only with a healthy estimate. */
+ * tick (the PID law's; the drive observer's own terms below take its M_theta when the law
+ * computed it) and shared; only with a healthy estimate. */
 const rrr_dyn_terms_t *rrr_rt_dyn(rrr_runtime_t *rt);
 /* The drive observer's terms: the tick's M_theta (rrr_rt_dyn) and n at the observer's own
  * velocity (rrr_dyn_n_at), written to buf; rrr_rt_dyn's before it starts. */
