@@ -372,7 +372,7 @@ RRR_COLD static void bridge_gap(rrr_runtime_t *rt, uint32_t missed)
     if (rt->est_valid && rt->health == RRR_OK) /* (23) integrated on to the tick that comes */
         rrr_est_advance(&rt->est, rr_mul(rt->h, rr_from_int((long)missed)));
     if (rt->dobs.started) {
-        rrr_dyn_terms_t t;
+        rrr_dyn_terms_t t = {{RR(0.0)}, {RR(0.0)}}; /* zeroed for the proof, as in supervision.c */
         rrr_err_t err = rrr_dobs_skip(&rt->dobs, rt->m, rrr_rt_dobs_terms(rt, &t), rt->thetadot, rt->u, missed);
         if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
             rt->fault_value = RR(0.0);

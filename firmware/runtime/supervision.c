@@ -276,7 +276,9 @@ void rrr_rt_supervise(rrr_runtime_t *rt)
     rt->dobs.vq = rt->frame.has_velocity || !(rt->frame.rad_per_count > RR(0.0))
                       ? RR(0.0)
                       : rr_mul(rt->sense.qv, rr_mul(RR(0.5), rt->frame.rad_per_count));
-    rrr_dyn_terms_t t; /* the tick's M_theta, and n at the observer's own velocity */
+    rrr_dyn_terms_t t = {{RR(0.0)}, {RR(0.0)}}; /* the tick's M_theta, and n at the observer's own velocity
+                                                  (written whole; zeroed for the proof, which cannot see
+                                                  rrr_dyn_mass_theta's symmetric writes fill it) */
     rrr_err_t err = rrr_dobs_update(&rt->dobs, rt->m, rrr_rt_dobs_terms(rt, &t), rt->theta, rt->thetadot, rt->u, &j);
     if (err != RRR_OK && rrr_safety_driving(&rt->safety)) {
         rt->fault_value = err == RRR_E_DRIVE_RESIDUAL ? rt->dobs.d[j] : RR(0.0);
