@@ -8,6 +8,7 @@
 #include <math.h>
 #include <string.h>
 #include "support.h"
+#include "control/laws.h"
 #include "estimation/drive_observer.h"
 #include "fault_spec.h"
 #include "plant.h"
@@ -534,6 +535,61 @@ static void test_saturated_stiff_step(void **st)
     print_message("a saturated stiff step: no trip; 12 frozen counters in it caught, worst %.2f mm\n", 1e3 * worst);
 }
 
+/* The hold probe (probe.h) on two cases a seeded sweep of nominal runs with friction drew:
+ * - a move that barely turns a joint (PD 477.7/37.65 at 500 Hz, 4,096 counts, 0.859 N m: joint 3
+ *   moves 0.65 mrad, within its count, while its target swings 3.6 counts): no probe while the
+ *   target moves, so no false trip (the probe in the move, against the target's swing, missed
+ *   its deadline at 0.464 s);
+ * - a soft loop (PD 143.7/87.19: tau 0.71 s, 0.418 N m) whose joint 2 counter freezes just after
+ *   a 1.037 s move: the joint drifts at 0.034 rad/s on 0.076 V, which the friction could hold,
+ *   and the probe is what catches it: within probe_after + half the ramp + the margin + tau of
+ *   the reading's last change (with 2 tau and the whole ramp, 1.76 s and 27.5 mm; now about
+ *   1 s and 13 mm: over the 5 mm bar, a soft loop's limit that safety.md states). */
+static void test_probe_holds_and_soft_loops(void **st)
+{
+    (void)st;
+    scenario_config_t c;
+    scenario_result_t rr, rf;
+    fr_config(&c, SCEN_PD, 1, 0.8590, 0.8590, 3.0);
+    static const double xa[3] = {0.3624, 0.5308, 0.1524};
+    c.rt.tick_hz = RR(500.0);
+    c.hal.counts_per_rev = 4096;
+    c.hal.seed = 170369;
+    c.traj.T = RR(1.353);
+    for (int k = 0; k < 3; k++) {
+        c.rt.pd.Kp[k] = RR(477.7);
+        c.rt.pd.Kd[k] = RR(37.65);
+        c.traj.x1[k] = rr_from_double(xa[k]);
+    }
+    fr_run(&c, &rr, &fr_ref);
+    if (rr.fault != RRR_OK)
+        fail_msg("pd --tick-hz 500 --seed 170369 --duration 3 --kp 477.7 --kd 37.65 --xd 0.3624,0.5308,0.1524 "
+                 "--move 1.353 --coulomb 0.8590 --counts 4096: %s at %.4f s",
+                 rrr_strerror(rr.fault), rr.fault_time);
+    fr_config(&c, SCEN_PD, 1, 0.4178, 0.4178, 4.9);
+    static const double xb[3] = {0.3671, 0.4193, 0.2516};
+    c.hal.seed = 663067;
+    c.traj.T = RR(1.037);
+    for (int k = 0; k < 3; k++) {
+        c.rt.pd.Kp[k] = RR(143.7);
+        c.rt.pd.Kd[k] = RR(87.19);
+        c.traj.x1[k] = rr_from_double(xb[k]);
+    }
+    const double tau = rr_to_double(rrr_law_ops(RRR_LAW_PD)->tau(&c.rt.pd, &c.rt.pid, &c.model));
+    fr_run(&c, &rr, &fr_ref);
+    if (rr.fault != RRR_OK)
+        fail_msg("the soft loop's move: %s at %.4f s", rrr_strerror(rr.fault), rr.fault_time);
+    char spec[64];
+    const double onset = 1.069, dev = fr_faulted(&c, "encoder-stuck", 2, onset, &rf, spec, sizeof spec);
+    const double bound = rr_to_double(c.rt.probe_after) + 0.5 * rr_to_double(PROBE_RAMP) + rr_to_double(PROBE_MARGIN) +
+                         tau + 2.0 / rr_to_double(c.rt.tick_hz);
+    print_message("the hold probe: a move that barely turns a joint, no trip; a soft loop (tau %.2f s) --inject %s: "
+                  "%s %.3f s after the onset (bound %.3f s), %.1f mm\n",
+                  tau, spec, rrr_strerror(rf.fault), rf.fault_time - onset, bound, 1e3 * dev);
+    assert_int_equal(rf.fault, RRR_E_ENCODER);
+    assert_true(rf.fault_time - onset <= bound);
+}
+
 /* Coarse encoders: nominal runs drawn (seeded) at 2,000 to 20,000 counts a joint turn, PD steps,
  * PD moves of 0.3 to 2 s and PID circles, at 500 to 2000 Hz, a third with Coulomb friction up to
  * 0.5 N m (in the plant and the model's bound): the referenced robot (robots/paper-referenced.yaml,
@@ -689,12 +745,12 @@ static void test_config_checked(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_nominal_motion_is_quiet), cmocka_unit_test(test_quantised_readings_are_quiet),
-        cmocka_unit_test(test_steady_torque_threshold), cmocka_unit_test(test_frozen_and_open_under_motion),
-        cmocka_unit_test(test_coulomb_friction),        cmocka_unit_test(test_faults_at_a_fast_moves_end),
-        cmocka_unit_test(test_gap_at_a_circles_start),  cmocka_unit_test(test_saturated_stiff_step),
-        cmocka_unit_test(test_coarse_encoders),         cmocka_unit_test(test_settle_and_reset),
-        cmocka_unit_test(test_config_checked),
+        cmocka_unit_test(test_nominal_motion_is_quiet),    cmocka_unit_test(test_quantised_readings_are_quiet),
+        cmocka_unit_test(test_steady_torque_threshold),    cmocka_unit_test(test_frozen_and_open_under_motion),
+        cmocka_unit_test(test_coulomb_friction),           cmocka_unit_test(test_faults_at_a_fast_moves_end),
+        cmocka_unit_test(test_gap_at_a_circles_start),     cmocka_unit_test(test_saturated_stiff_step),
+        cmocka_unit_test(test_probe_holds_and_soft_loops), cmocka_unit_test(test_coarse_encoders),
+        cmocka_unit_test(test_settle_and_reset),           cmocka_unit_test(test_config_checked),
     };
     return cmocka_run_group_tests_name("drive_observer", tests, NULL, NULL);
 }

@@ -244,10 +244,10 @@ static void test_supervision_checks(void **st)
     assert_int_equal(t.fault, RRR_OK); /* switched off */
     /* the hold probe (probe.h): a reading unchanged for probe_after while driven gets a probe;
      * the scripted reading does not follow it, and the deadline after the probe's start is
-     * the ramp, the margin and twice the law's time constant */
+     * half the ramp, the margin and the law's time constant */
     t = run_held(c_probe_only, near, NULL, 1200);
     const int probe_at =
-        200 + (int)lround(1e3 * (rr_to_double(PROBE_RAMP) + rr_to_double(PROBE_MARGIN) + 2 * rr_to_double(RT.law_tau)));
+        200 + (int)lround(1e3 * (0.5 * rr_to_double(PROBE_RAMP) + rr_to_double(PROBE_MARGIN) + rr_to_double(RT.law_tau)));
     print_message("hold probe: %s after %d ticks (joint %.0f; law tau %.3f s, deadline at tick %d)\n",
                   rrr_strerror(t.fault), t.ticks, t.value, rr_to_double(RT.law_tau), probe_at);
     assert_int_equal(t.fault, RRR_E_ENCODER);

@@ -22,7 +22,8 @@ RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz
     p->after = ticks(after, hz);
     p->ramp = ticks(PROBE_RAMP, hz);
     p->ramp = p->ramp > 0u ? p->ramp : 1u;
-    p->deadline = ticks(rr_add(rr_add(PROBE_RAMP, PROBE_MARGIN), rr_mul(RR(2.0), tau)), hz);
+    /* half the ramp plus tau: by then a healthy joint has followed half the probe (probe.h) */
+    p->deadline = ticks(rr_add(rr_add(rr_mul(RR(0.5), PROBE_RAMP), PROBE_MARGIN), tau), hz);
     for (int i = 0; i < RRR_NLEG; i++)
         p->sign[i] = 1;
     rrr_probe_reset(p);
@@ -39,7 +40,7 @@ void rrr_probe_reset(rrr_probe_t *p)
 }
 
 rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_t n, real_t rpc,
-                           real_t theta_d[RRR_NLEG], int *joint)
+                           real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG], int *joint)
 {
     const real_t amp = rr_mul(PROBE_COUNTS, rpc > RR(0.0) ? rpc : PROBE_IDEAL_RPC);
     rrr_err_t res = RRR_OK;
@@ -55,7 +56,8 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
         } else {
             p->wait[i] += n;
         }
-        if (p->t[i] == 0u && p->wait[i] >= p->after && p->after > 0u) { /* a probe starts */
+        const int held = thetadot_d[i] == RR(0.0);                              /* the target's own: a hold (probe.h) */
+        if (p->t[i] == 0u && held && p->wait[i] >= p->after && p->after > 0u) { /* a probe starts */
             p->t[i] = 1u;
             p->back[i] = 0u;
             p->sign[i] = (int8_t)-p->sign[i];
@@ -71,6 +73,8 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
         }
         if (p->t[i] == 0u)
             continue;
+        if (!held)
+            p->back[i] = 1u; /* the target moves: the probe returns, not judged */
         /* out over the ramp, held, and back at the same rate once the reading has moved; the
          * offset from the ramp's position in ticks (a step of amp / ramp a tick is below Q12.19's
          * resolution at 4 kHz, and would add up to nothing) */

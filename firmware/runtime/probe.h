@@ -10,13 +10,31 @@
  * healthy joint follows, and its reading changes within the closed loop's settling (the law's
  * time constant tau, laws.h); then the probe returns to zero at the same rate. "Changed" is the
  * reading's value (a count, or an ideal sensor's angle, which a joint at rest still moves by its
- * last digits). A reading that does not change within PROBE_RAMP + 2 tau + PROBE_MARGIN of the
- * probe's start is a frozen counter or a stuck joint: RRR_E_ENCODER with the joint's number.
+ * last digits). A reading that does not change within PROBE_RAMP / 2 + tau + PROBE_MARGIN of
+ * the probe's start is a frozen counter or a stuck joint: RRR_E_ENCODER with the joint's number.
+ * Why that deadline: a first-order lag of time constant tau follows a ramp at least as well as
+ * the ramp delayed by tau, so by half the ramp plus tau it has followed half the probe, 2
+ * counts, where one changes the reading from anywhere within its count. The law's tau (laws.h)
+ * bounds its error's response so that a linear joint M e'' + c e' + k e = k r does no worse:
+ * over 3,000 random M, c and k (1e-4 to 10 kg m^2, 0.1 to 3,000 N m s, 1 to 3e5 N m), every one
+ * had followed at least half the ramp by then (the least, 0.500, at a fast loop, where the
+ * bound is the ramp's own half). The margin covers the velocity tracking's lag and a tick.
+ * Until 2026-12 the deadline was PROBE_RAMP + 2 tau + PROBE_MARGIN (86 % of the probe), which
+ * for a soft loop (the PD at Kp 144, Kd 87: tau 0.71 s) left a frozen counter unseen 0.84 s
+ * longer.
  * The ramp is slow (4 counts in 0.1 s: 2.5 mrad/s, a lag of 2.5e-5 rad in an estimator of
  * K = 100): the estimate's error at rest in the PD scenario, the encoders' quantisation where
  * the joints rest (up to 1.6e-4 before the probe too), has an RMS over the last second of
  * 7.5e-5 in fixed point (4.6e-5 without the probe). In fixed point the offset comes from the
  * ramp's position in ticks: 4 counts / 400 ticks at 4 kHz is below Q12.19's step.
+ *
+ * Only holds are probed: a joint whose target moves (thetadot_d not 0: a move, a circle) gets
+ * no probe, and one under way returns without a judgement, because the motion's own pull on
+ * the joint may oppose the probe's (a joint that a move barely turns, held by friction, with a
+ * coarse count: 4,096 counts, 0.86 N m, the target swinging 3.6 counts against the probe, missed
+ * the deadline). The still and drift tests judge the joints under a motion; its ticks count
+ * towards probe_after, so a joint whose reading has not changed for that long is probed in the
+ * hold's first tick.
  *
  * What the hold gives for it: its target moves by at most PROBE_COUNTS counts (4 counts of the
  * paper's 100,000-count encoder: 0.25 mrad, about 0.05 mm at the platform), once per still
@@ -48,7 +66,7 @@
 #include "num/rrr_error.h"
 
 #define PROBE_RAMP RR(0.1)                        /* [s] the probe's ramp, out and back */
-#define PROBE_MARGIN RR(0.03)                     /* [s] beyond the ramp and 2 tau */
+#define PROBE_MARGIN RR(0.03)                     /* [s] beyond half the ramp and tau */
 #define PROBE_COUNTS RR(4.0)                      /* the probe's amplitude in counts of the reading */
 #define PROBE_IDEAL_RPC RR(6.283185307179586e-05) /* a reading without counts: 100,000 a turn */
 
@@ -77,9 +95,10 @@ void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz, const r
 void rrr_probe_reset(rrr_probe_t *p);
 
 /* One driving tick that covered n ticks: theta the readings, rpc their resolution [rad] (0 for
- * an ideal one). Moves theta_d by the probes; RRR_E_ENCODER with *joint (0..2) when a probed
- * reading did not follow in time. */
+ * an ideal one), thetadot_d the target's own velocity (a joint is probed only while it is
+ * exactly 0: a hold). Moves theta_d by the probes; RRR_E_ENCODER with *joint (0..2) when a
+ * probed reading did not follow in time. */
 rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_t n, real_t rpc,
-                           real_t theta_d[RRR_NLEG], int *joint);
+                           real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG], int *joint);
 
 #endif

@@ -159,7 +159,8 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
 rrr_err_t rrr_rt_probe(rrr_runtime_t *rt, rrr_ik_t *target)
 {
     int j = 0;
-    rrr_err_t err = rrr_probe_update(&rt->probe, rt->theta, rt->gap + 1u, rt->frame.rad_per_count, target->theta, &j);
+    rrr_err_t err = rrr_probe_update(&rt->probe, rt->theta, rt->gap + 1u, rt->frame.rad_per_count, target->theta,
+                                     target->thetadot, &j);
     if (err != RRR_OK)
         rt->fault_value = rr_from_int(j + 1);
     return err;
