@@ -544,7 +544,11 @@ static void test_saturated_stiff_step(void **st)
  *   a 1.037 s move: the joint drifts at 0.034 rad/s on 0.076 V, which the friction could hold,
  *   and the probe is what catches it: within probe_after + half the ramp + the margin + tau of
  *   the reading's last change (with 2 tau and the whole ramp, 1.76 s and 27.5 mm; now about
- *   1 s and 13 mm: over the 5 mm bar, a soft loop's limit that safety.md states). */
+ *   1 s and 13 mm: over the 5 mm bar, a soft loop's limit that safety.md states);
+ * - a hold at a pose where the platform turns fast with a joint, with a coarse count (PD
+ *   95.12/29.64 at 500 Hz, 2,048 counts): the probe's 4 counts (12 mrad) on joint 1 are 0.04 rad
+ *   of the platform's orientation, which the branch check, comparing the estimate with the
+ *   trajectory's pose, took for another solution at 2.65 s until it took the probe back out. */
 static void test_probe_holds_and_soft_loops(void **st)
 {
     (void)st;
@@ -565,6 +569,22 @@ static void test_probe_holds_and_soft_loops(void **st)
     if (rr.fault != RRR_OK)
         fail_msg("pd --tick-hz 500 --seed 170369 --duration 3 --kp 477.7 --kd 37.65 --xd 0.3624,0.5308,0.1524 "
                  "--move 1.353 --coulomb 0.8590 --counts 4096: %s at %.4f s",
+                 rrr_strerror(rr.fault), rr.fault_time);
+    fr_config(&c, SCEN_PD, 1, 0.0927, 0.0927, 4.0);
+    static const double xc[3] = {0.3630, 0.5351, -0.2374};
+    c.rt.tick_hz = RR(500.0);
+    c.hal.counts_per_rev = 2048;
+    c.hal.seed = 89744;
+    c.traj.T = RR(1.781);
+    for (int k = 0; k < 3; k++) {
+        c.rt.pd.Kp[k] = RR(95.12);
+        c.rt.pd.Kd[k] = RR(29.64);
+        c.traj.x1[k] = rr_from_double(xc[k]);
+    }
+    fr_run(&c, &rr, &fr_ref);
+    if (rr.fault != RRR_OK)
+        fail_msg("pd --tick-hz 500 --seed 89744 --duration 4 --kp 95.12 --kd 29.64 --xd 0.3630,0.5351,-0.2374 "
+                 "--move 1.781 --coulomb 0.0927 --counts 2048: %s at %.4f s",
                  rrr_strerror(rr.fault), rr.fault_time);
     fr_config(&c, SCEN_PD, 1, 0.4178, 0.4178, 4.9);
     static const double xb[3] = {0.3671, 0.4193, 0.2516};

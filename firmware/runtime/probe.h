@@ -41,8 +41,11 @@
  * period of probe_after or more, at most every 0.4 s on a joint that rests exactly; a joint
  * whose reading changes on its own (a motion, a dither of one count) is never probed. With the
  * still and drift tests it sits this way: they judge the motion the drive asks for, the probe
- * makes the drive ask for some. The probe's motion is part of the target, so the tracking and
- * branch checks see it as the law does.
+ * makes the drive ask for some. The probe's motion is part of the target, so the tracking
+ * checks see it as the law does; the branch check, which compares the estimate with the
+ * trajectory's pose, takes it back out (supervision.c): with a coarse count near a pose where
+ * the platform turns fast with a joint, a probe of 4 counts of 2,048 (12 mrad) is 0.04 rad of
+ * platform orientation, and the check took it for another solution.
  *
  * Coulomb friction (the model's bound F_c, model.h) holds a joint still against any torque
  * within it, and leaves the law's error anywhere within +-F_c / k at rest (k the law's

@@ -152,6 +152,10 @@ rrr_err_t rrr_rt_plausibility(rrr_runtime_t *rt, const rrr_ik_t *target, const r
             return RRR_E_ENCODER;
         }
     }
+    /* the branch check is on the trajectory's pose x_d: its joint errors are from the
+     * trajectory's target, the hold probe's offset taken back out (probe.h) */
+    for (int i = 0; i < RRR_NLEG; i++)
+        es[i] = rr_add(es[i], rt->probe.offset[i]);
     return branch(rt, es, x_d);
 }
 
