@@ -608,6 +608,30 @@ static void test_probe_holds_and_soft_loops(void **st)
                   tau, spec, rrr_strerror(rf.fault), rf.fault_time - onset, bound, 1e3 * dev);
     assert_int_equal(rf.fault, RRR_E_ENCODER);
     assert_true(rf.fault_time - onset <= bound);
+    /* a counter that freezes 81 ms after a fast move's end, with friction (0.5 N m): the joint
+     * drifts at 0.03 rad/s on a drive the friction could hold, and the probe is what catches it;
+     * its still period follows a motion of the joint's own, so it is probed after probe_after / 4
+     * (with probe_after, 0.443 s after the onset and 7.2 mm) */
+    fr_config(&c, SCEN_PD, 1, 0.5, 0.5, 1.7);
+    static const double xe[3] = {0.36, 0.45, 0.15};
+    c.hal.seed = 2336;
+    c.traj.T = RR(0.1);
+    for (int k = 0; k < 3; k++)
+        c.traj.x1[k] = rr_from_double(xe[k]);
+    const double tau_e = rr_to_double(rrr_law_ops(RRR_LAW_PD)->tau(&c.rt.pd, &c.rt.pid, &c.model));
+    fr_run(&c, &rr, &fr_ref);
+    if (rr.fault != RRR_OK)
+        fail_msg("the fast move: %s at %.4f s", rrr_strerror(rr.fault), rr.fault_time);
+    const double onset_e = 0.181, dev_e = fr_faulted(&c, "encoder-stuck", 2, onset_e, &rf, spec, sizeof spec);
+    const double bound_e = 0.25 * rr_to_double(c.rt.probe_after) + 0.5 * rr_to_double(PROBE_RAMP) +
+                           rr_to_double(PROBE_MARGIN) + tau_e + 2.0 / rr_to_double(c.rt.tick_hz);
+    print_message(
+        "the hold probe after a fast move (tau %.2f s) --inject %s: %s %.3f s after the onset (bound %.3f s), "
+        "%.1f mm\n",
+        tau_e, spec, rrr_strerror(rf.fault), rf.fault_time - onset_e, bound_e, 1e3 * dev_e);
+    assert_int_equal(rf.fault, RRR_E_ENCODER);
+    assert_true(rf.fault_time - onset_e <= bound_e);
+    assert_true(dev_e < 0.005);
 }
 
 /* Coarse encoders: nominal runs drawn (seeded) at 2,000 to 20,000 counts a joint turn, PD steps,

@@ -20,6 +20,9 @@ RRR_COLD void rrr_probe_init(rrr_probe_t *p, real_t after, real_t tau, real_t hz
     for (int i = 0; i < RRR_NLEG; i++) /* at most 0.5 rad, and 0 for a NaN (never so called) */
         p->breakaway[i] = breakaway[i] >= RR(0.0) ? (breakaway[i] <= RR(0.5) ? breakaway[i] : RR(0.5)) : RR(0.0);
     p->after = ticks(after, hz);
+    /* a still period that follows a motion of the joint's own: after / 4 (probe.h) */
+    p->first = ticks(rr_mul(RR(0.25), after), hz);
+    p->first = p->after > 0u && p->first == 0u ? 1u : p->first;
     p->ramp = ticks(PROBE_RAMP, hz);
     p->ramp = p->ramp > 0u ? p->ramp : 1u;
     /* half the ramp plus tau: by then a healthy joint has followed half the probe (probe.h) */
@@ -35,6 +38,7 @@ void rrr_probe_reset(rrr_probe_t *p)
     for (int i = 0; i < RRR_NLEG; i++) {
         p->wait[i] = p->t[i] = p->k[i] = 0u;
         p->back[i] = 0u;
+        p->own[i] = 0u;
         p->offset[i] = p->last[i] = p->extra[i] = RR(0.0);
     }
 }
@@ -51,13 +55,15 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
         p->last[i] = theta[i];
         if (changed) {
             p->wait[i] = 0u;
+            p->own[i] = started && p->t[i] == 0u; /* a motion of its own, not the probe's */
             if (p->t[i] > 0u)
                 p->back[i] = 1u;
         } else {
             p->wait[i] += n;
         }
-        const int held = thetadot_d[i] == RR(0.0);                              /* the target's own: a hold (probe.h) */
-        if (p->t[i] == 0u && held && p->wait[i] >= p->after && p->after > 0u) { /* a probe starts */
+        const int held = thetadot_d[i] == RR(0.0); /* the target's own: a hold (probe.h) */
+        const uint32_t wait = p->own[i] ? p->first : p->after;
+        if (p->t[i] == 0u && held && p->wait[i] >= wait && p->after > 0u) { /* a probe starts */
             p->t[i] = 1u;
             p->back[i] = 0u;
             p->sign[i] = (int8_t)-p->sign[i];

@@ -5,7 +5,14 @@
  * the law sees no error, drives almost nothing, and the joint drifts unseen under the others'
  * coupling (about 1 mm/s, without bound; the drive observer, drive_observer.h, cannot see a
  * motion its model does not ask for). The encoders alone close it: a joint driven for
- * probe_after (0.2 s) with an unchanged reading gets a probe: its target moves by up to
+ * probe_after (0.2 s) with an unchanged reading gets a probe, or for probe_after / 4 (50 ms)
+ * when the reading last changed on its own (a motion, a settling: not under a probe, and not
+ * the period's first reading), since a counter that freezes just after a move leaves a joint
+ * that was still moving (a joint that comes to rest by itself gets one probe, a 4-count nudge,
+ * 50 ms after its last count; it then rests on changes the probe made and waits probe_after).
+ * With 0.5 N m of friction a counter frozen 80 ms after a 0.1 s move drifts at 0.03 rad/s on a
+ * drive the friction could hold: caught 0.44 s after the onset and 7.2 mm off with probe_after,
+ * 0.29 s and 4.2 mm now (test_probe_holds_and_soft_loops). Its target moves by up to
  * PROBE_COUNTS counts, ramped over PROBE_RAMP, in the direction opposite to its last probe. A
  * healthy joint follows, and its reading changes within the closed loop's settling (the law's
  * time constant tau, laws.h); then the probe returns to zero at the same rate. "Changed" is the
@@ -74,17 +81,18 @@
 #define PROBE_IDEAL_RPC RR(6.283185307179586e-05) /* a reading without counts: 100,000 a turn */
 
 typedef struct {
-    uint32_t after, ramp, deadline; /* in ticks (rrr_probe_init); after 0: no probe */
-    int started;                    /* last[] holds the previous reading */
-    real_t last[RRR_NLEG];          /* the previous reading [rad] */
-    uint32_t wait[RRR_NLEG];        /* ticks driven since the reading last changed */
-    uint32_t t[RRR_NLEG];           /* ticks since the probe started (0: none) */
-    uint8_t back[RRR_NLEG];         /* the reading changed: the probe returns */
-    uint32_t k[RRR_NLEG];           /* the ramp's position, 0 .. ramp ticks */
-    int8_t sign[RRR_NLEG];          /* the direction of the last probe */
-    real_t offset[RRR_NLEG];        /* the target's offset now [rad] */
-    real_t breakaway[RRR_NLEG];     /* F_c / k: the law's error the Coulomb friction holds [rad] */
-    real_t extra[RRR_NLEG];         /* this probe's amplitude beyond PROBE_COUNTS' [rad] */
+    uint32_t after, first, ramp, deadline; /* in ticks (rrr_probe_init); after 0: no probe */
+    int started;                           /* last[] holds the previous reading */
+    real_t last[RRR_NLEG];                 /* the previous reading [rad] */
+    uint32_t wait[RRR_NLEG];               /* ticks driven since the reading last changed */
+    uint8_t own[RRR_NLEG];                 /* the reading last changed on its own, not under a probe */
+    uint32_t t[RRR_NLEG];                  /* ticks since the probe started (0: none) */
+    uint8_t back[RRR_NLEG];                /* the reading changed: the probe returns */
+    uint32_t k[RRR_NLEG];                  /* the ramp's position, 0 .. ramp ticks */
+    int8_t sign[RRR_NLEG];                 /* the direction of the last probe */
+    real_t offset[RRR_NLEG];               /* the target's offset now [rad] */
+    real_t breakaway[RRR_NLEG];            /* F_c / k: the law's error the Coulomb friction holds [rad] */
+    real_t extra[RRR_NLEG];                /* this probe's amplitude beyond PROBE_COUNTS' [rad] */
 } rrr_probe_t;
 
 /* after [s]: driven this long with an unchanged reading before a probe (0: never; the
