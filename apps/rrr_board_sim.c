@@ -1,12 +1,14 @@
 /*
- * rrr-board-sim - the F405 board's own program (main.c's board_main: the pins safe, the jig's pose,
+ * rrr-board-sim - the F405 board's own program (main.c's board_main: the pins safe,
  * the configuration kept in flash, board_init, the runtime booted disarmed, the loop) and its
  * HAL (board_hal.c: the encoder timers with the 16-bit extension, the PWM, direction and enable
  * pins, SysTick, the watchdog, USART2) on the register-level simulation
- * (sim_hal/regsim) against the plant, powered on at rest at the board's home pose (a robot on a
- * jig), or, for a referenced robot (--robot FILE with referencing), anywhere: --start-joints
- * T1,T2,T3 sets the plant's joints, the counters read 0 there, the board boots in BOOT and homes
- * on a HOME command (--command-at T:home) through its index capture (TIM2..4 CH3).
+ * (sim_hal/regsim) against the plant, powered on at rest at its jig's pose (JIG_POSE, a robot
+ * without referencing), or, for a referenced robot (--robot FILE with referencing), anywhere:
+ * --start-joints T1,T2,T3 sets the plant's joints. The counters read 0 there and the board
+ * boots in BOOT either way: a referenced robot homes on a HOME command (--command-at T:home)
+ * through its index capture (TIM2..4 CH3), one on its jig is told where it stands by a JIG
+ * (--command-at T:jig,X,Y,PHI; a scenario's commands begin with one, as its host would send).
  * Commands reach it as a bench PC's would: COMMAND frames (firmware/io/link.h) on USART2 RX at
  * 2 Mbaud, through the board's interrupt handler, applied at its tick boundary; its ACK frames
  * come back on USART2 TX and are reported. --command-at takes rrr-hil-plant's lines
@@ -52,12 +54,17 @@ static void leave(int why)
     longjmp(run_end, why);
 }
 
+/* Where the simulated robot without referencing stands at power-on: its jig, the PD scenario's
+ * start pose (the board does not know it: a JIG tells it) */
+static const double JIG_POSE[3] = {0.36, 0.38, 0.2};
+
 static const char USAGE[] =
     "usage: rrr-board-sim --scenario pd|pid|idle [options]\n"
-    "  The board boots through its own main, disarmed, at rest at its home pose (0.36, 0.38, 0.2)\n"
-    "  (a robot on a jig), or anywhere for a referenced robot (--robot with referencing: BOOT until\n"
-    "  HOME); pd and pid are --command-at 0:scenario,pd|pid (the paper's gains, ARM, its motion),\n"
-    "  idle sends nothing by itself.\n"
+    "  The board boots through its own main, disarmed and in BOOT, the robot at rest on its jig at\n"
+    "  (0.36, 0.38, 0.2) (BOOT until JIG), or anywhere for a referenced robot (--robot with\n"
+    "  referencing: BOOT until HOME); pd and pid are --command-at 0:scenario,pd|pid (a JIG at the\n"
+    "  jig's pose while the robot stands on it, the paper's gains, ARM, its motion), idle sends\n"
+    "  nothing by itself.\n"
     "  --command-at T:CMD[,V...]  repeatable: a command frame for the board's USART2 at T s, in\n"
     "                    rrr-hil-plant's words: arm, disarm, stop, estop, clear, heartbeat, save,\n"
     "                    defaults, home, jig,X,Y,PHI, setpoint,X,Y,PHI[,MOVE], move,X,Y,PHI,MOVE,\n"
@@ -282,6 +289,7 @@ typedef struct {
     uint16_t seq;   /* the next command frame's */
     int next_line;  /* the next --command-at line to send */
     int board_mode; /* the mode of the board's last telemetry (-1: none yet) */
+    int on_jig;     /* the robot (without referencing) stands on its jig, no JIG sent yet */
     link_rx_t rx;
     uint32_t telemetry, acks, acks_ok, frames_sent;
     /* the frames sent, for their acks' words */
@@ -302,7 +310,7 @@ typedef struct {
     int exception_reset; /* a reset followed the --fault-at exception */
     struct {
         double t, bridges_off;
-        double off_home; /* how far the platform stood from the home pose at the reboot [m] */
+        double off_home; /* how far the platform stood from the jig's pose at the reboot [m] */
         int flags;       /* RCC_CSR >> 24 as the board reported it at boot (-1: not yet) */
         unsigned cut;    /* command frames sent and not answered before it */
     } reset[8];
@@ -368,24 +376,33 @@ static void read_tx(host_t *h)
 
 /* The lines now due, each line's frames together onto USART2 RX (the model sends them at
  * 2 Mbaud from this tick on); a line that does not fit in the model's RX buffer waits. A
- * scenario's ARM goes only to an idle board, as rrr-hil-plant sends it. */
+ * scenario's ARM goes only to an idle board, as rrr-hil-plant sends it; to a board in BOOT whose
+ * robot still stands on its jig (powered up there, not reset since), a JIG at the jig's pose
+ * goes first, as the robot's host knows where it put it. */
 static void send_due(host_t *h)
 {
     const opts_t *o = h->o;
     while (h->next_line < o->nplanned && regsim.t >= o->planned[h->next_line].t - 1e-12) {
         const bench_cmd_t *bc = &o->planned[h->next_line];
-        uint8_t wire[BENCH_CMD_MAX][LINK_MAX_WIRE];
-        size_t n[BENCH_CMD_MAX], total = 0;
+        uint8_t wire[BENCH_CMD_MAX + 1][LINK_MAX_WIRE];
+        size_t n[BENCH_CMD_MAX + 1], total = 0;
         int nf = 0;
-        uint8_t types[BENCH_CMD_MAX];
-        int which[BENCH_CMD_MAX];
-        for (int i = 0; i < bc->n; i++) {
-            if (i == bc->arm_at && !(h->board_mode < 0 || h->board_mode == RRR_MODE_IDLE))
+        uint8_t types[BENCH_CMD_MAX + 1];
+        int which[BENCH_CMD_MAX + 1];
+        rrr_cmd_t jig;
+        memset(&jig, 0, sizeof jig);
+        jig.type = RRR_CMD_JIG;
+        for (int k = 0; k < 3; k++)
+            jig.pose[k] = rr_from_double(JIG_POSE[k]);
+        const int jig_first = bc->arm_at >= 0 && h->on_jig && (h->board_mode < 0 || h->board_mode == RRR_MODE_BOOT);
+        for (int i = jig_first ? -1 : 0; i < bc->n; i++) {
+            if (i == bc->arm_at && !jig_first && !(h->board_mode < 0 || h->board_mode == RRR_MODE_IDLE))
                 continue;
+            const rrr_cmd_t *c = i < 0 ? &jig : &bc->c[i];
             uint8_t pay[LINK_MAX_PAYLOAD];
-            n[nf] = link_pack(LINK_COMMAND, (uint16_t)(h->seq + nf), pay, link_put_command(&bc->c[i], pay), wire[nf],
+            n[nf] = link_pack(LINK_COMMAND, (uint16_t)(h->seq + nf), pay, link_put_command(c, pay), wire[nf],
                               sizeof wire[nf]);
-            types[nf] = bc->c[i].type;
+            types[nf] = c->type;
             which[nf] = i;
             total += n[nf++];
         }
@@ -414,11 +431,13 @@ static void send_due(host_t *h)
             }
             h->cap = cap;
         }
+        if (jig_first)
+            h->on_jig = 0; /* told once: from now on the robot moves */
         for (int f = 0; f < nf; f++) {
             regsim_send(wire[f], n[f]);
             h->sent_seq[h->nsent] = h->seq++;
             h->sent_line[h->nsent] = h->next_line;
-            h->sent_cmd[h->nsent] = bc->c[which[f]];
+            h->sent_cmd[h->nsent] = which[f] < 0 ? jig : bc->c[which[f]];
             h->sent_fate[h->nsent] = 0;
             h->sent_type[h->nsent++] = types[f];
             h->frames_sent++;
@@ -548,8 +567,7 @@ static int power_on(const opts_t *o, double duration)
     for (int k = 0; k < o->faults.nfaults; k++)
         if (o->faults.faults[k].kind == SIM_FAULT_INDEX_DEAD && !d.referenced)
             return cli_fail("--inject index-dead: the robot has no index (--robot with referencing)");
-    const double home[3] = {rr_to_double(board_home_pose[0]), rr_to_double(board_home_pose[1]),
-                            rr_to_double(board_home_pose[2])};
+    const double *const home = JIG_POSE;
     double q[PLANT_NQ], qd[PLANT_NQ] = {0};
     if (o->start_joints) {
         double th[3], x[3];
@@ -741,6 +759,7 @@ int main(int argc, char **argv)
         cli_out_abort(&out_json);
         return 2;
     }
+    host.on_jig = !board_sim_homing->enabled;
     cli_stop_on_signals(); /* SIGINT, SIGTERM: the run ends at its next tick, the CSV complete */
     const rrr_runtime_t *rt = board_runtime;
     for (;;) {
@@ -763,11 +782,10 @@ int main(int argc, char **argv)
             host.reset[r].bridges_off = regsim.bridges_off_since;
             host.reset[r].flags = -1; /* the board says at boot */
             host.reset[r].cut = cut;
-            /* the counters restart at 0 with the timers, and the board's main takes that for its
-             * home pose (homing put it there at power-on): where the robot really stands */
+            /* the counters restart at 0 with the timers where the robot stands, off its jig by
+             * this much: the board boots in BOOT and must be told (JIG) or home */
             const double *qr = plant_q(&regsim.plant);
-            host.reset[r].off_home =
-                hypot(qr[6] - rr_to_double(board_home_pose[0]), qr[7] - rr_to_double(board_home_pose[1]));
+            host.reset[r].off_home = hypot(qr[6] - JIG_POSE[0], qr[7] - JIG_POSE[1]);
         }
         printf("board-sim: the watchdog reset the board at t = %.4f s (the loop did not kick it for its 10.1 ms); "
                "it boots again\n",
@@ -776,6 +794,7 @@ int main(int argc, char **argv)
         host.boot_t = regsim.t;
         host.last_tick = 0;
         host.board_mode = -1;
+        host.on_jig = 0; /* the robot stands where the reset left it */
         fault_log_forget(&host.faults);
         memset((void *)board_runtime, 0, sizeof(rrr_runtime_t));
         regsim_reboot();
@@ -822,8 +841,8 @@ int main(int argc, char **argv)
                "frames cut off\n",
                host.reset[r].t, host.reset[r].bridges_off, names, host.reset[r].cut);
         if (host.reset[r].off_home > 1e-4)
-            printf("                    the platform stood %.1f mm from the home pose, which the rebooted board "
-                   "takes for where it is (its counters restart at 0): re-home it before ARM\n",
+            printf("                    the platform stood %.1f mm from its jig's pose: the rebooted board is in "
+                   "BOOT (its counters restart at 0) until a JIG where the robot stands, or HOME\n",
                    1e3 * host.reset[r].off_home);
     }
     if (host.resets > RESETS_KEPT)

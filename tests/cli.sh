@@ -130,29 +130,35 @@ for s in pd pid; do
     [ $rc = 0 ] && echo "$out" | grep -q '^fault  *none' && ok || bad "--pwm-steps 4200, $s: rc $rc, $(echo "$out" | grep '^fault')"
 done
 # the board's own main and HAL on the register simulation, commanded over its USART: the
-# scenario's frames take two ticks at 2 Mbaud, then rrr-sim's PD path (from rest at the board's
-# home, an exact estimate, the board's PWM): the voltages to the digit over the step's first
-# 0.3 s, and the platform within 1e-5 m over the whole second (at rest the voltages dither about
-# zero by a PWM step of 11 mV, which a difference of 4e-8 rad in the start pose flips: the float
-# build's paths then differ by 2.3 um; tests/system/test_board_sim.py has the rest)
+# scenario's frames (a JIG at the jig's pose, since the board boots in BOOT, then the gains, ARM
+# and the step) take two ticks at 2 Mbaud, then rrr-sim's PD path (from rest at the board's
+# jig, an exact estimate, the board's PWM). Not to the digit: the JIG references each reading to
+# the jig's angle, where rrr-sim reads its count's middle, so the readings differ by a constant
+# below half a count (3.1e-5 rad) a joint; the voltages then stay within 0.1 V over the step's
+# first 0.3 s (0.046 V measured) and the platform within 5e-5 m over the whole second (25 um
+# measured; tests/system/test_board_sim.py has the rest)
 if [ -x $B/rrr-board-sim ]; then
     $B/rrr-board-sim --scenario pd --duration 1.002 --csv $T/board_pd.csv --csv-every 0.001 > /dev/null &&
         $B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --est-init-error 0,0,0,0,0,0 --csv $T/sim_pd.csv --csv-every 0.001 > /dev/null &&
-        [ "$(tail -n +4 $T/board_pd.csv | head -300 | cut -d, -f11-13 | md5sum)" = "$(tail -n +2 $T/sim_pd.csv | head -300 | cut -d, -f11-13 | md5sum)" ] &&
         [ "$(tail -n +4 $T/board_pd.csv | wc -l)" = "$(tail -n +2 $T/sim_pd.csv | wc -l)" ] &&
-        tail -n +4 $T/board_pd.csv | cut -d, -f8,9 > $T/bxy && tail -n +2 $T/sim_pd.csv | cut -d, -f8,9 > $T/sxy &&
-        paste -d, $T/bxy $T/sxy | awk -F, '{d = sqrt(($1 - $3) ^ 2 + ($2 - $4) ^ 2); if (d > m) m = d} END {exit !(NR > 900 && m <= 1e-5)}' &&
-        ok || bad "rrr-board-sim --scenario pd: not rrr-sim's voltages (first 0.3 s) and path (1e-5 m) with --pwm-steps 4200, two ticks on"
-    # injected faults: the board's HAL trips as the simulated HAL does, two ticks on
+        tail -n +4 $T/board_pd.csv | cut -d, -f8,9,11-13 > $T/bxy && tail -n +2 $T/sim_pd.csv | cut -d, -f8,9,11-13 > $T/sxy &&
+        paste -d, $T/bxy $T/sxy | awk -F, '{d = sqrt(($1 - $6) ^ 2 + ($2 - $7) ^ 2); if (d > m) m = d
+            for (k = 3; k <= 5; k++) { e = $k - $(k + 5); if (e < 0) e = -e; if (NR <= 300 && e > u) u = e } }
+            END {exit !(NR > 900 && m <= 5e-5 && u <= 0.1)}' &&
+        ok || bad "rrr-board-sim --scenario pd: not rrr-sim's voltages (0.1 V, first 0.3 s) and path (5e-5 m) with --pwm-steps 4200, two ticks on"
+    # injected faults: the board's HAL trips as the simulated HAL does, two ticks on, within
+    # 10 ms (the readings' constant above moves the detection by 3 to 4 ms)
     for f in encoder-stuck:2@0.5 motor-open:1@0.4 overrun=5:1@0.5; do
         fb=$(echo $f | awk -F@ '{printf "%s@%.3f", $1, $2 + 0.002}')
         tb=$($B/rrr-board-sim --scenario pd --duration 1 --inject $fb | sed -n 's/^mode, fault  *FAULT, \(.*\) at t = \([0-9.]*\) s$/\1 \2/p')
         ts=$($B/rrr-sim --scenario pd --duration 1 --pwm-steps 4200 --est-init-error 0,0,0,0,0,0 --inject $f | sed -n 's/^fault  *\(.*\) at t = \([0-9.]*\) s .*/\1 \2/p' |
              awk '{t = $NF; $NF = ""; printf "%s%.3f", $0, t + 0.002}')
-        [ -n "$tb" ] && [ "$tb" = "$ts" ] && ok || bad "rrr-board-sim --inject $fb: '$tb', rrr-sim two ticks on: '$ts'"
+        [ -n "$tb" ] && [ "${tb% *}" = "${ts% *}" ] && awk -v a="${tb##* }" -v b="${ts##* }" 'BEGIN {d = a - b; exit !(d <= 0.01 && d >= -0.01)}' &&
+            ok || bad "rrr-board-sim --inject $fb: '$tb', rrr-sim two ticks on: '$ts'"
     done
     # the summary's mode by the name safety.h gives it, not its number
-    for m in "IDLE:--scenario idle --duration 0.2" "ARMED:--scenario idle --duration 0.2 --command-at 0.1:arm" \
+    for m in "BOOT:--scenario idle --duration 0.2" "IDLE:--scenario idle --duration 0.2 --command-at 0.05:jig,0.36,0.38,0.2" \
+             "ARMED:--scenario idle --duration 0.2 --command-at 0.05:jig,0.36,0.38,0.2 --command-at 0.1:arm" \
              "RUNNING:--scenario pd --duration 0.2" "ESTOP:--scenario pd --duration 0.2 --command-at 0.1:estop" \
              "FAULT:--scenario pd --duration 0.2 --inject motor-open:1@0.01"; do
         line=$($B/rrr-board-sim ${m#*:} | grep '^mode, fault')
@@ -176,10 +182,11 @@ if [ -x $B/rrr-board-sim ]; then
     echo "$out" | grep -q "^watchdog reset      at 0.2" && ! echo "$out" | grep -q "^fault exception" &&
         ok || bad "rrr-board-sim: an exception and its reset: $out"
     # a command line of every kind; each ack reported with its line, a refusal with its reason
-    out=$($B/rrr-board-sim --scenario idle --duration 1.5 --command-at 0.1:setpoint,0.4,0.45,0 --command-at 0.2:arm \
-          --command-at 0.3:setpoint,0.40,0.45,0,1); rc=$?
+    out=$($B/rrr-board-sim --scenario idle --duration 1.5 --command-at 0.1:setpoint,0.4,0.45,0 --command-at 0.15:arm \
+          --command-at 0.18:jig,0.36,0.38,0.2 --command-at 0.2:arm --command-at 0.3:setpoint,0.40,0.45,0,1); rc=$?
     [ $rc = 0 ] && echo "$out" | grep -q '^board-sim: ack of command frame 1 (setpoint of --command-at #1 at 0.1 s) at t = 0.102 s: not allowed in the current mode$' &&
-        echo "$out" | grep -q '^mode, fault         RUNNING, ok$' && echo "$out" | grep -q '3 frames sent, 3 acknowledged (2 accepted)' &&
+        echo "$out" | grep -q '^board-sim: ack of command frame 2 (arm of --command-at #2 at 0.15 s) at t = 0.152 s: not homed' &&
+        echo "$out" | grep -q '^mode, fault         RUNNING, ok$' && echo "$out" | grep -q '5 frames sent, 5 acknowledged (3 accepted)' &&
         ok || bad "rrr-board-sim --command-at: rc $rc, $out"
 fi
 # paced: the wake-up latency is reported; as root, SCHED_FIFO on CPU 0 with locked memory (the

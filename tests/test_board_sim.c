@@ -137,7 +137,8 @@ static void decode_tx(tx_frames_t *f)
     f->bad += (int)rx.bad;
 }
 
-/* Power on: the board boots disarmed (IDLE, the bridges never enabled), every peripheral
+/* Power on: the board boots disarmed (BOOT: it does not know where the robot stands, even on
+ * its jig, until a JIG or HOME says; the bridges never enabled), every peripheral
  * clocked before use, SysTick at the tick, telemetry on USART2 every tenth tick; its pins in
  * their safe states (the bridge enable an output driven low with a pull-down, pull-downs on
  * the PWM lines, a pull-up on RX) and the drive frozen under a debugger (DBGMCU). */
@@ -158,8 +159,8 @@ static void test_boots_disarmed(void **st)
     assert_int_equal(f.lost, 0);
     assert_int_equal(f.out_of_order, 0);
     assert_true(f.telemetry >= 45 && f.telemetry <= 50);
-    assert_int_equal(f.first.mode, RRR_MODE_IDLE);
-    assert_int_equal(f.last.mode, RRR_MODE_IDLE);
+    assert_int_equal(f.first.mode, RRR_MODE_BOOT);
+    assert_int_equal(f.last.mode, RRR_MODE_BOOT);
     assert_int_equal(f.last.fault, RRR_OK);
     assert_int_equal(regsim.bridges_on_ticks, 0); /* never armed by itself */
     assert_true(regsim.iwdg_running);
@@ -181,18 +182,21 @@ static void test_boots_disarmed(void **st)
     assert_true(regsim.enable_low_at <= 8);
 }
 
-/* ARM from the host: the board holds its home pose with the bridges on. */
+/* ARM from the host, after a JIG at the pose the robot stands at (its jig): the board holds
+ * there with the bridges on. ARM before the JIG is "not homed". */
 static void test_arm_on_command(void **st)
 {
     (void)st;
     regsim_config_t c;
     config(&c, 0.5);
-    const int cmds[] = {RRR_CMD_ARM, -1};
+    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_JIG, RRR_CMD_ARM, -1};
     assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
     tx_frames_t f;
     decode_tx(&f);
-    assert_int_equal(f.acks, 1);
-    assert_int_equal(f.ack[0].result, RRR_OK);
+    assert_int_equal(f.acks, 3);
+    assert_int_equal(f.ack[0].result, RRR_E_NOT_HOMED);
+    assert_int_equal(f.ack[1].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_OK);
     assert_int_equal(f.last.mode, RRR_MODE_ARMED);
     assert_true(regsim_bridges_enabled());
     const double *q = plant_q(&regsim.plant);
@@ -237,7 +241,7 @@ static void test_watchdog_reset_boots_again(void **st)
     regsim_config_t c;
     config(&c, 0.6);
     c.stall_at = 0.2;
-    const int cmds[] = {RRR_CMD_ARM, -1};
+    const int cmds[] = {RRR_CMD_JIG, RRR_CMD_ARM, -1};
     assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
     const double reset_at = regsim.reset_at;
     assert_false(regsim_bridges_enabled());
@@ -288,7 +292,7 @@ static void test_fault_handler_outputs_off(void **st)
         regsim_config_t c;
         config(&c, at[k] + 0.05);
         c.fault_at = at[k];
-        const int cmds[] = {RRR_CMD_ARM, -1};
+        const int cmds[] = {RRR_CMD_JIG, RRR_CMD_ARM, -1};
         assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
         const double first = ceil(at[k] / c.tick_s - 1e-6) * c.tick_s; /* the first boundary at or after T */
         print_message("fault at %.4f s: bridges off %.4f s, MOE off %.4f s, reset %.4f s\n", at[k],
@@ -444,7 +448,7 @@ static void test_stall_watchdog_resets(void **st)
         regsim_config_t c;
         config(&c, at[k] + 0.05);
         c.stall_at = at[k];
-        const int cmds[] = {RRR_CMD_ARM, -1};
+        const int cmds[] = {RRR_CMD_JIG, RRR_CMD_ARM, -1};
         assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_RESET);
         const double h = c.tick_s, missed_max = (double)board_runtime->cfg.missed_max;
         const double first = ceil(at[k] / h - 1e-6) * h, cut = first + (missed_max + 1) * h;
@@ -477,7 +481,7 @@ static void test_overrun_cuts_the_bridges(void **st)
         config(&c, 0.4);
         c.faults[0] = (sim_fault_t){SIM_FAULT_OVERRUN, 0, 0.2, ms[k], 0};
         c.nfaults = 1;
-        const int cmds[] = {RRR_CMD_ARM, -1};
+        const int cmds[] = {RRR_CMD_JIG, RRR_CMD_ARM, -1};
         const int why = run_board_with(&c, HOME, 0, cmds);
         tx_frames_t f;
         decode_tx(&f);
@@ -496,24 +500,25 @@ static void test_overrun_cuts_the_bridges(void **st)
     }
 }
 
-/* Command frames on USART2 RX are applied at tick boundaries and answered with ACKs: ARM,
+/* Command frames on USART2 RX are applied at tick boundaries and answered with ACKs: JIG, ARM,
  * then STOP puts the board back in IDLE, its outputs off. */
 static void test_command_over_usart(void **st)
 {
     (void)st;
     regsim_config_t c;
     config(&c, 0.3);
-    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_STOP, -1};
+    const int cmds[] = {RRR_CMD_JIG, RRR_CMD_ARM, RRR_CMD_STOP, -1};
     assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
     tx_frames_t f;
     decode_tx(&f);
-    print_message("ARM, STOP: %d acks (seq %u code %u, seq %u code %u), mode %u\n", f.acks, f.ack[0].cmd_seq,
-                  f.ack[0].result, f.ack[1].cmd_seq, f.ack[1].result, f.last.mode);
-    assert_int_equal(f.acks, 2);
-    assert_int_equal(f.ack[0].cmd_seq, 10);
-    assert_int_equal(f.ack[0].result, RRR_OK);
-    assert_int_equal(f.ack[1].cmd_seq, 11);
-    assert_int_equal(f.ack[1].result, RRR_OK);
+    print_message("JIG, ARM, STOP: %d acks (seq %u code %u, seq %u code %u, seq %u code %u), mode %u\n", f.acks,
+                  f.ack[0].cmd_seq, f.ack[0].result, f.ack[1].cmd_seq, f.ack[1].result, f.ack[2].cmd_seq,
+                  f.ack[2].result, f.last.mode);
+    assert_int_equal(f.acks, 3);
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(f.ack[k].cmd_seq, 10 + k);
+        assert_int_equal(f.ack[k].result, RRR_OK);
+    }
     assert_int_equal(f.last.mode, RRR_MODE_IDLE);
     assert_false(regsim_bridges_enabled());
 }
@@ -584,7 +589,7 @@ static void test_config_save_and_boot(void **st)
     assert_int_equal(regsim.flash_errors, 0);
     assert_int_equal(boot_gains_save(&c, 0, 0, &f), REGSIM_END); /* a power cycle */
     assert_int_equal(f.first.fault, RRR_OK);
-    assert_int_equal(f.first.mode, RRR_MODE_IDLE);
+    assert_int_equal(f.first.mode, RRR_MODE_BOOT);
 }
 
 /* A save's sector erase stalls the core up to 2 s (128 KiB, DS8626), longer than the loop's watchdog
@@ -660,8 +665,9 @@ static void test_config_power_cut_every_step(void **st)
 
 /* A version 1 record, as an older image saved it, with home counts 4,000 counts off each joint's
  * jig reading (what a record of another robot, wiring or jig would hold): the new image loads
- * its gains and no fault is latched, but takes none of its home counts. The robot on its jig at
- * power-on is estimated where it stands, ARMs and holds there; the next SAVE writes version 2. */
+ * its gains and no fault is latched, but takes none of its home counts. The robot on its jig,
+ * told so (JIG), is estimated where it stands, ARMs and holds there; the next SAVE writes
+ * version 2. */
 static void put_le32(uint8_t *p, uint32_t v)
 {
     for (int k = 0; k < 4; k++)
@@ -686,7 +692,7 @@ static void test_config_version_1_home_counts_ignored(void **st)
     assert_int_equal(stored(&s, &seq), RRR_STORE_OK);
     assert_true(rr_to_double(s.pd.Kp[0]) == 900.0);
     config(&c, 0.5);
-    const int cmds[] = {RRR_CMD_ARM, -1};
+    const int cmds[] = {RRR_CMD_JIG, RRR_CMD_ARM, -1};
     assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
     decode_tx(&f);
     const double ex = rr_to_double(f.last.yhat[3]) - HOME[0], ey = rr_to_double(f.last.yhat[4]) - HOME[1];
@@ -694,9 +700,10 @@ static void test_config_version_1_home_counts_ignored(void **st)
     const double miss = hypot(q[6] - HOME[0], q[7] - HOME[1]);
     print_message("a version 1 record with home counts 4000 off: fault %u, ARM %u, the estimate %.2g m from the jig, "
                   "the platform %.2g m\n",
-                  f.first.fault, f.ack[0].result, hypot(ex, ey), miss);
+                  f.first.fault, f.ack[1].result, hypot(ex, ey), miss);
     assert_int_equal(f.first.fault, RRR_OK);
     assert_int_equal(f.ack[0].result, RRR_OK);
+    assert_int_equal(f.ack[1].result, RRR_OK);
     assert_int_equal(f.last.mode, RRR_MODE_ARMED);
     assert_true(hypot(ex, ey) < 1e-4);
     assert_true(miss < 1e-4);
@@ -708,7 +715,7 @@ static void test_config_version_1_home_counts_ignored(void **st)
 }
 
 /* A damaged record (and no good one): the defaults run, RRR_E_CONFIG is latched with the
- * reason (2: damaged), ARM is refused until a CLEAR. */
+ * reason (2: damaged), ARM is refused until a CLEAR (to BOOT), and then a JIG. */
 static void test_config_damaged_latches(void **st)
 {
     (void)st;
@@ -719,16 +726,19 @@ static void test_config_damaged_latches(void **st)
     assert_int_equal(boot_gains_save(&c, 900.0, 1, &f), REGSIM_END);
     regsim_flash_sector(0)[30] ^= 0x04; /* the only record: sector 0 (the first save's) */
     config(&c, 0.3);
-    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, -1};
+    const int cmds[] = {RRR_CMD_ARM, RRR_CMD_CLEAR, RRR_CMD_ARM, RRR_CMD_JIG, RRR_CMD_ARM, -1};
     assert_int_equal(run_board_with(&c, HOME, 0, cmds), REGSIM_END);
     decode_tx(&f);
-    print_message("a damaged record: mode %u, fault %u (value %.0f); acks %u %u %u\n", f.first.mode, f.first.fault,
-                  rr_to_double(f.first.fault_value), f.ack[0].result, f.ack[1].result, f.ack[2].result);
+    print_message("a damaged record: mode %u, fault %u (value %.0f); acks %u %u %u %u %u\n", f.first.mode,
+                  f.first.fault, rr_to_double(f.first.fault_value), f.ack[0].result, f.ack[1].result, f.ack[2].result,
+                  f.ack[3].result, f.ack[4].result);
     assert_int_equal(f.first.fault, RRR_E_CONFIG);
     assert_true(rr_to_double(f.first.fault_value) == (double)RRR_STORE_CORRUPT);
     assert_int_equal(f.ack[0].result, RRR_E_STATE);
     assert_int_equal(f.ack[1].result, RRR_OK);
-    assert_int_equal(f.ack[2].result, RRR_OK);
+    assert_int_equal(f.ack[2].result, RRR_E_NOT_HOMED);
+    assert_int_equal(f.ack[3].result, RRR_OK);
+    assert_int_equal(f.ack[4].result, RRR_OK);
     regsim_flash_erase_all();
 }
 

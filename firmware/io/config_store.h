@@ -13,7 +13,7 @@
  * Version 1 (124 bytes: a payload of 108, the same reals and then home_counts[3] as int32, its
  * CRC at 120) is read: its gains, K and limits are taken, its home counts are not. Where the
  * joints are is never kept: incremental counters read 0 at every power-up, so a robot on a jig
- * learns its counts from the jig's pose at power-on (or a JIG command), a referenced one homes
+ * learns its counts from a JIG command (the pose where it stands), a referenced one homes
  * (docs/homing.md); a kept offset would be wrong after any power cycle. Any other version is
  * RRR_STORE_UNKNOWN.
  */

@@ -2,13 +2,16 @@
 its simulated USART2 as a bench PC commands a board (COMMAND frames through the receive
 interrupt, applied at the tick boundary, answered with ACK frames).
 
-Against rrr-sim: the board boots IDLE at rest at its home pose with an exact estimate, and
-`--scenario pd|pid` is `--command-at 0:scenario,pd|pid`: the gains and the ARM arrive in the
-first tick, the motion in the second (234 bytes at 2 Mbaud), so the board's tick k + 2 is
-rrr-sim's tick k with the same start (`--x0 0.36,0.38,0.2 --est-init-error 0,...`, the board's
-PWM `--pwm-steps 4200`). The plant's columns (the joints, the pose, the voltages) are then the
-same to the CSV's last digit for the PD step; the estimate's differ by the two ticks the board
-estimated at rest. The circle reaches the board in binary32: within the board's float tolerance.
+Against rrr-sim: the board boots in BOOT at rest on its jig (0.36, 0.38, 0.2), which it is not
+told, and `--scenario pd|pid` is `--command-at 0:scenario,pd|pid` with a JIG at the jig's pose
+first, as the robot's host sends it: the JIG, the gains and the ARM arrive in the first ticks,
+the motion in the second, so the board's tick k + 2 is rrr-sim's tick k with the same start
+(`--x0 0.36,0.38,0.2 --est-init-error 0,...`, the board's PWM `--pwm-steps 4200`). Not to the
+digit: the JIG references each reading to the jig's joint angle, where rrr-sim reads the
+count's middle, so the board's readings differ from rrr-sim's by a constant below half a count
+(3.1e-5 rad) a joint, and the hold probes come at other ticks. The paths then agree within
+PATH_TOL (measured: the PD step 8e-5 m and 3.6e-4 rad over 5 s, the circle 4.3e-5 m and 2e-4
+rad; the circle also reaches the board in binary32).
 
 Seeded random faults: each draw (scenario, kind, joint, time) must trip on the same fault at the
 same tick (two ticks on for the board; on the circle within two ticks more), or both run clean,
@@ -30,6 +33,9 @@ import live_judge
 
 KINDS = ["encoder-stuck", "encoder-glitch={n}", "motor-open", "overrun={ms}"]
 SHIFT = 2  # ticks from power-on to the scenario's motion over the USART
+PATH_TOL = (2e-4, 1e-3)
+TRIP_TOL = 0.1  # [s] a fault's detection, board against rrr-sim (the same constant; 49 ms measured)  # [m, rad]: the board against rrr-sim, the JIG's reading constant (above)
+JIG_AT = 0.05  # [s] the host's JIG at the jig's pose in the live runs (_live)
 HOME = (0.36, 0.38, 0.2)
 TARGET = (0.40, 0.45, 0.0)
 PLANT_COLS = ["theta1", "theta2", "theta3", "beta1", "beta2", "beta3", "x", "y", "phi", "u1", "u2", "u3"]
@@ -76,23 +82,21 @@ def _sim_args(scen):
     return args + (["--x0", ",".join(map(str, HOME))] if scen == "pid" else [])
 
 
-def _same_plant_path(board_rows, sim_rows, shift, circle=False, until=None):
+def _same_plant_path(board_rows, sim_rows, shift, until=None):
     """The board's rows from tick `shift` on are rrr-sim's from tick 0 (the times `shift` ms
-    apart): the voltages to the digit and the joints and the pose within 1e-9 (a target that
-    reaches the board as binary32 moves the last digit), or on a circle (whose centre, radius and speed
-    reach the board as binary32) the pose within the board's float tolerance, 3.9e-5 m (docs/bring-up.md)
-    and 2e-4 rad."""
+    apart), the platform's pose within PATH_TOL (the JIG's reading constant: the docstring
+    above); returns the largest differences (m, rad)."""
     n = min(len(sim_rows), len(board_rows) - shift, len(sim_rows) if until is None else until)
     assert n > 40
+    worst = [0.0, 0.0]
     for k in range(n):
         b, s = board_rows[k + shift], sim_rows[k]
         assert abs(float(b["t"]) - float(s["t"]) - shift * 1e-3) < 1e-9
-        if not circle:  # the voltages to the digit, the pose to the command's binary32 target
-            assert [b[c] for c in PLANT_COLS[9:]] == [s[c] for c in PLANT_COLS[9:]], f"tick {k}: board {b}, rrr-sim {s}"
-            assert max(abs(float(b[c]) - float(s[c])) for c in PLANT_COLS[:9]) < 1e-9, f"tick {k}: board {b}, rrr-sim {s}"
-        else:
-            d = ((float(b["x"]) - float(s["x"])) ** 2 + (float(b["y"]) - float(s["y"])) ** 2) ** 0.5
-            assert d < 3.9e-5 and abs(float(b["phi"]) - float(s["phi"])) < 2e-4, f"tick {k}: board {b}, rrr-sim {s}"
+        d = ((float(b["x"]) - float(s["x"])) ** 2 + (float(b["y"]) - float(s["y"])) ** 2) ** 0.5
+        e = abs(float(b["phi"]) - float(s["phi"]))
+        assert d < PATH_TOL[0] and e < PATH_TOL[1], f"tick {k}: board {b}, rrr-sim {s}"
+        worst = [max(worst[0], d), max(worst[1], e)]
+    return worst
 
 
 @pytest.mark.parametrize("scen", ["pd", "pid"])
@@ -100,9 +104,11 @@ def test_scenario_is_rrr_sims_path(build, tmp_path, scen):
     board = _board(build)
     out = _run(board, ["--scenario", scen, "--duration", "5.002"], str(tmp_path / "b.csv"))
     assert "mode, fault         RUNNING, ok" in out, out
-    assert "3 frames sent, 3 acknowledged (3 accepted)" in out, out
+    assert "4 frames sent, 4 acknowledged (4 accepted)" in out, out
+    assert out.startswith("board-sim: ack of command frame 1 (jig of --command-at #1 at 0 s) at t = 0.002 s: ok"), out
     _run(os.path.join(build, "rrr-sim"), _sim_args(scen) + ["--duration", "5"], str(tmp_path / "s.csv"))
-    _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT, scen == "pid")
+    worst = _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT)
+    print(f"{scen}: the board's path within {worst[0]:.2g} m and {worst[1]:.2g} rad of rrr-sim's")
 
 
 @pytest.mark.parametrize("seed", range(24))
@@ -120,11 +126,12 @@ def test_board_hal_trips_as_the_simulated_hal(build, tmp_path, seed):
     spec = f"{scen} {kind}:{joint}@{at}"
     assert fb[0] == fs[0], f"{spec}: board {fb}, simulated HAL {fs}"
     until = None
-    if fs[1] is not None:  # the same tick on the step; on the circle (binary32) within 2 ticks
+    if fs[1] is not None:  # within TRIP_TOL: the JIG's reading constant moves the detection
         d = fb[1] - SHIFT * 1e-3 - fs[1]
-        assert abs(d) < (2.5e-3 if scen == "pid" else 1e-9), f"{spec}: board {fb}, simulated HAL {fs}"
+        print(f"{spec}: {fs[0]}, the board {1e3 * d:+.0f} ms from rrr-sim")
+        assert abs(d) <= TRIP_TOL, f"{spec}: board {fb}, simulated HAL {fs}"
         until = int(round(min(fs[1], fb[1] - SHIFT * 1e-3) * 1000)) + 1  # then both coast, outputs off
-    _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT, scen == "pid", until)
+    _same_plant_path(_rows(tmp_path / "b.csv"), _rows(tmp_path / "s.csv"), SHIFT, until)
 
 
 # ---- the live path: commands at the running board after rests -------------------------------
@@ -134,16 +141,18 @@ ACK = re.compile(r"^board-sim: ack of command frame (\d+) \((\w+) of --command-a
 
 
 def _live(build, tmp_path, duration, commands, name="live"):
-    """rrr-board-sim --scenario idle with these --command-at lines; returns (stdout, the acks as
-    (type, line, answer, t), the CSV rows of every tick)."""
-    args = ["--scenario", "idle", "--duration", f"{duration:g}"]
+    """rrr-board-sim --scenario idle with a JIG at the jig's pose at JIG_AT (the board boots in
+    BOOT) and then these --command-at lines; returns (stdout, the acks of these lines as (type,
+    line, answer, t), the CSV rows of every tick)."""
+    args = ["--scenario", "idle", "--duration", f"{duration:g}", "--command-at", f"{JIG_AT:g}:jig,{','.join(map(str, HOME))}"]
     for c in commands:
         args += ["--command-at", c]
     out = _run(_board(build), args, str(tmp_path / f"{name}.csv"))
-    acks = [(m.group(2), int(m.group(3)), m.group(6), float(m.group(5)))
+    acks = [(m.group(2), int(m.group(3)) - 1, m.group(6), float(m.group(5)))
             for m in map(ACK.match, out.splitlines()) if m]
+    assert acks[0][:3] == ("jig", 0, "ok"), out
     assert "register model      no error" in out, out
-    return out, acks, _rows(tmp_path / f"{name}.csv")
+    return out, acks[1:], _rows(tmp_path / f"{name}.csv")
 
 
 def _at(rows, t):
@@ -161,9 +170,9 @@ def test_step_or_move_after_a_rest(build, tmp_path, rest, move):
     """ARM at 0.3 s, then after a rest ARMED a step (move 0) or a 1 s move to TARGET: both acked
     in the tick they arrive, the board holds still while it rests (the hold probe's few counts),
     reaches the target and ends without a fault. Where the robot is still exactly at rest when the
-    motion arrives (rests up to 0.1 s, before the hold probe moves it), the step's path is
-    rrr-sim's to the digit and the move's within 1e-4 m (it starts from the board's estimate at
-    ARM, not from the true pose)."""
+    motion arrives (rests up to 0.1 s, before the hold probe moves it), the step's and the move's
+    paths are rrr-sim's within PATH_TOL (the move starts from the board's estimate at ARM, not
+    from the true pose)."""
     t_arm, t_cmd = 0.3, 0.3 + rest
     end = t_cmd + 1.5
     out, acks, rows = _live(build, tmp_path, end, [f"{t_arm:g}:arm",
@@ -183,11 +192,7 @@ def test_step_or_move_after_a_rest(build, tmp_path, rest, move):
                "--est-init-error", "0,0,0,0,0,0", "--duration", "1.4"] + (["--move", "1"] if move else [])
         _run(os.path.join(build, "rrr-sim"), sim, str(tmp_path / "s.csv"))
         ref, k0 = _rows(tmp_path / "s.csv"), int(round(t_cmd * 1000)) + 1
-        if move == 0:
-            _same_plant_path(rows, ref, k0)
-        else:
-            worst = max(abs(float(rows[k0 + k][c]) - float(ref[k][c])) for k in range(len(ref)) for c in ("x", "y"))
-            assert worst < 1e-4, worst
+        _same_plant_path(rows, ref, k0)
 
 
 @pytest.mark.parametrize("rest", [0.1, 0.5, 2.0])
@@ -251,7 +256,7 @@ def test_every_command_type_and_refusals(build, tmp_path):
                   "(Kd + D_s) / (2 sqrt(Kp r^2 Jm)), and its ringing within the estimate's reach"),
         ("save", "not allowed in the current mode"),
         ("setpoint", "ok"), ("circle", "ok"), ("disarm", "ok"), ("gains", "ok"), ("gains", "ok")], out
-    assert "14 frames sent, 14 acknowledged (10 accepted)" in out, out
+    assert "15 frames sent, 15 acknowledged (11 accepted)" in out, out  # and the JIG
     for k in range(301, 400):  # the refusals left it holding
         assert rows[k]["mode"] == "4" and _near(rows[k], HOME, 2e-4, 2e-3), rows[k]
     assert _near(_at(rows, 1.55), TARGET), _at(rows, 1.55)
@@ -274,13 +279,14 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     args = ["--scenario", "pd", "--inject", "overrun=12:1@0.5", "--duration", "2", "--summary-json", str(js)]
     out = _run(_board(build), args + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
     acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
-    assert acks[3:] == [("setpoint", "not allowed in the current mode"), ("clear", "ok"),
+    assert acks[:4] == [("jig", "ok"), ("gains", "ok"), ("arm", "ok"), ("setpoint", "ok")], out  # the scenario
+    assert acks[4:] == [("setpoint", "not allowed in the current mode"), ("clear", "ok"),
                         ("arm", "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)"), ("jig", "ok"),
                         ("arm", "ok"), ("setpoint", "ok")], out
     assert "board-sim: the watchdog reset the board at t = 0.5101 s" in out, out
     assert re.search(r"^watchdog reset      at 0\.5101 s; bridges off since 0\.5020 s; the board reported IWDGRSTF "
                      r"at boot; 1 command frames cut off$", out, re.M), out
-    assert ("board-sim: command frame 4 (stop of --command-at #2 at 0.505 s) was not answered: the watchdog reset "
+    assert ("board-sim: command frame 5 (stop of --command-at #2 at 0.505 s) was not answered: the watchdog reset "
             "the board before it answered") in out, out
     assert re.search(r"^faults latched      1: first the board restarted other than at power-on .* at t = 0\.51\d s "
                      r"\(value 32\); none latched at the end \(cleared\)$", out, re.M), out
@@ -289,7 +295,7 @@ def test_watchdog_reset_is_reported_and_the_board_goes_on(build, tmp_path):
     assert abs(s["resets"][0]["t_s"] - 0.5101) < 1e-4 and s["resets"][0]["flags"] == 32, s
     assert s["fault"].startswith("the board restarted") and s["fault_value"] == 32 and s["faults_latched"] == 1, s
     assert s["fault_at_end"] == "ok" and s["mode_at_end"] == "running", s
-    assert s["commands_sent"] == 10 and s["commands_answered"] == 9 and s["commands_unanswered"] == 1, s
+    assert s["commands_sent"] == 11 and s["commands_answered"] == 10 and s["commands_unanswered"] == 1, s
     assert s["resets"][0]["commands_cut_off"] == 1 and s["resets"][0]["off_home_m"] > 0.1, s
     rows = _rows(tmp_path / "r.csv")  # by time: the ticks the overrun held back have no row
     between = [r for r in rows if 0.5115 < float(r["t"]) < 1.0995]
@@ -367,13 +373,23 @@ def test_referenced_board_refuses_a_dead_index(build, tmp_path, joint):
     assert all(r[u] in ("0", "-0") for r in rows[-100:] for u in ("u1", "u2", "u3")), rows[-1]
 
 
-def test_unreferenced_board_needs_no_homing(build, tmp_path):
-    """The default image (robots/paper.yaml, no referencing): the board boots IDLE at its jig's
-    pose as before; HOME is refused (a configuration without referencing), --start-joints too."""
-    out = _run(_board(build), ["--scenario", "idle", "--duration", "0.5", "--command-at", "0.1:home",
-                               "--command-at", "0.2:arm"])
+def test_unreferenced_board_boots_unknown_and_needs_a_jig(build, tmp_path):
+    """The default image (robots/paper.yaml, no referencing): the board boots in BOOT, though the
+    robot stands on its jig (it takes no pose for granted); HOME is refused (a configuration
+    without referencing), ARM and a motion "not homed" until a JIG says where it stands, then
+    ARM and a step reach the target. --start-joints is refused (a referenced robot's)."""
+    cmds = ["0.1:home", "0.2:arm", "0.25:setpoint,0.40,0.45,0", "0.3:jig,0.36,0.38,0.2", "0.35:arm",
+            "0.4:setpoint,0.40,0.45,0"]
+    out = _run(_board(build), ["--scenario", "idle", "--duration", "1.5"]
+               + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
     acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
-    assert acks[0][0] == "home" and acks[0][1].endswith("needs no homing") and acks[1] == ("arm", "ok"), out
+    assert acks[0][0] == "home" and acks[0][1].endswith("needs no homing"), out
+    assert acks[1] == ("arm", "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)"), out
+    assert acks[2][0] == "setpoint" and acks[2][1] != "ok", out
+    assert acks[3:] == [("jig", "ok"), ("arm", "ok"), ("setpoint", "ok")], out
+    rows = _rows(tmp_path / "r.csv")
+    assert all(r["mode"] == "0" and r[u] in ("0", "-0") for r in rows[:300] for u in ("u1", "u2", "u3")), rows[0]
+    assert _near(rows[-1], TARGET), rows[-1]
     p = subprocess.run([_board(build), "--scenario", "idle", "--start-joints", "2.25,-2.75,-0.95"],
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and "--start-joints needs a referenced robot" in p.stderr, p.stderr
@@ -442,12 +458,13 @@ def test_faults_at_a_fast_moves_end_live(build, tmp_path):
         t_go = t_arm + 10 ** rnd.uniform(-3, 0.5)
         move = round(rnd.uniform(0.1, 0.15), 3)
         end = t_go + move + 1.0
-        cmds = [f"{t_arm:.4f}:arm", f"{t_go:.4f}:setpoint,{TARGET[0]},{TARGET[1]},{TARGET[2]},{move}"]
+        cmds = [f"0.005:jig,{HOME[0]},{HOME[1]},{HOME[2]}", f"{t_arm:.4f}:arm",
+                f"{t_go:.4f}:setpoint,{TARGET[0]},{TARGET[1]},{TARGET[2]},{move}"]
         base = ["--scenario", "idle", "--duration", f"{end:.4f}"]
         base += [a for c in cmds for a in ("--command-at", c)]
         out = _run(_board(build), base, str(tmp_path / "ref.csv"))
         acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
-        assert acks == [("arm", "ok"), ("setpoint", "ok")], f"run {k}: {' '.join(base)}\n{out}"
+        assert acks == [("jig", "ok"), ("arm", "ok"), ("setpoint", "ok")], f"run {k}: {' '.join(base)}\n{out}"
         ref = _rows(tmp_path / "ref.csv")
         assert all(r["fault"] == "0" for r in ref), f"run {k}: {' '.join(base)}"
         onset = round(t_go + move + rnd.uniform(-0.02, 0.05), 4)

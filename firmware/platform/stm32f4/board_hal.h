@@ -39,7 +39,7 @@ extern const board_desc_t board_stm32f405, board_nucleo_f446re;
 typedef struct {
     real_t supply;          /* bridge supply [V] */
     int32_t counts_per_rev; /* per joint revolution */
-    int32_t home_counts[3]; /* counter value at theta = 0 (from homing) */
+    int32_t home_counts[3]; /* counter value at theta = 0 (main.c: 0, JIG or homing references) */
     uint32_t tick_hz;
     uint32_t telemetry_every; /* send every Nth frame */
     int has_index;            /* 1: the robot homes (its file's referencing): the index inputs captured */
@@ -107,9 +107,6 @@ void board_commands(board_t *b, void *rt, rrr_err_t (*apply)(void *rt, const rrr
  * never returning. The target's reset handler runs it through main; the register simulation
  * calls it directly and leaves it through regsim_exit. */
 void board_main(void) __attribute__((noreturn));
-/* The pose a robot without referencing stands at on its jig at power-on (x, y [m], phi [rad]):
- * the counters' zero. A referenced robot powers up anywhere and homes (HOME). */
-extern const real_t board_home_pose[3];
 /* main.c's runtime, read only: what a debugger shows (and the simulation's CSV rows). */
 struct rrr_runtime;
 extern const struct rrr_runtime *const board_runtime;

@@ -3,8 +3,8 @@
  * board.mk). A robot built with referencing (rrr_built_homing.enabled: make cross ROBOT=FILE with
  * a file that has a referencing section) powers up where it is: the counters at 0, no estimate,
  * BOOT; ARM answers "not homed" until a HOME command has homed it (docs/homing.md). A robot
- * built without it stands on a jig at the paper's start pose (board_home_pose) at power-on and
- * boots IDLE with that estimate. Either way the runtime applies the built wiring
+ * built without it boots in BOOT too, until a JIG X Y PHI command says where it stands (its jig:
+ * the board takes no pose for granted at power-on). Either way the runtime applies the built wiring
  * (rrr_built_wiring: each motor's and encoder's sense, the file's `wiring`). The loop waits for a host: commands arrive as COMMAND frames
  * on USART2 RX and are answered with ACK frames (firmware/io/link.h).
  * board_main is the whole program: the target's reset handler reaches it through main
@@ -21,7 +21,6 @@
 static board_t board;
 static rrr_runtime_t rt;
 const struct rrr_runtime *const board_runtime = &rt;
-const real_t board_home_pose[3] = {RR(0.36), RR(0.38), RR(0.2)};
 #if defined(RRR_BOARD_SIM)
 const board_desc_t *board_sim_desc = &BOARD_DESC; /* the simulated hardware's (rrr-board-sim --board) */
 #define THE_BOARD (*board_sim_desc)
@@ -41,12 +40,13 @@ const rrr_wiring_t *board_sim_wiring = &rrr_built_wiring;
 #endif
 
 void SysTick_Handler(void) { board_systick_isr(&board); }
-/* The board's own commands (the configuration in flash, IDLE only), then the runtime's. */
+/* The board's own commands (the configuration in flash, in BOOT or IDLE: the outputs off), then
+ * the runtime's. */
 static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
 {
     if (cmd->type != RRR_CMD_SAVE && cmd->type != RRR_CMD_DEFAULTS)
         return rrr_runtime_command(r, cmd);
-    if (rt.safety.mode != RRR_MODE_IDLE)
+    if (rt.safety.mode != RRR_MODE_IDLE && rt.safety.mode != RRR_MODE_BOOT)
         return RRR_E_STATE;
     rrr_config_t c = rt.cfg;
     if (cmd->type == RRR_CMD_DEFAULTS) { /* the gains now; K and the limits at the next boot */
@@ -65,40 +65,15 @@ static rrr_err_t apply(void *r, const rrr_cmd_t *cmd)
 }
 void USART2_IRQHandler(void) { board_usart2_isr(&board); }
 
-/* A robot on a jig (no referencing): the counts at theta = 0 (bc->home_counts) from the jig's
- * pose, where the counters start at 0, and the estimate there (yhat0). An encoder wired reversed
- * counts down from there: the reading the runtime turns round (wiring.h) is the jig's angle when
- * the counter's zero lies the other way, at +n. */
-static void jig_pose(const rrr_model_t *m, const rrr_wiring_t *w, board_config_t *bc, real_t yhat0[6])
-{
-    const real_t *const home = board_home_pose;
-    rrr_ik_t ik;
-    if (rrr_kin_ik(m, home, 0, 0, &ik) != RRR_OK)
-        board_fault_stop();
-    for (int i = 0; i < 3; i++) { /* the counters start at theta = home: count 0 is the count */
-        const real_t c = ik.theta[i] * (real_t)rrr_built_counts_per_rev / RR(6.28318530717958647692);
-        int32_t n = (int32_t)c; /* interval theta = home lies in, floor(c): a reading then errs by */
-        if ((real_t)n > c)      /* half a count at most (truncated, a joint homed at a negative */
-            n--;                /* angle read up to 1.5 counts off) */
-        bc->home_counts[i] = w->encoder_sign[i] < 0 ? n : -n;
-    }
-    for (int i = 0; i < 3; i++) {
-        yhat0[i] = ik.beta[i];
-        yhat0[3 + i] = home[i];
-    }
-}
-
 void board_main(void)
 {
     board_pins_safe();                       /* before anything else: the bridges held off */
     const rrr_model_t *m = &rrr_model_built; /* the robot the image is built for (make cross ROBOT=FILE) */
     const int referenced = THE_HOMING.enabled;
-    /* a referenced robot: the counters count from where it powered up (home_counts 0), its
-     * encoders' index captured (board_hal.h) */
+    /* the counters count from where the robot powered up (home_counts 0), which the board does
+     * not know: homing (a referenced robot, its encoders' index captured, board_hal.h) or a JIG
+     * says where that is */
     board_config_t bc = {rrr_built_supply, rrr_built_counts_per_rev, {0, 0, 0}, 1000u, 10u, referenced};
-    real_t yhat0[6] = {RR(0.0)};
-    if (!referenced)
-        jig_pose(m, &THE_WIRING, &bc, yhat0);
     /* the configuration kept in flash, if there is a good one (the flash reads without a clock) */
     rrr_config_t cfg;
     rrr_config_default(&cfg);
@@ -120,17 +95,15 @@ void board_main(void)
         cfg.wiring = THE_WIRING;
         stored = RRR_STORE_CORRUPT;
     }
-    /* a referenced robot stays in BOOT, without an estimate, until HOME. One on a jig is IDLE at
-     * the jig's pose at power-on (it powers up standing on its jig), but not after a restart other
-     * than at power-on (the watchdog, a brown-out, the reset pin): the robot then stands wherever
-     * it was, and stays in BOOT until a JIG command says it is on its jig again */
-    const int on_jig = !referenced && (board.reset_flags & BOARD_RESET_POWER_ON);
-    if ((stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK) ||
-        (on_jig && rrr_runtime_set_estimate(&rt, yhat0) != RRR_OK))
+    /* every robot boots in BOOT, without an estimate: a referenced one until HOME, one without
+     * referencing until a JIG says where it stands (docs/homing.md, "A robot on a jig"); a board
+     * never takes a pose for granted, since a robot powered up off its jig (moved by hand, a
+     * supply that dropped mid-motion) would be driven from a wrong estimate */
+    if (stored != RRR_STORE_OK && rrr_runtime_init(&rt, m, &cfg, &hal) != RRR_OK)
         board_fault_stop();
     board.cut_after = rt.cfg.missed_max + 1u; /* the boundaries the runtime may miss, and one */
-    /* Boot disarmed: IDLE (BOOT for a referenced robot), the outputs off, until a host sends ARM
-     * (HOME first). After a restart other than
+    /* Boot disarmed: BOOT, the outputs off, until a host sends HOME or JIG, then ARM. After a
+     * restart other than
      * at power-on (the watchdog, a brown-out, the reset pin) the fault is latched with the reset
      * flags, and a stored configuration that is damaged or of another version (the defaults
      * run instead) latches RRR_E_CONFIG with its reason (rrr_store_status_t): the host sees why
