@@ -416,10 +416,12 @@ static void test_wiring_told(void **st)
             assert_int_equal(r.start_result, RRR_OK);
             assert_int_equal(r.fault, RRR_OK);
             /* the move as the normal robot's: its final error, its settling (a reading turned
-             * round rounds once more: in double the same run within 1e-12, in float within tens
-             * of micrometres) */
+             * round rounds once more: in double the same run within 1e-12; in float and fixed
+             * point a reading may change a tick apart, and the hold probe, which starts 50 ms
+             * after a joint's own last change (probe.h), then be under way at the end in one run
+             * and not in the other: its 4 counts are about 0.05 mm at the platform) */
             assert_true(r.final_pos_err < 1e-4);
-            assert_true(fabs(r.final_pos_err - n.final_pos_err) <= TOL3(1e-9, 1e-5, 1e-5));
+            assert_true(fabs(r.final_pos_err - n.final_pos_err) <= TOL3(1e-9, 6e-5, 6e-5));
             assert_true(fabs(r.final_phi_err - n.final_phi_err) <= TOL3(1e-9, 1e-4, 1e-4));
             assert_true(r.settle_time >= 0 && fabs(r.settle_time - n.settle_time) <= TOL3(1e-9, 0.05, 0.05));
         }
@@ -571,7 +573,8 @@ static void test_wiring_told_on_the_jig(void **st)
             n = r;
             continue;
         }
-        assert_true(fabs(r.final_pos_err - n.final_pos_err) <= TOL3(1e-9, 1e-5, 1e-5));
+        /* as test_wiring_told: the hold probe may be under way at the end in one run only */
+        assert_true(fabs(r.final_pos_err - n.final_pos_err) <= TOL3(1e-9, 6e-5, 6e-5));
         assert_true(r.settle_time >= 0 && fabs(r.settle_time - n.settle_time) <= TOL3(1e-9, 0.05, 0.05));
     }
 }
@@ -971,24 +974,73 @@ static void test_homing_time_faults(void **st)
     }
 }
 
+/* Step 2's time bound: a joint that neither stalls nor travels its span (here one the velocity
+ * loop brings only to 0.35 of its speed toward its stop, the others at their stops) is refused
+ * "no end stop" once the time its span (and a tenth) takes at half the speed, and a second, is
+ * past, before it would have travelled the span; one that comes to 0.6 of its speed travels
+ * the span first. Fed the readings directly, from step 2's start. */
+static void test_to_stops_time_bound(void **st)
+{
+    (void)st;
+    rrr_homing_config_t cfg;
+    robot_to_homing(&ROBOT, &cfg);
+    rrr_model_t m;
+    robot_to_model(&ROBOT, &m);
+    const real_t h = RR(0.001);
+    for (int k = 0; k < 2; k++) {
+        const double frac = k ? 0.6 : 0.35;
+        rrr_homing_t hm;
+        rrr_homing_start(&hm, &cfg);
+        hal_joints_t j;
+        memset(&j, 0, sizeof j);
+        j.has_index = 1;
+        j.rad_per_count = rr_from_double(2.0 * M_PI / 100000.0);
+        real_t theta[RRR_NLEG], thetadot[RRR_NLEG], u[RRR_NLEG];
+        for (int i = 0; i < RRR_NLEG; i++) /* half way between the stops */
+            theta[i] = rr_mul(RR(0.5), rr_add(cfg.stop[i][0], cfg.stop[i][1])), thetadot[i] = RR(0.0);
+        hm.step = RRR_HOMING_TO_STOPS;
+        hm.phase = 0;
+        hm.t = RR(0.0);
+        for (int i = 0; i < RRR_NLEG; i++)
+            hm.slow[i] = hm.ui[i] = RR(0.0), hm.at[i] = 0, hm.theta0[i] = theta[i];
+        rrr_homing_trace_start(&hm.trace, theta);
+        const double dir = cfg.home[0] ? 1.0 : -1.0, v = frac * rr_to_double(cfg.speed[0]);
+        const double span = 1.1 * rr_to_double(rr_sub(cfg.stop[0][1], cfg.stop[0][0]));
+        const double bound = 1.0 + 2.0 * span / rr_to_double(cfg.speed[0]);
+        rrr_err_t e = RRR_OK;
+        double t = 0.0;
+        while (e == RRR_OK && t < 4.0 * bound) {
+            thetadot[0] = rr_from_double(dir * v);
+            theta[0] = rr_add(theta[0], rr_mul(h, thetadot[0]));
+            e = rrr_homing_update(&hm, &m, &j, theta, thetadot, h, u);
+            t += 0.001;
+        }
+        const double travel = fabs(rr_to_double(rr_sub(theta[0], hm.theta0[0])));
+        print_message("step 2, joint 1 at %.2f of its speed: %s (joint %d) at %.2f s, %.2f rad of a %.2f rad span; "
+                      "the bound %.2f s\n",
+                      frac, rrr_strerror(e), hm.fail_joint + 1, t, travel, span, bound);
+        assert_int_equal(e, RRR_E_HOME_NO_STOP);
+        assert_int_equal(hm.fail_joint, 0);
+        if (k == 0) {
+            assert_true(fabs(t - bound) < 0.01);
+            assert_true(travel < span);
+        } else {
+            assert_true(t < bound && travel >= span - 1e-3);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),
-        cmocka_unit_test(test_homing_from_anywhere),
-        cmocka_unit_test(test_homing_from_the_stops),
-        cmocka_unit_test(test_index_while_running),
-        cmocka_unit_test(test_wiring_campaign),
-        cmocka_unit_test(test_homing_commands),
-        cmocka_unit_test(test_homing_time_faults),
-        cmocka_unit_test(test_homing_from_the_jig),
-        cmocka_unit_test(test_index_dead),
-        cmocka_unit_test(test_homing_friction_backlash),
-        cmocka_unit_test(test_wiring_told),
-        cmocka_unit_test(test_wiring_believed_wrongly),
-        cmocka_unit_test(test_wiring_told_on_the_jig),
-        cmocka_unit_test(test_wiring_signs_refused),
-        cmocka_unit_test(test_index_coarse_encoders),
+        cmocka_unit_test(test_homing_campaign),          cmocka_unit_test(test_homing_from_anywhere),
+        cmocka_unit_test(test_homing_from_the_stops),    cmocka_unit_test(test_index_while_running),
+        cmocka_unit_test(test_wiring_campaign),          cmocka_unit_test(test_homing_commands),
+        cmocka_unit_test(test_homing_time_faults),       cmocka_unit_test(test_to_stops_time_bound),
+        cmocka_unit_test(test_homing_from_the_jig),      cmocka_unit_test(test_index_dead),
+        cmocka_unit_test(test_homing_friction_backlash), cmocka_unit_test(test_wiring_told),
+        cmocka_unit_test(test_wiring_believed_wrongly),  cmocka_unit_test(test_wiring_told_on_the_jig),
+        cmocka_unit_test(test_wiring_signs_refused),     cmocka_unit_test(test_index_coarse_encoders),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }

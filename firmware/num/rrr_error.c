@@ -32,7 +32,7 @@ const char *rrr_strerror(rrr_err_t err)
     case RRR_E_NOT_HOMED: return "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)";
     case RRR_E_WIRING_NO_MOTION: return "joint does not move when driven: motor or encoder not connected";
     case RRR_E_WIRING_REVERSED: return "joint moves against its drive: motor or encoder polarity reversed";
-    case RRR_E_HOME_NO_STOP: return "no end stop within the joint's travel (homing)";
+    case RRR_E_HOME_NO_STOP: return "no end stop within the joint's travel, or the time it takes (homing)";
     case RRR_E_HOME_SHORT: return "stalled short of its end stop: bound by the chain or an obstacle (homing)";
     case RRR_E_HOME_NO_INDEX: return "no index edge within a motor turn: index not connected (homing)";
     case RRR_E_JOINT_LIMIT: return "motion leaves the joints' range (the end stops, less 0.02 rad)";

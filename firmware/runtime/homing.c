@@ -303,9 +303,11 @@ static rrr_err_t to_stops(rrr_homing_t *hm, const rrr_model_t *m, const real_t t
             continue;
         }
         all = 0;
-        /* no stop: the whole span (and a tenth) travelled without a stall */
-        const real_t span = rr_sub(hm->cfg.stop[i][1], hm->cfg.stop[i][0]);
-        if (rr_fabs(rr_sub(theta[i], hm->theta0[i])) > rr_mul(RR(1.1), span)) {
+        /* no stop: the whole span (and a tenth) travelled without a stall, or not in the time
+         * that takes at half the joint's speed and a second (homing.h) */
+        const real_t span = rr_mul(RR(1.1), rr_sub(hm->cfg.stop[i][1], hm->cfg.stop[i][0]));
+        if (rr_fabs(rr_sub(theta[i], hm->theta0[i])) > span ||
+            rr_mul(rr_sub(hm->t, RRR_HOMING_STOPS_MARGIN), hm->cfg.speed[i]) > rr_mul(RR(2.0), span)) {
             *joint = i;
             return RRR_E_HOME_NO_STOP;
         }

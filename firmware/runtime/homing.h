@@ -21,7 +21,10 @@
  *      integral supplies friction and load). A joint whose speed stays below a
  *      quarter of it for STALL_TIME is at its stop, and is then held there at u_hold. When the
  *      three are, the robot is at the home corner. A joint that travelled its stops' span (plus
- *      a tenth) without stalling has no stop: RRR_E_HOME_NO_STOP. A joint carried back against
+ *      a tenth) without stalling has no stop: RRR_E_HOME_NO_STOP; so has one still short of its
+ *      stop after the time that travel takes at half its speed and RRR_HOMING_STOPS_MARGIN (a
+ *      joint the velocity loop cannot bring to speed, or one that moves back and forth, which
+ *      neither stalls nor travels). A joint carried back against
  *      its drive by DRAG_MAX is RRR_E_WIRING_REVERSED: it, or another leg whose motor and encoder
  *      are both reversed (which drives its joint the wrong way while reading right).
  *   3. To the index, the three at once: away from the stop at half its speed until the joint's index
@@ -77,6 +80,7 @@ typedef struct {
 #define RRR_HOMING_DRAG_MAX RR(0.05)      /* [rad] step 2: a joint carried back this far against its drive */
 #define RRR_HOMING_STOP_TOL RR(0.02)      /* [rad] a stall this far from the stop is short of it */
 #define RRR_HOMING_INDEX_TURNS RR(1.1)    /* motor turns without an edge: no index */
+#define RRR_HOMING_STOPS_MARGIN RR(1.0)   /* [s] step 2's time beyond its travel at half the speed */
 
 typedef enum {
     RRR_HOMING_OFF = 0,

@@ -46,16 +46,19 @@ void rrr_probe_reset(rrr_probe_t *p)
 rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_t n, real_t rpc,
                            real_t theta_d[RRR_NLEG], const real_t thetadot_d[RRR_NLEG], int *joint)
 {
-    const real_t amp = rr_mul(PROBE_COUNTS, rpc > RR(0.0) ? rpc : PROBE_IDEAL_RPC);
+    const real_t count = rpc > RR(0.0) ? rpc : PROBE_IDEAL_RPC, amp = rr_mul(PROBE_COUNTS, count);
     rrr_err_t res = RRR_OK;
     const int started = p->started;
     p->started = 1;
     for (int i = 0; i < RRR_NLEG; i++) {
         const int changed = !started || theta[i] != p->last[i];
+        /* a motion of its own: not under a probe, and by half a count or more (an ideal
+         * reading's last digits are no motion) */
+        const int own = started && p->t[i] == 0u && !(rr_fabs(rr_sub(theta[i], p->last[i])) < rr_mul(RR(0.5), count));
         p->last[i] = theta[i];
         if (changed) {
             p->wait[i] = 0u;
-            p->own[i] = started && p->t[i] == 0u; /* a motion of its own, not the probe's */
+            p->own[i] = (uint8_t)own;
             if (p->t[i] > 0u)
                 p->back[i] = 1u;
         } else {

@@ -6,8 +6,9 @@
  * coupling (about 1 mm/s, without bound; the drive observer, drive_observer.h, cannot see a
  * motion its model does not ask for). The encoders alone close it: a joint driven for
  * probe_after (0.2 s) with an unchanged reading gets a probe, or for probe_after / 4 (50 ms)
- * when the reading last changed on its own (a motion, a settling: not under a probe, and not
- * the period's first reading), since a counter that freezes just after a move leaves a joint
+ * when the reading last changed on its own (a motion, a settling: not under a probe, not the
+ * period's first reading, and by half a count or more: an ideal reading's last digits are no
+ * motion), since a counter that freezes just after a move leaves a joint
  * that was still moving (a joint that comes to rest by itself gets one probe, a 4-count nudge,
  * 50 ms after its last count; it then rests on changes the probe made and waits probe_after).
  * With 0.5 N m of friction a counter frozen 80 ms after a 0.1 s move drifts at 0.03 rad/s on a
