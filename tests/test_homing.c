@@ -1030,17 +1030,114 @@ static void test_to_stops_time_bound(void **st)
     }
 }
 
+/* ESTOP during homing, in each of its steps (the wiring pulse, on the way to the stops, on the
+ * way to the index): the outputs off from the next tick on and held off, the mode ESTOP, ARM and
+ * HOME refused until CLEAR, which goes to BOOT (homing forgot the pose; none was known), and a
+ * HOME then homes from where the robot stopped. */
+typedef struct {
+    double estop_at;
+    int step_at;        /* the homing step the ESTOP came in */
+    int done, on_after; /* the CLEAR and HOME sent; ticks with an output on after the ESTOP */
+    rrr_err_t got[4];   /* ARM, HOME in ESTOP; CLEAR; HOME after */
+    int mode_clear;     /* the mode after the CLEAR */
+    double estop_t;
+    double homed_t; /* when the second HOME ended homed (IDLE, referenced) */
+    int started;    /* the first HOME sent */
+} estop_script_t;
+
+static void estop_between(void *user, rrr_runtime_t *rt, double t)
+{
+    estop_script_t *s = user;
+    rrr_cmd_t cmd;
+    memset(&cmd, 0, sizeof cmd);
+    if (!s->started) { /* the HOME, as a command: the run goes on after homing's end */
+        cmd.type = RRR_CMD_HOME;
+        assert_int_equal(rrr_runtime_command(rt, &cmd), RRR_OK);
+        s->started = 1;
+    } else if (s->estop_t == 0.0 && t >= s->estop_at) {
+        s->step_at = (int)rt->homing.step;
+        cmd.type = RRR_CMD_ESTOP;
+        assert_int_equal(rrr_runtime_command(rt, &cmd), RRR_OK);
+        s->estop_t = t;
+        cmd.type = RRR_CMD_ARM;
+        s->got[0] = rrr_runtime_command(rt, &cmd);
+        cmd.type = RRR_CMD_HOME;
+        s->got[1] = rrr_runtime_command(rt, &cmd);
+    } else if (s->done && s->homed_t == 0.0 && rt->referenced && rt->est_valid) {
+        s->homed_t = t;
+    } else if (s->estop_t > 0.0 && !s->done && t >= s->estop_t + 0.5) {
+        cmd.type = RRR_CMD_CLEAR;
+        s->got[2] = rrr_runtime_command(rt, &cmd);
+        s->mode_clear = (int)rt->safety.mode;
+        cmd.type = RRR_CMD_HOME;
+        s->got[3] = rrr_runtime_command(rt, &cmd);
+        s->done = 1;
+    }
+}
+
+static void estop_row(void *user, const scenario_row_t *row)
+{
+    estop_script_t *s = user;
+    if (s->estop_t > 0.0 && !s->done && row->t > s->estop_t + 1e-9)
+        for (int i = 0; i < 3; i++)
+            s->on_after += row->u[i] != 0.0;
+}
+
+static void test_estop_during_homing(void **st)
+{
+    (void)st;
+    const double th[3] = {2.15256558857, -2.7107049764, -0.921202447183};
+    static const double at[] = {0.3, 4.0, 11.0};
+    int steps_seen = 0;
+    for (int k = 0; k < 3; k++) {
+        scenario_config_t c;
+        config(&c, &ROBOT, NULL, th);
+        c.home = 0, c.boot = 1; /* powered up there, in BOOT; the hook sends HOME */
+        c.duration = 35.0;
+        estop_script_t s;
+        memset(&s, 0, sizeof s);
+        s.estop_at = at[k];
+        scenario_hooks_t hooks = {estop_row, estop_between, &s};
+        scenario_result_t r;
+        char err[300];
+        assert_int_equal(scenario_run(&c, &r, &hooks, err, sizeof err), 0);
+        print_message("ESTOP at %.1f s in homing step %d: ticks driven after it %d; ARM %s, HOME %s in ESTOP; CLEAR "
+                      "%s to mode %d; HOME %s, homed again at %.2f s\n",
+                      at[k], s.step_at, s.on_after, rrr_strerror(s.got[0]), rrr_strerror(s.got[1]),
+                      rrr_strerror(s.got[2]), s.mode_clear, rrr_strerror(s.got[3]), s.homed_t);
+        steps_seen |= 1 << s.step_at;
+        assert_int_equal(s.on_after, 0);
+        assert_true(s.got[0] != RRR_OK && s.got[1] != RRR_OK);
+        assert_int_equal(s.got[2], RRR_OK);
+        assert_int_equal(s.mode_clear, RRR_MODE_BOOT);
+        assert_int_equal(s.got[3], RRR_OK);
+        assert_true(s.homed_t > s.estop_t + 0.5);
+        assert_int_equal(r.fault, RRR_OK);
+    }
+    /* the three ESTOPs came in the wiring check, on the way to the stops and to the index */
+    assert_int_equal(steps_seen, (1 << RRR_HOMING_WIRING) | (1 << RRR_HOMING_TO_STOPS) | (1 << RRR_HOMING_TO_INDEX));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_homing_campaign),          cmocka_unit_test(test_homing_from_anywhere),
-        cmocka_unit_test(test_homing_from_the_stops),    cmocka_unit_test(test_index_while_running),
-        cmocka_unit_test(test_wiring_campaign),          cmocka_unit_test(test_homing_commands),
-        cmocka_unit_test(test_homing_time_faults),       cmocka_unit_test(test_to_stops_time_bound),
-        cmocka_unit_test(test_homing_from_the_jig),      cmocka_unit_test(test_index_dead),
-        cmocka_unit_test(test_homing_friction_backlash), cmocka_unit_test(test_wiring_told),
-        cmocka_unit_test(test_wiring_believed_wrongly),  cmocka_unit_test(test_wiring_told_on_the_jig),
-        cmocka_unit_test(test_wiring_signs_refused),     cmocka_unit_test(test_index_coarse_encoders),
+        cmocka_unit_test(test_homing_campaign),
+        cmocka_unit_test(test_homing_from_anywhere),
+        cmocka_unit_test(test_homing_from_the_stops),
+        cmocka_unit_test(test_index_while_running),
+        cmocka_unit_test(test_wiring_campaign),
+        cmocka_unit_test(test_homing_commands),
+        cmocka_unit_test(test_homing_time_faults),
+        cmocka_unit_test(test_to_stops_time_bound),
+        cmocka_unit_test(test_estop_during_homing),
+        cmocka_unit_test(test_homing_from_the_jig),
+        cmocka_unit_test(test_index_dead),
+        cmocka_unit_test(test_homing_friction_backlash),
+        cmocka_unit_test(test_wiring_told),
+        cmocka_unit_test(test_wiring_believed_wrongly),
+        cmocka_unit_test(test_wiring_told_on_the_jig),
+        cmocka_unit_test(test_wiring_signs_refused),
+        cmocka_unit_test(test_index_coarse_encoders),
     };
     return cmocka_run_group_tests_name("homing", tests, setup, NULL);
 }
