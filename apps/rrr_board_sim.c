@@ -840,9 +840,12 @@ int main(int argc, char **argv)
         printf("watchdog reset      at %.4f s; bridges off since %.4f s; the board reported %s at boot; %u command "
                "frames cut off\n",
                host.reset[r].t, host.reset[r].bridges_off, names, host.reset[r].cut);
-        if (host.reset[r].off_home > 1e-4)
+        if (board_sim_homing->enabled)
+            printf("                    the rebooted board is in BOOT (its counters restart at 0 where the robot "
+                   "stands): CLEAR, then HOME\n");
+        else if (host.reset[r].off_home > 1e-4)
             printf("                    the platform stood %.1f mm from its jig's pose: the rebooted board is in "
-                   "BOOT (its counters restart at 0) until a JIG where the robot stands, or HOME\n",
+                   "BOOT (its counters restart at 0) until a JIG where the robot stands\n",
                    1e3 * host.reset[r].off_home);
     }
     if (host.resets > RESETS_KEPT)

@@ -355,6 +355,33 @@ def test_referenced_board_homes_from_where_it_powered_up(build, tmp_path, start)
         assert abs(b - r) < 0.01, (h, sim)
 
 
+def test_homed_board_reset_homes_again(build, tmp_path):
+    """A homed, referenced board that the watchdog resets (a stall while it holds after a move):
+    it boots in BOOT with the reset latched, forgets that it was homed ("homed" is never kept),
+    refuses ARM until CLEAR and then "not homed"; HOME homes it again from where it stood, each
+    reference within a count of the truth, and ARM and a move reach the target."""
+    js = tmp_path / "b.json"
+    cmds = ["0.2:home", "18:arm", "18.1:move,0.36,0.38,0.2,1", "20.5:arm", "20.6:clear", "20.7:arm", "20.8:home",
+            "40:arm", "40.1:move,0.40,0.45,0,1"]
+    out = _run(_board(build), ["--scenario", "idle", "--robot", REF_ROBOT, "--start-joints", "2.25,-2.75,-0.95",
+                               "--stall-at", "20", "--duration", "42", "--summary-json", str(js)]
+               + [a for c in cmds for a in ("--command-at", c)], str(tmp_path / "r.csv"))
+    acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
+    assert acks == [("home", "ok"), ("arm", "ok"), ("setpoint", "ok"), ("arm", "not allowed in the current mode"),
+                    ("clear", "ok"), ("arm", "not homed: the robot's pose is unknown (HOME it; on its jig, JIG it)"),
+                    ("home", "ok"), ("arm", "ok"), ("setpoint", "ok")], out
+    assert "the rebooted board is in BOOT (its counters restart at 0 where the robot stands): CLEAR, then HOME" in out
+    s = json.loads(js.read_text())
+    h = s["homing"]
+    assert s["watchdog_resets"] == 1 and h["homings"] == 2 and h["result"] == "ok", s
+    assert all(abs(e) <= 1.0 for e in h["reference_error_counts"]), h
+    assert s["fault_at_end"] == "ok" and s["mode_at_end"] == "running", s
+    rows = _rows(tmp_path / "r.csv")
+    after = [r for r in rows if 20.02 < float(r["t"]) < 20.8]
+    assert after and all(r["mode"] in ("0", "3") and r["u1"] in ("0", "-0") for r in after), after[0]
+    assert _near(rows[-1], TARGET, 1e-3, 1e-2), rows[-1]
+
+
 @pytest.mark.parametrize("joint", [1, 2, 3])
 def test_referenced_board_refuses_a_dead_index(build, tmp_path, joint):
     """A dead index (index-dead from power-up) on each joint: HOME is refused "no index edge",
