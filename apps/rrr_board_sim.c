@@ -431,9 +431,9 @@ static void send_due(host_t *h)
             }
             h->cap = cap;
         }
-        if (jig_first)
-            h->on_jig = 0; /* told once: from now on the robot moves */
         for (int f = 0; f < nf; f++) {
+            if (types[f] == RRR_CMD_JIG)
+                h->on_jig = 0; /* told (by the scenario's JIG or the user's): from now on it moves */
             regsim_send(wire[f], n[f]);
             h->sent_seq[h->nsent] = h->seq++;
             h->sent_line[h->nsent] = h->next_line;

@@ -231,14 +231,17 @@ static void test_start_and_command_refusals(void **st)
     cmd.type = RRR_CMD_CLEAR;
     assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_OK);
     assert_int_equal(RT.safety.mode, RRR_MODE_IDLE);
-    /* ARM while the sensing is unhealthy: refused with the reason */
+    /* a reading that jumps while IDLE: the estimate's counts are in doubt, the fault latched
+     * with its reason, and ARM refused until CLEAR */
     rrr_runtime_step(&RT); /* the sensing's first reading since the start */
     rrr_runtime_step(&RT);
     real_t keep = m.theta[1];
     m.theta[1] += RR(0.5);
     rrr_runtime_step(&RT);
+    assert_int_equal(RT.safety.mode, RRR_MODE_FAULT);
+    assert_int_equal(RT.safety.fault, RRR_E_ENCODER);
     cmd.type = RRR_CMD_ARM;
-    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_ENCODER);
+    assert_int_equal(rrr_runtime_command(&RT, &cmd), RRR_E_STATE);
     m.theta[1] = keep;
 }
 

@@ -92,6 +92,14 @@ static rrr_err_t read_and_sense(rrr_runtime_t *rt)
     rt->frame.rad_per_count = j.rad_per_count;
     rrr_err_t err = rrr_sense_update(&rt->sense, &j, rt->h, rt->theta, rt->thetadot);
     rt->fault_value = rt->sense.jump;
+    if (err == RRR_E_ENCODER && rt->safety.mode == RRR_MODE_BOOT &&
+        rrr_sense_init(&rt->sense, &rt->cfg.sense, rt->h) == RRR_OK)
+        /* in BOOT there is no pose to keep: the velocity loop starts again from this reading, so
+         * that the readings after it are judged against it, not against the last good one for
+         * ever (a counter that jumped stays jumped, and JIG and HOME need a sensed reading). A
+         * robot with a pose keeps the refusal: the tick latches it in IDLE, and a CLEAR of a
+         * referenced robot goes to BOOT (its counts in doubt), where this restarts it. */
+        err = rrr_sense_update(&rt->sense, &j, rt->h, rt->theta, rt->thetadot);
     return err;
 }
 
@@ -316,6 +324,8 @@ void rrr_runtime_tick(rrr_runtime_t *rt)
     /* 2. the HAL's reading, in the joints' sense (the wiring), sensed */
     rrr_err_t err = read_and_sense(rt);
     rt->sensed_ok = err == RRR_OK;
+    if (err == RRR_E_ENCODER && rt->safety.mode == RRR_MODE_IDLE)
+        rrr_rt_fault(rt, RRR_E_ENCODER); /* held with a pose: a counter that jumped puts it in doubt */
     uint64_t stamp = stage_end(rt, 0, t0);
     /* 3. the estimate (23), in every mode */
     err = estimate(rt, err);

@@ -355,6 +355,27 @@ def test_referenced_board_homes_from_where_it_powered_up(build, tmp_path, start)
         assert abs(b - r) < 0.01, (h, sim)
 
 
+@pytest.mark.parametrize("where", ["boot", "idle", "driving"])
+def test_a_counter_that_jumped_can_be_jigged_again(build, tmp_path, where):
+    """A counter that jumps 50 counts and stays so (an outside test's case): in BOOT the
+    readings after it are judged against it, so a JIG and ARM then work; held IDLE with a pose,
+    the jump latches "implausible encoder reading" (the counts are in doubt); driving, it trips
+    as before; either way CLEAR goes to BOOT and a JIG references the robot again. Before, every
+    later reading was judged against the last good one: JIG and ARM were refused for ever."""
+    at = {"boot": 0.1, "idle": 0.5, "driving": 1.0}[where]
+    cmds = [] if where == "boot" else ["0.05:jig,0.36,0.38,0.2"]
+    cmds += ["0.1:arm", "0.2:setpoint,0.45,0.51,0"] if where == "driving" else []
+    cmds += ["1.5:clear", "1.6:jig,0.36,0.38,0.2" if where != "driving" else "1.6:jig,0.45,0.51,0", "1.7:arm",
+             "1.8:setpoint,0.40,0.45,0"]
+    out = _run(_board(build), ["--scenario", "idle", "--duration", "3", "--inject", f"encoder-glitch=50:1@{at}"]
+               + [a for c in cmds for a in ("--command-at", c)])
+    acks = [(m.group(2), m.group(6)) for m in map(ACK.match, out.splitlines()) if m]
+    assert acks[-3:] == [("jig", "ok"), ("arm", "ok"), ("setpoint", "ok")], out
+    assert "mode, fault         RUNNING, ok" in out, out
+    if where != "boot":
+        assert re.search(rf"^faults latched      1: first implausible encoder reading at t = {at:.3f} s", out, re.M), out
+
+
 def test_homed_board_reset_homes_again(build, tmp_path):
     """A homed, referenced board that the watchdog resets (a stall while it holds after a move):
     it boots in BOOT with the reset latched, forgets that it was homed ("homed" is never kept),
