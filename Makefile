@@ -176,7 +176,7 @@ help:
 deps: deps-apt deps-venv
 
 deps-apt:
-	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel debug-qemu flash flash-dfu prove
+	$(ENSURE) build run test bench live spy lint fuzz cross cross-m3 qemu-test wheel coverage debug-qemu flash flash-dfu prove
 	@echo "Debian packages: all present"
 
 deps-venv:

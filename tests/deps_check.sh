@@ -4,7 +4,8 @@
 #     PyPI (a pip install elsewhere must be --no-index, from the wheelhouse);
 #  2. every `$(ENSURE) TARGET` in the Makefile names a target of tools/debian-packages.txt, and
 #     every target the list names is a make target;
-#  3. every package the list names is one Debian knows (when apt's lists are there).
+#  3. every package the list names is one Debian knows (when apt's lists are there);
+#  4. make deps installs every target's packages.
 # (CI adds the dynamic check: make test runs offline after make deps.)
 set -u
 cd "$(dirname "$0")/.."
@@ -30,6 +31,13 @@ for t in $known; do
     [ "$t" = build ] && continue
     cat Makefile mk/*.mk | grep -qE "^$t:" || bad "tools/debian-packages.txt names target '$t', which the Makefile does not have"
     echo "$ensured" | grep -qx "$t" || bad "target '$t' is in the list but the Makefile never checks it"
+done
+
+# 4. make deps (deps-apt) installs every target's packages: make test runs make coverage and
+#    the rest offline afterwards (a fresh machine once failed there: gcovr was left out)
+all=$(sed -n '/^deps-apt:/,/^$/s/^[[:space:]]*\$(ENSURE)[[:space:]]*//p' Makefile | tr ' ' '\n')
+for t in $known; do
+    echo "$all" | grep -qx "$t" || bad "make deps (deps-apt) does not install target '$t''s packages"
 done
 
 if [ -n "$(apt-cache policy 2>/dev/null | grep -m1 http)" ]; then
