@@ -184,7 +184,7 @@ if [ -x $B/rrr-board-sim ]; then
     # a command line of every kind; each ack reported with its line, a refusal with its reason
     out=$($B/rrr-board-sim --scenario idle --duration 1.5 --command-at 0.1:setpoint,0.4,0.45,0 --command-at 0.15:arm \
           --command-at 0.18:jig,0.36,0.38,0.2 --command-at 0.2:arm --command-at 0.3:setpoint,0.40,0.45,0,1); rc=$?
-    [ $rc = 0 ] && echo "$out" | grep -q '^board-sim: ack of command frame 1 (setpoint of --command-at #1 at 0.1 s) at t = 0.102 s: not allowed in the current mode$' &&
+    [ $rc = 0 ] && echo "$out" | grep -q '^board-sim: ack of command frame 1 (setpoint of --command-at #1 at 0.1 s) at t = 0.102 s: not homed' &&
         echo "$out" | grep -q '^board-sim: ack of command frame 2 (arm of --command-at #2 at 0.15 s) at t = 0.152 s: not homed' &&
         echo "$out" | grep -q '^mode, fault         RUNNING, ok$' && echo "$out" | grep -q '5 frames sent, 5 acknowledged (3 accepted)' &&
         ok || bad "rrr-board-sim --command-at: rc $rc, $out"

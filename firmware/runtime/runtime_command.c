@@ -225,6 +225,13 @@ static rrr_err_t on_jig(rrr_runtime_t *rt, const real_t x[RRR_NLEG])
     return RRR_OK;
 }
 
+/* A motion while not driving: "not homed" in BOOT (the pose is unknown: JIG or HOME first, then
+ * ARM), else the mode's refusal. */
+static rrr_err_t not_driving(const rrr_runtime_t *rt)
+{
+    return rt->safety.mode == RRR_MODE_BOOT ? RRR_E_NOT_HOMED : RRR_E_STATE;
+}
+
 rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
 {
     rrr_traj_spec_t spec = {RRR_TRAJ_HOLD, {RR(0.0)}, {RR(0.0)}, RR(0.0), {RR(0.0)},
@@ -287,7 +294,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         return rrr_safety_clear(&rt->safety, rt->est_valid);
     case RRR_CMD_SETPOINT:
         if (!rrr_safety_driving(&rt->safety))
-            return RRR_E_STATE;
+            return not_driving(rt);
         if (!rr_isfinite(cmd->move_time))
             return RRR_E_NONFINITE;
         if (cmd->move_time < RR(0.0) || cmd->move_time > RR(600.0))
@@ -300,7 +307,7 @@ rrr_err_t rrr_runtime_command(rrr_runtime_t *rt, const rrr_cmd_t *cmd)
         break;
     case RRR_CMD_CIRCLE:
         if (!rrr_safety_driving(&rt->safety))
-            return RRR_E_STATE;
+            return not_driving(rt);
         spec.kind = RRR_TRAJ_CIRCLE;
         spec.centre[0] = cmd->circle[0];
         spec.centre[1] = cmd->circle[1];

@@ -277,7 +277,7 @@ def test_a_robot_with_no_estimate_is_jigged_live_over_lcm(build, tmp_path):
 SIM=$!
 sleep 0.8
 {cmdline} arm || true                         # refused: not homed
-{cmdline} setpoint 0.45 0.51 0 || true        # refused: BOOT
+{cmdline} setpoint 0.45 0.51 0 || true        # refused: not homed
 {cmdline} home || true                        # refused: no referencing
 sleep 0.5
 {cmdline} jig 0.36 0.38 0.2
@@ -298,7 +298,7 @@ cat '{tmp_path}/sim.txt'
 """, timeout=90)
     out = p.stdout
     assert p.returncode == 0, out + p.stderr
-    assert "arm: refused: not homed" in out, out
+    assert "arm: refused: not homed" in out and "setpoint: refused: not homed" in out, out
     assert "home: refused" in out and "jig: refused: not allowed in mode" in out, out
     assert out.count("jig: accepted") == 2 and out.count("arm: accepted") == 2, out
     assert out.count("setpoint: accepted") == 2 and "stop: accepted" in out, out
