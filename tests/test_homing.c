@@ -175,13 +175,20 @@ static void test_homing_from_the_stops(void **st)
     }
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
 static void test_homing_campaign(void **st)
 {
     (void)st;
     double tmax = 0, tsum = 0, emax = 0, meas = 1;
     const char *env = getenv("RRR_HOMING_RUNS");
     const int runs = env ? atoi(env) : RUNS;
-    int fails = 0, refused = 0;
+    int fails = 0, refused = 0, nfr = 0, nbl = 0, nt = 0;
+    double *times = test_malloc(sizeof(double) * (size_t)(runs > 0 ? runs : 1));
     for (int k = 0; k < runs; k++) {
         robot_desc_t d;
         int tries = 0;
@@ -204,6 +211,14 @@ static void test_homing_campaign(void **st)
         scenario_config_t c;
         config(&c, &d, NULL, th);
         c.hal.seed = (uint64_t)k + 1;
+        /* a third of the plants with Coulomb friction (to 0.5 N m a joint), a fifth with backlash
+         * (to 2 mrad), each drawn per joint; the controller is not told */
+        const int fr = uni() < 1.0 / 3.0, bl = uni() < 0.2;
+        for (int i = 0; i < 3; i++) {
+            c.plant.coulomb[i] = fr ? 0.5 * uni() : 0.0;
+            c.plant.backlash[i] = bl ? 2e-3 * uni() : 0.0;
+        }
+        nfr += fr, nbl += bl;
         watch_t w;
         scenario_result_t r;
         const double e = watched_run(&c, &w, &r);
@@ -219,12 +234,16 @@ static void test_homing_campaign(void **st)
         emax = fmax(emax, e);
         tmax = fmax(tmax, r.homing_time);
         tsum += r.homing_time;
+        times[nt++] = r.homing_time;
     }
-    print_message("homing: %d runs from start poses across the workspace (%d drawn robots the reader refused), %d "
-                  "failed; references within %.2f counts of the truth; time to home mean %.2f s, worst %.2f s; "
-                  "the singularity measure along the plant's path at least %.3f (the path check's margin %.2f)\n",
-                  runs, refused, fails, emax, runs > fails ? tsum / (runs - fails) : 0, tmax, meas,
+    qsort(times, (size_t)nt, sizeof times[0], cmp_double);
+    print_message("homing: %d runs from start poses across the workspace (%d drawn robots the reader refused; %d "
+                  "with friction, %d with backlash), %d failed; references within %.2f counts of the truth; time "
+                  "to home median %.2f s, mean %.2f s, worst %.2f s; the singularity measure along the plant's path "
+                  "at least %.3f (the path check's margin %.2f)\n",
+                  runs, refused, nfr, nbl, fails, emax, nt ? times[nt / 2] : 0, nt ? tsum / nt : 0, tmax, meas,
                   rr_to_double(RRR_HOMING_SING_MIN));
+    test_free(times);
     assert_int_equal(fails, 0);
 }
 
