@@ -586,6 +586,35 @@ static void test_probe_holds_and_soft_loops(void **st)
         fail_msg("pd --tick-hz 500 --seed 89744 --duration 4 --kp 95.12 --kd 29.64 --xd 0.3630,0.5351,-0.2374 "
                  "--move 1.781 --coulomb 0.0927 --counts 2048: %s at %.4f s",
                  rrr_strerror(rr.fault), rr.fault_time);
+    /* a joint still settling when its reading stops changing, probed 50 ms later (probe.h): a
+     * probe against the law's pull met the joint's own motion, which a soft loop (Kp 199 and
+     * 207) did not turn round before the deadline, "implausible encoder reading" at 1.32 and
+     * 1.26 s in a seeded sweep (3 of 1,465 runs); the probe goes along the pull now */
+    static const struct {
+        double hz, fc, kp, kd, x[3], move, duration;
+        int counts;
+        uint64_t seed;
+    } settling[] = {{5000, 0, 198.71, 10.73, {0.4188, 0.4867, -0.2899}, 0.943, 2.38, 4096, 172591},
+                    {500, 0.5591, 206.54, 21.76, {0.3366, 0.5578, 0.0259}, 0.824, 2.5, 16384, 776631}};
+    for (unsigned k = 0; k < sizeof settling / sizeof settling[0]; k++) {
+        if (settling[k].hz > rr_to_double(RRR_TICK_HZ_MAX)) /* (5 kHz: not in fixed point) */
+            continue;
+        fr_config(&c, SCEN_PD, 1, settling[k].fc, settling[k].fc, settling[k].duration);
+        c.rt.tick_hz = rr_from_double(settling[k].hz);
+        c.hal.counts_per_rev = settling[k].counts;
+        c.hal.seed = settling[k].seed;
+        c.traj.T = rr_from_double(settling[k].move);
+        for (int j = 0; j < 3; j++) {
+            c.rt.pd.Kp[j] = rr_from_double(settling[k].kp);
+            c.rt.pd.Kd[j] = rr_from_double(settling[k].kd);
+            c.traj.x1[j] = rr_from_double(settling[k].x[j]);
+        }
+        fr_run(&c, &rr, &fr_ref);
+        if (rr.fault != RRR_OK)
+            fail_msg("pd --tick-hz %g --seed %llu --kp %g --kd %g --move %g --coulomb %g --counts %d: %s at %.4f s",
+                     settling[k].hz, (unsigned long long)settling[k].seed, settling[k].kp, settling[k].kd,
+                     settling[k].move, settling[k].fc, settling[k].counts, rrr_strerror(rr.fault), rr.fault_time);
+    }
     fr_config(&c, SCEN_PD, 1, 0.4178, 0.4178, 4.9);
     static const double xb[3] = {0.3671, 0.4193, 0.2516};
     c.hal.seed = 663067;

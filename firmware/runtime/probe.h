@@ -14,7 +14,10 @@
  * With 0.5 N m of friction a counter frozen 80 ms after a 0.1 s move drifts at 0.03 rad/s on a
  * drive the friction could hold: caught 0.44 s after the onset and 7.2 mm off with probe_after,
  * 0.29 s and 4.2 mm now (test_probe_holds_and_soft_loops). Its target moves by up to
- * PROBE_COUNTS counts, ramped over PROBE_RAMP, in the direction opposite to its last probe. A
+ * PROBE_COUNTS counts, ramped over PROBE_RAMP: along the law's pull when the joint rests a
+ * count or more off its target (a joint still settling then moves the probe's way: against the
+ * pull, a soft loop's settling met the probe and missed the deadline, 3 of 1,465 nominal runs of
+ * a seeded sweep), else in the direction opposite to its last probe. A
  * healthy joint follows, and its reading changes within the closed loop's settling (the law's
  * time constant tau, laws.h); then the probe returns to zero at the same rate. "Changed" is the
  * reading's value (a count, or an ideal sensor's angle, which a joint at rest still moves by its
