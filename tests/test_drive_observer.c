@@ -535,85 +535,58 @@ static void test_saturated_stiff_step(void **st)
     print_message("a saturated stiff step: no trip; 12 frozen counters in it caught, worst %.2f mm\n", 1e3 * worst);
 }
 
-/* The hold probe (probe.h) on two cases a seeded sweep of nominal runs with friction drew:
- * - a move that barely turns a joint (PD 477.7/37.65 at 500 Hz, 4,096 counts, 0.859 N m: joint 3
- *   moves 0.65 mrad, within its count, while its target swings 3.6 counts): no probe while the
- *   target moves, so no false trip (the probe in the move, against the target's swing, missed
- *   its deadline at 0.464 s);
+/* The hold probe (probe.h) on cases seeded sweeps drew: four holds that must not trip (below),
+ * and two frozen counters it is what catches:
  * - a soft loop (PD 143.7/87.19: tau 0.71 s, 0.418 N m) whose joint 2 counter freezes just after
- *   a 1.037 s move: the joint drifts at 0.034 rad/s on 0.076 V, which the friction could hold,
- *   and the probe is what catches it: within probe_after + half the ramp + the margin + tau of
- *   the reading's last change (with 2 tau and the whole ramp, 1.76 s and 27.5 mm; now about
- *   1 s and 13 mm: over the 5 mm bar, a soft loop's limit that safety.md states);
- * - a hold at a pose where the platform turns fast with a joint, with a coarse count (PD
- *   95.12/29.64 at 500 Hz, 2,048 counts): the probe's 4 counts (12 mrad) on joint 1 are 0.04 rad
- *   of the platform's orientation, which the branch check, comparing the estimate with the
- *   trajectory's pose, took for another solution at 2.65 s until it took the probe back out. */
+ *   a 1.037 s move: the joint drifts at 0.034 rad/s on 0.076 V, which the friction could hold:
+ *   caught within probe_after + half the ramp + the margin + tau of the reading's last change
+ *   (with 2 tau and the whole ramp, 1.76 s and 27.5 mm; now 0.84 s and 11 mm: over the 5 mm
+ *   bar, a soft loop's limit that safety.md states);
+ * - a counter frozen 81 ms after a fast move's end, with friction (below). */
 static void test_probe_holds_and_soft_loops(void **st)
 {
     (void)st;
     scenario_config_t c;
     scenario_result_t rr, rf;
-    fr_config(&c, SCEN_PD, 1, 0.8590, 0.8590, 3.0);
-    static const double xa[3] = {0.3624, 0.5308, 0.1524};
-    c.rt.tick_hz = RR(500.0);
-    c.hal.counts_per_rev = 4096;
-    c.hal.seed = 170369;
-    c.traj.T = RR(1.353);
-    for (int k = 0; k < 3; k++) {
-        c.rt.pd.Kp[k] = RR(477.7);
-        c.rt.pd.Kd[k] = RR(37.65);
-        c.traj.x1[k] = rr_from_double(xa[k]);
-    }
-    fr_run(&c, &rr, &fr_ref);
-    if (rr.fault != RRR_OK)
-        fail_msg("pd --tick-hz 500 --seed 170369 --duration 3 --kp 477.7 --kd 37.65 --xd 0.3624,0.5308,0.1524 "
-                 "--move 1.353 --coulomb 0.8590 --counts 4096: %s at %.4f s",
-                 rrr_strerror(rr.fault), rr.fault_time);
-    fr_config(&c, SCEN_PD, 1, 0.0927, 0.0927, 4.0);
-    static const double xc[3] = {0.3630, 0.5351, -0.2374};
-    c.rt.tick_hz = RR(500.0);
-    c.hal.counts_per_rev = 2048;
-    c.hal.seed = 89744;
-    c.traj.T = RR(1.781);
-    for (int k = 0; k < 3; k++) {
-        c.rt.pd.Kp[k] = RR(95.12);
-        c.rt.pd.Kd[k] = RR(29.64);
-        c.traj.x1[k] = rr_from_double(xc[k]);
-    }
-    fr_run(&c, &rr, &fr_ref);
-    if (rr.fault != RRR_OK)
-        fail_msg("pd --tick-hz 500 --seed 89744 --duration 4 --kp 95.12 --kd 29.64 --xd 0.3630,0.5351,-0.2374 "
-                 "--move 1.781 --coulomb 0.0927 --counts 2048: %s at %.4f s",
-                 rrr_strerror(rr.fault), rr.fault_time);
-    /* a joint still settling when its reading stops changing, probed 50 ms later (probe.h): a
-     * probe against the law's pull met the joint's own motion, which a soft loop (Kp 199 and
-     * 207) did not turn round before the deadline, "implausible encoder reading" at 1.32 and
-     * 1.26 s in a seeded sweep (3 of 1,465 runs); the probe goes along the pull now */
+    /* holds that must not trip, each as rrr-sim --scenario pd --move T runs it:
+     * - a move that barely turns a joint, held by friction, with a coarse count (its target swung
+     *   3.6 counts against a probe that ran under the move; only holds are probed now);
+     * - a hold at a pose where the platform turns fast with a joint, with a coarse count: the
+     *   probe's 4 counts (12 mrad) on joint 1 are 0.04 rad of the platform's orientation, which
+     *   the branch check, comparing the estimate with the trajectory's pose, took for another
+     *   solution at 2.65 s until it took the probe back out;
+     * - a joint still settling when its reading stops changing, probed 50 ms later (probe.h): a
+     *   probe against the law's pull met the joint's own motion, which a soft loop (Kp 199 and
+     *   207) did not turn round before the deadline, "implausible encoder reading" at 1.32 and
+     *   1.26 s in a seeded sweep (3 of 1,465 runs); the probe goes along the pull now */
     static const struct {
         double hz, fc, kp, kd, x[3], move, duration;
         int counts;
         uint64_t seed;
-    } settling[] = {{5000, 0, 198.71, 10.73, {0.4188, 0.4867, -0.2899}, 0.943, 2.38, 4096, 172591},
-                    {500, 0.5591, 206.54, 21.76, {0.3366, 0.5578, 0.0259}, 0.824, 2.5, 16384, 776631}};
-    for (unsigned k = 0; k < sizeof settling / sizeof settling[0]; k++) {
-        if (settling[k].hz > rr_to_double(RRR_TICK_HZ_MAX)) /* (5 kHz: not in fixed point) */
+    } quiet[] = {{500, 0.8590, 477.7, 37.65, {0.3624, 0.5308, 0.1524}, 1.353, 3.0, 4096, 170369},
+                 {500, 0.0927, 95.12, 29.64, {0.3630, 0.5351, -0.2374}, 1.781, 4.0, 2048, 89744},
+                 {5000, 0, 198.71, 10.73, {0.4188, 0.4867, -0.2899}, 0.943, 2.38, 4096, 172591},
+                 {500, 0.5591, 206.54, 21.76, {0.3366, 0.5578, 0.0259}, 0.824, 2.5, 16384, 776631}};
+    for (unsigned k = 0; k < sizeof quiet / sizeof quiet[0]; k++) {
+        if (quiet[k].hz > rr_to_double(RRR_TICK_HZ_MAX)) /* (5 kHz: not in fixed point) */
             continue;
-        fr_config(&c, SCEN_PD, 1, settling[k].fc, settling[k].fc, settling[k].duration);
-        c.rt.tick_hz = rr_from_double(settling[k].hz);
-        c.hal.counts_per_rev = settling[k].counts;
-        c.hal.seed = settling[k].seed;
-        c.traj.T = rr_from_double(settling[k].move);
+        fr_config(&c, SCEN_PD, 1, quiet[k].fc, quiet[k].fc, quiet[k].duration);
+        c.rt.tick_hz = rr_from_double(quiet[k].hz);
+        c.hal.counts_per_rev = quiet[k].counts;
+        c.hal.seed = quiet[k].seed;
+        c.traj.T = rr_from_double(quiet[k].move);
         for (int j = 0; j < 3; j++) {
-            c.rt.pd.Kp[j] = rr_from_double(settling[k].kp);
-            c.rt.pd.Kd[j] = rr_from_double(settling[k].kd);
-            c.traj.x1[j] = rr_from_double(settling[k].x[j]);
+            c.rt.pd.Kp[j] = rr_from_double(quiet[k].kp);
+            c.rt.pd.Kd[j] = rr_from_double(quiet[k].kd);
+            c.traj.x1[j] = rr_from_double(quiet[k].x[j]);
         }
         fr_run(&c, &rr, &fr_ref);
         if (rr.fault != RRR_OK)
-            fail_msg("pd --tick-hz %g --seed %llu --kp %g --kd %g --move %g --coulomb %g --counts %d: %s at %.4f s",
-                     settling[k].hz, (unsigned long long)settling[k].seed, settling[k].kp, settling[k].kd,
-                     settling[k].move, settling[k].fc, settling[k].counts, rrr_strerror(rr.fault), rr.fault_time);
+            fail_msg("pd --tick-hz %g --seed %llu --duration %g --kp %g --kd %g --xd %g,%g,%g --move %g --coulomb %g "
+                     "--counts %d: %s at %.4f s",
+                     quiet[k].hz, (unsigned long long)quiet[k].seed, quiet[k].duration, quiet[k].kp, quiet[k].kd,
+                     quiet[k].x[0], quiet[k].x[1], quiet[k].x[2], quiet[k].move, quiet[k].fc, quiet[k].counts,
+                     rrr_strerror(rr.fault), rr.fault_time);
     }
     fr_config(&c, SCEN_PD, 1, 0.4178, 0.4178, 4.9);
     static const double xb[3] = {0.3671, 0.4193, 0.2516};
