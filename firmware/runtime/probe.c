@@ -72,7 +72,10 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
             /* along the law's pull when the joint rests a count or more off its target (a joint
              * still settling then moves the probe's way), else opposite to the last probe */
             const real_t e0 = rr_sub(theta[i], theta_d[i]);
-            p->sign[i] = rr_fabs(e0) > count ? (int8_t)(e0 > RR(0.0) ? -1 : 1) : (int8_t)-p->sign[i];
+            if (rr_fabs(e0) > count ? e0 > RR(0.0) : p->sign[i] > 0)
+                p->sign[i] = -1;
+            else
+                p->sign[i] = 1;
             p->extra[i] = RR(0.0);
             if (p->breakaway[i] > RR(0.0)) { /* from the stuck error to F_c beyond (probe.h) */
                 const real_t x = rr_add(p->breakaway[i], p->sign[i] > 0 ? e0 : rr_neg(e0));
