@@ -54,7 +54,9 @@ rrr_err_t rrr_probe_update(rrr_probe_t *p, const real_t theta[RRR_NLEG], uint32_
         const int changed = !started || theta[i] != p->last[i];
         /* a motion of its own: not under a probe, and by half a count or more (an ideal
          * reading's last digits are no motion) */
-        const int own = started && p->t[i] == 0u && !(rr_fabs(rr_sub(theta[i], p->last[i])) < rr_mul(RR(0.5), count));
+        const real_t half = rr_mul(RR(0.5), count); /* (no difference of two readings: no overflow) */
+        const int own = started && p->t[i] == 0u &&
+                        (!(theta[i] < rr_add(p->last[i], half)) || !(theta[i] > rr_sub(p->last[i], half)));
         p->last[i] = theta[i];
         if (changed) {
             p->wait[i] = 0u;
